@@ -1,0 +1,84 @@
+// The archive's `meta` database: format version, settings, scans and the layer catalogue.
+//
+// Owns: the meta keys ("format_version", "settings", "scan/<id>", "layer/<id>"), the C++ forms of
+// ScanInfo / LayerInfo / ArchiveSettings (schema in storage/schema/tiles.capnp) and their
+// encoding. OpenArchive refuses an archive whose format is newer than this build.
+// Thread-safety: free functions over a snapshot or a batch; value types.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "storage/status.hpp"
+#include "storage/tile_store.hpp"
+
+namespace asbuilt {
+
+inline constexpr std::uint32_t kFormatVersion = 1;
+
+struct ArchiveSettings {
+  std::uint32_t format_version = kFormatVersion;
+  double quantum = 1e-4;  // metres per coordinate step
+  std::string created_by;
+};
+
+struct ScanStats {
+  std::uint64_t points = 0;
+  std::uint64_t no_return = 0;
+  std::uint64_t collisions = 0;
+  bool has_bbox = false;
+  std::array<double, 6> bbox_scanner{};  // xmin ymin zmin xmax ymax zmax
+  std::array<double, 6> bbox_world{};
+  float intensity_min = 0, intensity_max = 0;
+};
+
+struct ScanInfo {
+  std::uint32_t id = 0;
+  std::string name, source;
+  std::uint32_t columns = 0, rows = 0, tile_size = 0;
+  bool azimuth_wraps = false, structured = true, has_colour = false;
+  std::array<double, 16> pose{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};  // world ← scanner
+  double azimuth_start = 0, azimuth_step = 0, zenith_start = 0, zenith_step = 0;  // radians
+  ScanStats stats;
+};
+
+enum class LayerKind : std::uint8_t { kPoints = 0, kMesh = 1, kValues = 2 };
+
+struct LayerInfo {
+  std::uint16_t id = 0;
+  std::string name;
+  LayerKind kind = LayerKind::kPoints;
+};
+
+// Layer ids of the built-in layers; others are allocated from kFirstCustomLayer up.
+inline constexpr std::uint16_t kPointsLayer = 0;
+inline constexpr std::uint16_t kFirstCustomLayer = 16;
+std::string_view LayerKindName(LayerKind kind);
+
+// Opens an archive: kNotFound when missing and !create; kUnsupported naming both versions when
+// the archive is newer than kFormatVersion; kCorruption when its settings do not decode. A new
+// archive gets `settings_for_new` and the `points` layer.
+Result<std::unique_ptr<TileStore>> OpenArchive(const std::string& directory, const StoreOptions& options,
+                                               const ArchiveSettings& settings_for_new = {});
+
+Result<ArchiveSettings> ReadSettings(const ReadSnapshot& snapshot);
+Result<std::vector<ScanInfo>> ReadScans(const ReadSnapshot& snapshot);
+Result<std::optional<ScanInfo>> ReadScan(const ReadSnapshot& snapshot, std::uint32_t id);
+Result<std::vector<LayerInfo>> ReadLayers(const ReadSnapshot& snapshot);
+
+void PutSettings(WriteBatch& batch, const ArchiveSettings& settings);
+void PutScan(WriteBatch& batch, const ScanInfo& scan);
+void DeleteScanRecord(WriteBatch& batch, std::uint32_t id);
+void PutLayer(WriteBatch& batch, const LayerInfo& layer);
+
+// "scan/" + big-endian id: the meta key of a scan.
+std::string ScanMetaKey(std::uint32_t id);
+
+// Finds a scan by decimal id or by name; kNotFound lists what exists.
+Result<ScanInfo> FindScan(const std::vector<ScanInfo>& scans, const std::string& id_or_name);
+
+}  // namespace asbuilt

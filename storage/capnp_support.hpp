@@ -1,0 +1,78 @@
+// Internal to storage/: helpers shared by the .cpp files that read and write Cap'n Proto
+// messages (never included by public headers, so capnp stays out of the rest of the build).
+//
+// Owns: message → bytes, untrusted bytes → reader with limits, and Column <-> typed vectors.
+// Thread-safety: reentrant functions.
+#pragma once
+
+#include <capnp/message.h>
+#include <capnp/serialize.h>
+#include <kj/exception.h>
+
+#include <cstring>
+#include <memory>
+#include <span>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "storage/blob_codec.hpp"
+#include "storage/column_coding.hpp"
+#include "storage/schema/tiles.capnp.h"
+#include "storage/status.hpp"
+
+namespace asbuilt::capnp_support {
+
+// Serialises a built message and frames it with BlobCodec.
+std::vector<std::uint8_t> EncodeMessage(::capnp::MessageBuilder& message, int zstd_level);
+
+// A decoded message: owns the raw bytes its reader points into.
+struct DecodedMessage {
+  std::vector<std::uint8_t> raw;
+  std::unique_ptr<::capnp::FlatArrayMessageReader> reader;
+};
+
+// BlobCodec decode, then a FlatArrayMessageReader with traversal limit = message words + 1024
+// and nesting limit 16. Throws nothing: capnp's exceptions become kCorruption.
+Status DecodeMessage(std::span<const std::uint8_t> blob, std::uint64_t max_raw_bytes,
+                     DecodedMessage& out);
+
+// Fills `column` from a typed vector with the given coding.
+template <typename T>
+void SetColumn(schema::Column::Builder column, const std::vector<T>& values, ColumnCoding coding) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  const std::span<const std::uint8_t> bytes(reinterpret_cast<const std::uint8_t*>(values.data()),
+                                            values.size() * sizeof(T));
+  const std::vector<std::uint8_t> coded = EncodeColumn(bytes, sizeof(T), coding);
+  column.setCoding(static_cast<schema::ColumnCoding>(coding));
+  column.setElementBytes(sizeof(T));
+  column.setCount(static_cast<std::uint32_t>(values.size()));
+  column.setData(kj::arrayPtr(coded.data(), coded.size()));
+}
+
+// Reads a typed vector from `column`; the element width and count must match `expected_count`
+// (pass SIZE_MAX to accept the column's own count). Errors name `what`.
+template <typename T>
+Status GetColumn(schema::Column::Reader column, std::size_t expected_count, const char* what,
+                 std::vector<T>& out) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  if (column.getElementBytes() != sizeof(T))
+    return Status::Corruption(std::string("column ") + what + " has elements of " +
+                              std::to_string(column.getElementBytes()) + " bytes, expected " +
+                              std::to_string(sizeof(T)));
+  const std::size_t count = column.getCount();
+  if (expected_count != SIZE_MAX && count != expected_count)
+    return Status::Corruption(std::string("column ") + what + " holds " + std::to_string(count) +
+                              " values, expected " + std::to_string(expected_count));
+  const auto data = column.getData();
+  std::vector<std::uint8_t> bytes;
+  const auto coding = static_cast<ColumnCoding>(column.getCoding());
+  Status status = DecodeColumn(std::span<const std::uint8_t>(data.begin(), data.size()), sizeof(T),
+                               count, coding, bytes);
+  if (!status.ok()) return status.WithContext(std::string("column ") + what);
+  out.resize(count);
+  if (count > 0) std::memcpy(out.data(), bytes.data(), bytes.size());
+  return Status::Ok();
+}
+
+}  // namespace asbuilt::capnp_support

@@ -1,0 +1,106 @@
+#include "storage/point_tile.hpp"
+
+#include <string>
+
+#include "storage/capnp_support.hpp"
+
+namespace asbuilt {
+
+using capnp_support::GetColumn;
+using capnp_support::SetColumn;
+
+std::size_t PointTile::MemoryBytes() const {
+  return sizeof(PointTile) + cells.capacity() * 4 + (x.capacity() + y.capacity() + z.capacity()) * 4 +
+         intensity.capacity() * 2 + flags.capacity() + rgb.capacity() + range.capacity() * 4;
+}
+
+Status PointTile::Validate() const {
+  const std::size_t n = cells.size();
+  if (!(quantum > 0)) return Status::InvalidArgument("point tile quantum must be positive");
+  if (x.size() != n || y.size() != n || z.size() != n || intensity.size() != n || flags.size() != n)
+    return Status::InvalidArgument("point tile columns differ in length");
+  if (!rgb.empty() && rgb.size() != 3 * n)
+    return Status::InvalidArgument("point tile rgb column is not 3 bytes per point");
+  if (!range.empty() && range.size() != n)
+    return Status::InvalidArgument("point tile range column length differs");
+  const std::uint64_t capacity = std::uint64_t{header.width} * header.height;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (cells[i] >= capacity)
+      return Status::InvalidArgument("point tile cell " + std::to_string(cells[i]) +
+                                     " is outside its " + std::to_string(header.width) + " x " +
+                                     std::to_string(header.height) + " cells");
+    if (i > 0 && cells[i] <= cells[i - 1])
+      return Status::InvalidArgument("point tile cells do not ascend at point " + std::to_string(i));
+  }
+  return Status::Ok();
+}
+
+Result<std::vector<std::uint8_t>> EncodePointTile(const PointTile& tile,
+                                                  const PointCodecOptions& options) {
+  ASBUILT_RETURN_IF_ERROR(tile.Validate().WithContext(DescribeTileKey(tile.header.key)));
+  ::capnp::MallocMessageBuilder message;
+  auto root = message.initRoot<schema::PointTile>();
+  auto header = root.initHeader();
+  header.setScan(tile.header.key.scan);
+  header.setLayer(tile.header.key.layer);
+  header.setTileRow(tile.header.key.tile_row);
+  header.setTileCol(tile.header.key.tile_col);
+  header.setWidth(tile.header.width);
+  header.setHeight(tile.header.height);
+  root.setCount(static_cast<std::uint32_t>(tile.size()));
+  root.setQuantum(tile.quantum);
+  root.setOriginX(tile.origin[0]);
+  root.setOriginY(tile.origin[1]);
+  root.setOriginZ(tile.origin[2]);
+  SetColumn(root.initCells(), tile.cells, options.cell_coding);
+  SetColumn(root.initX(), tile.x, options.xyz_coding);
+  SetColumn(root.initY(), tile.y, options.xyz_coding);
+  SetColumn(root.initZ(), tile.z, options.xyz_coding);
+  SetColumn(root.initIntensity(), tile.intensity, options.intensity_coding);
+  SetColumn(root.initFlags(), tile.flags, ColumnCoding::kRaw);
+  SetColumn(root.initRgb(), tile.rgb, ColumnCoding::kShuffle);
+  SetColumn(root.initRange(), tile.range, ColumnCoding::kShuffle);
+  return capnp_support::EncodeMessage(message, options.zstd_level);
+}
+
+Result<PointTile> DecodePointTile(std::span<const std::uint8_t> blob, std::uint64_t max_raw_bytes) {
+  capnp_support::DecodedMessage message;
+  ASBUILT_RETURN_IF_ERROR(capnp_support::DecodeMessage(blob, max_raw_bytes, message));
+  PointTile tile;
+  try {
+    const auto root = message.reader->getRoot<schema::PointTile>();
+    // Walks the whole message once under the nesting and traversal limits, so a hostile message
+    // (deep nesting, pointers out of range) fails here in bounded time.
+    (void)root.totalSize();
+    const auto header = root.getHeader();
+    tile.header.key = {header.getScan(), header.getLayer(), header.getTileRow(), header.getTileCol()};
+    tile.header.width = header.getWidth();
+    tile.header.height = header.getHeight();
+    tile.quantum = root.getQuantum();
+    tile.origin = {root.getOriginX(), root.getOriginY(), root.getOriginZ()};
+    if (tile.header.width == 0 || tile.header.height == 0 || tile.header.width > 4096 ||
+        tile.header.height > 4096)
+      return Status::Corruption("point tile of " + std::to_string(tile.header.width) + " x " +
+                                std::to_string(tile.header.height) + " cells is not a valid tile");
+    const std::size_t n = root.getCount();
+    if (n > std::size_t{tile.header.width} * tile.header.height)
+      return Status::Corruption("point tile declares " + std::to_string(n) + " points in " +
+                                std::to_string(tile.header.width) + " x " +
+                                std::to_string(tile.header.height) + " cells");
+    ASBUILT_RETURN_IF_ERROR(GetColumn(root.getCells(), n, "cells", tile.cells));
+    ASBUILT_RETURN_IF_ERROR(GetColumn(root.getX(), n, "x", tile.x));
+    ASBUILT_RETURN_IF_ERROR(GetColumn(root.getY(), n, "y", tile.y));
+    ASBUILT_RETURN_IF_ERROR(GetColumn(root.getZ(), n, "z", tile.z));
+    ASBUILT_RETURN_IF_ERROR(GetColumn(root.getIntensity(), n, "intensity", tile.intensity));
+    ASBUILT_RETURN_IF_ERROR(GetColumn(root.getFlags(), n, "flags", tile.flags));
+    ASBUILT_RETURN_IF_ERROR(GetColumn(root.getRgb(), SIZE_MAX, "rgb", tile.rgb));
+    ASBUILT_RETURN_IF_ERROR(GetColumn(root.getRange(), SIZE_MAX, "range", tile.range));
+  } catch (const kj::Exception& e) {
+    return Status::Corruption(std::string("malformed point tile: ") + e.getDescription().cStr());
+  }
+  if (Status valid = tile.Validate(); !valid.ok())
+    return Status::Corruption(valid.message());
+  return tile;
+}
+
+}  // namespace asbuilt

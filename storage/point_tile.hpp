@@ -1,0 +1,76 @@
+// PointTile: the points of one T × T tile of a scan grid, in memory and in the archive.
+//
+// Owns: the decoded structure-of-arrays form, its validation, and its encoding to and from a
+// stored blob (Cap'n Proto `PointTile` of storage/schema/tiles.capnp inside a BlobCodec frame).
+// Coordinates are integers in quanta (the archive's coordinate step, 0.1 mm by default) relative
+// to the tile origin, in the scanner frame. Only cells with a return are stored.
+// Decoding treats the blob as untrusted (see DecodePointTile).
+// Thread-safety: value type; the codec functions are reentrant.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "storage/blob_codec.hpp"
+#include "storage/column_coding.hpp"
+#include "storage/status.hpp"
+#include "storage/tile_key.hpp"
+
+namespace asbuilt {
+
+// Per-point flag bits (PointTile::flags).
+enum PointFlag : std::uint8_t {
+  kFlagOutlier = 1 << 0,
+  kFlagMixedPixel = 1 << 1,
+  kFlagInterpolated = 1 << 2,
+};
+
+struct TileHeader {
+  TileKey key;
+  std::uint16_t width = 0;   // cells covered by the tile
+  std::uint16_t height = 0;
+};
+
+struct PointTile {
+  TileHeader header;
+  double quantum = 1e-4;
+  std::array<std::int64_t, 3> origin{};  // quanta
+  std::vector<std::uint32_t> cells;      // index within the tile, row-major, strictly ascending
+  std::vector<std::int32_t> x, y, z;     // quanta relative to origin
+  std::vector<std::uint16_t> intensity;  // 0..65535 ↔ 0..1
+  std::vector<std::uint8_t> flags;
+  std::vector<std::uint8_t> rgb;         // empty, or 3 per point
+  std::vector<float> range;              // empty (range = |xyz|), or 1 per point
+
+  std::size_t size() const { return cells.size(); }
+  // Scanner-frame coordinate of point i in metres.
+  std::array<double, 3> Position(std::size_t i) const {
+    return {static_cast<double>(origin[0] + x[i]) * quantum,
+            static_cast<double>(origin[1] + y[i]) * quantum,
+            static_cast<double>(origin[2] + z[i]) * quantum};
+  }
+  std::size_t MemoryBytes() const;
+  // Columns agree in length, cells ascend strictly inside width × height, quantum > 0.
+  Status Validate() const;
+};
+
+struct PointCodecOptions {
+  int zstd_level = 3;
+  ColumnCoding cell_coding = ColumnCoding::kDeltaZigzagShuffle;
+  ColumnCoding xyz_coding = ColumnCoding::kDeltaZigzagShuffle;
+  ColumnCoding intensity_coding = ColumnCoding::kDeltaZigzagShuffle;
+};
+
+// Fails with kInvalidArgument when the tile does not Validate().
+Result<std::vector<std::uint8_t>> EncodePointTile(const PointTile& tile,
+                                                  const PointCodecOptions& options = {});
+
+// Decodes an untrusted blob: BlobCodec checks (size bound, checksum), then the Cap'n Proto message
+// under a traversal limit proportional to its size and a nesting limit of 16, then every column's
+// length and the tile's Validate(). Any failure is kCorruption naming what is wrong.
+Result<PointTile> DecodePointTile(std::span<const std::uint8_t> blob,
+                                  std::uint64_t max_raw_bytes = kDefaultMaxRawBytes);
+
+}  // namespace asbuilt

@@ -1,0 +1,131 @@
+# asbuilt archive format: the Cap'n Proto messages stored (Zstd-compressed, checksummed by
+# storage/blob_codec) in an archive's LMDB databases. Changing a field's meaning needs a new
+# kFormatVersion in storage/archive_format.hpp; adding fields does not.
+@0xc646bcfdc41b4593;
+
+using Cxx = import "/capnp/c++.capnp";
+$Cxx.namespace("asbuilt::schema");
+
+# How a column's bytes are laid out before Zstd (storage/column_coding.hpp).
+enum ColumnCoding {
+  raw @0;                 # little-endian elements as they are
+  shuffle @1;             # byte planes: all byte 0s, then all byte 1s, ...
+  deltaZigzagShuffle @2;  # v[i] - v[i-1], zigzag to unsigned, then byte planes
+}
+
+struct Column {
+  coding @0 :ColumnCoding;
+  elementBytes @1 :UInt8;  # 1, 2, 4 or 8
+  count @2 :UInt32;        # elements
+  data @3 :Data;           # count * elementBytes bytes, coded
+}
+
+# Every tile names its own key, so a blob stored under the wrong key is caught by `verify`.
+struct TileHeader {
+  scan @0 :UInt32;
+  layer @1 :UInt16;
+  tileRow @2 :UInt16;
+  tileCol @3 :UInt16;
+  width @4 :UInt16;   # cells covered (border tiles are narrower or shorter than T)
+  height @5 :UInt16;
+}
+
+# Points of one tile of a scan's grid, in the scanner frame, as a structure of arrays.
+# Only cells with a return are stored: a cell absent from `cells` is a no-return cell.
+struct PointTile {
+  header @0 :TileHeader;
+  count @1 :UInt32;
+  quantum @2 :Float64;        # metres per coordinate step (archive setting)
+  originX @3 :Int64;          # tile origin in quanta; x[i] is relative to it
+  originY @4 :Int64;
+  originZ @5 :Int64;
+  cells @6 :Column;           # UInt32 cell index within the tile (row-major), strictly ascending
+  x @7 :Column;               # Int32 quanta
+  y @8 :Column;
+  z @9 :Column;
+  intensity @10 :Column;      # UInt16, 0..65535 maps to 0..1
+  flags @11 :Column;          # UInt8: bit 0 outlier, bit 1 mixed pixel, bit 2 interpolated
+  rgb @12 :Column;            # UInt8 × 3 per point; count 0 when the scan has no colour
+  range @13 :Column;          # Float32 metres; count 0 means range = |xyz| (scanner frame)
+}
+
+# The grid mesh of seed 000 §4.2: vertices are the points of the same tile (vertex id = index in
+# the PointTile); each triangle is stored once, in the tile that owns it.
+struct MeshTile {
+  header @0 :TileHeader;
+  vertexCount @1 :UInt32;
+  triangleCount @2 :UInt32;
+  # UInt32 per corner, 3 per triangle: bits 0..27 vertex id, bits 28..31 the tile holding the
+  # vertex: 8 = this tile, 0..7 = neighbour code (index/tile_grid.hpp kNeighbourOffsets).
+  corners @3 :Column;
+}
+
+enum ChannelType {
+  float32 @0;
+  float64 @1;
+  int32 @2;
+  uint32 @3;
+  uint16 @4;
+  uint8 @5;
+}
+
+struct Channel {
+  name @0 :Text;          # "x", "nx", "confidence", "label", ...
+  type @1 :ChannelType;
+  components @2 :UInt8;   # values per point
+  data @3 :Column;
+}
+
+# Derived per-point values (smoothed xyz, normals + confidence, labels, distances ...), in the
+# point order of the tile's PointTile.
+struct LayerTile {
+  header @0 :TileHeader;
+  count @1 :UInt32;
+  channels @2 :List(Channel);
+}
+
+struct ScanStats {
+  points @0 :UInt64;          # cells with a return
+  noReturn @1 :UInt64;
+  collisions @2 :UInt64;      # binned input: points that lost their cell to a nearer one
+  bboxScanner @3 :List(Float64);  # xmin ymin zmin xmax ymax zmax; empty when no points
+  bboxWorld @4 :List(Float64);
+  intensityMin @5 :Float32;
+  intensityMax @6 :Float32;
+}
+
+struct ScanInfo {
+  id @0 :UInt32;
+  name @1 :Text;
+  source @2 :Text;             # the file it came from
+  columns @3 :UInt32;
+  rows @4 :UInt32;
+  tileSize @5 :UInt32;
+  azimuthWraps @6 :Bool;
+  structured @7 :Bool;         # lattice taken from the input (PTX rows/columns) or binned
+  pose @8 :List(Float64);      # 16 values, row-major 4×4, world ← scanner
+  azimuthStart @9 :Float64;    # radians, azimuth of column 0's centre
+  azimuthStep @10 :Float64;    # radians per column (sign gives the direction)
+  zenithStart @11 :Float64;    # radians, zenith of row 0's centre
+  zenithStep @12 :Float64;
+  hasColour @13 :Bool;
+  stats @14 :ScanStats;
+}
+
+enum LayerKind {
+  points @0;
+  mesh @1;
+  values @2;   # LayerTile
+}
+
+struct LayerInfo {
+  id @0 :UInt16;
+  name @1 :Text;
+  kind @2 :LayerKind;
+}
+
+struct ArchiveSettings {
+  formatVersion @0 :UInt32;
+  quantum @1 :Float64;         # metres per coordinate step
+  createdBy @2 :Text;
+}

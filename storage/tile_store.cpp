@@ -1,0 +1,262 @@
+#include "storage/tile_store.hpp"
+
+#include <lmdb.h>
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+
+namespace asbuilt {
+namespace {
+
+constexpr const char* kDbNames[kDbCount] = {"meta", "tiles", "ledger"};
+constexpr unsigned kMaxReaders = 512;
+
+Status LmdbError(int rc, const std::string& what) {
+  std::string message = what + ": " + mdb_strerror(rc);
+  if (rc == ENOSPC) message += " (disk full)";
+  if (rc == EFBIG) message += " (file size limit)";
+  return Status::IoError(std::move(message));
+}
+
+MDB_val ToVal(std::span<const std::uint8_t> bytes) {
+  return MDB_val{bytes.size(), const_cast<std::uint8_t*>(bytes.data())};
+}
+
+std::span<const std::uint8_t> FromVal(const MDB_val& val) {
+  return {static_cast<const std::uint8_t*>(val.mv_data), val.mv_size};
+}
+
+std::span<const std::uint8_t> Bytes(std::string_view text) {
+  return {reinterpret_cast<const std::uint8_t*>(text.data()), text.size()};
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- WriteBatch
+
+void WriteBatch::Put(Db db, std::span<const std::uint8_t> key, std::vector<std::uint8_t> value) {
+  bytes_ += key.size() + value.size() + 16;
+  ops_.push_back({db, false, {key.begin(), key.end()}, std::move(value)});
+}
+void WriteBatch::Put(Db db, std::string_view key, std::vector<std::uint8_t> value) {
+  Put(db, Bytes(key), std::move(value));
+}
+void WriteBatch::Delete(Db db, std::span<const std::uint8_t> key) {
+  bytes_ += key.size() + 16;
+  ops_.push_back({db, true, {key.begin(), key.end()}, {}});
+}
+void WriteBatch::Delete(Db db, std::string_view key) { Delete(db, Bytes(key)); }
+
+// ---------------------------------------------------------------- ReadSnapshot
+
+ReadSnapshot::ReadSnapshot(const TileStore* store, MDB_txn* txn,
+                           std::shared_lock<std::shared_mutex> gate)
+    : store_(store), txn_(txn), gate_(std::move(gate)) {}
+
+ReadSnapshot::ReadSnapshot(ReadSnapshot&& other) noexcept
+    : store_(other.store_), txn_(std::exchange(other.txn_, nullptr)), gate_(std::move(other.gate_)) {}
+
+ReadSnapshot& ReadSnapshot::operator=(ReadSnapshot&& other) noexcept {
+  if (this != &other) {
+    if (txn_) mdb_txn_abort(txn_);
+    store_ = other.store_;
+    txn_ = std::exchange(other.txn_, nullptr);
+    gate_ = std::move(other.gate_);
+  }
+  return *this;
+}
+
+ReadSnapshot::~ReadSnapshot() {
+  if (txn_) mdb_txn_abort(txn_);
+}
+
+Result<std::optional<std::span<const std::uint8_t>>> ReadSnapshot::Get(
+    Db db, std::span<const std::uint8_t> key) const {
+  MDB_val k = ToVal(key), v{};
+  const int rc = mdb_get(txn_, store_->dbi_[static_cast<int>(db)], &k, &v);
+  if (rc == MDB_NOTFOUND) return std::optional<std::span<const std::uint8_t>>();
+  if (rc != 0) return LmdbError(rc, std::string("read from ") + kDbNames[static_cast<int>(db)]);
+  return std::optional<std::span<const std::uint8_t>>(FromVal(v));
+}
+
+Result<std::optional<std::span<const std::uint8_t>>> ReadSnapshot::Get(Db db, std::string_view key) const {
+  return Get(db, Bytes(key));
+}
+
+Status ReadSnapshot::ForEach(Db db, std::span<const std::uint8_t> prefix, const Visitor& visit) const {
+  MDB_cursor* cursor = nullptr;
+  int rc = mdb_cursor_open(txn_, store_->dbi_[static_cast<int>(db)], &cursor);
+  if (rc != 0) return LmdbError(rc, "open cursor");
+  MDB_val k = ToVal(prefix), v{};
+  rc = mdb_cursor_get(cursor, &k, &v, prefix.empty() ? MDB_FIRST : MDB_SET_RANGE);
+  Status status;
+  while (rc == 0) {
+    const auto key = FromVal(k);
+    if (key.size() < prefix.size() || !std::equal(prefix.begin(), prefix.end(), key.begin())) break;
+    status = visit(key, FromVal(v));
+    if (!status.ok()) break;
+    rc = mdb_cursor_get(cursor, &k, &v, MDB_NEXT);
+  }
+  mdb_cursor_close(cursor);
+  if (!status.ok()) return status;
+  if (rc != 0 && rc != MDB_NOTFOUND) return LmdbError(rc, "iterate");
+  return Status::Ok();
+}
+
+std::uint64_t ReadSnapshot::txn_id() const { return mdb_txn_id(txn_); }
+
+// ---------------------------------------------------------------- TileStore
+
+Result<std::unique_ptr<TileStore>> TileStore::Open(const std::string& directory,
+                                                   const StoreOptions& options) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const bool exists = fs::exists(fs::path(directory) / "data.mdb", ec);
+  if (!exists) {
+    if (!options.create || options.read_only)
+      return Status::NotFound(directory + ": no archive here (data.mdb missing)");
+    fs::create_directories(directory, ec);
+    if (ec) return Status::IoError(directory + ": cannot create directory: " + ec.message());
+  }
+  std::unique_ptr<TileStore> store(new TileStore());
+  store->directory_ = directory;
+  store->read_only_ = options.read_only;
+  int rc = mdb_env_create(&store->env_);
+  if (rc != 0) return LmdbError(rc, directory);
+  mdb_env_set_maxdbs(store->env_, kDbCount + 1);
+  mdb_env_set_maxreaders(store->env_, kMaxReaders);
+  // An existing map may be larger than the configured start: keep the larger (LMDB adopts the
+  // file's recorded size when ours is smaller).
+  mdb_env_set_mapsize(store->env_, options.initial_map_bytes);
+  const unsigned flags = MDB_NOTLS | (options.read_only ? MDB_RDONLY : 0u);
+  rc = mdb_env_open(store->env_, directory.c_str(), flags, 0644);
+  if (rc != 0) return LmdbError(rc, directory + ": cannot open archive");
+  int dead = 0;
+  mdb_reader_check(store->env_, &dead);
+  store->stale_readers_cleared_ = dead;
+
+  MDB_txn* txn = nullptr;
+  rc = mdb_txn_begin(store->env_, nullptr, options.read_only ? MDB_RDONLY : 0, &txn);
+  if (rc == MDB_MAP_RESIZED) {
+    mdb_env_set_mapsize(store->env_, 0);
+    rc = mdb_txn_begin(store->env_, nullptr, options.read_only ? MDB_RDONLY : 0, &txn);
+  }
+  if (rc != 0) return LmdbError(rc, directory + ": cannot begin transaction");
+  for (int i = 0; i < kDbCount; ++i) {
+    rc = mdb_dbi_open(txn, kDbNames[i], options.read_only ? 0 : MDB_CREATE, &store->dbi_[i]);
+    if (rc != 0) {
+      mdb_txn_abort(txn);
+      if (rc == MDB_NOTFOUND)
+        return Status::Corruption(directory + ": not an asbuilt archive (database '" +
+                                  kDbNames[i] + "' missing)");
+      return LmdbError(rc, directory + ": open database " + kDbNames[i]);
+    }
+  }
+  rc = mdb_txn_commit(txn);
+  if (rc != 0) return LmdbError(rc, directory + ": open databases");
+  return store;
+}
+
+TileStore::~TileStore() {
+  if (env_) mdb_env_close(env_);
+}
+
+std::uint64_t TileStore::map_bytes() const {
+  MDB_envinfo info{};
+  mdb_env_info(env_, &info);
+  return info.me_mapsize;
+}
+
+std::uint64_t TileStore::disk_bytes() const {
+  struct stat st {};
+  if (::stat((directory_ + "/data.mdb").c_str(), &st) != 0) return 0;
+  return static_cast<std::uint64_t>(st.st_blocks) * 512;
+}
+
+Status TileStore::AdoptResizedMap() {
+  std::unique_lock exclusive(gate_);
+  const int rc = mdb_env_set_mapsize(env_, 0);
+  if (rc != 0) return LmdbError(rc, directory_ + ": adopt resized map");
+  return Status::Ok();
+}
+
+Status TileStore::Grow(std::uint64_t at_least_extra) {
+  std::unique_lock exclusive(gate_);  // no transaction of this process is open past this line
+  const std::uint64_t current = map_bytes();
+  const std::uint64_t target = std::max(current * 2, current + 2 * at_least_extra + (1u << 20));
+  const int rc = mdb_env_set_mapsize(env_, target);
+  if (rc != 0) return LmdbError(rc, directory_ + ": grow map to " + std::to_string(target));
+  map_growths_.fetch_add(1);
+  return Status::Ok();
+}
+
+Result<ReadSnapshot> TileStore::Snapshot() const {
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    std::shared_lock gate(gate_);
+    MDB_txn* txn = nullptr;
+    const int rc = mdb_txn_begin(env_, nullptr, MDB_RDONLY, &txn);
+    if (rc == 0) return ReadSnapshot(this, txn, std::move(gate));
+    if (rc != MDB_MAP_RESIZED) return LmdbError(rc, directory_ + ": begin read");
+    gate.unlock();
+    // Another process grew the map; adopt its size and retry.
+    ASBUILT_RETURN_IF_ERROR(const_cast<TileStore*>(this)->AdoptResizedMap());
+  }
+  return Status::IoError(directory_ + ": map keeps being resized by another process");
+}
+
+Result<std::uint64_t> TileStore::Apply(const WriteBatch& batch) {
+  const WriteBatch* one[] = {&batch};
+  return Apply(one);
+}
+
+Result<std::uint64_t> TileStore::Apply(std::span<const WriteBatch* const> batches) {
+  if (read_only_) return Status::InvalidArgument(directory_ + ": archive is open read-only");
+  std::lock_guard writer(write_mutex_);
+  std::uint64_t batch_bytes = 0;
+  for (const WriteBatch* batch : batches) batch_bytes += batch->bytes();
+
+  for (int attempt = 0; attempt < 64; ++attempt) {
+    std::shared_lock gate(gate_);
+    MDB_txn* txn = nullptr;
+    int rc = mdb_txn_begin(env_, nullptr, 0, &txn);
+    if (rc == MDB_MAP_RESIZED) {
+      gate.unlock();
+      ASBUILT_RETURN_IF_ERROR(AdoptResizedMap());
+      continue;
+    }
+    if (rc != 0) return LmdbError(rc, directory_ + ": begin write");
+    for (const WriteBatch* batch : batches) {
+      for (const WriteBatch::Op& op : batch->ops_) {
+        MDB_val k = ToVal(op.key);
+        const unsigned dbi = dbi_[static_cast<int>(op.db)];
+        if (op.erase) {
+          rc = mdb_del(txn, dbi, &k, nullptr);
+          if (rc == MDB_NOTFOUND) rc = 0;
+        } else {
+          MDB_val v = ToVal(op.value);
+          rc = mdb_put(txn, dbi, &k, &v, 0);
+        }
+        if (rc != 0) break;
+      }
+      if (rc != 0) break;
+    }
+    std::uint64_t txn_id = 0;
+    if (rc == 0) {
+      txn_id = mdb_txn_id(txn);
+      rc = mdb_txn_commit(txn);  // frees txn whatever the outcome
+    } else {
+      mdb_txn_abort(txn);
+    }
+    if (rc == 0) return txn_id;
+    gate.unlock();
+    if (rc != MDB_MAP_FULL) return LmdbError(rc, directory_ + ": commit");
+    // The whole transaction was discarded: grow with no transaction open and redo it.
+    ASBUILT_RETURN_IF_ERROR(Grow(batch_bytes));
+  }
+  return Status::IoError(directory_ + ": batch does not fit even after growing the map 64 times");
+}
+
+}  // namespace asbuilt

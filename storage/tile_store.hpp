@@ -1,0 +1,139 @@
+// TileStore: one archive = one LMDB environment in a directory, with the named databases
+// `meta` (format version, settings, scans, layer catalogue), `tiles` (TileKey → blob) and
+// `ledger` (ingest progress).
+//
+// Owns: opening/creating the environment (format version check, stale reader slots cleared),
+// read snapshots, and atomic application of write batches. The map grows by itself: a write that
+// hits MDB_MAP_FULL is aborted, the map is enlarged with no transaction of this process open, and
+// the write is redone, so each batch is applied exactly once. No MDB_WRITEMAP: a full disk is an
+// error (kIoError) from the commit, never a SIGBUS, and earlier commits stay intact.
+// Thread-safety: a TileStore may be shared by threads. Snapshot() may be called from any thread
+// and any number of processes; a ReadSnapshot is used by one thread at a time (MDB_NOTLS). Writes
+// (Apply) are serialised internally; TileWriter gives the single-writer-thread pipeline.
+// REQUIRES: a thread holding a ReadSnapshot does not wait for a write of its own process to
+// finish (a map growth waits for open snapshots to close).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <shared_mutex>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "storage/status.hpp"
+
+struct MDB_env;
+struct MDB_txn;
+
+namespace asbuilt {
+
+enum class Db : std::uint8_t { kMeta = 0, kTiles = 1, kLedger = 2 };
+inline constexpr int kDbCount = 3;
+
+struct StoreOptions {
+  bool create = false;     // create the directory and databases when missing
+  bool read_only = false;  // open with MDB_RDONLY (other processes may write meanwhile)
+  std::uint64_t initial_map_bytes = 1ull << 30;  // a new map; it grows on demand
+};
+
+// Writes applied together in one transaction, all or nothing.
+class WriteBatch {
+ public:
+  void Put(Db db, std::span<const std::uint8_t> key, std::vector<std::uint8_t> value);
+  void Put(Db db, std::string_view key, std::vector<std::uint8_t> value);
+  void Delete(Db db, std::span<const std::uint8_t> key);
+  void Delete(Db db, std::string_view key);
+  std::size_t bytes() const { return bytes_; }
+  std::size_t size() const { return ops_.size(); }
+  bool empty() const { return ops_.empty(); }
+
+ private:
+  friend class TileStore;
+  struct Op {
+    Db db;
+    bool erase;
+    std::vector<std::uint8_t> key;
+    std::vector<std::uint8_t> value;
+  };
+  std::vector<Op> ops_;
+  std::size_t bytes_ = 0;
+};
+
+class TileStore;
+
+// A consistent read view of the archive (one LMDB read transaction).
+class ReadSnapshot {
+ public:
+  ReadSnapshot(ReadSnapshot&&) noexcept;
+  ReadSnapshot& operator=(ReadSnapshot&&) noexcept;
+  ~ReadSnapshot();
+
+  // The value stored under `key`, or nullopt. The span is valid until the snapshot ends.
+  Result<std::optional<std::span<const std::uint8_t>>> Get(Db db, std::span<const std::uint8_t> key) const;
+  Result<std::optional<std::span<const std::uint8_t>>> Get(Db db, std::string_view key) const;
+
+  // Calls `visit` for each entry whose key starts with `prefix`, in key order; stops at the first
+  // non-ok Status `visit` returns and returns it.
+  using Visitor = std::function<Status(std::span<const std::uint8_t> key, std::span<const std::uint8_t> value)>;
+  Status ForEach(Db db, std::span<const std::uint8_t> prefix, const Visitor& visit) const;
+
+  std::uint64_t txn_id() const;
+
+ private:
+  friend class TileStore;
+  ReadSnapshot(const TileStore* store, MDB_txn* txn, std::shared_lock<std::shared_mutex> gate);
+  const TileStore* store_ = nullptr;
+  MDB_txn* txn_ = nullptr;
+  std::shared_lock<std::shared_mutex> gate_;
+};
+
+class TileStore {
+ public:
+  // Fails with kNotFound when the directory holds no archive and !create, kIoError when LMDB
+  // refuses (permissions, a file that is not LMDB).
+  static Result<std::unique_ptr<TileStore>> Open(const std::string& directory,
+                                                 const StoreOptions& options);
+  ~TileStore();
+  TileStore(const TileStore&) = delete;
+  TileStore& operator=(const TileStore&) = delete;
+
+  Result<ReadSnapshot> Snapshot() const;
+
+  // Applies the batches in one transaction (all or nothing), growing the map as needed.
+  // Returns the committed transaction id. kIoError on disk full / file size limit.
+  Result<std::uint64_t> Apply(std::span<const WriteBatch* const> batches);
+  Result<std::uint64_t> Apply(const WriteBatch& batch);
+
+  const std::string& directory() const { return directory_; }
+  bool read_only() const { return read_only_; }
+  std::uint64_t map_bytes() const;
+  std::uint64_t map_growths() const { return map_growths_.load(); }
+  // Reader slots of dead processes cleared when the store was opened.
+  int stale_readers_cleared() const { return stale_readers_cleared_; }
+  // Bytes of the data file on disk (allocated blocks).
+  std::uint64_t disk_bytes() const;
+
+ private:
+  friend class ReadSnapshot;
+  TileStore() = default;
+  Status Grow(std::uint64_t at_least_extra);
+  Status AdoptResizedMap();
+
+  std::string directory_;
+  bool read_only_ = false;
+  MDB_env* env_ = nullptr;
+  unsigned dbi_[kDbCount] = {};
+  int stale_readers_cleared_ = 0;
+  std::atomic<std::uint64_t> map_growths_{0};
+  // Shared by every open transaction of this process; exclusive while the map is resized,
+  // because LMDB requires that no transaction of the process is active then.
+  mutable std::shared_mutex gate_;
+  std::mutex write_mutex_;  // LMDB allows one write transaction at a time
+};
+
+}  // namespace asbuilt

@@ -1,0 +1,21 @@
+# One GoogleTest binary per library; tests that take more than a few seconds carry the `slow`
+# label, which the default test preset excludes.
+function(asbuilt_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main asbuilt_warnings)
+  target_compile_definitions(${name} PRIVATE
+    ASBUILT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ASBUILT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+# Helpers shared by the test binaries (scratch directories, child processes).
+add_library(asbuilt_test_support STATIC support/temp_dir.cpp support/run_command.cpp)
+target_link_libraries(asbuilt_test_support PUBLIC asbuilt_storage PRIVATE asbuilt_warnings)
+
+add_subdirectory(storage)
+add_subdirectory(index)
+add_subdirectory(engine)
+add_subdirectory(algorithms)
+add_subdirectory(tools)

@@ -1,0 +1,3 @@
+asbuilt_test(asbuilt_index_tests
+  SOURCES tile_grid_test.cpp
+  LIBS asbuilt_index)

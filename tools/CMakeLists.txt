@@ -1,0 +1,12 @@
+# tools: the asbuilt CLI (build/<preset>/bin/asbuilt).
+add_executable(asbuilt
+  cli/main.cpp
+  cli/exit_codes.cpp
+  cli/common_options.cpp
+  cli/command.cpp
+  cli/cmd_info.cpp
+  cli/cmd_verify.cpp
+)
+target_link_libraries(asbuilt PRIVATE asbuilt_algorithms CLI11::CLI11 nlohmann_json::nlohmann_json
+                                      asbuilt_warnings)
+target_compile_definitions(asbuilt PRIVATE ASBUILT_VERSION="${PROJECT_VERSION}")

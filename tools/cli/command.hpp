@@ -1,0 +1,31 @@
+// The shape of one asbuilt CLI command.
+//
+// Owns: the contract between main.cpp's explicit command table and each command's file. A
+// command's Add* function declares its subcommand and options on the app and, when the user
+// picks it, stores the action to run in `Invocation::run`. No static self-registration: the table
+// in main.cpp is the list of commands.
+// Thread-safety: main thread only.
+#pragma once
+
+#include <functional>
+
+#include "storage/status.hpp"
+#include "tools/cli/common_options.hpp"
+
+namespace CLI {
+class App;
+}
+
+namespace asbuilt::cli {
+
+struct Invocation {
+  CommonOptions common;
+  std::function<Status()> run;  // set by the chosen command's parse callback
+};
+
+// Creates a subcommand `name` on `app`, with the common options attached, whose parse callback
+// installs `action` as the invocation's run function.
+CLI::App* AddCommand(CLI::App& app, Invocation& invocation, const char* name, const char* summary,
+                     std::function<Status()> action);
+
+}  // namespace asbuilt::cli

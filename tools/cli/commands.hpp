@@ -1,0 +1,12 @@
+// Declarations of every command's Add* function; main.cpp's table lists them in --help order.
+// Each is defined in its own cmd_<name>.cpp. Thread-safety: main thread only.
+#pragma once
+
+#include "tools/cli/command.hpp"
+
+namespace asbuilt::cli {
+
+void AddInfoCommand(CLI::App& app, Invocation& invocation);
+void AddVerifyCommand(CLI::App& app, Invocation& invocation);
+
+}  // namespace asbuilt::cli
