@@ -22,7 +22,9 @@ double TukeyWeight(double r, double c) {
   return u * u;
 }
 
-double TukeyPsi(double r, double c) { return r * TukeyWeight(r, c); }
+double TukeyPsi(double r, double c) {
+  return r * TukeyWeight(r, c);
+}
 
 double LorentzianWeight(double r, double sigma) {
   assert(sigma > 0);
@@ -31,9 +33,12 @@ double LorentzianWeight(double r, double sigma) {
 
 double RobustWeight(RobustEstimator estimator, double r, double scale) {
   switch (estimator) {
-    case RobustEstimator::kTukey: return TukeyWeight(r, kTukeyEfficiencyConstant * scale);
-    case RobustEstimator::kLorentzian: return LorentzianWeight(r, scale);
-    case RobustEstimator::kLeastSquares: return 1.0;
+    case RobustEstimator::kTukey:
+      return TukeyWeight(r, kTukeyEfficiencyConstant * scale);
+    case RobustEstimator::kLorentzian:
+      return LorentzianWeight(r, scale);
+    case RobustEstimator::kLeastSquares:
+      return 1.0;
   }
   return 1.0;
 }
@@ -43,7 +48,8 @@ double MadScale(std::span<double> residuals) {
   const auto middle = residuals.begin() + static_cast<std::ptrdiff_t>(residuals.size() / 2);
   std::nth_element(residuals.begin(), middle, residuals.end());
   const double median = *middle;
-  for (double& r : residuals) r = std::abs(r - median);
+  for (double& r : residuals)
+    r = std::abs(r - median);
   std::nth_element(residuals.begin(), middle, residuals.end());
   return 1.4826 * *middle;
 }

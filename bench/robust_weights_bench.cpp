@@ -13,7 +13,8 @@ std::vector<double> Residuals() {
   std::mt19937 rng(1);
   std::normal_distribution<double> noise(0.0, 1.0);
   std::vector<double> r(1 << 16);
-  for (double& value : r) value = noise(rng);
+  for (double& value : r)
+    value = noise(rng);
   return r;
 }
 
@@ -21,7 +22,8 @@ void BM_Weight(benchmark::State& state, asbuilt::RobustEstimator estimator) {
   const std::vector<double> residuals = Residuals();
   for (auto _ : state) {
     double sum = 0;
-    for (double r : residuals) sum += asbuilt::RobustWeight(estimator, r, 1.0);
+    for (double r : residuals)
+      sum += asbuilt::RobustWeight(estimator, r, 1.0);
     benchmark::DoNotOptimize(sum);
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(residuals.size()));

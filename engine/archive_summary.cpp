@@ -13,7 +13,8 @@ Result<ArchiveSummary> SummarizeArchive(const TileStore& store) {
   ASBUILT_ASSIGN_OR_RETURN(summary.settings, ReadSettings(snapshot));
   ASBUILT_ASSIGN_OR_RETURN(summary.scans, ReadScans(snapshot));
   ASBUILT_ASSIGN_OR_RETURN(summary.layers, ReadLayers(snapshot));
-  for (const ScanInfo& scan : summary.scans) summary.points += scan.stats.points;
+  for (const ScanInfo& scan : summary.scans)
+    summary.points += scan.stats.points;
 
   std::map<std::pair<std::uint32_t, std::uint16_t>, LayerUsage> usage;
   ASBUILT_RETURN_IF_ERROR(snapshot.ForEach(Db::kTiles, {}, [&](auto key_bytes, auto value) {

@@ -27,10 +27,12 @@ struct ArchiveSummary {
   std::vector<LayerUsage> usage;  // sorted by (scan, layer)
   std::uint64_t points = 0;       // sum over scans
   std::uint64_t tile_bytes = 0, tile_raw_bytes = 0;
-  std::uint64_t disk_bytes = 0;   // data file, allocated
+  std::uint64_t disk_bytes = 0;  // data file, allocated
   std::uint64_t point_layer_bytes = 0;
 
-  double bytes_per_point() const { return points ? static_cast<double>(point_layer_bytes) / points : 0.0; }
+  double bytes_per_point() const {
+    return points ? static_cast<double>(point_layer_bytes) / points : 0.0;
+  }
   double compression_ratio() const {
     return tile_bytes ? static_cast<double>(tile_raw_bytes) / tile_bytes : 0.0;
   }

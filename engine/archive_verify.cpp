@@ -34,7 +34,8 @@ Result<VerifyReport> VerifyArchive(const TileStore& store, ProgressReporter* pro
     for (const ScanInfo& scan : *scans) {
       auto grid = TileGrid::Create(scan.columns, scan.rows, scan.tile_size, scan.azimuth_wraps);
       if (!grid.ok())
-        report.meta_problems.push_back("scan " + std::to_string(scan.id) + ": " + grid.status().message());
+        report.meta_problems.push_back("scan " + std::to_string(scan.id) + ": " +
+                                       grid.status().message());
       else
         grids.emplace(scan.id, *grid);
     }
@@ -43,7 +44,8 @@ Result<VerifyReport> VerifyArchive(const TileStore& store, ProgressReporter* pro
   if (auto catalogue = ReadLayers(snapshot); !catalogue.ok())
     report.meta_problems.push_back(catalogue.status().message());
   else
-    for (const LayerInfo& layer : *catalogue) layers[layer.id] = layer.kind;
+    for (const LayerInfo& layer : *catalogue)
+      layers[layer.id] = layer.kind;
 
   std::vector<std::uint8_t> scratch;
   ASBUILT_RETURN_IF_ERROR(snapshot.ForEach(Db::kTiles, {}, [&](auto key_bytes, auto value) {
@@ -54,7 +56,9 @@ Result<VerifyReport> VerifyArchive(const TileStore& store, ProgressReporter* pro
       report.tile_problems.push_back({TileKey{}, "undecodable key: " + key.status().message()});
       return Status::Ok();
     }
-    auto problem = [&](std::string text) { report.tile_problems.push_back({*key, std::move(text)}); };
+    auto problem = [&](std::string text) {
+      report.tile_problems.push_back({*key, std::move(text)});
+    };
     const auto grid = grids.find(key->scan);
     const auto layer = layers.find(key->layer);
     // Tiles of a scan whose meta is not committed yet (an ingest in progress) are not damage:

@@ -17,7 +17,8 @@ Result<TileGrid> TileGrid::Create(std::uint32_t columns, std::uint32_t rows,
   const std::uint64_t tile_cols = (std::uint64_t{columns} + tile_size - 1) / tile_size;
   const std::uint64_t tile_rows = (std::uint64_t{rows} + tile_size - 1) / tile_size;
   if (tile_cols > 65535 || tile_rows > 65535)
-    return Status::InvalidArgument("grid needs more than 65535 tiles along an axis; use a larger tile");
+    return Status::InvalidArgument(
+        "grid needs more than 65535 tiles along an axis; use a larger tile");
   TileGrid grid;
   grid.columns_ = columns;
   grid.rows_ = rows;

@@ -15,7 +15,8 @@ constexpr int kMetaZstdLevel = 3;
 
 std::string BigEndianKey(std::string_view prefix, std::uint64_t id, int bytes) {
   std::string key(prefix);
-  for (int i = bytes - 1; i >= 0; --i) key += static_cast<char>((id >> (8 * i)) & 0xff);
+  for (int i = bytes - 1; i >= 0; --i)
+    key += static_cast<char>((id >> (8 * i)) & 0xff);
   return key;
 }
 
@@ -35,47 +36,54 @@ Status ReadMessage(std::span<const std::uint8_t> blob, const std::string& what, 
 }
 
 void FillBox(::capnp::List<double>::Builder list, const std::array<double, 6>& box) {
-  for (unsigned i = 0; i < 6; ++i) list.set(i, box[i]);
+  for (unsigned i = 0; i < 6; ++i)
+    list.set(i, box[i]);
 }
 
 Status ReadBox(::capnp::List<double>::Reader list, std::array<double, 6>& box, bool& present) {
   if (list.size() == 0) return Status::Ok();
-  if (list.size() != 6) return Status::Corruption("bounding box has " + std::to_string(list.size()) + " values");
-  for (unsigned i = 0; i < 6; ++i) box[i] = list[i];
+  if (list.size() != 6)
+    return Status::Corruption("bounding box has " + std::to_string(list.size()) + " values");
+  for (unsigned i = 0; i < 6; ++i)
+    box[i] = list[i];
   present = true;
   return Status::Ok();
 }
 
 Result<ScanInfo> DecodeScan(std::span<const std::uint8_t> blob, const std::string& what) {
   ScanInfo scan;
-  ASBUILT_RETURN_IF_ERROR(ReadMessage<schema::ScanInfo>(blob, what, [&](schema::ScanInfo::Reader r) {
-    scan.id = r.getId();
-    scan.name = r.getName().cStr();
-    scan.source = r.getSource().cStr();
-    scan.columns = r.getColumns();
-    scan.rows = r.getRows();
-    scan.tile_size = r.getTileSize();
-    scan.azimuth_wraps = r.getAzimuthWraps();
-    scan.structured = r.getStructured();
-    scan.has_colour = r.getHasColour();
-    const auto pose = r.getPose();
-    if (pose.size() != 16) return Status::Corruption(what + ": pose has " + std::to_string(pose.size()) + " values");
-    for (unsigned i = 0; i < 16; ++i) scan.pose[i] = pose[i];
-    scan.azimuth_start = r.getAzimuthStart();
-    scan.azimuth_step = r.getAzimuthStep();
-    scan.zenith_start = r.getZenithStart();
-    scan.zenith_step = r.getZenithStep();
-    const auto stats = r.getStats();
-    scan.stats.points = stats.getPoints();
-    scan.stats.no_return = stats.getNoReturn();
-    scan.stats.collisions = stats.getCollisions();
-    bool world = false;
-    ASBUILT_RETURN_IF_ERROR(ReadBox(stats.getBboxScanner(), scan.stats.bbox_scanner, scan.stats.has_bbox));
-    ASBUILT_RETURN_IF_ERROR(ReadBox(stats.getBboxWorld(), scan.stats.bbox_world, world));
-    scan.stats.intensity_min = stats.getIntensityMin();
-    scan.stats.intensity_max = stats.getIntensityMax();
-    return Status::Ok();
-  }));
+  ASBUILT_RETURN_IF_ERROR(
+      ReadMessage<schema::ScanInfo>(blob, what, [&](schema::ScanInfo::Reader r) {
+        scan.id = r.getId();
+        scan.name = r.getName().cStr();
+        scan.source = r.getSource().cStr();
+        scan.columns = r.getColumns();
+        scan.rows = r.getRows();
+        scan.tile_size = r.getTileSize();
+        scan.azimuth_wraps = r.getAzimuthWraps();
+        scan.structured = r.getStructured();
+        scan.has_colour = r.getHasColour();
+        const auto pose = r.getPose();
+        if (pose.size() != 16)
+          return Status::Corruption(what + ": pose has " + std::to_string(pose.size()) + " values");
+        for (unsigned i = 0; i < 16; ++i)
+          scan.pose[i] = pose[i];
+        scan.azimuth_start = r.getAzimuthStart();
+        scan.azimuth_step = r.getAzimuthStep();
+        scan.zenith_start = r.getZenithStart();
+        scan.zenith_step = r.getZenithStep();
+        const auto stats = r.getStats();
+        scan.stats.points = stats.getPoints();
+        scan.stats.no_return = stats.getNoReturn();
+        scan.stats.collisions = stats.getCollisions();
+        bool world = false;
+        ASBUILT_RETURN_IF_ERROR(
+            ReadBox(stats.getBboxScanner(), scan.stats.bbox_scanner, scan.stats.has_bbox));
+        ASBUILT_RETURN_IF_ERROR(ReadBox(stats.getBboxWorld(), scan.stats.bbox_world, world));
+        scan.stats.intensity_min = stats.getIntensityMin();
+        scan.stats.intensity_max = stats.getIntensityMax();
+        return Status::Ok();
+      }));
   return scan;
 }
 
@@ -83,18 +91,24 @@ Result<ScanInfo> DecodeScan(std::span<const std::uint8_t> blob, const std::strin
 
 std::string_view LayerKindName(LayerKind kind) {
   switch (kind) {
-    case LayerKind::kPoints: return "points";
-    case LayerKind::kMesh: return "mesh";
-    case LayerKind::kValues: return "values";
+    case LayerKind::kPoints:
+      return "points";
+    case LayerKind::kMesh:
+      return "mesh";
+    case LayerKind::kValues:
+      return "values";
   }
   return "unknown";
 }
 
-std::string ScanMetaKey(std::uint32_t id) { return BigEndianKey(kScanPrefix, id, 4); }
+std::string ScanMetaKey(std::uint32_t id) {
+  return BigEndianKey(kScanPrefix, id, 4);
+}
 
 void PutSettings(WriteBatch& batch, const ArchiveSettings& settings) {
   std::vector<std::uint8_t> version(4);
-  for (int i = 0; i < 4; ++i) version[i] = static_cast<std::uint8_t>(settings.format_version >> (8 * (3 - i)));
+  for (int i = 0; i < 4; ++i)
+    version[i] = static_cast<std::uint8_t>(settings.format_version >> (8 * (3 - i)));
   batch.Put(Db::kMeta, kFormatVersionKey, std::move(version));
   ::capnp::MallocMessageBuilder message;
   auto root = message.initRoot<schema::ArchiveSettings>();
@@ -117,7 +131,8 @@ void PutScan(WriteBatch& batch, const ScanInfo& scan) {
   r.setStructured(scan.structured);
   r.setHasColour(scan.has_colour);
   auto pose = r.initPose(16);
-  for (unsigned i = 0; i < 16; ++i) pose.set(i, scan.pose[i]);
+  for (unsigned i = 0; i < 16; ++i)
+    pose.set(i, scan.pose[i]);
   r.setAzimuthStart(scan.azimuth_start);
   r.setAzimuthStep(scan.azimuth_step);
   r.setZenithStart(scan.zenith_start);
@@ -135,7 +150,9 @@ void PutScan(WriteBatch& batch, const ScanInfo& scan) {
   batch.Put(Db::kMeta, ScanMetaKey(scan.id), capnp_support::EncodeMessage(message, kMetaZstdLevel));
 }
 
-void DeleteScanRecord(WriteBatch& batch, std::uint32_t id) { batch.Delete(Db::kMeta, ScanMetaKey(id)); }
+void DeleteScanRecord(WriteBatch& batch, std::uint32_t id) {
+  batch.Delete(Db::kMeta, ScanMetaKey(id));
+}
 
 void PutLayer(WriteBatch& batch, const LayerInfo& layer) {
   ::capnp::MallocMessageBuilder message;
@@ -150,13 +167,15 @@ void PutLayer(WriteBatch& batch, const LayerInfo& layer) {
 Result<ArchiveSettings> ReadSettings(const ReadSnapshot& snapshot) {
   ASBUILT_ASSIGN_OR_RETURN(auto version_bytes, snapshot.Get(Db::kMeta, kFormatVersionKey));
   if (!version_bytes) return Status::Corruption("archive has no format version in meta");
-  if (version_bytes->size() != 4) return Status::Corruption("archive format version is not 4 bytes");
+  if (version_bytes->size() != 4)
+    return Status::Corruption("archive format version is not 4 bytes");
   std::uint32_t version = 0;
-  for (std::uint8_t b : *version_bytes) version = (version << 8) | b;
+  for (std::uint8_t b : *version_bytes)
+    version = (version << 8) | b;
   if (version > kFormatVersion)
     return Status::Unsupported("archive format version " + std::to_string(version) +
-                               " is newer than this asbuilt supports (" + std::to_string(kFormatVersion) +
-                               "); upgrade asbuilt to open it");
+                               " is newer than this asbuilt supports (" +
+                               std::to_string(kFormatVersion) + "); upgrade asbuilt to open it");
   ASBUILT_ASSIGN_OR_RETURN(auto blob, snapshot.Get(Db::kMeta, kSettingsKey));
   if (!blob) return Status::Corruption("archive has no settings in meta");
   ArchiveSettings settings;
@@ -164,7 +183,8 @@ Result<ArchiveSettings> ReadSettings(const ReadSnapshot& snapshot) {
     settings.format_version = r.getFormatVersion();
     settings.quantum = r.getQuantum();
     settings.created_by = r.getCreatedBy().cStr();
-    if (!(settings.quantum > 0)) return Status::Corruption("meta settings: quantum is not positive");
+    if (!(settings.quantum > 0))
+      return Status::Corruption("meta settings: quantum is not positive");
     return Status::Ok();
   }));
   settings.format_version = version;
@@ -173,15 +193,19 @@ Result<ArchiveSettings> ReadSettings(const ReadSnapshot& snapshot) {
 
 Result<std::vector<ScanInfo>> ReadScans(const ReadSnapshot& snapshot) {
   std::vector<ScanInfo> scans;
-  ASBUILT_RETURN_IF_ERROR(snapshot.ForEach(Db::kMeta, Bytes(kScanPrefix), [&](auto key, auto value) {
-    std::uint32_t id = 0;
-    for (std::size_t i = kScanPrefix.size(); i < key.size(); ++i) id = (id << 8) | key[i];
-    ASBUILT_ASSIGN_OR_RETURN(ScanInfo scan, DecodeScan(value, "meta scan " + std::to_string(id)));
-    if (scan.id != id || key.size() != kScanPrefix.size() + 4)
-      return Status::Corruption("meta scan " + std::to_string(id) + " holds scan " + std::to_string(scan.id));
-    scans.push_back(std::move(scan));
-    return Status::Ok();
-  }));
+  ASBUILT_RETURN_IF_ERROR(
+      snapshot.ForEach(Db::kMeta, Bytes(kScanPrefix), [&](auto key, auto value) {
+        std::uint32_t id = 0;
+        for (std::size_t i = kScanPrefix.size(); i < key.size(); ++i)
+          id = (id << 8) | key[i];
+        ASBUILT_ASSIGN_OR_RETURN(ScanInfo scan,
+                                 DecodeScan(value, "meta scan " + std::to_string(id)));
+        if (scan.id != id || key.size() != kScanPrefix.size() + 4)
+          return Status::Corruption("meta scan " + std::to_string(id) + " holds scan " +
+                                    std::to_string(scan.id));
+        scans.push_back(std::move(scan));
+        return Status::Ok();
+      }));
   return scans;
 }
 
@@ -208,7 +232,8 @@ Result<std::vector<LayerInfo>> ReadLayers(const ReadSnapshot& snapshot) {
   return layers;
 }
 
-Result<std::unique_ptr<TileStore>> OpenArchive(const std::string& directory, const StoreOptions& options,
+Result<std::unique_ptr<TileStore>> OpenArchive(const std::string& directory,
+                                               const StoreOptions& options,
                                                const ArchiveSettings& settings_for_new) {
   ASBUILT_ASSIGN_OR_RETURN(std::unique_ptr<TileStore> store, TileStore::Open(directory, options));
   {
@@ -233,13 +258,15 @@ Result<std::unique_ptr<TileStore>> OpenArchive(const std::string& directory, con
 Result<ScanInfo> FindScan(const std::vector<ScanInfo>& scans, const std::string& id_or_name) {
   std::uint32_t id = 0;
   const auto parsed = std::from_chars(id_or_name.data(), id_or_name.data() + id_or_name.size(), id);
-  const bool numeric = parsed.ec == std::errc() && parsed.ptr == id_or_name.data() + id_or_name.size();
+  const bool numeric =
+      parsed.ec == std::errc() && parsed.ptr == id_or_name.data() + id_or_name.size();
   for (const ScanInfo& scan : scans)
     if ((numeric && scan.id == id) || scan.name == id_or_name) return scan;
   std::string known;
-  for (const ScanInfo& scan : scans) known += (known.empty() ? "" : ", ") + std::to_string(scan.id) + " " + scan.name;
-  return Status::NotFound("no scan '" + id_or_name + "' in the archive (scans: " +
-                          (known.empty() ? "none" : known) + ")");
+  for (const ScanInfo& scan : scans)
+    known += (known.empty() ? "" : ", ") + std::to_string(scan.id) + " " + scan.name;
+  return Status::NotFound("no scan '" + id_or_name +
+                          "' in the archive (scans: " + (known.empty() ? "none" : known) + ")");
 }
 
 }  // namespace asbuilt

@@ -62,7 +62,8 @@ std::string_view LayerKindName(LayerKind kind);
 // Opens an archive: kNotFound when missing and !create; kUnsupported naming both versions when
 // the archive is newer than kFormatVersion; kCorruption when its settings do not decode. A new
 // archive gets `settings_for_new` and the `points` layer.
-Result<std::unique_ptr<TileStore>> OpenArchive(const std::string& directory, const StoreOptions& options,
+Result<std::unique_ptr<TileStore>> OpenArchive(const std::string& directory,
+                                               const StoreOptions& options,
                                                const ArchiveSettings& settings_for_new = {});
 
 Result<ArchiveSettings> ReadSettings(const ReadSnapshot& snapshot);

@@ -24,12 +24,14 @@ ZstdContexts& Contexts() {
 }
 
 void PutLe(std::uint8_t* at, std::uint64_t value, int bytes) {
-  for (int i = 0; i < bytes; ++i) at[i] = static_cast<std::uint8_t>(value >> (8 * i));
+  for (int i = 0; i < bytes; ++i)
+    at[i] = static_cast<std::uint8_t>(value >> (8 * i));
 }
 
 std::uint64_t GetLe(const std::uint8_t* at, int bytes) {
   std::uint64_t value = 0;
-  for (int i = bytes - 1; i >= 0; --i) value = (value << 8) | at[i];
+  for (int i = bytes - 1; i >= 0; --i)
+    value = (value << 8) | at[i];
   return value;
 }
 
@@ -81,7 +83,8 @@ Status DecodeBlob(std::span<const std::uint8_t> blob, std::vector<std::uint8_t>&
   const unsigned long long declared = ZSTD_getFrameContentSize(frame, frame_size);
   if (declared == ZSTD_CONTENTSIZE_UNKNOWN)
     return Status::Corruption("blob's Zstd frame does not declare its content size");
-  if (declared == ZSTD_CONTENTSIZE_ERROR) return Status::Corruption("blob's Zstd frame header is invalid");
+  if (declared == ZSTD_CONTENTSIZE_ERROR)
+    return Status::Corruption("blob's Zstd frame header is invalid");
   if (declared != raw_size)
     return Status::Corruption("blob's Zstd frame declares " + std::to_string(declared) +
                               " bytes but its header " + std::to_string(raw_size));
@@ -97,8 +100,9 @@ Status DecodeBlob(std::span<const std::uint8_t> blob, std::vector<std::uint8_t>&
   const std::size_t produced = ZSTD_decompressDCtx(dctx, out.data(), out.size(), frame, frame_size);
   if (ZSTD_isError(produced) || produced != raw_size) {
     out.clear();
-    return Status::Corruption(std::string("blob's Zstd frame does not decode: ") +
-                              (ZSTD_isError(produced) ? ZSTD_getErrorName(produced) : "short output"));
+    return Status::Corruption(
+        std::string("blob's Zstd frame does not decode: ") +
+        (ZSTD_isError(produced) ? ZSTD_getErrorName(produced) : "short output"));
   }
   if (XXH3_64bits(out.data(), out.size()) != checksum) {
     out.clear();

@@ -10,7 +10,8 @@ namespace asbuilt {
 Result<std::uint64_t> ParseByteSize(std::string_view text) {
   const std::string quoted = "'" + std::string(text) + "'";
   std::size_t pos = 0;
-  while (pos < text.size() && (std::isdigit(static_cast<unsigned char>(text[pos])) || text[pos] == '.'))
+  while (pos < text.size() &&
+         (std::isdigit(static_cast<unsigned char>(text[pos])) || text[pos] == '.'))
     ++pos;
   if (pos == 0) return Status::InvalidArgument("size " + quoted + " does not start with a number");
   double number = 0;
@@ -26,7 +27,8 @@ Result<std::uint64_t> ParseByteSize(std::string_view text) {
     const std::string_view suffix = std::string_view(unit).substr(1);
     const std::size_t exponent = std::string_view("KMGT").find(unit[0]);
     if (exponent == std::string_view::npos || !(suffix.empty() || suffix == "B" || suffix == "IB"))
-      return Status::InvalidArgument("size " + quoted + " has an unknown unit (use B, K, M, G or T)");
+      return Status::InvalidArgument("size " + quoted +
+                                     " has an unknown unit (use B, K, M, G or T)");
     scale = std::ldexp(1.0, 10 * static_cast<int>(exponent + 1));
   }
   const double bytes = std::round(number * scale);
@@ -47,7 +49,10 @@ std::string FormatByteSize(std::uint64_t bytes) {
   if (unit == 0)
     std::snprintf(buffer, sizeof buffer, "%llu B", static_cast<unsigned long long>(bytes));
   else
-    std::snprintf(buffer, sizeof buffer, value < 10 ? "%.2f %s" : value < 100 ? "%.1f %s" : "%.0f %s",
+    std::snprintf(buffer, sizeof buffer,
+                  value < 10    ? "%.2f %s"
+                  : value < 100 ? "%.1f %s"
+                                : "%.0f %s",
                   value, kUnits[unit]);
   return buffer;
 }

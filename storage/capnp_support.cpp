@@ -21,7 +21,8 @@ Status DecodeMessage(std::span<const std::uint8_t> blob, std::uint64_t max_raw_b
   try {
     // std::vector's buffer comes from operator new, aligned for any scalar, so for words too.
     const kj::ArrayPtr<const ::capnp::word> words(
-        reinterpret_cast<const ::capnp::word*>(out.raw.data()), out.raw.size() / sizeof(::capnp::word));
+        reinterpret_cast<const ::capnp::word*>(out.raw.data()),
+        out.raw.size() / sizeof(::capnp::word));
     out.reader = std::make_unique<::capnp::FlatArrayMessageReader>(words, options);
   } catch (const kj::Exception& e) {
     return Status::Corruption(std::string("malformed message: ") + e.getDescription().cStr());

@@ -28,7 +28,8 @@ void DeltaZigzag(std::span<std::uint8_t> bytes) {
     const U value = Load<U>(&bytes[i]);
     const U delta = static_cast<U>(value - previous);
     const S signed_delta = static_cast<S>(delta);
-    const U zigzag = static_cast<U>(static_cast<U>(delta << 1) ^ static_cast<U>(signed_delta >> (kBits - 1)));
+    const U zigzag =
+        static_cast<U>(static_cast<U>(delta << 1) ^ static_cast<U>(signed_delta >> (kBits - 1)));
     Store<U>(&bytes[i], zigzag);
     previous = value;
   }
@@ -47,27 +48,40 @@ void UndoDeltaZigzag(std::span<std::uint8_t> bytes) {
 
 void ForWidth(std::size_t width, std::span<std::uint8_t> bytes, bool undo) {
   switch (width) {
-    case 1: undo ? UndoDeltaZigzag<std::uint8_t>(bytes) : DeltaZigzag<std::uint8_t>(bytes); break;
-    case 2: undo ? UndoDeltaZigzag<std::uint16_t>(bytes) : DeltaZigzag<std::uint16_t>(bytes); break;
-    case 4: undo ? UndoDeltaZigzag<std::uint32_t>(bytes) : DeltaZigzag<std::uint32_t>(bytes); break;
-    case 8: undo ? UndoDeltaZigzag<std::uint64_t>(bytes) : DeltaZigzag<std::uint64_t>(bytes); break;
-    default: assert(false && "width checked by the caller");
+    case 1:
+      undo ? UndoDeltaZigzag<std::uint8_t>(bytes) : DeltaZigzag<std::uint8_t>(bytes);
+      break;
+    case 2:
+      undo ? UndoDeltaZigzag<std::uint16_t>(bytes) : DeltaZigzag<std::uint16_t>(bytes);
+      break;
+    case 4:
+      undo ? UndoDeltaZigzag<std::uint32_t>(bytes) : DeltaZigzag<std::uint32_t>(bytes);
+      break;
+    case 8:
+      undo ? UndoDeltaZigzag<std::uint64_t>(bytes) : DeltaZigzag<std::uint64_t>(bytes);
+      break;
+    default:
+      assert(false && "width checked by the caller");
   }
 }
 
 void Shuffle(std::span<const std::uint8_t> in, std::size_t width, std::uint8_t* out) {
   const std::size_t count = in.size() / width;
   for (std::size_t plane = 0; plane < width; ++plane)
-    for (std::size_t i = 0; i < count; ++i) out[plane * count + i] = in[i * width + plane];
+    for (std::size_t i = 0; i < count; ++i)
+      out[plane * count + i] = in[i * width + plane];
 }
 
 void Unshuffle(std::span<const std::uint8_t> in, std::size_t width, std::uint8_t* out) {
   const std::size_t count = in.size() / width;
   for (std::size_t plane = 0; plane < width; ++plane)
-    for (std::size_t i = 0; i < count; ++i) out[i * width + plane] = in[plane * count + i];
+    for (std::size_t i = 0; i < count; ++i)
+      out[i * width + plane] = in[plane * count + i];
 }
 
-bool ValidWidth(std::size_t width) { return width == 1 || width == 2 || width == 4 || width == 8; }
+bool ValidWidth(std::size_t width) {
+  return width == 1 || width == 2 || width == 4 || width == 8;
+}
 
 }  // namespace
 
@@ -79,7 +93,9 @@ std::vector<std::uint8_t> EncodeColumn(std::span<const std::uint8_t> elements, s
     case ColumnCoding::kRaw:
       if (!elements.empty()) std::memcpy(out.data(), elements.data(), elements.size());
       break;
-    case ColumnCoding::kShuffle: Shuffle(elements, width, out.data()); break;
+    case ColumnCoding::kShuffle:
+      Shuffle(elements, width, out.data());
+      break;
     case ColumnCoding::kDeltaZigzagShuffle: {
       std::vector<std::uint8_t> deltas(elements.begin(), elements.end());
       ForWidth(width, deltas, /*undo=*/false);
@@ -102,13 +118,16 @@ Status DecodeColumn(std::span<const std::uint8_t> coded, std::size_t width, std:
     case ColumnCoding::kRaw:
       if (!coded.empty()) std::memcpy(elements.data(), coded.data(), coded.size());
       return Status::Ok();
-    case ColumnCoding::kShuffle: Unshuffle(coded, width, elements.data()); return Status::Ok();
+    case ColumnCoding::kShuffle:
+      Unshuffle(coded, width, elements.data());
+      return Status::Ok();
     case ColumnCoding::kDeltaZigzagShuffle:
       Unshuffle(coded, width, elements.data());
       ForWidth(width, elements, /*undo=*/true);
       return Status::Ok();
   }
-  return Status::Corruption("column coding " + std::to_string(static_cast<int>(coding)) + " is unknown");
+  return Status::Corruption("column coding " + std::to_string(static_cast<int>(coding)) +
+                            " is unknown");
 }
 
 }  // namespace asbuilt

@@ -10,8 +10,9 @@ using capnp_support::GetColumn;
 using capnp_support::SetColumn;
 
 std::size_t PointTile::MemoryBytes() const {
-  return sizeof(PointTile) + cells.capacity() * 4 + (x.capacity() + y.capacity() + z.capacity()) * 4 +
-         intensity.capacity() * 2 + flags.capacity() + rgb.capacity() + range.capacity() * 4;
+  return sizeof(PointTile) + cells.capacity() * 4 +
+         (x.capacity() + y.capacity() + z.capacity()) * 4 + intensity.capacity() * 2 +
+         flags.capacity() + rgb.capacity() + range.capacity() * 4;
 }
 
 Status PointTile::Validate() const {
@@ -30,7 +31,8 @@ Status PointTile::Validate() const {
                                      " is outside its " + std::to_string(header.width) + " x " +
                                      std::to_string(header.height) + " cells");
     if (i > 0 && cells[i] <= cells[i - 1])
-      return Status::InvalidArgument("point tile cells do not ascend at point " + std::to_string(i));
+      return Status::InvalidArgument("point tile cells do not ascend at point " +
+                                     std::to_string(i));
   }
   return Status::Ok();
 }
@@ -73,7 +75,8 @@ Result<PointTile> DecodePointTile(std::span<const std::uint8_t> blob, std::uint6
     // (deep nesting, pointers out of range) fails here in bounded time.
     (void)root.totalSize();
     const auto header = root.getHeader();
-    tile.header.key = {header.getScan(), header.getLayer(), header.getTileRow(), header.getTileCol()};
+    tile.header.key = {header.getScan(), header.getLayer(), header.getTileRow(),
+                       header.getTileCol()};
     tile.header.width = header.getWidth();
     tile.header.height = header.getHeight();
     tile.quantum = root.getQuantum();
@@ -98,8 +101,7 @@ Result<PointTile> DecodePointTile(std::span<const std::uint8_t> blob, std::uint6
   } catch (const kj::Exception& e) {
     return Status::Corruption(std::string("malformed point tile: ") + e.getDescription().cStr());
   }
-  if (Status valid = tile.Validate(); !valid.ok())
-    return Status::Corruption(valid.message());
+  if (Status valid = tile.Validate(); !valid.ok()) return Status::Corruption(valid.message());
   return tile;
 }
 

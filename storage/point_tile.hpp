@@ -29,7 +29,7 @@ enum PointFlag : std::uint8_t {
 
 struct TileHeader {
   TileKey key;
-  std::uint16_t width = 0;   // cells covered by the tile
+  std::uint16_t width = 0;  // cells covered by the tile
   std::uint16_t height = 0;
 };
 
@@ -41,8 +41,8 @@ struct PointTile {
   std::vector<std::int32_t> x, y, z;     // quanta relative to origin
   std::vector<std::uint16_t> intensity;  // 0..65535 ↔ 0..1
   std::vector<std::uint8_t> flags;
-  std::vector<std::uint8_t> rgb;         // empty, or 3 per point
-  std::vector<float> range;              // empty (range = |xyz|), or 1 per point
+  std::vector<std::uint8_t> rgb;  // empty, or 3 per point
+  std::vector<float> range;       // empty (range = |xyz|), or 1 per point
 
   std::size_t size() const { return cells.size(); }
   // Scanner-frame coordinate of point i in metres.

@@ -21,7 +21,8 @@ Result<TileKey> DecodeTileKey(std::span<const std::uint8_t> bytes) {
                               std::to_string(kTileKeySize));
   auto get = [&bytes](std::size_t at, int count) {
     std::uint32_t value = 0;
-    for (int i = 0; i < count; ++i) value = (value << 8) | bytes[at + i];
+    for (int i = 0; i < count; ++i)
+      value = (value << 8) | bytes[at + i];
     return value;
   };
   TileKey key;

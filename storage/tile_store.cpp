@@ -48,7 +48,9 @@ void WriteBatch::Delete(Db db, std::span<const std::uint8_t> key) {
   bytes_ += key.size() + 16;
   ops_.push_back({db, true, {key.begin(), key.end()}, {}});
 }
-void WriteBatch::Delete(Db db, std::string_view key) { Delete(db, Bytes(key)); }
+void WriteBatch::Delete(Db db, std::string_view key) {
+  Delete(db, Bytes(key));
+}
 
 // ---------------------------------------------------------------- ReadSnapshot
 
@@ -57,7 +59,9 @@ ReadSnapshot::ReadSnapshot(const TileStore* store, MDB_txn* txn,
     : store_(store), txn_(txn), gate_(std::move(gate)) {}
 
 ReadSnapshot::ReadSnapshot(ReadSnapshot&& other) noexcept
-    : store_(other.store_), txn_(std::exchange(other.txn_, nullptr)), gate_(std::move(other.gate_)) {}
+    : store_(other.store_),
+      txn_(std::exchange(other.txn_, nullptr)),
+      gate_(std::move(other.gate_)) {}
 
 ReadSnapshot& ReadSnapshot::operator=(ReadSnapshot&& other) noexcept {
   if (this != &other) {
@@ -82,11 +86,13 @@ Result<std::optional<std::span<const std::uint8_t>>> ReadSnapshot::Get(
   return std::optional<std::span<const std::uint8_t>>(FromVal(v));
 }
 
-Result<std::optional<std::span<const std::uint8_t>>> ReadSnapshot::Get(Db db, std::string_view key) const {
+Result<std::optional<std::span<const std::uint8_t>>> ReadSnapshot::Get(Db db,
+                                                                       std::string_view key) const {
   return Get(db, Bytes(key));
 }
 
-Status ReadSnapshot::ForEach(Db db, std::span<const std::uint8_t> prefix, const Visitor& visit) const {
+Status ReadSnapshot::ForEach(Db db, std::span<const std::uint8_t> prefix,
+                             const Visitor& visit) const {
   MDB_cursor* cursor = nullptr;
   int rc = mdb_cursor_open(txn_, store_->dbi_[static_cast<int>(db)], &cursor);
   if (rc != 0) return LmdbError(rc, "open cursor");
@@ -106,7 +112,9 @@ Status ReadSnapshot::ForEach(Db db, std::span<const std::uint8_t> prefix, const 
   return Status::Ok();
 }
 
-std::uint64_t ReadSnapshot::txn_id() const { return mdb_txn_id(txn_); }
+std::uint64_t ReadSnapshot::txn_id() const {
+  return mdb_txn_id(txn_);
+}
 
 // ---------------------------------------------------------------- TileStore
 
@@ -150,8 +158,8 @@ Result<std::unique_ptr<TileStore>> TileStore::Open(const std::string& directory,
     if (rc != 0) {
       mdb_txn_abort(txn);
       if (rc == MDB_NOTFOUND)
-        return Status::Corruption(directory + ": not an asbuilt archive (database '" +
-                                  kDbNames[i] + "' missing)");
+        return Status::Corruption(directory + ": not an asbuilt archive (database '" + kDbNames[i] +
+                                  "' missing)");
       return LmdbError(rc, directory + ": open database " + kDbNames[i]);
     }
   }
@@ -216,7 +224,8 @@ Result<std::uint64_t> TileStore::Apply(std::span<const WriteBatch* const> batche
   if (read_only_) return Status::InvalidArgument(directory_ + ": archive is open read-only");
   std::lock_guard writer(write_mutex_);
   std::uint64_t batch_bytes = 0;
-  for (const WriteBatch* batch : batches) batch_bytes += batch->bytes();
+  for (const WriteBatch* batch : batches)
+    batch_bytes += batch->bytes();
 
   for (int attempt = 0; attempt < 64; ++attempt) {
     std::shared_lock gate(gate_);

@@ -74,12 +74,14 @@ class ReadSnapshot {
   ~ReadSnapshot();
 
   // The value stored under `key`, or nullopt. The span is valid until the snapshot ends.
-  Result<std::optional<std::span<const std::uint8_t>>> Get(Db db, std::span<const std::uint8_t> key) const;
+  Result<std::optional<std::span<const std::uint8_t>>> Get(Db db,
+                                                           std::span<const std::uint8_t> key) const;
   Result<std::optional<std::span<const std::uint8_t>>> Get(Db db, std::string_view key) const;
 
   // Calls `visit` for each entry whose key starts with `prefix`, in key order; stops at the first
   // non-ok Status `visit` returns and returns it.
-  using Visitor = std::function<Status(std::span<const std::uint8_t> key, std::span<const std::uint8_t> value)>;
+  using Visitor =
+      std::function<Status(std::span<const std::uint8_t> key, std::span<const std::uint8_t> value)>;
   Status ForEach(Db db, std::span<const std::uint8_t> prefix, const Visitor& visit) const;
 
   std::uint64_t txn_id() const;

@@ -21,7 +21,8 @@ Status TileWriter::Submit(WriteBatch batch, std::function<void()> on_commit) {
   std::unique_lock lock(mutex_);
   // A batch larger than the whole queue still goes in when the queue is empty.
   wake_submitters_.wait(lock, [&] {
-    return !failure_.ok() || queued_bytes_ == 0 || queued_bytes_ + batch.bytes() <= options_.queue_bytes;
+    return !failure_.ok() || queued_bytes_ == 0 ||
+           queued_bytes_ + batch.bytes() <= options_.queue_bytes;
   });
   if (!failure_.ok()) return failure_;
   queued_bytes_ += batch.bytes();
@@ -65,14 +66,15 @@ void TileWriter::Run() {
     std::uint64_t group_bytes = 0;
     const auto deadline = std::chrono::steady_clock::now() + options_.max_txn_delay;
     while (true) {
-      while (!queue_.empty() &&
-             (group.empty() || group_bytes + queue_.front().batch.bytes() <= options_.max_txn_bytes)) {
+      while (!queue_.empty() && (group.empty() || group_bytes + queue_.front().batch.bytes() <=
+                                                      options_.max_txn_bytes)) {
         group_bytes += queue_.front().batch.bytes();
         group.push_back(std::move(queue_.front()));
         queue_.pop_front();
       }
       // Commit now when the group is full, the next batch does not fit, or someone waits.
-      if (!queue_.empty() || group_bytes >= options_.max_txn_bytes || stopping_ || flush_waiters_ > 0)
+      if (!queue_.empty() || group_bytes >= options_.max_txn_bytes || stopping_ ||
+          flush_waiters_ > 0)
         break;
       if (wake_writer_.wait_until(lock, deadline) == std::cv_status::timeout) break;
     }
@@ -82,7 +84,8 @@ void TileWriter::Run() {
 
     std::vector<const WriteBatch*> batches;
     batches.reserve(group.size());
-    for (const Pending& pending : group) batches.push_back(&pending.batch);
+    for (const Pending& pending : group)
+      batches.push_back(&pending.batch);
     const Result<std::uint64_t> committed = store_.Apply(batches);
     if (committed.ok())
       for (Pending& pending : group)

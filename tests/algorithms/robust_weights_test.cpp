@@ -36,10 +36,12 @@ TEST(MadScale, RecoversSigmaDespiteOutliers) {
   std::mt19937 rng(4);
   std::normal_distribution<double> noise(0.0, 0.003);
   std::vector<double> residuals;
-  for (int i = 0; i < 20000; ++i) residuals.push_back(noise(rng));
+  for (int i = 0; i < 20000; ++i)
+    residuals.push_back(noise(rng));
   // 5 % gross outliers on both sides inflate the MAD by about 5 %; the plain standard deviation
   // would be ~0.2, seventy times too large.
-  for (int i = 0; i < 1000; ++i) residuals.push_back((i % 2 ? 1.0 : -1.0) * (0.5 + i * 1e-3));
+  for (int i = 0; i < 1000; ++i)
+    residuals.push_back((i % 2 ? 1.0 : -1.0) * (0.5 + i * 1e-3));
   EXPECT_NEAR(MadScale(residuals), 0.003, 0.0003);
 }
 

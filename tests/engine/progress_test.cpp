@@ -1,9 +1,9 @@
 #include "engine/progress.hpp"
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -15,7 +15,8 @@ std::string ReadAll(std::FILE* file) {
   std::rewind(file);
   std::string out;
   char buffer[4096];
-  while (std::size_t n = std::fread(buffer, 1, sizeof buffer, file)) out.append(buffer, n);
+  while (std::size_t n = std::fread(buffer, 1, sizeof buffer, file))
+    out.append(buffer, n);
   return out;
 }
 
@@ -61,7 +62,8 @@ TEST(ProgressReporter, AutoModeIsQuietWhenNotATerminal) {
 
 TEST(ProgressReporter, BarShowsPercentRateAndEta) {
   std::FILE* out = std::tmpfile();
-  ProgressReporter progress("smooth", 4, "tiles", ProgressMode::kBar, out, "", std::chrono::milliseconds(1));
+  ProgressReporter progress("smooth", 4, "tiles", ProgressMode::kBar, out, "",
+                            std::chrono::milliseconds(1));
   progress.Advance(1);
   std::this_thread::sleep_for(std::chrono::milliseconds(5));
   progress.Advance(1);
@@ -81,8 +83,12 @@ TEST(ProgressReporter, ConcurrentAdvancesAreAllCounted) {
   ProgressReporter progress("x", 0, "tiles", ProgressMode::kNone);
   std::vector<std::thread> threads;
   for (int t = 0; t < 4; ++t)
-    threads.emplace_back([&] { for (int i = 0; i < 10000; ++i) progress.Advance(1); });
-  for (auto& thread : threads) thread.join();
+    threads.emplace_back([&] {
+      for (int i = 0; i < 10000; ++i)
+        progress.Advance(1);
+    });
+  for (auto& thread : threads)
+    thread.join();
   EXPECT_EQ(progress.done(), 40000u);
 }
 

@@ -52,7 +52,8 @@ TEST(TileGrid, NeighbourCodesAreMutuallyInverse) {
 TEST(TileGrid, RejectsDegenerateGrids) {
   EXPECT_EQ(TileGrid::Create(0, 10, 16, false).status().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(TileGrid::Create(10, 10, 2, false).status().code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(TileGrid::Create(4'000'000, 10, 4, false).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(TileGrid::Create(4'000'000, 10, 4, false).status().code(),
+            StatusCode::kInvalidArgument);
 }
 
 }  // namespace

@@ -13,15 +13,18 @@ namespace {
 std::vector<std::uint8_t> SampleBytes(std::size_t n) {
   std::vector<std::uint8_t> bytes(n);
   std::mt19937 rng(3);
-  for (std::size_t i = 0; i < n; ++i) bytes[i] = static_cast<std::uint8_t>(i % 17 + (rng() % 3));
+  for (std::size_t i = 0; i < n; ++i)
+    bytes[i] = static_cast<std::uint8_t>(i % 17 + (rng() % 3));
   return bytes;
 }
 
 // A blob header followed by an arbitrary frame, with the header's raw size and checksum set.
-std::vector<std::uint8_t> WithHeader(const std::vector<std::uint8_t>& frame, std::uint64_t raw_size) {
+std::vector<std::uint8_t> WithHeader(const std::vector<std::uint8_t>& frame,
+                                     std::uint64_t raw_size) {
   std::vector<std::uint8_t> blob = EncodeBlob({}, 1);
   blob.resize(kBlobHeaderSize);
-  for (int i = 0; i < 8; ++i) blob[8 + i] = static_cast<std::uint8_t>(raw_size >> (8 * i));
+  for (int i = 0; i < 8; ++i)
+    blob[8 + i] = static_cast<std::uint8_t>(raw_size >> (8 * i));
   blob.insert(blob.end(), frame.begin(), frame.end());
   return blob;
 }
@@ -79,7 +82,8 @@ TEST(BlobCodec, RejectsFrameDeclaringOneTebibyteWithoutAllocating) {
   const std::uint8_t magic[4] = {0x28, 0xB5, 0x2F, 0xFD};
   std::memcpy(frame.data(), magic, 4);
   frame[4] = 0xE0;  // FCS_Field_Size = 8 bytes, Single_Segment_flag = 1
-  for (int i = 0; i < 8; ++i) frame[5 + i] = static_cast<std::uint8_t>(tib >> (8 * i));
+  for (int i = 0; i < 8; ++i)
+    frame[5 + i] = static_cast<std::uint8_t>(tib >> (8 * i));
   frame.resize(13);
   frame.insert(frame.end(), {0x01, 0x00, 0x00});  // last raw block of 0 bytes
   const auto blob = WithHeader(frame, tib);

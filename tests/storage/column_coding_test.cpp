@@ -18,9 +18,11 @@ std::vector<std::uint8_t> AsBytes(const std::vector<T>& values) {
 TEST(ColumnCoding, EveryCodingRoundTripsEveryWidth) {
   std::mt19937_64 rng(1);
   for (std::size_t width : {1u, 2u, 4u, 8u}) {
-    for (ColumnCoding coding : {ColumnCoding::kRaw, ColumnCoding::kShuffle, ColumnCoding::kDeltaZigzagShuffle}) {
+    for (ColumnCoding coding :
+         {ColumnCoding::kRaw, ColumnCoding::kShuffle, ColumnCoding::kDeltaZigzagShuffle}) {
       std::vector<std::uint8_t> bytes(width * 1001);
-      for (auto& b : bytes) b = static_cast<std::uint8_t>(rng());
+      for (auto& b : bytes)
+        b = static_cast<std::uint8_t>(rng());
       const auto coded = EncodeColumn(bytes, width, coding);
       std::vector<std::uint8_t> decoded;
       ASSERT_TRUE(DecodeColumn(coded, width, 1001, coding, decoded).ok());
@@ -31,11 +33,13 @@ TEST(ColumnCoding, EveryCodingRoundTripsEveryWidth) {
 
 TEST(ColumnCoding, DeltaOfSmoothSignedValuesLeavesHighPlanesZero) {
   std::vector<std::int32_t> values;
-  for (int i = 0; i < 1000; ++i) values.push_back(-50000 + 3 * i + (i % 5) - 2);
+  for (int i = 0; i < 1000; ++i)
+    values.push_back(-50000 + 3 * i + (i % 5) - 2);
   const auto coded = EncodeColumn(AsBytes(values), 4, ColumnCoding::kDeltaZigzagShuffle);
   // Planes 2 and 3 (bytes 2000..3999) are zero except for the first delta.
   std::size_t nonzero_high = 0;
-  for (std::size_t i = 2001; i < 4000; ++i) nonzero_high += coded[i] != 0;
+  for (std::size_t i = 2001; i < 4000; ++i)
+    nonzero_high += coded[i] != 0;
   EXPECT_LE(nonzero_high, 2u);
 }
 
@@ -44,7 +48,8 @@ TEST(ColumnCoding, RejectsLengthMismatchAndBadWidth) {
   const std::vector<std::uint8_t> coded(10);
   EXPECT_EQ(DecodeColumn(coded, 4, 3, ColumnCoding::kRaw, out).code(), StatusCode::kCorruption);
   EXPECT_EQ(DecodeColumn(coded, 3, 3, ColumnCoding::kRaw, out).code(), StatusCode::kCorruption);
-  EXPECT_EQ(DecodeColumn(coded, 2, 5, static_cast<ColumnCoding>(9), out).code(), StatusCode::kCorruption);
+  EXPECT_EQ(DecodeColumn(coded, 2, 5, static_cast<ColumnCoding>(9), out).code(),
+            StatusCode::kCorruption);
 }
 
 }  // namespace

@@ -46,7 +46,8 @@ void ExpectSameTile(const PointTile& a, const PointTile& b) {
 
 TEST(PointTile, RoundTripsEveryColumnUnderEveryCoding) {
   const PointTile tile = SampleTile();
-  for (ColumnCoding coding : {ColumnCoding::kRaw, ColumnCoding::kShuffle, ColumnCoding::kDeltaZigzagShuffle}) {
+  for (ColumnCoding coding :
+       {ColumnCoding::kRaw, ColumnCoding::kShuffle, ColumnCoding::kDeltaZigzagShuffle}) {
     PointCodecOptions options;
     options.xyz_coding = options.cell_coding = options.intensity_coding = coding;
     const auto blob = EncodePointTile(tile, options);
@@ -97,9 +98,11 @@ std::vector<std::uint8_t> BlobOfWords(const std::vector<std::uint64_t>& words) {
   return EncodeBlob(raw, 1);
 }
 
-std::uint64_t StructPointer(std::int32_t offset_words, std::uint16_t data_words, std::uint16_t pointers) {
+std::uint64_t StructPointer(std::int32_t offset_words, std::uint16_t data_words,
+                            std::uint16_t pointers) {
   return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(offset_words) << 2)) |
-         (static_cast<std::uint64_t>(data_words) << 32) | (static_cast<std::uint64_t>(pointers) << 48);
+         (static_cast<std::uint64_t>(data_words) << 32) |
+         (static_cast<std::uint64_t>(pointers) << 48);
 }
 
 TEST(PointTile, DeeplyNestedMessageFailsInBoundedTime) {
@@ -107,7 +110,8 @@ TEST(PointTile, DeeplyNestedMessageFailsInBoundedTime) {
   std::vector<std::uint64_t> words;
   words.push_back(static_cast<std::uint64_t>(kDepth + 1) << 32);  // 1 segment of kDepth+1 words
   // Root: a struct with no data and one pointer, whose pointer is the next word, and so on.
-  for (int i = 0; i <= kDepth; ++i) words.push_back(StructPointer(0, 0, 1));
+  for (int i = 0; i <= kDepth; ++i)
+    words.push_back(StructPointer(0, 0, 1));
   const auto start = std::chrono::steady_clock::now();
   const auto decoded = DecodePointTile(BlobOfWords(words));
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(2));

@@ -18,7 +18,9 @@ class Blob : public CachedTile {
   int tag_;
 };
 
-TileKey Key(int i) { return {0, 0, 0, static_cast<std::uint16_t>(i)}; }
+TileKey Key(int i) {
+  return {0, 0, 0, static_cast<std::uint16_t>(i)};
+}
 
 TEST(TileCache, EvictsLeastRecentlyUsedWithinBudget) {
   TileCache cache(300);
@@ -75,7 +77,8 @@ TEST(TileCache, ConcurrentUseKeepsBudgetAndCounts) {
         if (!cache.Find(key)) cache.Insert(key, std::make_shared<Blob>(64), 1);
       }
     });
-  for (auto& thread : threads) thread.join();
+  for (auto& thread : threads)
+    thread.join();
   const auto counters = cache.counters();
   EXPECT_EQ(counters.hits + counters.misses, 20000u);
   EXPECT_LE(counters.bytes, 640u);

@@ -20,8 +20,9 @@ TEST(TileKey, ByteOrderIsScanLayerRowColumnOrder) {
   std::mt19937 rng(7);
   std::vector<TileKey> keys;
   for (int i = 0; i < 500; ++i)
-    keys.push_back({static_cast<std::uint32_t>(rng() % 3 * 70000), static_cast<std::uint16_t>(rng() % 3),
-                    static_cast<std::uint16_t>(rng() % 300), static_cast<std::uint16_t>(rng() % 300)});
+    keys.push_back({static_cast<std::uint32_t>(rng() % 3 * 70000),
+                    static_cast<std::uint16_t>(rng() % 3), static_cast<std::uint16_t>(rng() % 300),
+                    static_cast<std::uint16_t>(rng() % 300)});
   auto by_bytes = keys;
   std::sort(keys.begin(), keys.end());
   std::sort(by_bytes.begin(), by_bytes.end(),

@@ -15,7 +15,9 @@ namespace {
 
 using testing::TempDir;
 
-std::vector<std::uint8_t> Value(std::size_t size, std::uint8_t fill) { return std::vector<std::uint8_t>(size, fill); }
+std::vector<std::uint8_t> Value(std::size_t size, std::uint8_t fill) {
+  return std::vector<std::uint8_t>(size, fill);
+}
 
 TEST(TileStore, MissingArchiveIsNotFoundUnlessCreated) {
   TempDir dir;
@@ -46,7 +48,13 @@ TEST(TileStore, BatchIsAppliedAtomicallyAndVisibleToLaterSnapshots) {
   EXPECT_EQ((*after.Get(Db::kTiles, "k2"))->size(), 20u);
   EXPECT_EQ((**after.Get(Db::kLedger, "src"))[0], 3);
   int seen = 0;
-  ASSERT_TRUE(after.ForEach(Db::kTiles, {}, [&](auto, auto) { ++seen; return Status::Ok(); }).ok());
+  ASSERT_TRUE(after
+                  .ForEach(Db::kTiles, {},
+                           [&](auto, auto) {
+                             ++seen;
+                             return Status::Ok();
+                           })
+                  .ok());
   EXPECT_EQ(seen, 2);
 }
 
@@ -56,7 +64,9 @@ TEST(TileStore, MapGrowsFromOneMebibyteToHoldHundredMebibytesExactlyOnce) {
   create.create = true;
   create.initial_map_bytes = 1u << 20;
   auto store = std::move(TileStore::Open(dir.Sub("a"), create).value());
-  TileWriter writer(*store, {.queue_bytes = 8u << 20, .max_txn_bytes = 4u << 20, .max_txn_delay = std::chrono::milliseconds(50)});
+  TileWriter writer(*store, {.queue_bytes = 8u << 20,
+                             .max_txn_bytes = 4u << 20,
+                             .max_txn_delay = std::chrono::milliseconds(50)});
   constexpr int kBatches = 100;
   for (int b = 0; b < kBatches; ++b) {
     WriteBatch batch;
@@ -74,12 +84,21 @@ TEST(TileStore, MapGrowsFromOneMebibyteToHoldHundredMebibytesExactlyOnce) {
   EXPECT_GE(store->map_bytes(), 100u << 20);
   auto snapshot = std::move(store->Snapshot().value());
   int tiles = 0, ledger = 0;
-  ASSERT_TRUE(snapshot.ForEach(Db::kTiles, {}, [&](auto, auto value) {
-    EXPECT_EQ(value.size(), 64u << 10);
-    ++tiles;
-    return Status::Ok();
-  }).ok());
-  ASSERT_TRUE(snapshot.ForEach(Db::kLedger, {}, [&](auto, auto) { ++ledger; return Status::Ok(); }).ok());
+  ASSERT_TRUE(snapshot
+                  .ForEach(Db::kTiles, {},
+                           [&](auto, auto value) {
+                             EXPECT_EQ(value.size(), 64u << 10);
+                             ++tiles;
+                             return Status::Ok();
+                           })
+                  .ok());
+  ASSERT_TRUE(snapshot
+                  .ForEach(Db::kLedger, {},
+                           [&](auto, auto) {
+                             ++ledger;
+                             return Status::Ok();
+                           })
+                  .ok());
   EXPECT_EQ(tiles, kBatches * 16);
   EXPECT_EQ(ledger, kBatches);
   EXPECT_LT(writer.transactions(), static_cast<std::uint64_t>(kBatches)) << "batches were grouped";
@@ -113,7 +132,8 @@ TEST(ArchiveMeta, NewerFormatVersionIsRefusedWithBothVersions) {
   const auto reopened = OpenArchive(dir.Sub("a"), {});
   ASSERT_FALSE(reopened.ok());
   EXPECT_EQ(reopened.status().code(), StatusCode::kUnsupported);
-  EXPECT_NE(reopened.status().message().find(std::to_string(kFormatVersion + 6)), std::string::npos);
+  EXPECT_NE(reopened.status().message().find(std::to_string(kFormatVersion + 6)),
+            std::string::npos);
   EXPECT_NE(reopened.status().message().find("upgrade"), std::string::npos);
 }
 
@@ -168,18 +188,28 @@ TEST(TileStore, ConcurrentReadersSeeOnlyCommittedVersions) {
     readers.emplace_back([&, r] {
       while (!done.load()) {
         auto snapshot = store->Snapshot();
-        if (!snapshot.ok()) { ++bad; continue; }
+        if (!snapshot.ok()) {
+          ++bad;
+          continue;
+        }
         const TileKey key{0, 0, 0, static_cast<std::uint16_t>((reads.load() + r) % kTiles)};
         auto value = snapshot->Get(Db::kTiles, EncodeTileKey(key));
-        if (!value.ok()) { ++bad; continue; }
+        if (!value.ok()) {
+          ++bad;
+          continue;
+        }
         if (!value->has_value()) continue;
         const auto tile = DecodePointTile(**value);
         // Every tile of version v holds v + 1 points whose x all equal v: a mix of versions or a
         // torn write would break that.
-        if (!tile.ok() || tile->size() == 0) { ++bad; continue; }
+        if (!tile.ok() || tile->size() == 0) {
+          ++bad;
+          continue;
+        }
         const std::int32_t version = tile->x[0];
         if (tile->size() != static_cast<std::size_t>(version) + 1) ++bad;
-        for (std::int32_t x : tile->x) if (x != version) ++bad;
+        for (std::int32_t x : tile->x)
+          if (x != version) ++bad;
         ++reads;
       }
     });
@@ -198,13 +228,15 @@ TEST(TileStore, ConcurrentReadersSeeOnlyCommittedVersions) {
         tile.flags.push_back(0);
       }
       tile.rgb.assign(3 * tile.size(), 9);  // bulk, so the map has to grow
-      batch.Put(Db::kTiles, EncodeTileKey(tile.header.key), *EncodePointTile(tile, {.zstd_level = 1}));
+      batch.Put(Db::kTiles, EncodeTileKey(tile.header.key),
+                *EncodePointTile(tile, {.zstd_level = 1}));
     }
     ASSERT_TRUE(writer.Submit(std::move(batch)).ok());
   }
   ASSERT_TRUE(writer.Flush().ok());
   done = true;
-  for (auto& reader : readers) reader.join();
+  for (auto& reader : readers)
+    reader.join();
   EXPECT_EQ(bad.load(), 0);
   EXPECT_GT(reads.load(), 0);
 }

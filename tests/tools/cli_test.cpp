@@ -1,6 +1,7 @@
 // The asbuilt CLI as a user sees it: help, version, usage errors, exit codes, info and verify.
 #include <gtest/gtest.h>
 #include <lmdb.h>
+
 #include <nlohmann/json.hpp>
 
 #include "storage/archive_meta.hpp"
@@ -34,9 +35,11 @@ void WriteSampleArchive(const std::string& path) {
   for (std::uint16_t row = 0; row < 2; ++row)
     for (std::uint16_t col = 0; col < 3; ++col) {
       PointTile tile;
-      tile.header = {{0, kPointsLayer, row, col}, static_cast<std::uint16_t>(col < 2 ? 16 : 8),
+      tile.header = {{0, kPointsLayer, row, col},
+                     static_cast<std::uint16_t>(col < 2 ? 16 : 8),
                      static_cast<std::uint16_t>(row < 1 ? 16 : 4)};
-      for (std::uint32_t cell = 0; cell < std::uint32_t{tile.header.width} * tile.header.height; ++cell) {
+      for (std::uint32_t cell = 0; cell < std::uint32_t{tile.header.width} * tile.header.height;
+           ++cell) {
         if (cell % 5 == 0) {
           ++scan.stats.no_return;
           continue;
@@ -79,8 +82,11 @@ TEST(Cli, VersionPrintsVersion) {
 }
 
 TEST(Cli, UnknownCommandOrOptionExitsOneWithOneLineHint) {
-  for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
-           {"frobnicate"}, {"info", "--no-such-option", "x"}, {}, {"info", "a", "--memory", "lots"}}) {
+  for (const std::vector<std::string>& args :
+       std::vector<std::vector<std::string>>{{"frobnicate"},
+                                             {"info", "--no-such-option", "x"},
+                                             {},
+                                             {"info", "a", "--memory", "lots"}}) {
     const auto result = Cli(args);
     EXPECT_EQ(result.exit_code, 1);
     EXPECT_EQ(std::count(result.err.begin(), result.err.end(), '\n'), 1) << result.err;

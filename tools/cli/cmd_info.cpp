@@ -32,20 +32,21 @@ nlohmann::json SummaryJson(const ArchiveSummary& summary) {
   out["compression_ratio"] = summary.compression_ratio();
   out["scans"] = nlohmann::json::array();
   for (const ScanInfo& scan : summary.scans) {
-    out["scans"].push_back({{"id", scan.id},
-                            {"name", scan.name},
-                            {"source", scan.source},
-                            {"columns", scan.columns},
-                            {"rows", scan.rows},
-                            {"tile_size", scan.tile_size},
-                            {"structured", scan.structured},
-                            {"points", scan.stats.points},
-                            {"no_return", scan.stats.no_return},
-                            {"collisions", scan.stats.collisions},
-                            {"bbox_scanner", BoxJson(scan.stats, false)},
-                            {"bbox_world", BoxJson(scan.stats, true)},
-                            {"intensity_range", {scan.stats.intensity_min, scan.stats.intensity_max}},
-                            {"pose", std::vector<double>(scan.pose.begin(), scan.pose.end())}});
+    out["scans"].push_back(
+        {{"id", scan.id},
+         {"name", scan.name},
+         {"source", scan.source},
+         {"columns", scan.columns},
+         {"rows", scan.rows},
+         {"tile_size", scan.tile_size},
+         {"structured", scan.structured},
+         {"points", scan.stats.points},
+         {"no_return", scan.stats.no_return},
+         {"collisions", scan.stats.collisions},
+         {"bbox_scanner", BoxJson(scan.stats, false)},
+         {"bbox_world", BoxJson(scan.stats, true)},
+         {"intensity_range", {scan.stats.intensity_min, scan.stats.intensity_max}},
+         {"pose", std::vector<double>(scan.pose.begin(), scan.pose.end())}});
   }
   out["layers"] = nlohmann::json::array();
   for (const LayerUsage& usage : summary.usage)
@@ -59,13 +60,14 @@ nlohmann::json SummaryJson(const ArchiveSummary& summary) {
 }
 
 void PrintBox(const char* label, const std::array<double, 6>& box) {
-  std::printf("    bbox %-8s [%.4f, %.4f, %.4f] .. [%.4f, %.4f, %.4f]\n", label, box[0], box[1], box[2],
-              box[3], box[4], box[5]);
+  std::printf("    bbox %-8s [%.4f, %.4f, %.4f] .. [%.4f, %.4f, %.4f]\n", label, box[0], box[1],
+              box[2], box[3], box[4], box[5]);
 }
 
 void PrintSummary(const std::string& archive, const ArchiveSummary& summary) {
   std::printf("archive %s: format %u, quantum %.4g mm, %zu scan(s)\n", archive.c_str(),
-              summary.settings.format_version, summary.settings.quantum * 1000, summary.scans.size());
+              summary.settings.format_version, summary.settings.quantum * 1000,
+              summary.scans.size());
   for (const ScanInfo& scan : summary.scans) {
     std::printf("  scan %u %s: %u x %u cells (%s), tile %u, %llu points, %llu no-return", scan.id,
                 scan.name.c_str(), scan.columns, scan.rows, scan.structured ? "lattice" : "binned",
@@ -77,33 +79,36 @@ void PrintSummary(const std::string& archive, const ArchiveSummary& summary) {
     if (scan.stats.has_bbox) {
       PrintBox("scanner", scan.stats.bbox_scanner);
       PrintBox("world", scan.stats.bbox_world);
-      std::printf("    intensity %.4f .. %.4f\n", scan.stats.intensity_min, scan.stats.intensity_max);
+      std::printf("    intensity %.4f .. %.4f\n", scan.stats.intensity_min,
+                  scan.stats.intensity_max);
     }
   }
   for (const LayerUsage& usage : summary.usage)
     std::printf("  layer %-10s scan %u: %llu tiles, %s\n", usage.name.c_str(), usage.scan,
                 static_cast<unsigned long long>(usage.tiles), FormatByteSize(usage.bytes).c_str());
   std::printf("  total: %llu points, %s on disk, %.2f bytes/point, compression %.2fx\n",
-              static_cast<unsigned long long>(summary.points), FormatByteSize(summary.disk_bytes).c_str(),
-              summary.bytes_per_point(), summary.compression_ratio());
+              static_cast<unsigned long long>(summary.points),
+              FormatByteSize(summary.disk_bytes).c_str(), summary.bytes_per_point(),
+              summary.compression_ratio());
 }
 
 }  // namespace
 
 void AddInfoCommand(CLI::App& app, Invocation& invocation) {
   auto options = std::make_shared<InfoOptions>();
-  CLI::App* command = AddCommand(app, invocation, "info", "Print an archive's scans, layers and totals",
-                                 [options]() -> Status {
-                                   StoreOptions store_options;
-                                   store_options.read_only = true;
-                                   ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(options->archive, store_options));
-                                   ASBUILT_ASSIGN_OR_RETURN(ArchiveSummary summary, SummarizeArchive(*store));
-                                   if (options->json)
-                                     std::printf("%s\n", SummaryJson(summary).dump(2).c_str());
-                                   else
-                                     PrintSummary(options->archive, summary);
-                                   return Status::Ok();
-                                 });
+  CLI::App* command = AddCommand(
+      app, invocation, "info", "Print an archive's scans, layers and totals",
+      [options]() -> Status {
+        StoreOptions store_options;
+        store_options.read_only = true;
+        ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(options->archive, store_options));
+        ASBUILT_ASSIGN_OR_RETURN(ArchiveSummary summary, SummarizeArchive(*store));
+        if (options->json)
+          std::printf("%s\n", SummaryJson(summary).dump(2).c_str());
+        else
+          PrintSummary(options->archive, summary);
+        return Status::Ok();
+      });
   command->add_option("archive", options->archive, "Archive directory")->required();
   command->add_flag("--json", options->json, "Print JSON instead of text");
 }

@@ -22,7 +22,8 @@ void AddCommonOptions(CLI::App& app, CommonOptions& options) {
   app.add_option("--progress", options.progress_text,
                  "Progress display: auto (bar on a terminal), bar, json (a line per second), none")
       ->group("Common");
-  app.add_flag("--quiet,-q", options.quiet, "Print only errors and requested output")->group("Common");
+  app.add_flag("--quiet,-q", options.quiet, "Print only errors and requested output")
+      ->group("Common");
 }
 
 Status FinalizeCommonOptions(CommonOptions& options) {

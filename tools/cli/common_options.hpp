@@ -17,9 +17,9 @@ class App;
 namespace asbuilt::cli {
 
 struct CommonOptions {
-  unsigned threads = 0;                            // 0 = all cores
-  std::string memory_text = "1G";                  // as the user wrote it
-  std::uint64_t memory_bytes = 1ull << 30;         // validated budget
+  unsigned threads = 0;                     // 0 = all cores
+  std::string memory_text = "1G";           // as the user wrote it
+  std::uint64_t memory_bytes = 1ull << 30;  // validated budget
   std::string progress_text = "auto";
   ProgressMode progress = ProgressMode::kAuto;
   bool quiet = false;

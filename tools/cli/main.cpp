@@ -40,10 +40,12 @@ int main(int argc, char** argv) {
   app.footer(kExitCodeHelp);
 
   Invocation invocation;
-  for (AddFunction add : kCommands) add(app, invocation);
+  for (AddFunction add : kCommands)
+    add(app, invocation);
 
   if (argc >= 2 && argv[1][0] != '-' && !IsKnownCommand(app, argv[1])) {
-    std::fprintf(stderr, "asbuilt: unknown command '%s' (run 'asbuilt --help' for the list)\n", argv[1]);
+    std::fprintf(stderr, "asbuilt: unknown command '%s' (run 'asbuilt --help' for the list)\n",
+                 argv[1]);
     return kExitUsage;
   }
   try {
@@ -66,8 +68,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "asbuilt: %s\n", status.message().c_str());
       return kExitUsage;
     }
-    const asbuilt::Status status = invocation.run ? invocation.run()
-                                                  : asbuilt::Status::Internal("no command ran");
+    const asbuilt::Status status =
+        invocation.run ? invocation.run() : asbuilt::Status::Internal("no command ran");
     if (!status.ok()) {
       std::fprintf(stderr, "asbuilt: %s\n", status.ToString().c_str());
       return ExitCodeFor(status);
