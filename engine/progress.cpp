@@ -4,6 +4,8 @@
 
 #include <cinttypes>
 
+#include "storage/byte_size.hpp"
+
 namespace asbuilt {
 namespace {
 
@@ -121,8 +123,14 @@ void ProgressReporter::Print(bool final_line) {
       constexpr int kWidth = 24;
       const int filled = static_cast<int>(fraction * kWidth);
       line += "[" + std::string(filled, '#') + std::string(kWidth - filled, '.') + "] ";
-      std::snprintf(buffer, sizeof buffer, "%3.0f%% %" PRIu64 "/%" PRIu64 " %s", fraction * 100,
-                    done, total, unit_.c_str());
+      if (unit_ == "bytes")
+        std::snprintf(buffer, sizeof buffer, "%3.0f%% %s / %s", fraction * 100,
+                      FormatByteSize(done).c_str(), FormatByteSize(total).c_str());
+      else
+        std::snprintf(buffer, sizeof buffer, "%3.0f%% %" PRIu64 "/%" PRIu64 " %s", fraction * 100,
+                      done, total, unit_.c_str());
+    } else if (unit_ == "bytes") {
+      std::snprintf(buffer, sizeof buffer, "%s", FormatByteSize(done).c_str());
     } else {
       std::snprintf(buffer, sizeof buffer, "%" PRIu64 " %s", done, unit_.c_str());
     }

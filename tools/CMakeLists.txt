@@ -6,6 +6,8 @@ add_executable(asbuilt
   cli/command.cpp
   cli/cmd_info.cpp
   cli/cmd_verify.cpp
+  cli/cmd_ingest.cpp
+  cli/cmd_export_points.cpp
 )
 target_link_libraries(asbuilt PRIVATE asbuilt_algorithms CLI11::CLI11 nlohmann_json::nlohmann_json
                                       asbuilt_warnings)

@@ -8,5 +8,7 @@ namespace asbuilt::cli {
 
 void AddInfoCommand(CLI::App& app, Invocation& invocation);
 void AddVerifyCommand(CLI::App& app, Invocation& invocation);
+void AddIngestCommand(CLI::App& app, Invocation& invocation);
+void AddExportPointsCommand(CLI::App& app, Invocation& invocation);
 
 }  // namespace asbuilt::cli

@@ -23,6 +23,7 @@ struct CommonOptions {
   std::string progress_text = "auto";
   ProgressMode progress = ProgressMode::kAuto;
   bool quiet = false;
+  bool quantum_given = false;  // set by commands that take --quantum
 
   unsigned EffectiveThreads() const;
 };

@@ -1,6 +1,7 @@
 // asbuilt: the command-line edge of the engine. Parses arguments, runs one command, turns its
 // Status into a one-line message and an exit code. Exceptions are caught here and only here.
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -17,8 +18,10 @@ using asbuilt::cli::Invocation;
 // The command table: every command of the CLI, in the order `--help` lists them.
 using AddFunction = void (*)(CLI::App&, Invocation&);
 constexpr AddFunction kCommands[] = {
+    asbuilt::cli::AddIngestCommand,
     asbuilt::cli::AddInfoCommand,
     asbuilt::cli::AddVerifyCommand,
+    asbuilt::cli::AddExportPointsCommand,
 };
 
 bool IsKnownCommand(const CLI::App& app, const std::string& name) {
@@ -31,6 +34,9 @@ bool IsKnownCommand(const CLI::App& app, const std::string& name) {
 
 int main(int argc, char** argv) {
   using namespace asbuilt::cli;
+  // Past a file size limit, writes must fail with EFBIG (reported as a store error) instead of
+  // the default SIGXFSZ killing the process mid-commit.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{
       "asbuilt: out-of-core data engine with a tile database for terrestrial laser scans.\n"
       "Run 'asbuilt <command> --help' for a command's options.",

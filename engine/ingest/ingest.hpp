@@ -1,0 +1,55 @@
+// Ingest: scan files into an archive — the front door of asbuilt.
+//
+// Owns: the per-file policy around the format pipelines: creating the archive, one ingest at a
+// time per archive (an flock on `<archive>/ingest.lock`), recognising the format by content,
+// the ledger (resume an interrupted file, skip a finished one unless `replace`), cleaning up the
+// invisible partial scan when a file turns out to be bad, and the report.
+// Thread-safety: one call per archive at a time (enforced by the lock across processes).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "engine/progress.hpp"
+#include "storage/archive_meta.hpp"
+
+namespace asbuilt {
+
+struct IngestOptions {
+  std::string archive;
+  std::vector<std::string> files;  // "-" = standard input (not resumable)
+  std::uint32_t tile_size = 64;
+  double quantum = 1e-4;       // for a new archive; an existing one keeps its own
+  bool quantum_given = false;  // the user asked for `quantum`: it must match an existing archive
+  bool replace = false;
+  unsigned threads = 2;
+  std::uint64_t memory_bytes = 1ull << 30;
+  ProgressMode progress = ProgressMode::kAuto;
+  int zstd_level = 3;
+};
+
+struct IngestedFile {
+  std::string path;
+  bool skipped = false;  // finished earlier; nothing done
+  bool resumed = false;
+  std::vector<ScanInfo> scans;
+  std::uint64_t points = 0, clamped_intensity = 0;
+  double seconds = 0;
+};
+
+struct IngestReport {
+  std::vector<IngestedFile> files;
+};
+
+// Ingests every file in order. Stops at the first failure: kBadInput names file and line (the
+// partial scan of that file is removed, earlier scans stay), kCancelled when `cancel` turned
+// true (finished bands committed; the same call resumes), kIoError for the store.
+Result<IngestReport> Ingest(const IngestOptions& options, const std::atomic<bool>* cancel);
+
+// Which reader handles the file whose first bytes are `head`; kUnsupported names what it saw.
+enum class InputFormat { kPtx };
+Result<InputFormat> DetectFormat(std::string_view head, const std::string& path);
+
+}  // namespace asbuilt

@@ -1,0 +1,39 @@
+// ExportPoints: a scan's stored points back out as PLY, XYZ or PCD.
+//
+// Owns: reading a scan's point tiles one band of tile columns at a time (memory: one band) and
+// writing the points with a return in grid order, column by column like PTX (row 0 first within
+// a column), in the scanner or the world frame. PLY is binary little-endian (double x y z, float
+// intensity, uchar red green blue when the scan has colour); XYZ is text `x y z intensity`; PCD is
+// v0.7 binary (x y z as F8, intensity F4, rgb packed U4 when coloured).
+// Thread-safety: reads one snapshot; safe beside a writer.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "engine/progress.hpp"
+#include "storage/archive_meta.hpp"
+#include "storage/tile_store.hpp"
+
+namespace asbuilt {
+
+enum class PointFileFormat { kPly, kXyz, kPcd };
+enum class CoordinateFrame { kScanner, kWorld };
+
+// "ply" | "xyz" | "pcd", or from an output file's extension; kInvalidArgument otherwise.
+Result<PointFileFormat> ParsePointFileFormat(std::string_view name);
+Result<CoordinateFrame> ParseCoordinateFrame(std::string_view name);
+
+struct PointExportOptions {
+  PointFileFormat format = PointFileFormat::kPly;
+  CoordinateFrame frame = CoordinateFrame::kScanner;
+  std::string output;  // a path, or "-" for standard output
+};
+
+// Writes the scan's points; returns how many. kCorruption when a tile does not decode or the
+// tiles hold a different number of points than the scan's record (the output is then incomplete
+// and, for a file, removed).
+Result<std::uint64_t> ExportPoints(const TileStore& store, const ScanInfo& scan,
+                                   const PointExportOptions& options, ProgressReporter* progress);
+
+}  // namespace asbuilt

@@ -1,0 +1,98 @@
+// `asbuilt ingest ARCHIVE FILE...`: scan files into an archive (created when missing).
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <cstdio>
+
+#include "engine/ingest/ingest.hpp"
+#include "tools/cli/commands.hpp"
+
+namespace asbuilt::cli {
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+
+extern "C" void OnInterrupt(int) {
+  g_interrupted.store(true);
+}
+
+struct IngestCliOptions {
+  std::string archive;
+  std::vector<std::string> files;
+  std::uint32_t tile = 64;
+  double quantum = 1e-4;
+  int zstd_level = 3;
+  bool replace = false;
+};
+
+}  // namespace
+
+void AddIngestCommand(CLI::App& app, Invocation& invocation) {
+  auto options = std::make_shared<IngestCliOptions>();
+  CLI::App* command = AddCommand(
+      app, invocation, "ingest",
+      "Ingest scan files (PTX) into an archive; resumes an interrupted ingest of the same file",
+      [options, &invocation]() -> Status {
+        IngestOptions ingest;
+        ingest.archive = options->archive;
+        ingest.files = options->files;
+        ingest.tile_size = options->tile;
+        ingest.quantum = options->quantum;
+        ingest.quantum_given = invocation.common.quantum_given;
+        ingest.replace = options->replace;
+        ingest.threads = invocation.common.EffectiveThreads();
+        ingest.memory_bytes = invocation.common.memory_bytes;
+        ingest.progress = invocation.common.progress;
+        ingest.zstd_level = options->zstd_level;
+        // SIGINT stops the read stage; finished bands are committed and a rerun resumes.
+        struct sigaction action {};
+        action.sa_handler = OnInterrupt;
+        struct sigaction previous {};
+        sigaction(SIGINT, &action, &previous);
+        auto report = Ingest(ingest, &g_interrupted);
+        sigaction(SIGINT, &previous, nullptr);
+        if (!report.ok()) return report.status();
+        if (invocation.common.quiet) return Status::Ok();
+        for (const IngestedFile& file : report->files) {
+          if (file.skipped) {
+            std::printf("%s: already ingested (use --replace to ingest it again)\n",
+                        file.path.c_str());
+            continue;
+          }
+          for (const ScanInfo& scan : file.scans)
+            std::printf("scan %u %s: %u x %u cells, %llu points, %llu no-return\n", scan.id,
+                        scan.name.c_str(), scan.columns, scan.rows,
+                        static_cast<unsigned long long>(scan.stats.points),
+                        static_cast<unsigned long long>(scan.stats.no_return));
+          std::printf(
+              "%s: %s%zu scan(s), %llu points in %.2f s (%.2f M points/s)\n", file.path.c_str(),
+              file.resumed ? "resumed, " : "", file.scans.size(),
+              static_cast<unsigned long long>(file.points), file.seconds,
+              file.seconds > 0 ? static_cast<double>(file.points) / file.seconds / 1e6 : 0.0);
+          if (file.clamped_intensity)
+            std::printf("%s: %llu intensities outside 0..1 were clamped\n", file.path.c_str(),
+                        static_cast<unsigned long long>(file.clamped_intensity));
+        }
+        return Status::Ok();
+      });
+  command->add_option("archive", options->archive, "Archive directory (created when missing)")
+      ->required();
+  command->add_option("files", options->files, "Scan files; - reads standard input")->required();
+  command->add_option("--tile", options->tile, "Tile size T (T x T cells per tile)")
+      ->capture_default_str()
+      ->check(CLI::Range(4u, 4096u));
+  command
+      ->add_option_function<double>(
+          "--quantum",
+          [options, &invocation](double q) {
+            options->quantum = q;
+            invocation.common.quantum_given = true;
+          },
+          "Coordinate step in metres for a new archive (default 0.0001)")
+      ->check(CLI::Range(1e-9, 1.0));
+  command->add_option("--zstd-level", options->zstd_level, "Zstd level of stored tiles")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 19));
+  command->add_flag("--replace", options->replace, "Ingest again a file that was ingested before");
+}
+
+}  // namespace asbuilt::cli
