@@ -1,12 +1,16 @@
 #include "storage/tile_store.hpp"
 
 #include <lmdb.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <thread>
 
 namespace asbuilt {
 namespace {
@@ -19,6 +23,21 @@ Status LmdbError(int rc, const std::string& what) {
   if (rc == ENOSPC) message += " (disk full)";
   if (rc == EFBIG) message += " (file size limit)";
   return Status::IoError(std::move(message));
+}
+
+// LMDB reports a short write as EIO, and a short write is what a full disk or RLIMIT_FSIZE gives
+// when a write crosses the boundary: say which of the two it was, when it is one of them.
+std::string ShortWriteCause(const std::string& directory) {
+  struct statvfs fs {};
+  if (::statvfs(directory.c_str(), &fs) == 0 && fs.f_bavail * fs.f_frsize < (1u << 20))
+    return " (disk full)";
+  rlimit limit{};
+  struct stat st {};
+  if (::getrlimit(RLIMIT_FSIZE, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY &&
+      ::stat((directory + "/data.mdb").c_str(), &st) == 0 &&
+      static_cast<rlim_t>(st.st_size) + (1u << 20) >= limit.rlim_cur)
+    return " (file size limit)";
+  return "";
 }
 
 MDB_val ToVal(std::span<const std::uint8_t> bytes) {
@@ -185,14 +204,18 @@ std::uint64_t TileStore::disk_bytes() const {
 }
 
 Status TileStore::AdoptResizedMap() {
+  resizes_waiting_.fetch_add(1);
   std::unique_lock exclusive(gate_);
+  resizes_waiting_.fetch_sub(1);
   const int rc = mdb_env_set_mapsize(env_, 0);
   if (rc != 0) return LmdbError(rc, directory_ + ": adopt resized map");
   return Status::Ok();
 }
 
 Status TileStore::Grow(std::uint64_t at_least_extra) {
+  resizes_waiting_.fetch_add(1);
   std::unique_lock exclusive(gate_);  // no transaction of this process is open past this line
+  resizes_waiting_.fetch_sub(1);
   const std::uint64_t current = map_bytes();
   const std::uint64_t target = std::max(current * 2, current + 2 * at_least_extra + (1u << 20));
   const int rc = mdb_env_set_mapsize(env_, target);
@@ -203,6 +226,9 @@ Status TileStore::Grow(std::uint64_t at_least_extra) {
 
 Result<ReadSnapshot> TileStore::Snapshot() const {
   for (int attempt = 0; attempt < 8; ++attempt) {
+    // Let a waiting resize go first (up to 50 ms: the caller may hold a snapshot it waits for).
+    for (int ms = 0; ms < 50 && resizes_waiting_.load() > 0; ++ms)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
     std::shared_lock gate(gate_);
     MDB_txn* txn = nullptr;
     const int rc = mdb_txn_begin(env_, nullptr, MDB_RDONLY, &txn);
@@ -261,6 +287,9 @@ Result<std::uint64_t> TileStore::Apply(std::span<const WriteBatch* const> batche
     }
     if (rc == 0) return txn_id;
     gate.unlock();
+    if (rc == EIO)
+      return Status::IoError(LmdbError(rc, directory_ + ": commit").message() +
+                             ShortWriteCause(directory_));
     if (rc != MDB_MAP_FULL) return LmdbError(rc, directory_ + ": commit");
     // The whole transaction was discarded: grow with no transaction open and redo it.
     ASBUILT_RETURN_IF_ERROR(Grow(batch_bytes));

@@ -135,6 +135,10 @@ class TileStore {
   // Shared by every open transaction of this process; exclusive while the map is resized,
   // because LMDB requires that no transaction of the process is active then.
   mutable std::shared_mutex gate_;
+  // Resizes waiting for gate_ exclusively. std::shared_mutex lets new readers in while a writer
+  // waits, so back-to-back snapshots would starve a resize forever; Snapshot() holds back
+  // (bounded, so a thread that already holds a snapshot cannot deadlock) while this is non-zero.
+  mutable std::atomic<int> resizes_waiting_{0};
   std::mutex write_mutex_;  // LMDB allows one write transaction at a time
 };
 

@@ -1,4 +1,5 @@
 # tools: the asbuilt CLI (build/<preset>/bin/asbuilt).
+add_subdirectory(simulator)
 add_executable(asbuilt
   cli/main.cpp
   cli/exit_codes.cpp
@@ -8,7 +9,8 @@ add_executable(asbuilt
   cli/cmd_verify.cpp
   cli/cmd_ingest.cpp
   cli/cmd_export_points.cpp
+  cli/cmd_simulate.cpp
 )
-target_link_libraries(asbuilt PRIVATE asbuilt_algorithms CLI11::CLI11 nlohmann_json::nlohmann_json
-                                      asbuilt_warnings)
+target_link_libraries(asbuilt PRIVATE asbuilt_algorithms asbuilt_simulator CLI11::CLI11
+                                      nlohmann_json::nlohmann_json asbuilt_warnings)
 target_compile_definitions(asbuilt PRIVATE ASBUILT_VERSION="${PROJECT_VERSION}")

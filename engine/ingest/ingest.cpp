@@ -151,6 +151,9 @@ Result<InputFormat> DetectFormat(std::string_view head, const std::string& path)
     pos = end + 1;
   }
   if (integer_lines == 2) return InputFormat::kPtx;
+  if (std::all_of(head.begin(), head.end(),
+                  [](char c) { return std::isspace(static_cast<unsigned char>(c)); }))
+    return Status::BadInput(path + ": is empty");
   std::string shown;
   for (char c : head.substr(0, 16))
     shown += std::isprint(static_cast<unsigned char>(c)) ? c : '.';
@@ -181,7 +184,9 @@ Result<IngestReport> Ingest(const IngestOptions& options, const std::atomic<bool
   IngestReport report;
   WriterOptions writer_options;
   writer_options.queue_bytes = std::max<std::uint64_t>(options.memory_bytes / 8, 4u << 20);
-  writer_options.max_txn_bytes = std::max<std::uint64_t>(options.memory_bytes / 16, 2u << 20);
+  writer_options.max_txn_bytes = std::max<std::uint64_t>(options.memory_bytes / 16, 256u << 10);
+  // Commit at least every 100 ms: an interrupted ingest then loses at most that much work.
+  writer_options.max_txn_delay = std::chrono::milliseconds(100);
   for (const std::string& file : options.files) {
     const auto started = std::chrono::steady_clock::now();
     IngestedFile ingested;

@@ -99,6 +99,8 @@ Result<PtxIngestResult> IngestPtx(TextSource& source, SourceProgress& progress,
           std::to_string(scan.rows) +
           " rows needs more than a quarter of --memory; raise it or use a smaller --tile");
     if (resumed) {
+      // Ids after the resumed scan's must not collide with it.
+      next_scan_id = std::max(next_scan_id, progress.scan_id + 1);
       context->resumed = true;
       context->start_column = progress.next_column;
       context->resumed_stats = progress.stats;
@@ -121,7 +123,7 @@ Result<PtxIngestResult> IngestPtx(TextSource& source, SourceProgress& progress,
   // ---- state of the serial assemble stage
   std::shared_ptr<const ScanContext> assembling;
   std::unique_ptr<LatticeBuilder> builder;
-  bool scan_has_colour = false;
+  bool scan_has_colour = false, reserve_scan_id = false;
   SourceProgress ledger = progress;
 
   auto read_stage = [&](tbb::flow_control& control) -> std::shared_ptr<Chunk> {
@@ -130,12 +132,17 @@ Result<PtxIngestResult> IngestPtx(TextSource& source, SourceProgress& progress,
       return nullptr;
     }
     auto chunk = std::make_shared<Chunk>();
+    // A read error travels down the pipeline like data, so the serial assemble stage reports
+    // whichever problem comes first in the file (a bad token before a truncation, say).
+    auto error_chunk = [&](Status status) {
+      finished_reading = true;
+      chunk->status = std::move(status);
+      return chunk;
+    };
     if (!reading) {
       auto at_end = source.AtEndIgnoringBlankLines();
       if (!at_end.ok()) {
-        fail(at_end.status());
-        control.stop();
-        return nullptr;
+        return error_chunk(at_end.status());
       }
       if (*at_end) {
         finished_reading = true;
@@ -146,34 +153,26 @@ Result<PtxIngestResult> IngestPtx(TextSource& source, SourceProgress& progress,
       }
       PtxHeader header;
       if (Status status = ReadPtxHeader(source, header); !status.ok()) {
-        fail(status);
-        control.stop();
-        return nullptr;
+        return error_chunk(status);
       }
       if (Status status = start_scan(header, false); !status.ok()) {
-        fail(status);
-        control.stop();
-        return nullptr;
+        return error_chunk(status);
       }
     }
     chunk->context = reading;
     chunk->first_line = source.line_number();
     auto taken = source.TakeLines(lines_left_in_band, chunk_bytes, chunk->text);
     if (!taken.ok()) {
-      fail(taken.status());
-      control.stop();
-      return nullptr;
+      return error_chunk(taken.status());
     }
     if (*taken == 0) {
-      fail(Status::BadInput(
+      return error_chunk(Status::BadInput(
           source.path() + ": line " + std::to_string(source.line_number()) + ": file ends after " +
           std::to_string(std::uint64_t{reading->scan.columns} * reading->scan.rows -
                          lines_left_in_scan) +
           " of the " + std::to_string(std::uint64_t{reading->scan.columns} * reading->scan.rows) +
           " points that the PTX header at line " + std::to_string(reading->header.line) +
           " declares"));
-      control.stop();
-      return nullptr;
     }
     lines_left_in_band -= *taken;
     lines_left_in_scan -= *taken;
@@ -195,7 +194,7 @@ Result<PtxIngestResult> IngestPtx(TextSource& source, SourceProgress& progress,
   };
 
   auto parse_stage = [&](std::shared_ptr<Chunk> chunk) -> std::shared_ptr<Chunk> {
-    if (!chunk || chunk->file_end || failed()) return chunk;
+    if (!chunk || chunk->file_end || !chunk->status.ok() || failed()) return chunk;
     chunk->status = ParsePtxPoints(chunk->text, chunk->first_line, source.path(), chunk->points);
     chunk->text.clear();
     chunk->text.shrink_to_fit();
@@ -229,7 +228,8 @@ Result<PtxIngestResult> IngestPtx(TextSource& source, SourceProgress& progress,
       scan_has_colour = scan.has_colour;
       builder = std::make_unique<LatticeBuilder>(scan, settings.quantum, context.start_column,
                                                  context.resumed_stats, context.resumed_angles);
-      chunk->new_scan = !context.resumed;
+      // The scan id is reserved (next_scan_id advanced) with the scan's first committed band.
+      reserve_scan_id = !context.resumed;
     }
     result.lines += chunk->points.size();
     result.clamped_intensity += chunk->points.clamped_intensity;
@@ -239,6 +239,7 @@ Result<PtxIngestResult> IngestPtx(TextSource& source, SourceProgress& progress,
     }
     chunk->points = PtxPoints{};
     if (chunk->band_end) {
+      chunk->new_scan = std::exchange(reserve_scan_id, false);
       ledger.in_scan = !chunk->scan_end;
       ledger.offset = chunk->end_offset;
       ledger.line = chunk->end_line;

@@ -1,3 +1,6 @@
 asbuilt_test(asbuilt_engine_tests
-  SOURCES progress_test.cpp
-  LIBS asbuilt_engine nlohmann_json::nlohmann_json)
+  SOURCES
+    progress_test.cpp
+    ingest/ptx_format_test.cpp
+    ingest/ingest_test.cpp
+  LIBS asbuilt_engine asbuilt_test_support nlohmann_json::nlohmann_json)

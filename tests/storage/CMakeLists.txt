@@ -8,4 +8,9 @@ asbuilt_test(asbuilt_storage_tests
     point_tile_test.cpp
     tile_store_test.cpp
     tile_cache_test.cpp
-  LIBS asbuilt_storage asbuilt_test_support zstd::libzstd_shared)
+    crash_safety_test.cpp
+    multiprocess_test.cpp
+    disk_full_test.cpp
+    corruption_test.cpp
+  LIBS asbuilt_storage asbuilt_engine asbuilt_test_support zstd::libzstd_shared
+    PkgConfig::LMDB)

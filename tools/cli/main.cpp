@@ -22,6 +22,7 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddInfoCommand,
     asbuilt::cli::AddVerifyCommand,
     asbuilt::cli::AddExportPointsCommand,
+    asbuilt::cli::AddSimulateCommand,
 };
 
 bool IsKnownCommand(const CLI::App& app, const std::string& name) {

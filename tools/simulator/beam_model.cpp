@@ -24,7 +24,8 @@ void BeamCounters::Add(const BeamCounters& other) {
 BeamModel::BeamModel(const ScannerSettings& settings, const std::vector<SceneObject>& objects)
     : settings_(settings), tan_cap_(std::tan(85.0 * kPi / 180.0)) {
   albedo_.reserve(objects.size());
-  for (const SceneObject& object : objects) albedo_.push_back(object.albedo);
+  for (const SceneObject& object : objects)
+    albedo_.push_back(object.albedo);
 }
 
 double BeamModel::BaseIntensity(double albedo, double cos_incidence, double range) const {
@@ -37,8 +38,8 @@ double BeamModel::BaseIntensity(double albedo, double cos_incidence, double rang
 bool BeamModel::IsDepthEdge(const GeoSample& self, const GeoSample& n, double step) const {
   if (n.object < 0) return false;  // open sky behind an edge mixes with nothing
   const double gap = std::abs(n.range - self.range);
-  const double slope = std::max(TanFromCos(self.cos_incidence, tan_cap_),
-                                TanFromCos(n.cos_incidence, tan_cap_));
+  const double slope =
+      std::max(TanFromCos(self.cos_incidence, tan_cap_), TanFromCos(n.cos_incidence, tan_cap_));
   // A continuous surface changes range by about r·δ·tan(α) between neighbouring beams; twice that
   // plus the minimum gap separates a true discontinuity from a steep surface.
   const double continuous = 2.0 * 0.5 * (self.range + n.range) * step * slope;
@@ -96,7 +97,8 @@ Measurement BeamModel::Measure(const GeoSample& self, const GeoSample* const nei
   }
   if ((m.label & kLabelMixedBit) == 0 && u_outlier < settings_.outlier_probability) {
     ++counters.outliers;
-    range = settings_.min_range_m + u_outlier_range * (settings_.max_range_m - settings_.min_range_m);
+    range =
+        settings_.min_range_m + u_outlier_range * (settings_.max_range_m - settings_.min_range_m);
     intensity *= 0.5;  // stray returns are weak
     m.label |= kLabelOutlierBit;
   } else {

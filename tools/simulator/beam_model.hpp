@@ -25,14 +25,14 @@ inline constexpr std::int32_t kLabelObjectMask = kLabelMixedBit - 1;
 
 // The true geometry along one beam: the nearest surface within the scanner's range limits.
 struct GeoSample {
-  double range = 0;           // m; meaningful only when object >= 0
-  float cos_incidence = 0;    // |cos| of the angle between the beam and the surface normal
-  std::int32_t object = -1;   // -1: no surface within [min_range, max_range]
+  double range = 0;          // m; meaningful only when object >= 0
+  float cos_incidence = 0;   // |cos| of the angle between the beam and the surface normal
+  std::int32_t object = -1;  // -1: no surface within [min_range, max_range]
 };
 
 struct Measurement {
-  double range = 0;     // reported range along the beam; 0 for no return
-  double intensity = 0; // 0..1
+  double range = 0;      // reported range along the beam; 0 for no return
+  double intensity = 0;  // 0..1
   std::int32_t label = kLabelNoReturn;
 };
 

@@ -28,7 +28,8 @@ void Bvh::Build(const std::vector<Aabb>& boxes) {
   depth_ = 0;
   if (boxes.empty()) return;
   std::vector<Vec3> centroids(boxes.size());
-  for (std::size_t i = 0; i < boxes.size(); ++i) centroids[i] = boxes[i].Center();
+  for (std::size_t i = 0; i < boxes.size(); ++i)
+    centroids[i] = boxes[i].Center();
   // A binary tree with non-empty leaves has at most 2n - 1 nodes: no reallocation while building.
   nodes_.reserve(2 * boxes.size());
   nodes_.emplace_back();
@@ -116,10 +117,9 @@ void Bvh::BuildNode(const std::vector<Aabb>& boxes, const std::vector<Vec3>& cen
   if (mid == begin || mid == end) {
     // Coincident centroids, no useful SAH split or too deep: split at the median.
     mid = begin + count / 2;
-    std::nth_element(items_.begin() + begin, items_.begin() + mid, items_.begin() + end,
-                     [&](std::uint32_t a, std::uint32_t b) {
-                       return centroids[a][axis] < centroids[b][axis];
-                     });
+    std::nth_element(
+        items_.begin() + begin, items_.begin() + mid, items_.begin() + end,
+        [&](std::uint32_t a, std::uint32_t b) { return centroids[a][axis] < centroids[b][axis]; });
   }
   const auto left = static_cast<std::uint32_t>(nodes_.size());
   nodes_.emplace_back();

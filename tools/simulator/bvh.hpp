@@ -118,7 +118,8 @@ void Bvh::Traverse(const Ray& ray, double tmin, double& tmax, Visit&& visit) con
     if (pending.entry > tmax) continue;  // a nearer hit was found after it was pushed
     const BvhNode& node = nodes_[pending.node];
     if (node.count > 0) {
-      for (std::uint32_t k = 0; k < node.count; ++k) visit(items_[node.first + k], tmax);
+      for (std::uint32_t k = 0; k < node.count; ++k)
+        visit(items_[node.first + k], tmax);
       continue;
     }
     double entry_left, entry_right;

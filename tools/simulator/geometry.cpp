@@ -1,6 +1,5 @@
 #include "tools/simulator/geometry.hpp"
 
-#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -8,7 +7,9 @@
 namespace asbuilt::sim {
 namespace {
 
-std::string Str(double v) { return std::to_string(v); }
+std::string Str(double v) {
+  return std::to_string(v);
+}
 
 // Ascending roots of a t² + 2 h t + c = 0 given disc = h² - a c ≥ 0 (the "half-b" form keeps the
 // quadratics of the cylinder and cone free of the factor 2 and of cancellation).
@@ -56,7 +57,7 @@ Mat3 AxisAngleRotation(const Vec3& axis, double angle) {
 
 Vec3 AnyPerpendicular(const Vec3& n) {
   // Cross with the world axis least aligned with n: never degenerate.
-  const Vec3 helper = std::abs(n.x()) < 0.6 ? Vec3::UnitX()
+  const Vec3 helper = std::abs(n.x()) < 0.6   ? Vec3::UnitX()
                       : std::abs(n.y()) < 0.6 ? Vec3::UnitY()
                                               : Vec3::UnitZ();
   return n.cross(helper).normalized();
@@ -66,17 +67,17 @@ Vec3 AnyPerpendicular(const Vec3& n) {
 
 Status PlaneShape::Prepare() {
   if (!(normal.norm() > 1e-12)) return Status::BadInput("normal must be a non-zero vector");
-  normal.normalize();
+  unit_normal = normal.normalized();
   return Status::Ok();
 }
 
 bool PlaneShape::Intersect(const Ray& ray, double tmin, double tmax, Hit& hit) const {
-  const double denom = ray.direction.dot(normal);
+  const double denom = ray.direction.dot(unit_normal);
   if (denom == 0) return false;
-  const double t = (point - ray.origin).dot(normal) / denom;
+  const double t = (point - ray.origin).dot(unit_normal) / denom;
   if (!(t > tmin && t < tmax)) return false;
   hit.t = t;
-  hit.normal = normal;
+  hit.normal = unit_normal;
   return true;
 }
 
@@ -176,7 +177,8 @@ bool PolygonShape::Intersect(const Ray& ray, double tmin, double tmax, Hit& hit)
 
 Aabb PolygonShape::Bounds() const {
   Aabb box;
-  for (const Vec3& p : vertices) box.Extend(p);
+  for (const Vec3& p : vertices)
+    box.Extend(p);
   return box;
 }
 

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross products, rotations
 #include <limits>
 #include <vector>
 
@@ -69,11 +70,13 @@ Mat3 AxisAngleRotation(const Vec3& axis, double angle);
 // A unit vector perpendicular to unit `n`.
 Vec3 AnyPerpendicular(const Vec3& n);
 
-// Infinite plane through `point` with normal `normal` (normalised by Prepare). Unbounded: the ray
-// caster tests it outside the BVH.
+// Infinite plane through `point` with normal `normal` (any length). Unbounded: the ray caster
+// tests it outside the BVH. Prepare() leaves the parameters as given (so that they write back
+// unchanged into the truth JSON) and derives the unit normal.
 struct PlaneShape {
   Vec3 point = Vec3::Zero();
   Vec3 normal = Vec3::UnitZ();
+  Vec3 unit_normal = Vec3::UnitZ();  // derived
 
   Status Prepare();
   bool Intersect(const Ray& ray, double tmin, double tmax, Hit& hit) const;

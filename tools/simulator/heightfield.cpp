@@ -12,8 +12,8 @@ namespace {
 constexpr std::size_t kMaxNodes = std::size_t{1} << 24;  // 128 MiB of heights: a sane ceiling
 
 double LatticeValue(std::uint64_t seed, std::int64_t ix, std::int64_t iy) {
-  const std::uint64_t bits = StreamKey(seed, static_cast<std::uint64_t>(ix),
-                                       static_cast<std::uint64_t>(iy));
+  const std::uint64_t bits =
+      StreamKey(seed, static_cast<std::uint64_t>(ix), static_cast<std::uint64_t>(iy));
   return static_cast<double>(bits >> 11) * 0x1.0p-52 - 1.0;  // [-1, 1)
 }
 
@@ -124,8 +124,8 @@ Status HeightFieldShape::Prepare() {
   heights.assign(static_cast<std::size_t>(cells_u + 1) * (cells_v + 1), 0.0);
   for (int j = 0; j <= cells_v; ++j) {
     for (int i = 0; i <= cells_u; ++i) {
-      const double h = explicit_heights.empty() ? ProceduralHeight(i * du, j * dv)
-                                                : explicit_heights[j][i];
+      const double h =
+          explicit_heights.empty() ? ProceduralHeight(i * du, j * dv) : explicit_heights[j][i];
       if (!std::isfinite(h)) return Status::BadInput("heights must be finite numbers");
       heights[static_cast<std::size_t>(j) * (cells_u + 1) + i] = std::max(h, floor_height);
     }

@@ -19,9 +19,9 @@
 namespace asbuilt::sim {
 
 struct HeightFieldNoise {
-  double amplitude = 0;    // m, peak of the first octave
-  double wavelength = 1;   // m, lattice spacing of the first octave
-  int octaves = 3;         // each next octave: half the wavelength, half the amplitude
+  double amplitude = 0;   // m, peak of the first octave
+  double wavelength = 1;  // m, lattice spacing of the first octave
+  int octaves = 3;        // each next octave: half the wavelength, half the amplitude
   std::uint64_t seed = 1;
 };
 
@@ -66,7 +66,9 @@ struct HeightFieldShape {
 
   // Height of the triangulated surface at (u, v) inside the footprint.
   double SurfaceHeight(double u, double v) const;
-  double NodeHeight(int i, int j) const { return heights[static_cast<std::size_t>(j) * (cells_u + 1) + i]; }
+  double NodeHeight(int i, int j) const {
+    return heights[static_cast<std::size_t>(j) * (cells_u + 1) + i];
+  }
   // The procedural height before clamping (noise - dents - erosion); used by Prepare().
   double ProceduralHeight(double u, double v) const;
 

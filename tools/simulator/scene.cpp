@@ -26,22 +26,22 @@ bool IntersectShape(const Shape& shape, const Ray& ray, double tmin, double tmax
 }
 
 std::optional<Aabb> ShapeBounds(const Shape& shape) {
-  return std::visit(Overloaded{[](const PlaneShape&) -> std::optional<Aabb> { return std::nullopt; },
-                               [](const auto& s) -> std::optional<Aabb> { return s.Bounds(); }},
-                    shape);
+  return std::visit(
+      Overloaded{[](const PlaneShape&) -> std::optional<Aabb> { return std::nullopt; },
+                 [](const auto& s) -> std::optional<Aabb> { return s.Bounds(); }},
+      shape);
 }
 
 const char* ShapeTypeName(const Shape& shape) {
-  return std::visit(Overloaded{[](const PlaneShape&) { return "plane"; },
-                               [](const RectangleShape&) { return "rectangle"; },
-                               [](const PolygonShape&) { return "polygon"; },
-                               [](const BoxShape&) { return "box"; },
-                               [](const SphereShape&) { return "sphere"; },
-                               [](const CylinderShape&) { return "cylinder"; },
-                               [](const ConeShape&) { return "cone"; },
-                               [](const TorusShape&) { return "torus"; },
-                               [](const HeightFieldShape&) { return "heightfield"; }},
-                    shape);
+  return std::visit(
+      Overloaded{[](const PlaneShape&) { return "plane"; },
+                 [](const RectangleShape&) { return "rectangle"; },
+                 [](const PolygonShape&) { return "polygon"; },
+                 [](const BoxShape&) { return "box"; }, [](const SphereShape&) { return "sphere"; },
+                 [](const CylinderShape&) { return "cylinder"; },
+                 [](const ConeShape&) { return "cone"; }, [](const TorusShape&) { return "torus"; },
+                 [](const HeightFieldShape&) { return "heightfield"; }},
+      shape);
 }
 
 Status ScannerSettings::Validate() const {
@@ -84,14 +84,12 @@ Result<std::vector<Station>> PlaceStations(const Scene& scene, int count,
   std::vector<Station> stations;
   if (static_cast<std::size_t>(count) <= scene.stations.size()) {
     stations.assign(scene.stations.begin(), scene.stations.begin() + count);
-    for (Station& station : stations) station.scanner = settings;
     return stations;
   }
   if (!scene.station_area)
-    return Status::InvalidArgument("scene '" + scene.name + "' has " +
-                                   std::to_string(scene.stations.size()) +
-                                   " stations and no station_area to place " +
-                                   std::to_string(count));
+    return Status::InvalidArgument(
+        "scene '" + scene.name + "' has " + std::to_string(scene.stations.size()) +
+        " stations and no station_area to place " + std::to_string(count));
   const StationArea& area = *scene.station_area;
   const Vec2 extent = (area.max - area.min).cwiseMax(1e-9);
   // Lattice with about square cells: nx/ny ≈ extent.x/extent.y and nx·ny ≥ count.

@@ -33,9 +33,9 @@ std::optional<Aabb> ShapeBounds(const Shape& shape);
 const char* ShapeTypeName(const Shape& shape);
 
 struct SceneObject {
-  std::string name;   // free text, e.g. "pipe NPS 8 run 2"
-  std::string role;   // what it models, for later checks: "pipe", "elbow", "flange", "wall", ...
-  std::string group;  // objects that form one item share it (the three plates of an I-beam)
+  std::string name;     // free text, e.g. "pipe NPS 8 run 2"
+  std::string role;     // what it models, for later checks: "pipe", "elbow", "flange", "wall", ...
+  std::string group;    // objects that form one item share it (the three plates of an I-beam)
   double albedo = 0.5;  // diffuse reflectance at the scanner's wavelength, 0..1
   Shape shape;
 };
@@ -100,10 +100,10 @@ struct Scene {
   std::vector<Station> stations;  // stations the scene suggests (possibly none)
 };
 
-// N stations for `scene` with `settings`: the scene's own first N stations when it has that many
-// (their settings replaced by `settings`), else an nx × ny lattice of cell centres over the
-// station area (nx·ny ≥ N, aspect following the area, row-major, the first N), each turned by
-// 23°·index about the vertical so that poses are not all alike.
+// N stations for `scene`: the scene's own first N stations when it has that many (with the
+// scanner settings they were loaded with), else an nx × ny lattice of cell centres over the
+// station area (nx·ny ≥ N, aspect following the area, row-major, the first N) measuring with
+// `settings`, each turned by 23°·index about the vertical so that poses are not all alike.
 Result<std::vector<Station>> PlaceStations(const Scene& scene, int count,
                                            const ScannerSettings& settings);
 

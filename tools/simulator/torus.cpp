@@ -8,7 +8,8 @@ namespace {
 
 double Evaluate(const double* c, int degree, double x) {
   double value = c[degree];
-  for (int i = degree - 1; i >= 0; --i) value = value * x + c[i];
+  for (int i = degree - 1; i >= 0; --i)
+    value = value * x + c[i];
   return value;
 }
 
@@ -29,7 +30,8 @@ double RefineRoot(const double* c, int degree, double a, double b, double fa) {
     const double low = std::min(neg, pos), high = std::max(neg, pos);
     double next = df != 0 ? x - f / df : 0.5 * (low + high);
     if (!(next > low && next < high)) next = 0.5 * (low + high);
-    if (std::abs(next - x) <= 1e-15 * (1.0 + std::abs(x)) || high - low <= 1e-15 * (1.0 + std::abs(x)))
+    if (std::abs(next - x) <= 1e-15 * (1.0 + std::abs(x)) ||
+        high - low <= 1e-15 * (1.0 + std::abs(x)))
       return next;
     x = next;
   }
@@ -51,7 +53,8 @@ int PolynomialRootsInInterval(const double* coeffs, int degree, double lo, doubl
   }
   // The critical points (roots of the derivative) cut [lo, hi] into monotone pieces.
   double derivative[4];
-  for (int i = 1; i <= degree; ++i) derivative[i - 1] = i * coeffs[i];
+  for (int i = 1; i <= degree; ++i)
+    derivative[i - 1] = i * coeffs[i];
   double breaks[6];
   breaks[0] = lo;
   const int critical = PolynomialRootsInInterval(derivative, degree - 1, lo, hi, breaks + 1);
@@ -91,8 +94,6 @@ Status TorusShape::Prepare() {
   frame.col(0) = e1;
   frame.col(1) = e3.cross(e1);
   frame.col(2) = e3;
-  axis = e3;
-  start_direction = e1;
   return Status::Ok();
 }
 

@@ -1,0 +1,97 @@
+#include "engine/ingest/ptx_format.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "tests/support/temp_dir.hpp"
+
+namespace asbuilt {
+namespace {
+
+TextSource SourceOf(const testing::TempDir& dir, const std::string& text) {
+  const std::string path = dir.Sub("in.ptx");
+  std::ofstream(path, std::ios::binary) << text;
+  return std::move(TextSource::Open(path).value());
+}
+
+constexpr const char* kHeader =
+    "3\r\n2\n10 20 30\n1 0 0\n0 1 0\n0 0 1\n0 1 0 0\n-1 0 0 0\n0 0 1 0\n10 20 30 1\n";
+
+TEST(PtxHeader, ReadsDimensionsAndTransposesTheMatrix) {
+  testing::TempDir dir;
+  TextSource source = SourceOf(dir, kHeader);
+  PtxHeader header;
+  ASSERT_TRUE(ReadPtxHeader(source, header).ok());
+  EXPECT_EQ(header.columns, 3u);
+  EXPECT_EQ(header.rows, 2u);
+  // Printed rows are the matrix columns: x_world = -y_scanner + 10, y_world = x_scanner + 20.
+  const std::array<double, 16> expected = {0, -1, 0, 10, 1, 0, 0, 20, 0, 0, 1, 30, 0, 0, 0, 1};
+  EXPECT_EQ(header.pose, expected);
+  EXPECT_EQ(header.line, 1u);
+  EXPECT_EQ(source.line_number(), 11u);
+}
+
+TEST(PtxHeader, ErrorsNameFileAndLine) {
+  testing::TempDir dir;
+  struct Case {
+    std::string text;
+    std::string expected;
+  };
+  const Case cases[] = {
+      {"3\n2\n10 20\n", "line 3"},                // position with two numbers
+      {"3\n-2\n", "line 2"},                      // negative rows
+      {"3.5\n2\n", "line 1"},                     // fractional columns
+      {"3\n2\n0 0 0\n1 0 0\n0 1 0\n", "line 6"},  // file ends inside the header
+      {"3\n2\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n1 0 0 0\n0 1 nan 0\n", "line 8"},
+      {"100000\n100000\n", "too large"},
+  };
+  for (const Case& c : cases) {
+    TextSource source = SourceOf(dir, c.text);
+    PtxHeader header;
+    const Status status = ReadPtxHeader(source, header);
+    ASSERT_EQ(status.code(), StatusCode::kBadInput) << c.text;
+    EXPECT_NE(status.message().find(c.expected), std::string::npos) << status.message();
+    EXPECT_NE(status.message().find("in.ptx"), std::string::npos) << status.message();
+  }
+}
+
+TEST(PtxPoints, AcceptsTheLineVariants) {
+  PtxPoints points;
+  const Status status = ParsePtxPoints(
+      "1 2 3 0.25\n0 0 0 0.5\n4 5 6 0.5 10 20 30\n7 8 9\n+1 -2 3e-1 1.5\n-1 -1 -1 0 1 2 3\r\n", 20,
+      "f.ptx", points);
+  ASSERT_TRUE(status.ok()) << status.ToString();
+  ASSERT_EQ(points.size(), 6u);
+  EXPECT_EQ(points.returned, (std::vector<std::uint8_t>{1, 0, 1, 1, 1, 1}));
+  EXPECT_DOUBLE_EQ(points.xyz[6], 4);
+  EXPECT_DOUBLE_EQ(points.xyz[14], 0.3);
+  EXPECT_FLOAT_EQ(points.intensity[0], 0.25f);
+  EXPECT_FLOAT_EQ(points.intensity[3], 0.5f);  // no intensity given
+  EXPECT_FLOAT_EQ(points.intensity[4], 1.0f);  // clamped
+  EXPECT_EQ(points.clamped_intensity, 1u);
+  EXPECT_EQ(points.rgb[6], 10);
+  EXPECT_EQ(points.with_colour, 2u);
+}
+
+TEST(PtxPoints, RejectsBadLinesWithTheirNumber) {
+  const std::pair<std::string, std::string> cases[] = {
+      {"1 2 3 0.5\n1 2 three 0.5\n", "line 11: 'three' is not a number"},
+      {"1 2 3 0.5\n1 2 3 nan\n", "line 11: non-finite"},
+      {"1 2 3 inf\n", "line 10: non-finite"},
+      {"1 2\n", "line 10"},
+      {"1 2 3 4 5\n", "line 10"},
+      {"1 2 3 4 5 6 7 8\n", "line 10"},
+      {"1 2 3 0.5 300 0 0\n", "line 10: colour"},
+      {"\n", "line 10"},
+  };
+  for (const auto& [text, expected] : cases) {
+    PtxPoints points;
+    const Status status = ParsePtxPoints(text, 10, "f.ptx", points);
+    ASSERT_EQ(status.code(), StatusCode::kBadInput) << text;
+    EXPECT_NE(status.message().find("f.ptx: " + expected), std::string::npos) << status.message();
+  }
+}
+
+}  // namespace
+}  // namespace asbuilt

@@ -1,0 +1,165 @@
+// `asbuilt simulate --scene NAME|scene.json --stations N|stations.json [--grid COLSxROWS]
+//  -o OUT.ptx|- [--truth TRUTH.json] [--labels FILE] [--seed S]`: synthetic terrestrial laser
+// scans of a scene as PTX, with the ground truth (objects, stations, per-cell labels).
+#include <oneapi/tbb/task_arena.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "engine/progress.hpp"
+#include "tools/cli/commands.hpp"
+#include "tools/simulator/builtin_scenes.hpp"
+#include "tools/simulator/scene_json.hpp"
+#include "tools/simulator/simulator.hpp"
+
+namespace asbuilt::cli {
+namespace {
+
+struct SimulateOptions {
+  std::string scene;
+  std::string stations = "1";
+  std::string grid;
+  std::string output;
+  std::string truth;
+  std::string labels;
+  std::uint64_t seed = 1;
+};
+
+// A path to an existing file or anything ending in .json is a scene file; else a built-in name.
+Result<sim::Scene> LoadScene(const std::string& argument) {
+  std::error_code error;
+  const bool is_file = std::filesystem::is_regular_file(argument, error);
+  if (is_file || argument.ends_with(".json")) return sim::LoadSceneFile(argument);
+  return sim::BuiltinScene(argument);
+}
+
+// "COLSxROWS", e.g. "1440x600".
+Status ParseGrid(const std::string& text, sim::ScannerSettings& settings) {
+  const auto x = text.find_first_of("xX");
+  auto number = [](const std::string& digits, std::uint32_t& out) {
+    if (digits.empty() || digits.size() > 10 ||
+        digits.find_first_not_of("0123456789") != std::string::npos)
+      return false;
+    const unsigned long long value = std::stoull(digits);
+    if (value < 1 || value > 0xFFFFFFFFull) return false;
+    out = static_cast<std::uint32_t>(value);
+    return true;
+  };
+  std::uint32_t columns = 0, rows = 0;
+  if (x == std::string::npos || !number(text.substr(0, x), columns) ||
+      !number(text.substr(x + 1), rows))
+    return Status::InvalidArgument("--grid: '" + text +
+                                   "' is not COLSxROWS with positive integers (e.g. 1440x600)");
+  settings.columns = columns;
+  settings.rows = rows;
+  if (Status status = settings.Validate(); !status.ok())
+    return Status::InvalidArgument("--grid: " + status.message());
+  return Status::Ok();
+}
+
+Result<std::vector<sim::Station>> LoadStations(const SimulateOptions& options,
+                                               const sim::Scene& scene) {
+  const std::string& argument = options.stations;
+  std::vector<sim::Station> stations;
+  if (!argument.empty() && argument.find_first_not_of("0123456789") == std::string::npos) {
+    if (argument.size() > 6) return Status::InvalidArgument("--stations: too many stations");
+    ASBUILT_ASSIGN_OR_RETURN(stations,
+                             sim::PlaceStations(scene, std::stoi(argument), scene.scanner));
+  } else {
+    ASBUILT_ASSIGN_OR_RETURN(stations, sim::LoadStationsFile(argument, scene.scanner));
+  }
+  if (!options.grid.empty())
+    for (sim::Station& station : stations)
+      ASBUILT_RETURN_IF_ERROR(ParseGrid(options.grid, station.scanner));
+  return stations;
+}
+
+Status RunSimulate(const SimulateOptions& options, const CommonOptions& common) {
+  ASBUILT_ASSIGN_OR_RETURN(sim::Scene scene, LoadScene(options.scene));
+  ASBUILT_ASSIGN_OR_RETURN(std::vector<sim::Station> stations, LoadStations(options, scene));
+  std::uint64_t cells = 0;
+  for (const sim::Station& station : stations)
+    cells += station.scanner.Cells();
+
+  ASBUILT_ASSIGN_OR_RETURN(std::unique_ptr<sim::FileSink> ptx, sim::FileSink::Open(options.output));
+  std::unique_ptr<sim::FileSink> labels;
+  if (!options.labels.empty()) {
+    ASBUILT_ASSIGN_OR_RETURN(labels, sim::FileSink::Open(options.labels));
+  }
+
+  ProgressReporter progress("simulate", cells, "points", common.progress, stderr, "",
+                            std::chrono::milliseconds(200));
+  sim::SimulationOptions simulation;
+  simulation.seed = options.seed;
+  simulation.on_progress = [&progress](std::uint64_t n) { progress.Advance(n, n); };
+  const auto start = std::chrono::steady_clock::now();
+  Result<std::vector<sim::StationStats>> stats = Status::Internal("simulation did not run");
+  oneapi::tbb::task_arena arena(static_cast<int>(common.EffectiveThreads()));
+  arena.execute([&] { stats = sim::Simulate(scene, stations, simulation, *ptx, labels.get()); });
+  progress.Finish();
+  if (!stats.ok()) return stats.status();
+  ASBUILT_RETURN_IF_ERROR(ptx->Close());
+  if (labels) ASBUILT_RETURN_IF_ERROR(labels->Close());
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  if (!options.truth.empty()) {
+    const sim::TruthInfo info{options.seed, options.output, options.labels};
+    ASBUILT_RETURN_IF_ERROR(
+        sim::WriteJsonFile(sim::TruthJson(scene, stations, *stats, info), options.truth));
+  }
+  if (!common.quiet) {
+    sim::BeamCounters total;
+    for (const sim::StationStats& s : *stats)
+      total.Add(s.counters);
+    // stderr: standard output may be the PTX stream itself.
+    std::fprintf(stderr,
+                 "simulate: %s, %zu objects, %zu scan(s), %llu points (%llu returns, %llu "
+                 "outliers, %llu mixed pixels) in %.2f s (%.2f M points/s)\n",
+                 scene.name.c_str(), scene.objects.size(), stations.size(),
+                 static_cast<unsigned long long>(cells),
+                 static_cast<unsigned long long>(total.returns),
+                 static_cast<unsigned long long>(total.outliers),
+                 static_cast<unsigned long long>(total.mixed_pixels), seconds,
+                 seconds > 0 ? static_cast<double>(cells) / seconds / 1e6 : 0.0);
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+void AddSimulateCommand(CLI::App& app, Invocation& invocation) {
+  auto options = std::make_shared<SimulateOptions>();
+  CLI::App* command = AddCommand(
+      app, invocation, "simulate",
+      "Simulate terrestrial laser scans of a scene as PTX, with ground truth",
+      [options, &invocation]() -> Status { return RunSimulate(*options, invocation.common); });
+  std::string builtin;
+  for (const std::string& name : sim::BuiltinSceneNames())
+    builtin += (builtin.empty() ? "" : ", ") + name;
+  command
+      ->add_option("--scene", options->scene,
+                   "Built-in scene (" + builtin + ") or a scene JSON file (tools/README.md)")
+      ->required();
+  command
+      ->add_option("--stations", options->stations,
+                   "Number of stations to place in the scene, or a stations JSON file")
+      ->capture_default_str();
+  command->add_option("--grid", options->grid,
+                      "Angular grid COLSxROWS of every station (default: the scanner block's, "
+                      "1440x600)");
+  command->add_option("-o,--output", options->output, "Output PTX file; - for standard output")
+      ->required();
+  command->add_option("--truth", options->truth,
+                      "Write the ground truth (objects, stations, statistics) as JSON");
+  command->add_option("--labels", options->labels,
+                      "Write the true object id of every cell (binary, tools/README.md)");
+  command->add_option("--seed", options->seed, "Random seed: the same seed gives the same bytes")
+      ->capture_default_str();
+}
+
+}  // namespace asbuilt::cli
