@@ -4,3 +4,6 @@ target_link_libraries(asbuilt_bench_robust_weights PRIVATE asbuilt_algorithms be
                                                            asbuilt_warnings)
 add_executable(asbuilt_bench_simulator simulator_bench.cpp)
 target_link_libraries(asbuilt_bench_simulator PRIVATE asbuilt_simulator asbuilt_warnings)
+add_executable(asbuilt_bench_storage storage_bench.cpp)
+target_link_libraries(asbuilt_bench_storage PRIVATE asbuilt_storage zstd::libzstd_shared
+                                                    nlohmann_json::nlohmann_json asbuilt_warnings)

@@ -1,7 +1,8 @@
 // End-to-end benchmark of the scanner simulator (asbuilt_bench_simulator). Prints JSON lines:
 //   {"bench":"simulator_stream",...}  time and peak RSS to stream one scan of --points cells
 //                                     (default 100 M) of pipe-rack as PTX to /dev/null
-//   {"bench":"simulator_rays",...}    nearest-hit rays/s of each built-in scene (ray casting only)
+//   {"bench":"simulator_rays",...}    nearest-hit rays/s of each built-in scene (ray casting only),
+//                                     and the ratio to brute force (every object per ray)
 //   {"bench":"simulator_points",...}  points/s of the whole pipeline (cast, beam model, PTX text
 //                                     to /dev/null) for each built-in scene
 // Options: --points N (stream size), --rays N (rays per scene, default 2 M), --threads T
@@ -108,12 +109,37 @@ bool SceneBench(const std::string& name, double rays, unsigned threads) {
   });
   const double seconds = Seconds(start);
   const double cells = static_cast<double>(station.scanner.Cells());
+
+  // Baseline in the same run: every object tested for every ray (no BVH), on every 97th column
+  // (same threads) so that it stays short.
+  std::atomic<std::uint64_t> baseline_rays{0};
+  const auto baseline_start = Clock::now();
+  arena.execute([&] {
+    oneapi::tbb::parallel_for(
+        oneapi::tbb::blocked_range<std::uint32_t>(0, station.scanner.columns, 97),
+        [&](const oneapi::tbb::blocked_range<std::uint32_t>& range) {
+          Hit hit;
+          std::uint64_t local = 0;
+          for (std::uint32_t c = range.begin(); c < range.end(); c += 97) {
+            for (std::uint32_t r = 0; r < station.scanner.rows; ++r, ++local) {
+              const Ray ray{station.position, grid.WorldDirection(c, r)};
+              double nearest = station.scanner.max_range_m;
+              for (const SceneObject& object : scene->objects)
+                if (IntersectShape(object.shape, ray, 1e-9, nearest, hit)) nearest = hit.t;
+            }
+          }
+          baseline_rays += local;
+        });
+  });
+  const double baseline_rate = baseline_rays.load() / Seconds(baseline_start);
   std::printf(
       "{\"bench\":\"simulator_rays\",\"scene\":\"%s\",\"threads\":%u,\"objects\":%zu,"
       "\"bvh_nodes\":%zu,\"bvh_build_ms\":%.2f,\"rays\":%.0f,\"hit_fraction\":%.3f,"
-      "\"seconds\":%.3f,\"rays_per_s\":%.0f}\n",
+      "\"seconds\":%.3f,\"rays_per_s\":%.0f,\"brute_force_rays_per_s\":%.0f,"
+      "\"bvh_speedup\":%.1f}\n",
       name.c_str(), threads, scene->objects.size(), caster.bvh().node_count(), build_seconds * 1e3,
-      cells, hits.load() / cells, seconds, cells / seconds);
+      cells, hits.load() / cells, seconds, cells / seconds, baseline_rate,
+      cells / seconds / baseline_rate);
 
   // The whole pipeline into /dev/null.
   auto sink = FileSink::Open("/dev/null");

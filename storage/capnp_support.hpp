@@ -65,13 +65,16 @@ Status GetColumn(schema::Column::Reader column, std::size_t expected_count, cons
     return Status::Corruption(std::string("column ") + what + " holds " + std::to_string(count) +
                               " values, expected " + std::to_string(expected_count));
   const auto data = column.getData();
-  std::vector<std::uint8_t> bytes;
   const auto coding = static_cast<ColumnCoding>(column.getCoding());
-  Status status = DecodeColumn(std::span<const std::uint8_t>(data.begin(), data.size()), sizeof(T),
-                               count, coding, bytes);
+  if (data.size() != count * sizeof(T))
+    return Status::Corruption(std::string("column ") + what + " holds " +
+                              std::to_string(data.size()) + " bytes, expected " +
+                              std::to_string(count * sizeof(T)));
+  out.resize(count);  // bounded: `data` is inside the message, whose size the blob bounds
+  Status status =
+      DecodeColumnInto(std::span<const std::uint8_t>(data.begin(), data.size()), sizeof(T), count,
+                       coding, reinterpret_cast<std::uint8_t*>(out.data()));
   if (!status.ok()) return status.WithContext(std::string("column ") + what);
-  out.resize(count);
-  if (count > 0) std::memcpy(out.data(), bytes.data(), bytes.size());
   return Status::Ok();
 }
 

@@ -1,5 +1,6 @@
 #include "storage/column_coding.hpp"
 
+#include <algorithm>
 #include <cassert>
 #include <cstring>
 #include <string>
@@ -35,30 +36,19 @@ void DeltaZigzag(std::span<std::uint8_t> bytes) {
   }
 }
 
-template <typename U>
-void UndoDeltaZigzag(std::span<std::uint8_t> bytes) {
-  U previous = 0;
-  for (std::size_t i = 0; i < bytes.size(); i += sizeof(U)) {
-    const U zigzag = Load<U>(&bytes[i]);
-    const U delta = static_cast<U>((zigzag >> 1) ^ static_cast<U>(U{0} - (zigzag & 1)));
-    previous = static_cast<U>(previous + delta);
-    Store<U>(&bytes[i], previous);
-  }
-}
-
-void ForWidth(std::size_t width, std::span<std::uint8_t> bytes, bool undo) {
+void DeltaZigzagInPlace(std::size_t width, std::span<std::uint8_t> bytes) {
   switch (width) {
     case 1:
-      undo ? UndoDeltaZigzag<std::uint8_t>(bytes) : DeltaZigzag<std::uint8_t>(bytes);
+      DeltaZigzag<std::uint8_t>(bytes);
       break;
     case 2:
-      undo ? UndoDeltaZigzag<std::uint16_t>(bytes) : DeltaZigzag<std::uint16_t>(bytes);
+      DeltaZigzag<std::uint16_t>(bytes);
       break;
     case 4:
-      undo ? UndoDeltaZigzag<std::uint32_t>(bytes) : DeltaZigzag<std::uint32_t>(bytes);
+      DeltaZigzag<std::uint32_t>(bytes);
       break;
     case 8:
-      undo ? UndoDeltaZigzag<std::uint64_t>(bytes) : DeltaZigzag<std::uint64_t>(bytes);
+      DeltaZigzag<std::uint64_t>(bytes);
       break;
     default:
       assert(false && "width checked by the caller");
@@ -98,7 +88,7 @@ std::vector<std::uint8_t> EncodeColumn(std::span<const std::uint8_t> elements, s
       break;
     case ColumnCoding::kDeltaZigzagShuffle: {
       std::vector<std::uint8_t> deltas(elements.begin(), elements.end());
-      ForWidth(width, deltas, /*undo=*/false);
+      DeltaZigzagInPlace(width, deltas);
       Shuffle(deltas, width, out.data());
       break;
     }
@@ -106,28 +96,78 @@ std::vector<std::uint8_t> EncodeColumn(std::span<const std::uint8_t> elements, s
   return out;
 }
 
-Status DecodeColumn(std::span<const std::uint8_t> coded, std::size_t width, std::size_t count,
-                    ColumnCoding coding, std::vector<std::uint8_t>& elements) {
+namespace {
+
+// Gathers the byte planes, undoes zigzag and accumulates the deltas, in blocks: the gather and
+// the zigzag step are separate loops without a carried dependency, so the compiler vectorises
+// them; only the prefix sum stays serial.
+template <typename U>
+void UnshuffleUndelta(const std::uint8_t* planes, std::size_t count, std::uint8_t* out) {
+  constexpr std::size_t kBlock = 256;
+  U block[kBlock];
+  U previous = 0;
+  for (std::size_t start = 0; start < count; start += kBlock) {
+    const std::size_t n = std::min(kBlock, count - start);
+    for (std::size_t j = 0; j < n; ++j)
+      block[j] = planes[start + j];
+    for (std::size_t plane = 1; plane < sizeof(U); ++plane) {
+      const std::uint8_t* source = planes + plane * count + start;
+      for (std::size_t j = 0; j < n; ++j)
+        block[j] = static_cast<U>(block[j] | static_cast<U>(U{source[j]} << (8 * plane)));
+    }
+    for (std::size_t j = 0; j < n; ++j)
+      block[j] = static_cast<U>((block[j] >> 1) ^ static_cast<U>(U{0} - (block[j] & 1)));
+    for (std::size_t j = 0; j < n; ++j) {
+      previous = static_cast<U>(previous + block[j]);
+      block[j] = previous;
+    }
+    std::memcpy(out + start * sizeof(U), block, n * sizeof(U));
+  }
+}
+
+}  // namespace
+
+Status DecodeColumnInto(std::span<const std::uint8_t> coded, std::size_t width, std::size_t count,
+                        ColumnCoding coding, std::uint8_t* out) {
   if (!ValidWidth(width))
     return Status::Corruption("column element width " + std::to_string(width) + " is invalid");
   if (coded.size() != count * width)
     return Status::Corruption("column holds " + std::to_string(coded.size()) + " bytes, expected " +
                               std::to_string(count * width));
-  elements.resize(coded.size());
   switch (coding) {
     case ColumnCoding::kRaw:
-      if (!coded.empty()) std::memcpy(elements.data(), coded.data(), coded.size());
+      if (!coded.empty()) std::memcpy(out, coded.data(), coded.size());
       return Status::Ok();
     case ColumnCoding::kShuffle:
-      Unshuffle(coded, width, elements.data());
+      Unshuffle(coded, width, out);
       return Status::Ok();
     case ColumnCoding::kDeltaZigzagShuffle:
-      Unshuffle(coded, width, elements.data());
-      ForWidth(width, elements, /*undo=*/true);
+      switch (width) {
+        case 1:
+          UnshuffleUndelta<std::uint8_t>(coded.data(), count, out);
+          break;
+        case 2:
+          UnshuffleUndelta<std::uint16_t>(coded.data(), count, out);
+          break;
+        case 4:
+          UnshuffleUndelta<std::uint32_t>(coded.data(), count, out);
+          break;
+        default:
+          UnshuffleUndelta<std::uint64_t>(coded.data(), count, out);
+          break;
+      }
       return Status::Ok();
   }
   return Status::Corruption("column coding " + std::to_string(static_cast<int>(coding)) +
                             " is unknown");
+}
+
+Status DecodeColumn(std::span<const std::uint8_t> coded, std::size_t width, std::size_t count,
+                    ColumnCoding coding, std::vector<std::uint8_t>& elements) {
+  if (coded.size() != count * width || !ValidWidth(width))
+    return DecodeColumnInto(coded, width, count, coding, nullptr);  // reports the error
+  elements.resize(coded.size());
+  return DecodeColumnInto(coded, width, count, coding, elements.data());
 }
 
 }  // namespace asbuilt

@@ -28,4 +28,10 @@ std::vector<std::uint8_t> EncodeColumn(std::span<const std::uint8_t> elements, s
 Status DecodeColumn(std::span<const std::uint8_t> coded, std::size_t width, std::size_t count,
                     ColumnCoding coding, std::vector<std::uint8_t>& elements);
 
+// As DecodeColumn, into `out`, which must hold count * width bytes (one pass: the byte planes are
+// gathered, zigzag-decoded and summed in a single sweep).
+// REQUIRES: out points to count * width writable bytes.
+Status DecodeColumnInto(std::span<const std::uint8_t> coded, std::size_t width, std::size_t count,
+                        ColumnCoding coding, std::uint8_t* out);
+
 }  // namespace asbuilt
