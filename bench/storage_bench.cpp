@@ -114,6 +114,21 @@ nlohmann::json BenchArchive(const std::string& path, bool coding_study) {
     sequential_s = std::min(sequential_s, Seconds(start));
   }
 
+  // The same decode from in-memory blobs, and the checked frame decode alone (where time goes).
+  double memory_decode_s = 1e9, frame_decode_s = 1e9;
+  for (int round = 0; round < 3; ++round) {
+    auto start = Clock::now();
+    for (const auto& blob : blobs)
+      (void)Check(DecodePointTile(blob));
+    memory_decode_s = std::min(memory_decode_s, Seconds(start));
+    std::vector<std::uint8_t> buffer;
+    std::size_t size = 0;
+    start = Clock::now();
+    for (const auto& blob : blobs)
+      if (Status st = DecodeBlobInto(blob, buffer, size); !st.ok()) Die(st);
+    frame_decode_s = std::min(frame_decode_s, Seconds(start));
+  }
+
   // Random reads: cold (LMDB get + decode; the file is in the page cache) and warm (cache hit).
   std::mt19937 rng(1);
   std::vector<double> cold_us, warm_us;
@@ -169,6 +184,8 @@ nlohmann::json BenchArchive(const std::string& path, bool coding_study) {
       {"sequential_read_tiles_s", static_cast<double>(keys.size()) / sequential_s},
       {"sequential_read_points_s", static_cast<double>(decoded_points) / sequential_s},
       {"sequential_vs_zstd_ratio", baseline_s / sequential_s},
+      {"memory_decode_mb_s", mb / memory_decode_s},
+      {"checked_frame_decode_mb_s", mb / frame_decode_s},
       {"cold_read_p50_us", Percentile(cold_us, 0.5)},
       {"cold_read_p99_us", Percentile(cold_us, 0.99)},
       {"warm_read_p50_us", Percentile(warm_us, 0.5)},
@@ -242,6 +259,9 @@ int main(int argc, char** argv) {
                 row["cold_read_p50_us"].get<double>(), row["cold_read_p99_us"].get<double>(),
                 row["warm_read_p50_us"].get<double>(), row["warm_read_p99_us"].get<double>(),
                 row["write_mb_s"].get<double>());
+    std::printf("       decode from memory %.0f MB/s, checked frame decode %.0f MB/s\n",
+                row["memory_decode_mb_s"].get<double>(),
+                row["checked_frame_decode_mb_s"].get<double>());
     if (row.contains("coding_study"))
       for (const auto& c : row["coding_study"])
         std::printf("    coding %-22s zstd %d: %.2f B/pt, encode %.0f MB/s, decode %.0f MB/s\n",

@@ -14,6 +14,7 @@ add_library(asbuilt_storage STATIC
   column_coding.cpp
   capnp_support.cpp
   point_tile.cpp
+  layer_tile.cpp
   tile_store.cpp
   tile_writer.cpp
   archive_meta.cpp

@@ -70,7 +70,15 @@ Result<std::uint64_t> PeekBlobRawSize(std::span<const std::uint8_t> blob) {
 
 Status DecodeBlob(std::span<const std::uint8_t> blob, std::vector<std::uint8_t>& out,
                   std::uint64_t max_raw_bytes) {
-  out.clear();
+  std::size_t raw_size = 0;
+  const Status status = DecodeBlobInto(blob, out, raw_size, max_raw_bytes);
+  out.resize(raw_size);
+  return status;
+}
+
+Status DecodeBlobInto(std::span<const std::uint8_t> blob, std::vector<std::uint8_t>& buffer,
+                      std::size_t& raw_size_out, std::uint64_t max_raw_bytes) {
+  raw_size_out = 0;
   ASBUILT_ASSIGN_OR_RETURN(const std::uint64_t raw_size, PeekBlobRawSize(blob));
   if (raw_size > max_raw_bytes)
     return Status::Corruption("blob declares " + std::to_string(raw_size) +
@@ -92,22 +100,22 @@ Status DecodeBlob(std::span<const std::uint8_t> blob, std::vector<std::uint8_t>&
   if (ZSTD_isError(compressed)) return Status::Corruption("blob's Zstd frame is truncated");
   if (compressed != frame_size) return Status::Corruption("blob has bytes after its Zstd frame");
 
-  out.resize(raw_size);
+  // Grow only: a reused buffer then costs neither an allocation nor a zero fill per blob.
+  if (buffer.size() < raw_size) buffer.resize(raw_size);
   ZSTD_DCtx* dctx = Contexts().decompress.get();
   ZSTD_DCtx_reset(dctx, ZSTD_reset_session_only);
   // Bound the window so a crafted frame cannot make Zstd allocate more than the output needs.
   ZSTD_DCtx_setParameter(dctx, ZSTD_d_windowLogMax, 27);
-  const std::size_t produced = ZSTD_decompressDCtx(dctx, out.data(), out.size(), frame, frame_size);
+  const std::size_t produced =
+      ZSTD_decompressDCtx(dctx, buffer.data(), raw_size, frame, frame_size);
   if (ZSTD_isError(produced) || produced != raw_size) {
-    out.clear();
     return Status::Corruption(
         std::string("blob's Zstd frame does not decode: ") +
         (ZSTD_isError(produced) ? ZSTD_getErrorName(produced) : "short output"));
   }
-  if (XXH3_64bits(out.data(), out.size()) != checksum) {
-    out.clear();
+  if (XXH3_64bits(buffer.data(), raw_size) != checksum)
     return Status::Corruption("blob checksum mismatch");
-  }
+  raw_size_out = raw_size;
   return Status::Ok();
 }
 

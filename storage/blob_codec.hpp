@@ -34,4 +34,10 @@ Result<std::uint64_t> PeekBlobRawSize(std::span<const std::uint8_t> blob);
 Status DecodeBlob(std::span<const std::uint8_t> blob, std::vector<std::uint8_t>& out,
                   std::uint64_t max_raw_bytes = kDefaultMaxRawBytes);
 
+// As DecodeBlob, into the first `raw_size` bytes of `buffer`, which grows when too small and is
+// never shrunk (so a buffer reused across calls allocates once). On failure raw_size is 0 and the
+// buffer's contents are unspecified.
+Status DecodeBlobInto(std::span<const std::uint8_t> blob, std::vector<std::uint8_t>& buffer,
+                      std::size_t& raw_size, std::uint64_t max_raw_bytes = kDefaultMaxRawBytes);
+
 }  // namespace asbuilt

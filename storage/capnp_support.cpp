@@ -10,19 +10,19 @@ std::vector<std::uint8_t> EncodeMessage(::capnp::MessageBuilder& message, int zs
 
 Status DecodeMessage(std::span<const std::uint8_t> blob, std::uint64_t max_raw_bytes,
                      DecodedMessage& out) {
-  ASBUILT_RETURN_IF_ERROR(DecodeBlob(blob, out.raw, max_raw_bytes));
-  if (out.raw.size() % sizeof(::capnp::word) != 0 || out.raw.empty())
-    return Status::Corruption("message of " + std::to_string(out.raw.size()) +
+  out.reader.reset();
+  ASBUILT_RETURN_IF_ERROR(DecodeBlobInto(blob, out.raw, out.size, max_raw_bytes));
+  if (out.size % sizeof(::capnp::word) != 0 || out.size == 0)
+    return Status::Corruption("message of " + std::to_string(out.size) +
                               " bytes is not whole 8-byte words");
   ::capnp::ReaderOptions options;
   // A well-formed message is traversed about once; the slack covers list headers.
-  options.traversalLimitInWords = out.raw.size() / sizeof(::capnp::word) + 1024;
+  options.traversalLimitInWords = out.size / sizeof(::capnp::word) + 1024;
   options.nestingLimit = 16;
   try {
     // std::vector's buffer comes from operator new, aligned for any scalar, so for words too.
     const kj::ArrayPtr<const ::capnp::word> words(
-        reinterpret_cast<const ::capnp::word*>(out.raw.data()),
-        out.raw.size() / sizeof(::capnp::word));
+        reinterpret_cast<const ::capnp::word*>(out.raw.data()), out.size / sizeof(::capnp::word));
     out.reader = std::make_unique<::capnp::FlatArrayMessageReader>(words, options);
   } catch (const kj::Exception& e) {
     return Status::Corruption(std::string("malformed message: ") + e.getDescription().cStr());

@@ -28,7 +28,8 @@ std::vector<std::uint8_t> EncodeMessage(::capnp::MessageBuilder& message, int zs
 
 // A decoded message: owns the raw bytes its reader points into.
 struct DecodedMessage {
-  std::vector<std::uint8_t> raw;
+  std::vector<std::uint8_t> raw;  // at least `size` bytes; reused capacity is kept
+  std::size_t size = 0;
   std::unique_ptr<::capnp::FlatArrayMessageReader> reader;
 };
 

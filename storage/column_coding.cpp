@@ -1,6 +1,9 @@
 #include "storage/column_coding.hpp"
 
 #include <algorithm>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <cassert>
 #include <cstring>
 #include <string>
@@ -98,30 +101,69 @@ std::vector<std::uint8_t> EncodeColumn(std::span<const std::uint8_t> elements, s
 
 namespace {
 
-// Gathers the byte planes, undoes zigzag and accumulates the deltas, in blocks: the gather and
-// the zigzag step are separate loops without a carried dependency, so the compiler vectorises
-// them; only the prefix sum stays serial.
+// Gathers the byte planes, undoes zigzag and accumulates the deltas, block by block.
+// Running sum of `values` starting from `carry`, written to `out`; returns the last sum. The
+// scalar loop is bound by the add's latency; SSE2 sums 4 (8) lanes in log steps instead.
+template <typename U>
+U PrefixSum(const U* values, std::size_t n, U carry, std::uint8_t* out) {
+  std::size_t j = 0;
+#if defined(__SSE2__)
+  if constexpr (sizeof(U) == 4 || sizeof(U) == 2) {
+    constexpr std::size_t kLanes = 16 / sizeof(U);
+    __m128i running = sizeof(U) == 4 ? _mm_set1_epi32(static_cast<int>(carry))
+                                     : _mm_set1_epi16(static_cast<short>(carry));
+    for (; j + kLanes <= n; j += kLanes) {
+      __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(values + j));
+      if constexpr (sizeof(U) == 4) {
+        x = _mm_add_epi32(x, _mm_slli_si128(x, 4));
+        x = _mm_add_epi32(x, _mm_slli_si128(x, 8));
+        x = _mm_add_epi32(x, running);
+        running = _mm_shuffle_epi32(x, 0xFF);
+      } else {
+        x = _mm_add_epi16(x, _mm_slli_si128(x, 2));
+        x = _mm_add_epi16(x, _mm_slli_si128(x, 4));
+        x = _mm_add_epi16(x, _mm_slli_si128(x, 8));
+        x = _mm_add_epi16(x, running);
+        running = _mm_shufflehi_epi16(x, 0xFF);
+        running = _mm_unpackhi_epi64(running, running);
+      }
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out + j * sizeof(U)), x);
+    }
+    if (j > 0) std::memcpy(&carry, out + (j - 1) * sizeof(U), sizeof(U));
+  }
+#endif
+  for (; j < n; ++j) {
+    carry = static_cast<U>(carry + values[j]);
+    Store<U>(out + j * sizeof(U), carry);
+  }
+  return carry;
+}
+
 template <typename U>
 void UnshuffleUndelta(const std::uint8_t* planes, std::size_t count, std::uint8_t* out) {
-  constexpr std::size_t kBlock = 256;
+  constexpr std::size_t kBlock = 512;
+  constexpr std::size_t kWidth = sizeof(U);
   U block[kBlock];
   U previous = 0;
+  const std::uint8_t* plane[kWidth];
+  for (std::size_t k = 0; k < kWidth; ++k)
+    plane[k] = planes + k * count;
   for (std::size_t start = 0; start < count; start += kBlock) {
     const std::size_t n = std::min(kBlock, count - start);
-    for (std::size_t j = 0; j < n; ++j)
-      block[j] = planes[start + j];
-    for (std::size_t plane = 1; plane < sizeof(U); ++plane) {
-      const std::uint8_t* source = planes + plane * count + start;
-      for (std::size_t j = 0; j < n; ++j)
-        block[j] = static_cast<U>(block[j] | static_cast<U>(U{source[j]} << (8 * plane)));
-    }
-    for (std::size_t j = 0; j < n; ++j)
-      block[j] = static_cast<U>((block[j] >> 1) ^ static_cast<U>(U{0} - (block[j] & 1)));
+    // Gather and un-zigzag: no loop-carried dependency, so this vectorises.
     for (std::size_t j = 0; j < n; ++j) {
-      previous = static_cast<U>(previous + block[j]);
-      block[j] = previous;
+      U zigzag = plane[0][start + j];
+      if constexpr (kWidth >= 2) zigzag |= static_cast<U>(U{plane[1][start + j]} << 8);
+      if constexpr (kWidth >= 4) {
+        zigzag |= static_cast<U>(U{plane[2][start + j]} << 16);
+        zigzag |= static_cast<U>(U{plane[3][start + j]} << 24);
+      }
+      if constexpr (kWidth == 8)
+        for (std::size_t k = 4; k < 8; ++k)
+          zigzag |= static_cast<U>(U{plane[k][start + j]} << (8 * k));
+      block[j] = static_cast<U>((zigzag >> 1) ^ static_cast<U>(U{0} - (zigzag & 1)));
     }
-    std::memcpy(out + start * sizeof(U), block, n * sizeof(U));
+    previous = PrefixSum<U>(block, n, previous, out + start * kWidth);
   }
 }
 

@@ -66,7 +66,9 @@ Result<std::vector<std::uint8_t>> EncodePointTile(const PointTile& tile,
 }
 
 Result<PointTile> DecodePointTile(std::span<const std::uint8_t> blob, std::uint64_t max_raw_bytes) {
-  capnp_support::DecodedMessage message;
+  // The decompressed message is only read while copying the columns out, so one buffer per
+  // thread serves every decode (no allocation, zero fill or page faults per tile).
+  thread_local capnp_support::DecodedMessage message;
   ASBUILT_RETURN_IF_ERROR(capnp_support::DecodeMessage(blob, max_raw_bytes, message));
   PointTile tile;
   try {
