@@ -2,16 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 
 namespace asbuilt {
 namespace {
 
-void Extend(std::array<double, 6>& box, bool& has, double x, double y, double z) {
+void Extend(std::array<double, 6>& box, bool has, double x, double y, double z) {
   if (!has) {
     box = {x, y, z, x, y, z};
-    has = true;
     return;
   }
   box[0] = std::min(box[0], x);
@@ -22,6 +22,11 @@ void Extend(std::array<double, 6>& box, bool& has, double x, double y, double z)
   box[5] = std::max(box[5], z);
 }
 
+void ExtendBox(std::array<double, 6>& box, bool has, const std::array<double, 6>& other) {
+  Extend(box, has, other[0], other[1], other[2]);
+  Extend(box, true, other[3], other[4], other[5]);
+}
+
 double WrapAngle(double a) {
   while (a > std::numbers::pi)
     a -= 2 * std::numbers::pi;
@@ -30,7 +35,115 @@ double WrapAngle(double a) {
   return a;
 }
 
+// Rows sampled for the nominal angles: every 8th row of every column (cheap, and plenty for a
+// least-squares line through thousands of samples).
+constexpr std::uint32_t kRowSampling = 8;
+
 }  // namespace
+
+void QuantizePoints(const PtxPoints& points, double quantum, const std::array<double, 16>& m,
+                    QuantizedPoints& out) {
+  const std::size_t n = points.size();
+  out.q.resize(3 * n);
+  out.intensity.resize(n);
+  out.rgb = points.rgb;
+  out.returned = points.returned;
+  out.with_colour = points.with_colour;
+  out.clamped_intensity = points.clamped_intensity;
+  out.stats = ScanStats{};
+  ScanStats& s = out.stats;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!points.returned[i]) {
+      out.q[3 * i] = out.q[3 * i + 1] = out.q[3 * i + 2] = 0;
+      out.intensity[i] = 0;
+      ++s.no_return;
+      continue;
+    }
+    std::int64_t q[3];
+    for (int k = 0; k < 3; ++k)
+      q[k] = std::llround(points.xyz[3 * i + k] / quantum);
+    std::memcpy(&out.q[3 * i], q, sizeof q);
+    const auto stored_intensity =
+        static_cast<std::uint16_t>(std::lround(points.intensity[i] * 65535.0f));
+    out.intensity[i] = stored_intensity;
+    // Statistics from the stored (quantised) values, so they agree with what export returns.
+    const double x = static_cast<double>(q[0]) * quantum, y = static_cast<double>(q[1]) * quantum,
+                 z = static_cast<double>(q[2]) * quantum;
+    const bool has = s.points > 0;
+    Extend(s.bbox_scanner, has, x, y, z);
+    Extend(s.bbox_world, has, m[0] * x + m[1] * y + m[2] * z + m[3],
+           m[4] * x + m[5] * y + m[6] * z + m[7], m[8] * x + m[9] * y + m[10] * z + m[11]);
+    const float stored = static_cast<float>(stored_intensity) / 65535.0f;
+    s.intensity_min = has ? std::min(s.intensity_min, stored) : stored;
+    s.intensity_max = has ? std::max(s.intensity_max, stored) : stored;
+    ++s.points;
+  }
+  s.has_bbox = s.points > 0;
+}
+
+void MergeStats(ScanStats& into, const ScanStats& run) {
+  into.no_return += run.no_return;
+  into.collisions += run.collisions;
+  if (run.points > 0) {
+    const bool has = into.points > 0;
+    ExtendBox(into.bbox_scanner, has, run.bbox_scanner);
+    ExtendBox(into.bbox_world, has, run.bbox_world);
+    into.intensity_min = has ? std::min(into.intensity_min, run.intensity_min) : run.intensity_min;
+    into.intensity_max = has ? std::max(into.intensity_max, run.intensity_max) : run.intensity_max;
+    into.points += run.points;
+    into.has_bbox = true;
+  }
+}
+
+Result<std::vector<PointTile>> BuildBandTiles(const Band& band, const ScanInfo& scan,
+                                              double quantum) {
+  std::vector<PointTile> tiles;
+  const std::uint32_t tile = scan.tile_size;
+  const auto tile_col = static_cast<std::uint16_t>(band.first_column / tile);
+  const bool colour = !band.rgb.empty();
+  for (std::uint32_t row0 = 0; row0 < band.rows; row0 += tile) {
+    const std::uint32_t height = std::min(tile, band.rows - row0);
+    PointTile out;
+    out.header = {{scan.id, kPointsLayer, static_cast<std::uint16_t>(row0 / tile), tile_col},
+                  static_cast<std::uint16_t>(band.width),
+                  static_cast<std::uint16_t>(height)};
+    out.quantum = quantum;
+    const std::size_t capacity = std::size_t{band.width} * height;
+    out.cells.reserve(capacity);
+    out.x.reserve(capacity);
+    out.y.reserve(capacity);
+    out.z.reserve(capacity);
+    out.intensity.reserve(capacity);
+    bool have_origin = false;
+    for (std::uint32_t r = 0; r < height; ++r) {
+      for (std::uint32_t c = 0; c < band.width; ++c) {
+        const std::size_t cell = std::size_t{c} * band.rows + row0 + r;
+        if (!band.returned[cell]) continue;
+        const std::int64_t* q = &band.q[3 * cell];
+        if (!have_origin) {
+          out.origin = {q[0], q[1], q[2]};
+          have_origin = true;
+        }
+        const std::int64_t dx = q[0] - out.origin[0], dy = q[1] - out.origin[1],
+                           dz = q[2] - out.origin[2];
+        constexpr std::int64_t kMax = std::numeric_limits<std::int32_t>::max();
+        if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) > kMax)
+          return Status::BadInput("points of one tile lie more than " +
+                                  std::to_string(static_cast<double>(kMax) * quantum) +
+                                  " m apart; use a coarser --quantum");
+        out.cells.push_back(r * band.width + c);
+        out.x.push_back(static_cast<std::int32_t>(dx));
+        out.y.push_back(static_cast<std::int32_t>(dy));
+        out.z.push_back(static_cast<std::int32_t>(dz));
+        out.intensity.push_back(band.intensity[cell]);
+        if (colour) out.rgb.insert(out.rgb.end(), &band.rgb[3 * cell], &band.rgb[3 * cell] + 3);
+      }
+    }
+    out.flags.assign(out.cells.size(), 0);
+    tiles.push_back(std::move(out));
+  }
+  return tiles;
+}
 
 LatticeBuilder::LatticeBuilder(const ScanInfo& scan, double quantum, std::uint32_t next_column,
                                const ScanStats& stats, const AngleEstimate& angles)
@@ -39,125 +152,75 @@ LatticeBuilder::LatticeBuilder(const ScanInfo& scan, double quantum, std::uint32
 }
 
 void LatticeBuilder::StartBand() {
-  band_width_ = complete() ? 0 : std::min(scan_.tile_size, scan_.columns - next_column_);
-  const std::size_t cells = std::size_t{band_width_} * scan_.rows;
-  qx_.assign(cells, 0);
-  qy_.assign(cells, 0);
-  qz_.assign(cells, 0);
-  intensity_.assign(cells, 0);
-  rgb_.assign(scan_.has_colour ? 3 * cells : 0, 0);
-  returned_.assign(cells, 0);
+  band_ = std::make_unique<Band>();
+  if (complete()) return;
+  band_->first_column = next_column_;
+  band_->width = std::min(scan_.tile_size, scan_.columns - next_column_);
+  band_->rows = scan_.rows;
+  const std::size_t cells = std::size_t{band_->width} * scan_.rows;
+  band_->q.resize(3 * cells);
+  band_->intensity.resize(cells);
+  band_->rgb.resize(scan_.has_colour ? 3 * cells : 0);
+  band_->returned.resize(cells);
   filled_ = 0;
 }
 
 std::uint64_t LatticeBuilder::LinesToBandEnd() const {
-  return std::uint64_t{band_width_} * scan_.rows - filled_;
+  return std::uint64_t{band_->width} * scan_.rows - filled_;
 }
 
-Status LatticeBuilder::Add(const PtxPoints& points, std::vector<PointTile>& finished) {
-  if (points.size() > LinesToBandEnd()) return Status::Internal("points run past the open band");
-  const auto& m = scan_.pose;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const std::uint64_t cell = filled_ + i;
-    if (!points.returned[i]) {
-      ++stats_.no_return;
-      continue;
-    }
-    const double x = points.xyz[3 * i], y = points.xyz[3 * i + 1], z = points.xyz[3 * i + 2];
-    const std::int64_t qx = std::llround(x / quantum_), qy = std::llround(y / quantum_),
-                       qz = std::llround(z / quantum_);
-    qx_[cell] = qx;
-    qy_[cell] = qy;
-    qz_[cell] = qz;
-    const auto stored_intensity =
-        static_cast<std::uint16_t>(std::lround(points.intensity[i] * 65535.0f));
-    intensity_[cell] = stored_intensity;
-    if (scan_.has_colour)
-      std::copy_n(points.rgb.begin() + static_cast<std::ptrdiff_t>(3 * i), 3,
-                  rgb_.begin() + static_cast<std::ptrdiff_t>(3 * cell));
-    returned_[cell] = 1;
-
-    // Statistics from the stored (quantised) values, so they agree with what export returns.
-    const double sx = static_cast<double>(qx) * quantum_, sy = static_cast<double>(qy) * quantum_,
-                 sz = static_cast<double>(qz) * quantum_;
-    const bool first = stats_.points == 0;
-    bool world_has = !first;  // both boxes gain their first point together
-    Extend(stats_.bbox_scanner, stats_.has_bbox, sx, sy, sz);
-    Extend(stats_.bbox_world, world_has, m[0] * sx + m[1] * sy + m[2] * sz + m[3],
-           m[4] * sx + m[5] * sy + m[6] * sz + m[7], m[8] * sx + m[9] * sy + m[10] * sz + m[11]);
-    const float stored = static_cast<float>(stored_intensity) / 65535.0f;
-    stats_.intensity_min = first ? stored : std::min(stats_.intensity_min, stored);
-    stats_.intensity_max = first ? stored : std::max(stats_.intensity_max, stored);
-    ++stats_.points;
-
-    // Nominal angles (seed 000 §3.2: θ = atan2(y, x), φ = acos(z / r)), from a sample.
-    const std::uint64_t column = next_column_ + cell / scan_.rows;
-    const std::uint64_t row = cell % scan_.rows;
-    const double r = std::sqrt(sx * sx + sy * sy + sz * sz);
-    if (r > 0 && row % 8 == 0) {
-      const double azimuth = std::atan2(sy, sx);
+void LatticeBuilder::SampleAngles(std::uint32_t column_in_band) {
+  // Nominal angles (seed 000 §3.2: θ = atan2(y, x), φ = acos(z / r)) from every 8th row.
+  const std::uint64_t column = next_column_ + column_in_band;
+  bool azimuth_taken = false;
+  for (std::uint32_t row = 0; row < scan_.rows; row += kRowSampling) {
+    const std::size_t cell = std::size_t{column_in_band} * scan_.rows + row;
+    if (!band_->returned[cell]) continue;
+    const double x = static_cast<double>(band_->q[3 * cell]),
+                 y = static_cast<double>(band_->q[3 * cell + 1]),
+                 z = static_cast<double>(band_->q[3 * cell + 2]);
+    const double r = std::sqrt(x * x + y * y + z * z);
+    if (r == 0) continue;
+    if (!azimuth_taken) {
+      azimuth_taken = true;
+      const double azimuth = std::atan2(y, x);
       if (angles_.first_column < 0) {
         angles_.first_column = angles_.last_column = static_cast<double>(column);
         angles_.first_azimuth = angles_.last_azimuth = azimuth;
-      } else if (static_cast<double>(column) > angles_.last_column) {
+      } else {
         angles_.sweep += WrapAngle(azimuth - angles_.last_azimuth);
         angles_.last_column = static_cast<double>(column);
         angles_.last_azimuth = azimuth;
       }
-      const double zenith = std::acos(std::clamp(sz / r, -1.0, 1.0));
-      const double rr = static_cast<double>(row);
-      angles_.n += 1;
-      angles_.sum_row += rr;
-      angles_.sum_zenith += zenith;
-      angles_.sum_row2 += rr * rr;
-      angles_.sum_row_zenith += rr * zenith;
     }
+    const double zenith = std::acos(std::clamp(z / r, -1.0, 1.0));
+    const double rr = static_cast<double>(row);
+    angles_.n += 1;
+    angles_.sum_row += rr;
+    angles_.sum_zenith += zenith;
+    angles_.sum_row2 += rr * rr;
+    angles_.sum_row_zenith += rr * zenith;
   }
-  filled_ += points.size();
-  if (filled_ == std::uint64_t{band_width_} * scan_.rows) {
-    ASBUILT_RETURN_IF_ERROR(FlushBand(finished));
-    next_column_ += band_width_;
-    StartBand();
-  }
-  return Status::Ok();
 }
 
-Status LatticeBuilder::FlushBand(std::vector<PointTile>& finished) {
-  const std::uint32_t tile = scan_.tile_size;
-  const auto tile_col = static_cast<std::uint16_t>(next_column_ / tile);
-  for (std::uint32_t row0 = 0; row0 < scan_.rows; row0 += tile) {
-    const std::uint32_t height = std::min(tile, scan_.rows - row0);
-    PointTile out;
-    out.header = {{scan_.id, kPointsLayer, static_cast<std::uint16_t>(row0 / tile), tile_col},
-                  static_cast<std::uint16_t>(band_width_),
-                  static_cast<std::uint16_t>(height)};
-    out.quantum = quantum_;
-    bool have_origin = false;
-    for (std::uint32_t r = 0; r < height; ++r) {
-      for (std::uint32_t c = 0; c < band_width_; ++c) {
-        const std::size_t cell = std::size_t{c} * scan_.rows + row0 + r;
-        if (!returned_[cell]) continue;
-        if (!have_origin) {
-          out.origin = {qx_[cell], qy_[cell], qz_[cell]};
-          have_origin = true;
-        }
-        const std::int64_t dx = qx_[cell] - out.origin[0], dy = qy_[cell] - out.origin[1],
-                           dz = qz_[cell] - out.origin[2];
-        constexpr std::int64_t kMax = std::numeric_limits<std::int32_t>::max();
-        if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) > kMax)
-          return Status::BadInput("points of one tile lie more than " +
-                                  std::to_string(static_cast<double>(kMax) * quantum_) +
-                                  " m apart; use a coarser --quantum");
-        out.cells.push_back(r * band_width_ + c);
-        out.x.push_back(static_cast<std::int32_t>(dx));
-        out.y.push_back(static_cast<std::int32_t>(dy));
-        out.z.push_back(static_cast<std::int32_t>(dz));
-        out.intensity.push_back(intensity_[cell]);
-        out.flags.push_back(0);
-        if (scan_.has_colour) out.rgb.insert(out.rgb.end(), &rgb_[3 * cell], &rgb_[3 * cell] + 3);
-      }
-    }
-    finished.push_back(std::move(out));
+Status LatticeBuilder::Add(const QuantizedPoints& points, std::unique_ptr<Band>& finished) {
+  const std::size_t n = points.size();
+  if (n > LinesToBandEnd()) return Status::Internal("points run past the open band");
+  std::memcpy(&band_->q[3 * filled_], points.q.data(), 3 * n * sizeof(std::int64_t));
+  std::memcpy(&band_->intensity[filled_], points.intensity.data(), n * sizeof(std::uint16_t));
+  std::memcpy(&band_->returned[filled_], points.returned.data(), n);
+  if (scan_.has_colour) std::memcpy(&band_->rgb[3 * filled_], points.rgb.data(), 3 * n);
+  MergeStats(stats_, points.stats);
+  // Sample each column once it is complete.
+  const std::uint64_t rows = scan_.rows;
+  const std::uint64_t before = filled_ / rows, after = (filled_ + n) / rows;
+  filled_ += n;
+  for (std::uint64_t column = before; column < after; ++column)
+    SampleAngles(static_cast<std::uint32_t>(column));
+  if (filled_ == std::uint64_t{band_->width} * rows) {
+    next_column_ += band_->width;
+    finished = std::move(band_);
+    StartBand();
   }
   return Status::Ok();
 }

@@ -33,6 +33,9 @@ struct Chunk {
   std::uint64_t end_offset = 0, end_line = 0;  // source position after the chunk
   bool file_end = false;                       // no points: marks the file done
   PtxPoints points;
+  QuantizedPoints quantized;
+  std::unique_ptr<Band> band;  // a finished band, cut into tiles by the encode stage
+  ScanInfo band_scan;
   std::vector<PointTile> tiles;
   std::vector<std::vector<std::uint8_t>> blobs;
   bool band_end = false, scan_end = false;
@@ -198,6 +201,9 @@ Result<PtxIngestResult> IngestPtx(TextSource& source, SourceProgress& progress,
     chunk->status = ParsePtxPoints(chunk->text, chunk->first_line, source.path(), chunk->points);
     chunk->text.clear();
     chunk->text.shrink_to_fit();
+    if (chunk->status.ok())
+      QuantizePoints(chunk->points, settings.quantum, chunk->context->scan.pose, chunk->quantized);
+    chunk->points = PtxPoints{};
     return chunk;
   };
 
@@ -224,20 +230,22 @@ Result<PtxIngestResult> IngestPtx(TextSource& source, SourceProgress& progress,
       const ScanContext& context = *assembling;
       ScanInfo scan = context.scan;
       // A scan has colour when its first lines carry r g b (a resumed scan keeps its decision).
-      scan.has_colour = context.resumed ? progress.scan_has_colour : chunk->points.with_colour > 0;
+      scan.has_colour =
+          context.resumed ? progress.scan_has_colour : chunk->quantized.with_colour > 0;
       scan_has_colour = scan.has_colour;
       builder = std::make_unique<LatticeBuilder>(scan, settings.quantum, context.start_column,
                                                  context.resumed_stats, context.resumed_angles);
       // The scan id is reserved (next_scan_id advanced) with the scan's first committed band.
       reserve_scan_id = !context.resumed;
     }
-    result.lines += chunk->points.size();
-    result.clamped_intensity += chunk->points.clamped_intensity;
-    if (Status status = builder->Add(chunk->points, chunk->tiles); !status.ok()) {
+    result.lines += chunk->quantized.size();
+    result.clamped_intensity += chunk->quantized.clamped_intensity;
+    if (Status status = builder->Add(chunk->quantized, chunk->band); !status.ok()) {
       fail(status.WithContext(source.path() + ": line " + std::to_string(chunk->first_line)));
       return chunk;
     }
-    chunk->points = PtxPoints{};
+    chunk->quantized = QuantizedPoints{};
+    if (chunk->band) chunk->band_scan = builder->scan();
     if (chunk->band_end) {
       chunk->new_scan = std::exchange(reserve_scan_id, false);
       ledger.in_scan = !chunk->scan_end;
@@ -266,6 +274,16 @@ Result<PtxIngestResult> IngestPtx(TextSource& source, SourceProgress& progress,
 
   auto encode_stage = [&](std::shared_ptr<Chunk> chunk) -> std::shared_ptr<Chunk> {
     if (!chunk || failed()) return chunk;
+    if (chunk->band) {
+      auto tiles = BuildBandTiles(*chunk->band, chunk->band_scan, settings.quantum);
+      chunk->band.reset();
+      if (!tiles.ok()) {
+        fail(tiles.status().WithContext(source.path() + ": line " +
+                                        std::to_string(chunk->first_line)));
+        return chunk;
+      }
+      chunk->tiles = std::move(tiles).value();
+    }
     PointCodecOptions options;
     options.zstd_level = settings.zstd_level;
     for (const PointTile& tile : chunk->tiles) {
