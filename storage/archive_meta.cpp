@@ -209,6 +209,11 @@ Result<std::vector<ScanInfo>> ReadScans(const ReadSnapshot& snapshot) {
   return scans;
 }
 
+Result<std::vector<ScanInfo>> ReadScans(const TileStore& store) {
+  ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store.Snapshot());
+  return ReadScans(snapshot);
+}
+
 Result<std::optional<ScanInfo>> ReadScan(const ReadSnapshot& snapshot, std::uint32_t id) {
   ASBUILT_ASSIGN_OR_RETURN(auto blob, snapshot.Get(Db::kMeta, ScanMetaKey(id)));
   if (!blob) return std::optional<ScanInfo>();

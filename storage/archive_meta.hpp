@@ -68,6 +68,9 @@ Result<std::unique_ptr<TileStore>> OpenArchive(const std::string& directory,
 
 Result<ArchiveSettings> ReadSettings(const ReadSnapshot& snapshot);
 Result<std::vector<ScanInfo>> ReadScans(const ReadSnapshot& snapshot);
+// The same from a snapshot of its own, closed before returning: use this where the caller goes on
+// to work that opens snapshots (a thread must not hold one while another may need a map resize).
+Result<std::vector<ScanInfo>> ReadScans(const TileStore& store);
 Result<std::optional<ScanInfo>> ReadScan(const ReadSnapshot& snapshot, std::uint32_t id);
 Result<std::vector<LayerInfo>> ReadLayers(const ReadSnapshot& snapshot);
 

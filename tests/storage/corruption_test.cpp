@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <lmdb.h>
 
+#include <functional>
 #include <map>
 #include <set>
 
@@ -74,8 +75,10 @@ TEST(Corruption, FlippedByteAndTruncatedBlobAreReportedByKeyAndNeverDecode) {
   const TileKey flipped_header{0, kPointsLayer, 3, 0}, truncated_header{0, kPointsLayer, 3, 1};
   const TileKey misplaced{0, kPointsLayer, 0, 5};
   // Through raw LMDB: a byte in the middle of the Zstd frame; the second half of the blob.
-  DamageWithLmdb(path, flipped_raw, [](auto& blob) { blob[blob.size() / 2] ^= 0x5a; });
-  DamageWithLmdb(path, truncated_raw, [](auto& blob) { blob.resize(blob.size() / 2); });
+  ASSERT_NO_FATAL_FAILURE(
+      DamageWithLmdb(path, flipped_raw, [](auto& blob) { blob[blob.size() / 2] ^= 0x5a; }));
+  ASSERT_NO_FATAL_FAILURE(
+      DamageWithLmdb(path, truncated_raw, [](auto& blob) { blob.resize(blob.size() / 2); }));
   {
     // Through TileStore::Apply: the checksum byte of the header flipped; a blob cut inside its
     // header; a valid blob of another tile stored under the wrong key.

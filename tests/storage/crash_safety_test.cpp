@@ -79,6 +79,54 @@ int WriteBatchesUntilKilled(const std::string& path, const BatchLayout& layout, 
   return 5;
 }
 
+// The check the SIGKILL test relies on does catch a partial batch, in either direction.
+TEST(CrashSafety, BatchCheckDetectsPartialBatches) {
+  const BatchLayout layout;
+  TempDir dir;
+  auto store = TileStore::Open(dir.Sub("a"), {.create = true});
+  ASSERT_TRUE(store.ok());
+  for (std::uint64_t b = 0; b < 20; ++b)
+    ASSERT_TRUE((*store)->Apply(testing::MakeBatch(layout, b)).ok());
+  {
+    auto snapshot = (*store)->Snapshot();
+    const testing::BatchCheck check = testing::CheckBatches(*snapshot, layout);
+    EXPECT_TRUE(check.ok()) << check.Describe();
+    EXPECT_EQ(check.committed, 20u);
+  }
+  // Batch 20 without its ledger entry and with only some tiles.
+  WriteBatch tiles_only;
+  for (std::uint16_t col = 0; col < 2; ++col) {
+    const PointTile tile = testing::BatchTile(layout, 20, col);
+    tiles_only.Put(Db::kTiles, EncodeTileKey(tile.header.key), EncodePointTile(tile).value());
+  }
+  ASSERT_TRUE((*store)->Apply(tiles_only).ok());
+  {
+    auto snapshot = (*store)->Snapshot();
+    EXPECT_FALSE(testing::CheckBatches(*snapshot, layout).ok());
+  }
+  ASSERT_TRUE((*store)->Apply(testing::MakeBatch(layout, 20)).ok());
+  {
+    auto snapshot = (*store)->Snapshot();
+    const testing::BatchCheck check = testing::CheckBatches(*snapshot, layout);
+    EXPECT_TRUE(check.ok()) << check.Describe();
+    EXPECT_EQ(check.committed, 21u);
+  }
+  // A committed batch (20, in ring row 4) missing a tile, then with an older batch's tile there.
+  const PointTile old_tile = testing::BatchTile(layout, 4, 5);
+  WriteBatch damage;
+  damage.Delete(Db::kTiles, EncodeTileKey(old_tile.header.key));
+  ASSERT_TRUE((*store)->Apply(damage).ok());
+  {
+    auto snapshot = (*store)->Snapshot();
+    EXPECT_FALSE(testing::CheckBatches(*snapshot, layout).ok());
+  }
+  WriteBatch stale;
+  stale.Put(Db::kTiles, EncodeTileKey(old_tile.header.key), EncodePointTile(old_tile).value());
+  ASSERT_TRUE((*store)->Apply(stale).ok());
+  auto snapshot = (*store)->Snapshot();
+  EXPECT_FALSE(testing::CheckBatches(*snapshot, layout).ok());
+}
+
 TEST(CrashSafety, SigkilledWriterLeavesExactlyTheWholeCommittedBatches) {
   constexpr int kKills = 60;
   const BatchLayout layout;

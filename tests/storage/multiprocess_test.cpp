@@ -4,8 +4,11 @@
 
 #include <atomic>
 #include <chrono>
-#include <cstring>
+#include <cstdio>
+#include <mutex>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "storage/point_tile.hpp"
 #include "storage/tile_store.hpp"

@@ -8,11 +8,10 @@
 
 #include <sys/types.h>
 
-#include <cstdint>
+#include <cstddef>
 #include <functional>
 #include <optional>
 #include <string>
-#include <vector>
 
 namespace asbuilt::testing {
 

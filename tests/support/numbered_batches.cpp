@@ -1,5 +1,7 @@
 #include "tests/support/numbered_batches.hpp"
 
+#include <algorithm>
+#include <array>
 #include <optional>
 
 namespace asbuilt::testing {

@@ -33,8 +33,7 @@ void AddExportPointsCommand(CLI::App& app, Invocation& invocation) {
         StoreOptions store_options;
         store_options.read_only = true;
         ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(options->archive, store_options));
-        ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store->Snapshot());
-        ASBUILT_ASSIGN_OR_RETURN(auto scans, ReadScans(snapshot));
+        ASBUILT_ASSIGN_OR_RETURN(auto scans, ReadScans(*store));
         ASBUILT_ASSIGN_OR_RETURN(ScanInfo scan, FindScan(scans, options->scan));
         ProgressReporter progress("export", 0, "tiles", invocation.common.progress);
         ASBUILT_ASSIGN_OR_RETURN(std::uint64_t points,

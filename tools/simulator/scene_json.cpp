@@ -33,8 +33,7 @@ class ParseErrorCapture final : public nlohmann::json_sax<json> {
   bool end_object() override { return true; }
   bool start_array(std::size_t) override { return true; }
   bool end_array() override { return true; }
-  bool parse_error(std::size_t, const std::string&,
-                   const nlohmann::detail::exception& error) override {
+  bool parse_error(std::size_t, const std::string&, const json::exception& error) override {
     // "[json.exception.parse_error.101] parse error at line 3, column 7: ..." → from "line".
     const std::string what = error.what();
     const auto at = what.find("at line");
@@ -47,7 +46,7 @@ Result<json> ParseJson(std::string_view text, const std::string& source) {
   json document = json::parse(text.begin(), text.end(), nullptr, /*allow_exceptions=*/false);
   if (!document.is_discarded()) return document;
   ParseErrorCapture capture;
-  json::sax_parse(text.begin(), text.end(), &capture, nlohmann::detail::input_format_t::json,
+  json::sax_parse(text.begin(), text.end(), &capture, json::input_format_t::json,
                   /*strict=*/true);
   return Status::BadInput(source + ": not valid JSON: " + capture.message);
 }
