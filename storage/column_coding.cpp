@@ -139,16 +139,84 @@ U PrefixSum(const U* values, std::size_t n, U carry, std::uint8_t* out) {
   return carry;
 }
 
+#if defined(__SSE2__)
+// The fused SSE2 kernels: 16 elements per step, byte planes interleaved with unpack (a transpose
+// in registers), zigzag undone and the running sum taken in log steps, with no pass through
+// memory in between.
+inline __m128i UnzigzagEpi32(__m128i v) {
+  return _mm_xor_si128(_mm_srli_epi32(v, 1),
+                       _mm_sub_epi32(_mm_setzero_si128(), _mm_and_si128(v, _mm_set1_epi32(1))));
+}
+inline __m128i UnzigzagEpi16(__m128i v) {
+  return _mm_xor_si128(_mm_srli_epi16(v, 1),
+                       _mm_sub_epi16(_mm_setzero_si128(), _mm_and_si128(v, _mm_set1_epi16(1))));
+}
+inline __m128i ScanEpi32(__m128i x, __m128i& running) {
+  x = _mm_add_epi32(x, _mm_slli_si128(x, 4));
+  x = _mm_add_epi32(x, _mm_slli_si128(x, 8));
+  x = _mm_add_epi32(x, running);
+  running = _mm_shuffle_epi32(x, 0xFF);
+  return x;
+}
+inline __m128i ScanEpi16(__m128i x, __m128i& running) {
+  x = _mm_add_epi16(x, _mm_slli_si128(x, 2));
+  x = _mm_add_epi16(x, _mm_slli_si128(x, 4));
+  x = _mm_add_epi16(x, _mm_slli_si128(x, 8));
+  x = _mm_add_epi16(x, running);
+  running = _mm_unpackhi_epi64(_mm_shufflehi_epi16(x, 0xFF), _mm_shufflehi_epi16(x, 0xFF));
+  return x;
+}
+
+// Returns how many leading elements it decoded (a multiple of 16); `carry` is the last sum.
+template <typename U>
+std::size_t UnshuffleUndeltaSse2(const std::uint8_t* planes, std::size_t count, std::uint8_t* out,
+                                 U& carry) {
+  std::size_t i = 0;
+  auto load = [&](std::size_t plane) {
+    return _mm_loadu_si128(reinterpret_cast<const __m128i*>(planes + plane * count + i));
+  };
+  auto store = [&](std::size_t element, __m128i v) {
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + element * sizeof(U)), v);
+  };
+  if constexpr (sizeof(U) == 4) {
+    __m128i running = _mm_set1_epi32(static_cast<int>(carry));
+    for (; i + 16 <= count; i += 16) {
+      const __m128i a = load(0), b = load(1), c = load(2), d = load(3);
+      const __m128i ab_lo = _mm_unpacklo_epi8(a, b), ab_hi = _mm_unpackhi_epi8(a, b);
+      const __m128i cd_lo = _mm_unpacklo_epi8(c, d), cd_hi = _mm_unpackhi_epi8(c, d);
+      store(i, ScanEpi32(UnzigzagEpi32(_mm_unpacklo_epi16(ab_lo, cd_lo)), running));
+      store(i + 4, ScanEpi32(UnzigzagEpi32(_mm_unpackhi_epi16(ab_lo, cd_lo)), running));
+      store(i + 8, ScanEpi32(UnzigzagEpi32(_mm_unpacklo_epi16(ab_hi, cd_hi)), running));
+      store(i + 12, ScanEpi32(UnzigzagEpi32(_mm_unpackhi_epi16(ab_hi, cd_hi)), running));
+    }
+  } else if constexpr (sizeof(U) == 2) {
+    __m128i running = _mm_set1_epi16(static_cast<short>(carry));
+    for (; i + 16 <= count; i += 16) {
+      const __m128i a = load(0), b = load(1);
+      store(i, ScanEpi16(UnzigzagEpi16(_mm_unpacklo_epi8(a, b)), running));
+      store(i + 8, ScanEpi16(UnzigzagEpi16(_mm_unpackhi_epi8(a, b)), running));
+    }
+  }
+  if (i > 0) std::memcpy(&carry, out + (i - 1) * sizeof(U), sizeof(U));
+  return i;
+}
+#endif
+
 template <typename U>
 void UnshuffleUndelta(const std::uint8_t* planes, std::size_t count, std::uint8_t* out) {
   constexpr std::size_t kBlock = 512;
   constexpr std::size_t kWidth = sizeof(U);
   U block[kBlock];
   U previous = 0;
+  std::size_t done = 0;
+#if defined(__SSE2__)
+  if constexpr (kWidth == 4 || kWidth == 2)
+    done = UnshuffleUndeltaSse2<U>(planes, count, out, previous);
+#endif
   const std::uint8_t* plane[kWidth];
   for (std::size_t k = 0; k < kWidth; ++k)
     plane[k] = planes + k * count;
-  for (std::size_t start = 0; start < count; start += kBlock) {
+  for (std::size_t start = done; start < count; start += kBlock) {
     const std::size_t n = std::min(kBlock, count - start);
     // Gather and un-zigzag: no loop-carried dependency, so this vectorises.
     for (std::size_t j = 0; j < n; ++j) {

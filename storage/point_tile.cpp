@@ -25,6 +25,12 @@ Status PointTile::Validate() const {
   if (!range.empty() && range.size() != n)
     return Status::InvalidArgument("point tile range column length differs");
   const std::uint64_t capacity = std::uint64_t{header.width} * header.height;
+  // Strictly ascending cells end below capacity iff the last one does; check ascent without
+  // branches first (this runs on every decoded tile) and look for the culprit only on failure.
+  bool ascending = true;
+  for (std::size_t i = 1; i < n; ++i)
+    ascending &= cells[i] > cells[i - 1];
+  if (ascending && (n == 0 || cells[n - 1] < capacity)) return Status::Ok();
   for (std::size_t i = 0; i < n; ++i) {
     if (cells[i] >= capacity)
       return Status::InvalidArgument("point tile cell " + std::to_string(cells[i]) +
