@@ -1,5 +1,8 @@
 # asbuilt_algorithms: the papers' algorithms as visitors and region functions (depends on engine).
 add_library(asbuilt_algorithms STATIC
   robust_weights.cpp
+  smoothing.cpp
+  normals.cpp
+  visitor_table.cpp
 )
-target_link_libraries(asbuilt_algorithms PUBLIC asbuilt_engine PRIVATE asbuilt_warnings)
+target_link_libraries(asbuilt_algorithms PUBLIC asbuilt_engine PRIVATE Eigen3::Eigen asbuilt_warnings)

@@ -6,11 +6,25 @@ add_library(asbuilt_engine STATIC
   archive_summary.cpp
   archive_verify.cpp
   point_export.cpp
+  tile_context.cpp
+  visitor_ledger.cpp
+  scheduler.cpp
+  visitor_job.cpp
+  visitor_registry.cpp
   ingest/text_source.cpp
   ingest/ptx_format.cpp
   ingest/lattice_builder.cpp
   ingest/ingest_ledger.cpp
   ingest/ptx_ingest.cpp
+  ingest/byte_source.cpp
+  ingest/text_numbers.cpp
+  ingest/point_reader.cpp
+  ingest/lzf.cpp
+  ingest/xyz_format.cpp
+  ingest/ply_format.cpp
+  ingest/pcd_format.cpp
+  ingest/cell_band.cpp
+  ingest/unstructured_ingest.cpp
   ingest/ingest.cpp
 )
 target_link_libraries(asbuilt_engine

@@ -5,6 +5,7 @@
 #include "index/tile_grid.hpp"
 #include "storage/archive_meta.hpp"
 #include "storage/blob_codec.hpp"
+#include "storage/layer_tile.hpp"
 #include "storage/point_tile.hpp"
 
 namespace asbuilt {
@@ -80,6 +81,15 @@ Result<VerifyReport> VerifyArchive(const TileStore& store, ProgressReporter* pro
         return Status::Ok();
       }
       report.points_checked += tile->size();
+      if (grid != grids.end())
+        if (std::string placed = CheckPlacement(*key, tile->header, grid->second); !placed.empty())
+          problem(placed);
+    } else if (layer->second == LayerKind::kValues) {
+      auto tile = DecodeLayerTile(value);
+      if (!tile.ok()) {
+        problem(tile.status().message());
+        return Status::Ok();
+      }
       if (grid != grids.end())
         if (std::string placed = CheckPlacement(*key, tile->header, grid->second); !placed.empty())
           problem(placed);

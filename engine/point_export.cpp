@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "index/tile_grid.hpp"
+#include "storage/layer_tile.hpp"
 #include "storage/point_tile.hpp"
 
 namespace asbuilt {
@@ -21,8 +22,8 @@ struct FileCloser {
 
 class PointWriter {
  public:
-  PointWriter(std::FILE* out, PointFileFormat format, bool colour, int decimals)
-      : out_(out), format_(format), colour_(colour), decimals_(decimals) {}
+  PointWriter(std::FILE* out, PointFileFormat format, bool colour, int decimals, bool normals)
+      : out_(out), format_(format), colour_(colour), decimals_(decimals), normals_(normals) {}
 
   void Header(std::uint64_t count) {
     std::string header;
@@ -32,32 +33,42 @@ class PointWriter {
           std::to_string(count) +
           "\nproperty double x\nproperty double y\nproperty double z\nproperty float intensity\n";
       if (colour_) header += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+      if (normals_)
+        header += "property float nx\nproperty float ny\nproperty float nz\nproperty float "
+                  "confidence\n";
       header += "end_header\n";
     } else if (format_ == PointFileFormat::kPcd) {
       header =
           std::string("# .PCD v0.7 - written by asbuilt\nVERSION 0.7\nFIELDS x y z intensity") +
-          (colour_ ? " rgb" : "") + "\nSIZE 8 8 8 4" + (colour_ ? " 4" : "") + "\nTYPE F F F F" +
-          (colour_ ? " U" : "") + "\nCOUNT 1 1 1 1" + (colour_ ? " 1" : "") + "\nWIDTH " +
+          (colour_ ? " rgb" : "") + (normals_ ? " normal_x normal_y normal_z confidence" : "") +
+          "\nSIZE 8 8 8 4" + (colour_ ? " 4" : "") + (normals_ ? " 4 4 4 4" : "") +
+          "\nTYPE F F F F" + (colour_ ? " U" : "") + (normals_ ? " F F F F" : "") +
+          "\nCOUNT 1 1 1 1" + (colour_ ? " 1" : "") + (normals_ ? " 1 1 1 1" : "") + "\nWIDTH " +
           std::to_string(count) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " +
           std::to_string(count) + "\nDATA binary\n";
     }
     std::fwrite(header.data(), 1, header.size(), out_);
   }
 
-  void Point(const double p[3], float intensity, const std::uint8_t* rgb) {
+  // `normal` holds nx ny nz confidence when the writer has normals.
+  void Point(const double p[3], float intensity, const std::uint8_t* rgb, const float* normal) {
     if (format_ == PointFileFormat::kXyz) {
-      char line[160];
+      char line[240];
       char* at = line;
       for (int i = 0; i < 3; ++i) {
         at = std::to_chars(at, line + sizeof line, p[i], std::chars_format::fixed, decimals_).ptr;
         *at++ = ' ';
       }
       at = std::to_chars(at, line + sizeof line, intensity, std::chars_format::fixed, 6).ptr;
+      for (int i = 0; normals_ && i < 4; ++i) {
+        *at++ = ' ';
+        at = std::to_chars(at, line + sizeof line, normal[i], std::chars_format::fixed, 6).ptr;
+      }
       *at++ = '\n';
       std::fwrite(line, 1, static_cast<std::size_t>(at - line), out_);
       return;
     }
-    std::uint8_t record[36];
+    std::uint8_t record[52];
     std::memcpy(record, p, 24);
     std::memcpy(record + 24, &intensity, 4);
     std::size_t size = 28;
@@ -72,6 +83,10 @@ class PointWriter {
         size = 32;
       }
     }
+    if (normals_) {
+      std::memcpy(record + size, normal, 16);
+      size += 16;
+    }
     std::fwrite(record, 1, size, out_);
   }
 
@@ -80,6 +95,14 @@ class PointWriter {
   PointFileFormat format_;
   bool colour_;
   int decimals_;
+  bool normals_;
+};
+
+// The layer tiles an export of a derived layer reads beside the points.
+struct LayerSource {
+  std::uint16_t id = 0;
+  bool smoothed = false, normals = false;
+  const char* channel = nullptr;
 };
 
 }  // namespace
@@ -109,6 +132,23 @@ Result<std::uint64_t> ExportPoints(const TileStore& store, const ScanInfo& scan,
       TileGrid::Create(scan.columns, scan.rows, scan.tile_size, scan.azimuth_wraps));
   ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store.Snapshot());
   ASBUILT_ASSIGN_OR_RETURN(const ArchiveSettings settings, ReadSettings(snapshot));
+  LayerSource source;
+  if (options.layer != "points") {
+    ASBUILT_ASSIGN_OR_RETURN(const std::vector<LayerInfo> layers, ReadLayers(snapshot));
+    const LayerInfo* found = nullptr;
+    for (const LayerInfo& layer : layers)
+      if (layer.name == options.layer) found = &layer;
+    source.smoothed = options.layer == "smoothed";
+    source.normals = options.layer == "normals";
+    if (!source.smoothed && !source.normals)
+      return Status::InvalidArgument("layer '" + options.layer +
+                                     "' cannot be exported as points (points, smoothed, normals)");
+    if (!found)
+      return Status::NotFound("layer '" + options.layer + "' does not exist in this archive (run " +
+                              (source.smoothed ? "asbuilt smooth" : "asbuilt normals") + ")");
+    source.id = found->id;
+    source.channel = source.smoothed ? "displacement" : "normal";
+  }
   const bool to_stdout = options.output == "-";
   std::unique_ptr<std::FILE, FileCloser> out(to_stdout ? stdout
                                                        : std::fopen(options.output.c_str(), "wb"));
@@ -116,13 +156,15 @@ Result<std::uint64_t> ExportPoints(const TileStore& store, const ScanInfo& scan,
   std::vector<char> buffer(1u << 20);
   if (!to_stdout) std::setvbuf(out.get(), buffer.data(), _IOFBF, buffer.size());
   const int decimals = std::max(0, static_cast<int>(std::ceil(-std::log10(settings.quantum)))) + 1;
-  PointWriter writer(out.get(), options.format, scan.has_colour, decimals);
+  PointWriter writer(out.get(), options.format, scan.has_colour, decimals, source.normals);
   writer.Header(scan.stats.points);
 
   const auto& m = scan.pose;
   std::uint64_t written = 0;
   std::vector<PointTile> band(grid.tile_rows());
   std::vector<std::vector<std::int32_t>> index(grid.tile_rows());
+  // Per point of a band tile: smoothed displacement (3) or normal + confidence (4).
+  std::vector<std::vector<float>> extra(grid.tile_rows());
   const std::uint8_t no_colour[3] = {0, 0, 0};
   auto fail = [&](Status status) {
     out.reset();
@@ -143,6 +185,33 @@ Result<std::uint64_t> ExportPoints(const TileStore& store, const ScanInfo& scan,
       if (!tile.ok()) return fail(tile.status().WithContext(DescribeTileKey(key)));
       for (std::size_t i = 0; i < tile->size(); ++i)
         index[tile_row][tile->cells[i]] = static_cast<std::int32_t>(i);
+      if (source.channel) {
+        const TileKey layer_key{scan.id, source.id, tile_row, tile_col};
+        auto layer_blob = snapshot.Get(Db::kTiles, EncodeTileKey(layer_key));
+        if (!layer_blob.ok()) return fail(layer_blob.status());
+        if (!*layer_blob)
+          return fail(Status::NotFound("layer '" + options.layer + "' has no " +
+                                       DescribeTileKey(layer_key) + " (rerun its command)"));
+        auto layer = DecodeLayerTile(**layer_blob);
+        if (!layer.ok()) return fail(layer.status().WithContext(DescribeTileKey(layer_key)));
+        const LayerChannel* channel = layer->Find(source.channel);
+        const LayerChannel* confidence = layer->Find("confidence");
+        if (layer->count != tile->size() || !channel || channel->components != 3 ||
+            channel->type() != ChannelType::kFloat32 ||
+            (source.normals && (!confidence || confidence->components != 1 ||
+                                confidence->type() != ChannelType::kFloat32)))
+          return fail(Status::Corruption(DescribeTileKey(layer_key) + " does not hold the " +
+                                         options.layer + " of its " +
+                                         std::to_string(tile->size()) + " points"));
+        const auto& values = std::get<std::vector<float>>(channel->values);
+        auto& values_out = extra[tile_row];
+        values_out.clear();
+        for (std::size_t i = 0; i < tile->size(); ++i) {
+          values_out.insert(values_out.end(), values.begin() + 3 * i, values.begin() + 3 * i + 3);
+          if (source.normals)
+            values_out.push_back(std::get<std::vector<float>>(confidence->values)[i]);
+        }
+      }
       band[tile_row] = std::move(tile).value();
     }
     const std::uint32_t width = grid.TileWidth({0, tile_col});
@@ -153,15 +222,29 @@ Result<std::uint64_t> ExportPoints(const TileStore& store, const ScanInfo& scan,
         const std::int32_t i = index[tile_row][cell];
         if (i < 0) continue;
         const PointTile& tile = band[tile_row];
-        const auto s = tile.Position(static_cast<std::size_t>(i));
+        auto s = tile.Position(static_cast<std::size_t>(i));
+        const std::size_t at = static_cast<std::size_t>(i);
+        float normal[4] = {0, 0, 0, 0};
+        if (source.smoothed)
+          for (int k = 0; k < 3; ++k)
+            s[k] += extra[tile_row][3 * at + k];
+        if (source.normals)
+          for (int k = 0; k < 4; ++k)
+            normal[k] = extra[tile_row][4 * at + k];
         double p[3] = {s[0], s[1], s[2]};
-        if (options.frame == CoordinateFrame::kWorld)
+        if (options.frame == CoordinateFrame::kWorld) {
           for (int r = 0; r < 3; ++r)
             p[r] = m[4 * r] * s[0] + m[4 * r + 1] * s[1] + m[4 * r + 2] * s[2] + m[4 * r + 3];
+          const float n[3] = {normal[0], normal[1], normal[2]};  // directions: rotation only
+          for (int r = 0; r < 3; ++r)
+            normal[r] = static_cast<float>(m[4 * r] * n[0] + m[4 * r + 1] * n[1] +
+                                           m[4 * r + 2] * n[2]);
+        }
         const float intensity =
             static_cast<float>(tile.intensity[static_cast<std::size_t>(i)]) / 65535.0f;
         writer.Point(p, intensity,
-                     tile.rgb.empty() ? no_colour : &tile.rgb[3 * static_cast<std::size_t>(i)]);
+                     tile.rgb.empty() ? no_colour : &tile.rgb[3 * static_cast<std::size_t>(i)],
+                     normal);
         ++written;
       }
     }

@@ -28,11 +28,15 @@ struct PointExportOptions {
   PointFileFormat format = PointFileFormat::kPly;
   CoordinateFrame frame = CoordinateFrame::kScanner;
   std::string output;  // a path, or "-" for standard output
+  // "points"; "smoothed" (the smoothed positions, same properties); "normals" (the points plus
+  // float nx ny nz confidence: PLY properties, PCD fields normal_x normal_y normal_z confidence,
+  // XYZ columns after the intensity).
+  std::string layer = "points";
 };
 
 // Writes the scan's points; returns how many. kCorruption when a tile does not decode or the
 // tiles hold a different number of points than the scan's record (the output is then incomplete
-// and, for a file, removed).
+// and, for a file, removed); kNotFound when the layer, or one of its tiles, is missing.
 Result<std::uint64_t> ExportPoints(const TileStore& store, const ScanInfo& scan,
                                    const PointExportOptions& options, ProgressReporter* progress);
 

@@ -10,6 +10,9 @@ add_executable(asbuilt
   cli/cmd_ingest.cpp
   cli/cmd_export_points.cpp
   cli/cmd_simulate.cpp
+  cli/cmd_smooth.cpp
+  cli/cmd_normals.cpp
+  cli/visitor_command.cpp
 )
 target_link_libraries(asbuilt PRIVATE asbuilt_algorithms asbuilt_simulator CLI11::CLI11
                                       nlohmann_json::nlohmann_json asbuilt_warnings)

@@ -9,10 +9,17 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <numbers>
+#include <optional>
 
 #include "engine/ingest/ingest_ledger.hpp"
+#include "engine/ingest/pcd_format.hpp"
+#include "engine/ingest/ply_format.hpp"
 #include "engine/ingest/ptx_ingest.hpp"
+#include "engine/ingest/text_numbers.hpp"
 #include "engine/ingest/text_source.hpp"
+#include "engine/ingest/unstructured_ingest.hpp"
+#include "engine/ingest/xyz_format.hpp"
 #include "storage/tile_writer.hpp"
 
 namespace asbuilt {
@@ -128,9 +135,118 @@ std::string Stem(const std::string& file) {
   return std::filesystem::path(file).stem().string();
 }
 
+// Standard input copied to a file in the archive directory, so every format can read it twice
+// and detection can look at its first bytes; removed when the ingest of it ends.
+class StdinSpill {
+ public:
+  ~StdinSpill() {
+    if (!path_.empty()) ::unlink(path_.c_str());
+  }
+  // Writes `already_read` (what detection buffered), then the rest of standard input.
+  Status Copy(const std::string& archive, std::string_view already_read) {
+    path_ = archive + "/ingest-stdin.spill";
+    const int out = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+    if (out < 0) return Status::IoError(path_ + ": " + std::strerror(errno));
+    std::vector<char> block(1u << 20);
+    Status status;
+    for (std::size_t done = 0; done < already_read.size() && status.ok();) {
+      const ssize_t put = ::write(out, already_read.data() + done, already_read.size() - done);
+      if (put < 0 && errno == EINTR) continue;
+      if (put < 0)
+        status = Status::IoError(path_ + ": " + std::strerror(errno));
+      else
+        done += static_cast<std::size_t>(put);
+    }
+    while (status.ok()) {
+      const ssize_t got = ::read(0, block.data(), block.size());
+      if (got < 0 && errno == EINTR) continue;
+      if (got < 0) status = Status::IoError(std::string("standard input: ") + std::strerror(errno));
+      if (got <= 0) break;
+      for (ssize_t done = 0; done < got && status.ok();) {
+        const ssize_t put = ::write(out, block.data() + done, static_cast<std::size_t>(got - done));
+        if (put < 0 && errno == EINTR) continue;
+        if (put < 0)
+          status = Status::IoError(path_ + ": " + std::strerror(errno));
+        else
+          done += put;
+      }
+    }
+    if (::close(out) != 0 && status.ok())
+      status = Status::IoError(path_ + ": " + std::strerror(errno));
+    return status;
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+// The first bytes of a file, for DetectFormat.
+Result<std::string> ReadHead(const std::string& path, const std::string& name) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    if (errno == ENOENT) return Status::NotFound(name + ": no such file");
+    return Status::IoError(name + ": cannot open: " + std::strerror(errno));
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) == 0 && S_ISDIR(st.st_mode)) {
+    ::close(fd);
+    return Status::BadInput(name + ": is a directory");
+  }
+  std::string head(4096, '\0');
+  ssize_t got;
+  do {
+    got = ::pread(fd, head.data(), head.size(), 0);
+  } while (got < 0 && errno == EINTR);
+  const int error = errno;
+  ::close(fd);
+  if (got < 0) return Status::IoError(name + ": read: " + std::strerror(error));
+  head.resize(static_cast<std::size_t>(got));
+  return head;
+}
+
+// Messages about standard input name "-", not the spill file that holds it.
+Status Renamed(const Status& status, const std::string& from, const std::string& to) {
+  if (status.ok() || from.empty()) return status;
+  std::string message = status.message();
+  for (std::size_t at = message.find(from); at != std::string::npos;
+       at = message.find(from, at + to.size()))
+    message.replace(at, from.size(), to);
+  return {status.code(), message};
+}
+
+bool IsNumericLine(std::string_view line, std::vector<std::string_view>& fields) {
+  const char delimiter = line.find(',') != std::string_view::npos   ? ','
+                         : line.find(';') != std::string_view::npos ? ';'
+                                                                    : '\0';
+  SplitFields(line, delimiter, fields);
+  if (fields.size() < 3) return false;
+  double value;
+  return std::all_of(fields.begin(), fields.end(),
+                     [&](std::string_view f) { return ParseNumber(f, value); });
+}
+
 }  // namespace
 
 Result<InputFormat> DetectFormat(std::string_view head, const std::string& path) {
+  if (head.starts_with("ply\n") || head.starts_with("ply\r\n")) return InputFormat::kPly;
+  // Whole lines of the head (the last one only when the head is the whole file).
+  std::vector<std::string_view> lines;
+  for (std::size_t pos = 0; pos < head.size();) {
+    const std::size_t end = head.find('\n', pos);
+    if (end == std::string_view::npos) {
+      if (head.size() < 4096) lines.push_back(head.substr(pos));
+      break;
+    }
+    lines.push_back(head.substr(pos, end - pos));
+    pos = end + 1;
+  }
+  for (std::string_view line : lines) {
+    if (line.starts_with("# .PCD")) return InputFormat::kPcd;
+    if (line.starts_with("#")) continue;
+    if (line.starts_with("VERSION") || line.starts_with("FIELDS")) return InputFormat::kPcd;
+    break;
+  }
   // PTX starts with two integer lines (columns, rows).
   std::size_t pos = 0;
   int integer_lines = 0;
@@ -151,6 +267,16 @@ Result<InputFormat> DetectFormat(std::string_view head, const std::string& path)
     pos = end + 1;
   }
   if (integer_lines == 2) return InputFormat::kPtx;
+  // XYZ: the first data line has three or more numbers, after at most one line of names.
+  {
+    std::vector<std::string_view> fields;
+    int seen = 0;
+    for (std::string_view line : lines) {
+      if (IsBlankOrComment(line)) continue;
+      if (IsNumericLine(line, fields)) return InputFormat::kXyz;
+      if (++seen == 2) break;
+    }
+  }
   if (std::all_of(head.begin(), head.end(),
                   [](char c) { return std::isspace(static_cast<unsigned char>(c)); }))
     return Status::BadInput(path + ": is empty");
@@ -158,8 +284,79 @@ Result<InputFormat> DetectFormat(std::string_view head, const std::string& path)
   for (char c : head.substr(0, 16))
     shown += std::isprint(static_cast<unsigned char>(c)) ? c : '.';
   return Status::Unsupported(path + ": not a recognised scan format (begins with '" + shown +
-                             "'); this build reads PTX");
+                             "'); this build reads PTX, PLY, PCD and XYZ/TXT/CSV");
 }
+
+namespace {
+
+// One PLY / PCD / XYZ file. These are not resumed mid-file: an interrupted one (`resumed`, with
+// the ledger record in `progress`) starts over, after its partial scan's tiles are deleted, under
+// the same scan id, so the archive ends up as an uninterrupted ingest would have left it.
+Status IngestCloudFile(TileStore& store, const IngestOptions& options,
+                       const ArchiveSettings& settings, const std::string& file,
+                       const std::string& input, const std::string& spill_path, InputFormat format,
+                       const std::optional<SourceProgress>& recorded, bool resumed,
+                       SourceProgress progress, const WriterOptions& writer_options,
+                       std::uint32_t& next_scan_id, IngestedFile& ingested,
+                       const std::atomic<bool>* cancel) {
+  std::uint32_t scan_id = next_scan_id;
+  bool reserve = true;
+  if (resumed && recorded) {
+    if (recorded->in_scan) {
+      ASBUILT_RETURN_IF_ERROR(DeleteScanData(store, recorded->scan_id, false));
+      scan_id = recorded->scan_id;
+      reserve = scan_id >= next_scan_id;
+    }
+    SourceProgress fresh;
+    fresh.path = progress.path;
+    fresh.size = progress.size;
+    fresh.mtime_ns = progress.mtime_ns;
+    progress = std::move(fresh);
+  }
+  std::unique_ptr<PointReader> reader;
+  {
+    auto opened = format == InputFormat::kPly ? OpenPlyReader(input, file)
+                  : format == InputFormat::kPcd
+                      ? OpenPcdReader(input, file, options.memory_bytes / 2)
+                      : OpenXyzReader(input, file);
+    if (!opened.ok()) return Renamed(opened.status(), spill_path, "-");
+    reader = std::move(opened).value();
+  }
+  CloudIngestSettings cloud;
+  cloud.quantum = settings.quantum;
+  cloud.tile_size = options.tile_size;
+  cloud.zstd_level = options.zstd_level;
+  cloud.threads = options.threads;
+  cloud.memory_bytes = options.memory_bytes;
+  cloud.name = file;
+  cloud.scan_name = Stem(file) + "-0";
+  cloud.spill_dir = options.archive + "/ingest-spill";
+  cloud.origin = options.origin;
+  cloud.resolution = options.resolution_degrees * std::numbers::pi / 180.0;
+  const std::uint64_t passes = reader->header().organized ? 1 : 2;
+  ProgressReporter reporter("ingest " + Stem(file), passes * reader->data_bytes(), "bytes",
+                            options.progress, stderr, "points");
+  TileWriter writer(store, writer_options);
+  auto result =
+      IngestPointCloud(*reader, cloud, progress, scan_id, reserve, writer, &reporter, cancel);
+  reporter.Finish();
+  next_scan_id = std::max(next_scan_id, scan_id + 1);
+  if (!result.ok()) {
+    if (result.status().code() == StatusCode::kBadInput) {
+      // Never visible; remove the tiles of the bad file and its record.
+      (void)writer.Flush();
+      (void)DeleteScanData(store, scan_id, false);
+      (void)ForgetSource(store, progress.path);
+    }
+    return Renamed(result.status(), spill_path, "-");
+  }
+  ingested.scans = {result->scan};
+  ingested.points = result->points;
+  ingested.clamped_intensity = result->clamped_intensity;
+  return Status::Ok();
+}
+
+}  // namespace
 
 Result<IngestReport> Ingest(const IngestOptions& options, const std::atomic<bool>* cancel) {
   StoreOptions store_options;
@@ -221,21 +418,44 @@ Result<IngestReport> Ingest(const IngestOptions& options, const std::atomic<bool
       }
     }
 
-    ASBUILT_ASSIGN_OR_RETURN(TextSource source, TextSource::Open(file));
+    // Standard input is sniffed in place: PTX streams straight from it (a simulator can pipe a
+    // billion points with no text on disk); the point-cloud formats read their input twice, so
+    // for them it is copied to a file first.
+    StdinSpill spill;
+    std::string input = file;
+    std::optional<TextSource> stdin_source;
+    std::string head;
+    if (file == "-") {
+      ASBUILT_ASSIGN_OR_RETURN(TextSource opened, TextSource::Open(file));
+      stdin_source.emplace(std::move(opened));
+      ASBUILT_ASSIGN_OR_RETURN(const std::string_view buffered, stdin_source->Peek(4096));
+      head = std::string(buffered.substr(0, 4096));
+    } else {
+      ASBUILT_ASSIGN_OR_RETURN(head, ReadHead(input, file));
+    }
+    ASBUILT_ASSIGN_OR_RETURN(const InputFormat format, DetectFormat(head, file));
+    if (file == "-" && format != InputFormat::kPtx) {
+      ASBUILT_ASSIGN_OR_RETURN(const std::string_view buffered, stdin_source->Peek(0));
+      ASBUILT_RETURN_IF_ERROR(spill.Copy(options.archive, buffered));
+      stdin_source.reset();
+      input = spill.path();
+    }
+    if (format != InputFormat::kPtx) {
+      ASBUILT_RETURN_IF_ERROR(IngestCloudFile(*store, options, settings, file, input, spill.path(),
+                                              format, recorded, ingested.resumed, progress,
+                                              writer_options, next_scan_id, ingested, cancel));
+      ingested.seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      report.files.push_back(std::move(ingested));
+      continue;
+    }
+    if (!stdin_source) {
+      ASBUILT_ASSIGN_OR_RETURN(TextSource opened, TextSource::Open(input));
+      stdin_source.emplace(std::move(opened));
+    }
+    TextSource& source = *stdin_source;
     if (ingested.resumed) {
       ASBUILT_RETURN_IF_ERROR(source.Seek(progress.offset, progress.line));
-    } else {
-      std::string_view head;
-      Status read_status;
-      // Peek at the first lines by reading them and starting over (files only; stdin is PTX).
-      if (source.seekable()) {
-        std::string first;
-        for (int i = 0; i < 2 && source.NextLine(head, &read_status); ++i)
-          first.append(head).push_back('\n');
-        ASBUILT_RETURN_IF_ERROR(read_status);
-        ASBUILT_RETURN_IF_ERROR(DetectFormat(first, file).status());
-        ASBUILT_RETURN_IF_ERROR(source.Seek(0, 0));
-      }
     }
 
     PtxIngestSettings ptx;
@@ -249,6 +469,7 @@ Result<IngestReport> Ingest(const IngestOptions& options, const std::atomic<bool
                               options.progress, stderr, "points");
     TileWriter writer(*store, writer_options);
     auto result = IngestPtx(source, progress, ptx, next_scan_id, writer, &reporter, cancel);
+    if (!result.ok()) result = Renamed(result.status(), spill.path(), "-");
     reporter.Finish();
     if (!result.ok()) {
       if (result.status().code() == StatusCode::kBadInput) {

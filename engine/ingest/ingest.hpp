@@ -7,8 +7,10 @@
 // Thread-safety: one call per archive at a time (enforced by the lock across processes).
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,11 @@ struct IngestOptions {
   std::uint64_t memory_bytes = 1ull << 30;
   ProgressMode progress = ProgressMode::kAuto;
   int zstd_level = 3;
+  // Unstructured formats (PLY, PCD, XYZ): the scanner origin that points are binned around
+  // (default: the file's viewpoint, else 0,0,0) and the angular cell size in degrees (0: fitted
+  // to the points, see engine/ingest/unstructured_ingest.hpp).
+  std::optional<std::array<double, 3>> origin;
+  double resolution_degrees = 0;
 };
 
 struct IngestedFile {
@@ -48,8 +55,11 @@ struct IngestReport {
 // true (finished bands committed; the same call resumes), kIoError for the store.
 Result<IngestReport> Ingest(const IngestOptions& options, const std::atomic<bool>* cancel);
 
-// Which reader handles the file whose first bytes are `head`; kUnsupported names what it saw.
-enum class InputFormat { kPtx };
+// Which reader handles the file whose first bytes are `head` (up to a few KB): "ply" as the first
+// line → PLY; a "# .PCD" comment or a VERSION / FIELDS line first → PCD; two integer lines → PTX;
+// a line of at least three numbers (after an optional line of column names) → XYZ text.
+// kBadInput for an empty file, kUnsupported naming what it saw otherwise.
+enum class InputFormat { kPtx, kPly, kPcd, kXyz };
 Result<InputFormat> DetectFormat(std::string_view head, const std::string& path);
 
 }  // namespace asbuilt

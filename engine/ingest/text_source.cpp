@@ -156,6 +156,12 @@ Result<std::uint64_t> TextSource::TakeLines(std::uint64_t max_lines, std::size_t
   return lines;
 }
 
+Result<std::string_view> TextSource::Peek(std::size_t bytes) {
+  while (buffer_.size() - begin_ < bytes && !eof_)
+    ASBUILT_RETURN_IF_ERROR(Fill());
+  return std::string_view(buffer_).substr(begin_);
+}
+
 Result<bool> TextSource::AtEndIgnoringBlankLines() {
   while (true) {
     while (begin_ < buffer_.size()) {

@@ -33,6 +33,10 @@ class TextSource {
   // `out`, terminators included. Returns the number of lines taken; 0 at end of input.
   Result<std::uint64_t> TakeLines(std::uint64_t max_lines, std::size_t max_bytes, std::string& out);
 
+  // Reads ahead until at least `bytes` are buffered (or the input ends) without consuming
+  // anything; returns everything buffered. Lets standard input be sniffed and then streamed.
+  Result<std::string_view> Peek(std::size_t bytes);
+
   // Skips blank lines; true when only whitespace remains.
   Result<bool> AtEndIgnoringBlankLines();
 

@@ -3,4 +3,9 @@ asbuilt_test(asbuilt_engine_tests
     progress_test.cpp
     ingest/ptx_format_test.cpp
     ingest/ingest_test.cpp
+    scheduler_test.cpp
+    ingest/ply_format_test.cpp
+    ingest/pcd_format_test.cpp
+    ingest/xyz_format_test.cpp
+    ingest/unstructured_ingest_test.cpp
   LIBS asbuilt_engine asbuilt_test_support nlohmann_json::nlohmann_json)

@@ -19,10 +19,8 @@ void AddExportPointsCommand(CLI::App& app, Invocation& invocation) {
   CLI::App* command = AddCommand(
       app, invocation, "export-points", "Write a scan's points as PLY, XYZ or PCD",
       [options, &invocation]() -> Status {
-        if (options->layer != "points")
-          return Status::NotFound("layer '" + options->layer +
-                                  "' does not exist in this build (only points)");
         PointExportOptions exported;
+        exported.layer = options->layer;
         exported.output = options->output;
         if (options->output == "-" && options->format.empty())
           return Status::InvalidArgument("-o - needs --format ply|xyz|pcd");
@@ -46,7 +44,7 @@ void AddExportPointsCommand(CLI::App& app, Invocation& invocation) {
       });
   command->add_option("archive", options->archive, "Archive directory")->required();
   command->add_option("--scan", options->scan, "Scan id or name")->required();
-  command->add_option("--layer", options->layer, "Layer to export (points)")->capture_default_str();
+  command->add_option("--layer", options->layer, "Layer to export: points, smoothed, normals")->capture_default_str();
   command->add_option("--frame", options->frame, "Coordinates in the scanner or world frame")
       ->capture_default_str();
   command

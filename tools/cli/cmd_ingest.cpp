@@ -1,7 +1,10 @@
 // `asbuilt ingest ARCHIVE FILE...`: scan files into an archive (created when missing).
 #include <CLI/CLI.hpp>
+#include <array>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 
 #include "engine/ingest/ingest.hpp"
 #include "tools/cli/commands.hpp"
@@ -22,7 +25,27 @@ struct IngestCliOptions {
   double quantum = 1e-4;
   int zstd_level = 3;
   bool replace = false;
+  std::string origin;     // "x,y,z" for unstructured formats
+  double resolution = 0;  // degrees; 0 = fitted to the points
 };
+
+// "x,y,z" → three finite numbers.
+Result<std::array<double, 3>> ParseOrigin(const std::string& text) {
+  std::array<double, 3> origin{};
+  std::size_t pos = 0;
+  for (int i = 0; i < 3; ++i) {
+    const std::size_t end = i < 2 ? text.find(',', pos) : text.size();
+    if (end == std::string::npos) break;
+    const std::string part = text.substr(pos, end - pos);
+    char* stop = nullptr;
+    origin[static_cast<std::size_t>(i)] = std::strtod(part.c_str(), &stop);
+    if (part.empty() || *stop != '\0' || !std::isfinite(origin[static_cast<std::size_t>(i)]))
+      return Status::InvalidArgument("--origin '" + text + "' is not x,y,z");
+    pos = end + 1;
+    if (i == 2) return origin;
+  }
+  return Status::InvalidArgument("--origin '" + text + "' is not x,y,z");
+}
 
 }  // namespace
 
@@ -30,7 +53,8 @@ void AddIngestCommand(CLI::App& app, Invocation& invocation) {
   auto options = std::make_shared<IngestCliOptions>();
   CLI::App* command = AddCommand(
       app, invocation, "ingest",
-      "Ingest scan files (PTX) into an archive; resumes an interrupted ingest of the same file",
+      "Ingest scan files (PTX, PLY, PCD, XYZ/TXT/CSV) into an archive; resumes an interrupted "
+      "ingest of the same file",
       [options, &invocation]() -> Status {
         IngestOptions ingest;
         ingest.archive = options->archive;
@@ -43,6 +67,12 @@ void AddIngestCommand(CLI::App& app, Invocation& invocation) {
         ingest.memory_bytes = invocation.common.memory_bytes;
         ingest.progress = invocation.common.progress;
         ingest.zstd_level = options->zstd_level;
+        if (!options->origin.empty()) {
+          auto origin = ParseOrigin(options->origin);
+          if (!origin.ok()) return origin.status();
+          ingest.origin = *origin;
+        }
+        ingest.resolution_degrees = options->resolution;
         // SIGINT stops the read stage; finished bands are committed and a rerun resumes.
         struct sigaction action {};
         action.sa_handler = OnInterrupt;
@@ -93,6 +123,14 @@ void AddIngestCommand(CLI::App& app, Invocation& invocation) {
       ->capture_default_str()
       ->check(CLI::Range(1, 19));
   command->add_flag("--replace", options->replace, "Ingest again a file that was ingested before");
+  command->add_option("--origin", options->origin,
+                      "Scanner origin x,y,z that unstructured points (PLY, PCD, XYZ) are binned "
+                      "around (default: the file's viewpoint, else 0,0,0)");
+  command
+      ->add_option("--resolution", options->resolution,
+                   "Angular cell size in degrees for unstructured points (default: fitted so the "
+                   "occupied extent holds about one cell per point)")
+      ->check(CLI::Range(1e-6, 90.0));
 }
 
 }  // namespace asbuilt::cli

@@ -11,5 +11,7 @@ void AddVerifyCommand(CLI::App& app, Invocation& invocation);
 void AddIngestCommand(CLI::App& app, Invocation& invocation);
 void AddExportPointsCommand(CLI::App& app, Invocation& invocation);
 void AddSimulateCommand(CLI::App& app, Invocation& invocation);
+void AddSmoothCommand(CLI::App& app, Invocation& invocation);
+void AddNormalsCommand(CLI::App& app, Invocation& invocation);
 
 }  // namespace asbuilt::cli

@@ -22,6 +22,8 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddInfoCommand,
     asbuilt::cli::AddVerifyCommand,
     asbuilt::cli::AddExportPointsCommand,
+    asbuilt::cli::AddSmoothCommand,
+    asbuilt::cli::AddNormalsCommand,
     asbuilt::cli::AddSimulateCommand,
 };
 

@@ -1,0 +1,127 @@
+#include "engine/ingest/cell_band.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <limits>
+
+namespace asbuilt {
+namespace {
+
+void Extend(std::array<double, 6>& box, bool has, double x, double y, double z) {
+  if (!has) {
+    box = {x, y, z, x, y, z};
+    return;
+  }
+  box[0] = std::min(box[0], x);
+  box[1] = std::min(box[1], y);
+  box[2] = std::min(box[2], z);
+  box[3] = std::max(box[3], x);
+  box[4] = std::max(box[4], y);
+  box[5] = std::max(box[5], z);
+}
+
+double Range2(const std::int64_t* q) {
+  const auto x = static_cast<double>(q[0]), y = static_cast<double>(q[1]),
+             z = static_cast<double>(q[2]);
+  return x * x + y * y + z * z;
+}
+
+}  // namespace
+
+CellBand::CellBand(std::uint32_t first_column, std::uint32_t width, std::uint32_t first_row,
+                   std::uint32_t height, bool colour)
+    : first_column_(first_column),
+      width_(width),
+      first_row_(first_row),
+      height_(height),
+      colour_(colour) {
+  const std::size_t cells = std::size_t{width} * height;
+  q_.assign(3 * cells, 0);
+  intensity_.assign(cells, 0);
+  rgb_.assign(colour ? 3 * cells : 0, 0);
+  occupied_.assign(cells, 0);
+}
+
+void CellBand::Set(std::uint32_t column, std::uint32_t row, const std::int64_t q[3],
+                   std::uint16_t intensity, const std::uint8_t* rgb) {
+  const std::size_t cell = Index(column, row);
+  std::copy_n(q, 3, &q_[3 * cell]);
+  intensity_[cell] = intensity;
+  if (colour_) std::copy_n(rgb, 3, &rgb_[3 * cell]);
+  occupied_[cell] = 1;
+}
+
+bool CellBand::Offer(std::uint32_t column, std::uint32_t row, const std::int64_t q[3],
+                     std::uint16_t intensity, const std::uint8_t* rgb) {
+  const std::size_t cell = Index(column, row);
+  if (!occupied_[cell]) {
+    Set(column, row, q, intensity, rgb);
+    return false;
+  }
+  // Strictly nearer replaces: on a tie the earlier point stays.
+  if (Range2(q) < Range2(&q_[3 * cell])) Set(column, row, q, intensity, rgb);
+  return true;
+}
+
+Status CellBand::Emit(std::uint32_t column_begin, std::uint32_t column_end, std::uint32_t scan_id,
+                      std::uint32_t tile_size, double quantum, const std::array<double, 16>& pose,
+                      ScanStats& stats, std::vector<PointTile>& tiles) const {
+  const auto& m = pose;
+  for (std::uint32_t row0 = first_row_; row0 < first_row_ + height_; row0 += tile_size) {
+    const std::uint32_t height = std::min(tile_size, first_row_ + height_ - row0);
+    for (std::uint32_t col0 = column_begin; col0 < column_end; col0 += tile_size) {
+      const std::uint32_t width = std::min(tile_size, column_end - col0);
+      PointTile out;
+      out.header = {{scan_id, kPointsLayer, static_cast<std::uint16_t>(row0 / tile_size),
+                     static_cast<std::uint16_t>(col0 / tile_size)},
+                    static_cast<std::uint16_t>(width),
+                    static_cast<std::uint16_t>(height)};
+      out.quantum = quantum;
+      bool have_origin = false;
+      for (std::uint32_t r = 0; r < height; ++r) {
+        for (std::uint32_t c = 0; c < width; ++c) {
+          const std::size_t cell = Index(col0 + c, row0 + r);
+          if (!occupied_[cell]) continue;
+          const std::int64_t* q = &q_[3 * cell];
+          if (!have_origin) {
+            out.origin = {q[0], q[1], q[2]};
+            have_origin = true;
+          }
+          const std::int64_t dx = q[0] - out.origin[0], dy = q[1] - out.origin[1],
+                             dz = q[2] - out.origin[2];
+          constexpr std::int64_t kMax = std::numeric_limits<std::int32_t>::max();
+          if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) > kMax)
+            return Status::BadInput("points of one tile lie more than " +
+                                    std::to_string(static_cast<double>(kMax) * quantum) +
+                                    " m apart; use a coarser --quantum");
+          out.cells.push_back(r * width + c);
+          out.x.push_back(static_cast<std::int32_t>(dx));
+          out.y.push_back(static_cast<std::int32_t>(dy));
+          out.z.push_back(static_cast<std::int32_t>(dz));
+          out.intensity.push_back(intensity_[cell]);
+          out.flags.push_back(0);
+          if (colour_) out.rgb.insert(out.rgb.end(), &rgb_[3 * cell], &rgb_[3 * cell] + 3);
+
+          // Statistics from the stored values, so they agree with what export returns.
+          const double sx = static_cast<double>(q[0]) * quantum,
+                       sy = static_cast<double>(q[1]) * quantum,
+                       sz = static_cast<double>(q[2]) * quantum;
+          const bool first = stats.points == 0;
+          Extend(stats.bbox_scanner, !first, sx, sy, sz);
+          Extend(stats.bbox_world, !first, m[0] * sx + m[1] * sy + m[2] * sz + m[3],
+                 m[4] * sx + m[5] * sy + m[6] * sz + m[7],
+                 m[8] * sx + m[9] * sy + m[10] * sz + m[11]);
+          stats.has_bbox = true;
+          const float stored = static_cast<float>(intensity_[cell]) / 65535.0f;
+          stats.intensity_min = first ? stored : std::min(stats.intensity_min, stored);
+          stats.intensity_max = first ? stored : std::max(stats.intensity_max, stored);
+          ++stats.points;
+        }
+      }
+      if (!out.cells.empty()) tiles.push_back(std::move(out));
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace asbuilt

@@ -1,0 +1,91 @@
+// PointReader: the common face of the readers of point-cloud formats (PLY, PCD, XYZ text), and
+// the TBB pipeline that runs one pass over a reader.
+//
+// Owns: what a reader reports about its file (CloudHeader), a decoded run of points
+// (PointBatch), and ForEachBatch: read raw chunks (serial) → decode them (parallel, plus the
+// caller's per-point work) → hand them to the caller in file order (serial), with a bounded number
+// of chunks in flight, so a pass over any file runs in bounded memory.
+// Readers report bad input as kBadInput "name: line N: ..." (text) or "name: byte B: ..." (binary).
+// Thread-safety: ReadChunk/Rewind from one thread at a time; ParseChunk from any number at once.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "storage/status.hpp"
+
+namespace asbuilt {
+
+struct CloudHeader {
+  std::uint64_t points = 0;             // declared point count (0 when the format has none: XYZ)
+  std::uint32_t width = 0, height = 0;  // an organized cloud's lattice (height > 1)
+  bool organized = false;
+  bool has_intensity = false;
+  // Intensity of an integer type arrives divided by its type's maximum (so 0..1); a float
+  // intensity arrives as stored and the ingest decides its scale from the values.
+  bool intensity_is_float = false;
+  bool has_colour = false;
+  std::optional<std::array<double, 16>> viewpoint;  // sensor pose (row-major world ← sensor)
+};
+
+// Raw bytes of a run of consecutive points, as the reader's serial stage cuts them.
+struct RawChunk {
+  std::string bytes;
+  std::uint64_t first_index = 0;  // index in the file of the chunk's first point
+  std::uint64_t count = 0;        // points in the chunk (text: lines, blank lines included)
+  std::uint64_t first_line = 0;   // text formats: line number of the first line
+  std::uint64_t first_offset = 0, end_offset = 0;  // byte range in the file
+};
+
+// Decoded points, structure of arrays, plus room for the per-point work of a pass.
+struct PointBatch {
+  std::vector<double> xyz;          // 3 per point, in the file's frame
+  std::vector<float> intensity;     // see CloudHeader::intensity_is_float; 0.5 when absent
+  std::vector<std::uint8_t> rgb;    // 3 per point when the cloud has colour
+  std::vector<std::uint8_t> valid;  // 0: no return (a NaN point of a PCD cloud)
+  std::uint64_t first_index = 0;    // RawChunk::first_index
+  std::uint64_t end_offset = 0;     // RawChunk::end_offset
+  // Scratch of the pass (filled by its parallel callback).
+  std::vector<std::int64_t> q;       // quantised scanner-frame coordinates, 3 per point
+  std::vector<double> directions;    // azimuth, zenith per point
+  std::vector<std::uint32_t> cells;  // per point
+  std::size_t size() const { return valid.size(); }
+};
+
+class PointReader {
+ public:
+  virtual ~PointReader() = default;
+  const CloudHeader& header() const { return header_; }
+  // Next run of about `max_bytes`; false once the points are exhausted (after checking that
+  // what follows them agrees with the header).
+  virtual Result<bool> ReadChunk(RawChunk& chunk, std::size_t max_bytes) = 0;
+  virtual Status ParseChunk(const RawChunk& chunk, PointBatch& out) const = 0;
+  // Back to the first point, for another pass.
+  virtual Status Rewind() = 0;
+  // Bytes of the file that a pass reads (for progress).
+  virtual std::uint64_t data_bytes() const = 0;
+
+ protected:
+  CloudHeader header_;
+};
+
+struct PassOptions {
+  unsigned threads = 2;
+  std::size_t chunk_bytes = 4u << 20;
+  const std::atomic<bool>* cancel = nullptr;  // stops the pass early (no error by itself)
+};
+
+// One pass over `reader` from its current position: `parallel` runs on each decoded batch on any
+// thread, `serial` on each batch in file order. The first error (in file order for errors of the
+// reader and of `parallel`) ends the pass and is returned.
+Status ForEachBatch(PointReader& reader, const PassOptions& options,
+                    const std::function<Status(PointBatch&)>& parallel,
+                    const std::function<Status(PointBatch&)>& serial);
+
+}  // namespace asbuilt

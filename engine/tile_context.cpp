@@ -1,0 +1,114 @@
+#include "engine/tile_context.hpp"
+
+#include <algorithm>
+#include <cassert>
+
+namespace asbuilt {
+
+DecodedPoints::DecodedPoints(PointTile tile) : tile_(std::move(tile)) {
+  index_.assign(std::size_t{tile_.header.width} * tile_.header.height, -1);
+  for (std::size_t i = 0; i < tile_.size(); ++i)
+    index_[tile_.cells[i]] = static_cast<std::int32_t>(i);
+}
+
+std::size_t DecodedPoints::MemoryBytes() const {
+  return tile_.MemoryBytes() + index_.capacity() * sizeof(std::int32_t) + sizeof(*this);
+}
+
+std::vector<TileCoord> HaloTiles(const TileGrid& grid, TileCoord tile, int halo) {
+  std::vector<TileCoord> tiles{tile};
+  if (halo <= 0) return tiles;
+  const std::int64_t t = grid.tile_size();
+  const CellCoord first = grid.FirstCell(tile);
+  const std::int64_t row_begin = std::max<std::int64_t>(0, std::int64_t{first.row} - t);
+  const std::int64_t row_end =
+      std::min<std::int64_t>(grid.rows(), std::int64_t{first.row} + grid.TileHeight(tile) + t);
+  const std::int64_t columns = grid.columns();
+  std::vector<std::uint16_t> tile_cols;
+  const std::int64_t col_begin = std::int64_t{first.column} - t;
+  const std::int64_t col_end = std::int64_t{first.column} + grid.TileWidth(tile) + t;
+  for (std::int64_t c = col_begin; c < col_end; ++c) {
+    std::int64_t column = c;
+    if (column < 0 || column >= columns) {
+      if (!grid.azimuth_wraps()) continue;
+      column = ((column % columns) + columns) % columns;
+    }
+    const auto tile_col = static_cast<std::uint16_t>(column / t);
+    if (std::find(tile_cols.begin(), tile_cols.end(), tile_col) == tile_cols.end())
+      tile_cols.push_back(tile_col);
+  }
+  std::sort(tile_cols.begin(), tile_cols.end());
+  for (std::int64_t r = row_begin / t; r <= (row_end - 1) / t; ++r)
+    for (std::uint16_t c : tile_cols) {
+      const TileCoord coord{static_cast<std::uint16_t>(r), c};
+      if (!(coord == tile)) tiles.push_back(coord);
+    }
+  return tiles;
+}
+
+TileContext::TileContext(const ScanInfo& scan, const TileGrid& grid, TileCoord coord,
+                         std::vector<TileCoord> halo_coords,
+                         std::vector<std::shared_ptr<const DecodedPoints>> halo)
+    : scan_(scan),
+      grid_(grid),
+      coord_(coord),
+      halo_coords_(std::move(halo_coords)),
+      halo_(std::move(halo)),
+      visible_tiles_(halo_.size()) {
+  assert(!halo_.empty() && halo_[0] && halo_coords_.size() == halo_.size());
+}
+
+CellCoord TileContext::Cell(std::uint32_t i) const {
+  return grid_.CellAt(coord_, points().cells[i]);
+}
+
+const DecodedPoints* TileContext::Find(TileCoord tile) const {
+  for (std::size_t i = 0; i < visible_tiles_; ++i)
+    if (halo_coords_[i] == tile) return halo_[i].get();
+  return nullptr;
+}
+
+const PointTile* TileContext::Neighbour(int code) const {
+  const auto neighbour = grid_.Neighbour(coord_, code);
+  if (!neighbour) return nullptr;
+  const DecodedPoints* found = Find(*neighbour);
+  return found ? &found->tile() : nullptr;
+}
+
+std::optional<PointRef> TileContext::At(std::int64_t column, std::int64_t row) const {
+  const std::int64_t columns = grid_.columns();
+  if (row < 0 || row >= std::int64_t{grid_.rows()}) return std::nullopt;
+  if (column < 0 || column >= columns) {
+    if (!grid_.azimuth_wraps()) return std::nullopt;
+    column = ((column % columns) + columns) % columns;
+  }
+  const std::int64_t t = grid_.tile_size();
+  const TileCoord tile{static_cast<std::uint16_t>(row / t), static_cast<std::uint16_t>(column / t)};
+  const DecodedPoints* found = Find(tile);
+  if (!found) return std::nullopt;
+  const auto in_tile = static_cast<std::uint32_t>((row - tile.row * t) * grid_.TileWidth(tile) +
+                                                  (column - tile.col * t));
+  const std::int32_t index = found->PointAt(in_tile);
+  if (index < 0) return std::nullopt;
+  return PointRef{&found->tile(), static_cast<std::uint32_t>(index)};
+}
+
+const LayerTile* TileContext::Input(std::string_view layer) const {
+  for (const auto& [name, tile] : inputs_)
+    if (name == layer) return &tile;
+  return nullptr;
+}
+
+void TileContext::AddInput(std::string name, LayerTile tile) {
+  inputs_.emplace_back(std::move(name), std::move(tile));
+}
+
+void TileContext::AddOutput(const TileKey& key) {
+  LayerTile tile;
+  tile.header = points().header;
+  tile.header.key = key;
+  tile.count = static_cast<std::uint32_t>(points().size());
+  outputs_.push_back(std::move(tile));
+}
+
+}  // namespace asbuilt

@@ -1,0 +1,109 @@
+// TileContext: what a visitor sees of one tile — its points, the halo of neighbour tiles, the
+// decoded input layers and the output it fills.
+//
+// Owns: DecodedPoints (a decoded PointTile plus its cell → point lookup, the unit the scheduler's
+// TileCache holds), the halo set of a tile (HaloTiles) and cell lookups in global grid
+// coordinates across the halo, the azimuth wrap included.
+// Thread-safety: a context is used by one thread at a time; the decoded tiles it points to are
+// immutable and shared (pinned) with other contexts.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "index/tile_grid.hpp"
+#include "storage/archive_meta.hpp"
+#include "storage/layer_tile.hpp"
+#include "storage/point_tile.hpp"
+#include "storage/tile_cache.hpp"
+
+namespace asbuilt {
+
+// A decoded point tile with a dense cell → point index table (−1: no return), built once per
+// decode so that neighbour lookups cost one array access.
+class DecodedPoints final : public CachedTile {
+ public:
+  explicit DecodedPoints(PointTile tile);
+  const PointTile& tile() const { return tile_; }
+  // Index of the point in cell `index_in_tile`, or −1. REQUIRES: index_in_tile < width × height.
+  std::int32_t PointAt(std::uint32_t index_in_tile) const { return index_[index_in_tile]; }
+  std::size_t MemoryBytes() const override;
+
+ private:
+  PointTile tile_;
+  std::vector<std::int32_t> index_;
+};
+
+// The tiles whose cells lie within one tile size (T cells) of `tile` in every direction, with the
+// azimuth wrap when the grid wraps; `tile` itself first, the others in row-major order. With a
+// full-size last tile column these are the 8 TileGrid::Neighbour tiles; when the last column of
+// a wrapping grid is narrower than T, the column before it is included too, so a window of up to
+// T cells never depends on the tile size. Halo 0 gives `tile` alone.
+std::vector<TileCoord> HaloTiles(const TileGrid& grid, TileCoord tile, int halo);
+
+// A point somewhere in the halo.
+struct PointRef {
+  const PointTile* tile = nullptr;
+  std::uint32_t index = 0;
+  std::array<double, 3> Position() const { return tile->Position(index); }
+};
+
+class TileContext {
+ public:
+  // Built by the scheduler (and by tests): `halo` holds the decoded tiles of HaloTiles() in the
+  // same order, nullptr where a tile has no points; halo[0] is the visited tile, never null.
+  TileContext(const ScanInfo& scan, const TileGrid& grid, TileCoord coord,
+              std::vector<TileCoord> halo_coords,
+              std::vector<std::shared_ptr<const DecodedPoints>> halo);
+
+  const ScanInfo& scan() const { return scan_; }
+  const TileGrid& grid() const { return grid_; }
+  TileCoord coord() const { return coord_; }
+  // The visited tile's points.
+  const PointTile& points() const { return halo_[0]->tile(); }
+  // Global cell of point i of the visited tile.
+  CellCoord Cell(std::uint32_t i) const;
+
+  // The neighbour tile in direction `code` (0..7, TileGrid::Neighbour), or nullptr when there is
+  // none, it has no points, or it is outside the visitor's halo.
+  const PointTile* Neighbour(int code) const;
+  // The point in global cell (column, row). A column outside [0, columns) wraps when the scan's
+  // azimuth wraps; nullopt outside the grid, for a cell without a return, or outside the halo.
+  std::optional<PointRef> At(std::int64_t column, std::int64_t row) const;
+
+  // The visited tile of input value layer `layer`, or nullptr when the visitor did not declare it.
+  const LayerTile* Input(std::string_view layer) const;
+  // The output of the visitor being run: header (key of the output layer) and count preset.
+  LayerTile& output() { return outputs_[current_output_]; }
+
+  // ---- used by the scheduler
+  void AddInput(std::string name, LayerTile tile);
+  void AddOutput(const TileKey& key);
+  // Runs the next Visit() as visitor `index` with halo `halo`: a halo-0 visitor fused with
+  // halo-1 ones sees only its own tile, exactly as in a pass of its own.
+  void SelectVisitor(std::size_t index, int halo) {
+    current_output_ = index;
+    visible_tiles_ = halo > 0 ? halo_.size() : 1;
+  }
+  std::vector<LayerTile>& outputs() { return outputs_; }
+  const std::vector<TileCoord>& halo_coords() const { return halo_coords_; }
+
+ private:
+  const DecodedPoints* Find(TileCoord tile) const;
+
+  const ScanInfo& scan_;
+  const TileGrid& grid_;
+  TileCoord coord_;
+  std::vector<TileCoord> halo_coords_;
+  std::vector<std::shared_ptr<const DecodedPoints>> halo_;
+  std::vector<std::pair<std::string, LayerTile>> inputs_;
+  std::vector<LayerTile> outputs_;
+  std::size_t current_output_ = 0;
+  std::size_t visible_tiles_ = 0;  // the first visible_tiles_ of halo_ are visible
+};
+
+}  // namespace asbuilt

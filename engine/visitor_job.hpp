@@ -1,0 +1,42 @@
+// RunVisitorJob: what `asbuilt smooth|normals ARCHIVE [--scan ID]` does — open the archive, take
+// its visitor lock, and run the visitors (fused) over each chosen scan with the scheduler.
+//
+// Owns: the archive-level policy around RunVisitors: one visitor job per archive at a time (an
+// flock on `<archive>/visitors.lock`), the scan selection, one progress bar per scan, and the
+// report. Thread-safety: one call per archive at a time (enforced across processes).
+#pragma once
+
+#include <atomic>
+#include <string>
+#include <vector>
+
+#include "engine/scheduler.hpp"
+
+namespace asbuilt {
+
+struct VisitorJobOptions {
+  std::string archive;
+  std::string scan;  // id or name; empty = every scan
+  unsigned threads = 2;
+  std::uint64_t memory_bytes = 1ull << 30;
+  std::size_t max_tiles_in_flight = 0;
+  ProgressMode progress = ProgressMode::kAuto;
+};
+
+struct VisitorJobScan {
+  ScanInfo scan;
+  VisitorPassStats stats;
+  double seconds = 0;
+};
+
+struct VisitorJobReport {
+  std::vector<VisitorJobScan> scans;
+};
+
+// kNotFound for a missing archive or scan; otherwise RunVisitors' failures, the first one ending
+// the job (scans finished before it stay committed). kCancelled when `cancel` turned true.
+Result<VisitorJobReport> RunVisitorJob(const VisitorJobOptions& options,
+                                       const std::vector<const Visitor*>& visitors,
+                                       const std::atomic<bool>* cancel);
+
+}  // namespace asbuilt

@@ -1,0 +1,35 @@
+// The job record of a visitor run: which visitor, with which parameters, wrote a layer of a scan.
+//
+// Owns: the record (JSON in a BlobCodec frame under "visitor/<scan id>/<layer id>" of the
+// `ledger` database). Which tiles are done is not recorded here: a tile is done when its output
+// tile exists, since each output tile is committed whole. The record says whether those tiles
+// belong to this job: a rerun whose record matches (visitor, parameters, tile size, point count)
+// resumes, any other starts the layer over.
+// Thread-safety: value type and pure functions.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "storage/status.hpp"
+
+namespace asbuilt {
+
+struct VisitorJobRecord {
+  std::string visitor, parameters, layer;
+  std::uint32_t tile_size = 0;
+  std::uint64_t points = 0;  // of the scan when the job started: a re-ingested scan starts over
+  bool complete = false;
+
+  // Same job: everything but `complete` agrees.
+  bool SameJob(const VisitorJobRecord& other) const;
+};
+
+std::string VisitorJobKey(std::uint32_t scan, std::uint16_t layer);
+std::vector<std::uint8_t> EncodeVisitorJobRecord(const VisitorJobRecord& record);
+// kCorruption when the record does not decode.
+Result<VisitorJobRecord> DecodeVisitorJobRecord(std::span<const std::uint8_t> blob);
+
+}  // namespace asbuilt

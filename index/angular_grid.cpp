@@ -1,0 +1,217 @@
+#include "index/angular_grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <string>
+
+namespace asbuilt {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kTurn = 2 * std::numbers::pi;
+// Directions within this fraction of a step outside the grid's edges are rounding, not outside.
+constexpr double kEdgeSlack = 1e-6;
+
+double WrapPositive(double angle) {
+  double a = std::fmod(angle, kTurn);
+  if (a < 0) a += kTurn;
+  return a >= kTurn ? 0.0 : a;
+}
+
+}  // namespace
+
+Direction DirectionOf(double x, double y, double z) {
+  const double r = std::sqrt(x * x + y * y + z * z);
+  if (!(r > 0)) return {};
+  return {std::atan2(y, x), std::acos(std::clamp(z / r, -1.0, 1.0)), r};
+}
+
+Result<AngularGrid> AngularGrid::Create(double azimuth_start, double azimuth_step,
+                                        std::uint32_t columns, double zenith_start,
+                                        double zenith_step, std::uint32_t rows, bool wraps) {
+  if (!(azimuth_step > 0) || !(zenith_step > 0) || !std::isfinite(azimuth_step) ||
+      !std::isfinite(zenith_step) || !std::isfinite(azimuth_start) || !std::isfinite(zenith_start))
+    return Status::InvalidArgument("angular grid steps must be positive and finite");
+  if (columns == 0 || rows == 0)
+    return Status::InvalidArgument("angular grid of " + std::to_string(columns) + " x " +
+                                   std::to_string(rows) + " cells is empty");
+  if (zenith_start < -zenith_step ||
+      zenith_start + static_cast<double>(rows) * zenith_step > kPi + 2 * zenith_step)
+    return Status::InvalidArgument("angular grid zenith band leaves [0, pi]");
+  if (wraps && std::abs(static_cast<double>(columns) * azimuth_step - kTurn) > 1e-9 * kTurn)
+    return Status::InvalidArgument("a wrapping angular grid must close the full turn");
+  if (!wraps && static_cast<double>(columns) * azimuth_step > kTurn + azimuth_step)
+    return Status::InvalidArgument("angular grid spans more than a turn without wrapping");
+  AngularGrid grid;
+  grid.azimuth_start_ = azimuth_start;
+  grid.azimuth_step_ = azimuth_step;
+  grid.zenith_start_ = zenith_start;
+  grid.zenith_step_ = zenith_step;
+  grid.columns_ = columns;
+  grid.rows_ = rows;
+  grid.wraps_ = wraps;
+  return grid;
+}
+
+std::optional<CellCoord> AngularGrid::CellOf(double azimuth, double zenith) const {
+  if (!std::isfinite(azimuth) || !std::isfinite(zenith)) return std::nullopt;
+  const double a = WrapPositive(azimuth - azimuth_start_) / azimuth_step_;
+  double column = std::floor(a);
+  const double columns = static_cast<double>(columns_);
+  if (column >= columns) {
+    if (wraps_ || a <= columns + kEdgeSlack) {
+      column = columns - 1;
+    } else if (a >= kTurn / azimuth_step_ - kEdgeSlack) {
+      column = 0;  // just below the start, by rounding
+    } else {
+      return std::nullopt;
+    }
+  }
+  const double z = (zenith - zenith_start_) / zenith_step_;
+  double row = std::floor(z);
+  if (row < 0) {
+    if (z < -kEdgeSlack) return std::nullopt;
+    row = 0;
+  }
+  if (row >= static_cast<double>(rows_)) {
+    if (z > static_cast<double>(rows_) + kEdgeSlack) return std::nullopt;
+    row = static_cast<double>(rows_) - 1;
+  }
+  return CellCoord{static_cast<std::uint32_t>(column), static_cast<std::uint32_t>(row)};
+}
+
+Direction AngularGrid::CentreOf(CellCoord cell) const {
+  double azimuth = azimuth_start_ + (static_cast<double>(cell.column) + 0.5) * azimuth_step_;
+  azimuth = WrapPositive(azimuth + kPi) - kPi;
+  if (azimuth <= -kPi) azimuth += kTurn;
+  return {azimuth, zenith_start_ + (static_cast<double>(cell.row) + 0.5) * zenith_step_, 1.0};
+}
+
+AngularExtent::AngularExtent()
+    : counts_(std::size_t{kAzimuthBins} * kZenithBins, 0),
+      azimuth_min_(kAzimuthBins, std::numeric_limits<double>::infinity()),
+      azimuth_max_(kAzimuthBins, -std::numeric_limits<double>::infinity()) {}
+
+std::uint32_t AngularExtent::BinOf(double azimuth, double zenith) {
+  const double a = (azimuth + kPi) / kTurn * kAzimuthBins;
+  const double z = zenith / kPi * kZenithBins;
+  const auto ab = static_cast<std::uint32_t>(std::clamp(a, 0.0, kAzimuthBins - 1.0));
+  const auto zb = static_cast<std::uint32_t>(std::clamp(z, 0.0, kZenithBins - 1.0));
+  return zb * kAzimuthBins + ab;
+}
+
+void AngularExtent::Add(std::uint32_t bin, double azimuth, double zenith) {
+  ++counts_[bin];
+  const std::uint32_t ab = bin % kAzimuthBins;
+  azimuth_min_[ab] = std::min(azimuth_min_[ab], azimuth);
+  azimuth_max_[ab] = std::max(azimuth_max_[ab], azimuth);
+  zenith_min_ = count_ == 0 ? zenith : std::min(zenith_min_, zenith);
+  zenith_max_ = count_ == 0 ? zenith : std::max(zenith_max_, zenith);
+  ++count_;
+}
+
+Result<AngularGrid> FitAngularGrid(const AngularExtent& extent, double step,
+                                   std::uint32_t tile_size) {
+  using E = AngularExtent;
+  if (extent.count_ == 0) return Status::InvalidArgument("no points to fit an angular grid to");
+  if (tile_size == 0) return Status::InvalidArgument("tile size 0");
+
+  // ---- azimuth extent: the complement of the largest circular run of empty azimuth bins.
+  std::vector<bool> occupied(E::kAzimuthBins);
+  for (std::uint32_t ab = 0; ab < E::kAzimuthBins; ++ab)
+    occupied[ab] = extent.azimuth_min_[ab] <= extent.azimuth_max_[ab];
+  std::uint32_t best_gap = 0, best_gap_end = 0;  // gap ends just before bin best_gap_end
+  {
+    std::uint32_t run = 0;
+    for (std::uint32_t i = 0; i < 2 * E::kAzimuthBins; ++i) {  // twice round: runs may wrap
+      const std::uint32_t ab = i % E::kAzimuthBins;
+      if (!occupied[ab]) {
+        run = std::min(run + 1, E::kAzimuthBins);
+      } else {
+        if (run > best_gap) {
+          best_gap = run;
+          best_gap_end = ab;
+        }
+        run = 0;
+      }
+    }
+  }
+  const double zenith_low = extent.zenith_min_;
+  const double zenith_span = std::max(extent.zenith_max_ - extent.zenith_min_, 0.0);
+
+  // ---- resolution
+  double delta = step;
+  const double points = static_cast<double>(extent.count_);
+  if (!(delta > 0)) {
+    const double bin = kTurn / E::kAzimuthBins;  // 0.2°, the same in zenith
+    std::uint32_t width = E::kAzimuthBins, height = E::kZenithBins;
+    std::vector<std::uint8_t> level(extent.counts_.size());
+    std::vector<std::uint32_t> block_w(width, 1), block_h(height, 1);  // in level-0 bins
+    for (std::size_t i = 0; i < level.size(); ++i)
+      level[i] = extent.counts_[i] > 0;
+    for (int k = 0;; ++k) {
+      double occupied_bins = 0, area_bins = 0;
+      for (std::uint32_t zb = 0; zb < height; ++zb)
+        for (std::uint32_t ab = 0; ab < width; ++ab)
+          if (level[std::size_t{zb} * width + ab]) {
+            occupied_bins += 1;
+            area_bins += static_cast<double>(block_w[ab]) * block_h[zb];
+          }
+      if (points >= 4 * occupied_bins || k == 6) {
+        delta = std::sqrt(area_bins * bin * bin / points);
+        break;
+      }
+      // Next level: blocks of 2 × 2.
+      const std::uint32_t w2 = (width + 1) / 2, h2 = (height + 1) / 2;
+      std::vector<std::uint8_t> next(std::size_t{w2} * h2, 0);
+      for (std::uint32_t zb = 0; zb < height; ++zb)
+        for (std::uint32_t ab = 0; ab < width; ++ab)
+          if (level[std::size_t{zb} * width + ab]) next[std::size_t{zb / 2} * w2 + ab / 2] = 1;
+      std::vector<std::uint32_t> w_next(w2, 0), h_next(h2, 0);
+      for (std::uint32_t ab = 0; ab < width; ++ab)
+        w_next[ab / 2] += block_w[ab];
+      for (std::uint32_t zb = 0; zb < height; ++zb)
+        h_next[zb / 2] += block_h[zb];
+      level = std::move(next);
+      block_w = std::move(w_next);
+      block_h = std::move(h_next);
+      width = w2;
+      height = h2;
+    }
+  }
+
+  // A gap of at most two cells is the sampling of a full turn, not its edge.
+  const double bin_width = kTurn / E::kAzimuthBins;
+  const bool full_turn = static_cast<double>(best_gap) * bin_width <= 2 * delta;
+  double azimuth_low = -kPi, azimuth_span = kTurn;
+  if (!full_turn) {
+    const std::uint32_t first = best_gap_end;
+    const std::uint32_t last = (first + E::kAzimuthBins - best_gap - 1) % E::kAzimuthBins;
+    azimuth_low = extent.azimuth_min_[first];
+    azimuth_span = extent.azimuth_max_[last] - azimuth_low;
+    if (last < first || (last == first && azimuth_span < 0)) azimuth_span += kTurn;
+    azimuth_span = std::max(azimuth_span, 0.0);
+  }
+  // ---- dimensions, coarsened until the grid fits the tile key and the cell budget
+  for (int attempt = 0; attempt < 200; ++attempt, delta *= 1.1) {
+    double columns = 0, azimuth_step = delta;
+    if (full_turn) {
+      columns = std::max(1.0, std::round(kTurn / delta));
+      azimuth_step = kTurn / columns;
+    } else {
+      columns = std::floor(azimuth_span / delta) + 1;
+    }
+    const double rows = std::floor(zenith_span / delta) + 1;
+    const double tile = tile_size;
+    if (columns * rows > 2147483648.0 || std::ceil(columns / tile) > 65535 ||
+        std::ceil(rows / tile) > 65535)
+      continue;
+    return AngularGrid::Create(azimuth_low, azimuth_step, static_cast<std::uint32_t>(columns),
+                               zenith_low, delta, static_cast<std::uint32_t>(rows), full_turn);
+  }
+  return Status::InvalidArgument("no angular resolution keeps the grid within 2^31 cells");
+}
+
+}  // namespace asbuilt

@@ -1,0 +1,96 @@
+// AngularGrid: the azimuth/zenith lattice that unstructured points are binned into, and how its
+// extent and resolution are fitted to a point set.
+//
+// Owns: direction of a point (seed 000 §3.2: θ = atan2(y, x), φ = acos(z / r)), direction ↔ cell
+// (column ↔ azimuth increasing with the column, row ↔ zenith increasing with the row, so row 0 is
+// the top of the scan), and AngularExtent, a bounded summary of a point set's directions (counts
+// in 0.2° bins over the whole sphere, about 6.5 MB) from which FitAngularGrid chooses the grid.
+// Cell (c, r) covers azimuth [azimuth_start + c·Δθ, + Δθ) and zenith [zenith_start + r·Δφ, + Δφ).
+// A grid that spans a full turn wraps: its columns close the circle exactly.
+// Thread-safety: AngularGrid is an immutable value; an AngularExtent is filled by one thread.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "index/tile_grid.hpp"
+#include "storage/status.hpp"
+
+namespace asbuilt {
+
+struct Direction {
+  double azimuth = 0;  // θ in (-π, π]
+  double zenith = 0;   // φ in [0, π]
+  double range = 0;    // r
+};
+
+// The direction of (x, y, z) seen from the origin; range 0 (azimuth and zenith 0) at the origin.
+Direction DirectionOf(double x, double y, double z);
+
+class AngularGrid {
+ public:
+  // kInvalidArgument unless the steps are positive and finite, the counts are positive and the
+  // zenith band stays inside [0, π] (within one step). With `wraps`, columns × azimuth_step must
+  // be 2π (within 1e-9 relative).
+  static Result<AngularGrid> Create(double azimuth_start, double azimuth_step,
+                                    std::uint32_t columns, double zenith_start, double zenith_step,
+                                    std::uint32_t rows, bool wraps);
+
+  // The cell holding the direction, or none outside the grid. Directions exactly on the far
+  // edge (the last cell's upper bound, within a millionth of a step) belong to the last cell.
+  std::optional<CellCoord> CellOf(double azimuth, double zenith) const;
+  // The direction at the centre of a cell (azimuth wrapped into (-π, π]).
+  // REQUIRES: cell inside the grid.
+  Direction CentreOf(CellCoord cell) const;
+
+  double azimuth_start() const { return azimuth_start_; }
+  double azimuth_step() const { return azimuth_step_; }
+  double zenith_start() const { return zenith_start_; }
+  double zenith_step() const { return zenith_step_; }
+  std::uint32_t columns() const { return columns_; }
+  std::uint32_t rows() const { return rows_; }
+  bool wraps() const { return wraps_; }
+
+ private:
+  double azimuth_start_ = 0, azimuth_step_ = 0, zenith_start_ = 0, zenith_step_ = 0;
+  std::uint32_t columns_ = 0, rows_ = 0;
+  bool wraps_ = false;
+};
+
+// Summary of the directions of a point set, for FitAngularGrid.
+class AngularExtent {
+ public:
+  static constexpr std::uint32_t kAzimuthBins = 1800;  // 0.2° each
+  static constexpr std::uint32_t kZenithBins = 900;
+
+  AngularExtent();
+  // The bin of a direction, as Add takes it; pure, so callers may compute it in parallel.
+  static std::uint32_t BinOf(double azimuth, double zenith);
+  void Add(std::uint32_t bin, double azimuth, double zenith);
+
+  std::uint64_t count() const { return count_; }
+
+ private:
+  friend Result<AngularGrid> FitAngularGrid(const AngularExtent&, double, std::uint32_t);
+  std::vector<std::uint32_t> counts_;              // zenith-major: bin = zb * kAzimuthBins + ab
+  std::vector<double> azimuth_min_, azimuth_max_;  // exact extremes per azimuth bin column
+  double zenith_min_ = 0, zenith_max_ = 0;
+  std::uint64_t count_ = 0;
+};
+
+// Chooses the grid for the directions in `extent`.
+// Extent: zenith from the smallest to the largest zenith seen; azimuth over the smallest arc that
+// holds every point (the complement of the largest run of empty 0.2° azimuth bins), or the full
+// turn (a wrapping grid starting at -π) when that run is no wider than two cells.
+// Resolution: `step` radians when positive, otherwise square cells of side
+//   δ = sqrt(A / N),  A = occupied angular area, N = number of points,
+// so the occupied part of the grid holds about one cell per point. A is the area of the occupied
+// bins at the finest bin size (0.2°·2^k, k ≤ 6) where the points average at least 4 per occupied
+// bin — finer bins would measure the sampling rather than the surface.
+// δ is then raised where needed so the grid stays within 2^31 cells and 65535 tiles of
+// `tile_size` per axis. kInvalidArgument for an empty extent.
+Result<AngularGrid> FitAngularGrid(const AngularExtent& extent, double step,
+                                   std::uint32_t tile_size);
+
+}  // namespace asbuilt
