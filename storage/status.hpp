@@ -86,7 +86,9 @@ class [[nodiscard]] Result {
     assert(ok());
     return std::get<T>(state_);
   }
-  T&& value() && {
+  // By value, so `for (auto& x : F().value())` does not dangle: a T&& into the temporary Result
+  // would die at the end of the range-for's initialiser.
+  T value() && {
     assert(ok());
     return std::get<T>(std::move(state_));
   }
