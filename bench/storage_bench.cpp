@@ -80,39 +80,34 @@ nlohmann::json BenchArchive(const std::string& path, bool coding_study) {
       !s.ok())
     Die(s);
 
-  // Baseline: Zstd-decode the same frames from memory (no checksum, no message parsing).
+  // Baseline: Zstd-decode the same frames from memory (no checksum, no message parsing), and
+  // the engine: LMDB cursor + full decode of every tile. Rounds alternate so that load from other
+  // processes hits both alike; the best round of each counts.
   std::vector<std::uint8_t> out;
   ZSTD_DCtx* dctx = ZSTD_createDCtx();
-  double baseline_s = 1e9;
-  for (int round = 0; round < 3; ++round) {
-    const auto start = Clock::now();
+  double baseline_s = 1e9, sequential_s = 1e9;
+  std::uint64_t decoded_points = 0;
+  for (int round = 0; round < 5; ++round) {
+    auto start = Clock::now();
     for (const auto& blob : blobs) {
       out.resize(*PeekBlobRawSize(blob));
-      ZSTD_decompressDCtx(dctx, out.data(), out.size(), blob.data() + kBlobHeaderSize,
-                          blob.size() - kBlobHeaderSize);
+      ZSTD_decompressDCtx(dctx, out.data(), out.size(), blob.data() + kBlobHeaderSize, blob.size() - kBlobHeaderSize);
     }
     baseline_s = std::min(baseline_s, Seconds(start));
-  }
-  ZSTD_freeDCtx(dctx);
-
-  // Engine: LMDB cursor + full decode of every tile.
-  double sequential_s = 1e9;
-  std::uint64_t decoded_points = 0;
-  for (int round = 0; round < 3; ++round) {
     decoded_points = 0;
-    const auto start = Clock::now();
+    start = Clock::now();
     auto read = Check(store->Snapshot());
-    if (Status s = read.ForEach(Db::kTiles, {},
-                                [&](auto, auto value) {
-                                  auto tile = DecodePointTile(value);
-                                  if (!tile.ok()) return tile.status();
-                                  decoded_points += tile->size();
-                                  return Status::Ok();
-                                });
+    if (Status s = read.ForEach(Db::kTiles, {}, [&](auto, auto value) {
+          auto tile = DecodePointTile(value);
+          if (!tile.ok()) return tile.status();
+          decoded_points += tile->size();
+          return Status::Ok();
+        });
         !s.ok())
       Die(s);
     sequential_s = std::min(sequential_s, Seconds(start));
   }
+  ZSTD_freeDCtx(dctx);
 
   // The same decode from in-memory blobs, and the checked frame decode alone (where time goes).
   double memory_decode_s = 1e9, frame_decode_s = 1e9;
