@@ -13,25 +13,39 @@ namespace {
 // Weighted least squares of w over the basis (1, u, v, u², uv, v²), dropping to the plane
 // (1, u, v) and then the weighted mean when the window cannot carry the quadratic (too few
 // points with weight, or points on a line). Returns false when no weight is left at all.
-bool SolveHeightField(const SurfaceFitScratch& s, std::size_t n, double a[6]) {
+bool SolveHeightField(const SurfaceFitScratch& s, std::size_t n, double a[6], int max_params) {
   std::fill(a, a + 6, 0.0);
   std::size_t weighted = 0;
   for (std::size_t i = 0; i < n; ++i)
     weighted += s.work[i] > 0;
   if (weighted == 0) return false;
   for (const int params : {6, 3}) {
+    if (params > max_params) continue;
     if (weighted < static_cast<std::size_t>(params) + (params == 6 ? 3 : 1)) continue;
-    Eigen::Matrix<double, 6, 6> normal = Eigen::Matrix<double, 6, 6>::Zero();
-    Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
+    // The normal equations' upper triangle: the basis products are moments of (u, v) up to
+    // degree 4, so 15 weighted sums give all 21 entries.
+    double m[15] = {};  // 1 u v uu uv vv uuu uuv uvv vvv uuuu uuuv uuvv uvvv vvvv
+    double r[6] = {};   // w·(1 u v uu uv vv)
     for (std::size_t i = 0; i < n; ++i) {
       const double weight = s.work[i];
       if (weight <= 0) continue;
-      const double u = s.u[i], v = s.v[i];
-      Eigen::Matrix<double, 6, 1> phi;
-      phi << 1.0, u, v, u * u, u * v, v * v;
-      normal.noalias() += weight * phi * phi.transpose();
-      rhs.noalias() += (weight * s.w[i]) * phi;
+      const double u = s.u[i], v = s.v[i], uu = u * u, uv = u * v, vv = v * v;
+      const double wu = weight * u, wv = weight * v, wuu = weight * uu, wuv = weight * uv,
+                   wvv = weight * vv;
+      m[0] += weight, m[1] += wu, m[2] += wv, m[3] += wuu, m[4] += wuv, m[5] += wvv;
+      m[6] += wuu * u, m[7] += wuu * v, m[8] += wvv * u, m[9] += wvv * v;
+      m[10] += wuu * uu, m[11] += wuu * uv, m[12] += wuu * vv, m[13] += wuv * vv, m[14] += wvv * vv;
+      const double ww = weight * s.w[i];
+      r[0] += ww, r[1] += ww * u, r[2] += ww * v, r[3] += ww * uu, r[4] += ww * uv, r[5] += ww * vv;
     }
+    Eigen::Matrix<double, 6, 6> normal;
+    normal << m[0], m[1], m[2], m[3], m[4], m[5],  //
+        m[1], m[3], m[4], m[6], m[7], m[8],        //
+        m[2], m[4], m[5], m[7], m[8], m[9],        //
+        m[3], m[6], m[7], m[10], m[11], m[12],     //
+        m[4], m[7], m[8], m[11], m[12], m[13],     //
+        m[5], m[8], m[9], m[12], m[13], m[14];
+    const Eigen::Matrix<double, 6, 1> rhs(r);
     // Normalised (u, v) keep a well-posed window near rcond 1e-2; below 1e-9 the points are
     // (nearly) on a line or a conic and the lower-order surface is the honest answer.
     if (params == 6) {
@@ -65,6 +79,102 @@ double Median(std::vector<double>& values, std::size_t n) {
   return *middle;
 }
 
+// The start of the redescending estimators: the plane w = c0 + c1·u + c2·v, in q's beam frame,
+// of least 30 %-quantile absolute residual (least quantile of squares, Rousseeuw & Leroy) among
+// planes through fixed pseudo-random triples of the window (deterministic, so a window gives
+// the same start whatever the tiling). It follows a surface that holds 30 % of the window or
+// more even where the rest lies on another surface: at a crease, or at a silhouette whose mixed
+// pixels leave no surface a majority, where the least median and least squares start between
+// the two and a scale taken from there would keep the compromise. Fills s.residual and a[0..2];
+// returns the scale: the quantile over its Gaussian value Φ⁻¹(0.65) = 0.385 σ, with the
+// small-sample factor 1 + 5/(n − 3).
+double RobustStartPlane(SurfaceFitScratch& s, std::size_t n, std::size_t self, double a[6]) {
+  constexpr double kQuantile = 0.3, kGaussianQuantile = 0.3853;
+  const std::size_t h =
+      std::min(n - 1, static_cast<std::size_t>(kQuantile * static_cast<double>(n)));
+  std::uint64_t state = 0x9e3779b97f4a7c15ull;
+  auto next = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<std::size_t>((state >> 33) % n);
+  };
+  double best = INFINITY, plane[3] = {0, 0, 0};
+  double best_own = INFINITY, own[3] = {0, 0, 0};
+  const int candidates = n > 3 ? 24 : 1;
+  for (int k = 0; k < candidates; ++k) {
+    const std::size_t i = k == 0 ? 0 : next(), j = k == 0 ? n / 2 : next(),
+                      l = k == 0 ? n - 1 : next();
+    if (i == j || j == l || i == l) continue;
+    Eigen::Matrix3d matrix;
+    matrix << 1, s.u[i], s.v[i], 1, s.u[j], s.v[j], 1, s.u[l], s.v[l];
+    if (std::abs(matrix.determinant()) < 1e-6) continue;  // (u, v) normalised: ~1 is typical
+    const Eigen::Vector3d c = matrix.inverse() * Eigen::Vector3d(s.w[i], s.w[j], s.w[l]);
+    for (std::size_t t = 0; t < n; ++t)
+      s.work[t] = std::abs(s.w[t] - (c[0] + c[1] * s.u[t] + c[2] * s.v[t]));
+    const double r_self = s.work[self];
+    const auto at = s.work.begin() + static_cast<std::ptrdiff_t>(h);
+    std::nth_element(s.work.begin(), at, s.work.begin() + static_cast<std::ptrdiff_t>(n));
+    if (*at < best) {
+      best = *at;
+      plane[0] = c[0];
+      plane[1] = c[1];
+      plane[2] = c[2];
+    }
+    if (self < n && r_self <= 2.5 * *at / kGaussianQuantile && *at < best_own) {
+      best_own = *at;
+      own[0] = c[0];
+      own[1] = c[1];
+      own[2] = c[2];
+    }
+  }
+  // A surface through q that is nearly as well supported wins: q on the minority side of a
+  // silhouette (a pipe before a wall) keeps its own surface instead of being flagged.
+  if (std::isfinite(best_own) && best_own <= 4 * best) {
+    best = best_own;
+    std::copy(own, own + 3, plane);
+  }
+  const bool no_plane = !std::isfinite(best);
+  if (no_plane) {  // (nearly) collinear window: start from the median height
+    std::copy(s.w.begin(), s.w.begin() + static_cast<std::ptrdiff_t>(n), s.work.begin());
+    plane[0] = Median(s.work, n);
+  }
+  for (std::size_t t = 0; t < n; ++t)
+    s.residual[t] = s.w[t] - (plane[0] + plane[1] * s.u[t] + plane[2] * s.v[t]);
+  a[0] = plane[0];
+  a[1] = plane[1];
+  a[2] = plane[2];
+  if (no_plane) {
+    std::copy(s.residual.begin(), s.residual.begin() + static_cast<std::ptrdiff_t>(n),
+              s.work.begin());
+    return MadScale(std::span(s.work.data(), n));
+  }
+  const double dof = n > 3 ? static_cast<double>(n - 3) : 1.0;
+  return (1 + 5 / dof) * best / kGaussianQuantile;
+}
+
+}  // namespace
+
+namespace {
+
+// (u, v, w) of the neighbours in the frame (e1, e2, axis) at q, (u, v) divided by `footprint`.
+void ToFrame(std::span<const std::array<double, 3>> neighbours, const std::array<double, 3>& q,
+             const Eigen::Vector3d& e1, const Eigen::Vector3d& e2, const Eigen::Vector3d& axis,
+             double footprint, SurfaceFitScratch& s) {
+  for (std::size_t i = 0; i < neighbours.size(); ++i) {
+    const Eigen::Vector3d d(neighbours[i][0] - q[0], neighbours[i][1] - q[1],
+                            neighbours[i][2] - q[2]);
+    s.u[i] = d.dot(e1) / footprint;
+    s.v[i] = d.dot(e2) / footprint;
+    s.w[i] = d.dot(axis);
+  }
+}
+
+void Across(const Eigen::Vector3d& axis, Eigen::Vector3d& e1, Eigen::Vector3d& e2) {
+  Eigen::Index smallest = 0;
+  axis.cwiseAbs().minCoeff(&smallest);
+  e1 = axis.cross(Eigen::Vector3d::Unit(smallest)).normalized();
+  e2 = axis.cross(e1);
+}
+
 }  // namespace
 
 SurfaceFit FitMovingSurface(const std::array<double, 3>& q,
@@ -75,22 +185,18 @@ SurfaceFit FitMovingSurface(const std::array<double, 3>& q,
   const std::size_t n = neighbours.size();
   const double range = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
   if (n < 3 || range <= 0) return fit;
-  // Frame at q: b along the beam, e1 and e2 across it.
-  const Eigen::Vector3d b = Eigen::Vector3d(q[0], q[1], q[2]) / range;
-  Eigen::Index smallest = 0;
-  b.cwiseAbs().minCoeff(&smallest);
-  const Eigen::Vector3d e1 = b.cross(Eigen::Vector3d::Unit(smallest)).normalized();
-  const Eigen::Vector3d e2 = b.cross(e1);
   for (auto* column : {&s.u, &s.v, &s.w, &s.chi, &s.residual, &s.work})
     column->resize(n);
-  std::size_t others = 0;
+  // Stage 1, in the beam frame at q (b along the beam, e1 and e2 across it): the window's
+  // footprint, χ, and a start plane.
+  const Eigen::Vector3d b = Eigen::Vector3d(q[0], q[1], q[2]) / range;
+  Eigen::Vector3d e1, e2;
+  Across(b, e1, e2);
+  ToFrame(neighbours, q, e1, e2, b, 1.0, s);
+  std::size_t others = 0, self = n;
+  for (std::size_t i = 0; i < n && self == n; ++i)
+    if (s.u[i] == 0 && s.v[i] == 0 && s.w[i] == 0) self = i;
   for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d d(neighbours[i][0] - q[0], neighbours[i][1] - q[1],
-                            neighbours[i][2] - q[2]);
-    s.u[i] = d.dot(e1);
-    s.v[i] = d.dot(e2);
-    s.w[i] = d.dot(b);
-    s.chi[i] = d.squaredNorm();  // |p − q|², turned into χ below
     const double across = std::hypot(s.u[i], s.v[i]);
     if (across > 0) s.work[others++] = across;
   }
@@ -98,27 +204,52 @@ SurfaceFit FitMovingSurface(const std::array<double, 3>& q,
   if (!(footprint > 0)) footprint = others > 0 ? Median(s.work, others) : 0.0;
   if (!(footprint > 0)) footprint = 1.0;
   for (std::size_t i = 0; i < n; ++i) {
-    // χ(|p − q|) of eq. (4.1), a Gaussian of width S; (u, v) normalised by S for conditioning.
-    s.chi[i] = std::exp(-s.chi[i] / (2 * footprint * footprint));
-    s.u[i] /= footprint;
+    s.u[i] /= footprint;  // (u, v) normalised by S for conditioning
     s.v[i] /= footprint;
   }
-  // Robust start: residuals about the window's median height.
-  std::copy(s.w.begin(), s.w.end(), s.work.begin());
-  const double start = Median(s.work, n);
-  for (std::size_t i = 0; i < n; ++i)
-    s.residual[i] = s.w[i] - start;
-  double a[6] = {start, 0, 0, 0, 0, 0};
-  double scale = min_scale;
   const bool least_squares = options.estimator == RobustEstimator::kLeastSquares;
+  double a[6] = {0, 0, 0, 0, 0, 0};
+  double scale = min_scale;
+  if (least_squares) {
+    // The MLS reference plane: least squares weighted by the Gaussian across the beam.
+    for (std::size_t i = 0; i < n; ++i)
+      s.work[i] = std::exp(-0.5 * (s.u[i] * s.u[i] + s.v[i] * s.v[i]));
+    if (!SolveHeightField(s, n, a, 3)) return fit;
+  } else {
+    scale = RobustStartPlane(s, n, self, a);
+  }
+  // Stage 2, in the frame of the start plane's normal: the quadratic is a height field over the
+  // surface's own tangent plane, so it holds up to grazing incidence (a pipe near its
+  // silhouette), where a height field along the beam turns vertical.
+  Eigen::Vector3d normal = b - (a[1] / footprint) * e1 - (a[2] / footprint) * e2;
+  normal.normalize();
+  const double cosine = normal.dot(b);  // > 0: the plane is a graph over (e1, e2)
+  const double offset = a[0] * cosine;  // the start plane is w' = offset in the new frame
+  Across(normal, e1, e2);
+  ToFrame(neighbours, q, e1, e2, normal, footprint, s);
+  for (std::size_t i = 0; i < n; ++i) {
+    s.residual[i] = s.w[i] - offset;
+    // χ(|p − r|) of eq. (4.1), a Gaussian of width S about the reference point r = q projected
+    // onto the start plane (Levin's MLS): about q itself an outlier q would only see itself.
+    const double d2 =
+        (s.u[i] * s.u[i] + s.v[i] * s.v[i]) * footprint * footprint + s.residual[i] * s.residual[i];
+    s.chi[i] = std::exp(-d2 / (2 * footprint * footprint));
+  }
+  scale = std::max(scale * cosine, min_scale);
+  std::fill(a, a + 6, 0.0);
+  a[0] = offset;
   const int iterations = least_squares ? 1 : std::max(1, options.max_iterations);
   for (int it = 0; it < iterations; ++it) {
-    std::copy(s.residual.begin(), s.residual.end(), s.work.begin());
-    scale = std::max(MadScale(std::span(s.work.data(), n)), min_scale);
+    if (it > 0) {
+      // The scale may only shrink: re-estimating it from a compromise fit could otherwise keep a
+      // wrong surface self-consistent; it shrinks as the quadratic explains curvature.
+      std::copy(s.residual.begin(), s.residual.end(), s.work.begin());
+      scale = std::clamp(MadScale(std::span(s.work.data(), n)), min_scale, scale);
+    }
     for (std::size_t i = 0; i < n; ++i)
       s.work[i] = s.chi[i] * RobustWeight(options.estimator, s.residual[i], scale);
     const double previous = a[0];
-    if (!SolveHeightField(s, n, a)) break;
+    if (!SolveHeightField(s, n, a, 6)) break;
     fit.fitted = true;
     fit.iterations = it + 1;
     for (std::size_t i = 0; i < n; ++i) {
@@ -126,12 +257,22 @@ SurfaceFit FitMovingSurface(const std::array<double, 3>& q,
       s.residual[i] =
           s.w[i] - (a[0] + a[1] * u + a[2] * v + a[3] * u * u + a[4] * u * v + a[5] * v * v);
     }
-    if (it > 0 && std::abs(a[0] - previous) <= 1e-3 * scale) break;
+    // Converged when q's height moves by less than 1 % of the noise scale.
+    if (it > 0 && std::abs(a[0] - previous) <= 1e-2 * scale) break;
   }
   if (!fit.fitted) return fit;
-  std::copy(s.residual.begin(), s.residual.end(), s.work.begin());
-  fit.scale = std::max(MadScale(std::span(s.work.data(), n)), min_scale);
+  // The flagging scale: the MAD of the residuals inside the last iteration's cut-off. A MAD of
+  // all residuals would, where the window spans two surfaces, measure the gap between them and
+  // excuse q from either; the last iteration's scale alone is the smallest of several noisy
+  // estimates and would flag too often.
+  std::size_t inliers = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (std::abs(s.residual[i]) < kTukeyEfficiencyConstant * scale)
+      s.work[inliers++] = s.residual[i];
+  fit.scale =
+      std::max(inliers >= 6 ? MadScale(std::span(s.work.data(), inliers)) : scale, min_scale);
   fit.height = a[0];
+  fit.direction = {normal.x(), normal.y(), normal.z()};
   // q sits at u = v = w = 0, so its residual is −a0; eq. (4.2) gives it zero weight past c.
   fit.outlier = std::abs(a[0]) >= kTukeyEfficiencyConstant * fit.scale;
   return fit;
@@ -181,9 +322,8 @@ Status SmoothVisitor::Visit(TileContext& context) const {
       flags[i] |= kFlagOutlier;
       continue;
     }
-    const double range = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
     for (int k = 0; k < 3; ++k)
-      displacement[3 * i + k] = static_cast<float>(fit.height * q[k] / range);
+      displacement[3 * i + k] = static_cast<float>(fit.height * fit.direction[k]);
   }
   LayerTile& out = context.output();
   out.channels.push_back({"displacement", 3, std::move(displacement)});

@@ -3,26 +3,31 @@
 // Owns: the per-point fit (FitMovingSurface) and the `smooth` visitor that runs it over a scan.
 // For a reference point q the neighbours are its grid window (k × k cells, the halo supplying
 // the cells of neighbour tiles and across the azimuth wrap). The surface is the quadratic height
-// field S(p; a) = w − (a0 + a1·u + a2·v + a3·u² + a4·u·v + a5·v²) in a frame at q whose w axis is
-// q's beam (the scanner sits at the origin of the scanner frame): S is then the range residual,
-// which is where a phase-based scanner's noise, outliers and mixed pixels lie, and projecting q
-// onto its surface along its beam (q + a0·b) keeps it in its own grid cell. Eq. (4.1) is solved by
-// iteratively reweighted least squares with weights w(r)/r · χ(|p − q|):
+// field S(p; a) = w − (a0 + a1·u + a2·v + a3·u² + a4·u·v + a5·v²) in a frame at q whose w axis
+// is the normal of a robust start plane, so S is (nearly) the distance to the surface even at
+// grazing incidence, where a height field along the beam would turn vertical; q is projected
+// onto its surface along that axis (q + a0·n, the MLS projection). The start plane is fitted
+// in q's beam frame, where the residuals are ranges: where the scanner's noise, outliers and
+// mixed pixels lie. Eq. (4.1) is solved by iteratively reweighted least squares with weights
+// w(r)/r · χ(|p − q|):
 //   - Tukey's bi-weight, eq. (4.2), cut-off c = 4.685·s (95 % Gaussian efficiency), or
 //   - the Lorentzian (the authors' earlier estimator) with σ = s, or
 //   - plain least squares (the MLS baseline: χ only, one solve),
-// where s is the MAD scale (algorithms/robust_weights.hpp MadScale) of the current residuals,
-// re-estimated every iteration and floored at half the archive's coordinate quantum. The start
-// is the median height of the window (a robust location), so a redescending estimator begins
-// near the majority surface. χ is the Gaussian exp(−|p − q|²/2S²) with S = --sigma-spatial, or by
-// default the median distance of the window's neighbours from q across the beam (the window's
-// own footprint, so the weight adapts to range). q is an outlier when its residual |a0| ≥ 4.685·s
-// at the end (for Tukey exactly a zero weight; the same cut-off flags for the Lorentzian and LS).
-// Output layer `smoothed`: channel "displacement" (float32 × 3: smoothed − stored position in
-// metres, scanner frame; 0 for outliers, which keep their position) and "flags" (uint8: the
-// point's flags with kFlagOutlier set for rejected points). float32 displacements of the
-// sub-centimetre size smoothing produces are exact to ~1e-9 m, far inside 0.1 mm.
-// Thread-safety: the visitor is immutable; FitMovingSurface is reentrant given its own scratch.
+// where s is the residual scale. The robust estimators start from the least-quantile-of-squares
+// plane of the window (30 % quantile, deterministic candidate triples), with s = its scale: a
+// redescending estimator must start on the surface that holds most of the window, not between
+// two surfaces at a crease or a silhouette. Each iteration then takes s = MadScale
+// (algorithms/robust_weights.hpp) of the current residuals, allowed to shrink but not to grow,
+// floored at half the archive's coordinate quantum; least squares needs neither. χ is the Gaussian
+// exp(−|p − q|²/2S²) with S = --sigma-spatial, or by default the median distance of the window's
+// neighbours from q across the beam (the window's own footprint, so the weight adapts to range). q
+// is an outlier when its residual |a0| ≥ 4.685·s at the end (for Tukey exactly a zero weight; the
+// same cut-off flags for the Lorentzian and LS). Output layer `smoothed`: channel "displacement"
+// (float32 × 3: smoothed − stored position in metres, scanner frame; 0 for outliers, which keep
+// their position) and "flags" (uint8: the point's flags with kFlagOutlier set for rejected points).
+// float32 displacements of the sub-centimetre size smoothing produces are exact to ~1e-9 m, far
+// inside 0.1 mm. Thread-safety: the visitor is immutable; FitMovingSurface is reentrant given its
+// own scratch.
 #pragma once
 
 #include <array>
@@ -45,10 +50,11 @@ struct SmoothingOptions {
 };
 
 struct SurfaceFit {
-  double height = 0;    // a0: q's signed offset to its surface along its beam, metres
-  double scale = 0;     // final MAD scale s
-  bool outlier = false; // |a0| ≥ 4.685·s
-  bool fitted = false;  // false when the window held too few points (fewer than 3)
+  double height = 0;  // a0: q's signed offset to its surface along `direction`, metres
+  std::array<double, 3> direction{};  // unit normal of the fitting frame (q + a0·direction)
+  double scale = 0;                   // final MAD scale s
+  bool outlier = false;               // |a0| ≥ 4.685·s
+  bool fitted = false;                // false when the window held too few points (fewer than 3)
   int iterations = 0;
 };
 

@@ -7,3 +7,5 @@ target_link_libraries(asbuilt_bench_simulator PRIVATE asbuilt_simulator asbuilt_
 add_executable(asbuilt_bench_storage storage_bench.cpp)
 target_link_libraries(asbuilt_bench_storage PRIVATE asbuilt_storage zstd::libzstd_shared
                                                     nlohmann_json::nlohmann_json asbuilt_warnings)
+add_executable(asbuilt_bench_visitors visitor_bench.cpp)
+target_link_libraries(asbuilt_bench_visitors PRIVATE asbuilt_algorithms TBB::tbb asbuilt_warnings)

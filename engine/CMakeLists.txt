@@ -26,7 +26,14 @@ add_library(asbuilt_engine STATIC
   ingest/cell_band.cpp
   ingest/unstructured_ingest.cpp
   ingest/ingest.cpp
+  cell_window.cpp
+  image_shading.cpp
+  png_writer.cpp
+  image_render.cpp
+  view_render.cpp
+  pick.cpp
+  image_pyramid.cpp
 )
 target_link_libraries(asbuilt_engine
   PUBLIC asbuilt_index
-  PRIVATE TBB::tbb FastFloat::fast_float nlohmann_json::nlohmann_json asbuilt_warnings)
+  PRIVATE TBB::tbb PNG::PNG FastFloat::fast_float nlohmann_json::nlohmann_json asbuilt_warnings)

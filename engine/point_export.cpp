@@ -34,8 +34,9 @@ class PointWriter {
           "\nproperty double x\nproperty double y\nproperty double z\nproperty float intensity\n";
       if (colour_) header += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
       if (normals_)
-        header += "property float nx\nproperty float ny\nproperty float nz\nproperty float "
-                  "confidence\n";
+        header +=
+            "property float nx\nproperty float ny\nproperty float nz\nproperty float "
+            "confidence\n";
       header += "end_header\n";
     } else if (format_ == PointFileFormat::kPcd) {
       header =
@@ -201,8 +202,8 @@ Result<std::uint64_t> ExportPoints(const TileStore& store, const ScanInfo& scan,
             (source.normals && (!confidence || confidence->components != 1 ||
                                 confidence->type() != ChannelType::kFloat32)))
           return fail(Status::Corruption(DescribeTileKey(layer_key) + " does not hold the " +
-                                         options.layer + " of its " +
-                                         std::to_string(tile->size()) + " points"));
+                                         options.layer + " of its " + std::to_string(tile->size()) +
+                                         " points"));
         const auto& values = std::get<std::vector<float>>(channel->values);
         auto& values_out = extra[tile_row];
         values_out.clear();
@@ -237,8 +238,8 @@ Result<std::uint64_t> ExportPoints(const TileStore& store, const ScanInfo& scan,
             p[r] = m[4 * r] * s[0] + m[4 * r + 1] * s[1] + m[4 * r + 2] * s[2] + m[4 * r + 3];
           const float n[3] = {normal[0], normal[1], normal[2]};  // directions: rotation only
           for (int r = 0; r < 3; ++r)
-            normal[r] = static_cast<float>(m[4 * r] * n[0] + m[4 * r + 1] * n[1] +
-                                           m[4 * r + 2] * n[2]);
+            normal[r] =
+                static_cast<float>(m[4 * r] * n[0] + m[4 * r + 1] * n[1] + m[4 * r + 2] * n[2]);
         }
         const float intensity =
             static_cast<float>(tile.intensity[static_cast<std::size_t>(i)]) / 65535.0f;

@@ -51,8 +51,8 @@ struct OutputPlan {
 // Resolves input and output layers, compares job records and, where a job starts over, deletes
 // the layer's old tiles of the scan; then commits the catalogue entries and the records.
 Status PrepareOutputs(TileStore& store, const ScanInfo& scan,
-                      const std::vector<const Visitor*>& visitors,
-                      std::vector<OutputPlan>& plans, std::vector<LayerInfo>& inputs) {
+                      const std::vector<const Visitor*>& visitors, std::vector<OutputPlan>& plans,
+                      std::vector<LayerInfo>& inputs) {
   ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store.Snapshot());
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<LayerInfo> catalogue, ReadLayers(snapshot));
   std::map<std::string, LayerInfo> by_name;
@@ -92,8 +92,8 @@ Status PrepareOutputs(TileStore& store, const ScanInfo& scan,
       plan.is_new = true;
       PutLayer(head, plan.layer);
     }
-    plan.record = {visitor->name(), visitor->parameters(), name, scan.tile_size,
-                   scan.stats.points, false};
+    plan.record = {visitor->name(), visitor->parameters(), name,
+                   scan.tile_size,  scan.stats.points,     false};
     const std::string key = VisitorJobKey(scan.id, plan.layer.id);
     ASBUILT_ASSIGN_OR_RETURN(const auto stored, snapshot.Get(Db::kLedger, key));
     std::optional<VisitorJobRecord> previous;
@@ -111,12 +111,13 @@ Status PrepareOutputs(TileStore& store, const ScanInfo& scan,
   std::vector<WriteBatch> deletes(1);
   for (const OutputPlan& plan : plans) {
     if (!plan.restart) continue;
-    ASBUILT_RETURN_IF_ERROR(snapshot.ForEach(
-        Db::kTiles, LayerPrefix(scan.id, plan.layer.id), [&](auto key_bytes, auto) {
-          if (deletes.back().size() >= 65536) deletes.emplace_back();
-          deletes.back().Delete(Db::kTiles, key_bytes);
-          return Status::Ok();
-        }));
+    ASBUILT_RETURN_IF_ERROR(snapshot.ForEach(Db::kTiles, LayerPrefix(scan.id, plan.layer.id),
+                                             [&](auto key_bytes, auto) {
+                                               if (deletes.back().size() >= 65536)
+                                                 deletes.emplace_back();
+                                               deletes.back().Delete(Db::kTiles, key_bytes);
+                                               return Status::Ok();
+                                             }));
   }
   for (const OutputPlan& plan : plans)
     if (plan.restart)
@@ -168,8 +169,8 @@ Result<VisitorPassStats> RunVisitors(TileStore& store, const ScanInfo& scan,
       return Status::InvalidArgument("visitor " + visitor->name() + " asks for a halo of " +
                                      std::to_string(visitor->halo()) + " (0 or 1)");
     halo = std::max(halo, visitor->halo());
-    ASBUILT_RETURN_IF_ERROR(visitor->CheckScan(scan).WithContext(
-        visitor->name() + ": scan " + std::to_string(scan.id)));
+    ASBUILT_RETURN_IF_ERROR(visitor->CheckScan(scan).WithContext(visitor->name() + ": scan " +
+                                                                 std::to_string(scan.id)));
   }
   ASBUILT_ASSIGN_OR_RETURN(
       const TileGrid grid,
@@ -317,14 +318,13 @@ Result<VisitorPassStats> RunVisitors(TileStore& store, const ScanInfo& scan,
       work->halo_blobs[i] = {};
     }
     if (!work->halo[0]) {
-      fail(Status::Internal(DescribeTileKey({scan.id, kPointsLayer, work->coord.row,
-                                             work->coord.col}) +
-                            " vanished during the pass"));
+      fail(Status::Internal(
+          DescribeTileKey({scan.id, kPointsLayer, work->coord.row, work->coord.col}) +
+          " vanished during the pass"));
       return work;
     }
-    work->context = std::make_unique<TileContext>(scan, grid, work->coord,
-                                                  std::move(work->halo_coords),
-                                                  std::move(work->halo));
+    work->context = std::make_unique<TileContext>(
+        scan, grid, work->coord, std::move(work->halo_coords), std::move(work->halo));
     work->points = work->context->points().size();
     for (std::size_t i = 0; i < inputs.size(); ++i) {
       auto tile = DecodeLayerTile(work->input_blobs[i]);
@@ -352,9 +352,9 @@ Result<VisitorPassStats> RunVisitors(TileStore& store, const ScanInfo& scan,
     TileContext& context = *work->context;
     for (std::size_t v = 0; v < visitors.size(); ++v) {
       context.SelectVisitor(v, visitors[v]->halo());
-      const std::string where = visitors[v]->name() + ": " +
-                                DescribeTileKey({scan.id, kPointsLayer, work->coord.row,
-                                                 work->coord.col});
+      const std::string where =
+          visitors[v]->name() + ": " +
+          DescribeTileKey({scan.id, kPointsLayer, work->coord.row, work->coord.col});
       if (Status status = visitors[v]->Visit(context); !status.ok()) {
         fail(status.WithContext(where));
         return work;

@@ -43,9 +43,9 @@ struct SchedulerOptions {
 };
 
 struct VisitorPassStats {
-  std::uint64_t tiles = 0;          // tiles of the scan holding points
+  std::uint64_t tiles = 0;              // tiles of the scan holding points
   std::uint64_t tiles_done_before = 0;  // skipped: finished by an earlier run of the same job
-  std::uint64_t tiles_visited = 0;  // visited and committed by this run
+  std::uint64_t tiles_visited = 0;      // visited and committed by this run
   std::uint64_t points_visited = 0;
   bool restarted = false;  // an earlier record disagreed (or was absent while tiles existed)
   std::size_t in_flight_limit = 0;

@@ -16,9 +16,9 @@ std::string VisitorJobKey(std::uint32_t scan, std::uint16_t layer) {
 }
 
 std::vector<std::uint8_t> EncodeVisitorJobRecord(const VisitorJobRecord& record) {
-  const nlohmann::json json = {{"visitor", record.visitor},       {"parameters", record.parameters},
-                               {"layer", record.layer},           {"tile_size", record.tile_size},
-                               {"points", record.points},         {"complete", record.complete}};
+  const nlohmann::json json = {{"visitor", record.visitor}, {"parameters", record.parameters},
+                               {"layer", record.layer},     {"tile_size", record.tile_size},
+                               {"points", record.points},   {"complete", record.complete}};
   const std::string text = json.dump();
   return EncodeBlob({reinterpret_cast<const std::uint8_t*>(text.data()), text.size()}, 1);
 }

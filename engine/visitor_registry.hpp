@@ -46,8 +46,7 @@ struct VisitorEntry {
 };
 
 // The entry called `name`; kNotFound lists the names of the table.
-Result<const VisitorEntry*> FindVisitor(std::span<const VisitorEntry> table,
-                                        std::string_view name);
+Result<const VisitorEntry*> FindVisitor(std::span<const VisitorEntry> table, std::string_view name);
 
 // Looks `name` up and builds the visitor with `parameters`.
 Result<std::unique_ptr<Visitor>> MakeVisitor(std::span<const VisitorEntry> table,

@@ -2,5 +2,7 @@
 add_library(asbuilt_index STATIC
   tile_grid.cpp
   angular_grid.cpp
+  projection.cpp
+  perspective.cpp
 )
 target_link_libraries(asbuilt_index PUBLIC asbuilt_storage PRIVATE asbuilt_warnings)

@@ -12,6 +12,10 @@ add_executable(asbuilt
   cli/cmd_simulate.cpp
   cli/cmd_smooth.cpp
   cli/cmd_normals.cpp
+  cli/cmd_image.cpp
+  cli/cmd_view.cpp
+  cli/cmd_pick.cpp
+  cli/cmd_tiles.cpp
   cli/visitor_command.cpp
 )
 target_link_libraries(asbuilt PRIVATE asbuilt_algorithms asbuilt_simulator CLI11::CLI11

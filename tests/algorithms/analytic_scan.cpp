@@ -58,7 +58,8 @@ std::vector<AnalyticCell> MakeAnalyticScan(const AnalyticScanSpec& spec) {
   for (std::uint32_t c = 0; c < columns; ++c) {
     const double azimuth = -std::numbers::pi + 2 * std::numbers::pi * (c + 0.5) / columns;
     for (std::uint32_t r = 0; r < rows; ++r) {
-      const double zenith = spec.zenith_min + (spec.zenith_max - spec.zenith_min) * (r + 0.5) / rows;
+      const double zenith =
+          spec.zenith_min + (spec.zenith_max - spec.zenith_min) * (r + 0.5) / rows;
       const std::array<double, 3> d{std::cos(azimuth) * std::sin(zenith),
                                     std::sin(azimuth) * std::sin(zenith), std::cos(zenith)};
       const auto [range, surface] = Cast(d);
@@ -77,17 +78,18 @@ std::vector<AnalyticCell> MakeAnalyticScan(const AnalyticScanSpec& spec) {
       AnalyticCell& cell = cells[i];
       if (!cell.returned) continue;
       double range = ranges[i];
-      // Depth edge: the 4-neighbour (azimuth wraps) with the largest range gap over 5 cm.
+      // Depth edge: a 4-neighbour (azimuth wraps) on another surface more than 0.5 m away (the
+      // pipe's silhouette; the crease where the wall meets the floor is continuous).
       double gap = 0;
-      const std::size_t neighbours[4] = {
-          std::size_t{(c + 1) % columns} * rows + r,
-          std::size_t{(c + columns - 1) % columns} * rows + r,
-          r > 0 ? i - 1 : i, r + 1 < rows ? i + 1 : i};
+      const std::size_t neighbours[4] = {std::size_t{(c + 1) % columns} * rows + r,
+                                         std::size_t{(c + columns - 1) % columns} * rows + r,
+                                         r > 0 ? i - 1 : i, r + 1 < rows ? i + 1 : i};
       for (std::size_t n : neighbours)
-        if (cells[n].returned && std::abs(ranges[n] - ranges[i]) > std::abs(gap))
+        if (cells[n].returned && cells[n].surface != cell.surface &&
+            std::abs(ranges[n] - ranges[i]) > std::abs(gap))
           gap = ranges[n] - ranges[i];
       const double draw = unit(rng), weight = unit(rng), uniform = unit(rng), noise = gauss(rng);
-      if (std::abs(gap) > 0.05 && draw < spec.mixed_probability) {
+      if (std::abs(gap) > 0.5 && draw < spec.mixed_probability) {
         cell.mixed = true;
         range += weight * gap;
       } else if (draw < spec.outlier_probability) {
@@ -155,7 +157,8 @@ LayerCells ReadLayerCells(const std::string& archive, const std::string& layer_n
   auto snapshot = std::move(store->Snapshot().value());
   const ScanInfo scan = ReadScans(snapshot).value().at(0);
   std::uint16_t layer_id = 0xffff;
-  for (const LayerInfo& layer : ReadLayers(snapshot).value())
+  const std::vector<LayerInfo> layers = ReadLayers(snapshot).value();
+  for (const LayerInfo& layer : layers)
     if (layer.name == layer_name) layer_id = layer.id;
   if (layer_id == 0xffff) throw std::runtime_error("no layer " + layer_name);
   const TileGrid grid =
@@ -171,7 +174,8 @@ LayerCells ReadLayerCells(const std::string& archive, const std::string& layer_n
       auto blob = snapshot.Get(Db::kTiles, EncodeTileKey({scan.id, kPointsLayer, tr, tc})).value();
       if (!blob) continue;
       const PointTile points = DecodePointTile(*blob).value();
-      auto layer_blob = snapshot.Get(Db::kTiles, EncodeTileKey({scan.id, layer_id, tr, tc})).value();
+      auto layer_blob =
+          snapshot.Get(Db::kTiles, EncodeTileKey({scan.id, layer_id, tr, tc})).value();
       if (!layer_blob) throw std::runtime_error("missing layer tile");
       const LayerTile layer = DecodeLayerTile(*layer_blob).value();
       const LayerChannel* values = layer.Find(channel);

@@ -24,7 +24,7 @@ struct AnalyticScanSpec {
   double zenith_min = 0.70, zenith_max = 2.45;  // radians
   double noise = 0.001;                         // range σ, metres
   double outlier_probability = 0.0;             // range uniform in [0.6, 10] m
-  double mixed_probability = 0.0;               // at depth edges (gap > 5 cm)
+  double mixed_probability = 0.0;               // at the pipe's silhouette
   std::uint32_t seed = 1;
 };
 
@@ -53,7 +53,7 @@ struct LayerCells {
   std::vector<bool> present;
   std::vector<std::array<double, 3>> points;
   std::vector<std::uint8_t> point_flags;
-  std::vector<float> values;     // components × cells
+  std::vector<float> values;        // components × cells
   std::vector<std::uint8_t> flags;  // the layer's "flags" channel when it has one
   std::uint32_t components = 0;
 };

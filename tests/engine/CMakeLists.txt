@@ -8,4 +8,5 @@ asbuilt_test(asbuilt_engine_tests
     ingest/pcd_format_test.cpp
     ingest/xyz_format_test.cpp
     ingest/unstructured_ingest_test.cpp
-  LIBS asbuilt_engine asbuilt_test_support nlohmann_json::nlohmann_json)
+    image_render_test.cpp
+  LIBS asbuilt_engine asbuilt_test_support nlohmann_json::nlohmann_json PNG::PNG)

@@ -51,7 +51,8 @@ class ProbeVisitor final : public Visitor {
     for (std::uint32_t i = 0; i < n; ++i) {
       const CellCoord cell = context.Cell(i);
       found[2 * i] = global(context.At(std::int64_t{cell.column} - t, cell.row));
-      found[2 * i + 1] = global(context.At(std::int64_t{cell.column} + t, std::int64_t{cell.row} - t));
+      found[2 * i + 1] =
+          global(context.At(std::int64_t{cell.column} + t, std::int64_t{cell.row} - t));
     }
     const int in = ++in_visit_;
     int seen = max_in_visit_.load();
@@ -191,8 +192,7 @@ TEST(Scheduler, HaloFindsNeighbourCellsAcrossTilesAndTheAzimuthWrap) {
                              if (k.layer != kPointsLayer) return Status::Ok();
                              PointTile tile = DecodePointTile(value).value();
                              for (std::uint32_t c : tile.cells) {
-                               const CellCoord cell =
-                                   grid.CellAt({k.tile_row, k.tile_col}, c);
+                               const CellCoord cell = grid.CellAt({k.tile_row, k.tile_col}, c);
                                returned.insert(std::int64_t{cell.column} * grid.rows() + cell.row);
                              }
                              points[k] = std::move(tile);
@@ -337,8 +337,7 @@ TEST(Scheduler, InputLayersAreDecodedAndMissingOnesAreNotFound) {
   TempDir dir;
   Archive a = MakeArchive(dir, 8);
   CopyVisitor copy("probe");
-  EXPECT_EQ(RunVisitors(*a.store, a.scan, {&copy}, Quiet()).status().code(),
-            StatusCode::kNotFound);
+  EXPECT_EQ(RunVisitors(*a.store, a.scan, {&copy}, Quiet()).status().code(), StatusCode::kNotFound);
   ProbeVisitor probe;
   ASSERT_TRUE(RunVisitors(*a.store, a.scan, {&probe}, Quiet()).ok());
   auto copied = RunVisitors(*a.store, a.scan, {&copy}, Quiet());

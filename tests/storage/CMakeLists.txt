@@ -6,6 +6,7 @@ asbuilt_test(asbuilt_storage_tests
     column_coding_test.cpp
     blob_codec_test.cpp
     point_tile_test.cpp
+    layer_tile_test.cpp
     tile_store_test.cpp
     tile_cache_test.cpp
     crash_safety_test.cpp

@@ -44,7 +44,8 @@ void AddExportPointsCommand(CLI::App& app, Invocation& invocation) {
       });
   command->add_option("archive", options->archive, "Archive directory")->required();
   command->add_option("--scan", options->scan, "Scan id or name")->required();
-  command->add_option("--layer", options->layer, "Layer to export: points, smoothed, normals")->capture_default_str();
+  command->add_option("--layer", options->layer, "Layer to export: points, smoothed, normals")
+      ->capture_default_str();
   command->add_option("--frame", options->frame, "Coordinates in the scanner or world frame")
       ->capture_default_str();
   command

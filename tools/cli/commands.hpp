@@ -13,5 +13,9 @@ void AddExportPointsCommand(CLI::App& app, Invocation& invocation);
 void AddSimulateCommand(CLI::App& app, Invocation& invocation);
 void AddSmoothCommand(CLI::App& app, Invocation& invocation);
 void AddNormalsCommand(CLI::App& app, Invocation& invocation);
+void AddImageCommand(CLI::App& app, Invocation& invocation);
+void AddViewCommand(CLI::App& app, Invocation& invocation);
+void AddPickCommand(CLI::App& app, Invocation& invocation);
+void AddTilesCommand(CLI::App& app, Invocation& invocation);
 
 }  // namespace asbuilt::cli

@@ -24,6 +24,10 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddExportPointsCommand,
     asbuilt::cli::AddSmoothCommand,
     asbuilt::cli::AddNormalsCommand,
+    asbuilt::cli::AddImageCommand,
+    asbuilt::cli::AddViewCommand,
+    asbuilt::cli::AddPickCommand,
+    asbuilt::cli::AddTilesCommand,
     asbuilt::cli::AddSimulateCommand,
 };
 

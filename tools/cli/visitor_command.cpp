@@ -38,15 +38,15 @@ Status RunVisitorCommand(const CommonOptions& common, const std::string& archive
   if (common.quiet) return Status::Ok();
   for (const VisitorJobScan& done : report->scans) {
     const VisitorPassStats& stats = done.stats;
-    std::printf("scan %u %s: %s -> layer %s: %llu tiles (%llu done before%s), %llu points in "
-                "%.2f s (%.2f M points/s)\n",
-                done.scan.id, done.scan.name.c_str(), name.c_str(), visitor->output().c_str(),
-                static_cast<unsigned long long>(stats.tiles),
-                static_cast<unsigned long long>(stats.tiles_done_before),
-                stats.restarted ? ", started over" : "",
-                static_cast<unsigned long long>(stats.points_visited), done.seconds,
-                done.seconds > 0 ? static_cast<double>(stats.points_visited) / done.seconds / 1e6
-                                 : 0.0);
+    std::printf(
+        "scan %u %s: %s -> layer %s: %llu tiles (%llu done before%s), %llu points in "
+        "%.2f s (%.2f M points/s)\n",
+        done.scan.id, done.scan.name.c_str(), name.c_str(), visitor->output().c_str(),
+        static_cast<unsigned long long>(stats.tiles),
+        static_cast<unsigned long long>(stats.tiles_done_before),
+        stats.restarted ? ", started over" : "",
+        static_cast<unsigned long long>(stats.points_visited), done.seconds,
+        done.seconds > 0 ? static_cast<double>(stats.points_visited) / done.seconds / 1e6 : 0.0);
   }
   return Status::Ok();
 }

@@ -1,0 +1,73 @@
+// `asbuilt image ARCHIVE --scan ID -o OUT.png`: a scan's equirect or Mercator image (seed 000 §3).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
+#include "engine/image_render.hpp"
+#include "tools/cli/commands.hpp"
+
+namespace asbuilt::cli {
+namespace {
+
+struct ImageCliOptions {
+  std::string archive, scan, kind = "reflectance", projection = "equirect", size, output;
+  std::string percentile, sampling = "nearest";
+  double max_latitude = 85;
+};
+
+}  // namespace
+
+void AddImageCommand(CLI::App& app, Invocation& invocation) {
+  auto options = std::make_shared<ImageCliOptions>();
+  CLI::App* command = AddCommand(
+      app, invocation, "image",
+      "Render a scan's reflectance, range, normals or confidence image (equirect or Mercator) "
+      "as a PNG, streamed",
+      [options, &invocation]() -> Status {
+        ImageOptions image;
+        ASBUILT_ASSIGN_OR_RETURN(image.kind, ParseImageKind(options->kind));
+        ASBUILT_ASSIGN_OR_RETURN(image.projection, ParseImageProjection(options->projection));
+        ASBUILT_ASSIGN_OR_RETURN(image.sampling, ParseSampling(options->sampling));
+        if (!options->size.empty()) {
+          ASBUILT_ASSIGN_OR_RETURN(image.size, ParseImageSize(options->size));
+        }
+        if (!options->percentile.empty()) {
+          ASBUILT_ASSIGN_OR_RETURN(image.percentiles, ParsePercentiles(options->percentile));
+        }
+        image.max_latitude_deg = options->max_latitude;
+        image.output = options->output;
+        image.memory_bytes = invocation.common.memory_bytes;
+        image.threads = invocation.common.EffectiveThreads();
+        StoreOptions store_options;
+        store_options.read_only = true;
+        ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(options->archive, store_options));
+        ASBUILT_ASSIGN_OR_RETURN(auto scans, ReadScans(*store));
+        ASBUILT_ASSIGN_OR_RETURN(ScanInfo scan, FindScan(scans, options->scan));
+        ProgressReporter progress("image", 0, "rows", invocation.common.progress, stderr, "pixels");
+        ASBUILT_ASSIGN_OR_RETURN(const ImageSummary summary,
+                                 RenderImage(*store, scan, image, &progress));
+        progress.Finish();
+        if (!invocation.common.quiet)
+          std::printf("%s: %u x %u %s %s image of scan %u %s\n", options->output.c_str(),
+                      summary.size.width, summary.size.height, options->projection.c_str(),
+                      options->kind.c_str(), scan.id, scan.name.c_str());
+        return Status::Ok();
+      });
+  command->add_option("archive", options->archive, "Archive directory")->required();
+  command->add_option("--scan", options->scan, "Scan id or name")->required();
+  command
+      ->add_option("--kind", options->kind,
+                   "reflectance (log intensity), range, normals or confidence (layer 'normals')")
+      ->capture_default_str();
+  command->add_option("--projection", options->projection, "equirect or mercator")
+      ->capture_default_str();
+  command->add_option("--size", options->size, "WxH pixels (default: the scan's grid)");
+  command->add_option("--percentile", options->percentile,
+                      "LO,HI: stretch between these percentiles (e.g. 1,99) instead of min..max");
+  command->add_option("--sampling", options->sampling, "nearest or bilinear")
+      ->capture_default_str();
+  command->add_option("--max-latitude", options->max_latitude, "Mercator latitude clamp in degrees")
+      ->capture_default_str();
+  command->add_option("-o,--output", options->output, "Output PNG")->required();
+}
+
+}  // namespace asbuilt::cli

@@ -1,0 +1,183 @@
+// `asbuilt pick ARCHIVE --scan ID (--pixel U,V ... | --azimuth DEG --zenith DEG)`: the measured
+// point in a direction, and where the ray meets a base surface (seed 000 §5.1).
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "engine/image_render.hpp"
+#include "engine/pick.hpp"
+#include "index/perspective.hpp"
+#include "tools/cli/commands.hpp"
+
+namespace asbuilt::cli {
+namespace {
+
+constexpr double kRadian = std::numbers::pi / 180;
+
+struct PickCliOptions {
+  std::string archive, scan, pixel, of = "equirect", size, plane, cylinder;
+  std::optional<double> yaw, pitch, fov, azimuth, zenith;
+  int window = 2;
+  bool json = false;
+};
+
+// The ray through the centre of pixel (U, V) of the image the options describe.
+Result<Vec3> PixelRay(const PickCliOptions& o, const ScanInfo& scan) {
+  double u = 0, v = 0;
+  char tail = 0;
+  if (std::sscanf(o.pixel.c_str(), "%lf,%lf%c", &u, &v, &tail) != 2)
+    return Status::InvalidArgument("--pixel '" + o.pixel + "' is not U,V");
+  ImageSize size{scan.columns, scan.rows};
+  if (!o.size.empty()) {
+    ASBUILT_ASSIGN_OR_RETURN(size, ParseImageSize(o.size));
+  }
+  if (!(u >= 0 && u < size.width && v >= 0 && v < size.height))
+    return Status::InvalidArgument("pixel " + o.pixel + " is outside the " +
+                                   std::to_string(size.width) + " x " +
+                                   std::to_string(size.height) + " " + o.of + " image");
+  const PixelPos centre{u + 0.5, v + 0.5};
+  if (o.of == "view") {
+    if (!o.yaw || !o.pitch || !o.fov || o.size.empty())
+      return Status::InvalidArgument("--of view needs --yaw, --pitch, --fov and --size");
+    ASBUILT_ASSIGN_OR_RETURN(const PerspectiveCamera camera,
+                             PerspectiveCamera::Create(*o.yaw * kRadian, *o.pitch * kRadian,
+                                                       *o.fov * kRadian, size.width, size.height));
+    return camera.RayAt(centre);
+  }
+  ASBUILT_ASSIGN_OR_RETURN(const ScanLattice lattice, ScanLattice::FromScan(scan));
+  if (o.of == "equirect") {
+    ASBUILT_ASSIGN_OR_RETURN(const EquirectProjection image,
+                             EquirectProjection::Create(lattice, size.width, size.height));
+    return UnitDirection(image.AnglesAt(centre));
+  }
+  if (o.of == "mercator") {
+    ASBUILT_ASSIGN_OR_RETURN(const MercatorProjection image,
+                             MercatorProjection::Create(lattice, size.width, size.height));
+    return UnitDirection(image.AnglesAt(centre));
+  }
+  return Status::InvalidArgument("--of '" + o.of + "' is not equirect, mercator or view");
+}
+
+nlohmann::json Triple(const Vec3& v) {
+  return nlohmann::json::array({v[0], v[1], v[2]});
+}
+
+}  // namespace
+
+void AddPickCommand(CLI::App& app, Invocation& invocation) {
+  auto options = std::make_shared<PickCliOptions>();
+  CLI::App* command = AddCommand(
+      app, invocation, "pick",
+      "The measured 3D point of a scan under an image pixel or in a direction, and the ray's "
+      "intersection with a base surface",
+      [options, &invocation]() -> Status {
+        const PickCliOptions& o = *options;
+        const bool by_angles = o.azimuth || o.zenith;
+        if (by_angles == !o.pixel.empty())
+          return Status::InvalidArgument("give either --pixel U,V or --azimuth and --zenith");
+        if (by_angles && (!o.azimuth || !o.zenith))
+          return Status::InvalidArgument("--azimuth and --zenith go together");
+        if (!o.plane.empty() && !o.cylinder.empty())
+          return Status::InvalidArgument("give at most one of --plane and --cylinder");
+        std::optional<BaseSurface> surface;
+        if (!o.plane.empty()) {
+          ASBUILT_ASSIGN_OR_RETURN(surface, ParsePlane(o.plane));
+        } else if (!o.cylinder.empty()) {
+          ASBUILT_ASSIGN_OR_RETURN(surface, ParseCylinder(o.cylinder));
+        }
+        StoreOptions store_options;
+        store_options.read_only = true;
+        ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(o.archive, store_options));
+        ASBUILT_ASSIGN_OR_RETURN(auto scans, ReadScans(*store));
+        ASBUILT_ASSIGN_OR_RETURN(ScanInfo scan, FindScan(scans, o.scan));
+        Vec3 ray{};
+        if (by_angles) {
+          ray = UnitDirection({*o.azimuth * kRadian, *o.zenith * kRadian});
+        } else {
+          ASBUILT_ASSIGN_OR_RETURN(ray, PixelRay(o, scan));
+        }
+        ASBUILT_ASSIGN_OR_RETURN(const PickResult pick, Pick(*store, scan, ray, o.window, surface));
+        if (!pick.point && !surface)
+          return Status::NotFound("no return within " + std::to_string(o.window) +
+                                  " cells of azimuth " +
+                                  std::to_string(pick.angles.azimuth / kRadian) + "°, zenith " +
+                                  std::to_string(pick.angles.zenith / kRadian) + "° in scan " +
+                                  std::to_string(scan.id));
+        nlohmann::json out;
+        if (pick.point) {
+          out["scanner"] = Triple(pick.point->position);
+          out["world"] = Triple(pick.world);
+          out["range"] = pick.point->range;
+          out["intensity"] = pick.point->intensity;
+          out["cell"] = {pick.point->cell.column, pick.point->cell.row};
+        } else {
+          out["scanner"] = out["world"] = out["range"] = out["intensity"] = out["cell"] = nullptr;
+        }
+        out["ray"] = Triple(pick.ray);
+        out["azimuth"] = pick.angles.azimuth / kRadian;
+        out["zenith"] = pick.angles.zenith / kRadian;
+        if (surface) {
+          if (pick.surface_distance)
+            out["surface"] = {
+                {"type", surface->type == BaseSurface::Type::kPlane ? "plane" : "cylinder"},
+                {"scanner", Triple(pick.surface_scanner)},
+                {"world", Triple(pick.surface_world)},
+                {"distance", *pick.surface_distance}};
+          else
+            out["surface"] = nullptr;  // the ray misses the surface
+        }
+        if (o.json) {
+          std::printf("%s\n", out.dump().c_str());
+          return Status::Ok();
+        }
+        if (pick.point) {
+          const auto& p = pick.point->position;
+          std::printf("cell %u %u  range %.4f m  intensity %.4f\n", pick.point->cell.column,
+                      pick.point->cell.row, pick.point->range, pick.point->intensity);
+          std::printf("scanner %.5f %.5f %.5f\n", p[0], p[1], p[2]);
+          std::printf("world   %.5f %.5f %.5f\n", pick.world[0], pick.world[1], pick.world[2]);
+        } else {
+          std::printf("no return within %d cells\n", o.window);
+        }
+        if (surface) {
+          if (pick.surface_distance)
+            std::printf("surface at %.5f m: scanner %.5f %.5f %.5f  world %.5f %.5f %.5f\n",
+                        *pick.surface_distance, pick.surface_scanner[0], pick.surface_scanner[1],
+                        pick.surface_scanner[2], pick.surface_world[0], pick.surface_world[1],
+                        pick.surface_world[2]);
+          else
+            std::printf("the ray misses the surface\n");
+        }
+        return Status::Ok();
+      });
+  command->add_option("archive", options->archive, "Archive directory")->required();
+  command->add_option("--scan", options->scan, "Scan id or name")->required();
+  command->add_option("--pixel", options->pixel,
+                      "U,V: pixel column and row of the image given by --of (its centre's ray)");
+  command->add_option("--of", options->of, "The image --pixel is in: equirect, mercator or view")
+      ->capture_default_str();
+  command->add_option("--size", options->size,
+                      "WxH of that image (default for equirect/mercator: the scan's grid)");
+  command->add_option("--yaw", options->yaw, "--of view: view azimuth, degrees");
+  command->add_option("--pitch", options->pitch, "--of view: view elevation, degrees");
+  command->add_option("--fov", options->fov, "--of view: horizontal field of view, degrees");
+  command->add_option("--azimuth", options->azimuth,
+                      "Direction: azimuth θ = atan2(y, x), degrees (scanner frame)");
+  command->add_option("--zenith", options->zenith, "Direction: zenith φ = acos(z / r), degrees");
+  command
+      ->add_option("--window", options->window,
+                   "Search this many cells around the ray's cell for the nearest return")
+      ->capture_default_str()
+      ->check(CLI::Range(0, kMaxPickWindow));
+  command->add_option(
+      "--plane", options->plane,
+      "nx,ny,nz,d: base plane n.p + d = 0 (scanner frame) to intersect the ray with");
+  command->add_option("--cylinder", options->cylinder,
+                      "px,py,pz,dx,dy,dz,r: base cylinder (axis point, direction, radius; scanner "
+                      "frame)");
+  command->add_flag("--json", options->json, "Print one JSON object");
+}
+
+}  // namespace asbuilt::cli

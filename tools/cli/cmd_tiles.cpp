@@ -1,0 +1,61 @@
+// `asbuilt tiles ARCHIVE --scan ID -o DIR/`: the reflectance image as a z/x/y web-map pyramid.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
+#include "engine/image_pyramid.hpp"
+#include "tools/cli/commands.hpp"
+
+namespace asbuilt::cli {
+namespace {
+
+struct TilesCliOptions {
+  std::string archive, scan, output, percentile, sampling = "nearest";
+  int max_zoom = -1;
+};
+
+}  // namespace
+
+void AddTilesCommand(CLI::App& app, Invocation& invocation) {
+  auto options = std::make_shared<TilesCliOptions>();
+  CLI::App* command = AddCommand(
+      app, invocation, "tiles",
+      "Write a scan's reflectance image as a z/x/y PNG tile pyramid (web-map convention, 256 px)",
+      [options, &invocation]() -> Status {
+        PyramidOptions pyramid;
+        pyramid.directory = options->output;
+        pyramid.max_zoom = options->max_zoom;
+        ASBUILT_ASSIGN_OR_RETURN(pyramid.sampling, ParseSampling(options->sampling));
+        if (!options->percentile.empty()) {
+          ASBUILT_ASSIGN_OR_RETURN(pyramid.percentiles, ParsePercentiles(options->percentile));
+        }
+        pyramid.memory_bytes = invocation.common.memory_bytes;
+        pyramid.threads = invocation.common.EffectiveThreads();
+        StoreOptions store_options;
+        store_options.read_only = true;
+        ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(options->archive, store_options));
+        ASBUILT_ASSIGN_OR_RETURN(auto scans, ReadScans(*store));
+        ASBUILT_ASSIGN_OR_RETURN(ScanInfo scan, FindScan(scans, options->scan));
+        ProgressReporter progress("tiles", 0, "rows", invocation.common.progress, stderr, "pixels");
+        ASBUILT_ASSIGN_OR_RETURN(const PyramidSummary summary,
+                                 WriteImagePyramid(*store, scan, pyramid, &progress));
+        progress.Finish();
+        if (!invocation.common.quiet)
+          std::printf("%s: %llu tiles, zoom 0..%d, of scan %u %s\n", options->output.c_str(),
+                      static_cast<unsigned long long>(summary.tiles_written), summary.max_zoom,
+                      scan.id, scan.name.c_str());
+        return Status::Ok();
+      });
+  command->add_option("archive", options->archive, "Archive directory")->required();
+  command->add_option("--scan", options->scan, "Scan id or name")->required();
+  command
+      ->add_option("--max-zoom", options->max_zoom,
+                   "Deepest zoom (default: pixels no wider than the scan's columns)")
+      ->check(CLI::Range(-1, 16));
+  command->add_option("--percentile", options->percentile,
+                      "LO,HI: stretch between these percentiles instead of min..max");
+  command->add_option("--sampling", options->sampling, "nearest or bilinear")
+      ->capture_default_str();
+  command->add_option("-o,--output", options->output, "Output directory")->required();
+}
+
+}  // namespace asbuilt::cli
