@@ -19,10 +19,12 @@
 // two surfaces at a crease or a silhouette. Each iteration then takes s = MadScale
 // (algorithms/robust_weights.hpp) of the current residuals, allowed to shrink but not to grow,
 // floored at half the archive's coordinate quantum; least squares needs neither. χ is the Gaussian
-// exp(−|p − q|²/2S²) with S = --sigma-spatial, or by default the median distance of the window's
-// neighbours from q across the beam (the window's own footprint, so the weight adapts to range). q
-// is an outlier when its residual |a0| ≥ 4.685·s at the end (for Tukey exactly a zero weight; the
-// same cut-off flags for the Lorentzian and LS). Output layer `smoothed`: channel "displacement"
+// exp(−|p − r|²/2S²) about r, q projected onto the start plane (Levin's MLS reference point:
+// about q itself an outlier q would weigh only itself), with S = --sigma-spatial or by default
+// the median distance of the window's neighbours from q across the beam (the window's own
+// footprint, so the weight adapts to range). q is an outlier when |a0| ≥ 4.685·s_f, s_f the MAD
+// of the residuals inside the last iteration's cut-off (for Tukey a zero weight; the
+// same rule flags for the Lorentzian and LS). Output layer `smoothed`: channel "displacement"
 // (float32 × 3: smoothed − stored position in metres, scanner frame; 0 for outliers, which keep
 // their position) and "flags" (uint8: the point's flags with kFlagOutlier set for rejected points).
 // float32 displacements of the sub-centimetre size smoothing produces are exact to ~1e-9 m, far

@@ -9,3 +9,5 @@ target_link_libraries(asbuilt_bench_storage PRIVATE asbuilt_storage zstd::libzst
                                                     nlohmann_json::nlohmann_json asbuilt_warnings)
 add_executable(asbuilt_bench_visitors visitor_bench.cpp)
 target_link_libraries(asbuilt_bench_visitors PRIVATE asbuilt_algorithms TBB::tbb asbuilt_warnings)
+add_executable(asbuilt_bench_image image_bench.cpp)
+target_link_libraries(asbuilt_bench_image PRIVATE asbuilt_engine TBB::tbb asbuilt_warnings)

@@ -24,6 +24,18 @@ namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
+// ln(I), I = q/65535 ∈ (0, 1], with q = 0 read as the smallest step: a table of the 65536 values,
+// built once, instead of a logarithm per point.
+float LogIntensity(std::uint16_t q) {
+  static const std::vector<float> table = [] {
+    std::vector<float> t(65536);
+    for (std::size_t i = 0; i < t.size(); ++i)
+      t[i] = static_cast<float>(std::log(std::max<double>(static_cast<double>(i), 1.0) / 65535.0));
+    return t;
+  }();
+  return table[q];
+}
+
 }  // namespace
 
 int ChannelComponents(CellChannel channel) {
@@ -47,8 +59,8 @@ Result<std::unique_ptr<CellWindow>> CellWindow::Open(const TileStore& store, con
   ASBUILT_ASSIGN_OR_RETURN(
       const TileGrid grid,
       TileGrid::Create(scan.columns, scan.rows, scan.tile_size, scan.azimuth_wraps));
-  if (std::find(options.channels.begin(), options.channels.end(), CellChannel::kRange) ==
-      options.channels.end())
+  if (options.surface_guard && std::find(options.channels.begin(), options.channels.end(),
+                                         CellChannel::kRange) == options.channels.end())
     options.channels.push_back(CellChannel::kRange);
   ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store.Snapshot());
   bool needs_normals = false;
@@ -68,7 +80,10 @@ Result<std::unique_ptr<CellWindow>> CellWindow::Open(const TileStore& store, con
       new CellWindow(store, scan, std::move(options), grid, std::move(snapshot)));
   window->needs_normals_ = needs_normals;
   window->normals_layer_ = normals_layer;
-  window->range_channel_ = window->channel_index(CellChannel::kRange);
+  const auto range = std::find(window->options_.channels.begin(), window->options_.channels.end(),
+                               CellChannel::kRange);
+  window->has_range_ = range != window->options_.channels.end();
+  window->range_channel_ = static_cast<std::size_t>(range - window->options_.channels.begin());
   if (auto lattice = ScanLattice::FromScan(scan); lattice.ok()) window->lattice_ = *lattice;
   return window;
 }
@@ -198,42 +213,47 @@ Status CellWindow::Keep(std::span<const TileCoord> tiles) {
         normal = std::get<std::vector<float>>(n->values).data();
         confidence = std::get<std::vector<float>>(k->values).data();
       }
-      for (std::size_t p = 0; p < tile->size(); ++p) {
-        const std::size_t cell = tile->cells[p];
-        const auto position = tile->Position(p);
-        const double range = tile->range.empty()
-                                 ? std::sqrt(position[0] * position[0] + position[1] * position[1] +
-                                             position[2] * position[2])
-                                 : double{tile->range[p]};
-        for (std::size_t ch = 0; ch < options_.channels.size(); ++ch) {
-          float* out = slot->channels[ch].data();
-          switch (options_.channels[ch]) {
-            case CellChannel::kLogIntensity:
-              // ln(I), I = q/65535 ∈ (0, 1], with q = 0 read as the smallest step.
-              out[cell] =
-                  static_cast<float>(std::log(std::max<double>(tile->intensity[p], 1.0) / 65535.0));
-              break;
-            case CellChannel::kRange:
-              out[cell] = static_cast<float>(range);
-              break;
-            case CellChannel::kNormal:
+      // Channel by channel, so each loop is a plain scatter the compiler can keep tight.
+      const std::size_t count = tile->size();
+      const std::uint32_t* at = tile->cells.data();
+      for (std::size_t ch = 0; ch < options_.channels.size(); ++ch) {
+        float* out = slot->channels[ch].data();
+        switch (options_.channels[ch]) {
+          case CellChannel::kLogIntensity:
+            for (std::size_t p = 0; p < count; ++p)
+              out[at[p]] = LogIntensity(tile->intensity[p]);
+            break;
+          case CellChannel::kRange:
+            for (std::size_t p = 0; p < count; ++p) {
+              if (!tile->range.empty()) {
+                out[at[p]] = tile->range[p];
+                continue;
+              }
+              const auto q = tile->Position(p);
+              out[at[p]] = static_cast<float>(std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]));
+            }
+            break;
+          case CellChannel::kNormal:
+            for (std::size_t p = 0; p < count; ++p)
               if (normal[3 * p] != 0 || normal[3 * p + 1] != 0 || normal[3 * p + 2] != 0)
-                for (int k = 0; k < 3; ++k)
-                  out[3 * cell + static_cast<std::size_t>(k)] =
-                      normal[3 * p + static_cast<std::size_t>(k)];
-              break;
-            case CellChannel::kConfidence:
-              out[cell] = confidence[p];
-              break;
-            case CellChannel::kPosition:
-              for (int k = 0; k < 3; ++k)
-                out[3 * cell + static_cast<std::size_t>(k)] =
-                    static_cast<float>(position[static_cast<std::size_t>(k)]);
-              break;
-          }
+                std::copy(normal + 3 * p, normal + 3 * p + 3, out + 3 * std::size_t{at[p]});
+            break;
+          case CellChannel::kConfidence:
+            for (std::size_t p = 0; p < count; ++p)
+              out[at[p]] = confidence[p];
+            break;
+          case CellChannel::kPosition:
+            for (std::size_t p = 0; p < count; ++p) {
+              const auto q = tile->Position(p);
+              for (std::size_t k = 0; k < 3; ++k)
+                out[3 * std::size_t{at[p]} + k] = static_cast<float>(q[k]);
+            }
+            break;
         }
-        if (options_.keep_points) slot->index[cell] = static_cast<std::int32_t>(p);
       }
+      if (options_.keep_points)
+        for (std::size_t p = 0; p < count; ++p)
+          slot->index[at[p]] = static_cast<std::int32_t>(p);
       if (options_.keep_points) slot->points = std::move(tile).value();
     }
     slot->bytes = cells * per_cell;
@@ -269,6 +289,16 @@ const float* CellWindow::Values(CellCoord cell, std::size_t channel) const {
   const float* v = slot->channels[channel].data() +
                    index * static_cast<std::size_t>(ChannelComponents(options_.channels[channel]));
   return std::isnan(v[0]) ? nullptr : v;
+}
+
+const float* CellWindow::RowValues(std::uint32_t row, std::uint32_t tile_col,
+                                   std::size_t channel) const {
+  const std::uint32_t t = grid_.tile_size();
+  const Slot* slot = SlotOf(row / t, tile_col);
+  if (!slot) return nullptr;
+  return slot->channels[channel].data() +
+         std::size_t{row % t} * slot->width *
+             static_cast<std::size_t>(ChannelComponents(options_.channels[channel]));
 }
 
 std::optional<CellPoint> CellWindow::Point(CellCoord cell) const {
@@ -339,7 +369,8 @@ bool CellWindow::Sample(CellPos cell, Sampling sampling, std::size_t channel, fl
     std::copy(centre, centre + components, out);
     return true;
   }
-  const double centre_range = *Values(*nearest, range_channel_);
+  const float* centre_range_value = has_range_ ? Values(*nearest, range_channel_) : nullptr;
+  const double centre_range = centre_range_value ? *centre_range_value : 0;
   const double tolerance = std::max(0.05, 0.02 * centre_range);
   const double c0 = std::floor(cell.column), r0 = std::floor(cell.row);
   const double fx = cell.column - c0, fy = cell.row - r0;
@@ -352,8 +383,11 @@ bool CellWindow::Sample(CellPos cell, Sampling sampling, std::size_t channel, fl
                                      static_cast<std::int64_t>(r0) + dy);
       if (!coord) continue;
       const float* v = Values(*coord, channel);
-      const float* range = Values(*coord, range_channel_);
-      if (!v || !range || std::abs(*range - centre_range) > tolerance) continue;
+      if (!v) continue;
+      if (centre_range_value) {  // the surface test (CellWindowOptions::surface_guard)
+        const float* range = Values(*coord, range_channel_);
+        if (!range || std::abs(*range - centre_range) > tolerance) continue;
+      }
       for (int k = 0; k < components; ++k)
         sum[k] += w * v[k];
       weight += w;

@@ -44,8 +44,11 @@ struct CellPoint {
 };
 
 struct CellWindowOptions {
-  std::vector<CellChannel> channels;  // dense channels to build; kRange is always added
-  bool keep_points = false;           // keep the decoded PointTiles for Point()
+  std::vector<CellChannel> channels;  // dense channels to build
+  // Bilinear sampling blends only cells on the nearest cell's surface; that needs kRange, which
+  // is then added. Without it (nearest sampling needs none) bilinear blends every valid cell.
+  bool surface_guard = true;
+  bool keep_points = false;  // keep the decoded PointTiles for Point()
   std::uint64_t budget_bytes = 1ull << 30;
   unsigned threads = 0;  // decoding threads; 0 = all cores
 };
@@ -72,13 +75,17 @@ class CellWindow {
   // The dense values of `channel` (an index into the channels) at `cell`, or nullptr when the
   // cell has no return (or no value in the layer). REQUIRES: the cell's tile is resident.
   const float* Values(CellCoord cell, std::size_t channel) const;
+  // The dense values of `channel` along grid row `row` of tile column `tile_col` (the tile's
+  // width × components floats, NaN without a return), or nullptr when that tile is not resident.
+  const float* RowValues(std::uint32_t row, std::uint32_t tile_col, std::size_t channel) const;
   // The stored point of a cell, or none without a return. REQUIRES: keep_points, tile resident.
   std::optional<CellPoint> Point(CellCoord cell) const;
 
   // Samples channel `channel` at a continuous cell position into out[0..components). Nearest:
   // the nearest cell's values. Bilinear: valid only where the nearest cell is (so no-return areas
   // keep their outline), the weighted mean of the 2 × 2 block's cells that have a value and lie
-  // on the nearest cell's surface (range within max(5 cm, 2 %)), weights renormalised. False
+  // on the nearest cell's surface (range within max(5 cm, 2 %), with surface_guard), weights
+  // renormalised. False
   // (out untouched) where there is no value.
   bool Sample(CellPos cell, Sampling sampling, std::size_t channel, float* out) const;
 
@@ -105,6 +112,7 @@ class CellWindow {
   std::uint16_t normals_layer_ = 0;
   bool needs_normals_ = false;
   std::size_t range_channel_ = 0;
+  bool has_range_ = false;
   // Resident tiles: rows_[i] is tile row first_row_ + i, one entry per tile column.
   std::uint32_t first_row_ = 0;
   std::vector<std::vector<std::unique_ptr<Slot>>> rows_;

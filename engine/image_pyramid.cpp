@@ -127,6 +127,7 @@ Result<PyramidSummary> WriteImagePyramid(const TileStore& store, const ScanInfo&
   window_options.channels = {CellChannel::kLogIntensity};
   window_options.budget_bytes = options.memory_bytes;
   window_options.threads = options.threads;
+  window_options.surface_guard = options.sampling == Sampling::kBilinear;
   ASBUILT_ASSIGN_OR_RETURN(auto window, CellWindow::Open(store, scan, window_options));
   ASBUILT_ASSIGN_OR_RETURN(summary.shading, ComputeShading(store, scan, ImageKind::kReflectance,
                                                            options.percentiles, options.threads));

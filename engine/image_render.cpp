@@ -2,6 +2,7 @@
 
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/task_arena.h>
+#include <oneapi/tbb/task_group.h>
 
 #include <algorithm>
 #include <charconv>
@@ -74,9 +75,72 @@ Status RenderSeparable(CellWindow& window, std::size_t channel, const Shading& s
   const std::size_t row_bytes = width * pixel;
   const std::uint32_t tile = window.grid().tile_size();
   const std::uint32_t grid_rows = window.grid().rows();
-  std::vector<std::uint8_t> band(row_bytes * kBandRows);
+  // Nearest sampling: the grid column of each image column (−1: none).
+  const std::uint32_t tile_cols = window.grid().tile_cols();
+  const std::size_t components =
+      static_cast<std::size_t>(ChannelComponents(window.channels()[channel]));
+  std::vector<std::int64_t> nearest(width, -1);
+  for (std::size_t x = 0; x < width; ++x) {
+    const double c = image.columns[x];
+    if (!std::isfinite(c)) continue;
+    std::int64_t column = static_cast<std::int64_t>(std::floor(c + 0.5));
+    const std::int64_t n = window.grid().columns();
+    if (window.grid().azimuth_wraps()) column = ((column % n) + n) % n;
+    if (column >= 0 && column < n) nearest[x] = column;
+  }
   oneapi::tbb::task_arena arena(threads ? static_cast<int>(threads)
                                         : oneapi::tbb::task_arena::automatic);
+  // Two bands: while the workers render one, this thread hands the previous one to the sink
+  // (PNG compression is serial), so rendering and writing overlap.
+  struct Band {
+    std::uint32_t y0 = 0, y1 = 0;
+    std::vector<std::uint8_t> bytes;
+  };
+  Band bands[2];
+  for (Band& b : bands)
+    b.bytes.resize(row_bytes * kBandRows);
+  const auto render = [&](Band& b) {
+    oneapi::tbb::parallel_for(b.y0, b.y1, [&](std::uint32_t y) {
+      std::uint8_t* out = b.bytes.data() + std::size_t{y - b.y0} * row_bytes;
+      const double row = image.rows[y];
+      if (sampling == Sampling::kNearest) {
+        // The fast path: one grid row, each image column's cell looked up in a table.
+        const auto rows = GridRowsFor(row, sampling, grid_rows);
+        std::vector<const float*> row_pointers(tile_cols, nullptr);
+        if (rows)
+          for (std::uint32_t c = 0; c < tile_cols; ++c)
+            row_pointers[c] = window.RowValues(static_cast<std::uint32_t>(rows->first), c, channel);
+        for (std::size_t x = 0; x < width; ++x, out += pixel) {
+          const float* v = nullptr;
+          if (const std::int64_t cell = nearest[x]; cell >= 0)
+            if (const float* base = row_pointers[static_cast<std::size_t>(cell) / tile])
+              v = base + (static_cast<std::size_t>(cell) % tile) * components;
+          const bool valid = v && !std::isnan(v[0]);
+          shading.Shade(valid ? v : nullptr, out);
+          if (image.alpha) out[colour] = valid ? 255 : 0;
+        }
+        return;
+      }
+      float values[3];
+      for (std::size_t x = 0; x < width; ++x, out += pixel) {
+        const bool valid =
+            std::isfinite(row) && window.Sample({image.columns[x], row}, sampling, channel, values);
+        shading.Shade(valid ? values : nullptr, out);
+        if (image.alpha) out[colour] = valid ? 255 : 0;
+      }
+    });
+  };
+  const auto drain = [&](const Band& b) -> Status {
+    for (std::uint32_t y = b.y0; y < b.y1; ++y)
+      ASBUILT_RETURN_IF_ERROR(
+          sink(y, std::span<const std::uint8_t>(b.bytes.data() + std::size_t{y - b.y0} * row_bytes,
+                                                row_bytes)));
+    if (progress) progress->Advance(b.y1 - b.y0, (b.y1 - b.y0) * width);
+    return Status::Ok();
+  };
+  oneapi::tbb::task_group group;
+  const Band* pending = nullptr;
+  int next = 0;
   for (std::uint32_t y0 = 0; y0 < height;) {
     // Grow the band while its rows read at most two tile rows.
     std::int64_t lo_tile = -1, hi_tile = -1;
@@ -93,29 +157,22 @@ Status RenderSeparable(CellWindow& window, std::size_t channel, const Shading& s
       }
       ++y1;
     }
+    // Nothing renders now: the previous band is done, so its tiles may go.
     if (lo_tile >= 0)
       ASBUILT_RETURN_IF_ERROR(window.KeepTileRows(static_cast<std::uint32_t>(lo_tile),
                                                   static_cast<std::uint32_t>(hi_tile)));
-    arena.execute([&] {
-      oneapi::tbb::parallel_for(y0, y1, [&](std::uint32_t y) {
-        std::uint8_t* out = band.data() + std::size_t{y - y0} * row_bytes;
-        const double row = image.rows[y];
-        float values[3];
-        for (std::size_t x = 0; x < width; ++x, out += pixel) {
-          const bool valid = std::isfinite(row) &&
-                             window.Sample({image.columns[x], row}, sampling, channel, values);
-          shading.Shade(valid ? values : nullptr, out);
-          if (image.alpha) out[colour] = valid ? 255 : 0;
-        }
-      });
-    });
-    for (std::uint32_t y = y0; y < y1; ++y)
-      ASBUILT_RETURN_IF_ERROR(sink(
-          y,
-          std::span<const std::uint8_t>(band.data() + std::size_t{y - y0} * row_bytes, row_bytes)));
-    if (progress) progress->Advance(y1 - y0, (y1 - y0) * width);
+    Band& band = bands[next];
+    next ^= 1;
+    band.y0 = y0;
+    band.y1 = y1;
+    arena.execute([&] { group.run([&] { render(band); }); });
+    const Status drained = pending ? drain(*pending) : Status::Ok();
+    arena.execute([&] { group.wait(); });
+    ASBUILT_RETURN_IF_ERROR(drained);
+    pending = &band;
     y0 = y1;
   }
+  if (pending) ASBUILT_RETURN_IF_ERROR(drain(*pending));
   return Status::Ok();
 }
 
@@ -148,6 +205,7 @@ Result<ImageSummary> RenderImage(const TileStore& store, const ScanInfo& scan,
   window_options.channels = {ChannelOf(options.kind)};
   window_options.budget_bytes = options.memory_bytes;
   window_options.threads = options.threads;
+  window_options.surface_guard = options.sampling == Sampling::kBilinear;
   ASBUILT_ASSIGN_OR_RETURN(auto window, CellWindow::Open(store, scan, window_options));
   ASBUILT_ASSIGN_OR_RETURN(summary.shading, ComputeShading(store, scan, options.kind,
                                                            options.percentiles, options.threads));

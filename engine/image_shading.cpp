@@ -16,7 +16,8 @@ namespace {
 
 std::uint8_t Stretch(double value, double lo, double hi) {
   const double t = hi > lo ? std::clamp((value - lo) / (hi - lo), 0.0, 1.0) : 0.5;
-  return static_cast<std::uint8_t>(1 + std::lround(254 * t));
+  // round(254 t) for t ≥ 0 (half away from zero, as lround), without the libm call per pixel.
+  return static_cast<std::uint8_t>(1 + static_cast<int>(254 * t + 0.5));
 }
 
 // Histogram bins of the percentile pass: intensity by its 16-bit step, range in 65536 bins.

@@ -27,6 +27,7 @@
 
 #include "engine/progress.hpp"
 #include "engine/visitor.hpp"
+#include "storage/blob_codec.hpp"
 #include "storage/tile_cache.hpp"
 #include "storage/tile_store.hpp"
 
@@ -37,7 +38,7 @@ struct SchedulerOptions {
   std::uint64_t memory_bytes = 1ull << 30;
   // 0: derived from the threads (2·threads + 2) and the memory budget; else at most this many.
   std::size_t max_tiles_in_flight = 0;
-  int zstd_level = 3;
+  int zstd_level = kTileZstdLevel;
   ProgressReporter* progress = nullptr;  // advanced by tiles, with points as the rate
   const std::atomic<bool>* cancel = nullptr;
 };

@@ -21,6 +21,9 @@ inline constexpr std::uint16_t kBlobCodecVersion = 1;
 // Default ceiling for one decoded value (a 4096² tile of points is ~200 MiB raw; LMDB values
 // are far smaller in practice). Callers may pass a tighter limit.
 inline constexpr std::uint64_t kDefaultMaxRawBytes = 256ull << 20;
+// Zstd level of stored tiles: level 1 stores point tiles within 0.5 % of level 3's size and
+// encodes ~20 % faster; decode speed is the same (bench/storage_bench.cpp, storage/README.md).
+inline constexpr int kTileZstdLevel = 1;
 
 // Compresses `raw` at Zstd `level` (1..19). REQUIRES: raw.size() <= kDefaultMaxRawBytes.
 std::vector<std::uint8_t> EncodeBlob(std::span<const std::uint8_t> raw, int level);

@@ -68,7 +68,7 @@ struct LayerTile {
 };
 
 struct LayerCodecOptions {
-  int zstd_level = 3;
+  int zstd_level = kTileZstdLevel;
 };
 
 // Fails with kInvalidArgument when the tile does not Validate(). Multi-byte channels are

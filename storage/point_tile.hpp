@@ -57,7 +57,7 @@ struct PointTile {
 };
 
 struct PointCodecOptions {
-  int zstd_level = 3;
+  int zstd_level = kTileZstdLevel;
   ColumnCoding cell_coding = ColumnCoding::kDeltaZigzagShuffle;
   ColumnCoding xyz_coding = ColumnCoding::kDeltaZigzagShuffle;
   ColumnCoding intensity_coding = ColumnCoding::kDeltaZigzagShuffle;

@@ -16,6 +16,7 @@
 
 #include "engine/progress.hpp"
 #include "storage/archive_meta.hpp"
+#include "storage/blob_codec.hpp"
 
 namespace asbuilt {
 
@@ -29,7 +30,7 @@ struct IngestOptions {
   unsigned threads = 2;
   std::uint64_t memory_bytes = 1ull << 30;
   ProgressMode progress = ProgressMode::kAuto;
-  int zstd_level = 3;
+  int zstd_level = kTileZstdLevel;
   // Unstructured formats (PLY, PCD, XYZ): the scanner origin that points are binned around
   // (default: the file's viewpoint, else 0,0,0) and the angular cell size in degrees (0: fitted
   // to the points, see engine/ingest/unstructured_ingest.hpp).

@@ -38,6 +38,7 @@
 #include "engine/ingest/point_reader.hpp"
 #include "engine/progress.hpp"
 #include "storage/archive_meta.hpp"
+#include "storage/blob_codec.hpp"
 #include "storage/tile_writer.hpp"
 
 namespace asbuilt {
@@ -45,7 +46,7 @@ namespace asbuilt {
 struct CloudIngestSettings {
   double quantum = 1e-4;
   std::uint32_t tile_size = 64;
-  int zstd_level = 3;
+  int zstd_level = kTileZstdLevel;
   unsigned threads = 2;
   std::uint64_t memory_bytes = 1ull << 30;
   std::string name;       // how messages call the file

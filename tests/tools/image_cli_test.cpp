@@ -228,7 +228,7 @@ TEST_F(ImageCli, PickOnAKnownPlaneIsWithinThreeSigmaAndMeetsTheBasePlane) {
   // The pixel of a cell of the equirect image picks that cell (pixel → ray → cell).
   const auto by_pixel = Pick(archive(), {"--pixel", "720,360"});
   EXPECT_EQ(by_pixel["cell"], nlohmann::json::array({720, 360}));
-  const auto scaled = Pick(archive(), {"--pixel", "360,180", "--size", "720x300"});
+  const auto scaled = Pick(archive(), {"--pixel", "1440,720", "--size", "2880x1200"});
   EXPECT_EQ(scaled["cell"], nlohmann::json::array({720, 360}));
   // The centre of a view looks along its yaw and pitch.
   const auto centre = Pick(archive(), {"--pixel", "50,50", "--of", "view", "--yaw", "180",

@@ -7,6 +7,7 @@
 #include <cstdlib>
 
 #include "engine/ingest/ingest.hpp"
+#include "storage/blob_codec.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace asbuilt::cli {
@@ -23,7 +24,7 @@ struct IngestCliOptions {
   std::vector<std::string> files;
   std::uint32_t tile = 64;
   double quantum = 1e-4;
-  int zstd_level = 3;
+  int zstd_level = kTileZstdLevel;
   bool replace = false;
   std::string origin;     // "x,y,z" for unstructured formats
   double resolution = 0;  // degrees; 0 = fitted to the points
