@@ -36,6 +36,10 @@ bool StartImage(png_structp png, png_infop info, std::FILE* file, std::uint32_t 
   if (setjmp(png_jmpbuf(png))) return false;
   png_init_io(png, file);
   png_set_compression_level(png, compression);
+  // The Sub filter alone: on scan images it compresses as well as libpng's adaptive choice among
+  // all five (measured: 14.29 vs 14.32 MB for an 8192 x 4096 reflectance image) at less cost, and
+  // deflate is the one serial stage of a streamed render.
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
   png_set_IHDR(png, info, width, height, 8, colour_type, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);

@@ -166,15 +166,17 @@ double LineResidual(const std::vector<std::pair<double, double>>& points) {
 }
 
 TEST_F(ImageCli, ABoxEdgeIsStraightInAPerspectiveViewAndCurvedInTheEquirectImage) {
-  // The view: 2 px per degree, coarser than the grid's 4 cells per degree.
-  const auto view = Cli({"view", archive(), "--scan", "0", "--yaw", "90", "--pitch", "10", "--fov",
+  // The view: 2 px per degree, coarser than the grid's 4 cells per degree, turned 20° off the
+  // edge's middle so the edge crosses the view obliquely.
+  const auto view = Cli({"view", archive(), "--scan", "0", "--yaw", "70", "--pitch", "10", "--fov",
                          "80", "--size", "160x100", "-o", Sub("v.png")});
   ASSERT_EQ(view.exit_code, 0) << view.err;
   const Png v = ReadPng(Sub("v.png"));
-  // The edge spans azimuth 90° ± 33.7°, pixels 80 ± 50 at the view's centre: keep away from the
-  // box's vertical edges.
-  const auto view_edge = TopEdge(v, 40, 120);
-  ASSERT_EQ(view_edge.size(), 80u);
+  // The edge spans azimuth 56.3°..123.7°: from pixel 56 to past the view's right border; keep
+  // away from the box's vertical edge.
+  const auto view_edge = TopEdge(v, 62, 150);
+  ASSERT_EQ(view_edge.size(), 88u);
+  EXPECT_GT(view_edge.front().second, view_edge.back().second + 5);  // oblique in the view
   EXPECT_LT(LineResidual(view_edge), 1.0);
   // In the equirect image the same edge sags: zenith 71.6° in the middle, 74.5° at the ends.
   const auto image = Cli({"image", archive(), "--scan", "0", "-o", Sub("e.png")});
