@@ -14,6 +14,7 @@ add_library(asbuilt_engine STATIC
   ingest/text_source.cpp
   ingest/ptx_format.cpp
   ingest/lattice_builder.cpp
+  ingest/scan_stats.cpp
   ingest/ingest_ledger.cpp
   ingest/ptx_ingest.cpp
   ingest/byte_source.cpp

@@ -4,21 +4,10 @@
 #include <cstring>
 #include <limits>
 
+#include "engine/ingest/scan_stats.hpp"
+
 namespace asbuilt {
 namespace {
-
-void Extend(std::array<double, 6>& box, bool has, double x, double y, double z) {
-  if (!has) {
-    box = {x, y, z, x, y, z};
-    return;
-  }
-  box[0] = std::min(box[0], x);
-  box[1] = std::min(box[1], y);
-  box[2] = std::min(box[2], z);
-  box[3] = std::max(box[3], x);
-  box[4] = std::max(box[4], y);
-  box[5] = std::max(box[5], z);
-}
 
 double Range2(const std::int64_t* q) {
   const auto x = static_cast<double>(q[0]), y = static_cast<double>(q[1]),
@@ -107,10 +96,10 @@ Status CellBand::Emit(std::uint32_t column_begin, std::uint32_t column_end, std:
                        sy = static_cast<double>(q[1]) * quantum,
                        sz = static_cast<double>(q[2]) * quantum;
           const bool first = stats.points == 0;
-          Extend(stats.bbox_scanner, !first, sx, sy, sz);
-          Extend(stats.bbox_world, !first, m[0] * sx + m[1] * sy + m[2] * sz + m[3],
-                 m[4] * sx + m[5] * sy + m[6] * sz + m[7],
-                 m[8] * sx + m[9] * sy + m[10] * sz + m[11]);
+          ExtendBox(stats.bbox_scanner, !first, sx, sy, sz);
+          ExtendBox(stats.bbox_world, !first, m[0] * sx + m[1] * sy + m[2] * sz + m[3],
+                    m[4] * sx + m[5] * sy + m[6] * sz + m[7],
+                    m[8] * sx + m[9] * sy + m[10] * sz + m[11]);
           stats.has_bbox = true;
           const float stored = static_cast<float>(intensity_[cell]) / 65535.0f;
           stats.intensity_min = first ? stored : std::min(stats.intensity_min, stored);

@@ -6,26 +6,10 @@
 #include <limits>
 #include <numbers>
 
+#include "engine/ingest/scan_stats.hpp"
+
 namespace asbuilt {
 namespace {
-
-void Extend(std::array<double, 6>& box, bool has, double x, double y, double z) {
-  if (!has) {
-    box = {x, y, z, x, y, z};
-    return;
-  }
-  box[0] = std::min(box[0], x);
-  box[1] = std::min(box[1], y);
-  box[2] = std::min(box[2], z);
-  box[3] = std::max(box[3], x);
-  box[4] = std::max(box[4], y);
-  box[5] = std::max(box[5], z);
-}
-
-void ExtendBox(std::array<double, 6>& box, bool has, const std::array<double, 6>& other) {
-  Extend(box, has, other[0], other[1], other[2]);
-  Extend(box, true, other[3], other[4], other[5]);
-}
 
 double WrapAngle(double a) {
   while (a > std::numbers::pi)
@@ -70,29 +54,15 @@ void QuantizePoints(const PtxPoints& points, double quantum, const std::array<do
     const double x = static_cast<double>(q[0]) * quantum, y = static_cast<double>(q[1]) * quantum,
                  z = static_cast<double>(q[2]) * quantum;
     const bool has = s.points > 0;
-    Extend(s.bbox_scanner, has, x, y, z);
-    Extend(s.bbox_world, has, m[0] * x + m[1] * y + m[2] * z + m[3],
-           m[4] * x + m[5] * y + m[6] * z + m[7], m[8] * x + m[9] * y + m[10] * z + m[11]);
+    ExtendBox(s.bbox_scanner, has, x, y, z);
+    ExtendBox(s.bbox_world, has, m[0] * x + m[1] * y + m[2] * z + m[3],
+              m[4] * x + m[5] * y + m[6] * z + m[7], m[8] * x + m[9] * y + m[10] * z + m[11]);
     const float stored = static_cast<float>(stored_intensity) / 65535.0f;
     s.intensity_min = has ? std::min(s.intensity_min, stored) : stored;
     s.intensity_max = has ? std::max(s.intensity_max, stored) : stored;
     ++s.points;
   }
   s.has_bbox = s.points > 0;
-}
-
-void MergeStats(ScanStats& into, const ScanStats& run) {
-  into.no_return += run.no_return;
-  into.collisions += run.collisions;
-  if (run.points > 0) {
-    const bool has = into.points > 0;
-    ExtendBox(into.bbox_scanner, has, run.bbox_scanner);
-    ExtendBox(into.bbox_world, has, run.bbox_world);
-    into.intensity_min = has ? std::min(into.intensity_min, run.intensity_min) : run.intensity_min;
-    into.intensity_max = has ? std::max(into.intensity_max, run.intensity_max) : run.intensity_max;
-    into.points += run.points;
-    into.has_bbox = true;
-  }
 }
 
 Result<std::vector<PointTile>> BuildBandTiles(const Band& band, const ScanInfo& scan,

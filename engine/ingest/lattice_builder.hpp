@@ -44,9 +44,6 @@ struct QuantizedPoints {
 void QuantizePoints(const PtxPoints& points, double quantum, const std::array<double, 16>& pose,
                     QuantizedPoints& out);
 
-// Adds the statistics of a run to the running ones (order-independent: counts, min and max).
-void MergeStats(ScanStats& into, const ScanStats& run);
-
 // A finished band of T columns, cell (column-in-band, row) at index column * rows + row.
 struct Band {
   std::uint32_t first_column = 0, width = 0, rows = 0;
