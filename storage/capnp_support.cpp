@@ -8,6 +8,23 @@ std::vector<std::uint8_t> EncodeMessage(::capnp::MessageBuilder& message, int zs
   return EncodeBlob(std::span<const std::uint8_t>(bytes.begin(), bytes.size()), zstd_level);
 }
 
+void SetTileHeader(schema::TileHeader::Builder out, const TileHeader& header) {
+  out.setScan(header.key.scan);
+  out.setLayer(header.key.layer);
+  out.setTileRow(header.key.tile_row);
+  out.setTileCol(header.key.tile_col);
+  out.setWidth(header.width);
+  out.setHeight(header.height);
+}
+
+TileHeader GetTileHeader(schema::TileHeader::Reader in) {
+  TileHeader header;
+  header.key = {in.getScan(), in.getLayer(), in.getTileRow(), in.getTileCol()};
+  header.width = in.getWidth();
+  header.height = in.getHeight();
+  return header;
+}
+
 Status DecodeMessage(std::span<const std::uint8_t> blob, std::uint64_t max_raw_bytes,
                      DecodedMessage& out) {
   out.reader.reset();

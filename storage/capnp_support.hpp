@@ -18,6 +18,7 @@
 
 #include "storage/blob_codec.hpp"
 #include "storage/column_coding.hpp"
+#include "storage/point_tile.hpp"
 #include "storage/schema/tiles.capnp.h"
 #include "storage/status.hpp"
 
@@ -37,6 +38,10 @@ struct DecodedMessage {
 // and nesting limit 16. Throws nothing: capnp's exceptions become kCorruption.
 Status DecodeMessage(std::span<const std::uint8_t> blob, std::uint64_t max_raw_bytes,
                      DecodedMessage& out);
+
+// The key and size every tile message carries (schema TileHeader).
+void SetTileHeader(schema::TileHeader::Builder out, const TileHeader& header);
+TileHeader GetTileHeader(schema::TileHeader::Reader in);
 
 // Fills `column` from a typed vector with the given coding.
 template <typename T>

@@ -120,13 +120,7 @@ Result<std::vector<std::uint8_t>> EncodeLayerTile(const LayerTile& tile,
   ASBUILT_RETURN_IF_ERROR(tile.Validate().WithContext(DescribeTileKey(tile.header.key)));
   ::capnp::MallocMessageBuilder message;
   auto root = message.initRoot<schema::LayerTile>();
-  auto header = root.initHeader();
-  header.setScan(tile.header.key.scan);
-  header.setLayer(tile.header.key.layer);
-  header.setTileRow(tile.header.key.tile_row);
-  header.setTileCol(tile.header.key.tile_col);
-  header.setWidth(tile.header.width);
-  header.setHeight(tile.header.height);
+  capnp_support::SetTileHeader(root.initHeader(), tile.header);
   root.setCount(tile.count);
   auto channels = root.initChannels(static_cast<unsigned>(tile.channels.size()));
   for (std::size_t i = 0; i < tile.channels.size(); ++i) {
@@ -152,11 +146,7 @@ Result<LayerTile> DecodeLayerTile(std::span<const std::uint8_t> blob, std::uint6
     // One walk of the whole message under the nesting and traversal limits: a hostile message
     // (deep nesting, pointers out of range) fails here in bounded time.
     (void)root.totalSize();
-    const auto header = root.getHeader();
-    tile.header.key = {header.getScan(), header.getLayer(), header.getTileRow(),
-                       header.getTileCol()};
-    tile.header.width = header.getWidth();
-    tile.header.height = header.getHeight();
+    tile.header = capnp_support::GetTileHeader(root.getHeader());
     if (tile.header.width == 0 || tile.header.height == 0 || tile.header.width > 4096 ||
         tile.header.height > 4096)
       return Status::Corruption("layer tile of " + std::to_string(tile.header.width) + " x " +

@@ -48,13 +48,7 @@ Result<std::vector<std::uint8_t>> EncodePointTile(const PointTile& tile,
   ASBUILT_RETURN_IF_ERROR(tile.Validate().WithContext(DescribeTileKey(tile.header.key)));
   ::capnp::MallocMessageBuilder message;
   auto root = message.initRoot<schema::PointTile>();
-  auto header = root.initHeader();
-  header.setScan(tile.header.key.scan);
-  header.setLayer(tile.header.key.layer);
-  header.setTileRow(tile.header.key.tile_row);
-  header.setTileCol(tile.header.key.tile_col);
-  header.setWidth(tile.header.width);
-  header.setHeight(tile.header.height);
+  capnp_support::SetTileHeader(root.initHeader(), tile.header);
   root.setCount(static_cast<std::uint32_t>(tile.size()));
   root.setQuantum(tile.quantum);
   root.setOriginX(tile.origin[0]);
@@ -82,11 +76,7 @@ Result<PointTile> DecodePointTile(std::span<const std::uint8_t> blob, std::uint6
     // Walks the whole message once under the nesting and traversal limits, so a hostile message
     // (deep nesting, pointers out of range) fails here in bounded time.
     (void)root.totalSize();
-    const auto header = root.getHeader();
-    tile.header.key = {header.getScan(), header.getLayer(), header.getTileRow(),
-                       header.getTileCol()};
-    tile.header.width = header.getWidth();
-    tile.header.height = header.getHeight();
+    tile.header = capnp_support::GetTileHeader(root.getHeader());
     tile.quantum = root.getQuantum();
     tile.origin = {root.getOriginX(), root.getOriginY(), root.getOriginZ()};
     if (tile.header.width == 0 || tile.header.height == 0 || tile.header.width > 4096 ||
