@@ -213,7 +213,12 @@ Result<VisitorPassStats> RunVisitors(TileStore& store, const ScanInfo& scan,
   }
 
   stats.in_flight_limit = InFlightLimit(options, scan.tile_size, visitors.size());
-  TileCache cache(options.memory_bytes / 2);
+  // Neighbours are shared through the cache; a sweep in key order needs the tile rows above, at
+  // and below the visited one (about 32 B per cell decoded), never more. Without a halo every
+  // tile is decoded exactly once, so caching would only fill fresh memory.
+  const std::uint64_t sweep_bytes =
+      3ull * grid.tile_cols() * std::uint64_t{scan.tile_size} * scan.tile_size * 32;
+  TileCache cache(std::min<std::uint64_t>(options.memory_bytes / 2, 2 * sweep_bytes));
   WriterOptions writer_options;
   writer_options.queue_bytes =
       std::clamp<std::uint64_t>(options.memory_bytes / 8, 1u << 20, 64u << 20);
@@ -313,7 +318,7 @@ Result<VisitorPassStats> RunVisitors(TileStore& store, const ScanInfo& scan,
         return work;
       }
       auto decoded = std::make_shared<const DecodedPoints>(std::move(tile).value());
-      cache.Insert(key, decoded, work->snapshot_txn);
+      if (work->halo_coords.size() > 1) cache.Insert(key, decoded, work->snapshot_txn);
       work->halo[i] = std::move(decoded);
       work->halo_blobs[i] = {};
     }
