@@ -186,17 +186,27 @@ TEST(IngestCli, SigintCommitsFinishedBandsAndRerunResumes) {
   const std::string ptx = dir.Sub("site.ptx");
   WriteLargePtx(ptx);
   ASSERT_EQ(Cli({"ingest", dir.Sub("reference"), ptx, "--tile", "16"}).exit_code, 0);
-  int interrupted = 0;
-  for (int attempt = 0; attempt < 10 && interrupted == 0; ++attempt) {
-    auto child = StartCli({"ingest", dir.Sub("a"), ptx, "--tile", "16", "--memory", "32M"});
-    std::this_thread::sleep_for(std::chrono::milliseconds(40 + 30 * attempt));
-    child->Kill(SIGINT);
-    const int code = child->Wait();
-    if (code == 130) {
-      ++interrupted;
-    } else {
-      ASSERT_EQ(code, 0);
+  // SIGINT once the ledger shows a commit, so the interrupt lands mid-file after finished bands
+  // (timing alone is not enough: under a sanitizer the first commit comes late).
+  auto child = StartCli({"ingest", dir.Sub("a"), ptx, "--tile", "16", "--memory", "16M"});
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  bool exited = false;
+  while (std::chrono::steady_clock::now() < deadline) {
+    const auto offset = ResumeOffset(dir.Sub("a"), ptx);
+    if (offset && *offset > 0) break;
+    if (HasExited(child->pid())) {
+      exited = true;
+      break;
     }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  if (!exited) child->Kill(SIGINT);
+  const int code = child->Wait();
+  ASSERT_TRUE(code == 130 || code == 0) << code;
+  const bool interrupted = code == 130;
+  if (interrupted) {
+    const auto offset = ResumeOffset(dir.Sub("a"), ptx);
+    ASSERT_TRUE(offset.has_value()) << "an interrupted ingest left no resume record";
   }
   const auto rerun = Cli({"ingest", dir.Sub("a"), ptx, "--tile", "16"});
   ASSERT_EQ(rerun.exit_code, 0) << rerun.err;
