@@ -91,18 +91,20 @@ nlohmann::json BenchArchive(const std::string& path, bool coding_study) {
     auto start = Clock::now();
     for (const auto& blob : blobs) {
       out.resize(*PeekBlobRawSize(blob));
-      ZSTD_decompressDCtx(dctx, out.data(), out.size(), blob.data() + kBlobHeaderSize, blob.size() - kBlobHeaderSize);
+      ZSTD_decompressDCtx(dctx, out.data(), out.size(), blob.data() + kBlobHeaderSize,
+                          blob.size() - kBlobHeaderSize);
     }
     baseline_s = std::min(baseline_s, Seconds(start));
     decoded_points = 0;
     start = Clock::now();
     auto read = Check(store->Snapshot());
-    if (Status s = read.ForEach(Db::kTiles, {}, [&](auto, auto value) {
-          auto tile = DecodePointTile(value);
-          if (!tile.ok()) return tile.status();
-          decoded_points += tile->size();
-          return Status::Ok();
-        });
+    if (Status s = read.ForEach(Db::kTiles, {},
+                                [&](auto, auto value) {
+                                  auto tile = DecodePointTile(value);
+                                  if (!tile.ok()) return tile.status();
+                                  decoded_points += tile->size();
+                                  return Status::Ok();
+                                });
         !s.ok())
       Die(s);
     sequential_s = std::min(sequential_s, Seconds(start));

@@ -1,9 +1,9 @@
 // The simulator's PTX through ingest and back out: every point survives within the quantum, in
 // the same lattice order, and the no-return count matches the truth.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "tests/support/run_command.hpp"
@@ -26,7 +26,8 @@ std::vector<Point> ReadPtxPoints(const std::string& path, std::uint64_t& cells) 
   std::uint64_t columns = 0, rows = 0;
   in >> columns >> rows;
   std::getline(in, line);
-  for (int i = 0; i < 8; ++i) std::getline(in, line);
+  for (int i = 0; i < 8; ++i)
+    std::getline(in, line);
   cells = columns * rows;
   std::vector<Point> points;
   for (std::uint64_t i = 0; i < cells && std::getline(in, line); ++i) {
@@ -41,13 +42,14 @@ std::vector<Point> ReadPtxPoints(const std::string& path, std::uint64_t& cells) 
 TEST(SimulateIngest, SimulatedPtxRoundTripsThroughTheArchive) {
   TempDir dir;
   const std::string cli = ASBUILT_CLI;
-  const auto simulated = RunCommand({cli, "simulate", "--scene", "targets", "--stations", "1", "--grid", "360x150",
-                                     "--seed", "11", "-o", dir.Sub("t.ptx"), "--truth", dir.Sub("truth.json")});
+  const auto simulated =
+      RunCommand({cli, "simulate", "--scene", "targets", "--stations", "1", "--grid", "360x150",
+                  "--seed", "11", "-o", dir.Sub("t.ptx"), "--truth", dir.Sub("truth.json")});
   ASSERT_EQ(simulated.exit_code, 0) << simulated.err;
   const auto ingested = RunCommand({cli, "ingest", dir.Sub("a"), dir.Sub("t.ptx"), "--tile", "32"});
   ASSERT_EQ(ingested.exit_code, 0) << ingested.err;
-  const auto exported =
-      RunCommand({cli, "export-points", dir.Sub("a"), "--scan", "t-0", "-o", "-", "--format", "xyz"});
+  const auto exported = RunCommand(
+      {cli, "export-points", dir.Sub("a"), "--scan", "t-0", "-o", "-", "--format", "xyz"});
   ASSERT_EQ(exported.exit_code, 0) << exported.err;
 
   std::uint64_t cells = 0;

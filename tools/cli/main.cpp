@@ -18,16 +18,11 @@ using asbuilt::cli::Invocation;
 // The command table: every command of the CLI, in the order `--help` lists them.
 using AddFunction = void (*)(CLI::App&, Invocation&);
 constexpr AddFunction kCommands[] = {
-    asbuilt::cli::AddIngestCommand,
-    asbuilt::cli::AddInfoCommand,
-    asbuilt::cli::AddVerifyCommand,
-    asbuilt::cli::AddExportPointsCommand,
-    asbuilt::cli::AddSmoothCommand,
-    asbuilt::cli::AddNormalsCommand,
-    asbuilt::cli::AddImageCommand,
-    asbuilt::cli::AddViewCommand,
-    asbuilt::cli::AddPickCommand,
-    asbuilt::cli::AddTilesCommand,
+    asbuilt::cli::AddIngestCommand,   asbuilt::cli::AddInfoCommand,
+    asbuilt::cli::AddVerifyCommand,   asbuilt::cli::AddExportPointsCommand,
+    asbuilt::cli::AddSmoothCommand,   asbuilt::cli::AddNormalsCommand,
+    asbuilt::cli::AddImageCommand,    asbuilt::cli::AddViewCommand,
+    asbuilt::cli::AddPickCommand,     asbuilt::cli::AddTilesCommand,
     asbuilt::cli::AddSimulateCommand,
 };
 
