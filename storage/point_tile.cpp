@@ -1,5 +1,8 @@
 #include "storage/point_tile.hpp"
 
+#include <algorithm>
+#include <cstdlib>
+#include <limits>
 #include <string>
 
 #include "storage/capnp_support.hpp"
@@ -40,6 +43,25 @@ Status PointTile::Validate() const {
       return Status::InvalidArgument("point tile cells do not ascend at point " +
                                      std::to_string(i));
   }
+  return Status::Ok();
+}
+
+Status AppendPoint(PointTile& tile, const std::int64_t q[3], std::uint32_t cell,
+                   std::uint16_t intensity, const std::uint8_t* rgb) {
+  if (tile.cells.empty()) tile.origin = {q[0], q[1], q[2]};
+  const std::int64_t d[3] = {q[0] - tile.origin[0], q[1] - tile.origin[1], q[2] - tile.origin[2]};
+  constexpr std::int64_t kMax = std::numeric_limits<std::int32_t>::max();
+  if (std::max({std::abs(d[0]), std::abs(d[1]), std::abs(d[2])}) > kMax)
+    return Status::BadInput("points of one tile lie more than " +
+                            std::to_string(static_cast<double>(kMax) * tile.quantum) +
+                            " m apart; use a coarser --quantum");
+  tile.cells.push_back(cell);
+  tile.x.push_back(static_cast<std::int32_t>(d[0]));
+  tile.y.push_back(static_cast<std::int32_t>(d[1]));
+  tile.z.push_back(static_cast<std::int32_t>(d[2]));
+  tile.intensity.push_back(intensity);
+  tile.flags.push_back(0);
+  if (rgb) tile.rgb.insert(tile.rgb.end(), rgb, rgb + 3);
   return Status::Ok();
 }
 

@@ -56,6 +56,13 @@ struct PointTile {
   Status Validate() const;
 };
 
+// Appends a point given in absolute quanta (scanner frame) at `cell` of the tile; the first point
+// appended fixes the tile origin. `rgb` is 3 bytes or null (a tile without colour). Flags start 0.
+// REQUIRES: cells appended in ascending order. kBadInput when the point lies too far from the
+// origin for 32-bit offsets at the tile's quantum.
+Status AppendPoint(PointTile& tile, const std::int64_t q[3], std::uint32_t cell,
+                   std::uint16_t intensity, const std::uint8_t* rgb);
+
 struct PointCodecOptions {
   int zstd_level = kTileZstdLevel;
   ColumnCoding cell_coding = ColumnCoding::kDeltaZigzagShuffle;

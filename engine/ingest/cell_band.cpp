@@ -66,45 +66,15 @@ Status CellBand::Emit(std::uint32_t column_begin, std::uint32_t column_end, std:
                     static_cast<std::uint16_t>(width),
                     static_cast<std::uint16_t>(height)};
       out.quantum = quantum;
-      bool have_origin = false;
       for (std::uint32_t r = 0; r < height; ++r) {
         for (std::uint32_t c = 0; c < width; ++c) {
           const std::size_t cell = Index(col0 + c, row0 + r);
           if (!occupied_[cell]) continue;
           const std::int64_t* q = &q_[3 * cell];
-          if (!have_origin) {
-            out.origin = {q[0], q[1], q[2]};
-            have_origin = true;
-          }
-          const std::int64_t dx = q[0] - out.origin[0], dy = q[1] - out.origin[1],
-                             dz = q[2] - out.origin[2];
-          constexpr std::int64_t kMax = std::numeric_limits<std::int32_t>::max();
-          if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) > kMax)
-            return Status::BadInput("points of one tile lie more than " +
-                                    std::to_string(static_cast<double>(kMax) * quantum) +
-                                    " m apart; use a coarser --quantum");
-          out.cells.push_back(r * width + c);
-          out.x.push_back(static_cast<std::int32_t>(dx));
-          out.y.push_back(static_cast<std::int32_t>(dy));
-          out.z.push_back(static_cast<std::int32_t>(dz));
-          out.intensity.push_back(intensity_[cell]);
-          out.flags.push_back(0);
-          if (colour_) out.rgb.insert(out.rgb.end(), &rgb_[3 * cell], &rgb_[3 * cell] + 3);
+          ASBUILT_RETURN_IF_ERROR(AppendPoint(out, q, r * width + c, intensity_[cell],
+                                              colour_ ? &rgb_[3 * cell] : nullptr));
 
-          // Statistics from the stored values, so they agree with what export returns.
-          const double sx = static_cast<double>(q[0]) * quantum,
-                       sy = static_cast<double>(q[1]) * quantum,
-                       sz = static_cast<double>(q[2]) * quantum;
-          const bool first = stats.points == 0;
-          ExtendBox(stats.bbox_scanner, !first, sx, sy, sz);
-          ExtendBox(stats.bbox_world, !first, m[0] * sx + m[1] * sy + m[2] * sz + m[3],
-                    m[4] * sx + m[5] * sy + m[6] * sz + m[7],
-                    m[8] * sx + m[9] * sy + m[10] * sz + m[11]);
-          stats.has_bbox = true;
-          const float stored = static_cast<float>(intensity_[cell]) / 65535.0f;
-          stats.intensity_min = first ? stored : std::min(stats.intensity_min, stored);
-          stats.intensity_max = first ? stored : std::max(stats.intensity_max, stored);
-          ++stats.points;
+          AddStoredPoint(stats, q, intensity_[cell], quantum, m);
         }
       }
       if (!out.cells.empty()) tiles.push_back(std::move(out));

@@ -50,17 +50,7 @@ void QuantizePoints(const PtxPoints& points, double quantum, const std::array<do
     const auto stored_intensity =
         static_cast<std::uint16_t>(std::lround(points.intensity[i] * 65535.0f));
     out.intensity[i] = stored_intensity;
-    // Statistics from the stored (quantised) values, so they agree with what export returns.
-    const double x = static_cast<double>(q[0]) * quantum, y = static_cast<double>(q[1]) * quantum,
-                 z = static_cast<double>(q[2]) * quantum;
-    const bool has = s.points > 0;
-    ExtendBox(s.bbox_scanner, has, x, y, z);
-    ExtendBox(s.bbox_world, has, m[0] * x + m[1] * y + m[2] * z + m[3],
-              m[4] * x + m[5] * y + m[6] * z + m[7], m[8] * x + m[9] * y + m[10] * z + m[11]);
-    const float stored = static_cast<float>(stored_intensity) / 65535.0f;
-    s.intensity_min = has ? std::min(s.intensity_min, stored) : stored;
-    s.intensity_max = has ? std::max(s.intensity_max, stored) : stored;
-    ++s.points;
+    AddStoredPoint(s, q, stored_intensity, quantum, m);
   }
   s.has_bbox = s.points > 0;
 }
@@ -84,32 +74,15 @@ Result<std::vector<PointTile>> BuildBandTiles(const Band& band, const ScanInfo& 
     out.y.reserve(capacity);
     out.z.reserve(capacity);
     out.intensity.reserve(capacity);
-    bool have_origin = false;
     for (std::uint32_t r = 0; r < height; ++r) {
       for (std::uint32_t c = 0; c < band.width; ++c) {
         const std::size_t cell = std::size_t{c} * band.rows + row0 + r;
         if (!band.returned[cell]) continue;
-        const std::int64_t* q = &band.q[3 * cell];
-        if (!have_origin) {
-          out.origin = {q[0], q[1], q[2]};
-          have_origin = true;
-        }
-        const std::int64_t dx = q[0] - out.origin[0], dy = q[1] - out.origin[1],
-                           dz = q[2] - out.origin[2];
-        constexpr std::int64_t kMax = std::numeric_limits<std::int32_t>::max();
-        if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) > kMax)
-          return Status::BadInput("points of one tile lie more than " +
-                                  std::to_string(static_cast<double>(kMax) * quantum) +
-                                  " m apart; use a coarser --quantum");
-        out.cells.push_back(r * band.width + c);
-        out.x.push_back(static_cast<std::int32_t>(dx));
-        out.y.push_back(static_cast<std::int32_t>(dy));
-        out.z.push_back(static_cast<std::int32_t>(dz));
-        out.intensity.push_back(band.intensity[cell]);
-        if (colour) out.rgb.insert(out.rgb.end(), &band.rgb[3 * cell], &band.rgb[3 * cell] + 3);
+        ASBUILT_RETURN_IF_ERROR(AppendPoint(out, &band.q[3 * cell], r * band.width + c,
+                                            band.intensity[cell],
+                                            colour ? &band.rgb[3 * cell] : nullptr));
       }
     }
-    out.flags.assign(out.cells.size(), 0);
     tiles.push_back(std::move(out));
   }
   return tiles;

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 
 #include "storage/archive_meta.hpp"
 
@@ -13,6 +14,12 @@ namespace asbuilt {
 
 // Grows `box` (xmin ymin zmin xmax ymax zmax) by a point; `has` false starts it at the point.
 void ExtendBox(std::array<double, 6>& box, bool has, double x, double y, double z);
+
+// Counts a stored point (absolute quanta `q`, 16-bit intensity) into `stats`: boxes in the
+// scanner frame and, through `pose` (row-major world ← scanner), the world; intensity range. From
+// the stored values, so the statistics agree with what export returns.
+void AddStoredPoint(ScanStats& stats, const std::int64_t q[3], std::uint16_t intensity,
+                    double quantum, const std::array<double, 16>& pose);
 
 // Adds the statistics of a run to the running ones.
 void MergeStats(ScanStats& into, const ScanStats& run);
