@@ -15,6 +15,7 @@ add_library(asbuilt_storage STATIC
   capnp_support.cpp
   point_tile.cpp
   layer_tile.cpp
+  mesh_tile.cpp
   tile_store.cpp
   tile_writer.cpp
   archive_meta.cpp

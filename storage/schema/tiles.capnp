@@ -50,14 +50,25 @@ struct PointTile {
 }
 
 # The grid mesh of seed 000 §4.2: vertices are the points of the same tile (vertex id = index in
-# the PointTile); each triangle is stored once, in the tile that owns it.
+# the PointTile); each triangle is stored once, in the tile that owns it (the ownership rules and
+# the quad bits are in storage/mesh_tile.hpp).
+enum MeshEncoding {
+  lattice @0;   # triangles of the scan lattice: one code byte per cell in `quads`
+  explicit @1;  # any triangles (Delaunay of binned clouds): three references each in `corners`
+}
+
 struct MeshTile {
   header @0 :TileHeader;
-  vertexCount @1 :UInt32;
-  triangleCount @2 :UInt32;
-  # UInt32 per corner, 3 per triangle: bits 0..27 vertex id, bits 28..31 the tile holding the
-  # vertex: 8 = this tile, 0..7 = neighbour code (index/tile_grid.hpp kNeighbourOffsets).
-  corners @3 :Column;
+  vertexCount @1 :UInt32;    # points of the PointTile of the same tile
+  triangleCount @2 :UInt32;  # triangles owned by this tile
+  encoding @3 :MeshEncoding;
+  # lattice: UInt8 per cell of the tile, row-major: bit 0 diagonal, bit 1 first triangle,
+  # bit 2 second triangle of the quad whose top-left corner is the cell, bit 3 the lone
+  # triangle of the quad to the left whose top-left corner has no return.
+  quads @4 :Column;
+  # explicit: UInt32 per corner, 3 per triangle: bits 0..27 vertex id, bits 28..31 the tile
+  # holding the vertex: 8 = this tile, 0..7 = neighbour code (index/tile_grid.hpp).
+  corners @5 :Column;
 }
 
 enum ChannelType {

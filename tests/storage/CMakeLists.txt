@@ -7,6 +7,7 @@ asbuilt_test(asbuilt_storage_tests
     blob_codec_test.cpp
     point_tile_test.cpp
     layer_tile_test.cpp
+    mesh_tile_test.cpp
     tile_store_test.cpp
     tile_cache_test.cpp
     crash_safety_test.cpp
