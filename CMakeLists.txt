@@ -41,6 +41,7 @@ find_package(FastFloat REQUIRED CONFIG)
 find_package(nlohmann_json REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 find_package(PNG REQUIRED)
+find_package(pugixml REQUIRED CONFIG)
 find_package(Threads REQUIRED)
 
 # Warnings apply to project targets only (third-party headers come in as SYSTEM).

@@ -26,6 +26,10 @@ add_library(asbuilt_engine STATIC
   ingest/pcd_format.cpp
   ingest/cell_band.cpp
   ingest/unstructured_ingest.cpp
+  ingest/e57_pages.cpp
+  ingest/e57_xml.cpp
+  ingest/e57_vector.cpp
+  ingest/e57_reader.cpp
   ingest/ingest.cpp
   cell_window.cpp
   image_shading.cpp
@@ -37,4 +41,5 @@ add_library(asbuilt_engine STATIC
 )
 target_link_libraries(asbuilt_engine
   PUBLIC asbuilt_index
-  PRIVATE TBB::tbb PNG::PNG FastFloat::fast_float nlohmann_json::nlohmann_json asbuilt_warnings)
+  PRIVATE TBB::tbb PNG::PNG FastFloat::fast_float nlohmann_json::nlohmann_json pugixml::pugixml
+          asbuilt_warnings)

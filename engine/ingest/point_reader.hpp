@@ -32,6 +32,11 @@ struct CloudHeader {
   bool intensity_is_float = false;
   bool has_colour = false;
   std::optional<std::array<double, 16>> viewpoint;  // sensor pose (row-major world ← sensor)
+  // The points are in the viewpoint's (sensor) frame already, not in the world frame (E57).
+  bool sensor_frame = false;
+  // Every point names its own cell of a width × height lattice (PointBatch::grid_column and
+  // grid_row), in any order: an E57 structured scan.
+  bool indexed = false;
 };
 
 // Raw bytes of a run of consecutive points, as the reader's serial stage cuts them.
@@ -49,8 +54,9 @@ struct PointBatch {
   std::vector<float> intensity;     // see CloudHeader::intensity_is_float; 0.5 when absent
   std::vector<std::uint8_t> rgb;    // 3 per point when the cloud has colour
   std::vector<std::uint8_t> valid;  // 0: no return (a NaN point of a PCD cloud)
-  std::uint64_t first_index = 0;    // RawChunk::first_index
-  std::uint64_t end_offset = 0;     // RawChunk::end_offset
+  std::vector<std::uint32_t> grid_column, grid_row;  // CloudHeader::indexed: each point's cell
+  std::uint64_t first_index = 0;                     // RawChunk::first_index
+  std::uint64_t end_offset = 0;                      // RawChunk::end_offset
   // Scratch of the pass (filled by its parallel callback).
   std::vector<std::int64_t> q;       // quantised scanner-frame coordinates, 3 per point
   std::vector<double> directions;    // azimuth, zenith per point
@@ -70,6 +76,9 @@ class PointReader {
   virtual Status Rewind() = 0;
   // Bytes of the file that a pass reads (for progress).
   virtual std::uint64_t data_bytes() const = 0;
+  // Indexed readers: while on, ParseChunk fills only `valid`, `grid_column` and `grid_row` (a
+  // cheap pass that finds the order of the cells). Returns false when the reader cannot.
+  virtual bool SetIndicesOnly(bool /*on*/) { return false; }
 
  protected:
   CloudHeader header_;

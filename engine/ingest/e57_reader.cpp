@@ -1,0 +1,422 @@
+#include "engine/ingest/e57_reader.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+
+#include "engine/ingest/e57_vector.hpp"
+
+namespace asbuilt {
+namespace {
+
+// What each selected bytestream means to ingest.
+enum Role : int {
+  kX,
+  kY,
+  kZ,
+  kInvalidState,
+  kIntensity,
+  kIntensityInvalid,
+  kRed,
+  kGreen,
+  kBlue,
+  kColourInvalid,
+  kRow,
+  kColumn,
+  kRoles
+};
+
+constexpr std::size_t kMaxChunkRecords = 1u << 20;
+
+// A linear map of a field's values to 0..1.
+struct Normaliser {
+  double low = 0, high = 1;
+  double operator()(double v) const { return (v - low) / (high - low); }
+};
+
+// The value range of an integer field (scaled when it is a ScaledInteger).
+std::pair<double, double> FieldRange(const E57Field& field) {
+  double low = static_cast<double>(field.minimum), high = static_cast<double>(field.maximum);
+  if (field.type == E57FieldType::kScaledInteger) {
+    low = low * field.scale + field.offset;
+    high = high * field.scale + field.offset;
+    if (low > high) std::swap(low, high);
+  }
+  return {low, high};
+}
+
+void PutU64(std::string& out, std::uint64_t v) {
+  char bytes[8];
+  std::memcpy(bytes, &v, 8);
+  out.append(bytes, 8);
+}
+
+class E57ScanReader final : public PointReader {
+ public:
+  E57ScanReader(std::shared_ptr<const E57File> file, std::size_t index)
+      : file_(std::move(file)), scan_(file_->document().scans[index]) {
+    what_ = "data3D/" + std::to_string(index) + " points";
+  }
+
+  Status Init() {
+    const std::string& name = file_->name();
+    const std::string where = name + ": XML byte " + std::to_string(scan_.xml_offset) +
+                              ": /data3D/" + std::to_string(scan_.index);
+    roles_.fill(-1);
+    auto use = [&](Role role, const char* field_name) -> Status {
+      const int index = scan_.FieldIndex(field_name);
+      if (index < 0) return Status::Ok();
+      const E57Field& field = scan_.prototype[static_cast<std::size_t>(index)];
+      if (field.type == E57FieldType::kString)
+        return Status::BadInput(where + ": " + field_name + " is a String, not a number");
+      const bool integral =
+          field.type == E57FieldType::kInteger || field.type == E57FieldType::kScaledInteger;
+      if ((role == kInvalidState || role == kIntensityInvalid || role == kColourInvalid ||
+           role == kRow || role == kColumn) &&
+          !integral)
+        return Status::BadInput(where + ": " + field_name + " must be an Integer");
+      roles_[role] = static_cast<int>(streams_.size());
+      streams_.push_back(static_cast<std::size_t>(index));
+      return Status::Ok();
+    };
+    const bool cartesian = scan_.FieldIndex("cartesianX") >= 0 &&
+                           scan_.FieldIndex("cartesianY") >= 0 &&
+                           scan_.FieldIndex("cartesianZ") >= 0;
+    spherical_ = !cartesian && scan_.FieldIndex("sphericalRange") >= 0 &&
+                 scan_.FieldIndex("sphericalAzimuth") >= 0 &&
+                 scan_.FieldIndex("sphericalElevation") >= 0;
+    if (!cartesian && !spherical_)
+      return Status::BadInput(where +
+                              ": the prototype has neither cartesianX/Y/Z nor "
+                              "sphericalRange/Azimuth/Elevation");
+    if (cartesian) {
+      ASBUILT_RETURN_IF_ERROR(use(kX, "cartesianX"));
+      ASBUILT_RETURN_IF_ERROR(use(kY, "cartesianY"));
+      ASBUILT_RETURN_IF_ERROR(use(kZ, "cartesianZ"));
+      ASBUILT_RETURN_IF_ERROR(use(kInvalidState, "cartesianInvalidState"));
+    } else {
+      ASBUILT_RETURN_IF_ERROR(use(kX, "sphericalRange"));
+      ASBUILT_RETURN_IF_ERROR(use(kY, "sphericalAzimuth"));
+      ASBUILT_RETURN_IF_ERROR(use(kZ, "sphericalElevation"));
+      ASBUILT_RETURN_IF_ERROR(use(kInvalidState, "sphericalInvalidState"));
+    }
+    ASBUILT_RETURN_IF_ERROR(use(kIntensity, "intensity"));
+    ASBUILT_RETURN_IF_ERROR(use(kIntensityInvalid, "isIntensityInvalid"));
+    const bool colour = scan_.FieldIndex("colorRed") >= 0 && scan_.FieldIndex("colorGreen") >= 0 &&
+                        scan_.FieldIndex("colorBlue") >= 0;
+    if (colour) {
+      ASBUILT_RETURN_IF_ERROR(use(kRed, "colorRed"));
+      ASBUILT_RETURN_IF_ERROR(use(kGreen, "colorGreen"));
+      ASBUILT_RETURN_IF_ERROR(use(kBlue, "colorBlue"));
+      ASBUILT_RETURN_IF_ERROR(use(kColourInvalid, "isColorInvalid"));
+    }
+    const int row = scan_.FieldIndex("rowIndex"), column = scan_.FieldIndex("columnIndex");
+    if (row >= 0 && column >= 0) {
+      const E57Field& r = scan_.prototype[static_cast<std::size_t>(row)];
+      const E57Field& c = scan_.prototype[static_cast<std::size_t>(column)];
+      E57IndexBounds bounds;
+      if (scan_.index_bounds) {
+        bounds = *scan_.index_bounds;
+      } else {
+        bounds.row_minimum = r.minimum;
+        bounds.row_maximum = r.maximum;
+        bounds.column_minimum = c.minimum;
+        bounds.column_maximum = c.maximum;
+      }
+      const auto rows = static_cast<std::uint64_t>(bounds.row_maximum) -
+                        static_cast<std::uint64_t>(bounds.row_minimum) + 1;
+      const auto columns = static_cast<std::uint64_t>(bounds.column_maximum) -
+                           static_cast<std::uint64_t>(bounds.column_minimum) + 1;
+      // Index fields without bounds of their own (the 64-bit defaults) give no usable grid: such
+      // a scan is treated as unstructured.
+      if (rows > 0 && columns > 0 && rows <= (1u << 24) && columns <= (1u << 24)) {
+        bounds_ = bounds;
+        header_.indexed = true;
+        header_.width = static_cast<std::uint32_t>(columns);
+        header_.height = static_cast<std::uint32_t>(rows);
+        ASBUILT_RETURN_IF_ERROR(use(kRow, "rowIndex"));
+        ASBUILT_RETURN_IF_ERROR(use(kColumn, "columnIndex"));
+      }
+    }
+
+    header_.points = scan_.record_count;
+    header_.viewpoint = scan_.PoseMatrix();
+    header_.sensor_frame = true;
+    header_.has_intensity = roles_[kIntensity] >= 0;
+    header_.has_colour = colour;
+    if (header_.has_intensity) {
+      const E57Field& field =
+          scan_.prototype[streams_[static_cast<std::size_t>(roles_[kIntensity])]];
+      std::optional<std::pair<double, double>> range;
+      if (scan_.intensity_limits)
+        range.emplace(scan_.intensity_limits->minimum, scan_.intensity_limits->maximum);
+      else if (field.type == E57FieldType::kInteger || field.type == E57FieldType::kScaledInteger)
+        range = FieldRange(field);
+      else if (field.float_minimum && field.float_maximum)
+        range.emplace(*field.float_minimum, *field.float_maximum);
+      if (range && range->second > range->first && std::isfinite(range->first) &&
+          std::isfinite(range->second))
+        intensity_ = Normaliser{range->first, range->second};
+      else
+        header_.intensity_is_float = true;
+    }
+    if (colour) {
+      for (int c = 0; c < 3; ++c) {
+        const E57Field& field =
+            scan_.prototype[streams_[static_cast<std::size_t>(roles_[kRed + c])]];
+        std::pair<double, double> range{0, 255};
+        if (scan_.colour_limits)
+          range = {(*scan_.colour_limits)[static_cast<std::size_t>(c)].minimum,
+                   (*scan_.colour_limits)[static_cast<std::size_t>(c)].maximum};
+        else if (field.type == E57FieldType::kInteger || field.type == E57FieldType::kScaledInteger)
+          range = FieldRange(field);
+        if (!(range.second > range.first)) range = {0, 255};
+        colour_[static_cast<std::size_t>(c)] = Normaliser{range.first, range.second};
+      }
+    }
+    ASBUILT_ASSIGN_OR_RETURN(
+        full_, E57VectorReader::Open(file_->pages(), scan_.points_offset, scan_.record_count,
+                                     scan_.prototype, streams_, what_));
+    if (header_.indexed) {
+      std::vector<std::size_t> index_streams = {
+          streams_[static_cast<std::size_t>(roles_[kRow])],
+          streams_[static_cast<std::size_t>(roles_[kColumn])]};
+      if (roles_[kInvalidState] >= 0)
+        index_streams.push_back(streams_[static_cast<std::size_t>(roles_[kInvalidState])]);
+      ASBUILT_ASSIGN_OR_RETURN(
+          indices_, E57VectorReader::Open(file_->pages(), scan_.points_offset, scan_.record_count,
+                                          scan_.prototype, index_streams, what_));
+    }
+    for (std::size_t s : streams_)
+      record_bits_ += scan_.prototype[s].bits;
+    return Status::Ok();
+  }
+
+  bool SetIndicesOnly(bool on) override {
+    if (!header_.indexed) return false;
+    indices_only_ = on;
+    return true;
+  }
+
+  Status Rewind() override {
+    full_->Rewind();
+    if (indices_) indices_->Rewind();
+    return Status::Ok();
+  }
+
+  std::uint64_t data_bytes() const override {
+    return full_->section_end() - full_->section_begin();
+  }
+
+  Result<bool> ReadChunk(RawChunk& chunk, std::size_t max_bytes) override {
+    E57VectorReader& reader = indices_only_ ? *indices_ : *full_;
+    if (reader.records_left() == 0) return false;
+    const std::uint64_t bits = std::max<std::uint64_t>(1, indices_only_ ? 64 : record_bits_);
+    const std::uint64_t records =
+        std::min({reader.records_left(), std::max<std::uint64_t>(1, max_bytes * 8 / bits),
+                  std::uint64_t{kMaxChunkRecords}});
+    chunk.first_index = reader.next_record();
+    chunk.count = records;
+    chunk.first_offset = reader.position();
+    ASBUILT_RETURN_IF_ERROR(reader.Read(records, runs_));
+    chunk.end_offset = reader.position();
+    chunk.bytes.clear();
+    chunk.bytes.push_back(indices_only_ ? 1 : 0);
+    for (const E57BitRun& run : runs_) {
+      PutU64(chunk.bytes, run.first_bit);
+      PutU64(chunk.bytes, run.bytes.size());
+      chunk.bytes.append(reinterpret_cast<const char*>(run.bytes.data()), run.bytes.size());
+    }
+    return true;
+  }
+
+  Status ParseChunk(const RawChunk& chunk, PointBatch& out) const override {
+    out = PointBatch{};
+    const auto n = static_cast<std::size_t>(chunk.count);
+    const bool indices_only = !chunk.bytes.empty() && chunk.bytes[0] == 1;
+    // The runs, in place (each carries its padding).
+    std::vector<E57BitView> runs;
+    std::size_t at = 1;
+    while (at < chunk.bytes.size()) {
+      std::uint64_t first_bit, size;
+      std::memcpy(&first_bit, chunk.bytes.data() + at, 8);
+      std::memcpy(&size, chunk.bytes.data() + at + 8, 8);
+      at += 16;
+      runs.push_back({reinterpret_cast<const std::uint8_t*>(chunk.bytes.data() + at),
+                      static_cast<unsigned>(first_bit)});
+      at += static_cast<std::size_t>(size);
+    }
+    std::vector<std::int64_t> raw(n);
+    out.valid.assign(n, 1);
+    auto stream_field = [&](std::size_t stream) -> const E57Field& {
+      return scan_.prototype[stream];
+    };
+    if (indices_only) {
+      // Runs: row, column, [invalid state].
+      ASBUILT_RETURN_IF_ERROR(Indices(chunk, runs[0], runs[1], out));
+      if (runs.size() > 2) {
+        DecodeRawIntegers(stream_field(streams_[static_cast<std::size_t>(roles_[kInvalidState])]),
+                          runs[2], n, raw.data());
+        for (std::size_t i = 0; i < n; ++i)
+          if (raw[i] != 0) out.valid[i] = 0;
+      }
+      return Status::Ok();
+    }
+    auto run_of = [&](Role role) -> E57BitView {
+      return runs[static_cast<std::size_t>(roles_[role])];
+    };
+    auto field_of = [&](Role role) -> const E57Field& {
+      return stream_field(streams_[static_cast<std::size_t>(roles_[role])]);
+    };
+    std::vector<double> c[3];
+    for (int k = 0; k < 3; ++k) {
+      c[k].resize(n);
+      DecodeField(field_of(static_cast<Role>(kX + k)), run_of(static_cast<Role>(kX + k)), n,
+                  c[k].data());
+    }
+    if (roles_[kInvalidState] >= 0) {
+      DecodeRawIntegers(field_of(kInvalidState), run_of(kInvalidState), n, raw.data());
+      for (std::size_t i = 0; i < n; ++i)
+        if (raw[i] != 0) out.valid[i] = 0;
+    }
+    out.xyz.resize(3 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+      double x = c[0][i], y = c[1][i], z = c[2][i];
+      if (!out.valid[i] || std::isnan(x) || std::isnan(y) || std::isnan(z)) {
+        out.valid[i] = 0;
+        x = y = z = 0;
+      } else if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
+        return Status::BadInput(file_->name() + ": byte " + std::to_string(chunk.first_offset) +
+                                ": " + what_ + ": record " + std::to_string(chunk.first_index + i) +
+                                " has an infinite coordinate");
+      } else if (spherical_) {
+        const double r = x, azimuth = y, elevation = z;
+        x = r * std::cos(elevation) * std::cos(azimuth);
+        y = r * std::cos(elevation) * std::sin(azimuth);
+        z = r * std::sin(elevation);
+      }
+      out.xyz[3 * i] = x;
+      out.xyz[3 * i + 1] = y;
+      out.xyz[3 * i + 2] = z;
+    }
+    out.intensity.assign(n, 0.5f);
+    if (header_.has_intensity) {
+      std::vector<double> v(n);
+      DecodeField(field_of(kIntensity), run_of(kIntensity), n, v.data());
+      if (roles_[kIntensityInvalid] >= 0)
+        DecodeRawIntegers(field_of(kIntensityInvalid), run_of(kIntensityInvalid), n, raw.data());
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!std::isfinite(v[i]) && out.valid[i])
+          return Status::BadInput(
+              file_->name() + ": byte " + std::to_string(chunk.first_offset) + ": " + what_ +
+              ": record " + std::to_string(chunk.first_index + i) + " has a non-finite intensity");
+        const bool invalid = roles_[kIntensityInvalid] >= 0 && raw[i] != 0;
+        out.intensity[i] =
+            invalid ? 0.0f
+                    : static_cast<float>(header_.intensity_is_float ? v[i] : intensity_(v[i]));
+      }
+    }
+    if (header_.has_colour) {
+      out.rgb.resize(3 * n);
+      std::vector<double> v(n);
+      for (int k = 0; k < 3; ++k) {
+        DecodeField(field_of(static_cast<Role>(kRed + k)), run_of(static_cast<Role>(kRed + k)), n,
+                    v.data());
+        const Normaliser& scale = colour_[static_cast<std::size_t>(k)];
+        for (std::size_t i = 0; i < n; ++i) {
+          const double level = std::clamp(std::round(scale(v[i]) * 255.0), 0.0, 255.0);
+          out.rgb[3 * i + static_cast<std::size_t>(k)] =
+              std::isfinite(level) ? static_cast<std::uint8_t>(level) : 0;
+        }
+      }
+      if (roles_[kColourInvalid] >= 0) {
+        DecodeRawIntegers(field_of(kColourInvalid), run_of(kColourInvalid), n, raw.data());
+        for (std::size_t i = 0; i < n; ++i)
+          if (raw[i] != 0) std::fill_n(&out.rgb[3 * i], 3, 0);
+      }
+    }
+    if (header_.indexed)
+      ASBUILT_RETURN_IF_ERROR(Indices(chunk, run_of(kRow), run_of(kColumn), out));
+    return Status::Ok();
+  }
+
+ private:
+  Status Indices(const RawChunk& chunk, E57BitView row_run, E57BitView column_run,
+                 PointBatch& out) const {
+    const auto n = static_cast<std::size_t>(chunk.count);
+    std::vector<std::int64_t> rows(n), columns(n);
+    DecodeRawIntegers(scan_.prototype[streams_[static_cast<std::size_t>(roles_[kRow])]], row_run, n,
+                      rows.data());
+    DecodeRawIntegers(scan_.prototype[streams_[static_cast<std::size_t>(roles_[kColumn])]],
+                      column_run, n, columns.data());
+    out.grid_row.resize(n);
+    out.grid_column.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (rows[i] < bounds_.row_minimum || rows[i] > bounds_.row_maximum ||
+          columns[i] < bounds_.column_minimum || columns[i] > bounds_.column_maximum)
+        return Status::BadInput(
+            file_->name() + ": byte " + std::to_string(chunk.first_offset) + ": " + what_ +
+            ": record " + std::to_string(chunk.first_index + i) + " has row " +
+            std::to_string(rows[i]) + ", column " + std::to_string(columns[i]) +
+            ", outside the index bounds rows " + std::to_string(bounds_.row_minimum) + ".." +
+            std::to_string(bounds_.row_maximum) + ", columns " +
+            std::to_string(bounds_.column_minimum) + ".." + std::to_string(bounds_.column_maximum));
+      out.grid_row[i] = static_cast<std::uint32_t>(rows[i] - bounds_.row_minimum);
+      out.grid_column[i] = static_cast<std::uint32_t>(columns[i] - bounds_.column_minimum);
+    }
+    return Status::Ok();
+  }
+
+  std::shared_ptr<const E57File> file_;
+  const E57Scan& scan_;
+  std::string what_;
+  std::array<int, kRoles> roles_{};
+  std::vector<std::size_t> streams_;
+  bool spherical_ = false, indices_only_ = false;
+  E57IndexBounds bounds_;
+  Normaliser intensity_;
+  std::array<Normaliser, 3> colour_{};
+  std::uint64_t record_bits_ = 0;
+  std::unique_ptr<E57VectorReader> full_, indices_;
+  std::vector<E57BitRun> runs_;
+};
+
+}  // namespace
+
+Result<std::shared_ptr<const E57File>> E57File::Open(const std::string& path,
+                                                     const std::string& name,
+                                                     std::uint64_t max_xml_bytes) {
+  std::shared_ptr<E57File> file(new E57File());
+  ASBUILT_ASSIGN_OR_RETURN(file->pages_, E57PagedFile::Open(path, name));
+  const E57FileHeader& header = file->pages_->header();
+  if (header.xml_logical_length > max_xml_bytes)
+    return Status::BadInput(
+        name + ": byte 32: an XML section of " + std::to_string(header.xml_logical_length) +
+        " bytes is more than the memory budget allows (" + std::to_string(max_xml_bytes) + ")");
+  std::string xml(static_cast<std::size_t>(header.xml_logical_length), '\0');
+  ASBUILT_RETURN_IF_ERROR(file->pages_->Read(
+      E57PagedFile::ToLogical(header.xml_physical_offset),
+      {reinterpret_cast<std::uint8_t*>(xml.data()), xml.size()}, "the XML section"));
+  ASBUILT_ASSIGN_OR_RETURN(file->document_, ParseE57Xml(xml, name));
+  for (const E57Image& image : file->document_.images) {
+    if (image.encoding.empty()) continue;
+    if (!E57PagedFile::IsPayload(image.blob_offset) ||
+        E57PagedFile::ToLogical(image.blob_offset) > file->pages_->logical_size() ||
+        image.blob_bytes + 16 >
+            file->pages_->logical_size() - E57PagedFile::ToLogical(image.blob_offset))
+      return Status::BadInput(name + ": byte " + std::to_string(image.blob_offset) + ": image '" +
+                              image.name + "': its blob of " + std::to_string(image.blob_bytes) +
+                              " bytes does not lie inside the file");
+  }
+  return std::shared_ptr<const E57File>(std::move(file));
+}
+
+Result<std::unique_ptr<PointReader>> E57File::OpenScan(std::shared_ptr<const E57File> file,
+                                                       std::size_t index) {
+  auto reader = std::make_unique<E57ScanReader>(std::move(file), index);
+  ASBUILT_RETURN_IF_ERROR(reader->Init());
+  return std::unique_ptr<PointReader>(std::move(reader));
+}
+
+}  // namespace asbuilt
