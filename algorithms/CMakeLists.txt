@@ -3,6 +3,7 @@ add_library(asbuilt_algorithms STATIC
   robust_weights.cpp
   smoothing.cpp
   normals.cpp
+  grid_mesh.cpp
   visitor_table.cpp
 )
 target_link_libraries(asbuilt_algorithms PUBLIC asbuilt_engine PRIVATE Eigen3::Eigen asbuilt_warnings)

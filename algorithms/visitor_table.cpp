@@ -1,5 +1,6 @@
 #include "algorithms/visitor_table.hpp"
 
+#include "algorithms/grid_mesh.hpp"
 #include "algorithms/normals.hpp"
 #include "algorithms/smoothing.hpp"
 
@@ -15,6 +16,10 @@ constexpr VisitorEntry kVisitors[] = {
      "PCA normals facing the scanner with planarity confidence k_p (seed 001 eq. 4.2); writes "
      "layer `normals`",
      MakeNormalsVisitor},
+    {"mesh",
+     "grid mesh of the scan lattice (seed 000 §4.2): quads split along the shorter diagonal, "
+     "triangles across depth discontinuities left out; writes mesh layer `mesh`",
+     MakeGridMeshVisitor},
 };
 
 }  // namespace

@@ -8,7 +8,7 @@
 
 namespace asbuilt {
 
-// Every algorithm visitor: smooth, normals.
+// Every algorithm visitor: smooth, normals, mesh.
 std::span<const VisitorEntry> AlgorithmVisitors();
 
 }  // namespace asbuilt

@@ -38,6 +38,8 @@ add_library(asbuilt_engine STATIC
   view_render.cpp
   pick.cpp
   image_pyramid.cpp
+  mesh_view.cpp
+  mesh_export.cpp
 )
 target_link_libraries(asbuilt_engine
   PUBLIC asbuilt_index

@@ -6,6 +6,7 @@
 #include "storage/archive_meta.hpp"
 #include "storage/blob_codec.hpp"
 #include "storage/layer_tile.hpp"
+#include "storage/mesh_tile.hpp"
 #include "storage/point_tile.hpp"
 
 namespace asbuilt {
@@ -84,15 +85,21 @@ Result<VerifyReport> VerifyArchive(const TileStore& store, ProgressReporter* pro
       if (grid != grids.end())
         if (std::string placed = CheckPlacement(*key, tile->header, grid->second); !placed.empty())
           problem(placed);
-    } else if (layer->second == LayerKind::kValues) {
-      auto tile = DecodeLayerTile(value);
-      if (!tile.ok()) {
-        problem(tile.status().message());
-        return Status::Ok();
-      }
-      if (grid != grids.end())
-        if (std::string placed = CheckPlacement(*key, tile->header, grid->second); !placed.empty())
-          problem(placed);
+    } else if (layer->second == LayerKind::kValues || layer->second == LayerKind::kMesh) {
+      // Derived layers: decode, then the header must name this tile's place in the grid.
+      auto check = [&](const auto& tile) {
+        if (!tile.ok()) {
+          problem(tile.status().message());
+        } else if (grid != grids.end()) {
+          if (std::string placed = CheckPlacement(*key, tile->header, grid->second);
+              !placed.empty())
+            problem(placed);
+        }
+      };
+      if (layer->second == LayerKind::kValues)
+        check(DecodeLayerTile(value));
+      else
+        check(DecodeMeshTile(value));
     } else if (Status decoded = DecodeBlob(value, scratch); !decoded.ok()) {
       problem(decoded.message());
     }

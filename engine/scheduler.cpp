@@ -14,6 +14,7 @@
 #include "engine/visitor_ledger.hpp"
 #include "index/tile_grid.hpp"
 #include "storage/layer_tile.hpp"
+#include "storage/mesh_tile.hpp"
 #include "storage/point_tile.hpp"
 #include "storage/tile_writer.hpp"
 
@@ -82,13 +83,18 @@ Status PrepareOutputs(TileStore& store, const ScanInfo& scan,
                                      "', which is empty, the points layer, an input of this "
                                      "pass or written twice");
     OutputPlan plan;
+    const LayerKind kind = visitor->output_kind();
+    if (kind != LayerKind::kValues && kind != LayerKind::kMesh)
+      return Status::InvalidArgument("visitor " + visitor->name() + " writes a " +
+                                     std::string(LayerKindName(kind)) + " layer");
     if (const auto found = by_name.find(name); found != by_name.end()) {
-      if (found->second.kind != LayerKind::kValues)
-        return Status::InvalidArgument("layer '" + name + "' exists and is not a value layer");
+      if (found->second.kind != kind)
+        return Status::InvalidArgument("layer '" + name + "' exists and is not a " +
+                                       std::string(LayerKindName(kind)) + " layer");
       plan.layer = found->second;
     } else {
       if (next_id == 0xffff) return Status::Unsupported("the layer catalogue is full");
-      plan.layer = {next_id++, name, LayerKind::kValues};
+      plan.layer = {next_id++, name, kind};
       plan.is_new = true;
       PutLayer(head, plan.layer);
     }
@@ -348,7 +354,8 @@ Result<VisitorPassStats> RunVisitors(TileStore& store, const ScanInfo& scan,
     }
     work->input_blobs.clear();
     for (const OutputPlan& plan : plans)
-      work->context->AddOutput({scan.id, plan.layer.id, work->coord.row, work->coord.col});
+      work->context->AddOutput({scan.id, plan.layer.id, work->coord.row, work->coord.col},
+                               plan.layer.kind);
     return work;
   };
 
@@ -364,9 +371,11 @@ Result<VisitorPassStats> RunVisitors(TileStore& store, const ScanInfo& scan,
         fail(status.WithContext(where));
         return work;
       }
-      const LayerTile& out = context.outputs()[v];
-      if (out.count != work->points) {
-        fail(Status::Internal(where + ": output holds " + std::to_string(out.count) +
+      const std::uint64_t held = plans[v].layer.kind == LayerKind::kMesh
+                                     ? context.mesh_outputs()[v].vertex_count
+                                     : context.outputs()[v].count;
+      if (held != work->points) {
+        fail(Status::Internal(where + ": output holds " + std::to_string(held) +
                               " points, the tile " + std::to_string(work->points)));
         return work;
       }
@@ -378,8 +387,12 @@ Result<VisitorPassStats> RunVisitors(TileStore& store, const ScanInfo& scan,
     if (!work || failed()) return work;
     LayerCodecOptions codec;
     codec.zstd_level = options.zstd_level;
-    for (const LayerTile& out : work->context->outputs()) {
-      auto blob = EncodeLayerTile(out, codec);
+    MeshCodecOptions mesh_codec;
+    mesh_codec.zstd_level = options.zstd_level;
+    for (std::size_t v = 0; v < plans.size(); ++v) {
+      auto blob = plans[v].layer.kind == LayerKind::kMesh
+                      ? EncodeMeshTile(work->context->mesh_outputs()[v], mesh_codec)
+                      : EncodeLayerTile(work->context->outputs()[v], codec);
       if (!blob.ok()) {
         fail(blob.status().WithContext("output"));
         return work;

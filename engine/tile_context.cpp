@@ -103,12 +103,20 @@ void TileContext::AddInput(std::string name, LayerTile tile) {
   inputs_.emplace_back(std::move(name), std::move(tile));
 }
 
-void TileContext::AddOutput(const TileKey& key) {
+void TileContext::AddOutput(const TileKey& key, LayerKind kind) {
   LayerTile tile;
   tile.header = points().header;
   tile.header.key = key;
   tile.count = static_cast<std::uint32_t>(points().size());
+  MeshTile mesh;
+  if (kind == LayerKind::kMesh) {
+    mesh.header = tile.header;
+    mesh.vertex_count = tile.count;
+    mesh.encoding = MeshEncoding::kLattice;
+    mesh.quads.assign(std::size_t{tile.header.width} * tile.header.height, 0);
+  }
   outputs_.push_back(std::move(tile));
+  mesh_outputs_.push_back(std::move(mesh));
 }
 
 }  // namespace asbuilt

@@ -18,6 +18,7 @@
 #include "index/tile_grid.hpp"
 #include "storage/archive_meta.hpp"
 #include "storage/layer_tile.hpp"
+#include "storage/mesh_tile.hpp"
 #include "storage/point_tile.hpp"
 #include "storage/tile_cache.hpp"
 
@@ -79,10 +80,13 @@ class TileContext {
   const LayerTile* Input(std::string_view layer) const;
   // The output of the visitor being run: header (key of the output layer) and count preset.
   LayerTile& output() { return outputs_[current_output_]; }
+  // The same for a visitor whose output_kind() is kMesh: header and vertex count preset, lattice
+  // encoding with one zero code per cell.
+  MeshTile& mesh_output() { return mesh_outputs_[current_output_]; }
 
   // ---- used by the scheduler
   void AddInput(std::string name, LayerTile tile);
-  void AddOutput(const TileKey& key);
+  void AddOutput(const TileKey& key, LayerKind kind = LayerKind::kValues);
   // Runs the next Visit() as visitor `index` with halo `halo`: a halo-0 visitor fused with
   // halo-1 ones sees only its own tile, exactly as in a pass of its own.
   void SelectVisitor(std::size_t index, int halo) {
@@ -90,6 +94,7 @@ class TileContext {
     visible_tiles_ = halo > 0 ? halo_.size() : 1;
   }
   std::vector<LayerTile>& outputs() { return outputs_; }
+  std::vector<MeshTile>& mesh_outputs() { return mesh_outputs_; }
   const std::vector<TileCoord>& halo_coords() const { return halo_coords_; }
 
  private:
@@ -102,6 +107,7 @@ class TileContext {
   std::vector<std::shared_ptr<const DecodedPoints>> halo_;
   std::vector<std::pair<std::string, LayerTile>> inputs_;
   std::vector<LayerTile> outputs_;
+  std::vector<MeshTile> mesh_outputs_;  // parallel to outputs_; used by mesh visitors only
   std::size_t current_output_ = 0;
   std::size_t visible_tiles_ = 0;  // the first visible_tiles_ of halo_ are visible
 };

@@ -1,8 +1,9 @@
 // Visitor: one algorithm run tile by tile over a scan by the scheduler (engine/scheduler.hpp).
 //
 // Owns: the contract between an algorithm and the scheduler. A visitor names the layers it reads
-// (`inputs`), the value layer it writes (`output`, a LayerTile per tile in the point order of the
-// tile's PointTile) and its halo: 0 (the tile alone) or 1 (every cell within one tile size of the
+// (`inputs`), the layer it writes (`output`: a value layer, a LayerTile per tile in the point order
+// of the tile's PointTile, or, when `output_kind` says so, a mesh layer, a MeshTile per tile) and
+// its halo: 0 (the tile alone) or 1 (every cell within one tile size of the
 // tile, azimuth wrap included, as TileGrid::Neighbour defines it). `parameters()` is the
 // canonical text of everything that changes its results; the scheduler records it with the job,
 // so a rerun with other parameters starts the layer over instead of mixing two runs.
@@ -32,8 +33,10 @@ class Visitor {
   // other name is a value layer whose tile of the visited position is decoded into the context
   // (TileContext::Input), and must already exist for every tile that has points.
   virtual std::vector<std::string> inputs() const { return {"points"}; }
-  // The value layer written (created in the catalogue when missing).
+  // The layer written (created in the catalogue when missing), and its kind: kValues (fill
+  // TileContext::output()) or kMesh (fill TileContext::mesh_output()).
   virtual std::string output() const = 0;
+  virtual LayerKind output_kind() const { return LayerKind::kValues; }
   // 0 or 1.
   virtual int halo() const = 0;
   // Refuses a scan the visitor cannot process with these parameters (kInvalidArgument).
@@ -41,8 +44,9 @@ class Visitor {
     (void)scan;
     return Status::Ok();
   }
-  // Fills context.output() for the tile; the output starts with the tile's header and point
-  // count and no channels. Expected failures are returned, never thrown.
+  // Fills context.output() (or mesh_output()) for the tile; the output starts with the tile's
+  // header and point count and no channels (no triangles). Expected failures are returned, never
+  // thrown.
   virtual Status Visit(TileContext& context) const = 0;
 };
 

@@ -15,11 +15,13 @@ std::string CellsText(const TileHeader& header) {
 }  // namespace
 
 std::array<QuadCorner, 3> QuadTriangle(bool diagonal, int which) {
+  // Counter-clockwise in (column, row) image coordinates, which is counter-clockwise seen from
+  // the scanner (columns run with azimuth, rows down the zenith): normals face the scanner.
   if (!diagonal)
-    return which == 0 ? std::array{kTopLeft, kBottomLeft, kBottomRight}
-                      : std::array{kTopLeft, kBottomRight, kTopRight};
-  return which == 0 ? std::array{kTopLeft, kBottomLeft, kTopRight}
-                    : std::array{kTopRight, kBottomLeft, kBottomRight};
+    return which == 0 ? std::array{kTopLeft, kBottomRight, kBottomLeft}
+                      : std::array{kTopLeft, kTopRight, kBottomRight};
+  return which == 0 ? std::array{kTopLeft, kTopRight, kBottomLeft}
+                    : std::array{kTopRight, kBottomRight, kBottomLeft};
 }
 
 std::uint32_t MeshTile::TriangleCount() const {

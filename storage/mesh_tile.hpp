@@ -49,7 +49,8 @@ enum QuadCorner : std::uint8_t { kTopLeft = 0, kTopRight = 1, kBottomLeft = 2, k
 
 // Triangle `which` (0 = first, 1 = second) of a quad split along TL–BR (`diagonal` false) or
 // TR–BL (true), as quad corners. All four (and the lone triangle, which is (TR, BL, BR) = the
-// second of the TR–BL split) wind the same way in (column, row) image coordinates.
+// second of the TR–BL split) wind the same way: counter-clockwise seen from the scanner, so
+// their normals face it.
 std::array<QuadCorner, 3> QuadTriangle(bool diagonal, int which);
 
 // Explicit corner references.

@@ -16,6 +16,8 @@ add_executable(asbuilt
   cli/cmd_view.cpp
   cli/cmd_pick.cpp
   cli/cmd_tiles.cpp
+  cli/cmd_mesh.cpp
+  cli/cmd_export_mesh.cpp
   cli/visitor_command.cpp
 )
 target_link_libraries(asbuilt PRIVATE asbuilt_algorithms asbuilt_simulator CLI11::CLI11

@@ -72,7 +72,7 @@ TEST(MeshTile, QuadTrianglesWindTheSameWay) {
       const auto t = QuadTriangle(diagonal, which);
       const int area = (column[t[1]] - column[t[0]]) * (row[t[2]] - row[t[0]]) -
                        (row[t[1]] - row[t[0]]) * (column[t[2]] - column[t[0]]);
-      EXPECT_EQ(area, -1) << diagonal << which;
+      EXPECT_EQ(area, 1) << diagonal << which;
     }
   // The two triangles of a split share the diagonal and cover all four corners.
   for (bool diagonal : {false, true}) {

@@ -17,5 +17,7 @@ void AddImageCommand(CLI::App& app, Invocation& invocation);
 void AddViewCommand(CLI::App& app, Invocation& invocation);
 void AddPickCommand(CLI::App& app, Invocation& invocation);
 void AddTilesCommand(CLI::App& app, Invocation& invocation);
+void AddMeshCommand(CLI::App& app, Invocation& invocation);
+void AddExportMeshCommand(CLI::App& app, Invocation& invocation);
 
 }  // namespace asbuilt::cli

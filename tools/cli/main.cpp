@@ -23,6 +23,7 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddSmoothCommand,   asbuilt::cli::AddNormalsCommand,
     asbuilt::cli::AddImageCommand,    asbuilt::cli::AddViewCommand,
     asbuilt::cli::AddPickCommand,     asbuilt::cli::AddTilesCommand,
+    asbuilt::cli::AddMeshCommand,     asbuilt::cli::AddExportMeshCommand,
     asbuilt::cli::AddSimulateCommand,
 };
 

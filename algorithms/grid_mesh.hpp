@@ -1,0 +1,70 @@
+// Grid mesh of a scan lattice, seed 000 §4.2, as a visitor that writes a `mesh` layer.
+//
+// Owns: the triangle filter (which triangles span a depth discontinuity) and the `mesh` visitor
+// for scans with a lattice (ScanInfo::structured). Each quad of valid cells (c, r)–(c+1, r+1) is
+// split along its shorter 3D diagonal (ties: TL–BR) into two triangles; a quad with three valid
+// cells gives the one triangle they make. A triangle is left out when
+//   - its longest edge exceeds max_edge_factor · δ · r_min (δ the larger angular step of the grid,
+//     r_min the nearest vertex's range): at range r neighbouring cells lie about δ·r apart on a
+//     surface facing the scanner, so an edge many times that long bridges a depth jump;
+//   - its incidence angle (between its normal and the ray to its centroid) exceeds
+//     max_incidence_degrees: a triangle seen edge-on joins a foreground edge to the background,
+//     the mixed-pixel "veil" between them, or a surface too grazing to trust;
+//   - a vertex carries an outlier or mixed-pixel flag (PointFlag), unless keep_flagged.
+// Defaults: max_incidence 85°, max_edge_factor 20 (a continuous surface is cut only beyond about
+// 87° of incidence along the grid). Every decision depends only on the quad's own cells, so the
+// mesh is the same whatever the tile size. The encoding and ownership rules are those of
+// storage/mesh_tile.hpp (kLattice); the halo is one tile (the right, lower and left neighbours
+// are read, the azimuth wrap included).
+// Thread-safety: the visitor and the filter are immutable.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+
+#include "engine/visitor.hpp"
+#include "engine/visitor_registry.hpp"
+
+namespace asbuilt {
+
+struct MeshFilterOptions {
+  double max_incidence_degrees = 85;
+  double max_edge_factor = 20;
+  bool keep_flagged = false;
+};
+
+class TriangleFilter {
+ public:
+  // `angular_step`: the larger of the grid's azimuth and zenith steps, radians.
+  TriangleFilter(const MeshFilterOptions& options, double angular_step);
+  // Scanner-frame corners and their point flags; true when the triangle is kept.
+  bool Keep(const std::array<double, 3>& a, const std::array<double, 3>& b,
+            const std::array<double, 3>& c, std::uint8_t flags) const;
+
+ private:
+  double cos_max_incidence_;
+  double edge_factor_;  // max_edge_factor · δ
+  std::uint8_t rejected_flags_;
+};
+
+class GridMeshVisitor final : public Visitor {
+ public:
+  explicit GridMeshVisitor(const MeshFilterOptions& options) : options_(options) {}
+  std::string name() const override { return "mesh"; }
+  std::string parameters() const override;
+  std::string output() const override { return "mesh"; }
+  LayerKind output_kind() const override { return LayerKind::kMesh; }
+  int halo() const override { return 1; }
+  Status CheckScan(const ScanInfo& scan) const override;
+  Status Visit(TileContext& context) const override;
+
+ private:
+  MeshFilterOptions options_;
+};
+
+// Registry factory: parameters max_incidence (degrees, 1..90, default 85), max_edge_factor
+// (1..1000, default 20), keep_flagged (0 or 1, default 0).
+Result<std::unique_ptr<Visitor>> MakeGridMeshVisitor(const VisitorParameters& parameters);
+
+}  // namespace asbuilt

@@ -1,0 +1,348 @@
+#include "engine/mesh_export.hpp"
+
+#include <bit>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <memory>
+
+#include "storage/archive_meta.hpp"
+
+namespace asbuilt {
+namespace {
+
+static_assert(std::endian::native == std::endian::little, "binary PLY is written as host bytes");
+
+using Corners = std::array<VertexHandle, 3>;
+
+// The triangles of a region, pass after pass in the same order.
+class Selection {
+ public:
+  Selection(MeshView& view, const MeshRegion& region, CoordinateFrame frame)
+      : view_(view), region_(region), frame_(frame) {}
+
+  Status Init() {
+    const CellRect whole{0, 0, view_.grid().columns(), view_.grid().rows()};
+    const CellRect rect = region_.rect.value_or(whole);
+    if (rect.column0 >= rect.column1 || rect.row0 >= rect.row1)
+      return Status::InvalidArgument(
+          "the rectangle " + std::to_string(rect.column0) + "," + std::to_string(rect.row0) + "," +
+          std::to_string(rect.column1) + "," + std::to_string(rect.row1) + " holds no cells");
+    ASBUILT_ASSIGN_OR_RETURN(owners_, view_.OwnerTiles(rect));
+    return Status::Ok();
+  }
+  std::size_t owner_count() const { return owners_.size(); }
+
+  std::array<double, 3> ToFrame(const std::array<double, 3>& p) const {
+    if (frame_ == CoordinateFrame::kScanner) return p;
+    const auto& m = view_.scan().pose;
+    return {m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3],
+            m[4] * p[0] + m[5] * p[1] + m[6] * p[2] + m[7],
+            m[8] * p[0] + m[9] * p[1] + m[10] * p[2] + m[11]};
+  }
+
+  Status ForEach(const std::function<Status(const Corners&)>& visit, ProgressReporter* progress) {
+    std::vector<TriangleHandle> owned;
+    Corners corners;
+    std::array<CellCoord, 3> cells;
+    for (const TileCoord owner : owners_) {
+      owned.clear();
+      ASBUILT_RETURN_IF_ERROR(view_.OwnedTriangles(owner, owned));
+      for (const TriangleHandle& t : owned) {
+        ASBUILT_RETURN_IF_ERROR(view_.CornersWithCells(t, corners, cells));
+        if (region_.rect && !(region_.rect->Contains(cells[0]) &&
+                              region_.rect->Contains(cells[1]) && region_.rect->Contains(cells[2])))
+          continue;
+        if (region_.box) {
+          bool inside = true;
+          for (int k = 0; k < 3 && inside; ++k) {
+            ASBUILT_ASSIGN_OR_RETURN(const auto p, view_.Position(corners[k]));
+            const auto q = ToFrame(p);
+            const auto& b = *region_.box;
+            for (int a = 0; a < 3; ++a)
+              inside = inside && q[a] >= b[a] && q[a] <= b[3 + a];
+          }
+          if (!inside) continue;
+        }
+        ASBUILT_RETURN_IF_ERROR(visit(corners));
+      }
+      if (progress) progress->Advance(1, owned.size());
+    }
+    return Status::Ok();
+  }
+
+ private:
+  MeshView& view_;
+  const MeshRegion& region_;
+  CoordinateFrame frame_;
+  std::vector<TileCoord> owners_;
+};
+
+// Output numbers of the vertices in use: one bit per cell of each tile touched, and the count of
+// set bits before each 64-bit word, so a number costs a popcount, not a map entry.
+class VertexNumbering {
+ public:
+  explicit VertexNumbering(const TileGrid& grid) : grid_(grid), tiles_(grid.tile_count()) {}
+
+  void Mark(const VertexHandle& v) {
+    Use& use = tiles_[Index(v.tile)];
+    if (use.bits.empty())
+      use.bits.assign((std::size_t{grid_.TileWidth(v.tile)} * grid_.TileHeight(v.tile) + 63) / 64,
+                      0);
+    use.bits[v.id / 64] |= std::uint64_t{1} << (v.id % 64);
+  }
+  // After the last Mark(): assigns numbers in tile order; returns the number of vertices.
+  std::uint64_t Finish() {
+    std::uint64_t next = 0;
+    for (Use& use : tiles_) {
+      use.base = next;
+      use.before.resize(use.bits.size());
+      std::uint32_t count = 0;
+      for (std::size_t w = 0; w < use.bits.size(); ++w) {
+        use.before[w] = count;
+        count += static_cast<std::uint32_t>(std::popcount(use.bits[w]));
+      }
+      next += count;
+    }
+    return next;
+  }
+  std::uint64_t Number(const VertexHandle& v) const {
+    const Use& use = tiles_[Index(v.tile)];
+    const std::uint64_t word = use.bits[v.id / 64];
+    const std::uint64_t below = word & ((std::uint64_t{1} << (v.id % 64)) - 1);
+    return use.base + use.before[v.id / 64] + static_cast<std::uint64_t>(std::popcount(below));
+  }
+  // Every vertex in use, in number order.
+  Status ForEachUsed(const std::function<Status(const VertexHandle&)>& visit) const {
+    for (std::uint32_t t = 0; t < tiles_.size(); ++t) {
+      const TileCoord tile{static_cast<std::uint16_t>(t / grid_.tile_cols()),
+                           static_cast<std::uint16_t>(t % grid_.tile_cols())};
+      const Use& use = tiles_[t];
+      for (std::size_t w = 0; w < use.bits.size(); ++w)
+        for (std::uint64_t bits = use.bits[w]; bits != 0; bits &= bits - 1)
+          ASBUILT_RETURN_IF_ERROR(
+              visit({tile, static_cast<std::uint32_t>(w * 64 + std::countr_zero(bits))}));
+    }
+    return Status::Ok();
+  }
+
+ private:
+  struct Use {
+    std::vector<std::uint64_t> bits;
+    std::vector<std::uint32_t> before;
+    std::uint64_t base = 0;
+  };
+  std::size_t Index(TileCoord tile) const {
+    return std::size_t{tile.row} * grid_.tile_cols() + tile.col;
+  }
+  const TileGrid& grid_;
+  std::vector<Use> tiles_;
+};
+
+// Where vertices and faces go.
+class MeshSink {
+ public:
+  virtual ~MeshSink() = default;
+  virtual Status Begin(std::uint64_t vertices, std::uint64_t triangles) = 0;
+  virtual Status Vertex(const std::array<double, 3>& p, float intensity) = 0;
+  virtual Status Face(std::uint64_t a, std::uint64_t b, std::uint64_t c) = 0;
+};
+
+class MemorySink final : public MeshSink {
+ public:
+  explicit MemorySink(StitchedMesh& mesh) : mesh_(mesh) {}
+  Status Begin(std::uint64_t vertices, std::uint64_t triangles) override {
+    mesh_.vertices.reserve(vertices);
+    mesh_.intensity.reserve(vertices);
+    mesh_.triangles.reserve(triangles);
+    return Status::Ok();
+  }
+  Status Vertex(const std::array<double, 3>& p, float intensity) override {
+    mesh_.vertices.push_back(p);
+    mesh_.intensity.push_back(intensity);
+    return Status::Ok();
+  }
+  Status Face(std::uint64_t a, std::uint64_t b, std::uint64_t c) override {
+    mesh_.triangles.push_back({static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b),
+                               static_cast<std::uint32_t>(c)});
+    return Status::Ok();
+  }
+
+ private:
+  StitchedMesh& mesh_;
+};
+
+class FileSink final : public MeshSink {
+ public:
+  FileSink(std::FILE* out, MeshFileFormat format, std::string header_comment, int decimals)
+      : out_(out), format_(format), comment_(std::move(header_comment)), decimals_(decimals) {}
+
+  Status Begin(std::uint64_t vertices, std::uint64_t triangles) override {
+    if (vertices > 0x7fffffffull)
+      return Status::Unsupported("the mesh has " + std::to_string(vertices) +
+                                 " vertices; the formats store 31-bit indices");
+    std::string head;
+    const std::string v = std::to_string(vertices), f = std::to_string(triangles);
+    if (format_ == MeshFileFormat::kPly) {
+      head = "ply\nformat binary_little_endian 1.0\ncomment " + comment_ + "\nelement vertex " + v +
+             "\nproperty double x\nproperty double y\nproperty double z\nproperty float "
+             "intensity\nelement face " +
+             f + "\nproperty list uchar int vertex_indices\nend_header\n";
+    } else if (format_ == MeshFileFormat::kOff) {
+      head = "OFF\n# " + comment_ + "\n" + v + " " + f + " 0\n";
+    } else {
+      head = "# " + comment_ + "\n# " + v + " vertices, " + f + " triangles\n";
+    }
+    return Write(head.data(), head.size());
+  }
+
+  Status Vertex(const std::array<double, 3>& p, float intensity) override {
+    if (format_ == MeshFileFormat::kPly) {
+      char record[28];
+      std::memcpy(record, p.data(), 24);
+      std::memcpy(record + 24, &intensity, 4);
+      return Write(record, sizeof(record));
+    }
+    char line[128];
+    char* at = line;
+    if (format_ == MeshFileFormat::kObj) {
+      *at++ = 'v';
+      *at++ = ' ';
+    }
+    for (int k = 0; k < 3; ++k) {
+      at =
+          std::to_chars(at, line + sizeof(line) - 2, p[k], std::chars_format::fixed, decimals_).ptr;
+      *at++ = k < 2 ? ' ' : '\n';
+    }
+    return Write(line, static_cast<std::size_t>(at - line));
+  }
+
+  Status Face(std::uint64_t a, std::uint64_t b, std::uint64_t c) override {
+    if (format_ == MeshFileFormat::kPly) {
+      char record[13];
+      record[0] = 3;
+      const std::int32_t index[3] = {static_cast<std::int32_t>(a), static_cast<std::int32_t>(b),
+                                     static_cast<std::int32_t>(c)};
+      std::memcpy(record + 1, index, 12);
+      return Write(record, sizeof(record));
+    }
+    const std::uint64_t base = format_ == MeshFileFormat::kObj ? 1 : 0;  // OBJ counts from 1
+    char line[80];
+    char* at = line;
+    *at++ = format_ == MeshFileFormat::kObj ? 'f' : '3';
+    for (const std::uint64_t i : {a, b, c}) {
+      *at++ = ' ';
+      at = std::to_chars(at, line + sizeof(line) - 2, i + base).ptr;
+    }
+    *at++ = '\n';
+    return Write(line, static_cast<std::size_t>(at - line));
+  }
+
+  std::uint64_t bytes() const { return bytes_; }
+
+ private:
+  Status Write(const char* data, std::size_t size) {
+    if (std::fwrite(data, 1, size, out_) != size)
+      return Status::IoError(std::string("write failed: ") + std::strerror(errno));
+    bytes_ += size;
+    return Status::Ok();
+  }
+  std::FILE* out_;
+  MeshFileFormat format_;
+  std::string comment_;
+  int decimals_;
+  std::uint64_t bytes_ = 0;
+};
+
+// The three passes into `sink`.
+Result<MeshExportReport> Export(MeshView& view, const MeshRegion& region, CoordinateFrame frame,
+                                MeshSink& sink, std::uint64_t max_triangles,
+                                ProgressReporter* progress) {
+  Selection selection(view, region, frame);
+  ASBUILT_RETURN_IF_ERROR(selection.Init());
+  VertexNumbering numbering(view.grid());
+  MeshExportReport report;
+  ASBUILT_RETURN_IF_ERROR(selection.ForEach(
+      [&](const Corners& c) {
+        if (++report.triangles > max_triangles)
+          return Status::InvalidArgument("the region holds more than " +
+                                         std::to_string(max_triangles) + " triangles");
+        for (const VertexHandle& v : c)
+          numbering.Mark(v);
+        return Status::Ok();
+      },
+      progress));
+  report.vertices = numbering.Finish();
+  ASBUILT_RETURN_IF_ERROR(sink.Begin(report.vertices, report.triangles));
+  ASBUILT_RETURN_IF_ERROR(numbering.ForEachUsed([&](const VertexHandle& v) -> Status {
+    ASBUILT_ASSIGN_OR_RETURN(const auto p, view.Position(v));
+    ASBUILT_ASSIGN_OR_RETURN(const float intensity, view.Intensity(v));
+    return sink.Vertex(selection.ToFrame(p), intensity);
+  }));
+  if (progress) progress->Advance(selection.owner_count(), 0);
+  ASBUILT_RETURN_IF_ERROR(selection.ForEach(
+      [&](const Corners& c) {
+        return sink.Face(numbering.Number(c[0]), numbering.Number(c[1]), numbering.Number(c[2]));
+      },
+      progress));
+  return report;
+}
+
+struct FileCloser {
+  void operator()(std::FILE* file) const {
+    if (file && file != stdout) std::fclose(file);
+  }
+};
+
+}  // namespace
+
+Result<MeshFileFormat> ParseMeshFileFormat(std::string_view name) {
+  std::string_view extension = name;
+  if (const auto dot = name.rfind('.'); dot != std::string_view::npos)
+    extension = name.substr(dot + 1);
+  if (extension == "ply") return MeshFileFormat::kPly;
+  if (extension == "obj") return MeshFileFormat::kObj;
+  if (extension == "off") return MeshFileFormat::kOff;
+  return Status::InvalidArgument("'" + std::string(name) +
+                                 "' names no mesh format (ply, obj, off)");
+}
+
+Result<StitchedMesh> CollectMesh(MeshView& view, const MeshRegion& region, CoordinateFrame frame,
+                                 std::uint64_t max_triangles) {
+  StitchedMesh mesh;
+  MemorySink sink(mesh);
+  ASBUILT_RETURN_IF_ERROR(Export(view, region, frame, sink, max_triangles, nullptr).status());
+  return mesh;
+}
+
+Result<MeshExportReport> ExportMesh(MeshView& view, const MeshRegion& region, CoordinateFrame frame,
+                                    MeshFileFormat format, const std::string& output,
+                                    ProgressReporter* progress) {
+  const bool to_stdout = output == "-";
+  std::unique_ptr<std::FILE, FileCloser> out(to_stdout ? stdout : std::fopen(output.c_str(), "wb"));
+  if (!out) return Status::IoError(output + ": cannot create: " + std::strerror(errno));
+  std::vector<char> buffer(1u << 20);
+  if (!to_stdout) std::setvbuf(out.get(), buffer.data(), _IOFBF, buffer.size());
+  // Text coordinates carry one decimal more than the archive's quantum needs.
+  const double quantum = view.quantum();
+  const int decimals = std::max(0, static_cast<int>(std::ceil(-std::log10(quantum)))) + 1;
+  FileSink sink(out.get(), format,
+                "asbuilt mesh of scan " + view.scan().name + " (" +
+                    (frame == CoordinateFrame::kWorld ? "world" : "scanner") + " frame)",
+                decimals);
+  auto fail = [&](Status status) -> Result<MeshExportReport> {
+    out.reset();
+    if (!to_stdout) std::remove(output.c_str());
+    return status.WithContext(output);
+  };
+  auto report = Export(view, region, frame, sink, UINT64_MAX, progress);
+  if (!report.ok()) return fail(report.status());
+  if (std::fflush(out.get()) != 0 || std::ferror(out.get()))
+    return fail(Status::IoError(std::string("write failed: ") + std::strerror(errno)));
+  report->bytes = sink.bytes();
+  return report;
+}
+
+}  // namespace asbuilt
