@@ -42,6 +42,7 @@ find_package(nlohmann_json REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 find_package(PNG REQUIRED)
 find_package(pugixml REQUIRED CONFIG)
+find_package(CGAL REQUIRED CONFIG)  # header-only; kept inside algorithms/*.cpp
 find_package(Threads REQUIRED)
 
 # Warnings apply to project targets only (third-party headers come in as SYSTEM).

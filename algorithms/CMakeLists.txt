@@ -4,6 +4,7 @@ add_library(asbuilt_algorithms STATIC
   smoothing.cpp
   normals.cpp
   grid_mesh.cpp
+  binned_mesh.cpp
   visitor_table.cpp
 )
-target_link_libraries(asbuilt_algorithms PUBLIC asbuilt_engine PRIVATE Eigen3::Eigen asbuilt_warnings)
+target_link_libraries(asbuilt_algorithms PUBLIC asbuilt_engine PRIVATE Eigen3::Eigen CGAL::CGAL asbuilt_warnings)

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <optional>
 
+#include "algorithms/binned_mesh.hpp"
 #include "engine/tile_context.hpp"
 #include "storage/mesh_tile.hpp"
 
@@ -69,20 +70,13 @@ std::string GridMeshVisitor::parameters() const {
          " keep_flagged=" + std::to_string(options_.keep_flagged ? 1 : 0);
 }
 
-Status GridMeshVisitor::CheckScan(const ScanInfo& scan) const {
-  if (!scan.structured)
-    return Status::InvalidArgument("scan " + scan.name +
-                                   " was binned from an unstructured cloud; the lattice mesh "
-                                   "needs a scanner lattice");
-  return Status::Ok();
-}
-
 Status GridMeshVisitor::Visit(TileContext& context) const {
   const ScanInfo& scan = context.scan();
   const TriangleFilter filter(options_,
                               std::max(std::abs(scan.azimuth_step), std::abs(scan.zenith_step)));
-  const PointTile& points = context.points();
   MeshTile& mesh = context.mesh_output();
+  if (!scan.structured) return TriangulateBinnedTile(context, filter, mesh);
+  const PointTile& points = context.points();
   for (std::uint32_t i = 0; i < points.size(); ++i) {
     const std::uint32_t cell = points.cells[i];
     const CellCoord at = context.Cell(i);

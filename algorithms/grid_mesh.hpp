@@ -1,7 +1,8 @@
 // Grid mesh of a scan lattice, seed 000 §4.2, as a visitor that writes a `mesh` layer.
 //
-// Owns: the triangle filter (which triangles span a depth discontinuity) and the `mesh` visitor
-// for scans with a lattice (ScanInfo::structured). Each quad of valid cells (c, r)–(c+1, r+1) is
+// Owns: the triangle filter (which triangles span a depth discontinuity) and the `mesh` visitor.
+// Binned scans (not ScanInfo::structured) are triangulated by algorithms/binned_mesh.hpp; for a
+// scanner lattice each quad of valid cells (c, r)–(c+1, r+1) is
 // split along its shorter 3D diagonal (ties: TL–BR) into two triangles; a quad with three valid
 // cells gives the one triangle they make. A triangle is left out when
 //   - its longest edge exceeds max_edge_factor · δ · r_min (δ the larger angular step of the grid,
@@ -56,7 +57,6 @@ class GridMeshVisitor final : public Visitor {
   std::string output() const override { return "mesh"; }
   LayerKind output_kind() const override { return LayerKind::kMesh; }
   int halo() const override { return 1; }
-  Status CheckScan(const ScanInfo& scan) const override;
   Status Visit(TileContext& context) const override;
 
  private:

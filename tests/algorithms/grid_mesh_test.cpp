@@ -10,13 +10,16 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <random>
 #include <set>
 #include <sstream>
 #include <tuple>
 
+#include "engine/ingest/ingest.hpp"
 #include "engine/mesh_export.hpp"
 #include "engine/mesh_view.hpp"
 #include "engine/visitor_job.hpp"
+#include "index/angular_grid.hpp"
 #include "tests/algorithms/analytic_scan.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -382,6 +385,116 @@ TEST(MeshExport, BoxSelectsTrianglesInsideAndTooManyIsRefused) {
     ASSERT_NEAR(p[2], -1.5, 0.1);
   EXPECT_EQ(CollectMesh(*opened.view, {}, CoordinateFrame::kScanner, 10).status().code(),
             StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace asbuilt
+
+namespace asbuilt {
+namespace {
+
+// An unstructured cloud (random directions, no lattice) on the wall and floor of the analytic
+// room, over half a turn of azimuth, written as XYZ text.
+void WriteRandomCloud(const std::string& path, std::size_t count) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> azimuth(-1.4, 1.4), zenith(0.8, 2.35);
+  std::ofstream out(path);
+  out.precision(6);
+  out << std::fixed;
+  for (std::size_t i = 0; i < count; ++i) {
+    const double a = azimuth(rng), z = zenith(rng);
+    const double d[3] = {std::sin(z) * std::cos(a), std::sin(z) * std::sin(a), std::cos(z)};
+    double t = 6.0 / std::hypot(d[0], d[1]);     // wall, radius 6
+    if (d[2] < 0) t = std::min(t, -1.5 / d[2]);  // floor, z = -1.5
+    out << t * d[0] << ' ' << t * d[1] << ' ' << t * d[2] << " 0.5\n";
+  }
+}
+
+std::array<double, 2> DirectionUv(const Position& p) {
+  const Direction d = DirectionOf(p[0], p[1], p[2]);
+  return {d.azimuth, d.zenith};
+}
+
+// Whether two triangles in the (azimuth, zenith) plane overlap in more than an edge or a corner
+// (separating axis test on the six edge normals, with a small tolerance).
+bool InteriorsOverlap(const std::array<std::array<double, 2>, 3>& a,
+                      const std::array<std::array<double, 2>, 3>& b) {
+  for (const auto* tri : {&a, &b})
+    for (int e = 0; e < 3; ++e) {
+      const auto& p = (*tri)[e];
+      const auto& q = (*tri)[(e + 1) % 3];
+      const double nx = q[1] - p[1], ny = p[0] - q[0];
+      double a_min = INFINITY, a_max = -INFINITY, b_min = INFINITY, b_max = -INFINITY;
+      for (const auto& v : a) {
+        a_min = std::min(a_min, nx * v[0] + ny * v[1]);
+        a_max = std::max(a_max, nx * v[0] + ny * v[1]);
+      }
+      for (const auto& v : b) {
+        b_min = std::min(b_min, nx * v[0] + ny * v[1]);
+        b_max = std::max(b_max, nx * v[0] + ny * v[1]);
+      }
+      const double scale = std::hypot(nx, ny) * 1e-9;
+      if (a_max <= b_min + scale || b_max <= a_min + scale) return false;
+    }
+  return true;
+}
+
+TEST(BinnedMesh, StitchedDelaunayAgreesAcrossTileBordersWithoutOverlaps) {
+  testing::TempDir dir;
+  const std::string cloud = dir.Sub("cloud.xyz");
+  WriteRandomCloud(cloud, 40000);
+  std::set<PositionTriangle> single, tiled;
+  std::size_t tiled_count = 0;
+  for (const std::uint32_t tile : {512u, 16u}) {  // 512: one tile
+    const std::string archive = dir.Sub("a" + std::to_string(tile));
+    IngestOptions options;
+    options.archive = archive;
+    options.files = {cloud};
+    options.tile_size = tile;
+    options.resolution_degrees = 0.5;
+    options.progress = ProgressMode::kNone;
+    options.memory_bytes = 64u << 20;
+    const auto ingested = Ingest(options, nullptr);
+    ASSERT_TRUE(ingested.ok()) << ingested.status().ToString();
+    BuildMesh(archive);
+    auto opened = OpenMesh(archive);
+    ASSERT_FALSE(opened.view->scan().structured);
+    if (tile == 16) {
+      ASSERT_GT(opened.view->grid().tile_count(), 100u);
+    }
+    std::size_t count = 0;
+    (tile == 16 ? tiled : single) = TriangleSet(*opened.view, &count);
+    if (tile == 16) tiled_count = count;
+  }
+  ASSERT_GT(single.size(), 50000u);
+  EXPECT_EQ(tiled.size(), tiled_count) << "a triangle is stored twice";
+  // Every stitched triangle is a triangle of the one-tile (global) triangulation; only those
+  // with circumcircles wider than the halo are missing, a small share.
+  std::size_t foreign = 0;
+  for (const auto& t : tiled)
+    foreign += !single.count(t);
+  EXPECT_EQ(foreign, 0u);
+  EXPECT_GE(tiled.size(), single.size() * 99 / 100);
+  // And directly: no two stitched triangles overlap (buckets of 0.02 rad).
+  std::map<std::pair<int, int>, std::vector<std::array<std::array<double, 2>, 3>>> buckets;
+  for (const auto& t : tiled) {
+    std::array<std::array<double, 2>, 3> uv = {DirectionUv(t[0]), DirectionUv(t[1]),
+                                               DirectionUv(t[2])};
+    const int bu = static_cast<int>(std::floor((uv[0][0] + uv[1][0] + uv[2][0]) / 3 / 0.02));
+    const int bv = static_cast<int>(std::floor((uv[0][1] + uv[1][1] + uv[2][1]) / 3 / 0.02));
+    buckets[{bu, bv}].push_back(uv);
+  }
+  std::size_t overlaps = 0;
+  for (const auto& [key, list] : buckets)
+    for (int du = -1; du <= 1; ++du)
+      for (int dv = -1; dv <= 1; ++dv) {
+        const auto other = buckets.find({key.first + du, key.second + dv});
+        if (other == buckets.end()) continue;
+        for (const auto& a : list)
+          for (const auto& b : other->second)
+            if (&a != &b && InteriorsOverlap(a, b)) ++overlaps;
+      }
+  EXPECT_EQ(overlaps, 0u);
 }
 
 }  // namespace
