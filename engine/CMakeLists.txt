@@ -25,6 +25,10 @@ add_library(asbuilt_engine STATIC
   ingest/ply_format.cpp
   ingest/pcd_format.cpp
   ingest/cell_band.cpp
+  ingest/cloud_frame.cpp
+  ingest/band_sink.cpp
+  ingest/spill_file.cpp
+  ingest/indexed_ingest.cpp
   ingest/unstructured_ingest.cpp
   ingest/e57_pages.cpp
   ingest/e57_xml.cpp

@@ -82,6 +82,11 @@ Result<ScanInfo> DecodeScan(std::span<const std::uint8_t> blob, const std::strin
         ASBUILT_RETURN_IF_ERROR(ReadBox(stats.getBboxWorld(), scan.stats.bbox_world, world));
         scan.stats.intensity_min = stats.getIntensityMin();
         scan.stats.intensity_max = stats.getIntensityMax();
+        scan.source_name = r.getSourceName().cStr();
+        for (const auto image : r.getImages())
+          scan.images.push_back({image.getName().cStr(), image.getRepresentation().cStr(),
+                                 image.getEncoding().cStr(), image.getWidth(), image.getHeight(),
+                                 image.getBytes()});
         return Status::Ok();
       }));
   return scan;
@@ -147,6 +152,19 @@ void PutScan(WriteBatch& batch, const ScanInfo& scan) {
   }
   stats.setIntensityMin(scan.stats.intensity_min);
   stats.setIntensityMax(scan.stats.intensity_max);
+  if (!scan.source_name.empty()) r.setSourceName(scan.source_name);
+  if (!scan.images.empty()) {
+    auto images = r.initImages(static_cast<unsigned>(scan.images.size()));
+    for (unsigned i = 0; i < images.size(); ++i) {
+      const SourceImage& image = scan.images[i];
+      images[i].setName(image.name);
+      images[i].setRepresentation(image.representation);
+      images[i].setEncoding(image.encoding);
+      images[i].setWidth(image.width);
+      images[i].setHeight(image.height);
+      images[i].setBytes(image.bytes);
+    }
+  }
   batch.Put(Db::kMeta, ScanMetaKey(scan.id), capnp_support::EncodeMessage(message, kMetaZstdLevel));
 }
 

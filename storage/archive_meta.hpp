@@ -36,6 +36,13 @@ struct ScanStats {
   float intensity_min = 0, intensity_max = 0;
 };
 
+// An image a scan file carries alongside the points (E57 images2D): listed, never decoded.
+struct SourceImage {
+  std::string name, representation, encoding;
+  std::uint64_t width = 0, height = 0, bytes = 0;
+  friend bool operator==(const SourceImage&, const SourceImage&) = default;
+};
+
 struct ScanInfo {
   std::uint32_t id = 0;
   std::string name, source;
@@ -44,6 +51,8 @@ struct ScanInfo {
   std::array<double, 16> pose{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};  // world ← scanner
   double azimuth_start = 0, azimuth_step = 0, zenith_start = 0, zenith_step = 0;  // radians
   ScanStats stats;
+  std::string source_name;  // the scan's own name inside its file (E57), if any
+  std::vector<SourceImage> images;
 };
 
 enum class LayerKind : std::uint8_t { kPoints = 0, kMesh = 1, kValues = 2 };

@@ -13,7 +13,7 @@ endfunction()
 # Helpers shared by the test binaries (scratch directories, child processes).
 add_library(asbuilt_test_support STATIC support/temp_dir.cpp support/run_command.cpp
   support/child_process.cpp support/numbered_batches.cpp
-  support/ptx_fixture.cpp)
+  support/ptx_fixture.cpp support/e57_writer.cpp)
 target_link_libraries(asbuilt_test_support PUBLIC asbuilt_storage PRIVATE asbuilt_warnings)
 
 add_subdirectory(storage)

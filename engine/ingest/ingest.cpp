@@ -12,6 +12,7 @@
 #include <numbers>
 #include <optional>
 
+#include "engine/ingest/e57_reader.hpp"
 #include "engine/ingest/ingest_ledger.hpp"
 #include "engine/ingest/pcd_format.hpp"
 #include "engine/ingest/ply_format.hpp"
@@ -229,6 +230,7 @@ bool IsNumericLine(std::string_view line, std::vector<std::string_view>& fields)
 }  // namespace
 
 Result<InputFormat> DetectFormat(std::string_view head, const std::string& path) {
+  if (head.starts_with("ASTM-E57")) return InputFormat::kE57;
   if (head.starts_with("ply\n") || head.starts_with("ply\r\n")) return InputFormat::kPly;
   // Whole lines of the head (the last one only when the head is the whole file).
   std::vector<std::string_view> lines;
@@ -284,14 +286,37 @@ Result<InputFormat> DetectFormat(std::string_view head, const std::string& path)
   for (char c : head.substr(0, 16))
     shown += std::isprint(static_cast<unsigned char>(c)) ? c : '.';
   return Status::Unsupported(path + ": not a recognised scan format (begins with '" + shown +
-                             "'); this build reads PTX, PLY, PCD and XYZ/TXT/CSV");
+                             "'); this build reads PTX, PLY, PCD, XYZ/TXT/CSV and E57");
 }
 
 namespace {
 
-// One PLY / PCD / XYZ file. These are not resumed mid-file: an interrupted one (`resumed`, with
-// the ledger record in `progress`) starts over, after its partial scan's tiles are deleted, under
-// the same scan id, so the archive ends up as an uninterrupted ingest would have left it.
+std::string Quoted(const std::string& text) {
+  return "'" + text + "'";
+}
+
+// The images of an E57 file that belong to `scan`: those naming its guid, and those naming no
+// scan (or one the file lacks), which go to the file's first scan.
+std::vector<SourceImage> ImagesOf(const E57Document& document, std::size_t scan) {
+  std::vector<SourceImage> images;
+  for (const E57Image& image : document.images) {
+    std::size_t owner = 0;
+    for (std::size_t s = 0; s < document.scans.size(); ++s)
+      if (!image.associated_scan_guid.empty() &&
+          document.scans[s].guid == image.associated_scan_guid)
+        owner = s;
+    if (owner != scan) continue;
+    images.push_back({image.name, image.representation, image.encoding, image.width, image.height,
+                      image.blob_bytes});
+  }
+  return images;
+}
+
+// One point-cloud file: PLY, PCD or XYZ (one scan "<stem>-0") or E57 (scan "<stem>-<i>" for its
+// i-th data3D entry; entries without records are skipped). A scan is not resumed mid-way: an
+// interrupted one (`resumed`, with the ledger record in `recorded`) starts over, after its
+// partial tiles are deleted, under the same scan id; the scans of the file published before it
+// stay. So the archive ends up as an uninterrupted ingest would have left it.
 Status IngestCloudFile(TileStore& store, const IngestOptions& options,
                        const ArchiveSettings& settings, const std::string& file,
                        const std::string& input, const std::string& spill_path, InputFormat format,
@@ -299,60 +324,123 @@ Status IngestCloudFile(TileStore& store, const IngestOptions& options,
                        SourceProgress progress, const WriterOptions& writer_options,
                        std::uint32_t& next_scan_id, IngestedFile& ingested,
                        const std::atomic<bool>* cancel) {
-  std::uint32_t scan_id = next_scan_id;
-  bool reserve = true;
+  // The scans of the file, by index in the file.
+  std::shared_ptr<const E57File> e57;
+  std::vector<std::uint32_t> scans = {0};
+  if (format == InputFormat::kE57) {
+    auto opened =
+        E57File::Open(input, file, std::max<std::uint64_t>(options.memory_bytes / 4, 1u << 20));
+    if (!opened.ok()) return Renamed(opened.status(), spill_path, "-");
+    e57 = std::move(opened).value();
+    scans.clear();
+    const auto& document = e57->document();
+    for (std::uint32_t i = 0; i < document.scans.size(); ++i) {
+      if (document.scans[i].record_count > 0) {
+        scans.push_back(i);
+        continue;
+      }
+      ingested.notes.push_back("E57 scan " + std::to_string(i) + " " +
+                               Quoted(document.scans[i].name) + " holds no points: skipped");
+    }
+    if (scans.empty()) return Status::BadInput(file + ": holds no E57 scan with points");
+  }
+
+  std::size_t first = 0;  // position in `scans` where this run starts
+  std::optional<std::uint32_t> resumed_id;
   if (resumed && recorded) {
     if (recorded->in_scan) {
       ASBUILT_RETURN_IF_ERROR(DeleteScanData(store, recorded->scan_id, false));
-      scan_id = recorded->scan_id;
-      reserve = scan_id >= next_scan_id;
+      resumed_id = recorded->scan_id;
     }
+    // Scans are published in file order: the run goes on after the last one published.
+    first = std::min(recorded->scans.size(), scans.size());
     SourceProgress fresh;
     fresh.path = progress.path;
     fresh.size = progress.size;
     fresh.mtime_ns = progress.mtime_ns;
+    fresh.scans = recorded->scans;  // published before the interruption
     progress = std::move(fresh);
   }
-  std::unique_ptr<PointReader> reader;
-  {
-    auto opened = format == InputFormat::kPly ? OpenPlyReader(input, file)
-                  : format == InputFormat::kPcd
-                      ? OpenPcdReader(input, file, options.memory_bytes / 2)
-                      : OpenXyzReader(input, file);
-    if (!opened.ok()) return Renamed(opened.status(), spill_path, "-");
-    reader = std::move(opened).value();
-  }
-  CloudIngestSettings cloud;
-  cloud.quantum = settings.quantum;
-  cloud.tile_size = options.tile_size;
-  cloud.zstd_level = options.zstd_level;
-  cloud.threads = options.threads;
-  cloud.memory_bytes = options.memory_bytes;
-  cloud.name = file;
-  cloud.scan_name = Stem(file) + "-0";
-  cloud.spill_dir = options.archive + "/ingest-spill";
-  cloud.origin = options.origin;
-  cloud.resolution = options.resolution_degrees * std::numbers::pi / 180.0;
-  const std::uint64_t passes = reader->header().organized ? 1 : 2;
-  ProgressReporter reporter("ingest " + Stem(file), passes * reader->data_bytes(), "bytes",
-                            options.progress, stderr, "points");
-  TileWriter writer(store, writer_options);
-  auto result =
-      IngestPointCloud(*reader, cloud, progress, scan_id, reserve, writer, &reporter, cancel);
-  reporter.Finish();
-  next_scan_id = std::max(next_scan_id, scan_id + 1);
-  if (!result.ok()) {
-    if (result.status().code() == StatusCode::kBadInput) {
-      // Never visible; remove the tiles of the bad file and its record.
-      (void)writer.Flush();
-      (void)DeleteScanData(store, scan_id, false);
-      (void)ForgetSource(store, progress.path);
+  bool any_structured = false;
+  for (std::size_t k = first; k < scans.size(); ++k) {
+    const std::uint32_t index = scans[k];
+    std::unique_ptr<PointReader> reader;
+    {
+      auto opened = format == InputFormat::kE57   ? E57File::OpenScan(e57, index)
+                    : format == InputFormat::kPly ? OpenPlyReader(input, file)
+                    : format == InputFormat::kPcd
+                        ? OpenPcdReader(input, file, options.memory_bytes / 2)
+                        : OpenXyzReader(input, file);
+      if (!opened.ok()) return Renamed(opened.status(), spill_path, "-");
+      reader = std::move(opened).value();
     }
-    return Renamed(result.status(), spill_path, "-");
+    std::uint32_t scan_id = next_scan_id;
+    if (k == first && resumed_id) scan_id = *resumed_id;
+    const bool reserve = scan_id >= next_scan_id;
+    CloudIngestSettings cloud;
+    cloud.quantum = settings.quantum;
+    cloud.tile_size = options.tile_size;
+    cloud.zstd_level = options.zstd_level;
+    cloud.threads = options.threads;
+    cloud.memory_bytes = options.memory_bytes;
+    cloud.name = file;
+    cloud.scan_name = Stem(file) + "-" + std::to_string(index);
+    cloud.spill_dir = options.archive + "/ingest-spill";
+    cloud.origin = options.origin;
+    cloud.resolution = options.resolution_degrees * std::numbers::pi / 180.0;
+    cloud.index_in_file = index;
+    cloud.last_in_file = k + 1 == scans.size();
+    if (e57) {
+      cloud.source_name = e57->document().scans[index].name;
+      cloud.images = ImagesOf(e57->document(), index);
+    }
+    const std::uint64_t passes = reader->header().organized ? 1 : 2;
+    ProgressReporter reporter("ingest " + cloud.scan_name, passes * reader->data_bytes(), "bytes",
+                              options.progress, stderr, "points");
+    TileWriter writer(store, writer_options);
+    auto result =
+        IngestPointCloud(*reader, cloud, progress, scan_id, reserve, writer, &reporter, cancel);
+    reporter.Finish();
+    next_scan_id = std::max(next_scan_id, scan_id + 1);
+    if (!result.ok()) {
+      if (result.status().code() == StatusCode::kBadInput) {
+        // Never visible; remove the tiles of the bad scan, and the record when no scan of the
+        // file was published before it.
+        (void)writer.Flush();
+        (void)DeleteScanData(store, scan_id, false);
+        if (progress.scans.empty()) (void)ForgetSource(store, progress.path);
+      }
+      return Renamed(result.status(), spill_path, "-");
+    }
+    const ScanInfo& scan = result->scan;
+    any_structured = any_structured || reader->header().indexed;
+    if (e57) {
+      std::string note = "scan " + std::to_string(scan.id) + " " + scan.name + ": E57 scan " +
+                         Quoted(scan.source_name) + ", ";
+      note += reader->header().indexed
+                  ? "structured " + std::to_string(scan.columns) + " x " +
+                        std::to_string(scan.rows) + ", lattice kept (" + result->placement + ")"
+                  : "unstructured, binned around its pose";
+      ingested.notes.push_back(note);
+      for (const SourceImage& image : scan.images)
+        ingested.notes.push_back("scan " + std::to_string(scan.id) + " " + scan.name + ": image " +
+                                 Quoted(image.name) + ", " + image.representation + " " +
+                                 std::to_string(image.width) + " x " +
+                                 std::to_string(image.height) + " " + image.encoding + ", " +
+                                 std::to_string(image.bytes) + " bytes (listed, not decoded)");
+    }
+    if (result->dropped)
+      ingested.notes.push_back("scan " + std::to_string(scan.id) + " " + scan.name + ": " +
+                               std::to_string(result->dropped) + " point" +
+                               (result->dropped == 1 ? "" : "s") +
+                               " at the scanner's origin (no direction) dropped");
+    ingested.scans.push_back(scan);
+    ingested.points += result->points;
+    ingested.clamped_intensity += result->clamped_intensity;
   }
-  ingested.scans = {result->scan};
-  ingested.points = result->points;
-  ingested.clamped_intensity = result->clamped_intensity;
+  if (any_structured && options.origin)
+    ingested.notes.push_back(
+        "--origin applies to unstructured scans only; structured scans keep their pose");
   return Status::Ok();
 }
 

@@ -45,6 +45,9 @@ struct IngestedFile {
   std::vector<ScanInfo> scans;
   std::uint64_t points = 0, clamped_intensity = 0;
   double seconds = 0;
+  // What the user should know about how the file was read (the origin a LAS cloud was binned
+  // around, E57 scans and their images, skipped empty scans), one line each.
+  std::vector<std::string> notes;
 };
 
 struct IngestReport {
@@ -56,11 +59,11 @@ struct IngestReport {
 // true (finished bands committed; the same call resumes), kIoError for the store.
 Result<IngestReport> Ingest(const IngestOptions& options, const std::atomic<bool>* cancel);
 
-// Which reader handles the file whose first bytes are `head` (up to a few KB): "ply" as the first
-// line → PLY; a "# .PCD" comment or a VERSION / FIELDS line first → PCD; two integer lines → PTX;
-// a line of at least three numbers (after an optional line of column names) → XYZ text.
-// kBadInput for an empty file, kUnsupported naming what it saw otherwise.
-enum class InputFormat { kPtx, kPly, kPcd, kXyz };
+// Which reader handles the file whose first bytes are `head` (up to a few KB): "ASTM-E57" → E57;
+// "ply" as the first line → PLY; a "# .PCD" comment or a VERSION / FIELDS line first → PCD; two
+// integer lines → PTX; a line of at least three numbers (after an optional line of column names) →
+// XYZ text. kBadInput for an empty file, kUnsupported naming what it saw otherwise.
+enum class InputFormat { kPtx, kPly, kPcd, kXyz, kE57 };
 Result<InputFormat> DetectFormat(std::string_view head, const std::string& path);
 
 }  // namespace asbuilt

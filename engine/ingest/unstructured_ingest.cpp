@@ -10,7 +10,11 @@
 #include <limits>
 #include <memory>
 
+#include "engine/ingest/band_sink.hpp"
 #include "engine/ingest/cell_band.hpp"
+#include "engine/ingest/cloud_frame.hpp"
+#include "engine/ingest/indexed_ingest.hpp"
+#include "engine/ingest/spill_file.hpp"
 #include "index/angular_grid.hpp"
 #include "index/tile_grid.hpp"
 #include "storage/point_tile.hpp"
@@ -19,205 +23,7 @@ namespace asbuilt {
 namespace {
 
 constexpr std::uint64_t kCellBytes = 32;   // CellBand's memory per cell
-constexpr std::size_t kSpillRecord = 37;   // column, row (u32), q (3 × i64), intensity, rgb
 constexpr std::uint32_t kMaxGroups = 256;  // spill files open at once
-constexpr std::uint32_t kNoCell = std::numeric_limits<std::uint32_t>::max();
-// Beyond this a coordinate is garbage, and its quantised value would not fit 64 bits.
-constexpr double kMaxCoordinate = 1e9;
-
-std::vector<std::uint8_t> BigEndian32(std::uint32_t value) {
-  return {static_cast<std::uint8_t>(value >> 24), static_cast<std::uint8_t>(value >> 16),
-          static_cast<std::uint8_t>(value >> 8), static_cast<std::uint8_t>(value)};
-}
-
-// world ← scanner, and its inverse applied to input points.
-struct Frame {
-  std::array<double, 16> pose{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-  // Scanner-frame coordinate s = Rᵀ (p − t).
-  void ToScanner(const double* p, double* s) const {
-    const double d[3] = {p[0] - pose[3], p[1] - pose[7], p[2] - pose[11]};
-    for (int i = 0; i < 3; ++i)
-      s[i] = pose[i] * d[0] + pose[4 + i] * d[1] + pose[8 + i] * d[2];
-  }
-};
-
-// Quantises the valid points of a batch into b.q; with `directions`, also computes each point's
-// direction from its quantised coordinate (cells[i] = 0 when it has one, kNoCell otherwise).
-Status Quantise(PointBatch& b, const Frame& frame, double quantum, bool directions,
-                const std::string& name) {
-  const std::size_t n = b.size();
-  b.q.assign(3 * n, 0);
-  b.cells.assign(n, kNoCell);
-  if (directions) b.directions.assign(2 * n, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!b.valid[i]) continue;
-    double s[3];
-    frame.ToScanner(&b.xyz[3 * i], s);
-    for (int k = 0; k < 3; ++k) {
-      if (!(std::abs(s[k]) < kMaxCoordinate))
-        return Status::BadInput(name + ": a coordinate beyond 1e9 m in the data before byte " +
-                                std::to_string(b.end_offset));
-      b.q[3 * i + k] = std::llround(s[k] / quantum);
-    }
-    if (!directions) continue;
-    const Direction d = DirectionOf(static_cast<double>(b.q[3 * i]) * quantum,
-                                    static_cast<double>(b.q[3 * i + 1]) * quantum,
-                                    static_cast<double>(b.q[3 * i + 2]) * quantum);
-    if (!(d.range > 0)) continue;
-    b.directions[2 * i] = d.azimuth;
-    b.directions[2 * i + 1] = d.zenith;
-    b.cells[i] = 0;
-  }
-  return Status::Ok();
-}
-
-// Encodes and submits the tiles of one band, with the ledger record; the last band publishes.
-class BandSink {
- public:
-  BandSink(const CloudIngestSettings& settings, SourceProgress& progress, std::uint32_t scan_id,
-           bool reserve_scan_id, TileWriter& writer, tbb::task_arena& arena)
-      : settings_(settings),
-        progress_(progress),
-        scan_id_(scan_id),
-        reserve_(reserve_scan_id),
-        writer_(writer),
-        arena_(arena) {}
-
-  Status Submit(std::vector<PointTile> tiles, const ScanInfo* published) {
-    std::vector<std::vector<std::uint8_t>> blobs(tiles.size());
-    std::vector<Status> statuses(tiles.size());
-    PointCodecOptions options;
-    options.zstd_level = settings_.zstd_level;
-    arena_.execute([&] {
-      tbb::parallel_for(std::size_t{0}, tiles.size(), [&](std::size_t i) {
-        auto blob = EncodePointTile(tiles[i], options);
-        if (blob.ok())
-          blobs[i] = std::move(blob).value();
-        else
-          statuses[i] = blob.status();
-      });
-    });
-    WriteBatch batch;
-    for (std::size_t i = 0; i < tiles.size(); ++i) {
-      ASBUILT_RETURN_IF_ERROR(statuses[i]);
-      batch.Put(Db::kTiles, EncodeTileKey(tiles[i].header.key), std::move(blobs[i]));
-    }
-    if (std::exchange(reserve_, false))
-      batch.Put(Db::kMeta, kNextScanIdKey, BigEndian32(scan_id_ + 1));
-    SourceProgress ledger = progress_;
-    ledger.scan_id = scan_id_;
-    ledger.offset = 0;
-    ledger.line = 0;
-    if (published) {
-      PutScan(batch, *published);
-      ledger.done = true;
-      ledger.in_scan = false;
-      ledger.scans = {scan_id_};
-      ledger.next_scan_index = 1;
-    } else {
-      ledger.done = false;
-      ledger.in_scan = true;
-      ledger.scans.clear();
-      ledger.next_scan_index = 0;
-    }
-    batch.Put(Db::kLedger, LedgerKey(ledger.path), EncodeSourceProgress(ledger));
-    ASBUILT_RETURN_IF_ERROR(writer_.Submit(std::move(batch)));
-    progress_ = ledger;
-    return Status::Ok();
-  }
-
- private:
-  const CloudIngestSettings& settings_;
-  SourceProgress& progress_;
-  std::uint32_t scan_id_;
-  bool reserve_;
-  TileWriter& writer_;
-  tbb::task_arena& arena_;
-};
-
-std::uint16_t StoredIntensity(float value, float scale, std::uint64_t& clamped) {
-  float v = value * scale;
-  if (v < 0.0f || v > 1.0f) {
-    ++clamped;
-    v = v < 0.0f ? 0.0f : 1.0f;
-  }
-  return static_cast<std::uint16_t>(std::lround(v * 65535.0f));
-}
-
-// Progress in bytes of the file, across passes.
-struct ByteProgress {
-  ProgressReporter* reporter = nullptr;
-  std::uint64_t last = 0;
-  void Start(std::uint64_t at) { last = at; }
-  void To(std::uint64_t offset, std::uint64_t points) {
-    if (!reporter) return;
-    reporter->Advance(offset > last ? offset - last : 0, points);
-    last = std::max(last, offset);
-  }
-};
-
-class SpillFile {
- public:
-  ~SpillFile() {
-    if (file_) std::fclose(file_);
-  }
-  Status Open(const std::string& path, std::size_t buffer_bytes) {
-    path_ = path;
-    file_ = std::fopen(path.c_str(), "w+b");
-    if (!file_) return Status::IoError(path + ": cannot create: " + std::strerror(errno));
-    buffer_.resize(buffer_bytes);
-    std::setvbuf(file_, buffer_.data(), _IOFBF, buffer_.size());
-    return Status::Ok();
-  }
-  Status Append(const std::uint8_t* record) {
-    if (std::fwrite(record, kSpillRecord, 1, file_) != 1)
-      return Status::IoError(path_ + ": write: " + std::strerror(errno));
-    return Status::Ok();
-  }
-  // Calls `each` with every record, in the order written.
-  template <typename Fn>
-  Status ForEach(Fn&& each) {
-    if (std::fflush(file_) != 0 || std::fseek(file_, 0, SEEK_SET) != 0)
-      return Status::IoError(path_ + ": " + std::strerror(errno));
-    std::vector<std::uint8_t> block(kSpillRecord * 65536);
-    while (true) {
-      const std::size_t got = std::fread(block.data(), kSpillRecord, 65536, file_);
-      for (std::size_t i = 0; i < got; ++i)
-        each(block.data() + i * kSpillRecord);
-      if (got < 65536) break;
-    }
-    if (std::ferror(file_)) return Status::IoError(path_ + ": read: " + std::strerror(errno));
-    return Status::Ok();
-  }
-
- private:
-  std::string path_;
-  std::FILE* file_ = nullptr;
-  std::vector<char> buffer_;
-};
-
-// Removes the spill directory (and whatever a killed earlier run left there) on both ends.
-class SpillDir {
- public:
-  explicit SpillDir(std::string path) : path_(std::move(path)) {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  ~SpillDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  Status Create() {
-    std::error_code ec;
-    std::filesystem::create_directories(path_, ec);
-    if (ec) return Status::IoError(path_ + ": " + ec.message());
-    return Status::Ok();
-  }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
 
 Status Interrupted(const CloudIngestSettings& settings) {
   return Status::Cancelled(settings.name +
@@ -226,7 +32,7 @@ Status Interrupted(const CloudIngestSettings& settings) {
 }
 
 Result<CloudIngestResult> IngestBinned(PointReader& reader, const CloudIngestSettings& settings,
-                                       const Frame& frame, ScanInfo scan, BandSink& sink,
+                                       const CloudFrame& frame, ScanInfo scan, BandSink& sink,
                                        ProgressReporter* reporter,
                                        const std::atomic<bool>* cancel) {
   CloudIngestResult result;
@@ -241,7 +47,7 @@ Result<CloudIngestResult> IngestBinned(PointReader& reader, const CloudIngestSet
   AngularExtent extent;
   float intensity_max = 0;
   auto parallel_extent = [&](PointBatch& b) -> Status {
-    ASBUILT_RETURN_IF_ERROR(Quantise(b, frame, settings.quantum, true, settings.name));
+    ASBUILT_RETURN_IF_ERROR(QuantiseBatch(b, frame, settings.quantum, true, settings.name));
     for (std::size_t i = 0; i < b.size(); ++i)
       if (b.cells[i] != kNoCell)
         b.cells[i] = AngularExtent::BinOf(b.directions[2 * i], b.directions[2 * i + 1]);
@@ -317,7 +123,7 @@ Result<CloudIngestResult> IngestBinned(PointReader& reader, const CloudIngestSet
   std::uint64_t collisions = 0, clamped = 0;
   const std::uint8_t no_colour[3] = {0, 0, 0};
   auto parallel_cells = [&](PointBatch& b) -> Status {
-    ASBUILT_RETURN_IF_ERROR(Quantise(b, frame, settings.quantum, true, settings.name));
+    ASBUILT_RETURN_IF_ERROR(QuantiseBatch(b, frame, settings.quantum, true, settings.name));
     for (std::size_t i = 0; i < b.size(); ++i) {
       if (b.cells[i] == kNoCell) continue;
       const auto cell = grid.CellOf(b.directions[2 * i], b.directions[2 * i + 1]);
@@ -330,7 +136,6 @@ Result<CloudIngestResult> IngestBinned(PointReader& reader, const CloudIngestSet
     return Status::Ok();
   };
   auto serial_cells = [&](PointBatch& b) -> Status {
-    std::uint8_t record[kSpillRecord];
     for (std::size_t i = 0; i < b.size(); ++i) {
       if (b.cells[i] == kNoCell) continue;
       const std::uint32_t column = b.cells[i] % columns, row = b.cells[i] / columns;
@@ -340,12 +145,8 @@ Result<CloudIngestResult> IngestBinned(PointReader& reader, const CloudIngestSet
         collisions += first_band->Offer(column, row, &b.q[3 * i], intensity, rgb);
         continue;
       }
-      std::memcpy(record, &column, 4);
-      std::memcpy(record + 4, &row, 4);
-      std::memcpy(record + 8, &b.q[3 * i], 24);
-      std::memcpy(record + 32, &intensity, 2);
-      std::memcpy(record + 34, rgb, 3);
-      ASBUILT_RETURN_IF_ERROR(spills[column / group_columns]->Append(record));
+      ASBUILT_RETURN_IF_ERROR(
+          spills[column / group_columns]->Append(column, row, &b.q[3 * i], intensity, rgb));
     }
     bytes.To(reader.data_bytes() + b.end_offset, b.size());
     return Status::Ok();
@@ -365,10 +166,7 @@ Result<CloudIngestResult> IngestBinned(PointReader& reader, const CloudIngestSet
         std::uint32_t column, row;
         std::int64_t q[3];
         std::uint16_t intensity;
-        std::memcpy(&column, r, 4);
-        std::memcpy(&row, r + 4, 4);
-        std::memcpy(q, r + 8, 24);
-        std::memcpy(&intensity, r + 32, 2);
+        SpillFile::Decode(r, column, row, q, intensity);
         collisions += band->Offer(column, row, q, intensity, r + 34);
       }));
       spills[g].reset();  // its file is no longer needed; the directory goes at the end
@@ -405,7 +203,7 @@ Result<CloudIngestResult> IngestBinned(PointReader& reader, const CloudIngestSet
 }
 
 Result<CloudIngestResult> IngestOrganized(PointReader& reader, const CloudIngestSettings& settings,
-                                          const Frame& frame, ScanInfo scan, BandSink& sink,
+                                          const CloudFrame& frame, ScanInfo scan, BandSink& sink,
                                           ProgressReporter* reporter,
                                           const std::atomic<bool>* cancel) {
   CloudIngestResult result;
@@ -447,7 +245,7 @@ Result<CloudIngestResult> IngestOrganized(PointReader& reader, const CloudIngest
     return Status::Ok();
   };
   auto parallel = [&](PointBatch& b) {
-    return Quantise(b, frame, settings.quantum, false, settings.name);
+    return QuantiseBatch(b, frame, settings.quantum, false, settings.name);
   };
   auto serial = [&](PointBatch& b) -> Status {
     for (std::size_t i = 0; i < b.size(); ++i) {
@@ -483,26 +281,46 @@ Result<CloudIngestResult> IngestPointCloud(PointReader& reader, const CloudInges
                                            bool reserve_scan_id, TileWriter& writer,
                                            ProgressReporter* reporter,
                                            const std::atomic<bool>* cancel) {
-  Frame frame;
-  if (settings.origin) {
-    frame.pose[3] = (*settings.origin)[0];
-    frame.pose[7] = (*settings.origin)[1];
-    frame.pose[11] = (*settings.origin)[2];
-  } else if (reader.header().viewpoint) {
-    frame.pose = *reader.header().viewpoint;
-  }
+  const CloudHeader& header = reader.header();
+  // Structured scans keep their pose (an --origin would move the lattice's centre away from the
+  // scanner that recorded it).
+  const CloudFrame frame = CloudFrame::For(header, header.indexed ? std::nullopt : settings.origin);
   ScanInfo scan;
   scan.id = scan_id;
   scan.name = settings.scan_name;
   scan.source = progress.path;
   scan.tile_size = settings.tile_size;
-  scan.has_colour = reader.header().has_colour;
+  scan.has_colour = header.has_colour;
   scan.pose = frame.pose;
+  scan.source_name = settings.source_name;
+  scan.images = settings.images;
   tbb::task_arena arena(static_cast<int>(std::max(1u, settings.threads)));
-  BandSink sink(settings, progress, scan_id, reserve_scan_id, writer, arena);
-  auto result = reader.header().organized
-                    ? IngestOrganized(reader, settings, frame, scan, sink, reporter, cancel)
-                    : IngestBinned(reader, settings, frame, scan, sink, reporter, cancel);
+  BandSinkSettings sink_settings;
+  sink_settings.zstd_level = settings.zstd_level;
+  sink_settings.index_in_file = settings.index_in_file;
+  sink_settings.last_in_file = settings.last_in_file;
+  BandSink sink(sink_settings, progress, scan_id, reserve_scan_id, writer, arena);
+  Result<CloudIngestResult> result = Status::Internal("no ingest path");
+  if (header.indexed) {
+    IndexedIngestSettings indexed{settings.quantum,      settings.tile_size, settings.threads,
+                                  settings.memory_bytes, settings.name,      settings.spill_dir};
+    auto done = IngestIndexed(reader, indexed, frame, scan, sink, reporter, cancel);
+    if (done.ok()) {
+      CloudIngestResult r;
+      r.scan = done->scan;
+      r.points = done->scan.stats.points;
+      r.input_points = done->input_points;
+      r.clamped_intensity = done->clamped_intensity;
+      r.placement = done->placement;
+      result = r;
+    } else {
+      result = done.status();
+    }
+  } else if (header.organized) {
+    result = IngestOrganized(reader, settings, frame, scan, sink, reporter, cancel);
+  } else {
+    result = IngestBinned(reader, settings, frame, scan, sink, reporter, cancel);
+  }
   if (Status flushed = writer.Flush(); !flushed.ok()) return flushed;
   return result;
 }

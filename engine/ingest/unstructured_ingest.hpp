@@ -54,6 +54,11 @@ struct CloudIngestSettings {
   std::string spill_dir;  // for spill files; removed with its content afterwards
   std::optional<std::array<double, 3>> origin;  // overrides the file's viewpoint
   double resolution = 0;                        // radians; 0 = fitted to the points
+  // Files with several scans (E57): which one this is; the last one marks the file done.
+  std::uint32_t index_in_file = 0;
+  bool last_in_file = true;
+  std::string source_name;          // the scan's name inside its file (E57)
+  std::vector<SourceImage> images;  // images the file holds for the scan (E57)
 };
 
 struct CloudIngestResult {
@@ -62,6 +67,7 @@ struct CloudIngestResult {
   std::uint64_t input_points = 0;  // read (valid ones)
   std::uint64_t dropped = 0;       // at the origin itself (no direction)
   std::uint64_t clamped_intensity = 0;
+  std::string placement;  // indexed scans: how the lattice was assembled (indexed_ingest.hpp)
 };
 
 // Ingests the cloud `reader` is positioned on as scan `scan_id`; `progress` (a fresh record for

@@ -121,6 +121,18 @@ struct ScanInfo {
   zenithStep @12 :Float64;
   hasColour @13 :Bool;
   stats @14 :ScanStats;
+  sourceName @15 :Text;        # the scan's own name inside its file (E57), if any
+  images @16 :List(SourceImage);  # images the file holds for this scan (listed, not decoded)
+}
+
+# An image a scan file carries alongside the points (E57 images2D), as `info` lists it.
+struct SourceImage {
+  name @0 :Text;
+  representation @1 :Text;     # pinhole, spherical, cylindrical, visualReference
+  encoding @2 :Text;           # jpeg, png
+  width @3 :UInt64;
+  height @4 :UInt64;
+  bytes @5 :UInt64;
 }
 
 enum LayerKind {

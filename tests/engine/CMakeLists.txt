@@ -9,5 +9,6 @@ asbuilt_test(asbuilt_engine_tests
     ingest/xyz_format_test.cpp
     ingest/unstructured_ingest_test.cpp
     ingest/e57_format_test.cpp
+    ingest/e57_ingest_test.cpp
     image_render_test.cpp
   LIBS asbuilt_engine asbuilt_test_support nlohmann_json::nlohmann_json PNG::PNG)

@@ -54,8 +54,8 @@ void AddIngestCommand(CLI::App& app, Invocation& invocation) {
   auto options = std::make_shared<IngestCliOptions>();
   CLI::App* command = AddCommand(
       app, invocation, "ingest",
-      "Ingest scan files (PTX, PLY, PCD, XYZ/TXT/CSV) into an archive; resumes an interrupted "
-      "ingest of the same file",
+      "Ingest scan files (PTX, PLY, PCD, XYZ/TXT/CSV, E57) into an archive; resumes an "
+      "interrupted ingest of the same file",
       [options, &invocation]() -> Status {
         IngestOptions ingest;
         ingest.archive = options->archive;
@@ -99,6 +99,8 @@ void AddIngestCommand(CLI::App& app, Invocation& invocation) {
               file.resumed ? "resumed, " : "", file.scans.size(),
               static_cast<unsigned long long>(file.points), file.seconds,
               file.seconds > 0 ? static_cast<double>(file.points) / file.seconds / 1e6 : 0.0);
+          for (const std::string& note : file.notes)
+            std::printf("%s: %s\n", file.path.c_str(), note.c_str());
           if (file.clamped_intensity)
             std::printf("%s: %llu intensities outside 0..1 were clamped\n", file.path.c_str(),
                         static_cast<unsigned long long>(file.clamped_intensity));
@@ -125,8 +127,9 @@ void AddIngestCommand(CLI::App& app, Invocation& invocation) {
       ->check(CLI::Range(1, 19));
   command->add_flag("--replace", options->replace, "Ingest again a file that was ingested before");
   command->add_option("--origin", options->origin,
-                      "Scanner origin x,y,z that unstructured points (PLY, PCD, XYZ) are binned "
-                      "around (default: the file's viewpoint, else 0,0,0)");
+                      "Scanner origin x,y,z that unstructured points (PLY, PCD, XYZ, E57 without "
+                      "rowIndex/columnIndex) are binned around (default: the file's viewpoint or "
+                      "scan pose, else 0,0,0)");
   command
       ->add_option("--resolution", options->resolution,
                    "Angular cell size in degrees for unstructured points (default: fitted so the "

@@ -223,6 +223,8 @@ TEST(DetectFormat, RecognisesEachFormatByContent) {
   EXPECT_EQ(DetectFormat("# .PCD v0.7\nVERSION 0.7\n", "f").value(), InputFormat::kPcd);
   EXPECT_EQ(DetectFormat("VERSION .7\nFIELDS x y z\n", "f").value(), InputFormat::kPcd);
   EXPECT_EQ(DetectFormat("10\n20\n0 0 0\n", "f").value(), InputFormat::kPtx);
+  EXPECT_EQ(DetectFormat(std::string("ASTM-E57\x01\0\0\0\0\0\0\0", 16), "f").value(),
+            InputFormat::kE57);
   EXPECT_EQ(DetectFormat("1.5 2 3\n", "f").value(), InputFormat::kXyz);
   EXPECT_EQ(DetectFormat("x;y;z\n1;2;3\n", "f").value(), InputFormat::kXyz);
   EXPECT_EQ(DetectFormat("# made by hand\n1,2,3,4\n", "f").value(), InputFormat::kXyz);

@@ -1,0 +1,47 @@
+// CloudFrame: how a point cloud's input coordinates become the scanner-frame quanta stored in
+// tiles, shared by the binned, organized and indexed ingest paths.
+//
+// Owns: the scan pose chosen for a cloud (--origin, else the reader's viewpoint, else identity),
+// the affine map from the input's frame to that scanner frame (identity when the points already
+// are in it, so their values are quantised untouched), quantising a batch, and the 16-bit
+// stored intensity.
+// Thread-safety: immutable value type; the functions are reentrant.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "engine/ingest/point_reader.hpp"
+
+namespace asbuilt {
+
+struct CloudFrame {
+  std::array<double, 16> pose{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};  // world ← scanner
+  // world ← input when the input is not in the world frame (E57 points in their scan's frame).
+  std::optional<std::array<double, 16>> input;
+  bool identity = true;  // input frame = scanner frame: points are quantised as they are
+
+  // The frame of a cloud: `origin` (a world position; the scanner axes are the world's) when
+  // given, else the header's viewpoint, else the identity. Input points are in the world frame,
+  // or in the viewpoint's frame when header.sensor_frame.
+  static CloudFrame For(const CloudHeader& header,
+                        const std::optional<std::array<double, 3>>& origin);
+
+  void ToScanner(const double* p, double* s) const;
+};
+
+// Sentinel of PointBatch::cells: the point has no cell (no return, or at the origin).
+inline constexpr std::uint32_t kNoCell = 0xFFFFFFFFu;
+
+// Quantises the valid points of `b` into b.q; with `directions`, also computes each point's
+// direction from its quantised coordinate (cells[i] = 0 when it has one, kNoCell otherwise).
+// kBadInput naming `name` for a coordinate beyond 1e9 m.
+Status QuantiseBatch(PointBatch& b, const CloudFrame& frame, double quantum, bool directions,
+                     const std::string& name);
+
+// value · scale as 0..65535, clamped to 0..1 first (counted in `clamped`).
+std::uint16_t StoredIntensity(float value, float scale, std::uint64_t& clamped);
+
+}  // namespace asbuilt
