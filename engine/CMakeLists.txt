@@ -30,6 +30,7 @@ add_library(asbuilt_engine STATIC
   ingest/spill_file.cpp
   ingest/indexed_ingest.cpp
   ingest/unstructured_ingest.cpp
+  ingest/las_format.cpp
   ingest/e57_pages.cpp
   ingest/e57_xml.cpp
   ingest/e57_vector.cpp

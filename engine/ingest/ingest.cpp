@@ -7,6 +7,7 @@
 
 #include <cctype>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <numbers>
@@ -14,6 +15,7 @@
 
 #include "engine/ingest/e57_reader.hpp"
 #include "engine/ingest/ingest_ledger.hpp"
+#include "engine/ingest/las_format.hpp"
 #include "engine/ingest/pcd_format.hpp"
 #include "engine/ingest/ply_format.hpp"
 #include "engine/ingest/ptx_ingest.hpp"
@@ -231,6 +233,7 @@ bool IsNumericLine(std::string_view line, std::vector<std::string_view>& fields)
 
 Result<InputFormat> DetectFormat(std::string_view head, const std::string& path) {
   if (head.starts_with("ASTM-E57")) return InputFormat::kE57;
+  if (head.starts_with("LASF")) return InputFormat::kLas;
   if (head.starts_with("ply\n") || head.starts_with("ply\r\n")) return InputFormat::kPly;
   // Whole lines of the head (the last one only when the head is the whole file).
   std::vector<std::string_view> lines;
@@ -286,7 +289,7 @@ Result<InputFormat> DetectFormat(std::string_view head, const std::string& path)
   for (char c : head.substr(0, 16))
     shown += std::isprint(static_cast<unsigned char>(c)) ? c : '.';
   return Status::Unsupported(path + ": not a recognised scan format (begins with '" + shown +
-                             "'); this build reads PTX, PLY, PCD, XYZ/TXT/CSV and E57");
+                             "'); this build reads PTX, PLY, PCD, XYZ/TXT/CSV, E57 and LAS");
 }
 
 namespace {
@@ -312,8 +315,8 @@ std::vector<SourceImage> ImagesOf(const E57Document& document, std::size_t scan)
   return images;
 }
 
-// One point-cloud file: PLY, PCD or XYZ (one scan "<stem>-0") or E57 (scan "<stem>-<i>" for its
-// i-th data3D entry; entries without records are skipped). A scan is not resumed mid-way: an
+// One point-cloud file: PLY, PCD, XYZ or LAS (one scan "<stem>-0") or E57 (scan "<stem>-<i>" for
+// its i-th data3D entry; entries without records are skipped). A scan is not resumed mid-way: an
 // interrupted one (`resumed`, with the ledger record in `recorded`) starts over, after its
 // partial tiles are deleted, under the same scan id; the scans of the file published before it
 // stay. So the archive ends up as an uninterrupted ingest would have left it.
@@ -367,6 +370,7 @@ Status IngestCloudFile(TileStore& store, const IngestOptions& options,
     std::unique_ptr<PointReader> reader;
     {
       auto opened = format == InputFormat::kE57   ? E57File::OpenScan(e57, index)
+                    : format == InputFormat::kLas ? OpenLasReader(input, file)
                     : format == InputFormat::kPly ? OpenPlyReader(input, file)
                     : format == InputFormat::kPcd
                         ? OpenPcdReader(input, file, options.memory_bytes / 2)
@@ -428,6 +432,16 @@ Status IngestCloudFile(TileStore& store, const IngestOptions& options,
                                  std::to_string(image.width) + " x " +
                                  std::to_string(image.height) + " " + image.encoding + ", " +
                                  std::to_string(image.bytes) + " bytes (listed, not decoded)");
+    }
+    if (format == InputFormat::kLas) {
+      const auto& p = scan.pose;
+      char where[96];
+      std::snprintf(where, sizeof where, "(%.4f, %.4f, %.4f)", p[3], p[7], p[11]);
+      ingested.notes.push_back(
+          options.origin ? std::string("points binned around --origin ") + where
+                         : std::string("LAS has no scanner position: points binned around the "
+                                       "centre of the header's bounding box ") +
+                               where + "; --origin x,y,z chooses another");
     }
     if (result->dropped)
       ingested.notes.push_back("scan " + std::to_string(scan.id) + " " + scan.name + ": " +

@@ -60,10 +60,11 @@ struct IngestReport {
 Result<IngestReport> Ingest(const IngestOptions& options, const std::atomic<bool>* cancel);
 
 // Which reader handles the file whose first bytes are `head` (up to a few KB): "ASTM-E57" → E57;
-// "ply" as the first line → PLY; a "# .PCD" comment or a VERSION / FIELDS line first → PCD; two
-// integer lines → PTX; a line of at least three numbers (after an optional line of column names) →
-// XYZ text. kBadInput for an empty file, kUnsupported naming what it saw otherwise.
-enum class InputFormat { kPtx, kPly, kPcd, kXyz, kE57 };
+// "LASF" → LAS (a LAZ file too: its reader refuses it); "ply" as the first line → PLY; a "# .PCD"
+// comment or a VERSION / FIELDS line first → PCD; two integer lines → PTX; a line of at least three
+// numbers (after an optional line of column names) → XYZ text. kBadInput for an empty file,
+// kUnsupported naming what it saw otherwise.
+enum class InputFormat { kPtx, kPly, kPcd, kXyz, kE57, kLas };
 Result<InputFormat> DetectFormat(std::string_view head, const std::string& path);
 
 }  // namespace asbuilt

@@ -32,6 +32,8 @@ struct CloudHeader {
   bool intensity_is_float = false;
   bool has_colour = false;
   std::optional<std::array<double, 16>> viewpoint;  // sensor pose (row-major world ← sensor)
+  // The viewpoint is no sensor position but the centre of the header's bounds (LAS).
+  bool viewpoint_from_bounds = false;
   // The points are in the viewpoint's (sensor) frame already, not in the world frame (E57).
   bool sensor_frame = false;
   // Every point names its own cell of a width × height lattice (PointBatch::grid_column and

@@ -10,5 +10,10 @@ asbuilt_test(asbuilt_engine_tests
     ingest/unstructured_ingest_test.cpp
     ingest/e57_format_test.cpp
     ingest/e57_ingest_test.cpp
+    ingest/las_format_test.cpp
     image_render_test.cpp
+    point_query_test.cpp
   LIBS asbuilt_engine asbuilt_test_support nlohmann_json::nlohmann_json PNG::PNG)
+
+# The query API: its own test binary (client and server are libraries of their own).
+add_subdirectory(api)

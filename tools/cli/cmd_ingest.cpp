@@ -54,7 +54,7 @@ void AddIngestCommand(CLI::App& app, Invocation& invocation) {
   auto options = std::make_shared<IngestCliOptions>();
   CLI::App* command = AddCommand(
       app, invocation, "ingest",
-      "Ingest scan files (PTX, PLY, PCD, XYZ/TXT/CSV, E57) into an archive; resumes an "
+      "Ingest scan files (PTX, PLY, PCD, XYZ/TXT/CSV, E57, LAS) into an archive; resumes an "
       "interrupted ingest of the same file",
       [options, &invocation]() -> Status {
         IngestOptions ingest;
@@ -127,9 +127,9 @@ void AddIngestCommand(CLI::App& app, Invocation& invocation) {
       ->check(CLI::Range(1, 19));
   command->add_flag("--replace", options->replace, "Ingest again a file that was ingested before");
   command->add_option("--origin", options->origin,
-                      "Scanner origin x,y,z that unstructured points (PLY, PCD, XYZ, E57 without "
-                      "rowIndex/columnIndex) are binned around (default: the file's viewpoint or "
-                      "scan pose, else 0,0,0)");
+                      "Scanner origin x,y,z that unstructured points (PLY, PCD, XYZ, LAS, E57 "
+                      "without rowIndex/columnIndex) are binned around (default: the file's "
+                      "viewpoint or scan pose; LAS: its bounding-box centre; else 0,0,0)");
   command
       ->add_option("--resolution", options->resolution,
                    "Angular cell size in degrees for unstructured points (default: fitted so the "
