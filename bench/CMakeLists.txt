@@ -11,3 +11,13 @@ add_executable(asbuilt_bench_visitors visitor_bench.cpp)
 target_link_libraries(asbuilt_bench_visitors PRIVATE asbuilt_algorithms TBB::tbb asbuilt_warnings)
 add_executable(asbuilt_bench_image image_bench.cpp)
 target_link_libraries(asbuilt_bench_image PRIVATE asbuilt_engine TBB::tbb asbuilt_warnings)
+add_executable(asbuilt_bench_mesh mesh_bench.cpp)
+target_link_libraries(asbuilt_bench_mesh PRIVATE asbuilt_algorithms asbuilt_warnings)
+# PCL is only the baseline of this benchmark (tools/setup --bench installs it); without it the
+# benchmark says so and measures the rest.
+find_package(PCL 1.13 QUIET COMPONENTS common surface)
+if(PCL_FOUND)
+  target_compile_definitions(asbuilt_bench_mesh PRIVATE ASBUILT_HAVE_PCL)
+  target_include_directories(asbuilt_bench_mesh SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(asbuilt_bench_mesh PRIVATE ${PCL_LIBRARIES})
+endif()

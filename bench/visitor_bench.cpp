@@ -20,6 +20,7 @@
 
 #include "algorithms/normals.hpp"
 #include "algorithms/smoothing.hpp"
+#include "bench/fresh_run.hpp"
 #include "engine/scheduler.hpp"
 #include "engine/tile_context.hpp"
 #include "storage/archive_meta.hpp"
@@ -38,25 +39,7 @@ class NoopVisitor final : public Visitor {
   Status Visit(TileContext&) const override { return Status::Ok(); }
 };
 
-// Runs `inner` under a job record of its own, so an archive that already holds the layer (from an
-// earlier `asbuilt smooth`, say) is computed again rather than found complete.
-class FreshRun final : public Visitor {
- public:
-  FreshRun(const Visitor& inner, int run) : inner_(inner), run_(run) {}
-  std::string name() const override { return inner_.name(); }
-  std::string parameters() const override {
-    return inner_.parameters() + " bench_run=" + std::to_string(run_);
-  }
-  std::vector<std::string> inputs() const override { return inner_.inputs(); }
-  std::string output() const override { return inner_.output(); }
-  int halo() const override { return inner_.halo(); }
-  Status CheckScan(const ScanInfo& scan) const override { return inner_.CheckScan(scan); }
-  Status Visit(TileContext& context) const override { return inner_.Visit(context); }
-
- private:
-  const Visitor& inner_;
-  int run_;
-};
+using bench::FreshRun;
 
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();

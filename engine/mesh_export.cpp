@@ -243,12 +243,25 @@ class FileSink final : public MeshSink {
   std::uint64_t bytes() const { return bytes_; }
 
  private:
+  // Records are small (13 to 60 bytes): they are gathered here and written in large blocks.
   Status Write(const char* data, std::size_t size) {
-    if (std::fwrite(data, 1, size, out_) != size)
-      return Status::IoError(std::string("write failed: ") + std::strerror(errno));
+    if (buffer_.size() + size > kBlock) ASBUILT_RETURN_IF_ERROR(Flush());
+    buffer_.insert(buffer_.end(), data, data + size);
     bytes_ += size;
     return Status::Ok();
   }
+
+ public:
+  Status Flush() {
+    if (!buffer_.empty() && std::fwrite(buffer_.data(), 1, buffer_.size(), out_) != buffer_.size())
+      return Status::IoError(std::string("write failed: ") + std::strerror(errno));
+    buffer_.clear();
+    return Status::Ok();
+  }
+
+ private:
+  static constexpr std::size_t kBlock = 1u << 20;
+  std::vector<char> buffer_;
   std::FILE* out_;
   MeshFileFormat format_;
   std::string comment_;
@@ -339,6 +352,7 @@ Result<MeshExportReport> ExportMesh(MeshView& view, const MeshRegion& region, Co
   };
   auto report = Export(view, region, frame, sink, UINT64_MAX, progress);
   if (!report.ok()) return fail(report.status());
+  if (Status flushed = sink.Flush(); !flushed.ok()) return fail(flushed);
   if (std::fflush(out.get()) != 0 || std::ferror(out.get()))
     return fail(Status::IoError(std::string("write failed: ") + std::strerror(errno)));
   report->bytes = sink.bytes();

@@ -52,6 +52,14 @@ class MeshView::Impl {
 
   // The decoded points of `tile`, or nullptr when the tile holds none.
   Result<std::shared_ptr<const DecodedPoints>> Points(TileCoord tile) {
+    Recent<DecodedPoints>& recent = recent_points_[Index(tile) % kRecent];
+    if (recent.index == Index(tile)) return recent.tile;
+    ASBUILT_ASSIGN_OR_RETURN(recent.tile, LoadPoints(tile));
+    recent.index = Index(tile);
+    return recent.tile;
+  }
+
+  Result<std::shared_ptr<const DecodedPoints>> LoadPoints(TileCoord tile) {
     const TileKey key{scan_.id, kPointsLayer, tile.row, tile.col};
     if (TileHandle found = cache_.Find(key))
       return std::static_pointer_cast<const DecodedPoints>(found);
@@ -72,6 +80,14 @@ class MeshView::Impl {
 
   // The decoded mesh of `tile`, or nullptr when the layer has no tile there.
   Result<std::shared_ptr<const DecodedMesh>> Mesh(TileCoord tile) {
+    Recent<DecodedMesh>& recent = recent_mesh_[Index(tile) % kRecent];
+    if (recent.index == Index(tile)) return recent.tile;
+    ASBUILT_ASSIGN_OR_RETURN(recent.tile, LoadMesh(tile));
+    recent.index = Index(tile);
+    return recent.tile;
+  }
+
+  Result<std::shared_ptr<const DecodedMesh>> LoadMesh(TileCoord tile) {
     const TileKey key{scan_.id, layer_, tile.row, tile.col};
     if (TileHandle found = cache_.Find(key))
       return std::static_pointer_cast<const DecodedMesh>(found);
@@ -326,6 +342,18 @@ class MeshView::Impl {
   std::uint32_t Index(TileCoord tile) const {
     return std::uint32_t{tile.row} * grid_.tile_cols() + tile.col;
   }
+
+  // The last tiles used, direct-mapped by tile index, in front of the cache: traversals and
+  // exports ask for the same few tiles millions of times, and the cache's lookup takes a lock.
+  // They pin at most 2 · kRecent decoded tiles beyond the cache budget.
+  static constexpr std::uint32_t kRecent = 16;
+  template <typename T>
+  struct Recent {
+    std::uint32_t index = UINT32_MAX;
+    std::shared_ptr<const T> tile;
+  };
+  std::array<Recent<DecodedPoints>, kRecent> recent_points_;
+  std::array<Recent<DecodedMesh>, kRecent> recent_mesh_;
 
   ReadSnapshot snapshot_;
   ScanInfo scan_;

@@ -12,7 +12,8 @@
 // Counters say how many point and mesh tiles were decoded, and which tiles were touched at all.
 // The view reads one LMDB snapshot for its whole life, so it sees one consistent archive; keep it
 // short-lived where a writer in the same process may need to grow the map.
-// Memory: the cache budget, plus what a region query returns (BoundaryEdges and
+// Memory: the cache budget, plus up to 32 recently used decoded tiles held in front of it, plus
+// what a region query returns (BoundaryEdges and
 // ConnectedComponents hold the region's triangles: about 64 bytes each).
 // Thread-safety: not thread-safe (one thread per view); views over one store may run in parallel.
 #pragma once
