@@ -6,6 +6,8 @@ add_library(asbuilt_engine STATIC
   archive_summary.cpp
   archive_verify.cpp
   point_export.cpp
+  point_query.cpp
+  pick_ray.cpp
   tile_context.cpp
   visitor_ledger.cpp
   scheduler.cpp
@@ -50,3 +52,6 @@ target_link_libraries(asbuilt_engine
   PUBLIC asbuilt_index
   PRIVATE TBB::tbb PNG::PNG FastFloat::fast_float nlohmann_json::nlohmann_json pugixml::pugixml
           asbuilt_warnings)
+
+# The query API (engine/api/README.md): the schema, the client library, the server.
+add_subdirectory(api)

@@ -10,6 +10,7 @@ namespace asbuilt {
 Result<ArchiveSummary> SummarizeArchive(const TileStore& store) {
   ArchiveSummary summary;
   ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store.Snapshot());
+  summary.snapshot = snapshot.txn_id();
   ASBUILT_ASSIGN_OR_RETURN(summary.settings, ReadSettings(snapshot));
   ASBUILT_ASSIGN_OR_RETURN(summary.scans, ReadScans(snapshot));
   ASBUILT_ASSIGN_OR_RETURN(summary.layers, ReadLayers(snapshot));

@@ -21,6 +21,7 @@ struct LayerUsage {
 };
 
 struct ArchiveSummary {
+  std::uint64_t snapshot = 0;  // the LMDB transaction it was read from
   ArchiveSettings settings;
   std::vector<ScanInfo> scans;
   std::vector<LayerInfo> layers;

@@ -43,6 +43,8 @@ class ProgressReporter {
 
   bool enabled() const { return mode_ != ProgressMode::kNone; }
   std::uint64_t done() const { return done_.load(std::memory_order_relaxed); }
+  std::uint64_t total() const { return total_.load(std::memory_order_relaxed); }
+  std::uint64_t rate_items() const { return items_.load(std::memory_order_relaxed); }
 
  private:
   void Print(bool final_line);

@@ -35,25 +35,31 @@ Result<VisitorJobReport> RunVisitorJob(const VisitorJobOptions& options,
                                        const std::vector<const Visitor*>& visitors,
                                        const std::atomic<bool>* cancel) {
   ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(options.archive, StoreOptions{}));
+  return RunVisitorJob(*store, options, visitors, cancel, nullptr);
+}
+
+Result<VisitorJobReport> RunVisitorJob(TileStore& store, const VisitorJobOptions& options,
+                                       const std::vector<const Visitor*>& visitors,
+                                       const std::atomic<bool>* cancel,
+                                       const VisitorJobObserver* observer) {
+  const std::string& archive = store.directory();
   VisitorLock lock;
-  ASBUILT_RETURN_IF_ERROR(lock.Acquire(options.archive));
-  std::vector<ScanInfo> scans;
-  {
-    ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store->Snapshot());
-    ASBUILT_ASSIGN_OR_RETURN(scans, ReadScans(snapshot));
-  }
+  ASBUILT_RETURN_IF_ERROR(lock.Acquire(archive));
+  ASBUILT_ASSIGN_OR_RETURN(std::vector<ScanInfo> scans, ReadScans(store));
   if (!options.scan.empty()) {
     ASBUILT_ASSIGN_OR_RETURN(ScanInfo chosen, FindScan(scans, options.scan));
     scans = {chosen};
   }
-  if (scans.empty()) return Status::NotFound(options.archive + ": holds no scan");
+  if (scans.empty()) return Status::NotFound(archive + ": holds no scan");
   std::string task;
   for (const Visitor* visitor : visitors)
     task += (task.empty() ? "" : "+") + visitor->name();
   VisitorJobReport report;
-  for (const ScanInfo& scan : scans) {
+  for (std::size_t index = 0; index < scans.size(); ++index) {
+    const ScanInfo& scan = scans[index];
     ProgressReporter progress(task + " scan " + std::to_string(scan.id), 0, "tiles",
-                              options.progress, stderr, "points");
+                              observer ? ProgressMode::kNone : options.progress, stderr, "points");
+    if (observer && observer->started) observer->started(scan, index, scans.size(), progress);
     SchedulerOptions scheduler;
     scheduler.threads = options.threads;
     scheduler.memory_bytes = options.memory_bytes;
@@ -61,7 +67,8 @@ Result<VisitorJobReport> RunVisitorJob(const VisitorJobOptions& options,
     scheduler.progress = &progress;
     scheduler.cancel = cancel;
     const auto started = std::chrono::steady_clock::now();
-    auto stats = RunVisitors(*store, scan, visitors, scheduler);
+    auto stats = RunVisitors(store, scan, visitors, scheduler);
+    if (observer && observer->finished) observer->finished(scan);
     progress.Finish();
     if (!stats.ok()) return stats.status();
     report.scans.push_back(

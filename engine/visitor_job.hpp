@@ -7,6 +7,7 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -38,5 +39,23 @@ struct VisitorJobReport {
 Result<VisitorJobReport> RunVisitorJob(const VisitorJobOptions& options,
                                        const std::vector<const Visitor*>& visitors,
                                        const std::atomic<bool>* cancel);
+
+// Told when a scan of a job starts (with the reporter its pass advances, readable from any
+// thread until the matching `finished` call) and when it ends.
+struct VisitorJobObserver {
+  std::function<void(const ScanInfo& scan, std::size_t index, std::size_t scans,
+                     const ProgressReporter& progress)>
+      started;
+  std::function<void(const ScanInfo& scan)> finished;
+};
+
+// The same on an archive this process already holds open (LMDB allows one environment per
+// archive and process: the query server runs jobs on its own store). `options.archive` is
+// ignored (the store's directory is used); with an observer, progress goes to it and not to
+// stderr. REQUIRES: `store` is writable.
+Result<VisitorJobReport> RunVisitorJob(TileStore& store, const VisitorJobOptions& options,
+                                       const std::vector<const Visitor*>& visitors,
+                                       const std::atomic<bool>* cancel,
+                                       const VisitorJobObserver* observer);
 
 }  // namespace asbuilt

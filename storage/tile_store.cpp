@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <thread>
@@ -201,6 +202,34 @@ std::uint64_t TileStore::disk_bytes() const {
   struct stat st {};
   if (::stat((directory_ + "/data.mdb").c_str(), &st) != 0) return 0;
   return static_cast<std::uint64_t>(st.st_blocks) * 512;
+}
+
+namespace {
+
+struct ReaderCount {
+  int pid = 0;
+  int active = 0;
+};
+
+// mdb_reader_list's callback: one line per slot in use, "pid thread txnid" (txnid "-" when the
+// slot is idle), after a header line.
+int CountReaderLine(const char* line, void* context) {
+  auto* count = static_cast<ReaderCount*>(context);
+  int pid = 0;
+  unsigned long long thread = 0;
+  char txn[32] = {};
+  if (std::sscanf(line, "%d %llx %31s", &pid, &thread, txn) == 3 && pid == count->pid &&
+      std::strcmp(txn, "-") != 0)
+    ++count->active;
+  return 0;
+}
+
+}  // namespace
+
+int TileStore::ActiveReaders(int pid) const {
+  ReaderCount count{pid, 0};
+  mdb_reader_list(env_, CountReaderLine, &count);
+  return count.active;
 }
 
 Status TileStore::AdoptResizedMap() {

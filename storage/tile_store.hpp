@@ -119,6 +119,9 @@ class TileStore {
   int stale_readers_cleared() const { return stale_readers_cleared_; }
   // Bytes of the data file on disk (allocated blocks).
   std::uint64_t disk_bytes() const;
+  // Reader-table slots of process `pid` that hold an open snapshot now (mdb_reader_list), so a
+  // long-running reader (the query server) can show that it releases what it held.
+  int ActiveReaders(int pid) const;
 
  private:
   friend class ReadSnapshot;

@@ -15,6 +15,8 @@ add_library(asbuilt_test_support STATIC support/temp_dir.cpp support/run_command
   support/child_process.cpp support/numbered_batches.cpp
   support/ptx_fixture.cpp support/e57_writer.cpp)
 target_link_libraries(asbuilt_test_support PUBLIC asbuilt_storage PRIVATE asbuilt_warnings)
+# Server processes for the query API's tests.
+target_sources(asbuilt_test_support PRIVATE support/server_process.cpp)
 
 add_subdirectory(storage)
 add_subdirectory(index)

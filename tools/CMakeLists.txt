@@ -19,7 +19,11 @@ add_executable(asbuilt
   cli/cmd_mesh.cpp
   cli/cmd_export_mesh.cpp
   cli/visitor_command.cpp
+  cli/summary_print.cpp
+  cli/cmd_serve.cpp
+  cli/cmd_query.cpp
 )
+target_link_libraries(asbuilt PRIVATE asbuilt_server asbuilt_client)
 target_link_libraries(asbuilt PRIVATE asbuilt_algorithms asbuilt_simulator CLI11::CLI11
                                       nlohmann_json::nlohmann_json asbuilt_warnings)
 target_compile_definitions(asbuilt PRIVATE ASBUILT_VERSION="${PROJECT_VERSION}")

@@ -8,7 +8,7 @@
 
 #include "engine/image_render.hpp"
 #include "engine/pick.hpp"
-#include "index/perspective.hpp"
+#include "engine/pick_ray.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace asbuilt::cli {
@@ -24,40 +24,25 @@ struct PickCliOptions {
 };
 
 // The ray through the centre of pixel (U, V) of the image the options describe.
-Result<Vec3> PixelRay(const PickCliOptions& o, const ScanInfo& scan) {
-  double u = 0, v = 0;
+Result<Vec3> PixelRayOf(const PickCliOptions& o, const ScanInfo& scan) {
+  PixelRaySpec spec;
   char tail = 0;
-  if (std::sscanf(o.pixel.c_str(), "%lf,%lf%c", &u, &v, &tail) != 2)
+  if (std::sscanf(o.pixel.c_str(), "%lf,%lf%c", &spec.u, &spec.v, &tail) != 2)
     return Status::InvalidArgument("--pixel '" + o.pixel + "' is not U,V");
-  ImageSize size{scan.columns, scan.rows};
+  ASBUILT_ASSIGN_OR_RETURN(spec.image, ParsePickImage(o.of));
   if (!o.size.empty()) {
-    ASBUILT_ASSIGN_OR_RETURN(size, ParseImageSize(o.size));
+    ASBUILT_ASSIGN_OR_RETURN(const ImageSize size, ParseImageSize(o.size));
+    spec.width = size.width;
+    spec.height = size.height;
   }
-  if (!(u >= 0 && u < size.width && v >= 0 && v < size.height))
-    return Status::InvalidArgument("pixel " + o.pixel + " is outside the " +
-                                   std::to_string(size.width) + " x " +
-                                   std::to_string(size.height) + " " + o.of + " image");
-  const PixelPos centre{u + 0.5, v + 0.5};
-  if (o.of == "view") {
+  if (spec.image == PickImage::kView) {
     if (!o.yaw || !o.pitch || !o.fov || o.size.empty())
       return Status::InvalidArgument("--of view needs --yaw, --pitch, --fov and --size");
-    ASBUILT_ASSIGN_OR_RETURN(const PerspectiveCamera camera,
-                             PerspectiveCamera::Create(*o.yaw * kRadian, *o.pitch * kRadian,
-                                                       *o.fov * kRadian, size.width, size.height));
-    return camera.RayAt(centre);
+    spec.yaw_deg = *o.yaw;
+    spec.pitch_deg = *o.pitch;
+    spec.fov_deg = *o.fov;
   }
-  ASBUILT_ASSIGN_OR_RETURN(const ScanLattice lattice, ScanLattice::FromScan(scan));
-  if (o.of == "equirect") {
-    ASBUILT_ASSIGN_OR_RETURN(const EquirectProjection image,
-                             EquirectProjection::Create(lattice, size.width, size.height));
-    return UnitDirection(image.AnglesAt(centre));
-  }
-  if (o.of == "mercator") {
-    ASBUILT_ASSIGN_OR_RETURN(const MercatorProjection image,
-                             MercatorProjection::Create(lattice, size.width, size.height));
-    return UnitDirection(image.AnglesAt(centre));
-  }
-  return Status::InvalidArgument("--of '" + o.of + "' is not equirect, mercator or view");
+  return PixelRay(scan, spec);
 }
 
 nlohmann::json Triple(const Vec3& v) {
@@ -96,7 +81,7 @@ void AddPickCommand(CLI::App& app, Invocation& invocation) {
         if (by_angles) {
           ray = UnitDirection({*o.azimuth * kRadian, *o.zenith * kRadian});
         } else {
-          ASBUILT_ASSIGN_OR_RETURN(ray, PixelRay(o, scan));
+          ASBUILT_ASSIGN_OR_RETURN(ray, PixelRayOf(o, scan));
         }
         ASBUILT_ASSIGN_OR_RETURN(const PickResult pick, Pick(*store, scan, ray, o.window, surface));
         if (!pick.point && !surface)

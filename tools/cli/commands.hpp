@@ -17,6 +17,8 @@ void AddImageCommand(CLI::App& app, Invocation& invocation);
 void AddViewCommand(CLI::App& app, Invocation& invocation);
 void AddPickCommand(CLI::App& app, Invocation& invocation);
 void AddTilesCommand(CLI::App& app, Invocation& invocation);
+void AddServeCommand(CLI::App& app, Invocation& invocation);
+void AddQueryCommand(CLI::App& app, Invocation& invocation);
 void AddMeshCommand(CLI::App& app, Invocation& invocation);
 void AddExportMeshCommand(CLI::App& app, Invocation& invocation);
 

@@ -25,6 +25,7 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddPickCommand,     asbuilt::cli::AddTilesCommand,
     asbuilt::cli::AddMeshCommand,     asbuilt::cli::AddExportMeshCommand,
     asbuilt::cli::AddSimulateCommand,
+    asbuilt::cli::AddServeCommand,    asbuilt::cli::AddQueryCommand,
 };
 
 bool IsKnownCommand(const CLI::App& app, const std::string& name) {

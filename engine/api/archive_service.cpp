@@ -1,0 +1,922 @@
+#include "engine/api/archive_service.hpp"
+
+// Cap'n Proto's generated Server classes have a protected non-virtual destructor (they are
+// destroyed through Capability::Server); GCC 12 also reports false maybe-uninitialized warnings
+// when kj's Maybe moves a value holding a std::string (as GCC bug 105651 for -Wrestrict).
+#pragma GCC diagnostic ignored "-Wnon-virtual-dtor"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+#include <capnp/message.h>
+#include <kj/async.h>
+#include <kj/debug.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <condition_variable>
+#include <cstring>
+#include <deque>
+#include <fstream>
+#include <mutex>
+#include <numbers>
+#include <optional>
+
+#include "engine/api/access.hpp"
+#include "engine/api/asbuilt.capnp.h"
+#include "engine/api/wire_convert.hpp"
+#include "index/tile_grid.hpp"
+#include "storage/blob_codec.hpp"
+#include "storage/tile_key.hpp"
+
+namespace asbuilt::api {
+namespace {
+
+using kj::Exception;
+
+// ------------------------------------------------------------------ errors
+
+std::string_view WireCode(StatusCode code) {
+  switch (code) {
+    case StatusCode::kOk:
+      return "ok";
+    case StatusCode::kInvalidArgument:
+      return "invalidArgument";
+    case StatusCode::kBadInput:
+      return "badInput";
+    case StatusCode::kNotFound:
+      return "notFound";
+    case StatusCode::kCorruption:
+      return "corruption";
+    case StatusCode::kIoError:
+      return "ioError";
+    case StatusCode::kUnsupported:
+      return "unsupported";
+    case StatusCode::kCancelled:
+      return "cancelled";
+    case StatusCode::kInternal:
+      return "internal";
+  }
+  return "internal";
+}
+
+[[noreturn]] void Fail(Exception::Type type, std::string_view code, const std::string& message) {
+  const std::string text = "[" + std::string(code) + "] " + message;
+  kj::throwFatalException(Exception(type, __FILE__, __LINE__, kj::heapString(text.c_str())));
+}
+
+[[noreturn]] void FailStatus(const Status& status) {
+  Fail(Exception::Type::FAILED, WireCode(status.code()), status.message());
+}
+
+// What a worker hands back: a value, or why there is none. `too_large` marks an answer over the
+// per-call result limit (the API's own code, which Status has no word for).
+template <typename T>
+struct Answer {
+  std::optional<T> value;
+  Status status;
+  bool too_large = false;
+
+  Answer(T v) : value(std::move(v)) {}        // NOLINT: implicit by design
+  Answer(Status s) : status(std::move(s)) {}  // NOLINT: implicit by design
+  Answer(Result<T> r) {                       // NOLINT: implicit by design
+    if (r.ok())
+      value = std::move(r).value();
+    else
+      status = r.status();
+  }
+  static Answer TooLarge(std::string message) {
+    Answer answer(Status::InvalidArgument(std::move(message)));
+    answer.too_large = true;
+    return answer;
+  }
+  // The value on the event loop thread, or the call's exception.
+  T Take() {
+    if (too_large) Fail(Exception::Type::FAILED, "tooLarge", status.message());
+    if (!value) FailStatus(status);
+    return std::move(*value);
+  }
+};
+
+std::string MiB(std::uint64_t bytes) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f MiB", static_cast<double>(bytes) / (1 << 20));
+  return text;
+}
+
+// ------------------------------------------------------------------ running on a worker
+
+// Runs `work` on a worker thread; the promise resolves on the event loop with its answer.
+// Dropping the promise (the call was cancelled) raises the flag `work` is given, and a task not
+// started yet is skipped.
+template <typename T>
+kj::Promise<Answer<T>> OnWorker(ServerCore& core,
+                                std::function<Answer<T>(const std::atomic<bool>& cancelled)> work) {
+  auto paf = kj::newPromiseAndCrossThreadFulfiller<Answer<T>>();
+  struct Pending {
+    kj::Own<kj::CrossThreadPromiseFulfiller<Answer<T>>> fulfiller;
+    std::atomic<bool> cancelled{false};
+  };
+  auto pending = std::make_shared<Pending>();
+  pending->fulfiller = kj::mv(paf.fulfiller);
+  core.pool.Submit([pending, work = std::move(work)](bool dropped) {
+    if (dropped || pending->cancelled.load()) {
+      pending->fulfiller->fulfill(Answer<T>(Status::Cancelled("the server is stopping")));
+      return;
+    }
+    try {
+      pending->fulfiller->fulfill(work(pending->cancelled));
+    } catch (const std::exception& e) {
+      pending->fulfiller->fulfill(Answer<T>(Status::Internal(e.what())));
+    }
+  });
+  return paf.promise.attach(kj::defer([pending] { pending->cancelled.store(true); }));
+}
+
+// ------------------------------------------------------------------ in-memory output files
+
+// An anonymous memory file the engine's renderers write their PNG into by path, so the server
+// answers with exactly the bytes `asbuilt image` writes.
+class MemoryFile {
+ public:
+  static Result<MemoryFile> Create(const char* name) {
+    const int fd = ::memfd_create(name, MFD_CLOEXEC);
+    if (fd < 0) return Status::IoError(std::string("memfd_create: ") + std::strerror(errno));
+    return MemoryFile(fd);
+  }
+  MemoryFile(MemoryFile&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
+  ~MemoryFile() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  std::string path() const { return "/proc/self/fd/" + std::to_string(fd_); }
+
+  Result<std::vector<std::uint8_t>> Read(std::uint64_t max_bytes) const {
+    struct stat st {};
+    if (::fstat(fd_, &st) != 0)
+      return Status::IoError(std::string("fstat: ") + std::strerror(errno));
+    const auto size = static_cast<std::uint64_t>(st.st_size);
+    if (size > max_bytes)
+      return Status::InvalidArgument("the image is " + MiB(size) + ", over the limit");
+    std::vector<std::uint8_t> bytes(size);
+    std::uint64_t at = 0;
+    while (at < size) {
+      const ssize_t n = ::pread(fd_, bytes.data() + at, size - at, static_cast<off_t>(at));
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) return Status::IoError(std::string("read back: ") + std::strerror(errno));
+      at += static_cast<std::uint64_t>(n);
+    }
+    return bytes;
+  }
+
+ private:
+  explicit MemoryFile(int fd) : fd_(fd) {}
+  int fd_ = -1;
+};
+
+// Bytes a PNG of width × height pixels of `channels` bytes can take at most (deflate's stored
+// blocks add 5 bytes per 16 KiB; the filter adds a byte a row; chunks add the rest).
+std::uint64_t PngBound(std::uint64_t width, std::uint64_t height, std::uint64_t channels) {
+  const std::uint64_t raw = height * (width * channels + 1);
+  return raw + raw / 3000 + 4096;
+}
+
+Result<ScanInfo> LookUpScan(const TileStore& store, const std::string& scan) {
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, ReadScans(store));
+  return FindScan(scans, scan);
+}
+
+// ------------------------------------------------------------------ tile streams
+
+struct TileItem {
+  TileKey key;
+  std::vector<std::uint8_t> raw;
+  std::optional<PointTile> points;
+  std::optional<LayerTile> values;
+};
+
+struct TileChunk {
+  std::vector<TileItem> tiles;
+  std::uint64_t bytes = 0;
+};
+
+struct StreamOutcome {
+  std::uint64_t snapshot = 0;
+  std::uint32_t scan = 0;
+  std::uint16_t layer = 0;
+  std::uint64_t tiles = 0, bytes = 0;
+};
+
+// Chunks from the worker that reads a stream's tiles to the event loop that sends them; at most
+// two wait, so a slow receiver stops the reader instead of filling memory.
+class TileChannel {
+ public:
+  explicit TileChannel(std::atomic<std::uint64_t>& buffered) : buffered_(buffered) {}
+  ~TileChannel() { Release(); }
+
+  // Worker: false when the receiving side is gone (the call was cancelled).
+  bool Push(TileChunk chunk) {
+    std::unique_lock lock(mutex_);
+    space_.wait(lock, [&] { return cancelled_ || queue_.size() < kQueued; });
+    if (cancelled_) return false;
+    buffered_.fetch_add(chunk.bytes);
+    queue_.push_back(std::move(chunk));
+    WakeLocked();
+    return true;
+  }
+  // Worker: the stream's end (after the last Push).
+  void Finish(Answer<StreamOutcome> outcome) {
+    std::lock_guard lock(mutex_);
+    outcome_.emplace(std::move(outcome));
+    WakeLocked();
+  }
+
+  enum class Next { kChunk, kDone, kWait };
+  // Event loop: the next chunk, or the outcome once the worker finished and the queue is empty,
+  // or a promise that resolves when either may have arrived.
+  Next Take(TileChunk& chunk, std::optional<Answer<StreamOutcome>>& outcome,
+            kj::Promise<void>& arrived) {
+    std::lock_guard lock(mutex_);
+    if (!queue_.empty()) {
+      chunk = std::move(queue_.front());
+      queue_.pop_front();
+      space_.notify_one();
+      return Next::kChunk;
+    }
+    if (outcome_) {
+      outcome.emplace(std::move(*outcome_));
+      outcome_.reset();
+      return Next::kDone;
+    }
+    auto paf = kj::newPromiseAndCrossThreadFulfiller<void>();
+    wake_ = kj::mv(paf.fulfiller);
+    arrived = kj::mv(paf.promise);
+    return Next::kWait;
+  }
+  // Event loop: the chunk left the server's hands (its bytes are in a message now).
+  void Sent(const TileChunk& chunk) { buffered_.fetch_sub(chunk.bytes); }
+  // Event loop: the call is gone; the worker stops at its next Push.
+  void Cancel() {
+    std::lock_guard lock(mutex_);
+    cancelled_ = true;
+    wake_ = nullptr;
+    space_.notify_all();
+  }
+
+ private:
+  static constexpr std::size_t kQueued = 2;
+  void WakeLocked() {
+    if (wake_) {
+      wake_->fulfill();
+      wake_ = nullptr;
+    }
+  }
+  void Release() {
+    for (const TileChunk& chunk : queue_)
+      buffered_.fetch_sub(chunk.bytes);
+    queue_.clear();
+  }
+
+  std::atomic<std::uint64_t>& buffered_;
+  std::mutex mutex_;
+  std::condition_variable space_;
+  std::deque<TileChunk> queue_;
+  std::optional<Answer<StreamOutcome>> outcome_;
+  kj::Own<kj::CrossThreadPromiseFulfiller<void>> wake_;
+  bool cancelled_ = false;
+};
+
+// Worker: reads the stream's tiles from one snapshot (held until the last chunk is queued, so
+// the whole stream is one consistent archive) and queues them in chunks.
+Answer<StreamOutcome> ProduceTiles(const ServerCore& core, const TilesQuery& query,
+                                   TileChannel& channel) {
+  ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, core.store.Snapshot());
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, ReadScans(snapshot));
+  ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, FindScan(scans, query.scan));
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<LayerInfo> layers, ReadLayers(snapshot));
+  const auto layer = std::find_if(layers.begin(), layers.end(),
+                                  [&](const LayerInfo& l) { return l.name == query.layer; });
+  if (layer == layers.end()) {
+    std::string names;
+    for (const LayerInfo& l : layers)
+      names += (names.empty() ? "" : ", ") + l.name;
+    return Status::NotFound("no layer '" + query.layer + "'; layers: " + names);
+  }
+  if (!query.raw && layer->kind == LayerKind::kMesh)
+    return Status::Unsupported("layer '" + layer->name +
+                               "' holds mesh tiles, which are offered raw only (or as mesh())");
+  ASBUILT_ASSIGN_OR_RETURN(
+      const TileGrid grid,
+      TileGrid::Create(scan.columns, scan.rows, scan.tile_size, scan.azimuth_wraps));
+  const std::uint16_t row_end = std::min(query.row_end, grid.tile_rows());
+  const std::uint16_t col_end = std::min(query.col_end, grid.tile_cols());
+  const ServerLimits& limits = core.options.limits;
+  StreamOutcome outcome{snapshot.txn_id(), scan.id, layer->id, 0, 0};
+  TileChunk chunk;
+  for (std::uint16_t row = query.row_begin; row < row_end; ++row) {
+    for (std::uint16_t col = query.col_begin; col < col_end; ++col) {
+      const TileKey key{scan.id, layer->id, row, col};
+      ASBUILT_ASSIGN_OR_RETURN(const auto blob, snapshot.Get(Db::kTiles, EncodeTileKey(key)));
+      if (!blob) continue;
+      TileItem item{key, {}, {}, {}};
+      std::uint64_t payload = 0, bytes = 0;
+      if (query.raw) {
+        item.raw.assign(blob->begin(), blob->end());
+        payload = item.raw.size();
+        bytes = payload + 64;
+      } else if (layer->kind == LayerKind::kPoints) {
+        auto tile = DecodePointTile(*blob);
+        if (!tile.ok()) return tile.status().WithContext(DescribeTileKey(key));
+        if (tile->header.key != key)
+          return Status::Corruption(DescribeTileKey(key) + ": holds the tile of " +
+                                    DescribeTileKey(tile->header.key));
+        payload = ColumnBytes(*tile);
+        bytes = WireBytes(*tile);
+        item.points = std::move(tile).value();
+      } else {
+        auto tile = DecodeLayerTile(*blob);
+        if (!tile.ok()) return tile.status().WithContext(DescribeTileKey(key));
+        if (tile->header.key != key)
+          return Status::Corruption(DescribeTileKey(key) + ": holds the tile of " +
+                                    DescribeTileKey(tile->header.key));
+        payload = ColumnBytes(*tile);
+        bytes = WireBytes(*tile);
+        item.values = std::move(tile).value();
+      }
+      if (bytes > limits.max_result_bytes)
+        return Answer<StreamOutcome>::TooLarge(DescribeTileKey(key) + " is " + MiB(bytes) +
+                                               ", over the server's per-call limit of " +
+                                               MiB(limits.max_result_bytes));
+      ++outcome.tiles;
+      outcome.bytes += payload;
+      chunk.bytes += bytes;
+      chunk.tiles.push_back(std::move(item));
+      if (chunk.bytes >= limits.stream_chunk_bytes) {
+        if (!channel.Push(std::move(chunk))) return Status::Cancelled("the stream was cancelled");
+        chunk = {};
+      }
+    }
+  }
+  if (!chunk.tiles.empty() && !channel.Push(std::move(chunk)))
+    return Status::Cancelled("the stream was cancelled");
+  return outcome;
+}
+
+// Event loop: sends a stream's chunks to the client's TileSink as they come, each `put` waiting
+// for the flow-control window, with the stall timeout.
+class TileStream {
+ public:
+  TileStream(ServerCore& core, kj::Timer& timer, wire::TileSink::Client sink,
+             std::shared_ptr<TileChannel> channel)
+      : core_(core), timer_(timer), sink_(kj::mv(sink)), channel_(std::move(channel)) {}
+  ~TileStream() { channel_->Cancel(); }
+  TileStream(const TileStream&) = delete;
+  TileStream& operator=(const TileStream&) = delete;
+
+  kj::Promise<StreamOutcome> Pump() {
+    TileChunk chunk;
+    std::optional<Answer<StreamOutcome>> outcome;
+    kj::Promise<void> arrived = nullptr;
+    switch (channel_->Take(chunk, outcome, arrived)) {
+      case TileChannel::Next::kChunk: {
+        auto request = sink_.putRequest(capnp::MessageSize{chunk.bytes / 8 + 64, 0});
+        auto tiles = request.initTiles(static_cast<unsigned>(chunk.tiles.size()));
+        for (unsigned i = 0; i < chunk.tiles.size(); ++i) {
+          TileItem& item = chunk.tiles[i];
+          auto key = tiles[i].initKey();
+          key.setScan(item.key.scan);
+          key.setLayer(item.key.layer);
+          key.setRow(item.key.tile_row);
+          key.setCol(item.key.tile_col);
+          if (item.points)
+            FillPointTile(*item.points, tiles[i].initPoints());
+          else if (item.values)
+            FillLayerTile(*item.values, tiles[i].initValues());
+          else
+            tiles[i].setRaw(capnp::Data::Reader(item.raw.data(), item.raw.size()));
+        }
+        channel_->Sent(chunk);
+        chunk = {};
+        return Stalled(request.send()).then([this] { return Pump(); });
+      }
+      case TileChannel::Next::kDone: {
+        const StreamOutcome done = outcome->Take();
+        return Stalled(sink_.doneRequest().send().ignoreResult()).then([done] { return done; });
+      }
+      case TileChannel::Next::kWait:
+        break;
+    }
+    return arrived.then([this] { return Pump(); });
+  }
+
+ private:
+  kj::Promise<void> Stalled(kj::Promise<void> sent) {
+    const std::uint32_t seconds = core_.options.limits.stream_stall_seconds;
+    return sent.exclusiveJoin(
+        timer_.afterDelay(seconds * kj::SECONDS).then([seconds]() -> kj::Promise<void> {
+          Fail(Exception::Type::FAILED, "cancelled",
+               "the receiver took nothing for " + std::to_string(seconds) +
+                   " s; the stream is ended");
+        }));
+  }
+
+  ServerCore& core_;
+  kj::Timer& timer_;
+  wire::TileSink::Client sink_;
+  std::shared_ptr<TileChannel> channel_;
+};
+
+// ------------------------------------------------------------------ visitor jobs
+
+struct JobProgress {
+  bool running = false;
+  std::uint32_t scan = 0, index = 0, scans = 0;
+  std::uint64_t done = 0, total = 0, points = 0;
+  bool operator==(const JobProgress&) const = default;
+};
+
+struct JobState {
+  std::atomic<bool> cancel{false};
+  std::mutex mutex;
+  const ProgressReporter* reporter = nullptr;  // the running scan's, while it runs
+  JobProgress progress;
+  kj::Own<kj::CrossThreadPromiseFulfiller<Answer<VisitorJobReport>>> done;
+
+  JobProgress Read() {
+    std::lock_guard lock(mutex);
+    JobProgress now = progress;
+    if (reporter) {
+      now.done = reporter->done();
+      now.total = reporter->total();
+      now.points = reporter->rate_items();
+    }
+    return now;
+  }
+};
+
+// Sends the job's progress about every 250 ms while it changes; never resolves by itself.
+kj::Promise<void> ReportProgress(std::shared_ptr<JobState> state, wire::ProgressSink::Client sink,
+                                 kj::Timer& timer, JobProgress last) {
+  return timer.afterDelay(250 * kj::MILLISECONDS)
+      .then([state = std::move(state), sink = kj::mv(sink), &timer, last]() mutable {
+        const JobProgress now = state->Read();
+        kj::Promise<void> sent = kj::READY_NOW;
+        if (now.running && now != last) {
+          auto request = sink.updateRequest();
+          auto p = request.initProgress();
+          p.setScan(now.scan);
+          p.setScanIndex(now.index);
+          p.setScans(now.scans);
+          p.setTilesDone(now.done);
+          p.setTilesTotal(now.total);
+          p.setPoints(now.points);
+          sent = request.send();
+        }
+        return sent.then([state = std::move(state), sink = kj::mv(sink), &timer, now]() mutable {
+          return ReportProgress(std::move(state), kj::mv(sink), timer, now);
+        });
+      });
+}
+
+// ------------------------------------------------------------------ calls
+
+// One call in progress: counted on its connection and in the server's stats.
+class CallGuard {
+ public:
+  CallGuard(ServerCore& core, std::shared_ptr<ConnectionControl> control)
+      : core_(core), control_(std::move(control)) {
+    core_.counters.calls_in_flight.fetch_add(1);
+  }
+  ~CallGuard() {
+    core_.counters.calls_in_flight.fetch_sub(1);
+    control_->EndCall();
+  }
+  CallGuard(const CallGuard&) = delete;
+  CallGuard& operator=(const CallGuard&) = delete;
+
+ private:
+  ServerCore& core_;
+  std::shared_ptr<ConnectionControl> control_;
+};
+
+// What Archive and Writer share: admission of calls and the per-call bookkeeping.
+class ServiceBase {
+ public:
+  ServiceBase(ServerCore& core, kj::Timer& timer, std::shared_ptr<ConnectionControl> control)
+      : core_(core), timer_(timer), control_(std::move(control)) {}
+
+ protected:
+  // Admits a call: refused when the server stops or the connection has its limit of calls in
+  // progress; a request that is not a tree within the nesting and traversal limits ends the
+  // connection (it is hostile or broken).
+  template <typename Params>
+  kj::Own<CallGuard> Begin(Params params) {
+    if (core_.stopping.load()) Fail(Exception::Type::DISCONNECTED, "cancelled", "server stopping");
+    KJ_IF_MAYBE (error, kj::runCatchingExceptions([&] { (void)params.totalSize(); })) {
+      core_.counters.calls_failed.fetch_add(1);
+      const std::string reason = "the request breaks the message limits (nesting " +
+                                 std::to_string(core_.options.limits.nesting_limit) +
+                                 "): " + error->getDescription().cStr();
+      control_->Abort(reason);
+      Fail(Exception::Type::FAILED, "badInput", reason);
+    }
+    if (!control_->BeginCall()) {
+      core_.counters.calls_failed.fetch_add(1);
+      Fail(Exception::Type::OVERLOADED, "overloaded",
+           "this connection has " + std::to_string(control_->max_calls()) +
+               " calls in progress, the server's limit per connection");
+    }
+    return kj::heap<CallGuard>(core_, control_);
+  }
+
+  kj::Promise<void> Track(kj::Promise<void> call, kj::Own<CallGuard> guard) {
+    ServerCounters& counters = core_.counters;
+    return call
+        .then([&counters] { counters.calls_served.fetch_add(1); },
+              [&counters](Exception&& error) {
+                counters.calls_failed.fetch_add(1);
+                kj::throwFatalException(kj::mv(error));
+              })
+        .attach(kj::mv(guard));
+  }
+
+  ServerCore& core_;
+  kj::Timer& timer_;
+  std::shared_ptr<ConnectionControl> control_;
+};
+
+class WriterService final : public wire::Writer::Server, private ServiceBase {
+ public:
+  using ServiceBase::ServiceBase;
+
+  kj::Promise<void> runVisitor(RunVisitorContext context) override {
+    auto guard = Begin(context.getParams());
+    auto query = ReadVisitorRequest(context.getParams().getRequest());
+    if (!query.ok()) FailStatus(query.status());
+    auto made = MakeVisitor(core_.visitors, query->visitor, query->parameters);
+    if (!made.ok()) FailStatus(made.status());
+    std::shared_ptr<const Visitor> visitor(std::move(made).value());
+    const std::string output = visitor->output();
+    auto state = std::make_shared<JobState>();
+    auto paf = kj::newPromiseAndCrossThreadFulfiller<Answer<VisitorJobReport>>();
+    state->done = kj::mv(paf.fulfiller);
+    VisitorJobOptions options;
+    options.scan = query->scan;
+    options.threads = core_.options.threads;
+    options.memory_bytes = std::max<std::uint64_t>(core_.options.memory_bytes / 2, 64ull << 20);
+    TileStore& store = core_.store;
+    core_.jobs.Start([state, visitor, options, &store] {
+      VisitorJobObserver observer;
+      observer.started = [&state](const ScanInfo& scan, std::size_t index, std::size_t scans,
+                                  const ProgressReporter& progress) {
+        std::lock_guard lock(state->mutex);
+        state->reporter = &progress;
+        state->progress = {
+            true, scan.id, static_cast<std::uint32_t>(index), static_cast<std::uint32_t>(scans), 0,
+            0,    0};
+      };
+      observer.finished = [&state](const ScanInfo&) {
+        std::lock_guard lock(state->mutex);
+        if (state->reporter) {
+          state->progress.done = state->reporter->done();
+          state->progress.total = state->reporter->total();
+          state->progress.points = state->reporter->rate_items();
+        }
+        state->reporter = nullptr;
+      };
+      auto report = RunVisitorJob(store, options, {visitor.get()}, &state->cancel, &observer);
+      state->done->fulfill(Answer<VisitorJobReport>(std::move(report)));
+    });
+    auto finished = paf.promise.attach(kj::defer([state] { state->cancel.store(true); }));
+    auto progress = ReportProgress(state, context.getParams().getProgress(), timer_, {})
+                        .then([]() -> Answer<VisitorJobReport> {
+                          Fail(Exception::Type::FAILED, "internal", "progress ended early");
+                        });
+    return Track(finished.exclusiveJoin(kj::mv(progress))
+                     .then([context, output](Answer<VisitorJobReport>&& answer) mutable {
+                       const VisitorJobReport report = answer.Take();
+                       FillVisitorReport(report, output,
+                                         context.getResults().initScans(
+                                             static_cast<unsigned>(report.scans.size())));
+                     }),
+                 kj::mv(guard));
+  }
+};
+
+class ArchiveService final : public wire::Archive::Server, private ServiceBase {
+ public:
+  using ServiceBase::ServiceBase;
+
+  kj::Promise<void> server(ServerContext context) override {
+    auto guard = Begin(context.getParams());
+    auto info = context.getResults().initInfo();
+    info.setApiVersion(wire::API_VERSION);
+    info.setServerVersion(core_.options.version);
+    info.setFormatVersion(kFormatVersion);
+    info.setBlobCodecVersion(kBlobCodecVersion);
+    info.setWritable(core_.options.writable);
+    info.setTokenRequired(!core_.options.token.empty());
+    info.setArchive(core_.archive_name);
+    const ServerLimits& l = core_.options.limits;
+    auto limits = info.initLimits();
+    limits.setMaxMessageBytes(l.max_message_bytes);
+    limits.setNestingLimit(l.nesting_limit);
+    limits.setMaxResultBytes(l.max_result_bytes);
+    limits.setMaxCallsPerConnection(l.max_calls_per_connection);
+    limits.setMaxConnections(l.max_connections);
+    limits.setStreamChunkBytes(l.stream_chunk_bytes);
+    limits.setStreamStallSeconds(l.stream_stall_seconds);
+    return Track(kj::READY_NOW, kj::mv(guard));
+  }
+
+  kj::Promise<void> info(InfoContext context) override {
+    auto guard = Begin(context.getParams());
+    const TileStore& store = core_.store;
+    return Track(OnWorker<ArchiveSummary>(core_,
+                                          [&store](const std::atomic<bool>&) {
+                                            return Answer<ArchiveSummary>(SummarizeArchive(store));
+                                          })
+                     .then([context](Answer<ArchiveSummary>&& answer) mutable {
+                       FillSummary(answer.Take(), context.getResults().initSummary());
+                     }),
+                 kj::mv(guard));
+  }
+
+  kj::Promise<void> scans(ScansContext context) override {
+    auto guard = Begin(context.getParams());
+    struct Listing {
+      std::uint64_t snapshot = 0;
+      std::vector<ScanInfo> scans;
+      std::vector<LayerInfo> layers;
+    };
+    const TileStore& store = core_.store;
+    return Track(
+        OnWorker<Listing>(core_,
+                          [&store](const std::atomic<bool>&) -> Answer<Listing> {
+                            Listing listing;
+                            ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store.Snapshot());
+                            listing.snapshot = snapshot.txn_id();
+                            ASBUILT_ASSIGN_OR_RETURN(listing.scans, ReadScans(snapshot));
+                            ASBUILT_ASSIGN_OR_RETURN(listing.layers, ReadLayers(snapshot));
+                            return listing;
+                          })
+            .then([context](Answer<Listing>&& answer) mutable {
+              const Listing listing = answer.Take();
+              auto results = context.getResults();
+              results.setSnapshot(listing.snapshot);
+              auto scans = results.initScans(static_cast<unsigned>(listing.scans.size()));
+              for (unsigned i = 0; i < listing.scans.size(); ++i)
+                FillScan(listing.scans[i], scans[i]);
+              auto layers = results.initLayers(static_cast<unsigned>(listing.layers.size()));
+              for (unsigned i = 0; i < listing.layers.size(); ++i)
+                FillLayer(listing.layers[i], layers[i]);
+            }),
+        kj::mv(guard));
+  }
+
+  kj::Promise<void> tiles(TilesContext context) override {
+    auto guard = Begin(context.getParams());
+    auto query = ReadTilesRequest(context.getParams().getRequest());
+    if (!query.ok()) FailStatus(query.status());
+    auto channel = std::make_shared<TileChannel>(core_.counters.buffered_bytes);
+    auto stream = kj::heap<TileStream>(core_, timer_, context.getParams().getSink(), channel);
+    context.releaseParams();
+    const ServerCore& core = core_;
+    core_.pool.Submit([&core, query = std::move(query).value(), channel](bool dropped) {
+      if (dropped) {
+        channel->Finish(Status::Cancelled("the server is stopping"));
+        return;
+      }
+      channel->Finish(ProduceTiles(core, query, *channel));
+    });
+    auto pumped = stream->Pump();
+    return Track(pumped.attach(kj::mv(stream)).then([context](StreamOutcome outcome) mutable {
+      auto summary = context.getResults().initSummary();
+      summary.setSnapshot(outcome.snapshot);
+      summary.setScan(outcome.scan);
+      summary.setLayer(outcome.layer);
+      summary.setTiles(outcome.tiles);
+      summary.setBytes(outcome.bytes);
+    }),
+                 kj::mv(guard));
+  }
+
+  kj::Promise<void> points(PointsContext context) override {
+    auto guard = Begin(context.getParams());
+    auto query = ReadPointsRequest(context.getParams().getRequest());
+    if (!query.ok()) FailStatus(query.status());
+    const std::uint64_t max_bytes = core_.options.limits.max_result_bytes;
+    const std::uint64_t per_point = kQueryPointBytes + 3;
+    if (query->limit > max_bytes / per_point)
+      Fail(Exception::Type::FAILED, "tooLarge",
+           "a limit of " + std::to_string(query->limit) +
+               " points exceeds what one answer may "
+               "hold (" +
+               std::to_string(max_bytes / per_point) + " points in " + MiB(max_bytes) +
+               "); lower the limit, raise the step, or query smaller boxes");
+    const TileStore& store = core_.store;
+    return Track(
+        OnWorker<PointQueryResult>(
+            core_,
+            [&store, query = std::move(query).value()](const std::atomic<bool>& cancel) {
+              return Answer<PointQueryResult>(QueryPointsInBox(store, query, &cancel));
+            })
+            .then([context](Answer<PointQueryResult>&& answer) mutable {
+              const PointQueryResult result = answer.Take();
+              const std::uint64_t words = result.points() * 32 / 8 + 256;
+              FillPoints(result, context.getResults(capnp::MessageSize{words, 0}).initResult());
+            }),
+        kj::mv(guard));
+  }
+
+  kj::Promise<void> mesh(MeshContext context) override {
+    auto guard = Begin(context.getParams());
+    Fail(Exception::Type::UNIMPLEMENTED, "unimplemented",
+         "stitched mesh regions are not in this server build: the grid-mesh export (issue 7) has "
+         "not landed in the engine yet; fetch the mesh layer's tiles raw with tiles()");
+  }
+
+  kj::Promise<void> image(ImageContext context) override {
+    auto guard = Begin(context.getParams());
+    auto query = ReadImageRequest(context.getParams().getRequest());
+    if (!query.ok()) FailStatus(query.status());
+    struct Image {
+      std::vector<std::uint8_t> png;
+      ImageSize size;
+    };
+    const ServerCore& core = core_;
+    return Track(
+        OnWorker<Image>(
+            core_,
+            [&core, query = std::move(query).value()](const std::atomic<bool>&) -> Answer<Image> {
+              ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, LookUpScan(core.store, query.scan));
+              ImageOptions options = query.options;
+              const ImageSize size =
+                  options.size.width ? options.size : ImageSize{scan.columns, scan.rows};
+              const std::uint64_t max_bytes = core.options.limits.max_result_bytes;
+              const std::uint64_t bound =
+                  PngBound(size.width, size.height, PixelBytes(options.kind));
+              if (bound > max_bytes)
+                return Answer<Image>::TooLarge(
+                    "a " + std::to_string(size.width) + " x " + std::to_string(size.height) +
+                    " image may take " + MiB(bound) + ", over the server's per-call limit of " +
+                    MiB(max_bytes) + "; ask for a smaller size");
+              ASBUILT_ASSIGN_OR_RETURN(MemoryFile file, MemoryFile::Create("asbuilt-image"));
+              options.output = file.path();
+              options.memory_bytes = core.call_memory;
+              options.threads = core.options.threads;
+              ASBUILT_ASSIGN_OR_RETURN(const ImageSummary summary,
+                                       RenderImage(core.store, scan, options, nullptr));
+              Image image;
+              image.size = summary.size;
+              ASBUILT_ASSIGN_OR_RETURN(image.png, file.Read(max_bytes));
+              return image;
+            })
+            .then([context](Answer<Image>&& answer) mutable {
+              const Image image = answer.Take();
+              auto result =
+                  context.getResults(capnp::MessageSize{image.png.size() / 8 + 64, 0}).initImage();
+              result.setPng(capnp::Data::Reader(image.png.data(), image.png.size()));
+              result.setWidth(image.size.width);
+              result.setHeight(image.size.height);
+            }),
+        kj::mv(guard));
+  }
+
+  kj::Promise<void> view(ViewContext context) override {
+    auto guard = Begin(context.getParams());
+    auto query = ReadViewRequest(context.getParams().getRequest());
+    if (!query.ok()) FailStatus(query.status());
+    struct View {
+      std::vector<std::uint8_t> png, pick_map;
+      std::uint32_t width = 0, height = 0;
+      double yaw = 0, pitch = 0, fov = 0;
+      std::uint64_t pixels_with_point = 0;
+    };
+    const ServerCore& core = core_;
+    return Track(
+        OnWorker<View>(
+            core_,
+            [&core, query = std::move(query).value()](const std::atomic<bool>&) -> Answer<View> {
+              ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, LookUpScan(core.store, query.scan));
+              ASBUILT_ASSIGN_OR_RETURN(const PerspectiveCamera camera, ViewCamera(query, scan));
+              const std::uint64_t max_bytes = core.options.limits.max_result_bytes;
+              std::uint64_t bound =
+                  PngBound(camera.width(), camera.height(), PixelBytes(query.options.kind));
+              if (query.pick_map)
+                bound += kPickMapHeaderBytes + std::uint64_t{camera.width()} * camera.height() * 12;
+              if (bound > max_bytes)
+                return Answer<View>::TooLarge(
+                    "a " + std::to_string(camera.width()) + " x " +
+                    std::to_string(camera.height()) + " view may take " + MiB(bound) +
+                    ", over the server's per-call limit of " + MiB(max_bytes));
+              ASBUILT_ASSIGN_OR_RETURN(MemoryFile png, MemoryFile::Create("asbuilt-view"));
+              ASBUILT_ASSIGN_OR_RETURN(MemoryFile pick, MemoryFile::Create("asbuilt-pick"));
+              ViewOptions options = query.options;
+              options.output = png.path();
+              if (query.pick_map) options.pick_map = pick.path();
+              options.memory_bytes = core.call_memory;
+              options.threads = core.options.threads;
+              ASBUILT_ASSIGN_OR_RETURN(const ViewSummary summary,
+                                       RenderView(core.store, scan, camera, options, nullptr));
+              View view;
+              ASBUILT_ASSIGN_OR_RETURN(view.png, png.Read(max_bytes));
+              if (query.pick_map) {
+                ASBUILT_ASSIGN_OR_RETURN(view.pick_map, pick.Read(max_bytes));
+              }
+              view.width = camera.width();
+              view.height = camera.height();
+              view.yaw = camera.yaw() * 180 / std::numbers::pi;
+              view.pitch = camera.pitch() * 180 / std::numbers::pi;
+              view.fov = camera.horizontal_fov() * 180 / std::numbers::pi;
+              view.pixels_with_point = summary.pixels_with_point;
+              return view;
+            })
+            .then([context](Answer<View>&& answer) mutable {
+              const View view = answer.Take();
+              const std::uint64_t words = (view.png.size() + view.pick_map.size()) / 8 + 64;
+              auto result = context.getResults(capnp::MessageSize{words, 0}).initView();
+              result.setPng(capnp::Data::Reader(view.png.data(), view.png.size()));
+              result.setPickMap(capnp::Data::Reader(view.pick_map.data(), view.pick_map.size()));
+              result.setWidth(view.width);
+              result.setHeight(view.height);
+              result.setYawDeg(view.yaw);
+              result.setPitchDeg(view.pitch);
+              result.setFovDeg(view.fov);
+              result.setPixelsWithPoint(view.pixels_with_point);
+            }),
+        kj::mv(guard));
+  }
+
+  kj::Promise<void> pick(PickContext context) override {
+    auto guard = Begin(context.getParams());
+    auto query = ReadPickRequest(context.getParams().getRequest());
+    if (!query.ok()) FailStatus(query.status());
+    const TileStore& store = core_.store;
+    return Track(
+        OnWorker<PickResult>(
+            core_,
+            [&store,
+             query = std::move(query).value()](const std::atomic<bool>&) -> Answer<PickResult> {
+              ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, LookUpScan(store, query.scan));
+              ASBUILT_ASSIGN_OR_RETURN(const Vec3 ray, PickRay(query, scan));
+              return Answer<PickResult>(Pick(store, scan, ray, query.window, query.surface));
+            })
+            .then([context](Answer<PickResult>&& answer) mutable {
+              FillPick(answer.Take(), context.getResults().initPick());
+            }),
+        kj::mv(guard));
+  }
+
+  kj::Promise<void> visitors(VisitorsContext context) override {
+    auto guard = Begin(context.getParams());
+    auto list = context.getResults().initVisitors(static_cast<unsigned>(core_.visitors.size()));
+    for (unsigned i = 0; i < core_.visitors.size(); ++i) {
+      list[i].setName(std::string(core_.visitors[i].name));
+      list[i].setDescription(std::string(core_.visitors[i].description));
+    }
+    return Track(kj::READY_NOW, kj::mv(guard));
+  }
+
+  kj::Promise<void> openWriter(OpenWriterContext context) override {
+    auto guard = Begin(context.getParams());
+    if (!core_.options.writable)
+      Fail(Exception::Type::FAILED, "permissionDenied",
+           "this server is read-only (start it with --writable)");
+    const auto token = context.getParams().getToken();
+    if (!core_.options.token.empty() &&
+        !TokensEqual(std::string_view(token.cStr(), token.size()), core_.options.token))
+      Fail(Exception::Type::FAILED, "permissionDenied", "wrong token");
+    context.getResults().setWriter(kj::heap<WriterService>(core_, timer_, control_));
+    return Track(kj::READY_NOW, kj::mv(guard));
+  }
+
+  kj::Promise<void> stats(StatsContext context) override {
+    auto guard = Begin(context.getParams());
+    const ServerCounters& c = core_.counters;
+    auto stats = context.getResults().initStats();
+    stats.setConnections(c.connections.load());
+    // This call itself is in flight; report the others.
+    stats.setCallsInFlight(c.calls_in_flight.load() - 1);
+    stats.setReaders(static_cast<std::uint32_t>(core_.store.ActiveReaders(::getpid())));
+    stats.setBufferedBytes(c.buffered_bytes.load());
+    stats.setCallsServed(c.calls_served.load());
+    stats.setCallsFailed(c.calls_failed.load());
+    stats.setConnectionsRefused(c.connections_refused.load());
+    stats.setConnectionsAborted(c.connections_aborted.load());
+    std::ifstream statm("/proc/self/statm");
+    std::uint64_t pages = 0, resident = 0;
+    if (statm >> pages >> resident)
+      stats.setResidentBytes(resident * static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE)));
+    return Track(kj::READY_NOW, kj::mv(guard));
+  }
+};
+
+}  // namespace
+
+capnp::Capability::Client MakeArchiveService(ServerCore& core, kj::Timer& timer,
+                                             std::shared_ptr<ConnectionControl> control) {
+  return kj::heap<ArchiveService>(core, timer, std::move(control));
+}
+
+}  // namespace asbuilt::api

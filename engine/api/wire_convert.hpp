@@ -1,0 +1,95 @@
+// Between the engine's types and the query API's messages (engine/api/asbuilt.capnp), on the
+// server side. Internal to the server library: it includes the generated Cap'n Proto header.
+//
+// Owns: filling answers from engine results, and reading requests into engine options with their
+// checks (a request is untrusted: every enum, size and number is validated here, errors are
+// kInvalidArgument naming the field).
+// Thread-safety: pure functions; builders belong to the calling (event loop) thread.
+#pragma once
+
+#include <optional>
+
+#include "engine/api/asbuilt.capnp.h"
+#include "engine/archive_summary.hpp"
+#include "engine/image_render.hpp"
+#include "engine/pick.hpp"
+#include "engine/pick_ray.hpp"
+#include "engine/point_query.hpp"
+#include "engine/view_render.hpp"
+#include "engine/visitor_job.hpp"
+#include "engine/visitor_registry.hpp"
+#include "index/perspective.hpp"
+#include "storage/layer_tile.hpp"
+#include "storage/point_tile.hpp"
+
+namespace asbuilt::api {
+
+// ------------------------------------------------------------------ answers
+
+void FillScan(const ScanInfo& scan, wire::ScanInfo::Builder out);
+void FillLayer(const LayerInfo& layer, wire::LayerInfo::Builder out);
+void FillSummary(const ArchiveSummary& summary, wire::ArchiveSummary::Builder out);
+void FillPointTile(const PointTile& tile, wire::PointTile::Builder out);
+void FillLayerTile(const LayerTile& tile, wire::LayerTile::Builder out);
+void FillPoints(const PointQueryResult& result, wire::PointsResult::Builder out);
+void FillPick(const PickResult& pick, wire::PickResult::Builder out);
+void FillVisitorReport(const VisitorJobReport& report, const std::string& output_layer,
+                       capnp::List<wire::VisitorScanReport>::Builder out);
+
+// Bytes of a decoded tile's columns, and about what it occupies in a message (for chunking and
+// limits).
+std::uint64_t ColumnBytes(const PointTile& tile);
+std::uint64_t ColumnBytes(const LayerTile& tile);
+std::uint64_t WireBytes(const PointTile& tile);
+std::uint64_t WireBytes(const LayerTile& tile);
+
+// ------------------------------------------------------------------ requests
+
+struct TilesQuery {
+  std::string scan, layer;
+  std::uint16_t row_begin = 0, row_end = 0, col_begin = 0, col_end = 0;
+  bool raw = false;
+};
+Result<TilesQuery> ReadTilesRequest(wire::TilesRequest::Reader request);
+
+Result<PointQuery> ReadPointsRequest(wire::PointsRequest::Reader request);
+
+struct ImageQuery {
+  std::string scan;
+  ImageOptions options;  // without output, memory and threads
+};
+Result<ImageQuery> ReadImageRequest(wire::ImageRequest::Reader request);
+
+struct ViewQuery {
+  std::string scan;
+  ViewOptions options;  // without outputs, memory and threads
+  bool by_angles = true;
+  double yaw_deg = 0, pitch_deg = 0, fov_deg = 0;
+  std::uint32_t width = 0, height = 0;
+  PixelPos corner0, corner1;  // rect
+  std::uint32_t image_width = 0, image_height = 0;
+  bool pick_map = false;
+};
+Result<ViewQuery> ReadViewRequest(wire::ViewRequest::Reader request);
+// The camera of a view query on `scan`.
+Result<PerspectiveCamera> ViewCamera(const ViewQuery& query, const ScanInfo& scan);
+
+struct PickQuery {
+  std::string scan;
+  bool by_pixel = false;
+  Angles direction;  // radians
+  PixelRaySpec pixel;
+  int window = 2;
+  std::optional<BaseSurface> surface;
+};
+Result<PickQuery> ReadPickRequest(wire::PickRequest::Reader request);
+// The ray of a pick query on `scan`.
+Result<Vec3> PickRay(const PickQuery& query, const ScanInfo& scan);
+
+struct VisitorQuery {
+  std::string visitor, scan;
+  VisitorParameters parameters;
+};
+Result<VisitorQuery> ReadVisitorRequest(wire::VisitorRequest::Reader request);
+
+}  // namespace asbuilt::api

@@ -1,0 +1,15 @@
+# The query API's tests: a real server process (asbuilt_api_test_server, the engine's server with
+# the tests' visitor table) on loopback, clients in the test process.
+add_executable(asbuilt_api_test_server test_server.cpp test_visitor.cpp)
+target_link_libraries(asbuilt_api_test_server PRIVATE asbuilt_server asbuilt_warnings)
+
+asbuilt_test(asbuilt_api_tests
+  SOURCES
+    api_fixture.cpp
+    test_visitor.cpp
+    access_test.cpp
+    api_query_test.cpp
+  LIBS asbuilt_client asbuilt_server asbuilt_engine asbuilt_test_support)
+target_compile_definitions(asbuilt_api_tests PRIVATE
+  ASBUILT_API_TEST_SERVER="$<TARGET_FILE:asbuilt_api_test_server>")
+add_dependencies(asbuilt_api_tests asbuilt_api_test_server)

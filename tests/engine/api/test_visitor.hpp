@@ -1,0 +1,15 @@
+// The visitor table the API tests' server runs jobs from: the server takes its table from its
+// caller (the CLI passes algorithms'), so the engine's tests give it one of their own.
+// "copy_intensity" writes layer `intensity_copy`: channel "intensity", float32 0..1 per point.
+// Thread-safety: an immutable table.
+#pragma once
+
+#include <span>
+
+#include "engine/visitor_registry.hpp"
+
+namespace asbuilt::testing {
+
+std::span<const VisitorEntry> TestVisitors();
+
+}  // namespace asbuilt::testing

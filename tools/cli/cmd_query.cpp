@@ -1,0 +1,724 @@
+// `asbuilt query ADDRESS info|scans|tiles|points|mesh|image|view|pick|visitors|run|stats ...`:
+// the query API's calls from the command line, through the client library (engine/api/client.hpp)
+// — what another application sees of a server.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "engine/api/access.hpp"
+#include "engine/api/client.hpp"
+#include "engine/progress.hpp"
+#include "tools/cli/commands.hpp"
+#include "tools/cli/summary_print.hpp"
+
+namespace asbuilt::cli {
+namespace {
+
+struct QueryCliOptions {
+  std::string address;
+  bool json = false;
+  std::string output, scan, layer = "points", rows, cols, format;
+  bool raw = false;
+  std::string box;
+  std::vector<std::string> scans;
+  std::uint64_t limit = 1000000;
+  std::uint32_t step = 1;
+  std::string kind = "reflectance", projection = "equirect", size, sampling = "nearest";
+  std::string percentile, rect, rect_size, pick_map;
+  std::optional<double> yaw, pitch, fov, azimuth, zenith;
+  std::string pixel, of = "equirect", plane, cylinder;
+  int window = 2;
+  std::string visitor, token_file;
+  std::vector<std::string> parameters;
+};
+
+Status FromClientError(const client::Error& error, const std::string& address) {
+  const std::string message = "server " + address + ": " + error.what();
+  switch (error.code()) {
+    case client::ErrorCode::kInvalidArgument:
+    case client::ErrorCode::kPermissionDenied:
+    case client::ErrorCode::kTooLarge:
+      return Status::InvalidArgument(message);
+    case client::ErrorCode::kBadInput:
+      return Status::BadInput(message);
+    case client::ErrorCode::kNotFound:
+      return Status::NotFound(message);
+    case client::ErrorCode::kCorruption:
+      return Status::Corruption(message);
+    case client::ErrorCode::kUnsupported:
+    case client::ErrorCode::kUnimplemented:
+      return Status::Unsupported(message);
+    case client::ErrorCode::kCancelled:
+      return Status::Cancelled(message);
+    case client::ErrorCode::kIoError:
+    case client::ErrorCode::kDisconnected:
+    case client::ErrorCode::kOverloaded:
+      return Status::IoError(message);
+    case client::ErrorCode::kInternal:
+    case client::ErrorCode::kFailed:
+      return Status::Internal(message);
+  }
+  return Status::Internal(message);
+}
+
+// Runs `body` with a client of the options' address; client errors become Status.
+Status WithClient(const QueryCliOptions& o, const std::function<Status(client::Client&)>& body) {
+  try {
+    client::Client connection(o.address);
+    return body(connection);
+  } catch (const client::Error& error) {
+    return FromClientError(error, o.address);
+  }
+}
+
+// The output: a file, or standard output for "-".
+class Output {
+ public:
+  static Result<Output> Open(const std::string& path, bool binary) {
+    if (path == "-") return Output(stdout, false, path);
+    std::FILE* file = std::fopen(path.c_str(), binary ? "wb" : "w");
+    if (!file) return Status::IoError(path + ": cannot create: " + std::strerror(errno));
+    return Output(file, true, path);
+  }
+  Output(Output&& other) noexcept
+      : file_(std::exchange(other.file_, nullptr)), owned_(other.owned_), path_(other.path_) {}
+  ~Output() {
+    if (file_ && owned_) std::fclose(file_);
+  }
+  std::FILE* get() const { return file_; }
+  Status Close() {
+    const bool failed = std::fflush(file_) != 0 || std::ferror(file_);
+    if (owned_ && std::fclose(file_) != 0 && !failed) {
+      file_ = nullptr;
+      return Status::IoError(path_ + ": write failed");
+    }
+    if (owned_) file_ = nullptr;
+    return failed ? Status::IoError(path_ + ": write failed") : Status::Ok();
+  }
+
+ private:
+  Output(std::FILE* file, bool owned, std::string path)
+      : file_(file), owned_(owned), path_(std::move(path)) {}
+  std::FILE* file_;
+  bool owned_;
+  std::string path_;
+};
+
+Status WriteBytes(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+  ASBUILT_ASSIGN_OR_RETURN(Output out, Output::Open(path, true));
+  std::fwrite(bytes.data(), 1, bytes.size(), out.get());
+  return out.Close();
+}
+
+// "A:B" → [A, B) tile rows or columns; empty → everything.
+Status ParseRange(const std::string& text, const char* name, std::uint16_t& begin,
+                  std::uint16_t& end) {
+  if (text.empty()) return Status::Ok();
+  unsigned a = 0, b = 0;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%u:%u%c", &a, &b, &tail) != 2 || a > b || b > 65535)
+    return Status::InvalidArgument(std::string(name) + " '" + text + "' is not A:B with A <= B");
+  begin = static_cast<std::uint16_t>(a);
+  end = static_cast<std::uint16_t>(b);
+  return Status::Ok();
+}
+
+Result<std::vector<double>> Numbers(const std::string& text, std::size_t count, const char* name) {
+  std::vector<double> values;
+  std::size_t at = 0;
+  while (at <= text.size() && values.size() < count + 1) {
+    const std::size_t comma = std::min(text.find(',', at), text.size());
+    char* end = nullptr;
+    const std::string part = text.substr(at, comma - at);
+    const double v = std::strtod(part.c_str(), &end);
+    if (part.empty() || *end != '\0') break;
+    values.push_back(v);
+    at = comma + 1;
+  }
+  if (values.size() != count || at <= text.size())
+    return Status::InvalidArgument(std::string(name) + " '" + text + "' is not " +
+                                   std::to_string(count) + " comma-separated numbers");
+  return values;
+}
+
+Result<client::ImageKind> Kind(const std::string& name) {
+  if (name == "reflectance") return client::ImageKind::kReflectance;
+  if (name == "range") return client::ImageKind::kRange;
+  if (name == "normals") return client::ImageKind::kNormals;
+  if (name == "confidence") return client::ImageKind::kConfidence;
+  return Status::InvalidArgument("--kind '" + name +
+                                 "' is not reflectance, range, normals or confidence");
+}
+
+Result<client::Sampling> SamplingOf(const std::string& name) {
+  if (name == "nearest") return client::Sampling::kNearest;
+  if (name == "bilinear") return client::Sampling::kBilinear;
+  return Status::InvalidArgument("--sampling '" + name + "' is not nearest or bilinear");
+}
+
+Result<std::optional<client::Percentiles>> PercentilesOf(const std::string& text) {
+  if (text.empty()) return std::optional<client::Percentiles>();
+  ASBUILT_ASSIGN_OR_RETURN(const auto v, Numbers(text, 2, "--percentile"));
+  return std::optional<client::Percentiles>(client::Percentiles{v[0], v[1]});
+}
+
+Status SizeOf(const std::string& text, std::uint32_t& width, std::uint32_t& height) {
+  if (text.empty()) return Status::Ok();
+  unsigned w = 0, h = 0;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%ux%u%c", &w, &h, &tail) != 2 || w == 0 || h == 0)
+    return Status::InvalidArgument("size '" + text + "' is not WxH");
+  width = w;
+  height = h;
+  return Status::Ok();
+}
+
+// Engine-shaped summary from the wire, so `query info` prints what `asbuilt info` prints.
+ArchiveSummary ToSummary(const client::ArchiveSummary& s) {
+  ArchiveSummary summary;
+  summary.snapshot = s.snapshot;
+  summary.settings.format_version = s.format_version;
+  summary.settings.quantum = s.quantum;
+  summary.settings.created_by = s.created_by;
+  for (const client::ScanInfo& c : s.scans) {
+    ScanInfo scan;
+    scan.id = c.id;
+    scan.name = c.name;
+    scan.source = c.source;
+    scan.columns = c.columns;
+    scan.rows = c.rows;
+    scan.tile_size = c.tile_size;
+    scan.azimuth_wraps = c.azimuth_wraps;
+    scan.structured = c.structured;
+    scan.has_colour = c.has_colour;
+    scan.pose = c.pose;
+    scan.azimuth_start = c.azimuth_start;
+    scan.azimuth_step = c.azimuth_step;
+    scan.zenith_start = c.zenith_start;
+    scan.zenith_step = c.zenith_step;
+    scan.stats.points = c.points;
+    scan.stats.no_return = c.no_return;
+    scan.stats.collisions = c.collisions;
+    scan.stats.has_bbox = c.has_bbox;
+    for (int i = 0; i < 3; ++i) {
+      scan.stats.bbox_scanner[i] = c.bbox_scanner.min[i];
+      scan.stats.bbox_scanner[3 + i] = c.bbox_scanner.max[i];
+      scan.stats.bbox_world[i] = c.bbox_world.min[i];
+      scan.stats.bbox_world[3 + i] = c.bbox_world.max[i];
+    }
+    scan.stats.intensity_min = c.intensity_min;
+    scan.stats.intensity_max = c.intensity_max;
+    summary.scans.push_back(std::move(scan));
+  }
+  for (const client::LayerInfo& l : s.layers)
+    summary.layers.push_back({l.id, l.name,
+                              l.kind == client::LayerKind::kMesh     ? LayerKind::kMesh
+                              : l.kind == client::LayerKind::kValues ? LayerKind::kValues
+                                                                     : LayerKind::kPoints});
+  for (const client::LayerUsage& u : s.usage)
+    summary.usage.push_back({u.scan, u.layer, u.name, u.tiles, u.bytes, u.raw_bytes});
+  summary.points = s.points;
+  summary.tile_bytes = s.tile_bytes;
+  summary.tile_raw_bytes = s.tile_raw_bytes;
+  summary.disk_bytes = s.disk_bytes;
+  summary.point_layer_bytes = s.point_layer_bytes;
+  return summary;
+}
+
+nlohmann::json Triple(const client::Vec3& v) {
+  return nlohmann::json::array({v[0], v[1], v[2]});
+}
+
+nlohmann::json TileJson(const client::Tile& tile) {
+  nlohmann::json out{{"scan", tile.key.scan},
+                     {"layer", tile.key.layer},
+                     {"row", tile.key.row},
+                     {"col", tile.key.col}};
+  if (tile.points) {
+    const client::PointTile& p = *tile.points;
+    out["width"] = p.width;
+    out["height"] = p.height;
+    out["quantum"] = p.quantum;
+    out["origin"] = p.origin;
+    out["cells"] = p.cells;
+    out["x"] = p.x;
+    out["y"] = p.y;
+    out["z"] = p.z;
+    out["intensity"] = p.intensity;
+    out["flags"] = p.flags;
+    if (!p.rgb.empty()) out["rgb"] = p.rgb;
+    if (!p.range.empty()) out["range"] = p.range;
+  } else if (tile.values) {
+    out["width"] = tile.values->width;
+    out["height"] = tile.values->height;
+    out["count"] = tile.values->count;
+    out["channels"] = nlohmann::json::array();
+    for (const client::Channel& c : tile.values->channels) {
+      nlohmann::json values = nlohmann::json::array();
+      auto add = [&](auto sample) {
+        using T = decltype(sample);
+        for (std::size_t i = 0; i + sizeof(T) <= c.values.size(); i += sizeof(T)) {
+          T v;
+          std::memcpy(&v, &c.values[i], sizeof(T));
+          values.push_back(v);
+        }
+      };
+      switch (c.type) {
+        case client::ChannelType::kFloat32:
+          add(float{});
+          break;
+        case client::ChannelType::kFloat64:
+          add(double{});
+          break;
+        case client::ChannelType::kInt32:
+          add(std::int32_t{});
+          break;
+        case client::ChannelType::kUint32:
+          add(std::uint32_t{});
+          break;
+        case client::ChannelType::kUint16:
+          add(std::uint16_t{});
+          break;
+        case client::ChannelType::kUint8:
+          add(std::uint8_t{});
+          break;
+      }
+      out["channels"].push_back(
+          {{"name", c.name}, {"components", c.components}, {"values", std::move(values)}});
+    }
+  }
+  return out;
+}
+
+Status RunTiles(const QueryCliOptions& o, client::Client& server) {
+  client::TileQuery query;
+  query.scan = o.scan;
+  query.layer = o.layer;
+  query.form = o.raw ? client::TileForm::kRaw : client::TileForm::kDecoded;
+  ASBUILT_RETURN_IF_ERROR(ParseRange(o.rows, "--rows", query.rect.row_begin, query.rect.row_end));
+  ASBUILT_RETURN_IF_ERROR(ParseRange(o.cols, "--cols", query.rect.col_begin, query.rect.col_end));
+  std::optional<Output> lines;
+  if (o.raw) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.output, ec);
+    if (ec) return Status::IoError(o.output + ": cannot create directory: " + ec.message());
+  } else {
+    ASBUILT_ASSIGN_OR_RETURN(Output opened, Output::Open(o.output, false));
+    lines.emplace(std::move(opened));
+  }
+  Status failed;
+  const client::TileSummary summary = server.Tiles(query, [&](client::Tile&& tile) {
+    if (!failed.ok()) return;
+    if (o.raw) {
+      const std::string path = o.output + "/" + std::to_string(tile.key.scan) + "_" +
+                               std::to_string(tile.key.layer) + "_" + std::to_string(tile.key.row) +
+                               "_" + std::to_string(tile.key.col) + ".tile";
+      failed = WriteBytes(path, tile.raw);
+    } else {
+      std::fprintf(lines->get(), "%s\n", TileJson(tile).dump().c_str());
+    }
+  });
+  ASBUILT_RETURN_IF_ERROR(failed);
+  if (lines) ASBUILT_RETURN_IF_ERROR(lines->Close());
+  if (!o.raw && o.output == "-") return Status::Ok();
+  std::fprintf(stderr, "%llu tiles of scan %u layer %u, %llu bytes, snapshot %llu\n",
+               static_cast<unsigned long long>(summary.tiles), summary.scan, summary.layer,
+               static_cast<unsigned long long>(summary.bytes),
+               static_cast<unsigned long long>(summary.snapshot));
+  return Status::Ok();
+}
+
+Status RunPoints(const QueryCliOptions& o, client::Client& server) {
+  client::PointQuery query;
+  ASBUILT_ASSIGN_OR_RETURN(const auto v, Numbers(o.box, 6, "--box"));
+  query.box = {{v[0], v[1], v[2]}, {v[3], v[4], v[5]}};
+  query.scans = o.scans;
+  query.limit = o.limit;
+  query.step = o.step;
+  std::string format = o.format;
+  if (format.empty()) format = o.output.ends_with(".ply") ? "ply" : "xyz";
+  if (format != "ply" && format != "xyz")
+    return Status::InvalidArgument("--format '" + format + "' is not ply or xyz");
+  const client::PointSet set = server.Points(query);
+  std::uint64_t count = 0;
+  bool colour = !set.scans.empty();
+  for (const client::ScanPoints& s : set.scans) {
+    count += s.x.size();
+    colour = colour && s.rgb.size() == 3 * s.x.size();
+  }
+  ASBUILT_ASSIGN_OR_RETURN(Output out, Output::Open(o.output, format == "ply"));
+  if (format == "ply") {
+    std::fprintf(out.get(),
+                 "ply\nformat binary_little_endian 1.0\ncomment written by asbuilt query\n"
+                 "element vertex %llu\nproperty double x\nproperty double y\nproperty double z\n"
+                 "property float intensity\n%send_header\n",
+                 static_cast<unsigned long long>(count),
+                 colour ? "property uchar red\nproperty uchar green\nproperty uchar blue\n" : "");
+  }
+  for (const client::ScanPoints& s : set.scans) {
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      if (format == "ply") {
+        const double p[3] = {s.x[i], s.y[i], s.z[i]};
+        std::fwrite(p, sizeof p, 1, out.get());
+        std::fwrite(&s.intensity[i], sizeof(float), 1, out.get());
+        if (colour) std::fwrite(&s.rgb[3 * i], 1, 3, out.get());
+      } else {
+        std::fprintf(out.get(), "%.5f %.5f %.5f %.6f\n", s.x[i], s.y[i], s.z[i],
+                     static_cast<double>(s.intensity[i]));
+      }
+    }
+  }
+  ASBUILT_RETURN_IF_ERROR(out.Close());
+  if (o.output != "-")
+    std::fprintf(stderr, "%llu points from %zu scan(s)%s, %llu tiles read, snapshot %llu\n",
+                 static_cast<unsigned long long>(count), set.scans.size(),
+                 set.truncated ? " (truncated at the limit)" : "",
+                 static_cast<unsigned long long>(set.tiles_read),
+                 static_cast<unsigned long long>(set.snapshot));
+  return Status::Ok();
+}
+
+Status RunImage(const QueryCliOptions& o, client::Client& server) {
+  client::ImageQuery query;
+  query.scan = o.scan;
+  ASBUILT_ASSIGN_OR_RETURN(query.kind, Kind(o.kind));
+  if (o.projection != "equirect" && o.projection != "mercator")
+    return Status::InvalidArgument("--projection '" + o.projection +
+                                   "' is not equirect or mercator");
+  query.projection =
+      o.projection == "mercator" ? client::Projection::kMercator : client::Projection::kEquirect;
+  ASBUILT_RETURN_IF_ERROR(SizeOf(o.size, query.width, query.height));
+  ASBUILT_ASSIGN_OR_RETURN(query.sampling, SamplingOf(o.sampling));
+  ASBUILT_ASSIGN_OR_RETURN(query.percentiles, PercentilesOf(o.percentile));
+  const client::Image image = server.RenderImage(query);
+  return WriteBytes(o.output, image.png);
+}
+
+Status RunView(const QueryCliOptions& o, client::Client& server) {
+  client::ViewQuery query;
+  query.scan = o.scan;
+  ASBUILT_ASSIGN_OR_RETURN(query.kind, Kind(o.kind));
+  ASBUILT_ASSIGN_OR_RETURN(query.sampling, SamplingOf(o.sampling));
+  ASBUILT_ASSIGN_OR_RETURN(query.percentiles, PercentilesOf(o.percentile));
+  ASBUILT_RETURN_IF_ERROR(SizeOf(o.size, query.width, query.height));
+  const bool by_angles = o.yaw || o.pitch || o.fov;
+  if (by_angles == !o.rect.empty())
+    return Status::InvalidArgument(
+        "give either --yaw, --pitch, --fov and --size, or --rect u0,v0,u1,v1");
+  query.by_angles = by_angles;
+  if (by_angles) {
+    if (!o.yaw || !o.pitch || !o.fov || query.width == 0)
+      return Status::InvalidArgument("--yaw, --pitch, --fov and --size go together");
+    query.yaw_deg = *o.yaw;
+    query.pitch_deg = *o.pitch;
+    query.fov_deg = *o.fov;
+  } else {
+    ASBUILT_ASSIGN_OR_RETURN(const auto r, Numbers(o.rect, 4, "--rect"));
+    query.u0 = r[0];
+    query.v0 = r[1];
+    query.u1 = r[2];
+    query.v1 = r[3];
+    ASBUILT_RETURN_IF_ERROR(SizeOf(o.rect_size, query.image_width, query.image_height));
+  }
+  query.pick_map = !o.pick_map.empty();
+  const client::View view = server.RenderView(query);
+  ASBUILT_RETURN_IF_ERROR(WriteBytes(o.output, view.png));
+  if (query.pick_map) ASBUILT_RETURN_IF_ERROR(WriteBytes(o.pick_map, view.pick_map));
+  return Status::Ok();
+}
+
+Status RunPick(const QueryCliOptions& o, client::Client& server) {
+  client::PickQuery query;
+  query.scan = o.scan;
+  const bool by_angles = o.azimuth || o.zenith;
+  if (by_angles == !o.pixel.empty())
+    return Status::InvalidArgument("give either --pixel U,V or --azimuth and --zenith");
+  if (by_angles) {
+    if (!o.azimuth || !o.zenith)
+      return Status::InvalidArgument("--azimuth and --zenith go together");
+    query.azimuth_deg = *o.azimuth;
+    query.zenith_deg = *o.zenith;
+  } else {
+    query.by_pixel = true;
+    ASBUILT_ASSIGN_OR_RETURN(const auto uv, Numbers(o.pixel, 2, "--pixel"));
+    query.u = uv[0];
+    query.v = uv[1];
+    if (o.of != "equirect" && o.of != "mercator" && o.of != "view")
+      return Status::InvalidArgument("--of '" + o.of + "' is not equirect, mercator or view");
+    query.image = o.of == "view"       ? client::PickImage::kView
+                  : o.of == "mercator" ? client::PickImage::kMercator
+                                       : client::PickImage::kEquirect;
+    ASBUILT_RETURN_IF_ERROR(SizeOf(o.size, query.width, query.height));
+    query.yaw_deg = o.yaw.value_or(0);
+    query.pitch_deg = o.pitch.value_or(0);
+    query.fov_deg = o.fov.value_or(0);
+  }
+  query.window = static_cast<std::uint8_t>(o.window);
+  if (!o.plane.empty() && !o.cylinder.empty())
+    return Status::InvalidArgument("give at most one of --plane and --cylinder");
+  if (!o.plane.empty()) {
+    ASBUILT_ASSIGN_OR_RETURN(const auto p, Numbers(o.plane, 4, "--plane"));
+    query.surface = client::PickQuery::Surface::kPlane;
+    query.plane_normal = {p[0], p[1], p[2]};
+    query.plane_d = p[3];
+  } else if (!o.cylinder.empty()) {
+    ASBUILT_ASSIGN_OR_RETURN(const auto c, Numbers(o.cylinder, 7, "--cylinder"));
+    query.surface = client::PickQuery::Surface::kCylinder;
+    query.cylinder_point = {c[0], c[1], c[2]};
+    query.cylinder_axis = {c[3], c[4], c[5]};
+    query.cylinder_radius = c[6];
+  }
+  const client::PickResult pick = server.Pick(query);
+  if (!pick.found && query.surface == client::PickQuery::Surface::kNone)
+    return Status::NotFound("no return within " + std::to_string(o.window) + " cells");
+  nlohmann::json out;
+  if (pick.found) {
+    out["scanner"] = Triple(pick.scanner);
+    out["world"] = Triple(pick.world);
+    out["range"] = pick.range;
+    out["intensity"] = pick.intensity;
+    out["cell"] = {pick.cell_column, pick.cell_row};
+  } else {
+    out["scanner"] = out["world"] = out["range"] = out["intensity"] = out["cell"] = nullptr;
+  }
+  out["ray"] = Triple(pick.ray);
+  out["azimuth"] = pick.azimuth_deg;
+  out["zenith"] = pick.zenith_deg;
+  if (query.surface != client::PickQuery::Surface::kNone) {
+    if (pick.surface_hit)
+      out["surface"] = {
+          {"type", query.surface == client::PickQuery::Surface::kPlane ? "plane" : "cylinder"},
+          {"scanner", Triple(pick.surface_scanner)},
+          {"world", Triple(pick.surface_world)},
+          {"distance", pick.surface_distance}};
+    else
+      out["surface"] = nullptr;
+  }
+  std::printf("%s\n", out.dump(o.json ? -1 : 2).c_str());
+  return Status::Ok();
+}
+
+Status RunVisitorJob(const QueryCliOptions& o, const CommonOptions& common,
+                     client::Client& server) {
+  client::VisitorQuery query;
+  query.visitor = o.visitor;
+  query.scan = o.scan;
+  for (const std::string& parameter : o.parameters) {
+    const std::size_t equals = parameter.find('=');
+    if (equals == std::string::npos || equals == 0)
+      return Status::InvalidArgument("--param '" + parameter + "' is not KEY=VALUE");
+    query.parameters.emplace_back(parameter.substr(0, equals), parameter.substr(equals + 1));
+  }
+  std::string token;
+  if (!o.token_file.empty()) {
+    ASBUILT_ASSIGN_OR_RETURN(token, api::ReadTokenFile(o.token_file));
+  }
+  std::unique_ptr<ProgressReporter> progress;
+  std::uint32_t current = ~0u;
+  std::uint64_t reported = 0;
+  const auto reports = server.RunVisitor(query, token, [&](const client::JobProgress& p) {
+    if (p.scan != current) {
+      if (progress) progress->Finish();
+      progress = std::make_unique<ProgressReporter>(o.visitor + " scan " + std::to_string(p.scan),
+                                                    p.tiles_total, "tiles", common.progress);
+      current = p.scan;
+      reported = 0;
+    }
+    progress->SetTotal(p.tiles_total);
+    if (p.tiles_done > reported) progress->Advance(p.tiles_done - reported);
+    reported = p.tiles_done;
+  });
+  if (progress) progress->Finish();
+  if (common.quiet) return Status::Ok();
+  for (const client::VisitorScanReport& r : reports)
+    std::printf(
+        "scan %u %s: %s -> layer %s: %llu tiles (%llu done before%s), %llu points in "
+        "%.2f s\n",
+        r.scan, r.name.c_str(), o.visitor.c_str(), r.output_layer.c_str(),
+        static_cast<unsigned long long>(r.tiles),
+        static_cast<unsigned long long>(r.tiles_done_before), r.restarted ? ", started over" : "",
+        static_cast<unsigned long long>(r.points_visited), r.seconds);
+  return Status::Ok();
+}
+
+CLI::App* Sub(CLI::App* query, const char* name, const char* summary) {
+  CLI::App* sub = query->add_subcommand(name, summary);
+  sub->fallthrough();  // the common options may follow the call
+  return sub;
+}
+
+}  // namespace
+
+void AddQueryCommand(CLI::App& app, Invocation& invocation) {
+  auto options = std::make_shared<QueryCliOptions>();
+  auto action = std::make_shared<std::function<Status(client::Client&)>>();
+  CLI::App* query = AddCommand(
+      app, invocation, "query",
+      "Ask a server (asbuilt serve) what other applications ask it: info, scans, tiles, points, "
+      "mesh, image, view, pick, visitors, run, stats",
+      [options, action]() -> Status {
+        if (!*action)
+          return Status::InvalidArgument("query needs a call (run 'asbuilt query --help')");
+        return WithClient(*options, *action);
+      });
+  query->add_option("address", options->address, "Server: HOST:PORT or unix:PATH")->required();
+  query->require_subcommand(1);
+  const QueryCliOptions& o = *options;
+  auto set = [action](CLI::App* sub, std::function<Status(client::Client&)> run) {
+    sub->parse_complete_callback([action, run] { *action = run; });
+  };
+
+  CLI::App* info = Sub(query, "info", "The archive's scans, layers and totals (as asbuilt info)");
+  info->add_flag("--json", options->json, "Print JSON");
+  set(info, [&o](client::Client& server) -> Status {
+    const ArchiveSummary summary = ToSummary(server.Info());
+    if (o.json)
+      std::printf("%s\n", SummaryJson(summary).dump(2).c_str());
+    else
+      PrintSummary(o.address, summary);
+    return Status::Ok();
+  });
+
+  CLI::App* scans = Sub(query, "scans", "Scans and layers, one a line");
+  set(scans, [](client::Client& server) -> Status {
+    const client::ScanList list = server.Scans();
+    for (const client::ScanInfo& s : list.scans)
+      std::printf("scan %u %s: %u x %u cells, tile %u (%u x %u tiles), %llu points\n", s.id,
+                  s.name.c_str(), s.columns, s.rows, s.tile_size, s.tile_rows, s.tile_cols,
+                  static_cast<unsigned long long>(s.points));
+    for (const client::LayerInfo& l : list.layers)
+      std::printf("layer %u %s\n", l.id, l.name.c_str());
+    return Status::Ok();
+  });
+
+  CLI::App* tiles = Sub(query, "tiles", "Tiles of a layer in a rectangle, streamed");
+  tiles->add_option("--scan", options->scan, "Scan id or name")->required();
+  tiles->add_option("--layer", options->layer, "Layer name")->capture_default_str();
+  tiles->add_option("--rows", options->rows, "A:B: tile rows A..B-1 (default all)");
+  tiles->add_option("--cols", options->cols, "A:B: tile columns A..B-1 (default all)");
+  tiles->add_flag("--raw", options->raw,
+                  "The stored blobs, one file each in the -o directory (else JSON lines)");
+  tiles->add_option("-o,--output", options->output, "Directory (--raw), or file or - for JSON")
+      ->required();
+  set(tiles, [&o](client::Client& server) { return RunTiles(o, server); });
+
+  CLI::App* points = Sub(query, "points", "Points inside a world box, across scans");
+  points->add_option("--box", options->box, "xmin,ymin,zmin,xmax,ymax,zmax (world frame)")
+      ->required();
+  points->add_option("--scan", options->scans, "Scan id or name (repeat; default all)");
+  points->add_option("--limit", options->limit, "At most this many points")->capture_default_str();
+  points->add_option("--step", options->step, "Keep every step-th point")->capture_default_str();
+  points->add_option("--format", options->format, "ply or xyz (default from the file name)");
+  points->add_option("-o,--output", options->output, "Output file, or - (xyz)")->required();
+  set(points, [&o](client::Client& server) { return RunPoints(o, server); });
+
+  CLI::App* mesh = Sub(query, "mesh", "A stitched mesh region of a scan");
+  mesh->add_option("--scan", options->scan, "Scan id or name")->required();
+  mesh->add_option("--rows", options->rows, "A:B: tile rows");
+  mesh->add_option("--cols", options->cols, "A:B: tile columns");
+  mesh->add_option("-o,--output", options->output, "Output PLY")->required();
+  set(mesh, [&o](client::Client& server) -> Status {
+    client::MeshQuery q;
+    q.scan = o.scan;
+    ASBUILT_RETURN_IF_ERROR(ParseRange(o.rows, "--rows", q.rect.row_begin, q.rect.row_end));
+    ASBUILT_RETURN_IF_ERROR(ParseRange(o.cols, "--cols", q.rect.col_begin, q.rect.col_end));
+    const client::Mesh m = server.MeshRegion(q);
+    ASBUILT_ASSIGN_OR_RETURN(Output out, Output::Open(o.output, true));
+    std::fprintf(out.get(),
+                 "ply\nformat binary_little_endian 1.0\nelement vertex %zu\nproperty double x\n"
+                 "property double y\nproperty double z\nelement face %zu\n"
+                 "property list uchar uint vertex_indices\nend_header\n",
+                 m.vertices.size() / 3, m.triangles.size() / 3);
+    std::fwrite(m.vertices.data(), sizeof(double), m.vertices.size(), out.get());
+    for (std::size_t t = 0; t + 2 < m.triangles.size(); t += 3) {
+      const std::uint8_t three = 3;
+      std::fwrite(&three, 1, 1, out.get());
+      std::fwrite(&m.triangles[t], sizeof(std::uint32_t), 3, out.get());
+    }
+    return out.Close();
+  });
+
+  CLI::App* image = Sub(query, "image", "A scan's image as PNG (as asbuilt image)");
+  image->add_option("--scan", options->scan, "Scan id or name")->required();
+  image->add_option("--kind", options->kind, "reflectance, range, normals or confidence")
+      ->capture_default_str();
+  image->add_option("--projection", options->projection, "equirect or mercator")
+      ->capture_default_str();
+  image->add_option("--size", options->size, "WxH (default: the scan's grid)");
+  image->add_option("--sampling", options->sampling, "nearest or bilinear")->capture_default_str();
+  image->add_option("--percentile", options->percentile, "LO,HI stretch");
+  image->add_option("-o,--output", options->output, "Output PNG, or -")->required();
+  set(image, [&o](client::Client& server) { return RunImage(o, server); });
+
+  CLI::App* view = Sub(query, "view", "A perspective view as PNG (as asbuilt view)");
+  view->add_option("--scan", options->scan, "Scan id or name")->required();
+  view->add_option("--yaw", options->yaw, "View azimuth, degrees");
+  view->add_option("--pitch", options->pitch, "View elevation, degrees");
+  view->add_option("--fov", options->fov, "Horizontal field of view, degrees");
+  view->add_option("--size", options->size, "WxH");
+  view->add_option("--rect", options->rect, "u0,v0,u1,v1 of the equirect image");
+  view->add_option("--rect-size", options->rect_size, "WxH of that equirect image");
+  view->add_option("--kind", options->kind, "reflectance, range, normals or confidence")
+      ->capture_default_str();
+  view->add_option("--sampling", options->sampling, "nearest or bilinear")->capture_default_str();
+  view->add_option("--percentile", options->percentile, "LO,HI stretch");
+  view->add_option("--pick-map", options->pick_map, "Also write the pick map here");
+  view->add_option("-o,--output", options->output, "Output PNG, or -")->required();
+  set(view, [&o](client::Client& server) { return RunView(o, server); });
+
+  CLI::App* pick = Sub(query, "pick", "The point under a pixel or in a direction (JSON)");
+  pick->add_option("--scan", options->scan, "Scan id or name")->required();
+  pick->add_option("--pixel", options->pixel, "U,V of the image given by --of");
+  pick->add_option("--of", options->of, "equirect, mercator or view")->capture_default_str();
+  pick->add_option("--size", options->size, "WxH of that image");
+  pick->add_option("--yaw", options->yaw, "--of view: yaw, degrees");
+  pick->add_option("--pitch", options->pitch, "--of view: pitch, degrees");
+  pick->add_option("--fov", options->fov, "--of view: field of view, degrees");
+  pick->add_option("--azimuth", options->azimuth, "Direction: azimuth, degrees");
+  pick->add_option("--zenith", options->zenith, "Direction: zenith, degrees");
+  pick->add_option("--window", options->window, "Cells searched around the ray")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 64));
+  pick->add_option("--plane", options->plane, "nx,ny,nz,d base plane (scanner frame)");
+  pick->add_option("--cylinder", options->cylinder, "px,py,pz,dx,dy,dz,r base cylinder");
+  pick->add_flag("--json", options->json, "One line");
+  set(pick, [&o](client::Client& server) { return RunPick(o, server); });
+
+  CLI::App* visitors = Sub(query, "visitors", "The visitors a writable server can run");
+  set(visitors, [](client::Client& server) -> Status {
+    for (const client::VisitorInfo& v : server.Visitors())
+      std::printf("%-10s %s\n", v.name.c_str(), v.description.c_str());
+    return Status::Ok();
+  });
+
+  CLI::App* run = Sub(query, "run", "Run a visitor job on a writable server, with progress");
+  run->add_option("visitor", options->visitor, "smooth, normals, ... (see visitors)")->required();
+  run->add_option("--scan", options->scan, "Scan id or name (default: every scan)");
+  run->add_option("--param", options->parameters, "KEY=VALUE parameter (repeat), e.g. window=7");
+  run->add_option("--token-file", options->token_file, "The server's token");
+  set(run, [&o, &invocation](client::Client& server) {
+    return RunVisitorJob(o, invocation.common, server);
+  });
+
+  CLI::App* stats = Sub(query, "stats", "The server's counters (JSON)");
+  set(stats, [](client::Client& server) -> Status {
+    const client::ServerStats s = server.Stats();
+    const nlohmann::json out{{"connections", s.connections},
+                             {"calls_in_flight", s.calls_in_flight},
+                             {"readers", s.readers},
+                             {"buffered_bytes", s.buffered_bytes},
+                             {"calls_served", s.calls_served},
+                             {"calls_failed", s.calls_failed},
+                             {"connections_refused", s.connections_refused},
+                             {"connections_aborted", s.connections_aborted},
+                             {"resident_bytes", s.resident_bytes}};
+    std::printf("%s\n", out.dump().c_str());
+    return Status::Ok();
+  });
+}
+
+}  // namespace asbuilt::cli

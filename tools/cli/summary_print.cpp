@@ -1,0 +1,94 @@
+#include "tools/cli/summary_print.hpp"
+
+#include <cstdio>
+
+#include "storage/byte_size.hpp"
+
+namespace asbuilt::cli {
+
+namespace {
+
+nlohmann::json BoxJson(const ScanStats& stats, bool world) {
+  if (!stats.has_bbox) return nlohmann::json::array();
+  const auto& box = world ? stats.bbox_world : stats.bbox_scanner;
+  return nlohmann::json(std::vector<double>(box.begin(), box.end()));
+}
+
+}  // namespace
+
+nlohmann::json SummaryJson(const ArchiveSummary& summary) {
+  nlohmann::json out;
+  out["format_version"] = summary.settings.format_version;
+  out["quantum"] = summary.settings.quantum;
+  out["points"] = summary.points;
+  out["bytes"] = summary.disk_bytes;
+  out["tile_bytes"] = summary.tile_bytes;
+  out["bytes_per_point"] = summary.bytes_per_point();
+  out["compression_ratio"] = summary.compression_ratio();
+  out["scans"] = nlohmann::json::array();
+  for (const ScanInfo& scan : summary.scans) {
+    out["scans"].push_back(
+        {{"id", scan.id},
+         {"name", scan.name},
+         {"source", scan.source},
+         {"columns", scan.columns},
+         {"rows", scan.rows},
+         {"tile_size", scan.tile_size},
+         {"structured", scan.structured},
+         {"points", scan.stats.points},
+         {"no_return", scan.stats.no_return},
+         {"collisions", scan.stats.collisions},
+         {"bbox_scanner", BoxJson(scan.stats, false)},
+         {"bbox_world", BoxJson(scan.stats, true)},
+         {"intensity_range", {scan.stats.intensity_min, scan.stats.intensity_max}},
+         {"pose", std::vector<double>(scan.pose.begin(), scan.pose.end())}});
+  }
+  out["layers"] = nlohmann::json::array();
+  for (const LayerUsage& usage : summary.usage)
+    out["layers"].push_back({{"scan", usage.scan},
+                             {"name", usage.name},
+                             {"id", usage.layer},
+                             {"tiles", usage.tiles},
+                             {"bytes", usage.bytes},
+                             {"raw_bytes", usage.raw_bytes}});
+  return out;
+}
+
+namespace {
+
+void PrintBox(const char* label, const std::array<double, 6>& box) {
+  std::printf("    bbox %-8s [%.4f, %.4f, %.4f] .. [%.4f, %.4f, %.4f]\n", label, box[0], box[1],
+              box[2], box[3], box[4], box[5]);
+}
+
+}  // namespace
+
+void PrintSummary(const std::string& archive, const ArchiveSummary& summary) {
+  std::printf("archive %s: format %u, quantum %.4g mm, %zu scan(s)\n", archive.c_str(),
+              summary.settings.format_version, summary.settings.quantum * 1000,
+              summary.scans.size());
+  for (const ScanInfo& scan : summary.scans) {
+    std::printf("  scan %u %s: %u x %u cells (%s), tile %u, %llu points, %llu no-return", scan.id,
+                scan.name.c_str(), scan.columns, scan.rows, scan.structured ? "lattice" : "binned",
+                scan.tile_size, static_cast<unsigned long long>(scan.stats.points),
+                static_cast<unsigned long long>(scan.stats.no_return));
+    if (scan.stats.collisions)
+      std::printf(", %llu collisions", static_cast<unsigned long long>(scan.stats.collisions));
+    std::printf("\n");
+    if (scan.stats.has_bbox) {
+      PrintBox("scanner", scan.stats.bbox_scanner);
+      PrintBox("world", scan.stats.bbox_world);
+      std::printf("    intensity %.4f .. %.4f\n", scan.stats.intensity_min,
+                  scan.stats.intensity_max);
+    }
+  }
+  for (const LayerUsage& usage : summary.usage)
+    std::printf("  layer %-10s scan %u: %llu tiles, %s\n", usage.name.c_str(), usage.scan,
+                static_cast<unsigned long long>(usage.tiles), FormatByteSize(usage.bytes).c_str());
+  std::printf("  total: %llu points, %s on disk, %.2f bytes/point, compression %.2fx\n",
+              static_cast<unsigned long long>(summary.points),
+              FormatByteSize(summary.disk_bytes).c_str(), summary.bytes_per_point(),
+              summary.compression_ratio());
+}
+
+}  // namespace asbuilt::cli

@@ -1,0 +1,17 @@
+// How `asbuilt info` and `asbuilt query ADDRESS info` print an archive's summary: the same text
+// and JSON whether it was read in-process or from a server.
+// Thread-safety: pure functions (printing to standard output).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "engine/archive_summary.hpp"
+
+namespace asbuilt::cli {
+
+nlohmann::json SummaryJson(const ArchiveSummary& summary);
+// The text form, headed by `archive` (the archive's path or name).
+void PrintSummary(const std::string& archive, const ArchiveSummary& summary);
+
+}  // namespace asbuilt::cli
