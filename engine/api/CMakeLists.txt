@@ -21,6 +21,7 @@ add_library(asbuilt_server STATIC
   worker_pool.cpp
   access.cpp
   wire_convert.cpp
+  tile_stream.cpp
   archive_service.cpp
   server.cpp
 )

@@ -15,9 +15,7 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <condition_variable>
 #include <cstring>
-#include <deque>
 #include <fstream>
 #include <mutex>
 #include <numbers>
@@ -25,6 +23,8 @@
 
 #include "engine/api/access.hpp"
 #include "engine/api/asbuilt.capnp.h"
+#include "engine/api/call_support.hpp"
+#include "engine/api/tile_stream.hpp"
 #include "engine/api/wire_convert.hpp"
 #include "index/tile_grid.hpp"
 #include "storage/blob_codec.hpp"
@@ -34,105 +34,6 @@ namespace asbuilt::api {
 namespace {
 
 using kj::Exception;
-
-// ------------------------------------------------------------------ errors
-
-std::string_view WireCode(StatusCode code) {
-  switch (code) {
-    case StatusCode::kOk:
-      return "ok";
-    case StatusCode::kInvalidArgument:
-      return "invalidArgument";
-    case StatusCode::kBadInput:
-      return "badInput";
-    case StatusCode::kNotFound:
-      return "notFound";
-    case StatusCode::kCorruption:
-      return "corruption";
-    case StatusCode::kIoError:
-      return "ioError";
-    case StatusCode::kUnsupported:
-      return "unsupported";
-    case StatusCode::kCancelled:
-      return "cancelled";
-    case StatusCode::kInternal:
-      return "internal";
-  }
-  return "internal";
-}
-
-[[noreturn]] void Fail(Exception::Type type, std::string_view code, const std::string& message) {
-  const std::string text = "[" + std::string(code) + "] " + message;
-  kj::throwFatalException(Exception(type, __FILE__, __LINE__, kj::heapString(text.c_str())));
-}
-
-[[noreturn]] void FailStatus(const Status& status) {
-  Fail(Exception::Type::FAILED, WireCode(status.code()), status.message());
-}
-
-// What a worker hands back: a value, or why there is none. `too_large` marks an answer over the
-// per-call result limit (the API's own code, which Status has no word for).
-template <typename T>
-struct Answer {
-  std::optional<T> value;
-  Status status;
-  bool too_large = false;
-
-  Answer(T v) : value(std::move(v)) {}        // NOLINT: implicit by design
-  Answer(Status s) : status(std::move(s)) {}  // NOLINT: implicit by design
-  Answer(Result<T> r) {                       // NOLINT: implicit by design
-    if (r.ok())
-      value = std::move(r).value();
-    else
-      status = r.status();
-  }
-  static Answer TooLarge(std::string message) {
-    Answer answer(Status::InvalidArgument(std::move(message)));
-    answer.too_large = true;
-    return answer;
-  }
-  // The value on the event loop thread, or the call's exception.
-  T Take() {
-    if (too_large) Fail(Exception::Type::FAILED, "tooLarge", status.message());
-    if (!value) FailStatus(status);
-    return std::move(*value);
-  }
-};
-
-std::string MiB(std::uint64_t bytes) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.1f MiB", static_cast<double>(bytes) / (1 << 20));
-  return text;
-}
-
-// ------------------------------------------------------------------ running on a worker
-
-// Runs `work` on a worker thread; the promise resolves on the event loop with its answer.
-// Dropping the promise (the call was cancelled) raises the flag `work` is given, and a task not
-// started yet is skipped.
-template <typename T>
-kj::Promise<Answer<T>> OnWorker(ServerCore& core,
-                                std::function<Answer<T>(const std::atomic<bool>& cancelled)> work) {
-  auto paf = kj::newPromiseAndCrossThreadFulfiller<Answer<T>>();
-  struct Pending {
-    kj::Own<kj::CrossThreadPromiseFulfiller<Answer<T>>> fulfiller;
-    std::atomic<bool> cancelled{false};
-  };
-  auto pending = std::make_shared<Pending>();
-  pending->fulfiller = kj::mv(paf.fulfiller);
-  core.pool.Submit([pending, work = std::move(work)](bool dropped) {
-    if (dropped || pending->cancelled.load()) {
-      pending->fulfiller->fulfill(Answer<T>(Status::Cancelled("the server is stopping")));
-      return;
-    }
-    try {
-      pending->fulfiller->fulfill(work(pending->cancelled));
-    } catch (const std::exception& e) {
-      pending->fulfiller->fulfill(Answer<T>(Status::Internal(e.what())));
-    }
-  });
-  return paf.promise.attach(kj::defer([pending] { pending->cancelled.store(true); }));
-}
 
 // ------------------------------------------------------------------ in-memory output files
 
@@ -185,246 +86,6 @@ Result<ScanInfo> LookUpScan(const TileStore& store, const std::string& scan) {
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, ReadScans(store));
   return FindScan(scans, scan);
 }
-
-// ------------------------------------------------------------------ tile streams
-
-struct TileItem {
-  TileKey key;
-  std::vector<std::uint8_t> raw;
-  std::optional<PointTile> points;
-  std::optional<LayerTile> values;
-};
-
-struct TileChunk {
-  std::vector<TileItem> tiles;
-  std::uint64_t bytes = 0;
-};
-
-struct StreamOutcome {
-  std::uint64_t snapshot = 0;
-  std::uint32_t scan = 0;
-  std::uint16_t layer = 0;
-  std::uint64_t tiles = 0, bytes = 0;
-};
-
-// Chunks from the worker that reads a stream's tiles to the event loop that sends them; at most
-// two wait, so a slow receiver stops the reader instead of filling memory.
-class TileChannel {
- public:
-  explicit TileChannel(std::atomic<std::uint64_t>& buffered) : buffered_(buffered) {}
-  ~TileChannel() { Release(); }
-
-  // Worker: false when the receiving side is gone (the call was cancelled).
-  bool Push(TileChunk chunk) {
-    std::unique_lock lock(mutex_);
-    space_.wait(lock, [&] { return cancelled_ || queue_.size() < kQueued; });
-    if (cancelled_) return false;
-    buffered_.fetch_add(chunk.bytes);
-    queue_.push_back(std::move(chunk));
-    WakeLocked();
-    return true;
-  }
-  // Worker: the stream's end (after the last Push).
-  void Finish(Answer<StreamOutcome> outcome) {
-    std::lock_guard lock(mutex_);
-    outcome_.emplace(std::move(outcome));
-    WakeLocked();
-  }
-
-  enum class Next { kChunk, kDone, kWait };
-  // Event loop: the next chunk, or the outcome once the worker finished and the queue is empty,
-  // or a promise that resolves when either may have arrived.
-  Next Take(TileChunk& chunk, std::optional<Answer<StreamOutcome>>& outcome,
-            kj::Promise<void>& arrived) {
-    std::lock_guard lock(mutex_);
-    if (!queue_.empty()) {
-      chunk = std::move(queue_.front());
-      queue_.pop_front();
-      space_.notify_one();
-      return Next::kChunk;
-    }
-    if (outcome_) {
-      outcome.emplace(std::move(*outcome_));
-      outcome_.reset();
-      return Next::kDone;
-    }
-    auto paf = kj::newPromiseAndCrossThreadFulfiller<void>();
-    wake_ = kj::mv(paf.fulfiller);
-    arrived = kj::mv(paf.promise);
-    return Next::kWait;
-  }
-  // Event loop: the chunk left the server's hands (its bytes are in a message now).
-  void Sent(const TileChunk& chunk) { buffered_.fetch_sub(chunk.bytes); }
-  // Event loop: the call is gone; the worker stops at its next Push.
-  void Cancel() {
-    std::lock_guard lock(mutex_);
-    cancelled_ = true;
-    wake_ = nullptr;
-    space_.notify_all();
-  }
-
- private:
-  static constexpr std::size_t kQueued = 2;
-  void WakeLocked() {
-    if (wake_) {
-      wake_->fulfill();
-      wake_ = nullptr;
-    }
-  }
-  void Release() {
-    for (const TileChunk& chunk : queue_)
-      buffered_.fetch_sub(chunk.bytes);
-    queue_.clear();
-  }
-
-  std::atomic<std::uint64_t>& buffered_;
-  std::mutex mutex_;
-  std::condition_variable space_;
-  std::deque<TileChunk> queue_;
-  std::optional<Answer<StreamOutcome>> outcome_;
-  kj::Own<kj::CrossThreadPromiseFulfiller<void>> wake_;
-  bool cancelled_ = false;
-};
-
-// Worker: reads the stream's tiles from one snapshot (held until the last chunk is queued, so
-// the whole stream is one consistent archive) and queues them in chunks.
-Answer<StreamOutcome> ProduceTiles(const ServerCore& core, const TilesQuery& query,
-                                   TileChannel& channel) {
-  ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, core.store.Snapshot());
-  ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, ReadScans(snapshot));
-  ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, FindScan(scans, query.scan));
-  ASBUILT_ASSIGN_OR_RETURN(const std::vector<LayerInfo> layers, ReadLayers(snapshot));
-  const auto layer = std::find_if(layers.begin(), layers.end(),
-                                  [&](const LayerInfo& l) { return l.name == query.layer; });
-  if (layer == layers.end()) {
-    std::string names;
-    for (const LayerInfo& l : layers)
-      names += (names.empty() ? "" : ", ") + l.name;
-    return Status::NotFound("no layer '" + query.layer + "'; layers: " + names);
-  }
-  if (!query.raw && layer->kind == LayerKind::kMesh)
-    return Status::Unsupported("layer '" + layer->name +
-                               "' holds mesh tiles, which are offered raw only (or as mesh())");
-  ASBUILT_ASSIGN_OR_RETURN(
-      const TileGrid grid,
-      TileGrid::Create(scan.columns, scan.rows, scan.tile_size, scan.azimuth_wraps));
-  const std::uint16_t row_end = std::min(query.row_end, grid.tile_rows());
-  const std::uint16_t col_end = std::min(query.col_end, grid.tile_cols());
-  const ServerLimits& limits = core.options.limits;
-  StreamOutcome outcome{snapshot.txn_id(), scan.id, layer->id, 0, 0};
-  TileChunk chunk;
-  for (std::uint16_t row = query.row_begin; row < row_end; ++row) {
-    for (std::uint16_t col = query.col_begin; col < col_end; ++col) {
-      const TileKey key{scan.id, layer->id, row, col};
-      ASBUILT_ASSIGN_OR_RETURN(const auto blob, snapshot.Get(Db::kTiles, EncodeTileKey(key)));
-      if (!blob) continue;
-      TileItem item{key, {}, {}, {}};
-      std::uint64_t payload = 0, bytes = 0;
-      if (query.raw) {
-        item.raw.assign(blob->begin(), blob->end());
-        payload = item.raw.size();
-        bytes = payload + 64;
-      } else if (layer->kind == LayerKind::kPoints) {
-        auto tile = DecodePointTile(*blob);
-        if (!tile.ok()) return tile.status().WithContext(DescribeTileKey(key));
-        if (tile->header.key != key)
-          return Status::Corruption(DescribeTileKey(key) + ": holds the tile of " +
-                                    DescribeTileKey(tile->header.key));
-        payload = ColumnBytes(*tile);
-        bytes = WireBytes(*tile);
-        item.points = std::move(tile).value();
-      } else {
-        auto tile = DecodeLayerTile(*blob);
-        if (!tile.ok()) return tile.status().WithContext(DescribeTileKey(key));
-        if (tile->header.key != key)
-          return Status::Corruption(DescribeTileKey(key) + ": holds the tile of " +
-                                    DescribeTileKey(tile->header.key));
-        payload = ColumnBytes(*tile);
-        bytes = WireBytes(*tile);
-        item.values = std::move(tile).value();
-      }
-      if (bytes > limits.max_result_bytes)
-        return Answer<StreamOutcome>::TooLarge(DescribeTileKey(key) + " is " + MiB(bytes) +
-                                               ", over the server's per-call limit of " +
-                                               MiB(limits.max_result_bytes));
-      ++outcome.tiles;
-      outcome.bytes += payload;
-      chunk.bytes += bytes;
-      chunk.tiles.push_back(std::move(item));
-      if (chunk.bytes >= limits.stream_chunk_bytes) {
-        if (!channel.Push(std::move(chunk))) return Status::Cancelled("the stream was cancelled");
-        chunk = {};
-      }
-    }
-  }
-  if (!chunk.tiles.empty() && !channel.Push(std::move(chunk)))
-    return Status::Cancelled("the stream was cancelled");
-  return outcome;
-}
-
-// Event loop: sends a stream's chunks to the client's TileSink as they come, each `put` waiting
-// for the flow-control window, with the stall timeout.
-class TileStream {
- public:
-  TileStream(ServerCore& core, kj::Timer& timer, wire::TileSink::Client sink,
-             std::shared_ptr<TileChannel> channel)
-      : core_(core), timer_(timer), sink_(kj::mv(sink)), channel_(std::move(channel)) {}
-  ~TileStream() { channel_->Cancel(); }
-  TileStream(const TileStream&) = delete;
-  TileStream& operator=(const TileStream&) = delete;
-
-  kj::Promise<StreamOutcome> Pump() {
-    TileChunk chunk;
-    std::optional<Answer<StreamOutcome>> outcome;
-    kj::Promise<void> arrived = nullptr;
-    switch (channel_->Take(chunk, outcome, arrived)) {
-      case TileChannel::Next::kChunk: {
-        auto request = sink_.putRequest(capnp::MessageSize{chunk.bytes / 8 + 64, 0});
-        auto tiles = request.initTiles(static_cast<unsigned>(chunk.tiles.size()));
-        for (unsigned i = 0; i < chunk.tiles.size(); ++i) {
-          TileItem& item = chunk.tiles[i];
-          auto key = tiles[i].initKey();
-          key.setScan(item.key.scan);
-          key.setLayer(item.key.layer);
-          key.setRow(item.key.tile_row);
-          key.setCol(item.key.tile_col);
-          if (item.points)
-            FillPointTile(*item.points, tiles[i].initPoints());
-          else if (item.values)
-            FillLayerTile(*item.values, tiles[i].initValues());
-          else
-            tiles[i].setRaw(capnp::Data::Reader(item.raw.data(), item.raw.size()));
-        }
-        channel_->Sent(chunk);
-        chunk = {};
-        return Stalled(request.send()).then([this] { return Pump(); });
-      }
-      case TileChannel::Next::kDone: {
-        const StreamOutcome done = outcome->Take();
-        return Stalled(sink_.doneRequest().send().ignoreResult()).then([done] { return done; });
-      }
-      case TileChannel::Next::kWait:
-        break;
-    }
-    return arrived.then([this] { return Pump(); });
-  }
-
- private:
-  kj::Promise<void> Stalled(kj::Promise<void> sent) {
-    const std::uint32_t seconds = core_.options.limits.stream_stall_seconds;
-    return sent.exclusiveJoin(
-        timer_.afterDelay(seconds * kj::SECONDS).then([seconds]() -> kj::Promise<void> {
-          Fail(Exception::Type::FAILED, "cancelled",
-               "the receiver took nothing for " + std::to_string(seconds) +
-                   " s; the stream is ended");
-        }));
-  }
-
-  ServerCore& core_;
-  kj::Timer& timer_;
-  wire::TileSink::Client sink_;
-  std::shared_ptr<TileChannel> channel_;
-};
 
 // ------------------------------------------------------------------ visitor jobs
 
@@ -678,19 +339,10 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
     auto guard = Begin(context.getParams());
     auto query = ReadTilesRequest(context.getParams().getRequest());
     if (!query.ok()) FailStatus(query.status());
-    auto channel = std::make_shared<TileChannel>(core_.counters.buffered_bytes);
-    auto stream = kj::heap<TileStream>(core_, timer_, context.getParams().getSink(), channel);
+    auto streamed =
+        StreamTiles(core_, timer_, std::move(query).value(), context.getParams().getSink());
     context.releaseParams();
-    const ServerCore& core = core_;
-    core_.pool.Submit([&core, query = std::move(query).value(), channel](bool dropped) {
-      if (dropped) {
-        channel->Finish(Status::Cancelled("the server is stopping"));
-        return;
-      }
-      channel->Finish(ProduceTiles(core, query, *channel));
-    });
-    auto pumped = stream->Pump();
-    return Track(pumped.attach(kj::mv(stream)).then([context](StreamOutcome outcome) mutable {
+    return Track(streamed.then([context](StreamOutcome outcome) mutable {
       auto summary = context.getResults().initSummary();
       summary.setSnapshot(outcome.snapshot);
       summary.setScan(outcome.scan);

@@ -67,13 +67,22 @@ namespace {
 // reader limit as the ceiling on messages it sends, which must stay at the answer size.
 class LimitedMessageStream final : public capnp::MessageStream {
  public:
-  LimitedMessageStream(kj::AsyncIoStream& stream, capnp::ReaderOptions limits)
-      : inner_(stream), limits_(limits) {}
+  LimitedMessageStream(kj::AsyncIoStream& stream, capnp::ReaderOptions limits, ServerCore& core)
+      : inner_(stream), limits_(limits), core_(core) {}
 
+  // A message that breaks the limits, is not Cap'n Proto or is cut off fails here; the RPC
+  // system then ends the connection. Counted and logged as an aborted connection.
   kj::Promise<kj::Maybe<capnp::MessageReaderAndFds>> tryReadMessage(
       kj::ArrayPtr<kj::AutoCloseFd> fdSpace, capnp::ReaderOptions,
       kj::ArrayPtr<capnp::word> scratchSpace) override {
-    return inner_.tryReadMessage(fdSpace, limits_, scratchSpace);
+    return inner_.tryReadMessage(fdSpace, limits_, scratchSpace)
+        .catch_([this](kj::Exception&& error) -> kj::Maybe<capnp::MessageReaderAndFds> {
+          core_.counters.connections_aborted.fetch_add(1);
+          if (!core_.options.quiet)
+            std::fprintf(stderr, "asbuilt serve: closing a connection: %s\n",
+                         error.getDescription().cStr());
+          kj::throwFatalException(kj::mv(error));
+        });
   }
   kj::Promise<void> writeMessage(
       kj::ArrayPtr<const int> fds,
@@ -90,6 +99,7 @@ class LimitedMessageStream final : public capnp::MessageStream {
  private:
   capnp::AsyncIoMessageStream inner_;
   capnp::ReaderOptions limits_;
+  ServerCore& core_;
 };
 
 capnp::ReaderOptions RequestLimits(const ServerLimits& limits) {
@@ -117,7 +127,7 @@ class Connection {
         timer_(timer),
         refused_(refused),
         stream_(kj::mv(stream)),
-        messages_(*stream_, RequestLimits(core.options.limits)),
+        messages_(*stream_, RequestLimits(core.options.limits), core),
         network_(messages_, capnp::rpc::twoparty::Side::SERVER, SendLimits(core.options.limits)),
         control_(std::make_shared<ConnectionControl>(core.options.limits.max_calls_per_connection)),
         rpc_(capnp::makeRpcServer(network_, Bootstrap())) {

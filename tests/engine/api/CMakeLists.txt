@@ -9,7 +9,9 @@ asbuilt_test(asbuilt_api_tests
     test_visitor.cpp
     access_test.cpp
     api_query_test.cpp
-  LIBS asbuilt_client asbuilt_server asbuilt_engine asbuilt_test_support)
+    hostile_client_test.cpp
+  LIBS asbuilt_client asbuilt_server asbuilt_engine asbuilt_test_support asbuilt_api_schema
+       CapnProto::capnp-rpc CapnProto::kj-async)
 target_compile_definitions(asbuilt_api_tests PRIVATE
   ASBUILT_API_TEST_SERVER="$<TARGET_FILE:asbuilt_api_test_server>")
 add_dependencies(asbuilt_api_tests asbuilt_api_test_server)
