@@ -90,6 +90,23 @@ class E57ScanReader final : public PointReader {
       return Status::BadInput(where +
                               ": the prototype has neither cartesianX/Y/Z nor "
                               "sphericalRange/Azimuth/Elevation");
+    // Coordinates that are all constant integers take no bytes, so nothing in the file bounds
+    // how many records such a scan claims.
+    const char* coordinates[2][3] = {{"cartesianX", "cartesianY", "cartesianZ"},
+                                     {"sphericalRange", "sphericalAzimuth", "sphericalElevation"}};
+    bool constant = true;
+    for (const char* field : coordinates[spherical_ ? 1 : 0])
+      constant = constant &&
+                 scan_.prototype[static_cast<std::size_t>(scan_.FieldIndex(field))].bits == 0 &&
+                 scan_.prototype[static_cast<std::size_t>(scan_.FieldIndex(field))].type !=
+                     E57FieldType::kFloat &&
+                 scan_.prototype[static_cast<std::size_t>(scan_.FieldIndex(field))].type !=
+                     E57FieldType::kDouble;
+    if (constant && scan_.record_count > 0)
+      return Status::BadInput(where +
+                              ": all coordinates are constant integers (no data bounds "
+                              "its record count of " +
+                              std::to_string(scan_.record_count) + ")");
     if (cartesian) {
       ASBUILT_RETURN_IF_ERROR(use(kX, "cartesianX"));
       ASBUILT_RETURN_IF_ERROR(use(kY, "cartesianY"));

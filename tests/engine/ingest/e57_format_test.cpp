@@ -14,6 +14,7 @@
 #include "engine/ingest/e57_reader.hpp"
 #include "engine/ingest/e57_vector.hpp"
 #include "engine/ingest/e57_xml.hpp"
+#include "tests/support/e57_writer.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace asbuilt {
@@ -393,6 +394,26 @@ TEST(E57Reader, RecordCountBeyondTheDataIsRefused) {
                 "more.e57: byte 48: data3D/0 points declares 90571 records, but bytestream"),
             std::string::npos)
       << points.status().message();
+}
+
+TEST(E57Reader, ConstantCoordinatesCannotClaimRecordsThatNoDataBounds) {
+  // Integer coordinates with minimum = maximum take no bytes: any record count, a billion as well
+  // as these ten, would "decode" from nothing, so such a scan is refused.
+  TempDir dir;
+  testing::E57TestScan scan;
+  scan.coordinates = testing::E57Coordinates::kScaledInteger;
+  scan.raw_limit = 0;
+  scan.intensity = false;
+  scan.records = 10;
+  scan.point = [](std::uint64_t) { return testing::E57TestPoint{}; };
+  testing::WriteE57File(dir.Sub("constant.e57"), {scan});
+  auto reader = E57File::OpenScan(OpenE57(dir.Sub("constant.e57")), 0);
+  ASSERT_FALSE(reader.ok());
+  EXPECT_EQ(reader.status().code(), StatusCode::kBadInput);
+  EXPECT_NE(reader.status().message().find("constant.e57: XML byte "), std::string::npos);
+  EXPECT_NE(reader.status().message().find("all coordinates are constant integers"),
+            std::string::npos)
+      << reader.status().message();
 }
 
 }  // namespace
