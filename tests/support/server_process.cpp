@@ -18,7 +18,7 @@
 namespace asbuilt::testing {
 
 ServerProcess::ServerProcess(const std::vector<std::string>& argv, const std::string& stderr_path,
-                             int timeout_s)
+                             int timeout_s, const std::string& ready)
     : stderr_path_(stderr_path) {
   // Everything the child needs is built before fork: after it, only async-signal-safe calls.
   std::vector<char*> args;
@@ -62,12 +62,12 @@ ServerProcess::ServerProcess(const std::vector<std::string>& argv, const std::st
     if (n <= 0) break;
     line.append(buffer, static_cast<std::size_t>(n));
   }
-  const std::size_t at = line.find("listening on ");
+  const std::size_t at = line.find(ready);
   if (at == std::string::npos) {
     Stop(SIGKILL, 5);
     throw std::runtime_error("server did not start: '" + line + "' " + Stderr());
   }
-  const std::size_t begin = at + 13;
+  const std::size_t begin = at + ready.size();
   address_ = line.substr(begin, line.find_first_of(" \n", begin) - begin);
 }
 

@@ -15,10 +15,12 @@ namespace asbuilt::testing {
 class ServerProcess {
  public:
   // Runs argv (argv[0] a path; fork + exec, safe from a test process with threads), standard
-  // error into `stderr_path`, and waits up to `timeout_s` for the address line. Throws
-  // std::runtime_error when the process ends or says nothing in time (with its stderr).
+  // error into `stderr_path`, and waits up to `timeout_s` for the line holding `ready` (the
+  // address follows it: address() is the word after it). Throws std::runtime_error when the
+  // process ends or says nothing in time (with its stderr). Any process that announces itself
+  // with a line can be run this way (the API tests' slow client prints "streaming ...").
   ServerProcess(const std::vector<std::string>& argv, const std::string& stderr_path,
-                int timeout_s = 30);
+                int timeout_s = 30, const std::string& ready = "listening on ");
   ~ServerProcess();  // Stop(SIGKILL) when still running
   ServerProcess(const ServerProcess&) = delete;
   ServerProcess& operator=(const ServerProcess&) = delete;

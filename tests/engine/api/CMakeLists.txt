@@ -2,6 +2,9 @@
 # the tests' visitor table) on loopback, clients in the test process.
 add_executable(asbuilt_api_test_server test_server.cpp test_visitor.cpp)
 target_link_libraries(asbuilt_api_test_server PRIVATE asbuilt_server asbuilt_warnings)
+# A slow consumer of a tile stream, killed by the tests in the middle of it.
+add_executable(asbuilt_api_test_client test_client.cpp)
+target_link_libraries(asbuilt_api_test_client PRIVATE asbuilt_client asbuilt_warnings)
 
 asbuilt_test(asbuilt_api_tests
   SOURCES
@@ -10,8 +13,10 @@ asbuilt_test(asbuilt_api_tests
     access_test.cpp
     api_query_test.cpp
     hostile_client_test.cpp
+    concurrency_test.cpp
   LIBS asbuilt_client asbuilt_server asbuilt_engine asbuilt_test_support asbuilt_api_schema
        CapnProto::capnp-rpc CapnProto::kj-async)
 target_compile_definitions(asbuilt_api_tests PRIVATE
-  ASBUILT_API_TEST_SERVER="$<TARGET_FILE:asbuilt_api_test_server>")
-add_dependencies(asbuilt_api_tests asbuilt_api_test_server)
+  ASBUILT_API_TEST_SERVER="$<TARGET_FILE:asbuilt_api_test_server>"
+  ASBUILT_API_TEST_CLIENT="$<TARGET_FILE:asbuilt_api_test_client>")
+add_dependencies(asbuilt_api_tests asbuilt_api_test_server asbuilt_api_test_client)
