@@ -131,7 +131,7 @@ kj::Promise<void> ReportProgress(std::shared_ptr<JobState> state, wire::Progress
           p.setTilesDone(now.done);
           p.setTilesTotal(now.total);
           p.setPoints(now.points);
-          sent = request.send();
+          sent = request.send().ignoreResult();
         }
         return sent.then([state = std::move(state), sink = kj::mv(sink), &timer, now]() mutable {
           return ReportProgress(std::move(state), kj::mv(sink), timer, now);
@@ -248,18 +248,30 @@ class WriterService final : public wire::Writer::Server, private ServiceBase {
       auto report = RunVisitorJob(store, options, {visitor.get()}, &state->cancel, &observer);
       state->done->fulfill(Answer<VisitorJobReport>(std::move(report)));
     });
-    auto finished = paf.promise.attach(kj::defer([state] { state->cancel.store(true); }));
-    auto progress = ReportProgress(state, context.getParams().getProgress(), timer_, {})
-                        .then([]() -> Answer<VisitorJobReport> {
-                          Fail(Exception::Type::FAILED, "internal", "progress ended early");
-                        });
-    return Track(finished.exclusiveJoin(kj::mv(progress))
-                     .then([context, output](Answer<VisitorJobReport>&& answer) mutable {
-                       const VisitorJobReport report = answer.Take();
-                       FillVisitorReport(report, output,
-                                         context.getResults().initScans(
-                                             static_cast<unsigned>(report.scans.size())));
-                     }),
+    using JobAnswer = Answer<VisitorJobReport>;
+    auto finished = paf.promise.fork();
+    // A client that stops taking progress cancels the job; the call ends once the job has
+    // (its tiles in flight committed, the archive's visitor lock released).
+    auto progress =
+        ReportProgress(state, context.getParams().getProgress(), timer_, {})
+            .then(
+                []() -> kj::Promise<JobAnswer> {
+                  Fail(Exception::Type::FAILED, "internal", "progress ended early");
+                },
+                [state, ended = finished.addBranch()](Exception&& error) mutable {
+                  state->cancel.store(true);
+                  return ended.then([error = kj::mv(error)](JobAnswer&&) mutable -> JobAnswer {
+                    kj::throwFatalException(kj::mv(error));
+                  });
+                });
+    auto job = finished.addBranch().exclusiveJoin(kj::mv(progress)).attach(kj::defer([state] {
+      state->cancel.store(true);
+    }));
+    return Track(job.then([context, output](Answer<VisitorJobReport>&& answer) mutable {
+      const VisitorJobReport report = answer.Take();
+      FillVisitorReport(report, output,
+                        context.getResults().initScans(static_cast<unsigned>(report.scans.size())));
+    }),
                  kj::mv(guard));
   }
 };
@@ -556,6 +568,7 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
     stats.setCallsFailed(c.calls_failed.load());
     stats.setConnectionsRefused(c.connections_refused.load());
     stats.setConnectionsAborted(c.connections_aborted.load());
+    stats.setJobs(core_.jobs.Running());
     std::ifstream statm("/proc/self/statm");
     std::uint64_t pages = 0, resident = 0;
     if (statm >> pages >> resident)

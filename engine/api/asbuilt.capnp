@@ -451,8 +451,10 @@ struct Progress {
   points @5 :UInt64;          # visited in this scan so far
 }
 
+# A plain call rather than `-> stream`: the server awaits each return, so a client that fails an
+# update (or is gone) is noticed at once and its job cancelled, and a slow one gets fewer updates.
 interface ProgressSink {
-  update @0 (progress :Progress) -> stream;
+  update @0 (progress :Progress);
 }
 
 struct VisitorScanReport {
@@ -486,6 +488,7 @@ struct ServerStats {
   connectionsRefused @6 :UInt64;  # over maxConnections
   connectionsAborted @7 :UInt64;  # ended for a bad message
   residentBytes @8 :UInt64;   # the server process's resident memory
+  jobs @9 :UInt32;            # visitor jobs running (a cancelled one until it has stopped)
 }
 
 interface Archive {

@@ -224,20 +224,33 @@ class TileSinkImpl final : public wire::TileSink::Server {
   std::shared_ptr<TileReception> reception_;
 };
 
+// What the progress sink and the runVisitor() call share.
+struct ProgressReception {
+  ProgressCallback on_progress;
+  std::exception_ptr error;  // thrown by on_progress
+};
+
 class ProgressSinkImpl final : public wire::ProgressSink::Server {
  public:
-  explicit ProgressSinkImpl(ProgressCallback on_progress) : on_progress_(std::move(on_progress)) {}
+  explicit ProgressSinkImpl(std::shared_ptr<ProgressReception> reception)
+      : reception_(std::move(reception)) {}
 
   kj::Promise<void> update(UpdateContext context) override {
+    if (reception_->error) return KJ_EXCEPTION(FAILED, "[cancelled] the client stopped the job");
     const auto p = context.getParams().getProgress();
-    if (on_progress_)
-      on_progress_({p.getScan(), p.getScanIndex(), p.getScans(), p.getTilesDone(),
-                    p.getTilesTotal(), p.getPoints()});
+    if (!reception_->on_progress) return kj::READY_NOW;
+    try {
+      reception_->on_progress({p.getScan(), p.getScanIndex(), p.getScans(), p.getTilesDone(),
+                               p.getTilesTotal(), p.getPoints()});
+    } catch (...) {
+      reception_->error = std::current_exception();
+      return KJ_EXCEPTION(FAILED, "[cancelled] the client stopped the job");
+    }
     return kj::READY_NOW;
   }
 
  private:
-  ProgressCallback on_progress_;
+  std::shared_ptr<ProgressReception> reception_;
 };
 
 wire::ImageKind WireKind(ImageKind kind) {
@@ -577,7 +590,10 @@ std::vector<VisitorInfo> Client::Visitors() {
 std::vector<VisitorScanReport> Client::RunVisitor(const VisitorQuery& query,
                                                   const std::string& token,
                                                   const ProgressCallback& on_progress) {
-  return impl_->Call([&] {
+  auto reception = std::make_shared<ProgressReception>();
+  reception->on_progress = on_progress;
+  std::vector<VisitorScanReport> reports;
+  try {
     auto open = impl_->archive.openWriterRequest();
     open.setToken(token);
     auto writer = open.send().getWriter();
@@ -590,15 +606,18 @@ std::vector<VisitorScanReport> Client::RunVisitor(const VisitorQuery& query,
       parameters[i].setKey(query.parameters[i].first);
       parameters[i].setValue(query.parameters[i].second);
     }
-    request.setProgress(kj::heap<ProgressSinkImpl>(on_progress));
+    request.setProgress(kj::heap<ProgressSinkImpl>(reception));
     auto response = request.send().wait(impl_->rpc.getWaitScope());
-    std::vector<VisitorScanReport> reports;
     for (auto s : response.getScans())
       reports.push_back({s.getScan(), ToString(s.getName()), ToString(s.getOutputLayer()),
                          s.getTiles(), s.getTilesDoneBefore(), s.getTilesVisited(),
                          s.getPointsVisited(), s.getRestarted(), s.getSeconds()});
-    return reports;
-  });
+  } catch (const kj::Exception& exception) {
+    if (reception->error) std::rethrow_exception(reception->error);
+    throw Translate(exception);
+  }
+  if (reception->error) std::rethrow_exception(reception->error);
+  return reports;
 }
 
 ServerStats Client::Stats() {
@@ -615,6 +634,7 @@ ServerStats Client::Stats() {
     stats.connections_refused = s.getConnectionsRefused();
     stats.connections_aborted = s.getConnectionsAborted();
     stats.resident_bytes = s.getResidentBytes();
+    stats.jobs = s.getJobs();
     return stats;
   });
 }

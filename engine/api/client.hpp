@@ -311,6 +311,7 @@ struct ServerStats {
   std::uint32_t connections = 0, calls_in_flight = 0, readers = 0;
   std::uint64_t buffered_bytes = 0, calls_served = 0, calls_failed = 0;
   std::uint64_t connections_refused = 0, connections_aborted = 0, resident_bytes = 0;
+  std::uint32_t jobs = 0;  // visitor jobs running
 };
 
 struct ClientOptions {

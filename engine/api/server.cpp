@@ -48,6 +48,14 @@ void JobThreads::Start(std::function<void()> body) {
                    done});
 }
 
+std::uint32_t JobThreads::Running() {
+  std::lock_guard lock(mutex_);
+  std::uint32_t running = 0;
+  for (const Job& job : jobs_)
+    running += job.done->load() ? 0 : 1;
+  return running;
+}
+
 void JobThreads::JoinAll() {
   std::vector<Job> jobs;
   {

@@ -39,6 +39,8 @@ class JobThreads {
   ~JobThreads() { JoinAll(); }
   void Start(std::function<void()> body);
   void JoinAll();
+  // Jobs whose thread has not finished yet.
+  std::uint32_t Running();
 
  private:
   struct Job {

@@ -4,5 +4,7 @@ asbuilt_test(asbuilt_tools_tests
     image_cli_test.cpp mesh_cli_test.cpp
   LIBS asbuilt_engine asbuilt_simulator asbuilt_test_support PkgConfig::LMDB nlohmann_json::nlohmann_json
        PNG::PNG)
+# `asbuilt serve` and `asbuilt query` against each other.
+target_sources(asbuilt_tools_tests PRIVATE query_cli_test.cpp)
 target_compile_definitions(asbuilt_tools_tests PRIVATE ASBUILT_CLI="$<TARGET_FILE:asbuilt>")
 add_dependencies(asbuilt_tools_tests asbuilt)

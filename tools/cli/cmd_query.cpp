@@ -715,7 +715,8 @@ void AddQueryCommand(CLI::App& app, Invocation& invocation) {
                              {"calls_failed", s.calls_failed},
                              {"connections_refused", s.connections_refused},
                              {"connections_aborted", s.connections_aborted},
-                             {"resident_bytes", s.resident_bytes}};
+                             {"resident_bytes", s.resident_bytes},
+                             {"jobs", s.jobs}};
     std::printf("%s\n", out.dump().c_str());
     return Status::Ok();
   });

@@ -14,6 +14,7 @@ asbuilt_test(asbuilt_api_tests
     api_query_test.cpp
     hostile_client_test.cpp
     concurrency_test.cpp
+    visitor_job_test.cpp
   LIBS asbuilt_client asbuilt_server asbuilt_engine asbuilt_test_support asbuilt_api_schema
        CapnProto::capnp-rpc CapnProto::kj-async)
 target_compile_definitions(asbuilt_api_tests PRIVATE

@@ -197,7 +197,7 @@ class StuckSink final : public wire::TileSink::Server {
 };
 
 TEST_F(HostileClients, CallsPastTheConnectionsLimitAreOverloadedUntilOthersEnd) {
-  auto server = Start({"--max-calls", "2", "--stall", "2", "--chunk", "4096"});
+  auto server = Start({"--max-calls", "2", "--stall", "1", "--chunk", "4096"});
   capnp::EzRpcClient rpc(server->address());
   auto archive = rpc.getMain<wire::Archive>();
   auto& wait = rpc.getWaitScope();
@@ -219,7 +219,7 @@ TEST_F(HostileClients, CallsPastTheConnectionsLimitAreOverloadedUntilOthersEnd) 
     EXPECT_EQ(e.getType(), kj::Exception::Type::OVERLOADED);
     EXPECT_NE(std::string(e.getDescription().cStr()).find("[overloaded]"), std::string::npos);
   }
-  // The stalled streams end with an error after 2 s, and the connection is served again.
+  // The stalled streams end with an error after 1 s, and the connection is served again.
   for (auto* call : {&first, &second}) {
     try {
       call->wait(wait);

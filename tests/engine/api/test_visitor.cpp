@@ -1,5 +1,8 @@
 #include "tests/engine/api/test_visitor.hpp"
 
+#include <chrono>
+#include <thread>
+
 #include "engine/tile_context.hpp"
 
 namespace asbuilt::testing {
@@ -7,12 +10,14 @@ namespace {
 
 class CopyIntensity final : public Visitor {
  public:
-  explicit CopyIntensity(float scale) : scale_(scale) {}
+  CopyIntensity(float scale, long delay_ms) : scale_(scale), delay_ms_(delay_ms) {}
   std::string name() const override { return "copy_intensity"; }
+  // The delay does not change the results.
   std::string parameters() const override { return "scale=" + std::to_string(scale_); }
   std::string output() const override { return "intensity_copy"; }
   int halo() const override { return 0; }
   Status Visit(TileContext& context) const override {
+    if (delay_ms_ > 0) std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms_));
     const PointTile& points = context.points();
     std::vector<float> values(points.size());
     for (std::size_t i = 0; i < points.size(); ++i)
@@ -23,16 +28,20 @@ class CopyIntensity final : public Visitor {
 
  private:
   float scale_;
+  long delay_ms_;
 };
 
 Result<std::unique_ptr<Visitor>> MakeCopyIntensity(const VisitorParameters& parameters) {
-  ASBUILT_RETURN_IF_ERROR(parameters.OnlyKeys({"scale"}));
+  ASBUILT_RETURN_IF_ERROR(parameters.OnlyKeys({"scale", "delay_ms"}));
   ASBUILT_ASSIGN_OR_RETURN(const double scale, parameters.Number("scale", 1, 0, 1000));
-  return std::unique_ptr<Visitor>(new CopyIntensity(static_cast<float>(scale)));
+  ASBUILT_ASSIGN_OR_RETURN(const long delay, parameters.Integer("delay_ms", 0, 0, 10000));
+  return std::unique_ptr<Visitor>(new CopyIntensity(static_cast<float>(scale), delay));
 }
 
 constexpr VisitorEntry kTable[] = {
-    {"copy_intensity", "copies each point's intensity (times `scale`) into layer intensity_copy",
+    {"copy_intensity",
+     "copies each point's intensity (times `scale`) into layer intensity_copy, taking `delay_ms` "
+     "per tile",
      MakeCopyIntensity},
 };
 
