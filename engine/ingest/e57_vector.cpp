@@ -202,14 +202,14 @@ Status E57VectorReader::Advance(Cursor& cursor) {
     cursor.pos = packet->start[cursor.stream];
     cursor.end = cursor.pos + packet->size[cursor.stream];
     cursor.packet = std::move(packet);
-    cursor.bit = 0;
     return Status::Ok();
   }
 }
 
 Status E57VectorReader::Take(Cursor& cursor, std::uint64_t bits, E57BitRun& run) {
-  run.first_bit = cursor.bit;
-  const std::uint64_t need = (cursor.bit + bits + 7) / 8;
+  const unsigned first_bit = cursor.bit;
+  run.first_bit = first_bit;
+  const std::uint64_t need = (first_bit + bits + 7) / 8;
   run.bytes.clear();
   run.bytes.reserve(static_cast<std::size_t>(need + kPadding));
   while (run.bytes.size() < need) {
@@ -223,7 +223,7 @@ Status E57VectorReader::Take(Cursor& cursor, std::uint64_t bits, E57BitRun& run)
     cursor.pos += take;
   }
   cursor.consumed_bits += bits;
-  const unsigned end_bit = static_cast<unsigned>((cursor.bit + bits) % 8);
+  const unsigned end_bit = static_cast<unsigned>((first_bit + bits) % 8);
   // A partly consumed last byte is read again by the next run (it came from the current packet).
   if (end_bit != 0 && need > 0) --cursor.pos;
   cursor.bit = end_bit;

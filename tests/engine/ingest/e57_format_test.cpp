@@ -292,6 +292,60 @@ TEST(E57Vector, BitRunsStartingMidByteDecodeEveryWidth) {
   }
 }
 
+TEST(E57Vector, RunsOfAnyLengthAcrossPacketsDecodeEveryRecord) {
+  // rowIndex 0..999 (10 bits) and columnIndex 0..1999 (11 bits) over packets of 37 records, read
+  // in runs that start and end at every bit offset and cross packet boundaries.
+  TempDir dir;
+  for (const bool uneven : {false, true}) {
+    testing::E57TestScan scan;
+    scan.rows = 1000;
+    scan.columns = 2000;
+    scan.intensity = false;
+    scan.records = 20000;
+    scan.packet_records = 37;
+    scan.one_stream_per_packet = uneven;
+    scan.point = [](std::uint64_t i) {
+      testing::E57TestPoint p;
+      p.a = static_cast<double>(i);
+      p.row = static_cast<std::int64_t>(i % 1000);
+      p.column = static_cast<std::int64_t>((i * 7919) % 2000);
+      return p;
+    };
+    const std::string path = dir.Sub(uneven ? "uneven.e57" : "even.e57");
+    testing::WriteE57File(path, {scan});
+    auto file = OpenE57(path);
+    ASSERT_TRUE(file);
+    const E57Scan& s = file->document().scans[0];
+    const std::vector<std::size_t> streams = {static_cast<std::size_t>(s.FieldIndex("columnIndex")),
+                                              static_cast<std::size_t>(s.FieldIndex("cartesianX")),
+                                              static_cast<std::size_t>(s.FieldIndex("rowIndex"))};
+    for (const std::uint64_t run : {1ull, 7ull, 61ull, 333ull, 20000ull}) {
+      auto reader = E57VectorReader::Open(file->pages(), s.points_offset, s.record_count,
+                                          s.prototype, streams, "points");
+      ASSERT_TRUE(reader.ok()) << reader.status().ToString();
+      std::vector<E57BitRun> runs;
+      for (std::uint64_t first = 0; first < scan.records; first += run) {
+        const std::uint64_t n = std::min(run, scan.records - first);
+        ASSERT_TRUE((*reader)->Read(n, runs).ok());
+        std::vector<std::int64_t> columns(n), rows(n);
+        std::vector<double> x(n);
+        DecodeRawIntegers(s.prototype[streams[0]], runs[0].view(), n, columns.data());
+        DecodeField(s.prototype[streams[1]], runs[1].view(), n, x.data());
+        DecodeRawIntegers(s.prototype[streams[2]], runs[2].view(), n, rows.data());
+        for (std::uint64_t i = 0; i < n; ++i) {
+          const std::uint64_t k = first + i;
+          ASSERT_EQ(rows[i], static_cast<std::int64_t>(k % 1000))
+              << "run " << run << " record " << k;
+          ASSERT_EQ(columns[i], static_cast<std::int64_t>((k * 7919) % 2000))
+              << "run " << run << " record " << k;
+          ASSERT_EQ(x[i], static_cast<double>(static_cast<float>(k))) << "record " << k;
+        }
+      }
+      EXPECT_EQ((*reader)->records_left(), 0u);
+    }
+  }
+}
+
 TEST(E57Reader, RealFilesDecodeToTheirDeclaredCountsBoundsAndHandCheckedPoints) {
   SKIP_WITHOUT_REAL_E57();
   for (const char* name : kFiles) {
