@@ -395,9 +395,44 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
 
   kj::Promise<void> mesh(MeshContext context) override {
     auto guard = Begin(context.getParams());
-    Fail(Exception::Type::UNIMPLEMENTED, "unimplemented",
-         "stitched mesh regions are not in this server build: the grid-mesh export (issue 7) has "
-         "not landed in the engine yet; fetch the mesh layer's tiles raw with tiles()");
+    auto query = ReadMeshRequest(context.getParams().getRequest());
+    if (!query.ok()) FailStatus(query.status());
+    const ServerCore& core = core_;
+    return Track(
+        OnWorker<StitchedMesh>(
+            core_,
+            [&core,
+             query = std::move(query).value()](const std::atomic<bool>&) -> Answer<StitchedMesh> {
+              ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, LookUpScan(core.store, query.scan));
+              if (query.region.rect) {
+                const CellRect& r = *query.region.rect;
+                if (r.column0 >= r.column1 || r.row0 >= r.row1 || r.column1 > scan.columns ||
+                    r.row1 > scan.rows)
+                  return Status::InvalidArgument(
+                      "cells " + std::to_string(r.column0) + "," + std::to_string(r.row0) + "," +
+                      std::to_string(r.column1) + "," + std::to_string(r.row1) +
+                      " are not a non-empty rectangle of the " + std::to_string(scan.columns) +
+                      " x " + std::to_string(scan.rows) + " grid");
+              }
+              ASBUILT_ASSIGN_OR_RETURN(
+                  auto view, MeshView::Open(core.store, scan, query.layer, core.call_memory / 2));
+              // 12 bytes of indices a triangle, and about half a vertex (28 bytes) with it.
+              const std::uint64_t max_triangles = core.options.limits.max_result_bytes / 32;
+              auto mesh = CollectMesh(*view, query.region, query.frame, max_triangles);
+              // The region is checked above: what CollectMesh refuses now is the size.
+              if (!mesh.ok() && mesh.status().code() == StatusCode::kInvalidArgument)
+                return Answer<StitchedMesh>::TooLarge(
+                    mesh.status().message() + ", over what one answer may hold (" +
+                    MiB(core.options.limits.max_result_bytes) + "); ask for a smaller region");
+              return Answer<StitchedMesh>(std::move(mesh));
+            })
+            .then([context](Answer<StitchedMesh>&& answer) mutable {
+              const StitchedMesh mesh = answer.Take();
+              const std::uint64_t words =
+                  (mesh.vertices.size() * 28 + mesh.triangles.size() * 12) / 8 + 64;
+              FillMesh(mesh, context.getResults(capnp::MessageSize{words, 0}).initMesh());
+            }),
+        kj::mv(guard));
   }
 
   kj::Promise<void> image(ImageContext context) override {

@@ -263,17 +263,33 @@ struct PointsResult {
   tilesRead @3 :UInt64;
 }
 
-struct MeshRequest {
-  scan @0 :Text;
-  rect @1 :TileRect;
-  world @2 :Bool = true;      # world frame, else scanner frame
+# Grid cells [column0, column1) x [row0, row1) (the scan image's pixels).
+struct CellRect {
+  column0 @0 :UInt32;
+  row0 @1 :UInt32;
+  column1 @2 :UInt32;
+  row1 @3 :UInt32;
 }
 
-# A stitched, indexed triangle mesh of a region of a scan's grid mesh.
+# A region of a scan's mesh layer (`asbuilt mesh` builds it): a triangle is in the region when
+# its three corners are (`asbuilt export-mesh --rect / --bbox`).
+struct MeshRequest {
+  scan @0 :Text;
+  layer @1 :Text = "mesh";
+  region :union {
+    whole @2 :Void;
+    cells @3 :CellRect;
+    box @4 :Box;              # in the answer's frame
+  }
+  world @5 :Bool;             # world frame; default the scanner frame, as export-mesh
+}
+
+# The region as one stitched, indexed triangle mesh with exactly shared vertices (what
+# `asbuilt export-mesh` writes): vertices in tile order, triangles in owner-tile order.
 struct Mesh {
-  snapshot @0 :UInt64;
-  vertices @1 :List(Float64); # x y z per vertex
-  triangles @2 :List(UInt32); # 3 vertex indices per triangle
+  vertices @0 :List(Float64); # x y z per vertex, metres
+  intensity @1 :List(Float32);  # per vertex, 0..1
+  triangles @2 :List(UInt32); # 3 vertex indices per triangle, in the mesh layer's winding order
 }
 
 # ---------------------------------------------------------------- images, views, pick

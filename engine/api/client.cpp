@@ -442,13 +442,24 @@ Mesh Client::MeshRegion(const MeshQuery& query) {
     auto request = impl_->archive.meshRequest();
     auto r = request.initRequest();
     r.setScan(query.scan);
-    SetRect(query.rect, r.initRect());
+    r.setLayer(query.layer);
+    if (query.region == MeshQuery::Region::kCells) {
+      auto cells = r.getRegion().initCells();
+      cells.setColumn0(query.cells.column0);
+      cells.setRow0(query.cells.row0);
+      cells.setColumn1(query.cells.column1);
+      cells.setRow1(query.cells.row1);
+    } else if (query.region == MeshQuery::Region::kBox) {
+      auto box = r.getRegion().initBox();
+      SetVec(query.box.min, box.initMin());
+      SetVec(query.box.max, box.initMax());
+    }
     r.setWorld(query.world);
     auto response = request.send().wait(impl_->rpc.getWaitScope());
     const auto m = response.getMesh();
     Mesh mesh;
-    mesh.snapshot = m.getSnapshot();
     mesh.vertices = ToVector<double>(m.getVertices());
+    mesh.intensity = ToVector<float>(m.getIntensity());
     mesh.triangles = ToVector<std::uint32_t>(m.getTriangles());
     return mesh;
   });

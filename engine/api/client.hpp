@@ -198,15 +198,24 @@ struct PointSet {
   bool truncated = false;
 };
 
+// Grid cells [column0, column1) × [row0, row1).
+struct CellRect {
+  std::uint32_t column0 = 0, row0 = 0, column1 = 0, row1 = 0;
+};
+
+// A triangle belongs to the region when its three corners do (asbuilt export-mesh).
 struct MeshQuery {
   std::string scan;
-  TileRect rect;
-  bool world = true;
+  std::string layer = "mesh";
+  enum class Region { kWhole, kCells, kBox } region = Region::kWhole;
+  CellRect cells;
+  Box box;             // in the answer's frame
+  bool world = false;  // world frame, else the scanner frame
 };
 
 struct Mesh {
-  std::uint64_t snapshot = 0;
   std::vector<double> vertices;          // x y z per vertex
+  std::vector<float> intensity;          // per vertex
   std::vector<std::uint32_t> triangles;  // 3 indices per triangle
 };
 

@@ -252,6 +252,18 @@ void FillPick(const PickResult& pick, wire::PickResult::Builder out) {
   }
 }
 
+void FillMesh(const StitchedMesh& mesh, wire::Mesh::Builder out) {
+  auto vertices = out.initVertices(static_cast<unsigned>(3 * mesh.vertices.size()));
+  for (unsigned i = 0; i < mesh.vertices.size(); ++i)
+    for (unsigned k = 0; k < 3; ++k)
+      vertices.set(3 * i + k, mesh.vertices[i][k]);
+  FillList(mesh.intensity, out.initIntensity(static_cast<unsigned>(mesh.intensity.size())));
+  auto triangles = out.initTriangles(static_cast<unsigned>(3 * mesh.triangles.size()));
+  for (unsigned i = 0; i < mesh.triangles.size(); ++i)
+    for (unsigned k = 0; k < 3; ++k)
+      triangles.set(3 * i + k, mesh.triangles[i][k]);
+}
+
 void FillVisitorReport(const VisitorJobReport& report, const std::string& output_layer,
                        capnp::List<wire::VisitorScanReport>::Builder out) {
   for (unsigned i = 0; i < report.scans.size() && i < out.size(); ++i) {
@@ -468,6 +480,25 @@ Result<PickQuery> ReadPickRequest(wire::PickRequest::Reader request) {
 Result<Vec3> PickRay(const PickQuery& query, const ScanInfo& scan) {
   if (!query.by_pixel) return UnitDirection(query.direction);
   return PixelRay(scan, query.pixel);
+}
+
+Result<MeshQuery> ReadMeshRequest(wire::MeshRequest::Reader request) {
+  MeshQuery query;
+  ASBUILT_ASSIGN_OR_RETURN(query.scan, ReadText(request.getScan(), "scan", kMaxNameBytes));
+  ASBUILT_ASSIGN_OR_RETURN(query.layer, ReadText(request.getLayer(), "layer", kMaxNameBytes));
+  const auto region = request.getRegion();
+  if (region.isCells()) {
+    const auto c = region.getCells();
+    query.region.rect = CellRect{c.getColumn0(), c.getRow0(), c.getColumn1(), c.getRow1()};
+  } else if (region.isBox()) {
+    const Vec3 lo = ReadVec(region.getBox().getMin()), hi = ReadVec(region.getBox().getMax());
+    for (int r = 0; r < 3; ++r)
+      if (!Finite(lo[r]) || !Finite(hi[r]) || lo[r] > hi[r])
+        return Field("region.box", "needs finite corners with min <= max on each axis");
+    query.region.box = std::array<double, 6>{lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]};
+  }
+  query.frame = request.getWorld() ? CoordinateFrame::kWorld : CoordinateFrame::kScanner;
+  return query;
 }
 
 Result<VisitorQuery> ReadVisitorRequest(wire::VisitorRequest::Reader request) {

@@ -12,6 +12,7 @@
 #include "engine/api/asbuilt.capnp.h"
 #include "engine/archive_summary.hpp"
 #include "engine/image_render.hpp"
+#include "engine/mesh_export.hpp"
 #include "engine/pick.hpp"
 #include "engine/pick_ray.hpp"
 #include "engine/point_query.hpp"
@@ -33,6 +34,7 @@ void FillPointTile(const PointTile& tile, wire::PointTile::Builder out);
 void FillLayerTile(const LayerTile& tile, wire::LayerTile::Builder out);
 void FillPoints(const PointQueryResult& result, wire::PointsResult::Builder out);
 void FillPick(const PickResult& pick, wire::PickResult::Builder out);
+void FillMesh(const StitchedMesh& mesh, wire::Mesh::Builder out);
 void FillVisitorReport(const VisitorJobReport& report, const std::string& output_layer,
                        capnp::List<wire::VisitorScanReport>::Builder out);
 
@@ -85,6 +87,13 @@ struct PickQuery {
 Result<PickQuery> ReadPickRequest(wire::PickRequest::Reader request);
 // The ray of a pick query on `scan`.
 Result<Vec3> PickRay(const PickQuery& query, const ScanInfo& scan);
+
+struct MeshQuery {
+  std::string scan, layer;
+  MeshRegion region;
+  CoordinateFrame frame = CoordinateFrame::kScanner;
+};
+Result<MeshQuery> ReadMeshRequest(wire::MeshRequest::Reader request);
 
 struct VisitorQuery {
   std::string visitor, scan;

@@ -40,6 +40,8 @@ class QueryCli : public ::testing::Test {
     ASSERT_EQ(simulated.exit_code, 0) << simulated.err;
     const auto ingested = Cli({"ingest", dir_->Sub("a"), dir_->Sub("s.ptx"), "-q"});
     ASSERT_EQ(ingested.exit_code, 0) << ingested.err;
+    const auto meshed = Cli({"mesh", dir_->Sub("a"), "-q"});
+    ASSERT_EQ(meshed.exit_code, 0) << meshed.err;
   }
   static void TearDownTestSuite() { delete dir_; }
   std::unique_ptr<ServerProcess> Serve(const std::string& archive,
@@ -83,6 +85,21 @@ TEST_F(QueryCli, QueriesPrintAndWriteWhatTheInProcessCommandsDo) {
   ASSERT_EQ(points.exit_code, 0) << points.err;
   EXPECT_NE(points.err.find("points from"), std::string::npos) << points.err;
   EXPECT_FALSE(ReadFile(dir_->Sub("p.xyz")).empty());
+  // A stitched mesh: the PLY export-mesh writes (same layout, own comment line).
+  const auto meshed = Cli({"query", at, "mesh", "--scan", "1", "--rect", "10,5,200,100", "--frame",
+                           "world", "-o", dir_->Sub("q.ply")});
+  ASSERT_EQ(meshed.exit_code, 0) << meshed.err;
+  ASSERT_EQ(Cli({"export-mesh", dir_->Sub("a"), "--scan", "1", "--rect", "10,5,200,100", "--frame",
+                 "world", "-o", dir_->Sub("l.ply"), "-q"})
+                .exit_code,
+            0);
+  const auto without_comment = [](std::string ply) {
+    const std::size_t comment = ply.find("comment ");
+    return ply.erase(comment, ply.find('\n', comment) + 1 - comment);
+  };
+  const std::string served_mesh = ReadFile(dir_->Sub("q.ply"));
+  EXPECT_GT(served_mesh.size(), 10000u);
+  EXPECT_EQ(without_comment(served_mesh), without_comment(ReadFile(dir_->Sub("l.ply"))));
   // Errors keep their exit codes: a missing scan is bad input, a read-only server refuses jobs.
   EXPECT_EQ(Cli({"query", at, "image", "--scan", "9", "-o", dir_->Sub("x.png")}).exit_code, 2);
   const auto job = Cli({"query", at, "run", "smooth"});

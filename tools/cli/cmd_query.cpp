@@ -2,6 +2,7 @@
 // the query API's calls from the command line, through the client library (engine/api/client.hpp)
 // — what another application sees of a server.
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -33,6 +34,7 @@ struct QueryCliOptions {
   std::string pixel, of = "equirect", plane, cylinder;
   int window = 2;
   std::string visitor, token_file;
+  std::string mesh_layer = "mesh", bbox, frame = "scanner";
   std::vector<std::string> parameters;
 };
 
@@ -382,6 +384,56 @@ Status RunPoints(const QueryCliOptions& o, client::Client& server) {
   return Status::Ok();
 }
 
+// Binary PLY as `asbuilt export-mesh` writes it: double x y z, float intensity; int faces.
+Status RunMesh(const QueryCliOptions& o, client::Client& server) {
+  client::MeshQuery query;
+  query.scan = o.scan;
+  query.layer = o.mesh_layer;
+  if (o.frame != "scanner" && o.frame != "world")
+    return Status::InvalidArgument("--frame '" + o.frame + "' is not scanner or world");
+  query.world = o.frame == "world";
+  if (!o.rect.empty() && !o.bbox.empty())
+    return Status::InvalidArgument("give at most one of --rect and --bbox");
+  if (!o.rect.empty()) {
+    ASBUILT_ASSIGN_OR_RETURN(const auto r, Numbers(o.rect, 4, "--rect"));
+    for (double v : r)
+      if (!(v >= 0 && v <= 4294967295.0 && v == std::floor(v)))
+        return Status::InvalidArgument("--rect '" + o.rect + "' is not four cell numbers");
+    query.region = client::MeshQuery::Region::kCells;
+    query.cells = {static_cast<std::uint32_t>(r[0]), static_cast<std::uint32_t>(r[1]),
+                   static_cast<std::uint32_t>(r[2]), static_cast<std::uint32_t>(r[3])};
+  } else if (!o.bbox.empty()) {
+    ASBUILT_ASSIGN_OR_RETURN(const auto b, Numbers(o.bbox, 6, "--bbox"));
+    query.region = client::MeshQuery::Region::kBox;
+    query.box = {{b[0], b[1], b[2]}, {b[3], b[4], b[5]}};
+  }
+  const client::Mesh mesh = server.MeshRegion(query);
+  const std::size_t vertices = mesh.vertices.size() / 3, faces = mesh.triangles.size() / 3;
+  ASBUILT_ASSIGN_OR_RETURN(Output out, Output::Open(o.output, true));
+  std::fprintf(out.get(),
+               "ply\nformat binary_little_endian 1.0\ncomment written by asbuilt query\n"
+               "element vertex %zu\nproperty double x\nproperty double y\nproperty double z\n"
+               "property float intensity\nelement face %zu\n"
+               "property list uchar int vertex_indices\nend_header\n",
+               vertices, faces);
+  for (std::size_t v = 0; v < vertices; ++v) {
+    std::fwrite(&mesh.vertices[3 * v], sizeof(double), 3, out.get());
+    std::fwrite(&mesh.intensity[v], sizeof(float), 1, out.get());
+  }
+  for (std::size_t t = 0; t < faces; ++t) {
+    const std::uint8_t three = 3;
+    std::int32_t corners[3];
+    for (int k = 0; k < 3; ++k)
+      corners[k] = static_cast<std::int32_t>(mesh.triangles[3 * t + k]);
+    std::fwrite(&three, 1, 1, out.get());
+    std::fwrite(corners, sizeof corners, 1, out.get());
+  }
+  ASBUILT_RETURN_IF_ERROR(out.Close());
+  if (o.output != "-")
+    std::fprintf(stderr, "%s: %zu vertices, %zu triangles\n", o.output.c_str(), vertices, faces);
+  return Status::Ok();
+}
+
 Status RunImage(const QueryCliOptions& o, client::Client& server) {
   client::ImageQuery query;
   query.scan = o.scan;
@@ -616,31 +668,15 @@ void AddQueryCommand(CLI::App& app, Invocation& invocation) {
   points->add_option("-o,--output", options->output, "Output file, or - (xyz)")->required();
   set(points, [&o](client::Client& server) { return RunPoints(o, server); });
 
-  CLI::App* mesh = Sub(query, "mesh", "A stitched mesh region of a scan");
+  CLI::App* mesh =
+      Sub(query, "mesh", "A stitched mesh of a scan or a region of it (as asbuilt export-mesh)");
   mesh->add_option("--scan", options->scan, "Scan id or name")->required();
-  mesh->add_option("--rows", options->rows, "A:B: tile rows");
-  mesh->add_option("--cols", options->cols, "A:B: tile columns");
-  mesh->add_option("-o,--output", options->output, "Output PLY")->required();
-  set(mesh, [&o](client::Client& server) -> Status {
-    client::MeshQuery q;
-    q.scan = o.scan;
-    ASBUILT_RETURN_IF_ERROR(ParseRange(o.rows, "--rows", q.rect.row_begin, q.rect.row_end));
-    ASBUILT_RETURN_IF_ERROR(ParseRange(o.cols, "--cols", q.rect.col_begin, q.rect.col_end));
-    const client::Mesh m = server.MeshRegion(q);
-    ASBUILT_ASSIGN_OR_RETURN(Output out, Output::Open(o.output, true));
-    std::fprintf(out.get(),
-                 "ply\nformat binary_little_endian 1.0\nelement vertex %zu\nproperty double x\n"
-                 "property double y\nproperty double z\nelement face %zu\n"
-                 "property list uchar uint vertex_indices\nend_header\n",
-                 m.vertices.size() / 3, m.triangles.size() / 3);
-    std::fwrite(m.vertices.data(), sizeof(double), m.vertices.size(), out.get());
-    for (std::size_t t = 0; t + 2 < m.triangles.size(); t += 3) {
-      const std::uint8_t three = 3;
-      std::fwrite(&three, 1, 1, out.get());
-      std::fwrite(&m.triangles[t], sizeof(std::uint32_t), 3, out.get());
-    }
-    return out.Close();
-  });
+  mesh->add_option("--layer", options->mesh_layer, "Mesh layer")->capture_default_str();
+  mesh->add_option("--rect", options->rect, "u0,v0,u1,v1: grid cells [u0,u1) x [v0,v1)");
+  mesh->add_option("--bbox", options->bbox, "xmin,ymin,zmin,xmax,ymax,zmax in the output frame");
+  mesh->add_option("--frame", options->frame, "scanner or world")->capture_default_str();
+  mesh->add_option("-o,--output", options->output, "Output PLY, or -")->required();
+  set(mesh, [&o](client::Client& server) { return RunMesh(o, server); });
 
   CLI::App* image = Sub(query, "image", "A scan's image as PNG (as asbuilt image)");
   image->add_option("--scan", options->scan, "Scan id or name")->required();

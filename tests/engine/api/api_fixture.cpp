@@ -40,12 +40,13 @@ void BuildTestArchive(const std::string& directory) {
   ingest.progress = ProgressMode::kNone;
   auto report = Ingest(ingest, nullptr);
   if (!report.ok()) Die(report.status().ToString());
-  auto visitor = MakeVisitor(TestVisitors(), "copy_intensity", {});
-  if (!visitor.ok()) Die(visitor.status().ToString());
+  auto copy = MakeVisitor(TestVisitors(), "copy_intensity", {});
+  auto mesh = MakeVisitor(TestVisitors(), "quad_mesh", {});
+  if (!copy.ok() || !mesh.ok()) Die("the test visitors do not build");
   VisitorJobOptions job;
   job.archive = directory;
   job.progress = ProgressMode::kNone;
-  auto ran = RunVisitorJob(job, {visitor->get()}, nullptr);
+  auto ran = RunVisitorJob(job, {copy->get(), mesh->get()}, nullptr);
   if (!ran.ok()) Die(ran.status().ToString());
 }
 

@@ -13,7 +13,8 @@
 namespace asbuilt::testing {
 
 // Builds the archive `directory` (scan 0: 96 × 64; scan 1: 80 × 48 with colour and a pose,
-// tile 16, layer intensity_copy on both); aborts the test binary on failure.
+// tile 16, value layer intensity_copy and mesh layer mesh on both); aborts the test binary on
+// failure.
 void BuildTestArchive(const std::string& directory);
 
 // The API tests' server (asbuilt_api_test_server) on 127.0.0.1:0 over `archive`, with `extra`

@@ -10,6 +10,7 @@
 #include "engine/api/client.hpp"
 #include "engine/archive_summary.hpp"
 #include "engine/image_render.hpp"
+#include "engine/mesh_export.hpp"
 #include "engine/pick.hpp"
 #include "engine/pick_ray.hpp"
 #include "engine/point_query.hpp"
@@ -119,8 +120,9 @@ TEST_F(ApiQuery, ServerReportsItsVersionsLimitsAndVisitors) {
   EXPECT_EQ(info.limits.max_result_bytes, 64u << 20);
   EXPECT_EQ(info.limits.max_calls_per_connection, 8u);
   const auto visitors = c.Visitors();
-  ASSERT_EQ(visitors.size(), 1u);
+  ASSERT_EQ(visitors.size(), 2u);
   EXPECT_EQ(visitors[0].name, "copy_intensity");
+  EXPECT_EQ(visitors[1].name, "quad_mesh");
 }
 
 TEST_F(ApiQuery, InfoEqualsTheInProcessSummary) {
@@ -142,7 +144,7 @@ TEST_F(ApiQuery, InfoEqualsTheInProcessSummary) {
     EXPECT_EQ(got.layers[i].name, want.layers[i].name);
   }
   ASSERT_EQ(got.usage.size(), want.usage.size());
-  ASSERT_EQ(got.usage.size(), 4u);  // points and intensity_copy of both scans
+  ASSERT_EQ(got.usage.size(), 6u);  // points, intensity_copy and mesh of both scans
   for (std::size_t i = 0; i < want.usage.size(); ++i) {
     EXPECT_EQ(got.usage[i].scan, want.usage[i].scan);
     EXPECT_EQ(got.usage[i].layer, want.usage[i].layer);
@@ -449,6 +451,81 @@ TEST_F(ApiQuery, PicksEqualTheInProcessPick) {
   EXPECT_EQ(got_pixel.world, by_pixel.world);
   EXPECT_EQ(got_pixel.ray, by_pixel.ray);
   EXPECT_FALSE(got_pixel.surface_hit);
+}
+
+TEST_F(ApiQuery, MeshRegionsEqualTheInProcessStitchedMesh) {
+  auto store = Open();
+  client::Client c = Connect();
+  struct Case {
+    client::MeshQuery query;
+    MeshRegion region;
+  };
+  std::vector<Case> cases;
+  for (const bool world : {false, true}) {
+    Case whole;
+    whole.query.scan = "1";
+    whole.query.world = world;
+    cases.push_back(whole);
+  }
+  Case cells;
+  cells.query.scan = "0";
+  cells.query.region = client::MeshQuery::Region::kCells;
+  cells.query.cells = {10, 5, 60, 40};
+  cells.region.rect = CellRect{10, 5, 60, 40};
+  cases.push_back(cells);
+  Case box;
+  box.query.scan = "1";
+  box.query.world = true;
+  box.query.region = client::MeshQuery::Region::kBox;
+  box.query.box = {{2, -4, -1}, {8, 1, 3}};
+  box.region.box = std::array<double, 6>{2, -4, -1, 8, 1, 3};
+  cases.push_back(box);
+  for (const Case& test : cases) {
+    const ScanInfo scan = Scan(*store, static_cast<std::uint32_t>(std::stoul(test.query.scan)));
+    auto view = MeshView::Open(*store, scan).value();
+    const StitchedMesh want =
+        CollectMesh(*view, test.region,
+                    test.query.world ? CoordinateFrame::kWorld : CoordinateFrame::kScanner,
+                    1u << 30)
+            .value();
+    const client::Mesh got = c.MeshRegion(test.query);
+    ASSERT_EQ(got.vertices.size(), 3 * want.vertices.size());
+    ASSERT_GT(want.triangles.size(), 100u);
+    for (std::size_t v = 0; v < want.vertices.size(); ++v)
+      for (int k = 0; k < 3; ++k)
+        ASSERT_EQ(got.vertices[3 * v + k], want.vertices[v][k]) << v;
+    EXPECT_EQ(got.intensity, want.intensity);
+    ASSERT_EQ(got.triangles.size(), 3 * want.triangles.size());
+    for (std::size_t t = 0; t < want.triangles.size(); ++t)
+      for (int k = 0; k < 3; ++k)
+        ASSERT_EQ(got.triangles[3 * t + k], want.triangles[t][k]) << t;
+  }
+  // Not a mesh layer, a rectangle past the grid, decoded mesh tiles.
+  client::MeshQuery points;
+  points.scan = "0";
+  points.layer = "intensity_copy";
+  EXPECT_THROW(c.MeshRegion(points), client::Error);
+  client::MeshQuery past;
+  past.scan = "0";
+  past.region = client::MeshQuery::Region::kCells;
+  past.cells = {0, 0, 97, 10};
+  try {
+    c.MeshRegion(past);
+    ADD_FAILURE() << "a rectangle past the grid was taken";
+  } catch (const client::Error& e) {
+    EXPECT_EQ(e.code(), client::ErrorCode::kInvalidArgument) << e.what();
+  }
+  client::TileQuery decoded;
+  decoded.scan = "0";
+  decoded.layer = "mesh";
+  try {
+    c.Tiles(decoded, [](client::Tile&&) {});
+    ADD_FAILURE() << "decoded mesh tiles were sent";
+  } catch (const client::Error& e) {
+    EXPECT_EQ(e.code(), client::ErrorCode::kUnsupported) << e.what();
+  }
+  decoded.form = client::TileForm::kRaw;
+  EXPECT_EQ(c.Tiles(decoded, [](client::Tile&&) {}).tiles, 24u);
 }
 
 TEST_F(ApiQuery, FailuresCarryTheirCodeAndTheConnectionGoesOn) {

@@ -31,6 +31,37 @@ class CopyIntensity final : public Visitor {
   long delay_ms_;
 };
 
+// A plain grid mesh: both triangles of every quad whose four corners have a return, split along
+// TL–BR (storage/mesh_tile.hpp), in mesh layer `mesh`.
+class QuadMesh final : public Visitor {
+ public:
+  std::string name() const override { return "quad_mesh"; }
+  std::string parameters() const override { return ""; }
+  std::string output() const override { return "mesh"; }
+  LayerKind output_kind() const override { return LayerKind::kMesh; }
+  int halo() const override { return 1; }
+  Status Visit(TileContext& context) const override {
+    MeshTile& mesh = context.mesh_output();
+    const TileCoord coord = context.coord();
+    const CellCoord first = context.grid().FirstCell(coord);
+    const std::uint32_t width = context.grid().TileWidth(coord);
+    const std::uint32_t height = context.grid().TileHeight(coord);
+    for (std::uint32_t r = 0; r < height; ++r)
+      for (std::uint32_t c = 0; c < width; ++c) {
+        const std::int64_t column = first.column + c, row = first.row + r;
+        if (context.At(column, row) && context.At(column + 1, row) && context.At(column, row + 1) &&
+            context.At(column + 1, row + 1))
+          mesh.quads[r * width + c] = mesh_quad::kFirst | mesh_quad::kSecond;
+      }
+    return Status::Ok();
+  }
+};
+
+Result<std::unique_ptr<Visitor>> MakeQuadMesh(const VisitorParameters& parameters) {
+  ASBUILT_RETURN_IF_ERROR(parameters.OnlyKeys({}));
+  return std::unique_ptr<Visitor>(new QuadMesh());
+}
+
 Result<std::unique_ptr<Visitor>> MakeCopyIntensity(const VisitorParameters& parameters) {
   ASBUILT_RETURN_IF_ERROR(parameters.OnlyKeys({"scale", "delay_ms"}));
   ASBUILT_ASSIGN_OR_RETURN(const double scale, parameters.Number("scale", 1, 0, 1000));
@@ -43,6 +74,8 @@ constexpr VisitorEntry kTable[] = {
      "copies each point's intensity (times `scale`) into layer intensity_copy, taking `delay_ms` "
      "per tile",
      MakeCopyIntensity},
+    {"quad_mesh", "both triangles of every quad with four returns, in mesh layer `mesh`",
+     MakeQuadMesh},
 };
 
 }  // namespace
