@@ -238,7 +238,11 @@ class E57ScanReader final : public PointReader {
     chunk.first_offset = reader.position();
     ASBUILT_RETURN_IF_ERROR(reader.Read(records, runs_));
     chunk.end_offset = reader.position();
+    std::size_t total = 1;
+    for (const E57BitRun& run : runs_)
+      total += 16 + run.bytes.size();
     chunk.bytes.clear();
+    chunk.bytes.reserve(total);
     chunk.bytes.push_back(indices_only_ ? 1 : 0);
     for (const E57BitRun& run : runs_) {
       PutU64(chunk.bytes, run.first_bit);
@@ -264,123 +268,133 @@ class E57ScanReader final : public PointReader {
                       static_cast<unsigned>(first_bit)});
       at += static_cast<std::size_t>(size);
     }
-    std::vector<std::int64_t> raw(n);
-    out.valid.assign(n, 1);
-    auto stream_field = [&](std::size_t stream) -> const E57Field& {
-      return scan_.prototype[stream];
-    };
-    if (indices_only) {
-      // Runs: row, column, [invalid state].
-      ASBUILT_RETURN_IF_ERROR(Indices(chunk, runs[0], runs[1], out));
-      if (runs.size() > 2) {
-        DecodeRawIntegers(stream_field(streams_[static_cast<std::size_t>(roles_[kInvalidState])]),
-                          runs[2], n, raw.data());
-        for (std::size_t i = 0; i < n; ++i)
-          if (raw[i] != 0) out.valid[i] = 0;
+    out.valid.resize(n);
+    if (header_.indexed) {
+      out.grid_row.resize(n);
+      out.grid_column.resize(n);
+    }
+    if (!indices_only) {
+      out.xyz.resize(3 * n);
+      out.intensity.resize(n);
+      if (header_.has_colour) out.rgb.resize(3 * n);
+    }
+    // Runs of an indices-only chunk: row, column, [invalid state].
+    Block block{chunk, runs, indices_only};
+    block.row_run = indices_only ? 0 : roles_[kRow];
+    block.column_run = indices_only ? 1 : roles_[kColumn];
+    block.state_run = indices_only ? (runs.size() > 2 ? 2 : -1) : roles_[kInvalidState];
+    // Block by block, so the temporaries stay small whatever the chunk.
+    for (std::size_t first = 0; first < n; first += kBlock)
+      ASBUILT_RETURN_IF_ERROR(DecodeBlock(block, first, std::min(kBlock, n - first), out));
+    return Status::Ok();
+  }
+
+ private:
+  static constexpr std::size_t kBlock = 1024;
+
+  struct Block {
+    const RawChunk& chunk;
+    const std::vector<E57BitView>& runs;
+    bool indices_only;
+    int row_run = -1, column_run = -1, state_run = -1;
+  };
+
+  const E57Field& FieldOfRole(int role) const {
+    return scan_.prototype[streams_[static_cast<std::size_t>(roles_[role])]];
+  }
+
+  Status Problem(const RawChunk& chunk, std::size_t record, const std::string& what) const {
+    return Status::BadInput(file_->name() + ": byte " + std::to_string(chunk.first_offset) + ": " +
+                            what_ + ": record " + std::to_string(chunk.first_index + record) + " " +
+                            what);
+  }
+
+  Status DecodeBlock(const Block& b, std::size_t first, std::size_t count, PointBatch& out) const {
+    std::int64_t raw[kBlock];
+    std::fill_n(&out.valid[first], count, 1);
+    if (b.state_run >= 0) {
+      DecodeRawIntegers(FieldOfRole(kInvalidState), b.runs[static_cast<std::size_t>(b.state_run)],
+                        first, count, raw);
+      for (std::size_t i = 0; i < count; ++i)
+        if (raw[i] != 0) out.valid[first + i] = 0;
+    }
+    if (header_.indexed) {
+      std::int64_t rows[kBlock];
+      DecodeRawIntegers(FieldOfRole(kRow), b.runs[static_cast<std::size_t>(b.row_run)], first,
+                        count, rows);
+      DecodeRawIntegers(FieldOfRole(kColumn), b.runs[static_cast<std::size_t>(b.column_run)], first,
+                        count, raw);
+      for (std::size_t i = 0; i < count; ++i) {
+        if (rows[i] < bounds_.row_minimum || rows[i] > bounds_.row_maximum ||
+            raw[i] < bounds_.column_minimum || raw[i] > bounds_.column_maximum)
+          return Problem(b.chunk, first + i,
+                         "has row " + std::to_string(rows[i]) + ", column " +
+                             std::to_string(raw[i]) + ", outside the index bounds rows " +
+                             std::to_string(bounds_.row_minimum) + ".." +
+                             std::to_string(bounds_.row_maximum) + ", columns " +
+                             std::to_string(bounds_.column_minimum) + ".." +
+                             std::to_string(bounds_.column_maximum));
+        out.grid_row[first + i] = static_cast<std::uint32_t>(rows[i] - bounds_.row_minimum);
+        out.grid_column[first + i] = static_cast<std::uint32_t>(raw[i] - bounds_.column_minimum);
       }
-      return Status::Ok();
     }
-    auto run_of = [&](Role role) -> E57BitView {
-      return runs[static_cast<std::size_t>(roles_[role])];
-    };
-    auto field_of = [&](Role role) -> const E57Field& {
-      return stream_field(streams_[static_cast<std::size_t>(roles_[role])]);
-    };
-    std::vector<double> c[3];
-    for (int k = 0; k < 3; ++k) {
-      c[k].resize(n);
-      DecodeField(field_of(static_cast<Role>(kX + k)), run_of(static_cast<Role>(kX + k)), n,
-                  c[k].data());
-    }
-    if (roles_[kInvalidState] >= 0) {
-      DecodeRawIntegers(field_of(kInvalidState), run_of(kInvalidState), n, raw.data());
-      for (std::size_t i = 0; i < n; ++i)
-        if (raw[i] != 0) out.valid[i] = 0;
-    }
-    out.xyz.resize(3 * n);
-    for (std::size_t i = 0; i < n; ++i) {
+    if (b.indices_only) return Status::Ok();
+    auto run_of = [&](int role) { return b.runs[static_cast<std::size_t>(roles_[role])]; };
+    double c[3][kBlock];
+    for (int k = 0; k < 3; ++k)
+      DecodeField(FieldOfRole(kX + k), run_of(kX + k), first, count, c[k]);
+    for (std::size_t i = 0; i < count; ++i) {
       double x = c[0][i], y = c[1][i], z = c[2][i];
-      if (!out.valid[i] || std::isnan(x) || std::isnan(y) || std::isnan(z)) {
-        out.valid[i] = 0;
+      const std::size_t p = first + i;
+      if (!out.valid[p] || std::isnan(x) || std::isnan(y) || std::isnan(z)) {
+        out.valid[p] = 0;
         x = y = z = 0;
       } else if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
-        return Status::BadInput(file_->name() + ": byte " + std::to_string(chunk.first_offset) +
-                                ": " + what_ + ": record " + std::to_string(chunk.first_index + i) +
-                                " has an infinite coordinate");
+        return Problem(b.chunk, p, "has an infinite coordinate");
       } else if (spherical_) {
         const double r = x, azimuth = y, elevation = z;
         x = r * std::cos(elevation) * std::cos(azimuth);
         y = r * std::cos(elevation) * std::sin(azimuth);
         z = r * std::sin(elevation);
       }
-      out.xyz[3 * i] = x;
-      out.xyz[3 * i + 1] = y;
-      out.xyz[3 * i + 2] = z;
+      out.xyz[3 * p] = x;
+      out.xyz[3 * p + 1] = y;
+      out.xyz[3 * p + 2] = z;
     }
-    out.intensity.assign(n, 0.5f);
-    if (header_.has_intensity) {
-      std::vector<double> v(n);
-      DecodeField(field_of(kIntensity), run_of(kIntensity), n, v.data());
-      if (roles_[kIntensityInvalid] >= 0)
-        DecodeRawIntegers(field_of(kIntensityInvalid), run_of(kIntensityInvalid), n, raw.data());
-      for (std::size_t i = 0; i < n; ++i) {
-        if (!std::isfinite(v[i]) && out.valid[i])
-          return Status::BadInput(
-              file_->name() + ": byte " + std::to_string(chunk.first_offset) + ": " + what_ +
-              ": record " + std::to_string(chunk.first_index + i) + " has a non-finite intensity");
-        const bool invalid = roles_[kIntensityInvalid] >= 0 && raw[i] != 0;
-        out.intensity[i] =
-            invalid ? 0.0f
-                    : static_cast<float>(header_.intensity_is_float ? v[i] : intensity_(v[i]));
+    if (!header_.has_intensity) {
+      std::fill_n(&out.intensity[first], count, 0.5f);
+    } else {
+      double* v = c[0];
+      DecodeField(FieldOfRole(kIntensity), run_of(kIntensity), first, count, v);
+      const bool flags = roles_[kIntensityInvalid] >= 0;
+      if (flags)
+        DecodeRawIntegers(FieldOfRole(kIntensityInvalid), run_of(kIntensityInvalid), first, count,
+                          raw);
+      for (std::size_t i = 0; i < count; ++i) {
+        if (!std::isfinite(v[i]) && out.valid[first + i])
+          return Problem(b.chunk, first + i, "has a non-finite intensity");
+        out.intensity[first + i] =
+            flags && raw[i] != 0
+                ? 0.0f
+                : static_cast<float>(header_.intensity_is_float ? v[i] : intensity_(v[i]));
       }
     }
     if (header_.has_colour) {
-      out.rgb.resize(3 * n);
-      std::vector<double> v(n);
       for (int k = 0; k < 3; ++k) {
-        DecodeField(field_of(static_cast<Role>(kRed + k)), run_of(static_cast<Role>(kRed + k)), n,
-                    v.data());
+        double* v = c[k];
+        DecodeField(FieldOfRole(kRed + k), run_of(kRed + k), first, count, v);
         const Normaliser& scale = colour_[static_cast<std::size_t>(k)];
-        for (std::size_t i = 0; i < n; ++i) {
+        for (std::size_t i = 0; i < count; ++i) {
           const double level = std::clamp(std::round(scale(v[i]) * 255.0), 0.0, 255.0);
-          out.rgb[3 * i + static_cast<std::size_t>(k)] =
+          out.rgb[3 * (first + i) + static_cast<std::size_t>(k)] =
               std::isfinite(level) ? static_cast<std::uint8_t>(level) : 0;
         }
       }
       if (roles_[kColourInvalid] >= 0) {
-        DecodeRawIntegers(field_of(kColourInvalid), run_of(kColourInvalid), n, raw.data());
-        for (std::size_t i = 0; i < n; ++i)
-          if (raw[i] != 0) std::fill_n(&out.rgb[3 * i], 3, 0);
+        DecodeRawIntegers(FieldOfRole(kColourInvalid), run_of(kColourInvalid), first, count, raw);
+        for (std::size_t i = 0; i < count; ++i)
+          if (raw[i] != 0) std::fill_n(&out.rgb[3 * (first + i)], 3, 0);
       }
-    }
-    if (header_.indexed)
-      ASBUILT_RETURN_IF_ERROR(Indices(chunk, run_of(kRow), run_of(kColumn), out));
-    return Status::Ok();
-  }
-
- private:
-  Status Indices(const RawChunk& chunk, E57BitView row_run, E57BitView column_run,
-                 PointBatch& out) const {
-    const auto n = static_cast<std::size_t>(chunk.count);
-    std::vector<std::int64_t> rows(n), columns(n);
-    DecodeRawIntegers(scan_.prototype[streams_[static_cast<std::size_t>(roles_[kRow])]], row_run, n,
-                      rows.data());
-    DecodeRawIntegers(scan_.prototype[streams_[static_cast<std::size_t>(roles_[kColumn])]],
-                      column_run, n, columns.data());
-    out.grid_row.resize(n);
-    out.grid_column.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (rows[i] < bounds_.row_minimum || rows[i] > bounds_.row_maximum ||
-          columns[i] < bounds_.column_minimum || columns[i] > bounds_.column_maximum)
-        return Status::BadInput(
-            file_->name() + ": byte " + std::to_string(chunk.first_offset) + ": " + what_ +
-            ": record " + std::to_string(chunk.first_index + i) + " has row " +
-            std::to_string(rows[i]) + ", column " + std::to_string(columns[i]) +
-            ", outside the index bounds rows " + std::to_string(bounds_.row_minimum) + ".." +
-            std::to_string(bounds_.row_maximum) + ", columns " +
-            std::to_string(bounds_.column_minimum) + ".." + std::to_string(bounds_.column_maximum));
-      out.grid_row[i] = static_cast<std::uint32_t>(rows[i] - bounds_.row_minimum);
-      out.grid_column[i] = static_cast<std::uint32_t>(columns[i] - bounds_.column_minimum);
     }
     return Status::Ok();
   }

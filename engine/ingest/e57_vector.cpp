@@ -12,6 +12,7 @@ static_assert(std::endian::native == std::endian::little);
 
 constexpr std::uint8_t kIndexPacket = 0, kDataPacket = 1, kEmptyPacket = 2;
 constexpr std::size_t kPadding = 8;
+constexpr std::size_t kCacheBytes = 16u << 20;
 
 std::uint64_t Le64(const std::uint8_t* p) {
   std::uint64_t v;
@@ -109,6 +110,8 @@ void E57VectorReader::Rewind() {
     cursor->next = first_packet_;
   }
   cache_.clear();
+  cached_.clear();
+  cache_bytes_ = 0;
 }
 
 std::uint64_t E57VectorReader::position() const {
@@ -120,11 +123,10 @@ std::uint64_t E57VectorReader::position() const {
 
 Result<std::shared_ptr<const E57VectorReader::Packet>> E57VectorReader::LoadPacket(
     std::uint64_t logical) {
-  for (CacheEntry& entry : cache_)
-    if (entry.packet->offset == logical) {
-      entry.used = ++clock_;
-      return entry.packet;
-    }
+  if (const auto hit = cached_.find(logical); hit != cached_.end()) {
+    cache_.splice(cache_.begin(), cache_, hit->second);  // most recently used first
+    return *hit->second;
+  }
   const std::string where = file_->name() + ": byte " +
                             std::to_string(E57PagedFile::ToPhysical(logical)) + ": " + what_ + ": ";
   if (section_end_ - logical < 4)
@@ -168,15 +170,15 @@ Result<std::shared_ptr<const E57VectorReader::Packet>> E57VectorReader::LoadPack
   } else {
     return Status::BadInput(where + "unknown packet type " + std::to_string(head[0]));
   }
-  const std::size_t capacity = std::max<std::size_t>(4, cursors_.size() + 2);
-  CacheEntry entry{packet, ++clock_};
-  if (cache_.size() < capacity) {
-    cache_.push_back(std::move(entry));
-  } else {
-    auto oldest = std::min_element(cache_.begin(), cache_.end(),
-                                   [](const auto& a, const auto& b) { return a.used < b.used; });
-    *oldest = std::move(entry);
+  const std::size_t bytes = packet->bytes.size() + sizeof(Packet);
+  while (!cache_.empty() && cache_bytes_ + bytes > kCacheBytes) {
+    cache_bytes_ -= cache_.back()->bytes.size() + sizeof(Packet);
+    cached_.erase(cache_.back()->offset);
+    cache_.pop_back();
   }
+  cache_.push_front(packet);
+  cached_[logical] = cache_.begin();
+  cache_bytes_ += bytes;
   return std::shared_ptr<const Packet>(packet);
 }
 
@@ -246,7 +248,7 @@ Status E57VectorReader::Read(std::uint64_t records, std::vector<E57BitRun>& runs
   return Status::Ok();
 }
 
-void DecodeRawIntegers(const E57Field& field, E57BitView run, std::size_t count,
+void DecodeRawIntegers(const E57Field& field, E57BitView run, std::size_t first, std::size_t count,
                        std::int64_t* out) {
   const std::uint64_t minimum = static_cast<std::uint64_t>(field.minimum);
   if (field.bits == 0) {
@@ -254,15 +256,17 @@ void DecodeRawIntegers(const E57Field& field, E57BitView run, std::size_t count,
     return;
   }
   const std::uint8_t* p = run.bytes;
-  std::uint64_t bit = run.first_bit;
+  std::uint64_t bit = run.first_bit + std::uint64_t{first} * field.bits;
   for (std::size_t i = 0; i < count; ++i, bit += field.bits)
     out[i] = static_cast<std::int64_t>(Bits(p, bit, field.bits) + minimum);
 }
 
-void DecodeField(const E57Field& field, E57BitView run, std::size_t count, double* out) {
+void DecodeField(const E57Field& field, E57BitView run, std::size_t first, std::size_t count,
+                 double* out) {
   const std::uint8_t* p = run.bytes;
   switch (field.type) {
     case E57FieldType::kFloat:
+      p += 4 * first;
       for (std::size_t i = 0; i < count; ++i) {
         float v;
         std::memcpy(&v, p + 4 * i, 4);
@@ -270,13 +274,13 @@ void DecodeField(const E57Field& field, E57BitView run, std::size_t count, doubl
       }
       return;
     case E57FieldType::kDouble:
-      std::memcpy(out, p, 8 * count);
+      std::memcpy(out, p + 8 * first, 8 * count);
       return;
     case E57FieldType::kInteger:
     case E57FieldType::kScaledInteger: {
       const bool scaled = field.type == E57FieldType::kScaledInteger;
       const std::uint64_t minimum = static_cast<std::uint64_t>(field.minimum);
-      std::uint64_t bit = run.first_bit;
+      std::uint64_t bit = run.first_bit + std::uint64_t{first} * field.bits;
       for (std::size_t i = 0; i < count; ++i, bit += field.bits) {
         const auto raw =
             static_cast<std::int64_t>((field.bits ? Bits(p, bit, field.bits) : 0) + minimum);

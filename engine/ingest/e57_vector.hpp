@@ -8,8 +8,9 @@
 // bit_width(maximum − minimum) bits, least significant bit first, records back to back across
 // byte and packet boundaries; Float and Double as 4- and 8-byte little-endian IEEE values.
 // Each selected bytestream has its own cursor through the packets, so a writer that lays the
-// streams out unevenly costs nothing but re-reads: memory is a few 64 KiB packets per stream
-// whatever the layout (a small cache of parsed packets serves cursors reading the same one).
+// streams out unevenly costs nothing but re-reads: memory is a 16 MiB cache of parsed packets
+// (the cursors of one run read the same packets one after another) plus one packet per cursor,
+// whatever the layout.
 // Streams that are not selected (normals, time stamps, ...) are never read.
 // Errors are kBadInput naming the file and the byte (or page, from the physical layer): a packet
 // that runs past its section or does not add up, a bytestream count that differs from the
@@ -19,8 +20,10 @@
 #pragma once
 
 #include <cstdint>
+#include <list>
 #include <memory>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "engine/ingest/e57_pages.hpp"
@@ -81,18 +84,20 @@ class E57VectorReader {
   std::uint64_t record_count_ = 0, next_record_ = 0;
   std::uint64_t section_begin_ = 0, section_end_ = 0, first_packet_ = 0;  // logical
   std::vector<std::unique_ptr<Cursor>> cursors_;
-  struct CacheEntry {
-    std::shared_ptr<const Packet> packet;
-    std::uint64_t used = 0;
-  };
-  std::vector<CacheEntry> cache_;
-  std::uint64_t clock_ = 0;
+  // Parsed packets, most recently used first, up to kCacheBytes (and at least one per cursor):
+  // the cursors of one chunk read the same packets one after another.
+  std::list<std::shared_ptr<const Packet>> cache_;
+  std::unordered_map<std::uint64_t, std::list<std::shared_ptr<const Packet>>::iterator> cached_;
+  std::uint64_t cache_bytes_ = 0;
 };
 
-// `count` values of `field` from `run` into `out`: integers as their value, scaled integers as
-// raw · scale + offset, floats widened to double. REQUIRES: run holds count records of field.
-void DecodeField(const E57Field& field, E57BitView run, std::size_t count, double* out);
+// Values first .. first + count − 1 of `field` from `run` into `out`: integers as their value,
+// scaled integers as raw · scale + offset, floats widened to double.
+// REQUIRES: run holds at least first + count records of field.
+void DecodeField(const E57Field& field, E57BitView run, std::size_t first, std::size_t count,
+                 double* out);
 // The same for an Integer or ScaledInteger field, as raw integers (indices, invalid states).
-void DecodeRawIntegers(const E57Field& field, E57BitView run, std::size_t count, std::int64_t* out);
+void DecodeRawIntegers(const E57Field& field, E57BitView run, std::size_t first, std::size_t count,
+                       std::int64_t* out);
 
 }  // namespace asbuilt

@@ -283,7 +283,7 @@ TEST(E57Vector, BitRunsStartingMidByteDecodeEveryWidth) {
                                                       : byte & ~(1u << (b % 8)));
       }
       std::vector<std::int64_t> raw(stored.size());
-      DecodeRawIntegers(field, run.view(), stored.size(), raw.data());
+      DecodeRawIntegers(field, run.view(), 0, stored.size(), raw.data());
       for (std::size_t i = 0; i < stored.size(); ++i)
         ASSERT_EQ(static_cast<std::uint64_t>(raw[i]),
                   stored[i] + static_cast<std::uint64_t>(field.minimum))
@@ -329,9 +329,9 @@ TEST(E57Vector, RunsOfAnyLengthAcrossPacketsDecodeEveryRecord) {
         ASSERT_TRUE((*reader)->Read(n, runs).ok());
         std::vector<std::int64_t> columns(n), rows(n);
         std::vector<double> x(n);
-        DecodeRawIntegers(s.prototype[streams[0]], runs[0].view(), n, columns.data());
-        DecodeField(s.prototype[streams[1]], runs[1].view(), n, x.data());
-        DecodeRawIntegers(s.prototype[streams[2]], runs[2].view(), n, rows.data());
+        DecodeRawIntegers(s.prototype[streams[0]], runs[0].view(), 0, n, columns.data());
+        DecodeField(s.prototype[streams[1]], runs[1].view(), 0, n, x.data());
+        DecodeRawIntegers(s.prototype[streams[2]], runs[2].view(), 0, n, rows.data());
         for (std::uint64_t i = 0; i < n; ++i) {
           const std::uint64_t k = first + i;
           ASSERT_EQ(rows[i], static_cast<std::int64_t>(k % 1000))
