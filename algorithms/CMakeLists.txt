@@ -5,6 +5,8 @@ add_library(asbuilt_algorithms STATIC
   normals.cpp
   grid_mesh.cpp
   binned_mesh.cpp
+  primitive.cpp
+  primitive_fit.cpp
   visitor_table.cpp
 )
 target_link_libraries(asbuilt_algorithms PUBLIC asbuilt_engine PRIVATE Eigen3::Eigen CGAL::CGAL asbuilt_warnings)

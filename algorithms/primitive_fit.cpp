@@ -1,0 +1,665 @@
+#include "algorithms/primitive_fit.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "algorithms/robust_weights.hpp"
+
+namespace asbuilt {
+namespace {
+
+using Eigen::Matrix3d;
+using Eigen::MatrixXd;
+using Eigen::Vector3d;
+using Eigen::VectorXd;
+
+Vector3d E(const Vec3& v) {
+  return {v[0], v[1], v[2]};
+}
+Vec3 A(const Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
+
+// Two unit vectors completing `a` to an orthonormal basis.
+void Basis(const Vector3d& a, Vector3d& u, Vector3d& v) {
+  const Vector3d helper = std::abs(a.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
+  u = a.cross(helper).normalized();
+  v = a.cross(u);
+}
+
+// A surface in a minimal local parameterisation: residual (signed geometric distance) and its
+// gradient with respect to the parameters, and an update by a parameter step.
+class Model {
+ public:
+  virtual ~Model() = default;
+  virtual int size() const = 0;
+  virtual double Residual(const Vector3d& q, double* gradient) const = 0;
+  virtual void Apply(const VectorXd& step) = 0;
+  virtual std::unique_ptr<Model> Clone() const = 0;
+  virtual Primitive Get() const = 0;
+  // Standard deviations from the parameter covariance.
+  virtual FitUncertainty Uncertainty(const MatrixXd& covariance) const = 0;
+};
+
+double Sd(const MatrixXd& c, int i) {
+  return std::sqrt(std::max(0.0, c(i, i)));
+}
+double DirectionSd(const MatrixXd& c, int i) {
+  return std::sqrt(std::max(0.0, std::max(c(i, i), c(i + 1, i + 1))));
+}
+
+class PlaneModel final : public Model {
+ public:
+  PlaneModel(const Vector3d& n, double d) : n_(n.normalized()), d_(d) { Basis(n_, u_, v_); }
+  int size() const override { return 3; }
+  double Residual(const Vector3d& q, double* g) const override {
+    if (g) {
+      g[0] = q.dot(u_);
+      g[1] = q.dot(v_);
+      g[2] = 1;
+    }
+    return n_.dot(q) + d_;
+  }
+  void Apply(const VectorXd& s) override {
+    n_ = (n_ + s[0] * u_ + s[1] * v_).normalized();
+    d_ += s[2];
+    Basis(n_, u_, v_);
+  }
+  std::unique_ptr<Model> Clone() const override { return std::make_unique<PlaneModel>(*this); }
+  Primitive Get() const override {
+    Primitive p;
+    p.type = PrimitiveType::kPlane;
+    p.normal = A(n_);
+    p.offset = d_;
+    return p;
+  }
+  FitUncertainty Uncertainty(const MatrixXd& c) const override {
+    FitUncertainty u;
+    u.direction = DirectionSd(c, 0);
+    u.position = Sd(c, 2);
+    return u;
+  }
+
+ private:
+  Vector3d n_, u_, v_;
+  double d_;
+};
+
+// Axis point p (kept at the foot of the origin, the points' centroid), unit direction a.
+class AxisModel : public Model {
+ protected:
+  AxisModel(const Vector3d& p, const Vector3d& a) : p_(p), a_(a.normalized()) { Recentre(); }
+  void Turn(double alpha, double beta, double s, double t) {
+    p_ += s * u_ + t * v_;
+    a_ = (a_ + alpha * u_ + beta * v_).normalized();
+  }
+  // Slides the axis point to the foot of the origin; returns the distance slid along a.
+  double Recentre() {
+    const double h = -p_.dot(a_);
+    p_ += h * a_;
+    Basis(a_, u_, v_);
+    return h;
+  }
+  Vector3d p_, a_, u_, v_;
+};
+
+class CylinderModel final : public AxisModel {
+ public:
+  CylinderModel(const Vector3d& p, const Vector3d& a, double r, bool fixed)
+      : AxisModel(p, a), r_(r), fixed_(fixed) {}
+  int size() const override { return fixed_ ? 4 : 5; }
+  double Residual(const Vector3d& q, double* g) const override {
+    const Vector3d w = q - p_;
+    const double h = w.dot(a_);
+    const Vector3d d = w - h * a_;
+    const double rho = std::max(d.norm(), 1e-12);
+    if (g) {
+      const double du = d.dot(u_) / rho, dv = d.dot(v_) / rho;
+      g[0] = -h * du;  // turn towards u
+      g[1] = -h * dv;
+      g[2] = -du;  // move across the axis
+      g[3] = -dv;
+      if (!fixed_) g[4] = -1;
+    }
+    return rho - r_;
+  }
+  void Apply(const VectorXd& s) override {
+    Turn(s[0], s[1], s[2], s[3]);
+    if (!fixed_) r_ += s[4];
+    Recentre();
+  }
+  std::unique_ptr<Model> Clone() const override { return std::make_unique<CylinderModel>(*this); }
+  Primitive Get() const override {
+    Primitive p;
+    p.type = PrimitiveType::kCylinder;
+    p.axis_point = A(p_);
+    p.axis_dir = A(a_);
+    p.radius = r_;
+    return p;
+  }
+  FitUncertainty Uncertainty(const MatrixXd& c) const override {
+    FitUncertainty u;
+    u.direction = DirectionSd(c, 0);
+    u.position = DirectionSd(c, 2);
+    if (!fixed_) u.radius = Sd(c, 4);
+    return u;
+  }
+
+ private:
+  double r_;
+  bool fixed_;
+};
+
+// Radius r0 at the axis point, half-angle w; the distance is to the nearest generator line.
+class ConeModel final : public AxisModel {
+ public:
+  ConeModel(const Vector3d& p, const Vector3d& a, double r0, double w)
+      : AxisModel(p, a), r0_(r0), w_(w) {
+    r0_ += Recentre() * std::tan(w_);
+  }
+  int size() const override { return 6; }
+  double Residual(const Vector3d& q, double* g) const override {
+    const Vector3d w = q - p_;
+    const double h = w.dot(a_);
+    const Vector3d d = w - h * a_;
+    const double rho = std::max(d.norm(), 1e-12);
+    const double c = std::cos(w_), s = std::sin(w_);
+    if (g) {
+      const double du = d.dot(u_) / rho, dv = d.dot(v_) / rho;
+      g[0] = c * (-h * du) - s * w.dot(u_);
+      g[1] = c * (-h * dv) - s * w.dot(v_);
+      g[2] = -c * du;
+      g[3] = -c * dv;
+      g[4] = -c;
+      g[5] = -rho * s + r0_ * s - h * c;
+    }
+    return rho * c - r0_ * c - h * s;
+  }
+  void Apply(const VectorXd& s) override {
+    Turn(s[0], s[1], s[2], s[3]);
+    r0_ += s[4];
+    w_ += s[5];
+    r0_ += Recentre() * std::tan(w_);
+  }
+  std::unique_ptr<Model> Clone() const override { return std::make_unique<ConeModel>(*this); }
+  Primitive Get() const override {
+    Primitive p;
+    p.type = PrimitiveType::kCone;
+    p.axis_point = A(p_);
+    p.axis_dir = A(a_);
+    p.radius = r0_;
+    p.half_angle = w_;
+    return p;
+  }
+  FitUncertainty Uncertainty(const MatrixXd& c) const override {
+    FitUncertainty u;
+    u.direction = DirectionSd(c, 0);
+    u.position = DirectionSd(c, 2);
+    u.radius = Sd(c, 4);
+    u.half_angle = Sd(c, 5);
+    return u;
+  }
+
+ private:
+  double r0_, w_;
+};
+
+class SphereModel final : public Model {
+ public:
+  SphereModel(const Vector3d& c, double r) : c_(c), r_(r) {}
+  int size() const override { return 4; }
+  double Residual(const Vector3d& q, double* g) const override {
+    const Vector3d w = q - c_;
+    const double n = std::max(w.norm(), 1e-12);
+    if (g) {
+      for (int k = 0; k < 3; ++k)
+        g[k] = -w[k] / n;
+      g[3] = -1;
+    }
+    return n - r_;
+  }
+  void Apply(const VectorXd& s) override {
+    c_ += s.head<3>();
+    r_ += s[3];
+  }
+  std::unique_ptr<Model> Clone() const override { return std::make_unique<SphereModel>(*this); }
+  Primitive Get() const override {
+    Primitive p;
+    p.type = PrimitiveType::kSphere;
+    p.center = A(c_);
+    p.radius = r_;
+    return p;
+  }
+  FitUncertainty Uncertainty(const MatrixXd& c) const override {
+    FitUncertainty u;
+    u.position = std::sqrt(std::max(0.0, c(0, 0) + c(1, 1) + c(2, 2)));
+    u.radius = Sd(c, 3);
+    return u;
+  }
+
+ private:
+  Vector3d c_;
+  double r_;
+};
+
+class TorusModel final : public Model {
+ public:
+  TorusModel(const Vector3d& c, const Vector3d& a, double major, double minor)
+      : c_(c), a_(a.normalized()), big_(major), small_(minor) {
+    Basis(a_, u_, v_);
+  }
+  int size() const override { return 7; }
+  double Residual(const Vector3d& q, double* g) const override {
+    const Vector3d w = q - c_;
+    const double h = w.dot(a_);
+    const Vector3d d = w - h * a_;
+    const double rho = std::max(d.norm(), 1e-12);
+    const double e = rho - big_;
+    const double D = std::max(std::hypot(e, h), 1e-12);
+    if (g) {
+      const Vector3d dc = -((e / rho) * d + h * a_) / D;
+      g[0] = dc.x();
+      g[1] = dc.y();
+      g[2] = dc.z();
+      g[3] = (-e * h * d.dot(u_) / rho + h * w.dot(u_)) / D;
+      g[4] = (-e * h * d.dot(v_) / rho + h * w.dot(v_)) / D;
+      g[5] = -e / D;
+      g[6] = -1;
+    }
+    return D - small_;
+  }
+  void Apply(const VectorXd& s) override {
+    c_ += s.head<3>();
+    a_ = (a_ + s[3] * u_ + s[4] * v_).normalized();
+    big_ += s[5];
+    small_ += s[6];
+    Basis(a_, u_, v_);
+  }
+  std::unique_ptr<Model> Clone() const override { return std::make_unique<TorusModel>(*this); }
+  Primitive Get() const override {
+    Primitive p;
+    p.type = PrimitiveType::kTorus;
+    p.center = A(c_);
+    p.axis_dir = A(a_);
+    p.major_radius = big_;
+    p.minor_radius = small_;
+    return p;
+  }
+  FitUncertainty Uncertainty(const MatrixXd& c) const override {
+    FitUncertainty u;
+    u.position = std::sqrt(std::max(0.0, c(0, 0) + c(1, 1) + c(2, 2)));
+    u.direction = DirectionSd(c, 3);
+    u.radius = Sd(c, 5);
+    u.minor_radius = Sd(c, 6);
+    return u;
+  }
+
+ private:
+  Vector3d c_, a_, u_, v_;
+  double big_, small_;
+};
+
+using Points = std::vector<Vector3d>;
+
+double WeightedCost(const Model& m, const Points& q, const std::vector<double>& w) {
+  double cost = 0;
+  for (std::size_t i = 0; i < q.size(); ++i)
+    if (w[i] > 0) {
+      const double r = m.Residual(q[i], nullptr);
+      cost += w[i] * r * r;
+    }
+  return cost;
+}
+
+// Normal equations H = Σ w g gᵀ, b = Σ w r g.
+void Normal(const Model& m, const Points& q, const std::vector<double>& w, MatrixXd& H,
+            VectorXd& b) {
+  const int p = m.size();
+  H.setZero(p, p);
+  b.setZero(p);
+  double g[8];
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    if (w[i] <= 0) continue;
+    const double r = m.Residual(q[i], g);
+    for (int j = 0; j < p; ++j) {
+      b[j] += w[i] * r * g[j];
+      for (int k = 0; k <= j; ++k)
+        H(j, k) += w[i] * g[j] * g[k];
+    }
+  }
+  H.triangularView<Eigen::StrictlyUpper>() = H.transpose();
+}
+
+// Levenberg–Marquardt with fixed weights; returns iterations used.
+int LevenbergMarquardt(std::unique_ptr<Model>& model, const Points& q, const std::vector<double>& w,
+                       int budget, bool& converged) {
+  double cost = WeightedCost(*model, q, w);
+  double lambda = 1e-3;
+  MatrixXd H;
+  VectorXd b;
+  int used = 0;
+  converged = false;
+  while (used < budget) {
+    Normal(*model, q, w, H, b);
+    ++used;
+    bool improved = false;
+    while (lambda < 1e12) {
+      MatrixXd damped = H;
+      for (int j = 0; j < H.rows(); ++j)
+        damped(j, j) += lambda * std::max(H(j, j), 1e-12);
+      const VectorXd step = damped.ldlt().solve(-b);
+      auto trial = model->Clone();
+      trial->Apply(step);
+      const double trial_cost = WeightedCost(*trial, q, w);
+      if (std::isfinite(trial_cost) && trial_cost < cost) {
+        const double gain = cost - trial_cost;
+        model = std::move(trial);
+        cost = trial_cost;
+        lambda = std::max(lambda * 0.3, 1e-9);
+        improved = true;
+        if (gain <= 1e-12 * cost || step.norm() < 1e-12) converged = true;
+        break;
+      }
+      lambda *= 10;
+    }
+    if (!improved) {
+      converged = true;  // no step lowers the cost: a minimum within numerical precision
+      break;
+    }
+    if (converged) break;
+  }
+  return used;
+}
+
+struct Pca {
+  Vector3d mean;
+  Vector3d values;   // ascending
+  Matrix3d vectors;  // columns
+};
+
+Pca PcaOf(const Points& q) {
+  Pca pca;
+  pca.mean.setZero();
+  for (const auto& p : q)
+    pca.mean += p;
+  pca.mean /= static_cast<double>(q.size());
+  Matrix3d c = Matrix3d::Zero();
+  for (const auto& p : q)
+    c.noalias() += (p - pca.mean) * (p - pca.mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Matrix3d> solver(c / static_cast<double>(q.size()));
+  pca.values = solver.eigenvalues();
+  pca.vectors = solver.eigenvectors();
+  return pca;
+}
+
+// Kåsa circle fit of the points projected on the plane spanned by u, v: centre (in 3D, in that
+// plane through the origin) and radius.
+bool CircleFit(const Points& q, const Vector3d& u, const Vector3d& v, Vector3d& centre,
+               double& radius) {
+  Matrix3d m = Matrix3d::Zero();
+  Vector3d rhs = Vector3d::Zero();
+  for (const auto& p : q) {
+    const double x = p.dot(u), y = p.dot(v);
+    const Vector3d row(x, y, 1);
+    m.noalias() += row * row.transpose();
+    rhs += row * -(x * x + y * y);
+  }
+  const Vector3d s = m.ldlt().solve(rhs);
+  const double cx = -s[0] / 2, cy = -s[1] / 2, r2 = cx * cx + cy * cy - s[2];
+  if (!(r2 > 0) || !std::isfinite(r2)) return false;
+  centre = cx * u + cy * v;
+  radius = std::sqrt(r2);
+  return true;
+}
+
+Result<std::unique_ptr<Model>> InitialCylinder(const Points& q, const Points& n,
+                                               std::optional<double> fixed_radius) {
+  Matrix3d m = Matrix3d::Zero();
+  for (const auto& normal : n)
+    m.noalias() += normal * normal.transpose();
+  const Eigen::SelfAdjointEigenSolver<Matrix3d> solver(m);
+  const Vector3d axis = solver.eigenvectors().col(0);
+  Vector3d u, v, centre;
+  Basis(axis, u, v);
+  double radius = 0;
+  if (!CircleFit(q, u, v, centre, radius))
+    return Status::InvalidArgument(
+        "the points do not lie on a cylinder (no circle across the "
+        "axis the normals give)");
+  return std::unique_ptr<Model>(std::make_unique<CylinderModel>(
+      centre, axis, fixed_radius.value_or(radius), fixed_radius.has_value()));
+}
+
+Result<std::unique_ptr<Model>> Initial(PrimitiveType type, const Points& q, const Points& n,
+                                       const Vector3d& viewpoint, const FitOptions& options) {
+  switch (type) {
+    case PrimitiveType::kPlane: {
+      const Pca pca = PcaOf(q);
+      Vector3d normal = pca.vectors.col(0);
+      Vector3d towards = viewpoint - pca.mean;
+      if (!n.empty()) {
+        towards.setZero();
+        for (const auto& x : n)
+          towards += x;
+      }
+      if (normal.dot(towards) < 0) normal = -normal;
+      return std::unique_ptr<Model>(std::make_unique<PlaneModel>(normal, -normal.dot(pca.mean)));
+    }
+    case PrimitiveType::kSphere: {
+      Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
+      Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
+      for (const auto& p : q) {
+        const Eigen::Vector4d row(p.x(), p.y(), p.z(), 1);
+        m.noalias() += row * row.transpose();
+        rhs += row * -p.squaredNorm();
+      }
+      const Eigen::Vector4d s = m.ldlt().solve(rhs);
+      const Vector3d centre = -s.head<3>() / 2;
+      const double r2 = centre.squaredNorm() - s[3];
+      if (!(r2 > 0)) return Status::InvalidArgument("the points do not lie on a sphere");
+      return std::unique_ptr<Model>(std::make_unique<SphereModel>(centre, std::sqrt(r2)));
+    }
+    case PrimitiveType::kCylinder:
+      return InitialCylinder(q, n, options.fixed_radius);
+    case PrimitiveType::kCone: {
+      ASBUILT_ASSIGN_OR_RETURN(auto cylinder, InitialCylinder(q, n, std::nullopt));
+      const Primitive c = cylinder->Get();
+      Vector3d axis = E(c.axis_dir);
+      const Vector3d point = E(c.axis_point);
+      // ρ = r0 + t·h by least squares.
+      Eigen::Matrix2d m = Eigen::Matrix2d::Zero();
+      Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
+      for (const auto& p : q) {
+        const Vector3d w = p - point;
+        const double h = w.dot(axis), rho = (w - h * axis).norm();
+        const Eigen::Vector2d row(1, h);
+        m.noalias() += row * row.transpose();
+        rhs += row * rho;
+      }
+      Eigen::Vector2d s = m.ldlt().solve(rhs);
+      if (s[1] < 0) {
+        axis = -axis;
+        s[1] = -s[1];
+      }
+      const double angle = std::max(std::atan(s[1]), 1e-3);
+      return std::unique_ptr<Model>(std::make_unique<ConeModel>(point, axis, s[0], angle));
+    }
+    case PrimitiveType::kTorus: {
+      // The tube: a cylinder fit of the whole set approximates the tube's radius.
+      ASBUILT_ASSIGN_OR_RETURN(auto tube, InitialCylinder(q, n, std::nullopt));
+      std::vector<double> ones(q.size(), 1.0);
+      bool converged = false;
+      LevenbergMarquardt(tube, q, ones, 20, converged);
+      const Primitive t = tube->Get();
+      Points spine(q.size());
+      for (std::size_t i = 0; i < q.size(); ++i) {
+        const Vector3d w = q[i] - E(t.axis_point);
+        const Vector3d radial = w - w.dot(E(t.axis_dir)) * E(t.axis_dir);
+        const Vector3d outward = n[i].dot(radial) >= 0 ? n[i] : Vector3d(-n[i]);
+        spine[i] = q[i] - t.radius * outward;
+      }
+      const Pca pca = PcaOf(spine);
+      const Vector3d axis = pca.vectors.col(0);
+      Vector3d u, v, centre;
+      Basis(axis, u, v);
+      Points centred(spine.size());
+      for (std::size_t i = 0; i < spine.size(); ++i)
+        centred[i] = spine[i] - pca.mean;
+      double major = 0;
+      if (!CircleFit(centred, u, v, centre, major))
+        return Status::InvalidArgument(
+            "the points do not lie on a torus (the tube centres "
+            "make no circle)");
+      return std::unique_ptr<Model>(
+          std::make_unique<TorusModel>(centre + pca.mean, axis, major, t.radius));
+    }
+  }
+  return Status::InvalidArgument("unknown surface type");
+}
+
+int MinimumPoints(PrimitiveType type) {
+  switch (type) {
+    case PrimitiveType::kPlane:
+      return 3;
+    case PrimitiveType::kSphere:
+      return 4;
+    case PrimitiveType::kCylinder:
+      return 5;
+    case PrimitiveType::kCone:
+      return 6;
+    case PrimitiveType::kTorus:
+      return 7;
+  }
+  return 3;
+}
+
+// The primitive moved by `shift` (undoing the centring).
+Primitive Shifted(Primitive p, const Vector3d& shift) {
+  const Vec3 s = A(shift);
+  for (int k = 0; k < 3; ++k) {
+    p.axis_point[k] += s[k];
+    p.center[k] += s[k];
+  }
+  if (p.type == PrimitiveType::kPlane) p.offset -= E(p.normal).dot(shift);
+  return p;
+}
+
+}  // namespace
+
+Result<FitResult> FitPrimitive(PrimitiveType type, std::span<const Vec3> points,
+                               std::span<const Vec3> normals, const FitOptions& options) {
+  const int minimum = MinimumPoints(type);
+  if (points.size() < static_cast<std::size_t>(minimum))
+    return Status::InvalidArgument("a " + std::string(PrimitiveTypeName(type)) +
+                                   " needs at least " + std::to_string(minimum) + " points, got " +
+                                   std::to_string(points.size()));
+  const bool needs_normals = type == PrimitiveType::kCylinder || type == PrimitiveType::kCone ||
+                             type == PrimitiveType::kTorus;
+  if (needs_normals && normals.size() != points.size())
+    return Status::InvalidArgument("fitting a " + std::string(PrimitiveTypeName(type)) +
+                                   " needs one normal per point");
+  if (options.fixed_radius && type != PrimitiveType::kCylinder)
+    return Status::InvalidArgument("a fixed radius applies to cylinders only");
+  // Centred on the centroid, so that coordinates far from the origin keep their precision.
+  Vector3d centroid = Vector3d::Zero();
+  for (const Vec3& p : points)
+    centroid += E(p);
+  centroid /= static_cast<double>(points.size());
+  Points q(points.size()), n;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    q[i] = E(points[i]) - centroid;
+  if (normals.size() == points.size()) {
+    n.resize(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i)
+      n[i] = E(normals[i]).normalized();
+  }
+  const Pca spread = PcaOf(q);
+  if (!(spread.values[2] > 1e-16) || spread.values[1] < 1e-10 * spread.values[2])
+    return Status::InvalidArgument("the points are degenerate (all at one place or on a line)");
+
+  ASBUILT_ASSIGN_OR_RETURN(std::unique_ptr<Model> model, Initial(type, q, n, -centroid, options));
+  // Large sets: the robust rounds run on an even subsample, the last round on every point.
+  constexpr std::size_t kSample = 100000;
+  Points sample;
+  if (q.size() > 2 * kSample) {
+    const std::size_t stride = q.size() / kSample;
+    for (std::size_t i = 0; i < q.size(); i += stride)
+      sample.push_back(q[i]);
+  }
+  FitResult result;
+  std::vector<double> residuals;
+  auto scale_of = [&](const Model& m, const Points& set) {
+    residuals.resize(set.size());
+    for (std::size_t i = 0; i < set.size(); ++i)
+      residuals[i] = m.Residual(set[i], nullptr);
+    std::vector<double> copy = residuals;
+    return std::max(MadScale(copy), 1e-7);
+  };
+  auto weights_of = [&](const Model& m, const Points& set, std::vector<double>& w) {
+    const double scale = scale_of(m, set);
+    w.resize(set.size());
+    for (std::size_t i = 0; i < set.size(); ++i)
+      w[i] = options.robust ? TukeyWeight(residuals[i], kTukeyEfficiencyConstant * scale) : 1.0;
+    return scale;
+  };
+  int budget = options.max_iterations;
+  std::vector<double> w;
+  const int rounds = options.robust ? 6 : 1;
+  for (int round = 0; round < rounds && budget > 0; ++round) {
+    const bool last = round == rounds - 1;
+    const Points& set = (!sample.empty() && !last) ? sample : q;
+    if (options.robust) {
+      weights_of(*model, set, w);
+    } else {
+      w.assign(set.size(), 1.0);
+    }
+    const Primitive before = model->Get();
+    bool converged = false;
+    const int used =
+        LevenbergMarquardt(model, set, w, last ? budget : std::min(budget, 15), converged);
+    budget -= used;
+    result.iterations += used;
+    result.converged = converged;
+    // Stop early once a round no longer moves the surface (robust rounds on the full set).
+    const Primitive after = model->Get();
+    const double moved =
+        std::abs(SignedDistance(before, {0, 0, 0}) - SignedDistance(after, {0, 0, 0}));
+    if (sample.empty() && round > 0 && moved < 1e-9) break;
+  }
+  // Statistics on every point at the solution.
+  if (options.robust) {
+    result.scale = weights_of(*model, q, w);
+  } else {
+    result.scale = scale_of(*model, q);
+    w.assign(q.size(), 1.0);
+  }
+  double sum2 = 0;
+  const double threshold = options.inlier_threshold_sigmas * result.scale;
+  for (double r : residuals)
+    if (std::abs(r) <= threshold) {
+      sum2 += r * r;
+      ++result.inliers;
+    }
+  result.rms = result.inliers ? std::sqrt(sum2 / static_cast<double>(result.inliers)) : 0;
+  MatrixXd H;
+  VectorXd b;
+  Normal(*model, q, w, H, b);
+  double weighted2 = 0, weight = 0;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    weighted2 += w[i] * residuals[i] * residuals[i];
+    weight += w[i];
+  }
+  const double dof = std::max(1.0, weight - model->size());
+  const MatrixXd covariance =
+      (weighted2 / dof) * H.completeOrthogonalDecomposition().pseudoInverse();
+  result.uncertainty = model->Uncertainty(covariance);
+  result.primitive = Shifted(model->Get(), centroid);
+  return result;
+}
+
+}  // namespace asbuilt
