@@ -42,6 +42,17 @@ nlohmann::json SummaryJson(const ArchiveSummary& summary) {
          {"bbox_world", BoxJson(scan.stats, true)},
          {"intensity_range", {scan.stats.intensity_min, scan.stats.intensity_max}},
          {"pose", std::vector<double>(scan.pose.begin(), scan.pose.end())}});
+    if (!scan.source_name.empty()) out["scans"].back()["source_name"] = scan.source_name;
+    if (!scan.images.empty()) {
+      auto& images = out["scans"].back()["images"] = nlohmann::json::array();
+      for (const SourceImage& image : scan.images)
+        images.push_back({{"name", image.name},
+                          {"representation", image.representation},
+                          {"encoding", image.encoding},
+                          {"width", image.width},
+                          {"height", image.height},
+                          {"bytes", image.bytes}});
+    }
   }
   out["layers"] = nlohmann::json::array();
   for (const LayerUsage& usage : summary.usage)
@@ -75,6 +86,14 @@ void PrintSummary(const std::string& archive, const ArchiveSummary& summary) {
     if (scan.stats.collisions)
       std::printf(", %llu collisions", static_cast<unsigned long long>(scan.stats.collisions));
     std::printf("\n");
+    if (!scan.source_name.empty())
+      std::printf("    source scan '%s' of %s\n", scan.source_name.c_str(), scan.source.c_str());
+    for (const SourceImage& image : scan.images)
+      std::printf("    image '%s': %s %llu x %llu %s, %s in the source file (not decoded)\n",
+                  image.name.c_str(), image.representation.c_str(),
+                  static_cast<unsigned long long>(image.width),
+                  static_cast<unsigned long long>(image.height), image.encoding.c_str(),
+                  FormatByteSize(image.bytes).c_str());
     if (scan.stats.has_bbox) {
       PrintBox("scanner", scan.stats.bbox_scanner);
       PrintBox("world", scan.stats.bbox_world);
