@@ -21,6 +21,9 @@ if(PCL_FOUND)
   target_include_directories(asbuilt_bench_mesh SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
   target_link_libraries(asbuilt_bench_mesh PRIVATE ${PCL_LIBRARIES})
 endif()
+add_executable(asbuilt_bench_ingest_formats ingest_formats_bench.cpp
+                                            ${PROJECT_SOURCE_DIR}/tests/support/e57_writer.cpp)
+target_link_libraries(asbuilt_bench_ingest_formats PRIVATE asbuilt_engine asbuilt_warnings)
 add_executable(asbuilt_bench_api api_bench.cpp)
 target_link_libraries(asbuilt_bench_api PRIVATE asbuilt_server asbuilt_client asbuilt_engine
                                                 nlohmann_json::nlohmann_json asbuilt_warnings)
