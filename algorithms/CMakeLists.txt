@@ -7,6 +7,22 @@ add_library(asbuilt_algorithms STATIC
   binned_mesh.cpp
   primitive.cpp
   primitive_fit.cpp
+  standards.cpp
+  snap_fit.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/standards_data.cpp
   visitor_table.cpp
 )
 target_link_libraries(asbuilt_algorithms PUBLIC asbuilt_engine PRIVATE Eigen3::Eigen CGAL::CGAL asbuilt_warnings)
+
+# The standards catalogue (algorithms/standards/*.csv) compiled in as text.
+set(ASBUILT_STANDARDS pipe_asme_b36.csv pipe_jis_g3452.csv fittings_asme_b16_9.csv flanges.csv)
+list(TRANSFORM ASBUILT_STANDARDS PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/standards/
+     OUTPUT_VARIABLE ASBUILT_STANDARDS_PATHS)
+string(REPLACE ";" "," ASBUILT_STANDARDS_LIST "${ASBUILT_STANDARDS}")
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/standards_data.cpp
+  COMMAND ${CMAKE_COMMAND} -DDIR=${CMAKE_CURRENT_SOURCE_DIR}/standards
+          "-DFILES=${ASBUILT_STANDARDS_LIST}" -DOUT=${CMAKE_CURRENT_BINARY_DIR}/standards_data.cpp
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/standards/embed.cmake
+  DEPENDS ${ASBUILT_STANDARDS_PATHS} ${CMAKE_CURRENT_SOURCE_DIR}/standards/embed.cmake
+  COMMENT "Embedding the standards catalogue")

@@ -1,0 +1,123 @@
+#include "algorithms/standards.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <mutex>
+
+namespace asbuilt {
+namespace standards_data {
+struct File {
+  std::string_view name, text;
+};
+extern const File kFiles[];
+extern const int kFileCount;
+}  // namespace standards_data
+
+namespace {
+
+std::vector<std::string_view> Split(std::string_view line) {
+  std::vector<std::string_view> fields;
+  while (true) {
+    const auto comma = line.find(',');
+    fields.push_back(line.substr(0, comma));
+    if (comma == std::string_view::npos) return fields;
+    line.remove_prefix(comma + 1);
+  }
+}
+
+Result<double> Millimetres(std::string_view field, const std::string& where) {
+  double value = 0;
+  const auto [end, error] = std::from_chars(field.data(), field.data() + field.size(), value);
+  if (error != std::errc() || end != field.data() + field.size() || !(value > 0))
+    return Status::Corruption(where + ": '" + std::string(field) + "' is not a positive number");
+  return value / 1000.0;
+}
+
+}  // namespace
+
+Result<PipeFamily> ParsePipeFamily(std::string_view name) {
+  if (name == "ansi" || name == "asme") return PipeFamily::kAsme;
+  if (name == "jis") return PipeFamily::kJis;
+  return Status::InvalidArgument("unknown standard '" + std::string(name) + "' (ansi, jis)");
+}
+
+Status ParseStandardsTable(std::string_view name, std::string_view text,
+                           StandardsCatalogue& catalogue) {
+  std::size_t columns = 0;
+  if (name == "pipe_asme_b36.csv") columns = 5;
+  if (name == "pipe_jis_g3452.csv") columns = 3;
+  if (name == "fittings_asme_b16_9.csv") columns = 5;
+  if (name == "flanges.csv") columns = 5;
+  if (columns == 0) return Status::Corruption(std::string(name) + ": not a known standards table");
+  int line_number = 0;
+  while (!text.empty()) {
+    const auto newline = text.find('\n');
+    std::string_view line = text.substr(0, newline);
+    text.remove_prefix(newline == std::string_view::npos ? text.size() : newline + 1);
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.empty() || line.front() == '#') continue;
+    const std::string where = std::string(name) + ":" + std::to_string(line_number);
+    const auto f = Split(line);
+    if (f.size() != columns)
+      return Status::Corruption(where + ": " + std::to_string(f.size()) + " fields, expected " +
+                                std::to_string(columns));
+    if (name == "pipe_asme_b36.csv") {
+      PipeSize pipe{"ASME B36.10M", "NPS " + std::string(f[0]), 0, 0};
+      ASBUILT_ASSIGN_OR_RETURN(pipe.outer_diameter, Millimetres(f[2], where));
+      ASBUILT_ASSIGN_OR_RETURN(pipe.wall_thickness, Millimetres(f[3], where));
+      catalogue.asme_pipes.push_back(pipe);
+    } else if (name == "pipe_jis_g3452.csv") {
+      PipeSize pipe{"JIS G 3452", std::string(f[0]), 0, 0};
+      ASBUILT_ASSIGN_OR_RETURN(pipe.outer_diameter, Millimetres(f[1], where));
+      ASBUILT_ASSIGN_OR_RETURN(pipe.wall_thickness, Millimetres(f[2], where));
+      catalogue.jis_pipes.push_back(pipe);
+    } else if (name == "fittings_asme_b16_9.csv") {
+      FittingSize fitting{"NPS " + std::string(f[0])};
+      ASBUILT_ASSIGN_OR_RETURN(fitting.elbow_long_radius, Millimetres(f[1], where));
+      ASBUILT_ASSIGN_OR_RETURN(fitting.elbow_short_radius, Millimetres(f[2], where));
+      ASBUILT_ASSIGN_OR_RETURN(fitting.tee_centre_to_end, Millimetres(f[3], where));
+      ASBUILT_ASSIGN_OR_RETURN(fitting.reducer_length, Millimetres(f[4], where));
+      catalogue.fittings.push_back(fitting);
+    } else {
+      FlangeSize flange{std::string(f[0]), std::string(f[1]),
+                        (f[0].starts_with("ASME") ? "NPS " : "") + std::string(f[2])};
+      ASBUILT_ASSIGN_OR_RETURN(flange.outer_diameter, Millimetres(f[3], where));
+      ASBUILT_ASSIGN_OR_RETURN(flange.thickness, Millimetres(f[4], where));
+      catalogue.flanges.push_back(flange);
+    }
+  }
+  auto by_diameter = [](const PipeSize& a, const PipeSize& b) {
+    return a.outer_diameter < b.outer_diameter;
+  };
+  std::sort(catalogue.asme_pipes.begin(), catalogue.asme_pipes.end(), by_diameter);
+  std::sort(catalogue.jis_pipes.begin(), catalogue.jis_pipes.end(), by_diameter);
+  return Status::Ok();
+}
+
+Result<const StandardsCatalogue*> Standards() {
+  static std::once_flag once;
+  static StandardsCatalogue catalogue;
+  static Status status;
+  std::call_once(once, [] {
+    for (int i = 0; i < standards_data::kFileCount && status.ok(); ++i)
+      status = ParseStandardsTable(standards_data::kFiles[i].name, standards_data::kFiles[i].text,
+                                   catalogue);
+  });
+  if (!status.ok()) return status;
+  return &catalogue;
+}
+
+std::optional<PipeSize> NearestPipe(std::span<const PipeSize> pipes, double outer_diameter,
+                                    double tolerance) {
+  const PipeSize* best = nullptr;
+  for (const PipeSize& pipe : pipes)
+    if (!best || std::abs(pipe.outer_diameter - outer_diameter) <
+                     std::abs(best->outer_diameter - outer_diameter))
+      best = &pipe;
+  if (!best || std::abs(best->outer_diameter - outer_diameter) > tolerance) return std::nullopt;
+  return *best;
+}
+
+}  // namespace asbuilt
