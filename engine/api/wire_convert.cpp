@@ -1,7 +1,10 @@
 #include "engine/api/wire_convert.hpp"
 
+#include <capnp/any.h>
+
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <type_traits>
 
@@ -31,8 +34,16 @@ capnp::Data::Reader Bytes(const std::vector<std::uint8_t>& bytes) {
   return {bytes.data(), bytes.size()};
 }
 
+// A freshly initialised primitive list is its elements, little-endian, in the builder's own
+// memory: one copy instead of a loop of set() (decoded tiles are most of what a server sends).
 template <typename T, typename List>
 void FillList(const std::vector<T>& values, List list) {
+  static_assert(std::endian::native == std::endian::little);
+  const auto bytes = capnp::AnyList::Reader(list.asReader()).getRawBytes();
+  if (!values.empty() && bytes.size() == values.size() * sizeof(T)) {
+    std::memcpy(const_cast<kj::byte*>(bytes.begin()), values.data(), bytes.size());
+    return;
+  }
   for (unsigned i = 0; i < values.size(); ++i)
     list.set(i, values[i]);
 }
