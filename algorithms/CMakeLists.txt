@@ -9,6 +9,7 @@ add_library(asbuilt_algorithms STATIC
   primitive_fit.cpp
   standards.cpp
   snap_fit.cpp
+  region_growing.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/standards_data.cpp
   visitor_table.cpp
 )
