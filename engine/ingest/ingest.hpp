@@ -31,9 +31,10 @@ struct IngestOptions {
   std::uint64_t memory_bytes = 1ull << 30;
   ProgressMode progress = ProgressMode::kAuto;
   int zstd_level = kTileZstdLevel;
-  // Unstructured formats (PLY, PCD, XYZ): the scanner origin that points are binned around
-  // (default: the file's viewpoint, else 0,0,0) and the angular cell size in degrees (0: fitted
-  // to the points, see engine/ingest/unstructured_ingest.hpp).
+  // Unstructured clouds (PLY, PCD, XYZ, LAS, E57 scans without a lattice): the scanner origin
+  // that points are binned around (default: the file's viewpoint or the E57 scan's pose; LAS: the
+  // centre of its bounding box; else 0,0,0) and the angular cell size in degrees (0: fitted to
+  // the points, see engine/ingest/unstructured_ingest.hpp).
   std::optional<std::array<double, 3>> origin;
   double resolution_degrees = 0;
 };

@@ -1,12 +1,16 @@
-// IngestPointCloud: one PLY, PCD or XYZ file (one scan, "<stem>-0") into the archive.
+// IngestPointCloud: one point cloud — a PLY, PCD, XYZ or LAS file, or one scan of an E57 file —
+// into the archive as one scan.
 //
 // Unstructured clouds are binned into an angular grid (index/angular_grid.hpp) around the scan's
-// origin: --origin when given, else the file's viewpoint (PCD VIEWPOINT, with its rotation), else
-// 0,0,0. The stored scanner-frame coordinates are the input seen from that origin (pose = the
-// origin's transform), quantised; angles come from the quantised coordinates, so a stored point
-// lies in the cell its own direction names. The nearer point wins a cell (CellBand); each loser
-// is a collision in ScanStats::collisions; no_return counts the empty cells of the grid.
-// Memory stays bounded for any input size, in three steps:
+// origin: --origin when given, else the reader's viewpoint (PCD VIEWPOINT with its rotation, an
+// E57 scan's pose, a LAS file's bounding-box centre), else 0,0,0 (cloud_frame.hpp; E57 points
+// arrive in their scan's frame and are stored as they are when the pose is the scanner's).
+// Indexed clouds (E57 structured scans) keep their lattice through indexed_ingest.hpp. The stored
+// scanner-frame coordinates are the input seen from that origin (pose = the origin's transform),
+// quantised; angles come from the quantised coordinates, so a stored point lies in the cell its own
+// direction names. The nearer point wins a cell (CellBand); each loser is a collision in
+// ScanStats::collisions; no_return counts the empty cells of the grid. Memory stays bounded for any
+// input size, in three steps:
 //   1. a pass over the file fills an AngularExtent (6.5 MB of direction counts) and fixes the
 //      grid and the float-intensity scale;
 //   2. a second pass computes each point's cell. When the whole grid fits a quarter of the memory
@@ -23,9 +27,9 @@
 // whichever is the smallest that bounds the largest value seen in step 1 (organized clouds, read
 // in one pass, keep them as they are); what still falls outside 0..1 is clamped and counted.
 // The scan is published (ScanInfo written) with its last band; every band's batch carries the
-// ledger record (in_scan, scan id) so an interrupted ingest is restarted from scratch by the
-// driver, which deletes the partial scan's tiles first and reuses its id: the result is then
-// identical to an uninterrupted ingest.
+// ledger record (in_scan, scan id; band_sink.hpp) so an interrupted scan is restarted from scratch
+// by the driver, which deletes the partial scan's tiles first and reuses its id: the result is
+// then identical to an uninterrupted ingest.
 // Thread-safety: one call at a time per archive (the ingest driver holds the archive lock).
 #pragma once
 
