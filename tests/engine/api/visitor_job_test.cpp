@@ -112,7 +112,7 @@ TEST_F(ApiJobs, AJobWritesWhatTheInProcessJobWritesAndStreamsItsProgress) {
 TEST_F(ApiJobs, AClientThatStopsListeningCancelsTheJobAndARerunResumes) {
   auto server = Start();
   client::Client c(server->address());
-  const client::VisitorQuery query{"copy_intensity", "0", {{"scale", "3"}, {"delay_ms", "60"}}};
+  const client::VisitorQuery query{"copy_intensity", "0", {{"scale", "3"}, {"delay_ms", "100"}}};
   EXPECT_THROW(c.RunVisitor(query, kToken,
                             [](const client::JobProgress& p) {
                               if (p.tiles_done > 0) throw std::runtime_error("enough");
