@@ -27,8 +27,6 @@ enum Role : int {
   kRoles
 };
 
-constexpr std::size_t kMaxChunkRecords = 1u << 20;
-
 // A linear map of a field's values to 0..1.
 struct Normaliser {
   double low = 0, high = 1;
@@ -230,9 +228,11 @@ class E57ScanReader final : public PointReader {
     E57VectorReader& reader = indices_only_ ? *indices_ : *full_;
     if (reader.records_left() == 0) return false;
     const std::uint64_t bits = std::max<std::uint64_t>(1, indices_only_ ? 64 : record_bits_);
+    // A chunk of max_bytes of the file, and at most max_bytes / 16 records: a decoded point takes
+    // some 60 bytes, so narrow records must not make a batch many times the chunk.
     const std::uint64_t records =
         std::min({reader.records_left(), std::max<std::uint64_t>(1, max_bytes * 8 / bits),
-                  std::uint64_t{kMaxChunkRecords}});
+                  std::max<std::uint64_t>(1, max_bytes / 16)});
     chunk.first_index = reader.next_record();
     chunk.count = records;
     chunk.first_offset = reader.position();
