@@ -299,14 +299,17 @@ std::string Quoted(const std::string& text) {
 }
 
 // The images of an E57 file that belong to `scan`: those naming its guid, and those naming no
-// scan (or one the file lacks), which go to the file's first scan.
-std::vector<SourceImage> ImagesOf(const E57Document& document, std::size_t scan) {
+// scan (or one the file lacks or skips for want of points), which go to `first`, the file's first
+// scan with points.
+std::vector<SourceImage> ImagesOf(const E57Document& document, std::size_t scan,
+                                  std::size_t first) {
   std::vector<SourceImage> images;
   for (const E57Image& image : document.images) {
-    std::size_t owner = 0;
+    std::size_t owner = first;
     for (std::size_t s = 0; s < document.scans.size(); ++s)
       if (!image.associated_scan_guid.empty() &&
-          document.scans[s].guid == image.associated_scan_guid)
+          document.scans[s].guid == image.associated_scan_guid &&
+          document.scans[s].record_count > 0)
         owner = s;
     if (owner != scan) continue;
     images.push_back({image.name, image.representation, image.encoding, image.width, image.height,
@@ -396,7 +399,7 @@ Status IngestCloudFile(TileStore& store, const IngestOptions& options,
     cloud.last_in_file = k + 1 == scans.size();
     if (e57) {
       cloud.source_name = e57->document().scans[index].name;
-      cloud.images = ImagesOf(e57->document(), index);
+      cloud.images = ImagesOf(e57->document(), index, scans.front());
     }
     const std::uint64_t passes = reader->header().organized ? 1 : 2;
     ProgressReporter reporter("ingest " + cloud.scan_name, passes * reader->data_bytes(), "bytes",
