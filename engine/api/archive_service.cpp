@@ -226,7 +226,7 @@ class WriterService final : public wire::Writer::Server, private ServiceBase {
     options.threads = core_.options.threads;
     options.memory_bytes = std::max<std::uint64_t>(core_.options.memory_bytes / 2, 64ull << 20);
     TileStore& store = core_.store;
-    core_.jobs.Start([state, visitor, options, &store] {
+    core_.jobs.Start([state, visitor, options, &store](const std::function<void()>& ended) {
       VisitorJobObserver observer;
       observer.started = [&state](const ScanInfo& scan, std::size_t index, std::size_t scans,
                                   const ProgressReporter& progress) {
@@ -246,6 +246,7 @@ class WriterService final : public wire::Writer::Server, private ServiceBase {
         state->reporter = nullptr;
       };
       auto report = RunVisitorJob(store, options, {visitor.get()}, &state->cancel, &observer);
+      ended();
       state->done->fulfill(Answer<VisitorJobReport>(std::move(report)));
     });
     using JobAnswer = Answer<VisitorJobReport>;

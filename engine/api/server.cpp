@@ -29,7 +29,7 @@ namespace asbuilt::api {
 
 // ------------------------------------------------------------------ JobThreads
 
-void JobThreads::Start(std::function<void()> body) {
+void JobThreads::Start(std::function<void(const std::function<void()>& ended)> body) {
   std::lock_guard lock(mutex_);
   // Reap the jobs that ended, so the list does not grow with the server's age.
   for (auto it = jobs_.begin(); it != jobs_.end();) {
@@ -42,7 +42,7 @@ void JobThreads::Start(std::function<void()> body) {
   }
   auto done = std::make_shared<std::atomic<bool>>(false);
   jobs_.push_back({std::thread([body = std::move(body), done] {
-                     body();
+                     body([&done] { done->store(true); });
                      done->store(true);
                    }),
                    done});

@@ -37,7 +37,9 @@ struct ServerCounters {
 class JobThreads {
  public:
   ~JobThreads() { JoinAll(); }
-  void Start(std::function<void()> body);
+  // Runs `body` on a thread of its own; `body` calls `ended()` once its work is over (before it
+  // hands its result to anyone), so Running() never counts a job whose caller has its answer.
+  void Start(std::function<void(const std::function<void()>& ended)> body);
   void JoinAll();
   // Jobs whose thread has not finished yet.
   std::uint32_t Running();
