@@ -417,22 +417,140 @@ bool CircleFit(const Points& q, const Vector3d& u, const Vector3d& v, Vector3d& 
   return true;
 }
 
+// The circle across `u`, `v` whose centre the points' normals point at: the least-squares
+// intersection of the lines p + t·n in that plane, radius the median distance to it. Unlike the
+// algebraic fit, a short noisy arc does not bias it towards a huge radius.
+bool NormalCircle(const Points& q, const Points& n, const Vector3d& u, const Vector3d& v,
+                  Vector3d& centre, double& radius) {
+  if (n.size() != q.size() || q.empty()) return false;
+  Eigen::Matrix2d m = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    Eigen::Vector2d d(n[i].dot(u), n[i].dot(v));
+    if (d.norm() < 1e-6) continue;
+    d.normalize();
+    const Eigen::Vector2d across(-d.y(), d.x());
+    const Eigen::Vector2d p(q[i].dot(u), q[i].dot(v));
+    m.noalias() += across * across.transpose();
+    rhs += across * across.dot(p);
+  }
+  if (std::abs(m.determinant()) < 1e-12 * (m.trace() * m.trace() + 1e-300)) return false;
+  const Eigen::Vector2d c = m.ldlt().solve(rhs);
+  std::vector<double> distances;
+  for (const auto& p : q)
+    distances.push_back((Eigen::Vector2d(p.dot(u), p.dot(v)) - c).norm());
+  std::nth_element(distances.begin(), distances.begin() + distances.size() / 2, distances.end());
+  radius = distances[distances.size() / 2];
+  // Normals face the scanner and a pipe is seen from outside, so the centre lies behind the
+  // points (the origin here is their centroid): along −(mean normal), at the radius. On a short
+  // noisy arc the lines' intersection is poor in depth but its distance still gives the radius.
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& normal : n)
+    mean += Eigen::Vector2d(normal.dot(u), normal.dot(v));
+  if (mean.norm() < 1e-9) return false;
+  // From the coordinate-wise median point (outliers shift the centroid, not the median).
+  std::vector<double> xs, ys;
+  for (const auto& p : q) {
+    xs.push_back(p.dot(u));
+    ys.push_back(p.dot(v));
+  }
+  std::nth_element(xs.begin(), xs.begin() + xs.size() / 2, xs.end());
+  std::nth_element(ys.begin(), ys.begin() + ys.size() / 2, ys.end());
+  const Eigen::Vector2d behind =
+      Eigen::Vector2d(xs[xs.size() / 2], ys[ys.size() / 2]) - radius * mean.normalized();
+  centre = behind.x() * u + behind.y() * v;
+  return radius > 0 && std::isfinite(radius);
+}
+
 Result<std::unique_ptr<Model>> InitialCylinder(const Points& q, const Points& n,
                                                std::optional<double> fixed_radius) {
+  // Axis hypotheses: from the normals (the eigenvector of Σ n nᵀ with the smallest eigenvalue:
+  // a cylinder's normals are perpendicular to its axis), the two tangent directions of the
+  // points' PCA, and the best of a search over directions. On a small patch seen through noise the
+  // normals alone can point the axis wrongly and Levenberg–Marquardt then settles on a huge-radius
+  // cylinder that mimics a plane, so each hypothesis gets a circle fit and a short refinement on a
+  // subsample, and the lowest cost wins.
   Matrix3d m = Matrix3d::Zero();
   for (const auto& normal : n)
     m.noalias() += normal * normal.transpose();
   const Eigen::SelfAdjointEigenSolver<Matrix3d> solver(m);
-  const Vector3d axis = solver.eigenvectors().col(0);
-  Vector3d u, v, centre;
-  Basis(axis, u, v);
-  double radius = 0;
-  if (!CircleFit(q, u, v, centre, radius))
+  const Pca pca = PcaOf(q);
+  Points sample;
+  const std::size_t stride = std::max<std::size_t>(1, q.size() / 2000);
+  for (std::size_t i = 0; i < q.size(); i += stride)
+    sample.push_back(q[i]);
+  // Plus a Fibonacci lattice of 256 directions over the hemisphere, each scored by how well the
+  // points projected across it make a circle; the best few join the hypotheses.
+  std::vector<std::pair<double, Vector3d>> scored;
+  constexpr int kDirections = 256;
+  for (int k = 0; k < kDirections; ++k) {
+    const double z = 1 - (k + 0.5) / kDirections;
+    const double phi = k * std::numbers::pi * (3 - std::sqrt(5.0));
+    const Vector3d axis(std::sqrt(1 - z * z) * std::cos(phi), std::sqrt(1 - z * z) * std::sin(phi),
+                        z);
+    Vector3d u, v, centre;
+    Basis(axis, u, v);
+    double radius = 0;
+    if (!CircleFit(sample, u, v, centre, radius)) continue;
+    double cost = 0;
+    for (const auto& p : sample) {
+      const Vector3d w = p - centre;
+      const double e = (w - w.dot(axis) * axis).norm() - radius;
+      cost += e * e;
+    }
+    scored.emplace_back(cost, axis);
+  }
+  std::sort(scored.begin(), scored.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<Vector3d> axes = {solver.eigenvectors().col(0), pca.vectors.col(1),
+                                pca.vectors.col(2)};
+  for (std::size_t k = 0; k < std::min<std::size_t>(3, scored.size()); ++k)
+    axes.push_back(scored[k].second);
+  std::unique_ptr<Model> best;
+  double best_cost = INFINITY;
+  for (const Vector3d& axis : axes) {
+    Vector3d u, v;
+    Basis(axis, u, v);
+    for (int method = 0; method < 2; ++method) {
+      Vector3d centre;
+      double radius = 0;
+      if (method == 0 ? !CircleFit(sample, u, v, centre, radius)
+                      : !NormalCircle(q, n, u, v, centre, radius))
+        continue;
+      std::unique_ptr<Model> model = std::make_unique<CylinderModel>(
+          centre, axis, fixed_radius.value_or(radius), fixed_radius.has_value());
+      // A few robust rounds, scored by the median absolute distance: a seed may hold outliers,
+      // which an unweighted cost would let pick a wrong, flat hypothesis.
+      std::vector<double> w(sample.size()), r(sample.size());
+      auto residuals = [&] {
+        for (std::size_t i = 0; i < sample.size(); ++i)
+          r[i] = model->Residual(sample[i], nullptr);
+      };
+      for (int round = 0; round < 3; ++round) {
+        residuals();  // weights from the current model, before each refinement
+        std::vector<double> copy = r;
+        const double scale = std::max(MadScale(copy), 1e-7);
+        for (std::size_t i = 0; i < sample.size(); ++i)
+          w[i] = TukeyWeight(r[i], kTukeyEfficiencyConstant * scale);
+        bool converged = false;
+        LevenbergMarquardt(model, sample, w, 15, converged);
+      }
+      residuals();
+      for (double& x : r)
+        x = std::abs(x);
+      std::nth_element(r.begin(), r.begin() + r.size() / 2, r.end());
+      const double cost = r[r.size() / 2];
+      if (cost < best_cost) {
+        best_cost = cost;
+        best = std::move(model);
+      }
+    }
+  }
+  if (!best)
     return Status::InvalidArgument(
-        "the points do not lie on a cylinder (no circle across the "
-        "axis the normals give)");
-  return std::unique_ptr<Model>(std::make_unique<CylinderModel>(
-      centre, axis, fixed_radius.value_or(radius), fixed_radius.has_value()));
+        "the points do not lie on a cylinder (no circle across any "
+        "axis hypothesis)");
+  return best;
 }
 
 Result<std::unique_ptr<Model>> Initial(PrimitiveType type, const Points& q, const Points& n,

@@ -15,6 +15,9 @@ double Dot(const Vec3& a, const Vec3& b) {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
+// `auto` compares the types on regions of at most this many vertices.
+constexpr std::uint64_t kAutoTrialVertices = 20000;
+
 // Position and one-ring normal of a vertex.
 struct Sample {
   Vec3 position{};
@@ -52,102 +55,126 @@ Result<FitResult> FitSet(PrimitiveType type, const std::vector<Vec3>& points,
   return FitPrimitive(type, points, normals);
 }
 
-// `auto`: the simplest type whose RMS is within 20 % of the best.
-Result<std::pair<PrimitiveType, FitResult>> FitAuto(const std::vector<Vec3>& points,
-                                                    const std::vector<Vec3>& normals) {
-  const PrimitiveType order[] = {PrimitiveType::kPlane, PrimitiveType::kSphere,
-                                 PrimitiveType::kCylinder, PrimitiveType::kCone};
-  std::vector<std::pair<PrimitiveType, FitResult>> fits;
-  for (PrimitiveType type : order) {
-    auto fit = FitSet(type, points, normals);
-    if (fit.ok() && fit->inliers >= points.size() / 2) fits.emplace_back(type, *fit);
+// The seed's vertices with their samples.
+struct SeedSet {
+  std::vector<VertexHandle> vertices;
+  std::vector<Vec3> points, normals;
+};
+
+// Seed fit with `type`, then growth (when asked) and the final fit.
+Result<GrowResult> GrowTyped(MeshView& view, RegionSampler& sampler, const SeedSet& seed,
+                             PrimitiveType type, const GrowOptions& options) {
+  GrowResult result;
+  auto seed_fit = FitSet(type, seed.points, seed.normals);
+  if (!seed_fit.ok()) return seed_fit.status().WithContext("the seed");
+  result.seed_fit = *seed_fit;
+  result.fit = result.seed_fit;
+  result.vertices = seed.vertices;
+  result.distance_tolerance =
+      options.distance_tolerance.value_or(std::max(0.003, 3 * result.seed_fit.scale));
+  if (!options.grow) return result;
+  const double cos_angle = std::cos(options.angle_tolerance_degrees * std::numbers::pi / 180);
+  std::unordered_set<std::uint64_t> in_region, rejected;
+  for (const VertexHandle& v : seed.vertices)
+    in_region.insert(v.Key());
+  std::vector<Vec3> points = seed.points, normals = seed.normals;
+  std::deque<VertexHandle> frontier(seed.vertices.begin(), seed.vertices.end());
+  Primitive surface = result.seed_fit.primitive;
+  std::size_t last_fit_size = points.size();
+  std::vector<VertexHandle> ring;
+  while (!frontier.empty() && result.vertices.size() < options.max_vertices) {
+    const VertexHandle v = frontier.front();
+    frontier.pop_front();
+    ASBUILT_RETURN_IF_ERROR(view.Neighbours(v, ring));
+    for (const VertexHandle& n : ring) {
+      if (in_region.count(n.Key()) || rejected.count(n.Key())) continue;
+      ASBUILT_ASSIGN_OR_RETURN(const Sample s, sampler.At(n));
+      const Vec3 surface_normal = SurfaceNormal(surface, s.position);
+      const bool on_surface =
+          std::abs(SignedDistance(surface, s.position)) <= result.distance_tolerance &&
+          s.has_normal && std::abs(Dot(s.normal, surface_normal)) >= cos_angle;
+      if (!on_surface) {
+        rejected.insert(n.Key());  // checked against this surface; refits do not revisit
+        continue;
+      }
+      in_region.insert(n.Key());
+      result.vertices.push_back(n);
+      points.push_back(s.position);
+      normals.push_back(s.normal);
+      frontier.push_back(n);
+    }
+    if (points.size() >= last_fit_size + last_fit_size / 2) {
+      auto fit = FitSet(type, points, normals);
+      if (fit.ok()) {
+        surface = fit->primitive;
+        ++result.refits;
+      }
+      last_fit_size = points.size();
+    }
   }
-  if (fits.empty()) return Status::InvalidArgument("no surface type fits the seed");
-  double best = INFINITY;
-  for (const auto& [type, fit] : fits)
-    best = std::min(best, fit.rms);
-  for (const auto& candidate : fits)
-    if (candidate.second.rms <= 1.2 * best) return candidate;
-  return fits.front();
+  auto fit = FitSet(type, points, normals);
+  if (!fit.ok()) return fit.status().WithContext("the grown region");
+  result.fit = *fit;
+  if (options.snap && type == PrimitiveType::kCylinder) {
+    ASBUILT_ASSIGN_OR_RETURN(result.snapped, FitSnappedCylinder(points, normals, *options.snap));
+  }
+  return result;
 }
 
 }  // namespace
 
-Result<GrowResult> GrowRegion(MeshView& view, std::span<const CellCoord> seed,
+Result<GrowResult> GrowRegion(MeshView& view, std::span<const CellCoord> seed_cells,
                               const GrowOptions& options) {
   RegionSampler sampler(view);
-  GrowResult result;
-  std::unordered_set<std::uint64_t> in_region, rejected;
-  std::vector<Vec3> points, normals;
-  std::deque<VertexHandle> frontier;
-  for (const CellCoord& cell : seed) {
+  SeedSet seed;
+  std::unordered_set<std::uint64_t> seen;
+  for (const CellCoord& cell : seed_cells) {
     ASBUILT_ASSIGN_OR_RETURN(const auto v, view.VertexAt(cell));
-    if (!v || !in_region.insert(v->Key()).second) continue;
+    if (!v || !seen.insert(v->Key()).second) continue;
     ASBUILT_ASSIGN_OR_RETURN(const Sample s, sampler.At(*v));
-    result.vertices.push_back(*v);
-    points.push_back(s.position);
-    normals.push_back(s.has_normal ? s.normal : Vec3{0, 0, 0});
-    frontier.push_back(*v);
+    seed.vertices.push_back(*v);
+    seed.points.push_back(s.position);
+    seed.normals.push_back(s.has_normal ? s.normal : Vec3{0, 0, 0});
   }
-  PrimitiveType type = PrimitiveType::kPlane;
+  std::optional<GrowResult> best;
   if (options.type) {
-    type = *options.type;
-    auto fit = FitSet(type, points, normals);
-    if (!fit.ok()) return fit.status().WithContext("the seed");
-    result.seed_fit = *fit;
+    ASBUILT_ASSIGN_OR_RETURN(best, GrowTyped(view, sampler, seed, *options.type, options));
   } else {
-    auto fit = FitAuto(points, normals);
-    if (!fit.ok()) return fit.status().WithContext("the seed");
-    type = fit->first;
-    result.seed_fit = fit->second;
-  }
-  result.fit = result.seed_fit;
-  result.distance_tolerance =
-      options.distance_tolerance.value_or(std::max(0.003, 3 * result.seed_fit.scale));
-  const double cos_angle = std::cos(options.angle_tolerance_degrees * std::numbers::pi / 180);
-  if (options.grow) {
-    Primitive surface = result.seed_fit.primitive;
-    std::size_t last_fit_size = points.size();
-    while (!frontier.empty() && result.vertices.size() < options.max_vertices) {
-      const VertexHandle v = frontier.front();
-      frontier.pop_front();
-      std::vector<VertexHandle> ring;
-      ASBUILT_RETURN_IF_ERROR(view.Neighbours(v, ring));
-      for (const VertexHandle& n : ring) {
-        if (in_region.count(n.Key()) || rejected.count(n.Key())) continue;
-        ASBUILT_ASSIGN_OR_RETURN(const Sample s, sampler.At(n));
-        const Vec3 surface_normal = SurfaceNormal(surface, s.position);
-        const bool on_surface =
-            std::abs(SignedDistance(surface, s.position)) <= result.distance_tolerance &&
-            s.has_normal && std::abs(Dot(s.normal, surface_normal)) >= cos_angle;
-        if (!on_surface) {
-          rejected.insert(n.Key());  // checked against this surface; refits do not revisit
-          continue;
-        }
-        in_region.insert(n.Key());
-        result.vertices.push_back(n);
-        points.push_back(s.position);
-        normals.push_back(s.normal);
-        frontier.push_back(n);
-      }
-      if (points.size() >= last_fit_size + last_fit_size / 2) {
-        auto fit = FitSet(type, points, normals);
-        if (fit.ok()) {
-          surface = fit->primitive;
-          ++result.refits;
-        }
-        last_fit_size = points.size();
-      }
+    // auto: every type that fits most of the seed is grown; the largest region wins (the
+    // simpler type on a tie). Without growth, the simplest type within 20 % of the best RMS.
+    const PrimitiveType order[] = {PrimitiveType::kPlane, PrimitiveType::kCylinder,
+                                   PrimitiveType::kSphere, PrimitiveType::kCone};
+    // Candidates grow to a trial size only; the winner is then grown in full.
+    GrowOptions trial = options;
+    trial.max_vertices = std::min<std::uint64_t>(options.max_vertices, kAutoTrialVertices);
+    std::vector<GrowResult> candidates;
+    for (PrimitiveType type : order) {
+      auto grown = GrowTyped(view, sampler, seed, type, trial);
+      if (grown.ok() && grown->seed_fit.inliers >= seed.points.size() / 2)
+        candidates.push_back(std::move(grown).value());
     }
-    auto fit = FitSet(type, points, normals);
-    if (!fit.ok()) return fit.status().WithContext("the grown region");
-    result.fit = *fit;
+    if (candidates.empty()) return Status::InvalidArgument("no surface type fits the seed");
+    double best_rms = INFINITY;
+    for (const GrowResult& c : candidates)
+      best_rms = std::min(best_rms, c.seed_fit.rms);
+    for (GrowResult& c : candidates) {
+      // Sizes count up to the trial cap: every type that reaches it ties (growth may overshoot
+      // the cap by a ring).
+      auto size = [&](const GrowResult& g) {
+        return std::min<std::uint64_t>(g.vertices.size(), trial.max_vertices);
+      };
+      const bool better = options.grow ? (!best || size(c) > size(*best))
+                                       : (!best && c.seed_fit.rms <= 1.2 * best_rms);
+      if (better) best = std::move(c);
+    }
+    if (options.grow && best->vertices.size() >= trial.max_vertices &&
+        trial.max_vertices < options.max_vertices) {
+      ASBUILT_ASSIGN_OR_RETURN(best,
+                               GrowTyped(view, sampler, seed, best->fit.primitive.type, options));
+    }
   }
-  if (options.snap && type == PrimitiveType::kCylinder) {
-    ASBUILT_ASSIGN_OR_RETURN(result.snapped, FitSnappedCylinder(points, normals, *options.snap));
-  }
-  result.tiles = view.TouchedTiles();
-  return result;
+  best->tiles = view.TouchedTiles();
+  return std::move(*best);
 }
 
 }  // namespace asbuilt

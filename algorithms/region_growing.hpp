@@ -13,8 +13,10 @@
 //     separate regions of the same surface type (the paper's Fig. 9).
 //   - Refit whenever the region has grown by half since the last fit; a last fit on the whole
 //     region, and for cylinders the standard-size snap (algorithms/snap_fit.hpp) when asked.
-//   - `auto`: plane, cylinder, sphere and cone are fitted to the seed and the simplest type whose
-//     RMS is within 20 % of the best (plane before sphere before cylinder before cone) is grown.
+//   - `auto`: plane, cylinder, sphere and cone are each fitted to the seed and grown to a trial
+//     size (20 000 vertices); the largest region wins (the simpler type on a tie: plane, cylinder,
+//     sphere, cone) and is grown in full. Without growth, the simplest type whose seed RMS is
+//     within 20 % of the best.
 // Tiles are decoded on demand through the view, so a region touches only the tiles it grows into
 // (and their first ring, where the one-ring of a border vertex lies); TouchedTiles says which.
 // Memory: the view's cache plus about 80 bytes per region vertex.

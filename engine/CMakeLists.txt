@@ -47,6 +47,7 @@ add_library(asbuilt_engine STATIC
   image_pyramid.cpp
   mesh_view.cpp
   mesh_export.cpp
+  region_file.cpp
 )
 target_link_libraries(asbuilt_engine
   PUBLIC asbuilt_index

@@ -1,5 +1,6 @@
 #include "engine/mesh_export.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <charconv>
 #include <cmath>
@@ -25,7 +26,23 @@ class Selection {
 
   Status Init() {
     const CellRect whole{0, 0, view_.grid().columns(), view_.grid().rows()};
-    const CellRect rect = region_.rect.value_or(whole);
+    CellRect rect = region_.rect.value_or(whole);
+    if (region_.vertices) {
+      // Owners lie in the cell rectangle around the set (and the column left of it).
+      keys_.clear();
+      CellRect bounds{view_.grid().columns(), view_.grid().rows(), 0, 0};
+      for (const VertexHandle& v : *region_.vertices) {
+        ASBUILT_ASSIGN_OR_RETURN(const CellCoord cell, view_.CellOf(v));
+        bounds.column0 = std::min(bounds.column0, cell.column);
+        bounds.row0 = std::min(bounds.row0, cell.row);
+        bounds.column1 = std::max(bounds.column1, cell.column + 1);
+        bounds.row1 = std::max(bounds.row1, cell.row + 1);
+        keys_.push_back(v.Key());
+      }
+      std::sort(keys_.begin(), keys_.end());
+      if (region_.vertices->empty()) return Status::InvalidArgument("the region holds no vertices");
+      rect = bounds;
+    }
     if (rect.column0 >= rect.column1 || rect.row0 >= rect.row1)
       return Status::InvalidArgument(
           "the rectangle " + std::to_string(rect.column0) + "," + std::to_string(rect.row0) + "," +
@@ -55,6 +72,8 @@ class Selection {
         if (region_.rect && !(region_.rect->Contains(cells[0]) &&
                               region_.rect->Contains(cells[1]) && region_.rect->Contains(cells[2])))
           continue;
+        if (region_.vertices && !(InSet(corners[0]) && InSet(corners[1]) && InSet(corners[2])))
+          continue;
         if (region_.box) {
           bool inside = true;
           for (int k = 0; k < 3 && inside; ++k) {
@@ -77,7 +96,11 @@ class Selection {
   MeshView& view_;
   const MeshRegion& region_;
   CoordinateFrame frame_;
+  bool InSet(const VertexHandle& v) const {
+    return std::binary_search(keys_.begin(), keys_.end(), v.Key());
+  }
   std::vector<TileCoord> owners_;
+  std::vector<std::uint64_t> keys_;  // the vertex set's keys, sorted
 };
 
 // Output numbers of the vertices in use: one bit per cell of each tile touched, and the count of

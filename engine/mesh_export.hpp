@@ -1,7 +1,8 @@
 // Mesh export: one stitched mesh out of a scan's mesh layer, with exactly shared vertices.
 //
 // Owns: selecting a region's triangles (a cell rectangle: all three corners inside it; a box: all
-// three corners inside it in the output frame; or the whole scan), numbering the vertices they
+// three corners inside it in the output frame; a vertex set such as a grown region: all three
+// corners in it; or the whole scan), numbering the vertices they
 // use, and writing them as binary little-endian PLY (double x y z, float intensity; faces as
 // uchar count + int indices), Wavefront OBJ or OFF text, or collecting them in memory.
 // Streaming, in three passes over the owner tiles through a MeshView (mark the vertices used and
@@ -31,6 +32,8 @@ Result<MeshFileFormat> ParseMeshFileFormat(std::string_view name);
 struct MeshRegion {
   std::optional<CellRect> rect;              // cells
   std::optional<std::array<double, 6>> box;  // xmin ymin zmin xmax ymax zmax, output frame
+  // A vertex set (a grown region): triangles with all three corners in it.
+  std::optional<std::vector<VertexHandle>> vertices;
 };
 
 struct StitchedMesh {

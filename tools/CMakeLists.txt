@@ -18,6 +18,7 @@ add_executable(asbuilt
   cli/cmd_tiles.cpp
   cli/cmd_mesh.cpp
   cli/cmd_export_mesh.cpp
+  cli/cmd_fit.cpp
   cli/visitor_command.cpp
   cli/summary_print.cpp
   cli/cmd_serve.cpp

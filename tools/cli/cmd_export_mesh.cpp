@@ -3,19 +3,27 @@
 #include <cstdio>
 
 #include "engine/mesh_export.hpp"
+#include "engine/region_file.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace asbuilt::cli {
 namespace {
 
 struct ExportMeshCliOptions {
-  std::string archive, scan, layer = "mesh", rect, bbox, frame = "scanner", output, format;
+  std::string archive, scan, layer = "mesh", rect, bbox, region, frame = "scanner", output, format;
 };
 
 Result<MeshRegion> ParseRegion(const ExportMeshCliOptions& o, const ScanInfo& scan) {
   MeshRegion region;
-  if (!o.rect.empty() && !o.bbox.empty())
-    return Status::InvalidArgument("give at most one of --rect and --bbox");
+  if (!o.rect.empty() + !o.bbox.empty() + !o.region.empty() > 1)
+    return Status::InvalidArgument("give at most one of --rect, --bbox and --region");
+  if (!o.region.empty()) {
+    ASBUILT_ASSIGN_OR_RETURN(RegionFile file, ReadRegionFile(o.region));
+    if (file.scan != scan.id)
+      return Status::BadInput(o.region + ": a region of scan " + std::to_string(file.scan) +
+                              ", not of scan " + std::to_string(scan.id));
+    region.vertices = std::move(file.vertices);
+  }
   char tail = 0;
   if (!o.rect.empty()) {
     long v[4];
@@ -84,6 +92,8 @@ void AddExportMeshCommand(CLI::App& app, Invocation& invocation) {
   command->add_option("--bbox", options->bbox,
                       "xmin,ymin,zmin,xmax,ymax,zmax in the output frame; a triangle is exported "
                       "when its three corners lie inside");
+  command->add_option("--region", options->region,
+                      "A region file of 'asbuilt fit --save-region': its triangles");
   command->add_option("--frame", options->frame, "Coordinates in the scanner or world frame")
       ->capture_default_str();
   command->add_option("-o,--output", options->output, "Output file (.ply, .obj, .off) or -")

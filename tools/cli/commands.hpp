@@ -21,5 +21,6 @@ void AddServeCommand(CLI::App& app, Invocation& invocation);
 void AddQueryCommand(CLI::App& app, Invocation& invocation);
 void AddMeshCommand(CLI::App& app, Invocation& invocation);
 void AddExportMeshCommand(CLI::App& app, Invocation& invocation);
+void AddFitCommand(CLI::App& app, Invocation& invocation);
 
 }  // namespace asbuilt::cli

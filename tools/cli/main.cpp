@@ -24,6 +24,7 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddImageCommand,    asbuilt::cli::AddViewCommand,
     asbuilt::cli::AddPickCommand,     asbuilt::cli::AddTilesCommand,
     asbuilt::cli::AddMeshCommand,     asbuilt::cli::AddExportMeshCommand,
+    asbuilt::cli::AddFitCommand,
     asbuilt::cli::AddSimulateCommand,
     asbuilt::cli::AddServeCommand,    asbuilt::cli::AddQueryCommand,
 };

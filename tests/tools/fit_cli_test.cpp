@@ -1,0 +1,133 @@
+// `asbuilt fit` and `export-mesh --region` as a user runs them: a simulated NPS 8 pipe in front
+// of a wall, split by a flange, seen from 4 m.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "tests/support/run_command.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace asbuilt {
+namespace {
+
+using testing::RunCommand;
+using testing::TempDir;
+
+testing::CommandResult Cli(std::vector<std::string> args) {
+  args.insert(args.begin(), ASBUILT_CLI);
+  return RunCommand(args);
+}
+
+// Pipe along x at y = 4, z = 1.5 (the scanner's height), radius of NPS 8 (ASME B36.10M OD
+// 219.075 mm); a flange (r = 171.45 mm) at x = 0; a wall at y = 6 and the floor.
+constexpr const char* kScene = R"({
+  "name": "fit-test",
+  "scanner": {"grid": [2880, 1200], "max_range_m": 30},
+  "stations": [{"position": [0, 0, 1.5]}],
+  "objects": [
+    {"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1], "albedo": 0.3},
+    {"type": "plane", "point": [0, 6, 0], "normal": [0, -1, 0], "albedo": 0.5},
+    {"type": "cylinder", "start": [-4, 4, 1.5], "end": [4, 4, 1.5], "radius": 0.1095375},
+    {"type": "flange", "start": [-0.015, 4, 1.5], "end": [0.015, 4, 1.5], "radius": 0.17145}
+  ]
+})";
+
+// x of every vertex of a binary PLY written by export-mesh.
+std::vector<double> PlyX(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream all;
+  all << in.rdbuf();
+  const std::string bytes = all.str();
+  const std::size_t body = bytes.find("end_header\n") + 11;
+  const std::size_t at = bytes.find("element vertex ");
+  const std::size_t count = std::stoul(bytes.substr(at + 15));
+  std::vector<double> x(count);
+  for (std::size_t i = 0; i < count; ++i)
+    std::memcpy(&x[i], bytes.data() + body + 28 * i, 8);
+  return x;
+}
+
+class FitCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::ofstream(dir.Sub("scene.json")) << kScene;
+    ASSERT_EQ(Cli({"simulate", "--scene", dir.Sub("scene.json"), "--stations", "1", "-o",
+                   dir.Sub("s.ptx"), "-q"})
+                  .exit_code,
+              0);
+    ASSERT_EQ(Cli({"ingest", dir.Sub("a"), dir.Sub("s.ptx"), "-q"}).exit_code, 0);
+    ASSERT_EQ(Cli({"mesh", dir.Sub("a"), "-q"}).exit_code, 0);
+  }
+  TempDir dir;
+};
+
+TEST_F(FitCli, PipeFitSnapsToNps8AndGrowsUpToTheFlange) {
+  // Towards (−1.5, 4, 1.5): azimuth atan2(4, −1.5) = 110.56°, zenith 90°.
+  const auto left = Cli({"fit", dir.Sub("a"), "--scan", "0", "--seed-direction", "110.56,90",
+                         "--standard", "ansi", "--json", "--save-region", dir.Sub("left.bin")});
+  ASSERT_EQ(left.exit_code, 0) << left.err;
+  const auto j = nlohmann::json::parse(left.out);
+  EXPECT_EQ(j["type"], "cylinder");  // chosen by auto
+  EXPECT_EQ(j["standard"]["name"], "NPS 8");
+  EXPECT_DOUBLE_EQ(j["standard"]["outer_diameter"].get<double>(), 0.219075);
+  EXPECT_DOUBLE_EQ(j["radius"].get<double>(), 0.219075 / 2);  // the snapped refit
+  EXPECT_NEAR(j["free"]["radius"].get<double>(), 0.1095375, 0.001);
+  const auto axis = j["axis_dir"];
+  EXPECT_GT(std::abs(axis[0].get<double>()), std::cos(0.5 * M_PI / 180));
+  EXPECT_NEAR(j["axis_point"][1].get<double>(), 4.0, 0.002);
+  EXPECT_NEAR(j["axis_point"][2].get<double>(), 0.0, 0.002);  // scanner frame: z up from 1.5 m
+  EXPECT_GT(j["tiles_loaded"].get<int>(), 0);
+  EXPECT_GT(j["vertices"].get<int>(), 2000);
+
+  // The region's mesh: the pipe left of the flange only.
+  ASSERT_EQ(Cli({"export-mesh", dir.Sub("a"), "--scan", "0", "--region", dir.Sub("left.bin"), "-o",
+                 dir.Sub("left.ply")})
+                .exit_code,
+            0);
+  const auto x = PlyX(dir.Sub("left.ply"));
+  ASSERT_GT(x.size(), 2000u);
+  EXPECT_LT(*std::max_element(x.begin(), x.end()), -0.014);  // stops at the flange
+  EXPECT_LT(*std::min_element(x.begin(), x.end()), -3.0);    // reaches far along the pipe
+
+  // The other piece beyond the flange: the same surface type and size, a separate region.
+  const auto right = Cli({"fit", dir.Sub("a"), "--scan", "0", "--seed-direction", "69.44,90",
+                          "--standard", "ansi", "--json", "--save-region", dir.Sub("right.bin")});
+  ASSERT_EQ(right.exit_code, 0) << right.err;
+  const auto k = nlohmann::json::parse(right.out);
+  EXPECT_EQ(k["type"], "cylinder");
+  EXPECT_EQ(k["standard"]["name"], "NPS 8");
+  ASSERT_EQ(Cli({"export-mesh", dir.Sub("a"), "--scan", "0", "--region", dir.Sub("right.bin"), "-o",
+                 dir.Sub("right.ply")})
+                .exit_code,
+            0);
+  const auto xr = PlyX(dir.Sub("right.ply"));
+  EXPECT_GT(*std::min_element(xr.begin(), xr.end()), 0.014);
+}
+
+TEST_F(FitCli, WallIsAPlaneAndBadSeedsAreUsageErrors) {
+  // Straight ahead at the wall above the pipe: azimuth 90°, 20° above the horizon.
+  const auto wall = Cli({"fit", dir.Sub("a"), "--scan", "0", "--seed-direction", "90,70",
+                         "--radius-deg", "1", "--json"});
+  ASSERT_EQ(wall.exit_code, 0) << wall.err;
+  const auto j = nlohmann::json::parse(wall.out);
+  EXPECT_EQ(j["type"], "plane");
+  EXPECT_NEAR(std::abs(j["normal"][1].get<double>()), 1.0, 1e-4);
+  EXPECT_NEAR(std::abs(j["offset"].get<double>()), 6.0, 0.001);
+  EXPECT_EQ(Cli({"fit", dir.Sub("a"), "--scan", "0"}).exit_code, 1);  // no seed
+  EXPECT_EQ(Cli({"fit", dir.Sub("a"), "--scan", "0", "--seed-rect", "5,5,1,1"}).exit_code, 1);
+  EXPECT_EQ(Cli({"fit", dir.Sub("a"), "--scan", "0", "--seed-pixel", "10,10", "--type", "blob"})
+                .exit_code,
+            1);
+  std::ofstream(dir.Sub("bad.bin")) << "not a region";
+  const auto bad = Cli({"export-mesh", dir.Sub("a"), "--scan", "0", "--region", dir.Sub("bad.bin"),
+                        "-o", dir.Sub("x.ply")});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("bad.bin"), std::string::npos) << bad.err;
+}
+
+}  // namespace
+}  // namespace asbuilt
