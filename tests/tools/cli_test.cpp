@@ -8,6 +8,7 @@
 #include "storage/point_tile.hpp"
 #include "tests/support/run_command.hpp"
 #include "tests/support/temp_dir.hpp"
+#include "tests/tools/cli_runner.hpp"
 
 namespace asbuilt {
 namespace {
@@ -15,10 +16,7 @@ namespace {
 using testing::RunCommand;
 using testing::TempDir;
 
-testing::CommandResult Cli(std::vector<std::string> args) {
-  args.insert(args.begin(), ASBUILT_CLI);
-  return RunCommand(args);
-}
+using testing::Cli;
 
 // An archive with one 40 x 20 scan in tiles of 16, every fifth cell without a return.
 void WriteSampleArchive(const std::string& path) {

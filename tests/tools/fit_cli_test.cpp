@@ -10,6 +10,7 @@
 
 #include "tests/support/run_command.hpp"
 #include "tests/support/temp_dir.hpp"
+#include "tests/tools/cli_runner.hpp"
 
 namespace asbuilt {
 namespace {
@@ -17,10 +18,7 @@ namespace {
 using testing::RunCommand;
 using testing::TempDir;
 
-testing::CommandResult Cli(std::vector<std::string> args) {
-  args.insert(args.begin(), ASBUILT_CLI);
-  return RunCommand(args);
-}
+using testing::Cli;
 
 // Pipe along x at y = 4, z = 1.5 (the scanner's height), radius of NPS 8 (ASME B36.10M OD
 // 219.075 mm); a flange (r = 171.45 mm) at x = 0; a wall at y = 6 and the floor.

@@ -15,6 +15,7 @@
 
 #include "tests/support/run_command.hpp"
 #include "tests/support/temp_dir.hpp"
+#include "tests/tools/cli_runner.hpp"
 #include "tools/simulator/labels_file.hpp"
 
 namespace asbuilt {
@@ -23,10 +24,7 @@ namespace {
 using testing::RunCommand;
 using testing::TempDir;
 
-testing::CommandResult Cli(std::vector<std::string> args) {
-  args.insert(args.begin(), ASBUILT_CLI);
-  return RunCommand(args);
-}
+using testing::Cli;
 
 // Scanner at (0, 0, 1.5), 0.25° cells (1440 × 600 over 360° × 150°), no outliers so a pick's
 // point is a measured surface point. Objects by id: 0 floor, 1–3 panels of albedo 0.1, 0.4, 0.9

@@ -23,6 +23,7 @@
 #include "tests/support/ptx_fixture.hpp"
 #include "tests/support/run_command.hpp"
 #include "tests/support/temp_dir.hpp"
+#include "tests/tools/cli_runner.hpp"
 
 namespace asbuilt {
 namespace {
@@ -30,10 +31,7 @@ namespace {
 using testing::RunCommand;
 using testing::TempDir;
 
-testing::CommandResult Cli(std::vector<std::string> args) {
-  args.insert(args.begin(), ASBUILT_CLI);
-  return RunCommand(args);
-}
+using testing::Cli;
 
 // Starts the CLI with its output discarded; the caller kills or waits for it.
 std::unique_ptr<testing::ChildProcess> StartCli(const std::vector<std::string>& args) {

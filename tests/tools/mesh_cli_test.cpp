@@ -7,6 +7,7 @@
 
 #include "tests/support/run_command.hpp"
 #include "tests/support/temp_dir.hpp"
+#include "tests/tools/cli_runner.hpp"
 
 namespace asbuilt {
 namespace {
@@ -14,10 +15,7 @@ namespace {
 using testing::RunCommand;
 using testing::TempDir;
 
-testing::CommandResult Cli(std::vector<std::string> args) {
-  args.insert(args.begin(), ASBUILT_CLI);
-  return RunCommand(args);
-}
+using testing::Cli;
 
 std::string Header(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

@@ -11,6 +11,7 @@
 #include "tests/support/run_command.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/temp_dir.hpp"
+#include "tests/tools/cli_runner.hpp"
 
 namespace asbuilt {
 namespace {
@@ -19,10 +20,7 @@ using testing::RunCommand;
 using testing::ServerProcess;
 using testing::TempDir;
 
-testing::CommandResult Cli(std::vector<std::string> args) {
-  args.insert(args.begin(), ASBUILT_CLI);
-  return RunCommand(args);
-}
+using testing::Cli;
 
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
