@@ -48,11 +48,14 @@ add_library(asbuilt_engine STATIC
   mesh_view.cpp
   mesh_export.cpp
   region_file.cpp
+  io_bench.cpp
 )
 target_link_libraries(asbuilt_engine
   PUBLIC asbuilt_index
   PRIVATE TBB::tbb PNG::PNG FastFloat::fast_float nlohmann_json::nlohmann_json pugixml::pugixml
           asbuilt_warnings)
+# Zstd: the raw-decode baseline of `asbuilt bench io` (io_bench.cpp).
+target_link_libraries(asbuilt_engine PRIVATE zstd::libzstd_shared)
 
 # The query API (engine/api/README.md): the schema, the client library, the server.
 add_subdirectory(api)

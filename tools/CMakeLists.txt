@@ -23,6 +23,7 @@ add_executable(asbuilt
   cli/summary_print.cpp
   cli/cmd_serve.cpp
   cli/cmd_query.cpp
+  cli/cmd_bench.cpp
 )
 target_link_libraries(asbuilt PRIVATE asbuilt_server asbuilt_client)
 target_link_libraries(asbuilt PRIVATE asbuilt_algorithms asbuilt_simulator CLI11::CLI11

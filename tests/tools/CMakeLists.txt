@@ -8,3 +8,5 @@ asbuilt_test(asbuilt_tools_tests
 target_sources(asbuilt_tools_tests PRIVATE query_cli_test.cpp)
 target_compile_definitions(asbuilt_tools_tests PRIVATE ASBUILT_CLI="$<TARGET_FILE:asbuilt>")
 add_dependencies(asbuilt_tools_tests asbuilt)
+# `asbuilt bench io` (a small run on a scratch directory).
+target_sources(asbuilt_tools_tests PRIVATE bench_cli_test.cpp)

@@ -27,6 +27,7 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddFitCommand,
     asbuilt::cli::AddSimulateCommand,
     asbuilt::cli::AddServeCommand,    asbuilt::cli::AddQueryCommand,
+    asbuilt::cli::AddBenchCommand,
 };
 
 bool IsKnownCommand(const CLI::App& app, const std::string& name) {
