@@ -1,0 +1,557 @@
+#!/usr/bin/python3
+"""tools/bench's helper: collects the benchmarks' JSON output, measures peak RSS of a command,
+and writes the report (bench/results/<date>-<host>.json, .md and PNG plots).
+
+  bench_report.py machine --into LINES             the machine and its load, before the run
+  bench_report.py collect --source S --into LINES [--array F | --object F | --gbench F] < OUT
+  bench_report.py rss --source S --into LINES [--tag K=V]... -- COMMAND...
+  bench_report.py report --lines LINES --out BASE [...]
+
+LINES holds one {"source": ..., "record": {...}} per line. Nothing in the report is typed in:
+every figure is read from a record of this run, and a table row whose records are missing says
+"not measured". Needs Debian's python3-matplotlib (tools/setup --bench).
+"""
+import argparse
+import json
+import os
+import platform
+import resource
+import socket
+import subprocess
+import sys
+import time
+
+
+def append(into, source, record):
+    with open(into, "a") as out:
+        out.write(json.dumps({"source": source, "record": record}) + "\n")
+
+
+def run_text(command):
+    try:
+        return subprocess.run(command, capture_output=True, text=True, check=False).stdout.strip()
+    except OSError:
+        return ""
+
+
+def machine():
+    info = {"host": socket.gethostname(), "kernel": platform.release()}
+    with open("/proc/cpuinfo") as f:
+        for line in f:
+            if line.startswith("model name"):
+                info["cpu"] = line.split(":", 1)[1].strip()
+                break
+    info["cores"] = os.cpu_count()
+    with open("/proc/meminfo") as f:
+        for line in f:
+            if line.startswith("MemTotal"):
+                info["memory_gib"] = round(int(line.split()[1]) / 1024 / 1024, 1)
+    info["disk_df"] = run_text(["df", "-hT", "."]).splitlines()[-1:]
+    info["disk_lsblk"] = run_text(["lsblk", "-d", "-o", "NAME,SIZE,TYPE,ROTA,MODEL"]).splitlines()
+    info["load_average"] = list(os.getloadavg())
+    return info
+
+
+def versions():
+    out = {}
+    for package in ["libpcl-dev", "libzstd-dev", "liblmdb-dev", "libcapnp-dev", "libtbb-dev",
+                    "libbenchmark-dev", "libeigen3-dev", "python3-matplotlib"]:
+        version = run_text(["dpkg-query", "-W", "-f=${Version}", package])
+        out[package] = version or "not installed"
+    out["compiler"] = run_text(["c++", "--version"]).splitlines()[:1]
+    return out
+
+
+def cmd_machine(args):
+    append(args.into, "machine", machine())
+
+
+def cmd_collect(args):
+    if args.array:
+        for record in json.load(open(args.array)):
+            append(args.into, args.source, record)
+    elif args.object:
+        append(args.into, args.source, json.load(open(args.object)))
+    elif args.gbench:
+        data = json.load(open(args.gbench))
+        for bench in data.get("benchmarks", []):
+            append(args.into, args.source, bench)
+    else:
+        for line in sys.stdin:
+            line = line.strip()
+            if line.startswith("{"):
+                try:
+                    append(args.into, args.source, json.loads(line))
+                except json.JSONDecodeError:
+                    pass
+
+
+def cmd_rss(args):
+    command = args.command[1:] if args.command and args.command[0] == "--" else args.command
+    start = time.monotonic()
+    code = subprocess.run(command, check=False).returncode
+    wall = time.monotonic() - start
+    peak_kib = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    record = {"command": " ".join(command), "exit_code": code, "wall_s": wall,
+              "peak_rss_mib": peak_kib / 1024}
+    for tag in args.tag:
+        key, value = tag.split("=", 1)
+        record[key] = int(value) if value.isdigit() else value
+    append(args.into, args.source, record)
+    if code != 0:
+        sys.exit(f"bench_report: {record['command']} exited {code}")
+
+
+# ---------------------------------------------------------------------------------------------
+# The report.
+
+def fmt(value, digits=3):
+    if value is None:
+        return "not measured"
+    if isinstance(value, str):
+        return value
+    if value == 0:
+        return "0"
+    magnitude = abs(value)
+    if magnitude >= 1e6:
+        return f"{value / 1e6:.{max(digits - 1, 1)}f} M"
+    if magnitude >= 100:
+        return f"{value:.0f}"
+    if magnitude >= 1:
+        return f"{value:.{max(digits - 2, 1)}f}"
+    return f"{value:.{digits}f}"
+
+
+def ratio(a, b):
+    if a is None or b is None or b == 0:
+        return None
+    return a / b
+
+
+class Table:
+    def __init__(self, title, note=""):
+        self.title, self.note, self.rows = title, note, []
+
+    def add(self, what, unit, engine, baseline_name, baseline, r=None):
+        if r is None:
+            r = ratio(engine, baseline)
+        self.rows.append((what, unit, engine, baseline_name, baseline, r))
+
+    def markdown(self):
+        out = [f"### {self.title}", ""]
+        if self.note:
+            out += [self.note, ""]
+        out += ["| measure | unit | asbuilt | baseline | baseline figure | ratio |",
+                "|---|---|---|---|---|---|"]
+        for what, unit, engine, baseline_name, baseline, r in self.rows:
+            out.append(f"| {what} | {unit} | {fmt(engine)} | {baseline_name or '—'} | "
+                       f"{fmt(baseline) if baseline_name else '—'} | "
+                       f"{fmt(r) if baseline_name or r is not None else '—'} |")
+        return "\n".join(out) + "\n"
+
+
+def get(record, *path):
+    for key in path:
+        if not isinstance(record, dict) or key not in record:
+            return None
+        record = record[key]
+    return record
+
+
+def by_source(records, source):
+    return [r for s, r in records if s == source]
+
+
+def find(records, source, **match):
+    for r in by_source(records, source):
+        if all(r.get(k) == v for k, v in match.items()):
+            return r
+    return None
+
+
+def storage_tables(records):
+    rows = sorted(by_source(records, "storage"), key=lambda r: r.get("tile_size", 0))
+    if not rows:
+        return []
+    t = Table("Tile store (asbuilt_bench_storage, pipe-rack 4096 × 2048)",
+              "Sequential read = LMDB cursor + checksum + Zstd + Cap'n Proto + columns; "
+              "baseline = Zstd-decoding the same frames from memory.")
+    for r in rows:
+        tile = r["tile_size"]
+        t.add(f"tile {tile}: sequential read + decode", "MB/s (raw)", r.get("sequential_read_mb_s"),
+              "Zstd decode", r.get("zstd_decode_mb_s"), r.get("sequential_vs_zstd_ratio"))
+        t.add(f"tile {tile}: bytes per point", "B", r.get("bytes_per_point"), "", None)
+        t.add(f"tile {tile}: random read p50 (LMDB get + decode)", "µs",
+              r.get("cold_read_p50_us"), "cache hit p50", r.get("warm_read_p50_us"))
+        t.add(f"tile {tile}: random read p99", "µs", r.get("cold_read_p99_us"), "", None)
+        t.add(f"tile {tile}: write (encode + commit)", "MB/s (raw)", r.get("write_mb_s"), "", None)
+    return [t]
+
+
+def visitor_tables(records):
+    raw = find(records, "visitors", bench="raw_read_decode")
+    if raw is None:
+        return []
+    t = Table("Visitors (asbuilt_bench_visitors, pipe-rack 1448 × 724, tile 64)",
+              f"Baseline = every tile read and decoded in parallel ({raw.get('threads')} threads), "
+              "the floor a pass cannot beat.")
+    base = raw.get("points_per_s")
+    for name in ["noop_pass", "smooth_tukey", "smooth_lorentz", "smooth_ls", "normals"]:
+        r = find(records, "visitors", bench=name)
+        t.add(name, "points/s", get(r, "points_per_s"), "raw read + decode", base)
+    tl = find(records, "visitors", bench="tukey_vs_lorentz")
+    if tl:
+        t.add("Tukey over Lorentzian speed", "×", tl.get("speedup"), "seed 000 §4.1 reports",
+              tl.get("paper"))
+    return [t]
+
+
+def image_tables(records):
+    header = find(records, "image", bench="image")
+    decode = find(records, "image", phase="decode tiles")
+    image = find(records, "image", phase="reflectance image")
+    if image is None:
+        return []
+    t = Table(f"Image (asbuilt_bench_image, pipe-rack {get(header, 'grid')}, tile "
+              f"{get(header, 'tile')})", "Baseline = reading and decoding the same tiles alone.")
+    t.add(f"reflectance image {get(image, 'size')}", "s", image.get("seconds"),
+          "decode tiles", get(decode, "seconds"))
+    t.add("peak RSS", "MiB", image.get("peak_rss_mib"), "decode tiles",
+          get(decode, "peak_rss_mib"))
+    return [t]
+
+
+def mesh_tables(records):
+    passes = [r for r in by_source(records, "mesh") if r.get("bench") == "mesh_pass"]
+    if not passes:
+        return []
+    pcls = [r for r in by_source(records, "mesh") if r.get("bench") == "pcl_organized_fast_mesh"]
+    exports = [r for r in by_source(records, "mesh") if r.get("bench") == "export"]
+    sizes = [r for r in by_source(records, "mesh") if r.get("bench") == "bytes"]
+    t = Table("Grid mesh (asbuilt_bench_mesh, pipe-rack 4096 × 2048)",
+              "Baseline = PCL OrganizedFastMesh (one thread, in memory) on the same organized "
+              "cloud; export against fwrite of as many bytes.")
+    for i, r in enumerate(passes):
+        pcl = pcls[i] if i < len(pcls) else None
+        t.add(f"tile {r.get('tile')}: mesh pass ({r.get('threads')} threads)", "triangles/s",
+              r.get("triangles_per_s"), f"PCL {get(pcl, 'pcl') or ''}".strip() if pcl else
+              "PCL (not built)", get(pcl, "triangles_per_s"))
+        if i < len(exports):
+            e = exports[i]
+            t.add(f"tile {r.get('tile')}: PLY export", "MB/s", e.get("mb_per_s"), "fwrite",
+                  e.get("raw_write_mb_per_s"))
+        if i < len(sizes):
+            t.add(f"tile {r.get('tile')}: points + mesh bytes per vertex", "B",
+                  sizes[i].get("points_and_mesh_bytes_per_vertex"), "target",
+                  sizes[i].get("target"))
+    return [t]
+
+
+def api_tables(records):
+    r = find(records, "api")
+    if r is None:
+        return []
+    t = Table("Query API (asbuilt_bench_api, pipe-rack 4096 × 2048, tile 64)",
+              "Server = a child process on loopback; baseline = the same work in-process.")
+    for kind in ["raw", "decoded"]:
+        for clients in [1, 4]:
+            key = f"{kind}_{clients}_clients"
+            t.add(f"{kind} tiles to {clients} client(s)", "MB/s", get(r, key, "server", "mb_per_s"),
+                  "in-process", get(r, key, "in_process", "mb_per_s"))
+    t.add("points in 2 m boxes p50", "ms", get(r, "points", "server", "p50_ms"), "in-process",
+          get(r, "points", "in_process", "p50_ms"))
+    t.add("points in 2 m boxes p99", "ms", get(r, "points", "server", "p99_ms"), "in-process",
+          get(r, "points", "in_process", "p99_ms"))
+    under = r.get("under_ingest") or r.get("ingest")
+    if isinstance(under, dict):
+        for key, value in sorted(under.items()):
+            if isinstance(value, (int, float)) and not isinstance(value, bool):
+                t.add(f"under ingest: {key}", "", value, "", None)
+    return [t]
+
+
+def formats_tables(records):
+    rows = by_source(records, "ingest_formats")
+    if not rows:
+        return []
+    t = Table("E57 and LAS ingest (asbuilt_bench_ingest_formats, defaults)",
+              "Baseline = reading the same file to /dev/null.")
+    for fmt_name in ["e57", "las"]:
+        read = find(records, "ingest_formats", format=fmt_name, phase="read")
+        for phase in ["decode", "ingest"]:
+            r = find(records, "ingest_formats", format=fmt_name, phase=phase)
+            t.add(f"{fmt_name} {phase}", "M points/s", get(r, "mpoints_per_s"), "read",
+                  get(read, "mpoints_per_s"))
+            t.add(f"{fmt_name} {phase} peak RSS", "MiB", get(r, "peak_rss_mib"), "", None)
+    return [t]
+
+
+def simulator_tables(records):
+    rows = by_source(records, "simulator")
+    if not rows:
+        return []
+    t = Table("Scanner simulator (asbuilt_bench_simulator, defaults)",
+              "Baseline = brute force (every object per ray).")
+    for r in rows:
+        if r.get("bench") == "simulator_rays":
+            t.add(f"{r['scene']}: rays", "rays/s", r.get("rays_per_s"), "brute force",
+                  r.get("brute_force_rays_per_s"))
+        elif r.get("bench") == "simulator_points":
+            t.add(f"{r['scene']}: whole pipeline to /dev/null", "points/s", r.get("points_per_s"),
+                  "", None)
+        elif r.get("bench") == "simulator_stream":
+            t.add(f"stream {fmt(r.get('points'))} points of {r.get('scene')}", "s",
+                  r.get("seconds"), "", None)
+            t.add("  peak RSS", "MiB", r.get("peak_rss_mib"), "", None)
+    return [t]
+
+
+def robust_tables(records):
+    rows = by_source(records, "robust_weights")
+    if not rows:
+        return []
+    t = Table("Robust weights (asbuilt_bench_robust_weights, Google Benchmark)",
+              "Baseline = the least-squares weight (the cheapest), same run.")
+    ls = [r for r in rows if "least_squares" in r.get("name", "")]
+    base = ls[0].get("cpu_time") if ls else None
+    for r in rows:
+        t.add(r.get("name"), r.get("time_unit", "ns") + " CPU", r.get("cpu_time"),
+              ls[0]["name"] if ls else "", base)
+    return [t]
+
+
+def io_tables(records):
+    r = find(records, "io", bench="io")
+    if r is None:
+        return []
+    values = {}
+    for row in r.get("rows", []):
+        values[(row["measure"], row["threads"])] = row["value"]
+    note = (f"`asbuilt bench io --cold` on {r.get('file_system')}, "
+            f"{fmt(r.get('size_bytes') / 2**20)} MiB of scratch data: {r.get('tiles')} tiles of "
+            f"{r.get('tile_size')}² ({fmt(r.get('points'))} points). Cold cache: archive by "
+            f"{r.get('archive_cold_method')}, {100 * r.get('resident_after_drop', -1):.1f} % of its "
+            f"pages resident after the drop, cold_effective = {r.get('cold_effective')}; plain "
+            f"files by {r.get('plain_cold_method')}.")
+    t = Table("Machine I/O (asbuilt bench io)", note)
+    pairs = [
+        ("tile_sequential_read_warm", "MB/s (stored)", "plain_sequential_read_warm", "plain read, warm"),
+        ("tile_sequential_read_cold", "MB/s (stored)", "plain_sequential_read_cold", "plain read, cold"),
+        ("tile_decode", "MB/s (raw)", "zstd_decode", "Zstd decode"),
+        ("tile_random_read_warm", "tiles/s", None, ""),
+        ("tile_random_read_warm_p99", "µs", None, ""),
+        ("tile_random_read_cold", "tiles/s", None, ""),
+        ("tile_random_read_cold_p99", "µs", None, ""),
+        ("plain_sequential_write_fsync", "MB/s", None, ""),
+        ("lmdb_commit_p50", "ms", None, ""),
+        ("lmdb_commit_p99", "ms", None, ""),
+    ]
+    for threads in r.get("threads", []):
+        for measure, unit, base, base_name in pairs:
+            t.add(f"{measure} ({threads} thr)", unit, values.get((measure, threads)), base_name,
+                  values.get((base, threads)) if base else None)
+    return [t]
+
+
+def ingest_tables(records):
+    rss = sorted(by_source(records, "ingest_rss"), key=lambda r: r["points"])
+    thr = sorted(by_source(records, "ingest_threads"), key=lambda r: r["threads"])
+    tables = []
+    if rss:
+        t = Table("Ingest peak RSS against archive size (PTX, tile 64, --memory 1G)",
+                  "Each ingest a fresh process; peak RSS from getrusage of the child.")
+        for r in rss:
+            t.add(f"{fmt(r['points'])} points", "MiB", r["peak_rss_mib"], "", None)
+            t.add(f"{fmt(r['points'])} points: rate", "points/s", r["points"] / r["wall_s"], "",
+                  None)
+        tables.append(t)
+    if thr:
+        t = Table("Ingest rate against threads (PTX, pipe-rack 4096 × 2048, tile 64)",
+                  "Baseline = the same ingest on one thread.")
+        one = next((r for r in thr if r["threads"] == 1), None)
+        base = one["points"] / one["wall_s"] if one else None
+        for r in thr:
+            t.add(f"{r['threads']} thread(s)", "points/s", r["points"] / r["wall_s"],
+                  "1 thread", base)
+        tables.append(t)
+    return tables
+
+
+def plots(records, base):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    made = []
+    name = os.path.basename(base)
+    storage = sorted(by_source(records, "storage"), key=lambda r: r["tile_size"])
+    mesh = [r for r in by_source(records, "mesh") if r.get("bench") == "mesh_pass"]
+    pcl = [r for r in by_source(records, "mesh") if r.get("bench") == "pcl_organized_fast_mesh"]
+    if storage or mesh:
+        fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+        if storage:
+            tiles = [r["tile_size"] for r in storage]
+            axes[0].plot(tiles, [r["sequential_read_mb_s"] for r in storage], "o-",
+                         label="asbuilt sequential read + decode")
+            axes[0].plot(tiles, [r["zstd_decode_mb_s"] for r in storage], "s--",
+                         label="baseline: Zstd decode")
+            axes[0].set_xscale("log", base=2)
+            axes[0].set_xticks(tiles, [str(t) for t in tiles])
+            axes[0].set_xlabel("tile size (cells)")
+            axes[0].set_ylabel("MB/s (decoded bytes)")
+            axes[0].set_title("Tile store read")
+            axes[0].legend(fontsize=8)
+        if mesh:
+            m = sorted(mesh, key=lambda r: r["tile"])
+            tiles = [r["tile"] for r in m]
+            axes[1].plot(tiles, [r["triangles_per_s"] / 1e6 for r in m], "o-",
+                         label=f"asbuilt mesh pass ({m[0].get('threads')} thr)")
+            if pcl:
+                axes[1].plot(tiles, [p["triangles_per_s"] / 1e6 for p in pcl[:len(m)]], "s--",
+                             label="baseline: PCL OrganizedFastMesh")
+            axes[1].set_xscale("log", base=2)
+            axes[1].set_xticks(tiles, [str(t) for t in tiles])
+            axes[1].set_xlabel("tile size (cells)")
+            axes[1].set_ylabel("M triangles/s")
+            axes[1].set_title("Grid mesh")
+            axes[1].legend(fontsize=8)
+        fig.tight_layout()
+        path = f"{base}-tile-size.png"
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+        made.append(("Throughput against tile size", os.path.basename(path)))
+    rss = sorted(by_source(records, "ingest_rss"), key=lambda r: r["points"])
+    if rss:
+        fig, ax = plt.subplots(figsize=(5.5, 4))
+        ax.plot([r["points"] / 1e6 for r in rss], [r["peak_rss_mib"] for r in rss], "o-",
+                label="asbuilt ingest peak RSS")
+        ax.axhline(1024, color="grey", linestyle=":", label="--memory 1G budget")
+        ax.set_xscale("log", base=2)
+        ax.set_xlabel("points in the scan (M)")
+        ax.set_ylabel("peak RSS (MiB)")
+        ax.set_ylim(bottom=0)
+        ax.set_title("Peak RSS against archive size")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        path = f"{base}-rss.png"
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+        made.append(("Peak RSS against archive size", os.path.basename(path)))
+    thr = sorted(by_source(records, "ingest_threads"), key=lambda r: r["threads"])
+    if thr:
+        fig, ax = plt.subplots(figsize=(5.5, 4))
+        ax.bar([str(r["threads"]) for r in thr], [r["points"] / r["wall_s"] / 1e6 for r in thr])
+        ax.set_xlabel("--threads")
+        ax.set_ylabel("M points/s")
+        ax.set_title("Ingest rate against threads (PTX, 8.4 M points)")
+        fig.tight_layout()
+        path = f"{base}-threads.png"
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+        made.append(("Ingest rate against threads", os.path.basename(path)))
+    return made
+
+
+def cmd_report(args):
+    records = []
+    with open(args.lines) as f:
+        for line in f:
+            entry = json.loads(line)
+            records.append((entry["source"], entry["record"]))
+    start_machine = next((r for s, r in records if s == "machine"), None) or machine()
+    end_machine = machine()
+    git = run_text(["git", "rev-parse", "--short", "HEAD"])
+    dirty = run_text(["git", "status", "--porcelain", "--untracked-files=no"])
+    vers = versions()
+    pcl_seen = next((r.get("pcl") for s, r in records if s == "mesh" and r.get("pcl")), None)
+    meta = {
+        "format": "asbuilt-bench-results", "version": 1,
+        "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+        "git": git + (" (with uncommitted changes)" if dirty else ""),
+        "build_dir": args.build_dir, "only": args.only, "full": bool(int(args.full)),
+        "seconds": int(args.seconds), "machine": start_machine,
+        "load_average_end": end_machine["load_average"], "versions": vers,
+        "pcl_reported_by_mesh_bench": pcl_seen,
+        "records": [{"source": s, "record": r} for s, r in records if s != "machine"],
+    }
+    with open(args.out + ".json", "w") as f:
+        json.dump(meta, f, indent=1)
+        f.write("\n")
+
+    tables = []
+    for make in [io_tables, storage_tables, visitor_tables, image_tables, mesh_tables, api_tables,
+                 formats_tables, simulator_tables, robust_tables, ingest_tables]:
+        tables += make(records)
+    figures = plots(records, args.out)
+
+    m = start_machine
+    md = [f"# Benchmark report {meta['date']} on {m['host']}", "",
+          f"Made by `tools/bench` ({'--full' if meta['full'] else 'default mode'}"
+          f"{', --only ' + args.only if args.only != 'all' else ''}) in {meta['seconds']} s, "
+          f"commit {meta['git']}, build `{args.build_dir}` (Release). Every figure below comes "
+          f"from a measurement of this run; the raw records are in "
+          f"`{os.path.basename(args.out)}.json`. Ratios are asbuilt / baseline (for times and "
+          f"latencies, above 1 means asbuilt is slower).", "",
+          "## Machine", "",
+          f"- CPU: {m.get('cpu')}, {m.get('cores')} cores; memory {m.get('memory_gib')} GiB; "
+          f"kernel {m.get('kernel')}",
+          f"- disk (df -hT of the checkout): `{' '.join(m.get('disk_df', []))}`",
+          f"- block devices (lsblk): " + "; ".join(f"`{l}`" for l in m.get("disk_lsblk", [])),
+          f"- load average (1, 5, 15 min) at the start: "
+          f"{', '.join(f'{x:.2f}' for x in m.get('load_average', []))}; at the end: "
+          f"{', '.join(f'{x:.2f}' for x in end_machine['load_average'])}", "",
+          "## Baseline versions", "",
+          "| package | version |", "|---|---|"]
+    for package, version in vers.items():
+        if package == "compiler":
+            continue
+        md.append(f"| {package} | {version} |")
+    md.append(f"| compiler | {' '.join(vers.get('compiler', []))} |")
+    if pcl_seen:
+        md.append(f"| PCL reported by asbuilt_bench_mesh | {pcl_seen} |")
+    md += ["", "## Plots", ""]
+    for title, path in figures:
+        md += [f"### {title}", "", f"![{title}]({path})", ""]
+    md += ["## Tables", ""]
+    for t in tables:
+        md.append(t.markdown())
+    if args.notes:
+        md += ["## Notes", "", open(args.notes).read().strip(), ""]
+    with open(args.out + ".md", "w") as f:
+        f.write("\n".join(md))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    sub = parser.add_subparsers(dest="command_name", required=True)
+    p = sub.add_parser("machine")
+    p.add_argument("--into", required=True)
+    p.set_defaults(run=cmd_machine)
+    p = sub.add_parser("collect")
+    p.add_argument("--source", required=True)
+    p.add_argument("--into", required=True)
+    p.add_argument("--array")
+    p.add_argument("--object")
+    p.add_argument("--gbench")
+    p.set_defaults(run=cmd_collect)
+    p = sub.add_parser("rss")
+    p.add_argument("--source", required=True)
+    p.add_argument("--into", required=True)
+    p.add_argument("--tag", action="append", default=[])
+    p.add_argument("command", nargs=argparse.REMAINDER)
+    p.set_defaults(run=cmd_rss)
+    p = sub.add_parser("report")
+    p.add_argument("--lines", required=True)
+    p.add_argument("--out", required=True)
+    p.add_argument("--build-dir", default="build/release")
+    p.add_argument("--only", default="all")
+    p.add_argument("--full", default="0")
+    p.add_argument("--seconds", default="0")
+    p.add_argument("--notes", help="a Markdown file appended as the report's Notes")
+    p.set_defaults(run=cmd_report)
+    args = parser.parse_args()
+    args.run(args)
+
+
+if __name__ == "__main__":
+    main()
