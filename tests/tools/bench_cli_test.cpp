@@ -1,11 +1,15 @@
 // `asbuilt bench io` as a user runs it: a small run's JSON, its scratch directory removed, and a
 // missing --dir refused.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "tests/support/child_process.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tests/tools/cli_runner.hpp"
 
@@ -75,6 +79,25 @@ TEST(BenchIoCli, MissingDirectoryIsBadInput) {
   EXPECT_NE(result.err.find(missing), std::string::npos) << result.err;
   EXPECT_NE(result.err.find("no such directory"), std::string::npos) << result.err;
   EXPECT_FALSE(std::filesystem::exists(missing));
+}
+
+TEST(BenchIoCli, InterruptExits130AndRemovesTheScratchDirectory) {
+  testing::TempDir parent;
+  const std::string dir = parent.path().string();
+  testing::ChildProcess child([&dir] {
+    execl(ASBUILT_CLI, ASBUILT_CLI, "bench", "io", "--dir", dir.c_str(), "--size", "512M", "-q",
+          "--progress", "none", static_cast<char*>(nullptr));
+    return 98;
+  });
+  // Interrupt once the scratch directory exists and the run is under way.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (std::filesystem::is_empty(parent.path()) && std::chrono::steady_clock::now() < deadline)
+    usleep(10000);
+  ASSERT_FALSE(std::filesystem::is_empty(parent.path())) << "no scratch directory appeared";
+  usleep(200000);
+  child.Kill(SIGINT);
+  EXPECT_EQ(child.Wait(), 130);
+  EXPECT_TRUE(std::filesystem::is_empty(parent.path()));
 }
 
 TEST(BenchIoCli, BenchWithoutABenchmarkIsAUsageError) {
