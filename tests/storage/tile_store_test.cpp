@@ -187,7 +187,10 @@ TEST(TileStore, ConcurrentReadersSeeOnlyCommittedVersions) {
   std::vector<std::thread> readers;
   for (int r = 0; r < 4; ++r)
     readers.emplace_back([&, r] {
-      while (!done.load()) {
+      // Reads while the writer writes, and once more after it is done (when every tile exists),
+      // so each reader reads at least once however the threads are scheduled.
+      for (bool last = false; !last;) {
+        last = done.load();
         auto snapshot = store->Snapshot();
         if (!snapshot.ok()) {
           ++bad;
@@ -239,7 +242,7 @@ TEST(TileStore, ConcurrentReadersSeeOnlyCommittedVersions) {
   for (auto& reader : readers)
     reader.join();
   EXPECT_EQ(bad.load(), 0);
-  EXPECT_GT(reads.load(), 0);
+  EXPECT_GE(reads.load(), 4);
 }
 
 }  // namespace
