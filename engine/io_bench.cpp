@@ -289,37 +289,53 @@ class Bench {
   }
 
   // The archive: synthetic tiles encoded with the real codec, committed in batches of ~4 MiB,
-  // until the stored bytes reach the budget.
+  // until the data file's allocated bytes (LMDB pages, overhead included), plus what the commit
+  // passes will add, reach the budget.
   Status BuildArchive() {
     ASBUILT_ASSIGN_OR_RETURN(store_, TileStore::Open(ArchivePath(), {.create = true}));
+    ASBUILT_ASSIGN_OR_RETURN(commit_blob_, EncodePointTile(SyntheticTile(1, 0, 0, CommitTile())));
+    const std::uint64_t page_rounded = (commit_blob_.size() / 4096 + 2) * 4096;
+    const std::uint64_t reserve = page_rounded * kCommitsPerPass * report_.thread_counts.size();
     const std::uint64_t budget = options_.size_bytes - report_.plain_bytes;
+    // Estimated data file bytes: allocated after the last commit, plus pending values with
+    // LMDB's overflow-page rounding.
+    std::uint64_t committed = store_->disk_bytes(), pending = 0;
+    auto full = [&] { return committed + pending + reserve >= budget; };
     std::uint16_t row = 0;
-    while (report_.archive_bytes < budget) {
+    while (!full() && row < 0xffff) {
       WriteBatch batch;
-      std::uint64_t bytes = 0;
-      for (std::uint32_t col = 0; col < kTileColumns && report_.archive_bytes + bytes < budget;
-           ++col) {
+      for (std::uint32_t col = 0; col < kTileColumns && !full(); ++col) {
         if (Cancelled(options_)) return Status::Cancelled("bench io interrupted");
         PointTile tile = SyntheticTile(0, row, static_cast<std::uint16_t>(col), report_.tile_size);
         ASBUILT_ASSIGN_OR_RETURN(std::vector<std::uint8_t> blob, EncodePointTile(tile));
-        bytes += blob.size();
+        report_.archive_bytes += blob.size();
+        pending += (blob.size() / 4096 + 1) * 4096;
         report_.points += tile.size();
         keys_.push_back(tile.header.key);
         batch.Put(Db::kTiles, EncodeTileKey(tile.header.key), std::move(blob));
         if (batch.bytes() >= (4u << 20)) {
           ASBUILT_RETURN_IF_ERROR(store_->Apply(batch).status());
           batch = WriteBatch();
+          committed = store_->disk_bytes();
+          pending = 0;
         }
       }
       if (!batch.empty()) ASBUILT_RETURN_IF_ERROR(store_->Apply(batch).status());
-      report_.archive_bytes += bytes;
-      ++row;
-      if (row == 0xffff) break;
+      committed = store_->disk_bytes();
+      pending = 0;
+      if (!keys_.empty() && keys_.back().tile_row == row) ++row;
     }
+    if (keys_.empty())
+      return Status::InvalidArgument("--size " + std::to_string(options_.size_bytes >> 20) +
+                                     " MiB leaves no room for tiles of " +
+                                     std::to_string(report_.tile_size) + "; give more");
     rows_ = row;
     report_.tiles = keys_.size();
     return Status::Ok();
   }
+
+  // Commit-latency tiles stay small whatever --tile: the figure is the synced commit's.
+  std::uint32_t CommitTile() const { return std::min<std::uint32_t>(report_.tile_size, 32); }
 
   // Closes the archive, drops its pages, measures what stayed resident, reopens it.
   Status DropArchive() {
@@ -425,8 +441,7 @@ class Bench {
   // Synced commits of one tile each (another scan, so the archive's tiles stay as they are),
   // `threads` committers at once; latency includes waiting for the other committers.
   Status Commits(unsigned threads) {
-    PointTile tile = SyntheticTile(1, 0, 0, report_.tile_size);
-    ASBUILT_ASSIGN_OR_RETURN(const std::vector<std::uint8_t> blob, EncodePointTile(tile));
+    const std::vector<std::uint8_t>& blob = commit_blob_;
     std::vector<std::vector<double>> per_thread(threads);
     const auto start = Clock::now();
     ASBUILT_RETURN_IF_ERROR(RunThreads(threads, [&](unsigned id) -> Status {
@@ -523,6 +538,7 @@ class Bench {
   IoBenchReport& report_;
   std::unique_ptr<TileStore> store_;
   std::vector<TileKey> keys_;
+  std::vector<std::uint8_t> commit_blob_;
   std::uint32_t rows_ = 0;
 };
 
