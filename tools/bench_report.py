@@ -173,7 +173,8 @@ def storage_tables(records):
     rows = sorted(by_source(records, "storage"), key=lambda r: r.get("tile_size", 0))
     if not rows:
         return []
-    t = Table("Tile store (asbuilt_bench_storage, pipe-rack 4096 × 2048)",
+    t = Table(f"Tile store (asbuilt_bench_storage, a {fmt(rows[0].get('points'))}-point "
+              "simulated pipe-rack scan at each tile size)",
               "Sequential read = LMDB cursor + checksum + Zstd + Cap'n Proto + columns; "
               "baseline = Zstd-decoding the same frames from memory.")
     for r in rows:
@@ -192,7 +193,7 @@ def visitor_tables(records):
     raw = find(records, "visitors", bench="raw_read_decode")
     if raw is None:
         return []
-    t = Table("Visitors (asbuilt_bench_visitors, pipe-rack 1448 × 724, tile 64)",
+    t = Table(f"Visitors (asbuilt_bench_visitors, a {fmt(raw.get('points'))}-point scan, tile 64)",
               f"Baseline = every tile read and decoded in parallel ({raw.get('threads')} threads), "
               "the floor a pass cannot beat.")
     base = raw.get("points_per_s")
@@ -228,7 +229,7 @@ def mesh_tables(records):
     pcls = [r for r in by_source(records, "mesh") if r.get("bench") == "pcl_organized_fast_mesh"]
     exports = [r for r in by_source(records, "mesh") if r.get("bench") == "export"]
     sizes = [r for r in by_source(records, "mesh") if r.get("bench") == "bytes"]
-    t = Table("Grid mesh (asbuilt_bench_mesh, pipe-rack 4096 × 2048)",
+    t = Table(f"Grid mesh (asbuilt_bench_mesh, grid {passes[0].get('grid')})",
               "Baseline = PCL OrganizedFastMesh (one thread, in memory) on the same organized "
               "cloud; export against fwrite of as many bytes.")
     for i, r in enumerate(passes):
@@ -251,7 +252,7 @@ def api_tables(records):
     r = find(records, "api")
     if r is None:
         return []
-    t = Table("Query API (asbuilt_bench_api, pipe-rack 4096 × 2048, tile 64)",
+    t = Table(f"Query API (asbuilt_bench_api, {r.get('point_tiles')} point tiles)",
               "Server = a child process on loopback; baseline = the same work in-process.")
     for kind in ["raw", "decoded"]:
         for clients in [1, 4]:
@@ -366,7 +367,7 @@ def ingest_tables(records):
                   None)
         tables.append(t)
     if thr:
-        t = Table("Ingest rate against threads (PTX, pipe-rack 4096 × 2048, tile 64)",
+        t = Table(f"Ingest rate against threads (PTX, {fmt(thr[0]['points'])} points, tile 64)",
                   "Baseline = the same ingest on one thread.")
         one = next((r for r in thr if r["threads"] == 1), None)
         base = one["points"] / one["wall_s"] if one else None
@@ -443,7 +444,7 @@ def plots(records, base):
         ax.bar([str(r["threads"]) for r in thr], [r["points"] / r["wall_s"] / 1e6 for r in thr])
         ax.set_xlabel("--threads")
         ax.set_ylabel("M points/s")
-        ax.set_title("Ingest rate against threads (PTX, 8.4 M points)")
+        ax.set_title(f"Ingest rate against threads (PTX, {thr[0]['points'] / 1e6:.1f} M points)")
         fig.tight_layout()
         path = f"{base}-threads.png"
         fig.savefig(path, dpi=100)
