@@ -72,7 +72,13 @@ Result<GrowResult> GrowTyped(MeshView& view, RegionSampler& sampler, const SeedS
   result.vertices = seed.vertices;
   result.distance_tolerance =
       options.distance_tolerance.value_or(std::max(0.003, 3 * result.seed_fit.scale));
-  if (!options.grow) return result;
+  if (!options.grow) {
+    if (options.snap && type == PrimitiveType::kCylinder) {
+      ASBUILT_ASSIGN_OR_RETURN(result.snapped,
+                               FitSnappedCylinder(seed.points, seed.normals, *options.snap));
+    }
+    return result;
+  }
   const double cos_angle = std::cos(options.angle_tolerance_degrees * std::numbers::pi / 180);
   std::unordered_set<std::uint64_t> in_region, rejected;
   for (const VertexHandle& v : seed.vertices)
