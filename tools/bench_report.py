@@ -169,6 +169,18 @@ def find(records, source, **match):
     return None
 
 
+def mesh_runs(records):
+    """One dict per asbuilt_bench_mesh run: its mesh_pass, pcl_organized_fast_mesh, bytes and
+    export records (each run prints its mesh_pass first), sorted by tile size."""
+    runs = []
+    for r in by_source(records, "mesh"):
+        if r.get("bench") == "mesh_pass":
+            runs.append({"mesh_pass": r})
+        elif runs and r.get("bench"):
+            runs[-1][r["bench"]] = r
+    return sorted(runs, key=lambda run: run["mesh_pass"].get("tile", 0))
+
+
 def storage_tables(records):
     rows = sorted(by_source(records, "storage"), key=lambda r: r.get("tile_size", 0))
     if not rows:
@@ -223,28 +235,23 @@ def image_tables(records):
 
 
 def mesh_tables(records):
-    passes = [r for r in by_source(records, "mesh") if r.get("bench") == "mesh_pass"]
-    if not passes:
+    runs = mesh_runs(records)
+    if not runs:
         return []
-    pcls = [r for r in by_source(records, "mesh") if r.get("bench") == "pcl_organized_fast_mesh"]
-    exports = [r for r in by_source(records, "mesh") if r.get("bench") == "export"]
-    sizes = [r for r in by_source(records, "mesh") if r.get("bench") == "bytes"]
-    t = Table(f"Grid mesh (asbuilt_bench_mesh, grid {passes[0].get('grid')})",
+    t = Table(f"Grid mesh (asbuilt_bench_mesh, grid {runs[0]['mesh_pass'].get('grid')})",
               "Baseline = PCL OrganizedFastMesh (one thread, in memory) on the same organized "
               "cloud; export against fwrite of as many bytes.")
-    for i, r in enumerate(passes):
-        pcl = pcls[i] if i < len(pcls) else None
+    for run in runs:
+        r, pcl = run["mesh_pass"], run.get("pcl_organized_fast_mesh")
         t.add(f"tile {r.get('tile')}: mesh pass ({r.get('threads')} threads)", "triangles/s",
-              r.get("triangles_per_s"), f"PCL {get(pcl, 'pcl') or ''}".strip() if pcl else
+              r.get("triangles_per_s"), f"PCL {pcl.get('pcl', '')}" if pcl else
               "PCL (not built)", get(pcl, "triangles_per_s"))
-        if i < len(exports):
-            e = exports[i]
-            t.add(f"tile {r.get('tile')}: PLY export", "MB/s", e.get("mb_per_s"), "fwrite",
-                  e.get("raw_write_mb_per_s"))
-        if i < len(sizes):
-            t.add(f"tile {r.get('tile')}: points + mesh bytes per vertex", "B",
-                  sizes[i].get("points_and_mesh_bytes_per_vertex"), "target",
-                  sizes[i].get("target"))
+        e = run.get("export")
+        t.add(f"tile {r.get('tile')}: PLY export", "MB/s", get(e, "mb_per_s"), "fwrite",
+              get(e, "raw_write_mb_per_s"))
+        b = run.get("bytes")
+        t.add(f"tile {r.get('tile')}: points + mesh bytes per vertex", "B",
+              get(b, "points_and_mesh_bytes_per_vertex"), "target", get(b, "target"))
     return [t]
 
 
@@ -386,9 +393,8 @@ def plots(records, base):
     made = []
     name = os.path.basename(base)
     storage = sorted(by_source(records, "storage"), key=lambda r: r["tile_size"])
-    mesh = [r for r in by_source(records, "mesh") if r.get("bench") == "mesh_pass"]
-    pcl = [r for r in by_source(records, "mesh") if r.get("bench") == "pcl_organized_fast_mesh"]
-    if storage or mesh:
+    runs = mesh_runs(records)
+    if storage or runs:
         fig, axes = plt.subplots(1, 2, figsize=(10, 4))
         if storage:
             tiles = [r["tile_size"] for r in storage]
@@ -401,15 +407,19 @@ def plots(records, base):
             axes[0].set_xlabel("tile size (cells)")
             axes[0].set_ylabel("MB/s (decoded bytes)")
             axes[0].set_title("Tile store read")
+            axes[0].set_ylim(bottom=0)
             axes[0].legend(fontsize=8)
-        if mesh:
-            m = sorted(mesh, key=lambda r: r["tile"])
-            tiles = [r["tile"] for r in m]
-            axes[1].plot(tiles, [r["triangles_per_s"] / 1e6 for r in m], "o-",
-                         label=f"asbuilt mesh pass ({m[0].get('threads')} thr)")
-            if pcl:
-                axes[1].plot(tiles, [p["triangles_per_s"] / 1e6 for p in pcl[:len(m)]], "s--",
-                             label="baseline: PCL OrganizedFastMesh")
+        if runs:
+            tiles = [run["mesh_pass"]["tile"] for run in runs]
+            axes[1].plot(tiles, [run["mesh_pass"]["triangles_per_s"] / 1e6 for run in runs], "o-",
+                         label=f"asbuilt mesh pass ({runs[0]['mesh_pass'].get('threads')} thr)")
+            with_pcl = [run for run in runs if "pcl_organized_fast_mesh" in run]
+            if with_pcl:
+                axes[1].plot([run["mesh_pass"]["tile"] for run in with_pcl],
+                             [run["pcl_organized_fast_mesh"]["triangles_per_s"] / 1e6
+                              for run in with_pcl], "s--",
+                             label="baseline: PCL OrganizedFastMesh (1 thr)")
+            axes[1].set_ylim(bottom=0)
             axes[1].set_xscale("log", base=2)
             axes[1].set_xticks(tiles, [str(t) for t in tiles])
             axes[1].set_xlabel("tile size (cells)")
