@@ -452,7 +452,7 @@ def plots(records, base):
     if thr:
         fig, ax = plt.subplots(figsize=(5.5, 4))
         ax.bar([str(r["threads"]) for r in thr], [r["points"] / r["wall_s"] / 1e6 for r in thr])
-        ax.set_xlabel("--threads")
+        ax.set_xlabel("ingest threads")
         ax.set_ylabel("M points/s")
         ax.set_title(f"Ingest rate against threads (PTX, {thr[0]['points'] / 1e6:.1f} M points)")
         fig.tight_layout()
