@@ -191,9 +191,10 @@ class ConeModel final : public AxisModel {
     Primitive p;
     p.type = PrimitiveType::kCone;
     p.axis_point = A(p_);
-    p.axis_dir = A(a_);
+    // The radius grows along axis_dir: a negative angle is the same cone seen from the other end.
+    p.axis_dir = A(w_ >= 0 ? a_ : Vector3d(-a_));
     p.radius = r0_;
-    p.half_angle = w_;
+    p.half_angle = std::abs(w_);
     return p;
   }
   FitUncertainty Uncertainty(const MatrixXd& c) const override {

@@ -87,6 +87,7 @@ Result<GrowResult> GrowTyped(MeshView& view, RegionSampler& sampler, const SeedS
   std::deque<VertexHandle> frontier(seed.vertices.begin(), seed.vertices.end());
   Primitive surface = result.seed_fit.primitive;
   std::size_t last_fit_size = points.size();
+  const double drift_scale = 1.5 * std::max(result.seed_fit.scale, 0.0005);
   std::vector<VertexHandle> ring;
   while (!frontier.empty() && result.vertices.size() < options.max_vertices) {
     const VertexHandle v = frontier.front();
@@ -111,6 +112,16 @@ Result<GrowResult> GrowTyped(MeshView& view, RegionSampler& sampler, const SeedS
     }
     if (points.size() >= last_fit_size + last_fit_size / 2) {
       auto fit = FitSet(type, points, normals);
+      // A surface the region has outgrown: the residual scale jumps (a pipe running into its
+      // elbow, a plane into a gently curved neighbour, both tangent at the seam). The region
+      // falls back to what it was at the last good fit, and growth stops there.
+      if (fit.ok() && fit->scale > drift_scale) {
+        result.vertices.resize(result.vertices.size() - (points.size() - last_fit_size));
+        points.resize(last_fit_size);
+        normals.resize(last_fit_size);
+        result.drifted = true;
+        break;
+      }
       if (fit.ok()) {
         surface = fit->primitive;
         ++result.refits;
@@ -153,11 +164,21 @@ Result<GrowResult> GrowRegion(MeshView& view, std::span<const CellCoord> seed_ce
     // Candidates grow to a trial size only; the winner is then grown in full.
     GrowOptions trial = options;
     trial.max_vertices = std::min<std::uint64_t>(options.max_vertices, kAutoTrialVertices);
+    // A curved type whose radius dwarfs the seed is a plane in disguise (a huge-radius cylinder
+    // or cone bends a little to take in more noise): it is not a candidate.
+    double seed_extent = 0;  // the farthest seed point from the first: within 2× the diameter
+    const Vec3& first = seed.points.front();
+    for (const Vec3& p : seed.points)
+      seed_extent =
+          std::max(seed_extent, std::hypot(p[0] - first[0], p[1] - first[1], p[2] - first[2]));
     std::vector<GrowResult> candidates;
     for (PrimitiveType type : order) {
       auto grown = GrowTyped(view, sampler, seed, type, trial);
-      if (grown.ok() && grown->seed_fit.inliers >= seed.points.size() / 2)
-        candidates.push_back(std::move(grown).value());
+      if (!grown.ok() || grown->seed_fit.inliers < seed.points.size() / 2) continue;
+      const Primitive& p = grown->seed_fit.primitive;
+      const double radius = std::max(p.radius, p.major_radius);
+      if (type != PrimitiveType::kPlane && radius > 20 * std::max(seed_extent, 1e-3)) continue;
+      candidates.push_back(std::move(grown).value());
     }
     if (candidates.empty()) return Status::InvalidArgument("no surface type fits the seed");
     double best_rms = INFINITY;
@@ -169,7 +190,8 @@ Result<GrowResult> GrowRegion(MeshView& view, std::span<const CellCoord> seed_ce
       auto size = [&](const GrowResult& g) {
         return std::min<std::uint64_t>(g.vertices.size(), trial.max_vertices);
       };
-      const bool better = options.grow ? (!best || size(c) > size(*best))
+      // A more complex type must grow a tenth more to win over a simpler one.
+      const bool better = options.grow ? (!best || size(c) > size(*best) + size(*best) / 10)
                                        : (!best && c.seed_fit.rms <= 1.2 * best_rms);
       if (better) best = std::move(c);
     }

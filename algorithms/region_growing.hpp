@@ -11,11 +11,16 @@
 //     surface normal at its foot ≤ angle tolerance (default 20°). A fixture, a flange or an
 //     occluding object breaks one or the other, so the region stops there; pieces behind it stay
 //     separate regions of the same surface type (the paper's Fig. 9).
-//   - Refit whenever the region has grown by half since the last fit; a last fit on the whole
-//     region, and for cylinders the standard-size snap (algorithms/snap_fit.hpp) when asked.
+//   - Refit whenever the region has grown by half since the last fit. When a refit's robust
+//     residual scale exceeds 1.5 × the seed's (at least 0.5 mm), the region has run onto a
+//     tangent-continuous neighbour (a pipe into its elbow): it falls back to its size at the last
+//     good fit and stops (`drifted`). A last fit on the whole region, and for cylinders the
+//     standard-size snap (algorithms/snap_fit.hpp) when asked.
 //   - `auto`: plane, cylinder, sphere and cone are each fitted to the seed and grown to a trial
-//     size (20 000 vertices); the largest region wins (the simpler type on a tie: plane, cylinder,
-//     sphere, cone) and is grown in full. Without growth, the simplest type whose seed RMS is
+//     size (20 000 vertices); the largest region wins, a more complex type (plane < cylinder <
+//     sphere < cone) only when its region is a tenth larger, and is grown in full. A cylinder,
+//     sphere or cone whose radius exceeds 20 × the seed's extent is a plane in disguise and not a
+//     candidate. Without growth, the simplest type whose seed RMS is
 //     within 20 % of the best.
 // Tiles are decoded on demand through the view, so a region touches only the tiles it grows into
 // (and their first ring, where the one-ring of a border vertex lies); TouchedTiles says which.
@@ -48,6 +53,7 @@ struct GrowResult {
   std::optional<SnappedFit> snapped;
   std::vector<VertexHandle> vertices;  // the region, in the order grown
   int refits = 0;
+  bool drifted = false;  // growth stopped where a refit's residual scale jumped (see above)
   double distance_tolerance = 0;
   std::vector<TileCoord> tiles;  // every tile decoded for the region
 };
