@@ -28,7 +28,7 @@ class ProgressReporter;
 
 struct IoBenchOptions {
   std::string parent_directory;               // the scratch directory is created inside it
-  std::uint64_t size_bytes = 256ull << 20;    // bound on scratch data (plain files + archive)
+  std::uint64_t size_bytes = 1ull << 30;      // bound on scratch data (plain files + archive)
   std::uint32_t tile_size = 64;               // synthetic tiles are tile_size × tile_size cells
   bool cold = false;                          // also measure with a dropped page cache
   unsigned threads = 1;                       // N (the second column); 1 measures one column

@@ -24,7 +24,7 @@ extern "C" void OnBenchInterrupt(int) {
 
 struct BenchIoOptions {
   std::string dir;
-  std::string size = "256M";
+  std::string size = "1G";
   std::uint32_t tile = 64;
   bool cold = false;
   bool json = false;
@@ -129,13 +129,13 @@ void AddBenchCommand(CLI::App& app, Invocation& invocation) {
       "io",
       "Storage and engine I/O on a scratch directory (removed afterwards): sequential write with "
       "fsync, sequential and random tile reads warm (and cold with --cold), tile decode against "
-      "Zstd, LMDB commit latency, at 1 and --threads threads. The default --size 256M takes "
+      "Zstd, LMDB commit latency, at 1 and --threads threads. The default --size 1G takes "
       "about a minute on a 2-core machine");
   io->fallthrough();
   io->add_option("--dir", options->dir,
                  "Where to create the scratch directory (default: the system temp dir)");
   io->add_option("--size", options->size,
-                 "Bound on the scratch data, half plain files, half tile archive (default 256M, "
+                 "Bound on the scratch data, half plain files, half tile archive (default 1G, "
                  "about a minute on a 2-core machine)");
   io->add_option("--tile", options->tile, "Tile size of the synthetic archive (default 64)")
       ->check(CLI::Range(8u, 1024u));
