@@ -197,15 +197,24 @@ class Acceptor final : private kj::TaskSet::ErrorHandler {
       : core_(core), timer_(timer), listener_(listener), connections_(*this) {}
 
   kj::Promise<void> Accept() {
-    return listener_.accept().then([this](kj::Own<kj::AsyncIoStream>&& stream) {
-      const bool refused =
-          core_.counters.connections.load() >= core_.options.limits.max_connections;
-      if (refused) core_.counters.connections_refused.fetch_add(1);
-      auto connection = kj::heap<Connection>(core_, timer_, kj::mv(stream), refused);
-      auto run = connection->Run();
-      connections_.add(run.attach(kj::mv(connection)));
-      return Accept();
-    });
+    return listener_.accept()
+        .then([this](kj::Own<kj::AsyncIoStream>&& stream) {
+          const bool refused =
+              core_.counters.connections.load() >= core_.options.limits.max_connections;
+          if (refused) core_.counters.connections_refused.fetch_add(1);
+          auto connection = kj::heap<Connection>(core_, timer_, kj::mv(stream), refused);
+          auto run = connection->Run();
+          connections_.add(run.attach(kj::mv(connection)));
+          return Accept();
+        })
+        .catch_([this](kj::Exception&& exception) -> kj::Promise<void> {
+          // accept() fails on EMFILE / ENFILE / ENOMEM (a burst of connections can exhaust the
+          // descriptors): say so, back off, and keep accepting instead of going deaf.
+          if (!core_.options.quiet)
+            std::fprintf(stderr, "asbuilt serve: accept failed (retrying in 100 ms): %s\n",
+                         exception.getDescription().cStr());
+          return timer_.afterDelay(100 * kj::MILLISECONDS).then([this] { return Accept(); });
+        });
   }
 
  private:

@@ -404,6 +404,13 @@ Result<ViewQuery> ReadViewRequest(wire::ViewRequest::Reader request) {
   }
   if (query.width > 65536 || query.height > 65536)
     return Field("camera", "width and height are at most 65536");
+  // The region form derives its size from these: bound them too, so the derived size stays
+  // small and the conversions in PerspectiveCamera::FitRegion stay defined.
+  if (query.image_width > 65536 || query.image_height > 65536)
+    return Field("camera.rect", "imageWidth and imageHeight are at most 65536");
+  for (const double v : {query.corner0.x, query.corner0.y, query.corner1.x, query.corner1.y})
+    if (!std::isfinite(v) || std::abs(v) > 1048576.0)
+      return Field("camera.rect", "corner coordinates must be finite and within 2^20 pixels");
   query.pick_map = request.getPickMap();
   return query;
 }
@@ -417,8 +424,14 @@ Result<PerspectiveCamera> ViewCamera(const ViewQuery& query, const ScanInfo& sca
   ASBUILT_ASSIGN_OR_RETURN(const ScanLattice lattice, ScanLattice::FromScan(scan));
   ASBUILT_ASSIGN_OR_RETURN(const EquirectProjection image,
                            EquirectProjection::Create(lattice, image_width, image_height));
-  return PerspectiveCamera::FitRegion(image, query.corner0, query.corner1, query.width,
-                                      query.height);
+  ASBUILT_ASSIGN_OR_RETURN(
+      PerspectiveCamera camera,
+      PerspectiveCamera::FitRegion(image, query.corner0, query.corner1, query.width, query.height));
+  if (camera.width() > 65536 || camera.height() > 65536)
+    return Status::InvalidArgument("the region gives a view of " + std::to_string(camera.width()) +
+                                   " x " + std::to_string(camera.height()) +
+                                   " pixels; at most 65536 on a side");
+  return camera;
 }
 
 Result<PickQuery> ReadPickRequest(wire::PickRequest::Reader request) {

@@ -179,7 +179,8 @@ Result<std::unique_ptr<E57PagedFile>> E57PagedFile::Open(const std::string& path
   std::uint8_t check[48];
   ASBUILT_RETURN_IF_ERROR(file->Read(0, check, "the file header"));
   if (!IsPayload(h.xml_physical_offset) || h.xml_logical_length == 0 ||
-      ToLogical(h.xml_physical_offset) + h.xml_logical_length > file->logical_size() ||
+      ToLogical(h.xml_physical_offset) > file->logical_size() ||
+      h.xml_logical_length > file->logical_size() - ToLogical(h.xml_physical_offset) ||
       h.xml_physical_offset < 48)
     return Status::BadInput(
         n + ": byte 24: the XML section (offset " + std::to_string(h.xml_physical_offset) + ", " +

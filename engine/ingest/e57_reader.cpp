@@ -205,6 +205,16 @@ class E57ScanReader final : public PointReader {
     }
     for (std::size_t s : streams_)
       record_bits_ += scan_.prototype[s].bits;
+    // Every record takes record_bits_ of the section (the coordinates take some, checked above),
+    // so the section bounds the record count. Checked here, before any pass: the index-only pass
+    // reads fields that may take no bits at all and would otherwise run through any count.
+    const std::uint64_t section_bytes = full_->section_end() - full_->section_begin();
+    if (record_bits_ > 0 && scan_.record_count > section_bytes * 8 / record_bits_ + 1)
+      return Status::BadInput(name + ": byte " + std::to_string(full_->section_begin()) + ": " +
+                              what_ + " declares " + std::to_string(scan_.record_count) +
+                              " records of " + std::to_string(record_bits_) +
+                              " bits, more than its compressed vector section of " +
+                              std::to_string(section_bytes) + " bytes can hold");
     return Status::Ok();
   }
 
@@ -434,8 +444,9 @@ Result<std::shared_ptr<const E57File>> E57File::Open(const std::string& path,
     if (image.encoding.empty()) continue;
     if (!E57PagedFile::IsPayload(image.blob_offset) ||
         E57PagedFile::ToLogical(image.blob_offset) > file->pages_->logical_size() ||
-        image.blob_bytes + 16 >
-            file->pages_->logical_size() - E57PagedFile::ToLogical(image.blob_offset))
+        file->pages_->logical_size() - E57PagedFile::ToLogical(image.blob_offset) < 16 ||
+        image.blob_bytes >
+            file->pages_->logical_size() - E57PagedFile::ToLogical(image.blob_offset) - 16)
       return Status::BadInput(name + ": byte " + std::to_string(image.blob_offset) + ": image '" +
                               image.name + "': its blob of " + std::to_string(image.blob_bytes) +
                               " bytes does not lie inside the file");

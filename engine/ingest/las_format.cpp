@@ -193,7 +193,9 @@ class LasReader final : public PointReader {
         for (int k = 0; k < 3; ++k) {
           const std::uint16_t level = Load<std::uint16_t>(p + rgb + 2 * k);
           out.rgb[3 * i + static_cast<std::size_t>(k)] =
-              static_cast<std::uint8_t>(eight_bit_colour_ ? level : level >> 8);
+              // Clamped: a later point may break the 8-bit guess made from the first 65536.
+              static_cast<std::uint8_t>(eight_bit_colour_ ? std::min<std::uint16_t>(level, 255)
+                                                          : level >> 8);
         }
     }
     return Status::Ok();

@@ -439,15 +439,16 @@ TEST(E57Reader, RecordCountBeyondTheDataIsRefused) {
   for (int i = 0; i < 4; ++i)
     bytes[page + 1020 + static_cast<std::size_t>(i)] = static_cast<char>(crc >> (24 - 8 * i));
   WriteBytes(dir.Sub("more.e57"), bytes);
+  // Refused when the scan is opened: 90571 records of 97 bits cannot fit the section, and
+  // nothing is read (an index-only pass over 0-bit fields would otherwise run through any count).
   auto reader = E57File::OpenScan(OpenE57(dir.Sub("more.e57")), 0);
-  ASSERT_TRUE(reader.ok()) << reader.status().ToString();
-  auto points = ReadAll(**reader);
-  ASSERT_FALSE(points.ok());
-  EXPECT_EQ(points.status().code(), StatusCode::kBadInput);
-  EXPECT_NE(points.status().message().find(
-                "more.e57: byte 48: data3D/0 points declares 90571 records, but bytestream"),
+  ASSERT_FALSE(reader.ok());
+  EXPECT_EQ(reader.status().code(), StatusCode::kBadInput);
+  EXPECT_NE(reader.status().message().find("more.e57: byte "), std::string::npos)
+      << reader.status().message();
+  EXPECT_NE(reader.status().message().find("data3D/0 points declares 90571 records"),
             std::string::npos)
-      << points.status().message();
+      << reader.status().message();
 }
 
 TEST(E57Reader, ConstantCoordinatesCannotClaimRecordsThatNoDataBounds) {
