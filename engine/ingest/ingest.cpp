@@ -372,12 +372,12 @@ Status IngestCloudFile(TileStore& store, const IngestOptions& options,
     const std::uint32_t index = scans[k];
     std::unique_ptr<PointReader> reader;
     {
-      auto opened = format == InputFormat::kE57   ? E57File::OpenScan(e57, index)
-                    : format == InputFormat::kLas ? OpenLasReader(input, file)
-                    : format == InputFormat::kPly ? OpenPlyReader(input, file)
-                    : format == InputFormat::kPcd
-                        ? OpenPcdReader(input, file, options.memory_bytes / 2)
-                        : OpenXyzReader(input, file);
+      auto opened =
+          format == InputFormat::kE57   ? E57File::OpenScan(e57, index)
+          : format == InputFormat::kLas ? OpenLasReader(input, file, options.origin.has_value())
+          : format == InputFormat::kPly ? OpenPlyReader(input, file)
+          : format == InputFormat::kPcd ? OpenPcdReader(input, file, options.memory_bytes / 2)
+                                        : OpenXyzReader(input, file);
       if (!opened.ok()) return Renamed(opened.status(), spill_path, "-");
       reader = std::move(opened).value();
     }

@@ -30,8 +30,8 @@ constexpr PointFormat kFormats[11] = {{20, -1}, {28, -1}, {26, 20}, {34, 28}, {5
 
 class LasReader final : public PointReader {
  public:
-  LasReader(ByteSource source, std::string name)
-      : source_(std::move(source)), name_(std::move(name)) {}
+  LasReader(ByteSource source, std::string name, bool origin_given)
+      : source_(std::move(source)), name_(std::move(name)), origin_given_(origin_given) {}
 
   Status Init() {
     std::string raw;
@@ -136,16 +136,20 @@ class LasReader final : public PointReader {
     if (count > 0) {
       const bool ordered =
           bounds[1] <= bounds[0] && bounds[3] <= bounds[2] && bounds[5] <= bounds[4];
-      if (!ordered || !std::all_of(bounds, bounds + 6, [](double b) { return std::isfinite(b); }))
+      const bool box =
+          ordered && std::all_of(bounds, bounds + 6, [](double b) { return std::isfinite(b); });
+      if (!box && !origin_given_)
         return Status::BadInput(name_ +
                                 ": byte 179: the header's bounds are not a box (give "
                                 "--origin to bin the points around a chosen point)");
-      std::array<double, 16> pose{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-      pose[3] = (bounds[0] + bounds[1]) / 2;
-      pose[7] = (bounds[2] + bounds[3]) / 2;
-      pose[11] = (bounds[4] + bounds[5]) / 2;
-      header_.viewpoint = pose;
-      header_.viewpoint_from_bounds = true;
+      if (box) {
+        std::array<double, 16> pose{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+        pose[3] = (bounds[0] + bounds[1]) / 2;
+        pose[7] = (bounds[2] + bounds[3]) / 2;
+        pose[11] = (bounds[4] + bounds[5]) / 2;
+        header_.viewpoint = pose;
+        header_.viewpoint_from_bounds = true;
+      }
     }
     ASBUILT_RETURN_IF_ERROR(DecideColourDepth());
     return Rewind();
@@ -222,6 +226,7 @@ class LasReader final : public PointReader {
 
   ByteSource source_;
   std::string name_;
+  bool origin_given_ = false;
   std::uint8_t format_ = 0;
   std::uint16_t record_length_ = 0;
   std::uint64_t data_offset_ = 0, next_index_ = 0;
@@ -231,10 +236,10 @@ class LasReader final : public PointReader {
 
 }  // namespace
 
-Result<std::unique_ptr<PointReader>> OpenLasReader(const std::string& path,
-                                                   const std::string& name) {
+Result<std::unique_ptr<PointReader>> OpenLasReader(const std::string& path, const std::string& name,
+                                                   bool origin_given) {
   ASBUILT_ASSIGN_OR_RETURN(ByteSource source, ByteSource::Open(path, name));
-  auto reader = std::make_unique<LasReader>(std::move(source), name);
+  auto reader = std::make_unique<LasReader>(std::move(source), name, origin_given);
   ASBUILT_RETURN_IF_ERROR(reader->Init());
   return std::unique_ptr<PointReader>(std::move(reader));
 }

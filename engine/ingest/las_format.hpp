@@ -25,7 +25,9 @@
 
 namespace asbuilt {
 
-Result<std::unique_ptr<PointReader>> OpenLasReader(const std::string& path,
-                                                   const std::string& name);
+// `origin_given`: the caller bins around --origin, so header bounds that are not a box (which
+// would otherwise leave no origin) are accepted.
+Result<std::unique_ptr<PointReader>> OpenLasReader(const std::string& path, const std::string& name,
+                                                   bool origin_given = false);
 
 }  // namespace asbuilt

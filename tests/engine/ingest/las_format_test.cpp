@@ -262,6 +262,18 @@ TEST(LasFormat, HeadersThatDisagreeWithTheFileAreRefusedNamingTheByte) {
   auto reader = OpenLasReader(dir.Sub("short.las"), "short.las");
   ASSERT_FALSE(reader.ok());
   EXPECT_NE(reader.status().message().find("short.las: byte 105"), std::string::npos);
+  // Bounds that are not a box (max x below min x) leave no origin: refused, unless the caller
+  // bins around --origin, as the message suggests.
+  std::string unbounded = LasBytes(LasSpec{}, points);
+  Put<double>(unbounded, 179, -1e9);
+  std::ofstream(dir.Sub("box.las"), std::ios::binary) << unbounded;
+  auto refused = OpenLasReader(dir.Sub("box.las"), "box.las");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("box.las: byte 179"), std::string::npos);
+  EXPECT_NE(refused.status().message().find("--origin"), std::string::npos);
+  auto with_origin = OpenLasReader(dir.Sub("box.las"), "box.las", true);
+  ASSERT_TRUE(with_origin.ok()) << with_origin.status().ToString();
+  EXPECT_FALSE((*with_origin)->header().viewpoint.has_value());
 }
 
 TEST(LasIngest, BinsAroundTheBoundingBoxCentreOrTheGivenOrigin) {
