@@ -425,6 +425,18 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
                 return Answer<StitchedMesh>::TooLarge(
                     mesh.status().message() + ", over what one answer may hold (" +
                     MiB(core.options.limits.max_result_bytes) + "); ask for a smaller region");
+              // A fragmented mesh has more vertices a triangle than the estimate: the answer's
+              // real size is checked too, so it is refused here as too large rather than by the
+              // transport's message limit with a generic error.
+              if (mesh.ok()) {
+                const std::uint64_t bytes =
+                    mesh->vertices.size() * 28 + mesh->triangles.size() * 12;
+                if (bytes > core.options.limits.max_result_bytes)
+                  return Answer<StitchedMesh>::TooLarge("the region's mesh takes " + MiB(bytes) +
+                                                        ", over what one answer may hold (" +
+                                                        MiB(core.options.limits.max_result_bytes) +
+                                                        "); ask for a smaller region");
+              }
               return Answer<StitchedMesh>(std::move(mesh));
             })
             .then([context](Answer<StitchedMesh>&& answer) mutable {

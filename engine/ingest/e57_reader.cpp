@@ -146,6 +146,16 @@ class E57ScanReader final : public PointReader {
       // Index fields without bounds of their own (the 64-bit defaults) give no usable grid: such
       // a scan is treated as unstructured.
       if (rows > 0 && columns > 0 && rows <= (1u << 24) && columns <= (1u << 24)) {
+        // Every cell of the lattice costs ingest work (bands are built and emitted for it), but
+        // only records cost bytes of the file: a lattice far larger than the records would let
+        // a tiny file demand hours of empty bands. Scanners write a record per cell (no returns
+        // as invalid records), so four cells per record plus a floor is generous.
+        const std::uint64_t cells = rows * columns;
+        if (cells > 4 * scan_.record_count + (std::uint64_t{1} << 20))
+          return Status::BadInput(where + ": indexBounds declare a lattice of " +
+                                  std::to_string(columns) + " x " + std::to_string(rows) +
+                                  " cells for " + std::to_string(scan_.record_count) +
+                                  " records (more than 4 cells a record)");
         bounds_ = bounds;
         header_.indexed = true;
         header_.width = static_cast<std::uint32_t>(columns);

@@ -471,5 +471,43 @@ TEST(E57Reader, ConstantCoordinatesCannotClaimRecordsThatNoDataBounds) {
       << reader.status().message();
 }
 
+TEST(E57Reader, LatticeFarLargerThanItsRecordsIsRefused) {
+  // indexBounds of 4096 × 4096 cells for 10 records: a tiny file that would cost 16.7 M cells of
+  // bands. Refused when opened, naming the file.
+  TempDir dir;
+  testing::E57TestScan scan;
+  scan.rows = 4096;
+  scan.columns = 4096;
+  scan.records = 10;
+  scan.point = [](std::uint64_t i) {
+    testing::E57TestPoint p;
+    p.a = 1.0 + static_cast<double>(i);
+    p.row = static_cast<std::int64_t>(i);
+    p.column = static_cast<std::int64_t>(i);
+    return p;
+  };
+  testing::WriteE57File(dir.Sub("sparse.e57"), {scan});
+  auto reader = E57File::OpenScan(OpenE57(dir.Sub("sparse.e57")), 0);
+  ASSERT_FALSE(reader.ok());
+  EXPECT_EQ(reader.status().code(), StatusCode::kBadInput);
+  EXPECT_NE(reader.status().message().find("sparse.e57: XML byte "), std::string::npos)
+      << reader.status().message();
+  EXPECT_NE(reader.status().message().find("4096 x 4096 cells for 10 records"), std::string::npos)
+      << reader.status().message();
+  // A lattice of about a record per cell opens.
+  scan.rows = 4;
+  scan.columns = 3;
+  scan.records = 12;
+  scan.point = [](std::uint64_t i) {
+    testing::E57TestPoint p;
+    p.a = 1.0 + static_cast<double>(i);
+    p.row = static_cast<std::int64_t>(i % 4);
+    p.column = static_cast<std::int64_t>(i / 4);
+    return p;
+  };
+  testing::WriteE57File(dir.Sub("dense.e57"), {scan});
+  EXPECT_TRUE(E57File::OpenScan(OpenE57(dir.Sub("dense.e57")), 0).ok());
+}
+
 }  // namespace
 }  // namespace asbuilt
