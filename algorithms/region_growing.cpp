@@ -23,6 +23,7 @@ struct Sample {
   Vec3 position{};
   Vec3 normal{};
   bool has_normal = false;
+  std::vector<VertexHandle> ring;  // the mesh neighbours the normal came from
 };
 
 class RegionSampler {
@@ -41,6 +42,7 @@ class RegionSampler {
     const NormalEstimate estimate = EstimateNormal(window_, s.position, {0, 0, 0});
     s.normal = estimate.normal;
     s.has_normal = estimate.estimated;
+    s.ring = ring_;
     return s;
   }
 
@@ -59,11 +61,12 @@ Result<FitResult> FitSet(PrimitiveType type, const std::vector<Vec3>& points,
 struct SeedSet {
   std::vector<VertexHandle> vertices;
   std::vector<Vec3> points, normals;
+  std::vector<std::vector<VertexHandle>> rings;
 };
 
 // Seed fit with `type`, then growth (when asked) and the final fit.
-Result<GrowResult> GrowTyped(MeshView& view, RegionSampler& sampler, const SeedSet& seed,
-                             PrimitiveType type, const GrowOptions& options) {
+Result<GrowResult> GrowTyped(RegionSampler& sampler, const SeedSet& seed, PrimitiveType type,
+                             const GrowOptions& options) {
   GrowResult result;
   auto seed_fit = FitSet(type, seed.points, seed.normals);
   if (!seed_fit.ok()) return seed_fit.status().WithContext("the seed");
@@ -84,15 +87,17 @@ Result<GrowResult> GrowTyped(MeshView& view, RegionSampler& sampler, const SeedS
   for (const VertexHandle& v : seed.vertices)
     in_region.insert(v.Key());
   std::vector<Vec3> points = seed.points, normals = seed.normals;
-  std::deque<VertexHandle> frontier(seed.vertices.begin(), seed.vertices.end());
+  // The frontier keeps each vertex's ring from its sample, so it is not asked for twice.
+  std::deque<std::pair<VertexHandle, std::vector<VertexHandle>>> frontier;
+  for (std::size_t i = 0; i < seed.vertices.size(); ++i)
+    frontier.emplace_back(seed.vertices[i], seed.rings[i]);
+  in_region.reserve(4 * seed.vertices.size());
   Primitive surface = result.seed_fit.primitive;
   std::size_t last_fit_size = points.size();
   const double drift_scale = 1.5 * std::max(result.seed_fit.scale, 0.0005);
-  std::vector<VertexHandle> ring;
   while (!frontier.empty() && result.vertices.size() < options.max_vertices) {
-    const VertexHandle v = frontier.front();
+    const std::vector<VertexHandle> ring = std::move(frontier.front().second);
     frontier.pop_front();
-    ASBUILT_RETURN_IF_ERROR(view.Neighbours(v, ring));
     for (const VertexHandle& n : ring) {
       if (in_region.count(n.Key()) || rejected.count(n.Key())) continue;
       ASBUILT_ASSIGN_OR_RETURN(const Sample s, sampler.At(n));
@@ -108,7 +113,7 @@ Result<GrowResult> GrowTyped(MeshView& view, RegionSampler& sampler, const SeedS
       result.vertices.push_back(n);
       points.push_back(s.position);
       normals.push_back(s.normal);
-      frontier.push_back(n);
+      frontier.emplace_back(n, s.ring);
     }
     if (points.size() >= last_fit_size + last_fit_size / 2) {
       auto fit = FitSet(type, points, normals);
@@ -152,10 +157,11 @@ Result<GrowResult> GrowRegion(MeshView& view, std::span<const CellCoord> seed_ce
     seed.vertices.push_back(*v);
     seed.points.push_back(s.position);
     seed.normals.push_back(s.has_normal ? s.normal : Vec3{0, 0, 0});
+    seed.rings.push_back(s.ring);
   }
   std::optional<GrowResult> best;
   if (options.type) {
-    ASBUILT_ASSIGN_OR_RETURN(best, GrowTyped(view, sampler, seed, *options.type, options));
+    ASBUILT_ASSIGN_OR_RETURN(best, GrowTyped(sampler, seed, *options.type, options));
   } else {
     // auto: every type that fits most of the seed is grown; the largest region wins (the
     // simpler type on a tie). Without growth, the simplest type within 20 % of the best RMS.
@@ -173,7 +179,7 @@ Result<GrowResult> GrowRegion(MeshView& view, std::span<const CellCoord> seed_ce
           std::max(seed_extent, std::hypot(p[0] - first[0], p[1] - first[1], p[2] - first[2]));
     std::vector<GrowResult> candidates;
     for (PrimitiveType type : order) {
-      auto grown = GrowTyped(view, sampler, seed, type, trial);
+      auto grown = GrowTyped(sampler, seed, type, trial);
       if (!grown.ok() || grown->seed_fit.inliers < seed.points.size() / 2) continue;
       const Primitive& p = grown->seed_fit.primitive;
       const double radius = std::max(p.radius, p.major_radius);
@@ -197,8 +203,7 @@ Result<GrowResult> GrowRegion(MeshView& view, std::span<const CellCoord> seed_ce
     }
     if (options.grow && best->vertices.size() >= trial.max_vertices &&
         trial.max_vertices < options.max_vertices) {
-      ASBUILT_ASSIGN_OR_RETURN(best,
-                               GrowTyped(view, sampler, seed, best->fit.primitive.type, options));
+      ASBUILT_ASSIGN_OR_RETURN(best, GrowTyped(sampler, seed, best->fit.primitive.type, options));
     }
   }
   best->tiles = view.TouchedTiles();
