@@ -52,11 +52,6 @@ class RegionSampler {
   std::vector<Vec3> window_;
 };
 
-Result<FitResult> FitSet(PrimitiveType type, const std::vector<Vec3>& points,
-                         const std::vector<Vec3>& normals) {
-  return FitPrimitive(type, points, normals);
-}
-
 // The seed's vertices with their samples.
 struct SeedSet {
   std::vector<VertexHandle> vertices;
@@ -68,7 +63,7 @@ struct SeedSet {
 Result<GrowResult> GrowTyped(RegionSampler& sampler, const SeedSet& seed, PrimitiveType type,
                              const GrowOptions& options) {
   GrowResult result;
-  auto seed_fit = FitSet(type, seed.points, seed.normals);
+  auto seed_fit = FitPrimitive(type, seed.points, seed.normals);
   if (!seed_fit.ok()) return seed_fit.status().WithContext("the seed");
   result.seed_fit = *seed_fit;
   result.fit = result.seed_fit;
@@ -116,7 +111,7 @@ Result<GrowResult> GrowTyped(RegionSampler& sampler, const SeedSet& seed, Primit
       frontier.emplace_back(n, s.ring);
     }
     if (points.size() >= last_fit_size + last_fit_size / 2) {
-      auto fit = FitSet(type, points, normals);
+      auto fit = FitPrimitive(type, points, normals);
       // A surface the region has outgrown: the residual scale jumps (a pipe running into its
       // elbow, a plane into a gently curved neighbour, both tangent at the seam). The region
       // falls back to what it was at the last good fit, and growth stops there.
@@ -134,7 +129,7 @@ Result<GrowResult> GrowTyped(RegionSampler& sampler, const SeedSet& seed, Primit
       last_fit_size = points.size();
     }
   }
-  auto fit = FitSet(type, points, normals);
+  auto fit = FitPrimitive(type, points, normals);
   if (!fit.ok()) return fit.status().WithContext("the grown region");
   result.fit = *fit;
   if (options.snap && type == PrimitiveType::kCylinder) {

@@ -40,15 +40,13 @@ std::string TileText(TileCoord tile) {
 
 class MeshView::Impl {
  public:
-  Impl(const TileStore& store, ReadSnapshot snapshot, const ScanInfo& scan, const TileGrid& grid,
-       std::uint16_t layer, std::uint64_t cache_bytes)
+  Impl(ReadSnapshot snapshot, const ScanInfo& scan, const TileGrid& grid, std::uint16_t layer,
+       std::uint64_t cache_bytes)
       : snapshot_(std::move(snapshot)),
         scan_(scan),
         grid_(grid),
         layer_(layer),
-        cache_(cache_bytes) {
-    (void)store;
-  }
+        cache_(cache_bytes) {}
 
   // The decoded points of `tile`, or nullptr when the tile holds none.
   Result<std::shared_ptr<const DecodedPoints>> Points(TileCoord tile) {
@@ -378,8 +376,7 @@ Result<std::unique_ptr<MeshView>> MeshView::Open(const TileStore& store, const S
   if (found == layers.end() || found->kind != LayerKind::kMesh)
     return Status::NotFound("the archive has no mesh layer '" + std::string(layer) +
                             "' (run 'asbuilt mesh' first)");
-  auto impl =
-      std::make_unique<Impl>(store, std::move(snapshot), scan, grid, found->id, cache_bytes);
+  auto impl = std::make_unique<Impl>(std::move(snapshot), scan, grid, found->id, cache_bytes);
   return std::unique_ptr<MeshView>(new MeshView(scan, grid, settings.quantum, std::move(impl)));
 }
 

@@ -54,6 +54,14 @@ OpenedMesh OpenMesh(const std::string& archive) {
   return opened;
 }
 
+// The analytic scan ingested at tile size `tile` into dir/a, meshed, and opened.
+OpenedMesh MeshAnalyticScan(const testing::TempDir& dir, const testing::AnalyticScanSpec& spec,
+                            const std::vector<testing::AnalyticCell>& truth, std::uint32_t tile) {
+  testing::IngestAnalyticScan(dir.Sub("s.ptx"), dir.Sub("a"), spec, truth, tile);
+  BuildMesh(dir.Sub("a"));
+  return OpenMesh(dir.Sub("a"));
+}
+
 // The triangles of the whole scan as position triples, each rotated to start at its smallest
 // corner (orientation kept), so that meshes from different tilings compare as sets.
 std::set<PositionTriangle> TriangleSet(MeshView& view, std::size_t* count) {
@@ -122,9 +130,7 @@ TEST(GridMesh, ClosedSceneIsEdgeManifoldWithBoundariesOnlyAtDepthBreaks) {
   testing::AnalyticScanSpec spec;
   spec.mixed_probability = 0.3;
   const auto truth = testing::MakeAnalyticScan(spec);
-  testing::IngestAnalyticScan(dir.Sub("s.ptx"), dir.Sub("a"), spec, truth, 32);
-  BuildMesh(dir.Sub("a"));
-  auto opened = OpenMesh(dir.Sub("a"));
+  auto opened = MeshAnalyticScan(dir, spec, truth, 32);
   MeshView& view = *opened.view;
   const CellRect whole{0, 0, spec.columns, spec.rows};
   std::vector<TriangleHandle> triangles;
@@ -224,9 +230,7 @@ TEST(MeshView, TraversalAcrossThreeTilesLoadsOnlyThoseTiles) {
   testing::TempDir dir;
   testing::AnalyticScanSpec spec;
   const auto truth = testing::MakeAnalyticScan(spec);
-  testing::IngestAnalyticScan(dir.Sub("s.ptx"), dir.Sub("a"), spec, truth, 16);
-  BuildMesh(dir.Sub("a"));
-  auto opened = OpenMesh(dir.Sub("a"));
+  auto opened = MeshAnalyticScan(dir, spec, truth, 16);
   MeshView& view = *opened.view;
   // Along row 56 (mid tile row 3, on the wall) from column 88 (tile column 5) to 120 (7).
   const std::uint32_t row = 56;
@@ -256,9 +260,7 @@ TEST(MeshView, ComponentsSeparateThePipeFromTheRoom) {
   testing::AnalyticScanSpec spec;
   spec.noise = 0.0005;
   const auto truth = testing::MakeAnalyticScan(spec);
-  testing::IngestAnalyticScan(dir.Sub("s.ptx"), dir.Sub("a"), spec, truth, 32);
-  BuildMesh(dir.Sub("a"));
-  auto opened = OpenMesh(dir.Sub("a"));
+  auto opened = MeshAnalyticScan(dir, spec, truth, 32);
   // Columns 300..360 hold the pipe's end in front of the wall: two components, the larger the
   // wall and floor, the other only pipe points.
   auto components = opened.view->ConnectedComponents({300, 0, spec.columns, spec.rows});
@@ -294,9 +296,7 @@ TEST(MeshExport, FilesHoldTheCollectedMeshWithSharedVertices) {
   spec.columns = 120;
   spec.rows = 40;
   const auto truth = testing::MakeAnalyticScan(spec);
-  testing::IngestAnalyticScan(dir.Sub("s.ptx"), dir.Sub("a"), spec, truth, 16);
-  BuildMesh(dir.Sub("a"));
-  auto opened = OpenMesh(dir.Sub("a"));
+  auto opened = MeshAnalyticScan(dir, spec, truth, 16);
   MeshRegion region;
   region.rect = CellRect{10, 5, 70, 30};
   auto mesh = CollectMesh(*opened.view, region, CoordinateFrame::kWorld, UINT64_MAX);
@@ -373,9 +373,7 @@ TEST(MeshExport, BoxSelectsTrianglesInsideAndTooManyIsRefused) {
   spec.columns = 120;
   spec.rows = 40;
   const auto truth = testing::MakeAnalyticScan(spec);
-  testing::IngestAnalyticScan(dir.Sub("s.ptx"), dir.Sub("a"), spec, truth, 16);
-  BuildMesh(dir.Sub("a"));
-  auto opened = OpenMesh(dir.Sub("a"));
+  auto opened = MeshAnalyticScan(dir, spec, truth, 16);
   MeshRegion floor_only;
   floor_only.box = std::array<double, 6>{-10, -10, -1.6, 10, 10, -1.4};
   auto mesh = CollectMesh(*opened.view, floor_only, CoordinateFrame::kScanner, UINT64_MAX);
