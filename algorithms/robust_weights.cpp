@@ -54,4 +54,13 @@ double MadScale(std::span<double> residuals) {
   return 1.4826 * *middle;
 }
 
+double ResidualScale(std::span<double> residuals) {
+  if (residuals.empty()) return 0.0;
+  for (double& r : residuals)
+    r = std::abs(r);
+  const auto middle = residuals.begin() + static_cast<std::ptrdiff_t>(residuals.size() / 2);
+  std::nth_element(residuals.begin(), middle, residuals.end());
+  return 1.4826 * *middle;
+}
+
 }  // namespace asbuilt

@@ -36,6 +36,11 @@ double RobustWeight(RobustEstimator estimator, double r, double scale);
 // ignores up to half the residuals being outliers. Reorders `residuals`. Empty input gives 0.
 double MadScale(std::span<double> residuals);
 
+// 1.4826 × median(|r_i|): the same estimate for the residuals of a fit, which the fit itself
+// centres (their median is ~0), at the cost of one selection instead of MadScale's two.
+// Reorders and overwrites `residuals` (with |r_i|). Empty input gives 0.
+double ResidualScale(std::span<double> residuals);
+
 inline constexpr double kTukeyEfficiencyConstant = 4.685;
 
 }  // namespace asbuilt

@@ -10,6 +10,14 @@
 namespace asbuilt {
 namespace {
 
+template <typename Ldlt>
+bool WellPosed(const Ldlt& ldlt) {
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return false;
+  const auto d = ldlt.vectorD();
+  const double largest = d.maxCoeff();
+  return largest > 0 && d.minCoeff() >= 1e-9 * largest;
+}
+
 // Weighted least squares of w over the basis (1, u, v, u², uv, v²), dropping to the plane
 // (1, u, v) and then the weighted mean when the window cannot carry the quadratic (too few
 // points with weight, or points on a line). Returns false when no weight is left at all.
@@ -17,7 +25,7 @@ bool SolveHeightField(const SurfaceFitScratch& s, std::size_t n, double a[6], in
   std::fill(a, a + 6, 0.0);
   std::size_t weighted = 0;
   for (std::size_t i = 0; i < n; ++i)
-    weighted += s.work[i] > 0;
+    weighted += s.work[i] > 0 ? 1 : 0;
   if (weighted == 0) return false;
   for (const int params : {6, 3}) {
     if (params > max_params) continue;
@@ -27,8 +35,7 @@ bool SolveHeightField(const SurfaceFitScratch& s, std::size_t n, double a[6], in
     double m[15] = {};  // 1 u v uu uv vv uuu uuv uvv vvv uuuu uuuv uuvv uvvv vvvv
     double r[6] = {};   // w·(1 u v uu uv vv)
     for (std::size_t i = 0; i < n; ++i) {
-      const double weight = s.work[i];
-      if (weight <= 0) continue;
+      const double weight = s.work[i];  // a zero weight adds exact zeros: no branch needed
       const double u = s.u[i], v = s.v[i], uu = u * u, uv = u * v, vv = v * v;
       const double wu = weight * u, wv = weight * v, wuu = weight * uu, wuv = weight * uv,
                    wvv = weight * vv;
@@ -46,18 +53,21 @@ bool SolveHeightField(const SurfaceFitScratch& s, std::size_t n, double a[6], in
         m[4], m[7], m[8], m[11], m[12], m[13],     //
         m[5], m[8], m[9], m[12], m[13], m[14];
     const Eigen::Matrix<double, 6, 1> rhs(r);
-    // Normalised (u, v) keep a well-posed window near rcond 1e-2; below 1e-9 the points are
-    // (nearly) on a line or a conic and the lower-order surface is the honest answer.
+    // Normalised (u, v) keep a well-posed window near a pivot ratio of 1e-2; below 1e-9 the
+    // points are (nearly) on a line or a conic and the lower-order surface is the honest
+    // answer. The ratio of the smallest to the largest pivot of the (pivoting) LDLT bounds the
+    // reciprocal condition number from above and costs nothing, where Eigen's rcond() estimate
+    // costs more than the factorisation.
     if (params == 6) {
       const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(normal);
-      if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || ldlt.rcond() < 1e-9) continue;
+      if (!WellPosed(ldlt)) continue;
       const Eigen::Matrix<double, 6, 1> solution = ldlt.solve(rhs);
       for (int k = 0; k < 6; ++k)
         a[k] = solution[k];
     } else {
       const Eigen::Matrix3d plane = normal.topLeftCorner<3, 3>();
       const Eigen::LDLT<Eigen::Matrix3d> ldlt(plane);
-      if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || ldlt.rcond() < 1e-9) continue;
+      if (!WellPosed(ldlt)) continue;
       const Eigen::Vector3d solution = ldlt.solve(rhs.head<3>());
       for (int k = 0; k < 3; ++k)
         a[k] = solution[k];
@@ -79,6 +89,19 @@ double Median(std::vector<double>& values, std::size_t n) {
   return *middle;
 }
 
+// How many of the n points lie strictly closer than `record` to the plane w = c0 + c1·u + c2·v
+// (written for the vectoriser: no stores, restrict pointers, and a sum of 1.0s, exact below
+// 2^53, because SSE2 has no 64-bit integer compare to turn a double comparison into a count).
+std::size_t CountBelow(const double* __restrict u, const double* __restrict v,
+                       const double* __restrict w, std::size_t n, const double c[3],
+                       double record) {
+  const double c0 = c[0], c1 = c[1], c2 = c[2];
+  double below = 0;
+  for (std::size_t t = 0; t < n; ++t)
+    below += std::abs(w[t] - (c0 + c1 * u[t] + c2 * v[t])) < record ? 1.0 : 0.0;
+  return static_cast<std::size_t>(below);
+}
+
 // The start of the redescending estimators: the plane w = c0 + c1·u + c2·v, in q's beam frame,
 // of least 30 %-quantile absolute residual (least quantile of squares, Rousseeuw & Leroy) among
 // planes through fixed pseudo-random triples of the window (deterministic, so a window gives
@@ -92,27 +115,56 @@ double RobustStartPlane(SurfaceFitScratch& s, std::size_t n, std::size_t self, d
   constexpr double kQuantile = 0.3, kGaussianQuantile = 0.3853;
   const std::size_t h =
       std::min(n - 1, static_cast<std::size_t>(kQuantile * static_cast<double>(n)));
-  std::uint64_t state = 0x9e3779b97f4a7c15ull;
-  auto next = [&] {
-    state = state * 6364136223846793005ull + 1442695040888963407ull;
-    return static_cast<std::size_t>((state >> 33) % n);
-  };
+  // The triples depend on n alone: drawn once per window size and kept in the scratch.
+  if (s.triples_for != n) {
+    const int candidates = n > 3 ? 24 : 1;
+    std::uint64_t state = 0x9e3779b97f4a7c15ull;
+    auto next = [&] {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      return static_cast<std::uint32_t>((state >> 33) % n);
+    };
+    s.triples.clear();
+    for (int k = 0; k < candidates; ++k) {
+      const std::uint32_t i = k == 0 ? 0 : next(),
+                          j = k == 0 ? static_cast<std::uint32_t>(n / 2) : next(),
+                          l = k == 0 ? static_cast<std::uint32_t>(n - 1) : next();
+      if (i != j && j != l && i != l) s.triples.push_back({i, j, l});
+    }
+    s.triples_for = n;
+  }
   double best = INFINITY, plane[3] = {0, 0, 0};
   double best_own = INFINITY, own[3] = {0, 0, 0};
-  const int candidates = n > 3 ? 24 : 1;
-  for (int k = 0; k < candidates; ++k) {
-    const std::size_t i = k == 0 ? 0 : next(), j = k == 0 ? n / 2 : next(),
-                      l = k == 0 ? n - 1 : next();
-    if (i == j || j == l || i == l) continue;
-    Eigen::Matrix3d matrix;
-    matrix << 1, s.u[i], s.v[i], 1, s.u[j], s.v[j], 1, s.u[l], s.v[l];
-    if (std::abs(matrix.determinant()) < 1e-6) continue;  // (u, v) normalised: ~1 is typical
-    const Eigen::Vector3d c = matrix.inverse() * Eigen::Vector3d(s.w[i], s.w[j], s.w[l]);
-    for (std::size_t t = 0; t < n; ++t)
-      s.work[t] = std::abs(s.w[t] - (c[0] + c[1] * s.u[t] + c[2] * s.v[t]));
-    const double r_self = s.work[self];
-    const auto at = s.work.begin() + static_cast<std::ptrdiff_t>(h);
-    std::nth_element(s.work.begin(), at, s.work.begin() + static_cast<std::ptrdiff_t>(n));
+  for (const auto& [i, j, l] : s.triples) {
+    // The plane through the three points, by Cramer's rule on the differences from point i.
+    const double du1 = s.u[j] - s.u[i], dv1 = s.v[j] - s.v[i], dw1 = s.w[j] - s.w[i];
+    const double du2 = s.u[l] - s.u[i], dv2 = s.v[l] - s.v[i], dw2 = s.w[l] - s.w[i];
+    const double determinant = du1 * dv2 - du2 * dv1;
+    if (std::abs(determinant) < 1e-6) continue;  // (u, v) normalised: ~1 is typical
+    double c[3];
+    c[1] = (dw1 * dv2 - dw2 * dv1) / determinant;
+    c[2] = (du1 * dw2 - du2 * dw1) / determinant;
+    c[0] = s.w[i] - c[1] * s.u[i] - c[2] * s.v[i];
+    // The candidate can only win when its h-th smallest residual is below both records, that
+    // is when more than h residuals are: counting is a fraction of the selection's cost, and
+    // after the first candidates most are rejected by it (the choice is exactly the same).
+    // The own record is in reach only when q's residual passes its test at a quantile below
+    // that record.
+    const double r_self =
+        self < n ? std::abs(s.w[self] - (c[0] + c[1] * s.u[self] + c[2] * s.v[self])) : INFINITY;
+    const bool own_possible = r_self < 2.5 * best_own / kGaussianQuantile;
+    const double record = own_possible ? std::max(best, best_own) : best;
+    // A counting pass (vectorised) rejects most candidates; for the others the residuals below
+    // the record are gathered: when more than h are, the h-th smallest of all is the h-th
+    // smallest of those, a shorter selection.
+    std::size_t below = CountBelow(s.u.data(), s.v.data(), s.w.data(), n, c, record);
+    if (below <= h) continue;
+    below = 0;
+    for (std::size_t t = 0; t < n; ++t) {
+      const double r = std::abs(s.w[t] - (c[0] + c[1] * s.u[t] + c[2] * s.v[t]));
+      if (r < record) s.select[below++] = r;
+    }
+    const auto at = s.select.begin() + static_cast<std::ptrdiff_t>(h);
+    std::nth_element(s.select.begin(), at, s.select.begin() + static_cast<std::ptrdiff_t>(below));
     if (*at < best) {
       best = *at;
       plane[0] = c[0];
@@ -155,6 +207,31 @@ double RobustStartPlane(SurfaceFitScratch& s, std::size_t n, std::size_t self, d
 
 namespace {
 
+// weight[i] = chi[i] · w(residual[i]) for the estimator at `scale` (robust_weights.hpp's
+// functions, with the cut-off's reciprocal hoisted out of the loop).
+void RobustWeights(RobustEstimator estimator, double scale, const double* residual,
+                   const double* chi, double* weight, std::size_t n) {
+  switch (estimator) {
+    case RobustEstimator::kTukey: {
+      const double c = kTukeyEfficiencyConstant * scale, inverse = 1.0 / (c * c);
+      for (std::size_t i = 0; i < n; ++i) {
+        const double u = 1.0 - residual[i] * residual[i] * inverse;
+        weight[i] = u > 0 ? chi[i] * u * u : 0.0;
+      }
+      return;
+    }
+    case RobustEstimator::kLorentzian: {
+      const double inverse = 1.0 / (2.0 * scale * scale);
+      for (std::size_t i = 0; i < n; ++i)
+        weight[i] = chi[i] / (1.0 + residual[i] * residual[i] * inverse);
+      return;
+    }
+    case RobustEstimator::kLeastSquares:
+      std::copy(chi, chi + n, weight);
+      return;
+  }
+}
+
 // (u, v, w) of the neighbours in the frame (e1, e2, axis) at q, (u, v) divided by `footprint`.
 void ToFrame(std::span<const std::array<double, 3>> neighbours, const std::array<double, 3>& q,
              const Eigen::Vector3d& e1, const Eigen::Vector3d& e2, const Eigen::Vector3d& axis,
@@ -185,7 +262,7 @@ SurfaceFit FitMovingSurface(const std::array<double, 3>& q,
   const std::size_t n = neighbours.size();
   const double range = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
   if (n < 3 || range <= 0) return fit;
-  for (auto* column : {&s.u, &s.v, &s.w, &s.chi, &s.residual, &s.work})
+  for (auto* column : {&s.u, &s.v, &s.w, &s.chi, &s.residual, &s.work, &s.select})
     column->resize(n);
   // Stage 1, in the beam frame at q (b along the beam, e1 and e2 across it): the window's
   // footprint, χ, and a start plane.
@@ -197,7 +274,7 @@ SurfaceFit FitMovingSurface(const std::array<double, 3>& q,
   for (std::size_t i = 0; i < n && self == n; ++i)
     if (s.u[i] == 0 && s.v[i] == 0 && s.w[i] == 0) self = i;
   for (std::size_t i = 0; i < n; ++i) {
-    const double across = std::hypot(s.u[i], s.v[i]);
+    const double across = std::sqrt(s.u[i] * s.u[i] + s.v[i] * s.v[i]);
     if (across > 0) s.work[others++] = across;
   }
   double footprint = options.sigma_spatial;
@@ -243,11 +320,25 @@ SurfaceFit FitMovingSurface(const std::array<double, 3>& q,
     if (it > 0) {
       // The scale may only shrink: re-estimating it from a compromise fit could otherwise keep a
       // wrong surface self-consistent; it shrinks as the quadratic explains curvature.
-      std::copy(s.residual.begin(), s.residual.end(), s.work.begin());
-      scale = std::clamp(MadScale(std::span(s.work.data(), n)), min_scale, scale);
+      // It shrinks only when more than half the residuals lie inside the current scale's
+      // median (|r| < scale / 1.4826): counting that first skips the selection when it would
+      // not change the scale (the result is the same).
+      // The median is then the (n/2)-th smallest of those residuals.
+      const double median_bound = scale / 1.4826;
+      std::size_t inside = 0;
+      for (std::size_t i = 0; i < n; ++i)
+        inside += std::abs(s.residual[i]) < median_bound ? 1 : 0;
+      if (inside > n / 2) {
+        inside = 0;
+        for (std::size_t i = 0; i < n; ++i)
+          if (std::abs(s.residual[i]) < median_bound) s.select[inside++] = std::abs(s.residual[i]);
+        const auto middle = s.select.begin() + static_cast<std::ptrdiff_t>(n / 2);
+        std::nth_element(s.select.begin(), middle,
+                         s.select.begin() + static_cast<std::ptrdiff_t>(inside));
+        scale = std::clamp(1.4826 * *middle, min_scale, scale);
+      }
     }
-    for (std::size_t i = 0; i < n; ++i)
-      s.work[i] = s.chi[i] * RobustWeight(options.estimator, s.residual[i], scale);
+    RobustWeights(options.estimator, scale, s.residual.data(), s.chi.data(), s.work.data(), n);
     const double previous = a[0];
     if (!SolveHeightField(s, n, a, 6)) break;
     fit.fitted = true;
@@ -261,6 +352,12 @@ SurfaceFit FitMovingSurface(const std::array<double, 3>& q,
     if (it > 0 && std::abs(a[0] - previous) <= 1e-2 * scale) break;
   }
   if (!fit.fitted) return fit;
+  if (least_squares) {
+    // Least squares has no scale of its own: the flagging rule below starts from its
+    // residuals' (robust) scale, not from the quantum floor, which would flag most points.
+    std::copy(s.residual.begin(), s.residual.end(), s.work.begin());
+    scale = std::max(ResidualScale(std::span(s.work.data(), n)), min_scale);
+  }
   // The flagging scale: the MAD of the residuals inside the last iteration's cut-off. A MAD of
   // all residuals would, where the window spans two surfaces, measure the gap between them and
   // excuse q from either; the last iteration's scale alone is the smallest of several noisy
@@ -270,7 +367,7 @@ SurfaceFit FitMovingSurface(const std::array<double, 3>& q,
     if (std::abs(s.residual[i]) < kTukeyEfficiencyConstant * scale)
       s.work[inliers++] = s.residual[i];
   fit.scale =
-      std::max(inliers >= 6 ? MadScale(std::span(s.work.data(), inliers)) : scale, min_scale);
+      std::max(inliers >= 6 ? ResidualScale(std::span(s.work.data(), inliers)) : scale, min_scale);
   fit.height = a[0];
   fit.direction = {normal.x(), normal.y(), normal.z()};
   // q sits at u = v = w = 0, so its residual is −a0; eq. (4.2) gives it zero weight past c.

@@ -33,6 +33,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
@@ -62,7 +63,9 @@ struct SurfaceFit {
 
 // Scratch buffers of FitMovingSurface, reused between points to avoid allocation.
 struct SurfaceFitScratch {
-  std::vector<double> u, v, w, chi, residual, work;
+  std::vector<double> u, v, w, chi, residual, work, select;
+  std::vector<std::array<std::uint32_t, 3>> triples;  // the start plane's candidate triples
+  std::size_t triples_for = 0;                        // the window size they were drawn for
 };
 
 // Fits the moving surface of reference point q to `neighbours` (q itself included) and returns

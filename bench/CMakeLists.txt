@@ -21,6 +21,18 @@ if(PCL_FOUND)
   target_include_directories(asbuilt_bench_mesh SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
   target_link_libraries(asbuilt_bench_mesh PRIVATE ${PCL_LIBRARIES})
 endif()
+# Smoothing and normals against PCL's MovingLeastSquares / NormalEstimationOMP on the algorithm
+# tests' analytic scene (exact truth), whose generator it shares.
+add_executable(asbuilt_bench_smoothing smoothing_bench.cpp
+                                       ${PROJECT_SOURCE_DIR}/tests/algorithms/analytic_scan.cpp
+                                       ${PROJECT_SOURCE_DIR}/tests/support/ptx_fixture.cpp)
+target_link_libraries(asbuilt_bench_smoothing PRIVATE asbuilt_algorithms asbuilt_warnings)
+find_package(PCL 1.13 QUIET COMPONENTS common search kdtree features surface)
+if(PCL_FOUND)
+  target_compile_definitions(asbuilt_bench_smoothing PRIVATE ASBUILT_HAVE_PCL)
+  target_include_directories(asbuilt_bench_smoothing SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(asbuilt_bench_smoothing PRIVATE ${PCL_LIBRARIES})
+endif()
 add_executable(asbuilt_bench_ingest_formats ingest_formats_bench.cpp
                                             ${PROJECT_SOURCE_DIR}/tests/support/e57_writer.cpp)
 target_link_libraries(asbuilt_bench_ingest_formats PRIVATE asbuilt_engine asbuilt_warnings)

@@ -45,6 +45,26 @@ TEST(MadScale, RecoversSigmaDespiteOutliers) {
   EXPECT_NEAR(MadScale(residuals), 0.003, 0.0003);
 }
 
+// Centred residuals with 5 % outliers: the one-selection scale agrees with MadScale; residuals
+// off centre by a whole σ show what it gives up (it then measures the offset too).
+TEST(ResidualScale, MatchesMadScaleOnCentredResidualsDespiteOutliers) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.002);
+  std::vector<double> residuals;
+  for (int i = 0; i < 20000; ++i)
+    residuals.push_back(noise(rng));
+  for (int i = 0; i < 1000; ++i)
+    residuals.push_back((i % 2 ? 1.0 : -1.0) * (0.5 + i * 1e-3));
+  std::vector<double> copy = residuals;
+  EXPECT_NEAR(ResidualScale(residuals), 0.002, 0.0002);
+  EXPECT_NEAR(ResidualScale(residuals), MadScale(copy), 0.00005);
+  std::vector<double> shifted;
+  for (int i = 0; i < 20000; ++i)
+    shifted.push_back(0.002 + noise(rng));
+  EXPECT_GT(ResidualScale(shifted), 0.0025);
+  EXPECT_EQ(ResidualScale(std::span<double>()), 0.0);
+}
+
 TEST(ParseRobustEstimator, KnowsTheThreeNames) {
   EXPECT_EQ(*ParseRobustEstimator("tukey"), RobustEstimator::kTukey);
   EXPECT_EQ(*ParseRobustEstimator("lorentz"), RobustEstimator::kLorentzian);
