@@ -1,11 +1,18 @@
 #include "algorithms/normals.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <vector>
 
+#include "algorithms/robust_weights.hpp"
 #include "engine/tile_context.hpp"
 
 namespace asbuilt {
+namespace {
+
+constexpr double kGate = 3.0;
+
+}  // namespace
 
 NormalEstimate EstimateNormal(std::span<const std::array<double, 3>> points,
                               const std::array<double, 3>& at,
@@ -51,17 +58,65 @@ Status NormalsVisitor::Visit(TileContext& context) const {
   const PointTile& points = context.points();
   const std::size_t n = points.size();
   std::vector<float> normals(3 * n, 0.0f), confidence(n, 0.0f);
-  std::vector<std::array<double, 3>> window;
+  std::vector<std::array<double, 3>> window, near;
+  std::vector<double> distances, sorted, residuals;
   const int h = window_ / 2;
   for (std::uint32_t i = 0; i < n; ++i) {
     const CellCoord cell = context.Cell(i);
+    const std::array<double, 3> q = points.Position(i);
     window.clear();
+    distances.clear();
     for (int dr = -h; dr <= h; ++dr)
       for (int dc = -h; dc <= h; ++dc) {
         const auto p = context.At(std::int64_t{cell.column} + dc, std::int64_t{cell.row} + dr);
-        if (p && !(p->tile->flags[p->index] & kFlagOutlier)) window.push_back(p->Position());
+        if (!p || (p->tile->flags[p->index] & kFlagOutlier)) continue;
+        window.push_back(p->Position());
+        const auto& w = window.back();
+        distances.push_back((w[0] - q[0]) * (w[0] - q[0]) + (w[1] - q[1]) * (w[1] - q[1]) +
+                            (w[2] - q[2]) * (w[2] - q[2]));
       }
-    const NormalEstimate estimate = EstimateNormal(window, points.Position(i), {0, 0, 0});
+    // The distance gate: grid neighbours are not spatial neighbours where a beam returned an
+    // outlier or a mixed pixel, metres off the surface, and one such point in the window tilts
+    // the PCA by tens of degrees. Points farther from q than kGate × the window's median
+    // distance are left out (on a surface the window's corners are ~1.6 × the median away).
+    sorted = distances;
+    if (!sorted.empty()) {
+      const auto middle = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
+      std::nth_element(sorted.begin(), middle, sorted.end());
+      const double limit = kGate * kGate * *middle;
+      near.clear();
+      for (std::size_t k = 0; k < window.size(); ++k)
+        if (distances[k] <= limit) near.push_back(window[k]);
+    }
+    NormalEstimate estimate = EstimateNormal(near, q, {0, 0, 0});
+    // One robust reweighting: an outlier that passed the gate (its range close to the true one)
+    // still tilts the plane; points farther from the first plane than 3 × the robust scale of
+    // the distances (MadScale) are dropped and the PCA is taken again.
+    if (estimate.estimated && near.size() >= 6) {
+      std::array<double, 3> centre{0, 0, 0};
+      for (const auto& p : near)
+        for (int k = 0; k < 3; ++k)
+          centre[k] += (p[k] - q[k]) / static_cast<double>(near.size());
+      residuals.clear();
+      for (const auto& p : near) {
+        double d = 0;
+        for (int k = 0; k < 3; ++k)
+          d += estimate.normal[k] * (p[k] - q[k] - centre[k]);
+        residuals.push_back(d);
+      }
+      sorted = residuals;
+      const auto middle = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
+      std::nth_element(sorted.begin(), middle, sorted.end());
+      const double median = *middle;
+      const double limit = 3.0 * std::max(MadScale(sorted), 0.5 * points.quantum);
+      std::size_t kept = 0;
+      for (std::size_t k = 0; k < near.size(); ++k)
+        if (std::abs(residuals[k] - median) <= limit) near[kept++] = near[k];
+      if (kept >= 3 && kept < near.size()) {
+        near.resize(kept);
+        estimate = EstimateNormal(near, q, {0, 0, 0});
+      }
+    }
     if (!estimate.estimated) continue;
     for (int k = 0; k < 3; ++k)
       normals[3 * i + k] = static_cast<float>(estimate.normal[k]);

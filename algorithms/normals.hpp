@@ -2,7 +2,11 @@
 //
 // Owns: the per-point PCA (EstimateNormal) and the `normals` visitor. For each point the
 // neighbourhood is its k × k grid window (halo and azimuth wrap included; points flagged as
-// outliers by ingest are left out). M = (1/N) Σ (p_i − p̄)(p_i − p̄)ᵀ (eq. 4.1) has eigenvalues
+// outliers by ingest are left out, and so are points farther from the point than 3 × the
+// window's median distance: outliers and mixed pixels, which are grid neighbours but metres
+// off the surface). After the PCA, points farther from its plane than 3 × the robust scale
+// (MadScale) of the window's plane distances are dropped and the PCA is taken again once: an
+// outlier close enough to pass the gate still tilts a plane. M = (1/N) Σ (p_i − p̄)(p_i − p̄)ᵀ (eq. 4.1) has eigenvalues
 // 0 ≤ λ1 ≤ λ2 ≤ λ3; the normal is λ1's eigenvector, turned to face the scanner (the origin of the
 // scanner frame: n · (0 − p) ≥ 0), and the confidence is k_p = 1 − 3λ1/(λ1 + λ2 + λ3) ∈ [0, 1]
 // (eq. 4.2), close to 1 on a good plane.

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <numeric>
 
 #include "engine/visitor_job.hpp"
 #include "tests/algorithms/analytic_scan.hpp"
@@ -38,6 +39,60 @@ TEST(EstimateNormal, PlaneGivesItsNormalTowardsTheViewpointAndFullConfidence) {
                                                 {0, -1, 0}, {0, 0, 1},  {0, 0, -1}};
   EXPECT_NEAR(EstimateNormal(cube, {0, 0, 0}, {5, 5, 5}).confidence, 0.0, 1e-12);
   EXPECT_FALSE(EstimateNormal(std::span(points).first(2), {0, 0, 3}, {0, 0, 0}).estimated);
+}
+
+// 1 % outliers (range anywhere in 0.6–10 m) and mixed pixels at the pipe's silhouette: a 5 × 5
+// window holds an outlier around a fifth of the time, and without the distance gate its PCA
+// normal is off by tens of degrees (a mean of ~11° on the floor). With it the clean points of
+// the floor and the wall stay within 2° but for a few at most.
+TEST(Normals, OutliersInTheWindowDoNotTiltTheNormal) {
+  testing::TempDir dir;
+  testing::AnalyticScanSpec spec;
+  spec.outlier_probability = 0.01;
+  spec.mixed_probability = 0.5;
+  const auto truth = testing::MakeAnalyticScan(spec);
+  std::size_t outliers = 0;
+  for (const auto& cell : truth)
+    outliers += cell.outlier;
+  ASSERT_GT(outliers, 300u);
+  testing::IngestAnalyticScan(dir.Sub("s.ptx"), dir.Sub("a"), spec, truth, 32);
+  NormalsVisitor visitor(5);
+  VisitorJobOptions job;
+  job.archive = dir.Sub("a");
+  job.progress = ProgressMode::kNone;
+  job.memory_bytes = 64u << 20;
+  ASSERT_TRUE(RunVisitorJob(job, {&visitor}, nullptr).ok());
+  const auto normals = testing::ReadLayerCells(dir.Sub("a"), "normals", "normal");
+  const std::uint32_t rows = spec.rows, columns = spec.columns;
+  std::vector<double> angles[2];
+  for (std::uint32_t c = 0; c < columns; ++c)
+    for (std::uint32_t r = 2; r + 2 < rows; ++r) {
+      const std::size_t i = std::size_t{c} * rows + r;
+      const int surface = truth[i].surface;
+      if ((surface != testing::kFloor && surface != testing::kWall) || truth[i].outlier ||
+          truth[i].mixed || !normals.present[i])
+        continue;
+      bool interior = true;  // the window on one surface (outlier cells included)
+      for (int dc = -2; dc <= 2 && interior; ++dc)
+        for (int dr = -2; dr <= 2 && interior; ++dr)
+          interior =
+              truth[std::size_t{(c + columns + dc) % columns} * rows + r + dr].surface == surface;
+      if (!interior) continue;
+      const auto expected = testing::TrueNormal(surface, truth[i].truth);
+      double dot = 0;
+      for (int k = 0; k < 3; ++k)
+        dot += expected[k] * normals.values[3 * i + k];
+      angles[surface].push_back(std::acos(std::clamp(dot, -1.0, 1.0)) * 180 / std::numbers::pi);
+    }
+  for (int surface : {testing::kFloor, testing::kWall}) {
+    ASSERT_GT(angles[surface].size(), 1000u) << surface;
+    std::printf("surface %d with outliers: %zu points, mean %.3f deg, p99 %.3f deg\n", surface,
+                angles[surface].size(),
+                std::accumulate(angles[surface].begin(), angles[surface].end(), 0.0) /
+                    static_cast<double>(angles[surface].size()),
+                Percentile(angles[surface], 0.99));
+    EXPECT_LE(Percentile(angles[surface], 0.99), 2.0) << surface;
+  }
 }
 
 TEST(Normals, WithinTwoDegreesOnPlanesAndLargeCylindersWithHighPlanarity) {
