@@ -10,6 +10,9 @@ add_library(asbuilt_algorithms STATIC
   standards.cpp
   snap_fit.cpp
   region_growing.cpp
+  surface_tiles.cpp
+  detect.cpp
+  labels_layer.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/standards_data.cpp
   visitor_table.cpp
 )

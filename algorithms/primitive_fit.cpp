@@ -586,27 +586,70 @@ Result<std::unique_ptr<Model>> Initial(PrimitiveType type, const Points& q, cons
     case PrimitiveType::kCylinder:
       return InitialCylinder(q, n, options.fixed_radius);
     case PrimitiveType::kCone: {
+      // ρ = r0 + t·h by least squares about a given axis.
+      auto cone_about = [&](Vector3d axis, const Vector3d& point) -> std::unique_ptr<Model> {
+        Eigen::Matrix2d m = Eigen::Matrix2d::Zero();
+        Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
+        for (const auto& p : q) {
+          const Vector3d w = p - point;
+          const double h = w.dot(axis), rho = (w - h * axis).norm();
+          const Eigen::Vector2d row(1, h);
+          m.noalias() += row * row.transpose();
+          rhs += row * rho;
+        }
+        Eigen::Vector2d s = m.ldlt().solve(rhs);
+        if (s[1] < 0) {
+          axis = -axis;
+          s[1] = -s[1];
+        }
+        const double angle = std::max(std::atan(s[1]), 1e-3);
+        return std::make_unique<ConeModel>(point, axis, s[0], angle);
+      };
+      auto cost_of = [&](const Model& model) {
+        double cost = 0;
+        for (const auto& p : q) {
+          const double r = model.Residual(p, nullptr);
+          cost += r * r;
+        }
+        return std::isfinite(cost) ? cost : INFINITY;
+      };
+      // Hypothesis 1: about the cylinder's axis (good for slender cones).
       ASBUILT_ASSIGN_OR_RETURN(auto cylinder, InitialCylinder(q, n, std::nullopt));
       const Primitive c = cylinder->Get();
-      Vector3d axis = E(c.axis_dir);
-      const Vector3d point = E(c.axis_point);
-      // ρ = r0 + t·h by least squares.
+      std::unique_ptr<Model> best = cone_about(E(c.axis_dir), E(c.axis_point));
+      // Hypothesis 2: from the normals. A cone's normals make one angle with its axis, so the
+      // axis is the direction along which they vary least (the smallest eigenvector of their
+      // centred scatter), and every normal line crosses the axis: the axis point is the
+      // least-squares meeting point of the normal lines projected across it. The cylinder's
+      // axis (Σ n nᵀ, uncentred) misleads on a wide cone such as a capital.
+      Vector3d mean_normal = Vector3d::Zero();
+      for (const auto& x : n)
+        mean_normal += x;
+      mean_normal /= static_cast<double>(n.size());
+      Matrix3d scatter = Matrix3d::Zero();
+      for (const auto& x : n)
+        scatter.noalias() += (x - mean_normal) * (x - mean_normal).transpose();
+      const Eigen::SelfAdjointEigenSolver<Matrix3d> spread(scatter);
+      const Vector3d axis = spread.eigenvectors().col(0);
+      Vector3d u, v;
+      Basis(axis, u, v);
       Eigen::Matrix2d m = Eigen::Matrix2d::Zero();
       Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
-      for (const auto& p : q) {
-        const Vector3d w = p - point;
-        const double h = w.dot(axis), rho = (w - h * axis).norm();
-        const Eigen::Vector2d row(1, h);
-        m.noalias() += row * row.transpose();
-        rhs += row * rho;
+      for (std::size_t i = 0; i < q.size(); ++i) {
+        Eigen::Vector2d d(n[i].dot(u), n[i].dot(v));
+        if (d.norm() < 1e-6) continue;
+        d.normalize();
+        const Eigen::Matrix2d across = Eigen::Matrix2d::Identity() - d * d.transpose();
+        m += across;
+        rhs += across * Eigen::Vector2d(q[i].dot(u), q[i].dot(v));
       }
-      Eigen::Vector2d s = m.ldlt().solve(rhs);
-      if (s[1] < 0) {
-        axis = -axis;
-        s[1] = -s[1];
+      const Eigen::FullPivLU<Eigen::Matrix2d> lu(m);
+      if (lu.isInvertible()) {
+        const Eigen::Vector2d centre = lu.solve(rhs);
+        auto from_normals = cone_about(axis, centre[0] * u + centre[1] * v);
+        if (cost_of(*from_normals) < cost_of(*best)) best = std::move(from_normals);
       }
-      const double angle = std::max(std::atan(s[1]), 1e-3);
-      return std::unique_ptr<Model>(std::make_unique<ConeModel>(point, axis, s[0], angle));
+      return best;
     }
     case PrimitiveType::kTorus: {
       // The tube: a cylinder fit of the whole set approximates the tube's radius.
@@ -668,6 +711,34 @@ Primitive Shifted(Primitive p, const Vector3d& shift) {
   return p;
 }
 
+// The model of `p` in coordinates centred on `centroid`.
+std::unique_ptr<Model> ModelOf(const Primitive& p, const Vector3d& centroid,
+                               const FitOptions& options) {
+  switch (p.type) {
+    case PrimitiveType::kPlane:
+      return std::make_unique<PlaneModel>(E(p.normal), p.offset + E(p.normal).dot(centroid));
+    case PrimitiveType::kCylinder:
+      return std::make_unique<CylinderModel>(E(p.axis_point) - centroid, E(p.axis_dir),
+                                             options.fixed_radius.value_or(p.radius),
+                                             options.fixed_radius.has_value());
+    case PrimitiveType::kCone: {
+      // ConeModel takes the radius at the foot of the origin on the axis (AxisModel recentres
+      // before the cone sees the point): slide there first.
+      const Vector3d a = E(p.axis_dir).normalized();
+      const Vector3d point = E(p.axis_point) - centroid;
+      const double h = -point.dot(a);
+      return std::make_unique<ConeModel>(point + h * a, a, p.radius + h * std::tan(p.half_angle),
+                                         p.half_angle);
+    }
+    case PrimitiveType::kSphere:
+      return std::make_unique<SphereModel>(E(p.center) - centroid, p.radius);
+    case PrimitiveType::kTorus:
+      return std::make_unique<TorusModel>(E(p.center) - centroid, E(p.axis_dir), p.major_radius,
+                                          p.minor_radius);
+  }
+  return nullptr;
+}
+
 }  // namespace
 
 Result<FitResult> FitPrimitive(PrimitiveType type, std::span<const Vec3> points,
@@ -701,7 +772,12 @@ Result<FitResult> FitPrimitive(PrimitiveType type, std::span<const Vec3> points,
   if (!(spread.values[2] > 1e-16) || spread.values[1] < 1e-10 * spread.values[2])
     return Status::InvalidArgument("the points are degenerate (all at one place or on a line)");
 
-  ASBUILT_ASSIGN_OR_RETURN(std::unique_ptr<Model> model, Initial(type, q, n, -centroid, options));
+  std::unique_ptr<Model> model;
+  if (options.start && options.start->type == type) {
+    model = ModelOf(*options.start, centroid, options);
+  } else {
+    ASBUILT_ASSIGN_OR_RETURN(model, Initial(type, q, n, -centroid, options));
+  }
   // Large sets: the robust rounds run on an even subsample, the last round on every point.
   constexpr std::size_t kSample = 100000;
   Points sample;

@@ -33,6 +33,9 @@ struct FitOptions {
   int max_iterations = 100;              // LM iterations in all
   std::optional<double> fixed_radius;    // cylinder only: fit with this radius
   double inlier_threshold_sigmas = 2.5;  // inliers: |distance| ≤ this × the robust scale
+  // Refine from this surface (of the fitted type) instead of the initial estimate: a refit of a
+  // growing region, whose surface moves little, skips the initialisation's hypotheses.
+  std::optional<Primitive> start;
 };
 
 // One standard deviation of each estimated quantity (zero where not estimated).

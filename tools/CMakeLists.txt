@@ -19,6 +19,8 @@ add_executable(asbuilt
   cli/cmd_mesh.cpp
   cli/cmd_export_mesh.cpp
   cli/cmd_fit.cpp
+  cli/cmd_detect.cpp
+  cli/primitive_json.cpp
   cli/visitor_command.cpp
   cli/summary_print.cpp
   cli/cmd_serve.cpp

@@ -10,6 +10,7 @@
 #include "engine/region_file.hpp"
 #include "index/projection.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/primitive_json.hpp"
 
 namespace asbuilt::cli {
 namespace {
@@ -74,53 +75,6 @@ Result<std::vector<CellCoord>> SeedCells(const FitCliOptions& o, const ScanInfo&
       if (cell) cells.push_back(*cell);
     }
   return cells;
-}
-
-nlohmann::json Triple(const Vec3& v) {
-  return nlohmann::json::array({v[0], v[1], v[2]});
-}
-
-nlohmann::json FitJson(const FitResult& fit) {
-  const Primitive& p = fit.primitive;
-  nlohmann::json j{{"type", PrimitiveTypeName(p.type)},
-                   {"rms", fit.rms},
-                   {"inliers", fit.inliers},
-                   {"scale", fit.scale},
-                   {"iterations", fit.iterations}};
-  switch (p.type) {
-    case PrimitiveType::kPlane:
-      j["normal"] = Triple(p.normal);
-      j["offset"] = p.offset;
-      break;
-    case PrimitiveType::kCylinder:
-      j["axis_point"] = Triple(p.axis_point);
-      j["axis_dir"] = Triple(p.axis_dir);
-      j["radius"] = p.radius;
-      break;
-    case PrimitiveType::kCone:
-      j["axis_point"] = Triple(p.axis_point);
-      j["axis_dir"] = Triple(p.axis_dir);
-      j["radius"] = p.radius;
-      j["half_angle_deg"] = p.half_angle / kDegree;
-      break;
-    case PrimitiveType::kSphere:
-      j["center"] = Triple(p.center);
-      j["radius"] = p.radius;
-      break;
-    case PrimitiveType::kTorus:
-      j["center"] = Triple(p.center);
-      j["axis_dir"] = Triple(p.axis_dir);
-      j["major_radius"] = p.major_radius;
-      j["minor_radius"] = p.minor_radius;
-      break;
-  }
-  const FitUncertainty& u = fit.uncertainty;
-  j["uncertainty"] = {{"position", u.position},
-                      {"direction_deg", u.direction / kDegree},
-                      {"radius", u.radius},
-                      {"minor_radius", u.minor_radius},
-                      {"half_angle_deg", u.half_angle / kDegree}};
-  return j;
 }
 
 Status RunFit(const FitCliOptions& o, const CommonOptions& common) {

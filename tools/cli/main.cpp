@@ -24,10 +24,9 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddImageCommand,    asbuilt::cli::AddViewCommand,
     asbuilt::cli::AddPickCommand,     asbuilt::cli::AddTilesCommand,
     asbuilt::cli::AddMeshCommand,     asbuilt::cli::AddExportMeshCommand,
-    asbuilt::cli::AddFitCommand,
-    asbuilt::cli::AddSimulateCommand,
-    asbuilt::cli::AddServeCommand,    asbuilt::cli::AddQueryCommand,
-    asbuilt::cli::AddBenchCommand,
+    asbuilt::cli::AddFitCommand,      asbuilt::cli::AddDetectCommand,
+    asbuilt::cli::AddSimulateCommand, asbuilt::cli::AddServeCommand,
+    asbuilt::cli::AddQueryCommand,    asbuilt::cli::AddBenchCommand,
 };
 
 bool IsKnownCommand(const CLI::App& app, const std::string& name) {

@@ -1,0 +1,760 @@
+#include "algorithms/detect.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+
+#include "storage/point_tile.hpp"
+
+namespace asbuilt {
+namespace {
+
+constexpr double kDegree = std::numbers::pi / 180;
+
+double Dot(const Vec3& a, const Vec3& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+double Distance(const Vec3& a, const Vec3& b) {
+  return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+}
+Vec3 ToVec(const std::array<float, 3>& n) {
+  return {n[0], n[1], n[2]};
+}
+
+// RMS residuals of a plane and of a quadratic height field over it (w = a u² + b uv + c v² +
+// d u + e v + f in the points' PCA frame), both by linear least squares: a cheap test of
+// curvature. The quadric's is infinite when it cannot be solved.
+struct CurvatureTest {
+  double plane_rms = INFINITY, quadric_rms = INFINITY;
+};
+CurvatureTest TestCurvature(std::span<const Vec3> points) {
+  CurvatureTest test;
+  const std::size_t n = points.size();
+  if (n < 10) return test;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Vec3& p : points)
+    mean += Eigen::Vector3d(p[0], p[1], p[2]);
+  mean /= static_cast<double>(n);
+  Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
+  for (const Vec3& p : points) {
+    const Eigen::Vector3d d = Eigen::Vector3d(p[0], p[1], p[2]) - mean;
+    c.noalias() += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(c / static_cast<double>(n));
+  test.plane_rms = std::sqrt(std::max(0.0, solver.eigenvalues()[0]));
+  const Eigen::Vector3d w_axis = solver.eigenvectors().col(0),
+                        u_axis = solver.eigenvectors().col(2),
+                        v_axis = solver.eigenvectors().col(1);
+  Eigen::Matrix<double, 6, 6> m = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
+  std::vector<Eigen::Matrix<double, 6, 1>> rows(n);
+  std::vector<double> heights(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d d = Eigen::Vector3d(points[i][0], points[i][1], points[i][2]) - mean;
+    const double u = d.dot(u_axis), v = d.dot(v_axis);
+    rows[i] << u * u, u * v, v * v, u, v, 1;
+    heights[i] = d.dot(w_axis);
+    m.noalias() += rows[i] * rows[i].transpose();
+    rhs += rows[i] * heights[i];
+  }
+  const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(m);
+  if (ldlt.info() != Eigen::Success) return test;
+  const Eigen::Matrix<double, 6, 1> coefficients = ldlt.solve(rhs);
+  double sum2 = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double e = heights[i] - rows[i].dot(coefficients);
+    sum2 += e * e;
+  }
+  test.quadric_rms = std::sqrt(sum2 / static_cast<double>(n));
+  return test;
+}
+
+// The visit stamp of a point: the growth attempt that last looked at it (low 30 bits) and
+// whether a seed window of pass 1 / pass 2 already used it (bits 30, 31).
+constexpr std::uint32_t kAttemptMask = (1u << 30) - 1;
+constexpr std::uint32_t kPlaneTried = 1u << 30;
+constexpr std::uint32_t kCurvedTried = 1u << 31;
+
+// Label and visit stamp of every point, one array pair per tile, allocated when a tile is first
+// seen.
+class PointMaps {
+ public:
+  explicit PointMaps(std::uint32_t tiles) : label_(tiles), stamp_(tiles) {}
+  void Ensure(const SurfaceTile& t) {
+    if (label_[t.index].size() != t.size()) {
+      label_[t.index].assign(t.size(), 0);
+      stamp_[t.index].assign(t.size(), 0);
+    }
+  }
+  std::uint32_t& Label(SurfacePoint p) { return label_[p.tile][p.point]; }
+  std::uint32_t& Stamp(SurfacePoint p) { return stamp_[p.tile][p.point]; }
+  std::vector<std::vector<std::uint32_t>>& labels() { return label_; }
+
+ private:
+  std::vector<std::vector<std::uint32_t>> label_, stamp_;
+};
+
+// A uniform sample of a region in growth order: the members whose index is a multiple of the
+// stride, the stride doubling whenever the sample is full.
+struct FitSample {
+  std::vector<Vec3> points, normals;
+  std::vector<std::uint64_t> members;
+  std::uint64_t stride = 1;
+  std::size_t cap = 50000;
+
+  void Add(std::uint64_t member, const Vec3& p, const Vec3& n) {
+    if (member % stride) return;
+    points.push_back(p);
+    normals.push_back(n);
+    members.push_back(member);
+    if (points.size() < cap) return;
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < points.size(); ++i)
+      if ((members[i] / stride) % 2 == 0) {
+        points[kept] = points[i];
+        normals[kept] = normals[i];
+        members[kept++] = members[i];
+      }
+    points.resize(kept);
+    normals.resize(kept);
+    members.resize(kept);
+    stride *= 2;
+  }
+  // Drops the entries of members from `size` on (the roll-back of a region).
+  void Truncate(std::uint64_t size) {
+    std::size_t keep = members.size();
+    while (keep > 0 && members[keep - 1] >= size)
+      --keep;
+    points.resize(keep);
+    normals.resize(keep);
+    members.resize(keep);
+  }
+};
+
+struct Region {
+  PrimitiveType type = PrimitiveType::kPlane;
+  std::uint32_t label = 0;
+  FitResult fit;
+  double tolerance = 0, seed_scale = 0;
+  std::vector<SurfacePoint> members;
+  FitSample sample;
+  bool drifted = false;
+};
+
+// A kept region: what the merge and the report need of it.
+struct Piece {
+  PrimitiveType type;
+  std::uint32_t label;
+  FitResult fit;
+  double tolerance;
+  std::vector<Vec3> points, normals;  // a sample for the joint refit
+  Vec3 centroid{};
+  DetectedPiece info;
+  Vec3 axial_lo{}, axial_hi{};  // cylinders and cones: the extreme points of the axis in use
+};
+
+struct WindowSeed {
+  std::vector<SurfacePoint> members;
+  std::vector<Vec3> points, normals;
+  double extent = 0;
+};
+
+class Detector {
+ public:
+  Detector(SurfaceTiles& tiles, const DetectOptions& options, ProgressReporter* progress)
+      : tiles_(tiles),
+        o_(options),
+        progress_(progress),
+        maps_(tiles.grid().tile_count()),
+        cos_angle_(std::cos(options.angle_tolerance_degrees * kDegree)) {
+    const ScanInfo& scan = tiles.scan();
+    spacing_ = std::max(std::abs(scan.azimuth_step), std::abs(scan.zenith_step));
+    if (!(spacing_ > 0)) spacing_ = 1e-3;
+  }
+
+  Status Run(DetectResult& result) {
+    const std::uint32_t count = tiles_.grid().tile_count();
+    for (std::uint32_t t = 0; t < count; ++t) {
+      ASBUILT_RETURN_IF_ERROR(PlanePass(t));
+      if (progress_) progress_->Advance(1);
+    }
+    if (o_.curved)
+      for (std::uint32_t t = 0; t < count; ++t) {
+        ASBUILT_RETURN_IF_ERROR(CurvedPass(t));
+        if (progress_) progress_->Advance(1);
+      }
+    stats_.regions = pieces_.size();
+    Merge(result);
+    stats_.tiles_decoded = tiles_.tiles_decoded();
+    result.stats = stats_;
+    return Status::Ok();
+  }
+
+ private:
+  Result<std::shared_ptr<const SurfaceTile>> Tile(std::uint32_t index) {
+    ASBUILT_ASSIGN_OR_RETURN(auto tile, tiles_.Tile(index));
+    if (tile) maps_.Ensure(*tile);
+    return tile;
+  }
+
+  // The unlabelled, usable points of the (2h+1)² window around point p of `tile`, with the
+  // window's extent (the farthest point from p).
+  Status Window(const SurfaceTile& tile, std::uint32_t p, int h, WindowSeed& seed) {
+    seed = {};
+    const Vec3 centre = tile.positions[p];
+    std::shared_ptr<const SurfaceTile> other;
+    for (int dr = -h; dr <= h; ++dr)
+      for (int dc = -h; dc <= h; ++dc) {
+        ASBUILT_ASSIGN_OR_RETURN(const auto q, tiles_.LatticeNeighbour(tile, p, dc, dr, other));
+        if (!q) continue;
+        if (other) maps_.Ensure(*other);
+        const SurfaceTile& qt = other ? *other : tile;
+        if (maps_.Label(*q) != 0 || (qt.flags[q->point] & kFlagOutlier)) continue;
+        const Vec3 n = ToVec(qt.normals[q->point]);
+        if (Dot(n, n) < 0.5) continue;
+        seed.members.push_back(*q);
+        seed.points.push_back(qt.positions[q->point]);
+        seed.normals.push_back(n);
+        seed.extent = std::max(seed.extent, Distance(qt.positions[q->point], centre));
+      }
+    return Status::Ok();
+  }
+
+  void MarkTried(const WindowSeed& seed, std::uint32_t bit) {
+    for (const SurfacePoint& m : seed.members)
+      maps_.Stamp(m) |= bit;
+  }
+
+  void Undo(Region& region) {
+    for (const SurfacePoint& m : region.members)
+      if (maps_.Label(m) == region.label) maps_.Label(m) = 0;
+    region.members.clear();
+  }
+
+  // A region of `type` started from the seed window's fit.
+  Region Start(PrimitiveType type, const WindowSeed& seed, const FitResult& seed_fit) {
+    Region r;
+    r.type = type;
+    r.label = next_label_++;
+    r.fit = seed_fit;
+    r.seed_scale = seed_fit.scale;
+    r.tolerance = std::max(o_.distance_tolerance, 3 * seed_fit.scale);
+    r.sample.cap = o_.fit_sample;
+    for (std::size_t i = 0; i < seed.members.size(); ++i) {
+      // Seed points off the seed's surface stay out (outliers inside the window).
+      if (std::abs(SignedDistance(seed_fit.primitive, seed.points[i])) > r.tolerance) continue;
+      maps_.Label(seed.members[i]) = r.label;
+      r.sample.Add(r.members.size(), seed.points[i], seed.normals[i]);
+      r.members.push_back(seed.members[i]);
+    }
+    return r;
+  }
+
+  // Breadth-first growth over the lattice (the member list is the queue) up to `limit` points.
+  Status Grow(Region& r, std::uint64_t limit) {
+    const Primitive* surface = &r.fit.primitive;
+    Primitive current = r.fit.primitive;
+    surface = &current;
+    std::uint64_t last_fit = r.members.size();
+    const std::uint32_t attempt = (next_attempt_++) & kAttemptMask;
+    const double drift_scale = 1.5 * std::max(r.seed_scale, 0.0005);
+    std::shared_ptr<const SurfaceTile> tile, other;
+    for (std::size_t head = 0; head < r.members.size() && r.members.size() < limit; ++head) {
+      const SurfacePoint p = r.members[head];
+      if (!tile || tile->index != p.tile) {
+        ASBUILT_ASSIGN_OR_RETURN(tile, Tile(p.tile));
+      }
+      const Vec3 pp = tile->positions[p.point];
+      const double range = std::sqrt(Dot(pp, pp));
+      for (int dr = -1; dr <= 1; ++dr)
+        for (int dc = -1; dc <= 1; ++dc) {
+          if (dc == 0 && dr == 0) continue;
+          ASBUILT_ASSIGN_OR_RETURN(const auto q,
+                                   tiles_.LatticeNeighbour(*tile, p.point, dc, dr, other));
+          if (!q) continue;
+          if (other) maps_.Ensure(*other);
+          const SurfaceTile& qt = other ? *other : *tile;
+          if (maps_.Label(*q) != 0) continue;
+          std::uint32_t& stamp = maps_.Stamp(*q);
+          if ((stamp & kAttemptMask) == attempt) continue;
+          stamp = (stamp & ~kAttemptMask) | attempt;  // looked at by this attempt: not again
+          if (qt.flags[q->point] & kFlagOutlier) continue;
+          const Vec3& qp = qt.positions[q->point];
+          const double qrange = std::sqrt(Dot(qp, qp));
+          const double edge_limit =
+              o_.max_edge_factor * spacing_ * std::min(range, qrange) * (dc && dr ? 1.5 : 1.0);
+          if (Distance(pp, qp) > edge_limit) continue;
+          const Vec3 qn = ToVec(qt.normals[q->point]);
+          if (Dot(qn, qn) < 0.5) continue;
+          if (std::abs(SignedDistance(*surface, qp)) > r.tolerance) continue;
+          if (std::abs(Dot(qn, SurfaceNormal(*surface, qp))) < cos_angle_) continue;
+          maps_.Label(*q) = r.label;
+          r.sample.Add(r.members.size(), qp, qn);
+          r.members.push_back(*q);
+        }
+      if (r.members.size() >= last_fit + last_fit / 2) {
+        auto fit = Refit(r);
+        if (fit.ok() && fit->scale > drift_scale) {
+          // Outgrown (a tangent-continuous neighbour): back to the last good fit, and stop.
+          for (std::size_t i = last_fit; i < r.members.size(); ++i)
+            if (maps_.Label(r.members[i]) == r.label) maps_.Label(r.members[i]) = 0;
+          r.members.resize(last_fit);
+          r.sample.Truncate(last_fit);
+          r.drifted = true;
+          break;
+        }
+        if (fit.ok()) {
+          current = fit->primitive;
+          r.fit = *fit;
+        }
+        last_fit = r.members.size();
+      }
+    }
+    if (!r.members.empty() && r.members.size() != last_fit) {
+      auto fit = Refit(r);
+      if (fit.ok()) r.fit = *fit;
+    }
+    return Status::Ok();
+  }
+
+  // Refit of a growing region, from its current surface.
+  Result<FitResult> Refit(const Region& r) const {
+    FitOptions options;
+    options.start = r.fit.primitive;
+    options.max_iterations = 30;
+    return FitPrimitive(r.type, r.sample.points, r.sample.normals, options);
+  }
+
+  // A region that is not kept: its points are free again, and seed no more regions of this pass
+  // (they would grow the same region again).
+  void Reject(Region& r, std::uint32_t bit) {
+    for (const SurfacePoint& m : r.members)
+      maps_.Stamp(m) |= bit;
+    Undo(r);
+  }
+
+  // The largest radius of a curved surface (a plane in disguise has a huge one).
+  static double Radius(const Primitive& p) { return std::max({p.radius, p.major_radius, 0.0}); }
+
+  Status PlanePass(std::uint32_t t) {
+    ASBUILT_ASSIGN_OR_RETURN(const auto tile, Tile(t));
+    if (!tile) return Status::Ok();
+    std::vector<std::uint32_t> candidates;
+    for (std::uint32_t i = 0; i < tile->size(); ++i) {
+      const std::uint32_t cell = tile->cells[i];
+      if ((cell % tile->width) % o_.seed_stride || (cell / tile->width) % o_.seed_stride) continue;
+      if (tile->confidence[i] < o_.min_plane_confidence) continue;
+      candidates.push_back(i);
+    }
+    std::stable_sort(candidates.begin(), candidates.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return tile->confidence[a] > tile->confidence[b];
+    });
+    WindowSeed seed;
+    for (std::uint32_t i : candidates) {
+      const SurfacePoint sp{t, i};
+      if (maps_.Label(sp) != 0 || (maps_.Stamp(sp) & kPlaneTried)) continue;
+      ASBUILT_RETURN_IF_ERROR(Window(*tile, i, 3, seed));
+      if (seed.members.size() < 40) {
+        MarkTried(seed, kPlaneTried);
+        continue;
+      }
+      ++stats_.plane_seeds;
+      auto seed_fit = FitPrimitive(PrimitiveType::kPlane, seed.points, {});
+      if (!seed_fit.ok() || seed_fit->scale > o_.max_seed_scale ||
+          seed_fit->inliers < seed.members.size() * 8 / 10) {
+        MarkTried(seed, kPlaneTried);
+        continue;
+      }
+      Region r = Start(PrimitiveType::kPlane, seed, *seed_fit);
+      ASBUILT_RETURN_IF_ERROR(Grow(r, o_.max_region_points));
+      MarkTried(seed, kPlaneTried);
+      if (r.members.size() < o_.min_points) {
+        Reject(r, kPlaneTried);
+        continue;
+      }
+      if (o_.curved && IsCurved(r)) {
+        ++stats_.undone_planes;
+        Reject(r, kPlaneTried);
+        continue;
+      }
+      ASBUILT_RETURN_IF_ERROR(Keep(r));
+    }
+    return Status::Ok();
+  }
+
+  // A plane region that a quadratic height field fits markedly better is curved: a strip of a
+  // large cylinder (a column), grown while its sagitta stayed inside the tolerance.
+  bool IsCurved(const Region& r) const {
+    const std::size_t n = r.sample.points.size();
+    const std::size_t step = std::max<std::size_t>(1, n / 2000);
+    std::vector<Vec3> points;
+    for (std::size_t i = 0; i < n; i += step)
+      points.push_back(r.sample.points[i]);
+    const CurvatureTest test = TestCurvature(points);
+    return test.quadric_rms < 0.7 * test.plane_rms;
+  }
+
+  Status CurvedPass(std::uint32_t t) {
+    ASBUILT_ASSIGN_OR_RETURN(const auto tile, Tile(t));
+    if (!tile) return Status::Ok();
+    WindowSeed seed;
+    for (std::uint32_t i = 0; i < tile->size(); ++i) {
+      const std::uint32_t cell = tile->cells[i];
+      if ((cell % tile->width) % o_.seed_stride || (cell / tile->width) % o_.seed_stride) continue;
+      const SurfacePoint sp{t, i};
+      if (maps_.Label(sp) != 0 || (maps_.Stamp(sp) & kCurvedTried)) continue;
+      ASBUILT_RETURN_IF_ERROR(Window(*tile, i, 4, seed));
+      MarkTried(seed, kCurvedTried);
+      if (seed.members.size() < 50) continue;
+      ++stats_.curved_seeds;
+      // A smooth, curvature-consistent patch: a quadratic height field fits the window (edges,
+      // corners and clutter do not). A small or distant object may curve too much for a
+      // quadric over 9 × 9 cells: then the 5 × 5 window is tried.
+      if (TestCurvature(seed.points).quadric_rms > o_.max_seed_scale) {
+        ASBUILT_RETURN_IF_ERROR(Window(*tile, i, 2, seed));
+        if (seed.members.size() < 20 || TestCurvature(seed.points).quadric_rms > o_.max_seed_scale)
+          continue;
+      }
+      const PrimitiveType order[] = {PrimitiveType::kCylinder, PrimitiveType::kSphere,
+                                     PrimitiveType::kCone, PrimitiveType::kTorus};
+      std::optional<PrimitiveType> best;
+      FitResult best_fit;
+      std::uint64_t best_size = 0;
+      double best_scale = INFINITY;
+      for (PrimitiveType type : order) {
+        auto fit = FitPrimitive(type, seed.points, seed.normals);
+        if (!fit.ok() || fit->scale > o_.max_seed_scale ||
+            fit->inliers < seed.members.size() * 8 / 10 ||
+            Radius(fit->primitive) > 50 * std::max(seed.extent, 1e-3))
+          continue;
+        Region trial = Start(type, seed, *fit);
+        ASBUILT_RETURN_IF_ERROR(Grow(trial, o_.trial_points));
+        const std::uint64_t size = std::min<std::uint64_t>(trial.members.size(), o_.trial_points);
+        const double scale = trial.fit.scale;
+        Undo(trial);
+        // A more complex type wins by a tenth more points, or, on as many points (a small
+        // object grown whole by both), by a clearly lower residual scale.
+        if (!best || size > best_size + best_size / 10 ||
+            (size * 10 >= best_size * 9 && scale < 0.8 * best_scale)) {
+          best = type;
+          best_fit = *fit;
+          best_size = size;
+          best_scale = scale;
+        }
+      }
+      if (!best) continue;
+      Region r = Start(*best, seed, best_fit);
+      ASBUILT_RETURN_IF_ERROR(Grow(r, o_.max_region_points));
+      ASBUILT_RETURN_IF_ERROR(Upgrade(seed, r));
+      if (r.members.size() < o_.min_points || !IsCurvedSample(r)) {
+        // Too small, or a plane in disguise (a huge-radius cylinder on a plane's leftovers).
+        Reject(r, kCurvedTried);
+        continue;
+      }
+      SimplifyCone(r);
+      ASBUILT_RETURN_IF_ERROR(Keep(r));
+    }
+    return Status::Ok();
+  }
+
+  // Whether a curved region's sample is curved at all: a quadric fits it better than a plane.
+  bool IsCurvedSample(const Region& r) const {
+    const std::size_t n = r.sample.points.size();
+    const std::size_t step = std::max<std::size_t>(1, n / 2000);
+    std::vector<Vec3> points;
+    for (std::size_t i = 0; i < n; i += step)
+      points.push_back(r.sample.points[i]);
+    const CurvatureTest test = TestCurvature(points);
+    return test.quadric_rms < 0.85 * test.plane_rms;
+  }
+
+  // A cone whose radius changes by less than the tolerance over its length is a cylinder.
+  void SimplifyCone(Region& r) const {
+    if (r.type != PrimitiveType::kCone) return;
+    const Primitive& cone = r.fit.primitive;
+    double lo = INFINITY, hi = -INFINITY;
+    for (const Vec3& p : r.sample.points) {
+      const double h =
+          Dot({p[0] - cone.axis_point[0], p[1] - cone.axis_point[1], p[2] - cone.axis_point[2]},
+              cone.axis_dir);
+      lo = std::min(lo, h);
+      hi = std::max(hi, h);
+    }
+    if (std::tan(cone.half_angle) * (hi - lo) > r.tolerance) return;
+    auto cylinder = FitPrimitive(PrimitiveType::kCylinder, r.sample.points, r.sample.normals);
+    if (!cylinder.ok()) return;
+    r.type = PrimitiveType::kCylinder;
+    r.fit = *cylinder;
+  }
+
+  // A small seed rarely initialises a cone or a torus well, and a cylinder grows along a cone's
+  // generator or a torus's tube until it drifts. So the more complex types are fitted again to the
+  // grown region's sample, where they are well conditioned; one that fits markedly better is
+  // grown from the seed with that surface, and replaces the region when it grows at least as
+  // large.
+  Status Upgrade(const WindowSeed& seed, Region& r) {
+    std::vector<PrimitiveType> upgrades;
+    if (r.type == PrimitiveType::kCylinder)
+      upgrades = {PrimitiveType::kCone, PrimitiveType::kTorus};
+    if (r.type == PrimitiveType::kSphere) upgrades = {PrimitiveType::kTorus};
+    for (PrimitiveType type : upgrades) {
+      if (r.sample.points.size() < 50) break;
+      auto fit = FitPrimitive(type, r.sample.points, r.sample.normals);
+      if (!fit.ok() || !(fit->scale < 0.7 * r.fit.scale)) continue;
+      if (Radius(fit->primitive) > 50 * std::max(seed.extent, 1e-3) * 100) continue;
+      const std::size_t size = r.members.size();
+      const PrimitiveType type_before = r.type;
+      const FitResult fit_before = r.fit;
+      Undo(r);
+      Region u = Start(type, seed, *fit);
+      ASBUILT_RETURN_IF_ERROR(Grow(u, o_.max_region_points));
+      if (u.members.size() >= size) {
+        r = std::move(u);
+        continue;
+      }
+      Undo(u);
+      r = Start(type_before, seed, fit_before);
+      ASBUILT_RETURN_IF_ERROR(Grow(r, o_.max_region_points));
+    }
+    return Status::Ok();
+  }
+
+  // Records a grown region as a piece: its box, tiles, axial extent and a sample for the merge.
+  Status Keep(Region& r) {
+    Piece piece{r.type, r.label, r.fit, r.tolerance, {}, {}, {}, {}, {}, {}};
+    piece.info.points = r.members.size();
+    const Primitive& s = r.fit.primitive;
+    const bool axial = s.type == PrimitiveType::kCylinder || s.type == PrimitiveType::kCone;
+    double h_lo = INFINITY, h_hi = -INFINITY;
+    Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+    std::shared_ptr<const SurfaceTile> tile;
+    for (const SurfacePoint& m : r.members) {
+      if (!tile || tile->index != m.tile) {
+        ASBUILT_ASSIGN_OR_RETURN(tile, Tile(m.tile));
+        if (piece.info.tiles.empty() || piece.info.tiles.back() != m.tile)
+          piece.info.tiles.push_back(m.tile);
+      }
+      const Vec3& p = tile->positions[m.point];
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = std::min(lo[k], p[k]);
+        hi[k] = std::max(hi[k], p[k]);
+      }
+      if (axial) {
+        const double h = Dot(
+            {p[0] - s.axis_point[0], p[1] - s.axis_point[1], p[2] - s.axis_point[2]}, s.axis_dir);
+        h_lo = std::min(h_lo, h);
+        h_hi = std::max(h_hi, h);
+      }
+    }
+    std::sort(piece.info.tiles.begin(), piece.info.tiles.end());
+    piece.info.tiles.erase(std::unique(piece.info.tiles.begin(), piece.info.tiles.end()),
+                           piece.info.tiles.end());
+    piece.info.box_min = lo;
+    piece.info.box_max = hi;
+    if (axial)
+      for (int k = 0; k < 3; ++k) {
+        piece.axial_lo[k] = s.axis_point[k] + h_lo * s.axis_dir[k];
+        piece.axial_hi[k] = s.axis_point[k] + h_hi * s.axis_dir[k];
+      }
+    // The merge refits on at most fit_sample points in all: each piece keeps a share.
+    const std::size_t n = r.sample.points.size();
+    const std::size_t step = std::max<std::size_t>(1, n / 5000);
+    for (std::size_t i = 0; i < n; i += step) {
+      piece.points.push_back(r.sample.points[i]);
+      piece.normals.push_back(r.sample.normals[i]);
+      for (int k = 0; k < 3; ++k)
+        piece.centroid[k] += r.sample.points[i][k];
+    }
+    for (int k = 0; k < 3; ++k)
+      piece.centroid[k] /= static_cast<double>(piece.points.size());
+    stats_.points_labelled += piece.info.points;
+    pieces_.push_back(std::move(piece));
+    return Status::Ok();
+  }
+
+  static double BoxGap(const DetectedPiece& a, const DetectedPiece& b) {
+    double sum = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double gap = std::max({0.0, a.box_min[k] - b.box_max[k], b.box_min[k] - a.box_max[k]});
+      sum += gap * gap;
+    }
+    return std::sqrt(sum);
+  }
+
+  static double AxisAngle(const Vec3& a, const Vec3& b) {
+    return std::acos(std::min(1.0, std::abs(Dot(a, b))));
+  }
+
+  // Distance from p to the line through `point` along unit `dir`.
+  static double LineDistance(const Vec3& p, const Vec3& point, const Vec3& dir) {
+    const Vec3 d{p[0] - point[0], p[1] - point[1], p[2] - point[2]};
+    const double h = Dot(d, dir);
+    return std::sqrt(std::max(0.0, Dot(d, d) - h * h));
+  }
+
+  // Same surface: the parameters agree within the tolerances (see the header).
+  bool Compatible(const Piece& a, const Piece& b) const {
+    if (a.type != b.type) return false;
+    const Primitive &p = a.fit.primitive, &q = b.fit.primitive;
+    const double tol = 2 * std::max(a.tolerance, b.tolerance);
+    const double max_angle = 2 * kDegree;
+    switch (a.type) {
+      case PrimitiveType::kPlane:
+        return AxisAngle(p.normal, q.normal) <= max_angle &&
+               std::abs(SignedDistance(p, b.centroid)) <= tol &&
+               std::abs(SignedDistance(q, a.centroid)) <= tol;
+      case PrimitiveType::kCylinder: {
+        const double t = std::max(tol, 0.03 * p.radius);
+        return AxisAngle(p.axis_dir, q.axis_dir) <= max_angle &&
+               std::abs(p.radius - q.radius) <= t &&
+               LineDistance(q.axis_point, p.axis_point, p.axis_dir) <= t &&
+               LineDistance(p.axis_point, q.axis_point, q.axis_dir) <= t;
+      }
+      case PrimitiveType::kCone: {
+        const double t = std::max(tol, 0.03 * p.radius);
+        return AxisAngle(p.axis_dir, q.axis_dir) <= max_angle &&
+               std::abs(p.half_angle - q.half_angle) <= max_angle &&
+               std::abs(SignedDistance(p, b.centroid)) <= t &&
+               std::abs(SignedDistance(q, a.centroid)) <= t &&
+               LineDistance(q.axis_point, p.axis_point, p.axis_dir) <= t;
+      }
+      case PrimitiveType::kSphere: {
+        const double t = std::max(tol, 0.03 * p.radius);
+        return Distance(p.center, q.center) <= t && std::abs(p.radius - q.radius) <= t;
+      }
+      case PrimitiveType::kTorus: {
+        const double t = std::max(tol, 0.03 * p.major_radius);
+        return Distance(p.center, q.center) <= t &&
+               AxisAngle(p.axis_dir, q.axis_dir) <= max_angle &&
+               std::abs(p.major_radius - q.major_radius) <= t &&
+               std::abs(p.minor_radius - q.minor_radius) <= tol;
+      }
+    }
+    return false;
+  }
+
+  void Merge(DetectResult& result) {
+    const std::size_t n = pieces_.size();
+    std::vector<std::size_t> parent(n);
+    std::iota(parent.begin(), parent.end(), 0);
+    auto root = [&](std::size_t x) {
+      while (parent[x] != x)
+        x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = i + 1; j < n; ++j) {
+        if (pieces_[i].type != pieces_[j].type) continue;
+        if (BoxGap(pieces_[i].info, pieces_[j].info) > o_.merge_gap) continue;
+        if (!Compatible(pieces_[i], pieces_[j])) continue;
+        parent[root(j)] = root(i);
+      }
+    std::vector<std::vector<std::size_t>> groups(n);
+    for (std::size_t i = 0; i < n; ++i)
+      groups[root(i)].push_back(i);
+    std::vector<DetectedPrimitive> primitives;
+    std::vector<std::vector<std::uint32_t>> labels_of;  // per primitive: its pieces' labels
+    for (auto& group : groups) {
+      if (group.empty()) continue;
+      std::sort(group.begin(), group.end(), [&](std::size_t a, std::size_t b) {
+        return pieces_[a].info.points > pieces_[b].info.points;
+      });
+      DetectedPrimitive prim;
+      const Piece& first = pieces_[group.front()];
+      prim.fit = first.fit;
+      prim.distance_tolerance = first.tolerance;
+      std::vector<Vec3> points, normals;
+      std::vector<std::uint32_t> labels;
+      prim.box_min = first.info.box_min;
+      prim.box_max = first.info.box_max;
+      for (std::size_t i : group) {
+        const Piece& piece = pieces_[i];
+        points.insert(points.end(), piece.points.begin(), piece.points.end());
+        normals.insert(normals.end(), piece.normals.begin(), piece.normals.end());
+        labels.push_back(piece.label);
+        prim.points += piece.info.points;
+        prim.pieces.push_back(piece.info);
+        prim.distance_tolerance = std::max(prim.distance_tolerance, piece.tolerance);
+        for (int k = 0; k < 3; ++k) {
+          prim.box_min[k] = std::min(prim.box_min[k], piece.info.box_min[k]);
+          prim.box_max[k] = std::max(prim.box_max[k], piece.info.box_max[k]);
+        }
+      }
+      if (group.size() > 1) {
+        // From the largest piece's surface: the pieces describe one surface, and a cold start
+        // (a torus's especially) may settle elsewhere.
+        FitOptions warm;
+        warm.start = first.fit.primitive;
+        if (auto joint = FitPrimitive(first.type, points, normals, warm); joint.ok())
+          prim.fit = *joint;
+      }
+      const Primitive& s = prim.fit.primitive;
+      if (s.type == PrimitiveType::kCylinder || s.type == PrimitiveType::kCone) {
+        prim.axial_min = INFINITY;
+        prim.axial_max = -INFINITY;
+        for (std::size_t i : group)
+          for (const Vec3& e : {pieces_[i].axial_lo, pieces_[i].axial_hi}) {
+            const double h =
+                Dot({e[0] - s.axis_point[0], e[1] - s.axis_point[1], e[2] - s.axis_point[2]},
+                    s.axis_dir);
+            prim.axial_min = std::min(prim.axial_min, h);
+            prim.axial_max = std::max(prim.axial_max, h);
+          }
+      }
+      primitives.push_back(std::move(prim));
+      labels_of.push_back(std::move(labels));
+    }
+    std::vector<std::size_t> order(primitives.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return primitives[a].points > primitives[b].points;
+    });
+    std::vector<std::uint32_t> to_primitive(next_label_, 0);
+    for (std::size_t rank = 0; rank < order.size(); ++rank) {
+      DetectedPrimitive& prim = primitives[order[rank]];
+      prim.id = static_cast<std::uint32_t>(rank + 1);
+      for (std::uint32_t label : labels_of[order[rank]])
+        to_primitive[label] = prim.id;
+      result.primitives.push_back(std::move(prim));
+    }
+    for (auto& tile : maps_.labels())
+      for (std::uint32_t& label : tile)
+        label = to_primitive[label];
+    result.labels.tiles = std::move(maps_.labels());
+  }
+
+  SurfaceTiles& tiles_;
+  const DetectOptions& o_;
+  ProgressReporter* progress_;
+  PointMaps maps_;
+  double cos_angle_;
+  double spacing_ = 0;
+  std::uint32_t next_label_ = 1, next_attempt_ = 1;
+  std::vector<Piece> pieces_;
+  DetectStats stats_;
+};
+
+}  // namespace
+
+Result<DetectResult> DetectPrimitives(SurfaceTiles& tiles, const DetectOptions& options,
+                                      std::uint64_t label_budget_bytes,
+                                      ProgressReporter* progress) {
+  const std::uint64_t points = tiles.scan().stats.points;
+  const std::uint64_t needed = 8 * points;
+  if (needed > label_budget_bytes)
+    return Status::InvalidArgument(
+        "detection over scan " + std::to_string(tiles.scan().id) + " needs " +
+        std::to_string(needed >> 20) + " MiB for its label maps (8 bytes a point) but is given " +
+        std::to_string(label_budget_bytes >> 20) + " MiB: raise --memory");
+  if (options.seed_stride == 0 || options.min_points == 0)
+    return Status::InvalidArgument("seed stride and minimum region size must be positive");
+  DetectResult result;
+  Detector detector(tiles, options, progress);
+  ASBUILT_RETURN_IF_ERROR(detector.Run(result));
+  result.stats.points = points;
+  return result;
+}
+
+}  // namespace asbuilt

@@ -1,0 +1,184 @@
+// Automatic detection (`asbuilt detect`, algorithms/detect.hpp) on the simulated hall against
+// the simulator's truth: which surfaces are found, which detections are false, and how well the
+// walls and the floor are fitted.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+
+#include "storage/archive_meta.hpp"
+#include "tests/support/temp_dir.hpp"
+#include "tests/tools/cli_runner.hpp"
+#include "tests/tools/detect_truth.hpp"
+
+namespace asbuilt {
+namespace {
+
+using testing::Cli;
+
+constexpr double kDegree = std::numbers::pi / 180;
+
+// A simulated hall scan, ingested, with normals and detection run.
+struct DetectedHall {
+  testing::TempDir dir;
+  nlohmann::json primitives;
+  int exit_code = -1;
+};
+
+// The hall at 0.33° × 0.28° steps (583 200 points).
+constexpr const char* kHallGrid = "1080x540";
+
+std::unique_ptr<DetectedHall> DetectHall(const std::string& grid) {
+  auto hall = std::make_unique<DetectedHall>();
+  const testing::TempDir& d = hall->dir;
+  if (Cli({"simulate", "--scene", "hall", "--stations", "1", "--grid", grid, "-o", d.Sub("s.ptx"),
+           "--truth", d.Sub("t.json"), "--labels", d.Sub("l.bin"), "-q"})
+              .exit_code != 0 ||
+      Cli({"ingest", d.Sub("a"), d.Sub("s.ptx"), "-q"}).exit_code != 0 ||
+      Cli({"normals", d.Sub("a"), "-q"}).exit_code != 0)
+    return hall;
+  hall->exit_code = Cli({"detect", d.Sub("a"), "-o", d.Sub("p.json"), "-q"}).exit_code;
+  if (hall->exit_code == 0) {
+    std::ifstream in(d.Sub("p.json"));
+    hall->primitives = nlohmann::json::parse(in);
+  }
+  return hall;
+}
+
+// One detection run shared by the hall tests (simulate, ingest, normals and detect take a few
+// seconds).
+class DetectHallTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { hall_ = DetectHall(kHallGrid).release(); }
+  static void TearDownTestSuite() {
+    delete hall_;
+    hall_ = nullptr;
+  }
+  static DetectedHall* hall_;
+};
+DetectedHall* DetectHallTest::hall_ = nullptr;
+
+std::map<std::uint32_t, PrimitiveType> Types(const nlohmann::json& primitives) {
+  std::map<std::uint32_t, PrimitiveType> types;
+  for (const auto& p : primitives["scans"][0]["primitives"])
+    types[p["id"]] = ParsePrimitiveType(p["type"].get<std::string>()).value();
+  return types;
+}
+
+std::string Join(const std::vector<std::string>& lines) {
+  std::string text;
+  for (const auto& line : lines)
+    text += "\n  " + line;
+  return text;
+}
+
+// Stated size: a truth primitive counts when at least this many of its points are visible and
+// clean (on the 1080 x 540 grid: about 0.2 m² facing the scanner at 10 m).
+constexpr std::uint64_t kMinTruthPoints = 800;
+
+TEST_F(DetectHallTest, FindsNinetyFivePercentOfItsSurfacesWithFewFalseOnes) {
+  const DetectedHall* hall = hall_;
+  ASSERT_EQ(hall->exit_code, 0);
+  const auto score =
+      testing::ScoreDetection(hall->dir.Sub("a"), hall->dir.Sub("t.json"), hall->dir.Sub("l.bin"));
+  ASSERT_TRUE(score.ok()) << score.status().ToString();
+  // Window panes lie 1 mm in front of their walls: geometrically part of the wall's plane.
+  const auto counts =
+      testing::CountDetection(*score, Types(hall->primitives), kMinTruthPoints, {"window"});
+  std::printf(
+      "hall: %d of %d truth primitives found, %d of %d detected false\nmissed:%s\nfalse:%s\n",
+      counts.found, counts.truth, counts.false_, counts.detected, Join(counts.missed).c_str(),
+      Join(counts.falses).c_str());
+  ASSERT_GE(counts.truth, 25);
+  EXPECT_GE(counts.found * 100, counts.truth * 95)
+      << counts.found << " of " << counts.truth << " found; missed:" << Join(counts.missed);
+  EXPECT_LE(counts.false_ * 100, counts.detected * 5)
+      << counts.false_ << " of " << counts.detected << " false:" << Join(counts.falses);
+}
+
+TEST_F(DetectHallTest, WallsAndFloorWithinAFifthOfADegreeAndAMillimetre) {
+  const DetectedHall* hall = hall_;
+  ASSERT_EQ(hall->exit_code, 0);
+  const auto score =
+      testing::ScoreDetection(hall->dir.Sub("a"), hall->dir.Sub("t.json"), hall->dir.Sub("l.bin"));
+  ASSERT_TRUE(score.ok()) << score.status().ToString();
+  const auto& scan = hall->primitives["scans"][0];
+  const auto& pose = scan["pose"];
+  Eigen::Matrix3d rotation;
+  Eigen::Vector3d translation;
+  for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k < 3; ++k)
+      rotation(i, k) = pose[4 * i + k];
+    translation[i] = pose[4 * i + 3];
+  }
+  // The hall's inner faces (world frame): floor z = 0, walls y = ∓8, x = 0, x = 40.
+  struct Face {
+    std::string name;
+    int face;
+    Eigen::Vector3d normal, point;
+  };
+  const Face faces[] = {{"floor", 0, {0, 0, 1}, {20, 0, 0}},
+                        {"south wall", 3, {0, 1, 0}, {20, -8, 6}},
+                        {"north wall", 2, {0, -1, 0}, {20, 8, 6}},
+                        {"west wall", 1, {1, 0, 0}, {0, 0, 6}},
+                        {"east wall", 0, {-1, 0, 0}, {40, 0, 6}}};
+  for (const Face& face : faces) {
+    // The detected primitive holding most of the face's points.
+    std::size_t truth = score->truth.size();
+    for (std::size_t t = 0; t < score->truth.size(); ++t)
+      if (score->truth[t].name == face.name && score->truth[t].face == face.face) truth = t;
+    ASSERT_LT(truth, score->truth.size()) << face.name;
+    std::uint32_t best = 0;
+    std::uint64_t best_points = 0;
+    for (const auto& [id, overlap] : score->overlap)
+      if (overlap.count(truth) && overlap.at(truth) > best_points) {
+        best = id;
+        best_points = overlap.at(truth);
+      }
+    ASSERT_NE(best, 0u) << face.name << " not detected";
+    const auto& primitives = scan["primitives"];
+    const auto p = std::find_if(primitives.begin(), primitives.end(),
+                                [&](const auto& j) { return j["id"] == best; });
+    ASSERT_EQ((*p)["type"], "plane") << face.name;
+    const Eigen::Vector3d n =
+        rotation * Eigen::Vector3d((*p)["normal"][0], (*p)["normal"][1], (*p)["normal"][2]);
+    const double offset = (*p)["offset"].get<double>() - n.dot(translation);
+    const double angle = std::acos(std::min(1.0, std::abs(n.dot(face.normal))));
+    EXPECT_LT(angle, 0.2 * kDegree) << face.name;
+    EXPECT_LT(std::abs(n.dot(face.point) + offset), 0.001) << face.name;
+  }
+}
+
+TEST(Detect, WritesACompleteLabelsLayerAndRefusesAScanWithoutNormals) {
+  testing::TempDir d;
+  ASSERT_EQ(Cli({"simulate", "--scene", "hall", "--stations", "1", "--grid", "360x180", "-o",
+                 d.Sub("s.ptx"), "-q"})
+                .exit_code,
+            0);
+  ASSERT_EQ(Cli({"ingest", d.Sub("a"), d.Sub("s.ptx"), "-q"}).exit_code, 0);
+  const auto refused = Cli({"detect", d.Sub("a"), "-o", d.Sub("p.json")});
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("normals"), std::string::npos) << refused.err;
+  ASSERT_EQ(Cli({"normals", d.Sub("a"), "-q"}).exit_code, 0);
+  const auto detected = Cli({"detect", d.Sub("a"), "--scan", "0", "-o", "-", "-q"});
+  ASSERT_EQ(detected.exit_code, 0) << detected.err;
+  const auto j = nlohmann::json::parse(detected.out);
+  EXPECT_EQ(j["format"], "asbuilt-primitives");
+  const auto& scan = j["scans"][0];
+  ASSERT_FALSE(scan["primitives"].empty());
+  std::uint64_t points = 0;
+  for (const auto& p : scan["primitives"]) {
+    points += p["points"].get<std::uint64_t>();
+    EXPECT_FALSE(p["pieces"].empty());
+    EXPECT_GT(p["points"].get<std::uint64_t>(), 0u);
+  }
+  EXPECT_EQ(points, scan["points_labelled"].get<std::uint64_t>());
+  const auto info = Cli({"info", d.Sub("a"), "--json"});
+  EXPECT_NE(info.out.find("\"labels\""), std::string::npos) << info.out;
+  EXPECT_EQ(Cli({"verify", d.Sub("a")}).exit_code, 0);
+}
+
+}  // namespace
+}  // namespace asbuilt

@@ -1,0 +1,189 @@
+#include "tests/tools/detect_truth.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <fstream>
+
+#include "algorithms/labels_layer.hpp"
+#include "index/tile_grid.hpp"
+#include "storage/archive_meta.hpp"
+#include "storage/layer_tile.hpp"
+#include "storage/point_tile.hpp"
+#include "storage/tile_key.hpp"
+#include "tools/simulator/labels_file.hpp"
+
+namespace asbuilt::testing {
+namespace {
+
+Eigen::Vector3d V(const nlohmann::json& j) {
+  return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+}
+
+// The truth primitive of an object that world point p lies on: its face and surface type.
+// nullopt for shapes that are no primitive (height fields).
+std::optional<std::pair<int, PrimitiveType>> FaceOf(const nlohmann::json& o,
+                                                    const Eigen::Vector3d& p) {
+  const std::string type = o["type"];
+  if (type == "rectangle" || type == "plane") return std::pair{0, PrimitiveType::kPlane};
+  if (type == "sphere") return std::pair{0, PrimitiveType::kSphere};
+  if (type == "torus") return std::pair{0, PrimitiveType::kTorus};
+  if (type == "cone") return std::pair{0, PrimitiveType::kCone};
+  if (type == "box") {
+    Eigen::Matrix3d r;
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 3; ++k)
+        r(i, k) = o["rotation"]["matrix"][i][k];
+    const Eigen::Vector3d local = r.transpose() * (p - V(o["center"]));
+    const Eigen::Vector3d half = 0.5 * V(o["size"]);
+    int best = 0;
+    double best_d = INFINITY;
+    for (int k = 0; k < 3; ++k) {
+      const double d = std::abs(std::abs(local[k]) - half[k]);
+      if (d < best_d) {
+        best_d = d;
+        best = 2 * k + (local[k] > 0);
+      }
+    }
+    return std::pair{best, PrimitiveType::kPlane};
+  }
+  if (type == "cylinder") {
+    const Eigen::Vector3d s = V(o["start"]), e = V(o["end"]);
+    const double length = (e - s).norm();
+    const Eigen::Vector3d axis = (e - s) / length;
+    const double h = (p - s).dot(axis);
+    const double radial = (p - s - h * axis).norm();
+    const double lateral = std::abs(radial - o["radius"].get<double>());
+    if (o.value("caps", false)) {
+      if (std::abs(h) < lateral) return std::pair{1, PrimitiveType::kPlane};
+      if (std::abs(h - length) < lateral) return std::pair{2, PrimitiveType::kPlane};
+    }
+    return std::pair{0, PrimitiveType::kCylinder};
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+Result<DetectionScore> ScoreDetection(const std::string& archive, const std::string& truth_json,
+                                      const std::string& labels_file) {
+  std::ifstream in(truth_json);
+  const auto truth = nlohmann::json::parse(in, nullptr, false);
+  if (truth.is_discarded()) return Status::BadInput(truth_json + ": not JSON");
+  const auto& objects = truth["scene"]["objects"];
+  ASBUILT_ASSIGN_OR_RETURN(const auto label_scans, sim::ReadLabelsFile(labels_file));
+  const sim::LabelsScan& cells = label_scans.at(0);
+  StoreOptions read;
+  read.read_only = true;
+  ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(archive, read));
+  ASBUILT_ASSIGN_OR_RETURN(const auto scans, ReadScans(*store));
+  const ScanInfo& scan = scans.at(0);
+  ASBUILT_ASSIGN_OR_RETURN(
+      const TileGrid grid,
+      TileGrid::Create(scan.columns, scan.rows, scan.tile_size, scan.azimuth_wraps));
+  ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store->Snapshot());
+  ASBUILT_ASSIGN_OR_RETURN(const auto layers, ReadLayers(snapshot));
+  std::uint16_t labels_layer = 0;
+  for (const LayerInfo& layer : layers)
+    if (layer.name == kLabelsLayer) labels_layer = layer.id;
+  if (labels_layer == 0) return Status::NotFound("no labels layer");
+  Eigen::Matrix3d rotation;
+  Eigen::Vector3d translation;
+  for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k < 3; ++k)
+      rotation(i, k) = scan.pose[4 * i + k];
+    translation[i] = scan.pose[4 * i + 3];
+  }
+  DetectionScore score;
+  std::map<std::pair<int, int>, std::size_t> index;
+  for (std::uint32_t t = 0; t < grid.tile_count(); ++t) {
+    const TileCoord coord{static_cast<std::uint16_t>(t / grid.tile_cols()),
+                          static_cast<std::uint16_t>(t % grid.tile_cols())};
+    ASBUILT_ASSIGN_OR_RETURN(
+        const auto blob,
+        snapshot.Get(Db::kTiles, EncodeTileKey({scan.id, kPointsLayer, coord.row, coord.col})));
+    if (!blob) continue;
+    ASBUILT_ASSIGN_OR_RETURN(const PointTile points, DecodePointTile(*blob));
+    ASBUILT_ASSIGN_OR_RETURN(
+        const auto label_blob,
+        snapshot.Get(Db::kTiles, EncodeTileKey({scan.id, labels_layer, coord.row, coord.col})));
+    if (!label_blob) return Status::NotFound("a labels tile is missing");
+    ASBUILT_ASSIGN_OR_RETURN(const LayerTile labels, DecodeLayerTile(*label_blob));
+    const auto& ids = std::get<std::vector<std::uint32_t>>(labels.Find(kLabelsChannel)->values);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const CellCoord cell = grid.CellAt(coord, points.cells[i]);
+      const std::int32_t label = cells.labels[std::size_t{cell.column} * cells.rows + cell.row];
+      if (label < 0 || (label & (3 << 29))) continue;
+      const auto position = points.Position(i);
+      const Eigen::Vector3d world =
+          rotation * Eigen::Vector3d(position[0], position[1], position[2]) + translation;
+      const auto face = FaceOf(objects.at(label), world);
+      if (!face) continue;
+      auto [it, inserted] = index.try_emplace({label, face->first}, score.truth.size());
+      if (inserted) {
+        const auto& o = objects.at(label);
+        score.truth.push_back(
+            {label, face->first, face->second, o.value("name", ""), o.value("role", ""), 0});
+      }
+      ++score.truth[it->second].points;
+      if (ids[i] != 0) {
+        ++score.overlap[ids[i]][it->second];
+        ++score.labelled[ids[i]];
+      }
+    }
+  }
+  return score;
+}
+
+DetectionCounts CountDetection(const DetectionScore& score,
+                               const std::map<std::uint32_t, PrimitiveType>& types,
+                               std::uint64_t min_points,
+                               const std::vector<std::string>& skip_roles) {
+  DetectionCounts counts;
+  // The truth primitive holding most of each detected primitive's points, if of its type and
+  // more than half of them.
+  std::map<std::uint32_t, std::size_t> match;
+  for (const auto& [id, type] : types) {
+    ++counts.detected;
+    const auto overlap = score.overlap.find(id);
+    std::optional<std::size_t> best;
+    std::uint64_t best_points = 0;
+    if (overlap != score.overlap.end())
+      for (const auto& [t, points] : overlap->second)
+        if (points > best_points) {
+          best = t;
+          best_points = points;
+        }
+    const std::uint64_t labelled = score.labelled.count(id) ? score.labelled.at(id) : 0;
+    if (best && score.truth[*best].type == type && 2 * best_points > labelled) {
+      match[id] = *best;
+    } else {
+      ++counts.false_;
+      counts.falses.push_back("#" + std::to_string(id) + " " +
+                              std::string(PrimitiveTypeName(type)) +
+                              (best ? " mostly on " + score.truth[*best].name + " face " +
+                                          std::to_string(score.truth[*best].face)
+                                    : std::string(" on no truth")));
+    }
+  }
+  std::vector<std::uint64_t> covered(score.truth.size(), 0);
+  for (const auto& [id, t] : match)
+    covered[t] += score.overlap.at(id).at(t);
+  for (std::size_t t = 0; t < score.truth.size(); ++t) {
+    const TruthPrimitive& truth = score.truth[t];
+    if (truth.points < min_points ||
+        std::find(skip_roles.begin(), skip_roles.end(), truth.role) != skip_roles.end())
+      continue;
+    ++counts.truth;
+    if (2 * covered[t] >= truth.points) {
+      ++counts.found;
+    } else {
+      counts.missed.push_back(truth.name + " face " + std::to_string(truth.face) + " (" +
+                              std::string(PrimitiveTypeName(truth.type)) + ", " +
+                              std::to_string(truth.points) + " points, " +
+                              std::to_string(covered[t]) + " covered)");
+    }
+  }
+  return counts;
+}
+
+}  // namespace asbuilt::testing
