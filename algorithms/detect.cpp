@@ -296,7 +296,9 @@ class Detector {
         }
       if (r.members.size() >= last_fit + last_fit / 2) {
         auto fit = Refit(r);
-        if (fit.ok() && fit->scale > drift_scale) {
+        // Drift is a jump of the scale between consecutive refits; range noise (σ = a + b·r)
+        // makes it rise slowly as a region reaches farther.
+        if (fit.ok() && fit->scale > drift_scale && fit->scale > 1.5 * r.fit.scale) {
           // Outgrown (a tangent-continuous neighbour): back to the last good fit, and stop.
           for (std::size_t i = last_fit; i < r.members.size(); ++i)
             if (maps_.Label(r.members[i]) == r.label) maps_.Label(r.members[i]) = 0;

@@ -90,6 +90,9 @@ Result<GrowResult> GrowTyped(RegionSampler& sampler, const SeedSet& seed, Primit
   Primitive surface = result.seed_fit.primitive;
   std::size_t last_fit_size = points.size();
   const double drift_scale = 1.5 * std::max(result.seed_fit.scale, 0.0005);
+  // The scale of the last good fit: range noise grows with the region's range (σ = a + b·r), so
+  // drift is a jump between consecutive refits, not a slow rise from the seed's scale.
+  double last_scale = result.seed_fit.scale;
   while (!frontier.empty() && result.vertices.size() < options.max_vertices) {
     const std::vector<VertexHandle> ring = std::move(frontier.front().second);
     frontier.pop_front();
@@ -115,7 +118,7 @@ Result<GrowResult> GrowTyped(RegionSampler& sampler, const SeedSet& seed, Primit
       // A surface the region has outgrown: the residual scale jumps (a pipe running into its
       // elbow, a plane into a gently curved neighbour, both tangent at the seam). The region
       // falls back to what it was at the last good fit, and growth stops there.
-      if (fit.ok() && fit->scale > drift_scale) {
+      if (fit.ok() && fit->scale > drift_scale && fit->scale > 1.5 * last_scale) {
         result.vertices.resize(result.vertices.size() - (points.size() - last_fit_size));
         points.resize(last_fit_size);
         normals.resize(last_fit_size);
@@ -124,6 +127,7 @@ Result<GrowResult> GrowTyped(RegionSampler& sampler, const SeedSet& seed, Primit
       }
       if (fit.ok()) {
         surface = fit->primitive;
+        last_scale = fit->scale;
         ++result.refits;
       }
       last_fit_size = points.size();
