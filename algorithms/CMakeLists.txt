@@ -11,6 +11,7 @@ add_library(asbuilt_algorithms STATIC
   snap_fit.cpp
   region_growing.cpp
   surface_tiles.cpp
+  lattice_growth.cpp
   detect.cpp
   labels_layer.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/standards_data.cpp

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <numeric>
 
+#include "algorithms/lattice_growth.hpp"
 #include "storage/point_tile.hpp"
 
 namespace asbuilt {
@@ -71,77 +72,10 @@ CurvatureTest TestCurvature(std::span<const Vec3> points) {
   return test;
 }
 
-// The visit stamp of a point: the growth attempt that last looked at it (low 30 bits) and
-// whether a seed window of pass 1 / pass 2 already used it (bits 30, 31).
-constexpr std::uint32_t kAttemptMask = (1u << 30) - 1;
-constexpr std::uint32_t kPlaneTried = 1u << 30;
-constexpr std::uint32_t kCurvedTried = 1u << 31;
+constexpr std::uint32_t kPlaneTried = PointMaps::kFlagA;
+constexpr std::uint32_t kCurvedTried = PointMaps::kFlagB;
 
-// Label and visit stamp of every point, one array pair per tile, allocated when a tile is first
-// seen.
-class PointMaps {
- public:
-  explicit PointMaps(std::uint32_t tiles) : label_(tiles), stamp_(tiles) {}
-  void Ensure(const SurfaceTile& t) {
-    if (label_[t.index].size() != t.size()) {
-      label_[t.index].assign(t.size(), 0);
-      stamp_[t.index].assign(t.size(), 0);
-    }
-  }
-  std::uint32_t& Label(SurfacePoint p) { return label_[p.tile][p.point]; }
-  std::uint32_t& Stamp(SurfacePoint p) { return stamp_[p.tile][p.point]; }
-  std::vector<std::vector<std::uint32_t>>& labels() { return label_; }
-
- private:
-  std::vector<std::vector<std::uint32_t>> label_, stamp_;
-};
-
-// A uniform sample of a region in growth order: the members whose index is a multiple of the
-// stride, the stride doubling whenever the sample is full.
-struct FitSample {
-  std::vector<Vec3> points, normals;
-  std::vector<std::uint64_t> members;
-  std::uint64_t stride = 1;
-  std::size_t cap = 50000;
-
-  void Add(std::uint64_t member, const Vec3& p, const Vec3& n) {
-    if (member % stride) return;
-    points.push_back(p);
-    normals.push_back(n);
-    members.push_back(member);
-    if (points.size() < cap) return;
-    std::size_t kept = 0;
-    for (std::size_t i = 0; i < points.size(); ++i)
-      if ((members[i] / stride) % 2 == 0) {
-        points[kept] = points[i];
-        normals[kept] = normals[i];
-        members[kept++] = members[i];
-      }
-    points.resize(kept);
-    normals.resize(kept);
-    members.resize(kept);
-    stride *= 2;
-  }
-  // Drops the entries of members from `size` on (the roll-back of a region).
-  void Truncate(std::uint64_t size) {
-    std::size_t keep = members.size();
-    while (keep > 0 && members[keep - 1] >= size)
-      --keep;
-    points.resize(keep);
-    normals.resize(keep);
-    members.resize(keep);
-  }
-};
-
-struct Region {
-  PrimitiveType type = PrimitiveType::kPlane;
-  std::uint32_t label = 0;
-  FitResult fit;
-  double tolerance = 0, seed_scale = 0;
-  std::vector<SurfacePoint> members;
-  FitSample sample;
-  bool drifted = false;
-};
+using Region = GrowingRegion;
 
 // A kept region: what the merge and the report need of it.
 struct Piece {
@@ -161,6 +95,15 @@ struct WindowSeed {
   double extent = 0;
 };
 
+LatticeGrowOptions GrowOptionsOf(const DetectOptions& d) {
+  LatticeGrowOptions g;
+  g.distance_tolerance = d.distance_tolerance;
+  g.angle_tolerance_degrees = d.angle_tolerance_degrees;
+  g.max_edge_factor = d.max_edge_factor;
+  g.fit_sample = d.fit_sample;
+  return g;
+}
+
 class Detector {
  public:
   Detector(SurfaceTiles& tiles, const DetectOptions& options, ProgressReporter* progress)
@@ -168,11 +111,7 @@ class Detector {
         o_(options),
         progress_(progress),
         maps_(tiles.grid().tile_count()),
-        cos_angle_(std::cos(options.angle_tolerance_degrees * kDegree)) {
-    const ScanInfo& scan = tiles.scan();
-    spacing_ = std::max(std::abs(scan.azimuth_step), std::abs(scan.zenith_step));
-    if (!(spacing_ > 0)) spacing_ = 1e-3;
-  }
+        grower_(tiles, maps_, GrowOptionsOf(options)) {}
 
   Status Run(DetectResult& result) {
     const std::uint32_t count = tiles_.grid().tile_count();
@@ -194,9 +133,7 @@ class Detector {
 
  private:
   Result<std::shared_ptr<const SurfaceTile>> Tile(std::uint32_t index) {
-    ASBUILT_ASSIGN_OR_RETURN(auto tile, tiles_.Tile(index));
-    if (tile) maps_.Ensure(*tile);
-    return tile;
+    return grower_.Tile(index);
   }
 
   // The unlabelled, usable points of the (2h+1)² window around point p of `tile`, with the
@@ -227,107 +164,14 @@ class Detector {
       maps_.Stamp(m) |= bit;
   }
 
-  void Undo(Region& region) {
-    for (const SurfacePoint& m : region.members)
-      if (maps_.Label(m) == region.label) maps_.Label(m) = 0;
-    region.members.clear();
-  }
+  void Undo(Region& region) { grower_.Undo(region); }
 
   // A region of `type` started from the seed window's fit.
   Region Start(PrimitiveType type, const WindowSeed& seed, const FitResult& seed_fit) {
-    Region r;
-    r.type = type;
-    r.label = next_label_++;
-    r.fit = seed_fit;
-    r.seed_scale = seed_fit.scale;
-    r.tolerance = std::max(o_.distance_tolerance, 3 * seed_fit.scale);
-    r.sample.cap = o_.fit_sample;
-    for (std::size_t i = 0; i < seed.members.size(); ++i) {
-      // Seed points off the seed's surface stay out (outliers inside the window).
-      if (std::abs(SignedDistance(seed_fit.primitive, seed.points[i])) > r.tolerance) continue;
-      maps_.Label(seed.members[i]) = r.label;
-      r.sample.Add(r.members.size(), seed.points[i], seed.normals[i]);
-      r.members.push_back(seed.members[i]);
-    }
-    return r;
+    return grower_.Start(type, next_label_++, seed.members, seed.points, seed.normals, seed_fit);
   }
 
-  // Breadth-first growth over the lattice (the member list is the queue) up to `limit` points.
-  Status Grow(Region& r, std::uint64_t limit) {
-    const Primitive* surface = &r.fit.primitive;
-    Primitive current = r.fit.primitive;
-    surface = &current;
-    std::uint64_t last_fit = r.members.size();
-    const std::uint32_t attempt = (next_attempt_++) & kAttemptMask;
-    const double drift_scale = 1.5 * std::max(r.seed_scale, 0.0005);
-    std::shared_ptr<const SurfaceTile> tile, other;
-    for (std::size_t head = 0; head < r.members.size() && r.members.size() < limit; ++head) {
-      const SurfacePoint p = r.members[head];
-      if (!tile || tile->index != p.tile) {
-        ASBUILT_ASSIGN_OR_RETURN(tile, Tile(p.tile));
-      }
-      const Vec3 pp = tile->positions[p.point];
-      const double range = std::sqrt(Dot(pp, pp));
-      for (int dr = -1; dr <= 1; ++dr)
-        for (int dc = -1; dc <= 1; ++dc) {
-          if (dc == 0 && dr == 0) continue;
-          ASBUILT_ASSIGN_OR_RETURN(const auto q,
-                                   tiles_.LatticeNeighbour(*tile, p.point, dc, dr, other));
-          if (!q) continue;
-          if (other) maps_.Ensure(*other);
-          const SurfaceTile& qt = other ? *other : *tile;
-          if (maps_.Label(*q) != 0) continue;
-          std::uint32_t& stamp = maps_.Stamp(*q);
-          if ((stamp & kAttemptMask) == attempt) continue;
-          stamp = (stamp & ~kAttemptMask) | attempt;  // looked at by this attempt: not again
-          if (qt.flags[q->point] & kFlagOutlier) continue;
-          const Vec3& qp = qt.positions[q->point];
-          const double qrange = std::sqrt(Dot(qp, qp));
-          const double edge_limit =
-              o_.max_edge_factor * spacing_ * std::min(range, qrange) * (dc && dr ? 1.5 : 1.0);
-          if (Distance(pp, qp) > edge_limit) continue;
-          const Vec3 qn = ToVec(qt.normals[q->point]);
-          if (Dot(qn, qn) < 0.5) continue;
-          if (std::abs(SignedDistance(*surface, qp)) > r.tolerance) continue;
-          if (std::abs(Dot(qn, SurfaceNormal(*surface, qp))) < cos_angle_) continue;
-          maps_.Label(*q) = r.label;
-          r.sample.Add(r.members.size(), qp, qn);
-          r.members.push_back(*q);
-        }
-      if (r.members.size() >= last_fit + last_fit / 2) {
-        auto fit = Refit(r);
-        // Drift is a jump of the scale between consecutive refits; range noise (σ = a + b·r)
-        // makes it rise slowly as a region reaches farther.
-        if (fit.ok() && fit->scale > drift_scale && fit->scale > 1.5 * r.fit.scale) {
-          // Outgrown (a tangent-continuous neighbour): back to the last good fit, and stop.
-          for (std::size_t i = last_fit; i < r.members.size(); ++i)
-            if (maps_.Label(r.members[i]) == r.label) maps_.Label(r.members[i]) = 0;
-          r.members.resize(last_fit);
-          r.sample.Truncate(last_fit);
-          r.drifted = true;
-          break;
-        }
-        if (fit.ok()) {
-          current = fit->primitive;
-          r.fit = *fit;
-        }
-        last_fit = r.members.size();
-      }
-    }
-    if (!r.members.empty() && r.members.size() != last_fit) {
-      auto fit = Refit(r);
-      if (fit.ok()) r.fit = *fit;
-    }
-    return Status::Ok();
-  }
-
-  // Refit of a growing region, from its current surface.
-  Result<FitResult> Refit(const Region& r) const {
-    FitOptions options;
-    options.start = r.fit.primitive;
-    options.max_iterations = 30;
-    return FitPrimitive(r.type, r.sample.points, r.sample.normals, options);
-  }
+  Status Grow(Region& r, std::uint64_t limit) { return grower_.Grow(r, limit); }
 
   // A region that is not kept: its points are free again, and seed no more regions of this pass
   // (they would grow the same region again).
@@ -731,9 +575,8 @@ class Detector {
   const DetectOptions& o_;
   ProgressReporter* progress_;
   PointMaps maps_;
-  double cos_angle_;
-  double spacing_ = 0;
-  std::uint32_t next_label_ = 1, next_attempt_ = 1;
+  LatticeGrower grower_;
+  std::uint32_t next_label_ = 1;
   std::vector<Piece> pieces_;
   DetectStats stats_;
 };
