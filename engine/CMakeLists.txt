@@ -28,6 +28,7 @@ add_library(asbuilt_engine STATIC
   ingest/pcd_format.cpp
   ingest/cell_band.cpp
   ingest/cloud_frame.cpp
+  ingest/fast_direction.cpp
   ingest/band_sink.cpp
   ingest/spill_file.cpp
   ingest/indexed_ingest.cpp

@@ -92,7 +92,9 @@ Direction AngularGrid::CentreOf(CellCoord cell) const {
 AngularExtent::AngularExtent()
     : counts_(std::size_t{kAzimuthBins} * kZenithBins, 0),
       azimuth_min_(kAzimuthBins, std::numeric_limits<double>::infinity()),
-      azimuth_max_(kAzimuthBins, -std::numeric_limits<double>::infinity()) {}
+      azimuth_max_(kAzimuthBins, -std::numeric_limits<double>::infinity()),
+      zenith_min_(std::numeric_limits<double>::infinity()),
+      zenith_max_(-std::numeric_limits<double>::infinity()) {}
 
 std::uint32_t AngularExtent::BinOf(double azimuth, double zenith) {
   const double a = (azimuth + kPi) / kTurn * kAzimuthBins;
@@ -103,13 +105,27 @@ std::uint32_t AngularExtent::BinOf(double azimuth, double zenith) {
 }
 
 void AngularExtent::Add(std::uint32_t bin, double azimuth, double zenith) {
-  ++counts_[bin];
-  const std::uint32_t ab = bin % kAzimuthBins;
-  azimuth_min_[ab] = std::min(azimuth_min_[ab], azimuth);
-  azimuth_max_[ab] = std::max(azimuth_max_[ab], azimuth);
-  zenith_min_ = count_ == 0 ? zenith : std::min(zenith_min_, zenith);
-  zenith_max_ = count_ == 0 ? zenith : std::max(zenith_max_, zenith);
-  ++count_;
+  Count(bin);
+  Extend(bin % kAzimuthBins, azimuth, zenith);
+}
+
+void AngularExtent::Extend(std::uint32_t azimuth_bin, double azimuth, double zenith) {
+  azimuth_min_[azimuth_bin] = std::min(azimuth_min_[azimuth_bin], azimuth);
+  azimuth_max_[azimuth_bin] = std::max(azimuth_max_[azimuth_bin], azimuth);
+  zenith_min_ = std::min(zenith_min_, zenith);
+  zenith_max_ = std::max(zenith_max_, zenith);
+}
+
+void AngularExtent::Merge(const AngularExtent& other) {
+  for (std::size_t i = 0; i < counts_.size(); ++i)
+    counts_[i] += other.counts_[i];
+  for (std::uint32_t ab = 0; ab < kAzimuthBins; ++ab) {
+    azimuth_min_[ab] = std::min(azimuth_min_[ab], other.azimuth_min_[ab]);
+    azimuth_max_[ab] = std::max(azimuth_max_[ab], other.azimuth_max_[ab]);
+  }
+  zenith_min_ = std::min(zenith_min_, other.zenith_min_);
+  zenith_max_ = std::max(zenith_max_, other.zenith_max_);
+  count_ += other.count_;
 }
 
 Result<AngularGrid> FitAngularGrid(const AngularExtent& extent, double step,

@@ -68,6 +68,16 @@ class AngularExtent {
   // The bin of a direction, as Add takes it; pure, so callers may compute it in parallel.
   static std::uint32_t BinOf(double azimuth, double zenith);
   void Add(std::uint32_t bin, double azimuth, double zenith);
+  // Add in two parts, for extents filled in parts (engine/ingest/fast_direction.hpp): Count a
+  // point in its bin; Extend by a point's exact angles (needed only for the points that may be
+  // extremes; extending by any point of the set more than once changes nothing).
+  void Count(std::uint32_t bin) {
+    ++counts_[bin];
+    ++count_;
+  }
+  void Extend(std::uint32_t azimuth_bin, double azimuth, double zenith);
+  // Adds the points of `other`: the same extent whatever the order of the merges.
+  void Merge(const AngularExtent& other);
 
   std::uint64_t count() const { return count_; }
 

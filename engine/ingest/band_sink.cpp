@@ -16,6 +16,18 @@ std::vector<std::uint8_t> BigEndian32(std::uint32_t value) {
 
 }  // namespace
 
+Result<EncodedBand> EncodeBand(const std::vector<PointTile>& tiles, int zstd_level) {
+  EncodedBand band;
+  PointCodecOptions options;
+  options.zstd_level = zstd_level;
+  for (const PointTile& tile : tiles) {
+    ASBUILT_ASSIGN_OR_RETURN(auto blob, EncodePointTile(tile, options));
+    band.keys.push_back(EncodeTileKey(tile.header.key));
+    band.blobs.push_back(std::move(blob));
+  }
+  return band;
+}
+
 BandSink::BandSink(const BandSinkSettings& settings, SourceProgress& progress,
                    std::uint32_t scan_id, bool reserve_scan_id, TileWriter& writer,
                    tbb::task_arena& arena)
@@ -41,11 +53,19 @@ Status BandSink::Submit(std::vector<PointTile> tiles, const ScanInfo* published)
         statuses[i] = blob.status();
     });
   });
-  WriteBatch batch;
+  EncodedBand band;
   for (std::size_t i = 0; i < tiles.size(); ++i) {
     ASBUILT_RETURN_IF_ERROR(statuses[i]);
-    batch.Put(Db::kTiles, EncodeTileKey(tiles[i].header.key), std::move(blobs[i]));
+    band.keys.push_back(EncodeTileKey(tiles[i].header.key));
+    band.blobs.push_back(std::move(blobs[i]));
   }
+  return Commit(std::move(band), published);
+}
+
+Status BandSink::Commit(EncodedBand band, const ScanInfo* published) {
+  WriteBatch batch;
+  for (std::size_t i = 0; i < band.keys.size(); ++i)
+    batch.Put(Db::kTiles, band.keys[i], std::move(band.blobs[i]));
   if (std::exchange(reserve_, false))
     batch.Put(Db::kMeta, kNextScanIdKey, BigEndian32(scan_id_ + 1));
   SourceProgress ledger = progress_;

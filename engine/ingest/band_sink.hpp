@@ -8,12 +8,15 @@
 // publishing appends its id, moves next_scan_index past it and marks the file done when it is
 // the last scan. An interrupted scan is restarted from its start by the driver (its partial
 // tiles deleted, its id reused), so the archive ends as an uninterrupted ingest leaves it.
+// Encoding and committing are also offered apart (EncodeBand on any thread, Commit in band
+// order), for pipelines that encode several bands at once.
 // Also ByteProgress: progress in bytes of the file across several passes.
-// Thread-safety: one thread at a time (the serial stage of a pass).
+// Thread-safety: EncodeBand is reentrant; a BandSink is used by one thread at a time.
 #pragma once
 
 #include <oneapi/tbb/task_arena.h>
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -21,9 +24,19 @@
 #include "engine/progress.hpp"
 #include "storage/archive_meta.hpp"
 #include "storage/point_tile.hpp"
+#include "storage/tile_key.hpp"
 #include "storage/tile_writer.hpp"
 
 namespace asbuilt {
+
+// The tiles of a band, encoded.
+struct EncodedBand {
+  std::vector<std::array<std::uint8_t, kTileKeySize>> keys;
+  std::vector<std::vector<std::uint8_t>> blobs;
+};
+
+// Encodes `tiles` (on the calling thread).
+Result<EncodedBand> EncodeBand(const std::vector<PointTile>& tiles, int zstd_level);
 
 struct BandSinkSettings {
   int zstd_level = 1;
@@ -42,6 +55,8 @@ class BandSink {
   // Encodes and submits `tiles` (any number, none included) with the ledger record; `published`
   // (the finished scan) on the last band.
   Status Submit(std::vector<PointTile> tiles, const ScanInfo* published);
+  // Submits an encoded band, as Submit does.
+  Status Commit(EncodedBand band, const ScanInfo* published);
 
  private:
   BandSinkSettings settings_;

@@ -1,6 +1,7 @@
 #include "engine/ingest/cell_band.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 #include <limits>
 
@@ -13,6 +14,21 @@ double Range2(const std::int64_t* q) {
   const auto x = static_cast<double>(q[0]), y = static_cast<double>(q[1]),
              z = static_cast<double>(q[2]);
   return x * x + y * y + z * z;
+}
+
+// States of a cell's occupied byte while offers run concurrently.
+constexpr std::uint8_t kEmpty = 0, kFull = 1, kLocked = 2;
+
+// Whether point a (q, intensity, rgb) displaces point b: nearer, or at equal distance the smaller
+// data (a total order on the points, so the winner never depends on the order of the offers).
+bool Displaces(const std::int64_t* qa, std::uint16_t ia, const std::uint8_t* ca,
+               const std::int64_t* qb, std::uint16_t ib, const std::uint8_t* cb, bool colour) {
+  const double ra = Range2(qa), rb = Range2(qb);
+  if (ra != rb) return ra < rb;
+  for (int k = 0; k < 3; ++k)
+    if (qa[k] != qb[k]) return qa[k] < qb[k];
+  if (ia != ib) return ia < ib;
+  return colour && std::lexicographical_compare(ca, ca + 3, cb, cb + 3);
 }
 
 }  // namespace
@@ -43,13 +59,20 @@ void CellBand::Set(std::uint32_t column, std::uint32_t row, const std::int64_t q
 bool CellBand::Offer(std::uint32_t column, std::uint32_t row, const std::int64_t q[3],
                      std::uint16_t intensity, const std::uint8_t* rgb) {
   const std::size_t cell = Index(column, row);
-  if (!occupied_[cell]) {
-    Set(column, row, q, intensity, rgb);
-    return false;
+  std::atomic_ref<std::uint8_t> state(occupied_[cell]);
+  std::uint8_t was = state.load(std::memory_order_relaxed);
+  while (was == kLocked || !state.compare_exchange_weak(was, kLocked, std::memory_order_acquire,
+                                                        std::memory_order_relaxed))
+    was = state.load(std::memory_order_relaxed);
+  const bool collision = was == kFull;
+  if (!collision || Displaces(q, intensity, rgb, &q_[3 * cell], intensity_[cell],
+                              colour_ ? &rgb_[3 * cell] : nullptr, colour_)) {
+    std::copy_n(q, 3, &q_[3 * cell]);
+    intensity_[cell] = intensity;
+    if (colour_) std::copy_n(rgb, 3, &rgb_[3 * cell]);
   }
-  // Strictly nearer replaces: on a tie the earlier point stays.
-  if (Range2(q) < Range2(&q_[3 * cell])) Set(column, row, q, intensity, rgb);
-  return true;
+  state.store(kFull, std::memory_order_release);
+  return collision;
 }
 
 Status CellBand::Emit(std::uint32_t column_begin, std::uint32_t column_end, std::uint32_t scan_id,
@@ -66,6 +89,18 @@ Status CellBand::Emit(std::uint32_t column_begin, std::uint32_t column_end, std:
                     static_cast<std::uint16_t>(width),
                     static_cast<std::uint16_t>(height)};
       out.quantum = quantum;
+      std::size_t count = 0;
+      for (std::uint32_t c = 0; c < width; ++c)
+        for (std::uint32_t r = 0; r < height; ++r)
+          count += occupied_[Index(col0 + c, row0 + r)] != 0;
+      if (count == 0) continue;
+      out.cells.reserve(count);
+      out.x.reserve(count);
+      out.y.reserve(count);
+      out.z.reserve(count);
+      out.intensity.reserve(count);
+      out.flags.reserve(count);
+      if (colour_) out.rgb.reserve(3 * count);
       for (std::uint32_t r = 0; r < height; ++r) {
         for (std::uint32_t c = 0; c < width; ++c) {
           const std::size_t cell = Index(col0 + c, row0 + r);
@@ -77,7 +112,7 @@ Status CellBand::Emit(std::uint32_t column_begin, std::uint32_t column_end, std:
           AddStoredPoint(stats, q, intensity_[cell], quantum, m);
         }
       }
-      if (!out.cells.empty()) tiles.push_back(std::move(out));
+      tiles.push_back(std::move(out));
     }
   }
   return Status::Ok();

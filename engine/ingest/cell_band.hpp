@@ -2,12 +2,17 @@
 // PointTiles when complete.
 //
 // Owns: the open cells (quantised scanner-frame coordinates, intensity, colour) of the columns
-// [first_column, first_column + width) × rows [first_row, first_row + height), the nearest-wins
-// rule for binned input (the point nearer the origin keeps the cell; the farther is occluded and
-// counted as a collision; on a tie the earlier point stays, so the result depends only on the
-// input order), and the cutting into tiles with the scan statistics of what is stored. Tiles with
-// no point are not emitted (readers treat a missing tile as empty).
-// Memory: 32 bytes per cell. Thread-safety: one thread at a time.
+// [first_column, first_column + width) × rows [first_row, first_row + height), stored column by
+// column (a band of columns is contiguous, and scanner-ordered input fills it sequentially), the
+// nearest-wins rule for binned input (the point nearer the origin keeps the cell; the farther is
+// occluded and counted as a collision; at equal distance the smaller of the two points' data —
+// x, y, z, intensity, colour in that order — stays, so the result depends only on the set of
+// points offered, never on their order or on how the offers are spread over threads), and the
+// cutting into tiles with the scan statistics of what is stored. Tiles with no point are not
+// emitted (readers treat a missing tile as empty).
+// Memory: 32 bytes per cell. Thread-safety: Offer may be called from any number of threads at
+// once (each cell has a one-byte lock); Set from one thread at a time; Emit (const) from any
+// number of threads once the offers are done.
 #pragma once
 
 #include <cstdint>
@@ -32,8 +37,9 @@ class CellBand {
   // Structured input: the cell's point. REQUIRES: the cell inside the band.
   void Set(std::uint32_t column, std::uint32_t row, const std::int64_t q[3],
            std::uint16_t intensity, const std::uint8_t* rgb);
-  // Binned input: keeps whichever of the cell's point and this one is nearer the origin.
-  // Returns true when the cell already held a point (a collision).
+  // Binned input: keeps whichever of the cell's point and this one is nearer the origin (see
+  // above for ties). Returns true when the cell already held a point (a collision). Safe to
+  // call concurrently with other Offers. REQUIRES: the cell inside the band.
   bool Offer(std::uint32_t column, std::uint32_t row, const std::int64_t q[3],
              std::uint16_t intensity, const std::uint8_t* rgb);
 
@@ -47,7 +53,7 @@ class CellBand {
 
  private:
   std::size_t Index(std::uint32_t column, std::uint32_t row) const {
-    return std::size_t{row - first_row_} * width_ + (column - first_column_);
+    return std::size_t{column - first_column_} * height_ + (row - first_row_);
   }
 
   std::uint32_t first_column_, width_, first_row_, height_;

@@ -2,8 +2,6 @@
 
 #include <cmath>
 
-#include "index/angular_grid.hpp"
-
 namespace asbuilt {
 namespace {
 
@@ -50,30 +48,34 @@ void CloudFrame::ToScanner(const double* p, double* s) const {
            m[static_cast<std::size_t>(8 + i)] * d[2];
 }
 
-Status QuantiseBatch(PointBatch& b, const CloudFrame& frame, double quantum, bool directions,
+Status QuantiseBatch(PointBatch& b, const CloudFrame& frame, double quantum,
                      const std::string& name) {
   const std::size_t n = b.size();
-  b.q.assign(3 * n, 0);
-  b.cells.assign(n, kNoCell);
-  if (directions) b.directions.assign(2 * n, 0);
+  b.q.resize(3 * n);
   for (std::size_t i = 0; i < n; ++i) {
-    if (!b.valid[i]) continue;
+    if (!b.valid[i]) {
+      b.q[3 * i] = b.q[3 * i + 1] = b.q[3 * i + 2] = 0;
+      continue;
+    }
     double s[3];
-    frame.ToScanner(&b.xyz[3 * i], s);
+    if (frame.identity) {
+      s[0] = b.xyz[3 * i];
+      s[1] = b.xyz[3 * i + 1];
+      s[2] = b.xyz[3 * i + 2];
+    } else {
+      frame.ToScanner(&b.xyz[3 * i], s);
+    }
     for (int k = 0; k < 3; ++k) {
       if (!(std::abs(s[k]) < kMaxCoordinate))
         return Status::BadInput(name + ": a coordinate beyond 1e9 m in the data before byte " +
                                 std::to_string(b.end_offset));
-      b.q[3 * i + static_cast<std::size_t>(k)] = std::llround(s[k] / quantum);
+      // std::llround without the library call: |v| < 2^63 here (quantum ≥ 1e-9), v − trunc(v)
+      // is exact, and halves go away from zero.
+      const double v = s[k] / quantum;
+      const auto t = static_cast<std::int64_t>(v);
+      const double f = v - static_cast<double>(t);
+      b.q[3 * i + static_cast<std::size_t>(k)] = t + (f >= 0.5) - (f <= -0.5);
     }
-    if (!directions) continue;
-    const Direction d = DirectionOf(static_cast<double>(b.q[3 * i]) * quantum,
-                                    static_cast<double>(b.q[3 * i + 1]) * quantum,
-                                    static_cast<double>(b.q[3 * i + 2]) * quantum);
-    if (!(d.range > 0)) continue;
-    b.directions[2 * i] = d.azimuth;
-    b.directions[2 * i + 1] = d.zenith;
-    b.cells[i] = 0;
   }
   return Status::Ok();
 }

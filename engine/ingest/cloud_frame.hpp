@@ -32,13 +32,9 @@ struct CloudFrame {
   void ToScanner(const double* p, double* s) const;
 };
 
-// Sentinel of PointBatch::cells: the point has no cell (no return, or at the origin).
-inline constexpr std::uint32_t kNoCell = 0xFFFFFFFFu;
-
-// Quantises the valid points of `b` into b.q; with `directions`, also computes each point's
-// direction from its quantised coordinate (cells[i] = 0 when it has one, kNoCell otherwise).
+// Quantises the valid points of `b` into b.q (round half away from zero, as std::llround).
 // kBadInput naming `name` for a coordinate beyond 1e9 m.
-Status QuantiseBatch(PointBatch& b, const CloudFrame& frame, double quantum, bool directions,
+Status QuantiseBatch(PointBatch& b, const CloudFrame& frame, double quantum,
                      const std::string& name);
 
 // value · scale as 0..65535, clamped to 0..1 first (counted in `clamped`).

@@ -273,7 +273,7 @@ class E57ScanReader final : public PointReader {
   }
 
   Status ParseChunk(const RawChunk& chunk, PointBatch& out) const override {
-    out = PointBatch{};
+    out.Clear();
     const auto n = static_cast<std::size_t>(chunk.count);
     const bool indices_only = !chunk.bytes.empty() && chunk.bytes[0] == 1;
     // The runs, in place (each carries its padding).

@@ -259,7 +259,7 @@ Result<IndexedIngestResult> IngestIndexed(PointReader& reader,
 
   // ---- pass 2: every point into its cell (or its group's spill file)
   auto parallel = [&](PointBatch& b) {
-    return QuantiseBatch(b, frame, settings.quantum, false, settings.name);
+    return QuantiseBatch(b, frame, settings.quantum, settings.name);
   };
   const std::uint8_t no_colour[3] = {0, 0, 0};
   auto serial = [&](PointBatch& b) -> Status {

@@ -176,7 +176,7 @@ class LasReader final : public PointReader {
   }
 
   Status ParseChunk(const RawChunk& chunk, PointBatch& out) const override {
-    out = PointBatch{};
+    out.Clear();
     const auto n = static_cast<std::size_t>(chunk.count);
     out.xyz.resize(3 * n);
     out.intensity.resize(n);

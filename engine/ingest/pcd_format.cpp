@@ -198,7 +198,7 @@ class PcdReader final : public PointReader {
   }
 
   Status ParseChunk(const RawChunk& chunk, PointBatch& out) const override {
-    out = PointBatch{};
+    out.Clear();
     const auto n = static_cast<std::size_t>(chunk.count);
     out.xyz.reserve(3 * n);
     out.intensity.reserve(n);

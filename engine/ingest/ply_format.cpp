@@ -224,7 +224,7 @@ class PlyReader final : public PointReader {
   }
 
   Status ParseChunk(const RawChunk& chunk, PointBatch& out) const override {
-    out = PointBatch{};
+    out.Clear();
     const auto n = static_cast<std::size_t>(chunk.count);
     out.xyz.reserve(3 * n);
     out.intensity.reserve(n);
@@ -273,23 +273,57 @@ class PlyReader final : public PointReader {
     const PlyElement& vertex = elements_[vertex_element_];
     const bool swap = (encoding_ == PlyEncoding::kBig) != (std::endian::native == std::endian::big);
     const auto* data = reinterpret_cast<const std::uint8_t*>(chunk.bytes.data());
-    const int wanted[7] = {layout_.x,   layout_.y,     layout_.z,   layout_.intensity,
-                           layout_.red, layout_.green, layout_.blue};
-    for (std::uint64_t i = 0; i < chunk.count; ++i) {
+    const auto n = static_cast<std::size_t>(chunk.count);
+    const PlyProperty &px = Property(layout_.x), &py = Property(layout_.y),
+                      &pz = Property(layout_.z);
+    // The common layouts (native-order float or double coordinates) load without the type switch.
+    const bool same = !swap && px.type == py.type && px.type == pz.type;
+    const bool doubles = same && px.type == PlyType::kFloat64;
+    const bool floats = same && px.type == PlyType::kFloat32;
+    const bool has_intensity = layout_.intensity >= 0;
+    const PlyProperty* pi = has_intensity ? &Property(layout_.intensity) : nullptr;
+    const PlyProperty* colour[3] = {nullptr, nullptr, nullptr};
+    if (header_.has_colour) {
+      colour[0] = &Property(layout_.red);
+      colour[1] = &Property(layout_.green);
+      colour[2] = &Property(layout_.blue);
+      out.rgb.resize(3 * n);
+    }
+    out.xyz.resize(3 * n);
+    out.intensity.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
       const std::uint8_t* record = data + i * vertex.fixed_size;
-      double v[7] = {};
-      for (int k = 0; k < 7; ++k) {
-        if (wanted[k] < 0) continue;
-        const PlyProperty& property = Property(wanted[k]);
-        v[k] = LoadScalar(record + property.offset, property.type, swap);
+      double v[3];
+      if (doubles) {
+        std::memcpy(&v[0], record + px.offset, 8);
+        std::memcpy(&v[1], record + py.offset, 8);
+        std::memcpy(&v[2], record + pz.offset, 8);
+      } else if (floats) {
+        float f[3];
+        std::memcpy(&f[0], record + px.offset, 4);
+        std::memcpy(&f[1], record + py.offset, 4);
+        std::memcpy(&f[2], record + pz.offset, 4);
+        v[0] = f[0];
+        v[1] = f[1];
+        v[2] = f[2];
+      } else {
+        v[0] = LoadScalar(record + px.offset, px.type, swap);
+        v[1] = LoadScalar(record + py.offset, py.type, swap);
+        v[2] = LoadScalar(record + pz.offset, pz.type, swap);
       }
+      const double intensity = pi ? LoadScalar(record + pi->offset, pi->type, swap) : 0.0;
       if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]) ||
-          !std::isfinite(v[3]))
+          !std::isfinite(intensity))
         return Status::BadInput(name_ + ": byte " +
                                 std::to_string(chunk.first_offset + i * vertex.fixed_size) +
                                 ": vertex " + std::to_string(chunk.first_index + i) +
                                 ": non-finite number (NaN or Inf)");
-      if (Status s = Append(v, out); !s.ok()) return s;
+      std::memcpy(&out.xyz[3 * i], v, sizeof v);
+      out.intensity[i] = pi ? IntensityOf(intensity, pi->type) : 0.5f;
+      if (colour[0])
+        for (int c = 0; c < 3; ++c)
+          out.rgb[3 * i + static_cast<std::size_t>(c)] = ColourOf(
+              LoadScalar(record + colour[c]->offset, colour[c]->type, swap), colour[c]->type);
     }
     return Status::Ok();
   }

@@ -16,6 +16,20 @@ struct Item {
 
 }  // namespace
 
+void PointBatch::Clear() {
+  xyz.clear();
+  intensity.clear();
+  rgb.clear();
+  valid.clear();
+  grid_column.clear();
+  grid_row.clear();
+  first_index = end_offset = 0;
+  // q and cells keep their size: the pass resizes them, and a batch of about the same size
+  // then neither reallocates nor zero-fills them again.
+  records.clear();
+  record_offsets.clear();
+}
+
 Status ForEachBatch(PointReader& reader, const PassOptions& options,
                     const std::function<Status(PointBatch&)>& parallel,
                     const std::function<Status(PointBatch&)>& serial) {
@@ -30,6 +44,21 @@ Status ForEachBatch(PointReader& reader, const PassOptions& options,
     return !failure.ok();
   };
   bool finished = false;
+  // Items come back to this pool after the serial stage (at most `tokens` ever exist).
+  std::vector<std::shared_ptr<Item>> pool;
+  std::mutex pool_mutex;
+  auto take = [&] {
+    std::lock_guard lock(pool_mutex);
+    if (pool.empty()) return std::make_shared<Item>();
+    auto item = std::move(pool.back());
+    pool.pop_back();
+    item->status = Status::Ok();
+    return item;
+  };
+  auto give_back = [&](std::shared_ptr<Item> item) {
+    std::lock_guard lock(pool_mutex);
+    pool.push_back(std::move(item));
+  };
   const std::size_t tokens = 2 * std::size_t{std::max(1u, options.threads)} + 1;
   tbb::task_arena arena(static_cast<int>(std::max(1u, options.threads)));
   arena.execute([&] {
@@ -41,7 +70,7 @@ Status ForEachBatch(PointReader& reader, const PassOptions& options,
                         control.stop();
                         return nullptr;
                       }
-                      auto item = std::make_shared<Item>();
+                      auto item = take();
                       auto more = reader.ReadChunk(item->chunk, options.chunk_bytes);
                       if (!more.ok()) {
                         // Travels down like data so an earlier chunk's parse error is reported
@@ -64,7 +93,6 @@ Status ForEachBatch(PointReader& reader, const PassOptions& options,
                           item->batch.first_index = item->chunk.first_index;
                           item->batch.end_offset = item->chunk.end_offset;
                           item->chunk.bytes.clear();
-                          item->chunk.bytes.shrink_to_fit();
                           if (item->status.ok() && parallel) item->status = parallel(item->batch);
                           return item;
                         }) &
@@ -76,6 +104,7 @@ Status ForEachBatch(PointReader& reader, const PassOptions& options,
                             return;
                           }
                           if (Status s = serial(item->batch); !s.ok()) fail(s);
+                          give_back(std::move(item));
                         }));
   });
   return failure;

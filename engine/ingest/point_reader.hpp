@@ -4,7 +4,8 @@
 // Owns: what a reader reports about its file (CloudHeader), a decoded run of points
 // (PointBatch), and ForEachBatch: read raw chunks (serial) → decode them (parallel, plus the
 // caller's per-point work) → hand them to the caller in file order (serial), with a bounded number
-// of chunks in flight, so a pass over any file runs in bounded memory.
+// of chunks in flight, so a pass over any file runs in bounded memory; chunks and batches are
+// reused, so a pass allocates their memory once.
 // Readers report bad input as kBadInput "name: line N: ..." (text) or "name: byte B: ..." (binary).
 // Thread-safety: ReadChunk/Rewind from one thread at a time; ParseChunk from any number at once.
 #pragma once
@@ -60,10 +61,14 @@ struct PointBatch {
   std::uint64_t first_index = 0;                     // RawChunk::first_index
   std::uint64_t end_offset = 0;                      // RawChunk::end_offset
   // Scratch of the pass (filled by its parallel callback).
-  std::vector<std::int64_t> q;       // quantised scanner-frame coordinates, 3 per point
-  std::vector<double> directions;    // azimuth, zenith per point
-  std::vector<std::uint32_t> cells;  // per point
+  std::vector<std::int64_t> q;              // quantised scanner-frame coordinates, 3 per point
+  std::vector<std::uint32_t> cells;         // per point
+  std::vector<std::uint8_t> records;        // spill records, grouped
+  std::vector<std::size_t> record_offsets;  // start of each group's records in `records`
   std::size_t size() const { return valid.size(); }
+  // Empties the decoded vectors (not the scratch q and cells, which each pass resizes) but keeps
+  // their memory, so a pass that reuses batches allocates once.
+  void Clear();
 };
 
 class PointReader {

@@ -32,8 +32,16 @@ class SpillFile {
   // Appends the record of one point.
   Status Append(std::uint32_t column, std::uint32_t row, const std::int64_t q[3],
                 std::uint16_t intensity, const std::uint8_t rgb[3]);
+  // Appends `count` records laid out back to back.
+  Status AppendRecords(const std::uint8_t* records, std::size_t count);
   // Calls `each` with every record, in the order written.
   Status ForEach(const std::function<void(const std::uint8_t*)>& each);
+  // Calls `each` with the records in blocks of at most `block_records` (back to back), in order.
+  Status ForEachBlock(std::size_t block_records,
+                      const std::function<Status(const std::uint8_t*, std::size_t)>& each);
+  // Writes the record of one point to `record` (kSpillRecord bytes).
+  static void Encode(std::uint8_t* record, std::uint32_t column, std::uint32_t row,
+                     const std::int64_t q[3], std::uint16_t intensity, const std::uint8_t rgb[3]);
   // Decodes a record written by Append.
   static void Decode(const std::uint8_t* record, std::uint32_t& column, std::uint32_t& row,
                      std::int64_t q[3], std::uint16_t& intensity);

@@ -1,19 +1,25 @@
 #include "engine/ingest/unstructured_ingest.hpp"
 
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/enumerable_thread_specific.h>
 #include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/parallel_pipeline.h>
 #include <oneapi/tbb/task_arena.h>
 
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <memory>
 
 #include "engine/ingest/band_sink.hpp"
 #include "engine/ingest/cell_band.hpp"
 #include "engine/ingest/cloud_frame.hpp"
+#include "engine/ingest/fast_direction.hpp"
 #include "engine/ingest/indexed_ingest.hpp"
+#include "engine/ingest/scan_stats.hpp"
 #include "engine/ingest/spill_file.hpp"
 #include "index/angular_grid.hpp"
 #include "index/tile_grid.hpp"
@@ -31,6 +37,83 @@ Status Interrupted(const CloudIngestSettings& settings) {
                            "from its start");
 }
 
+// A thread's share of the first pass.
+struct FirstPassPart {
+  ExtentPart extent;
+  float intensity_max = 0;
+  std::uint64_t input_points = 0, dropped = 0;
+};
+
+void Scaled(const std::int64_t* q, double quantum, double* out) {
+  for (int k = 0; k < 3; ++k)
+    out[k] = static_cast<double>(q[k]) * quantum;
+}
+
+// Emits the bands of columns [c0, c1) of `band` in order through `sink`: the tiles of several
+// bands are cut and encoded at once (parallel stage), committed one band at a time in column
+// order (serial stage), the scan published with the band that ends at column `columns`.
+Status EmitBands(const CellBand& band, std::uint32_t c0, std::uint32_t c1, std::uint32_t columns,
+                 const CloudIngestSettings& settings, ScanInfo& scan, ScanStats& stats,
+                 const std::function<void(ScanInfo&)>& finish, BandSink& sink,
+                 tbb::task_arena& arena, const std::atomic<bool>* cancel) {
+  struct Encoded {
+    std::uint32_t b0 = 0, b1 = 0;
+    ScanStats stats;
+    EncodedBand band;
+    Status status;
+  };
+  const std::uint32_t tile = settings.tile_size;
+  std::uint32_t next = c0;
+  Status failure;
+  arena.execute([&] {
+    tbb::parallel_pipeline(
+        2 * std::size_t{std::max(1u, settings.threads)} + 1,
+        tbb::make_filter<void, std::shared_ptr<Encoded>>(
+            tbb::filter_mode::serial_in_order,
+            [&](tbb::flow_control& control) -> std::shared_ptr<Encoded> {
+              if (next >= c1 || !failure.ok() || (cancel && cancel->load())) {
+                control.stop();
+                return nullptr;
+              }
+              auto item = std::make_shared<Encoded>();
+              item->b0 = next;
+              item->b1 = std::min(c1, next + tile);
+              next = item->b1;
+              return item;
+            }) &
+            tbb::make_filter<std::shared_ptr<Encoded>, std::shared_ptr<Encoded>>(
+                tbb::filter_mode::parallel,
+                [&](std::shared_ptr<Encoded> item) {
+                  std::vector<PointTile> tiles;
+                  item->status = band.Emit(item->b0, item->b1, scan.id, tile, settings.quantum,
+                                           scan.pose, item->stats, tiles)
+                                     .WithContext(settings.name);
+                  if (!item->status.ok()) return item;
+                  auto encoded = EncodeBand(tiles, settings.zstd_level);
+                  if (encoded.ok())
+                    item->band = std::move(encoded).value();
+                  else
+                    item->status = encoded.status();
+                  return item;
+                }) &
+            tbb::make_filter<std::shared_ptr<Encoded>, void>(
+                tbb::filter_mode::serial_in_order, [&](std::shared_ptr<Encoded> item) {
+                  if (!failure.ok()) return;
+                  if (!item->status.ok()) {
+                    failure = item->status;
+                    return;
+                  }
+                  MergeStats(stats, item->stats);
+                  const bool last = item->b1 == columns;
+                  if (last) finish(scan);
+                  failure = sink.Commit(std::move(item->band), last ? &scan : nullptr);
+                }));
+  });
+  if (!failure.ok()) return failure;
+  if (cancel && cancel->load()) return Interrupted(settings);
+  return Status::Ok();
+}
+
 Result<CloudIngestResult> IngestBinned(PointReader& reader, const CloudIngestSettings& settings,
                                        const CloudFrame& frame, ScanInfo scan, BandSink& sink,
                                        ProgressReporter* reporter,
@@ -42,33 +125,43 @@ Result<CloudIngestResult> IngestBinned(PointReader& reader, const CloudIngestSet
   pass.chunk_bytes = std::clamp<std::uint64_t>(settings.memory_bytes / 64, 256u << 10, 8u << 20);
   pass.cancel = cancel;
   ByteProgress bytes{reporter};
+  const double quantum = settings.quantum;
+  tbb::task_arena arena(static_cast<int>(std::max(1u, settings.threads)));
 
-  // ---- pass 1: the directions' extent, the intensity range
-  AngularExtent extent;
-  float intensity_max = 0;
+  // ---- pass 1: the directions' extent, the intensity range (each thread its own part; merging
+  // counts, minima and maxima gives the same extent whatever the split)
+  tbb::enumerable_thread_specific<FirstPassPart> parts;
   auto parallel_extent = [&](PointBatch& b) -> Status {
-    ASBUILT_RETURN_IF_ERROR(QuantiseBatch(b, frame, settings.quantum, true, settings.name));
-    for (std::size_t i = 0; i < b.size(); ++i)
-      if (b.cells[i] != kNoCell)
-        b.cells[i] = AngularExtent::BinOf(b.directions[2 * i], b.directions[2 * i + 1]);
-    return Status::Ok();
-  };
-  auto serial_extent = [&](PointBatch& b) -> Status {
+    ASBUILT_RETURN_IF_ERROR(QuantiseBatch(b, frame, quantum, settings.name));
+    FirstPassPart& part = parts.local();
     for (std::size_t i = 0; i < b.size(); ++i) {
       if (!b.valid[i]) continue;
-      ++result.input_points;
-      if (b.cells[i] == kNoCell) {
-        ++result.dropped;
+      ++part.input_points;
+      double p[3];
+      Scaled(&b.q[3 * i], quantum, p);
+      if (!part.extent.Add(p[0], p[1], p[2])) {
+        ++part.dropped;
         continue;
       }
-      extent.Add(b.cells[i], b.directions[2 * i], b.directions[2 * i + 1]);
-      intensity_max = std::max(intensity_max, b.intensity[i]);
+      part.intensity_max = std::max(part.intensity_max, b.intensity[i]);
     }
+    return Status::Ok();
+  };
+  auto serial_progress = [&](PointBatch& b) -> Status {
     bytes.To(b.end_offset, 0);
     return Status::Ok();
   };
-  ASBUILT_RETURN_IF_ERROR(ForEachBatch(reader, pass, parallel_extent, serial_extent));
+  ASBUILT_RETURN_IF_ERROR(ForEachBatch(reader, pass, parallel_extent, serial_progress));
   if (cancel && cancel->load()) return Interrupted(settings);
+  AngularExtent extent;
+  float intensity_max = 0;
+  for (const FirstPassPart& part : parts) {
+    part.extent.MergeInto(extent);
+    intensity_max = std::max(intensity_max, part.intensity_max);
+    result.input_points += part.input_points;
+    result.dropped += part.dropped;
+  }
+  parts.clear();
   if (extent.count() == 0)
     return Status::BadInput(settings.name + ": holds no points" +
                             (result.dropped ? " away from the origin" : ""));
@@ -85,12 +178,12 @@ Result<CloudIngestResult> IngestBinned(PointReader& reader, const CloudIngestSet
       !tiles.ok())
     return tiles.status().WithContext(settings.name);
   const std::uint32_t columns = grid.columns(), rows = grid.rows(), tile = settings.tile_size;
-  const std::uint64_t budget = settings.memory_bytes / 4;
+  const std::uint64_t budget = settings.memory_bytes / 2;
   const std::uint64_t band_bytes = std::uint64_t{tile} * rows * kCellBytes;
   if (band_bytes > budget)
     return Status::InvalidArgument(settings.name + ": a band of " + std::to_string(tile) +
                                    " columns x " + std::to_string(rows) +
-                                   " rows needs more than a quarter of --memory; raise it, use a "
+                                   " rows needs more than half of --memory; raise it, use a "
                                    "smaller --tile or a coarser --resolution");
   const std::uint32_t bands = (columns + tile - 1) / tile;
   const auto bands_per_group =
@@ -103,7 +196,10 @@ Result<CloudIngestResult> IngestBinned(PointReader& reader, const CloudIngestSet
                                    "use a coarser --resolution");
   const std::uint32_t group_columns = bands_per_group * tile;
 
-  // ---- pass 2: each point's cell, into the grid or into its group's spill file
+  // ---- pass 2: each point's cell; the points go straight into the grid when it fits (offers
+  // from all threads at once: the nearest-wins rule does not depend on their order), otherwise
+  // into their group's spill file (records grouped in the parallel stage, written in the serial
+  // one)
   ASBUILT_RETURN_IF_ERROR(reader.Rewind());
   std::optional<SpillDir> spill_dir;
   std::vector<std::unique_ptr<SpillFile>> spills;
@@ -120,34 +216,63 @@ Result<CloudIngestResult> IngestBinned(PointReader& reader, const CloudIngestSet
   }
   std::unique_ptr<CellBand> first_band;  // the whole grid, when it fits
   if (groups == 1) first_band = std::make_unique<CellBand>(0, columns, 0, rows, scan.has_colour);
-  std::uint64_t collisions = 0, clamped = 0;
+  std::atomic<std::uint64_t> collisions{0}, clamped{0};
   const std::uint8_t no_colour[3] = {0, 0, 0};
+  const FastCells cells(grid);
+  constexpr std::uint32_t kNone = 0xFFFFFFFFu;
   auto parallel_cells = [&](PointBatch& b) -> Status {
-    ASBUILT_RETURN_IF_ERROR(QuantiseBatch(b, frame, settings.quantum, true, settings.name));
-    for (std::size_t i = 0; i < b.size(); ++i) {
-      if (b.cells[i] == kNoCell) continue;
-      const auto cell = grid.CellOf(b.directions[2 * i], b.directions[2 * i + 1]);
+    ASBUILT_RETURN_IF_ERROR(QuantiseBatch(b, frame, quantum, settings.name));
+    const std::size_t n = b.size();
+    b.cells.assign(groups > 1 ? 2 * n : 0, kNone);  // spilling: column, row per point
+    std::uint64_t local_collisions = 0, local_clamped = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!b.valid[i]) continue;
+      const std::int64_t* q = &b.q[3 * i];
+      if (q[0] == 0 && q[1] == 0 && q[2] == 0) continue;  // at the origin: dropped in pass 1
+      double p[3];
+      Scaled(q, quantum, p);
+      const auto cell = cells.CellOf(p[0], p[1], p[2]);
       if (!cell)
         return Status::BadInput(settings.name +
                                 ": a point outside the extent of the first pass (did the file "
                                 "change while it was read?)");
-      b.cells[i] = cell->row * columns + cell->column;
+      if (groups == 1) {
+        const std::uint16_t intensity = StoredIntensity(b.intensity[i], scale, local_clamped);
+        const std::uint8_t* rgb = scan.has_colour ? &b.rgb[3 * i] : no_colour;
+        local_collisions += first_band->Offer(cell->column, cell->row, q, intensity, rgb);
+      } else {
+        b.cells[2 * i] = cell->column;
+        b.cells[2 * i + 1] = cell->row;
+      }
     }
+    if (groups > 1) {
+      // Counting sort of the records by group.
+      b.record_offsets.assign(groups + 1, 0);
+      for (std::size_t i = 0; i < n; ++i)
+        if (b.cells[2 * i] != kNone) ++b.record_offsets[b.cells[2 * i] / group_columns + 1];
+      for (std::uint32_t g = 0; g < groups; ++g)
+        b.record_offsets[g + 1] += b.record_offsets[g];
+      b.records.resize(b.record_offsets[groups] * kSpillRecord);
+      std::vector<std::size_t> at(b.record_offsets.begin(), b.record_offsets.end() - 1);
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::uint32_t column = b.cells[2 * i];
+        if (column == kNone) continue;
+        const std::uint16_t intensity = StoredIntensity(b.intensity[i], scale, local_clamped);
+        const std::uint8_t* rgb = scan.has_colour ? &b.rgb[3 * i] : no_colour;
+        SpillFile::Encode(&b.records[kSpillRecord * at[column / group_columns]++], column,
+                          b.cells[2 * i + 1], &b.q[3 * i], intensity, rgb);
+      }
+    }
+    collisions += local_collisions;
+    clamped += local_clamped;
     return Status::Ok();
   };
   auto serial_cells = [&](PointBatch& b) -> Status {
-    for (std::size_t i = 0; i < b.size(); ++i) {
-      if (b.cells[i] == kNoCell) continue;
-      const std::uint32_t column = b.cells[i] % columns, row = b.cells[i] / columns;
-      const std::uint16_t intensity = StoredIntensity(b.intensity[i], scale, clamped);
-      const std::uint8_t* rgb = scan.has_colour ? &b.rgb[3 * i] : no_colour;
-      if (groups == 1) {
-        collisions += first_band->Offer(column, row, &b.q[3 * i], intensity, rgb);
-        continue;
-      }
-      ASBUILT_RETURN_IF_ERROR(
-          spills[column / group_columns]->Append(column, row, &b.q[3 * i], intensity, rgb));
-    }
+    if (groups > 1)
+      for (std::uint32_t g = 0; g < groups; ++g)
+        ASBUILT_RETURN_IF_ERROR(
+            spills[g]->AppendRecords(b.records.data() + kSpillRecord * b.record_offsets[g],
+                                     b.record_offsets[g + 1] - b.record_offsets[g]));
     bytes.To(reader.data_bytes() + b.end_offset, b.size());
     return Status::Ok();
   };
@@ -155,50 +280,54 @@ Result<CloudIngestResult> IngestBinned(PointReader& reader, const CloudIngestSet
   ASBUILT_RETURN_IF_ERROR(ForEachBatch(reader, pass, parallel_cells, serial_cells));
   if (cancel && cancel->load()) return Interrupted(settings);
 
-  // ---- emit, group by group, band by band
+  // ---- emit, group by group (a group's spill file placed in parallel), bands in parallel
   ScanStats stats;
+  auto finish = [&](ScanInfo& s) {
+    stats.collisions = collisions.load();
+    stats.no_return = std::uint64_t{columns} * rows - stats.points;
+    s.stats = stats;
+    s.columns = columns;
+    s.rows = rows;
+    s.structured = false;
+    s.azimuth_wraps = grid.wraps();
+    const Direction centre = grid.CentreOf({0, 0});
+    s.azimuth_start = centre.azimuth;
+    s.azimuth_step = grid.azimuth_step();
+    s.zenith_start = centre.zenith;
+    s.zenith_step = grid.zenith_step();
+  };
   for (std::uint32_t g = 0; g < groups; ++g) {
     const std::uint32_t c0 = g * group_columns, c1 = std::min(columns, c0 + group_columns);
     std::unique_ptr<CellBand> band = std::move(first_band);
     if (groups > 1) {
       band = std::make_unique<CellBand>(c0, c1 - c0, 0, rows, scan.has_colour);
-      ASBUILT_RETURN_IF_ERROR(spills[g]->ForEach([&](const std::uint8_t* r) {
-        std::uint32_t column, row;
-        std::int64_t q[3];
-        std::uint16_t intensity;
-        SpillFile::Decode(r, column, row, q, intensity);
-        collisions += band->Offer(column, row, q, intensity, r + 34);
-      }));
+      ASBUILT_RETURN_IF_ERROR(
+          spills[g]->ForEachBlock(1u << 16, [&](const std::uint8_t* records, std::size_t count) {
+            arena.execute([&] {
+              tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 4096),
+                                [&](const tbb::blocked_range<std::size_t>& range) {
+                                  std::uint64_t local = 0;
+                                  for (std::size_t i = range.begin(); i < range.end(); ++i) {
+                                    const std::uint8_t* r = records + kSpillRecord * i;
+                                    std::uint32_t column, row;
+                                    std::int64_t q[3];
+                                    std::uint16_t intensity;
+                                    SpillFile::Decode(r, column, row, q, intensity);
+                                    local += band->Offer(column, row, q, intensity, r + 34);
+                                  }
+                                  collisions += local;
+                                });
+            });
+            return Status::Ok();
+          }));
       spills[g].reset();  // its file is no longer needed; the directory goes at the end
     }
-    for (std::uint32_t b0 = c0; b0 < c1; b0 += tile) {
-      if (cancel && cancel->load()) return Interrupted(settings);
-      const std::uint32_t b1 = std::min(c1, b0 + tile);
-      std::vector<PointTile> tiles;
-      ASBUILT_RETURN_IF_ERROR(
-          band->Emit(b0, b1, scan.id, tile, settings.quantum, scan.pose, stats, tiles)
-              .WithContext(settings.name));
-      const bool last = b1 == columns;
-      if (last) {
-        stats.collisions = collisions;
-        stats.no_return = std::uint64_t{columns} * rows - stats.points;
-        scan.stats = stats;
-        scan.columns = columns;
-        scan.rows = rows;
-        scan.structured = false;
-        scan.azimuth_wraps = grid.wraps();
-        const Direction centre = grid.CentreOf({0, 0});
-        scan.azimuth_start = centre.azimuth;
-        scan.azimuth_step = grid.azimuth_step();
-        scan.zenith_start = centre.zenith;
-        scan.zenith_step = grid.zenith_step();
-      }
-      ASBUILT_RETURN_IF_ERROR(sink.Submit(std::move(tiles), last ? &scan : nullptr));
-    }
+    ASBUILT_RETURN_IF_ERROR(
+        EmitBands(*band, c0, c1, columns, settings, scan, stats, finish, sink, arena, cancel));
   }
   result.scan = scan;
   result.points = stats.points;
-  result.clamped_intensity = clamped;
+  result.clamped_intensity = clamped.load();
   return result;
 }
 
@@ -245,7 +374,7 @@ Result<CloudIngestResult> IngestOrganized(PointReader& reader, const CloudIngest
     return Status::Ok();
   };
   auto parallel = [&](PointBatch& b) {
-    return QuantiseBatch(b, frame, settings.quantum, false, settings.name);
+    return QuantiseBatch(b, frame, settings.quantum, settings.name);
   };
   auto serial = [&](PointBatch& b) -> Status {
     for (std::size_t i = 0; i < b.size(); ++i) {

@@ -47,7 +47,7 @@ class XyzReader final : public PointReader {
   }
 
   Status ParseChunk(const RawChunk& chunk, PointBatch& out) const override {
-    out = PointBatch{};
+    out.Clear();
     const std::size_t estimate = chunk.bytes.size() / 24 + 1;
     out.xyz.reserve(3 * estimate);
     out.intensity.reserve(estimate);

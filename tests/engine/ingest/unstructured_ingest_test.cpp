@@ -290,6 +290,72 @@ TEST(UnstructuredIngest, SpillingGroupsUnderASmallBudgetGivesTheSameTiles) {
   EXPECT_FALSE(std::filesystem::exists(dir.Sub("tight") + "/ingest-spill"));
 }
 
+// The binned path runs its passes on several threads (per-thread extents, concurrent offers
+// into the grid, bands encoded in parallel): the archive must not depend on how many threads,
+// how large the chunks (the budget sets them) or whether the grid is spilled.
+TEST(UnstructuredIngest, BinnedArchiveIsByteIdenticalAtAnyThreadCountChunkSizeAndBudget) {
+  TempDir dir;
+  // 60 000 points over a partial sphere (several 256 KB chunks), with a fitted resolution, and
+  // farther, nearer and equally far duplicates (ties broken by the points' data).
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> azimuth(-1.2, 2.2), zenith(0.6, 2.3), range(1.0, 25.0),
+      unit(0.0, 1.0);
+  std::vector<Pt> points;
+  for (int i = 0; i < 60000; ++i) {
+    const double t = azimuth(rng), p = zenith(rng), r = range(rng);
+    Pt pt{};
+    pt.x = std::round(r * std::cos(t) * std::sin(p) * 1e6) / 1e6;
+    pt.y = std::round(r * std::sin(t) * std::sin(p) * 1e6) / 1e6;
+    pt.z = std::round(r * std::cos(p) * 1e6) / 1e6;
+    pt.intensity = static_cast<float>(unit(rng));
+    pt.r = static_cast<std::uint8_t>(rng());
+    points.push_back(pt);
+    if (i % 9 == 0) {
+      Pt same = pt;  // the same place, another intensity: a tie
+      same.intensity = static_cast<float>(unit(rng));
+      points.push_back(same);
+    }
+    if (i % 13 == 0) {
+      Pt far = pt;
+      far.x *= 1.5;
+      far.y *= 1.5;
+      far.z *= 1.5;
+      points.push_back(far);
+    }
+  }
+  WritePly(dir.Sub("c.ply"), points, false);
+  struct Run {
+    unsigned threads;
+    std::uint64_t memory;
+  };
+  // 256 MB: one 4 MB chunk, the grid in memory; 16 MB: 256 KB chunks; 2 MB: spilled groups.
+  const Run runs[] = {
+      {1, 256u << 20}, {2, 256u << 20}, {3, 16u << 20}, {1, 2u << 20}, {2, 2u << 20}};
+  Dump tiles, meta;
+  for (const Run& run : runs) {
+    const std::string archive =
+        dir.Sub("a" + std::to_string(run.threads) + "-" + std::to_string(run.memory));
+    IngestOptions options = Options(archive, {dir.Sub("c.ply")});
+    options.resolution_degrees = 0;
+    options.origin = std::array<double, 3>{0, 0, 0};
+    options.threads = run.threads;
+    options.memory_bytes = run.memory;
+    auto report = Ingest(options, nullptr);
+    ASSERT_TRUE(report.ok()) << report.status().ToString();
+    const ScanInfo scan = Scans(archive)[0];
+    EXPECT_EQ(scan.stats.points + scan.stats.collisions, points.size());
+    EXPECT_GT(scan.stats.collisions, 60000u / 9);
+    if (tiles.empty()) {
+      tiles = DumpDb(archive, Db::kTiles);
+      meta = DumpDb(archive, Db::kMeta);
+      EXPECT_GT(tiles.size(), 4u);
+      continue;
+    }
+    EXPECT_EQ(DumpDb(archive, Db::kTiles), tiles) << run.threads << " " << run.memory;
+    EXPECT_EQ(DumpDb(archive, Db::kMeta), meta) << run.threads << " " << run.memory;
+  }
+}
+
 TEST(UnstructuredIngest, FittedResolutionHoldsAboutOneCellPerPoint) {
   TempDir dir;
   const Cloud cloud = MakeCloud({0, 0, 0}, 0);
