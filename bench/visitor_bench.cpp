@@ -1,21 +1,25 @@
-// asbuilt_bench_visitors ARCHIVE [--threads N] [--engine-only]: throughput of the visitor engine
-// and its visitors on a copy of ARCHIVE (the original is not touched). Prints JSON lines:
+// asbuilt_bench_visitors ARCHIVE [--threads N] [--engine-only] [--repeat N]: throughput of the
+// visitor engine and its visitors on a copy of ARCHIVE (the original is not touched). Prints JSON
+// lines:
 //   - raw: every point tile read and decoded in parallel (the floor a pass cannot beat);
 //   - noop: a halo-0 visitor that writes an empty layer, through the whole scheduler, and its
-//     rate as a fraction of raw (target >= 0.8);
+//     rate as a fraction of raw (target >= 0.8); raw and noop alternate N times (default 3) and
+//     each keeps its best;
 //   - smooth with tukey, lorentz and ls, and normals: points/s;
 //   - tukey_vs_lorentz: Tukey's speed over the Lorentzian's (seed 000 §4.1 reports 1.4).
-// All figures come from the same run on the same machine. (No PCL comparison: PCL is not
-// installed here.)
+// All figures come from the same run on the same machine. The PCL comparison of smoothing and
+// normals, which needs the truth of a scene, is bench/smoothing_bench.cpp.
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/task_arena.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "algorithms/normals.hpp"
@@ -30,13 +34,19 @@ namespace {
 
 using namespace asbuilt;
 
+// Writes an empty layer of its own name (a layer per repetition: a rerun under one name would
+// first delete the previous run's tiles, work the first run does not do).
 class NoopVisitor final : public Visitor {
  public:
+  explicit NoopVisitor(std::string layer) : layer_(std::move(layer)) {}
   std::string name() const override { return "noop"; }
   std::string parameters() const override { return ""; }
-  std::string output() const override { return "noop"; }
+  std::string output() const override { return layer_; }
   int halo() const override { return 0; }
   Status Visit(TileContext&) const override { return Status::Ok(); }
+
+ private:
+  std::string layer_;
 };
 
 using bench::FreshRun;
@@ -112,16 +122,21 @@ Result<double> Pass(TileStore& store, const std::vector<ScanInfo>& scans, const 
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: asbuilt_bench_visitors ARCHIVE [--threads N] [--engine-only]\n");
+    std::fprintf(
+        stderr,
+        "usage: asbuilt_bench_visitors ARCHIVE [--threads N] [--engine-only] [--repeat N]\n");
     return 1;
   }
   unsigned threads = 2;
   bool engine_only = false;  // raw and no-op only: for archives too large to smooth quickly
+  int repeat = 3;
   for (int i = 2; i < argc; ++i) {
     if (std::strcmp(argv[i], "--threads") == 0 && i + 1 < argc)
       threads = static_cast<unsigned>(std::stoul(argv[++i]));
     else if (std::strcmp(argv[i], "--engine-only") == 0)
       engine_only = true;
+    else if (std::strcmp(argv[i], "--repeat") == 0 && i + 1 < argc)
+      repeat = std::max(1, std::stoi(argv[++i]));
   }
   namespace fs = std::filesystem;
   const fs::path copy =
@@ -161,9 +176,23 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
       return *rate;
     };
-    const double raw = report("raw_read_decode", RawReadDecode(**store, scans, threads));
-    NoopVisitor noop;
-    const double pass = report("noop_pass", Pass(**store, scans, noop, threads));
+    // The engine's overhead is a ratio of two short runs on a shared machine: they alternate
+    // `repeat` times and each keeps its best rate, so that a burst of load on the other core
+    // does not decide the ratio.
+    Result<double> best_raw = 0.0, best_pass = 0.0;
+    for (int r = 0; r < repeat; ++r) {
+      const auto raw_rate = RawReadDecode(**store, scans, threads);
+      if (!raw_rate.ok() || *raw_rate > *best_raw) best_raw = raw_rate;
+      if (!best_raw.ok()) break;
+      const NoopVisitor noop("noop" + std::to_string(r));
+      const auto pass_rate = Pass(**store, scans, noop, threads);
+      if (!pass_rate.ok() || *pass_rate > *best_pass) best_pass = pass_rate;
+      if (!best_pass.ok()) break;
+    }
+    char best_of[48];
+    std::snprintf(best_of, sizeof best_of, ", \"best_of\": %d", repeat);
+    const double raw = report("raw_read_decode", best_raw, best_of);
+    const double pass = report("noop_pass", best_pass, best_of);
     std::printf("{\"bench\": \"noop_vs_raw\", \"ratio\": %.3f, \"target\": 0.8}\n",
                 raw > 0 ? pass / raw : 0.0);
     if (engine_only) {

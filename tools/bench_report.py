@@ -216,7 +216,62 @@ def visitor_tables(records):
     if tl:
         t.add("Tukey over Lorentzian speed", "×", tl.get("speedup"), "seed 000 §4.1 reports",
               tl.get("paper"))
-    return [t]
+    tables = [t]
+    engine_raw = find(records, "engine", bench="raw_read_decode")
+    engine_pass = find(records, "engine", bench="noop_pass")
+    if engine_raw and engine_pass:
+        e = Table(f"Visitor engine overhead (asbuilt_bench_visitors --engine-only, a "
+                  f"{fmt(engine_raw.get('points'))}-point scan, tile 64)",
+                  f"A no-op visitor through the whole scheduler against every tile read and "
+                  f"decoded in parallel; best of {engine_raw.get('best_of')} alternating runs "
+                  "each. Target: ratio ≥ 0.8.")
+        e.add("noop_pass", "points/s", engine_pass.get("points_per_s"), "raw read + decode",
+              engine_raw.get("points_per_s"))
+        tables.append(e)
+    return tables
+
+
+def smoothing_tables(records):
+    tukey = find(records, "smoothing", bench="smooth_tukey")
+    if tukey is None:
+        return []
+    mls = find(records, "smoothing", bench="pcl_mls")
+    pcl_ok = mls is not None and "skipped" not in mls
+    t = Table(f"Smoothing against PCL (asbuilt_bench_smoothing, the analytic scene with truth, "
+              f"{fmt(tukey.get('points'))} points, 1 % outliers, mixed pixels)",
+              "asbuilt: a visitor job at tile 64, window 7 × 7; PCL 1.13 MovingLeastSquares "
+              "(order 2, in memory, kd-tree included) with the radius whose median "
+              f"neighbourhood holds {mls.get('median_neighbours') if pcl_ok else '—'} points "
+              f"({mls.get('radius_m') if pcl_ok else '—'} m). RMS: distance to the true "
+              "surfaces over the truth-clean points each method keeps. Target: Tukey ≥ 5× PCL "
+              "MLS points/s at equal or lower RMS, keeping ≥ 95 % of the points.")
+    for name in ["smooth_tukey", "smooth_lorentz", "smooth_ls"]:
+        r = find(records, "smoothing", bench=name)
+        t.add(f"{name} points/s", "points/s", get(r, "points_per_s"), "PCL MLS",
+              get(mls, "points_per_s") if pcl_ok else None)
+        t.add(f"{name} RMS", "mm", get(r, "rms_clean_mm"), "PCL MLS",
+              get(mls, "rms_clean_mm") if pcl_ok else None)
+        t.add(f"{name} points kept", "fraction", get(r, "kept"), "PCL MLS",
+              get(mls, "kept") if pcl_ok else None)
+    raw = find(records, "smoothing", bench="raw")
+    if raw:
+        t.add("raw points RMS", "mm", raw.get("rms_clean_mm"), "", None)
+    tl = find(records, "smoothing", bench="tukey_vs_lorentz")
+    if tl:
+        t.add("Tukey over Lorentzian speed", "×", tl.get("speedup"), "seed 000 §4.1 reports",
+              tl.get("paper"))
+    n = Table("Normals against PCL (asbuilt_bench_smoothing, same scene)",
+              "asbuilt: the normals visitor, window 5 × 5; PCL NormalEstimationOMP with k = 25 "
+              "nearest neighbours, in memory. Angle errors on truth-clean points.")
+    ours = find(records, "smoothing", bench="normals")
+    pcl_n = find(records, "smoothing", bench="pcl_normals")
+    n.add("points/s", "points/s", get(ours, "points_per_s"), "PCL NormalEstimationOMP",
+          get(pcl_n, "points_per_s"))
+    for surface in ["floor", "wall", "pipe"]:
+        for stat in ["mean", "p95"]:
+            key = f"{surface}_{stat}_deg"
+            n.add(f"{surface} angle error, {stat}", "°", get(ours, key), "PCL", get(pcl_n, key))
+    return [t, n]
 
 
 def image_tables(records):
@@ -490,7 +545,8 @@ def cmd_report(args):
         f.write("\n")
 
     tables = []
-    for make in [io_tables, storage_tables, visitor_tables, image_tables, mesh_tables, api_tables,
+    for make in [io_tables, storage_tables, visitor_tables, smoothing_tables, image_tables,
+                 mesh_tables, api_tables,
                  formats_tables, simulator_tables, robust_tables, ingest_tables]:
         tables += make(records)
     figures = plots(records, args.out)
