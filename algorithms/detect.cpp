@@ -481,6 +481,18 @@ class Detector {
     return false;
   }
 
+  // Whether nine tenths of a's sample lie on b's surface (b's tolerance, the angle tolerance).
+  bool LiesOn(const Piece& a, const Piece& b) const {
+    const double cos_angle = std::cos(o_.angle_tolerance_degrees * kDegree);
+    std::size_t on = 0;
+    for (std::size_t k = 0; k < a.points.size(); ++k) {
+      const Vec3& p = a.points[k];
+      on += std::abs(SignedDistance(b.fit.primitive, p)) <= b.tolerance &&
+            std::abs(Dot(a.normals[k], SurfaceNormal(b.fit.primitive, p))) >= cos_angle;
+    }
+    return 10 * on >= 9 * a.points.size();
+  }
+
   void Merge(DetectResult& result) {
     const std::size_t n = pieces_.size();
     std::vector<std::size_t> parent(n);
@@ -496,6 +508,18 @@ class Detector {
         if (BoxGap(pieces_[i].info, pieces_[j].info) > o_.merge_gap) continue;
         if (!Compatible(pieces_[i], pieces_[j])) continue;
         parent[root(j)] = root(i);
+      }
+    // A piece of one type lying on a larger neighbour of another type is part of it: a short
+    // cylinder grown along a torus's tube (an arch) before the torus was found beside it.
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < n; ++j) {
+        if (i == j || pieces_[i].type == pieces_[j].type ||
+            pieces_[j].info.points <= pieces_[i].info.points)
+          continue;
+        if (BoxGap(pieces_[i].info, pieces_[j].info) > o_.merge_gap) continue;
+        if (!LiesOn(pieces_[i], pieces_[j])) continue;
+        parent[root(i)] = root(j);
+        break;
       }
     std::vector<std::vector<std::size_t>> groups(n);
     for (std::size_t i = 0; i < n; ++i)

@@ -50,7 +50,7 @@ struct DetectOptions {
   std::uint64_t trial_points = 3000;  // curved types compete on regions up to this size
   std::uint32_t seed_stride = 4;      // seed candidates on every stride-th cell of a tile
   double max_edge_factor = 20;        // the grid mesh's depth-break rule (algorithms/grid_mesh.hpp)
-  std::size_t fit_sample = 50'000;    // points a refit uses at most
+  std::size_t fit_sample = 20'000;    // points a refit uses at most
   double merge_gap = 0.3;             // metres between bounding boxes of pieces merged
   bool curved = true;                 // run pass 2
 };

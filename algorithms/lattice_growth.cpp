@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include "storage/point_tile.hpp"
 
@@ -11,9 +12,6 @@ namespace {
 
 double Dot(const Vec3& a, const Vec3& b) {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-double Distance(const Vec3& a, const Vec3& b) {
-  return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 }
 
 }  // namespace
@@ -97,11 +95,24 @@ GrowingRegion LatticeGrower::Start(PrimitiveType type, std::uint32_t label,
   return r;
 }
 
-Result<FitResult> LatticeGrower::Refit(const GrowingRegion& r) const {
+Result<FitResult> LatticeGrower::Refit(const GrowingRegion& r, bool final) const {
   FitOptions options;
   options.start = r.fit.primitive;
+  if (final || r.sample.points.size() <= kTrackingSample) {
+    options.max_iterations = final ? 100 : 30;
+    return FitPrimitive(r.type, r.sample.points, r.sample.normals, options);
+  }
+  // Growth only tracks the surface: an even subset of the sample does (the final fit takes all).
   options.max_iterations = 30;
-  return FitPrimitive(r.type, r.sample.points, r.sample.normals, options);
+  const std::size_t stride = (r.sample.points.size() + kTrackingSample - 1) / kTrackingSample;
+  std::vector<Vec3> points, normals;
+  points.reserve(kTrackingSample);
+  normals.reserve(kTrackingSample);
+  for (std::size_t i = 0; i < r.sample.points.size(); i += stride) {
+    points.push_back(r.sample.points[i]);
+    normals.push_back(r.sample.normals[i]);
+  }
+  return FitPrimitive(r.type, points, normals, options);
 }
 
 Status LatticeGrower::Grow(GrowingRegion& r, std::uint64_t limit) {
@@ -116,14 +127,26 @@ Status LatticeGrower::Grow(GrowingRegion& r, std::uint64_t limit) {
       ASBUILT_ASSIGN_OR_RETURN(tile, Tile(p.tile));
     }
     const Vec3 pp = tile->positions[p.point];
-    const double range = std::sqrt(Dot(pp, pp));
+    const double range2 = Dot(pp, pp);
+    // Inside the tile (not on its border) the 8 neighbours are direct lookups.
+    const std::uint32_t cell = tile->cells[p.point];
+    const std::uint32_t column = cell % tile->width, row = cell / tile->width;
+    const bool interior =
+        column > 0 && row > 0 && column + 1 < tile->width && row + 1 < tile->height;
     for (int dr = -1; dr <= 1; ++dr)
       for (int dc = -1; dc <= 1; ++dc) {
         if (dc == 0 && dr == 0) continue;
-        ASBUILT_ASSIGN_OR_RETURN(const auto q,
-                                 tiles_.LatticeNeighbour(*tile, p.point, dc, dr, other));
-        if (!q) continue;
-        if (other) maps_.Ensure(*other);
+        std::optional<SurfacePoint> q;
+        if (interior) {
+          const std::int32_t i = tile->point_at[(row + dr) * tile->width + (column + dc)];
+          if (i < 0) continue;
+          other.reset();
+          q = SurfacePoint{p.tile, static_cast<std::uint32_t>(i)};
+        } else {
+          ASBUILT_ASSIGN_OR_RETURN(q, tiles_.LatticeNeighbour(*tile, p.point, dc, dr, other));
+          if (!q) continue;
+          if (other) maps_.Ensure(*other);
+        }
         const SurfaceTile& qt = other ? *other : *tile;
         if (maps_.Label(*q) != 0) continue;
         std::uint32_t& stamp = maps_.Stamp(*q);
@@ -131,10 +154,10 @@ Status LatticeGrower::Grow(GrowingRegion& r, std::uint64_t limit) {
         stamp = (stamp & ~PointMaps::kAttemptMask) | attempt;  // looked at: not again
         if (qt.flags[q->point] & kFlagOutlier) continue;
         const Vec3& qp = qt.positions[q->point];
-        const double qrange = std::sqrt(Dot(qp, qp));
-        const double edge_limit =
-            o_.max_edge_factor * spacing_ * std::min(range, qrange) * (dc && dr ? 1.5 : 1.0);
-        if (Distance(pp, qp) > edge_limit) continue;
+        // The edge no longer than max_edge_factor spacings at the nearer range (squared).
+        const double edge = o_.max_edge_factor * spacing_ * (dc && dr ? 1.5 : 1.0);
+        const Vec3 d{qp[0] - pp[0], qp[1] - pp[1], qp[2] - pp[2]};
+        if (Dot(d, d) > edge * edge * std::min(range2, Dot(qp, qp))) continue;
         const auto& fn = qt.normals[q->point];
         const Vec3 qn{fn[0], fn[1], fn[2]};
         if (Dot(qn, qn) < 0.5) continue;
@@ -145,7 +168,7 @@ Status LatticeGrower::Grow(GrowingRegion& r, std::uint64_t limit) {
         r.members.push_back(*q);
       }
     if (r.members.size() >= last_fit + last_fit / 2) {
-      auto fit = Refit(r);
+      auto fit = Refit(r, false);
       // Drift is a jump of the scale between consecutive refits; range noise (σ = a + b·r)
       // makes it rise slowly as a region reaches farther.
       if (fit.ok() && fit->scale > drift_scale && fit->scale > 1.5 * r.fit.scale) {
@@ -155,7 +178,7 @@ Status LatticeGrower::Grow(GrowingRegion& r, std::uint64_t limit) {
         r.members.resize(last_fit);
         r.sample.Truncate(last_fit);
         r.drifted = true;
-        return Status::Ok();
+        break;
       }
       if (fit.ok()) {
         surface = fit->primitive;
@@ -165,8 +188,9 @@ Status LatticeGrower::Grow(GrowingRegion& r, std::uint64_t limit) {
       last_fit = r.members.size();
     }
   }
-  if (!r.members.empty() && r.members.size() != last_fit) {
-    auto fit = Refit(r);
+  // The final fit, on the whole sample, from the last surface.
+  if (r.sample.points.size() >= 3) {
+    auto fit = Refit(r, true);
     if (fit.ok()) r.fit = *fit;
   }
   return Status::Ok();
@@ -206,12 +230,7 @@ Result<LatticeFit> GrowSurfaceFromSeed(SurfaceTiles& tiles, std::span<const Cell
   ASBUILT_RETURN_IF_ERROR(grower.Grow(r, max_points));
   LatticeFit result;
   result.seed_fit = *seed_fit;
-  // The final fit from the last surface, on the sample.
-  FitOptions warm;
-  warm.start = r.fit.primitive;
-  auto fit = FitPrimitive(type, r.sample.points, r.sample.normals, warm);
-  if (!fit.ok()) return fit.status().WithContext("the grown region");
-  result.fit = *fit;
+  result.fit = r.fit;
   result.points = std::move(r.members);
   result.refits = r.refits;
   result.drifted = r.drifted;

@@ -7,7 +7,8 @@
 // at the nearer range (the grid mesh's depth-break rule, algorithms/grid_mesh.hpp), it lies within
 // the distance tolerance of the current surface and its normal (from the `normals` layer) within
 // the angle tolerance of the surface's. The region refits whenever it has grown by half, from its
-// current surface (a warm start), on a uniform sample of at most fit_sample points; a refit whose
+// current surface (a warm start), on an even subset (4000) of its uniform sample of at most
+// fit_sample points, and once more at the end on the whole sample; a refit whose
 // robust scale jumps by half against the last one (a pipe into its elbow) rolls back to the last
 // good fit and stops the growth (`drifted`).
 // Why not MeshView and one-ring normals (algorithms/region_growing.hpp): per-vertex incidence
@@ -74,7 +75,7 @@ struct LatticeGrowOptions {
   double distance_tolerance = 0.004;  // metres, at least; 3 × the seed's robust scale when larger
   double angle_tolerance_degrees = 15;
   double max_edge_factor = 20;
-  std::size_t fit_sample = 50'000;
+  std::size_t fit_sample = 20'000;
 };
 
 class LatticeGrower {
@@ -90,13 +91,16 @@ class LatticeGrower {
                       std::span<const SurfacePoint> members, std::span<const Vec3> points,
                       std::span<const Vec3> normals, const FitResult& seed_fit);
   // Grows `r` breadth-first (its member list is the queue) until no neighbour joins or it holds
-  // `limit` points; a last refit when it grew since the previous one. Errors of the tiles.
+  // `limit` points, then fits it on its whole sample. Errors of the tiles.
   Status Grow(GrowingRegion& r, std::uint64_t limit);
   // Unlabels the region's points and empties it.
   void Undo(GrowingRegion& r);
 
  private:
-  Result<FitResult> Refit(const GrowingRegion& r) const;
+  // Refits from the region's surface: `final` on the whole sample, else on at most
+  // kTrackingSample points of it.
+  Result<FitResult> Refit(const GrowingRegion& r, bool final) const;
+  static constexpr std::size_t kTrackingSample = 4000;
 
   SurfaceTiles& tiles_;
   PointMaps& maps_;

@@ -39,3 +39,13 @@ target_link_libraries(asbuilt_bench_ingest_formats PRIVATE asbuilt_engine asbuil
 add_executable(asbuilt_bench_api api_bench.cpp)
 target_link_libraries(asbuilt_bench_api PRIVATE asbuilt_server asbuilt_client asbuilt_engine
                                                 nlohmann_json::nlohmann_json asbuilt_warnings)
+# Seeded cylinder latency and whole-scan detection against CGAL Shape_detection (efficient
+# RANSAC, region growing), scored against the simulator's truth with the tools tests' scorer.
+add_executable(asbuilt_bench_detect detect_bench.cpp
+                                    ${PROJECT_SOURCE_DIR}/tests/tools/detect_truth.cpp)
+target_link_libraries(asbuilt_bench_detect PRIVATE asbuilt_algorithms asbuilt_simulator CGAL::CGAL
+                                                   Eigen3::Eigen nlohmann_json::nlohmann_json
+                                                   asbuilt_warnings)
+# GCC 12 flags CGAL 5.5's own cylinder fit (a reference to a property map's temporary, inlined
+# from its headers) as a dangling pointer; the code is CGAL's, not ours.
+target_compile_options(asbuilt_bench_detect PRIVATE -Wno-dangling-pointer)

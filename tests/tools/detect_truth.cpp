@@ -64,37 +64,46 @@ std::optional<std::pair<int, PrimitiveType>> FaceOf(const nlohmann::json& o,
 
 }  // namespace
 
-Result<DetectionScore> ScoreDetection(const std::string& archive, const std::string& truth_json,
-                                      const std::string& labels_file) {
-  std::ifstream in(truth_json);
-  const auto truth = nlohmann::json::parse(in, nullptr, false);
-  if (truth.is_discarded()) return Status::BadInput(truth_json + ": not JSON");
-  const auto& objects = truth["scene"]["objects"];
-  ASBUILT_ASSIGN_OR_RETURN(const auto label_scans, sim::ReadLabelsFile(labels_file));
-  const sim::LabelsScan& cells = label_scans.at(0);
+namespace {
+
+// Scan 0 of an archive and its grid, with a snapshot; `layer` receives the labels layer id (0
+// when absent).
+struct OpenScan {
+  std::unique_ptr<TileStore> store;
+  ScanInfo scan;
+  std::optional<TileGrid> grid;
+};
+
+Result<OpenScan> Open(const std::string& archive) {
+  OpenScan open;
   StoreOptions read;
   read.read_only = true;
-  ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(archive, read));
-  ASBUILT_ASSIGN_OR_RETURN(const auto scans, ReadScans(*store));
-  const ScanInfo& scan = scans.at(0);
-  ASBUILT_ASSIGN_OR_RETURN(
-      const TileGrid grid,
-      TileGrid::Create(scan.columns, scan.rows, scan.tile_size, scan.azimuth_wraps));
-  ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store->Snapshot());
-  ASBUILT_ASSIGN_OR_RETURN(const auto layers, ReadLayers(snapshot));
+  ASBUILT_ASSIGN_OR_RETURN(open.store, OpenArchive(archive, read));
+  ASBUILT_ASSIGN_OR_RETURN(const auto scans, ReadScans(*open.store));
+  if (scans.empty()) return Status::NotFound(archive + ": no scan");
+  open.scan = scans[0];
+  ASBUILT_ASSIGN_OR_RETURN(open.grid,
+                           TileGrid::Create(open.scan.columns, open.scan.rows, open.scan.tile_size,
+                                            open.scan.azimuth_wraps));
+  return open;
+}
+
+// Every point of scan 0, with its id in the labels layer when `with_labels`.
+Result<std::vector<LabelledPoint>> ReadPoints(const std::string& archive, bool with_labels,
+                                              std::array<double, 16>* pose) {
+  ASBUILT_ASSIGN_OR_RETURN(OpenScan open, Open(archive));
+  if (pose) *pose = open.scan.pose;
+  const TileGrid& grid = *open.grid;
+  const ScanInfo& scan = open.scan;
+  ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, open.store->Snapshot());
   std::uint16_t labels_layer = 0;
-  for (const LayerInfo& layer : layers)
-    if (layer.name == kLabelsLayer) labels_layer = layer.id;
-  if (labels_layer == 0) return Status::NotFound("no labels layer");
-  Eigen::Matrix3d rotation;
-  Eigen::Vector3d translation;
-  for (int i = 0; i < 3; ++i) {
-    for (int k = 0; k < 3; ++k)
-      rotation(i, k) = scan.pose[4 * i + k];
-    translation[i] = scan.pose[4 * i + 3];
+  if (with_labels) {
+    ASBUILT_ASSIGN_OR_RETURN(const auto layers, ReadLayers(snapshot));
+    for (const LayerInfo& layer : layers)
+      if (layer.name == kLabelsLayer) labels_layer = layer.id;
+    if (labels_layer == 0) return Status::NotFound("no labels layer");
   }
-  DetectionScore score;
-  std::map<std::pair<int, int>, std::size_t> index;
+  std::vector<LabelledPoint> out;
   for (std::uint32_t t = 0; t < grid.tile_count(); ++t) {
     const TileCoord coord{static_cast<std::uint16_t>(t / grid.tile_cols()),
                           static_cast<std::uint16_t>(t % grid.tile_cols())};
@@ -103,32 +112,78 @@ Result<DetectionScore> ScoreDetection(const std::string& archive, const std::str
         snapshot.Get(Db::kTiles, EncodeTileKey({scan.id, kPointsLayer, coord.row, coord.col})));
     if (!blob) continue;
     ASBUILT_ASSIGN_OR_RETURN(const PointTile points, DecodePointTile(*blob));
-    ASBUILT_ASSIGN_OR_RETURN(
-        const auto label_blob,
-        snapshot.Get(Db::kTiles, EncodeTileKey({scan.id, labels_layer, coord.row, coord.col})));
-    if (!label_blob) return Status::NotFound("a labels tile is missing");
-    ASBUILT_ASSIGN_OR_RETURN(const LayerTile labels, DecodeLayerTile(*label_blob));
-    const auto& ids = std::get<std::vector<std::uint32_t>>(labels.Find(kLabelsChannel)->values);
+    const std::vector<std::uint32_t>* ids = nullptr;
+    LayerTile labels;
+    if (with_labels) {
+      ASBUILT_ASSIGN_OR_RETURN(
+          const auto label_blob,
+          snapshot.Get(Db::kTiles, EncodeTileKey({scan.id, labels_layer, coord.row, coord.col})));
+      if (!label_blob) return Status::NotFound("a labels tile is missing");
+      ASBUILT_ASSIGN_OR_RETURN(labels, DecodeLayerTile(*label_blob));
+      const LayerChannel* channel = labels.Find(kLabelsChannel);
+      if (!channel || labels.count != points.size())
+        return Status::Corruption("a labels tile does not match its points");
+      ids = &std::get<std::vector<std::uint32_t>>(channel->values);
+    }
     for (std::size_t i = 0; i < points.size(); ++i) {
       const CellCoord cell = grid.CellAt(coord, points.cells[i]);
-      const std::int32_t label = cells.labels[std::size_t{cell.column} * cells.rows + cell.row];
-      if (label < 0 || (label & (3 << 29))) continue;
-      const auto position = points.Position(i);
-      const Eigen::Vector3d world =
-          rotation * Eigen::Vector3d(position[0], position[1], position[2]) + translation;
-      const auto face = FaceOf(objects.at(label), world);
-      if (!face) continue;
-      auto [it, inserted] = index.try_emplace({label, face->first}, score.truth.size());
-      if (inserted) {
-        const auto& o = objects.at(label);
-        score.truth.push_back(
-            {label, face->first, face->second, o.value("name", ""), o.value("role", ""), 0});
-      }
-      ++score.truth[it->second].points;
-      if (ids[i] != 0) {
-        ++score.overlap[ids[i]][it->second];
-        ++score.labelled[ids[i]];
-      }
+      out.push_back({cell.column, cell.row, points.Position(i), ids ? (*ids)[i] : 0});
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Result<std::vector<LabelledPoint>> ReadScanPoints(const std::string& archive) {
+  return ReadPoints(archive, false, nullptr);
+}
+
+Result<DetectionScore> ScoreDetection(const std::string& archive, const std::string& truth_json,
+                                      const std::string& labels_file) {
+  std::array<double, 16> pose{};
+  ASBUILT_ASSIGN_OR_RETURN(const auto points, ReadPoints(archive, true, &pose));
+  return ScorePoints(points, pose, truth_json, labels_file);
+}
+
+Result<DetectionScore> ScorePoints(std::span<const LabelledPoint> points,
+                                   const std::array<double, 16>& pose,
+                                   const std::string& truth_json, const std::string& labels_file) {
+  std::ifstream in(truth_json);
+  const auto truth = nlohmann::json::parse(in, nullptr, false);
+  if (truth.is_discarded()) return Status::BadInput(truth_json + ": not JSON");
+  const auto& objects = truth["scene"]["objects"];
+  ASBUILT_ASSIGN_OR_RETURN(const auto label_scans, sim::ReadLabelsFile(labels_file));
+  const sim::LabelsScan& cells = label_scans.at(0);
+  Eigen::Matrix3d rotation;
+  Eigen::Vector3d translation;
+  for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k < 3; ++k)
+      rotation(i, k) = pose[4 * i + k];
+    translation[i] = pose[4 * i + 3];
+  }
+  DetectionScore score;
+  std::map<std::pair<int, int>, std::size_t> index;
+  for (const LabelledPoint& point : points) {
+    if (point.column >= cells.columns || point.row >= cells.rows)
+      return Status::BadInput(labels_file + ": smaller than the scan's grid");
+    const std::int32_t label = cells.labels[std::size_t{point.column} * cells.rows + point.row];
+    if (label < 0 || (label & (3 << 29))) continue;
+    const Eigen::Vector3d world =
+        rotation * Eigen::Vector3d(point.position[0], point.position[1], point.position[2]) +
+        translation;
+    const auto face = FaceOf(objects.at(label), world);
+    if (!face) continue;
+    auto [it, inserted] = index.try_emplace({label, face->first}, score.truth.size());
+    if (inserted) {
+      const auto& o = objects.at(label);
+      score.truth.push_back(
+          {label, face->first, face->second, o.value("name", ""), o.value("role", ""), 0});
+    }
+    ++score.truth[it->second].points;
+    if (point.id != 0) {
+      ++score.overlap[point.id][it->second];
+      ++score.labelled[point.id];
     }
   }
   return score;

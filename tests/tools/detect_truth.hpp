@@ -8,9 +8,11 @@
 // Thread-safety: value types and pure functions.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -33,9 +35,23 @@ struct DetectionScore {
   std::map<std::uint32_t, std::uint64_t> labelled;  // detected id → its clean points
 };
 
+// A point of the scan with the id of the detected primitive it was given (0: none).
+struct LabelledPoint {
+  std::uint32_t column = 0, row = 0;  // its cell
+  Vec3 position{};                    // scanner frame
+  std::uint32_t id = 0;
+};
+
 // Reads scan 0 of `archive` (its points and `labels` layer), the truth JSON and the labels file.
 Result<DetectionScore> ScoreDetection(const std::string& archive, const std::string& truth_json,
                                       const std::string& labels_file);
+// The same for points labelled by another detector (a baseline); `pose` is world ← scanner, row
+// major.
+Result<DetectionScore> ScorePoints(std::span<const LabelledPoint> points,
+                                   const std::array<double, 16>& pose,
+                                   const std::string& truth_json, const std::string& labels_file);
+// Scan 0's points of `archive` (scanner frame, with their cells), every id 0.
+Result<std::vector<LabelledPoint>> ReadScanPoints(const std::string& archive);
 
 struct DetectionCounts {
   int truth = 0, found = 0;      // truth primitives of at least `min_points`, found of them
