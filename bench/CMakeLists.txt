@@ -36,6 +36,15 @@ endif()
 add_executable(asbuilt_bench_ingest_formats ingest_formats_bench.cpp
                                             ${PROJECT_SOURCE_DIR}/tests/support/e57_writer.cpp)
 target_link_libraries(asbuilt_bench_ingest_formats PRIVATE asbuilt_engine asbuilt_warnings)
+add_executable(asbuilt_bench_ingest ingest_bench.cpp)
+target_link_libraries(asbuilt_bench_ingest PRIVATE asbuilt_engine asbuilt_warnings)
+# PCL's PLY and PCD loaders are the baseline of this benchmark, when found (as for the mesh one).
+find_package(PCL 1.13 QUIET COMPONENTS common io)
+if(PCL_FOUND)
+  target_compile_definitions(asbuilt_bench_ingest PRIVATE ASBUILT_HAVE_PCL)
+  target_include_directories(asbuilt_bench_ingest SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(asbuilt_bench_ingest PRIVATE ${PCL_LIBRARIES})
+endif()
 add_executable(asbuilt_bench_api api_bench.cpp)
 target_link_libraries(asbuilt_bench_api PRIVATE asbuilt_server asbuilt_client asbuilt_engine
                                                 nlohmann_json::nlohmann_json asbuilt_warnings)

@@ -12,9 +12,6 @@
 //   decode: one pass of the reader alone (pages, CRC, packets, bit unpacking; no store);
 //   ingest: asbuilt ingest into a fresh archive (--memory 1G, tile 64, the given threads).
 // Prints one JSON line per phase and one with the ratios ingest / read in points/s.
-#include <fcntl.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -29,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/child_phase.hpp"
 #include "engine/ingest/e57_reader.hpp"
 #include "engine/ingest/ingest.hpp"
 #include "engine/ingest/las_format.hpp"
@@ -38,42 +36,9 @@ namespace {
 
 using namespace asbuilt;
 
-struct Phase {
-  double seconds = 0;
-  long peak_rss_kib = 0;
-  long long items = -1;
-};
-
-// Runs `body` (its item count, or −1 on failure) in a child process.
-Phase RunChild(const std::function<long long()>& body) {
-  int fds[2];
-  if (pipe(fds) != 0) return {};
-  const pid_t pid = fork();
-  if (pid == 0) {
-    close(fds[0]);
-    const auto start = std::chrono::steady_clock::now();
-    const long long items = body();
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const double message[2] = {seconds, static_cast<double>(items)};
-    if (write(fds[1], message, sizeof message) != sizeof message) _exit(2);
-    _exit(items < 0 ? 1 : 0);
-  }
-  close(fds[1]);
-  double message[2] = {0, -1};
-  const bool got = read(fds[0], message, sizeof message) == sizeof message;
-  close(fds[0]);
-  int status = 0;
-  rusage usage{};
-  wait4(pid, &status, 0, &usage);
-  Phase phase;
-  if (got) {
-    phase.seconds = message[0];
-    phase.items = static_cast<long long>(message[1]);
-  }
-  phase.peak_rss_kib = usage.ru_maxrss;
-  return phase;
-}
+using bench::Phase;
+using bench::ReadToDevNull;
+using bench::RunChild;
 
 // The room: scanner at the origin inside [-10, 10] × [-7, 8] × [-1.5, 2.5] m.
 struct Room {
@@ -154,18 +119,6 @@ void WriteLas(const std::string& path, const Room& room) {
   out.write(block.data(), static_cast<std::streamsize>(block.size()));
   out.seekp(107);
   out.write(reinterpret_cast<const char*>(&count), 4);
-}
-
-long long ReadToDevNull(const std::string& path) {
-  const int in = open(path.c_str(), O_RDONLY), out = open("/dev/null", O_WRONLY);
-  if (in < 0 || out < 0) return -1;
-  std::vector<char> block(1u << 20);
-  long long bytes = 0;
-  for (ssize_t got; (got = read(in, block.data(), block.size())) > 0; bytes += got)
-    if (write(out, block.data(), static_cast<std::size_t>(got)) != got) return -1;
-  close(in);
-  close(out);
-  return bytes;
 }
 
 long long Decode(PointReader& reader, unsigned threads) {

@@ -89,26 +89,40 @@ Status CellBand::Emit(std::uint32_t column_begin, std::uint32_t column_end, std:
                     static_cast<std::uint16_t>(width),
                     static_cast<std::uint16_t>(height)};
       out.quantum = quantum;
+      // The columns are sized first and filled by index (AppendPoint's work without its
+      // per-point growth checks); a point too far from the tile's first is left to AppendPoint
+      // to report.
       std::size_t count = 0;
       for (std::uint32_t c = 0; c < width; ++c)
         for (std::uint32_t r = 0; r < height; ++r)
           count += occupied_[Index(col0 + c, row0 + r)] != 0;
       if (count == 0) continue;
-      out.cells.reserve(count);
-      out.x.reserve(count);
-      out.y.reserve(count);
-      out.z.reserve(count);
-      out.intensity.reserve(count);
-      out.flags.reserve(count);
-      if (colour_) out.rgb.reserve(3 * count);
+      out.cells.resize(count);
+      out.x.resize(count);
+      out.y.resize(count);
+      out.z.resize(count);
+      out.intensity.resize(count);
+      out.flags.assign(count, 0);
+      if (colour_) out.rgb.resize(3 * count);
+      constexpr std::int64_t kMax = std::numeric_limits<std::int32_t>::max();
+      std::size_t k = 0;
       for (std::uint32_t r = 0; r < height; ++r) {
         for (std::uint32_t c = 0; c < width; ++c) {
           const std::size_t cell = Index(col0 + c, row0 + r);
           if (!occupied_[cell]) continue;
           const std::int64_t* q = &q_[3 * cell];
-          ASBUILT_RETURN_IF_ERROR(AppendPoint(out, q, r * width + c, intensity_[cell],
-                                              colour_ ? &rgb_[3 * cell] : nullptr));
-
+          if (k == 0) out.origin = {q[0], q[1], q[2]};
+          const std::int64_t d[3] = {q[0] - out.origin[0], q[1] - out.origin[1],
+                                     q[2] - out.origin[2]};
+          if (std::max({std::abs(d[0]), std::abs(d[1]), std::abs(d[2])}) > kMax)
+            return AppendPoint(out, q, r * width + c, 0, nullptr);  // its error
+          out.cells[k] = r * width + c;
+          out.x[k] = static_cast<std::int32_t>(d[0]);
+          out.y[k] = static_cast<std::int32_t>(d[1]);
+          out.z[k] = static_cast<std::int32_t>(d[2]);
+          out.intensity[k] = intensity_[cell];
+          if (colour_) std::memcpy(&out.rgb[3 * k], &rgb_[3 * cell], 3);
+          ++k;
           AddStoredPoint(stats, q, intensity_[cell], quantum, m);
         }
       }

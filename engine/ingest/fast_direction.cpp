@@ -17,20 +17,17 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();  // 2^-52
 std::atomic<std::uint64_t> exact_count{0};
 
 // atan t ≈ t P(t²) on |t| ≤ tan(π/8): a least-squares fit on Chebyshev nodes refined towards
-// equal ripple (Lawson); its largest error, sampled every 2e-7 of t, is 1.2e-10 (the test checks
-// it against atan2 on millions of points).
-constexpr double kAtan[] = {0.9999999962705384,   -0.33333271105656576, 0.19997023125097843,
-                            -0.14224160555857748, 0.10480594768721643,  -0.05837788303648207};
+// equal ripple (Lawson); its largest error, sampled every 1e-7 of t, is 1.1e-7 (the test checks
+// the whole approximation against DirectionOf on hundreds of thousands of points).
+constexpr double kAtan[] = {0.9999976086534107, -0.3331416940442146, 0.19580974081176222,
+                            -0.10779711559127107};
 
 double AtanReduced(double t) {
   const double s = t * t;
-  double sum = kAtan[5];
-  for (int k = 4; k >= 0; --k)
-    sum = sum * s + kAtan[k];
-  return sum * t;
+  return (((kAtan[3] * s + kAtan[2]) * s + kAtan[1]) * s + kAtan[0]) * t;
 }
 
-// atan2(y, x) for (x, y) ≠ (0, 0), within 2e-10 of the true angle.
+// atan2(y, x) for (x, y) ≠ (0, 0), within 1.2e-7 of the true angle.
 double ApproxAtan2(double y, double x) {
   const double ax = std::abs(x), ay = std::abs(y);
   const double small = std::min(ax, ay), large = std::max(ax, ay);
@@ -111,25 +108,74 @@ std::optional<CellCoord> FastCells::CellOf(double x, double y, double z) const {
   return grid_.CellOf(exact.azimuth, exact.zenith);
 }
 
-ExtentPart::ExtentPart()
-    : azimuth_low_(AngularExtent::kAzimuthBins, std::numeric_limits<double>::infinity()),
-      azimuth_high_(AngularExtent::kAzimuthBins, -std::numeric_limits<double>::infinity()),
-      zenith_low_(std::numeric_limits<double>::infinity()),
-      zenith_high_(-std::numeric_limits<double>::infinity()) {}
+namespace {
 
-bool ExtentPart::Add(double x, double y, double z) {
+// atan t ≈ t P(t²) on |t| ≤ tan(π/8), fitted as kAtan; largest error 3.6e-6. Bins the first
+// pass's points into 0.2° bins, where a coarse angle decides almost every point.
+constexpr double kCoarseAtan[] = {0.9999393703181274, -0.3303956254973365, 0.16358567286121936};
+constexpr double kCoarseError = 2e-5;  // covers it, and DirectionOf's rounding at the poles
+
+double CoarseAtan2(double y, double x) {
+  const double ax = std::abs(x), ay = std::abs(y);
+  double t = std::min(ax, ay) / std::max(ax, ay);
+  double base = 0;
+  if (t > 0.41421356237309503) {
+    t = (t - 1) / (t + 1);
+    base = kPi / 4;
+  }
+  const double s = t * t;
+  double a = base + ((kCoarseAtan[2] * s + kCoarseAtan[1]) * s + kCoarseAtan[0]) * t;
+  if (ay > ax) a = kPi / 2 - a;
+  if (x < 0) a = kPi - a;
+  return y < 0 ? -a : a;
+}
+
+__extension__ typedef __int128 Wide;
+
+// Sign of the turn from (ax, ay) to (bx, by), exactly: > 0 when b lies counter-clockwise of a
+// (a greater azimuth, for two directions within a few degrees of each other).
+int Turn(std::int64_t ax, std::int64_t ay, std::int64_t bx, std::int64_t by) {
+  const Wide cross = static_cast<Wide>(ax) * by - static_cast<Wide>(ay) * bx;
+  return cross > 0 ? 1 : cross < 0 ? -1 : 0;
+}
+
+// Whether (bx, by) has the smaller azimuth than (ax, ay) in one bin; equal directions are
+// ordered by their coordinates, so the choice never depends on the order of the points.
+bool Before(std::int64_t bx, std::int64_t by, std::int64_t ax, std::int64_t ay) {
+  const int turn = Turn(ax, ay, bx, by);
+  if (turn != 0) return turn < 0;
+  return bx != ax ? bx < ax : by < ay;
+}
+
+}  // namespace
+
+ExtentPart::ExtentPart()
+    : extremes_(AngularExtent::kAzimuthBins),
+      approx_low_(std::numeric_limits<double>::infinity()),
+      approx_high_(-std::numeric_limits<double>::infinity()) {}
+
+bool ExtentPart::Add(const std::int64_t q[3], double quantum) {
+  if (q[0] == 0 && q[1] == 0 && q[2] == 0) return false;
+  quantum_ = quantum;
+  const double x = static_cast<double>(q[0]) * quantum, y = static_cast<double>(q[1]) * quantum,
+               z = static_cast<double>(q[2]) * quantum;
   double azimuth, zenith;
-  if (!ApproxDirection(x, y, z, azimuth, zenith)) return false;
+  if (x == 0 && y == 0) {
+    azimuth = std::atan2(y, x);
+    zenith = z > 0 ? 0 : kPi;
+  } else {
+    azimuth = CoarseAtan2(y, x);
+    zenith = CoarseAtan2(std::sqrt(x * x + y * y), z);
+  }
   // The bin as AngularExtent::BinOf computes it: floor((θ + π) / 2π · 1800), floor(φ / π · 900),
   // clamped to the bins.
   using E = AngularExtent;
   const double a = (azimuth + kPi) / kTurn * E::kAzimuthBins;
   const double v = zenith / kPi * E::kZenithBins;
-  const double ab =
-      StableFloor(a, (kApproxDirectionError + 8 * kEps * kTurn) / kTurn * E::kAzimuthBins +
-                         8 * kEps * std::abs(a));
+  const double ab = StableFloor(
+      a, (kCoarseError + 8 * kEps * kTurn) / kTurn * E::kAzimuthBins + 8 * kEps * std::abs(a));
   const double zb = StableFloor(
-      v, (kApproxDirectionError + 8 * kEps * kPi) / kPi * E::kZenithBins + 8 * kEps * std::abs(v));
+      v, (kCoarseError + 8 * kEps * kPi) / kPi * E::kZenithBins + 8 * kEps * std::abs(v));
   std::uint32_t bin;
   std::optional<Direction> exact;
   if (ab >= 0 && ab < E::kAzimuthBins && zb >= 0 && zb < E::kZenithBins) {
@@ -138,28 +184,85 @@ bool ExtentPart::Add(double x, double y, double z) {
     exact = Exact(x, y, z);
     bin = E::BinOf(exact->azimuth, exact->zenith);
   }
-  extent_.Count(bin);
-  // A point is an extreme candidate when its approximate angle is within twice the error of the
-  // running approximate extreme: the true extreme's approximation is never farther than that
-  // from any other point's, so the exact extremes are exact.
-  const std::uint32_t column = bin % E::kAzimuthBins;
-  constexpr double kTwice = 2 * kApproxDirectionError;
-  double& low = azimuth_low_[column];
-  double& high = azimuth_high_[column];
-  if (azimuth <= low + kTwice || azimuth >= high - kTwice || zenith <= zenith_low_ + kTwice ||
-      zenith >= zenith_high_ - kTwice) {
+  counts_.Count(bin);
+  // Azimuth extremes of the bin column, exactly.
+  Extremes& e = extremes_[bin % E::kAzimuthBins];
+  if (!e.set) {
+    e = {q[0], q[1], q[0], q[1], z, z, true};
+  } else {
+    if (Before(q[0], q[1], e.low_x, e.low_y)) {
+      e.low_x = q[0];
+      e.low_y = q[1];
+      e.low_z = z;
+    }
+    if (Before(e.high_x, e.high_y, q[0], q[1])) {
+      e.high_x = q[0];
+      e.high_y = q[1];
+      e.high_z = z;
+    }
+  }
+  // Zenith extremes: a point needs its exact angles only when its coarse zenith comes within
+  // twice the error of the running coarse extremes (the true extreme's approximation is never
+  // farther than that from any other point's).
+  if (zenith <= approx_low_ + 2 * kCoarseError || zenith >= approx_high_ - 2 * kCoarseError) {
     if (!exact) exact = Exact(x, y, z);
-    extent_.Extend(column, exact->azimuth, exact->zenith);
-    low = std::min(low, azimuth);
-    high = std::max(high, azimuth);
-    zenith_low_ = std::min(zenith_low_, zenith);
-    zenith_high_ = std::max(zenith_high_, zenith);
+    approx_low_ = std::min(approx_low_, zenith);
+    approx_high_ = std::max(approx_high_, zenith);
+    const ZenithPoint point{exact->zenith, exact->azimuth, bin, true};
+    if (!zenith_low_.set || point.zenith < zenith_low_.zenith) zenith_low_ = point;
+    if (!zenith_high_.set || point.zenith > zenith_high_.zenith) zenith_high_ = point;
   }
   return true;
 }
 
-void ExtentPart::MergeInto(AngularExtent& into) const {
-  into.Merge(extent_);
+void ExtentPart::Merge(const ExtentPart& other) {
+  if (other.quantum_ > 0) quantum_ = other.quantum_;
+  counts_.Merge(other.counts_);
+  for (std::size_t ab = 0; ab < extremes_.size(); ++ab) {
+    Extremes& e = extremes_[ab];
+    const Extremes& o = other.extremes_[ab];
+    if (!o.set) continue;
+    if (!e.set) {
+      e = o;
+      continue;
+    }
+    if (Before(o.low_x, o.low_y, e.low_x, e.low_y)) {
+      e.low_x = o.low_x;
+      e.low_y = o.low_y;
+      e.low_z = o.low_z;
+    }
+    if (Before(e.high_x, e.high_y, o.high_x, o.high_y)) {
+      e.high_x = o.high_x;
+      e.high_y = o.high_y;
+      e.high_z = o.high_z;
+    }
+  }
+  if (other.zenith_low_.set && (!zenith_low_.set || other.zenith_low_.zenith < zenith_low_.zenith))
+    zenith_low_ = other.zenith_low_;
+  if (other.zenith_high_.set &&
+      (!zenith_high_.set || other.zenith_high_.zenith > zenith_high_.zenith))
+    zenith_high_ = other.zenith_high_;
+  approx_low_ = std::min(approx_low_, other.approx_low_);
+  approx_high_ = std::max(approx_high_, other.approx_high_);
+}
+
+void ExtentPart::Finish(AngularExtent& into) const {
+  into.Merge(counts_);
+  for (std::uint32_t ab = 0; ab < extremes_.size(); ++ab) {
+    const Extremes& e = extremes_[ab];
+    if (!e.set) continue;
+    for (const auto& [x, y, z] :
+         {std::array<double, 3>{static_cast<double>(e.low_x) * quantum_,
+                                static_cast<double>(e.low_y) * quantum_, e.low_z},
+          std::array<double, 3>{static_cast<double>(e.high_x) * quantum_,
+                                static_cast<double>(e.high_y) * quantum_, e.high_z}}) {
+      const Direction d = DirectionOf(x, y, z);
+      into.Extend(ab, d.azimuth, d.zenith);
+    }
+  }
+  for (const ZenithPoint* point : {&zenith_low_, &zenith_high_})
+    if (point->set)
+      into.Extend(point->bin % AngularExtent::kAzimuthBins, point->azimuth, point->zenith);
 }
 
 }  // namespace asbuilt

@@ -2,13 +2,13 @@
 // AngularExtent that a point falls in, exactly as index/angular_grid.hpp computes them from
 // DirectionOf (θ = atan2(y, x), φ = acos(z / r)), at the cost of cheap polynomial approximations.
 //
-// Owns: an approximate direction with a bounded error (one range reduction and a degree-11 odd
+// Owns: an approximate direction with a bounded error (one range reduction and a degree-7 odd
 // polynomial for atan, used for both angles: φ = atan2(√(x²+y²), z)), and the rule that keeps the
 // results exact: an approximate angle decides a cell or bin only when it lies farther than the
 // error bound (plus rounding) from every boundary the reference computation could put it across;
 // otherwise the point is computed with DirectionOf itself. So every result equals the reference
 // bit for bit, and the library's atan2/acos run for a small fraction of the points (those within
-// about 2e-7 rad of a cell edge, near the poles, or on the azimuth seam). Also ExtentPart: a
+// about 5e-7 rad of a cell edge, near the poles, or on the azimuth seam). Also ExtentPart: a
 // thread's share of an AngularExtent (counts, exact extremes), merged in any order into the same
 // extent.
 // Thread-safety: FastCells is immutable; an ExtentPart is filled by one thread.
@@ -23,10 +23,10 @@
 namespace asbuilt {
 
 // Largest difference between ApproxDirection's angles and DirectionOf's for the same point: the
-// approximations are within 2e-10 rad of the true angles, DirectionOf's zenith (acos of a
+// approximations are within 1.2e-7 rad of the true angles, DirectionOf's zenith (acos of a
 // rounded z / r) within 6e-8 rad of the true one next to the poles and far closer elsewhere; the
-// bound leaves more than a factor of three over their sum.
-inline constexpr double kApproxDirectionError = 2e-7;
+// bound leaves a factor of almost three over their sum.
+inline constexpr double kApproxDirectionError = 5e-7;
 
 // Azimuth and zenith of (x, y, z) within kApproxDirectionError of DirectionOf's; false at the
 // origin (where DirectionOf reports range 0).
@@ -45,21 +45,39 @@ class FastCells {
   AngularGrid grid_;
 };
 
-// A thread's part of an AngularExtent: Add each point; Merge the parts (any order, same result).
+// A thread's part of an AngularExtent: Add each point; Merge the parts (in any order: the same
+// result); Finish into the extent. Counts need each point's exact 0.2° bin (a coarse approximation
+// decides it away from bin edges). The azimuth extremes of each bin are kept as points, ordered
+// exactly (the cross product of their integer quanta), so only the extremes' angles are computed
+// at the end; the zenith extremes come from the few points whose coarse zenith is near the
+// running ones. The extent equals the one Add(BinOf(DirectionOf)) of every point gives (given
+// that the library's atan2 is monotone, as a correctly rounded function is).
 class ExtentPart {
  public:
   ExtentPart();
-  // Adds (x, y, z), or returns false when it is the origin (no direction).
-  bool Add(double x, double y, double z);
-  // Adds everything `other` holds to `into`.
-  void MergeInto(AngularExtent& into) const;
+  // Adds the point of quanta q (scanner frame) at `quantum`, or returns false when it is the
+  // origin (no direction).
+  bool Add(const std::int64_t q[3], double quantum);
+  void Merge(const ExtentPart& other);
+  void Finish(AngularExtent& into) const;
 
  private:
-  AngularExtent extent_;
-  // Approximate running extremes: a point needs its exact angles only when its approximate ones
-  // come within twice the error bound of them (it might be an extreme).
-  std::vector<double> azimuth_low_, azimuth_high_;
-  double zenith_low_, zenith_high_;
+  struct Extremes {  // of one azimuth bin column: the points of least and greatest azimuth
+    std::int64_t low_x = 0, low_y = 0, high_x = 0, high_y = 0;
+    double low_z = 0, high_z = 0;  // their z in metres (for the exact direction at the end)
+    bool set = false;
+  };
+  struct ZenithPoint {  // a point of extreme zenith, with its exact direction and bin
+    double zenith = 0, azimuth = 0;
+    std::uint32_t bin = 0;
+    bool set = false;
+  };
+
+  double quantum_ = 0;
+  AngularExtent counts_;  // the counts only; Finish adds the extremes
+  std::vector<Extremes> extremes_;
+  ZenithPoint zenith_low_, zenith_high_;
+  double approx_low_, approx_high_;  // approximate running zenith extremes
 };
 
 }  // namespace asbuilt

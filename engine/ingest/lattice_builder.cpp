@@ -19,6 +19,15 @@ double WrapAngle(double a) {
   return a;
 }
 
+// std::llround without the library call: below 2^63, v − trunc(v) is exact and halves go away
+// from zero; beyond (coordinates no scanner measures) the library decides.
+std::int64_t RoundHalfAway(double v) {
+  if (!(std::abs(v) < 9e18)) return std::llround(v);
+  const auto t = static_cast<std::int64_t>(v);
+  const double f = v - static_cast<double>(t);
+  return t + (f >= 0.5) - (f <= -0.5);
+}
+
 // Rows sampled for the nominal angles: every 8th row of every column (cheap, and plenty for a
 // least-squares line through thousands of samples).
 constexpr std::uint32_t kRowSampling = 8;
@@ -45,10 +54,13 @@ void QuantizePoints(const PtxPoints& points, double quantum, const std::array<do
     }
     std::int64_t q[3];
     for (int k = 0; k < 3; ++k)
-      q[k] = std::llround(points.xyz[3 * i + k] / quantum);
+      q[k] = RoundHalfAway(points.xyz[3 * i + k] / quantum);
     std::memcpy(&out.q[3 * i], q, sizeof q);
+    // lroundf of a value in 0..65535 (intensities are clamped to 0..1): trunc, then the half up.
+    const float scaled = points.intensity[i] * 65535.0f;
+    const auto whole = static_cast<std::uint16_t>(scaled);
     const auto stored_intensity =
-        static_cast<std::uint16_t>(std::lround(points.intensity[i] * 65535.0f));
+        static_cast<std::uint16_t>(whole + (scaled - static_cast<float>(whole) >= 0.5f));
     out.intensity[i] = stored_intensity;
     AddStoredPoint(s, q, stored_intensity, quantum, m);
   }
@@ -68,19 +80,38 @@ Result<std::vector<PointTile>> BuildBandTiles(const Band& band, const ScanInfo& 
                   static_cast<std::uint16_t>(band.width),
                   static_cast<std::uint16_t>(height)};
     out.quantum = quantum;
-    const std::size_t capacity = std::size_t{band.width} * height;
-    out.cells.reserve(capacity);
-    out.x.reserve(capacity);
-    out.y.reserve(capacity);
-    out.z.reserve(capacity);
-    out.intensity.reserve(capacity);
+    // The columns are sized first and filled by index (AppendPoint's work without its per-point
+    // growth checks); a point too far from the tile's first is left to AppendPoint to report.
+    std::size_t count = 0;
+    for (std::uint32_t c = 0; c < band.width; ++c)
+      for (std::uint32_t r = 0; r < height; ++r)
+        count += band.returned[std::size_t{c} * band.rows + row0 + r];
+    out.cells.resize(count);
+    out.x.resize(count);
+    out.y.resize(count);
+    out.z.resize(count);
+    out.intensity.resize(count);
+    out.flags.assign(count, 0);
+    if (colour) out.rgb.resize(3 * count);
+    constexpr std::int64_t kMax = std::numeric_limits<std::int32_t>::max();
+    std::size_t k = 0;
     for (std::uint32_t r = 0; r < height; ++r) {
       for (std::uint32_t c = 0; c < band.width; ++c) {
         const std::size_t cell = std::size_t{c} * band.rows + row0 + r;
         if (!band.returned[cell]) continue;
-        ASBUILT_RETURN_IF_ERROR(AppendPoint(out, &band.q[3 * cell], r * band.width + c,
-                                            band.intensity[cell],
-                                            colour ? &band.rgb[3 * cell] : nullptr));
+        const std::int64_t* q = &band.q[3 * cell];
+        if (k == 0) out.origin = {q[0], q[1], q[2]};
+        const std::int64_t d[3] = {q[0] - out.origin[0], q[1] - out.origin[1],
+                                   q[2] - out.origin[2]};
+        if (std::max({std::abs(d[0]), std::abs(d[1]), std::abs(d[2])}) > kMax)
+          return AppendPoint(out, q, r * band.width + c, 0, nullptr);  // its error
+        out.cells[k] = r * band.width + c;
+        out.x[k] = static_cast<std::int32_t>(d[0]);
+        out.y[k] = static_cast<std::int32_t>(d[1]);
+        out.z[k] = static_cast<std::int32_t>(d[2]);
+        out.intensity[k] = band.intensity[cell];
+        if (colour) std::memcpy(&out.rgb[3 * k], &band.rgb[3 * cell], 3);
+        ++k;
       }
     }
     tiles.push_back(std::move(out));

@@ -3,12 +3,48 @@
 #include <fast_float/fast_float.h>
 
 #include <cmath>
+#include <cstdint>
 
 namespace asbuilt {
 namespace {
 
 bool IsSpace(char c) {
   return c == ' ' || c == '\t' || c == '\r' || c == ',';
+}
+
+// Powers of ten exactly representable as doubles.
+constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                             1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
+// The plain decimals scanners write ("-12.34567", at most 15 digits, no exponent) without the
+// general parser: the digits as an integer below 2^53 divided by an exact power of ten is one
+// correctly rounded operation, so the value is bit for bit what fast_float returns (Clinger's
+// fast path). False, with `p` unchanged, for anything else; the caller then uses fast_float.
+bool ParsePlainDecimal(const char*& p, const char* end, double& value) {
+  const char* q = p;
+  const bool negative = q < end && *q == '-';
+  if (negative) ++q;
+  std::uint64_t mantissa = 0;
+  int digits = 0, fraction = 0;
+  while (q < end && static_cast<unsigned char>(*q - '0') < 10) {
+    mantissa = mantissa * 10 + static_cast<unsigned>(*q - '0');
+    ++digits;
+    ++q;
+  }
+  if (q < end && *q == '.') {
+    ++q;
+    while (q < end && static_cast<unsigned char>(*q - '0') < 10) {
+      mantissa = mantissa * 10 + static_cast<unsigned>(*q - '0');
+      ++digits;
+      ++fraction;
+      ++q;
+    }
+  }
+  if (digits == 0 || digits > 15 || (q < end && !IsSpace(*q))) return false;
+  const double magnitude = static_cast<double>(mantissa) / kPow10[fraction];
+  value = negative ? -magnitude : magnitude;
+  p = q;
+  return true;
 }
 
 // Splits `line` into at most `max` numbers; returns the count, or -1 on a non-number (its text
@@ -24,6 +60,10 @@ int ParseNumbers(std::string_view line, double* values, int max, std::string_vie
     if (count == max) return -2;
     const char* token = p;
     if (*p == '+') ++p;  // fast_float rejects a leading '+', C's strtod accepts it
+    if (ParsePlainDecimal(p, end, values[count])) {
+      ++count;
+      continue;
+    }
     const auto parsed = fast_float::from_chars(p, end, values[count]);
     if (parsed.ec != std::errc() || (parsed.ptr < end && !IsSpace(*parsed.ptr))) {
       const char* stop = token;
@@ -129,7 +169,9 @@ Status ParsePtxPoints(std::string_view text, std::uint64_t first_line, const std
     const bool has_colour = count >= 6;
     const int colour_at = has_intensity ? 4 : 3;
     const bool returned = v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0;
-    points.xyz.insert(points.xyz.end(), {v[0], v[1], v[2]});
+    points.xyz.push_back(v[0]);
+    points.xyz.push_back(v[1]);
+    points.xyz.push_back(v[2]);
     float intensity = has_intensity ? static_cast<float>(v[3]) : 0.5f;
     if (returned && (intensity < 0.0f || intensity > 1.0f)) {
       ++points.clamped_intensity;
@@ -147,7 +189,9 @@ Status ParsePtxPoints(std::string_view text, std::uint64_t first_line, const std
       }
       ++points.with_colour;
     } else {
-      points.rgb.insert(points.rgb.end(), {0, 0, 0});
+      points.rgb.push_back(0);
+      points.rgb.push_back(0);
+      points.rgb.push_back(0);
     }
     points.returned.push_back(returned ? 1 : 0);
     ++line_number;

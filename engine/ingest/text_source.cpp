@@ -4,7 +4,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 
 namespace asbuilt {
@@ -12,6 +14,27 @@ namespace {
 constexpr std::size_t kBlockBytes = 4u << 20;
 // No scan format has lines anywhere near this long; binary garbage does.
 constexpr std::size_t kMaxLineBytes = 1u << 20;
+
+// Newlines in [p, p + n), eight bytes at a time: bit 7 of t is set for every byte that is not
+// '\n' (its low seven bits plus 0x7F carry into bit 7 unless zero, and no byte carries into the
+// next), so the newlines are the clear bits.
+std::uint64_t CountNewlines(const char* p, std::size_t n) {
+  constexpr std::uint64_t kLow7 = 0x7F7F7F7F7F7F7F7Full, kHigh = 0x8080808080808080ull,
+                          kNewlines = 0x0A0A0A0A0A0A0A0Aull;
+  std::uint64_t count = 0;
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, p + i, 8);
+    const std::uint64_t x = word ^ kNewlines;
+    const std::uint64_t t = ((x & kLow7) + kLow7) | x;
+    count += static_cast<std::uint64_t>(__builtin_popcountll(~t & kHigh));
+  }
+  for (; i < n; ++i)
+    count += p[i] == '\n';
+  return count;
+}
+
 }  // namespace
 
 Result<TextSource> TextSource::Open(const std::string& path) {
@@ -130,7 +153,18 @@ Result<std::uint64_t> TextSource::TakeLines(std::uint64_t max_lines, std::size_t
     const char* start = buffer_.data() + begin_;
     const std::size_t available = buffer_.size() - begin_;
     std::size_t used = 0;
-    // Take whole lines from what is buffered.
+    // Take whole lines from what is buffered: counted in bulk up to the byte limit (one pass of
+    // a word-wide count, not a call per line), cut line by line only where the line limit falls.
+    const std::size_t window =
+        std::min(available, max_bytes > out.size() ? max_bytes - out.size() : 0);
+    if (window > 0) {
+      const std::uint64_t counted = CountNewlines(start, window);
+      if (counted > 0 && lines + counted <= max_lines) {
+        const auto* last = static_cast<const char*>(::memrchr(start, '\n', window));
+        used = static_cast<std::size_t>(last - start) + 1;
+        lines += counted;
+      }
+    }
     while (lines < max_lines && used < available && out.size() + used < max_bytes) {
       const void* newline = std::memchr(start + used, '\n', available - used);
       if (!newline) break;

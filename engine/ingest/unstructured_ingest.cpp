@@ -137,9 +137,7 @@ Result<CloudIngestResult> IngestBinned(PointReader& reader, const CloudIngestSet
     for (std::size_t i = 0; i < b.size(); ++i) {
       if (!b.valid[i]) continue;
       ++part.input_points;
-      double p[3];
-      Scaled(&b.q[3 * i], quantum, p);
-      if (!part.extent.Add(p[0], p[1], p[2])) {
+      if (!part.extent.Add(&b.q[3 * i], quantum)) {
         ++part.dropped;
         continue;
       }
@@ -155,12 +153,14 @@ Result<CloudIngestResult> IngestBinned(PointReader& reader, const CloudIngestSet
   if (cancel && cancel->load()) return Interrupted(settings);
   AngularExtent extent;
   float intensity_max = 0;
+  ExtentPart merged;
   for (const FirstPassPart& part : parts) {
-    part.extent.MergeInto(extent);
+    merged.Merge(part.extent);
     intensity_max = std::max(intensity_max, part.intensity_max);
     result.input_points += part.input_points;
     result.dropped += part.dropped;
   }
+  merged.Finish(extent);
   parts.clear();
   if (extent.count() == 0)
     return Status::BadInput(settings.name + ": holds no points" +

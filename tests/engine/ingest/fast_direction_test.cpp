@@ -112,35 +112,40 @@ TEST(FastCells, FewPointsOfACoarseGridNeedTheExactComputation) {
 }
 
 TEST(ExtentPart, PartsMergedInAnyOrderFitTheGridOfAddingEveryPointExactly) {
-  std::vector<std::array<double, 3>> points;
-  // A partial scan (azimuth -40°..110°, zenith 30°..120°) plus the general test points' share of
-  // it, so the extremes are decided by points near edges of the 0.2° bins.
+  // A partial scan (azimuth -40°..110°, zenith 30°..120°) in quanta of 0.1 mm, so that many
+  // extremes are decided by points near edges of the 0.2° bins and by equal directions.
+  std::vector<std::array<std::int64_t, 3>> points;
   std::mt19937_64 rng(4);
   std::uniform_real_distribution<double> azimuth(-0.7, 1.9), zenith(0.52, 2.09), range(1, 30);
   for (int i = 0; i < 60000; ++i) {
     const double t = azimuth(rng), p = zenith(rng), r = range(rng);
-    points.push_back({std::round(r * std::cos(t) * std::sin(p) / 1e-4) * 1e-4,
-                      std::round(r * std::sin(t) * std::sin(p) / 1e-4) * 1e-4,
-                      std::round(r * std::cos(p) / 1e-4) * 1e-4});
+    points.push_back({std::llround(r * std::cos(t) * std::sin(p) / 1e-4),
+                      std::llround(r * std::sin(t) * std::sin(p) / 1e-4),
+                      std::llround(r * std::cos(p) / 1e-4)});
+    if (i % 10 == 0) points.push_back({2 * points.back()[0], 2 * points.back()[1], 0});
   }
   AngularExtent reference;
-  for (const auto& p : points) {
-    const Direction d = DirectionOf(p[0], p[1], p[2]);
+  for (const auto& q : points) {
+    const Direction d = DirectionOf(q[0] * 1e-4, q[1] * 1e-4, q[2] * 1e-4);
     reference.Add(AngularExtent::BinOf(d.azimuth, d.zenith), d.azimuth, d.zenith);
   }
   ExtentPart parts[3];
   for (std::size_t i = 0; i < points.size(); ++i)
-    ASSERT_TRUE(parts[(i * 7) % 3].Add(points[i][0], points[i][1], points[i][2]));
-  AngularExtent forward, backward;
+    ASSERT_TRUE(parts[(i * 7) % 3].Add(points[i].data(), 1e-4));
+  ExtentPart forward, backward;
   for (int k = 0; k < 3; ++k) {
-    parts[k].MergeInto(forward);
-    parts[2 - k].MergeInto(backward);
+    forward.Merge(parts[k]);
+    backward.Merge(parts[2 - k]);
   }
+  AngularExtent forward_extent, backward_extent;
+  forward.Finish(forward_extent);
+  backward.Finish(backward_extent);
   ExtentPart origin;
-  EXPECT_FALSE(origin.Add(0, 0, 0));
+  const std::int64_t zero[3] = {0, 0, 0};
+  EXPECT_FALSE(origin.Add(zero, 1e-4));
   for (double step : {0.0, 0.01}) {  // fitted resolution (uses the counts) and a given one
     const auto expected = FitAngularGrid(reference, step, 64).value();
-    for (const AngularExtent* merged : {&forward, &backward}) {
+    for (const AngularExtent* merged : {&forward_extent, &backward_extent}) {
       EXPECT_EQ(merged->count(), reference.count());
       const auto grid = FitAngularGrid(*merged, step, 64).value();
       EXPECT_EQ(grid.azimuth_start(), expected.azimuth_start());
