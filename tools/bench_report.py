@@ -349,6 +349,34 @@ def formats_tables(records):
     return [t]
 
 
+def points_tables(records):
+    ratios = find(records, "ingest_points", bench="ingest_ratios")
+    if ratios is None:
+        return []
+    t = Table(f"PTX text and binary PLY ingest (asbuilt_bench_ingest, {fmt(ratios.get('points'))} "
+              f"points of the simulated p8m scan, {ratios.get('threads')} threads, --memory "
+              f"{fmt(ratios.get('memory_mib'))} MiB, load average {ratios.get('load_average')} at "
+              "the start)",
+              "Baselines = the same file to /dev/null, and PCL "
+              f"{ratios.get('pcl')} loadPLYFile / loadPCDFile (into a PCLPointCloud2) of the same "
+              "points as binary PLY and binary PCD. Ratios are in points/s (asbuilt / baseline); "
+              "CPU = user + system seconds of the phase's process.")
+    read = {f: find(records, "ingest_points", format=f, phase="read") for f in ["ptx", "ply"]}
+    pcl_ply = find(records, "ingest_points", phase="pcl ply load")
+    pcl_pcd = find(records, "ingest_points", phase="pcl pcd load")
+    for f in ["ptx", "ply"]:
+        r = find(records, "ingest_points", format=f, phase="ingest")
+        rate = get(r, "mpoints_per_s")
+        t.add(f"{f} ingest", "M points/s", rate, f"{f} to /dev/null",
+              get(read[f], "mpoints_per_s"))
+        t.add(f"{f} ingest", "M points/s", rate, "PCL loadPLYFile", get(pcl_ply, "mpoints_per_s"))
+        t.add(f"{f} ingest", "M points/s", rate, "PCL loadPCDFile", get(pcl_pcd, "mpoints_per_s"))
+        t.add(f"{f} ingest CPU", "s", get(r, "cpu_seconds"), "wall", get(r, "seconds"))
+        t.add(f"{f} ingest peak RSS", "MiB", get(r, "peak_rss_mib"), "PCL loadPLYFile",
+              get(pcl_ply, "peak_rss_mib"))
+    return [t]
+
+
 def simulator_tables(records):
     rows = by_source(records, "simulator")
     if not rows:
@@ -547,7 +575,7 @@ def cmd_report(args):
     tables = []
     for make in [io_tables, storage_tables, visitor_tables, smoothing_tables, image_tables,
                  mesh_tables, api_tables,
-                 formats_tables, simulator_tables, robust_tables, ingest_tables]:
+                 formats_tables, points_tables, simulator_tables, robust_tables, ingest_tables]:
         tables += make(records)
     figures = plots(records, args.out)
 

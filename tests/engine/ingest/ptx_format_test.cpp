@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <fstream>
+#include <random>
 
 #include "tests/support/temp_dir.hpp"
 
@@ -91,6 +93,50 @@ TEST(PtxPoints, RejectsBadLinesWithTheirNumber) {
     ASSERT_EQ(status.code(), StatusCode::kBadInput) << text;
     EXPECT_NE(status.message().find("f.ptx: " + expected), std::string::npos) << status.message();
   }
+}
+
+// Plain decimals take a shortcut past the general parser; every value must still be the
+// correctly rounded double (as strtod gives it), at every digit count around the shortcut's
+// 15-digit limit, with signs, a leading '+', no integer or no fraction digits, and exponents.
+TEST(PtxPoints, DecimalsParseToTheCorrectlyRoundedDouble) {
+  std::mt19937_64 rng(5);
+  std::vector<std::string> tokens = {"0",
+                                     "-0",
+                                     "+1.5",
+                                     ".5",
+                                     "-.25",
+                                     "7.",
+                                     "1e3",
+                                     "-2.5E-3",
+                                     "0.1",
+                                     "123456789012345",
+                                     "1234567890123456",
+                                     "0.30000000000000004",
+                                     "9007199254740993"};
+  for (int i = 0; i < 30000; ++i) {
+    const int digits = 1 + static_cast<int>(rng() % 18),
+              point = static_cast<int>(rng() % (digits + 1));
+    std::string token = rng() % 2 ? "-" : "";
+    for (int d = 0; d < digits; ++d) {
+      if (d == point && d > 0) token += '.';
+      token += static_cast<char>('0' + rng() % 10);
+    }
+    tokens.push_back(token);
+  }
+  std::string text;
+  for (std::size_t i = 0; i + 4 <= tokens.size(); i += 4)
+    text += tokens[i] + " " + tokens[i + 1] + "\t" + tokens[i + 2] + " " + tokens[i + 3] + "\n";
+  PtxPoints points;
+  // Intensities outside 0..1 are clamped, so only the coordinates are compared.
+  ASSERT_TRUE(ParsePtxPoints(text, 1, "f.ptx", points).ok());
+  ASSERT_EQ(points.size(), tokens.size() / 4);
+  for (std::size_t line = 0; line < points.size(); ++line)
+    for (int k = 0; k < 3; ++k) {
+      const std::string& token = tokens[4 * line + static_cast<std::size_t>(k)];
+      EXPECT_EQ(points.xyz[3 * line + static_cast<std::size_t>(k)],
+                std::strtod(token.c_str(), nullptr))
+          << token;
+    }
 }
 
 }  // namespace
