@@ -28,10 +28,13 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "algorithms/detect.hpp"
@@ -224,10 +227,23 @@ Pwn ToCgal(const ScanPoints& scan) {
   return pwn;
 }
 
+// Efficient RANSAC reorders its input (its octree sorts the range in place): each point carries
+// its index in the scan so that the shapes' points map back.
+using IndexedPwn = std::tuple<Kernel::Point_3, Kernel::Vector_3, std::size_t>;
+
 void CgalRansac(ScanPoints& scan, const std::string& truth, const std::string& labels) {
-  using Traits = CGAL::Shape_detection::Efficient_RANSAC_traits<Kernel, Pwn, PointMap, NormalMap>;
+  using Input = std::vector<IndexedPwn>;
+  using Traits = CGAL::Shape_detection::Efficient_RANSAC_traits<
+      Kernel, Input, CGAL::Nth_of_tuple_property_map<0, IndexedPwn>,
+      CGAL::Nth_of_tuple_property_map<1, IndexedPwn>>;
   using Ransac = CGAL::Shape_detection::Efficient_RANSAC<Traits>;
-  Pwn pwn = ToCgal(scan);
+  Input pwn;
+  pwn.reserve(scan.points.size());
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    const Vec3& p = scan.points[i].position;
+    const Vec3& n = scan.normals[i];
+    pwn.emplace_back(Kernel::Point_3(p[0], p[1], p[2]), Kernel::Vector_3(n[0], n[1], n[2]), i);
+  }
   const auto start = std::chrono::steady_clock::now();
   Ransac ransac;
   ransac.set_input(pwn);
@@ -259,7 +275,7 @@ void CgalRansac(ScanPoints& scan, const std::string& truth, const std::string& l
       type = PrimitiveType::kTorus;
     types[id] = type;
     for (std::size_t index : shape->indices_of_assigned_points())
-      scan.points[index].id = id;
+      scan.points[std::get<2>(pwn[index])].id = id;
   }
   nlohmann::json j{{"bench", "cgal_efficient_ransac"},
                    {"cgal", CGAL_VERSION_STR},
@@ -283,6 +299,10 @@ void CgalRegionGrowing(ScanPoints& scan, const std::string& truth, const std::st
   using CylinderSorting =
       sd::Least_squares_cylinder_fit_sorting<Kernel, Pwn, Neighbours, PointMap, NormalMap>;
   const Pwn pwn = ToCgal(scan);
+  // CGAL 5.5's cylinder fit prints "wrong value: -nan" to std::cout for each degenerate
+  // candidate; the benchmark's standard output is its JSON lines.
+  std::ostringstream cgal_chatter;
+  std::streambuf* const cout_buffer = std::cout.rdbuf(cgal_chatter.rdbuf());
   const auto start = std::chrono::steady_clock::now();
   std::map<std::uint32_t, PrimitiveType> types;
   std::uint32_t id = 0;
@@ -330,6 +350,7 @@ void CgalRegionGrowing(ScanPoints& scan, const std::string& truth, const std::st
     }
   }
   const double seconds = Seconds(start);
+  std::cout.rdbuf(cout_buffer);
   nlohmann::json j{{"bench", "cgal_region_growing"},
                    {"cgal", CGAL_VERSION_STR},
                    {"points", scan.points.size()},

@@ -310,6 +310,48 @@ def mesh_tables(records):
     return [t]
 
 
+def detect_tables(records):
+    seed = find(records, "detect", bench="seed_cylinder")
+    ours = find(records, "detect", bench="detect")
+    ransac = find(records, "detect", bench="cgal_efficient_ransac")
+    growing = find(records, "detect", bench="cgal_region_growing")
+    tables = []
+    if seed:
+        t = Table(f"Seed to fitted cylinder (asbuilt_bench_detect, {seed.get('points')} points "
+                  f"on the pipe, one thread)",
+                  "Lattice growth with the stored normals (`algorithms/lattice_growth.hpp`) "
+                  "against the MeshView growth with one-ring normals (`asbuilt fit`) on the same "
+                  "2° seed; the latter stops after a few thousand vertices, so its rate is "
+                  "per vertex. Target: under 200 ms warm.")
+        t.add("seed → fitted cylinder, warm (decoded tiles kept)", "ms",
+              seed.get("lattice_warm_ms"), "target", 200)
+        t.add("seed → fitted cylinder, cold (fresh view, page cache warm)", "ms",
+              seed.get("lattice_cold_ms"), "target", 200)
+        t.add("growth rate, cold", "points/s", seed.get("points_per_s_cold"),
+              f"MeshView ({seed.get('mesh_vertices')} vertices)",
+              seed.get("mesh_vertices_per_s"))
+        t.add("tiles decoded", "tiles", seed.get("tiles_loaded"), None, None)
+        t.add("fitted radius (truth 0.6 m)", "m", seed.get("radius"), "MeshView",
+              seed.get("mesh_radius"))
+        tables.append(t)
+    if ours:
+        t = Table(f"Whole-scan detection (asbuilt_bench_detect, simulated hall, "
+                  f"{ours.get('points')} points, one thread)",
+                  "Same points and normals for all; truth primitives of at least 800 visible "
+                  "points; a detection is false when no truth primitive of its type holds most "
+                  "of its points.")
+        for name, r in [(f"CGAL {get(ransac, 'cgal') or ''} efficient RANSAC", ransac),
+                        (f"CGAL {get(growing, 'cgal') or ''} region growing", growing)]:
+            t.add("detection", "points/s", ours.get("points_per_s"), name,
+                  get(r, "points_per_s"))
+            t.add(f"found (of {ours.get('truth')})", "primitives", ours.get("found"), name,
+                  get(r, "found"))
+            t.add("false", "primitives", ours.get("false"), name, get(r, "false"))
+            t.add("detected", "primitives", ours.get("detected"), name, get(r, "detected"))
+        tables.append(t)
+    return tables
+
+
 def api_tables(records):
     r = find(records, "api")
     if r is None:
@@ -574,7 +616,7 @@ def cmd_report(args):
 
     tables = []
     for make in [io_tables, storage_tables, visitor_tables, smoothing_tables, image_tables,
-                 mesh_tables, api_tables,
+                 mesh_tables, detect_tables, api_tables,
                  formats_tables, points_tables, simulator_tables, robust_tables, ingest_tables]:
         tables += make(records)
     figures = plots(records, args.out)
