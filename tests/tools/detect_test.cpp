@@ -7,11 +7,14 @@
 #include <cmath>
 #include <fstream>
 #include <numbers>
+#include <set>
 
+#include "algorithms/lattice_growth.hpp"
 #include "storage/archive_meta.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tests/tools/cli_runner.hpp"
 #include "tests/tools/detect_truth.hpp"
+#include "tools/simulator/labels_file.hpp"
 
 namespace asbuilt {
 namespace {
@@ -178,6 +181,103 @@ TEST(Detect, WritesACompleteLabelsLayerAndRefusesAScanWithoutNormals) {
   const auto info = Cli({"info", d.Sub("a"), "--json"});
   EXPECT_NE(info.out.find("\"labels\""), std::string::npos) << info.out;
   EXPECT_EQ(Cli({"verify", d.Sub("a")}).exit_code, 0);
+}
+
+TEST(Detect, PipeRackPipeSeedsStopAtFlangesAndShoesAndLoadTheirTilesPlusOneRing) {
+  testing::TempDir d;
+  ASSERT_EQ(Cli({"simulate", "--scene", "pipe-rack", "--stations", "1", "--grid", "1448x724", "-o",
+                 d.Sub("s.ptx"), "--truth", d.Sub("t.json"), "--labels", d.Sub("l.bin"), "-q"})
+                .exit_code,
+            0);
+  ASSERT_EQ(Cli({"ingest", d.Sub("a"), d.Sub("s.ptx"), "-q"}).exit_code, 0);
+  ASSERT_EQ(Cli({"normals", d.Sub("a"), "-q"}).exit_code, 0);
+  std::ifstream truth_file(d.Sub("t.json"));
+  const auto truth = nlohmann::json::parse(truth_file);
+  const auto& objects = truth["scene"]["objects"];
+  const auto labels = sim::ReadLabelsFile(d.Sub("l.bin")).value().at(0);
+  auto label_of = [&](CellCoord c) {
+    return labels.labels[std::size_t{c.column} * labels.rows + c.row];
+  };
+  std::map<int, std::vector<CellCoord>> cells;  // clean visible cells per object
+  for (std::uint32_t c = 0; c < labels.columns; ++c)
+    for (std::uint32_t r = 0; r < labels.rows; ++r) {
+      const std::int32_t label = label_of({c, r});
+      if (label >= 0 && !(label & (3 << 29))) cells[label].push_back({c, r});
+    }
+  StoreOptions read;
+  read.read_only = true;
+  auto store = OpenArchive(d.Sub("a"), read).value();
+  const ScanInfo scan = ReadScans(*store).value().at(0);
+  int pipes = 0, clean = 0, most = 0;
+  std::string leaks;
+  for (const auto& object : objects) {
+    if (object.value("role", "") != "pipe") continue;
+    const int id = object["id"];
+    const auto& own = cells[id];
+    if (own.size() < 200) continue;
+    // The seed: the pipe's cells within 3 cells of its middle one (the middle row of its middle
+    // column, away from its silhouette).
+    std::vector<CellCoord> column;
+    for (const CellCoord& c : own)
+      if (c.column == own[own.size() / 2].column) column.push_back(c);
+    const CellCoord middle = column[column.size() / 2];
+    std::vector<CellCoord> seed;
+    for (const CellCoord& c : own)
+      if (std::abs(int(c.column) - int(middle.column)) <= 3 &&
+          std::abs(int(c.row) - int(middle.row)) <= 3)
+        seed.push_back(c);
+    auto tiles = SurfaceTiles::Open(*store, scan, 64u << 20).value();
+    auto grown = GrowSurfaceFromSeed(*tiles, seed, PrimitiveType::kCylinder, {});
+    if (!grown.ok()) continue;  // a seed too thin to fit counts as not clean
+    ++pipes;
+    // Points on other objects (flanges, shoes, supports, walls); mixed pixels and outliers of
+    // this pipe's silhouette are not a leak.
+    std::map<std::string, int> off;
+    std::set<std::uint32_t> region_tiles;
+    int on = 0;
+    for (const SurfacePoint& p : grown->points) {
+      region_tiles.insert(p.tile);
+      const auto tile = tiles->Tile(p.tile).value();
+      const CellCoord c = tiles->grid().CellAt(tile->coord, tile->cells[p.point]);
+      const std::int32_t label = label_of(c);
+      if (label < 0 || (label & (3 << 29))) continue;
+      if (label == id) {
+        ++on;
+      } else {
+        ++off[objects[label].value("role", "?")];
+      }
+    }
+    // A fitting tangent to the pipe at its seam (an elbow, a reducer's small end, a tee) lies
+    // within the distance tolerance for a row or two: that band is no leak. Anything else (a
+    // flange, a shoe, steel, a wall, the floor) is.
+    int tangent = 0, other = 0;
+    for (const auto& [role, count] : off)
+      (role == "elbow" || role == "reducer" || role == "tee" ? tangent : other) += count;
+    if (other * 200 <= on && tangent * 50 <= on) {
+      ++clean;
+    } else {
+      leaks += "\n  " + object["name"].get<std::string>() + ":";
+      for (const auto& [role, count] : off)
+        leaks += " " + std::to_string(count) + " on " + role;
+    }
+    // Most of it: thin far pipes (3 cells across) lose cells whose 5 × 5 normals window reaches
+    // the background.
+    if (2 * on > int(own.size())) ++most;
+    // Tiles decoded: the region's, and at most their first ring (the azimuth wraps).
+    const int tile_cols = tiles->grid().tile_cols();
+    for (std::uint32_t t : tiles->TouchedTiles()) {
+      bool near = false;
+      for (std::uint32_t r : region_tiles) {
+        const int dc = std::abs(int(r % tile_cols) - int(t % tile_cols));
+        near = near || (std::abs(int(r / tile_cols) - int(t / tile_cols)) <= 1 &&
+                        std::min(dc, tile_cols - dc) <= 1);
+      }
+      EXPECT_TRUE(near) << object["name"] << ": tile " << t << " is not near the region";
+    }
+  }
+  ASSERT_GE(pipes, 8);
+  EXPECT_GE(clean * 100, pipes * 95) << clean << " of " << pipes << " clean; leaks:" << leaks;
+  EXPECT_GE(most * 100, pipes * 90) << most << " of " << pipes << " grew over most of their cells";
 }
 
 }  // namespace
