@@ -429,6 +429,16 @@ class Detector {
     return std::sqrt(sum);
   }
 
+  // Pieces of one surface may be this far apart: merge_gap, or half the smaller piece's size (a
+  // wall seen between pilasters, a ceiling between arches; not two plinths metres apart).
+  double MergeGap(const Piece& a, const Piece& b) const {
+    auto size = [](const DetectedPiece& p) {
+      return std::hypot(p.box_max[0] - p.box_min[0], p.box_max[1] - p.box_min[1],
+                        p.box_max[2] - p.box_min[2]);
+    };
+    return std::max(o_.merge_gap, 0.5 * std::min(size(a.info), size(b.info)));
+  }
+
   static double AxisAngle(const Vec3& a, const Vec3& b) {
     return std::acos(std::min(1.0, std::abs(Dot(a, b))));
   }
@@ -505,7 +515,7 @@ class Detector {
     for (std::size_t i = 0; i < n; ++i)
       for (std::size_t j = i + 1; j < n; ++j) {
         if (pieces_[i].type != pieces_[j].type) continue;
-        if (BoxGap(pieces_[i].info, pieces_[j].info) > o_.merge_gap) continue;
+        if (BoxGap(pieces_[i].info, pieces_[j].info) > MergeGap(pieces_[i], pieces_[j])) continue;
         if (!Compatible(pieces_[i], pieces_[j])) continue;
         parent[root(j)] = root(i);
       }

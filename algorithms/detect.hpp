@@ -22,7 +22,8 @@
 //   is not tried again.
 //   3. Merge: regions of the same type with compatible parameters (planes within 2° and 2 × the
 //      distance tolerance; cylinders by axis, axis line and radius; spheres by centre and radius;
-//      cones and tori likewise) whose bounding boxes touch within `merge_gap` are one primitive
+//      cones and tori likewise) whose bounding boxes are at most max(`merge_gap`, half the
+//      smaller piece's box diagonal) apart are one primitive
 //      with several pieces (a wall cut by a column's shadow, the paper's Fig. 9), refitted on
 //      their joint sample.
 // Memory: the tile cache budget, plus 8 bytes per point of the scan for the label and visit maps

@@ -154,6 +154,37 @@ TEST_F(DetectHallTest, WallsAndFloorWithinAFifthOfADegreeAndAMillimetre) {
   }
 }
 
+TEST_F(DetectHallTest, EachLongWallIsOnePrimitiveWithPiecesBetweenItsPilasters) {
+  const DetectedHall* hall = hall_;
+  ASSERT_EQ(hall->exit_code, 0);
+  const auto score =
+      testing::ScoreDetection(hall->dir.Sub("a"), hall->dir.Sub("t.json"), hall->dir.Sub("l.bin"));
+  ASSERT_TRUE(score.ok()) << score.status().ToString();
+  const auto& primitives = hall->primitives["scans"][0]["primitives"];
+  // The inner faces of the south and north walls, seen between pilasters (seed 000 Fig. 9).
+  for (const auto& [name, face] : {std::pair{"south wall", 3}, std::pair{"north wall", 2}}) {
+    std::size_t truth = score->truth.size();
+    for (std::size_t t = 0; t < score->truth.size(); ++t)
+      if (score->truth[t].name == name && score->truth[t].face == face) truth = t;
+    ASSERT_LT(truth, score->truth.size()) << name;
+    std::uint64_t labelled = 0, best_points = 0;
+    std::uint32_t best = 0;
+    for (const auto& [id, overlap] : score->overlap)
+      if (overlap.count(truth)) {
+        labelled += overlap.at(truth);
+        if (overlap.at(truth) > best_points) {
+          best_points = overlap.at(truth);
+          best = id;
+        }
+      }
+    EXPECT_GE(best_points * 100, labelled * 95) << name << ": split over several primitives";
+    const auto p = std::find_if(primitives.begin(), primitives.end(),
+                                [&](const auto& j) { return j["id"] == best; });
+    ASSERT_NE(p, primitives.end());
+    EXPECT_GE((*p)["pieces"].size(), 3u) << name;
+  }
+}
+
 TEST(Detect, WritesACompleteLabelsLayerAndRefusesAScanWithoutNormals) {
   testing::TempDir d;
   ASSERT_EQ(Cli({"simulate", "--scene", "hall", "--stations", "1", "--grid", "360x180", "-o",
