@@ -305,12 +305,25 @@ class Detector {
     return Status::Ok();
   }
 
-  // Whether a curved region's sample is curved at all: a quadric fits it better than a plane.
+  // Whether a curved region is curved at all (a huge-radius cylinder grown over a plane's
+  // leftovers is a plane in disguise): a radius within the region's size is; one over ten times
+  // it is not; between, a quadric must fit the region better than a plane. (The quadric alone
+  // fails a wall that wraps all round the scanner as much as it fails a plane.)
   bool IsCurvedSample(const Region& r) const {
-    const std::size_t n = r.sample.points.size();
-    const std::size_t step = std::max<std::size_t>(1, n / 2000);
+    if (r.sample.points.empty()) return false;
+    Vec3 lo = r.sample.points.front(), hi = lo;
+    for (const Vec3& p : r.sample.points)
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = std::min(lo[k], p[k]);
+        hi[k] = std::max(hi[k], p[k]);
+      }
+    const double radius = Radius(r.fit.primitive), extent = Distance(lo, hi);
+    if (radius > 10 * extent) return false;
+    if (radius <= extent) return true;
+    // Between: curved when a quadric fits it better than a plane.
+    const std::size_t step = std::max<std::size_t>(1, r.sample.points.size() / 2000);
     std::vector<Vec3> points;
-    for (std::size_t i = 0; i < n; i += step)
+    for (std::size_t i = 0; i < r.sample.points.size(); i += step)
       points.push_back(r.sample.points[i]);
     const CurvatureTest test = TestCurvature(points);
     return test.quadric_rms < 0.85 * test.plane_rms;

@@ -182,7 +182,9 @@ LayerCells ReadLayerCells(const std::string& archive, const std::string& layer_n
       if (!values) throw std::runtime_error("missing channel " + channel);
       out.components = values->components;
       if (out.values.empty()) out.values.assign(cells * out.components, 0.0f);
-      const auto& floats = std::get<std::vector<float>>(values->values);
+      // Any element type, as float (labels are uint32).
+      const std::vector<float> floats = std::visit(
+          [](const auto& v) { return std::vector<float>(v.begin(), v.end()); }, values->values);
       const LayerChannel* flags = layer.Find("flags");
       for (std::size_t i = 0; i < points.size(); ++i) {
         const CellCoord cell = grid.CellAt({tr, tc}, points.cells[i]);

@@ -48,7 +48,7 @@ double DistanceToSurfaces(const std::array<double, 3>& p);
 std::array<double, 3> TrueNormal(int surface, const std::array<double, 3>& p);
 
 // Per cell (PTX order) of scan 0: the stored point and the values of `layer`'s channel `channel`
-// (components per point); `present` false where the cell has no point.
+// (components per point, any element type as float); `present` false where the cell has no point.
 struct LayerCells {
   std::vector<bool> present;
   std::vector<std::array<double, 3>> points;

@@ -1,0 +1,251 @@
+// Lattice growth, automatic detection and the labels layer (algorithms/surface_tiles.hpp,
+// lattice_growth.hpp, detect.hpp, labels_layer.hpp) on the analytic scene: a pipe (radius 0.4 m)
+// in front of a cylindrical wall (radius 6 m) above a floor, with truth per cell.
+#include "algorithms/detect.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <set>
+
+#include "algorithms/labels_layer.hpp"
+#include "algorithms/lattice_growth.hpp"
+#include "algorithms/normals.hpp"
+#include "engine/visitor_job.hpp"
+#include "tests/algorithms/analytic_scan.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace asbuilt {
+namespace {
+
+struct Scene {
+  testing::TempDir dir;
+  testing::AnalyticScanSpec spec;
+  std::vector<testing::AnalyticCell> truth;
+  std::string archive;
+  const testing::AnalyticCell& At(CellCoord c) const {
+    return truth[std::size_t{c.column} * spec.rows + c.row];
+  }
+};
+
+// The analytic scan at 720 × 240, tile 32, with its normals layer.
+std::unique_ptr<Scene> MakeScene() {
+  auto scene = std::make_unique<Scene>();
+  scene->spec.columns = 720;
+  scene->spec.rows = 240;
+  scene->truth = testing::MakeAnalyticScan(scene->spec);
+  scene->archive = scene->dir.Sub("a");
+  testing::IngestAnalyticScan(scene->dir.Sub("s.ptx"), scene->archive, scene->spec, scene->truth,
+                              32);
+  NormalsVisitor normals(5);
+  VisitorJobOptions job;
+  job.archive = scene->archive;
+  job.progress = ProgressMode::kNone;
+  EXPECT_TRUE(RunVisitorJob(job, {&normals}, nullptr).ok());
+  return scene;
+}
+
+std::unique_ptr<TileStore> OpenRead(const std::string& archive) {
+  StoreOptions read;
+  read.read_only = true;
+  return OpenArchive(archive, read).value();
+}
+
+TEST(SurfaceTiles, ReadsTheStoredNormalsAndWrapsNeighboursAcrossTheAzimuthSeam) {
+  auto s = MakeScene();
+  auto store = OpenRead(s->archive);
+  const ScanInfo scan = ReadScans(*store).value().at(0);
+  auto tiles = SurfaceTiles::Open(*store, scan, 16u << 20).value();
+  const auto stored = testing::ReadLayerCells(s->archive, "normals", "normal");
+  const TileGrid& grid = tiles->grid();
+  // Column 0, the horizon row: its left neighbour is in the last column.
+  const CellCoord cell{0, 120};
+  const TileCoord t = grid.TileOf(cell);
+  const std::uint32_t index = std::uint32_t{t.row} * grid.tile_cols() + t.col;
+  const auto tile = tiles->Tile(index).value();
+  ASSERT_TRUE(tile);
+  const std::int32_t p = tile->point_at[grid.CellIndexInTile(cell)];
+  ASSERT_GE(p, 0);
+  for (int k = 0; k < 3; ++k)
+    EXPECT_EQ(tile->normals[p][k],
+              stored.values[3 * (std::size_t{cell.column} * 240 + cell.row) + k]);
+  std::shared_ptr<const SurfaceTile> other;
+  const auto left = tiles->LatticeNeighbour(*tile, p, -1, 0, other).value();
+  ASSERT_TRUE(left && other);
+  EXPECT_EQ(grid.CellAt(other->coord, other->cells[left->point]), (CellCoord{719, 120}));
+  const auto right = tiles->LatticeNeighbour(*tile, p, 1, 1, other).value();
+  ASSERT_TRUE(right);
+  EXPECT_FALSE(other);  // the same tile
+  EXPECT_EQ(grid.CellAt(tile->coord, tile->cells[right->point]), (CellCoord{1, 121}));
+}
+
+TEST(SurfaceTiles, RefusesAnArchiveWithoutNormals) {
+  testing::TempDir dir;
+  testing::AnalyticScanSpec spec;
+  const auto truth = testing::MakeAnalyticScan(spec);
+  testing::IngestAnalyticScan(dir.Sub("s.ptx"), dir.Sub("a"), spec, truth, 32);
+  auto store = OpenRead(dir.Sub("a"));
+  const ScanInfo scan = ReadScans(*store).value().at(0);
+  EXPECT_EQ(SurfaceTiles::Open(*store, scan, 16u << 20).status().code(), StatusCode::kNotFound);
+}
+
+TEST(FitSample, StaysAnEvenSampleWithinItsCapAndTruncatesByMember) {
+  FitSample sample;
+  sample.cap = 1000;
+  for (std::uint64_t m = 0; m < 100000; ++m)
+    sample.Add(m, {double(m), 0, 0}, {0, 0, 1});
+  EXPECT_LT(sample.points.size(), 1000u);
+  EXPECT_GT(sample.points.size(), 300u);
+  for (std::size_t i = 0; i < sample.members.size(); ++i) {
+    EXPECT_EQ(sample.members[i] % sample.stride, 0u);
+    EXPECT_EQ(sample.points[i][0], double(sample.members[i]));
+  }
+  sample.Truncate(50000);
+  ASSERT_FALSE(sample.members.empty());
+  EXPECT_LT(sample.members.back(), 50000u);
+  EXPECT_EQ(sample.points.size(), sample.members.size());
+}
+
+TEST(LatticeGrowth, PipeSeedGrowsOverThePipeOnlyAndFitsItsRadiusAndAxis) {
+  auto s = MakeScene();
+  auto store = OpenRead(s->archive);
+  const ScanInfo scan = ReadScans(*store).value().at(0);
+  auto tiles = SurfaceTiles::Open(*store, scan, 16u << 20).value();
+  // The pipe faces the scanner at azimuth π (column 0 / 719) around the horizon row.
+  std::vector<CellCoord> seed;
+  for (std::uint32_t c = 6; c <= 14; ++c)
+    for (std::uint32_t r = 116; r <= 124; ++r)
+      if (s->At({c, r}).surface == testing::kPipe) seed.push_back({c, r});
+  ASSERT_GT(seed.size(), 40u);
+  auto grown = GrowSurfaceFromSeed(*tiles, seed, PrimitiveType::kCylinder, {});
+  ASSERT_TRUE(grown.ok()) << grown.status().ToString();
+  std::size_t off = 0;
+  std::set<std::uint32_t> region_tiles;
+  for (const SurfacePoint& p : grown->points) {
+    const auto tile = tiles->Tile(p.tile).value();
+    off += s->At(tiles->grid().CellAt(tile->coord, tile->cells[p.point])).surface != testing::kPipe;
+    region_tiles.insert(p.tile);
+  }
+  EXPECT_LE(off, grown->points.size() / 500) << "the region leaked off the pipe";
+  std::size_t pipe_cells = 0;
+  for (const auto& cell : s->truth)
+    pipe_cells += cell.returned && cell.surface == testing::kPipe;
+  EXPECT_GT(grown->points.size(), pipe_cells * 8 / 10);
+  EXPECT_NEAR(grown->fit.primitive.radius, 0.4, 0.001);
+  EXPECT_LT(std::acos(std::min(1.0, std::abs(grown->fit.primitive.axis_dir[1]))),
+            0.5 * std::numbers::pi / 180);
+  // Decoded: the region's tiles, each of them, and at most their first ring.
+  const int cols = tiles->grid().tile_cols();
+  for (std::uint32_t t : grown->tiles) {
+    bool near = false;
+    for (std::uint32_t r : region_tiles) {
+      const int dc = std::abs(int(r % cols) - int(t % cols));
+      near = near || (std::abs(int(r / cols) - int(t / cols)) <= 1 && std::min(dc, cols - dc) <= 1);
+    }
+    EXPECT_TRUE(near) << "tile " << t << " is far from the region";
+  }
+  for (std::uint32_t r : region_tiles)
+    EXPECT_TRUE(std::find(grown->tiles.begin(), grown->tiles.end(), r) != grown->tiles.end());
+}
+
+TEST(Detect, AnalyticSceneGivesThePipeTheWallAndTheFloorWithTheirPointsLabelled) {
+  auto s = MakeScene();
+  DetectResult result;
+  {
+    auto store = OpenRead(s->archive);
+    const ScanInfo scan = ReadScans(*store).value().at(0);
+    auto tiles = SurfaceTiles::Open(*store, scan, 16u << 20).value();
+    auto detected = DetectPrimitives(*tiles, {}, 64u << 20);
+    ASSERT_TRUE(detected.ok()) << detected.status().ToString();
+    result = std::move(detected).value();
+  }
+  // The three largest: the floor (plane z = −1.5), the wall (cylinder r = 6), the pipe (r 0.4).
+  ASSERT_GE(result.primitives.size(), 3u);
+  std::map<int, std::uint32_t> id_of;  // surface → primitive id
+  for (const DetectedPrimitive& p : result.primitives) {
+    const Primitive& f = p.fit.primitive;
+    if (f.type == PrimitiveType::kPlane && std::abs(f.normal[2]) > 0.9999 &&
+        std::abs(std::abs(f.offset) - 1.5) < 0.002 && !id_of.count(testing::kFloor))
+      id_of[testing::kFloor] = p.id;
+    if (f.type == PrimitiveType::kCylinder && std::abs(f.radius - 6) < 0.01 &&
+        !id_of.count(testing::kWall))
+      id_of[testing::kWall] = p.id;
+    if (f.type == PrimitiveType::kCylinder && std::abs(f.radius - 0.4) < 0.001 &&
+        !id_of.count(testing::kPipe))
+      id_of[testing::kPipe] = p.id;
+  }
+  ASSERT_EQ(id_of.size(), 3u) << "floor, wall and pipe not all found";
+  EXPECT_EQ(result.primitives[id_of[testing::kFloor] - 1].id, id_of[testing::kFloor]);
+  // Labels agree with the truth: of each surface's returned cells most carry its id, and of the
+  // points labelled with its id nearly all lie on it.
+  testing::TempDir write_dir;
+  {
+    auto store = OpenArchive(s->archive, StoreOptions{}).value();
+    const ScanInfo scan = ReadScans(*store).value().at(0);
+    ASSERT_TRUE(WriteLabelsLayer(*store, scan, result.labels, "test").ok());
+    EXPECT_TRUE(LabelsLayerComplete(*store, scan).value());
+  }
+  const auto labels = testing::ReadLayerCells(s->archive, kLabelsLayer, kLabelsChannel);
+  std::map<int, std::uint64_t> cells, right;
+  std::map<std::uint32_t, std::uint64_t> labelled, on;
+  for (std::size_t i = 0; i < s->truth.size(); ++i) {
+    if (!labels.present[i] || s->truth[i].outlier || s->truth[i].mixed) continue;
+    const int surface = s->truth[i].surface;
+    const auto id = static_cast<std::uint32_t>(labels.values[i]);
+    ++cells[surface];
+    if (id_of.count(surface) && id == id_of[surface]) ++right[surface];
+    ++labelled[id];
+    if (id_of.count(surface) && id == id_of[surface]) ++on[id];
+  }
+  for (const auto& [surface, id] : id_of) {
+    EXPECT_GT(right[surface] * 10, cells[surface] * 8) << "surface " << surface;
+    EXPECT_GT(on[id] * 100, labelled[id] * 99) << "surface " << surface;
+  }
+}
+
+TEST(Detect, RefusesAScanWhoseLabelMapsExceedTheBudget) {
+  auto s = MakeScene();
+  auto store = OpenRead(s->archive);
+  const ScanInfo scan = ReadScans(*store).value().at(0);
+  auto tiles = SurfaceTiles::Open(*store, scan, 16u << 20).value();
+  const auto refused = DetectPrimitives(*tiles, {}, 8 * scan.stats.points - 1);
+  EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.status().message().find("--memory"), std::string::npos);
+}
+
+TEST(LabelsLayer, ARewriteReplacesTheTilesAndStaysComplete) {
+  auto s = MakeScene();
+  auto store = OpenArchive(s->archive, StoreOptions{}).value();
+  const ScanInfo scan = ReadScans(*store).value().at(0);
+  DetectLabels labels;
+  {
+    auto tiles = SurfaceTiles::Open(*store, scan, 16u << 20).value();
+    for (std::uint32_t t = 0; t < tiles->grid().tile_count(); ++t) {
+      const auto tile = tiles->Tile(t).value();
+      labels.tiles.emplace_back(tile ? tile->size() : 0, 7u);
+    }
+  }
+  EXPECT_FALSE(LabelsLayerComplete(*store, scan).value());
+  ASSERT_TRUE(WriteLabelsLayer(*store, scan, labels, "first").ok());
+  for (auto& tile : labels.tiles)
+    std::fill(tile.begin(), tile.end(), 3u);
+  ASSERT_TRUE(WriteLabelsLayer(*store, scan, labels, "second").ok());
+  EXPECT_TRUE(LabelsLayerComplete(*store, scan).value());
+  store.reset();
+  const auto read = testing::ReadLayerCells(s->archive, kLabelsLayer, kLabelsChannel);
+  std::size_t present = 0;
+  for (std::size_t i = 0; i < read.present.size(); ++i)
+    if (read.present[i]) {
+      ++present;
+      EXPECT_EQ(read.values[i], 3.0f);
+    }
+  EXPECT_EQ(present, scan.stats.points);
+  DetectLabels wrong;
+  wrong.tiles.resize(1);
+  auto again = OpenArchive(s->archive, StoreOptions{}).value();
+  EXPECT_EQ(WriteLabelsLayer(*again, scan, wrong, "x").code(), StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace asbuilt
