@@ -64,14 +64,15 @@ Status EmitBands(const CellBand& band, std::uint32_t c0, std::uint32_t c1, std::
   };
   const std::uint32_t tile = settings.tile_size;
   std::uint32_t next = c0;
-  Status failure;
+  Status failure;                   // written by the last stage only
+  std::atomic<bool> failed{false};  // read by the first
   arena.execute([&] {
     tbb::parallel_pipeline(
         2 * std::size_t{std::max(1u, settings.threads)} + 1,
         tbb::make_filter<void, std::shared_ptr<Encoded>>(
             tbb::filter_mode::serial_in_order,
             [&](tbb::flow_control& control) -> std::shared_ptr<Encoded> {
-              if (next >= c1 || !failure.ok() || (cancel && cancel->load())) {
+              if (next >= c1 || failed.load() || (cancel && cancel->load())) {
                 control.stop();
                 return nullptr;
               }
@@ -99,14 +100,14 @@ Status EmitBands(const CellBand& band, std::uint32_t c0, std::uint32_t c1, std::
             tbb::make_filter<std::shared_ptr<Encoded>, void>(
                 tbb::filter_mode::serial_in_order, [&](std::shared_ptr<Encoded> item) {
                   if (!failure.ok()) return;
-                  if (!item->status.ok()) {
-                    failure = item->status;
-                    return;
+                  failure = item->status;
+                  if (failure.ok()) {
+                    MergeStats(stats, item->stats);
+                    const bool last = item->b1 == columns;
+                    if (last) finish(scan);
+                    failure = sink.Commit(std::move(item->band), last ? &scan : nullptr);
                   }
-                  MergeStats(stats, item->stats);
-                  const bool last = item->b1 == columns;
-                  if (last) finish(scan);
-                  failure = sink.Commit(std::move(item->band), last ? &scan : nullptr);
+                  if (!failure.ok()) failed = true;
                 }));
   });
   if (!failure.ok()) return failure;

@@ -8,16 +8,22 @@
 // Indexed clouds (E57 structured scans) keep their lattice through indexed_ingest.hpp. The stored
 // scanner-frame coordinates are the input seen from that origin (pose = the origin's transform),
 // quantised; angles come from the quantised coordinates, so a stored point lies in the cell its own
-// direction names. The nearer point wins a cell (CellBand); each loser is a collision in
-// ScanStats::collisions; no_return counts the empty cells of the grid. Memory stays bounded for any
-// input size, in three steps:
-//   1. a pass over the file fills an AngularExtent (6.5 MB of direction counts) and fixes the
-//      grid and the float-intensity scale;
-//   2. a second pass computes each point's cell. When the whole grid fits a quarter of the memory
-//      budget (32 bytes a cell) the points go straight into it; otherwise the grid is cut into at
-//      most 256 groups of whole tile-column bands that each fit, and the points are appended to
-//      one spill file per group (37 bytes a point, under <archive>/ingest-spill/);
-//   3. each group is binned from its spill file and emitted band by band (T columns).
+// direction names (computed exactly as DirectionOf and AngularGrid::CellOf would, at the cost of
+// cheap approximations: fast_direction.hpp). The nearer point wins a cell (CellBand; at equal
+// distance the smaller point data, so the winner never depends on the order of the points); each
+// loser is a collision in ScanStats::collisions; no_return counts the empty cells of the grid.
+// Every step runs on all threads and the archive is the same at any thread count, chunk size or
+// budget. Memory stays bounded for any input size, in three steps:
+//   1. a pass over the file fills an AngularExtent (6.5 MB of direction counts; one part per
+//      thread, merged exactly) and fixes the grid and the float-intensity scale;
+//   2. a second pass computes each point's cell. When the whole grid fits half of the memory
+//      budget (32 bytes a cell) the points go straight into it, offered from every thread at once
+//      (one-byte cell locks); otherwise the grid is cut into at most 256 groups of whole
+//      tile-column bands that each fit, and the points are appended to one spill file per group
+//      (37 bytes a point, under <archive>/ingest-spill/; grouped in the parallel stage, written
+//      in the serial one);
+//   3. each group is placed from its spill file (in parallel) and its bands are cut into tiles
+//      and encoded several at once, committed one band at a time in column order.
 // Re-reading the input costs a second parse, but keeps the common case (grid fits) free of
 // temporary files; spilling costs one write and read of 37 bytes a point only when needed.
 // An organized PCD cloud (HEIGHT > 1) keeps its lattice: grid column = PCD column, grid row = PCD
