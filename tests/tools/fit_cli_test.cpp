@@ -106,6 +106,37 @@ TEST_F(FitCli, PipeFitSnapsToNps8AndGrowsUpToTheFlange) {
   EXPECT_GT(*std::min_element(xr.begin(), xr.end()), 0.014);
 }
 
+TEST_F(FitCli, OverTheLatticeThePipeGrowsUpToTheFlangeAndSnapsToo) {
+  // Without the normals layer the lattice growth is refused; with it, the same pipe piece.
+  const std::vector<std::string> fit = {
+      "fit",    dir.Sub("a"),    "--scan",           "0",       "--seed-direction", "110.56,90",
+      "--type", "cylinder",      "--over",           "lattice", "--standard",       "ansi",
+      "--json", "--save-region", dir.Sub("left.bin")};
+  const auto refused = Cli(fit);
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("normals"), std::string::npos) << refused.err;
+  ASSERT_EQ(Cli({"normals", dir.Sub("a"), "-q"}).exit_code, 0);
+  const auto left = Cli(fit);
+  ASSERT_EQ(left.exit_code, 0) << left.err;
+  const auto j = nlohmann::json::parse(left.out);
+  EXPECT_EQ(j["standard"]["name"], "NPS 8");
+  EXPECT_NEAR(j["free"]["radius"].get<double>(), 0.1095375, 0.001);
+  EXPECT_GT(std::abs(j["axis_dir"][0].get<double>()), std::cos(0.5 * M_PI / 180));
+  EXPECT_GT(j["vertices"].get<int>(), 2000);
+  ASSERT_EQ(Cli({"export-mesh", dir.Sub("a"), "--scan", "0", "--region", dir.Sub("left.bin"), "-o",
+                 dir.Sub("left.ply")})
+                .exit_code,
+            0);
+  const auto x = PlyX(dir.Sub("left.ply"));
+  ASSERT_GT(x.size(), 2000u);
+  EXPECT_LT(*std::max_element(x.begin(), x.end()), -0.014);  // stops at the flange
+  EXPECT_LT(*std::min_element(x.begin(), x.end()), -3.0);    // reaches far along the pipe
+  // auto is the mesh's.
+  auto no_type = fit;
+  no_type.erase(no_type.begin() + 5, no_type.begin() + 7);
+  EXPECT_EQ(Cli(no_type).exit_code, 1);
+}
+
 TEST_F(FitCli, WallIsAPlaneAndBadSeedsAreUsageErrors) {
   // Straight ahead at the wall above the pipe: azimuth 90°, 20° above the horizon.
   const auto wall = Cli({"fit", dir.Sub("a"), "--scan", "0", "--seed-direction", "90,70",

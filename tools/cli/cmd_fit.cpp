@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
+#include "algorithms/lattice_growth.hpp"
 #include "algorithms/region_growing.hpp"
 #include "engine/region_file.hpp"
 #include "index/projection.hpp"
@@ -20,7 +21,7 @@ struct FitCliOptions {
                                                                     standard = "none";
   double radius_px = 5, radius_deg = 0.5, angle = 20, tolerance = 0;
   bool no_grow = false, json = false;
-  std::string save_region;
+  std::string save_region, over = "mesh";
 };
 
 constexpr double kDegree = std::numbers::pi / 180;
@@ -77,6 +78,50 @@ Result<std::vector<CellCoord>> SeedCells(const FitCliOptions& o, const ScanInfo&
   return cells;
 }
 
+// `--over lattice`: the seed grown over the scan lattice with the stored normals
+// (algorithms/lattice_growth.hpp, as detection grows), reported as the mesh growth is.
+Result<GrowResult> GrowOverLattice(const TileStore& store, const ScanInfo& scan,
+                                   const std::vector<CellCoord>& seed, const GrowOptions& grow,
+                                   const CommonOptions& common) {
+  if (!grow.type)
+    return Status::InvalidArgument("--over lattice needs --type (auto grows over the mesh)");
+  ASBUILT_ASSIGN_OR_RETURN(auto tiles, SurfaceTiles::Open(store, scan, common.memory_bytes / 2));
+  LatticeGrowOptions options;
+  options.angle_tolerance_degrees = grow.angle_tolerance_degrees;
+  if (grow.distance_tolerance) options.distance_tolerance = *grow.distance_tolerance;
+  ASBUILT_ASSIGN_OR_RETURN(
+      const LatticeFit fit,
+      GrowSurfaceFromSeed(*tiles, seed, *grow.type, options, grow.grow ? grow.max_vertices : 0));
+  GrowResult result;
+  result.seed_fit = fit.seed_fit;
+  result.fit = fit.fit;
+  result.refits = fit.refits;
+  result.drifted = fit.drifted;
+  result.distance_tolerance = fit.distance_tolerance;
+  const std::uint16_t cols = tiles->grid().tile_cols();
+  auto coord = [cols](std::uint32_t index) {
+    return TileCoord{static_cast<std::uint16_t>(index / cols),
+                     static_cast<std::uint16_t>(index % cols)};
+  };
+  for (const SurfacePoint& p : fit.points)
+    result.vertices.push_back({coord(p.tile), p.point});
+  for (std::uint32_t t : fit.tiles)
+    result.tiles.push_back(coord(t));
+  if (grow.snap && *grow.type == PrimitiveType::kCylinder) {
+    // The snap refits on an even subset of the region (at most 20 000 points).
+    std::vector<Vec3> points, normals;
+    const std::size_t step = std::max<std::size_t>(1, fit.points.size() / 20000);
+    for (std::size_t i = 0; i < fit.points.size(); i += step) {
+      ASBUILT_ASSIGN_OR_RETURN(const auto tile, tiles->Tile(fit.points[i].tile));
+      const auto& n = tile->normals[fit.points[i].point];
+      points.push_back(tile->positions[fit.points[i].point]);
+      normals.push_back({n[0], n[1], n[2]});
+    }
+    ASBUILT_ASSIGN_OR_RETURN(result.snapped, FitSnappedCylinder(points, normals, *grow.snap));
+  }
+  return result;
+}
+
 Status RunFit(const FitCliOptions& o, const CommonOptions& common) {
   GrowOptions grow;
   if (o.type != "auto") {
@@ -96,9 +141,14 @@ Status RunFit(const FitCliOptions& o, const CommonOptions& common) {
   ASBUILT_ASSIGN_OR_RETURN(auto scans, ReadScans(*store));
   ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, FindScan(scans, o.scan));
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<CellCoord> seed, SeedCells(o, scan));
-  ASBUILT_ASSIGN_OR_RETURN(auto view,
-                           MeshView::Open(*store, scan, "mesh", common.memory_bytes / 2));
-  ASBUILT_ASSIGN_OR_RETURN(const GrowResult grown, GrowRegion(*view, seed, grow));
+  GrowResult grown;
+  if (o.over == "lattice") {
+    ASBUILT_ASSIGN_OR_RETURN(grown, GrowOverLattice(*store, scan, seed, grow, common));
+  } else {
+    ASBUILT_ASSIGN_OR_RETURN(auto view,
+                             MeshView::Open(*store, scan, "mesh", common.memory_bytes / 2));
+    ASBUILT_ASSIGN_OR_RETURN(grown, GrowRegion(*view, seed, grow));
+  }
   if (!o.save_region.empty())
     ASBUILT_RETURN_IF_ERROR(WriteRegionFile(o.save_region, {scan.id, grown.vertices}));
   const FitResult& final_fit =
@@ -172,6 +222,12 @@ void AddFitCommand(CLI::App& app, Invocation& invocation) {
   command->add_option("--save-region", options->save_region,
                       "Write the region's vertices (for export-mesh --region)");
   command->add_flag("--json", options->json, "Print the result as JSON");
+  command
+      ->add_option("--over", options->over,
+                   "Grow over the mesh (one-ring normals) or the lattice (the 'normals' layer, "
+                   "as detection grows; needs --type)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"mesh", "lattice"}));
 }
 
 }  // namespace asbuilt::cli
