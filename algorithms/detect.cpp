@@ -201,15 +201,20 @@ class Detector {
     for (std::uint32_t i : candidates) {
       const SurfacePoint sp{t, i};
       if (maps_.Label(sp) != 0 || (maps_.Stamp(sp) & kPlaneTried)) continue;
-      ASBUILT_RETURN_IF_ERROR(Window(*tile, i, 3, seed));
-      if (seed.members.size() < 40) {
-        MarkTried(seed, kPlaneTried);
-        continue;
+      // 7 × 7, else 5 × 5: a narrow face (an I-beam flange's underside seen from 10 m, four or
+      // five cells wide) holds no 7 × 7 window.
+      Result<FitResult> seed_fit = Status::InvalidArgument("no seed");
+      for (int h : {3, 2}) {
+        ASBUILT_RETURN_IF_ERROR(Window(*tile, i, h, seed));
+        if (seed.members.size() < std::size_t(h == 3 ? 40 : 20)) continue;
+        ++stats_.plane_seeds;
+        seed_fit = FitPrimitive(PrimitiveType::kPlane, seed.points, {});
+        if (seed_fit.ok() && seed_fit->scale <= o_.max_seed_scale &&
+            seed_fit->inliers >= seed.members.size() * 8 / 10)
+          break;
+        seed_fit = Status::InvalidArgument("no seed");
       }
-      ++stats_.plane_seeds;
-      auto seed_fit = FitPrimitive(PrimitiveType::kPlane, seed.points, {});
-      if (!seed_fit.ok() || seed_fit->scale > o_.max_seed_scale ||
-          seed_fit->inliers < seed.members.size() * 8 / 10) {
+      if (!seed_fit.ok()) {
         MarkTried(seed, kPlaneTried);
         continue;
       }

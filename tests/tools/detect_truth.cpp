@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <fstream>
+#include <numbers>
 
 #include "algorithms/labels_layer.hpp"
 #include "index/tile_grid.hpp"
@@ -19,21 +20,39 @@ Eigen::Vector3d V(const nlohmann::json& j) {
   return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
 }
 
-// The truth primitive of an object that world point p lies on: its face and surface type.
-// nullopt for shapes that are no primitive (height fields).
-std::optional<std::pair<int, PrimitiveType>> FaceOf(const nlohmann::json& o,
-                                                    const Eigen::Vector3d& p) {
+// The truth primitive of an object that world point p lies on: its face, surface type and, for
+// planes and cylinders, the surface (world frame). nullopt for shapes that are no primitive
+// (height fields).
+struct Face {
+  int face = 0;
+  PrimitiveType type = PrimitiveType::kPlane;
+  std::optional<Primitive> surface;
+};
+
+Primitive Plane(const Eigen::Vector3d& normal, const Eigen::Vector3d& point) {
+  Primitive p;
+  p.type = PrimitiveType::kPlane;
+  const Eigen::Vector3d n = normal.normalized();
+  p.normal = {n[0], n[1], n[2]};
+  p.offset = -n.dot(point);
+  return p;
+}
+
+std::optional<Face> FaceOf(const nlohmann::json& o, const Eigen::Vector3d& p) {
   const std::string type = o["type"];
-  if (type == "rectangle" || type == "plane") return std::pair{0, PrimitiveType::kPlane};
-  if (type == "sphere") return std::pair{0, PrimitiveType::kSphere};
-  if (type == "torus") return std::pair{0, PrimitiveType::kTorus};
-  if (type == "cone") return std::pair{0, PrimitiveType::kCone};
+  if (type == "rectangle")
+    return Face{0, PrimitiveType::kPlane, Plane(V(o["u"]).cross(V(o["v"])), V(o["corner"]))};
+  if (type == "plane") return Face{0, PrimitiveType::kPlane, Plane(V(o["normal"]), V(o["point"]))};
+  if (type == "sphere") return Face{0, PrimitiveType::kSphere, std::nullopt};
+  if (type == "torus") return Face{0, PrimitiveType::kTorus, std::nullopt};
+  if (type == "cone") return Face{0, PrimitiveType::kCone, std::nullopt};
   if (type == "box") {
     Eigen::Matrix3d r;
     for (int i = 0; i < 3; ++i)
       for (int k = 0; k < 3; ++k)
         r(i, k) = o["rotation"]["matrix"][i][k];
-    const Eigen::Vector3d local = r.transpose() * (p - V(o["center"]));
+    const Eigen::Vector3d centre = V(o["center"]);
+    const Eigen::Vector3d local = r.transpose() * (p - centre);
     const Eigen::Vector3d half = 0.5 * V(o["size"]);
     int best = 0;
     double best_d = INFINITY;
@@ -44,7 +63,10 @@ std::optional<std::pair<int, PrimitiveType>> FaceOf(const nlohmann::json& o,
         best = 2 * k + (local[k] > 0);
       }
     }
-    return std::pair{best, PrimitiveType::kPlane};
+    const int axis = best / 2;
+    const double sign = best % 2 ? 1.0 : -1.0;
+    const Eigen::Vector3d n = sign * r.col(axis);
+    return Face{best, PrimitiveType::kPlane, Plane(n, centre + half[axis] * n)};
   }
   if (type == "cylinder") {
     const Eigen::Vector3d s = V(o["start"]), e = V(o["end"]);
@@ -54,12 +76,35 @@ std::optional<std::pair<int, PrimitiveType>> FaceOf(const nlohmann::json& o,
     const double radial = (p - s - h * axis).norm();
     const double lateral = std::abs(radial - o["radius"].get<double>());
     if (o.value("caps", false)) {
-      if (std::abs(h) < lateral) return std::pair{1, PrimitiveType::kPlane};
-      if (std::abs(h - length) < lateral) return std::pair{2, PrimitiveType::kPlane};
+      if (std::abs(h) < lateral) return Face{1, PrimitiveType::kPlane, Plane(axis, s)};
+      if (std::abs(h - length) < lateral) return Face{2, PrimitiveType::kPlane, Plane(axis, e)};
     }
-    return std::pair{0, PrimitiveType::kCylinder};
+    Primitive c;
+    c.type = PrimitiveType::kCylinder;
+    c.axis_point = {s[0], s[1], s[2]};
+    c.axis_dir = {axis[0], axis[1], axis[2]};
+    c.radius = o["radius"];
+    return Face{0, PrimitiveType::kCylinder, c};
   }
   return std::nullopt;
+}
+
+// One geometric surface (to 1 mm and 0.1°): coplanar planes, or coaxial cylinders of one radius.
+bool SameSurface(const Primitive& a, const Primitive& b) {
+  if (a.type != b.type) return false;
+  const double cos_limit = std::cos(0.1 * std::numbers::pi / 180);
+  if (a.type == PrimitiveType::kPlane) {
+    const double dot =
+        a.normal[0] * b.normal[0] + a.normal[1] * b.normal[1] + a.normal[2] * b.normal[2];
+    return std::abs(dot) > cos_limit &&
+           std::abs(a.offset - (dot > 0 ? b.offset : -b.offset)) < 0.001;
+  }
+  const Eigen::Vector3d da(a.axis_dir[0], a.axis_dir[1], a.axis_dir[2]),
+      db(b.axis_dir[0], b.axis_dir[1], b.axis_dir[2]);
+  const Eigen::Vector3d w = Eigen::Vector3d(b.axis_point[0], b.axis_point[1], b.axis_point[2]) -
+                            Eigen::Vector3d(a.axis_point[0], a.axis_point[1], a.axis_point[2]);
+  return std::abs(da.dot(db)) > cos_limit && std::abs(a.radius - b.radius) < 0.001 &&
+         (w - w.dot(da) * da).norm() < 0.001;
 }
 
 }  // namespace
@@ -174,11 +219,18 @@ Result<DetectionScore> ScorePoints(std::span<const LabelledPoint> points,
         translation;
     const auto face = FaceOf(objects.at(label), world);
     if (!face) continue;
-    auto [it, inserted] = index.try_emplace({label, face->first}, score.truth.size());
+    auto [it, inserted] = index.try_emplace({label, face->face}, score.truth.size());
     if (inserted) {
       const auto& o = objects.at(label);
-      score.truth.push_back(
-          {label, face->first, face->second, o.value("name", ""), o.value("role", ""), 0});
+      TruthPrimitive t{
+          label, face->face,    face->type,        o.value("name", ""), o.value("role", ""),
+          0,     face->surface, score.truth.size()};
+      for (std::size_t k = 0; k < score.truth.size() && t.surface; ++k)
+        if (score.truth[k].surface && SameSurface(*score.truth[k].surface, *t.surface)) {
+          t.same_surface = score.truth[k].same_surface;
+          break;
+        }
+      score.truth.push_back(std::move(t));
     }
     ++score.truth[it->second].points;
     if (point.id != 0) {
@@ -196,18 +248,21 @@ DetectionCounts CountDetection(const DetectionScore& score,
   DetectionCounts counts;
   // The truth primitive holding most of each detected primitive's points, if of its type and
   // more than half of them.
-  std::map<std::uint32_t, std::size_t> match;
+  std::map<std::uint32_t, std::size_t> match;  // detected id → its truth surface (class)
   for (const auto& [id, type] : types) {
     ++counts.detected;
     const auto overlap = score.overlap.find(id);
-    std::optional<std::size_t> best;
-    std::uint64_t best_points = 0;
+    std::map<std::size_t, std::uint64_t> by_surface;
     if (overlap != score.overlap.end())
       for (const auto& [t, points] : overlap->second)
-        if (points > best_points) {
-          best = t;
-          best_points = points;
-        }
+        by_surface[score.truth[t].same_surface] += points;
+    std::optional<std::size_t> best;
+    std::uint64_t best_points = 0;
+    for (const auto& [surface, points] : by_surface)
+      if (points > best_points) {
+        best = surface;
+        best_points = points;
+      }
     const std::uint64_t labelled = score.labelled.count(id) ? score.labelled.at(id) : 0;
     if (best && score.truth[*best].type == type && 2 * best_points > labelled) {
       match[id] = *best;
@@ -221,8 +276,9 @@ DetectionCounts CountDetection(const DetectionScore& score,
     }
   }
   std::vector<std::uint64_t> covered(score.truth.size(), 0);
-  for (const auto& [id, t] : match)
-    covered[t] += score.overlap.at(id).at(t);
+  for (const auto& [id, surface] : match)
+    for (const auto& [t, points] : score.overlap.at(id))
+      if (score.truth[t].same_surface == surface) covered[t] += points;
   for (std::size_t t = 0; t < score.truth.size(); ++t) {
     const TruthPrimitive& truth = score.truth[t];
     if (truth.points < min_points ||

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -26,6 +27,12 @@ struct TruthPrimitive {
   PrimitiveType type = PrimitiveType::kPlane;
   std::string name, role;
   std::uint64_t points = 0;  // visible, clean cells of it
+  // Its surface in the world frame, for planes and cylinders (cones, spheres and tori are each
+  // their own surface), and the index of the first truth primitive with the same surface: faces
+  // of several objects on one plane (a row of beams' flanges), pipe segments on one axis split
+  // by flanges.
+  std::optional<Primitive> surface;
+  std::size_t same_surface = 0;
 };
 
 struct DetectionScore {
@@ -60,8 +67,10 @@ struct DetectionCounts {
 };
 
 // A truth primitive is found when at least half of its points carry the ids of detected
-// primitives of its type whose points lie mostly (more than half) on it; a detected primitive is
-// false when no truth primitive of its type holds more than half of its points. `types`: id →
+// primitives of its type whose points lie mostly (more than half) on its surface (on it and the
+// truth primitives of the same surface: one detected plane over a row of coplanar flanges covers
+// each of them); a detected primitive is false when no truth surface of its type holds more than
+// half of its points. `types`: id →
 // type, from primitives.json. Truth primitives with a role in `skip_roles` are left out.
 DetectionCounts CountDetection(const DetectionScore& score,
                                const std::map<std::uint32_t, PrimitiveType>& types,
