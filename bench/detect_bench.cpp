@@ -177,7 +177,8 @@ nlohmann::json Score(const ScanPoints& scan, const std::string& truth, const std
           {"missed", counts.truth - counts.found},
           {"detected", counts.detected},
           {"false", counts.false_},
-          {"missed_names", counts.missed}};
+          {"missed_names", counts.missed},
+          {"false_names", counts.falses}};
 }
 
 void Detect(const std::string& archive, const std::string& truth, const std::string& labels,
