@@ -31,13 +31,11 @@ double AtanReduced(double t) {
 double ApproxAtan2(double y, double x) {
   const double ax = std::abs(x), ay = std::abs(y);
   const double small = std::min(ax, ay), large = std::max(ax, ay);
-  double t = small / large;  // [0, 1]
-  double base = 0;
-  if (t > 0.41421356237309503) {  // tan(π/8): atan t = π/4 + atan((t − 1)/(t + 1))
-    t = (t - 1) / (t + 1);
-    base = kPi / 4;
-  }
-  double a = base + AtanReduced(t);
+  // atan(s / l), and above tan(π/8) = π/4 + atan((s/l − 1)/(s/l + 1)) = π/4 + atan((s − l)/(s +
+  // l)): one division either way, an argument within ±tan(π/8).
+  const bool reduce = small > 0.41421356237309503 * large;
+  const double t = reduce ? (small - large) / (small + large) : small / large;
+  double a = (reduce ? kPi / 4 : 0.0) + AtanReduced(t);
   if (ay > ax) a = kPi / 2 - a;
   if (x < 0) a = kPi - a;
   return y < 0 ? -a : a;
@@ -92,11 +90,13 @@ std::optional<CellCoord> FastCells::CellOf(double x, double y, double z) const {
     const double seam = 8 * kEps * kTurn + kApproxDirectionError;
     if (std::abs(d) > seam && std::abs(d) < kTurn - seam) {
       if (d < 0) d += kTurn;
-      const double a = d / grid_.azimuth_step();
+      // Multiplying by the inverse step differs from the reference's division by a few ulps of
+      // the quotient, within the margin's relative term.
+      const double a = d * inverse_azimuth_step_;
       const double column =
           StableFloor(a, (kApproxDirectionError + 16 * kEps * kTurn) / grid_.azimuth_step() +
                              8 * kEps * std::abs(a));
-      const double v = (zenith - grid_.zenith_start()) / grid_.zenith_step();
+      const double v = (zenith - grid_.zenith_start()) * inverse_zenith_step_;
       const double row =
           StableFloor(v, (kApproxDirectionError + 16 * kEps * kPi) / grid_.zenith_step() +
                              8 * kEps * std::abs(v));
@@ -117,14 +117,12 @@ constexpr double kCoarseError = 2e-5;  // covers it, and DirectionOf's rounding 
 
 double CoarseAtan2(double y, double x) {
   const double ax = std::abs(x), ay = std::abs(y);
-  double t = std::min(ax, ay) / std::max(ax, ay);
-  double base = 0;
-  if (t > 0.41421356237309503) {
-    t = (t - 1) / (t + 1);
-    base = kPi / 4;
-  }
+  const double small = std::min(ax, ay), large = std::max(ax, ay);
+  const bool reduce = small > 0.41421356237309503 * large;  // as in ApproxAtan2
+  const double t = reduce ? (small - large) / (small + large) : small / large;
   const double s = t * t;
-  double a = base + ((kCoarseAtan[2] * s + kCoarseAtan[1]) * s + kCoarseAtan[0]) * t;
+  double a =
+      (reduce ? kPi / 4 : 0.0) + ((kCoarseAtan[2] * s + kCoarseAtan[1]) * s + kCoarseAtan[0]) * t;
   if (ay > ax) a = kPi / 2 - a;
   if (x < 0) a = kPi - a;
   return y < 0 ? -a : a;
@@ -170,8 +168,11 @@ bool ExtentPart::Add(const std::int64_t q[3], double quantum) {
   // The bin as AngularExtent::BinOf computes it: floor((θ + π) / 2π · 1800), floor(φ / π · 900),
   // clamped to the bins.
   using E = AngularExtent;
-  const double a = (azimuth + kPi) / kTurn * E::kAzimuthBins;
-  const double v = zenith / kPi * E::kZenithBins;
+  // (Multiplying by the bins per radian rounds differently from BinOf's division by a few ulps,
+  // which the margin's relative term covers.)
+  constexpr double kAzimuthScale = E::kAzimuthBins / kTurn, kZenithScale = E::kZenithBins / kPi;
+  const double a = (azimuth + kPi) * kAzimuthScale;
+  const double v = zenith * kZenithScale;
   const double ab = StableFloor(
       a, (kCoarseError + 8 * kEps * kTurn) / kTurn * E::kAzimuthBins + 8 * kEps * std::abs(a));
   const double zb = StableFloor(

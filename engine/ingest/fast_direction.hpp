@@ -36,13 +36,17 @@ bool ApproxDirection(double x, double y, double z, double& azimuth, double& zeni
 // direction. REQUIRES: (x, y, z) is not the origin.
 class FastCells {
  public:
-  explicit FastCells(const AngularGrid& grid) : grid_(grid) {}
+  explicit FastCells(const AngularGrid& grid)
+      : grid_(grid),
+        inverse_azimuth_step_(1 / grid.azimuth_step()),
+        inverse_zenith_step_(1 / grid.zenith_step()) {}
   std::optional<CellCoord> CellOf(double x, double y, double z) const;
   // How many points needed the exact computation (for tests and profiles).
   static std::uint64_t exact_fallbacks();
 
  private:
   AngularGrid grid_;
+  double inverse_azimuth_step_, inverse_zenith_step_;
 };
 
 // A thread's part of an AngularExtent: Add each point; Merge the parts (in any order: the same
