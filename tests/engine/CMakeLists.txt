@@ -12,6 +12,7 @@ asbuilt_test(asbuilt_engine_tests
     ingest/e57_ingest_test.cpp
     ingest/las_format_test.cpp
     ingest/fast_direction_test.cpp
+    ingest/text_source_test.cpp
     image_render_test.cpp
     point_query_test.cpp
   LIBS asbuilt_engine asbuilt_test_support nlohmann_json::nlohmann_json PNG::PNG)
