@@ -2,33 +2,37 @@
 // `detect` half of issue 11): region growing from automatically chosen seeds, the regions merged
 // into primitives.
 //
-// Owns: seeding, growth over the scan lattice (algorithms/surface_tiles.hpp), the choice of the
-// surface type, the merge of regions that describe one surface, and the per-point label map.
-//   1. Plane pass, tile by tile: seeds are the points with the highest planarity confidence k_p
-//      (seed 001 eq. 4.2, from the `normals` layer) whose 7 × 7 window is unlabelled and fits a
-//      plane within the seed tolerance. A plane grows over the lattice 8-neighbourhood while a
-//      point lies within the distance tolerance of the current surface and its normal within the
-//      angle tolerance of the surface's (the test of algorithms/region_growing.hpp), across an edge
-//      no longer than the grid mesh's break length (max_edge_factor × the cell spacing at that
-//      range: the mesh's depth-break rule, so growth does not jump a silhouette). A grown plane
-//      that a cylinder fits markedly better is curved after all: it is undone and left to pass 2.
-//   2. Curved pass over what is left: seeds are 9 × 9 windows of unlabelled points that a cylinder
-//      fits within the seed tolerance (a smooth, curvature-consistent patch; edges and clutter
-//      fail). Cylinder, sphere, cone and torus are each grown to a trial size; the largest wins
-//      (a more complex type only by a tenth more points), and is grown in full.
-//   Growth refits whenever the region has grown by half, on a uniform sample of at most
-//   `fit_sample` points; a refit whose robust scale jumps (a pipe into its elbow) rolls back to the
-//   last good fit and stops. A region smaller than `min_points` is undone, and its seed window
-//   is not tried again.
-//   3. Merge: regions of the same type with compatible parameters (planes within 2° and 2 × the
+// Owns: seeding, the choice of the surface type, the merge of regions that describe one surface,
+// and the per-point label map; growth itself is algorithms/lattice_growth.hpp (the 8-neighbourhood
+// of the lattice, the stored normals, the grid mesh's depth-break rule on each edge, warm-started
+// refits on a bounded sample, roll-back on drift).
+//   1. Plane pass, tile by tile: seeds are points on every seed_stride-th cell, highest planarity
+//      confidence k_p first (seed 001 eq. 4.2, from the `normals` layer), whose free 7 × 7 (else
+//      5 × 5) window fits a plane within max_seed_scale. A grown plane that a quadratic height
+//      field fits markedly better (RMS under 0.7 ×) is a strip of a large cylinder (a column): it
+//      is undone and its points are left to pass 2.
+//   2. Curved pass over what is left: seeds are free 9 × 9 (else 5 × 5) windows that a quadric
+//      fits within max_seed_scale (smooth, curvature-consistent patches; edges, corners and
+//      clutter fail). Cylinder, sphere, cone and torus are each grown to trial_points; the
+//      largest wins (a more complex type by a tenth more points, or on as many at a residual
+//      scale under 0.8 ×) and is grown in full; then the more complex types are fitted to the
+//      grown region, where they are well conditioned, and one that fits markedly better and grows
+//      as large replaces it (a cylinder along a capital's generator becomes its cone). A cone
+//      whose radius changes by less than the tolerance over its length becomes a cylinder.
+//   A region under min_points, or a curved one that is a plane in disguise (radius over ten times
+//   its size, or over its size with no curvature a quadric sees), is undone, and its points seed
+//   nothing more in that pass.
+//   3. Merge: regions of one type with compatible parameters (planes within 2° and 2 × the
 //      distance tolerance; cylinders by axis, axis line and radius; spheres by centre and radius;
-//      cones and tori likewise) whose bounding boxes are at most max(`merge_gap`, half the
-//      smaller piece's box diagonal) apart are one primitive
-//      with several pieces (a wall cut by a column's shadow, the paper's Fig. 9), refitted on
-//      their joint sample.
+//      cones and tori likewise) whose bounding boxes are at most max(merge_gap, half the smaller
+//      region's box diagonal) apart are one primitive with several pieces (a wall seen between
+//      pilasters, the paper's Fig. 9), refitted on their joint sample from the largest piece's
+//      surface; a region nine tenths on a larger neighbour of another type joins it.
 // Memory: the tile cache budget, plus 8 bytes per point of the scan for the label and visit maps
-// (DetectScan refuses a scan for which they exceed the budget it is given), plus per region its
-// member list (8 bytes a point, at most max_region_points) and its fit sample.
+// (DetectPrimitives refuses a scan for which they exceed the budget it is given), plus per region
+// its member list (8 bytes a point, at most max_region_points) and its fit sample (bounded).
+// Worst case: each tile is read by both passes plus the growth that reaches it; a seed costs a
+// few small fits, a region O(points) growth plus O(log points) refits on a bounded sample.
 // Thread-safety: one call per SurfaceTiles at a time; the result is a value.
 #pragma once
 
@@ -95,7 +99,8 @@ struct DetectResult {
 
 // Detects the primitives of `tiles`' scan. `label_budget_bytes` bounds the label and visit maps
 // (kInvalidArgument naming the budget needed when the scan needs more). `progress`, if given,
-// advances by tiles, twice per tile (one per pass). Errors of the tiles otherwise.
+// advances by one per tile and pass (twice per tile with the curved pass). Errors of the tiles
+// otherwise.
 Result<DetectResult> DetectPrimitives(SurfaceTiles& tiles, const DetectOptions& options,
                                       std::uint64_t label_budget_bytes,
                                       ProgressReporter* progress = nullptr);

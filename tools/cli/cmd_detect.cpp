@@ -104,7 +104,8 @@ Status RunDetect(const DetectCliOptions& o, const CommonOptions& common) {
       ASBUILT_ASSIGN_OR_RETURN(auto tiles,
                                SurfaceTiles::Open(*store, scan, common.memory_bytes / 2));
       ProgressReporter progress("detect scan " + std::to_string(scan.id),
-                                2ull * tiles->grid().tile_count(), "tiles", common.progress);
+                                (detect.curved ? 2ull : 1ull) * tiles->grid().tile_count(), "tiles",
+                                common.progress);
       auto detected = DetectPrimitives(*tiles, detect, common.memory_bytes / 4, &progress);
       progress.Finish();
       if (!detected.ok()) return detected.status().WithContext("scan " + std::to_string(scan.id));
