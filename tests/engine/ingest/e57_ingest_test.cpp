@@ -246,21 +246,26 @@ TEST(E57Ingest, StructuredScanKeepsItsLatticeInAnyOrderAndUnderAnyBudget) {
     std::string order;
     std::uint64_t memory;
     const char* placement;
+    unsigned threads = 2;
   };
   // 64 MiB holds the whole 70 x 45 grid; 200 kB holds a band of 16 columns or 16 rows but not
-  // the grid, so the order decides.
-  const Case cases[] = {{"column-major", 64u << 20, "whole grid"},
-                        {"column-major", 200000, "column bands"},
-                        {"row-major", 200000, "row bands"},
-                        {"shuffled", 200000, "spilled"},
-                        {"shuffled", 64u << 20, "whole grid"}};
+  // the grid, so the order decides. The whole grid is filled from every thread at once: any
+  // thread count gives the same tiles.
+  const Case cases[] = {
+      {"column-major", 64u << 20, "whole grid"}, {"column-major", 200000, "column bands"},
+      {"row-major", 200000, "row bands"},        {"shuffled", 200000, "spilled"},
+      {"shuffled", 64u << 20, "whole grid"},     {"shuffled", 64u << 20, "whole grid", 1},
+      {"shuffled", 64u << 20, "whole grid", 3}};
   std::optional<Dump> reference;
   for (const Case& c : cases) {
     const Lattice lattice = MakeLattice(c.order);
     const std::string file = dir.Sub(c.order + ".e57");
     testing::WriteE57File(file, {StructuredScan(lattice)});
-    const std::string archive = dir.Sub(c.order + "-" + std::to_string(c.memory));
-    auto report = Ingest(Options(archive, {file}, c.memory), nullptr);
+    const std::string archive =
+        dir.Sub(c.order + "-" + std::to_string(c.memory) + "-" + std::to_string(c.threads));
+    IngestOptions options = Options(archive, {file}, c.memory);
+    options.threads = c.threads;
+    auto report = Ingest(options, nullptr);
     ASSERT_TRUE(report.ok()) << c.order << ": " << report.status().ToString();
     ASSERT_EQ(report->files[0].notes.size(), 1u);
     EXPECT_NE(report->files[0].notes[0].find(std::string("lattice kept (") + c.placement),
