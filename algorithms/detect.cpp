@@ -29,6 +29,7 @@ Vec3 ToVec(const std::array<float, 3>& n) {
 // curvature. The quadric's is infinite when it cannot be solved.
 struct CurvatureTest {
   double plane_rms = INFINITY, quadric_rms = INFINITY;
+  double width = 0;  // 4 σ of the points across their length (the middle PCA axis)
 };
 CurvatureTest TestCurvature(std::span<const Vec3> points) {
   CurvatureTest test;
@@ -45,6 +46,7 @@ CurvatureTest TestCurvature(std::span<const Vec3> points) {
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(c / static_cast<double>(n));
   test.plane_rms = std::sqrt(std::max(0.0, solver.eigenvalues()[0]));
+  test.width = 4 * std::sqrt(std::max(0.0, solver.eigenvalues()[1]));
   const Eigen::Vector3d w_axis = solver.eigenvectors().col(0),
                         u_axis = solver.eigenvectors().col(2),
                         v_axis = solver.eigenvectors().col(1);
@@ -111,7 +113,10 @@ class Detector {
         o_(options),
         progress_(progress),
         maps_(tiles.grid().tile_count()),
-        grower_(tiles, maps_, GrowOptionsOf(options)) {}
+        grower_(tiles, maps_, GrowOptionsOf(options)) {
+    const ScanInfo& scan = tiles.scan();
+    spacing_ = std::max(std::abs(scan.azimuth_step), std::abs(scan.zenith_step));
+  }
 
   Status Run(DetectResult& result) {
     const std::uint32_t count = tiles_.grid().tile_count();
@@ -225,7 +230,7 @@ class Detector {
         Reject(r, kPlaneTried);
         continue;
       }
-      if (o_.curved && IsCurved(r)) {
+      if (o_.curved && (IsCurved(r) || IsLine(r))) {
         ++stats_.undone_planes;
         Reject(r, kPlaneTried);
         continue;
@@ -245,6 +250,17 @@ class Detector {
       points.push_back(r.sample.points[i]);
     const CurvatureTest test = TestCurvature(points);
     return test.quadric_rms < 0.7 * test.plane_rms;
+  }
+
+  // A plane region no wider than three cell spacings at its range is a line of points (the
+  // strip of a thin far pipe that faces the scanner, one or two cells wide): it fixes no plane.
+  bool IsLine(const Region& r) const {
+    const CurvatureTest test = TestCurvature(r.sample.points);
+    Vec3 mean{0, 0, 0};
+    for (const Vec3& p : r.sample.points)
+      for (int k = 0; k < 3; ++k)
+        mean[k] += p[k] / static_cast<double>(r.sample.points.size());
+    return test.width < 3 * spacing_ * std::sqrt(Dot(mean, mean));
   }
 
   Status CurvedPass(std::uint32_t t) {
@@ -628,6 +644,7 @@ class Detector {
   ProgressReporter* progress_;
   PointMaps maps_;
   LatticeGrower grower_;
+  double spacing_ = 0;  // radians between cells
   std::uint32_t next_label_ = 1;
   std::vector<Piece> pieces_;
   DetectStats stats_;
