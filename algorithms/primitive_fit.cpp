@@ -158,10 +158,10 @@ class CylinderModel final : public AxisModel {
 // Radius r0 at the axis point, half-angle w; the distance is to the nearest generator line.
 class ConeModel final : public AxisModel {
  public:
+  // r0: the radius at p. AxisModel slides p to the foot of the origin on the axis first, so the
+  // radius is carried along that slide here.
   ConeModel(const Vector3d& p, const Vector3d& a, double r0, double w)
-      : AxisModel(p, a), r0_(r0), w_(w) {
-    r0_ += Recentre() * std::tan(w_);
-  }
+      : AxisModel(p, a), r0_(r0 - p.dot(a.normalized()) * std::tan(w)), w_(w) {}
   int size() const override { return 6; }
   double Residual(const Vector3d& q, double* g) const override {
     const Vector3d w = q - p_;
@@ -721,15 +721,9 @@ std::unique_ptr<Model> ModelOf(const Primitive& p, const Vector3d& centroid,
       return std::make_unique<CylinderModel>(E(p.axis_point) - centroid, E(p.axis_dir),
                                              options.fixed_radius.value_or(p.radius),
                                              options.fixed_radius.has_value());
-    case PrimitiveType::kCone: {
-      // ConeModel takes the radius at the foot of the origin on the axis (AxisModel recentres
-      // before the cone sees the point): slide there first.
-      const Vector3d a = E(p.axis_dir).normalized();
-      const Vector3d point = E(p.axis_point) - centroid;
-      const double h = -point.dot(a);
-      return std::make_unique<ConeModel>(point + h * a, a, p.radius + h * std::tan(p.half_angle),
+    case PrimitiveType::kCone:
+      return std::make_unique<ConeModel>(E(p.axis_point) - centroid, E(p.axis_dir), p.radius,
                                          p.half_angle);
-    }
     case PrimitiveType::kSphere:
       return std::make_unique<SphereModel>(E(p.center) - centroid, p.radius);
     case PrimitiveType::kTorus:

@@ -191,6 +191,76 @@ TEST(FitPrimitive, SphereConeAndTorusWithinTolerances) {
   EXPECT_LT(AxisAngle(tf->primitive.axis_dir, {0, 0, 1}), 1.0 * kDegree);
 }
 
+// A column capital: a wide cone (radius 0.35 → 0.55 m over 0.5 m, half-angle 21.8°), axis
+// vertical, over `span` of its circumference from the side facing a scanner at (0, 0, 1.6).
+std::function<std::pair<Vec3, Vec3>(double, double)> Capital(double span = 1) {
+  const double angle = std::atan(0.2 / 0.5);
+  const double facing = std::atan2(-1.0, -4.0) / (2 * std::numbers::pi);
+  return [=](double a, double b) {
+    const double t = 2 * std::numbers::pi * (facing + span * (a - 0.5)), h = 0.5 * b,
+                 r = 0.35 + 0.4 * h;
+    const Vec3 radial{std::cos(t), std::sin(t), 0};
+    const Vec3 n{std::cos(angle) * radial[0], std::cos(angle) * radial[1], -std::sin(angle)};
+    return std::make_pair(Vec3{4 + r * radial[0], 1 + r * radial[1], 5.4 + h}, n);
+  };
+}
+
+TEST(FitPrimitive, WideConePatchWithinHalfADegree) {
+  // A sixth of a capital's circumference (the reducer above is slender; capitals are not).
+  const Sampled cs = Scan(Capital(1.0 / 6), 3000, 0.0005, 0.01, {0, 0, 1.6}, 8);
+  auto cf = FitPrimitive(PrimitiveType::kCone, cs.points, cs.normals);
+  ASSERT_TRUE(cf.ok()) << cf.status().ToString();
+  EXPECT_NEAR(cf->primitive.half_angle, std::atan(0.4), 0.5 * kDegree);
+  EXPECT_LT(AxisAngle(cf->primitive.axis_dir, {0, 0, 1}), 0.5 * kDegree);
+  EXPECT_LT(cf->rms, 0.001);
+}
+
+TEST(FitPrimitive, WarmStartFromANearbySurfaceConvergesForCylindersConesAndPlanes) {
+  // Each surface is started a few centimetres and degrees off, its axis point away from the foot
+  // of the points' centroid: the refit lands where a cold fit does.
+  const Sampled cyl =
+      Scan(Cylinder({1, 2, 0}, {0, 0, 1}, 0.1683), 4000, 0.0005, 0.02, {0, 0, 1}, 9);
+  Primitive start;
+  start.type = PrimitiveType::kCylinder;
+  start.axis_point = {1.02, 2.01, 5.0};
+  start.axis_dir = Unit({0.02, 0, 1});
+  start.radius = 0.18;
+  FitOptions warm;
+  warm.start = start;
+  auto cf = FitPrimitive(PrimitiveType::kCylinder, cyl.points, cyl.normals, warm);
+  ASSERT_TRUE(cf.ok()) << cf.status().ToString();
+  EXPECT_NEAR(cf->primitive.radius, 0.1683, 0.001);
+  EXPECT_LT(AxisAngle(cf->primitive.axis_dir, {0, 0, 1}), 0.5 * kDegree);
+
+  const Sampled cone = Scan(Capital(), 3000, 0.0005, 0.01, {0, 0, 1.6}, 10);
+  start = Primitive{};
+  start.type = PrimitiveType::kCone;
+  start.axis_dir = Unit({0.01, 0, 1});
+  start.half_angle = std::atan(0.4) + 1 * kDegree;
+  start.axis_point = {4.01, 1.0, 7.0};  // 1.6 m above the capital's base
+  start.radius = 0.35 + (7.0 - 5.4) * std::tan(start.half_angle);
+  warm.start = start;
+  auto kf = FitPrimitive(PrimitiveType::kCone, cone.points, cone.normals, warm);
+  ASSERT_TRUE(kf.ok()) << kf.status().ToString();
+  EXPECT_NEAR(kf->primitive.half_angle, std::atan(0.4), 0.5 * kDegree);
+  EXPECT_LT(kf->rms, 0.001);
+  EXPECT_GT(kf->inliers, cone.points.size() * 9 / 10);
+
+  start = Primitive{};
+  start.type = PrimitiveType::kPlane;
+  start.normal = Unit({0.02, 0.01, 1});
+  start.offset = -0.51;
+  auto plane = [](double a, double b) {
+    return std::make_pair(Vec3{4 * a - 2, 4 * b - 2, 0.5}, Vec3{0, 0, 1});
+  };
+  const Sampled ps = Scan(plane, 2000, 0.0005, 0.02, {0, 0, 2}, 11);
+  warm.start = start;
+  auto pf = FitPrimitive(PrimitiveType::kPlane, ps.points, {}, warm);
+  ASSERT_TRUE(pf.ok()) << pf.status().ToString();
+  EXPECT_LT(AxisAngle(pf->primitive.normal, {0, 0, 1}), 0.2 * kDegree);
+  EXPECT_NEAR(std::abs(pf->primitive.offset), 0.5, 0.001);
+}
+
 TEST(FitPrimitive, RefusesTooFewPointsMissingNormalsAndDegenerateSets) {
   const std::vector<Vec3> line{{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}, {4, 0, 0}, {5, 0, 0}};
   EXPECT_EQ(FitPrimitive(PrimitiveType::kPlane, line, {}).status().code(),
