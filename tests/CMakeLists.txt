@@ -1,5 +1,6 @@
 # One GoogleTest binary per library; tests that take more than a few seconds carry the `slow`
-# label, which the default test preset excludes.
+# label, which the default test preset excludes: a test is slow when its suite's name starts with
+# `Slow` (TEST(SlowDetectPipeRack, ...)), so the label lives with the test, not in a list here.
 function(asbuilt_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
@@ -7,7 +8,9 @@ function(asbuilt_test name)
   target_compile_definitions(${name} PRIVATE
     ASBUILT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ASBUILT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} TEST_FILTER "-Slow*" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} TEST_FILTER "Slow*" DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 3600 LABELS slow)
 endfunction()
 
 # Helpers shared by the test binaries (scratch directories, child processes).

@@ -101,6 +101,35 @@ TEST_F(DetectHallTest, FindsNinetyFivePercentOfItsSurfacesWithFewFalseOnes) {
       << counts.false_ << " of " << counts.detected << " false:" << Join(counts.falses);
 }
 
+// The simulated pipe rack (2048 × 1024, 2.1 M points: pipes, elbows, flanges, I-beams, walls,
+// floor) takes about 10 s from simulation to score, hence the `slow` label (suite Slow*). Stated
+// size: 1 500 visible clean points (the I-beams' narrow faces below it are the misses).
+TEST(SlowDetectPipeRack, FindsNinetyFivePercentOfItsSurfacesWithFewFalseOnes) {
+  testing::TempDir d;
+  ASSERT_EQ(Cli({"simulate", "--scene", "pipe-rack", "--stations", "1", "--grid", "2048x1024", "-o",
+                 d.Sub("s.ptx"), "--truth", d.Sub("t.json"), "--labels", d.Sub("l.bin"), "-q"})
+                .exit_code,
+            0);
+  ASSERT_EQ(Cli({"ingest", d.Sub("a"), d.Sub("s.ptx"), "-q"}).exit_code, 0);
+  ASSERT_EQ(Cli({"normals", d.Sub("a"), "-q"}).exit_code, 0);
+  ASSERT_EQ(Cli({"detect", d.Sub("a"), "-o", d.Sub("p.json"), "-q"}).exit_code, 0);
+  std::ifstream in(d.Sub("p.json"));
+  const nlohmann::json primitives = nlohmann::json::parse(in);
+  const auto score = testing::ScoreDetection(d.Sub("a"), d.Sub("t.json"), d.Sub("l.bin"));
+  ASSERT_TRUE(score.ok()) << score.status().ToString();
+  const auto counts = testing::CountDetection(*score, Types(primitives), 1500, {});
+  std::printf(
+      "pipe rack: %d of %d truth primitives found, %d of %d detected false\nmissed:%s\n"
+      "false:%s\n",
+      counts.found, counts.truth, counts.false_, counts.detected, Join(counts.missed).c_str(),
+      Join(counts.falses).c_str());
+  ASSERT_GE(counts.truth, 50);
+  EXPECT_GE(counts.found * 100, counts.truth * 95)
+      << counts.found << " of " << counts.truth << " found; missed:" << Join(counts.missed);
+  EXPECT_LE(counts.false_ * 100, counts.detected * 5)
+      << counts.false_ << " of " << counts.detected << " false:" << Join(counts.falses);
+}
+
 TEST_F(DetectHallTest, WallsAndFloorWithinAFifthOfADegreeAndAMillimetre) {
   const DetectedHall* hall = hall_;
   ASSERT_EQ(hall->exit_code, 0);
