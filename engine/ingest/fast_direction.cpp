@@ -210,10 +210,22 @@ bool ExtentPart::Add(const std::int64_t q[3], double quantum) {
     approx_low_ = std::min(approx_low_, zenith);
     approx_high_ = std::max(approx_high_, zenith);
     const ZenithPoint point{exact->zenith, exact->azimuth, bin, true};
-    if (!zenith_low_.set || point.zenith < zenith_low_.zenith) zenith_low_ = point;
-    if (!zenith_high_.set || point.zenith > zenith_high_.zenith) zenith_high_ = point;
+    if (LowerZenith(point, zenith_low_)) zenith_low_ = point;
+    if (HigherZenith(point, zenith_high_)) zenith_high_ = point;
   }
   return true;
+}
+
+bool ExtentPart::LowerZenith(const ZenithPoint& a, const ZenithPoint& b) {
+  if (!b.set) return true;
+  if (a.zenith != b.zenith) return a.zenith < b.zenith;
+  return a.azimuth != b.azimuth ? a.azimuth < b.azimuth : a.bin < b.bin;
+}
+
+bool ExtentPart::HigherZenith(const ZenithPoint& a, const ZenithPoint& b) {
+  if (!b.set) return true;
+  if (a.zenith != b.zenith) return a.zenith > b.zenith;
+  return a.azimuth != b.azimuth ? a.azimuth < b.azimuth : a.bin < b.bin;
 }
 
 void ExtentPart::Merge(const ExtentPart& other) {
@@ -238,10 +250,9 @@ void ExtentPart::Merge(const ExtentPart& other) {
       e.high_z = o.high_z;
     }
   }
-  if (other.zenith_low_.set && (!zenith_low_.set || other.zenith_low_.zenith < zenith_low_.zenith))
+  if (other.zenith_low_.set && LowerZenith(other.zenith_low_, zenith_low_))
     zenith_low_ = other.zenith_low_;
-  if (other.zenith_high_.set &&
-      (!zenith_high_.set || other.zenith_high_.zenith > zenith_high_.zenith))
+  if (other.zenith_high_.set && HigherZenith(other.zenith_high_, zenith_high_))
     zenith_high_ = other.zenith_high_;
   approx_low_ = std::min(approx_low_, other.approx_low_);
   approx_high_ = std::max(approx_high_, other.approx_high_);

@@ -76,6 +76,12 @@ class ExtentPart {
     std::uint32_t bin = 0;
     bool set = false;
   };
+  // Whether `a` should replace the current extreme `b` (unset: always). Among points of equal
+  // zenith the one of smaller (azimuth, bin) wins, a total order, so the winner does not depend
+  // on the order points arrive in (threads, chunks, merges): the winner's azimuth extends its
+  // column, and collinear points of one zenith can differ in azimuth by an ulp.
+  static bool LowerZenith(const ZenithPoint& a, const ZenithPoint& b);
+  static bool HigherZenith(const ZenithPoint& a, const ZenithPoint& b);
 
   double quantum_ = 0;
   AngularExtent counts_;  // the counts only; Finish adds the extremes

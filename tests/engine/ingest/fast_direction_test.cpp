@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -156,6 +157,37 @@ TEST(ExtentPart, PartsMergedInAnyOrderFitTheGridOfAddingEveryPointExactly) {
       EXPECT_EQ(grid.rows(), expected.rows());
       EXPECT_EQ(grid.wraps(), expected.wraps());
     }
+  }
+}
+
+// Eight points on one ray, k·(195068, 32, 2611) quanta of 0.1 mm: one exact zenith, but their
+// azimuths, computed from the rounded coordinates, differ by an ulp, and the one kept as the
+// zenith extreme extends its column's azimuth range. The grid must not depend on which arrives
+// first (found by review: with a first-come rule two of twelve orders gave different grids).
+TEST(ExtentPart, PointsOfOneZenithGiveTheSameGridInAnyOrder) {
+  std::vector<std::array<std::int64_t, 3>> points;
+  for (std::int64_t k = 1; k <= 8; ++k)
+    points.push_back({k * 195068, k * 32, k * 2611});
+  const Direction first = DirectionOf(195068 * 1e-4, 32 * 1e-4, 2611 * 1e-4);
+  for (int j = 0; j < 100; ++j) {  // points of higher zenith beside them
+    const double t = first.azimuth + 0.001 + 0.3 * j / 100.0,
+                 p = first.zenith + 0.05 + 0.5 * j / 100.0;
+    points.push_back({std::llround(20 * std::sin(p) * std::cos(t) / 1e-4),
+                      std::llround(20 * std::sin(p) * std::sin(t) / 1e-4),
+                      std::llround(20 * std::cos(p) / 1e-4)});
+  }
+  std::mt19937_64 rng(9);
+  double start = 0;
+  for (int order = 0; order < 24; ++order) {
+    std::shuffle(points.begin(), points.end(), rng);
+    ExtentPart part;
+    for (const auto& q : points)
+      ASSERT_TRUE(part.Add(q.data(), 1e-4));
+    AngularExtent extent;
+    part.Finish(extent);
+    const double azimuth_start = FitAngularGrid(extent, 0, 64).value().azimuth_start();
+    if (order == 0) start = azimuth_start;
+    EXPECT_EQ(azimuth_start, start) << "order " << order;
   }
 }
 
