@@ -477,6 +477,12 @@ Result<IngestReport> Ingest(const IngestOptions& options, const std::atomic<bool
     ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store->Snapshot());
     ASBUILT_ASSIGN_OR_RETURN(settings, ReadSettings(snapshot));
   }
+  // Quantising divides coordinates below 1e9 m by the quantum into int64 (cloud_frame.cpp):
+  // below 1e-9 m that leaves int64's range. The CLI refuses such a --quantum; an archive's
+  // stored quantum is checked here as well.
+  if (!(settings.quantum >= 1e-9 && settings.quantum <= 1.0))
+    return Status::InvalidArgument(options.archive + ": quantum " +
+                                   std::to_string(settings.quantum) + " m is outside [1e-9, 1] m");
   if (options.quantum_given && std::abs(settings.quantum - options.quantum) > 1e-15)
     return Status::InvalidArgument(options.archive + ": archive quantum is " +
                                    std::to_string(settings.quantum) + " m; --quantum " +

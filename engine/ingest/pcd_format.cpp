@@ -145,6 +145,8 @@ class PcdReader final : public PointReader {
     return Rewind();
   }
 
+  std::uint64_t resident_bytes() const override { return unpacked_ ? unpacked_->size() : 0; }
+
   Status Rewind() override {
     left_ = header_.points;
     next_index_ = 0;

@@ -86,6 +86,9 @@ class PointReader {
   // Indexed readers: while on, ParseChunk fills only `valid`, `grid_column` and `grid_row` (a
   // cheap pass that finds the order of the cells). Returns false when the reader cannot.
   virtual bool SetIndicesOnly(bool /*on*/) { return false; }
+  // Bytes the reader itself holds for the whole ingest (a binary_compressed PCD's unpacked
+  // data), which the binning's grid budget leaves to it.
+  virtual std::uint64_t resident_bytes() const { return 0; }
 
  protected:
   CloudHeader header_;

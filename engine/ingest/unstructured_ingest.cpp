@@ -66,6 +66,7 @@ Status EmitBands(const CellBand& band, std::uint32_t c0, std::uint32_t c1, std::
   std::uint32_t next = c0;
   Status failure;                   // written by the last stage only
   std::atomic<bool> failed{false};  // read by the first
+  std::uint32_t committed = c0;     // the bands [c0, committed) are committed (last stage)
   arena.execute([&] {
     tbb::parallel_pipeline(
         2 * std::size_t{std::max(1u, settings.threads)} + 1,
@@ -106,12 +107,15 @@ Status EmitBands(const CellBand& band, std::uint32_t c0, std::uint32_t c1, std::
                     const bool last = item->b1 == columns;
                     if (last) finish(scan);
                     failure = sink.Commit(std::move(item->band), last ? &scan : nullptr);
+                    if (failure.ok()) committed = item->b1;
                   }
                   if (!failure.ok()) failed = true;
                 }));
   });
   if (!failure.ok()) return failure;
-  if (cancel && cancel->load()) return Interrupted(settings);
+  // A cancel seen after the first stage had handed out the last bands interrupts nothing: they
+  // were finished and committed (the scan published with the last one).
+  if (cancel && cancel->load() && committed < c1) return Interrupted(settings);
   return Status::Ok();
 }
 
@@ -179,13 +183,18 @@ Result<CloudIngestResult> IngestBinned(PointReader& reader, const CloudIngestSet
       !tiles.ok())
     return tiles.status().WithContext(settings.name);
   const std::uint32_t columns = grid.columns(), rows = grid.rows(), tile = settings.tile_size;
-  const std::uint64_t budget = settings.memory_bytes / 2;
+  // Half the budget for the grid (chunks in flight are clamped to 8 MiB each, the writer queue
+  // takes an eighth, the spill buffers another), less what the reader itself holds.
+  const std::uint64_t resident = std::min(reader.resident_bytes(), settings.memory_bytes / 2);
+  const std::uint64_t budget = settings.memory_bytes / 2 - resident;
   const std::uint64_t band_bytes = std::uint64_t{tile} * rows * kCellBytes;
   if (band_bytes > budget)
-    return Status::InvalidArgument(settings.name + ": a band of " + std::to_string(tile) +
-                                   " columns x " + std::to_string(rows) +
-                                   " rows needs more than half of --memory; raise it, use a "
-                                   "smaller --tile or a coarser --resolution");
+    return Status::InvalidArgument(
+        settings.name + ": a band of " + std::to_string(tile) + " columns x " +
+        std::to_string(rows) + " rows needs more than the grid's share of --memory (half" +
+        (resident ? ", less the reader's " + std::to_string(resident >> 20) + " MiB"
+                  : std::string()) +
+        "); raise it, use a smaller --tile or a coarser --resolution");
   const std::uint32_t bands = (columns + tile - 1) / tile;
   const auto bands_per_group =
       static_cast<std::uint32_t>(std::min<std::uint64_t>(bands, budget / band_bytes));
