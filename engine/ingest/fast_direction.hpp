@@ -54,8 +54,11 @@ class FastCells {
 // decides it away from bin edges). The azimuth extremes of each bin are kept as points, ordered
 // exactly (the cross product of their integer quanta), so only the extremes' angles are computed
 // at the end; the zenith extremes come from the few points whose coarse zenith is near the
-// running ones. The extent equals the one Add(BinOf(DirectionOf)) of every point gives (given
-// that the library's atan2 is monotone, as a correctly rounded function is).
+// running ones. The extent is the one Add(BinOf(DirectionOf)) of every point gives, but for
+// the azimuth extremes of a bin, which can differ from it by an ulp: collinear points compare
+// equal by cross product and are ordered by their quanta, while atan2 of their rounded
+// coordinates can differ in the last bit (harmless: AngularGrid::CellOf's edge slack covers it,
+// and the result is the same in any order).
 class ExtentPart {
  public:
   ExtentPart();
