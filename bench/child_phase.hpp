@@ -28,6 +28,11 @@ inline Phase RunChild(const std::function<long long()>& body) {
   int fds[2];
   if (pipe(fds) != 0) return {};
   const pid_t pid = fork();
+  if (pid < 0) {  // no child: a failed phase (wait4(-1) would reap any child)
+    close(fds[0]);
+    close(fds[1]);
+    return {};
+  }
   if (pid == 0) {
     close(fds[0]);
     const auto start = std::chrono::steady_clock::now();
@@ -59,13 +64,12 @@ inline Phase RunChild(const std::function<long long()>& body) {
 // The file to /dev/null in 1 MiB blocks; its size in bytes, or −1.
 inline long long ReadToDevNull(const std::string& path) {
   const int in = open(path.c_str(), O_RDONLY), out = open("/dev/null", O_WRONLY);
-  if (in < 0 || out < 0) return -1;
+  long long bytes = in >= 0 && out >= 0 ? 0 : -1;
   std::vector<char> block(1u << 20);
-  long long bytes = 0;
-  for (ssize_t got; (got = read(in, block.data(), block.size())) > 0; bytes += got)
-    if (write(out, block.data(), static_cast<std::size_t>(got)) != got) return -1;
-  close(in);
-  close(out);
+  for (ssize_t got; bytes >= 0 && (got = read(in, block.data(), block.size())) > 0;)
+    bytes = write(out, block.data(), static_cast<std::size_t>(got)) == got ? bytes + got : -1;
+  if (in >= 0) close(in);
+  if (out >= 0) close(out);
   return bytes;
 }
 

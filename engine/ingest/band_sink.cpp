@@ -20,10 +20,20 @@ Result<EncodedBand> EncodeBand(const std::vector<PointTile>& tiles, int zstd_lev
   EncodedBand band;
   PointCodecOptions options;
   options.zstd_level = zstd_level;
-  for (const PointTile& tile : tiles) {
-    ASBUILT_ASSIGN_OR_RETURN(auto blob, EncodePointTile(tile, options));
-    band.keys.push_back(EncodeTileKey(tile.header.key));
-    band.blobs.push_back(std::move(blob));
+  // The tiles in parallel (a narrow grid has fewer bands than threads; nested in a pipeline's
+  // task this only lends idle workers), assembled in order.
+  band.blobs.resize(tiles.size());
+  std::vector<Status> statuses(tiles.size());
+  tbb::parallel_for(std::size_t{0}, tiles.size(), [&](std::size_t i) {
+    auto blob = EncodePointTile(tiles[i], options);
+    if (blob.ok())
+      band.blobs[i] = std::move(blob).value();
+    else
+      statuses[i] = blob.status();
+  });
+  for (std::size_t i = 0; i < tiles.size(); ++i) {
+    ASBUILT_RETURN_IF_ERROR(statuses[i]);
+    band.keys.push_back(EncodeTileKey(tiles[i].header.key));
   }
   return band;
 }
