@@ -155,8 +155,16 @@ Result<std::uint64_t> TextSource::TakeLines(std::uint64_t max_lines, std::size_t
     std::size_t used = 0;
     // Take whole lines from what is buffered: counted in bulk up to the byte limit (one pass of
     // a word-wide count, not a call per line), cut line by line only where the line limit falls.
-    const std::size_t window =
-        std::min(available, max_bytes > out.size() ? max_bytes - out.size() : 0);
+    std::size_t window = std::min(available, max_bytes > out.size() ? max_bytes - out.size() : 0);
+    // A count that finds more lines than are left is thrown away, so the window is held to
+    // about the bytes of the lines left at the lines read so far (twice, and 4 KiB at least):
+    // a caller taking a few hundred lines at a time (PTX bands of a small tile) would otherwise
+    // count megabytes for each.
+    if (line_ + lines > 0) {
+      const double per_line = static_cast<double>(offset_) / static_cast<double>(line_ + lines);
+      const double wanted = 2.0 * per_line * static_cast<double>(max_lines - lines) + 4096.0;
+      if (wanted < static_cast<double>(window)) window = static_cast<std::size_t>(wanted);
+    }
     if (window > 0) {
       const std::uint64_t counted = CountNewlines(start, window);
       if (counted > 0 && lines + counted <= max_lines) {
