@@ -14,7 +14,9 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kTurn = 2 * std::numbers::pi;
 constexpr double kEps = std::numeric_limits<double>::epsilon();  // 2^-52
 
-std::atomic<std::uint64_t> exact_count{0};
+// Per thread: one counter shared by every ingest thread made each fallback a contended atomic
+// (most points of a fine grid fall back).
+thread_local std::uint64_t exact_count = 0;
 
 // atan t ≈ t P(t²) on |t| ≤ tan(π/8): a least-squares fit on Chebyshev nodes refined towards
 // equal ripple (Lawson); its largest error, sampled every 1e-7 of t, is 1.1e-7 (the test checks
@@ -42,7 +44,7 @@ double ApproxAtan2(double y, double x) {
 }
 
 Direction Exact(double x, double y, double z) {
-  exact_count.fetch_add(1, std::memory_order_relaxed);
+  ++exact_count;
   return DirectionOf(x, y, z);
 }
 
@@ -77,7 +79,7 @@ bool ApproxDirection(double x, double y, double z, double& azimuth, double& zeni
 }
 
 std::uint64_t FastCells::exact_fallbacks() {
-  return exact_count.load();
+  return exact_count;
 }
 
 std::optional<CellCoord> FastCells::CellOf(double x, double y, double z) const {

@@ -41,7 +41,8 @@ class FastCells {
         inverse_azimuth_step_(1 / grid.azimuth_step()),
         inverse_zenith_step_(1 / grid.zenith_step()) {}
   std::optional<CellCoord> CellOf(double x, double y, double z) const;
-  // How many points needed the exact computation (for tests and profiles).
+  // How many points needed the exact computation on the calling thread (for tests and
+  // profiles).
   static std::uint64_t exact_fallbacks();
 
  private:
