@@ -21,6 +21,10 @@
 namespace asbuilt {
 namespace {
 
+// Finished tiles handed to the writer at once (see write_stage).
+constexpr std::uint64_t kTilesPerSubmit = 16;
+constexpr std::uint64_t kBytesPerSubmit = 1u << 20;
+
 // Keys of one scan's layer share this 6-byte prefix (scan:u32 | layer:u16).
 std::vector<std::uint8_t> LayerPrefix(std::uint32_t scan, std::uint16_t layer) {
   const auto key = EncodeTileKey({scan, layer, 0, 0});
@@ -402,21 +406,34 @@ Result<VisitorPassStats> RunVisitors(TileStore& store, const ScanInfo& scan,
     return work;
   };
 
+  // Finished tiles go to the writer a few at a time: one Submit per tile woke the writer thread
+  // for each (a futex round trip, the no-op pass's largest cost beyond reading). A tile's outputs
+  // still commit together, so resume is unchanged; what is pending is submitted at the end,
+  // after a cancel too.
+  WriteBatch pending;
+  std::uint64_t pending_tiles = 0, pending_points = 0;
+  auto submit_pending = [&] {
+    if (pending_tiles == 0) return;
+    const std::uint64_t tiles = pending_tiles, points = pending_points;
+    Status status = writer.Submit(std::move(pending), [&, tiles, points] {
+      visited.fetch_add(tiles);
+      points_visited.fetch_add(points);
+      if (options.progress) options.progress->Advance(tiles, points);
+    });
+    pending = WriteBatch();
+    pending_tiles = pending_points = 0;
+    if (!status.ok()) fail(status);
+  };
   auto write_stage = [&](std::shared_ptr<Work> work) {
     if (!work) return;
     if (!failed() && work->encoded.size() == plans.size()) {
-      WriteBatch batch;
       for (std::size_t i = 0; i < plans.size(); ++i)
-        batch.Put(Db::kTiles,
-                  EncodeTileKey({scan.id, plans[i].layer.id, work->coord.row, work->coord.col}),
-                  std::move(work->encoded[i]));
-      const std::uint64_t points = work->points;
-      Status status = writer.Submit(std::move(batch), [&, points] {
-        visited.fetch_add(1);
-        points_visited.fetch_add(points);
-        if (options.progress) options.progress->Advance(1, points);
-      });
-      if (!status.ok()) fail(status);
+        pending.Put(Db::kTiles,
+                    EncodeTileKey({scan.id, plans[i].layer.id, work->coord.row, work->coord.col}),
+                    std::move(work->encoded[i]));
+      ++pending_tiles;
+      pending_points += work->points;
+      if (pending_tiles >= kTilesPerSubmit || pending.bytes() >= kBytesPerSubmit) submit_pending();
     }
     in_flight.fetch_sub(1);
   };
@@ -433,6 +450,7 @@ Result<VisitorPassStats> RunVisitors(TileStore& store, const ScanInfo& scan,
             tbb::make_filter<WorkPtr, WorkPtr>(tbb::filter_mode::parallel, encode_stage) &
             tbb::make_filter<WorkPtr, void>(tbb::filter_mode::serial_in_order, write_stage));
   });
+  submit_pending();  // after a failure elsewhere these tiles are still whole and valid
   if (Status flushed = writer.Flush(); !flushed.ok()) fail(flushed);
   stats.tiles_visited = visited.load();
   stats.points_visited = points_visited.load();
