@@ -4,6 +4,7 @@
 #include <oneapi/tbb/task_arena.h>
 
 #include <algorithm>
+#include <chrono>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -24,6 +25,7 @@ namespace {
 // Finished tiles handed to the writer at once (see write_stage).
 constexpr std::uint64_t kTilesPerSubmit = 16;
 constexpr std::uint64_t kBytesPerSubmit = 1u << 20;
+constexpr std::chrono::microseconds kQuickArrival{2000};  // tiles closer than this are batched
 
 // Keys of one scan's layer share this 6-byte prefix (scan:u32 | layer:u16).
 std::vector<std::uint8_t> LayerPrefix(std::uint32_t scan, std::uint16_t layer) {
@@ -406,12 +408,13 @@ Result<VisitorPassStats> RunVisitors(TileStore& store, const ScanInfo& scan,
     return work;
   };
 
-  // Finished tiles go to the writer a few at a time: one Submit per tile woke the writer thread
-  // for each (a futex round trip, the no-op pass's largest cost beyond reading). A tile's outputs
-  // still commit together, so resume is unchanged; what is pending is submitted at the end,
-  // after a cancel too.
+  // Finished tiles that arrive in quick succession go to the writer a few at a time: one Submit
+  // per tile woke the writer thread for each (a futex round trip, the no-op pass's largest cost
+  // beyond reading). A tile's outputs still commit together, so resume is unchanged; what is
+  // pending is submitted at the end, after a cancel too.
   WriteBatch pending;
   std::uint64_t pending_tiles = 0, pending_points = 0;
+  auto last_arrival = std::chrono::steady_clock::now();
   auto submit_pending = [&] {
     if (pending_tiles == 0) return;
     const std::uint64_t tiles = pending_tiles, points = pending_points;
@@ -433,7 +436,13 @@ Result<VisitorPassStats> RunVisitors(TileStore& store, const ScanInfo& scan,
                     std::move(work->encoded[i]));
       ++pending_tiles;
       pending_points += work->points;
-      if (pending_tiles >= kTilesPerSubmit || pending.bytes() >= kBytesPerSubmit) submit_pending();
+      // Held only while tiles arrive quickly: a slow visitor's tiles go at once, so commits and
+      // progress follow it as closely as before.
+      const auto now = std::chrono::steady_clock::now();
+      const bool quick = now - last_arrival < kQuickArrival;
+      last_arrival = now;
+      if (!quick || pending_tiles >= kTilesPerSubmit || pending.bytes() >= kBytesPerSubmit)
+        submit_pending();
     }
     in_flight.fetch_sub(1);
   };
