@@ -8,8 +8,6 @@
 //   asbuilt simulate --scene pipe-rack --stations 1 --grid 8192x4096 -o - | asbuilt ingest big -
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/task_arena.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -21,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/child_phase.hpp"
 #include "engine/image_render.hpp"
 #include "index/tile_grid.hpp"
 #include "storage/archive_meta.hpp"
@@ -30,42 +29,8 @@ namespace {
 
 using namespace asbuilt;
 
-struct Phase {
-  double seconds = 0;
-  long peak_rss_kib = 0;
-  std::uint64_t items = 0;
-  bool ok = false;
-};
-
-// Runs `body` (which returns its item count, or −1 on failure) in a child process.
-Phase RunChild(const std::function<long long()>& body) {
-  int fds[2];
-  if (pipe(fds) != 0) return {};
-  const pid_t pid = fork();
-  if (pid == 0) {
-    close(fds[0]);
-    const auto start = std::chrono::steady_clock::now();
-    const long long items = body();
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const double message[2] = {seconds, static_cast<double>(items)};
-    if (write(fds[1], message, sizeof message) != sizeof message) _exit(2);
-    _exit(items < 0 ? 1 : 0);
-  }
-  close(fds[1]);
-  double message[2] = {0, -1};
-  const bool got = read(fds[0], message, sizeof message) == sizeof message;
-  close(fds[0]);
-  int status = 0;
-  rusage usage{};
-  wait4(pid, &status, 0, &usage);
-  Phase phase;
-  phase.ok = got && WIFEXITED(status) && WEXITSTATUS(status) == 0;
-  phase.seconds = message[0];
-  phase.items = message[1] > 0 ? static_cast<std::uint64_t>(message[1]) : 0;
-  phase.peak_rss_kib = usage.ru_maxrss;
-  return phase;
-}
+using bench::Phase;
+using bench::RunChild;
 
 // The baseline: every point tile of the scan read from LMDB and decoded, a tile row at a time
 // with the rows' tiles decoded in parallel, as the renderer reads them; returns the points.
@@ -171,7 +136,7 @@ int main(int argc, char** argv) {
   const Phase decode = RunChild([&] { return DecodeAll(archive, scan, threads); });
   const std::string output = "/tmp/asbuilt_bench_image_" + std::to_string(getpid()) + ".png";
   const Phase render = RunChild([&] { return Render(archive, scan, size, threads, output); });
-  if (!decode.ok || !render.ok) {
+  if (decode.items < 0 || render.items < 0) {
     std::fprintf(stderr, "a phase failed\n");
     return 1;
   }
