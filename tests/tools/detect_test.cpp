@@ -77,6 +77,20 @@ std::string Join(const std::vector<std::string>& lines) {
   return text;
 }
 
+// Prints the score and expects at least `min_truth` truth primitives, 95 % of them found and at
+// most 5 % of the detections false.
+void ExpectMostFoundFewFalse(const char* scene, const testing::DetectionCounts& counts,
+                             int min_truth) {
+  std::printf("%s: %d of %d truth primitives found, %d of %d detected false\nmissed:%s\nfalse:%s\n",
+              scene, counts.found, counts.truth, counts.false_, counts.detected,
+              Join(counts.missed).c_str(), Join(counts.falses).c_str());
+  ASSERT_GE(counts.truth, min_truth);
+  EXPECT_GE(counts.found * 100, counts.truth * 95)
+      << counts.found << " of " << counts.truth << " found; missed:" << Join(counts.missed);
+  EXPECT_LE(counts.false_ * 100, counts.detected * 5)
+      << counts.false_ << " of " << counts.detected << " false:" << Join(counts.falses);
+}
+
 // Stated size: a truth primitive counts when at least this many of its points are visible and
 // clean (on the 1080 x 540 grid: about 0.2 m² facing the scanner at 10 m).
 constexpr std::uint64_t kMinTruthPoints = 800;
@@ -90,15 +104,7 @@ TEST_F(DetectHallTest, FindsNinetyFivePercentOfItsSurfacesWithFewFalseOnes) {
   // Window panes lie 1 mm in front of their walls: geometrically part of the wall's plane.
   const auto counts =
       testing::CountDetection(*score, Types(hall->primitives), kMinTruthPoints, {"window"});
-  std::printf(
-      "hall: %d of %d truth primitives found, %d of %d detected false\nmissed:%s\nfalse:%s\n",
-      counts.found, counts.truth, counts.false_, counts.detected, Join(counts.missed).c_str(),
-      Join(counts.falses).c_str());
-  ASSERT_GE(counts.truth, 25);
-  EXPECT_GE(counts.found * 100, counts.truth * 95)
-      << counts.found << " of " << counts.truth << " found; missed:" << Join(counts.missed);
-  EXPECT_LE(counts.false_ * 100, counts.detected * 5)
-      << counts.false_ << " of " << counts.detected << " false:" << Join(counts.falses);
+  ExpectMostFoundFewFalse("hall", counts, 25);
 }
 
 // The simulated pipe rack (2048 × 1024, 2.1 M points: pipes, elbows, flanges, I-beams, walls,
@@ -118,16 +124,7 @@ TEST(SlowDetectPipeRack, FindsNinetyFivePercentOfItsSurfacesWithFewFalseOnes) {
   const auto score = testing::ScoreDetection(d.Sub("a"), d.Sub("t.json"), d.Sub("l.bin"));
   ASSERT_TRUE(score.ok()) << score.status().ToString();
   const auto counts = testing::CountDetection(*score, Types(primitives), 1500, {});
-  std::printf(
-      "pipe rack: %d of %d truth primitives found, %d of %d detected false\nmissed:%s\n"
-      "false:%s\n",
-      counts.found, counts.truth, counts.false_, counts.detected, Join(counts.missed).c_str(),
-      Join(counts.falses).c_str());
-  ASSERT_GE(counts.truth, 50);
-  EXPECT_GE(counts.found * 100, counts.truth * 95)
-      << counts.found << " of " << counts.truth << " found; missed:" << Join(counts.missed);
-  EXPECT_LE(counts.false_ * 100, counts.detected * 5)
-      << counts.false_ << " of " << counts.detected << " false:" << Join(counts.falses);
+  ExpectMostFoundFewFalse("pipe rack", counts, 50);
 }
 
 TEST_F(DetectHallTest, WallsAndFloorWithinAFifthOfADegreeAndAMillimetre) {
