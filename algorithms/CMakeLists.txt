@@ -1,4 +1,5 @@
-# asbuilt_algorithms: the papers' algorithms as visitors and region functions (depends on engine).
+# asbuilt_algorithms: the papers' algorithms as visitors, region functions and jobs (depends on
+# engine).
 add_library(asbuilt_algorithms STATIC
   robust_weights.cpp
   smoothing.cpp
@@ -9,6 +10,12 @@ add_library(asbuilt_algorithms STATIC
   primitive_fit.cpp
   standards.cpp
   snap_fit.cpp
+  growth/point_maps.cpp
+  growth/fit_sample.cpp
+  growth/lattice_neighbourhood.cpp
+  growth/mesh_neighbourhood.cpp
+  growth/surface_grower.cpp
+  growth/seeded_growth.cpp
   region_growing.cpp
   surface_tiles.cpp
   lattice_growth.cpp
@@ -16,8 +23,13 @@ add_library(asbuilt_algorithms STATIC
   labels_layer.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/standards_data.cpp
   visitor_table.cpp
+  jobs/primitive_json.cpp
+  jobs/detect_job.cpp
+  jobs/fit_job.cpp
+  jobs/job_table.cpp
 )
-target_link_libraries(asbuilt_algorithms PUBLIC asbuilt_engine PRIVATE Eigen3::Eigen CGAL::CGAL asbuilt_warnings)
+target_link_libraries(asbuilt_algorithms PUBLIC asbuilt_engine
+                      PRIVATE Eigen3::Eigen CGAL::CGAL nlohmann_json::nlohmann_json asbuilt_warnings)
 
 # The standards catalogue (algorithms/standards/*.csv) compiled in as text.
 set(ASBUILT_STANDARDS pipe_asme_b36.csv pipe_jis_g3452.csv fittings_asme_b16_9.csv flanges.csv)

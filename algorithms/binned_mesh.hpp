@@ -18,7 +18,7 @@
 #pragma once
 
 #include "algorithms/grid_mesh.hpp"
-#include "engine/tile_context.hpp"
+#include "engine/visit/tile_context.hpp"
 #include "storage/mesh_tile.hpp"
 
 namespace asbuilt {

@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "algorithms/lattice_growth.hpp"
+#include "engine/run/first_error.hpp"
 #include "storage/point_tile.hpp"
 
 namespace asbuilt {
@@ -108,10 +109,12 @@ LatticeGrowOptions GrowOptionsOf(const DetectOptions& d) {
 
 class Detector {
  public:
-  Detector(SurfaceTiles& tiles, const DetectOptions& options, ProgressReporter* progress)
+  Detector(SurfaceTiles& tiles, const DetectOptions& options, ProgressReporter* progress,
+           const std::atomic<bool>* cancel)
       : tiles_(tiles),
         o_(options),
         progress_(progress),
+        cancel_(cancel),
         maps_(tiles.grid().tile_count()),
         grower_(tiles, maps_, GrowOptionsOf(options)) {
     const ScanInfo& scan = tiles.scan();
@@ -121,11 +124,13 @@ class Detector {
   Status Run(DetectResult& result) {
     const std::uint32_t count = tiles_.grid().tile_count();
     for (std::uint32_t t = 0; t < count; ++t) {
+      ASBUILT_RETURN_IF_ERROR(CheckCancel());
       ASBUILT_RETURN_IF_ERROR(PlanePass(t));
       if (progress_) progress_->Advance(1);
     }
     if (o_.curved)
       for (std::uint32_t t = 0; t < count; ++t) {
+        ASBUILT_RETURN_IF_ERROR(CheckCancel());
         ASBUILT_RETURN_IF_ERROR(CurvedPass(t));
         if (progress_) progress_->Advance(1);
       }
@@ -137,6 +142,11 @@ class Detector {
   }
 
  private:
+  Status CheckCancel() const {
+    if (!CancelRequested(cancel_)) return Status::Ok();
+    return Status::Cancelled("detection cancelled");
+  }
+
   Result<std::shared_ptr<const SurfaceTile>> Tile(std::uint32_t index) {
     return grower_.Tile(index);
   }
@@ -301,10 +311,9 @@ class Detector {
         const std::uint64_t size = std::min<std::uint64_t>(trial.members.size(), o_.trial_points);
         const double scale = trial.fit.scale;
         Undo(trial);
-        // A more complex type wins by a tenth more points, or, on as many points (a small
-        // object grown whole by both), by a clearly lower residual scale.
-        if (!best || size > best_size + best_size / 10 ||
-            (size * 10 >= best_size * 9 && scale < 0.8 * best_scale)) {
+        // A more complex type wins by a tenth more points, or on as many by a clearly lower
+        // residual scale (algorithms/growth/surface_grower.hpp).
+        if (!best || TrialBeats(size, scale, best_size, best_scale)) {
           best = type;
           best_fit = *fit;
           best_size = size;
@@ -642,6 +651,7 @@ class Detector {
   SurfaceTiles& tiles_;
   const DetectOptions& o_;
   ProgressReporter* progress_;
+  const std::atomic<bool>* cancel_;
   PointMaps maps_;
   LatticeGrower grower_;
   double spacing_ = 0;  // radians between cells
@@ -653,8 +663,8 @@ class Detector {
 }  // namespace
 
 Result<DetectResult> DetectPrimitives(SurfaceTiles& tiles, const DetectOptions& options,
-                                      std::uint64_t label_budget_bytes,
-                                      ProgressReporter* progress) {
+                                      std::uint64_t label_budget_bytes, ProgressReporter* progress,
+                                      const std::atomic<bool>* cancel) {
   const std::uint64_t points = tiles.scan().stats.points;
   const std::uint64_t needed = 8 * points;
   if (needed > label_budget_bytes)
@@ -665,7 +675,7 @@ Result<DetectResult> DetectPrimitives(SurfaceTiles& tiles, const DetectOptions& 
   if (options.seed_stride == 0 || options.min_points == 0)
     return Status::InvalidArgument("seed stride and minimum region size must be positive");
   DetectResult result;
-  Detector detector(tiles, options, progress);
+  Detector detector(tiles, options, progress, cancel);
   ASBUILT_RETURN_IF_ERROR(detector.Run(result));
   result.stats.points = points;
   return result;

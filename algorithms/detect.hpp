@@ -36,12 +36,13 @@
 // Thread-safety: one call per SurfaceTiles at a time; the result is a value.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <vector>
 
 #include "algorithms/primitive_fit.hpp"
 #include "algorithms/surface_tiles.hpp"
-#include "engine/progress.hpp"
+#include "engine/run/progress.hpp"
 
 namespace asbuilt {
 
@@ -99,10 +100,11 @@ struct DetectResult {
 
 // Detects the primitives of `tiles`' scan. `label_budget_bytes` bounds the label and visit maps
 // (kInvalidArgument naming the budget needed when the scan needs more). `progress`, if given,
-// advances by one per tile and pass (twice per tile with the curved pass). Errors of the tiles
-// otherwise.
+// advances by one per tile and pass (twice per tile with the curved pass). kCancelled once
+// `cancel` is raised (checked before each tile of each pass). Errors of the tiles otherwise.
 Result<DetectResult> DetectPrimitives(SurfaceTiles& tiles, const DetectOptions& options,
                                       std::uint64_t label_budget_bytes,
-                                      ProgressReporter* progress = nullptr);
+                                      ProgressReporter* progress = nullptr,
+                                      const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace asbuilt

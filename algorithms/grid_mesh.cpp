@@ -6,7 +6,7 @@
 #include <optional>
 
 #include "algorithms/binned_mesh.hpp"
-#include "engine/tile_context.hpp"
+#include "engine/visit/tile_context.hpp"
 #include "storage/mesh_tile.hpp"
 
 namespace asbuilt {
@@ -120,17 +120,47 @@ Status GridMeshVisitor::Visit(TileContext& context) const {
   return Status::Ok();
 }
 
-Result<std::unique_ptr<Visitor>> MakeGridMeshVisitor(const VisitorParameters& parameters) {
-  ASBUILT_RETURN_IF_ERROR(
-      parameters.OnlyKeys({"max_incidence", "max_edge_factor", "keep_flagged"}));
+namespace {
+
+constexpr ParameterSpec kGridMeshParameters[] = {
+    {.name = "max_incidence",
+     .type = ParameterType::kNumber,
+     .default_text = "85",
+     .help = "Leave out triangles seen more obliquely than this (degrees between the triangle's "
+             "normal and the ray)",
+     .min = 1,
+     .max = 90},
+    {.name = "max_edge_factor",
+     .type = ParameterType::kNumber,
+     .default_text = "20",
+     .help = "Leave out triangles with an edge longer than F times the cell spacing at the "
+             "nearest vertex's range",
+     .min = 1,
+     .max = 1000},
+    {.name = "keep_flagged",
+     .type = ParameterType::kFlag,
+     .default_text = "false",
+     .help = "Keep triangles with outlier or mixed-pixel vertices"},
+};
+
+Result<std::unique_ptr<Visitor>> MakeGridMeshVisitor(const ParameterValues& values) {
   MeshFilterOptions options;
-  ASBUILT_ASSIGN_OR_RETURN(options.max_incidence_degrees,
-                           parameters.Number("max_incidence", 85, 1, 90));
-  ASBUILT_ASSIGN_OR_RETURN(options.max_edge_factor,
-                           parameters.Number("max_edge_factor", 20, 1, 1000));
-  ASBUILT_ASSIGN_OR_RETURN(const long keep, parameters.Integer("keep_flagged", 0, 0, 1));
-  options.keep_flagged = keep != 0;
+  options.max_incidence_degrees = values.Number("max_incidence");
+  options.max_edge_factor = values.Number("max_edge_factor");
+  options.keep_flagged = values.Flag("keep_flagged");
   return std::unique_ptr<Visitor>(std::make_unique<GridMeshVisitor>(options));
+}
+
+constexpr VisitorEntry kGridMeshEntry{
+    "mesh",
+    "grid mesh of the scan lattice (seed 000 §4.2): quads split along the shorter diagonal, "
+    "triangles across depth discontinuities left out; writes mesh layer `mesh`",
+    kGridMeshParameters, MakeGridMeshVisitor};
+
+}  // namespace
+
+const VisitorEntry& GridMeshVisitorEntry() {
+  return kGridMeshEntry;
 }
 
 }  // namespace asbuilt

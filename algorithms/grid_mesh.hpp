@@ -24,8 +24,8 @@
 #include <memory>
 #include <string>
 
-#include "engine/visitor.hpp"
-#include "engine/visitor_registry.hpp"
+#include "engine/visit/visitor.hpp"
+#include "engine/visit/visitor_registry.hpp"
 
 namespace asbuilt {
 
@@ -63,8 +63,8 @@ class GridMeshVisitor final : public Visitor {
   MeshFilterOptions options_;
 };
 
-// Registry factory: parameters max_incidence (degrees, 1..90, default 85), max_edge_factor
-// (1..1000, default 20), keep_flagged (0 or 1, default 0).
-Result<std::unique_ptr<Visitor>> MakeGridMeshVisitor(const VisitorParameters& parameters);
+// The registry entry of `mesh`: parameters max_incidence (degrees, 1..90, default 85),
+// max_edge_factor (1..1000, default 20), keep_flagged (a flag), declared in grid_mesh.cpp.
+const VisitorEntry& GridMeshVisitorEntry();
 
 }  // namespace asbuilt

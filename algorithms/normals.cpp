@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "algorithms/robust_weights.hpp"
-#include "engine/tile_context.hpp"
+#include "engine/visit/tile_context.hpp"
 
 namespace asbuilt {
 namespace {
@@ -128,12 +128,34 @@ Status NormalsVisitor::Visit(TileContext& context) const {
   return Status::Ok();
 }
 
-Result<std::unique_ptr<Visitor>> MakeNormalsVisitor(const VisitorParameters& parameters) {
-  ASBUILT_RETURN_IF_ERROR(parameters.OnlyKeys({"window"}));
-  ASBUILT_ASSIGN_OR_RETURN(const long window, parameters.Integer("window", 5, 3, 65));
+namespace {
+
+constexpr ParameterSpec kNormalsParameters[] = {
+    {.name = "window",
+     .type = ParameterType::kInteger,
+     .default_text = "5",
+     .help = "Window of K x K grid cells (odd)",
+     .min = 3,
+     .max = 65},
+};
+
+Result<std::unique_ptr<Visitor>> MakeNormalsVisitor(const ParameterValues& values) {
+  const long window = values.Integer("window");
   if (window % 2 == 0)
-    return Status::InvalidArgument("window " + std::to_string(window) + " must be odd");
+    return Status::InvalidArgument("parameter window: " + std::to_string(window) + " must be odd");
   return std::unique_ptr<Visitor>(std::make_unique<NormalsVisitor>(static_cast<int>(window)));
+}
+
+constexpr VisitorEntry kNormalsEntry{
+    "normals",
+    "PCA normals facing the scanner with planarity confidence k_p (seed 001 eq. 4.2); writes "
+    "layer `normals`",
+    kNormalsParameters, MakeNormalsVisitor};
+
+}  // namespace
+
+const VisitorEntry& NormalsVisitorEntry() {
+  return kNormalsEntry;
 }
 
 }  // namespace asbuilt

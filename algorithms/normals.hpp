@@ -6,13 +6,13 @@
 // window's median distance: outliers and mixed pixels, which are grid neighbours but metres
 // off the surface). After the PCA, points farther from its plane than 3 × the robust scale
 // (MadScale) of the window's plane distances are dropped and the PCA is taken again once: an
-// outlier close enough to pass the gate still tilts a plane. M = (1/N) Σ (p_i − p̄)(p_i − p̄)ᵀ (eq. 4.1) has eigenvalues
-// 0 ≤ λ1 ≤ λ2 ≤ λ3; the normal is λ1's eigenvector, turned to face the scanner (the origin of the
-// scanner frame: n · (0 − p) ≥ 0), and the confidence is k_p = 1 − 3λ1/(λ1 + λ2 + λ3) ∈ [0, 1]
-// (eq. 4.2), close to 1 on a good plane.
-// Output layer `normals`: channel "normal" (float32 × 3, unit, scanner frame) and "confidence"
-// (float32, k_p); a point whose window holds fewer than 3 points gets normal 0 0 0, confidence 0.
-// Thread-safety: the visitor is immutable; EstimateNormal is a pure function.
+// outlier close enough to pass the gate still tilts a plane. M = (1/N) Σ (p_i − p̄)(p_i − p̄)ᵀ
+// (eq. 4.1) has eigenvalues 0 ≤ λ1 ≤ λ2 ≤ λ3; the normal is λ1's eigenvector, turned to face the
+// scanner (the origin of the scanner frame: n · (0 − p) ≥ 0), and the confidence is k_p = 1 −
+// 3λ1/(λ1 + λ2 + λ3) ∈ [0, 1] (eq. 4.2), close to 1 on a good plane. Output layer `normals`:
+// channel "normal" (float32 × 3, unit, scanner frame) and "confidence" (float32, k_p); a point
+// whose window holds fewer than 3 points gets normal 0 0 0, confidence 0. Thread-safety: the
+// visitor is immutable; EstimateNormal is a pure function.
 #pragma once
 
 #include <array>
@@ -20,8 +20,8 @@
 #include <span>
 #include <string>
 
-#include "engine/visitor.hpp"
-#include "engine/visitor_registry.hpp"
+#include "engine/visit/visitor.hpp"
+#include "engine/visit/visitor_registry.hpp"
 
 namespace asbuilt {
 
@@ -50,7 +50,8 @@ class NormalsVisitor final : public Visitor {
   int window_;
 };
 
-// Registry factory: parameter window (odd, 3..65, default 5).
-Result<std::unique_ptr<Visitor>> MakeNormalsVisitor(const VisitorParameters& parameters);
+// The registry entry of `normals`: parameter window (odd, 3..65, default 5), declared in
+// normals.cpp.
+const VisitorEntry& NormalsVisitorEntry();
 
 }  // namespace asbuilt

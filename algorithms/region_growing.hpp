@@ -1,66 +1,84 @@
-// Region growing of a base surface over the grid mesh, seed 000 §4.3 (Fig. 9): the user selects
-// a seed region; the engine loads just the tiles it needs, fits a surface to the seed and grows
-// it over the mesh adjacency while the vertices lie on the surface.
+// Region growing of a base surface from a seed (seed 000 §4.3, Fig. 9: the user selects a seed
+// region; the system loads just the tiles it needs, fits a surface to the seed and grows it while
+// the points lie on the surface; §5.2: cylinders snapped to standard pipe sizes): the library
+// entry point of seeded fits, for `asbuilt fit` and the fit job (algorithms/jobs/fit_job.hpp).
 //
-// Owns: seed → fit → breadth-first growth through MeshView neighbours → refits → final fit.
-//   - Normals: each vertex's normal is the PCA normal of its mesh one-ring (algorithms/normals.hpp
-//     EstimateNormal), facing the scanner; it is needed for the cylinder, cone and torus
-//     initialisation and for the angle test.
-//   - Acceptance of a neighbour: |distance to the current surface| ≤ distance tolerance (default
-//     max(3 mm, 3 × the robust scale of the seed fit)) and the angle between its normal and the
-//     surface normal at its foot ≤ angle tolerance (default 20°). A fixture, a flange or an
-//     occluding object breaks one or the other, so the region stops there; pieces behind it stay
-//     separate regions of the same surface type (the paper's Fig. 9).
-//   - Refit whenever the region has grown by half since the last fit. When a refit's robust
-//     residual scale exceeds 1.5 × the seed's (at least 0.5 mm), the region has run onto a
-//     tangent-continuous neighbour (a pipe into its elbow): it falls back to its size at the last
-//     good fit and stops (`drifted`). A last fit on the whole region, and for cylinders the
-//     standard-size snap (algorithms/snap_fit.hpp) when asked.
-//   - `auto`: plane, cylinder, sphere and cone are each fitted to the seed and grown to a trial
-//     size (20 000 vertices); the largest region wins, a more complex type (plane < cylinder <
-//     sphere < cone) only when its region is a tenth larger, and is grown in full. A cylinder,
-//     sphere or cone whose radius exceeds 20 × the seed's extent is a plane in disguise and not a
-//     candidate. Without growth, the simplest type whose seed RMS is
-//     within 20 % of the best.
-// Tiles are decoded on demand through the view, so a region touches only the tiles it grows into
-// (and their first ring, where the one-ring of a border vertex lies); TouchedTiles says which.
-// Memory: the view's cache plus about 80 bytes per region vertex.
-// Thread-safety: one call at a time per MeshView.
+// Owns: the choice of where a region grows, and the report of a seeded fit.
+//   - FitSurfaceFromSeed picks the neighbourhood: the scan lattice with the stored normals
+//     (algorithms/growth/lattice_neighbourhood.hpp, as automatic detection grows) wherever the
+//     scan is a lattice and every one of its point tiles has its `normals` tile; the grid mesh with
+//     one-ring normals (algorithms/growth/mesh_neighbourhood.hpp) otherwise — binned clouds
+//     meshed by Delaunay, archives without normals. `over` forces one; the result says which.
+//   - The growth is one algorithm over either (algorithms/growth/seeded_growth.hpp and
+//     surface_grower.hpp): the same acceptance, refits, drift rule, final fit, snap and `auto`
+//     type selection.
+// Why the lattice first: on the 1.01 M-point pipe of bench/detect_pipe.json the lattice grows the
+// whole pipe in about 0.2 s, the mesh 828 k of its points in 3.2 s (its one-ring normals are
+// noisy at close range: at 15° it stops after 1.9 k).
+// GrowRegion is the same growth over a MeshView the caller holds (the seed-only fits of
+// tests/tools/pipe_fit_test.cpp, callers still written against the mesh).
+// Memory: the tile cache (`cache_bytes`), the region (8 bytes a point; the mesh's look-up maps
+// about 100 bytes a vertex) and its fit sample (at most 20 000 points); max_vertices bounds it.
+// Thread-safety: reentrant; FitSurfaceFromSeed reads the store through snapshots of its own.
+// GrowRegion: one call at a time per MeshView.
 #pragma once
 
 #include <optional>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "algorithms/primitive_fit.hpp"
 #include "algorithms/snap_fit.hpp"
-#include "engine/mesh_view.hpp"
+#include "engine/mesh/mesh_view.hpp"
+#include "storage/archive_meta.hpp"
+#include "storage/tile_store.hpp"
 
 namespace asbuilt {
 
-struct GrowOptions {
-  std::optional<PrimitiveType> type;         // none: auto
-  std::optional<double> distance_tolerance;  // metres; default from the seed fit
-  double angle_tolerance_degrees = 20;
+// Where a region grows.
+enum class GrowOver { kAuto, kLattice, kMesh };
+std::string_view GrowOverName(GrowOver over);  // "auto", "lattice", "mesh"
+Result<GrowOver> ParseGrowOver(std::string_view name);
+
+struct SurfaceFitOptions {
+  std::optional<PrimitiveType> type;  // none: auto
+  GrowOver over = GrowOver::kAuto;
+  // Metres, at least: 3 × the seed fit's robust scale when larger. None: 4 mm.
+  std::optional<double> distance_tolerance;
+  double angle_tolerance_degrees = 20;  // as `asbuilt fit` (detection grows at 15)
   std::uint64_t max_vertices = 5'000'000;
-  bool grow = true;                 // false: fit the seed only
-  std::optional<SnapOptions> snap;  // cylinders: snap to a standard size
+  bool grow = true;                          // false: fit the seed only
+  std::optional<SnapOptions> snap;           // cylinders: snap to a standard size
+  std::uint64_t cache_bytes = 256ull << 20;  // decoded tiles (FitSurfaceFromSeed)
 };
 
-struct GrowResult {
-  FitResult seed_fit;  // on the seed's vertices
-  FitResult fit;       // on the grown region
+struct SurfaceFit {
+  GrowOver over = GrowOver::kLattice;  // the neighbourhood it grew over: lattice or mesh
+  FitResult seed_fit;                  // on the seed's usable points
+  FitResult fit;                       // on the grown region
   std::optional<SnappedFit> snapped;
   std::vector<VertexHandle> vertices;  // the region, in the order grown
   int refits = 0;
-  bool drifted = false;  // growth stopped where a refit's residual scale jumped (see above)
+  bool drifted = false;  // growth stopped where a refit's residual scale jumped
   double distance_tolerance = 0;
   std::vector<TileCoord> tiles;  // every tile decoded for the region
 };
 
-// Grows from the vertices in `seed` cells (no-return cells are skipped). kInvalidArgument when
-// the seed holds too few vertices for the type, or fitting fails; errors of the view otherwise.
-Result<GrowResult> GrowRegion(MeshView& view, std::span<const CellCoord> seed,
-                              const GrowOptions& options);
+// The names the callers of the mesh growth know these by.
+using GrowOptions = SurfaceFitOptions;
+using GrowResult = SurfaceFit;
+
+// Fits a base surface to the points in `seed` cells of `scan` and grows it (see the header).
+// kInvalidArgument when the seed is outside the grid, holds too few usable points for the type,
+// or no type fits it; kNotFound when the scan has neither the `normals` layer nor the `mesh`
+// layer to grow over (or lacks the one `over` names); errors of the store otherwise.
+Result<SurfaceFit> FitSurfaceFromSeed(const TileStore& store, const ScanInfo& scan,
+                                      std::span<const CellCoord> seed,
+                                      const SurfaceFitOptions& options);
+
+// The same growth over `view`'s mesh (`over` and `cache_bytes` are not used). Errors as above.
+Result<SurfaceFit> GrowRegion(MeshView& view, std::span<const CellCoord> seed,
+                              const SurfaceFitOptions& options);
 
 }  // namespace asbuilt

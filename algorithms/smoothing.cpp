@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "engine/tile_context.hpp"
+#include "engine/visit/tile_context.hpp"
 
 namespace asbuilt {
 namespace {
@@ -428,21 +428,57 @@ Status SmoothVisitor::Visit(TileContext& context) const {
   return Status::Ok();
 }
 
-Result<std::unique_ptr<Visitor>> MakeSmoothVisitor(const VisitorParameters& parameters) {
-  ASBUILT_RETURN_IF_ERROR(
-      parameters.OnlyKeys({"estimator", "window", "sigma_spatial", "iterations"}));
+namespace {
+
+constexpr ParameterSpec kSmoothParameters[] = {
+    {.name = "estimator",
+     .type = ParameterType::kChoice,
+     .default_text = "tukey",
+     .help = "tukey (bi-weight, eq. 4.2), lorentz, or ls (least squares, the MLS baseline)",
+     .choices = "tukey|lorentz|ls"},
+    {.name = "window",
+     .type = ParameterType::kInteger,
+     .default_text = "7",
+     .help = "Window of K x K grid cells (odd)",
+     .min = 3,
+     .max = 65},
+    {.name = "sigma_spatial",
+     .type = ParameterType::kNumber,
+     .default_text = "0",
+     .help = "Width S of the Gaussian spatial weight in metres (0: the window's footprint)",
+     .min = 0,
+     .max = 1000},
+    {.name = "iterations",
+     .type = ParameterType::kInteger,
+     .default_text = "12",
+     .help = "Most IRLS iterations per point (eq. 4.1 reweighted until it settles)",
+     .min = 1,
+     .max = 100},
+};
+
+Result<std::unique_ptr<Visitor>> MakeSmoothVisitor(const ParameterValues& values) {
   SmoothingOptions options;
-  ASBUILT_ASSIGN_OR_RETURN(options.estimator,
-                           ParseRobustEstimator(parameters.Text("estimator", "tukey")));
-  ASBUILT_ASSIGN_OR_RETURN(const long window, parameters.Integer("window", 7, 3, 65));
+  ASBUILT_ASSIGN_OR_RETURN(options.estimator, ParseRobustEstimator(values.Choice("estimator")));
+  const long window = values.Integer("window");
   if (window % 2 == 0)
-    return Status::InvalidArgument("window " + std::to_string(window) + " must be odd");
+    return Status::InvalidArgument("parameter window: " + std::to_string(window) + " must be odd");
   options.window = static_cast<int>(window);
-  ASBUILT_ASSIGN_OR_RETURN(options.sigma_spatial,
-                           parameters.Number("sigma_spatial", 0.0, 0.0, 1000.0));
-  ASBUILT_ASSIGN_OR_RETURN(const long iterations, parameters.Integer("iterations", 12, 1, 100));
-  options.max_iterations = static_cast<int>(iterations);
+  options.sigma_spatial = values.Number("sigma_spatial");
+  options.max_iterations = static_cast<int>(values.Integer("iterations"));
   return std::unique_ptr<Visitor>(std::make_unique<SmoothVisitor>(options));
+}
+
+constexpr VisitorEntry kSmoothEntry{
+    "smooth",
+    "moving robust estimate (seed 000 eq. 4.1): quadratic surface by IRLS with Tukey's "
+    "bi-weight (eq. 4.2), the Lorentzian or least squares; writes layer `smoothed` (outliers "
+    "flagged)",
+    kSmoothParameters, MakeSmoothVisitor};
+
+}  // namespace
+
+const VisitorEntry& SmoothVisitorEntry() {
+  return kSmoothEntry;
 }
 
 }  // namespace asbuilt

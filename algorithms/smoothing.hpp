@@ -40,8 +40,8 @@
 #include <vector>
 
 #include "algorithms/robust_weights.hpp"
-#include "engine/visitor.hpp"
-#include "engine/visitor_registry.hpp"
+#include "engine/visit/visitor.hpp"
+#include "engine/visit/visitor_registry.hpp"
 
 namespace asbuilt {
 
@@ -89,8 +89,9 @@ class SmoothVisitor final : public Visitor {
   SmoothingOptions options_;
 };
 
-// Registry factory: parameters estimator (tukey|lorentz|ls), window (odd 3..65), sigma_spatial
-// (metres, 0 = auto), iterations (1..100).
-Result<std::unique_ptr<Visitor>> MakeSmoothVisitor(const VisitorParameters& parameters);
+// The registry entry of `smooth`: parameters estimator (tukey|lorentz|ls), window (odd, 3..65,
+// default 7), sigma_spatial (metres, 0 = the window's footprint), iterations (1..100, default 12),
+// declared in smoothing.cpp.
+const VisitorEntry& SmoothVisitorEntry();
 
 }  // namespace asbuilt

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <set>
 
+#include "engine/tiles/scan_reader.hpp"
+#include "engine/tiles/tile_decode.hpp"
+#include "engine/tiles/well_known_layers.hpp"
 #include "storage/layer_tile.hpp"
 #include "storage/point_tile.hpp"
-#include "storage/tile_key.hpp"
 
 namespace asbuilt {
 
@@ -18,111 +20,69 @@ std::size_t SurfaceTile::MemoryBytes() const {
 
 class SurfaceTiles::Impl {
  public:
-  Impl(ReadSnapshot snapshot, const ScanInfo& scan, const TileGrid& grid, std::uint16_t normals,
-       std::uint64_t cache_bytes)
-      : snapshot_(std::move(snapshot)),
-        scan_(scan),
-        grid_(grid),
-        normals_layer_(normals),
-        cache_(cache_bytes) {}
+  Impl(std::unique_ptr<ScanReader> reader, LayerInfo normals)
+      : reader_(std::move(reader)), normals_(std::move(normals)) {}
 
-  Result<std::shared_ptr<const SurfaceTile>> Tile(std::uint32_t index, std::uint64_t& decoded) {
-    Recent& recent = recent_[index % kRecent];
-    if (recent.index == index) return recent.tile;
-    const TileCoord coord{static_cast<std::uint16_t>(index / grid_.tile_cols()),
-                          static_cast<std::uint16_t>(index % grid_.tile_cols())};
-    const TileKey key{scan_.id, kPointsLayer, coord.row, coord.col};
-    std::shared_ptr<const SurfaceTile> tile;
-    if (TileHandle found = cache_.Find(key)) {
-      tile = std::static_pointer_cast<const SurfaceTile>(found);
-    } else if (!absent_.count(index)) {
-      ASBUILT_ASSIGN_OR_RETURN(tile, Load(coord, index));
-      if (tile) {
-        ++decoded;
-        touched_.insert(index);
-        cache_.Insert(key, tile, snapshot_.txn_id());
-      } else {
-        absent_.insert(index);
-      }
-    }
-    recent.index = index;
-    recent.tile = tile;
-    return tile;
+  Result<std::shared_ptr<const SurfaceTile>> Tile(std::uint32_t index) {
+    const TileGrid& grid = reader_->grid();
+    const TileCoord coord{static_cast<std::uint16_t>(index / grid.tile_cols()),
+                          static_cast<std::uint16_t>(index % grid.tile_cols())};
+    ASBUILT_ASSIGN_OR_RETURN(
+        const TileHandle handle,
+        reader_->Derived(kSurfaceForm, kPointsLayer, coord, [&] { return Load(coord, index); }));
+    return std::static_pointer_cast<const SurfaceTile>(handle);
   }
 
-  Result<std::shared_ptr<const SurfaceTile>> Load(TileCoord coord, std::uint32_t index) {
-    const TileKey key{scan_.id, kPointsLayer, coord.row, coord.col};
-    ASBUILT_ASSIGN_OR_RETURN(const auto blob, snapshot_.Get(Db::kTiles, EncodeTileKey(key)));
-    if (!blob) return std::shared_ptr<const SurfaceTile>();
-    auto points = DecodePointTile(*blob);
-    if (!points.ok()) return points.status().WithContext(DescribeTileKey(key));
-    const TileKey normals_key{scan_.id, normals_layer_, coord.row, coord.col};
-    ASBUILT_ASSIGN_OR_RETURN(const auto normals_blob,
-                             snapshot_.Get(Db::kTiles, EncodeTileKey(normals_key)));
-    if (!normals_blob)
-      return Status::NotFound(DescribeTileKey(normals_key) +
-                              " is missing (run 'asbuilt normals' to the end)");
-    auto layer = DecodeLayerTile(*normals_blob);
-    if (!layer.ok()) return layer.status().WithContext(DescribeTileKey(normals_key));
+  // The points and their normals, decoded into one flat tile (nullptr without points).
+  Result<TileHandle> Load(TileCoord coord, std::uint32_t index) {
+    ASBUILT_ASSIGN_OR_RETURN(const std::optional<PointTile> points, reader_->ReadPoints(coord));
+    if (!points) return TileHandle();
     const std::size_t n = points->size();
-    const LayerChannel* normal = layer->Find("normal");
-    const LayerChannel* confidence = layer->Find("confidence");
-    if (layer->count != n || !normal || !confidence || normal->components != 3 ||
-        confidence->components != 1 || normal->type() != ChannelType::kFloat32 ||
-        confidence->type() != ChannelType::kFloat32)
-      return Status::Corruption(DescribeTileKey(normals_key) +
-                                " does not hold float32 normal and confidence channels for the " +
-                                std::to_string(n) + " points of its tile");
+    ASBUILT_ASSIGN_OR_RETURN(const LayerTile layer,
+                             reader_->ReadValues(normals_, coord, static_cast<std::uint32_t>(n),
+                                                 "run 'asbuilt normals' to the end"));
+    ASBUILT_ASSIGN_OR_RETURN(const std::vector<float>* normal,
+                             FloatChannel(layer, channels::kNormal, 3));
+    ASBUILT_ASSIGN_OR_RETURN(const std::vector<float>* confidence,
+                             FloatChannel(layer, channels::kConfidence, 1));
+    const TileGrid& grid = reader_->grid();
     auto tile = std::make_shared<SurfaceTile>();
     tile->coord = coord;
     tile->index = index;
-    tile->width = grid_.TileWidth(coord);
-    tile->height = grid_.TileHeight(coord);
+    tile->width = grid.TileWidth(coord);
+    tile->height = grid.TileHeight(coord);
     tile->point_at.assign(std::size_t{tile->width} * tile->height, -1);
     tile->cells = points->cells;
     tile->positions.resize(n);
     tile->normals.resize(n);
     tile->flags = points->flags;
-    tile->confidence = std::get<std::vector<float>>(confidence->values);
-    const auto& nv = std::get<std::vector<float>>(normal->values);
+    tile->confidence = *confidence;
+    const std::vector<float>& nv = *normal;
     for (std::size_t i = 0; i < n; ++i) {
       tile->point_at[points->cells[i]] = static_cast<std::int32_t>(i);
       tile->positions[i] = points->Position(i);
       tile->normals[i] = {nv[3 * i], nv[3 * i + 1], nv[3 * i + 2]};
     }
-    return std::shared_ptr<const SurfaceTile>(std::move(tile));
+    return TileHandle(std::move(tile));
   }
 
-  static constexpr std::uint32_t kRecent = 16;
-  struct Recent {
-    std::uint32_t index = UINT32_MAX;
-    std::shared_ptr<const SurfaceTile> tile;
-  };
-  std::array<Recent, kRecent> recent_;
-  ReadSnapshot snapshot_;
-  ScanInfo scan_;
-  TileGrid grid_;
-  std::uint16_t normals_layer_;
-  TileCache cache_;
-  std::set<std::uint32_t> touched_, absent_;
+  static constexpr TileForm kSurfaceForm = ScanReader::kFirstDerivedForm + 1;
+  std::unique_ptr<ScanReader> reader_;  // the snapshot, cache and recent front
+  LayerInfo normals_;
 };
 
 Result<std::unique_ptr<SurfaceTiles>> SurfaceTiles::Open(const TileStore& store,
                                                          const ScanInfo& scan,
                                                          std::uint64_t cache_bytes,
                                                          const std::string& normals_layer) {
-  ASBUILT_ASSIGN_OR_RETURN(
-      const TileGrid grid,
-      TileGrid::Create(scan.columns, scan.rows, scan.tile_size, scan.azimuth_wraps));
-  ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store.Snapshot());
-  ASBUILT_ASSIGN_OR_RETURN(const std::vector<LayerInfo> layers, ReadLayers(snapshot));
-  const auto found = std::find_if(layers.begin(), layers.end(), [&](const LayerInfo& info) {
-    return info.name == normals_layer && info.kind == LayerKind::kValues;
-  });
-  if (found == layers.end())
+  ASBUILT_ASSIGN_OR_RETURN(std::unique_ptr<ScanReader> reader,
+                           ScanReader::Open(store, scan, {.cache_bytes = cache_bytes}));
+  auto normals = reader->RequireLayer(normals_layer, LayerKind::kValues);
+  if (!normals.ok())
     return Status::NotFound("the archive has no value layer '" + normals_layer +
                             "' (run 'asbuilt normals' first)");
-  auto impl = std::make_unique<Impl>(std::move(snapshot), scan, grid, found->id, cache_bytes);
+  const TileGrid grid = reader->grid();
+  auto impl = std::make_unique<Impl>(std::move(reader), *normals);
   return std::unique_ptr<SurfaceTiles>(new SurfaceTiles(scan, grid, std::move(impl)));
 }
 
@@ -131,7 +91,11 @@ SurfaceTiles::SurfaceTiles(const ScanInfo& scan, const TileGrid& grid, std::uniq
 SurfaceTiles::~SurfaceTiles() = default;
 
 Result<std::shared_ptr<const SurfaceTile>> SurfaceTiles::Tile(std::uint32_t tile_index) {
-  return impl_->Tile(tile_index, tiles_decoded_);
+  return impl_->Tile(tile_index);
+}
+
+std::uint64_t SurfaceTiles::tiles_decoded() const {
+  return impl_->reader_->decoded(Impl::kSurfaceForm);
 }
 
 Result<std::optional<SurfacePoint>> SurfaceTiles::LatticeNeighbour(
@@ -167,7 +131,10 @@ Result<std::optional<SurfacePoint>> SurfaceTiles::LatticeNeighbour(
 }
 
 std::vector<std::uint32_t> SurfaceTiles::TouchedTiles() const {
-  return {impl_->touched_.begin(), impl_->touched_.end()};
+  std::vector<std::uint32_t> indices;
+  for (const TileCoord& tile : impl_->reader_->TouchedTiles())
+    indices.push_back(std::uint32_t{tile.row} * grid_.tile_cols() + tile.col);
+  return indices;
 }
 
 }  // namespace asbuilt

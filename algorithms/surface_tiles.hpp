@@ -4,13 +4,15 @@
 //
 // Owns: the decoded form (positions in metres, normal and k_p from the `normals` layer of
 // algorithms/normals.hpp, the ingest flags, the cell → point index), the lattice neighbours of a
-// point (the 8 cells around its cell, azimuth wrap included) and a byte-budgeted cache of decoded
-// tiles in front of one LMDB snapshot. Why not MeshView: on a lattice the mesh's adjacency is the
-// 8-neighbourhood less the triangles across depth breaks, so a walker that repeats the mesh's
-// break test on the edge (LatticeNeighbour's caller) needs no per-vertex incidence queries; and
-// reading the stored normals replaces the per-vertex one-ring PCA. Those two were the measured
+// point (the 8 cells around its cell, azimuth wrap included). Tiles are read through a
+// ScanReader (engine/tiles/scan_reader.hpp: one snapshot, a byte-budgeted cache of decoded tiles
+// and a recent front), in a form of their own. Why not MeshView: on a lattice the mesh's adjacency
+// is the 8-neighbourhood less the triangles across depth breaks, so a walker that repeats the
+// mesh's break test on the edge (LatticeNeighbour's caller) needs no per-vertex incidence queries;
+// and reading the stored normals replaces the per-vertex one-ring PCA. Those two were the measured
 // cost of MeshView-based growth (about 380 k vertices/s).
-// Memory: the cache budget (about 48 bytes per cached point) plus a few tiles pinned by callers.
+// Memory: the cache budget (about 48 bytes per cached point) plus the reader's recent front (16
+// tiles) and a few tiles pinned by callers.
 // Thread-safety: one thread per SurfaceTiles; several over one store may run in parallel. Keep
 // the object short-lived where this process writes to the store afterwards (its snapshot holds
 // back a map growth).
@@ -76,7 +78,7 @@ class SurfaceTiles {
                                                        int dc, int dr,
                                                        std::shared_ptr<const SurfaceTile>& out);
 
-  std::uint64_t tiles_decoded() const { return tiles_decoded_; }
+  std::uint64_t tiles_decoded() const;
   // Every tile decoded at least once, as row-major indices, sorted.
   std::vector<std::uint32_t> TouchedTiles() const;
 
@@ -86,7 +88,6 @@ class SurfaceTiles {
   ScanInfo scan_;
   TileGrid grid_;
   std::unique_ptr<Impl> impl_;
-  std::uint64_t tiles_decoded_ = 0;
 };
 
 }  // namespace asbuilt

@@ -23,19 +23,16 @@ if(PCL_FOUND)
 endif()
 # Smoothing and normals against PCL's MovingLeastSquares / NormalEstimationOMP on the algorithm
 # tests' analytic scene (exact truth), whose generator it shares.
-add_executable(asbuilt_bench_smoothing smoothing_bench.cpp
-                                       ${PROJECT_SOURCE_DIR}/tests/algorithms/analytic_scan.cpp
-                                       ${PROJECT_SOURCE_DIR}/tests/support/ptx_fixture.cpp)
-target_link_libraries(asbuilt_bench_smoothing PRIVATE asbuilt_algorithms asbuilt_warnings)
+add_executable(asbuilt_bench_smoothing smoothing_bench.cpp)
+target_link_libraries(asbuilt_bench_smoothing PRIVATE asbuilt_testkit_scenes asbuilt_warnings)
 find_package(PCL 1.13 QUIET COMPONENTS common search kdtree features surface)
 if(PCL_FOUND)
   target_compile_definitions(asbuilt_bench_smoothing PRIVATE ASBUILT_HAVE_PCL)
   target_include_directories(asbuilt_bench_smoothing SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
   target_link_libraries(asbuilt_bench_smoothing PRIVATE ${PCL_LIBRARIES})
 endif()
-add_executable(asbuilt_bench_ingest_formats ingest_formats_bench.cpp
-                                            ${PROJECT_SOURCE_DIR}/tests/support/e57_writer.cpp)
-target_link_libraries(asbuilt_bench_ingest_formats PRIVATE asbuilt_engine asbuilt_warnings)
+add_executable(asbuilt_bench_ingest_formats ingest_formats_bench.cpp)
+target_link_libraries(asbuilt_bench_ingest_formats PRIVATE asbuilt_testkit asbuilt_warnings)
 add_executable(asbuilt_bench_ingest ingest_bench.cpp)
 target_link_libraries(asbuilt_bench_ingest PRIVATE asbuilt_engine asbuilt_warnings)
 # PCL's PLY and PCD loaders are the baseline of this benchmark, when found (as for the mesh one).
@@ -50,9 +47,8 @@ target_link_libraries(asbuilt_bench_api PRIVATE asbuilt_server asbuilt_client as
                                                 nlohmann_json::nlohmann_json asbuilt_warnings)
 # Seeded cylinder latency and whole-scan detection against CGAL Shape_detection (efficient
 # RANSAC, region growing), scored against the simulator's truth with the tools tests' scorer.
-add_executable(asbuilt_bench_detect detect_bench.cpp
-                                    ${PROJECT_SOURCE_DIR}/tests/tools/detect_truth.cpp)
-target_link_libraries(asbuilt_bench_detect PRIVATE asbuilt_algorithms asbuilt_simulator CGAL::CGAL
+add_executable(asbuilt_bench_detect detect_bench.cpp)
+target_link_libraries(asbuilt_bench_detect PRIVATE asbuilt_testkit_scenes CGAL::CGAL
                                                    Eigen3::Eigen nlohmann_json::nlohmann_json
                                                    asbuilt_warnings)
 # GCC 12 flags CGAL 5.5's own cylinder fit (a reference to a property map's temporary, inlined

@@ -34,9 +34,9 @@
 
 #include "engine/api/client.hpp"
 #include "engine/api/server.hpp"
+#include "engine/imaging/pick.hpp"
 #include "engine/ingest/ingest.hpp"
-#include "engine/pick.hpp"
-#include "engine/point_query.hpp"
+#include "engine/points/point_query.hpp"
 #include "index/tile_grid.hpp"
 #include "storage/point_tile.hpp"
 #include "storage/tile_key.hpp"
@@ -74,7 +74,7 @@ int Serve(const std::string& archive) {
   options.threads = 2;
   if (const char* chunk = std::getenv("ASBUILT_BENCH_CHUNK"))
     options.limits.stream_chunk_bytes = std::strtoull(chunk, nullptr, 10);
-  const Status status = api::RunServer(options, {}, [](const std::string& address) {
+  const Status status = api::RunServer(options, {}, {}, [](const std::string& address) {
     std::printf("listening on %s\n", address.c_str());
     std::fflush(stdout);
   });

@@ -5,8 +5,10 @@
 //     azimuth 90°, zenith 90° grown as a cylinder over the lattice with the stored normals
 //     (algorithms/lattice_growth.hpp), cold (a fresh SurfaceTiles: the page cache warm, no tile
 //     decoded) and warm (the decoded tiles kept, the median of R runs), with the region's points,
-//     radius and tiles decoded; against the same seed grown over the MeshView with one-ring normals
-//     (algorithms/region_growing.hpp, what `asbuilt fit` runs), in the same run.
+//     radius and tiles decoded; the library entry point (algorithms/region_growing.hpp
+//     FitSurfaceFromSeed: the layer check, a fresh tile reader and the growth, the median of R
+//     runs) with the type given and with `auto`; against the same seed grown over the MeshView
+//     with one-ring normals (GrowRegion, the same growth over the mesh), in the same run.
 //   - detect: whole-scan detection (algorithms/detect.hpp) on the hall archive: points/s, and
 //     found / missed / false primitives against the simulator's truth (tests/tools/detect_truth:
 //     truth primitives of at least 800 clean visible points; windows left out, they lie 1 mm in
@@ -42,7 +44,7 @@
 #include "algorithms/region_growing.hpp"
 #include "index/projection.hpp"
 #include "storage/archive_meta.hpp"
-#include "tests/tools/detect_truth.hpp"
+#include "tests/support/detect_truth.hpp"
 
 namespace {
 
@@ -92,6 +94,20 @@ std::vector<CellCoord> SeedDisc(const ScanInfo& scan, double azimuth_deg, double
   return cells;
 }
 
+// Sorted times of `repeat` calls of the library entry point.
+std::vector<double> EntryPointSeconds(const TileStore& store, const ScanInfo& scan,
+                                      const std::vector<CellCoord>& seed,
+                                      const SurfaceFitOptions& options, int repeat) {
+  std::vector<double> seconds;
+  for (int i = 0; i < repeat; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    Check(FitSurfaceFromSeed(store, scan, seed, options), "entry point");
+    seconds.push_back(Seconds(start));
+  }
+  std::sort(seconds.begin(), seconds.end());
+  return seconds;
+}
+
 void SeedCylinder(const std::string& archive, int repeat) {
   auto store = OpenRead(archive);
   const ScanInfo scan = Check(ReadScans(*store), "scans").at(0);
@@ -115,6 +131,15 @@ void SeedCylinder(const std::string& archive, int repeat) {
     warm.push_back(Seconds(start));
   }
   std::sort(warm.begin(), warm.end());
+  // The library entry point, as `asbuilt fit` calls it: it picks the lattice (the archive has
+  // normals) and opens its own reader each time.
+  SurfaceFitOptions entry;
+  entry.type = PrimitiveType::kCylinder;
+  entry.cache_bytes = 512u << 20;
+  const std::vector<double> entry_s = EntryPointSeconds(*store, scan, seed, entry, repeat);
+  entry.type.reset();
+  const std::vector<double> auto_s = EntryPointSeconds(*store, scan, seed, entry, repeat);
+  const SurfaceFit picked = Check(FitSurfaceFromSeed(*store, scan, seed, entry), "auto");
   // Baseline: the MeshView growth with one-ring normals on the same seed.
   start = std::chrono::steady_clock::now();
   auto view = Check(MeshView::Open(*store, scan, "mesh", 512u << 20), "mesh view");
@@ -133,6 +158,11 @@ void SeedCylinder(const std::string& archive, int repeat) {
                          {"refits", cold.refits},
                          {"tiles_loaded", cold.tiles.size()},
                          {"points_per_s_cold", double(cold.points.size()) / cold_s},
+                         {"entry_ms", 1000 * entry_s[entry_s.size() / 2]},
+                         {"entry_auto_ms", 1000 * auto_s[auto_s.size() / 2]},
+                         {"entry_auto_over", GrowOverName(picked.over)},
+                         {"entry_auto_type", PrimitiveTypeName(picked.fit.primitive.type)},
+                         {"entry_auto_points", picked.vertices.size()},
                          {"mesh_ms", 1000 * mesh_s},
                          {"mesh_vertices", mesh.vertices.size()},
                          {"mesh_radius", mesh.fit.primitive.radius},

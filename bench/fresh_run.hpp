@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/visitor.hpp"
+#include "engine/visit/visitor.hpp"
 
 namespace asbuilt::bench {
 

@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "bench/child_phase.hpp"
-#include "engine/image_render.hpp"
+#include "engine/imaging/image_render.hpp"
 #include "index/tile_grid.hpp"
 #include "storage/archive_meta.hpp"
 #include "storage/point_tile.hpp"

@@ -27,7 +27,7 @@
 
 #include "bench/child_phase.hpp"
 #include "engine/ingest/ingest.hpp"
-#include "engine/point_export.hpp"
+#include "engine/points/point_export.hpp"
 
 #ifdef ASBUILT_HAVE_PCL
 #include <pcl/io/pcd_io.h>

@@ -27,9 +27,10 @@
 #include <vector>
 
 #include "bench/child_phase.hpp"
-#include "engine/ingest/e57_reader.hpp"
+#include "engine/ingest/formats/e57_reader.hpp"
+#include "engine/ingest/formats/las_format.hpp"
 #include "engine/ingest/ingest.hpp"
-#include "engine/ingest/las_format.hpp"
+#include "engine/ingest/pipeline/reader_pass.hpp"
 #include "tests/support/e57_writer.hpp"
 
 namespace {

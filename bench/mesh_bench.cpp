@@ -23,8 +23,8 @@
 
 #include "algorithms/grid_mesh.hpp"
 #include "bench/fresh_run.hpp"
-#include "engine/mesh_export.hpp"
-#include "engine/scheduler.hpp"
+#include "engine/mesh/mesh_export.hpp"
+#include "engine/visit/scheduler.hpp"
 #include "storage/archive_meta.hpp"
 #include "storage/mesh_tile.hpp"
 #include "storage/point_tile.hpp"

@@ -3,7 +3,7 @@
 // MovingLeastSquares and NormalEstimationOMP on the same points, in the same run (issue 8's
 // targets).
 //
-// The scene is the analytic scan of the algorithm tests (tests/algorithms/analytic_scan.hpp: a
+// The scene is the analytic scan of the algorithm tests (tests/support/analytic_scan.hpp: a
 // floor, a 6 m cylinder wall all round, a 0.4 m pipe across the azimuth wrap) with 1 mm range
 // noise, 1 % outliers and mixed pixels at half the pipe's silhouette, so every point has an exact
 // true surface. asbuilt runs as a visitor job (read, decode, halo, visit, encode, commit) at tile
@@ -32,9 +32,9 @@
 
 #include "algorithms/normals.hpp"
 #include "algorithms/smoothing.hpp"
-#include "engine/visitor_job.hpp"
+#include "engine/visit/visitor_job.hpp"
 #include "storage/point_tile.hpp"
-#include "tests/algorithms/analytic_scan.hpp"
+#include "tests/support/analytic_scan.hpp"
 
 #ifdef ASBUILT_HAVE_PCL
 #include <pcl/features/normal_3d_omp.h>

@@ -25,8 +25,8 @@
 #include "algorithms/normals.hpp"
 #include "algorithms/smoothing.hpp"
 #include "bench/fresh_run.hpp"
-#include "engine/scheduler.hpp"
-#include "engine/tile_context.hpp"
+#include "engine/visit/scheduler.hpp"
+#include "engine/visit/tile_context.hpp"
 #include "storage/archive_meta.hpp"
 #include "storage/point_tile.hpp"
 

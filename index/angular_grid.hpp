@@ -68,7 +68,7 @@ class AngularExtent {
   // The bin of a direction, as Add takes it; pure, so callers may compute it in parallel.
   static std::uint32_t BinOf(double azimuth, double zenith);
   void Add(std::uint32_t bin, double azimuth, double zenith);
-  // Add in two parts, for extents filled in parts (engine/ingest/fast_direction.hpp): Count a
+  // Add in two parts, for extents filled in parts (engine/ingest/pipeline/fast_direction.hpp): Count a
   // point in its bin; Extend by a point's exact angles (needed only for the points that may be
   // extremes; extending by any point of the set more than once changes nothing).
   void Count(std::uint32_t bin) {

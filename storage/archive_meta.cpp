@@ -1,5 +1,6 @@
 #include "storage/archive_meta.hpp"
 
+#include <algorithm>
 #include <charconv>
 
 #include "storage/capnp_support.hpp"
@@ -11,6 +12,7 @@ constexpr std::string_view kFormatVersionKey = "format_version";
 constexpr std::string_view kSettingsKey = "settings";
 constexpr std::string_view kScanPrefix = "scan/";
 constexpr std::string_view kLayerPrefix = "layer/";
+constexpr std::string_view kNextScanIdKey = "next_scan_id";
 constexpr int kMetaZstdLevel = 3;
 
 std::string BigEndianKey(std::string_view prefix, std::uint64_t id, int bytes) {
@@ -104,6 +106,25 @@ std::string_view LayerKindName(LayerKind kind) {
       return "values";
   }
   return "unknown";
+}
+
+Result<std::uint32_t> ReadNextScanId(const ReadSnapshot& snapshot) {
+  std::uint32_t next = 0;
+  ASBUILT_ASSIGN_OR_RETURN(const auto stored, snapshot.Get(Db::kMeta, kNextScanIdKey));
+  if (stored && stored->size() == 4)
+    next = (std::uint32_t{(*stored)[0]} << 24) | (std::uint32_t{(*stored)[1]} << 16) |
+           (std::uint32_t{(*stored)[2]} << 8) | (*stored)[3];
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, ReadScans(snapshot));
+  for (const ScanInfo& scan : scans)
+    next = std::max(next, scan.id + 1);
+  return next;
+}
+
+void PutNextScanId(WriteBatch& batch, std::uint32_t next) {
+  std::vector<std::uint8_t> value(4);
+  for (int i = 0; i < 4; ++i)
+    value[i] = static_cast<std::uint8_t>(next >> (8 * (3 - i)));
+  batch.Put(Db::kMeta, kNextScanIdKey, std::move(value));
 }
 
 std::string ScanMetaKey(std::uint32_t id) {

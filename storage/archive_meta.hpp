@@ -1,8 +1,8 @@
 // The archive's `meta` database: format version, settings, scans and the layer catalogue.
 //
-// Owns: the meta keys ("format_version", "settings", "scan/<id>", "layer/<id>"), the C++ forms of
-// ScanInfo / LayerInfo / ArchiveSettings (schema in storage/schema/tiles.capnp) and their
-// encoding. OpenArchive refuses an archive whose format is newer than this build.
+// Owns: the meta keys ("format_version", "settings", "scan/<id>", "layer/<id>", "next_scan_id"),
+// the C++ forms of ScanInfo / LayerInfo / ArchiveSettings (schema in storage/schema/tiles.capnp)
+// and their encoding. OpenArchive refuses an archive whose format is newer than this build.
 // Thread-safety: free functions over a snapshot or a batch; value types.
 #pragma once
 
@@ -87,6 +87,11 @@ void PutSettings(WriteBatch& batch, const ArchiveSettings& settings);
 void PutScan(WriteBatch& batch, const ScanInfo& scan);
 void DeleteScanRecord(WriteBatch& batch, std::uint32_t id);
 void PutLayer(WriteBatch& batch, const LayerInfo& layer);
+
+// The scan id the next new scan gets: the stored counter ("next_scan_id", big-endian u32, so ids
+// of deleted scans are never reused), at least one past every scan present.
+Result<std::uint32_t> ReadNextScanId(const ReadSnapshot& snapshot);
+void PutNextScanId(WriteBatch& batch, std::uint32_t next);
 
 // "scan/" + big-endian id: the meta key of a scan.
 std::string ScanMetaKey(std::uint32_t id);

@@ -17,7 +17,7 @@
 //    neighbours (code 0..7 of index/tile_grid.hpp, the azimuth wrap included). Ownership: the
 //    tile of the corner with the smallest global cell index (row · columns + column).
 // Decoding treats the blob as untrusted (see DecodeMeshTile); that the ids exist in the point
-// tiles is checked where they are resolved (engine/mesh_view.hpp).
+// tiles is checked where they are resolved (engine/mesh/mesh_view.hpp).
 // Thread-safety: value type; the codec functions are reentrant.
 #pragma once
 

@@ -1,14 +1,16 @@
 #include "storage/tile_cache.hpp"
 
 #include <algorithm>
+#include <cassert>
 
 namespace asbuilt {
 
 TileCache::TileCache(std::uint64_t budget_bytes) : budget_(budget_bytes) {}
 
-TileHandle TileCache::Find(const TileKey& key) {
+TileHandle TileCache::Find(const TileKey& key, TileForm form) {
+  assert(form < kTileForms);
   std::lock_guard lock(mutex_);
-  const auto it = index_.find(key);
+  const auto it = index_.find({key, form});
   if (it == index_.end()) {
     ++counters_.misses;
     return nullptr;
@@ -28,7 +30,17 @@ void TileCache::EvictToFit(std::size_t incoming) {
   }
 }
 
-void TileCache::Insert(const TileKey& key, TileHandle tile, std::uint64_t snapshot_txn) {
+void TileCache::EraseLocked(const FormKey& key) {
+  if (const auto it = index_.find(key); it != index_.end()) {
+    bytes_ -= it->second->bytes;
+    lru_.erase(it->second);
+    index_.erase(it);
+  }
+}
+
+void TileCache::Insert(const TileKey& key, TileHandle tile, std::uint64_t snapshot_txn,
+                       TileForm form) {
+  assert(form < kTileForms);
   if (!tile) return;
   const std::size_t bytes = tile->MemoryBytes();
   std::lock_guard lock(mutex_);
@@ -37,14 +49,11 @@ void TileCache::Insert(const TileKey& key, TileHandle tile, std::uint64_t snapsh
     return;
   }
   if (bytes > budget_) return;
-  if (const auto it = index_.find(key); it != index_.end()) {
-    bytes_ -= it->second->bytes;
-    lru_.erase(it->second);
-    index_.erase(it);
-  }
+  const FormKey form_key{key, form};
+  EraseLocked(form_key);
   EvictToFit(bytes);
-  lru_.push_front({key, std::move(tile), bytes});
-  index_[key] = lru_.begin();
+  lru_.push_front({form_key, std::move(tile), bytes});
+  index_[form_key] = lru_.begin();
   bytes_ += bytes;
   ++counters_.inserts;
 }
@@ -52,11 +61,8 @@ void TileCache::Insert(const TileKey& key, TileHandle tile, std::uint64_t snapsh
 void TileCache::Invalidate(const TileKey& key, std::uint64_t commit_txn) {
   std::lock_guard lock(mutex_);
   newest_invalidation_txn_ = std::max(newest_invalidation_txn_, commit_txn);
-  if (const auto it = index_.find(key); it != index_.end()) {
-    bytes_ -= it->second->bytes;
-    lru_.erase(it->second);
-    index_.erase(it);
-  }
+  for (TileForm form = 0; form < kTileForms; ++form)
+    EraseLocked({key, form});
 }
 
 void TileCache::Clear() {

@@ -1,5 +1,7 @@
 #include "storage/tile_key.hpp"
 
+#include <algorithm>
+
 namespace asbuilt {
 
 std::array<std::uint8_t, kTileKeySize> EncodeTileKey(const TileKey& key) {
@@ -31,6 +33,21 @@ Result<TileKey> DecodeTileKey(std::span<const std::uint8_t> bytes) {
   key.tile_row = static_cast<std::uint16_t>(get(6, 2));
   key.tile_col = static_cast<std::uint16_t>(get(8, 2));
   return key;
+}
+
+std::array<std::uint8_t, kScanKeyPrefixSize> ScanKeyPrefix(std::uint32_t scan) {
+  const auto key = EncodeTileKey({scan, 0, 0, 0});
+  std::array<std::uint8_t, kScanKeyPrefixSize> prefix{};
+  std::copy(key.begin(), key.begin() + kScanKeyPrefixSize, prefix.begin());
+  return prefix;
+}
+
+std::array<std::uint8_t, kLayerKeyPrefixSize> LayerKeyPrefix(std::uint32_t scan,
+                                                             std::uint16_t layer) {
+  const auto key = EncodeTileKey({scan, layer, 0, 0});
+  std::array<std::uint8_t, kLayerKeyPrefixSize> prefix{};
+  std::copy(key.begin(), key.begin() + kLayerKeyPrefixSize, prefix.begin());
+  return prefix;
 }
 
 std::string DescribeTileKey(const TileKey& key) {

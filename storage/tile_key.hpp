@@ -32,6 +32,14 @@ std::array<std::uint8_t, kTileKeySize> EncodeTileKey(const TileKey& key);
 // Fails with kCorruption when `bytes` is not exactly kTileKeySize long.
 Result<TileKey> DecodeTileKey(std::span<const std::uint8_t> bytes);
 
+// Keys of one scan share its 4-byte prefix (scan:u32), keys of one layer of a scan the 6-byte
+// prefix (scan:u32 | layer:u16): what to iterate or delete to reach all of them.
+inline constexpr std::size_t kScanKeyPrefixSize = 4;
+inline constexpr std::size_t kLayerKeyPrefixSize = 6;
+std::array<std::uint8_t, kScanKeyPrefixSize> ScanKeyPrefix(std::uint32_t scan);
+std::array<std::uint8_t, kLayerKeyPrefixSize> LayerKeyPrefix(std::uint32_t scan,
+                                                             std::uint16_t layer);
+
 // "scan 3 layer 1 tile (7, 12)": how errors name a tile.
 std::string DescribeTileKey(const TileKey& key);
 

@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/statvfs.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -132,11 +133,78 @@ Status ReadSnapshot::ForEach(Db db, std::span<const std::uint8_t> prefix,
   return Status::Ok();
 }
 
+Status ReadSnapshot::ForEachUntil(Db db, std::span<const std::uint8_t> prefix,
+                                  std::span<const std::uint8_t> from,
+                                  const StoppableVisitor& visit) const {
+  MDB_cursor* cursor = nullptr;
+  int rc = mdb_cursor_open(txn_, store_->dbi_[static_cast<int>(db)], &cursor);
+  if (rc != 0) return LmdbError(rc, "open cursor");
+  const std::span<const std::uint8_t> start = from.empty() ? prefix : from;
+  MDB_val k = ToVal(start), v{};
+  rc = mdb_cursor_get(cursor, &k, &v, start.empty() ? MDB_FIRST : MDB_SET_RANGE);
+  Status status;
+  while (rc == 0) {
+    const auto key = FromVal(k);
+    if (key.size() < prefix.size() || !std::equal(prefix.begin(), prefix.end(), key.begin())) break;
+    Result<Walk> next = visit(key, FromVal(v));
+    if (!next.ok()) {
+      status = next.status();
+      break;
+    }
+    if (*next == Walk::kStop) break;
+    rc = mdb_cursor_get(cursor, &k, &v, MDB_NEXT);
+  }
+  mdb_cursor_close(cursor);
+  if (!status.ok()) return status;
+  if (rc != 0 && rc != MDB_NOTFOUND) return LmdbError(rc, "iterate");
+  return Status::Ok();
+}
+
 std::uint64_t ReadSnapshot::txn_id() const {
   return mdb_txn_id(txn_);
 }
 
 // ---------------------------------------------------------------- TileStore
+
+namespace {
+
+// Whether LMDB can use the archive's lock file: it opens it for writing (and creates it when
+// missing), also for read-only transactions.
+bool CanUseLockFile(const std::string& directory) {
+  const std::string lock = directory + "/lock.mdb";
+  if (::access(lock.c_str(), F_OK) == 0) return ::access(lock.c_str(), W_OK) == 0;
+  return ::access(directory.c_str(), W_OK) == 0;
+}
+
+}  // namespace
+
+std::string TileStore::DataFileStamp(const std::string& directory) {
+  struct stat info {};
+  if (::stat((directory + "/data.mdb").c_str(), &info) != 0) return "missing";
+  return std::to_string(info.st_size) + ":" + std::to_string(info.st_mtim.tv_sec) + "." +
+         std::to_string(info.st_mtim.tv_nsec);
+}
+
+Result<std::uint64_t> TileStore::DeletePrefix(Db db, std::span<const std::uint8_t> prefix,
+                                              std::size_t keys_per_batch) {
+  keys_per_batch = std::max<std::size_t>(1, keys_per_batch);
+  std::uint64_t deleted = 0;
+  while (true) {
+    WriteBatch batch;
+    {
+      ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, Snapshot());
+      ASBUILT_RETURN_IF_ERROR(
+          snapshot.ForEachUntil(db, prefix, {}, [&](auto key, auto) -> Result<ReadSnapshot::Walk> {
+            batch.Delete(db, key);
+            return batch.size() < keys_per_batch ? ReadSnapshot::Walk::kContinue
+                                                 : ReadSnapshot::Walk::kStop;
+          }));
+    }  // the snapshot ends before the write: a map growth waits for open snapshots
+    if (batch.empty()) return deleted;
+    deleted += batch.size();
+    ASBUILT_RETURN_IF_ERROR(Apply(batch).status());
+  }
+}
 
 Result<std::unique_ptr<TileStore>> TileStore::Open(const std::string& directory,
                                                    const StoreOptions& options) {
@@ -152,6 +220,8 @@ Result<std::unique_ptr<TileStore>> TileStore::Open(const std::string& directory,
   std::unique_ptr<TileStore> store(new TileStore());
   store->directory_ = directory;
   store->read_only_ = options.read_only;
+  store->lock_free_ = options.read_only && !CanUseLockFile(directory);
+  if (store->lock_free_) store->opened_data_ = DataFileStamp(directory);
   int rc = mdb_env_create(&store->env_);
   if (rc != 0) return LmdbError(rc, directory);
   mdb_env_set_maxdbs(store->env_, kDbCount + 1);
@@ -159,12 +229,15 @@ Result<std::unique_ptr<TileStore>> TileStore::Open(const std::string& directory,
   // An existing map may be larger than the configured start: keep the larger (LMDB adopts the
   // file's recorded size when ours is smaller).
   mdb_env_set_mapsize(store->env_, options.initial_map_bytes);
-  const unsigned flags = MDB_NOTLS | (options.read_only ? MDB_RDONLY : 0u);
+  const unsigned flags =
+      MDB_NOTLS | (options.read_only ? MDB_RDONLY : 0u) | (store->lock_free_ ? MDB_NOLOCK : 0u);
   rc = mdb_env_open(store->env_, directory.c_str(), flags, 0644);
   if (rc != 0) return LmdbError(rc, directory + ": cannot open archive");
-  int dead = 0;
-  mdb_reader_check(store->env_, &dead);
-  store->stale_readers_cleared_ = dead;
+  if (!store->lock_free_) {
+    int dead = 0;
+    mdb_reader_check(store->env_, &dead);
+    store->stale_readers_cleared_ = dead;
+  }
 
   MDB_txn* txn = nullptr;
   rc = mdb_txn_begin(store->env_, nullptr, options.read_only ? MDB_RDONLY : 0, &txn);
@@ -227,6 +300,7 @@ int CountReaderLine(const char* line, void* context) {
 }  // namespace
 
 int TileStore::ActiveReaders(int pid) const {
+  if (lock_free_) return 0;  // no reader table without the lock file
   ReaderCount count{pid, 0};
   mdb_reader_list(env_, CountReaderLine, &count);
   return count.active;
@@ -254,6 +328,13 @@ Status TileStore::Grow(std::uint64_t at_least_extra) {
 }
 
 Result<ReadSnapshot> TileStore::Snapshot() const {
+  // Without the lock file no reader slot protects a snapshot's pages from a writer: see the
+  // header's rule. A data file that changed since the archive was opened means someone writes
+  // it after all, and a new snapshot could read pages being reused.
+  if (lock_free_ && DataFileStamp(directory_) != opened_data_)
+    return Status::Unsupported(directory_ +
+                               ": the archive changed while it was read without a lock file (it is "
+                               "not writable here but someone writes it); reopen it");
   for (int attempt = 0; attempt < 8; ++attempt) {
     // Let a waiting resize go first (up to 50 ms: the caller may hold a snapshot it waits for).
     for (int ms = 0; ms < 50 && resizes_waiting_.load() > 0; ++ms)

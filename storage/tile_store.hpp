@@ -12,6 +12,12 @@
 // (Apply) are serialised internally; TileWriter gives the single-writer-thread pipeline.
 // REQUIRES: a thread holding a ReadSnapshot does not wait for a write of its own process to
 // finish (a map growth waits for open snapshots to close).
+// Read-only media: LMDB writes its lock file (reader slots) even to read. An archive opened
+// read-only whose lock file this process cannot write (a read-only file system, another user's
+// published archive) is opened without it (MDB_NOLOCK). The rule that makes that safe: nobody
+// writes an archive while it is read so — asbuilt never writes a store it cannot lock, and a
+// snapshot is refused (kUnsupported) once the data file's size or time differs from when the
+// archive was opened, which is how a writer elsewhere would show.
 #pragma once
 
 #include <atomic>
@@ -84,6 +90,15 @@ class ReadSnapshot {
       std::function<Status(std::span<const std::uint8_t> key, std::span<const std::uint8_t> value)>;
   Status ForEach(Db db, std::span<const std::uint8_t> prefix, const Visitor& visit) const;
 
+  // The same, for a walk that may end early: `visit` returns kContinue or kStop (or an error,
+  // which is returned). Starts at `from` (a key at or after the prefix) when it is not empty, so
+  // a long walk can go on in a later snapshot where it stopped.
+  enum class Walk : std::uint8_t { kContinue, kStop };
+  using StoppableVisitor = std::function<Result<Walk>(std::span<const std::uint8_t> key,
+                                                      std::span<const std::uint8_t> value)>;
+  Status ForEachUntil(Db db, std::span<const std::uint8_t> prefix,
+                      std::span<const std::uint8_t> from, const StoppableVisitor& visit) const;
+
   std::uint64_t txn_id() const;
 
  private:
@@ -111,8 +126,18 @@ class TileStore {
   Result<std::uint64_t> Apply(std::span<const WriteBatch* const> batches);
   Result<std::uint64_t> Apply(const WriteBatch& batch);
 
+  // Deletes every entry of `db` whose key starts with `prefix`, in transactions of at most
+  // `keys_per_batch` deletions each (memory stays bounded whatever the count), each listed from
+  // a snapshot of its own. Not atomic as a whole: an interruption leaves a subset deleted, so a
+  // caller records what it is doing before (engine/tiles/layer_writer.hpp). Returns the count.
+  // REQUIRES: no snapshot of this thread is open.
+  Result<std::uint64_t> DeletePrefix(Db db, std::span<const std::uint8_t> prefix,
+                                     std::size_t keys_per_batch = 20000);
+
   const std::string& directory() const { return directory_; }
   bool read_only() const { return read_only_; }
+  // Opened without the lock file (see the header).
+  bool lock_free() const { return lock_free_; }
   std::uint64_t map_bytes() const;
   std::uint64_t map_growths() const { return map_growths_.load(); }
   // Reader slots of dead processes cleared when the store was opened.
@@ -129,8 +154,13 @@ class TileStore {
   Status Grow(std::uint64_t at_least_extra);
   Status AdoptResizedMap();
 
+  // Size and modification time of data.mdb, to notice a writer of a lock-free store.
+  static std::string DataFileStamp(const std::string& directory);
+
   std::string directory_;
   bool read_only_ = false;
+  bool lock_free_ = false;
+  std::string opened_data_;
   MDB_env* env_ = nullptr;
   unsigned dbi_[kDbCount] = {};
   int stale_readers_cleared_ = 0;

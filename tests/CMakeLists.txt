@@ -13,14 +13,7 @@ function(asbuilt_test name)
                        PROPERTIES TIMEOUT 3600 LABELS slow)
 endfunction()
 
-# Helpers shared by the test binaries (scratch directories, child processes).
-add_library(asbuilt_test_support STATIC support/temp_dir.cpp support/run_command.cpp
-  support/child_process.cpp support/numbered_batches.cpp
-  support/ptx_fixture.cpp support/e57_writer.cpp)
-target_link_libraries(asbuilt_test_support PUBLIC asbuilt_storage PRIVATE asbuilt_warnings)
-# Server processes for the query API's tests.
-target_sources(asbuilt_test_support PRIVATE support/server_process.cpp)
-
+# The test kit (tests/support, built from the top-level CMakeLists for the benchmarks too).
 add_subdirectory(storage)
 add_subdirectory(index)
 add_subdirectory(engine)

@@ -16,12 +16,14 @@ target_include_directories(asbuilt_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(asbuilt_client
   PRIVATE asbuilt_api_schema CapnProto::capnp-rpc CapnProto::kj-async asbuilt_warnings)
 
-# The server: the engine behind the schema. The visitor table is passed in by its caller.
+# The server: the engine behind the schema. The visitor and job tables are passed in by its
+# caller.
 add_library(asbuilt_server STATIC
   worker_pool.cpp
   access.cpp
   wire_convert.cpp
   tile_stream.cpp
+  job_runner.cpp
   archive_service.cpp
   server.cpp
 )

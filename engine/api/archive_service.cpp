@@ -17,13 +17,13 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
-#include <mutex>
 #include <numbers>
 #include <optional>
 
 #include "engine/api/access.hpp"
 #include "engine/api/asbuilt.capnp.h"
 #include "engine/api/call_support.hpp"
+#include "engine/api/job_runner.hpp"
 #include "engine/api/tile_stream.hpp"
 #include "engine/api/wire_convert.hpp"
 #include "index/tile_grid.hpp"
@@ -87,58 +87,6 @@ Result<ScanInfo> LookUpScan(const TileStore& store, const std::string& scan) {
   return FindScan(scans, scan);
 }
 
-// ------------------------------------------------------------------ visitor jobs
-
-struct JobProgress {
-  bool running = false;
-  std::uint32_t scan = 0, index = 0, scans = 0;
-  std::uint64_t done = 0, total = 0, points = 0;
-  bool operator==(const JobProgress&) const = default;
-};
-
-struct JobState {
-  std::atomic<bool> cancel{false};
-  std::mutex mutex;
-  const ProgressReporter* reporter = nullptr;  // the running scan's, while it runs
-  JobProgress progress;
-  kj::Own<kj::CrossThreadPromiseFulfiller<Answer<VisitorJobReport>>> done;
-
-  JobProgress Read() {
-    std::lock_guard lock(mutex);
-    JobProgress now = progress;
-    if (reporter) {
-      now.done = reporter->done();
-      now.total = reporter->total();
-      now.points = reporter->rate_items();
-    }
-    return now;
-  }
-};
-
-// Sends the job's progress about every 250 ms while it changes; never resolves by itself.
-kj::Promise<void> ReportProgress(std::shared_ptr<JobState> state, wire::ProgressSink::Client sink,
-                                 kj::Timer& timer, JobProgress last) {
-  return timer.afterDelay(250 * kj::MILLISECONDS)
-      .then([state = std::move(state), sink = kj::mv(sink), &timer, last]() mutable {
-        const JobProgress now = state->Read();
-        kj::Promise<void> sent = kj::READY_NOW;
-        if (now.running && now != last) {
-          auto request = sink.updateRequest();
-          auto p = request.initProgress();
-          p.setScan(now.scan);
-          p.setScanIndex(now.index);
-          p.setScans(now.scans);
-          p.setTilesDone(now.done);
-          p.setTilesTotal(now.total);
-          p.setPoints(now.points);
-          sent = request.send().ignoreResult();
-        }
-        return sent.then([state = std::move(state), sink = kj::mv(sink), &timer, now]() mutable {
-          return ReportProgress(std::move(state), kj::mv(sink), timer, now);
-        });
-      });
-}
-
 // ------------------------------------------------------------------ calls
 
 // One call in progress: counted on its connection and in the server's stats.
@@ -190,6 +138,61 @@ class ServiceBase {
     return kj::heap<CallGuard>(core_, control_);
   }
 
+  // Archive.runJob and Writer.runJob: a job of the table with progress and cancel. Only a
+  // writer (`writer`) may run a job that writes; jobs that only read are bounded to as many at
+  // once as there are workers, with a worker's share of the memory.
+  template <typename Context>
+  kj::Promise<void> RunJobCall(Context context, bool writer) {
+    auto guard = Begin(context.getParams());
+    auto query = ReadJobRequest(context.getParams().getRequest());
+    if (!query.ok()) FailStatus(query.status());
+    auto found = FindJob(core_.job_table, query->job);
+    if (!found.ok()) FailStatus(found.status());
+    const JobEntry& job = **found;
+    if (job.writes && !writer)
+      Fail(Exception::Type::FAILED, "permissionDenied",
+           "job " + std::string(job.name) +
+               " writes the archive: run it through a Writer (openWriter, on a server started "
+               "with --writable)");
+    if (!job.writes && core_.jobs.Running() >= core_.pool.threads())
+      Fail(Exception::Type::OVERLOADED, "overloaded",
+           std::to_string(core_.pool.threads()) + " jobs are running, the server's limit");
+    // Checked here too, so that a bad request costs no thread.
+    if (auto values = ParseParameters(job.parameters, query->parameters); !values.ok())
+      FailStatus(values.status().WithContext("job " + std::string(job.name)));
+    JobOptions options;
+    options.scan = query->scan;
+    options.threads = core_.options.threads;
+    options.memory_bytes = job.writes ? JobMemory() : core_.call_memory;
+    options.progress = ProgressMode::kNone;
+    auto result = std::make_shared<JobResult>();
+    TileStore& store = core_.store;
+    auto run = RunAsJob(
+        core_, timer_, context.getParams().getProgress(),
+        [&job, &store, options, texts = std::move(query->parameters), result](
+            const std::atomic<bool>& cancel, const JobObserver& observer) -> Status {
+          ASBUILT_ASSIGN_OR_RETURN(*result, RunJob(store, job, texts, options, &cancel, &observer));
+          return Status::Ok();
+        });
+    const std::uint64_t max_bytes = core_.options.limits.max_result_bytes;
+    return Track(run.then([context, result, max_bytes]() mutable {
+      const std::uint64_t bytes = result->json.size() + result->summary.size();
+      if (bytes > max_bytes)
+        Fail(Exception::Type::FAILED, "tooLarge",
+             "the job's result takes " + MiB(bytes) + ", over what one answer may hold (" +
+                 MiB(max_bytes) + ")");
+      auto out = context.getResults(capnp::MessageSize{bytes / 8 + 64, 0}).initResult();
+      out.setJson(result->json);
+      out.setSummary(result->summary);
+    }),
+                 kj::mv(guard));
+  }
+
+  // The memory of a job that writes (a visitor job, detection): half the server's budget.
+  std::uint64_t JobMemory() const {
+    return std::max<std::uint64_t>(core_.options.memory_bytes / 2, 64ull << 20);
+  }
+
   kj::Promise<void> Track(kj::Promise<void> call, kj::Own<CallGuard> guard) {
     ServerCounters& counters = core_.counters;
     return call
@@ -218,63 +221,29 @@ class WriterService final : public wire::Writer::Server, private ServiceBase {
     if (!made.ok()) FailStatus(made.status());
     std::shared_ptr<const Visitor> visitor(std::move(made).value());
     const std::string output = visitor->output();
-    auto state = std::make_shared<JobState>();
-    auto paf = kj::newPromiseAndCrossThreadFulfiller<Answer<VisitorJobReport>>();
-    state->done = kj::mv(paf.fulfiller);
     VisitorJobOptions options;
     options.scan = query->scan;
     options.threads = core_.options.threads;
-    options.memory_bytes = std::max<std::uint64_t>(core_.options.memory_bytes / 2, 64ull << 20);
+    options.memory_bytes = JobMemory();
+    auto report = std::make_shared<VisitorJobReport>();
     TileStore& store = core_.store;
-    core_.jobs.Start([state, visitor, options, &store](const std::function<void()>& ended) {
-      VisitorJobObserver observer;
-      observer.started = [&state](const ScanInfo& scan, std::size_t index, std::size_t scans,
-                                  const ProgressReporter& progress) {
-        std::lock_guard lock(state->mutex);
-        state->reporter = &progress;
-        state->progress = {
-            true, scan.id, static_cast<std::uint32_t>(index), static_cast<std::uint32_t>(scans), 0,
-            0,    0};
-      };
-      observer.finished = [&state](const ScanInfo&) {
-        std::lock_guard lock(state->mutex);
-        if (state->reporter) {
-          state->progress.done = state->reporter->done();
-          state->progress.total = state->reporter->total();
-          state->progress.points = state->reporter->rate_items();
-        }
-        state->reporter = nullptr;
-      };
-      auto report = RunVisitorJob(store, options, {visitor.get()}, &state->cancel, &observer);
-      ended();
-      state->done->fulfill(Answer<VisitorJobReport>(std::move(report)));
-    });
-    using JobAnswer = Answer<VisitorJobReport>;
-    auto finished = paf.promise.fork();
-    // A client that stops taking progress cancels the job; the call ends once the job has
-    // (its tiles in flight committed, the archive's visitor lock released).
-    auto progress =
-        ReportProgress(state, context.getParams().getProgress(), timer_, {})
-            .then(
-                []() -> kj::Promise<JobAnswer> {
-                  Fail(Exception::Type::FAILED, "internal", "progress ended early");
-                },
-                [state, ended = finished.addBranch()](Exception&& error) mutable {
-                  state->cancel.store(true);
-                  return ended.then([error = kj::mv(error)](JobAnswer&&) mutable -> JobAnswer {
-                    kj::throwFatalException(kj::mv(error));
-                  });
-                });
-    auto job = finished.addBranch().exclusiveJoin(kj::mv(progress)).attach(kj::defer([state] {
-      state->cancel.store(true);
-    }));
-    return Track(job.then([context, output](Answer<VisitorJobReport>&& answer) mutable {
-      const VisitorJobReport report = answer.Take();
-      FillVisitorReport(report, output,
-                        context.getResults().initScans(static_cast<unsigned>(report.scans.size())));
+    auto run =
+        RunAsJob(core_, timer_, context.getParams().getProgress(),
+                 [visitor, options, report, &store](const std::atomic<bool>& cancel,
+                                                    const JobObserver& observer) -> Status {
+                   ASBUILT_ASSIGN_OR_RETURN(
+                       *report, RunVisitorJob(store, options, {visitor.get()}, &cancel, &observer));
+                   return Status::Ok();
+                 });
+    return Track(run.then([context, output, report]() mutable {
+      FillVisitorReport(
+          *report, output,
+          context.getResults().initScans(static_cast<unsigned>(report->scans.size())));
     }),
                  kj::mv(guard));
   }
+
+  kj::Promise<void> runJob(RunJobContext context) override { return RunJobCall(context, true); }
 };
 
 class ArchiveService final : public wire::Archive::Server, private ServiceBase {
@@ -583,12 +552,20 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
   kj::Promise<void> visitors(VisitorsContext context) override {
     auto guard = Begin(context.getParams());
     auto list = context.getResults().initVisitors(static_cast<unsigned>(core_.visitors.size()));
-    for (unsigned i = 0; i < core_.visitors.size(); ++i) {
-      list[i].setName(std::string(core_.visitors[i].name));
-      list[i].setDescription(std::string(core_.visitors[i].description));
-    }
+    for (unsigned i = 0; i < core_.visitors.size(); ++i)
+      FillVisitorDescription(core_.visitors[i], list[i]);
     return Track(kj::READY_NOW, kj::mv(guard));
   }
+
+  kj::Promise<void> jobs(JobsContext context) override {
+    auto guard = Begin(context.getParams());
+    auto list = context.getResults().initJobs(static_cast<unsigned>(core_.job_table.size()));
+    for (unsigned i = 0; i < core_.job_table.size(); ++i)
+      FillJobDescription(core_.job_table[i], list[i]);
+    return Track(kj::READY_NOW, kj::mv(guard));
+  }
+
+  kj::Promise<void> runJob(RunJobContext context) override { return RunJobCall(context, false); }
 
   kj::Promise<void> openWriter(OpenWriterContext context) override {
     auto guard = Begin(context.getParams());

@@ -440,11 +440,33 @@ struct PickResult {
   surfaceWorld @13 :Vec3;
 }
 
-# ---------------------------------------------------------------- visitor jobs (writable)
+# ---------------------------------------------------------------- visitor jobs (writable), parameters
+
+enum ParameterType {
+  integer @0;  # decimal, in [min, max]
+  number @1;   # decimal or exponent notation, in [min, max]
+  choice @2;   # one of `choices`
+  flag @3;     # true or false (also 1 or 0)
+}
+
+# One parameter a visitor or a job accepts, as it declares it (engine/jobs/parameters.hpp): the
+# value to give in a `Parameter` is text. `count` values of an integer or number parameter are
+# separated by commas ("u0,v0,u1,v1").
+struct ParameterDeclaration {
+  name @0 :Text;              # the `Parameter.key`
+  type @1 :ParameterType;
+  defaultValue @2 :Text;      # as text; empty: none (the parameter is optional)
+  help @3 :Text;
+  min @4 :Float64;            # integer and number: the accepted range, inclusive
+  max @5 :Float64;
+  choices @6 :List(Text);     # choice: the accepted names
+  count @7 :UInt32 = 1;       # integer and number: values per parameter
+}
 
 struct VisitorDescription {
   name @0 :Text;
   description @1 :Text;
+  parameters @2 :List(ParameterDeclaration);
 }
 
 struct Parameter {
@@ -490,6 +512,30 @@ interface Writer {
   # Progress arrives about every 250 ms; dropping the call (or the connection) cancels the job
   # after the tiles in flight are committed.
   runVisitor @0 (request :VisitorRequest, progress :ProgressSink) -> (scans :List(VisitorScanReport));
+  # Runs any job of Archive.jobs, those that write included (`detect` writes layer `labels`), as
+  # Archive.runJob does; a writing job holds the archive's lock (one writing job at a time).
+  runJob @1 (request :JobRequest, progress :ProgressSink) -> (result :JobResult);
+}
+
+# ---------------------------------------------------------------- jobs
+
+# A whole piece of work the server runs as one call (`asbuilt detect`, `asbuilt fit`).
+struct JobDescription {
+  name @0 :Text;
+  description @1 :Text;
+  writes @2 :Bool;            # runs through Writer.runJob only
+  parameters @3 :List(ParameterDeclaration);
+}
+
+struct JobRequest {
+  job @0 :Text;               # a name of Archive.jobs
+  scan @1 :Text;              # id or name; empty: every scan (a job may need one)
+  parameters @2 :List(Parameter);  # checked against the job's declaration
+}
+
+struct JobResult {
+  json @0 :Text;              # the job's result document (detect: the primitives table)
+  summary @1 :Text;           # lines for a person, as the CLI prints them
 }
 
 # ---------------------------------------------------------------- the bootstrap interface
@@ -504,7 +550,7 @@ struct ServerStats {
   connectionsRefused @6 :UInt64;  # over maxConnections
   connectionsAborted @7 :UInt64;  # ended for a bad message
   residentBytes @8 :UInt64;   # the server process's resident memory
-  jobs @9 :UInt32;            # visitor jobs running (a cancelled one until it has stopped)
+  jobs @9 :UInt32;            # visitor jobs and jobs running (a cancelled one until it has stopped)
 }
 
 interface Archive {
@@ -521,4 +567,8 @@ interface Archive {
   # A Writer when the server is writable and `token` matches its token (when it has one).
   openWriter @10 (token :Text) -> (writer :Writer);
   stats @11 () -> (stats :ServerStats);
+  jobs @12 () -> (jobs :List(JobDescription));
+  # Runs a job that only reads (`fit`) on any server, with progress as Writer.runVisitor sends
+  # it; dropping the call cancels the job. A job that writes fails `permissionDenied` here.
+  runJob @13 (request :JobRequest, progress :ProgressSink) -> (result :JobResult);
 }

@@ -278,6 +278,66 @@ void SetRect(const TileRect& rect, wire::TileRect::Builder out) {
   out.setColEnd(rect.col_end);
 }
 
+std::vector<ParameterInfo> ToParameters(capnp::List<wire::ParameterDeclaration>::Reader list) {
+  std::vector<ParameterInfo> parameters;
+  for (auto d : list) {
+    ParameterInfo p;
+    p.name = ToString(d.getName());
+    p.default_value = ToString(d.getDefaultValue());
+    p.help = ToString(d.getHelp());
+    switch (d.getType()) {
+      case wire::ParameterType::INTEGER:
+        p.type = ParameterType::kInteger;
+        break;
+      case wire::ParameterType::NUMBER:
+        p.type = ParameterType::kNumber;
+        break;
+      case wire::ParameterType::CHOICE:
+        p.type = ParameterType::kChoice;
+        break;
+      case wire::ParameterType::FLAG:
+        p.type = ParameterType::kFlag;
+        break;
+    }
+    p.min = d.getMin();
+    p.max = d.getMax();
+    for (auto choice : d.getChoices())
+      p.choices.push_back(ToString(choice));
+    p.count = d.getCount();
+    parameters.push_back(std::move(p));
+  }
+  return parameters;
+}
+
+void SetJobRequest(const JobQuery& query, wire::JobRequest::Builder r) {
+  r.setJob(query.job);
+  r.setScan(query.scan);
+  auto parameters = r.initParameters(static_cast<unsigned>(query.parameters.size()));
+  for (unsigned i = 0; i < query.parameters.size(); ++i) {
+    parameters[i].setKey(query.parameters[i].first);
+    parameters[i].setValue(query.parameters[i].second);
+  }
+}
+
+// Runs a call that reports progress to a sink of ours. What `on_progress` throws fails the
+// sink, which makes the server cancel the job; it is rethrown once the call has ended.
+void WithProgress(const ProgressCallback& on_progress,
+                  const std::function<void(wire::ProgressSink::Client sink)>& call) {
+  auto reception = std::make_shared<ProgressReception>();
+  reception->on_progress = on_progress;
+  try {
+    call(kj::heap<ProgressSinkImpl>(reception));
+  } catch (const kj::Exception& exception) {
+    if (reception->error) std::rethrow_exception(reception->error);
+    throw Translate(exception);
+  }
+  if (reception->error) std::rethrow_exception(reception->error);
+}
+
+JobReport ToJobReport(wire::JobResult::Reader result) {
+  return {ToString(result.getJson()), ToString(result.getSummary())};
+}
+
 }  // namespace
 
 std::string_view ErrorCodeName(ErrorCode code) {
@@ -593,7 +653,8 @@ std::vector<VisitorInfo> Client::Visitors() {
     auto response = impl_->archive.visitorsRequest().send().wait(impl_->rpc.getWaitScope());
     std::vector<VisitorInfo> visitors;
     for (auto v : response.getVisitors())
-      visitors.push_back({ToString(v.getName()), ToString(v.getDescription())});
+      visitors.push_back(
+          {ToString(v.getName()), ToString(v.getDescription()), ToParameters(v.getParameters())});
     return visitors;
   });
 }
@@ -601,10 +662,8 @@ std::vector<VisitorInfo> Client::Visitors() {
 std::vector<VisitorScanReport> Client::RunVisitor(const VisitorQuery& query,
                                                   const std::string& token,
                                                   const ProgressCallback& on_progress) {
-  auto reception = std::make_shared<ProgressReception>();
-  reception->on_progress = on_progress;
   std::vector<VisitorScanReport> reports;
-  try {
+  WithProgress(on_progress, [&](wire::ProgressSink::Client sink) {
     auto open = impl_->archive.openWriterRequest();
     open.setToken(token);
     auto writer = open.send().getWriter();
@@ -617,18 +676,50 @@ std::vector<VisitorScanReport> Client::RunVisitor(const VisitorQuery& query,
       parameters[i].setKey(query.parameters[i].first);
       parameters[i].setValue(query.parameters[i].second);
     }
-    request.setProgress(kj::heap<ProgressSinkImpl>(reception));
+    request.setProgress(kj::mv(sink));
     auto response = request.send().wait(impl_->rpc.getWaitScope());
     for (auto s : response.getScans())
       reports.push_back({s.getScan(), ToString(s.getName()), ToString(s.getOutputLayer()),
                          s.getTiles(), s.getTilesDoneBefore(), s.getTilesVisited(),
                          s.getPointsVisited(), s.getRestarted(), s.getSeconds()});
-  } catch (const kj::Exception& exception) {
-    if (reception->error) std::rethrow_exception(reception->error);
-    throw Translate(exception);
-  }
-  if (reception->error) std::rethrow_exception(reception->error);
+  });
   return reports;
+}
+
+std::vector<JobInfo> Client::Jobs() {
+  return impl_->Call([&] {
+    auto response = impl_->archive.jobsRequest().send().wait(impl_->rpc.getWaitScope());
+    std::vector<JobInfo> jobs;
+    for (auto j : response.getJobs())
+      jobs.push_back({ToString(j.getName()), ToString(j.getDescription()), j.getWrites(),
+                      ToParameters(j.getParameters())});
+    return jobs;
+  });
+}
+
+JobReport Client::RunJob(const JobQuery& query, const ProgressCallback& on_progress) {
+  JobReport report;
+  WithProgress(on_progress, [&](wire::ProgressSink::Client sink) {
+    auto request = impl_->archive.runJobRequest();
+    SetJobRequest(query, request.initRequest());
+    request.setProgress(kj::mv(sink));
+    report = ToJobReport(request.send().wait(impl_->rpc.getWaitScope()).getResult());
+  });
+  return report;
+}
+
+JobReport Client::RunJobAsWriter(const JobQuery& query, const std::string& token,
+                                 const ProgressCallback& on_progress) {
+  JobReport report;
+  WithProgress(on_progress, [&](wire::ProgressSink::Client sink) {
+    auto open = impl_->archive.openWriterRequest();
+    open.setToken(token);
+    auto request = open.send().getWriter().runJobRequest();
+    SetJobRequest(query, request.initRequest());
+    request.setProgress(kj::mv(sink));
+    report = ToJobReport(request.send().wait(impl_->rpc.getWaitScope()).getResult());
+  });
+  return report;
 }
 
 ServerStats Client::Stats() {

@@ -293,8 +293,37 @@ struct PickResult {
   Vec3 surface_scanner{}, surface_world{};
 };
 
+enum class ParameterType { kInteger, kNumber, kChoice, kFlag };
+
+// A parameter as a visitor or job declares it; its value is given as text.
+struct ParameterInfo {
+  std::string name, default_value, help;  // default_value empty: optional, no default
+  ParameterType type = ParameterType::kNumber;
+  double min = 0, max = 0;           // integer, number: the accepted range
+  std::vector<std::string> choices;  // choice: the accepted names
+  std::uint32_t count = 1;           // integer, number: comma-separated values
+};
+
 struct VisitorInfo {
   std::string name, description;
+  std::vector<ParameterInfo> parameters;
+};
+
+struct JobInfo {
+  std::string name, description;
+  bool writes = false;  // run it with RunJobAsWriter
+  std::vector<ParameterInfo> parameters;
+};
+
+struct JobQuery {
+  std::string job;
+  std::string scan;  // empty: every scan (a job may need one)
+  std::vector<std::pair<std::string, std::string>> parameters;
+};
+
+struct JobReport {
+  std::string json;     // the job's result document
+  std::string summary;  // lines for a person
 };
 
 struct VisitorQuery {
@@ -320,7 +349,7 @@ struct ServerStats {
   std::uint32_t connections = 0, calls_in_flight = 0, readers = 0;
   std::uint64_t buffered_bytes = 0, calls_served = 0, calls_failed = 0;
   std::uint64_t connections_refused = 0, connections_aborted = 0, resident_bytes = 0;
-  std::uint32_t jobs = 0;  // visitor jobs running
+  std::uint32_t jobs = 0;  // visitor jobs and jobs running
 };
 
 struct ClientOptions {
@@ -358,6 +387,13 @@ class Client {
   // `on_progress` is called about four times a second while it runs.
   std::vector<VisitorScanReport> RunVisitor(const VisitorQuery& query, const std::string& token,
                                             const ProgressCallback& on_progress);
+  std::vector<JobInfo> Jobs();
+  // Runs a job that only reads, on any server; one that writes is refused (kPermissionDenied).
+  // Throwing from `on_progress` cancels the job (the call returns once it has stopped).
+  JobReport RunJob(const JobQuery& query, const ProgressCallback& on_progress);
+  // Runs any job through a writer of a writable server (`token` as for RunVisitor).
+  JobReport RunJobAsWriter(const JobQuery& query, const std::string& token,
+                           const ProgressCallback& on_progress);
   ServerStats Stats();
 
  private:

@@ -272,7 +272,7 @@ std::size_t WorkerCount(const ServerOptions& options) {
 }
 
 Status RunServer(const ServerOptions& options, std::span<const VisitorEntry> visitors,
-                 const ServerReady& ready) {
+                 std::span<const JobEntry> jobs, const ServerReady& ready) {
   ASBUILT_RETURN_IF_ERROR(CheckLimits(options.limits));
   ASBUILT_ASSIGN_OR_RETURN(const ListenAddress address, ParseListenAddress(options.listen));
   if (options.writable && !address.local && options.token.empty())
@@ -298,6 +298,7 @@ Status RunServer(const ServerOptions& options, std::span<const VisitorEntry> vis
     ServerCore core{*store,
                     options,
                     visitors,
+                    jobs,
                     pool,
                     std::filesystem::path(options.archive).filename().string(),
                     std::max<std::uint64_t>(options.memory_bytes / (2 * workers), 32ull << 20),

@@ -2,10 +2,10 @@
 // RPC, on TCP or a unix socket, until SIGINT or SIGTERM.
 //
 // Owns: the listening socket, the connections (each its own RPC system with the limits below),
-// the worker threads calls run on, visitor jobs, and a clean stop. Every call reads one LMDB
-// snapshot (engine/api/README.md). The visitors a writable server can run are given by the
-// caller (the tools layer passes algorithms' table), so this library does not depend on
-// algorithms.
+// the worker threads calls run on, visitor jobs and jobs, and a clean stop. Every call reads one
+// LMDB snapshot (engine/api/README.md). The visitors and jobs the server can run are given by the
+// caller (the tools layer passes algorithms' tables), so this library does not depend on
+// algorithms; jobs that write, like visitors, run for writers only.
 // Limits against hostile or broken clients: a message over max_message_bytes, past the nesting
 // limit, or not Cap'n Proto ends its connection (counted in ServerStats.connectionsAborted); a
 // call past max_calls_per_connection or a connection past max_connections is refused as
@@ -25,7 +25,8 @@
 #include <span>
 #include <string>
 
-#include "engine/visitor_registry.hpp"
+#include "engine/jobs/job.hpp"
+#include "engine/visit/visitor_registry.hpp"
 #include "storage/status.hpp"
 
 namespace asbuilt::api {
@@ -61,7 +62,7 @@ using ServerReady = std::function<void(const std::string& address)>;
 // writable non-local server without a token, or limits out of range; kNotFound for a missing
 // archive; kIoError when the address cannot be bound.
 Status RunServer(const ServerOptions& options, std::span<const VisitorEntry> visitors,
-                 const ServerReady& ready);
+                 std::span<const JobEntry> jobs, const ServerReady& ready);
 
 // The number of worker threads a server with these options runs.
 std::size_t WorkerCount(const ServerOptions& options);

@@ -1,7 +1,7 @@
 // What the connections of one query server share, and what one connection tells the server.
 // Internal to the server library (engine/api/server.cpp, archive_service.cpp).
 //
-// Owns: the server's counters (ServerStats), the visitor-job threads, and ConnectionControl —
+// Owns: the server's counters (ServerStats), the job threads, and ConnectionControl —
 // the per-connection call count and the way a call ends its connection after a bad message.
 // Thread-safety: counters are atomic (workers read them); ConnectionControl and everything else
 // is used on the event loop thread only, except JobThreads (any thread).
@@ -33,7 +33,8 @@ struct ServerCounters {
   std::atomic<std::uint64_t> connections_aborted{0};
 };
 
-// Threads of visitor jobs (a job runs for minutes: it does not take a worker). Joined at stop.
+// Threads of visitor jobs and jobs (a job runs for minutes: it does not take a worker). Joined at
+// stop.
 class JobThreads {
  public:
   ~JobThreads() { JoinAll(); }
@@ -57,6 +58,7 @@ struct ServerCore {
   TileStore& store;
   const ServerOptions& options;
   std::span<const VisitorEntry> visitors;
+  std::span<const JobEntry> job_table;
   WorkerPool& pool;
   std::string archive_name;   // the directory's last component
   std::uint64_t call_memory;  // --memory share of one call (RenderImage, RenderView)

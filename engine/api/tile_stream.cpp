@@ -8,6 +8,8 @@
 #include <string>
 
 #include "engine/api/call_support.hpp"
+#include "engine/tiles/scan_reader.hpp"
+#include "engine/tiles/tile_decode.hpp"
 #include "index/tile_grid.hpp"
 #include "storage/tile_key.hpp"
 
@@ -118,10 +120,13 @@ Answer<StreamOutcome> ProduceTiles(const ServerCore& core, const TilesQuery& que
   ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, core.store.Snapshot());
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, ReadScans(snapshot));
   ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, FindScan(scans, query.scan));
-  ASBUILT_ASSIGN_OR_RETURN(const std::vector<LayerInfo> layers, ReadLayers(snapshot));
-  const auto layer = std::find_if(layers.begin(), layers.end(),
-                                  [&](const LayerInfo& l) { return l.name == query.layer; });
-  if (layer == layers.end()) {
+  ASBUILT_ASSIGN_OR_RETURN(
+      const TileGrid grid,
+      TileGrid::Create(scan.columns, scan.rows, scan.tile_size, scan.azimuth_wraps));
+  const ScanReader reader(snapshot, scan, grid, {.recent = 0});
+  ASBUILT_ASSIGN_OR_RETURN(const std::optional<LayerInfo> layer, reader.FindLayer(query.layer));
+  if (!layer) {
+    ASBUILT_ASSIGN_OR_RETURN(const std::vector<LayerInfo> layers, ReadLayers(snapshot));
     std::string names;
     for (const LayerInfo& l : layers)
       names += (names.empty() ? "" : ", ") + l.name;
@@ -130,9 +135,6 @@ Answer<StreamOutcome> ProduceTiles(const ServerCore& core, const TilesQuery& que
   if (!query.raw && layer->kind == LayerKind::kMesh)
     return Status::Unsupported("layer '" + layer->name +
                                "' holds mesh tiles, which are offered raw only (or as mesh())");
-  ASBUILT_ASSIGN_OR_RETURN(
-      const TileGrid grid,
-      TileGrid::Create(scan.columns, scan.rows, scan.tile_size, scan.azimuth_wraps));
   const std::uint16_t row_end = std::min(query.row_end, grid.tile_rows());
   const std::uint16_t col_end = std::min(query.col_end, grid.tile_cols());
   const ServerLimits& limits = core.options.limits;
@@ -141,7 +143,7 @@ Answer<StreamOutcome> ProduceTiles(const ServerCore& core, const TilesQuery& que
   for (std::uint16_t row = query.row_begin; row < row_end; ++row) {
     for (std::uint16_t col = query.col_begin; col < col_end; ++col) {
       const TileKey key{scan.id, layer->id, row, col};
-      ASBUILT_ASSIGN_OR_RETURN(const auto blob, snapshot.Get(Db::kTiles, EncodeTileKey(key)));
+      ASBUILT_ASSIGN_OR_RETURN(const auto blob, reader.Blob(layer->id, {row, col}));
       if (!blob) continue;
       TileItem item{key, {}, {}, {}};
       std::uint64_t payload = 0, bytes = 0;
@@ -150,23 +152,15 @@ Answer<StreamOutcome> ProduceTiles(const ServerCore& core, const TilesQuery& que
         payload = item.raw.size();
         bytes = payload + 64;
       } else if (layer->kind == LayerKind::kPoints) {
-        auto tile = DecodePointTile(*blob);
-        if (!tile.ok()) return tile.status().WithContext(DescribeTileKey(key));
-        if (tile->header.key != key)
-          return Status::Corruption(DescribeTileKey(key) + ": holds the tile of " +
-                                    DescribeTileKey(tile->header.key));
-        payload = ColumnBytes(*tile);
-        bytes = WireBytes(*tile);
-        item.points = std::move(tile).value();
+        ASBUILT_ASSIGN_OR_RETURN(PointTile tile, DecodePointsAt(*blob, key, grid));
+        payload = ColumnBytes(tile);
+        bytes = WireBytes(tile);
+        item.points = std::move(tile);
       } else {
-        auto tile = DecodeLayerTile(*blob);
-        if (!tile.ok()) return tile.status().WithContext(DescribeTileKey(key));
-        if (tile->header.key != key)
-          return Status::Corruption(DescribeTileKey(key) + ": holds the tile of " +
-                                    DescribeTileKey(tile->header.key));
-        payload = ColumnBytes(*tile);
-        bytes = WireBytes(*tile);
-        item.values = std::move(tile).value();
+        ASBUILT_ASSIGN_OR_RETURN(LayerTile tile, DecodeValuesAt(*blob, key, grid));
+        payload = ColumnBytes(tile);
+        bytes = WireBytes(tile);
+        item.values = std::move(tile);
       }
       if (bytes > limits.max_result_bytes)
         return Answer<StreamOutcome>::TooLarge(DescribeTileKey(key) + " is " + MiB(bytes) +

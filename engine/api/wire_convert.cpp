@@ -291,6 +291,53 @@ void FillVisitorReport(const VisitorJobReport& report, const std::string& output
   }
 }
 
+void FillParameters(std::span<const ParameterSpec> specs,
+                    capnp::List<wire::ParameterDeclaration>::Builder out) {
+  for (unsigned i = 0; i < specs.size() && i < out.size(); ++i) {
+    const ParameterSpec& spec = specs[i];
+    auto d = out[i];
+    d.setName(std::string(spec.name));
+    switch (spec.type) {
+      case ParameterType::kInteger:
+        d.setType(wire::ParameterType::INTEGER);
+        break;
+      case ParameterType::kNumber:
+        d.setType(wire::ParameterType::NUMBER);
+        break;
+      case ParameterType::kChoice:
+        d.setType(wire::ParameterType::CHOICE);
+        break;
+      case ParameterType::kFlag:
+        d.setType(wire::ParameterType::FLAG);
+        break;
+    }
+    d.setDefaultValue(std::string(spec.default_text));
+    d.setHelp(std::string(spec.help));
+    d.setMin(spec.min);
+    d.setMax(spec.max);
+    const std::vector<std::string_view> names = ChoiceNames(spec);
+    auto choices = d.initChoices(static_cast<unsigned>(names.size()));
+    for (unsigned k = 0; k < names.size(); ++k)
+      choices.set(k, std::string(names[k]));
+    d.setCount(spec.count);
+  }
+}
+
+void FillVisitorDescription(const VisitorEntry& entry, wire::VisitorDescription::Builder out) {
+  out.setName(std::string(entry.name));
+  out.setDescription(std::string(entry.description));
+  FillParameters(entry.parameters,
+                 out.initParameters(static_cast<unsigned>(entry.parameters.size())));
+}
+
+void FillJobDescription(const JobEntry& entry, wire::JobDescription::Builder out) {
+  out.setName(std::string(entry.name));
+  out.setDescription(std::string(entry.description));
+  out.setWrites(entry.writes);
+  FillParameters(entry.parameters,
+                 out.initParameters(static_cast<unsigned>(entry.parameters.size())));
+}
+
 // ------------------------------------------------------------------ requests
 
 Result<TilesQuery> ReadTilesRequest(wire::TilesRequest::Reader request) {
@@ -525,19 +572,37 @@ Result<MeshQuery> ReadMeshRequest(wire::MeshRequest::Reader request) {
   return query;
 }
 
-Result<VisitorQuery> ReadVisitorRequest(wire::VisitorRequest::Reader request) {
-  VisitorQuery query;
-  ASBUILT_ASSIGN_OR_RETURN(query.visitor, ReadText(request.getVisitor(), "visitor", kMaxNameBytes));
-  ASBUILT_ASSIGN_OR_RETURN(query.scan, ReadText(request.getScan(), "scan", kMaxNameBytes));
-  const auto parameters = request.getParameters();
+namespace {
+
+// Key = value pairs as text; what they mean is checked against the declaration later.
+Result<ParameterTexts> ReadParameters(capnp::List<wire::Parameter>::Reader parameters) {
   if (parameters.size() > 256) return Field("parameters", "more than 256 entries");
+  ParameterTexts texts;
   for (auto parameter : parameters) {
     ASBUILT_ASSIGN_OR_RETURN(std::string key,
                              ReadText(parameter.getKey(), "parameters.key", kMaxNameBytes));
     ASBUILT_ASSIGN_OR_RETURN(std::string value,
                              ReadText(parameter.getValue(), "parameters.value", kMaxNameBytes));
-    query.parameters.Set(std::move(key), std::move(value));
+    texts.Set(std::move(key), std::move(value));
   }
+  return texts;
+}
+
+}  // namespace
+
+Result<VisitorQuery> ReadVisitorRequest(wire::VisitorRequest::Reader request) {
+  VisitorQuery query;
+  ASBUILT_ASSIGN_OR_RETURN(query.visitor, ReadText(request.getVisitor(), "visitor", kMaxNameBytes));
+  ASBUILT_ASSIGN_OR_RETURN(query.scan, ReadText(request.getScan(), "scan", kMaxNameBytes));
+  ASBUILT_ASSIGN_OR_RETURN(query.parameters, ReadParameters(request.getParameters()));
+  return query;
+}
+
+Result<JobQuery> ReadJobRequest(wire::JobRequest::Reader request) {
+  JobQuery query;
+  ASBUILT_ASSIGN_OR_RETURN(query.job, ReadText(request.getJob(), "job", kMaxNameBytes));
+  ASBUILT_ASSIGN_OR_RETURN(query.scan, ReadText(request.getScan(), "scan", kMaxNameBytes));
+  ASBUILT_ASSIGN_OR_RETURN(query.parameters, ReadParameters(request.getParameters()));
   return query;
 }
 

@@ -8,17 +8,19 @@
 #pragma once
 
 #include <optional>
+#include <span>
 
 #include "engine/api/asbuilt.capnp.h"
-#include "engine/archive_summary.hpp"
-#include "engine/image_render.hpp"
-#include "engine/mesh_export.hpp"
-#include "engine/pick.hpp"
-#include "engine/pick_ray.hpp"
-#include "engine/point_query.hpp"
-#include "engine/view_render.hpp"
-#include "engine/visitor_job.hpp"
-#include "engine/visitor_registry.hpp"
+#include "engine/archive/archive_summary.hpp"
+#include "engine/imaging/image_render.hpp"
+#include "engine/imaging/pick.hpp"
+#include "engine/imaging/pick_ray.hpp"
+#include "engine/imaging/view_render.hpp"
+#include "engine/jobs/job.hpp"
+#include "engine/mesh/mesh_export.hpp"
+#include "engine/points/point_query.hpp"
+#include "engine/visit/visitor_job.hpp"
+#include "engine/visit/visitor_registry.hpp"
 #include "index/perspective.hpp"
 #include "storage/layer_tile.hpp"
 #include "storage/point_tile.hpp"
@@ -37,6 +39,11 @@ void FillPick(const PickResult& pick, wire::PickResult::Builder out);
 void FillMesh(const StitchedMesh& mesh, wire::Mesh::Builder out);
 void FillVisitorReport(const VisitorJobReport& report, const std::string& output_layer,
                        capnp::List<wire::VisitorScanReport>::Builder out);
+// Declared parameters as the `visitors` and `jobs` listings give them.
+void FillParameters(std::span<const ParameterSpec> specs,
+                    capnp::List<wire::ParameterDeclaration>::Builder out);
+void FillVisitorDescription(const VisitorEntry& entry, wire::VisitorDescription::Builder out);
+void FillJobDescription(const JobEntry& entry, wire::JobDescription::Builder out);
 
 // Bytes of a decoded tile's columns, and about what it occupies in a message (for chunking and
 // limits).
@@ -97,8 +104,14 @@ Result<MeshQuery> ReadMeshRequest(wire::MeshRequest::Reader request);
 
 struct VisitorQuery {
   std::string visitor, scan;
-  VisitorParameters parameters;
+  ParameterTexts parameters;
 };
 Result<VisitorQuery> ReadVisitorRequest(wire::VisitorRequest::Reader request);
+
+struct JobQuery {
+  std::string job, scan;
+  ParameterTexts parameters;
+};
+Result<JobQuery> ReadJobRequest(wire::JobRequest::Reader request);
 
 }  // namespace asbuilt::api

@@ -1,9 +1,11 @@
-// Ingest: scan files into an archive — the front door of asbuilt.
+// Ingest: scan files into an archive — the front door of asbuilt (README.md here).
 //
-// Owns: the per-file policy around the format pipelines: creating the archive, one ingest at a
-// time per archive (an flock on `<archive>/ingest.lock`), recognising the format by content,
-// the ledger (resume an interrupted file, skip a finished one unless `replace`), cleaning up the
-// invisible partial scan when a file turns out to be bad, and the report.
+// Owns: the driver around the per-file pipelines (pipeline/source_ingest.hpp): creating the
+// archive, one writer at a time per archive (engine/run/archive_lock.hpp), the ledger's decision
+// per file (resume an interrupted file, skip a finished one unless `replace`, refuse one changed
+// since its interrupted ingest), standard input (PTX streamed from it, the other formats copied
+// to a spill file first), recognising the format by content (formats/format_detect.hpp), and the
+// report.
 // Thread-safety: one call per archive at a time (enforced by the lock across processes).
 #pragma once
 
@@ -14,7 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/progress.hpp"
+#include "engine/ingest/formats/format_detect.hpp"  // DetectFormat, part of the API
+#include "engine/run/progress.hpp"
 #include "storage/archive_meta.hpp"
 #include "storage/blob_codec.hpp"
 
@@ -34,7 +37,7 @@ struct IngestOptions {
   // Unstructured clouds (PLY, PCD, XYZ, LAS, E57 scans without a lattice): the scanner origin
   // that points are binned around (default: the file's viewpoint or the E57 scan's pose; LAS: the
   // centre of its bounding box; else 0,0,0) and the angular cell size in degrees (0: fitted to
-  // the points, see engine/ingest/unstructured_ingest.hpp).
+  // the points, see engine/ingest/pipeline/binned_ingest.hpp).
   std::optional<std::array<double, 3>> origin;
   double resolution_degrees = 0;
 };
@@ -59,13 +62,5 @@ struct IngestReport {
 // partial scan of that file is removed, earlier scans stay), kCancelled when `cancel` turned
 // true (finished bands committed; the same call resumes), kIoError for the store.
 Result<IngestReport> Ingest(const IngestOptions& options, const std::atomic<bool>* cancel);
-
-// Which reader handles the file whose first bytes are `head` (up to a few KB): "ASTM-E57" → E57;
-// "LASF" → LAS (a LAZ file too: its reader refuses it); "ply" as the first line → PLY; a "# .PCD"
-// comment or a VERSION / FIELDS line first → PCD; two integer lines → PTX; a line of at least three
-// numbers (after an optional line of column names) → XYZ text. kBadInput for an empty file,
-// kUnsupported naming what it saw otherwise.
-enum class InputFormat { kPtx, kPly, kPcd, kXyz, kE57, kLas };
-Result<InputFormat> DetectFormat(std::string_view head, const std::string& path);
 
 }  // namespace asbuilt

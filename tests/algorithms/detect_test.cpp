@@ -12,8 +12,8 @@
 #include "algorithms/labels_layer.hpp"
 #include "algorithms/lattice_growth.hpp"
 #include "algorithms/normals.hpp"
-#include "engine/visitor_job.hpp"
-#include "tests/algorithms/analytic_scan.hpp"
+#include "engine/visit/visitor_job.hpp"
+#include "tests/support/analytic_scan.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace asbuilt {

@@ -16,11 +16,11 @@
 #include <tuple>
 
 #include "engine/ingest/ingest.hpp"
-#include "engine/mesh_export.hpp"
-#include "engine/mesh_view.hpp"
-#include "engine/visitor_job.hpp"
+#include "engine/mesh/mesh_export.hpp"
+#include "engine/mesh/mesh_view.hpp"
+#include "engine/visit/visitor_job.hpp"
 #include "index/angular_grid.hpp"
-#include "tests/algorithms/analytic_scan.hpp"
+#include "tests/support/analytic_scan.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace asbuilt {

@@ -9,8 +9,8 @@
 #include <numbers>
 #include <numeric>
 
-#include "engine/visitor_job.hpp"
-#include "tests/algorithms/analytic_scan.hpp"
+#include "engine/visit/visitor_job.hpp"
+#include "tests/support/analytic_scan.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace asbuilt {
@@ -156,9 +156,9 @@ TEST(Normals, WithinTwoDegreesOnPlanesAndLargeCylindersWithHighPlanarity) {
 }
 
 TEST(Normals, FactoryValidatesParameters) {
-  EXPECT_TRUE(MakeNormalsVisitor({{"window", "7"}}).ok());
-  EXPECT_FALSE(MakeNormalsVisitor({{"window", "6"}}).ok());
-  EXPECT_FALSE(MakeNormalsVisitor({{"estimator", "tukey"}}).ok());
+  EXPECT_TRUE(MakeVisitor(NormalsVisitorEntry(), {{"window", "7"}}).ok());
+  EXPECT_FALSE(MakeVisitor(NormalsVisitorEntry(), {{"window", "6"}}).ok());
+  EXPECT_FALSE(MakeVisitor(NormalsVisitorEntry(), {{"estimator", "tukey"}}).ok());
 }
 
 }  // namespace

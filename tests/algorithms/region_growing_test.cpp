@@ -1,16 +1,24 @@
-// Region growing (seed 000 §4.3, Fig. 9) over the grid mesh of the analytic scene: a pipe in
-// front of a cylindrical wall above a floor, with truth per cell.
+// Region growing (seed 000 §4.3, Fig. 9) of the analytic scene — a pipe in front of a
+// cylindrical wall above a floor, with truth per cell — over the grid mesh (GrowRegion), and the
+// entry point's choice of neighbourhood (FitSurfaceFromSeed: the lattice where the scan has its
+// normals, the mesh otherwise); the neighbourhoods' contract (algorithms/growth/).
 #include "algorithms/region_growing.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <numbers>
 #include <set>
 
 #include "algorithms/grid_mesh.hpp"
-#include "engine/visitor_job.hpp"
-#include "tests/algorithms/analytic_scan.hpp"
+#include "algorithms/growth/lattice_neighbourhood.hpp"
+#include "algorithms/growth/mesh_neighbourhood.hpp"
+#include "algorithms/normals.hpp"
+#include "engine/ingest/ingest.hpp"
+#include "engine/visit/visitor_job.hpp"
+#include "index/projection.hpp"
+#include "tests/support/analytic_scan.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace asbuilt {
@@ -29,7 +37,21 @@ struct Scene {
   }
 };
 
-std::unique_ptr<Scene> MakeScene(std::uint32_t tile) {
+void RunVisitors(const std::string& archive, const std::vector<const Visitor*>& visitors) {
+  VisitorJobOptions job;
+  job.archive = archive;
+  job.progress = ProgressMode::kNone;
+  EXPECT_TRUE(RunVisitorJob(job, visitors, nullptr).ok());
+}
+
+std::unique_ptr<TileStore> OpenRead(const std::string& archive) {
+  StoreOptions read;
+  read.read_only = true;
+  return OpenArchive(archive, read).value();
+}
+
+// The analytic scan at 720 × 240 in tiles of `tile`, with its mesh (and view) when asked.
+std::unique_ptr<Scene> MakeScene(std::uint32_t tile, bool mesh = true) {
   auto scene = std::make_unique<Scene>();
   scene->spec.columns = 720;
   scene->spec.rows = 240;
@@ -37,15 +59,10 @@ std::unique_ptr<Scene> MakeScene(std::uint32_t tile) {
   const std::string archive = scene->dir.Sub("a");
   testing::IngestAnalyticScan(scene->dir.Sub("s.ptx"), archive, scene->spec, scene->truth, tile);
   GridMeshVisitor mesher{MeshFilterOptions{}};
-  VisitorJobOptions job;
-  job.archive = archive;
-  job.progress = ProgressMode::kNone;
-  EXPECT_TRUE(RunVisitorJob(job, {&mesher}, nullptr).ok());
-  StoreOptions read;
-  read.read_only = true;
-  scene->store = OpenArchive(archive, read).value();
+  if (mesh) RunVisitors(archive, {&mesher});
+  scene->store = OpenRead(archive);
   const ScanInfo scan = ReadScans(*scene->store).value().at(0);
-  scene->view = MeshView::Open(*scene->store, scan, "mesh", 64u << 20).value();
+  if (mesh) scene->view = MeshView::Open(*scene->store, scan, "mesh", 64u << 20).value();
   return scene;
 }
 
@@ -131,6 +148,156 @@ TEST(RegionGrowing, SeedOnlyFitsWithoutGrowingAndRefusesAnEmptySeed) {
   EXPECT_EQ(fitted->vertices.size(), seed.size());
   EXPECT_NEAR(fitted->fit.primitive.radius, 6.0, 0.05);  // the wall, from a small patch
   EXPECT_EQ(GrowRegion(*s->view, {}, options).status().code(), StatusCode::kInvalidArgument);
+}
+
+// The pipe seed of the analytic scene: it faces the scanner at azimuth π (column 0 / 719) around
+// the horizon row.
+std::vector<CellCoord> PipeSeed(const Scene& s) {
+  return Seed(s, testing::kPipe, 10, 120, 4);
+}
+
+TEST(FitSurfaceFromSeed, GrowsOverTheMeshUntilTheScanHasNormalsThenOverTheLattice) {
+  auto s = MakeScene(32);
+  const auto seed = PipeSeed(*s);
+  ScanInfo scan = ReadScans(*s->store).value().at(0);
+  SurfaceFitOptions options;
+  options.type = PrimitiveType::kCylinder;
+  auto mesh = FitSurfaceFromSeed(*s->store, scan, seed, options);
+  ASSERT_TRUE(mesh.ok()) << mesh.status().ToString();
+  EXPECT_EQ(mesh->over, GrowOver::kMesh);
+  EXPECT_NEAR(mesh->fit.primitive.radius, 0.4, 0.001);
+  options.over = GrowOver::kLattice;
+  EXPECT_EQ(FitSurfaceFromSeed(*s->store, scan, seed, options).status().code(),
+            StatusCode::kNotFound);
+  // With the normals layer the same call grows over the lattice, to the same pipe.
+  s->view.reset();
+  s->store.reset();
+  NormalsVisitor normals(5);
+  RunVisitors(s->dir.Sub("a"), {&normals});
+  s->store = OpenRead(s->dir.Sub("a"));
+  scan = ReadScans(*s->store).value().at(0);
+  options.over = GrowOver::kAuto;
+  auto lattice = FitSurfaceFromSeed(*s->store, scan, seed, options);
+  ASSERT_TRUE(lattice.ok()) << lattice.status().ToString();
+  EXPECT_EQ(lattice->over, GrowOver::kLattice);
+  EXPECT_NEAR(lattice->fit.primitive.radius, mesh->fit.primitive.radius, 0.00025);
+  s->view = MeshView::Open(*s->store, scan, "mesh", 16u << 20).value();
+  std::size_t off_pipe = 0;
+  for (const VertexHandle& v : lattice->vertices)
+    off_pipe += s->At(s->view->CellOf(v).value()).surface != testing::kPipe;
+  EXPECT_LE(off_pipe, lattice->vertices.size() / 500);
+  EXPECT_GT(2 * lattice->vertices.size(), mesh->vertices.size());
+  // `over` still forces the mesh.
+  options.over = GrowOver::kMesh;
+  auto forced = FitSurfaceFromSeed(*s->store, scan, seed, options);
+  ASSERT_TRUE(forced.ok()) << forced.status().ToString();
+  EXPECT_EQ(forced->over, GrowOver::kMesh);
+  EXPECT_EQ(forced->vertices.size(), mesh->vertices.size());
+}
+
+TEST(FitSurfaceFromSeed, RefusesAScanWithNeitherNormalsNorAMesh) {
+  auto s = MakeScene(32, false);
+  const ScanInfo scan = ReadScans(*s->store).value().at(0);
+  const auto fit = FitSurfaceFromSeed(*s->store, scan, PipeSeed(*s), {});
+  EXPECT_EQ(fit.status().code(), StatusCode::kNotFound);
+  EXPECT_NE(fit.status().message().find("asbuilt normals"), std::string::npos);
+  EXPECT_NE(fit.status().message().find("asbuilt mesh"), std::string::npos);
+}
+
+TEST(FitSurfaceFromSeed, GrowsABinnedCloudOverItsMeshEvenWithNormals) {
+  // The analytic points as an unstructured cloud: binned into an angular grid, meshed by
+  // Delaunay, normals over the bins.
+  const auto s = MakeScene(32, false);
+  const testing::TempDir& dir = s->dir;
+  {
+    std::ofstream out(dir.Sub("s.xyz"));
+    for (const auto& cell : s->truth)
+      if (cell.returned)
+        out << cell.measured[0] << ' ' << cell.measured[1] << ' ' << cell.measured[2] << '\n';
+  }
+  IngestOptions ingest;
+  ingest.archive = dir.Sub("binned");
+  ingest.files = {dir.Sub("s.xyz")};
+  ingest.tile_size = 32;
+  ingest.progress = ProgressMode::kNone;
+  ingest.memory_bytes = 64u << 20;
+  ASSERT_TRUE(Ingest(ingest, nullptr).ok());
+  GridMeshVisitor mesher{MeshFilterOptions{}};
+  NormalsVisitor normals(5);
+  RunVisitors(dir.Sub("binned"), {&normals, &mesher});
+  auto store = OpenRead(dir.Sub("binned"));
+  const ScanInfo scan = ReadScans(*store).value().at(0);
+  ASSERT_FALSE(scan.structured);
+  // 7 × 7 cells on the pipe, 10° in azimuth off its middle (near x = −2.6, y = 0.46).
+  const ScanLattice lattice = ScanLattice::FromScan(scan).value();
+  const CellPos centre = lattice.CellAt({170 * std::numbers::pi / 180, std::numbers::pi / 2});
+  std::vector<CellCoord> seed;
+  for (int dc = -3; dc <= 3; ++dc)
+    for (int dr = -3; dr <= 3; ++dr)
+      if (auto c = lattice.Cell(std::lround(centre.column) + dc, std::lround(centre.row) + dr))
+        seed.push_back(*c);
+  SurfaceFitOptions options;
+  options.type = PrimitiveType::kCylinder;
+  auto fit = FitSurfaceFromSeed(*store, scan, seed, options);
+  ASSERT_TRUE(fit.ok()) << fit.status().ToString();
+  EXPECT_EQ(fit->over, GrowOver::kMesh);
+  EXPECT_NEAR(fit->fit.primitive.radius, 0.4, 0.002);
+  EXPECT_LT(std::acos(std::min(1.0, std::abs(fit->fit.primitive.axis_dir[1]))), 0.5 * kDegree);
+  EXPECT_GT(fit->vertices.size(), 1000u);
+}
+
+TEST(GrowthNeighbourhood, LatticeAndMeshGiveEachFreeNeighbourOncePerAttempt) {
+  auto s = MakeScene(32);
+  s->view.reset();
+  s->store.reset();
+  NormalsVisitor normals(5);
+  RunVisitors(s->dir.Sub("a"), {&normals});
+  s->store = OpenRead(s->dir.Sub("a"));
+  const ScanInfo scan = ReadScans(*s->store).value().at(0);
+  auto view = MeshView::Open(*s->store, scan, "mesh", 16u << 20).value();
+  auto tiles = SurfaceTiles::Open(*s->store, scan, 16u << 20).value();
+  PointMaps maps(tiles->grid().tile_count());
+  LatticeNeighbourhood lattice(*tiles, maps, {});
+  MeshNeighbourhood mesh(*view);
+  // A floor cell well inside a tile and away from the pipe.
+  const std::vector<CellCoord> cell{{360, 200}};
+  for (GrowthNeighbourhood* n : std::initializer_list<GrowthNeighbourhood*>{&lattice, &mesh}) {
+    GrowthSeed seed;
+    ASSERT_TRUE(n->SeedPoints(cell, seed).ok());
+    ASSERT_EQ(seed.members.size(), 1u);
+    EXPECT_NEAR(seed.points[0][2], -1.5, 0.005);
+    EXPECT_GT(std::abs(seed.normals[0][2]), 0.99);  // the floor's normal
+    n->BeginAttempt();
+    std::vector<GrowthPoint> out;
+    ASSERT_TRUE(n->Expand(seed.members[0], out).ok());
+    // All of them on the floor: the 8 cells around it, or its mesh one-ring.
+    std::size_t expected = 8;
+    if (n == &mesh) {
+      std::vector<VertexHandle> ring;
+      ASSERT_TRUE(view->Neighbours(mesh.VertexOf(seed.members[0]), ring).ok());
+      expected = ring.size();
+    }
+    ASSERT_EQ(out.size(), expected) << (n == &mesh ? "mesh" : "lattice");
+    for (const GrowthPoint& q : out) {
+      EXPECT_NEAR(q.position[2], -1.5, 0.005);
+      EXPECT_NEAR(std::hypot(q.normal[0], q.normal[1], q.normal[2]), 1.0, 1e-6);
+    }
+    // Looked at once per attempt; a labelled point is not given out again.
+    std::vector<GrowthPoint> again;
+    ASSERT_TRUE(n->Expand(seed.members[0], again).ok());
+    EXPECT_TRUE(again.empty());
+    n->SetLabel(out[0].point, 7);
+    EXPECT_EQ(n->Label(out[0].point), 7u);
+    n->BeginAttempt();
+    ASSERT_TRUE(n->Expand(seed.members[0], again).ok());
+    EXPECT_EQ(again.size(), out.size() - 1);
+    n->SetLabel(out[0].point, 0);
+    EXPECT_EQ(n->Label(out[0].point), 0u);
+    EXPECT_FALSE(n->TouchedTiles().empty());
+    GrowthSeed outside;
+    EXPECT_EQ(n->SeedPoints(std::vector<CellCoord>{{720, 0}}, outside).code(),
+              StatusCode::kInvalidArgument);
+  }
 }
 
 }  // namespace

@@ -7,9 +7,9 @@
 #include <cstdio>
 
 #include "algorithms/normals.hpp"
-#include "engine/scheduler.hpp"
-#include "engine/visitor_job.hpp"
-#include "tests/algorithms/analytic_scan.hpp"
+#include "engine/visit/scheduler.hpp"
+#include "engine/visit/visitor_job.hpp"
+#include "tests/support/analytic_scan.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace asbuilt {
@@ -245,10 +245,10 @@ TEST(Smoothing, ResumeAfterCancelEqualsAnUninterruptedRun) {
 }
 
 TEST(Smoothing, FactoryValidatesParameters) {
-  EXPECT_TRUE(MakeSmoothVisitor({{"estimator", "lorentz"}, {"window", "5"}}).ok());
-  EXPECT_FALSE(MakeSmoothVisitor({{"window", "4"}}).ok());
-  EXPECT_FALSE(MakeSmoothVisitor({{"estimator", "median"}}).ok());
-  EXPECT_FALSE(MakeSmoothVisitor({{"colour", "red"}}).ok());
+  EXPECT_TRUE(MakeVisitor(SmoothVisitorEntry(), {{"estimator", "lorentz"}, {"window", "5"}}).ok());
+  EXPECT_FALSE(MakeVisitor(SmoothVisitorEntry(), {{"window", "4"}}).ok());
+  EXPECT_FALSE(MakeVisitor(SmoothVisitorEntry(), {{"estimator", "median"}}).ok());
+  EXPECT_FALSE(MakeVisitor(SmoothVisitorEntry(), {{"colour", "red"}}).ok());
   ScanInfo scan;
   scan.tile_size = 4;
   SmoothingOptions wide;

@@ -1,9 +1,18 @@
 asbuilt_test(asbuilt_engine_tests
   SOURCES
-    progress_test.cpp
+    run/progress_test.cpp
+    run/archive_lock_test.cpp
+    run/first_error_test.cpp
+    jobs/parameters_test.cpp
+    jobs/job_test.cpp
+    tiles/scan_reader_test.cpp
+    tiles/layer_writer_test.cpp
+    formats/output_file_test.cpp
+    formats/point_file_writer_test.cpp
+    formats/mesh_file_writer_test.cpp
     ingest/ptx_format_test.cpp
     ingest/ingest_test.cpp
-    scheduler_test.cpp
+    visit/scheduler_test.cpp
     ingest/ply_format_test.cpp
     ingest/pcd_format_test.cpp
     ingest/xyz_format_test.cpp
@@ -13,9 +22,14 @@ asbuilt_test(asbuilt_engine_tests
     ingest/las_format_test.cpp
     ingest/fast_direction_test.cpp
     ingest/text_source_test.cpp
-    image_render_test.cpp
-    point_query_test.cpp
-  LIBS asbuilt_engine asbuilt_test_support nlohmann_json::nlohmann_json PNG::PNG)
+    ingest/record_chunker_test.cpp
+    ingest/band_cutter_test.cpp
+    ingest/nominal_angles_test.cpp
+    ingest/reader_pass_test.cpp
+    ingest/lattice_sink_test.cpp
+    imaging/image_render_test.cpp
+    points/point_query_test.cpp
+  LIBS asbuilt_engine asbuilt_testkit nlohmann_json::nlohmann_json PNG::PNG)
 
 # The query API: its own test binary (client and server are libraries of their own).
 add_subdirectory(api)

@@ -7,8 +7,9 @@
 #include <cstring>
 #include <vector>
 
-#include "engine/ingest/e57_pages.hpp"
-#include "engine/ingest/e57_reader.hpp"
+#include "engine/ingest/formats/e57_pages.hpp"
+#include "engine/ingest/formats/e57_reader.hpp"
+#include "engine/ingest/pipeline/reader_pass.hpp"
 #include "tests/fuzz/fuzz_input_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -3,7 +3,8 @@
 // a Status.
 #include <cstdint>
 
-#include "engine/ingest/las_format.hpp"
+#include "engine/ingest/formats/las_format.hpp"
+#include "engine/ingest/pipeline/reader_pass.hpp"
 #include "tests/fuzz/fuzz_input_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

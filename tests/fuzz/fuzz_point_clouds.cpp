@@ -2,10 +2,11 @@
 // opened on arbitrary bytes and read through one full pass. Bad input must come back as a Status.
 #include <cstdint>
 
-#include "engine/ingest/lzf.hpp"
-#include "engine/ingest/pcd_format.hpp"
-#include "engine/ingest/ply_format.hpp"
-#include "engine/ingest/xyz_format.hpp"
+#include "engine/ingest/formats/pcd_format.hpp"
+#include "engine/ingest/formats/ply_format.hpp"
+#include "engine/ingest/formats/xyz_format.hpp"
+#include "engine/ingest/pipeline/reader_pass.hpp"
+#include "engine/ingest/sources/lzf.hpp"
 #include "tests/fuzz/fuzz_input_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <span>
 
-#include "engine/ingest/ingest_ledger.hpp"
+#include "engine/ingest/pipeline/ingest_ledger.hpp"
 #include "storage/blob_codec.hpp"
 #include "storage/layer_tile.hpp"
 #include "storage/mesh_tile.hpp"

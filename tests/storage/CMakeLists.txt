@@ -14,5 +14,6 @@ asbuilt_test(asbuilt_storage_tests
     multiprocess_test.cpp
     disk_full_test.cpp
     corruption_test.cpp
-  LIBS asbuilt_storage asbuilt_engine asbuilt_test_support zstd::libzstd_shared
+    read_only_media_test.cpp
+  LIBS asbuilt_storage asbuilt_engine asbuilt_testkit zstd::libzstd_shared
     PkgConfig::LMDB)

@@ -7,7 +7,7 @@
 #include <map>
 #include <set>
 
-#include "engine/archive_verify.hpp"
+#include "engine/archive/archive_verify.hpp"
 #include "storage/archive_meta.hpp"
 #include "storage/point_tile.hpp"
 #include "storage/tile_store.hpp"

@@ -12,7 +12,7 @@
 #include <random>
 #include <thread>
 
-#include "engine/archive_verify.hpp"
+#include "engine/archive/archive_verify.hpp"
 #include "storage/archive_meta.hpp"
 #include "storage/tile_store.hpp"
 #include "storage/tile_writer.hpp"
@@ -157,12 +157,20 @@ TEST(CrashSafety, SigkilledWriterLeavesExactlyTheWholeCommittedBatches) {
       return WriteBatchesUntilKilled(path, layout, use_writer, commits);
     });
     commits.CloseWrite();
+    // The kill must interrupt a writer at work, not one still opening the archive: on a loaded
+    // machine a child can take longer than any fixed delay to start, so wait for its first
+    // commit of this round (10 s at most), then kill it at a random moment after.
+    std::string ids;
+    if (commits.Readable(10000)) {
+      char first[8];
+      if (commits.ReadExactly(first, 8)) ids.assign(first, 8);
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(random)));
     child.Kill(SIGKILL);
     ASSERT_EQ(child.Wait(), 128 + SIGKILL) << "the writer child failed before it was killed";
     ++kills;
     // Every batch the child saw committed before it died.
-    const std::string ids = commits.ReadAll();
+    ids += commits.ReadAll();
     ASSERT_EQ(ids.size() % 8, 0u);
     for (std::size_t i = 0; i < ids.size(); i += 8) {
       std::uint64_t id = 0;

@@ -11,7 +11,7 @@
 #include <cstring>
 #include <filesystem>
 
-#include "engine/archive_verify.hpp"
+#include "engine/archive/archive_verify.hpp"
 #include "storage/archive_meta.hpp"
 #include "storage/tile_store.hpp"
 #include "storage/tile_writer.hpp"

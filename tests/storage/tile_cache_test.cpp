@@ -67,6 +67,21 @@ TEST(TileCache, TileLargerThanBudgetIsNotCached) {
   EXPECT_EQ(cache.counters().bytes, 0u);
 }
 
+TEST(TileCache, FormsOfOneKeyAreSeparateEntriesAndAreInvalidatedTogether) {
+  TileCache cache(1000);
+  cache.Insert(Key(1), std::make_shared<Blob>(10), 1, 0);
+  EXPECT_EQ(cache.Find(Key(1), 3), nullptr) << "another form of the same tile is not a hit";
+  cache.Insert(Key(1), std::make_shared<Blob>(20), 1, 3);
+  ASSERT_NE(cache.Find(Key(1), 0), nullptr);
+  ASSERT_NE(cache.Find(Key(1), 3), nullptr);
+  EXPECT_EQ(cache.Find(Key(1), 3)->MemoryBytes(), 20u);
+  EXPECT_EQ(cache.counters().entries, 2u);
+  cache.Invalidate(Key(1), 5);
+  EXPECT_EQ(cache.Find(Key(1), 0), nullptr);
+  EXPECT_EQ(cache.Find(Key(1), 3), nullptr);
+  EXPECT_EQ(cache.counters().bytes, 0u);
+}
+
 TEST(TileCache, ConcurrentUseKeepsBudgetAndCounts) {
   TileCache cache(64 * 10);
   std::vector<std::thread> threads;

@@ -105,6 +105,101 @@ TEST(TileStore, MapGrowsFromOneMebibyteToHoldHundredMebibytesExactlyOnce) {
   EXPECT_LT(writer.transactions(), static_cast<std::uint64_t>(kBatches)) << "batches were grouped";
 }
 
+// Tiles (scan, layer, 0, col) for col in [0, count), each with a one-byte value.
+void PutLayerTiles(TileStore& store, std::uint32_t scan, std::uint16_t layer, int count) {
+  WriteBatch batch;
+  for (int c = 0; c < count; ++c)
+    batch.Put(Db::kTiles, EncodeTileKey({scan, layer, 0, static_cast<std::uint16_t>(c)}),
+              Value(1, static_cast<std::uint8_t>(c)));
+  ASSERT_TRUE(store.Apply(batch).ok());
+}
+
+TEST(TileStore, ForEachUntilStopsWhereAskedAndResumesFromAKey) {
+  TempDir dir;
+  StoreOptions create;
+  create.create = true;
+  auto store = std::move(TileStore::Open(dir.Sub("a"), create).value());
+  PutLayerTiles(*store, 1, 2, 10);
+  PutLayerTiles(*store, 1, 3, 4);  // another layer: outside the prefix
+  auto snapshot = std::move(store->Snapshot().value());
+  std::vector<std::uint16_t> seen;
+  const auto prefix = LayerKeyPrefix(1, 2);
+  ASSERT_TRUE(snapshot
+                  .ForEachUntil(Db::kTiles, prefix, {},
+                                [&](auto key, auto) -> Result<ReadSnapshot::Walk> {
+                                  seen.push_back(DecodeTileKey(key)->tile_col);
+                                  return seen.size() < 3 ? ReadSnapshot::Walk::kContinue
+                                                         : ReadSnapshot::Walk::kStop;
+                                })
+                  .ok());
+  EXPECT_EQ(seen, (std::vector<std::uint16_t>{0, 1, 2}));
+  seen.clear();
+  const auto from = EncodeTileKey({1, 2, 0, 7});
+  ASSERT_TRUE(snapshot
+                  .ForEachUntil(Db::kTiles, prefix, from,
+                                [&](auto key, auto) -> Result<ReadSnapshot::Walk> {
+                                  seen.push_back(DecodeTileKey(key)->tile_col);
+                                  return ReadSnapshot::Walk::kContinue;
+                                })
+                  .ok());
+  EXPECT_EQ(seen, (std::vector<std::uint16_t>{7, 8, 9})) << "ends at the prefix's last key";
+  const Status failed = snapshot.ForEachUntil(
+      Db::kTiles, prefix, {},
+      [](auto, auto) -> Result<ReadSnapshot::Walk> { return Status::Corruption("bad entry"); });
+  EXPECT_EQ(failed.code(), StatusCode::kCorruption);
+}
+
+TEST(TileStore, DeletePrefixRemovesOnlyThePrefixInBoundedTransactions) {
+  TempDir dir;
+  StoreOptions create;
+  create.create = true;
+  auto store = std::move(TileStore::Open(dir.Sub("a"), create).value());
+  PutLayerTiles(*store, 1, 2, 25);
+  PutLayerTiles(*store, 1, 3, 4);
+  PutLayerTiles(*store, 2, 2, 4);
+  auto before = std::move(store->Snapshot().value());
+  const std::uint64_t txn_before = before.txn_id();
+  { ReadSnapshot closed = std::move(before); }
+  const auto deleted = store->DeletePrefix(Db::kTiles, LayerKeyPrefix(1, 2), 10);
+  ASSERT_TRUE(deleted.ok()) << deleted.status().ToString();
+  EXPECT_EQ(*deleted, 25u);
+  auto after = std::move(store->Snapshot().value());
+  EXPECT_EQ(after.txn_id(), txn_before + 3) << "25 keys in transactions of at most 10";
+  int left = 0;
+  ASSERT_TRUE(after
+                  .ForEach(Db::kTiles, {},
+                           [&](auto key, auto) {
+                             const TileKey k = *DecodeTileKey(key);
+                             EXPECT_FALSE(k.scan == 1 && k.layer == 2);
+                             ++left;
+                             return Status::Ok();
+                           })
+                  .ok());
+  EXPECT_EQ(left, 8);
+  { ReadSnapshot closed = std::move(after); }
+  EXPECT_EQ(*store->DeletePrefix(Db::kTiles, ScanKeyPrefix(1)), 4u);
+  EXPECT_EQ(*store->DeletePrefix(Db::kTiles, ScanKeyPrefix(1)), 0u);
+}
+
+TEST(ArchiveMeta, NextScanIdIsTheStoredCounterAndAtLeastOnePastEveryScan) {
+  TempDir dir;
+  StoreOptions create;
+  create.create = true;
+  auto store = std::move(OpenArchive(dir.Sub("a"), create).value());
+  EXPECT_EQ(*ReadNextScanId(*store->Snapshot()), 0u);
+  WriteBatch batch;
+  ScanInfo scan;
+  scan.id = 4;
+  scan.name = "s";
+  PutScan(batch, scan);
+  ASSERT_TRUE(store->Apply(batch).ok());
+  EXPECT_EQ(*ReadNextScanId(*store->Snapshot()), 5u);
+  WriteBatch counter;
+  PutNextScanId(counter, 9);  // scan ids 5..8 were used by scans since deleted
+  ASSERT_TRUE(store->Apply(counter).ok());
+  EXPECT_EQ(*ReadNextScanId(*store->Snapshot()), 9u);
+}
+
 TEST(TileStore, ReadOnlyStoreRefusesWrites) {
   TempDir dir;
   StoreOptions create;

@@ -1,12 +1,15 @@
 # The CLI is tested as a user runs it: as a child process of the test.
 asbuilt_test(asbuilt_tools_tests
   SOURCES cli_runner.cpp cli_test.cpp ingest_cli_test.cpp simulate_ingest_test.cpp simulator_test.cpp
-    image_cli_test.cpp mesh_cli_test.cpp fit_cli_test.cpp pipe_fit_test.cpp
-    detect_truth.cpp detect_test.cpp
-  LIBS asbuilt_algorithms asbuilt_simulator asbuilt_test_support PkgConfig::LMDB nlohmann_json::nlohmann_json
+    image_cli_test.cpp mesh_cli_test.cpp fit_cli_test.cpp pipe_fit_test.cpp fit_surface_test.cpp
+    detect_test.cpp
+  LIBS asbuilt_algorithms asbuilt_simulator asbuilt_testkit_scenes PkgConfig::LMDB nlohmann_json::nlohmann_json
        PNG::PNG)
-# `asbuilt serve` and `asbuilt query` against each other.
-target_sources(asbuilt_tools_tests PRIVATE query_cli_test.cpp)
+# `asbuilt serve` and `asbuilt query` against each other; jobs through the server.
+target_sources(asbuilt_tools_tests PRIVATE query_cli_test.cpp query_jobs_test.cpp)
+# Options generated from declared parameters, driven in-process.
+target_sources(asbuilt_tools_tests PRIVATE parameter_options_test.cpp)
+target_link_libraries(asbuilt_tools_tests PRIVATE asbuilt_cli_lib asbuilt_client)
 target_compile_definitions(asbuilt_tools_tests PRIVATE ASBUILT_CLI="$<TARGET_FILE:asbuilt>")
 add_dependencies(asbuilt_tools_tests asbuilt)
 # `asbuilt bench io` (a small run on a scratch directory).

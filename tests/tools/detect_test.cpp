@@ -11,15 +11,16 @@
 
 #include "algorithms/lattice_growth.hpp"
 #include "storage/archive_meta.hpp"
+#include "tests/support/detect_truth.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tests/tools/cli_runner.hpp"
-#include "tests/tools/detect_truth.hpp"
 #include "tools/simulator/labels_file.hpp"
 
 namespace asbuilt {
 namespace {
 
 using testing::Cli;
+using testing::SimulateScan;
 
 constexpr double kDegree = std::numbers::pi / 180;
 
@@ -36,11 +37,7 @@ constexpr const char* kHallGrid = "1080x540";
 std::unique_ptr<DetectedHall> DetectHall(const std::string& grid) {
   auto hall = std::make_unique<DetectedHall>();
   const testing::TempDir& d = hall->dir;
-  if (Cli({"simulate", "--scene", "hall", "--stations", "1", "--grid", grid, "-o", d.Sub("s.ptx"),
-           "--truth", d.Sub("t.json"), "--labels", d.Sub("l.bin"), "-q"})
-              .exit_code != 0 ||
-      Cli({"ingest", d.Sub("a"), d.Sub("s.ptx"), "-q"}).exit_code != 0 ||
-      Cli({"normals", d.Sub("a"), "-q"}).exit_code != 0)
+  if (SimulateScan(d, {.scene = "hall", .grid = grid, .visitors = {"normals"}}).exit_code != 0)
     return hall;
   hall->exit_code = Cli({"detect", d.Sub("a"), "-o", d.Sub("p.json"), "-q"}).exit_code;
   if (hall->exit_code == 0) {
@@ -112,12 +109,9 @@ TEST_F(DetectHallTest, FindsNinetyFivePercentOfItsSurfacesWithFewFalseOnes) {
 // size: 1 500 visible clean points (the I-beams' narrow faces below it are the misses).
 TEST(SlowDetectPipeRack, FindsNinetyFivePercentOfItsSurfacesWithFewFalseOnes) {
   testing::TempDir d;
-  ASSERT_EQ(Cli({"simulate", "--scene", "pipe-rack", "--stations", "1", "--grid", "2048x1024", "-o",
-                 d.Sub("s.ptx"), "--truth", d.Sub("t.json"), "--labels", d.Sub("l.bin"), "-q"})
+  ASSERT_EQ(SimulateScan(d, {.scene = "pipe-rack", .grid = "2048x1024", .visitors = {"normals"}})
                 .exit_code,
             0);
-  ASSERT_EQ(Cli({"ingest", d.Sub("a"), d.Sub("s.ptx"), "-q"}).exit_code, 0);
-  ASSERT_EQ(Cli({"normals", d.Sub("a"), "-q"}).exit_code, 0);
   ASSERT_EQ(Cli({"detect", d.Sub("a"), "-o", d.Sub("p.json"), "-q"}).exit_code, 0);
   std::ifstream in(d.Sub("p.json"));
   const nlohmann::json primitives = nlohmann::json::parse(in);
@@ -213,15 +207,16 @@ TEST_F(DetectHallTest, EachLongWallIsOnePrimitiveWithPiecesBetweenItsPilasters) 
 
 TEST(Detect, WritesACompleteLabelsLayerAndRefusesAScanWithoutNormals) {
   testing::TempDir d;
-  ASSERT_EQ(Cli({"simulate", "--scene", "hall", "--stations", "1", "--grid", "360x180", "-o",
-                 d.Sub("s.ptx"), "-q"})
-                .exit_code,
-            0);
-  ASSERT_EQ(Cli({"ingest", d.Sub("a"), d.Sub("s.ptx"), "-q"}).exit_code, 0);
+  ASSERT_EQ(SimulateScan(d, {.scene = "hall", .grid = "360x180"}).exit_code, 0);
   const auto refused = Cli({"detect", d.Sub("a"), "-o", d.Sub("p.json")});
   EXPECT_EQ(refused.exit_code, 2);
   EXPECT_NE(refused.err.find("normals"), std::string::npos) << refused.err;
   ASSERT_EQ(Cli({"normals", d.Sub("a"), "-q"}).exit_code, 0);
+  // An output that cannot be written fails before detection runs: no labels layer appears.
+  const auto unwritable = Cli({"detect", d.Sub("a"), "-o", d.Sub("no/such/dir/p.json")});
+  EXPECT_NE(unwritable.exit_code, 0);
+  EXPECT_NE(unwritable.err.find("p.json: cannot create"), std::string::npos) << unwritable.err;
+  EXPECT_EQ(Cli({"info", d.Sub("a"), "--json"}).out.find("\"labels\""), std::string::npos);
   const auto detected = Cli({"detect", d.Sub("a"), "--scan", "0", "-o", "-", "-q"});
   ASSERT_EQ(detected.exit_code, 0) << detected.err;
   const auto j = nlohmann::json::parse(detected.out);
@@ -242,12 +237,9 @@ TEST(Detect, WritesACompleteLabelsLayerAndRefusesAScanWithoutNormals) {
 
 TEST(Detect, PipeRackPipeSeedsStopAtFlangesAndShoesAndLoadTheirTilesPlusOneRing) {
   testing::TempDir d;
-  ASSERT_EQ(Cli({"simulate", "--scene", "pipe-rack", "--stations", "1", "--grid", "1448x724", "-o",
-                 d.Sub("s.ptx"), "--truth", d.Sub("t.json"), "--labels", d.Sub("l.bin"), "-q"})
+  ASSERT_EQ(SimulateScan(d, {.scene = "pipe-rack", .grid = "1448x724", .visitors = {"normals"}})
                 .exit_code,
             0);
-  ASSERT_EQ(Cli({"ingest", d.Sub("a"), d.Sub("s.ptx"), "-q"}).exit_code, 0);
-  ASSERT_EQ(Cli({"normals", d.Sub("a"), "-q"}).exit_code, 0);
   std::ifstream truth_file(d.Sub("t.json"));
   const auto truth = nlohmann::json::parse(truth_file);
   const auto& objects = truth["scene"]["objects"];

@@ -19,6 +19,7 @@ using testing::RunCommand;
 using testing::TempDir;
 
 using testing::Cli;
+using testing::SimulateScan;
 
 // Pipe along x at y = 4, z = 1.5 (the scanner's height), radius of NPS 8 (ASME B36.10M OD
 // 219.075 mm); a flange (r = 171.45 mm) at x = 0; a wall at y = 6 and the floor.
@@ -53,12 +54,8 @@ class FitCli : public ::testing::Test {
  protected:
   void SetUp() override {
     std::ofstream(dir.Sub("scene.json")) << kScene;
-    ASSERT_EQ(Cli({"simulate", "--scene", dir.Sub("scene.json"), "--stations", "1", "-o",
-                   dir.Sub("s.ptx"), "-q"})
-                  .exit_code,
+    ASSERT_EQ(SimulateScan(dir, {.scene = dir.Sub("scene.json"), .visitors = {"mesh"}}).exit_code,
               0);
-    ASSERT_EQ(Cli({"ingest", dir.Sub("a"), dir.Sub("s.ptx"), "-q"}).exit_code, 0);
-    ASSERT_EQ(Cli({"mesh", dir.Sub("a"), "-q"}).exit_code, 0);
   }
   TempDir dir;
 };
@@ -131,10 +128,14 @@ TEST_F(FitCli, OverTheLatticeThePipeGrowsUpToTheFlangeAndSnapsToo) {
   ASSERT_GT(x.size(), 2000u);
   EXPECT_LT(*std::max_element(x.begin(), x.end()), -0.014);  // stops at the flange
   EXPECT_LT(*std::min_element(x.begin(), x.end()), -3.0);    // reaches far along the pipe
-  // auto is the mesh's.
+  // Without --type, auto over the lattice takes the same pipe for a cylinder.
   auto no_type = fit;
-  no_type.erase(no_type.begin() + 5, no_type.begin() + 7);
-  EXPECT_EQ(Cli(no_type).exit_code, 1);
+  no_type.erase(no_type.begin() + 6, no_type.begin() + 8);
+  const auto automatic = Cli(no_type);
+  ASSERT_EQ(automatic.exit_code, 0) << automatic.err;
+  const auto a = nlohmann::json::parse(automatic.out);
+  EXPECT_EQ(a["type"], "cylinder");
+  EXPECT_EQ(a["standard"]["name"], "NPS 8");
 }
 
 TEST_F(FitCli, WallIsAPlaneAndBadSeedsAreUsageErrors) {

@@ -16,8 +16,9 @@
 #include <set>
 #include <thread>
 
-#include "engine/ingest/ingest_ledger.hpp"
+#include "engine/ingest/pipeline/ingest_ledger.hpp"
 #include "storage/archive_meta.hpp"
+#include "tests/support/archive_dump.hpp"
 #include "tests/support/child_process.hpp"
 #include "tests/support/e57_writer.hpp"
 #include "tests/support/ptx_fixture.hpp"
@@ -48,37 +49,15 @@ std::unique_ptr<testing::ChildProcess> StartCli(const std::vector<std::string>& 
   });
 }
 
-using Entries = std::vector<std::pair<std::vector<std::uint8_t>, std::vector<std::uint8_t>>>;
-
-// Every tile (key and stored bytes) and every meta record of an archive.
-Entries Dump(const std::string& archive) {
-  auto store = std::move(OpenArchive(archive, {.read_only = true}).value());
-  auto snapshot = std::move(store->Snapshot().value());
-  std::vector<std::pair<std::vector<std::uint8_t>, std::vector<std::uint8_t>>> entries;
-  for (Db db : {Db::kTiles, Db::kMeta}) {
-    EXPECT_TRUE(snapshot
-                    .ForEach(db, {},
-                             [&](auto key, auto value) {
-                               entries.emplace_back(
-                                   std::vector<std::uint8_t>(key.begin(), key.end()),
-                                   std::vector<std::uint8_t>(value.begin(), value.end()));
-                               return Status::Ok();
-                             })
-                    .ok());
-  }
-  return entries;
+// The two archives hold the same entries; names the first that differs.
+void ExpectSameEntries(const testing::ArchiveEntries& got, const testing::ArchiveEntries& want) {
+  const std::string difference = testing::FirstDifference(got, want);
+  EXPECT_TRUE(difference.empty()) << difference;
 }
 
-// Names the first differing entry instead of printing megabytes of bytes.
-void ExpectSameEntries(const Entries& got, const Entries& want) {
-  EXPECT_EQ(got.size(), want.size());
-  for (std::size_t i = 0; i < std::min(got.size(), want.size()); ++i) {
-    if (got[i] == want[i]) continue;
-    ADD_FAILURE() << "entry " << i << " differs (key of " << got[i].first.size()
-                  << " bytes, values of " << got[i].second.size() << " and "
-                  << want[i].second.size() << " bytes)";
-    return;
-  }
+// Every tile (key and stored bytes) and every meta record of an archive.
+testing::ArchiveEntries Dump(const std::string& archive) {
+  return testing::DumpTilesAndMeta(archive);
 }
 
 // True once the (unreaped) child has ended: it is then a zombie.
@@ -158,15 +137,23 @@ TEST(IngestCli, SigkillAtRandomMomentsThenRerunGivesTheUninterruptedArchive) {
       child->Kill(SIGKILL);
     }
     const int code = child->Wait();
-    if (code != 128 + SIGKILL) {
+    if (code == 128 + SIGKILL) {
+      ++kills;
+    } else {
       ASSERT_EQ(code, 0) << "run " << runs;
-      break;
     }
-    ++kills;
     const auto offset = ResumeOffset(dir.Sub("a"), ptx);
-    if (!offset) break;  // the kill landed after the final commit
+    if (!offset) {
+      // The run finished (or the kill landed after its final commit) before enough resume
+      // points were seen, as happens on a loaded machine: start the archive over and go on.
+      if (resume_offsets.size() >= 2) break;
+      std::filesystem::remove_all(dir.Sub("a"));
+      last_offset = 0;
+      continue;
+    }
     resume_offsets.insert(*offset);
     last_offset = *offset;
+    if (resume_offsets.size() >= 4) break;
   }
   // The writer commits every 100 ms or 2 MiB, so this ~0.3 s file has a handful of commit
   // points; each kill must have resumed from a different one.

@@ -16,6 +16,7 @@ using testing::RunCommand;
 using testing::TempDir;
 
 using testing::Cli;
+using testing::SimulateScan;
 
 std::string Header(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -27,11 +28,9 @@ std::string Header(const std::string& path) {
 
 TEST(MeshCli, MeshThenExportWholeScanRegionAndBox) {
   TempDir dir;
-  ASSERT_EQ(Cli({"simulate", "--scene", "pipe-rack", "--stations", "1", "--grid", "512x256", "-o",
-                 dir.Sub("s.ptx"), "-q"})
+  ASSERT_EQ(SimulateScan(dir, {.scene = "pipe-rack", .grid = "512x256", .ingest = {"--tile", "32"}})
                 .exit_code,
             0);
-  ASSERT_EQ(Cli({"ingest", dir.Sub("a"), dir.Sub("s.ptx"), "--tile", "32", "-q"}).exit_code, 0);
   // Before the layer exists, export says what to run.
   const auto early = Cli({"export-mesh", dir.Sub("a"), "--scan", "0", "-o", dir.Sub("m.ply")});
   EXPECT_EQ(early.exit_code, 2);
@@ -80,11 +79,7 @@ TEST(MeshCli, MeshThenExportWholeScanRegionAndBox) {
 
 TEST(MeshCli, BadOptionsAreUsageErrors) {
   TempDir dir;
-  ASSERT_EQ(Cli({"simulate", "--scene", "targets", "--stations", "1", "--grid", "256x128", "-o",
-                 dir.Sub("s.ptx"), "-q"})
-                .exit_code,
-            0);
-  ASSERT_EQ(Cli({"ingest", dir.Sub("a"), dir.Sub("s.ptx"), "-q"}).exit_code, 0);
+  ASSERT_EQ(SimulateScan(dir, {.scene = "targets", .grid = "256x128"}).exit_code, 0);
   EXPECT_EQ(Cli({"mesh", dir.Sub("a"), "--max-incidence", "120"}).exit_code, 1);
   ASSERT_EQ(Cli({"mesh", dir.Sub("a"), "-q"}).exit_code, 0);
   const auto bad_rect = Cli(

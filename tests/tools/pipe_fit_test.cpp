@@ -20,16 +20,13 @@ namespace asbuilt {
 namespace {
 
 using testing::Cli;
+using testing::SimulateScan;
 
 TEST(PipeFit, SimulatedPipeRackPipesFitWithinAMillimetreAndSnapToTheirSizes) {
   testing::TempDir dir;
-  ASSERT_EQ(
-      Cli({"simulate", "--scene", "pipe-rack", "--stations", "1", "--grid", "2048x1024", "-o",
-           dir.Sub("s.ptx"), "--truth", dir.Sub("t.json"), "--labels", dir.Sub("l.bin"), "-q"})
-          .exit_code,
-      0);
-  ASSERT_EQ(Cli({"ingest", dir.Sub("a"), dir.Sub("s.ptx"), "-q"}).exit_code, 0);
-  ASSERT_EQ(Cli({"mesh", dir.Sub("a"), "-q"}).exit_code, 0);
+  ASSERT_EQ(SimulateScan(dir, {.scene = "pipe-rack", .grid = "2048x1024", .visitors = {"mesh"}})
+                .exit_code,
+            0);
   std::ifstream truth_file(dir.Sub("t.json"));
   const auto truth = nlohmann::json::parse(truth_file);
   const auto labels = sim::ReadLabelsFile(dir.Sub("l.bin")).value().at(0);

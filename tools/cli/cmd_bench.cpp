@@ -1,5 +1,5 @@
 // `asbuilt bench io`: what this machine's storage and the engine on it sustain, measured on a
-// scratch directory that is removed afterwards (engine/io_bench.hpp); a table or --json.
+// scratch directory that is removed afterwards (tools/io_bench/io_bench.hpp); a table or --json.
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
@@ -8,10 +8,10 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 
-#include "engine/io_bench.hpp"
-#include "engine/progress.hpp"
+#include "engine/run/progress.hpp"
 #include "storage/byte_size.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/io_bench/io_bench.hpp"
 
 namespace asbuilt::cli {
 namespace {

@@ -2,8 +2,8 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
-#include "engine/mesh_export.hpp"
-#include "engine/region_file.hpp"
+#include "engine/mesh/mesh_export.hpp"
+#include "engine/mesh/region_file.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace asbuilt::cli {

@@ -2,7 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
-#include "engine/point_export.hpp"
+#include "engine/points/point_export.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace asbuilt::cli {

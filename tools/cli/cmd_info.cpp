@@ -2,7 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
-#include "engine/archive_summary.hpp"
+#include "engine/archive/archive_summary.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/summary_print.hpp"
 

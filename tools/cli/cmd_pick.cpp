@@ -6,9 +6,9 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
-#include "engine/image_render.hpp"
-#include "engine/pick.hpp"
-#include "engine/pick_ray.hpp"
+#include "engine/imaging/image_render.hpp"
+#include "engine/imaging/pick.hpp"
+#include "engine/imaging/pick_ray.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace asbuilt::cli {

@@ -1,6 +1,6 @@
-// `asbuilt query ADDRESS info|scans|tiles|points|mesh|image|view|pick|visitors|run|stats ...`:
+// `asbuilt query ADDRESS info|scans|tiles|points|mesh|image|view|pick|visitors|jobs|run|stats`:
 // the query API's calls from the command line, through the client library (engine/api/client.hpp)
-// — what another application sees of a server.
+// — what another application sees of a server. The job calls are tools/cli/query_jobs.hpp's.
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
@@ -10,10 +10,12 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "engine/api/access.hpp"
 #include "engine/api/client.hpp"
-#include "engine/progress.hpp"
+#include "engine/formats/mesh_file_writer.hpp"
+#include "engine/formats/output_file.hpp"
+#include "engine/formats/point_file_writer.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/query_jobs.hpp"
 #include "tools/cli/summary_print.hpp"
 
 namespace asbuilt::cli {
@@ -33,9 +35,7 @@ struct QueryCliOptions {
   std::optional<double> yaw, pitch, fov, azimuth, zenith;
   std::string pixel, of = "equirect", plane, cylinder;
   int window = 2;
-  std::string visitor, token_file;
   std::string mesh_layer = "mesh", bbox, frame = "scanner";
-  std::vector<std::string> parameters;
 };
 
 Status FromClientError(const client::Error& error, const std::string& address) {
@@ -77,43 +77,11 @@ Status WithClient(const QueryCliOptions& o, const std::function<Status(client::C
   }
 }
 
-// The output: a file, or standard output for "-".
-class Output {
- public:
-  static Result<Output> Open(const std::string& path, bool binary) {
-    if (path == "-") return Output(stdout, false, path);
-    std::FILE* file = std::fopen(path.c_str(), binary ? "wb" : "w");
-    if (!file) return Status::IoError(path + ": cannot create: " + std::strerror(errno));
-    return Output(file, true, path);
-  }
-  Output(Output&& other) noexcept
-      : file_(std::exchange(other.file_, nullptr)), owned_(other.owned_), path_(other.path_) {}
-  ~Output() {
-    if (file_ && owned_) std::fclose(file_);
-  }
-  std::FILE* get() const { return file_; }
-  Status Close() {
-    const bool failed = std::fflush(file_) != 0 || std::ferror(file_);
-    if (owned_ && std::fclose(file_) != 0 && !failed) {
-      file_ = nullptr;
-      return Status::IoError(path_ + ": write failed");
-    }
-    if (owned_) file_ = nullptr;
-    return failed ? Status::IoError(path_ + ": write failed") : Status::Ok();
-  }
-
- private:
-  Output(std::FILE* file, bool owned, std::string path)
-      : file_(file), owned_(owned), path_(std::move(path)) {}
-  std::FILE* file_;
-  bool owned_;
-  std::string path_;
-};
-
+// `bytes` into the file `path`, or standard output for "-".
 Status WriteBytes(const std::string& path, const std::vector<std::uint8_t>& bytes) {
-  ASBUILT_ASSIGN_OR_RETURN(Output out, Output::Open(path, true));
-  std::fwrite(bytes.data(), 1, bytes.size(), out.get());
-  return out.Close();
+  ASBUILT_ASSIGN_OR_RETURN(const std::unique_ptr<OutputFile> out, OutputFile::Open(path));
+  ASBUILT_RETURN_IF_ERROR(out->Write(bytes.data(), bytes.size()));
+  return out->Commit();
 }
 
 // "A:B" → [A, B) tile rows or columns; empty → everything.
@@ -303,14 +271,13 @@ Status RunTiles(const QueryCliOptions& o, client::Client& server) {
   query.form = o.raw ? client::TileForm::kRaw : client::TileForm::kDecoded;
   ASBUILT_RETURN_IF_ERROR(ParseRange(o.rows, "--rows", query.rect.row_begin, query.rect.row_end));
   ASBUILT_RETURN_IF_ERROR(ParseRange(o.cols, "--cols", query.rect.col_begin, query.rect.col_end));
-  std::optional<Output> lines;
+  std::unique_ptr<OutputFile> lines;
   if (o.raw) {
     std::error_code ec;
     std::filesystem::create_directories(o.output, ec);
     if (ec) return Status::IoError(o.output + ": cannot create directory: " + ec.message());
   } else {
-    ASBUILT_ASSIGN_OR_RETURN(Output opened, Output::Open(o.output, false));
-    lines.emplace(std::move(opened));
+    ASBUILT_ASSIGN_OR_RETURN(lines, OutputFile::Open(o.output));
   }
   Status failed;
   const client::TileSummary summary = server.Tiles(query, [&](client::Tile&& tile) {
@@ -321,11 +288,11 @@ Status RunTiles(const QueryCliOptions& o, client::Client& server) {
                                "_" + std::to_string(tile.key.col) + ".tile";
       failed = WriteBytes(path, tile.raw);
     } else {
-      std::fprintf(lines->get(), "%s\n", TileJson(tile).dump().c_str());
+      failed = lines->Write(TileJson(tile).dump() + "\n");
     }
   });
   ASBUILT_RETURN_IF_ERROR(failed);
-  if (lines) ASBUILT_RETURN_IF_ERROR(lines->Close());
+  if (lines) ASBUILT_RETURN_IF_ERROR(lines->Commit());
   if (!o.raw && o.output == "-") return Status::Ok();
   std::fprintf(stderr, "%llu tiles of scan %u layer %u, %llu bytes, snapshot %llu\n",
                static_cast<unsigned long long>(summary.tiles), summary.scan, summary.layer,
@@ -341,10 +308,13 @@ Status RunPoints(const QueryCliOptions& o, client::Client& server) {
   query.scans = o.scans;
   query.limit = o.limit;
   query.step = o.step;
-  std::string format = o.format;
-  if (format.empty()) format = o.output.ends_with(".ply") ? "ply" : "xyz";
-  if (format != "ply" && format != "xyz")
-    return Status::InvalidArgument("--format '" + format + "' is not ply or xyz");
+  // The format from --format, else from the file's name (XYZ text when it names none).
+  PointFileFormat format = PointFileFormat::kXyz;
+  if (!o.format.empty()) {
+    ASBUILT_ASSIGN_OR_RETURN(format, ParsePointFileFormat(o.format));
+  } else if (auto named = ParsePointFileFormat(o.output); named.ok()) {
+    format = *named;
+  }
   const client::PointSet set = server.Points(query);
   std::uint64_t count = 0;
   bool colour = !set.scans.empty();
@@ -352,29 +322,19 @@ Status RunPoints(const QueryCliOptions& o, client::Client& server) {
     count += s.x.size();
     colour = colour && s.rgb.size() == 3 * s.x.size();
   }
-  ASBUILT_ASSIGN_OR_RETURN(Output out, Output::Open(o.output, format == "ply"));
-  if (format == "ply") {
-    std::fprintf(out.get(),
-                 "ply\nformat binary_little_endian 1.0\ncomment written by asbuilt query\n"
-                 "element vertex %llu\nproperty double x\nproperty double y\nproperty double z\n"
-                 "property float intensity\n%send_header\n",
-                 static_cast<unsigned long long>(count),
-                 colour ? "property uchar red\nproperty uchar green\nproperty uchar blue\n" : "");
-  }
-  for (const client::ScanPoints& s : set.scans) {
+  ASBUILT_ASSIGN_OR_RETURN(const std::unique_ptr<OutputFile> out, OutputFile::Open(o.output));
+  PointFields fields;
+  fields.colour = colour;
+  fields.comment = "written by asbuilt query";
+  PointFileWriter writer(*out, format, fields);
+  ASBUILT_RETURN_IF_ERROR(writer.Header(count));
+  for (const client::ScanPoints& s : set.scans)
     for (std::size_t i = 0; i < s.x.size(); ++i) {
-      if (format == "ply") {
-        const double p[3] = {s.x[i], s.y[i], s.z[i]};
-        std::fwrite(p, sizeof p, 1, out.get());
-        std::fwrite(&s.intensity[i], sizeof(float), 1, out.get());
-        if (colour) std::fwrite(&s.rgb[3 * i], 1, 3, out.get());
-      } else {
-        std::fprintf(out.get(), "%.5f %.5f %.5f %.6f\n", s.x[i], s.y[i], s.z[i],
-                     static_cast<double>(s.intensity[i]));
-      }
+      const double p[3] = {s.x[i], s.y[i], s.z[i]};
+      ASBUILT_RETURN_IF_ERROR(
+          writer.Point(p, s.intensity[i], colour ? &s.rgb[3 * i] : nullptr, nullptr));
     }
-  }
-  ASBUILT_RETURN_IF_ERROR(out.Close());
+  ASBUILT_RETURN_IF_ERROR(out->Commit());
   if (o.output != "-")
     std::fprintf(stderr, "%llu points from %zu scan(s)%s, %llu tiles read, snapshot %llu\n",
                  static_cast<unsigned long long>(count), set.scans.size(),
@@ -409,26 +369,17 @@ Status RunMesh(const QueryCliOptions& o, client::Client& server) {
   }
   const client::Mesh mesh = server.MeshRegion(query);
   const std::size_t vertices = mesh.vertices.size() / 3, faces = mesh.triangles.size() / 3;
-  ASBUILT_ASSIGN_OR_RETURN(Output out, Output::Open(o.output, true));
-  std::fprintf(out.get(),
-               "ply\nformat binary_little_endian 1.0\ncomment written by asbuilt query\n"
-               "element vertex %zu\nproperty double x\nproperty double y\nproperty double z\n"
-               "property float intensity\nelement face %zu\n"
-               "property list uchar int vertex_indices\nend_header\n",
-               vertices, faces);
-  for (std::size_t v = 0; v < vertices; ++v) {
-    std::fwrite(&mesh.vertices[3 * v], sizeof(double), 3, out.get());
-    std::fwrite(&mesh.intensity[v], sizeof(float), 1, out.get());
-  }
-  for (std::size_t t = 0; t < faces; ++t) {
-    const std::uint8_t three = 3;
-    std::int32_t corners[3];
-    for (int k = 0; k < 3; ++k)
-      corners[k] = static_cast<std::int32_t>(mesh.triangles[3 * t + k]);
-    std::fwrite(&three, 1, 1, out.get());
-    std::fwrite(corners, sizeof corners, 1, out.get());
-  }
-  ASBUILT_RETURN_IF_ERROR(out.Close());
+  ASBUILT_ASSIGN_OR_RETURN(const std::unique_ptr<OutputFile> out, OutputFile::Open(o.output));
+  MeshFileWriter writer(*out, MeshFileFormat::kPly, "written by asbuilt query", 5);
+  ASBUILT_RETURN_IF_ERROR(writer.Begin(vertices, faces));
+  for (std::size_t v = 0; v < vertices; ++v)
+    ASBUILT_RETURN_IF_ERROR(
+        writer.Vertex({mesh.vertices[3 * v], mesh.vertices[3 * v + 1], mesh.vertices[3 * v + 2]},
+                      mesh.intensity[v]));
+  for (std::size_t t = 0; t < faces; ++t)
+    ASBUILT_RETURN_IF_ERROR(
+        writer.Face(mesh.triangles[3 * t], mesh.triangles[3 * t + 1], mesh.triangles[3 * t + 2]));
+  ASBUILT_RETURN_IF_ERROR(out->Commit());
   if (o.output != "-")
     std::fprintf(stderr, "%s: %zu vertices, %zu triangles\n", o.output.c_str(), vertices, faces);
   return Status::Ok();
@@ -554,49 +505,6 @@ Status RunPick(const QueryCliOptions& o, client::Client& server) {
   return Status::Ok();
 }
 
-Status RunVisitorJob(const QueryCliOptions& o, const CommonOptions& common,
-                     client::Client& server) {
-  client::VisitorQuery query;
-  query.visitor = o.visitor;
-  query.scan = o.scan;
-  for (const std::string& parameter : o.parameters) {
-    const std::size_t equals = parameter.find('=');
-    if (equals == std::string::npos || equals == 0)
-      return Status::InvalidArgument("--param '" + parameter + "' is not KEY=VALUE");
-    query.parameters.emplace_back(parameter.substr(0, equals), parameter.substr(equals + 1));
-  }
-  std::string token;
-  if (!o.token_file.empty()) {
-    ASBUILT_ASSIGN_OR_RETURN(token, api::ReadTokenFile(o.token_file));
-  }
-  std::unique_ptr<ProgressReporter> progress;
-  std::uint32_t current = ~0u;
-  std::uint64_t reported = 0;
-  const auto reports = server.RunVisitor(query, token, [&](const client::JobProgress& p) {
-    if (p.scan != current) {
-      if (progress) progress->Finish();
-      progress = std::make_unique<ProgressReporter>(o.visitor + " scan " + std::to_string(p.scan),
-                                                    p.tiles_total, "tiles", common.progress);
-      current = p.scan;
-      reported = 0;
-    }
-    progress->SetTotal(p.tiles_total);
-    if (p.tiles_done > reported) progress->Advance(p.tiles_done - reported);
-    reported = p.tiles_done;
-  });
-  if (progress) progress->Finish();
-  if (common.quiet) return Status::Ok();
-  for (const client::VisitorScanReport& r : reports)
-    std::printf(
-        "scan %u %s: %s -> layer %s: %llu tiles (%llu done before%s), %llu points in "
-        "%.2f s\n",
-        r.scan, r.name.c_str(), o.visitor.c_str(), r.output_layer.c_str(),
-        static_cast<unsigned long long>(r.tiles),
-        static_cast<unsigned long long>(r.tiles_done_before), r.restarted ? ", started over" : "",
-        static_cast<unsigned long long>(r.points_visited), r.seconds);
-  return Status::Ok();
-}
-
 CLI::App* Sub(CLI::App* query, const char* name, const char* summary) {
   CLI::App* sub = query->add_subcommand(name, summary);
   sub->fallthrough();  // the common options may follow the call
@@ -611,7 +519,7 @@ void AddQueryCommand(CLI::App& app, Invocation& invocation) {
   CLI::App* query = AddCommand(
       app, invocation, "query",
       "Ask a server (asbuilt serve) what other applications ask it: info, scans, tiles, points, "
-      "mesh, image, view, pick, visitors, run, stats",
+      "mesh, image, view, pick, visitors, jobs, run, stats",
       [options, action]() -> Status {
         if (!*action)
           return Status::InvalidArgument("query needs a call (run 'asbuilt query --help')");
@@ -664,7 +572,8 @@ void AddQueryCommand(CLI::App& app, Invocation& invocation) {
   points->add_option("--scan", options->scans, "Scan id or name (repeat; default all)");
   points->add_option("--limit", options->limit, "At most this many points")->capture_default_str();
   points->add_option("--step", options->step, "Keep every step-th point")->capture_default_str();
-  points->add_option("--format", options->format, "ply or xyz (default from the file name)");
+  points->add_option("--format", options->format,
+                     "ply, xyz or pcd (default from the file name, else xyz)");
   points->add_option("-o,--output", options->output, "Output file, or - (xyz)")->required();
   set(points, [&o](client::Client& server) { return RunPoints(o, server); });
 
@@ -724,21 +633,7 @@ void AddQueryCommand(CLI::App& app, Invocation& invocation) {
   pick->add_flag("--json", options->json, "One line");
   set(pick, [&o](client::Client& server) { return RunPick(o, server); });
 
-  CLI::App* visitors = Sub(query, "visitors", "The visitors a writable server can run");
-  set(visitors, [](client::Client& server) -> Status {
-    for (const client::VisitorInfo& v : server.Visitors())
-      std::printf("%-10s %s\n", v.name.c_str(), v.description.c_str());
-    return Status::Ok();
-  });
-
-  CLI::App* run = Sub(query, "run", "Run a visitor job on a writable server, with progress");
-  run->add_option("visitor", options->visitor, "smooth, normals, ... (see visitors)")->required();
-  run->add_option("--scan", options->scan, "Scan id or name (default: every scan)");
-  run->add_option("--param", options->parameters, "KEY=VALUE parameter (repeat), e.g. window=7");
-  run->add_option("--token-file", options->token_file, "The server's token");
-  set(run, [&o, &invocation](client::Client& server) {
-    return RunVisitorJob(o, invocation.common, server);
-  });
+  AddQueryJobCalls(*query, invocation, action);
 
   CLI::App* stats = Sub(query, "stats", "The server's counters (JSON)");
   set(stats, [](client::Client& server) -> Status {

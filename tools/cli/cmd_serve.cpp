@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
+#include "algorithms/jobs/job_table.hpp"
 #include "algorithms/visitor_table.hpp"
 #include "engine/api/access.hpp"
 #include "engine/api/server.hpp"
@@ -54,12 +55,13 @@ void AddServeCommand(CLI::App& app, Invocation& invocation) {
         server.version = ASBUILT_VERSION;
         server.quiet = invocation.common.quiet;
         const std::size_t workers = api::WorkerCount(server);
-        return api::RunServer(server, AlgorithmVisitors(), [&](const std::string& address) {
-          // The first line on standard output names the address (scripts and tests read it).
-          std::printf("asbuilt serve: listening on %s (%s, %zu workers)\n", address.c_str(),
-                      o.writable ? "writable" : "read-only", workers);
-          std::fflush(stdout);
-        });
+        return api::RunServer(
+            server, AlgorithmVisitors(), AlgorithmJobs(), [&](const std::string& address) {
+              // The first line on standard output names the address (scripts and tests read it).
+              std::printf("asbuilt serve: listening on %s (%s, %zu workers)\n", address.c_str(),
+                          o.writable ? "writable" : "read-only", workers);
+              std::fflush(stdout);
+            });
       });
   command->add_option("archive", options->archive, "Archive directory")->required();
   command

@@ -10,7 +10,7 @@
 #include <memory>
 #include <string>
 
-#include "engine/progress.hpp"
+#include "engine/run/progress.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/simulator/builtin_scenes.hpp"
 #include "tools/simulator/scene_json.hpp"

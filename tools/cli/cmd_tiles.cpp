@@ -2,7 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
-#include "engine/image_pyramid.hpp"
+#include "engine/imaging/image_pyramid.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace asbuilt::cli {

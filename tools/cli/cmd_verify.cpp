@@ -2,8 +2,8 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
-#include "engine/archive_summary.hpp"
-#include "engine/archive_verify.hpp"
+#include "engine/archive/archive_summary.hpp"
+#include "engine/archive/archive_verify.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace asbuilt::cli {

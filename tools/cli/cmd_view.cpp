@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <numbers>
 
-#include "engine/image_render.hpp"
-#include "engine/view_render.hpp"
+#include "engine/imaging/image_render.hpp"
+#include "engine/imaging/view_render.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace asbuilt::cli {
@@ -117,7 +117,7 @@ void AddViewCommand(CLI::App& app, Invocation& invocation) {
                       "LO,HI: stretch between these percentiles instead of min..max");
   command->add_option("--pick-map", options->pick_map,
                       "Also write each pixel's scanner-frame point (float32 xyz, NaN where "
-                      "none; header in engine/view_render.hpp)");
+                      "none; header in engine/imaging/view_render.hpp)");
   command->add_option("-o,--output", options->output, "Output PNG")->required();
 }
 

@@ -1,5 +1,6 @@
 // Declarations of every command's Add* function; main.cpp's table lists them in --help order.
-// Each is defined in its own cmd_<name>.cpp. Thread-safety: main thread only.
+// Each is defined in its own cmd_<name>.cpp; the visitor commands (smooth, normals, mesh) come
+// from the visitor table (tools/cli/visitor_command.hpp). Thread-safety: main thread only.
 #pragma once
 
 #include "tools/cli/command.hpp"
@@ -11,15 +12,12 @@ void AddVerifyCommand(CLI::App& app, Invocation& invocation);
 void AddIngestCommand(CLI::App& app, Invocation& invocation);
 void AddExportPointsCommand(CLI::App& app, Invocation& invocation);
 void AddSimulateCommand(CLI::App& app, Invocation& invocation);
-void AddSmoothCommand(CLI::App& app, Invocation& invocation);
-void AddNormalsCommand(CLI::App& app, Invocation& invocation);
 void AddImageCommand(CLI::App& app, Invocation& invocation);
 void AddViewCommand(CLI::App& app, Invocation& invocation);
 void AddPickCommand(CLI::App& app, Invocation& invocation);
 void AddTilesCommand(CLI::App& app, Invocation& invocation);
 void AddServeCommand(CLI::App& app, Invocation& invocation);
 void AddQueryCommand(CLI::App& app, Invocation& invocation);
-void AddMeshCommand(CLI::App& app, Invocation& invocation);
 void AddExportMeshCommand(CLI::App& app, Invocation& invocation);
 void AddFitCommand(CLI::App& app, Invocation& invocation);
 void AddDetectCommand(CLI::App& app, Invocation& invocation);

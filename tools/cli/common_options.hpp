@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <string>
 
-#include "engine/progress.hpp"
+#include "engine/run/progress.hpp"
 #include "storage/status.hpp"
 
 namespace CLI {

@@ -10,6 +10,7 @@
 #include "tools/cli/command.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/exit_codes.hpp"
+#include "tools/cli/visitor_command.hpp"
 
 namespace {
 
@@ -18,15 +19,22 @@ using asbuilt::cli::Invocation;
 // The command table: every command of the CLI, in the order `--help` lists them.
 using AddFunction = void (*)(CLI::App&, Invocation&);
 constexpr AddFunction kCommands[] = {
-    asbuilt::cli::AddIngestCommand,   asbuilt::cli::AddInfoCommand,
-    asbuilt::cli::AddVerifyCommand,   asbuilt::cli::AddExportPointsCommand,
-    asbuilt::cli::AddSmoothCommand,   asbuilt::cli::AddNormalsCommand,
-    asbuilt::cli::AddImageCommand,    asbuilt::cli::AddViewCommand,
-    asbuilt::cli::AddPickCommand,     asbuilt::cli::AddTilesCommand,
-    asbuilt::cli::AddMeshCommand,     asbuilt::cli::AddExportMeshCommand,
-    asbuilt::cli::AddFitCommand,      asbuilt::cli::AddDetectCommand,
-    asbuilt::cli::AddSimulateCommand, asbuilt::cli::AddServeCommand,
-    asbuilt::cli::AddQueryCommand,    asbuilt::cli::AddBenchCommand,
+    asbuilt::cli::AddIngestCommand,
+    asbuilt::cli::AddInfoCommand,
+    asbuilt::cli::AddVerifyCommand,
+    asbuilt::cli::AddExportPointsCommand,
+    asbuilt::cli::AddAlgorithmVisitorCommands,  // smooth, normals, mesh: the visitor table
+    asbuilt::cli::AddImageCommand,
+    asbuilt::cli::AddViewCommand,
+    asbuilt::cli::AddPickCommand,
+    asbuilt::cli::AddTilesCommand,
+    asbuilt::cli::AddExportMeshCommand,
+    asbuilt::cli::AddFitCommand,
+    asbuilt::cli::AddDetectCommand,
+    asbuilt::cli::AddSimulateCommand,
+    asbuilt::cli::AddServeCommand,
+    asbuilt::cli::AddQueryCommand,
+    asbuilt::cli::AddBenchCommand,
 };
 
 bool IsKnownCommand(const CLI::App& app, const std::string& name) {

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "engine/archive_summary.hpp"
+#include "engine/archive/archive_summary.hpp"
 
 namespace asbuilt::cli {
 

@@ -1,39 +1,67 @@
 #include "tools/cli/visitor_command.hpp"
 
-#include <atomic>
-#include <csignal>
+#include <CLI/CLI.hpp>
+#include <cctype>
 #include <cstdio>
+#include <memory>
 
 #include "algorithms/visitor_table.hpp"
-#include "engine/visitor_job.hpp"
+#include "engine/visit/visitor_job.hpp"
+#include "tools/cli/interrupt.hpp"
+#include "tools/cli/parameter_options.hpp"
 
 namespace asbuilt::cli {
 namespace {
 
-std::atomic<bool> g_interrupted{false};
+struct VisitorCliOptions {
+  std::string archive, scan;
+  std::shared_ptr<ParameterOptions> parameters;
+};
 
-extern "C" void OnVisitorInterrupt(int) {
-  g_interrupted.store(true);
+// The command's summary: the entry's description as a sentence, and that it resumes.
+std::string Summary(const VisitorEntry& entry) {
+  std::string summary(entry.description);
+  if (!summary.empty()) summary[0] = static_cast<char>(std::toupper(summary[0]));
+  return summary + "; resumes when rerun";
 }
 
 }  // namespace
 
+void AddVisitorCommands(CLI::App& app, Invocation& invocation,
+                        std::span<const VisitorEntry> table) {
+  for (const VisitorEntry& entry : table) {
+    auto options = std::make_shared<VisitorCliOptions>();
+    CLI::App* command =
+        AddCommand(app, invocation, std::string(entry.name).c_str(), Summary(entry).c_str(),
+                   [options, &invocation, &entry]() -> Status {
+                     return RunVisitorCommand(invocation.common, options->archive, options->scan,
+                                              entry, options->parameters->Texts());
+                   });
+    command->add_option("archive", options->archive, "Archive directory")->required();
+    command->add_option("--scan", options->scan, "Scan id or name (default: every scan)");
+    options->parameters = ParameterOptions::Add(*command, entry.parameters);
+  }
+}
+
+void AddAlgorithmVisitorCommands(CLI::App& app, Invocation& invocation) {
+  AddVisitorCommands(app, invocation, AlgorithmVisitors());
+}
+
 Status RunVisitorCommand(const CommonOptions& common, const std::string& archive,
-                         const std::string& scan, const std::string& name,
-                         const VisitorParameters& parameters) {
-  ASBUILT_ASSIGN_OR_RETURN(auto visitor, MakeVisitor(AlgorithmVisitors(), name, parameters));
+                         const std::string& scan, const VisitorEntry& entry,
+                         const ParameterTexts& texts) {
+  ASBUILT_ASSIGN_OR_RETURN(auto visitor, MakeVisitor(entry, texts));
   VisitorJobOptions options;
   options.archive = archive;
   options.scan = scan;
   options.threads = common.EffectiveThreads();
   options.memory_bytes = common.memory_bytes;
   options.progress = common.progress;
-  struct sigaction action {};
-  action.sa_handler = OnVisitorInterrupt;
-  struct sigaction previous {};
-  sigaction(SIGINT, &action, &previous);
-  auto report = RunVisitorJob(options, {visitor.get()}, &g_interrupted);
-  sigaction(SIGINT, &previous, nullptr);
+  Result<VisitorJobReport> report = Status::Internal("not run");
+  {
+    const InterruptFlag interrupt;
+    report = RunVisitorJob(options, {visitor.get()}, interrupt.flag());
+  }
   if (!report.ok()) return report.status();
   if (common.quiet) return Status::Ok();
   for (const VisitorJobScan& done : report->scans) {
@@ -41,8 +69,8 @@ Status RunVisitorCommand(const CommonOptions& common, const std::string& archive
     std::printf(
         "scan %u %s: %s -> layer %s: %llu tiles (%llu done before%s), %llu points in "
         "%.2f s (%.2f M points/s)\n",
-        done.scan.id, done.scan.name.c_str(), name.c_str(), visitor->output().c_str(),
-        static_cast<unsigned long long>(stats.tiles),
+        done.scan.id, done.scan.name.c_str(), std::string(entry.name).c_str(),
+        visitor->output().c_str(), static_cast<unsigned long long>(stats.tiles),
         static_cast<unsigned long long>(stats.tiles_done_before),
         stats.restarted ? ", started over" : "",
         static_cast<unsigned long long>(stats.points_visited), done.seconds,

@@ -1,19 +1,30 @@
-// What the visitor commands (`smooth`, `normals`) share: SIGINT handling and the run report.
+// The visitor commands (`smooth`, `normals`, `mesh`, and whatever the visitor table lists): one
+// `asbuilt NAME ARCHIVE [--scan ID] [options]` per table entry, its summary the entry's
+// description and its options generated from the entry's declared parameters
+// (tools/cli/parameter_options.hpp). A new visitor gets its command with no code here.
+// Owns: the commands' shape, SIGINT as cancel, and the run report.
 // Thread-safety: main thread only.
 #pragma once
 
+#include <span>
 #include <string>
 
-#include "engine/visitor_registry.hpp"
+#include "engine/visit/visitor_registry.hpp"
 #include "tools/cli/command.hpp"
 
 namespace asbuilt::cli {
 
-// Builds visitor `name` of the algorithm table with `parameters` and runs it over `scan` (empty:
-// every scan) of `archive`. SIGINT stops taking tiles; finished tiles are committed, the status
-// is kCancelled (exit 130), and rerunning the same command resumes.
+// Adds a command per entry of `table` (the entries must outlive `app`).
+void AddVisitorCommands(CLI::App& app, Invocation& invocation, std::span<const VisitorEntry> table);
+
+// The same for the algorithms' visitor table (algorithms/visitor_table.hpp).
+void AddAlgorithmVisitorCommands(CLI::App& app, Invocation& invocation);
+
+// Builds `entry`'s visitor with `texts` and runs it over `scan` (empty: every scan) of `archive`.
+// SIGINT stops taking tiles; finished tiles are committed, the status is kCancelled (exit 130),
+// and rerunning the same command resumes.
 Status RunVisitorCommand(const CommonOptions& common, const std::string& archive,
-                         const std::string& scan, const std::string& name,
-                         const VisitorParameters& parameters);
+                         const std::string& scan, const VisitorEntry& entry,
+                         const ParameterTexts& texts);
 
 }  // namespace asbuilt::cli

@@ -5,7 +5,7 @@
 #include <cstdlib>
 
 #include "engine/ingest/ingest.hpp"
-#include "engine/visitor_job.hpp"
+#include "engine/visit/visitor_job.hpp"
 #include "tests/engine/api/test_visitor.hpp"
 #include "tests/support/ptx_fixture.hpp"
 

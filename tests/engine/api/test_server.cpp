@@ -1,14 +1,15 @@
 // asbuilt_api_test_server ARCHIVE [--listen A] [--writable] [--token T] [--max-calls N]
 //   [--max-connections N] [--max-message BYTES] [--max-result BYTES] [--chunk BYTES]
 //   [--stall SECONDS] [--memory BYTES]
-// The query server with the API tests' visitor table (tests/engine/api/test_visitor.hpp), as a
-// process of its own, the way `asbuilt serve` runs it.
+// The query server with the API tests' visitor and job tables (tests/engine/api/test_visitor.hpp,
+// test_job.hpp), as a process of its own, the way `asbuilt serve` runs it.
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
 
 #include "engine/api/server.hpp"
+#include "tests/engine/api/test_job.hpp"
 #include "tests/engine/api/test_visitor.hpp"
 
 int main(int argc, char** argv) {
@@ -54,11 +55,12 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  const asbuilt::Status status = asbuilt::api::RunServer(
-      options, asbuilt::testing::TestVisitors(), [](const std::string& address) {
-        std::printf("listening on %s\n", address.c_str());
-        std::fflush(stdout);
-      });
+  const asbuilt::Status status =
+      asbuilt::api::RunServer(options, asbuilt::testing::TestVisitors(),
+                              asbuilt::testing::TestJobs(), [](const std::string& address) {
+                                std::printf("listening on %s\n", address.c_str());
+                                std::fflush(stdout);
+                              });
   if (!status.ok()) {
     std::fprintf(stderr, "%s\n", status.ToString().c_str());
     return 3;

@@ -3,7 +3,7 @@
 #include <chrono>
 #include <thread>
 
-#include "engine/tile_context.hpp"
+#include "engine/visit/tile_context.hpp"
 
 namespace asbuilt::testing {
 namespace {
@@ -57,24 +57,38 @@ class QuadMesh final : public Visitor {
   }
 };
 
-Result<std::unique_ptr<Visitor>> MakeQuadMesh(const VisitorParameters& parameters) {
-  ASBUILT_RETURN_IF_ERROR(parameters.OnlyKeys({}));
+Result<std::unique_ptr<Visitor>> MakeQuadMesh(const ParameterValues&) {
   return std::unique_ptr<Visitor>(new QuadMesh());
 }
 
-Result<std::unique_ptr<Visitor>> MakeCopyIntensity(const VisitorParameters& parameters) {
-  ASBUILT_RETURN_IF_ERROR(parameters.OnlyKeys({"scale", "delay_ms"}));
-  ASBUILT_ASSIGN_OR_RETURN(const double scale, parameters.Number("scale", 1, 0, 1000));
-  ASBUILT_ASSIGN_OR_RETURN(const long delay, parameters.Integer("delay_ms", 0, 0, 10000));
-  return std::unique_ptr<Visitor>(new CopyIntensity(static_cast<float>(scale), delay));
+constexpr ParameterSpec kCopyIntensityParameters[] = {
+    {.name = "scale",
+     .type = ParameterType::kNumber,
+     .default_text = "1",
+     .help = "Factor of the copied intensity",
+     .min = 0,
+     .max = 1000},
+    {.name = "delay_ms",
+     .type = ParameterType::kInteger,
+     .default_text = "0",
+     .help = "Time taken per tile, milliseconds",
+     .min = 0,
+     .max = 10000},
+};
+
+Result<std::unique_ptr<Visitor>> MakeCopyIntensity(const ParameterValues& values) {
+  return std::unique_ptr<Visitor>(
+      new CopyIntensity(static_cast<float>(values.Number("scale")), values.Integer("delay_ms")));
 }
 
 constexpr VisitorEntry kTable[] = {
     {"copy_intensity",
      "copies each point's intensity (times `scale`) into layer intensity_copy, taking `delay_ms` "
      "per tile",
-     MakeCopyIntensity},
-    {"quad_mesh", "both triangles of every quad with four returns, in mesh layer `mesh`",
+     kCopyIntensityParameters, MakeCopyIntensity},
+    {"quad_mesh",
+     "both triangles of every quad with four returns, in mesh layer `mesh`",
+     {},
      MakeQuadMesh},
 };
 

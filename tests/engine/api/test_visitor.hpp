@@ -7,7 +7,7 @@
 
 #include <span>
 
-#include "engine/visitor_registry.hpp"
+#include "engine/visit/visitor_registry.hpp"
 
 namespace asbuilt::testing {
 

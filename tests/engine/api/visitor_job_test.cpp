@@ -1,7 +1,7 @@
 // Visitor jobs through a writable server: the layer they write equals the in-process job's,
 // progress streams back while they run, a client that stops listening cancels the job (its
 // finished tiles stay and a rerun resumes), and writes need the token.
-#include "engine/visitor_job.hpp"
+#include "engine/visit/visitor_job.hpp"
 
 #include <gtest/gtest.h>
 
@@ -61,7 +61,7 @@ class ApiJobs : public ::testing::Test {
                                     dir_.Sub("server.err"));
   }
   // The same job in-process, on the local copy.
-  void RunLocally(const VisitorParameters& parameters) {
+  void RunLocally(const ParameterTexts& parameters) {
     auto visitor = MakeVisitor(testing::TestVisitors(), "copy_intensity", parameters).value();
     VisitorJobOptions options;
     options.archive = dir_.Sub("local");
@@ -138,7 +138,7 @@ TEST_F(ApiJobs, AClientThatStopsListeningCancelsTheJobAndARerunResumes) {
     ADD_FAILURE() << "two jobs ran at once";
   } catch (const client::Error& e) {
     EXPECT_EQ(e.code(), client::ErrorCode::kInvalidArgument) << e.what();
-    EXPECT_NE(std::string(e.what()).find("another visitor job"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("another job is writing"), std::string::npos) << e.what();
   }
   first.join();
   ASSERT_EQ(server->Stop(SIGTERM), 0) << server->Stderr();

@@ -10,10 +10,11 @@
 #include <fstream>
 #include <limits>
 
-#include "engine/ingest/e57_pages.hpp"
-#include "engine/ingest/e57_reader.hpp"
-#include "engine/ingest/e57_vector.hpp"
-#include "engine/ingest/e57_xml.hpp"
+#include "engine/ingest/formats/e57_pages.hpp"
+#include "engine/ingest/formats/e57_reader.hpp"
+#include "engine/ingest/formats/e57_vector.hpp"
+#include "engine/ingest/formats/e57_xml.hpp"
+#include "engine/ingest/pipeline/reader_pass.hpp"
 #include "tests/support/e57_writer.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -357,7 +358,7 @@ TEST(E57Reader, RealFilesDecodeToTheirDeclaredCountsBoundsAndHandCheckedPoints) 
       ASSERT_TRUE(reader.ok()) << reader.status().ToString();
       EXPECT_EQ((*reader)->header().points, scan.record_count);
       EXPECT_TRUE((*reader)->header().sensor_frame);
-      EXPECT_FALSE((*reader)->header().indexed) << name;
+      EXPECT_NE((*reader)->header().lattice, Lattice::kIndexed) << name;
       auto points = ReadAll(**reader);
       ASSERT_TRUE(points.ok()) << name << ": " << points.status().ToString();
       EXPECT_EQ(points->records, scan.record_count) << name;

@@ -12,11 +12,12 @@
 #include <random>
 #include <set>
 
-#include "engine/archive_verify.hpp"
-#include "engine/ingest/e57_reader.hpp"
+#include "engine/archive/archive_verify.hpp"
+#include "engine/ingest/formats/e57_reader.hpp"
 #include "engine/ingest/ingest.hpp"
-#include "engine/ingest/ingest_ledger.hpp"
+#include "engine/ingest/pipeline/ingest_ledger.hpp"
 #include "storage/point_tile.hpp"
+#include "tests/support/archive_dump.hpp"
 #include "tests/support/e57_writer.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -46,21 +47,9 @@ std::vector<ScanInfo> Scans(const std::string& archive) {
   return std::move(ReadScans(snapshot).value());
 }
 
-using Dump = std::vector<std::pair<std::vector<std::uint8_t>, std::vector<std::uint8_t>>>;
+using Dump = testing::ArchiveEntries;
 Dump DumpDb(const std::string& archive, Db db) {
-  auto store = std::move(OpenArchive(archive, {.read_only = true}).value());
-  auto snapshot = std::move(store->Snapshot().value());
-  Dump entries;
-  EXPECT_TRUE(snapshot
-                  .ForEach(db, {},
-                           [&](auto key, auto value) {
-                             entries.emplace_back(
-                                 std::vector<std::uint8_t>(key.begin(), key.end()),
-                                 std::vector<std::uint8_t>(value.begin(), value.end()));
-                             return Status::Ok();
-                           })
-                  .ok());
-  return entries;
+  return testing::DumpDatabase(archive, db);
 }
 
 // Every stored point of a scan by grid cell (column, row): scanner-frame position, intensity.
@@ -419,10 +408,7 @@ void SimulateKill(const std::string& archive, const std::string& file, std::size
     batch.Put(Db::kLedger, key, EncodeSourceProgress(progress));
   }
   const std::uint32_t next = scans[published].id + (partial ? 1 : 0);
-  batch.Put(Db::kMeta, kNextScanIdKey,
-            std::vector<std::uint8_t>{
-                static_cast<std::uint8_t>(next >> 24), static_cast<std::uint8_t>(next >> 16),
-                static_cast<std::uint8_t>(next >> 8), static_cast<std::uint8_t>(next)});
+  PutNextScanId(batch, next);
   ASSERT_TRUE(store->Apply(batch).ok());
 }
 

@@ -1,6 +1,6 @@
 // Fast exact binning: the approximate direction stays within its bound, and cells and extents
 // come out exactly as index/angular_grid.hpp computes them from DirectionOf.
-#include "engine/ingest/fast_direction.hpp"
+#include "engine/ingest/pipeline/fast_direction.hpp"
 
 #include <gtest/gtest.h>
 

@@ -7,8 +7,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "engine/archive_verify.hpp"
-#include "engine/point_export.hpp"
+#include "engine/archive/archive_verify.hpp"
+#include "engine/points/point_export.hpp"
+#include "tests/support/archive_dump.hpp"
 #include "tests/support/ptx_fixture.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -245,22 +246,8 @@ TEST(Ingest, CancelledIngestResumesToTheSameArchive) {
   auto resumed = Ingest(Options(dir.Sub("a"), {dir.Sub("two.ptx")}), nullptr);
   ASSERT_TRUE(resumed.ok()) << resumed.status().ToString();
 
-  auto dump = [](const std::string& archive) {
-    auto store = std::move(OpenArchive(archive, {.read_only = true}).value());
-    auto snapshot = std::move(store->Snapshot().value());
-    std::vector<std::pair<std::vector<std::uint8_t>, std::vector<std::uint8_t>>> entries;
-    EXPECT_TRUE(snapshot
-                    .ForEach(Db::kTiles, {},
-                             [&](auto key, auto value) {
-                               entries.emplace_back(
-                                   std::vector<std::uint8_t>(key.begin(), key.end()),
-                                   std::vector<std::uint8_t>(value.begin(), value.end()));
-                               return Status::Ok();
-                             })
-                    .ok());
-    return entries;
-  };
-  EXPECT_EQ(dump(dir.Sub("a")), dump(dir.Sub("reference")));
+  EXPECT_EQ(testing::DumpDatabase(dir.Sub("a"), Db::kTiles),
+            testing::DumpDatabase(dir.Sub("reference"), Db::kTiles));
 }
 
 }  // namespace

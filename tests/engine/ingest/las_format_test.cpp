@@ -1,6 +1,6 @@
 // LAS: small files of every version and point format written here and read back, header checks,
 // LAZ refused, and ingest binned around the bounding-box centre or --origin.
-#include "engine/ingest/las_format.hpp"
+#include "engine/ingest/formats/las_format.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "engine/ingest/ingest.hpp"
+#include "engine/ingest/pipeline/reader_pass.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace asbuilt {

@@ -1,4 +1,4 @@
-#include "engine/ingest/pcd_format.hpp"
+#include "engine/ingest/formats/pcd_format.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "engine/ingest/lzf.hpp"
+#include "engine/ingest/pipeline/reader_pass.hpp"
+#include "engine/ingest/sources/lzf.hpp"
+#include "tests/support/reader_contents.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace asbuilt {
@@ -93,31 +95,10 @@ std::string PcdText(const std::vector<P>& points, std::uint32_t width, const std
   return text + packed;
 }
 
-struct Read {
-  Status status;
-  CloudHeader header;
-  PointBatch all;
-};
+using Read = testing::ReaderContents;
 
 Read ReadAll(const std::string& path, std::uint64_t memory = 64u << 20) {
-  Read read;
-  auto reader = OpenPcdReader(path, "in.pcd", memory);
-  if (!reader.ok()) {
-    read.status = reader.status();
-    return read;
-  }
-  read.header = (*reader)->header();
-  PassOptions pass;
-  pass.chunk_bytes = 100;
-  read.status = ForEachBatch(**reader, pass, nullptr, [&](PointBatch& b) {
-    EXPECT_EQ(b.first_index, read.all.size());
-    read.all.xyz.insert(read.all.xyz.end(), b.xyz.begin(), b.xyz.end());
-    read.all.intensity.insert(read.all.intensity.end(), b.intensity.begin(), b.intensity.end());
-    read.all.rgb.insert(read.all.rgb.end(), b.rgb.begin(), b.rgb.end());
-    read.all.valid.insert(read.all.valid.end(), b.valid.begin(), b.valid.end());
-    return Status::Ok();
-  });
-  return read;
+  return testing::ReadEveryRecord(OpenPcdReader(path, "in.pcd", memory), 100);
 }
 
 std::string Write(const testing::TempDir& dir, const std::string& text) {
@@ -152,7 +133,7 @@ TEST(PcdFormat, AsciiBinaryAndCompressedReadTheSameOrganizedCloud) {
   for (const std::string data : {"ascii", "binary", "binary_compressed"}) {
     const Read read = ReadAll(Write(dir, PcdText(points, 6, data, "1 2 3 1 0 0 0")));
     ASSERT_TRUE(read.status.ok()) << data << ": " << read.status.ToString();
-    EXPECT_TRUE(read.header.organized);
+    EXPECT_TRUE(read.header.lattice == Lattice::kRowMajor);
     EXPECT_EQ(read.header.width, 6u);
     EXPECT_EQ(read.header.height, 4u);
     EXPECT_TRUE(read.header.has_colour);
@@ -187,7 +168,7 @@ TEST(PcdFormat, ViewpointRotationBecomesThePose) {
   EXPECT_NEAR(m[1], -1, 1e-7);
   EXPECT_NEAR(m[4], 1, 1e-7);
   EXPECT_NEAR(m[3], 5, 1e-12);
-  EXPECT_FALSE(read.header.organized);
+  EXPECT_FALSE(read.header.lattice == Lattice::kRowMajor);
 }
 
 TEST(PcdFormat, BadInputNamesFileAndPosition) {
@@ -248,10 +229,10 @@ TEST(PcdFormat, RealFilesDecodeToTheirDeclaredCounts) {
   const Read room = ReadAll(kRealPcd + "/room_scan1.pcd");
   ASSERT_TRUE(room.status.ok()) << room.status.ToString();
   EXPECT_EQ(room.all.size(), 112586u);
-  EXPECT_FALSE(room.header.organized);
+  EXPECT_FALSE(room.header.lattice == Lattice::kRowMajor);
   const Read mug = ReadAll(kRealPcd + "/table_scene_mug_stereo_textured.pcd");
   ASSERT_TRUE(mug.status.ok()) << mug.status.ToString();
-  EXPECT_TRUE(mug.header.organized);
+  EXPECT_TRUE(mug.header.lattice == Lattice::kRowMajor);
   EXPECT_EQ(mug.header.width, 640u);
   EXPECT_EQ(mug.header.height, 480u);
   EXPECT_TRUE(mug.header.has_colour);

@@ -1,4 +1,4 @@
-#include "engine/ingest/ply_format.hpp"
+#include "engine/ingest/formats/ply_format.hpp"
 
 #include <gtest/gtest.h>
 
@@ -6,6 +6,8 @@
 #include <cstring>
 #include <fstream>
 
+#include "engine/ingest/pipeline/reader_pass.hpp"
+#include "tests/support/reader_contents.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace asbuilt {
@@ -81,30 +83,10 @@ std::string PlyText(const std::vector<P>& points, const std::string& format) {
   return text;
 }
 
-struct Read {
-  Status status;
-  CloudHeader header;
-  PointBatch all;
-};
+using Read = testing::ReaderContents;
 
 Read ReadAll(const std::string& path) {
-  Read read;
-  auto reader = OpenPlyReader(path, "in.ply");
-  if (!reader.ok()) {
-    read.status = reader.status();
-    return read;
-  }
-  read.header = (*reader)->header();
-  PassOptions pass;
-  pass.chunk_bytes = 64;  // many chunks
-  read.status = ForEachBatch(**reader, pass, nullptr, [&](PointBatch& b) {
-    read.all.xyz.insert(read.all.xyz.end(), b.xyz.begin(), b.xyz.end());
-    read.all.intensity.insert(read.all.intensity.end(), b.intensity.begin(), b.intensity.end());
-    read.all.rgb.insert(read.all.rgb.end(), b.rgb.begin(), b.rgb.end());
-    read.all.valid.insert(read.all.valid.end(), b.valid.begin(), b.valid.end());
-    return Status::Ok();
-  });
-  return read;
+  return testing::ReadEveryRecord(OpenPlyReader(path, "in.ply"), 64);  // many chunks
 }
 
 std::string Write(const testing::TempDir& dir, const std::string& text) {

@@ -1,4 +1,4 @@
-#include "engine/ingest/ptx_format.hpp"
+#include "engine/ingest/formats/ptx_format.hpp"
 
 #include <gtest/gtest.h>
 
@@ -59,20 +59,20 @@ TEST(PtxHeader, ErrorsNameFileAndLine) {
 }
 
 TEST(PtxPoints, AcceptsTheLineVariants) {
-  PtxPoints points;
+  PointBatch points;
   const Status status = ParsePtxPoints(
       "1 2 3 0.25\n0 0 0 0.5\n4 5 6 0.5 10 20 30\n7 8 9\n+1 -2 3e-1 1.5\n-1 -1 -1 0 1 2 3\r\n", 20,
       "f.ptx", points);
   ASSERT_TRUE(status.ok()) << status.ToString();
   ASSERT_EQ(points.size(), 6u);
-  EXPECT_EQ(points.returned, (std::vector<std::uint8_t>{1, 0, 1, 1, 1, 1}));
+  EXPECT_EQ(points.valid, (std::vector<std::uint8_t>{1, 0, 1, 1, 1, 1}));
   EXPECT_DOUBLE_EQ(points.xyz[6], 4);
   EXPECT_DOUBLE_EQ(points.xyz[14], 0.3);
   EXPECT_FLOAT_EQ(points.intensity[0], 0.25f);
   EXPECT_FLOAT_EQ(points.intensity[3], 0.5f);  // no intensity given
-  EXPECT_FLOAT_EQ(points.intensity[4], 1.0f);  // clamped
-  EXPECT_EQ(points.clamped_intensity, 1u);
+  EXPECT_FLOAT_EQ(points.intensity[4], 1.5f);  // as written: the ingest clamps and counts it
   EXPECT_EQ(points.rgb[6], 10);
+  EXPECT_EQ(points.rgb[9], 0);  // a line without colour: black
   EXPECT_EQ(points.with_colour, 2u);
 }
 
@@ -88,7 +88,7 @@ TEST(PtxPoints, RejectsBadLinesWithTheirNumber) {
       {"\n", "line 10"},
   };
   for (const auto& [text, expected] : cases) {
-    PtxPoints points;
+    PointBatch points;
     const Status status = ParsePtxPoints(text, 10, "f.ptx", points);
     ASSERT_EQ(status.code(), StatusCode::kBadInput) << text;
     EXPECT_NE(status.message().find("f.ptx: " + expected), std::string::npos) << status.message();
@@ -126,8 +126,8 @@ TEST(PtxPoints, DecimalsParseToTheCorrectlyRoundedDouble) {
   std::string text;
   for (std::size_t i = 0; i + 4 <= tokens.size(); i += 4)
     text += tokens[i] + " " + tokens[i + 1] + "\t" + tokens[i + 2] + " " + tokens[i + 3] + "\n";
-  PtxPoints points;
-  // Intensities outside 0..1 are clamped, so only the coordinates are compared.
+  PointBatch points;
+  // Only the coordinates are compared: the random intensities are not meant as such.
   ASSERT_TRUE(ParsePtxPoints(text, 1, "f.ptx", points).ok());
   ASSERT_EQ(points.size(), tokens.size() / 4);
   for (std::size_t line = 0; line < points.size(); ++line)

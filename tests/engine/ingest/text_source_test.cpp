@@ -1,6 +1,6 @@
 // TextSource: lines handed out whole, in order, within the line and byte limits, with exact
 // offsets and line numbers, across the 4 MiB read blocks.
-#include "engine/ingest/text_source.hpp"
+#include "engine/ingest/sources/text_source.hpp"
 
 #include <gtest/gtest.h>
 

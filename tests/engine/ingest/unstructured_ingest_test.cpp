@@ -1,7 +1,5 @@
 // Ingest of PLY / PCD / XYZ through the ingest driver: binning, round trip through export,
 // collisions, organized lattices, restart after an interruption, bad input, real files.
-#include "engine/ingest/unstructured_ingest.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,9 +11,11 @@
 #include <numbers>
 #include <random>
 
-#include "engine/archive_verify.hpp"
+#include "engine/archive/archive_verify.hpp"
 #include "engine/ingest/ingest.hpp"
-#include "engine/point_export.hpp"
+#include "engine/ingest/pipeline/ingest_ledger.hpp"
+#include "engine/points/point_export.hpp"
+#include "tests/support/archive_dump.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace asbuilt {
@@ -200,21 +200,9 @@ void ExpectSamePoints(const std::vector<Row>& exported, const std::vector<Pt>& e
   }
 }
 
-using Dump = std::vector<std::pair<std::vector<std::uint8_t>, std::vector<std::uint8_t>>>;
+using Dump = testing::ArchiveEntries;
 Dump DumpDb(const std::string& archive, Db db) {
-  auto store = std::move(OpenArchive(archive, {.read_only = true}).value());
-  auto snapshot = std::move(store->Snapshot().value());
-  Dump entries;
-  EXPECT_TRUE(snapshot
-                  .ForEach(db, {},
-                           [&](auto key, auto value) {
-                             entries.emplace_back(
-                                 std::vector<std::uint8_t>(key.begin(), key.end()),
-                                 std::vector<std::uint8_t>(value.begin(), value.end()));
-                             return Status::Ok();
-                           })
-                  .ok());
-  return entries;
+  return testing::DumpDatabase(archive, db);
 }
 
 TEST(DetectFormat, RecognisesEachFormatByContent) {

@@ -1,47 +1,22 @@
-#include "engine/ingest/xyz_format.hpp"
+#include "engine/ingest/formats/xyz_format.hpp"
 
 #include <gtest/gtest.h>
 
 #include <fstream>
 
+#include "tests/support/reader_contents.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace asbuilt {
 namespace {
 
-struct Read {
-  Status status;
-  CloudHeader header;
-  PointBatch all;
-};
+using Read = testing::ReaderContents;
 
+// Two passes, as the ingest does: the second must read the same points.
 Read ReadText(const testing::TempDir& dir, const std::string& text) {
   const std::string path = dir.Sub("in.xyz");
   std::ofstream(path, std::ios::binary) << text;
-  Read read;
-  auto reader = OpenXyzReader(path, "in.xyz");
-  if (!reader.ok()) {
-    read.status = reader.status();
-    return read;
-  }
-  read.header = (*reader)->header();
-  PassOptions pass;
-  pass.chunk_bytes = 16;
-  // Two passes, as the ingest does: the second must read the same points.
-  for (int pass_number = 0; pass_number < 2 && read.status.ok(); ++pass_number) {
-    read.all = PointBatch{};
-    if (pass_number == 1) {
-      EXPECT_TRUE((*reader)->Rewind().ok());
-    }
-    read.status = ForEachBatch(**reader, pass, nullptr, [&](PointBatch& b) {
-      read.all.xyz.insert(read.all.xyz.end(), b.xyz.begin(), b.xyz.end());
-      read.all.intensity.insert(read.all.intensity.end(), b.intensity.begin(), b.intensity.end());
-      read.all.rgb.insert(read.all.rgb.end(), b.rgb.begin(), b.rgb.end());
-      read.all.valid.insert(read.all.valid.end(), b.valid.begin(), b.valid.end());
-      return Status::Ok();
-    });
-  }
-  return read;
+  return testing::ReadEveryRecord(OpenXyzReader(path, "in.xyz"), 16, 2);
 }
 
 TEST(XyzFormat, DelimitersAndHeaderNamesAreDetected) {

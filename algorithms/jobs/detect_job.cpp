@@ -1,0 +1,172 @@
+#include "algorithms/jobs/detect_job.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <map>
+
+#include "algorithms/detect.hpp"
+#include "algorithms/jobs/primitive_json.hpp"
+#include "algorithms/labels_layer.hpp"
+#include "engine/run/first_error.hpp"
+
+namespace asbuilt {
+namespace {
+
+constexpr ParameterSpec kDetectParameters[] = {
+    {.name = "tolerance",
+     .type = ParameterType::kNumber,
+     .default_text = "0.004",
+     .help = "Smallest distance tolerance, metres",
+     .min = 0.0001,
+     .max = 1},
+    {.name = "angle",
+     .type = ParameterType::kNumber,
+     .default_text = "15",
+     .help = "Normal-angle tolerance, degrees",
+     .min = 1,
+     .max = 90},
+    {.name = "min_points",
+     .type = ParameterType::kInteger,
+     .default_text = "400",
+     .help = "Smallest primitive kept, points",
+     .min = 10,
+     .max = 1 << 30},
+    {.name = "planes_only",
+     .type = ParameterType::kFlag,
+     .default_text = "false",
+     .help = "Skip the curved pass"},
+};
+
+DetectOptions DetectOptionsOf(const ParameterValues& values) {
+  DetectOptions detect;
+  detect.distance_tolerance = values.Number("tolerance");
+  detect.angle_tolerance_degrees = values.Number("angle");
+  detect.min_points = static_cast<std::uint64_t>(values.Integer("min_points"));
+  detect.curved = !values.Flag("planes_only");
+  return detect;
+}
+
+// The canonical text of the parameters, recorded with the labels layer's job record.
+std::string ParametersText(const DetectOptions& d) {
+  return "tolerance=" + std::to_string(d.distance_tolerance) +
+         " angle=" + std::to_string(d.angle_tolerance_degrees) +
+         " min_points=" + std::to_string(d.min_points) + " curved=" + (d.curved ? "1" : "0");
+}
+
+nlohmann::json PrimitiveJson(const DetectedPrimitive& p) {
+  nlohmann::json j = FitJson(p.fit);
+  j["id"] = p.id;
+  j["points"] = p.points;
+  j["distance_tolerance"] = p.distance_tolerance;
+  j["bbox_min"] = Vec3Json(p.box_min);
+  j["bbox_max"] = Vec3Json(p.box_max);
+  const PrimitiveType type = p.fit.primitive.type;
+  if (type == PrimitiveType::kCylinder || type == PrimitiveType::kCone)
+    j["axial_extent"] = nlohmann::json::array({p.axial_min, p.axial_max});
+  nlohmann::json pieces = nlohmann::json::array();
+  for (const DetectedPiece& piece : p.pieces)
+    pieces.push_back({{"points", piece.points},
+                      {"bbox_min", Vec3Json(piece.box_min)},
+                      {"bbox_max", Vec3Json(piece.box_max)},
+                      {"tiles", piece.tiles.size()}});
+  j["pieces"] = std::move(pieces);
+  return j;
+}
+
+// The scan's entry of the primitives table, and its summary line.
+nlohmann::json ScanJson(const ScanInfo& scan, const DetectResult& result, double seconds,
+                        std::string& summary) {
+  nlohmann::json primitives = nlohmann::json::array();
+  std::map<std::string, int> by_type;
+  for (const DetectedPrimitive& p : result.primitives) {
+    primitives.push_back(PrimitiveJson(p));
+    ++by_type[std::string(PrimitiveTypeName(p.fit.primitive.type))];
+  }
+  const DetectStats& s = result.stats;
+  std::string types;
+  for (const auto& [name, count] : by_type)
+    types += (types.empty() ? "" : ", ") + std::to_string(count) + " " + name;
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "scan %u: %zu primitives (%s) from %llu regions, %.1f %% of %llu points "
+                "labelled, %.1f s\n",
+                scan.id, result.primitives.size(), types.c_str(),
+                static_cast<unsigned long long>(s.regions),
+                s.points ? 100.0 * double(s.points_labelled) / double(s.points) : 0.0,
+                static_cast<unsigned long long>(s.points), seconds);
+  summary += line;
+  return {{"scan", scan.id},
+          {"name", scan.name},
+          {"pose", scan.pose},
+          {"points", s.points},
+          {"points_labelled", s.points_labelled},
+          {"seconds", seconds},
+          {"stats",
+           {{"plane_seeds", s.plane_seeds},
+            {"curved_seeds", s.curved_seeds},
+            {"regions", s.regions},
+            {"undone_planes", s.undone_planes},
+            {"tiles_decoded", s.tiles_decoded}}},
+          {"primitives", std::move(primitives)}};
+}
+
+// Detects the primitives of scan `index` of `scans` and writes its labels layer.
+Result<DetectResult> DetectScan(const JobContext& context, const DetectOptions& detect,
+                                const ScanInfo& scan, std::size_t index, std::size_t scans) {
+  const std::uint64_t memory = context.options.memory_bytes;
+  DetectResult result;
+  {
+    // Half the budget caches decoded tiles, a quarter holds the label maps.
+    ASBUILT_ASSIGN_OR_RETURN(auto tiles, SurfaceTiles::Open(context.store, scan, memory / 2));
+    ScanProgress progress(context.observer, context.options.progress, "detect", scan, index, scans,
+                          (detect.curved ? 2ull : 1ull) * tiles->grid().tile_count());
+    auto detected =
+        DetectPrimitives(*tiles, detect, memory / 4, &progress.reporter(), context.cancel);
+    progress.Finish();
+    if (!detected.ok()) return detected.status().WithContext("scan " + std::to_string(scan.id));
+    result = std::move(detected).value();
+  }  // the tiles' snapshot ends before the layer is written
+  // The last point where a cancel leaves the scan's labels as they were.
+  if (CancelRequested(context.cancel))
+    return Status::Cancelled("scan " + std::to_string(scan.id) + ": detection cancelled");
+  ASBUILT_RETURN_IF_ERROR(
+      WriteLabelsLayer(context.store, scan, result.labels, ParametersText(detect)));
+  return result;
+}
+
+Result<JobResult> RunDetectJob(const JobContext& context) {
+  const DetectOptions detect = DetectOptionsOf(context.parameters);
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans,
+                           SelectScans(context.store, context.options.scan));
+  nlohmann::json out{{"format", "asbuilt-primitives"},
+                     {"version", 1},
+                     {"frame", "scanner"},
+                     {"labels_layer", kLabelsLayer},
+                     {"parameters", ParametersText(detect)},
+                     {"scans", nlohmann::json::array()}};
+  JobResult report;
+  for (std::size_t index = 0; index < scans.size(); ++index) {
+    const auto start = std::chrono::steady_clock::now();
+    ASBUILT_ASSIGN_OR_RETURN(const DetectResult result,
+                             DetectScan(context, detect, scans[index], index, scans.size()));
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    out["scans"].push_back(ScanJson(scans[index], result, seconds, report.summary));
+  }
+  report.json = out.dump();
+  return report;
+}
+
+constexpr JobEntry kDetectJob{
+    "detect",
+    "detect planes, cylinders, cones, spheres and tori over whole scans (needs the `normals` "
+    "layer): writes layer `labels` and returns the primitives table",
+    true, kDetectParameters, RunDetectJob};
+
+}  // namespace
+
+const JobEntry& DetectJobEntry() {
+  return kDetectJob;
+}
+
+}  // namespace asbuilt

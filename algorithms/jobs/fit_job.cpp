@@ -1,0 +1,232 @@
+#include "algorithms/jobs/fit_job.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "algorithms/jobs/primitive_json.hpp"
+#include "algorithms/lattice_growth.hpp"
+#include "engine/tiles/well_known_layers.hpp"
+#include "index/projection.hpp"
+
+namespace asbuilt {
+namespace {
+
+constexpr double kDegree = std::numbers::pi / 180;
+
+constexpr ParameterSpec kFitParameters[] = {
+    {.name = "seed_rect",
+     .type = ParameterType::kInteger,
+     .help = "u0,v0,u1,v1: grid cells [u0,u1) x [v0,v1)",
+     .min = 0,
+     .max = 4294967295.0,
+     .count = 4},
+    {.name = "seed_pixel",
+     .type = ParameterType::kNumber,
+     .help = "U,V: a cell of the scan image",
+     .min = -1e9,
+     .max = 1e9,
+     .count = 2},
+    {.name = "radius",
+     .type = ParameterType::kNumber,
+     .default_text = "5",
+     .help = "Seed radius around seed_pixel, cells",
+     .min = 0,
+     .max = 10000},
+    {.name = "seed_direction",
+     .type = ParameterType::kNumber,
+     .help = "AZ,ZEN: a direction in degrees in the scanner frame (as pick takes it)",
+     .min = -360,
+     .max = 360,
+     .count = 2},
+    {.name = "radius_deg",
+     .type = ParameterType::kNumber,
+     .default_text = "0.5",
+     .help = "Seed radius around seed_direction, degrees",
+     .min = 0,
+     .max = 180},
+    {.name = "type",
+     .type = ParameterType::kChoice,
+     .default_text = "auto",
+     .help = "The surface type (auto: plane, cylinder, sphere and cone grown to a trial size, the "
+             "largest region wins, a richer type on as many points when it fits 0.8 x tighter)",
+     .choices = "auto|plane|cylinder|cone|sphere|torus"},
+    {.name = "standard",
+     .type = ParameterType::kChoice,
+     .default_text = "none",
+     .help = "Snap a cylinder to a standard pipe size (ansi or asme: ASME B36.10M/B36.19M; jis: "
+             "JIS G 3452/G 3454)",
+     .choices = "none|ansi|asme|jis"},
+    {.name = "angle",
+     .type = ParameterType::kNumber,
+     .default_text = "20",
+     .help = "Normal-angle tolerance of growth, degrees",
+     .min = 1,
+     .max = 90},
+    {.name = "tolerance",
+     .type = ParameterType::kNumber,
+     .default_text = "0",
+     .help = "Distance tolerance of growth, metres: at least this (0: 4 mm), 3 x the seed fit's "
+             "robust scale when larger",
+     .min = 0,
+     .max = 10},
+    {.name = "no_grow",
+     .type = ParameterType::kFlag,
+     .default_text = "false",
+     .help = "Fit the seed only"},
+    // Where the region grows (algorithms/region_growing.hpp FitSurfaceFromSeed).
+    {.name = "over",
+     .type = ParameterType::kChoice,
+     .default_text = "auto",
+     .help = "Grow over the lattice with the 'normals' layer (auto: wherever the scan has it) or "
+             "over the mesh with one-ring normals (auto: otherwise)",
+     .choices = "auto|lattice|mesh"},
+};
+
+// The cells of a rectangle seed, checked against the grid.
+Result<std::vector<CellCoord>> RectCells(const std::vector<long>& v, const ScanInfo& scan) {
+  if (v[2] <= v[0] || v[3] <= v[1] || v[2] > long{scan.columns} || v[3] > long{scan.rows})
+    return Status::InvalidArgument(
+        "seed_rect " + std::to_string(v[0]) + "," + std::to_string(v[1]) + "," +
+        std::to_string(v[2]) + "," + std::to_string(v[3]) + " is not u0,v0,u1,v1 inside the " +
+        std::to_string(scan.columns) + " x " + std::to_string(scan.rows) + " grid");
+  std::vector<CellCoord> cells;
+  for (long c = v[0]; c < v[2]; ++c)
+    for (long r = v[1]; r < v[3]; ++r)
+      cells.push_back({static_cast<std::uint32_t>(c), static_cast<std::uint32_t>(r)});
+  return cells;
+}
+
+// The seed cells the parameters name: a rectangle, or a disc around a pixel or a direction.
+Result<std::vector<CellCoord>> SeedCells(const ParameterValues& values, const ScanInfo& scan) {
+  const int given =
+      values.Given("seed_rect") + values.Given("seed_pixel") + values.Given("seed_direction");
+  if (given != 1)
+    return Status::InvalidArgument(
+        "give one of seed_rect (u0,v0,u1,v1), seed_pixel (U,V) or seed_direction (AZ,ZEN)");
+  if (values.Given("seed_rect")) return RectCells(values.Integers("seed_rect"), scan);
+  ASBUILT_ASSIGN_OR_RETURN(const ScanLattice lattice, ScanLattice::FromScan(scan));
+  CellPos centre;
+  double radius_cells = values.Number("radius");
+  if (values.Given("seed_pixel")) {
+    centre = {values.Numbers("seed_pixel")[0], values.Numbers("seed_pixel")[1]};
+  } else {
+    const std::vector<double>& direction = values.Numbers("seed_direction");
+    centre = lattice.CellAt(Angles{direction[0] * kDegree, direction[1] * kDegree});
+    radius_cells = values.Number("radius_deg") * kDegree /
+                   std::max(std::abs(scan.azimuth_step), std::abs(scan.zenith_step));
+  }
+  if (!lattice.Contains(centre))
+    return Status::InvalidArgument("the seed lies outside the scan's grid");
+  std::vector<CellCoord> cells;
+  const auto r = static_cast<long>(std::ceil(radius_cells));
+  for (long dc = -r; dc <= r; ++dc)
+    for (long dr = -r; dr <= r; ++dr) {
+      if (double(dc * dc + dr * dr) > radius_cells * radius_cells) continue;
+      const auto cell = lattice.Cell(std::lround(centre.column) + dc, std::lround(centre.row) + dr);
+      if (cell) cells.push_back(*cell);
+    }
+  return cells;
+}
+
+// The growth options the parameters name.
+Result<GrowOptions> GrowOptionsOf(const ParameterValues& values) {
+  GrowOptions grow;
+  if (values.Choice("type") != "auto") {
+    ASBUILT_ASSIGN_OR_RETURN(grow.type, ParsePrimitiveType(values.Choice("type")));
+  }
+  if (values.Choice("standard") != "none") {
+    SnapOptions snap;
+    ASBUILT_ASSIGN_OR_RETURN(snap.family, ParsePipeFamily(values.Choice("standard")));
+    grow.snap = snap;
+  }
+  grow.grow = !values.Flag("no_grow");
+  grow.angle_tolerance_degrees = values.Number("angle");
+  if (values.Number("tolerance") > 0) grow.distance_tolerance = values.Number("tolerance");
+  return grow;
+}
+
+const FitResult& FinalFit(const GrowResult& grown) {
+  return grown.snapped && grown.snapped->snapped ? *grown.snapped->snapped : grown.fit;
+}
+
+std::string SummaryOf(const SeedFit& seed_fit) {
+  const GrowResult& grown = seed_fit.grown;
+  const FitResult& final_fit = FinalFit(grown);
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "%s over %zu vertices (seed %zu cells, %zu tiles loaded, %d refits): rms %.2f mm, "
+                "%llu inliers\n",
+                std::string(PrimitiveTypeName(final_fit.primitive.type)).c_str(),
+                grown.vertices.size(), seed_fit.seed_cells, grown.tiles.size(), grown.refits,
+                final_fit.rms * 1000, static_cast<unsigned long long>(final_fit.inliers));
+  std::string summary = line;
+  summary += FitJson(final_fit).dump() + "\n";
+  if (grown.snapped && grown.snapped->standard) {
+    std::snprintf(line, sizeof line, "standard: %s %s, outer diameter %.1f mm (free fit %.1f mm)\n",
+                  grown.snapped->standard->standard.c_str(), grown.snapped->standard->name.c_str(),
+                  grown.snapped->standard->outer_diameter * 1000,
+                  grown.snapped->free.primitive.radius * 2000);
+    summary += line;
+  }
+  return summary;
+}
+
+Result<JobResult> RunFitJob(const JobContext& context) {
+  if (context.options.scan.empty()) return Status::InvalidArgument("fit needs the scan to fit in");
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans,
+                           SelectScans(context.store, context.options.scan));
+  ASBUILT_ASSIGN_OR_RETURN(
+      const SeedFit fit,
+      FitSeed(context.store, scans.front(), context.parameters, context.options.memory_bytes));
+  return FitReport(fit);
+}
+
+constexpr JobEntry kFitJob{
+    "fit",
+    "fit a base surface (plane, cylinder, cone, sphere, torus; cylinders snapped to standard "
+    "pipe sizes) to a seed region of one scan and grow it over the mesh or the lattice "
+    "(seed 000 §4.3, §5.2); reads only",
+    false, kFitParameters, RunFitJob};
+
+}  // namespace
+
+Result<SeedFit> FitSeed(const TileStore& store, const ScanInfo& scan, const ParameterValues& values,
+                        std::uint64_t memory_bytes) {
+  ASBUILT_ASSIGN_OR_RETURN(GrowOptions grow, GrowOptionsOf(values));
+  ASBUILT_ASSIGN_OR_RETURN(grow.over, ParseGrowOver(values.Choice("over")));
+  grow.cache_bytes = memory_bytes / 2;
+  SeedFit fit;
+  fit.scan = scan;
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<CellCoord> seed, SeedCells(values, scan));
+  fit.seed_cells = seed.size();
+  ASBUILT_ASSIGN_OR_RETURN(fit.grown, FitSurfaceFromSeed(store, scan, seed, grow));
+  return fit;
+}
+
+JobResult FitReport(const SeedFit& fit) {
+  const GrowResult& grown = fit.grown;
+  nlohmann::json j = FitJson(FinalFit(grown));
+  j["scan"] = fit.scan.id;
+  j["frame"] = "scanner";
+  j["seed_cells"] = fit.seed_cells;
+  j["vertices"] = grown.vertices.size();
+  j["tiles_loaded"] = grown.tiles.size();
+  j["refits"] = grown.refits;
+  j["distance_tolerance"] = grown.distance_tolerance;
+  j["seed_fit"] = FitJson(grown.seed_fit);
+  if (grown.snapped && grown.snapped->standard) {
+    j["standard"] = {{"name", grown.snapped->standard->name},
+                     {"standard", grown.snapped->standard->standard},
+                     {"outer_diameter", grown.snapped->standard->outer_diameter},
+                     {"wall_thickness", grown.snapped->standard->wall_thickness}};
+    j["free"] = FitJson(grown.snapped->free);
+  }
+  return {j.dump(), SummaryOf(fit)};
+}
+
+const JobEntry& FitJobEntry() {
+  return kFitJob;
+}
+
+}  // namespace asbuilt

@@ -1,0 +1,109 @@
+#include "engine/archive/archive_verify.hpp"
+
+#include <map>
+
+#include "engine/tiles/tile_decode.hpp"
+#include "index/tile_grid.hpp"
+#include "storage/archive_meta.hpp"
+#include "storage/blob_codec.hpp"
+#include "storage/layer_tile.hpp"
+#include "storage/mesh_tile.hpp"
+#include "storage/point_tile.hpp"
+
+namespace asbuilt {
+namespace {
+
+// The placement problem of a decoded tile, or "" (engine/tiles/tile_decode.hpp's checks).
+std::string CheckPlacement(const TileKey& stored, const TileHeader& inside, const TileGrid& grid) {
+  const Status placed = CheckTilePlacement(stored, inside, grid);
+  return placed.ok() ? std::string() : placed.message();
+}
+
+}  // namespace
+
+Result<VerifyReport> VerifyArchive(const TileStore& store, ProgressReporter* progress) {
+  VerifyReport report;
+  ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store.Snapshot());
+  if (auto settings = ReadSettings(snapshot); !settings.ok())
+    report.meta_problems.push_back(settings.status().message());
+  std::map<std::uint32_t, TileGrid> grids;
+  if (auto scans = ReadScans(snapshot); !scans.ok()) {
+    report.meta_problems.push_back(scans.status().message());
+  } else {
+    for (const ScanInfo& scan : *scans) {
+      auto grid = TileGrid::Create(scan.columns, scan.rows, scan.tile_size, scan.azimuth_wraps);
+      if (!grid.ok())
+        report.meta_problems.push_back("scan " + std::to_string(scan.id) + ": " +
+                                       grid.status().message());
+      else
+        grids.emplace(scan.id, *grid);
+    }
+  }
+  std::map<std::uint16_t, LayerKind> layers;
+  if (auto catalogue = ReadLayers(snapshot); !catalogue.ok())
+    report.meta_problems.push_back(catalogue.status().message());
+  else
+    for (const LayerInfo& layer : *catalogue)
+      layers[layer.id] = layer.kind;
+
+  std::vector<std::uint8_t> scratch;
+  ASBUILT_RETURN_IF_ERROR(snapshot.ForEach(Db::kTiles, {}, [&](auto key_bytes, auto value) {
+    ++report.tiles_checked;
+    if (progress) progress->Advance(1);
+    auto key = DecodeTileKey(key_bytes);
+    if (!key.ok()) {
+      report.tile_problems.push_back({TileKey{}, "undecodable key: " + key.status().message()});
+      return Status::Ok();
+    }
+    auto problem = [&](std::string text) {
+      report.tile_problems.push_back({*key, std::move(text)});
+    };
+    const auto grid = grids.find(key->scan);
+    const auto layer = layers.find(key->layer);
+    // Tiles of a scan whose meta is not committed yet (an ingest in progress) are not damage:
+    // they become visible with the scan's final commit. Only tiles of a known scan are placed.
+    if (layer == layers.end()) {
+      problem("layer " + std::to_string(key->layer) + " is not in the catalogue");
+      return Status::Ok();
+    }
+    if (grid != grids.end() &&
+        (key->tile_row >= grid->second.tile_rows() || key->tile_col >= grid->second.tile_cols())) {
+      problem("tile lies outside the scan's " + std::to_string(grid->second.tile_rows()) + " x " +
+              std::to_string(grid->second.tile_cols()) + " tiles");
+      return Status::Ok();
+    }
+    if (layer->second == LayerKind::kPoints) {
+      auto tile = DecodePointTile(value);
+      if (!tile.ok()) {
+        problem(tile.status().message());
+        return Status::Ok();
+      }
+      report.points_checked += tile->size();
+      if (grid != grids.end())
+        if (std::string placed = CheckPlacement(*key, tile->header, grid->second); !placed.empty())
+          problem(placed);
+    } else if (layer->second == LayerKind::kValues || layer->second == LayerKind::kMesh) {
+      // Derived layers: decode, then the header must name this tile's place in the grid.
+      auto check = [&](const auto& tile) {
+        if (!tile.ok()) {
+          problem(tile.status().message());
+        } else if (grid != grids.end()) {
+          if (std::string placed = CheckPlacement(*key, tile->header, grid->second);
+              !placed.empty())
+            problem(placed);
+        }
+      };
+      if (layer->second == LayerKind::kValues)
+        check(DecodeLayerTile(value));
+      else
+        check(DecodeMeshTile(value));
+    } else if (Status decoded = DecodeBlob(value, scratch); !decoded.ok()) {
+      problem(decoded.message());
+    }
+    return Status::Ok();
+  }));
+  if (progress) progress->Finish();
+  return report;
+}
+
+}  // namespace asbuilt

@@ -1,0 +1,224 @@
+#include "engine/imaging/image_shading.hpp"
+
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <vector>
+
+#include "engine/tiles/scan_reader.hpp"
+#include "engine/tiles/tile_decode.hpp"
+#include "index/tile_grid.hpp"
+#include "storage/point_tile.hpp"
+
+namespace asbuilt {
+namespace {
+
+std::uint8_t Stretch(double value, double lo, double hi) {
+  const double t = hi > lo ? std::clamp((value - lo) / (hi - lo), 0.0, 1.0) : 0.5;
+  // round(254 t) for t ≥ 0 (half away from zero, as lround), without the libm call per pixel.
+  return static_cast<std::uint8_t>(1 + static_cast<int>(254 * t + 0.5));
+}
+
+// Histogram bins of the percentile pass: intensity by its 16-bit step, range in 65536 bins.
+constexpr std::size_t kBins = 65536;
+
+double ParseNumber(std::string_view text, bool& ok) {
+  double v = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), v);
+  ok = error == std::errc() && end == text.data() + text.size();
+  return v;
+}
+
+// The value at percentile p of a histogram (the lower edge of the bin holding it).
+std::size_t PercentileBin(const std::vector<std::uint64_t>& histogram, std::uint64_t total,
+                          double p) {
+  const auto target =
+      static_cast<std::uint64_t>(std::floor(p / 100 * static_cast<double>(total - 1)));
+  std::uint64_t seen = 0;
+  for (std::size_t b = 0; b < histogram.size(); ++b) {
+    seen += histogram[b];
+    if (seen > target) return b;
+  }
+  return histogram.size() - 1;
+}
+
+}  // namespace
+
+Result<ImageKind> ParseImageKind(std::string_view name) {
+  if (name == "reflectance") return ImageKind::kReflectance;
+  if (name == "range") return ImageKind::kRange;
+  if (name == "normals") return ImageKind::kNormals;
+  if (name == "confidence") return ImageKind::kConfidence;
+  return Status::InvalidArgument("image kind '" + std::string(name) +
+                                 "' is not reflectance, range, normals or confidence");
+}
+
+std::string_view ImageKindName(ImageKind kind) {
+  switch (kind) {
+    case ImageKind::kReflectance:
+      return "reflectance";
+    case ImageKind::kRange:
+      return "range";
+    case ImageKind::kNormals:
+      return "normals";
+    case ImageKind::kConfidence:
+      return "confidence";
+  }
+  return "?";
+}
+
+CellChannel ChannelOf(ImageKind kind) {
+  switch (kind) {
+    case ImageKind::kReflectance:
+      return CellChannel::kLogIntensity;
+    case ImageKind::kRange:
+      return CellChannel::kRange;
+    case ImageKind::kNormals:
+      return CellChannel::kNormal;
+    case ImageKind::kConfidence:
+      return CellChannel::kConfidence;
+  }
+  return CellChannel::kLogIntensity;
+}
+
+int PixelBytes(ImageKind kind) {
+  return kind == ImageKind::kNormals ? 3 : 1;
+}
+
+void Shading::Shade(const float* values, std::uint8_t* out) const {
+  if (!values) {
+    std::fill(out, out + PixelBytes(kind), kNoReturnPixel);
+    return;
+  }
+  switch (kind) {
+    case ImageKind::kReflectance:
+    case ImageKind::kRange:
+      out[0] = Stretch(values[0], lo, hi);
+      return;
+    case ImageKind::kConfidence:
+      out[0] = Stretch(values[0], 0, 1);
+      return;
+    case ImageKind::kNormals: {
+      // A bilinear blend shortens the normal; shade its direction.
+      const double n = std::sqrt(double{values[0]} * values[0] + double{values[1]} * values[1] +
+                                 double{values[2]} * values[2]);
+      for (int k = 0; k < 3; ++k)
+        out[k] = static_cast<std::uint8_t>(
+            1 + std::lround(127 * (std::clamp(n > 0 ? values[k] / n : 0.0, -1.0, 1.0) + 1)));
+      return;
+    }
+  }
+}
+
+Result<Percentiles> ParsePercentiles(std::string_view text) {
+  const auto comma = text.find(',');
+  bool ok_lo = false, ok_hi = false;
+  Percentiles p;
+  if (comma != std::string_view::npos) {
+    p.lo = ParseNumber(text.substr(0, comma), ok_lo);
+    p.hi = ParseNumber(text.substr(comma + 1), ok_hi);
+  }
+  if (!ok_lo || !ok_hi || !(p.lo >= 0) || !(p.hi <= 100) || !(p.lo < p.hi))
+    return Status::InvalidArgument("--percentile '" + std::string(text) +
+                                   "' is not LO,HI with 0 <= LO < HI <= 100");
+  return p;
+}
+
+Result<Shading> ComputeShading(const TileStore& store, const ScanInfo& scan, ImageKind kind,
+                               std::optional<Percentiles> percentiles, unsigned threads) {
+  Shading shading;
+  shading.kind = kind;
+  // The farthest corner of the bounding box bounds every range.
+  double max_range = 1;
+  if (scan.stats.has_bbox) {
+    const auto& b = scan.stats.bbox_scanner;
+    double far = 0;
+    for (int corner = 0; corner < 8; ++corner) {
+      const double x = b[corner & 1 ? 3 : 0], y = b[corner & 2 ? 4 : 1], z = b[corner & 4 ? 5 : 2];
+      far = std::max(far, std::sqrt(x * x + y * y + z * z));
+    }
+    max_range = std::max(far, 1e-3);
+  }
+  if (kind == ImageKind::kNormals || kind == ImageKind::kConfidence) {
+    if (percentiles)
+      return Status::InvalidArgument("--percentile applies to reflectance and range images only");
+    return shading;
+  }
+  if (!percentiles) {
+    if (kind == ImageKind::kRange) {
+      shading.lo = 0;
+      shading.hi = max_range;
+    } else {
+      shading.lo = std::log(std::max<double>(scan.stats.intensity_min, 1.0 / 65535));
+      shading.hi = std::log(std::max<double>(scan.stats.intensity_max, 1.0 / 65535));
+    }
+    return shading;
+  }
+
+  ASBUILT_ASSIGN_OR_RETURN(const std::unique_ptr<ScanReader> reader,
+                           ScanReader::Open(store, scan, {.recent = 0}));
+  const TileGrid& grid = reader->grid();
+  std::vector<std::uint64_t> histogram(kBins, 0);
+  std::uint64_t total = 0;
+  const double range_bin = max_range / kBins;
+  const int arena_threads =
+      threads ? static_cast<int>(threads) : oneapi::tbb::task_arena::automatic;
+  oneapi::tbb::task_arena arena(arena_threads);
+  // One tile row at a time: its blobs read here, decoded in parallel into per-tile histograms of
+  // the values' bins (kept sparse: the bins of the tile's points).
+  for (std::uint16_t tile_row = 0; tile_row < grid.tile_rows(); ++tile_row) {
+    std::vector<std::optional<std::span<const std::uint8_t>>> blobs(grid.tile_cols());
+    for (std::uint16_t c = 0; c < grid.tile_cols(); ++c) {
+      ASBUILT_ASSIGN_OR_RETURN(blobs[c], reader->Blob(kPointsLayer, {tile_row, c}));
+    }
+    std::vector<std::vector<std::uint16_t>> bins(grid.tile_cols());
+    std::vector<Status> failures(grid.tile_cols());
+    arena.execute([&] {
+      oneapi::tbb::parallel_for(std::size_t{0}, blobs.size(), [&](std::size_t c) {
+        if (!blobs[c]) return;
+        auto tile = DecodePointsAt(
+            *blobs[c], {scan.id, kPointsLayer, tile_row, static_cast<std::uint16_t>(c)}, grid);
+        if (!tile.ok()) {
+          failures[c] = tile.status();
+          return;
+        }
+        auto& out = bins[c];
+        out.reserve(tile->size());
+        for (std::size_t p = 0; p < tile->size(); ++p) {
+          if (kind == ImageKind::kReflectance) {
+            out.push_back(std::max<std::uint16_t>(tile->intensity[p], 1));
+          } else {
+            const auto q = tile->Position(p);
+            const double r = tile->range.empty()
+                                 ? std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2])
+                                 : double{tile->range[p]};
+            out.push_back(static_cast<std::uint16_t>(
+                std::clamp<double>(std::floor(r / range_bin), 0, kBins - 1)));
+          }
+        }
+      });
+    });
+    for (std::size_t c = 0; c < blobs.size(); ++c) {
+      if (!failures[c].ok()) return failures[c];
+      for (std::uint16_t b : bins[c])
+        ++histogram[b];
+      total += bins[c].size();
+    }
+  }
+  if (total == 0) return shading;  // no returns: every pixel is the no-return value anyway
+  const std::size_t lo = PercentileBin(histogram, total, percentiles->lo);
+  const std::size_t hi = PercentileBin(histogram, total, percentiles->hi);
+  if (kind == ImageKind::kReflectance) {
+    shading.lo = std::log(static_cast<double>(lo) / 65535);
+    shading.hi = std::log(static_cast<double>(hi) / 65535);
+  } else {
+    shading.lo = static_cast<double>(lo) * range_bin;
+    shading.hi = static_cast<double>(hi + 1) * range_bin;
+  }
+  return shading;
+}
+
+}  // namespace asbuilt

@@ -1,0 +1,63 @@
+// Image kinds of a scan and how a cell's values become pixel bytes.
+//
+// Owns: the kinds (reflectance, range, normals, confidence), the channel each reads, the tone
+// mapping of each and the robust-percentile stretch (a pass over the scan's tiles, histogram
+// only, bounded memory). Pixel values, 8 bits:
+// - reflectance (seed 000 §1, "normalizing the logarithms of the reflectance value between 0 and
+//   255"): L = ln(max(q, 1)/65535) of the stored 16-bit intensity q, and
+//     pixel = 1 + round(254 · clamp((L − L_lo) / (L_hi − L_lo), 0, 1)),
+//   L_lo, L_hi the logs of the scan's smallest and largest intensity (ScanStats), or with
+//   --percentile p_lo,p_hi the p_lo-th and p_hi-th percentiles of L over the scan's returns;
+// - range: pixel = 1 + round(254 · clamp((r − r_lo) / (r_hi − r_lo), 0, 1)), r_lo = 0 and
+//   r_hi = the farthest corner of the scan's bounding box, or the percentiles of r;
+// - normals (layer `normals`, scanner frame): RGB, channel = 1 + round(127 · (n_k + 1)), 1..255;
+// - confidence k_p of the `normals` layer (seed 001 eq. 4.2): 1 + round(254 · k_p).
+// A cell without a return (or without a normal) is 0 — grey 0, or RGB 0 0 0 — which no returned
+// cell can be, so no-return cells stay recognisable in every image.
+// Thread-safety: Shading is immutable; ComputeShading reads one snapshot.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+
+#include "engine/imaging/cell_window.hpp"
+#include "storage/archive_meta.hpp"
+#include "storage/tile_store.hpp"
+
+namespace asbuilt {
+
+enum class ImageKind : std::uint8_t { kReflectance, kRange, kNormals, kConfidence };
+// "reflectance" | "range" | "normals" | "confidence"; kInvalidArgument otherwise.
+Result<ImageKind> ParseImageKind(std::string_view name);
+std::string_view ImageKindName(ImageKind kind);
+CellChannel ChannelOf(ImageKind kind);
+// Bytes per pixel of the kind's images: 1 (grey) or 3 (RGB).
+int PixelBytes(ImageKind kind);
+
+inline constexpr std::uint8_t kNoReturnPixel = 0;
+
+struct Shading {
+  ImageKind kind = ImageKind::kReflectance;
+  double lo = 0, hi = 1;  // the value range stretched over 1..255 (reflectance: of ln I)
+
+  // Writes PixelBytes(kind) bytes for the channel values `values`, or the no-return value for
+  // nullptr.
+  void Shade(const float* values, std::uint8_t* out) const;
+};
+
+// Percentiles in [0, 100], lo < hi, for the robust stretch.
+struct Percentiles {
+  double lo = 1, hi = 99;
+};
+// "LO,HI" → Percentiles; kInvalidArgument unless 0 ≤ LO < HI ≤ 100.
+Result<Percentiles> ParsePercentiles(std::string_view text);
+
+// The shading of `kind` for `scan`: from the scan's statistics, or with `percentiles` from a pass
+// over its point tiles (reflectance and range only; kInvalidArgument for the others, whose scale
+// is fixed). `threads` decode in parallel (0 = all cores).
+Result<Shading> ComputeShading(const TileStore& store, const ScanInfo& scan, ImageKind kind,
+                               std::optional<Percentiles> percentiles, unsigned threads);
+
+}  // namespace asbuilt

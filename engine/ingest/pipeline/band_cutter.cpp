@@ -1,0 +1,78 @@
+#include "engine/ingest/pipeline/band_cutter.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <limits>
+
+#include "engine/ingest/pipeline/scan_stats.hpp"
+
+namespace asbuilt {
+namespace {
+
+// One tile: columns [col0, col0 + width) × rows [row0, row0 + height) of the band.
+Status CutTile(const CellBand& band, std::uint32_t col0, std::uint32_t width, std::uint32_t row0,
+               std::uint32_t height, const TileCut& cut, ScanStats& stats,
+               std::vector<PointTile>& tiles) {
+  std::size_t count = 0;
+  for (std::uint32_t c = 0; c < width; ++c)
+    for (std::uint32_t r = 0; r < height; ++r)
+      count += band.occupied(band.Index(col0 + c, row0 + r));
+  if (count == 0 && !cut.keep_empty_tiles) return Status::Ok();
+  const std::uint32_t tile = cut.tile_size;
+  PointTile out;
+  out.header = {{cut.scan_id, kPointsLayer, static_cast<std::uint16_t>(row0 / tile),
+                 static_cast<std::uint16_t>(col0 / tile)},
+                static_cast<std::uint16_t>(width),
+                static_cast<std::uint16_t>(height)};
+  out.quantum = cut.quantum;
+  // The columns are sized first and filled by index (AppendPoint's work without its per-point
+  // growth checks); a point too far from the tile's first is left to AppendPoint to report.
+  out.cells.resize(count);
+  out.x.resize(count);
+  out.y.resize(count);
+  out.z.resize(count);
+  out.intensity.resize(count);
+  out.flags.assign(count, 0);
+  const bool colour = band.colour();
+  if (colour) out.rgb.resize(3 * count);
+  constexpr std::int64_t kMax = std::numeric_limits<std::int32_t>::max();
+  std::size_t k = 0;
+  for (std::uint32_t r = 0; r < height; ++r) {
+    for (std::uint32_t c = 0; c < width; ++c) {
+      const std::size_t cell = band.Index(col0 + c, row0 + r);
+      if (!band.occupied(cell)) continue;
+      const std::int64_t* q = band.q(cell);
+      if (k == 0) out.origin = {q[0], q[1], q[2]};
+      const std::int64_t d[3] = {q[0] - out.origin[0], q[1] - out.origin[1], q[2] - out.origin[2]};
+      if (std::max({std::abs(d[0]), std::abs(d[1]), std::abs(d[2])}) > kMax)
+        return AppendPoint(out, q, r * width + c, 0, nullptr);  // its error
+      out.cells[k] = r * width + c;
+      out.x[k] = static_cast<std::int32_t>(d[0]);
+      out.y[k] = static_cast<std::int32_t>(d[1]);
+      out.z[k] = static_cast<std::int32_t>(d[2]);
+      out.intensity[k] = band.intensity(cell);
+      if (colour) std::memcpy(&out.rgb[3 * k], band.rgb(cell), 3);
+      ++k;
+      AddStoredPoint(stats, q, band.intensity(cell), cut.quantum, cut.pose);
+    }
+  }
+  tiles.push_back(std::move(out));
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status CutTiles(const CellBand& band, std::uint32_t column_begin, std::uint32_t column_end,
+                const TileCut& cut, ScanStats& stats, std::vector<PointTile>& tiles) {
+  const std::uint32_t tile = cut.tile_size;
+  // Tiles in key order: tile rows outer, tile columns inner.
+  for (std::uint32_t row0 = band.first_row(); row0 < band.end_row(); row0 += tile) {
+    const std::uint32_t height = std::min(tile, band.end_row() - row0);
+    for (std::uint32_t col0 = column_begin; col0 < column_end; col0 += tile)
+      ASBUILT_RETURN_IF_ERROR(
+          CutTile(band, col0, std::min(tile, column_end - col0), row0, height, cut, stats, tiles));
+  }
+  return Status::Ok();
+}
+
+}  // namespace asbuilt

@@ -1,0 +1,134 @@
+#include "engine/ingest/pipeline/binned_sink.hpp"
+
+#include <algorithm>
+
+namespace asbuilt {
+namespace {
+
+constexpr std::uint64_t kCellBytes = 32;  // CellBand's memory per cell
+constexpr std::uint32_t kNone = 0xFFFFFFFFu;
+constexpr std::uint8_t kNoColour[3] = {0, 0, 0};
+
+}  // namespace
+
+BinnedSink::BinnedSink(const BandSinkSettings& settings, ScanInfo scan, const AngularGrid& grid,
+                       const BinnedLayout& layout, const CloudFrame& frame, ScanWriter& writer,
+                       tbb::task_arena& arena, const std::atomic<bool>* cancel,
+                       ProgressReporter* reporter)
+    : BandSink(settings, std::move(scan), ScanStats{}, writer, arena, cancel),
+      grid_(grid),
+      cells_(grid),
+      layout_(layout),
+      frame_(frame),
+      bytes_{reporter} {
+  bytes_.Start(layout_.progress_base);
+}
+
+Status BinnedSink::Plan() {
+  const std::uint32_t columns = scan_.columns, rows = scan_.rows;
+  const std::uint32_t tile = settings_.cut.tile_size;
+  const std::uint64_t band_bytes = std::uint64_t{tile} * rows * kCellBytes;
+  if (band_bytes > layout_.budget)
+    return Status::InvalidArgument(
+        settings_.name + ": a band of " + std::to_string(tile) + " columns x " +
+        std::to_string(rows) + " rows needs more than the grid's share of --memory (half" +
+        (layout_.budget < layout_.memory_bytes / 2
+             ? ", less the reader's " +
+                   std::to_string((layout_.memory_bytes / 2 - layout_.budget) >> 20) + " MiB"
+             : std::string()) +
+        "); raise it, use a smaller --tile or a coarser --resolution");
+  ASBUILT_ASSIGN_OR_RETURN(
+      SpillGroups groups,
+      SpillGroups::Plan(columns, rows, tile, band_bytes, layout_.budget, settings_.name, " needs",
+                        "raise --memory or use a coarser --resolution"));
+  if (groups.groups() == 1) {
+    whole_ = std::make_shared<CellBand>(0, columns, 0, rows, scan_.has_colour);
+    return Status::Ok();
+  }
+  spill_.emplace(std::move(groups));
+  return spill_->Open(layout_.spill_dir, layout_.memory_bytes);
+}
+
+Status BinnedSink::Decode(PointBatch& b) {
+  const double quantum = settings_.cut.quantum;
+  ASBUILT_RETURN_IF_ERROR(QuantiseBatch(b, frame_, quantum, settings_.name));
+  const std::size_t n = b.size();
+  b.cells.assign(spill_ ? 2 * n : 0, kNone);  // spilling: column, row per point
+  std::uint64_t local_collisions = 0, local_clamped = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!b.valid[i]) continue;
+    const std::int64_t* q = &b.q[3 * i];
+    if (q[0] == 0 && q[1] == 0 && q[2] == 0) continue;  // at the origin: dropped in pass 1
+    const auto cell =
+        cells_.CellOf(static_cast<double>(q[0]) * quantum, static_cast<double>(q[1]) * quantum,
+                      static_cast<double>(q[2]) * quantum);
+    if (!cell)
+      return Status::BadInput(settings_.name +
+                              ": a point outside the extent of the first pass (did the file "
+                              "change while it was read?)");
+    if (spill_) {
+      b.cells[2 * i] = cell->column;
+      b.cells[2 * i + 1] = cell->row;
+      continue;
+    }
+    const std::uint16_t intensity =
+        StoredIntensity(b.intensity[i], layout_.intensity_scale, local_clamped);
+    const std::uint8_t* rgb = scan_.has_colour ? &b.rgb[3 * i] : kNoColour;
+    local_collisions += whole_->Offer(cell->column, cell->row, q, intensity, rgb);
+  }
+  if (spill_) GroupRecords(b, local_clamped);
+  collisions_ += local_collisions;
+  clamped_ += local_clamped;
+  return Status::Ok();
+}
+
+void BinnedSink::GroupRecords(PointBatch& b, std::uint64_t& clamped) const {
+  // Counting sort of the records by group.
+  const std::size_t n = b.size();
+  const std::uint32_t groups = spill_->groups();
+  b.record_offsets.assign(groups + 1, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (b.cells[2 * i] != kNone) ++b.record_offsets[spill_->GroupOf(b.cells[2 * i]) + 1];
+  for (std::uint32_t g = 0; g < groups; ++g)
+    b.record_offsets[g + 1] += b.record_offsets[g];
+  b.records.resize(b.record_offsets[groups] * kSpillRecord);
+  std::vector<std::size_t> at(b.record_offsets.begin(), b.record_offsets.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t column = b.cells[2 * i];
+    if (column == kNone) continue;
+    const std::uint16_t intensity =
+        StoredIntensity(b.intensity[i], layout_.intensity_scale, clamped);
+    const std::uint8_t* rgb = scan_.has_colour ? &b.rgb[3 * i] : kNoColour;
+    SpillFile::Encode(&b.records[kSpillRecord * at[spill_->GroupOf(column)]++], column,
+                      b.cells[2 * i + 1], &b.q[3 * i], intensity, rgb);
+  }
+}
+
+Status BinnedSink::Place(PointBatch& b, std::vector<BandUnit>& /*closed*/) {
+  if (spill_)
+    for (std::uint32_t g = 0; g < spill_->groups(); ++g)
+      ASBUILT_RETURN_IF_ERROR(
+          spill_->file(g).AppendRecords(b.records.data() + kSpillRecord * b.record_offsets[g],
+                                        b.record_offsets[g + 1] - b.record_offsets[g]));
+  bytes_.To(layout_.progress_base + b.end_offset, b.size());
+  return Status::Ok();
+}
+
+Status BinnedSink::Emit() {
+  if (!spill_) return EmitColumns(std::exchange(whole_, nullptr), 0, scan_.columns);
+  for (std::uint32_t g = 0; g < spill_->groups(); ++g) {
+    const std::uint32_t first = spill_->FirstColumn(g), end = spill_->EndColumn(g);
+    auto band = std::make_shared<CellBand>(first, end - first, 0, scan_.rows, scan_.has_colour);
+    std::uint64_t collisions = 0;
+    ASBUILT_RETURN_IF_ERROR(spill_->Place(g, *band, arena_, collisions));
+    collisions_ += collisions;
+    ASBUILT_RETURN_IF_ERROR(EmitColumns(std::move(band), first, end));
+  }
+  return Status::Ok();
+}
+
+void BinnedSink::Complete(ScanInfo& scan) {
+  scan.stats.collisions = collisions_.load();
+}
+
+}  // namespace asbuilt

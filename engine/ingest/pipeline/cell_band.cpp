@@ -1,0 +1,86 @@
+#include "engine/ingest/pipeline/cell_band.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cstring>
+
+namespace asbuilt {
+namespace {
+
+double Range2(const std::int64_t* q) {
+  const auto x = static_cast<double>(q[0]), y = static_cast<double>(q[1]),
+             z = static_cast<double>(q[2]);
+  return x * x + y * y + z * z;
+}
+
+// States of a cell's occupied byte while offers run concurrently.
+constexpr std::uint8_t kEmpty = 0, kFull = 1, kLocked = 2;
+
+// Whether point a (q, intensity, rgb) displaces point b: nearer, or at equal distance the smaller
+// data (a total order on the points, so the winner never depends on the order of the offers).
+bool Displaces(const std::int64_t* qa, std::uint16_t ia, const std::uint8_t* ca,
+               const std::int64_t* qb, std::uint16_t ib, const std::uint8_t* cb, bool colour) {
+  const double ra = Range2(qa), rb = Range2(qb);
+  if (ra != rb) return ra < rb;
+  for (int k = 0; k < 3; ++k)
+    if (qa[k] != qb[k]) return qa[k] < qb[k];
+  if (ia != ib) return ia < ib;
+  return colour && std::lexicographical_compare(ca, ca + 3, cb, cb + 3);
+}
+
+}  // namespace
+
+CellBand::CellBand(std::uint32_t first_column, std::uint32_t width, std::uint32_t first_row,
+                   std::uint32_t height, bool colour)
+    : first_column_(first_column),
+      width_(width),
+      first_row_(first_row),
+      height_(height),
+      colour_(colour) {
+  const std::size_t cells = std::size_t{width} * height;
+  q_.assign(3 * cells, 0);
+  intensity_.assign(cells, 0);
+  rgb_.assign(colour ? 3 * cells : 0, 0);
+  occupied_.assign(cells, 0);
+}
+
+void CellBand::Set(std::uint32_t column, std::uint32_t row, const std::int64_t q[3],
+                   std::uint16_t intensity, const std::uint8_t* rgb) {
+  const std::size_t cell = Index(column, row);
+  std::copy_n(q, 3, &q_[3 * cell]);
+  intensity_[cell] = intensity;
+  if (colour_) std::copy_n(rgb, 3, &rgb_[3 * cell]);
+  occupied_[cell] = 1;
+}
+
+void CellBand::SetRun(std::uint32_t column, std::uint32_t row, std::size_t n, const std::int64_t* q,
+                      const std::uint16_t* intensity, const std::uint8_t* rgb,
+                      const std::uint8_t* occupied) {
+  // Column-major cells are consecutive in the band's arrays: the run is four copies.
+  const std::size_t cell = Index(column, row);
+  std::memcpy(&q_[3 * cell], q, 3 * n * sizeof(std::int64_t));
+  std::memcpy(&intensity_[cell], intensity, n * sizeof(std::uint16_t));
+  std::memcpy(&occupied_[cell], occupied, n);
+  if (colour_) std::memcpy(&rgb_[3 * cell], rgb, 3 * n);
+}
+
+bool CellBand::Offer(std::uint32_t column, std::uint32_t row, const std::int64_t q[3],
+                     std::uint16_t intensity, const std::uint8_t* rgb) {
+  const std::size_t cell = Index(column, row);
+  std::atomic_ref<std::uint8_t> state(occupied_[cell]);
+  std::uint8_t was = state.load(std::memory_order_relaxed);
+  while (was == kLocked || !state.compare_exchange_weak(was, kLocked, std::memory_order_acquire,
+                                                        std::memory_order_relaxed))
+    was = state.load(std::memory_order_relaxed);
+  const bool collision = was == kFull;
+  if (!collision || Displaces(q, intensity, rgb, &q_[3 * cell], intensity_[cell],
+                              colour_ ? &rgb_[3 * cell] : nullptr, colour_)) {
+    std::copy_n(q, 3, &q_[3 * cell]);
+    intensity_[cell] = intensity;
+    if (colour_) std::copy_n(rgb, 3, &rgb_[3 * cell]);
+  }
+  state.store(kFull, std::memory_order_release);
+  return collision;
+}
+
+}  // namespace asbuilt

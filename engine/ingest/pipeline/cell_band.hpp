@@ -1,0 +1,68 @@
+// CellBand: a rectangle of a scan's grid cells holding at most one point each, until it is cut
+// into tiles (band_cutter.hpp).
+//
+// Owns: the open cells (quantised scanner-frame coordinates, 16-bit intensity, colour, occupied)
+// of the columns [first_column, first_column + width) × rows [first_row, first_row + height),
+// stored column by column (a band of columns is contiguous, and scanner-ordered input fills it
+// sequentially), and the nearest-wins rule for binned input: the point nearer the origin keeps
+// the cell; the farther is occluded and counted as a collision; at equal distance the smaller of
+// the two points' data — x, y, z, intensity, colour in that order — stays, so the result depends
+// only on the set of points offered, never on their order or on how the offers are spread over
+// threads.
+// Memory: 32 bytes per cell (30 with colour, 27 without). Thread-safety: Offer may be called from
+// any number of threads at once (each cell has a one-byte lock); Set and SetRun from one thread at
+// a time; the const members from any number of threads once the cells are filled.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace asbuilt {
+
+class CellBand {
+ public:
+  // REQUIRES: first_column and first_row are multiples of the tile size it is cut with.
+  CellBand(std::uint32_t first_column, std::uint32_t width, std::uint32_t first_row,
+           std::uint32_t height, bool colour);
+
+  std::uint32_t first_column() const { return first_column_; }
+  std::uint32_t first_row() const { return first_row_; }
+  std::uint32_t width() const { return width_; }
+  std::uint32_t height() const { return height_; }
+  std::uint32_t end_column() const { return first_column_ + width_; }
+  std::uint32_t end_row() const { return first_row_ + height_; }
+  bool colour() const { return colour_; }
+
+  // Structured input: the cell's point. REQUIRES: the cell inside the band.
+  void Set(std::uint32_t column, std::uint32_t row, const std::int64_t q[3],
+           std::uint16_t intensity, const std::uint8_t* rgb);
+  // Structured input in column-major order: `n` consecutive cells from (column, row) on, their
+  // points as consecutive arrays (`rgb` 3 per point, read when the band has colour); a cell whose
+  // `occupied` is 0 stays empty. REQUIRES: all n cells inside the band.
+  void SetRun(std::uint32_t column, std::uint32_t row, std::size_t n, const std::int64_t* q,
+              const std::uint16_t* intensity, const std::uint8_t* rgb,
+              const std::uint8_t* occupied);
+  // Binned input: keeps whichever of the cell's point and this one is nearer the origin (see
+  // above for ties). Returns true when the cell already held a point (a collision). Safe to
+  // call concurrently with other Offers. REQUIRES: the cell inside the band.
+  bool Offer(std::uint32_t column, std::uint32_t row, const std::int64_t q[3],
+             std::uint16_t intensity, const std::uint8_t* rgb);
+
+  // The cells, by Index(column, row): for cutting into tiles.
+  std::size_t Index(std::uint32_t column, std::uint32_t row) const {
+    return std::size_t{column - first_column_} * height_ + (row - first_row_);
+  }
+  bool occupied(std::size_t cell) const { return occupied_[cell] != 0; }
+  const std::int64_t* q(std::size_t cell) const { return &q_[3 * cell]; }
+  std::uint16_t intensity(std::size_t cell) const { return intensity_[cell]; }
+  const std::uint8_t* rgb(std::size_t cell) const { return &rgb_[3 * cell]; }  // with colour
+
+ private:
+  std::uint32_t first_column_, width_, first_row_, height_;
+  bool colour_;
+  std::vector<std::int64_t> q_;  // 3 per cell
+  std::vector<std::uint16_t> intensity_;
+  std::vector<std::uint8_t> rgb_, occupied_;
+};
+
+}  // namespace asbuilt

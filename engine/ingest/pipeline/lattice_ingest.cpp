@@ -1,0 +1,167 @@
+#include "engine/ingest/pipeline/lattice_ingest.hpp"
+
+#include <oneapi/tbb/task_arena.h>
+
+#include <algorithm>
+
+#include "engine/ingest/pipeline/reader_pass.hpp"
+#include "engine/run/first_error.hpp"
+#include "index/tile_grid.hpp"
+
+namespace asbuilt {
+namespace {
+
+constexpr std::uint64_t kCellBytes = 32;  // CellBand's memory per cell
+
+}  // namespace
+
+LatticeIngest::LatticeIngest(ScanJob job)
+    : job_(std::move(job)), budget_(job_.settings.memory_bytes / 4) {
+  const CloudHeader& header = job_.reader.header();
+  job_.scan.columns = header.width;
+  job_.scan.rows = header.height;
+  job_.scan.structured = true;
+}
+
+Status LatticeIngest::BandTooLarge(bool columns) const {
+  const std::uint32_t tile = job_.settings.tile_size;
+  const std::string across =
+      columns ? std::to_string(tile) + " columns x " + std::to_string(job_.scan.rows) + " rows"
+              : std::to_string(tile) + " rows x " + std::to_string(job_.scan.columns) + " columns";
+  return Status::InvalidArgument(job_.settings.name + ": a band of " + across +
+                                 " needs more than a quarter of --memory; raise it or use a "
+                                 "smaller --tile");
+}
+
+Status LatticeIngest::CheckLattice() const {
+  const CloudHeader& header = job_.reader.header();
+  const std::uint32_t width = job_.scan.columns, height = job_.scan.rows,
+                      tile = job_.settings.tile_size;
+  if (auto grid = TileGrid::Create(width, height, tile, false); !grid.ok()) {
+    const std::string where = header.line
+                                  ? job_.settings.name + ": line " + std::to_string(header.line)
+                                  : job_.settings.name;
+    return Status::BadInput(where + ": a lattice of " + std::to_string(width) + " x " +
+                            std::to_string(height) + " cells: " + grid.status().message());
+  }
+  if (header.lattice == Lattice::kRowMajor && std::uint64_t{width} * height > (1ull << 31))
+    return Status::BadInput(job_.settings.name + ": organized cloud of " + std::to_string(width) +
+                            " x " + std::to_string(height) + " points is too large");
+  if (header.lattice == Lattice::kColumnMajor &&
+      std::uint64_t{tile} * height * kCellBytes > budget_)
+    return BandTooLarge(true);
+  if (header.lattice == Lattice::kRowMajor && std::uint64_t{tile} * width * kCellBytes > budget_)
+    return BandTooLarge(false);
+  return Status::Ok();
+}
+
+Status LatticeIngest::FindOrder(bool need_scale, CellOrder& order) {
+  // Only the index fields, unless the intensity's maximum is wanted too.
+  PointReader& reader = job_.reader;
+  const bool indices_only = !need_scale && reader.SetIndicesOnly(true);
+  const std::uint32_t tile = job_.settings.tile_size;
+  std::uint32_t column_band = 0, row_band = 0;
+  ByteProgress bytes{job_.reporter};
+  const PassOptions pass =
+      PassOptions::ForBudget(job_.settings.threads, job_.settings.memory_bytes, job_.cancel);
+  ASBUILT_RETURN_IF_ERROR(ForEachBatch(reader, pass, nullptr, [&](PointBatch& b) -> Status {
+    for (std::size_t i = 0; i < b.size(); ++i) {
+      if (!b.valid[i]) continue;
+      const std::uint32_t c = b.grid_column[i] / tile, r = b.grid_row[i] / tile;
+      order.by_columns = order.by_columns && c >= column_band;
+      order.by_rows = order.by_rows && r >= row_band;
+      column_band = std::max(column_band, c);
+      row_band = std::max(row_band, r);
+      if (need_scale) order.intensity_max = std::max(order.intensity_max, b.intensity[i]);
+    }
+    bytes.To(b.end_offset, 0);
+    return Status::Ok();
+  }));
+  if (indices_only) reader.SetIndicesOnly(false);
+  if (CancelRequested(job_.cancel)) return ScanInterrupted(job_.settings.name);
+  return reader.Rewind();
+}
+
+Status LatticeIngest::PlanIndexed(LatticeLayout& layout) {
+  const CloudHeader& header = job_.reader.header();
+  const std::uint32_t width = job_.scan.columns, height = job_.scan.rows,
+                      tile = job_.settings.tile_size;
+  const std::uint64_t column_band_bytes = std::uint64_t{tile} * height * kCellBytes;
+  const std::uint64_t row_band_bytes = std::uint64_t{tile} * width * kCellBytes;
+  const bool whole = std::uint64_t{width} * height * kCellBytes <= budget_;
+  const bool need_scale = header.has_intensity && header.intensity_is_float;
+  const std::uint64_t passes = whole && !need_scale ? 1 : 2;
+  if (job_.reporter) job_.reporter->SetTotal(passes * job_.reader.data_bytes());
+  layout.placement = Placement::kWhole;
+  layout.angles = std::uint64_t{width} * 16 <= budget_ / 4;
+  layout.progress_base = (passes - 1) * job_.reader.data_bytes();
+  if (passes == 2) {
+    CellOrder order;
+    ASBUILT_RETURN_IF_ERROR(FindOrder(need_scale, order));
+    if (need_scale) layout.intensity_scale = FloatIntensityScale(order.intensity_max);
+    if (!whole) {
+      if (order.by_columns && column_band_bytes <= budget_)
+        layout.placement = Placement::kColumnBands;
+      else if (order.by_rows && row_band_bytes <= budget_)
+        layout.placement = Placement::kRowBands;
+      else
+        layout.placement = Placement::kSpill;
+    }
+  }
+  if (layout.placement != Placement::kSpill) return Status::Ok();
+  if (column_band_bytes > budget_) return BandTooLarge(true);
+  ASBUILT_ASSIGN_OR_RETURN(
+      SpillGroups groups,
+      SpillGroups::Plan(width, height, tile, column_band_bytes, budget_, job_.settings.name,
+                        " in this order needs", "raise --memory"));
+  layout.spill.emplace(std::move(groups));
+  return layout.spill->Open(job_.settings.spill_dir, job_.settings.memory_bytes);
+}
+
+Result<ScanIngestResult> LatticeIngest::Run() {
+  ASBUILT_RETURN_IF_ERROR(CheckLattice());
+  const CloudHeader& header = job_.reader.header();
+  LatticeLayout layout;
+  layout.order = header.lattice;
+  layout.colour_from_first_batch = header.colour_from_first_batch;
+  layout.resumable = job_.settings.resumable.has_value();
+  ScanStats resumed_stats;
+  AngleEstimate resumed_angles;
+  if (job_.settings.resume) {
+    layout.start_column = job_.settings.resume->next_column;
+    resumed_stats = job_.settings.resume->stats;
+    resumed_angles = job_.settings.resume->angles;
+  }
+  if (header.lattice == Lattice::kColumnMajor) layout.placement = Placement::kColumnBands;
+  if (header.lattice == Lattice::kRowMajor) {
+    layout.placement = Placement::kRowBands;
+    layout.angles = false;
+  }
+  if (header.lattice == Lattice::kIndexed) ASBUILT_RETURN_IF_ERROR(PlanIndexed(layout));
+  const Placement placement = layout.placement;
+
+  BandSinkSettings sink_settings;
+  // PTX archives have always held the tiles of empty cells; the other lattices leave them out.
+  sink_settings.cut = {job_.scan.id, job_.settings.tile_size, job_.settings.quantum, job_.scan.pose,
+                       header.lattice == Lattice::kColumnMajor};
+  sink_settings.zstd_level = job_.settings.zstd_level;
+  sink_settings.threads = job_.settings.threads;
+  sink_settings.name = job_.settings.name;
+  tbb::task_arena arena(static_cast<int>(std::max(1u, job_.settings.threads)));
+  LatticeSink sink(sink_settings, job_.scan, std::move(layout), job_.frame, resumed_stats,
+                   resumed_angles, job_.writer, arena, job_.cancel, job_.reporter);
+  const PassOptions pass =
+      PassOptions::ForBudget(job_.settings.threads, job_.settings.memory_bytes, job_.cancel);
+  ASBUILT_RETURN_IF_ERROR(RunPass(job_.reader, pass, sink));
+  if (CancelRequested(job_.cancel) && !sink.published()) return ScanInterrupted(job_.settings.name);
+  ASBUILT_RETURN_IF_ERROR(sink.Close());
+  ScanIngestResult result;
+  result.scan = sink.scan();
+  result.points = sink.points_committed();
+  result.input_points = sink.input_points();
+  result.clamped_intensity = sink.clamped_intensity();
+  if (header.lattice == Lattice::kIndexed) result.placement = PlacementName(placement);
+  return result;
+}
+
+}  // namespace asbuilt

@@ -1,0 +1,48 @@
+// LatticeIngest: a structured scan into tiles that keep its lattice (lattice_sink.hpp), in
+// bounded memory, choosing where its open cells are held against a quarter of --memory (32 bytes
+// a cell):
+//   - PTX (column-major): bands of T columns, streamed in one pass; a resumed scan starts at the
+//     band after the last committed one, with the ledger's statistics and angle estimate;
+//   - organized PCD (row-major): bands of T rows, one pass; no nominal angles (as before);
+//   - indexed E57: the whole grid when it fits, in one pass, any order; otherwise a cheap first
+//     pass reads only the index fields (PointReader::SetIndicesOnly) and finds the order: bands
+//     of T columns when the points come band by band of columns (the usual order of terrestrial
+//     scanners), of T rows when they come by rows, spill files of column-band groups in any other
+//     order. A float intensity without limits is scaled like the binned path's, from its maximum
+//     in a first pass over all fields. Nominal angles are estimated when a column's sample fits
+//     a sixteenth of the budget.
+// Thread-safety: one call at a time per archive.
+#pragma once
+
+#include "engine/ingest/pipeline/cloud_frame.hpp"
+#include "engine/ingest/pipeline/lattice_sink.hpp"
+#include "engine/ingest/pipeline/scan_ingest.hpp"
+#include "engine/ingest/pipeline/scan_writer.hpp"
+
+namespace asbuilt {
+
+class LatticeIngest {
+ public:
+  explicit LatticeIngest(ScanJob job);
+
+  Result<ScanIngestResult> Run();
+
+ private:
+  // The lattice's grid against the tile size and the memory budget.
+  Status CheckLattice() const;
+  // What the first pass over an indexed scan finds: whether the band of columns, or of rows, that
+  // the points fall in never goes back; the float intensity's maximum.
+  struct CellOrder {
+    bool by_columns = true, by_rows = true;
+    float intensity_max = 0;
+  };
+  // Indexed scans: the first pass, when one is needed, and the placement it allows.
+  Status PlanIndexed(LatticeLayout& layout);
+  Status FindOrder(bool need_scale, CellOrder& order);
+  Status BandTooLarge(bool columns) const;
+
+  ScanJob job_;
+  const std::uint64_t budget_;  // a quarter of --memory
+};
+
+}  // namespace asbuilt

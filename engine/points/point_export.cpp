@@ -1,0 +1,149 @@
+#include "engine/points/point_export.hpp"
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "engine/tiles/scan_reader.hpp"
+#include "engine/tiles/tile_decode.hpp"
+#include "engine/tiles/well_known_layers.hpp"
+#include "storage/layer_tile.hpp"
+#include "storage/point_tile.hpp"
+
+namespace asbuilt {
+namespace {
+
+// The layer an export of a derived layer reads beside the points.
+struct LayerSource {
+  std::optional<LayerInfo> layer;
+  bool smoothed = false, normals = false;
+};
+
+Result<LayerSource> ResolveLayer(const ScanReader& reader, const std::string& name) {
+  LayerSource source;
+  if (name == layers::kPoints) return source;
+  source.smoothed = name == layers::kSmoothed;
+  source.normals = name == layers::kNormals;
+  if (!source.smoothed && !source.normals)
+    return Status::InvalidArgument("layer '" + name +
+                                   "' cannot be exported as points (points, smoothed, normals)");
+  ASBUILT_ASSIGN_OR_RETURN(
+      source.layer,
+      reader.RequireLayer(name, LayerKind::kValues,
+                          source.smoothed ? "run asbuilt smooth" : "run asbuilt normals"));
+  return source;
+}
+
+// One tile of a band: its points, their cell lookup, and per point the smoothed displacement (3)
+// or the normal and confidence (4) of the exported layer.
+struct BandTile {
+  std::optional<PointTile> points;
+  std::vector<std::int32_t> index;
+  std::vector<float> extra;
+};
+
+Status ReadBandTile(const ScanReader& reader, const LayerSource& source, TileCoord coord,
+                    BandTile& out) {
+  const TileGrid& grid = reader.grid();
+  out.index.assign(std::size_t{grid.TileWidth(coord)} * grid.TileHeight(coord), -1);
+  out.extra.clear();
+  ASBUILT_ASSIGN_OR_RETURN(out.points, reader.ReadPoints(coord));
+  if (!out.points) return Status::Ok();  // a tile with no returns at all is not stored
+  const PointTile& tile = *out.points;
+  for (std::size_t i = 0; i < tile.size(); ++i)
+    out.index[tile.cells[i]] = static_cast<std::int32_t>(i);
+  if (!source.layer) return Status::Ok();
+  ASBUILT_ASSIGN_OR_RETURN(
+      const LayerTile layer,
+      reader.ReadValues(*source.layer, coord, static_cast<std::uint32_t>(tile.size()),
+                        "rerun its command"));
+  ASBUILT_ASSIGN_OR_RETURN(
+      const std::vector<float>* values,
+      FloatChannel(layer, source.smoothed ? channels::kDisplacement : channels::kNormal, 3));
+  const std::vector<float>* confidence = nullptr;
+  if (source.normals) {
+    ASBUILT_ASSIGN_OR_RETURN(confidence, FloatChannel(layer, channels::kConfidence, 1));
+  }
+  for (std::size_t i = 0; i < tile.size(); ++i) {
+    out.extra.insert(out.extra.end(), values->begin() + 3 * i, values->begin() + 3 * i + 3);
+    if (confidence) out.extra.push_back((*confidence)[i]);
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Result<CoordinateFrame> ParseCoordinateFrame(std::string_view name) {
+  if (name == "scanner") return CoordinateFrame::kScanner;
+  if (name == "world") return CoordinateFrame::kWorld;
+  return Status::InvalidArgument("frame '" + std::string(name) + "' is not scanner or world");
+}
+
+Result<std::uint64_t> ExportPoints(const TileStore& store, const ScanInfo& scan,
+                                   const PointExportOptions& options, ProgressReporter* progress) {
+  ASBUILT_ASSIGN_OR_RETURN(const std::unique_ptr<ScanReader> reader,
+                           ScanReader::Open(store, scan, {.recent = 0}));
+  const TileGrid& grid = reader->grid();
+  ASBUILT_ASSIGN_OR_RETURN(const ArchiveSettings settings, ReadSettings(reader->snapshot()));
+  ASBUILT_ASSIGN_OR_RETURN(const LayerSource source, ResolveLayer(*reader, options.layer));
+  ASBUILT_ASSIGN_OR_RETURN(const std::unique_ptr<OutputFile> out, OutputFile::Open(options.output));
+  PointFields fields;
+  fields.colour = scan.has_colour;
+  fields.normals = source.normals;
+  // Text coordinates carry one decimal more than the archive's quantum needs.
+  fields.decimals = std::max(0, static_cast<int>(std::ceil(-std::log10(settings.quantum)))) + 1;
+  PointFileWriter writer(*out, options.format, fields);
+  ASBUILT_RETURN_IF_ERROR(writer.Header(scan.stats.points));
+
+  const auto& m = scan.pose;
+  std::uint64_t written = 0;
+  std::vector<BandTile> band(grid.tile_rows());
+  const std::uint8_t no_colour[3] = {0, 0, 0};
+  for (std::uint16_t tile_col = 0; tile_col < grid.tile_cols(); ++tile_col) {
+    for (std::uint16_t tile_row = 0; tile_row < grid.tile_rows(); ++tile_row) {
+      ASBUILT_RETURN_IF_ERROR(ReadBandTile(*reader, source, {tile_row, tile_col}, band[tile_row]));
+    }
+    const std::uint32_t width = grid.TileWidth({0, tile_col});
+    for (std::uint32_t c = 0; c < width; ++c) {
+      for (std::uint32_t row = 0; row < scan.rows; ++row) {
+        const std::uint16_t tile_row = static_cast<std::uint16_t>(row / scan.tile_size);
+        const std::uint32_t cell = (row - std::uint32_t{tile_row} * scan.tile_size) * width + c;
+        const BandTile& entry = band[tile_row];
+        const std::int32_t i = entry.index[cell];
+        if (i < 0) continue;
+        const PointTile& tile = *entry.points;
+        const std::size_t at = static_cast<std::size_t>(i);
+        auto s = tile.Position(at);
+        float normal[4] = {0, 0, 0, 0};
+        if (source.smoothed)
+          for (int k = 0; k < 3; ++k)
+            s[k] += entry.extra[3 * at + k];
+        if (source.normals)
+          for (int k = 0; k < 4; ++k)
+            normal[k] = entry.extra[4 * at + k];
+        double p[3] = {s[0], s[1], s[2]};
+        if (options.frame == CoordinateFrame::kWorld) {
+          for (int r = 0; r < 3; ++r)
+            p[r] = m[4 * r] * s[0] + m[4 * r + 1] * s[1] + m[4 * r + 2] * s[2] + m[4 * r + 3];
+          const float n[3] = {normal[0], normal[1], normal[2]};  // directions: rotation only
+          for (int r = 0; r < 3; ++r)
+            normal[r] =
+                static_cast<float>(m[4 * r] * n[0] + m[4 * r + 1] * n[1] + m[4 * r + 2] * n[2]);
+        }
+        const float intensity = static_cast<float>(tile.intensity[at]) / 65535.0f;
+        ASBUILT_RETURN_IF_ERROR(
+            writer.Point(p, intensity, tile.rgb.empty() ? no_colour : &tile.rgb[3 * at], normal));
+        ++written;
+      }
+    }
+    if (progress) progress->Advance(grid.tile_rows(), 0);
+  }
+  if (written != scan.stats.points)
+    return Status::Corruption("scan " + std::to_string(scan.id) + " records " +
+                              std::to_string(scan.stats.points) + " points but its tiles hold " +
+                              std::to_string(written));
+  ASBUILT_RETURN_IF_ERROR(out->Commit());
+  return written;
+}
+
+}  // namespace asbuilt

@@ -1,0 +1,92 @@
+#include "engine/formats/point_file_writer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "tests/support/temp_dir.hpp"
+
+namespace asbuilt {
+namespace {
+
+// The file written by `write` through a PointFileWriter of `format` and `fields`.
+template <typename Write>
+std::string Written(PointFileFormat format, const PointFields& fields, Write write) {
+  testing::TempDir dir;
+  const std::string path = dir.Sub("points");
+  auto out = std::move(OutputFile::Open(path).value());
+  PointFileWriter writer(*out, format, fields);
+  write(writer);
+  EXPECT_TRUE(out->Commit().ok());
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+const double kPoint[3] = {1.5, -2.25, 3.125};
+const std::uint8_t kColour[3] = {10, 20, 30};
+const float kNormal[4] = {0, 0, 1, 0.75f};
+
+TEST(PointFileWriter, PlyHasTheDeclaredPropertiesAndRecordsOfTheirSize) {
+  PointFields fields;
+  fields.colour = true;
+  fields.normals = true;
+  const std::string file = Written(PointFileFormat::kPly, fields, [](PointFileWriter& w) {
+    ASSERT_TRUE(w.Header(2).ok());
+    ASSERT_TRUE(w.Point(kPoint, 0.5f, kColour, kNormal).ok());
+    ASSERT_TRUE(w.Point(kPoint, 0.25f, kColour, kNormal).ok());
+  });
+  const std::size_t end = file.find("end_header\n");
+  ASSERT_NE(end, std::string::npos);
+  const std::string header = file.substr(0, end);
+  EXPECT_EQ(header.rfind("ply\nformat binary_little_endian 1.0\n", 0), 0u);
+  EXPECT_NE(header.find("element vertex 2\n"), std::string::npos);
+  EXPECT_NE(header.find("property uchar red\n"), std::string::npos);
+  EXPECT_NE(header.find("property float confidence\n"), std::string::npos);
+  const std::size_t body = end + std::strlen("end_header\n");
+  ASSERT_EQ(file.size() - body, 2u * (24 + 4 + 3 + 16)) << "double xyz, float, 3 uchar, 4 float";
+  double x[3];
+  std::memcpy(x, file.data() + body, 24);
+  EXPECT_EQ(x[1], -2.25);
+  EXPECT_EQ(static_cast<std::uint8_t>(file[body + 28]), 10);
+}
+
+TEST(PointFileWriter, PcdPacksColourAsPclDoesAndCountsPoints) {
+  PointFields fields;
+  fields.colour = true;
+  const std::string file = Written(PointFileFormat::kPcd, fields, [](PointFileWriter& w) {
+    ASSERT_TRUE(w.Header(1).ok());
+    ASSERT_TRUE(w.Point(kPoint, 1.0f, kColour, nullptr).ok());
+  });
+  EXPECT_NE(file.find("FIELDS x y z intensity rgb\n"), std::string::npos);
+  EXPECT_NE(file.find("POINTS 1\nDATA binary\n"), std::string::npos);
+  const std::size_t body = file.find("DATA binary\n") + std::strlen("DATA binary\n");
+  ASSERT_EQ(file.size() - body, 32u);
+  std::uint32_t packed = 0;
+  std::memcpy(&packed, file.data() + body + 28, 4);
+  EXPECT_EQ(packed, (10u << 16) | (20u << 8) | 30u);
+}
+
+TEST(PointFileWriter, XyzWritesTheRequestedDecimals) {
+  PointFields fields;
+  fields.decimals = 2;
+  fields.normals = true;
+  const std::string file = Written(PointFileFormat::kXyz, fields, [](PointFileWriter& w) {
+    ASSERT_TRUE(w.Header(1).ok());
+    ASSERT_TRUE(w.Point(kPoint, 0.5f, nullptr, kNormal).ok());
+  });
+  EXPECT_EQ(file, "1.50 -2.25 3.12 0.500000 0.000000 0.000000 1.000000 0.750000\n");
+}
+
+TEST(PointFileFormat, ComesFromANameOrAnExtension) {
+  EXPECT_EQ(ParsePointFileFormat("PLY").value(), PointFileFormat::kPly);
+  EXPECT_EQ(ParsePointFileFormat("scan.txt").value(), PointFileFormat::kXyz);
+  EXPECT_EQ(ParsePointFileFormat("a/b.pcd").value(), PointFileFormat::kPcd);
+  EXPECT_EQ(ParsePointFileFormat("scan.las").status().code(), StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace asbuilt

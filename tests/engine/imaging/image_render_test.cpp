@@ -1,0 +1,452 @@
+// Rendering of a synthetic scan whose every cell is known: the reflectance formula (seed 000 §1)
+// pixel by pixel, no-return cells, the percentile stretch, the Mercator image, bounded memory,
+// perspective views and their pick maps, picking, the tile pyramid and the normals layer.
+#include "engine/imaging/image_render.hpp"
+
+#include <gtest/gtest.h>
+#include <png.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include "engine/imaging/image_pyramid.hpp"
+#include "engine/imaging/pick.hpp"
+#include "engine/imaging/view_render.hpp"
+#include "index/perspective.hpp"
+#include "index/tile_grid.hpp"
+#include "storage/layer_tile.hpp"
+#include "storage/point_tile.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace asbuilt {
+namespace {
+
+using testing::TempDir;
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kDeg = kPi / 180;
+constexpr std::uint32_t kColumns = 200, kRows = 100, kTile = 32;
+
+// The synthetic scan: a full turn of 1.8° columns, zenith 0.75°..149.25° in 1.5° rows; cell
+// (c, r) at range 4 + r/50 m along its nominal direction, intensity q = 200 + 300·c, no return
+// where (c + 2r) % 13 == 0.
+bool Returns(std::uint32_t c, std::uint32_t r) {
+  return (c + 2 * r) % 13 != 0;
+}
+std::uint16_t IntensityOf(std::uint32_t c) {
+  return static_cast<std::uint16_t>(200 + 300 * c);
+}
+double RangeOf(std::uint32_t r) {
+  return 4 + r / 50.0;
+}
+
+ScanInfo SyntheticScan() {
+  ScanInfo scan;
+  scan.id = 3;
+  scan.name = "synthetic";
+  scan.columns = kColumns;
+  scan.rows = kRows;
+  scan.tile_size = kTile;
+  scan.azimuth_wraps = true;
+  scan.azimuth_start = 0.9 * kDeg;
+  scan.azimuth_step = 1.8 * kDeg;
+  scan.zenith_start = 0.75 * kDeg;
+  scan.zenith_step = 1.5 * kDeg;
+  scan.pose = {0, -1, 0, 10, 1, 0, 0, 20, 0, 0, 1, 1.5, 0, 0, 0, 1};  // 90° about z, moved
+  return scan;
+}
+
+struct Fixture {
+  TempDir dir;
+  std::string archive = dir.Sub("a");
+  ScanInfo scan = SyntheticScan();
+
+  // Writes the scan (and, with `normals`, a `normals` layer whose normal is the cell's direction
+  // turned to face the scanner and whose confidence is r/100).
+  void Build(bool normals = false) {
+    auto store = std::move(OpenArchive(archive, {.create = true}).value());
+    const TileGrid grid = TileGrid::Create(kColumns, kRows, kTile, true).value();
+    WriteBatch batch;
+    const ScanLattice lattice = ScanLattice::FromScan(scan).value();
+    if (normals) PutLayer(batch, {kFirstCustomLayer, "normals", LayerKind::kValues});
+    float intensity_min = 1, intensity_max = 0;
+    for (std::uint16_t tr = 0; tr < grid.tile_rows(); ++tr) {
+      for (std::uint16_t tc = 0; tc < grid.tile_cols(); ++tc) {
+        PointTile tile;
+        tile.header = {{scan.id, kPointsLayer, tr, tc},
+                       static_cast<std::uint16_t>(grid.TileWidth({tr, tc})),
+                       static_cast<std::uint16_t>(grid.TileHeight({tr, tc}))};
+        tile.quantum = 1e-4;
+        LayerTile layer;
+        layer.header = tile.header;
+        layer.header.key.layer = kFirstCustomLayer;
+        std::vector<float> n, k;
+        for (std::uint32_t i = 0; i < std::uint32_t{tile.header.width} * tile.header.height; ++i) {
+          const CellCoord cell = grid.CellAt({tr, tc}, i);
+          if (!Returns(cell.column, cell.row)) continue;
+          const Vec3 d = UnitDirection(lattice.AnglesAt({double(cell.column), double(cell.row)}));
+          const double range = RangeOf(cell.row);
+          tile.cells.push_back(i);
+          tile.x.push_back(static_cast<std::int32_t>(std::lround(range * d[0] / 1e-4)));
+          tile.y.push_back(static_cast<std::int32_t>(std::lround(range * d[1] / 1e-4)));
+          tile.z.push_back(static_cast<std::int32_t>(std::lround(range * d[2] / 1e-4)));
+          tile.intensity.push_back(IntensityOf(cell.column));
+          tile.flags.push_back(0);
+          intensity_min = std::min(intensity_min, IntensityOf(cell.column) / 65535.0f);
+          intensity_max = std::max(intensity_max, IntensityOf(cell.column) / 65535.0f);
+          for (int j = 0; j < 3; ++j)
+            n.push_back(static_cast<float>(-d[static_cast<std::size_t>(j)]));
+          k.push_back(static_cast<float>(cell.row) / 100.0f);
+          ++scan.stats.points;
+        }
+        if (tile.cells.empty()) continue;
+        batch.Put(Db::kTiles, EncodeTileKey(tile.header.key), EncodePointTile(tile).value());
+        if (normals) {
+          layer.count = static_cast<std::uint32_t>(tile.cells.size());
+          layer.channels.push_back({"normal", 3, std::move(n)});
+          layer.channels.push_back({"confidence", 1, std::move(k)});
+          batch.Put(Db::kTiles, EncodeTileKey(layer.header.key), EncodeLayerTile(layer).value());
+        }
+      }
+    }
+    scan.stats.no_return = std::uint64_t{kColumns} * kRows - scan.stats.points;
+    scan.stats.intensity_min = intensity_min;
+    scan.stats.intensity_max = intensity_max;
+    scan.stats.has_bbox = true;
+    scan.stats.bbox_scanner = {-6, -6, -6, 6, 6, 6};
+    PutScan(batch, scan);
+    ASSERT_TRUE(store->Apply(batch).ok());
+  }
+
+  std::unique_ptr<TileStore> Open() const {
+    return std::move(OpenArchive(archive, {.read_only = true}).value());
+  }
+};
+
+struct Png {
+  std::uint32_t width = 0, height = 0, channels = 0;
+  std::vector<std::uint8_t> pixels;
+  std::uint8_t at(std::uint32_t x, std::uint32_t y, std::uint32_t k = 0) const {
+    return pixels[(std::size_t{y} * width + x) * channels + k];
+  }
+};
+
+// Reads a PNG in its own format (grey, grey + alpha or RGB, 8 bits).
+Png ReadPng(const std::string& path) {
+  png_image image;
+  std::memset(&image, 0, sizeof image);
+  image.version = PNG_IMAGE_VERSION;
+  Png png;
+  if (!png_image_begin_read_from_file(&image, path.c_str())) {
+    ADD_FAILURE() << path << ": " << image.message;
+    return png;
+  }
+  png.width = image.width;
+  png.height = image.height;
+  png.channels = PNG_IMAGE_SAMPLE_CHANNELS(image.format);
+  png.pixels.resize(PNG_IMAGE_SIZE(image));
+  EXPECT_TRUE(png_image_finish_read(&image, nullptr, png.pixels.data(), 0, nullptr));
+  return png;
+}
+
+std::uint8_t ExpectedReflectance(std::uint32_t c, const Shading& s) {
+  // Seed 000 §1: 1 + round(254·(ln I − L_lo)/(L_hi − L_lo)), no return 0.
+  const double l = std::log(IntensityOf(c) / 65535.0);
+  return static_cast<std::uint8_t>(
+      1 + std::lround(254 * std::clamp((l - s.lo) / (s.hi - s.lo), 0.0, 1.0)));
+}
+
+TEST(ImageRender, EveryPixelOfTheReflectanceImageFollowsTheFormula) {
+  Fixture f;
+  f.Build();
+  auto store = f.Open();
+  ImageOptions options;
+  options.output = f.dir.Sub("r.png");
+  const auto summary = RenderImage(*store, f.scan, options, nullptr);
+  ASSERT_TRUE(summary.ok()) << summary.status().ToString();
+  EXPECT_NEAR(summary->shading.lo, std::log(200 / 65535.0), 1e-6);
+  EXPECT_NEAR(summary->shading.hi, std::log((200 + 300 * 199) / 65535.0), 1e-6);
+  const Png png = ReadPng(options.output);
+  ASSERT_EQ(png.width, kColumns);
+  ASSERT_EQ(png.height, kRows);
+  ASSERT_EQ(png.channels, 1u);
+  for (std::uint32_t r = 0; r < kRows; ++r)
+    for (std::uint32_t c = 0; c < kColumns; ++c)
+      ASSERT_EQ(png.at(c, r), Returns(c, r) ? ExpectedReflectance(c, summary->shading) : 0)
+          << c << "," << r;
+  EXPECT_EQ(png.at(0, 1), 1);      // the darkest return is 1, not the no-return 0
+  EXPECT_EQ(png.at(199, 1), 255);  // the brightest
+}
+
+TEST(ImageRender, PercentilesStretchBetweenThemAndClipOutside) {
+  Fixture f;
+  f.Build();
+  auto store = f.Open();
+  const auto full = ComputeShading(*store, f.scan, ImageKind::kReflectance, Percentiles{0, 100}, 1);
+  ASSERT_TRUE(full.ok());
+  EXPECT_NEAR(full->lo, std::log(200 / 65535.0), 1e-9);
+  EXPECT_NEAR(full->hi, std::log((200 + 300 * 199) / 65535.0), 1e-9);
+  ImageOptions options;
+  options.percentiles = Percentiles{25, 75};
+  options.output = f.dir.Sub("p.png");
+  const auto summary = RenderImage(*store, f.scan, options, nullptr);
+  ASSERT_TRUE(summary.ok());
+  // Intensity grows with the column, so the quartiles are about columns 50 and 150.
+  const double q_lo = std::exp(summary->shading.lo) * 65535,
+               q_hi = std::exp(summary->shading.hi) * 65535;
+  EXPECT_NEAR((q_lo - 200) / 300, 50, 1.5);
+  EXPECT_NEAR((q_hi - 200) / 300, 150, 1.5);
+  const Png png = ReadPng(options.output);
+  EXPECT_EQ(png.at(10, 1), 1);
+  EXPECT_EQ(png.at(190, 1), 255);
+  EXPECT_GT(png.at(100, 1), 1);
+  EXPECT_LT(png.at(100, 1), 255);
+  EXPECT_FALSE(ComputeShading(*store, f.scan, ImageKind::kNormals, Percentiles{1, 99}, 1).ok());
+}
+
+TEST(ImageRender, MercatorAndScaledImagesSampleTheCellUnderEachPixel) {
+  Fixture f;
+  f.Build();
+  auto store = f.Open();
+  for (const ImageProjection projection :
+       {ImageProjection::kEquirect, ImageProjection::kMercator}) {
+    ImageOptions options;
+    options.projection = projection;
+    options.size = {317, 203};
+    options.output = f.dir.Sub("m.png");
+    const auto summary = RenderImage(*store, f.scan, options, nullptr);
+    ASSERT_TRUE(summary.ok()) << summary.status().ToString();
+    const Png png = ReadPng(options.output);
+    const ScanLattice lattice = ScanLattice::FromScan(f.scan).value();
+    const auto mercator = MercatorProjection::Create(lattice, 317, 203).value();
+    const auto equirect = EquirectProjection::Create(lattice, 317, 203).value();
+    for (std::uint32_t y = 0; y < 203; ++y) {
+      for (std::uint32_t x = 0; x < 317; ++x) {
+        const PixelPos p{x + 0.5, y + 0.5};
+        const auto cell = lattice.NearestCell(
+            projection == ImageProjection::kMercator ? mercator.CellAt(p) : equirect.CellAt(p));
+        ASSERT_TRUE(cell);
+        const std::uint8_t expected = Returns(cell->column, cell->row)
+                                          ? ExpectedReflectance(cell->column, summary->shading)
+                                          : 0;
+        ASSERT_EQ(png.at(x, y), expected) << x << "," << y;
+      }
+    }
+  }
+}
+
+TEST(ImageRender, ResidentTilesStayWithinTwoTileRowsWhateverTheImageSize) {
+  Fixture f;
+  f.Build();
+  auto store = f.Open();
+  // Dense channels: log intensity and range, 4 bytes each per cell, two rows of tiles.
+  const std::uint64_t two_tile_rows = 2ull * kTile * kColumns * 8;
+  std::uint64_t peaks[2] = {};
+  int i = 0;
+  for (const ImageSize size : {ImageSize{4000, 2000}, ImageSize{100, 50}}) {
+    ImageOptions options;
+    options.size = size;
+    options.sampling = Sampling::kBilinear;
+    options.output = f.dir.Sub("big.png");
+    const auto summary = RenderImage(*store, f.scan, options, nullptr);
+    ASSERT_TRUE(summary.ok());
+    EXPECT_LE(summary->peak_window_bytes, two_tile_rows);
+    EXPECT_EQ(summary->tiles_read, 28u);  // each of the 4 × 7 tiles read once
+    peaks[i++] = summary->peak_window_bytes;
+  }
+  EXPECT_EQ(peaks[0], peaks[1]);
+  // A budget below two tile rows is refused with a clear error rather than exceeded.
+  ImageOptions tight;
+  tight.memory_bytes = 1000;
+  tight.output = f.dir.Sub("tight.png");
+  const auto refused = RenderImage(*store, f.scan, tight, nullptr);
+  EXPECT_EQ(refused.status().code(), StatusCode::kUnsupported);
+  EXPECT_FALSE(std::filesystem::exists(tight.output));
+}
+
+TEST(ImageRender, NormalsAndConfidenceNeedTheNormalsLayerAndRenderIt) {
+  Fixture f;
+  f.Build();
+  {
+    auto store = f.Open();
+    ImageOptions options;
+    options.kind = ImageKind::kNormals;
+    options.output = f.dir.Sub("n.png");
+    const auto missing = RenderImage(*store, f.scan, options, nullptr);
+    EXPECT_EQ(missing.status().code(), StatusCode::kNotFound);
+    EXPECT_NE(missing.status().message().find("'normals'"), std::string::npos);
+  }
+  Fixture g;
+  g.Build(/*normals=*/true);
+  auto store = g.Open();
+  ImageOptions options;
+  options.kind = ImageKind::kNormals;
+  options.output = g.dir.Sub("n.png");
+  ASSERT_TRUE(RenderImage(*store, g.scan, options, nullptr).ok());
+  const Png normals = ReadPng(options.output);
+  ASSERT_EQ(normals.channels, 3u);
+  options.kind = ImageKind::kConfidence;
+  options.output = g.dir.Sub("k.png");
+  ASSERT_TRUE(RenderImage(*store, g.scan, options, nullptr).ok());
+  const Png confidence = ReadPng(options.output);
+  const ScanLattice lattice = ScanLattice::FromScan(g.scan).value();
+  for (std::uint32_t r = 0; r < kRows; r += 3) {
+    for (std::uint32_t c = 0; c < kColumns; c += 7) {
+      if (!Returns(c, r)) {
+        EXPECT_EQ(normals.at(c, r, 0) + normals.at(c, r, 1) + normals.at(c, r, 2), 0);
+        EXPECT_EQ(confidence.at(c, r), 0);
+        continue;
+      }
+      const Vec3 d = UnitDirection(lattice.AnglesAt({double(c), double(r)}));
+      for (std::uint32_t k = 0; k < 3; ++k)
+        EXPECT_EQ(normals.at(c, r, k), 1 + std::lround(127 * (1 - d[k]))) << c << "," << r;
+      EXPECT_EQ(confidence.at(c, r), 1 + std::lround(254 * (static_cast<float>(r) / 100.0f)));
+    }
+  }
+}
+
+TEST(ImageRender, ViewPickMapHoldsEachPixelsPointOnItsRay) {
+  Fixture f;
+  f.Build();
+  auto store = f.Open();
+  const auto camera = PerspectiveCamera::Create(30 * kDeg, 10 * kDeg, 60 * kDeg, 120, 80).value();
+  for (const Sampling sampling : {Sampling::kNearest, Sampling::kBilinear}) {
+    ViewOptions options;
+    options.sampling = sampling;
+    options.output = f.dir.Sub("v.png");
+    options.pick_map = f.dir.Sub("v.bin");
+    const auto summary = RenderView(*store, f.scan, camera, options, nullptr);
+    ASSERT_TRUE(summary.ok()) << summary.status().ToString();
+    std::ifstream in(options.pick_map, std::ios::binary);
+    std::vector<char> bytes((std::istreambuf_iterator<char>(in)), {});
+    ASSERT_EQ(bytes.size(), kPickMapHeaderBytes + 120 * 80 * 12);
+    EXPECT_EQ(std::memcmp(bytes.data(), "ASBPICK\0", 8), 0);
+    std::uint32_t words[4];
+    std::memcpy(words, bytes.data() + 8, 16);
+    EXPECT_EQ(words[0], 1u);
+    EXPECT_EQ(words[1], 120u);
+    EXPECT_EQ(words[2], 80u);
+    EXPECT_EQ(words[3], 3u);
+    double angles[3];
+    std::memcpy(angles, bytes.data() + 24, 24);
+    EXPECT_NEAR(angles[0], 30, 1e-12);
+    EXPECT_NEAR(angles[1], 10, 1e-12);
+    EXPECT_NEAR(angles[2], 60, 1e-12);
+    const Png png = ReadPng(options.output);
+    const ScanLattice lattice = ScanLattice::FromScan(f.scan).value();
+    std::uint64_t with_point = 0;
+    for (std::uint32_t y = 0; y < 80; ++y) {
+      for (std::uint32_t x = 0; x < 120; ++x) {
+        float p[3];
+        std::memcpy(p, bytes.data() + kPickMapHeaderBytes + (std::size_t{y} * 120 + x) * 12, 12);
+        const Vec3 ray = camera.RayAt({x + 0.5, y + 0.5});
+        const CellCoord cell = *lattice.NearestCell(lattice.CellAt(AnglesOf(ray)));
+        EXPECT_EQ(std::isnan(p[0]), !Returns(cell.column, cell.row)) << x << "," << y;
+        EXPECT_EQ(png.at(x, y) == 0, !Returns(cell.column, cell.row));
+        if (std::isnan(p[0])) continue;
+        ++with_point;
+        const Vec3 point{p[0], p[1], p[2]};
+        if (sampling == Sampling::kNearest) {
+          // The nearest cell's measured point, within the cell's angular half-diagonal.
+          EXPECT_LT(AngleBetween(point, ray), 1.2 * kDeg);
+          EXPECT_NEAR(std::hypot(p[0], p[1], p[2]), RangeOf(cell.row), 1e-3);
+        } else {
+          EXPECT_LT(AngleBetween(point, ray), 1e-6);  // on the pixel's own ray
+        }
+      }
+    }
+    EXPECT_EQ(with_point, summary->pixels_with_point);
+    EXPECT_GT(with_point, 8000u);
+  }
+}
+
+TEST(ImageRender, PickFindsTheCellInADirectionAcrossTheSeamAndMeetsSurfaces) {
+  Fixture f;
+  f.Build();
+  auto store = f.Open();
+  const ScanLattice lattice = ScanLattice::FromScan(f.scan).value();
+  for (const CellCoord cell : {CellCoord{0, 50}, CellCoord{199, 49}, CellCoord{77, 3}}) {
+    const Vec3 ray = UnitDirection(lattice.AnglesAt({double(cell.column), double(cell.row)}));
+    const auto pick = Pick(*store, f.scan, ray, 2, std::nullopt);
+    ASSERT_TRUE(pick.ok());
+    ASSERT_TRUE(pick->point);
+    EXPECT_EQ(pick->point->cell, cell);
+    EXPECT_NEAR(pick->point->range, RangeOf(cell.row), 1e-3);
+    EXPECT_FLOAT_EQ(pick->point->intensity, IntensityOf(cell.column) / 65535.0f);
+    const Vec3& s = pick->point->position;
+    EXPECT_NEAR(pick->world[0], -s[1] + 10, 1e-12);  // the pose: 90° about z, then moved
+    EXPECT_NEAR(pick->world[1], s[0] + 20, 1e-12);
+    EXPECT_NEAR(pick->world[2], s[2] + 1.5, 1e-12);
+  }
+  // A cell without a return: the nearest returned neighbour in the window, none with window 0.
+  const Vec3 hole = UnitDirection(lattice.AnglesAt({13, 0}));
+  const auto near_hole = Pick(*store, f.scan, hole, 1, std::nullopt);
+  ASSERT_TRUE(near_hole->point);
+  EXPECT_NE(near_hole->point->cell, (CellCoord{13, 0}));
+  EXPECT_LE(std::abs(int(near_hole->point->cell.column) - 13), 1);
+  EXPECT_FALSE(Pick(*store, f.scan, hole, 0, std::nullopt)->point);
+  // Base surfaces (seed 000 §5.1): the plane x = 2 and a vertical cylinder of radius 3.
+  const Vec3 ray = UnitDirection({20 * kDeg, 80 * kDeg});
+  const auto plane = Pick(*store, f.scan, ray, 2, ParsePlane("1,0,0,-2").value());
+  ASSERT_TRUE(plane->surface_distance);
+  EXPECT_NEAR(plane->surface_scanner[0], 2, 1e-12);
+  EXPECT_NEAR(AngleBetween(plane->surface_scanner, ray), 0, 1e-12);
+  const auto cylinder = Pick(*store, f.scan, ray, 2, ParseCylinder("0,0,-5,0,0,2,3").value());
+  ASSERT_TRUE(cylinder->surface_distance);
+  EXPECT_NEAR(std::hypot(cylinder->surface_scanner[0], cylinder->surface_scanner[1]), 3, 1e-12);
+  EXPECT_FALSE(IntersectRay({-1, 0, 0}, ParsePlane("1,0,0,-2").value()));  // behind the scanner
+  EXPECT_FALSE(IntersectRay({0, 0, 1}, ParseCylinder("0,0,0,0,0,1,3").value()));  // along the axis
+  // From inside an offset cylinder the ray meets its far wall.
+  const auto far = IntersectRay({1, 0, 0}, ParseCylinder("1,0,0,0,0,1,2").value());
+  ASSERT_TRUE(far);
+  EXPECT_NEAR(*far, 3, 1e-12);
+  EXPECT_FALSE(ParsePlane("0,0,0,1").ok());
+  EXPECT_FALSE(ParseCylinder("0,0,0,0,0,1,-1").ok());
+  EXPECT_FALSE(ParsePlane("1,2,3").ok());
+}
+
+TEST(ImageRender, PyramidTilesAreTransparentWhereThereIsNoReturn) {
+  Fixture f;
+  f.Build();
+  auto store = f.Open();
+  PyramidOptions options;
+  options.directory = f.dir.Sub("tiles");
+  const auto summary = WriteImagePyramid(*store, f.scan, options, nullptr);
+  ASSERT_TRUE(summary.ok()) << summary.status().ToString();
+  EXPECT_EQ(summary->max_zoom, 0);  // 200 columns fit in the 256 pixels of zoom 0
+  EXPECT_EQ(summary->tiles_written, 1u);
+  const Png top = ReadPng(f.dir.Sub("tiles/0/0/0.png"));
+  ASSERT_EQ(top.width, 256u);
+  ASSERT_EQ(top.channels, 2u);
+  const ScanLattice lattice = ScanLattice::FromScan(f.scan).value();
+  std::uint64_t opaque = 0, checked = 0;
+  for (std::uint32_t y = 0; y < 256; ++y) {
+    for (std::uint32_t x = 0; x < 256; ++x) {
+      const CellPos cell = lattice.CellAt(web_map::AnglesAt(0, {x + 0.5, y + 0.5}));
+      const auto nearest = lattice.NearestCell(cell);
+      const bool has = nearest && Returns(nearest->column, nearest->row);
+      EXPECT_EQ(top.at(x, y, 1), has ? 255 : 0) << x << "," << y;
+      if (has) {
+        EXPECT_EQ(top.at(x, y, 0), ExpectedReflectance(nearest->column, summary->shading));
+        ++checked;
+      }
+      opaque += top.at(x, y, 1) != 0;
+    }
+  }
+  EXPECT_GT(checked, 10000u);
+  // Zoom 2: 16 tiles, a 4 × 4 mean pyramid above; rows below −60° latitude are empty.
+  options.directory = f.dir.Sub("tiles2");
+  options.max_zoom = 2;
+  const auto deeper = WriteImagePyramid(*store, f.scan, options, nullptr);
+  ASSERT_TRUE(deeper.ok());
+  EXPECT_TRUE(std::filesystem::exists(f.dir.Sub("tiles2/2/3/1.png")));
+  EXPECT_FALSE(std::filesystem::exists(f.dir.Sub("tiles2/2/0/3.png")));
+  EXPECT_EQ(deeper->tiles_written, 1u + 4u + 12u);
+  EXPECT_GT(opaque, 0u);
+}
+
+}  // namespace
+}  // namespace asbuilt
