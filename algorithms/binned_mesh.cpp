@@ -47,6 +47,9 @@ Status TriangulateBinnedTile(const TileContext& context, const TriangleFilter& f
   auto add_tile = [&](const PointTile* tile, std::uint32_t code, TileCoord at, int d_col) {
     const double centre_column = first.column + d_col * t + 0.5 * grid.TileWidth(at);
     for (std::uint32_t i = 0; i < tile->size(); ++i) {
+      // Each cell's nearest point only: the points stacked behind it (nearly the same direction,
+      // farther away) would fold the surface onto itself, and the owner rule needs one per cell.
+      if (i > 0 && tile->cells[i] == tile->cells[i - 1]) continue;
       const CellCoord cell = grid.CellAt(at, tile->cells[i]);
       HaloPoint p{tile, code, i, std::uint64_t{cell.row} * grid.columns() + cell.column,
                   tile->Position(i)};

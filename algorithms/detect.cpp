@@ -205,6 +205,7 @@ class Detector {
     std::vector<std::uint32_t> candidates;
     for (std::uint32_t i = 0; i < tile->size(); ++i) {
       const std::uint32_t cell = tile->cells[i];
+      if (i > 0 && cell == tile->cells[i - 1]) continue;  // seeds on lattice points only
       if ((cell % tile->width) % o_.seed_stride || (cell / tile->width) % o_.seed_stride) continue;
       if (tile->confidence[i] < o_.min_plane_confidence) continue;
       candidates.push_back(i);
@@ -279,6 +280,7 @@ class Detector {
     WindowSeed seed;
     for (std::uint32_t i = 0; i < tile->size(); ++i) {
       const std::uint32_t cell = tile->cells[i];
+      if (i > 0 && cell == tile->cells[i - 1]) continue;  // seeds on lattice points only
       if ((cell % tile->width) % o_.seed_stride || (cell / tile->width) % o_.seed_stride) continue;
       const SurfacePoint sp{t, i};
       if (maps_.Label(sp) != 0 || (maps_.Stamp(sp) & kCurvedTried)) continue;

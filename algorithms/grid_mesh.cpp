@@ -79,6 +79,8 @@ Status GridMeshVisitor::Visit(TileContext& context) const {
   const PointTile& points = context.points();
   for (std::uint32_t i = 0; i < points.size(); ++i) {
     const std::uint32_t cell = points.cells[i];
+    // The lattice mesh joins each cell's nearest point; points stacked behind it are not vertices.
+    if (i > 0 && cell == points.cells[i - 1]) continue;
     const CellCoord at = context.Cell(i);
     const std::int64_t c = at.column, r = at.row;
     Corner tl;

@@ -59,7 +59,9 @@ class SurfaceTiles::Impl {
     tile->confidence = *confidence;
     const std::vector<float>& nv = *normal;
     for (std::size_t i = 0; i < n; ++i) {
-      tile->point_at[points->cells[i]] = static_cast<std::int32_t>(i);
+      // A cell's first point is its lattice point; those stacked behind it are not grown over.
+      if (tile->point_at[points->cells[i]] < 0)
+        tile->point_at[points->cells[i]] = static_cast<std::int32_t>(i);
       tile->positions[i] = points->Position(i);
       tile->normals[i] = {nv[3 * i], nv[3 * i + 1], nv[3 * i + 2]};
     }

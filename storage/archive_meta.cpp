@@ -77,7 +77,11 @@ Result<ScanInfo> DecodeScan(std::span<const std::uint8_t> blob, const std::strin
         const auto stats = r.getStats();
         scan.stats.points = stats.getPoints();
         scan.stats.no_return = stats.getNoReturn();
-        scan.stats.collisions = stats.getCollisions();
+        scan.stats.dropped_collisions = stats.getDroppedCollisions();
+        scan.stats.stacked = stats.getStacked();
+        scan.stats.records = stats.getRecords();
+        for (const auto invalid : stats.getInvalid())
+          scan.stats.invalid.push_back({invalid.getReason().cStr(), invalid.getCount()});
         bool world = false;
         ASBUILT_RETURN_IF_ERROR(
             ReadBox(stats.getBboxScanner(), scan.stats.bbox_scanner, scan.stats.has_bbox));
@@ -166,7 +170,16 @@ void PutScan(WriteBatch& batch, const ScanInfo& scan) {
   auto stats = r.initStats();
   stats.setPoints(scan.stats.points);
   stats.setNoReturn(scan.stats.no_return);
-  stats.setCollisions(scan.stats.collisions);
+  stats.setDroppedCollisions(scan.stats.dropped_collisions);
+  stats.setStacked(scan.stats.stacked);
+  stats.setRecords(scan.stats.records);
+  if (!scan.stats.invalid.empty()) {
+    auto invalid = stats.initInvalid(static_cast<unsigned>(scan.stats.invalid.size()));
+    for (unsigned i = 0; i < invalid.size(); ++i) {
+      invalid[i].setReason(scan.stats.invalid[i].reason);
+      invalid[i].setCount(scan.stats.invalid[i].count);
+    }
+  }
   if (scan.stats.has_bbox) {
     FillBox(stats.initBboxScanner(6), scan.stats.bbox_scanner);
     FillBox(stats.initBboxWorld(6), scan.stats.bbox_world);
@@ -280,13 +293,24 @@ Result<std::unique_ptr<TileStore>> OpenArchive(const std::string& directory,
                                                const StoreOptions& options,
                                                const ArchiveSettings& settings_for_new) {
   ASBUILT_ASSIGN_OR_RETURN(std::unique_ptr<TileStore> store, TileStore::Open(directory, options));
+  std::optional<ArchiveSettings> existing;
   {
     ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store->Snapshot());
     ASBUILT_ASSIGN_OR_RETURN(auto version, snapshot.Get(Db::kMeta, kFormatVersionKey));
     if (version) {
-      ASBUILT_RETURN_IF_ERROR(ReadSettings(snapshot).status().WithContext(directory));
-      return store;
+      Result<ArchiveSettings> read = ReadSettings(snapshot);
+      if (!read.ok()) return read.status().WithContext(directory);
+      existing = read.value();
     }
+  }  // the snapshot ends before any write (the map may have to grow)
+  if (existing) {
+    if (existing->format_version == kFormatVersion || options.read_only) return store;
+    // An older archive opened for writing: what this build writes may use the newer format.
+    existing->format_version = kFormatVersion;
+    WriteBatch batch;
+    PutSettings(batch, *existing);
+    ASBUILT_RETURN_IF_ERROR(store->Apply(batch).status().WithContext(directory));
+    return store;
   }
   if (options.read_only || !options.create)
     return Status::Corruption(directory + ": not an asbuilt archive (no format version)");

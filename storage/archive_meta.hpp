@@ -18,7 +18,10 @@
 
 namespace asbuilt {
 
-inline constexpr std::uint32_t kFormatVersion = 1;
+// 1: one point per cell (binned collisions were dropped). 2: a cell may hold several points
+// (storage/point_tile.hpp); a version-1 archive opened writable is marked 2 (its tiles are valid
+// version-2 tiles), so an older asbuilt refuses it once it may hold stacked points.
+inline constexpr std::uint32_t kFormatVersion = 2;
 
 struct ArchiveSettings {
   std::uint32_t format_version = kFormatVersion;
@@ -26,10 +29,22 @@ struct ArchiveSettings {
   std::string created_by;
 };
 
+// Records of a source that were not stored, and why ("no coordinates", "at the scanner", ...).
+struct InvalidCount {
+  std::string reason;
+  std::uint64_t count = 0;
+  friend bool operator==(const InvalidCount&, const InvalidCount&) = default;
+};
+
+// What ingest kept of a scan. The counts reconcile: records = points + Σ invalid (when records is
+// known, i.e. not 0 for a non-empty scan of format 1); points = cells with a return + stacked.
 struct ScanStats {
-  std::uint64_t points = 0;
-  std::uint64_t no_return = 0;
-  std::uint64_t collisions = 0;
+  std::uint64_t points = 0;     // stored, every one (export returns exactly these)
+  std::uint64_t stacked = 0;    // of those, stored behind a nearer point of the same cell
+  std::uint64_t no_return = 0;  // cells of the grid without a point
+  std::uint64_t records = 0;    // records the source held for this scan
+  std::vector<InvalidCount> invalid;
+  std::uint64_t dropped_collisions = 0;  // format-1 archives only: binned points not stored
   bool has_bbox = false;
   std::array<double, 6> bbox_scanner{};  // xmin ymin zmin xmax ymax zmax
   std::array<double, 6> bbox_world{};

@@ -88,10 +88,9 @@ std::size_t LayerTile::MemoryBytes() const {
 }
 
 Status LayerTile::Validate() const {
-  if (std::uint64_t{count} > std::uint64_t{header.width} * header.height)
-    return Status::InvalidArgument("layer tile holds " + std::to_string(count) + " points in " +
-                                   std::to_string(header.width) + " x " +
-                                   std::to_string(header.height) + " cells");
+  if (std::uint64_t{count} > kMaxTilePoints)
+    return Status::InvalidArgument("layer tile holds " + std::to_string(count) +
+                                   " points, more than a tile may");
   if (channels.size() > kMaxLayerChannels)
     return Status::InvalidArgument("layer tile has " + std::to_string(channels.size()) +
                                    " channels, more than " + std::to_string(kMaxLayerChannels));
@@ -152,10 +151,9 @@ Result<LayerTile> DecodeLayerTile(std::span<const std::uint8_t> blob, std::uint6
       return Status::Corruption("layer tile of " + std::to_string(tile.header.width) + " x " +
                                 std::to_string(tile.header.height) + " cells is not a valid tile");
     tile.count = root.getCount();
-    if (std::uint64_t{tile.count} > std::uint64_t{tile.header.width} * tile.header.height)
+    if (std::uint64_t{tile.count} > kMaxTilePoints)
       return Status::Corruption("layer tile declares " + std::to_string(tile.count) +
-                                " points in " + std::to_string(tile.header.width) + " x " +
-                                std::to_string(tile.header.height) + " cells");
+                                " points, more than a tile may");
     const auto channels = root.getChannels();
     if (channels.size() > kMaxLayerChannels)
       return Status::Corruption("layer tile has " + std::to_string(channels.size()) +

@@ -63,7 +63,7 @@ struct LayerTile {
   std::size_t MemoryBytes() const;
   // Names are non-empty, unique and at most kMaxChannelNameBytes long; at most kMaxLayerChannels
   // channels; components in [1, kMaxChannelComponents]; every channel holds count × components
-  // values; count fits in width × height.
+  // values; count within kMaxTilePoints (a cell may hold several points).
   Status Validate() const;
 };
 

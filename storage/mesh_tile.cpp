@@ -38,9 +38,9 @@ std::size_t MeshTile::MemoryBytes() const {
 
 Status MeshTile::Validate() const {
   const std::uint64_t cells = std::uint64_t{header.width} * header.height;
-  if (vertex_count > cells)
+  if (vertex_count > kMaxTilePoints)  // vertices are the tile's points, several to a cell
     return Status::InvalidArgument("mesh tile has " + std::to_string(vertex_count) +
-                                   " vertices in " + CellsText(header));
+                                   " vertices, more than a tile may");
   if (encoding == MeshEncoding::kLattice) {
     if (!corners.empty())
       return Status::InvalidArgument("lattice mesh tile holds explicit corners");

@@ -76,7 +76,7 @@ struct MeshTile {
   // Triangles owned by the tile: set bits kFirst, kSecond, kLone of every code, or corners / 3.
   std::uint32_t TriangleCount() const;
   std::size_t MemoryBytes() const;
-  // vertex_count fits the tile; kLattice: width × height codes using only mesh_quad::kAllBits and
+  // vertex_count within kMaxTilePoints; kLattice: width × height codes using only mesh_quad::kAllBits and
   // no corners; kExplicit: no codes, a multiple of 3 corners with tile codes 0..8 and no
   // triangle repeating a corner.
   Status Validate() const;

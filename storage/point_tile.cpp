@@ -28,20 +28,19 @@ Status PointTile::Validate() const {
   if (!range.empty() && range.size() != n)
     return Status::InvalidArgument("point tile range column length differs");
   const std::uint64_t capacity = std::uint64_t{header.width} * header.height;
-  // Strictly ascending cells end below capacity iff the last one does; check ascent without
+  // Non-descending cells end below capacity iff the last one does; check the order without
   // branches first (this runs on every decoded tile) and look for the culprit only on failure.
   bool ascending = true;
   for (std::size_t i = 1; i < n; ++i)
-    ascending &= cells[i] > cells[i - 1];
+    ascending &= cells[i] >= cells[i - 1];
   if (ascending && (n == 0 || cells[n - 1] < capacity)) return Status::Ok();
   for (std::size_t i = 0; i < n; ++i) {
     if (cells[i] >= capacity)
       return Status::InvalidArgument("point tile cell " + std::to_string(cells[i]) +
                                      " is outside its " + std::to_string(header.width) + " x " +
                                      std::to_string(header.height) + " cells");
-    if (i > 0 && cells[i] <= cells[i - 1])
-      return Status::InvalidArgument("point tile cells do not ascend at point " +
-                                     std::to_string(i));
+    if (i > 0 && cells[i] < cells[i - 1])
+      return Status::InvalidArgument("point tile cells descend at point " + std::to_string(i));
   }
   return Status::Ok();
 }
@@ -105,11 +104,9 @@ Result<PointTile> DecodePointTile(std::span<const std::uint8_t> blob, std::uint6
         tile.header.height > 4096)
       return Status::Corruption("point tile of " + std::to_string(tile.header.width) + " x " +
                                 std::to_string(tile.header.height) + " cells is not a valid tile");
+    // A cell may hold several points, so the count is not bounded by the cells: each column's
+    // data must hold exactly `count` values, and the data lies inside the bounded message.
     const std::size_t n = root.getCount();
-    if (n > std::size_t{tile.header.width} * tile.header.height)
-      return Status::Corruption("point tile declares " + std::to_string(n) + " points in " +
-                                std::to_string(tile.header.width) + " x " +
-                                std::to_string(tile.header.height) + " cells");
     ASBUILT_RETURN_IF_ERROR(GetColumn(root.getCells(), n, "cells", tile.cells));
     ASBUILT_RETURN_IF_ERROR(GetColumn(root.getX(), n, "x", tile.x));
     ASBUILT_RETURN_IF_ERROR(GetColumn(root.getY(), n, "y", tile.y));

@@ -87,14 +87,22 @@ struct ScanInfo {
   azimuthStep @13 :Float64;   # radians per column
   zenithStart @14 :Float64;   # radians, zenith of row 0's centre
   zenithStep @15 :Float64;
-  points @16 :UInt64;         # cells with a return
-  noReturn @17 :UInt64;
-  collisions @18 :UInt64;     # binned input: points that lost their cell to a nearer one
+  points @16 :UInt64;         # points stored, every one (a cell may hold several)
+  noReturn @17 :UInt64;       # cells without a point
+  droppedCollisions @18 :UInt64;  # format-1 archives only: binned points an older ingest dropped
   hasBbox @19 :Bool;
   bboxScanner @20 :Box;       # of the points, scanner frame (valid when hasBbox)
   bboxWorld @21 :Box;
   intensityMin @22 :Float32;  # 0..1
   intensityMax @23 :Float32;
+  stacked @24 :UInt64;        # of the points, those behind a nearer one in the same cell
+  records @25 :UInt64;        # records the source held (0: not counted by an older ingest)
+  invalid @26 :List(InvalidCount);  # records not stored, by reason
+}
+
+struct InvalidCount {
+  reason @0 :Text;
+  count @1 :UInt64;
 }
 
 enum LayerKind {

@@ -125,7 +125,11 @@ ScanInfo ToScan(wire::ScanInfo::Reader s) {
   scan.zenith_step = s.getZenithStep();
   scan.points = s.getPoints();
   scan.no_return = s.getNoReturn();
-  scan.collisions = s.getCollisions();
+  scan.dropped_collisions = s.getDroppedCollisions();
+  scan.stacked = s.getStacked();
+  scan.records = s.getRecords();
+  for (const auto invalid : s.getInvalid())
+    scan.invalid.emplace_back(invalid.getReason().cStr(), invalid.getCount());
   scan.has_bbox = s.getHasBbox();
   scan.bbox_scanner = ToBox(s.getBboxScanner());
   scan.bbox_world = ToBox(s.getBboxWorld());

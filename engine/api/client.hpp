@@ -79,7 +79,8 @@ struct ScanInfo {
   bool azimuth_wraps = false, structured = false, has_colour = false;
   std::array<double, 16> pose{};  // row-major, world ← scanner
   double azimuth_start = 0, azimuth_step = 0, zenith_start = 0, zenith_step = 0;  // radians
-  std::uint64_t points = 0, no_return = 0, collisions = 0;
+  std::uint64_t points = 0, no_return = 0, stacked = 0, records = 0, dropped_collisions = 0;
+  std::vector<std::pair<std::string, std::uint64_t>> invalid;  // reason, records
   bool has_bbox = false;
   Box bbox_scanner, bbox_world;
   float intensity_min = 0, intensity_max = 0;

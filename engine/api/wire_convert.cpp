@@ -122,7 +122,14 @@ void FillScan(const ScanInfo& scan, wire::ScanInfo::Builder out) {
   out.setZenithStep(scan.zenith_step);
   out.setPoints(scan.stats.points);
   out.setNoReturn(scan.stats.no_return);
-  out.setCollisions(scan.stats.collisions);
+  out.setDroppedCollisions(scan.stats.dropped_collisions);
+  out.setStacked(scan.stats.stacked);
+  out.setRecords(scan.stats.records);
+  auto invalid = out.initInvalid(static_cast<unsigned>(scan.stats.invalid.size()));
+  for (unsigned i = 0; i < invalid.size(); ++i) {
+    invalid[i].setReason(scan.stats.invalid[i].reason);
+    invalid[i].setCount(scan.stats.invalid[i].count);
+  }
   out.setHasBbox(scan.stats.has_bbox);
   FillBox(scan.stats.bbox_scanner, out.initBboxScanner());
   FillBox(scan.stats.bbox_world, out.initBboxWorld());

@@ -197,18 +197,19 @@ Status CellWindow::Keep(std::span<const TileCoord> tiles) {
         normal = (*n)->data();
         confidence = (*k)->data();
       }
-      // Channel by channel, so each loop is a plain scatter the compiler can keep tight.
+      // Channel by channel, so each loop is a plain scatter the compiler can keep tight; each
+      // backwards, so that a cell ends up with its first (nearest) point, not one stacked behind.
       const std::size_t count = tile->size();
       const std::uint32_t* at = tile->cells.data();
       for (std::size_t ch = 0; ch < options_.channels.size(); ++ch) {
         float* out = slot->channels[ch].data();
         switch (options_.channels[ch]) {
           case CellChannel::kLogIntensity:
-            for (std::size_t p = 0; p < count; ++p)
+            for (std::size_t p = count; p-- > 0;)
               out[at[p]] = LogIntensity(tile->intensity[p]);
             break;
           case CellChannel::kRange:
-            for (std::size_t p = 0; p < count; ++p) {
+            for (std::size_t p = count; p-- > 0;) {
               if (!tile->range.empty()) {
                 out[at[p]] = tile->range[p];
                 continue;
@@ -218,16 +219,16 @@ Status CellWindow::Keep(std::span<const TileCoord> tiles) {
             }
             break;
           case CellChannel::kNormal:
-            for (std::size_t p = 0; p < count; ++p)
+            for (std::size_t p = count; p-- > 0;)
               if (normal[3 * p] != 0 || normal[3 * p + 1] != 0 || normal[3 * p + 2] != 0)
                 std::copy(normal + 3 * p, normal + 3 * p + 3, out + 3 * std::size_t{at[p]});
             break;
           case CellChannel::kConfidence:
-            for (std::size_t p = 0; p < count; ++p)
+            for (std::size_t p = count; p-- > 0;)
               out[at[p]] = confidence[p];
             break;
           case CellChannel::kPosition:
-            for (std::size_t p = 0; p < count; ++p) {
+            for (std::size_t p = count; p-- > 0;) {
               const auto q = tile->Position(p);
               for (std::size_t k = 0; k < 3; ++k)
                 out[3 * std::size_t{at[p]} + k] = static_cast<float>(q[k]);
@@ -236,7 +237,7 @@ Status CellWindow::Keep(std::span<const TileCoord> tiles) {
         }
       }
       if (options_.keep_points)
-        for (std::size_t p = 0; p < count; ++p)
+        for (std::size_t p = count; p-- > 0;)
           slot->index[at[p]] = static_cast<std::int32_t>(p);
       if (options_.keep_points) slot->points = std::move(tile).value();
     }

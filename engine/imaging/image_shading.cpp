@@ -188,6 +188,8 @@ Result<Shading> ComputeShading(const TileStore& store, const ScanInfo& scan, Ima
         auto& out = bins[c];
         out.reserve(tile->size());
         for (std::size_t p = 0; p < tile->size(); ++p) {
+          // The image shows each cell's nearest point: its histogram counts only those.
+          if (p > 0 && tile->cells[p] == tile->cells[p - 1]) continue;
           if (kind == ImageKind::kReflectance) {
             out.push_back(std::max<std::uint16_t>(tile->intensity[p], 1));
           } else {

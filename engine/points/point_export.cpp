@@ -50,7 +50,8 @@ Status ReadBandTile(const ScanReader& reader, const LayerSource& source, TileCoo
   ASBUILT_ASSIGN_OR_RETURN(out.points, reader.ReadPoints(coord));
   if (!out.points) return Status::Ok();  // a tile with no returns at all is not stored
   const PointTile& tile = *out.points;
-  for (std::size_t i = 0; i < tile.size(); ++i)
+  // Each cell names its first point; the points stacked behind it follow it in the tile.
+  for (std::size_t i = tile.size(); i-- > 0;)
     out.index[tile.cells[i]] = static_cast<std::int32_t>(i);
   if (!source.layer) return Status::Ok();
   ASBUILT_ASSIGN_OR_RETURN(
@@ -112,28 +113,30 @@ Result<std::uint64_t> ExportPoints(const TileStore& store, const ScanInfo& scan,
         const std::int32_t i = entry.index[cell];
         if (i < 0) continue;
         const PointTile& tile = *entry.points;
-        const std::size_t at = static_cast<std::size_t>(i);
-        auto s = tile.Position(at);
-        float normal[4] = {0, 0, 0, 0};
-        if (source.smoothed)
-          for (int k = 0; k < 3; ++k)
-            s[k] += entry.extra[3 * at + k];
-        if (source.normals)
-          for (int k = 0; k < 4; ++k)
-            normal[k] = entry.extra[4 * at + k];
-        double p[3] = {s[0], s[1], s[2]};
-        if (options.frame == CoordinateFrame::kWorld) {
-          for (int r = 0; r < 3; ++r)
-            p[r] = m[4 * r] * s[0] + m[4 * r + 1] * s[1] + m[4 * r + 2] * s[2] + m[4 * r + 3];
-          const float n[3] = {normal[0], normal[1], normal[2]};  // directions: rotation only
-          for (int r = 0; r < 3; ++r)
-            normal[r] =
-                static_cast<float>(m[4 * r] * n[0] + m[4 * r + 1] * n[1] + m[4 * r + 2] * n[2]);
+        for (std::size_t at = static_cast<std::size_t>(i);
+             at < tile.size() && tile.cells[at] == cell; ++at) {
+          auto s = tile.Position(at);
+          float normal[4] = {0, 0, 0, 0};
+          if (source.smoothed)
+            for (int k = 0; k < 3; ++k)
+              s[k] += entry.extra[3 * at + k];
+          if (source.normals)
+            for (int k = 0; k < 4; ++k)
+              normal[k] = entry.extra[4 * at + k];
+          double p[3] = {s[0], s[1], s[2]};
+          if (options.frame == CoordinateFrame::kWorld) {
+            for (int r = 0; r < 3; ++r)
+              p[r] = m[4 * r] * s[0] + m[4 * r + 1] * s[1] + m[4 * r + 2] * s[2] + m[4 * r + 3];
+            const float n[3] = {normal[0], normal[1], normal[2]};  // directions: rotation only
+            for (int r = 0; r < 3; ++r)
+              normal[r] =
+                  static_cast<float>(m[4 * r] * n[0] + m[4 * r + 1] * n[1] + m[4 * r + 2] * n[2]);
+          }
+          const float intensity = static_cast<float>(tile.intensity[at]) / 65535.0f;
+          ASBUILT_RETURN_IF_ERROR(
+              writer.Point(p, intensity, tile.rgb.empty() ? no_colour : &tile.rgb[3 * at], normal));
+          ++written;
         }
-        const float intensity = static_cast<float>(tile.intensity[at]) / 65535.0f;
-        ASBUILT_RETURN_IF_ERROR(
-            writer.Point(p, intensity, tile.rgb.empty() ? no_colour : &tile.rgb[3 * at], normal));
-        ++written;
       }
     }
     if (progress) progress->Advance(grid.tile_rows(), 0);

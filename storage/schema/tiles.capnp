@@ -96,13 +96,21 @@ struct LayerTile {
 }
 
 struct ScanStats {
-  points @0 :UInt64;          # cells with a return
-  noReturn @1 :UInt64;
-  collisions @2 :UInt64;      # binned input: points that lost their cell to a nearer one
+  points @0 :UInt64;          # points stored (format 2: every point; format 1: cells with a return)
+  noReturn @1 :UInt64;        # cells of the grid without a point
+  droppedCollisions @2 :UInt64;  # format 1 only: binned points that lost their cell (not stored)
   bboxScanner @3 :List(Float64);  # xmin ymin zmin xmax ymax zmax; empty when no points
   bboxWorld @4 :List(Float64);
   intensityMin @5 :Float32;
   intensityMax @6 :Float32;
+  stacked @7 :UInt64;         # points stored behind a nearer one in the same cell
+  records @8 :UInt64;         # records the source held for this scan (0: not counted, format 1)
+  invalid @9 :List(InvalidCount);  # records not stored, by reason; records = points + their sum
+}
+
+struct InvalidCount {
+  reason @0 :Text;
+  count @1 :UInt64;
 }
 
 struct ScanInfo {

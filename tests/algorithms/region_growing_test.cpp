@@ -41,7 +41,8 @@ void RunVisitors(const std::string& archive, const std::vector<const Visitor*>& 
   VisitorJobOptions job;
   job.archive = archive;
   job.progress = ProgressMode::kNone;
-  EXPECT_TRUE(RunVisitorJob(job, visitors, nullptr).ok());
+  const auto run = RunVisitorJob(job, visitors, nullptr);
+  EXPECT_TRUE(run.ok()) << run.status().ToString();
 }
 
 std::unique_ptr<TileStore> OpenRead(const std::string& archive) {

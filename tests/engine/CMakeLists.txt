@@ -5,6 +5,7 @@ asbuilt_test(asbuilt_engine_tests
     run/first_error_test.cpp
     jobs/parameters_test.cpp
     jobs/job_test.cpp
+    tiles/decoded_points_test.cpp
     tiles/scan_reader_test.cpp
     tiles/layer_writer_test.cpp
     formats/output_file_test.cpp

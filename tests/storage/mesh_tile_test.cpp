@@ -101,8 +101,12 @@ TEST(MeshTile, ValidateRejectsInconsistentTiles) {
   MeshTile partial = ExplicitSample();
   partial.corners.pop_back();
   EXPECT_FALSE(partial.Validate().ok());
+  // More vertices than cells is fine (a cell may hold several points); beyond any tile's is not.
+  MeshTile stacked = LatticeSample();
+  stacked.vertex_count = 49;
+  EXPECT_TRUE(stacked.Validate().ok());
   MeshTile too_many = LatticeSample();
-  too_many.vertex_count = 49;
+  too_many.vertex_count = static_cast<std::uint32_t>(kMaxTilePoints + 1);
   EXPECT_FALSE(too_many.Validate().ok());
 }
 

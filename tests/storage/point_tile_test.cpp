@@ -77,6 +77,37 @@ TEST(PointTile, EncodeRejectsInvalidTiles) {
   EXPECT_EQ(EncodePointTile(ragged).status().code(), StatusCode::kInvalidArgument);
 }
 
+TEST(PointTile, ACellMayHoldSeveralPointsInARow) {
+  // Points stacked behind a cell's nearest: repeated cells, consecutive, round-trip exactly.
+  PointTile tile = SampleTile(8, true);
+  PointTile stacked;
+  stacked.header = tile.header;
+  stacked.quantum = tile.quantum;
+  stacked.origin = tile.origin;
+  for (std::size_t i = 0; i < tile.size(); ++i) {
+    const int copies = 1 + static_cast<int>(i % 3);  // 1, 2 or 3 points in the cell
+    for (int k = 0; k < copies; ++k) {
+      stacked.cells.push_back(tile.cells[i]);
+      stacked.x.push_back(tile.x[i] * (k + 1));
+      stacked.y.push_back(tile.y[i] * (k + 1));
+      stacked.z.push_back(tile.z[i] * (k + 1));
+      stacked.intensity.push_back(static_cast<std::uint16_t>(tile.intensity[i] + k));
+      stacked.flags.push_back(0);
+      stacked.rgb.insert(stacked.rgb.end(), {1, 2, static_cast<std::uint8_t>(k)});
+    }
+  }
+  ASSERT_TRUE(stacked.Validate().ok());
+  auto blob = EncodePointTile(stacked);
+  ASSERT_TRUE(blob.ok()) << blob.status().ToString();
+  auto back = DecodePointTile(*blob);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ExpectSameTile(*back, stacked);
+  EXPECT_GT(back->size(), tile.size() * 3 / 2);
+  // Descending cells stay an error: a cell's points must be consecutive.
+  std::swap(stacked.cells[0], stacked.cells.back());
+  EXPECT_EQ(EncodePointTile(stacked).status().code(), StatusCode::kInvalidArgument);
+}
+
 TEST(PointTile, FlippedBytesNeverDecodeToWrongPoints) {
   const PointTile tile = SampleTile(16);
   const auto blob = *EncodePointTile(tile);

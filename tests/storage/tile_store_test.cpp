@@ -233,6 +233,28 @@ TEST(ArchiveMeta, NewerFormatVersionIsRefusedWithBothVersions) {
   EXPECT_NE(reopened.status().message().find("upgrade"), std::string::npos);
 }
 
+TEST(ArchiveMeta, AnOlderFormatIsMarkedCurrentOnlyWhenOpenedForWriting) {
+  TempDir dir;
+  StoreOptions create;
+  create.create = true;
+  {
+    auto store = std::move(OpenArchive(dir.Sub("a"), create).value());
+    WriteBatch batch;
+    ArchiveSettings older;
+    older.format_version = 1;  // one point per cell
+    PutSettings(batch, older);
+    ASSERT_TRUE(store->Apply(batch).ok());
+  }
+  auto version = [&] {
+    auto store = std::move(OpenArchive(dir.Sub("a"), {.read_only = true}).value());
+    auto snapshot = std::move(store->Snapshot().value());
+    return ReadSettings(snapshot).value().format_version;
+  };
+  EXPECT_EQ(version(), 1u);  // reading changes nothing
+  ASSERT_TRUE(OpenArchive(dir.Sub("a"), {}).ok());
+  EXPECT_EQ(version(), kFormatVersion);
+}
+
 TEST(ArchiveMeta, ScansAndLayersRoundTrip) {
   TempDir dir;
   StoreOptions create;

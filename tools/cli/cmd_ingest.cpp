@@ -9,6 +9,7 @@
 #include "engine/ingest/ingest.hpp"
 #include "storage/blob_codec.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/summary_print.hpp"
 
 namespace asbuilt::cli {
 namespace {
@@ -89,11 +90,14 @@ void AddIngestCommand(CLI::App& app, Invocation& invocation) {
                         file.path.c_str());
             continue;
           }
-          for (const ScanInfo& scan : file.scans)
-            std::printf("scan %u %s: %u x %u cells, %llu points, %llu no-return\n", scan.id,
-                        scan.name.c_str(), scan.columns, scan.rows,
+          for (const ScanInfo& scan : file.scans) {
+            std::printf("scan %u %s: %u x %u cells, %llu points (%llu stacked), %llu no-return\n",
+                        scan.id, scan.name.c_str(), scan.columns, scan.rows,
                         static_cast<unsigned long long>(scan.stats.points),
+                        static_cast<unsigned long long>(scan.stats.stacked),
                         static_cast<unsigned long long>(scan.stats.no_return));
+            PrintRecords(scan.stats);
+          }
           std::printf(
               "%s: %s%zu scan(s), %llu points in %.2f s (%.2f M points/s)\n", file.path.c_str(),
               file.resumed ? "resumed, " : "", file.scans.size(),

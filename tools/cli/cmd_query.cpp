@@ -172,7 +172,11 @@ ArchiveSummary ToSummary(const client::ArchiveSummary& s) {
     scan.zenith_step = c.zenith_step;
     scan.stats.points = c.points;
     scan.stats.no_return = c.no_return;
-    scan.stats.collisions = c.collisions;
+    scan.stats.dropped_collisions = c.dropped_collisions;
+    scan.stats.stacked = c.stacked;
+    scan.stats.records = c.records;
+    for (const auto& [reason, count] : c.invalid)
+      scan.stats.invalid.push_back({reason, count});
     scan.stats.has_bbox = c.has_bbox;
     for (int i = 0; i < 3; ++i) {
       scan.stats.bbox_scanner[i] = c.bbox_scanner.min[i];

@@ -1,12 +1,20 @@
 #include "tools/cli/summary_print.hpp"
 
 #include <cstdio>
+#include <string>
 
 #include "storage/byte_size.hpp"
 
 namespace asbuilt::cli {
 
 namespace {
+
+nlohmann::json InvalidJson(const ScanStats& stats) {
+  nlohmann::json invalid = nlohmann::json::object();
+  for (const InvalidCount& i : stats.invalid)
+    invalid[i.reason] = i.count;
+  return invalid;
+}
 
 nlohmann::json BoxJson(const ScanStats& stats, bool world) {
   if (!stats.has_bbox) return nlohmann::json::array();
@@ -37,7 +45,10 @@ nlohmann::json SummaryJson(const ArchiveSummary& summary) {
          {"structured", scan.structured},
          {"points", scan.stats.points},
          {"no_return", scan.stats.no_return},
-         {"collisions", scan.stats.collisions},
+         {"stacked", scan.stats.stacked},
+         {"records", scan.stats.records},
+         {"invalid", InvalidJson(scan.stats)},
+         {"dropped_collisions", scan.stats.dropped_collisions},
          {"bbox_scanner", BoxJson(scan.stats, false)},
          {"bbox_world", BoxJson(scan.stats, true)},
          {"intensity_range", {scan.stats.intensity_min, scan.stats.intensity_max}},
@@ -74,6 +85,29 @@ void PrintBox(const char* label, const std::array<double, 6>& box) {
 
 }  // namespace
 
+// "N records read, N stored, K invalid (reason)": the counts that reconcile. An archive written
+// before records were counted has none to show; one made by an ingest that dropped points says
+// how many.
+void PrintRecords(const ScanStats& stats) {
+  std::uint64_t invalid = 0;
+  std::string reasons;
+  for (const InvalidCount& i : stats.invalid) {
+    invalid += i.count;
+    reasons += (reasons.empty() ? "" : ", ") + std::to_string(i.count) + " " + i.reason;
+  }
+  if (stats.records)
+    std::printf("    %llu records read, %llu stored, %llu invalid%s\n",
+                static_cast<unsigned long long>(stats.records),
+                static_cast<unsigned long long>(stats.points),
+                static_cast<unsigned long long>(invalid),
+                reasons.empty() ? "" : (" (" + reasons + ")").c_str());
+  if (stats.dropped_collisions)
+    std::printf(
+        "    %llu points were dropped by the ingest of an older asbuilt (format 1); ingest "
+        "the source again with --replace to keep them\n",
+        static_cast<unsigned long long>(stats.dropped_collisions));
+}
+
 void PrintSummary(const std::string& archive, const ArchiveSummary& summary) {
   std::printf("archive %s: format %u, quantum %.4g mm, %zu scan(s)\n", archive.c_str(),
               summary.settings.format_version, summary.settings.quantum * 1000,
@@ -83,9 +117,11 @@ void PrintSummary(const std::string& archive, const ArchiveSummary& summary) {
                 scan.name.c_str(), scan.columns, scan.rows, scan.structured ? "lattice" : "binned",
                 scan.tile_size, static_cast<unsigned long long>(scan.stats.points),
                 static_cast<unsigned long long>(scan.stats.no_return));
-    if (scan.stats.collisions)
-      std::printf(", %llu collisions", static_cast<unsigned long long>(scan.stats.collisions));
+    if (scan.stats.stacked)
+      std::printf(" (%llu stacked behind a nearer point of their cell)",
+                  static_cast<unsigned long long>(scan.stats.stacked));
     std::printf("\n");
+    PrintRecords(scan.stats);
     if (!scan.source_name.empty())
       std::printf("    source scan '%s' of %s\n", scan.source_name.c_str(), scan.source.c_str());
     for (const SourceImage& image : scan.images)

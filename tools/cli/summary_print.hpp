@@ -13,5 +13,8 @@ namespace asbuilt::cli {
 nlohmann::json SummaryJson(const ArchiveSummary& summary);
 // The text form, headed by `archive` (the archive's path or name).
 void PrintSummary(const std::string& archive, const ArchiveSummary& summary);
+// "    N records read, N stored, K invalid (reasons)" (and the points an older ingest dropped), as
+// `info` and `ingest` print it under a scan's line.
+void PrintRecords(const ScanStats& stats);
 
 }  // namespace asbuilt::cli

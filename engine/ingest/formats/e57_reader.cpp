@@ -78,6 +78,7 @@ class E57ScanReader final : public PointReader {
     header_.sensor_frame = true;
     header_.has_intensity = roles_[kIntensity] >= 0;
     header_.has_colour = colour;
+    header_.invalid_reason = "marked invalid or without coordinates";
     SetLimits();
     return OpenStreams();
   }

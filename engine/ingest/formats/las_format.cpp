@@ -42,6 +42,7 @@ class LasReader final : public PointReader {
     header_.points = layout.count;
     header_.has_intensity = true;
     header_.has_colour = kFormats[format_].rgb >= 0;
+    header_.invalid_reason = "withheld (LAS flag)";
     ASBUILT_RETURN_IF_ERROR(SetViewpoint(layout));
     RecordChunker::Body body;
     body.name = name_;

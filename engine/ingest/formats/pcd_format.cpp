@@ -95,6 +95,7 @@ class PcdReader final : public PointReader {
     header_.intensity_is_float =
         intensity_ >= 0 && fields_[static_cast<std::size_t>(intensity_)].type == 'F';
     header_.has_colour = rgb_ >= 0;
+    header_.invalid_reason = "no coordinates (NaN)";
     RecordChunker::Body body;
     body.name = name_;
     body.offset = data_offset_;

@@ -45,6 +45,8 @@ struct CloudHeader {
   bool viewpoint_from_bounds = false;
   // The points are in the viewpoint's (sensor) frame already, not in the world frame (E57, PTX).
   bool sensor_frame = false;
+  // What a record with PointBatch::valid 0 is, as ingest reports it ("no return", ...).
+  std::string invalid_reason = "invalid";
 
   bool structured() const { return lattice != Lattice::kNone; }
 };
@@ -64,7 +66,7 @@ struct PointBatch {
   std::vector<double> xyz;          // 3 per point, in the file's frame
   std::vector<float> intensity;     // see CloudHeader::intensity_is_float; 0.5 when absent
   std::vector<std::uint8_t> rgb;    // 3 per point when the cloud has colour
-  std::vector<std::uint8_t> valid;  // 0: no return (a NaN point of a PCD cloud)
+  std::vector<std::uint8_t> valid;  // 0: not a point (CloudHeader::invalid_reason says why)
   std::vector<std::uint32_t> grid_column, grid_row;  // Lattice::kIndexed: each point's cell
   std::uint64_t with_colour = 0;  // points that carried a colour (PTX: lines with r g b)
   // RawChunk's first_index, end_offset, first_line and end_line (set by the pass).

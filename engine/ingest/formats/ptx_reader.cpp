@@ -12,6 +12,7 @@ class PtxScanReader final : public PointReader {
       : source_(source), scan_(scan), band_columns_(band_columns), column_(next_column) {
     header_.points = std::uint64_t{scan.columns} * scan.rows;
     header_.lattice = Lattice::kColumnMajor;
+    header_.invalid_reason = "no return";
     header_.width = scan.columns;
     header_.height = scan.rows;
     header_.line = scan.line;

@@ -17,6 +17,8 @@ Status CutTile(const CellBand& band, std::uint32_t col0, std::uint32_t width, st
   for (std::uint32_t c = 0; c < width; ++c)
     for (std::uint32_t r = 0; r < height; ++r)
       count += band.occupied(band.Index(col0 + c, row0 + r));
+  const std::span<const StackedPoint> stacked = band.StackedIn(col0, row0, cut.tile_size);
+  count += stacked.size();
   if (count == 0 && !cut.keep_empty_tiles) return Status::Ok();
   const std::uint32_t tile = cut.tile_size;
   PointTile out;
@@ -37,25 +39,41 @@ Status CutTile(const CellBand& band, std::uint32_t col0, std::uint32_t width, st
   if (colour) out.rgb.resize(3 * count);
   constexpr std::int64_t kMax = std::numeric_limits<std::int32_t>::max();
   std::size_t k = 0;
+  const auto put = [&](std::uint32_t cell, const std::int64_t* q, std::uint16_t intensity,
+                       const std::uint8_t* rgb) {
+    if (k == 0) out.origin = {q[0], q[1], q[2]};
+    const std::int64_t d[3] = {q[0] - out.origin[0], q[1] - out.origin[1], q[2] - out.origin[2]};
+    if (std::max({std::abs(d[0]), std::abs(d[1]), std::abs(d[2])}) > kMax)
+      return AppendPoint(out, q, cell, 0, nullptr);  // its error
+    out.cells[k] = cell;
+    out.x[k] = static_cast<std::int32_t>(d[0]);
+    out.y[k] = static_cast<std::int32_t>(d[1]);
+    out.z[k] = static_cast<std::int32_t>(d[2]);
+    out.intensity[k] = intensity;
+    if (colour) std::memcpy(&out.rgb[3 * k], rgb, 3);
+    ++k;
+    AddStoredPoint(stats, q, intensity, cut.quantum, cut.pose);
+    return Status::Ok();
+  };
+  std::size_t next_stacked = 0;
   for (std::uint32_t r = 0; r < height; ++r) {
     for (std::uint32_t c = 0; c < width; ++c) {
       const std::size_t cell = band.Index(col0 + c, row0 + r);
       if (!band.occupied(cell)) continue;
-      const std::int64_t* q = band.q(cell);
-      if (k == 0) out.origin = {q[0], q[1], q[2]};
-      const std::int64_t d[3] = {q[0] - out.origin[0], q[1] - out.origin[1], q[2] - out.origin[2]};
-      if (std::max({std::abs(d[0]), std::abs(d[1]), std::abs(d[2])}) > kMax)
-        return AppendPoint(out, q, r * width + c, 0, nullptr);  // its error
-      out.cells[k] = r * width + c;
-      out.x[k] = static_cast<std::int32_t>(d[0]);
-      out.y[k] = static_cast<std::int32_t>(d[1]);
-      out.z[k] = static_cast<std::int32_t>(d[2]);
-      out.intensity[k] = band.intensity(cell);
-      if (colour) std::memcpy(&out.rgb[3 * k], band.rgb(cell), 3);
-      ++k;
-      AddStoredPoint(stats, q, band.intensity(cell), cut.quantum, cut.pose);
+      ASBUILT_RETURN_IF_ERROR(put(r * width + c, band.q(cell), band.intensity(cell),
+                                  colour ? band.rgb(cell) : nullptr));
+      // The points stacked behind this one, nearest first.
+      for (; next_stacked < stacked.size() && stacked[next_stacked].row == row0 + r &&
+             stacked[next_stacked].column == col0 + c;
+           ++next_stacked) {
+        const StackedPoint& p = stacked[next_stacked];
+        ASBUILT_RETURN_IF_ERROR(put(r * width + c, p.q, p.intensity, p.rgb));
+        ++stats.stacked;
+      }
     }
   }
+  if (next_stacked != stacked.size())
+    return Status::Internal("a stacked point lies in a cell without a point");
   tiles.push_back(std::move(out));
   return Status::Ok();
 }

@@ -25,10 +25,10 @@ Status BandSink::Finish(BandUnit& unit) {
   if (!cut.ok())
     return cut.WithContext(unit.line ? settings_.name + ": line " + std::to_string(unit.line)
                                      : settings_.name);
-  // Every cell of the unit not stored is a no-return (an empty cell of the grid).
+  // Every cell of the unit without a point is a no-return (an empty cell of the grid).
   const std::uint64_t cells =
       std::uint64_t{unit.end_column - unit.first_column} * unit.band->height();
-  unit.stats.no_return = cells - unit.stats.points;
+  unit.stats.no_return = cells - (unit.stats.points - unit.stats.stacked);
   ASBUILT_ASSIGN_OR_RETURN(unit.encoded, EncodeTiles(tiles, settings_.zstd_level));
   unit.band.reset();  // cut: the cells are no longer needed
   return Status::Ok();

@@ -27,7 +27,8 @@ struct BandSinkSettings {
   TileCut cut;  // scan id, tile size, quantum, pose, empty tiles
   int zstd_level = 1;
   unsigned threads = 2;
-  std::string name;  // how messages call the file
+  std::string name;                        // how messages call the file
+  std::string invalid_reason = "invalid";  // the reader's (CloudHeader::invalid_reason)
 };
 
 // The error of a scan interrupted by the cancel flag before it was published: the driver
@@ -57,9 +58,9 @@ class BandSink : public PassStages {
   Status Interrupted() const { return ScanInterrupted(settings_.name); }
 
  protected:
-  // Completes the scan record (collisions, angles) before it is published with the last band;
+  // Completes the scan record (the angles) before it is published with the last band;
   // scan.stats holds the statistics of every band by then.
-  virtual void Complete(ScanInfo& scan) = 0;
+  virtual void Complete(ScanInfo& /*scan*/) {}
 
   const BandSinkSettings settings_;
   ScanInfo scan_;

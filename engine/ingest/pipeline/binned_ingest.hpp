@@ -8,7 +8,10 @@
 //   3. Bin: a second pass puts each point in its cell through the BinnedSink (the whole grid in
 //      memory, or spill groups), which then emits the grid group by group.
 // The stored scanner-frame coordinates are the input seen from the origin (--origin, else the
-// reader's viewpoint, else 0,0,0; pose = the origin's transform), quantised; the cells come from
+// reader's viewpoint, else 0,0,0 — or, when the points lie far from 0,0,0 (farther than four times
+// their bounding box's diagonal: world coordinates, not a scan seen from its scanner), the
+// centre of their bounding box, which costs the first pass again; pose = the origin's transform),
+// quantised; the cells come from
 // the quantised coordinates, so a stored point lies in the cell its own direction names. Points at
 // the origin itself have no direction and are dropped (counted). Re-reading the input costs a
 // second parse, but keeps the common case (the grid fits) free of temporary files.
@@ -29,7 +32,10 @@ class BinnedIngest {
   Result<ScanIngestResult> Run();
 
  private:
-  Status MeasureExtent(AngularExtent& extent, float& intensity_max);
+  // `box` (xmin ymin zmin xmax ymax zmax, scanner frame, metres) when non-null.
+  Status MeasureExtent(AngularExtent& extent, float& intensity_max, std::array<double, 6>* box);
+  // The centre of `box` when the origin is free to choose and the points lie far from it.
+  std::optional<std::array<double, 3>> FarCloudCentre(const std::array<double, 6>& box) const;
   Result<AngularGrid> FitGrid(const AngularExtent& extent, float intensity_max);
   Status Bin(const AngularGrid& grid);
 

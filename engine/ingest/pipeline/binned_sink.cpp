@@ -2,10 +2,14 @@
 
 #include <algorithm>
 
+#include "engine/ingest/pipeline/scan_stats.hpp"
+
 namespace asbuilt {
 namespace {
 
-constexpr std::uint64_t kCellBytes = 32;  // CellBand's memory per cell
+constexpr std::uint64_t kCellBytes = 32;     // CellBand's memory per cell
+constexpr std::uint64_t kStackedBytes = 40;  // and per stacked point
+static_assert(sizeof(StackedPoint) == kStackedBytes);
 constexpr std::uint32_t kNone = 0xFFFFFFFFu;
 constexpr std::uint8_t kNoColour[3] = {0, 0, 0};
 
@@ -27,7 +31,12 @@ BinnedSink::BinnedSink(const BandSinkSettings& settings, ScanInfo scan, const An
 Status BinnedSink::Plan() {
   const std::uint32_t columns = scan_.columns, rows = scan_.rows;
   const std::uint32_t tile = settings_.cut.tile_size;
-  const std::uint64_t band_bytes = std::uint64_t{tile} * rows * kCellBytes;
+  // A band's cells and, at most, each of its points stacked (the cloud's points spread over the
+  // columns as on average).
+  const std::uint64_t band_points =
+      (layout_.points * tile + columns - 1) / std::max<std::uint32_t>(columns, 1);
+  const std::uint64_t band_bytes =
+      std::uint64_t{tile} * rows * kCellBytes + band_points * kStackedBytes;
   if (band_bytes > layout_.budget)
     return Status::InvalidArgument(
         settings_.name + ": a band of " + std::to_string(tile) + " columns x " +
@@ -54,11 +63,18 @@ Status BinnedSink::Decode(PointBatch& b) {
   ASBUILT_RETURN_IF_ERROR(QuantiseBatch(b, frame_, quantum, settings_.name));
   const std::size_t n = b.size();
   b.cells.assign(spill_ ? 2 * n : 0, kNone);  // spilling: column, row per point
-  std::uint64_t local_collisions = 0, local_clamped = 0;
+  std::uint64_t local_clamped = 0, local_invalid = 0, local_at_origin = 0;
+  std::vector<StackedPoint> stacked;
   for (std::size_t i = 0; i < n; ++i) {
-    if (!b.valid[i]) continue;
+    if (!b.valid[i]) {
+      ++local_invalid;
+      continue;
+    }
     const std::int64_t* q = &b.q[3 * i];
-    if (q[0] == 0 && q[1] == 0 && q[2] == 0) continue;  // at the origin: dropped in pass 1
+    if (q[0] == 0 && q[1] == 0 && q[2] == 0) {  // at the origin: no direction to bin it by
+      ++local_at_origin;
+      continue;
+    }
     const auto cell =
         cells_.CellOf(static_cast<double>(q[0]) * quantum, static_cast<double>(q[1]) * quantum,
                       static_cast<double>(q[2]) * quantum);
@@ -74,11 +90,14 @@ Status BinnedSink::Decode(PointBatch& b) {
     const std::uint16_t intensity =
         StoredIntensity(b.intensity[i], layout_.intensity_scale, local_clamped);
     const std::uint8_t* rgb = scan_.has_colour ? &b.rgb[3 * i] : kNoColour;
-    local_collisions += whole_->Offer(cell->column, cell->row, q, intensity, rgb);
+    whole_->Offer(cell->column, cell->row, q, intensity, rgb, stacked);
   }
   if (spill_) GroupRecords(b, local_clamped);
-  collisions_ += local_collisions;
+  if (whole_) whole_->AddStacked(std::move(stacked));
   clamped_ += local_clamped;
+  records_ += n;
+  invalid_ += local_invalid;
+  at_origin_ += local_at_origin;
   return Status::Ok();
 }
 
@@ -119,16 +138,16 @@ Status BinnedSink::Emit() {
   for (std::uint32_t g = 0; g < spill_->groups(); ++g) {
     const std::uint32_t first = spill_->FirstColumn(g), end = spill_->EndColumn(g);
     auto band = std::make_shared<CellBand>(first, end - first, 0, scan_.rows, scan_.has_colour);
-    std::uint64_t collisions = 0;
-    ASBUILT_RETURN_IF_ERROR(spill_->Place(g, *band, arena_, collisions));
-    collisions_ += collisions;
+    ASBUILT_RETURN_IF_ERROR(spill_->Place(g, *band, arena_));
     ASBUILT_RETURN_IF_ERROR(EmitColumns(std::move(band), first, end));
   }
   return Status::Ok();
 }
 
 void BinnedSink::Complete(ScanInfo& scan) {
-  scan.stats.collisions = collisions_.load();
+  scan.stats.records = records_.load();
+  AddInvalid(scan.stats, settings_.invalid_reason, invalid_.load());
+  AddInvalid(scan.stats, "at the scanner position (no direction)", at_origin_.load());
 }
 
 }  // namespace asbuilt

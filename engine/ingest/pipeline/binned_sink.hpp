@@ -4,16 +4,17 @@
 // would (fast_direction.hpp).
 //
 // Owns: the grid's cells and how they are held — the whole grid in one band when it fits the
-// budget (half of --memory, less what the reader holds; 32 bytes a cell), the points offered
+// budget (half of --memory, less what the reader holds; 32 bytes a cell and 40 a point, the
+// most a point can cost when it is stacked), the points offered
 // straight into it from every thread at once (one-byte cell locks); otherwise spill groups of
 // whole tile-column bands (spill_groups.hpp; 37-byte records grouped in the parallel stage,
 // written in the serial one) — and the emit, group by group (a group's spill file placed in
-// parallel), a tile column at a time. The nearer point wins a cell (CellBand; at equal distance
-// the smaller point data), each loser is a collision, so the archive is the same at any thread
-// count, chunk size or budget.
-// Where issue 18 (every point kept, every attribute) changes ingest: the cells (CellBand, one
-// point each) and the spill record are this sink's own; a sink that keeps several points per cell
-// and attribute columns replaces them here, behind the same Decode / Place / Emit.
+// parallel), a tile column at a time. Every point is kept: the nearest of a cell is its lattice
+// point, the others are stacked behind it nearest first (CellBand; at equal distance by the
+// point data), so the archive is the same at any thread count, chunk size or budget.
+// Memory: 32 bytes a cell, plus 40 per stacked point of the group being placed; spill groups are
+// sized for the points spread over the columns as in the whole cloud (a group far denser than
+// the average holds more).
 // Thread-safety: as PassStages; Plan and Emit from one thread.
 #pragma once
 
@@ -37,6 +38,7 @@ struct BinnedLayout {
   std::uint64_t memory_bytes = 0;  // --memory (the spill files' buffers)
   std::string spill_dir;
   std::uint64_t progress_base = 0;  // bytes of the pass before this one
+  std::uint64_t points = 0;         // points the pass offers (counted by the first pass)
 };
 
 class BinnedSink final : public BandSink {
@@ -57,6 +59,7 @@ class BinnedSink final : public BandSink {
   std::uint64_t clamped_intensity() const { return clamped_.load(); }
 
  private:
+  // The records and what was not stored of them.
   void Complete(ScanInfo& scan) override;
   // The cells of a spilled batch, as records grouped by spill group.
   void GroupRecords(PointBatch& batch, std::uint64_t& clamped) const;
@@ -68,7 +71,9 @@ class BinnedSink final : public BandSink {
   ByteProgress bytes_;
   std::optional<SpillGroups> spill_;  // several groups
   std::shared_ptr<CellBand> whole_;   // one group: the whole grid
-  std::atomic<std::uint64_t> collisions_{0}, clamped_{0};
+  std::atomic<std::uint64_t> clamped_{0};
+  // The second pass's records: all, not points, at the origin (no direction to bin them by).
+  std::atomic<std::uint64_t> records_{0}, invalid_{0}, at_origin_{0};
 };
 
 }  // namespace asbuilt

@@ -1,6 +1,7 @@
 #include "engine/ingest/pipeline/cell_band.hpp"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cstring>
 
@@ -65,7 +66,8 @@ void CellBand::SetRun(std::uint32_t column, std::uint32_t row, std::size_t n, co
 }
 
 bool CellBand::Offer(std::uint32_t column, std::uint32_t row, const std::int64_t q[3],
-                     std::uint16_t intensity, const std::uint8_t* rgb) {
+                     std::uint16_t intensity, const std::uint8_t* rgb,
+                     std::vector<StackedPoint>& stacked) {
   const std::size_t cell = Index(column, row);
   std::atomic_ref<std::uint8_t> state(occupied_[cell]);
   std::uint8_t was = state.load(std::memory_order_relaxed);
@@ -73,14 +75,72 @@ bool CellBand::Offer(std::uint32_t column, std::uint32_t row, const std::int64_t
                                                         std::memory_order_relaxed))
     was = state.load(std::memory_order_relaxed);
   const bool collision = was == kFull;
-  if (!collision || Displaces(q, intensity, rgb, &q_[3 * cell], intensity_[cell],
-                              colour_ ? &rgb_[3 * cell] : nullptr, colour_)) {
-    std::copy_n(q, 3, &q_[3 * cell]);
-    intensity_[cell] = intensity;
-    if (colour_) std::copy_n(rgb, 3, &rgb_[3 * cell]);
+  const std::uint8_t* held_rgb = colour_ ? &rgb_[3 * cell] : nullptr;
+  if (collision) {
+    StackedPoint& behind = stacked.emplace_back();
+    behind.column = column;
+    behind.row = row;
+    const bool displaces =
+        Displaces(q, intensity, rgb, &q_[3 * cell], intensity_[cell], held_rgb, colour_);
+    const std::int64_t* loser_q = displaces ? &q_[3 * cell] : q;
+    std::copy_n(loser_q, 3, behind.q);
+    behind.intensity = displaces ? intensity_[cell] : intensity;
+    if (colour_) std::copy_n(displaces ? held_rgb : rgb, 3, behind.rgb);
+    if (!displaces) {
+      state.store(kFull, std::memory_order_release);
+      return true;
+    }
   }
+  std::copy_n(q, 3, &q_[3 * cell]);
+  intensity_[cell] = intensity;
+  if (colour_) std::copy_n(rgb, 3, &rgb_[3 * cell]);
   state.store(kFull, std::memory_order_release);
   return collision;
+}
+
+void CellBand::AddStacked(std::vector<StackedPoint>&& stacked) {
+  if (stacked.empty()) return;
+  const std::lock_guard lock(stacked_mutex_);
+  if (stacked_.empty()) {
+    stacked_ = std::move(stacked);
+  } else {
+    stacked_.insert(stacked_.end(), stacked.begin(), stacked.end());
+  }
+  stacked_sorted_ = false;
+}
+
+std::span<const StackedPoint> CellBand::StackedIn(std::uint32_t first_column,
+                                                  std::uint32_t first_row,
+                                                  std::uint32_t tile) const {
+  // Relative to the band, whose first column and row are multiples of the tile size.
+  const auto key = [&](const StackedPoint& p) {
+    const std::uint32_t c = p.column - first_column_, r = p.row - first_row_;
+    return std::array<std::uint32_t, 4>{c / tile, r / tile, r % tile, c % tile};
+  };
+  {
+    const std::lock_guard lock(stacked_mutex_);
+    if (!stacked_sorted_) {
+      std::sort(stacked_.begin(), stacked_.end(),
+                [&](const StackedPoint& a, const StackedPoint& b) {
+                  const auto ka = key(a), kb = key(b);
+                  if (ka != kb) return ka < kb;
+                  return Displaces(a.q, a.intensity, a.rgb, b.q, b.intensity, b.rgb, colour_);
+                });
+      stacked_sorted_ = true;
+    }
+  }
+  const std::uint32_t tc = (first_column - first_column_) / tile,
+                      tr = (first_row - first_row_) / tile;
+  const auto begin =
+      std::partition_point(stacked_.begin(), stacked_.end(), [&](const StackedPoint& p) {
+        const auto k = key(p);
+        return k[0] < tc || (k[0] == tc && k[1] < tr);
+      });
+  const auto end = std::partition_point(begin, stacked_.end(), [&](const StackedPoint& p) {
+    const auto k = key(p);
+    return k[0] == tc && k[1] == tr;
+  });
+  return {begin, end};
 }
 
 }  // namespace asbuilt

@@ -1,23 +1,35 @@
-// CellBand: a rectangle of a scan's grid cells holding at most one point each, until it is cut
-// into tiles (band_cutter.hpp).
+// CellBand: a rectangle of a scan's grid cells and the points they hold, until it is cut into
+// tiles (band_cutter.hpp).
 //
 // Owns: the open cells (quantised scanner-frame coordinates, 16-bit intensity, colour, occupied)
 // of the columns [first_column, first_column + width) × rows [first_row, first_row + height),
 // stored column by column (a band of columns is contiguous, and scanner-ordered input fills it
-// sequentially), and the nearest-wins rule for binned input: the point nearer the origin keeps
-// the cell; the farther is occluded and counted as a collision; at equal distance the smaller of
-// the two points' data — x, y, z, intensity, colour in that order — stays, so the result depends
-// only on the set of points offered, never on their order or on how the offers are spread over
-// threads.
-// Memory: 32 bytes per cell (30 with colour, 27 without). Thread-safety: Offer may be called from
-// any number of threads at once (each cell has a one-byte lock); Set and SetRun from one thread at
-// a time; the const members from any number of threads once the cells are filled.
+// sequentially); the points stacked behind a cell's point (binned clouds whose points share a
+// direction cell, an indexed scan's other returns); and the nearest-first rule: the point nearer
+// the origin is the cell's lattice point, the others are stacked behind it, nearest first; at
+// equal distance the smaller of the points' data — x, y, z, intensity, colour in that order —
+// comes first, so the result depends only on the set of points offered, never on their order or
+// on how the offers are spread over threads. No point offered is ever dropped.
+// Memory: 32 bytes per cell (30 with colour, 27 without) and 40 per stacked point.
+// Thread-safety: Offer and AddStacked may be called from any number of threads at once (each cell
+// has a one-byte lock, the stacked list a mutex); Set and SetRun from one thread at a time; the
+// const members from any number of threads once every point is offered.
 #pragma once
 
 #include <cstdint>
+#include <mutex>
+#include <span>
 #include <vector>
 
 namespace asbuilt {
+
+// A point stored behind its cell's nearer point.
+struct StackedPoint {
+  std::uint32_t column = 0, row = 0;
+  std::int64_t q[3] = {0, 0, 0};
+  std::uint16_t intensity = 0;
+  std::uint8_t rgb[3] = {0, 0, 0};
+};
 
 class CellBand {
  public:
@@ -42,11 +54,21 @@ class CellBand {
   void SetRun(std::uint32_t column, std::uint32_t row, std::size_t n, const std::int64_t* q,
               const std::uint16_t* intensity, const std::uint8_t* rgb,
               const std::uint8_t* occupied);
-  // Binned input: keeps whichever of the cell's point and this one is nearer the origin (see
-  // above for ties). Returns true when the cell already held a point (a collision). Safe to
-  // call concurrently with other Offers. REQUIRES: the cell inside the band.
+  // Binned input: whichever of the cell's point and this one is nearer the origin (see above for
+  // ties) stays the cell's point; the other is appended to `stacked` (the caller's, to be handed
+  // over with AddStacked). Returns true when the cell already held a point. Safe to call
+  // concurrently with other Offers. REQUIRES: the cell inside the band.
   bool Offer(std::uint32_t column, std::uint32_t row, const std::int64_t q[3],
-             std::uint16_t intensity, const std::uint8_t* rgb);
+             std::uint16_t intensity, const std::uint8_t* rgb, std::vector<StackedPoint>& stacked);
+  // Takes over points that Offer stacked. Thread-safe.
+  void AddStacked(std::vector<StackedPoint>&& stacked);
+  std::size_t stacked_count() const { return stacked_.size(); }
+  // The stacked points of the tile whose first cell is (first_column, first_row), `tile` cells
+  // on a side, in the order a point tile stores them: its rows, then columns, then nearest
+  // first. The first call sorts them (once, whatever the thread). REQUIRES: every Offer and
+  // AddStacked done; every call with the same `tile`.
+  std::span<const StackedPoint> StackedIn(std::uint32_t first_column, std::uint32_t first_row,
+                                          std::uint32_t tile) const;
 
   // The cells, by Index(column, row): for cutting into tiles.
   std::size_t Index(std::uint32_t column, std::uint32_t row) const {
@@ -63,6 +85,9 @@ class CellBand {
   std::vector<std::int64_t> q_;  // 3 per cell
   std::vector<std::uint16_t> intensity_;
   std::vector<std::uint8_t> rgb_, occupied_;
+  mutable std::mutex stacked_mutex_;
+  mutable std::vector<StackedPoint> stacked_;
+  mutable bool stacked_sorted_ = false;
 };
 
 }  // namespace asbuilt

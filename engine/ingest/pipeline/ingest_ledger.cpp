@@ -8,20 +8,29 @@
 namespace asbuilt {
 namespace {
 
+nlohmann::json Invalid(const ScanStats& s) {
+  nlohmann::json invalid = nlohmann::json::array();
+  for (const InvalidCount& i : s.invalid)
+    invalid.push_back({i.reason, i.count});
+  return invalid;
+}
+
 nlohmann::json StatsJson(const ScanStats& s) {
-  return {{"points", s.points},
-          {"no_return", s.no_return},
-          {"collisions", s.collisions},
-          {"has_bbox", s.has_bbox},
-          {"bbox_scanner", s.bbox_scanner},
-          {"bbox_world", s.bbox_world},
-          {"intensity", {s.intensity_min, s.intensity_max}}};
+  return {{"points", s.points},         {"no_return", s.no_return},
+          {"stacked", s.stacked},       {"records", s.records},
+          {"invalid", Invalid(s)},      {"dropped_collisions", s.dropped_collisions},
+          {"has_bbox", s.has_bbox},     {"bbox_scanner", s.bbox_scanner},
+          {"bbox_world", s.bbox_world}, {"intensity", {s.intensity_min, s.intensity_max}}};
 }
 
 void StatsFromJson(const nlohmann::json& j, ScanStats& s) {
   s.points = j.at("points");
   s.no_return = j.at("no_return");
-  s.collisions = j.at("collisions");
+  s.stacked = j.at("stacked");
+  s.records = j.at("records");
+  for (const auto& invalid : j.at("invalid"))
+    s.invalid.push_back({invalid.at(0).get<std::string>(), invalid.at(1).get<std::uint64_t>()});
+  s.dropped_collisions = j.at("dropped_collisions");
   s.has_bbox = j.at("has_bbox");
   s.bbox_scanner = j.at("bbox_scanner").get<std::array<double, 6>>();
   s.bbox_world = j.at("bbox_world").get<std::array<double, 6>>();

@@ -147,6 +147,7 @@ Result<ScanIngestResult> LatticeIngest::Run() {
   sink_settings.zstd_level = job_.settings.zstd_level;
   sink_settings.threads = job_.settings.threads;
   sink_settings.name = job_.settings.name;
+  sink_settings.invalid_reason = job_.reader.header().invalid_reason;
   tbb::task_arena arena(static_cast<int>(std::max(1u, job_.settings.threads)));
   LatticeSink sink(sink_settings, job_.scan, std::move(layout), job_.frame, resumed_stats,
                    resumed_angles, job_.writer, arena, job_.cancel, job_.reporter);

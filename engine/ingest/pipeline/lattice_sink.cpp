@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "engine/ingest/pipeline/scan_stats.hpp"
 #include "engine/run/first_error.hpp"
 
 namespace asbuilt {
@@ -143,6 +144,7 @@ Status LatticeSink::PlaceInOrder(const PointBatch& batch, std::vector<BandUnit>&
 
 Status LatticeSink::PlaceIndexed(const PointBatch& batch, std::vector<BandUnit>& closed) {
   const std::uint32_t tile = settings_.cut.tile_size;
+  records_ += batch.size();
   for (std::size_t i = 0; i < batch.size(); ++i) {
     if (!batch.valid[i]) continue;
     ++input_points_;
@@ -164,7 +166,9 @@ Status LatticeSink::PlaceIndexed(const PointBatch& batch, std::vector<BandUnit>&
         CloseOpen(nullptr, closed);
     }
     angles_.Add(column, row, q);
-    collisions_ += open_->Offer(column, row, q, batch.levels[i], Colour(batch, i));
+    std::vector<StackedPoint> stacked;
+    if (open_->Offer(column, row, q, batch.levels[i], Colour(batch, i), stacked))
+      open_->AddStacked(std::move(stacked));
   }
   return Status::Ok();
 }
@@ -203,7 +207,7 @@ Status LatticeSink::Close() {
       for (std::uint32_t g = 0; g < spill.groups(); ++g) {
         const std::uint32_t first = spill.FirstColumn(g), end = spill.EndColumn(g);
         auto band = std::make_shared<CellBand>(first, end - first, 0, scan_.rows, scan_.has_colour);
-        ASBUILT_RETURN_IF_ERROR(spill.Place(g, *band, arena_, collisions_));
+        ASBUILT_RETURN_IF_ERROR(spill.Place(g, *band, arena_));
         ASBUILT_RETURN_IF_ERROR(EmitColumns(std::move(band), first, end));
       }
       return Status::Ok();
@@ -214,7 +218,17 @@ Status LatticeSink::Close() {
 
 void LatticeSink::Complete(ScanInfo& scan) {
   // The last band is committed after the last Place: nothing changes the angles any more.
-  scan.stats.collisions = collisions_;
+  ScanStats& stats = scan.stats;
+  if (layout_.order == Lattice::kIndexed) {
+    // Every record names its cell; those that are points are all stored (stacked where a cell
+    // has several).
+    stats.records = records_;
+    AddInvalid(stats, settings_.invalid_reason, records_ - input_points_);
+  } else {
+    // One record per cell, in order: a cell without a point is the record of a missing return.
+    stats.records = stats.points + stats.no_return;
+    AddInvalid(stats, settings_.invalid_reason, stats.no_return);
+  }
   angles_.Fold(scan.columns);
   if (layout_.angles) angles_.Finish(scan);
 }

@@ -1,7 +1,7 @@
 // LatticeSink: the one sink of structured scans — PTX (column-major), organized PCD (row-major)
 // and indexed E57 (every point names its cell) — keeping the lattice exactly: grid column and row
 // are the point's own; cells no point names are no-return cells; a second point for a cell (an
-// indexed scan's other return, a duplicate) is resolved nearest-wins and counted as a collision.
+// indexed scan's other return, a duplicate) is stacked behind the nearer (cell_band.hpp).
 //
 // Owns: where the open cells are held (the Placement, chosen by lattice_ingest.hpp):
 //   - kColumnBands: one band of T columns open at a time, closed when the points move past it
@@ -79,7 +79,7 @@ class LatticeSink final : public BandSink {
   ByteProgress bytes_;
   NominalAngles angles_;
   std::shared_ptr<CellBand> open_;  // the band points go into (kSpill: none)
-  std::uint64_t collisions_ = 0, clamped_ = 0, input_points_ = 0;
+  std::uint64_t clamped_ = 0, input_points_ = 0, records_ = 0;
 };
 
 }  // namespace asbuilt

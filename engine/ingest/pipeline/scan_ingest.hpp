@@ -64,6 +64,8 @@ struct ScanIngestResult {
   std::uint64_t input_points = 0;  // read (valid ones)
   std::uint64_t dropped = 0;       // binned: at the origin itself (no direction)
   std::uint64_t clamped_intensity = 0;
+  // Binned: the bounding-box centre the cloud was binned around, its points lying far from 0,0,0.
+  std::optional<std::array<double, 3>> recentred;
   std::string placement;  // indexed scans: how the lattice was assembled (lattice_ingest.hpp)
 };
 

@@ -32,9 +32,30 @@ void AddStoredPoint(ScanStats& stats, const std::int64_t q[3], std::uint16_t int
   ++stats.points;
 }
 
+void AddInvalid(ScanStats& stats, std::string_view reason, std::uint64_t count) {
+  if (count == 0) return;
+  for (InvalidCount& invalid : stats.invalid)
+    if (invalid.reason == reason) {
+      invalid.count += count;
+      return;
+    }
+  stats.invalid.push_back({std::string(reason), count});
+}
+
+std::uint64_t InvalidTotal(const ScanStats& stats) {
+  std::uint64_t total = 0;
+  for (const InvalidCount& invalid : stats.invalid)
+    total += invalid.count;
+  return total;
+}
+
 void MergeStats(ScanStats& into, const ScanStats& run) {
   into.no_return += run.no_return;
-  into.collisions += run.collisions;
+  into.stacked += run.stacked;
+  into.records += run.records;
+  into.dropped_collisions += run.dropped_collisions;
+  for (const InvalidCount& invalid : run.invalid)
+    AddInvalid(into, invalid.reason, invalid.count);
   if (run.points > 0) {
     const bool has = into.points > 0;
     for (std::array<double, 6>* box : {&into.bbox_scanner, &into.bbox_world}) {

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string_view>
 
 #include "storage/archive_meta.hpp"
 
@@ -20,6 +21,11 @@ void ExtendBox(std::array<double, 6>& box, bool has, double x, double y, double 
 // the stored values, so the statistics agree with what export returns.
 void AddStoredPoint(ScanStats& stats, const std::int64_t q[3], std::uint16_t intensity,
                     double quantum, const std::array<double, 16>& pose);
+
+// Counts `count` records not stored for `reason` (merged with the same reason's count).
+void AddInvalid(ScanStats& stats, std::string_view reason, std::uint64_t count);
+// The records not stored, all reasons together.
+std::uint64_t InvalidTotal(const ScanStats& stats);
 
 // Adds the statistics of a run to the running ones.
 void MergeStats(ScanStats& into, const ScanStats& run);

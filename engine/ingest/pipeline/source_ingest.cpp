@@ -290,6 +290,15 @@ void SourceIngest::NoteCloudScan(const ScanIngestResult& result, const CloudHead
   if (e57_) NoteE57Scan(result, header.lattice == Lattice::kIndexed, ingested);
   if (input_.format == InputFormat::kLas)
     NoteLasOrigin(result.scan, options_.origin.has_value(), ingested);
+  if (result.recentred) {
+    char where[96];
+    const auto& c = *result.recentred;
+    std::snprintf(where, sizeof where, "(%.4f, %.4f, %.4f)", c[0], c[1], c[2]);
+    ingested.notes.push_back("scan " + std::to_string(result.scan.id) + " " + result.scan.name +
+                             ": its points lie far from 0,0,0 and no scanner position is known: "
+                             "binned around the centre of their bounding box " +
+                             where + "; --origin x,y,z chooses another");
+  }
   if (result.dropped)
     ingested.notes.push_back("scan " + std::to_string(result.scan.id) + " " + result.scan.name +
                              ": " + std::to_string(result.dropped) + " point" +

@@ -43,31 +43,28 @@ Status SpillGroups::Open(const std::string& dir, std::uint64_t memory_bytes) {
   return Status::Ok();
 }
 
-Status SpillGroups::Place(std::uint32_t g, CellBand& band, tbb::task_arena& arena,
-                          std::uint64_t& collisions) {
-  std::atomic<std::uint64_t> found{0};
+Status SpillGroups::Place(std::uint32_t g, CellBand& band, tbb::task_arena& arena) {
   // Offers commute (nearest wins, ties by the points' data), so any split gives the same band.
   ASBUILT_RETURN_IF_ERROR(files_[g]->ForEachBlock(1u << 16, [&](const std::uint8_t* records,
                                                                 std::size_t count) {
     arena.execute([&] {
       tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 4096),
                         [&](const tbb::blocked_range<std::size_t>& range) {
-                          std::uint64_t local = 0;
+                          std::vector<StackedPoint> stacked;
                           for (std::size_t i = range.begin(); i < range.end(); ++i) {
                             const std::uint8_t* r = records + kSpillRecord * i;
                             std::uint32_t column, row;
                             std::int64_t q[3];
                             std::uint16_t intensity;
                             SpillFile::Decode(r, column, row, q, intensity);
-                            local += band.Offer(column, row, q, intensity, SpillFile::Colour(r));
+                            band.Offer(column, row, q, intensity, SpillFile::Colour(r), stacked);
                           }
-                          found += local;
+                          band.AddStacked(std::move(stacked));
                         });
     });
     return Status::Ok();
   }));
   files_[g].reset();  // its file is no longer needed; the directory goes at the end
-  collisions += found.load();
   return Status::Ok();
 }
 

@@ -45,8 +45,8 @@ class SpillGroups {
   Status Open(const std::string& dir, std::uint64_t memory_bytes);
   SpillFile& file(std::uint32_t g) { return *files_[g]; }
   // Offers the records of group g into `band` from the threads of `arena`, then drops its file;
-  // the collisions in `collisions`.
-  Status Place(std::uint32_t g, CellBand& band, tbb::task_arena& arena, std::uint64_t& collisions);
+  // a point that finds its cell taken is stacked behind the nearer (cell_band.hpp).
+  Status Place(std::uint32_t g, CellBand& band, tbb::task_arena& arena);
 
  private:
   SpillGroups() = default;

@@ -100,7 +100,7 @@ void ExpectScanEq(const client::ScanInfo& got, const ScanInfo& want) {
   EXPECT_EQ(got.zenith_step, want.zenith_step);
   EXPECT_EQ(got.points, want.stats.points);
   EXPECT_EQ(got.no_return, want.stats.no_return);
-  EXPECT_EQ(got.collisions, want.stats.collisions);
+  EXPECT_EQ(got.stacked, want.stats.stacked);
   EXPECT_EQ(got.has_bbox, want.stats.has_bbox);
   ExpectBoxEq(got.bbox_scanner, want.stats.bbox_scanner);
   ExpectBoxEq(got.bbox_world, want.stats.bbox_world);

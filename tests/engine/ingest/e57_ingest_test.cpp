@@ -172,7 +172,7 @@ TEST(E57Ingest, RealFilesIngestWithTheirCountsPosesAndFields) {
     EXPECT_EQ(scans[i].name, names[i]);
     EXPECT_EQ(scans[i].source_name, source_names[i]);
     EXPECT_FALSE(scans[i].structured) << names[i];
-    EXPECT_EQ(scans[i].stats.points + scans[i].stats.collisions, records[i]) << names[i];
+    EXPECT_EQ(scans[i].stats.points, records[i]) << names[i];
     EXPECT_GT(scans[i].stats.points, 0u);
   }
   bool dropped_said = false;
@@ -290,7 +290,7 @@ TEST(E57Ingest, StructuredScanKeepsItsLatticeInAnyOrderAndUnderAnyBudget) {
       }
     EXPECT_EQ(scan.stats.points, returned);
     EXPECT_EQ(scan.stats.no_return, std::uint64_t{lattice.columns} * lattice.rows - returned);
-    EXPECT_EQ(scan.stats.collisions, 0u);
+    EXPECT_EQ(scan.stats.stacked, 0u);
     // Nominal angles: 0.9° per column from -30°, zenith 30° + 1.1° per row.
     // (Estimated from points quantised to 0.1 mm at 2-4 m: about 3e-5 rad each.)
     EXPECT_NEAR(scan.azimuth_step, 0.9 * kPi / 180, 2e-6);
@@ -354,7 +354,7 @@ TEST(E57Ingest, SphericalScanWithPoseAndImagesIsStoredInItsOwnFrame) {
   // Float intensities up to 1000 without limits are read as 16-bit values (not clamped to 1).
   EXPECT_LE(scans[0].stats.intensity_max, 1000.0 / 65535 + 1e-6);
   EXPECT_GT(scans[0].stats.intensity_max, 0.9 * 1000.0 / 65535);
-  EXPECT_EQ(scans[0].stats.points + scans[0].stats.collisions, 900u);
+  EXPECT_EQ(scans[0].stats.points, 900u);
   // Images: the associated one with its scan, the loose one with the file's first scan.
   ASSERT_EQ(scans[1].images.size(), 1u);
   EXPECT_EQ(scans[1].images[0], (SourceImage{"photo", "spherical", "jpeg", 4000, 2000, 5000}));

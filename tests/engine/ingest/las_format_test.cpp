@@ -314,7 +314,7 @@ TEST(LasIngest, BinsAroundTheBoundingBoxCentreOrTheGivenOrigin) {
   EXPECT_DOUBLE_EQ(scan.pose[3], (lo[0] + hi[0]) / 2);
   EXPECT_DOUBLE_EQ(scan.pose[7], (lo[1] + hi[1]) / 2);
   EXPECT_DOUBLE_EQ(scan.pose[11], (lo[2] + hi[2]) / 2);
-  EXPECT_EQ(scan.stats.points + scan.stats.collisions, points.size() - 10);  // 10 withheld
+  EXPECT_EQ(scan.stats.points, points.size() - 10);  // 10 withheld
   EXPECT_GE(scan.stats.bbox_world[0], lo[0] - 1e-3);
   EXPECT_LE(scan.stats.bbox_world[3], hi[0] + 1e-3);
 

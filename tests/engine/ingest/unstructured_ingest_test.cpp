@@ -15,6 +15,8 @@
 #include "engine/ingest/ingest.hpp"
 #include "engine/ingest/pipeline/ingest_ledger.hpp"
 #include "engine/points/point_export.hpp"
+#include "engine/tiles/decoded_points.hpp"
+#include "engine/tiles/scan_reader.hpp"
 #include "tests/support/archive_dump.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -200,6 +202,47 @@ void ExpectSamePoints(const std::vector<Row>& exported, const std::vector<Pt>& e
   }
 }
 
+// Each cell's first point — what the lattice algorithms see — is the nearest of its points, and
+// the cell's other points follow it farther away.
+void ExpectLatticePoints(const std::string& archive, const ScanInfo& scan,
+                         const std::vector<Pt>& nearest, const std::string& what) {
+  auto store = std::move(OpenArchive(archive, {.read_only = true}).value());
+  auto reader = std::move(ScanReader::Open(*store, scan, {}).value());
+  std::vector<Pt> first;
+  const TileGrid& grid = reader->grid();
+  for (std::uint16_t r = 0; r < grid.tile_rows(); ++r)
+    for (std::uint16_t c = 0; c < grid.tile_cols(); ++c) {
+      auto points = std::move(reader->ReadPoints({r, c}).value());
+      if (!points) continue;
+      const DecodedPoints decoded(std::move(*points));
+      const PointTile& tile = decoded.tile();
+      for (std::size_t i = 0; i < tile.size(); ++i) {
+        const auto p = tile.Position(i);
+        if (decoded.IsLatticePoint(i)) {
+          Pt pt{};
+          const auto& m = scan.pose;
+          pt.x = m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3];
+          pt.y = m[4] * p[0] + m[5] * p[1] + m[6] * p[2] + m[7];
+          pt.z = m[8] * p[0] + m[9] * p[1] + m[10] * p[2] + m[11];
+          first.push_back(pt);
+          continue;
+        }
+        const auto q = tile.Position(i - 1);
+        EXPECT_GE(p[0] * p[0] + p[1] * p[1] + p[2] * p[2], q[0] * q[0] + q[1] * q[1] + q[2] * q[2])
+            << what << ": a stacked point nearer than the one before it";
+      }
+    }
+  ASSERT_EQ(first.size(), nearest.size()) << what;
+  std::vector<Row> rows;
+  for (const Pt& p : first)
+    rows.push_back({p.x, p.y, p.z, 0});
+  // Positions only (intensities are checked by the export).
+  std::vector<Pt> expected = nearest;
+  for (Pt& p : expected)
+    p.intensity = 0;
+  ExpectSamePoints(rows, expected, what + " (lattice points)");
+}
+
 using Dump = testing::ArchiveEntries;
 Dump DumpDb(const std::string& archive, Db db) {
   return testing::DumpDatabase(archive, db);
@@ -221,7 +264,7 @@ TEST(DetectFormat, RecognisesEachFormatByContent) {
   EXPECT_EQ(DetectFormat("\n \n", "f").status().code(), StatusCode::kBadInput);
 }
 
-TEST(UnstructuredIngest, EveryFormatRoundTripsTheNearestPointPerCellWithCollisionsCounted) {
+TEST(UnstructuredIngest, EveryFormatKeepsEveryPointAndItsCountsReconcile) {
   TempDir dir;
   const std::array<double, 3> origin = {10.0, -20.0, 1.5};
   const Cloud cloud = MakeCloud(origin, 120);
@@ -246,13 +289,17 @@ TEST(UnstructuredIngest, EveryFormatRoundTripsTheNearestPointPerCellWithCollisio
     EXPECT_TRUE(scan.has_colour);
     EXPECT_EQ(scan.columns, 40u) << name;
     EXPECT_EQ(scan.rows, 30u) << name;
-    EXPECT_EQ(scan.stats.points, 1200u) << name;
+    // Every record is a point and every point is stored: 1200 lattice points, the rest stacked.
+    EXPECT_EQ(scan.stats.records, cloud.points.size()) << name;
+    EXPECT_TRUE(scan.stats.invalid.empty()) << name;
+    EXPECT_EQ(scan.stats.points, cloud.points.size()) << name;
     EXPECT_EQ(scan.stats.no_return, 0u) << name;
-    EXPECT_EQ(scan.stats.collisions, cloud.collisions) << name;
+    EXPECT_EQ(scan.stats.stacked, cloud.collisions) << name;
     EXPECT_NEAR(scan.pose[3], origin[0], 1e-12);
     EXPECT_NEAR(scan.azimuth_step, kPi / 180, 1e-12);
     EXPECT_NEAR(scan.azimuth_start, -0.3 + 0.5 * kPi / 180, 1e-4);
-    ExpectSamePoints(Exported(archive, scan, dir), cloud.expected, name);
+    ExpectSamePoints(Exported(archive, scan, dir), cloud.points, name);
+    ExpectLatticePoints(archive, scan, cloud.expected, name);
     auto store = std::move(OpenArchive(archive, {.read_only = true}).value());
     const auto verified = VerifyArchive(*store);
     ASSERT_TRUE(verified.ok());
@@ -267,14 +314,15 @@ TEST(UnstructuredIngest, SpillingGroupsUnderASmallBudgetGivesTheSameTiles) {
   WritePly(dir.Sub("c.ply"), cloud.points, false);
   IngestOptions roomy = Options(dir.Sub("roomy"), {dir.Sub("c.ply")});
   ASSERT_TRUE(Ingest(roomy, nullptr).ok());
-  // A band of 16 columns x 30 rows is 15 KB of cells: a 64 KB budget gives 16 KB, one band a
+  // A band of 16 columns x 30 rows is 15 KB of cells and, at most, 24 KB of stacked points (its
+  // share of the 1506 points, 40 bytes each): a 128 KB budget gives the grid 48 KB, one band a
   // group, so the 40 columns go through three spill files.
   IngestOptions tight = Options(dir.Sub("tight"), {dir.Sub("c.ply")});
-  tight.memory_bytes = 64u << 10;
+  tight.memory_bytes = 128u << 10;
   auto report = Ingest(tight, nullptr);
   ASSERT_TRUE(report.ok()) << report.status().ToString();
   EXPECT_EQ(DumpDb(dir.Sub("tight"), Db::kTiles), DumpDb(dir.Sub("roomy"), Db::kTiles));
-  EXPECT_EQ(Scans(dir.Sub("tight"))[0].stats.collisions, cloud.collisions);
+  EXPECT_EQ(Scans(dir.Sub("tight"))[0].stats.stacked, cloud.collisions);
   EXPECT_FALSE(std::filesystem::exists(dir.Sub("tight") + "/ingest-spill"));
 }
 
@@ -331,8 +379,8 @@ TEST(UnstructuredIngest, BinnedArchiveIsByteIdenticalAtAnyThreadCountChunkSizeAn
     auto report = Ingest(options, nullptr);
     ASSERT_TRUE(report.ok()) << report.status().ToString();
     const ScanInfo scan = Scans(archive)[0];
-    EXPECT_EQ(scan.stats.points + scan.stats.collisions, points.size());
-    EXPECT_GT(scan.stats.collisions, 60000u / 9);
+    EXPECT_EQ(scan.stats.points, points.size());
+    EXPECT_GT(scan.stats.stacked, 60000u / 9);
     if (tiles.empty()) {
       tiles = DumpDb(archive, Db::kTiles);
       meta = DumpDb(archive, Db::kMeta);
@@ -355,8 +403,9 @@ TEST(UnstructuredIngest, FittedResolutionHoldsAboutOneCellPerPoint) {
   const double cells = double{1} * scan.columns * scan.rows;
   EXPECT_GT(cells, 0.7 * 1200);
   EXPECT_LT(cells, 1.5 * 1200);
-  EXPECT_EQ(scan.stats.points + scan.stats.collisions, 1200u);
-  EXPECT_EQ(scan.stats.points + scan.stats.no_return, scan.columns * scan.rows);
+  EXPECT_EQ(scan.stats.points, 1200u);
+  EXPECT_EQ(scan.stats.points - scan.stats.stacked + scan.stats.no_return,
+            scan.columns * scan.rows);
 }
 
 TEST(UnstructuredIngest, OrganizedPcdKeepsItsLatticeRowByRow) {
@@ -394,7 +443,7 @@ TEST(UnstructuredIngest, OrganizedPcdKeepsItsLatticeRowByRow) {
   EXPECT_EQ(scan.rows, height);
   EXPECT_EQ(scan.stats.points, expected.size());
   EXPECT_EQ(scan.stats.no_return, width * height - expected.size());
-  EXPECT_EQ(scan.stats.collisions, 0u);
+  EXPECT_EQ(scan.stats.stacked, 0u);
   // Export walks the grid column by column: the order itself shows cell = (PCD column, row).
   auto store = std::move(OpenArchive(dir.Sub("a"), {.read_only = true}).value());
   const std::string out = dir.Sub("o.xyz");
@@ -530,7 +579,7 @@ TEST(UnstructuredIngest, RealPcdAndPlyRangeScansIngestWithTheirDeclaredCounts) {
   ASSERT_EQ(scans.size(), 4u);
   // Every point is stored or counted as a collision (these clouds have no NaN points).
   EXPECT_EQ(scans[0].name, "room_scan1-0");
-  EXPECT_EQ(scans[0].stats.points + scans[0].stats.collisions, 112586u);
+  EXPECT_EQ(scans[0].stats.points, 112586u);
   EXPECT_FALSE(scans[0].structured);
   EXPECT_EQ(scans[1].columns, 640u);
   EXPECT_EQ(scans[1].rows, 480u);
@@ -538,12 +587,42 @@ TEST(UnstructuredIngest, RealPcdAndPlyRangeScansIngestWithTheirDeclaredCounts) {
   EXPECT_TRUE(scans[1].has_colour);
   EXPECT_EQ(scans[1].stats.points + scans[1].stats.no_return, 640u * 480u);
   EXPECT_GT(scans[1].stats.no_return, 0u);  // NaN cells
-  EXPECT_EQ(scans[2].stats.points + scans[2].stats.collisions, 40256u);
+  EXPECT_EQ(scans[2].stats.points, 40256u);
   EXPECT_GT(scans[3].stats.points, 10000u);
   auto store = std::move(OpenArchive(dir.Sub("a"), {.read_only = true}).value());
   const auto verified = VerifyArchive(*store);
   ASSERT_TRUE(verified.ok());
   EXPECT_TRUE(verified->ok());
+}
+
+}  // namespace
+}  // namespace asbuilt
+
+namespace asbuilt {
+namespace {
+
+TEST(UnstructuredIngest, ACloudFarFromTheOriginIsBinnedAroundItsCentreAndKeepsEveryPoint) {
+  // World coordinates (a projected survey): seen from 0,0,0 the cloud would be one direction.
+  TempDir dir;
+  const std::array<double, 3> site = {512345.0, 4012345.0, 120.0};
+  const Cloud cloud = MakeCloud(site, 60);
+  WriteXyz(dir.Sub("world.xyz"), cloud.points, ' ');
+  IngestOptions options = Options(dir.Sub("a"), {dir.Sub("world.xyz")});
+  options.resolution_degrees = 0;
+  auto report = Ingest(options, nullptr);
+  ASSERT_TRUE(report.ok()) << report.status().ToString();
+  const ScanInfo scan = Scans(dir.Sub("a"))[0];
+  EXPECT_EQ(scan.stats.records, cloud.points.size());
+  EXPECT_EQ(scan.stats.points, cloud.points.size());
+  // Binned around the box centre, which lies within the cloud's few metres of the site.
+  EXPECT_NEAR(scan.pose[3], site[0], 10);
+  EXPECT_NEAR(scan.pose[7], site[1], 10);
+  EXPECT_GT(scan.columns * scan.rows, 100u);  // many cells, not a sliver
+  bool noted = false;
+  for (const std::string& note : report->files[0].notes)
+    noted = noted || note.find("bounding box") != std::string::npos;
+  EXPECT_TRUE(noted);
+  ExpectSamePoints(Exported(dir.Sub("a"), scan, dir), cloud.points, "world.xyz");
 }
 
 }  // namespace
