@@ -37,10 +37,11 @@ add_library(asbuilt_ingest STATIC
   pipeline/lattice_ingest.cpp
   pipeline/binned_ingest.cpp
   pipeline/scan_ingest.cpp
+  pipeline/source_replace.cpp
   pipeline/source_ingest.cpp
   ingest.cpp
 )
 target_link_libraries(asbuilt_ingest
   PUBLIC asbuilt_run asbuilt_index
-  PRIVATE TBB::tbb FastFloat::fast_float nlohmann_json::nlohmann_json pugixml::pugixml
+  PRIVATE asbuilt_tiles TBB::tbb FastFloat::fast_float nlohmann_json::nlohmann_json pugixml::pugixml
           asbuilt_warnings)

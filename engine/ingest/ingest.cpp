@@ -3,14 +3,18 @@
 #include <sys/stat.h>
 
 #include <cerrno>
+#include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <optional>
 
 #include "engine/ingest/pipeline/ingest_ledger.hpp"
 #include "engine/ingest/pipeline/source_ingest.hpp"
+#include "engine/ingest/pipeline/source_replace.hpp"
 #include "engine/ingest/sources/stdin_spill.hpp"
 #include "engine/ingest/sources/text_source.hpp"
 #include "engine/run/archive_lock.hpp"
@@ -49,28 +53,92 @@ Result<FileIdentity> Identify(const std::string& file) {
   return id;
 }
 
-// What the ledger says to do with `file`: skip it (finished earlier), resume it (`progress` then
-// holds its record), or ingest it from the start — after dropping what a record of it describes
-// when it is replaced, or was a stale record of standard input.
+// "2026-12-19 04:22:44.123456789 UTC": how a changed file's mtime is shown.
+std::string FormatMtime(std::int64_t ns) {
+  const std::time_t seconds = static_cast<std::time_t>(ns / 1000000000);
+  std::tm tm{};
+  gmtime_r(&seconds, &tm);
+  char text[64];
+  const std::size_t n = std::strftime(text, sizeof text, "%Y-%m-%d %H:%M:%S", &tm);
+  std::snprintf(text + n, sizeof text - n, ".%09lld UTC", static_cast<long long>(ns % 1000000000));
+  return text;
+}
+
+// The refusal of a file whose size or mtime differs from its record's: what changed, and what
+// --replace would do.
+Status Changed(const std::string& file, const SourceProgress& recorded, const SourceProgress& now) {
+  std::string what;
+  if (recorded.size != now.size)
+    what = "size " + std::to_string(recorded.size) + " -> " + std::to_string(now.size) + " bytes";
+  if (recorded.mtime_ns != now.mtime_ns)
+    what += (what.empty() ? "" : ", ") + std::string("modified ") + FormatMtime(recorded.mtime_ns) +
+            " -> " + FormatMtime(now.mtime_ns);
+  std::string scans;
+  for (std::uint32_t id : recorded.scans)
+    scans += (scans.empty() ? "" : ", ") + std::to_string(id);
+  return Status::BadInput(
+      file + ": changed since its " + (recorded.done ? "ingest" : "interrupted ingest") + " (" +
+      what + "); " +
+      (scans.empty() ? std::string("nothing of it is published")
+                     : "its scan(s) " + scans + " stay as they are") +
+      "; rerun with --replace to ingest it again (its scans keep their ids and names, their "
+      "derived layers are deleted)");
+}
+
+// What the ledger says to do with `file` (ingest.hpp): skip it, resume it (`progress` then holds
+// its record), or ingest it from the start (`progress` holds a replace's plan, if one). Standard
+// input always starts afresh: a record of it was dropped at the start of the call.
 enum class Start { kSkip, kResume, kFresh };
 Result<Start> DecideStart(TileStore& store, const IngestOptions& options, const std::string& file,
                           const std::optional<SourceProgress>& recorded, SourceProgress& progress) {
-  if (!recorded) return Start::kFresh;
-  const bool same_file =
-      file != "-" && recorded->size == progress.size && recorded->mtime_ns == progress.mtime_ns;
-  if (recorded->done && same_file && !options.replace) return Start::kSkip;
-  if (!recorded->done && same_file && !options.replace) {
+  if (!recorded || file == "-") return Start::kFresh;
+  const bool same = recorded->size == progress.size && recorded->mtime_ns == progress.mtime_ns;
+  if (same && !recorded->done && !recorded->replacing.empty()) {
+    // An interrupted --replace of this very file: it finishes, with or without --replace.
+    progress = *recorded;
+    if (progress.replace_cleared) return Start::kResume;
+    ASBUILT_RETURN_IF_ERROR(ClearReplaced(store, progress));
+    return Start::kFresh;
+  }
+  if (!options.replace) {
+    if (!same) return Changed(file, *recorded, progress);
+    if (recorded->done) return Start::kSkip;
     progress = *recorded;
     return Start::kResume;
   }
-  if (!recorded->done && file != "-" && !same_file && !options.replace)
-    return Status::BadInput(file + ": changed since its interrupted ingest; rerun with --replace");
-  for (std::uint32_t scan : recorded->scans)
-    ASBUILT_RETURN_IF_ERROR(DeleteScanData(store, scan, true));
-  if (!recorded->done && recorded->in_scan)
-    ASBUILT_RETURN_IF_ERROR(DeleteScanData(store, recorded->scan_id, false));
-  ASBUILT_RETURN_IF_ERROR(ForgetSource(store, progress.path));
+  ASBUILT_ASSIGN_OR_RETURN(progress, BeginReplace(store, *recorded, progress));
+  ASBUILT_RETURN_IF_ERROR(ClearReplaced(store, progress));
   return Start::kFresh;
+}
+
+// Standard input's scans are "stdin-<n>": n goes on past the archive's earlier ones.
+Result<std::uint32_t> StdinNameBase(const TileStore& store) {
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, ReadScans(store));
+  std::uint32_t base = 0;
+  for (const ScanInfo& scan : scans) {
+    if (scan.name.size() <= 6 || scan.name.compare(0, 6, "stdin-") != 0) continue;
+    std::uint32_t n = 0;
+    const char* last = scan.name.data() + scan.name.size();
+    const auto parsed = std::from_chars(scan.name.data() + 6, last, n);
+    if (parsed.ec == std::errc() && parsed.ptr == last) base = std::max(base, n + 1);
+  }
+  return base;
+}
+
+// After a failed standard-input ingest: the scan it left half written goes (it cannot resume);
+// a cancel says what stayed.
+Status EndFailedStdin(TileStore& store, const Status& failure) {
+  auto dropped = DropRecord(store, "-");
+  if (!dropped.ok() || failure.code() != StatusCode::kCancelled) return failure;
+  std::string kept;
+  if (*dropped)
+    for (std::uint32_t id : (*dropped)->scans)
+      kept += (kept.empty() ? "" : ", ") + std::to_string(id);
+  return Status::Cancelled(
+      "-: interrupted; standard input cannot be resumed: " +
+      (kept.empty() ? std::string("no scan of it was finished")
+                    : "its finished scan(s) " + kept + " are kept") +
+      ", the scan in progress was removed; ingest the rest of the input again");
 }
 
 // One file of the call, into `ingested`.
@@ -116,9 +184,19 @@ Status IngestFile(TileStore& store, const IngestOptions& options, double quantum
     input.input = input.spill_path = spill.path();
   }
   if (stdin_source) input.stream = &*stdin_source;
-  return SourceIngest(store, options, quantum, writer_options, std::move(input),
-                      std::move(progress), next_scan_id, cancel)
-      .Run(ingested);
+  if (file != "-")
+    return SourceIngest(store, options, quantum, writer_options, std::move(input),
+                        std::move(progress), next_scan_id, cancel)
+        .Run(ingested);
+  ASBUILT_ASSIGN_OR_RETURN(input.name_base, StdinNameBase(store));
+  if (options.replace)
+    ingested.notes.push_back("--replace does not apply to standard input: its scans are added");
+  const Status status = SourceIngest(store, options, quantum, writer_options, std::move(input),
+                                     std::move(progress), next_scan_id, cancel)
+                            .Run(ingested);
+  // Nothing of it is ever resumed or skipped: its record goes once it is done.
+  if (!status.ok()) return EndFailedStdin(store, status);
+  return ForgetSource(store, "-");
 }
 
 }  // namespace
@@ -146,6 +224,8 @@ Result<IngestReport> Ingest(const IngestOptions& options, const std::atomic<bool
     return Status::InvalidArgument(options.archive + ": archive quantum is " +
                                    std::to_string(settings.quantum) + " m; --quantum " +
                                    std::to_string(options.quantum) + " differs");
+  // A standard-input ingest killed before: its half-written scan goes, its finished ones stay.
+  ASBUILT_RETURN_IF_ERROR(DropRecord(*store, "-").status());
   ASBUILT_ASSIGN_OR_RETURN(std::uint32_t next_scan_id, NextScanId(*store));
 
   WriterOptions writer_options;

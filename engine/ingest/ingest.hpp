@@ -2,10 +2,15 @@
 //
 // Owns: the driver around the per-file pipelines (pipeline/source_ingest.hpp): creating the
 // archive, one writer at a time per archive (engine/run/archive_lock.hpp), the ledger's decision
-// per file (resume an interrupted file, skip a finished one unless `replace`, refuse one changed
-// since its interrupted ingest), standard input (PTX streamed from it, the other formats copied
-// to a spill file first), recognising the format by content (formats/format_detect.hpp), and the
-// report.
+// per file, standard input, recognising the format by content (formats/format_detect.hpp), and
+// the report. The decision: a finished file is skipped, an interrupted one resumes, one whose
+// size or mtime changed since its ingest (finished or not) is refused (kBadInput naming the file,
+// what changed and `--replace`); `replace` ingests a file again, its scans keeping their ids and
+// names and losing their derived layers (pipeline/source_replace.hpp; an interrupted replace
+// finishes on the next call, with or without `replace`). No later ingest deletes a scan
+// otherwise. Standard input (PTX streamed from it, the other formats copied to a spill file
+// first) always adds new scans and never resumes: an interrupted one keeps the scans it
+// finished and loses the one in progress (at once on cancel, else at the start of the next call).
 // Thread-safety: one call per archive at a time (enforced by the lock across processes).
 #pragma once
 
@@ -42,6 +47,15 @@ struct IngestOptions {
   double resolution_degrees = 0;
 };
 
+// A scan that `replace` replaced: the file's scan of the same rank kept its id and name, or, when
+// the file now holds fewer scans, it was deleted; with it went its derived layers, by name.
+struct ReplacedScanReport {
+  std::uint32_t id = 0;
+  std::string name;
+  std::vector<std::string> layers;
+  bool kept = true;
+};
+
 struct IngestedFile {
   std::string path;
   bool skipped = false;  // finished earlier; nothing done
@@ -52,6 +66,7 @@ struct IngestedFile {
   // What the user should know about how the file was read (the origin a LAS cloud was binned
   // around, E57 scans and their images, skipped empty scans), one line each.
   std::vector<std::string> notes;
+  std::vector<ReplacedScanReport> replaced;  // `replace`: the scans replaced, in file order
 };
 
 struct IngestReport {
@@ -59,8 +74,9 @@ struct IngestReport {
 };
 
 // Ingests every file in order. Stops at the first failure: kBadInput names file and line (the
-// partial scan of that file is removed, earlier scans stay), kCancelled when `cancel` turned
-// true (finished bands committed; the same call resumes), kIoError for the store.
+// partial scan of that file is removed, earlier scans stay) or a changed file, kCancelled when
+// `cancel` turned true (finished bands committed; the same call resumes, except standard input),
+// kIoError for the store.
 Result<IngestReport> Ingest(const IngestOptions& options, const std::atomic<bool>* cancel);
 
 }  // namespace asbuilt

@@ -12,7 +12,11 @@ bool LayerJobRecord::SameJob(const LayerJobRecord& other) const {
 }
 
 std::string LayerJobKey(std::uint32_t scan, std::uint16_t layer) {
-  return "visitor/" + std::to_string(scan) + "/" + std::to_string(layer);
+  return LayerJobScanPrefix(scan) + std::to_string(layer);
+}
+
+std::string LayerJobScanPrefix(std::uint32_t scan) {
+  return "visitor/" + std::to_string(scan) + "/";
 }
 
 std::vector<std::uint8_t> EncodeLayerJobRecord(const LayerJobRecord& record) {

@@ -30,6 +30,8 @@ struct LayerJobRecord {
 };
 
 std::string LayerJobKey(std::uint32_t scan, std::uint16_t layer);
+// The prefix every job record of `scan` shares: what to delete when the scan goes.
+std::string LayerJobScanPrefix(std::uint32_t scan);
 std::vector<std::uint8_t> EncodeLayerJobRecord(const LayerJobRecord& record);
 // kCorruption when the record does not decode.
 Result<LayerJobRecord> DecodeLayerJobRecord(std::span<const std::uint8_t> blob);

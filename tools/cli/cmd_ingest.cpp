@@ -48,6 +48,21 @@ Result<std::array<double, 3>> ParseOrigin(const std::string& text) {
   return Status::InvalidArgument("--origin '" + text + "' is not x,y,z");
 }
 
+// What --replace did to each scan it replaced: kept its id and name, or deleted; and the
+// derived layers deleted with it.
+void PrintReplaced(const IngestedFile& file) {
+  for (const ReplacedScanReport& scan : file.replaced) {
+    std::string layers;
+    for (const std::string& layer : scan.layers)
+      layers += (layers.empty() ? "" : ", ") + layer;
+    const std::string what = scan.kept ? "replaced under the same id and name"
+                                       : "deleted (the file now holds fewer scans)";
+    const std::string derived =
+        layers.empty() ? "it had no derived layers" : "derived layers deleted: " + layers;
+    std::printf("scan %u %s: %s; %s\n", scan.id, scan.name.c_str(), what.c_str(), derived.c_str());
+  }
+}
+
 }  // namespace
 
 void AddIngestCommand(CLI::App& app, Invocation& invocation) {
@@ -55,7 +70,8 @@ void AddIngestCommand(CLI::App& app, Invocation& invocation) {
   CLI::App* command = AddCommand(
       app, invocation, "ingest",
       "Ingest scan files (PTX, PLY, PCD, XYZ/TXT/CSV, E57, LAS) into an archive; resumes an "
-      "interrupted ingest of the same file",
+      "interrupted ingest of the same file, skips a finished one and refuses one changed since "
+      "(see --replace); each ingest of standard input (-) adds new scans and cannot resume",
       [options, &invocation]() -> Status {
         IngestOptions ingest;
         ingest.archive = options->archive;
@@ -89,6 +105,7 @@ void AddIngestCommand(CLI::App& app, Invocation& invocation) {
                         file.path.c_str());
             continue;
           }
+          PrintReplaced(file);
           for (const ScanInfo& scan : file.scans)
             std::printf("scan %u %s: %u x %u cells, %llu points, %llu no-return\n", scan.id,
                         scan.name.c_str(), scan.columns, scan.rows,
@@ -125,7 +142,11 @@ void AddIngestCommand(CLI::App& app, Invocation& invocation) {
   command->add_option("--zstd-level", options->zstd_level, "Zstd level of stored tiles")
       ->capture_default_str()
       ->check(CLI::Range(1, 19));
-  command->add_flag("--replace", options->replace, "Ingest again a file that was ingested before");
+  command->add_flag("--replace", options->replace,
+                    "Ingest again files ingested before (changed or not): each scan keeps its id "
+                    "and name, its derived layers (normals, smoothed, mesh, labels, ...) are "
+                    "deleted and listed, scans the file no longer holds are deleted; an "
+                    "interrupted --replace finishes when rerun");
   command->add_option("--origin", options->origin,
                       "Scanner origin x,y,z that unstructured points (PLY, PCD, XYZ, LAS, E57 "
                       "without rowIndex/columnIndex) are binned around (default: the file's "

@@ -29,6 +29,22 @@ void StatsFromJson(const nlohmann::json& j, ScanStats& s) {
   s.intensity_max = j.at("intensity").at(1);
 }
 
+nlohmann::json ReplacingJson(const std::vector<ReplacedScan>& replacing) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const ReplacedScan& scan : replacing)
+    list.push_back({{"id", scan.id}, {"name", scan.name}, {"layers", scan.layers}});
+  return list;
+}
+
+// Absent in records written before --replace kept ids: nothing in progress.
+void ReplacingFromJson(const nlohmann::json& j, SourceProgress& p) {
+  if (!j.contains("replacing")) return;
+  for (const auto& scan : j.at("replacing"))
+    p.replacing.push_back(
+        {scan.at("id"), scan.at("name"), scan.at("layers").get<std::vector<std::string>>()});
+  p.replace_cleared = j.at("replace_cleared");
+}
+
 }  // namespace
 
 std::string LedgerKey(const std::string& path) {
@@ -38,30 +54,33 @@ std::string LedgerKey(const std::string& path) {
 std::vector<std::uint8_t> EncodeSourceProgress(const SourceProgress& p) {
   const AngleEstimate& a = p.angles;
   // Doubles go through JSON as shortest round-trip text, so a resumed ingest restores them exactly.
-  const nlohmann::json j = {
-      {"path", p.path},
-      {"size", p.size},
-      {"mtime_ns", p.mtime_ns},
-      {"done", p.done},
-      {"scans", p.scans},
-      {"offset", p.offset},
-      {"line", p.line},
-      {"next_scan_index", p.next_scan_index},
-      {"in_scan", p.in_scan},
-      {"scan_id", p.scan_id},
-      {"scan_has_colour", p.scan_has_colour},
-      {"header",
-       {{"columns", p.header.columns},
-        {"rows", p.header.rows},
-        {"position", p.header.position},
-        {"axes", p.header.axes},
-        {"pose", p.header.pose},
-        {"line", p.header.line}}},
-      {"next_column", p.next_column},
-      {"stats", StatsJson(p.stats)},
-      {"angles",
-       {a.first_column, a.last_column, a.first_azimuth, a.last_azimuth, a.sweep, a.n, a.sum_row,
-        a.sum_zenith, a.sum_row2, a.sum_row_zenith}}};
+  nlohmann::json j = {{"path", p.path},
+                      {"size", p.size},
+                      {"mtime_ns", p.mtime_ns},
+                      {"done", p.done},
+                      {"scans", p.scans},
+                      {"offset", p.offset},
+                      {"line", p.line},
+                      {"next_scan_index", p.next_scan_index},
+                      {"in_scan", p.in_scan},
+                      {"scan_id", p.scan_id},
+                      {"scan_has_colour", p.scan_has_colour},
+                      {"header",
+                       {{"columns", p.header.columns},
+                        {"rows", p.header.rows},
+                        {"position", p.header.position},
+                        {"axes", p.header.axes},
+                        {"pose", p.header.pose},
+                        {"line", p.header.line}}},
+                      {"next_column", p.next_column},
+                      {"stats", StatsJson(p.stats)},
+                      {"angles",
+                       {a.first_column, a.last_column, a.first_azimuth, a.last_azimuth, a.sweep,
+                        a.n, a.sum_row, a.sum_zenith, a.sum_row2, a.sum_row_zenith}}};
+  if (!p.replacing.empty()) {
+    j["replacing"] = ReplacingJson(p.replacing);
+    j["replace_cleared"] = p.replace_cleared;
+  }
   const std::string text = j.dump();
   return EncodeBlob({reinterpret_cast<const std::uint8_t*>(text.data()), text.size()}, 1);
 }
@@ -99,6 +118,7 @@ Result<SourceProgress> DecodeSourceProgress(std::span<const std::uint8_t> blob) 
         &e.sum_row,      &e.sum_zenith,  &e.sum_row2,      &e.sum_row_zenith};
     for (std::size_t i = 0; i < 10; ++i)
       *fields[i] = a.at(i);
+    ReplacingFromJson(j, p);
   } catch (const nlohmann::json::exception& e) {
     return Status::Corruption(std::string("ingest ledger record does not decode: ") + e.what());
   }
@@ -119,6 +139,15 @@ Status ForgetSource(TileStore& store, const std::string& path) {
   const std::string key = LedgerKey(path);
   batch.Delete(Db::kLedger, {reinterpret_cast<const std::uint8_t*>(key.data()), key.size()});
   return store.Apply(batch).status();
+}
+
+Result<std::optional<SourceProgress>> DropRecord(TileStore& store, const std::string& path) {
+  ASBUILT_ASSIGN_OR_RETURN(auto record, ReadSourceProgress(store, path));
+  if (!record) return record;
+  if (!record->done && record->in_scan)
+    ASBUILT_RETURN_IF_ERROR(DeleteScanData(store, record->scan_id, false));
+  ASBUILT_RETURN_IF_ERROR(ForgetSource(store, path));
+  return record;
 }
 
 Status DeleteScanData(TileStore& store, std::uint32_t scan, bool record) {

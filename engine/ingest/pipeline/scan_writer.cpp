@@ -7,6 +7,15 @@
 #include "storage/blob_codec.hpp"
 
 namespace asbuilt {
+namespace {
+
+// A finished file's record keeps no plan of a --replace (source_replace.hpp): it is complete.
+void EndReplace(SourceProgress& ledger) {
+  ledger.replacing.clear();
+  ledger.replace_cleared = false;
+}
+
+}  // namespace
 
 Result<EncodedBand> EncodeTiles(const std::vector<PointTile>& tiles, int zstd_level) {
   EncodedBand band;
@@ -70,6 +79,7 @@ Status ScanWriter::Commit(EncodedBand band, const ScanInfo* published, const Res
     ledger.offset = 0;
     ledger.line = 0;
   }
+  if (ledger.done) EndReplace(ledger);
   batch.Put(Db::kLedger, LedgerKey(ledger.path), EncodeSourceProgress(ledger));
   ASBUILT_RETURN_IF_ERROR(writer_.Submit(std::move(batch)));
   progress_ = ledger;
@@ -81,6 +91,7 @@ Status CommitFileEnd(SourceProgress& progress, std::uint64_t offset, std::uint64
   SourceProgress ledger = progress;
   ledger.done = true;
   ledger.in_scan = false;
+  EndReplace(ledger);
   ledger.offset = offset;
   ledger.line = line;
   WriteBatch batch;

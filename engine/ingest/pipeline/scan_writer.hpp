@@ -13,6 +13,8 @@
 //     the scan's header, colour decision, next column, running statistics and angle estimate, so
 //     the rerun continues after the last committed band; the file is marked done by a separate
 //     record at its end (CommitFileEnd), as a PTX stream's scans are not known in advance.
+// Every record carries the plan of a `--replace` in progress along (source_replace.hpp); the
+// record that marks the file done drops it.
 // Also EncodeTiles, the tiles of a band encoded in parallel.
 // Thread-safety: EncodeTiles is reentrant; a ScanWriter is used by one thread at a time (a
 // pipeline's serial commit stage).

@@ -80,11 +80,26 @@ SourceIngest::SourceIngest(TileStore& store, const IngestOptions& options, doubl
       writer_options_(writer_options),
       input_(std::move(input)),
       progress_(std::move(progress)),
+      plan_(progress_.replacing),
       next_scan_id_(next_scan_id),
       cancel_(cancel) {}
 
 Status SourceIngest::Run(IngestedFile& ingested) {
-  return input_.format == InputFormat::kPtx ? RunPtx(ingested) : RunCloud(ingested);
+  ASBUILT_RETURN_IF_ERROR(input_.format == InputFormat::kPtx ? RunPtx(ingested)
+                                                             : RunCloud(ingested));
+  NoteReplaced(ingested);
+  return Status::Ok();
+}
+
+void SourceIngest::NoteReplaced(IngestedFile& ingested) const {
+  for (std::size_t k = 0; k < plan_.size(); ++k)
+    ingested.replaced.push_back(
+        {plan_[k].id, plan_[k].name, plan_[k].layers, k < progress_.scans.size()});
+}
+
+std::uint32_t SourceIngest::NextScanId() const {
+  const std::size_t rank = progress_.scans.size();
+  return rank < plan_.size() ? plan_[rank].id : next_scan_id_;
 }
 
 std::string SourceIngest::Stem() const {
@@ -110,7 +125,10 @@ ScanIngestSettings SourceIngest::SettingsFor(std::uint32_t index) const {
   settings.threads = options_.threads;
   settings.memory_bytes = options_.memory_bytes;
   settings.name = input_.file;
-  settings.scan_name = Stem() + "-" + std::to_string(index);
+  const std::size_t rank = progress_.scans.size();
+  settings.scan_name = rank < plan_.size() && !plan_[rank].name.empty()
+                           ? plan_[rank].name
+                           : Stem() + "-" + std::to_string(input_.name_base + index);
   settings.spill_dir = options_.archive + "/ingest-spill";
   settings.origin = options_.origin;
   settings.resolution = options_.resolution_degrees * std::numbers::pi / 180.0;
@@ -137,7 +155,9 @@ Status SourceIngest::CleanUpBadInput(TileWriter& writer) {
   ASBUILT_ASSIGN_OR_RETURN(const auto record, ReadSourceProgress(store_, progress_.path));
   if (record && record->in_scan)
     ASBUILT_RETURN_IF_ERROR(DeleteScanData(store_, record->scan_id, false));
-  if (!record || record->scans.empty()) return ForgetSource(store_, progress_.path);
+  // A --replace keeps its plan, so that fixing the file and replacing again keeps the ids.
+  if (!record || (record->scans.empty() && record->replacing.empty()))
+    return ForgetSource(store_, progress_.path);
   return Status::Ok();
 }
 
@@ -170,7 +190,7 @@ Status SourceIngest::StreamPtx(TextSource& source, TileWriter& writer, ProgressR
     settings.name = source.path();
     settings.last_in_file = false;  // a stream's scans are not known in advance
     std::unique_ptr<PointReader> reader;
-    std::uint32_t scan_id = next_scan_id_;
+    std::uint32_t scan_id = NextScanId();
     if (resume) {
       resume = false;
       reader = file.ResumeScan(progress_.header, progress_.next_column, progress_.scan_has_colour);
@@ -187,7 +207,8 @@ Status SourceIngest::StreamPtx(TextSource& source, TileWriter& writer, ProgressR
     settings.resumable = file.header();
     ASBUILT_ASSIGN_OR_RETURN(
         const ScanIngestResult result,
-        IngestOne(*reader, settings, scan_id, !settings.resume.has_value(), writer, &reporter));
+        IngestOne(*reader, settings, scan_id, !settings.resume && scan_id >= next_scan_id_, writer,
+                  &reporter));
     ingested.scans.push_back(result.scan);
     ingested.points += result.points;
     ingested.clamped_intensity += result.clamped_intensity;
@@ -254,13 +275,15 @@ Status SourceIngest::RunCloud(IngestedFile& ingested) {
     fresh.size = progress_.size;
     fresh.mtime_ns = progress_.mtime_ns;
     fresh.scans = recorded->scans;  // published before the interruption
+    fresh.replacing = recorded->replacing;
+    fresh.replace_cleared = recorded->replace_cleared;
     progress_ = std::move(fresh);
   }
   bool any_indexed = false;
   for (std::size_t k = first; k < scans.size(); ++k) {
     const std::uint32_t index = scans[k];
     ASBUILT_ASSIGN_OR_RETURN(const std::unique_ptr<PointReader> reader, OpenCloudScan(index));
-    const std::uint32_t scan_id = k == first && resumed_id ? *resumed_id : next_scan_id_;
+    const std::uint32_t scan_id = k == first && resumed_id ? *resumed_id : NextScanId();
     ScanIngestSettings settings = SettingsFor(index);
     settings.last_in_file = k + 1 == scans.size();
     if (e57_) {

@@ -2,7 +2,9 @@
 // ledger record; the per-format policy around IngestScan (scan_ingest.hpp):
 //   - which scans a file holds: PTX scans one after another as the file (or stream) goes, E57 one
 //     per data3D entry with points (entries without are skipped and said so), every other format
-//     one; each becomes scan "<stem>-<index in file>" under the next scan id;
+//     one; each becomes scan "<stem>-<index in file>" under the next scan id (standard input's
+//     "stdin-<n>", numbered on past the archive's earlier ones); under a `--replace`
+//     (source_replace.hpp) the file's k-th scan takes the k-th replaced scan's id and name;
 //   - resume: PTX continues the scan in progress after its last committed band (its reading
 //     position, statistics and angles from the ledger); the others keep the scans published before
 //     the interruption, delete the tiles of the one in progress and ingest it again from its
@@ -41,6 +43,7 @@ struct SourceInput {
   TextSource* stream = nullptr;  // PTX: the text to stream from, positioned where reading starts
   // The ledger's record of an interrupted ingest of this file that is resumed; else none.
   std::optional<SourceProgress> resumed;
+  std::uint32_t name_base = 0;  // standard input: its scan of index i is "stdin-<name_base + i>"
 };
 
 class SourceIngest {
@@ -66,8 +69,12 @@ class SourceIngest {
   // The report of a scan: it, its points, and what the user should know about how it was read.
   void NoteCloudScan(const ScanIngestResult& result, const CloudHeader& header,
                      IngestedFile& ingested) const;
-  // The settings every scan of the file shares; `index` its index in the file.
+  // The settings of the file's next scan (after those published); `index` its index in the file.
   ScanIngestSettings SettingsFor(std::uint32_t index) const;
+  // The id of the file's next scan: the replaced scan's of its rank, else a new one.
+  std::uint32_t NextScanId() const;
+  // What --replace did (the plan, which scans kept their ids), into the report.
+  void NoteReplaced(IngestedFile& ingested) const;
   // One scan; on bad input, the clean-up (see above).
   Result<ScanIngestResult> IngestOne(PointReader& reader, const ScanIngestSettings& settings,
                                      std::uint32_t scan_id, bool reserve, TileWriter& writer,
@@ -83,6 +90,7 @@ class SourceIngest {
   const WriterOptions writer_options_;
   const SourceInput input_;
   SourceProgress progress_;
+  const std::vector<ReplacedScan> plan_;  // --replace: the scans replaced, in file order
   std::uint32_t& next_scan_id_;
   const std::atomic<bool>* cancel_;
   std::shared_ptr<const E57File> e57_;  // an E57 file, opened once for all its scans
