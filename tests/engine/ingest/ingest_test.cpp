@@ -167,8 +167,9 @@ TEST(Ingest, FinishedFileIsSkippedUnlessReplaced) {
   ASSERT_TRUE(replaced.ok());
   EXPECT_FALSE(replaced->files[0].skipped);
   const auto scans = Scans(dir.Sub("a"));
-  ASSERT_EQ(scans.size(), 1u);  // the old scan is gone, the new one replaces it
-  EXPECT_EQ(scans[0].id, 1u);
+  ASSERT_EQ(scans.size(), 1u);  // the new scan replaces the old one, under its id and name
+  EXPECT_EQ(scans[0].id, 0u);
+  EXPECT_EQ(scans[0].name, "s-0");
 }
 
 TEST(Ingest, BadInputLeavesEarlierScansAndNoPartialScan) {
