@@ -1,6 +1,5 @@
 // `asbuilt ingest` as a user runs it: resume after SIGKILL and SIGINT (PTX and multi-scan E57),
 // bad input, E57 images and LAS origins in the output and in `info`, export.
-#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -34,20 +33,8 @@ using testing::TempDir;
 
 using testing::Cli;
 
-// Starts the CLI with its output discarded; the caller kills or waits for it.
-std::unique_ptr<testing::ChildProcess> StartCli(const std::vector<std::string>& args) {
-  return std::make_unique<testing::ChildProcess>([args] {
-    const int null = ::open("/dev/null", O_WRONLY);
-    dup2(null, 1);
-    dup2(null, 2);
-    std::vector<char*> argv{const_cast<char*>(ASBUILT_CLI)};
-    for (const std::string& arg : args)
-      argv.push_back(const_cast<char*>(arg.c_str()));
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    return 127;
-  });
-}
+using testing::HasExited;
+using testing::StartCli;
 
 // The two archives hold the same entries; names the first that differs.
 void ExpectSameEntries(const testing::ArchiveEntries& got, const testing::ArchiveEntries& want) {
@@ -58,14 +45,6 @@ void ExpectSameEntries(const testing::ArchiveEntries& got, const testing::Archiv
 // Every tile (key and stored bytes) and every meta record of an archive.
 testing::ArchiveEntries Dump(const std::string& archive) {
   return testing::DumpTilesAndMeta(archive);
-}
-
-// True once the (unreaped) child has ended: it is then a zombie.
-bool HasExited(pid_t pid) {
-  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
-  std::string pid_text, name, state;
-  stat >> pid_text >> name >> state;
-  return !stat || state == "Z";
 }
 
 // Where the ledger says an interrupted ingest of `source` resumes, if the archive has a record.
