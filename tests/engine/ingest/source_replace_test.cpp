@@ -313,8 +313,11 @@ TEST(SourceReplace, InterruptedReplaceFinishesOnRerunKeepingTheIds) {
     EXPECT_TRUE(difference.empty()) << name << ": " << difference;
     const auto scans = Scans(dir.Sub(name));
     ASSERT_EQ(scans.size(), 4u) << name;
+    for (std::uint32_t i = 0; i < 4; ++i)
+      EXPECT_EQ(scans[i].id, i) << name;
     EXPECT_EQ(scans[1].name, "site-0");
     EXPECT_EQ(scans[2].name, "site-1");
+    EXPECT_EQ(scans[3].name, "site-2");
   };
 
   // Cancelled at once: the old scans are gone, their plan is in the ledger; a plain rerun
