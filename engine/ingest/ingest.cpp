@@ -184,17 +184,16 @@ Status IngestFile(TileStore& store, const IngestOptions& options, double quantum
     input.input = input.spill_path = spill.path();
   }
   if (stdin_source) input.stream = &*stdin_source;
-  if (file != "-")
-    return SourceIngest(store, options, quantum, writer_options, std::move(input),
-                        std::move(progress), next_scan_id, cancel)
-        .Run(ingested);
-  ASBUILT_ASSIGN_OR_RETURN(input.name_base, StdinNameBase(store));
-  if (options.replace)
-    ingested.notes.push_back("--replace does not apply to standard input: its scans are added");
+  if (file == "-") {
+    ASBUILT_ASSIGN_OR_RETURN(input.name_base, StdinNameBase(store));
+    if (options.replace)
+      ingested.notes.push_back("--replace does not apply to standard input: its scans are added");
+  }
   const Status status = SourceIngest(store, options, quantum, writer_options, std::move(input),
                                      std::move(progress), next_scan_id, cancel)
                             .Run(ingested);
-  // Nothing of it is ever resumed or skipped: its record goes once it is done.
+  if (file != "-") return status;
+  // Standard input is never resumed or skipped: its record goes once it is done.
   if (!status.ok()) return EndFailedStdin(store, status);
   return ForgetSource(store, "-");
 }
