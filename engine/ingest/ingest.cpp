@@ -55,12 +55,17 @@ Result<FileIdentity> Identify(const std::string& file) {
 
 // "2026-12-19 04:22:44.123456789 UTC": how a changed file's mtime is shown.
 std::string FormatMtime(std::int64_t ns) {
-  const std::time_t seconds = static_cast<std::time_t>(ns / 1000000000);
+  std::int64_t whole = ns / 1000000000, fraction = ns % 1000000000;
+  if (fraction < 0) {  // before 1970
+    fraction += 1000000000;
+    --whole;
+  }
+  const std::time_t seconds = static_cast<std::time_t>(whole);
   std::tm tm{};
   gmtime_r(&seconds, &tm);
   char text[64];
   const std::size_t n = std::strftime(text, sizeof text, "%Y-%m-%d %H:%M:%S", &tm);
-  std::snprintf(text + n, sizeof text - n, ".%09lld UTC", static_cast<long long>(ns % 1000000000));
+  std::snprintf(text + n, sizeof text - n, ".%09lld UTC", static_cast<long long>(fraction));
   return text;
 }
 
