@@ -11,7 +11,8 @@
 //     start under the same id — the simplest design that ends identical to an uninterrupted
 //     ingest (a structured scan's placement may need a pass over the whole scan first);
 //   - bad input: the failing scan was never visible; its tiles are deleted, and the file's record
-//     when no scan of it was published, so the archive holds exactly the scans committed before;
+//     when no scan of it was published (and no --replace plan is kept in it), so the archive
+//     holds exactly the scans committed before;
 //   - what the report says (scans, points, clamped intensities, notes: E57 scans and images, the
 //     origin a LAS cloud was binned around, points dropped at the origin).
 // Thread-safety: one at a time per archive (the ingest driver holds the archive lock).
