@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 
 #include "engine/archive/archive_verify.hpp"
@@ -219,6 +220,40 @@ TEST(SourceReplace, FewerScansAfterReplaceDeletesTheRestAndTheirIdsAreNeverReuse
   testing::WritePtxFile(dir.Sub("new.ptx"), {Spec(20, 6)});
   ASSERT_TRUE(Ingest(Options(dir.Sub("a"), {dir.Sub("new.ptx")}), nullptr).ok());
   EXPECT_EQ(Scans(dir.Sub("a")).back().id, 3u);
+}
+
+TEST(SourceReplace, BadInputDuringReplaceKeepsThePlanSoTheFixedFileKeepsTheIds) {
+  TempDir dir;
+  const std::string file = dir.Sub("site.ptx"), other = dir.Sub("other.ptx");
+  testing::WritePtxFile(file, {Spec(30, 1), Spec(20, 2)});
+  testing::WritePtxFile(other, {Spec(20, 9)});
+  ASSERT_TRUE(Ingest(Options(dir.Sub("a"), {file, other}), nullptr).ok());
+  // A bad new file: the old scans are gone, nothing new is published, the plan stays.
+  std::ofstream(file, std::ios::binary) << "60\n20\n0 0\n";
+  auto bad = Ingest(Options(dir.Sub("a"), {file}, true), nullptr);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.status().code(), StatusCode::kBadInput) << bad.status().ToString();
+  ASSERT_EQ(Scans(dir.Sub("a")).size(), 1u);
+  EXPECT_TRUE(TilesByLayer(dir.Sub("a"), 0).empty());
+  // Without --replace the fixed file is refused (it changed); with it, the ids come back.
+  testing::WritePtxFile(file, {Spec(33, 3), Spec(21, 4), Spec(19, 5)});
+  auto refused = Ingest(Options(dir.Sub("a"), {file}), nullptr);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("--replace"), std::string::npos);
+  auto fixed = Ingest(Options(dir.Sub("a"), {file}, true), nullptr);
+  ASSERT_TRUE(fixed.ok()) << fixed.status().ToString();
+  EXPECT_EQ(fixed->files[0].replaced.size(), 2u);
+  const auto scans = Scans(dir.Sub("a"));
+  ASSERT_EQ(scans.size(), 4u);
+  EXPECT_EQ(scans[0].id, 0u);
+  EXPECT_EQ(scans[0].name, "site-0");
+  EXPECT_EQ(scans[0].columns, 33u);
+  EXPECT_EQ(scans[1].id, 1u);
+  EXPECT_EQ(scans[1].name, "site-1");
+  EXPECT_EQ(scans[2].id, 2u);
+  EXPECT_EQ(scans[2].name, "other-0");
+  EXPECT_EQ(scans[3].id, 3u);
+  EXPECT_EQ(scans[3].name, "site-2");
 }
 
 // A structured E57 scan of `columns` x 12 cells (restartable: resumed scan by scan).
