@@ -4,6 +4,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <string>
 
 namespace asbuilt {
 
@@ -50,6 +51,23 @@ Status OutputFile::Write(const void* data, std::size_t size) {
     buffer_.insert(buffer_.end(), bytes, bytes + size);
   }
   bytes_ += size;
+  return Status::Ok();
+}
+
+Status OutputFile::Patch(std::uint64_t offset, const void* data, std::size_t size) {
+  if (offset + size > bytes_ || offset + size < offset)
+    return Status::InvalidArgument(path_ + ": patch of bytes " + std::to_string(offset) + ".." +
+                                   std::to_string(offset + size) + " past the " +
+                                   std::to_string(bytes_) + " written");
+  if (!removable_ || !file_)
+    return Status::Unsupported(
+        (file_ == stdout ? std::string("standard output") : path_) +
+        ": this format completes its header at the end and needs a regular file to write to");
+  ASBUILT_RETURN_IF_ERROR(Drain());
+  if (::fseeko(file_, static_cast<off_t>(offset), SEEK_SET) != 0 ||
+      std::fwrite(data, 1, size, file_) != size || ::fseeko(file_, 0, SEEK_END) != 0)
+    return Status::IoError(path_ + ": rewriting bytes " + std::to_string(offset) +
+                           " failed: " + std::strerror(errno));
   return Status::Ok();
 }
 

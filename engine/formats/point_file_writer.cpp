@@ -1,9 +1,14 @@
 #include "engine/formats/point_file_writer.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cctype>
 #include <charconv>
+#include <cmath>
 #include <cstring>
+
+#include "engine/formats/e57_file_writer.hpp"
+#include "engine/formats/las_file_writer.hpp"
 
 namespace asbuilt {
 
@@ -18,14 +23,42 @@ Result<PointFileFormat> ParsePointFileFormat(std::string_view name) {
   if (lower == "xyz" || lower.ends_with(".xyz") || lower.ends_with(".txt"))
     return PointFileFormat::kXyz;
   if (lower == "pcd" || lower.ends_with(".pcd")) return PointFileFormat::kPcd;
+  if (lower == "las" || lower.ends_with(".las")) return PointFileFormat::kLas;
+  if (lower == "e57" || lower.ends_with(".e57")) return PointFileFormat::kE57;
   return Status::InvalidArgument("point format of '" + std::string(name) +
-                                 "' is not ply, xyz or pcd");
+                                 "' is not ply, xyz, pcd, las or e57");
 }
 
 PointFileWriter::PointFileWriter(OutputFile& out, PointFileFormat format, PointFields fields)
     : out_(out), format_(format), fields_(std::move(fields)) {}
 
+PointFileWriter::~PointFileWriter() = default;
+
 Status PointFileWriter::Header(std::uint64_t count) {
+  if ((format_ == PointFileFormat::kLas || format_ == PointFileFormat::kE57) && fields_.normals)
+    return Status::InvalidArgument(out_.path() +
+                                   ": LAS and E57 hold no normals; write them as ply, pcd or xyz");
+  if (format_ == PointFileFormat::kLas) {
+    LasFields las;
+    las.colour = fields_.colour;
+    las.quantum = fields_.quantum;
+    las.bounds = fields_.bounds;
+    las_ = std::make_unique<LasFileWriter>(out_, las);
+    return las_->Begin();
+  }
+  if (format_ == PointFileFormat::kE57) {
+    e57_ = std::make_unique<E57FileWriter>(out_);
+    ASBUILT_RETURN_IF_ERROR(e57_->Begin());
+    return e57_->BeginScan({.name = fields_.name,
+                            .guid = {},
+                            .description = fields_.comment,
+                            .pose = fields_.pose,
+                            .quantum = fields_.quantum,
+                            .bounds = fields_.bounds,
+                            .colour = fields_.colour,
+                            .rows = fields_.rows,
+                            .columns = fields_.columns});
+  }
   const bool colour = fields_.colour, normals = fields_.normals;
   std::string header;
   if (format_ == PointFileFormat::kPly) {
@@ -51,8 +84,36 @@ Status PointFileWriter::Header(std::uint64_t count) {
   return out_.Write(header);
 }
 
+Status PointFileWriter::Finish() {
+  if (las_) return las_->Finish();
+  if (e57_) {
+    ASBUILT_RETURN_IF_ERROR(e57_->EndScan());
+    return e57_->Finish();
+  }
+  return Status::Ok();
+}
+
 Status PointFileWriter::Point(const double position[3], float intensity, const std::uint8_t* rgb,
-                              const float* normal) {
+                              const float* normal, std::uint32_t row, std::uint32_t column) {
+  const auto level =
+      static_cast<std::uint16_t>(std::lround(std::clamp(intensity, 0.0f, 1.0f) * 65535.0f));
+  if (las_) {
+    LasPoint p;
+    std::copy(position, position + 3, p.position);
+    p.intensity = level;
+    for (int k = 0; fields_.colour && k < 3; ++k)
+      p.rgb[static_cast<std::size_t>(k)] = static_cast<std::uint16_t>(rgb[k] * 257);
+    return las_->Point(p);
+  }
+  if (e57_) {
+    E57Point p;
+    std::copy(position, position + 3, p.position);
+    p.intensity = level;
+    if (fields_.colour) std::copy(rgb, rgb + 3, p.rgb.begin());
+    p.row = row;
+    p.column = column;
+    return e57_->Point(p);
+  }
   if (format_ == PointFileFormat::kXyz) {
     char line[240];
     char* at = line;

@@ -1,5 +1,5 @@
-// PointFileWriter: points out as PLY, PCD or XYZ — the one writer of each point format, shared by
-// `export-points`, `query points` and whatever else writes clouds.
+// PointFileWriter: points out as PLY, PCD, XYZ, LAS or E57 — the one writer of each point format,
+// shared by `export-points`, `query points` and whatever else writes clouds.
 //
 // Owns the formats' layouts:
 // - PLY: binary little-endian; double x y z, float intensity, then uchar red green blue when the
@@ -7,11 +7,17 @@
 // - PCD v0.7 binary: x y z as F8, intensity F4, rgb packed U4 ((r << 16) | (g << 8) | b) when
 //   coloured, normal_x normal_y normal_z confidence F4 when with normals; one row (HEIGHT 1);
 // - XYZ: text `x y z intensity [nx ny nz confidence]`, coordinates with `decimals` decimals,
-//   intensity and normals with 6.
+//   intensity and normals with 6;
+// - LAS 1.4 and E57: through LasFileWriter and E57FileWriter (las_file_writer.hpp,
+//   e57_file_writer.hpp, which document the layouts), intensity as 16 bits, colour as 16 bits
+//   (LAS, value × 257) or 8 bits (E57); no normals. Both complete their headers in Finish and need
+//   a regular file.
 // Thread-safety: one thread at a time (it writes to one OutputFile).
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -19,10 +25,10 @@
 
 namespace asbuilt {
 
-enum class PointFileFormat { kPly, kXyz, kPcd };
+enum class PointFileFormat { kPly, kXyz, kPcd, kLas, kE57 };
 
-// "ply" | "xyz" | "pcd", or from an output file's extension (.ply, .xyz, .txt, .pcd);
-// kInvalidArgument otherwise.
+// "ply" | "xyz" | "pcd" | "las" | "e57", or from an output file's extension (.ply, .xyz, .txt,
+// .pcd, .las, .e57); kInvalidArgument otherwise.
 Result<PointFileFormat> ParsePointFileFormat(std::string_view name);
 
 struct PointFields {
@@ -30,24 +36,45 @@ struct PointFields {
   bool normals = false;                        // float nx ny nz confidence
   int decimals = 5;                            // XYZ coordinates
   std::string comment = "written by asbuilt";  // PLY comment, PCD header line
+  // LAS and E57: the coordinates' step and the box the points lie in (xmin ymin zmin xmax ymax
+  // zmax: the range of their scaled integers).
+  double quantum = 1e-4;
+  std::array<double, 6> bounds{};
+  // E57: the scan's name, its pose (world ← scanner, row-major; the points are in the scanner
+  // frame) and, for a structured scan, its lattice (rowIndex/columnIndex).
+  std::string name = "scan";
+  std::array<double, 16> pose{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  std::uint32_t rows = 0, columns = 0;
 };
+
+class LasFileWriter;
+class E57FileWriter;
 
 class PointFileWriter {
  public:
   // REQUIRES: `out` outlives the writer.
   PointFileWriter(OutputFile& out, PointFileFormat format, PointFields fields);
+  ~PointFileWriter();
 
   // The header of a file of `count` points. REQUIRES: called once, before any Point.
+  // kInvalidArgument for LAS or E57 with normals; kUnsupported for LAS or E57 to an output that
+  // cannot be patched (standard output, a pipe).
   Status Header(std::uint64_t count);
   // One point: `rgb` (3 bytes) is read when the fields have colour, `normal` (nx ny nz
-  // confidence) when they have normals.
+  // confidence) when they have normals; `intensity` is 0..1; `row`/`column` are its lattice
+  // cell (E57 of a structured scan).
   Status Point(const double position[3], float intensity, const std::uint8_t* rgb,
-               const float* normal);
+               const float* normal, std::uint32_t row = 0, std::uint32_t column = 0);
+  // Completes the file (LAS counts and bounds, E57 XML and header); nothing for the others.
+  // REQUIRES: called once, after the last Point, before OutputFile::Commit.
+  Status Finish();
 
  private:
   OutputFile& out_;
   PointFileFormat format_;
   PointFields fields_;
+  std::unique_ptr<LasFileWriter> las_;
+  std::unique_ptr<E57FileWriter> e57_;
 };
 
 }  // namespace asbuilt

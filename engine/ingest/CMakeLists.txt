@@ -41,6 +41,6 @@ add_library(asbuilt_ingest STATIC
   ingest.cpp
 )
 target_link_libraries(asbuilt_ingest
-  PUBLIC asbuilt_run asbuilt_index
+  PUBLIC asbuilt_run asbuilt_index asbuilt_formats
   PRIVATE TBB::tbb FastFloat::fast_float nlohmann_json::nlohmann_json pugixml::pugixml
           asbuilt_warnings)

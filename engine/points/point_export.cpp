@@ -71,6 +71,33 @@ Status ReadBandTile(const ScanReader& reader, const LayerSource& source, TileCoo
   return Status::Ok();
 }
 
+// What the writer is told of the scan: its fields, and for LAS and E57 its quantum and box (E57:
+// in the scanner frame, with the pose and the lattice of a structured scan).
+Result<PointFields> FieldsFor(const ScanInfo& scan, const ArchiveSettings& settings,
+                              const LayerSource& source, const PointExportOptions& options) {
+  const bool e57 = options.format == PointFileFormat::kE57;
+  if (e57 && options.frame == CoordinateFrame::kWorld)
+    return Status::InvalidArgument(
+        options.output +
+        ": E57 holds scanner-frame points with the scan's pose; leave out --frame world");
+  PointFields fields;
+  fields.colour = scan.has_colour;
+  fields.normals = source.normals;
+  // Text coordinates carry one decimal more than the archive's quantum needs.
+  fields.decimals = std::max(0, static_cast<int>(std::ceil(-std::log10(settings.quantum)))) + 1;
+  fields.quantum = settings.quantum;
+  if (scan.stats.has_bbox)
+    fields.bounds =
+        options.frame == CoordinateFrame::kWorld ? scan.stats.bbox_world : scan.stats.bbox_scanner;
+  fields.name = scan.source_name.empty() ? scan.name : scan.source_name;
+  fields.pose = scan.pose;
+  if (scan.structured) {
+    fields.rows = scan.rows;
+    fields.columns = scan.columns;
+  }
+  return fields;
+}
+
 }  // namespace
 
 Result<CoordinateFrame> ParseCoordinateFrame(std::string_view name) {
@@ -87,11 +114,7 @@ Result<std::uint64_t> ExportPoints(const TileStore& store, const ScanInfo& scan,
   ASBUILT_ASSIGN_OR_RETURN(const ArchiveSettings settings, ReadSettings(reader->snapshot()));
   ASBUILT_ASSIGN_OR_RETURN(const LayerSource source, ResolveLayer(*reader, options.layer));
   ASBUILT_ASSIGN_OR_RETURN(const std::unique_ptr<OutputFile> out, OutputFile::Open(options.output));
-  PointFields fields;
-  fields.colour = scan.has_colour;
-  fields.normals = source.normals;
-  // Text coordinates carry one decimal more than the archive's quantum needs.
-  fields.decimals = std::max(0, static_cast<int>(std::ceil(-std::log10(settings.quantum)))) + 1;
+  ASBUILT_ASSIGN_OR_RETURN(const PointFields fields, FieldsFor(scan, settings, source, options));
   PointFileWriter writer(*out, options.format, fields);
   ASBUILT_RETURN_IF_ERROR(writer.Header(scan.stats.points));
 
@@ -132,7 +155,8 @@ Result<std::uint64_t> ExportPoints(const TileStore& store, const ScanInfo& scan,
         }
         const float intensity = static_cast<float>(tile.intensity[at]) / 65535.0f;
         ASBUILT_RETURN_IF_ERROR(
-            writer.Point(p, intensity, tile.rgb.empty() ? no_colour : &tile.rgb[3 * at], normal));
+            writer.Point(p, intensity, tile.rgb.empty() ? no_colour : &tile.rgb[3 * at], normal,
+                         row, std::uint32_t{tile_col} * scan.tile_size + c));
         ++written;
       }
     }
@@ -142,6 +166,7 @@ Result<std::uint64_t> ExportPoints(const TileStore& store, const ScanInfo& scan,
     return Status::Corruption("scan " + std::to_string(scan.id) + " records " +
                               std::to_string(scan.stats.points) + " points but its tiles hold " +
                               std::to_string(written));
+  ASBUILT_RETURN_IF_ERROR(writer.Finish());
   ASBUILT_RETURN_IF_ERROR(out->Commit());
   return written;
 }

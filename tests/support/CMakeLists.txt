@@ -8,12 +8,14 @@ add_library(asbuilt_testkit STATIC
   numbered_batches.cpp
   ptx_fixture.cpp
   e57_writer.cpp
+  e57_test_reader.cpp
+  las_test_reader.cpp
   scan_archive.cpp
   archive_dump.cpp
   reader_contents.cpp
   read_only_tree.cpp
 )
-target_link_libraries(asbuilt_testkit PUBLIC asbuilt_engine PRIVATE asbuilt_warnings)
+target_link_libraries(asbuilt_testkit PUBLIC asbuilt_engine PRIVATE pugixml::pugixml asbuilt_warnings)
 
 # Scenes with exact truth for the algorithms (an analytic scan, the detection scorer).
 add_library(asbuilt_testkit_scenes STATIC analytic_scan.cpp detect_truth.cpp)

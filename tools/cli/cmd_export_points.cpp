@@ -17,7 +17,7 @@ struct ExportCliOptions {
 void AddExportPointsCommand(CLI::App& app, Invocation& invocation) {
   auto options = std::make_shared<ExportCliOptions>();
   CLI::App* command = AddCommand(
-      app, invocation, "export-points", "Write a scan's points as PLY, XYZ or PCD",
+      app, invocation, "export-points", "Write a scan's points as PLY, XYZ, PCD, LAS 1.4 or E57",
       [options, &invocation]() -> Status {
         PointExportOptions exported;
         exported.layer = options->layer;
@@ -49,9 +49,11 @@ void AddExportPointsCommand(CLI::App& app, Invocation& invocation) {
   command->add_option("--frame", options->frame, "Coordinates in the scanner or world frame")
       ->capture_default_str();
   command
-      ->add_option("-o,--output", options->output, "Output file (.ply, .xyz, .pcd) or - for stdout")
+      ->add_option("-o,--output", options->output,
+                   "Output file (.ply, .xyz, .pcd, .las, .e57) or - for stdout (ply, xyz, pcd)")
       ->required();
-  command->add_option("--format", options->format, "ply, xyz or pcd (default: from the file name)");
+  command->add_option("--format", options->format,
+                      "ply, xyz, pcd, las or e57 (default: from the file name)");
 }
 
 }  // namespace asbuilt::cli

@@ -326,6 +326,8 @@ Status RunPoints(const QueryCliOptions& o, client::Client& server) {
   PointFields fields;
   fields.colour = colour;
   fields.comment = "written by asbuilt query";
+  fields.bounds = {query.box.min[0], query.box.min[1], query.box.min[2],
+                   query.box.max[0], query.box.max[1], query.box.max[2]};
   PointFileWriter writer(*out, format, fields);
   ASBUILT_RETURN_IF_ERROR(writer.Header(count));
   for (const client::ScanPoints& s : set.scans)
@@ -334,6 +336,7 @@ Status RunPoints(const QueryCliOptions& o, client::Client& server) {
       ASBUILT_RETURN_IF_ERROR(
           writer.Point(p, s.intensity[i], colour ? &s.rgb[3 * i] : nullptr, nullptr));
     }
+  ASBUILT_RETURN_IF_ERROR(writer.Finish());
   ASBUILT_RETURN_IF_ERROR(out->Commit());
   if (o.output != "-")
     std::fprintf(stderr, "%llu points from %zu scan(s)%s, %llu tiles read, snapshot %llu\n",

@@ -14,15 +14,13 @@
 #include <span>
 #include <string>
 
+#include "engine/formats/crc32c.hpp"  // the pages' checksum
 #include "storage/status.hpp"
 
 namespace asbuilt {
 
 inline constexpr std::uint64_t kE57PageSize = 1024;
 inline constexpr std::uint64_t kE57PagePayload = 1020;
-
-// CRC-32C (Castagnoli), as E57 pages carry it (hardware instruction where the CPU has it).
-std::uint32_t Crc32c(std::span<const std::uint8_t> bytes);
 
 struct E57FileHeader {
   std::uint32_t major = 0, minor = 0;
