@@ -10,6 +10,8 @@ asbuilt_test(asbuilt_engine_tests
     formats/output_file_test.cpp
     formats/point_file_writer_test.cpp
     formats/mesh_file_writer_test.cpp
+    formats/las_file_writer_test.cpp
+    formats/e57_file_writer_test.cpp
     ingest/ptx_format_test.cpp
     ingest/ingest_test.cpp
     visit/scheduler_test.cpp
@@ -29,6 +31,7 @@ asbuilt_test(asbuilt_engine_tests
     ingest/lattice_sink_test.cpp
     imaging/image_render_test.cpp
     points/point_query_test.cpp
+    points/point_export_test.cpp
   LIBS asbuilt_engine asbuilt_testkit nlohmann_json::nlohmann_json PNG::PNG)
 
 # The query API: its own test binary (client and server are libraries of their own).

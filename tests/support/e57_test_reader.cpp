@@ -39,8 +39,10 @@ std::uint64_t Logical(std::uint64_t physical) {
   return physical / 1024 * 1020 + physical % 1024;
 }
 
-double Number(const pugi::xml_node& node) {
-  return std::stod(node.child_value());
+// A number element's value; `otherwise` where the element is absent (optional children default).
+double Number(const pugi::xml_node& node, double otherwise = 0) {
+  const std::string text = node.child_value();
+  return text.empty() ? otherwise : std::stod(text);
 }
 
 std::string Text(const pugi::xml_node& node) {
@@ -141,15 +143,17 @@ E57TestData3D Data3D(const pugi::xml_node& node, const std::vector<std::uint8_t>
     s.has_pose = true;
     const char* q[4] = {"w", "x", "y", "z"};
     for (int i = 0; i < 4; ++i)
-      s.rotation[static_cast<std::size_t>(i)] = Number(pose.child("rotation").child(q[i]));
+      s.rotation[static_cast<std::size_t>(i)] =
+          Number(pose.child("rotation").child(q[i]), i == 0 ? 1 : 0);
     for (int i = 0; i < 3; ++i)
       s.translation[static_cast<std::size_t>(i)] =
           Number(pose.child("translation").child(q[i + 1]));
   }
   if (pugi::xml_node b = node.child("indexBounds"))
-    s.index_bounds = {
-        {std::stoll(b.child_value("rowMinimum")), std::stoll(b.child_value("rowMaximum")),
-         std::stoll(b.child_value("columnMinimum")), std::stoll(b.child_value("columnMaximum"))}};
+    s.index_bounds = {{std::llround(Number(b.child("rowMinimum"))),
+                       std::llround(Number(b.child("rowMaximum"))),
+                       std::llround(Number(b.child("columnMinimum"))),
+                       std::llround(Number(b.child("columnMaximum")))}};
   if (pugi::xml_node b = node.child("cartesianBounds"))
     s.cartesian_bounds = {{Number(b.child("xMinimum")), Number(b.child("xMaximum")),
                            Number(b.child("yMinimum")), Number(b.child("yMaximum")),

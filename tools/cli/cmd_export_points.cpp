@@ -27,6 +27,11 @@ void AddExportPointsCommand(CLI::App& app, Invocation& invocation) {
         ASBUILT_ASSIGN_OR_RETURN(
             exported.format,
             ParsePointFileFormat(options->format.empty() ? options->output : options->format));
+        if (options->output == "-" &&
+            (exported.format == PointFileFormat::kLas || exported.format == PointFileFormat::kE57))
+          return Status::InvalidArgument(
+              "-o - takes ply, xyz or pcd: LAS and E57 complete their headers at the end and "
+              "need a regular file");
         ASBUILT_ASSIGN_OR_RETURN(exported.frame, ParseCoordinateFrame(options->frame));
         StoreOptions store_options;
         store_options.read_only = true;
