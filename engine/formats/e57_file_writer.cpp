@@ -130,8 +130,8 @@ Status E57FileWriter::Begin() {
   return pages_.Write(header, sizeof header);
 }
 
-Status E57FileWriter::AddIntegerField(const std::string& name, std::int64_t minimum,
-                                      std::int64_t maximum, const std::string& extra) {
+void E57FileWriter::AddIntegerField(const std::string& name, std::int64_t minimum,
+                                    std::int64_t maximum, const std::string& extra) {
   Field f;
   f.name = name;
   f.minimum = minimum;
@@ -141,7 +141,6 @@ Status E57FileWriter::AddIntegerField(const std::string& name, std::int64_t mini
                 "\" minimum=\"" + std::to_string(minimum) + "\" maximum=\"" +
                 std::to_string(maximum) + "\"" + extra + "/>";
   fields_.push_back(std::move(f));
-  return Status::Ok();
 }
 
 Status E57FileWriter::BeginScan(const E57ScanFields& scan) {
@@ -154,23 +153,25 @@ Status E57FileWriter::BeginScan(const E57ScanFields& scan) {
     box_.hi[k] = -box_.lo[k];
   }
   // One raw range for the three axes: the expected box plus the margin, in quanta.
-  double lo = 0, hi = 0;
-  for (int k = 0; k < 3; ++k) {
-    lo = std::min(lo, scan_.bounds[static_cast<std::size_t>(k)]);
-    hi = std::max(hi, scan_.bounds[static_cast<std::size_t>(k) + 3]);
-  }
-  raw_min_ = static_cast<std::int64_t>(std::floor((lo - kMargin) / scan_.quantum));
-  raw_max_ = static_cast<std::int64_t>(std::ceil((hi + kMargin) / scan_.quantum));
+  double lo = std::min({scan_.bounds[0], scan_.bounds[1], scan_.bounds[2]}) - kMargin;
+  double hi = std::max({scan_.bounds[3], scan_.bounds[4], scan_.bounds[5]}) + kMargin;
+  if (!(scan_.quantum > 0 && hi >= lo && (hi - lo) / scan_.quantum < 0x1p52 &&
+        std::max(std::abs(lo), std::abs(hi)) / scan_.quantum < 0x1p62))
+    return Status::InvalidArgument(out_.path() + ": scan '" + scan_.name +
+                                   "': its box does not fit 52-bit integers of quantum " +
+                                   Number(scan_.quantum));
+  raw_min_ = static_cast<std::int64_t>(std::floor(lo / scan_.quantum));
+  raw_max_ = static_cast<std::int64_t>(std::ceil(hi / scan_.quantum));
   const std::string scale = " scale=\"" + Number(scan_.quantum) + "\" offset=\"0\"";
   for (const char* axis : {"cartesianX", "cartesianY", "cartesianZ"})
-    ASBUILT_RETURN_IF_ERROR(AddIntegerField(axis, raw_min_, raw_max_, scale));
-  ASBUILT_RETURN_IF_ERROR(AddIntegerField("intensity", 0, 65535));
+    AddIntegerField(axis, raw_min_, raw_max_, scale);
+  AddIntegerField("intensity", 0, 65535);
   if (scan_.colour)
     for (const char* c : {"colorRed", "colorGreen", "colorBlue"})
-      ASBUILT_RETURN_IF_ERROR(AddIntegerField(c, 0, 255));
+      AddIntegerField(c, 0, 255);
   if (scan_.rows > 0 && scan_.columns > 0) {
-    ASBUILT_RETURN_IF_ERROR(AddIntegerField("rowIndex", 0, scan_.rows - 1));
-    ASBUILT_RETURN_IF_ERROR(AddIntegerField("columnIndex", 0, scan_.columns - 1));
+    AddIntegerField("rowIndex", 0, scan_.rows - 1);
+    AddIntegerField("columnIndex", 0, scan_.columns - 1);
   }
   // Records per packet: a multiple of 64 whose streams fit a packet with their word padding.
   int record_bits = 0;

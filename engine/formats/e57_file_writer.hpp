@@ -60,6 +60,8 @@ class E57FileWriter {
 
   // The file header (to be patched). kUnsupported when `out` cannot be patched.
   Status Begin();
+  // kInvalidArgument when the scan's box (plus a metre) does not fit 52-bit integers of its
+  // quantum.
   Status BeginScan(const E57ScanFields& scan);
   // kInvalidArgument naming the file when the point lies outside the declared coordinate range
   // or its cell outside the lattice.
@@ -81,8 +83,9 @@ class E57FileWriter {
   struct Box {
     double lo[3], hi[3];
   };
-  Status AddIntegerField(const std::string& name, std::int64_t minimum, std::int64_t maximum,
-                         const std::string& extra = "");
+  // An Integer field, or a ScaledInteger one where `extra` holds its scale and offset.
+  void AddIntegerField(const std::string& name, std::int64_t minimum, std::int64_t maximum,
+                       const std::string& extra = "");
   Status WritePacket(bool last);
   std::string ScanXml() const;
 

@@ -38,6 +38,7 @@ LasScale ChooseLasScale(double quantum, const std::array<double, 6>& bounds) {
     s.offset[k] = std::isfinite(lo + hi) ? std::round((lo + hi) / 2) : 0.0;
     half = std::max({half, std::abs(hi - s.offset[k]), std::abs(lo - s.offset[k])});
   }
+  if (!std::isfinite(half)) half = 0;  // no box: points are refused as they come
   // A metre of margin for points a little off the expected box (smoothed positions).
   double scale = quantum > 0 && std::isfinite(quantum) ? quantum : 1e-4;
   constexpr double kLimit = std::numeric_limits<std::int32_t>::max() - 1.0;

@@ -130,6 +130,11 @@ TEST(E57FileWriter, APointOutsideItsLatticeOrRangeIsRefused) {
   p.row = 0;
   p.position[0] = 50;
   EXPECT_NE(writer.Point(p).message().find("outside the coordinate range"), std::string::npos);
+  ASSERT_TRUE(writer.EndScan().ok());
+  E57ScanFields huge = scan;
+  huge.bounds = {-1e300, 0, 0, 1e300, 1, 1};
+  EXPECT_NE(writer.BeginScan(huge).message().find("does not fit 52-bit integers"),
+            std::string::npos);
   auto stdout_file = std::move(OutputFile::Open("-").value());
   E57FileWriter piped(*stdout_file);
   EXPECT_EQ(piped.Begin().code(), StatusCode::kUnsupported);

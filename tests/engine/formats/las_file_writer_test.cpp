@@ -161,12 +161,6 @@ TEST(PointFileWriter, LasTakesIntensityAsSixteenBitsAndColourTimes257) {
   EXPECT_EQ(f.points[0].rgb[0], 65535);
   EXPECT_EQ(f.points[0].rgb[1], 257);
   EXPECT_EQ(f.points[0].rgb[2], 128 * 257);
-  EXPECT_EQ(ParsePointFileFormat("scan.LAS").value(), PointFileFormat::kLas);
-  EXPECT_EQ(ParsePointFileFormat("e57").value(), PointFileFormat::kE57);
-  const auto unknown = ParsePointFileFormat("scan.laz");
-  ASSERT_FALSE(unknown.ok());
-  EXPECT_NE(unknown.status().message().find("'scan.laz' is not ply, xyz, pcd, las or e57"),
-            std::string::npos);
 }
 
 }  // namespace

@@ -85,7 +85,13 @@ TEST(PointFileFormat, ComesFromANameOrAnExtension) {
   EXPECT_EQ(ParsePointFileFormat("PLY").value(), PointFileFormat::kPly);
   EXPECT_EQ(ParsePointFileFormat("scan.txt").value(), PointFileFormat::kXyz);
   EXPECT_EQ(ParsePointFileFormat("a/b.pcd").value(), PointFileFormat::kPcd);
-  EXPECT_EQ(ParsePointFileFormat("scan.las").status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(ParsePointFileFormat("scan.LAS").value(), PointFileFormat::kLas);
+  EXPECT_EQ(ParsePointFileFormat("e57").value(), PointFileFormat::kE57);
+  const auto unknown = ParsePointFileFormat("scan.laz");
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_EQ(unknown.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(unknown.status().message().find("'scan.laz' is not ply, xyz, pcd, las or e57"),
+            std::string::npos);
 }
 
 }  // namespace
