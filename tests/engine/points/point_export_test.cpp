@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <numbers>
 
@@ -225,6 +226,48 @@ TEST(E57RoundTrip, AStructuredScanComesBackWithItsLatticePointsPoseAndLimits) {
       Export(dir.Sub("b"), *again, PointFileFormat::kE57, CoordinateFrame::kScanner, twice).ok());
   auto last = testing::ReadE57ForTest(twice);
   EXPECT_EQ(Cells(last.scans[0]), after);
+}
+
+TEST(E57RoundTrip, RealFilesComeBackAsE57AndLasWithEveryStoredPoint) {
+  const std::string real = ASBUILT_SHARED_DATA_DIR "/real/e57";
+  if (!std::filesystem::exists(real + "/A_B.e57")) GTEST_SKIP() << real << " is absent";
+  TempDir dir;
+  IngestOptions options;
+  options.archive = dir.Sub("a");
+  options.files = {real + "/A_B.e57", real + "/ColourRepresentation.e57", real + "/bunnyInt32.e57"};
+  options.progress = ProgressMode::kNone;
+  options.memory_bytes = 64u << 20;
+  auto report = Ingest(options, nullptr);
+  ASSERT_TRUE(report.ok()) << report.status().ToString();
+  for (const IngestedFile& file : report->files)
+    for (const ScanInfo& scan : file.scans) {
+      const std::string e57 = dir.Sub(std::to_string(scan.id) + ".e57");
+      const std::string las = dir.Sub(std::to_string(scan.id) + ".las");
+      ASSERT_TRUE(
+          Export(options.archive, scan, PointFileFormat::kE57, CoordinateFrame::kScanner, e57)
+              .ok());
+      ASSERT_TRUE(
+          Export(options.archive, scan, PointFileFormat::kLas, CoordinateFrame::kWorld, las).ok());
+      testing::E57TestFile e;
+      ASSERT_NO_THROW(e = testing::ReadE57ForTest(e57)) << scan.name;
+      LasTestFile l;
+      ASSERT_NO_THROW(l = testing::ReadLasForTest(las)) << scan.name;
+      ASSERT_EQ(e.scans.size(), 1u);
+      EXPECT_EQ(e.scans[0].name, scan.source_name.empty() ? scan.name : scan.source_name);
+      EXPECT_EQ(e.scans[0].record_count, scan.stats.points) << scan.name;
+      EXPECT_EQ(l.count, scan.stats.points) << scan.name;
+      EXPECT_EQ(l.format, scan.has_colour ? 7u : 6u);
+      EXPECT_EQ(e.scans[0].values.count("colorRed"), scan.has_colour ? 1u : 0u);
+      // The LAS holds the E57's points moved by the scan's pose.
+      const auto& m = scan.pose;
+      const double p[3] = {e.scans[0].values["cartesianX"][0], e.scans[0].values["cartesianY"][0],
+                           e.scans[0].values["cartesianZ"][0]};
+      const double world[3] = {l.points[0].x, l.points[0].y, l.points[0].z};
+      for (std::size_t r = 0; r < 3; ++r)
+        EXPECT_NEAR(m[4 * r] * p[0] + m[4 * r + 1] * p[1] + m[4 * r + 2] * p[2] + m[4 * r + 3],
+                    world[r], kQuantum)
+            << scan.name;
+    }
 }
 
 TEST(PointExport, E57RefusesTheWorldFrameAndLasRefusesStandardOutput) {
