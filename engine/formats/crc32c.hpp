@@ -1,5 +1,5 @@
 // Crc32c: the CRC-32C (Castagnoli, reflected polynomial 0x82F63B78) that E57 pages carry (ASTM
-// E2807 §6.2) — the one implementation, computed by the E57 writer (e57_page_writer.hpp) and
+// E2807 §6) — the one implementation, computed by the E57 writer (e57_page_writer.hpp) and
 // checked by the E57 reader (engine/ingest/formats/e57_pages.hpp). The SSE4.2 instruction where
 // the CPU has it, else slicing-by-8 tables.
 // Thread-safety: a pure function; reentrant.

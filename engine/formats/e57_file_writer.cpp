@@ -14,8 +14,8 @@ namespace {
 
 static_assert(std::endian::native == std::endian::little, "E57 is written as host bytes");
 
-constexpr std::uint64_t kHeaderBytes = 48;  // §7
-constexpr std::size_t kMaxPacket = 65536;   // §9.10: packetLogicalLengthMinus1 is 16 bits
+constexpr std::uint64_t kHeaderBytes = 48;  // §6: the file header
+constexpr std::size_t kMaxPacket = 65536;   // §9.9-9.11: packetLogicalLengthMinus1 is 16 bits
 constexpr double kMargin = 1.0;             // metres around the expected box
 
 template <typename T>
@@ -50,7 +50,7 @@ std::string Structure(const std::string& name, const std::string& children) {
   return "<" + name + " type=\"Structure\">" + children + "</" + name + ">";
 }
 
-// The rotation of a row-major world ← scanner matrix as a unit quaternion w x y z (§8.4.11).
+// The rotation of a row-major world ← scanner matrix as a unit quaternion w x y z.
 std::array<double, 4> Quaternion(const std::array<double, 16>& m) {
   const double r00 = m[0], r01 = m[1], r02 = m[2], r10 = m[4], r11 = m[5], r12 = m[6], r20 = m[8],
                r21 = m[9], r22 = m[10];
@@ -185,7 +185,7 @@ Status E57FileWriter::BeginScan(const E57ScanFields& scan) {
   ASBUILT_RETURN_IF_ERROR(pages_.PadToPage());
   section_start_ = pages_.logical();
   pages_.Keep(section_start_);
-  const std::uint8_t header[32] = {1};  // §9.9: section id 1, then lengths patched at EndScan
+  const std::uint8_t header[32] = {1};  // section id 1, then lengths patched at EndScan
   ASBUILT_RETURN_IF_ERROR(pages_.Write(header, sizeof header));
   data_start_ = pages_.logical();
   return Status::Ok();
@@ -223,7 +223,7 @@ Status E57FileWriter::Point(const E57Point& p) {
   return Status::Ok();
 }
 
-// One data packet (§9.10) of the records since the last; `last` pads each stream to its word.
+// One data packet (§9.9-9.11) of the records since the last; `last` pads each stream to its word.
 Status E57FileWriter::WritePacket(bool last) {
   std::size_t length = 6 + 2 * fields_.size();
   for (Field& f : fields_) {

@@ -2,13 +2,13 @@
 // memory, one data3D entry per scan.
 //
 // Owns the layout (section numbers of ASTM E2807-11):
-// - pages of 1024 bytes with their CRC-32C (§6.2, through E57PageWriter); the 48-byte file header
-//   in page 0 (§7: "ASTM-E57", version 1.0, physical length, XML offset and length, page size),
+// - pages of 1024 bytes with their CRC-32C (§6, through E57PageWriter); the 48-byte file header
+//   in page 0 (§6: "ASTM-E57", version 1.0, physical length, XML offset and length, page size),
 //   patched when the file is finished;
 // - per scan a CompressedVector binary section (§9.9-9.11) starting on a page: its 32-byte
 //   header (section id 1, logical length, first data packet; no index packet), then data packets
 //   of at most 64 KiB (type 1, one buffer per bytestream, lengths a multiple of 4) with the
-//   default bit-pack codec (§9.11.2): one continuous bit stream per field, values stored as
+//   default bit-pack codec (§9.11): one continuous bit stream per field, values stored as
 //   (raw − minimum) in bit_width(maximum − minimum) bits, least significant bit first. Packets
 //   hold a multiple of 64 records, so every stream's buffer is whole 8-byte words; the last
 //   stream bytes of a scan are padded to the field's word (1, 2, 4 or 8 bytes), as libE57Format
@@ -16,7 +16,7 @@
 // - the fields: cartesianX/Y/Z as ScaledInteger with the archive's quantum as scale (range: the
 //   expected box plus a metre), intensity Integer 0..65535, colorRed/Green/Blue Integer 0..255
 //   when the scan has colour, rowIndex/columnIndex Integer for structured scans;
-// - the XML section after the last binary section (§8): e57Root with formatName, guid, version,
+// - the XML section after the last binary section (§8-9): e57Root with formatName, guid, version,
 //   creationDateTime (GPS seconds); per scan a data3D Structure with guid, name, description,
 //   pose (rotation quaternion w x y z, translation: world ← scanner), indexBounds (structured),
 //   cartesianBounds (of the records written), intensityLimits, colorLimits and points

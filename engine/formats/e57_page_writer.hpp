@@ -1,4 +1,4 @@
-// E57PageWriter: the physical layer of an E57 file being written (ASTM E2807 §6.2): the logical
+// E57PageWriter: the physical layer of an E57 file being written (ASTM E2807 §6): the logical
 // byte stream cut into 1024-byte pages, each 1020 bytes of payload followed by the CRC-32C of
 // them (big-endian), the last page filled with zeros. Bytes already written can be patched
 // (section lengths, the file header) where their page was kept: the kept page is rewritten with

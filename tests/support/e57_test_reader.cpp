@@ -68,7 +68,7 @@ E57TestField Prototype(const pugi::xml_node& node) {
   return f;
 }
 
-// The bit streams of a CompressedVector section, one per prototype field (§9.9, §9.10).
+// The bit streams of a CompressedVector section, one per prototype field (§9.9-9.11).
 std::vector<std::vector<std::uint8_t>> Streams(const std::vector<std::uint8_t>& logical,
                                                const E57TestData3D& scan) {
   const std::uint64_t start = Logical(scan.file_offset);
@@ -105,7 +105,7 @@ std::vector<std::vector<std::uint8_t>> Streams(const std::vector<std::uint8_t>& 
   return streams;
 }
 
-// Every record of one field by the bit-pack codec (§9.11.2).
+// Every record of one field by the bit-pack codec (§9.11).
 std::vector<double> Decode(const std::vector<std::uint8_t>& stream, const E57TestField& f,
                            std::uint64_t records) {
   std::vector<double> out;

@@ -1,10 +1,10 @@
 // An independent E57 reader for tests: it reads a file by ASTM E2807's rules without the repo's
-// ingest reader — every page's CRC-32C (computed bit by bit here, §6.2), the file header (§7),
-// the XML section parsed with pugixml (§8: e57Root, data3D, pose, indexBounds, cartesianBounds,
-// intensityLimits, colorLimits, points), each CompressedVector binary section's header (§9.9:
+// ingest reader — every page's CRC-32C (computed bit by bit here, §6), the file header (§6),
+// the XML section parsed with pugixml (§8-9: e57Root, data3D, pose, indexBounds, cartesianBounds,
+// intensityLimits, colorLimits, points), each CompressedVector binary section's header (§9.9-9.11:
 // section id 1, zero reserved bytes, a logical length that is a multiple of 4) and data packets
-// (§9.10: type 1, length a multiple of 4, one buffer per prototype field, buffers inside the
-// packet), and the bit-pack codec (§9.11.2) decoding every field of every record, each value
+// (§9.9-9.11: type 1, length a multiple of 4, one buffer per prototype field, buffers inside the
+// packet), and the bit-pack codec (§9.11) decoding every field of every record, each value
 // within its prototype's minimum and maximum.
 // Thread-safety: a function; reentrant.
 #pragma once
