@@ -65,5 +65,27 @@ TEST(OutputFile, AFullDiskIsAnIoErrorAtCommit) {
   EXPECT_NE(committed.message().find("/dev/full: write failed"), std::string::npos);
 }
 
+TEST(OutputFile, PatchRewritesWrittenBytesInARegularFileOnly) {
+  testing::TempDir dir;
+  const std::string path = dir.Sub("out.bin");
+  auto out = std::move(OutputFile::Open(path).value());
+  ASSERT_TRUE(out->Write(std::string(10, 'a')).ok());
+  ASSERT_TRUE(out->Write(std::string(2u << 20, 'b')).ok());  // past one block: drained
+  ASSERT_TRUE(out->Patch(8, "XYZ", 3).ok()) << "across a write boundary";
+  ASSERT_TRUE(out->Write(std::string("tail")).ok());
+  EXPECT_EQ(out->Patch(out->bytes() - 2, "abc", 3).code(), StatusCode::kInvalidArgument);
+  ASSERT_TRUE(out->Commit().ok());
+  const std::string bytes = Contents(path);
+  EXPECT_EQ(bytes.size(), 10u + (2u << 20) + 4);
+  EXPECT_EQ(bytes.substr(6, 6), "aaXYZb");
+  EXPECT_EQ(bytes.substr(bytes.size() - 4), "tail") << "later writes still append";
+
+  auto piped = std::move(OutputFile::Open("-").value());
+  EXPECT_FALSE(piped->seekable());
+  const Status refused = piped->Patch(0, "", 0);
+  EXPECT_EQ(refused.code(), StatusCode::kUnsupported);
+  EXPECT_NE(refused.message().find("standard output"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace asbuilt
