@@ -136,12 +136,42 @@ class Detector {
       }
     stats_.regions = pieces_.size();
     Merge(result);
+    if (tiles_.scan().stats.stacked > 0) ASBUILT_RETURN_IF_ERROR(LabelStackedPoints(result));
     stats_.tiles_decoded = tiles_.tiles_decoded();
     result.stats = stats_;
     return Status::Ok();
   }
 
  private:
+  // Detection grows over the lattice (each cell's nearest point). A point stacked behind one
+  // (storage/point_tile.hpp) takes its cell's primitive when it lies on that primitive within
+  // the primitive's distance tolerance — a second return off the same surface, not the wall
+  // seen through a gap behind it.
+  Status LabelStackedPoints(DetectResult& result) {
+    auto& labels = result.labels.tiles;
+    for (std::uint32_t t = 0; t < labels.size(); ++t) {
+      if (labels[t].empty()) continue;
+      // From the tiles themselves: the label maps have moved into `result` by now.
+      ASBUILT_ASSIGN_OR_RETURN(const auto tile, tiles_.Tile(t));
+      if (!tile) continue;
+      std::uint32_t lattice_label = 0;
+      for (std::size_t i = 0; i < tile->size(); ++i) {
+        if (i == 0 || tile->cells[i] != tile->cells[i - 1]) {
+          lattice_label = labels[t][i];
+          continue;
+        }
+        if (lattice_label == 0) continue;
+        const DetectedPrimitive& prim = result.primitives[lattice_label - 1];
+        if (std::abs(SignedDistance(prim.fit.primitive, tile->positions[i])) <=
+            prim.distance_tolerance) {
+          labels[t][i] = lattice_label;
+          ++stats_.points_labelled;
+        }
+      }
+    }
+    return Status::Ok();
+  }
+
   Status CheckCancel() const {
     if (!CancelRequested(cancel_)) return Status::Ok();
     return Status::Cancelled("detection cancelled");

@@ -12,6 +12,8 @@
 #include "algorithms/labels_layer.hpp"
 #include "algorithms/lattice_growth.hpp"
 #include "algorithms/normals.hpp"
+#include "engine/formats/e57_file_writer.hpp"
+#include "engine/ingest/ingest.hpp"
 #include "engine/visit/visitor_job.hpp"
 #include "tests/support/analytic_scan.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -202,6 +204,88 @@ TEST(Detect, AnalyticSceneGivesThePipeTheWallAndTheFloorWithTheirPointsLabelled)
     EXPECT_GT(right[surface] * 10, cells[surface] * 8) << "surface " << surface;
     EXPECT_GT(on[id] * 100, labelled[id] * 99) << "surface " << surface;
   }
+}
+
+// The analytic scan as a structured E57 in which every returned cell has a second return 0.3 mm
+// behind its first (the same surface) and every fifth one a third 2 m behind (a surface seen
+// through a gap): cells holding several points, nearest first.
+std::string WriteStackedE57(const std::string& path, const testing::AnalyticScanSpec& spec,
+                            const std::vector<testing::AnalyticCell>& cells) {
+  auto out = std::move(OutputFile::Open(path).value());
+  E57FileWriter writer(*out);
+  EXPECT_TRUE(writer.Begin().ok());
+  E57ScanFields fields;
+  fields.name = "stacked";
+  fields.rows = spec.rows;
+  fields.columns = spec.columns;
+  fields.bounds = {-20, -20, -20, 20, 20, 20};
+  EXPECT_TRUE(writer.BeginScan(fields).ok());
+  for (std::uint32_t c = 0; c < spec.columns; ++c)
+    for (std::uint32_t r = 0; r < spec.rows; ++r) {
+      const testing::AnalyticCell& cell = cells[std::size_t{c} * spec.rows + r];
+      if (!cell.returned) continue;
+      const auto& m = cell.measured;
+      const double range = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+      for (const double behind : {0.0, 0.0003, (c + r) % 5 == 0 ? 2.0 : -1.0}) {
+        if (behind < 0) continue;
+        E57Point p;
+        for (int k = 0; k < 3; ++k)
+          p.position[k] = m[k] * (range + behind) / range;
+        p.intensity = 30000;
+        p.row = r;
+        p.column = c;
+        EXPECT_TRUE(writer.Point(p).ok());
+      }
+    }
+  EXPECT_TRUE(writer.EndScan().ok());
+  EXPECT_TRUE(writer.Finish().ok());
+  EXPECT_TRUE(out->Commit().ok());
+  return path;
+}
+
+TEST(Detect, StackedPointsTakeTheirCellsPrimitiveOnlyWhenTheyLieOnIt) {
+  testing::TempDir dir;
+  testing::AnalyticScanSpec spec;  // 360 x 120
+  const auto truth = testing::MakeAnalyticScan(spec);
+  IngestOptions ingest;
+  ingest.archive = dir.Sub("a");
+  ingest.files = {WriteStackedE57(dir.Sub("s.e57"), spec, truth)};
+  ingest.tile_size = 32;
+  ingest.progress = ProgressMode::kNone;
+  ASSERT_TRUE(Ingest(ingest, nullptr).ok());
+  NormalsVisitor normals(5);
+  VisitorJobOptions job;
+  job.archive = ingest.archive;
+  job.progress = ProgressMode::kNone;
+  ASSERT_TRUE(RunVisitorJob(job, {&normals}, nullptr).ok());
+  auto store = OpenRead(ingest.archive);
+  const ScanInfo scan = ReadScans(*store).value().at(0);
+  ASSERT_GT(scan.stats.stacked, 0u);
+  auto tiles = SurfaceTiles::Open(*store, scan, 16u << 20).value();
+  auto detected = DetectPrimitives(*tiles, {}, 64u << 20);
+  ASSERT_TRUE(detected.ok()) << detected.status().ToString();
+  std::uint64_t near_labelled = 0, near = 0, far_labelled = 0, far = 0;
+  for (std::uint32_t t = 0; t < detected->labels.tiles.size(); ++t) {
+    const auto& labels = detected->labels.tiles[t];
+    if (labels.empty()) continue;
+    const auto tile = tiles->Tile(t).value();
+    for (std::size_t i = 1; i < tile->size(); ++i) {
+      if (tile->cells[i] != tile->cells[i - 1]) continue;
+      std::size_t first = i;
+      while (first > 0 && tile->cells[first - 1] == tile->cells[i])
+        --first;
+      if (labels[first] == 0) continue;
+      const auto norm = [](const Vec3& v) { return std::hypot(v[0], v[1], v[2]); };
+      const double gap = norm(tile->positions[i]) - norm(tile->positions[first]);
+      const bool is_far = gap > 1;
+      (is_far ? far : near) += 1;
+      if (labels[i] == labels[first]) (is_far ? far_labelled : near_labelled) += 1;
+    }
+  }
+  ASSERT_GT(near, 1000u);
+  ASSERT_GT(far, 100u);
+  EXPECT_GT(near_labelled * 100, near * 95) << near_labelled << " of " << near;
+  EXPECT_EQ(far_labelled, 0u);
 }
 
 TEST(Detect, RefusesAScanWhoseLabelMapsExceedTheBudget) {
