@@ -36,7 +36,7 @@ Result<PerspectiveCamera> PerspectiveCamera::Create(double yaw, double pitch, do
   camera.focal_ = width / 2.0 / std::tan(horizontal_fov / 2);
   const double cy = std::cos(yaw), sy = std::sin(yaw), cp = std::cos(pitch), sp = std::sin(pitch);
   camera.forward_ = {cp * cy, cp * sy, sp};
-  camera.right_ = {-sy, cy, 0};
+  camera.right_ = {sy, -cy, 0};
   camera.down_ = {cy * sp, sy * sp, -cp};
   return camera;
 }

@@ -3,10 +3,11 @@
 //
 // Owns: pixel ↔ ray of a perspective image. The camera looks along
 //   F = (cos p cos y, cos p sin y, sin p)       (yaw y = azimuth, pitch p = 90° − zenith)
-// with image axes along increasing azimuth and increasing zenith at the view centre,
-//   R = (−sin y, cos y, 0),   D = (cos y sin p, sin y sin p, −cos p),
-// i.e. the same handedness as the equirect image (columns along increasing azimuth, rows down),
-// so a region of that image looks the same in its view, only rectified. R and D depend on yaw
+// with image axes along decreasing azimuth and increasing zenith at the view centre,
+//   R = (sin y, −cos y, 0),   D = (cos y sin p, sin y sin p, −cos p),
+// i.e. as seen from the scanner, the orientation of every image (index/projection.hpp: zenith
+// up, azimuth increasing to the left), so a region of the equirect image looks the same in its
+// view, only rectified. R and D depend on yaw
 // alone besides pitch, so the frame is defined at the poles too (pitch ±90°).
 // Pixel position (x, y) (continuous; pixel centres at i + ½) has the ray
 //   d = f·F + (x − W/2)·R + (y − H/2)·D,   f = (W/2) / tan(fov/2),

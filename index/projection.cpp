@@ -127,12 +127,35 @@ Result<EquirectProjection> EquirectProjection::Create(const ScanLattice& lattice
   return projection;
 }
 
+namespace {
+
+// The image axes against the grid's (index/projection.hpp: zenith up, azimuth to the left).
+bool MirroredColumns(const ScanLattice& lattice) {
+  return lattice.azimuth_step() > 0;
+}
+bool FlippedRows(const ScanLattice& lattice) {
+  return lattice.zenith_step() < 0;
+}
+
+double ColumnOfX(const ScanLattice& lattice, std::uint32_t width, double x) {
+  const double along = MirroredColumns(lattice) ? width - x : x;
+  return along * lattice.columns() / width - 0.5;
+}
+
+double XOfColumn(const ScanLattice& lattice, std::uint32_t width, double column) {
+  const double along = (column + 0.5) * width / lattice.columns();
+  return MirroredColumns(lattice) ? width - along : along;
+}
+
+}  // namespace
+
 double EquirectProjection::ColumnAt(double x) const {
-  return x * lattice_.columns() / width_ - 0.5;
+  return ColumnOfX(lattice_, width_, x);
 }
 
 double EquirectProjection::RowAt(double y) const {
-  return y * lattice_.rows() / height_ - 0.5;
+  const double along = FlippedRows(lattice_) ? height_ - y : y;
+  return along * lattice_.rows() / height_ - 0.5;
 }
 
 CellPos EquirectProjection::CellAt(PixelPos pixel) const {
@@ -140,8 +163,8 @@ CellPos EquirectProjection::CellAt(PixelPos pixel) const {
 }
 
 PixelPos EquirectProjection::PixelAt(CellPos cell) const {
-  return {(cell.column + 0.5) * width_ / lattice_.columns(),
-          (cell.row + 0.5) * height_ / lattice_.rows()};
+  const double y = (cell.row + 0.5) * height_ / lattice_.rows();
+  return {XOfColumn(lattice_, width_, cell.column), FlippedRows(lattice_) ? height_ - y : y};
 }
 
 Result<MercatorProjection> MercatorProjection::Create(const ScanLattice& lattice,
@@ -156,9 +179,12 @@ Result<MercatorProjection> MercatorProjection::Create(const ScanLattice& lattice
   projection.width_ = width;
   projection.height_ = height;
   projection.max_latitude_ = max_latitude;
-  projection.top_ = projection.Ordinate(lattice.AnglesAt({0, -0.5}).zenith);
-  projection.bottom_ =
+  // The top is the edge of the smallest zenith (the largest ordinate), whichever row that is.
+  const double first = projection.Ordinate(lattice.AnglesAt({0, -0.5}).zenith);
+  const double last =
       projection.Ordinate(lattice.AnglesAt({0, static_cast<double>(lattice.rows()) - 0.5}).zenith);
+  projection.top_ = std::max(first, last);
+  projection.bottom_ = std::min(first, last);
   if (projection.top_ == projection.bottom_)
     return Status::Unsupported("the scan's zenith range lies beyond the Mercator latitude limit");
   return projection;
@@ -174,7 +200,7 @@ double MercatorProjection::ZenithOfOrdinate(double ordinate) {
 }
 
 double MercatorProjection::ColumnAt(double x) const {
-  return x * lattice_.columns() / width_ - 0.5;
+  return ColumnOfX(lattice_, width_, x);
 }
 
 double MercatorProjection::RowAt(double y) const {
@@ -188,7 +214,7 @@ Angles MercatorProjection::AnglesAt(PixelPos pixel) const {
 
 PixelPos MercatorProjection::PixelAt(Angles angles) const {
   const CellPos cell = lattice_.CellAt(angles);
-  return {(cell.column + 0.5) * width_ / lattice_.columns(),
+  return {XOfColumn(lattice_, width_, cell.column),
           (Ordinate(angles.zenith) - top_) / (bottom_ - top_) * height_};
 }
 
@@ -201,12 +227,12 @@ std::uint64_t LevelSize(int zoom) {
 Angles AnglesAt(int zoom, PixelPos pixel) {
   const double n = static_cast<double>(LevelSize(zoom));
   const double latitude = std::atan(std::sinh(kPi * (1 - 2 * pixel.y / n)));
-  return {WrapAzimuth(-kPi + kTurn * pixel.x / n), kPi / 2 - latitude};
+  return {WrapAzimuth(kPi - kTurn * pixel.x / n), kPi / 2 - latitude};
 }
 
 PixelPos PixelAt(int zoom, Angles angles) {
   const double n = static_cast<double>(LevelSize(zoom));
-  double x = (WrapAzimuth(angles.azimuth) + kPi) / kTurn * n;
+  double x = (kPi - WrapAzimuth(angles.azimuth)) / kTurn * n;
   if (x >= n) x -= n;
   const double latitude = kPi / 2 - angles.zenith;
   const double m = std::log(std::tan(kPi / 4 + latitude / 2));  // in [−π, π] inside the map

@@ -9,15 +9,19 @@
 //   θ = azimuth_start + c·Δθ, φ = zenith_start + r·Δφ (a structured scan's grid is its lattice).
 // - PixelPos: continuous image coordinates, pixel (i, j) covers [i, i+1) × [j, j+1), centre
 //   (i + ½, j + ½); x to the right, y down.
-// - Equirect image W × H: the grid resampled linearly, c = x·columns/W − ½, r = y·rows/H − ½, so
-//   at the default size (the grid's) pixel (i, j) is cell (i, j): columns along increasing
-//   azimuth, row 0 at the top (smallest zenith when Δφ > 0).
+// - Orientation, for every image and view whatever the scan's lattice direction: as seen from
+//   the scanner, like a photograph taken from it — zenith up (the smallest zenith at the top)
+//   and azimuth increasing to the LEFT (looking outward with z up, counter-clockwise azimuth
+//   runs leftwards). A grid whose Δθ > 0 is therefore mirrored into the image (x runs against
+//   its columns) and one whose Δφ < 0 (an E57 whose rows run bottom to top) is flipped.
+// - Equirect image W × H: the grid resampled linearly, c = x'·columns/W − ½, r = y'·rows/H − ½
+//   with x' = W − x when Δθ > 0 (else x) and y' = H − y when Δφ < 0 (else y).
 // - Mercator image W × H (seed 000 §3.1): x as the equirect image; y linear in the Mercator
 //   ordinate m(φ) = ln tan(π/4 + λ/2) of latitude λ = π/2 − φ, with λ clamped to ±max_latitude
-//   (85° by default), between the grid's top and bottom edges (rows −½ and rows − ½):
+//   (85° by default), between the grid's top (smallest zenith) and bottom edges:
 //   m(y) = m_top + (y/H)(m_bottom − m_top), λ = 2 atan(exp m) − π/2.
 // - Web-map tiling (the slippy-map convention, 256 px tiles): zoom z is N = 256·2^z pixels square
-//   over the whole sphere; θ = −π + 2π x/N (x to increasing azimuth, as the equirect image),
+//   over the whole sphere; θ = π − 2π x/N (azimuth increasing to the left, as every image),
 //   λ = atan(sinh(π(1 − 2y/N))), so |λ| ≤ 85.0511°.
 // Thread-safety: immutable value types and pure functions.
 #pragma once

@@ -432,8 +432,7 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
             [&core, query = std::move(query).value()](const std::atomic<bool>&) -> Answer<Image> {
               ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, LookUpScan(core.store, query.scan));
               ImageOptions options = query.options;
-              const ImageSize size =
-                  options.size.width ? options.size : ImageSize{scan.columns, scan.rows};
+              const ImageSize size = options.size.width ? options.size : DefaultImageSize(scan);
               const std::uint64_t max_bytes = core.options.limits.max_result_bytes;
               const std::uint64_t bound =
                   PngBound(size.width, size.height, PixelBytes(options.kind));

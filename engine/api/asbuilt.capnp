@@ -307,6 +307,7 @@ enum ImageKind {
   range @1;         # grey
   normals @2;       # RGB; needs the `normals` layer
   confidence @3;    # grey; needs the `normals` layer
+  colour @4;        # RGB as stored; scans with colour only
 }
 
 enum Projection {

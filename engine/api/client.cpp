@@ -267,6 +267,8 @@ wire::ImageKind WireKind(ImageKind kind) {
       return wire::ImageKind::NORMALS;
     case ImageKind::kConfidence:
       return wire::ImageKind::CONFIDENCE;
+    case ImageKind::kColour:
+      return wire::ImageKind::COLOUR;
   }
   return wire::ImageKind::REFLECTANCE;
 }

@@ -220,7 +220,7 @@ struct Mesh {
   std::vector<std::uint32_t> triangles;  // 3 indices per triangle
 };
 
-enum class ImageKind { kReflectance, kRange, kNormals, kConfidence };
+enum class ImageKind { kReflectance, kRange, kNormals, kConfidence, kColour };
 enum class Projection { kEquirect, kMercator };
 enum class Sampling { kNearest, kBilinear };
 

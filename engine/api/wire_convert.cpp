@@ -66,6 +66,8 @@ Result<ImageKind> ReadKind(wire::ImageKind kind) {
       return ImageKind::kNormals;
     case wire::ImageKind::CONFIDENCE:
       return ImageKind::kConfidence;
+    case wire::ImageKind::COLOUR:
+      return ImageKind::kColour;
   }
   return Field("kind", "unknown image kind " + std::to_string(static_cast<int>(kind)));
 }

@@ -41,7 +41,10 @@ float LogIntensity(std::uint16_t q) {
 }  // namespace
 
 int ChannelComponents(CellChannel channel) {
-  return channel == CellChannel::kNormal || channel == CellChannel::kPosition ? 3 : 1;
+  return channel == CellChannel::kNormal || channel == CellChannel::kPosition ||
+                 channel == CellChannel::kColour
+             ? 3
+             : 1;
 }
 
 Result<Sampling> ParseSampling(std::string_view name) {
@@ -233,6 +236,12 @@ Status CellWindow::Keep(std::span<const TileCoord> tiles) {
               for (std::size_t k = 0; k < 3; ++k)
                 out[3 * std::size_t{at[p]} + k] = static_cast<float>(q[k]);
             }
+            break;
+          case CellChannel::kColour:
+            if (tile->rgb.empty()) break;
+            for (std::size_t p = count; p-- > 0;)
+              for (std::size_t k = 0; k < 3; ++k)
+                out[3 * std::size_t{at[p]} + k] = tile->rgb[3 * p + k];
             break;
         }
       }

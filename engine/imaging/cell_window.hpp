@@ -28,7 +28,15 @@
 
 namespace asbuilt {
 
-enum class CellChannel : std::uint8_t { kLogIntensity, kRange, kNormal, kConfidence, kPosition };
+// kColour: the stored RGB as 0..255 floats (no value in a scan without colour).
+enum class CellChannel : std::uint8_t {
+  kLogIntensity,
+  kRange,
+  kNormal,
+  kConfidence,
+  kPosition,
+  kColour
+};
 int ChannelComponents(CellChannel channel);
 
 enum class Sampling : std::uint8_t { kNearest, kBilinear };

@@ -176,12 +176,24 @@ Status RenderSeparable(CellWindow& window, std::size_t channel, const Shading& s
   return Status::Ok();
 }
 
+ImageSize DefaultImageSize(const ScanInfo& scan) {
+  const double across = std::abs(scan.azimuth_step), down = std::abs(scan.zenith_step);
+  if (!(across > 0) || !(down > 0) || !std::isfinite(across) || !std::isfinite(down))
+    return {scan.columns, scan.rows};
+  const double rows = std::round(static_cast<double>(scan.rows) * down / across);
+  return {scan.columns, static_cast<std::uint32_t>(std::clamp(rows, 1.0, 65536.0))};
+}
+
 Result<ImageSummary> RenderImage(const TileStore& store, const ScanInfo& scan,
                                  const ImageOptions& options, ProgressReporter* progress) {
   ImageSummary summary;
   summary.size = options.size;
-  if (summary.size.width == 0 || summary.size.height == 0) summary.size = {scan.columns, scan.rows};
+  if (summary.size.width == 0 || summary.size.height == 0) summary.size = DefaultImageSize(scan);
   ASBUILT_ASSIGN_OR_RETURN(const ScanLattice lattice, ScanLattice::FromScan(scan));
+  if (options.kind == ImageKind::kColour && !scan.has_colour)
+    return Status::Unsupported("scan " + std::to_string(scan.id) + " " + scan.name +
+                               " has no colour; its kinds are reflectance and range (and "
+                               "normals, confidence after 'asbuilt normals')");
   std::vector<double> columns(summary.size.width), rows(summary.size.height);
   if (options.projection == ImageProjection::kEquirect) {
     ASBUILT_ASSIGN_OR_RETURN(

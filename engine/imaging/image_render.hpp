@@ -31,6 +31,11 @@ struct ImageSize {
 };
 // "WxH" with 1 ≤ W, H ≤ 65536; kInvalidArgument otherwise.
 Result<ImageSize> ParseImageSize(std::string_view text);
+// The size an image of `scan` has when none is asked for: one pixel per grid column and the
+// rows that keep the angular aspect (a pixel as tall in zenith as it is wide in azimuth), so a
+// scan with a finer vertical than horizontal step is not stretched. The grid's size for a scan
+// without angular steps. Images, picks and the API all default to it.
+ImageSize DefaultImageSize(const ScanInfo& scan);
 
 // The rows of one band of a separable image, handed over in order: row y, its bytes.
 using RowSink = std::function<Status(std::uint32_t y, std::span<const std::uint8_t> row)>;
@@ -50,7 +55,7 @@ Status RenderSeparable(CellWindow& window, std::size_t channel, const Shading& s
 struct ImageOptions {
   ImageKind kind = ImageKind::kReflectance;
   ImageProjection projection = ImageProjection::kEquirect;
-  ImageSize size;  // 0 × 0: the scan's grid
+  ImageSize size;  // 0 × 0: DefaultImageSize
   Sampling sampling = Sampling::kNearest;
   std::optional<Percentiles> percentiles;
   double max_latitude_deg = 85;  // Mercator clamp

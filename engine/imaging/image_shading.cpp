@@ -10,6 +10,7 @@
 
 #include "engine/tiles/scan_reader.hpp"
 #include "engine/tiles/tile_decode.hpp"
+#include "engine/tiles/well_known_layers.hpp"
 #include "index/tile_grid.hpp"
 #include "storage/point_tile.hpp"
 
@@ -52,8 +53,9 @@ Result<ImageKind> ParseImageKind(std::string_view name) {
   if (name == "range") return ImageKind::kRange;
   if (name == "normals") return ImageKind::kNormals;
   if (name == "confidence") return ImageKind::kConfidence;
+  if (name == "colour" || name == "color") return ImageKind::kColour;
   return Status::InvalidArgument("image kind '" + std::string(name) +
-                                 "' is not reflectance, range, normals or confidence");
+                                 "' is not reflectance, range, normals, confidence or colour");
 }
 
 std::string_view ImageKindName(ImageKind kind) {
@@ -66,6 +68,8 @@ std::string_view ImageKindName(ImageKind kind) {
       return "normals";
     case ImageKind::kConfidence:
       return "confidence";
+    case ImageKind::kColour:
+      return "colour";
   }
   return "?";
 }
@@ -80,12 +84,14 @@ CellChannel ChannelOf(ImageKind kind) {
       return CellChannel::kNormal;
     case ImageKind::kConfidence:
       return CellChannel::kConfidence;
+    case ImageKind::kColour:
+      return CellChannel::kColour;
   }
   return CellChannel::kLogIntensity;
 }
 
 int PixelBytes(ImageKind kind) {
-  return kind == ImageKind::kNormals ? 3 : 1;
+  return kind == ImageKind::kNormals || kind == ImageKind::kColour ? 3 : 1;
 }
 
 void Shading::Shade(const float* values, std::uint8_t* out) const {
@@ -99,7 +105,12 @@ void Shading::Shade(const float* values, std::uint8_t* out) const {
       out[0] = Stretch(values[0], lo, hi);
       return;
     case ImageKind::kConfidence:
-      out[0] = Stretch(values[0], 0, 1);
+      out[0] = Stretch(values[0], lo, hi);
+      return;
+    case ImageKind::kColour:
+      // 1..255: a black return stays apart from the no-return pixel.
+      for (int k = 0; k < 3; ++k)
+        out[k] = static_cast<std::uint8_t>(std::clamp(values[k], 1.0f, 255.0f));
       return;
     case ImageKind::kNormals: {
       // A bilinear blend shortens the normal; shade its direction.
@@ -127,95 +138,127 @@ Result<Percentiles> ParsePercentiles(std::string_view text) {
   return p;
 }
 
-Result<Shading> ComputeShading(const TileStore& store, const ScanInfo& scan, ImageKind kind,
-                               std::optional<Percentiles> percentiles, unsigned threads) {
-  Shading shading;
-  shading.kind = kind;
-  // The farthest corner of the bounding box bounds every range.
-  double max_range = 1;
-  if (scan.stats.has_bbox) {
-    const auto& b = scan.stats.bbox_scanner;
-    double far = 0;
-    for (int corner = 0; corner < 8; ++corner) {
-      const double x = b[corner & 1 ? 3 : 0], y = b[corner & 2 ? 4 : 1], z = b[corner & 4 ? 5 : 2];
-      far = std::max(far, std::sqrt(x * x + y * y + z * z));
-    }
-    max_range = std::max(far, 1e-3);
-  }
-  if (kind == ImageKind::kNormals || kind == ImageKind::kConfidence) {
-    if (percentiles)
-      return Status::InvalidArgument("--percentile applies to reflectance and range images only");
-    return shading;
-  }
-  if (!percentiles) {
-    if (kind == ImageKind::kRange) {
-      shading.lo = 0;
-      shading.hi = max_range;
-    } else {
-      shading.lo = std::log(std::max<double>(scan.stats.intensity_min, 1.0 / 65535));
-      shading.hi = std::log(std::max<double>(scan.stats.intensity_max, 1.0 / 65535));
-    }
-    return shading;
-  }
+namespace {
 
+// The farthest corner of the bounding box bounds every range.
+double MaxRange(const ScanInfo& scan) {
+  if (!scan.stats.has_bbox) return 1;
+  const auto& b = scan.stats.bbox_scanner;
+  double far = 0;
+  for (int corner = 0; corner < 8; ++corner) {
+    const double x = b[corner & 1 ? 3 : 0], y = b[corner & 2 ? 4 : 1], z = b[corner & 4 ? 5 : 2];
+    far = std::max(far, std::sqrt(x * x + y * y + z * z));
+  }
+  return std::max(far, 1e-3);
+}
+
+// The bins of one tile's values: each cell's nearest point (what the image shows) for
+// reflectance and range, each point's confidence for the confidence kind.
+Status TileBins(const ScanReader& reader, ImageKind kind, std::uint16_t layer, TileCoord coord,
+                std::span<const std::uint8_t> blob, double range_bin,
+                std::vector<std::uint16_t>& out) {
+  const ScanInfo& scan = reader.scan();
+  const TileKey key{scan.id, layer, coord.row, coord.col};
+  if (kind == ImageKind::kConfidence) {
+    ASBUILT_ASSIGN_OR_RETURN(const LayerTile tile, DecodeValuesAt(blob, key, reader.grid()));
+    ASBUILT_ASSIGN_OR_RETURN(const std::vector<float>* confidence,
+                             FloatChannel(tile, channels::kConfidence, 1));
+    for (const float k : *confidence)
+      out.push_back(static_cast<std::uint16_t>(
+          std::clamp<double>(std::floor(double{k} * (kBins - 1)), 0, kBins - 1)));
+    return Status::Ok();
+  }
+  ASBUILT_ASSIGN_OR_RETURN(const PointTile tile, DecodePointsAt(blob, key, reader.grid()));
+  out.reserve(tile.size());
+  for (std::size_t p = 0; p < tile.size(); ++p) {
+    if (p > 0 && tile.cells[p] == tile.cells[p - 1]) continue;  // stacked behind the nearest
+    if (kind == ImageKind::kReflectance) {
+      out.push_back(std::max<std::uint16_t>(tile.intensity[p], 1));
+      continue;
+    }
+    const auto q = tile.Position(p);
+    const double r = tile.range.empty() ? std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2])
+                                        : double{tile.range[p]};
+    out.push_back(
+        static_cast<std::uint16_t>(std::clamp<double>(std::floor(r / range_bin), 0, kBins - 1)));
+  }
+  return Status::Ok();
+}
+
+// The histogram of the kind's values over the scan, one tile row at a time (its blobs read here,
+// decoded in parallel into per-tile bins). Returns the values counted.
+Result<std::uint64_t> Histogram(const TileStore& store, const ScanInfo& scan, ImageKind kind,
+                                double range_bin, unsigned threads,
+                                std::vector<std::uint64_t>& histogram) {
   ASBUILT_ASSIGN_OR_RETURN(const std::unique_ptr<ScanReader> reader,
                            ScanReader::Open(store, scan, {.recent = 0}));
+  std::uint16_t layer = kPointsLayer;
+  if (kind == ImageKind::kConfidence) {
+    ASBUILT_ASSIGN_OR_RETURN(const auto normals, reader->FindLayer(layers::kNormals));
+    if (!normals)
+      return Status::NotFound("scan " + std::to_string(scan.id) +
+                              " has no normals layer; run 'asbuilt normals' first");
+    layer = normals->id;
+  }
   const TileGrid& grid = reader->grid();
-  std::vector<std::uint64_t> histogram(kBins, 0);
+  histogram.assign(kBins, 0);
   std::uint64_t total = 0;
-  const double range_bin = max_range / kBins;
   const int arena_threads =
       threads ? static_cast<int>(threads) : oneapi::tbb::task_arena::automatic;
   oneapi::tbb::task_arena arena(arena_threads);
-  // One tile row at a time: its blobs read here, decoded in parallel into per-tile histograms of
-  // the values' bins (kept sparse: the bins of the tile's points).
   for (std::uint16_t tile_row = 0; tile_row < grid.tile_rows(); ++tile_row) {
     std::vector<std::optional<std::span<const std::uint8_t>>> blobs(grid.tile_cols());
     for (std::uint16_t c = 0; c < grid.tile_cols(); ++c) {
-      ASBUILT_ASSIGN_OR_RETURN(blobs[c], reader->Blob(kPointsLayer, {tile_row, c}));
+      ASBUILT_ASSIGN_OR_RETURN(blobs[c], reader->Blob(layer, {tile_row, c}));
     }
     std::vector<std::vector<std::uint16_t>> bins(grid.tile_cols());
     std::vector<Status> failures(grid.tile_cols());
     arena.execute([&] {
       oneapi::tbb::parallel_for(std::size_t{0}, blobs.size(), [&](std::size_t c) {
-        if (!blobs[c]) return;
-        auto tile = DecodePointsAt(
-            *blobs[c], {scan.id, kPointsLayer, tile_row, static_cast<std::uint16_t>(c)}, grid);
-        if (!tile.ok()) {
-          failures[c] = tile.status();
-          return;
-        }
-        auto& out = bins[c];
-        out.reserve(tile->size());
-        for (std::size_t p = 0; p < tile->size(); ++p) {
-          // The image shows each cell's nearest point: its histogram counts only those.
-          if (p > 0 && tile->cells[p] == tile->cells[p - 1]) continue;
-          if (kind == ImageKind::kReflectance) {
-            out.push_back(std::max<std::uint16_t>(tile->intensity[p], 1));
-          } else {
-            const auto q = tile->Position(p);
-            const double r = tile->range.empty()
-                                 ? std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2])
-                                 : double{tile->range[p]};
-            out.push_back(static_cast<std::uint16_t>(
-                std::clamp<double>(std::floor(r / range_bin), 0, kBins - 1)));
-          }
-        }
+        if (blobs[c])
+          failures[c] = TileBins(*reader, kind, layer, {tile_row, static_cast<std::uint16_t>(c)},
+                                 *blobs[c], range_bin, bins[c]);
       });
     });
     for (std::size_t c = 0; c < blobs.size(); ++c) {
-      if (!failures[c].ok()) return failures[c];
+      ASBUILT_RETURN_IF_ERROR(failures[c]);
       for (std::uint16_t b : bins[c])
         ++histogram[b];
       total += bins[c].size();
     }
   }
-  if (total == 0) return shading;  // no returns: every pixel is the no-return value anyway
-  const std::size_t lo = PercentileBin(histogram, total, percentiles->lo);
-  const std::size_t hi = PercentileBin(histogram, total, percentiles->hi);
+  return total;
+}
+
+}  // namespace
+
+Result<Shading> ComputeShading(const TileStore& store, const ScanInfo& scan, ImageKind kind,
+                               std::optional<Percentiles> percentiles, unsigned threads) {
+  Shading shading;
+  shading.kind = kind;
+  if (kind == ImageKind::kNormals || kind == ImageKind::kColour) {
+    if (percentiles)
+      return Status::InvalidArgument(
+          "--percentile applies to reflectance, range and confidence images only");
+    return shading;
+  }
+  const Percentiles stretch = percentiles.value_or(kDefaultStretch);
+  const double range_bin = MaxRange(scan) / kBins;
+  std::vector<std::uint64_t> histogram;
+  ASBUILT_ASSIGN_OR_RETURN(const std::uint64_t total,
+                           Histogram(store, scan, kind, range_bin, threads, histogram));
+  if (total == 0) {  // no values: every pixel is the no-value one anyway
+    if (kind == ImageKind::kConfidence) shading.hi = 1;
+    return shading;
+  }
+  const std::size_t lo = PercentileBin(histogram, total, stretch.lo);
+  const std::size_t hi = PercentileBin(histogram, total, stretch.hi);
   if (kind == ImageKind::kReflectance) {
     shading.lo = std::log(static_cast<double>(lo) / 65535);
     shading.hi = std::log(static_cast<double>(hi) / 65535);
+  } else if (kind == ImageKind::kConfidence) {
+    shading.lo = static_cast<double>(lo) / (kBins - 1);
+    shading.hi = static_cast<double>(hi + 1) / (kBins - 1);
   } else {
     shading.lo = static_cast<double>(lo) * range_bin;
     shading.hi = static_cast<double>(hi + 1) * range_bin;

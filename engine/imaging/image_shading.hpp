@@ -1,17 +1,21 @@
 // Image kinds of a scan and how a cell's values become pixel bytes.
 //
-// Owns: the kinds (reflectance, range, normals, confidence), the channel each reads, the tone
-// mapping of each and the robust-percentile stretch (a pass over the scan's tiles, histogram
-// only, bounded memory). Pixel values, 8 bits:
+// Owns: the kinds (reflectance, range, normals, confidence, colour), the channel each reads, the
+// tone mapping of each and the robust-percentile stretch (a pass over the scan's tiles,
+// histogram only, bounded memory), which is the default: min–max contrast is flat on real scans
+// (a few specular or far returns set the ends), the 1st–99th percentiles are not. Pixel values,
+// 8 bits:
 // - reflectance (seed 000 §1, "normalizing the logarithms of the reflectance value between 0 and
 //   255"): L = ln(max(q, 1)/65535) of the stored 16-bit intensity q, and
 //     pixel = 1 + round(254 · clamp((L − L_lo) / (L_hi − L_lo), 0, 1)),
-//   L_lo, L_hi the logs of the scan's smallest and largest intensity (ScanStats), or with
-//   --percentile p_lo,p_hi the p_lo-th and p_hi-th percentiles of L over the scan's returns;
-// - range: pixel = 1 + round(254 · clamp((r − r_lo) / (r_hi − r_lo), 0, 1)), r_lo = 0 and
-//   r_hi = the farthest corner of the scan's bounding box, or the percentiles of r;
+//   L_lo, L_hi the p_lo-th and p_hi-th percentiles of L over the cells' nearest points
+//   (kDefaultStretch, or --percentile p_lo,p_hi; 0,100 gives min–max);
+// - range: pixel = 1 + round(254 · clamp((r − r_lo) / (r_hi − r_lo), 0, 1)), r_lo, r_hi the
+//   percentiles of r;
 // - normals (layer `normals`, scanner frame): RGB, channel = 1 + round(127 · (n_k + 1)), 1..255;
-// - confidence k_p of the `normals` layer (seed 001 eq. 4.2): 1 + round(254 · k_p).
+// - confidence k_p of the `normals` layer (seed 001 eq. 4.2), stretched between its
+//   percentiles as the others (k_p crowds near 1 on smooth surfaces: 0..1 is almost all white);
+// - colour: the stored RGB, each channel at least 1.
 // A cell without a return (or without a normal) is 0 — grey 0, or RGB 0 0 0 — which no returned
 // cell can be, so no-return cells stay recognisable in every image.
 // Thread-safety: Shading is immutable; ComputeShading reads one snapshot.
@@ -28,8 +32,9 @@
 
 namespace asbuilt {
 
-enum class ImageKind : std::uint8_t { kReflectance, kRange, kNormals, kConfidence };
-// "reflectance" | "range" | "normals" | "confidence"; kInvalidArgument otherwise.
+enum class ImageKind : std::uint8_t { kReflectance, kRange, kNormals, kConfidence, kColour };
+// "reflectance" | "range" | "normals" | "confidence" | "colour" (or "color"); kInvalidArgument
+// otherwise.
 Result<ImageKind> ParseImageKind(std::string_view name);
 std::string_view ImageKindName(ImageKind kind);
 CellChannel ChannelOf(ImageKind kind);
@@ -51,12 +56,14 @@ struct Shading {
 struct Percentiles {
   double lo = 1, hi = 99;
 };
+inline constexpr Percentiles kDefaultStretch{1, 99};
 // "LO,HI" → Percentiles; kInvalidArgument unless 0 ≤ LO < HI ≤ 100.
 Result<Percentiles> ParsePercentiles(std::string_view text);
 
-// The shading of `kind` for `scan`: from the scan's statistics, or with `percentiles` from a pass
-// over its point tiles (reflectance and range only; kInvalidArgument for the others, whose scale
-// is fixed). `threads` decode in parallel (0 = all cores).
+// The shading of `kind` for `scan`: reflectance, range and confidence stretched between the
+// `percentiles` (kDefaultStretch when none) of a pass over the scan's tiles (its normals layer
+// for confidence: kNotFound without one); normals and colour have a fixed scale
+// (kInvalidArgument with percentiles). `threads` decode in parallel (0 = all cores).
 Result<Shading> ComputeShading(const TileStore& store, const ScanInfo& scan, ImageKind kind,
                                std::optional<Percentiles> percentiles, unsigned threads);
 

@@ -4,6 +4,7 @@
 #include <numbers>
 #include <string>
 
+#include "engine/imaging/image_render.hpp"
 #include "index/perspective.hpp"
 
 namespace asbuilt {
@@ -37,8 +38,9 @@ Result<Vec3> PixelRay(const ScanInfo& scan, const PixelRaySpec& spec) {
   const bool sized = spec.width != 0 || spec.height != 0;
   if (sized && (spec.width == 0 || spec.height == 0))
     return Status::InvalidArgument("an image size needs both a width and a height");
-  const std::uint32_t width = sized ? spec.width : scan.columns;
-  const std::uint32_t height = sized ? spec.height : scan.rows;
+  const ImageSize default_size = DefaultImageSize(scan);
+  const std::uint32_t width = sized ? spec.width : default_size.width;
+  const std::uint32_t height = sized ? spec.height : default_size.height;
   const std::string name(PickImageName(spec.image));
   if (!(spec.u >= 0 && spec.u < width && spec.v >= 0 && spec.v < height))
     return Status::InvalidArgument(

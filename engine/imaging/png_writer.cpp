@@ -3,10 +3,12 @@
 #include <png.h>
 
 #include <cassert>
+#include <cctype>
 #include <cerrno>
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <string>
 
 namespace asbuilt {
@@ -60,6 +62,19 @@ bool EndImage(png_structp png, png_infop info) {
 
 }  // namespace
 
+Status CheckPngName(const std::string& path) {
+  if (path == "-") return Status::Ok();
+  const std::string name = std::filesystem::path(path).filename().string();
+  const auto dot = name.rfind('.');
+  if (dot == std::string::npos || dot == 0) return Status::Ok();
+  std::string extension = name.substr(dot + 1);
+  for (char& c : extension)
+    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (extension == "png") return Status::Ok();
+  return Status::InvalidArgument(path + ": images are written as PNG, not ." + extension +
+                                 "; name the output .png (or convert it afterwards)");
+}
+
 Result<std::unique_ptr<PngWriter>> PngWriter::Create(const std::string& path, std::uint32_t width,
                                                      std::uint32_t height, PngColour colour,
                                                      int compression) {
@@ -67,6 +82,7 @@ Result<std::unique_ptr<PngWriter>> PngWriter::Create(const std::string& path, st
     return Status::InvalidArgument("a PNG needs a non-zero width and height");
   if (width > 0x7fffffffu || height > 0x7fffffffu)
     return Status::InvalidArgument("a PNG is at most 2^31 - 1 pixels wide and high");
+  ASBUILT_RETURN_IF_ERROR(CheckPngName(path));
   std::unique_ptr<PngWriter> writer(new PngWriter());
   writer->state_ = std::make_unique<State>();
   writer->path_ = path;

@@ -17,9 +17,15 @@ namespace asbuilt {
 
 enum class PngColour : std::uint8_t { kGrey = 1, kGreyAlpha = 2, kRgb = 3 };
 
+// Images are PNG: a name ending in another image extension (x.jpg) would promise bytes it does
+// not hold. kInvalidArgument for a name with an extension other than .png (any case); "-" and
+// names without an extension pass.
+Status CheckPngName(const std::string& path);
+
 class PngWriter {
  public:
-  // kIoError when the file cannot be created; kInvalidArgument for a zero size.
+  // kIoError when the file cannot be created; kInvalidArgument for a zero size or a name that
+  // CheckPngName refuses.
   // `compression` is zlib's level 0..9.
   static Result<std::unique_ptr<PngWriter>> Create(const std::string& path, std::uint32_t width,
                                                    std::uint32_t height, PngColour colour,

@@ -31,10 +31,11 @@ asbuilt_test(asbuilt_engine_tests
     ingest/nominal_angles_test.cpp
     ingest/reader_pass_test.cpp
     ingest/lattice_sink_test.cpp
+    imaging/image_orientation_test.cpp
     imaging/image_render_test.cpp
     points/point_query_test.cpp
     points/point_export_test.cpp
-  LIBS asbuilt_engine asbuilt_testkit nlohmann_json::nlohmann_json PNG::PNG)
+  LIBS asbuilt_engine asbuilt_testkit asbuilt_testkit_scenes nlohmann_json::nlohmann_json PNG::PNG)
 
 # The query API: its own test binary (client and server are libraries of their own).
 add_subdirectory(api)

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numbers>
 
 #include "index/perspective.hpp"
@@ -100,8 +101,9 @@ TEST(Projection, EquirectPixelsAreCellsAtTheGridSizeAndRoundTripWhenScaled) {
   const auto native = EquirectProjection::Create(lattice, 360, 150).value();
   for (std::uint32_t j = 0; j < 150; ++j) {
     for (std::uint32_t i = 0; i < 360; ++i) {
+      // Azimuth grows along the columns (Δθ > 0) and to the left in the image: mirrored.
       const CellPos cell = native.CellAt({i + 0.5, j + 0.5});
-      ASSERT_DOUBLE_EQ(cell.column, i);
+      ASSERT_DOUBLE_EQ(cell.column, 359 - i);
       ASSERT_DOUBLE_EQ(cell.row, j);
     }
   }
@@ -183,7 +185,8 @@ TEST(Projection, PerspectivePixelRayPixelRoundTripsIncludingThePoles) {
           ASSERT_NEAR(back->y, p.y, 1e-9);
         }
       }
-      // The centre looks along (yaw, 90° − pitch); the image's right is increasing azimuth.
+      // The centre looks along (yaw, 90° − pitch); as seen from the scanner the image's right
+      // is decreasing azimuth, its bottom increasing zenith.
       const Vec3 centre = camera->RayAt({32, 24});
       const Vec3 expected = UnitDirection({yaw * kDeg, (90 - pitch) * kDeg});
       EXPECT_NEAR(AngleBetween(centre, expected), 0, 1e-12);
@@ -191,7 +194,7 @@ TEST(Projection, PerspectivePixelRayPixelRoundTripsIncludingThePoles) {
       if (std::abs(pitch) < 90) {
         const Angles left = AnglesOf(camera->RayAt({0.5, 24})),
                      right = AnglesOf(camera->RayAt({63.5, 24}));
-        EXPECT_GT(WrapAzimuth(right.azimuth - left.azimuth), 0);
+        EXPECT_LT(WrapAzimuth(right.azimuth - left.azimuth), 0);
         EXPECT_LT(AnglesOf(camera->RayAt({32, 0.5})).zenith,
                   AnglesOf(camera->RayAt({32, 47.5})).zenith);
       }
@@ -234,12 +237,43 @@ TEST(Projection, StraightLinesStayStraightInAViewButCurveInTheEquirectImage) {
   EXPECT_GT(equirect_error, 20);
 }
 
+TEST(Projection, EveryImageLooksFromTheScannerWhateverTheLatticeDirection) {
+  // Zenith up and azimuth increasing to the left, for grids running either way in both.
+  for (const double da : {1.0, -1.0})
+    for (const double dz : {1.0, -1.0}) {
+      const ScanLattice lattice =
+          ScanLattice::Create(90, 60, da > 0 ? -45 * kDeg : 44 * kDeg, da * kDeg,
+                              dz > 0 ? 60 * kDeg : 119 * kDeg, dz * kDeg, false)
+              .value();
+      const auto equirect = EquirectProjection::Create(lattice, 180, 120).value();
+      const auto mercator = MercatorProjection::Create(lattice, 180, 120, 85 * kDeg).value();
+      const Angles a{10 * kDeg, 80 * kDeg}, left{20 * kDeg, 80 * kDeg}, below{10 * kDeg, 90 * kDeg};
+      for (const auto& pixel :
+           {std::function<PixelPos(Angles)>([&](Angles x) { return equirect.PixelAt(x); }),
+            std::function<PixelPos(Angles)>([&](Angles x) { return mercator.PixelAt(x); })}) {
+        EXPECT_LT(pixel(left).x, pixel(a).x) << da << " " << dz;
+        EXPECT_NEAR(pixel(left).y, pixel(a).y, 1e-9);
+        EXPECT_GT(pixel(below).y, pixel(a).y) << da << " " << dz;
+      }
+      const PixelPos p = equirect.PixelAt(a);
+      const Angles back = equirect.AnglesAt(p);
+      EXPECT_NEAR(back.azimuth, a.azimuth, 1e-12);
+      EXPECT_NEAR(back.zenith, a.zenith, 1e-12);
+    }
+  // The web-map tiling too: azimuth to the left.
+  EXPECT_LT(web_map::PixelAt(3, {20 * kDeg, 80 * kDeg}).x,
+            web_map::PixelAt(3, {10 * kDeg, 80 * kDeg}).x);
+  EXPECT_NEAR(web_map::AnglesAt(3, web_map::PixelAt(3, {10 * kDeg, 80 * kDeg})).azimuth, 10 * kDeg,
+              1e-12);
+}
+
 TEST(Projection, ARegionOfTheEquirectImageBecomesAViewHoldingIt) {
   const auto image = EquirectProjection::Create(FullTurn(), 360, 150).value();
   const auto camera = PerspectiveCamera::FitRegion(image, {100, 40}, {160, 80}, 0, 0);
   ASSERT_TRUE(camera.ok()) << camera.status().ToString();
   EXPECT_EQ(camera->width(), 60u);
-  EXPECT_NEAR(camera->yaw(), 130 * kDeg, 1e-9);
+  // x = 130 is column 229.5 of the mirrored image: azimuth 230° = −130°.
+  EXPECT_NEAR(camera->yaw(), -130 * kDeg, 1e-9);
   EXPECT_NEAR(camera->pitch(), 30 * kDeg, 1e-9);
   // Every point of the region's outline is inside the view, and the outline touches its border.
   double min_x = 1e9, max_x = -1e9, min_y = 1e9, max_y = -1e9;

@@ -111,7 +111,9 @@ TEST_F(ImageCli, ReflectanceOrdersKnownAlbedosAndMarksNoReturnCells) {
   for (std::uint32_t c = 0; c < scan.columns; ++c) {
     for (std::uint32_t r = 0; r < scan.rows; ++r) {
       const std::int32_t label = scan.labels[std::size_t{c} * scan.rows + r];
-      const std::uint8_t pixel = png.at(c, r);  // at the grid's size pixel (c, r) is cell (c, r)
+      // At the grid's size pixel (1439 − c, r) is cell (c, r): seen from the scanner, azimuth
+      // (growing along the columns) grows to the left.
+      const std::uint8_t pixel = png.at(1439 - c, r);
       if (label < 0) {
         ASSERT_EQ(pixel, 0) << "no-return cell " << c << "," << r;
         ++no_return;
@@ -170,21 +172,22 @@ TEST_F(ImageCli, ABoxEdgeIsStraightInAPerspectiveViewAndCurvedInTheEquirectImage
                          "80", "--size", "160x100", "-o", Sub("v.png")});
   ASSERT_EQ(view.exit_code, 0) << view.err;
   const Png v = ReadPng(Sub("v.png"));
-  // The edge spans azimuth 56.3°..123.7°: from pixel 56 to past the view's right border; keep
-  // away from the box's vertical edge.
-  const auto view_edge = TopEdge(v, 62, 150);
+  // The edge spans azimuth 56.3°..123.7°: azimuth grows to the left, so from past the view's
+  // left border to about pixel 107; keep away from the box's vertical edge.
+  const auto view_edge = TopEdge(v, 10, 98);
   ASSERT_EQ(view_edge.size(), 88u);
-  EXPECT_GT(view_edge.front().second, view_edge.back().second + 5);  // oblique in the view
+  EXPECT_GT(view_edge.back().second, view_edge.front().second + 5);  // oblique in the view
   EXPECT_LT(LineResidual(view_edge), 1.0);
   // In the equirect image the same edge sags: zenith 71.6° in the middle, 74.5° at the ends.
   const auto image = Cli({"image", archive(), "--scan", "0", "-o", Sub("e.png")});
   ASSERT_EQ(image.exit_code, 0) << image.err;
   const Png e = ReadPng(Sub("e.png"));
-  const auto equirect_edge = TopEdge(e, 360 - 120, 360 + 120);
+  // Azimuth 90° is column 360, at x = 1439 − 360 = 1079 of the mirrored image.
+  const auto equirect_edge = TopEdge(e, 1080 - 120, 1080 + 120);
   ASSERT_EQ(equirect_edge.size(), 240u);
   EXPECT_GT(LineResidual(equirect_edge), 3.0);
   // The same view chosen as a region of the equirect image holds the region's rows and columns.
-  const auto rect = Cli({"view", archive(), "--scan", "0", "--rect", "240,160,480,320", "-o",
+  const auto rect = Cli({"view", archive(), "--scan", "0", "--rect", "960,160,1200,320", "-o",
                          Sub("rect.png"), "--pick-map", Sub("rect.bin")});
   ASSERT_EQ(rect.exit_code, 0) << rect.err;
   const Png r = ReadPng(Sub("rect.png"));
@@ -226,9 +229,10 @@ TEST_F(ImageCli, PickOnAKnownPlaneIsWithinThreeSigmaAndMeetsTheBasePlane) {
                          tube["surface"]["scanner"][1].get<double>()),
               2, 1e-9);
   // The pixel of a cell of the equirect image picks that cell (pixel → ray → cell).
-  const auto by_pixel = Pick(archive(), {"--pixel", "720,360"});
+  // Column 720 is at x = 1439 − 720 = 719 (azimuth grows to the left).
+  const auto by_pixel = Pick(archive(), {"--pixel", "719,360"});
   EXPECT_EQ(by_pixel["cell"], nlohmann::json::array({720, 360}));
-  const auto scaled = Pick(archive(), {"--pixel", "1440,720", "--size", "2880x1200"});
+  const auto scaled = Pick(archive(), {"--pixel", "1438,720", "--size", "2880x1200"});
   EXPECT_EQ(scaled["cell"], nlohmann::json::array({720, 360}));
   // The centre of a view looks along its yaw and pitch.
   const auto centre = Pick(archive(), {"--pixel", "50,50", "--of", "view", "--yaw", "180",

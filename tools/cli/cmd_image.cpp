@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "engine/imaging/image_render.hpp"
+#include "engine/imaging/png_writer.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace asbuilt::cli {
@@ -20,10 +21,12 @@ void AddImageCommand(CLI::App& app, Invocation& invocation) {
   auto options = std::make_shared<ImageCliOptions>();
   CLI::App* command = AddCommand(
       app, invocation, "image",
-      "Render a scan's reflectance, range, normals or confidence image (equirect or Mercator) "
-      "as a PNG, streamed",
+      "Render a scan's reflectance, range, normals, confidence or colour image (equirect or "
+      "Mercator) as a PNG, streamed; as seen from the scanner (zenith up, azimuth increasing to "
+      "the left)",
       [options, &invocation]() -> Status {
         ImageOptions image;
+        ASBUILT_RETURN_IF_ERROR(CheckPngName(options->output));
         ASBUILT_ASSIGN_OR_RETURN(image.kind, ParseImageKind(options->kind));
         ASBUILT_ASSIGN_OR_RETURN(image.projection, ParseImageProjection(options->projection));
         ASBUILT_ASSIGN_OR_RETURN(image.sampling, ParseSampling(options->sampling));
@@ -56,13 +59,16 @@ void AddImageCommand(CLI::App& app, Invocation& invocation) {
   command->add_option("--scan", options->scan, "Scan id or name")->required();
   command
       ->add_option("--kind", options->kind,
-                   "reflectance (log intensity), range, normals or confidence (layer 'normals')")
+                   "reflectance (log intensity), range, normals or confidence (layer 'normals'), "
+                   "colour (scans with RGB)")
       ->capture_default_str();
   command->add_option("--projection", options->projection, "equirect or mercator")
       ->capture_default_str();
-  command->add_option("--size", options->size, "WxH pixels (default: the scan's grid)");
+  command->add_option("--size", options->size,
+                      "WxH pixels (default: a pixel per grid column, rows keeping the angular "
+                      "aspect)");
   command->add_option("--percentile", options->percentile,
-                      "LO,HI: stretch between these percentiles (e.g. 1,99) instead of min..max");
+                      "LO,HI: stretch between these percentiles (default 1,99; 0,100 is min..max)");
   command->add_option("--sampling", options->sampling, "nearest or bilinear")
       ->capture_default_str();
   command->add_option("--max-latitude", options->max_latitude, "Mercator latitude clamp in degrees")

@@ -14,6 +14,7 @@
 #include "engine/formats/mesh_file_writer.hpp"
 #include "engine/formats/output_file.hpp"
 #include "engine/formats/point_file_writer.hpp"
+#include "engine/imaging/png_writer.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/query_jobs.hpp"
 #include "tools/cli/summary_print.hpp"
@@ -120,8 +121,9 @@ Result<client::ImageKind> Kind(const std::string& name) {
   if (name == "range") return client::ImageKind::kRange;
   if (name == "normals") return client::ImageKind::kNormals;
   if (name == "confidence") return client::ImageKind::kConfidence;
+  if (name == "colour" || name == "color") return client::ImageKind::kColour;
   return Status::InvalidArgument("--kind '" + name +
-                                 "' is not reflectance, range, normals or confidence");
+                                 "' is not reflectance, range, normals, confidence or colour");
 }
 
 Result<client::Sampling> SamplingOf(const std::string& name) {
@@ -393,6 +395,7 @@ Status RunMesh(const QueryCliOptions& o, client::Client& server) {
 }
 
 Status RunImage(const QueryCliOptions& o, client::Client& server) {
+  ASBUILT_RETURN_IF_ERROR(CheckPngName(o.output));
   client::ImageQuery query;
   query.scan = o.scan;
   ASBUILT_ASSIGN_OR_RETURN(query.kind, Kind(o.kind));
@@ -409,6 +412,7 @@ Status RunImage(const QueryCliOptions& o, client::Client& server) {
 }
 
 Status RunView(const QueryCliOptions& o, client::Client& server) {
+  ASBUILT_RETURN_IF_ERROR(CheckPngName(o.output));
   client::ViewQuery query;
   query.scan = o.scan;
   ASBUILT_ASSIGN_OR_RETURN(query.kind, Kind(o.kind));
@@ -596,7 +600,7 @@ void AddQueryCommand(CLI::App& app, Invocation& invocation) {
 
   CLI::App* image = Sub(query, "image", "A scan's image as PNG (as asbuilt image)");
   image->add_option("--scan", options->scan, "Scan id or name")->required();
-  image->add_option("--kind", options->kind, "reflectance, range, normals or confidence")
+  image->add_option("--kind", options->kind, "reflectance, range, normals, confidence or colour")
       ->capture_default_str();
   image->add_option("--projection", options->projection, "equirect or mercator")
       ->capture_default_str();
@@ -614,7 +618,7 @@ void AddQueryCommand(CLI::App& app, Invocation& invocation) {
   view->add_option("--size", options->size, "WxH");
   view->add_option("--rect", options->rect, "u0,v0,u1,v1 of the equirect image");
   view->add_option("--rect-size", options->rect_size, "WxH of that equirect image");
-  view->add_option("--kind", options->kind, "reflectance, range, normals or confidence")
+  view->add_option("--kind", options->kind, "reflectance, range, normals, confidence or colour")
       ->capture_default_str();
   view->add_option("--sampling", options->sampling, "nearest or bilinear")->capture_default_str();
   view->add_option("--percentile", options->percentile, "LO,HI stretch");

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "engine/imaging/image_render.hpp"
+#include "engine/imaging/png_writer.hpp"
 #include "engine/imaging/view_render.hpp"
 #include "tools/cli/commands.hpp"
 
@@ -39,6 +40,7 @@ void AddViewCommand(CLI::App& app, Invocation& invocation) {
       "an optional pick map of each pixel's 3D point",
       [options, &invocation]() -> Status {
         ViewOptions view;
+        ASBUILT_RETURN_IF_ERROR(CheckPngName(options->output));
         ASBUILT_ASSIGN_OR_RETURN(view.kind, ParseImageKind(options->kind));
         ASBUILT_ASSIGN_OR_RETURN(view.sampling, ParseSampling(options->sampling));
         if (!options->percentile.empty()) {
@@ -69,7 +71,7 @@ void AddViewCommand(CLI::App& app, Invocation& invocation) {
               camera, PerspectiveCamera::Create(*options->yaw * kRadian, *options->pitch * kRadian,
                                                 *options->fov * kRadian, size.width, size.height));
         } else {
-          ImageSize image_size{scan.columns, scan.rows};
+          ImageSize image_size = DefaultImageSize(scan);
           if (!options->rect_size.empty()) {
             ASBUILT_ASSIGN_OR_RETURN(image_size, ParseImageSize(options->rect_size));
           }
@@ -109,7 +111,7 @@ void AddViewCommand(CLI::App& app, Invocation& invocation) {
                       "WxH of the equirect image --rect refers to (default: the scan's grid)");
   command
       ->add_option("--kind", options->kind,
-                   "reflectance, range, normals or confidence (layer 'normals')")
+                   "reflectance, range, normals or confidence (layer 'normals'), colour")
       ->capture_default_str();
   command->add_option("--sampling", options->sampling, "nearest or bilinear")
       ->capture_default_str();

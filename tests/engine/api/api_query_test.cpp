@@ -340,12 +340,21 @@ TEST_F(ApiQuery, ImagesAreTheBytesTheRendererWrites) {
     EXPECT_EQ(image.height, 90u);
     EXPECT_EQ(image.png, ReadFile(options.output));
   }
-  // The default size is the grid's.
+  // The default size is the renderer's: a pixel per column, rows keeping the angular aspect.
   client::ImageQuery grid;
   grid.scan = "0";
   const client::Image full = c.RenderImage(grid);
-  EXPECT_EQ(full.width, scan.columns);
-  EXPECT_EQ(full.height, scan.rows);
+  EXPECT_EQ(full.width, DefaultImageSize(scan).width);
+  EXPECT_EQ(full.height, DefaultImageSize(scan).height);
+  // A colour image where the scan has colour; refused (a clear error) where it has none.
+  client::ImageQuery colour;
+  colour.scan = "0";
+  colour.kind = client::ImageKind::kColour;
+  if (scan.has_colour) {
+    EXPECT_EQ(c.RenderImage(colour).width, DefaultImageSize(scan).width);
+  } else {
+    EXPECT_THROW(c.RenderImage(colour), std::exception);
+  }
 }
 
 TEST_F(ApiQuery, ViewsAndPickMapsAreTheBytesTheRendererWrites) {

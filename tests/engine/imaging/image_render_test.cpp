@@ -159,11 +159,19 @@ std::uint8_t ExpectedReflectance(std::uint32_t c, const Shading& s) {
       1 + std::lround(254 * std::clamp((l - s.lo) / (s.hi - s.lo), 0.0, 1.0)));
 }
 
+// The image of the synthetic scan at its grid's size: pixel x shows column kColumns − 1 − x (the
+// grid's azimuth grows along its columns; images show it growing to the left).
+std::uint32_t ColumnAtX(std::uint32_t x) {
+  return kColumns - 1 - x;
+}
+
 TEST(ImageRender, EveryPixelOfTheReflectanceImageFollowsTheFormula) {
   Fixture f;
   f.Build();
   auto store = f.Open();
   ImageOptions options;
+  options.size = {kColumns, kRows};
+  options.percentiles = Percentiles{0, 100};  // min..max
   options.output = f.dir.Sub("r.png");
   const auto summary = RenderImage(*store, f.scan, options, nullptr);
   ASSERT_TRUE(summary.ok()) << summary.status().ToString();
@@ -174,11 +182,42 @@ TEST(ImageRender, EveryPixelOfTheReflectanceImageFollowsTheFormula) {
   ASSERT_EQ(png.height, kRows);
   ASSERT_EQ(png.channels, 1u);
   for (std::uint32_t r = 0; r < kRows; ++r)
-    for (std::uint32_t c = 0; c < kColumns; ++c)
-      ASSERT_EQ(png.at(c, r), Returns(c, r) ? ExpectedReflectance(c, summary->shading) : 0)
+    for (std::uint32_t x = 0; x < kColumns; ++x) {
+      const std::uint32_t c = ColumnAtX(x);
+      ASSERT_EQ(png.at(x, r), Returns(c, r) ? ExpectedReflectance(c, summary->shading) : 0)
           << c << "," << r;
-  EXPECT_EQ(png.at(0, 1), 1);      // the darkest return is 1, not the no-return 0
-  EXPECT_EQ(png.at(199, 1), 255);  // the brightest
+    }
+  EXPECT_EQ(png.at(ColumnAtX(0), 1), 1);      // the darkest return is 1, not the no-return 0
+  EXPECT_EQ(png.at(ColumnAtX(199), 1), 255);  // the brightest
+}
+
+TEST(ImageRender, ByDefaultTheImageKeepsTheAngularAspectAndStretchesRobustly) {
+  Fixture f;
+  f.Build();
+  auto store = f.Open();
+  ImageOptions options;
+  options.output = f.dir.Sub("d.png");
+  const auto summary = RenderImage(*store, f.scan, options, nullptr);
+  ASSERT_TRUE(summary.ok()) << summary.status().ToString();
+  // 1.8° columns and 1.5° rows: 200 pixels across, 100 · 1.5 / 1.8 = 83 down.
+  EXPECT_EQ(summary->size.width, 200u);
+  EXPECT_EQ(summary->size.height, 83u);
+  const Png png = ReadPng(options.output);
+  EXPECT_EQ(png.height, 83u);
+  // The 1st and 99th percentiles, not the extremes: columns about 2 and 197 of 0..199.
+  const auto robust = ComputeShading(*store, f.scan, ImageKind::kReflectance, kDefaultStretch, 1);
+  ASSERT_TRUE(robust.ok());
+  EXPECT_DOUBLE_EQ(summary->shading.lo, robust->lo);
+  EXPECT_DOUBLE_EQ(summary->shading.hi, robust->hi);
+  EXPECT_NEAR((std::exp(robust->lo) * 65535 - 200) / 300, 2, 1);
+  EXPECT_NEAR((std::exp(robust->hi) * 65535 - 200) / 300, 197, 1);
+  // A name that promises another format is refused before any work.
+  ImageOptions jpeg;
+  jpeg.output = f.dir.Sub("x.jpg");
+  const auto refused = RenderImage(*store, f.scan, jpeg, nullptr);
+  EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.status().message().find("PNG"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(jpeg.output));
 }
 
 TEST(ImageRender, PercentilesStretchBetweenThemAndClipOutside) {
@@ -191,6 +230,7 @@ TEST(ImageRender, PercentilesStretchBetweenThemAndClipOutside) {
   EXPECT_NEAR(full->hi, std::log((200 + 300 * 199) / 65535.0), 1e-9);
   ImageOptions options;
   options.percentiles = Percentiles{25, 75};
+  options.size = {kColumns, kRows};
   options.output = f.dir.Sub("p.png");
   const auto summary = RenderImage(*store, f.scan, options, nullptr);
   ASSERT_TRUE(summary.ok());
@@ -200,10 +240,10 @@ TEST(ImageRender, PercentilesStretchBetweenThemAndClipOutside) {
   EXPECT_NEAR((q_lo - 200) / 300, 50, 1.5);
   EXPECT_NEAR((q_hi - 200) / 300, 150, 1.5);
   const Png png = ReadPng(options.output);
-  EXPECT_EQ(png.at(10, 1), 1);
-  EXPECT_EQ(png.at(190, 1), 255);
-  EXPECT_GT(png.at(100, 1), 1);
-  EXPECT_LT(png.at(100, 1), 255);
+  EXPECT_EQ(png.at(ColumnAtX(10), 1), 1);
+  EXPECT_EQ(png.at(ColumnAtX(190), 1), 255);
+  EXPECT_GT(png.at(ColumnAtX(100), 1), 1);
+  EXPECT_LT(png.at(ColumnAtX(100), 1), 255);
   EXPECT_FALSE(ComputeShading(*store, f.scan, ImageKind::kNormals, Percentiles{1, 99}, 1).ok());
 }
 
@@ -284,26 +324,35 @@ TEST(ImageRender, NormalsAndConfidenceNeedTheNormalsLayerAndRenderIt) {
   auto store = g.Open();
   ImageOptions options;
   options.kind = ImageKind::kNormals;
+  options.size = {kColumns, kRows};
   options.output = g.dir.Sub("n.png");
   ASSERT_TRUE(RenderImage(*store, g.scan, options, nullptr).ok());
   const Png normals = ReadPng(options.output);
   ASSERT_EQ(normals.channels, 3u);
   options.kind = ImageKind::kConfidence;
   options.output = g.dir.Sub("k.png");
-  ASSERT_TRUE(RenderImage(*store, g.scan, options, nullptr).ok());
+  const auto shaded = RenderImage(*store, g.scan, options, nullptr);
+  ASSERT_TRUE(shaded.ok()) << shaded.status().ToString();
+  // The confidence (r / 100, rows 0..99) is stretched between its 1st and 99th percentiles.
+  const Shading& k = shaded->shading;
+  EXPECT_NEAR(k.lo, 0.01, 0.005);
+  EXPECT_NEAR(k.hi, 0.98, 0.005);
   const Png confidence = ReadPng(options.output);
   const ScanLattice lattice = ScanLattice::FromScan(g.scan).value();
   for (std::uint32_t r = 0; r < kRows; r += 3) {
-    for (std::uint32_t c = 0; c < kColumns; c += 7) {
+    for (std::uint32_t x = 0; x < kColumns; x += 7) {
+      const std::uint32_t c = ColumnAtX(x);
       if (!Returns(c, r)) {
-        EXPECT_EQ(normals.at(c, r, 0) + normals.at(c, r, 1) + normals.at(c, r, 2), 0);
-        EXPECT_EQ(confidence.at(c, r), 0);
+        EXPECT_EQ(normals.at(x, r, 0) + normals.at(x, r, 1) + normals.at(x, r, 2), 0);
+        EXPECT_EQ(confidence.at(x, r), 0);
         continue;
       }
       const Vec3 d = UnitDirection(lattice.AnglesAt({double(c), double(r)}));
-      for (std::uint32_t k = 0; k < 3; ++k)
-        EXPECT_EQ(normals.at(c, r, k), 1 + std::lround(127 * (1 - d[k]))) << c << "," << r;
-      EXPECT_EQ(confidence.at(c, r), 1 + std::lround(254 * (static_cast<float>(r) / 100.0f)));
+      for (std::uint32_t j = 0; j < 3; ++j)
+        EXPECT_EQ(normals.at(x, r, j), 1 + std::lround(127 * (1 - d[j]))) << c << "," << r;
+      const double t =
+          std::clamp((static_cast<float>(r) / 100.0f - k.lo) / (k.hi - k.lo), 0.0, 1.0);
+      EXPECT_EQ(confidence.at(x, r), 1 + static_cast<int>(254 * t + 0.5)) << c << "," << r;
     }
   }
 }
