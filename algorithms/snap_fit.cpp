@@ -1,5 +1,7 @@
 #include "algorithms/snap_fit.hpp"
 
+#include <cmath>
+
 namespace asbuilt {
 
 Result<SnappedFit> FitSnappedCylinder(std::span<const Vec3> points, std::span<const Vec3> normals,
@@ -12,6 +14,8 @@ Result<SnappedFit> FitSnappedCylinder(std::span<const Vec3> points, std::span<co
   ASBUILT_ASSIGN_OR_RETURN(const StandardsCatalogue* catalogue, Standards());
   const double diameter = 2 * result.free.primitive.radius;
   const double tolerance = snap.tolerance + 6 * 2 * result.free.uncertainty.radius;
+  result.allowed = tolerance;
+  result.nearest = NearestPipe(catalogue->Pipes(snap.family), diameter, INFINITY);
   result.standard = NearestPipe(catalogue->Pipes(snap.family), diameter, tolerance);
   if (!result.standard) return result;
   FitOptions fixed = options;

@@ -24,6 +24,10 @@ struct SnappedFit {
   FitResult free;
   std::optional<PipeSize> standard;  // none: no size near enough (the free fit stands)
   std::optional<FitResult> snapped;  // the refit with radius = standard OD / 2
+  // Always: the nearest size of the family and the tolerance the fit allowed (the option widened
+  // by the fit's uncertainty), so a fit that snaps nothing can say how near it came.
+  std::optional<PipeSize> nearest;
+  double allowed = 0;  // metres of diameter
 };
 
 // REQUIRES as FitPrimitive for a cylinder (points with normals).

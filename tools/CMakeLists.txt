@@ -23,6 +23,7 @@ add_executable(asbuilt
   cli/cmd_image.cpp
   cli/cmd_view.cpp
   cli/cmd_pick.cpp
+  cli/surface_file.cpp
   cli/cmd_tiles.cpp
   cli/cmd_export_mesh.cpp
   cli/cmd_fit.cpp

@@ -57,6 +57,13 @@ constexpr ParameterSpec kFitParameters[] = {
      .help = "Snap a cylinder to a standard pipe size (ansi or asme: ASME B36.10M/B36.19M; jis: "
              "JIS G 3452/G 3454)",
      .choices = "none|ansi|asme|jis"},
+    {.name = "snap_tolerance",
+     .type = ParameterType::kNumber,
+     .default_text = "0.003",
+     .help = "With a standard: the largest difference of outer diameters that snaps, metres "
+             "(widened by 6 sigma of the fitted diameter)",
+     .min = 0,
+     .max = 1},
     {.name = "angle",
      .type = ParameterType::kNumber,
      .default_text = "20",
@@ -97,8 +104,15 @@ Result<std::vector<CellCoord>> RectCells(const std::vector<long>& v, const ScanI
   return cells;
 }
 
-// The seed cells the parameters name: a rectangle, or a disc around a pixel or a direction.
-Result<std::vector<CellCoord>> SeedCells(const ParameterValues& values, const ScanInfo& scan) {
+// A fit on fewer inliers fits noise (a cylinder has 7 unknowns); a disc seed is doubled this
+// many times before the fit gives up.
+constexpr std::uint64_t kMinInliers = 30;
+constexpr int kSeedRetries = 3;
+
+// The seed cells the parameters name: a rectangle, or a disc around a pixel or a direction
+// (its radius times `scale`).
+Result<std::vector<CellCoord>> SeedCells(const ParameterValues& values, const ScanInfo& scan,
+                                         double scale) {
   const int given =
       values.Given("seed_rect") + values.Given("seed_pixel") + values.Given("seed_direction");
   if (given != 1)
@@ -107,13 +121,13 @@ Result<std::vector<CellCoord>> SeedCells(const ParameterValues& values, const Sc
   if (values.Given("seed_rect")) return RectCells(values.Integers("seed_rect"), scan);
   ASBUILT_ASSIGN_OR_RETURN(const ScanLattice lattice, ScanLattice::FromScan(scan));
   CellPos centre;
-  double radius_cells = values.Number("radius");
+  double radius_cells = values.Number("radius") * scale;
   if (values.Given("seed_pixel")) {
     centre = {values.Numbers("seed_pixel")[0], values.Numbers("seed_pixel")[1]};
   } else {
     const std::vector<double>& direction = values.Numbers("seed_direction");
     centre = lattice.CellAt(Angles{direction[0] * kDegree, direction[1] * kDegree});
-    radius_cells = values.Number("radius_deg") * kDegree /
+    radius_cells = scale * values.Number("radius_deg") * kDegree /
                    std::max(std::abs(scan.azimuth_step), std::abs(scan.zenith_step));
   }
   if (!lattice.Contains(centre))
@@ -138,12 +152,31 @@ Result<GrowOptions> GrowOptionsOf(const ParameterValues& values) {
   if (values.Choice("standard") != "none") {
     SnapOptions snap;
     ASBUILT_ASSIGN_OR_RETURN(snap.family, ParsePipeFamily(values.Choice("standard")));
+    snap.tolerance = values.Number("snap_tolerance");
     grow.snap = snap;
   }
   grow.grow = !values.Flag("no_grow");
   grow.angle_tolerance_degrees = values.Number("angle");
   if (values.Number("tolerance") > 0) grow.distance_tolerance = values.Number("tolerance");
   return grow;
+}
+
+// "no standard size within T; nearest NPS N (OD) at Δ".
+std::string NoStandardText(const SnappedFit& snapped) {
+  const double diameter = 2 * snapped.free.primitive.radius;
+  char line[256];
+  if (!snapped.nearest) {
+    std::snprintf(line, sizeof line, "standard: none within %.1f mm (the catalogue is empty)",
+                  snapped.allowed * 1000);
+    return line;
+  }
+  std::snprintf(line, sizeof line,
+                "standard: no size within %.1f mm of the fitted %.1f mm; nearest %s %s (%.1f mm) "
+                "at %.1f mm (--snap-tolerance widens it)",
+                snapped.allowed * 1000, diameter * 1000, snapped.nearest->standard.c_str(),
+                snapped.nearest->name.c_str(), snapped.nearest->outer_diameter * 1000,
+                std::abs(snapped.nearest->outer_diameter - diameter) * 1000);
+  return line;
 }
 
 const FitResult& FinalFit(const GrowResult& grown) {
@@ -168,6 +201,8 @@ std::string SummaryOf(const SeedFit& seed_fit) {
                   grown.snapped->standard->outer_diameter * 1000,
                   grown.snapped->free.primitive.radius * 2000);
     summary += line;
+  } else if (grown.snapped) {
+    summary += NoStandardText(*grown.snapped) + "\n";
   }
   return summary;
 }
@@ -198,10 +233,34 @@ Result<SeedFit> FitSeed(const TileStore& store, const ScanInfo& scan, const Para
   grow.cache_bytes = memory_bytes / 2;
   SeedFit fit;
   fit.scan = scan;
-  ASBUILT_ASSIGN_OR_RETURN(const std::vector<CellCoord> seed, SeedCells(values, scan));
-  fit.seed_cells = seed.size();
-  ASBUILT_ASSIGN_OR_RETURN(fit.grown, FitSurfaceFromSeed(store, scan, seed, grow));
-  return fit;
+  // A seed too small for its surface (a disc of few cells on a far column) fits its noise: grow
+  // the disc, refit and retry before giving up. A rectangle is the user's exact choice.
+  const bool disc = !values.Given("seed_rect");
+  double scale = 1;
+  Status last;
+  for (int attempt = 0; attempt <= (disc ? kSeedRetries : 0); ++attempt, scale *= 2) {
+    ASBUILT_ASSIGN_OR_RETURN(const std::vector<CellCoord> seed, SeedCells(values, scan, scale));
+    fit.seed_cells = seed.size();
+    Result<SurfaceFit> grown = FitSurfaceFromSeed(store, scan, seed, grow);
+    if (!grown.ok()) {
+      // No usable point in the seed: a larger one may have some. Any other error stands.
+      if (grown.status().message().find("no usable point") == std::string::npos)
+        return grown.status();
+      last = grown.status();
+      continue;
+    }
+    fit.grown = std::move(grown).value();
+    const std::uint64_t inliers = FinalFit(fit.grown).inliers;
+    if (inliers >= kMinInliers) return fit;
+    last = Status::BadInput("the fit holds " + std::to_string(inliers) + " inliers (at least " +
+                            std::to_string(kMinInliers) + " make a surface) from a seed of " +
+                            std::to_string(fit.seed_cells) + " cells");
+  }
+  return Status::BadInput(
+      last.message() +
+      (disc ? "; tried seeds up to " + std::to_string(1 << kSeedRetries) + " times the radius"
+            : std::string()) +
+      ": choose a seed on the surface itself, larger, or --over lattice");
 }
 
 JobResult FitReport(const SeedFit& fit) {
@@ -221,6 +280,13 @@ JobResult FitReport(const SeedFit& fit) {
                      {"outer_diameter", grown.snapped->standard->outer_diameter},
                      {"wall_thickness", grown.snapped->standard->wall_thickness}};
     j["free"] = FitJson(grown.snapped->free);
+  } else if (grown.snapped) {
+    j["standard"] = nullptr;
+    j["no_standard"] = NoStandardText(*grown.snapped);
+    if (grown.snapped->nearest)
+      j["nearest_standard"] = {{"name", grown.snapped->nearest->name},
+                               {"standard", grown.snapped->nearest->standard},
+                               {"outer_diameter", grown.snapped->nearest->outer_diameter}};
   }
   return {j.dump(), SummaryOf(fit)};
 }

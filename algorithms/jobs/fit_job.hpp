@@ -27,8 +27,9 @@ struct SeedFit {
 
 // Fits the seed that `values` (the fit job's declaration) name on `scan` and grows it, with a
 // tile cache of half of `memory_bytes`. kInvalidArgument for a missing, doubled or out-of-grid
-// seed, for `over` lattice without a type, and when the fit fails; kNotFound when the layer it
-// grows over (`mesh`, `normals`) is missing.
+// seed, for `over` lattice without a type; kBadInput when the fit holds fewer than 30 inliers
+// (a disc seed is doubled up to three times first) or its seed no usable point, saying why;
+// kNotFound when the layer it grows over (`mesh`, `normals`) is missing.
 Result<SeedFit> FitSeed(const TileStore& store, const ScanInfo& scan, const ParameterValues& values,
                         std::uint64_t memory_bytes);
 

@@ -159,5 +159,61 @@ TEST_F(FitCli, WallIsAPlaneAndBadSeedsAreUsageErrors) {
   EXPECT_NE(bad.err.find("bad.bin"), std::string::npos) << bad.err;
 }
 
+TEST_F(FitCli, AFitWithoutASurfaceUnderItsSeedIsAnErrorThatSaysWhy) {
+  // Straight up: the sky, no return anywhere near, however far the seed is grown.
+  const auto sky = Cli({"fit", dir.Sub("a"), "--scan", "0", "--seed-direction", "90,2",
+                        "--radius-deg", "0.2", "--json"});
+  EXPECT_EQ(sky.exit_code, 2) << sky.out << sky.err;
+  EXPECT_NE(sky.err.find("tried seeds up to 8 times the radius"), std::string::npos) << sky.err;
+  EXPECT_TRUE(sky.out.empty()) << sky.out;
+}
+
+TEST_F(FitCli, ASnapThatFindsNoSizeSaysTheNearestAndTheToleranceWidensIt) {
+  // The pipe (NPS 8, 219.1 mm) fitted as a cylinder and snapped to JIS, whose nearest size is
+  // 200A at 216.3 mm: 2.8 mm away, inside 3 mm plus the fit's uncertainty; a 1 mm tolerance
+  // snaps nothing and says so.
+  const auto tight =
+      Cli({"fit", dir.Sub("a"), "--scan", "0", "--seed-direction", "110.56,90", "--radius-deg", "1",
+           "--type", "cylinder", "--standard", "jis", "--snap-tolerance", "0.0001", "--json"});
+  ASSERT_EQ(tight.exit_code, 0) << tight.err;
+  const auto j = nlohmann::json::parse(tight.out);
+  EXPECT_TRUE(j["standard"].is_null());
+  EXPECT_EQ(j["nearest_standard"]["name"], "200A");
+  EXPECT_NE(j["no_standard"].get<std::string>().find("nearest JIS G 3452 200A"), std::string::npos)
+      << j["no_standard"];
+  const auto text =
+      Cli({"fit", dir.Sub("a"), "--scan", "0", "--seed-direction", "110.56,90", "--radius-deg", "1",
+           "--type", "cylinder", "--standard", "jis", "--snap-tolerance", "0.0001"});
+  EXPECT_NE(text.out.find("no size within"), std::string::npos) << text.out;
+  const auto wide = Cli({"fit", dir.Sub("a"), "--scan", "0", "--seed-direction", "110.56,90",
+                         "--radius-deg", "1", "--type", "cylinder", "--standard", "jis",
+                         "--snap-tolerance", "0.004", "--json"});
+  ASSERT_EQ(wide.exit_code, 0) << wide.err;
+  EXPECT_EQ(nlohmann::json::parse(wide.out)["standard"]["name"], "200A");
+}
+
+TEST_F(FitCli, PickMeetsTheSurfaceAFitWroteToAFile) {
+  const auto wall = Cli({"fit", dir.Sub("a"), "--scan", "0", "--seed-direction", "90,70",
+                         "--radius-deg", "1", "--json"});
+  ASSERT_EQ(wall.exit_code, 0) << wall.err;
+  std::ofstream(dir.Sub("wall.json")) << wall.out;
+  const auto pick = Cli({"pick", dir.Sub("a"), "--scan", "0", "--azimuth", "90", "--zenith", "80",
+                         "--surface", dir.Sub("wall.json"), "--json"});
+  ASSERT_EQ(pick.exit_code, 0) << pick.err;
+  const auto j = nlohmann::json::parse(pick.out);
+  // The wall y = 6 (scanner at the origin of its frame): the ray meets it at y = 6.
+  EXPECT_NEAR(j["surface"]["scanner"][1].get<double>(), 6, 0.002);
+  // A detection file needs --primitive; a missing file is bad input naming it.
+  std::ofstream(dir.Sub("detect.json")) << R"({"scans": [{"scan": 0, "primitives": []}]})";
+  const auto unchosen = Cli({"pick", dir.Sub("a"), "--scan", "0", "--azimuth", "90", "--zenith",
+                             "80", "--surface", dir.Sub("detect.json")});
+  EXPECT_EQ(unchosen.exit_code, 2);
+  EXPECT_NE(unchosen.err.find("--primitive"), std::string::npos) << unchosen.err;
+  const auto missing = Cli({"pick", dir.Sub("a"), "--scan", "0", "--azimuth", "90", "--zenith",
+                            "80", "--surface", dir.Sub("none.json")});
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("none.json"), std::string::npos) << missing.err;
+}
+
 }  // namespace
 }  // namespace asbuilt

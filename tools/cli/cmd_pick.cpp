@@ -10,6 +10,7 @@
 #include "engine/imaging/pick.hpp"
 #include "engine/imaging/pick_ray.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/surface_file.hpp"
 
 namespace asbuilt::cli {
 namespace {
@@ -17,7 +18,8 @@ namespace {
 constexpr double kRadian = std::numbers::pi / 180;
 
 struct PickCliOptions {
-  std::string archive, scan, pixel, of = "equirect", size, plane, cylinder;
+  std::string archive, scan, pixel, of = "equirect", size, plane, cylinder, surface_file;
+  std::optional<std::uint32_t> primitive;
   std::optional<double> yaw, pitch, fov, azimuth, zenith;
   int window = 2;
   bool json = false;
@@ -64,8 +66,10 @@ void AddPickCommand(CLI::App& app, Invocation& invocation) {
           return Status::InvalidArgument("give either --pixel U,V or --azimuth and --zenith");
         if (by_angles && (!o.azimuth || !o.zenith))
           return Status::InvalidArgument("--azimuth and --zenith go together");
-        if (!o.plane.empty() && !o.cylinder.empty())
-          return Status::InvalidArgument("give at most one of --plane and --cylinder");
+        if (!o.plane.empty() + !o.cylinder.empty() + !o.surface_file.empty() > 1)
+          return Status::InvalidArgument("give at most one of --plane, --cylinder and --surface");
+        if (o.primitive && o.surface_file.empty())
+          return Status::InvalidArgument("--primitive chooses a surface of a --surface file");
         std::optional<BaseSurface> surface;
         if (!o.plane.empty()) {
           ASBUILT_ASSIGN_OR_RETURN(surface, ParsePlane(o.plane));
@@ -77,6 +81,9 @@ void AddPickCommand(CLI::App& app, Invocation& invocation) {
         ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(o.archive, store_options));
         ASBUILT_ASSIGN_OR_RETURN(auto scans, ReadScans(*store));
         ASBUILT_ASSIGN_OR_RETURN(ScanInfo scan, FindScan(scans, o.scan));
+        if (!o.surface_file.empty()) {
+          ASBUILT_ASSIGN_OR_RETURN(surface, ReadSurfaceFile(o.surface_file, o.primitive, scan.id));
+        }
         Vec3 ray{};
         if (by_angles) {
           ray = UnitDirection({*o.azimuth * kRadian, *o.zenith * kRadian});
@@ -162,6 +169,11 @@ void AddPickCommand(CLI::App& app, Invocation& invocation) {
   command->add_option("--cylinder", options->cylinder,
                       "px,py,pz,dx,dy,dz,r: base cylinder (axis point, direction, radius; scanner "
                       "frame)");
+  command->add_option("--surface", options->surface_file,
+                      "FILE: the surface `fit --json` or `detect -o` wrote (scanner frame of the "
+                      "scan it was fitted on), instead of --plane or --cylinder");
+  command->add_option("--primitive", options->primitive,
+                      "ID: which surface of a detection file (its primitives' id)");
   command->add_flag("--json", options->json, "Print one JSON object");
 }
 
