@@ -21,6 +21,9 @@ double Dot(const Vec3& a, const Vec3& b) {
 double Distance(const Vec3& a, const Vec3& b) {
   return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 }
+Vec3 Cross(const Vec3& a, const Vec3& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
 Vec3 ToVec(const std::array<float, 3>& n) {
   return {n[0], n[1], n[2]};
 }
@@ -226,6 +229,14 @@ class Detector {
     Undo(r);
   }
 
+  // A region that is no surface (seen edge-on): its points keep its label, which maps to no
+  // primitive, so that no later seed or growth builds a surface of them (cylinders and cones
+  // would fit the sheet of grazing returns), and they end up unlabelled.
+  void Discard(Region& r) {
+    for (const SurfacePoint& m : r.members)
+      maps_.Stamp(m) |= kPlaneTried | kCurvedTried;
+  }
+
   // The largest radius of a curved surface (a plane in disguise has a huge one).
   static double Radius(const Primitive& p) { return std::max({p.radius, p.major_radius, 0.0}); }
 
@@ -276,6 +287,17 @@ class Detector {
         Reject(r, kPlaneTried);
         continue;
       }
+      if (ThroughTheScanner(r)) {
+        ++stats_.edge_on;
+        Discard(r);
+        continue;
+      }
+      if (AlongTheRays(r)) {
+        // A streak, not a plane: its points may still be a thin curved surface's.
+        ++stats_.edge_on;
+        Reject(r, kPlaneTried);
+        continue;
+      }
       ASBUILT_RETURN_IF_ERROR(Keep(r));
     }
     return Status::Ok();
@@ -291,6 +313,75 @@ class Detector {
       points.push_back(r.sample.points[i]);
     const CurvatureTest test = TestCurvature(points);
     return test.quadric_rms < 0.7 * test.plane_rms;
+  }
+
+  // A plane that passes through the scanner's position is seen edge-on: every ray grazes it, so
+  // its points are not a surface facing the scanner but mixed pixels and outliers strung along
+  // rays, and range noise spread into a sheet. Its distance from the scanner is then a small
+  // fraction of the points' ranges (incidence beyond about 89.4°), or within twice the growth's
+  // distance tolerance of it. A real surface seen at grazing incidence (the underside of a beam
+  // at nearly the scanner's height, far away) lies farther off and is kept.
+  bool ThroughTheScanner(const Region& r) const {
+    std::vector<double> ranges;
+    ranges.reserve(r.sample.points.size());
+    for (const Vec3& p : r.sample.points)
+      ranges.push_back(std::sqrt(Dot(p, p)));
+    if (ranges.empty()) return false;
+    std::nth_element(ranges.begin(), ranges.begin() + ranges.size() / 2, ranges.end());
+    return std::abs(r.fit.primitive.offset) <
+           std::max(kEdgeOnFraction * ranges[ranges.size() / 2], 2 * r.tolerance);
+  }
+
+  // A region whose points lie along the scanner's rays is a streak of mixed pixels or of a
+  // surface seen edge-on, not a surface of its own (a plane streak's points stay free for a
+  // thin curved surface; a curved streak is discarded): in the image it is a thin curve (its
+  // directions spread less than a cell across their main direction) while in range it is deep. A
+  // surface facing the scanner covers an area of the image; a thin pipe across the view is thin
+  // there but shallow in range.
+  bool AlongTheRays(const Region& r) const {
+    const std::size_t n = r.sample.points.size();
+    if (n < 3) return false;
+    Vec3 u{0, 0, 0};
+    std::vector<double> ranges(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3& p = r.sample.points[i];
+      ranges[i] = std::sqrt(Dot(p, p));
+      for (int k = 0; k < 3; ++k)
+        u[k] += p[k] / ranges[i];
+    }
+    const double norm = std::sqrt(Dot(u, u));
+    if (!(norm > 0)) return false;
+    for (double& c : u)
+      c /= norm;
+    // A basis of the tangent plane at u, and the directions' 2 × 2 covariance in it (radians).
+    const Vec3 helper = std::abs(u[2]) < 0.9 ? Vec3{0, 0, 1} : Vec3{1, 0, 0};
+    Vec3 e1 = Cross(helper, u);
+    const double e1n = std::sqrt(Dot(e1, e1));
+    for (double& c : e1)
+      c /= e1n;
+    const Vec3 e2 = Cross(u, e1);
+    double saa = 0, sbb = 0, sab = 0, sa = 0, sb = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3& p = r.sample.points[i];
+      const double a = Dot(p, e1) / ranges[i], b = Dot(p, e2) / ranges[i];
+      sa += a;
+      sb += b;
+      saa += a * a;
+      sbb += b * b;
+      sab += a * b;
+    }
+    const double m = static_cast<double>(n);
+    const double caa = saa / m - (sa / m) * (sa / m), cbb = sbb / m - (sb / m) * (sb / m),
+                 cab = sab / m - (sa / m) * (sb / m);
+    const double half_trace = (caa + cbb) / 2;
+    const double minor =
+        half_trace - std::sqrt(std::max(0.0, half_trace * half_trace - (caa * cbb - cab * cab)));
+    const double minor_sigma = std::sqrt(std::max(0.0, minor));
+    if (!(minor_sigma < spacing_)) return false;
+    std::nth_element(ranges.begin(), ranges.begin() + n / 2, ranges.end());
+    const double median = ranges[n / 2];
+    const auto [lo, hi] = std::minmax_element(ranges.begin(), ranges.end());
+    return *hi - *lo > kAlongRaysRatio * std::max(minor_sigma, spacing_ / 4) * median;
   }
 
   // A plane region no wider than three cell spacings at its range is a line of points (the
@@ -359,6 +450,11 @@ class Detector {
       if (r.members.size() < o_.min_points || !IsCurvedSample(r)) {
         // Too small, or a plane in disguise (a huge-radius cylinder on a plane's leftovers).
         Reject(r, kCurvedTried);
+        continue;
+      }
+      if (AlongTheRays(r)) {
+        ++stats_.edge_on;
+        Discard(r);
         continue;
       }
       SimplifyCone(r);
@@ -687,6 +783,10 @@ class Detector {
   PointMaps maps_;
   LatticeGrower grower_;
   double spacing_ = 0;  // radians between cells
+  // ThroughTheScanner: offset below this fraction of the median range (sin 0.6°).
+  static constexpr double kEdgeOnFraction = 0.01;
+  // AlongTheRays: depth in range above this many times the extent across the rays.
+  static constexpr double kAlongRaysRatio = 10;
   std::uint32_t next_label_ = 1;
   std::vector<Piece> pieces_;
   DetectStats stats_;

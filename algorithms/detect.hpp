@@ -88,6 +88,7 @@ struct DetectStats {
   std::uint64_t plane_seeds = 0, curved_seeds = 0;  // seed windows tried
   std::uint64_t regions = 0;                        // regions kept before the merge
   std::uint64_t undone_planes = 0;                  // grown as planes, found curved
+  std::uint64_t edge_on = 0;  // rejected: a plane through the scanner, or points along its rays
   std::uint64_t points_labelled = 0, points = 0;
   std::uint64_t tiles_decoded = 0;
 };

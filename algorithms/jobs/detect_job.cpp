@@ -106,6 +106,7 @@ nlohmann::json ScanJson(const ScanInfo& scan, const DetectResult& result, double
             {"curved_seeds", s.curved_seeds},
             {"regions", s.regions},
             {"undone_planes", s.undone_planes},
+            {"edge_on", s.edge_on},
             {"tiles_decoded", s.tiles_decoded}}},
           {"primitives", std::move(primitives)}};
 }

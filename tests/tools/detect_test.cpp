@@ -104,6 +104,46 @@ TEST_F(DetectHallTest, FindsNinetyFivePercentOfItsSurfacesWithFewFalseOnes) {
   ExpectMostFoundFewFalse("hall", counts, 25);
 }
 
+// A room seen as a user's scanner sees it: 2 mm range noise, 1 % outliers, mixed pixels at every
+// silhouette. Six walls, a pipe and a column, and nothing else: in particular no plane through
+// the scanner's position, which the outliers and mixed pixels strung along its rays fake.
+constexpr const char* kNoisyRoom = R"({
+  "name": "noisy-room",
+  "scanner": {"grid": [720, 360], "max_range_m": 30, "range_noise_a_m": 0.002,
+              "outlier_probability": 0.01, "mixed_pixel_probability": 1.0},
+  "stations": [{"position": [0.4, -0.3, 1.5]}],
+  "objects": [
+    {"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1], "albedo": 0.3},
+    {"type": "plane", "point": [0, 0, 3], "normal": [0, 0, -1], "albedo": 0.6},
+    {"type": "plane", "point": [-4, 0, 0], "normal": [1, 0, 0], "albedo": 0.5},
+    {"type": "plane", "point": [4, 0, 0], "normal": [-1, 0, 0], "albedo": 0.5},
+    {"type": "plane", "point": [0, -3, 0], "normal": [0, 1, 0], "albedo": 0.4},
+    {"type": "plane", "point": [0, 3, 0], "normal": [0, -1, 0], "albedo": 0.4},
+    {"type": "cylinder", "start": [-4, 2, 2.2], "end": [4, 2, 2.2], "radius": 0.1},
+    {"type": "cylinder", "start": [2, -1.5, 0], "end": [2, -1.5, 3], "radius": 0.2}
+  ]
+})";
+
+TEST(Detect, ANoisyRoomGivesItsEightSurfacesAndNoPlaneThroughTheScanner) {
+  testing::TempDir d;
+  std::ofstream(d.Sub("room.json")) << kNoisyRoom;
+  ASSERT_EQ(SimulateScan(d, {.scene = d.Sub("room.json"), .visitors = {"normals"}}).exit_code, 0);
+  ASSERT_EQ(Cli({"detect", d.Sub("a"), "-o", d.Sub("p.json"), "-q"}).exit_code, 0);
+  std::ifstream in(d.Sub("p.json"));
+  const nlohmann::json primitives = nlohmann::json::parse(in);
+  const auto score = testing::ScoreDetection(d.Sub("a"), d.Sub("t.json"), d.Sub("l.bin"));
+  ASSERT_TRUE(score.ok()) << score.status().ToString();
+  const auto counts = testing::CountDetection(*score, Types(primitives), 800, {});
+  ExpectMostFoundFewFalse("noisy room", counts, 8);
+  EXPECT_EQ(counts.found, counts.truth);
+  // Scanner frame: a plane through the scanner has a near-zero offset.
+  int through_scanner = 0;
+  for (const auto& p : primitives["scans"][0]["primitives"])
+    if (p["type"] == "plane" && std::abs(p["offset"].get<double>()) < 0.2) ++through_scanner;
+  EXPECT_EQ(through_scanner, 0);
+  EXPECT_GT(primitives["scans"][0]["stats"]["edge_on"].get<int>(), 0);
+}
+
 // The simulated pipe rack (2048 × 1024, 2.1 M points: pipes, elbows, flanges, I-beams, walls,
 // floor) takes about 10 s from simulation to score, hence the `slow` label (suite Slow*). Stated
 // size: 1 500 visible clean points (the I-beams' narrow faces below it are the misses).
