@@ -2,6 +2,7 @@
 add_library(asbuilt_index STATIC
   tile_grid.cpp
   angular_grid.cpp
+  angular_spacing.cpp
   projection.cpp
   perspective.cpp
 )

@@ -20,6 +20,58 @@ double WrapPositive(double angle) {
   return a >= kTurn ? 0.0 : a;
 }
 
+// A phase below this mean resultant length is no phase (the samples do not repeat at the step).
+constexpr double kCoherentPhase = 0.5;
+// A measured lattice may have at most this many cells per point of the density rule's.
+constexpr double kMaxCellsPerDensityCell = 4;
+// The density rule's grid may have at most this many cells per point in its whole box.
+constexpr double kMaxCellsPerPoint = 4;
+
+// The density rule's step δ = sqrt(A / N) (see FitAngularGrid in the header).
+double DensityStep(const std::vector<std::uint32_t>& counts, double points) {
+  using E = AngularExtent;
+  const double bin = kTurn / E::kAzimuthBins;  // 0.2°, the same in zenith
+  std::uint32_t width = E::kAzimuthBins, height = E::kZenithBins;
+  std::vector<std::uint8_t> level(counts.size());
+  std::vector<std::uint32_t> block_w(width, 1), block_h(height, 1);  // in level-0 bins
+  for (std::size_t i = 0; i < level.size(); ++i)
+    level[i] = counts[i] > 0;
+  for (int k = 0;; ++k) {
+    double occupied_bins = 0, area_bins = 0;
+    for (std::uint32_t zb = 0; zb < height; ++zb)
+      for (std::uint32_t ab = 0; ab < width; ++ab)
+        if (level[std::size_t{zb} * width + ab]) {
+          occupied_bins += 1;
+          area_bins += static_cast<double>(block_w[ab]) * block_h[zb];
+        }
+    if (points >= 4 * occupied_bins || k == 6) return std::sqrt(area_bins * bin * bin / points);
+    // Next level: blocks of 2 × 2.
+    const std::uint32_t w2 = (width + 1) / 2, h2 = (height + 1) / 2;
+    std::vector<std::uint8_t> next(std::size_t{w2} * h2, 0);
+    for (std::uint32_t zb = 0; zb < height; ++zb)
+      for (std::uint32_t ab = 0; ab < width; ++ab)
+        if (level[std::size_t{zb} * width + ab]) next[std::size_t{zb / 2} * w2 + ab / 2] = 1;
+    std::vector<std::uint32_t> w_next(w2, 0), h_next(h2, 0);
+    for (std::uint32_t ab = 0; ab < width; ++ab)
+      w_next[ab / 2] += block_w[ab];
+    for (std::uint32_t zb = 0; zb < height; ++zb)
+      h_next[zb / 2] += block_h[zb];
+    level = std::move(next);
+    block_w = std::move(w_next);
+    block_h = std::move(h_next);
+    width = w2;
+    height = h2;
+  }
+}
+
+// The first cell edge at or below `low` when cells of `step` are centred on anchor + k·step
+// (no anchor: the edge is `low` itself).
+double FirstEdge(double low, double step, std::optional<double> anchor) {
+  if (!anchor) return low;
+  const double base = *anchor - step / 2;
+  return base + step * std::floor((low - base) / step);
+}
+
 }  // namespace
 
 Direction DirectionOf(double x, double y, double z) {
@@ -107,6 +159,9 @@ std::uint32_t AngularExtent::BinOf(double azimuth, double zenith) {
 void AngularExtent::Add(std::uint32_t bin, double azimuth, double zenith) {
   Count(bin);
   Extend(bin % kAzimuthBins, azimuth, zenith);
+  const std::uint32_t ab = bin % kAzimuthBins, zb = bin / kAzimuthBins;
+  if (spacing_.WantsRow(zb)) spacing_.AddToRow(zb, azimuth, 0);
+  if (spacing_.WantsColumn(ab)) spacing_.AddToColumn(ab, zenith, 0);
 }
 
 void AngularExtent::Extend(std::uint32_t azimuth_bin, double azimuth, double zenith) {
@@ -126,6 +181,7 @@ void AngularExtent::Merge(const AngularExtent& other) {
   zenith_min_ = std::min(zenith_min_, other.zenith_min_);
   zenith_max_ = std::max(zenith_max_, other.zenith_max_);
   count_ += other.count_;
+  spacing_.Merge(other.spacing_);
 }
 
 Result<AngularGrid> FitAngularGrid(const AngularExtent& extent, double step,
@@ -157,50 +213,28 @@ Result<AngularGrid> FitAngularGrid(const AngularExtent& extent, double step,
   const double zenith_low = extent.zenith_min_;
   const double zenith_span = std::max(extent.zenith_max_ - extent.zenith_min_, 0.0);
 
-  // ---- resolution
-  double delta = step;
-  const double points = static_cast<double>(extent.count_);
-  if (!(delta > 0)) {
-    const double bin = kTurn / E::kAzimuthBins;  // 0.2°, the same in zenith
-    std::uint32_t width = E::kAzimuthBins, height = E::kZenithBins;
-    std::vector<std::uint8_t> level(extent.counts_.size());
-    std::vector<std::uint32_t> block_w(width, 1), block_h(height, 1);  // in level-0 bins
-    for (std::size_t i = 0; i < level.size(); ++i)
-      level[i] = extent.counts_[i] > 0;
-    for (int k = 0;; ++k) {
-      double occupied_bins = 0, area_bins = 0;
-      for (std::uint32_t zb = 0; zb < height; ++zb)
-        for (std::uint32_t ab = 0; ab < width; ++ab)
-          if (level[std::size_t{zb} * width + ab]) {
-            occupied_bins += 1;
-            area_bins += static_cast<double>(block_w[ab]) * block_h[zb];
-          }
-      if (points >= 4 * occupied_bins || k == 6) {
-        delta = std::sqrt(area_bins * bin * bin / points);
-        break;
-      }
-      // Next level: blocks of 2 × 2.
-      const std::uint32_t w2 = (width + 1) / 2, h2 = (height + 1) / 2;
-      std::vector<std::uint8_t> next(std::size_t{w2} * h2, 0);
-      for (std::uint32_t zb = 0; zb < height; ++zb)
-        for (std::uint32_t ab = 0; ab < width; ++ab)
-          if (level[std::size_t{zb} * width + ab]) next[std::size_t{zb / 2} * w2 + ab / 2] = 1;
-      std::vector<std::uint32_t> w_next(w2, 0), h_next(h2, 0);
-      for (std::uint32_t ab = 0; ab < width; ++ab)
-        w_next[ab / 2] += block_w[ab];
-      for (std::uint32_t zb = 0; zb < height; ++zb)
-        h_next[zb / 2] += block_h[zb];
-      level = std::move(next);
-      block_w = std::move(w_next);
-      block_h = std::move(h_next);
-      width = w2;
-      height = h2;
+  // ---- resolution: given, the scanner's measured lattice, or the density rule
+  double azimuth_delta = step, zenith_delta = step;
+  MeasuredSpacing lattice;
+  bool measured = false;
+  if (!(step > 0)) {
+    const double density = DensityStep(extent.counts_, static_cast<double>(extent.count_));
+    azimuth_delta = zenith_delta = density;
+    if (auto m = MeasureSpacing(extent.spacing_, density)) {
+      lattice = std::move(*m);
+      // Too fine for the points: not the lattice of this cloud.
+      measured =
+          lattice.azimuth.step * lattice.zenith.step * kMaxCellsPerDensityCell >= density * density;
+    }
+    if (measured) {
+      azimuth_delta = lattice.azimuth.step;
+      zenith_delta = lattice.zenith.step;
     }
   }
 
   // A gap of at most two cells is the sampling of a full turn, not its edge.
   const double bin_width = kTurn / E::kAzimuthBins;
-  const bool full_turn = static_cast<double>(best_gap) * bin_width <= 2 * delta;
+  const bool full_turn = static_cast<double>(best_gap) * bin_width <= 2 * azimuth_delta;
   double azimuth_low = -kPi, azimuth_span = kTurn;
   if (!full_turn) {
     const std::uint32_t first = best_gap_end;
@@ -210,22 +244,50 @@ Result<AngularGrid> FitAngularGrid(const AngularExtent& extent, double step,
     if (last < first || (last == first && azimuth_span < 0)) azimuth_span += kTurn;
     azimuth_span = std::max(azimuth_span, 0.0);
   }
+  if (!(step > 0) && !measured) {
+    // Seen from a point that is no scanner, the points crowd into part of the grid's box: at
+    // most kMaxCellsPerPoint cells per point in the whole box bound its memory.
+    const double box = azimuth_span * std::max(zenith_span, azimuth_delta);
+    const double least = std::sqrt(box / (kMaxCellsPerPoint * static_cast<double>(extent.count_)));
+    azimuth_delta = zenith_delta = std::max(azimuth_delta, least);
+  }
   // ---- dimensions, coarsened until the grid fits the tile key and the cell budget
-  for (int attempt = 0; attempt < 200; ++attempt, delta *= 1.1) {
-    double columns = 0, azimuth_step = delta;
+  for (int attempt = 0; attempt < 200; ++attempt, azimuth_delta *= 1.1, zenith_delta *= 1.1) {
+    // The lattice's phases hold at its own steps only.
+    const bool aligned = measured && attempt == 0;
+    double columns = 0, azimuth_step = azimuth_delta, azimuth_start = azimuth_low;
     if (full_turn) {
-      columns = std::max(1.0, std::round(kTurn / delta));
+      columns = std::max(1.0, std::round(kTurn / azimuth_delta));
       azimuth_step = kTurn / columns;
+      if (aligned) {
+        const AxisSpacing phase = PhaseAt(lattice.azimuth_centres, azimuth_step);
+        if (phase.coherence >= kCoherentPhase)
+          azimuth_start = FirstEdge(-kPi, azimuth_step, phase.phase);
+      }
     } else {
-      columns = std::floor(azimuth_span / delta) + 1;
+      std::optional<double> anchor;
+      if (aligned)
+        anchor = lattice.azimuth.coherence >= kCoherentPhase ? lattice.azimuth.phase : azimuth_low;
+      azimuth_start = FirstEdge(azimuth_low, azimuth_step, anchor);
+      columns = std::floor((azimuth_low + azimuth_span - azimuth_start) / azimuth_step) + 1;
+      if (columns * azimuth_step > kTurn + azimuth_step) {  // the half cell would pass a turn
+        azimuth_start = azimuth_low;
+        columns = std::floor(azimuth_span / azimuth_step) + 1;
+      }
     }
-    const double rows = std::floor(zenith_span / delta) + 1;
+    std::optional<double> zenith_anchor;
+    if (aligned)
+      zenith_anchor =
+          lattice.zenith.coherence >= kCoherentPhase ? lattice.zenith.phase : zenith_low;
+    const double zenith_start = FirstEdge(zenith_low, zenith_delta, zenith_anchor);
+    const double rows = std::floor((zenith_low + zenith_span - zenith_start) / zenith_delta) + 1;
     const double tile = tile_size;
     if (columns * rows > 2147483648.0 || std::ceil(columns / tile) > 65535 ||
         std::ceil(rows / tile) > 65535)
       continue;
-    return AngularGrid::Create(azimuth_low, azimuth_step, static_cast<std::uint32_t>(columns),
-                               zenith_low, delta, static_cast<std::uint32_t>(rows), full_turn);
+    return AngularGrid::Create(azimuth_start, azimuth_step, static_cast<std::uint32_t>(columns),
+                               zenith_start, zenith_delta, static_cast<std::uint32_t>(rows),
+                               full_turn);
   }
   return Status::InvalidArgument("no angular resolution keeps the grid within 2^31 cells");
 }

@@ -14,6 +14,7 @@
 #include <optional>
 #include <vector>
 
+#include "index/angular_spacing.hpp"
 #include "index/tile_grid.hpp"
 #include "storage/status.hpp"
 
@@ -67,10 +68,11 @@ class AngularExtent {
   AngularExtent();
   // The bin of a direction, as Add takes it; pure, so callers may compute it in parallel.
   static std::uint32_t BinOf(double azimuth, double zenith);
+  // Counts the direction, extends the extremes and offers it to the spacing sample (as exact).
   void Add(std::uint32_t bin, double azimuth, double zenith);
-  // Add in two parts, for extents filled in parts (engine/ingest/pipeline/fast_direction.hpp): Count a
-  // point in its bin; Extend by a point's exact angles (needed only for the points that may be
-  // extremes; extending by any point of the set more than once changes nothing).
+  // Add in two parts, for extents filled in parts (engine/ingest/pipeline/fast_direction.hpp):
+  // Count a point in its bin; Extend by a point's exact angles (needed only for the points that may
+  // be extremes; extending by any point of the set more than once changes nothing).
   void Count(std::uint32_t bin) {
     ++counts_[bin];
     ++count_;
@@ -80,6 +82,10 @@ class AngularExtent {
   void Merge(const AngularExtent& other);
 
   std::uint64_t count() const { return count_; }
+  // The directions sampled for the scanner's step (Add offers every direction; parts filled by
+  // Count and Extend offer theirs here).
+  SpacingSample& spacing() { return spacing_; }
+  const SpacingSample& spacing() const { return spacing_; }
 
  private:
   friend Result<AngularGrid> FitAngularGrid(const AngularExtent&, double, std::uint32_t);
@@ -87,19 +93,29 @@ class AngularExtent {
   std::vector<double> azimuth_min_, azimuth_max_;  // exact extremes per azimuth bin column
   double zenith_min_ = 0, zenith_max_ = 0;
   std::uint64_t count_ = 0;
+  SpacingSample spacing_;
 };
 
 // Chooses the grid for the directions in `extent`.
 // Extent: zenith from the smallest to the largest zenith seen; azimuth over the smallest arc that
 // holds every point (the complement of the largest run of empty 0.2° azimuth bins), or the full
 // turn (a wrapping grid starting at -π) when that run is no wider than two cells.
-// Resolution: `step` radians when positive, otherwise square cells of side
+// Resolution: `step` radians when positive (square cells starting at the extremes). Otherwise the
+// scanner's own steps where the directions show its lattice (angular_spacing.hpp MeasureSpacing:
+// Δθ and Δφ measured apart, so a scanner of unequal steps keeps one point per cell), with the
+// grid's edges half a step off the lattice's phase so that the samples sit at the cells' centres
+// (a wrapping grid takes columns = round(2π/Δθ) and re-measures the phase at 2π/columns; an
+// incoherent phase, R < 0.5, puts the first samples half a step inside instead). Where there is
+// no lattice, or it would make more than 4 cells per point of the density δ below, square cells
+// of side
 //   δ = sqrt(A / N),  A = occupied angular area, N = number of points,
 // so the occupied part of the grid holds about one cell per point. A is the area of the occupied
 // bins at the finest bin size (0.2°·2^k, k ≤ 6) where the points average at least 4 per occupied
-// bin — finer bins would measure the sampling rather than the surface.
-// δ is then raised where needed so the grid stays within 2^31 cells and 65535 tiles of
-// `tile_size` per axis. kInvalidArgument for an empty extent.
+// bin — finer bins would measure the sampling rather than the surface — raised where needed so
+// that the grid's whole box holds at most 4 cells per point (seen from a point that is no
+// scanner, the points crowd into part of the box). The steps are then raised where needed so the
+// grid stays within 2^31 cells and 65535 tiles of `tile_size` per axis. kInvalidArgument for an
+// empty extent.
 Result<AngularGrid> FitAngularGrid(const AngularExtent& extent, double step,
                                    std::uint32_t tile_size);
 

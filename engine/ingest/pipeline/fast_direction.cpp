@@ -187,6 +187,7 @@ bool ExtentPart::Add(const std::int64_t q[3], double quantum) {
     bin = E::BinOf(exact->azimuth, exact->zenith);
   }
   counts_.Count(bin);
+  Sample(bin, x, y, z);
   // Azimuth extremes of the bin column, exactly.
   Extremes& e = extremes_[bin % E::kAzimuthBins];
   if (!e.set) {
@@ -215,6 +216,20 @@ bool ExtentPart::Add(const std::int64_t q[3], double quantum) {
     if (HigherZenith(point, zenith_high_)) zenith_high_ = point;
   }
   return true;
+}
+
+void ExtentPart::Sample(std::uint32_t bin, double x, double y, double z) {
+  SpacingSample& sample = counts_.spacing();
+  const std::uint32_t row = bin / AngularExtent::kAzimuthBins;
+  const std::uint32_t column = bin % AngularExtent::kAzimuthBins;
+  const bool in_row = sample.WantsRow(row), in_column = sample.WantsColumn(column);
+  if (!in_row && !in_column) return;
+  double azimuth, zenith;
+  ApproxDirection(x, y, z, azimuth, zenith);  // within 1.2e-7 rad, a function of the point
+  // A quantum's error moves the azimuth by up to about q / ρ and the zenith by q / r.
+  const double rho = std::sqrt(x * x + y * y), r = std::sqrt(rho * rho + z * z);
+  if (in_row) sample.AddToRow(row, azimuth, rho > 0 ? quantum_ / rho : kPi);
+  if (in_column) sample.AddToColumn(column, zenith, quantum_ / r);
 }
 
 bool ExtentPart::LowerZenith(const ZenithPoint& a, const ZenithPoint& b) {

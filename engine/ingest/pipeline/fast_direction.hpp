@@ -10,7 +10,7 @@
 // bit for bit, and the library's atan2/acos run for a small fraction of the points (those within
 // about 5e-7 rad of a cell edge, near the poles, or on the azimuth seam). Also ExtentPart: a
 // thread's share of an AngularExtent (counts, exact extremes), merged in any order into the same
-// extent.
+// extent, and its sample of directions for the scanner's step.
 // Thread-safety: FastCells is immutable; an ExtentPart is filled by one thread.
 #pragma once
 
@@ -85,6 +85,9 @@ class ExtentPart {
   // on the order points arrive in (threads, chunks, merges): the winner's azimuth extends its
   // column, and collinear points of one zenith can differ in azimuth by an ulp.
   static bool LowerZenith(const ZenithPoint& a, const ZenithPoint& b);
+  // Offers the point (bin `bin`, metres) to the extent's spacing sample
+  // (index/angular_spacing.hpp).
+  void Sample(std::uint32_t bin, double x, double y, double z);
   static bool HigherZenith(const ZenithPoint& a, const ZenithPoint& b);
 
   double quantum_ = 0;

@@ -1,0 +1,99 @@
+// SpacingSample and MeasureSpacing: the angular step of the scanner that took a point set,
+// measured from the directions of the points, so that the binning grid (angular_grid.hpp
+// FitAngularGrid) can follow the scanner's own lattice.
+//
+// Owns: a bounded, order-independent sample of directions in thin strips, and the measurement.
+// A terrestrial scanner samples azimuth and zenith at fixed steps Δθ, Δφ (seed 000 §3.1), so seen
+// from the scanner the azimuths of the points in a thin zenith band take one value per column
+// (clusters a quantisation jitter wide) and the zenith angles in a thin azimuth band one value
+// per row. Range noise, mixed pixels and occlusion edges move points along their beams, never
+// across them, so they do not disturb the clusters; no-return cells only leave clusters out.
+//   Sample: every point of the strips chosen by a hash of the strip (the 0.2° zenith-bin rows of
+//   AngularExtent for the azimuth, its 0.2° azimuth-bin columns for the zenith), halving the
+//   chosen strips whenever a thread's sample passes kCap entries. The chosen strips are those
+//   whose hash has at least `level` trailing zeros, so every part of a point set ends at the
+//   same sample whatever the order, the threads and the merges.
+//   Measure, per axis: the entries of each strip sorted by angle are cut into clusters where
+//   neighbours lie more than a quarter of the rough step apart (entries whose quantisation
+//   jitter exceeds 1/32 of it — points next to the poles, where the azimuth is ill-conditioned —
+//   are left out); the gaps between successive cluster centres are multiples of the step. The
+//   step is the median gap refined to Σ gaps / Σ round(gap / median) over the gaps within 0.2 of
+//   a multiple (at most 8), and the lattice is accepted when at least 80 % of the gaps are such
+//   multiples and there are at least 64. The phase (where the samples lie modulo the step) is the
+//   circular mean of the cluster centres (Mardia & Jupp, Directional Statistics, 2000, §2.2.1),
+//   with its mean resultant length R as the confidence.
+// A cloud with no such lattice (a merged multi-station cloud, or one binned around a point that
+// is no scanner) gives no measurement; FitAngularGrid then falls back to the density rule.
+// Thread-safety: a SpacingSample is filled by one thread; MeasureSpacing is pure.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+namespace asbuilt {
+
+class SpacingSample {
+ public:
+  static constexpr std::size_t kCap = std::size_t{1} << 17;  // entries per axis and part
+
+  // Whether a point of zenith-bin row `zenith_bin` (resp. azimuth-bin column `azimuth_bin`) of
+  // AngularExtent's bins is sampled: cheap, for the caller to compute the angles only then.
+  bool WantsRow(std::uint32_t zenith_bin) const { return StripLevel(zenith_bin) >= rows_.level; }
+  bool WantsColumn(std::uint32_t azimuth_bin) const {
+    return StripLevel(kRowStrips + azimuth_bin) >= columns_.level;
+  }
+  // A point's azimuth in its zenith-bin row / zenith in its azimuth-bin column, with a bound on
+  // its error from quantisation (radians). REQUIRES: WantsRow / WantsColumn.
+  void AddToRow(std::uint32_t zenith_bin, double azimuth, double jitter) {
+    rows_.Add({azimuth, static_cast<float>(jitter), zenith_bin});
+  }
+  void AddToColumn(std::uint32_t azimuth_bin, double zenith, double jitter) {
+    columns_.Add({zenith, static_cast<float>(jitter), kRowStrips + azimuth_bin});
+  }
+  void Merge(const SpacingSample& other);
+
+  struct Entry {
+    double angle = 0;
+    float jitter = 0;
+    std::uint32_t strip = 0;
+  };
+  const std::vector<Entry>& row_entries() const { return rows_.entries; }
+  const std::vector<Entry>& column_entries() const { return columns_.entries; }
+
+ private:
+  static constexpr std::uint32_t kRowStrips = 900;  // AngularExtent::kZenithBins
+  // Trailing zeros of the strip's hash: the strip is sampled while its level reaches the part's.
+  static int StripLevel(std::uint32_t strip);
+  struct Strips {
+    std::vector<Entry> entries;
+    int level = 0;
+    void Add(const Entry& entry);
+    void Raise(int to);  // drops the strips below level `to`
+    void Merge(const Strips& other);
+  };
+  Strips rows_, columns_;
+};
+
+struct AxisSpacing {
+  double step = 0;       // radians
+  double phase = 0;      // the samples lie at phase + k·step (k integer), phase in [0, step)
+  double coherence = 0;  // mean resultant length of the samples' phases at `step`, 0..1
+  std::size_t gaps = 0;  // gaps the step was measured from
+};
+
+struct MeasuredSpacing {
+  AxisSpacing azimuth, zenith;
+  std::vector<double> azimuth_centres;  // the azimuth clusters' centres, for PhaseAt
+};
+
+// Both steps, or none when either axis shows no lattice. `rough_step` (radians, > 0) is the
+// density's estimate (about one cell per point) that sets the cluster and jitter thresholds.
+std::optional<MeasuredSpacing> MeasureSpacing(const SpacingSample& sample, double rough_step);
+
+// The circular mean phase of `angles` at `step` and its coherence; `gaps` left 0 (FitAngularGrid
+// recomputes the azimuth phase at the step a full turn is snapped to).
+AxisSpacing PhaseAt(const std::vector<double>& angles, double step);
+
+}  // namespace asbuilt
