@@ -95,8 +95,10 @@ TEST(FitAngularGrid, ResolutionMatchesARegularLatticeAndTheExtentHoldsIt) {
   EXPECT_NEAR(grid->zenith_step(), step, 0.05 * step);
   const double cells = static_cast<double>(grid->columns()) * grid->rows();
   EXPECT_NEAR(cells / static_cast<double>(extent.count()), 1.0, 0.1);
-  EXPECT_NEAR(grid->azimuth_start(), -1.0, 1e-12);
-  EXPECT_NEAR(grid->zenith_start(), 0.6, 1e-12);
+  // The samples lie on a lattice whose phase puts them at the cells' centres (the old density
+  // rule started the grid on the extremes themselves).
+  EXPECT_NEAR(grid->azimuth_start(), -1.0 - step / 2, 1e-9);
+  EXPECT_NEAR(grid->zenith_start(), 0.6 - step / 2, 1e-9);
   // The extremes are inside.
   EXPECT_TRUE(grid->CellOf(-1.0 + 2000 * step, 0.6 + 1000 * step - 1e-12).has_value());
 }
