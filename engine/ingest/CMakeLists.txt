@@ -8,6 +8,7 @@ add_library(asbuilt_ingest STATIC
   formats/ptx_format.cpp
   formats/ptx_reader.cpp
   formats/ply_format.cpp
+  formats/ply_range_grid.cpp
   formats/pcd_format.cpp
   formats/xyz_format.cpp
   formats/las_format.cpp

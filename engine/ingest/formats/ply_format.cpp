@@ -8,6 +8,7 @@
 #include <limits>
 #include <optional>
 
+#include "engine/ingest/formats/ply_range_grid.hpp"
 #include "engine/ingest/formats/record_chunker.hpp"
 #include "engine/ingest/sources/text_numbers.hpp"
 
@@ -207,7 +208,38 @@ class PlyReader final : public PointReader {
     out.intensity.reserve(n);
     out.valid.assign(n, 1);
     if (header_.has_colour) out.rgb.reserve(3 * n);
-    return chunker_->is_text() ? ParseAscii(chunk, out) : ParseBinary(chunk, out);
+    ASBUILT_RETURN_IF_ERROR(chunker_->is_text() ? ParseAscii(chunk, out) : ParseBinary(chunk, out));
+    if (range_grid_) range_grid_->Fill(chunk.first_index, out.size(), out);
+    return Status::Ok();
+  }
+
+  // A Stanford range image (ply_range_grid.hpp): reads element `e`, the range_grid, so that every
+  // vertex gets its grid cell, and makes the scan an indexed lattice of num_cols x num_rows.
+  Status ReadRangeGrid(std::size_t e, std::optional<std::uint64_t> columns,
+                       std::optional<std::uint64_t> rows) {
+    const PlyElement& element = elements_[e];
+    const PlyProperty* list = element.properties.size() == 1 ? &element.properties[0] : nullptr;
+    if (!list || !list->list || IsFloat(list->type))
+      return LineError(name_, element.line,
+                       "a 'range_grid' element holds one list of integer vertex indices");
+    ASBUILT_ASSIGN_OR_RETURN(PlyRangeGrid grid,
+                             PlyRangeGrid::Create(name_, element.line, element.count, columns, rows,
+                                                  elements_[vertex_element_].count));
+    ASBUILT_RETURN_IF_ERROR(chunker_->Rewind());
+    for (std::size_t k = 0; k < e; ++k)
+      ASBUILT_RETURN_IF_ERROR(SkipElement(elements_[k]));
+    std::vector<double> indices;
+    for (std::uint64_t item = 0; item < element.count; ++item) {
+      std::string where;
+      ASBUILT_RETURN_IF_ERROR(ReadList(*list, element, item, indices, where));
+      ASBUILT_RETURN_IF_ERROR(grid.Add(item, indices, where));
+    }
+    ASBUILT_RETURN_IF_ERROR(grid.Finish());
+    header_.lattice = Lattice::kIndexed;
+    header_.width = grid.columns();
+    header_.height = grid.rows();
+    range_grid_.emplace(std::move(grid));
+    return Rewind();
   }
 
  private:
@@ -353,6 +385,56 @@ class PlyReader final : public PointReader {
     return Status::Ok();
   }
 
+  // Item `item` of `element`, one list property: its values, and where it was ("line N", "byte B").
+  Status ReadList(const PlyProperty& list, const PlyElement& element, std::uint64_t item,
+                  std::vector<double>& values, std::string& where) {
+    values.clear();
+    if (TextSource* text = chunker_->text()) {
+      where = "line " + std::to_string(text->line_number());
+      std::string_view line;
+      Status status;
+      if (!text->NextLine(line, &status)) {
+        ASBUILT_RETURN_IF_ERROR(status);
+        return Status::BadInput(name_ + ": " + where + ": file ends after " + std::to_string(item) +
+                                " of the " + std::to_string(element.count) + " '" + element.name +
+                                "' elements that the header declares");
+      }
+      std::vector<std::string_view> fields;
+      SplitFields(line, 0, fields);
+      double length = -1;
+      if (fields.empty() || !ParseNumber(fields[0], length) || !(length >= 0) ||
+          length != std::floor(length) || static_cast<double>(fields.size()) != length + 1)
+        return Status::BadInput(name_ + ": " + where + ": a '" + element.name +
+                                "' item is a count and that many indices");
+      for (std::size_t f = 1; f < fields.size(); ++f) {
+        double value = 0;
+        if (!ParseNumber(fields[f], value))
+          return Status::BadInput(name_ + ": " + where + ": '" + std::string(fields[f]) +
+                                  "' is not a number");
+        values.push_back(value);
+      }
+      return Status::Ok();
+    }
+    ByteSource* bytes = chunker_->bytes();
+    where = "byte " + std::to_string(bytes->offset());
+    const bool swap = (encoding_ == PlyEncoding::kBig) != (std::endian::native == std::endian::big);
+    const std::string what = "the '" + element.name + "' elements";
+    std::string scratch;
+    ASBUILT_RETURN_IF_ERROR(bytes->Read(SizeOf(list.count_type), scratch, what.c_str()));
+    const double length =
+        LoadScalar(reinterpret_cast<const std::uint8_t*>(scratch.data()), list.count_type, swap);
+    if (!(length >= 0) || length != std::floor(length))
+      return Status::BadInput(name_ + ": " + where + ": list length " + std::to_string(length) +
+                              " in '" + element.name + "' is not a count");
+    const std::size_t size = SizeOf(list.type);
+    ASBUILT_RETURN_IF_ERROR(
+        bytes->Read(static_cast<std::size_t>(length) * size, scratch, what.c_str()));
+    for (std::size_t k = 0; k < static_cast<std::size_t>(length); ++k)
+      values.push_back(LoadScalar(reinterpret_cast<const std::uint8_t*>(scratch.data()) + k * size,
+                                  list.type, swap));
+    return Status::Ok();
+  }
+
   Status CheckEnd() {
     if (TextSource* text = chunker_->text()) {
       ASBUILT_ASSIGN_OR_RETURN(bool at_end, text->AtEndIgnoringBlankLines());
@@ -377,6 +459,7 @@ class PlyReader final : public PointReader {
   std::uint64_t data_offset_, header_lines_;
   std::optional<RecordChunker> chunker_;
   bool tail_checked_ = false;
+  std::optional<PlyRangeGrid> range_grid_;
 };
 
 std::string Lower(std::string_view text) {
@@ -390,9 +473,21 @@ std::string Lower(std::string_view text) {
 struct PlyHeader {
   std::optional<PlyEncoding> encoding;
   std::vector<PlyElement> elements;
-  std::uint64_t lines = 0;        // of the header, end_header included
-  std::uint64_t data_offset = 0;  // of the first element
+  std::uint64_t lines = 0;                          // of the header, end_header included
+  std::uint64_t data_offset = 0;                    // of the first element
+  std::optional<std::uint64_t> num_cols, num_rows;  // obj_info of a Stanford range image
 };
+
+// `obj_info num_cols N` / `obj_info num_rows N` (a range image's grid); other obj_info is free
+// text and ignored.
+void ParseObjInfo(const std::vector<std::string_view>& fields, PlyHeader& header) {
+  double value = 0;
+  if (fields.size() != 3 || !ParseNumber(fields[2], value) || !(value >= 0) ||
+      value != std::floor(value) || value > 4e9)
+    return;
+  if (fields[1] == "num_cols") header.num_cols = static_cast<std::uint64_t>(value);
+  if (fields[1] == "num_rows") header.num_rows = static_cast<std::uint64_t>(value);
+}
 
 // One header line of `fields` (a keyword first) into `header`; `end` at end_header. The problem,
 // if any, in `problem`.
@@ -407,7 +502,11 @@ bool ParseHeaderLine(const std::vector<std::string_view>& fields, const std::str
     end = true;
     return true;
   }
-  if (keyword == "comment" || keyword == "obj_info") return true;
+  if (keyword == "comment") return true;
+  if (keyword == "obj_info") {
+    ParseObjInfo(fields, header);
+    return true;
+  }
   if (keyword == "format") {
     if (fields.size() != 3) return fail("'format' needs an encoding and a version");
     if (fields[1] == "ascii")
@@ -551,10 +650,15 @@ Result<std::unique_ptr<PointReader>> OpenPlyReader(const std::string& path,
   ASBUILT_ASSIGN_OR_RETURN(const VertexLayout layout,
                            LayoutOf(header.elements[vertex_element], name));
   ASBUILT_RETURN_IF_ERROR(CheckSizes(header, source.size(), name));
+  std::optional<std::size_t> range_grid;
+  for (std::size_t e = 0; e < header.elements.size(); ++e)
+    if (header.elements[e].name == "range_grid") range_grid = e;
+  const auto num_cols = header.num_cols, num_rows = header.num_rows;
   auto reader =
       std::make_unique<PlyReader>(path, name, *header.encoding, std::move(header.elements),
                                   vertex_element, layout, header.data_offset, header.lines);
   ASBUILT_RETURN_IF_ERROR(reader->OpenBody());
+  if (range_grid) ASBUILT_RETURN_IF_ERROR(reader->ReadRangeGrid(*range_grid, num_cols, num_rows));
   return std::unique_ptr<PointReader>(std::move(reader));
 }
 
