@@ -22,6 +22,7 @@ asbuilt_test(asbuilt_engine_tests
     ingest/xyz_format_test.cpp
     ingest/unstructured_ingest_test.cpp
     ingest/binned_spacing_test.cpp
+    ingest/ply_range_grid_test.cpp
     ingest/e57_format_test.cpp
     ingest/e57_ingest_test.cpp
     ingest/las_format_test.cpp
