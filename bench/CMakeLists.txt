@@ -54,3 +54,6 @@ target_link_libraries(asbuilt_bench_detect PRIVATE asbuilt_testkit_scenes CGAL::
 # GCC 12 flags CGAL 5.5's own cylinder fit (a reference to a property map's temporary, inlined
 # from its headers) as a dangling pointer; the code is CGAL's, not ours.
 target_compile_options(asbuilt_bench_detect PRIVATE -Wno-dangling-pointer)
+# Single-station LAS ingest with every point kept (issue 18): against reading and decoding it.
+add_executable(asbuilt_bench_las_station las_station_bench.cpp)
+target_link_libraries(asbuilt_bench_las_station PRIVATE asbuilt_engine asbuilt_warnings)
