@@ -159,9 +159,8 @@ std::uint32_t AngularExtent::BinOf(double azimuth, double zenith) {
 void AngularExtent::Add(std::uint32_t bin, double azimuth, double zenith) {
   Count(bin);
   Extend(bin % kAzimuthBins, azimuth, zenith);
-  const std::uint32_t ab = bin % kAzimuthBins, zb = bin / kAzimuthBins;
-  if (spacing_.WantsRow(zb)) spacing_.AddToRow(zb, azimuth, 0);
-  if (spacing_.WantsColumn(ab)) spacing_.AddToColumn(ab, zenith, 0);
+  if (spacing_.WantsRow(bin)) spacing_.AddToRow(bin, azimuth, 0);
+  if (spacing_.WantsColumn(bin)) spacing_.AddToColumn(bin, zenith, 0);
 }
 
 void AngularExtent::Extend(std::uint32_t azimuth_bin, double azimuth, double zenith) {

@@ -8,14 +8,15 @@
 // (clusters a quantisation jitter wide) and the zenith angles in a thin azimuth band one value
 // per row. Range noise, mixed pixels and occlusion edges move points along their beams, never
 // across them, so they do not disturb the clusters; no-return cells only leave clusters out.
-//   Sample: every point of the strips chosen by a hash of the strip (the 0.2° zenith-bin rows of
-//   AngularExtent for the azimuth, its 0.2° azimuth-bin columns for the zenith), halving the
-//   chosen strips whenever a thread's sample passes kCap entries. The chosen strips are those
+//   Sample: every point of the strips chosen by a hash of the strip (0.2° × 1.6° pieces of
+//   AngularExtent's zenith-bin rows for the azimuth, 1.6° × 0.2° pieces of its azimuth-bin
+//   columns for the zenith), halving the chosen strips whenever a thread's sample passes kCap
+//   entries. The chosen strips are those
 //   whose hash has at least `level` trailing zeros, so every part of a point set ends at the
 //   same sample whatever the order, the threads and the merges.
 //   Measure, per axis: the entries of each strip sorted by angle are cut into clusters where
 //   neighbours lie more than a quarter of the rough step apart (entries whose quantisation
-//   jitter exceeds 1/32 of it — points next to the poles, where the azimuth is ill-conditioned —
+//   jitter exceeds 1/16 of it — points next to the poles, where the azimuth is ill-conditioned —
 //   are left out); the gaps between successive cluster centres are multiples of the step. The
 //   step is the median gap refined to Σ gaps / Σ round(gap / median) over the gaps within 0.2 of
 //   a multiple (at most 8), and the lattice is accepted when at least 80 % of the gaps are such
@@ -38,19 +39,19 @@ class SpacingSample {
  public:
   static constexpr std::size_t kCap = std::size_t{1} << 17;  // entries per axis and part
 
-  // Whether a point of zenith-bin row `zenith_bin` (resp. azimuth-bin column `azimuth_bin`) of
-  // AngularExtent's bins is sampled: cheap, for the caller to compute the angles only then.
-  bool WantsRow(std::uint32_t zenith_bin) const { return StripLevel(zenith_bin) >= rows_.level; }
-  bool WantsColumn(std::uint32_t azimuth_bin) const {
-    return StripLevel(kRowStrips + azimuth_bin) >= columns_.level;
+  // Whether a point of AngularExtent bin `bin` is sampled for the azimuth (its row strip) or
+  // the zenith (its column strip): cheap, for the caller to compute the angles only then.
+  bool WantsRow(std::uint32_t bin) const { return StripLevel(RowStrip(bin)) >= rows_.level; }
+  bool WantsColumn(std::uint32_t bin) const {
+    return StripLevel(ColumnStrip(bin)) >= columns_.level;
   }
-  // A point's azimuth in its zenith-bin row / zenith in its azimuth-bin column, with a bound on
-  // its error from quantisation (radians). REQUIRES: WantsRow / WantsColumn.
-  void AddToRow(std::uint32_t zenith_bin, double azimuth, double jitter) {
-    rows_.Add({azimuth, static_cast<float>(jitter), zenith_bin});
+  // A point's azimuth (resp. zenith), with a bound on its error from quantisation (radians).
+  // REQUIRES: WantsRow(bin) (resp. WantsColumn(bin)).
+  void AddToRow(std::uint32_t bin, double azimuth, double jitter) {
+    rows_.Add({azimuth, static_cast<float>(jitter), RowStrip(bin)});
   }
-  void AddToColumn(std::uint32_t azimuth_bin, double zenith, double jitter) {
-    columns_.Add({zenith, static_cast<float>(jitter), kRowStrips + azimuth_bin});
+  void AddToColumn(std::uint32_t bin, double zenith, double jitter) {
+    columns_.Add({zenith, static_cast<float>(jitter), ColumnStrip(bin)});
   }
   void Merge(const SpacingSample& other);
 
@@ -63,7 +64,19 @@ class SpacingSample {
   const std::vector<Entry>& column_entries() const { return columns_.entries; }
 
  private:
-  static constexpr std::uint32_t kRowStrips = 900;  // AngularExtent::kZenithBins
+  // Strips: a row strip is one 0.2° zenith bin by kPiece azimuth bins (1.6°), a column strip
+  // one 0.2° azimuth bin by kPiece zenith bins, so the sample spreads over many places.
+  static constexpr std::uint32_t kPiece = 8;
+  static constexpr std::uint32_t kAzimuthBins = 1800, kZenithBins = 900;  // AngularExtent's
+  static constexpr std::uint32_t kRowPieces = (kAzimuthBins + kPiece - 1) / kPiece;
+  static constexpr std::uint32_t kColumnPieces = (kZenithBins + kPiece - 1) / kPiece;
+  static std::uint32_t RowStrip(std::uint32_t bin) {
+    return bin / kAzimuthBins * kRowPieces + bin % kAzimuthBins / kPiece;
+  }
+  static std::uint32_t ColumnStrip(std::uint32_t bin) {
+    return kZenithBins * kRowPieces + bin % kAzimuthBins * kColumnPieces +
+           bin / kAzimuthBins / kPiece;
+  }
   // Trailing zeros of the strip's hash: the strip is sampled while its level reaches the part's.
   static int StripLevel(std::uint32_t strip);
   struct Strips {

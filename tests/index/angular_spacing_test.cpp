@@ -171,12 +171,10 @@ TEST(MeasureSpacing, EntriesWithLargeJitterAreLeftOut) {
     const std::uint32_t bin = AngularExtent::BinOf(a, z);
     extent.Count(bin);
     extent.Extend(bin % AngularExtent::kAzimuthBins, a, z);
-    const std::uint32_t row = bin / AngularExtent::kAzimuthBins;
     const bool noisy = rng() % 4 == 0;  // a quarter at random azimuths, with their large jitter
-    if (extent.spacing().WantsRow(row))
-      extent.spacing().AddToRow(row, noisy ? any(rng) : a, noisy ? 0.1 : 1e-6);
-    if (extent.spacing().WantsColumn(bin % AngularExtent::kAzimuthBins))
-      extent.spacing().AddToColumn(bin % AngularExtent::kAzimuthBins, z, 1e-6);
+    if (extent.spacing().WantsRow(bin))
+      extent.spacing().AddToRow(bin, noisy ? any(rng) : a, noisy ? 0.1 : 1e-6);
+    if (extent.spacing().WantsColumn(bin)) extent.spacing().AddToColumn(bin, z, 1e-6);
   }
   const auto measured = MeasureSpacing(extent.spacing(), 0.5 * kDegree);
   ASSERT_TRUE(measured.has_value());

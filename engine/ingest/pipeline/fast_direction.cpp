@@ -220,16 +220,14 @@ bool ExtentPart::Add(const std::int64_t q[3], double quantum) {
 
 void ExtentPart::Sample(std::uint32_t bin, double x, double y, double z) {
   SpacingSample& sample = counts_.spacing();
-  const std::uint32_t row = bin / AngularExtent::kAzimuthBins;
-  const std::uint32_t column = bin % AngularExtent::kAzimuthBins;
-  const bool in_row = sample.WantsRow(row), in_column = sample.WantsColumn(column);
+  const bool in_row = sample.WantsRow(bin), in_column = sample.WantsColumn(bin);
   if (!in_row && !in_column) return;
   double azimuth, zenith;
   ApproxDirection(x, y, z, azimuth, zenith);  // within 1.2e-7 rad, a function of the point
   // A quantum's error moves the azimuth by up to about q / ρ and the zenith by q / r.
   const double rho = std::sqrt(x * x + y * y), r = std::sqrt(rho * rho + z * z);
-  if (in_row) sample.AddToRow(row, azimuth, rho > 0 ? quantum_ / rho : kPi);
-  if (in_column) sample.AddToColumn(column, zenith, quantum_ / r);
+  if (in_row) sample.AddToRow(bin, azimuth, rho > 0 ? quantum_ / rho : kPi);
+  if (in_column) sample.AddToColumn(bin, zenith, quantum_ / r);
 }
 
 bool ExtentPart::LowerZenith(const ZenithPoint& a, const ZenithPoint& b) {
