@@ -94,7 +94,14 @@ std::uint32_t Mix(std::uint32_t x) {  // the murmur3 finaliser
 }  // namespace
 
 int SpacingSample::StripLevel(std::uint32_t strip) {
-  return std::countr_zero(Mix(strip + 1) | 0x80000000u);
+  // A table of every strip's level (400 KB, built once): a load instead of a hash per point.
+  static const std::vector<std::uint8_t> levels = [] {
+    std::vector<std::uint8_t> table(kStrips);
+    for (std::uint32_t s = 0; s < kStrips; ++s)
+      table[s] = static_cast<std::uint8_t>(std::countr_zero(Mix(s + 1) | 0x80000000u));
+    return table;
+  }();
+  return levels[strip];
 }
 
 void SpacingSample::Strips::Add(const Entry& entry) {

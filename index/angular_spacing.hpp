@@ -70,6 +70,7 @@ class SpacingSample {
   static constexpr std::uint32_t kAzimuthBins = 1800, kZenithBins = 900;  // AngularExtent's
   static constexpr std::uint32_t kRowPieces = (kAzimuthBins + kPiece - 1) / kPiece;
   static constexpr std::uint32_t kColumnPieces = (kZenithBins + kPiece - 1) / kPiece;
+  static constexpr std::uint32_t kStrips = kZenithBins * kRowPieces + kAzimuthBins * kColumnPieces;
   static std::uint32_t RowStrip(std::uint32_t bin) {
     return bin / kAzimuthBins * kRowPieces + bin % kAzimuthBins / kPiece;
   }
