@@ -4,8 +4,9 @@
 //      one part per thread, merged exactly) and the float intensity's maximum;
 //   2. FitGrid: the grid (index/angular_grid.hpp FitAngularGrid: --resolution, else the
 //      scanner's own steps and phase measured from the pass's sample of directions,
-//      index/angular_spacing.hpp, else about one cell per point) and the float-intensity scale: kept as they are when all lie in 0..1,
-//      otherwise divided by 255 or 65535, whichever is the smallest that bounds the largest value;
+//      index/angular_spacing.hpp, else about one cell per point) and the float-intensity scale:
+//      kept as they are when all lie in 0..1, otherwise divided by 255 or 65535, whichever is the
+//      smallest that bounds the largest value;
 //   3. Bin: a second pass puts each point in its cell through the BinnedSink (the whole grid in
 //      memory, or spill groups), which then emits the grid group by group.
 // The stored scanner-frame coordinates are the input seen from the origin (--origin, else the
