@@ -37,7 +37,7 @@ namespace asbuilt {
 
 class SpacingSample {
  public:
-  static constexpr std::size_t kCap = std::size_t{1} << 17;  // entries per axis and part
+  static constexpr std::size_t kCap = std::size_t{1} << 16;  // entries per axis and part (1 MiB)
 
   // Whether a point of AngularExtent bin `bin` is sampled for the azimuth (its row strip) or
   // the zenith (its column strip): cheap, for the caller to compute the angles only then.
