@@ -72,6 +72,99 @@ double FirstEdge(double low, double step, std::optional<double> anchor) {
   return base + step * std::floor((low - base) / step);
 }
 
+// The largest circular run of empty azimuth bins: its length and the bin just after it.
+struct EmptyRun {
+  std::uint32_t length = 0, end = 0;
+};
+
+EmptyRun LargestEmptyRun(const std::vector<double>& azimuth_min,
+                         const std::vector<double>& azimuth_max) {
+  const auto bins = static_cast<std::uint32_t>(azimuth_min.size());
+  EmptyRun best;
+  std::uint32_t run = 0;
+  for (std::uint32_t i = 0; i < 2 * bins; ++i) {  // twice round: runs may wrap
+    const std::uint32_t ab = i % bins;
+    if (!(azimuth_min[ab] <= azimuth_max[ab])) {
+      run = std::min(run + 1, bins);
+    } else {
+      if (run > best.length) best = {run, ab};
+      run = 0;
+    }
+  }
+  return best;
+}
+
+// The steps: given, the scanner's measured lattice, or the density rule.
+struct Resolution {
+  double azimuth = 0, zenith = 0;
+  bool measured = false;
+  MeasuredSpacing lattice;
+};
+
+Resolution ChooseResolution(const std::vector<std::uint32_t>& counts, std::uint64_t points,
+                            const SpacingSample& sample, double step) {
+  Resolution out;
+  out.azimuth = out.zenith = step;
+  if (step > 0) return out;
+  const double density = DensityStep(counts, static_cast<double>(points));
+  out.azimuth = out.zenith = density;
+  if (auto m = MeasureSpacing(sample, density)) {
+    out.lattice = std::move(*m);
+    // Too fine for the points: not the lattice of this cloud.
+    out.measured = out.lattice.azimuth.step * out.lattice.zenith.step * kMaxCellsPerDensityCell >=
+                   density * density;
+  }
+  if (out.measured) {
+    out.azimuth = out.lattice.azimuth.step;
+    out.zenith = out.lattice.zenith.step;
+  }
+  return out;
+}
+
+// Cells of `delta` from `start` that hold [low, low + span] (from low itself: exactly as the grid
+// was always cut).
+double CellsFrom(double start, double low, double span, double delta) {
+  return std::floor((start == low ? span : low + span - start) / delta) + 1;
+}
+
+// One axis of the grid: its first edge, step and cells.
+struct Axis {
+  double start = 0, step = 0, cells = 0;
+};
+
+// The azimuth axis over [low, low + span] (a full turn: from -π, cells closing the turn), its
+// cell edges half a step off the lattice's phase when `lattice` is given.
+Axis AzimuthAxis(bool full_turn, double low, double span, double delta,
+                 const MeasuredSpacing* lattice) {
+  Axis axis{low, delta, 0};
+  if (full_turn) {
+    axis.cells = std::max(1.0, std::round(kTurn / delta));
+    axis.step = kTurn / axis.cells;
+    if (lattice) {
+      const AxisSpacing phase = PhaseAt(lattice->azimuth_centres, axis.step);
+      if (phase.coherence >= kCoherentPhase) axis.start = FirstEdge(-kPi, axis.step, phase.phase);
+    }
+    return axis;
+  }
+  std::optional<double> anchor;
+  if (lattice) anchor = lattice->azimuth.coherence >= kCoherentPhase ? lattice->azimuth.phase : low;
+  axis.start = FirstEdge(low, delta, anchor);
+  axis.cells = CellsFrom(axis.start, low, span, delta);
+  if (axis.cells * delta > kTurn + delta) {  // the half cell would pass a turn
+    axis.start = low;
+    axis.cells = std::floor(span / delta) + 1;
+  }
+  return axis;
+}
+
+Axis ZenithAxis(double low, double span, double delta, const MeasuredSpacing* lattice) {
+  std::optional<double> anchor;
+  if (lattice) anchor = lattice->zenith.coherence >= kCoherentPhase ? lattice->zenith.phase : low;
+  Axis axis{FirstEdge(low, delta, anchor), delta, 0};
+  axis.cells = CellsFrom(axis.start, low, span, delta);
+  return axis;
+}
+
 }  // namespace
 
 Direction DirectionOf(double x, double y, double z) {
@@ -188,105 +281,43 @@ Result<AngularGrid> FitAngularGrid(const AngularExtent& extent, double step,
   using E = AngularExtent;
   if (extent.count_ == 0) return Status::InvalidArgument("no points to fit an angular grid to");
   if (tile_size == 0) return Status::InvalidArgument("tile size 0");
-
-  // ---- azimuth extent: the complement of the largest circular run of empty azimuth bins.
-  std::vector<bool> occupied(E::kAzimuthBins);
-  for (std::uint32_t ab = 0; ab < E::kAzimuthBins; ++ab)
-    occupied[ab] = extent.azimuth_min_[ab] <= extent.azimuth_max_[ab];
-  std::uint32_t best_gap = 0, best_gap_end = 0;  // gap ends just before bin best_gap_end
-  {
-    std::uint32_t run = 0;
-    for (std::uint32_t i = 0; i < 2 * E::kAzimuthBins; ++i) {  // twice round: runs may wrap
-      const std::uint32_t ab = i % E::kAzimuthBins;
-      if (!occupied[ab]) {
-        run = std::min(run + 1, E::kAzimuthBins);
-      } else {
-        if (run > best_gap) {
-          best_gap = run;
-          best_gap_end = ab;
-        }
-        run = 0;
-      }
-    }
-  }
+  const EmptyRun gap = LargestEmptyRun(extent.azimuth_min_, extent.azimuth_max_);
   const double zenith_low = extent.zenith_min_;
   const double zenith_span = std::max(extent.zenith_max_ - extent.zenith_min_, 0.0);
+  Resolution delta = ChooseResolution(extent.counts_, extent.count_, extent.spacing_, step);
 
-  // ---- resolution: given, the scanner's measured lattice, or the density rule
-  double azimuth_delta = step, zenith_delta = step;
-  MeasuredSpacing lattice;
-  bool measured = false;
-  if (!(step > 0)) {
-    const double density = DensityStep(extent.counts_, static_cast<double>(extent.count_));
-    azimuth_delta = zenith_delta = density;
-    if (auto m = MeasureSpacing(extent.spacing_, density)) {
-      lattice = std::move(*m);
-      // Too fine for the points: not the lattice of this cloud.
-      measured =
-          lattice.azimuth.step * lattice.zenith.step * kMaxCellsPerDensityCell >= density * density;
-    }
-    if (measured) {
-      azimuth_delta = lattice.azimuth.step;
-      zenith_delta = lattice.zenith.step;
-    }
-  }
-
-  // A gap of at most two cells is the sampling of a full turn, not its edge.
+  // The azimuth extent: the complement of the largest empty run, or the full turn when that run
+  // is at most two cells (the sampling of a full turn, not its edge).
   const double bin_width = kTurn / E::kAzimuthBins;
-  const bool full_turn = static_cast<double>(best_gap) * bin_width <= 2 * azimuth_delta;
+  const bool full_turn = static_cast<double>(gap.length) * bin_width <= 2 * delta.azimuth;
   double azimuth_low = -kPi, azimuth_span = kTurn;
   if (!full_turn) {
-    const std::uint32_t first = best_gap_end;
-    const std::uint32_t last = (first + E::kAzimuthBins - best_gap - 1) % E::kAzimuthBins;
+    const std::uint32_t first = gap.end;
+    const std::uint32_t last = (first + E::kAzimuthBins - gap.length - 1) % E::kAzimuthBins;
     azimuth_low = extent.azimuth_min_[first];
     azimuth_span = extent.azimuth_max_[last] - azimuth_low;
     if (last < first || (last == first && azimuth_span < 0)) azimuth_span += kTurn;
     azimuth_span = std::max(azimuth_span, 0.0);
   }
-  if (!(step > 0) && !measured) {
+  if (!(step > 0) && !delta.measured) {
     // Seen from a point that is no scanner, the points crowd into part of the grid's box: at
     // most kMaxCellsPerPoint cells per point in the whole box bound its memory.
-    const double box = azimuth_span * std::max(zenith_span, azimuth_delta);
+    const double box = azimuth_span * std::max(zenith_span, delta.azimuth);
     const double least = std::sqrt(box / (kMaxCellsPerPoint * static_cast<double>(extent.count_)));
-    azimuth_delta = zenith_delta = std::max(azimuth_delta, least);
+    delta.azimuth = delta.zenith = std::max(delta.azimuth, least);
   }
-  // ---- dimensions, coarsened until the grid fits the tile key and the cell budget
-  for (int attempt = 0; attempt < 200; ++attempt, azimuth_delta *= 1.1, zenith_delta *= 1.1) {
-    // The lattice's phases hold at its own steps only.
-    const bool aligned = measured && attempt == 0;
-    double columns = 0, azimuth_step = azimuth_delta, azimuth_start = azimuth_low;
-    if (full_turn) {
-      columns = std::max(1.0, std::round(kTurn / azimuth_delta));
-      azimuth_step = kTurn / columns;
-      if (aligned) {
-        const AxisSpacing phase = PhaseAt(lattice.azimuth_centres, azimuth_step);
-        if (phase.coherence >= kCoherentPhase)
-          azimuth_start = FirstEdge(-kPi, azimuth_step, phase.phase);
-      }
-    } else {
-      std::optional<double> anchor;
-      if (aligned)
-        anchor = lattice.azimuth.coherence >= kCoherentPhase ? lattice.azimuth.phase : azimuth_low;
-      azimuth_start = FirstEdge(azimuth_low, azimuth_step, anchor);
-      columns = std::floor((azimuth_low + azimuth_span - azimuth_start) / azimuth_step) + 1;
-      if (columns * azimuth_step > kTurn + azimuth_step) {  // the half cell would pass a turn
-        azimuth_start = azimuth_low;
-        columns = std::floor(azimuth_span / azimuth_step) + 1;
-      }
-    }
-    std::optional<double> zenith_anchor;
-    if (aligned)
-      zenith_anchor =
-          lattice.zenith.coherence >= kCoherentPhase ? lattice.zenith.phase : zenith_low;
-    const double zenith_start = FirstEdge(zenith_low, zenith_delta, zenith_anchor);
-    const double rows = std::floor((zenith_low + zenith_span - zenith_start) / zenith_delta) + 1;
+  // Dimensions, coarsened until the grid fits the tile key and the cell budget; the lattice's
+  // phases hold at its own steps only.
+  for (int attempt = 0; attempt < 200; ++attempt, delta.azimuth *= 1.1, delta.zenith *= 1.1) {
+    const MeasuredSpacing* lattice = delta.measured && attempt == 0 ? &delta.lattice : nullptr;
+    const Axis a = AzimuthAxis(full_turn, azimuth_low, azimuth_span, delta.azimuth, lattice);
+    const Axis z = ZenithAxis(zenith_low, zenith_span, delta.zenith, lattice);
     const double tile = tile_size;
-    if (columns * rows > 2147483648.0 || std::ceil(columns / tile) > 65535 ||
-        std::ceil(rows / tile) > 65535)
+    if (a.cells * z.cells > 2147483648.0 || std::ceil(a.cells / tile) > 65535 ||
+        std::ceil(z.cells / tile) > 65535)
       continue;
-    return AngularGrid::Create(azimuth_start, azimuth_step, static_cast<std::uint32_t>(columns),
-                               zenith_start, zenith_delta, static_cast<std::uint32_t>(rows),
-                               full_turn);
+    return AngularGrid::Create(a.start, a.step, static_cast<std::uint32_t>(a.cells), z.start,
+                               z.step, static_cast<std::uint32_t>(z.cells), full_turn);
   }
   return Status::InvalidArgument("no angular resolution keeps the grid within 2^31 cells");
 }
