@@ -20,6 +20,151 @@ double WrapPositive(double angle) {
   return a >= kTurn ? 0.0 : a;
 }
 
+// A phase below this mean resultant length is no phase (the samples do not repeat at the step).
+constexpr double kCoherentPhase = 0.5;
+// A measured lattice may have at most this many cells per point of the density rule's.
+constexpr double kMaxCellsPerDensityCell = 4;
+// The density rule's grid may have at most this many cells per point in its whole box.
+constexpr double kMaxCellsPerPoint = 4;
+
+// The density rule's step δ = sqrt(A / N) (see FitAngularGrid in the header).
+double DensityStep(const std::vector<std::uint32_t>& counts, double points) {
+  using E = AngularExtent;
+  const double bin = kTurn / E::kAzimuthBins;  // 0.2°, the same in zenith
+  std::uint32_t width = E::kAzimuthBins, height = E::kZenithBins;
+  std::vector<std::uint8_t> level(counts.size());
+  std::vector<std::uint32_t> block_w(width, 1), block_h(height, 1);  // in level-0 bins
+  for (std::size_t i = 0; i < level.size(); ++i)
+    level[i] = counts[i] > 0;
+  for (int k = 0;; ++k) {
+    double occupied_bins = 0, area_bins = 0;
+    for (std::uint32_t zb = 0; zb < height; ++zb)
+      for (std::uint32_t ab = 0; ab < width; ++ab)
+        if (level[std::size_t{zb} * width + ab]) {
+          occupied_bins += 1;
+          area_bins += static_cast<double>(block_w[ab]) * block_h[zb];
+        }
+    if (points >= 4 * occupied_bins || k == 6) return std::sqrt(area_bins * bin * bin / points);
+    // Next level: blocks of 2 × 2.
+    const std::uint32_t w2 = (width + 1) / 2, h2 = (height + 1) / 2;
+    std::vector<std::uint8_t> next(std::size_t{w2} * h2, 0);
+    for (std::uint32_t zb = 0; zb < height; ++zb)
+      for (std::uint32_t ab = 0; ab < width; ++ab)
+        if (level[std::size_t{zb} * width + ab]) next[std::size_t{zb / 2} * w2 + ab / 2] = 1;
+    std::vector<std::uint32_t> w_next(w2, 0), h_next(h2, 0);
+    for (std::uint32_t ab = 0; ab < width; ++ab)
+      w_next[ab / 2] += block_w[ab];
+    for (std::uint32_t zb = 0; zb < height; ++zb)
+      h_next[zb / 2] += block_h[zb];
+    level = std::move(next);
+    block_w = std::move(w_next);
+    block_h = std::move(h_next);
+    width = w2;
+    height = h2;
+  }
+}
+
+// The first cell edge at or below `low` when cells of `step` are centred on anchor + k·step
+// (no anchor: the edge is `low` itself).
+double FirstEdge(double low, double step, std::optional<double> anchor) {
+  if (!anchor) return low;
+  const double base = *anchor - step / 2;
+  return base + step * std::floor((low - base) / step);
+}
+
+// The largest circular run of empty azimuth bins: its length and the bin just after it.
+struct EmptyRun {
+  std::uint32_t length = 0, end = 0;
+};
+
+EmptyRun LargestEmptyRun(const std::vector<double>& azimuth_min,
+                         const std::vector<double>& azimuth_max) {
+  const auto bins = static_cast<std::uint32_t>(azimuth_min.size());
+  EmptyRun best;
+  std::uint32_t run = 0;
+  for (std::uint32_t i = 0; i < 2 * bins; ++i) {  // twice round: runs may wrap
+    const std::uint32_t ab = i % bins;
+    if (!(azimuth_min[ab] <= azimuth_max[ab])) {
+      run = std::min(run + 1, bins);
+    } else {
+      if (run > best.length) best = {run, ab};
+      run = 0;
+    }
+  }
+  return best;
+}
+
+// The steps: given, the scanner's measured lattice, or the density rule.
+struct Resolution {
+  double azimuth = 0, zenith = 0;
+  bool measured = false;
+  MeasuredSpacing lattice;
+};
+
+Resolution ChooseResolution(const std::vector<std::uint32_t>& counts, std::uint64_t points,
+                            const SpacingSample& sample, double step) {
+  Resolution out;
+  out.azimuth = out.zenith = step;
+  if (step > 0) return out;
+  const double density = DensityStep(counts, static_cast<double>(points));
+  out.azimuth = out.zenith = density;
+  if (auto m = MeasureSpacing(sample, density)) {
+    out.lattice = std::move(*m);
+    // Too fine for the points: not the lattice of this cloud.
+    out.measured = out.lattice.azimuth.step * out.lattice.zenith.step * kMaxCellsPerDensityCell >=
+                   density * density;
+  }
+  if (out.measured) {
+    out.azimuth = out.lattice.azimuth.step;
+    out.zenith = out.lattice.zenith.step;
+  }
+  return out;
+}
+
+// Cells of `delta` from `start` that hold [low, low + span] (from low itself: exactly as the grid
+// was always cut).
+double CellsFrom(double start, double low, double span, double delta) {
+  return std::floor((start == low ? span : low + span - start) / delta) + 1;
+}
+
+// One axis of the grid: its first edge, step and cells.
+struct Axis {
+  double start = 0, step = 0, cells = 0;
+};
+
+// The azimuth axis over [low, low + span] (a full turn: from -π, cells closing the turn), its
+// cell edges half a step off the lattice's phase when `lattice` is given.
+Axis AzimuthAxis(bool full_turn, double low, double span, double delta,
+                 const MeasuredSpacing* lattice) {
+  Axis axis{low, delta, 0};
+  if (full_turn) {
+    axis.cells = std::max(1.0, std::round(kTurn / delta));
+    axis.step = kTurn / axis.cells;
+    if (lattice) {
+      const AxisSpacing phase = PhaseAt(lattice->azimuth_centres, axis.step);
+      if (phase.coherence >= kCoherentPhase) axis.start = FirstEdge(-kPi, axis.step, phase.phase);
+    }
+    return axis;
+  }
+  std::optional<double> anchor;
+  if (lattice) anchor = lattice->azimuth.coherence >= kCoherentPhase ? lattice->azimuth.phase : low;
+  axis.start = FirstEdge(low, delta, anchor);
+  axis.cells = CellsFrom(axis.start, low, span, delta);
+  if (axis.cells * delta > kTurn + delta) {  // the half cell would pass a turn
+    axis.start = low;
+    axis.cells = std::floor(span / delta) + 1;
+  }
+  return axis;
+}
+
+Axis ZenithAxis(double low, double span, double delta, const MeasuredSpacing* lattice) {
+  std::optional<double> anchor;
+  if (lattice) anchor = lattice->zenith.coherence >= kCoherentPhase ? lattice->zenith.phase : low;
+  Axis axis{FirstEdge(low, delta, anchor), delta, 0};
+  axis.cells = CellsFrom(axis.start, low, span, delta);
+  return axis;
+}
+
 }  // namespace
 
 Direction DirectionOf(double x, double y, double z) {
@@ -107,6 +252,8 @@ std::uint32_t AngularExtent::BinOf(double azimuth, double zenith) {
 void AngularExtent::Add(std::uint32_t bin, double azimuth, double zenith) {
   Count(bin);
   Extend(bin % kAzimuthBins, azimuth, zenith);
+  if (spacing_.WantsRow(bin)) spacing_.AddToRow(bin, azimuth, 0);
+  if (spacing_.WantsColumn(bin)) spacing_.AddToColumn(bin, zenith, 0);
 }
 
 void AngularExtent::Extend(std::uint32_t azimuth_bin, double azimuth, double zenith) {
@@ -126,6 +273,7 @@ void AngularExtent::Merge(const AngularExtent& other) {
   zenith_min_ = std::min(zenith_min_, other.zenith_min_);
   zenith_max_ = std::max(zenith_max_, other.zenith_max_);
   count_ += other.count_;
+  spacing_.Merge(other.spacing_);
 }
 
 Result<AngularGrid> FitAngularGrid(const AngularExtent& extent, double step,
@@ -133,99 +281,43 @@ Result<AngularGrid> FitAngularGrid(const AngularExtent& extent, double step,
   using E = AngularExtent;
   if (extent.count_ == 0) return Status::InvalidArgument("no points to fit an angular grid to");
   if (tile_size == 0) return Status::InvalidArgument("tile size 0");
-
-  // ---- azimuth extent: the complement of the largest circular run of empty azimuth bins.
-  std::vector<bool> occupied(E::kAzimuthBins);
-  for (std::uint32_t ab = 0; ab < E::kAzimuthBins; ++ab)
-    occupied[ab] = extent.azimuth_min_[ab] <= extent.azimuth_max_[ab];
-  std::uint32_t best_gap = 0, best_gap_end = 0;  // gap ends just before bin best_gap_end
-  {
-    std::uint32_t run = 0;
-    for (std::uint32_t i = 0; i < 2 * E::kAzimuthBins; ++i) {  // twice round: runs may wrap
-      const std::uint32_t ab = i % E::kAzimuthBins;
-      if (!occupied[ab]) {
-        run = std::min(run + 1, E::kAzimuthBins);
-      } else {
-        if (run > best_gap) {
-          best_gap = run;
-          best_gap_end = ab;
-        }
-        run = 0;
-      }
-    }
-  }
+  const EmptyRun gap = LargestEmptyRun(extent.azimuth_min_, extent.azimuth_max_);
   const double zenith_low = extent.zenith_min_;
   const double zenith_span = std::max(extent.zenith_max_ - extent.zenith_min_, 0.0);
+  Resolution delta = ChooseResolution(extent.counts_, extent.count_, extent.spacing_, step);
 
-  // ---- resolution
-  double delta = step;
-  const double points = static_cast<double>(extent.count_);
-  if (!(delta > 0)) {
-    const double bin = kTurn / E::kAzimuthBins;  // 0.2°, the same in zenith
-    std::uint32_t width = E::kAzimuthBins, height = E::kZenithBins;
-    std::vector<std::uint8_t> level(extent.counts_.size());
-    std::vector<std::uint32_t> block_w(width, 1), block_h(height, 1);  // in level-0 bins
-    for (std::size_t i = 0; i < level.size(); ++i)
-      level[i] = extent.counts_[i] > 0;
-    for (int k = 0;; ++k) {
-      double occupied_bins = 0, area_bins = 0;
-      for (std::uint32_t zb = 0; zb < height; ++zb)
-        for (std::uint32_t ab = 0; ab < width; ++ab)
-          if (level[std::size_t{zb} * width + ab]) {
-            occupied_bins += 1;
-            area_bins += static_cast<double>(block_w[ab]) * block_h[zb];
-          }
-      if (points >= 4 * occupied_bins || k == 6) {
-        delta = std::sqrt(area_bins * bin * bin / points);
-        break;
-      }
-      // Next level: blocks of 2 × 2.
-      const std::uint32_t w2 = (width + 1) / 2, h2 = (height + 1) / 2;
-      std::vector<std::uint8_t> next(std::size_t{w2} * h2, 0);
-      for (std::uint32_t zb = 0; zb < height; ++zb)
-        for (std::uint32_t ab = 0; ab < width; ++ab)
-          if (level[std::size_t{zb} * width + ab]) next[std::size_t{zb / 2} * w2 + ab / 2] = 1;
-      std::vector<std::uint32_t> w_next(w2, 0), h_next(h2, 0);
-      for (std::uint32_t ab = 0; ab < width; ++ab)
-        w_next[ab / 2] += block_w[ab];
-      for (std::uint32_t zb = 0; zb < height; ++zb)
-        h_next[zb / 2] += block_h[zb];
-      level = std::move(next);
-      block_w = std::move(w_next);
-      block_h = std::move(h_next);
-      width = w2;
-      height = h2;
-    }
-  }
-
-  // A gap of at most two cells is the sampling of a full turn, not its edge.
+  // The azimuth extent: the complement of the largest empty run, or the full turn when that run
+  // is at most two cells (the sampling of a full turn, not its edge).
   const double bin_width = kTurn / E::kAzimuthBins;
-  const bool full_turn = static_cast<double>(best_gap) * bin_width <= 2 * delta;
+  const bool full_turn = static_cast<double>(gap.length) * bin_width <= 2 * delta.azimuth;
   double azimuth_low = -kPi, azimuth_span = kTurn;
   if (!full_turn) {
-    const std::uint32_t first = best_gap_end;
-    const std::uint32_t last = (first + E::kAzimuthBins - best_gap - 1) % E::kAzimuthBins;
+    const std::uint32_t first = gap.end;
+    const std::uint32_t last = (first + E::kAzimuthBins - gap.length - 1) % E::kAzimuthBins;
     azimuth_low = extent.azimuth_min_[first];
     azimuth_span = extent.azimuth_max_[last] - azimuth_low;
     if (last < first || (last == first && azimuth_span < 0)) azimuth_span += kTurn;
     azimuth_span = std::max(azimuth_span, 0.0);
   }
-  // ---- dimensions, coarsened until the grid fits the tile key and the cell budget
-  for (int attempt = 0; attempt < 200; ++attempt, delta *= 1.1) {
-    double columns = 0, azimuth_step = delta;
-    if (full_turn) {
-      columns = std::max(1.0, std::round(kTurn / delta));
-      azimuth_step = kTurn / columns;
-    } else {
-      columns = std::floor(azimuth_span / delta) + 1;
-    }
-    const double rows = std::floor(zenith_span / delta) + 1;
+  if (!(step > 0) && !delta.measured) {
+    // Seen from a point that is no scanner, the points crowd into part of the grid's box: at
+    // most kMaxCellsPerPoint cells per point in the whole box bound its memory.
+    const double box = azimuth_span * std::max(zenith_span, delta.azimuth);
+    const double least = std::sqrt(box / (kMaxCellsPerPoint * static_cast<double>(extent.count_)));
+    delta.azimuth = delta.zenith = std::max(delta.azimuth, least);
+  }
+  // Dimensions, coarsened until the grid fits the tile key and the cell budget; the lattice's
+  // phases hold at its own steps only.
+  for (int attempt = 0; attempt < 200; ++attempt, delta.azimuth *= 1.1, delta.zenith *= 1.1) {
+    const MeasuredSpacing* lattice = delta.measured && attempt == 0 ? &delta.lattice : nullptr;
+    const Axis a = AzimuthAxis(full_turn, azimuth_low, azimuth_span, delta.azimuth, lattice);
+    const Axis z = ZenithAxis(zenith_low, zenith_span, delta.zenith, lattice);
     const double tile = tile_size;
-    if (columns * rows > 2147483648.0 || std::ceil(columns / tile) > 65535 ||
-        std::ceil(rows / tile) > 65535)
+    if (a.cells * z.cells > 2147483648.0 || std::ceil(a.cells / tile) > 65535 ||
+        std::ceil(z.cells / tile) > 65535)
       continue;
-    return AngularGrid::Create(azimuth_low, azimuth_step, static_cast<std::uint32_t>(columns),
-                               zenith_low, delta, static_cast<std::uint32_t>(rows), full_turn);
+    return AngularGrid::Create(a.start, a.step, static_cast<std::uint32_t>(a.cells), z.start,
+                               z.step, static_cast<std::uint32_t>(z.cells), full_turn);
   }
   return Status::InvalidArgument("no angular resolution keeps the grid within 2^31 cells");
 }
