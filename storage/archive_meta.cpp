@@ -330,6 +330,18 @@ Result<ScanInfo> FindScan(const std::vector<ScanInfo>& scans, const std::string&
       parsed.ec == std::errc() && parsed.ptr == id_or_name.data() + id_or_name.size();
   for (const ScanInfo& scan : scans)
     if ((numeric && scan.id == id) || scan.name == id_or_name) return scan;
+  // Then by the scan's own name inside its file (an E57's), when exactly one scan has it.
+  const ScanInfo* by_source = nullptr;
+  int matches = 0;
+  for (const ScanInfo& scan : scans)
+    if (!scan.source_name.empty() && scan.source_name == id_or_name) {
+      by_source = &scan;
+      ++matches;
+    }
+  if (matches == 1) return *by_source;
+  if (matches > 1)
+    return Status::NotFound("scan name '" + id_or_name + "' is the source name of " +
+                            std::to_string(matches) + " scans; name one by its id");
   std::string known;
   for (const ScanInfo& scan : scans)
     known += (known.empty() ? "" : ", ") + std::to_string(scan.id) + " " + scan.name;

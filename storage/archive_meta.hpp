@@ -111,7 +111,8 @@ void PutNextScanId(WriteBatch& batch, std::uint32_t next);
 // "scan/" + big-endian id: the meta key of a scan.
 std::string ScanMetaKey(std::uint32_t id);
 
-// Finds a scan by decimal id or by name; kNotFound lists what exists.
+// Finds a scan by decimal id, by name, or by its own name inside its file (an E57 scan's) when
+// one scan has it; kNotFound lists what exists.
 Result<ScanInfo> FindScan(const std::vector<ScanInfo>& scans, const std::string& id_or_name);
 
 }  // namespace asbuilt

@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <thread>
 
 #include "engine/api/access.hpp"
 #include "engine/api/archive_service.hpp"
@@ -266,9 +267,12 @@ void RemoveStaleSocket(const std::string& path) {
 }  // namespace
 
 std::size_t WorkerCount(const ServerOptions& options) {
+  // No more workers than cores (a 2-core machine ran 8, each competing for the same two), nor
+  // than the memory holds calls in flight.
   const std::uint64_t per_call = 2 * options.limits.max_result_bytes;
-  return static_cast<std::size_t>(
-      std::clamp<std::uint64_t>(options.memory_bytes / per_call, 2, 32));
+  const std::uint64_t cores = std::max(2u, std::thread::hardware_concurrency());
+  return static_cast<std::size_t>(std::clamp<std::uint64_t>(options.memory_bytes / per_call, 2,
+                                                            std::min<std::uint64_t>(32, cores)));
 }
 
 Status RunServer(const ServerOptions& options, std::span<const VisitorEntry> visitors,

@@ -48,7 +48,7 @@ struct ServerOptions {
   std::string token;  // empty: none (refused for a writable server on a non-local address)
   ServerLimits limits;
   unsigned threads = 2;                     // per call that renders (TBB)
-  std::uint64_t memory_bytes = 1ull << 30;  // workers = memory / (2 · max_result), in [2, 32]
+  std::uint64_t memory_bytes = 1ull << 30;  // workers = memory / (2 · max_result), in [2, min(32, cores)]
   std::string version;                      // reported to clients
   bool quiet = false;                       // no log lines on stderr
 };

@@ -40,11 +40,14 @@ Result<VerifyReport> VerifyArchive(const TileStore& store, ProgressReporter* pro
     }
   }
   std::map<std::uint16_t, LayerKind> layers;
+  std::map<std::uint16_t, std::string> names;
   if (auto catalogue = ReadLayers(snapshot); !catalogue.ok())
     report.meta_problems.push_back(catalogue.status().message());
   else
-    for (const LayerInfo& layer : *catalogue)
+    for (const LayerInfo& layer : *catalogue) {
       layers[layer.id] = layer.kind;
+      names[layer.id] = layer.name;
+    }
 
   std::vector<std::uint8_t> scratch;
   ASBUILT_RETURN_IF_ERROR(snapshot.ForEach(Db::kTiles, {}, [&](auto key_bytes, auto value) {
@@ -52,11 +55,19 @@ Result<VerifyReport> VerifyArchive(const TileStore& store, ProgressReporter* pro
     if (progress) progress->Advance(1);
     auto key = DecodeTileKey(key_bytes);
     if (!key.ok()) {
-      report.tile_problems.push_back({TileKey{}, "undecodable key: " + key.status().message()});
+      report.tile_problems.push_back(
+          {TileKey{}, "undecodable key: " + key.status().message(), "a tile key"});
       return Status::Ok();
     }
     auto problem = [&](std::string text) {
-      report.tile_problems.push_back({*key, std::move(text)});
+      const auto name = names.find(key->layer);
+      const std::string layer_name = name != names.end()
+                                         ? "'" + name->second + "'"
+                                         : std::to_string(key->layer) + " (not in the catalogue)";
+      report.tile_problems.push_back({*key, std::move(text),
+                                      "scan " + std::to_string(key->scan) + " layer " + layer_name +
+                                          " tile (" + std::to_string(key->tile_row) + ", " +
+                                          std::to_string(key->tile_col) + ")"});
     };
     const auto grid = grids.find(key->scan);
     const auto layer = layers.find(key->layer);

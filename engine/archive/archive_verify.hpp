@@ -19,6 +19,7 @@ namespace asbuilt {
 struct TileProblem {
   TileKey key;
   std::string problem;
+  std::string where;  // "scan 0 layer 'normals' tile (1, 2)": the key with the layer's name
 };
 
 struct VerifyReport {

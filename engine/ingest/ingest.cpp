@@ -203,9 +203,48 @@ Status IngestFile(TileStore& store, const IngestOptions& options, double quantum
   return ForgetSource(store, "-");
 }
 
+// Whether nothing was committed to `store`: no scan and no ledger record to resume from.
+Result<bool> NothingCommitted(const TileStore& store) {
+  ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store.Snapshot());
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, ReadScans(snapshot));
+  if (!scans.empty()) return false;
+  bool any = false;
+  ASBUILT_RETURN_IF_ERROR(
+      snapshot.ForEachUntil(Db::kLedger, {}, {}, [&](auto, auto) -> Result<ReadSnapshot::Walk> {
+        any = true;
+        return ReadSnapshot::Walk::kStop;
+      }));
+  return !any;
+}
+
+Result<IngestReport> IngestInto(const IngestOptions& options, const std::atomic<bool>* cancel);
+
 }  // namespace
 
 Result<IngestReport> Ingest(const IngestOptions& options, const std::atomic<bool>* cancel) {
+  // An ingest that fails before it committed anything leaves no archive behind it made: a user
+  // who mistyped a file name must not find an empty archive directory.
+  std::error_code error;
+  const bool existed = std::filesystem::exists(options.archive, error);
+  Result<IngestReport> report = IngestInto(options, cancel);
+  if (report.ok() || existed) return report;
+  bool empty = false;
+  {
+    StoreOptions read;
+    read.read_only = true;
+    auto store = OpenArchive(options.archive, read);
+    if (store.ok()) {
+      auto nothing = NothingCommitted(*store.value());
+      empty = nothing.ok() && nothing.value();
+    }
+  }
+  if (empty) std::filesystem::remove_all(options.archive, error);
+  return report;
+}
+
+namespace {
+
+Result<IngestReport> IngestInto(const IngestOptions& options, const std::atomic<bool>* cancel) {
   StoreOptions store_options;
   store_options.create = true;
   ArchiveSettings settings;
@@ -251,4 +290,5 @@ Result<IngestReport> Ingest(const IngestOptions& options, const std::atomic<bool
   return report;
 }
 
+}  // namespace
 }  // namespace asbuilt

@@ -313,9 +313,16 @@ Result<std::unique_ptr<MeshView>> MeshView::Open(const TileStore& store, const S
                            ScanReader::Open(store, scan, {.cache_bytes = cache_bytes}));
   ASBUILT_ASSIGN_OR_RETURN(const ArchiveSettings settings, ReadSettings(reader->snapshot()));
   auto found = reader->RequireLayer(layer, LayerKind::kMesh);
-  if (!found.ok())
+  if (!found.ok()) {
+    ASBUILT_ASSIGN_OR_RETURN(const auto other, reader->FindLayer(layer));
+    if (other)
+      return Status::InvalidArgument(
+          "layer '" + std::string(layer) +
+          "' holds per-point values, not a mesh: export-points --layer " + std::string(layer) +
+          " writes them");
     return Status::NotFound("the archive has no mesh layer '" + std::string(layer) +
                             "' (run 'asbuilt mesh' first)");
+  }
   const TileGrid grid = reader->grid();
   auto impl = std::make_unique<Impl>(std::move(reader), found->id);
   return std::unique_ptr<MeshView>(new MeshView(scan, grid, settings.quantum, std::move(impl)));

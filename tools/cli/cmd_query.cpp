@@ -558,8 +558,9 @@ void AddQueryCommand(CLI::App& app, Invocation& invocation) {
   set(scans, [](client::Client& server) -> Status {
     const client::ScanList list = server.Scans();
     for (const client::ScanInfo& s : list.scans)
+      // Columns × rows for the cells and the tiles alike.
       std::printf("scan %u %s: %u x %u cells, tile %u (%u x %u tiles), %llu points\n", s.id,
-                  s.name.c_str(), s.columns, s.rows, s.tile_size, s.tile_rows, s.tile_cols,
+                  s.name.c_str(), s.columns, s.rows, s.tile_size, s.tile_cols, s.tile_rows,
                   static_cast<unsigned long long>(s.points));
     for (const client::LayerInfo& l : list.layers)
       std::printf("layer %u %s\n", l.id, l.name.c_str());

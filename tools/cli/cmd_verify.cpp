@@ -26,8 +26,8 @@ void AddVerifyCommand(CLI::App& app, Invocation& invocation) {
         for (const std::string& problem : report.meta_problems)
           std::fprintf(stderr, "%s: meta: %s\n", archive->c_str(), problem.c_str());
         for (const TileProblem& problem : report.tile_problems)
-          std::fprintf(stderr, "%s: %s: %s\n", archive->c_str(),
-                       DescribeTileKey(problem.key).c_str(), problem.problem.c_str());
+          std::fprintf(stderr, "%s: %s: %s\n", archive->c_str(), problem.where.c_str(),
+                       problem.problem.c_str());
         if (!invocation.common.quiet)
           std::printf("%s: %llu tiles, %llu points checked, %zu bad tile(s)%s\n", archive->c_str(),
                       static_cast<unsigned long long>(report.tiles_checked),

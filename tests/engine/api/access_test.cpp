@@ -3,8 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
+#include <thread>
 
+#include "engine/api/server.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace asbuilt::api {
@@ -60,6 +63,21 @@ TEST(Access, TokensCompareEqualOnlyWhenIdentical) {
   EXPECT_FALSE(TokensEqual("0123456789abcde", "0123456789abcdef"));
   EXPECT_FALSE(TokensEqual("", "0"));
   EXPECT_TRUE(TokensEqual("", ""));
+}
+
+}  // namespace
+}  // namespace asbuilt::api
+
+namespace asbuilt::api {
+namespace {
+
+TEST(Workers, NoMoreThanTheCoresNorThanTheMemoryHoldsCallsInFlight) {
+  ServerOptions options;
+  options.memory_bytes = 64ull << 30;  // room for many calls
+  const std::size_t cores = std::max(2u, std::thread::hardware_concurrency());
+  EXPECT_EQ(WorkerCount(options), std::min<std::size_t>(32, cores));
+  options.memory_bytes = 1;  // room for none: still two, so a slow call does not block all
+  EXPECT_EQ(WorkerCount(options), 2u);
 }
 
 }  // namespace
