@@ -148,7 +148,7 @@ TEST(Cli, VerifyPassesCleanArchiveAndNamesDamagedTile) {
   }
   const auto bad = Cli({"verify", dir.Sub("a")});
   EXPECT_EQ(bad.exit_code, 3);
-  EXPECT_NE(bad.err.find("scan 0 layer 0 tile (1, 2)"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("scan 0 layer 'points' tile (1, 2)"), std::string::npos) << bad.err;
 }
 
 }  // namespace

@@ -195,9 +195,8 @@ TEST(IngestCli, BadInputExitsTwoWithOneLineNamingFileAndLine) {
   EXPECT_EQ(std::count(result.err.begin(), result.err.end(), '\n'), 1) << result.err;
   EXPECT_NE(result.err.find("bad.ptx: line "), std::string::npos) << result.err;
   EXPECT_NE(result.err.find("'zz' is not a number"), std::string::npos) << result.err;
-  const auto info = Cli({"info", dir.Sub("a"), "--json"});
-  ASSERT_EQ(info.exit_code, 0);
-  EXPECT_EQ(nlohmann::json::parse(info.out)["scans"].size(), 0u);
+  // Nothing was committed before the bad line: the archive this ingest created is not left.
+  EXPECT_FALSE(std::filesystem::exists(dir.Sub("a")));
 }
 
 TEST(IngestCli, StandardInputIngestsAndExportsToStandardOutput) {
