@@ -93,6 +93,13 @@ Result<ScanInfo> DecodeScan(std::span<const std::uint8_t> blob, const std::strin
           scan.images.push_back({image.getName().cStr(), image.getRepresentation().cStr(),
                                  image.getEncoding().cStr(), image.getWidth(), image.getHeight(),
                                  image.getBytes()});
+        for (const auto a : r.getAttributes()) {
+          if (static_cast<std::uint16_t>(a.getType()) > static_cast<std::uint16_t>(ChannelType::kUint64))
+            return Status::Corruption(what + ": attribute '" + std::string(a.getName().cStr()) +
+                                      "' has an unknown type");
+          scan.attributes.push_back({a.getName().cStr(), static_cast<ChannelType>(a.getType()),
+                                     a.getComponents(), a.getSource().cStr()});
+        }
         return Status::Ok();
       }));
   return scan;
@@ -197,6 +204,16 @@ void PutScan(WriteBatch& batch, const ScanInfo& scan) {
       images[i].setWidth(image.width);
       images[i].setHeight(image.height);
       images[i].setBytes(image.bytes);
+    }
+  }
+  if (!scan.attributes.empty()) {
+    auto attributes = r.initAttributes(static_cast<unsigned>(scan.attributes.size()));
+    for (unsigned i = 0; i < attributes.size(); ++i) {
+      const ScanAttribute& a = scan.attributes[i];
+      attributes[i].setName(a.name);
+      attributes[i].setType(static_cast<schema::ChannelType>(a.type));
+      attributes[i].setComponents(a.components);
+      attributes[i].setSource(a.source);
     }
   }
   batch.Put(Db::kMeta, ScanMetaKey(scan.id), capnp_support::EncodeMessage(message, kMetaZstdLevel));

@@ -11,8 +11,10 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "storage/layer_tile.hpp"
 #include "storage/status.hpp"
 #include "storage/tile_store.hpp"
 
@@ -58,6 +60,16 @@ struct SourceImage {
   friend bool operator==(const SourceImage&, const SourceImage&) = default;
 };
 
+// A per-point attribute the source carried, kept as one channel of the scan's `attributes` value
+// layer (storage/README.md), in the order of ScanInfo::attributes.
+struct ScanAttribute {
+  std::string name;  // the channel's
+  ChannelType type = ChannelType::kUint8;
+  std::uint8_t components = 1;
+  std::string source;  // where it came from in the file ("LAS gps_time", "PLY property 'quality'")
+  friend bool operator==(const ScanAttribute&, const ScanAttribute&) = default;
+};
+
 struct ScanInfo {
   std::uint32_t id = 0;
   std::string name, source;
@@ -68,6 +80,7 @@ struct ScanInfo {
   ScanStats stats;
   std::string source_name;  // the scan's own name inside its file (E57), if any
   std::vector<SourceImage> images;
+  std::vector<ScanAttribute> attributes;  // empty: no `attributes` layer
 };
 
 enum class LayerKind : std::uint8_t { kPoints = 0, kMesh = 1, kValues = 2 };
@@ -80,6 +93,9 @@ struct LayerInfo {
 
 // Layer ids of the built-in layers; others are allocated from kFirstCustomLayer up.
 inline constexpr std::uint16_t kPointsLayer = 0;
+// The per-point attributes ingest keeps (ScanInfo::attributes; a values layer named "attributes").
+inline constexpr std::uint16_t kAttributesLayer = 1;
+inline constexpr std::string_view kAttributesLayerName = "attributes";
 inline constexpr std::uint16_t kFirstCustomLayer = 16;
 std::string_view LayerKindName(LayerKind kind);
 

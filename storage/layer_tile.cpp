@@ -11,7 +11,7 @@ namespace {
 using capnp_support::GetColumn;
 using capnp_support::SetColumn;
 
-constexpr std::uint16_t kLastChannelType = static_cast<std::uint16_t>(ChannelType::kUint8);
+constexpr std::uint16_t kLastChannelType = static_cast<std::uint16_t>(ChannelType::kUint64);
 
 // Reads the column of a channel into the alternative of `values` that `type` names.
 Status ReadChannelColumn(schema::Column::Reader column, ChannelType type, std::size_t expected,
@@ -29,6 +29,14 @@ Status ReadChannelColumn(schema::Column::Reader column, ChannelType type, std::s
       return GetColumn(column, expected, what, values.emplace<std::vector<std::uint16_t>>());
     case ChannelType::kUint8:
       return GetColumn(column, expected, what, values.emplace<std::vector<std::uint8_t>>());
+    case ChannelType::kInt16:
+      return GetColumn(column, expected, what, values.emplace<std::vector<std::int16_t>>());
+    case ChannelType::kInt8:
+      return GetColumn(column, expected, what, values.emplace<std::vector<std::int8_t>>());
+    case ChannelType::kInt64:
+      return GetColumn(column, expected, what, values.emplace<std::vector<std::int64_t>>());
+    case ChannelType::kUint64:
+      return GetColumn(column, expected, what, values.emplace<std::vector<std::uint64_t>>());
   }
   return Status::Corruption(std::string("channel ") + what + " has an unknown type");
 }
@@ -49,6 +57,14 @@ std::string_view ChannelTypeName(ChannelType type) {
       return "uint16";
     case ChannelType::kUint8:
       return "uint8";
+    case ChannelType::kInt16:
+      return "int16";
+    case ChannelType::kInt8:
+      return "int8";
+    case ChannelType::kInt64:
+      return "int64";
+    case ChannelType::kUint64:
+      return "uint64";
   }
   return "unknown";
 }
@@ -56,14 +72,18 @@ std::string_view ChannelTypeName(ChannelType type) {
 std::size_t ChannelTypeBytes(ChannelType type) {
   switch (type) {
     case ChannelType::kFloat64:
+    case ChannelType::kInt64:
+    case ChannelType::kUint64:
       return 8;
     case ChannelType::kFloat32:
     case ChannelType::kInt32:
     case ChannelType::kUint32:
       return 4;
     case ChannelType::kUint16:
+    case ChannelType::kInt16:
       return 2;
     case ChannelType::kUint8:
+    case ChannelType::kInt8:
       return 1;
   }
   return 0;

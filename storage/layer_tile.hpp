@@ -28,7 +28,11 @@ enum class ChannelType : std::uint8_t {
   kInt32 = 2,
   kUint32 = 3,
   kUint16 = 4,
-  kUint8 = 5
+  kUint8 = 5,
+  kInt16 = 6,
+  kInt8 = 7,
+  kInt64 = 8,
+  kUint64 = 9
 };
 std::string_view ChannelTypeName(ChannelType type);
 std::size_t ChannelTypeBytes(ChannelType type);
@@ -37,7 +41,9 @@ std::size_t ChannelTypeBytes(ChannelType type);
 // The alternative held is the channel's type, in ChannelType order.
 using ChannelValues =
     std::variant<std::vector<float>, std::vector<double>, std::vector<std::int32_t>,
-                 std::vector<std::uint32_t>, std::vector<std::uint16_t>, std::vector<std::uint8_t>>;
+                 std::vector<std::uint32_t>, std::vector<std::uint16_t>, std::vector<std::uint8_t>,
+                 std::vector<std::int16_t>, std::vector<std::int8_t>, std::vector<std::int64_t>,
+                 std::vector<std::uint64_t>>;
 
 struct LayerChannel {
   std::string name;  // "displacement", "normal", "confidence", "flags", ...

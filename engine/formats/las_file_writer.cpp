@@ -98,13 +98,17 @@ Status LasFileWriter::Point(const LasPoint& p) {
     max_[k] = std::max(max_[k], v);
     Put<std::int32_t>(r + 4 * k, v);
   }
-  if (p.return_number < 1 || p.return_number > 15 || p.number_of_returns > 15)
+  // Return 0 is not valid LAS 1.4, but sources hold it (older writers): it is written as read
+  // and counted under no return.
+  if (p.return_number > 15 || p.number_of_returns > 15)
     return Status::InvalidArgument(out_.path() + ": point " + std::to_string(count_) + ": return " +
                                    std::to_string(p.return_number) + " of " +
-                                   std::to_string(p.number_of_returns) + " is not within 1..15");
+                                   std::to_string(p.number_of_returns) + " is not within 0..15");
   Put<std::uint16_t>(r + 12, p.intensity);
   r[14] = static_cast<std::uint8_t>(p.return_number | (p.number_of_returns << 4));
-  r[15] = p.classification_flags & 0x0F;
+  r[15] = static_cast<std::uint8_t>((p.classification_flags & 0x0F) |
+                                    ((p.scanner_channel & 0x03) << 4) |
+                                    ((p.scan_direction & 1) << 6) | ((p.edge_of_flight_line & 1) << 7));
   r[16] = p.classification;
   r[17] = p.user_data;
   Put<std::int16_t>(r + 18, p.scan_angle);
@@ -114,7 +118,7 @@ Status LasFileWriter::Point(const LasPoint& p) {
     for (int k = 0; k < 3; ++k)
       Put<std::uint16_t>(r + 30 + 2 * k, p.rgb[static_cast<std::size_t>(k)]);
   ++count_;
-  ++by_return_[p.return_number - 1u];
+  if (p.return_number > 0) ++by_return_[p.return_number - 1u];
   return out_.Write(r, fields_.colour ? 36 : 30);
 }
 

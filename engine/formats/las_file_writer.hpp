@@ -16,8 +16,9 @@
 //   (the 64-bit point count and points by return of §2.4; the legacy counts stay zero, as §2.4
 //   requires for point formats 6 and over; bounds are the written records' extents).
 // Per-point fields beyond xyz, intensity and colour come in LasPoint with the standard's
-// defaults (return 1 of 1, classification 0 "never classified", GPS time 0), ready for the
-// attribute layers that will fill them.
+// defaults (return 1 of 1, classification 0 "never classified", GPS time 0), filled from a
+// scan's `attributes` layer by point_file_writer.hpp (return 0, which older files hold, is
+// written as read). NIR, waveforms and extra bytes are not written (formats 6 and 7 only).
 // Thread-safety: one thread at a time (it writes to one OutputFile).
 #pragma once
 
@@ -54,6 +55,8 @@ struct LasPoint {
   std::uint8_t return_number = 1, number_of_returns = 1;  // 1..15
   std::uint8_t classification = 0;
   std::uint8_t classification_flags = 0;  // synthetic 1, key-point 2, withheld 4, overlap 8
+  std::uint8_t scanner_channel = 0;       // 0..3
+  std::uint8_t scan_direction = 0, edge_of_flight_line = 0;  // 0 or 1
   std::uint8_t user_data = 0;
   std::int16_t scan_angle = 0;  // units of 0.006°
   std::uint16_t point_source_id = 0;
@@ -69,7 +72,7 @@ class LasFileWriter {
   // (standard output, a pipe). REQUIRES: called once, before any Point.
   Status Begin();
   // kInvalidArgument naming the file when the point lies outside the int32 range of the scale
-  // (the expected box was wrong) or a return number is outside 1..15.
+  // (the expected box was wrong) or a return number is over 15.
   Status Point(const LasPoint& point);
   // Patches the counts and bounds into the header. REQUIRES: Begin succeeded.
   Status Finish();

@@ -29,8 +29,142 @@ Result<PointFileFormat> ParsePointFileFormat(std::string_view name) {
                                  "' is not ply, xyz, pcd, las or e57");
 }
 
+namespace {
+
+const char* PlyType(ChannelType type) {
+  switch (type) {
+    case ChannelType::kInt8:
+      return "char";
+    case ChannelType::kUint8:
+      return "uchar";
+    case ChannelType::kInt16:
+      return "short";
+    case ChannelType::kUint16:
+      return "ushort";
+    case ChannelType::kInt32:
+      return "int";
+    case ChannelType::kUint32:
+      return "uint";
+    case ChannelType::kFloat32:
+      return "float";
+    default:  // float64, and the 64-bit integers PLY does not have
+      return "double";
+  }
+}
+
+// PCD TYPE letter of a channel type.
+char PcdType(ChannelType type) {
+  switch (type) {
+    case ChannelType::kFloat32:
+    case ChannelType::kFloat64:
+      return 'F';
+    case ChannelType::kInt8:
+    case ChannelType::kInt16:
+    case ChannelType::kInt32:
+    case ChannelType::kInt64:
+      return 'I';
+    default:
+      return 'U';
+  }
+}
+
+// The PLY properties or PCD fields (names, sizes, types, counts) of the attributes.
+std::string PlyAttributes(const std::vector<ScanAttribute>& attributes) {
+  std::string out;
+  for (const ScanAttribute& a : attributes)
+    for (unsigned k = 0; k < a.components; ++k)
+      out += std::string("property ") + PlyType(a.type) + " " + a.name +
+             (a.components > 1 ? "_" + std::to_string(k) : "") + "\n";
+  return out;
+}
+
+std::string PcdAttributes(const std::vector<ScanAttribute>& attributes, int part) {
+  std::string out;
+  for (const ScanAttribute& a : attributes) {
+    out += ' ';
+    if (part == 0) out += a.name;
+    if (part == 1) out += std::to_string(ChannelTypeBytes(a.type));
+    if (part == 2) out += PcdType(a.type);
+    if (part == 3) out += std::to_string(a.components);
+  }
+  return out;
+}
+
+// Appends a packed attribute record as PLY wants it (64-bit integers as double).
+void AppendPly(const std::vector<ScanAttribute>& attributes, const std::uint8_t* record,
+               std::vector<std::uint8_t>& out) {
+  for (const ScanAttribute& a : attributes) {
+    const std::size_t bytes = ChannelTypeBytes(a.type);
+    for (unsigned k = 0; k < a.components; ++k, record += bytes) {
+      if (a.type != ChannelType::kInt64 && a.type != ChannelType::kUint64) {
+        out.insert(out.end(), record, record + bytes);
+        continue;
+      }
+      std::uint64_t raw;
+      std::memcpy(&raw, record, 8);
+      const double value = a.type == ChannelType::kInt64
+                               ? static_cast<double>(static_cast<std::int64_t>(raw))
+                               : static_cast<double>(raw);
+      const auto* v = reinterpret_cast<const std::uint8_t*>(&value);
+      out.insert(out.end(), v, v + 8);
+    }
+  }
+}
+
+}  // namespace
+
+LasAttributeMap LasAttributeMap::Of(const std::vector<ScanAttribute>& attributes) {
+  LasAttributeMap map;
+  std::size_t at = 0;
+  for (const ScanAttribute& a : attributes) {
+    const auto offset = static_cast<int>(at);
+    const bool one = a.components == 1;
+    const auto is = [&](const char* name, ChannelType type) {
+      return one && a.name == name && a.type == type;
+    };
+    if (is("return_number", ChannelType::kUint8)) map.return_number = offset;
+    if (is("number_of_returns", ChannelType::kUint8)) map.number_of_returns = offset;
+    if (is("classification", ChannelType::kUint8)) map.classification = offset;
+    if (is("classification_flags", ChannelType::kUint8)) map.flags = offset;
+    if (is("scanner_channel", ChannelType::kUint8)) map.scanner_channel = offset;
+    if (is("scan_direction", ChannelType::kUint8)) map.scan_direction = offset;
+    if (is("edge_of_flight_line", ChannelType::kUint8)) map.edge = offset;
+    if (is("user_data", ChannelType::kUint8)) map.user_data = offset;
+    if (is("scan_angle", ChannelType::kInt16)) map.scan_angle = offset;
+    if (is("scan_angle_rank", ChannelType::kInt8)) map.scan_angle_rank = offset;
+    if (is("point_source_id", ChannelType::kUint16)) map.point_source_id = offset;
+    if (is("gps_time", ChannelType::kFloat64)) map.gps_time = offset;
+    at += ChannelTypeBytes(a.type) * a.components;
+  }
+  return map;
+}
+
+void LasAttributeMap::Fill(const std::uint8_t* record, LasPoint& p) const {
+  const auto u8 = [&](int at, std::uint8_t& to) {
+    if (at >= 0) to = record[at];
+  };
+  u8(return_number, p.return_number);
+  u8(number_of_returns, p.number_of_returns);
+  u8(classification, p.classification);
+  u8(flags, p.classification_flags);
+  u8(scanner_channel, p.scanner_channel);
+  u8(scan_direction, p.scan_direction);
+  u8(edge, p.edge_of_flight_line);
+  u8(user_data, p.user_data);
+  if (scan_angle >= 0) std::memcpy(&p.scan_angle, record + scan_angle, 2);
+  if (scan_angle < 0 && scan_angle_rank >= 0)  // degrees to units of 0.006°
+    p.scan_angle = static_cast<std::int16_t>(
+        std::lround(static_cast<std::int8_t>(record[scan_angle_rank]) / 0.006));
+  if (point_source_id >= 0) std::memcpy(&p.point_source_id, record + point_source_id, 2);
+  if (gps_time >= 0) std::memcpy(&p.gps_time, record + gps_time, 8);
+}
+
 PointFileWriter::PointFileWriter(OutputFile& out, PointFileFormat format, PointFields fields)
-    : out_(out), format_(format), fields_(std::move(fields)) {}
+    : out_(out), format_(format), fields_(std::move(fields)) {
+  for (const ScanAttribute& a : fields_.attributes)
+    attribute_bytes_ += ChannelTypeBytes(a.type) * a.components;
+  las_map_ = LasAttributeMap::Of(fields_.attributes);
+}
 
 PointFileWriter::~PointFileWriter() = default;
 
@@ -71,13 +205,15 @@ Status PointFileWriter::Header(std::uint64_t count) {
       header +=
           "property float nx\nproperty float ny\nproperty float nz\nproperty float "
           "confidence\n";
-    header += "end_header\n";
+    header += PlyAttributes(fields_.attributes) + "end_header\n";
   } else if (format_ == PointFileFormat::kPcd) {
     header = "# .PCD v0.7 - " + fields_.comment + "\nVERSION 0.7\nFIELDS x y z intensity" +
              (colour ? " rgb" : "") + (normals ? " normal_x normal_y normal_z confidence" : "") +
-             "\nSIZE 8 8 8 4" + (colour ? " 4" : "") + (normals ? " 4 4 4 4" : "") +
+             PcdAttributes(fields_.attributes, 0) + "\nSIZE 8 8 8 4" + (colour ? " 4" : "") +
+             (normals ? " 4 4 4 4" : "") + PcdAttributes(fields_.attributes, 1) +
              "\nTYPE F F F F" + (colour ? " U" : "") + (normals ? " F F F F" : "") +
-             "\nCOUNT 1 1 1 1" + (colour ? " 1" : "") + (normals ? " 1 1 1 1" : "") + "\nWIDTH " +
+             PcdAttributes(fields_.attributes, 2) + "\nCOUNT 1 1 1 1" + (colour ? " 1" : "") +
+             (normals ? " 1 1 1 1" : "") + PcdAttributes(fields_.attributes, 3) + "\nWIDTH " +
              std::to_string(count) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " +
              std::to_string(count) + "\nDATA binary\n";
   }
@@ -94,7 +230,8 @@ Status PointFileWriter::Finish() {
 }
 
 Status PointFileWriter::Point(const double position[3], float intensity, const std::uint8_t* rgb,
-                              const float* normal, std::uint32_t row, std::uint32_t column) {
+                              const float* normal, std::uint32_t row, std::uint32_t column,
+                              const std::uint8_t* attributes) {
   const auto level =
       static_cast<std::uint16_t>(std::lround(std::clamp(intensity, 0.0f, 1.0f) * 65535.0f));
   if (las_) {
@@ -103,6 +240,7 @@ Status PointFileWriter::Point(const double position[3], float intensity, const s
     p.intensity = level;
     for (int k = 0; fields_.colour && k < 3; ++k)
       p.rgb[static_cast<std::size_t>(k)] = static_cast<std::uint16_t>(rgb[k] * 257);
+    if (attribute_bytes_) las_map_.Fill(attributes, p);
     return las_->Point(p);
   }
   if (e57_) {
@@ -150,7 +288,13 @@ Status PointFileWriter::Point(const double position[3], float intensity, const s
     std::memcpy(record + size, normal, 16);
     size += 16;
   }
-  return out_.Write(record, size);
+  if (!attribute_bytes_) return out_.Write(record, size);
+  record_.assign(record, record + size);
+  if (format_ == PointFileFormat::kPly)
+    AppendPly(fields_.attributes, attributes, record_);
+  else
+    record_.insert(record_.end(), attributes, attributes + attribute_bytes_);
+  return out_.Write(record_.data(), record_.size());
 }
 
 }  // namespace asbuilt

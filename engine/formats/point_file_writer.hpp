@@ -7,7 +7,13 @@
 // - PCD v0.7 binary: x y z as F8, intensity F4, rgb packed U4 ((r << 16) | (g << 8) | b) when
 //   coloured, normal_x normal_y normal_z confidence F4 when with normals; one row (HEIGHT 1);
 // - XYZ: text `x y z intensity [nx ny nz confidence]`, coordinates with `decimals` decimals,
-//   intensity and normals with 6;
+//   intensity and normals with 6 (no attributes: a header-less text has no names for them);
+// - attributes (the scan's `attributes` layer, PointFields::attributes): PLY one property per
+//   component after the fields above, named as the attribute (`name_0`, `name_1`, ... for
+//   several components), char/uchar/short/ushort/int/uint/float/double as the type is, and
+//   int64/uint64 as double (PLY has no 64-bit integers: exact below 2^53); PCD one field each,
+//   SIZE/TYPE/COUNT as its type and components (8-byte I and U kept); LAS the standard fields
+//   its point format holds (las_file_writer.hpp) by their names;
 // - LAS 1.4 and E57: through LasFileWriter and E57FileWriter (las_file_writer.hpp,
 //   e57_file_writer.hpp, which document the layouts), intensity as 16 bits, colour as 16 bits
 //   (LAS, value × 257) or 8 bits (E57); no normals. Both complete their headers in Finish and need
@@ -20,8 +26,10 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "engine/formats/output_file.hpp"
+#include "storage/archive_meta.hpp"
 
 namespace asbuilt {
 
@@ -45,10 +53,25 @@ struct PointFields {
   std::string name = "scan";
   std::array<double, 16> pose{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
   std::uint32_t rows = 0, columns = 0;
+  // Per-point attributes, each point's values packed in this order (type bytes × components
+  // each, no padding) and handed to Point.
+  std::vector<ScanAttribute> attributes;
 };
 
 class LasFileWriter;
 class E57FileWriter;
+struct LasPoint;
+
+// Where the LAS point fields lie in a packed attribute record (-1: the scan has no such
+// attribute, the LAS default stays), by the names and types the LAS reader gives them
+// (engine/ingest/formats/las_format.hpp).
+struct LasAttributeMap {
+  int return_number = -1, number_of_returns = -1, classification = -1, flags = -1,
+      scanner_channel = -1, scan_direction = -1, edge = -1, user_data = -1, scan_angle = -1,
+      scan_angle_rank = -1, point_source_id = -1, gps_time = -1;
+  static LasAttributeMap Of(const std::vector<ScanAttribute>& attributes);
+  void Fill(const std::uint8_t* record, LasPoint& point) const;
+};
 
 class PointFileWriter {
  public:
@@ -62,9 +85,11 @@ class PointFileWriter {
   Status Header(std::uint64_t count);
   // One point: `rgb` (3 bytes) is read when the fields have colour, `normal` (nx ny nz
   // confidence) when they have normals; `intensity` is 0..1; `row`/`column` are its lattice
-  // cell (E57 of a structured scan).
+  // cell (E57 of a structured scan); `attributes` the packed record of PointFields::attributes
+  // (read when there are any).
   Status Point(const double position[3], float intensity, const std::uint8_t* rgb,
-               const float* normal, std::uint32_t row = 0, std::uint32_t column = 0);
+               const float* normal, std::uint32_t row = 0, std::uint32_t column = 0,
+               const std::uint8_t* attributes = nullptr);
   // Completes the file (LAS counts and bounds, E57 XML and header); nothing for the others.
   // REQUIRES: called once, after the last Point, before OutputFile::Commit.
   Status Finish();
@@ -75,6 +100,9 @@ class PointFileWriter {
   PointFields fields_;
   std::unique_ptr<LasFileWriter> las_;
   std::unique_ptr<E57FileWriter> e57_;
+  std::size_t attribute_bytes_ = 0;   // of a packed record
+  LasAttributeMap las_map_;
+  std::vector<std::uint8_t> record_;  // one PLY/PCD record
 };
 
 }  // namespace asbuilt

@@ -3,6 +3,7 @@
 # the passes). It owns the parsers' libraries: pugixml (E57 XML) and fast_float (text numbers).
 add_library(asbuilt_ingest STATIC
   formats/point_reader.cpp
+  formats/point_attributes.cpp
   formats/record_chunker.cpp
   formats/format_detect.cpp
   formats/ptx_format.cpp

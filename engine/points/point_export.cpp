@@ -17,10 +17,17 @@ namespace {
 struct LayerSource {
   std::optional<LayerInfo> layer;
   bool smoothed = false, normals = false;
+  std::optional<LayerInfo> attributes;  // the scan's attributes layer, when it has attributes
 };
 
-Result<LayerSource> ResolveLayer(const ScanReader& reader, const std::string& name) {
+Result<LayerSource> ResolveLayer(const ScanReader& reader, const ScanInfo& scan,
+                                 const std::string& name) {
   LayerSource source;
+  if (!scan.attributes.empty()) {
+    ASBUILT_ASSIGN_OR_RETURN(source.attributes,
+                             reader.RequireLayer(layers::kAttributes, LayerKind::kValues,
+                                                 "ingest the scan's source again with --replace"));
+  }
   if (name == layers::kPoints) return source;
   source.smoothed = name == layers::kSmoothed;
   source.normals = name == layers::kNormals;
@@ -40,7 +47,17 @@ struct BandTile {
   std::optional<PointTile> points;
   std::vector<std::int32_t> index;
   std::vector<float> extra;
+  std::vector<std::uint8_t> attributes;  // packed records (tile_decode.hpp PackAttributes)
 };
+
+// The packed attribute records of the tile's `count` points.
+Status ReadAttributes(const ScanReader& reader, const LayerSource& source, TileCoord coord,
+                      std::uint32_t count, BandTile& out) {
+  ASBUILT_ASSIGN_OR_RETURN(const LayerTile layer,
+                           reader.ReadValues(*source.attributes, coord, count,
+                                             "ingest the scan's source again with --replace"));
+  return PackAttributes(layer, reader.scan().attributes, out.attributes);
+}
 
 Status ReadBandTile(const ScanReader& reader, const LayerSource& source, TileCoord coord,
                     BandTile& out) {
@@ -53,6 +70,9 @@ Status ReadBandTile(const ScanReader& reader, const LayerSource& source, TileCoo
   // Each cell names its first point; the points stacked behind it follow it in the tile.
   for (std::size_t i = tile.size(); i-- > 0;)
     out.index[tile.cells[i]] = static_cast<std::int32_t>(i);
+  if (source.attributes)
+    ASBUILT_RETURN_IF_ERROR(
+        ReadAttributes(reader, source, coord, static_cast<std::uint32_t>(tile.size()), out));
   if (!source.layer) return Status::Ok();
   ASBUILT_ASSIGN_OR_RETURN(
       const LayerTile layer,
@@ -92,6 +112,7 @@ Result<PointFields> FieldsFor(const ScanInfo& scan, const ArchiveSettings& setti
         options.frame == CoordinateFrame::kWorld ? scan.stats.bbox_world : scan.stats.bbox_scanner;
   fields.name = scan.source_name.empty() ? scan.name : scan.source_name;
   fields.pose = scan.pose;
+  fields.attributes = scan.attributes;
   if (scan.structured) {
     fields.rows = scan.rows;
     fields.columns = scan.columns;
@@ -113,7 +134,7 @@ Result<std::uint64_t> ExportPoints(const TileStore& store, const ScanInfo& scan,
                            ScanReader::Open(store, scan, {.recent = 0}));
   const TileGrid& grid = reader->grid();
   ASBUILT_ASSIGN_OR_RETURN(const ArchiveSettings settings, ReadSettings(reader->snapshot()));
-  ASBUILT_ASSIGN_OR_RETURN(const LayerSource source, ResolveLayer(*reader, options.layer));
+  ASBUILT_ASSIGN_OR_RETURN(const LayerSource source, ResolveLayer(*reader, scan, options.layer));
   ASBUILT_ASSIGN_OR_RETURN(const std::unique_ptr<OutputFile> out, OutputFile::Open(options.output));
   ASBUILT_ASSIGN_OR_RETURN(const PointFields fields, FieldsFor(scan, settings, source, options));
   PointFileWriter writer(*out, options.format, fields);
@@ -123,6 +144,9 @@ Result<std::uint64_t> ExportPoints(const TileStore& store, const ScanInfo& scan,
   std::uint64_t written = 0;
   std::vector<BandTile> band(grid.tile_rows());
   const std::uint8_t no_colour[3] = {0, 0, 0};
+  std::size_t record = 0;
+  for (const ScanAttribute& a : scan.attributes)
+    record += ChannelTypeBytes(a.type) * a.components;
   for (std::uint16_t tile_col = 0; tile_col < grid.tile_cols(); ++tile_col) {
     for (std::uint16_t tile_row = 0; tile_row < grid.tile_rows(); ++tile_row) {
       ASBUILT_RETURN_IF_ERROR(ReadBandTile(*reader, source, {tile_row, tile_col}, band[tile_row]));
@@ -158,7 +182,8 @@ Result<std::uint64_t> ExportPoints(const TileStore& store, const ScanInfo& scan,
           const float intensity = static_cast<float>(tile.intensity[at]) / 65535.0f;
           ASBUILT_RETURN_IF_ERROR(
               writer.Point(p, intensity, tile.rgb.empty() ? no_colour : &tile.rgb[3 * at], normal,
-                           row, std::uint32_t{tile_col} * scan.tile_size + c));
+                           row, std::uint32_t{tile_col} * scan.tile_size + c,
+                           record ? &entry.attributes[record * at] : nullptr));
           ++written;
         }
       }

@@ -1,5 +1,8 @@
 #include "engine/tiles/tile_decode.hpp"
 
+#include <cstring>
+#include <variant>
+
 #include <string>
 
 namespace asbuilt {
@@ -64,6 +67,33 @@ Result<LayerTile> DecodeValuesAt(std::span<const std::uint8_t> blob, const TileK
 Result<MeshTile> DecodeMeshAt(std::span<const std::uint8_t> blob, const TileKey& key,
                               const TileGrid& grid) {
   return Placed(DecodeMeshTile(blob), key, grid);
+}
+
+Status PackAttributes(const LayerTile& tile, const std::vector<ScanAttribute>& attributes,
+                      std::vector<std::uint8_t>& records) {
+  std::size_t record = 0;
+  for (const ScanAttribute& a : attributes)
+    record += ChannelTypeBytes(a.type) * a.components;
+  records.assign(record * tile.count, 0);
+  std::size_t at = 0;
+  for (const ScanAttribute& a : attributes) {
+    const LayerChannel* channel = tile.Find(a.name);
+    if (!channel || channel->type() != a.type || channel->components != a.components)
+      return Status::Corruption(DescribeTileKey(tile.header.key) + ": attribute '" + a.name +
+                                "' (" + std::string(ChannelTypeName(a.type)) + " x" +
+                                std::to_string(a.components) + ") is " +
+                                (channel ? "of another type" : "missing"));
+    const std::size_t bytes = ChannelTypeBytes(a.type) * a.components;
+    std::visit(
+        [&](const auto& values) {
+          const auto* from = reinterpret_cast<const std::uint8_t*>(values.data());
+          for (std::size_t i = 0; i < tile.count; ++i)
+            std::memcpy(&records[i * record + at], from + i * bytes, bytes);
+        },
+        channel->values);
+    at += bytes;
+  }
+  return Status::Ok();
 }
 
 Result<const std::vector<float>*> FloatChannel(const LayerTile& tile, std::string_view name,

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "index/tile_grid.hpp"
+#include "storage/archive_meta.hpp"
 #include "storage/layer_tile.hpp"
 #include "storage/mesh_tile.hpp"
 #include "storage/point_tile.hpp"
@@ -44,6 +45,12 @@ Result<MeshTile> DecodeMeshAt(std::span<const std::uint8_t> blob, const TileKey&
 
 // The values of channel `name` of `tile` when it is float32 with `components` per point (point-
 // major, count × components); kCorruption naming the tile's key and the channel otherwise.
+// The `attributes` layer tile's values packed per point in the order of `attributes` (each
+// value's bytes, type bytes × components, no padding) into `records`. kCorruption naming the
+// attribute when the tile lacks it or holds it with another type or component count.
+Status PackAttributes(const LayerTile& tile, const std::vector<ScanAttribute>& attributes,
+                      std::vector<std::uint8_t>& records);
+
 Result<const std::vector<float>*> FloatChannel(const LayerTile& tile, std::string_view name,
                                                int components);
 // The same for a uint32 channel.

@@ -14,6 +14,9 @@ namespace asbuilt::layers {
 
 // The scan's points (storage/archive_meta.hpp kPointsLayer, id 0).
 inline constexpr std::string_view kPoints = "points";
+// The attributes ingest keeps (storage/archive_meta.hpp kAttributesLayer, id 1): one channel per
+// ScanInfo::attributes entry, named and typed as it says.
+inline constexpr std::string_view kAttributes = "attributes";
 // Robust smoothing (seed 000 eq. 4.1): channels kDisplacement (float32 × 3), kFlags (uint8).
 inline constexpr std::string_view kSmoothed = "smoothed";
 // PCA normals (seed 001 eq. 4.2): channels kNormal (float32 × 3), kConfidence (float32).

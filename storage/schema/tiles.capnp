@@ -78,6 +78,10 @@ enum ChannelType {
   uint32 @3;
   uint16 @4;
   uint8 @5;
+  int16 @6;
+  int8 @7;
+  int64 @8;
+  uint64 @9;
 }
 
 struct Channel {
@@ -131,6 +135,16 @@ struct ScanInfo {
   stats @14 :ScanStats;
   sourceName @15 :Text;        # the scan's own name inside its file (E57), if any
   images @16 :List(SourceImage);  # images the file holds for this scan (listed, not decoded)
+  attributes @17 :List(ScanAttribute);  # the channels of its `attributes` layer, in order
+}
+
+# A per-point attribute the source carried (LAS classification, an E57 timeStamp, a PLY scalar
+# property ...), kept as one channel of the scan's `attributes` value layer.
+struct ScanAttribute {
+  name @0 :Text;               # the channel's name
+  type @1 :ChannelType;
+  components @2 :UInt8;
+  source @3 :Text;             # where it came from in the file ("LAS gps_time", ...)
 }
 
 # An image a scan file carries alongside the points (E57 images2D), as `info` lists it.

@@ -114,6 +114,7 @@ void AddIngestCommand(CLI::App& app, Invocation& invocation) {
                         static_cast<unsigned long long>(scan.stats.stacked),
                         static_cast<unsigned long long>(scan.stats.no_return));
             PrintRecords(scan.stats);
+            PrintAttributes(scan.attributes);
           }
           std::printf(
               "%s: %s%zu scan(s), %llu points in %.2f s (%.2f M points/s)\n", file.path.c_str(),

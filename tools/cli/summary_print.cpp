@@ -54,6 +54,14 @@ nlohmann::json SummaryJson(const ArchiveSummary& summary) {
          {"intensity_range", {scan.stats.intensity_min, scan.stats.intensity_max}},
          {"pose", std::vector<double>(scan.pose.begin(), scan.pose.end())}});
     if (!scan.source_name.empty()) out["scans"].back()["source_name"] = scan.source_name;
+    if (!scan.attributes.empty()) {
+      auto& attributes = out["scans"].back()["attributes"] = nlohmann::json::array();
+      for (const ScanAttribute& a : scan.attributes)
+        attributes.push_back({{"name", a.name},
+                              {"type", std::string(ChannelTypeName(a.type))},
+                              {"components", a.components},
+                              {"source", a.source}});
+    }
     if (!scan.images.empty()) {
       auto& images = out["scans"].back()["images"] = nlohmann::json::array();
       for (const SourceImage& image : scan.images)
@@ -108,6 +116,17 @@ void PrintRecords(const ScanStats& stats) {
         static_cast<unsigned long long>(stats.dropped_collisions));
 }
 
+// "attributes (layer `attributes`): classification uint8, wave_xyz float32 x3, ...".
+void PrintAttributes(const std::vector<ScanAttribute>& attributes) {
+  if (attributes.empty()) return;
+  std::string line;
+  for (const ScanAttribute& a : attributes) {
+    line += (line.empty() ? "" : ", ") + a.name + " " + std::string(ChannelTypeName(a.type));
+    if (a.components > 1) line += " x" + std::to_string(a.components);
+  }
+  std::printf("    %zu attributes (layer attributes): %s\n", attributes.size(), line.c_str());
+}
+
 void PrintSummary(const std::string& archive, const ArchiveSummary& summary) {
   std::printf("archive %s: format %u, quantum %.4g mm, %zu scan(s)\n", archive.c_str(),
               summary.settings.format_version, summary.settings.quantum * 1000,
@@ -122,6 +141,7 @@ void PrintSummary(const std::string& archive, const ArchiveSummary& summary) {
                   static_cast<unsigned long long>(scan.stats.stacked));
     std::printf("\n");
     PrintRecords(scan.stats);
+    PrintAttributes(scan.attributes);
     if (!scan.source_name.empty())
       std::printf("    source scan '%s' of %s\n", scan.source_name.c_str(), scan.source.c_str());
     for (const SourceImage& image : scan.images)

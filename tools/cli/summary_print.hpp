@@ -16,5 +16,7 @@ void PrintSummary(const std::string& archive, const ArchiveSummary& summary);
 // "    N records read, N stored, K invalid (reasons)" (and the points an older ingest dropped), as
 // `info` and `ingest` print it under a scan's line.
 void PrintRecords(const ScanStats& stats);
+// The scan's attributes with their types, one line (nothing when it has none).
+void PrintAttributes(const std::vector<ScanAttribute>& attributes);
 
 }  // namespace asbuilt::cli

@@ -29,6 +29,30 @@ struct PointFormat {
 constexpr PointFormat kFormats[11] = {{20, -1}, {28, -1}, {26, 20}, {34, 28}, {57, -1}, {63, 28},
                                       {30, -1}, {36, 30}, {38, 30}, {59, -1}, {67, 30}};
 
+// One attribute taken from a record: `bytes` bytes at `from` copied to the attribute record at
+// `to`, or (mask != 0) the bits (byte at `from` >> shift) & mask as one byte.
+struct LasField {
+  std::uint16_t from = 0;
+  std::uint8_t bytes = 1, shift = 0, mask = 0;
+  std::uint32_t to = 0;
+};
+
+// The extra-bytes data types of LAS 1.4 §2.5.8 table 24 (1..10; 11..30 are arrays of 2 or 3).
+ChannelType ExtraBytesType(unsigned base) {
+  constexpr ChannelType kTypes[10] = {ChannelType::kUint8,  ChannelType::kInt8,
+                                      ChannelType::kUint16, ChannelType::kInt16,
+                                      ChannelType::kUint32, ChannelType::kInt32,
+                                      ChannelType::kUint64, ChannelType::kInt64,
+                                      ChannelType::kFloat32, ChannelType::kFloat64};
+  return kTypes[base - 1];
+}
+
+// An extra-bytes descriptor of the VLR (LASF_Spec, 4): its name, type and components.
+struct ExtraBytes {
+  std::string name;
+  std::uint8_t data_type = 0, options = 0;
+};
+
 class LasReader final : public PointReader {
  public:
   LasReader(ByteSource source, std::string name, bool origin_given)
@@ -42,7 +66,8 @@ class LasReader final : public PointReader {
     header_.points = layout.count;
     header_.has_intensity = true;
     header_.has_colour = kFormats[format_].rgb >= 0;
-    header_.invalid_reason = "withheld (LAS flag)";
+    header_.invalid_reason = "invalid";
+    DeclareAttributes();
     ASBUILT_RETURN_IF_ERROR(SetViewpoint(layout));
     RecordChunker::Body body;
     body.name = name_;
@@ -73,16 +98,24 @@ class LasReader final : public PointReader {
     out.valid.resize(n);
     if (header_.has_colour) out.rgb.resize(3 * n);
     const int rgb = kFormats[format_].rgb;
+    const std::size_t a = header_.attributes.record_bytes();
+    out.attributes.resize(a * n);
     for (std::size_t i = 0; i < n; ++i) {
       const auto* p =
           reinterpret_cast<const std::uint8_t*>(chunk.bytes.data()) + i * record_length_;
+      std::uint8_t* attributes = out.attributes.data() + a * i;
+      for (const LasField& f : fields_)
+        if (f.mask)
+          attributes[f.to] = static_cast<std::uint8_t>((p[f.from] >> f.shift) & f.mask);
+        else
+          std::memcpy(attributes + f.to, p + f.from, f.bytes);
+      if (format_ < 6) attributes[flags_at_] = LegacyFlags(p[15]);
       for (int k = 0; k < 3; ++k)
         out.xyz[3 * i + static_cast<std::size_t>(k)] =
             static_cast<double>(Load<std::int32_t>(p + 4 * k)) * scale_[k] + offset_[k];
       out.intensity[i] = static_cast<float>(Load<std::uint16_t>(p + 12)) / 65535.0f;
-      // Withheld: bit 7 of the classification (formats 0-5) or bit 2 of the flags (6-10).
-      const bool withheld = format_ < 6 ? (p[15] & 0x80) != 0 : (p[15] & 0x04) != 0;
-      out.valid[i] = withheld ? 0 : 1;
+      // Withheld points are stored: their flag is in the attributes.
+      out.valid[i] = 1;
       if (rgb >= 0)
         for (int k = 0; k < 3; ++k) {
           const std::uint16_t level = Load<std::uint16_t>(p + rgb + 2 * k);
@@ -103,6 +136,87 @@ class LasReader final : public PointReader {
     std::uint64_t count = 0;
     double bounds[6] = {};  // max x, min x, max y, min y, max z, min z
   };
+
+  // The flags of formats 0-5 (byte 15 bits 5, 6, 7) as formats 6-10 number them (synthetic 1,
+  // key-point 2, withheld 4), so both land in one `classification_flags`.
+  static std::uint8_t LegacyFlags(std::uint8_t byte) { return (byte >> 5) & 0x07; }
+
+  // A bit field or a byte copy of the record kept as attribute `name`.
+  void Keep(const char* name, ChannelType type, std::uint16_t from, std::uint8_t shift,
+            std::uint8_t mask, const char* source, std::uint8_t components = 1) {
+    const std::uint32_t to = header_.attributes.record_bytes();
+    if (!header_.attributes.Add(name, type, components, std::string("LAS ") + source)) {
+      header_.not_kept.push_back(std::string("LAS ") + source + ": no room in the attributes");
+      return;
+    }
+    fields_.push_back(
+        {from, static_cast<std::uint8_t>(ChannelTypeBytes(type) * components), shift, mask, to});
+  }
+
+  // Every field of the point format (LAS 1.4 §2.6) and the extra bytes, as attributes.
+  void DeclareAttributes() {
+    const bool legacy = format_ < 6;
+    if (legacy) {
+      Keep("return_number", ChannelType::kUint8, 14, 0, 0x07, "return number (byte 14 bits 0-2)");
+      Keep("number_of_returns", ChannelType::kUint8, 14, 3, 0x07, "number of returns (bits 3-5)");
+      Keep("scan_direction", ChannelType::kUint8, 14, 6, 0x01, "scan direction flag (bit 6)");
+      Keep("edge_of_flight_line", ChannelType::kUint8, 14, 7, 0x01, "edge of flight line (bit 7)");
+      Keep("classification", ChannelType::kUint8, 15, 0, 0x1F, "classification (byte 15 bits 0-4)");
+      flags_at_ = header_.attributes.record_bytes();
+      header_.attributes.Add("classification_flags", ChannelType::kUint8, 1,
+                             "LAS synthetic, key-point, withheld (byte 15 bits 5-7: 1, 2, 4)");
+      Keep("scan_angle_rank", ChannelType::kInt8, 16, 0, 0, "scan angle rank (degrees)");
+      Keep("user_data", ChannelType::kUint8, 17, 0, 0, "user data");
+      Keep("point_source_id", ChannelType::kUint16, 18, 0, 0, "point source id");
+      if (format_ == 1 || format_ >= 3) Keep("gps_time", ChannelType::kFloat64, 20, 0, 0, "GPS time");
+    } else {
+      Keep("return_number", ChannelType::kUint8, 14, 0, 0x0F, "return number (byte 14 bits 0-3)");
+      Keep("number_of_returns", ChannelType::kUint8, 14, 4, 0x0F, "number of returns (bits 4-7)");
+      Keep("classification_flags", ChannelType::kUint8, 15, 0, 0x0F,
+           "synthetic, key-point, withheld, overlap (byte 15 bits 0-3)");
+      Keep("scanner_channel", ChannelType::kUint8, 15, 4, 0x03, "scanner channel (bits 4-5)");
+      Keep("scan_direction", ChannelType::kUint8, 15, 6, 0x01, "scan direction flag (bit 6)");
+      Keep("edge_of_flight_line", ChannelType::kUint8, 15, 7, 0x01, "edge of flight line (bit 7)");
+      Keep("classification", ChannelType::kUint8, 16, 0, 0, "classification");
+      Keep("user_data", ChannelType::kUint8, 17, 0, 0, "user data");
+      Keep("scan_angle", ChannelType::kInt16, 18, 0, 0, "scan angle (0.006 degrees)");
+      Keep("point_source_id", ChannelType::kUint16, 20, 0, 0, "point source id");
+      Keep("gps_time", ChannelType::kFloat64, 22, 0, 0, "GPS time");
+      if (format_ == 8 || format_ == 10) Keep("nir", ChannelType::kUint16, 36, 0, 0, "NIR");
+    }
+    if (format_ == 4 || format_ == 5 || format_ == 9 || format_ == 10) {
+      const std::uint16_t at = format_ == 4 ? 28 : format_ == 5 ? 34 : format_ == 9 ? 30 : 38;
+      Keep("wave_packet_index", ChannelType::kUint8, at, 0, 0, "wave packet descriptor index");
+      Keep("wave_offset", ChannelType::kUint64, at + 1, 0, 0, "byte offset to waveform data");
+      Keep("wave_size", ChannelType::kUint32, at + 9, 0, 0, "waveform packet size");
+      Keep("wave_location", ChannelType::kFloat32, at + 13, 0, 0, "return point waveform location");
+      Keep("wave_xyz", ChannelType::kFloat32, at + 17, 0, 0, "waveform x(t) y(t) z(t)", 3);
+    }
+    DeclareExtraBytes();
+  }
+
+  // The bytes past the format's fields: the extra-bytes VLR's fields by name and type; bytes it
+  // does not describe as `extra_bytes` (uint8, 16 a channel).
+  void DeclareExtraBytes() {
+    std::uint16_t at = kFormats[format_].length;
+    for (const ExtraBytes& e : extra_bytes_) {
+      const unsigned dt = e.data_type;
+      const ChannelType type = dt == 0 ? ChannelType::kUint8 : ExtraBytesType((dt - 1) % 10 + 1);
+      const auto components = static_cast<std::uint8_t>(dt == 0 ? e.options : (dt - 1) / 10 + 1);
+      const std::size_t bytes = ChannelTypeBytes(type) * components;
+      if (components == 0 || at + bytes > record_length_) break;
+      const std::string source = "extra bytes '" + e.name + "' (data type " + std::to_string(dt) + ")";
+      Keep(e.name.c_str(), type, at, 0, 0, source.c_str(), components);
+      at = static_cast<std::uint16_t>(at + bytes);
+    }
+    for (int k = 0; at < record_length_; ++k) {
+      const auto n = static_cast<std::uint8_t>(std::min<int>(16, record_length_ - at));
+      const std::string name = "extra_bytes" + (k ? "_" + std::to_string(k) : std::string());
+      Keep(name.c_str(), ChannelType::kUint8, at, 0, 0,
+           ("extra bytes at " + std::to_string(at) + " (no descriptor)").c_str(), n);
+      at = static_cast<std::uint16_t>(at + n);
+    }
+  }
 
   // The fixed header (and 1.4's 64-bit count): version, sizes, point format, scale and offset.
   Status ReadHeader(Layout& layout) {
@@ -214,7 +328,34 @@ class LasReader final : public PointReader {
         return Status::BadInput(name_ + ": byte " + std::to_string(at) +
                                 ": variable length record " + std::to_string(i) +
                                 " runs into the point data");
+      if (user == "LASF_Spec" && record == 4) {
+        ASBUILT_RETURN_IF_ERROR(ReadExtraBytes(length, at));
+        continue;
+      }
       ASBUILT_RETURN_IF_ERROR(source_.Skip(length, "a variable length record"));
+    }
+    return Status::Ok();
+  }
+
+  // The descriptors of the extra-bytes VLR (LAS 1.4 §2.5.8: 192 bytes each).
+  Status ReadExtraBytes(std::uint16_t length, std::uint64_t at) {
+    std::string raw;
+    ASBUILT_RETURN_IF_ERROR(source_.Read(length, raw, "the extra bytes record"));
+    if (length % 192 != 0)
+      return Status::BadInput(name_ + ": byte " + std::to_string(at) + ": an extra bytes record of " +
+                              std::to_string(length) + " bytes is no multiple of 192");
+    for (std::size_t k = 0; k < length / 192u; ++k) {
+      const char* d = raw.data() + 192 * k;
+      ExtraBytes e;
+      e.data_type = static_cast<std::uint8_t>(d[2]);
+      e.options = static_cast<std::uint8_t>(d[3]);
+      e.name.assign(d + 4, strnlen(d + 4, 32));
+      if (e.data_type > 30)
+        return Status::BadInput(name_ + ": byte " + std::to_string(at + 54 + 192 * k + 2) +
+                                ": extra bytes '" + e.name + "' of unknown data type " +
+                                std::to_string(e.data_type));
+      if (e.name.empty()) e.name = "extra_" + std::to_string(k);
+      extra_bytes_.push_back(std::move(e));
     }
     return Status::Ok();
   }
@@ -266,6 +407,9 @@ class LasReader final : public PointReader {
   std::uint16_t record_length_ = 0;
   double scale_[3] = {1, 1, 1}, offset_[3] = {0, 0, 0};
   bool eight_bit_colour_ = false;
+  std::vector<ExtraBytes> extra_bytes_;
+  std::vector<LasField> fields_;  // the attributes taken from each record
+  std::uint32_t flags_at_ = 0;    // formats 0-5: where classification_flags goes
 };
 
 }  // namespace

@@ -12,9 +12,15 @@
 // reader's viewpoint is the bounding-box centre of the header, CloudHeader::viewpoint_from_bounds,
 // unless --origin is given); intensity u16 / 65535; colour (formats 2, 3, 5, 7, 8, 10) as 8 bits:
 // the high byte of 16-bit values, or the values themselves when the first 65536 points all fit
-// 0..255 (writers that store 8-bit colour); withheld points (the classification flag) are
-// dropped. GPS time, returns, classification, scan angle, NIR and waveforms are read past: tiles
-// have no place for them.
+// 0..255 (writers that store 8-bit colour). Every other field of the format is an attribute
+// (point_attributes.hpp; names as LAS 1.4 §2.6 calls them): return_number, number_of_returns,
+// classification, classification_flags (synthetic 1, key-point 2, withheld 4, overlap 8 — formats
+// 0-5's three bits renumbered so), scan_direction, edge_of_flight_line, scanner_channel (6-10),
+// user_data, scan_angle_rank (int8 degrees, 0-5) or scan_angle (int16, 0.006°, 6-10),
+// point_source_id, gps_time, nir, the wave packet fields (4, 5, 9, 10), and the extra bytes by
+// the names and types of their VLR (LASF_Spec 4; raw values, scale and offset not applied), the
+// bytes no descriptor covers as `extra_bytes` uint8 channels. Withheld points are stored (their
+// flag is kept), not counted invalid.
 // Thread-safety: see PointReader.
 #pragma once
 

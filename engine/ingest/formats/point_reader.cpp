@@ -9,6 +9,7 @@ void PointBatch::Clear() {
   valid.clear();
   grid_column.clear();
   grid_row.clear();
+  attributes.clear();
   with_colour = 0;
   first_index = end_offset = first_line = end_line = 0;
   // q, levels and cells keep their size: the pass resizes them, and a batch of about the same

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/ingest/formats/point_attributes.hpp"
 #include "storage/status.hpp"
 
 namespace asbuilt {
@@ -47,6 +48,11 @@ struct CloudHeader {
   bool sensor_frame = false;
   // What a record with PointBatch::valid 0 is, as ingest reports it ("no return", ...).
   std::string invalid_reason = "invalid";
+  // The per-point attributes each record carries into PointBatch::attributes (none: empty).
+  AttributeLayout attributes;
+  // Fields of the file that are not kept, with why ("PLY property 'list': a list"), for the
+  // ingest output: nothing is dropped silently.
+  std::vector<std::string> not_kept;
 
   bool structured() const { return lattice != Lattice::kNone; }
 };
@@ -68,6 +74,8 @@ struct PointBatch {
   std::vector<std::uint8_t> rgb;    // 3 per point when the cloud has colour
   std::vector<std::uint8_t> valid;  // 0: not a point (CloudHeader::invalid_reason says why)
   std::vector<std::uint32_t> grid_column, grid_row;  // Lattice::kIndexed: each point's cell
+  // CloudHeader::attributes.record_bytes() per point when the scan has attributes.
+  std::vector<std::uint8_t> attributes;
   std::uint64_t with_colour = 0;  // points that carried a colour (PTX: lines with r g b)
   // RawChunk's first_index, end_offset, first_line and end_line (set by the pass).
   std::uint64_t first_index = 0, end_offset = 0, first_line = 0, end_line = 0;

@@ -20,8 +20,9 @@ BandSink::BandSink(const BandSinkSettings& settings, ScanInfo scan, const ScanSt
 
 Status BandSink::Finish(BandUnit& unit) {
   std::vector<PointTile> tiles;
-  const Status cut =
-      CutTiles(*unit.band, unit.first_column, unit.end_column, settings_.cut, unit.stats, tiles);
+  std::vector<LayerTile> attribute_tiles;
+  const Status cut = CutTiles(*unit.band, unit.first_column, unit.end_column, settings_.cut,
+                              unit.stats, tiles, &attribute_tiles);
   if (!cut.ok())
     return cut.WithContext(unit.line ? settings_.name + ": line " + std::to_string(unit.line)
                                      : settings_.name);
@@ -29,7 +30,8 @@ Status BandSink::Finish(BandUnit& unit) {
   const std::uint64_t cells =
       std::uint64_t{unit.end_column - unit.first_column} * unit.band->height();
   unit.stats.no_return = cells - (unit.stats.points - unit.stats.stacked);
-  ASBUILT_ASSIGN_OR_RETURN(unit.encoded, EncodeTiles(tiles, settings_.zstd_level));
+  ASBUILT_ASSIGN_OR_RETURN(unit.encoded,
+                           EncodeTiles(tiles, settings_.zstd_level, attribute_tiles));
   unit.band.reset();  // cut: the cells are no longer needed
   return Status::Ok();
 }

@@ -62,6 +62,8 @@ class BandSink : public PassStages {
   // scan.stats holds the statistics of every band by then.
   virtual void Complete(ScanInfo& /*scan*/) {}
 
+  // The bytes of a point's attribute record (settings_.cut.attributes; 0: none).
+  std::uint32_t attribute_bytes() const { return settings_.cut.attributes.record_bytes(); }
   const BandSinkSettings settings_;
   ScanInfo scan_;
   tbb::task_arena& arena_;

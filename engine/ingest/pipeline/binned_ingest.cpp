@@ -149,7 +149,7 @@ Status BinnedIngest::Bin(const AngularGrid& grid) {
 
   BandSinkSettings sink_settings;
   sink_settings.cut = {job_.scan.id, job_.settings.tile_size, job_.settings.quantum, job_.scan.pose,
-                       false};
+                       false, job_.reader.header().attributes};
   sink_settings.zstd_level = job_.settings.zstd_level;
   sink_settings.threads = job_.settings.threads;
   sink_settings.name = job_.settings.name;

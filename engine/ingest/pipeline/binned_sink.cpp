@@ -8,7 +8,7 @@ namespace asbuilt {
 namespace {
 
 constexpr std::uint64_t kCellBytes = 32;     // CellBand's memory per cell
-constexpr std::uint64_t kStackedBytes = 40;  // and per stacked point
+constexpr std::uint64_t kStackedBytes = 48;  // and per stacked point (each plus its attributes)
 static_assert(sizeof(StackedPoint) == kStackedBytes);
 constexpr std::uint32_t kNone = 0xFFFFFFFFu;
 constexpr std::uint8_t kNoColour[3] = {0, 0, 0};
@@ -35,8 +35,9 @@ Status BinnedSink::Plan() {
   // columns as on average).
   const std::uint64_t band_points =
       (layout_.points * tile + columns - 1) / std::max<std::uint32_t>(columns, 1);
+  const std::uint64_t a = attribute_bytes();
   const std::uint64_t band_bytes =
-      std::uint64_t{tile} * rows * kCellBytes + band_points * kStackedBytes;
+      std::uint64_t{tile} * rows * (kCellBytes + a) + band_points * (kStackedBytes + a);
   if (band_bytes > layout_.budget)
     return Status::InvalidArgument(
         settings_.name + ": a band of " + std::to_string(tile) + " columns x " +
@@ -51,11 +52,11 @@ Status BinnedSink::Plan() {
       SpillGroups::Plan(columns, rows, tile, band_bytes, layout_.budget, settings_.name, " needs",
                         "raise --memory or use a coarser --resolution"));
   if (groups.groups() == 1) {
-    whole_ = std::make_shared<CellBand>(0, columns, 0, rows, scan_.has_colour);
+    whole_ = std::make_shared<CellBand>(0, columns, 0, rows, scan_.has_colour, a);
     return Status::Ok();
   }
   spill_.emplace(std::move(groups));
-  return spill_->Open(layout_.spill_dir, layout_.memory_bytes);
+  return spill_->Open(layout_.spill_dir, layout_.memory_bytes, a);
 }
 
 Status BinnedSink::Decode(PointBatch& b) {
@@ -64,7 +65,8 @@ Status BinnedSink::Decode(PointBatch& b) {
   const std::size_t n = b.size();
   b.cells.assign(spill_ ? 2 * n : 0, kNone);  // spilling: column, row per point
   std::uint64_t local_clamped = 0, local_invalid = 0, local_at_origin = 0;
-  std::vector<StackedPoint> stacked;
+  const std::size_t a = attribute_bytes();
+  StackedRun stacked;
   for (std::size_t i = 0; i < n; ++i) {
     if (!b.valid[i]) {
       ++local_invalid;
@@ -90,7 +92,8 @@ Status BinnedSink::Decode(PointBatch& b) {
     const std::uint16_t intensity =
         StoredIntensity(b.intensity[i], layout_.intensity_scale, local_clamped);
     const std::uint8_t* rgb = scan_.has_colour ? &b.rgb[3 * i] : kNoColour;
-    whole_->Offer(cell->column, cell->row, q, intensity, rgb, stacked);
+    whole_->Offer(cell->column, cell->row, q, intensity, rgb, a ? &b.attributes[a * i] : nullptr,
+                  stacked);
   }
   if (spill_) GroupRecords(b, local_clamped);
   if (whole_) whole_->AddStacked(std::move(stacked));
@@ -110,7 +113,8 @@ void BinnedSink::GroupRecords(PointBatch& b, std::uint64_t& clamped) const {
     if (b.cells[2 * i] != kNone) ++b.record_offsets[spill_->GroupOf(b.cells[2 * i]) + 1];
   for (std::uint32_t g = 0; g < groups; ++g)
     b.record_offsets[g + 1] += b.record_offsets[g];
-  b.records.resize(b.record_offsets[groups] * kSpillRecord);
+  const std::size_t a = attribute_bytes(), record = kSpillRecord + a;
+  b.records.resize(b.record_offsets[groups] * record);
   std::vector<std::size_t> at(b.record_offsets.begin(), b.record_offsets.end() - 1);
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t column = b.cells[2 * i];
@@ -118,8 +122,9 @@ void BinnedSink::GroupRecords(PointBatch& b, std::uint64_t& clamped) const {
     const std::uint16_t intensity =
         StoredIntensity(b.intensity[i], layout_.intensity_scale, clamped);
     const std::uint8_t* rgb = scan_.has_colour ? &b.rgb[3 * i] : kNoColour;
-    SpillFile::Encode(&b.records[kSpillRecord * at[spill_->GroupOf(column)]++], column,
-                      b.cells[2 * i + 1], &b.q[3 * i], intensity, rgb);
+    SpillFile::Encode(&b.records[record * at[spill_->GroupOf(column)]++], column,
+                      b.cells[2 * i + 1], &b.q[3 * i], intensity, rgb,
+                      a ? &b.attributes[a * i] : nullptr, a);
   }
 }
 
@@ -127,7 +132,8 @@ Status BinnedSink::Place(PointBatch& b, std::vector<BandUnit>& /*closed*/) {
   if (spill_)
     for (std::uint32_t g = 0; g < spill_->groups(); ++g)
       ASBUILT_RETURN_IF_ERROR(
-          spill_->file(g).AppendRecords(b.records.data() + kSpillRecord * b.record_offsets[g],
+          spill_->file(g).AppendRecords(b.records.data() + (kSpillRecord + attribute_bytes()) *
+                                                               b.record_offsets[g],
                                         b.record_offsets[g + 1] - b.record_offsets[g]));
   bytes_.To(layout_.progress_base + b.end_offset, b.size());
   return Status::Ok();
@@ -137,7 +143,8 @@ Status BinnedSink::Emit() {
   if (!spill_) return EmitColumns(std::exchange(whole_, nullptr), 0, scan_.columns);
   for (std::uint32_t g = 0; g < spill_->groups(); ++g) {
     const std::uint32_t first = spill_->FirstColumn(g), end = spill_->EndColumn(g);
-    auto band = std::make_shared<CellBand>(first, end - first, 0, scan_.rows, scan_.has_colour);
+    auto band = std::make_shared<CellBand>(first, end - first, 0, scan_.rows, scan_.has_colour,
+                                           attribute_bytes());
     ASBUILT_RETURN_IF_ERROR(spill_->Place(g, *band, arena_));
     ASBUILT_RETURN_IF_ERROR(EmitColumns(std::move(band), first, end));
   }

@@ -86,9 +86,11 @@ Status LatticeIngest::PlanIndexed(LatticeLayout& layout) {
   const CloudHeader& header = job_.reader.header();
   const std::uint32_t width = job_.scan.columns, height = job_.scan.rows,
                       tile = job_.settings.tile_size;
-  const std::uint64_t column_band_bytes = std::uint64_t{tile} * height * kCellBytes;
-  const std::uint64_t row_band_bytes = std::uint64_t{tile} * width * kCellBytes;
-  const bool whole = std::uint64_t{width} * height * kCellBytes <= budget_;
+  // A cell's memory, with the attribute record the scan's points carry.
+  const std::uint64_t cell_bytes = kCellBytes + header.attributes.record_bytes();
+  const std::uint64_t column_band_bytes = std::uint64_t{tile} * height * cell_bytes;
+  const std::uint64_t row_band_bytes = std::uint64_t{tile} * width * cell_bytes;
+  const bool whole = std::uint64_t{width} * height * cell_bytes <= budget_;
   const bool need_scale = header.has_intensity && header.intensity_is_float;
   const std::uint64_t passes = whole && !need_scale ? 1 : 2;
   if (job_.reporter) job_.reporter->SetTotal(passes * job_.reader.data_bytes());
@@ -115,7 +117,8 @@ Status LatticeIngest::PlanIndexed(LatticeLayout& layout) {
       SpillGroups::Plan(width, height, tile, column_band_bytes, budget_, job_.settings.name,
                         " in this order needs", "raise --memory"));
   layout.spill.emplace(std::move(groups));
-  return layout.spill->Open(job_.settings.spill_dir, job_.settings.memory_bytes);
+  return layout.spill->Open(job_.settings.spill_dir, job_.settings.memory_bytes,
+                            header.attributes.record_bytes());
 }
 
 Result<ScanIngestResult> LatticeIngest::Run() {
@@ -143,7 +146,7 @@ Result<ScanIngestResult> LatticeIngest::Run() {
   BandSinkSettings sink_settings;
   // PTX archives have always held the tiles of empty cells; the other lattices leave them out.
   sink_settings.cut = {job_.scan.id, job_.settings.tile_size, job_.settings.quantum, job_.scan.pose,
-                       header.lattice == Lattice::kColumnMajor};
+                       header.lattice == Lattice::kColumnMajor, header.attributes};
   sink_settings.zstd_level = job_.settings.zstd_level;
   sink_settings.threads = job_.settings.threads;
   sink_settings.name = job_.settings.name;

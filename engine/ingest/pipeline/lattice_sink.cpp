@@ -53,13 +53,16 @@ std::uint32_t LatticeSink::OpenFirst() const {
 std::shared_ptr<CellBand> LatticeSink::BandAt(std::uint32_t first) const {
   const std::uint32_t tile = settings_.cut.tile_size, width = scan_.columns, height = scan_.rows;
   const bool colour = scan_.has_colour;
+  const std::uint32_t a = attribute_bytes();
   switch (layout_.placement) {
     case Placement::kWhole:
-      return std::make_shared<CellBand>(0, width, 0, height, colour);
+      return std::make_shared<CellBand>(0, width, 0, height, colour, a);
     case Placement::kColumnBands:
-      return std::make_shared<CellBand>(first, std::min(tile, width - first), 0, height, colour);
+      return std::make_shared<CellBand>(first, std::min(tile, width - first), 0, height, colour,
+                                        a);
     case Placement::kRowBands:
-      return std::make_shared<CellBand>(0, width, first, std::min(tile, height - first), colour);
+      return std::make_shared<CellBand>(0, width, first, std::min(tile, height - first), colour,
+                                        a);
     case Placement::kSpill:
       break;
   }
@@ -68,6 +71,11 @@ std::shared_ptr<CellBand> LatticeSink::BandAt(std::uint32_t first) const {
 
 const std::uint8_t* LatticeSink::Colour(const PointBatch& batch, std::size_t i) const {
   return scan_.has_colour ? &batch.rgb[3 * i] : kNoColour;
+}
+
+const std::uint8_t* LatticeSink::Attributes(const PointBatch& batch, std::size_t i) const {
+  const std::size_t a = attribute_bytes();
+  return a ? &batch.attributes[a * i] : nullptr;
 }
 
 Status LatticeSink::Decode(PointBatch& batch) {
@@ -107,7 +115,8 @@ Status LatticeSink::PlaceInOrder(const PointBatch& batch, std::vector<BandUnit>&
         ++input_points_;
         const auto column = static_cast<std::uint32_t>(index % width);
         const auto row = static_cast<std::uint32_t>(index / width);
-        open_->Set(column, row, &batch.q[3 * i], batch.levels[i], Colour(batch, i));
+        open_->Set(column, row, &batch.q[3 * i], batch.levels[i], Colour(batch, i),
+                   Attributes(batch, i));
       }
       if (index + 1 == std::uint64_t{open_->end_row()} * width) CloseOpen(&batch, closed);
     }
@@ -123,7 +132,8 @@ Status LatticeSink::PlaceInOrder(const PointBatch& batch, std::vector<BandUnit>&
     auto column = static_cast<std::uint32_t>(index / rows);
     auto row = static_cast<std::uint32_t>(index % rows);
     open_->SetRun(column, row, run, &batch.q[3 * i], &batch.levels[i],
-                  scan_.has_colour ? &batch.rgb[3 * i] : nullptr, &batch.valid[i]);
+                  scan_.has_colour ? &batch.rgb[3 * i] : nullptr, &batch.valid[i],
+                  Attributes(batch, i));
     for (std::size_t k = i; k < i + run; ++column, row = 0) {
       const std::size_t in_column = std::min<std::size_t>(i + run - k, rows - row);
       const std::uint32_t step = NominalAngles::kRowSampling;
@@ -153,7 +163,8 @@ Status LatticeSink::PlaceIndexed(const PointBatch& batch, std::vector<BandUnit>&
     if (layout_.placement == Placement::kSpill) {
       angles_.Add(column, row, q);
       ASBUILT_RETURN_IF_ERROR(layout_.spill->file(layout_.spill->GroupOf(column))
-                                  .Append(column, row, q, batch.levels[i], Colour(batch, i)));
+                                  .Append(column, row, q, batch.levels[i], Colour(batch, i),
+                                          Attributes(batch, i)));
       continue;
     }
     if (layout_.placement != Placement::kWhole) {
@@ -166,8 +177,9 @@ Status LatticeSink::PlaceIndexed(const PointBatch& batch, std::vector<BandUnit>&
         CloseOpen(nullptr, closed);
     }
     angles_.Add(column, row, q);
-    std::vector<StackedPoint> stacked;
-    if (open_->Offer(column, row, q, batch.levels[i], Colour(batch, i), stacked))
+    StackedRun stacked;
+    if (open_->Offer(column, row, q, batch.levels[i], Colour(batch, i), Attributes(batch, i),
+                     stacked))
       open_->AddStacked(std::move(stacked));
   }
   return Status::Ok();
@@ -206,7 +218,8 @@ Status LatticeSink::Close() {
       SpillGroups& spill = *layout_.spill;
       for (std::uint32_t g = 0; g < spill.groups(); ++g) {
         const std::uint32_t first = spill.FirstColumn(g), end = spill.EndColumn(g);
-        auto band = std::make_shared<CellBand>(first, end - first, 0, scan_.rows, scan_.has_colour);
+        auto band = std::make_shared<CellBand>(first, end - first, 0, scan_.rows, scan_.has_colour,
+                                               attribute_bytes());
         ASBUILT_RETURN_IF_ERROR(spill.Place(g, *band, arena_));
         ASBUILT_RETURN_IF_ERROR(EmitColumns(std::move(band), first, end));
       }

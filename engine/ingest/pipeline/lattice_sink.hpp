@@ -73,6 +73,7 @@ class LatticeSink final : public BandSink {
   std::uint32_t Extent() const;
   std::uint32_t OpenFirst() const;
   const std::uint8_t* Colour(const PointBatch& batch, std::size_t i) const;
+  const std::uint8_t* Attributes(const PointBatch& batch, std::size_t i) const;  // or nullptr
 
   LatticeLayout layout_;
   const CloudFrame frame_;

@@ -24,6 +24,7 @@ Result<ScanIngestResult> IngestScan(PointReader& reader, const ScanIngestSetting
   scan.pose = frame.pose;
   scan.source_name = settings.source_name;
   scan.images = settings.images;
+  scan.attributes = header.attributes.Describe();
   ScanWriterSettings writer_settings;
   writer_settings.scan_id = scan_id;
   writer_settings.reserve_scan_id = reserve_scan_id;

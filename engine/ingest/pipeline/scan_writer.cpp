@@ -17,26 +17,36 @@ void EndReplace(SourceProgress& ledger) {
 
 }  // namespace
 
-Result<EncodedBand> EncodeTiles(const std::vector<PointTile>& tiles, int zstd_level) {
+Result<EncodedBand> EncodeTiles(const std::vector<PointTile>& tiles, int zstd_level,
+                                const std::vector<LayerTile>& attribute_tiles) {
+  if (!attribute_tiles.empty() && attribute_tiles.size() != tiles.size())
+    return Status::Internal("a band's attribute tiles do not match its point tiles");
   EncodedBand band;
   PointCodecOptions options;
   options.zstd_level = zstd_level;
+  LayerCodecOptions layer_options;
+  layer_options.zstd_level = zstd_level;
   // The tiles in parallel (a narrow grid has fewer bands than threads; nested in a pipeline's
-  // task this only lends idle workers), assembled in order.
-  band.blobs.resize(tiles.size());
-  std::vector<Status> statuses(tiles.size());
-  tbb::parallel_for(std::size_t{0}, tiles.size(), [&](std::size_t i) {
-    auto blob = EncodePointTile(tiles[i], options);
+  // task this only lends idle workers), assembled in order: each point tile, then its attributes.
+  const std::size_t per = attribute_tiles.empty() ? 1 : 2;
+  band.blobs.resize(per * tiles.size());
+  std::vector<Status> statuses(band.blobs.size());
+  tbb::parallel_for(std::size_t{0}, band.blobs.size(), [&](std::size_t i) {
+    auto blob = i % per == 0 ? EncodePointTile(tiles[i / per], options)
+                             : EncodeLayerTile(attribute_tiles[i / per], layer_options);
     if (blob.ok())
       band.blobs[i] = std::move(blob).value();
     else
       statuses[i] = blob.status();
   });
   for (std::size_t i = 0; i < tiles.size(); ++i) {
-    ASBUILT_RETURN_IF_ERROR(statuses[i]);
+    for (std::size_t k = 0; k < per; ++k)
+      ASBUILT_RETURN_IF_ERROR(statuses[per * i + k]);
     band.keys.push_back(EncodeTileKey(tiles[i].header.key));
+    if (per == 2) band.keys.push_back(EncodeTileKey(attribute_tiles[i].header.key));
     band.points += tiles[i].size();
   }
+  band.attributes = per == 2;
   return band;
 }
 
@@ -54,6 +64,8 @@ Status ScanWriter::Commit(EncodedBand band, const ScanInfo* published, const Res
   for (std::size_t i = 0; i < band.keys.size(); ++i)
     batch.Put(Db::kTiles, band.keys[i], std::move(band.blobs[i]));
   if (std::exchange(settings_.reserve_scan_id, false)) PutNextScanId(batch, settings_.scan_id + 1);
+  if (band.attributes)
+    PutLayer(batch, {kAttributesLayer, std::string(kAttributesLayerName), LayerKind::kValues});
   SourceProgress ledger = progress_;
   ledger.scan_id = settings_.scan_id;
   ledger.scans = published_before_;

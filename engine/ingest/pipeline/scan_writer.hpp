@@ -15,6 +15,8 @@
 //     record at its end (CommitFileEnd), as a PTX stream's scans are not known in advance.
 // Every record carries the plan of a `--replace` in progress along (source_replace.hpp); the
 // record that marks the file done drops it.
+// A band with attribute tiles also puts the `attributes` layer's catalogue record (the same each
+// time), so its tiles and the points they describe are always committed together.
 // Also EncodeTiles, the tiles of a band encoded in parallel.
 // Thread-safety: EncodeTiles is reentrant; a ScanWriter is used by one thread at a time (a
 // pipeline's serial commit stage).
@@ -27,6 +29,7 @@
 
 #include "engine/ingest/pipeline/ingest_ledger.hpp"
 #include "storage/archive_meta.hpp"
+#include "storage/layer_tile.hpp"
 #include "storage/point_tile.hpp"
 #include "storage/tile_key.hpp"
 #include "storage/tile_writer.hpp"
@@ -38,10 +41,13 @@ struct EncodedBand {
   std::vector<std::array<std::uint8_t, kTileKeySize>> keys;
   std::vector<std::vector<std::uint8_t>> blobs;
   std::uint64_t points = 0;
+  bool attributes = false;  // holds tiles of the `attributes` layer (kAttributesLayer)
 };
 
-// Encodes `tiles` (in parallel where idle threads are; the caller's arena).
-Result<EncodedBand> EncodeTiles(const std::vector<PointTile>& tiles, int zstd_level);
+// Encodes `tiles` and their `attribute_tiles` (none, or one per point tile) in parallel where
+// idle threads are (the caller's arena).
+Result<EncodedBand> EncodeTiles(const std::vector<PointTile>& tiles, int zstd_level,
+                                const std::vector<LayerTile>& attribute_tiles = {});
 
 // Where a resumable scan's reading resumes after a band.
 struct ResumeMark {

@@ -327,6 +327,9 @@ void SourceIngest::NoteCloudScan(const ScanIngestResult& result, const CloudHead
                              ": " + std::to_string(result.dropped) + " point" +
                              (result.dropped == 1 ? "" : "s") +
                              " at the scanner's origin (no direction) dropped");
+  for (const std::string& field : header.not_kept)
+    ingested.notes.push_back("scan " + std::to_string(result.scan.id) + " " + result.scan.name +
+                             ": not kept: " + field);
   ingested.scans.push_back(result.scan);
   ingested.points += result.points;
   ingested.clamped_intensity += result.clamped_intensity;
