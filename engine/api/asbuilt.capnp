@@ -98,6 +98,15 @@ struct ScanInfo {
   stacked @24 :UInt64;        # of the points, those behind a nearer one in the same cell
   records @25 :UInt64;        # records the source held (0: not counted by an older ingest)
   invalid @26 :List(InvalidCount);  # records not stored, by reason
+  attributes @27 :List(Attribute);  # the channels of its `attributes` layer (per-point fields
+                                    # of the source: LAS classification, E57 timeStamp, ...)
+}
+
+struct Attribute {
+  name @0 :Text;
+  type @1 :ChannelType;
+  components @2 :UInt8;
+  source @3 :Text;            # where it came from in the file
 }
 
 struct InvalidCount {
@@ -200,6 +209,10 @@ enum ChannelType {
   uint32 @3;
   uint16 @4;
   uint8 @5;
+  int16 @6;
+  int8 @7;
+  int64 @8;
+  uint64 @9;
 }
 
 struct Channel {

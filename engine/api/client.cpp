@@ -135,6 +135,9 @@ ScanInfo ToScan(wire::ScanInfo::Reader s) {
   scan.bbox_world = ToBox(s.getBboxWorld());
   scan.intensity_min = s.getIntensityMin();
   scan.intensity_max = s.getIntensityMax();
+  for (const auto a : s.getAttributes())
+    scan.attributes.push_back({ToString(a.getName()), static_cast<ChannelType>(a.getType()),
+                               a.getComponents(), ToString(a.getSource())});
   return scan;
 }
 

@@ -84,6 +84,7 @@ struct ScanInfo {
   bool has_bbox = false;
   Box bbox_scanner, bbox_world;
   float intensity_min = 0, intensity_max = 0;
+  std::vector<Attribute> attributes;  // empty: no `attributes` layer
 };
 
 enum class LayerKind { kPoints, kMesh, kValues };
@@ -150,7 +151,27 @@ struct PointTile {
   std::vector<float> range;
 };
 
-enum class ChannelType { kFloat32, kFloat64, kInt32, kUint32, kUint16, kUint8 };
+// The numbering is the wire's (and storage's) ChannelType.
+enum class ChannelType {
+  kFloat32,
+  kFloat64,
+  kInt32,
+  kUint32,
+  kUint16,
+  kUint8,
+  kInt16,
+  kInt8,
+  kInt64,
+  kUint64
+};
+
+// A per-point attribute of a scan: one channel of its `attributes` value layer.
+struct Attribute {
+  std::string name;
+  ChannelType type = ChannelType::kUint8;
+  std::uint8_t components = 1;
+  std::string source;  // where it came from in the file
+};
 
 struct Channel {
   std::string name;

@@ -135,6 +135,14 @@ void FillScan(const ScanInfo& scan, wire::ScanInfo::Builder out) {
   FillBox(scan.stats.bbox_world, out.initBboxWorld());
   out.setIntensityMin(scan.stats.intensity_min);
   out.setIntensityMax(scan.stats.intensity_max);
+  auto attributes = out.initAttributes(static_cast<unsigned>(scan.attributes.size()));
+  for (unsigned i = 0; i < attributes.size(); ++i) {
+    const ScanAttribute& a = scan.attributes[i];
+    attributes[i].setName(a.name);
+    attributes[i].setType(static_cast<wire::ChannelType>(a.type));
+    attributes[i].setComponents(a.components);
+    attributes[i].setSource(a.source);
+  }
 }
 
 void FillLayer(const LayerInfo& layer, wire::LayerInfo::Builder out) {

@@ -186,6 +186,9 @@ ArchiveSummary ToSummary(const client::ArchiveSummary& s) {
     }
     scan.stats.intensity_min = c.intensity_min;
     scan.stats.intensity_max = c.intensity_max;
+    for (const client::Attribute& a : c.attributes)
+      scan.attributes.push_back(
+          {a.name, static_cast<ChannelType>(a.type), a.components, a.source});
     summary.scans.push_back(std::move(scan));
   }
   for (const client::LayerInfo& l : s.layers)
@@ -259,6 +262,18 @@ nlohmann::json TileJson(const client::Tile& tile) {
           break;
         case client::ChannelType::kUint8:
           add(std::uint8_t{});
+          break;
+        case client::ChannelType::kInt16:
+          add(std::int16_t{});
+          break;
+        case client::ChannelType::kInt8:
+          add(std::int8_t{});
+          break;
+        case client::ChannelType::kInt64:
+          add(std::int64_t{});
+          break;
+        case client::ChannelType::kUint64:
+          add(std::uint64_t{});
           break;
       }
       out["channels"].push_back(

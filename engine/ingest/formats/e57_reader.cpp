@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <optional>
 
 #include "engine/ingest/formats/e57_vector.hpp"
 
@@ -80,6 +81,7 @@ class E57ScanReader final : public PointReader {
     header_.has_colour = colour;
     header_.invalid_reason = "marked invalid or without coordinates";
     SetLimits();
+    UseAttributes();
     return OpenStreams();
   }
 
@@ -152,6 +154,7 @@ class E57ScanReader final : public PointReader {
       out.xyz.resize(3 * n);
       out.intensity.resize(n);
       if (header_.has_colour) out.rgb.resize(3 * n);
+      out.attributes.resize(header_.attributes.record_bytes() * n);
     }
     // Runs of an indices-only chunk: row, column, [invalid state].
     Block block{chunk, runs, indices_only};
@@ -181,6 +184,67 @@ class E57ScanReader final : public PointReader {
     roles_[role] = static_cast<int>(streams_.size());
     streams_.push_back(static_cast<std::size_t>(index));
     return Status::Ok();
+  }
+
+  // Every prototype field ingest does not read for a role (returnIndex, returnCount, timeStamp,
+  // isTimeStampInvalid, extension fields ...) is an attribute of its name: an Integer as the
+  // smallest integer type that holds its limits, a ScaledInteger as float64 (its scaled value),
+  // Float as float32 and Double as float64; String fields are not kept (said so).
+  void UseAttributes() {
+    for (std::size_t index = 0; index < scan_.prototype.size(); ++index) {
+      if (std::find(streams_.begin(), streams_.end(), index) != streams_.end()) continue;
+      const E57Field& field = scan_.prototype[index];
+      const std::string source = "E57 field '" + field.name + "'";
+      std::optional<ChannelType> type;
+      if (field.type == E57FieldType::kInteger) type = IntegerType(field);
+      if (field.type == E57FieldType::kScaledInteger || field.type == E57FieldType::kDouble)
+        type = ChannelType::kFloat64;
+      if (field.type == E57FieldType::kFloat) type = ChannelType::kFloat32;
+      if (!type) {
+        header_.not_kept.push_back(source + ": a String");
+      } else if (!header_.attributes.Add(field.name, *type, 1, source)) {
+        header_.not_kept.push_back(source + ": a repeated name or too many fields");
+      } else {
+        attribute_streams_.push_back(static_cast<int>(streams_.size()));
+        streams_.push_back(index);
+      }
+    }
+  }
+
+  static ChannelType IntegerType(const E57Field& f) {
+    const std::int64_t lo = f.minimum, hi = f.maximum;
+    if (lo >= 0 && hi <= 0xFF) return ChannelType::kUint8;
+    if (lo >= -128 && hi <= 127) return ChannelType::kInt8;
+    if (lo >= 0 && hi <= 0xFFFF) return ChannelType::kUint16;
+    if (lo >= -32768 && hi <= 32767) return ChannelType::kInt16;
+    if (lo >= 0 && hi <= 0xFFFFFFFFll) return ChannelType::kUint32;
+    if (lo >= -2147483648ll && hi <= 2147483647ll) return ChannelType::kInt32;
+    return ChannelType::kInt64;
+  }
+
+  // The attributes of records first .. first + count - 1 of the block.
+  void DecodeAttributes(const Block& b, std::size_t first, std::size_t count,
+                        PointBatch& out) const {
+    const AttributeLayout& layout = header_.attributes;
+    const std::size_t a = layout.record_bytes();
+    std::int64_t raw[kBlock];
+    double values[kBlock];
+    for (std::size_t k = 0; k < attribute_streams_.size(); ++k) {
+      const auto stream = static_cast<std::size_t>(attribute_streams_[k]);
+      const E57Field& field = scan_.prototype[streams_[stream]];
+      const AttributeField& to = layout.fields()[k];
+      std::uint8_t* record = out.attributes.data() + a * first;
+      if (field.type == E57FieldType::kInteger) {
+        // Raw integers: exact beyond 2^53, written at the field's width.
+        DecodeRawIntegers(field, b.runs[stream], first, count, raw);
+        for (std::size_t i = 0; i < count; ++i, record += a)
+          std::memcpy(record + to.offset, &raw[i], ChannelTypeBytes(to.type));
+      } else {
+        DecodeField(field, b.runs[stream], first, count, values);
+        for (std::size_t i = 0; i < count; ++i, record += a)
+          PutAttributeAs(record, to, values[i]);
+      }
+    }
   }
 
   // Cartesian coordinates, else spherical ones, and their invalid state.
@@ -432,6 +496,7 @@ class E57ScanReader final : public PointReader {
           if (raw[i] != 0) std::fill_n(&out.rgb[3 * (first + i)], 3, 0);
       }
     }
+    if (!attribute_streams_.empty()) DecodeAttributes(b, first, count, out);
     return Status::Ok();
   }
 
@@ -440,6 +505,7 @@ class E57ScanReader final : public PointReader {
   std::string what_;
   std::array<int, kRoles> roles_{};
   std::vector<std::size_t> streams_;
+  std::vector<int> attribute_streams_;  // positions in streams_ of the attributes, in order
   bool spherical_ = false, indices_only_ = false;
   std::string where_;  // "<file>: XML byte B: /data3D/i", for messages about the prototype
   E57IndexBounds bounds_;

@@ -80,6 +80,7 @@ class PcdReader final : public PointReader {
       if (f.name == "intensity") intensity_ = index;
       if ((f.name == "rgb" || f.name == "rgba") && f.size == 4) rgb_ = index;
     }
+    DeclareAttributes();
   }
 
   int x() const { return x_; }
@@ -198,6 +199,7 @@ class PcdReader final : public PointReader {
     out.intensity.reserve(n);
     out.valid.reserve(n);
     if (header_.has_colour) out.rgb.reserve(3 * n);
+    out.attributes.resize(header_.attributes.record_bytes() * n);
     if (chunker_->is_text()) return ParseAscii(chunk, out);
     for (std::size_t i = 0; i < n; ++i) {
       double v[5] = {0, 0, 0, 0.5, 0};
@@ -228,6 +230,80 @@ class PcdReader final : public PointReader {
       if (Status s = Append(v, out); !s.ok())
         return Status::BadInput(name_ + ": " + (data_ == PcdData::kBinary ? "byte " : "point ") +
                                 std::to_string(at) + ": " + s.message());
+      if (!attribute_fields_.empty()) BinaryAttributes(chunk, i, out);
+    }
+    return Status::Ok();
+  }
+
+  // Every field other than x, y, z, intensity and rgb is an attribute of its name, type and
+  // count; PCL's padding fields `_` and counts over 16 are not kept (said in the ingest output).
+  void DeclareAttributes() {
+    const int used[5] = {x_, y_, z_, intensity_, rgb_};
+    for (std::size_t i = 0; i < fields_.size(); ++i) {
+      if (std::find(used, used + 5, static_cast<int>(i)) != used + 5) continue;
+      const PcdField& f = fields_[i];
+      const std::string source = "PCD field '" + f.name + "'";
+      const auto type = TypeOf(f);
+      if (f.name == "_") {
+        header_.not_kept.push_back(source + ": padding");
+      } else if (!type || f.count > kMaxChannelComponents ||
+                 !header_.attributes.Add(f.name, *type, static_cast<std::uint8_t>(f.count),
+                                         source)) {
+        header_.not_kept.push_back(source + " (" + std::to_string(f.count) + " x " + f.type +
+                                   std::to_string(f.size) +
+                                   "): more than 16 values, a repeated name or too many fields");
+      } else {
+        attribute_fields_.push_back(static_cast<int>(i));
+      }
+    }
+  }
+
+  static std::optional<ChannelType> TypeOf(const PcdField& f) {
+    if (f.type == 'F') return f.size == 4 ? ChannelType::kFloat32 : ChannelType::kFloat64;
+    const bool s = f.type == 'I';
+    switch (f.size) {
+      case 1:
+        return s ? ChannelType::kInt8 : ChannelType::kUint8;
+      case 2:
+        return s ? ChannelType::kInt16 : ChannelType::kUint16;
+      case 4:
+        return s ? ChannelType::kInt32 : ChannelType::kUint32;
+      case 8:
+        return s ? ChannelType::kInt64 : ChannelType::kUint64;
+    }
+    return std::nullopt;
+  }
+
+  // Point i of a binary (record-major) or binary_compressed (field-major) chunk.
+  void BinaryAttributes(const RawChunk& chunk, std::size_t i, PointBatch& out) const {
+    const AttributeLayout& layout = header_.attributes;
+    std::uint8_t* to = out.attributes.data() + layout.record_bytes() * i;
+    for (std::size_t k = 0; k < attribute_fields_.size(); ++k) {
+      const PcdField& f = fields_[static_cast<std::size_t>(attribute_fields_[k])];
+      const std::size_t bytes = f.size * f.count;
+      const std::uint8_t* p =
+          data_ == PcdData::kBinary
+              ? reinterpret_cast<const std::uint8_t*>(chunk.bytes.data()) + i * record_size_ +
+                    f.offset
+              : unpacked_->data() + f.offset * header_.points + (chunk.first_index + i) * bytes;
+      std::memcpy(to + layout.fields()[k].offset, p, bytes);
+    }
+  }
+
+  // The attributes of the ascii point just appended, from its line's tokens.
+  Status AsciiAttributes(const std::vector<std::string_view>& tokens, PointBatch& out) const {
+    const AttributeLayout& layout = header_.attributes;
+    std::uint8_t* to = out.attributes.data() + layout.record_bytes() * (out.valid.size() - 1);
+    for (std::size_t k = 0; k < attribute_fields_.size(); ++k) {
+      const PcdField& f = fields_[static_cast<std::size_t>(attribute_fields_[k])];
+      for (std::size_t c = 0; c < f.count; ++c) {
+        const std::string_view token = tokens[f.token + c];
+        double value = 0;
+        if (!ParseNumber(token, value) || (f.type != 'F' && !std::isfinite(value)))
+          return Status::BadInput("field '" + f.name + "': '" + std::string(token) +
+                                  "' is not a number");
+        PutAttributeAs(to, layout.fields()[k], value, static_cast<std::uint8_t>(c));
+      }
     }
     return Status::Ok();
   }
@@ -282,6 +358,7 @@ class PcdReader final : public PointReader {
             }
           }
           if (Status s = Append(v, out); !s.ok()) return error(s.message());
+          if (Status s = AsciiAttributes(fields, out); !s.ok()) return error(s.message());
           return Status::Ok();
         });
   }
@@ -292,6 +369,7 @@ class PcdReader final : public PointReader {
   std::uint64_t data_offset_, header_lines_;
   std::size_t record_size_ = 0, tokens_ = 0;
   int x_ = -1, y_ = -1, z_ = -1, intensity_ = -1, rgb_ = -1;
+  std::vector<int> attribute_fields_;  // fields kept as attributes, in order
   std::optional<RecordChunker> chunker_;
   std::shared_ptr<const std::vector<std::uint8_t>> unpacked_;
   std::uint64_t left_ = 0, next_index_ = 0;  // binary_compressed only

@@ -157,6 +157,7 @@ class PlyReader final : public PointReader {
     header_.has_intensity = layout_.intensity >= 0;
     header_.intensity_is_float = header_.has_intensity && IsFloat(Property(layout_.intensity).type);
     header_.has_colour = layout_.red >= 0;
+    DeclareAttributes();
   }
 
   Status OpenBody() {
@@ -207,6 +208,7 @@ class PlyReader final : public PointReader {
     out.intensity.reserve(n);
     out.valid.assign(n, 1);
     if (header_.has_colour) out.rgb.reserve(3 * n);
+    out.attributes.resize(header_.attributes.record_bytes() * n);
     return chunker_->is_text() ? ParseAscii(chunk, out) : ParseBinary(chunk, out);
   }
 
@@ -230,6 +232,9 @@ class PlyReader final : public PointReader {
           double v[7] = {};
           std::string problem;
           if (!ParseFiniteFields(fields, wanted, 7, v, problem))
+            return LineError(name_, line_number, problem);
+          if (!attribute_properties_.empty() &&
+              !AsciiAttributes(fields, out.xyz.size() / 3, out, problem))
             return LineError(name_, line_number, problem);
           Append(v, out);
           return Status::Ok();
@@ -291,8 +296,58 @@ class PlyReader final : public PointReader {
         for (int c = 0; c < 3; ++c)
           out.rgb[3 * i + static_cast<std::size_t>(c)] = ColourOf(
               LoadScalar(record + colour[c]->offset, colour[c]->type, swap), colour[c]->type);
+      if (!attribute_properties_.empty()) BinaryAttributes(record, swap, out, i);
     }
     return Status::Ok();
+  }
+
+  // Every scalar vertex property the reader does not use for xyz, intensity or colour is an
+  // attribute of its name and type.
+  void DeclareAttributes() {
+    const int used[7] = {layout_.x,   layout_.y,     layout_.z,   layout_.intensity,
+                         layout_.red, layout_.green, layout_.blue};
+    constexpr ChannelType kTypes[8] = {ChannelType::kInt8,    ChannelType::kUint8,
+                                       ChannelType::kInt16,   ChannelType::kUint16,
+                                       ChannelType::kInt32,   ChannelType::kUint32,
+                                       ChannelType::kFloat32, ChannelType::kFloat64};
+    const auto& properties = elements_[vertex_element_].properties;
+    for (std::size_t i = 0; i < properties.size(); ++i) {
+      if (std::find(used, used + 7, static_cast<int>(i)) != used + 7) continue;
+      const PlyProperty& p = properties[i];
+      const std::string source = "PLY property '" + p.name + "'";
+      if (header_.attributes.Add(p.name, kTypes[static_cast<int>(p.type)], 1, source))
+        attribute_properties_.push_back(static_cast<int>(i));
+      else
+        header_.not_kept.push_back(source + ": a repeated name or too many properties");
+    }
+  }
+
+  // The attributes of binary vertex i (from its record), swapped to the host's order.
+  void BinaryAttributes(const std::uint8_t* record, bool swap, PointBatch& out,
+                        std::size_t i) const {
+    const AttributeLayout& layout = header_.attributes;
+    std::uint8_t* to = out.attributes.data() + layout.record_bytes() * i;
+    for (std::size_t k = 0; k < attribute_properties_.size(); ++k) {
+      const PlyProperty& p = Property(attribute_properties_[k]);
+      const std::size_t bytes = SizeOf(p.type);
+      std::uint8_t* at = to + layout.fields()[k].offset;
+      std::memcpy(at, record + p.offset, bytes);
+      if (swap) std::reverse(at, at + bytes);
+    }
+  }
+
+  // The attributes of the ascii vertex that is point `i` of the batch, from its fields.
+  bool AsciiAttributes(const std::vector<std::string_view>& fields, std::size_t i,
+                       PointBatch& out, std::string& problem) const {
+    std::vector<double> values(attribute_properties_.size());
+    if (!ParseFiniteFields(fields, attribute_properties_.data(),
+                           static_cast<int>(values.size()), values.data(), problem))
+      return false;
+    const AttributeLayout& layout = header_.attributes;
+    std::uint8_t* to = out.attributes.data() + layout.record_bytes() * i;
+    for (std::size_t k = 0; k < values.size(); ++k)
+      PutAttributeAs(to, layout.fields()[k], values[k]);
+    return true;
   }
 
   void Append(const double v[7], PointBatch& out) const {
@@ -375,6 +430,7 @@ class PlyReader final : public PointReader {
   std::size_t vertex_element_;
   VertexLayout layout_;
   std::uint64_t data_offset_, header_lines_;
+  std::vector<int> attribute_properties_;  // vertex properties kept as attributes, in order
   std::optional<RecordChunker> chunker_;
   bool tail_checked_ = false;
 };
