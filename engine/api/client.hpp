@@ -71,6 +71,28 @@ struct ServerInfo {
   Limits limits;
 };
 
+// The numbering is the wire's (and storage's) ChannelType.
+enum class ChannelType {
+  kFloat32,
+  kFloat64,
+  kInt32,
+  kUint32,
+  kUint16,
+  kUint8,
+  kInt16,
+  kInt8,
+  kInt64,
+  kUint64
+};
+
+// A per-point attribute of a scan: one channel of its `attributes` value layer.
+struct Attribute {
+  std::string name;
+  ChannelType type = ChannelType::kUint8;
+  std::uint8_t components = 1;
+  std::string source;  // where it came from in the file
+};
+
 struct ScanInfo {
   std::uint32_t id = 0;
   std::string name, source;
@@ -149,28 +171,6 @@ struct PointTile {
   std::vector<std::uint16_t> intensity;
   std::vector<std::uint8_t> flags, rgb;
   std::vector<float> range;
-};
-
-// The numbering is the wire's (and storage's) ChannelType.
-enum class ChannelType {
-  kFloat32,
-  kFloat64,
-  kInt32,
-  kUint32,
-  kUint16,
-  kUint8,
-  kInt16,
-  kInt8,
-  kInt64,
-  kUint64
-};
-
-// A per-point attribute of a scan: one channel of its `attributes` value layer.
-struct Attribute {
-  std::string name;
-  ChannelType type = ChannelType::kUint8;
-  std::uint8_t components = 1;
-  std::string source;  // where it came from in the file
 };
 
 struct Channel {

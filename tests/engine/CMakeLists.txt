@@ -24,6 +24,7 @@ asbuilt_test(asbuilt_engine_tests
     ingest/e57_format_test.cpp
     ingest/e57_ingest_test.cpp
     ingest/las_format_test.cpp
+    ingest/point_attributes_test.cpp
     ingest/fast_direction_test.cpp
     ingest/text_source_test.cpp
     ingest/record_chunker_test.cpp

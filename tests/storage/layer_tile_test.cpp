@@ -19,7 +19,16 @@ LayerTile SampleTile(std::uint32_t count) {
   std::vector<std::uint32_t> labels(count);
   std::vector<std::uint16_t> small(count);
   std::vector<std::uint8_t> flags(count);
+  std::vector<std::int16_t> angles(count);
+  std::vector<std::int8_t> ranks(count);
+  std::vector<std::int64_t> big(count);
+  std::vector<std::uint64_t> offsets(3 * count);
   for (std::uint32_t i = 0; i < count; ++i) {
+    angles[i] = static_cast<std::int16_t>(-15000 + 7 * static_cast<int>(i));
+    ranks[i] = static_cast<std::int8_t>(static_cast<int>(i % 181) - 90);
+    big[i] = -(std::int64_t{1} << 60) + i;
+    for (int k = 0; k < 3; ++k)
+      offsets[3 * i + k] = (std::uint64_t{1} << 63) + rng();
     for (int k = 0; k < 3; ++k)
       displacement[3 * i + k] = static_cast<float>(static_cast<int>(rng() % 2001) - 1000) * 1e-6f;
     confidence[i] = static_cast<float>(rng() % 1000) / 1000.0f;
@@ -37,6 +46,10 @@ LayerTile SampleTile(std::uint32_t count) {
   tile.channels.push_back({"label", 1, std::move(labels)});
   tile.channels.push_back({"small", 1, std::move(small)});
   tile.channels.push_back({"flags", 1, std::move(flags)});
+  tile.channels.push_back({"scan_angle", 1, std::move(angles)});
+  tile.channels.push_back({"scan_angle_rank", 1, std::move(ranks)});
+  tile.channels.push_back({"big", 1, std::move(big)});
+  tile.channels.push_back({"wave_offset", 3, std::move(offsets)});
   return tile;
 }
 
@@ -74,6 +87,13 @@ TEST(LayerTile, ChannelTypesMatchTheSchemaNumbering) {
   EXPECT_EQ(ChannelTypeName(ChannelType::kInt32), "int32");
   LayerChannel channel{"x", 1, std::vector<std::uint16_t>{}};
   EXPECT_EQ(channel.type(), ChannelType::kUint16);
+  // The types added for attributes come after the first six, numbered on.
+  EXPECT_EQ(static_cast<int>(ChannelType::kInt16), 6);
+  EXPECT_EQ(static_cast<int>(ChannelType::kUint64), 9);
+  EXPECT_EQ(ChannelTypeName(ChannelType::kInt8), "int8");
+  EXPECT_EQ(ChannelTypeBytes(ChannelType::kInt64), 8u);
+  EXPECT_EQ((LayerChannel{"y", 1, std::vector<std::int8_t>{}}.type()), ChannelType::kInt8);
+  EXPECT_EQ((LayerChannel{"z", 1, std::vector<std::uint64_t>{}}.type()), ChannelType::kUint64);
 }
 
 TEST(LayerTile, EncodeRejectsInvalidTiles) {

@@ -200,6 +200,25 @@ TEST(ArchiveMeta, NextScanIdIsTheStoredCounterAndAtLeastOnePastEveryScan) {
   EXPECT_EQ(*ReadNextScanId(*store->Snapshot()), 9u);
 }
 
+TEST(ArchiveMeta, ScanRecordKeepsItsAttributesInOrderWithTypes) {
+  TempDir dir;
+  StoreOptions create;
+  create.create = true;
+  auto store = std::move(OpenArchive(dir.Sub("a"), create).value());
+  ScanInfo scan;
+  scan.id = 2;
+  scan.attributes = {{"classification", ChannelType::kUint8, 1, "LAS classification"},
+                     {"scan_angle", ChannelType::kInt16, 1, "LAS scan angle"},
+                     {"wave_xyz", ChannelType::kFloat32, 3, "LAS waveform"},
+                     {"wave_offset", ChannelType::kUint64, 1, "LAS wave offset"}};
+  WriteBatch batch;
+  PutScan(batch, scan);
+  ASSERT_TRUE(store->Apply(batch).ok());
+  auto read = ReadScan(*store->Snapshot(), 2);
+  ASSERT_TRUE(read.ok() && read->has_value());
+  EXPECT_EQ((*read)->attributes, scan.attributes);
+}
+
 TEST(TileStore, ReadOnlyStoreRefusesWrites) {
   TempDir dir;
   StoreOptions create;

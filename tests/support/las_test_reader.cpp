@@ -42,6 +42,10 @@ LasTestPoint Record(const std::string& b, std::size_t at, const LasTestFile& f) 
   p.return_number = returns & 0x0F;
   p.number_of_returns = returns >> 4;
   p.classification = At<std::uint8_t>(b, at + 16);
+  p.flags_byte = At<std::uint8_t>(b, at + 15);
+  p.user_data = At<std::uint8_t>(b, at + 17);
+  p.scan_angle = At<std::int16_t>(b, at + 18);
+  p.point_source_id = At<std::uint16_t>(b, at + 20);
   p.gps_time = At<double>(b, at + 22);
   if (f.format == 7 || f.format == 8 || f.format == 10)
     for (int k = 0; k < 3; ++k)

@@ -19,6 +19,10 @@ struct LasTestPoint {
   std::int32_t raw[3] = {0, 0, 0};
   std::uint16_t intensity = 0;
   unsigned return_number = 0, number_of_returns = 0, classification = 0;
+  std::uint8_t flags_byte = 0;  // byte 15: classification flags, scanner channel, scan flags
+  std::uint8_t user_data = 0;
+  std::int16_t scan_angle = 0;
+  std::uint16_t point_source_id = 0;
   std::array<std::uint16_t, 3> rgb{0, 0, 0};  // formats 7, 8, 10
   double gps_time = 0;
 };

@@ -222,31 +222,6 @@ class E57ScanReader final : public PointReader {
     return ChannelType::kInt64;
   }
 
-  // The attributes of records first .. first + count - 1 of the block.
-  void DecodeAttributes(const Block& b, std::size_t first, std::size_t count,
-                        PointBatch& out) const {
-    const AttributeLayout& layout = header_.attributes;
-    const std::size_t a = layout.record_bytes();
-    std::int64_t raw[kBlock];
-    double values[kBlock];
-    for (std::size_t k = 0; k < attribute_streams_.size(); ++k) {
-      const auto stream = static_cast<std::size_t>(attribute_streams_[k]);
-      const E57Field& field = scan_.prototype[streams_[stream]];
-      const AttributeField& to = layout.fields()[k];
-      std::uint8_t* record = out.attributes.data() + a * first;
-      if (field.type == E57FieldType::kInteger) {
-        // Raw integers: exact beyond 2^53, written at the field's width.
-        DecodeRawIntegers(field, b.runs[stream], first, count, raw);
-        for (std::size_t i = 0; i < count; ++i, record += a)
-          std::memcpy(record + to.offset, &raw[i], ChannelTypeBytes(to.type));
-      } else {
-        DecodeField(field, b.runs[stream], first, count, values);
-        for (std::size_t i = 0; i < count; ++i, record += a)
-          PutAttributeAs(record, to, values[i]);
-      }
-    }
-  }
-
   // Cartesian coordinates, else spherical ones, and their invalid state.
   Status UseCoordinates() {
     const bool cartesian = scan_.FieldIndex("cartesianX") >= 0 &&
@@ -407,6 +382,31 @@ class E57ScanReader final : public PointReader {
     return Status::BadInput(file_->name() + ": byte " + std::to_string(chunk.first_offset) + ": " +
                             what_ + ": record " + std::to_string(chunk.first_index + record) + " " +
                             what);
+  }
+
+  // The attributes of records first .. first + count - 1 of the block.
+  void DecodeAttributes(const Block& b, std::size_t first, std::size_t count,
+                        PointBatch& out) const {
+    const AttributeLayout& layout = header_.attributes;
+    const std::size_t a = layout.record_bytes();
+    std::int64_t raw[kBlock];
+    double values[kBlock];
+    for (std::size_t k = 0; k < attribute_streams_.size(); ++k) {
+      const auto stream = static_cast<std::size_t>(attribute_streams_[k]);
+      const E57Field& field = scan_.prototype[streams_[stream]];
+      const AttributeField& to = layout.fields()[k];
+      std::uint8_t* record = out.attributes.data() + a * first;
+      if (field.type == E57FieldType::kInteger) {
+        // Raw integers: exact beyond 2^53, written at the field's width.
+        DecodeRawIntegers(field, b.runs[stream], first, count, raw);
+        for (std::size_t i = 0; i < count; ++i, record += a)
+          std::memcpy(record + to.offset, &raw[i], ChannelTypeBytes(to.type));
+      } else {
+        DecodeField(field, b.runs[stream], first, count, values);
+        for (std::size_t i = 0; i < count; ++i, record += a)
+          PutAttributeAs(record, to, values[i]);
+      }
+    }
   }
 
   Status DecodeBlock(const Block& b, std::size_t first, std::size_t count, PointBatch& out) const {

@@ -125,6 +125,7 @@ struct Read {
   std::vector<std::array<double, 3>> xyz;
   std::vector<float> intensity;
   std::vector<std::array<std::uint8_t, 3>> rgb;
+  std::vector<std::uint8_t> flags;  // classification_flags
   std::uint64_t records = 0;
 };
 
@@ -140,6 +141,9 @@ Result<Read> ReadLas(const std::string& path) {
       read.xyz.push_back({b.xyz[3 * i], b.xyz[3 * i + 1], b.xyz[3 * i + 2]});
       read.intensity.push_back(b.intensity[i]);
       if (!b.rgb.empty()) read.rgb.push_back({b.rgb[3 * i], b.rgb[3 * i + 1], b.rgb[3 * i + 2]});
+      const AttributeLayout& layout = reader->header().attributes;
+      const AttributeField* flags = layout.Find("classification_flags");
+      if (flags) read.flags.push_back(b.attributes[layout.record_bytes() * i + flags->offset]);
     }
     return Status::Ok();
   }));
@@ -168,8 +172,10 @@ TEST(LasFormat, EveryVersionAndPointFormatReadsBackItsPoints) {
         EXPECT_EQ(read->records, points.size()) << what;
         std::size_t j = 0;
         for (const LasPoint& p : points) {
-          if (p.withheld) continue;  // dropped
           ASSERT_LT(j, read->xyz.size()) << what;
+          // Withheld points are stored, their flag kept (bit 2 in either numbering).
+          ASSERT_EQ(read->flags.size(), read->xyz.size()) << what;
+          EXPECT_EQ(read->flags[j], p.withheld ? 4 : 0) << what;
           EXPECT_NEAR(read->xyz[j][0], p.x, 0.5e-3 + 1e-9) << what;
           EXPECT_NEAR(read->xyz[j][1], p.y, 0.5e-3 + 1e-9) << what;
           EXPECT_NEAR(read->xyz[j][2], p.z, 0.5e-3 + 1e-9) << what;
@@ -314,7 +320,8 @@ TEST(LasIngest, BinsAroundTheBoundingBoxCentreOrTheGivenOrigin) {
   EXPECT_DOUBLE_EQ(scan.pose[3], (lo[0] + hi[0]) / 2);
   EXPECT_DOUBLE_EQ(scan.pose[7], (lo[1] + hi[1]) / 2);
   EXPECT_DOUBLE_EQ(scan.pose[11], (lo[2] + hi[2]) / 2);
-  EXPECT_EQ(scan.stats.points, points.size() - 10);  // 10 withheld
+  EXPECT_EQ(scan.stats.points, points.size());  // the 10 withheld ones too
+  EXPECT_EQ(scan.attributes.size(), 10u);  // format 3: returns, flags, class, angle, ids, time
   EXPECT_GE(scan.stats.bbox_world[0], lo[0] - 1e-3);
   EXPECT_LE(scan.stats.bbox_world[3], hi[0] + 1e-3);
 

@@ -315,7 +315,7 @@ TEST(UnstructuredIngest, SpillingGroupsUnderASmallBudgetGivesTheSameTiles) {
   IngestOptions roomy = Options(dir.Sub("roomy"), {dir.Sub("c.ply")});
   ASSERT_TRUE(Ingest(roomy, nullptr).ok());
   // A band of 16 columns x 30 rows is 15 KB of cells and, at most, 24 KB of stacked points (its
-  // share of the 1506 points, 40 bytes each): a 128 KB budget gives the grid 48 KB, one band a
+  // share of the 1506 points, 48 bytes each): a 128 KB budget gives the grid 48 KB, one band a
   // group, so the 40 columns go through three spill files.
   IngestOptions tight = Options(dir.Sub("tight"), {dir.Sub("c.ply")});
   tight.memory_bytes = 128u << 10;
