@@ -249,6 +249,16 @@ std::vector<Field> FieldsOf(const E57TestScan& scan) {
     for (std::size_t k = 0; k < 3; ++k)
       integer(colour[k], 0, 255, [k](const E57TestPoint& p) { return p.rgb[k]; });
   }
+  if (scan.returns) {
+    integer("returnIndex", 0, 3, [](const E57TestPoint& p) { return p.return_index; });
+    integer("returnCount", 1, 4, [](const E57TestPoint& p) { return p.return_count; });
+    Field f;
+    f.name = "timeStamp";
+    f.xml = "<timeStamp type=\"Float\"/>";
+    f.stream.kind = Stream::kFloat64;
+    f.value = [](const E57TestPoint& p) { return p.time_stamp; };
+    fields.push_back(std::move(f));
+  }
   if (scan.rows > 0) {
     integer("rowIndex", 0, scan.rows - 1,
             [](const E57TestPoint& p) { return static_cast<double>(p.row); });

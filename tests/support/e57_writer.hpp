@@ -24,6 +24,7 @@ struct E57TestPoint {
   std::array<std::uint16_t, 3> rgb{0, 0, 0};
   std::int64_t row = 0, column = 0;
   int invalid = 0;  // cartesianInvalidState / sphericalInvalidState
+  double return_index = 0, return_count = 1, time_stamp = 0;  // E57TestScan::returns
 };
 
 enum class E57Coordinates { kFloat, kDouble, kScaledInteger, kSpherical };
@@ -41,6 +42,7 @@ struct E57TestScan {
   std::int64_t intensity_max = 4095;
   bool colour = false;
   bool invalid_state = false;
+  bool returns = false;  // returnIndex 0..3, returnCount 1..4, timeStamp (double)
   // Structured: rowIndex / columnIndex fields and indexBounds of rows × columns.
   std::uint32_t rows = 0, columns = 0;
   bool index_bounds = true;

@@ -419,5 +419,55 @@ TEST(IngestCli, E57ImagesAndLasOriginAreReportedAndInfoListsTheImages) {
   EXPECT_NE(laz.err.find("LAZ must be decompressed first"), std::string::npos) << laz.err;
 }
 
+// PCD fields beyond x y z intensity are kept as attributes (a COUNT of 3 as three components),
+// padding is not and is said so; `info` lists them with their types (text and --json) and
+// `export-points` writes them back as PCD fields and PLY properties.
+TEST(IngestCli, PcdAttributesAreListedByInfoAndExported) {
+  TempDir dir;
+  {
+    std::ofstream pcd(dir.Sub("c.pcd"));
+    pcd << "VERSION 0.7\nFIELDS x y z intensity curvature label n _\nSIZE 4 4 4 4 4 4 4 4\n"
+           "TYPE F F F F F U F F\nCOUNT 1 1 1 1 1 1 3 1\nWIDTH 300\nHEIGHT 1\nPOINTS 300\n"
+           "DATA ascii\n";
+    for (int i = 0; i < 300; ++i)
+      pcd << 4 + i % 12 << " " << 0.1 * (i / 12) << " " << 0.02 * (i % 5) << " 0.5 "
+          << 0.01 * i << " " << 1000 + i << " 0 0 " << i % 2 << " 7\n";
+  }
+  const auto ingested = Cli({"ingest", dir.Sub("a"), dir.Sub("c.pcd")});
+  ASSERT_EQ(ingested.exit_code, 0) << ingested.err;
+  EXPECT_NE(ingested.out.find("3 attributes (layer attributes): curvature float32, label "
+                              "uint32, n float32 x3"),
+            std::string::npos)
+      << ingested.out;
+  EXPECT_NE(ingested.out.find("not kept: PCD field '_': padding"), std::string::npos)
+      << ingested.out;
+  const auto info = Cli({"info", dir.Sub("a")});
+  EXPECT_NE(info.out.find("curvature float32, label uint32, n float32 x3"), std::string::npos)
+      << info.out;
+  const auto json = nlohmann::json::parse(Cli({"info", dir.Sub("a"), "--json"}).out);
+  const auto& attributes = json["scans"][0]["attributes"];
+  ASSERT_EQ(attributes.size(), 3u);
+  EXPECT_EQ(attributes[1]["name"], "label");
+  EXPECT_EQ(attributes[1]["type"], "uint32");
+  EXPECT_EQ(attributes[2]["components"], 3);
+  EXPECT_EQ(attributes[2]["source"], "PCD field 'n'");
+  const auto pcd = Cli({"export-points", dir.Sub("a"), "--scan", "0", "-o", dir.Sub("x.pcd")});
+  ASSERT_EQ(pcd.exit_code, 0) << pcd.err;
+  std::ifstream in(dir.Sub("x.pcd"));
+  std::string header((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(header.find("FIELDS x y z intensity curvature label n\nSIZE 8 8 8 4 4 4 4\nTYPE F "
+                        "F F F F U F\nCOUNT 1 1 1 1 1 1 3\n"),
+            std::string::npos);
+  const auto ply = Cli({"export-points", dir.Sub("a"), "--scan", "0", "-o", dir.Sub("x.ply")});
+  ASSERT_EQ(ply.exit_code, 0) << ply.err;
+  // Exported and ingested again: the same attributes, the labels all there.
+  const auto again = Cli({"ingest", dir.Sub("b"), dir.Sub("x.ply")});
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_NE(again.out.find("curvature float32, label uint32, n_0 float32, n_1 float32, n_2 "
+                           "float32"),
+            std::string::npos)
+      << again.out;
+}
+
 }  // namespace
 }  // namespace asbuilt

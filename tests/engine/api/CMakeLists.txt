@@ -14,6 +14,7 @@ asbuilt_test(asbuilt_api_tests
     test_job.cpp
     access_test.cpp
     api_query_test.cpp
+    api_attributes_test.cpp
     hostile_client_test.cpp
     concurrency_test.cpp
     visitor_job_test.cpp

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 namespace asbuilt {
 namespace {
 
@@ -90,6 +92,49 @@ TEST(BandCutter, PointsTooFarApartForOneTileAreBadInput) {
   EXPECT_EQ(status.code(), StatusCode::kBadInput);
   EXPECT_NE(status.message().find("use a coarser --quantum"), std::string::npos)
       << status.message();
+}
+
+// Each point's attribute record follows it: into its cell, behind a nearer point (stacked, nearest
+// first, whichever order and whichever threads' runs the offers come in), into the attribute tile
+// in the point tile's order.
+TEST(BandCutter, AttributeTilesHoldEachPointsRecordInThePointTilesOrder) {
+  TileCut cut = Cut(4, false);
+  ASSERT_TRUE(cut.attributes.Add("id", ChannelType::kUint16, 1, "test"));
+  ASSERT_TRUE(cut.attributes.Add("pair", ChannelType::kInt8, 2, "test"));
+  const std::uint32_t a = cut.attributes.record_bytes();
+  ASSERT_EQ(a, 4u);
+  // Cell (1, 1) gets ranges 3, 1, 2 (ids 30, 10, 20); cell (2, 0) ranges 5, 4 (ids 50, 40).
+  const std::int64_t q[5][3] = {{3, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0, 5, 0}, {0, 4, 0}};
+  const std::uint32_t cells[5][2] = {{1, 1}, {1, 1}, {1, 1}, {2, 0}, {2, 0}};
+  const std::uint16_t ids[5] = {30, 10, 20, 50, 40};
+  for (const bool reversed : {false, true}) {
+    CellBand band(0, 4, 0, 4, false, a);
+    StackedRun runs[2];
+    for (int n = 0; n < 5; ++n) {
+      const int i = reversed ? 4 - n : n;
+      std::uint8_t record[4];
+      std::memcpy(record, &ids[i], 2);
+      record[2] = static_cast<std::uint8_t>(-i);
+      record[3] = static_cast<std::uint8_t>(i);
+      band.Offer(cells[i][0], cells[i][1], q[i], 0, nullptr, record, runs[n % 2]);
+    }
+    band.AddStacked(std::move(runs[1]));
+    band.AddStacked(std::move(runs[0]));
+    ScanStats stats;
+    std::vector<PointTile> tiles;
+    std::vector<LayerTile> attributes;
+    ASSERT_TRUE(CutTiles(band, 0, 4, cut, stats, tiles, &attributes).ok());
+    ASSERT_EQ(tiles.size(), 1u);
+    ASSERT_EQ(attributes.size(), 1u);
+    EXPECT_EQ(attributes[0].header.key.layer, kAttributesLayer);
+    EXPECT_EQ(attributes[0].count, 5u);
+    // Row 0 first: cell (2, 0) nearest first, then cell (1, 1).
+    EXPECT_EQ(tiles[0].cells, (std::vector<std::uint32_t>{2, 2, 5, 5, 5}));
+    const auto& id = std::get<std::vector<std::uint16_t>>(attributes[0].Find("id")->values);
+    EXPECT_EQ(id, (std::vector<std::uint16_t>{40, 50, 10, 20, 30})) << reversed;
+    const auto& pair = std::get<std::vector<std::int8_t>>(attributes[0].Find("pair")->values);
+    EXPECT_EQ(pair, (std::vector<std::int8_t>{-4, 4, -3, 3, -1, 1, -2, 2, 0, 0})) << reversed;
+  }
 }
 
 }  // namespace

@@ -37,7 +37,7 @@ struct Fixture {
   }
   BandSinkSettings Settings() const {
     BandSinkSettings settings;
-    settings.cut = {0, 2, 1e-3, kIdentity, true};
+    settings.cut = {0, 2, 1e-3, kIdentity, true, {}};
     settings.name = "s.ptx";
     return settings;
   }

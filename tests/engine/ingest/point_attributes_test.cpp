@@ -10,12 +10,14 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <tuple>
 
 #include "engine/ingest/ingest.hpp"
 #include "engine/points/point_export.hpp"
 #include "tests/support/archive_dump.hpp"
+#include "tests/support/e57_writer.hpp"
 #include "tests/support/las_test_reader.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -261,6 +263,66 @@ TEST(PointAttributes, PcdAndPlyExportsCarryEveryAttributeByNameAndType) {
                      "end_header\n"),
             std::string::npos);
   EXPECT_EQ(ply.size() - (ply.find("end_header\n") + 11), points.size() * kRecord);
+}
+
+// A structured E57 whose cells hold one or two returns: returnIndex, returnCount and timeStamp
+// go with each return, the second return stacked behind the first in its cell.
+TEST(PointAttributes, E57ReturnsAndTimestampsGoWithEachReturnOfACell) {
+  TempDir dir;
+  testing::E57TestScan scan;
+  scan.rows = 20;
+  scan.columns = 30;
+  scan.returns = true;
+  scan.records = 600 + 200;
+  scan.point = [](std::uint64_t i) {
+    testing::E57TestPoint p;
+    const std::uint64_t cell = i < 600 ? i : 3 * (i - 600);
+    p.row = static_cast<std::int64_t>(cell % 20);
+    p.column = static_cast<std::int64_t>(cell / 20);
+    const double az = 0.01 * static_cast<double>(p.column), el = 0.01 * static_cast<double>(p.row);
+    const double r = i < 600 ? 5 : 8;
+    p.a = r * std::cos(el) * std::cos(az);
+    p.b = r * std::cos(el) * std::sin(az);
+    p.c = r * std::sin(el);
+    p.intensity = 100;
+    const bool two = cell % 3 == 0 && cell < 600;
+    p.return_index = i < 600 ? 0 : 1;
+    p.return_count = two ? 2 : 1;
+    p.time_stamp = 100 + 1e-6 * static_cast<double>(i);
+    return p;
+  };
+  testing::WriteE57File(dir.Sub("s.e57"), {scan}, {});
+  auto ingested = IngestOne(dir.Sub("a"), dir.Sub("s.e57"), 64u << 20);
+  ASSERT_TRUE(ingested.ok()) << ingested.status().ToString();
+  EXPECT_TRUE(ingested->structured);
+  EXPECT_EQ(ingested->stats.points, 800u);
+  EXPECT_EQ(ingested->stats.stacked, 200u);
+  ASSERT_EQ(ingested->attributes.size(), 3u);
+  EXPECT_EQ(ingested->attributes[0].name, "returnIndex");
+  EXPECT_EQ(ingested->attributes[0].type, ChannelType::kUint8);
+  EXPECT_EQ(ingested->attributes[1].name, "returnCount");
+  EXPECT_EQ(ingested->attributes[2].name, "timeStamp");
+  EXPECT_EQ(ingested->attributes[2].type, ChannelType::kFloat64);
+  ASSERT_TRUE(Export(dir.Sub("a"), *ingested, PointFileFormat::kPcd, dir.Sub("s.pcd")).ok());
+  const std::string pcd = Slurp(dir.Sub("s.pcd"));
+  const std::size_t body = pcd.find("DATA binary\n") + 12;
+  constexpr std::size_t kRecord = 28 + 1 + 1 + 8;
+  ASSERT_EQ(pcd.size() - body, 800 * kRecord);
+  std::set<std::uint64_t> seen;
+  for (std::size_t k = 0; k < 800; ++k) {
+    const char* r = pcd.data() + body + k * kRecord;
+    double xyz[3], time;
+    std::memcpy(xyz, r, 24);
+    std::memcpy(&time, r + 30, 8);
+    const auto i = static_cast<std::uint64_t>(std::llround((time - 100) * 1e6));
+    const testing::E57TestPoint want = scan.point(i);
+    EXPECT_EQ(static_cast<std::uint8_t>(r[28]), want.return_index) << i;
+    EXPECT_EQ(static_cast<std::uint8_t>(r[29]), want.return_count) << i;
+    EXPECT_NEAR(xyz[0], want.a, 1e-3) << i;  // the time stamp went with its own point
+    EXPECT_NEAR(xyz[2], want.c, 1e-3) << i;
+    seen.insert(i);
+  }
+  EXPECT_EQ(seen.size(), 800u);
 }
 
 }  // namespace
