@@ -94,7 +94,8 @@ Result<ScanInfo> DecodeScan(std::span<const std::uint8_t> blob, const std::strin
                                  image.getEncoding().cStr(), image.getWidth(), image.getHeight(),
                                  image.getBytes()});
         for (const auto a : r.getAttributes()) {
-          if (static_cast<std::uint16_t>(a.getType()) > static_cast<std::uint16_t>(ChannelType::kUint64))
+          if (static_cast<std::uint16_t>(a.getType()) >
+              static_cast<std::uint16_t>(ChannelType::kUint64))
             return Status::Corruption(what + ": attribute '" + std::string(a.getName().cStr()) +
                                       "' has an unknown type");
           scan.attributes.push_back({a.getName().cStr(), static_cast<ChannelType>(a.getType()),

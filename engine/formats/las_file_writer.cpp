@@ -106,9 +106,9 @@ Status LasFileWriter::Point(const LasPoint& p) {
                                    std::to_string(p.number_of_returns) + " is not within 0..15");
   Put<std::uint16_t>(r + 12, p.intensity);
   r[14] = static_cast<std::uint8_t>(p.return_number | (p.number_of_returns << 4));
-  r[15] = static_cast<std::uint8_t>((p.classification_flags & 0x0F) |
-                                    ((p.scanner_channel & 0x03) << 4) |
-                                    ((p.scan_direction & 1) << 6) | ((p.edge_of_flight_line & 1) << 7));
+  r[15] = static_cast<std::uint8_t>(
+      (p.classification_flags & 0x0F) | ((p.scanner_channel & 0x03) << 4) |
+      ((p.scan_direction & 1) << 6) | ((p.edge_of_flight_line & 1) << 7));
   r[16] = p.classification;
   r[17] = p.user_data;
   Put<std::int16_t>(r + 18, p.scan_angle);

@@ -210,8 +210,8 @@ Status PointFileWriter::Header(std::uint64_t count) {
     header = "# .PCD v0.7 - " + fields_.comment + "\nVERSION 0.7\nFIELDS x y z intensity" +
              (colour ? " rgb" : "") + (normals ? " normal_x normal_y normal_z confidence" : "") +
              PcdAttributes(fields_.attributes, 0) + "\nSIZE 8 8 8 4" + (colour ? " 4" : "") +
-             (normals ? " 4 4 4 4" : "") + PcdAttributes(fields_.attributes, 1) +
-             "\nTYPE F F F F" + (colour ? " U" : "") + (normals ? " F F F F" : "") +
+             (normals ? " 4 4 4 4" : "") + PcdAttributes(fields_.attributes, 1) + "\nTYPE F F F F" +
+             (colour ? " U" : "") + (normals ? " F F F F" : "") +
              PcdAttributes(fields_.attributes, 2) + "\nCOUNT 1 1 1 1" + (colour ? " 1" : "") +
              (normals ? " 1 1 1 1" : "") + PcdAttributes(fields_.attributes, 3) + "\nWIDTH " +
              std::to_string(count) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " +

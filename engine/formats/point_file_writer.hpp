@@ -100,7 +100,7 @@ class PointFileWriter {
   PointFields fields_;
   std::unique_ptr<LasFileWriter> las_;
   std::unique_ptr<E57FileWriter> e57_;
-  std::size_t attribute_bytes_ = 0;   // of a packed record
+  std::size_t attribute_bytes_ = 0;  // of a packed record
   LasAttributeMap las_map_;
   std::vector<std::uint8_t> record_;  // one PLY/PCD record
 };

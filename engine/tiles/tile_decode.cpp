@@ -1,9 +1,8 @@
 #include "engine/tiles/tile_decode.hpp"
 
 #include <cstring>
-#include <variant>
-
 #include <string>
+#include <variant>
 
 namespace asbuilt {
 namespace {

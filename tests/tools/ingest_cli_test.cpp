@@ -430,8 +430,8 @@ TEST(IngestCli, PcdAttributesAreListedByInfoAndExported) {
            "TYPE F F F F F U F F\nCOUNT 1 1 1 1 1 1 3 1\nWIDTH 300\nHEIGHT 1\nPOINTS 300\n"
            "DATA ascii\n";
     for (int i = 0; i < 300; ++i)
-      pcd << 4 + i % 12 << " " << 0.1 * (i / 12) << " " << 0.02 * (i % 5) << " 0.5 "
-          << 0.01 * i << " " << 1000 + i << " 0 0 " << i % 2 << " 7\n";
+      pcd << 4 + i % 12 << " " << 0.1 * (i / 12) << " " << 0.02 * (i % 5) << " 0.5 " << 0.01 * i
+          << " " << 1000 + i << " 0 0 " << i % 2 << " 7\n";
   }
   const auto ingested = Cli({"ingest", dir.Sub("a"), dir.Sub("c.pcd")});
   ASSERT_EQ(ingested.exit_code, 0) << ingested.err;

@@ -187,8 +187,7 @@ ArchiveSummary ToSummary(const client::ArchiveSummary& s) {
     scan.stats.intensity_min = c.intensity_min;
     scan.stats.intensity_max = c.intensity_max;
     for (const client::Attribute& a : c.attributes)
-      scan.attributes.push_back(
-          {a.name, static_cast<ChannelType>(a.type), a.components, a.source});
+      scan.attributes.push_back({a.name, static_cast<ChannelType>(a.type), a.components, a.source});
     summary.scans.push_back(std::move(scan));
   }
   for (const client::LayerInfo& l : s.layers)

@@ -39,11 +39,10 @@ struct LasField {
 
 // The extra-bytes data types of LAS 1.4 §2.5.8 table 24 (1..10; 11..30 are arrays of 2 or 3).
 ChannelType ExtraBytesType(unsigned base) {
-  constexpr ChannelType kTypes[10] = {ChannelType::kUint8,  ChannelType::kInt8,
-                                      ChannelType::kUint16, ChannelType::kInt16,
-                                      ChannelType::kUint32, ChannelType::kInt32,
-                                      ChannelType::kUint64, ChannelType::kInt64,
-                                      ChannelType::kFloat32, ChannelType::kFloat64};
+  constexpr ChannelType kTypes[10] = {
+      ChannelType::kUint8,   ChannelType::kInt8,   ChannelType::kUint16, ChannelType::kInt16,
+      ChannelType::kUint32,  ChannelType::kInt32,  ChannelType::kUint64, ChannelType::kInt64,
+      ChannelType::kFloat32, ChannelType::kFloat64};
   return kTypes[base - 1];
 }
 
@@ -168,7 +167,8 @@ class LasReader final : public PointReader {
       Keep("scan_angle_rank", ChannelType::kInt8, 16, 0, 0, "scan angle rank (degrees)");
       Keep("user_data", ChannelType::kUint8, 17, 0, 0, "user data");
       Keep("point_source_id", ChannelType::kUint16, 18, 0, 0, "point source id");
-      if (format_ == 1 || format_ >= 3) Keep("gps_time", ChannelType::kFloat64, 20, 0, 0, "GPS time");
+      if (format_ == 1 || format_ >= 3)
+        Keep("gps_time", ChannelType::kFloat64, 20, 0, 0, "GPS time");
     } else {
       Keep("return_number", ChannelType::kUint8, 14, 0, 0x0F, "return number (byte 14 bits 0-3)");
       Keep("number_of_returns", ChannelType::kUint8, 14, 4, 0x0F, "number of returns (bits 4-7)");
@@ -205,7 +205,8 @@ class LasReader final : public PointReader {
       const auto components = static_cast<std::uint8_t>(dt == 0 ? e.options : (dt - 1) / 10 + 1);
       const std::size_t bytes = ChannelTypeBytes(type) * components;
       if (components == 0 || at + bytes > record_length_) break;
-      const std::string source = "extra bytes '" + e.name + "' (data type " + std::to_string(dt) + ")";
+      const std::string source =
+          "extra bytes '" + e.name + "' (data type " + std::to_string(dt) + ")";
       Keep(e.name.c_str(), type, at, 0, 0, source.c_str(), components);
       at = static_cast<std::uint16_t>(at + bytes);
     }
@@ -342,8 +343,9 @@ class LasReader final : public PointReader {
     std::string raw;
     ASBUILT_RETURN_IF_ERROR(source_.Read(length, raw, "the extra bytes record"));
     if (length % 192 != 0)
-      return Status::BadInput(name_ + ": byte " + std::to_string(at) + ": an extra bytes record of " +
-                              std::to_string(length) + " bytes is no multiple of 192");
+      return Status::BadInput(name_ + ": byte " + std::to_string(at) +
+                              ": an extra bytes record of " + std::to_string(length) +
+                              " bytes is no multiple of 192");
     for (std::size_t k = 0; k < length / 192u; ++k) {
       const char* d = raw.data() + 192 * k;
       ExtraBytes e;

@@ -306,10 +306,9 @@ class PlyReader final : public PointReader {
   void DeclareAttributes() {
     const int used[7] = {layout_.x,   layout_.y,     layout_.z,   layout_.intensity,
                          layout_.red, layout_.green, layout_.blue};
-    constexpr ChannelType kTypes[8] = {ChannelType::kInt8,    ChannelType::kUint8,
-                                       ChannelType::kInt16,   ChannelType::kUint16,
-                                       ChannelType::kInt32,   ChannelType::kUint32,
-                                       ChannelType::kFloat32, ChannelType::kFloat64};
+    constexpr ChannelType kTypes[8] = {
+        ChannelType::kInt8,  ChannelType::kUint8,  ChannelType::kInt16,   ChannelType::kUint16,
+        ChannelType::kInt32, ChannelType::kUint32, ChannelType::kFloat32, ChannelType::kFloat64};
     const auto& properties = elements_[vertex_element_].properties;
     for (std::size_t i = 0; i < properties.size(); ++i) {
       if (std::find(used, used + 7, static_cast<int>(i)) != used + 7) continue;
@@ -337,11 +336,11 @@ class PlyReader final : public PointReader {
   }
 
   // The attributes of the ascii vertex that is point `i` of the batch, from its fields.
-  bool AsciiAttributes(const std::vector<std::string_view>& fields, std::size_t i,
-                       PointBatch& out, std::string& problem) const {
+  bool AsciiAttributes(const std::vector<std::string_view>& fields, std::size_t i, PointBatch& out,
+                       std::string& problem) const {
     std::vector<double> values(attribute_properties_.size());
-    if (!ParseFiniteFields(fields, attribute_properties_.data(),
-                           static_cast<int>(values.size()), values.data(), problem))
+    if (!ParseFiniteFields(fields, attribute_properties_.data(), static_cast<int>(values.size()),
+                           values.data(), problem))
       return false;
     const AttributeLayout& layout = header_.attributes;
     std::uint8_t* to = out.attributes.data() + layout.record_bytes() * i;

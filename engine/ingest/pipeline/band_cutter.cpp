@@ -107,9 +107,8 @@ Status CutTiles(const CellBand& band, std::uint32_t column_begin, std::uint32_t 
   for (std::uint32_t row0 = band.first_row(); row0 < band.end_row(); row0 += tile) {
     const std::uint32_t height = std::min(tile, band.end_row() - row0);
     for (std::uint32_t col0 = column_begin; col0 < column_end; col0 += tile)
-      ASBUILT_RETURN_IF_ERROR(
-          CutTile(band, col0, std::min(tile, column_end - col0), row0, height, cut, stats, tiles,
-                  attribute_tiles));
+      ASBUILT_RETURN_IF_ERROR(CutTile(band, col0, std::min(tile, column_end - col0), row0, height,
+                                      cut, stats, tiles, attribute_tiles));
   }
   return Status::Ok();
 }

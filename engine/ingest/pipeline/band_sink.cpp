@@ -30,8 +30,7 @@ Status BandSink::Finish(BandUnit& unit) {
   const std::uint64_t cells =
       std::uint64_t{unit.end_column - unit.first_column} * unit.band->height();
   unit.stats.no_return = cells - (unit.stats.points - unit.stats.stacked);
-  ASBUILT_ASSIGN_OR_RETURN(unit.encoded,
-                           EncodeTiles(tiles, settings_.zstd_level, attribute_tiles));
+  ASBUILT_ASSIGN_OR_RETURN(unit.encoded, EncodeTiles(tiles, settings_.zstd_level, attribute_tiles));
   unit.band.reset();  // cut: the cells are no longer needed
   return Status::Ok();
 }

@@ -148,8 +148,9 @@ Status BinnedIngest::Bin(const AngularGrid& grid) {
   job_.scan.zenith_step = grid.zenith_step();
 
   BandSinkSettings sink_settings;
-  sink_settings.cut = {job_.scan.id, job_.settings.tile_size, job_.settings.quantum, job_.scan.pose,
-                       false, job_.reader.header().attributes};
+  sink_settings.cut = {
+      job_.scan.id, job_.settings.tile_size,        job_.settings.quantum, job_.scan.pose,
+      false,        job_.reader.header().attributes};
   sink_settings.zstd_level = job_.settings.zstd_level;
   sink_settings.threads = job_.settings.threads;
   sink_settings.name = job_.settings.name;

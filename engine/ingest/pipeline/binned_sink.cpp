@@ -131,10 +131,9 @@ void BinnedSink::GroupRecords(PointBatch& b, std::uint64_t& clamped) const {
 Status BinnedSink::Place(PointBatch& b, std::vector<BandUnit>& /*closed*/) {
   if (spill_)
     for (std::uint32_t g = 0; g < spill_->groups(); ++g)
-      ASBUILT_RETURN_IF_ERROR(
-          spill_->file(g).AppendRecords(b.records.data() + (kSpillRecord + attribute_bytes()) *
-                                                               b.record_offsets[g],
-                                        b.record_offsets[g + 1] - b.record_offsets[g]));
+      ASBUILT_RETURN_IF_ERROR(spill_->file(g).AppendRecords(
+          b.records.data() + (kSpillRecord + attribute_bytes()) * b.record_offsets[g],
+          b.record_offsets[g + 1] - b.record_offsets[g]));
   bytes_.To(layout_.progress_base + b.end_offset, b.size());
   return Status::Ok();
 }

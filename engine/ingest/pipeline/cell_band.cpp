@@ -95,8 +95,8 @@ bool CellBand::Offer(std::uint32_t column, std::uint32_t row, const std::int64_t
     StackedPoint& behind = stacked.points.emplace_back();
     behind.column = column;
     behind.row = row;
-    const bool displaces = Displaces(q, intensity, rgb, attributes, &q_[3 * cell],
-                                     intensity_[cell], held_rgb, held_attributes, colour_, a);
+    const bool displaces = Displaces(q, intensity, rgb, attributes, &q_[3 * cell], intensity_[cell],
+                                     held_rgb, held_attributes, colour_, a);
     const std::int64_t* loser_q = displaces ? &q_[3 * cell] : q;
     std::copy_n(loser_q, 3, behind.q);
     behind.intensity = displaces ? intensity_[cell] : intensity;
@@ -153,8 +153,8 @@ std::span<const StackedPoint> CellBand::StackedIn(std::uint32_t first_column,
                 [&](const StackedPoint& a, const StackedPoint& b) {
                   const auto ka = key(a), kb = key(b);
                   if (ka != kb) return ka < kb;
-                  return Displaces(a.q, a.intensity, a.rgb, attributes(a), b.q, b.intensity,
-                                   b.rgb, attributes(b), colour_, attribute_bytes_);
+                  return Displaces(a.q, a.intensity, a.rgb, attributes(a), b.q, b.intensity, b.rgb,
+                                   attributes(b), colour_, attribute_bytes_);
                 });
       stacked_sorted_ = true;
     }

@@ -64,8 +64,8 @@ class CellBand {
   // points as consecutive arrays (`rgb` 3 per point, read when the band has colour); a cell whose
   // `occupied` is 0 stays empty. REQUIRES: all n cells inside the band.
   void SetRun(std::uint32_t column, std::uint32_t row, std::size_t n, const std::int64_t* q,
-              const std::uint16_t* intensity, const std::uint8_t* rgb,
-              const std::uint8_t* occupied, const std::uint8_t* attributes = nullptr);
+              const std::uint16_t* intensity, const std::uint8_t* rgb, const std::uint8_t* occupied,
+              const std::uint8_t* attributes = nullptr);
   // Binned input: whichever of the cell's point and this one is nearer the origin (see above for
   // ties) stays the cell's point; the other is appended to `stacked` (the caller's, to be handed
   // over with AddStacked). Returns true when the cell already held a point. Safe to call

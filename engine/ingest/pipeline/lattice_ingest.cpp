@@ -145,8 +145,12 @@ Result<ScanIngestResult> LatticeIngest::Run() {
 
   BandSinkSettings sink_settings;
   // PTX archives have always held the tiles of empty cells; the other lattices leave them out.
-  sink_settings.cut = {job_.scan.id, job_.settings.tile_size, job_.settings.quantum, job_.scan.pose,
-                       header.lattice == Lattice::kColumnMajor, header.attributes};
+  sink_settings.cut = {job_.scan.id,
+                       job_.settings.tile_size,
+                       job_.settings.quantum,
+                       job_.scan.pose,
+                       header.lattice == Lattice::kColumnMajor,
+                       header.attributes};
   sink_settings.zstd_level = job_.settings.zstd_level;
   sink_settings.threads = job_.settings.threads;
   sink_settings.name = job_.settings.name;

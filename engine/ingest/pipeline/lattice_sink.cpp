@@ -58,11 +58,9 @@ std::shared_ptr<CellBand> LatticeSink::BandAt(std::uint32_t first) const {
     case Placement::kWhole:
       return std::make_shared<CellBand>(0, width, 0, height, colour, a);
     case Placement::kColumnBands:
-      return std::make_shared<CellBand>(first, std::min(tile, width - first), 0, height, colour,
-                                        a);
+      return std::make_shared<CellBand>(first, std::min(tile, width - first), 0, height, colour, a);
     case Placement::kRowBands:
-      return std::make_shared<CellBand>(0, width, first, std::min(tile, height - first), colour,
-                                        a);
+      return std::make_shared<CellBand>(0, width, first, std::min(tile, height - first), colour, a);
     case Placement::kSpill:
       break;
   }
@@ -162,9 +160,9 @@ Status LatticeSink::PlaceIndexed(const PointBatch& batch, std::vector<BandUnit>&
     const std::int64_t* q = &batch.q[3 * i];
     if (layout_.placement == Placement::kSpill) {
       angles_.Add(column, row, q);
-      ASBUILT_RETURN_IF_ERROR(layout_.spill->file(layout_.spill->GroupOf(column))
-                                  .Append(column, row, q, batch.levels[i], Colour(batch, i),
-                                          Attributes(batch, i)));
+      ASBUILT_RETURN_IF_ERROR(
+          layout_.spill->file(layout_.spill->GroupOf(column))
+              .Append(column, row, q, batch.levels[i], Colour(batch, i), Attributes(batch, i)));
       continue;
     }
     if (layout_.placement != Placement::kWhole) {

@@ -38,9 +38,8 @@ Status SpillGroups::Open(const std::string& dir, std::uint64_t memory_bytes,
       std::clamp<std::uint64_t>(memory_bytes / 8 / groups_, 64u << 10, 1u << 20);
   for (std::uint32_t g = 0; g < groups_; ++g) {
     files_.push_back(std::make_unique<SpillFile>());
-    ASBUILT_RETURN_IF_ERROR(
-        files_.back()->Open(dir_->path() + "/group-" + std::to_string(g) + ".bin", buffer,
-                            attribute_bytes));
+    ASBUILT_RETURN_IF_ERROR(files_.back()->Open(
+        dir_->path() + "/group-" + std::to_string(g) + ".bin", buffer, attribute_bytes));
   }
   return Status::Ok();
 }

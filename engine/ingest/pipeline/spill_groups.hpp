@@ -42,8 +42,7 @@ class SpillGroups {
 
   // Creates the spill directory `dir` and one file per group, buffered from a budget of
   // `memory_bytes` / 8 for all; records carry `attribute_bytes` of attributes.
-  Status Open(const std::string& dir, std::uint64_t memory_bytes,
-              std::size_t attribute_bytes = 0);
+  Status Open(const std::string& dir, std::uint64_t memory_bytes, std::size_t attribute_bytes = 0);
   SpillFile& file(std::uint32_t g) { return *files_[g]; }
   // Offers the records of group g into `band` from the threads of `arena`, then drops its file;
   // a point that finds its cell taken is stacked behind the nearer (cell_band.hpp).

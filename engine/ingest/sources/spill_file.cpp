@@ -34,9 +34,8 @@ Status SpillFile::AppendRecords(const std::uint8_t* records, std::size_t count) 
 }
 
 void SpillFile::Encode(std::uint8_t* record, std::uint32_t column, std::uint32_t row,
-                       const std::int64_t q[3], std::uint16_t intensity,
-                       const std::uint8_t rgb[3], const std::uint8_t* attributes,
-                       std::size_t attribute_bytes) {
+                       const std::int64_t q[3], std::uint16_t intensity, const std::uint8_t rgb[3],
+                       const std::uint8_t* attributes, std::size_t attribute_bytes) {
   std::memcpy(record, &column, 4);
   std::memcpy(record + 4, &row, 4);
   std::memcpy(record + 8, q, 24);

@@ -25,8 +25,8 @@ TEST(ApiAttributes, ScanInfoListsThemAndTheirTilesComeTyped) {
            "property float z\nproperty float quality\nproperty short tilt\nproperty char "
            "rank\nend_header\n";
     for (int i = 0; i < 200; ++i)
-      ply << 5 + i % 10 << " " << 0.1 * (i / 10) << " " << 0.05 * (i % 7) << " " << 0.5 * i
-          << " " << -300 * (i % 5) << " " << i % 100 - 50 << "\n";
+      ply << 5 + i % 10 << " " << 0.1 * (i / 10) << " " << 0.05 * (i % 7) << " " << 0.5 * i << " "
+          << -300 * (i % 5) << " " << i % 100 - 50 << "\n";
   }
   IngestOptions options;
   options.archive = dir.Sub("a");

@@ -321,7 +321,7 @@ TEST(LasIngest, BinsAroundTheBoundingBoxCentreOrTheGivenOrigin) {
   EXPECT_DOUBLE_EQ(scan.pose[7], (lo[1] + hi[1]) / 2);
   EXPECT_DOUBLE_EQ(scan.pose[11], (lo[2] + hi[2]) / 2);
   EXPECT_EQ(scan.stats.points, points.size());  // the 10 withheld ones too
-  EXPECT_EQ(scan.attributes.size(), 10u);  // format 3: returns, flags, class, angle, ids, time
+  EXPECT_EQ(scan.attributes.size(), 10u);       // format 3: returns, flags, class, angle, ids, time
   EXPECT_GE(scan.stats.bbox_world[0], lo[0] - 1e-3);
   EXPECT_LE(scan.stats.bbox_world[3], hi[0] + 1e-3);
 

@@ -140,8 +140,7 @@ Result<ScanInfo> IngestOne(const std::string& archive, const std::string& file,
 Result<std::uint64_t> Export(const std::string& archive, const ScanInfo& scan,
                              PointFileFormat format, const std::string& output) {
   ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(archive, {.read_only = true}));
-  return ExportPoints(*store, scan, {format, CoordinateFrame::kScanner, output, "points"},
-                      nullptr);
+  return ExportPoints(*store, scan, {format, CoordinateFrame::kScanner, output, "points"}, nullptr);
 }
 
 std::string Slurp(const std::string& path) {
@@ -169,13 +168,13 @@ TEST(PointAttributes, LasFieldsAndExtraBytesGoThroughStackedCellsAndSpillsAndBac
     std::vector<std::string> names;
     for (const ScanAttribute& a : scan->attributes)
       names.push_back(a.name + ":" + std::string(ChannelTypeName(a.type)));
-    EXPECT_EQ(names, (std::vector<std::string>{
-                         "return_number:uint8", "number_of_returns:uint8",
-                         "classification_flags:uint8", "scanner_channel:uint8",
-                         "scan_direction:uint8", "edge_of_flight_line:uint8",
-                         "classification:uint8", "user_data:uint8", "scan_angle:int16",
-                         "point_source_id:uint16", "gps_time:float64", "amplitude:uint16",
-                         "deviation:float32"}));
+    EXPECT_EQ(
+        names,
+        (std::vector<std::string>{
+            "return_number:uint8", "number_of_returns:uint8", "classification_flags:uint8",
+            "scanner_channel:uint8", "scan_direction:uint8", "edge_of_flight_line:uint8",
+            "classification:uint8", "user_data:uint8", "scan_angle:int16", "point_source_id:uint16",
+            "gps_time:float64", "amplitude:uint16", "deviation:float32"}));
     const std::string out = dir.Sub("out.las");
     auto written = Export(archive, *scan, PointFileFormat::kLas, out);
     ASSERT_TRUE(written.ok()) << written.status().ToString();
@@ -200,10 +199,10 @@ TEST(PointAttributes, LasFieldsAndExtraBytesGoThroughStackedCellsAndSpillsAndBac
   }
   // The spilled archive is the in-memory one, attribute tiles included.
   const auto roomy = testing::DumpDatabase(dir.Sub("a" + std::to_string(64u << 20)), Db::kTiles);
-  EXPECT_EQ(testing::FirstDifference(
-                testing::DumpDatabase(dir.Sub("a" + std::to_string(600u << 10)), Db::kTiles),
-                roomy),
-            "");
+  EXPECT_EQ(
+      testing::FirstDifference(
+          testing::DumpDatabase(dir.Sub("a" + std::to_string(600u << 10)), Db::kTiles), roomy),
+      "");
   std::size_t attribute_tiles = 0;
   for (const auto& [key, value] : roomy)
     attribute_tiles += key.size() > 5 && key[4] == 0 && key[5] == kAttributesLayer;
