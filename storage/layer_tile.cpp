@@ -134,6 +134,23 @@ Status LayerTile::Validate() const {
   return Status::Ok();
 }
 
+namespace {
+
+// Single bytes raw; integers of 2 to 8 bytes and float64 values of one component (GPS times,
+// timestamps, scan angles, labels: neighbours in a tile are close, and so are the bits of close
+// doubles) delta + zigzag + shuffle; float32 and several components shuffled. On the attributes
+// of a binned LAS with per-point GPS time: 2.86 B/point against 4.75 shuffled (engine/ingest/
+// README.md).
+ColumnCoding LayerColumnCoding(const LayerChannel& channel) {
+  const ChannelType type = channel.type();
+  if (ChannelTypeBytes(type) == 1) return ColumnCoding::kRaw;
+  if (channel.components == 1 && type != ChannelType::kFloat32)
+    return ColumnCoding::kDeltaZigzagShuffle;
+  return ColumnCoding::kShuffle;
+}
+
+}  // namespace
+
 Result<std::vector<std::uint8_t>> EncodeLayerTile(const LayerTile& tile,
                                                   const LayerCodecOptions& options) {
   ASBUILT_RETURN_IF_ERROR(tile.Validate().WithContext(DescribeTileKey(tile.header.key)));
@@ -148,8 +165,7 @@ Result<std::vector<std::uint8_t>> EncodeLayerTile(const LayerTile& tile,
     out.setName(channel.name);
     out.setType(static_cast<schema::ChannelType>(channel.type()));
     out.setComponents(channel.components);
-    const ColumnCoding coding =
-        ChannelTypeBytes(channel.type()) > 1 ? ColumnCoding::kShuffle : ColumnCoding::kRaw;
+    const ColumnCoding coding = LayerColumnCoding(channel);
     std::visit([&](const auto& values) { SetColumn(out.initData(), values, coding); },
                channel.values);
   }

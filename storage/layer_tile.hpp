@@ -77,9 +77,10 @@ struct LayerCodecOptions {
   int zstd_level = kTileZstdLevel;
 };
 
-// Fails with kInvalidArgument when the tile does not Validate(). Multi-byte channels are
-// byte-shuffled before Zstd (smooth floating-point columns compress better by byte plane);
-// single-byte channels are stored raw.
+// Fails with kInvalidArgument when the tile does not Validate(). Single-byte channels are stored
+// raw; single-component integer and float64 channels delta + zigzag + shuffled (neighbouring
+// values are close); float32 and multi-component channels byte-shuffled (smooth floating-point
+// columns compress better by byte plane).
 Result<std::vector<std::uint8_t>> EncodeLayerTile(const LayerTile& tile,
                                                   const LayerCodecOptions& options = {});
 
