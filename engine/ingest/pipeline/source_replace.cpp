@@ -40,7 +40,8 @@ Result<std::vector<std::string>> DerivedLayers(const ReadSnapshot& snapshot, std
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<LayerInfo> layers, ReadLayers(snapshot));
   std::vector<std::string> names;
   for (const LayerInfo& layer : layers) {
-    if (layer.id == kPointsLayer) continue;
+    // The points and their attributes are the ingest's own (made again), not derived.
+    if (layer.id == kPointsLayer || layer.id == kAttributesLayer) continue;
     ASBUILT_ASSIGN_OR_RETURN(const bool present, HasLayer(snapshot, scan, layer.id));
     if (present) names.push_back(layer.name);
   }

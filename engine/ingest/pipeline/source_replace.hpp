@@ -25,7 +25,7 @@
 
 namespace asbuilt {
 
-// The derived layers (every layer but points) of `scan`: those with a tile or a job record, by
+// The derived layers (every layer but points and attributes) of `scan`: those with a tile or a job record, by
 // name, in catalogue order.
 Result<std::vector<std::string>> DerivedLayers(const ReadSnapshot& snapshot, std::uint32_t scan);
 
