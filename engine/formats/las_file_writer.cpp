@@ -52,7 +52,28 @@ LasFileWriter::LasFileWriter(OutputFile& out, const LasFields& fields)
     : out_(out), fields_(fields), scale_(ChooseLasScale(fields.quantum, fields.bounds)) {
   min_.fill(std::numeric_limits<std::int32_t>::max());
   max_.fill(std::numeric_limits<std::int32_t>::min());
+  for (const LasExtraBytes& e : fields_.extra_bytes)
+    extra_ += e.bytes;
 }
+
+namespace {
+
+// The Extra Bytes VLR (§2.5.8): its 54-byte header and a 192-byte descriptor per field.
+std::vector<std::uint8_t> ExtraBytesVlr(const std::vector<LasExtraBytes>& fields) {
+  std::vector<std::uint8_t> v(54 + 192 * fields.size(), 0);
+  std::memcpy(v.data() + 2, "LASF_Spec", 9);
+  Put<std::uint16_t>(v.data() + 18, 4);
+  Put<std::uint16_t>(v.data() + 20, static_cast<std::uint16_t>(192 * fields.size()));
+  std::memcpy(v.data() + 22, "asbuilt attributes", 18);
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    std::uint8_t* d = v.data() + 54 + 192 * i;
+    d[2] = fields[i].data_type;
+    std::memcpy(d + 4, fields[i].name.data(), std::min<std::size_t>(32, fields[i].name.size()));
+  }
+  return v;
+}
+
+}  // namespace
 
 Status LasFileWriter::Begin() {
   if (!out_.seekable())
@@ -72,18 +93,23 @@ Status LasFileWriter::Begin() {
   gmtime_r(&now, &utc);
   Put<std::uint16_t>(h + kCreationDay, static_cast<std::uint16_t>(utc.tm_yday + 1));
   Put<std::uint16_t>(h + kCreationDay + 2, static_cast<std::uint16_t>(utc.tm_year + 1900));
+  const std::vector<std::uint8_t> vlr =
+      extra_ ? ExtraBytesVlr(fields_.extra_bytes) : std::vector<std::uint8_t>();
   Put<std::uint16_t>(h + kHeaderSize, kLasHeaderSize);
-  Put<std::uint32_t>(h + kDataOffset, kLasHeaderSize);
+  Put<std::uint32_t>(h + kDataOffset, static_cast<std::uint32_t>(kLasHeaderSize + vlr.size()));
+  Put<std::uint32_t>(h + kDataOffset + 4, vlr.empty() ? 0 : 1);  // number of VLRs
   h[kFormat] = fields_.colour ? 7 : 6;
-  Put<std::uint16_t>(h + kRecordLength, fields_.colour ? 36 : 30);
+  Put<std::uint16_t>(h + kRecordLength,
+                     static_cast<std::uint16_t>((fields_.colour ? 36 : 30) + extra_));
   for (int k = 0; k < 3; ++k) {
     Put<double>(h + kScale + 8 * k, scale_.scale[k]);
     Put<double>(h + kOffset + 8 * k, scale_.offset[k]);
   }
-  return out_.Write(h, sizeof h);
+  ASBUILT_RETURN_IF_ERROR(out_.Write(h, sizeof h));
+  return vlr.empty() ? Status::Ok() : out_.Write(vlr.data(), vlr.size());
 }
 
-Status LasFileWriter::Point(const LasPoint& p) {
+Status LasFileWriter::Point(const LasPoint& p, const std::uint8_t* extra) {
   std::uint8_t r[36] = {};
   for (int k = 0; k < 3; ++k) {
     const double raw = std::round((p.position[k] - scale_.offset[k]) / scale_.scale[k]);
@@ -119,7 +145,11 @@ Status LasFileWriter::Point(const LasPoint& p) {
       Put<std::uint16_t>(r + 30 + 2 * k, p.rgb[static_cast<std::size_t>(k)]);
   ++count_;
   if (p.return_number > 0) ++by_return_[p.return_number - 1u];
-  return out_.Write(r, fields_.colour ? 36 : 30);
+  const std::size_t core = fields_.colour ? 36 : 30;
+  if (!extra_) return out_.Write(r, core);
+  record_.assign(r, r + core);
+  record_.insert(record_.end(), extra, extra + extra_);
+  return out_.Write(record_.data(), record_.size());
 }
 
 Status LasFileWriter::Finish() {

@@ -113,14 +113,63 @@ void AppendPly(const std::vector<ScanAttribute>& attributes, const std::uint8_t*
 
 }  // namespace
 
+namespace {
+
+// LAS 1.4 table 24's data type of one value of `type` (1 u8 ... 10 double).
+std::uint8_t LasDataType(ChannelType type) {
+  switch (type) {
+    case ChannelType::kUint8:
+      return 1;
+    case ChannelType::kInt8:
+      return 2;
+    case ChannelType::kUint16:
+      return 3;
+    case ChannelType::kInt16:
+      return 4;
+    case ChannelType::kUint32:
+      return 5;
+    case ChannelType::kInt32:
+      return 6;
+    case ChannelType::kUint64:
+      return 7;
+    case ChannelType::kInt64:
+      return 8;
+    case ChannelType::kFloat32:
+      return 9;
+    case ChannelType::kFloat64:
+      return 10;
+  }
+  return 1;
+}
+
+// Appends `a` (at `offset` of the packed record) to the extra bytes: one field, an array of 2 or
+// 3 (data types 11-30), or one field per component beyond that.
+void AddExtra(const ScanAttribute& a, std::size_t offset, LasAttributeMap& map) {
+  const auto bytes = static_cast<std::uint8_t>(ChannelTypeBytes(a.type));
+  const std::uint8_t base = LasDataType(a.type);
+  if (a.components <= 3) {
+    map.extra.push_back({offset,
+                         {a.name, static_cast<std::uint8_t>(base + 10 * (a.components - 1)),
+                          static_cast<std::uint8_t>(bytes * a.components)}});
+    return;
+  }
+  for (unsigned k = 0; k < a.components; ++k)
+    map.extra.push_back({offset + k * bytes, {a.name + "_" + std::to_string(k), base, bytes}});
+}
+
+}  // namespace
+
 LasAttributeMap LasAttributeMap::Of(const std::vector<ScanAttribute>& attributes) {
   LasAttributeMap map;
   std::size_t at = 0;
   for (const ScanAttribute& a : attributes) {
     const auto offset = static_cast<int>(at);
     const bool one = a.components == 1;
+    bool taken = false;
     const auto is = [&](const char* name, ChannelType type) {
-      return one && a.name == name && a.type == type;
+      const bool match = one && a.name == name && a.type == type;
+      taken = taken || match;
+      return match;
     };
     if (is("return_number", ChannelType::kUint8)) map.return_number = offset;
     if (is("number_of_returns", ChannelType::kUint8)) map.number_of_returns = offset;
@@ -134,9 +183,17 @@ LasAttributeMap LasAttributeMap::Of(const std::vector<ScanAttribute>& attributes
     if (is("scan_angle_rank", ChannelType::kInt8)) map.scan_angle_rank = offset;
     if (is("point_source_id", ChannelType::kUint16)) map.point_source_id = offset;
     if (is("gps_time", ChannelType::kFloat64)) map.gps_time = offset;
+    if (!taken) AddExtra(a, at, map);
     at += ChannelTypeBytes(a.type) * a.components;
   }
   return map;
+}
+
+void LasAttributeMap::ExtraBytesOf(const std::uint8_t* record,
+                                   std::vector<std::uint8_t>& out) const {
+  out.clear();
+  for (const Extra& e : extra)
+    out.insert(out.end(), record + e.offset, record + e.offset + e.field.bytes);
 }
 
 void LasAttributeMap::Fill(const std::uint8_t* record, LasPoint& p) const {
@@ -175,6 +232,8 @@ Status PointFileWriter::Header(std::uint64_t count) {
   if (format_ == PointFileFormat::kLas) {
     LasFields las;
     las.colour = fields_.colour;
+    for (const LasAttributeMap::Extra& e : las_map_.extra)
+      las.extra_bytes.push_back(e.field);
     las.quantum = fields_.quantum;
     las.bounds = fields_.bounds;
     las_ = std::make_unique<LasFileWriter>(out_, las);
@@ -240,8 +299,10 @@ Status PointFileWriter::Point(const double position[3], float intensity, const s
     p.intensity = level;
     for (int k = 0; fields_.colour && k < 3; ++k)
       p.rgb[static_cast<std::size_t>(k)] = static_cast<std::uint16_t>(rgb[k] * 257);
-    if (attribute_bytes_) las_map_.Fill(attributes, p);
-    return las_->Point(p);
+    if (!attribute_bytes_) return las_->Point(p);
+    las_map_.Fill(attributes, p);
+    las_map_.ExtraBytesOf(attributes, record_);
+    return las_->Point(p, record_.data());
   }
   if (e57_) {
     E57Point p;

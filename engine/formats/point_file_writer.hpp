@@ -13,7 +13,8 @@
 //   several components), char/uchar/short/ushort/int/uint/float/double as the type is, and
 //   int64/uint64 as double (PLY has no 64-bit integers: exact below 2^53); PCD one field each,
 //   SIZE/TYPE/COUNT as its type and components (8-byte I and U kept); LAS the standard fields
-//   its point format holds (las_file_writer.hpp) by their names;
+//   of formats 6/7 by their names (LasAttributeMap) and every other attribute as extra bytes
+//   (las_file_writer.hpp);
 // - LAS 1.4 and E57: through LasFileWriter and E57FileWriter (las_file_writer.hpp,
 //   e57_file_writer.hpp, which document the layouts), intensity as 16 bits, colour as 16 bits
 //   (LAS, value × 257) or 8 bits (E57); no normals. Both complete their headers in Finish and need
@@ -28,6 +29,7 @@
 #include <string_view>
 #include <vector>
 
+#include "engine/formats/las_file_writer.hpp"
 #include "engine/formats/output_file.hpp"
 #include "storage/archive_meta.hpp"
 
@@ -60,7 +62,6 @@ struct PointFields {
 
 class LasFileWriter;
 class E57FileWriter;
-struct LasPoint;
 
 // Where the LAS point fields lie in a packed attribute record (-1: the scan has no such
 // attribute, the LAS default stays), by the names and types the LAS reader gives them
@@ -69,8 +70,17 @@ struct LasAttributeMap {
   int return_number = -1, number_of_returns = -1, classification = -1, flags = -1,
       scanner_channel = -1, scan_direction = -1, edge = -1, user_data = -1, scan_angle = -1,
       scan_angle_rank = -1, point_source_id = -1, gps_time = -1;
+  // The attributes no LAS field takes, written as extra bytes: where each lies in the packed
+  // record and its descriptor (a field of more than 3 components splits into `name_k`).
+  struct Extra {
+    std::size_t offset = 0;
+    LasExtraBytes field;
+  };
+  std::vector<Extra> extra;
   static LasAttributeMap Of(const std::vector<ScanAttribute>& attributes);
   void Fill(const std::uint8_t* record, LasPoint& point) const;
+  // The extra bytes of `record`, in `extra`'s order, into `out`.
+  void ExtraBytesOf(const std::uint8_t* record, std::vector<std::uint8_t>& out) const;
 };
 
 class PointFileWriter {

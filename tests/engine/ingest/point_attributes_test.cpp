@@ -1,7 +1,8 @@
 // Attributes (issue 18 item 3): every per-point field of LAS (with extra bytes), PLY and PCD goes
 // into the `attributes` layer with its point — through stacked cells (several points in one cell,
 // nearest first) and through the spill files of a small --memory — and comes back out: LAS → LAS
-// keeps every field the LAS writer has, PCD and PLY exports carry them by name and type.
+// keeps every field, the extra bytes included; PCD and PLY exports carry them by name and type;
+// an E57's returns and time stamps go with each return.
 #include "engine/ingest/formats/point_attributes.hpp"
 
 #include <gtest/gtest.h>
@@ -180,7 +181,12 @@ TEST(PointAttributes, LasFieldsAndExtraBytesGoThroughStackedCellsAndSpillsAndBac
     ASSERT_TRUE(written.ok()) << written.status().ToString();
     const testing::LasTestFile file = testing::ReadLasForTest(out);
     ASSERT_EQ(file.points.size(), points.size());
-    for (const testing::LasTestPoint& p : file.points) {
+    // The extra bytes after format 6's 30 bytes, described by the VLR the LAS reader reads.
+    ASSERT_EQ(file.record_length, 36);
+    EXPECT_EQ(file.vlr_count, 1u);
+    const std::string bytes = Slurp(out);
+    for (std::size_t i = 0; i < file.points.size(); ++i) {
+      const testing::LasTestPoint& p = file.points[i];
       const Key key{static_cast<std::int32_t>(std::lround(p.x * 1000)),
                     static_cast<std::int32_t>(std::lround(p.y * 1000)),
                     static_cast<std::int32_t>(std::lround(p.z * 1000))};
@@ -195,6 +201,21 @@ TEST(PointAttributes, LasFieldsAndExtraBytesGoThroughStackedCellsAndSpillsAndBac
       EXPECT_EQ(p.scan_angle, f.angle);
       EXPECT_EQ(p.point_source_id, f.source);
       EXPECT_EQ(p.gps_time, f.time);
+      const char* extra = bytes.data() + file.data_offset + i * file.record_length + 30;
+      std::uint16_t amplitude;
+      float deviation;
+      std::memcpy(&amplitude, extra, 2);
+      std::memcpy(&deviation, extra + 2, 4);
+      EXPECT_EQ(amplitude, f.amplitude);
+      EXPECT_EQ(deviation, f.deviation);
+    }
+    // Ingested again, the written LAS gives the same attributes (the extra bytes by name).
+    auto again = IngestOne(dir.Sub("again" + std::to_string(memory)), out, memory);
+    ASSERT_TRUE(again.ok()) << again.status().ToString();
+    EXPECT_EQ(again->attributes.size(), scan->attributes.size());
+    for (std::size_t k = 0; k < again->attributes.size(); ++k) {
+      EXPECT_EQ(again->attributes[k].name, scan->attributes[k].name);
+      EXPECT_EQ(again->attributes[k].type, scan->attributes[k].type);
     }
   }
   // The spilled archive is the in-memory one, attribute tiles included.
