@@ -173,6 +173,17 @@ Status E57FileWriter::BeginScan(const E57ScanFields& scan) {
     AddIntegerField("rowIndex", 0, scan_.rows - 1);
     AddIntegerField("columnIndex", 0, scan_.columns - 1);
   }
+  for (const E57ExtraField& e : scan_.extra) {
+    if (!e.is_double) {
+      AddIntegerField(e.name, e.minimum, e.maximum);
+      continue;
+    }
+    Field f;  // the IEEE bits of each double, 64 a record (§9.5: Float streams are not packed)
+    f.name = e.name;
+    f.bits = 64;
+    f.prototype = "<" + e.name + " type=\"Float\"/>";
+    fields_.push_back(std::move(f));
+  }
   // Records per packet: a multiple of 64 whose streams fit a packet with their word padding.
   int record_bits = 0;
   for (const Field& f : fields_)
@@ -210,7 +221,7 @@ Status E57FileWriter::Point(const E57Point& p) {
   if (scan_.colour)
     for (int k = 0; k < 3; ++k)
       fields_[f++].Push(p.rgb[static_cast<std::size_t>(k)]);
-  if (f < fields_.size()) {
+  if (scan_.rows > 0 && scan_.columns > 0) {
     if (p.row >= scan_.rows || p.column >= scan_.columns)
       return Status::InvalidArgument(out_.path() + ": scan '" + scan_.name + "' cell (" +
                                      std::to_string(p.column) + ", " + std::to_string(p.row) +
@@ -218,6 +229,8 @@ Status E57FileWriter::Point(const E57Point& p) {
     fields_[f++].Push(p.row);
     fields_[f++].Push(p.column);
   }
+  for (std::size_t k = 0; k < scan_.extra.size(); ++k)
+    fields_[f++].Push(p.extra[k]);
   ++records_;
   if (++in_packet_ == packet_records_) return WritePacket(false);
   return Status::Ok();

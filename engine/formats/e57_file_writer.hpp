@@ -15,7 +15,8 @@
 //   reads them;
 // - the fields: cartesianX/Y/Z as ScaledInteger with the archive's quantum as scale (range: the
 //   expected box plus a metre), intensity Integer 0..65535, colorRed/Green/Blue Integer 0..255
-//   when the scan has colour, rowIndex/columnIndex Integer for structured scans;
+//   when the scan has colour, rowIndex/columnIndex Integer for structured scans, then the
+//   scan's extra fields (E57ScanFields::extra: Integer of their limits, or Float);
 // - the XML section after the last binary section (§8-9): e57Root with formatName, guid, version,
 //   creationDateTime (GPS seconds); per scan a data3D Structure with guid, name, description,
 //   pose (rotation quaternion w x y z, translation: world ← scanner), indexBounds (structured),
@@ -34,6 +35,14 @@
 
 namespace asbuilt {
 
+// A per-point field after the lattice indices (the standard's returnIndex, returnCount,
+// timeStamp ...): an Integer of the given limits, or a double-precision Float.
+struct E57ExtraField {
+  std::string name;
+  bool is_double = false;
+  std::int64_t minimum = 0, maximum = 0;  // Integer
+};
+
 struct E57ScanFields {
   std::string name, guid, description;  // guid: a fresh one when empty
   std::array<double, 16> pose{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};  // world ← scanner
@@ -41,6 +50,7 @@ struct E57ScanFields {
   std::array<double, 6> bounds{};  // scanner-frame box the points are expected in
   bool colour = false;
   std::uint32_t rows = 0, columns = 0;  // a structured scan's lattice; 0: unstructured
+  std::vector<E57ExtraField> extra;
 };
 
 struct E57Point {
@@ -48,6 +58,8 @@ struct E57Point {
   std::uint16_t intensity = 0;     // 0..65535
   std::array<std::uint8_t, 3> rgb{0, 0, 0};
   std::uint32_t row = 0, column = 0;  // lattice cell (structured scans)
+  // E57ScanFields::extra's values in order: an Integer's value, a Float's IEEE bits.
+  const std::int64_t* extra = nullptr;
 };
 
 // "{xxxxxxxx-xxxx-4xxx-yxxx-xxxxxxxxxxxx}", random (RFC 4122 version 4).

@@ -159,6 +159,53 @@ void AddExtra(const ScanAttribute& a, std::size_t offset, LasAttributeMap& map) 
 
 }  // namespace
 
+E57Extra E57Extra::Of(const std::vector<ScanAttribute>& attributes) {
+  E57Extra out;
+  std::size_t at = 0;
+  for (const ScanAttribute& a : attributes) {
+    const bool integer = a.type == ChannelType::kUint8 || a.type == ChannelType::kUint16 ||
+                         a.type == ChannelType::kUint32 || a.type == ChannelType::kInt32;
+    const bool standard =
+        a.name == "returnIndex" || a.name == "returnCount" || a.name == "isTimeStampInvalid";
+    if (a.components == 1 && standard && integer) {
+      const std::int64_t max = a.type == ChannelType::kUint8    ? 0xFF
+                               : a.type == ChannelType::kUint16 ? 0xFFFF
+                               : a.type == ChannelType::kUint32 ? 0xFFFFFFFFll
+                                                                : 0x7FFFFFFFll;
+      out.fields.push_back({a.name, false, a.type == ChannelType::kInt32 ? -max - 1 : 0, max});
+      out.at.push_back({at, a.type});
+    }
+    if (a.components == 1 && a.name == "timeStamp" && a.type == ChannelType::kFloat64) {
+      out.fields.push_back({a.name, true, 0, 0});
+      out.at.push_back({at, a.type});
+    }
+    at += ChannelTypeBytes(a.type) * a.components;
+  }
+  return out;
+}
+
+void E57Extra::Values(const std::uint8_t* record, std::vector<std::int64_t>& out) const {
+  out.clear();
+  for (const auto& [offset, type] : at) {
+    const std::uint8_t* v = record + offset;
+    std::int64_t value = 0;
+    if (type == ChannelType::kUint8) value = v[0];
+    if (type == ChannelType::kUint16) value = v[0] | (v[1] << 8);
+    if (type == ChannelType::kUint32) {
+      std::uint32_t u;
+      std::memcpy(&u, v, 4);
+      value = u;
+    }
+    if (type == ChannelType::kInt32) {
+      std::int32_t i;
+      std::memcpy(&i, v, 4);
+      value = i;
+    }
+    if (type == ChannelType::kFloat64) std::memcpy(&value, v, 8);
+    out.push_back(value);
+  }
+}
+
 LasAttributeMap LasAttributeMap::Of(const std::vector<ScanAttribute>& attributes) {
   LasAttributeMap map;
   std::size_t at = 0;
@@ -241,6 +288,7 @@ Status PointFileWriter::Header(std::uint64_t count) {
   }
   if (format_ == PointFileFormat::kE57) {
     e57_ = std::make_unique<E57FileWriter>(out_);
+    e57_extra_ = E57Extra::Of(fields_.attributes);
     ASBUILT_RETURN_IF_ERROR(e57_->Begin());
     return e57_->BeginScan({.name = fields_.name,
                             .guid = {},
@@ -250,7 +298,8 @@ Status PointFileWriter::Header(std::uint64_t count) {
                             .bounds = fields_.bounds,
                             .colour = fields_.colour,
                             .rows = fields_.rows,
-                            .columns = fields_.columns});
+                            .columns = fields_.columns,
+                            .extra = e57_extra_.fields});
   }
   const bool colour = fields_.colour, normals = fields_.normals;
   std::string header;
@@ -311,6 +360,10 @@ Status PointFileWriter::Point(const double position[3], float intensity, const s
     if (fields_.colour) std::copy(rgb, rgb + 3, p.rgb.begin());
     p.row = row;
     p.column = column;
+    if (!e57_extra_.fields.empty()) {
+      e57_extra_.Values(attributes, e57_values_);
+      p.extra = e57_values_.data();
+    }
     return e57_->Point(p);
   }
   if (format_ == PointFileFormat::kXyz) {

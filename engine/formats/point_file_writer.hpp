@@ -14,7 +14,8 @@
 //   int64/uint64 as double (PLY has no 64-bit integers: exact below 2^53); PCD one field each,
 //   SIZE/TYPE/COUNT as its type and components (8-byte I and U kept); LAS the standard fields
 //   of formats 6/7 by their names (LasAttributeMap) and every other attribute as extra bytes
-//   (las_file_writer.hpp);
+//   (las_file_writer.hpp); E57 returnIndex, returnCount, isTimeStampInvalid and timeStamp
+//   (E57Extra);
 // - LAS 1.4 and E57: through LasFileWriter and E57FileWriter (las_file_writer.hpp,
 //   e57_file_writer.hpp, which document the layouts), intensity as 16 bits, colour as 16 bits
 //   (LAS, value × 257) or 8 bits (E57); no normals. Both complete their headers in Finish and need
@@ -29,6 +30,7 @@
 #include <string_view>
 #include <vector>
 
+#include "engine/formats/e57_file_writer.hpp"
 #include "engine/formats/las_file_writer.hpp"
 #include "engine/formats/output_file.hpp"
 #include "storage/archive_meta.hpp"
@@ -83,6 +85,18 @@ struct LasAttributeMap {
   void ExtraBytesOf(const std::uint8_t* record, std::vector<std::uint8_t>& out) const;
 };
 
+// The attributes an E57 scan holds as the standard's own fields — returnIndex, returnCount,
+// isTimeStampInvalid (Integer, the limits of their type) and timeStamp (float64) — where they lie
+// in the packed record. Other attributes are not written to E57 (the standard wants an extension
+// namespace for them): export them as PLY, PCD or LAS.
+struct E57Extra {
+  std::vector<E57ExtraField> fields;
+  std::vector<std::pair<std::size_t, ChannelType>> at;  // offset, type
+  static E57Extra Of(const std::vector<ScanAttribute>& attributes);
+  // The values of `record`, as E57FileWriter takes them (integers, the bits of doubles).
+  void Values(const std::uint8_t* record, std::vector<std::int64_t>& out) const;
+};
+
 class PointFileWriter {
  public:
   // REQUIRES: `out` outlives the writer.
@@ -112,6 +126,8 @@ class PointFileWriter {
   std::unique_ptr<E57FileWriter> e57_;
   std::size_t attribute_bytes_ = 0;  // of a packed record
   LasAttributeMap las_map_;
+  E57Extra e57_extra_;
+  std::vector<std::int64_t> e57_values_;
   std::vector<std::uint8_t> record_;  // one PLY/PCD record
 };
 

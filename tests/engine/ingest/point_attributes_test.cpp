@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -18,6 +19,7 @@
 #include "engine/ingest/ingest.hpp"
 #include "engine/points/point_export.hpp"
 #include "tests/support/archive_dump.hpp"
+#include "tests/support/e57_test_reader.hpp"
 #include "tests/support/e57_writer.hpp"
 #include "tests/support/las_test_reader.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -323,7 +325,21 @@ TEST(PointAttributes, E57ReturnsAndTimestampsGoWithEachReturnOfACell) {
   EXPECT_EQ(ingested->attributes[1].name, "returnCount");
   EXPECT_EQ(ingested->attributes[2].name, "timeStamp");
   EXPECT_EQ(ingested->attributes[2].type, ChannelType::kFloat64);
-  ASSERT_TRUE(Export(dir.Sub("a"), *ingested, PointFileFormat::kPcd, dir.Sub("s.pcd")).ok());
+  // Out as E57 (the standard's returnIndex, returnCount, timeStamp) and in again: the same.
+  ASSERT_TRUE(Export(dir.Sub("a"), *ingested, PointFileFormat::kE57, dir.Sub("t.e57")).ok());
+  // The independent reader decodes the standard's fields by their prototype.
+  const testing::E57TestFile written = testing::ReadE57ForTest(dir.Sub("t.e57"));
+  ASSERT_EQ(written.scans.size(), 1u);
+  const auto& values = written.scans[0].values;
+  ASSERT_EQ(values.at("timeStamp").size(), 800u);
+  std::multiset<double> times(values.at("timeStamp").begin(), values.at("timeStamp").end());
+  EXPECT_EQ(times.count(100 + 1e-6 * 650), 1u);
+  EXPECT_EQ(std::count(values.at("returnIndex").begin(), values.at("returnIndex").end(), 1.0), 200);
+  auto again = IngestOne(dir.Sub("b"), dir.Sub("t.e57"), 64u << 20);
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  EXPECT_EQ(again->attributes, ingested->attributes) << again->attributes.size();
+  EXPECT_EQ(again->stats.stacked, 200u);
+  ASSERT_TRUE(Export(dir.Sub("b"), *again, PointFileFormat::kPcd, dir.Sub("s.pcd")).ok());
   const std::string pcd = Slurp(dir.Sub("s.pcd"));
   const std::size_t body = pcd.find("DATA binary\n") + 12;
   constexpr std::size_t kRecord = 28 + 1 + 1 + 8;
