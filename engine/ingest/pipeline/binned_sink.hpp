@@ -4,17 +4,18 @@
 // would (fast_direction.hpp).
 //
 // Owns: the grid's cells and how they are held — the whole grid in one band when it fits the
-// budget (half of --memory, less what the reader holds; 32 bytes a cell and 40 a point, the
-// most a point can cost when it is stacked), the points offered
+// budget (half of --memory, less what the reader holds; 32 bytes a cell and 48 a point, the most
+// a point can cost when it is stacked, each plus the scan's attribute record), the points offered
 // straight into it from every thread at once (one-byte cell locks); otherwise spill groups of
-// whole tile-column bands (spill_groups.hpp; 37-byte records grouped in the parallel stage,
-// written in the serial one) — and the emit, group by group (a group's spill file placed in
-// parallel), a tile column at a time. Every point is kept: the nearest of a cell is its lattice
-// point, the others are stacked behind it nearest first (CellBand; at equal distance by the
-// point data), so the archive is the same at any thread count, chunk size or budget.
-// Memory: 32 bytes a cell, plus 40 per stacked point of the group being placed; spill groups are
-// sized for the points spread over the columns as in the whole cloud (a group far denser than
-// the average holds more).
+// whole tile-column bands (spill_groups.hpp; records of 37 bytes plus the attribute record,
+// grouped in the parallel stage, written in the serial one) — and the emit, group by group (a
+// group's spill file placed in parallel), a tile column at a time. Every point is kept: the
+// nearest of a cell is its lattice point, the others are stacked behind it nearest first
+// (CellBand; at equal distance by the point data), so the archive is the same at any thread
+// count, chunk size or budget.
+// Memory: 32 bytes a cell, plus 48 per stacked point of the group being placed (each plus the
+// attribute record); spill groups are sized for the points spread over the columns as in the
+// whole cloud (a group far denser than the average holds more).
 // Thread-safety: as PassStages; Plan and Emit from one thread.
 #pragma once
 

@@ -12,8 +12,8 @@
 //   - kSpill: spill files of column-band groups (spill_groups.hpp), emitted group by group.
 // Also the nominal angles (nominal_angles.hpp) and the 16-bit intensity (scaled for a float
 // intensity without limits, clamped to 0..1 and counted).
-// Memory: a band of T × rows (or T × columns) cells, 32 bytes each, plus the bands in flight; the
-// whole grid for kWhole; the spill groups' bands for kSpill.
+// Memory: a band of T × rows (or T × columns) cells, 32 bytes each (plus the attribute record),
+// plus the bands in flight; the whole grid for kWhole; the spill groups' bands for kSpill.
 // Thread-safety: as PassStages.
 #pragma once
 
