@@ -71,6 +71,28 @@ struct ServerInfo {
   Limits limits;
 };
 
+// The numbering is the wire's (and storage's) ChannelType.
+enum class ChannelType {
+  kFloat32,
+  kFloat64,
+  kInt32,
+  kUint32,
+  kUint16,
+  kUint8,
+  kInt16,
+  kInt8,
+  kInt64,
+  kUint64
+};
+
+// A per-point attribute of a scan: one channel of its `attributes` value layer.
+struct Attribute {
+  std::string name;
+  ChannelType type = ChannelType::kUint8;
+  std::uint8_t components = 1;
+  std::string source;  // where it came from in the file
+};
+
 struct ScanInfo {
   std::uint32_t id = 0;
   std::string name, source;
@@ -84,6 +106,7 @@ struct ScanInfo {
   bool has_bbox = false;
   Box bbox_scanner, bbox_world;
   float intensity_min = 0, intensity_max = 0;
+  std::vector<Attribute> attributes;  // empty: no `attributes` layer
 };
 
 enum class LayerKind { kPoints, kMesh, kValues };
@@ -149,8 +172,6 @@ struct PointTile {
   std::vector<std::uint8_t> flags, rgb;
   std::vector<float> range;
 };
-
-enum class ChannelType { kFloat32, kFloat64, kInt32, kUint32, kUint16, kUint8 };
 
 struct Channel {
   std::string name;

@@ -29,8 +29,246 @@ Result<PointFileFormat> ParsePointFileFormat(std::string_view name) {
                                  "' is not ply, xyz, pcd, las or e57");
 }
 
+namespace {
+
+const char* PlyType(ChannelType type) {
+  switch (type) {
+    case ChannelType::kInt8:
+      return "char";
+    case ChannelType::kUint8:
+      return "uchar";
+    case ChannelType::kInt16:
+      return "short";
+    case ChannelType::kUint16:
+      return "ushort";
+    case ChannelType::kInt32:
+      return "int";
+    case ChannelType::kUint32:
+      return "uint";
+    case ChannelType::kFloat32:
+      return "float";
+    default:  // float64, and the 64-bit integers PLY does not have
+      return "double";
+  }
+}
+
+// PCD TYPE letter of a channel type.
+char PcdType(ChannelType type) {
+  switch (type) {
+    case ChannelType::kFloat32:
+    case ChannelType::kFloat64:
+      return 'F';
+    case ChannelType::kInt8:
+    case ChannelType::kInt16:
+    case ChannelType::kInt32:
+    case ChannelType::kInt64:
+      return 'I';
+    default:
+      return 'U';
+  }
+}
+
+// The PLY properties or PCD fields (names, sizes, types, counts) of the attributes.
+std::string PlyAttributes(const std::vector<ScanAttribute>& attributes) {
+  std::string out;
+  for (const ScanAttribute& a : attributes)
+    for (unsigned k = 0; k < a.components; ++k)
+      out += std::string("property ") + PlyType(a.type) + " " + a.name +
+             (a.components > 1 ? "_" + std::to_string(k) : "") + "\n";
+  return out;
+}
+
+std::string PcdAttributes(const std::vector<ScanAttribute>& attributes, int part) {
+  std::string out;
+  for (const ScanAttribute& a : attributes) {
+    out += ' ';
+    if (part == 0) out += a.name;
+    if (part == 1) out += std::to_string(ChannelTypeBytes(a.type));
+    if (part == 2) out += PcdType(a.type);
+    if (part == 3) out += std::to_string(a.components);
+  }
+  return out;
+}
+
+// Appends a packed attribute record as PLY wants it (64-bit integers as double).
+void AppendPly(const std::vector<ScanAttribute>& attributes, const std::uint8_t* record,
+               std::vector<std::uint8_t>& out) {
+  for (const ScanAttribute& a : attributes) {
+    const std::size_t bytes = ChannelTypeBytes(a.type);
+    for (unsigned k = 0; k < a.components; ++k, record += bytes) {
+      if (a.type != ChannelType::kInt64 && a.type != ChannelType::kUint64) {
+        out.insert(out.end(), record, record + bytes);
+        continue;
+      }
+      std::uint64_t raw;
+      std::memcpy(&raw, record, 8);
+      const double value = a.type == ChannelType::kInt64
+                               ? static_cast<double>(static_cast<std::int64_t>(raw))
+                               : static_cast<double>(raw);
+      const auto* v = reinterpret_cast<const std::uint8_t*>(&value);
+      out.insert(out.end(), v, v + 8);
+    }
+  }
+}
+
+}  // namespace
+
+namespace {
+
+// LAS 1.4 table 24's data type of one value of `type` (1 u8 ... 10 double).
+std::uint8_t LasDataType(ChannelType type) {
+  switch (type) {
+    case ChannelType::kUint8:
+      return 1;
+    case ChannelType::kInt8:
+      return 2;
+    case ChannelType::kUint16:
+      return 3;
+    case ChannelType::kInt16:
+      return 4;
+    case ChannelType::kUint32:
+      return 5;
+    case ChannelType::kInt32:
+      return 6;
+    case ChannelType::kUint64:
+      return 7;
+    case ChannelType::kInt64:
+      return 8;
+    case ChannelType::kFloat32:
+      return 9;
+    case ChannelType::kFloat64:
+      return 10;
+  }
+  return 1;
+}
+
+// Appends `a` (at `offset` of the packed record) to the extra bytes: one field, an array of 2 or
+// 3 (data types 11-30), or one field per component beyond that.
+void AddExtra(const ScanAttribute& a, std::size_t offset, LasAttributeMap& map) {
+  const auto bytes = static_cast<std::uint8_t>(ChannelTypeBytes(a.type));
+  const std::uint8_t base = LasDataType(a.type);
+  if (a.components <= 3) {
+    map.extra.push_back({offset,
+                         {a.name, static_cast<std::uint8_t>(base + 10 * (a.components - 1)),
+                          static_cast<std::uint8_t>(bytes * a.components)}});
+    return;
+  }
+  for (unsigned k = 0; k < a.components; ++k)
+    map.extra.push_back({offset + k * bytes, {a.name + "_" + std::to_string(k), base, bytes}});
+}
+
+}  // namespace
+
+E57Extra E57Extra::Of(const std::vector<ScanAttribute>& attributes) {
+  E57Extra out;
+  std::size_t at = 0;
+  for (const ScanAttribute& a : attributes) {
+    const bool integer = a.type == ChannelType::kUint8 || a.type == ChannelType::kUint16 ||
+                         a.type == ChannelType::kUint32 || a.type == ChannelType::kInt32;
+    const bool standard =
+        a.name == "returnIndex" || a.name == "returnCount" || a.name == "isTimeStampInvalid";
+    if (a.components == 1 && standard && integer) {
+      const std::int64_t max = a.type == ChannelType::kUint8    ? 0xFF
+                               : a.type == ChannelType::kUint16 ? 0xFFFF
+                               : a.type == ChannelType::kUint32 ? 0xFFFFFFFFll
+                                                                : 0x7FFFFFFFll;
+      out.fields.push_back({a.name, false, a.type == ChannelType::kInt32 ? -max - 1 : 0, max});
+      out.at.push_back({at, a.type});
+    }
+    if (a.components == 1 && a.name == "timeStamp" && a.type == ChannelType::kFloat64) {
+      out.fields.push_back({a.name, true, 0, 0});
+      out.at.push_back({at, a.type});
+    }
+    at += ChannelTypeBytes(a.type) * a.components;
+  }
+  return out;
+}
+
+void E57Extra::Values(const std::uint8_t* record, std::vector<std::int64_t>& out) const {
+  out.clear();
+  for (const auto& [offset, type] : at) {
+    const std::uint8_t* v = record + offset;
+    std::int64_t value = 0;
+    if (type == ChannelType::kUint8) value = v[0];
+    if (type == ChannelType::kUint16) value = v[0] | (v[1] << 8);
+    if (type == ChannelType::kUint32) {
+      std::uint32_t u;
+      std::memcpy(&u, v, 4);
+      value = u;
+    }
+    if (type == ChannelType::kInt32) {
+      std::int32_t i;
+      std::memcpy(&i, v, 4);
+      value = i;
+    }
+    if (type == ChannelType::kFloat64) std::memcpy(&value, v, 8);
+    out.push_back(value);
+  }
+}
+
+LasAttributeMap LasAttributeMap::Of(const std::vector<ScanAttribute>& attributes) {
+  LasAttributeMap map;
+  std::size_t at = 0;
+  for (const ScanAttribute& a : attributes) {
+    const auto offset = static_cast<int>(at);
+    const bool one = a.components == 1;
+    bool taken = false;
+    const auto is = [&](const char* name, ChannelType type) {
+      const bool match = one && a.name == name && a.type == type;
+      taken = taken || match;
+      return match;
+    };
+    if (is("return_number", ChannelType::kUint8)) map.return_number = offset;
+    if (is("number_of_returns", ChannelType::kUint8)) map.number_of_returns = offset;
+    if (is("classification", ChannelType::kUint8)) map.classification = offset;
+    if (is("classification_flags", ChannelType::kUint8)) map.flags = offset;
+    if (is("scanner_channel", ChannelType::kUint8)) map.scanner_channel = offset;
+    if (is("scan_direction", ChannelType::kUint8)) map.scan_direction = offset;
+    if (is("edge_of_flight_line", ChannelType::kUint8)) map.edge = offset;
+    if (is("user_data", ChannelType::kUint8)) map.user_data = offset;
+    if (is("scan_angle", ChannelType::kInt16)) map.scan_angle = offset;
+    if (is("scan_angle_rank", ChannelType::kInt8)) map.scan_angle_rank = offset;
+    if (is("point_source_id", ChannelType::kUint16)) map.point_source_id = offset;
+    if (is("gps_time", ChannelType::kFloat64)) map.gps_time = offset;
+    if (!taken) AddExtra(a, at, map);
+    at += ChannelTypeBytes(a.type) * a.components;
+  }
+  return map;
+}
+
+void LasAttributeMap::ExtraBytesOf(const std::uint8_t* record,
+                                   std::vector<std::uint8_t>& out) const {
+  out.clear();
+  for (const Extra& e : extra)
+    out.insert(out.end(), record + e.offset, record + e.offset + e.field.bytes);
+}
+
+void LasAttributeMap::Fill(const std::uint8_t* record, LasPoint& p) const {
+  const auto u8 = [&](int at, std::uint8_t& to) {
+    if (at >= 0) to = record[at];
+  };
+  u8(return_number, p.return_number);
+  u8(number_of_returns, p.number_of_returns);
+  u8(classification, p.classification);
+  u8(flags, p.classification_flags);
+  u8(scanner_channel, p.scanner_channel);
+  u8(scan_direction, p.scan_direction);
+  u8(edge, p.edge_of_flight_line);
+  u8(user_data, p.user_data);
+  if (scan_angle >= 0) std::memcpy(&p.scan_angle, record + scan_angle, 2);
+  if (scan_angle < 0 && scan_angle_rank >= 0)  // degrees to units of 0.006°
+    p.scan_angle = static_cast<std::int16_t>(
+        std::lround(static_cast<std::int8_t>(record[scan_angle_rank]) / 0.006));
+  if (point_source_id >= 0) std::memcpy(&p.point_source_id, record + point_source_id, 2);
+  if (gps_time >= 0) std::memcpy(&p.gps_time, record + gps_time, 8);
+}
+
 PointFileWriter::PointFileWriter(OutputFile& out, PointFileFormat format, PointFields fields)
-    : out_(out), format_(format), fields_(std::move(fields)) {}
+    : out_(out), format_(format), fields_(std::move(fields)) {
+  for (const ScanAttribute& a : fields_.attributes)
+    attribute_bytes_ += ChannelTypeBytes(a.type) * a.components;
+  las_map_ = LasAttributeMap::Of(fields_.attributes);
+}
 
 PointFileWriter::~PointFileWriter() = default;
 
@@ -41,6 +279,8 @@ Status PointFileWriter::Header(std::uint64_t count) {
   if (format_ == PointFileFormat::kLas) {
     LasFields las;
     las.colour = fields_.colour;
+    for (const LasAttributeMap::Extra& e : las_map_.extra)
+      las.extra_bytes.push_back(e.field);
     las.quantum = fields_.quantum;
     las.bounds = fields_.bounds;
     las_ = std::make_unique<LasFileWriter>(out_, las);
@@ -48,6 +288,7 @@ Status PointFileWriter::Header(std::uint64_t count) {
   }
   if (format_ == PointFileFormat::kE57) {
     e57_ = std::make_unique<E57FileWriter>(out_);
+    e57_extra_ = E57Extra::Of(fields_.attributes);
     ASBUILT_RETURN_IF_ERROR(e57_->Begin());
     return e57_->BeginScan({.name = fields_.name,
                             .guid = {},
@@ -57,7 +298,8 @@ Status PointFileWriter::Header(std::uint64_t count) {
                             .bounds = fields_.bounds,
                             .colour = fields_.colour,
                             .rows = fields_.rows,
-                            .columns = fields_.columns});
+                            .columns = fields_.columns,
+                            .extra = e57_extra_.fields});
   }
   const bool colour = fields_.colour, normals = fields_.normals;
   std::string header;
@@ -71,13 +313,15 @@ Status PointFileWriter::Header(std::uint64_t count) {
       header +=
           "property float nx\nproperty float ny\nproperty float nz\nproperty float "
           "confidence\n";
-    header += "end_header\n";
+    header += PlyAttributes(fields_.attributes) + "end_header\n";
   } else if (format_ == PointFileFormat::kPcd) {
     header = "# .PCD v0.7 - " + fields_.comment + "\nVERSION 0.7\nFIELDS x y z intensity" +
              (colour ? " rgb" : "") + (normals ? " normal_x normal_y normal_z confidence" : "") +
-             "\nSIZE 8 8 8 4" + (colour ? " 4" : "") + (normals ? " 4 4 4 4" : "") +
-             "\nTYPE F F F F" + (colour ? " U" : "") + (normals ? " F F F F" : "") +
-             "\nCOUNT 1 1 1 1" + (colour ? " 1" : "") + (normals ? " 1 1 1 1" : "") + "\nWIDTH " +
+             PcdAttributes(fields_.attributes, 0) + "\nSIZE 8 8 8 4" + (colour ? " 4" : "") +
+             (normals ? " 4 4 4 4" : "") + PcdAttributes(fields_.attributes, 1) + "\nTYPE F F F F" +
+             (colour ? " U" : "") + (normals ? " F F F F" : "") +
+             PcdAttributes(fields_.attributes, 2) + "\nCOUNT 1 1 1 1" + (colour ? " 1" : "") +
+             (normals ? " 1 1 1 1" : "") + PcdAttributes(fields_.attributes, 3) + "\nWIDTH " +
              std::to_string(count) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " +
              std::to_string(count) + "\nDATA binary\n";
   }
@@ -94,7 +338,8 @@ Status PointFileWriter::Finish() {
 }
 
 Status PointFileWriter::Point(const double position[3], float intensity, const std::uint8_t* rgb,
-                              const float* normal, std::uint32_t row, std::uint32_t column) {
+                              const float* normal, std::uint32_t row, std::uint32_t column,
+                              const std::uint8_t* attributes) {
   const auto level =
       static_cast<std::uint16_t>(std::lround(std::clamp(intensity, 0.0f, 1.0f) * 65535.0f));
   if (las_) {
@@ -103,7 +348,10 @@ Status PointFileWriter::Point(const double position[3], float intensity, const s
     p.intensity = level;
     for (int k = 0; fields_.colour && k < 3; ++k)
       p.rgb[static_cast<std::size_t>(k)] = static_cast<std::uint16_t>(rgb[k] * 257);
-    return las_->Point(p);
+    if (!attribute_bytes_) return las_->Point(p);
+    las_map_.Fill(attributes, p);
+    las_map_.ExtraBytesOf(attributes, record_);
+    return las_->Point(p, record_.data());
   }
   if (e57_) {
     E57Point p;
@@ -112,6 +360,10 @@ Status PointFileWriter::Point(const double position[3], float intensity, const s
     if (fields_.colour) std::copy(rgb, rgb + 3, p.rgb.begin());
     p.row = row;
     p.column = column;
+    if (!e57_extra_.fields.empty()) {
+      e57_extra_.Values(attributes, e57_values_);
+      p.extra = e57_values_.data();
+    }
     return e57_->Point(p);
   }
   if (format_ == PointFileFormat::kXyz) {
@@ -150,7 +402,13 @@ Status PointFileWriter::Point(const double position[3], float intensity, const s
     std::memcpy(record + size, normal, 16);
     size += 16;
   }
-  return out_.Write(record, size);
+  if (!attribute_bytes_) return out_.Write(record, size);
+  record_.assign(record, record + size);
+  if (format_ == PointFileFormat::kPly)
+    AppendPly(fields_.attributes, attributes, record_);
+  else
+    record_.insert(record_.end(), attributes, attributes + attribute_bytes_);
+  return out_.Write(record_.data(), record_.size());
 }
 
 }  // namespace asbuilt
