@@ -11,8 +11,11 @@
 // MLS needs it), with a search radius chosen so that the median neighbourhood holds as many
 // points as the asbuilt window (k × k). Printed as JSON lines:
 //   - smooth_<estimator> / pcl_mls: points/s; RMS distance to the true surfaces over the
-//     truth-clean points the method keeps (not flagged), and over every point it keeps; the
-//     fraction of points kept; for asbuilt the injected outliers flagged;
+//     truth-clean points the method keeps (not flagged), and over EVERY point it outputs — for
+//     asbuilt the cloud `export-points --layer smoothed` writes (flagged points left out), for
+//     PCL MLS all of its output — as the RMS, the clipped RMS (each distance capped at
+//     kClipDistance, so that a few far points count as wrong without swamping the figure) and
+//     the median; the fraction of points kept; for asbuilt the injected outliers flagged;
 //   - normals / pcl_normals: points/s; mean and 95th-percentile angle error on the floor, the
 //     wall and the pipe;
 //   - ratios: smooth_tukey over pcl_mls points/s (target ≥ 5 at equal or lower RMS, keeping
@@ -58,10 +61,14 @@ double Seconds(std::chrono::steady_clock::time_point since) {
 
 // Accuracy of a smoothed cloud against the truth: `position[i]` is where cell i's point ended
 // (meaningful where kept[i]).
+// The clipped RMS's cap: beyond 5 cm (50 σ of the scene's noise) a point is simply wrong.
+constexpr double kClipDistance = 0.05;
+
 struct Accuracy {
   double rms_clean = 0;  // truth-clean points kept
-  double rms_kept = 0;   // every point kept
-  double kept = 0;       // fraction of the input points kept
+  double rms_kept = 0;   // every point kept (output)
+  double clipped_rms_kept = 0, median_kept = 0;
+  double kept = 0;  // fraction of the input points kept
   double outliers_flagged = 0;
 };
 
@@ -69,8 +76,9 @@ Accuracy Measure(const std::vector<AnalyticCell>& truth, const std::vector<bool>
                  const std::vector<bool>& kept,
                  const std::vector<std::array<double, 3>>& position) {
   Accuracy a;
-  double clean_sum = 0, kept_sum = 0;
+  double clean_sum = 0, kept_sum = 0, clipped_sum = 0;
   std::size_t clean = 0, kept_count = 0, input = 0, outliers = 0, flagged = 0;
+  std::vector<double> distances;
   for (std::size_t i = 0; i < truth.size(); ++i) {
     if (!present[i]) continue;
     ++input;
@@ -81,6 +89,8 @@ Accuracy Measure(const std::vector<AnalyticCell>& truth, const std::vector<bool>
     if (!kept[i]) continue;
     const double d = testing::DistanceToSurfaces(position[i]);
     kept_sum += d * d;
+    clipped_sum += std::min(d, kClipDistance) * std::min(d, kClipDistance);
+    distances.push_back(d);
     ++kept_count;
     if (truth[i].outlier || truth[i].mixed) continue;
     clean_sum += d * d;
@@ -88,6 +98,12 @@ Accuracy Measure(const std::vector<AnalyticCell>& truth, const std::vector<bool>
   }
   a.rms_clean = std::sqrt(clean_sum / std::max<std::size_t>(clean, 1));
   a.rms_kept = std::sqrt(kept_sum / std::max<std::size_t>(kept_count, 1));
+  a.clipped_rms_kept = std::sqrt(clipped_sum / std::max<std::size_t>(kept_count, 1));
+  if (!distances.empty()) {
+    const auto middle = distances.begin() + static_cast<std::ptrdiff_t>(distances.size() / 2);
+    std::nth_element(distances.begin(), middle, distances.end());
+    a.median_kept = *middle;
+  }
   a.kept = static_cast<double>(kept_count) / std::max<std::size_t>(input, 1);
   a.outliers_flagged = outliers ? static_cast<double>(flagged) / outliers : 0.0;
   return a;
@@ -97,10 +113,12 @@ void PrintSmoothing(const char* name, std::size_t points, double seconds, const 
                     const char* extra = "") {
   std::printf(
       "{\"bench\": \"%s\", \"points\": %zu, \"seconds\": %.3f, \"cpu_seconds\": %.3f, "
-      "\"points_per_s\": %.0f, \"rms_clean_mm\": %.4f, \"rms_kept_mm\": %.4f, \"kept\": %.4f, "
-      "\"outliers_flagged\": %.4f%s}\n",
+      "\"points_per_s\": %.0f, \"rms_clean_mm\": %.4f, \"rms_kept_mm\": %.4f, "
+      "\"clipped_rms_kept_mm\": %.4f, \"median_kept_mm\": %.4f, \"clip_mm\": %.0f, "
+      "\"kept\": %.4f, \"outliers_flagged\": %.4f%s}\n",
       name, points, seconds, g_cpu_seconds, static_cast<double>(points) / seconds,
-      a.rms_clean * 1e3, a.rms_kept * 1e3, a.kept, a.outliers_flagged, extra);
+      a.rms_clean * 1e3, a.rms_kept * 1e3, a.clipped_rms_kept * 1e3, a.median_kept * 1e3,
+      kClipDistance * 1e3, a.kept, a.outliers_flagged, extra);
   std::fflush(stdout);
 }
 
@@ -355,8 +373,11 @@ int main(int argc, char** argv) {
     const double pcl_rate = static_cast<double>(cloud->size()) / seconds;
     std::printf(
         "{\"bench\": \"tukey_vs_pcl_mls\", \"speed_ratio\": %.3f, \"target\": 5, "
-        "\"rms_clean_ratio\": %.3f, \"tukey_kept\": %.4f}\n",
-        tukey_rate / pcl_rate, tukey_accuracy.rms_clean / accuracy.rms_clean, tukey_accuracy.kept);
+        "\"rms_clean_ratio\": %.3f, \"clipped_rms_kept_ratio\": %.3f, "
+        "\"median_kept_ratio\": %.3f, \"tukey_kept\": %.4f}\n",
+        tukey_rate / pcl_rate, tukey_accuracy.rms_clean / accuracy.rms_clean,
+        tukey_accuracy.clipped_rms_kept / accuracy.clipped_rms_kept,
+        tukey_accuracy.median_kept / accuracy.median_kept, tukey_accuracy.kept);
 
     // Normals: PCL's k nearest neighbours, k = the asbuilt window's cell count.
     pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> estimation(static_cast<int>(threads));

@@ -321,6 +321,7 @@ enum ImageKind {
   normals @2;       # RGB; needs the `normals` layer
   confidence @3;    # grey; needs the `normals` layer
   colour @4;        # RGB as stored; scans with colour only
+  labels @5;        # RGB, one colour per primitive; needs the `labels` layer (detect)
 }
 
 enum Projection {

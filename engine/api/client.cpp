@@ -272,6 +272,8 @@ wire::ImageKind WireKind(ImageKind kind) {
       return wire::ImageKind::CONFIDENCE;
     case ImageKind::kColour:
       return wire::ImageKind::COLOUR;
+    case ImageKind::kLabels:
+      return wire::ImageKind::LABELS;
   }
   return wire::ImageKind::REFLECTANCE;
 }

@@ -68,6 +68,8 @@ Result<ImageKind> ReadKind(wire::ImageKind kind) {
       return ImageKind::kConfidence;
     case wire::ImageKind::COLOUR:
       return ImageKind::kColour;
+    case wire::ImageKind::LABELS:
+      return ImageKind::kLabels;
   }
   return Field("kind", "unknown image kind " + std::to_string(static_cast<int>(kind)));
 }

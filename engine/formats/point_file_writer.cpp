@@ -111,6 +111,61 @@ void AppendPly(const std::vector<ScanAttribute>& attributes, const std::uint8_t*
   }
 }
 
+void Append(std::vector<std::uint8_t>& out, const void* data, std::size_t bytes) {
+  const auto* b = static_cast<const std::uint8_t*>(data);
+  out.insert(out.end(), b, b + bytes);
+}
+
+std::string PlyHeader(const PointFields& f, std::uint64_t count) {
+  std::string header = "ply\nformat binary_little_endian 1.0\ncomment " + f.comment +
+                       "\nelement vertex " + std::to_string(count) +
+                       "\nproperty double x\nproperty double y\nproperty double z\nproperty "
+                       "float intensity\n";
+  if (f.colour) header += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  if (f.normals)
+    header +=
+        "property float nx\nproperty float ny\nproperty float nz\nproperty float confidence\n";
+  header += PlyAttributes(f.attributes);
+  if (f.label) header += "property uint " + f.label_name + "\n";
+  return header + "end_header\n";
+}
+
+// One PCD header line per part (FIELDS, SIZE, TYPE, COUNT) over the fields in record order.
+std::string PcdHeader(const PointFields& f, std::uint64_t count) {
+  struct Field {
+    std::string name;
+    int size;
+    char type;
+  };
+  const int xyz = f.pcd_double ? 8 : 4;
+  std::vector<Field> fields = {
+      {"x", xyz, 'F'}, {"y", xyz, 'F'}, {"z", xyz, 'F'}, {"intensity", 4, 'F'}};
+  if (f.colour) fields.push_back({"rgb", 4, 'F'});
+  if (f.normals)
+    for (const char* n : {"normal_x", "normal_y", "normal_z", "confidence"})
+      fields.push_back({n, 4, 'F'});
+  std::string names = "FIELDS", sizes = "SIZE", types = "TYPE", counts = "COUNT";
+  for (const Field& field : fields) {
+    names += " " + field.name;
+    sizes += " " + std::to_string(field.size);
+    types += std::string(" ") + field.type;
+    counts += " 1";
+  }
+  names += PcdAttributes(f.attributes, 0);
+  sizes += PcdAttributes(f.attributes, 1);
+  types += PcdAttributes(f.attributes, 2);
+  counts += PcdAttributes(f.attributes, 3);
+  if (f.label) {
+    names += " " + f.label_name;
+    sizes += " 4";
+    types += " U";
+    counts += " 1";
+  }
+  return "# .PCD v0.7 - " + f.comment + "\nVERSION 0.7\n" + names + "\n" + sizes + "\n" + types +
+         "\n" + counts + "\nWIDTH " + std::to_string(count) +
+         "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(count) + "\nDATA binary\n";
+}
+
 }  // namespace
 
 namespace {
@@ -276,11 +331,15 @@ Status PointFileWriter::Header(std::uint64_t count) {
   if ((format_ == PointFileFormat::kLas || format_ == PointFileFormat::kE57) && fields_.normals)
     return Status::InvalidArgument(out_.path() +
                                    ": LAS and E57 hold no normals; write them as ply, pcd or xyz");
+  if (format_ == PointFileFormat::kE57 && fields_.label)
+    return Status::InvalidArgument(
+        out_.path() + ": E57 has no field for a label; write labels as ply, pcd, xyz or las");
   if (format_ == PointFileFormat::kLas) {
     LasFields las;
     las.colour = fields_.colour;
     for (const LasAttributeMap::Extra& e : las_map_.extra)
       las.extra_bytes.push_back(e.field);
+    if (fields_.label) las.extra_bytes.push_back({fields_.label_name, 5, 4});  // uint32
     las.quantum = fields_.quantum;
     las.bounds = fields_.bounds;
     las_ = std::make_unique<LasFileWriter>(out_, las);
@@ -301,30 +360,9 @@ Status PointFileWriter::Header(std::uint64_t count) {
                             .columns = fields_.columns,
                             .extra = e57_extra_.fields});
   }
-  const bool colour = fields_.colour, normals = fields_.normals;
   std::string header;
-  if (format_ == PointFileFormat::kPly) {
-    header = "ply\nformat binary_little_endian 1.0\ncomment " + fields_.comment +
-             "\nelement vertex " + std::to_string(count) +
-             "\nproperty double x\nproperty double y\nproperty double z\nproperty float "
-             "intensity\n";
-    if (colour) header += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
-    if (normals)
-      header +=
-          "property float nx\nproperty float ny\nproperty float nz\nproperty float "
-          "confidence\n";
-    header += PlyAttributes(fields_.attributes) + "end_header\n";
-  } else if (format_ == PointFileFormat::kPcd) {
-    header = "# .PCD v0.7 - " + fields_.comment + "\nVERSION 0.7\nFIELDS x y z intensity" +
-             (colour ? " rgb" : "") + (normals ? " normal_x normal_y normal_z confidence" : "") +
-             PcdAttributes(fields_.attributes, 0) + "\nSIZE 8 8 8 4" + (colour ? " 4" : "") +
-             (normals ? " 4 4 4 4" : "") + PcdAttributes(fields_.attributes, 1) + "\nTYPE F F F F" +
-             (colour ? " U" : "") + (normals ? " F F F F" : "") +
-             PcdAttributes(fields_.attributes, 2) + "\nCOUNT 1 1 1 1" + (colour ? " 1" : "") +
-             (normals ? " 1 1 1 1" : "") + PcdAttributes(fields_.attributes, 3) + "\nWIDTH " +
-             std::to_string(count) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " +
-             std::to_string(count) + "\nDATA binary\n";
-  }
+  if (format_ == PointFileFormat::kPly) header = PlyHeader(fields_, count);
+  if (format_ == PointFileFormat::kPcd) header = PcdHeader(fields_, count);
   return out_.Write(header);
 }
 
@@ -337,9 +375,35 @@ Status PointFileWriter::Finish() {
   return Status::Ok();
 }
 
+Status PointFileWriter::XyzLine(const double position[3], float intensity, const std::uint8_t* rgb,
+                                const float* normal, std::uint32_t label) {
+  char line[256];
+  char* at = line;
+  char* const end = line + sizeof line;
+  for (int i = 0; i < 3; ++i) {
+    at = std::to_chars(at, end, position[i], std::chars_format::fixed, fields_.decimals).ptr;
+    *at++ = ' ';
+  }
+  at = std::to_chars(at, end, intensity, std::chars_format::fixed, 6).ptr;
+  for (int i = 0; fields_.colour && i < 3; ++i) {
+    *at++ = ' ';
+    at = std::to_chars(at, end, unsigned{rgb[i]}).ptr;
+  }
+  for (int i = 0; fields_.normals && i < 4; ++i) {
+    *at++ = ' ';
+    at = std::to_chars(at, end, normal[i], std::chars_format::fixed, 6).ptr;
+  }
+  if (fields_.label) {
+    *at++ = ' ';
+    at = std::to_chars(at, end, label).ptr;
+  }
+  *at++ = '\n';
+  return out_.Write(line, static_cast<std::size_t>(at - line));
+}
+
 Status PointFileWriter::Point(const double position[3], float intensity, const std::uint8_t* rgb,
                               const float* normal, std::uint32_t row, std::uint32_t column,
-                              const std::uint8_t* attributes) {
+                              const std::uint8_t* attributes, std::uint32_t label) {
   const auto level =
       static_cast<std::uint16_t>(std::lround(std::clamp(intensity, 0.0f, 1.0f) * 65535.0f));
   if (las_) {
@@ -348,10 +412,13 @@ Status PointFileWriter::Point(const double position[3], float intensity, const s
     p.intensity = level;
     for (int k = 0; fields_.colour && k < 3; ++k)
       p.rgb[static_cast<std::size_t>(k)] = static_cast<std::uint16_t>(rgb[k] * 257);
-    if (!attribute_bytes_) return las_->Point(p);
-    las_map_.Fill(attributes, p);
-    las_map_.ExtraBytesOf(attributes, record_);
-    return las_->Point(p, record_.data());
+    record_.clear();
+    if (attribute_bytes_) {
+      las_map_.Fill(attributes, p);
+      las_map_.ExtraBytesOf(attributes, record_);
+    }
+    if (fields_.label) Append(record_, &label, 4);
+    return las_->Point(p, record_.empty() ? nullptr : record_.data());
   }
   if (e57_) {
     E57Point p;
@@ -366,48 +433,33 @@ Status PointFileWriter::Point(const double position[3], float intensity, const s
     }
     return e57_->Point(p);
   }
-  if (format_ == PointFileFormat::kXyz) {
-    char line[240];
-    char* at = line;
-    for (int i = 0; i < 3; ++i) {
-      at = std::to_chars(at, line + sizeof line, position[i], std::chars_format::fixed,
-                         fields_.decimals)
-               .ptr;
-      *at++ = ' ';
-    }
-    at = std::to_chars(at, line + sizeof line, intensity, std::chars_format::fixed, 6).ptr;
-    for (int i = 0; fields_.normals && i < 4; ++i) {
-      *at++ = ' ';
-      at = std::to_chars(at, line + sizeof line, normal[i], std::chars_format::fixed, 6).ptr;
-    }
-    *at++ = '\n';
-    return out_.Write(line, static_cast<std::size_t>(at - line));
-  }
-  std::uint8_t record[52];
-  std::memcpy(record, position, 24);
-  std::memcpy(record + 24, &intensity, 4);
-  std::size_t size = 28;
-  if (fields_.colour) {
-    if (format_ == PointFileFormat::kPly) {
-      std::memcpy(record + 28, rgb, 3);
-      size = 31;
-    } else {
-      const std::uint32_t packed =
-          (std::uint32_t{rgb[0]} << 16) | (std::uint32_t{rgb[1]} << 8) | rgb[2];
-      std::memcpy(record + 28, &packed, 4);
-      size = 32;
+  if (format_ == PointFileFormat::kXyz) return XyzLine(position, intensity, rgb, normal, label);
+  record_.clear();
+  if (format_ == PointFileFormat::kPly || fields_.pcd_double) {
+    Append(record_, position, 24);
+  } else {
+    for (int k = 0; k < 3; ++k) {
+      const auto f = static_cast<float>(position[k]);
+      float32_error_ = std::max(float32_error_, std::abs(position[k] - double{f}));
+      Append(record_, &f, 4);
     }
   }
-  if (fields_.normals) {
-    std::memcpy(record + size, normal, 16);
-    size += 16;
+  Append(record_, &intensity, 4);
+  if (fields_.colour && format_ == PointFileFormat::kPly) Append(record_, rgb, 3);
+  if (fields_.colour && format_ == PointFileFormat::kPcd) {
+    // PCL's packing: the bits 0x00RRGGBB read as the float `rgb` (PointXYZRGB).
+    const std::uint32_t packed =
+        (std::uint32_t{rgb[0]} << 16) | (std::uint32_t{rgb[1]} << 8) | rgb[2];
+    Append(record_, &packed, 4);
   }
-  if (!attribute_bytes_) return out_.Write(record, size);
-  record_.assign(record, record + size);
-  if (format_ == PointFileFormat::kPly)
-    AppendPly(fields_.attributes, attributes, record_);
-  else
-    record_.insert(record_.end(), attributes, attributes + attribute_bytes_);
+  if (fields_.normals) Append(record_, normal, 16);
+  if (attribute_bytes_) {
+    if (format_ == PointFileFormat::kPly)
+      AppendPly(fields_.attributes, attributes, record_);
+    else
+      Append(record_, attributes, attribute_bytes_);
+  }
+  if (fields_.label) Append(record_, &label, 4);
   return out_.Write(record_.data(), record_.size());
 }
 

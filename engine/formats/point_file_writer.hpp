@@ -3,11 +3,21 @@
 //
 // Owns the formats' layouts:
 // - PLY: binary little-endian; double x y z, float intensity, then uchar red green blue when the
-//   points have colour, then float nx ny nz confidence when they have normals;
-// - PCD v0.7 binary: x y z as F8, intensity F4, rgb packed U4 ((r << 16) | (g << 8) | b) when
-//   coloured, normal_x normal_y normal_z confidence F4 when with normals; one row (HEIGHT 1);
-// - XYZ: text `x y z intensity [nx ny nz confidence]`, coordinates with `decimals` decimals,
-//   intensity and normals with 6 (no attributes: a header-less text has no names for them);
+//   points have colour, then float nx ny nz confidence when they have normals, then the
+//   attributes, then `uint label` with labels (uint32, as PCL's PLY reader maps a label);
+// - PCD v0.7 binary, laid out as PCL's own point types read it: x y z as F4 (F8 only with
+//   PointFields::pcd_double: PCL's PointXYZ* types and Open3D read F8 coordinates as garbage or
+//   zeros), intensity F4, rgb as PCL packs it (SIZE 4 TYPE F COUNT 1 holding the bits 0x00RRGGBB,
+//   the `rgb` float of PointXYZRGB) when coloured, normal_x normal_y normal_z confidence F4 with
+//   normals, the attributes, `label` U4 with labels (PointXYZRGBL's); one row (HEIGHT 1);
+//   VIEWPOINT 0 0 0 1 0 0 0. PCD has no offset field, and VIEWPOINT is the sensor's pose, which
+//   PCL reads two ways: NormalEstimation takes sensor_origin_ as a point of the cloud's frame,
+//   PCLVisualizer transforms the points by it. The identity is right for both in the scanner
+//   frame (the scanner is the origin) and keeps a world-frame cloud where it is on screen;
+// - XYZ: text `x y z intensity [r g b] [nx ny nz confidence] [label]`, coordinates with
+//   `decimals` decimals, intensity and normals with 6, colour as 0..255 integers (the column
+//   order of Leica PTS and of the XYZ reader's 7-column lines); no attributes (a header-less
+//   text has no names for them);
 // - attributes (the scan's `attributes` layer, PointFields::attributes): PLY one property per
 //   component after the fields above, named as the attribute (`name_0`, `name_1`, ... for
 //   several components), char/uchar/short/ushort/int/uint/float/double as the type is, and
@@ -16,6 +26,9 @@
 //   of formats 6/7 by their names (LasAttributeMap) and every other attribute as extra bytes
 //   (las_file_writer.hpp); E57 returnIndex, returnCount, isTimeStampInvalid and timeStamp
 //   (E57Extra);
+// - labels (PointFields::label, the `labels` layer of `detect`): LAS as an extra-bytes field
+//   `label` (uint32, data type 5: LAS 1.4 has no standard field for an object id, and point
+//   source ID means the flight line); E57 refuses them (no standard field either);
 // - LAS 1.4 and E57: through LasFileWriter and E57FileWriter (las_file_writer.hpp,
 //   e57_file_writer.hpp, which document the layouts), intensity as 16 bits, colour as 16 bits
 //   (LAS, value × 257) or 8 bits (E57); no normals. Both complete their headers in Finish and need
@@ -60,6 +73,11 @@ struct PointFields {
   // Per-point attributes, each point's values packed in this order (type bytes × components
   // each, no padding) and handed to Point.
   std::vector<ScanAttribute> attributes;
+  // A uint32 label per point (Point's `label`), named `label_name` (see the layouts above).
+  bool label = false;
+  std::string label_name = "label";
+  // PCD: x y z as float64 (F8) instead of float32.
+  bool pcd_double = false;
 };
 
 class LasFileWriter;
@@ -104,21 +122,27 @@ class PointFileWriter {
   ~PointFileWriter();
 
   // The header of a file of `count` points. REQUIRES: called once, before any Point.
-  // kInvalidArgument for LAS or E57 with normals; kUnsupported for LAS or E57 to an output that
-  // cannot be patched (standard output, a pipe).
+  // kInvalidArgument for LAS or E57 with normals, E57 with labels; kUnsupported for LAS or E57 to
+  // an output that cannot be patched (standard output, a pipe).
   Status Header(std::uint64_t count);
   // One point: `rgb` (3 bytes) is read when the fields have colour, `normal` (nx ny nz
-  // confidence) when they have normals; `intensity` is 0..1; `row`/`column` are its lattice
-  // cell (E57 of a structured scan); `attributes` the packed record of PointFields::attributes
-  // (read when there are any).
+  // confidence) when they have normals, `label` when they have labels; `intensity` is 0..1;
+  // `row`/`column` are its lattice cell (E57 of a structured scan); `attributes` the packed record
+  // of PointFields::attributes (read when there are any).
   Status Point(const double position[3], float intensity, const std::uint8_t* rgb,
                const float* normal, std::uint32_t row = 0, std::uint32_t column = 0,
-               const std::uint8_t* attributes = nullptr);
+               const std::uint8_t* attributes = nullptr, std::uint32_t label = 0);
+  // The largest |x − float32(x)| over the coordinates written so far as PCD float32 (0 for the
+  // other formats and for pcd_double): what float32 cost this file.
+  double float32_error() const { return float32_error_; }
   // Completes the file (LAS counts and bounds, E57 XML and header); nothing for the others.
   // REQUIRES: called once, after the last Point, before OutputFile::Commit.
   Status Finish();
 
  private:
+  Status XyzLine(const double position[3], float intensity, const std::uint8_t* rgb,
+                 const float* normal, std::uint32_t label);
+
   OutputFile& out_;
   PointFileFormat format_;
   PointFields fields_;
@@ -129,6 +153,7 @@ class PointFileWriter {
   E57Extra e57_extra_;
   std::vector<std::int64_t> e57_values_;
   std::vector<std::uint8_t> record_;  // one PLY/PCD record
+  double float32_error_ = 0;
 };
 
 }  // namespace asbuilt

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 
+#include "engine/tiles/layer_writer.hpp"
 #include "engine/tiles/tile_decode.hpp"
 #include "engine/tiles/well_known_layers.hpp"
 #include "storage/layer_tile.hpp"
@@ -76,9 +77,25 @@ Result<std::unique_ptr<CellWindow>> CellWindow::Open(const TileStore& store, con
     ASBUILT_ASSIGN_OR_RETURN(normals, reader->RequireLayer(layers::kNormals, LayerKind::kValues,
                                                            "run asbuilt normals first"));
   }
+  const bool needs_labels = std::find(options.channels.begin(), options.channels.end(),
+                                      CellChannel::kLabel) != options.channels.end();
+  LayerInfo labels;
+  if (needs_labels) {
+    ASBUILT_ASSIGN_OR_RETURN(labels, reader->RequireLayer(layers::kLabels, LayerKind::kValues,
+                                                          "run asbuilt detect first"));
+    // detect writes the layer whole after its global pass; an incomplete one is not to be read.
+    ASBUILT_ASSIGN_OR_RETURN(const bool complete,
+                             LayerComplete(reader->snapshot(), scan, layers::kLabels, "detect"));
+    if (!complete)
+      return Status::InvalidArgument("scan " + std::to_string(scan.id) +
+                                     ": layer 'labels' was not written to the end; rerun "
+                                     "asbuilt detect");
+  }
   std::unique_ptr<CellWindow> window(new CellWindow(std::move(reader), std::move(options)));
   window->needs_normals_ = needs_normals;
   window->normals_layer_ = normals;
+  window->needs_labels_ = needs_labels;
+  window->labels_layer_ = labels;
   const auto range = std::find(window->options_.channels.begin(), window->options_.channels.end(),
                                CellChannel::kRange);
   window->has_range_ = range != window->options_.channels.end();
@@ -151,7 +168,7 @@ Status CellWindow::Keep(std::span<const TileCoord> tiles) {
   // LMDB reads stay on this thread (a snapshot is used by one thread at a time); the spans stay
   // valid while the snapshot lives. Decoding and densifying run in parallel.
   std::vector<std::optional<std::span<const std::uint8_t>>> blobs(missing.size()),
-      layer_blobs(missing.size());
+      layer_blobs(missing.size()), label_blobs(missing.size());
   for (std::size_t i = 0; i < missing.size(); ++i) {
     ASBUILT_ASSIGN_OR_RETURN(blobs[i], reader_->Blob(kPointsLayer, missing[i]));
     if (needs_normals_ && blobs[i]) {
@@ -161,6 +178,14 @@ Status CellWindow::Keep(std::span<const TileCoord> tiles) {
             "layer 'normals' has no " +
             DescribeTileKey({scan_.id, normals_layer_.id, missing[i].row, missing[i].col}) +
             " (run asbuilt normals --scan " + std::to_string(scan_.id) + ")");
+    }
+    if (needs_labels_ && blobs[i]) {
+      ASBUILT_ASSIGN_OR_RETURN(label_blobs[i], reader_->Blob(labels_layer_.id, missing[i]));
+      if (!label_blobs[i])
+        return Status::NotFound(
+            "layer 'labels' has no " +
+            DescribeTileKey({scan_.id, labels_layer_.id, missing[i].row, missing[i].col}) +
+            " (rerun asbuilt detect --scan " + std::to_string(scan_.id) + ")");
     }
   }
   std::vector<std::unique_ptr<Slot>> loaded(missing.size());
@@ -200,6 +225,23 @@ Status CellWindow::Keep(std::span<const TileCoord> tiles) {
         normal = (*n)->data();
         confidence = (*k)->data();
       }
+      const std::uint32_t* label = nullptr;
+      LayerTile label_layer;
+      if (needs_labels_) {
+        auto decoded = DecodeValuesAt(*label_blobs[i], {scan_.id, labels_layer_.id, t.row, t.col},
+                                      grid_, static_cast<std::uint32_t>(tile->size()));
+        if (!decoded.ok()) {
+          failures[i] = decoded.status();
+          return;
+        }
+        label_layer = std::move(decoded).value();
+        auto l = Uint32Channel(label_layer, channels::kPrimitive, 1);
+        if (!l.ok()) {
+          failures[i] = l.status();
+          return;
+        }
+        label = (*l)->data();
+      }
       // Channel by channel, so each loop is a plain scatter the compiler can keep tight; each
       // backwards, so that a cell ends up with its first (nearest) point, not one stacked behind.
       const std::size_t count = tile->size();
@@ -236,6 +278,10 @@ Status CellWindow::Keep(std::span<const TileCoord> tiles) {
               for (std::size_t k = 0; k < 3; ++k)
                 out[3 * std::size_t{at[p]} + k] = static_cast<float>(q[k]);
             }
+            break;
+          case CellChannel::kLabel:
+            for (std::size_t p = count; p-- > 0;)
+              out[at[p]] = static_cast<float>(label[p]);
             break;
           case CellChannel::kColour:
             if (tile->rgb.empty()) break;

@@ -5,10 +5,11 @@
 // dense channels built from them — NaN in the first component where a cell has no return — and
 // dropping every tile no longer asked for, so memory is the tiles in use and never the scan.
 // Channels: log intensity ln(max(q, 1)/65535) of the stored 16-bit intensity q (seed 000 §1),
-// range (stored, else |xyz|), the normal (3) and confidence of the `normals` layer, and the
-// scanner-frame position (3). Nearest and bilinear sampling at a continuous cell position.
-// Thread-safety: Keep*/Load are for one thread; the const accessors and Sample may then be called
-// from any number of threads until the next Keep*.
+// range (stored, else |xyz|), the normal (3) and confidence of the `normals` layer, the
+// scanner-frame position (3), the stored colour (3) and the primitive id of `detect`'s `labels`
+// layer (as a float: exact to 2^24 ids; 0 = unlabelled). Nearest and bilinear sampling at a
+// continuous cell position. Thread-safety: Keep*/Load are for one thread; the const accessors and
+// Sample may then be called from any number of threads until the next Keep*.
 #pragma once
 
 #include <array>
@@ -28,14 +29,16 @@
 
 namespace asbuilt {
 
-// kColour: the stored RGB as 0..255 floats (no value in a scan without colour).
+// kColour: the stored RGB as 0..255 floats (no value in a scan without colour). kLabel: the
+// `labels` layer's primitive id.
 enum class CellChannel : std::uint8_t {
   kLogIntensity,
   kRange,
   kNormal,
   kConfidence,
   kPosition,
-  kColour
+  kColour,
+  kLabel
 };
 int ChannelComponents(CellChannel channel);
 
@@ -64,7 +67,8 @@ struct CellWindowOptions {
 
 class CellWindow {
  public:
-  // kNotFound naming the layer when a channel needs the `normals` layer and the archive has none.
+  // kNotFound naming the layer when a channel needs the `normals` or `labels` layer and the
+  // archive has none; kInvalidArgument when `labels` was not written to the end.
   static Result<std::unique_ptr<CellWindow>> Open(const TileStore& store, const ScanInfo& scan,
                                                   CellWindowOptions options);
   ~CellWindow();
@@ -117,8 +121,8 @@ class CellWindow {
   TileGrid grid_;
   std::optional<ScanLattice> lattice_;
   std::unique_ptr<ScanReader> reader_;  // the window's snapshot
-  LayerInfo normals_layer_;
-  bool needs_normals_ = false;
+  LayerInfo normals_layer_, labels_layer_;
+  bool needs_normals_ = false, needs_labels_ = false;
   std::size_t range_channel_ = 0;
   bool has_range_ = false;
   // Resident tiles: rows_[i] is tile row first_row_ + i, one entry per tile column.

@@ -213,6 +213,10 @@ Result<ImageSummary> RenderImage(const TileStore& store, const ScanInfo& scan,
     for (std::size_t y = 0; y < rows.size(); ++y)
       rows[y] = projection.RowAt(static_cast<double>(y) + 0.5);
   }
+  if (options.kind == ImageKind::kLabels && options.sampling == Sampling::kBilinear)
+    return Status::InvalidArgument(
+        "labels are primitive ids, sampled nearest: a blend of two "
+        "ids is no id (leave out --sampling bilinear)");
   CellWindowOptions window_options;
   window_options.channels = {ChannelOf(options.kind)};
   window_options.budget_bytes = options.memory_bytes;

@@ -54,8 +54,10 @@ Result<ImageKind> ParseImageKind(std::string_view name) {
   if (name == "normals") return ImageKind::kNormals;
   if (name == "confidence") return ImageKind::kConfidence;
   if (name == "colour" || name == "color") return ImageKind::kColour;
-  return Status::InvalidArgument("image kind '" + std::string(name) +
-                                 "' is not reflectance, range, normals, confidence or colour");
+  if (name == "labels") return ImageKind::kLabels;
+  return Status::InvalidArgument(
+      "image kind '" + std::string(name) +
+      "' is not reflectance, range, normals, confidence, colour or labels");
 }
 
 std::string_view ImageKindName(ImageKind kind) {
@@ -70,6 +72,8 @@ std::string_view ImageKindName(ImageKind kind) {
       return "confidence";
     case ImageKind::kColour:
       return "colour";
+    case ImageKind::kLabels:
+      return "labels";
   }
   return "?";
 }
@@ -86,12 +90,34 @@ CellChannel ChannelOf(ImageKind kind) {
       return CellChannel::kConfidence;
     case ImageKind::kColour:
       return CellChannel::kColour;
+    case ImageKind::kLabels:
+      return CellChannel::kLabel;
   }
   return CellChannel::kLogIntensity;
 }
 
 int PixelBytes(ImageKind kind) {
-  return kind == ImageKind::kNormals || kind == ImageKind::kColour ? 3 : 1;
+  return kind == ImageKind::kNormals || kind == ImageKind::kColour || kind == ImageKind::kLabels
+             ? 3
+             : 1;
+}
+
+std::array<std::uint8_t, 3> LabelColour(std::uint32_t id) {
+  const double hue = static_cast<double>(id * 2654435761u) / 4294967296.0 * 6;  // sextants
+  std::uint32_t mix = id * 0x9E3779B9u;  // the splitmix32 finaliser
+  mix = (mix ^ (mix >> 16)) * 0x85EBCA6Bu;
+  mix = (mix ^ (mix >> 13)) * 0xC2B2AE35u;
+  mix ^= mix >> 16;
+  const double saturation = 0.55 + 0.45 * static_cast<double>(mix & 0xFF) / 255;
+  const double value = 0.7 + 0.3 * static_cast<double>((mix >> 8) & 0xFF) / 255;
+  // HSV → RGB: the channel at sextant offset k.
+  std::array<std::uint8_t, 3> rgb{};
+  for (int c = 0; c < 3; ++c) {
+    const double k = std::fmod(hue + (c == 0 ? 5 : c == 1 ? 3 : 1), 6);
+    const double f = value - value * saturation * std::clamp(std::min(k, 4 - k), 0.0, 1.0);
+    rgb[static_cast<std::size_t>(c)] = static_cast<std::uint8_t>(std::lround(255 * f));
+  }
+  return rgb;
 }
 
 void Shading::Shade(const float* values, std::uint8_t* out) const {
@@ -107,6 +133,16 @@ void Shading::Shade(const float* values, std::uint8_t* out) const {
     case ImageKind::kConfidence:
       out[0] = Stretch(values[0], lo, hi);
       return;
+    case ImageKind::kLabels: {
+      const auto id = static_cast<std::uint32_t>(values[0]);
+      if (id == 0) {
+        std::fill(out, out + 3, kUnlabelledPixel);
+        return;
+      }
+      const auto rgb = LabelColour(id);
+      std::copy(rgb.begin(), rgb.end(), out);
+      return;
+    }
     case ImageKind::kColour:
       // 1..255: a black return stays apart from the no-return pixel.
       for (int k = 0; k < 3; ++k)
@@ -236,7 +272,7 @@ Result<Shading> ComputeShading(const TileStore& store, const ScanInfo& scan, Ima
                                std::optional<Percentiles> percentiles, unsigned threads) {
   Shading shading;
   shading.kind = kind;
-  if (kind == ImageKind::kNormals || kind == ImageKind::kColour) {
+  if (kind == ImageKind::kNormals || kind == ImageKind::kColour || kind == ImageKind::kLabels) {
     if (percentiles)
       return Status::InvalidArgument(
           "--percentile applies to reflectance, range and confidence images only");

@@ -15,12 +15,17 @@
 // - normals (layer `normals`, scanner frame): RGB, channel = 1 + round(127 · (n_k + 1)), 1..255;
 // - confidence k_p of the `normals` layer (seed 001 eq. 4.2), stretched between its
 //   percentiles as the others (k_p crowds near 1 on smooth surfaces: 0..1 is almost all white);
-// - colour: the stored RGB, each channel at least 1.
+// - colour: the stored RGB, each channel at least 1;
+// - labels (`detect`'s `labels` layer): one colour per primitive, LabelColour(id) — a stable
+//   function of the id alone, so a primitive keeps its colour from image to image and run to
+//   run — and kUnlabelledPixel grey for points no primitive took; nearest sampling only (a blend
+//   of two ids is no id).
 // A cell without a return (or without a normal) is 0 — grey 0, or RGB 0 0 0 — which no returned
 // cell can be, so no-return cells stay recognisable in every image.
 // Thread-safety: Shading is immutable; ComputeShading reads one snapshot.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -32,9 +37,16 @@
 
 namespace asbuilt {
 
-enum class ImageKind : std::uint8_t { kReflectance, kRange, kNormals, kConfidence, kColour };
-// "reflectance" | "range" | "normals" | "confidence" | "colour" (or "color"); kInvalidArgument
-// otherwise.
+enum class ImageKind : std::uint8_t {
+  kReflectance,
+  kRange,
+  kNormals,
+  kConfidence,
+  kColour,
+  kLabels
+};
+// "reflectance" | "range" | "normals" | "confidence" | "colour" (or "color") | "labels";
+// kInvalidArgument otherwise.
 Result<ImageKind> ParseImageKind(std::string_view name);
 std::string_view ImageKindName(ImageKind kind);
 CellChannel ChannelOf(ImageKind kind);
@@ -42,6 +54,14 @@ CellChannel ChannelOf(ImageKind kind);
 int PixelBytes(ImageKind kind);
 
 inline constexpr std::uint8_t kNoReturnPixel = 0;
+// Labels: the grey of a returned point that no primitive took.
+inline constexpr std::uint8_t kUnlabelledPixel = 96;
+
+// The colour of primitive `id` ≥ 1 in a labels image: hue from Knuth's multiplicative hash
+// (id · 2654435761 mod 2^32, the golden-ratio sequence, so consecutive ids lie far apart on the
+// hue circle), saturation 0.55..1 and value 0.7..1 from a second mix of the id, so no label is
+// grey (unlabelled) or black (no return).
+std::array<std::uint8_t, 3> LabelColour(std::uint32_t id);
 
 struct Shading {
   ImageKind kind = ImageKind::kReflectance;

@@ -77,6 +77,10 @@ Result<ViewSummary> RenderView(const TileStore& store, const ScanInfo& scan,
   ViewSummary summary;
   ASBUILT_ASSIGN_OR_RETURN(const ScanLattice lattice, ScanLattice::FromScan(scan));
   const bool pick = !options.pick_map.empty();
+  if (options.kind == ImageKind::kLabels && options.sampling == Sampling::kBilinear)
+    return Status::InvalidArgument(
+        "labels are primitive ids, sampled nearest: a blend of two "
+        "ids is no id (leave out --sampling bilinear)");
   CellWindowOptions window_options;
   window_options.channels = {ChannelOf(options.kind)};
   if (pick) window_options.channels.push_back(CellChannel::kPosition);

@@ -105,4 +105,9 @@ Result<const std::vector<std::uint32_t>*> Uint32Channel(const LayerTile& tile,
   return TypedChannel<std::uint32_t>(tile, name, components, ChannelType::kUint32);
 }
 
+Result<const std::vector<std::uint8_t>*> Uint8Channel(const LayerTile& tile, std::string_view name,
+                                                      int components) {
+  return TypedChannel<std::uint8_t>(tile, name, components, ChannelType::kUint8);
+}
+
 }  // namespace asbuilt

@@ -56,5 +56,8 @@ Result<const std::vector<float>*> FloatChannel(const LayerTile& tile, std::strin
 // The same for a uint32 channel.
 Result<const std::vector<std::uint32_t>*> Uint32Channel(const LayerTile& tile,
                                                         std::string_view name, int components);
+// The same for a uint8 channel (flags).
+Result<const std::vector<std::uint8_t>*> Uint8Channel(const LayerTile& tile, std::string_view name,
+                                                      int components);
 
 }  // namespace asbuilt

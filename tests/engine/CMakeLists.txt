@@ -40,5 +40,17 @@ asbuilt_test(asbuilt_engine_tests
     points/point_export_test.cpp
   LIBS asbuilt_engine asbuilt_testkit asbuilt_testkit_scenes nlohmann_json::nlohmann_json PNG::PNG)
 
+# Exported PCD files read by PCL's own loaders (pcl::io::loadPCDFile into PointXYZRGB, PointXYZL
+# and PCLPointCloud2), as the tools users open them with: PCL headers in this binary only.
+find_package(PCL 1.13 QUIET COMPONENTS common io)
+if(NOT PCL_FOUND)
+  message(FATAL_ERROR "the tests need PCL's common and io libraries (libpcl-dev): run tools/setup, "
+                      "or configure with -DASBUILT_BUILD_TESTS=OFF")
+endif()
+asbuilt_test(asbuilt_pcl_interop_tests
+  SOURCES formats/pcd_pcl_test.cpp
+  LIBS asbuilt_engine asbuilt_testkit ${PCL_LIBRARIES})
+target_include_directories(asbuilt_pcl_interop_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+
 # The query API: its own test binary (client and server are libraries of their own).
 add_subdirectory(api)

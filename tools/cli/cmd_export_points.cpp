@@ -1,6 +1,7 @@
 // `asbuilt export-points ARCHIVE --scan ID|NAME -o OUT`: stored points back out.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <string>
 
 #include "engine/points/point_export.hpp"
 #include "tools/cli/commands.hpp"
@@ -10,7 +11,29 @@ namespace {
 
 struct ExportCliOptions {
   std::string archive, scan, layer = "points", frame = "scanner", output, format;
+  bool keep_flagged = false, pcd_double = false;
 };
+
+// float32 holds 24 bits: past this a PCD's coordinates lose what a scan measures.
+constexpr double kFloat32Warning = 1e-3;
+
+// What the export left out, and what float32 cost a PCD: said on standard error, so that a
+// cloud written to standard output stays clean.
+void Explain(const PointExportReport& report, const PointExportOptions& exported) {
+  if (report.flagged_left)
+    std::fprintf(stderr,
+                 "%llu points flagged as outliers by smoothing left out; --keep-flagged keeps "
+                 "them\n",
+                 static_cast<unsigned long long>(report.flagged_left));
+  if (report.float32_error > kFloat32Warning)
+    std::fprintf(stderr,
+                 "warning: PCD float32 x y z moved points by up to %.1f mm at this extent; "
+                 "--pcd-double writes float64%s\n",
+                 report.float32_error * 1e3,
+                 exported.frame == CoordinateFrame::kWorld
+                     ? ", --frame scanner keeps coordinates small"
+                     : "");
+}
 
 }  // namespace
 
@@ -22,6 +45,8 @@ void AddExportPointsCommand(CLI::App& app, Invocation& invocation) {
         PointExportOptions exported;
         exported.layer = options->layer;
         exported.output = options->output;
+        exported.keep_flagged = options->keep_flagged;
+        exported.pcd_double = options->pcd_double;
         if (options->output == "-" && options->format.empty())
           return Status::InvalidArgument("-o - needs --format ply|xyz|pcd");
         ASBUILT_ASSIGN_OR_RETURN(
@@ -39,9 +64,11 @@ void AddExportPointsCommand(CLI::App& app, Invocation& invocation) {
         ASBUILT_ASSIGN_OR_RETURN(auto scans, ReadScans(*store));
         ASBUILT_ASSIGN_OR_RETURN(ScanInfo scan, FindScan(scans, options->scan));
         ProgressReporter progress("export", 0, "tiles", invocation.common.progress);
+        PointExportReport report;
         ASBUILT_ASSIGN_OR_RETURN(std::uint64_t points,
-                                 ExportPoints(*store, scan, exported, &progress));
+                                 ExportPoints(*store, scan, exported, &progress, &report));
         progress.Finish();
+        Explain(report, exported);
         if (!invocation.common.quiet && options->output != "-")
           std::printf("%s: %llu points of scan %u %s\n", options->output.c_str(),
                       static_cast<unsigned long long>(points), scan.id, scan.name.c_str());
@@ -49,8 +76,17 @@ void AddExportPointsCommand(CLI::App& app, Invocation& invocation) {
       });
   command->add_option("archive", options->archive, "Archive directory")->required();
   command->add_option("--scan", options->scan, "Scan id or name")->required();
-  command->add_option("--layer", options->layer, "Layer to export: points, smoothed, normals")
+  command
+      ->add_option("--layer", options->layer,
+                   "Layer to export: points, smoothed (flagged outliers left out), normals, "
+                   "labels (the primitive id detect gave each point)")
       ->capture_default_str();
+  command->add_flag("--keep-flagged", options->keep_flagged,
+                    "smoothed: keep the points smoothing flagged as outliers (at their raw "
+                    "positions)");
+  command->add_flag("--pcd-double", options->pcd_double,
+                    "PCD: x y z as float64 (F8); the default float32 is what PCL's point types "
+                    "and Open3D read, exact to ~1 mm up to 16 km from the frame's origin");
   command->add_option("--frame", options->frame, "Coordinates in the scanner or world frame")
       ->capture_default_str();
   command

@@ -21,8 +21,9 @@ void AddImageCommand(CLI::App& app, Invocation& invocation) {
   auto options = std::make_shared<ImageCliOptions>();
   CLI::App* command = AddCommand(
       app, invocation, "image",
-      "Render a scan's reflectance, range, normals, confidence or colour image (equirect or "
-      "Mercator) as a PNG, streamed; as seen from the scanner (zenith up, azimuth increasing to "
+      "Render a scan's reflectance, range, normals, confidence, colour or labels image "
+      "(equirect or Mercator) as a PNG, streamed; as seen from the scanner (zenith up, azimuth "
+      "increasing to "
       "the left)",
       [options, &invocation]() -> Status {
         ImageOptions image;
@@ -60,7 +61,8 @@ void AddImageCommand(CLI::App& app, Invocation& invocation) {
   command
       ->add_option("--kind", options->kind,
                    "reflectance (log intensity), range, normals or confidence (layer 'normals'), "
-                   "colour (scans with RGB)")
+                   "colour (scans with RGB), labels (layer 'labels' of detect: one colour per "
+                   "primitive, unlabelled points grey)")
       ->capture_default_str();
   command->add_option("--projection", options->projection, "equirect or mercator")
       ->capture_default_str();

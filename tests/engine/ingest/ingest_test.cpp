@@ -48,8 +48,11 @@ std::vector<std::array<double, 4>> Exported(const std::string& archive, const Sc
   std::ifstream in(path);
   std::vector<std::array<double, 4>> points;
   std::array<double, 4> p;
-  while (in >> p[0] >> p[1] >> p[2] >> p[3])
-    points.push_back(p);
+  // x y z intensity, then r g b for a coloured scan (point_file_writer.hpp).
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream fields(line);
+    if (fields >> p[0] >> p[1] >> p[2] >> p[3]) points.push_back(p);
+  }
   return points;
 }
 
