@@ -241,7 +241,7 @@ struct Mesh {
   std::vector<std::uint32_t> triangles;  // 3 indices per triangle
 };
 
-enum class ImageKind { kReflectance, kRange, kNormals, kConfidence, kColour };
+enum class ImageKind { kReflectance, kRange, kNormals, kConfidence, kColour, kLabels };
 enum class Projection { kEquirect, kMercator };
 enum class Sampling { kNearest, kBilinear };
 

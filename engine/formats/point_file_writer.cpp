@@ -377,27 +377,33 @@ Status PointFileWriter::Finish() {
 
 Status PointFileWriter::XyzLine(const double position[3], float intensity, const std::uint8_t* rgb,
                                 const float* normal, std::uint32_t label) {
-  char line[256];
+  // At most 3 coordinates and 4 normal values of ~30 characters, 3 colours and a label: the
+  // bound checks only keep the compiler's overflow analysis satisfied.
+  char line[320];
   char* at = line;
   char* const end = line + sizeof line;
+  const auto put = [&](char c) {
+    if (at < end) *at++ = c;
+  };
   for (int i = 0; i < 3; ++i) {
     at = std::to_chars(at, end, position[i], std::chars_format::fixed, fields_.decimals).ptr;
-    *at++ = ' ';
+    put(' ');
   }
   at = std::to_chars(at, end, intensity, std::chars_format::fixed, 6).ptr;
   for (int i = 0; fields_.colour && i < 3; ++i) {
-    *at++ = ' ';
+    put(' ');
     at = std::to_chars(at, end, unsigned{rgb[i]}).ptr;
   }
   for (int i = 0; fields_.normals && i < 4; ++i) {
-    *at++ = ' ';
+    put(' ');
     at = std::to_chars(at, end, normal[i], std::chars_format::fixed, 6).ptr;
   }
   if (fields_.label) {
-    *at++ = ' ';
+    put(' ');
     at = std::to_chars(at, end, label).ptr;
   }
-  *at++ = '\n';
+  if (at == end) return Status::Internal(out_.path() + ": an XYZ line longer than 320 bytes");
+  put('\n');
   return out_.Write(line, static_cast<std::size_t>(at - line));
 }
 

@@ -87,7 +87,7 @@ Result<std::unique_ptr<CellWindow>> CellWindow::Open(const TileStore& store, con
     ASBUILT_ASSIGN_OR_RETURN(const bool complete,
                              LayerComplete(reader->snapshot(), scan, layers::kLabels, "detect"));
     if (!complete)
-      return Status::InvalidArgument("scan " + std::to_string(scan.id) +
+      return Status::BadInput("scan " + std::to_string(scan.id) +
                                      ": layer 'labels' was not written to the end; rerun "
                                      "asbuilt detect");
   }

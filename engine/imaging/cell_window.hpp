@@ -68,7 +68,7 @@ struct CellWindowOptions {
 class CellWindow {
  public:
   // kNotFound naming the layer when a channel needs the `normals` or `labels` layer and the
-  // archive has none; kInvalidArgument when `labels` was not written to the end.
+  // archive has none; kBadInput when `labels` was not written to the end.
   static Result<std::unique_ptr<CellWindow>> Open(const TileStore& store, const ScanInfo& scan,
                                                   CellWindowOptions options);
   ~CellWindow();

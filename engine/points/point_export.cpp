@@ -31,7 +31,7 @@ Result<LayerInfo> LabelsLayer(const ScanReader& reader, const ScanInfo& scan) {
   ASBUILT_ASSIGN_OR_RETURN(const bool complete,
                            LayerComplete(reader.snapshot(), scan, layers::kLabels, "detect"));
   if (!complete)
-    return Status::InvalidArgument("scan " + std::to_string(scan.id) +
+    return Status::BadInput("scan " + std::to_string(scan.id) +
                                    ": layer 'labels' was not written to the end (an interrupted "
                                    "or older detection); rerun asbuilt detect");
   return layer;

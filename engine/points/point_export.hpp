@@ -52,8 +52,8 @@ struct PointExportReport {
 // Writes the scan's points; returns how many (and, into `report` when given, what was left out
 // and float32's error). kCorruption when a tile does not decode or the tiles hold a different
 // number of points than the scan's record (the output is then incomplete and, for a file,
-// removed); kNotFound when the layer, or one of its tiles, is missing; kInvalidArgument for a
-// `labels` layer that `detect` did not finish (rerun it) and for labels as E57.
+// removed); kNotFound when the layer, or one of its tiles, is missing; kBadInput for a `labels`
+// layer that `detect` did not finish (rerun it); kInvalidArgument for labels as E57.
 Result<std::uint64_t> ExportPoints(const TileStore& store, const ScanInfo& scan,
                                    const PointExportOptions& options, ProgressReporter* progress,
                                    PointExportReport* report = nullptr);

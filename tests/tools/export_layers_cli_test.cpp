@@ -178,7 +178,7 @@ TEST_F(ExportLabelsCli, EveryFormatHoldsEachPointsLabelAsDetectCountedThem) {
   EXPECT_EQ(LasLabels(Export("l.las")), *expected_);
   const auto e57 = Cli({"export-points", dir_->Sub("a"), "--scan", "0", "--layer", "labels", "-o",
                         dir_->Sub("l.e57")});
-  EXPECT_EQ(e57.exit_code, 2);
+  EXPECT_EQ(e57.exit_code, 1);
   EXPECT_NE(e57.err.find("E57 has no field for a label"), std::string::npos) << e57.err;
 }
 
@@ -216,7 +216,7 @@ TEST_F(ExportLabelsCli, LabelsImageGivesEachPrimitiveItsOwnColour) {
     if (id != 0 && points >= 200) EXPECT_GT(pixels_of[id], points / 4) << "label " << id;
   const auto bilinear = Cli({"image", dir_->Sub("a"), "--scan", "0", "--kind", "labels",
                              "--sampling", "bilinear", "-o", dir_->Sub("b.png")});
-  EXPECT_EQ(bilinear.exit_code, 2);
+  EXPECT_EQ(bilinear.exit_code, 1);
   EXPECT_NE(bilinear.err.find("sampled nearest"), std::string::npos) << bilinear.err;
 }
 

@@ -57,6 +57,10 @@ void AddExportPointsCommand(CLI::App& app, Invocation& invocation) {
           return Status::InvalidArgument(
               "-o - takes ply, xyz or pcd: LAS and E57 complete their headers at the end and "
               "need a regular file");
+        if (exported.keep_flagged && exported.layer != "smoothed")
+          return Status::InvalidArgument("--keep-flagged applies to --layer smoothed only");
+        if (exported.pcd_double && exported.format != PointFileFormat::kPcd)
+          return Status::InvalidArgument("--pcd-double applies to PCD output only");
         ASBUILT_ASSIGN_OR_RETURN(exported.frame, ParseCoordinateFrame(options->frame));
         StoreOptions store_options;
         store_options.read_only = true;

@@ -122,8 +122,9 @@ Result<client::ImageKind> Kind(const std::string& name) {
   if (name == "normals") return client::ImageKind::kNormals;
   if (name == "confidence") return client::ImageKind::kConfidence;
   if (name == "colour" || name == "color") return client::ImageKind::kColour;
-  return Status::InvalidArgument("--kind '" + name +
-                                 "' is not reflectance, range, normals, confidence or colour");
+  if (name == "labels") return client::ImageKind::kLabels;
+  return Status::InvalidArgument(
+      "--kind '" + name + "' is not reflectance, range, normals, confidence, colour or labels");
 }
 
 Result<client::Sampling> SamplingOf(const std::string& name) {

@@ -144,11 +144,14 @@ TEST(PcdPcl, FieldsAreFloat32AndRgbIsOnePackedFloat) {
     EXPECT_EQ(fields["rgb"].count, 1u);
     EXPECT_EQ(cloud.width * cloud.height, scan.stats.points);
   }
-  // PCL converts the float64 file to its float point types by value.
-  pcl::PointCloud<pcl::PointXYZRGB> single, twice;
-  ASSERT_EQ(pcl::io::loadPCDFile<pcl::PointXYZRGB>(dir.Sub("f.pcd"), single), 0);
+  // Which is why float32 is the default: PCL's point types map no F8 coordinates at all.
+  pcl::PointCloud<pcl::PointXYZRGB> twice;
   ASSERT_EQ(pcl::io::loadPCDFile<pcl::PointXYZRGB>(dir.Sub("d.pcd"), twice), 0);
-  ASSERT_EQ(single.size(), twice.size());
+  ASSERT_EQ(twice.size(), scan.stats.points);
+  bool any = false;
+  for (const auto& p : twice)
+    any = any || p.x != 0 || p.y != 0 || p.z != 0;
+  EXPECT_FALSE(any) << "PCL learnt to read F8 into PointXYZRGB: the default could change";
 }
 
 // A `labels` layer as `detect` leaves it (algorithms/labels_layer.hpp: channel "primitive",

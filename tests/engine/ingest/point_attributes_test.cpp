@@ -143,7 +143,9 @@ Result<ScanInfo> IngestOne(const std::string& archive, const std::string& file,
 Result<std::uint64_t> Export(const std::string& archive, const ScanInfo& scan,
                              PointFileFormat format, const std::string& output) {
   ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(archive, {.read_only = true}));
-  return ExportPoints(*store, scan, {format, CoordinateFrame::kScanner, output, "points"}, nullptr);
+  // PCD as float64 (--pcd-double): the records below are read with double x y z.
+  return ExportPoints(*store, scan,
+                      {format, CoordinateFrame::kScanner, output, "points", false, true}, nullptr);
 }
 
 std::string Slurp(const std::string& path) {

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <numbers>
 #include <random>
+#include <sstream>
 
 #include "engine/archive/archive_verify.hpp"
 #include "engine/ingest/ingest.hpp"
@@ -162,6 +163,15 @@ std::vector<ScanInfo> Scans(const std::string& archive) {
 
 using Row = std::array<double, 4>;
 
+// x y z intensity of the next line of an XYZ export (a coloured scan's r g b follow).
+bool ReadRow(std::istream& in, Row& p) {
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream fields(line);
+    if (fields >> p[0] >> p[1] >> p[2] >> p[3]) return true;
+  }
+  return false;
+}
+
 std::vector<Row> Exported(const std::string& archive, const ScanInfo& scan, const TempDir& dir) {
   auto store = std::move(OpenArchive(archive, {.read_only = true}).value());
   const std::string path = dir.Sub("out.xyz");
@@ -170,8 +180,7 @@ std::vector<Row> Exported(const std::string& archive, const ScanInfo& scan, cons
   EXPECT_TRUE(written.ok()) << written.status().ToString();
   std::ifstream in(path);
   std::vector<Row> rows;
-  Row p;
-  while (in >> p[0] >> p[1] >> p[2] >> p[3])
+  for (Row p; ReadRow(in, p);)
     rows.push_back(p);
   std::sort(rows.begin(), rows.end());
   return rows;
@@ -453,7 +462,7 @@ TEST(UnstructuredIngest, OrganizedPcdKeepsItsLatticeRowByRow) {
   std::ifstream in(out);
   Row p;
   std::size_t n = 0;
-  while (in >> p[0] >> p[1] >> p[2] >> p[3]) {
+  while (ReadRow(in, p)) {
     ASSERT_LT(n, expected.size());
     for (int k = 0; k < 3; ++k)
       EXPECT_NEAR(p[k], expected[n][k], 1e-4) << n;
