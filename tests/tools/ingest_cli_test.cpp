@@ -454,7 +454,7 @@ TEST(IngestCli, PcdAttributesAreListedByInfoAndExported) {
   ASSERT_EQ(pcd.exit_code, 0) << pcd.err;
   std::ifstream in(dir.Sub("x.pcd"));
   std::string header((std::istreambuf_iterator<char>(in)), {});
-  EXPECT_NE(header.find("FIELDS x y z intensity curvature label n\nSIZE 8 8 8 4 4 4 4\nTYPE F "
+  EXPECT_NE(header.find("FIELDS x y z intensity curvature label n\nSIZE 4 4 4 4 4 4 4\nTYPE F "
                         "F F F F U F\nCOUNT 1 1 1 1 1 1 3\n"),
             std::string::npos);
   const auto ply = Cli({"export-points", dir.Sub("a"), "--scan", "0", "-o", dir.Sub("x.ply")});
