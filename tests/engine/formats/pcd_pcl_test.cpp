@@ -225,5 +225,47 @@ TEST(PcdPcl, PointXyzlReadsTheLabelsOfTheLabelsLayer) {
   EXPECT_EQ(counts, expected);
 }
 
+// A scan that already holds an attribute called `label` (a PCD's own labels, kept by ingest)
+// keeps it under its name; detect's labels go beside it as `primitive`.
+TEST(PcdPcl, AScansOwnLabelAttributeKeepsItsNameAndDetectsLabelsBecomePrimitive) {
+  TempDir dir;
+  {
+    std::ofstream pcd(dir.Sub("c.pcd"));
+    pcd << "VERSION 0.7\nFIELDS x y z label\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 1\n"
+           "WIDTH 300\nHEIGHT 1\nPOINTS 300\nDATA ascii\n";
+    for (int i = 0; i < 300; ++i)
+      pcd << 4 + i % 12 << " " << 0.1 * (i / 12) << " " << 0.02 * (i % 5) << " 7\n";
+  }
+  IngestOptions options;
+  options.archive = dir.Sub("a");
+  options.files = {dir.Sub("c.pcd")};
+  options.progress = ProgressMode::kNone;
+  options.memory_bytes = 64u << 20;
+  auto report = Ingest(options, nullptr);
+  ASSERT_TRUE(report.ok()) << report.status().ToString();
+  const ScanInfo scan = report->files.at(0).scans.at(0);
+  const auto expected = WriteLabels(dir.Sub("a"), scan);
+  Export(dir, scan, {PointFileFormat::kPcd, CoordinateFrame::kScanner, dir.Sub("l.pcd"), "labels"});
+  pcl::PCLPointCloud2 blob;
+  ASSERT_EQ(pcl::io::loadPCDFile(dir.Sub("l.pcd"), blob), 0);
+  std::vector<std::string> names;
+  for (const pcl::PCLPointField& f : blob.fields)
+    names.push_back(f.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"x", "y", "z", "intensity", "label", "primitive"}));
+  pcl::PointCloud<pcl::PointXYZL> own;
+  ASSERT_EQ(pcl::io::loadPCDFile<pcl::PointXYZL>(dir.Sub("l.pcd"), own), 0);
+  ASSERT_EQ(own.size(), 300u);
+  for (const auto& p : own)
+    ASSERT_EQ(p.label, 7u) << "the file's own labels";
+  std::map<std::uint32_t, std::uint64_t> counts;
+  const pcl::PCLPointField& primitive = blob.fields.back();
+  for (std::size_t i = 0; i < 300; ++i) {
+    std::uint32_t id;
+    std::memcpy(&id, blob.data.data() + i * blob.point_step + primitive.offset, 4);
+    ++counts[id];
+  }
+  EXPECT_EQ(counts, expected);
+}
+
 }  // namespace
 }  // namespace asbuilt
