@@ -19,6 +19,7 @@ add_library(asbuilt_storage STATIC
   tile_store.cpp
   tile_writer.cpp
   archive_meta.cpp
+  image_blob.cpp
   ${ASBUILT_SCHEMA_SOURCES}
 )
 target_include_directories(asbuilt_storage PUBLIC ${PROJECT_SOURCE_DIR})

@@ -89,10 +89,22 @@ Result<ScanInfo> DecodeScan(std::span<const std::uint8_t> blob, const std::strin
         scan.stats.intensity_min = stats.getIntensityMin();
         scan.stats.intensity_max = stats.getIntensityMax();
         scan.source_name = r.getSourceName().cStr();
-        for (const auto image : r.getImages())
-          scan.images.push_back({image.getName().cStr(), image.getRepresentation().cStr(),
-                                 image.getEncoding().cStr(), image.getWidth(), image.getHeight(),
-                                 image.getBytes()});
+        for (const auto image : r.getImages()) {
+          SourceImage& i = scan.images.emplace_back();
+          i.name = image.getName().cStr();
+          i.representation = image.getRepresentation().cStr();
+          i.encoding = image.getEncoding().cStr();
+          i.width = image.getWidth();
+          i.height = image.getHeight();
+          i.bytes = image.getBytes();
+          i.guid = image.getGuid().cStr();
+          i.associated_scan_guid = image.getAssociatedScanGuid().cStr();
+          for (const double v : image.getPose())
+            i.pose.push_back(v);
+          for (const auto p : image.getParameters())
+            i.parameters.emplace_back(p.getName().cStr(), p.getValue());
+          i.stored = image.getStored();
+        }
         for (const auto a : r.getAttributes()) {
           if (static_cast<std::uint16_t>(a.getType()) >
               static_cast<std::uint16_t>(ChannelType::kUint64))
@@ -205,6 +217,22 @@ void PutScan(WriteBatch& batch, const ScanInfo& scan) {
       images[i].setWidth(image.width);
       images[i].setHeight(image.height);
       images[i].setBytes(image.bytes);
+      if (!image.guid.empty()) images[i].setGuid(image.guid);
+      if (!image.associated_scan_guid.empty())
+        images[i].setAssociatedScanGuid(image.associated_scan_guid);
+      if (!image.pose.empty()) {
+        auto image_pose = images[i].initPose(static_cast<unsigned>(image.pose.size()));
+        for (unsigned k = 0; k < image_pose.size(); ++k)
+          image_pose.set(k, image.pose[k]);
+      }
+      if (!image.parameters.empty()) {
+        auto parameters = images[i].initParameters(static_cast<unsigned>(image.parameters.size()));
+        for (unsigned k = 0; k < parameters.size(); ++k) {
+          parameters[k].setName(image.parameters[k].first);
+          parameters[k].setValue(image.parameters[k].second);
+        }
+      }
+      images[i].setStored(image.stored);
     }
   }
   if (!scan.attributes.empty()) {

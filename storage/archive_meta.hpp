@@ -12,6 +12,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "storage/layer_tile.hpp"
@@ -53,10 +54,16 @@ struct ScanStats {
   float intensity_min = 0, intensity_max = 0;
 };
 
-// An image a scan file carries alongside the points (E57 images2D): listed, never decoded.
+// An image a scan file carries alongside the points (E57 images2D): what it is, and, when
+// `stored`, its bytes (the JPEG or PNG file as the source holds it, never decoded) under the
+// scan's image keys (storage/image_blob.hpp; its index is its position in ScanInfo::images).
 struct SourceImage {
   std::string name, representation, encoding;
   std::uint64_t width = 0, height = 0, bytes = 0;
+  std::string guid, associated_scan_guid;
+  std::vector<double> pose;  // rotation w x y z, translation x y z; empty: none given
+  std::vector<std::pair<std::string, double>> parameters;  // focalLength, pixelWidth, ...
+  bool stored = false;
   friend bool operator==(const SourceImage&, const SourceImage&) = default;
 };
 

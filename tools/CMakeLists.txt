@@ -19,6 +19,7 @@ add_executable(asbuilt
   cli/cmd_verify.cpp
   cli/cmd_ingest.cpp
   cli/cmd_export_points.cpp
+  cli/cmd_export_image.cpp
   cli/cmd_simulate.cpp
   cli/cmd_image.cpp
   cli/cmd_view.cpp

@@ -9,6 +9,8 @@
 #include <limits>
 #include <random>
 
+#include "storage/image_blob.hpp"
+
 namespace asbuilt {
 namespace {
 
@@ -331,6 +333,88 @@ std::string E57FileWriter::ScanXml() const {
   return Structure("vectorChild", x);
 }
 
+Status E57FileWriter::BeginImage(const E57ImageFields& image, std::uint64_t bytes) {
+  const std::string& kind = image.representation;
+  if (kind != "pinhole" && kind != "spherical" && kind != "cylindrical" &&
+      kind != "visualReference")
+    return Status::InvalidArgument(out_.path() + ": image '" + image.name +
+                                   "': unknown representation '" + kind + "'");
+  if (image.encoding != "jpeg" && image.encoding != "png")
+    return Status::InvalidArgument(out_.path() + ": image '" + image.name +
+                                   "': E57 holds jpeg or png images, not '" + image.encoding + "'");
+  image_ = image;
+  if (image_.guid.empty()) image_.guid = NewE57Guid();
+  if (image_.associated_scan_guid.empty()) image_.associated_scan_guid = scan_.guid;
+  image_bytes_ = bytes;
+  image_given_ = 0;
+  ASBUILT_RETURN_IF_ERROR(pages_.PadTo(4));
+  image_start_ = pages_.logical();
+  std::uint8_t header[16] = {0};  // section id 0 (a blob), reserved, the section's length
+  Put<std::uint64_t>(header + 8, 16 + bytes);
+  return pages_.Write(header, sizeof header);
+}
+
+Status E57FileWriter::ImageBytes(std::span<const std::uint8_t> bytes) {
+  image_given_ += bytes.size();
+  return pages_.Write(bytes.data(), bytes.size());
+}
+
+Status E57FileWriter::EndImage() {
+  if (image_given_ != image_bytes_)
+    return Status::InvalidArgument(out_.path() + ": image '" + image_.name +
+                                   "': " + std::to_string(image_given_) + " bytes given of the " +
+                                   std::to_string(image_bytes_) + " declared");
+  images_xml_.push_back(ImageXml());
+  return Status::Ok();
+}
+
+std::string E57FileWriter::ImageXml() const {
+  std::string x =
+      Element("guid", "String", Cdata(image_.guid)) + Element("name", "String", Cdata(image_.name));
+  if (!image_.associated_scan_guid.empty())
+    x += Element("associatedData3DGuid", "String", Cdata(image_.associated_scan_guid));
+  if (image_.pose.size() == 7) {
+    const auto& p = image_.pose;
+    x += Structure("pose", Structure("rotation", Element("w", "Float", Number(p[0])) +
+                                                     Element("x", "Float", Number(p[1])) +
+                                                     Element("y", "Float", Number(p[2])) +
+                                                     Element("z", "Float", Number(p[3]))) +
+                               Structure("translation", Element("x", "Float", Number(p[4])) +
+                                                            Element("y", "Float", Number(p[5])) +
+                                                            Element("z", "Float", Number(p[6]))));
+  }
+  std::string r = "<" + image_.encoding + "Image type=\"Blob\" fileOffset=\"" +
+                  std::to_string(E57PageWriter::ToPhysical(image_start_)) + "\" length=\"" +
+                  std::to_string(image_bytes_) + "\"/>" +
+                  Element("imageWidth", "Integer", std::to_string(image_.width)) +
+                  Element("imageHeight", "Integer", std::to_string(image_.height));
+  for (const auto& [name, value] : image_.parameters)
+    r += Element(name, "Float", Number(value));
+  return Structure("vectorChild", x + Structure(image_.representation + "Representation", r));
+}
+
+Status WriteScanImages(const ReadSnapshot& snapshot, const ScanInfo& scan, E57FileWriter& writer) {
+  for (std::size_t k = 0; k < scan.images.size(); ++k) {
+    const SourceImage& image = scan.images[k];
+    if (!image.stored) continue;
+    E57ImageFields fields;
+    fields.name = image.name;
+    fields.guid = image.guid;
+    fields.pose = image.pose;
+    fields.representation = image.representation;
+    fields.encoding = image.encoding;
+    fields.width = image.width;
+    fields.height = image.height;
+    fields.parameters = image.parameters;
+    ASBUILT_RETURN_IF_ERROR(writer.BeginImage(fields, image.bytes));
+    ASBUILT_RETURN_IF_ERROR(ForEachImageChunk(
+        snapshot, scan.id, static_cast<std::uint16_t>(k), image.bytes,
+        [&](std::span<const std::uint8_t> bytes) { return writer.ImageBytes(bytes); }));
+    ASBUILT_RETURN_IF_ERROR(writer.EndImage());
+  }
+  return Status::Ok();
+}
+
 Status E57FileWriter::Finish() {
   // GPS seconds: the Unix time from 1980-01-06 plus the 18 leap seconds since.
   const double gps = static_cast<double>(std::time(nullptr)) - 315964800.0 + 18.0;
@@ -347,9 +431,10 @@ Status E57FileWriter::Finish() {
       "<data3D type=\"Vector\" allowHeterogeneousChildren=\"1\">";
   for (const std::string& scan : scans_xml_)
     xml += scan;
-  xml +=
-      "</data3D><images2D type=\"Vector\" allowHeterogeneousChildren=\"1\"></images2D>"
-      "</e57Root>\n";
+  xml += "</data3D><images2D type=\"Vector\" allowHeterogeneousChildren=\"1\">";
+  for (const std::string& image : images_xml_)
+    xml += image;
+  xml += "</images2D></e57Root>\n";
   ASBUILT_RETURN_IF_ERROR(pages_.PadTo(4));
   const std::uint64_t xml_start = pages_.logical();
   ASBUILT_RETURN_IF_ERROR(pages_.Write(xml.data(), xml.size()));

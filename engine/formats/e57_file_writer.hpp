@@ -21,17 +21,28 @@
 //   creationDateTime (GPS seconds); per scan a data3D Structure with guid, name, description,
 //   pose (rotation quaternion w x y z, translation: world ← scanner), indexBounds (structured),
 //   cartesianBounds (of the records written), intensityLimits, colorLimits and points
-//   (fileOffset, recordCount, prototype, empty codecs = bit-pack); an empty images2D.
+//   (fileOffset, recordCount, prototype, empty codecs = bit-pack);
+// - per image (BeginImage / ImageBytes / EndImage, streamed; ASTM E2807 §9.6 and the images2D
+//   schema) a Blob binary section (16-byte header: section id 0, logical length) holding the
+//   JPEG or PNG bytes as given, and an images2D Structure: guid, name, associatedData3DGuid,
+//   pose, and the <kind>Representation with its jpegImage/pngImage Blob, imageWidth,
+//   imageHeight and its numbers (focalLength, pixelWidth, ... as Float). WriteScanImages writes
+//   the images an archive kept for a scan (storage/image_blob.hpp) so that E57 → archive → E57
+//   keeps them.
 // Thread-safety: one thread at a time (it writes to one OutputFile).
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "engine/formats/e57_page_writer.hpp"
 #include "engine/formats/output_file.hpp"
+#include "storage/archive_meta.hpp"
+#include "storage/tile_store.hpp"
 
 namespace asbuilt {
 
@@ -62,6 +73,18 @@ struct E57Point {
   const std::int64_t* extra = nullptr;
 };
 
+// An images2D entry: an image file's bytes (never decoded) and what E57 says of them.
+struct E57ImageFields {
+  std::string name, guid;  // guid: a fresh one when empty
+  // The data3D it belongs to; empty: the scan begun last (none when there is none).
+  std::string associated_scan_guid;
+  std::vector<double> pose;                // rotation w x y z, translation x y z; empty: none
+  std::string representation = "pinhole";  // pinhole, spherical, cylindrical, visualReference
+  std::string encoding = "jpeg";           // jpeg or png
+  std::uint64_t width = 0, height = 0;
+  std::vector<std::pair<std::string, double>> parameters;  // focalLength, pixelWidth, ...
+};
+
 // "{xxxxxxxx-xxxx-4xxx-yxxx-xxxxxxxxxxxx}", random (RFC 4122 version 4).
 std::string NewE57Guid();
 
@@ -79,7 +102,13 @@ class E57FileWriter {
   // or its cell outside the lattice.
   Status Point(const E57Point& point);
   Status EndScan();
-  // The XML section, the last page and the file header. REQUIRES: no scan open.
+  // An image of `bytes` bytes, given by ImageBytes in any number of runs; kInvalidArgument for an
+  // unknown representation or encoding, or (EndImage) when the runs do not add up to `bytes`.
+  // REQUIRES: no scan or image open.
+  Status BeginImage(const E57ImageFields& image, std::uint64_t bytes);
+  Status ImageBytes(std::span<const std::uint8_t> bytes);
+  Status EndImage();
+  // The XML section, the last page and the file header. REQUIRES: no scan or image open.
   Status Finish();
 
  private:
@@ -100,11 +129,15 @@ class E57FileWriter {
                        const std::string& extra = "");
   Status WritePacket(bool last);
   std::string ScanXml() const;
+  std::string ImageXml() const;
 
   OutputFile& out_;
   E57PageWriter pages_;
   std::string guid_;
-  std::vector<std::string> scans_xml_;
+  std::vector<std::string> scans_xml_, images_xml_;
+  // The open image: its fields, blob section start, bytes declared and given.
+  E57ImageFields image_;
+  std::uint64_t image_start_ = 0, image_bytes_ = 0, image_given_ = 0;
   // The open scan.
   E57ScanFields scan_;
   std::vector<Field> fields_;
@@ -113,5 +146,11 @@ class E57FileWriter {
   std::int64_t raw_min_ = 0, raw_max_ = 0;
   Box box_{};
 };
+
+// Every image `scan` keeps in the archive (ScanInfo::images marked stored) into `writer` as an
+// images2D entry associated with the scan begun last, its bytes read chunk by chunk from
+// `snapshot` (kCorruption from storage/image_blob.hpp when they are not all there).
+// REQUIRES: no scan or image open in `writer`.
+Status WriteScanImages(const ReadSnapshot& snapshot, const ScanInfo& scan, E57FileWriter& writer);
 
 }  // namespace asbuilt

@@ -12,6 +12,7 @@ add_library(asbuilt_ingest STATIC
   formats/ply_range_grid.cpp
   formats/pcd_format.cpp
   formats/xyz_format.cpp
+  formats/pts_format.cpp
   formats/las_format.cpp
   formats/e57_pages.cpp
   formats/e57_xml.cpp

@@ -134,7 +134,7 @@ struct ScanInfo {
   hasColour @13 :Bool;
   stats @14 :ScanStats;
   sourceName @15 :Text;        # the scan's own name inside its file (E57), if any
-  images @16 :List(SourceImage);  # images the file holds for this scan (listed, not decoded)
+  images @16 :List(SourceImage);  # images the file holds for this scan (storage/image_blob.hpp)
   attributes @17 :List(ScanAttribute);  # the channels of its `attributes` layer, in order
 }
 
@@ -155,6 +155,17 @@ struct SourceImage {
   width @3 :UInt64;
   height @4 :UInt64;
   bytes @5 :UInt64;
+  guid @6 :Text;               # the image's own (E57 guid)
+  associatedScanGuid @7 :Text; # the E57 data3D guid it names
+  pose @8 :List(Float64);      # 7 values: rotation w x y z, translation x y z; empty: none given
+  parameters @9 :List(ImageParameter);  # the representation's numbers (focalLength, pixelWidth ...)
+  stored @10 :Bool;            # its bytes are kept in the archive (storage/image_blob.hpp)
+}
+
+# A number of an image's representation, by its E57 element name.
+struct ImageParameter {
+  name @0 :Text;
+  value @1 :Float64;
 }
 
 enum LayerKind {

@@ -20,11 +20,13 @@ asbuilt_test(asbuilt_engine_tests
     ingest/ply_format_test.cpp
     ingest/pcd_format_test.cpp
     ingest/xyz_format_test.cpp
+    ingest/pts_format_test.cpp
     ingest/unstructured_ingest_test.cpp
     ingest/binned_spacing_test.cpp
     ingest/ply_range_grid_test.cpp
     ingest/e57_format_test.cpp
     ingest/e57_ingest_test.cpp
+    ingest/e57_images_test.cpp
     ingest/las_format_test.cpp
     ingest/point_attributes_test.cpp
     ingest/fast_direction_test.cpp

@@ -369,15 +369,23 @@ void WriteE57File(const std::string& path, const std::vector<E57TestScan>& scans
     out.Align4();
     const std::uint64_t start = out.logical();
     std::vector<std::uint8_t> header;
-    header.push_back(0);
+    header.push_back(image.section_id);
     header.resize(8, 0);
     PutLe<std::uint64_t>(header, 16 + image.bytes.size());
     out.Write(header.data(), header.size());
     out.Write(image.bytes.data(), image.bytes.size());
-    images2d +=
-        "<vectorChild type=\"Structure\"><guid type=\"String\"><![CDATA[{image}]]></guid>"
-        "<name type=\"String\"><![CDATA[" +
-        image.name + "]]></name>";
+    images2d += "<vectorChild type=\"Structure\"><guid type=\"String\"><![CDATA[" + image.guid +
+                "]]></guid><name type=\"String\"><![CDATA[" + image.name + "]]></name>";
+    if (image.pose.size() == 7) {
+      auto f = [&](const char* name, double v) {
+        return "<" + std::string(name) + " type=\"Float\">" + Number(v) + "</" + name + ">";
+      };
+      const auto& p = image.pose;
+      images2d += "<pose type=\"Structure\"><rotation type=\"Structure\">" + f("w", p[0]) +
+                  f("x", p[1]) + f("y", p[2]) + f("z", p[3]) +
+                  "</rotation><translation type=\"Structure\">" + f("x", p[4]) + f("y", p[5]) +
+                  f("z", p[6]) + "</translation></pose>";
+    }
     if (!image.associated_scan_guid.empty())
       images2d += "<associatedData3DGuid type=\"String\"><![CDATA[" + image.associated_scan_guid +
                   "]]></associatedData3DGuid>";
@@ -386,8 +394,10 @@ void WriteE57File(const std::string& path, const std::vector<E57TestScan>& scans
                 std::to_string(Physical(start)) + "\" length=\"" +
                 std::to_string(image.bytes.size()) + "\"/><imageWidth type=\"Integer\">" +
                 std::to_string(image.width) + "</imageWidth><imageHeight type=\"Integer\">" +
-                std::to_string(image.height) + "</imageHeight></" + image.representation +
-                "Representation></vectorChild>";
+                std::to_string(image.height) + "</imageHeight>";
+    for (const auto& [name, value] : image.parameters)
+      images2d += "<" + name + " type=\"Float\">" + Number(value) + "</" + name + ">";
+    images2d += "</" + image.representation + "Representation></vectorChild>";
   }
   const std::string xml =
       "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<e57Root type=\"Structure\" "

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace asbuilt::testing {
@@ -57,6 +58,10 @@ struct E57TestImage {
   std::string associated_scan_guid;
   std::uint64_t width = 0, height = 0;
   std::string bytes;  // the blob
+  std::string guid = "{image}";
+  std::vector<double> pose = {};  // rotation w x y z, translation x y z; empty: no pose
+  std::vector<std::pair<std::string, double>> parameters = {};  // Float children of it
+  std::uint8_t section_id = 0;  // of its blob section (0: a blob; anything else is bad input)
 };
 
 // Writes the file; throws std::runtime_error on an I/O failure.

@@ -25,9 +25,12 @@ ReaderContents ReadEveryRecord(Result<std::unique_ptr<PointReader>> reader, std:
       read.all.intensity.insert(read.all.intensity.end(), b.intensity.begin(), b.intensity.end());
       read.all.rgb.insert(read.all.rgb.end(), b.rgb.begin(), b.rgb.end());
       read.all.valid.insert(read.all.valid.end(), b.valid.begin(), b.valid.end());
+      read.all.attributes.insert(read.all.attributes.end(), b.attributes.begin(),
+                                 b.attributes.end());
       return Status::Ok();
     });
   }
+  read.notes = (*reader)->notes();
   return read;
 }
 

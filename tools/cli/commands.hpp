@@ -11,6 +11,7 @@ void AddInfoCommand(CLI::App& app, Invocation& invocation);
 void AddVerifyCommand(CLI::App& app, Invocation& invocation);
 void AddIngestCommand(CLI::App& app, Invocation& invocation);
 void AddExportPointsCommand(CLI::App& app, Invocation& invocation);
+void AddExportImageCommand(CLI::App& app, Invocation& invocation);
 void AddSimulateCommand(CLI::App& app, Invocation& invocation);
 void AddImageCommand(CLI::App& app, Invocation& invocation);
 void AddViewCommand(CLI::App& app, Invocation& invocation);

@@ -23,6 +23,7 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddInfoCommand,
     asbuilt::cli::AddVerifyCommand,
     asbuilt::cli::AddExportPointsCommand,
+    asbuilt::cli::AddExportImageCommand,
     asbuilt::cli::AddAlgorithmVisitorCommands,  // smooth, normals, mesh: the visitor table
     asbuilt::cli::AddImageCommand,
     asbuilt::cli::AddViewCommand,

@@ -70,7 +70,8 @@ nlohmann::json SummaryJson(const ArchiveSummary& summary) {
                           {"encoding", image.encoding},
                           {"width", image.width},
                           {"height", image.height},
-                          {"bytes", image.bytes}});
+                          {"bytes", image.bytes},
+                          {"stored", image.stored}});
     }
   }
   out["layers"] = nlohmann::json::array();
@@ -145,11 +146,11 @@ void PrintSummary(const std::string& archive, const ArchiveSummary& summary) {
     if (!scan.source_name.empty())
       std::printf("    source scan '%s' of %s\n", scan.source_name.c_str(), scan.source.c_str());
     for (const SourceImage& image : scan.images)
-      std::printf("    image '%s': %s %llu x %llu %s, %s in the source file (not decoded)\n",
-                  image.name.c_str(), image.representation.c_str(),
-                  static_cast<unsigned long long>(image.width),
+      std::printf("    image '%s': %s %llu x %llu %s, %s, %s\n", image.name.c_str(),
+                  image.representation.c_str(), static_cast<unsigned long long>(image.width),
                   static_cast<unsigned long long>(image.height), image.encoding.c_str(),
-                  FormatByteSize(image.bytes).c_str());
+                  FormatByteSize(image.bytes).c_str(),
+                  image.stored ? "kept (asbuilt export-image)" : "in the source file only");
     if (scan.stats.has_bbox) {
       PrintBox("scanner", scan.stats.bbox_scanner);
       PrintBox("world", scan.stats.bbox_world);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <optional>
+#include <vector>
 
 #include "engine/ingest/formats/e57_vector.hpp"
 
@@ -100,6 +101,7 @@ class E57ScanReader final : public PointReader {
   std::uint64_t data_bytes() const override {
     return full_->section_end() - full_->section_begin();
   }
+  std::uint64_t data_offset() const override { return full_->section_begin(); }
 
   Result<bool> ReadChunk(RawChunk& chunk, std::size_t max_bytes) override {
     E57VectorReader& reader = indices_only_ ? *indices_ : *full_;
@@ -545,6 +547,35 @@ Result<std::shared_ptr<const E57File>> E57File::Open(const std::string& path,
                               " bytes does not lie inside the file");
   }
   return std::shared_ptr<const E57File>(std::move(file));
+}
+
+Status E57File::ReadImage(const E57Image& image, std::size_t chunk_bytes,
+                          const std::function<Status(std::span<const std::uint8_t>)>& each) const {
+  const std::string where =
+      name() + ": byte " + std::to_string(image.blob_offset) + ": image '" + image.name + "': ";
+  // The blob section's header (ASTM E2807 §9.6): section id 0, 7 reserved bytes, the section's
+  // logical length with the header.
+  const std::uint64_t logical = E57PagedFile::ToLogical(image.blob_offset);
+  std::uint8_t header[16];
+  ASBUILT_RETURN_IF_ERROR(pages_->Read(logical, header, "a blob section header"));
+  std::uint64_t section = 0;
+  std::memcpy(&section, header + 8, sizeof section);
+  if (header[0] != 0)
+    return Status::BadInput(where + "its blob section has id " + std::to_string(header[0]) +
+                            ", not 0 (a blob)");
+  if (section < 16 || section - 16 < image.blob_bytes)
+    return Status::BadInput(where + "its blob section of " + std::to_string(section) +
+                            " bytes is shorter than the " + std::to_string(image.blob_bytes) +
+                            " bytes of the image");
+  std::vector<std::uint8_t> buffer;
+  for (std::uint64_t done = 0; done < image.blob_bytes;) {
+    buffer.resize(static_cast<std::size_t>(
+        std::min<std::uint64_t>(std::max<std::size_t>(chunk_bytes, 1), image.blob_bytes - done)));
+    ASBUILT_RETURN_IF_ERROR(pages_->Read(logical + 16 + done, buffer, "an image blob"));
+    ASBUILT_RETURN_IF_ERROR(each(buffer));
+    done += buffer.size();
+  }
+  return Status::Ok();
 }
 
 Result<std::unique_ptr<PointReader>> E57File::OpenScan(std::shared_ptr<const E57File> file,

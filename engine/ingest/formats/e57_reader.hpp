@@ -16,13 +16,16 @@
 //     (indexBounds, else the index fields' limits) make the reader `indexed`: grid column =
 //     columnIndex − columnMinimum, grid row = rowIndex − rowMinimum; an index outside the bounds
 //     is bad input.
-// Other fields (normals, time stamps, return indices, extensions) are never read.
+// Other fields (normals, time stamps, return indices, extensions) are never read. Image blobs
+// (images2D) are read as they are, never decoded (ReadImage).
 // Errors are kBadInput naming the file, the scan and the byte or page.
 // Thread-safety: E57File is immutable once open and may be shared; each reader follows
 // PointReader's rules.
 #pragma once
 
+#include <functional>
 #include <memory>
+#include <span>
 #include <string>
 
 #include "engine/ingest/formats/e57_pages.hpp"
@@ -46,6 +49,12 @@ class E57File {
   // scan's fields cannot make points (no coordinates, a String coordinate, ...).
   static Result<std::unique_ptr<PointReader>> OpenScan(std::shared_ptr<const E57File> file,
                                                        std::size_t index);
+
+  // The bytes of `image`'s blob (one of document().images with an encoding), handed to `each` in
+  // runs of at most `chunk_bytes`, every page's checksum verified. kBadInput naming the file,
+  // the byte and the image when its blob section's header is not a blob of that length.
+  Status ReadImage(const E57Image& image, std::size_t chunk_bytes,
+                   const std::function<Status(std::span<const std::uint8_t>)>& each) const;
 
  private:
   E57File() = default;

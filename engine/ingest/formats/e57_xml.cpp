@@ -384,6 +384,12 @@ class Parser {
       ASBUILT_ASSIGN_OR_RETURN(image.associated_scan_guid,
                                String(scan, path + "/associatedData3DGuid"));
     }
+    if (const pugi::xml_node pose = node.child("pose")) {
+      E57Scan posed;
+      ASBUILT_RETURN_IF_ERROR(Pose(pose, path + "/pose", posed));
+      image.pose.assign(posed.rotation.begin(), posed.rotation.end());
+      image.pose.insert(image.pose.end(), posed.translation.begin(), posed.translation.end());
+    }
     for (const char* kind : {"pinhole", "spherical", "cylindrical", "visualReference"}) {
       const std::string element = std::string(kind) + "Representation";
       const pugi::xml_node representation = node.child(element.c_str());
@@ -408,6 +414,18 @@ class Parser {
         return Error(representation, p, "image size out of range");
       image.width = static_cast<std::uint64_t>(width);
       image.height = static_cast<std::uint64_t>(height);
+      // The representation's other numbers (focalLength, pixelWidth, principalPointX, radius ...)
+      // in document order, so a writer can give them back.
+      for (const pugi::xml_node& child : representation.children()) {
+        if (child.type() != pugi::node_element) continue;
+        const std::string_view type = Type(child);
+        const std::string child_name = child.name();
+        if (child_name == "imageWidth" || child_name == "imageHeight" ||
+            (type != "Integer" && type != "Float" && type != "ScaledInteger"))
+          continue;
+        ASBUILT_ASSIGN_OR_RETURN(const double value, Number(child, p + "/" + child_name));
+        image.parameters.emplace_back(child_name, value);
+      }
       break;
     }
     return image;

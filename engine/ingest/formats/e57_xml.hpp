@@ -9,7 +9,8 @@
 // than the default bit-pack codec), and turning it into E57Document: per data3D scan its name,
 // pose (unit quaternion w x y z + translation; normalised when slightly off), the prototype's
 // fields in bytestream order, index bounds, intensity and colour limits, cartesian bounds; per
-// images2D entry its name, representation, size and the blob that holds it. Unknown elements
+// images2D entry its name, guid, associated scan, pose, representation with its numbers, size
+// and the blob that holds it. Unknown elements
 // (extensions such as nor:normalX, las:*) are accepted and ignored.
 // Errors are kBadInput "name: XML byte B: /data3D/0/points: ..." (B: offset in the XML section).
 // Thread-safety: pure function; value types.
@@ -20,6 +21,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "storage/status.hpp"
@@ -75,6 +77,8 @@ struct E57Image {
   std::uint64_t width = 0, height = 0;
   std::uint64_t blob_offset = 0, blob_bytes = 0;  // physical offset of its blob section, length
   bool has_mask = false;
+  std::vector<double> pose;  // rotation w x y z (unit), translation x y z; empty: none given
+  std::vector<std::pair<std::string, double>> parameters;  // the representation's other numbers
 };
 
 struct E57Document {

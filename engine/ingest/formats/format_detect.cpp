@@ -10,6 +10,7 @@
 #include <cstring>
 #include <vector>
 
+#include "engine/ingest/formats/pts_format.hpp"
 #include "engine/ingest/sources/text_numbers.hpp"
 
 namespace asbuilt {
@@ -69,6 +70,20 @@ Result<InputFormat> DetectFormat(std::string_view head, const std::string& path)
     pos = end + 1;
   }
   if (integer_lines == 2) return InputFormat::kPtx;
+  // PTS: a count line, then (past empty blocks' count lines) a line of numbers.
+  {
+    std::vector<std::string_view> fields;
+    bool counted = false;
+    for (std::string_view line : lines) {
+      if (IsBlankOrComment(line)) continue;
+      if (IsPtsCountLine(line)) {
+        counted = true;
+        continue;
+      }
+      if (counted && IsNumericLine(line, fields)) return InputFormat::kPts;
+      break;
+    }
+  }
   // XYZ: the first data line has three or more numbers, after at most one line of names.
   {
     std::vector<std::string_view> fields;
@@ -82,11 +97,9 @@ Result<InputFormat> DetectFormat(std::string_view head, const std::string& path)
   if (std::all_of(head.begin(), head.end(),
                   [](char c) { return std::isspace(static_cast<unsigned char>(c)); }))
     return Status::BadInput(path + ": is empty");
-  std::string shown;
-  for (char c : head.substr(0, 16))
-    shown += std::isprint(static_cast<unsigned char>(c)) ? c : '.';
-  return Status::Unsupported(path + ": not a recognised scan format (begins with '" + shown +
-                             "'); this build reads PTX, PLY, PCD, XYZ/TXT/CSV, E57 and LAS");
+  return Status::Unsupported(path + ": not a recognised scan format (begins with " +
+                             ShownText(head, 16) +
+                             "); this build reads PTX, PLY, PCD, XYZ/TXT/CSV, PTS, E57 and LAS");
 }
 
 Result<std::string> ReadHead(const std::string& path, const std::string& name) {

@@ -84,6 +84,8 @@ class LasReader final : public PointReader {
   Status Rewind() override { return chunker_->Rewind(); }
 
   std::uint64_t data_bytes() const override { return header_.points * record_length_; }
+  std::uint64_t data_offset() const override { return chunker_->data_offset(); }
+  std::vector<std::string> notes() const override { return notes_; }
 
   Result<bool> ReadChunk(RawChunk& chunk, std::size_t max_bytes) override {
     return chunker_->Next(chunk, max_bytes);
@@ -320,11 +322,15 @@ class LasReader final : public PointReader {
       const std::string user(reinterpret_cast<const char*>(v + 2),
                              strnlen(reinterpret_cast<const char*>(v + 2), 16));
       const std::uint16_t record = Load<std::uint16_t>(v + 18);
-      if (user == "laszip encoded" || record == 22204)
-        return Status::Unsupported(name_ + ": byte " + std::to_string(at) +
-                                   ": a LASzip record: LAZ must be decompressed first (for "
-                                   "example with laszip or pdal translate)");
       const std::uint16_t length = Load<std::uint16_t>(v + 20);
+      if (user == "laszip encoded" || record == 22204) {
+        // The format byte decides (SetFormat refused a compressed one): a decompressor that
+        // cleared the compression bit but kept the record leaves plain records behind it.
+        notes_.push_back(name_ + ": byte " + std::to_string(at) +
+                         ": a stray LASzip record (\"laszip encoded\" " + std::to_string(record) +
+                         ") although the point data format byte says uncompressed: read as "
+                         "uncompressed");
+      }
       if (source_.offset() + length > layout.data_offset)
         return Status::BadInput(name_ + ": byte " + std::to_string(at) +
                                 ": variable length record " + std::to_string(i) +
@@ -410,8 +416,9 @@ class LasReader final : public PointReader {
   double scale_[3] = {1, 1, 1}, offset_[3] = {0, 0, 0};
   bool eight_bit_colour_ = false;
   std::vector<ExtraBytes> extra_bytes_;
-  std::vector<LasField> fields_;  // the attributes taken from each record
-  std::uint32_t flags_at_ = 0;    // formats 0-5: where classification_flags goes
+  std::vector<std::string> notes_;  // notes(): what the user should know
+  std::vector<LasField> fields_;    // the attributes taken from each record
+  std::uint32_t flags_at_ = 0;      // formats 0-5: where classification_flags goes
 };
 
 }  // namespace

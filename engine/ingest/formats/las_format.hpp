@@ -6,8 +6,9 @@
 // agree with the legacy 32-bit one when that is set), scale and offset per axis, bounds.
 // The header must agree with the file: the point records (count × length from the data offset)
 // lie inside it, the data offset is past the header; otherwise kBadInput naming the byte.
-// A compressed file (LAZ: bit 7 or 6 of the format id, or a LASzip VLR) is refused with
-// "LAZ must be decompressed first".
+// A compressed file (LAZ: bit 7 or 6 of the format id) is refused with "LAZ must be
+// decompressed first"; the format byte decides, so a LASzip VLR in a file whose format byte says
+// uncompressed is a stray record: the file is read and notes() says so.
 // Points: X Y Z = raw · scale + offset (a world frame; LAS has no scanner position, so the
 // reader's viewpoint is the bounding-box centre of the header, CloudHeader::viewpoint_from_bounds,
 // unless --origin is given); intensity u16 / 65535; colour (formats 2, 3, 5, 7, 8, 10) as 8 bits:

@@ -167,6 +167,7 @@ class PcdReader final : public PointReader {
   }
 
   std::uint64_t data_bytes() const override { return chunker_->data_bytes(); }
+  std::uint64_t data_offset() const override { return chunker_->data_offset(); }
 
   Result<bool> ReadChunk(RawChunk& chunk, std::size_t max_bytes) override {
     if (!unpacked_) {
@@ -300,8 +301,8 @@ class PcdReader final : public PointReader {
         const std::string_view token = tokens[f.token + c];
         double value = 0;
         if (!ParseNumber(token, value) || (f.type != 'F' && !std::isfinite(value)))
-          return Status::BadInput("field '" + f.name + "': '" + std::string(token) +
-                                  "' is not a number");
+          return Status::BadInput("field '" + f.name + "': " + ShownText(token) +
+                                  " is not a number");
         PutAttributeAs(to, layout.fields()[k], value, static_cast<std::uint8_t>(c));
       }
     }
@@ -348,13 +349,12 @@ class PcdReader final : public PointReader {
             if (wanted[k] < 0) continue;
             const PcdField& field = fields_[static_cast<std::size_t>(wanted[k])];
             const std::string_view token = fields[field.token];
-            if (!ParseNumber(token, v[k]))
-              return error("'" + std::string(token) + "' is not a number");
+            if (!ParseNumber(token, v[k])) return error(ShownText(token) + " is not a number");
             if (k == 4 && field.type == 'F') {
               // PCL prints a packed colour as the float whose bits hold 0x00RRGGBB.
               v[4] = std::bit_cast<std::uint32_t>(static_cast<float>(v[4]));
             } else if (k == 4 && !(v[4] >= 0 && v[4] <= 4294967295.0)) {
-              return error("packed colour '" + std::string(token) + "' is not a 32-bit value");
+              return error("packed colour " + ShownText(token) + " is not a 32-bit value");
             }
           }
           if (Status s = Append(v, out); !s.ok()) return error(s.message());
@@ -405,20 +405,20 @@ bool ParseFieldLine(std::string_view key, const std::vector<std::string_view>& t
     const std::string_view t = tokens[i + 1];
     if (key == "SIZE") {
       if (t != "1" && t != "2" && t != "4" && t != "8") {
-        problem = "SIZE '" + std::string(t) + "' is not 1, 2, 4 or 8";
+        problem = "SIZE " + ShownText(t) + " is not 1, 2, 4 or 8";
         return false;
       }
       fields[i].size = static_cast<std::size_t>(t[0] - '0');
     } else if (key == "TYPE") {
       if (t != "F" && t != "I" && t != "U") {
-        problem = "TYPE '" + std::string(t) + "' is not F, I or U";
+        problem = "TYPE " + ShownText(t) + " is not F, I or U";
         return false;
       }
       fields[i].type = t[0];
     } else {
       double value = 0;
       if (!IsCount(t, value) || value < 1 || value > 1e6) {
-        problem = "COUNT '" + std::string(t) + "' is not a positive integer";
+        problem = "COUNT " + ShownText(t) + " is not a positive integer";
         return false;
       }
       fields[i].count = static_cast<std::size_t>(value);
@@ -459,7 +459,7 @@ bool ParseHeaderLine(const std::vector<std::string_view>& tokens, const std::str
     if (tokens.size() != 8) return fail("VIEWPOINT needs 7 numbers (tx ty tz qw qx qy qz)");
     for (std::size_t i = 0; i < 7; ++i)
       if (!ParseNumber(tokens[i + 1], v[i]) || !std::isfinite(v[i]))
-        return fail("VIEWPOINT value '" + std::string(tokens[i + 1]) + "' is not a finite number");
+        return fail("VIEWPOINT value " + ShownText(tokens[i + 1]) + " is not a finite number");
     header.viewpoint = v;
     return true;
   }
@@ -472,7 +472,7 @@ bool ParseHeaderLine(const std::vector<std::string_view>& tokens, const std::str
   else if (tokens[1] == "binary_compressed")
     header.data = PcdData::kCompressed;
   else
-    return fail("DATA '" + std::string(tokens[1]) + "' is not ascii, binary or binary_compressed");
+    return fail("DATA " + ShownText(tokens[1]) + " is not ascii, binary or binary_compressed");
   return true;
 }
 

@@ -188,6 +188,7 @@ class PlyReader final : public PointReader {
   }
 
   std::uint64_t data_bytes() const override { return chunker_->data_bytes(); }
+  std::uint64_t data_offset() const override { return chunker_->data_offset(); }
 
   Result<bool> ReadChunk(RawChunk& chunk, std::size_t max_bytes) override {
     if (chunker_->left() == 0) {
@@ -463,8 +464,8 @@ class PlyReader final : public PointReader {
       for (std::size_t f = 1; f < fields.size(); ++f) {
         double value = 0;
         if (!ParseNumber(fields[f], value))
-          return Status::BadInput(name_ + ": " + where + ": '" + std::string(fields[f]) +
-                                  "' is not a number");
+          return Status::BadInput(name_ + ": " + where + ": " + ShownText(fields[f]) +
+                                  " is not a number");
         values.push_back(value);
       }
       return Status::Ok();
@@ -571,8 +572,8 @@ bool ParseHeaderLine(const std::vector<std::string_view>& fields, const std::str
     else if (fields[1] == "binary_big_endian")
       header.encoding = PlyEncoding::kBig;
     else
-      return fail("unknown PLY format '" + std::string(fields[1]) + "'");
-    if (fields[2] != "1.0") return fail("PLY version '" + std::string(fields[2]) + "' is not 1.0");
+      return fail("unknown PLY format " + ShownText(fields[1]));
+    if (fields[2] != "1.0") return fail("PLY version " + ShownText(fields[2]) + " is not 1.0");
     return true;
   }
   if (keyword == "element") {
@@ -594,15 +595,15 @@ bool ParseHeaderLine(const std::vector<std::string_view>& fields, const std::str
   if (fields.size() == 5 && fields[1] == "list") {
     if (!ParseType(fields[2], property.count_type) || IsFloat(property.count_type) ||
         !ParseType(fields[3], property.type))
-      return fail("bad list property types '" + std::string(fields[2]) + " " +
-                  std::string(fields[3]) + "'");
+      return fail("bad list property types " +
+                  ShownText(std::string(fields[2]) + " " + std::string(fields[3])));
     property.list = true;
     property.name = std::string(fields[4]);
     element.has_list = true;
     element.fixed_size += SizeOf(property.count_type);  // the length, at least
   } else if (fields.size() == 3) {
     if (!ParseType(fields[1], property.type))
-      return fail("unknown property type '" + std::string(fields[1]) + "'");
+      return fail("unknown property type " + ShownText(fields[1]));
     property.name = std::string(fields[2]);
     property.offset = element.fixed_size;
     element.fixed_size += SizeOf(property.type);

@@ -110,6 +110,13 @@ class PointReader {
   virtual Status Rewind() = 0;
   // Bytes of the file that a pass reads (for progress).
   virtual std::uint64_t data_bytes() const = 0;
+  // The file offset those bytes start at: a pass's RawChunk end offsets run from here to at most
+  // data_offset() + data_bytes() (pipeline/reader_pass.hpp ByteProgress).
+  virtual std::uint64_t data_offset() const { return 0; }
+  // What the reader found that the user should know and that is no error (a PTS count line that
+  // disagrees with its points, a stray LASzip record), for the ingest output; valid once a pass
+  // has ended.
+  virtual std::vector<std::string> notes() const { return {}; }
   // Indexed readers: while on, ParseChunk fills only `valid`, `grid_column` and `grid_row` (a
   // cheap pass that finds the order of the cells). Returns false when the reader cannot.
   virtual bool SetIndicesOnly(bool /*on*/) { return false; }

@@ -91,8 +91,7 @@ Status ReadNumbersLine(TextSource& source, int expected, double* values, const c
   std::string_view bad;
   const int count = ParseNumbers(line, values, expected, bad);
   if (count == -1)
-    return LineError(source.path(), number,
-                     "'" + std::string(bad) + "' is not a number in the " + what);
+    return LineError(source.path(), number, ShownText(bad) + " is not a number in the " + what);
   if (count != expected)
     return LineError(
         source.path(), number,
@@ -148,8 +147,7 @@ Status ParsePtxPoints(std::string_view text, std::uint64_t first_line, const std
     double v[7];
     std::string_view bad;
     const int count = ParseNumbers(line, v, 7, bad);
-    if (count == -1)
-      return LineError(path, line_number, "'" + std::string(bad) + "' is not a number");
+    if (count == -1) return LineError(path, line_number, ShownText(bad) + " is not a number");
     if (count == -2 || count == 5 || count < 3)
       return LineError(path, line_number,
                        "a PTX point line has 3, 4, 6 or 7 numbers, this one " +

@@ -57,7 +57,10 @@ class PtxScanReader final : public PointReader {
   Status Rewind() override {
     return Status::Unsupported(source_.path() + ": a PTX scan is read in one pass");
   }
+  // The file's bytes (one reporter for all its scans); this scan's progress counts from where
+  // its reader started.
   std::uint64_t data_bytes() const override { return source_.size_bytes(); }
+  std::uint64_t data_offset() const override { return start_offset_; }
 
  private:
   void StartBand() {
@@ -70,6 +73,7 @@ class PtxScanReader final : public PointReader {
   std::uint32_t band_columns_;
   std::uint32_t column_;  // first column of the band being read
   std::uint64_t lines_left_ = 0, lines_left_in_band_ = 0;
+  std::uint64_t start_offset_ = source_.offset();
 };
 
 }  // namespace

@@ -53,6 +53,8 @@ class RecordChunker {
   std::uint64_t next_index() const { return next_index_; }
   // Bytes from the body's offset to the end of the file.
   std::uint64_t data_bytes() const;
+  // The file offset of the body (where data_bytes() start).
+  std::uint64_t data_offset() const { return body_.offset; }
   bool is_text() const { return text_ != nullptr; }
   TextSource* text() { return text_.get(); }
   ByteSource* bytes() { return bytes_.get(); }

@@ -78,6 +78,7 @@ class XyzReader final : public PointReader {
 
   Status Rewind() override { return chunker_.Rewind(); }
   std::uint64_t data_bytes() const override { return chunker_.data_bytes(); }
+  std::uint64_t data_offset() const override { return chunker_.data_offset(); }
 
  private:
   RecordChunker chunker_;  // used by the serial stage only
@@ -156,7 +157,7 @@ Result<std::unique_ptr<PointReader>> OpenXyzReader(const std::string& path,
     if (columns.x < 0 || columns.y < 0 || columns.z < 0)
       return LineError(
           name, data_line,
-          "the header line names no x, y and z columns (it has '" + std::string(line) + "')");
+          "the header line names no x, y and z columns (it has " + ShownText(line) + ")");
     if ((columns.r >= 0) != (columns.g >= 0) || (columns.r >= 0) != (columns.b >= 0))
       return LineError(name, data_line, "the header line names some but not all of r, g, b");
     data_offset = source.offset();  // the data start after the names

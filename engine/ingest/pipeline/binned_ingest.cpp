@@ -70,6 +70,7 @@ Status BinnedIngest::MeasureExtent(AngularExtent& extent, float& intensity_max,
   tbb::enumerable_thread_specific<ExtentShare> shares;
   const double quantum = job_.settings.quantum;
   ByteProgress bytes{job_.reporter};
+  bytes.Start(job_.reader);
   auto parallel = [&](PointBatch& b) -> Status {
     ASBUILT_RETURN_IF_ERROR(QuantiseBatch(b, job_.frame, quantum, job_.settings.name));
     ExtentShare& share = shares.local();
@@ -163,7 +164,8 @@ Status BinnedIngest::Bin(const AngularGrid& grid) {
   layout.budget = half - std::min(job_.reader.resident_bytes(), half);
   layout.memory_bytes = job_.settings.memory_bytes;
   layout.spill_dir = job_.settings.spill_dir;
-  layout.progress_base = job_.reader.data_bytes();
+  layout.data_offset = job_.reader.data_offset();
+  layout.data_bytes = job_.reader.data_bytes();
   layout.points = result_.input_points - result_.dropped;
   tbb::task_arena arena(static_cast<int>(std::max(1u, job_.settings.threads)));
   BinnedSink sink(sink_settings, job_.scan, grid, layout, job_.frame, job_.writer, arena,

@@ -25,7 +25,7 @@ BinnedSink::BinnedSink(const BandSinkSettings& settings, ScanInfo scan, const An
       layout_(layout),
       frame_(frame),
       bytes_{reporter} {
-  bytes_.Start(layout_.progress_base);
+  bytes_.Start(layout_.data_offset, layout_.data_bytes);
 }
 
 Status BinnedSink::Plan() {
@@ -134,7 +134,7 @@ Status BinnedSink::Place(PointBatch& b, std::vector<BandUnit>& /*closed*/) {
       ASBUILT_RETURN_IF_ERROR(spill_->file(g).AppendRecords(
           b.records.data() + (kSpillRecord + attribute_bytes()) * b.record_offsets[g],
           b.record_offsets[g + 1] - b.record_offsets[g]));
-  bytes_.To(layout_.progress_base + b.end_offset, b.size());
+  bytes_.To(b.end_offset, b.size());
   return Status::Ok();
 }
 

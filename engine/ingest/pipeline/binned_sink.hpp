@@ -38,8 +38,8 @@ struct BinnedLayout {
   std::uint64_t budget = 0;        // bytes of cells held at once
   std::uint64_t memory_bytes = 0;  // --memory (the spill files' buffers)
   std::string spill_dir;
-  std::uint64_t progress_base = 0;  // bytes of the pass before this one
-  std::uint64_t points = 0;         // points the pass offers (counted by the first pass)
+  std::uint64_t data_offset = 0, data_bytes = 0;  // the reader's (ByteProgress)
+  std::uint64_t points = 0;  // points the pass offers (counted by the first pass)
 };
 
 class BinnedSink final : public BandSink {

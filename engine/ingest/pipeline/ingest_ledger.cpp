@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "storage/blob_codec.hpp"
+#include "storage/image_blob.hpp"
 #include "storage/tile_key.hpp"
 
 namespace asbuilt {
@@ -165,6 +166,7 @@ Status DeleteScanData(TileStore& store, std::uint32_t scan, bool record) {
     DeleteScanRecord(batch, scan);
     ASBUILT_RETURN_IF_ERROR(store.Apply(batch).status());
   }
+  ASBUILT_RETURN_IF_ERROR(DeleteImageChunks(store, scan));
   return store.DeletePrefix(Db::kTiles, ScanKeyPrefix(scan)).status();
 }
 

@@ -62,6 +62,7 @@ Status LatticeIngest::FindOrder(bool need_scale, CellOrder& order) {
   const std::uint32_t tile = job_.settings.tile_size;
   std::uint32_t column_band = 0, row_band = 0;
   ByteProgress bytes{job_.reporter};
+  bytes.Start(reader);
   const PassOptions pass =
       PassOptions::ForBudget(job_.settings.threads, job_.settings.memory_bytes, job_.cancel);
   ASBUILT_RETURN_IF_ERROR(ForEachBatch(reader, pass, nullptr, [&](PointBatch& b) -> Status {
@@ -96,7 +97,8 @@ Status LatticeIngest::PlanIndexed(LatticeLayout& layout) {
   if (job_.reporter) job_.reporter->SetTotal(passes * job_.reader.data_bytes());
   layout.placement = Placement::kWhole;
   layout.angles = std::uint64_t{width} * 16 <= budget_ / 4;
-  layout.progress_base = (passes - 1) * job_.reader.data_bytes();
+  layout.data_offset = job_.reader.data_offset();
+  layout.data_bytes = job_.reader.data_bytes();
   if (passes == 2) {
     CellOrder order;
     ASBUILT_RETURN_IF_ERROR(FindOrder(need_scale, order));

@@ -36,7 +36,7 @@ LatticeSink::LatticeSink(const BandSinkSettings& settings, ScanInfo scan, Lattic
       frame_(frame),
       bytes_{reporter},
       angles_(layout_.start_column, resumed_angles, layout_.angles) {
-  bytes_.Start(layout_.progress_base);
+  bytes_.Start(layout_.data_offset, layout_.data_bytes);
   // A scan whose colour its first batch decides gets its first band then.
   if (!layout_.colour_from_first_batch && layout_.placement != Placement::kSpill)
     open_ = BandAt(layout_.start_column);
@@ -98,7 +98,7 @@ Status LatticeSink::Place(PointBatch& batch, std::vector<BandUnit>& closed) {
   clamped_ += batch.clamped;
   ASBUILT_RETURN_IF_ERROR(layout_.order == Lattice::kIndexed ? PlaceIndexed(batch, closed)
                                                              : PlaceInOrder(batch, closed));
-  bytes_.To(layout_.progress_base + batch.end_offset, batch.size());
+  bytes_.To(batch.end_offset, batch.size());
   return Status::Ok();
 }
 

@@ -36,11 +36,11 @@ struct LatticeLayout {
   Placement placement = Placement::kColumnBands;
   std::uint32_t start_column = 0;  // a resumed scan's first column (a band boundary)
   float intensity_scale = 1.0f;
-  bool colour_from_first_batch = false;  // PTX: decided by the first batch's lines
-  bool angles = true;                    // estimate the nominal angles
-  bool resumable = false;                // units carry resume marks (PTX)
-  std::optional<SpillGroups> spill;      // kSpill: the groups, opened
-  std::uint64_t progress_base = 0;       // bytes of the passes before this one
+  bool colour_from_first_batch = false;           // PTX: decided by the first batch's lines
+  bool angles = true;                             // estimate the nominal angles
+  bool resumable = false;                         // units carry resume marks (PTX)
+  std::optional<SpillGroups> spill;               // kSpill: the groups, opened
+  std::uint64_t data_offset = 0, data_bytes = 0;  // the reader's (ByteProgress)
 };
 
 class LatticeSink final : public BandSink {

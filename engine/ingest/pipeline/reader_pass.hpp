@@ -55,15 +55,26 @@ Status ForEachBatch(PointReader& reader, const PassOptions& options,
                     const std::function<Status(PointBatch&)>& parallel,
                     const std::function<Status(PointBatch&)>& serial);
 
-// Progress in bytes of a file across several passes (offsets only move it forward).
+// Progress in bytes of one pass over a reader's data: a batch's end offset (a file offset)
+// counts from the reader's data_offset(), at most its data_bytes(), so a pass advances the
+// reporter by at most data_bytes() whatever lies before the data (a LAS or PLY header, earlier
+// PTX scans) and the passes' sum never exceeds the total of passes × data_bytes() (a stream of
+// unknown length, data_bytes() 0, is not bounded).
 struct ByteProgress {
   ProgressReporter* reporter = nullptr;
-  std::uint64_t last = 0;
-  void Start(std::uint64_t at) { last = at; }
+  std::uint64_t begin = 0, span = 0, last = 0;
+  void Start(std::uint64_t data_offset, std::uint64_t data_bytes) {
+    begin = data_offset;
+    span = data_bytes;
+    last = 0;
+  }
+  void Start(const PointReader& reader) { Start(reader.data_offset(), reader.data_bytes()); }
   void To(std::uint64_t offset, std::uint64_t points) {
     if (!reporter) return;
-    reporter->Advance(offset > last ? offset - last : 0, points);
-    last = std::max(last, offset);
+    std::uint64_t at = offset > begin ? offset - begin : 0;
+    if (span > 0) at = std::min(at, span);  // 0: a stream of unknown length
+    reporter->Advance(at > last ? at - last : 0, points);
+    last = std::max(last, at);
   }
 };
 

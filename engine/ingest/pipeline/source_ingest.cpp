@@ -8,6 +8,7 @@
 #include "engine/ingest/formats/las_format.hpp"
 #include "engine/ingest/formats/pcd_format.hpp"
 #include "engine/ingest/formats/ply_format.hpp"
+#include "engine/ingest/formats/pts_format.hpp"
 #include "engine/ingest/formats/ptx_reader.hpp"
 #include "engine/ingest/formats/xyz_format.hpp"
 #include "engine/ingest/pipeline/band_sink.hpp"
@@ -20,24 +21,40 @@ std::string Quoted(const std::string& text) {
   return "'" + text + "'";
 }
 
-// The images of an E57 file that belong to `scan`: those naming its guid, and those naming no
-// scan (or one the file lacks or skips for want of points), which go to `first`, the file's first
-// scan with points.
-std::vector<SourceImage> ImagesOf(const E57Document& document, std::size_t scan,
+// The images of an E57 file that belong to `scan`, by index in the document: those naming its
+// guid, and those naming no scan (or one the file lacks or skips for want of points), which go to
+// `first`, the file's first scan with points.
+std::vector<std::size_t> ImagesOf(const E57Document& document, std::size_t scan,
                                   std::size_t first) {
-  std::vector<SourceImage> images;
-  for (const E57Image& image : document.images) {
+  std::vector<std::size_t> images;
+  for (std::size_t i = 0; i < document.images.size(); ++i) {
+    const E57Image& image = document.images[i];
     std::size_t owner = first;
     for (std::size_t s = 0; s < document.scans.size(); ++s)
       if (!image.associated_scan_guid.empty() &&
           document.scans[s].guid == image.associated_scan_guid &&
           document.scans[s].record_count > 0)
         owner = s;
-    if (owner != scan) continue;
-    images.push_back({image.name, image.representation, image.encoding, image.width, image.height,
-                      image.blob_bytes});
+    if (owner == scan) images.push_back(i);
   }
   return images;
+}
+
+// What the archive records of an E57 image; `stored` when it has a blob to keep.
+SourceImage Described(const E57Image& image) {
+  SourceImage out;
+  out.name = image.name;
+  out.representation = image.representation;
+  out.encoding = image.encoding;
+  out.width = image.width;
+  out.height = image.height;
+  out.bytes = image.blob_bytes;
+  out.guid = image.guid;
+  out.associated_scan_guid = image.associated_scan_guid;
+  out.pose = image.pose;
+  out.parameters = image.parameters;
+  out.stored = !image.encoding.empty();
+  return out;
 }
 
 // What the report says about an E57 scan: how it was read, and its images.
@@ -53,7 +70,8 @@ void NoteE57Scan(const ScanIngestResult& result, bool indexed, IngestedFile& ing
     ingested.notes.push_back(prefix + "image " + Quoted(image.name) + ", " + image.representation +
                              " " + std::to_string(image.width) + " x " +
                              std::to_string(image.height) + " " + image.encoding + ", " +
-                             std::to_string(image.bytes) + " bytes (listed, not decoded)");
+                             std::to_string(image.bytes) + " bytes" +
+                             (image.stored ? " (kept: asbuilt export-image)" : " (no blob)"));
 }
 
 // Where a LAS cloud, which has no scanner position, was binned around.
@@ -140,6 +158,10 @@ Result<ScanIngestResult> SourceIngest::IngestOne(PointReader& reader,
                                                  const ScanIngestSettings& settings,
                                                  std::uint32_t scan_id, bool reserve,
                                                  TileWriter& writer, ProgressReporter* reporter) {
+  // Image chunks an ingest that never published this id may have left (StoreImages wrote this
+  // scan's own before): no query finds a scan's data before it is published.
+  if (settings.images.empty() && !settings.resume)
+    ASBUILT_RETURN_IF_ERROR(DeleteImageChunks(store_, scan_id));
   auto result =
       IngestScan(reader, settings, progress_, scan_id, reserve, writer, reporter, cancel_);
   next_scan_id_ = std::max(next_scan_id_, scan_id + 1);
@@ -252,9 +274,32 @@ Result<std::unique_ptr<PointReader>> SourceIngest::OpenCloudScan(std::uint32_t i
                 : input_.format == InputFormat::kPly ? OpenPlyReader(path, input_.file)
                 : input_.format == InputFormat::kPcd
                     ? OpenPcdReader(path, input_.file, options_.memory_bytes / 2)
-                    : OpenXyzReader(path, input_.file);
+                : input_.format == InputFormat::kPts ? OpenPtsReader(path, input_.file)
+                                                     : OpenXyzReader(path, input_.file);
   if (!opened.ok()) return Renamed(opened.status());
   return opened;
+}
+
+Status SourceIngest::StoreImages(std::uint32_t scan_id, const std::vector<std::size_t>& images) {
+  // Left by an ingest of this id that never published its scan.
+  ASBUILT_RETURN_IF_ERROR(DeleteImageChunks(store_, scan_id));
+  for (std::size_t k = 0; k < images.size(); ++k) {
+    const E57Image& image = e57_->document().images[images[k]];
+    if (image.encoding.empty()) continue;
+    std::uint32_t chunk = 0;
+    const Status read =
+        e57_->ReadImage(image, kImageChunkBytes, [&](std::span<const std::uint8_t> bytes) {
+          if (CancelRequested(cancel_)) return ScanInterrupted(input_.file);
+          WriteBatch batch;
+          PutImageChunk(batch, scan_id, static_cast<std::uint16_t>(k), chunk++, bytes);
+          return store_.Apply(batch).status();
+        });
+    if (!read.ok()) {
+      (void)DeleteImageChunks(store_, scan_id);
+      return Renamed(read);
+    }
+  }
+  return Status::Ok();
 }
 
 Status SourceIngest::RunCloud(IngestedFile& ingested) {
@@ -288,7 +333,10 @@ Status SourceIngest::RunCloud(IngestedFile& ingested) {
     settings.last_in_file = k + 1 == scans.size();
     if (e57_) {
       settings.source_name = e57_->document().scans[index].name;
-      settings.images = ImagesOf(e57_->document(), index, scans.front());
+      const std::vector<std::size_t> images = ImagesOf(e57_->document(), index, scans.front());
+      for (const std::size_t i : images)
+        settings.images.push_back(Described(e57_->document().images[i]));
+      ASBUILT_RETURN_IF_ERROR(StoreImages(scan_id, images));
     }
     const CloudHeader& header = reader->header();
     const std::uint64_t passes = header.lattice == Lattice::kRowMajor ? 1 : 2;
@@ -301,6 +349,9 @@ Status SourceIngest::RunCloud(IngestedFile& ingested) {
     if (!result.ok()) return Renamed(result.status());
     any_indexed = any_indexed || header.lattice == Lattice::kIndexed;
     NoteCloudScan(*result, header, ingested);
+    for (std::string& note : reader->notes())
+      ingested.notes.push_back("scan " + std::to_string(result->scan.id) + " " + result->scan.name +
+                               ": " + std::move(note));
   }
   if (any_indexed && options_.origin)
     ingested.notes.push_back(

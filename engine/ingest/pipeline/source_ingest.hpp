@@ -32,6 +32,7 @@
 #include "engine/ingest/pipeline/ingest_ledger.hpp"
 #include "engine/ingest/pipeline/scan_ingest.hpp"
 #include "engine/ingest/sources/text_source.hpp"
+#include "storage/image_blob.hpp"
 #include "storage/tile_writer.hpp"
 
 namespace asbuilt {
@@ -67,6 +68,10 @@ class SourceIngest {
   // The scans of a cloud file, by index in the file (E57: those with points; the others noted).
   Status ListCloudScans(std::vector<std::uint32_t>& scans, IngestedFile& ingested);
   Result<std::unique_ptr<PointReader>> OpenCloudScan(std::uint32_t index) const;
+  // The blobs of the E57 images `images` (document indices) under scan `scan_id`'s image keys
+  // (storage/image_blob.hpp), the k-th as image k, before the scan is ingested: its ScanInfo,
+  // published with its last band, lists them, and its clean-up deletes them with its tiles.
+  Status StoreImages(std::uint32_t scan_id, const std::vector<std::size_t>& images);
   // The report of a scan: it, its points, and what the user should know about how it was read.
   void NoteCloudScan(const ScanIngestResult& result, const CloudHeader& header,
                      IngestedFile& ingested) const;

@@ -2,6 +2,7 @@
 
 #include <fast_float/fast_float.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace asbuilt {
@@ -69,7 +70,7 @@ bool ParseFiniteFields(const std::vector<std::string_view>& fields, const int* w
     if (wanted[k] < 0) continue;
     const std::string_view field = fields[static_cast<std::size_t>(wanted[k])];
     if (!ParseNumber(field, values[k])) {
-      problem = "'" + std::string(field) + "' is not a number";
+      problem = ShownText(field) + " is not a number";
       return false;
     }
     if (!std::isfinite(values[k])) {
@@ -78,6 +79,24 @@ bool ParseFiniteFields(const std::vector<std::string_view>& fields, const int* w
     }
   }
   return true;
+}
+
+std::string ShownText(std::string_view text, std::size_t max_bytes) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out = "'";
+  const std::size_t shown = std::min(text.size(), max_bytes);
+  for (std::size_t i = 0; i < shown; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      out += "\\x";
+      out += kHex[c >> 4];
+      out += kHex[c & 15];
+    }
+  }
+  out += shown < text.size() ? "'..." : "'";
+  return out;
 }
 
 Status LineError(const std::string& name, std::uint64_t line, const std::string& problem) {

@@ -2,10 +2,10 @@
 // with fast_float (never with streams: locale-free and several times faster).
 //
 // Owns: the line walk shared by the text readers (each line numbered, for their errors), the
-// field splitter (whitespace runs, or one delimiter such as ',' or ';' with blanks around fields
-// ignored) and the number parser (a leading '+' accepted, as C's strtod does; "nan"/"inf" parse,
-// callers decide whether they are allowed).
-// Thread-safety: pure functions.
+// text shown in an error (ShownText), the field splitter (whitespace runs, or one delimiter such as
+// ',' or ';' with blanks around fields ignored) and the number parser (a leading '+' accepted, as
+// C's strtod does; "nan"/"inf" parse, callers decide whether they are allowed). Thread-safety: pure
+// functions.
 #pragma once
 
 #include <cstdint>
@@ -46,6 +46,11 @@ bool IsBlankOrComment(std::string_view line);
 // theirs). False, with what is wrong in `problem`, when one is not a number or not finite.
 bool ParseFiniteFields(const std::vector<std::string_view>& fields, const int* wanted, int count,
                        double* values, std::string& problem);
+
+// `text` as a text reader's error shows it: in single quotes, printable ASCII as is, every other
+// byte as \xNN, cut after `max_bytes` input bytes with "..."
+// — so a line of binary garbage never puts raw bytes on the user's terminal.
+std::string ShownText(std::string_view text, std::size_t max_bytes = 40);
 
 // kBadInput "name: line N: problem", the error of a text reader.
 Status LineError(const std::string& name, std::uint64_t line, const std::string& problem);

@@ -357,7 +357,13 @@ TEST(E57Ingest, SphericalScanWithPoseAndImagesIsStoredInItsOwnFrame) {
   EXPECT_EQ(scans[0].stats.points, 900u);
   // Images: the associated one with its scan, the loose one with the file's first scan.
   ASSERT_EQ(scans[1].images.size(), 1u);
-  EXPECT_EQ(scans[1].images[0], (SourceImage{"photo", "spherical", "jpeg", 4000, 2000, 5000}));
+  EXPECT_EQ(scans[1].images[0].name, "photo");
+  EXPECT_EQ(scans[1].images[0].representation, "spherical");
+  EXPECT_EQ(scans[1].images[0].encoding, "jpeg");
+  EXPECT_EQ(scans[1].images[0].width, 4000u);
+  EXPECT_EQ(scans[1].images[0].height, 2000u);
+  EXPECT_EQ(scans[1].images[0].bytes, 5000u);
+  EXPECT_TRUE(scans[1].images[0].stored);
   ASSERT_EQ(scans[0].images.size(), 1u);
   EXPECT_EQ(scans[0].images[0].name, "loose");
   EXPECT_EQ(scans[0].images[0].encoding, "png");

@@ -1,5 +1,6 @@
 // LAS: small files of every version and point format written here and read back, header checks,
-// LAZ refused, and ingest binned around the bounding-box centre or --origin.
+// LAZ refused (a stray LASzip record in an uncompressed file read and said), progress within its
+// total, and ingest binned around the bounding-box centre or --origin.
 #include "engine/ingest/formats/las_format.hpp"
 
 #include <gtest/gtest.h>
@@ -7,8 +8,11 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <numbers>
 
+#include "engine/formats/las_file_writer.hpp"
+#include "engine/formats/output_file.hpp"
 #include "engine/ingest/ingest.hpp"
 #include "engine/ingest/pipeline/reader_pass.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -244,9 +248,6 @@ TEST(LasFormat, HeadersThatDisagreeWithTheFileAreRefusedNamingTheByte) {
       },
       "LAZ must be decompressed first", StatusCode::kUnsupported);
   add(
-      "laszip", [](LasSpec& s) { s.laszip_vlr = true; }, "LAZ must be decompressed first",
-      StatusCode::kUnsupported);
-  add(
       "version", [](LasSpec& s) { s.minor = 5; }, "byte 24: LAS version 1.5",
       StatusCode::kUnsupported);
   for (const Case& c : cases) {
@@ -281,6 +282,110 @@ TEST(LasFormat, HeadersThatDisagreeWithTheFileAreRefusedNamingTheByte) {
   auto with_origin = OpenLasReader(dir.Sub("box.las"), "box.las", true);
   ASSERT_TRUE(with_origin.ok()) << with_origin.status().ToString();
   EXPECT_FALSE((*with_origin)->header().viewpoint.has_value());
+}
+
+// A file of LasFileWriter's with a "laszip encoded" record spliced in after the header (the VLR
+// count and the data offset moved past it) while the format byte says uncompressed.
+std::string WriterLasWithLaszipRecord(const TempDir& dir, std::size_t points) {
+  const std::string plain = dir.Sub("plain.las");
+  {
+    auto out = std::move(OutputFile::Open(plain).value());
+    asbuilt::LasFields fields;
+    fields.quantum = 1e-3;
+    fields.bounds = {-10, -10, -10, 10, 10, 10};
+    asbuilt::LasFileWriter writer(*out, fields);
+    EXPECT_TRUE(writer.Begin().ok());
+    for (std::size_t i = 0; i < points; ++i) {
+      asbuilt::LasPoint p;
+      const double a = 0.01 * static_cast<double>(i);
+      p.position[0] = 5 * std::cos(a);
+      p.position[1] = 5 * std::sin(a);
+      p.position[2] = 0.001 * static_cast<double>(i % 1000);
+      p.intensity = static_cast<std::uint16_t>(i);
+      EXPECT_TRUE(writer.Point(p).ok());
+    }
+    EXPECT_TRUE(writer.Finish().ok());
+    EXPECT_TRUE(out->Commit().ok());
+  }
+  std::ifstream in(plain, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::uint32_t data_offset = 0, vlrs = 0;
+  std::memcpy(&data_offset, bytes.data() + 96, 4);
+  std::memcpy(&vlrs, bytes.data() + 100, 4);
+  EXPECT_EQ(bytes[104] & 0xC0, 0);  // the format byte says uncompressed
+  std::string vlr(54 + 34, '\0');
+  std::memcpy(vlr.data() + 2, "laszip encoded", 14);
+  Put<std::uint16_t>(vlr, 18, 22204);
+  Put<std::uint16_t>(vlr, 20, 34);
+  bytes.insert(data_offset, vlr);
+  Put<std::uint32_t>(bytes, 96, data_offset + static_cast<std::uint32_t>(vlr.size()));
+  Put<std::uint32_t>(bytes, 100, vlrs + 1);
+  const std::string path = dir.Sub("stray.las");
+  std::ofstream(path, std::ios::binary) << bytes;
+  return path;
+}
+
+TEST(LasFormat, StrayLaszipRecordIsReadAsTheFormatByteSaysAndNoted) {
+  TempDir dir;
+  const std::string path = WriterLasWithLaszipRecord(dir, 3000);
+  auto read = ReadLas(path);
+  ASSERT_TRUE(read.ok()) << read.status().ToString();
+  ASSERT_EQ(read->records, 3000u);
+  EXPECT_NEAR(read->xyz[0][0], 5.0, 1e-3);
+  EXPECT_NEAR(read->xyz[100][1], 5 * std::sin(1.0), 1e-3);
+  auto reader = OpenLasReader(path, "stray.las");
+  ASSERT_TRUE(reader.ok());
+  const std::vector<std::string> notes = (*reader)->notes();
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("stray.las: byte 375: a stray LASzip record (\"laszip encoded\" 22204) "
+                          "although the point data format byte says uncompressed"),
+            std::string::npos)
+      << notes[0];
+
+  // Through the driver: ingested, and the report says it.
+  IngestOptions options;
+  options.archive = dir.Sub("a");
+  options.files = {path};
+  options.tile_size = 16;
+  options.progress = ProgressMode::kNone;
+  options.memory_bytes = 64u << 20;
+  auto report = Ingest(options, nullptr);
+  ASSERT_TRUE(report.ok()) << report.status().ToString();
+  EXPECT_EQ(report->files[0].scans[0].stats.records, 3000u);
+  bool said = false;
+  for (const std::string& note : report->files[0].notes)
+    said = said || note.find("a stray LASzip record") != std::string::npos;
+  EXPECT_TRUE(said);
+}
+
+// Progress counts bytes of the point records from the data offset: two passes over a LAS file
+// with a header and a VLR before its points reach exactly 2 × data_bytes, never more (they
+// counted the header's bytes in each pass, and so ran past the total).
+TEST(LasFormat, ProgressOfTwoPassesReachesItsTotalAndNoMore) {
+  TempDir dir;
+  const std::string path = WriterLasWithLaszipRecord(dir, 20000);
+  auto reader = OpenLasReader(path, "stray.las");
+  ASSERT_TRUE(reader.ok());
+  const std::uint64_t span = (*reader)->data_bytes();
+  EXPECT_EQ(span, 20000u * 30u);  // format 6 records
+  EXPECT_EQ((*reader)->data_offset(), 375u + 88u);
+  ProgressReporter reporter("ingest", 2 * span, "bytes", ProgressMode::kNone);
+  PassOptions pass;
+  pass.chunk_bytes = 4096;
+  for (int k = 0; k < 2; ++k) {
+    if (k > 0) {
+      ASSERT_TRUE((*reader)->Rewind().ok());
+    }
+    ByteProgress bytes{&reporter};
+    bytes.Start(**reader);
+    ASSERT_TRUE(ForEachBatch(**reader, pass, nullptr, [&](PointBatch& b) {
+                  bytes.To(b.end_offset, b.size());
+                  EXPECT_LE(reporter.done(), reporter.total());
+                  return Status::Ok();
+                }).ok());
+    EXPECT_EQ(reporter.done(), (k + 1) * span);
+  }
+  EXPECT_EQ(reporter.rate_items(), 40000u);
 }
 
 TEST(LasIngest, BinsAroundTheBoundingBoxCentreOrTheGivenOrigin) {

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <random>
 
+#include "engine/ingest/sources/text_numbers.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace asbuilt {
@@ -93,6 +94,39 @@ TEST(PtxPoints, RejectsBadLinesWithTheirNumber) {
     ASSERT_EQ(status.code(), StatusCode::kBadInput) << text;
     EXPECT_NE(status.message().find("f.ptx: " + expected), std::string::npos) << status.message();
   }
+}
+
+// Binary garbage in a PTX (a file cut into, a wrong file renamed) is shown escaped, never as raw
+// bytes: printable ASCII as is, every other byte \xNN, cut after 40 bytes.
+TEST(PtxPoints, BinaryGarbageIsShownEscaped) {
+  std::string garbage = "\x89PNG\x1a";
+  garbage += std::string("\x00\x01", 2);
+  for (int i = 0; i < 60; ++i)
+    garbage += static_cast<char>(0x80 + i);
+  PointBatch points;
+  const Status status = ParsePtxPoints("1 2 3 0.5\n1 2 " + garbage + " 0.5\n", 10, "f.ptx", points);
+  ASSERT_EQ(status.code(), StatusCode::kBadInput);
+  const std::string& message = status.message();
+  EXPECT_NE(message.find("f.ptx: line 11: '\\x89PNG\\x1a\\x00\\x01\\x80\\x81"), std::string::npos)
+      << message;
+  EXPECT_NE(message.find("\\x9f\\xa0'... is not a number"), std::string::npos) << message;
+  for (char c : message)
+    EXPECT_TRUE(c >= 0x20 && c < 0x7f) << "raw byte " << static_cast<int>(c) << " in " << message;
+  // The header's lines likewise.
+  testing::TempDir dir;
+  TextSource source = SourceOf(dir, "3\n2\n0 0 \x7f\xfe\n");
+  PtxHeader header;
+  const Status bad = ReadPtxHeader(source, header);
+  ASSERT_EQ(bad.code(), StatusCode::kBadInput);
+  EXPECT_NE(bad.message().find("in.ptx: line 3: '\\x7f\\xfe' is not a number"), std::string::npos)
+      << bad.message();
+}
+
+TEST(ShownText, EscapesAndTruncates) {
+  EXPECT_EQ(ShownText("abc 1.5"), "'abc 1.5'");
+  EXPECT_EQ(ShownText(std::string("a\tb\x00\xff", 5)), "'a\\x09b\\x00\\xff'");
+  EXPECT_EQ(ShownText(std::string(50, 'x'), 40), "'" + std::string(40, 'x') + "'...");
+  EXPECT_EQ(ShownText(""), "''");
 }
 
 // Plain decimals take a shortcut past the general parser; every value must still be the
