@@ -53,6 +53,26 @@ TEST(ReadersCli, PtsIngestsWithIntensityAndColourAndSaysACountThatDisagrees) {
   EXPECT_NE(bad.err.find("bad.pts: line 3: 'zero' is not a number"), std::string::npos) << bad.err;
 }
 
+// The JSON progress lines of the ingest task in `err`: each done ≤ total; the last line's done.
+std::uint64_t CheckProgressLines(const std::string& err, std::uint64_t* total_out) {
+  std::istringstream lines(err);
+  std::string line;
+  std::uint64_t last_done = 0;
+  int seen = 0;
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] != '{') continue;
+    const auto progress = nlohmann::json::parse(line);
+    if (progress["task"].get<std::string>().rfind("ingest", 0) != 0) continue;
+    ++seen;
+    EXPECT_LE(progress["done"].get<std::uint64_t>(), progress["total"].get<std::uint64_t>())
+        << line;
+    last_done = progress["done"].get<std::uint64_t>();
+    *total_out = progress["total"].get<std::uint64_t>();
+  }
+  EXPECT_GT(seen, 0) << err;
+  return last_done;
+}
+
 // A LAS file of export-points (the LAS writer) with a "laszip encoded" record spliced in after
 // its header while its format byte says uncompressed.
 std::string LasWithStrayLaszipRecord(const TempDir& dir) {
@@ -86,22 +106,24 @@ TEST(ReadersCli, LasWithAStrayLaszipRecordIsReadAndItsProgressStaysWithinItsTota
                               "point data format byte says uncompressed: read as uncompressed"),
             std::string::npos)
       << ingested.out;
-  std::istringstream lines(ingested.err);
-  std::string line;
-  int seen = 0;
-  std::uint64_t last_done = 0, total = 0;
-  while (std::getline(lines, line)) {
-    if (line.empty() || line[0] != '{') continue;
-    const auto progress = nlohmann::json::parse(line);
-    if (progress["task"].get<std::string>().rfind("ingest", 0) != 0) continue;
-    ++seen;
-    EXPECT_LE(progress["done"].get<std::uint64_t>(), progress["total"].get<std::uint64_t>())
-        << line;
-    last_done = progress["done"].get<std::uint64_t>();
-    total = progress["total"].get<std::uint64_t>();
-  }
-  ASSERT_GT(seen, 0) << ingested.err;
-  EXPECT_EQ(last_done, total);  // the final line: both passes, every record
+  std::uint64_t total = 0;
+  EXPECT_EQ(CheckProgressLines(ingested.err, &total), total);  // both passes, every record
+}
+
+TEST(ReadersCli, ProgressOfASeveralScanPtxStaysWithinItsTotal) {
+  TempDir dir;
+  ASSERT_EQ(Cli({"simulate", "--scene", "pipe-rack", "--stations", "2", "--grid", "128x64", "-o",
+                 dir.Sub("two.ptx")})
+                .exit_code,
+            0);
+  const auto ingested = Cli({"ingest", dir.Sub("a"), dir.Sub("two.ptx"), "--progress", "json"});
+  ASSERT_EQ(ingested.exit_code, 0) << ingested.err;
+  std::uint64_t total = 0;
+  const std::uint64_t done = CheckProgressLines(ingested.err, &total);
+  // Each scan counts its point lines (the second no longer counts the first's again); the two
+  // headers' 20 lines are all that is left out.
+  EXPECT_EQ(total, std::filesystem::file_size(dir.Sub("two.ptx")));
+  EXPECT_GT(done, total * 99 / 100);
 }
 
 TEST(ReadersCli, E57ImagesAreListedAndExportedAsTheFilesTheyAre) {

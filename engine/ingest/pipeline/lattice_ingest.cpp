@@ -97,8 +97,6 @@ Status LatticeIngest::PlanIndexed(LatticeLayout& layout) {
   if (job_.reporter) job_.reporter->SetTotal(passes * job_.reader.data_bytes());
   layout.placement = Placement::kWhole;
   layout.angles = std::uint64_t{width} * 16 <= budget_ / 4;
-  layout.data_offset = job_.reader.data_offset();
-  layout.data_bytes = job_.reader.data_bytes();
   if (passes == 2) {
     CellOrder order;
     ASBUILT_RETURN_IF_ERROR(FindOrder(need_scale, order));
@@ -130,6 +128,8 @@ Result<ScanIngestResult> LatticeIngest::Run() {
   layout.order = header.lattice;
   layout.colour_from_first_batch = header.colour_from_first_batch;
   layout.resumable = job_.settings.resumable.has_value();
+  layout.data_offset = job_.reader.data_offset();
+  layout.data_bytes = job_.reader.data_bytes();
   ScanStats resumed_stats;
   AngleEstimate resumed_angles;
   if (job_.settings.resume) {
