@@ -415,6 +415,14 @@ Status WriteScanImages(const ReadSnapshot& snapshot, const ScanInfo& scan, E57Fi
   return Status::Ok();
 }
 
+Status WriteScanImages(const TileStore& store, const ScanInfo& scan, E57FileWriter& writer) {
+  if (std::none_of(scan.images.begin(), scan.images.end(),
+                   [](const SourceImage& image) { return image.stored; }))
+    return Status::Ok();
+  ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, store.Snapshot());
+  return WriteScanImages(snapshot, scan, writer);
+}
+
 Status E57FileWriter::Finish() {
   // GPS seconds: the Unix time from 1980-01-06 plus the 18 leap seconds since.
   const double gps = static_cast<double>(std::time(nullptr)) - 315964800.0 + 18.0;

@@ -152,5 +152,7 @@ class E57FileWriter {
 // `snapshot` (kCorruption from storage/image_blob.hpp when they are not all there).
 // REQUIRES: no scan or image open in `writer`.
 Status WriteScanImages(const ReadSnapshot& snapshot, const ScanInfo& scan, E57FileWriter& writer);
+// The same through a snapshot of its own, closed before returning.
+Status WriteScanImages(const TileStore& store, const ScanInfo& scan, E57FileWriter& writer);
 
 }  // namespace asbuilt

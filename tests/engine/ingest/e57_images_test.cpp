@@ -173,8 +173,7 @@ TEST(E57Images, WrittenBackByTheE57WriterTheyRoundTrip) {
     }
     ASSERT_TRUE(writer.EndScan().ok());
     auto store = std::move(OpenArchive(dir.Sub("a"), {.read_only = true}).value());
-    auto snapshot = std::move(store->Snapshot().value());
-    const Status written = WriteScanImages(snapshot, first.scan, writer);
+    const Status written = WriteScanImages(*store, first.scan, writer);
     ASSERT_TRUE(written.ok()) << written.ToString();
     ASSERT_TRUE(writer.Finish().ok());
     ASSERT_TRUE(out->Commit().ok());
