@@ -19,6 +19,7 @@ add_library(asbuilt_algorithms STATIC
   region_growing.cpp
   surface_tiles.cpp
   lattice_growth.cpp
+  detect_strip.cpp
   detect.cpp
   labels_layer.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/standards_data.cpp
@@ -26,10 +27,11 @@ add_library(asbuilt_algorithms STATIC
   jobs/primitive_json.cpp
   jobs/detect_job.cpp
   jobs/fit_job.cpp
+  jobs/snap_report.cpp
   jobs/job_table.cpp
 )
 target_link_libraries(asbuilt_algorithms PUBLIC asbuilt_engine
-                      PRIVATE Eigen3::Eigen CGAL::CGAL nlohmann_json::nlohmann_json asbuilt_warnings)
+                      PRIVATE Eigen3::Eigen CGAL::CGAL TBB::tbb nlohmann_json::nlohmann_json asbuilt_warnings)
 
 # The standards catalogue (algorithms/standards/*.csv) compiled in as text.
 set(ASBUILT_STANDARDS pipe_asme_b36.csv pipe_jis_g3452.csv fittings_asme_b16_9.csv flanges.csv)

@@ -1,13 +1,17 @@
 #include "algorithms/detect.hpp"
 
-#include <Eigen/Dense>
 #include <algorithm>
+#include <cstring>
 #include <cmath>
 #include <numbers>
 #include <numeric>
 
-#include "algorithms/lattice_growth.hpp"
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "algorithms/detect_strip.hpp"
 #include "engine/run/first_error.hpp"
+#include "storage/blob_codec.hpp"
 #include "storage/point_tile.hpp"
 
 namespace asbuilt {
@@ -21,576 +25,21 @@ double Dot(const Vec3& a, const Vec3& b) {
 double Distance(const Vec3& a, const Vec3& b) {
   return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 }
-Vec3 Cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-Vec3 ToVec(const std::array<float, 3>& n) {
-  return {n[0], n[1], n[2]};
-}
-
-// RMS residuals of a plane and of a quadratic height field over it (w = a u² + b uv + c v² +
-// d u + e v + f in the points' PCA frame), both by linear least squares: a cheap test of
-// curvature. The quadric's is infinite when it cannot be solved.
-struct CurvatureTest {
-  double plane_rms = INFINITY, quadric_rms = INFINITY;
-  double width = 0;  // 4 σ of the points across their length (the middle PCA axis)
-};
-CurvatureTest TestCurvature(std::span<const Vec3> points) {
-  CurvatureTest test;
-  const std::size_t n = points.size();
-  if (n < 10) return test;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const Vec3& p : points)
-    mean += Eigen::Vector3d(p[0], p[1], p[2]);
-  mean /= static_cast<double>(n);
-  Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
-  for (const Vec3& p : points) {
-    const Eigen::Vector3d d = Eigen::Vector3d(p[0], p[1], p[2]) - mean;
-    c.noalias() += d * d.transpose();
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(c / static_cast<double>(n));
-  test.plane_rms = std::sqrt(std::max(0.0, solver.eigenvalues()[0]));
-  test.width = 4 * std::sqrt(std::max(0.0, solver.eigenvalues()[1]));
-  const Eigen::Vector3d w_axis = solver.eigenvectors().col(0),
-                        u_axis = solver.eigenvectors().col(2),
-                        v_axis = solver.eigenvectors().col(1);
-  Eigen::Matrix<double, 6, 6> m = Eigen::Matrix<double, 6, 6>::Zero();
-  Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
-  std::vector<Eigen::Matrix<double, 6, 1>> rows(n);
-  std::vector<double> heights(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d d = Eigen::Vector3d(points[i][0], points[i][1], points[i][2]) - mean;
-    const double u = d.dot(u_axis), v = d.dot(v_axis);
-    rows[i] << u * u, u * v, v * v, u, v, 1;
-    heights[i] = d.dot(w_axis);
-    m.noalias() += rows[i] * rows[i].transpose();
-    rhs += rows[i] * heights[i];
-  }
-  const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(m);
-  if (ldlt.info() != Eigen::Success) return test;
-  const Eigen::Matrix<double, 6, 1> coefficients = ldlt.solve(rhs);
-  double sum2 = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double e = heights[i] - rows[i].dot(coefficients);
-    sum2 += e * e;
-  }
-  test.quadric_rms = std::sqrt(sum2 / static_cast<double>(n));
-  return test;
-}
-
-constexpr std::uint32_t kPlaneTried = PointMaps::kFlagA;
-constexpr std::uint32_t kCurvedTried = PointMaps::kFlagB;
-
-using Region = GrowingRegion;
-
-// A kept region: what the merge and the report need of it.
-struct Piece {
-  PrimitiveType type;
-  std::uint32_t label;
-  FitResult fit;
-  double tolerance;
-  std::vector<Vec3> points, normals;  // a sample for the joint refit
-  Vec3 centroid{};
-  DetectedPiece info;
-  Vec3 axial_lo{}, axial_hi{};  // cylinders and cones: the extreme points of the axis in use
-};
-
-struct WindowSeed {
-  std::vector<SurfacePoint> members;
-  std::vector<Vec3> points, normals;
-  double extent = 0;
-};
-
-LatticeGrowOptions GrowOptionsOf(const DetectOptions& d) {
-  LatticeGrowOptions g;
-  g.distance_tolerance = d.distance_tolerance;
-  g.angle_tolerance_degrees = d.angle_tolerance_degrees;
-  g.max_edge_factor = d.max_edge_factor;
-  g.fit_sample = d.fit_sample;
-  return g;
-}
-
-class Detector {
+// Step 3 over the pieces of every strip: merged into primitives, labels remapped to them.
+class Merger {
  public:
-  Detector(SurfaceTiles& tiles, const DetectOptions& options, ProgressReporter* progress,
-           const std::atomic<bool>* cancel)
-      : tiles_(tiles),
-        o_(options),
-        progress_(progress),
-        cancel_(cancel),
-        maps_(tiles.grid().tile_count()),
-        grower_(tiles, maps_, GrowOptionsOf(options)) {
-    const ScanInfo& scan = tiles.scan();
-    spacing_ = std::max(std::abs(scan.azimuth_step), std::abs(scan.zenith_step));
-  }
-
-  Status Run(DetectResult& result) {
-    const std::uint32_t count = tiles_.grid().tile_count();
-    for (std::uint32_t t = 0; t < count; ++t) {
-      ASBUILT_RETURN_IF_ERROR(CheckCancel());
-      ASBUILT_RETURN_IF_ERROR(PlanePass(t));
-      if (progress_) progress_->Advance(1);
-    }
-    if (o_.curved)
-      for (std::uint32_t t = 0; t < count; ++t) {
-        ASBUILT_RETURN_IF_ERROR(CheckCancel());
-        ASBUILT_RETURN_IF_ERROR(CurvedPass(t));
-        if (progress_) progress_->Advance(1);
+  Merger(const DetectOptions& options, std::vector<StripResult>& strips)
+      : o_(options), strips_(strips) {
+    for (std::size_t s = 0; s < strips.size(); ++s) {
+      for (RegionPiece& piece : strips[s].pieces) {
+        pieces_.push_back(std::move(piece));
+        strip_of_.push_back(s);
       }
-    stats_.regions = pieces_.size();
-    Merge(result);
-    if (tiles_.scan().stats.stacked > 0) ASBUILT_RETURN_IF_ERROR(LabelStackedPoints(result));
-    stats_.tiles_decoded = tiles_.tiles_decoded();
-    result.stats = stats_;
-    return Status::Ok();
+      strips[s].pieces.clear();
+    }
   }
 
  private:
-  // Detection grows over the lattice (each cell's nearest point). A point stacked behind one
-  // (storage/point_tile.hpp) takes its cell's primitive when it lies on that primitive within
-  // the primitive's distance tolerance — a second return off the same surface, not the wall
-  // seen through a gap behind it.
-  Status LabelStackedPoints(DetectResult& result) {
-    auto& labels = result.labels.tiles;
-    for (std::uint32_t t = 0; t < labels.size(); ++t) {
-      if (labels[t].empty()) continue;
-      // From the tiles themselves: the label maps have moved into `result` by now.
-      ASBUILT_ASSIGN_OR_RETURN(const auto tile, tiles_.Tile(t));
-      if (!tile) continue;
-      std::uint32_t lattice_label = 0;
-      for (std::size_t i = 0; i < tile->size(); ++i) {
-        if (i == 0 || tile->cells[i] != tile->cells[i - 1]) {
-          lattice_label = labels[t][i];
-          continue;
-        }
-        if (lattice_label == 0) continue;
-        const DetectedPrimitive& prim = result.primitives[lattice_label - 1];
-        if (std::abs(SignedDistance(prim.fit.primitive, tile->positions[i])) <=
-            prim.distance_tolerance) {
-          labels[t][i] = lattice_label;
-          ++stats_.points_labelled;
-        }
-      }
-    }
-    return Status::Ok();
-  }
-
-  Status CheckCancel() const {
-    if (!CancelRequested(cancel_)) return Status::Ok();
-    return Status::Cancelled("detection cancelled");
-  }
-
-  Result<std::shared_ptr<const SurfaceTile>> Tile(std::uint32_t index) {
-    return grower_.Tile(index);
-  }
-
-  // The unlabelled, usable points of the (2h+1)² window around point p of `tile`, with the
-  // window's extent (the farthest point from p).
-  Status Window(const SurfaceTile& tile, std::uint32_t p, int h, WindowSeed& seed) {
-    seed = {};
-    const Vec3 centre = tile.positions[p];
-    std::shared_ptr<const SurfaceTile> other;
-    for (int dr = -h; dr <= h; ++dr)
-      for (int dc = -h; dc <= h; ++dc) {
-        ASBUILT_ASSIGN_OR_RETURN(const auto q, tiles_.LatticeNeighbour(tile, p, dc, dr, other));
-        if (!q) continue;
-        if (other) maps_.Ensure(*other);
-        const SurfaceTile& qt = other ? *other : tile;
-        if (maps_.Label(*q) != 0 || (qt.flags[q->point] & kFlagOutlier)) continue;
-        const Vec3 n = ToVec(qt.normals[q->point]);
-        if (Dot(n, n) < 0.5) continue;
-        seed.members.push_back(*q);
-        seed.points.push_back(qt.positions[q->point]);
-        seed.normals.push_back(n);
-        seed.extent = std::max(seed.extent, Distance(qt.positions[q->point], centre));
-      }
-    return Status::Ok();
-  }
-
-  void MarkTried(const WindowSeed& seed, std::uint32_t bit) {
-    for (const SurfacePoint& m : seed.members)
-      maps_.Stamp(m) |= bit;
-  }
-
-  void Undo(Region& region) { grower_.Undo(region); }
-
-  // A region of `type` started from the seed window's fit.
-  Region Start(PrimitiveType type, const WindowSeed& seed, const FitResult& seed_fit) {
-    return grower_.Start(type, next_label_++, seed.members, seed.points, seed.normals, seed_fit);
-  }
-
-  Status Grow(Region& r, std::uint64_t limit) { return grower_.Grow(r, limit); }
-
-  // A region that is not kept: its points are free again, and seed no more regions of this pass
-  // (they would grow the same region again).
-  void Reject(Region& r, std::uint32_t bit) {
-    for (const SurfacePoint& m : r.members)
-      maps_.Stamp(m) |= bit;
-    Undo(r);
-  }
-
-  // A region that is no surface (seen edge-on): its points keep its label, which maps to no
-  // primitive, so that no later seed or growth builds a surface of them (cylinders and cones
-  // would fit the sheet of grazing returns), and they end up unlabelled.
-  void Discard(Region& r) {
-    for (const SurfacePoint& m : r.members)
-      maps_.Stamp(m) |= kPlaneTried | kCurvedTried;
-  }
-
-  // The largest radius of a curved surface (a plane in disguise has a huge one).
-  static double Radius(const Primitive& p) { return std::max({p.radius, p.major_radius, 0.0}); }
-
-  Status PlanePass(std::uint32_t t) {
-    ASBUILT_ASSIGN_OR_RETURN(const auto tile, Tile(t));
-    if (!tile) return Status::Ok();
-    std::vector<std::uint32_t> candidates;
-    for (std::uint32_t i = 0; i < tile->size(); ++i) {
-      const std::uint32_t cell = tile->cells[i];
-      if (i > 0 && cell == tile->cells[i - 1]) continue;  // seeds on lattice points only
-      if ((cell % tile->width) % o_.seed_stride || (cell / tile->width) % o_.seed_stride) continue;
-      if (tile->confidence[i] < o_.min_plane_confidence) continue;
-      candidates.push_back(i);
-    }
-    std::stable_sort(candidates.begin(), candidates.end(), [&](std::uint32_t a, std::uint32_t b) {
-      return tile->confidence[a] > tile->confidence[b];
-    });
-    WindowSeed seed;
-    for (std::uint32_t i : candidates) {
-      const SurfacePoint sp{t, i};
-      if (maps_.Label(sp) != 0 || (maps_.Stamp(sp) & kPlaneTried)) continue;
-      // 7 × 7, else 5 × 5: a narrow face (an I-beam flange's underside seen from 10 m, four or
-      // five cells wide) holds no 7 × 7 window.
-      Result<FitResult> seed_fit = Status::InvalidArgument("no seed");
-      for (int h : {3, 2}) {
-        ASBUILT_RETURN_IF_ERROR(Window(*tile, i, h, seed));
-        if (seed.members.size() < std::size_t(h == 3 ? 40 : 20)) continue;
-        ++stats_.plane_seeds;
-        seed_fit = FitPrimitive(PrimitiveType::kPlane, seed.points, {});
-        if (seed_fit.ok() && seed_fit->scale <= o_.max_seed_scale &&
-            seed_fit->inliers >= seed.members.size() * 8 / 10)
-          break;
-        seed_fit = Status::InvalidArgument("no seed");
-      }
-      if (!seed_fit.ok()) {
-        MarkTried(seed, kPlaneTried);
-        continue;
-      }
-      Region r = Start(PrimitiveType::kPlane, seed, *seed_fit);
-      ASBUILT_RETURN_IF_ERROR(Grow(r, o_.max_region_points));
-      MarkTried(seed, kPlaneTried);
-      if (r.members.size() < o_.min_points) {
-        Reject(r, kPlaneTried);
-        continue;
-      }
-      if (o_.curved && (IsCurved(r) || IsLine(r))) {
-        ++stats_.undone_planes;
-        Reject(r, kPlaneTried);
-        continue;
-      }
-      if (ThroughTheScanner(r)) {
-        ++stats_.edge_on;
-        Discard(r);
-        continue;
-      }
-      if (AlongTheRays(r)) {
-        // A streak, not a plane: its points may still be a thin curved surface's.
-        ++stats_.edge_on;
-        Reject(r, kPlaneTried);
-        continue;
-      }
-      ASBUILT_RETURN_IF_ERROR(Keep(r));
-    }
-    return Status::Ok();
-  }
-
-  // A plane region that a quadratic height field fits markedly better is curved: a strip of a
-  // large cylinder (a column), grown while its sagitta stayed inside the tolerance.
-  bool IsCurved(const Region& r) const {
-    const std::size_t n = r.sample.points.size();
-    const std::size_t step = std::max<std::size_t>(1, n / 2000);
-    std::vector<Vec3> points;
-    for (std::size_t i = 0; i < n; i += step)
-      points.push_back(r.sample.points[i]);
-    const CurvatureTest test = TestCurvature(points);
-    return test.quadric_rms < 0.7 * test.plane_rms;
-  }
-
-  // A plane that passes through the scanner's position is seen edge-on: every ray grazes it, so
-  // its points are not a surface facing the scanner but mixed pixels and outliers strung along
-  // rays, and range noise spread into a sheet. Its distance from the scanner is then a small
-  // fraction of the points' ranges (incidence beyond about 89.4°), or within twice the growth's
-  // distance tolerance of it. A real surface seen at grazing incidence (the underside of a beam
-  // at nearly the scanner's height, far away) lies farther off and is kept.
-  bool ThroughTheScanner(const Region& r) const {
-    std::vector<double> ranges;
-    ranges.reserve(r.sample.points.size());
-    for (const Vec3& p : r.sample.points)
-      ranges.push_back(std::sqrt(Dot(p, p)));
-    if (ranges.empty()) return false;
-    std::nth_element(ranges.begin(), ranges.begin() + ranges.size() / 2, ranges.end());
-    return std::abs(r.fit.primitive.offset) <
-           std::max(kEdgeOnFraction * ranges[ranges.size() / 2], 2 * r.tolerance);
-  }
-
-  // A region whose points lie along the scanner's rays is a streak of mixed pixels or of a
-  // surface seen edge-on, not a surface of its own (a plane streak's points stay free for a
-  // thin curved surface; a curved streak is discarded): in the image it is a thin curve (its
-  // directions spread less than a cell across their main direction) while in range it is deep. A
-  // surface facing the scanner covers an area of the image; a thin pipe across the view is thin
-  // there but shallow in range.
-  bool AlongTheRays(const Region& r) const {
-    const std::size_t n = r.sample.points.size();
-    if (n < 3) return false;
-    Vec3 u{0, 0, 0};
-    std::vector<double> ranges(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vec3& p = r.sample.points[i];
-      ranges[i] = std::sqrt(Dot(p, p));
-      for (int k = 0; k < 3; ++k)
-        u[k] += p[k] / ranges[i];
-    }
-    const double norm = std::sqrt(Dot(u, u));
-    if (!(norm > 0)) return false;
-    for (double& c : u)
-      c /= norm;
-    // A basis of the tangent plane at u, and the directions' 2 × 2 covariance in it (radians).
-    const Vec3 helper = std::abs(u[2]) < 0.9 ? Vec3{0, 0, 1} : Vec3{1, 0, 0};
-    Vec3 e1 = Cross(helper, u);
-    const double e1n = std::sqrt(Dot(e1, e1));
-    for (double& c : e1)
-      c /= e1n;
-    const Vec3 e2 = Cross(u, e1);
-    double saa = 0, sbb = 0, sab = 0, sa = 0, sb = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vec3& p = r.sample.points[i];
-      const double a = Dot(p, e1) / ranges[i], b = Dot(p, e2) / ranges[i];
-      sa += a;
-      sb += b;
-      saa += a * a;
-      sbb += b * b;
-      sab += a * b;
-    }
-    const double m = static_cast<double>(n);
-    const double caa = saa / m - (sa / m) * (sa / m), cbb = sbb / m - (sb / m) * (sb / m),
-                 cab = sab / m - (sa / m) * (sb / m);
-    const double half_trace = (caa + cbb) / 2;
-    const double minor =
-        half_trace - std::sqrt(std::max(0.0, half_trace * half_trace - (caa * cbb - cab * cab)));
-    const double minor_sigma = std::sqrt(std::max(0.0, minor));
-    if (!(minor_sigma < spacing_)) return false;
-    std::nth_element(ranges.begin(), ranges.begin() + n / 2, ranges.end());
-    const double median = ranges[n / 2];
-    const auto [lo, hi] = std::minmax_element(ranges.begin(), ranges.end());
-    return *hi - *lo > kAlongRaysRatio * std::max(minor_sigma, spacing_ / 4) * median;
-  }
-
-  // A plane region no wider than three cell spacings at its range is a line of points (the
-  // strip of a thin far pipe that faces the scanner, one or two cells wide): it fixes no plane.
-  bool IsLine(const Region& r) const {
-    const CurvatureTest test = TestCurvature(r.sample.points);
-    Vec3 mean{0, 0, 0};
-    for (const Vec3& p : r.sample.points)
-      for (int k = 0; k < 3; ++k)
-        mean[k] += p[k] / static_cast<double>(r.sample.points.size());
-    return test.width < 3 * spacing_ * std::sqrt(Dot(mean, mean));
-  }
-
-  Status CurvedPass(std::uint32_t t) {
-    ASBUILT_ASSIGN_OR_RETURN(const auto tile, Tile(t));
-    if (!tile) return Status::Ok();
-    WindowSeed seed;
-    for (std::uint32_t i = 0; i < tile->size(); ++i) {
-      const std::uint32_t cell = tile->cells[i];
-      if (i > 0 && cell == tile->cells[i - 1]) continue;  // seeds on lattice points only
-      if ((cell % tile->width) % o_.seed_stride || (cell / tile->width) % o_.seed_stride) continue;
-      const SurfacePoint sp{t, i};
-      if (maps_.Label(sp) != 0 || (maps_.Stamp(sp) & kCurvedTried)) continue;
-      ASBUILT_RETURN_IF_ERROR(Window(*tile, i, 4, seed));
-      MarkTried(seed, kCurvedTried);
-      if (seed.members.size() < 50) continue;
-      ++stats_.curved_seeds;
-      // A smooth, curvature-consistent patch: a quadratic height field fits the window (edges,
-      // corners and clutter do not). A small or distant object may curve too much for a
-      // quadric over 9 × 9 cells: then the 5 × 5 window is tried.
-      if (TestCurvature(seed.points).quadric_rms > o_.max_seed_scale) {
-        ASBUILT_RETURN_IF_ERROR(Window(*tile, i, 2, seed));
-        if (seed.members.size() < 20 || TestCurvature(seed.points).quadric_rms > o_.max_seed_scale)
-          continue;
-      }
-      const PrimitiveType order[] = {PrimitiveType::kCylinder, PrimitiveType::kSphere,
-                                     PrimitiveType::kCone, PrimitiveType::kTorus};
-      std::optional<PrimitiveType> best;
-      FitResult best_fit;
-      std::uint64_t best_size = 0;
-      double best_scale = INFINITY;
-      for (PrimitiveType type : order) {
-        auto fit = FitPrimitive(type, seed.points, seed.normals);
-        if (!fit.ok() || fit->scale > o_.max_seed_scale ||
-            fit->inliers < seed.members.size() * 8 / 10 ||
-            Radius(fit->primitive) > 50 * std::max(seed.extent, 1e-3))
-          continue;
-        Region trial = Start(type, seed, *fit);
-        ASBUILT_RETURN_IF_ERROR(Grow(trial, o_.trial_points));
-        const std::uint64_t size = std::min<std::uint64_t>(trial.members.size(), o_.trial_points);
-        const double scale = trial.fit.scale;
-        Undo(trial);
-        // A more complex type wins by a tenth more points, or on as many by a clearly lower
-        // residual scale (algorithms/growth/surface_grower.hpp).
-        if (!best || TrialBeats(size, scale, best_size, best_scale)) {
-          best = type;
-          best_fit = *fit;
-          best_size = size;
-          best_scale = scale;
-        }
-      }
-      if (!best) continue;
-      Region r = Start(*best, seed, best_fit);
-      ASBUILT_RETURN_IF_ERROR(Grow(r, o_.max_region_points));
-      ASBUILT_RETURN_IF_ERROR(Upgrade(seed, r));
-      if (r.members.size() < o_.min_points || !IsCurvedSample(r)) {
-        // Too small, or a plane in disguise (a huge-radius cylinder on a plane's leftovers).
-        Reject(r, kCurvedTried);
-        continue;
-      }
-      if (AlongTheRays(r)) {
-        ++stats_.edge_on;
-        Discard(r);
-        continue;
-      }
-      SimplifyCone(r);
-      ASBUILT_RETURN_IF_ERROR(Keep(r));
-    }
-    return Status::Ok();
-  }
-
-  // Whether a curved region is curved at all (a huge-radius cylinder grown over a plane's
-  // leftovers is a plane in disguise): a radius within the region's size is; one over ten times
-  // it is not; between, a quadric must fit the region better than a plane. (The quadric alone
-  // fails a wall that wraps all round the scanner as much as it fails a plane.)
-  bool IsCurvedSample(const Region& r) const {
-    if (r.sample.points.empty()) return false;
-    Vec3 lo = r.sample.points.front(), hi = lo;
-    for (const Vec3& p : r.sample.points)
-      for (int k = 0; k < 3; ++k) {
-        lo[k] = std::min(lo[k], p[k]);
-        hi[k] = std::max(hi[k], p[k]);
-      }
-    const double radius = Radius(r.fit.primitive), extent = Distance(lo, hi);
-    if (radius > 10 * extent) return false;
-    if (radius <= extent) return true;
-    // Between: curved when a quadric fits it better than a plane.
-    const std::size_t step = std::max<std::size_t>(1, r.sample.points.size() / 2000);
-    std::vector<Vec3> points;
-    for (std::size_t i = 0; i < r.sample.points.size(); i += step)
-      points.push_back(r.sample.points[i]);
-    const CurvatureTest test = TestCurvature(points);
-    return test.quadric_rms < 0.85 * test.plane_rms;
-  }
-
-  // A cone whose radius changes by less than the tolerance over its length is a cylinder.
-  void SimplifyCone(Region& r) const {
-    if (r.type != PrimitiveType::kCone) return;
-    const Primitive& cone = r.fit.primitive;
-    double lo = INFINITY, hi = -INFINITY;
-    for (const Vec3& p : r.sample.points) {
-      const double h =
-          Dot({p[0] - cone.axis_point[0], p[1] - cone.axis_point[1], p[2] - cone.axis_point[2]},
-              cone.axis_dir);
-      lo = std::min(lo, h);
-      hi = std::max(hi, h);
-    }
-    if (std::tan(cone.half_angle) * (hi - lo) > r.tolerance) return;
-    auto cylinder = FitPrimitive(PrimitiveType::kCylinder, r.sample.points, r.sample.normals);
-    if (!cylinder.ok()) return;
-    r.type = PrimitiveType::kCylinder;
-    r.fit = *cylinder;
-  }
-
-  // A small seed rarely initialises a cone or a torus well, and a cylinder grows along a cone's
-  // generator or a torus's tube until it drifts. So the more complex types are fitted again to the
-  // grown region's sample, where they are well conditioned; one that fits markedly better is
-  // grown from the seed with that surface, and replaces the region when it grows at least as
-  // large.
-  Status Upgrade(const WindowSeed& seed, Region& r) {
-    std::vector<PrimitiveType> upgrades;
-    if (r.type == PrimitiveType::kCylinder)
-      upgrades = {PrimitiveType::kCone, PrimitiveType::kTorus};
-    if (r.type == PrimitiveType::kSphere) upgrades = {PrimitiveType::kTorus};
-    for (PrimitiveType type : upgrades) {
-      if (r.sample.points.size() < 50) break;
-      auto fit = FitPrimitive(type, r.sample.points, r.sample.normals);
-      if (!fit.ok() || !(fit->scale < 0.7 * r.fit.scale)) continue;
-      if (Radius(fit->primitive) > 50 * std::max(seed.extent, 1e-3) * 100) continue;
-      const std::size_t size = r.members.size();
-      const PrimitiveType type_before = r.type;
-      const FitResult fit_before = r.fit;
-      Undo(r);
-      Region u = Start(type, seed, *fit);
-      ASBUILT_RETURN_IF_ERROR(Grow(u, o_.max_region_points));
-      if (u.members.size() >= size) {
-        r = std::move(u);
-        continue;
-      }
-      Undo(u);
-      r = Start(type_before, seed, fit_before);
-      ASBUILT_RETURN_IF_ERROR(Grow(r, o_.max_region_points));
-    }
-    return Status::Ok();
-  }
-
-  // Records a grown region as a piece: its box, tiles, axial extent and a sample for the merge.
-  Status Keep(Region& r) {
-    Piece piece{r.type, r.label, r.fit, r.tolerance, {}, {}, {}, {}, {}, {}};
-    piece.info.points = r.members.size();
-    const Primitive& s = r.fit.primitive;
-    const bool axial = s.type == PrimitiveType::kCylinder || s.type == PrimitiveType::kCone;
-    double h_lo = INFINITY, h_hi = -INFINITY;
-    Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
-    std::shared_ptr<const SurfaceTile> tile;
-    for (const SurfacePoint& m : r.members) {
-      if (!tile || tile->index != m.tile) {
-        ASBUILT_ASSIGN_OR_RETURN(tile, Tile(m.tile));
-        if (piece.info.tiles.empty() || piece.info.tiles.back() != m.tile)
-          piece.info.tiles.push_back(m.tile);
-      }
-      const Vec3& p = tile->positions[m.point];
-      for (int k = 0; k < 3; ++k) {
-        lo[k] = std::min(lo[k], p[k]);
-        hi[k] = std::max(hi[k], p[k]);
-      }
-      if (axial) {
-        const double h = Dot(
-            {p[0] - s.axis_point[0], p[1] - s.axis_point[1], p[2] - s.axis_point[2]}, s.axis_dir);
-        h_lo = std::min(h_lo, h);
-        h_hi = std::max(h_hi, h);
-      }
-    }
-    std::sort(piece.info.tiles.begin(), piece.info.tiles.end());
-    piece.info.tiles.erase(std::unique(piece.info.tiles.begin(), piece.info.tiles.end()),
-                           piece.info.tiles.end());
-    piece.info.box_min = lo;
-    piece.info.box_max = hi;
-    if (axial)
-      for (int k = 0; k < 3; ++k) {
-        piece.axial_lo[k] = s.axis_point[k] + h_lo * s.axis_dir[k];
-        piece.axial_hi[k] = s.axis_point[k] + h_hi * s.axis_dir[k];
-      }
-    // The merge refits on at most fit_sample points in all: each piece keeps a share.
-    const std::size_t n = r.sample.points.size();
-    const std::size_t step = std::max<std::size_t>(1, n / 5000);
-    for (std::size_t i = 0; i < n; i += step) {
-      piece.points.push_back(r.sample.points[i]);
-      piece.normals.push_back(r.sample.normals[i]);
-      for (int k = 0; k < 3; ++k)
-        piece.centroid[k] += r.sample.points[i][k];
-    }
-    for (int k = 0; k < 3; ++k)
-      piece.centroid[k] /= static_cast<double>(piece.points.size());
-    stats_.points_labelled += piece.info.points;
-    pieces_.push_back(std::move(piece));
-    return Status::Ok();
-  }
-
   static double BoxGap(const DetectedPiece& a, const DetectedPiece& b) {
     double sum = 0;
     for (int k = 0; k < 3; ++k) {
@@ -602,7 +51,7 @@ class Detector {
 
   // Pieces of one surface may be this far apart: merge_gap, or half the smaller piece's size (a
   // wall seen between pilasters, a ceiling between arches; not two plinths metres apart).
-  double MergeGap(const Piece& a, const Piece& b) const {
+  double MergeGap(const RegionPiece& a, const RegionPiece& b) const {
     auto size = [](const DetectedPiece& p) {
       return std::hypot(p.box_max[0] - p.box_min[0], p.box_max[1] - p.box_min[1],
                         p.box_max[2] - p.box_min[2]);
@@ -622,7 +71,7 @@ class Detector {
   }
 
   // Same surface: the parameters agree within the tolerances (see the header).
-  bool Compatible(const Piece& a, const Piece& b) const {
+  bool Compatible(const RegionPiece& a, const RegionPiece& b) const {
     if (a.type != b.type) return false;
     const Primitive &p = a.fit.primitive, &q = b.fit.primitive;
     const double tol = 2 * std::max(a.tolerance, b.tolerance);
@@ -663,7 +112,7 @@ class Detector {
   }
 
   // Whether nine tenths of a's sample lie on b's surface (b's tolerance, the angle tolerance).
-  bool LiesOn(const Piece& a, const Piece& b) const {
+  bool LiesOn(const RegionPiece& a, const RegionPiece& b) const {
     const double cos_angle = std::cos(o_.angle_tolerance_degrees * kDegree);
     std::size_t on = 0;
     for (std::size_t k = 0; k < a.points.size(); ++k) {
@@ -674,7 +123,23 @@ class Detector {
     return 10 * on >= 9 * a.points.size();
   }
 
-  void Merge(DetectResult& result) {
+  // Seed 000 §5.2: the cylinder's diameter estimated free on the joint sample, then refitted with
+  // the nearest standard one within the tolerance (algorithms/snap_fit.hpp), from its surface.
+  void Snap(DetectedPrimitive& prim, std::span<const Vec3> points,
+            std::span<const Vec3> normals) const {
+    FitOptions warm;
+    warm.start = prim.fit.primitive;
+    auto snapped = FitSnappedCylinder(points, normals, *o_.snap, warm);
+    if (!snapped.ok()) {  // the free fit stands; the report says why it has no snap
+      prim.snap_error = snapped.status().ToString();
+      return;
+    }
+    if (snapped->snapped) prim.fit = *snapped->snapped;
+    prim.snapped = std::move(snapped).value();
+  }
+
+ public:
+  Status Merge(DetectResult& result) {
     const std::size_t n = pieces_.size();
     std::vector<std::size_t> parent(n);
     std::iota(parent.begin(), parent.end(), 0);
@@ -706,14 +171,14 @@ class Detector {
     for (std::size_t i = 0; i < n; ++i)
       groups[root(i)].push_back(i);
     std::vector<DetectedPrimitive> primitives;
-    std::vector<std::vector<std::uint32_t>> labels_of;  // per primitive: its pieces' labels
+    std::vector<std::vector<std::uint32_t>> labels_of;  // per primitive: its pieces' indices
     for (auto& group : groups) {
       if (group.empty()) continue;
       std::sort(group.begin(), group.end(), [&](std::size_t a, std::size_t b) {
         return pieces_[a].info.points > pieces_[b].info.points;
       });
       DetectedPrimitive prim;
-      const Piece& first = pieces_[group.front()];
+      const RegionPiece& first = pieces_[group.front()];
       prim.fit = first.fit;
       prim.distance_tolerance = first.tolerance;
       std::vector<Vec3> points, normals;
@@ -721,10 +186,10 @@ class Detector {
       prim.box_min = first.info.box_min;
       prim.box_max = first.info.box_max;
       for (std::size_t i : group) {
-        const Piece& piece = pieces_[i];
+        const RegionPiece& piece = pieces_[i];
         points.insert(points.end(), piece.points.begin(), piece.points.end());
         normals.insert(normals.end(), piece.normals.begin(), piece.normals.end());
-        labels.push_back(piece.label);
+        labels.push_back(static_cast<std::uint32_t>(i));
         prim.points += piece.info.points;
         prim.pieces.push_back(piece.info);
         prim.distance_tolerance = std::max(prim.distance_tolerance, piece.tolerance);
@@ -741,6 +206,7 @@ class Detector {
         if (auto joint = FitPrimitive(first.type, points, normals, warm); joint.ok())
           prim.fit = *joint;
       }
+      if (o_.snap && prim.fit.primitive.type == PrimitiveType::kCylinder) Snap(prim, points, normals);
       const Primitive& s = prim.fit.primitive;
       if (s.type == PrimitiveType::kCylinder || s.type == PrimitiveType::kCone) {
         prim.axial_min = INFINITY;
@@ -762,54 +228,199 @@ class Detector {
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
       return primitives[a].points > primitives[b].points;
     });
-    std::vector<std::uint32_t> to_primitive(next_label_, 0);
+    // Per strip: its labels' primitives (0 for a label kept by no piece: undone, discarded).
+    std::vector<std::vector<std::uint32_t>> to_primitive(strips_.size());
+    for (std::size_t k = 0; k < strips_.size(); ++k)
+      to_primitive[k].assign(strips_[k].labels_end, 0);
     for (std::size_t rank = 0; rank < order.size(); ++rank) {
       DetectedPrimitive& prim = primitives[order[rank]];
       prim.id = static_cast<std::uint32_t>(rank + 1);
-      for (std::uint32_t label : labels_of[order[rank]])
-        to_primitive[label] = prim.id;
+      for (std::uint32_t i : labels_of[order[rank]])
+        to_primitive[strip_of_[i]][pieces_[i].label] = prim.id;
       result.primitives.push_back(std::move(prim));
     }
-    for (auto& tile : maps_.labels())
-      for (std::uint32_t& label : tile)
-        label = to_primitive[label];
-    result.labels.tiles = std::move(maps_.labels());
+    // Tile by tile from the strips' labels into the packed result, so the scan's labels are never
+    // all unpacked at once. Each tile is one strip's.
+    const std::uint32_t tiles = strips_.empty() ? 0 : strips_.front().labels.tile_count();
+    result.labels = DetectLabels(tiles);
+    for (std::size_t k = 0; k < strips_.size(); ++k)
+      for (std::uint32_t t = 0; t < tiles; ++t) {
+        ASBUILT_ASSIGN_OR_RETURN(std::vector<std::uint32_t> labels, strips_[k].labels.Tile(t));
+        if (labels.empty()) continue;
+        for (std::uint32_t& label : labels)
+          label = to_primitive[k][label];
+        result.labels.Set(t, labels);
+        strips_[k].labels.Set(t, {});
+      }
+    return Status::Ok();
   }
 
-  SurfaceTiles& tiles_;
+ private:
   const DetectOptions& o_;
-  ProgressReporter* progress_;
-  const std::atomic<bool>* cancel_;
-  PointMaps maps_;
-  LatticeGrower grower_;
-  double spacing_ = 0;  // radians between cells
-  // ThroughTheScanner: offset below this fraction of the median range (sin 0.6°).
-  static constexpr double kEdgeOnFraction = 0.01;
-  // AlongTheRays: depth in range above this many times the extent across the rays.
-  static constexpr double kAlongRaysRatio = 10;
-  std::uint32_t next_label_ = 1;
-  std::vector<Piece> pieces_;
-  DetectStats stats_;
+  std::vector<StripResult>& strips_;
+  std::vector<RegionPiece> pieces_;
+  std::vector<std::size_t> strip_of_;
 };
+}  // namespace
+
+Result<std::vector<std::uint32_t>> DetectLabels::Tile(std::uint32_t t) const {
+  std::vector<std::uint32_t> labels(sizes_.at(t));
+  if (labels.empty()) return labels;
+  std::vector<std::uint8_t> raw;
+  const Status decoded = DecodeBlob(packed_[t], raw);
+  if (!decoded.ok() || raw.size() != 4 * labels.size())
+    return Status::Internal("the labels of tile " + std::to_string(t) + " do not unpack: " +
+                            decoded.ToString());
+  std::memcpy(labels.data(), raw.data(), raw.size());
+  return labels;
+}
+
+void DetectLabels::Set(std::uint32_t t, std::span<const std::uint32_t> labels) {
+  packed_bytes_ -= packed_.at(t).size();
+  packed_[t].clear();
+  sizes_[t] = static_cast<std::uint32_t>(labels.size());
+  if (!labels.empty())
+    packed_[t] = EncodeBlob({reinterpret_cast<const std::uint8_t*>(labels.data()), 4 * labels.size()},
+                            kTileZstdLevel);
+  packed_[t].shrink_to_fit();
+  packed_bytes_ += packed_[t].size();
+}
+
+namespace {
+
+// Detection grows over the lattice (each cell's nearest point). A point stacked behind one
+// (storage/point_tile.hpp) takes its cell's primitive when it lies on that primitive within
+// the primitive's distance tolerance — a second return off the same surface, not the wall
+// seen through a gap behind it.
+Status LabelStackedPoints(SurfaceTiles& tiles, DetectResult& result) {
+  for (std::uint32_t t = 0; t < result.labels.tile_count(); ++t) {
+    ASBUILT_ASSIGN_OR_RETURN(std::vector<std::uint32_t> labels, result.labels.Tile(t));
+    if (labels.empty()) continue;
+    ASBUILT_ASSIGN_OR_RETURN(const auto tile, tiles.Tile(t));
+    if (!tile) continue;
+    std::uint32_t lattice_label = 0;
+    bool changed = false;
+    for (std::size_t i = 0; i < tile->size(); ++i) {
+      if (i == 0 || tile->cells[i] != tile->cells[i - 1]) {
+        lattice_label = labels[i];
+        continue;
+      }
+      if (lattice_label == 0) continue;
+      const DetectedPrimitive& prim = result.primitives[lattice_label - 1];
+      if (std::abs(SignedDistance(prim.fit.primitive, tile->positions[i])) <=
+          prim.distance_tolerance) {
+        labels[i] = lattice_label;
+        changed = true;
+        ++result.stats.points_labelled;
+      }
+    }
+    if (changed) result.labels.Set(t, labels);
+  }
+  return Status::Ok();
+}
+
+// kInvalidArgument when `budget` cannot hold the maps of a tile and its eight neighbours.
+Status CheckBudget(const ScanInfo& scan, const DetectOptions& options, std::uint64_t budget) {
+  const std::uint64_t tile_points = std::uint64_t{scan.tile_size} * scan.tile_size;
+  const std::uint64_t needed = 9 * 8 * std::min(scan.stats.points, tile_points);
+  if (needed > budget)
+    return Status::InvalidArgument(
+        "detection over scan " + std::to_string(scan.id) + " needs at least " +
+        std::to_string((needed + (1 << 20) - 1) >> 20) +
+        " MiB for the label maps of a tile and its eight neighbours (8 bytes a point, tiles of " +
+        std::to_string(scan.tile_size) + "²) but is given " + std::to_string(budget >> 20) +
+        " MiB: raise --memory");
+  if (options.seed_stride == 0 || options.min_points == 0 || options.strip_points == 0)
+    return Status::InvalidArgument(
+        "seed stride, minimum region size and strip size must be positive");
+  return Status::Ok();
+}
+
+// The strips of a scan: about strip_points points each, whole tile columns, from the scan's size
+// alone (so the result does not depend on the threads that run them).
+std::vector<StripRange> Strips(const SurfaceTiles& tiles, const DetectOptions& options) {
+  const std::uint32_t cols = tiles.grid().tile_cols();
+  const std::uint64_t wanted = std::max<std::uint64_t>(1, tiles.scan().stats.points / options.strip_points);
+  const std::uint32_t count = static_cast<std::uint32_t>(std::min<std::uint64_t>(wanted, cols));
+  std::vector<StripRange> strips;
+  for (std::uint32_t k = 0; k < count; ++k)
+    strips.push_back({cols * k / count, cols * (k + 1) / count});
+  return strips;
+}
+
+// Merges the strips' pieces and finishes the result.
+Result<DetectResult> Finish(SurfaceTiles& tiles, const DetectOptions& options,
+                            std::vector<StripResult>& strips) {
+  DetectResult result;
+  DetectStats& s = result.stats;
+  for (const StripResult& strip : strips) {
+    const DetectStats& t = strip.stats;
+    s.plane_seeds += t.plane_seeds;
+    s.curved_seeds += t.curved_seeds;
+    s.regions += t.regions;
+    s.undone_planes += t.undone_planes;
+    s.edge_on += t.edge_on;
+    s.points_labelled += t.points_labelled;
+    s.maps_peak_bytes += t.maps_peak_bytes;
+    s.maps_packs += t.maps_packs;
+    s.tiles_decoded += t.tiles_decoded;
+  }
+  Merger merger(options, strips);
+  ASBUILT_RETURN_IF_ERROR(merger.Merge(result));
+  if (tiles.scan().stats.stacked > 0) ASBUILT_RETURN_IF_ERROR(LabelStackedPoints(tiles, result));
+  s.points = tiles.scan().stats.points;
+  return result;
+}
 
 }  // namespace
 
 Result<DetectResult> DetectPrimitives(SurfaceTiles& tiles, const DetectOptions& options,
                                       std::uint64_t label_budget_bytes, ProgressReporter* progress,
                                       const std::atomic<bool>* cancel) {
-  const std::uint64_t points = tiles.scan().stats.points;
-  const std::uint64_t needed = 8 * points;
-  if (needed > label_budget_bytes)
-    return Status::InvalidArgument(
-        "detection over scan " + std::to_string(tiles.scan().id) + " needs " +
-        std::to_string(needed >> 20) + " MiB for its label maps (8 bytes a point) but is given " +
-        std::to_string(label_budget_bytes >> 20) + " MiB: raise --memory");
-  if (options.seed_stride == 0 || options.min_points == 0)
-    return Status::InvalidArgument("seed stride and minimum region size must be positive");
-  DetectResult result;
-  Detector detector(tiles, options, progress, cancel);
-  ASBUILT_RETURN_IF_ERROR(detector.Run(result));
-  result.stats.points = points;
+  ASBUILT_RETURN_IF_ERROR(CheckBudget(tiles.scan(), options, label_budget_bytes));
+  std::vector<StripResult> strips;
+  for (const StripRange& strip : Strips(tiles, options)) {
+    ASBUILT_ASSIGN_OR_RETURN(StripResult done, DetectStrip(tiles, options, strip,
+                                                           label_budget_bytes, progress, cancel));
+    strips.push_back(std::move(done));
+  }
+  const std::uint64_t decoded = tiles.tiles_decoded();
+  ASBUILT_ASSIGN_OR_RETURN(DetectResult result, Finish(tiles, options, strips));
+  result.stats.tiles_decoded = decoded;
+  return result;
+}
+
+Result<DetectResult> DetectPrimitives(const TileStore& store, const ScanInfo& scan,
+                                      const DetectOptions& options, const DetectMemory& memory,
+                                      int threads, ProgressReporter* progress,
+                                      const std::atomic<bool>* cancel) {
+  ASBUILT_ASSIGN_OR_RETURN(auto tiles, SurfaceTiles::Open(store, scan, memory.cache_bytes));
+  const std::vector<StripRange> ranges = Strips(*tiles, options);
+  // Each strip running at once has its share of the budgets.
+  const std::size_t running =
+      std::max<std::size_t>(1, std::min<std::size_t>(ranges.size(), std::max(threads, 1)));
+  const std::uint64_t maps_budget = memory.maps_bytes / running;
+  ASBUILT_RETURN_IF_ERROR(CheckBudget(scan, options, maps_budget));
+  std::vector<StripResult> strips(ranges.size());
+  std::vector<std::uint64_t> decoded(ranges.size(), 0);
+  FirstError first;
+  tbb::task_arena arena(static_cast<int>(running));
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, ranges.size(), [&](std::size_t k) {
+      if (first.failed()) return;
+      auto strip_tiles = SurfaceTiles::Open(store, scan, memory.cache_bytes / running);
+      if (!strip_tiles.ok()) return first.Set(strip_tiles.status());
+      auto done = DetectStrip(**strip_tiles, options, ranges[k], maps_budget, progress, cancel);
+      if (!done.ok()) return first.Set(done.status());
+      decoded[k] = (*strip_tiles)->tiles_decoded();
+      strips[k] = std::move(done).value();
+    }, tbb::simple_partitioner());
+  });
+  ASBUILT_RETURN_IF_ERROR(first.status());
+  ASBUILT_ASSIGN_OR_RETURN(DetectResult result, Finish(*tiles, options, strips));
+  for (std::uint64_t d : decoded)
+    result.stats.tiles_decoded += d;
+  result.stats.tiles_decoded += tiles->tiles_decoded();
   return result;
 }
 

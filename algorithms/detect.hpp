@@ -6,6 +6,11 @@
 // and the per-point label map; growth itself is algorithms/lattice_growth.hpp (the 8-neighbourhood
 // of the lattice, the stored normals, the grid mesh's depth-break rule on each edge, warm-started
 // refits on a bounded sample, roll-back on drift).
+//   0. Strips: the scan is cut into strips of whole tile columns, about strip_points points each
+//      (from the scan's size only), and steps 1 and 2 run per strip (algorithms/detect_strip.hpp),
+//      in parallel on TBB, growth stopping at a strip's border; step 3 merges over all strips, so
+//      a surface across a border is one primitive with a piece on either side. A scan under
+//      2 × strip_points is one strip, grown as before strips.
 //   1. Plane pass, tile by tile: seeds are points on every seed_stride-th cell, highest planarity
 //      confidence k_p first (seed 001 eq. 4.2, from the `normals` layer), whose free 7 × 7 (else
 //      5 × 5) window fits a plane within max_seed_scale. A grown plane that a quadratic height
@@ -28,19 +33,25 @@
 //      region's box diagonal) apart are one primitive with several pieces (a wall seen between
 //      pilasters, the paper's Fig. 9), refitted on their joint sample from the largest piece's
 //      surface; a region nine tenths on a larger neighbour of another type joins it.
-// Memory: the tile cache budget, plus 8 bytes per point of the scan for the label and visit maps
-// (DetectPrimitives refuses a scan for which they exceed the budget it is given), plus per region
-// its member list (8 bytes a point, at most max_region_points) and its fit sample (bounded).
+// Memory: the tile cache budget, plus the label and visit maps within the budget given (8 bytes
+// a point of the tiles in use, the others packed, algorithms/growth/point_maps.hpp), plus the
+// packed labels of the result, plus per region its member list (8 bytes a point, at most
+// max_region_points) and its fit sample (bounded).
 // Worst case: each tile is read by both passes plus the growth that reaches it; a seed costs a
 // few small fits, a region O(points) growth plus O(log points) refits on a bounded sample.
-// Thread-safety: one call per SurfaceTiles at a time; the result is a value.
+// Thread-safety: one call per SurfaceTiles at a time; the store overload runs its strips on
+// threads of its own, each with its SurfaceTiles; the result is a value.
 #pragma once
 
 #include <atomic>
 #include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
 #include <vector>
 
 #include "algorithms/primitive_fit.hpp"
+#include "algorithms/snap_fit.hpp"
 #include "algorithms/surface_tiles.hpp"
 #include "engine/run/progress.hpp"
 
@@ -59,6 +70,13 @@ struct DetectOptions {
   std::size_t fit_sample = 20'000;    // points a refit uses at most
   double merge_gap = 0.3;             // metres between bounding boxes of pieces merged
   bool curved = true;                 // run pass 2
+  // Strips of about this many points (whole tile columns) are grown independently, in parallel,
+  // and their pieces merged (the first two steps per strip, the merge over all); the strips
+  // follow from the scan's size alone, so the result does not depend on the threads.
+  std::uint64_t strip_points = 4'000'000;
+  // Cylinders snapped to a standard pipe size (seed 000 §5.2, algorithms/snap_fit.hpp): refitted
+  // on the primitive's joint sample with the radius fixed to the nearest size within tolerance.
+  std::optional<SnapOptions> snap;
 };
 
 // One grown region of one surface.
@@ -71,6 +89,10 @@ struct DetectedPiece {
 struct DetectedPrimitive {
   std::uint32_t id = 0;  // 1.., the value of its points in the label map
   FitResult fit;         // on the joint sample of its pieces; `inliers` counts that sample
+  // With DetectOptions::snap, a cylinder's snap: `fit` is then the snapped fit when a size was
+  // taken (snapped->free the fit with the radius free), else the free fit.
+  std::optional<SnappedFit> snapped;
+  std::string snap_error;  // why the snap's fits failed (the free fit then stands), else empty
   std::uint64_t points = 0;
   double distance_tolerance = 0;
   Vec3 box_min{}, box_max{};
@@ -79,9 +101,25 @@ struct DetectedPrimitive {
   std::vector<DetectedPiece> pieces;
 };
 
-// The label of every point: primitive id, 0 for none; labels[tile index][point].
-struct DetectLabels {
-  std::vector<std::vector<std::uint32_t>> tiles;
+// The label of every point: primitive id, 0 for none, per tile in the point order of its
+// PointTile. Each tile is held packed (the store's Zstd blob frame, storage/blob_codec.hpp: a tile
+// of a few primitives packs to a few hundred bytes), so a scan's labels do not cost 4 bytes a
+// point while they wait to be written.
+class DetectLabels {
+ public:
+  DetectLabels() = default;
+  explicit DetectLabels(std::uint32_t tiles) : packed_(tiles), sizes_(tiles, 0) {}
+  std::uint32_t tile_count() const { return static_cast<std::uint32_t>(sizes_.size()); }
+  // Tile t's labels (empty for a tile without points). kInternal if its bytes do not unpack.
+  Result<std::vector<std::uint32_t>> Tile(std::uint32_t t) const;
+  // Replaces tile t's labels.
+  void Set(std::uint32_t t, std::span<const std::uint32_t> labels);
+  std::uint64_t packed_bytes() const { return packed_bytes_; }
+
+ private:
+  std::vector<std::vector<std::uint8_t>> packed_;
+  std::vector<std::uint32_t> sizes_;
+  std::uint64_t packed_bytes_ = 0;
 };
 
 struct DetectStats {
@@ -91,6 +129,9 @@ struct DetectStats {
   std::uint64_t edge_on = 0;  // rejected: a plane through the scanner, or points along its rays
   std::uint64_t points_labelled = 0, points = 0;
   std::uint64_t tiles_decoded = 0;
+  // The label and visit maps (algorithms/growth/point_maps.hpp): their peak bytes (resident and
+  // packed) and how many times a tile was packed to stay within the budget.
+  std::uint64_t maps_peak_bytes = 0, maps_packs = 0;
 };
 
 struct DetectResult {
@@ -99,13 +140,29 @@ struct DetectResult {
   DetectStats stats;
 };
 
-// Detects the primitives of `tiles`' scan. `label_budget_bytes` bounds the label and visit maps
-// (kInvalidArgument naming the budget needed when the scan needs more). `progress`, if given,
+struct DetectMemory {
+  std::uint64_t cache_bytes = 512ull << 20;  // decoded tiles, shared out among the strips running
+  std::uint64_t maps_bytes = 256ull << 20;   // label and visit maps, likewise
+};
+
+// Detects the primitives of `tiles`' scan, its strips one after the other. `label_budget_bytes` bounds the label and visit maps:
+// past it the tiles used least recently are packed (results do not depend on the budget);
+// kInvalidArgument naming the budget needed when it cannot hold the maps of a tile and its eight
+// neighbours (8 bytes a point of a full tile), or, found while detecting, when the packed maps
+// with the working tiles' outgrow it. `progress`, if given,
 // advances by one per tile and pass (twice per tile with the curved pass). kCancelled once
 // `cancel` is raised (checked before each tile of each pass). Errors of the tiles otherwise.
 Result<DetectResult> DetectPrimitives(SurfaceTiles& tiles, const DetectOptions& options,
                                       std::uint64_t label_budget_bytes,
                                       ProgressReporter* progress = nullptr,
+                                      const std::atomic<bool>* cancel = nullptr);
+
+// As above, the strips on up to `threads` TBB threads, each reading `scan` through a SurfaceTiles
+// of its own; the same result whatever `threads`. Each strip running at once has its share of
+// `memory` (the budget check is on the maps' share).
+Result<DetectResult> DetectPrimitives(const TileStore& store, const ScanInfo& scan,
+                                      const DetectOptions& options, const DetectMemory& memory,
+                                      int threads, ProgressReporter* progress = nullptr,
                                       const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace asbuilt

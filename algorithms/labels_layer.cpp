@@ -11,8 +11,8 @@ Status WriteLabelsLayer(TileStore& store, const ScanInfo& scan, const DetectLabe
   ASBUILT_ASSIGN_OR_RETURN(
       const TileGrid grid,
       TileGrid::Create(scan.columns, scan.rows, scan.tile_size, scan.azimuth_wraps));
-  if (labels.tiles.size() != grid.tile_count())
-    return Status::InvalidArgument("labels for " + std::to_string(labels.tiles.size()) +
+  if (labels.tile_count() != grid.tile_count())
+    return Status::InvalidArgument("labels for " + std::to_string(labels.tile_count()) +
                                    " tiles, the scan has " + std::to_string(grid.tile_count()));
   // Detection is one global pass, so its layer is never resumed: every run starts it over.
   LayerWriterOptions options;
@@ -24,7 +24,7 @@ Status WriteLabelsLayer(TileStore& store, const ScanInfo& scan, const DetectLabe
                          options));
   const std::uint16_t layer = writer->outputs()[0].layer.id;
   for (std::uint32_t index = 0; index < grid.tile_count(); ++index) {
-    const std::vector<std::uint32_t>& values = labels.tiles[index];
+    ASBUILT_ASSIGN_OR_RETURN(std::vector<std::uint32_t> values, labels.Tile(index));
     if (values.empty()) continue;
     const TileCoord coord{static_cast<std::uint16_t>(index / grid.tile_cols()),
                           static_cast<std::uint16_t>(index % grid.tile_cols())};
@@ -33,11 +33,12 @@ Status WriteLabelsLayer(TileStore& store, const ScanInfo& scan, const DetectLabe
     tile.header.width = static_cast<std::uint16_t>(grid.TileWidth(coord));
     tile.header.height = static_cast<std::uint16_t>(grid.TileHeight(coord));
     tile.count = static_cast<std::uint32_t>(values.size());
-    tile.channels.push_back({std::string(kLabelsChannel), 1, values});
+    const std::size_t count = values.size();
+    tile.channels.push_back({std::string(kLabelsChannel), 1, std::move(values)});
     ASBUILT_ASSIGN_OR_RETURN(auto blob, EncodeLayerTile(tile));
     std::vector<std::vector<std::uint8_t>> blobs;
     blobs.push_back(std::move(blob));
-    ASBUILT_RETURN_IF_ERROR(writer->Put(coord, std::move(blobs), values.size()));
+    ASBUILT_RETURN_IF_ERROR(writer->Put(coord, std::move(blobs), count));
   }
   return writer->Finish();
 }

@@ -222,8 +222,8 @@ void Detect(const std::string& archive, const std::string& truth, const std::str
   const double seconds = Seconds(start);
   // Labels in the order ReadWithNormals reads the points (tile by tile, point by point).
   std::size_t k = 0;
-  for (const auto& tile : result.labels.tiles)
-    for (std::uint32_t id : tile)
+  for (std::uint32_t t = 0; t < result.labels.tile_count(); ++t)
+    for (std::uint32_t id : Check(result.labels.Tile(t), "labels"))
       scan.points.at(k++).id = id;
   std::map<std::uint32_t, PrimitiveType> types;
   for (const DetectedPrimitive& p : result.primitives)

@@ -88,6 +88,7 @@ Status LatticeNeighbourhood::Expand(SurfacePoint p, std::vector<GrowthPoint>& ou
       } else {
         ASBUILT_ASSIGN_OR_RETURN(q, tiles_.LatticeNeighbour(tile, p.point, dc, dr, other));
         if (!q) continue;
+        if (other && !rules_.Allows(*other)) continue;
         if (other) maps_.Ensure(*other);
       }
       const SurfaceTile& qt = other ? *other : tile;

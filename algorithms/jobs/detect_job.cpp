@@ -6,8 +6,10 @@
 
 #include "algorithms/detect.hpp"
 #include "algorithms/jobs/primitive_json.hpp"
+#include "algorithms/jobs/snap_report.hpp"
 #include "algorithms/labels_layer.hpp"
 #include "engine/run/first_error.hpp"
+#include "index/tile_grid.hpp"
 
 namespace asbuilt {
 namespace {
@@ -35,10 +37,13 @@ constexpr ParameterSpec kDetectParameters[] = {
      .type = ParameterType::kFlag,
      .default_text = "false",
      .help = "Skip the curved pass"},
+    kStandardParameter,
+    kSnapToleranceParameter,
 };
 
-DetectOptions DetectOptionsOf(const ParameterValues& values) {
+Result<DetectOptions> DetectOptionsOf(const ParameterValues& values) {
   DetectOptions detect;
+  ASBUILT_ASSIGN_OR_RETURN(detect.snap, SnapOptionsOf(values));
   detect.distance_tolerance = values.Number("tolerance");
   detect.angle_tolerance_degrees = values.Number("angle");
   detect.min_points = static_cast<std::uint64_t>(values.Integer("min_points"));
@@ -50,7 +55,8 @@ DetectOptions DetectOptionsOf(const ParameterValues& values) {
 std::string ParametersText(const DetectOptions& d) {
   return "tolerance=" + std::to_string(d.distance_tolerance) +
          " angle=" + std::to_string(d.angle_tolerance_degrees) +
-         " min_points=" + std::to_string(d.min_points) + " curved=" + (d.curved ? "1" : "0");
+         " min_points=" + std::to_string(d.min_points) + " curved=" + (d.curved ? "1" : "0") +
+         " " + SnapParametersText(d.snap);
 }
 
 nlohmann::json PrimitiveJson(const DetectedPrimitive& p) {
@@ -63,6 +69,11 @@ nlohmann::json PrimitiveJson(const DetectedPrimitive& p) {
   const PrimitiveType type = p.fit.primitive.type;
   if (type == PrimitiveType::kCylinder || type == PrimitiveType::kCone)
     j["axial_extent"] = nlohmann::json::array({p.axial_min, p.axial_max});
+  if (p.snapped) AddSnapJson(*p.snapped, j);
+  if (!p.snap_error.empty()) {
+    j["standard"] = nullptr;
+    j["no_standard"] = "standard: not snapped, its fit failed: " + p.snap_error;
+  }
   nlohmann::json pieces = nlohmann::json::array();
   for (const DetectedPiece& piece : p.pieces)
     pieces.push_back({{"points", piece.points},
@@ -78,9 +89,12 @@ nlohmann::json ScanJson(const ScanInfo& scan, const DetectResult& result, double
                         std::string& summary) {
   nlohmann::json primitives = nlohmann::json::array();
   std::map<std::string, int> by_type;
+  int snapped = 0, unsnapped = 0;
   for (const DetectedPrimitive& p : result.primitives) {
     primitives.push_back(PrimitiveJson(p));
     ++by_type[std::string(PrimitiveTypeName(p.fit.primitive.type))];
+    if (p.snapped && p.snapped->snapped) ++snapped;
+    if ((p.snapped && !p.snapped->snapped) || !p.snap_error.empty()) ++unsnapped;
   }
   const DetectStats& s = result.stats;
   std::string types;
@@ -95,6 +109,10 @@ nlohmann::json ScanJson(const ScanInfo& scan, const DetectResult& result, double
                 s.points ? 100.0 * double(s.points_labelled) / double(s.points) : 0.0,
                 static_cast<unsigned long long>(s.points), seconds);
   summary += line;
+  if (snapped + unsnapped > 0)
+    summary += "scan " + std::to_string(scan.id) + ": " + std::to_string(snapped) +
+               " cylinders snapped to a standard size, " + std::to_string(unsnapped) +
+               " with none within tolerance (\"no_standard\" in the table)\n";
   return {{"scan", scan.id},
           {"name", scan.name},
           {"pose", scan.pose},
@@ -107,7 +125,9 @@ nlohmann::json ScanJson(const ScanInfo& scan, const DetectResult& result, double
             {"regions", s.regions},
             {"undone_planes", s.undone_planes},
             {"edge_on", s.edge_on},
-            {"tiles_decoded", s.tiles_decoded}}},
+            {"tiles_decoded", s.tiles_decoded},
+            {"maps_peak_bytes", s.maps_peak_bytes},
+            {"maps_packs", s.maps_packs}}},
           {"primitives", std::move(primitives)}};
 }
 
@@ -117,12 +137,16 @@ Result<DetectResult> DetectScan(const JobContext& context, const DetectOptions& 
   const std::uint64_t memory = context.options.memory_bytes;
   DetectResult result;
   {
-    // Half the budget caches decoded tiles, a quarter holds the label maps.
-    ASBUILT_ASSIGN_OR_RETURN(auto tiles, SurfaceTiles::Open(context.store, scan, memory / 2));
+    // Half the budget caches decoded tiles, a quarter holds the label maps (shared out among the
+    // strips running at once); the packed labels and the pieces take part of the rest.
+    ASBUILT_ASSIGN_OR_RETURN(
+        const TileGrid grid,
+        TileGrid::Create(scan.columns, scan.rows, scan.tile_size, scan.azimuth_wraps));
     ScanProgress progress(context.observer, context.options.progress, "detect", scan, index, scans,
-                          (detect.curved ? 2ull : 1ull) * tiles->grid().tile_count());
-    auto detected =
-        DetectPrimitives(*tiles, detect, memory / 4, &progress.reporter(), context.cancel);
+                          (detect.curved ? 2ull : 1ull) * grid.tile_count());
+    auto detected = DetectPrimitives(context.store, scan, detect, {memory / 2, memory / 4},
+                                     static_cast<int>(context.options.threads),
+                                     &progress.reporter(), context.cancel);
     progress.Finish();
     if (!detected.ok()) return detected.status().WithContext("scan " + std::to_string(scan.id));
     result = std::move(detected).value();
@@ -136,7 +160,7 @@ Result<DetectResult> DetectScan(const JobContext& context, const DetectOptions& 
 }
 
 Result<JobResult> RunDetectJob(const JobContext& context) {
-  const DetectOptions detect = DetectOptionsOf(context.parameters);
+  ASBUILT_ASSIGN_OR_RETURN(const DetectOptions detect, DetectOptionsOf(context.parameters));
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans,
                            SelectScans(context.store, context.options.scan));
   nlohmann::json out{{"format", "asbuilt-primitives"},

@@ -1,13 +1,15 @@
 // The `detect` job: automatic detection of base surfaces over whole scans (algorithms/detect.hpp),
 // as `asbuilt detect` and the query API's `run detect` run it.
 //
-// Owns: the detect job's declared parameters (tolerance, angle, min_points, planes_only) and its
+// Owns: the detect job's declared parameters (tolerance, angle, min_points, planes_only, and
+// standard and snap_tolerance as `fit` declares them, algorithms/jobs/snap_report.hpp) and its
 // table entry, and the run over the chosen scans: per scan the tiles read through SurfaceTiles
 // (half of the memory budget), detection with progress and cancel (a quarter for the label
 // maps), then the `labels` layer written (algorithms/labels_layer.hpp), and the result — the
 // primitives table ("asbuilt-primitives" version 1: per scan its pose, statistics and
 // primitives with type, parameters in the scanner frame, RMS, points, boxes, axial extent and
-// pieces) and one summary line per scan. The job writes: it runs under the archive lock. A
+// pieces; with a standard, per cylinder the size taken and its deviation, or the nearest size
+// and how far it is) and one summary line per scan. The job writes: it runs under the archive lock. A
 // cancelled scan leaves its old labels layer untouched (cancel is checked until the layer is
 // written); scans finished before stay written. A rerun detects from scratch.
 // Thread-safety: the entry is immutable; a run is one call on one thread.

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "algorithms/jobs/primitive_json.hpp"
+#include "algorithms/jobs/snap_report.hpp"
 #include "algorithms/lattice_growth.hpp"
 #include "engine/tiles/well_known_layers.hpp"
 #include "index/projection.hpp"
@@ -51,19 +52,8 @@ constexpr ParameterSpec kFitParameters[] = {
      .help = "The surface type (auto: plane, cylinder, sphere and cone grown to a trial size, the "
              "largest region wins, a richer type on as many points when it fits 0.8 x tighter)",
      .choices = "auto|plane|cylinder|cone|sphere|torus"},
-    {.name = "standard",
-     .type = ParameterType::kChoice,
-     .default_text = "none",
-     .help = "Snap a cylinder to a standard pipe size (ansi or asme: ASME B36.10M/B36.19M; jis: "
-             "JIS G 3452/G 3454)",
-     .choices = "none|ansi|asme|jis"},
-    {.name = "snap_tolerance",
-     .type = ParameterType::kNumber,
-     .default_text = "0.003",
-     .help = "With a standard: the largest difference of outer diameters that snaps, metres "
-             "(widened by 6 sigma of the fitted diameter)",
-     .min = 0,
-     .max = 1},
+    kStandardParameter,
+    kSnapToleranceParameter,
     {.name = "angle",
      .type = ParameterType::kNumber,
      .default_text = "20",
@@ -149,34 +139,11 @@ Result<GrowOptions> GrowOptionsOf(const ParameterValues& values) {
   if (values.Choice("type") != "auto") {
     ASBUILT_ASSIGN_OR_RETURN(grow.type, ParsePrimitiveType(values.Choice("type")));
   }
-  if (values.Choice("standard") != "none") {
-    SnapOptions snap;
-    ASBUILT_ASSIGN_OR_RETURN(snap.family, ParsePipeFamily(values.Choice("standard")));
-    snap.tolerance = values.Number("snap_tolerance");
-    grow.snap = snap;
-  }
+  ASBUILT_ASSIGN_OR_RETURN(grow.snap, SnapOptionsOf(values));
   grow.grow = !values.Flag("no_grow");
   grow.angle_tolerance_degrees = values.Number("angle");
   if (values.Number("tolerance") > 0) grow.distance_tolerance = values.Number("tolerance");
   return grow;
-}
-
-// "no standard size within T; nearest NPS N (OD) at Δ".
-std::string NoStandardText(const SnappedFit& snapped) {
-  const double diameter = 2 * snapped.free.primitive.radius;
-  char line[256];
-  if (!snapped.nearest) {
-    std::snprintf(line, sizeof line, "standard: none within %.1f mm (the catalogue is empty)",
-                  snapped.allowed * 1000);
-    return line;
-  }
-  std::snprintf(line, sizeof line,
-                "standard: no size within %.1f mm of the fitted %.1f mm; nearest %s %s (%.1f mm) "
-                "at %.1f mm (--snap-tolerance widens it)",
-                snapped.allowed * 1000, diameter * 1000, snapped.nearest->standard.c_str(),
-                snapped.nearest->name.c_str(), snapped.nearest->outer_diameter * 1000,
-                std::abs(snapped.nearest->outer_diameter - diameter) * 1000);
-  return line;
 }
 
 const FitResult& FinalFit(const GrowResult& grown) {
@@ -274,20 +241,7 @@ JobResult FitReport(const SeedFit& fit) {
   j["refits"] = grown.refits;
   j["distance_tolerance"] = grown.distance_tolerance;
   j["seed_fit"] = FitJson(grown.seed_fit);
-  if (grown.snapped && grown.snapped->standard) {
-    j["standard"] = {{"name", grown.snapped->standard->name},
-                     {"standard", grown.snapped->standard->standard},
-                     {"outer_diameter", grown.snapped->standard->outer_diameter},
-                     {"wall_thickness", grown.snapped->standard->wall_thickness}};
-    j["free"] = FitJson(grown.snapped->free);
-  } else if (grown.snapped) {
-    j["standard"] = nullptr;
-    j["no_standard"] = NoStandardText(*grown.snapped);
-    if (grown.snapped->nearest)
-      j["nearest_standard"] = {{"name", grown.snapped->nearest->name},
-                               {"standard", grown.snapped->nearest->standard},
-                               {"outer_diameter", grown.snapped->nearest->outer_diameter}};
-  }
+  if (grown.snapped) AddSnapJson(*grown.snapped, j);
   return {j.dump(), SummaryOf(fit)};
 }
 

@@ -265,8 +265,8 @@ TEST(Detect, StackedPointsTakeTheirCellsPrimitiveOnlyWhenTheyLieOnIt) {
   auto detected = DetectPrimitives(*tiles, {}, 64u << 20);
   ASSERT_TRUE(detected.ok()) << detected.status().ToString();
   std::uint64_t near_labelled = 0, near = 0, far_labelled = 0, far = 0;
-  for (std::uint32_t t = 0; t < detected->labels.tiles.size(); ++t) {
-    const auto& labels = detected->labels.tiles[t];
+  for (std::uint32_t t = 0; t < detected->labels.tile_count(); ++t) {
+    const auto labels = detected->labels.Tile(t).value();
     if (labels.empty()) continue;
     const auto tile = tiles->Tile(t).value();
     for (std::size_t i = 1; i < tile->size(); ++i) {
@@ -288,14 +288,111 @@ TEST(Detect, StackedPointsTakeTheirCellsPrimitiveOnlyWhenTheyLieOnIt) {
   EXPECT_EQ(far_labelled, 0u);
 }
 
-TEST(Detect, RefusesAScanWhoseLabelMapsExceedTheBudget) {
+TEST(Detect, RefusesABudgetBelowTheMapsOfATileAndItsNeighbours) {
   auto s = MakeScene();
   auto store = OpenRead(s->archive);
   const ScanInfo scan = ReadScans(*store).value().at(0);
   auto tiles = SurfaceTiles::Open(*store, scan, 16u << 20).value();
-  const auto refused = DetectPrimitives(*tiles, {}, 8 * scan.stats.points - 1);
+  const auto refused = DetectPrimitives(*tiles, {}, 9 * 8 * 32 * 32 - 1);
   EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.status().message().find("a tile and its eight neighbours"), std::string::npos)
+      << refused.status().message();
   EXPECT_NE(refused.status().message().find("--memory"), std::string::npos);
+}
+
+// The label and visit maps of the whole scan (8 bytes a point: 1.4 MB) do not fit a budget of a
+// sixth of that: the tiles used least recently are packed, and the result is the same, primitive
+// for primitive and label for label, as with room for all.
+TEST(Detect, ABudgetTooSmallForTheWholeScansMapsGivesTheSameResult) {
+  auto s = MakeScene();
+  auto store = OpenRead(s->archive);
+  const ScanInfo scan = ReadScans(*store).value().at(0);
+  auto detect = [&](std::uint64_t budget) {
+    auto tiles = SurfaceTiles::Open(*store, scan, 16u << 20).value();
+    return DetectPrimitives(*tiles, {}, budget);
+  };
+  const auto roomy = detect(64u << 20);
+  ASSERT_TRUE(roomy.ok()) << roomy.status().ToString();
+  constexpr std::uint64_t kSmall = 240u << 10;
+  ASSERT_LT(kSmall * 5, 8 * scan.stats.points);
+  const auto small = detect(kSmall);
+  ASSERT_TRUE(small.ok()) << small.status().ToString();
+  EXPECT_EQ(roomy->stats.maps_packs, 0u);
+  EXPECT_GT(small->stats.maps_packs, 0u);
+  EXPECT_LE(small->stats.maps_peak_bytes, kSmall);
+  EXPECT_GE(roomy->stats.maps_peak_bytes, 8 * scan.stats.points * 9 / 10);
+  ASSERT_EQ(small->primitives.size(), roomy->primitives.size());
+  for (std::size_t i = 0; i < roomy->primitives.size(); ++i) {
+    const DetectedPrimitive &a = roomy->primitives[i], &b = small->primitives[i];
+    EXPECT_EQ(a.points, b.points) << i;
+    EXPECT_EQ(a.fit.primitive.type, b.fit.primitive.type) << i;
+    EXPECT_EQ(a.fit.primitive.radius, b.fit.primitive.radius) << i;
+    EXPECT_EQ(a.fit.primitive.offset, b.fit.primitive.offset) << i;
+    EXPECT_EQ(a.fit.rms, b.fit.rms) << i;
+  }
+  ASSERT_EQ(small->labels.tile_count(), roomy->labels.tile_count());
+  for (std::uint32_t t = 0; t < roomy->labels.tile_count(); ++t)
+    EXPECT_EQ(small->labels.Tile(t).value(), roomy->labels.Tile(t).value()) << "tile " << t;
+  EXPECT_LT(roomy->labels.packed_bytes(), 4 * scan.stats.points / 10);
+}
+
+// The floor, wall and pipe of the analytic scene among `primitives`, by surface: the primitive's
+// index, or -1.
+std::map<int, int> FindFloorWallPipe(const std::vector<DetectedPrimitive>& primitives) {
+  std::map<int, int> found{{testing::kFloor, -1}, {testing::kWall, -1}, {testing::kPipe, -1}};
+  for (std::size_t i = 0; i < primitives.size(); ++i) {
+    const Primitive& f = primitives[i].fit.primitive;
+    auto take = [&](int surface) {
+      if (found[surface] < 0) found[surface] = static_cast<int>(i);
+    };
+    if (f.type == PrimitiveType::kPlane && std::abs(f.normal[2]) > 0.9999 &&
+        std::abs(std::abs(f.offset) - 1.5) < 0.002)
+      take(testing::kFloor);
+    if (f.type == PrimitiveType::kCylinder && std::abs(f.radius - 6) < 0.01) take(testing::kWall);
+    if (f.type == PrimitiveType::kCylinder && std::abs(f.radius - 0.4) < 0.001) take(testing::kPipe);
+  }
+  return found;
+}
+
+// Strips of 30 000 points (5 of the scene's 23 tile columns: growth stops at their borders, the
+// merge joins the pieces) run on 1 and on 2 threads give the same result, primitive for primitive
+// and label for label; and the same surfaces as one strip over the whole scan, labelling as many
+// of their points within 2 %.
+TEST(Detect, StripsGiveTheSameResultOnOneAndTwoThreadsAndTheSameSurfacesAsOneStrip) {
+  auto s = MakeScene();
+  auto store = OpenRead(s->archive);
+  const ScanInfo scan = ReadScans(*store).value().at(0);
+  DetectOptions strips;
+  strips.strip_points = 30'000;
+  const DetectMemory memory{16u << 20, 8u << 20};
+  const auto one = DetectPrimitives(*store, scan, strips, memory, 1);
+  ASSERT_TRUE(one.ok()) << one.status().ToString();
+  const auto two = DetectPrimitives(*store, scan, strips, memory, 2);
+  ASSERT_TRUE(two.ok()) << two.status().ToString();
+  const auto whole = DetectPrimitives(*store, scan, DetectOptions{}, memory, 2);
+  ASSERT_TRUE(whole.ok()) << whole.status().ToString();
+  EXPECT_GT(one->stats.regions, whole->stats.regions);  // the strips cut regions
+  ASSERT_EQ(one->primitives.size(), two->primitives.size());
+  for (std::size_t i = 0; i < one->primitives.size(); ++i) {
+    const DetectedPrimitive &a = one->primitives[i], &b = two->primitives[i];
+    EXPECT_EQ(a.points, b.points) << i;
+    EXPECT_EQ(a.pieces.size(), b.pieces.size()) << i;
+    EXPECT_EQ(a.fit.primitive.type, b.fit.primitive.type) << i;
+    EXPECT_EQ(a.fit.primitive.radius, b.fit.primitive.radius) << i;
+    EXPECT_EQ(a.fit.primitive.offset, b.fit.primitive.offset) << i;
+  }
+  for (std::uint32_t t = 0; t < one->labels.tile_count(); ++t)
+    EXPECT_EQ(one->labels.Tile(t).value(), two->labels.Tile(t).value()) << "tile " << t;
+  const auto in_strips = FindFloorWallPipe(one->primitives);
+  const auto in_whole = FindFloorWallPipe(whole->primitives);
+  for (const auto& [surface, index] : in_whole) {
+    ASSERT_GE(index, 0) << "surface " << surface << " not found in one strip";
+    ASSERT_GE(in_strips.at(surface), 0) << "surface " << surface << " not found in strips";
+    const DetectedPrimitive& a = whole->primitives[index];
+    const DetectedPrimitive& b = one->primitives[in_strips.at(surface)];
+    EXPECT_NEAR(double(b.points), double(a.points), 0.02 * double(a.points)) << surface;
+    EXPECT_GE(b.pieces.size(), a.pieces.size()) << surface;
+  }
 }
 
 TEST(LabelsLayer, ARewriteReplacesTheTilesAndStaysComplete) {
@@ -303,17 +400,20 @@ TEST(LabelsLayer, ARewriteReplacesTheTilesAndStaysComplete) {
   auto store = OpenArchive(s->archive, StoreOptions{}).value();
   const ScanInfo scan = ReadScans(*store).value().at(0);
   DetectLabels labels;
+  std::vector<std::size_t> tile_sizes;
   {
     auto tiles = SurfaceTiles::Open(*store, scan, 16u << 20).value();
+    labels = DetectLabels(tiles->grid().tile_count());
     for (std::uint32_t t = 0; t < tiles->grid().tile_count(); ++t) {
       const auto tile = tiles->Tile(t).value();
-      labels.tiles.emplace_back(tile ? tile->size() : 0, 7u);
+      tile_sizes.push_back(tile ? tile->size() : 0);
+      labels.Set(t, std::vector<std::uint32_t>(tile_sizes.back(), 7u));
     }
   }
   EXPECT_FALSE(LabelsLayerComplete(*store, scan).value());
   ASSERT_TRUE(WriteLabelsLayer(*store, scan, labels, "first").ok());
-  for (auto& tile : labels.tiles)
-    std::fill(tile.begin(), tile.end(), 3u);
+  for (std::uint32_t t = 0; t < labels.tile_count(); ++t)
+    labels.Set(t, std::vector<std::uint32_t>(tile_sizes[t], 3u));
   ASSERT_TRUE(WriteLabelsLayer(*store, scan, labels, "second").ok());
   EXPECT_TRUE(LabelsLayerComplete(*store, scan).value());
   store.reset();

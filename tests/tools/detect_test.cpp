@@ -144,6 +144,90 @@ TEST(Detect, ANoisyRoomGivesItsEightSurfacesAndNoPlaneThroughTheScanner) {
   EXPECT_GT(primitives["scans"][0]["stats"]["edge_on"].get<int>(), 0);
 }
 
+// A room with two pipes across it: one of a standard size (NPS 8, 219.075 mm outside diameter)
+// and one of 175.2 mm, 6.9 mm off the nearest ASME size (NPS 6, 168.275 mm).
+constexpr const char* kPipeRoom = R"({
+  "name": "pipe-room",
+  "scanner": {"grid": [720, 360], "max_range_m": 30, "range_noise_a_m": 0.0005},
+  "stations": [{"position": [0, 0, 1.5]}],
+  "objects": [
+    {"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1]},
+    {"type": "plane", "point": [0, 0, 3.5], "normal": [0, 0, -1]},
+    {"type": "plane", "point": [-5, 0, 0], "normal": [1, 0, 0]},
+    {"type": "plane", "point": [5, 0, 0], "normal": [-1, 0, 0]},
+    {"type": "plane", "point": [0, -4, 0], "normal": [0, 1, 0]},
+    {"type": "plane", "point": [0, 4, 0], "normal": [0, -1, 0]},
+    {"type": "cylinder", "start": [-5, 1.5, 2.4], "end": [5, 1.5, 2.4], "radius": 0.1095375},
+    {"type": "cylinder", "start": [-5, -1.5, 2.4], "end": [5, -1.5, 2.4], "radius": 0.0876}
+  ]
+})";
+
+// The detected cylinder of radius nearest `radius` (by its free fit when it snapped).
+nlohmann::json CylinderNear(const nlohmann::json& primitives, double radius) {
+  nlohmann::json best;
+  double best_error = INFINITY;
+  for (const auto& p : primitives["scans"][0]["primitives"]) {
+    if (p["type"] != "cylinder") continue;
+    const double r = p.contains("free") ? p["free"]["radius"].get<double>() : p["radius"].get<double>();
+    if (std::abs(r - radius) < best_error) {
+      best_error = std::abs(r - radius);
+      best = p;
+    }
+  }
+  return best;
+}
+
+// Seed 000 §5.2 in detection: `--standard ansi` snaps the NPS 8 pipe (radius fixed to 109.5375
+// mm, the free fit and the deviation reported) and says of the 175.2 mm one that no size is within
+// the tolerance and which is nearest; `--snap-tolerance 0.012` snaps that one to NPS 6; without
+// `--standard` nothing is snapped.
+TEST(Detect, SnapsCylindersToStandardPipeSizesAndNamesTheNearestWhenNoneIsNear) {
+  testing::TempDir d;
+  std::ofstream(d.Sub("room.json")) << kPipeRoom;
+  ASSERT_EQ(SimulateScan(d, {.scene = d.Sub("room.json"), .visitors = {"normals"}}).exit_code, 0);
+  auto detect = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args{"detect", d.Sub("a"), "-o", "-", "-q"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto run = Cli(args);
+    EXPECT_EQ(run.exit_code, 0) << run.err;
+    return run.exit_code == 0 ? nlohmann::json::parse(run.out) : nlohmann::json();
+  };
+  const nlohmann::json plain = detect({});
+  const nlohmann::json plain_std = CylinderNear(plain, 0.1095375);
+  ASSERT_FALSE(plain_std.is_null());
+  EXPECT_FALSE(plain_std.contains("standard"));
+
+  const nlohmann::json ansi = detect({"--standard", "ansi"});
+  const nlohmann::json nps8 = CylinderNear(ansi, 0.1095375);
+  ASSERT_FALSE(nps8.is_null());
+  ASSERT_TRUE(nps8["standard"].is_object()) << nps8.dump();
+  EXPECT_EQ(nps8["standard"]["name"], "NPS 8");
+  EXPECT_NEAR(nps8["standard"]["outer_diameter"].get<double>(), 0.219075, 1e-6);
+  EXPECT_DOUBLE_EQ(nps8["radius"].get<double>(), 0.219075 / 2);
+  EXPECT_LT(std::abs(nps8["standard"]["deviation"].get<double>()), 0.003);
+  EXPECT_NEAR(nps8["free"]["radius"].get<double>(), 0.1095375, 0.0015);
+  const nlohmann::json odd = CylinderNear(ansi, 0.0876);
+  ASSERT_FALSE(odd.is_null());
+  EXPECT_TRUE(odd["standard"].is_null()) << odd.dump();
+  const std::string why = odd.value("no_standard", "");
+  EXPECT_NE(why.find("no size within"), std::string::npos) << why;
+  EXPECT_NE(why.find("nearest ASME B36.10M NPS 6 (168.3 mm)"), std::string::npos) << why;
+  EXPECT_EQ(odd["nearest_standard"]["name"], "NPS 6");
+  EXPECT_NEAR(odd["nearest_standard"]["deviation"].get<double>(), 0.1752 - 0.168275, 0.002);
+  EXPECT_NE(ansi["parameters"].get<std::string>().find("standard=asme"), std::string::npos);
+
+  const nlohmann::json wide = detect({"--standard", "ansi", "--snap-tolerance", "0.012"});
+  const nlohmann::json nps6 = CylinderNear(wide, 0.0876);
+  ASSERT_FALSE(nps6.is_null());
+  ASSERT_TRUE(nps6["standard"].is_object()) << nps6.dump();
+  EXPECT_EQ(nps6["standard"]["name"], "NPS 6");
+  EXPECT_DOUBLE_EQ(nps6["radius"].get<double>(), 0.168275 / 2);
+  // The same declaration as fit's: a bad family is refused by name.
+  const auto bad = Cli({"detect", d.Sub("a"), "-o", "-", "-q", "--standard", "din"});
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("ansi"), std::string::npos) << bad.err;
+}
+
 // The simulated pipe rack (2048 × 1024, 2.1 M points: pipes, elbows, flanges, I-beams, walls,
 // floor) takes about 10 s from simulation to score, hence the `slow` label (suite Slow*). Stated
 // size: 1 500 visible clean points (the I-beams' narrow faces below it are the misses).

@@ -1,0 +1,54 @@
+// Detection's region passes over one strip of a scan (algorithms/detect.hpp, steps 1 and 2):
+// seeding, the choice of the surface type and growth over the lattice, confined to a range of
+// tile columns, giving the strip's kept regions (pieces) and the label of each of its points.
+// Strips are independent — each has its own label maps and reads its own tiles — so that
+// detection runs them in parallel and merges their pieces (detect.cpp); growth stops at a strip's
+// border like at a depth break, and the merge joins the pieces on either side.
+// Memory: the label and visit maps within `maps_budget` (algorithms/growth/point_maps.hpp), the
+// pieces (a sample of at most 5000 points each) and the strip's packed labels.
+// Thread-safety: one call per SurfaceTiles at a time; calls on different SurfaceTiles over one
+// store may run in parallel.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <vector>
+
+#include "algorithms/detect.hpp"
+#include "algorithms/surface_tiles.hpp"
+#include "engine/run/progress.hpp"
+
+namespace asbuilt {
+
+// A kept region: what the merge and the report need of it.
+struct RegionPiece {
+  PrimitiveType type = PrimitiveType::kPlane;
+  std::uint32_t label = 0;  // in its strip's label space
+  FitResult fit;
+  double tolerance = 0;
+  std::vector<Vec3> points, normals;  // a sample for the joint refit
+  Vec3 centroid{};
+  DetectedPiece info;
+  Vec3 axial_lo{}, axial_hi{};  // cylinders and cones: the extreme points of the axis in use
+};
+
+// Tile columns [first_col, end_col) of the grid; the whole grid (the azimuth wrap included) when
+// it spans every column.
+struct StripRange {
+  std::uint32_t first_col = 0, end_col = 0;
+};
+
+struct StripResult {
+  std::vector<RegionPiece> pieces;
+  DetectLabels labels;          // the strip's tiles' labels (piece labels), the rest empty
+  std::uint32_t labels_end = 1;  // every label used is below this
+  DetectStats stats;            // seeds, regions, undone, edge-on, labelled, maps
+};
+
+// The passes over `strip`. Errors as DetectPrimitives (cancel, the maps outgrowing their
+// budget, the tiles').
+Result<StripResult> DetectStrip(SurfaceTiles& tiles, const DetectOptions& options,
+                                StripRange strip, std::uint64_t maps_budget,
+                                ProgressReporter* progress, const std::atomic<bool>* cancel);
+
+}  // namespace asbuilt
