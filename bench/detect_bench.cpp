@@ -1,5 +1,5 @@
 // asbuilt_bench_detect --pipe ARCHIVE --hall ARCHIVE --truth T.json --labels L.bin [--repeat R]
-// [--no-cgal]: base-surface fitting and detection (issue 11). Prints JSON lines:
+// [--no-cgal] [--strip-points N]: base-surface fitting and detection (issue 11). Prints JSON lines:
 //   - seed_cylinder: seed-to-fitted-cylinder latency on the pipe archive (scan 0, a pipe in front
 //     of the scanner, bench/detect_pipe.json: about 1 M points on the pipe): a 2° seed disc at
 //     azimuth 90°, zenith 90° grown as a cylinder over the lattice with the stored normals
@@ -9,15 +9,19 @@
 //     FitSurfaceFromSeed: the layer check, a fresh tile reader and the growth, the median of R
 //     runs) with the type given and with `auto`; against the same seed grown over the MeshView
 //     with one-ring normals (GrowRegion, the same growth over the mesh), in the same run.
-//   - detect: whole-scan detection (algorithms/detect.hpp) on the hall archive: points/s, and
-//     found / missed / false primitives against the simulator's truth (tests/tools/detect_truth:
-//     truth primitives of at least 800 clean visible points; windows left out, they lie 1 mm in
-//     front of their walls);
+//   - detect_threads: whole-scan detection (algorithms/detect.hpp, the store overload `asbuilt
+//     detect` runs, --memory 1G shared out as the job does) on the hall archive at 1 and 2
+//     threads: points/s, the label maps' peak and this process's peak RSS after it (detection
+//     runs before anything else is loaded); `--strip-points N` sets the strips' size (the
+//     default makes the 583 k-point hall one strip);
+//   - detect: for each, found / missed / false primitives against the simulator's truth
+//     (tests/tools/detect_truth: truth primitives of at least 800 clean visible points; windows
+//     left out, they lie 1 mm in front of their walls);
 //   - cgal_efficient_ransac and cgal_region_growing: CGAL Shape_detection on the same points and
 //     normals (the `normals` layer), with the same distance (4 mm) and angle (15°) tolerances and
 //     minimum size (400 points), scored the same way. RANSAC looks for planes, cylinders, cones,
 //     spheres and tori; region growing (12 nearest neighbours) grows planes, then cylinders on
-//     the points no plane took. Both run on one thread, as detection does.
+//     the points no plane took. Both run on one thread.
 // All figures come from the same run on the same machine; the CGAL templates stay in this file.
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Shape_detection/Efficient_RANSAC.h>
@@ -30,6 +34,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <sys/resource.h>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -211,16 +216,41 @@ nlohmann::json Score(const ScanPoints& scan, const std::string& truth, const std
           {"false_names", counts.falses}};
 }
 
-void Detect(const std::string& archive, const std::string& truth, const std::string& labels,
-            ScanPoints& scan) {
+// This process's peak resident set so far, MiB.
+double PeakRssMiB() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return double(usage.ru_maxrss) / 1024;  // kilobytes on Linux
+}
+
+// Whole-scan detection as `asbuilt detect` runs it (the store overload: strips on `threads` TBB
+// threads, --memory 1G shared out as the job does), timed; the peak RSS after it.
+DetectResult Detect(const std::string& archive, const DetectOptions& options, int threads) {
   auto store = OpenRead(archive);
   const ScanInfo info = Check(ReadScans(*store), "scans").at(0);
   const auto start = std::chrono::steady_clock::now();
-  auto tiles = Check(SurfaceTiles::Open(*store, info, 512u << 20), "surface tiles");
-  const DetectResult result =
-      Check(DetectPrimitives(*tiles, DetectOptions{}, 1ull << 30), "detection");
+  DetectResult result = Check(
+      DetectPrimitives(*store, info, options, {512ull << 20, 256ull << 20}, threads), "detection");
   const double seconds = Seconds(start);
-  // Labels in the order ReadWithNormals reads the points (tile by tile, point by point).
+  const nlohmann::json j{{"bench", "detect_threads"},
+                         {"threads", threads},
+                         {"points", info.stats.points},
+                         {"strip_points", options.strip_points},
+                         {"seconds", seconds},
+                         {"points_per_s", double(info.stats.points) / seconds},
+                         {"primitives", result.primitives.size()},
+                         {"labelled", result.stats.points_labelled},
+                         {"maps_peak_mib", double(result.stats.maps_peak_bytes) / (1 << 20)},
+                         {"peak_rss_mib", PeakRssMiB()}};
+  std::printf("%s\n", j.dump().c_str());
+  std::fflush(stdout);
+  return result;
+}
+
+// The detection's score against the truth (labels in the order ReadWithNormals reads the points:
+// tile by tile, point by point).
+void ScoreDetect(const DetectResult& result, int threads, const std::string& truth,
+                 const std::string& labels, ScanPoints& scan) {
   std::size_t k = 0;
   for (std::uint32_t t = 0; t < result.labels.tile_count(); ++t)
     for (std::uint32_t id : Check(result.labels.Tile(t), "labels"))
@@ -229,9 +259,8 @@ void Detect(const std::string& archive, const std::string& truth, const std::str
   for (const DetectedPrimitive& p : result.primitives)
     types[p.id] = p.fit.primitive.type;
   nlohmann::json j{{"bench", "detect"},
+                   {"threads", threads},
                    {"points", scan.points.size()},
-                   {"seconds", seconds},
-                   {"points_per_s", double(scan.points.size()) / seconds},
                    {"primitives", result.primitives.size()},
                    {"labelled", result.stats.points_labelled}};
   j.update(Score(scan, truth, labels, types));
@@ -401,6 +430,7 @@ int main(int argc, char** argv) {
   std::string pipe, hall, truth, labels;
   int repeat = 5;
   bool cgal = true;
+  std::uint64_t strip_points = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     auto value = [&]() -> std::string {
@@ -419,16 +449,24 @@ int main(int argc, char** argv) {
       repeat = std::max(1, std::atoi(value().c_str()));
     else if (arg == "--no-cgal")
       cgal = false;
+    else if (arg == "--strip-points")
+      strip_points = std::strtoull(value().c_str(), nullptr, 10);
     else
       Fail("unknown option " + arg +
            " (--pipe ARCHIVE --hall ARCHIVE --truth T.json --labels L.bin [--repeat R] "
-           "[--no-cgal])");
+           "[--no-cgal] [--strip-points N])");
   }
   if (!pipe.empty()) SeedCylinder(pipe, repeat);
   if (!hall.empty()) {
     if (truth.empty() || labels.empty()) Fail("--hall needs --truth and --labels");
+    // Detection first, so that the peak RSS it reports is its own (not CGAL's input).
+    DetectOptions options;
+    if (strip_points > 0) options.strip_points = strip_points;
+    const DetectResult one = Detect(hall, options, 1);
+    const DetectResult two = Detect(hall, options, 2);
     ScanPoints scan = ReadWithNormals(hall);
-    Detect(hall, truth, labels, scan);
+    ScoreDetect(one, 1, truth, labels, scan);
+    ScoreDetect(two, 2, truth, labels, scan);
     if (cgal) {
       CgalRansac(scan, truth, labels);
       CgalRegionGrowing(scan, truth, labels);

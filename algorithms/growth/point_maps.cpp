@@ -11,7 +11,12 @@ PointMaps::PointMaps(std::uint32_t tiles, std::uint64_t budget_bytes)
     : tiles_(tiles), budget_(budget_bytes) {}
 
 void PointMaps::Ensure(const SurfaceTile& t) {
-  TileMaps& m = Resident(t.index);
+  // Room first for what this tile brings in (unpacked or new), so the peak stays in the budget.
+  TileMaps& m = tiles_[t.index];
+  const std::uint64_t incoming =
+      m.packed.empty() ? 8 * (std::max(m.label.size(), t.size()) - m.label.size()) : 8 * m.points;
+  if (resident_bytes_ + packed_bytes_ + incoming > budget_) Trim(t.index, incoming);
+  Resident(t.index);
   m.used = ++tick_;
   if (m.label.size() != t.size()) {
     if (m.label.empty()) resident_.push_back(t.index);
@@ -19,17 +24,17 @@ void PointMaps::Ensure(const SurfaceTile& t) {
     m.label.assign(t.size(), 0);
     m.stamp.assign(t.size(), 0);
   }
-  if (resident_bytes_ + packed_bytes_ > budget_) Trim(t.index);
   peak_bytes_ = std::max(peak_bytes_, resident_bytes_ + packed_bytes_);
 }
 
-// Packs the least recently used tiles (not `keep`) until the resident and packed bytes are within
-// three quarters of the budget: a trim then packs a batch, not one tile per Ensure.
-void PointMaps::Trim(std::uint32_t keep) {
+// Packs the least recently used tiles (not `keep`) until the resident and packed bytes, with the
+// `incoming` ones, are within three quarters of the budget: a trim packs a batch, not one tile
+// per Ensure.
+void PointMaps::Trim(std::uint32_t keep, std::uint64_t incoming) {
   std::sort(resident_.begin(), resident_.end(),
             [&](std::uint32_t a, std::uint32_t b) { return tiles_[a].used < tiles_[b].used; });
   std::size_t k = 0;
-  for (; k < resident_.size() && resident_bytes_ + packed_bytes_ > budget_ / 4 * 3; ++k)
+  for (; k < resident_.size() && resident_bytes_ + packed_bytes_ + incoming > budget_ / 4 * 3; ++k)
     if (resident_[k] != keep) Pack(resident_[k]);
   std::erase_if(resident_, [&](std::uint32_t t) { return tiles_[t].label.empty(); });
 }

@@ -62,7 +62,7 @@ class PointMaps {
   }
   void Pack(std::uint32_t t);
   void Unpack(std::uint32_t t) const;
-  void Trim(std::uint32_t keep);
+  void Trim(std::uint32_t keep, std::uint64_t incoming);
 
   // Mutable: whether a tile is packed is not observable through Label()/Stamp().
   mutable std::vector<TileMaps> tiles_;

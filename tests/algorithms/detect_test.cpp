@@ -425,8 +425,7 @@ TEST(LabelsLayer, ARewriteReplacesTheTilesAndStaysComplete) {
       EXPECT_EQ(read.values[i], 3.0f);
     }
   EXPECT_EQ(present, scan.stats.points);
-  DetectLabels wrong;
-  wrong.tiles.resize(1);
+  const DetectLabels wrong(1);
   auto again = OpenArchive(s->archive, StoreOptions{}).value();
   EXPECT_EQ(WriteLabelsLayer(*again, scan, wrong, "x").code(), StatusCode::kInvalidArgument);
 }
