@@ -1,13 +1,13 @@
 #include "algorithms/detect.hpp"
 
-#include <algorithm>
-#include <cstring>
-#include <cmath>
-#include <numbers>
-#include <numeric>
-
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numbers>
+#include <numeric>
 
 #include "algorithms/detect_strip.hpp"
 #include "engine/run/first_error.hpp"
@@ -206,7 +206,8 @@ class Merger {
         if (auto joint = FitPrimitive(first.type, points, normals, warm); joint.ok())
           prim.fit = *joint;
       }
-      if (o_.snap && prim.fit.primitive.type == PrimitiveType::kCylinder) Snap(prim, points, normals);
+      if (o_.snap && prim.fit.primitive.type == PrimitiveType::kCylinder)
+        Snap(prim, points, normals);
       const Primitive& s = prim.fit.primitive;
       if (s.type == PrimitiveType::kCylinder || s.type == PrimitiveType::kCone) {
         prim.axial_min = INFINITY;
@@ -269,8 +270,8 @@ Result<std::vector<std::uint32_t>> DetectLabels::Tile(std::uint32_t t) const {
   std::vector<std::uint8_t> raw;
   const Status decoded = DecodeBlob(packed_[t], raw);
   if (!decoded.ok() || raw.size() != 4 * labels.size())
-    return Status::Internal("the labels of tile " + std::to_string(t) + " do not unpack: " +
-                            decoded.ToString());
+    return Status::Internal("the labels of tile " + std::to_string(t) +
+                            " do not unpack: " + decoded.ToString());
   std::memcpy(labels.data(), raw.data(), raw.size());
   return labels;
 }
@@ -280,8 +281,8 @@ void DetectLabels::Set(std::uint32_t t, std::span<const std::uint32_t> labels) {
   packed_[t].clear();
   sizes_[t] = static_cast<std::uint32_t>(labels.size());
   if (!labels.empty())
-    packed_[t] = EncodeBlob({reinterpret_cast<const std::uint8_t*>(labels.data()), 4 * labels.size()},
-                            kTileZstdLevel);
+    packed_[t] = EncodeBlob(
+        {reinterpret_cast<const std::uint8_t*>(labels.data()), 4 * labels.size()}, kTileZstdLevel);
   packed_[t].shrink_to_fit();
   packed_bytes_ += packed_[t].size();
 }
@@ -340,7 +341,8 @@ Status CheckBudget(const ScanInfo& scan, const DetectOptions& options, std::uint
 // alone (so the result does not depend on the threads that run them).
 std::vector<StripRange> Strips(const SurfaceTiles& tiles, const DetectOptions& options) {
   const std::uint32_t cols = tiles.grid().tile_cols();
-  const std::uint64_t wanted = std::max<std::uint64_t>(1, tiles.scan().stats.points / options.strip_points);
+  const std::uint64_t wanted =
+      std::max<std::uint64_t>(1, tiles.scan().stats.points / options.strip_points);
   const std::uint32_t count = static_cast<std::uint32_t>(std::min<std::uint64_t>(wanted, cols));
   std::vector<StripRange> strips;
   for (std::uint32_t k = 0; k < count; ++k)
@@ -380,8 +382,8 @@ Result<DetectResult> DetectPrimitives(SurfaceTiles& tiles, const DetectOptions& 
   ASBUILT_RETURN_IF_ERROR(CheckBudget(tiles.scan(), options, label_budget_bytes));
   std::vector<StripResult> strips;
   for (const StripRange& strip : Strips(tiles, options)) {
-    ASBUILT_ASSIGN_OR_RETURN(StripResult done, DetectStrip(tiles, options, strip,
-                                                           label_budget_bytes, progress, cancel));
+    ASBUILT_ASSIGN_OR_RETURN(
+        StripResult done, DetectStrip(tiles, options, strip, label_budget_bytes, progress, cancel));
     strips.push_back(std::move(done));
   }
   const std::uint64_t decoded = tiles.tiles_decoded();
@@ -406,15 +408,18 @@ Result<DetectResult> DetectPrimitives(const TileStore& store, const ScanInfo& sc
   FirstError first;
   tbb::task_arena arena(static_cast<int>(running));
   arena.execute([&] {
-    tbb::parallel_for(std::size_t{0}, ranges.size(), [&](std::size_t k) {
-      if (first.failed()) return;
-      auto strip_tiles = SurfaceTiles::Open(store, scan, memory.cache_bytes / running);
-      if (!strip_tiles.ok()) return first.Set(strip_tiles.status());
-      auto done = DetectStrip(**strip_tiles, options, ranges[k], maps_budget, progress, cancel);
-      if (!done.ok()) return first.Set(done.status());
-      decoded[k] = (*strip_tiles)->tiles_decoded();
-      strips[k] = std::move(done).value();
-    }, tbb::simple_partitioner());
+    tbb::parallel_for(
+        std::size_t{0}, ranges.size(),
+        [&](std::size_t k) {
+          if (first.failed()) return;
+          auto strip_tiles = SurfaceTiles::Open(store, scan, memory.cache_bytes / running);
+          if (!strip_tiles.ok()) return first.Set(strip_tiles.status());
+          auto done = DetectStrip(**strip_tiles, options, ranges[k], maps_budget, progress, cancel);
+          if (!done.ok()) return first.Set(done.status());
+          decoded[k] = (*strip_tiles)->tiles_decoded();
+          strips[k] = std::move(done).value();
+        },
+        tbb::simple_partitioner());
   });
   ASBUILT_RETURN_IF_ERROR(first.status());
   ASBUILT_ASSIGN_OR_RETURN(DetectResult result, Finish(*tiles, options, strips));

@@ -145,13 +145,13 @@ struct DetectMemory {
   std::uint64_t maps_bytes = 256ull << 20;   // label and visit maps, likewise
 };
 
-// Detects the primitives of `tiles`' scan, its strips one after the other. `label_budget_bytes` bounds the label and visit maps:
-// past it the tiles used least recently are packed (results do not depend on the budget);
-// kInvalidArgument naming the budget needed when it cannot hold the maps of a tile and its eight
-// neighbours (8 bytes a point of a full tile), or, found while detecting, when the packed maps
-// with the working tiles' outgrow it. `progress`, if given,
-// advances by one per tile and pass (twice per tile with the curved pass). kCancelled once
-// `cancel` is raised (checked before each tile of each pass). Errors of the tiles otherwise.
+// Detects the primitives of `tiles`' scan, its strips one after the other. `label_budget_bytes`
+// bounds the label and visit maps: past it the tiles used least recently are packed (results do not
+// depend on the budget); kInvalidArgument naming the budget needed when it cannot hold the maps of
+// a tile and its eight neighbours (8 bytes a point of a full tile), or, found while detecting, when
+// the packed maps with the working tiles' outgrow it. `progress`, if given, advances by one per
+// tile and pass (twice per tile with the curved pass). kCancelled once `cancel` is raised (checked
+// before each tile of each pass). Errors of the tiles otherwise.
 Result<DetectResult> DetectPrimitives(SurfaceTiles& tiles, const DetectOptions& options,
                                       std::uint64_t label_budget_bytes,
                                       ProgressReporter* progress = nullptr,

@@ -2,8 +2,8 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
-#include <cstring>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <numeric>
 
@@ -607,9 +607,9 @@ class StripDetector {
 
 }  // namespace
 
-Result<StripResult> DetectStrip(SurfaceTiles& tiles, const DetectOptions& options,
-                                StripRange strip, std::uint64_t maps_budget,
-                                ProgressReporter* progress, const std::atomic<bool>* cancel) {
+Result<StripResult> DetectStrip(SurfaceTiles& tiles, const DetectOptions& options, StripRange strip,
+                                std::uint64_t maps_budget, ProgressReporter* progress,
+                                const std::atomic<bool>* cancel) {
   StripResult result;
   StripDetector detector(tiles, options, strip, maps_budget, progress, cancel);
   ASBUILT_RETURN_IF_ERROR(detector.Run(result));

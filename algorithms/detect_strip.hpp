@@ -40,15 +40,15 @@ struct StripRange {
 
 struct StripResult {
   std::vector<RegionPiece> pieces;
-  DetectLabels labels;          // the strip's tiles' labels (piece labels), the rest empty
+  DetectLabels labels;           // the strip's tiles' labels (piece labels), the rest empty
   std::uint32_t labels_end = 1;  // every label used is below this
-  DetectStats stats;            // seeds, regions, undone, edge-on, labelled, maps
+  DetectStats stats;             // seeds, regions, undone, edge-on, labelled, maps
 };
 
 // The passes over `strip`. Errors as DetectPrimitives (cancel, the maps outgrowing their
 // budget, the tiles').
-Result<StripResult> DetectStrip(SurfaceTiles& tiles, const DetectOptions& options,
-                                StripRange strip, std::uint64_t maps_budget,
-                                ProgressReporter* progress, const std::atomic<bool>* cancel);
+Result<StripResult> DetectStrip(SurfaceTiles& tiles, const DetectOptions& options, StripRange strip,
+                                std::uint64_t maps_budget, ProgressReporter* progress,
+                                const std::atomic<bool>* cancel);
 
 }  // namespace asbuilt

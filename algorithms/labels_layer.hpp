@@ -26,9 +26,9 @@ inline constexpr std::string_view kLabelsLayer = layers::kLabels;
 inline constexpr std::string_view kLabelsChannel = channels::kPrimitive;
 
 // Writes `labels` (tile index → labels of its points, empty for a tile without points) as the
-// layer of `scan`, unpacking one tile at a time. REQUIRES: `store` writable, no snapshot of this thread open, labels sized by
-// the scan's point tiles. Errors of the store; kInvalidArgument when a label array does not
-// match its point tile.
+// layer of `scan`, unpacking one tile at a time. REQUIRES: `store` writable, no snapshot of this
+// thread open, labels sized by the scan's point tiles. Errors of the store; kInvalidArgument when a
+// label array does not match its point tile.
 Status WriteLabelsLayer(TileStore& store, const ScanInfo& scan, const DetectLabels& labels,
                         const std::string& parameters);
 

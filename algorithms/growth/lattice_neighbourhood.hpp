@@ -33,7 +33,9 @@ struct LatticeRules {
   // Growth stays in tile columns [first_col, end_col) (a strip of detection,
   // algorithms/detect_strip.hpp); the default, every column, wraps in azimuth where the grid does.
   std::uint32_t first_col = 0, end_col = UINT32_MAX;
-  bool Allows(const SurfaceTile& t) const { return t.coord.col >= first_col && t.coord.col < end_col; }
+  bool Allows(const SurfaceTile& t) const {
+    return t.coord.col >= first_col && t.coord.col < end_col;
+  }
 };
 
 class LatticeNeighbourhood final : public GrowthNeighbourhood {

@@ -66,8 +66,9 @@ void PointMaps::Unpack(std::uint32_t t) const {
   m.stamp.assign(n, 0);
   if (!decoded.ok() || raw.size() != 8 * n) {
     // Our own bytes in memory: only a fault gets here. Latched; the caller reports it.
-    if (status_.ok()) status_ = Status::Internal("packed label maps of tile " + std::to_string(t) +
-                                                 " do not unpack: " + decoded.ToString());
+    if (status_.ok())
+      status_ = Status::Internal("packed label maps of tile " + std::to_string(t) +
+                                 " do not unpack: " + decoded.ToString());
   } else {
     std::memcpy(m.label.data(), raw.data(), 4 * n);
     std::memcpy(m.stamp.data(), raw.data() + 4 * n, 4 * n);

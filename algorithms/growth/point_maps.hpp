@@ -7,13 +7,12 @@
 // Why flat arrays per tile rather than a hash set: detection labels every point of a scan, and a
 // tile's arrays are 8 bytes a point with O(1) access.
 // Why packed tiles: a scan of 200 M points needs 1.6 GB of maps, while growth works in a few tiles
-// at a time. Past the budget, Ensure() packs the tiles used least recently (both arrays, losslessly,
-// in the store's Zstd blob frame, storage/blob_codec.hpp: a tile of a few labels packs to a few
-// hundred bytes) and any access to a packed tile unpacks it first — so no result depends on the
-// budget. References from Label()/Stamp() stay valid until the next Ensure().
-// Memory: resident tiles 8 bytes a point, at most max(budget, the tiles used since the last
-// Ensure that packed), plus the packed tiles (packed_bytes()).
-// Thread-safety: one thread per object.
+// at a time. Past the budget, Ensure() packs the tiles used least recently (both arrays,
+// losslessly, in the store's Zstd blob frame, storage/blob_codec.hpp: a tile of a few labels packs
+// to a few hundred bytes) and any access to a packed tile unpacks it first — so no result depends
+// on the budget. References from Label()/Stamp() stay valid until the next Ensure(). Memory:
+// resident tiles 8 bytes a point, at most max(budget, the tiles used since the last Ensure that
+// packed), plus the packed tiles (packed_bytes()). Thread-safety: one thread per object.
 #pragma once
 
 #include <cstdint>

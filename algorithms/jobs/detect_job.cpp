@@ -55,8 +55,8 @@ Result<DetectOptions> DetectOptionsOf(const ParameterValues& values) {
 std::string ParametersText(const DetectOptions& d) {
   return "tolerance=" + std::to_string(d.distance_tolerance) +
          " angle=" + std::to_string(d.angle_tolerance_degrees) +
-         " min_points=" + std::to_string(d.min_points) + " curved=" + (d.curved ? "1" : "0") +
-         " " + SnapParametersText(d.snap);
+         " min_points=" + std::to_string(d.min_points) + " curved=" + (d.curved ? "1" : "0") + " " +
+         SnapParametersText(d.snap);
 }
 
 nlohmann::json PrimitiveJson(const DetectedPrimitive& p) {

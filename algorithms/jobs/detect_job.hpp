@@ -9,8 +9,8 @@
 // primitives table ("asbuilt-primitives" version 1: per scan its pose, statistics and
 // primitives with type, parameters in the scanner frame, RMS, points, boxes, axial extent and
 // pieces; with a standard, per cylinder the size taken and its deviation, or the nearest size
-// and how far it is) and one summary line per scan. The job writes: it runs under the archive lock. A
-// cancelled scan leaves its old labels layer untouched (cancel is checked until the layer is
+// and how far it is) and one summary line per scan. The job writes: it runs under the archive lock.
+// A cancelled scan leaves its old labels layer untouched (cancel is checked until the layer is
 // written); scans finished before stay written. A rerun detects from scratch.
 // Thread-safety: the entry is immutable; a run is one call on one thread.
 #pragma once

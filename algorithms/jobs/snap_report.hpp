@@ -19,15 +19,17 @@ inline constexpr ParameterSpec kStandardParameter{
     .name = "standard",
     .type = ParameterType::kChoice,
     .default_text = "none",
-    .help = "Snap cylinders to a standard pipe size (ansi or asme: ASME B36.10M/B36.19M; jis: "
-            "JIS G 3452/G 3454)",
+    .help =
+        "Snap cylinders to a standard pipe size (ansi or asme: ASME B36.10M/B36.19M; jis: "
+        "JIS G 3452/G 3454)",
     .choices = "none|ansi|asme|jis"};
 inline constexpr ParameterSpec kSnapToleranceParameter{
     .name = "snap_tolerance",
     .type = ParameterType::kNumber,
     .default_text = "0.003",
-    .help = "With a standard: the largest difference of outer diameters that snaps, metres "
-            "(widened by 6 sigma of the fitted diameter)",
+    .help =
+        "With a standard: the largest difference of outer diameters that snaps, metres "
+        "(widened by 6 sigma of the fitted diameter)",
     .min = 0,
     .max = 1};
 

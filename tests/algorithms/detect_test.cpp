@@ -349,7 +349,8 @@ std::map<int, int> FindFloorWallPipe(const std::vector<DetectedPrimitive>& primi
         std::abs(std::abs(f.offset) - 1.5) < 0.002)
       take(testing::kFloor);
     if (f.type == PrimitiveType::kCylinder && std::abs(f.radius - 6) < 0.01) take(testing::kWall);
-    if (f.type == PrimitiveType::kCylinder && std::abs(f.radius - 0.4) < 0.001) take(testing::kPipe);
+    if (f.type == PrimitiveType::kCylinder && std::abs(f.radius - 0.4) < 0.001)
+      take(testing::kPipe);
   }
   return found;
 }

@@ -144,6 +144,38 @@ TEST(Detect, ANoisyRoomGivesItsEightSurfacesAndNoPlaneThroughTheScanner) {
   EXPECT_GT(primitives["scans"][0]["stats"]["edge_on"].get<int>(), 0);
 }
 
+// (About 10 s, hence Slow.) Under `--memory 16M` (the least a command takes) the label maps get 4
+// MiB, less than the 8 bytes a point of the whole scan (8 MiB at 1440 × 720) that detection once
+// held and refused beyond: the tiles used least recently are packed, and the primitives come out
+// the same as under the default 1 GiB.
+TEST(SlowDetectMemory, ABudgetBelowTheWholeScansLabelMapsGivesTheSamePrimitives) {
+  testing::TempDir d;
+  std::ofstream(d.Sub("room.json")) << kNoisyRoom;
+  ASSERT_EQ(
+      SimulateScan(d, {.scene = d.Sub("room.json"), .grid = "1440x720", .visitors = {"normals"}})
+          .exit_code,
+      0);
+  const auto roomy = Cli({"detect", d.Sub("a"), "-o", "-", "-q"});
+  ASSERT_EQ(roomy.exit_code, 0) << roomy.err;
+  const auto tight = Cli({"detect", d.Sub("a"), "-o", "-", "-q", "--memory", "16M"});
+  ASSERT_EQ(tight.exit_code, 0) << tight.err;
+  const auto a = nlohmann::json::parse(roomy.out)["scans"][0];
+  const auto b = nlohmann::json::parse(tight.out)["scans"][0];
+  constexpr std::uint64_t kMapsBudget = (16u << 20) / 4;
+  ASSERT_GT(8 * a["points"].get<std::uint64_t>(), kMapsBudget);
+  EXPECT_EQ(a["stats"]["maps_packs"], 0);
+  EXPECT_GT(b["stats"]["maps_packs"].get<int>(), 0);
+  EXPECT_LE(b["stats"]["maps_peak_bytes"].get<std::uint64_t>(), kMapsBudget);
+  EXPECT_EQ(a["points_labelled"], b["points_labelled"]);
+  ASSERT_EQ(a["primitives"].size(), b["primitives"].size());
+  for (std::size_t i = 0; i < a["primitives"].size(); ++i) {
+    const auto &p = a["primitives"][i], &q = b["primitives"][i];
+    EXPECT_EQ(p["type"], q["type"]) << i;
+    EXPECT_EQ(p["points"], q["points"]) << i;
+    EXPECT_EQ(p["rms"], q["rms"]) << i;
+  }
+}
+
 // A room with two pipes across it: one of a standard size (NPS 8, 219.075 mm outside diameter)
 // and one of 175.2 mm, 6.9 mm off the nearest ASME size (NPS 6, 168.275 mm).
 constexpr const char* kPipeRoom = R"({
@@ -168,7 +200,8 @@ nlohmann::json CylinderNear(const nlohmann::json& primitives, double radius) {
   double best_error = INFINITY;
   for (const auto& p : primitives["scans"][0]["primitives"]) {
     if (p["type"] != "cylinder") continue;
-    const double r = p.contains("free") ? p["free"]["radius"].get<double>() : p["radius"].get<double>();
+    const double r =
+        p.contains("free") ? p["free"]["radius"].get<double>() : p["radius"].get<double>();
     if (std::abs(r - radius) < best_error) {
       best_error = std::abs(r - radius);
       best = p;
