@@ -11,6 +11,7 @@
 
 #include "algorithms/detect_strip.hpp"
 #include "engine/run/first_error.hpp"
+#include "index/tile_grid.hpp"
 #include "storage/blob_codec.hpp"
 #include "storage/point_tile.hpp"
 
@@ -265,7 +266,7 @@ class Merger {
 }  // namespace
 
 Result<std::vector<std::uint32_t>> DetectLabels::Tile(std::uint32_t t) const {
-  std::vector<std::uint32_t> labels(sizes_.at(t));
+  std::vector<std::uint32_t> labels(sizes_[t]);
   if (labels.empty()) return labels;
   std::vector<std::uint8_t> raw;
   const Status decoded = DecodeBlob(packed_[t], raw);
@@ -277,7 +278,7 @@ Result<std::vector<std::uint32_t>> DetectLabels::Tile(std::uint32_t t) const {
 }
 
 void DetectLabels::Set(std::uint32_t t, std::span<const std::uint32_t> labels) {
-  packed_bytes_ -= packed_.at(t).size();
+  packed_bytes_ -= packed_[t].size();
   packed_[t].clear();
   sizes_[t] = static_cast<std::uint32_t>(labels.size());
   if (!labels.empty())
@@ -339,14 +340,13 @@ Status CheckBudget(const ScanInfo& scan, const DetectOptions& options, std::uint
 
 // The strips of a scan: about strip_points points each, whole tile columns, from the scan's size
 // alone (so the result does not depend on the threads that run them).
-std::vector<StripRange> Strips(const SurfaceTiles& tiles, const DetectOptions& options) {
-  const std::uint32_t cols = tiles.grid().tile_cols();
-  const std::uint64_t wanted =
-      std::max<std::uint64_t>(1, tiles.scan().stats.points / options.strip_points);
-  const std::uint32_t count = static_cast<std::uint32_t>(std::min<std::uint64_t>(wanted, cols));
+std::vector<StripRange> Strips(const ScanInfo& scan, std::uint32_t tile_cols,
+                               const DetectOptions& options) {
+  const std::uint64_t wanted = std::max<std::uint64_t>(1, scan.stats.points / options.strip_points);
+  const auto count = static_cast<std::uint32_t>(std::min<std::uint64_t>(wanted, tile_cols));
   std::vector<StripRange> strips;
   for (std::uint32_t k = 0; k < count; ++k)
-    strips.push_back({cols * k / count, cols * (k + 1) / count});
+    strips.push_back({tile_cols * k / count, tile_cols * (k + 1) / count});
   return strips;
 }
 
@@ -381,14 +381,13 @@ Result<DetectResult> DetectPrimitives(SurfaceTiles& tiles, const DetectOptions& 
                                       const std::atomic<bool>* cancel) {
   ASBUILT_RETURN_IF_ERROR(CheckBudget(tiles.scan(), options, label_budget_bytes));
   std::vector<StripResult> strips;
-  for (const StripRange& strip : Strips(tiles, options)) {
+  for (const StripRange& strip : Strips(tiles.scan(), tiles.grid().tile_cols(), options)) {
     ASBUILT_ASSIGN_OR_RETURN(
         StripResult done, DetectStrip(tiles, options, strip, label_budget_bytes, progress, cancel));
     strips.push_back(std::move(done));
   }
-  const std::uint64_t decoded = tiles.tiles_decoded();
   ASBUILT_ASSIGN_OR_RETURN(DetectResult result, Finish(tiles, options, strips));
-  result.stats.tiles_decoded = decoded;
+  result.stats.tiles_decoded = tiles.tiles_decoded();
   return result;
 }
 
@@ -396,8 +395,10 @@ Result<DetectResult> DetectPrimitives(const TileStore& store, const ScanInfo& sc
                                       const DetectOptions& options, const DetectMemory& memory,
                                       int threads, ProgressReporter* progress,
                                       const std::atomic<bool>* cancel) {
-  ASBUILT_ASSIGN_OR_RETURN(auto tiles, SurfaceTiles::Open(store, scan, memory.cache_bytes));
-  const std::vector<StripRange> ranges = Strips(*tiles, options);
+  ASBUILT_ASSIGN_OR_RETURN(
+      const TileGrid grid,
+      TileGrid::Create(scan.columns, scan.rows, scan.tile_size, scan.azimuth_wraps));
+  const std::vector<StripRange> ranges = Strips(scan, grid.tile_cols(), options);
   // Each strip running at once has its share of the budgets.
   const std::size_t running =
       std::max<std::size_t>(1, std::min<std::size_t>(ranges.size(), std::max(threads, 1)));
@@ -422,6 +423,8 @@ Result<DetectResult> DetectPrimitives(const TileStore& store, const ScanInfo& sc
         tbb::simple_partitioner());
   });
   ASBUILT_RETURN_IF_ERROR(first.status());
+  // The strips' readers are gone: the merge's (stacked points) has the whole cache.
+  ASBUILT_ASSIGN_OR_RETURN(auto tiles, SurfaceTiles::Open(store, scan, memory.cache_bytes));
   ASBUILT_ASSIGN_OR_RETURN(DetectResult result, Finish(*tiles, options, strips));
   for (std::uint64_t d : decoded)
     result.stats.tiles_decoded += d;

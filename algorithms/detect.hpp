@@ -111,6 +111,7 @@ class DetectLabels {
   explicit DetectLabels(std::uint32_t tiles) : packed_(tiles), sizes_(tiles, 0) {}
   std::uint32_t tile_count() const { return static_cast<std::uint32_t>(sizes_.size()); }
   // Tile t's labels (empty for a tile without points). kInternal if its bytes do not unpack.
+  // REQUIRES (Tile, Set): t < tile_count().
   Result<std::vector<std::uint32_t>> Tile(std::uint32_t t) const;
   // Replaces tile t's labels.
   void Set(std::uint32_t t, std::span<const std::uint32_t> labels);
