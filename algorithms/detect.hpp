@@ -10,7 +10,7 @@
 //      (from the scan's size only), and steps 1 and 2 run per strip (algorithms/detect_strip.hpp),
 //      in parallel on TBB, growth stopping at a strip's border; step 3 merges over all strips, so
 //      a surface across a border is one primitive with a piece on either side. A scan under
-//      2 × strip_points is one strip, grown as before strips.
+//      2 × strip_points (32 M points) is one strip, grown as before strips.
 //   1. Plane pass, tile by tile: seeds are points on every seed_stride-th cell, highest planarity
 //      confidence k_p first (seed 001 eq. 4.2, from the `normals` layer), whose free 7 × 7 (else
 //      5 × 5) window fits a plane within max_seed_scale. A grown plane that a quadratic height
@@ -72,8 +72,11 @@ struct DetectOptions {
   bool curved = true;                 // run pass 2
   // Strips of about this many points (whole tile columns) are grown independently, in parallel,
   // and their pieces merged (the first two steps per strip, the merge over all); the strips
-  // follow from the scan's size alone, so the result does not depend on the threads.
-  std::uint64_t strip_points = 4'000'000;
+  // follow from the scan's size alone, so the result does not depend on the threads. Why 16 M:
+  // a border costs false pieces (algorithms/README.md: on a 9.3 M-point hall in 2 strips, 48 false
+  // of 295 against 19 of 246 in one), so every scan the single-strip detection took at the
+  // default budget (33 M points) stays one strip.
+  std::uint64_t strip_points = 16'000'000;
   // Cylinders snapped to a standard pipe size (seed 000 §5.2, algorithms/snap_fit.hpp): refitted
   // on the primitive's joint sample with the radius fixed to the nearest size within tolerance.
   std::optional<SnapOptions> snap;
