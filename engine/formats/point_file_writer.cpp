@@ -370,6 +370,7 @@ Status PointFileWriter::Finish() {
   if (las_) return las_->Finish();
   if (e57_) {
     ASBUILT_RETURN_IF_ERROR(e57_->EndScan());
+    if (fields_.e57_images) ASBUILT_RETURN_IF_ERROR(fields_.e57_images(*e57_));
     return e57_->Finish();
   }
   return Status::Ok();

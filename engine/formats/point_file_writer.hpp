@@ -38,6 +38,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -78,6 +79,8 @@ struct PointFields {
   std::string label_name = "label";
   // PCD: x y z as float64 (F8) instead of float32.
   bool pcd_double = false;
+  // E57: writes the scan's images2D after its points (WriteScanImages), when set.
+  std::function<Status(E57FileWriter&)> e57_images;
 };
 
 class LasFileWriter;

@@ -32,8 +32,8 @@ Result<LayerInfo> LabelsLayer(const ScanReader& reader, const ScanInfo& scan) {
                            LayerComplete(reader.snapshot(), scan, layers::kLabels, "detect"));
   if (!complete)
     return Status::BadInput("scan " + std::to_string(scan.id) +
-                                   ": layer 'labels' was not written to the end (an interrupted "
-                                   "or older detection); rerun asbuilt detect");
+                            ": layer 'labels' was not written to the end (an interrupted "
+                            "or older detection); rerun asbuilt detect");
   return layer;
 }
 
@@ -214,7 +214,12 @@ Result<std::uint64_t> ExportPoints(const TileStore& store, const ScanInfo& scan,
                               "flags " +
                               std::to_string(flagged));
   ASBUILT_ASSIGN_OR_RETURN(const std::unique_ptr<OutputFile> out, OutputFile::Open(options.output));
-  ASBUILT_ASSIGN_OR_RETURN(const PointFields fields, FieldsFor(scan, settings, source, options));
+  ASBUILT_ASSIGN_OR_RETURN(PointFields fields, FieldsFor(scan, settings, source, options));
+  // The photos the scan came with (E57 images2D kept at ingest) go back with it.
+  if (options.format == PointFileFormat::kE57 && !scan.images.empty())
+    fields.e57_images = [&](E57FileWriter& e57) {
+      return WriteScanImages(reader->snapshot(), scan, e57);
+    };
   PointFileWriter writer(*out, options.format, fields);
   ASBUILT_RETURN_IF_ERROR(writer.Header(scan.stats.points - flagged));
 

@@ -184,5 +184,35 @@ TEST(ReadersCli, E57ImagesAreListedAndExportedAsTheFilesTheyAre) {
       << missing.err;
 }
 
+TEST(ReadersCli, E57ExportWritesTheScansPhotosBackByteForByte) {
+  TempDir dir;
+  testing::E57TestScan scan;
+  scan.name = "room";
+  scan.guid = "{room}";
+  scan.records = 500;
+  scan.point = [](std::uint64_t i) {
+    testing::E57TestPoint p;
+    p.a = 2 + 0.001 * static_cast<double>(i);
+    p.b = 0.003 * static_cast<double>(i % 25);
+    p.c = 0.003 * static_cast<double>(i / 25);
+    return p;
+  };
+  const testing::E57TestImage photo{"photo",
+                                    "pinhole",
+                                    "png",
+                                    "{room}",
+                                    32,
+                                    24,
+                                    std::string("\x89PNG\r\n\x1a\n", 8) + std::string(700, 'q')};
+  testing::WriteE57File(dir.Sub("room.e57"), {scan}, {photo});
+  ASSERT_EQ(Cli({"ingest", dir.Sub("a"), dir.Sub("room.e57")}).exit_code, 0);
+  const auto exported = Cli({"export-points", dir.Sub("a"), "--scan", "0", "-o", dir.Sub("x.e57")});
+  ASSERT_EQ(exported.exit_code, 0) << exported.err;
+  ASSERT_EQ(Cli({"ingest", dir.Sub("b"), dir.Sub("x.e57")}).exit_code, 0);
+  const auto again = Cli({"export-image", dir.Sub("b"), "photo", "-o", dir.Sub("again.png")});
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(ReadFile(dir.Sub("again.png")), photo.bytes);
+}
+
 }  // namespace
 }  // namespace asbuilt
