@@ -27,6 +27,7 @@ add_library(asbuilt_algorithms STATIC
   jobs/detect_job.cpp
   jobs/fit_job.cpp
   jobs/job_table.cpp
+  jobs/tile_repair.cpp
 )
 target_link_libraries(asbuilt_algorithms PUBLIC asbuilt_engine
                       PRIVATE Eigen3::Eigen CGAL::CGAL nlohmann_json::nlohmann_json asbuilt_warnings)

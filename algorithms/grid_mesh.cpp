@@ -70,6 +70,14 @@ std::string GridMeshVisitor::parameters() const {
          " keep_flagged=" + std::to_string(options_.keep_flagged ? 1 : 0);
 }
 
+Status GridMeshVisitor::CheckScan(const ScanInfo& scan) const {
+  if (std::max(std::abs(scan.azimuth_step), std::abs(scan.zenith_step)) > 0) return Status::Ok();
+  return Status::Unsupported("scan " + scan.name +
+                             ": the directions of its cells are not known (an organized cloud "
+                             "that no pinhole camera fits), so its triangles cannot be judged "
+                             "against the cell spacing; export its points and mesh them elsewhere");
+}
+
 Status GridMeshVisitor::Visit(TileContext& context) const {
   const ScanInfo& scan = context.scan();
   const TriangleFilter filter(options_,

@@ -57,6 +57,9 @@ class GridMeshVisitor final : public Visitor {
   std::string output() const override { return "mesh"; }
   LayerKind output_kind() const override { return LayerKind::kMesh; }
   int halo() const override { return 1; }
+  // kUnsupported for a lattice whose cells' directions are unknown (an organized cloud no pinhole
+  // camera fits): its triangles' edges cannot be judged against the cell spacing.
+  Status CheckScan(const ScanInfo& scan) const override;
   Status Visit(TileContext& context) const override;
 
  private:

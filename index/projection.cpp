@@ -60,7 +60,26 @@ Result<ScanLattice> ScanLattice::Create(std::uint32_t columns, std::uint32_t row
   return lattice;
 }
 
+Result<ScanLattice> ScanLattice::Pinhole(std::uint32_t columns, std::uint32_t rows,
+                                         const PinholeCamera& camera) {
+  if (!(camera.fx > 0) || !(camera.fy > 0) || !std::isfinite(camera.fx) ||
+      !std::isfinite(camera.fy) || !std::isfinite(camera.cx) || !std::isfinite(camera.cy))
+    return Status::InvalidArgument("a pinhole camera needs finite fx, fy > 0 and principal point");
+  ScanLattice centre;
+  centre.camera_ = camera;
+  const Angles start = centre.AnglesAt({0, 0});
+  ASBUILT_ASSIGN_OR_RETURN(ScanLattice lattice, Create(columns, rows, start.azimuth, -1 / camera.fx,
+                                                       start.zenith, 1 / camera.fy, false));
+  lattice.camera_ = camera;
+  return lattice;
+}
+
 Result<ScanLattice> ScanLattice::FromScan(const ScanInfo& scan) {
+  if (scan.camera) {
+    auto lattice = Pinhole(scan.columns, scan.rows, *scan.camera);
+    if (!lattice.ok()) return lattice.status().WithContext("scan " + std::to_string(scan.id));
+    return lattice;
+  }
   auto lattice = Create(scan.columns, scan.rows, scan.azimuth_start, scan.azimuth_step,
                         scan.zenith_start, scan.zenith_step, scan.azimuth_wraps);
   if (!lattice.ok()) return lattice.status().WithContext("scan " + std::to_string(scan.id));
@@ -68,11 +87,22 @@ Result<ScanLattice> ScanLattice::FromScan(const ScanInfo& scan) {
 }
 
 Angles ScanLattice::AnglesAt(CellPos cell) const {
+  if (camera_) {  // the camera's ray (u, v, 1) in the scanner frame: (1, −u, −v)
+    const double v = (cell.row - camera_->cy) / camera_->fy;
+    const double u = (cell.column - camera_->cx - camera_->skew * v) / camera_->fx;
+    return AnglesOf({1.0, -u, -v});
+  }
   return {WrapAzimuth(azimuth_start_ + cell.column * azimuth_step_),
           zenith_start_ + cell.row * zenith_step_};
 }
 
 CellPos ScanLattice::CellAt(Angles angles) const {
+  if (camera_) {
+    const Vec3 d = UnitDirection(angles);
+    if (!(d[0] > 0)) return {std::nan(""), std::nan("")};  // behind the camera
+    const double u = -d[1] / d[0], v = -d[2] / d[0];
+    return {camera_->fx * u + camera_->skew * v + camera_->cx, camera_->fy * v + camera_->cy};
+  }
   // Any column c + k·P (P = columns per turn) has the same azimuth; pick the one inside the grid.
   double column = WrapAzimuth(angles.azimuth - azimuth_start_) / azimuth_step_;
   const double period = turn_columns_;
@@ -174,6 +204,10 @@ Result<MercatorProjection> MercatorProjection::Create(const ScanLattice& lattice
     return Status::InvalidArgument("an image needs a non-zero width and height");
   if (!(max_latitude > 0) || max_latitude > 89.9 * kPi / 180)
     return Status::InvalidArgument("the Mercator latitude limit must be in (0°, 89.9°]");
+  if (lattice.camera())
+    return Status::Unsupported(
+        "a camera's cloud has no Mercator image (its rows are not of one zenith): use the "
+        "equirect projection, which is the camera's picture");
   MercatorProjection projection;
   projection.lattice_ = lattice;
   projection.width_ = width;

@@ -62,7 +62,12 @@ double WrapAzimuth(double angle);
 // The angle between two non-zero vectors, radians.
 double AngleBetween(const Vec3& a, const Vec3& b);
 
-// A scan's grid as an angular lattice: cell centres ↔ angles, with the azimuth wrap.
+// A scan's grid as a lattice of directions: cell centres ↔ angles. Usually angular (a scanner's
+// sweep: θ linear in the column, φ in the row, with the azimuth wrap); for a camera's organized
+// cloud a pinhole (ScanInfo::camera: cell (c, r) sees the camera's ray (u, v, 1), v = (r − cy)/fy,
+// u = (c − cx − skew·v)/fx, which in the scanner frame, x along the optical axis and z up, is
+// (1, −u, −v)),
+// whose rows and columns are the camera's and whose image is its picture, column 0 at the left.
 class ScanLattice {
  public:
   // kUnsupported unless both steps are finite and non-zero and the starts are finite (a scan
@@ -71,13 +76,18 @@ class ScanLattice {
   static Result<ScanLattice> Create(std::uint32_t columns, std::uint32_t rows, double azimuth_start,
                                     double azimuth_step, double zenith_start, double zenith_step,
                                     bool wraps);
+  // kInvalidArgument unless fx, fy > 0 and the principal point is finite.
+  static Result<ScanLattice> Pinhole(std::uint32_t columns, std::uint32_t rows,
+                                     const PinholeCamera& camera);
+  // The scan's camera lattice where it has one, else its angular one.
   static Result<ScanLattice> FromScan(const ScanInfo& scan);
 
-  // θ = θ0 + c·Δθ (wrapped into (−π, π]), φ = φ0 + r·Δφ.
+  // θ = θ0 + c·Δθ (wrapped into (−π, π]), φ = φ0 + r·Δφ; a camera's: the angles of its ray.
   Angles AnglesAt(CellPos cell) const;
   // The inverse. The column is reduced modulo the turn (2π/|Δθ| columns): into [−½, columns − ½)
   // when the scan wraps (a direction in the sliver a slightly short turn leaves is given to the
-  // nearer edge), otherwise to the representative nearest the grid's middle column.
+  // nearer edge), otherwise to the representative nearest the grid's middle column. A camera's:
+  // the pixel the direction projects to (NaN behind the camera).
   CellPos CellAt(Angles angles) const;
   // Inside the grid's cells: rows in [−½, rows − ½) and, unless the scan wraps, columns alike.
   bool Contains(CellPos cell) const;
@@ -95,12 +105,16 @@ class ScanLattice {
   double zenith_step() const { return zenith_step_; }
   // Columns in one full turn of azimuth, 2π/|Δθ|.
   double turn_columns() const { return turn_columns_; }
+  // A camera's lattice: its steps are those at the principal point (−1/fx, 1/fy: column 0 at
+  // the left, row 0 at the top of every image, as the camera's picture).
+  const std::optional<PinholeCamera>& camera() const { return camera_; }
 
  private:
   std::uint32_t columns_ = 0, rows_ = 0;
   bool wraps_ = false;
   double azimuth_start_ = 0, azimuth_step_ = 0, zenith_start_ = 0, zenith_step_ = 0;
   double turn_columns_ = 0;
+  std::optional<PinholeCamera> camera_;
 };
 
 // The equirectangular image of a scan: its grid resampled to width × height.
@@ -133,7 +147,8 @@ class MercatorProjection {
   static constexpr double kDefaultMaxLatitude = 85.0 * 3.14159265358979323846 / 180.0;
 
   // kInvalidArgument for a zero size or max_latitude outside (0, 89.9°]; kUnsupported when the
-  // whole grid lies beyond the latitude limit (its image would have no height).
+  // whole grid lies beyond the latitude limit (its image would have no height) or the lattice is
+  // a camera's (its rows are not of one zenith).
   static Result<MercatorProjection> Create(const ScanLattice& lattice, std::uint32_t width,
                                            std::uint32_t height,
                                            double max_latitude = kDefaultMaxLatitude);

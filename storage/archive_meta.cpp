@@ -101,6 +101,11 @@ Result<ScanInfo> DecodeScan(std::span<const std::uint8_t> blob, const std::strin
           scan.attributes.push_back({a.getName().cStr(), static_cast<ChannelType>(a.getType()),
                                      a.getComponents(), a.getSource().cStr()});
         }
+        if (r.hasCamera() && r.getCamera().getFx() > 0) {
+          const auto camera = r.getCamera();
+          scan.camera = PinholeCamera{camera.getFx(), camera.getFy(),  camera.getCx(),
+                                      camera.getCy(), camera.getRms(), camera.getSkew()};
+        }
         return Status::Ok();
       }));
   return scan;
@@ -206,6 +211,15 @@ void PutScan(WriteBatch& batch, const ScanInfo& scan) {
       images[i].setHeight(image.height);
       images[i].setBytes(image.bytes);
     }
+  }
+  if (scan.camera) {
+    auto camera = r.initCamera();
+    camera.setFx(scan.camera->fx);
+    camera.setFy(scan.camera->fy);
+    camera.setCx(scan.camera->cx);
+    camera.setCy(scan.camera->cy);
+    camera.setRms(scan.camera->rms);
+    camera.setSkew(scan.camera->skew);
   }
   if (!scan.attributes.empty()) {
     auto attributes = r.initAttributes(static_cast<unsigned>(scan.attributes.size()));

@@ -70,6 +70,16 @@ struct ScanAttribute {
   friend bool operator==(const ScanAttribute&, const ScanAttribute&) = default;
 };
 
+// The pinhole model of a camera's organized cloud (storage/schema/tiles.capnp PinholeCamera):
+// cell (c, r) sees the camera's ray (u, v, 1), v = (r − cy)/fy, u = (c − cx − skew·v)/fx, which is
+// (1, −u, −v) in the scan's scanner frame (x the optical axis, z up its picture).
+struct PinholeCamera {
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  double rms = 0;  // the fit's RMS reprojection error, pixels
+  double skew = 0;
+  friend bool operator==(const PinholeCamera&, const PinholeCamera&) = default;
+};
+
 struct ScanInfo {
   std::uint32_t id = 0;
   std::string name, source;
@@ -81,6 +91,9 @@ struct ScanInfo {
   std::string source_name;  // the scan's own name inside its file (E57), if any
   std::vector<SourceImage> images;
   std::vector<ScanAttribute> attributes;  // empty: no `attributes` layer
+  // A camera's organized cloud: its lattice is this camera's pixels (the angles above are then
+  // those at the principal point, per cell, for the spacing their users need).
+  std::optional<PinholeCamera> camera;
 };
 
 enum class LayerKind : std::uint8_t { kPoints = 0, kMesh = 1, kValues = 2 };

@@ -71,6 +71,14 @@ namespace {
 
 // ------------------------------------------------------------------ connections
 
+// The peer closed or reset the connection (kj's DISCONNECTED) other than in the middle of a
+// message ("Premature EOF" is a cut-off frame: a broken or hostile client).
+bool PeerEnded(const kj::Exception& error) {
+  if (error.getType() != kj::Exception::Type::DISCONNECTED) return false;
+  const kj::StringPtr description = error.getDescription();
+  return std::strstr(description.cStr(), "Premature EOF") == nullptr;
+}
+
 // Reads every incoming message under the server's request limits (size before allocation,
 // traversal, nesting), whatever the RPC system asks for: TwoPartyVatNetwork also uses its own
 // reader limit as the ceiling on messages it sends, which must stay at the answer size.
@@ -80,12 +88,15 @@ class LimitedMessageStream final : public capnp::MessageStream {
       : inner_(stream), limits_(limits), core_(core) {}
 
   // A message that breaks the limits, is not Cap'n Proto or is cut off fails here; the RPC
-  // system then ends the connection. Counted and logged as an aborted connection.
+  // system then ends the connection. Counted and logged as an aborted connection. A client that
+  // resets its connection between messages has ended (it closed with our last answer unread):
+  // that is the end of its stream, not an abort.
   kj::Promise<kj::Maybe<capnp::MessageReaderAndFds>> tryReadMessage(
       kj::ArrayPtr<kj::AutoCloseFd> fdSpace, capnp::ReaderOptions,
       kj::ArrayPtr<capnp::word> scratchSpace) override {
     return inner_.tryReadMessage(fdSpace, limits_, scratchSpace)
         .catch_([this](kj::Exception&& error) -> kj::Maybe<capnp::MessageReaderAndFds> {
+          if (PeerEnded(error)) return nullptr;
           core_.counters.connections_aborted.fetch_add(1);
           if (!core_.options.quiet)
             std::fprintf(stderr, "asbuilt serve: closing a connection: %s\n",
@@ -220,7 +231,7 @@ class Acceptor final : private kj::TaskSet::ErrorHandler {
 
  private:
   void taskFailed(kj::Exception&& exception) override {
-    if (!core_.options.quiet)
+    if (!core_.options.quiet && !PeerEnded(exception))
       std::fprintf(stderr, "asbuilt serve: a connection ended: %s\n",
                    exception.getDescription().cStr());
   }

@@ -29,6 +29,7 @@ add_library(asbuilt_ingest STATIC
   pipeline/cell_band.cpp
   pipeline/band_cutter.cpp
   pipeline/nominal_angles.cpp
+  pipeline/pinhole_estimate.cpp
   pipeline/spill_groups.cpp
   pipeline/ingest_ledger.cpp
   pipeline/scan_writer.cpp
@@ -46,4 +47,4 @@ add_library(asbuilt_ingest STATIC
 target_link_libraries(asbuilt_ingest
   PUBLIC asbuilt_run asbuilt_index asbuilt_formats
   PRIVATE asbuilt_tiles TBB::tbb FastFloat::fast_float nlohmann_json::nlohmann_json pugixml::pugixml
-          asbuilt_warnings)
+          Eigen3::Eigen asbuilt_warnings)

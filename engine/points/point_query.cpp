@@ -51,7 +51,8 @@ TileSelection AllTiles(const TileGrid& grid) {
 TileSelection SelectTiles(const ScanInfo& scan, const TileGrid& grid, const WorldBox& box) {
   const auto inverse = Invert(scan.pose);
   const auto lattice = ScanLattice::FromScan(scan);
-  if (!inverse || !lattice.ok()) return AllTiles(grid);
+  // A camera's rows and columns are not of one zenith and azimuth: nothing is pruned.
+  if (!inverse || !lattice.ok() || lattice->camera()) return AllTiles(grid);
   // The scanner-frame bounding box of the world box's corners.
   Vec3 lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
   for (int corner = 0; corner < 8; ++corner) {

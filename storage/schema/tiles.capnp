@@ -136,6 +136,19 @@ struct ScanInfo {
   sourceName @15 :Text;        # the scan's own name inside its file (E57), if any
   images @16 :List(SourceImage);  # images the file holds for this scan (listed, not decoded)
   attributes @17 :List(ScanAttribute);  # the channels of its `attributes` layer, in order
+  camera @18 :PinholeCamera;   # set (fx > 0) when the lattice is a camera's pixels, not angles
+}
+
+# The pinhole model of a camera's organized cloud (a depth or stereo camera): cell (c, r) sees the
+# camera's ray (u, v, 1), v = (r - cy) / fy, u = (c - cx - skew v) / fx, which in the scanner frame
+# (x along the optical axis, z up the picture) is (1, -u, -v). Estimated at ingest from the points.
+struct PinholeCamera {
+  fx @0 :Float64;              # pixels per unit of x / z
+  fy @1 :Float64;
+  cx @2 :Float64;              # the principal point, in cells
+  cy @3 :Float64;
+  rms @4 :Float64;             # the fit's RMS reprojection error, pixels
+  skew @5 :Float64;            # u = fx (x / z) + skew (y / z) + cx
 }
 
 # A per-point attribute the source carried (LAS classification, an E57 timeStamp, a PLY scalar

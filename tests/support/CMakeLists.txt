@@ -14,8 +14,9 @@ add_library(asbuilt_testkit STATIC
   archive_dump.cpp
   reader_contents.cpp
   read_only_tree.cpp
+  png_file.cpp
 )
-target_link_libraries(asbuilt_testkit PUBLIC asbuilt_engine PRIVATE pugixml::pugixml asbuilt_warnings)
+target_link_libraries(asbuilt_testkit PUBLIC asbuilt_engine PRIVATE pugixml::pugixml PNG::PNG asbuilt_warnings)
 
 # Scenes with exact truth for the algorithms (an analytic scan, the detection scorer).
 add_library(asbuilt_testkit_scenes STATIC analytic_scan.cpp detect_truth.cpp)

@@ -4,7 +4,7 @@ asbuilt_test(asbuilt_tools_tests
     simulate_ingest_test.cpp simulated_station_test.cpp simulator_test.cpp
     image_cli_test.cpp mesh_cli_test.cpp fit_cli_test.cpp pipe_fit_test.cpp fit_surface_test.cpp
     detect_test.cpp export_points_cli_test.cpp cli_messages_test.cpp read_only_cli_test.cpp
-    ingest_counts_test.cpp
+    ingest_counts_test.cpp camera_cloud_cli_test.cpp verify_repair_cli_test.cpp
   LIBS asbuilt_algorithms asbuilt_simulator asbuilt_testkit_scenes PkgConfig::LMDB nlohmann_json::nlohmann_json
        PNG::PNG)
 # `asbuilt serve` and `asbuilt query` against each other; jobs through the server.

@@ -35,9 +35,20 @@ void AddTilesCommand(CLI::App& app, Invocation& invocation) {
         ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(options->archive, store_options));
         ASBUILT_ASSIGN_OR_RETURN(auto scans, ReadScans(*store));
         ASBUILT_ASSIGN_OR_RETURN(ScanInfo scan, FindScan(scans, options->scan));
+        ASBUILT_ASSIGN_OR_RETURN(const PyramidPlan plan, PlanImagePyramid(scan, pyramid));
+        if (!invocation.common.quiet) {
+          // Said before the work: a deep zoom over a wide scan is millions of tiles.
+          const PyramidLevel& deepest = plan.levels.back();
+          std::fprintf(stderr,
+                       "tiles: zoom 0..%d over the scan's extent: at most %llu tiles (zoom %d: %u "
+                       "x %u), %llu MiB of bands\n",
+                       plan.max_zoom, static_cast<unsigned long long>(plan.tiles()), plan.max_zoom,
+                       deepest.columns, deepest.rows,
+                       static_cast<unsigned long long>(plan.band_bytes >> 20));
+        }
         ProgressReporter progress("tiles", 0, "rows", invocation.common.progress, stderr, "pixels");
         ASBUILT_ASSIGN_OR_RETURN(const PyramidSummary summary,
-                                 WriteImagePyramid(*store, scan, pyramid, &progress));
+                                 WriteImagePyramid(*store, scan, pyramid, plan, &progress));
         progress.Finish();
         if (!invocation.common.quiet)
           std::printf("%s: %llu tiles, zoom 0..%d, of scan %u %s\n", options->output.c_str(),

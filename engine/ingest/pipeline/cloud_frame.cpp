@@ -25,6 +25,18 @@ CloudFrame CloudFrame::For(const CloudHeader& header,
   return frame;
 }
 
+void CloudFrame::Turn(const std::array<double, 9>& axes) {
+  const auto old = pose;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      double v = 0;
+      for (int k = 0; k < 3; ++k)
+        v += old[static_cast<std::size_t>(4 * r + k)] * axes[static_cast<std::size_t>(3 * k + c)];
+      pose[static_cast<std::size_t>(4 * r + c)] = v;
+    }
+  identity = false;
+}
+
 void CloudFrame::ToScanner(const double* p, double* s) const {
   if (identity) {
     s[0] = p[0];

@@ -1,7 +1,8 @@
 // CloudFrame: how a point cloud's input coordinates become the scanner-frame quanta stored in
 // tiles, shared by the binned, organized and indexed ingest paths.
 //
-// Owns: the scan pose chosen for a cloud (--origin, else the reader's viewpoint, else identity),
+// Owns: the scan pose chosen for a cloud (--origin, else the reader's viewpoint, else identity;
+// Turn() turns it, for a camera's picture whose scanner frame is the camera's, z-up),
 // the affine map from the input's frame to that scanner frame (identity when the points already
 // are in it, so their values are quantised untouched), quantising a batch, and the 16-bit
 // stored intensity.
@@ -30,6 +31,8 @@ struct CloudFrame {
                         const std::optional<std::array<double, 3>>& origin);
 
   void ToScanner(const double* p, double* s) const;
+  // The same origin with the scanner axes turned: `axes` (row-major 3 × 3) is old ← new.
+  void Turn(const std::array<double, 9>& axes);
 };
 
 // Quantises the valid points of `b` into b.q (round half away from zero, as std::llround).

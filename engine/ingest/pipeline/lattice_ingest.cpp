@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "engine/ingest/pipeline/pinhole_estimate.hpp"
 #include "engine/ingest/pipeline/reader_pass.hpp"
 #include "engine/run/first_error.hpp"
 #include "index/tile_grid.hpp"
@@ -82,6 +83,36 @@ Status LatticeIngest::FindOrder(bool need_scale, CellOrder& order) {
   return reader.Rewind();
 }
 
+Status LatticeIngest::FindCamera(LatticeLayout& layout) {
+  PointReader& reader = job_.reader;
+  if (job_.reporter) job_.reporter->SetTotal(2 * reader.data_bytes());
+  layout.progress_base = reader.data_bytes();
+  const std::uint32_t width = job_.scan.columns;
+  PinholeEstimate estimate(width, job_.scan.rows);
+  ByteProgress bytes{job_.reporter};
+  const PassOptions pass =
+      PassOptions::ForBudget(job_.settings.threads, job_.settings.memory_bytes, job_.cancel);
+  ASBUILT_RETURN_IF_ERROR(ForEachBatch(reader, pass, nullptr, [&](PointBatch& b) -> Status {
+    for (std::size_t i = 0; i < b.size(); ++i) {
+      if (!b.valid[i]) continue;
+      const std::uint64_t index = b.first_index + i;
+      double s[3];
+      job_.frame.ToScanner(&b.xyz[3 * i], s);
+      estimate.Add(static_cast<std::uint32_t>(index % width),
+                   static_cast<std::uint32_t>(index / width), s);
+    }
+    bytes.To(b.end_offset, 0);
+    return Status::Ok();
+  }));
+  if (CancelRequested(job_.cancel)) return ScanInterrupted(job_.settings.name);
+  if (const auto fit = estimate.Finish(nullptr)) {
+    layout.camera = fit->camera;
+    job_.frame.Turn(fit->axes);
+    job_.scan.pose = job_.frame.pose;
+  }
+  return reader.Rewind();
+}
+
 Status LatticeIngest::PlanIndexed(LatticeLayout& layout) {
   const CloudHeader& header = job_.reader.header();
   const std::uint32_t width = job_.scan.columns, height = job_.scan.rows,
@@ -139,6 +170,7 @@ Result<ScanIngestResult> LatticeIngest::Run() {
   if (header.lattice == Lattice::kRowMajor) {
     layout.placement = Placement::kRowBands;
     layout.angles = false;
+    ASBUILT_RETURN_IF_ERROR(FindCamera(layout));
   }
   if (header.lattice == Lattice::kIndexed) ASBUILT_RETURN_IF_ERROR(PlanIndexed(layout));
   const Placement placement = layout.placement;

@@ -3,7 +3,9 @@
 // a cell):
 //   - PTX (column-major): bands of T columns, streamed in one pass; a resumed scan starts at the
 //     band after the last committed one, with the ledger's statistics and angle estimate;
-//   - organized PCD (row-major): bands of T rows, one pass; no nominal angles (as before);
+//   - organized PCD (row-major): a first pass fits the pinhole camera of the picture
+//     (pinhole_estimate.hpp) and, when one fits, turns the scanner frame to it and gives the scan
+//     that lattice; then bands of T rows; no nominal angles;
 //   - indexed E57: the whole grid when it fits, in one pass, any order; otherwise a cheap first
 //     pass reads only the index fields (PointReader::SetIndicesOnly) and finds the order: bands
 //     of T columns when the points come band by band of columns (the usual order of terrestrial
@@ -36,6 +38,8 @@ class LatticeIngest {
     bool by_columns = true, by_rows = true;
     float intensity_max = 0;
   };
+  // Organized clouds: the first pass, fitting the camera; with one, the frame turned to it.
+  Status FindCamera(LatticeLayout& layout);
   // Indexed scans: the first pass, when one is needed, and the placement it allows.
   Status PlanIndexed(LatticeLayout& layout);
   Status FindOrder(bool need_scale, CellOrder& order);

@@ -4,6 +4,7 @@
 
 #include "engine/ingest/pipeline/scan_stats.hpp"
 #include "engine/run/first_error.hpp"
+#include "index/projection.hpp"
 
 namespace asbuilt {
 namespace {
@@ -242,6 +243,17 @@ void LatticeSink::Complete(ScanInfo& scan) {
   }
   angles_.Fold(scan.columns);
   if (layout_.angles) angles_.Finish(scan);
+  if (layout_.camera) {
+    // A camera's picture is a lattice of its pixels' rays: the one images and picks work in.
+    const auto lattice = ScanLattice::Pinhole(scan.columns, scan.rows, *layout_.camera);
+    if (lattice.ok()) {
+      scan.camera = layout_.camera;
+      scan.azimuth_start = lattice->azimuth_start();
+      scan.azimuth_step = lattice->azimuth_step();
+      scan.zenith_start = lattice->zenith_start();
+      scan.zenith_step = lattice->zenith_step();
+    }
+  }
 }
 
 }  // namespace asbuilt

@@ -38,6 +38,7 @@ struct LatticeLayout {
   float intensity_scale = 1.0f;
   bool colour_from_first_batch = false;  // PTX: decided by the first batch's lines
   bool angles = true;                    // estimate the nominal angles
+  std::optional<PinholeCamera> camera;   // an organized cloud's camera: the scan's lattice
   bool resumable = false;                // units carry resume marks (PTX)
   std::optional<SpillGroups> spill;      // kSpill: the groups, opened
   std::uint64_t progress_base = 0;       // bytes of the passes before this one

@@ -54,6 +54,13 @@ class RawSocket {
   }
   void Write(const kj::Array<capnp::word>& words) { Write(words.begin(), words.asBytes().size()); }
   void ShutdownWrite() { shutdown(fd_, SHUT_WR); }
+  // Closes with a reset (RST, not FIN), as a client that ends with answers unread does.
+  void Reset() {
+    const linger abort{1, 0};
+    setsockopt(fd_, SOL_SOCKET, SO_LINGER, &abort, sizeof abort);
+    close(fd_);
+    fd_ = -1;
+  }
   // Reads until the server closes the connection (true) or `seconds` pass (false); what was
   // read is kept in `received`.
   bool ClosedWithin(int seconds) {
@@ -187,6 +194,30 @@ TEST_F(HostileClients, GarbageTruncatedOversizedAndNestedMessagesEndOnlyTheirCon
   const client::ServerStats stats = bystander.Stats();
   EXPECT_EQ(stats.connections_aborted, 5u);
   EXPECT_EQ(server->Stop(SIGTERM), 0) << server->Stderr();
+}
+
+TEST_F(HostileClients, ClientsThatEndBetweenMessagesAreNeitherAbortedNorLogged) {
+  auto server = testing::StartTestServer(archive_, {}, dir_->Sub("ended.err"));
+  client::Client bystander(server->address());
+  ExpectServes(bystander);
+  {
+    SCOPED_TRACE("a client that ends the usual way");
+    client::Client leaving(server->address());
+    ExpectServes(leaving);
+  }
+  for (int i = 0; i < 3; ++i) {
+    SCOPED_TRACE("a client that resets its connection after its answer came");
+    RawSocket raw(server->address());
+    raw.Write(Bootstrap());
+    EXPECT_FALSE(raw.ClosedWithin(1));
+    EXPECT_FALSE(raw.received.empty());
+    raw.Reset();
+  }
+  ExpectServes(bystander);
+  EXPECT_EQ(bystander.Stats().connections_aborted, 0u);
+  EXPECT_EQ(server->Stop(SIGTERM), 0) << server->Stderr();
+  EXPECT_EQ(server->Stderr().find("reset by peer"), std::string::npos) << server->Stderr();
+  EXPECT_EQ(server->Stderr().find("a connection"), std::string::npos) << server->Stderr();
 }
 
 // A tile sink that never takes anything: its stream stays in progress until the stall timeout.

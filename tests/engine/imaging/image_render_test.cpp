@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <set>
 
 #include "engine/imaging/image_pyramid.hpp"
 #include "engine/imaging/pick.hpp"
@@ -68,7 +69,8 @@ struct Fixture {
   // turned to face the scanner and whose confidence is r/100).
   void Build(bool normals = false) {
     auto store = std::move(OpenArchive(archive, {.create = true}).value());
-    const TileGrid grid = TileGrid::Create(kColumns, kRows, kTile, true).value();
+    const TileGrid grid =
+        TileGrid::Create(scan.columns, scan.rows, kTile, scan.azimuth_wraps).value();
     WriteBatch batch;
     const ScanLattice lattice = ScanLattice::FromScan(scan).value();
     if (normals) PutLayer(batch, {kFirstCustomLayer, "normals", LayerKind::kValues});
@@ -112,7 +114,7 @@ struct Fixture {
         }
       }
     }
-    scan.stats.no_return = std::uint64_t{kColumns} * kRows - scan.stats.points;
+    scan.stats.no_return = std::uint64_t{scan.columns} * scan.rows - scan.stats.points;
     scan.stats.intensity_min = intensity_min;
     scan.stats.intensity_max = intensity_max;
     scan.stats.has_bbox = true;
@@ -463,7 +465,9 @@ TEST(ImageRender, PyramidTilesAreTransparentWhereThereIsNoReturn) {
   auto store = f.Open();
   PyramidOptions options;
   options.directory = f.dir.Sub("tiles");
-  const auto summary = WriteImagePyramid(*store, f.scan, options, nullptr);
+  const auto plan = PlanImagePyramid(f.scan, options);
+  ASSERT_TRUE(plan.ok()) << plan.status().ToString();
+  const auto summary = WriteImagePyramid(*store, f.scan, options, *plan, nullptr);
   ASSERT_TRUE(summary.ok()) << summary.status().ToString();
   EXPECT_EQ(summary->max_zoom, 0);  // 200 columns fit in the 256 pixels of zoom 0
   EXPECT_EQ(summary->tiles_written, 1u);
@@ -489,12 +493,106 @@ TEST(ImageRender, PyramidTilesAreTransparentWhereThereIsNoReturn) {
   // Zoom 2: 16 tiles, a 4 × 4 mean pyramid above; rows below −60° latitude are empty.
   options.directory = f.dir.Sub("tiles2");
   options.max_zoom = 2;
-  const auto deeper = WriteImagePyramid(*store, f.scan, options, nullptr);
+  const auto deeper_plan = PlanImagePyramid(f.scan, options);
+  ASSERT_TRUE(deeper_plan.ok()) << deeper_plan.status().ToString();
+  const auto deeper = WriteImagePyramid(*store, f.scan, options, *deeper_plan, nullptr);
   ASSERT_TRUE(deeper.ok());
   EXPECT_TRUE(std::filesystem::exists(f.dir.Sub("tiles2/2/3/1.png")));
   EXPECT_FALSE(std::filesystem::exists(f.dir.Sub("tiles2/2/0/3.png")));
   EXPECT_EQ(deeper->tiles_written, 1u + 4u + 12u);
   EXPECT_GT(opaque, 0u);
+}
+
+// Tiles with a return of `dir`/zoom, as (x, y).
+std::set<std::pair<std::uint32_t, std::uint32_t>> TilesOn(const std::string& dir, int zoom) {
+  std::set<std::pair<std::uint32_t, std::uint32_t>> tiles;
+  const std::filesystem::path level = std::filesystem::path(dir) / std::to_string(zoom);
+  if (!std::filesystem::exists(level)) return tiles;
+  for (const auto& column : std::filesystem::directory_iterator(level))
+    for (const auto& file : std::filesystem::directory_iterator(column.path()))
+      tiles.insert({static_cast<std::uint32_t>(std::stoul(column.path().filename().string())),
+                    static_cast<std::uint32_t>(std::stoul(file.path().stem().string()))});
+  return tiles;
+}
+
+TEST(ImageRender, PyramidCoversTheScansExtentAcrossTheAzimuthSeam) {
+  // A 20° × 30° scan from azimuth 170° to 190° (across ±180°, x = 0 of the web map).
+  Fixture f;
+  f.scan.columns = 40;
+  f.scan.rows = 30;
+  f.scan.azimuth_wraps = false;
+  f.scan.azimuth_start = 170.25 * kDeg;
+  f.scan.azimuth_step = 0.5 * kDeg;
+  f.scan.zenith_start = 60.5 * kDeg;
+  f.scan.zenith_step = 1 * kDeg;
+  f.Build();
+  auto store = f.Open();
+  PyramidOptions options;
+  options.directory = f.dir.Sub("seam");
+  options.max_zoom = 5;
+  const auto plan = PlanImagePyramid(f.scan, options);
+  ASSERT_TRUE(plan.ok()) << plan.status().ToString();
+  const PyramidLevel& deepest = plan->levels.back();
+  // 20° of the 8192-pixel turn are 455 pixels: 3 tile columns at most, wrapping round x = 0.
+  EXPECT_LE(deepest.columns, 3u);
+  EXPECT_GT(deepest.x0 + deepest.columns, 32u);
+  EXPECT_LE(deepest.rows, 4u);
+  const auto summary = WriteImagePyramid(*store, f.scan, options, *plan, nullptr);
+  ASSERT_TRUE(summary.ok()) << summary.status().ToString();
+  // Every pixel of the zoom-5 tiles in and around the rectangle, against the lattice.
+  const ScanLattice lattice = ScanLattice::FromScan(f.scan).value();
+  const auto deep = TilesOn(options.directory, 5);
+  std::set<std::pair<std::uint32_t, std::uint32_t>> expected;
+  for (std::int64_t ty = std::int64_t{deepest.y0} - 1; ty <= deepest.y0 + deepest.rows; ++ty)
+    for (std::int64_t t = -1; t <= deepest.columns; ++t) {
+      if (ty < 0 || ty >= 32) continue;
+      const auto tx = static_cast<std::uint32_t>((deepest.x0 + t + 32) % 32);
+      const auto y0 = static_cast<std::uint32_t>(ty);
+      const bool inside = deep.count({tx, y0}) > 0;
+      const Png png = inside ? ReadPng(options.directory + "/5/" + std::to_string(tx) + "/" +
+                                       std::to_string(y0) + ".png")
+                             : Png{};
+      bool any = false;
+      for (std::uint32_t y = 0; y < 256; ++y)
+        for (std::uint32_t x = 0; x < 256; ++x) {
+          const PixelPos p{tx * 256.0 + x + 0.5, y0 * 256.0 + y + 0.5};
+          const auto cell = lattice.NearestCell(lattice.CellAt(web_map::AnglesAt(5, p)));
+          const bool has = cell && Returns(cell->column, cell->row);
+          any = any || has;
+          if (inside) {
+            ASSERT_EQ(png.at(x, y, 1), has ? 255 : 0) << tx << "/" << y0 << " " << x << "," << y;
+            if (has) {
+              ASSERT_EQ(png.at(x, y, 0), ExpectedReflectance(cell->column, summary->shading));
+            }
+          }
+        }
+      if (any) expected.insert({tx, y0});
+    }
+  EXPECT_EQ(deep, expected);
+  EXPECT_GE(deep.size(), 2u);  // on both sides of the seam
+  // Every coarser zoom has a tile exactly where one of the deepest's falls.
+  for (int zoom = 0; zoom < 5; ++zoom) {
+    std::set<std::pair<std::uint32_t, std::uint32_t>> parents;
+    for (const auto& [x, y] : deep)
+      parents.insert({x >> (5 - zoom), y >> (5 - zoom)});
+    EXPECT_EQ(TilesOn(options.directory, zoom), parents) << "zoom " << zoom;
+  }
+  EXPECT_LE(summary->tiles_written, plan->tiles());
+}
+
+TEST(ImageRender, PyramidPlanRefusesBandsBeyondTheMemoryAndNamesAZoomThatFits) {
+  Fixture f;  // a full turn: every zoom's band is the sphere's width
+  PyramidOptions options;
+  options.max_zoom = 16;
+  options.memory_bytes = 1ull << 30;
+  const auto plan = PlanImagePyramid(f.scan, options);
+  ASSERT_FALSE(plan.ok());
+  EXPECT_NE(plan.status().message().find("--max-zoom 10 fits"), std::string::npos)
+      << plan.status().message();
+  options.max_zoom = 10;
+  const auto fits = PlanImagePyramid(f.scan, options);
+  ASSERT_TRUE(fits.ok()) << fits.status().ToString();
+  EXPECT_EQ(fits->levels.back().columns, 1024u);
 }
 
 }  // namespace
