@@ -71,12 +71,14 @@ namespace {
 
 // ------------------------------------------------------------------ connections
 
-// The peer closed or reset the connection (kj's DISCONNECTED) other than in the middle of a
-// message ("Premature EOF" is a cut-off frame: a broken or hostile client).
+// The peer reset the connection (ECONNRESET reading, EPIPE writing): a client that ended with
+// our last answer unread. A clean end between messages raises nothing, and one in the middle of a
+// message ("Message ends prematurely", also DISCONNECTED) is a cut-off frame: broken or hostile.
 bool PeerEnded(const kj::Exception& error) {
   if (error.getType() != kj::Exception::Type::DISCONNECTED) return false;
-  const kj::StringPtr description = error.getDescription();
-  return std::strstr(description.cStr(), "Premature EOF") == nullptr;
+  const char* description = error.getDescription().cStr();
+  return std::strstr(description, strerror(ECONNRESET)) != nullptr ||
+         std::strstr(description, strerror(EPIPE)) != nullptr;
 }
 
 // Reads every incoming message under the server's request limits (size before allocation,

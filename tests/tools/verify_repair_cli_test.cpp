@@ -27,28 +27,31 @@ std::uint16_t LayerId(const TileStore& store, const std::string& name) {
   return 0;
 }
 
-// Every stored tile of scan 0's layer, by key.
-std::map<std::vector<std::uint8_t>, std::vector<std::uint8_t>> Tiles(const std::string& archive,
-                                                                     const std::string& layer) {
+// Every stored tile of scan 0's layer, by key (bytes as strings).
+std::map<std::string, std::string> Tiles(const std::string& archive, const std::string& layer) {
   auto store = std::move(OpenArchive(archive, {.read_only = true}).value());
   const std::uint16_t id = LayerId(*store, layer);
-  std::map<std::vector<std::uint8_t>, std::vector<std::uint8_t>> tiles;
+  std::map<std::string, std::string> tiles;
   auto snapshot = store->Snapshot().value();
   const auto prefix = LayerKeyPrefix(0, id);
   EXPECT_TRUE(snapshot
                   .ForEach(Db::kTiles, prefix,
                            [&](auto key, auto value) {
-                             tiles[{key.begin(), key.end()}] = {value.begin(), value.end()};
+                             tiles[std::string(key.begin(), key.end())] =
+                                 std::string(value.begin(), value.end());
                              return Status::Ok();
                            })
                   .ok());
   return tiles;
 }
 
-void Damage(const std::string& archive, const std::vector<std::uint8_t>& key) {
+const std::string kGarbage(64, '\x5a');
+
+void Damage(const std::string& archive, const std::string& key) {
   auto store = std::move(OpenArchive(archive, {}).value());
   WriteBatch batch;
-  batch.Put(Db::kTiles, key, std::vector<std::uint8_t>(64, 0x5a));
+  batch.Put(Db::kTiles, std::string_view(key),
+            std::vector<std::uint8_t>(kGarbage.begin(), kGarbage.end()));
   ASSERT_TRUE(store->Apply(batch).ok());
 }
 
@@ -100,7 +103,7 @@ TEST(VerifyRepair, ABadPointsTileIsNamedWithItsSourceAndLeftAsItIs) {
       << repaired.err;
   EXPECT_NE(repaired.err.find("s.ptx again with --replace"), std::string::npos) << repaired.err;
   // Nothing is deleted that is not recomputed: the damaged tile is still there, as it was.
-  EXPECT_EQ(Tiles(archive, "points").begin()->second, std::vector<std::uint8_t>(64, 0x5a));
+  EXPECT_EQ(Tiles(archive, "points").begin()->second, kGarbage);
 }
 
 }  // namespace
