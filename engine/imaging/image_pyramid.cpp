@@ -117,29 +117,32 @@ class Pyramid {
     const std::size_t in_band = static_cast<std::size_t>(y - std::uint64_t{band.tile_row} * kTile);
     std::uint8_t* line = &band.pixels[in_band * row_bytes];
     const std::size_t pixels = row.size() / 2;
-    const auto at = [&](std::size_t i) { return 2 * ((offset + i) % band.width); };
-    for (std::size_t i = 0; i < pixels; ++i) {
-      line[at(i)] = row[2 * i];
-      line[at(i) + 1] = row[2 * i + 1];
-    }
+    // The row in at most two runs: to the band's end, and on from its start past the seam.
+    const std::size_t first_run = std::min<std::size_t>(pixels, band.width - offset);
+    const std::size_t runs[2][2] = {{offset, first_run}, {0, pixels - first_run}};
+    std::copy_n(row.begin(), 2 * first_run, line + 2 * std::size_t{offset});
+    std::copy_n(row.begin() + 2 * first_run, 2 * runs[1][1], line);
     band.written = true;
     if (index == 0 || y % 2 == 0) return Status::Ok();
     // Rows y − 1 and y are complete: the 2 × 2 mean of the grey of the pixels with a return
-    // (alpha 255 if any has one) is row y / 2 of the zoom above. Offsets are even: pairs of
-    // pixels never straddle the seam.
-    const std::uint8_t* below = line;
-    const std::uint8_t* above = line - row_bytes;
+    // (alpha 255 if any has one) is row y / 2 of the zoom above. Offsets and the band's width
+    // are even: pairs of pixels never straddle the seam.
     std::vector<std::uint8_t> half(pixels);
-    for (std::size_t x = 0; x < pixels / 2; ++x) {
-      unsigned sum = 0, count = 0;
-      for (const std::uint8_t* p :
-           {above + at(2 * x), above + at(2 * x) + 2, below + at(2 * x), below + at(2 * x) + 2}) {
-        if (p[1] == 0) continue;
-        sum += p[0];
-        ++count;
+    std::uint8_t* out = half.data();
+    for (const auto& [from, count_pixels] : runs) {
+      const std::uint8_t* below = line + 2 * from;
+      const std::uint8_t* above = below - row_bytes;
+      for (std::size_t x = 0; x < count_pixels / 2; ++x, out += 2) {
+        unsigned sum = 0, count = 0;
+        for (const std::uint8_t* p :
+             {above + 4 * x, above + 4 * x + 2, below + 4 * x, below + 4 * x + 2}) {
+          if (p[1] == 0) continue;
+          sum += p[0];
+          ++count;
+        }
+        out[0] = count ? static_cast<std::uint8_t>((sum + count / 2) / count) : 0;
+        out[1] = count ? 255 : 0;
       }
-      half[2 * x] = count ? static_cast<std::uint8_t>((sum + count / 2) / count) : 0;
-      half[2 * x + 1] = count ? 255 : 0;
     }
     // The row's first pixel, in its zoom's x, halves to the coarser zoom's.
     const std::uint64_t n = web_map::LevelSize(band.level.zoom);
