@@ -29,6 +29,7 @@ add_library(asbuilt_algorithms STATIC
   jobs/fit_job.cpp
   jobs/snap_report.cpp
   jobs/job_table.cpp
+  jobs/tile_repair.cpp
 )
 target_link_libraries(asbuilt_algorithms PUBLIC asbuilt_engine
                       PRIVATE Eigen3::Eigen CGAL::CGAL TBB::tbb nlohmann_json::nlohmann_json asbuilt_warnings)

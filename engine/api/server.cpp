@@ -71,6 +71,16 @@ namespace {
 
 // ------------------------------------------------------------------ connections
 
+// The peer reset the connection (ECONNRESET reading, EPIPE writing): a client that ended with
+// our last answer unread. A clean end between messages raises nothing, and one in the middle of a
+// message ("Message ends prematurely", also DISCONNECTED) is a cut-off frame: broken or hostile.
+bool PeerEnded(const kj::Exception& error) {
+  if (error.getType() != kj::Exception::Type::DISCONNECTED) return false;
+  const char* description = error.getDescription().cStr();
+  return std::strstr(description, strerror(ECONNRESET)) != nullptr ||
+         std::strstr(description, strerror(EPIPE)) != nullptr;
+}
+
 // Reads every incoming message under the server's request limits (size before allocation,
 // traversal, nesting), whatever the RPC system asks for: TwoPartyVatNetwork also uses its own
 // reader limit as the ceiling on messages it sends, which must stay at the answer size.
@@ -80,12 +90,15 @@ class LimitedMessageStream final : public capnp::MessageStream {
       : inner_(stream), limits_(limits), core_(core) {}
 
   // A message that breaks the limits, is not Cap'n Proto or is cut off fails here; the RPC
-  // system then ends the connection. Counted and logged as an aborted connection.
+  // system then ends the connection. Counted and logged as an aborted connection. A client that
+  // resets its connection between messages has ended (it closed with our last answer unread):
+  // that is the end of its stream, not an abort.
   kj::Promise<kj::Maybe<capnp::MessageReaderAndFds>> tryReadMessage(
       kj::ArrayPtr<kj::AutoCloseFd> fdSpace, capnp::ReaderOptions,
       kj::ArrayPtr<capnp::word> scratchSpace) override {
     return inner_.tryReadMessage(fdSpace, limits_, scratchSpace)
         .catch_([this](kj::Exception&& error) -> kj::Maybe<capnp::MessageReaderAndFds> {
+          if (PeerEnded(error)) return nullptr;
           core_.counters.connections_aborted.fetch_add(1);
           if (!core_.options.quiet)
             std::fprintf(stderr, "asbuilt serve: closing a connection: %s\n",
@@ -220,7 +233,7 @@ class Acceptor final : private kj::TaskSet::ErrorHandler {
 
  private:
   void taskFailed(kj::Exception&& exception) override {
-    if (!core_.options.quiet)
+    if (!core_.options.quiet && !PeerEnded(exception))
       std::fprintf(stderr, "asbuilt serve: a connection ended: %s\n",
                    exception.getDescription().cStr());
   }
