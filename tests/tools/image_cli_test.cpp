@@ -1,7 +1,6 @@
 // `asbuilt image|view|pick|tiles` as a user runs them, on a simulated scene with known geometry
 // and albedos: a box whose top edge is a straight 3D line, three panels of known albedo, a floor.
 #include <gtest/gtest.h>
-#include <png.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -13,6 +12,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "tests/support/png_file.hpp"
 #include "tests/support/run_command.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tests/tools/cli_runner.hpp"
@@ -21,6 +21,7 @@
 namespace asbuilt {
 namespace {
 
+using testing::Png;
 using testing::RunCommand;
 using testing::TempDir;
 
@@ -43,28 +44,11 @@ constexpr const char* kScene = R"({
   ]
 })";
 
-struct Png {
-  std::uint32_t width = 0, height = 0, channels = 0;
-  std::vector<std::uint8_t> pixels;
-  std::uint8_t at(std::uint32_t x, std::uint32_t y, std::uint32_t k = 0) const {
-    return pixels[(std::size_t{y} * width + x) * channels + k];
-  }
-};
-
+// PNGs read back with libpng's reader (the test kit's), failing the test when one does not read.
 Png ReadPng(const std::string& path) {
-  png_image image;
-  std::memset(&image, 0, sizeof image);
-  image.version = PNG_IMAGE_VERSION;
-  Png png;
-  if (!png_image_begin_read_from_file(&image, path.c_str())) {
-    ADD_FAILURE() << path << ": " << image.message;
-    return png;
-  }
-  png.width = image.width;
-  png.height = image.height;
-  png.channels = PNG_IMAGE_SAMPLE_CHANNELS(image.format);
-  png.pixels.resize(PNG_IMAGE_SIZE(image));
-  EXPECT_TRUE(png_image_finish_read(&image, nullptr, png.pixels.data(), 0, nullptr));
+  std::string error;
+  Png png = testing::ReadPng(path, &error);
+  if (!error.empty()) ADD_FAILURE() << error;
   return png;
 }
 

@@ -4,7 +4,6 @@
 #include "engine/imaging/image_render.hpp"
 
 #include <gtest/gtest.h>
-#include <png.h>
 
 #include <cmath>
 #include <cstring>
@@ -20,11 +19,13 @@
 #include "index/tile_grid.hpp"
 #include "storage/layer_tile.hpp"
 #include "storage/point_tile.hpp"
+#include "tests/support/png_file.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace asbuilt {
 namespace {
 
+using testing::Png;
 using testing::TempDir;
 
 constexpr double kPi = std::numbers::pi;
@@ -128,29 +129,11 @@ struct Fixture {
   }
 };
 
-struct Png {
-  std::uint32_t width = 0, height = 0, channels = 0;
-  std::vector<std::uint8_t> pixels;
-  std::uint8_t at(std::uint32_t x, std::uint32_t y, std::uint32_t k = 0) const {
-    return pixels[(std::size_t{y} * width + x) * channels + k];
-  }
-};
-
-// Reads a PNG in its own format (grey, grey + alpha or RGB, 8 bits).
+// PNGs read back with libpng's reader (the test kit's), failing the test when one does not read.
 Png ReadPng(const std::string& path) {
-  png_image image;
-  std::memset(&image, 0, sizeof image);
-  image.version = PNG_IMAGE_VERSION;
-  Png png;
-  if (!png_image_begin_read_from_file(&image, path.c_str())) {
-    ADD_FAILURE() << path << ": " << image.message;
-    return png;
-  }
-  png.width = image.width;
-  png.height = image.height;
-  png.channels = PNG_IMAGE_SAMPLE_CHANNELS(image.format);
-  png.pixels.resize(PNG_IMAGE_SIZE(image));
-  EXPECT_TRUE(png_image_finish_read(&image, nullptr, png.pixels.data(), 0, nullptr));
+  std::string error;
+  Png png = testing::ReadPng(path, &error);
+  if (!error.empty()) ADD_FAILURE() << error;
   return png;
 }
 
