@@ -3,6 +3,7 @@
 #include <oneapi/tbb/task_arena.h>
 
 #include <algorithm>
+#include <cstdio>
 
 #include "engine/ingest/pipeline/pinhole_estimate.hpp"
 #include "engine/ingest/pipeline/reader_pass.hpp"
@@ -56,17 +57,28 @@ Status LatticeIngest::CheckLattice() const {
   return Status::Ok();
 }
 
+Status LatticeIngest::FirstPass(const std::function<void(const PointBatch&)>& visit) {
+  PointReader& reader = job_.reader;
+  ByteProgress bytes{job_.reporter};
+  bytes.Start(reader);
+  const PassOptions pass =
+      PassOptions::ForBudget(job_.settings.threads, job_.settings.memory_bytes, job_.cancel);
+  ASBUILT_RETURN_IF_ERROR(ForEachBatch(reader, pass, nullptr, [&](PointBatch& b) -> Status {
+    visit(b);
+    bytes.To(b.end_offset, 0);
+    return Status::Ok();
+  }));
+  if (CancelRequested(job_.cancel)) return ScanInterrupted(job_.settings.name);
+  return reader.Rewind();
+}
+
 Status LatticeIngest::FindOrder(bool need_scale, CellOrder& order) {
   // Only the index fields, unless the intensity's maximum is wanted too.
   PointReader& reader = job_.reader;
   const bool indices_only = !need_scale && reader.SetIndicesOnly(true);
   const std::uint32_t tile = job_.settings.tile_size;
   std::uint32_t column_band = 0, row_band = 0;
-  ByteProgress bytes{job_.reporter};
-  bytes.Start(reader);
-  const PassOptions pass =
-      PassOptions::ForBudget(job_.settings.threads, job_.settings.memory_bytes, job_.cancel);
-  ASBUILT_RETURN_IF_ERROR(ForEachBatch(reader, pass, nullptr, [&](PointBatch& b) -> Status {
+  const Status passed = FirstPass([&](const PointBatch& b) {
     for (std::size_t i = 0; i < b.size(); ++i) {
       if (!b.valid[i]) continue;
       const std::uint32_t c = b.grid_column[i] / tile, r = b.grid_row[i] / tile;
@@ -76,24 +88,16 @@ Status LatticeIngest::FindOrder(bool need_scale, CellOrder& order) {
       row_band = std::max(row_band, r);
       if (need_scale) order.intensity_max = std::max(order.intensity_max, b.intensity[i]);
     }
-    bytes.To(b.end_offset, 0);
-    return Status::Ok();
-  }));
+  });
   if (indices_only) reader.SetIndicesOnly(false);
-  if (CancelRequested(job_.cancel)) return ScanInterrupted(job_.settings.name);
-  return reader.Rewind();
+  return passed;
 }
 
 Status LatticeIngest::FindCamera(LatticeLayout& layout) {
-  PointReader& reader = job_.reader;
-  if (job_.reporter) job_.reporter->SetTotal(2 * reader.data_bytes());
+  if (job_.reporter) job_.reporter->SetTotal(2 * job_.reader.data_bytes());
   const std::uint32_t width = job_.scan.columns;
   PinholeEstimate estimate(width, job_.scan.rows);
-  ByteProgress bytes{job_.reporter};
-  bytes.Start(reader);
-  const PassOptions pass =
-      PassOptions::ForBudget(job_.settings.threads, job_.settings.memory_bytes, job_.cancel);
-  ASBUILT_RETURN_IF_ERROR(ForEachBatch(reader, pass, nullptr, [&](PointBatch& b) -> Status {
+  ASBUILT_RETURN_IF_ERROR(FirstPass([&](const PointBatch& b) {
     for (std::size_t i = 0; i < b.size(); ++i) {
       if (!b.valid[i]) continue;
       const std::uint64_t index = b.first_index + i;
@@ -102,16 +106,24 @@ Status LatticeIngest::FindCamera(LatticeLayout& layout) {
       estimate.Add(static_cast<std::uint32_t>(index % width),
                    static_cast<std::uint32_t>(index / width), s);
     }
-    bytes.To(b.end_offset, 0);
-    return Status::Ok();
   }));
-  if (CancelRequested(job_.cancel)) return ScanInterrupted(job_.settings.name);
-  if (const auto fit = estimate.Finish(nullptr)) {
-    layout.camera = fit->camera;
-    job_.frame.Turn(fit->axes);
-    job_.scan.pose = job_.frame.pose;
+  std::string why;
+  const auto fit = estimate.Finish(&why);
+  if (!fit) {
+    camera_note_ = "an organized cloud no pinhole camera fits (" + why +
+                   "): images, views, picks and meshes need the directions of its cells";
+    return Status::Ok();
   }
-  return reader.Rewind();
+  layout.camera = fit->camera;
+  job_.frame.Turn(fit->axes);
+  job_.scan.pose = job_.frame.pose;
+  char text[200];
+  std::snprintf(text, sizeof text,
+                "a camera's picture: pinhole fx %.2f fy %.2f px, principal point (%.2f, %.2f), "
+                "%.3f px RMS; its scanner frame is the camera's turned z-up (x the optical axis)",
+                fit->camera.fx, fit->camera.fy, fit->camera.cx, fit->camera.cy, fit->camera.rms);
+  camera_note_ = text;
+  return Status::Ok();
 }
 
 Status LatticeIngest::PlanIndexed(LatticeLayout& layout) {
@@ -203,6 +215,7 @@ Result<ScanIngestResult> LatticeIngest::Run() {
   result.input_points = sink.input_points();
   result.clamped_intensity = sink.clamped_intensity();
   if (header.lattice == Lattice::kIndexed) result.placement = PlacementName(placement);
+  result.camera_note = camera_note_;
   return result;
 }
 

@@ -16,6 +16,9 @@
 // Thread-safety: one call at a time per archive.
 #pragma once
 
+#include <functional>
+#include <string>
+
 #include "engine/ingest/pipeline/cloud_frame.hpp"
 #include "engine/ingest/pipeline/lattice_sink.hpp"
 #include "engine/ingest/pipeline/scan_ingest.hpp"
@@ -38,7 +41,10 @@ class LatticeIngest {
     bool by_columns = true, by_rows = true;
     float intensity_max = 0;
   };
-  // Organized clouds: the first pass, fitting the camera; with one, the frame turned to it.
+  // A first pass over the reader's batches (progress in bytes, cancel), rewound after.
+  Status FirstPass(const std::function<void(const PointBatch&)>& visit);
+  // Organized clouds: the first pass, fitting the camera; with one, the frame turned to it. What
+  // came of the fit goes into camera_note_.
   Status FindCamera(LatticeLayout& layout);
   // Indexed scans: the first pass, when one is needed, and the placement it allows.
   Status PlanIndexed(LatticeLayout& layout);
@@ -47,6 +53,7 @@ class LatticeIngest {
 
   ScanJob job_;
   const std::uint64_t budget_;  // a quarter of --memory
+  std::string camera_note_;
 };
 
 }  // namespace asbuilt

@@ -66,7 +66,8 @@ struct ScanIngestResult {
   std::uint64_t clamped_intensity = 0;
   // Binned: the bounding-box centre the cloud was binned around, its points lying far from 0,0,0.
   std::optional<std::array<double, 3>> recentred;
-  std::string placement;  // indexed scans: how the lattice was assembled (lattice_ingest.hpp)
+  std::string placement;    // indexed scans: how the lattice was assembled (lattice_ingest.hpp)
+  std::string camera_note;  // organized clouds: the camera fitted, or why none fits
 };
 
 // What a path (lattice_ingest.hpp, binned_ingest.hpp) ingests one scan with.

@@ -373,6 +373,9 @@ void SourceIngest::NoteCloudScan(const ScanIngestResult& result, const CloudHead
                              "binned around the centre of their bounding box " +
                              where + "; --origin x,y,z chooses another");
   }
+  if (!result.camera_note.empty())
+    ingested.notes.push_back("scan " + std::to_string(result.scan.id) + " " + result.scan.name +
+                             ": " + result.camera_note);
   if (result.dropped)
     ingested.notes.push_back("scan " + std::to_string(result.scan.id) + " " + result.scan.name +
                              ": " + std::to_string(result.dropped) + " point" +
