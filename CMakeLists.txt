@@ -44,6 +44,11 @@ find_package(PNG REQUIRED)
 find_package(pugixml REQUIRED CONFIG)
 find_package(CGAL REQUIRED CONFIG)  # header-only; kept inside algorithms/*.cpp
 find_package(Threads REQUIRED)
+# OpenCASCADE 7.6 (B-rep solids, Booleans, STEP): its headers stay inside algorithms/model/*.cpp.
+find_package(OpenCASCADE REQUIRED CONFIG)  # its config accepts only exact versions
+if(OpenCASCADE_VERSION VERSION_LESS 7.6)
+  message(FATAL_ERROR "OpenCASCADE ${OpenCASCADE_VERSION} found; asbuilt needs 7.6 or newer")
+endif()
 
 # Warnings apply to project targets only (third-party headers come in as SYSTEM).
 add_library(asbuilt_warnings INTERFACE)

@@ -20,6 +20,7 @@ add_library(asbuilt_storage STATIC
   tile_writer.cpp
   archive_meta.cpp
   image_blob.cpp
+  feature.cpp
   ${ASBUILT_SCHEMA_SOURCES}
 )
 target_include_directories(asbuilt_storage PUBLIC ${PROJECT_SOURCE_DIR})

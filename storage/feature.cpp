@@ -1,0 +1,14 @@
+#include "storage/feature.hpp"
+
+#include <array>
+
+namespace asbuilt {
+
+std::string_view FeatureTypeName(const FeatureGeometry& geometry) {
+  static constexpr std::array<std::string_view, std::variant_size_v<FeatureGeometry>> kNames = {
+      "pipe",  "elbow", "tee",   "reducer", "cap",    "flange",
+      "steel", "ball",  "prism", "box",     "boolean"};
+  return kNames[geometry.index()];
+}
+
+}  // namespace asbuilt
