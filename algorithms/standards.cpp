@@ -34,6 +34,14 @@ Result<double> Millimetres(std::string_view field, const std::string& where) {
   return value / 1000.0;
 }
 
+Result<int> WholeNumber(std::string_view field, const std::string& where) {
+  int value = 0;
+  const auto [end, error] = std::from_chars(field.data(), field.data() + field.size(), value);
+  if (error != std::errc() || end != field.data() + field.size() || value <= 0)
+    return Status::Corruption(where + ": '" + std::string(field) + "' is not a whole size");
+  return value;
+}
+
 }  // namespace
 
 Result<PipeFamily> ParsePipeFamily(std::string_view name) {
@@ -49,6 +57,7 @@ Status ParseStandardsTable(std::string_view name, std::string_view text,
   if (name == "pipe_jis_g3452.csv") columns = 3;
   if (name == "fittings_asme_b16_9.csv") columns = 5;
   if (name == "flanges.csv") columns = 5;
+  if (name == "steel_sections.csv") columns = 7;
   if (columns == 0) return Status::Corruption(std::string(name) + ": not a known standards table");
   int line_number = 0;
   while (!text.empty()) {
@@ -67,11 +76,15 @@ Status ParseStandardsTable(std::string_view name, std::string_view text,
       PipeSize pipe{"ASME B36.10M", "NPS " + std::string(f[0]), 0, 0};
       ASBUILT_ASSIGN_OR_RETURN(pipe.outer_diameter, Millimetres(f[2], where));
       ASBUILT_ASSIGN_OR_RETURN(pipe.wall_thickness, Millimetres(f[3], where));
+      ASBUILT_ASSIGN_OR_RETURN(pipe.dn, WholeNumber(f[1], where));
       catalogue.asme_pipes.push_back(pipe);
     } else if (name == "pipe_jis_g3452.csv") {
       PipeSize pipe{"JIS G 3452", std::string(f[0]), 0, 0};
       ASBUILT_ASSIGN_OR_RETURN(pipe.outer_diameter, Millimetres(f[1], where));
       ASBUILT_ASSIGN_OR_RETURN(pipe.wall_thickness, Millimetres(f[2], where));
+      std::string_view size = f[0];
+      if (size.ends_with('A')) size.remove_suffix(1);
+      ASBUILT_ASSIGN_OR_RETURN(pipe.dn, WholeNumber(size, where));
       catalogue.jis_pipes.push_back(pipe);
     } else if (name == "fittings_asme_b16_9.csv") {
       FittingSize fitting{"NPS " + std::string(f[0])};
@@ -80,6 +93,21 @@ Status ParseStandardsTable(std::string_view name, std::string_view text,
       ASBUILT_ASSIGN_OR_RETURN(fitting.tee_centre_to_end, Millimetres(f[3], where));
       ASBUILT_ASSIGN_OR_RETURN(fitting.reducer_length, Millimetres(f[4], where));
       catalogue.fittings.push_back(fitting);
+    } else if (name == "steel_sections.csv") {
+      SteelSection section{std::string(f[0]), std::string(f[2])};
+      if (f[1] == "H")
+        section.shape = SectionShape::kH;
+      else if (f[1] == "channel")
+        section.shape = SectionShape::kChannel;
+      else if (f[1] == "angle")
+        section.shape = SectionShape::kAngle;
+      else
+        return Status::Corruption(where + ": unknown section kind '" + std::string(f[1]) + "'");
+      ASBUILT_ASSIGN_OR_RETURN(section.depth, Millimetres(f[3], where));
+      ASBUILT_ASSIGN_OR_RETURN(section.width, Millimetres(f[4], where));
+      ASBUILT_ASSIGN_OR_RETURN(section.web_thickness, Millimetres(f[5], where));
+      ASBUILT_ASSIGN_OR_RETURN(section.flange_thickness, Millimetres(f[6], where));
+      catalogue.sections.push_back(section);
     } else {
       FlangeSize flange{std::string(f[0]), std::string(f[1]),
                         (f[0].starts_with("ASME") ? "NPS " : "") + std::string(f[2])};
@@ -118,6 +146,61 @@ std::optional<PipeSize> NearestPipe(std::span<const PipeSize> pipes, double oute
       best = &pipe;
   if (!best || std::abs(best->outer_diameter - outer_diameter) > tolerance) return std::nullopt;
   return *best;
+}
+
+std::optional<PipeSize> NearestPipeAnyFamily(const StandardsCatalogue& catalogue,
+                                             double outer_diameter, double tolerance) {
+  const auto asme = NearestPipe(catalogue.asme_pipes, outer_diameter, tolerance);
+  const auto jis = NearestPipe(catalogue.jis_pipes, outer_diameter, tolerance);
+  if (!asme || !jis) return asme ? asme : jis;
+  return std::abs(asme->outer_diameter - outer_diameter) <=
+                 std::abs(jis->outer_diameter - outer_diameter)
+             ? asme
+             : jis;
+}
+
+std::optional<FittingSize> FittingFor(const StandardsCatalogue& catalogue, const PipeSize& pipe) {
+  for (const PipeSize& asme : catalogue.asme_pipes) {
+    if (asme.dn != pipe.dn) continue;
+    for (const FittingSize& fitting : catalogue.fittings)
+      if (fitting.name == asme.name) return fitting;
+  }
+  return std::nullopt;
+}
+
+std::optional<FlangeSize> FlangeFor(const StandardsCatalogue& catalogue, const PipeSize& pipe,
+                                    std::string_view rating) {
+  const bool jis = pipe.standard.starts_with("JIS");
+  const std::string_view wanted = !rating.empty() ? rating : (jis ? "10K" : "150");
+  std::string size = pipe.name;
+  if (!jis) {  // ASME flanges are listed by the NPS of the ASME pipe of that DN
+    for (const PipeSize& asme : catalogue.asme_pipes)
+      if (asme.dn == pipe.dn) size = asme.name;
+  }
+  for (const FlangeSize& flange : catalogue.flanges)
+    if (flange.standard.starts_with(jis ? "JIS" : "ASME") && flange.rating == wanted &&
+        flange.size == size)
+      return flange;
+  return std::nullopt;
+}
+
+std::optional<PipeSize> NextPipeSize(const StandardsCatalogue& catalogue, const PipeSize& pipe,
+                                     int step) {
+  const auto& pipes = pipe.standard.starts_with("JIS") ? catalogue.jis_pipes : catalogue.asme_pipes;
+  for (std::size_t i = 0; i < pipes.size(); ++i) {
+    if (pipes[i].name != pipe.name) continue;
+    const std::ptrdiff_t next = static_cast<std::ptrdiff_t>(i) + step;
+    if (next < 0 || next >= static_cast<std::ptrdiff_t>(pipes.size())) return std::nullopt;
+    return pipes[static_cast<std::size_t>(next)];
+  }
+  return std::nullopt;
+}
+
+std::optional<SteelSection> FindSection(const StandardsCatalogue& catalogue,
+                                        std::string_view designation) {
+  for (const SteelSection& section : catalogue.sections)
+    if (section.designation == designation) return section;
+  return std::nullopt;
 }
 
 }  // namespace asbuilt

@@ -24,9 +24,10 @@ struct PipeSize {
   std::string standard;                           // "ASME B36.10M", "JIS G 3452"
   std::string name;                               // "NPS 8", "200A"
   double outer_diameter = 0, wall_thickness = 0;  // metres (STD wall, SGP wall)
+  int dn = 0;  // nominal size in millimetres (NPS 8 and 200A are both DN 200)
 };
 
-struct FittingSize {  // ASME B16.9, by NPS
+struct FittingSize {  // ASME B16.9, by NPS; JIS B 2311/2312 give the same radii by DN
   std::string name;   // "NPS 8"
   double elbow_long_radius = 0, elbow_short_radius = 0, tee_centre_to_end = 0,
          reducer_length = 0;  // metres
@@ -37,10 +38,19 @@ struct FlangeSize {
   double outer_diameter = 0, thickness = 0;  // metres
 };
 
+enum class SectionShape { kH, kChannel, kAngle };
+
+struct SteelSection {                 // JIS G 3192, ASTM A6
+  std::string standard, designation;  // "JIS G 3192", "H 300x300x10x15"
+  SectionShape shape = SectionShape::kH;
+  double depth = 0, width = 0, web_thickness = 0, flange_thickness = 0;  // metres
+};
+
 struct StandardsCatalogue {
   std::vector<PipeSize> asme_pipes, jis_pipes;  // ascending diameter
   std::vector<FittingSize> fittings;
   std::vector<FlangeSize> flanges;
+  std::vector<SteelSection> sections;
   std::span<const PipeSize> Pipes(PipeFamily family) const {
     return family == PipeFamily::kAsme ? asme_pipes : jis_pipes;
   }
@@ -57,5 +67,22 @@ Status ParseStandardsTable(std::string_view name, std::string_view text,
 // The pipe whose outside diameter is nearest `outer_diameter`, when within `tolerance` (metres).
 std::optional<PipeSize> NearestPipe(std::span<const PipeSize> pipes, double outer_diameter,
                                     double tolerance);
+
+// The pipe whose outside diameter is nearest `outer_diameter` among both families (ASME and JIS
+// sizes of one DN differ by up to 4 mm, more than a fit's error), when within `tolerance`.
+std::optional<PipeSize> NearestPipeAnyFamily(const StandardsCatalogue& catalogue,
+                                             double outer_diameter, double tolerance);
+// The buttwelding fitting dimensions for `pipe`'s DN; nullopt when the table has none.
+std::optional<FittingSize> FittingFor(const StandardsCatalogue& catalogue, const PipeSize& pipe);
+// The flange of `pipe`'s size: ASME B16.5 class 150 for an ASME pipe, JIS B 2220 10K for a JIS
+// one, unless `rating` names another ("300"); nullopt when the table has none.
+std::optional<FlangeSize> FlangeFor(const StandardsCatalogue& catalogue, const PipeSize& pipe,
+                                    std::string_view rating = {});
+// The next larger (`step` = +1) or smaller (−1) pipe of the same family; nullopt past the table.
+std::optional<PipeSize> NextPipeSize(const StandardsCatalogue& catalogue, const PipeSize& pipe,
+                                     int step);
+// A section by designation ("H 300x300x10x15", "W12x65"), case and spaces as tabulated.
+std::optional<SteelSection> FindSection(const StandardsCatalogue& catalogue,
+                                        std::string_view designation);
 
 }  // namespace asbuilt

@@ -3,3 +3,6 @@ asbuilt_test(asbuilt_algorithms_tests
     grid_mesh_test.cpp primitive_fit_test.cpp
     standards_test.cpp region_growing_test.cpp detect_test.cpp
   LIBS asbuilt_algorithms asbuilt_testkit_scenes)
+asbuilt_test(asbuilt_model_tests
+  SOURCES model_construct_test.cpp
+  LIBS asbuilt_model_construct)

@@ -1,0 +1,9 @@
+# asbuilt_model_construct: model features from data — ports, construction (pipe, elbow, tee,
+# reducer, flange, prism) and automatic modelling of piping from detected primitives. Plain C++
+# over Eigen: no OCCT here (solids are algorithms/model/solids/).
+add_library(asbuilt_model_construct STATIC
+  ports.cpp
+  construct.cpp
+)
+target_link_libraries(asbuilt_model_construct PUBLIC asbuilt_algorithms
+                      PRIVATE Eigen3::Eigen asbuilt_warnings)
