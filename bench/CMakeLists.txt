@@ -57,3 +57,7 @@ target_compile_options(asbuilt_bench_detect PRIVATE -Wno-dangling-pointer)
 # Single-station LAS ingest with every point kept (issue 18): against reading and decoding it.
 add_executable(asbuilt_bench_las_station las_station_bench.cpp)
 target_link_libraries(asbuilt_bench_las_station PRIVATE asbuilt_engine asbuilt_warnings)
+# Automatic modelling against the detection that feeds it, scored against the simulator's truth.
+add_executable(asbuilt_bench_model model_bench.cpp)
+target_link_libraries(asbuilt_bench_model PRIVATE asbuilt_model_construct asbuilt_testkit_scenes
+                                                  nlohmann_json::nlohmann_json asbuilt_warnings)

@@ -4,6 +4,8 @@
 add_library(asbuilt_model_construct STATIC
   ports.cpp
   construct.cpp
+  auto_model.cpp
+  world_primitives.cpp
 )
 target_link_libraries(asbuilt_model_construct PUBLIC asbuilt_algorithms
                       PRIVATE Eigen3::Eigen asbuilt_warnings)

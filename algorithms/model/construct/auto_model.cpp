@@ -1,0 +1,507 @@
+#include "algorithms/model/construct/auto_model.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <numeric>
+#include <optional>
+
+#include "algorithms/model/construct/ports.hpp"
+
+namespace asbuilt {
+namespace {
+
+using V = Eigen::Vector3d;
+V E(const Vec3& v) {
+  return {v[0], v[1], v[2]};
+}
+Vec3 A(const V& v) {
+  return {v.x(), v.y(), v.z()};
+}
+constexpr double kDegree = std::numbers::pi / 180;
+
+// A straight piece of pipe while the model is made: its axis from a to b, its size and sources.
+struct Segment {
+  PipeSize size;
+  V a, b;
+  std::vector<FeatureSource> sources;
+  bool a_joined = false, b_joined = false;
+  double Length() const { return (b - a).norm(); }
+  V Dir() const { return (b - a).normalized(); }
+};
+
+struct FlangeCandidate {
+  const ModelInputPrimitive* primitive;
+  FlangeSize flange;
+  V centre, dir;
+  double length;
+};
+
+FeatureSource SourceOf(const ModelInputPrimitive& p) {
+  return {p.scan_id, p.label, p.points};
+}
+
+double LineDistance(const V& point, const V& line_point, const V& line_dir) {
+  const V w = point - line_point;
+  return (w - line_dir * line_dir.dot(w)).norm();
+}
+
+double Tolerance(const AutoModelOptions& options, double diameter) {
+  return std::max(options.construct.axis_tolerance, 0.1 * diameter);
+}
+
+Feature PipeFeatureOf(const Segment& s) {
+  Feature f;
+  f.geometry = PipeFeature{A(s.a), A(s.b), s.size.outer_diameter, 0};
+  f.standard = {s.size.standard, s.size.name, s.size.standard.starts_with("JIS") ? "SGP" : "STD"};
+  f.sources = s.sources;
+  return f;
+}
+
+// Step 1: what each cylinder is.
+struct Classified {
+  std::vector<std::pair<const ModelInputPrimitive*, PipeSize>> pipes;
+  std::vector<FlangeCandidate> flanges;
+};
+
+std::optional<FlangeSize> NearestFlange(const StandardsCatalogue& catalogue, double diameter,
+                                        double tolerance) {
+  const FlangeSize* best = nullptr;
+  for (const FlangeSize& f : catalogue.flanges)
+    if (!best || std::abs(f.outer_diameter - diameter) < std::abs(best->outer_diameter - diameter))
+      best = &f;
+  if (!best || std::abs(best->outer_diameter - diameter) > tolerance) return std::nullopt;
+  return *best;
+}
+
+Classified Classify(std::span<const ModelInputPrimitive> primitives,
+                    const StandardsCatalogue& catalogue, const AutoModelOptions& options,
+                    AutoModel& model) {
+  Classified out;
+  for (const ModelInputPrimitive& p : primitives) {
+    if (p.surface.type != PrimitiveType::kCylinder) {
+      ++model.counts.primitives_other;
+      continue;
+    }
+    auto unexplained = [&](std::string why) {
+      model.unexplained.push_back({p.scan_id, p.label, "cylinder", std::move(why)});
+      ++model.counts.primitives_unexplained;
+    };
+    if (p.points < options.min_points) {
+      unexplained("fewer points (" + std::to_string(p.points) + ") than the minimum");
+      continue;
+    }
+    const double diameter = 2 * p.surface.radius, length = p.axial_max - p.axial_min;
+    if (diameter > options.max_pipe_diameter) {
+      unexplained("diameter " + std::to_string(diameter) +
+                  " m is larger than any pipe's: a vessel or a tank");
+      continue;
+    }
+    const V dir = E(p.surface.axis_dir).normalized();
+    const V centre = E(p.surface.axis_point) + 0.5 * (p.axial_min + p.axial_max) * dir;
+    const double flange_tolerance = std::max(options.construct.snap_tolerance, 0.01 * diameter);
+    if (length <= options.max_flange_length) {
+      if (auto flange = NearestFlange(catalogue, diameter, flange_tolerance)) {
+        out.flanges.push_back({&p, *flange, centre, dir, length});
+        continue;
+      }
+    }
+    auto size = SnapPipeDiameter(catalogue, diameter, options.construct.snap_tolerance);
+    if (!size.ok()) {
+      unexplained(size.status().message());
+      continue;
+    }
+    out.pipes.emplace_back(&p, *size);
+  }
+  return out;
+}
+
+// Step 2: pipes of one size on one line, gaps under max_run_gap, are one segment.
+std::vector<Segment> MergeRuns(const Classified& classified, const AutoModelOptions& options) {
+  const auto& pipes = classified.pipes;
+  std::vector<std::size_t> parent(pipes.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](std::size_t i) {
+    while (parent[i] != i)
+      i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  auto axis = [&](std::size_t i) {
+    const Primitive& s = pipes[i].first->surface;
+    return std::pair{E(s.axis_point), E(s.axis_dir).normalized()};
+  };
+  auto ends = [&](std::size_t i) {
+    const auto [p, d] = axis(i);
+    return std::pair{V(p + pipes[i].first->axial_min * d), V(p + pipes[i].first->axial_max * d)};
+  };
+  for (std::size_t i = 0; i < pipes.size(); ++i)
+    for (std::size_t k = i + 1; k < pipes.size(); ++k) {
+      if (pipes[i].second.name != pipes[k].second.name) continue;
+      const auto [pi, di] = axis(i);
+      const auto [pk, dk] = axis(k);
+      if (std::abs(di.dot(dk)) < std::cos(kDegree)) continue;
+      const auto [ka, kb] = ends(k);
+      const double tolerance = Tolerance(options, pipes[i].second.outer_diameter);
+      if (LineDistance(ka, pi, di) > tolerance || LineDistance(kb, pi, di) > tolerance) continue;
+      const auto [ia, ib] = ends(i);
+      const double ti0 = std::min((ia - pi).dot(di), (ib - pi).dot(di));
+      const double ti1 = std::max((ia - pi).dot(di), (ib - pi).dot(di));
+      const double tk0 = std::min((ka - pi).dot(di), (kb - pi).dot(di));
+      const double tk1 = std::max((ka - pi).dot(di), (kb - pi).dot(di));
+      if (std::max(tk0 - ti1, ti0 - tk1) <= options.max_run_gap) parent[find(k)] = find(i);
+    }
+  std::map<std::size_t, std::vector<std::size_t>> groups;
+  for (std::size_t i = 0; i < pipes.size(); ++i)
+    groups[find(i)].push_back(i);
+  std::vector<Segment> segments;
+  for (const auto& [root, members] : groups) {
+    // The line of the member with most points; the extent of them all along it.
+    std::size_t best = members[0];
+    for (std::size_t m : members)
+      if (pipes[m].first->points > pipes[best].first->points) best = m;
+    const auto [p, d] = axis(best);
+    double t0 = 1e300, t1 = -1e300;
+    Segment segment;
+    segment.size = pipes[best].second;
+    for (std::size_t m : members) {
+      const auto [ma, mb] = ends(m);
+      t0 = std::min({t0, (ma - p).dot(d), (mb - p).dot(d)});
+      t1 = std::max({t1, (ma - p).dot(d), (mb - p).dot(d)});
+      segment.sources.push_back(SourceOf(*pipes[m].first));
+    }
+    segment.a = p + t0 * d;
+    segment.b = p + t1 * d;
+    segments.push_back(std::move(segment));
+  }
+  return segments;
+}
+
+const PipeSize* PipeOfFlange(const StandardsCatalogue& catalogue, const FlangeSize& flange) {
+  const bool jis = flange.standard.starts_with("JIS");
+  for (const PipeSize& size : jis ? catalogue.jis_pipes : catalogue.asme_pipes)
+    if (size.name == flange.size) return &size;
+  return nullptr;
+}
+
+Feature FlangeOf(const FlangeSize& size, const PipeSize& pipe, const V& face, const V& towards_pipe,
+                 FlangeKind kind, const FeatureSource& source) {
+  Feature f;
+  FlangeFeature flange;
+  flange.face = A(face);
+  flange.direction = A(towards_pipe);
+  flange.kind = kind;
+  flange.outer_diameter = size.outer_diameter;
+  flange.thickness = size.thickness;
+  flange.bore_diameter = pipe.outer_diameter;
+  f.geometry = flange;
+  f.standard = {size.standard, size.size, size.rating};
+  f.sources = {source};
+  return f;
+}
+
+// Step 2b: each flange onto the segment it is coaxial with: a pair back to back inside a run
+// (cutting it), one flange at a run's end (blind: it closes the end).
+void PlaceFlanges(const Classified& classified, const StandardsCatalogue& catalogue,
+                  const AutoModelOptions& options, std::vector<Segment>& segments,
+                  std::vector<Feature>& features, AutoModel& model) {
+  for (const FlangeCandidate& candidate : classified.flanges) {
+    const PipeSize* pipe = PipeOfFlange(catalogue, candidate.flange);
+    std::optional<std::size_t> host;
+    double host_t = 0;
+    for (std::size_t i = 0; pipe != nullptr && i < segments.size(); ++i) {
+      const Segment& s = segments[i];
+      if (s.size.dn != pipe->dn) continue;
+      if (std::abs(s.Dir().dot(candidate.dir)) < std::cos(2 * kDegree)) continue;
+      if (LineDistance(candidate.centre, s.a, s.Dir()) > Tolerance(options, pipe->outer_diameter))
+        continue;
+      const double t = (candidate.centre - s.a).dot(s.Dir());
+      if (t < -options.max_joint_gap || t > s.Length() + options.max_joint_gap) continue;
+      host = i;
+      host_t = t;
+      break;
+    }
+    if (!host) {
+      model.unexplained.push_back(
+          {candidate.primitive->scan_id, candidate.primitive->label, "cylinder",
+           "the diameter of a " + candidate.flange.standard + " " + candidate.flange.rating + " " +
+               candidate.flange.size + " flange, but on no pipe of that size"});
+      ++model.counts.primitives_unexplained;
+      continue;
+    }
+    ++model.counts.primitives_used;
+    Segment& s = segments[*host];
+    const V d = s.Dir();
+    const double thickness = candidate.flange.thickness;
+    const FeatureSource source = SourceOf(*candidate.primitive);
+    const double margin = std::max(0.1, 2 * thickness);
+    if (host_t > margin && host_t < s.Length() - margin) {
+      // A pair back to back, faces meeting at the candidate's centre: the run is cut there.
+      const V face = s.a + host_t * d;
+      Segment after = s;
+      after.a = face + thickness * d;
+      after.a_joined = true;
+      s.b = face - thickness * d;
+      s.b_joined = true;
+      features.push_back(FlangeOf(candidate.flange, s.size, face, -d, FlangeKind::kSlipOn, source));
+      features.push_back(FlangeOf(candidate.flange, s.size, face, d, FlangeKind::kSlipOn, source));
+      segments.push_back(std::move(after));
+      model.counts.flanges += 2;
+    } else {
+      // One flange closing the nearer end: its face outward, the pipe cut back to its back.
+      const bool at_b = host_t > 0.5 * s.Length();
+      const V out = at_b ? d : V(-d);
+      const V end = at_b ? s.b : s.a;
+      const double reach =
+          std::max(0.0, (candidate.centre - end).dot(out) + 0.5 * candidate.length);
+      const V face = end + reach * out;
+      (at_b ? s.b : s.a) = face - thickness * out;
+      (at_b ? s.b_joined : s.a_joined) = true;
+      features.push_back(
+          FlangeOf(candidate.flange, s.size, face, -out, FlangeKind::kBlind, source));
+      model.counts.flanges += 1;
+    }
+  }
+}
+
+// Step 3: a joint between two segment ends (or an end and a run's inside).
+enum class JointKind { kElbow, kTee, kReducer };
+struct Joint {
+  JointKind kind;
+  std::size_t first, second;  // elbow: either; tee: run, branch; reducer: either
+  double score;               // metres of missing data; smaller first
+};
+
+// Distance from x to the nearer end of s beyond which x lies (negative: x inside s).
+double Beyond(const Segment& s, const V& x) {
+  const double t = (x - s.a).dot(s.Dir());
+  return std::max(-t, t - s.Length());
+}
+
+std::vector<Joint> FindJoints(const std::vector<Segment>& segments,
+                              const StandardsCatalogue& catalogue,
+                              const AutoModelOptions& options) {
+  std::vector<Joint> joints;
+  for (std::size_t i = 0; i < segments.size(); ++i)
+    for (std::size_t k = i + 1; k < segments.size(); ++k) {
+      const Segment& si = segments[i];
+      const Segment& sk = segments[k];
+      const V di = si.Dir(), dk = sk.Dir();
+      const double cosine = std::abs(di.dot(dk));
+      const double tolerance =
+          Tolerance(options, std::min(si.size.outer_diameter, sk.size.outer_diameter));
+      if (cosine > std::cos(2 * kDegree)) {  // coaxial: a reducer between two sizes
+        if (si.size.dn == sk.size.dn) continue;
+        if (LineDistance(sk.a, si.a, di) >
+            0.6 * std::abs(si.size.outer_diameter - sk.size.outer_diameter) + tolerance)
+          continue;
+        const Segment& large = si.size.outer_diameter > sk.size.outer_diameter ? si : sk;
+        const auto fitting = FittingFor(catalogue, large.size);
+        const double gap = std::max(Beyond(si, 0.5 * (sk.a + sk.b)) - sk.Length() / 2, 0.0);
+        if (fitting && gap <= fitting->reducer_length + options.max_joint_gap)
+          joints.push_back({JointKind::kReducer, i, k, gap});
+        continue;
+      }
+      // The axes' closest points.
+      const V w = si.a - sk.a;
+      const double b = di.dot(dk), denominator = 1 - b * b;
+      const double s = (b * dk.dot(w) - di.dot(w)) / denominator;
+      const double t = (dk.dot(w) - b * di.dot(w)) / denominator;
+      const V xi = si.a + s * di, xk = sk.a + t * dk;
+      if ((xi - xk).norm() > tolerance) continue;
+      const V x = 0.5 * (xi + xk);
+      const double beyond_i = Beyond(si, x), beyond_k = Beyond(sk, x);
+      const auto fitting_i = FittingFor(catalogue, si.size);
+      if (!fitting_i) continue;
+      if (beyond_i > -0.001 && beyond_k > -0.001 && si.size.dn == sk.size.dn) {
+        // The larger of the two bends the axes allow bounds the elbow's tangent.
+        const double acute = std::acos(std::clamp(std::abs(di.dot(dk)), 0.0, 1.0));
+        const double tangent = std::min(5.0, std::tan(0.5 * (std::numbers::pi - acute))) *
+                               fitting_i->elbow_long_radius;
+        const double reach =
+            std::max(tangent, fitting_i->elbow_long_radius) + options.max_joint_gap;
+        if (beyond_i <= reach && beyond_k <= reach)
+          joints.push_back({JointKind::kElbow, i, k, beyond_i + beyond_k});
+        continue;
+      }
+      if (cosine > std::sin(5 * kDegree)) continue;  // a tee meets at a right angle
+      const bool i_is_run = beyond_i < 0 && beyond_k > -0.001;
+      const bool k_is_run = beyond_k < 0 && beyond_i > -0.001;
+      if (!i_is_run && !k_is_run) continue;
+      const Segment& run = i_is_run ? si : sk;
+      const Segment& branch = i_is_run ? sk : si;
+      const auto fitting = FittingFor(catalogue, run.size);
+      const double reach = (fitting ? fitting->tee_centre_to_end : 0) + options.max_joint_gap;
+      if (branch.size.outer_diameter > run.size.outer_diameter + 0.001) continue;
+      const double branch_beyond = i_is_run ? beyond_k : beyond_i;
+      if (branch_beyond <= reach)
+        joints.push_back({JointKind::kTee, i_is_run ? i : k, i_is_run ? k : i, branch_beyond});
+    }
+  std::sort(joints.begin(), joints.end(),
+            [](const Joint& a, const Joint& b) { return a.score < b.score; });
+  return joints;
+}
+
+Feature Wrap(const Segment& s) {
+  return PipeFeatureOf(s);
+}
+
+void Store(Segment& s, const PipeFeature& pipe) {
+  s.a = E(pipe.start);
+  s.b = E(pipe.end);
+}
+
+// The segment holding the run's part nearest x, after earlier tees cut it.
+std::size_t PartOfRun(const std::vector<Segment>& segments, const std::vector<std::size_t>& parts,
+                      const V& x) {
+  std::size_t best = parts[0];
+  double best_beyond = 1e300;
+  for (std::size_t p : parts) {
+    const double beyond = Beyond(segments[p], x);
+    if (beyond < best_beyond) {
+      best_beyond = beyond;
+      best = p;
+    }
+  }
+  return best;
+}
+
+// Which end of s is nearer x: true for a.
+bool NearA(const Segment& s, const V& x) {
+  return (s.a - x).norm() < (s.b - x).norm();
+}
+
+void ApplyJoints(const std::vector<Joint>& joints, const StandardsCatalogue& catalogue,
+                 const AutoModelOptions& options, std::vector<Segment>& segments,
+                 std::vector<Feature>& features, AutoModel& model) {
+  // parts[i]: the segments segment i has been cut into by tees (itself first).
+  std::vector<std::vector<std::size_t>> parts(segments.size());
+  for (std::size_t i = 0; i < segments.size(); ++i)
+    parts[i] = {i};
+  auto joined = [&](Segment& s, bool a) -> bool& { return a ? s.a_joined : s.b_joined; };
+  for (const Joint& joint : joints) {
+    if (joint.kind == JointKind::kTee) {
+      Segment& branch = segments[joint.second];
+      const std::size_t run_index =
+          PartOfRun(segments, parts[joint.first], 0.5 * (branch.a + branch.b));
+      const Segment run = segments[run_index];
+      const bool branch_a =
+          LineDistance(branch.a, run.a, run.Dir()) < LineDistance(branch.b, run.a, run.Dir());
+      if (joined(branch, branch_a)) continue;
+      auto tee = TeeFromPipes(Wrap(run), Wrap(branch), catalogue, options.construct);
+      if (!tee.ok()) continue;
+      tee->tee.sources = run.sources;
+      tee->tee.sources.insert(tee->tee.sources.end(), branch.sources.begin(), branch.sources.end());
+      features.push_back(std::move(tee->tee));
+      Store(branch, tee->branch);
+      joined(branch, branch_a) = true;
+      // The run's parts either side; one the tee took whole stays as a part of no length
+      // (dropped when the features are made).
+      Segment before = run, after = run;
+      before.b = before.a;
+      after.a = after.b;
+      if (tee->run_before) Store(before, *tee->run_before);
+      if (tee->run_after) Store(after, *tee->run_after);
+      before.b_joined = true;
+      after.a_joined = true;
+      segments[run_index] = before;
+      segments.push_back(after);
+      parts[joint.first].push_back(segments.size() - 1);
+      parts.emplace_back();
+      ++model.counts.tees;
+      continue;
+    }
+    // Either segment may have been cut by a tee since: take the part nearer the other.
+    const std::size_t first = PartOfRun(
+        segments, parts[joint.first], 0.5 * (segments[joint.second].a + segments[joint.second].b));
+    const std::size_t second =
+        PartOfRun(segments, parts[joint.second], 0.5 * (segments[first].a + segments[first].b));
+    Segment& si = segments[first];
+    Segment& sk = segments[second];
+    const V mid_k = 0.5 * (sk.a + sk.b), mid_i = 0.5 * (si.a + si.b);
+    const bool i_a = NearA(si, mid_k), k_a = NearA(sk, mid_i);
+    if (joined(si, i_a) || joined(sk, k_a)) continue;
+    if (joint.kind == JointKind::kElbow) {
+      auto elbow = ElbowFromPipes(Wrap(si), Wrap(sk), catalogue, options.construct);
+      if (!elbow.ok()) continue;
+      elbow->elbow.sources = si.sources;
+      elbow->elbow.sources.insert(elbow->elbow.sources.end(), sk.sources.begin(), sk.sources.end());
+      features.push_back(std::move(elbow->elbow));
+      Store(si, elbow->a);
+      Store(sk, elbow->b);
+      ++model.counts.elbows;
+    } else {
+      auto reducer = ReducerFromPipes(Wrap(si), Wrap(sk), catalogue, options.construct);
+      if (!reducer.ok()) continue;
+      const bool i_large = si.size.outer_diameter > sk.size.outer_diameter;
+      reducer->reducer.sources = si.sources;
+      features.push_back(std::move(reducer->reducer));
+      Store(i_large ? si : sk, reducer->large);
+      Store(i_large ? sk : si, reducer->small);
+      ++model.counts.reducers;
+    }
+    joined(si, i_a) = true;
+    joined(sk, k_a) = true;
+  }
+}
+
+}  // namespace
+
+void ConnectMeetingPorts(std::vector<Feature>& features, double distance) {
+  struct Entry {
+    Port port;
+    std::size_t feature;
+    std::uint32_t index;
+  };
+  std::vector<Entry> entries;
+  for (std::size_t f = 0; f < features.size(); ++f) {
+    features[f].connections.clear();
+    const auto ports = FeaturePorts(features[f]);
+    for (std::uint32_t i = 0; i < ports.size(); ++i)
+      entries.push_back({ports[i], f, i});
+  }
+  std::sort(entries.begin(), entries.end(),
+            [](const Entry& a, const Entry& b) { return a.port.point[0] < b.port.point[0]; });
+  for (std::size_t i = 0; i < entries.size(); ++i)
+    for (std::size_t k = i + 1;
+         k < entries.size() && entries[k].port.point[0] - entries[i].port.point[0] <= distance;
+         ++k) {
+      if (entries[i].feature == entries[k].feature) continue;
+      if (!PortsMeet(entries[i].port, entries[k].port, distance, kDegree)) continue;
+      Feature& a = features[entries[i].feature];
+      Feature& b = features[entries[k].feature];
+      a.connections.push_back({entries[i].index, b.id, entries[k].index});
+      b.connections.push_back({entries[k].index, a.id, entries[i].index});
+    }
+}
+
+AutoModel ModelPipingAutomatically(std::span<const ModelInputPrimitive> primitives,
+                                   const StandardsCatalogue& catalogue,
+                                   const AutoModelOptions& options) {
+  AutoModel model;
+  const Classified classified = Classify(primitives, catalogue, options, model);
+  model.counts.primitives_used += classified.pipes.size();
+  std::vector<Segment> segments = MergeRuns(classified, options);
+  std::vector<Feature> fittings;
+  PlaceFlanges(classified, catalogue, options, segments, fittings, model);
+  ApplyJoints(FindJoints(segments, catalogue, options), catalogue, options, segments, fittings,
+              model);
+  for (const Segment& s : segments) {
+    if (s.Length() < 0.001) continue;
+    model.features.push_back(PipeFeatureOf(s));
+    ++model.counts.pipes;
+  }
+  for (Feature& f : fittings)
+    model.features.push_back(std::move(f));
+  for (std::size_t i = 0; i < model.features.size(); ++i) {
+    Feature& f = model.features[i];
+    f.id = i + 1;
+    f.name = std::string(FeatureTypeName(f.geometry)) + " " + f.standard.size + " #" +
+             std::to_string(f.id);
+  }
+  ConnectMeetingPorts(model.features, 1e-5);
+  return model;
+}
+
+}  // namespace asbuilt

@@ -1,0 +1,77 @@
+// Automatic modelling of piping from detected primitives (seed 000 §6's goal; the construction
+// rules of §5.3.2): cylinders become standard pipes, flanges and straight runs; runs whose axes
+// meet are joined by elbows, tees and reducers sized by the standards; what cannot be explained
+// is listed with the reason.
+//
+// Owns: the world-frame input (a detected primitive of some scan), the rules that classify,
+// merge and connect, and the result. The steps:
+//   1. Each cylinder is a flange (its diameter a catalogue flange's, short along its axis,
+//      coaxial with a pipe of the flange's size), a pipe (its diameter a standard pipe's within
+//      the tolerance), or unexplained (too large for a pipe: a vessel; no standard size).
+//   2. Pipes of one size on one axis line, from every scan, are one run when the gaps between
+//      their extents are under `max_run_gap` (occlusion by steel in front); a run is cut at each
+//      flange on it, a pair of flanges back to back where the flange's extent holds two.
+//   3. Pipe ends are joined, nearest first: an elbow where two axes meet beyond both ends (each
+//      end within the elbow's tangent plus `max_joint_gap` of the meeting point), a tee where a
+//      branch's axis meets a run inside it at a right angle, a reducer between coaxial pipes of
+//      two sizes facing each other within the reducer's length plus `max_joint_gap`. Each
+//      construction is algorithms/model/construct/construct.hpp's, so joined parts share ports.
+//   4. Ports that meet are recorded as connections, both ways.
+// Complexity: O(c²) in the cylinders c (pairs of axes), O(p log p) in the ports.
+// Thread-safety: pure function.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "algorithms/model/construct/construct.hpp"
+#include "algorithms/primitive.hpp"
+#include "storage/feature.hpp"
+
+namespace asbuilt {
+
+// A detected primitive in the world frame.
+struct ModelInputPrimitive {
+  std::uint32_t scan_id = 0, label = 0;  // the scan and the primitive's id in its labels layer
+  Primitive surface;
+  double axial_min = 0, axial_max = 0;  // cylinders and cones: extent of the points on the axis
+  std::uint64_t points = 0;
+};
+
+struct AutoModelOptions {
+  ConstructOptions construct;
+  double max_pipe_diameter = 0.65;  // above NPS 24: a vessel or a tank, not a pipe
+  double max_flange_length = 0.2;   // metres along the axis: longer is a pipe
+  double max_run_gap = 2.0;         // metres between extents of one run
+  double max_joint_gap = 1.0;       // metres of missing data at an elbow, tee or reducer
+  std::uint64_t min_points = 0;     // primitives with fewer points are left out (and counted)
+};
+
+struct UnexplainedPrimitive {
+  std::uint32_t scan_id = 0, label = 0;
+  std::string type, why;
+};
+
+struct AutoModelCounts {
+  std::uint64_t pipes = 0, elbows = 0, tees = 0, reducers = 0, flanges = 0;
+  std::uint64_t primitives_used = 0, primitives_unexplained = 0, primitives_other = 0;
+};
+
+struct AutoModel {
+  std::vector<Feature> features;  // ids 1..n in order, connections filled
+  std::vector<UnexplainedPrimitive> unexplained;
+  AutoModelCounts counts;
+};
+
+// Planes, spheres and tori are not modelled here (counted as primitives_other).
+AutoModel ModelPipingAutomatically(std::span<const ModelInputPrimitive> primitives,
+                                   const StandardsCatalogue& catalogue,
+                                   const AutoModelOptions& options);
+
+// Records in every feature the connections of its ports to the ports of others that meet within
+// `distance` (and face each other within 1°). Replaces existing connections.
+void ConnectMeetingPorts(std::vector<Feature>& features, double distance);
+
+}  // namespace asbuilt

@@ -1,0 +1,139 @@
+// asbuilt_bench_model --archive A --truth T.json --labels L.bin [--min-points N] [--threads N]
+//
+// Automatic modelling (algorithms/model/construct/auto_model.hpp) of every scan of a simulated
+// archive against the detection that feeds it, in the same run: detection per scan (the store
+// overload, `threads` strips), the primitives moved to the world frame, the model made from all
+// of them, and the model scored against the simulator's truth (tests/support/model_truth.hpp).
+// Prints one JSON object: seconds of detection and of modelling, the counts and the score.
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "algorithms/detect.hpp"
+#include "algorithms/model/construct/auto_model.hpp"
+#include "algorithms/model/construct/ports.hpp"
+#include "algorithms/model/construct/world_primitives.hpp"
+#include "storage/archive_meta.hpp"
+#include "tests/support/model_truth.hpp"
+
+namespace asbuilt {
+namespace {
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+[[noreturn]] void Fail(const std::string& what) {
+  std::fprintf(stderr, "asbuilt_bench_model: %s\n", what.c_str());
+  std::exit(1);
+}
+
+template <typename T>
+T Check(Result<T> result, const char* what) {
+  if (!result.ok()) Fail(std::string(what) + ": " + result.status().ToString());
+  return std::move(result).value();
+}
+
+nlohmann::json ScoreJson(const testing::ModelScore& score) {
+  nlohmann::json j = {
+      {"features", score.features}, {"false", score.false_features}, {"falses", score.falses}};
+  for (const auto& [role, r] : score.roles)
+    j["roles"][role] = {{"truth", r.truth},
+                        {"found", r.found},
+                        {"size_right", r.size_right},
+                        {"max_centre_line_error_mm", 1000 * r.max_centre_line_error},
+                        {"volume_within_1_percent", r.volume_within_1_percent},
+                        {"max_volume_error", r.max_volume_error},
+                        {"missed", r.missed}};
+  return j;
+}
+
+int Run(int argc, char** argv) {
+  std::string archive, truth, labels;
+  std::uint64_t min_points = 1500;
+  int threads = 2;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) Fail(arg + " needs a value");
+      return argv[++i];
+    };
+    if (arg == "--archive")
+      archive = value();
+    else if (arg == "--truth")
+      truth = value();
+    else if (arg == "--labels")
+      labels = value();
+    else if (arg == "--min-points")
+      min_points = std::stoull(value());
+    else if (arg == "--threads")
+      threads = std::stoi(value());
+    else
+      Fail("unknown argument " + arg +
+           " (--archive A --truth T --labels L [--min-points N] [--threads N])");
+  }
+  if (archive.empty() || truth.empty() || labels.empty())
+    Fail("--archive, --truth and --labels are required");
+  StoreOptions read;
+  read.read_only = true;
+  const auto store = Check(OpenArchive(archive, read), "open");
+  const auto scans = Check(ReadScans(*store), "scans");
+  std::vector<ModelInputPrimitive> primitives;
+  const auto detect_start = std::chrono::steady_clock::now();
+  std::uint64_t points = 0;
+  for (const ScanInfo& scan : scans) {
+    const DetectResult result = Check(
+        DetectPrimitives(*store, scan, DetectOptions{}, {512ull << 20, 256ull << 20}, threads),
+        "detection");
+    const auto world = WorldPrimitives(result, scan.id, scan.pose);
+    primitives.insert(primitives.end(), world.begin(), world.end());
+    points += scan.stats.points;
+  }
+  const double detect_seconds = Seconds(detect_start);
+  const auto& catalogue = *Check(Standards(), "standards");
+  const auto model_start = std::chrono::steady_clock::now();
+  const AutoModel model = ModelPipingAutomatically(primitives, catalogue, AutoModelOptions{});
+  const double model_seconds = Seconds(model_start);
+  const auto parts = Check(testing::ReadTruthParts(truth, labels), "truth");
+  const auto score = testing::ScoreModel(model.features, parts, min_points);
+  nlohmann::json out = {{"scans", scans.size()},
+                        {"points", points},
+                        {"primitives", primitives.size()},
+                        {"detect_seconds", detect_seconds},
+                        {"model_seconds", model_seconds},
+                        {"counts",
+                         {{"pipes", model.counts.pipes},
+                          {"elbows", model.counts.elbows},
+                          {"tees", model.counts.tees},
+                          {"reducers", model.counts.reducers},
+                          {"flanges", model.counts.flanges},
+                          {"unexplained", model.counts.primitives_unexplained}}},
+                        {"min_points", min_points},
+                        {"score", ScoreJson(score)}};
+  for (const Feature& f : model.features) {
+    nlohmann::json j = {{"name", f.name}, {"connections", f.connections.size()}};
+    for (const Port& port : FeaturePorts(f))
+      j["ports"].push_back(port.point);
+    if (const auto* tee = std::get_if<TeeFeature>(&f.geometry)) {
+      j["origin"] = tee->branch_origin;
+      for (const auto& t : parts)
+        if (t.role == "tee") j["tee_errors"].push_back(testing::MatchError(f, t));
+    }
+    out["features"].push_back(j);
+  }
+  for (const auto& u : model.unexplained)
+    out["unexplained"].push_back(std::to_string(u.scan_id) + "/" + std::to_string(u.label) + " " +
+                                 u.why);
+  std::cout << out.dump(1) << "\n";
+  return 0;
+}
+
+}  // namespace
+}  // namespace asbuilt
+
+int main(int argc, char** argv) {
+  return asbuilt::Run(argc, argv);
+}

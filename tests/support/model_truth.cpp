@@ -1,0 +1,231 @@
+#include "tests/support/model_truth.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "tools/simulator/labels_file.hpp"
+
+namespace asbuilt::testing {
+namespace {
+
+using V = Eigen::Vector3d;
+V E(const Vec3& v) {
+  return {v[0], v[1], v[2]};
+}
+Vec3 J3(const nlohmann::json& j) {
+  return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+}
+constexpr double kPi = std::numbers::pi;
+
+double LineDistance(const V& p, const V& a, const V& d) {
+  const V w = p - a;
+  return (w - d * d.dot(w)).norm();
+}
+
+bool IsPiping(const std::string& role) {
+  return role == "pipe" || role == "elbow" || role == "tee" || role == "reducer" ||
+         role == "flange";
+}
+
+}  // namespace
+
+double MatchError(const Feature& f, const TruthPart& t) {
+  const V ts = E(t.start), te = E(t.end);
+  // A pipe may model a truth pipe or the straight branch of a truth tee (the simulator's tee
+  // is its branch cylinder, which a model makes as a tee fitting and a pipe beyond it).
+  if (t.role == "pipe" || (t.role == "tee" && std::holds_alternative<PipeFeature>(f.geometry))) {
+    const auto* p = std::get_if<PipeFeature>(&f.geometry);
+    if (!p || std::abs(p->outer_diameter - 2 * t.radius) > 0.0015) return -1;
+    const V d = (te - ts).normalized(), fs = E(p->start), fe = E(p->end);
+    if (std::abs((fe - fs).normalized().dot(d)) < std::cos(kPi / 180)) return -1;
+    const double length = (te - ts).norm();
+    double f0 = (fs - ts).dot(d), f1 = (fe - ts).dot(d);
+    if (f0 > f1) std::swap(f0, f1);
+    const double lo = std::max(0.0, f0), hi = std::min(length, f1);
+    if (hi - lo < std::min(0.5 * length, 1.0)) return -1;
+    const V fd = (fe - fs).normalized();
+    auto at = [&](double s) { return fs + fd * ((ts + d * s - fs).dot(fd)); };
+    const double error = std::max(LineDistance(at(lo), ts, d), LineDistance(at(hi), ts, d));
+    return error <= 0.005 ? error : -1;
+  }
+  if (t.role == "elbow") {
+    const auto* e = std::get_if<ElbowFeature>(&f.geometry);
+    if (!e) return -1;
+    const double error = (E(e->centre) - E(t.centre)).norm();
+    if (error > 0.01 || std::abs(e->bend_radius - t.major_radius) > 0.001 ||
+        std::abs(e->angle - t.sweep) > 2 * kPi / 180)
+      return -1;
+    return error;
+  }
+  if (t.role == "tee") {
+    const auto* tee = std::get_if<TeeFeature>(&f.geometry);
+    if (!tee) return -1;
+    const double error = (E(tee->branch_origin) - ts).norm();
+    const V bd = (E(tee->branch_end) - E(tee->branch_origin)).normalized();
+    if (error > 0.01 || bd.dot((te - ts).normalized()) < std::cos(kPi / 180)) return -1;
+    return error;
+  }
+  if (t.role == "reducer") {
+    const auto* r = std::get_if<ReducerFeature>(&f.geometry);
+    if (!r) return -1;
+    const V d = (te - ts).normalized();
+    const double error = std::max(LineDistance(E(r->start), ts, d), LineDistance(E(r->end), ts, d));
+    const double length = (E(r->end) - E(r->start)).norm();
+    if (error > 0.005 || (0.5 * (E(r->start) + E(r->end)) - 0.5 * (ts + te)).norm() > length)
+      return -1;
+    return error;
+  }
+  if (t.role == "flange") {
+    const auto* fl = std::get_if<FlangeFeature>(&f.geometry);
+    if (!fl) return -1;
+    const V d = (te - ts).normalized();
+    const V a = E(fl->face), b = a + fl->thickness * E(fl->direction).normalized();
+    const double error = std::max(LineDistance(a, ts, d), LineDistance(b, ts, d));
+    double f0 = (a - ts).dot(d), f1 = (b - ts).dot(d);
+    if (f0 > f1) std::swap(f0, f1);
+    const double length = (te - ts).norm();
+    if (error > 0.005 || std::min(length, f1) - std::max(0.0, f0) < 0.5 * length) return -1;
+    return error;
+  }
+  return -1;
+}
+
+namespace {
+
+double TruthVolumeFor(const Feature& f, const TruthPart& t) {
+  const auto* fl = std::get_if<FlangeFeature>(&f.geometry);
+  if (fl && fl->kind != FlangeKind::kBlind) {
+    const double length = (E(t.end) - E(t.start)).norm();
+    return t.volume - kPi * 0.25 * fl->bore_diameter * fl->bore_diameter * length;
+  }
+  return t.volume;
+}
+
+struct VolumeOf {
+  double operator()(const PipeFeature& p) const {
+    const double r = 0.5 * p.outer_diameter, ri = std::max(0.0, r - p.wall_thickness);
+    return kPi * (r * r - (p.wall_thickness > 0 ? ri * ri : 0)) * (E(p.end) - E(p.start)).norm();
+  }
+  double operator()(const ElbowFeature& e) const {
+    const double r = 0.5 * e.outer_diameter;
+    return kPi * r * r * e.bend_radius * e.angle;
+  }
+  double operator()(const ReducerFeature& r) const {
+    const double a = 0.5 * r.start_diameter, b = 0.5 * r.end_diameter;
+    return kPi / 3 * (E(r.end) - E(r.start)).norm() * (a * a + a * b + b * b);
+  }
+  double operator()(const FlangeFeature& f) const {
+    const double r = 0.5 * f.outer_diameter, b = 0.5 * f.bore_diameter;
+    return kPi * (r * r - (f.kind == FlangeKind::kBlind ? 0 : b * b)) * f.thickness;
+  }
+  double operator()(const TeeFeature& t) const {
+    const double rr = 0.5 * t.run_diameter, rb = 0.5 * t.branch_diameter;
+    const double branch = (E(t.branch_end) - E(t.branch_origin)).norm() - rr;
+    return kPi * rr * rr * (E(t.run_end) - E(t.run_start)).norm() + kPi * rb * rb * branch;
+  }
+  template <typename T>
+  double operator()(const T&) const {
+    return 0;
+  }
+};
+
+}  // namespace
+
+double AnalyticVolume(const Feature& feature) {
+  return std::visit(VolumeOf{}, feature.geometry);
+}
+
+Result<std::vector<TruthPart>> ReadTruthParts(const std::string& truth_json,
+                                              const std::string& labels_file) {
+  std::ifstream in(truth_json);
+  if (!in) return Status::NotFound(truth_json + ": cannot open");
+  const nlohmann::json truth = nlohmann::json::parse(in);
+  ASBUILT_ASSIGN_OR_RETURN(const auto scans, sim::ReadLabelsFile(labels_file));
+  std::map<int, std::uint64_t> points;
+  for (const auto& scan : scans)
+    for (std::int32_t label : scan.labels)
+      if (label >= 0 && (label & (3 << 29)) == 0) ++points[label];
+  std::vector<TruthPart> parts;
+  for (const auto& o : truth["scene"]["objects"]) {
+    const std::string role = o.value("role", "");
+    if (!IsPiping(role)) continue;
+    TruthPart t;
+    t.object = o["id"].get<int>();
+    t.role = role;
+    t.name = o["name"].get<std::string>();
+    t.points = points.count(t.object) ? points[t.object] : 0;
+    const std::string type = o["type"].get<std::string>();
+    if (type == "cylinder" || type == "cone") {
+      t.start = J3(o["start"]);
+      t.end = J3(o["end"]);
+      t.radius = type == "cone" ? o["start_radius"].get<double>() : o["radius"].get<double>();
+      t.end_radius = type == "cone" ? o["end_radius"].get<double>() : t.radius;
+      const double length = (E(t.end) - E(t.start)).norm();
+      t.volume = kPi / 3 * length *
+                 (t.radius * t.radius + t.radius * t.end_radius + t.end_radius * t.end_radius);
+    } else if (type == "torus") {
+      t.centre = J3(o["center"]);
+      t.axis = J3(o["axis"]);
+      t.start_direction = J3(o["start_direction"]);
+      t.major_radius = o["major_radius"].get<double>();
+      t.radius = o["minor_radius"].get<double>();
+      t.sweep = o["sweep_deg"].get<double>() * kPi / 180;
+      t.volume = kPi * t.radius * t.radius * t.major_radius * t.sweep;
+    } else {
+      continue;
+    }
+    parts.push_back(std::move(t));
+  }
+  return parts;
+}
+
+ModelScore ScoreModel(const std::vector<Feature>& features, const std::vector<TruthPart>& truth,
+                      std::uint64_t min_points) {
+  ModelScore score;
+  std::vector<bool> explains(features.size(), false);
+  for (const TruthPart& t : truth) {
+    RoleScore& role = score.roles[t.role];
+    const bool counted = t.points >= min_points;
+    if (counted) ++role.truth;
+    std::optional<std::size_t> best;
+    double best_error = 1e300;
+    for (std::size_t i = 0; i < features.size(); ++i) {
+      const double error = MatchError(features[i], t);
+      if (error < 0) continue;
+      explains[i] = true;
+      if (FeatureTypeName(features[i].geometry) != t.role) continue;  // recall by its own type
+      if (error < best_error) best_error = error, best = i;
+    }
+    if (!counted) continue;
+    if (!best) {
+      role.missed.push_back(t.name + " (" + std::to_string(t.points) + " points)");
+      continue;
+    }
+    ++role.found;
+    const Feature& f = features[*best];
+    const double od = 2 * t.radius;
+    if (!f.standard.size.empty() &&
+        (t.role != "pipe" ||
+         std::abs(std::get<PipeFeature>(f.geometry).outer_diameter - od) < 1e-4))
+      ++role.size_right;
+    role.max_centre_line_error = std::max(role.max_centre_line_error, best_error);
+    const double expected = TruthVolumeFor(f, t);
+    const double volume_error =
+        expected > 0 ? std::abs(AnalyticVolume(f) - expected) / expected : 0;
+    role.max_volume_error = std::max(role.max_volume_error, volume_error);
+    if (volume_error <= 0.01) ++role.volume_within_1_percent;
+  }
+  score.features = static_cast<int>(features.size());
+  for (std::size_t i = 0; i < features.size(); ++i)
+    if (!explains[i]) {
+      ++score.false_features;
+      score.falses.push_back(features[i].name);
+    }
+  return score;
+}
+
+}  // namespace asbuilt::testing

@@ -1,0 +1,70 @@
+// Scoring an automatic model (algorithms/model/construct/auto_model.hpp) against the simulator's
+// truth: the piping parts of a scene (roles pipe, elbow, tee, reducer, flange) with their visible
+// clean points over all stations, and which modelled feature explains each.
+//
+// Owns: reading the truth parts (truth JSON + labels file), the matching rules and the score.
+// Matching, world frame: a truth pipe (cylinder) is found by a pipe feature of its diameter
+// (±1.5 mm) parallel within 1° whose axis passes within 5 mm of the truth axis over their
+// overlap, which covers half the truth's length or 1 m, whichever is less (a station sees a
+// long pipe in part: the volume says how much); an elbow (torus) by an elbow whose
+// centre is within 10 mm, bend radius within 1 mm and angle within 2°; a tee (the branch
+// cylinder) by a tee whose branch origin lies within 10 mm of the branch's start on the run's
+// axis and whose branch is parallel; a reducer (cone) by a reducer on its axis (5 mm) whose
+// middle is within its length of the cone's; a flange (short capped cylinder) by a flange on its
+// axis (5 mm) whose disc overlaps half of the truth disc. The centre-line error is the axis
+// distance (pipes, flanges, reducers) or centre distance (elbows, tees). The volume is compared
+// with the truth part's analytic volume (a truth flange is a solid disc: a slip-on flange is
+// compared with that disc less its bore). A feature explaining no truth part of its type is false.
+// Thread-safety: value types and pure functions.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "storage/feature.hpp"
+#include "storage/status.hpp"
+
+namespace asbuilt::testing {
+
+struct TruthPart {
+  int object = 0;
+  std::string role, name;
+  std::uint64_t points = 0;  // visible clean cells, all stations
+  Vec3 start{}, end{};       // cylinder, cone: the axis ends
+  double radius = 0, end_radius = 0;
+  Vec3 centre{}, axis{}, start_direction{};  // torus
+  double major_radius = 0, sweep = 0;        // torus (sweep in radians)
+  double volume = 0;
+};
+
+// The parts of roles pipe, elbow, tee, reducer and flange.
+Result<std::vector<TruthPart>> ReadTruthParts(const std::string& truth_json,
+                                              const std::string& labels_file);
+
+struct RoleScore {
+  int truth = 0, found = 0, size_right = 0;
+  double max_centre_line_error = 0, max_volume_error = 0;  // metres; relative
+  int volume_within_1_percent = 0;
+  std::vector<std::string> missed;
+};
+
+struct ModelScore {
+  std::map<std::string, RoleScore> roles;  // by truth role
+  int features = 0, false_features = 0;
+  std::vector<std::string> falses;
+};
+
+// Truth parts with fewer than `min_points` visible points are left out of the recall (a feature
+// matching one is not false).
+ModelScore ScoreModel(const std::vector<Feature>& features, const std::vector<TruthPart>& truth,
+                      std::uint64_t min_points);
+
+// The centre-line error of `feature` as a match of `truth` (the rules above), or −1.
+double MatchError(const Feature& feature, const TruthPart& truth);
+
+// The analytic volume of a feature's solid (pipe, elbow, reducer, flange, tee: run and branch
+// cylinders less their overlap, approximated by the branch from the run's surface).
+double AnalyticVolume(const Feature& feature);
+
+}  // namespace asbuilt::testing
