@@ -3,6 +3,7 @@ add_library(asbuilt_imaging STATIC
   cell_window.cpp
   image_shading.cpp
   png_writer.cpp
+  image_overlay.cpp
   image_render.cpp
   view_render.cpp
   pick.cpp

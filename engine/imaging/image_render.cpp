@@ -11,6 +11,7 @@
 #include <numbers>
 #include <vector>
 
+#include "engine/imaging/image_overlay.hpp"
 #include "engine/imaging/png_writer.hpp"
 #include "index/projection.hpp"
 
@@ -195,6 +196,7 @@ Result<ImageSummary> RenderImage(const TileStore& store, const ScanInfo& scan,
                                " has no colour; its kinds are reflectance and range (and "
                                "normals, confidence after 'asbuilt normals')");
   std::vector<double> columns(summary.size.width), rows(summary.size.height);
+  std::function<PixelPos(Angles)> pixel_at;
   if (options.projection == ImageProjection::kEquirect) {
     ASBUILT_ASSIGN_OR_RETURN(
         const EquirectProjection projection,
@@ -203,6 +205,7 @@ Result<ImageSummary> RenderImage(const TileStore& store, const ScanInfo& scan,
       columns[x] = projection.ColumnAt(static_cast<double>(x) + 0.5);
     for (std::size_t y = 0; y < rows.size(); ++y)
       rows[y] = projection.RowAt(static_cast<double>(y) + 0.5);
+    pixel_at = [projection](Angles angles) { return projection.PixelAt(angles); };
   } else {
     ASBUILT_ASSIGN_OR_RETURN(
         const MercatorProjection projection,
@@ -212,6 +215,7 @@ Result<ImageSummary> RenderImage(const TileStore& store, const ScanInfo& scan,
       columns[x] = projection.ColumnAt(static_cast<double>(x) + 0.5);
     for (std::size_t y = 0; y < rows.size(); ++y)
       rows[y] = projection.RowAt(static_cast<double>(y) + 0.5);
+    pixel_at = [projection](Angles angles) { return projection.PixelAt(angles); };
   }
   if (options.kind == ImageKind::kLabels && options.sampling == Sampling::kBilinear)
     return Status::InvalidArgument(
@@ -225,15 +229,30 @@ Result<ImageSummary> RenderImage(const TileStore& store, const ScanInfo& scan,
   ASBUILT_ASSIGN_OR_RETURN(auto window, CellWindow::Open(store, scan, window_options));
   ASBUILT_ASSIGN_OR_RETURN(summary.shading, ComputeShading(store, scan, options.kind,
                                                            options.percentiles, options.threads));
+  const ImageOverlay overlay(scan, summary.size.width, summary.size.height, pixel_at,
+                             options.overlay);
+  summary.overlay_pixels = overlay.pixels();
+  const bool rgb = PixelBytes(options.kind) == 3 || !options.overlay.empty();
   ASBUILT_ASSIGN_OR_RETURN(
-      auto png,
-      PngWriter::Create(options.output, summary.size.width, summary.size.height,
-                        PixelBytes(options.kind) == 3 ? PngColour::kRgb : PngColour::kGrey));
+      auto png, PngWriter::Create(options.output, summary.size.width, summary.size.height,
+                                  rgb ? PngColour::kRgb : PngColour::kGrey));
   if (progress) progress->SetTotal(summary.size.height);
+  std::vector<std::uint8_t> painted;
   ASBUILT_RETURN_IF_ERROR(RenderSeparable(
       *window, 0, summary.shading, options.sampling, SeparableImage{columns, rows, false},
       options.threads,
-      [&](std::uint32_t, std::span<const std::uint8_t> row) { return png->WriteRow(row); },
+      [&](std::uint32_t y, std::span<const std::uint8_t> row) {
+        if (options.overlay.empty()) return png->WriteRow(row);
+        // The grey (or RGB) row as RGB, the overlay's pixels painted over it.
+        painted.resize(std::size_t{summary.size.width} * 3);
+        if (PixelBytes(options.kind) == 3)
+          std::copy(row.begin(), row.end(), painted.begin());
+        else
+          for (std::size_t x = 0; x < summary.size.width; ++x)
+            painted[3 * x] = painted[3 * x + 1] = painted[3 * x + 2] = row[x];
+        overlay.Paint(y, painted, options.overlay_colour);
+        return png->WriteRow(painted);
+      },
       progress));
   ASBUILT_RETURN_IF_ERROR(png->Finish());
   summary.tiles_read = window->tiles_read();

@@ -8,11 +8,13 @@
 // Thread-safety: each call reads its own snapshot; safe beside a writer.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <optional>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "engine/imaging/cell_window.hpp"
 #include "engine/imaging/image_shading.hpp"
@@ -62,6 +64,10 @@ struct ImageOptions {
   std::string output;
   std::uint64_t memory_bytes = 1ull << 30;
   unsigned threads = 0;
+  // Polylines in the world frame drawn over the image in `overlay_colour` (the image is then
+  // RGB): a model's outlines (engine/imaging/image_overlay.hpp).
+  std::vector<std::vector<Vec3>> overlay;
+  std::array<std::uint8_t, 3> overlay_colour{255, 40, 40};
 };
 
 struct ImageSummary {
@@ -69,6 +75,7 @@ struct ImageSummary {
   Shading shading;
   std::uint64_t tiles_read = 0;
   std::uint64_t peak_window_bytes = 0;  // decoded tiles resident at once, at most
+  std::uint64_t overlay_pixels = 0;     // pixels the overlay drew
 };
 
 // kNotFound naming the layer for normals/confidence without a `normals` layer; kUnsupported for

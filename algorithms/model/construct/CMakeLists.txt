@@ -6,6 +6,7 @@ add_library(asbuilt_model_construct STATIC
   construct.cpp
   auto_model.cpp
   world_primitives.cpp
+  outline.cpp
 )
 target_link_libraries(asbuilt_model_construct PUBLIC asbuilt_algorithms
                       PRIVATE Eigen3::Eigen asbuilt_warnings)
