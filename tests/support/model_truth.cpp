@@ -213,6 +213,7 @@ ModelScore ScoreModel(const std::vector<Feature>& features, const std::vector<Tr
          std::abs(std::get<PipeFeature>(f.geometry).outer_diameter - od) < 1e-4))
       ++role.size_right;
     role.max_centre_line_error = std::max(role.max_centre_line_error, best_error);
+    if (t.role == "tee") continue;  // the truth's tee is its branch: no fitting's volume
     const double expected = TruthVolumeFor(f, t);
     const double volume_error =
         expected > 0 ? std::abs(AnalyticVolume(f) - expected) / expected : 0;

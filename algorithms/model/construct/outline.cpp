@@ -108,8 +108,8 @@ struct Outline {
   }
   Lines operator()(const BallFeature& b) const {
     Lines lines;
-    for (const V axis : {V(V::UnitX()), V(V::UnitY()), V(V::UnitZ())})
-      lines.push_back(Circle(E(b.centre), axis, b.radius, segments));
+    for (int k = 0; k < 3; ++k)
+      lines.push_back(Circle(E(b.centre), V::Unit(k), b.radius, segments));
     return lines;
   }
   Lines operator()(const PrismFeature& p) const {
