@@ -4,5 +4,5 @@ asbuilt_test(asbuilt_algorithms_tests
     standards_test.cpp region_growing_test.cpp detect_test.cpp
   LIBS asbuilt_algorithms asbuilt_testkit_scenes)
 asbuilt_test(asbuilt_model_tests
-  SOURCES model_construct_test.cpp
+  SOURCES model_construct_test.cpp model_auto_test.cpp
   LIBS asbuilt_model_construct)

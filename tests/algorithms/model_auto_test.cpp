@@ -1,0 +1,147 @@
+// Automatic modelling of piping from world-frame primitives (algorithms/model/construct/
+// auto_model.hpp) on primitives laid out as detection reports them: runs seen in pieces and from
+// two scans, flanges, an elbow, a tee and a reducer; what it cannot explain, with the reason.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "algorithms/model/construct/auto_model.hpp"
+#include "algorithms/model/construct/ports.hpp"
+#include "algorithms/model/construct/world_primitives.hpp"
+
+namespace asbuilt {
+namespace {
+
+const StandardsCatalogue& Catalogue() {
+  return **Standards();
+}
+
+// A detected cylinder from a to b (its axis_point at a, the extent 0..|b − a|), 1 mm axis noise.
+ModelInputPrimitive Cylinder(std::uint32_t scan, std::uint32_t label, Vec3 a, Vec3 b, double od,
+                             std::uint64_t points = 5000) {
+  ModelInputPrimitive p;
+  p.scan_id = scan;
+  p.label = label;
+  p.surface.type = PrimitiveType::kCylinder;
+  const double length = std::hypot(b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+  p.surface.axis_point = a;
+  p.surface.axis_dir = {(b[0] - a[0]) / length, (b[1] - a[1]) / length, (b[2] - a[2]) / length};
+  p.surface.radius = 0.5 * od;
+  p.axial_min = 0;
+  p.axial_max = length;
+  p.points = points;
+  return p;
+}
+
+template <typename T>
+std::vector<const Feature*> OfType(const AutoModel& model) {
+  std::vector<const Feature*> out;
+  for (const Feature& f : model.features)
+    if (std::holds_alternative<T>(f.geometry)) out.push_back(&f);
+  return out;
+}
+
+constexpr double kNps8 = 0.219075, kNps6 = 0.168275, kNps4 = 0.1143;
+
+TEST(ModelAuto, RunWithFlangePairElbowTeeAndReducerIsConnectedEndToEnd) {
+  const double z = 4.2;
+  std::vector<ModelInputPrimitive> in = {
+      // An NPS 8 run along x seen in two pieces (a column in front) and by a second scan.
+      Cylinder(0, 1, {0, 0, z}, {4.9, 0, z}, kNps8),
+      Cylinder(0, 2, {5.4, 0, z}, {9.95, 0, z}, kNps8), Cylinder(1, 7, {3, 0, z}, {8, 0, z}, kNps8),
+      // A flange pair at x = 10 (the rims of both flanges as one short cylinder).
+      Cylinder(0, 3, {9.97, 0, z}, {10.03, 0, z}, 0.3429, 300),
+      Cylinder(0, 4, {10.1, 0, z}, {15.6, 0, z}, kNps8),
+      // A reducer NPS 8 → 6 between x = 15.6 and 16.0 (the cone itself not detected).
+      Cylinder(0, 5, {16.0, 0, z}, {21.5, 0, z}, kNps6),
+      // An elbow down at x = 22 (not detected: the pipes' axes meet) and the riser.
+      Cylinder(0, 6, {22, 0, z - 0.5}, {22, 0, 0.8}, kNps6),
+      // A tee branch up from the first run at x = 2.
+      Cylinder(0, 8, {2, 0, z + 0.3}, {2, 0, 6}, kNps4),
+      // Not piping: a vessel and an odd size.
+      Cylinder(0, 9, {0, 5, 1}, {6, 5, 1}, 2.4), Cylinder(0, 10, {0, 8, 1}, {1, 8, 1}, 0.1771)};
+  const AutoModel model = ModelPipingAutomatically(in, Catalogue(), {});
+  EXPECT_EQ(model.counts.elbows, 1u);
+  EXPECT_EQ(model.counts.tees, 1u);
+  EXPECT_EQ(model.counts.reducers, 1u);
+  EXPECT_EQ(model.counts.flanges, 2u);
+  EXPECT_EQ(model.counts.pipes,
+            5u);  // run before and after the tee, after the flanges, NPS 6, riser
+  ASSERT_EQ(model.unexplained.size(), 2u);
+  EXPECT_NE(model.unexplained[0].why.find("vessel"), std::string::npos);
+  EXPECT_NE(model.unexplained[1].why.find("no standard pipe"), std::string::npos);
+  // The elbow is the standard NPS 6 long radius, turning 90° down.
+  const auto elbows = OfType<ElbowFeature>(model);
+  ASSERT_EQ(elbows.size(), 1u);
+  const auto& elbow = std::get<ElbowFeature>(elbows[0]->geometry);
+  EXPECT_NEAR(elbow.bend_radius, 0.2286, 1e-9);
+  EXPECT_NEAR(elbow.angle, std::numbers::pi / 2, 1e-6);
+  EXPECT_NEAR(elbow.centre[0], 22 - 0.2286, 1e-3);
+  EXPECT_NEAR(elbow.centre[2], z - 0.2286, 1e-3);
+  // Every port but the two open ends (the run's start, the riser's foot) and the branch's top
+  // meets another part's: the model is connected end to end.
+  std::size_t ports = 0, connected = 0;
+  for (const Feature& f : model.features) {
+    ports += FeaturePorts(f).size();
+    connected += f.connections.size();
+  }
+  EXPECT_EQ(ports - connected, 3u);
+  // The first run's pipe carries the sources of both scans.
+  bool both_scans = false;
+  for (const auto* pipe : OfType<PipeFeature>(model)) {
+    bool scan0 = false, scan1 = false;
+    for (const auto& s : pipe->sources)
+      (s.scan_id == 0 ? scan0 : scan1) = true;
+    both_scans |= scan0 && scan1;
+    EXPECT_EQ(pipe->standard.standard.empty(), false) << pipe->name;
+  }
+  EXPECT_TRUE(both_scans);
+  // Ids 1..n and connections both ways.
+  for (std::size_t i = 0; i < model.features.size(); ++i) {
+    EXPECT_EQ(model.features[i].id, i + 1);
+    for (const Connection& c : model.features[i].connections) {
+      const Feature& other = model.features[c.other - 1];
+      bool back = false;
+      for (const Connection& d : other.connections)
+        back |= d.other == model.features[i].id && d.other_port == c.port && d.port == c.other_port;
+      EXPECT_TRUE(back) << model.features[i].name << " → " << other.name;
+    }
+  }
+}
+
+TEST(ModelAuto, RunsOfTwoAxesOrTwoSizesStayApartAndAFarGapIsNoElbow) {
+  const double z = 4.2;
+  std::vector<ModelInputPrimitive> in = {
+      Cylinder(0, 1, {0, 0, z}, {5, 0, z}, kNps8),
+      Cylinder(0, 2, {0, 0.4, z}, {5, 0.4, z}, kNps8),         // a parallel line 0.4 m away
+      Cylinder(0, 3, {8.5, 0, z - 0.5}, {8.5, 0, 1}, kNps8)};  // axes meet 3.5 m past the end
+  const AutoModel model = ModelPipingAutomatically(in, Catalogue(), {});
+  EXPECT_EQ(model.counts.pipes, 3u);
+  EXPECT_EQ(model.counts.elbows, 0u);
+  for (const Feature& f : model.features)
+    EXPECT_TRUE(f.connections.empty()) << f.name;
+}
+
+TEST(ModelAuto, WorldPrimitivesFollowTheScanPose) {
+  DetectResult detection;
+  DetectedPrimitive p;
+  p.id = 4;
+  p.fit.primitive.type = PrimitiveType::kPlane;
+  p.fit.primitive.normal = {1, 0, 0};
+  p.fit.primitive.offset = -2;  // x = 2 in the scanner frame
+  p.points = 100;
+  detection.primitives.push_back(p);
+  // World ← scanner: 90° about z, then 10 m along y.
+  const std::array<double, 16> pose = {0, -1, 0, 0, 1, 0, 0, 10, 0, 0, 1, 0, 0, 0, 0, 1};
+  const auto world = WorldPrimitives(detection, 3, pose);
+  ASSERT_EQ(world.size(), 1u);
+  EXPECT_EQ(world[0].scan_id, 3u);
+  EXPECT_EQ(world[0].label, 4u);
+  // The scanner's x = 2 is the world's y = 12: normal (0, 1, 0), offset −12.
+  EXPECT_NEAR(world[0].surface.normal[1], 1, 1e-12);
+  EXPECT_NEAR(world[0].surface.offset, -12, 1e-12);
+}
+
+}  // namespace
+}  // namespace asbuilt
