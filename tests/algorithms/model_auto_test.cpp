@@ -66,8 +66,8 @@ TEST(ModelAuto, RunWithFlangePairElbowTeeAndReducerIsConnectedEndToEnd) {
   EXPECT_EQ(model.counts.tees, 1u);
   EXPECT_EQ(model.counts.reducers, 1u);
   EXPECT_EQ(model.counts.flanges, 2u);
-  EXPECT_EQ(model.counts.pipes,
-            5u);  // run before and after the tee, after the flanges, NPS 6, riser
+  // The run before and after the tee, after the flanges, the NPS 6, the riser, the branch.
+  EXPECT_EQ(model.counts.pipes, 6u);
   ASSERT_EQ(model.unexplained.size(), 2u);
   EXPECT_NE(model.unexplained[0].why.find("vessel"), std::string::npos);
   EXPECT_NE(model.unexplained[1].why.find("no standard pipe"), std::string::npos);
