@@ -3,7 +3,7 @@
 set(CAPNPC_SRC_PREFIX ${PROJECT_SOURCE_DIR})
 set(CAPNPC_OUTPUT_DIR ${PROJECT_BINARY_DIR}/generated)
 file(MAKE_DIRECTORY ${CAPNPC_OUTPUT_DIR})
-capnp_generate_cpp(ASBUILT_SCHEMA_SOURCES ASBUILT_SCHEMA_HEADERS schema/tiles.capnp)
+capnp_generate_cpp(ASBUILT_SCHEMA_SOURCES ASBUILT_SCHEMA_HEADERS schema/tiles.capnp schema/model.capnp)
 
 add_library(asbuilt_storage STATIC
   status.cpp
@@ -21,6 +21,9 @@ add_library(asbuilt_storage STATIC
   archive_meta.cpp
   image_blob.cpp
   feature.cpp
+  feature_codec.cpp
+  model_validation.cpp
+  model_store.cpp
   ${ASBUILT_SCHEMA_SOURCES}
 )
 target_include_directories(asbuilt_storage PUBLIC ${PROJECT_SOURCE_DIR})

@@ -357,6 +357,32 @@ Result<std::uint64_t> TileStore::Apply(const WriteBatch& batch) {
 }
 
 Result<std::uint64_t> TileStore::Apply(std::span<const WriteBatch* const> batches) {
+  ASBUILT_ASSIGN_OR_RETURN(const std::optional<std::uint64_t> txn_id,
+                           ApplyGuarded(batches, nullptr));
+  return *txn_id;  // no guard: always applied
+}
+
+Result<std::optional<std::uint64_t>> TileStore::ApplyIfUnchanged(
+    const WriteBatch& batch, Db db, std::span<const std::uint8_t> key,
+    const std::optional<std::vector<std::uint8_t>>& expected) {
+  const WriteBatch* one[] = {&batch};
+  const Guard guard{db, key, &expected};
+  return ApplyGuarded(one, &guard);
+}
+
+// Whether the guard's entry holds what it expects, read inside the write transaction.
+static Result<bool> GuardHolds(MDB_txn* txn, unsigned dbi, std::span<const std::uint8_t> key,
+                               const std::optional<std::vector<std::uint8_t>>& expected) {
+  MDB_val k = ToVal(key), v{};
+  const int rc = mdb_get(txn, dbi, &k, &v);
+  if (rc == MDB_NOTFOUND) return !expected.has_value();
+  if (rc != 0) return LmdbError(rc, "guard read");
+  if (!expected || v.mv_size != expected->size()) return false;
+  return v.mv_size == 0 || std::memcmp(v.mv_data, expected->data(), v.mv_size) == 0;
+}
+
+Result<std::optional<std::uint64_t>> TileStore::ApplyGuarded(
+    std::span<const WriteBatch* const> batches, const Guard* guard) {
   if (read_only_) return Status::InvalidArgument(directory_ + ": archive is open read-only");
   std::lock_guard writer(write_mutex_);
   std::uint64_t batch_bytes = 0;
@@ -373,6 +399,15 @@ Result<std::uint64_t> TileStore::Apply(std::span<const WriteBatch* const> batche
       continue;
     }
     if (rc != 0) return LmdbError(rc, directory_ + ": begin write");
+    if (guard) {
+      const Result<bool> holds =
+          GuardHolds(txn, dbi_[static_cast<int>(guard->db)], guard->key, *guard->expected);
+      if (!holds.ok() || !*holds) {
+        mdb_txn_abort(txn);
+        if (!holds.ok()) return holds.status().WithContext(directory_);
+        return std::optional<std::uint64_t>();
+      }
+    }
     for (const WriteBatch* batch : batches) {
       for (const WriteBatch::Op& op : batch->ops_) {
         MDB_val k = ToVal(op.key);
@@ -395,7 +430,7 @@ Result<std::uint64_t> TileStore::Apply(std::span<const WriteBatch* const> batche
     } else {
       mdb_txn_abort(txn);
     }
-    if (rc == 0) return txn_id;
+    if (rc == 0) return std::optional<std::uint64_t>(txn_id);
     gate.unlock();
     if (rc == EIO)
       return Status::IoError(LmdbError(rc, directory_ + ": commit").message() +

@@ -126,6 +126,14 @@ class TileStore {
   Result<std::uint64_t> Apply(std::span<const WriteBatch* const> batches);
   Result<std::uint64_t> Apply(const WriteBatch& batch);
 
+  // A read-check-write in one write transaction: applies `batch` only while `db`'s entry `key`
+  // holds exactly `expected` (nullopt: no entry), so no writer (thread or process) can slip in
+  // between what the caller read and what it writes (storage/model_store.hpp's head). Returns the
+  // transaction id, or nullopt when the entry differed and nothing was written.
+  Result<std::optional<std::uint64_t>> ApplyIfUnchanged(
+      const WriteBatch& batch, Db db, std::span<const std::uint8_t> key,
+      const std::optional<std::vector<std::uint8_t>>& expected);
+
   // Deletes every entry of `db` whose key starts with `prefix`, in transactions of at most
   // `keys_per_batch` deletions each (memory stays bounded whatever the count), each listed from
   // a snapshot of its own. Not atomic as a whole: an interruption leaves a subset deleted, so a
@@ -151,6 +159,14 @@ class TileStore {
  private:
   friend class ReadSnapshot;
   TileStore() = default;
+  struct Guard {
+    Db db;
+    std::span<const std::uint8_t> key;
+    const std::optional<std::vector<std::uint8_t>>* expected;
+  };
+  // Apply's body; a guard that does not hold aborts the transaction and returns nullopt.
+  Result<std::optional<std::uint64_t>> ApplyGuarded(std::span<const WriteBatch* const> batches,
+                                                    const Guard* guard);
   Status Grow(std::uint64_t at_least_extra);
   Status AdoptResizedMap();
 
