@@ -15,6 +15,7 @@ add_library(asbuilt_testkit STATIC
   reader_contents.cpp
   read_only_tree.cpp
   png_file.cpp
+  feature_samples.cpp
 )
 target_link_libraries(asbuilt_testkit PUBLIC asbuilt_engine PRIVATE pugixml::pugixml PNG::PNG asbuilt_warnings)
 

@@ -32,6 +32,7 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddExportMeshCommand,
     asbuilt::cli::AddFitCommand,
     asbuilt::cli::AddDetectCommand,
+    asbuilt::cli::AddModelCommand,
     asbuilt::cli::AddSimulateCommand,
     asbuilt::cli::AddServeCommand,
     asbuilt::cli::AddQueryCommand,
