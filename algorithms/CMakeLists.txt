@@ -28,7 +28,6 @@ add_library(asbuilt_algorithms STATIC
   jobs/detect_job.cpp
   jobs/fit_job.cpp
   jobs/snap_report.cpp
-  jobs/job_table.cpp
   jobs/tile_repair.cpp
 )
 target_link_libraries(asbuilt_algorithms PUBLIC asbuilt_engine
@@ -51,3 +50,9 @@ add_custom_command(
 # The feature model (algorithms/model/README.md): its edits and JSON, construction from data.
 add_subdirectory(model)
 add_subdirectory(model/construct)
+
+# The table of jobs (jobs/job_table.hpp) sits above every algorithm it lists: detection and fits
+# here, automatic modelling in model/construct.
+add_library(asbuilt_job_table STATIC jobs/job_table.cpp jobs/model_auto_job.cpp)
+target_link_libraries(asbuilt_job_table PUBLIC asbuilt_algorithms asbuilt_model_construct
+                      asbuilt_model PRIVATE nlohmann_json::nlohmann_json asbuilt_warnings)

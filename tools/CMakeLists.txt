@@ -10,7 +10,7 @@ add_library(asbuilt_cli_lib STATIC
   cli/interrupt.cpp
   cli/visitor_command.cpp
 )
-target_link_libraries(asbuilt_cli_lib PUBLIC asbuilt_algorithms CLI11::CLI11 PRIVATE asbuilt_warnings)
+target_link_libraries(asbuilt_cli_lib PUBLIC asbuilt_algorithms asbuilt_job_table CLI11::CLI11 PRIVATE asbuilt_warnings)
 
 add_executable(asbuilt
   cli/main.cpp

@@ -131,9 +131,11 @@ nlohmann::json ScanJson(const ScanInfo& scan, const DetectResult& result, double
           {"primitives", std::move(primitives)}};
 }
 
-// Detects the primitives of scan `index` of `scans` and writes its labels layer.
-Result<DetectResult> DetectScan(const JobContext& context, const DetectOptions& detect,
-                                const ScanInfo& scan, std::size_t index, std::size_t scans) {
+}  // namespace
+
+Result<DetectResult> DetectAndLabelScan(const JobContext& context, const DetectOptions& detect,
+                                        const ScanInfo& scan, std::size_t index,
+                                        std::size_t scans) {
   const std::uint64_t memory = context.options.memory_bytes;
   DetectResult result;
   {
@@ -159,6 +161,12 @@ Result<DetectResult> DetectScan(const JobContext& context, const DetectOptions& 
   return result;
 }
 
+std::string DetectParametersText(const DetectOptions& detect) {
+  return ParametersText(detect);
+}
+
+namespace {
+
 Result<JobResult> RunDetectJob(const JobContext& context) {
   ASBUILT_ASSIGN_OR_RETURN(const DetectOptions detect, DetectOptionsOf(context.parameters));
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans,
@@ -172,8 +180,9 @@ Result<JobResult> RunDetectJob(const JobContext& context) {
   JobResult report;
   for (std::size_t index = 0; index < scans.size(); ++index) {
     const auto start = std::chrono::steady_clock::now();
-    ASBUILT_ASSIGN_OR_RETURN(const DetectResult result,
-                             DetectScan(context, detect, scans[index], index, scans.size()));
+    ASBUILT_ASSIGN_OR_RETURN(
+        const DetectResult result,
+        DetectAndLabelScan(context, detect, scans[index], index, scans.size()));
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     out["scans"].push_back(ScanJson(scans[index], result, seconds, report.summary));

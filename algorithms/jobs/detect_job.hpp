@@ -15,10 +15,24 @@
 // Thread-safety: the entry is immutable; a run is one call on one thread.
 #pragma once
 
+#include <cstddef>
+#include <string>
+
+#include "algorithms/detect.hpp"
 #include "engine/jobs/job.hpp"
 
 namespace asbuilt {
 
 const JobEntry& DetectJobEntry();
+
+// Detection of scan `index` of `scans` as the detect job runs it — progress ("detect scan ID"),
+// cancel, half the memory budget caching tiles and a quarter the label maps — and its labels
+// layer written (with the job record of `detect`'s parameters), for jobs built on detection
+// (`model auto`). kCancelled leaves the scan's old labels layer untouched.
+// REQUIRES: context.store is writable and the caller holds the archive lock (RunJob's).
+Result<DetectResult> DetectAndLabelScan(const JobContext& context, const DetectOptions& detect,
+                                        const ScanInfo& scan, std::size_t index, std::size_t scans);
+// The canonical text of detection parameters, as the labels layer's job record holds it.
+std::string DetectParametersText(const DetectOptions& detect);
 
 }  // namespace asbuilt

@@ -2,6 +2,7 @@
 
 #include "algorithms/jobs/detect_job.hpp"
 #include "algorithms/jobs/fit_job.hpp"
+#include "algorithms/jobs/model_auto_job.hpp"
 
 namespace asbuilt {
 
@@ -10,6 +11,7 @@ std::span<const JobEntry> AlgorithmJobs() {
   static const JobEntry kJobs[] = {
       DetectJobEntry(),
       FitJobEntry(),
+      ModelAutoJobEntry(),
   };
   return kJobs;
 }
