@@ -113,13 +113,40 @@ Classified Classify(std::span<const ModelInputPrimitive> primitives,
       unexplained(size.status().message());
       continue;
     }
+    if (length < std::max(diameter, 0.1)) {  // a stub of a cylinder: an edge, a bolt, a blip
+      unexplained("only " + std::to_string(std::lround(1000 * length)) + " mm long for its " +
+                  std::to_string(std::lround(1000 * diameter)) +
+                  " mm diameter: too short for a pipe");
+      continue;
+    }
     out.pipes.emplace_back(&p, *size);
   }
   return out;
 }
 
+// The size of a run: of its DN, the outside diameter nearest the points-weighted mean of its
+// members' fitted diameters (each piece alone may be nearer the other family's).
+PipeSize RunSize(const StandardsCatalogue& catalogue,
+                 const std::vector<std::pair<const ModelInputPrimitive*, PipeSize>>& pipes,
+                 const std::vector<std::size_t>& members) {
+  double weighted = 0, weight = 0;
+  for (std::size_t m : members) {
+    weighted += 2 * pipes[m].first->surface.radius * double(pipes[m].first->points);
+    weight += double(pipes[m].first->points);
+  }
+  const double diameter = weighted / weight;
+  PipeSize best = pipes[members[0]].second;
+  for (const auto& family : {catalogue.asme_pipes, catalogue.jis_pipes})
+    for (const PipeSize& size : family)
+      if (size.dn == best.dn &&
+          std::abs(size.outer_diameter - diameter) < std::abs(best.outer_diameter - diameter))
+        best = size;
+  return best;
+}
+
 // Step 2: pipes of one size on one line, gaps under max_run_gap, are one segment.
-std::vector<Segment> MergeRuns(const Classified& classified, const AutoModelOptions& options) {
+std::vector<Segment> MergeRuns(const Classified& classified, const StandardsCatalogue& catalogue,
+                               const AutoModelOptions& options) {
   const auto& pipes = classified.pipes;
   std::vector<std::size_t> parent(pipes.size());
   std::iota(parent.begin(), parent.end(), 0);
@@ -138,7 +165,8 @@ std::vector<Segment> MergeRuns(const Classified& classified, const AutoModelOpti
   };
   for (std::size_t i = 0; i < pipes.size(); ++i)
     for (std::size_t k = i + 1; k < pipes.size(); ++k) {
-      if (pipes[i].second.name != pipes[k].second.name) continue;
+      // One DN: the family (ASME or JIS, up to 4 mm apart) is decided for the run as a whole.
+      if (pipes[i].second.dn != pipes[k].second.dn) continue;
       const auto [pi, di] = axis(i);
       const auto [pk, dk] = axis(k);
       if (std::abs(di.dot(dk)) < std::cos(kDegree)) continue;
@@ -164,7 +192,7 @@ std::vector<Segment> MergeRuns(const Classified& classified, const AutoModelOpti
     const auto [p, d] = axis(best);
     double t0 = 1e300, t1 = -1e300;
     Segment segment;
-    segment.size = pipes[best].second;
+    segment.size = RunSize(catalogue, pipes, members);
     for (std::size_t m : members) {
       const auto [ma, mb] = ends(m);
       t0 = std::min({t0, (ma - p).dot(d), (mb - p).dot(d)});
@@ -367,6 +395,20 @@ std::size_t PartOfRun(const std::vector<Segment>& segments, const std::vector<st
   return best;
 }
 
+std::uint64_t Points(const Segment& s) {
+  std::uint64_t points = 0;
+  for (const FeatureSource& source : s.sources)
+    points += source.points;
+  return points;
+}
+
+// Two segments an elbow joins are of one DN (FindJoints); where their families differ, the one
+// seen with more points decides for both.
+void UnifyFamily(Segment& a, Segment& b) {
+  if (a.size.name == b.size.name) return;
+  (Points(a) >= Points(b) ? b.size : a.size) = Points(a) >= Points(b) ? a.size : b.size;
+}
+
 // Which end of s is nearer x: true for a.
 bool NearA(const Segment& s, const V& x) {
   return (s.a - x).norm() < (s.b - x).norm();
@@ -389,6 +431,7 @@ void ApplyJoints(const std::vector<Joint>& joints, const StandardsCatalogue& cat
       const bool branch_a =
           LineDistance(branch.a, run.a, run.Dir()) < LineDistance(branch.b, run.a, run.Dir());
       if (joined(branch, branch_a)) continue;
+      if (branch.size.dn == run.size.dn) branch.size = run.size;  // one DN: the run's family
       auto tee = TeeFromPipes(Wrap(run), Wrap(branch), catalogue, options.construct);
       if (!tee.ok()) continue;
       tee->tee.sources = run.sources;
@@ -423,6 +466,7 @@ void ApplyJoints(const std::vector<Joint>& joints, const StandardsCatalogue& cat
     const bool i_a = NearA(si, mid_k), k_a = NearA(sk, mid_i);
     if (joined(si, i_a) || joined(sk, k_a)) continue;
     if (joint.kind == JointKind::kElbow) {
+      UnifyFamily(si, sk);
       auto elbow = ElbowFromPipes(Wrap(si), Wrap(sk), catalogue, options.construct);
       if (!elbow.ok()) continue;
       elbow->elbow.sources = si.sources;
@@ -482,7 +526,7 @@ AutoModel ModelPipingAutomatically(std::span<const ModelInputPrimitive> primitiv
   AutoModel model;
   const Classified classified = Classify(primitives, catalogue, options, model);
   model.counts.primitives_used += classified.pipes.size();
-  std::vector<Segment> segments = MergeRuns(classified, options);
+  std::vector<Segment> segments = MergeRuns(classified, catalogue, options);
   std::vector<Feature> fittings;
   PlaceFlanges(classified, catalogue, options, segments, fittings, model);
   ApplyJoints(FindJoints(segments, catalogue, options), catalogue, options, segments, fittings,
