@@ -46,3 +46,4 @@ add_custom_command(
           -P ${CMAKE_CURRENT_SOURCE_DIR}/standards/embed.cmake
   DEPENDS ${ASBUILT_STANDARDS_PATHS} ${CMAKE_CURRENT_SOURCE_DIR}/standards/embed.cmake
   COMMENT "Embedding the standards catalogue")
+add_subdirectory(model/solids)

@@ -1,7 +1,9 @@
 #include "engine/formats/mesh_file_writer.hpp"
 
 #include <bit>
+#include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstring>
 
 namespace asbuilt {
@@ -15,8 +17,9 @@ Result<MeshFileFormat> ParseMeshFileFormat(std::string_view name) {
   if (extension == "ply") return MeshFileFormat::kPly;
   if (extension == "obj") return MeshFileFormat::kObj;
   if (extension == "off") return MeshFileFormat::kOff;
+  if (extension == "stl") return MeshFileFormat::kStl;
   return Status::InvalidArgument("'" + std::string(name) +
-                                 "' names no mesh format (ply, obj, off)");
+                                 "' names no mesh format (ply, obj, off, stl)");
 }
 
 MeshFileWriter::MeshFileWriter(OutputFile& out, MeshFileFormat format, std::string comment,
@@ -27,6 +30,20 @@ Status MeshFileWriter::Begin(std::uint64_t vertices, std::uint64_t triangles) {
   if (vertices > 0x7fffffffull)
     return Status::Unsupported("the mesh has " + std::to_string(vertices) +
                                " vertices; the formats store 31-bit indices");
+  if (format_ == MeshFileFormat::kStl) {
+    if (triangles > 0xffffffffull)
+      return Status::Unsupported("the mesh has " + std::to_string(triangles) +
+                                 " triangles; STL counts them in 32 bits");
+    // The header must not start with "solid" (readers would take the file for ASCII STL).
+    char header[84] = {};
+    const std::string text = "binary STL: " + comment_;
+    std::memcpy(header, text.data(), std::min<std::size_t>(text.size(), 80));
+    const auto count = static_cast<std::uint32_t>(triangles);
+    std::memcpy(header + 80, &count, 4);
+    stl_vertices_.clear();
+    stl_vertices_.reserve(vertices);
+    return out_.Write(header, sizeof(header));
+  }
   std::string head;
   const std::string v = std::to_string(vertices), f = std::to_string(triangles);
   if (format_ == MeshFileFormat::kPly) {
@@ -43,6 +60,11 @@ Status MeshFileWriter::Begin(std::uint64_t vertices, std::uint64_t triangles) {
 }
 
 Status MeshFileWriter::Vertex(const std::array<double, 3>& p, float intensity) {
+  if (format_ == MeshFileFormat::kStl) {
+    stl_vertices_.push_back(
+        {static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2])});
+    return Status::Ok();
+  }
   if (format_ == MeshFileFormat::kPly) {
     char record[28];
     std::memcpy(record, p.data(), 24);
@@ -62,7 +84,28 @@ Status MeshFileWriter::Vertex(const std::array<double, 3>& p, float intensity) {
   return out_.Write(line, static_cast<std::size_t>(at - line));
 }
 
+Status MeshFileWriter::StlFace(std::uint64_t a, std::uint64_t b, std::uint64_t c) {
+  if (std::max({a, b, c}) >= stl_vertices_.size())
+    return Status::InvalidArgument("STL face " + std::to_string(a) + " " + std::to_string(b) + " " +
+                                   std::to_string(c) + " names a vertex not written yet");
+  const std::array<float, 3>* corner[3] = {&stl_vertices_[a], &stl_vertices_[b], &stl_vertices_[c]};
+  double u[3], v[3];
+  for (int k = 0; k < 3; ++k) {
+    u[k] = double{(*corner[1])[k]} - (*corner[0])[k];
+    v[k] = double{(*corner[2])[k]} - (*corner[0])[k];
+  }
+  double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+  const double length = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  float record[12] = {};
+  for (int k = 0; k < 3; ++k) record[k] = length > 0 ? static_cast<float>(n[k] / length) : 0.0f;
+  for (int i = 0; i < 3; ++i) std::memcpy(record + 3 + 3 * i, corner[i]->data(), 12);
+  char bytes[50] = {};  // the trailing uint16 attribute count stays 0
+  std::memcpy(bytes, record, sizeof(record));
+  return out_.Write(bytes, sizeof(bytes));
+}
+
 Status MeshFileWriter::Face(std::uint64_t a, std::uint64_t b, std::uint64_t c) {
+  if (format_ == MeshFileFormat::kStl) return StlFace(a, b, c);
   if (format_ == MeshFileFormat::kPly) {
     char record[13];
     record[0] = 3;

@@ -58,7 +58,7 @@ void AddExportMeshCommand(CLI::App& app, Invocation& invocation) {
       "Write a scan's mesh (or a region of it) as one stitched PLY, OBJ or OFF mesh",
       [options, &invocation]() -> Status {
         if (options->output == "-" && options->format.empty())
-          return Status::InvalidArgument("-o - needs --format ply|obj|off");
+          return Status::InvalidArgument("-o - needs --format ply|obj|off|stl");
         ASBUILT_ASSIGN_OR_RETURN(
             const MeshFileFormat format,
             ParseMeshFileFormat(options->format.empty() ? options->output : options->format));
@@ -96,9 +96,9 @@ void AddExportMeshCommand(CLI::App& app, Invocation& invocation) {
                       "A region file of 'asbuilt fit --save-region': its triangles");
   command->add_option("--frame", options->frame, "Coordinates in the scanner or world frame")
       ->capture_default_str();
-  command->add_option("-o,--output", options->output, "Output file (.ply, .obj, .off) or -")
+  command->add_option("-o,--output", options->output, "Output file (.ply, .obj, .off, .stl) or -")
       ->required();
-  command->add_option("--format", options->format, "ply, obj or off (default: from the file name)");
+  command->add_option("--format", options->format, "ply, obj, off or stl (default: from the file name)");
 }
 
 }  // namespace asbuilt::cli
