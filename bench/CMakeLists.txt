@@ -57,3 +57,6 @@ target_compile_options(asbuilt_bench_detect PRIVATE -Wno-dangling-pointer)
 # Single-station LAS ingest with every point kept (issue 18): against reading and decoding it.
 add_executable(asbuilt_bench_las_station las_station_bench.cpp)
 target_link_libraries(asbuilt_bench_las_station PRIVATE asbuilt_engine asbuilt_warnings)
+# The model's solids (issue 20): N features made, checked, exported as STEP, read back and compared.
+add_executable(asbuilt_bench_model_solids model_solids_bench.cpp)
+target_link_libraries(asbuilt_bench_model_solids PRIVATE asbuilt_model_solids asbuilt_warnings)

@@ -1,7 +1,7 @@
 #include "engine/formats/mesh_file_writer.hpp"
 
-#include <bit>
 #include <algorithm>
+#include <bit>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -97,8 +97,10 @@ Status MeshFileWriter::StlFace(std::uint64_t a, std::uint64_t b, std::uint64_t c
   double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
   const double length = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
   float record[12] = {};
-  for (int k = 0; k < 3; ++k) record[k] = length > 0 ? static_cast<float>(n[k] / length) : 0.0f;
-  for (int i = 0; i < 3; ++i) std::memcpy(record + 3 + 3 * i, corner[i]->data(), 12);
+  for (int k = 0; k < 3; ++k)
+    record[k] = length > 0 ? static_cast<float>(n[k] / length) : 0.0f;
+  for (int i = 0; i < 3; ++i)
+    std::memcpy(record + 3 + 3 * i, corner[i]->data(), 12);
   char bytes[50] = {};  // the trailing uint16 attribute count stays 0
   std::memcpy(bytes, record, sizeof(record));
   return out_.Write(bytes, sizeof(bytes));

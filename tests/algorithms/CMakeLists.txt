@@ -3,3 +3,8 @@ asbuilt_test(asbuilt_algorithms_tests
     grid_mesh_test.cpp primitive_fit_test.cpp
     standards_test.cpp region_growing_test.cpp detect_test.cpp
   LIBS asbuilt_algorithms asbuilt_testkit_scenes)
+# The model's solids (OpenCASCADE) in their own binary, so that the other algorithm tests do not
+# link OCCT.
+asbuilt_test(asbuilt_model_solids_tests
+  SOURCES model/solid_test.cpp model/model_export_test.cpp
+  LIBS asbuilt_model_solids asbuilt_testkit)

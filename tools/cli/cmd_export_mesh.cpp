@@ -98,7 +98,8 @@ void AddExportMeshCommand(CLI::App& app, Invocation& invocation) {
       ->capture_default_str();
   command->add_option("-o,--output", options->output, "Output file (.ply, .obj, .off, .stl) or -")
       ->required();
-  command->add_option("--format", options->format, "ply, obj, off or stl (default: from the file name)");
+  command->add_option("--format", options->format,
+                      "ply, obj, off or stl (default: from the file name)");
 }
 
 }  // namespace asbuilt::cli

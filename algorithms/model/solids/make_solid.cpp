@@ -14,12 +14,12 @@
 #include <BRepPrimAPI_MakePrism.hxx>
 #include <BRepPrimAPI_MakeRevol.hxx>
 #include <BRepPrimAPI_MakeSphere.hxx>
-#include <GC_MakeArcOfEllipse.hxx>
+#include <Geom_Ellipse.hxx>
+#include <Geom_TrimmedCurve.hxx>
+#include <cmath>
 #include <gp_Ax2.hxx>
 #include <gp_Circ.hxx>
 #include <gp_Elips.hxx>
-
-#include <cmath>
 #include <numbers>
 #include <optional>
 #include <vector>
@@ -49,8 +49,8 @@ class Checks {
     if (!holds && problem_.empty()) problem_ = what;
   }
   void Positive(double value, const char* name) {
-    Require(std::isfinite(value) && value > 0, std::string(name) + " must be > 0 (is " +
-                                                   solid_vector::Text(value) + ")");
+    Require(std::isfinite(value) && value > 0,
+            std::string(name) + " must be > 0 (is " + solid_vector::Text(value) + ")");
   }
   void Point(const Vec3& p, const char* name) {
     Require(solid_vector::Finite(p), std::string(name) + " is not a finite point");
@@ -79,9 +79,15 @@ class Checks {
   bool occt_failed_ = false;
 };
 
-gp_Pnt P(const Vec3& v) { return {v[0], v[1], v[2]}; }
-gp_Dir D(const Vec3& v) { return {v[0], v[1], v[2]}; }
-Vec3 Unit(const Vec3& v) { return solid_vector::Scale(v, 1 / Norm(v)); }
+gp_Pnt P(const Vec3& v) {
+  return {v[0], v[1], v[2]};
+}
+gp_Dir D(const Vec3& v) {
+  return {v[0], v[1], v[2]};
+}
+Vec3 Unit(const Vec3& v) {
+  return solid_vector::Scale(v, 1 / Norm(v));
+}
 // A unit vector perpendicular to unit `d`.
 Vec3 AnyPerpendicular(const Vec3& d) {
   const Vec3 other = std::abs(d[0]) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
@@ -91,7 +97,8 @@ Vec3 AnyPerpendicular(const Vec3& d) {
 // A planar face bounded by the closed polygon of `points` (3D, in order).
 TopoDS_Face PolygonFace(const std::vector<gp_Pnt>& points) {
   BRepBuilderAPI_MakePolygon polygon;
-  for (const gp_Pnt& p : points) polygon.Add(p);
+  for (const gp_Pnt& p : points)
+    polygon.Add(p);
   polygon.Close();
   return BRepBuilderAPI_MakeFace(polygon.Wire(), /*OnlyPlane=*/true).Face();
 }
@@ -102,9 +109,10 @@ TopoDS_Shape RevolveProfile(const std::vector<std::array<double, 2>>& rz, const 
                             const Vec3& axis, const Vec3& radial) {
   std::vector<gp_Pnt> points;
   for (const auto& [r, z] : rz)
-    points.push_back(P(solid_vector::Add(origin, solid_vector::Add(solid_vector::Scale(radial, r),
-                                                                     solid_vector::Scale(axis, z)))));
-  return BRepPrimAPI_MakeRevol(PolygonFace(points), gp_Ax1(P(origin), D(axis)), 2 * std::numbers::pi)
+    points.push_back(P(solid_vector::Add(
+        origin, solid_vector::Add(solid_vector::Scale(radial, r), solid_vector::Scale(axis, z)))));
+  return BRepPrimAPI_MakeRevol(PolygonFace(points), gp_Ax1(P(origin), D(axis)),
+                               2 * std::numbers::pi)
       .Shape();
 }
 
@@ -190,8 +198,8 @@ Made Tee(const TeeFeature& f, Checks& checks) {
       BRepPrimAPI_MakeCylinder(gp_Ax2(P(f.run_start), D(d)), f.run_diameter / 2, run_length)
           .Shape();
   const TopoDS_Shape branch_solid =
-      BRepPrimAPI_MakeCylinder(gp_Ax2(P(f.branch_origin), D(Unit(branch))),
-                               f.branch_diameter / 2, branch_length)
+      BRepPrimAPI_MakeCylinder(gp_Ax2(P(f.branch_origin), D(Unit(branch))), f.branch_diameter / 2,
+                               branch_length)
           .Shape();
   BRepAlgoAPI_Fuse fuse(run_solid, branch_solid);
   if (fuse.HasErrors()) {
@@ -209,9 +217,9 @@ Made Reducer(const ReducerFeature& f, Checks& checks) {
   const Vec3 axis = Sub(f.end, f.start);
   const double length = Norm(axis);
   checks.Positive(length, "the length |end - start|");
-  checks.Require(std::isfinite(f.eccentric_offset) && f.eccentric_offset >= 0,
-                 "eccentric_offset must be >= 0 (is " + solid_vector::Text(f.eccentric_offset) +
-                     ")");
+  checks.Require(
+      std::isfinite(f.eccentric_offset) && f.eccentric_offset >= 0,
+      "eccentric_offset must be >= 0 (is " + solid_vector::Text(f.eccentric_offset) + ")");
   if (!checks.ok()) return std::nullopt;
   const Vec3 d = Unit(axis);
   const double r1 = f.start_diameter / 2, r2 = f.end_diameter / 2;
@@ -258,9 +266,11 @@ Made Cap(const CapFeature& f, Checks& checks) {
   const bool wide = radius >= f.height;
   // gp_Elips: major axis along the frame's X, minor along Y = Z × X.
   const Vec3 major = wide ? u : f.direction, minor = wide ? f.direction : u;
-  const gp_Elips ellipse(gp_Ax2(base, D(Cross(major, minor)), D(major)),
-                         wide ? radius : f.height, wide ? f.height : radius);
-  const Handle(Geom_TrimmedCurve) arc = GC_MakeArcOfEllipse(ellipse, rim, apex, wide).Value();
+  const gp_Elips ellipse(gp_Ax2(base, D(Cross(major, minor)), D(major)), wide ? radius : f.height,
+                         wide ? f.height : radius);
+  // The quarter from X (parameter 0) to Y (π/2): rim to apex, or apex to rim.
+  const Handle(Geom_TrimmedCurve) arc =
+      new Geom_TrimmedCurve(new Geom_Ellipse(ellipse), 0, std::numbers::pi / 2);
   BRepBuilderAPI_MakeWire wire;
   wire.Add(BRepBuilderAPI_MakeEdge(arc).Edge());
   wire.Add(BRepBuilderAPI_MakeEdge(apex, base).Edge());
@@ -310,12 +320,12 @@ std::vector<std::array<double, 2>> SectionOutline(const SteelFeature& f) {
   const double b = f.width / 2, d = f.depth / 2, tw = f.web_thickness, tf = f.flange_thickness;
   switch (f.kind) {
     case SectionKind::kH:
-      return {{-b, -d},          {b, -d},           {b, -d + tf},      {tw / 2, -d + tf},
-              {tw / 2, d - tf},  {b, d - tf},       {b, d},            {-b, d},
-              {-b, d - tf},      {-tw / 2, d - tf}, {-tw / 2, -d + tf}, {-b, -d + tf}};
+      return {{-b, -d},           {b, -d},      {b, -d + tf}, {tw / 2, -d + tf}, {tw / 2, d - tf},
+              {b, d - tf},        {b, d},       {-b, d},      {-b, d - tf},      {-tw / 2, d - tf},
+              {-tw / 2, -d + tf}, {-b, -d + tf}};
     case SectionKind::kChannel:  // web along +side, flanges reaching to -side
-      return {{-b, -d},          {b, -d},           {b, d},            {-b, d},
-              {-b, d - tf},      {b - tw, d - tf},  {b - tw, -d + tf}, {-b, -d + tf}};
+      return {{-b, -d},         {b, -d},           {b, d},       {-b, d}, {-b, d - tf},
+              {b - tw, d - tf}, {b - tw, -d + tf}, {-b, -d + tf}};
     case SectionKind::kAngle:  // leg along up at +side, leg along side at -up
       return {{-b, -d}, {b, -d}, {b, d}, {b - tw, d}, {b - tw, -d + tf}, {-b, -d + tf}};
     case SectionKind::kBar:

@@ -41,8 +41,8 @@ MeshFileFormat MeshFormat(ModelFileFormat format) {
 }
 
 Status WriteMesh(const std::vector<const Feature*>& features, const std::vector<Solid>& solids,
-                 const std::string& path, ModelFileFormat format,
-                 const ModelExportOptions& options, ModelExportReport& report) {
+                 const std::string& path, ModelFileFormat format, const ModelExportOptions& options,
+                 ModelExportReport& report) {
   std::vector<TriangleMesh> meshes;
   for (std::size_t i = 0; i < solids.size(); ++i) {
     auto mesh = solids[i].Tessellate(options.chordal_tolerance, options.angular_tolerance);
@@ -53,10 +53,10 @@ Status WriteMesh(const std::vector<const Feature*>& features, const std::vector<
   }
   ASBUILT_ASSIGN_OR_RETURN(const std::unique_ptr<OutputFile> out, OutputFile::Open(path));
   // Micrometres: three decimals finer than the millimetre chordal tolerances meshes are made at.
-  MeshFileWriter writer(*out, MeshFormat(format),
-                        "asbuilt model " + options.model_name + ": " +
-                            std::to_string(features.size()) + " features",
-                        6);
+  MeshFileWriter writer(
+      *out, MeshFormat(format),
+      "asbuilt model " + options.model_name + ": " + std::to_string(features.size()) + " features",
+      6);
   ASBUILT_RETURN_IF_ERROR(writer.Begin(report.vertices, report.triangles).WithContext(path));
   for (std::size_t i = 0; i < meshes.size(); ++i) {
     const auto intensity = static_cast<float>(features[i]->id);

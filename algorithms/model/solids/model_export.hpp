@@ -41,9 +41,9 @@ struct ModelExportOptions {
 };
 
 struct ModelExportReport {
-  std::uint64_t features = 0;  // in the model
-  std::uint64_t exported = 0;  // components (STEP) or tessellated solids (meshes)
-  std::uint64_t consumed = 0;  // inside a Boolean's solid, not exported on their own
+  std::uint64_t features = 0;                 // in the model
+  std::uint64_t exported = 0;                 // components (STEP) or tessellated solids (meshes)
+  std::uint64_t consumed = 0;                 // inside a Boolean's solid, not exported on their own
   std::uint64_t triangles = 0, vertices = 0;  // mesh formats
   double volume = 0;                          // Σ of the exported solids' B-rep volumes
   std::uint64_t bytes = 0;
@@ -53,7 +53,8 @@ struct ModelExportReport {
 // that cannot fails the export with its error (nothing is left out silently); an empty model (no
 // feature of its own) is kInvalidArgument. The file is only left when complete.
 Result<ModelExportReport> ExportModel(std::span<const Feature> model, const std::string& path,
-                                      ModelFileFormat format, const ModelExportOptions& options = {});
+                                      ModelFileFormat format,
+                                      const ModelExportOptions& options = {});
 
 // One solid of a STEP file as read back: the component's (instance's) name, else its product's;
 // the user defined attributes of its product; its B-rep.

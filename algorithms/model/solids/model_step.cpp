@@ -10,6 +10,8 @@
 // (name = attribute, description = value), the pattern of the CAx-IF recommended practice for user
 // defined attributes and the PDM usage guide's additional part properties. A product is found in
 // the transferred model by a unique placeholder name given to its prototype label.
+#include "algorithms/model/solids/model_step.hpp"
+
 #include <IFSelect_ReturnStatus.hxx>
 #include <Interface_EntityIterator.hxx>
 #include <Interface_Static.hxx>
@@ -45,14 +47,12 @@
 #include <XCAFDoc_ShapeTool.hxx>
 #include <XSControl_TransferReader.hxx>
 #include <XSControl_WorkSession.hxx>
-
 #include <filesystem>
 #include <map>
 #include <mutex>
 #include <system_error>
 
 #include "algorithms/model/solids/model_export.hpp"
-#include "algorithms/model/solids/model_step.hpp"
 #include "algorithms/model/solids/solid_shape.hpp"
 
 namespace asbuilt {
@@ -86,7 +86,7 @@ class Document {
   ~Document() { XCAFApp_Application::GetApplication()->Close(doc_); }
   Document(const Document&) = delete;
   Document& operator=(const Document&) = delete;
-  Handle(TDocStd_Document)& get() { return doc_; }
+  Handle(TDocStd_Document) & get() { return doc_; }
   Handle(XCAFDoc_ShapeTool) shapes() { return XCAFDoc_DocumentTool::ShapeTool(doc_->Main()); }
 
  private:
@@ -97,7 +97,7 @@ Handle(TCollection_HAsciiString) Ascii(const std::string& text) {
   return new TCollection_HAsciiString(text.c_str());
 }
 
-std::string Text(const Handle(TCollection_HAsciiString)& text) {
+std::string Text(const Handle(TCollection_HAsciiString) & text) {
   return text.IsNull() ? std::string() : std::string(text->ToCString());
 }
 
@@ -123,21 +123,24 @@ std::string Description(const Feature& feature) {
 std::vector<std::pair<std::string, std::string>> Attributes(const Feature& feature) {
   std::vector<std::pair<std::string, std::string>> attributes = {
       {"id", std::to_string(feature.id)}, {"type", std::string(FeatureTypeName(feature.geometry))}};
-  if (!feature.standard.standard.empty()) attributes.emplace_back("standard", feature.standard.standard);
+  if (!feature.standard.standard.empty())
+    attributes.emplace_back("standard", feature.standard.standard);
   if (!feature.standard.size.empty()) attributes.emplace_back("size", feature.standard.size);
-  if (!feature.standard.schedule.empty()) attributes.emplace_back("schedule", feature.standard.schedule);
+  if (!feature.standard.schedule.empty())
+    attributes.emplace_back("schedule", feature.standard.schedule);
   return attributes;
 }
 
 // The property_definition → representation tree of `feature`'s attributes on `definition`.
-Handle(StepRepr_PropertyDefinitionRepresentation) AttributeTree(
-    const Feature& feature, const Handle(StepBasic_ProductDefinition)& definition,
-    const Handle(StepRepr_RepresentationContext)& context) {
+Handle(StepRepr_PropertyDefinitionRepresentation)
+    AttributeTree(const Feature& feature, const Handle(StepBasic_ProductDefinition) & definition,
+                  const Handle(StepRepr_RepresentationContext) & context) {
   const auto attributes = Attributes(feature);
   Handle(StepRepr_HArray1OfRepresentationItem) items =
       new StepRepr_HArray1OfRepresentationItem(1, static_cast<int>(attributes.size()));
   for (std::size_t i = 0; i < attributes.size(); ++i) {
-    Handle(StepRepr_DescriptiveRepresentationItem) item = new StepRepr_DescriptiveRepresentationItem;
+    Handle(StepRepr_DescriptiveRepresentationItem) item =
+        new StepRepr_DescriptiveRepresentationItem;
     item->Init(Ascii(attributes[i].first), Ascii(attributes[i].second));
     items->SetValue(static_cast<int>(i) + 1, item);
   }
@@ -157,11 +160,12 @@ Handle(StepRepr_PropertyDefinitionRepresentation) AttributeTree(
 
 // Renames the products from their placeholders and attaches the attributes; kInternal when a
 // component's product is not in the transferred model.
-Status DecorateProducts(const Handle(Interface_InterfaceModel)& model,
+Status DecorateProducts(const Handle(Interface_InterfaceModel) & model,
                         const std::vector<const Feature*>& features,
                         const std::vector<std::string>& names) {
   std::map<std::string, std::size_t> index;
-  for (std::size_t i = 0; i < features.size(); ++i) index.emplace(Placeholder(i), i);
+  for (std::size_t i = 0; i < features.size(); ++i)
+    index.emplace(Placeholder(i), i);
   std::vector<Handle(StepBasic_ProductDefinition)> definitions(features.size());
   for (int e = 1; e <= model->NbEntities(); ++e) {
     const auto definition = Handle(StepBasic_ProductDefinition)::DownCast(model->Value(e));
@@ -256,12 +260,12 @@ std::string Entry(const TDF_Label& label) {
 
 // The attributes and descriptions of products, by the entry of the XCAF label their shapes went to.
 std::map<std::string, ProductInfo> ReadProductInfo(const STEPCAFControl_Reader& reader,
-                                                 const Handle(XCAFDoc_ShapeTool)& shapes) {
+                                                   const Handle(XCAFDoc_ShapeTool) & shapes) {
   std::map<std::string, ProductInfo> info;
   const Handle(XSControl_WorkSession)& session = reader.Reader().WS();
   const Handle(Interface_InterfaceModel) model = session->Model();
   const Handle(Transfer_TransientProcess) process = session->TransferReader()->TransientProcess();
-  auto label_of = [&](const Handle(StepBasic_ProductDefinition)& definition) -> TDF_Label {
+  auto label_of = [&](const Handle(StepBasic_ProductDefinition) & definition) -> TDF_Label {
     TDF_Label label;
     const TopoDS_Shape shape = TransferBRep::ShapeResult(process, definition);
     if (!shape.IsNull()) shapes->Search(shape, label, false, false, false);
@@ -280,21 +284,24 @@ std::map<std::string, ProductInfo> ReadProductInfo(const STEPCAFControl_Reader& 
     if (tree.IsNull()) continue;
     const Handle(StepRepr_PropertyDefinition) property = tree->Definition().PropertyDefinition();
     if (property.IsNull() || Text(property->Name()) != kAttributesName) continue;
-    const Handle(StepBasic_ProductDefinition) definition = property->Definition().ProductDefinition();
+    const Handle(StepBasic_ProductDefinition) definition =
+        property->Definition().ProductDefinition();
     const Handle(StepRepr_Representation) representation = tree->UsedRepresentation();
-    if (definition.IsNull() || representation.IsNull() || representation->Items().IsNull()) continue;
+    if (definition.IsNull() || representation.IsNull() || representation->Items().IsNull())
+      continue;
     const TDF_Label label = label_of(definition);
     if (label.IsNull()) continue;
     for (int i = 1; i <= representation->NbItems(); ++i) {
       const auto item =
           Handle(StepRepr_DescriptiveRepresentationItem)::DownCast(representation->ItemsValue(i));
-      if (!item.IsNull()) info[Entry(label)].attributes.emplace_back(Text(item->Name()), Text(item->Description()));
+      if (!item.IsNull())
+        info[Entry(label)].attributes.emplace_back(Text(item->Name()), Text(item->Description()));
     }
   }
   return info;
 }
 
-void CollectLeaves(const Handle(XCAFDoc_ShapeTool)& shapes, const TDF_Label& label,
+void CollectLeaves(const Handle(XCAFDoc_ShapeTool) & shapes, const TDF_Label& label,
                    const std::string& instance_name, const TopoDS_Shape& placed,
                    const std::map<std::string, ProductInfo>& info, std::vector<StepSolid>& out) {
   if (XCAFDoc_ShapeTool::IsAssembly(label)) {
@@ -308,7 +315,9 @@ void CollectLeaves(const Handle(XCAFDoc_ShapeTool)& shapes, const TDF_Label& lab
     }
     return;
   }
-  StepSolid leaf{instance_name.empty() ? LabelName(label) : instance_name, {}, {},
+  StepSolid leaf{instance_name.empty() ? LabelName(label) : instance_name,
+                 {},
+                 {},
                  SolidOf(placed.IsNull() ? XCAFDoc_ShapeTool::GetShape(label) : placed)};
   if (const auto found = info.find(Entry(label)); found != info.end()) {
     leaf.description = found->second.description;

@@ -29,7 +29,8 @@ struct SolidBounds {
 
 class Solid {
  public:
-  struct Shape;  // the OCCT shape; defined in solid_shape.hpp, which only this target's .cpp include
+  struct Shape;  // the OCCT shape; defined in solid_shape.hpp, which only this target's .cpp
+                 // include
 
   explicit Solid(std::shared_ptr<const Shape> shape);
 

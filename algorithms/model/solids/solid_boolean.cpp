@@ -4,7 +4,6 @@
 #include <BRepAlgoAPI_Cut.hxx>
 #include <BRepAlgoAPI_Fuse.hxx>
 #include <TopTools_ListOfShape.hxx>
-
 #include <algorithm>
 #include <vector>
 
@@ -39,7 +38,8 @@ Result<TopoDS_Shape> Apply(BooleanOp op, const TopoDS_Shape& first,
                 const std::vector<TopoDS_Shape>& with) -> Result<TopoDS_Shape> {
     TopTools_ListOfShape arguments, tool_list;
     arguments.Append(object);
-    for (const TopoDS_Shape& tool : with) tool_list.Append(tool);
+    for (const TopoDS_Shape& tool : with)
+      tool_list.Append(tool);
     algorithm.SetArguments(arguments);
     algorithm.SetTools(tool_list);
     algorithm.SetRunParallel(false);
@@ -68,7 +68,8 @@ Result<Solid> MakeBoolean(const Feature& feature, const BooleanFeature& boolean,
                           const FeatureLookup& lookup, std::vector<std::uint64_t>& path) {
   const std::string what = DescribeFeature(feature);
   if (boolean.operands.size() < 2)
-    return Status::InvalidArgument(what + ": a " + OpName(boolean.op) + " needs at least 2 operands (has " +
+    return Status::InvalidArgument(what + ": a " + OpName(boolean.op) +
+                                   " needs at least 2 operands (has " +
                                    std::to_string(boolean.operands.size()) + ")");
   if (path.size() >= kMaxNesting)
     return Status::InvalidArgument(what + ": Booleans nest deeper than " +
@@ -104,7 +105,8 @@ Result<Solid> MakeNested(const Feature& feature, const FeatureLookup& lookup,
     try {
       return MakeBoolean(feature, *boolean, lookup, path);
     } catch (const Standard_Failure& failure) {
-      return Status::Unsupported(DescribeFeature(feature) + ": OCCT failed: " + OcctMessage(failure));
+      return Status::Unsupported(DescribeFeature(feature) +
+                                 ": OCCT failed: " + OcctMessage(failure));
     } catch (const std::exception& failure) {
       return Status::Unsupported(DescribeFeature(feature) + ": " + failure.what());
     }

@@ -5,7 +5,6 @@
 
 #include <Standard_Failure.hxx>
 #include <TopoDS_Shape.hxx>
-
 #include <memory>
 #include <string>
 
@@ -27,7 +26,8 @@ Result<Solid> FinishSolid(const Feature& feature, TopoDS_Shape shape);
 // What an OCCT exception says ("Standard_DomainError: gp_Dir() - input vector has zero norm").
 inline std::string OcctMessage(const Standard_Failure& failure) {
   const char* text = failure.GetMessageString();
-  return std::string(failure.DynamicType()->Name()) + (text && *text ? std::string(": ") + text : "");
+  return std::string(failure.DynamicType()->Name()) +
+         (text && *text ? std::string(": ") + text : "");
 }
 
 }  // namespace asbuilt

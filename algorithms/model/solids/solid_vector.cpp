@@ -44,7 +44,9 @@ bool SegmentsMeet(const P2& a, const P2& b, const P2& c, const P2& d) {
          (o3 == 0 && OnSegment(c, d, a)) || (o4 == 0 && OnSegment(c, d, b));
 }
 
-std::string Vertex(std::size_t i) { return "vertex " + std::to_string(i); }
+std::string Vertex(std::size_t i) {
+  return "vertex " + std::to_string(i);
+}
 
 }  // namespace
 

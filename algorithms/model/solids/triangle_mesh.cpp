@@ -10,7 +10,8 @@ void TriangleMesh::Append(const TriangleMesh& other) {
   const auto base = static_cast<std::uint32_t>(vertices.size());
   vertices.insert(vertices.end(), other.vertices.begin(), other.vertices.end());
   triangles.reserve(triangles.size() + other.triangles.size());
-  for (const auto& t : other.triangles) triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  for (const auto& t : other.triangles)
+    triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
 }
 
 std::uint64_t CountUnpairedEdges(const TriangleMesh& mesh) {
@@ -57,7 +58,8 @@ TriangleMesh WeldIdentical(const TriangleMesh& mesh) {
     remap[i] = at->second;
   }
   welded.triangles.reserve(mesh.triangles.size());
-  for (const auto& t : mesh.triangles) welded.triangles.push_back({remap[t[0]], remap[t[1]], remap[t[2]]});
+  for (const auto& t : mesh.triangles)
+    welded.triangles.push_back({remap[t[0]], remap[t[1]], remap[t[2]]});
   return welded;
 }
 

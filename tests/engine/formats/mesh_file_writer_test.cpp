@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -46,6 +47,23 @@ TEST(MeshFileWriter, PlyRecordsAreDoublesAFloatAndIntFaces) {
   EXPECT_NE(file.find("element face 1\nproperty list uchar int vertex_indices\n"),
             std::string::npos);
   EXPECT_EQ(file.size() - (end + 11), 3u * 28 + 13);
+}
+
+TEST(MeshFileWriter, StlRepeatsTheCornersWithAUnitNormal) {
+  const std::string file = Triangle(MeshFileFormat::kStl);
+  ASSERT_EQ(file.size(), 84u + 50);
+  EXPECT_EQ(file.substr(0, 12), "binary STL: ");  // never "solid": readers would take it for text
+  std::uint32_t count = 0;
+  std::memcpy(&count, file.data() + 80, 4);
+  EXPECT_EQ(count, 1u);
+  float record[12];
+  std::memcpy(record, file.data() + 84, sizeof(record));
+  const float expected[12] = {0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1.25f, 0};
+  for (int k = 0; k < 12; ++k)
+    EXPECT_EQ(record[k], expected[k]) << k;
+  EXPECT_EQ(file[132], 0);  // attribute byte count
+  EXPECT_EQ(file[133], 0);
+  EXPECT_EQ(*ParseMeshFileFormat("plant.stl"), MeshFileFormat::kStl);
 }
 
 TEST(MeshFileWriter, MoreVerticesThanThirtyOneBitIndicesAreRefused) {
