@@ -127,16 +127,21 @@ TEST(ModelExport, StepRoundTripKeepsNamesAttributesAndVolumes) {
             std::string::npos);
 }
 
-TEST(ModelExport, DuplicateNamesKeepTheirOwnAttributes) {
+TEST(ModelExport, RepeatedNamesKeepTheirOwnAttributesAndQuotesSurvive) {
   testing::TempDir dir;
   const std::string path = dir.Sub("twins.stp");
   const std::vector<Feature> model = {
       Make(10, PipeFeature{{0, 0, 0}, {1, 0, 0}, 0.1, 0}, "pipe", {"", "NPS 4", ""}),
-      Make(11, PipeFeature{{0, 1, 0}, {3, 1, 0}, 0.2, 0}, "pipe", {"", "NPS 8", ""})};
+      Make(11, PipeFeature{{0, 1, 0}, {3, 1, 0}, 0.2, 0}, "pipe", {"", "NPS 8", ""}),
+      Make(12, BallFeature{{5, 0, 0}, 0.1}, "operator's \\ 'float' ball", {"", "DN 200", ""})};
   ASSERT_TRUE(ExportModel(model, path, ModelFileFormat::kStep).ok());
   auto read = ReadStepSolids(path);
   ASSERT_TRUE(read.ok()) << read.status().ToString();
-  ASSERT_EQ(read->size(), 2u);
+  ASSERT_EQ(read->size(), 3u);
+  // Quotes and backslashes survive the STEP string encoding.
+  EXPECT_EQ(read->back().name, "operator's \\ 'float' ball");
+  EXPECT_EQ(Attribute(read->back(), "size"), "DN 200");
+  read->pop_back();
   for (const StepSolid& solid : *read) {
     const bool small = Attribute(solid, "id") == "10";
     EXPECT_EQ(Attribute(solid, "size"), small ? "NPS 4" : "NPS 8");
