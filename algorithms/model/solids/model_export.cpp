@@ -80,6 +80,8 @@ Result<ModelExportReport> ExportModel(std::span<const Feature> model, const std:
                                       ModelFileFormat format, const ModelExportOptions& options) {
   ModelExportReport report;
   report.features = model.size();
+  if (format == ModelFileFormat::kStep && path == "-")
+    return Status::InvalidArgument("STEP is written to a file (OCCT's writer), not to '-'");
   std::unordered_map<std::uint64_t, const Feature*> by_id;
   for (const Feature& feature : model) {
     if (!by_id.emplace(feature.id, &feature).second)

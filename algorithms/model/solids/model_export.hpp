@@ -51,7 +51,8 @@ struct ModelExportReport {
 
 // Writes `model` to `path` in `format`. Every exported feature's solid must be made: the first
 // that cannot fails the export with its error (nothing is left out silently); an empty model (no
-// feature of its own) is kInvalidArgument. The file is only left when complete.
+// feature of its own) is kInvalidArgument. The file is only left when complete. Mesh formats may
+// go to standard output ("-"); STEP may not (kInvalidArgument).
 Result<ModelExportReport> ExportModel(std::span<const Feature> model, const std::string& path,
                                       ModelFileFormat format,
                                       const ModelExportOptions& options = {});

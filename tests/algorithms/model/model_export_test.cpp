@@ -279,6 +279,8 @@ TEST(ModelExport, FailuresAreErrorsAndLeaveNoFile) {
   std::vector<Feature> consumed = {SampleModel()[5]};
   EXPECT_EQ(ExportModel(consumed, dir.Sub("none.step"), ModelFileFormat::kStep).status().code(),
             StatusCode::kInvalidArgument);
+  EXPECT_EQ(ExportModel(SampleModel(), "-", ModelFileFormat::kStep).status().code(),
+            StatusCode::kInvalidArgument);
   // Two features with one id.
   std::vector<Feature> twins = {SampleModel()[0], SampleModel()[0]};
   EXPECT_FALSE(ExportModel(twins, dir.Sub("twins.step"), ModelFileFormat::kStep).ok());
