@@ -61,3 +61,6 @@ target_link_libraries(asbuilt_bench_las_station PRIVATE asbuilt_engine asbuilt_w
 add_executable(asbuilt_bench_model model_bench.cpp)
 target_link_libraries(asbuilt_bench_model PRIVATE asbuilt_model_construct asbuilt_testkit_scenes
                                                   nlohmann_json::nlohmann_json asbuilt_warnings)
+# The model's solids (issue 20): N features made, checked, exported as STEP, read back and compared.
+add_executable(asbuilt_bench_model_solids model_solids_bench.cpp)
+target_link_libraries(asbuilt_bench_model_solids PRIVATE asbuilt_model_solids asbuilt_warnings)

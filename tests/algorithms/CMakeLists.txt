@@ -6,3 +6,8 @@ asbuilt_test(asbuilt_algorithms_tests
 asbuilt_test(asbuilt_model_tests
   SOURCES model_construct_test.cpp model_auto_test.cpp
   LIBS asbuilt_model_construct)
+# The model's solids (OpenCASCADE) in their own binary, so that the other algorithm tests do not
+# link OCCT.
+asbuilt_test(asbuilt_model_solids_tests
+  SOURCES model/solid_test.cpp model/model_export_test.cpp
+  LIBS asbuilt_model_solids asbuilt_testkit)
