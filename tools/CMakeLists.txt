@@ -30,6 +30,8 @@ add_executable(asbuilt
   cli/cmd_fit.cpp
   cli/cmd_detect.cpp
   cli/cmd_model.cpp
+  cli/cmd_model_make.cpp
+  cli/cmd_export_model.cpp
   cli/summary_print.cpp
   cli/cmd_serve.cpp
   cli/cmd_query.cpp
@@ -37,6 +39,7 @@ add_executable(asbuilt
   cli/cmd_bench.cpp
 )
 target_link_libraries(asbuilt PRIVATE asbuilt_server asbuilt_client asbuilt_io_bench)
-target_link_libraries(asbuilt PRIVATE asbuilt_cli_lib asbuilt_algorithms asbuilt_model asbuilt_simulator CLI11::CLI11
+target_link_libraries(asbuilt PRIVATE asbuilt_cli_lib asbuilt_algorithms asbuilt_model
+                                      asbuilt_model_construct asbuilt_model_solids asbuilt_simulator CLI11::CLI11
                                       nlohmann_json::nlohmann_json asbuilt_warnings)
 target_compile_definitions(asbuilt PRIVATE ASBUILT_VERSION="${PROJECT_VERSION}")

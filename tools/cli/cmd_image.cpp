@@ -2,8 +2,10 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
+#include "algorithms/model/construct/outline.hpp"
 #include "engine/imaging/image_render.hpp"
 #include "engine/imaging/png_writer.hpp"
+#include "storage/model_store.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace asbuilt::cli {
@@ -13,7 +15,20 @@ struct ImageCliOptions {
   std::string archive, scan, kind = "reflectance", projection = "equirect", size, output;
   std::string percentile, sampling = "nearest";
   double max_latitude = 85;
+  bool model = false;
 };
+
+// The outlines of every feature of the archive's model (head version), world frame.
+Result<std::vector<std::vector<Vec3>>> ModelOutlines(const TileStore& store, std::size_t& count) {
+  ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, store.Snapshot());
+  ASBUILT_ASSIGN_OR_RETURN(const FeatureModel model, ReadModel(snapshot));
+  std::vector<std::vector<Vec3>> lines;
+  for (const Feature& f : model.features)
+    for (auto& line : FeatureOutline(f))
+      lines.push_back(std::move(line));
+  count = model.features.size();
+  return lines;
+}
 
 }  // namespace
 
@@ -46,6 +61,10 @@ void AddImageCommand(CLI::App& app, Invocation& invocation) {
         ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(options->archive, store_options));
         ASBUILT_ASSIGN_OR_RETURN(auto scans, ReadScans(*store));
         ASBUILT_ASSIGN_OR_RETURN(ScanInfo scan, FindScan(scans, options->scan));
+        std::size_t features = 0;
+        if (options->model) {
+          ASBUILT_ASSIGN_OR_RETURN(image.overlay, ModelOutlines(*store, features));
+        }
         ProgressReporter progress("image", 0, "rows", invocation.common.progress, stderr, "pixels");
         ASBUILT_ASSIGN_OR_RETURN(const ImageSummary summary,
                                  RenderImage(*store, scan, image, &progress));
@@ -54,6 +73,9 @@ void AddImageCommand(CLI::App& app, Invocation& invocation) {
           std::printf("%s: %u x %u %s %s image of scan %u %s\n", options->output.c_str(),
                       summary.size.width, summary.size.height, options->projection.c_str(),
                       options->kind.c_str(), scan.id, scan.name.c_str());
+        if (options->model && !invocation.common.quiet)
+          std::printf("  with the outlines of %zu model features (%llu pixels)\n", features,
+                      static_cast<unsigned long long>(summary.overlay_pixels));
         return Status::Ok();
       });
   command->add_option("archive", options->archive, "Archive directory")->required();
@@ -76,6 +98,8 @@ void AddImageCommand(CLI::App& app, Invocation& invocation) {
   command->add_option("--max-latitude", options->max_latitude, "Mercator latitude clamp in degrees")
       ->capture_default_str();
   command->add_option("-o,--output", options->output, "Output PNG")->required();
+  command->add_flag("--model", options->model,
+                    "Draw the outlines of the archive's feature model over the image (red)");
 }
 
 }  // namespace asbuilt::cli

@@ -26,17 +26,13 @@
 #include "storage/model_store.hpp"
 #include "storage/model_validation.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/model_subcommands.hpp"
 
 namespace asbuilt::cli {
 namespace {
 
-// What every subcommand shares: the archive, and the common options.
-struct ModelCli {
-  std::string archive;
-  const CommonOptions* common = nullptr;
-};
-using CliPtr = std::shared_ptr<ModelCli>;
-using Action = std::function<Status()>;
+using CliPtr = ModelCliPtr;
+using Action = ModelAction;
 
 // ---- helpers the subcommands share --------------------------------------------------------
 
@@ -87,12 +83,11 @@ void PrintJson(const nlohmann::json& j) {
   std::printf("%s\n", j.dump(2).c_str());
 }
 
-// Builds an edit from the current model and its head (for new ids).
-using MakeEdit = std::function<Result<ModelEdit>(const FeatureModel&, const ModelHead&)>;
+using MakeEdit = MakeModelEdit;
 
-// Locks the archive, builds the edit from the head, applies it (one version), prints it: one
-// line, or with `json` the version and every feature it added or replaced.
-Status ApplyEdit(const ModelCli& cli, bool json, const MakeEdit& make) {
+}  // namespace
+
+Status ApplyModelEditFromCli(const ModelCli& cli, bool json, const MakeModelEdit& make) {
   ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(cli.archive, {}));  // names a missing one
   ASBUILT_ASSIGN_OR_RETURN(const ArchiveLock lock, ArchiveLock::Acquire(cli.archive, "model"));
   ASBUILT_ASSIGN_OR_RETURN(const ReadModelState before, ReadState(*store));
@@ -110,6 +105,12 @@ Status ApplyEdit(const ModelCli& cli, bool json, const MakeEdit& make) {
                 version.added.size(), version.replaced.size(), version.removed.size());
   }
   return Status::Ok();
+}
+
+namespace {
+
+Status ApplyEdit(const ModelCli& cli, bool json, const MakeEdit& make) {
+  return ApplyModelEditFromCli(cli, json, make);
 }
 
 std::string Standard(const StandardDesignation& s) {
@@ -443,11 +444,7 @@ Action AddRedo(CLI::App& sub, const CliPtr& cli) {
 
 // The subcommands of `asbuilt model`, in --help order. One line each: a new subcommand is an
 // Add* function above and its entry here.
-struct Subcommand {
-  const char* name;
-  const char* summary;
-  Action (*add)(CLI::App& sub, const CliPtr& cli);
-};
+using Subcommand = ModelSubcommand;
 constexpr Subcommand kSubcommands[] = {
     {"list", "The features of the model (or of --version V); notes sources naming missing scans",
      AddList},
@@ -471,7 +468,7 @@ void AddModelCommand(CLI::App& app, Invocation& invocation) {
   CLI::App* model = AddCommand(
       app, invocation, "model",
       "The archive's feature model: list, show, add, delete, move, rotate, copy, undo, redo, "
-      "history (each edit one version)",
+      "history; auto, from-fit, connect, resize make features from data (each edit one version)",
       [chosen]() -> Status {
         if (!*chosen)
           return Status::InvalidArgument("model needs a subcommand (run 'asbuilt model --help')");
@@ -479,12 +476,13 @@ void AddModelCommand(CLI::App& app, Invocation& invocation) {
       });
   model->add_option("archive", cli->archive, "Archive directory")->required();
   model->require_subcommand(1);
-  for (const Subcommand& entry : kSubcommands) {
-    CLI::App* sub = model->add_subcommand(entry.name, entry.summary);
-    sub->fallthrough();  // the common options may follow
-    Action action = entry.add(*sub, cli);
-    sub->parse_complete_callback([chosen, action] { *chosen = action; });
-  }
+  for (const auto& table : {std::span<const Subcommand>(kSubcommands), ModelMakeSubcommands()})
+    for (const Subcommand& entry : table) {
+      CLI::App* sub = model->add_subcommand(entry.name, entry.summary);
+      sub->fallthrough();  // the common options may follow
+      Action action = entry.add(*sub, cli);
+      sub->parse_complete_callback([chosen, action] { *chosen = action; });
+    }
 }
 
 }  // namespace asbuilt::cli

@@ -33,6 +33,7 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddFitCommand,
     asbuilt::cli::AddDetectCommand,
     asbuilt::cli::AddModelCommand,
+    asbuilt::cli::AddExportModelCommand,
     asbuilt::cli::AddSimulateCommand,
     asbuilt::cli::AddServeCommand,
     asbuilt::cli::AddQueryCommand,
