@@ -354,8 +354,14 @@ std::vector<Joint> FindJoints(const std::vector<Segment>& segments,
         continue;
       }
       if (cosine > std::sin(5 * kDegree)) continue;  // a tee meets at a right angle
-      const bool i_is_run = beyond_i < 0 && beyond_k > -0.001;
-      const bool k_is_run = beyond_k < 0 && beyond_i > -0.001;
+      // A branch may reach into the run by its radius (its points end on the run's far side of
+      // the axis when the fit's extent takes in the mixed pixels where they meet).
+      const double reach_in_i = 0.5 * si.size.outer_diameter + 0.01;
+      const double reach_in_k = 0.5 * sk.size.outer_diameter + 0.01;
+      bool i_is_run = beyond_i < 0 && beyond_k > -reach_in_i;
+      const bool k_is_run =
+          beyond_k < 0 && beyond_i > -reach_in_k && !(i_is_run && beyond_i < beyond_k);
+      if (k_is_run) i_is_run = false;  // the run is the one the meeting point lies deeper in
       if (!i_is_run && !k_is_run) continue;
       const Segment& run = i_is_run ? si : sk;
       const Segment& branch = i_is_run ? sk : si;

@@ -1,6 +1,8 @@
 #include "algorithms/model/construct/world_primitives.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <utility>
 
 namespace asbuilt {
 namespace {
@@ -11,6 +13,27 @@ V E(const Vec3& v) {
 }
 Vec3 A(const V& v) {
   return {v.x(), v.y(), v.z()};
+}
+
+// A cylinder's or cone's axial extent kept within what its pieces' boxes span along the axis:
+// the extent comes from the fit's sample and may reach past the points that were grown (a piece
+// of outliers or a refit that moved the axis point), the boxes hold the points themselves.
+std::pair<double, double> ExtentWithinPieces(const DetectedPrimitive& p) {
+  const PrimitiveType type = p.fit.primitive.type;
+  if ((type != PrimitiveType::kCylinder && type != PrimitiveType::kCone) || p.pieces.empty())
+    return {p.axial_min, p.axial_max};
+  const V origin = E(p.fit.primitive.axis_point), axis = E(p.fit.primitive.axis_dir).normalized();
+  double lo = 1e300, hi = -1e300;
+  for (const DetectedPiece& piece : p.pieces)
+    for (int corner = 0; corner < 8; ++corner) {
+      const V c(corner & 1 ? piece.box_max[0] : piece.box_min[0],
+                corner & 2 ? piece.box_max[1] : piece.box_min[1],
+                corner & 4 ? piece.box_max[2] : piece.box_min[2]);
+      const double t = (c - origin).dot(axis);
+      lo = std::min(lo, t);
+      hi = std::max(hi, t);
+    }
+  return {std::max(p.axial_min, lo), std::min(p.axial_max, hi)};
 }
 
 }  // namespace
@@ -37,9 +60,10 @@ std::vector<ModelInputPrimitive> WorldPrimitives(const DetectResult& detection,
                                                  std::uint32_t scan_id,
                                                  const std::array<double, 16>& pose) {
   std::vector<ModelInputPrimitive> out;
-  for (const DetectedPrimitive& p : detection.primitives)
-    out.push_back({scan_id, p.id, TransformPrimitive(p.fit.primitive, pose), p.axial_min,
-                   p.axial_max, p.points});
+  for (const DetectedPrimitive& p : detection.primitives) {
+    const auto [lo, hi] = ExtentWithinPieces(p);
+    out.push_back({scan_id, p.id, TransformPrimitive(p.fit.primitive, pose), lo, hi, p.points});
+  }
   return out;
 }
 
