@@ -122,10 +122,21 @@ struct VolumeOf {
     const double r = 0.5 * f.outer_diameter, b = 0.5 * f.bore_diameter;
     return kPi * (r * r - (f.kind == FlangeKind::kBlind ? 0 : b * b)) * f.thickness;
   }
+  // The run's cylinder and the branch's beyond it: the branch cylinder from the run's axis less
+  // its part inside the run, ∫ 2·√(rb² − y²)·√(rr² − y²) dy over |y| ≤ rb (8/3 r³ for equal
+  // radii, half of Steinmetz's solid).
   double operator()(const TeeFeature& t) const {
     const double rr = 0.5 * t.run_diameter, rb = 0.5 * t.branch_diameter;
-    const double branch = (E(t.branch_end) - E(t.branch_origin)).norm() - rr;
-    return kPi * rr * rr * (E(t.run_end) - E(t.run_start)).norm() + kPi * rb * rb * branch;
+    const int steps = 2000;
+    double inside = 0;
+    for (int i = 0; i < steps; ++i) {
+      const double y = -rb + (i + 0.5) * 2 * rb / steps;
+      inside += 2 * std::sqrt(std::max(0.0, rb * rb - y * y)) *
+                std::sqrt(std::max(0.0, rr * rr - y * y)) * 2 * rb / steps;
+    }
+    const double branch = (E(t.branch_end) - E(t.branch_origin)).norm();
+    return kPi * rr * rr * (E(t.run_end) - E(t.run_start)).norm() + kPi * rb * rb * branch -
+           inside;
   }
   template <typename T>
   double operator()(const T&) const {

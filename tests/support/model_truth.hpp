@@ -63,8 +63,8 @@ ModelScore ScoreModel(const std::vector<Feature>& features, const std::vector<Tr
 // The centre-line error of `feature` as a match of `truth` (the rules above), or −1.
 double MatchError(const Feature& feature, const TruthPart& truth);
 
-// The analytic volume of a feature's solid (pipe, elbow, reducer, flange, tee: run and branch
-// cylinders less their overlap, approximated by the branch from the run's surface).
+// The analytic volume of a feature's solid: pipe, elbow, reducer, flange, and a tee as its run
+// and the branch outside the run.
 double AnalyticVolume(const Feature& feature);
 
 }  // namespace asbuilt::testing

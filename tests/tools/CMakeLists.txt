@@ -5,8 +5,8 @@ asbuilt_test(asbuilt_tools_tests
     image_cli_test.cpp mesh_cli_test.cpp fit_cli_test.cpp pipe_fit_test.cpp fit_surface_test.cpp
     detect_test.cpp export_points_cli_test.cpp cli_messages_test.cpp read_only_cli_test.cpp
     ingest_counts_test.cpp export_layers_cli_test.cpp readers_cli_test.cpp
-    camera_cloud_cli_test.cpp verify_repair_cli_test.cpp
-  LIBS asbuilt_algorithms asbuilt_job_table asbuilt_simulator asbuilt_testkit_scenes PkgConfig::LMDB nlohmann_json::nlohmann_json
+    camera_cloud_cli_test.cpp verify_repair_cli_test.cpp model_make_cli_test.cpp
+  LIBS asbuilt_algorithms asbuilt_job_table asbuilt_model asbuilt_simulator asbuilt_testkit_scenes PkgConfig::LMDB nlohmann_json::nlohmann_json
        PNG::PNG)
 # `asbuilt serve` and `asbuilt query` against each other; jobs through the server.
 target_sources(asbuilt_tools_tests PRIVATE query_cli_test.cpp query_jobs_test.cpp)

@@ -339,7 +339,8 @@ Result<FileSurface> ReadFileSurface(const FromFitOptions& o) {
     p = nullptr;
     for (const auto& scan : j["scans"]) {
       if (o.scan && scan.value("scan", 0u) != *o.scan) continue;
-      for (const auto& q : scan.value("primitives", nlohmann::json::array()))
+      if (!scan.contains("primitives") || !scan["primitives"].is_array()) continue;
+      for (const auto& q : scan["primitives"])  // by reference: p points into j
         if (q.value("id", 0u) == *o.primitive) {
           p = &q;
           out.scan = scan.value("scan", 0u);
@@ -378,6 +379,9 @@ Result<Feature> FromFit(const FromFitOptions& o, const FileSurface& fs,
   ASBUILT_ASSIGN_OR_RETURN(const StandardsCatalogue* catalogue, Catalogue());
   const Primitive world = TransformPrimitive(fs.surface, pose);
   if (o.as == "pipe") {
+    if (fs.surface.type != PrimitiveType::kCylinder)
+      return Status::InvalidArgument(o.file + ": a pipe needs a cylinder, not a " +
+                                     std::string(PrimitiveTypeName(fs.surface.type)));
     if (!fs.extent)
       return Status::InvalidArgument(o.file +
                                      ": the surface has no axial extent (a pipe is cut "

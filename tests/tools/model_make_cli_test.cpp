@@ -1,0 +1,248 @@
+// `asbuilt model ARCHIVE auto|from-fit|connect|resize`, `asbuilt export-model` and `image
+// --model` as a user runs them: a simulated run of pipe with a flange pair, a tee and an elbow
+// modelled automatically and exported as a STEP that reads back valid; pipes joined by hand;
+// sizes stepped; features made from a detection's surfaces; the simulated pipe rack against its
+// truth (slow).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "algorithms/model/feature_json.hpp"
+#include "tests/support/model_truth.hpp"
+#include "tests/support/temp_dir.hpp"
+#include "tests/tools/cli_runner.hpp"
+
+namespace asbuilt {
+namespace {
+
+using testing::Cli;
+using testing::SimulateScan;
+
+// An NPS 8 run at z = 3 with a flange pair at x = 5, a branch up at x = 2 and a long-radius
+// elbow down at x = 8 to a riser; the scanner 2 m in front of it.
+constexpr const char* kRunScene = R"({
+  "name": "run", "stations": [{"position": [4, 0, 1.6]}],
+  "objects": [
+    {"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1], "role": "floor", "name": "floor"},
+    {"type": "cylinder", "start": [-1, 2, 3], "end": [4.971, 2, 3], "radius": 0.10955, "role": "pipe", "name": "pipe a"},
+    {"type": "cylinder", "start": [4.971, 2, 3], "end": [5.0, 2, 3], "radius": 0.17145, "caps": true, "role": "flange", "name": "flange a"},
+    {"type": "cylinder", "start": [5.0, 2, 3], "end": [5.029, 2, 3], "radius": 0.17145, "caps": true, "role": "flange", "name": "flange b"},
+    {"type": "cylinder", "start": [5.029, 2, 3], "end": [8, 2, 3], "radius": 0.10955, "role": "pipe", "name": "pipe b"},
+    {"type": "torus", "center": [8, 2, 2.6952], "axis": [0, 1, 0], "start_direction": [0, 0, 1], "major_radius": 0.3048, "minor_radius": 0.10955, "sweep_deg": 90, "role": "elbow", "name": "elbow"},
+    {"type": "cylinder", "start": [8.3048, 2, 2.6952], "end": [8.3048, 2, 0.3], "radius": 0.10955, "role": "pipe", "name": "riser"},
+    {"type": "cylinder", "start": [2, 2, 3], "end": [2, 2, 4.5], "radius": 0.10955, "role": "tee", "name": "branch"}
+  ]})";
+
+std::string WriteFile(const testing::TempDir& dir, const std::string& name,
+                      const std::string& text) {
+  std::ofstream(dir.Sub(name)) << text;
+  return dir.Sub(name);
+}
+
+nlohmann::json Json(const testing::CommandResult& r) {
+  return nlohmann::json::parse(r.out);
+}
+
+std::vector<Feature> Features(const nlohmann::json& j) {
+  std::vector<Feature> features;
+  for (const auto& f : j)
+    features.push_back(*FeatureFromJson(f));
+  return features;
+}
+
+TEST(ModelMakeCli, AutoModelsARunWithFlangesATeeAndAnElbowAndExportsAValidStep) {
+  testing::TempDir d;
+  const std::string scene = WriteFile(d, "run.json", kRunScene);
+  ASSERT_EQ(
+      SimulateScan(d, {.scene = scene, .grid = "2880x1200", .visitors = {"normals"}}).exit_code, 0);
+  const auto made = Cli({"model", d.Sub("a"), "auto", "--json", "-q"});
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  const nlohmann::json result = Json(made);
+  EXPECT_EQ(result["counts"]["elbows"], 1);
+  EXPECT_EQ(result["counts"]["tees"], 1);
+  EXPECT_EQ(result["counts"]["flanges"], 2);
+  EXPECT_EQ(result["counts"]["pipes"],
+            5);  // before the tee, after it, after the flanges, riser, branch
+  const auto features = Features(result["features"]);
+  for (const Feature& f : features) {
+    ASSERT_FALSE(f.sources.empty()) << f.name;
+    EXPECT_EQ(f.sources[0].scan_id, 0u);
+    if (const auto* e = std::get_if<ElbowFeature>(&f.geometry)) {
+      EXPECT_NEAR(e->centre[0], 8, 0.005);
+      EXPECT_NEAR(e->centre[2], 2.6952, 0.005);
+      EXPECT_NEAR(e->bend_radius, 0.3048, 1e-9);
+    }
+  }
+  // The model's solids go out as a STEP assembly that reads back valid with the same volumes.
+  const auto step = Cli({"export-model", d.Sub("a"), "-o", d.Sub("m.step"), "--check", "--json"});
+  ASSERT_EQ(step.exit_code, 0) << step.err;
+  const nlohmann::json written = Json(step);
+  EXPECT_EQ(written["exported"], features.size());
+  EXPECT_EQ(written["check"]["solids"], features.size());
+  EXPECT_LT(written["check"]["relative_error"].get<double>(), 1e-6);
+  double volume = 0;
+  for (const Feature& f : features)
+    volume += testing::AnalyticVolume(f);
+  EXPECT_NEAR(written["volume_m3"].get<double>(), volume, 1e-6 * volume);
+  ASSERT_EQ(Cli({"export-model", d.Sub("a"), "-o", d.Sub("m.stl"), "-q"}).exit_code, 0);
+  EXPECT_GT(std::ifstream(d.Sub("m.stl"), std::ios::ate).tellg(), 1000);
+  // The outlines over the scan's image.
+  const auto image = Cli({"image", d.Sub("a"), "--scan", "0", "--model", "-o", d.Sub("i.png")});
+  ASSERT_EQ(image.exit_code, 0) << image.err;
+  EXPECT_NE(image.out.find("outlines of " + std::to_string(features.size()) + " model features"),
+            std::string::npos)
+      << image.out;
+  // A second run refuses to duplicate the first; --replace makes it again as one version.
+  const auto again = Cli({"model", d.Sub("a"), "auto", "-q"});
+  EXPECT_EQ(again.exit_code, 1);
+  EXPECT_NE(again.err.find("--replace"), std::string::npos) << again.err;
+  ASSERT_EQ(Cli({"model", d.Sub("a"), "auto", "--replace", "-q"}).exit_code, 0);
+  const auto listed = Cli({"model", d.Sub("a"), "list", "--json"});
+  EXPECT_EQ(Json(listed)["features"].size(), features.size());
+  ASSERT_EQ(Cli({"model", d.Sub("a"), "undo"}).exit_code, 0);
+  const auto history = Cli({"model", d.Sub("a"), "history", "--json"});
+  EXPECT_EQ(Json(history)["head"], 1);
+}
+
+TEST(ModelMakeCli, ConnectJoinsPipesByAnElbowAndRefusesPipesThatDoNotMeet) {
+  testing::TempDir d;
+  ASSERT_EQ(SimulateScan(d, {.scene = "pipe-rack", .grid = "64x32"}).exit_code, 0);
+  const std::string a = d.Sub("a");
+  auto add = [&](const char* start, const char* end) {
+    return Cli({"model", a, "add", "pipe", "--start", start, "--end", end, "--diameter", "0.219075",
+                "-q"});
+  };
+  ASSERT_EQ(add("0,0,3", "3.9,0,3").exit_code, 0);
+  ASSERT_EQ(add("4,0,2.9", "4,0,0.5").exit_code, 0);
+  const auto joined = Cli({"model", a, "connect", "1", "2", "--json"});
+  ASSERT_EQ(joined.exit_code, 0) << joined.err;
+  const auto model = Features(Json(Cli({"model", a, "list", "--json"}))["features"]);
+  ASSERT_EQ(model.size(), 3u);
+  const auto* elbow = std::get_if<ElbowFeature>(&model[2].geometry);
+  ASSERT_NE(elbow, nullptr);
+  EXPECT_NEAR(elbow->bend_radius, 0.3048, 1e-9);  // NPS 8 long radius
+  EXPECT_EQ(model[2].connections.size(), 2u);
+  EXPECT_NEAR(std::get<PipeFeature>(model[0].geometry).end[0], 4 - 0.3048, 1e-9);
+  // Skew pipes: refused with the reason, the model as it was.
+  ASSERT_EQ(add("10,0,3", "12,0,3").exit_code, 0);
+  ASSERT_EQ(add("13,0.05,2.9", "13,0.05,0.5").exit_code, 0);
+  const auto before = Cli({"model", a, "history", "--json"});
+  const auto skew = Cli({"model", a, "connect", "4", "5"});
+  EXPECT_EQ(skew.exit_code, 1);
+  EXPECT_NE(skew.err.find("no fitting joins features 4 and 5"), std::string::npos) << skew.err;
+  EXPECT_NE(skew.err.find("50.0 mm apart"), std::string::npos) << skew.err;
+  EXPECT_EQ(Cli({"model", a, "history", "--json"}).out, before.out);
+  // Resize steps to the next standard size; the elbow takes that size's bend radius.
+  ASSERT_EQ(Cli({"model", a, "resize", "1", "3", "-q"}).exit_code, 0);
+  const auto resized = Features(Json(Cli({"model", a, "list", "--json"}))["features"]);
+  EXPECT_NEAR(std::get<PipeFeature>(resized[0].geometry).outer_diameter, 0.273050, 1e-9);
+  EXPECT_EQ(resized[0].standard.size, "NPS 10");
+  EXPECT_NEAR(std::get<ElbowFeature>(resized[2].geometry).bend_radius, 0.381, 1e-9);
+  const auto ball = Cli({"model", a, "add", "ball", "--centre", "0,0,0", "--radius", "1", "-q"});
+  ASSERT_EQ(ball.exit_code, 0) << ball.err;
+  const auto not_sized = Cli({"model", a, "resize", "6"});
+  EXPECT_EQ(not_sized.exit_code, 1);
+  EXPECT_NE(not_sized.err.find("resize takes pipes, elbows and flanges"), std::string::npos);
+}
+
+TEST(ModelMakeCli, FromFitMakesAPipeAFlangeAndAPrismFromADetectionsSurfaces) {
+  testing::TempDir d;
+  const std::string scene = WriteFile(d, "run.json", kRunScene);
+  ASSERT_EQ(
+      SimulateScan(d, {.scene = scene, .grid = "1440x600", .visitors = {"normals"}}).exit_code, 0);
+  ASSERT_EQ(Cli({"detect", d.Sub("a"), "-o", d.Sub("p.json"), "-q"}).exit_code, 0);
+  std::ifstream in(d.Sub("p.json"));
+  const nlohmann::json detection = nlohmann::json::parse(in);
+  int run = 0, floor = 0;
+  std::uint64_t run_points = 0;
+  for (const auto& p : detection["scans"][0]["primitives"]) {
+    if (p["type"] == "cylinder" && p["points"].get<std::uint64_t>() > run_points) {
+      run = p["id"];
+      run_points = p["points"];
+    }
+    if (p["type"] == "plane" && std::abs(p["normal"][2].get<double>()) > 0.99) floor = p["id"];
+  }
+  ASSERT_NE(run, 0);
+  ASSERT_NE(floor, 0);
+  const std::string a = d.Sub("a"), surface = d.Sub("p.json");
+  const auto pipe = Cli({"model", a, "from-fit", "--surface", surface, "--primitive",
+                         std::to_string(run), "--as", "pipe", "--json"});
+  ASSERT_EQ(pipe.exit_code, 0) << pipe.err;
+  const Feature made = *FeatureFromJson(Json(pipe)["features"][0]);
+  EXPECT_EQ(made.standard.size, "NPS 8");
+  EXPECT_NEAR(std::get<PipeFeature>(made.geometry).start[2], 3, 0.002);
+  EXPECT_EQ(made.sources[0].primitive_label, static_cast<std::uint32_t>(run));
+  // A flange traced on the floor by three rim points of a 342.9 mm circle (NPS 8, class 150).
+  const auto flange = Cli({"model", a, "from-fit", "--surface", surface, "--primitive",
+                           std::to_string(floor), "--as", "flange", "--rim", "1.17145,1,0", "--rim",
+                           "1,1.17145,0", "--rim", "0.82855,1,0", "--json"});
+  ASSERT_EQ(flange.exit_code, 0) << flange.err;
+  const Feature f = *FeatureFromJson(Json(flange)["features"][0]);
+  EXPECT_EQ(f.standard.size, "NPS 8");
+  EXPECT_NEAR(std::get<FlangeFeature>(f.geometry).face[2], 0, 0.003);
+  const auto prism = Cli({"model",
+                          a,
+                          "from-fit",
+                          "--surface",
+                          surface,
+                          "--primitive",
+                          std::to_string(floor),
+                          "--as",
+                          "prism",
+                          "--trace",
+                          "0,0,0",
+                          "--trace",
+                          "2,0.02,0",
+                          "--trace",
+                          "2.01,1,0",
+                          "--trace",
+                          "0,1,0",
+                          "--thickness",
+                          "0.2",
+                          "--json"});
+  ASSERT_EQ(prism.exit_code, 0) << prism.err;
+  EXPECT_EQ(Json(prism)["features"][0]["polygon"].size(), 4u);
+  const auto wrong = Cli({"model", a, "from-fit", "--surface", surface, "--primitive",
+                          std::to_string(floor), "--as", "pipe"});
+  EXPECT_NE(wrong.exit_code, 0);
+  EXPECT_NE(wrong.err.find("a pipe needs a cylinder"), std::string::npos) << wrong.err;
+}
+
+// The simulated pipe rack from four stations along it (2048 × 1024 each, 8.4 M points): about
+// two minutes from simulation to score, hence the `slow` label. Truth parts with 1 500 visible
+// points for the recall (elbows at range hold fewer: they are scored from 300).
+TEST(SlowModelPipeRack, FindsThePipesAndElbowsWithTheirSizesAndFewFalseParts) {
+  testing::TempDir d;
+  const std::string stations =
+      WriteFile(d, "stations.json",
+                R"({"stations": [{"position": [6, 0, 1.6]}, {"position": [20, 0, 1.6]},
+                       {"position": [34, 0, 1.6]}, {"position": [48, 0, 1.6]}]})");
+  ASSERT_EQ(SimulateScan(d, {.scene = "pipe-rack",
+                             .grid = "2048x1024",
+                             .simulate = {"--stations", stations},
+                             .visitors = {"normals"}})
+                .exit_code,
+            0);
+  const auto made = Cli({"model", d.Sub("a"), "auto", "--json", "-q"});
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  const auto features = Features(Json(made)["features"]);
+  const auto truth = testing::ReadTruthParts(d.Sub("t.json"), d.Sub("l.bin"));
+  ASSERT_TRUE(truth.ok()) << truth.status().ToString();
+  const testing::ModelScore score = testing::ScoreModel(features, *truth, 1500);
+  const testing::RoleScore& pipes = score.roles.at("pipe");
+  EXPECT_GE(pipes.found, 0.9 * pipes.truth) << pipes.found << " of " << pipes.truth;
+  EXPECT_GE(pipes.size_right, 0.95 * pipes.found);
+  EXPECT_LE(pipes.max_centre_line_error, 0.005);
+  EXPECT_LE(score.false_features, 0.05 * score.features);
+  const testing::ModelScore fittings = testing::ScoreModel(features, *truth, 300);
+  const testing::RoleScore& elbows = fittings.roles.at("elbow");
+  EXPECT_GE(elbows.found, 0.8 * elbows.truth) << elbows.found << " of " << elbows.truth;
+  EXPECT_EQ(elbows.volume_within_1_percent, elbows.found);
+  const auto step = Cli({"export-model", d.Sub("a"), "-o", d.Sub("rack.step"), "--check", "-q"});
+  EXPECT_EQ(step.exit_code, 0) << step.err;
+}
+
+}  // namespace
+}  // namespace asbuilt
