@@ -59,7 +59,8 @@ add_executable(asbuilt_bench_las_station las_station_bench.cpp)
 target_link_libraries(asbuilt_bench_las_station PRIVATE asbuilt_engine asbuilt_warnings)
 # Automatic modelling against the detection that feeds it, scored against the simulator's truth.
 add_executable(asbuilt_bench_model model_bench.cpp)
-target_link_libraries(asbuilt_bench_model PRIVATE asbuilt_model_construct asbuilt_testkit_scenes
+target_link_libraries(asbuilt_bench_model PRIVATE asbuilt_model_construct asbuilt_model_solids
+                                                  asbuilt_testkit_scenes
                                                   nlohmann_json::nlohmann_json asbuilt_warnings)
 # The model's solids (issue 20): N features made, checked, exported as STEP, read back and compared.
 add_executable(asbuilt_bench_model_solids model_solids_bench.cpp)

@@ -1,11 +1,15 @@
 // asbuilt_bench_model --archive A --truth T.json --labels L.bin [--min-points N] [--threads N]
+//                     [--step OUT.step]
 //
 // Automatic modelling (algorithms/model/construct/auto_model.hpp) of every scan of a simulated
 // archive against the detection that feeds it, in the same run: detection per scan (the store
 // overload, `threads` strips), the primitives moved to the world frame, the model made from all
-// of them, and the model scored against the simulator's truth (tests/support/model_truth.hpp).
+// of them, its STEP written and read back (the solids checked valid, the volumes compared), and the
+// model scored against the simulator's truth (tests/support/model_truth.hpp).
 // Prints one JSON object: seconds of detection and of modelling, the counts and the score.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -16,6 +20,7 @@
 #include "algorithms/model/construct/auto_model.hpp"
 #include "algorithms/model/construct/ports.hpp"
 #include "algorithms/model/construct/world_primitives.hpp"
+#include "algorithms/model/solids/model_export.hpp"
 #include "storage/archive_meta.hpp"
 #include "tests/support/model_truth.hpp"
 
@@ -52,7 +57,7 @@ nlohmann::json ScoreJson(const testing::ModelScore& score) {
 }
 
 int Run(int argc, char** argv) {
-  std::string archive, truth, labels;
+  std::string archive, truth, labels, step;
   std::uint64_t min_points = 1500;
   int threads = 2;
   for (int i = 1; i < argc; ++i) {
@@ -97,6 +102,20 @@ int Run(int argc, char** argv) {
   const auto model_start = std::chrono::steady_clock::now();
   const AutoModel model = ModelPipingAutomatically(primitives, catalogue, AutoModelOptions{});
   const double model_seconds = Seconds(model_start);
+  // The model's STEP: written, then read back and checked, as `export-model --check` does.
+  const std::string step_path = step.empty() ? archive + "/../model_bench.step" : step;
+  const auto export_start = std::chrono::steady_clock::now();
+  const ModelExportReport exported =
+      Check(ExportModel(model.features, step_path, ModelFileFormat::kStep), "STEP export");
+  const double export_seconds = Seconds(export_start);
+  const auto read_start = std::chrono::steady_clock::now();
+  const auto solids = Check(ReadStepSolids(step_path), "STEP read-back");
+  double read_volume = 0;
+  for (const StepSolid& s : solids) {
+    if (!s.solid.Check().ok()) Fail("STEP read-back: solid " + s.name + " is not valid");
+    read_volume += s.solid.Volume();
+  }
+  const double read_seconds = Seconds(read_start);
   const auto parts = Check(testing::ReadTruthParts(truth, labels), "truth");
   const auto score = testing::ScoreModel(model.features, parts, min_points);
   nlohmann::json out = {{"scans", scans.size()},
@@ -104,6 +123,12 @@ int Run(int argc, char** argv) {
                         {"primitives", primitives.size()},
                         {"detect_seconds", detect_seconds},
                         {"model_seconds", model_seconds},
+                        {"step_export_seconds", export_seconds},
+                        {"step_read_check_seconds", read_seconds},
+                        {"step_bytes", exported.bytes},
+                        {"step_solids", solids.size()},
+                        {"step_volume_relative_error", std::abs(read_volume - exported.volume) /
+                                                           std::max(exported.volume, 1e-30)},
                         {"counts",
                          {{"pipes", model.counts.pipes},
                           {"elbows", model.counts.elbows},

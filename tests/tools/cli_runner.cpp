@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 
 namespace asbuilt::testing {
@@ -43,9 +44,12 @@ bool HasExited(pid_t pid) {
 }
 
 CommandResult SimulateScan(const TempDir& dir, const SimulatedScan& scan) {
-  std::vector<std::string> simulate = {
-      "simulate", "--scene",         scan.scene, "--stations",     "1", "-o", dir.Sub("s.ptx"),
-      "--truth",  dir.Sub("t.json"), "--labels", dir.Sub("l.bin"), "-q"};
+  std::vector<std::string> simulate = {"simulate",       "--scene", scan.scene,        "-o",
+                                       dir.Sub("s.ptx"), "--truth", dir.Sub("t.json"), "--labels",
+                                       dir.Sub("l.bin"), "-q"};
+  // One station unless the extra options name the stations.
+  if (std::find(scan.simulate.begin(), scan.simulate.end(), "--stations") == scan.simulate.end())
+    simulate.insert(simulate.end(), {"--stations", "1"});
   if (!scan.grid.empty()) simulate.insert(simulate.end(), {"--grid", scan.grid});
   simulate.insert(simulate.end(), scan.simulate.begin(), scan.simulate.end());
   std::vector<std::vector<std::string>> commands = {

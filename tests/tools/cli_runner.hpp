@@ -30,7 +30,7 @@ bool HasExited(pid_t pid);
 struct SimulatedScan {
   std::string scene = {};                  // a built-in scene's name or a scene file
   std::string grid = {};                   // "COLSxROWS", or "" for the scene's own
-  std::vector<std::string> simulate = {};  // more `simulate` options ("--seed", "3")
+  std::vector<std::string> simulate = {};  // more `simulate` options ("--seed", "3"; "--stations")
   std::vector<std::string> ingest = {};    // more `ingest` options ("--tile", "32")
   std::vector<std::string> visitors = {};  // run on the archive in order ("normals", "mesh")
 };
