@@ -8,6 +8,11 @@ namespace {
 
 constexpr int kModelZstdLevel = 3;
 
+// As bytes: a name may hold any bytes, NULs too.
+::capnp::Text::Reader AsText(const std::string& text) {
+  return {text.data(), text.size()};
+}
+
 void SetPoint(schema::Point3::Builder out, const Vec3& v) {
   out.setX(v[0]);
   out.setY(v[1]);
@@ -141,11 +146,11 @@ struct GeometryWriter {
 
 void FillFeature(schema::Feature::Builder out, const Feature& f) {
   out.setId(f.id);
-  out.setName(f.name);
+  out.setName(AsText(f.name));
   auto standard = out.initStandard();
-  standard.setStandard(f.standard.standard);
-  standard.setSize(f.standard.size);
-  standard.setSchedule(f.standard.schedule);
+  standard.setStandard(AsText(f.standard.standard));
+  standard.setSize(AsText(f.standard.size));
+  standard.setSchedule(AsText(f.standard.schedule));
   auto sources = out.initSources(static_cast<unsigned>(f.sources.size()));
   for (unsigned i = 0; i < sources.size(); ++i) {
     sources[i].setScanId(f.sources[i].scan_id);

@@ -15,5 +15,7 @@ asbuilt_test(asbuilt_storage_tests
     disk_full_test.cpp
     corruption_test.cpp
     read_only_media_test.cpp
+    feature_codec_test.cpp
+    model_store_test.cpp
   LIBS asbuilt_storage asbuilt_engine asbuilt_testkit zstd::libzstd_shared
     PkgConfig::LMDB)

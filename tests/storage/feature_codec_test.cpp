@@ -50,11 +50,20 @@ TEST(FeatureCodec, RefusesTruncatedAndFlippedBlobs) {
     EXPECT_EQ(decoded.status().code(), StatusCode::kCorruption);
     EXPECT_NE(decoded.status().message().find("feature 9 version 1"), std::string::npos);
   }
+  // A flip is refused, or lands where it changes nothing decoded (the frame's unused flags, a
+  // Zstd bit the output does not depend on): the checksum covers the decoded bytes.
+  const Feature original = testing::SampleFeatures()[8];
+  int refused = 0;
   for (std::size_t at = 0; at < blob.size(); ++at) {
     std::vector<std::uint8_t> flipped = blob;
     flipped[at] ^= 0x40;
-    EXPECT_FALSE(DecodeStoredFeature(flipped, "f").ok()) << "flip at " << at;
+    const auto decoded = DecodeStoredFeature(flipped, "f");
+    refused += !decoded.ok();
+    if (decoded.ok()) {
+      EXPECT_EQ(decoded->feature, original) << "flip at " << at;
+    }
   }
+  EXPECT_GT(refused, static_cast<int>(blob.size() * 9 / 10));
 }
 
 // Random messages inside valid blob frames (so the checksum passes): the capnp reader and the
