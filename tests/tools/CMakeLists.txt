@@ -17,3 +17,5 @@ target_compile_definitions(asbuilt_tools_tests PRIVATE ASBUILT_CLI="$<TARGET_FIL
 add_dependencies(asbuilt_tools_tests asbuilt)
 # `asbuilt bench io` (a small run on a scratch directory).
 target_sources(asbuilt_tools_tests PRIVATE bench_cli_test.cpp)
+# `asbuilt model`: the feature model's records and edits.
+target_sources(asbuilt_tools_tests PRIVATE model_cli_test.cpp)
