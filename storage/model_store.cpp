@@ -424,6 +424,48 @@ Result<std::vector<ModelVersion>> ReadModelHistory(const ReadSnapshot& snapshot)
   return versions;
 }
 
+Result<std::vector<std::string>> CheckModelRecords(const ReadSnapshot& snapshot) {
+  std::vector<std::string> problems;
+  const auto head = ReadModelHead(snapshot);
+  if (!head.ok()) problems.push_back(head.status().message());
+  std::set<std::uint64_t> versions;
+  ASBUILT_RETURN_IF_ERROR(
+      snapshot.ForEach(Db::kMeta, Span(kVersionPrefix), [&](auto key, auto value) -> Status {
+        const auto id = ParseVersionKey(key);
+        const auto v = id.ok() ? DecodeVersion(value, *id) : Result<ModelVersion>(id.status());
+        if (v.ok())
+          versions.insert(v->id);
+        else
+          problems.push_back(v.status().message());
+        return Status::Ok();
+      }));
+  if (head.ok() && head->head != 0 && !versions.contains(head->head))
+    problems.push_back("model head names version " + std::to_string(head->head) +
+                       ", which is not stored");
+  ASBUILT_RETURN_IF_ERROR(
+      snapshot.ForEach(Db::kMeta, Span(kFeaturePrefix), [&](auto key, auto value) -> Status {
+        const auto id_version = ParseFeatureKey(key);
+        if (!id_version.ok()) {
+          problems.push_back(id_version.status().message());
+          return Status::Ok();
+        }
+        const auto [id, v] = *id_version;
+        const std::string what =
+            "model feature " + std::to_string(id) + " version " + std::to_string(v);
+        const auto record = DecodeStoredFeature(value, what);
+        if (!record.ok())
+          problems.push_back(record.status().message());
+        else if (record->feature_id != id || record->version != v)
+          problems.push_back(what + ": the record is of feature " +
+                             std::to_string(record->feature_id) + " version " +
+                             std::to_string(record->version));
+        else if (!versions.contains(v))
+          problems.push_back(what + ": no such version is stored");
+        return Status::Ok();
+      }));
+  return problems;
+}
+
 Result<ModelVersion> ApplyModelEdit(TileStore& store, const ModelEdit& edit) {
   return Commit(store, [&](const ReadSnapshot& snapshot) { return PrepareEdit(snapshot, edit); });
 }

@@ -88,6 +88,11 @@ Result<std::optional<ModelVersion>> ReadModelVersion(const ReadSnapshot& snapsho
 // Every stored version in id order: the head's ancestry, then the undone versions after it.
 Result<std::vector<ModelVersion>> ReadModelHistory(const ReadSnapshot& snapshot);
 
+// Decodes every record of the model (head, versions, features of every version) and checks that
+// the head's version is stored and each record is the one its key names: the problems found, one
+// a record (`asbuilt verify` reports them). Fails only when the snapshot cannot be read.
+Result<std::vector<std::string>> CheckModelRecords(const ReadSnapshot& snapshot);
+
 // Validates and writes `edit` as a new version; returns it. kInvalidArgument (nothing written)
 // when the edit is invalid.
 Result<ModelVersion> ApplyModelEdit(TileStore& store, const ModelEdit& edit);

@@ -8,6 +8,7 @@
 #include "storage/blob_codec.hpp"
 #include "storage/layer_tile.hpp"
 #include "storage/mesh_tile.hpp"
+#include "storage/model_store.hpp"
 #include "storage/point_tile.hpp"
 
 namespace asbuilt {
@@ -48,6 +49,12 @@ Result<VerifyReport> VerifyArchive(const TileStore& store, ProgressReporter* pro
       layers[layer.id] = layer.kind;
       names[layer.id] = layer.name;
     }
+
+  // The feature model's records (storage/model_store.hpp) are archive data too.
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<std::string> model_problems,
+                           CheckModelRecords(snapshot));
+  report.meta_problems.insert(report.meta_problems.end(), model_problems.begin(),
+                              model_problems.end());
 
   std::vector<std::uint8_t> scratch;
   ASBUILT_RETURN_IF_ERROR(snapshot.ForEach(Db::kTiles, {}, [&](auto key_bytes, auto value) {

@@ -3,7 +3,9 @@
 // Owns: the checks behind `asbuilt verify`: meta decodes; each tile key decodes; its scan and
 // layer exist; its row/column lie inside the scan's tile grid; its blob passes the checksum and
 // decodes as its layer's kind; the key, width and height inside the tile match where it is stored.
-// Each bad tile is reported by its key. Thread-safety: reads one snapshot; safe beside a writer.
+// Each bad tile is reported by its key. The feature model's records (storage/model_store.hpp)
+// must decode and be what their keys name; their problems are meta problems. Thread-safety: reads
+// one snapshot; safe beside a writer.
 #pragma once
 
 #include <cstdint>

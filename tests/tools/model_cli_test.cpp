@@ -26,7 +26,9 @@ class ModelCli : public ::testing::Test {
     auto store = OpenArchive(archive, {.create = true, .initial_map_bytes = 1u << 20});
     ASSERT_TRUE(store.ok()) << store.status().ToString();
     WriteBatch batch;
-    PutScan(batch, ScanInfo{});  // scan 0, for sources
+    ScanInfo scan;  // scan 0, for sources
+    scan.columns = scan.rows = scan.tile_size = 64;
+    PutScan(batch, scan);
     ASSERT_TRUE((*store)->Apply(batch).ok());
   }
   testing::CommandResult Model(std::vector<std::string> args) {
@@ -174,6 +176,27 @@ TEST_F(ModelCli, ListReportsSourcesNamingMissingScans) {
             std::string::npos)
       << list.err;
   EXPECT_EQ(ModelJson({"list"})["missing_scans"], json::parse(R"([{"feature": 1, "scan": 0}])"));
+}
+
+TEST_F(ModelCli, VerifyAndListNameACorruptRecord) {
+  ASSERT_EQ(Model({"add", "ball", "--centre", "0,0,0", "--radius", "1"}).exit_code, 0);
+  const auto clean = Cli({"verify", archive});
+  EXPECT_EQ(clean.exit_code, 0) << clean.err;
+  {
+    auto store = OpenArchive(archive, {});
+    ASSERT_TRUE(store.ok());
+    std::string key = "model/feature/";
+    key += std::string("\0\0\0\0\0\0\0\x01\0\0\0\0\0\0\0\x01", 16);
+    WriteBatch batch;
+    batch.Put(Db::kMeta, std::string_view(key), std::vector<std::uint8_t>(40, 0x5a));
+    ASSERT_TRUE((*store)->Apply(batch).ok());
+  }
+  const auto verify = Cli({"verify", archive});
+  EXPECT_EQ(verify.exit_code, 3);
+  EXPECT_NE(verify.err.find("meta: model feature 1 version 1"), std::string::npos) << verify.err;
+  const auto list = Model({"list"});
+  EXPECT_EQ(list.exit_code, 3);
+  EXPECT_NE(list.err.find("corruption: model feature 1 version 1"), std::string::npos) << list.err;
 }
 
 }  // namespace
