@@ -191,7 +191,7 @@ Status ReadBoolean(schema::Boolean::Reader in, BooleanFeature& g) {
   return Status::Ok();
 }
 
-Status ReadSolid(schema::Feature::Geometry::Reader in, FeatureGeometry& out) {
+Status ReadPipework(schema::Feature::Geometry::Reader in, FeatureGeometry& out) {
   using G = schema::Feature::Geometry;
   switch (in.which()) {
     case G::PIPE: {
@@ -236,7 +236,7 @@ Status ReadSolid(schema::Feature::Geometry::Reader in, FeatureGeometry& out) {
   }
 }
 
-Status ReadSection(schema::Feature::Geometry::Reader in, FeatureGeometry& out) {
+Status ReadGeometry(schema::Feature::Geometry::Reader in, FeatureGeometry& out) {
   using G = schema::Feature::Geometry;
   switch (in.which()) {
     case G::FLANGE: {
@@ -275,7 +275,7 @@ Status ReadSection(schema::Feature::Geometry::Reader in, FeatureGeometry& out) {
     case G::BOOLEAN:
       return ReadBoolean(in.getBoolean(), out.emplace<BooleanFeature>());
     default:
-      return ReadSolid(in, out);
+      return ReadPipework(in, out);
   }
 }
 
@@ -295,7 +295,7 @@ Status ReadFeature(schema::Feature::Reader in, Feature& f) {
   for (const auto c : connections)
     f.connections.push_back({c.getPort(), c.getOther(), c.getOtherPort()});
   f.consumed_by = in.getConsumedBy();
-  return ReadSection(in.getGeometry(), f.geometry);
+  return ReadGeometry(in.getGeometry(), f.geometry);
 }
 
 Status ReadRecord(schema::FeatureRecord::Reader in, StoredFeature& out) {

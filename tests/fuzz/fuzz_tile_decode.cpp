@@ -5,6 +5,7 @@
 
 #include "engine/ingest/pipeline/ingest_ledger.hpp"
 #include "storage/blob_codec.hpp"
+#include "storage/feature_codec.hpp"
 #include "storage/layer_tile.hpp"
 #include "storage/mesh_tile.hpp"
 #include "storage/point_tile.hpp"
@@ -16,6 +17,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   (void)asbuilt::DecodeLayerTile(blob, 1u << 22);
   (void)asbuilt::DecodeMeshTile(blob, 1u << 22);
   (void)asbuilt::DecodeSourceProgress(blob);
+  (void)asbuilt::DecodeStoredFeature(blob, "fuzz");
   std::vector<std::uint8_t> out;
   (void)asbuilt::DecodeBlob(blob, out, 1u << 22);
   return 0;
