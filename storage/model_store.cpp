@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <map>
+#include <mutex>
 #include <set>
+#include <thread>
 
 #include "storage/archive_meta.hpp"
 #include "storage/capnp_support.hpp"
@@ -232,9 +234,16 @@ struct PreparedWrite {
   ModelVersion result;
 };
 
+// Edits of this process take turns, so threads never race each other's heads; the guard is for
+// writers in other processes, which lose a race at most now and then (and back off).
+std::mutex g_edit_mutex;
+
 Result<ModelVersion> Commit(TileStore& store,
                             const std::function<Result<PreparedWrite>(const ReadSnapshot&)>& make) {
+  const std::lock_guard turn(g_edit_mutex);
   for (int attempt = 0; attempt < kEditAttempts; ++attempt) {
+    if (attempt > 0)  // another process wrote in between: let it finish its run of edits
+      std::this_thread::sleep_for(std::chrono::milliseconds(1 << std::min(attempt, 6)));
     PreparedWrite write;
     {
       ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, store.Snapshot());

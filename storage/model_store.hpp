@@ -28,9 +28,11 @@
 // A source naming a scan the archive lacks is refused when the edit brings it in; a scan removed
 // later leaves its features as they are, and ScansMissingFrom (model_validation.hpp) lists them
 // (`asbuilt model list` reports them).
-// Thread-safety: free functions; writes are read-check-write transactions guarded by the head
-// record (TileStore::ApplyIfUnchanged), so concurrent editors of one archive (threads or
-// processes) never lose an edit: a write that finds the head moved re-reads and re-validates.
+// Thread-safety: free functions. Writes of one process take turns (a mutex); each is a
+// read-check-write transaction guarded by the head record (TileStore::ApplyIfUnchanged), so an
+// editor in another process never makes an edit vanish: a write that finds the head moved
+// backs off, re-reads and re-validates (16 tries, then kIoError). The CLI also holds the
+// archive lock (engine/run/archive_lock.hpp) for each edit.
 // REQUIRES (writers): no snapshot of the calling thread is open (the map may need to grow).
 #pragma once
 

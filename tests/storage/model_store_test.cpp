@@ -308,6 +308,66 @@ TEST(ModelStore, GuardedApplyWritesNothingWhenTheGuardMoved) {
   EXPECT_TRUE(snapshot->Get(Db::kMeta, "value")->has_value());
 }
 
+// Two threads editing one archive at once: each write is checked against the head inside its
+// transaction, so an edit that lost the race is prepared again and none is lost.
+TEST(ModelStore, ConcurrentEditorsLoseNoEdit) {
+  TempDir dir;
+  auto store = NewArchive(dir.Sub("a"));
+  Apply(*store, {"two pipes", {Pipe(1, 0), Pipe(2, 0)}, {}, {}});
+  constexpr int kEdits = 40;
+  auto editor = [&](std::uint64_t id) {
+    for (int k = 1; k <= kEdits; ++k) {
+      const auto v = ApplyModelEdit(*store, {"move", {}, {Pipe(id, k)}, {}});
+      ASSERT_TRUE(v.ok()) << v.status().ToString();
+    }
+  };
+  std::thread a(editor, 1), b(editor, 2);
+  a.join();
+  b.join();
+  EXPECT_EQ(Head(*store).head, 1u + 2 * kEdits);
+  EXPECT_EQ(Read(*store).features, (std::vector<Feature>{Pipe(1, kEdits), Pipe(2, kEdits)}));
+  auto snapshot = store->Snapshot();
+  ASSERT_TRUE(snapshot.ok());
+  const auto history = ReadModelHistory(*snapshot);
+  ASSERT_TRUE(history.ok());
+  for (std::size_t i = 1; i < history->size(); ++i)
+    EXPECT_EQ((*history)[i].parent, (*history)[i - 1].id) << "one chain";
+}
+
+// Two processes editing one archive at once (no archive lock): the head guard makes the loser
+// of a race prepare its edit again, so every edit of both is there, in one chain.
+TEST(ModelStore, ConcurrentProcessesLoseNoEdit) {
+  TempDir dir;
+  const std::string path = dir.Sub("a");
+  {
+    auto store = NewArchive(path);
+    Apply(*store, {"two pipes", {Pipe(1, 0), Pipe(2, 0)}, {}, {}});
+  }
+  constexpr int kEdits = 40;
+  auto editor = [&](std::uint64_t id) {
+    return [&path, id]() -> int {
+      auto store = OpenArchive(path, {});
+      if (!store.ok()) return 3;
+      for (int k = 1; k <= kEdits; ++k) {
+        const auto v = ApplyModelEdit(**store, {"move", {}, {Pipe(id, k)}, {}});
+        if (!v.ok()) {
+          std::fprintf(stderr, "child %llu: %s\n", static_cast<unsigned long long>(id),
+                       v.status().ToString().c_str());
+          return 4;
+        }
+      }
+      return 0;
+    };
+  };
+  testing::ChildProcess a(editor(1)), b(editor(2));
+  EXPECT_EQ(a.Wait(), 0);
+  EXPECT_EQ(b.Wait(), 0);
+  auto store = OpenArchive(path, {.read_only = true});
+  ASSERT_TRUE(store.ok());
+  EXPECT_EQ(Head(**store).head, 1u + 2 * kEdits);
+  EXPECT_EQ(Read(**store).features, (std::vector<Feature>{Pipe(1, kEdits), Pipe(2, kEdits)}));
+}
+
 // A commit that fails (here at the file size limit) leaves the head where it was: every edit
 // confirmed is there whole, the failed one not at all.
 TEST(ModelStore, AFailedCommitLeavesTheOldHead) {
