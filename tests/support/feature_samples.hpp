@@ -11,7 +11,7 @@
 namespace asbuilt::testing {
 
 // Ids 1..11 in the variant's order (pipe 1, elbow 2, ..., box 10, boolean 11 = box 10 − ball 8);
-// every field set to a value other than its default; sources name scan 0.
+// every field set (a field the codec dropped would decode as zero and show); sources name scan 0.
 std::vector<Feature> SampleFeatures();
 
 }  // namespace asbuilt::testing

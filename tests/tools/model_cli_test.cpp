@@ -63,7 +63,8 @@ TEST_F(ModelCli, AddsFromFlagsAndJsonAndListsAndShows) {
      "bend_radius": 0.3, "angle_deg": 90, "outer_diameter": 0.219, "sources": [{"scan_id": 0}],
      "connections": [{"port": 1, "other": 11, "other_port": 0}]},
     {"id": 11, "type": "cap", "base": [4.3, 0.3, 1], "direction": [0, 1, 0],
-     "outer_diameter": 0.219, "height": 0.06, "connections": [{"port": 0, "other": 10, "other_port": 1}]}
+     "outer_diameter": 0.219, "height": 0.06,
+     "connections": [{"port": 0, "other": 10, "other_port": 1}]}
   ])";
   const auto parts = Model({"add", "--json", dir.Sub("parts.json")});
   ASSERT_EQ(parts.exit_code, 0) << parts.err;
