@@ -279,6 +279,10 @@ Status CheckNoCycle(const std::vector<Feature>& features,
 Status ValidateFeature(const Feature& feature) {
   ParameterCheck check;
   if (feature.id == 0) check.Fail("id 0 is no feature id");
+  if (feature.id > kMaxFeatureId)
+    check.Fail("id " + std::to_string(feature.id) + " is over the largest, 2^53 − 1");
+  if (feature.consumed_by > kMaxFeatureId)
+    check.Fail("consumed_by " + std::to_string(feature.consumed_by) + " is no feature id");
   CheckTexts(feature, check);
   std::visit(GeometryCheck{check}, feature.geometry);
   if (check.ok()) return Status::Ok();

@@ -4,10 +4,10 @@
 // Owns the rules: every number finite; sizes positive where a solid needs them (diameters,
 // radii, lengths, thicknesses; a pipe's wall under its radius; an elbow's angle in (0, π]);
 // directions unit (within 1e-6) and perpendicular where the type says so; texts and lists within
-// storage/feature_codec.hpp's limits; ids non-zero and unique; connections name another existing
-// feature and are recorded both ways; a Boolean has at least two distinct operands, each present
-// and consumed by that Boolean (consumed_by), and every consumed feature is an operand of the
-// Boolean it names (so no operand is consumed twice and there is no cycle).
+// storage/feature_codec.hpp's limits; ids non-zero, at most kMaxFeatureId and unique; connections
+// name another existing feature and are recorded both ways; a Boolean has at least two distinct
+// operands, each present and consumed by that Boolean (consumed_by), and every consumed feature is
+// an operand of the Boolean it names (so no operand is consumed twice and there is no cycle).
 // Errors: kInvalidArgument naming the feature and what is wrong ("feature 3 (pipe): connection
 // to feature 9, which does not exist").
 // Thread-safety: pure functions.
@@ -20,6 +20,10 @@
 #include "storage/status.hpp"
 
 namespace asbuilt {
+
+// The largest feature id: 2^53 − 1, so that every id is a JSON number a browser reads exactly
+// (and the next id never overflows).
+inline constexpr std::uint64_t kMaxFeatureId = (1ull << 53) - 1;
 
 // The feature's own parameters, texts and list lengths (no references to other features).
 Status ValidateFeature(const Feature& feature);

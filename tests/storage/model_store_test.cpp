@@ -203,6 +203,7 @@ TEST(ModelStore, RefusesInvalidEditsLeavingTheArchiveByteIdentical) {
       {{"nothing", {}, {}, {}}, "the edit changes nothing"},
       {{"dup", {Pipe(3, 0)}, {}, {}}, "feature id 3 already exists"},
       {{"twice", {Pipe(30, 0), Pipe(30, 1)}, {}, {}}, "feature 30 appears twice in the edit"},
+      {{"huge id", {Pipe(~0ull, 0)}, {}, {}}, "is over the largest, 2^53"},
       {{"dangling", {dangling}, {}, {}}, "connection to feature 99, which does not exist"},
       {{"one way", {one_way}, {}, {}}, "which does not record the connection back"},
       {{"missing operand", {missing_operand}, {}, {}}, "operand 98 does not exist"},
