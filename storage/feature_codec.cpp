@@ -8,6 +8,11 @@ namespace {
 
 constexpr int kModelZstdLevel = 3;
 
+// As bytes: a name may hold any bytes, NULs too.
+::capnp::Text::Reader AsText(const std::string& text) {
+  return {text.data(), text.size()};
+}
+
 void SetPoint(schema::Point3::Builder out, const Vec3& v) {
   out.setX(v[0]);
   out.setY(v[1]);
@@ -141,11 +146,11 @@ struct GeometryWriter {
 
 void FillFeature(schema::Feature::Builder out, const Feature& f) {
   out.setId(f.id);
-  out.setName(f.name);
+  out.setName(AsText(f.name));
   auto standard = out.initStandard();
-  standard.setStandard(f.standard.standard);
-  standard.setSize(f.standard.size);
-  standard.setSchedule(f.standard.schedule);
+  standard.setStandard(AsText(f.standard.standard));
+  standard.setSize(AsText(f.standard.size));
+  standard.setSchedule(AsText(f.standard.schedule));
   auto sources = out.initSources(static_cast<unsigned>(f.sources.size()));
   for (unsigned i = 0; i < sources.size(); ++i) {
     sources[i].setScanId(f.sources[i].scan_id);
@@ -186,7 +191,7 @@ Status ReadBoolean(schema::Boolean::Reader in, BooleanFeature& g) {
   return Status::Ok();
 }
 
-Status ReadSolid(schema::Feature::Geometry::Reader in, FeatureGeometry& out) {
+Status ReadPipework(schema::Feature::Geometry::Reader in, FeatureGeometry& out) {
   using G = schema::Feature::Geometry;
   switch (in.which()) {
     case G::PIPE: {
@@ -231,7 +236,7 @@ Status ReadSolid(schema::Feature::Geometry::Reader in, FeatureGeometry& out) {
   }
 }
 
-Status ReadSection(schema::Feature::Geometry::Reader in, FeatureGeometry& out) {
+Status ReadGeometry(schema::Feature::Geometry::Reader in, FeatureGeometry& out) {
   using G = schema::Feature::Geometry;
   switch (in.which()) {
     case G::FLANGE: {
@@ -270,7 +275,7 @@ Status ReadSection(schema::Feature::Geometry::Reader in, FeatureGeometry& out) {
     case G::BOOLEAN:
       return ReadBoolean(in.getBoolean(), out.emplace<BooleanFeature>());
     default:
-      return ReadSolid(in, out);
+      return ReadPipework(in, out);
   }
 }
 
@@ -290,7 +295,7 @@ Status ReadFeature(schema::Feature::Reader in, Feature& f) {
   for (const auto c : connections)
     f.connections.push_back({c.getPort(), c.getOther(), c.getOtherPort()});
   f.consumed_by = in.getConsumedBy();
-  return ReadSection(in.getGeometry(), f.geometry);
+  return ReadGeometry(in.getGeometry(), f.geometry);
 }
 
 Status ReadRecord(schema::FeatureRecord::Reader in, StoredFeature& out) {

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <map>
+#include <mutex>
 #include <set>
+#include <thread>
 
 #include "storage/archive_meta.hpp"
 #include "storage/capnp_support.hpp"
@@ -232,9 +234,16 @@ struct PreparedWrite {
   ModelVersion result;
 };
 
+// Edits of this process take turns, so threads never race each other's heads; the guard is for
+// writers in other processes, which lose a race at most now and then (and back off).
+std::mutex g_edit_mutex;
+
 Result<ModelVersion> Commit(TileStore& store,
                             const std::function<Result<PreparedWrite>(const ReadSnapshot&)>& make) {
+  const std::lock_guard turn(g_edit_mutex);
   for (int attempt = 0; attempt < kEditAttempts; ++attempt) {
+    if (attempt > 0)  // another process wrote in between: let it finish its run of edits
+      std::this_thread::sleep_for(std::chrono::milliseconds(1 << std::min(attempt, 6)));
     PreparedWrite write;
     {
       ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, store.Snapshot());
@@ -422,6 +431,48 @@ Result<std::vector<ModelVersion>> ReadModelHistory(const ReadSnapshot& snapshot)
         return Status::Ok();
       }));
   return versions;
+}
+
+Result<std::vector<std::string>> CheckModelRecords(const ReadSnapshot& snapshot) {
+  std::vector<std::string> problems;
+  const auto head = ReadModelHead(snapshot);
+  if (!head.ok()) problems.push_back(head.status().message());
+  std::set<std::uint64_t> versions;
+  ASBUILT_RETURN_IF_ERROR(
+      snapshot.ForEach(Db::kMeta, Span(kVersionPrefix), [&](auto key, auto value) -> Status {
+        const auto id = ParseVersionKey(key);
+        const auto v = id.ok() ? DecodeVersion(value, *id) : Result<ModelVersion>(id.status());
+        if (v.ok())
+          versions.insert(v->id);
+        else
+          problems.push_back(v.status().message());
+        return Status::Ok();
+      }));
+  if (head.ok() && head->head != 0 && !versions.contains(head->head))
+    problems.push_back("model head names version " + std::to_string(head->head) +
+                       ", which is not stored");
+  ASBUILT_RETURN_IF_ERROR(
+      snapshot.ForEach(Db::kMeta, Span(kFeaturePrefix), [&](auto key, auto value) -> Status {
+        const auto id_version = ParseFeatureKey(key);
+        if (!id_version.ok()) {
+          problems.push_back(id_version.status().message());
+          return Status::Ok();
+        }
+        const auto [id, v] = *id_version;
+        const std::string what =
+            "model feature " + std::to_string(id) + " version " + std::to_string(v);
+        const auto record = DecodeStoredFeature(value, what);
+        if (!record.ok())
+          problems.push_back(record.status().message());
+        else if (record->feature_id != id || record->version != v)
+          problems.push_back(what + ": the record is of feature " +
+                             std::to_string(record->feature_id) + " version " +
+                             std::to_string(record->version));
+        else if (!versions.contains(v))
+          problems.push_back(what + ": no such version is stored");
+        return Status::Ok();
+      }));
+  return problems;
 }
 
 Result<ModelVersion> ApplyModelEdit(TileStore& store, const ModelEdit& edit) {
