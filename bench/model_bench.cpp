@@ -76,9 +76,11 @@ int Run(int argc, char** argv) {
       min_points = std::stoull(value());
     else if (arg == "--threads")
       threads = std::stoi(value());
+    else if (arg == "--step")
+      step = value();
     else
       Fail("unknown argument " + arg +
-           " (--archive A --truth T --labels L [--min-points N] [--threads N])");
+           " (--archive A --truth T --labels L [--min-points N] [--threads N] [--step OUT])");
   }
   if (archive.empty() || truth.empty() || labels.empty())
     Fail("--archive, --truth and --labels are required");

@@ -90,7 +90,7 @@ TEST(MeshCli, BadOptionsAreUsageErrors) {
       Cli({"export-mesh", dir.Sub("a"), "--scan", "0", "--bbox", "1,2,3", "-o", dir.Sub("m.ply")})
           .exit_code,
       1);
-  EXPECT_EQ(Cli({"export-mesh", dir.Sub("a"), "--scan", "0", "-o", dir.Sub("m.stl")}).exit_code, 1);
+  EXPECT_EQ(Cli({"export-mesh", dir.Sub("a"), "--scan", "0", "-o", dir.Sub("m.dxf")}).exit_code, 1);
   EXPECT_EQ(Cli({"export-mesh", dir.Sub("a"), "--scan", "9", "-o", dir.Sub("m.ply")}).exit_code, 2);
   EXPECT_FALSE(std::ifstream(dir.Sub("m.ply")).good()) << "a failed export leaves no file";
 }

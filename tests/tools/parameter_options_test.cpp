@@ -223,7 +223,8 @@ TEST(ParameterTables, EveryVisitorAndJobDeclarationIsWellFormed) {
     ExpectWellFormed(entry.name, entry.parameters);
     EXPECT_TRUE(commands.insert(entry.name).second);
   }
-  EXPECT_EQ(commands, (std::set<std::string_view>{"smooth", "normals", "mesh", "detect", "fit"}));
+  EXPECT_EQ(commands, (std::set<std::string_view>{"smooth", "normals", "mesh", "detect", "fit",
+                                                  "model_auto"}));
 }
 
 TEST(ParameterTables, TheVisitorCommandsHaveEveryDeclaredParameterAsAnOption) {

@@ -168,9 +168,10 @@ TEST_F(QueryJobs, ADetectJobCancelledThroughTheApiLeavesTheLabelsAsTheyWere) {
   auto server = Serve(archive, true);
   client::Client c(server->address());
   const auto jobs = c.Jobs();
-  ASSERT_EQ(jobs.size(), 2u);
+  ASSERT_EQ(jobs.size(), 3u);
   EXPECT_TRUE(jobs[0].writes);   // detect
   EXPECT_FALSE(jobs[1].writes);  // fit
+  EXPECT_TRUE(jobs[2].writes);   // model_auto
   std::uint64_t tiles_done = 0, tiles_total = 0;
   const auto started = std::chrono::steady_clock::now();
   EXPECT_THROW(c.RunJobAsWriter({"detect", "0", {}}, kToken,
