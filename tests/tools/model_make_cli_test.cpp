@@ -244,5 +244,59 @@ TEST(SlowModelPipeRack, FindsThePipesAndElbowsWithTheirSizesAndFewFalseParts) {
   EXPECT_EQ(step.exit_code, 0) << step.err;
 }
 
+// Seed 000 Fig 12: the arches of a hall that the station cannot see are modelled by copying one
+// it sees. The simulated hall from its nave (about 20 s from simulation to the copies, hence
+// `slow`): the south arcade's arch over x = 20 is detected and made an arch; three copies each
+// way at the 5 m bay give all seven, the three the detection missed among them, on the truth.
+TEST(SlowModelHall, OccludedArchesAreMadeByCopyingADetectedOne) {
+  testing::TempDir d;
+  ASSERT_EQ(SimulateScan(d, {.scene = "hall", .visitors = {"normals"}}).exit_code, 0);
+  ASSERT_EQ(Cli({"detect", d.Sub("a"), "-o", d.Sub("p.json"), "-q"}).exit_code, 0);
+  std::ifstream in(d.Sub("p.json"));
+  const nlohmann::json detection = nlohmann::json::parse(in);
+  const auto& scan = detection["scans"][0];
+  const auto& pose = scan["pose"];
+  // The south arcade arch over world x = 20 (the scanner stands at x = 20, y = 0).
+  int arch = 0;
+  for (const auto& p : scan["primitives"]) {
+    if (p["type"] != "torus") continue;
+    const double x = p["center"][0].get<double>() + pose[3].get<double>();
+    const double y = p["center"][1].get<double>() + pose[7].get<double>();
+    if (std::abs(x - 20) < 0.05 && std::abs(y + 4) < 0.05 &&
+        std::abs(p["major_radius"].get<double>() - 2.05) < 0.01)
+      arch = p["id"];
+  }
+  ASSERT_NE(arch, 0) << "the arch over the station was not detected";
+  const std::string a = d.Sub("a");
+  ASSERT_EQ(Cli({"model", a, "from-fit", "--surface", d.Sub("p.json"), "--primitive",
+                 std::to_string(arch), "--as", "arch", "-q"})
+                .exit_code,
+            0);
+  ASSERT_EQ(Cli({"model", a, "copy", "1", "--count", "3", "--step", "5,0,0", "-q"}).exit_code, 0);
+  ASSERT_EQ(Cli({"model", a, "copy", "1", "--count", "3", "--step", "-5,0,0", "-q"}).exit_code, 0);
+  const auto model = Features(Json(Cli({"model", a, "list", "--json"}))["features"]);
+  ASSERT_EQ(model.size(), 7u);
+  std::ifstream truth_in(d.Sub("t.json"));
+  const nlohmann::json truth = nlohmann::json::parse(truth_in);
+  int matched = 0;
+  for (const auto& o : truth["scene"]["objects"]) {
+    if (o["name"].get<std::string>().rfind("arcade arch S", 0) != 0) continue;
+    bool found = false;
+    for (const Feature& f : model) {
+      const auto& e = std::get<ElbowFeature>(f.geometry);
+      found |= std::hypot(e.centre[0] - o["center"][0].get<double>(),
+                          e.centre[1] - o["center"][1].get<double>(),
+                          e.centre[2] - o["center"][2].get<double>()) < 0.01 &&
+               std::abs(e.bend_radius - o["major_radius"].get<double>()) < 0.005 &&
+               std::abs(e.outer_diameter - 2 * o["minor_radius"].get<double>()) < 0.005 &&
+               std::abs(e.angle - std::acos(-1.0)) < 1e-9;
+    }
+    EXPECT_TRUE(found) << o["name"];
+    matched += found;
+  }
+  EXPECT_EQ(matched, 7);
+  EXPECT_EQ(Cli({"export-model", a, "-o", d.Sub("hall.step"), "--check", "-q"}).exit_code, 0);
+}
+
 }  // namespace
 }  // namespace asbuilt

@@ -6,9 +6,11 @@
 //   resize    pipes, elbows and flanges to the next standard size up or down
 // Each edit is one model version (tools/cli/model_subcommands.hpp ApplyModelEditFromCli).
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <set>
 
 #include "algorithms/jobs/model_auto_job.hpp"
@@ -313,7 +315,7 @@ struct FromFitOptions {
   std::string file, as = "pipe", name, kind = "slip-on";
   std::optional<std::uint32_t> primitive, scan;
   std::vector<std::string> rim, trace;
-  double thickness = 0, hub_diameter = 0, hub_length = 0, snap_degrees = 5;
+  double thickness = 0, hub_diameter = 0, hub_length = 0, snap_degrees = 5, sweep_degrees = 180;
   bool json = false;
 };
 
@@ -374,6 +376,31 @@ Result<std::vector<Vec3>> ParsePoints(const std::vector<std::string>& texts, con
   return points;
 }
 
+// An arch (seed 000 Fig 12): a torus sector of the fitted torus springing from the horizontal
+// through its centre — start direction z × axis, so that the sweep rises — over --sweep-deg.
+Result<Feature> ArchFromTorus(const FromFitOptions& o, const Primitive& torus) {
+  if (torus.type != PrimitiveType::kTorus)
+    return Status::InvalidArgument(o.file + ": an arch needs a torus, not a " +
+                                   std::string(PrimitiveTypeName(torus.type)));
+  const Vec3& n = torus.axis_dir;
+  Vec3 start{-n[1], n[0], 0};  // z × n
+  const double length = std::hypot(start[0], start[1]);
+  if (length < 0.5)
+    return Status::InvalidArgument(o.file +
+                                   ": the torus's axis is not horizontal: no arch "
+                                   "springs from its centre's level");
+  for (double& c : start)
+    c /= length;
+  if (!(o.sweep_degrees > 0 && o.sweep_degrees <= 180))
+    return Status::InvalidArgument("--sweep-deg must lie in (0, 180]");
+  ElbowFeature arch{
+      torus.center,          n, start, torus.major_radius, o.sweep_degrees * std::numbers::pi / 180,
+      2 * torus.minor_radius};
+  Feature f;
+  f.geometry = arch;
+  return f;
+}
+
 Result<Feature> FromFit(const FromFitOptions& o, const FileSurface& fs,
                         const std::array<double, 16>& pose) {
   ASBUILT_ASSIGN_OR_RETURN(const StandardsCatalogue* catalogue, Catalogue());
@@ -388,6 +415,20 @@ Result<Feature> FromFit(const FromFitOptions& o, const FileSurface& fs,
                                      "at its points' extent: use a detection's cylinder)");
     return PipeFromCylinder(world, fs.extent->first, fs.extent->second, *catalogue, {});
   }
+  if (o.as == "cylinder") {  // a column or a vessel: a cylinder of its fitted diameter
+    if (fs.surface.type != PrimitiveType::kCylinder || !fs.extent)
+      return Status::InvalidArgument(o.file +
+                                     ": a cylinder needs a detected cylinder (with its "
+                                     "axial extent)");
+    ConstructOptions loose;
+    loose.allow_nonstandard = true;
+    loose.snap_tolerance = 0;
+    ASBUILT_ASSIGN_OR_RETURN(
+        Feature f, PipeFromCylinder(world, fs.extent->first, fs.extent->second, *catalogue, loose));
+    f.standard = {};
+    return f;
+  }
+  if (o.as == "arch") return ArchFromTorus(o, world);
   if (o.as == "flange") {
     ASBUILT_ASSIGN_OR_RETURN(const std::vector<Vec3> rim, ParsePoints(o.rim, "--rim"));
     FlangeRequest request;
@@ -405,7 +446,7 @@ Result<Feature> FromFit(const FromFitOptions& o, const FileSurface& fs,
     ASBUILT_ASSIGN_OR_RETURN(const std::vector<Vec3> trace, ParsePoints(o.trace, "--trace"));
     return PrismFromTrace(world, trace, o.thickness, o.snap_degrees);
   }
-  return Status::InvalidArgument("--as '" + o.as + "' (pipe, flange, prism)");
+  return Status::InvalidArgument("--as '" + o.as + "' (pipe, cylinder, arch, flange, prism)");
 }
 
 ModelAction AddFromFit(CLI::App& sub, const ModelCliPtr& cli) {
