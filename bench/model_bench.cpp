@@ -102,7 +102,13 @@ int Run(int argc, char** argv) {
   const double detect_seconds = Seconds(detect_start);
   const auto& catalogue = *Check(Standards(), "standards");
   const auto model_start = std::chrono::steady_clock::now();
-  const AutoModel model = ModelPipingAutomatically(primitives, catalogue, AutoModelOptions{});
+  std::vector<std::uint32_t> scan_ids;
+  for (const ScanInfo& scan : scans)
+    scan_ids.push_back(scan.id);
+  std::uint64_t point_reads_failed = 0;
+  const AutoModel model =
+      ModelPipingAutomatically(primitives, catalogue, AutoModelOptions{},
+                               ArchivePointsInBox(*store, scan_ids, nullptr, point_reads_failed));
   const double model_seconds = Seconds(model_start);
   // The model's STEP: written, then read back and checked, as `export-model --check` does.
   const std::string step_path = step.empty() ? archive + "/../model_bench.step" : step;
@@ -137,6 +143,7 @@ int Run(int argc, char** argv) {
                           {"tees", model.counts.tees},
                           {"reducers", model.counts.reducers},
                           {"flanges", model.counts.flanges},
+                          {"flanges_found_in_points", model.counts.rims_found},
                           {"unexplained", model.counts.primitives_unexplained}}},
                         {"min_points", min_points},
                         {"score", ScoreJson(score)}};

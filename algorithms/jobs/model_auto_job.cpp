@@ -70,6 +70,7 @@ nlohmann::json CountsJson(const AutoModelCounts& c) {
           {"tees", c.tees},
           {"reducers", c.reducers},
           {"flanges", c.flanges},
+          {"flanges_found_in_points", c.rims_found},
           {"primitives_used", c.primitives_used},
           {"primitives_unexplained", c.primitives_unexplained},
           {"primitives_other", c.primitives_other}};
@@ -106,7 +107,11 @@ Result<JobResult> RunModelAutoJob(const JobContext& context) {
   }
   if (CancelRequested(context.cancel)) return Status::Cancelled("model auto cancelled");
   ASBUILT_ASSIGN_OR_RETURN(const StandardsCatalogue* catalogue, Standards());
-  AutoModel made = ModelPipingAutomatically(primitives, *catalogue, options);
+  std::uint64_t point_reads_failed = 0;
+  const PointsInBox points = ArchivePointsInBox(
+      context.store, std::vector<std::uint32_t>(scan_ids.begin(), scan_ids.end()), context.cancel,
+      point_reads_failed);
+  AutoModel made = ModelPipingAutomatically(primitives, *catalogue, options, points);
   ModelEdit edit;
   {
     ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, context.store.Snapshot());
@@ -128,6 +133,7 @@ Result<JobResult> RunModelAutoJob(const JobContext& context) {
                      {"primitives", primitives.size()},
                      {"counts", CountsJson(c)},
                      {"removed", edit.removed.size()},
+                     {"point_reads_failed", point_reads_failed},
                      {"unexplained", nlohmann::json::array()},
                      {"features", nlohmann::json::array()}};
   for (const UnexplainedPrimitive& u : made.unexplained)

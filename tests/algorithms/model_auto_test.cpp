@@ -3,10 +3,12 @@
 // two scans, flanges, an elbow, a tee and a reducer; what it cannot explain, with the reason.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
 #include "algorithms/model/construct/auto_model.hpp"
+#include "algorithms/model/construct/flange_search.hpp"
 #include "algorithms/model/construct/ports.hpp"
 #include "algorithms/model/construct/world_primitives.hpp"
 
@@ -141,6 +143,63 @@ TEST(ModelAuto, WorldPrimitivesFollowTheScanPose) {
   // The scanner's x = 2 is the world's y = 12: normal (0, 1, 0), offset −12.
   EXPECT_NEAR(world[0].surface.normal[1], 1, 1e-12);
   EXPECT_NEAR(world[0].surface.offset, -12, 1e-12);
+}
+
+}  // namespace
+}  // namespace asbuilt
+
+namespace asbuilt {
+namespace {
+
+// Points on a ring of `radius` about the x axis at x in [x0, x1] (a point every 10 mm, at least
+// 4), over the angles [a0, a1].
+std::vector<Vec3> Ring(double radius, double x0, double x1, double a0, double a1, int n) {
+  std::vector<Vec3> points;
+  const int along = std::max(4, static_cast<int>((x1 - x0) / 0.01));
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < along; ++k) {
+      const double a = a0 + (a1 - a0) * i / (n - 1), x = x0 + (x1 - x0) * k / (along - 1);
+      points.push_back({x, radius * std::cos(a), radius * std::sin(a)});
+    }
+  return points;
+}
+
+TEST(FlangeSearch, FindsARimSeenFromOneSideAndNotANarrowSectorOrALongBand) {
+  RimSearch search;
+  search.length = 10;
+  search.rim_radius = 0.17145;  // NPS 8 class 150
+  search.thickness = 0.0284;
+  std::vector<Vec3> points = Ring(search.rim_radius, 4.972, 5.028, -1.5, 1.5, 40);  // a pair
+  // A branch's sides crossing the rim's radius over a narrow sector, at x = 2.
+  const auto branch = Ring(search.rim_radius, 1.95, 2.0, 1.2, 1.9, 20);
+  points.insert(points.end(), branch.begin(), branch.end());
+  // A long band at that radius (another pipe's surface touching it), x in [7, 9].
+  const auto band = Ring(search.rim_radius, 7, 9, -1.5, 1.5, 40);
+  points.insert(points.end(), band.begin(), band.end());
+  // The pipe's own surface, inside the rim's radius.
+  const auto pipe = Ring(0.1095, 0, 10, -1.5, 1.5, 200);
+  points.insert(points.end(), pipe.begin(), pipe.end());
+  const auto rims = FindRims(search, points);
+  ASSERT_EQ(rims.size(), 1u);
+  EXPECT_NEAR(0.5 * (rims[0].from + rims[0].to), 5.0, 0.01);
+  EXPECT_GT(rims[0].coverage, 2.9);
+}
+
+TEST(ModelAuto, TheFlangeSearchCutsARunAtARimDetectionMissed) {
+  const double z = 4.2;
+  std::vector<ModelInputPrimitive> in = {Cylinder(0, 1, {0, 0, z}, {10, 0, z}, kNps8)};
+  const PointsInBox points = [&](const Vec3&, const Vec3&) {
+    std::vector<Vec3> ring = Ring(0.17145, 4.972, 5.028, -1.5, 1.5, 40);
+    for (Vec3& p : ring)
+      p[2] += z;
+    return ring;
+  };
+  const AutoModel model = ModelPipingAutomatically(in, Catalogue(), {}, points);
+  EXPECT_EQ(model.counts.rims_found, 1u);
+  EXPECT_EQ(model.counts.flanges, 2u);
+  EXPECT_EQ(model.counts.pipes, 2u);
+  for (const Feature* f : OfType<FlangeFeature>(model))
+    EXPECT_NEAR(std::get<FlangeFeature>(f->geometry).face[0], 5.0, 0.01);
 }
 
 }  // namespace

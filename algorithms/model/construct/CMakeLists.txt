@@ -7,6 +7,7 @@ add_library(asbuilt_model_construct STATIC
   auto_model.cpp
   world_primitives.cpp
   outline.cpp
+  flange_search.cpp
 )
 target_link_libraries(asbuilt_model_construct PUBLIC asbuilt_algorithms asbuilt_model
                       PRIVATE Eigen3::Eigen asbuilt_warnings)

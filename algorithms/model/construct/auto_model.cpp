@@ -8,6 +8,7 @@
 #include <numeric>
 #include <optional>
 
+#include "algorithms/model/construct/flange_search.hpp"
 #include "algorithms/model/construct/ports.hpp"
 
 namespace asbuilt {
@@ -33,7 +34,8 @@ struct Segment {
 };
 
 struct FlangeCandidate {
-  const ModelInputPrimitive* primitive;
+  FeatureSource source;  // the detected cylinder, or (found in the points) the run's first
+  bool detected = true;
   FlangeSize flange;
   V centre, dir;
   double length;
@@ -104,7 +106,7 @@ Classified Classify(std::span<const ModelInputPrimitive> primitives,
     const double flange_tolerance = std::max(options.construct.snap_tolerance, 0.01 * diameter);
     if (length <= options.max_flange_length) {
       if (auto flange = NearestFlange(catalogue, diameter, flange_tolerance)) {
-        out.flanges.push_back({&p, *flange, centre, dir, length});
+        out.flanges.push_back({SourceOf(p), true, *flange, centre, dir, length});
         continue;
       }
     }
@@ -229,6 +231,41 @@ Feature FlangeOf(const FlangeSize& size, const PipeSize& pipe, const V& face, co
   return f;
 }
 
+// Step 2a: each run's catalogue flange looked for in the points around it (flange_search.hpp),
+// where detection found none within a flange's thickness.
+void SearchRims(const std::vector<Segment>& segments, const StandardsCatalogue& catalogue,
+                const AutoModelOptions& options, const PointsInBox& points, Classified& classified,
+                AutoModel& model) {
+  for (const Segment& s : segments) {
+    const auto flange = FlangeFor(catalogue, s.size, options.construct.flange_rating);
+    if (!flange || s.sources.empty()) continue;
+    RimSearch search;
+    const V d = s.Dir();
+    for (int i = 0; i < 3; ++i) {
+      search.origin[i] = s.a[i];
+      search.axis[i] = d[i];
+    }
+    search.length = s.Length();
+    search.rim_radius = 0.5 * flange->outer_diameter;
+    search.thickness = flange->thickness;
+    const double margin = search.rim_radius + search.reach + search.tolerance;
+    const V lo = s.a.cwiseMin(s.b) - V::Constant(margin),
+            hi = s.a.cwiseMax(s.b) + V::Constant(margin);
+    const std::vector<Vec3> near = points({lo.x(), lo.y(), lo.z()}, {hi.x(), hi.y(), hi.z()});
+    for (const Rim& rim : FindRims(search, near)) {
+      const V centre = s.a + 0.5 * (rim.from + rim.to) * d;
+      const bool known = std::any_of(
+          classified.flanges.begin(), classified.flanges.end(), [&](const FlangeCandidate& c) {
+            return (c.centre - centre).norm() < 2 * flange->thickness + 0.01;
+          });
+      if (known) continue;
+      classified.flanges.push_back(
+          {s.sources.front(), false, *flange, centre, d, rim.to - rim.from});
+      ++model.counts.rims_found;
+    }
+  }
+}
+
 // Step 2b: each flange onto the segment it is coaxial with: a pair back to back inside a run
 // (cutting it), one flange at a run's end (blind: it closes the end).
 void PlaceFlanges(const Classified& classified, const StandardsCatalogue& catalogue,
@@ -252,17 +289,17 @@ void PlaceFlanges(const Classified& classified, const StandardsCatalogue& catalo
     }
     if (!host) {
       model.unexplained.push_back(
-          {candidate.primitive->scan_id, candidate.primitive->label, "cylinder",
+          {candidate.source.scan_id, candidate.source.primitive_label, "cylinder",
            "the diameter of a " + candidate.flange.standard + " " + candidate.flange.rating + " " +
                candidate.flange.size + " flange, but on no pipe of that size"});
       ++model.counts.primitives_unexplained;
       continue;
     }
-    ++model.counts.primitives_used;
+    if (candidate.detected) ++model.counts.primitives_used;
     Segment& s = segments[*host];
     const V d = s.Dir();
     const double thickness = candidate.flange.thickness;
-    const FeatureSource source = SourceOf(*candidate.primitive);
+    const FeatureSource source = candidate.source;
     const double margin = std::max(0.1, 2 * thickness);
     if (host_t > margin && host_t < s.Length() - margin) {
       // A pair back to back, faces meeting at the candidate's centre: the run is cut there.
@@ -528,11 +565,12 @@ void ConnectMeetingPorts(std::vector<Feature>& features, double distance) {
 
 AutoModel ModelPipingAutomatically(std::span<const ModelInputPrimitive> primitives,
                                    const StandardsCatalogue& catalogue,
-                                   const AutoModelOptions& options) {
+                                   const AutoModelOptions& options, const PointsInBox& points) {
   AutoModel model;
-  const Classified classified = Classify(primitives, catalogue, options, model);
+  Classified classified = Classify(primitives, catalogue, options, model);
   model.counts.primitives_used += classified.pipes.size();
   std::vector<Segment> segments = MergeRuns(classified, catalogue, options);
+  if (points) SearchRims(segments, catalogue, options, points, classified, model);
   std::vector<Feature> fittings;
   PlaceFlanges(classified, catalogue, options, segments, fittings, model);
   ApplyJoints(FindJoints(segments, catalogue, options), catalogue, options, segments, fittings,

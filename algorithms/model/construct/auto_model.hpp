@@ -9,7 +9,8 @@
 //      coaxial with a pipe of the flange's size), a pipe (its diameter a standard pipe's within
 //      the tolerance), or unexplained (too large for a pipe: a vessel; no standard size).
 //   2. Pipes of one size on one axis line, from every scan, are one run when the gaps between
-//      their extents are under `max_run_gap` (occlusion by steel in front); a run is cut at each
+//      their extents are under `max_run_gap` (occlusion by steel in front); with scan points
+//      given, each run is searched for the rims of its catalogue flange; a run is cut at each
 //      flange on it, a pair of flanges back to back where the flange's extent holds two.
 //   3. Pipe ends are joined, nearest first: an elbow where two axes meet beyond both ends (each
 //      end within the elbow's tangent plus `max_joint_gap` of the meeting point), a tee where a
@@ -22,6 +23,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -56,6 +58,7 @@ struct UnexplainedPrimitive {
 
 struct AutoModelCounts {
   std::uint64_t pipes = 0, elbows = 0, tees = 0, reducers = 0, flanges = 0;
+  std::uint64_t rims_found = 0;  // flanges found by the search of the points, not by detection
   std::uint64_t primitives_used = 0, primitives_unexplained = 0, primitives_other = 0;
 };
 
@@ -65,10 +68,16 @@ struct AutoModel {
   AutoModelCounts counts;
 };
 
-// Planes, spheres and tori are not modelled here (counted as primitives_other).
+// The scan points (world frame, every scan's) inside a world-frame box: what the flange search
+// (flange_search.hpp) tests each run's catalogue flange against. Empty: no search.
+using PointsInBox = std::function<std::vector<Vec3>(const Vec3& min, const Vec3& max)>;
+
+// Planes, spheres and tori are not modelled here (counted as primitives_other). With `points`,
+// each run is also searched for the rims of its size's catalogue flange that detection did not
+// find (a rim is a few cells wide at range).
 AutoModel ModelPipingAutomatically(std::span<const ModelInputPrimitive> primitives,
                                    const StandardsCatalogue& catalogue,
-                                   const AutoModelOptions& options);
+                                   const AutoModelOptions& options, const PointsInBox& points = {});
 
 // Records in every feature the connections of its ports to the ports of others that meet within
 // `distance` (and face each other within 1°). Replaces existing connections.

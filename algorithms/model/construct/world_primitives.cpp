@@ -2,7 +2,10 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <string>
 #include <utility>
+
+#include "engine/points/point_query.hpp"
 
 namespace asbuilt {
 namespace {
@@ -65,6 +68,27 @@ std::vector<ModelInputPrimitive> WorldPrimitives(const DetectResult& detection,
     out.push_back({scan_id, p.id, TransformPrimitive(p.fit.primitive, pose), lo, hi, p.points});
   }
   return out;
+}
+
+PointsInBox ArchivePointsInBox(const TileStore& store, std::vector<std::uint32_t> scans,
+                               const std::atomic<bool>* cancel, std::uint64_t& failures) {
+  return [&store, scans = std::move(scans), cancel, &failures](const Vec3& min, const Vec3& max) {
+    PointQuery query;
+    query.box = {min, max};
+    for (std::uint32_t id : scans)
+      query.scans.push_back(std::to_string(id));
+    query.limit = 4'000'000;
+    std::vector<Vec3> out;
+    auto result = QueryPointsInBox(store, query, cancel);
+    if (!result.ok()) {
+      ++failures;
+      return out;
+    }
+    for (const ScanPointSet& scan : result->scans)
+      for (std::size_t i = 0; i < scan.size(); ++i)
+        out.push_back({scan.x[i], scan.y[i], scan.z[i]});
+    return out;
+  };
 }
 
 }  // namespace asbuilt

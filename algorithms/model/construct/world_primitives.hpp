@@ -1,15 +1,18 @@
 // Detected primitives in the model's frame: a scan's detection (scanner frame) moved by the
 // scan's pose (world ← scanner) into the world frame the feature model lives in.
 //
-// Owns: the rigid motion of a Primitive and the conversion of a DetectResult.
+// Owns: the rigid motion of a Primitive, the conversion of a DetectResult, and the archive's
+// points in a world box as the modelling asks for them.
 // Thread-safety: pure functions.
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <vector>
 
 #include "algorithms/detect.hpp"
 #include "algorithms/model/construct/auto_model.hpp"
+#include "storage/tile_store.hpp"
 
 namespace asbuilt {
 
@@ -20,5 +23,12 @@ Primitive TransformPrimitive(const Primitive& surface, const std::array<double, 
 std::vector<ModelInputPrimitive> WorldPrimitives(const DetectResult& detection,
                                                  std::uint32_t scan_id,
                                                  const std::array<double, 16>& pose);
+
+// The points of `scans` of `store` inside a world box (engine/points/point_query.hpp, at most
+// 4 M a box), for the automatic modelling's flange search. A box that cannot be read gives no
+// points and counts in `failures`: the search finds nothing there, the modelling goes on.
+// REQUIRES: `store` and `failures` outlive the function.
+PointsInBox ArchivePointsInBox(const TileStore& store, std::vector<std::uint32_t> scans,
+                               const std::atomic<bool>* cancel, std::uint64_t& failures);
 
 }  // namespace asbuilt

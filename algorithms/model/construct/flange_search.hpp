@@ -1,0 +1,42 @@
+// Flanges found on a modelled pipe from the scan points around it: a model-driven check of the
+// hypothesis "a catalogue flange of this pipe's size sits here" where detection could not seed
+// one (a flange's rim is 24–32 mm wide: a few cells at range, under detection's seed windows).
+//
+// Owns: the rim test. Points within `tolerance` of the flange's outer radius about the pipe's
+// axis are binned along the axis; a run of bins no longer than two flanges back to back (plus
+// the tolerance) holding at least `min_points` whose directions about the axis cover at least
+// `min_coverage` radians is a rim. Why coverage: other surfaces cross the rim's radius too (a
+// branch's sides near a tee, an elbow as it turns, a shoe under the pipe) but each over a narrow
+// sector, while a rim is round — a station sees half of it, occlusion permitting.
+// Complexity: O(points) plus a sort of each rim's angles.
+// Thread-safety: pure function.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "storage/feature.hpp"
+
+namespace asbuilt {
+
+struct RimSearch {
+  Vec3 origin{}, axis{1, 0, 0};  // the pipe's axis (unit)
+  double length = 0;             // of the pipe along the axis from origin
+  double reach = 0.3;            // also this far beyond either end (a flange ending the pipe)
+  double rim_radius = 0;         // the catalogue flange's outside radius
+  double thickness = 0;          // one flange's
+  double tolerance = 0.005;      // radial, metres
+  std::size_t min_points = 20;
+  double min_coverage = 1.75;  // radians (100°)
+};
+
+struct Rim {
+  double from = 0, to = 0;  // along the axis from origin
+  std::size_t points = 0;
+  double coverage = 0;  // radians about the axis
+};
+
+// The rims along the pipe, by position.
+std::vector<Rim> FindRims(const RimSearch& search, std::span<const Vec3> points);
+
+}  // namespace asbuilt
