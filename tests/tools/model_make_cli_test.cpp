@@ -240,6 +240,9 @@ TEST(SlowModelPipeRack, FindsThePipesAndElbowsWithTheirSizesAndFewFalseParts) {
   const testing::RoleScore& elbows = fittings.roles.at("elbow");
   EXPECT_GE(elbows.found, 0.8 * elbows.truth) << elbows.found << " of " << elbows.truth;
   EXPECT_EQ(elbows.volume_within_1_percent, elbows.found);
+  // Flanges: their rims, too narrow to seed at range, are found in the points around each run.
+  const testing::RoleScore& flanges = fittings.roles.at("flange");
+  EXPECT_GE(flanges.found, 0.85 * flanges.truth) << flanges.found << " of " << flanges.truth;
   const auto step = Cli({"export-model", d.Sub("a"), "-o", d.Sub("rack.step"), "--check", "-q"});
   EXPECT_EQ(step.exit_code, 0) << step.err;
 }
