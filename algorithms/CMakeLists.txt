@@ -20,6 +20,7 @@ add_library(asbuilt_algorithms STATIC
   surface_tiles.cpp
   lattice_growth.cpp
   detect_strip.cpp
+  detect_merge.cpp
   detect.cpp
   labels_layer.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/standards_data.cpp

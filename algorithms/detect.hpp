@@ -72,11 +72,13 @@ struct DetectOptions {
   bool curved = true;                 // run pass 2
   // Strips of about this many points (whole tile columns) are grown independently, in parallel,
   // and their pieces merged (the first two steps per strip, the merge over all); the strips
-  // follow from the scan's size alone, so the result does not depend on the threads. Why 16 M:
-  // a border costs false pieces (algorithms/README.md: on a 9.3 M-point hall in 2 strips, 48 false
-  // of 295 against 19 of 246 in one), so every scan the single-strip detection took at the
-  // default budget (33 M points) stays one strip.
-  std::uint64_t strip_points = 16'000'000;
+  // follow from the scan's size alone, so the result does not depend on the threads. Each strip
+  // seeds in its own columns and grows on into strip_halo tile columns of its neighbours, where
+  // the merge deduplicates the two strips' labels (algorithms/detect_merge.hpp): a surface cut by
+  // a border is grown past it from either side, so it is not left as short pieces of other
+  // types beside it (algorithms/README.md: figures).
+  std::uint64_t strip_points = 4'000'000;
+  std::uint32_t strip_halo = 1;
   // Cylinders snapped to a standard pipe size (seed 000 §5.2, algorithms/snap_fit.hpp): refitted
   // on the primitive's joint sample with the radius fixed to the nearest size within tolerance.
   std::optional<SnapOptions> snap;

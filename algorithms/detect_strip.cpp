@@ -93,8 +93,7 @@ struct WindowSeed {
 
 LatticeGrowOptions GrowOptionsOf(const DetectOptions& d, StripRange strip) {
   LatticeGrowOptions g;
-  g.first_col = strip.first_col;
-  g.end_col = strip.end_col;
+  static_cast<LatticeRules&>(g) = strip.grow;
   g.distance_tolerance = d.distance_tolerance;
   g.angle_tolerance_degrees = d.angle_tolerance_degrees;
   g.max_edge_factor = d.max_edge_factor;
@@ -121,7 +120,8 @@ class StripDetector {
   }
 
   Status Run(StripResult& result) {
-    // The strip's tiles in row-major order, as the whole grid's were before strips.
+    // The strip's own tiles (those it seeds in) in row-major order, as the whole grid's were
+    // before strips.
     std::vector<std::uint32_t> order;
     const TileGrid& grid = tiles_.grid();
     for (std::uint32_t t = 0; t < grid.tile_count(); ++t)
@@ -143,10 +143,11 @@ class StripDetector {
     stats_.regions = pieces_.size();
     stats_.maps_peak_bytes = maps_.peak_bytes();
     stats_.maps_packs = maps_.packs();
-    // The labels out of the maps tile by tile, packed: the stamps go.
+    // The labels out of the maps tile by tile, packed, the halo's too: the stamps go.
     result.labels = DetectLabels(grid.tile_count());
     std::vector<std::uint32_t> labels;
-    for (std::uint32_t t : order) {
+    for (std::uint32_t t = 0; t < grid.tile_count(); ++t) {
+      if (!grow_options_.AllowsColumn(t % grid.tile_cols())) continue;
       maps_.TakeLabels(t, labels);
       result.labels.Set(t, labels);
     }
@@ -188,7 +189,7 @@ class StripDetector {
       for (int dc = -h; dc <= h; ++dc) {
         ASBUILT_ASSIGN_OR_RETURN(const auto q, tiles_.LatticeNeighbour(tile, p, dc, dr, other));
         if (!q) continue;
-        if (other && !grow_options_.Allows(*other)) continue;  // another strip's
+        if (other && !grow_options_.Allows(*other)) continue;  // past the halo
         if (other) maps_.Ensure(*other);
         const SurfaceTile& qt = other ? *other : tile;
         if (maps_.Label(*q) != 0 || (qt.flags[q->point] & kFlagOutlier)) continue;

@@ -1,9 +1,10 @@
 // Detection's region passes over one strip of a scan (algorithms/detect.hpp, steps 1 and 2):
 // seeding, the choice of the surface type and growth over the lattice, confined to a range of
 // tile columns, giving the strip's kept regions (pieces) and the label of each of its points.
-// Strips are independent — each has its own label maps and reads its own tiles — so that
-// detection runs them in parallel and merges their pieces (detect.cpp); growth stops at a strip's
-// border like at a depth break, and the merge joins the pieces on either side.
+// Seeds lie in the strip's own columns; growth reaches on into a halo of its neighbours' columns
+// and stops at the halo's end like at a depth break. Strips are independent — each has its own
+// label maps and reads its own tiles — so that detection runs them in parallel and merges their
+// pieces (detect.cpp), where two strips' labels of one halo tile are deduplicated.
 // Memory: the label and visit maps within `maps_budget` (algorithms/growth/point_maps.hpp), the
 // pieces (a sample of at most 5000 points each) and the strip's packed labels.
 // Thread-safety: one call per SurfaceTiles at a time; calls on different SurfaceTiles over one
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "algorithms/detect.hpp"
+#include "algorithms/growth/lattice_neighbourhood.hpp"
 #include "algorithms/surface_tiles.hpp"
 #include "engine/run/progress.hpp"
 
@@ -32,15 +34,20 @@ struct RegionPiece {
   Vec3 axial_lo{}, axial_hi{};  // cylinders and cones: the extreme points of the axis in use
 };
 
-// Tile columns [first_col, end_col) of the grid; the whole grid (the azimuth wrap included) when
-// it spans every column.
+// Seeds in tile columns [first_col, end_col) of the grid (the strip's own); growth in the columns
+// `grow` allows: the strip and a halo of its neighbours' columns (the whole grid, the azimuth wrap
+// included, when it spans every column), so that a region cut by the strip's border still sees
+// its surface beyond it.
 struct StripRange {
   std::uint32_t first_col = 0, end_col = 0;
+  LatticeRules grow;
 };
 
 struct StripResult {
   std::vector<RegionPiece> pieces;
-  DetectLabels labels;           // the strip's tiles' labels (piece labels), the rest empty
+  // The labels (piece labels) of every tile growth may reach (the strip's and its halo's), the
+  // rest empty: in the halo, another strip's tiles, which the merge deduplicates.
+  DetectLabels labels;
   std::uint32_t labels_end = 1;  // every label used is below this
   DetectStats stats;             // seeds, regions, undone, edge-on, labelled, maps
 };

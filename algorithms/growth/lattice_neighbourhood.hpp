@@ -30,12 +30,17 @@ namespace asbuilt {
 
 struct LatticeRules {
   double max_edge_factor = 20;  // the grid mesh's default (algorithms/grid_mesh.hpp)
-  // Growth stays in tile columns [first_col, end_col) (a strip of detection,
+  // Growth stays in tile columns [first_col, end_col) (a strip of detection with its halo,
   // algorithms/detect_strip.hpp); the default, every column, wraps in azimuth where the grid does.
-  std::uint32_t first_col = 0, end_col = UINT32_MAX;
-  bool Allows(const SurfaceTile& t) const {
-    return t.coord.col >= first_col && t.coord.col < end_col;
+  // With wrap_cols (the grid's tile columns, nonzero), the range is taken modulo wrap_cols, so it
+  // may run on past the azimuth seam (end_col > wrap_cols); REQUIRES then first_col < wrap_cols
+  // and end_col − first_col ≤ wrap_cols.
+  std::uint32_t first_col = 0, end_col = UINT32_MAX, wrap_cols = 0;
+  bool AllowsColumn(std::uint32_t col) const {
+    if (wrap_cols == 0) return col >= first_col && col < end_col;
+    return (col + wrap_cols - first_col) % wrap_cols < end_col - first_col;
   }
+  bool Allows(const SurfaceTile& t) const { return AllowsColumn(t.coord.col); }
 };
 
 class LatticeNeighbourhood final : public GrowthNeighbourhood {

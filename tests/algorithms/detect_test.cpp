@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <set>
 
@@ -394,6 +396,82 @@ TEST(Detect, StripsGiveTheSameResultOnOneAndTwoThreadsAndTheSameSurfacesAsOneStr
     EXPECT_NEAR(double(b.points), double(a.points), 0.02 * double(a.points)) << surface;
     EXPECT_GE(b.pieces.size(), a.pieces.size()) << surface;
   }
+}
+
+// Per primitive id: its labelled cells by the truth surface they lie on (outliers and mixed
+// pixels left out), read back through the labels layer.
+std::map<std::uint32_t, std::map<int, std::uint64_t>> CellsBySurface(const Scene& s,
+                                                                     const DetectLabels& labels) {
+  {
+    auto store = OpenArchive(s.archive, StoreOptions{}).value();
+    const ScanInfo scan = ReadScans(*store).value().at(0);
+    EXPECT_TRUE(WriteLabelsLayer(*store, scan, labels, "test").ok());
+  }
+  const auto cells = testing::ReadLayerCells(s.archive, kLabelsLayer, kLabelsChannel);
+  std::map<std::uint32_t, std::map<int, std::uint64_t>> by_surface;
+  for (std::size_t i = 0; i < s.truth.size(); ++i) {
+    if (!cells.present[i] || s.truth[i].outlier || s.truth[i].mixed || cells.values[i] == 0)
+      continue;
+    ++by_surface[static_cast<std::uint32_t>(cells.values[i])][s.truth[i].surface];
+  }
+  return by_surface;
+}
+
+// How many primitives lie mostly on each truth surface.
+std::map<int, int> PrimitivesPerSurface(
+    const std::map<std::uint32_t, std::map<int, std::uint64_t>>& by_surface) {
+  std::map<int, int> count;
+  for (const auto& [id, surfaces] : by_surface) {
+    const auto most = std::max_element(surfaces.begin(), surfaces.end(),
+                                       [](auto& a, auto& b) { return a.second < b.second; });
+    ++count[most->first];
+  }
+  return count;
+}
+
+// Strips of 15 000 points (about two of the scene's 23 tile columns each, so the floor, the wall
+// and the pipe each cross several borders): each strip grows into a tile column of its
+// neighbours and the merge deduplicates the labels there, so each surface is one primitive, as
+// in one strip, with no duplicate or false pieces beside it, and labels as many of its cells
+// within 2 %.
+TEST(Detect, ASurfaceAcrossStripBordersIsOnePrimitiveWithNoDuplicatePieces) {
+  auto s = MakeScene();
+  DetectOptions small;
+  small.strip_points = 15'000;
+  const DetectMemory memory{16u << 20, 8u << 20};
+  DetectResult whole, strips;
+  {
+    auto store = OpenRead(s->archive);
+    const ScanInfo scan = ReadScans(*store).value().at(0);
+    ASSERT_GE(scan.stats.points / small.strip_points, 8u);
+    auto one = DetectPrimitives(*store, scan, DetectOptions{}, memory, 2);
+    ASSERT_TRUE(one.ok()) << one.status().ToString();
+    auto cut = DetectPrimitives(*store, scan, small, memory, 2);
+    ASSERT_TRUE(cut.ok()) << cut.status().ToString();
+    whole = std::move(one).value();
+    strips = std::move(cut).value();
+  }
+  const auto in_whole = CellsBySurface(*s, whole.labels);
+  const auto in_strips = CellsBySurface(*s, strips.labels);
+  EXPECT_EQ(PrimitivesPerSurface(in_strips), PrimitivesPerSurface(in_whole));
+  EXPECT_EQ(strips.primitives.size(), whole.primitives.size());
+  const auto a = FindFloorWallPipe(whole.primitives), b = FindFloorWallPipe(strips.primitives);
+  for (const auto& [surface, index] : a) {
+    ASSERT_GE(index, 0) << "surface " << surface;
+    ASSERT_GE(b.at(surface), 0) << "surface " << surface << " not found in strips";
+    const std::uint32_t id_whole = whole.primitives[index].id,
+                        id_strips = strips.primitives[b.at(surface)].id;
+    const double cells_whole = double(in_whole.at(id_whole).at(surface));
+    EXPECT_NEAR(double(in_strips.at(id_strips).at(surface)), cells_whole, 0.02 * cells_whole)
+        << "surface " << surface;
+  }
+  std::uint64_t pieces = 0;
+  for (const DetectedPrimitive& p : strips.primitives)
+    for (const DetectedPiece& piece : p.pieces) {
+      EXPECT_GT(piece.points, 0u);
+      pieces += piece.points;
+    }
+  EXPECT_EQ(pieces, strips.stats.points_labelled);  // no point counted twice
 }
 
 TEST(LabelsLayer, ARewriteReplacesTheTilesAndStaysComplete) {
