@@ -1,5 +1,8 @@
 #include "algorithms/detect.hpp"
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -190,6 +193,11 @@ Result<DetectResult> DetectPrimitives(const TileStore& store, const ScanInfo& sc
         tbb::simple_partitioner());
   });
   ASBUILT_RETURN_IF_ERROR(first.status());
+#if defined(__GLIBC__)
+  // The strips' caches and maps are freed, but glibc keeps freed heap in its arenas (one per
+  // thread that allocated): handed back, so the merge's reader below does not add to it.
+  malloc_trim(0);
+#endif
   // The strips' readers are gone: the merge's (stacked points) has the whole cache.
   ASBUILT_ASSIGN_OR_RETURN(auto tiles, SurfaceTiles::Open(store, scan, memory.cache_bytes));
   ASBUILT_ASSIGN_OR_RETURN(DetectResult result, Finish(*tiles, options, ranges, strips));

@@ -19,6 +19,9 @@ double Dot(const Vec3& a, const Vec3& b) {
 double Distance(const Vec3& a, const Vec3& b) {
   return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 }
+Vec3 ToVec(const std::array<float, 3>& v) {
+  return {v[0], v[1], v[2]};
+}
 
 // Counts of keys that come in runs (a piece's points lie together in a tile), into a map.
 template <class Key>
@@ -151,9 +154,9 @@ class Merger {
     const double cos_angle = std::cos(o_.angle_tolerance_degrees * kDegree);
     std::size_t on = 0;
     for (std::size_t k = 0; k < a.points.size(); ++k) {
-      const Vec3& p = a.points[k];
+      const Vec3 p = ToVec(a.points[k]);
       on += std::abs(SignedDistance(b.fit.primitive, p)) <= b.tolerance &&
-            std::abs(Dot(a.normals[k], SurfaceNormal(b.fit.primitive, p))) >= cos_angle;
+            std::abs(Dot(ToVec(a.normals[k]), SurfaceNormal(b.fit.primitive, p))) >= cos_angle;
     }
     return 10 * on >= 9 * a.points.size();
   }
@@ -306,8 +309,10 @@ DetectedPrimitive Merger::Build(std::span<const std::size_t> group,
     const RegionPiece& piece = pieces_[i];
     if (final_points[i] == 0) continue;
     ++used;
-    points.insert(points.end(), piece.points.begin(), piece.points.end());
-    normals.insert(normals.end(), piece.normals.begin(), piece.normals.end());
+    for (std::size_t k = 0; k < piece.points.size(); ++k) {
+      points.push_back(ToVec(piece.points[k]));
+      normals.push_back(ToVec(piece.normals[k]));
+    }
     prim.points += final_points[i];
     prim.pieces.push_back(piece.info);
     prim.pieces.back().points = final_points[i];

@@ -122,11 +122,18 @@ class StripDetector {
   Status Run(StripResult& result) {
     // The strip's own tiles (those it seeds in) in row-major order, as the whole grid's were
     // before strips.
-    std::vector<std::uint32_t> order;
+    // Those within strip_halo columns of a border come last: a seed there sees its surface on one
+    // side only (growth stops at the halo's end), and a curved surface fitted to so short a span
+    // is ill-conditioned (a torus arch cut near its apex grew as pieces of wrong radii and cones);
+    // grown from the strip's interior first, the surface reaches the border zone well fitted.
+    std::vector<std::uint32_t> order, border;
     const TileGrid& grid = tiles_.grid();
-    for (std::uint32_t t = 0; t < grid.tile_count(); ++t)
-      if (t % grid.tile_cols() >= strip_.first_col && t % grid.tile_cols() < strip_.end_col)
-        order.push_back(t);
+    for (std::uint32_t t = 0; t < grid.tile_count(); ++t) {
+      const std::uint32_t c = t % grid.tile_cols();
+      if (c >= strip_.first_col && c < strip_.end_col)
+        (NearBorder(c) ? border : order).push_back(t);
+    }
+    order.insert(order.end(), border.begin(), border.end());
     for (std::uint32_t t : order) {
       ASBUILT_RETURN_IF_ERROR(CheckCancel());
       ASBUILT_RETURN_IF_ERROR(PlanePass(t));
@@ -168,6 +175,21 @@ class StripDetector {
         std::to_string(maps_budget_ >> 20) + " MiB its label maps are given: " +
         std::to_string(maps_.packed_bytes() >> 20) + " MiB packed and " +
         std::to_string(maps_.resident_bytes() >> 20) + " MiB in use: raise --memory");
+  }
+
+  // Whether own column c lies within strip_halo columns of a border with another strip (a
+  // column past the strip's own that growth may enter).
+  bool NearBorder(std::uint32_t c) const {
+    const std::uint32_t cols = tiles_.grid().tile_cols();
+    const bool wraps = grow_options_.wrap_cols != 0;
+    for (std::uint32_t d = 1; d <= o_.strip_halo; ++d)
+      for (const std::int64_t near : {std::int64_t{c} - d, std::int64_t{c} + d}) {
+        if (!wraps && (near < 0 || near >= cols)) continue;
+        const auto col = static_cast<std::uint32_t>((near + cols) % cols);
+        if ((col < strip_.first_col || col >= strip_.end_col) && grow_options_.AllowsColumn(col))
+          return true;
+      }
+    return false;
   }
 
   Status CheckCancel() const {
@@ -571,12 +593,15 @@ class StripDetector {
         piece.axial_lo[k] = s.axis_point[k] + h_lo * s.axis_dir[k];
         piece.axial_hi[k] = s.axis_point[k] + h_hi * s.axis_dir[k];
       }
-    // The merge refits on at most fit_sample points in all: each piece keeps a share.
+    // The merge's sample: an even share of the fit sample, bounded per piece.
     const std::size_t n = r.sample.points.size();
-    const std::size_t step = std::max<std::size_t>(1, n / 5000);
-    for (std::size_t i = 0; i < n; i += step) {
-      piece.points.push_back(r.sample.points[i]);
-      piece.normals.push_back(r.sample.normals[i]);
+    const std::size_t step = (n + RegionPiece::kPieceSample - 1) / RegionPiece::kPieceSample;
+    auto single = [](const Vec3& v) {
+      return std::array<float, 3>{float(v[0]), float(v[1]), float(v[2])};
+    };
+    for (std::size_t i = 0; i < n; i += std::max<std::size_t>(1, step)) {
+      piece.points.push_back(single(r.sample.points[i]));
+      piece.normals.push_back(single(r.sample.normals[i]));
       for (int k = 0; k < 3; ++k)
         piece.centroid[k] += r.sample.points[i][k];
     }

@@ -11,6 +11,7 @@
 // store may run in parallel.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <vector>
@@ -28,7 +29,11 @@ struct RegionPiece {
   std::uint32_t label = 0;  // in its strip's label space
   FitResult fit;
   double tolerance = 0;
-  std::vector<Vec3> points, normals;  // a sample for the joint refit
+  // A sample for the merge (the joint refit, whether it lies on another piece): at most
+  // kPieceSample points, evenly over the region's fit sample, in single precision (scanner frame,
+  // where a float is within a few µm), so a piece costs 24 KB at most whatever its size.
+  static constexpr std::size_t kPieceSample = 1024;
+  std::vector<std::array<float, 3>> points, normals;
   Vec3 centroid{};
   DetectedPiece info;
   Vec3 axial_lo{}, axial_hi{};  // cylinders and cones: the extreme points of the axis in use

@@ -20,8 +20,8 @@ std::size_t SurfaceTile::MemoryBytes() const {
 
 class SurfaceTiles::Impl {
  public:
-  Impl(std::unique_ptr<ScanReader> reader, LayerInfo normals)
-      : reader_(std::move(reader)), normals_(std::move(normals)) {}
+  Impl(const TileStore& store, std::unique_ptr<ScanReader> reader, LayerInfo normals)
+      : store_(store), reader_(std::move(reader)), normals_(std::move(normals)) {}
 
   Result<std::shared_ptr<const SurfaceTile>> Tile(std::uint32_t index) {
     const TileGrid& grid = reader_->grid();
@@ -65,10 +65,20 @@ class SurfaceTiles::Impl {
       tile->positions[i] = points->Position(i);
       tile->normals[i] = {nv[3 * i], nv[3 * i + 1], nv[3 * i + 2]};
     }
+    // The archive's pages read so far leave the resident set (they stay in the page cache).
+    points_since_release_ += n;
+    if (points_since_release_ >= kReleaseEveryPoints) {
+      store_.ReleaseMappedPages();
+      points_since_release_ = 0;
+    }
     return TileHandle(std::move(tile));
   }
 
   static constexpr TileForm kSurfaceForm = ScanReader::kFirstDerivedForm + 1;
+  // About 17 bytes of points and normals tiles a point: some 17 MB of the map between releases.
+  static constexpr std::uint64_t kReleaseEveryPoints = 1u << 20;
+  const TileStore& store_;
+  std::uint64_t points_since_release_ = 0;
   std::unique_ptr<ScanReader> reader_;  // the snapshot, cache and recent front
   LayerInfo normals_;
 };
@@ -84,7 +94,7 @@ Result<std::unique_ptr<SurfaceTiles>> SurfaceTiles::Open(const TileStore& store,
     return Status::NotFound("the archive has no value layer '" + normals_layer +
                             "' (run 'asbuilt normals' first)");
   const TileGrid grid = reader->grid();
-  auto impl = std::make_unique<Impl>(std::move(reader), *normals);
+  auto impl = std::make_unique<Impl>(store, std::move(reader), *normals);
   return std::unique_ptr<SurfaceTiles>(new SurfaceTiles(scan, grid, std::move(impl)));
 }
 

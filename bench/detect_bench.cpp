@@ -1,5 +1,6 @@
 // asbuilt_bench_detect --pipe ARCHIVE --hall ARCHIVE --truth T.json --labels L.bin [--repeat R]
-// [--no-cgal] [--strip-points N]: base-surface fitting and detection (issue 11). Prints JSON lines:
+// [--no-cgal] [--strip-points N] [--strip-halo H] [--threads N]: base-surface fitting and detection
+// (issue 11). Prints JSON lines:
 //   - seed_cylinder: seed-to-fitted-cylinder latency on the pipe archive (scan 0, a pipe in front
 //     of the scanner, bench/detect_pipe.json: about 1 M points on the pipe): a 2° seed disc at
 //     azimuth 90°, zenith 90° grown as a cylinder over the lattice with the stored normals
@@ -13,7 +14,8 @@
 //     detect` runs, --memory 1G shared out as the job does) on the hall archive at 1 and 2
 //     threads: points/s, the label maps' peak and this process's peak RSS after it (detection
 //     runs before anything else is loaded); `--strip-points N` sets the strips' size (the
-//     default makes the 583 k-point hall one strip);
+//     default makes the 583 k-point hall one strip), `--strip-halo H` the tile columns each strip
+//     grows into its neighbours'; `--threads N` runs (and scores) on N threads only;
 //   - detect: for each, found / missed / false primitives against the simulator's truth
 //     (tests/tools/detect_truth: truth primitives of at least 800 clean visible points; windows
 //     left out, they lie 1 mm in front of their walls);
@@ -431,6 +433,8 @@ int main(int argc, char** argv) {
   int repeat = 5;
   bool cgal = true;
   std::uint64_t strip_points = 0;
+  int strip_halo = -1;
+  int only_threads = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     auto value = [&]() -> std::string {
@@ -451,10 +455,14 @@ int main(int argc, char** argv) {
       cgal = false;
     else if (arg == "--strip-points")
       strip_points = std::strtoull(value().c_str(), nullptr, 10);
+    else if (arg == "--strip-halo")
+      strip_halo = std::atoi(value().c_str());
+    else if (arg == "--threads")
+      only_threads = std::max(1, std::atoi(value().c_str()));
     else
       Fail("unknown option " + arg +
            " (--pipe ARCHIVE --hall ARCHIVE --truth T.json --labels L.bin [--repeat R] "
-           "[--no-cgal] [--strip-points N])");
+           "[--no-cgal] [--strip-points N] [--strip-halo H] [--threads N])");
   }
   if (!pipe.empty()) SeedCylinder(pipe, repeat);
   if (!hall.empty()) {
@@ -462,11 +470,13 @@ int main(int argc, char** argv) {
     // Detection first, so that the peak RSS it reports is its own (not CGAL's input).
     DetectOptions options;
     if (strip_points > 0) options.strip_points = strip_points;
-    const DetectResult one = Detect(hall, options, 1);
-    const DetectResult two = Detect(hall, options, 2);
+    if (strip_halo >= 0) options.strip_halo = static_cast<std::uint32_t>(strip_halo);
+    const int first = only_threads > 0 ? only_threads : 1;
+    const DetectResult one = Detect(hall, options, first);
+    const DetectResult two = only_threads > 0 ? DetectResult{} : Detect(hall, options, 2);
     ScanPoints scan = ReadWithNormals(hall);
-    ScoreDetect(one, 1, truth, labels, scan);
-    ScoreDetect(two, 2, truth, labels, scan);
+    ScoreDetect(one, first, truth, labels, scan);
+    if (only_threads == 0) ScoreDetect(two, 2, truth, labels, scan);
     if (cgal) {
       CgalRansac(scan, truth, labels);
       CgalRegionGrowing(scan, truth, labels);

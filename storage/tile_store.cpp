@@ -1,6 +1,7 @@
 #include "storage/tile_store.hpp"
 
 #include <lmdb.h>
+#include <sys/mman.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/statvfs.h>
@@ -269,6 +270,14 @@ std::uint64_t TileStore::map_bytes() const {
   MDB_envinfo info{};
   mdb_env_info(env_, &info);
   return info.me_mapsize;
+}
+
+void TileStore::ReleaseMappedPages() const {
+  std::shared_lock gate(gate_);  // no resize moves the map meanwhile
+  MDB_envinfo info{};
+  if (mdb_env_info(env_, &info) != 0 || info.me_mapaddr == nullptr) return;
+  // A shared, read-only file mapping: MADV_DONTNEED only unmaps; the data is the file's.
+  ::madvise(info.me_mapaddr, info.me_mapsize, MADV_DONTNEED);
 }
 
 std::uint64_t TileStore::disk_bytes() const {

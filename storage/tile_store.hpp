@@ -139,6 +139,14 @@ class TileStore {
   // Opened without the lock file (see the header).
   bool lock_free() const { return lock_free_; }
   std::uint64_t map_bytes() const;
+  // Drops this process's mappings of the archive's pages (madvise MADV_DONTNEED over the
+  // read-only LMDB map): the pages stay in the page cache and are mapped again when next read,
+  // so nothing a reader sees changes, but the resident set — which counts every page of the map
+  // the process has read — falls. A long read of a large archive (detection over a whole scan,
+  // algorithms/surface_tiles.hpp) calls it now and then, so its RSS stays within its budget
+  // rather than growing with the archive. Thread-safety: any thread, snapshots open or not
+  // (their spans stay valid: the map stays where it is).
+  void ReleaseMappedPages() const;
   std::uint64_t map_growths() const { return map_growths_.load(); }
   // Reader slots of dead processes cleared when the store was opened.
   int stale_readers_cleared() const { return stale_readers_cleared_; }
