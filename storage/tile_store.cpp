@@ -4,6 +4,7 @@
 #include <sys/mman.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <sys/statvfs.h>
 #include <unistd.h>
 
@@ -273,11 +274,27 @@ std::uint64_t TileStore::map_bytes() const {
 }
 
 void TileStore::ReleaseMappedPages() const {
+  // LMDB does not say where it mapped the file (mdb_env_info's address is that of MDB_FIXEDMAP
+  // only), so the mappings of data.mdb are found in /proc/self/maps by device and inode.
+  struct stat file {};
+  if (::stat((directory_ + "/data.mdb").c_str(), &file) != 0) return;
   std::shared_lock gate(gate_);  // no resize moves the map meanwhile
-  MDB_envinfo info{};
-  if (mdb_env_info(env_, &info) != 0 || info.me_mapaddr == nullptr) return;
-  // A shared, read-only file mapping: MADV_DONTNEED only unmaps; the data is the file's.
-  ::madvise(info.me_mapaddr, info.me_mapsize, MADV_DONTNEED);
+  std::FILE* maps = std::fopen("/proc/self/maps", "r");
+  if (!maps) return;
+  char line[4096];
+  while (std::fgets(line, sizeof line, maps)) {
+    unsigned long start = 0, end = 0, offset = 0, inode = 0;
+    unsigned major_id = 0, minor_id = 0;
+    char perms[8] = {};
+    if (std::sscanf(line, "%lx-%lx %7s %lx %x:%x %lu", &start, &end, perms, &offset, &major_id,
+                    &minor_id, &inode) != 7)
+      continue;
+    if (inode != file.st_ino || major_id != major(file.st_dev) || minor_id != minor(file.st_dev))
+      continue;
+    // A shared, read-only file mapping: MADV_DONTNEED only unmaps; the data is the file's.
+    ::madvise(reinterpret_cast<void*>(start), end - start, MADV_DONTNEED);
+  }
+  std::fclose(maps);
 }
 
 std::uint64_t TileStore::disk_bytes() const {

@@ -144,8 +144,9 @@ class TileStore {
   // so nothing a reader sees changes, but the resident set — which counts every page of the map
   // the process has read — falls. A long read of a large archive (detection over a whole scan,
   // algorithms/surface_tiles.hpp) calls it now and then, so its RSS stays within its budget
-  // rather than growing with the archive. Thread-safety: any thread, snapshots open or not
-  // (their spans stay valid: the map stays where it is).
+  // rather than growing with the archive. The mappings are found in /proc/self/maps (LMDB does
+  // not say where it mapped the file); where there is none, nothing happens. Thread-safety: any
+  // thread, snapshots open or not (their spans stay valid: the map stays where it is).
   void ReleaseMappedPages() const;
   std::uint64_t map_growths() const { return map_growths_.load(); }
   // Reader slots of dead processes cleared when the store was opened.

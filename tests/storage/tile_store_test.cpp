@@ -4,6 +4,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdio>
+#include <span>
+#include <string>
 #include <thread>
 
 #include "storage/archive_meta.hpp"
@@ -57,6 +60,55 @@ TEST(TileStore, BatchIsAppliedAtomicallyAndVisibleToLaterSnapshots) {
                            })
                   .ok());
   EXPECT_EQ(seen, 2);
+}
+
+// This process's resident pages of mapped files (kB), or -1 where /proc does not say.
+long RssFileKb() {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  if (!f) return -1;
+  char line[256];
+  long kb = -1;
+  while (std::fgets(line, sizeof line, f))
+    if (std::sscanf(line, "RssFile: %ld kB", &kb) == 1) break;
+  std::fclose(f);
+  return kb;
+}
+
+// 48 MiB of values read through the map are resident (RssFile); after ReleaseMappedPages they are
+// not, and the spans of the open snapshot still read the same bytes.
+TEST(TileStore, ReleasedMappedPagesLeaveTheResidentSetAndReadTheSameAfter) {
+  TempDir dir;
+  {
+    StoreOptions create;
+    create.create = true;
+    auto store = std::move(TileStore::Open(dir.Sub("a"), create).value());
+    WriteBatch batch;
+    for (int i = 0; i < 48; ++i)
+      batch.Put(Db::kTiles, "k" + std::to_string(i), Value(1 << 20, static_cast<std::uint8_t>(i)));
+    ASSERT_TRUE(store->Apply(batch).ok());
+  }
+  StoreOptions read;
+  read.read_only = true;
+  auto store = std::move(TileStore::Open(dir.Sub("a"), read).value());
+  auto snapshot = std::move(store->Snapshot().value());
+  std::vector<std::span<const std::uint8_t>> values;
+  auto sum = [&] {
+    std::uint64_t total = 0;
+    for (const auto& v : values)
+      for (std::size_t i = 0; i < v.size(); i += 512)
+        total += v[i];
+    return total;
+  };
+  for (int i = 0; i < 48; ++i)
+    values.push_back(**snapshot.Get(Db::kTiles, "k" + std::to_string(i)));
+  const std::uint64_t expected = sum();
+  EXPECT_EQ(expected, std::uint64_t{47 * 48 / 2} * 2048);
+  const long resident = RssFileKb();
+  if (resident < 0) GTEST_SKIP() << "no RssFile in /proc/self/status";
+  store->ReleaseMappedPages();
+  const long released = RssFileKb();
+  EXPECT_LT(released, resident - 40 * 1024) << resident << " kB before, " << released << " after";
+  EXPECT_EQ(sum(), expected);
 }
 
 TEST(TileStore, MapGrowsFromOneMebibyteToHoldHundredMebibytesExactlyOnce) {
