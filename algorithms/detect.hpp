@@ -8,9 +8,11 @@
 // refits on a bounded sample, roll-back on drift).
 //   0. Strips: the scan is cut into strips of whole tile columns, about strip_points points each
 //      (from the scan's size only), and steps 1 and 2 run per strip (algorithms/detect_strip.hpp),
-//      in parallel on TBB, growth stopping at a strip's border; step 3 merges over all strips, so
-//      a surface across a border is one primitive with a piece on either side. A scan under
-//      2 × strip_points (32 M points) is one strip, grown as before strips.
+//      in parallel on TBB. A strip seeds in its own columns (those within strip_halo columns of a
+//      border last) and grows on into strip_halo tile columns of its neighbours, stopping there;
+//      step 3 merges over all strips and deduplicates the labels of the halo tiles
+//      (algorithms/detect_merge.hpp), so a surface across a border is one primitive. A scan under
+//      2 × strip_points is one strip, grown as before strips.
 //   1. Plane pass, tile by tile: seeds are points on every seed_stride-th cell, highest planarity
 //      confidence k_p first (seed 001 eq. 4.2, from the `normals` layer), whose free 7 × 7 (else
 //      5 × 5) window fits a plane within max_seed_scale. A grown plane that a quadratic height
@@ -32,11 +34,15 @@
 //      cones and tori likewise) whose bounding boxes are at most max(merge_gap, half the smaller
 //      region's box diagonal) apart are one primitive with several pieces (a wall seen between
 //      pilasters, the paper's Fig. 9), refitted on their joint sample from the largest piece's
-//      surface; a region nine tenths on a larger neighbour of another type joins it.
+//      surface; a region nine tenths on a larger neighbour of another type joins it; pieces of two
+//      strips that label the same points of a halo tile are one surface, and such a point keeps
+//      its own strip's label.
 // Memory: the tile cache budget, plus the label and visit maps within the budget given (8 bytes
 // a point of the tiles in use, the others packed, algorithms/growth/point_maps.hpp), plus the
-// packed labels of the result, plus per region its member list (8 bytes a point, at most
-// max_region_points) and its fit sample (bounded).
+// packed labels of the result, plus per region its member list (8 bytes a point, at most its
+// strip's and halo's points) and its fit sample (bounded), plus per kept piece a merge sample of
+// 24 KB at most. The archive's mapped pages leave the resident set as the tiles are read
+// (algorithms/surface_tiles.hpp).
 // Worst case: each tile is read by both passes plus the growth that reaches it; a seed costs a
 // few small fits, a region O(points) growth plus O(log points) refits on a bounded sample.
 // Thread-safety: one call per SurfaceTiles at a time; the store overload runs its strips on
@@ -73,10 +79,13 @@ struct DetectOptions {
   // Strips of about this many points (whole tile columns) are grown independently, in parallel,
   // and their pieces merged (the first two steps per strip, the merge over all); the strips
   // follow from the scan's size alone, so the result does not depend on the threads. Each strip
-  // seeds in its own columns and grows on into strip_halo tile columns of its neighbours, where
-  // the merge deduplicates the two strips' labels (algorithms/detect_merge.hpp): a surface cut by
-  // a border is grown past it from either side, so it is not left as short pieces of other
-  // types beside it (algorithms/README.md: figures).
+  // seeds in its own columns, those within strip_halo columns of a border last, and grows on
+  // into strip_halo tile columns of its neighbours, where the merge deduplicates the two strips'
+  // labels (algorithms/detect_merge.hpp): a surface cut by a border is grown past it from either
+  // side and its pieces share points there, so it is not left as short pieces of other types.
+  // Why 4 M: an ordinary scan of 8 M points or more runs on two cores, and a region's member list
+  // is bounded by its strip; why a halo of one tile column: two were no better (the hall at
+  // 9.3 M points: 25 false of 252 against 22 of 248, algorithms/README.md).
   std::uint64_t strip_points = 4'000'000;
   std::uint32_t strip_halo = 1;
   // Cylinders snapped to a standard pipe size (seed 000 §5.2, algorithms/snap_fit.hpp): refitted

@@ -75,8 +75,8 @@ class SurfaceTiles::Impl {
   }
 
   static constexpr TileForm kSurfaceForm = ScanReader::kFirstDerivedForm + 1;
-  // About 17 bytes of points and normals tiles a point: some 17 MB of the map between releases.
-  static constexpr std::uint64_t kReleaseEveryPoints = 1u << 20;
+  // About 17 bytes of points and normals tiles a point: some 4 MB of the map between releases.
+  static constexpr std::uint64_t kReleaseEveryPoints = 1u << 18;
   const TileStore& store_;
   std::uint64_t points_since_release_ = 0;
   std::unique_ptr<ScanReader> reader_;  // the snapshot, cache and recent front

@@ -13,7 +13,7 @@
 // cost of MeshView-based growth (about 380 k vertices/s).
 // Memory: the cache budget (about 48 bytes per cached point) plus the reader's recent front (16
 // tiles) and a few tiles pinned by callers. The archive's mapped pages it reads leave the
-// process's resident set every 1 M points decoded (TileStore::ReleaseMappedPages), so a walk over
+// process's resident set every 256 k points decoded (TileStore::ReleaseMappedPages), so a walk over
 // a large scan does not hold the scan's file pages in its RSS.
 // Thread-safety: one thread per SurfaceTiles; several over one store may run in parallel. Keep
 // the object short-lived where this process writes to the store afterwards (its snapshot holds

@@ -137,14 +137,17 @@ Result<DetectResult> DetectScan(const JobContext& context, const DetectOptions& 
   const std::uint64_t memory = context.options.memory_bytes;
   DetectResult result;
   {
-    // Half the budget caches decoded tiles, a quarter holds the label maps (shared out among the
-    // strips running at once); the packed labels and the pieces take part of the rest.
+    // Three eighths of the budget cache decoded tiles, a quarter holds the label maps (shared out
+    // among the strips running at once); the rest is for what no budget bounds exactly: the
+    // readers' recent fronts, the regions' member lists, the pieces, the packed labels, the
+    // archive's pages mapped between releases and the heap's slack (at --memory 256M on a
+    // 9.3 M-point scan, half the budget for the cache gave a peak RSS of 308 MB).
     ASBUILT_ASSIGN_OR_RETURN(
         const TileGrid grid,
         TileGrid::Create(scan.columns, scan.rows, scan.tile_size, scan.azimuth_wraps));
     ScanProgress progress(context.observer, context.options.progress, "detect", scan, index, scans,
                           (detect.curved ? 2ull : 1ull) * grid.tile_count());
-    auto detected = DetectPrimitives(context.store, scan, detect, {memory / 2, memory / 4},
+    auto detected = DetectPrimitives(context.store, scan, detect, {memory / 8 * 3, memory / 4},
                                      static_cast<int>(context.options.threads),
                                      &progress.reporter(), context.cancel);
     progress.Finish();

@@ -357,10 +357,10 @@ std::map<int, int> FindFloorWallPipe(const std::vector<DetectedPrimitive>& primi
   return found;
 }
 
-// Strips of 30 000 points (5 of the scene's 23 tile columns: growth stops at their borders, the
-// merge joins the pieces) run on 1 and on 2 threads give the same result, primitive for primitive
-// and label for label; and the same surfaces as one strip over the whole scan, labelling as many
-// of their points within 2 %.
+// Strips of 30 000 points (5 of the scene's 23 tile columns: growth stops at the end of their
+// halos, the merge joins the pieces and deduplicates the halos' labels) run on 1 and on 2 threads
+// give the same result, primitive for primitive and label for label; and the same surfaces as one
+// strip over the whole scan, labelling as many of their points within 2 %.
 TEST(Detect, StripsGiveTheSameResultOnOneAndTwoThreadsAndTheSameSurfacesAsOneStrip) {
   auto s = MakeScene();
   auto store = OpenRead(s->archive);
