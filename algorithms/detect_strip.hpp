@@ -1,12 +1,13 @@
 // Detection's region passes over one strip of a scan (algorithms/detect.hpp, steps 1 and 2):
 // seeding, the choice of the surface type and growth over the lattice, confined to a range of
 // tile columns, giving the strip's kept regions (pieces) and the label of each of its points.
-// Seeds lie in the strip's own columns; growth reaches on into a halo of its neighbours' columns
-// and stops at the halo's end like at a depth break. Strips are independent — each has its own
-// label maps and reads its own tiles — so that detection runs them in parallel and merges their
-// pieces (detect.cpp), where two strips' labels of one halo tile are deduplicated.
+// Seeds lie in the strip's own columns (those within the halo's width of a border last); growth
+// reaches on into a halo of its neighbours' columns and stops at the halo's end like at a depth
+// break. Strips are independent — each has its own label maps and reads its own tiles — so that
+// detection runs them in parallel and merges their pieces (algorithms/detect_merge.hpp), where
+// two strips' labels of one halo tile are deduplicated.
 // Memory: the label and visit maps within `maps_budget` (algorithms/growth/point_maps.hpp), the
-// pieces (a sample of at most 5000 points each) and the strip's packed labels.
+// pieces (a merge sample of at most 24 KB each) and the strip's packed labels.
 // Thread-safety: one call per SurfaceTiles at a time; calls on different SurfaceTiles over one
 // store may run in parallel.
 #pragma once
