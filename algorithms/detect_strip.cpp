@@ -93,8 +93,7 @@ struct WindowSeed {
 
 LatticeGrowOptions GrowOptionsOf(const DetectOptions& d, StripRange strip) {
   LatticeGrowOptions g;
-  g.first_col = strip.first_col;
-  g.end_col = strip.end_col;
+  static_cast<LatticeRules&>(g) = strip.grow;
   g.distance_tolerance = d.distance_tolerance;
   g.angle_tolerance_degrees = d.angle_tolerance_degrees;
   g.max_edge_factor = d.max_edge_factor;
@@ -121,12 +120,20 @@ class StripDetector {
   }
 
   Status Run(StripResult& result) {
-    // The strip's tiles in row-major order, as the whole grid's were before strips.
-    std::vector<std::uint32_t> order;
+    // The strip's own tiles (those it seeds in) in row-major order, as the whole grid's were
+    // before strips.
+    // Those within strip_halo columns of a border come last: a seed there sees its surface on one
+    // side only (growth stops at the halo's end), and a curved surface fitted to so short a span
+    // is ill-conditioned (a torus arch cut near its apex grew as pieces of wrong radii and cones);
+    // grown from the strip's interior first, the surface reaches the border zone well fitted.
+    std::vector<std::uint32_t> order, border;
     const TileGrid& grid = tiles_.grid();
-    for (std::uint32_t t = 0; t < grid.tile_count(); ++t)
-      if (t % grid.tile_cols() >= strip_.first_col && t % grid.tile_cols() < strip_.end_col)
-        order.push_back(t);
+    for (std::uint32_t t = 0; t < grid.tile_count(); ++t) {
+      const std::uint32_t c = t % grid.tile_cols();
+      if (c >= strip_.first_col && c < strip_.end_col)
+        (NearBorder(c) ? border : order).push_back(t);
+    }
+    order.insert(order.end(), border.begin(), border.end());
     for (std::uint32_t t : order) {
       ASBUILT_RETURN_IF_ERROR(CheckCancel());
       ASBUILT_RETURN_IF_ERROR(PlanePass(t));
@@ -143,10 +150,11 @@ class StripDetector {
     stats_.regions = pieces_.size();
     stats_.maps_peak_bytes = maps_.peak_bytes();
     stats_.maps_packs = maps_.packs();
-    // The labels out of the maps tile by tile, packed: the stamps go.
+    // The labels out of the maps tile by tile, packed, the halo's too: the stamps go.
     result.labels = DetectLabels(grid.tile_count());
     std::vector<std::uint32_t> labels;
-    for (std::uint32_t t : order) {
+    for (std::uint32_t t = 0; t < grid.tile_count(); ++t) {
+      if (!grow_options_.AllowsColumn(t % grid.tile_cols())) continue;
       maps_.TakeLabels(t, labels);
       result.labels.Set(t, labels);
     }
@@ -169,6 +177,21 @@ class StripDetector {
         std::to_string(maps_.resident_bytes() >> 20) + " MiB in use: raise --memory");
   }
 
+  // Whether own column c lies within strip_halo columns of a border with another strip (a
+  // column past the strip's own that growth may enter).
+  bool NearBorder(std::uint32_t c) const {
+    const std::uint32_t cols = tiles_.grid().tile_cols();
+    const bool wraps = grow_options_.wrap_cols != 0;
+    for (std::uint32_t d = 1; d <= o_.strip_halo; ++d)
+      for (const std::int64_t near : {std::int64_t{c} - d, std::int64_t{c} + d}) {
+        if (!wraps && (near < 0 || near >= cols)) continue;
+        const auto col = static_cast<std::uint32_t>((near + cols) % cols);
+        if ((col < strip_.first_col || col >= strip_.end_col) && grow_options_.AllowsColumn(col))
+          return true;
+      }
+    return false;
+  }
+
   Status CheckCancel() const {
     if (!CancelRequested(cancel_)) return Status::Ok();
     return Status::Cancelled("detection cancelled");
@@ -188,7 +211,7 @@ class StripDetector {
       for (int dc = -h; dc <= h; ++dc) {
         ASBUILT_ASSIGN_OR_RETURN(const auto q, tiles_.LatticeNeighbour(tile, p, dc, dr, other));
         if (!q) continue;
-        if (other && !grow_options_.Allows(*other)) continue;  // another strip's
+        if (other && !grow_options_.Allows(*other)) continue;  // past the halo
         if (other) maps_.Ensure(*other);
         const SurfaceTile& qt = other ? *other : tile;
         if (maps_.Label(*q) != 0 || (qt.flags[q->point] & kFlagOutlier)) continue;
@@ -570,12 +593,15 @@ class StripDetector {
         piece.axial_lo[k] = s.axis_point[k] + h_lo * s.axis_dir[k];
         piece.axial_hi[k] = s.axis_point[k] + h_hi * s.axis_dir[k];
       }
-    // The merge refits on at most fit_sample points in all: each piece keeps a share.
+    // The merge's sample: an even share of the fit sample, bounded per piece.
     const std::size_t n = r.sample.points.size();
-    const std::size_t step = std::max<std::size_t>(1, n / 5000);
-    for (std::size_t i = 0; i < n; i += step) {
-      piece.points.push_back(r.sample.points[i]);
-      piece.normals.push_back(r.sample.normals[i]);
+    const std::size_t step = (n + RegionPiece::kPieceSample - 1) / RegionPiece::kPieceSample;
+    auto single = [](const Vec3& v) {
+      return std::array<float, 3>{float(v[0]), float(v[1]), float(v[2])};
+    };
+    for (std::size_t i = 0; i < n; i += std::max<std::size_t>(1, step)) {
+      piece.points.push_back(single(r.sample.points[i]));
+      piece.normals.push_back(single(r.sample.normals[i]));
       for (int k = 0; k < 3; ++k)
         piece.centroid[k] += r.sample.points[i][k];
     }
