@@ -34,8 +34,10 @@ add_executable(asbuilt
   cli/cmd_export_model.cpp
   cli/summary_print.cpp
   cli/cmd_serve.cpp
+  cli/model_api.cpp
   cli/cmd_query.cpp
   cli/query_jobs.cpp
+  cli/query_model.cpp
   cli/cmd_bench.cpp
 )
 target_link_libraries(asbuilt PRIVATE asbuilt_server asbuilt_client asbuilt_io_bench)

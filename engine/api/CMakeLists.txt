@@ -11,7 +11,7 @@ target_include_directories(asbuilt_api_schema SYSTEM PUBLIC ${CAPNPC_OUTPUT_DIR}
 target_link_libraries(asbuilt_api_schema PUBLIC CapnProto::capnp)
 
 # The C++ client: depends on Cap'n Proto and the schema only, not on the engine.
-add_library(asbuilt_client STATIC client.cpp)
+add_library(asbuilt_client STATIC client.cpp client_model.cpp)
 target_include_directories(asbuilt_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(asbuilt_client
   PRIVATE asbuilt_api_schema CapnProto::capnp-rpc CapnProto::kj-async asbuilt_warnings)
@@ -24,6 +24,7 @@ add_library(asbuilt_server STATIC
   wire_convert.cpp
   tile_stream.cpp
   job_runner.cpp
+  model_calls.cpp
   archive_service.cpp
   server.cpp
 )

@@ -24,6 +24,7 @@
 #include "engine/api/asbuilt.capnp.h"
 #include "engine/api/call_support.hpp"
 #include "engine/api/job_runner.hpp"
+#include "engine/api/model_calls.hpp"
 #include "engine/api/tile_stream.hpp"
 #include "engine/api/wire_convert.hpp"
 #include "index/tile_grid.hpp"
@@ -244,7 +245,50 @@ class WriterService final : public wire::Writer::Server, private ServiceBase {
   }
 
   kj::Promise<void> runJob(RunJobContext context) override { return RunJobCall(context, true); }
+
+  kj::Promise<void> editModel(EditModelContext context) override {
+    auto guard = Begin(context.getParams());
+    const auto text = context.getParams().getJson();
+    ServerCore& core = core_;
+    return Track(OnWorker<std::string>(core_,
+                                       [&core, json = std::string(text.cStr(), text.size())](
+                                           const std::atomic<bool>&) -> Answer<std::string> {
+                                         return EditModel(core.store, core.options.archive,
+                                                          core.model, json);
+                                       })
+                     .then([context](Answer<std::string>&& answer) mutable {
+                       context.getResults().setJson(answer.Take());
+                     }),
+                 kj::mv(guard));
+  }
+
+  kj::Promise<void> undoModel(UndoModelContext context) override { return UndoRedo(context, true); }
+  kj::Promise<void> redoModel(RedoModelContext context) override {
+    return UndoRedo(context, false);
+  }
+
+ private:
+  template <typename Context>
+  kj::Promise<void> UndoRedo(Context context, bool undo) {
+    auto guard = Begin(context.getParams());
+    ServerCore& core = core_;
+    return Track(OnWorker<std::string>(
+                     core_,
+                     [&core, undo](const std::atomic<bool>&) -> Answer<std::string> {
+                       return UndoRedoModel(core.store, core.options.archive, core.model, undo);
+                     })
+                     .then([context](Answer<std::string>&& answer) mutable {
+                       context.getResults().setJson(answer.Take());
+                     }),
+                 kj::mv(guard));
+  }
 };
+
+// The version a model call reads: the head, or the one asked for.
+std::optional<std::uint64_t> RequestedVersion(wire::ModelRequest::Reader request) {
+  if (request.getAtHead()) return std::nullopt;
+  return request.getVersion();
+}
 
 class ArchiveService final : public wire::Archive::Server, private ServiceBase {
  public:
@@ -565,6 +609,76 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
   }
 
   kj::Promise<void> runJob(RunJobContext context) override { return RunJobCall(context, false); }
+
+  kj::Promise<void> model(ModelContext context) override {
+    auto guard = Begin(context.getParams());
+    const auto version = RequestedVersion(context.getParams().getRequest());
+    const ServerCore& core = core_;
+    return Track(
+        OnWorker<std::string>(core_,
+                              [&core, version](const std::atomic<bool>&) -> Answer<std::string> {
+                                return ModelDocument(core.store, core.model, version);
+                              })
+            .then([context](Answer<std::string>&& answer) mutable {
+              const std::string json = answer.Take();
+              context.getResults(capnp::MessageSize{json.size() / 8 + 16, 0}).setJson(json);
+            }),
+        kj::mv(guard));
+  }
+
+  kj::Promise<void> modelHistory(ModelHistoryContext context) override {
+    auto guard = Begin(context.getParams());
+    const ServerCore& core = core_;
+    return Track(
+        OnWorker<std::string>(core_,
+                              [&core](const std::atomic<bool>&) -> Answer<std::string> {
+                                return HistoryDocument(core.store, core.model);
+                              })
+            .then([context](Answer<std::string>&& answer) mutable {
+              const std::string json = answer.Take();
+              context.getResults(capnp::MessageSize{json.size() / 8 + 16, 0}).setJson(json);
+            }),
+        kj::mv(guard));
+  }
+
+  kj::Promise<void> modelMesh(ModelMeshContext context) override {
+    auto guard = Begin(context.getParams());
+    const auto request = context.getParams().getRequest();
+    const auto version = RequestedVersion(request.getModel());
+    std::vector<std::uint64_t> ids;
+    for (const std::uint64_t id : request.getFeatures())
+      ids.push_back(id);
+    const double tolerance = request.getChordalTolerance();
+    const ServerCore& core = core_;
+    return Track(OnWorker<ModelMeshes>(
+                     core_,
+                     [&core, version, ids = std::move(ids),
+                      tolerance](const std::atomic<bool>&) -> Answer<ModelMeshes> {
+                       bool too_large = false;
+                       auto meshes = MeshModel(core.store, core.model, version, ids, tolerance,
+                                               core.options.limits.max_result_bytes, &too_large);
+                       if (too_large)
+                         return Answer<ModelMeshes>::TooLarge(meshes.status().message());
+                       return Answer<ModelMeshes>(std::move(meshes));
+                     })
+                     .then([context](Answer<ModelMeshes>&& answer) mutable {
+                       const ModelMeshes meshes = answer.Take();
+                       std::uint64_t words = 16;
+                       for (const FeatureMeshData& m : meshes.meshes)
+                         words += (m.vertices.size() + m.triangles.size()) / 2 + 16;
+                       auto results = context.getResults(capnp::MessageSize{words, 0});
+                       results.setVersion(meshes.version);
+                       auto list = results.initMeshes(static_cast<unsigned>(meshes.meshes.size()));
+                       for (unsigned i = 0; i < meshes.meshes.size(); ++i) {
+                         const FeatureMeshData& m = meshes.meshes[i];
+                         list[i].setId(m.id);
+                         list[i].setVertices(kj::arrayPtr(m.vertices.data(), m.vertices.size()));
+                         list[i].setTriangles(kj::arrayPtr(m.triangles.data(), m.triangles.size()));
+                         list[i].setSolidVolume(m.solid_volume);
+                       }
+                     }),
+                 kj::mv(guard));
+  }
 
   kj::Promise<void> openWriter(OpenWriterContext context) override {
     auto guard = Begin(context.getParams());

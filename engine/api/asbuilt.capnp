@@ -538,6 +538,39 @@ interface Writer {
   # Runs any job of Archive.jobs, those that write included (`detect` writes layer `labels`), as
   # Archive.runJob does; a writing job holds the archive's lock (one writing job at a time).
   runJob @1 (request :JobRequest, progress :ProgressSink) -> (result :JobResult);
+  # Edits the feature model as `asbuilt model` does, one version each (under the archive's lock;
+  # the store validates the whole model first: a refused edit, `invalidArgument` with the store's
+  # message, changes nothing). `json` is {"description": "...", "added": [features],
+  # "replaced": [features], "removed": [ids]} with features as `Archive.model` lists them (an
+  # added feature with id 0, or none, gets the next free id). Answers {"version": {...},
+  # "head": id}.
+  editModel @2 (json :Text) -> (json :Text);
+  # Moves the head back one version / forward to the version undone last: {"undone"|"redone":
+  # {...}, "head": id}; `invalidArgument` when there is none.
+  undoModel @3 () -> (json :Text);
+  redoModel @4 () -> (json :Text);
+}
+
+# ---------------------------------------------------------------- the feature model
+
+# Which version of the model a call reads.
+struct ModelRequest {
+  atHead @0 :Bool = true;
+  version @1 :UInt64;         # when not atHead: a stored version, or 0 (the empty model)
+}
+
+struct ModelMeshRequest {
+  model @0 :ModelRequest;
+  features @1 :List(UInt64);  # ids; empty: every feature not consumed by a Boolean
+  chordalTolerance @2 :Float64 = 0.001;  # metres, in (0, 1]
+}
+
+# One feature's solid tessellated, world frame.
+struct FeatureMesh {
+  id @0 :UInt64;
+  vertices @1 :List(Float32); # x y z per vertex, metres
+  triangles @2 :List(UInt32); # 3 vertex indices per triangle, counter-clockwise seen from outside
+  solidVolume @3 :Float64;    # m³, of the exact solid the mesh approximates
 }
 
 # ---------------------------------------------------------------- jobs
@@ -594,4 +627,12 @@ interface Archive {
   # Runs a job that only reads (`fit`) on any server, with progress as Writer.runVisitor sends
   # it; dropping the call cancels the job. A job that writes fails `permissionDenied` here.
   runJob @13 (request :JobRequest, progress :ProgressSink) -> (result :JobResult);
+  # The feature model (storage/model_store.hpp) as the JSON `asbuilt model A list --json` prints:
+  # {"version", "frame", "units", "features": [...], "missing_scans": [...]}, from one snapshot.
+  model @14 (request :ModelRequest) -> (json :Text);
+  # Every version, as `asbuilt model A history --json` prints: {"head", "versions": [...]}.
+  modelHistory @15 () -> (json :Text);
+  # Features' solids as triangle meshes (a feature whose solid cannot be made fails the call
+  # naming it; `tooLarge` past the answer limit).
+  modelMesh @16 (request :ModelMeshRequest) -> (version :UInt64, meshes :List(FeatureMesh));
 }

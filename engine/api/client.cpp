@@ -14,6 +14,7 @@
 #include <exception>
 
 #include "engine/api/asbuilt.capnp.h"
+#include "engine/api/client_impl.hpp"
 
 namespace asbuilt::client {
 namespace {
@@ -42,8 +43,8 @@ constexpr CodeName kCodes[] = {
     {ErrorCode::kFailed, "failed"},
 };
 
-// "remote exception: [notFound] no scan 'x'" → (kNotFound, "no scan 'x'"); an exception without
-// a code takes it from its kj type.
+}  // namespace
+
 Error Translate(const kj::Exception& exception) {
   const std::string text = exception.getDescription().cStr();
   const std::size_t open = text.find('[');
@@ -65,28 +66,10 @@ Error Translate(const kj::Exception& exception) {
   }
 }
 
-// A primitive list as a vector: one copy of its bytes when the list has the plain layout, element
-// by element otherwise (a list the sender wrote in struct form, which Cap'n Proto allows).
-template <typename T, typename List>
-std::vector<T> ToVector(List list) {
-  std::vector<T> out(list.size());
-  const capnp::AnyList::Reader any(list);
-  const auto bytes = any.getRawBytes();
-  if (bytes.size() == out.size() * sizeof(T)) {
-    if (!out.empty()) std::memcpy(out.data(), bytes.begin(), bytes.size());
-  } else {
-    for (unsigned i = 0; i < list.size(); ++i)
-      out[i] = list[i];
-  }
-  return out;
-}
+namespace {
 
 std::vector<std::uint8_t> ToBytes(capnp::Data::Reader data) {
   return {data.begin(), data.end()};
-}
-
-std::string ToString(capnp::Text::Reader text) {
-  return {text.cStr(), text.size()};
 }
 
 Vec3 ToVec(wire::Vec3::Reader v) {
@@ -356,30 +339,6 @@ std::string_view ErrorCodeName(ErrorCode code) {
     if (entry.code == code) return entry.name;
   return "failed";
 }
-
-struct Client::Impl {
-  Impl(const std::string& address, const ClientOptions& options)
-      : rpc(address, 0, Options(options)), archive(rpc.getMain<wire::Archive>()) {}
-
-  static capnp::ReaderOptions Options(const ClientOptions& options) {
-    capnp::ReaderOptions reader;
-    reader.traversalLimitInWords = options.max_message_bytes / sizeof(capnp::word);
-    return reader;
-  }
-
-  // Runs `body` (which waits on the event loop), turning Cap'n Proto's exceptions into Errors.
-  template <typename F>
-  auto Call(F&& body) -> decltype(body()) {
-    try {
-      return body();
-    } catch (const kj::Exception& exception) {
-      throw Translate(exception);
-    }
-  }
-
-  capnp::EzRpcClient rpc;
-  wire::Archive::Client archive;
-};
 
 Client::Client(const std::string& address, const ClientOptions& options) {
   try {

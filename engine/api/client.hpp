@@ -374,6 +374,25 @@ struct ServerStats {
   std::uint32_t jobs = 0;  // visitor jobs and jobs running
 };
 
+// Which feature meshes Client::ModelMesh asks for.
+struct ModelMeshQuery {
+  std::optional<std::uint64_t> version;  // none: the head
+  std::vector<std::uint64_t> features;   // ids; empty: every feature not consumed by a Boolean
+  double chordal_tolerance = 0.001;      // metres
+};
+
+struct FeatureMesh {
+  std::uint64_t id = 0;
+  std::vector<float> vertices;           // x y z per vertex, world frame, metres
+  std::vector<std::uint32_t> triangles;  // 3 indices per triangle, counter-clockwise outside
+  double solid_volume = 0;               // m³, of the exact solid
+};
+
+struct ModelMeshes {
+  std::uint64_t version = 0;
+  std::vector<FeatureMesh> meshes;
+};
+
 struct ClientOptions {
   // The largest message accepted from the server (answers are at most the server's per-call
   // limit, 64 MiB by default).
@@ -417,6 +436,17 @@ class Client {
   JobReport RunJobAsWriter(const JobQuery& query, const std::string& token,
                            const ProgressCallback& on_progress);
   ServerStats Stats();
+
+  // The feature model (the head, or `version`) as the JSON `asbuilt model A list --json`
+  // prints, and its versions as `model A history --json` prints them.
+  std::string Model(std::optional<std::uint64_t> version = std::nullopt);
+  std::string ModelHistory();
+  // Edits through a writer (`token` as for RunVisitor): `json` as Writer.editModel documents it;
+  // the answers are JSON (the version written, undone or redone, and the head).
+  std::string EditModel(const std::string& json, const std::string& token);
+  std::string UndoModel(const std::string& token);
+  std::string RedoModel(const std::string& token);
+  ModelMeshes ModelMesh(const ModelMeshQuery& query);
 
  private:
   struct Impl;

@@ -289,7 +289,8 @@ std::size_t WorkerCount(const ServerOptions& options) {
 }
 
 Status RunServer(const ServerOptions& options, std::span<const VisitorEntry> visitors,
-                 std::span<const JobEntry> jobs, const ServerReady& ready) {
+                 std::span<const JobEntry> jobs, const ServerReady& ready,
+                 const ModelFunctions& model) {
   ASBUILT_RETURN_IF_ERROR(CheckLimits(options.limits));
   ASBUILT_ASSIGN_OR_RETURN(const ListenAddress address, ParseListenAddress(options.listen));
   if (options.writable && !address.local && options.token.empty())
@@ -316,6 +317,7 @@ Status RunServer(const ServerOptions& options, std::span<const VisitorEntry> vis
                     options,
                     visitors,
                     jobs,
+                    model,
                     pool,
                     std::filesystem::path(options.archive).filename().string(),
                     std::max<std::uint64_t>(options.memory_bytes / (2 * workers), 32ull << 20),

@@ -25,6 +25,7 @@
 #include <span>
 #include <string>
 
+#include "engine/api/model_functions.hpp"
 #include "engine/jobs/job.hpp"
 #include "engine/visit/visitor_registry.hpp"
 #include "storage/status.hpp"
@@ -47,10 +48,11 @@ struct ServerOptions {
   bool writable = false;
   std::string token;  // empty: none (refused for a writable server on a non-local address)
   ServerLimits limits;
-  unsigned threads = 2;                     // per call that renders (TBB)
-  std::uint64_t memory_bytes = 1ull << 30;  // workers = memory / (2 · max_result), in [2, min(32, cores)]
-  std::string version;                      // reported to clients
-  bool quiet = false;                       // no log lines on stderr
+  unsigned threads = 2;  // per call that renders (TBB)
+  std::uint64_t memory_bytes =
+      1ull << 30;       // workers = memory / (2 · max_result), in [2, min(32, cores)]
+  std::string version;  // reported to clients
+  bool quiet = false;   // no log lines on stderr
 };
 
 // Called once when the server is listening, with the address clients should use (the actual
@@ -60,9 +62,11 @@ using ServerReady = std::function<void(const std::string& address)>;
 // Serves until SIGINT or SIGTERM, then stops accepting, cancels streams and jobs (their finished
 // work is committed), joins its threads and returns Ok. kInvalidArgument for a bad address, a
 // writable non-local server without a token, or limits out of range; kNotFound for a missing
-// archive; kIoError when the address cannot be bound.
+// archive; kIoError when the address cannot be bound. `model`: how the feature model's calls make
+// their documents and meshes (engine/api/model_functions.hpp); without it they are unsupported.
 Status RunServer(const ServerOptions& options, std::span<const VisitorEntry> visitors,
-                 std::span<const JobEntry> jobs, const ServerReady& ready);
+                 std::span<const JobEntry> jobs, const ServerReady& ready,
+                 const ModelFunctions& model = {});
 
 // The number of worker threads a server with these options runs.
 std::size_t WorkerCount(const ServerOptions& options);

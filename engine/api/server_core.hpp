@@ -59,6 +59,7 @@ struct ServerCore {
   const ServerOptions& options;
   std::span<const VisitorEntry> visitors;
   std::span<const JobEntry> job_table;
+  const ModelFunctions& model;
   WorkerPool& pool;
   std::string archive_name;   // the directory's last component
   std::uint64_t call_memory;  // --memory share of one call (RenderImage, RenderView)

@@ -9,7 +9,7 @@ asbuilt_test(asbuilt_tools_tests
   LIBS asbuilt_algorithms asbuilt_job_table asbuilt_model asbuilt_simulator asbuilt_testkit_scenes PkgConfig::LMDB nlohmann_json::nlohmann_json
        PNG::PNG)
 # `asbuilt serve` and `asbuilt query` against each other; jobs through the server.
-target_sources(asbuilt_tools_tests PRIVATE query_cli_test.cpp query_jobs_test.cpp)
+target_sources(asbuilt_tools_tests PRIVATE query_cli_test.cpp query_jobs_test.cpp query_model_test.cpp)
 # Options generated from declared parameters, driven in-process.
 target_sources(asbuilt_tools_tests PRIVATE parameter_options_test.cpp)
 target_link_libraries(asbuilt_tools_tests PRIVATE asbuilt_cli_lib asbuilt_client)

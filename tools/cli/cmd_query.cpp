@@ -17,6 +17,7 @@
 #include "engine/imaging/png_writer.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/query_jobs.hpp"
+#include "tools/cli/query_model.hpp"
 #include "tools/cli/summary_print.hpp"
 
 namespace asbuilt::cli {
@@ -661,6 +662,7 @@ void AddQueryCommand(CLI::App& app, Invocation& invocation) {
   set(pick, [&o](client::Client& server) { return RunPick(o, server); });
 
   AddQueryJobCalls(*query, invocation, action);
+  AddQueryModelCalls(*query, action);
 
   CLI::App* stats = Sub(query, "stats", "The server's counters (JSON)");
   set(stats, [](client::Client& server) -> Status {

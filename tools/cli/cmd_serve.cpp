@@ -9,6 +9,7 @@
 #include "engine/api/server.hpp"
 #include "storage/byte_size.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/model_api.hpp"
 
 namespace asbuilt::cli {
 namespace {
@@ -55,13 +56,16 @@ void AddServeCommand(CLI::App& app, Invocation& invocation) {
         server.version = ASBUILT_VERSION;
         server.quiet = invocation.common.quiet;
         const std::size_t workers = api::WorkerCount(server);
+        const api::ModelFunctions model = AlgorithmModelFunctions();
         return api::RunServer(
-            server, AlgorithmVisitors(), AlgorithmJobs(), [&](const std::string& address) {
+            server, AlgorithmVisitors(), AlgorithmJobs(),
+            [&](const std::string& address) {
               // The first line on standard output names the address (scripts and tests read it).
               std::printf("asbuilt serve: listening on %s (%s, %zu workers)\n", address.c_str(),
                           o.writable ? "writable" : "read-only", workers);
               std::fflush(stdout);
-            });
+            },
+            model);
       });
   command->add_option("archive", options->archive, "Archive directory")->required();
   command
