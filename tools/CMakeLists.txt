@@ -32,6 +32,7 @@ add_executable(asbuilt
   cli/cmd_model.cpp
   cli/cmd_model_make.cpp
   cli/cmd_export_model.cpp
+  cli/model_outlines.cpp
   cli/summary_print.cpp
   cli/cmd_serve.cpp
   cli/model_api.cpp

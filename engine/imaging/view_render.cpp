@@ -14,6 +14,7 @@
 #include <numbers>
 #include <vector>
 
+#include "engine/imaging/image_overlay.hpp"
 #include "engine/imaging/png_writer.hpp"
 
 namespace asbuilt {
@@ -95,11 +96,21 @@ Result<ViewSummary> RenderView(const TileStore& store, const ScanInfo& scan,
   const std::uint32_t width = camera.width(), height = camera.height();
   PickMapFile pick_file;
   if (pick) ASBUILT_RETURN_IF_ERROR(pick_file.Open(options.pick_map, camera, scan.id));
-  ASBUILT_ASSIGN_OR_RETURN(
-      auto png,
-      PngWriter::Create(options.output, width, height,
-                        PixelBytes(options.kind) == 3 ? PngColour::kRgb : PngColour::kGrey));
+  // Behind the image plane a point has no pixel: NaN, which the overlay does not draw.
+  const ImageOverlay overlay(
+      scan, width, height,
+      [&camera](Angles angles) {
+        const auto pixel = camera.PixelAt(UnitDirection(angles));
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        return pixel ? *pixel : PixelPos{nan, nan};
+      },
+      options.overlay);
+  summary.overlay_pixels = overlay.pixels();
+  const bool rgb = PixelBytes(options.kind) == 3 || !options.overlay.empty();
+  ASBUILT_ASSIGN_OR_RETURN(auto png, PngWriter::Create(options.output, width, height,
+                                                       rgb ? PngColour::kRgb : PngColour::kGrey));
   if (progress) progress->SetTotal(height);
+  std::vector<std::uint8_t> painted;
 
   const std::size_t pixel_bytes = static_cast<std::size_t>(PixelBytes(options.kind));
   std::vector<CellPos> cells(std::size_t{width} * kBandRows);
@@ -159,8 +170,18 @@ Result<ViewSummary> RenderView(const TileStore& store, const ScanInfo& scan,
     });
     for (std::uint32_t y = y0; y < y1; ++y) {
       const std::size_t offset = std::size_t{y - y0} * width;
-      ASBUILT_RETURN_IF_ERROR(png->WriteRow(std::span<const std::uint8_t>(
-          &image[offset * pixel_bytes], std::size_t{width} * pixel_bytes)));
+      const std::span<const std::uint8_t> row(&image[offset * pixel_bytes],
+                                              std::size_t{width} * pixel_bytes);
+      if (options.overlay.empty()) {
+        ASBUILT_RETURN_IF_ERROR(png->WriteRow(row));
+      } else {
+        painted.resize(std::size_t{width} * 3);
+        for (std::size_t x = 0; x < width; ++x)
+          for (std::size_t c = 0; c < 3; ++c)
+            painted[3 * x + c] = row[pixel_bytes == 3 ? 3 * x + c : x];
+        overlay.Paint(y, painted, options.overlay_colour);
+        ASBUILT_RETURN_IF_ERROR(png->WriteRow(painted));
+      }
       if (pick) {
         ASBUILT_RETURN_IF_ERROR(
             pick_file.Write(&points[3 * offset], 3 * sizeof(float) * std::size_t{width}));

@@ -21,9 +21,11 @@
 // Thread-safety: each call reads its own snapshot; safe beside a writer.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "engine/imaging/cell_window.hpp"
 #include "engine/imaging/image_shading.hpp"
@@ -46,10 +48,14 @@ struct ViewOptions {
   std::string pick_map;  // empty: none
   std::uint64_t memory_bytes = 1ull << 30;
   unsigned threads = 0;
+  // World polylines drawn over the view (the image is then RGB), as ImageOptions::overlay.
+  std::vector<std::vector<Vec3>> overlay;
+  std::array<std::uint8_t, 3> overlay_colour{255, 40, 40};
 };
 
 struct ViewSummary {
   std::uint64_t pixels_with_point = 0;  // pixels whose ray met a return (a pick-map point)
+  std::uint64_t overlay_pixels = 0;     // pixels the overlay drew
   std::uint64_t tiles_read = 0;
   std::uint64_t peak_window_bytes = 0;
   Shading shading;

@@ -7,15 +7,15 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
+#include "algorithms/model/construct/vec3_eigen.hpp"
 #include "tools/simulator/labels_file.hpp"
 
 namespace asbuilt::testing {
 namespace {
 
-using V = Eigen::Vector3d;
-V E(const Vec3& v) {
-  return {v[0], v[1], v[2]};
-}
+using model_geometry::E;
+using model_geometry::V;
+
 Vec3 J3(const nlohmann::json& j) {
   return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
 }
@@ -135,8 +135,7 @@ struct VolumeOf {
                 std::sqrt(std::max(0.0, rr * rr - y * y)) * 2 * rb / steps;
     }
     const double branch = (E(t.branch_end) - E(t.branch_origin)).norm();
-    return kPi * rr * rr * (E(t.run_end) - E(t.run_start)).norm() + kPi * rb * rb * branch -
-           inside;
+    return kPi * rr * rr * (E(t.run_end) - E(t.run_start)).norm() + kPi * rb * rb * branch - inside;
   }
   template <typename T>
   double operator()(const T&) const {

@@ -94,6 +94,14 @@ TEST(ModelMakeCli, AutoModelsARunWithFlangesATeeAndAnElbowAndExportsAValidStep) 
   EXPECT_NE(image.out.find("outlines of " + std::to_string(features.size()) + " model features"),
             std::string::npos)
       << image.out;
+  // And over a perspective view towards the run (the scanner looks along +y at it).
+  const auto view = Cli({"view", d.Sub("a"), "--scan", "0", "--yaw", "90", "--pitch", "20", "--fov",
+                         "90", "--size", "400x300", "--model", "-o", d.Sub("v.png")});
+  ASSERT_EQ(view.exit_code, 0) << view.err;
+  EXPECT_NE(view.out.find("outlines of " + std::to_string(features.size()) + " model features"),
+            std::string::npos)
+      << view.out;
+  EXPECT_EQ(view.out.find("(0 pixels)"), std::string::npos) << view.out;
   // A second run refuses to duplicate the first; --replace makes it again as one version.
   const auto again = Cli({"model", d.Sub("a"), "auto", "-q"});
   EXPECT_EQ(again.exit_code, 1);

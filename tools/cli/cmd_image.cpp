@@ -2,11 +2,10 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
-#include "algorithms/model/construct/outline.hpp"
 #include "engine/imaging/image_render.hpp"
 #include "engine/imaging/png_writer.hpp"
-#include "storage/model_store.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/model_outlines.hpp"
 
 namespace asbuilt::cli {
 namespace {
@@ -17,18 +16,6 @@ struct ImageCliOptions {
   double max_latitude = 85;
   bool model = false;
 };
-
-// The outlines of every feature of the archive's model (head version), world frame.
-Result<std::vector<std::vector<Vec3>>> ModelOutlines(const TileStore& store, std::size_t& count) {
-  ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, store.Snapshot());
-  ASBUILT_ASSIGN_OR_RETURN(const FeatureModel model, ReadModel(snapshot));
-  std::vector<std::vector<Vec3>> lines;
-  for (const Feature& f : model.features)
-    for (auto& line : FeatureOutline(f))
-      lines.push_back(std::move(line));
-  count = model.features.size();
-  return lines;
-}
 
 }  // namespace
 

@@ -9,6 +9,7 @@
 #include "engine/imaging/png_writer.hpp"
 #include "engine/imaging/view_render.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/model_outlines.hpp"
 
 namespace asbuilt::cli {
 namespace {
@@ -19,6 +20,7 @@ struct ViewCliOptions {
   std::string archive, scan, kind = "reflectance", size, rect, rect_size, output, pick_map;
   std::string percentile, sampling = "nearest";
   std::optional<double> yaw, pitch, fov;
+  bool model = false;
 };
 
 // "u0,v0,u1,v1" → two corners.
@@ -84,6 +86,10 @@ void AddViewCommand(CLI::App& app, Invocation& invocation) {
               camera, PerspectiveCamera::FitRegion(image, corners.first, corners.second, size.width,
                                                    size.height));
         }
+        std::size_t features = 0;
+        if (options->model) {
+          ASBUILT_ASSIGN_OR_RETURN(view.overlay, ModelOutlines(*store, features));
+        }
         ProgressReporter progress("view", 0, "rows", invocation.common.progress, stderr, "pixels");
         ASBUILT_ASSIGN_OR_RETURN(const ViewSummary summary,
                                  RenderView(*store, scan, *camera, view, &progress));
@@ -96,6 +102,9 @@ void AddViewCommand(CLI::App& app, Invocation& invocation) {
               scan.name.c_str(), camera->yaw() / kRadian, camera->pitch() / kRadian,
               camera->horizontal_fov() / kRadian,
               static_cast<unsigned long long>(summary.pixels_with_point));
+        if (options->model && !invocation.common.quiet)
+          std::printf("  with the outlines of %zu model features (%llu pixels)\n", features,
+                      static_cast<unsigned long long>(summary.overlay_pixels));
         return Status::Ok();
       });
   command->add_option("archive", options->archive, "Archive directory")->required();
@@ -121,6 +130,8 @@ void AddViewCommand(CLI::App& app, Invocation& invocation) {
                       "Also write each pixel's scanner-frame point (float32 xyz, NaN where "
                       "none; header in engine/imaging/view_render.hpp)");
   command->add_option("-o,--output", options->output, "Output PNG")->required();
+  command->add_flag("--model", options->model,
+                    "Draw the outlines of the archive's feature model over the view (red)");
 }
 
 }  // namespace asbuilt::cli

@@ -10,17 +10,15 @@
 
 #include "algorithms/model/construct/flange_search.hpp"
 #include "algorithms/model/construct/ports.hpp"
+#include "algorithms/model/construct/vec3_eigen.hpp"
 
 namespace asbuilt {
 namespace {
 
-using V = Eigen::Vector3d;
-V E(const Vec3& v) {
-  return {v[0], v[1], v[2]};
-}
-Vec3 A(const V& v) {
-  return {v.x(), v.y(), v.z()};
-}
+using model_geometry::A;
+using model_geometry::E;
+using model_geometry::V;
+
 constexpr double kDegree = std::numbers::pi / 180;
 
 // A straight piece of pipe while the model is made: its axis from a to b, its size and sources.

@@ -6,17 +6,16 @@
 #include <cstdio>
 #include <numbers>
 
+#include "algorithms/model/construct/vec3_eigen.hpp"
+
 namespace asbuilt {
 namespace {
 
-using V = Eigen::Vector3d;
+using model_geometry::A;
+using model_geometry::E;
+using model_geometry::V;
+
 using V2 = Eigen::Vector2d;
-V E(const Vec3& v) {
-  return {v[0], v[1], v[2]};
-}
-Vec3 A(const V& v) {
-  return {v.x(), v.y(), v.z()};
-}
 constexpr double kDegree = std::numbers::pi / 180;
 
 std::string Mm(double metres) {

@@ -5,13 +5,13 @@
 #include <cmath>
 #include <numbers>
 
+#include "algorithms/model/construct/vec3_eigen.hpp"
+
 namespace asbuilt {
 namespace {
 
-using V = Eigen::Vector3d;
-V E(const Vec3& v) {
-  return {v[0], v[1], v[2]};
-}
+using model_geometry::E;
+using model_geometry::V;
 
 // The angle about the axis the points cover: 2π less the largest gap between sorted angles.
 double Coverage(std::vector<double>& angles) {

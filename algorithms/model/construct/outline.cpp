@@ -4,17 +4,16 @@
 #include <cmath>
 #include <numbers>
 
+#include "algorithms/model/construct/vec3_eigen.hpp"
+
 namespace asbuilt {
 namespace {
 
-using V = Eigen::Vector3d;
+using model_geometry::A;
+using model_geometry::E;
+using model_geometry::V;
+
 using Lines = std::vector<std::vector<Vec3>>;
-V E(const Vec3& v) {
-  return {v[0], v[1], v[2]};
-}
-Vec3 A(const V& v) {
-  return {v.x(), v.y(), v.z()};
-}
 constexpr double kTau = 2 * std::numbers::pi;
 
 std::vector<Vec3> Circle(const V& centre, const V& axis, double radius, int segments) {

@@ -4,16 +4,14 @@
 #include <cmath>
 #include <type_traits>
 
+#include "algorithms/model/construct/vec3_eigen.hpp"
+
 namespace asbuilt {
 namespace {
 
-using V = Eigen::Vector3d;
-V E(const Vec3& v) {
-  return {v[0], v[1], v[2]};
-}
-Vec3 A(const V& v) {
-  return {v.x(), v.y(), v.z()};
-}
+using model_geometry::A;
+using model_geometry::E;
+using model_geometry::V;
 
 Port MakePort(const V& point, const V& direction, double diameter) {
   return Port{A(point), A(direction.normalized()), diameter};

@@ -5,18 +5,15 @@
 #include <string>
 #include <utility>
 
+#include "algorithms/model/construct/vec3_eigen.hpp"
 #include "engine/points/point_query.hpp"
 
 namespace asbuilt {
 namespace {
 
-using V = Eigen::Vector3d;
-V E(const Vec3& v) {
-  return {v[0], v[1], v[2]};
-}
-Vec3 A(const V& v) {
-  return {v.x(), v.y(), v.z()};
-}
+using model_geometry::A;
+using model_geometry::E;
+using model_geometry::V;
 
 // A cylinder's or cone's axial extent kept within what its pieces' boxes span along the axis:
 // the extent comes from the fit's sample and may reach past the points that were grown (a piece
