@@ -150,6 +150,13 @@ struct ArchiveSummary {
   tileRawBytes @9 :UInt64;
   diskBytes @10 :UInt64;
   pointLayerBytes @11 :UInt64;
+  modelVersion @12 :UInt64;                # the feature model's head version (0: no edit yet)
+  modelFeatures @13 :List(FeatureCount);   # its features by type, type names ascending
+}
+
+struct FeatureCount {
+  type @0 :Text;  # "pipe", "elbow", ... (storage/feature.hpp FeatureTypeName)
+  count @1 :UInt64;
 }
 
 # ---------------------------------------------------------------- tiles

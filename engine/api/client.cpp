@@ -391,6 +391,9 @@ ArchiveSummary Client::Info() {
     summary.tile_raw_bytes = s.getTileRawBytes();
     summary.disk_bytes = s.getDiskBytes();
     summary.point_layer_bytes = s.getPointLayerBytes();
+    summary.model_version = s.getModelVersion();
+    for (auto f : s.getModelFeatures())
+      summary.model_features.emplace_back(ToString(f.getType()), f.getCount());
     return summary;
   });
 }

@@ -134,6 +134,8 @@ struct ArchiveSummary {
   std::vector<LayerUsage> usage;
   std::uint64_t points = 0, tile_bytes = 0, tile_raw_bytes = 0, disk_bytes = 0;
   std::uint64_t point_layer_bytes = 0;
+  std::uint64_t model_version = 0;
+  std::vector<std::pair<std::string, std::uint64_t>> model_features;  // type → count
 };
 
 struct ScanList {

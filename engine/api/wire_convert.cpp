@@ -183,6 +183,13 @@ void FillSummary(const ArchiveSummary& summary, wire::ArchiveSummary::Builder ou
   out.setTileRawBytes(summary.tile_raw_bytes);
   out.setDiskBytes(summary.disk_bytes);
   out.setPointLayerBytes(summary.point_layer_bytes);
+  out.setModelVersion(summary.model_version);
+  auto features = out.initModelFeatures(static_cast<unsigned>(summary.model_features.size()));
+  unsigned i = 0;
+  for (const auto& [type, count] : summary.model_features) {
+    features[i].setType(type);
+    features[i++].setCount(count);
+  }
 }
 
 void FillPointTile(const PointTile& tile, wire::PointTile::Builder out) {

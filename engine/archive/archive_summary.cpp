@@ -3,6 +3,7 @@
 #include <map>
 
 #include "storage/blob_codec.hpp"
+#include "storage/model_store.hpp"
 #include "storage/tile_key.hpp"
 
 namespace asbuilt {
@@ -38,6 +39,10 @@ Result<ArchiveSummary> SummarizeArchive(const TileStore& store) {
     if (entry.layer == kPointsLayer) summary.point_layer_bytes += entry.bytes;
     summary.usage.push_back(entry);
   }
+  ASBUILT_ASSIGN_OR_RETURN(const FeatureModel model, ReadModel(snapshot));
+  summary.model_version = model.version;
+  for (const Feature& f : model.features)
+    ++summary.model_features[std::string(FeatureTypeName(f.geometry))];
   summary.disk_bytes = store.disk_bytes();
   return summary;
 }

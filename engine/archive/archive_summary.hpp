@@ -6,6 +6,8 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
+#include <string>
 #include <vector>
 
 #include "storage/archive_meta.hpp"
@@ -30,6 +32,10 @@ struct ArchiveSummary {
   std::uint64_t tile_bytes = 0, tile_raw_bytes = 0;
   std::uint64_t disk_bytes = 0;  // data file, allocated
   std::uint64_t point_layer_bytes = 0;
+  // The feature model (storage/model_store.hpp) at its head: its version (0: no edit yet) and
+  // its features by type name ("pipe" → 18).
+  std::uint64_t model_version = 0;
+  std::map<std::string, std::uint64_t> model_features;
 
   double bytes_per_point() const {
     return points ? static_cast<double>(point_layer_bytes) / points : 0.0;

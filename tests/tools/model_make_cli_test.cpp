@@ -75,6 +75,11 @@ TEST(ModelMakeCli, AutoModelsARunWithFlangesATeeAndAnElbowAndExportsAValidStep) 
       EXPECT_NEAR(e->bend_radius, 0.3048, 1e-9);
     }
   }
+  // `info` says what the model holds.
+  const auto info = Cli({"info", d.Sub("a")});
+  EXPECT_NE(info.out.find("model: version 1, " + std::to_string(features.size()) + " features ("),
+            std::string::npos)
+      << info.out;
   // The model's solids go out as a STEP assembly that reads back valid with the same volumes.
   const auto step = Cli({"export-model", d.Sub("a"), "-o", d.Sub("m.step"), "--check", "--json"});
   ASSERT_EQ(step.exit_code, 0) << step.err;

@@ -206,6 +206,9 @@ ArchiveSummary ToSummary(const client::ArchiveSummary& s) {
   summary.tile_raw_bytes = s.tile_raw_bytes;
   summary.disk_bytes = s.disk_bytes;
   summary.point_layer_bytes = s.point_layer_bytes;
+  summary.model_version = s.model_version;
+  for (const auto& [type, count] : s.model_features)
+    summary.model_features[type] = count;
   return summary;
 }
 

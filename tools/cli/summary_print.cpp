@@ -33,6 +33,7 @@ nlohmann::json SummaryJson(const ArchiveSummary& summary) {
   out["tile_bytes"] = summary.tile_bytes;
   out["bytes_per_point"] = summary.bytes_per_point();
   out["compression_ratio"] = summary.compression_ratio();
+  out["model"] = {{"version", summary.model_version}, {"features", summary.model_features}};
   out["scans"] = nlohmann::json::array();
   for (const ScanInfo& scan : summary.scans) {
     out["scans"].push_back(
@@ -161,6 +162,19 @@ void PrintSummary(const std::string& archive, const ArchiveSummary& summary) {
   for (const LayerUsage& usage : summary.usage)
     std::printf("  layer %-10s scan %u: %llu tiles, %s\n", usage.name.c_str(), usage.scan,
                 static_cast<unsigned long long>(usage.tiles), FormatByteSize(usage.bytes).c_str());
+  if (summary.model_features.empty()) {
+    std::printf("  model: no features (asbuilt model ARCHIVE auto, or add)\n");
+  } else {
+    std::uint64_t features = 0;
+    std::string types;
+    for (const auto& [type, count] : summary.model_features) {
+      features += count;
+      types += (types.empty() ? "" : ", ") + std::to_string(count) + " " + type;
+    }
+    std::printf("  model: version %llu, %llu features (%s)\n",
+                static_cast<unsigned long long>(summary.model_version),
+                static_cast<unsigned long long>(features), types.c_str());
+  }
   std::printf("  total: %llu points, %s on disk, %.2f bytes/point, compression %.2fx\n",
               static_cast<unsigned long long>(summary.points),
               FormatByteSize(summary.disk_bytes).c_str(), summary.bytes_per_point(),
