@@ -58,3 +58,6 @@ add_library(asbuilt_job_table STATIC jobs/job_table.cpp jobs/model_auto_job.cpp)
 target_link_libraries(asbuilt_job_table PUBLIC asbuilt_algorithms asbuilt_model_construct
                       asbuilt_model PRIVATE nlohmann_json::nlohmann_json asbuilt_warnings)
 add_subdirectory(model/solids)
+
+# Registration (algorithms/registration/README.md).
+add_subdirectory(registration)

@@ -24,10 +24,11 @@ add_library(asbuilt_storage STATIC
   feature_codec.cpp
   model_validation.cpp
   model_store.cpp
+  rigid_transform.cpp
   ${ASBUILT_SCHEMA_SOURCES}
 )
 target_include_directories(asbuilt_storage PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(asbuilt_storage SYSTEM PRIVATE ${CAPNPC_OUTPUT_DIR})
 target_link_libraries(asbuilt_storage
   PUBLIC Threads::Threads
-  PRIVATE CapnProto::capnp zstd::libzstd_shared PkgConfig::XXHASH PkgConfig::LMDB asbuilt_warnings)
+  PRIVATE Eigen3::Eigen CapnProto::capnp zstd::libzstd_shared PkgConfig::XXHASH PkgConfig::LMDB asbuilt_warnings)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numbers>
 #include <set>
 
 namespace asbuilt {
@@ -10,9 +11,9 @@ namespace {
 
 // Moves the points and turns the directions of each geometry type; sizes stay.
 struct Mover {
-  const RigidMotion& m;
-  void P(Vec3& p) const { p = m.Point(p); }
-  void D(Vec3& d) const { d = m.Direction(d); }
+  const RigidTransform& m;
+  void P(Vec3& p) const { p = Apply(m, p); }
+  void D(Vec3& d) const { d = Rotate(m, d); }
   void operator()(PipeFeature& g) const {
     P(g.start);
     P(g.end);
@@ -70,48 +71,30 @@ Status Unknown(std::uint64_t id) {
 
 }  // namespace
 
-Vec3 RigidMotion::Point(const Vec3& p) const {
-  const Vec3 d = Direction(p);
-  return {d[0] + translation[0], d[1] + translation[1], d[2] + translation[2]};
-}
-
-Vec3 RigidMotion::Direction(const Vec3& d) const {
-  const auto& r = rotation;
-  return {r[0] * d[0] + r[1] * d[1] + r[2] * d[2], r[3] * d[0] + r[4] * d[1] + r[5] * d[2],
-          r[6] * d[0] + r[7] * d[1] + r[8] * d[2]};
-}
-
-RigidMotion Translation(const Vec3& by) {
-  RigidMotion m;
+RigidTransform Translation(const Vec3& by) {
+  RigidTransform m;
   m.translation = by;
   return m;
 }
 
-Result<RigidMotion> Rotation(const Vec3& axis, const Vec3& about, double radians) {
+Result<RigidTransform> Rotation(const Vec3& axis, const Vec3& about, double radians) {
   if (!Finite(axis) || !Finite(about) || !std::isfinite(radians))
     return Status::InvalidArgument("rotation: axis, point and angle must be finite");
-  const double length = std::sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);
-  if (!(length > 0)) return Status::InvalidArgument("rotation: the axis is the zero vector");
-  const double x = axis[0] / length, y = axis[1] / length, z = axis[2] / length;
-  const double c = std::cos(radians), s = std::sin(radians), t = 1 - c;
-  // Rodrigues' formula: R = c·I + s·[k]× + (1 − c)·k kᵀ.
-  RigidMotion m;
-  m.rotation = {t * x * x + c,     t * x * y - s * z, t * x * z + s * y,
-                t * x * y + s * z, t * y * y + c,     t * y * z - s * x,
-                t * x * z - s * y, t * y * z + s * x, t * z * z + c};
   // About `about`: p ↦ R(p − a) + a, so the translation is a − R a.
-  const Vec3 turned = m.Direction(about);
+  ASBUILT_ASSIGN_OR_RETURN(RigidTransform m,
+                           FromAxisAngle(axis, radians * 180 / std::numbers::pi, {0, 0, 0}));
+  const Vec3 turned = Rotate(m, about);
   m.translation = {about[0] - turned[0], about[1] - turned[1], about[2] - turned[2]};
   return m;
 }
 
-FeatureGeometry Moved(const FeatureGeometry& geometry, const RigidMotion& motion) {
+FeatureGeometry Moved(const FeatureGeometry& geometry, const RigidTransform& motion) {
   FeatureGeometry moved = geometry;
   std::visit(Mover{motion}, moved);
   return moved;
 }
 
-Feature Moved(const Feature& feature, const RigidMotion& motion) {
+Feature Moved(const Feature& feature, const RigidTransform& motion) {
   Feature moved = feature;
   moved.geometry = Moved(feature.geometry, motion);
   return moved;
@@ -138,7 +121,7 @@ Result<std::vector<Feature>> CopyFeatures(const std::vector<Feature>& features,
     std::map<std::uint64_t, std::uint64_t> renumber;
     for (const Feature& f : features)
       renumber[f.id] = next++;
-    const RigidMotion motion = Translation({k * step[0], k * step[1], k * step[2]});
+    const RigidTransform motion = Translation({k * step[0], k * step[1], k * step[2]});
     for (const Feature& f : features) {
       Feature copy = Moved(f, motion);
       copy.id = renumber.at(f.id);
@@ -186,7 +169,7 @@ std::string DescribeFeatures(const FeatureModel& model, const std::vector<std::u
 }
 
 Result<ModelEdit> MoveEdit(const FeatureModel& model, const std::vector<std::uint64_t>& ids,
-                           const RigidMotion& motion, const std::string& verb) {
+                           const RigidTransform& motion, const std::string& verb) {
   if (ids.empty()) return Status::InvalidArgument(verb + ": no feature named");
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<std::uint64_t> all, WithOperands(model, ids));
   ModelEdit edit;
@@ -231,6 +214,18 @@ Result<ModelEdit> DeleteEdit(const FeatureModel& model, const std::vector<std::u
     if (kept.connections.size() != f.connections.size()) edit.replaced.push_back(std::move(kept));
   }
   return edit;
+}
+
+void AssignIds(std::vector<Feature>& features, std::uint64_t next) {
+  std::set<std::uint64_t> given;
+  for (const Feature& f : features)
+    if (f.id != 0) given.insert(f.id);
+  for (Feature& f : features) {
+    if (f.id != 0) continue;
+    while (given.contains(next))
+      ++next;
+    f.id = next++;
+  }
 }
 
 }  // namespace asbuilt

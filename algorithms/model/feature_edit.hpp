@@ -19,26 +19,19 @@
 
 #include "storage/feature.hpp"
 #include "storage/model_store.hpp"
+#include "storage/rigid_transform.hpp"
 #include "storage/status.hpp"
 
 namespace asbuilt {
 
-// p ↦ rotation·p + translation (rotation row-major, orthonormal).
-struct RigidMotion {
-  std::array<double, 9> rotation{1, 0, 0, 0, 1, 0, 0, 0, 1};
-  Vec3 translation{};
-  Vec3 Point(const Vec3& p) const;
-  Vec3 Direction(const Vec3& d) const;
-};
-
-RigidMotion Translation(const Vec3& by);
+RigidTransform Translation(const Vec3& by);
 // A turn of `radians` about the axis through `about` along `axis` (right-handed); kInvalidArgument
 // when the axis is zero or anything is not finite.
-Result<RigidMotion> Rotation(const Vec3& axis, const Vec3& about, double radians);
+Result<RigidTransform> Rotation(const Vec3& axis, const Vec3& about, double radians);
 
-FeatureGeometry Moved(const FeatureGeometry& geometry, const RigidMotion& motion);
+FeatureGeometry Moved(const FeatureGeometry& geometry, const RigidTransform& motion);
 // The feature with its geometry moved; id, standard, sources and connections kept.
-Feature Moved(const Feature& feature, const RigidMotion& motion);
+Feature Moved(const Feature& feature, const RigidTransform& motion);
 
 // `count` copies of `features` (a set closed under Boolean operands), copy k (1..count) moved
 // by k·step, ids from `first_id` up in the order of copies then features. kInvalidArgument when
@@ -55,10 +48,14 @@ Result<std::vector<std::uint64_t>> WithOperands(const FeatureModel& model,
 // the features `ids` of `model` (and their operands). Copies take ids from `first_id` (the
 // model's next_feature_id). Deleting a Boolean's operand without the Boolean is refused.
 Result<ModelEdit> MoveEdit(const FeatureModel& model, const std::vector<std::uint64_t>& ids,
-                           const RigidMotion& motion, const std::string& verb = "move");
+                           const RigidTransform& motion, const std::string& verb = "move");
 Result<ModelEdit> CopyEdit(const FeatureModel& model, const std::vector<std::uint64_t>& ids,
                            std::uint64_t first_id, int count, const Vec3& step);
 Result<ModelEdit> DeleteEdit(const FeatureModel& model, const std::vector<std::uint64_t>& ids);
+
+// Gives the features that have id 0 the next ids from `next` up that none of `features` holds;
+// ids already given are kept (as `model add --json` and the API's edits take them).
+void AssignIds(std::vector<Feature>& features, std::uint64_t next);
 
 // "pipe 12" for one feature, "3 features" for several.
 std::string DescribeFeatures(const FeatureModel& model, const std::vector<std::uint64_t>& ids);

@@ -93,14 +93,14 @@ void ExpectNear(const Vec3& got, const Vec3& want, const std::string& what) {
 }
 
 // `moved` is `f` under p ↦ R p + t with R the rotation `turn` (a direction map).
-void ExpectMoved(const Feature& f, const Feature& moved, const RigidMotion& motion) {
+void ExpectMoved(const Feature& f, const Feature& moved, const RigidTransform& motion) {
   const Fields before = Of(f), after = Of(moved);
   const std::string type(FeatureTypeName(f.geometry));
   ASSERT_EQ(before.points.size(), after.points.size());
   for (std::size_t i = 0; i < before.points.size(); ++i)
-    ExpectNear(after.points[i], motion.Point(before.points[i]), type + " point");
+    ExpectNear(after.points[i], Apply(motion, before.points[i]), type + " point");
   for (std::size_t i = 0; i < before.directions.size(); ++i)
-    ExpectNear(after.directions[i], motion.Direction(before.directions[i]), type + " direction");
+    ExpectNear(after.directions[i], Rotate(motion, before.directions[i]), type + " direction");
   EXPECT_EQ(after.sizes, before.sizes) << type << ": sizes stay";
   EXPECT_EQ(moved.id, f.id);
   EXPECT_EQ(moved.sources, f.sources);
@@ -110,7 +110,7 @@ void ExpectMoved(const Feature& f, const Feature& moved, const RigidMotion& moti
 }
 
 TEST(FeatureEdit, TranslatesPointsOfEveryTypeAndKeepsDirectionsAndSizes) {
-  const RigidMotion by = Translation({1.5, -2, 0.25});
+  const RigidTransform by = Translation({1.5, -2, 0.25});
   for (const Feature& f : SampleFeatures()) {
     const Feature moved = Moved(f, by);
     ExpectMoved(f, moved, by);
@@ -131,15 +131,15 @@ TEST(FeatureEdit, RotatesEveryTypeAboutAnAxisThroughAPoint) {
 TEST(FeatureEdit, RotationTurnsRightHandedAboutTheGivenPoint) {
   const auto quarter = Rotation({0, 0, 2}, {1, 1, 0}, std::numbers::pi / 2);
   ASSERT_TRUE(quarter.ok());
-  ExpectNear(quarter->Point({2, 1, 5}), {1, 2, 5}, "x → y about (1, 1)");
-  ExpectNear(quarter->Point({1, 1, -3}), {1, 1, -3}, "a point on the axis stays");
+  ExpectNear(Apply(*quarter, {2, 1, 5}), {1, 2, 5}, "x → y about (1, 1)");
+  ExpectNear(Apply(*quarter, {1, 1, -3}), {1, 1, -3}, "a point on the axis stays");
   // The elbow's start port (centre + r·start_dir) turns with it.
   const Feature elbow = SampleFeatures()[1];
   const auto g = std::get<ElbowFeature>(Moved(elbow, *quarter).geometry);
   const Vec3 port{g.centre[0] + g.bend_radius * g.start_dir[0],
                   g.centre[1] + g.bend_radius * g.start_dir[1],
                   g.centre[2] + g.bend_radius * g.start_dir[2]};
-  ExpectNear(port, quarter->Point({4, 0, 1}), "elbow start port");
+  ExpectNear(port, Apply(*quarter, {4, 0, 1}), "elbow start port");
   EXPECT_FALSE(Rotation({0, 0, 0}, {0, 0, 0}, 1).ok());
   EXPECT_FALSE(Rotation({0, 0, 1}, {0, 0, 0}, std::nan("")).ok());
 }
@@ -157,7 +157,7 @@ TEST(FeatureEdit, CopiesNTimesAtAStepWithNewIds) {
     EXPECT_EQ(elbow.id, pipe.id + 1);
     const Fields original = Of(arch[0]), copied = Of(pipe);
     for (std::size_t i = 0; i < original.points.size(); ++i)
-      ExpectNear(copied.points[i], Translation({0, 6.0 * k, 0}).Point(original.points[i]), "copy");
+      ExpectNear(copied.points[i], Apply(Translation({0, 6.0 * k, 0}), original.points[i]), "copy");
     EXPECT_EQ(copied.sizes, original.sizes);
     EXPECT_EQ(pipe.name, "line 3 pipe 1 copy " + std::to_string(k));
     EXPECT_TRUE(pipe.sources.empty()) << "no scan point explains a copy";
@@ -215,6 +215,17 @@ TEST(FeatureEdit, DeleteDropsPartnersConnectionsAndRefusesALoneOperand) {
   const auto operand = DeleteEdit(model, {8});
   ASSERT_FALSE(operand.ok());
   EXPECT_NE(operand.status().message().find("is an operand of boolean 11"), std::string::npos);
+}
+
+TEST(FeatureEdit, AssignIdsKeepsGivenIdsAndSkipsThemForTheRest) {
+  std::vector<Feature> features(4);
+  features[1].id = 8;
+  features[3].id = 7;
+  AssignIds(features, 7);
+  EXPECT_EQ(features[0].id, 9u);
+  EXPECT_EQ(features[1].id, 8u);
+  EXPECT_EQ(features[2].id, 10u);
+  EXPECT_EQ(features[3].id, 7u);
 }
 
 }  // namespace

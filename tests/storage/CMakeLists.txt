@@ -17,5 +17,6 @@ asbuilt_test(asbuilt_storage_tests
     read_only_media_test.cpp
     feature_codec_test.cpp
     model_store_test.cpp
+    rigid_transform_test.cpp
   LIBS asbuilt_storage asbuilt_engine asbuilt_testkit zstd::libzstd_shared
     PkgConfig::LMDB)

@@ -221,19 +221,6 @@ Action AddHistory(CLI::App& sub, const CliPtr& cli) {
 
 // ---- edits ----------------------------------------------------------------------------------
 
-// Ids of the features a JSON input adds: those it gives are kept, 0 takes the next free id.
-void AssignIds(std::vector<Feature>& features, std::uint64_t next) {
-  std::set<std::uint64_t> given;
-  for (const Feature& f : features)
-    if (f.id != 0) given.insert(f.id);
-  for (Feature& f : features) {
-    if (f.id != 0) continue;
-    while (given.contains(next))
-      ++next;
-    f.id = next++;
-  }
-}
-
 Result<std::vector<Feature>> ReadJsonFeatures(const std::string& path) {
   std::string text;
   if (path == "-") {
@@ -394,7 +381,8 @@ Action AddRotate(CLI::App& sub, const CliPtr& cli) {
   return [cli, o, axis, about, deg]() -> Status {
     ASBUILT_ASSIGN_OR_RETURN(const Vec3 a, ParseVec3(*axis, "--axis"));
     ASBUILT_ASSIGN_OR_RETURN(const Vec3 p, ParseVec3(*about, "--about"));
-    ASBUILT_ASSIGN_OR_RETURN(const RigidMotion turn, Rotation(a, p, *deg * std::numbers::pi / 180));
+    ASBUILT_ASSIGN_OR_RETURN(const RigidTransform turn,
+                             Rotation(a, p, *deg * std::numbers::pi / 180));
     return ApplyEdit(*cli, o->json, [&](const FeatureModel& model, const ModelHead&) {
       return MoveEdit(model, o->ids, turn, "rotate");
     });

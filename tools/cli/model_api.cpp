@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "algorithms/model/feature_edit.hpp"
 #include "algorithms/model/feature_json.hpp"
 #include "algorithms/model/solids/solid.hpp"
 
@@ -37,19 +38,6 @@ Result<std::vector<Feature>> FeatureList(const nlohmann::json& j, const char* fi
     features.push_back(std::move(f).value());
   }
   return features;
-}
-
-// Ids of added features: those given are kept, 0 takes the next free id (as `model add --json`).
-void AssignIds(std::vector<Feature>& features, std::uint64_t next) {
-  std::set<std::uint64_t> given;
-  for (const Feature& f : features)
-    if (f.id != 0) given.insert(f.id);
-  for (Feature& f : features) {
-    if (f.id != 0) continue;
-    while (given.contains(next))
-      ++next;
-    f.id = next++;
-  }
 }
 
 Result<ModelEdit> EditFromJson(std::string_view text, const ModelHead& head) {
