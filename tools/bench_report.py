@@ -352,6 +352,48 @@ def detect_tables(records):
     return tables
 
 
+def model_tables(records):
+    r = find(records, "model")
+    if not r:
+        return []
+    t = Table(f"Automatic modelling (asbuilt_bench_model, simulated pipe rack, "
+              f"{r.get('points')} points, {r.get('scans')} scan(s))",
+              "Detection feeds the modelling; both in the same run. Scored against the "
+              f"simulator's truth parts visible with at least {r.get('min_points')} points; "
+              "the acceptance targets are the issue's (pipes 95 %, elbows 90 %, tees, "
+              "reducers and flanges 85 %, false parts 5 %).")
+    ms = lambda key: None if r.get(key) is None else 1000 * r.get(key)
+    detect = ms("detect_seconds")
+    t.add("detection (detect, 2 threads)", "ms", detect, None, None)
+    t.add("automatic modelling from the primitives", "ms", ms("model_seconds"), "detection",
+          detect)
+    t.add("STEP export", "ms", ms("step_export_seconds"), "detection", detect)
+    t.add("STEP read back and checked", "ms", ms("step_read_check_seconds"), "detection",
+          detect)
+    total = sum(r.get(k) or 0 for k in ("detect_seconds", "model_seconds", "step_export_seconds"))
+    t.add("detection + modelling + STEP, end to end", "s", total, "target", 60)
+    t.add("STEP volume vs exported, relative", "", r.get("step_volume_relative_error"), None,
+          None)
+    score = r.get("score") or {}
+    targets = {"pipe": 0.95, "elbow": 0.90, "tee": 0.85, "reducer": 0.85, "flange": 0.85}
+    for role, x in sorted((score.get("roles") or {}).items()):
+        truth = x.get("truth") or 0
+        found = x.get("found")
+        share = found / truth if truth else None
+        t.add(f"{role}s found (of {truth} visible)", "share", share, "target",
+              targets.get(role))
+        t.add(f"{role}s: standard size right (of found)", "parts", x.get("size_right"), None,
+              None)
+        t.add(f"{role}s: worst centre-line error", "mm", x.get("max_centre_line_error_mm"),
+              "target", 5)
+        t.add(f"{role}s: volume within 1 %", "parts", x.get("volume_within_1_percent"), None,
+              None)
+    features = score.get("features") or 0
+    t.add(f"false parts (of {features})", "share",
+          (score.get("false") or 0) / features if features else None, "target", 0.05)
+    return [t]
+
+
 def api_tables(records):
     r = find(records, "api")
     if r is None:
@@ -616,7 +658,7 @@ def cmd_report(args):
 
     tables = []
     for make in [io_tables, storage_tables, visitor_tables, smoothing_tables, image_tables,
-                 mesh_tables, detect_tables, api_tables,
+                 mesh_tables, detect_tables, model_tables, api_tables,
                  formats_tables, points_tables, simulator_tables, robust_tables, ingest_tables]:
         tables += make(records)
     figures = plots(records, args.out)
