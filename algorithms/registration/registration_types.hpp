@@ -50,7 +50,11 @@ struct PairRegistration {
   bool converged = false;
   double residual_rms = 0;            // metres, over the correspondences kept
   std::uint64_t correspondences = 0;  // matched lines, targets or point pairs kept
-  double overlap = 0;                 // fraction of the source's samples with a correspondence
+  // Each kept correspondence's residual after registration, metres, in the order of the method's
+  // correspondences (matched lines: the RMS line-to-line distance over the source segment;
+  // targets: the centre's distance); empty where the method keeps none by name (ICP).
+  std::vector<double> residuals;
+  double overlap = 0;  // fraction of the source's samples with a correspondence
   // The link's information (inverse covariance) over (rotation vector, translation), row-major
   // 6 × 6, for a pose graph; all zero where the method gives none.
   std::array<double, 36> information{};

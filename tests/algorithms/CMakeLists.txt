@@ -12,3 +12,7 @@ asbuilt_test(asbuilt_model_tests
 asbuilt_test(asbuilt_model_solids_tests
   SOURCES model/solid_test.cpp model/model_export_test.cpp
   LIBS asbuilt_model_solids asbuilt_testkit)
+# Registration (algorithms/registration): lines, their matching, sphere targets.
+asbuilt_test(asbuilt_registration_tests
+  SOURCES registration/line_registration_test.cpp registration/synthetic_lines.cpp
+  LIBS asbuilt_registration asbuilt_testkit asbuilt_simulator)

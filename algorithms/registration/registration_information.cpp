@@ -1,0 +1,71 @@
+#include "algorithms/registration/registration_information.hpp"
+
+#include <Eigen/Core>
+
+#include "algorithms/model/construct/vec3_eigen.hpp"
+
+namespace asbuilt {
+namespace {
+
+using model_geometry::A;
+using model_geometry::E;
+using V = Eigen::Vector3d;
+using M3 = Eigen::Matrix3d;
+using J = Eigen::Matrix<double, 3, 6>;
+using M6 = Eigen::Matrix<double, 6, 6>;
+
+// ∂(ω × q + τ)/∂(ω, τ) = [−[q]× | I].
+J PointJacobian(const V& q) {
+  M3 skew;
+  skew << 0, -q.z(), q.y(), q.z(), 0, -q.x(), -q.y(), q.x(), 0;
+  J j;
+  j.leftCols<3>() = -skew;
+  j.rightCols<3>() = M3::Identity();
+  return j;
+}
+
+std::array<double, 36> RowMajor(const M6& m) {
+  std::array<double, 36> out{};
+  for (int i = 0; i < 6; ++i)
+    for (int k = 0; k < 6; ++k)
+      out[6 * i + k] = m(i, k);
+  return out;
+}
+
+}  // namespace
+
+std::array<double, 36> LineInformation(const RigidTransform& target_from_source,
+                                       std::span<const PlaneLine> source,
+                                       std::span<const PlaneLine> target, double sigma) {
+  M6 info = M6::Zero();
+  for (std::size_t k = 0; k < source.size() && k < target.size(); ++k) {
+    V p0 = E(source[k].start), p1 = E(source[k].end);
+    if ((p1 - p0).norm() < 1e-12) {
+      p0 = E(source[k].point);
+      p1 = p0 + E(source[k].direction).normalized();
+    }
+    const V b = E(target[k].direction).normalized();
+    const M3 across = M3::Identity() - b * b.transpose();
+    // JᵀP J is quadratic along the segment: Simpson's rule averages it exactly.
+    const V q0 = E(Apply(target_from_source, A(p0))), q1 = E(Apply(target_from_source, A(p1)));
+    const double w[3] = {1.0 / 6, 4.0 / 6, 1.0 / 6};
+    const V q[3] = {q0, 0.5 * (q0 + q1), q1};
+    for (int s = 0; s < 3; ++s) {
+      const J j = PointJacobian(q[s]);
+      info += w[s] * j.transpose() * across * j;
+    }
+  }
+  return RowMajor(info / (sigma * sigma));
+}
+
+std::array<double, 36> PointInformation(const RigidTransform& target_from_source,
+                                        std::span<const Vec3> source, double sigma) {
+  M6 info = M6::Zero();
+  for (const Vec3& p : source) {
+    const J j = PointJacobian(E(Apply(target_from_source, p)));
+    info += j.transpose() * j;
+  }
+  return RowMajor(info / (sigma * sigma));
+}
+
+}  // namespace asbuilt
