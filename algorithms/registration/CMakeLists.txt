@@ -3,6 +3,7 @@ add_library(asbuilt_registration STATIC
   absolute_orientation.cpp
   registration_information.cpp
   line_registration.cpp
+  line_matching.cpp
 )
 target_link_libraries(asbuilt_registration PUBLIC asbuilt_algorithms
                       PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json asbuilt_warnings)

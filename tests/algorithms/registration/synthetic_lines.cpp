@@ -85,14 +85,18 @@ LineScene Room() {
 
 LineScene PipeRack() {
   LineScene scene;
+  // Bays of 6, 6 and 7 m; a stair tower at one end and a pump skid under the rack, so that no
+  // half turn maps the rack onto itself.
+  const double x[4] = {0, 6, 12, 19};
   for (int i = 0; i < 4; ++i)
     for (double y : {0.0, 4.0})
-      AddBox(scene, {6.0 * i, y, 3}, {0.3, 0.3, 6}, 0);
+      AddBox(scene, {x[i], y, 3}, {0.3, 0.3, 6}, 0);
   for (double y : {0.0, 4.0})
-    AddBox(scene, {9, y, 4}, {18.3, 0.2, 0.3}, 0);
+    AddBox(scene, {9.5, y, 4}, {19.3, 0.2, 0.3}, 0);
   for (int i = 0; i < 4; ++i)
-    AddBox(scene, {6.0 * i, 2, 5 + 0.4 * (i % 2)}, {0.2, 4.3, 0.3}, 0);
-  AddBox(scene, {7, 2, 0.6}, {1.5, 1.0, 1.2}, 25);  // a pump skid under the rack
+    AddBox(scene, {x[i], 2, 5 + 0.4 * (i % 2)}, {0.2, 4.3, 0.3}, 0);
+  AddBox(scene, {7, 2, 0.6}, {1.5, 1.0, 1.2}, 25);
+  AddBox(scene, {-2.5, 1, 2.5}, {2.5, 2, 5}, 0);
   return scene;
 }
 

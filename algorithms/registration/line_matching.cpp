@@ -1,0 +1,415 @@
+#include "algorithms/registration/line_matching.hpp"
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <sstream>
+
+#include "algorithms/model/construct/vec3_eigen.hpp"
+#include "algorithms/registration/absolute_orientation.hpp"
+
+namespace asbuilt {
+namespace {
+
+using model_geometry::A;
+using model_geometry::E;
+using V = Eigen::Vector3d;
+
+constexpr double kDegree = std::numbers::pi / 180;
+
+struct Line {
+  V p, d, mid;  // point nearest the origin, unit direction, segment midpoint
+  double length = 0;
+  std::uint32_t index = 0;  // in the caller's list
+};
+
+struct Plane {
+  V n;
+  double offset = 0;
+};
+
+// The lines sorted longest first, at most `cap` of them.
+std::vector<Line> Longest(std::span<const PlaneLine> lines, std::size_t cap) {
+  std::vector<Line> out;
+  for (std::uint32_t k = 0; k < lines.size(); ++k) {
+    const V d = E(lines[k].direction);
+    if (!(d.norm() > 1e-9) || !d.allFinite()) continue;
+    Line line;
+    line.d = d.normalized();
+    line.p = E(lines[k].point) - E(lines[k].point).dot(line.d) * line.d;
+    line.mid = 0.5 * (E(lines[k].start) + E(lines[k].end));
+    line.length = (E(lines[k].end) - E(lines[k].start)).norm();
+    if (line.length < 1e-12) line.mid = line.p;
+    line.index = k;
+    out.push_back(line);
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const Line& a, const Line& b) { return a.length > b.length; });
+  if (out.size() > cap) out.resize(cap);
+  return out;
+}
+
+std::vector<Plane> Planes(std::span<const SupportedPlane> planes, std::size_t cap) {
+  std::vector<std::pair<std::uint64_t, Plane>> sorted;
+  for (const SupportedPlane& p : planes)
+    if (E(p.normal).norm() > 1e-9)
+      sorted.push_back({p.points, {E(p.normal).normalized(), p.offset / E(p.normal).norm()}});
+  std::stable_sort(sorted.begin(), sorted.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<Plane> out;
+  for (std::size_t k = 0; k < sorted.size() && k < cap; ++k)
+    out.push_back(sorted[k].second);
+  return out;
+}
+
+// Two lines' invariants under rigid motion: the (unsigned) angle between them and their closest
+// distance; with the midpoint of their common perpendicular, which a hypothesis maps across.
+struct LinePair {
+  std::uint32_t i = 0, j = 0;  // indices into the Longest() list
+  double angle = 0;            // degrees, [0, 90]
+  double signed_cos = 0;
+  double distance = 0;
+  V centre;
+};
+
+LinePair MakePair(const std::vector<Line>& lines, std::uint32_t i, std::uint32_t j) {
+  const Line &a = lines[i], &b = lines[j];
+  LinePair pair{i, j, 0, a.d.dot(b.d), 0, V::Zero()};
+  pair.angle = std::acos(std::min(1.0, std::abs(pair.signed_cos))) / kDegree;
+  const V w = a.p - b.p;
+  const double c = pair.signed_cos, denom = 1 - c * c;
+  const double sa = (c * b.d.dot(w) - a.d.dot(w)) / denom;
+  const double sb = (b.d.dot(w) - c * a.d.dot(w)) / denom;
+  const V pa = a.p + sa * a.d, pb = b.p + sb * b.d;
+  pair.distance = (pa - pb).norm();
+  pair.centre = 0.5 * (pa + pb);
+  return pair;
+}
+
+std::vector<LinePair> Pairs(const std::vector<Line>& lines, double min_angle) {
+  std::vector<LinePair> out;
+  for (std::uint32_t i = 0; i < lines.size(); ++i)
+    for (std::uint32_t j = i + 1; j < lines.size(); ++j)
+      if (LinePair p = MakePair(lines, i, j); p.angle >= min_angle) out.push_back(p);
+  return out;
+}
+
+// The motion taking source lines (a, b) with their pair onto target lines (c, σc·d, σd·...).
+RigidTransform Solve(const Line& a, const Line& b, const LinePair& sp, const Line& c, const Line& d,
+                     const LinePair& tp, double sign_c, double sign_d) {
+  CrossCovariance s{};
+  AddOuter(s, A(sign_c * c.d), A(a.d), 1);
+  AddOuter(s, A(sign_d * d.d), A(b.d), 1);
+  AddOuter(s, A((sign_c * c.d).cross(sign_d * d.d)), A(a.d.cross(b.d)), 1);
+  RigidTransform t = RotationFromCrossCovariance(s).rotation;
+  t.translation = A(tp.centre - E(Rotate(t, A(sp.centre))));
+  return t;
+}
+
+struct Support {
+  std::uint32_t lines = 0, planes = 0;
+  double sum_sq = 0;  // of the agreeing lines' midpoint distances
+  std::uint32_t total() const { return lines + planes; }
+};
+
+bool Better(const Support& a, const Support& b) {
+  return a.total() != b.total() ? a.total() > b.total() : a.sum_sq < b.sum_sq;
+}
+
+struct Verifier {
+  double cos_tol, dist_tol;
+
+  // The agreeing lines (source index → nearest target index, each target once) and planes.
+  Support Count(const RigidTransform& t, const std::vector<Line>& source,
+                const std::vector<Line>& target, const std::vector<Plane>& source_planes,
+                const std::vector<Plane>& target_planes, std::vector<LineMatch>* matches) const {
+    Support support;
+    std::map<std::uint32_t, std::pair<double, std::uint32_t>> claimed;  // target → (d², source)
+    for (const Line& s : source) {
+      const V d = E(Rotate(t, A(s.d))), mid = E(Apply(t, A(s.mid)));
+      double best = dist_tol * dist_tol;
+      const Line* nearest = nullptr;
+      for (const Line& g : target) {
+        if (std::abs(d.dot(g.d)) < cos_tol) continue;
+        const V off = mid - g.p;
+        const double d2 = (off - off.dot(g.d) * g.d).squaredNorm();
+        if (d2 <= best) {
+          best = d2;
+          nearest = &g;
+        }
+      }
+      if (nearest == nullptr) continue;
+      auto [it, fresh] = claimed.try_emplace(nearest->index, best, s.index);
+      if (!fresh && best < it->second.first) it->second = {best, s.index};
+    }
+    for (const auto& [target_index, claim] : claimed) {
+      ++support.lines;
+      support.sum_sq += claim.first;
+      if (matches != nullptr) matches->push_back({claim.second, target_index});
+    }
+    for (const Plane& p : source_planes) {
+      const V n = E(Rotate(t, A(p.n)));
+      const double offset = p.offset - n.dot(E(t.translation));
+      for (const Plane& g : target_planes) {
+        const double c = n.dot(g.n);
+        if (std::abs(c) >= cos_tol &&
+            std::abs(offset - (c > 0 ? g.offset : -g.offset)) <= dist_tol) {
+          ++support.planes;
+          break;
+        }
+      }
+    }
+    if (matches != nullptr)
+      std::sort(matches->begin(), matches->end(),
+                [](const LineMatch& a, const LineMatch& b) { return a.source < b.source; });
+    return support;
+  }
+};
+
+struct Candidate {
+  RigidTransform pose;
+  Support support;
+  std::uint32_t votes = 1;
+};
+
+// A verified pose's bin: its rotation vector and translation quantised.
+std::array<long, 6> PoseKey(const RigidTransform& t, double angle_bin, double distance_bin) {
+  const Eigen::Matrix3d r =
+      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(t.rotation.data());
+  const Eigen::AngleAxisd aa(r);
+  const V w = aa.angle() * aa.axis();
+  std::array<long, 6> key{};
+  for (int k = 0; k < 3; ++k) {
+    key[k] = std::lround(w[k] / angle_bin);
+    key[3 + k] = std::lround(t.translation[k] / distance_bin);
+  }
+  return key;
+}
+
+struct Search {
+  std::vector<Candidate> candidates;  // one per pose bin, most votes first
+  std::uint64_t hypotheses = 0;
+  bool capped = false;
+};
+
+// Calls `consider` with the motion of every compatible pair of pairs (both orders of the target
+// pair, each direction sign the angle allows); false when it stopped at `max_hypotheses`.
+template <typename Consider>
+bool Enumerate(const std::vector<Line>& src, const std::vector<Line>& tgt,
+               const LineMatchingOptions& o, std::uint64_t& hypotheses, Consider&& consider) {
+  const std::vector<LinePair> source_pairs = Pairs(src, o.min_pair_angle_degrees);
+  std::vector<LinePair> target_pairs = Pairs(tgt, o.min_pair_angle_degrees);
+  std::sort(target_pairs.begin(), target_pairs.end(),
+            [](const LinePair& a, const LinePair& b) { return a.angle < b.angle; });
+  const double perpendicular = std::sin(o.angle_tolerance_degrees * kDegree);
+  for (const LinePair& s : source_pairs) {
+    auto it = std::lower_bound(target_pairs.begin(), target_pairs.end(),
+                               s.angle - o.angle_tolerance_degrees,
+                               [](const LinePair& p, double angle) { return p.angle < angle; });
+    for (; it != target_pairs.end() && it->angle <= s.angle + o.angle_tolerance_degrees; ++it) {
+      if (std::abs(it->distance - s.distance) > o.distance_tolerance) continue;
+      for (int order = 0; order < 2; ++order) {
+        const Line& c = tgt[order == 0 ? it->i : it->j];
+        const Line& d = tgt[order == 0 ? it->j : it->i];
+        for (double sign_c : {1.0, -1.0})
+          for (double sign_d : {1.0, -1.0}) {
+            // The angle decides σ_d given σ_c unless the lines are about perpendicular.
+            if (std::abs(s.signed_cos) > perpendicular &&
+                (s.signed_cos > 0) != (sign_c * sign_d * it->signed_cos > 0))
+              continue;
+            if (hypotheses >= o.max_hypotheses) return false;
+            ++hypotheses;
+            consider(Solve(src[s.i], src[s.j], s, c, d, *it, sign_c, sign_d));
+          }
+      }
+    }
+  }
+  return true;
+}
+
+// The hypotheses binned by pose, then the bins with the most votes verified on the long lines.
+// The true pose is given by every pair of correct matches, so it collects many votes; a wrong
+// one few.
+Search Hypothesise(const std::vector<Line>& src, const std::vector<Line>& tgt,
+                   const std::vector<Plane>& sp, const std::vector<Plane>& tp,
+                   const LineMatchingOptions& o, const Verifier& verifier) {
+  std::map<std::array<long, 6>, std::size_t> bins;
+  Search search;
+  search.capped = !Enumerate(src, tgt, o, search.hypotheses, [&](const RigidTransform& pose) {
+    const auto key = PoseKey(pose, o.angle_tolerance_degrees * kDegree, 2 * o.distance_tolerance);
+    auto [it, fresh] = bins.try_emplace(key, search.candidates.size());
+    if (fresh)
+      search.candidates.push_back({pose, {}, 1});
+    else
+      ++search.candidates[it->second].votes;
+  });
+  std::stable_sort(search.candidates.begin(), search.candidates.end(),
+                   [](const Candidate& a, const Candidate& b) { return a.votes > b.votes; });
+  if (search.candidates.size() > o.max_verified) search.candidates.resize(o.max_verified);
+  for (Candidate& c : search.candidates)
+    c.support = verifier.Count(c.pose, src, tgt, sp, tp, nullptr);
+  return search;
+}
+
+std::string Fixed(double v, int decimals) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
+  return buffer;
+}
+
+}  // namespace
+
+Result<LineMatching> MatchLines(std::span<const PlaneLine> source,
+                                std::span<const PlaneLine> target,
+                                std::span<const SupportedPlane> source_planes,
+                                std::span<const SupportedPlane> target_planes,
+                                const LineMatchingOptions& o) {
+  const std::vector<Line> src = Longest(source, o.max_lines), tgt = Longest(target, o.max_lines);
+  const std::vector<Line> src_all = Longest(source, o.max_verify_lines);
+  const std::vector<Line> tgt_all = Longest(target, o.max_verify_lines);
+  const std::vector<Plane> sp = Planes(source_planes, o.max_verify_lines);
+  const std::vector<Plane> tp = Planes(target_planes, o.max_verify_lines);
+  const std::vector<Plane> sp_large = Planes(source_planes, o.max_lines);
+  const std::vector<Plane> tp_large = Planes(target_planes, o.max_lines);
+  for (const auto* side : {&src, &tgt})
+    if (Pairs(*side, o.min_pair_angle_degrees).empty())
+      return Status::InvalidArgument(
+          std::string("line matching: the ") + (side == &src ? "source" : "target") + "'s " +
+          std::to_string(side->size()) + " lines have no pair more than " +
+          Fixed(o.min_pair_angle_degrees, 0) +
+          "° apart (all parallel: a corridor?); two non-parallel lines are needed");
+  const Verifier verifier{std::cos(o.angle_tolerance_degrees * kDegree), o.distance_tolerance};
+  Search search = Hypothesise(src, tgt, sp_large, tp_large, o, verifier);
+  LineMatching out;
+  out.hypotheses = search.hypotheses;
+  out.verified = search.candidates.size();
+  if (search.capped)
+    out.warnings.push_back("line matching stopped at its cap of " +
+                           std::to_string(search.hypotheses) + " hypotheses");
+  // The strongest on the long lines, verified again on all lines and planes.
+  std::vector<Candidate>& all = search.candidates;
+  const std::size_t top = std::min<std::size_t>(all.size(), 24);
+  std::partial_sort(
+      all.begin(), all.begin() + top, all.end(),
+      [](const Candidate& a, const Candidate& b) { return Better(a.support, b.support); });
+  all.resize(top);
+  for (Candidate& c : all)
+    c.support = verifier.Count(c.pose, src_all, tgt_all, sp, tp, nullptr);
+  std::sort(all.begin(), all.end(),
+            [](const Candidate& a, const Candidate& b) { return Better(a.support, b.support); });
+  if (all.empty() || all[0].support.lines < o.min_support)
+    return Status::NotFound("line matching: no hypothesis out of " +
+                            std::to_string(search.hypotheses) + " brings " +
+                            std::to_string(o.min_support) + " lines into agreement (best: " +
+                            std::to_string(all.empty() ? 0 : all[0].support.lines) + ")");
+  const Candidate& best = all[0];
+  out.support = best.support.total();
+  out.votes = best.votes;
+  for (std::size_t k = 1; k < all.size(); ++k) {
+    const double angle = RotationErrorDegrees(all[k].pose, best.pose);
+    const double shift = TranslationError(all[k].pose, best.pose);
+    if (angle <= 3 * o.angle_tolerance_degrees && shift <= 3 * o.distance_tolerance) continue;
+    out.second_support = all[k].support.total();
+    if (out.second_support >= o.ambiguity_ratio * out.support)
+      out.warnings.push_back("ambiguous line matches: a pose " + Fixed(angle, 1) + "° and " +
+                             Fixed(shift, 2) + " m from the best has " +
+                             std::to_string(out.second_support) +
+                             " agreeing lines and "
+                             "planes against the best's " +
+                             std::to_string(out.support) + " (a symmetric scene?)");
+    break;
+  }
+  // Refine with every agreeing line, then gather them again under the refined pose.
+  out.target_from_source = best.pose;
+  for (int round = 0; round < 3; ++round) {
+    std::vector<LineMatch> matches;
+    verifier.Count(out.target_from_source, src_all, tgt_all, sp, tp, &matches);
+    const bool same = std::equal(matches.begin(), matches.end(), out.matches.begin(),
+                                 out.matches.end(), [](const LineMatch& a, const LineMatch& b) {
+                                   return a.source == b.source && a.target == b.target;
+                                 });
+    if (same || matches.size() < 2) break;
+    out.matches = std::move(matches);
+    LineRegistrationOptions refine = o.registration;
+    refine.initial = out.target_from_source;
+    ASBUILT_ASSIGN_OR_RETURN(const PairRegistration fit,
+                             RegisterLines(source, target, out.matches, refine));
+    out.target_from_source = fit.target_from_source;
+  }
+  out.agreeing_planes =
+      verifier.Count(out.target_from_source, src_all, tgt_all, sp, tp, nullptr).planes;
+  return out;
+}
+
+Result<PairRegistration> RegisterLinesAutomatically(std::span<const PlaneLine> source,
+                                                    std::span<const PlaneLine> target,
+                                                    std::span<const SupportedPlane> source_planes,
+                                                    std::span<const SupportedPlane> target_planes,
+                                                    const LineMatchingOptions& options) {
+  ASBUILT_ASSIGN_OR_RETURN(const LineMatching matching,
+                           MatchLines(source, target, source_planes, target_planes, options));
+  LineRegistrationOptions refine = options.registration;
+  refine.initial = matching.target_from_source;
+  ASBUILT_ASSIGN_OR_RETURN(PairRegistration out,
+                           RegisterLines(source, target, matching.matches, refine));
+  out.overlap = source.empty() ? 0 : double(matching.matches.size()) / double(source.size());
+  out.warnings.insert(out.warnings.begin(), matching.warnings.begin(), matching.warnings.end());
+  return out;
+}
+
+Result<std::vector<LineMatch>> ParseLineMatches(std::string_view json, const std::string& name,
+                                                std::size_t source_lines,
+                                                std::size_t target_lines) {
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(json.begin(), json.end());
+  } catch (const nlohmann::json::parse_error& e) {
+    return Status::BadInput(name + ": byte " + std::to_string(e.byte) + ": not JSON (" + e.what() +
+                            ")");
+  }
+  if (doc.is_object() && doc.contains("matches")) doc = doc["matches"];
+  if (!doc.is_array())
+    return Status::BadInput(name + ": expected an array of {\"source\": i, \"target\": j}");
+  std::vector<LineMatch> out;
+  std::map<std::uint64_t, std::size_t> seen_source, seen_target;  // index → entry
+  for (std::size_t k = 0; k < doc.size(); ++k) {
+    const std::string where = name + ": entry " + std::to_string(k);
+    const nlohmann::json& e = doc[k];
+    std::uint64_t index[2];
+    const char* keys[2] = {"source", "target"};
+    const std::size_t counts[2] = {source_lines, target_lines};
+    for (int side = 0; side < 2; ++side) {
+      if (!e.is_object() || !e.contains(keys[side]) || !e[keys[side]].is_number_unsigned())
+        return Status::BadInput(where + ": '" + keys[side] +
+                                "' missing or not a non-negative integer");
+      index[side] = e[keys[side]].get<std::uint64_t>();
+      if (index[side] >= counts[side])
+        return Status::BadInput(where + ": " + keys[side] + " line " + std::to_string(index[side]) +
+                                " is out of range (the " + keys[side] + " has " +
+                                std::to_string(counts[side]) + " lines)");
+      auto& seen = side == 0 ? seen_source : seen_target;
+      if (auto [it, fresh] = seen.try_emplace(index[side], k); !fresh)
+        return Status::BadInput(where + ": " + keys[side] + " line " + std::to_string(index[side]) +
+                                " is already matched by entry " + std::to_string(it->second));
+    }
+    out.push_back({static_cast<std::uint32_t>(index[0]), static_cast<std::uint32_t>(index[1])});
+  }
+  return out;
+}
+
+Result<std::vector<LineMatch>> ReadLineMatchesFile(const std::string& path,
+                                                   std::size_t source_lines,
+                                                   std::size_t target_lines) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::NotFound(path + ": cannot read the match file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return ParseLineMatches(text.str(), path, source_lines, target_lines);
+}
+
+}  // namespace asbuilt
