@@ -4,6 +4,7 @@ add_library(asbuilt_registration STATIC
   registration_information.cpp
   line_registration.cpp
   line_matching.cpp
+  target_registration.cpp
 )
 target_link_libraries(asbuilt_registration PUBLIC asbuilt_algorithms
                       PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json asbuilt_warnings)

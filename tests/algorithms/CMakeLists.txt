@@ -15,5 +15,5 @@ asbuilt_test(asbuilt_model_solids_tests
 # Registration (algorithms/registration): lines, their matching, sphere targets.
 asbuilt_test(asbuilt_registration_tests
   SOURCES registration/line_registration_test.cpp registration/line_matching_test.cpp
-    registration/synthetic_lines.cpp
+    registration/target_registration_test.cpp registration/synthetic_lines.cpp
   LIBS asbuilt_registration asbuilt_testkit asbuilt_simulator)

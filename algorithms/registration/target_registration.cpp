@@ -1,0 +1,204 @@
+#include "algorithms/registration/target_registration.hpp"
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <string>
+
+#include "algorithms/model/construct/vec3_eigen.hpp"
+#include "algorithms/registration/absolute_orientation.hpp"
+#include "algorithms/registration/registration_information.hpp"
+
+namespace asbuilt {
+namespace {
+
+using model_geometry::E;
+using V = Eigen::Vector3d;
+
+constexpr std::size_t kMaxTargets = 64;
+
+double Distance(const Vec3& a, const Vec3& b) {
+  return (E(a) - E(b)).norm();
+}
+
+struct MatchSet {
+  std::vector<TargetMatch> matches;
+  RigidTransform pose;
+  double rms = std::numeric_limits<double>::infinity();
+};
+
+// Horn's solution for the set and its RMS centre residual.
+void Solve(std::span<const SphereTarget> source, std::span<const SphereTarget> target,
+           MatchSet& set) {
+  std::vector<Vec3> x, a;
+  for (const TargetMatch& m : set.matches) {
+    x.push_back(source[m.source].centre);
+    a.push_back(target[m.target].centre);
+  }
+  auto pose = AbsoluteOrientation(x, a);
+  if (!pose.ok()) return;
+  set.pose = *pose;
+  double sum = 0;
+  for (std::size_t k = 0; k < x.size(); ++k)
+    sum += std::pow(Distance(Apply(*pose, x[k]), a[k]), 2);
+  set.rms = std::sqrt(sum / double(x.size()));
+}
+
+// The candidates' agreement (equal distances, distinct spheres) and the greedy growth from each.
+std::vector<MatchSet> GrowSets(std::span<const SphereTarget> source,
+                               std::span<const SphereTarget> target,
+                               const TargetRegistrationOptions& o) {
+  std::vector<TargetMatch> candidates;
+  for (std::uint32_t i = 0; i < source.size(); ++i)
+    for (std::uint32_t k = 0; k < target.size(); ++k)
+      if (source[i].radius <= 0 || target[k].radius <= 0 ||
+          std::abs(source[i].radius - target[k].radius) <= o.radius_tolerance)
+        candidates.push_back({i, k});
+  const std::size_t c = candidates.size();
+  std::vector<char> agree(c * c, 0);
+  std::vector<int> degree(c, 0);
+  for (std::size_t p = 0; p < c; ++p)
+    for (std::size_t q = p + 1; q < c; ++q) {
+      const TargetMatch &u = candidates[p], &w = candidates[q];
+      if (u.source == w.source || u.target == w.target) continue;
+      const double ds = Distance(source[u.source].centre, source[w.source].centre);
+      const double dt = Distance(target[u.target].centre, target[w.target].centre);
+      if (std::abs(ds - dt) > o.distance_tolerance) continue;
+      agree[p * c + q] = agree[q * c + p] = 1;
+      ++degree[p];
+      ++degree[q];
+    }
+  std::vector<std::size_t> order(c);
+  for (std::size_t k = 0; k < c; ++k)
+    order[k] = k;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return degree[a] > degree[b]; });
+  std::vector<MatchSet> sets;
+  for (std::size_t seed = 0; seed < c; ++seed) {
+    if (degree[seed] < 2) continue;
+    std::vector<std::size_t> chosen = {seed};
+    for (std::size_t q : order)
+      if (q != seed && std::all_of(chosen.begin(), chosen.end(),
+                                   [&](std::size_t p) { return agree[p * c + q] != 0; }))
+        chosen.push_back(q);
+    if (chosen.size() < 3) continue;
+    MatchSet set;
+    for (std::size_t p : chosen)
+      set.matches.push_back(candidates[p]);
+    std::sort(set.matches.begin(), set.matches.end(),
+              [](const TargetMatch& a, const TargetMatch& b) { return a.source < b.source; });
+    Solve(source, target, set);
+    sets.push_back(std::move(set));
+  }
+  return sets;
+}
+
+// The RMS distances of the matched source centres from their best-fit line and plane (from the
+// eigenvalues of their scatter).
+struct Spread {
+  double from_line = 0, from_plane = 0;
+};
+
+Spread SpreadOf(std::span<const SphereTarget> source, const std::vector<TargetMatch>& m) {
+  V mean = V::Zero();
+  for (const TargetMatch& t : m)
+    mean += E(source[t.source].centre);
+  mean /= double(m.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const TargetMatch& t : m) {
+    const V d = E(source[t.source].centre) - mean;
+    scatter += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter / double(m.size()));
+  const Eigen::Vector3d l = eigen.eigenvalues().cwiseMax(0.0);  // ascending
+  return {std::sqrt(l[0] + l[1]), std::sqrt(l[0])};
+}
+
+std::string Fixed(double v, int decimals) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
+  return buffer;
+}
+
+}  // namespace
+
+Result<TargetRegistration> RegisterTargets(std::span<const SphereTarget> source,
+                                           std::span<const SphereTarget> target,
+                                           const TargetRegistrationOptions& o) {
+  for (const auto* side : {&source, &target}) {
+    const char* name = side == &source ? "source" : "target";
+    if (side->size() < 3)
+      return Status::InvalidArgument(
+          std::string("target registration needs 3 spheres a side; the ") + name + " has " +
+          std::to_string(side->size()));
+    if (side->size() > kMaxTargets)
+      return Status::InvalidArgument(std::string("target registration takes at most 64 spheres a "
+                                                 "side; the ") +
+                                     name + " has " + std::to_string(side->size()));
+  }
+  std::vector<MatchSet> sets = GrowSets(source, target, o);
+  // Distances can agree where no rotation does (a mirror image): such sets are no match.
+  std::erase_if(sets, [&o](const MatchSet& s) {
+    const double tilt =
+        std::acos(std::clamp(s.pose.rotation[8], -1.0, 1.0)) * 180 / std::numbers::pi;
+    return !(s.rms <= o.distance_tolerance) || tilt > o.max_tilt_degrees;
+  });
+  if (sets.empty())
+    return Status::NotFound("target registration: fewer than 3 of the " +
+                            std::to_string(source.size()) + " source and " +
+                            std::to_string(target.size()) +
+                            " target spheres agree in their distances" +
+                            (o.max_tilt_degrees < 180 ? " within the tilt limit" : ""));
+  std::stable_sort(sets.begin(), sets.end(), [](const MatchSet& a, const MatchSet& b) {
+    return a.matches.size() != b.matches.size() ? a.matches.size() > b.matches.size()
+                                                : a.rms < b.rms;
+  });
+  const MatchSet& best = sets[0];
+  const Spread spread = SpreadOf(source, best.matches);
+  if (spread.from_line < o.min_spread)
+    return Status::InvalidArgument(
+        "target registration: the " + std::to_string(best.matches.size()) +
+        " matched spheres lie within " + Fixed(spread.from_line, 3) +
+        " m of one line; the rotation about it is not fixed (3 non-collinear targets needed)");
+  TargetRegistration out;
+  out.matches = best.matches;
+  PairRegistration& pair = out.pair;
+  pair.target_from_source = best.pose;
+  pair.method = "targets";
+  pair.iterations = 1;
+  pair.converged = true;
+  pair.residual_rms = best.rms;
+  pair.correspondences = best.matches.size();
+  pair.overlap = double(best.matches.size()) / double(source.size());
+  std::vector<Vec3> centres;
+  for (const TargetMatch& m : best.matches) {
+    const double r = Distance(Apply(best.pose, source[m.source].centre), target[m.target].centre);
+    pair.residuals.push_back(r);
+    centres.push_back(source[m.source].centre);
+    if (r > o.max_residual)
+      pair.warnings.push_back("source sphere " + std::to_string(m.source) + " (target " +
+                              std::to_string(m.target) + ") is " + Fixed(1000 * r, 1) +
+                              " mm off after registration");
+  }
+  pair.information = PointInformation(best.pose, centres, std::max(best.rms, 1e-3));
+  for (std::size_t k = 1; k < sets.size() && sets[k].matches.size() == best.matches.size(); ++k) {
+    const double angle = RotationErrorDegrees(sets[k].pose, best.pose);
+    const double shift = TranslationError(sets[k].pose, best.pose);
+    if (angle > 1 || shift > 10 * o.distance_tolerance) {
+      pair.warnings.push_back("ambiguous targets: another " + std::to_string(best.matches.size()) +
+                              " matches agree as well and give a pose " + Fixed(angle, 1) +
+                              "° and " + Fixed(shift, 2) + " m away" +
+                              (spread.from_plane < o.min_spread
+                                   ? " (the targets are coplanar: their mirror image across "
+                                     "their plane fits too; levelled scanners can limit the tilt)"
+                                   : " (a symmetric layout?)"));
+      break;
+    }
+  }
+  return out;
+}
+
+}  // namespace asbuilt

@@ -1,0 +1,60 @@
+// Registration by sphere targets, as surveyors register scans: the fitted centres of the spheres
+// two scans saw (algorithms/primitive_fit.hpp, or `asbuilt detect`'s spheres), matched by what a
+// rigid motion keeps — the distances between centres, and the radii where known — then Horn's
+// closed-form absolute orientation (absolute_orientation.hpp, the quaternion solution that line
+// registration shares).
+//
+// Owns: the matching and the solve. Every pairing of a source and a target sphere of compatible
+// radius is a candidate; two candidates agree when their source distance and target distance are
+// equal within `distance_tolerance`. From each candidate the others are added greedily (those
+// agreeing with most candidates first) while they agree with all chosen: the largest such set
+// whose Horn solution leaves an RMS within `distance_tolerance` (a mirror image agrees in its
+// distances but no rotation fits it), the smallest residual among equals, is the match. Spheres
+// seen in one scan only, false spheres and a shuffled order fall out. Errors, not guesses: fewer
+// than 3 matched targets, or all within `min_spread` of one line (the rotation about it is not
+// fixed); a second set of as many matches that gives another pose (a symmetric layout) is a
+// warning. Work: O(C² · m) for C candidates (at most 64 spheres a side) and m matches.
+// Thread-safety: pure functions.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "algorithms/registration/registration_types.hpp"
+
+namespace asbuilt {
+
+struct SphereTarget {
+  Vec3 centre{0, 0, 0};
+  double radius = 0;  // metres; 0 when unknown (matches any)
+};
+
+struct TargetMatch {
+  std::uint32_t source = 0, target = 0;  // indices into the two lists
+};
+
+struct TargetRegistrationOptions {
+  double distance_tolerance = 0.01;  // metres: centre distances agree
+  double radius_tolerance = 0.01;    // metres: radii agree (both known)
+  double max_residual = 0.005;       // metres: a matched target further off is named (warning)
+  double min_spread = 0.05;          // metres: centres closer than this to one line: collinear
+  // Levelled scanners (a dual-axis compensator): poses that tilt the source's z axis away from
+  // the target's by more than this are no match. Targets all at one height (coplanar) fit their
+  // mirror image across that plane, a half turn about a horizontal axis, as well as the truth;
+  // this tells them apart. 180: no limit.
+  double max_tilt_degrees = 180;
+};
+
+struct TargetRegistration {
+  PairRegistration pair;             // method "targets"; residuals per match, in `matches` order
+  std::vector<TargetMatch> matches;  // sorted by source index
+};
+
+// kInvalidArgument for fewer than 3 spheres on a side or more than 64; kNotFound when fewer than
+// 3 match; kInvalidArgument when the matched centres are collinear.
+Result<TargetRegistration> RegisterTargets(std::span<const SphereTarget> source,
+                                           std::span<const SphereTarget> target,
+                                           const TargetRegistrationOptions& options = {});
+
+}  // namespace asbuilt
