@@ -262,6 +262,50 @@ std::string Fixed(double v, int decimals) {
   return buffer;
 }
 
+// The best pose bin of another pose (beyond 3 tolerances), and a warning when it is nearly as
+// well supported as the best (`ranked` best first).
+void NoteAmbiguity(const std::vector<Candidate>& ranked, const LineMatchingOptions& o,
+                   LineMatching& out) {
+  const Candidate& best = ranked[0];
+  for (std::size_t k = 1; k < ranked.size(); ++k) {
+    const double angle = RotationErrorDegrees(ranked[k].pose, best.pose);
+    const double shift = TranslationError(ranked[k].pose, best.pose);
+    if (angle <= 3 * o.angle_tolerance_degrees && shift <= 3 * o.distance_tolerance) continue;
+    out.second_support = ranked[k].support.total();
+    if (out.second_support >= o.ambiguity_ratio * out.support)
+      out.warnings.push_back("ambiguous line matches: a pose " + Fixed(angle, 1) + "° and " +
+                             Fixed(shift, 2) + " m from the best has " +
+                             std::to_string(out.second_support) +
+                             " agreeing lines and planes against the best's " +
+                             std::to_string(out.support) + " (a symmetric scene?)");
+    return;
+  }
+}
+
+// Line registration on the agreeing lines from out.target_from_source, the agreeing lines
+// gathered again under the refined pose, until they stay the same (3 rounds at most).
+Status Refine(std::span<const PlaneLine> source, std::span<const PlaneLine> target,
+              const std::vector<Line>& src, const std::vector<Line>& tgt,
+              const std::vector<Plane>& sp, const std::vector<Plane>& tp, const Verifier& verifier,
+              const LineMatchingOptions& o, LineMatching& out) {
+  for (int round = 0; round < 3; ++round) {
+    std::vector<LineMatch> matches;
+    verifier.Count(out.target_from_source, src, tgt, sp, tp, &matches);
+    const bool same = std::equal(matches.begin(), matches.end(), out.matches.begin(),
+                                 out.matches.end(), [](const LineMatch& a, const LineMatch& b) {
+                                   return a.source == b.source && a.target == b.target;
+                                 });
+    if (same || matches.size() < 2) break;
+    out.matches = std::move(matches);
+    LineRegistrationOptions refine = o.registration;
+    refine.initial = out.target_from_source;
+    ASBUILT_ASSIGN_OR_RETURN(const PairRegistration fit,
+                             RegisterLines(source, target, out.matches, refine));
+    out.target_from_source = fit.target_from_source;
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Result<LineMatching> MatchLines(std::span<const PlaneLine> source,
@@ -310,37 +354,10 @@ Result<LineMatching> MatchLines(std::span<const PlaneLine> source,
   const Candidate& best = all[0];
   out.support = best.support.total();
   out.votes = best.votes;
-  for (std::size_t k = 1; k < all.size(); ++k) {
-    const double angle = RotationErrorDegrees(all[k].pose, best.pose);
-    const double shift = TranslationError(all[k].pose, best.pose);
-    if (angle <= 3 * o.angle_tolerance_degrees && shift <= 3 * o.distance_tolerance) continue;
-    out.second_support = all[k].support.total();
-    if (out.second_support >= o.ambiguity_ratio * out.support)
-      out.warnings.push_back("ambiguous line matches: a pose " + Fixed(angle, 1) + "° and " +
-                             Fixed(shift, 2) + " m from the best has " +
-                             std::to_string(out.second_support) +
-                             " agreeing lines and "
-                             "planes against the best's " +
-                             std::to_string(out.support) + " (a symmetric scene?)");
-    break;
-  }
+  NoteAmbiguity(all, o, out);
   // Refine with every agreeing line, then gather them again under the refined pose.
   out.target_from_source = best.pose;
-  for (int round = 0; round < 3; ++round) {
-    std::vector<LineMatch> matches;
-    verifier.Count(out.target_from_source, src_all, tgt_all, sp, tp, &matches);
-    const bool same = std::equal(matches.begin(), matches.end(), out.matches.begin(),
-                                 out.matches.end(), [](const LineMatch& a, const LineMatch& b) {
-                                   return a.source == b.source && a.target == b.target;
-                                 });
-    if (same || matches.size() < 2) break;
-    out.matches = std::move(matches);
-    LineRegistrationOptions refine = o.registration;
-    refine.initial = out.target_from_source;
-    ASBUILT_ASSIGN_OR_RETURN(const PairRegistration fit,
-                             RegisterLines(source, target, out.matches, refine));
-    out.target_from_source = fit.target_from_source;
-  }
+  ASBUILT_RETURN_IF_ERROR(Refine(source, target, src_all, tgt_all, sp, tp, verifier, o, out));
   out.agreeing_planes =
       verifier.Count(out.target_from_source, src_all, tgt_all, sp, tp, nullptr).planes;
   return out;

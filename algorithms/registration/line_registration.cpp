@@ -7,6 +7,7 @@
 #include <limits>
 #include <numbers>
 #include <string>
+#include <tuple>
 
 #include "algorithms/model/construct/vec3_eigen.hpp"
 #include "algorithms/registration/absolute_orientation.hpp"
@@ -160,18 +161,12 @@ double LineResidual(const RigidTransform& transform, const PlaneLine& source,
   return std::sqrt(std::max(0.0, (d0.squaredNorm() + d0.dot(d1) + d1.squaredNorm()) / 3.0));
 }
 
-Result<PairRegistration> RegisterLines(std::span<const PlaneLine> source,
-                                       std::span<const PlaneLine> target,
-                                       std::span<const LineMatch> matches,
-                                       const LineRegistrationOptions& options) {
-  if (!(options.virtual_length > 0 && options.virtual_length <= 1000))
-    return Status::InvalidArgument(
-        "line registration: the virtual length l must be in (0, 1000], "
-        "got " +
-        std::to_string(options.virtual_length));
-  if (matches.size() < 2)
-    return Status::InvalidArgument("line registration needs at least 2 matched lines, got " +
-                                   std::to_string(matches.size()));
+namespace {
+
+// The matches in the seed's notation, checked.
+Result<std::vector<MatchedLine>> Gather(std::span<const PlaneLine> source,
+                                        std::span<const PlaneLine> target,
+                                        std::span<const LineMatch> matches) {
   std::vector<MatchedLine> lines;
   for (std::size_t k = 0; k < matches.size(); ++k) {
     const LineMatch& m = matches[k];
@@ -187,13 +182,16 @@ Result<PairRegistration> RegisterLines(std::span<const PlaneLine> source,
     if (!(y.norm() > 1e-9) || !(b.norm() > 1e-9) || !x.allFinite() || !a.allFinite() ||
         !y.allFinite() || !b.allFinite())
       return Status::InvalidArgument(where +
-                                     ": a line with a zero or non-finite direction or "
-                                     "point");
+                                     ": a line with a zero or non-finite direction or point");
     const V yn = y.normalized(), bn = b.normalized();
     lines.push_back({ClosestToOrigin(x, yn), yn, ClosestToOrigin(a, bn), bn});
   }
-  // The most nearly perpendicular pair of source directions: whether the set is a corridor, and
-  // where the sign hypotheses come from.
+  return lines;
+}
+
+// The most nearly perpendicular pair of source directions and the sine of their angle.
+std::tuple<std::size_t, std::size_t, double> MostPerpendicular(
+    const std::vector<MatchedLine>& lines) {
   std::size_t best_i = 0, best_j = 1;
   double best_sin = -1;
   for (std::size_t i = 0; i < lines.size(); ++i)
@@ -203,19 +201,13 @@ Result<PairRegistration> RegisterLines(std::span<const PlaneLine> source,
         best_i = i;
         best_j = j;
       }
-  const bool parallel = best_sin < std::sin(options.parallel_degrees * std::numbers::pi / 180);
+  return {best_i, best_j, best_sin};
+}
 
-  Run best;
-  for (const std::vector<double>& sign :
-       SignPatterns(lines, options.initial, best_i, best_j, parallel)) {
-    Run run = Alternate(lines, sign, options);
-    double sum = 0;
-    for (const LineMatch& m : matches)
-      sum += std::pow(LineResidual(run.transform, source[m.source], target[m.target]), 2);
-    run.residual = std::sqrt(sum / double(matches.size()));
-    if (run.residual < best.residual) best = std::move(run);
-  }
-
+// The result of the best run: residuals (a wrong match named), information, warnings.
+PairRegistration Report(const Run& best, std::span<const PlaneLine> source,
+                        std::span<const PlaneLine> target, std::span<const LineMatch> matches,
+                        const LineRegistrationOptions& options) {
   PairRegistration out;
   out.target_from_source = best.transform;
   out.method = "lines";
@@ -223,8 +215,11 @@ Result<PairRegistration> RegisterLines(std::span<const PlaneLine> source,
   out.converged = best.converged;
   out.residual_rms = best.residual;
   out.correspondences = matches.size();
+  std::vector<PlaneLine> matched_source, matched_target;
   for (std::size_t k = 0; k < matches.size(); ++k) {
     const LineMatch& m = matches[k];
+    matched_source.push_back(source[m.source]);
+    matched_target.push_back(target[m.target]);
     const double r = LineResidual(best.transform, source[m.source], target[m.target]);
     out.residuals.push_back(r);
     if (r > options.max_line_residual)
@@ -235,14 +230,39 @@ Result<PairRegistration> RegisterLines(std::span<const PlaneLine> source,
   if (!best.converged)
     out.warnings.push_back("the line registration did not converge in " +
                            std::to_string(options.max_iterations) + " iterations");
-  std::vector<PlaneLine> moved_source;
-  std::vector<PlaneLine> matched_target;
-  for (const LineMatch& m : matches) {
-    moved_source.push_back(source[m.source]);
-    matched_target.push_back(target[m.target]);
+  out.information = LineInformation(best.transform, matched_source, matched_target,
+                                    std::max(best.residual, 1e-3));
+  return out;
+}
+
+}  // namespace
+
+Result<PairRegistration> RegisterLines(std::span<const PlaneLine> source,
+                                       std::span<const PlaneLine> target,
+                                       std::span<const LineMatch> matches,
+                                       const LineRegistrationOptions& options) {
+  if (!(options.virtual_length >= 0.001 && options.virtual_length <= 100))
+    return Status::InvalidArgument(
+        "line registration: the virtual length l must be in [0.001, 100] m (seed 001), got " +
+        std::to_string(options.virtual_length));
+  if (matches.size() < 2)
+    return Status::InvalidArgument("line registration needs at least 2 matched lines, got " +
+                                   std::to_string(matches.size()));
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<MatchedLine> lines, Gather(source, target, matches));
+  // Whether the set is a corridor, and where the sign hypotheses come from.
+  const auto [best_i, best_j, best_sin] = MostPerpendicular(lines);
+  const bool parallel = best_sin < std::sin(options.parallel_degrees * std::numbers::pi / 180);
+  Run best;
+  for (const std::vector<double>& sign :
+       SignPatterns(lines, options.initial, best_i, best_j, parallel)) {
+    Run run = Alternate(lines, sign, options);
+    double sum = 0;
+    for (const LineMatch& m : matches)
+      sum += std::pow(LineResidual(run.transform, source[m.source], target[m.target]), 2);
+    run.residual = std::sqrt(sum / double(matches.size()));
+    if (run.residual < best.residual) best = std::move(run);
   }
-  out.information =
-      LineInformation(best.transform, moved_source, matched_target, std::max(best.residual, 1e-3));
+  PairRegistration out = Report(best, source, target, matches, options);
   if (parallel) {
     const V d = RotationOf(best.transform) * lines[0].y;
     out.warnings.push_back(

@@ -34,7 +34,7 @@
 namespace asbuilt {
 
 struct LineRegistrationOptions {
-  double virtual_length = 10;  // l of eqs 4.5–4.7, metres; the seed uses 0.001..100
+  double virtual_length = 10;  // l of eqs 4.5–4.7, metres, in [0.001, 100] as the seed sets it
   int max_iterations = 500;
   double tolerance = 1e-9;  // metres: converged when no s_n moves by more than this
   // Decides the direction signs (and nothing else: the iteration starts from s_n = 0).
@@ -45,7 +45,7 @@ struct LineRegistrationOptions {
 
 // Registers `source` onto `target` by `matches` (indices into the two lists): method "lines".
 // kInvalidArgument for fewer than two matches, an index out of range (naming the match), a line
-// with a zero or non-finite direction, or l outside (0, 1000].
+// with a zero or non-finite direction, or l outside [0.001, 100].
 Result<PairRegistration> RegisterLines(std::span<const PlaneLine> source,
                                        std::span<const PlaneLine> target,
                                        std::span<const LineMatch> matches,

@@ -84,6 +84,10 @@ TEST(LineRegistration, TwoNonParallelLinesFixThePoseAndOneIsRefused) {
   EXPECT_LT(TranslationError(got->target_from_source, truth), 1e-6);
   const auto one = RegisterLines(source.lines, target.lines, std::span(two).first(1));
   EXPECT_EQ(one.status().code(), StatusCode::kInvalidArgument);
+  LineRegistrationOptions too_long;
+  too_long.virtual_length = 1000;
+  EXPECT_EQ(RegisterLines(source.lines, target.lines, two, too_long).status().code(),
+            StatusCode::kInvalidArgument);
   const std::vector<LineMatch> bad = {{0, 0}, {4, 400}};
   const auto out_of_range = RegisterLines(source.lines, target.lines, bad);
   EXPECT_EQ(out_of_range.status().code(), StatusCode::kInvalidArgument);
