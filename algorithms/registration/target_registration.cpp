@@ -144,14 +144,15 @@ Result<TargetRegistration> RegisterTargets(std::span<const SphereTarget> source,
   std::erase_if(sets, [&o](const MatchSet& s) {
     const double tilt =
         std::acos(std::clamp(s.pose.rotation[8], -1.0, 1.0)) * 180 / std::numbers::pi;
-    return !(s.rms <= o.distance_tolerance) || tilt > o.max_tilt_degrees;
+    return !(s.rms <= o.distance_tolerance) || tilt > o.max_tilt_degrees ||
+           (o.prior && RotationErrorDegrees(s.pose, *o.prior) > o.prior_degrees);
   });
   if (sets.empty())
-    return Status::NotFound("target registration: fewer than 3 of the " +
-                            std::to_string(source.size()) + " source and " +
-                            std::to_string(target.size()) +
-                            " target spheres agree in their distances" +
-                            (o.max_tilt_degrees < 180 ? " within the tilt limit" : ""));
+    return Status::NotFound(
+        "target registration: fewer than 3 of the " + std::to_string(source.size()) +
+        " source and " + std::to_string(target.size()) +
+        " target spheres agree in their distances" +
+        (o.max_tilt_degrees < 180 || o.prior ? " within the tilt or prior limits" : ""));
   std::stable_sort(sets.begin(), sets.end(), [](const MatchSet& a, const MatchSet& b) {
     return a.matches.size() != b.matches.size() ? a.matches.size() > b.matches.size()
                                                 : a.rms < b.rms;

@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -44,6 +45,12 @@ struct TargetRegistrationOptions {
   // mirror image across that plane, a half turn about a horizontal axis, as well as the truth;
   // this tells them apart. 180: no limit.
   double max_tilt_degrees = 180;
+  // A rough pose known beforehand (a previous registration, a compass, perturbed site poses):
+  // poses whose rotation is more than `prior_degrees` from it are no match. A layout with a
+  // symmetry (the targets scene's three arms 120° apart) fits several poses; this tells them
+  // apart.
+  std::optional<RigidTransform> prior;
+  double prior_degrees = 30;
 };
 
 struct TargetRegistration {

@@ -8,10 +8,17 @@
 
 #include <charconv>
 #include <cstring>
+#include <fstream>
 #include <map>
 #include <random>
 
+#include "algorithms/detect.hpp"
+#include "algorithms/normals.hpp"
 #include "algorithms/primitive_fit.hpp"
+#include "engine/ingest/ingest.hpp"
+#include "engine/visit/visitor_job.hpp"
+#include "storage/archive_meta.hpp"
+#include "tests/support/temp_dir.hpp"
 #include "tools/simulator/builtin_scenes.hpp"
 #include "tools/simulator/byte_sink.hpp"
 #include "tools/simulator/simulator.hpp"
@@ -182,27 +189,53 @@ RigidTransform WorldFromScanner(const sim::Station& s) {
   return t;
 }
 
-// Two stations of `asbuilt simulate --scene targets --stations 2` (the second turned further, by
+// Two stations of `asbuilt simulate --scene targets --stations 2` (the second turned further, to
 // 167°), their grids narrowed to the band of zenith 84°–96° where the spheres stand (scanner
 // height), 2880 × 90 cells each (as many as 720 × 360): 0.125° steps.
-TEST(TargetRegistration, RegistersTwoStationsOfTheSimulatedTargetsScene) {
-  auto scene = sim::BuiltinScene("targets");
-  ASSERT_TRUE(scene.ok()) << scene.status().ToString();
-  sim::ScannerSettings settings = scene->scanner;
+struct TargetStations {
+  sim::Scene scene;
+  std::vector<sim::Station> stations;
+  std::string ptx, labels;
+  RigidTransform truth;  // station 1 ← station 0
+};
+
+TargetStations SimulateTargetStations() {
+  TargetStations out;
+  out.scene = sim::BuiltinScene("targets").value();
+  sim::ScannerSettings settings = out.scene.scanner;
   settings.columns = 2880;
   settings.rows = 90;
   settings.zenith_start_deg = 84;
   settings.zenith_end_deg = 96;
-  auto stations = sim::PlaceStations(*scene, 2, settings);
-  ASSERT_TRUE(stations.ok()) << stations.status().ToString();
-  (*stations)[1].rotation =
+  out.stations = sim::PlaceStations(out.scene, 2, settings).value();
+  out.stations[1].rotation =
       Eigen::AngleAxisd(167 * std::numbers::pi / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   sim::StringSink ptx, labels;
-  ASSERT_TRUE(sim::Simulate(*scene, *stations, {}, ptx, &labels).ok());
-  const std::vector<StationScan> scans = ParseSimulation(ptx.data(), labels.data());
+  EXPECT_TRUE(sim::Simulate(out.scene, out.stations, {}, ptx, &labels).ok());
+  out.ptx = ptx.data();
+  out.labels = labels.data();
+  out.truth =
+      Compose(Inverse(WorldFromScanner(out.stations[1])), WorldFromScanner(out.stations[0]));
+  return out;
+}
+
+void ExpectTruePose(const TargetRegistration& got, const RigidTransform& truth) {
+  const double angle = RotationErrorDegrees(got.pair.target_from_source, truth);
+  const double shift = TranslationError(got.pair.target_from_source, truth);
+  std::printf("%zu matched, residual %.2f mm, rotation error %.4f°, translation error %.2f mm\n",
+              got.matches.size(), 1000 * got.pair.residual_rms, angle, 1000 * shift);
+  EXPECT_GE(got.matches.size(), 4u);
+  EXPECT_LT(angle, 0.02);
+  EXPECT_LT(shift, 0.002);
+  EXPECT_TRUE(got.pair.warnings.empty()) << got.pair.warnings.front();
+}
+
+TEST(TargetRegistration, RegistersTwoStationsOfTheSimulatedTargetsScene) {
+  const TargetStations sim = SimulateTargetStations();
+  const std::vector<StationScan> scans = ParseSimulation(sim.ptx, sim.labels);
   ASSERT_EQ(scans.size(), 2u);
-  const std::vector<SphereTarget> source = FitSpheres(*scene, scans[0]);
-  const std::vector<SphereTarget> target = FitSpheres(*scene, scans[1]);
+  const std::vector<SphereTarget> source = FitSpheres(sim.scene, scans[0]);
+  const std::vector<SphereTarget> target = FitSpheres(sim.scene, scans[1]);
   std::printf("spheres fitted: %zu in station 0, %zu in station 1\n", source.size(), target.size());
   // The spheres stand at scanner height, all in one plane: their mirror image fits as well and
   // is reported; levelled scanners tell them apart.
@@ -214,16 +247,68 @@ TEST(TargetRegistration, RegistersTwoStationsOfTheSimulatedTargetsScene) {
   levelled.max_tilt_degrees = 5;
   const auto got = RegisterTargets(source, target, levelled);
   ASSERT_TRUE(got.ok()) << got.status().ToString();
-  const RigidTransform truth =
-      Compose(Inverse(WorldFromScanner((*stations)[1])), WorldFromScanner((*stations)[0]));
-  const double angle = RotationErrorDegrees(got->pair.target_from_source, truth);
-  const double shift = TranslationError(got->pair.target_from_source, truth);
-  std::printf("%zu matched, residual %.2f mm, rotation error %.4f°, translation error %.2f mm\n",
-              got->matches.size(), 1000 * got->pair.residual_rms, angle, 1000 * shift);
-  EXPECT_GE(got->matches.size(), 4u);
-  EXPECT_LT(angle, 0.02);
-  EXPECT_LT(shift, 0.002);
-  EXPECT_TRUE(got->pair.warnings.empty()) << got->pair.warnings.front();
+  ExpectTruePose(*got, sim.truth);
+}
+
+// The whole way a user goes: the stations' PTX ingested, normals, `detect`'s spheres (no truth
+// labels), registered.
+TEST(TargetRegistration, RegistersTheSpheresDetectFindsInTwoSimulatedStations) {
+  const TargetStations sim = SimulateTargetStations();
+  testing::TempDir dir;
+  std::ofstream(dir.Sub("targets.ptx"), std::ios::binary) << sim.ptx;
+  IngestOptions ingest;
+  ingest.archive = dir.Sub("a");
+  ingest.files = {dir.Sub("targets.ptx")};
+  ingest.progress = ProgressMode::kNone;
+  ingest.memory_bytes = 256u << 20;
+  ASSERT_TRUE(Ingest(ingest, nullptr).ok());
+  NormalsVisitor normals(5);
+  VisitorJobOptions job;
+  job.archive = ingest.archive;
+  job.progress = ProgressMode::kNone;
+  ASSERT_TRUE(RunVisitorJob(job, {&normals}, nullptr).ok());
+  StoreOptions read;
+  read.read_only = true;
+  auto store = OpenArchive(ingest.archive, read).value();
+  const std::vector<ScanInfo> scans = ReadScans(*store).value();
+  ASSERT_EQ(scans.size(), 2u);
+  std::vector<SphereTarget> spheres[2];
+  for (int k = 0; k < 2; ++k) {
+    DetectOptions options;
+    options.min_points = 15;
+    options.seed_stride = 2;
+    auto detected = DetectPrimitives(*store, scans[k], options, {}, 2);
+    ASSERT_TRUE(detected.ok()) << detected.status().ToString();
+    for (const DetectedPrimitive& p : detected->primitives)
+      if (std::getenv("ASBUILT_DEBUG_SPHERES"))
+        std::printf("station %d: %.*s r=%.4f c=(%.2f %.2f %.2f) points %llu\n", k,
+                    int(PrimitiveTypeName(p.fit.primitive.type).size()),
+                    PrimitiveTypeName(p.fit.primitive.type).data(), p.fit.primitive.radius,
+                    p.fit.primitive.center[0], p.fit.primitive.center[1], p.fit.primitive.center[2],
+                    static_cast<unsigned long long>(p.points));
+    for (const DetectedPrimitive& p : detected->primitives)
+      if (p.fit.primitive.type == PrimitiveType::kSphere && p.fit.primitive.radius > 0.05 &&
+          p.fit.primitive.radius < 0.15)
+        spheres[k].push_back({p.fit.primitive.center, p.fit.primitive.radius});
+  }
+  std::printf("spheres detected: %zu in station 0, %zu in station 1\n", spheres[0].size(),
+              spheres[1].size());
+  // detect finds the spheres at 3 and 6 m (90 points and more), not the far ones; those near
+  // ones of the scene's three arms, 120° apart, fit a pose a third of a turn away as well as the
+  // truth: the result must say so.
+  TargetRegistrationOptions levelled;
+  levelled.max_tilt_degrees = 5;
+  const auto ambiguous = RegisterTargets(spheres[0], spheres[1], levelled);
+  ASSERT_TRUE(ambiguous.ok()) << ambiguous.status().ToString();
+  if (RotationErrorDegrees(ambiguous->pair.target_from_source, sim.truth) > 0.02) {
+    ASSERT_FALSE(ambiguous->pair.warnings.empty());
+    EXPECT_NE(ambiguous->pair.warnings.front().find("ambiguous"), std::string::npos);
+  }
+  // A rough pose known beforehand (25° and 1 m off) tells them apart.
+  levelled.prior = Compose(Pose({0, 0, 1}, 25, {1, 0, 0}), sim.truth);
+  const auto got = RegisterTargets(spheres[0], spheres[1], levelled);
+  ASSERT_TRUE(got.ok()) << got.status().ToString();
+  ExpectTruePose(*got, sim.truth);
 }
 
 }  // namespace
