@@ -347,10 +347,11 @@ Result<LineMatching> MatchLines(std::span<const PlaneLine> source,
   std::sort(all.begin(), all.end(),
             [](const Candidate& a, const Candidate& b) { return Better(a.support, b.support); });
   if (all.empty() || all[0].support.lines < o.min_support)
-    return Status::NotFound("line matching: no hypothesis out of " +
-                            std::to_string(search.hypotheses) + " brings " +
-                            std::to_string(o.min_support) + " lines into agreement (best: " +
-                            std::to_string(all.empty() ? 0 : all[0].support.lines) + ")");
+    return Status::NotFound(
+        "line matching: no hypothesis out of " + std::to_string(search.hypotheses) + " brings " +
+        std::to_string(o.min_support) +
+        " lines into agreement (best: " + std::to_string(all.empty() ? 0 : all[0].support.lines) +
+        ")" + (search.capped ? "; it stopped at its cap of hypotheses" : ""));
   const Candidate& best = all[0];
   out.support = best.support.total();
   out.votes = best.votes;
@@ -360,6 +361,12 @@ Result<LineMatching> MatchLines(std::span<const PlaneLine> source,
   ASBUILT_RETURN_IF_ERROR(Refine(source, target, src_all, tgt_all, sp, tp, verifier, o, out));
   out.agreeing_planes =
       verifier.Count(out.target_from_source, src_all, tgt_all, sp, tp, nullptr).planes;
+  const std::size_t smaller = std::min(src_all.size(), tgt_all.size());
+  if (double(out.matches.size()) < o.min_overlap * double(smaller))
+    out.warnings.push_back("only " + std::to_string(out.matches.size()) + " of " +
+                           std::to_string(src_all.size()) + " source and " +
+                           std::to_string(tgt_all.size()) +
+                           " target lines agree: do the scans overlap?");
   return out;
 }
 

@@ -33,15 +33,16 @@
 namespace asbuilt {
 
 struct LineMatchingOptions {
-  std::size_t max_lines = 40;            // per side, longest first, for hypotheses
-  std::size_t max_verify_lines = 400;    // per side, longest first, for verification
-  double angle_tolerance_degrees = 2;    // pair angles; lines and planes agreeing
-  double distance_tolerance = 0.05;      // metres: pair distances; lines and planes agreeing
-  double min_pair_angle_degrees = 20;    // more nearly parallel pairs hypothesise nothing
-  std::size_t max_hypotheses = 400000;   // solved
-  std::size_t max_verified = 2000;       // pose bins verified, most votes first
-  std::uint32_t min_support = 3;         // agreeing lines the best must reach
-  double ambiguity_ratio = 0.85;         // second best ≥ this × best support → warning
+  std::size_t max_lines = 40;           // per side, longest first, for hypotheses
+  std::size_t max_verify_lines = 400;   // per side, longest first, for verification
+  double angle_tolerance_degrees = 2;   // pair angles; lines and planes agreeing
+  double distance_tolerance = 0.05;     // metres: pair distances; lines and planes agreeing
+  double min_pair_angle_degrees = 20;   // more nearly parallel pairs hypothesise nothing
+  std::size_t max_hypotheses = 400000;  // solved
+  std::size_t max_verified = 2000;      // pose bins verified, most votes first
+  std::uint32_t min_support = 3;        // agreeing lines the best must reach
+  double ambiguity_ratio = 0.85;        // second best ≥ this × best support → warning
+  double min_overlap = 0.25;  // agreeing lines under this fraction of the smaller side → warning
   LineRegistrationOptions registration;  // the refinement (its `initial` is set here)
 };
 

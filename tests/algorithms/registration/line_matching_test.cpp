@@ -95,6 +95,25 @@ TEST(LineMatching, WarnsThatASymmetricBoxIsAmbiguous) {
   EXPECT_EQ(matching->second_support, matching->support);
 }
 
+TEST(LineMatching, FlagsScansThatDoNotOverlap) {
+  const LineScene source = testing::Room();
+  const LineScene target =
+      testing::Transformed(testing::PipeRack(), Pose({0, 0, 1}, 40, {3, 0, 0}));
+  const auto matching = MatchLines(source.lines, target.lines, source.planes, target.planes);
+  if (!matching.ok()) {
+    EXPECT_EQ(matching.status().code(), StatusCode::kNotFound);
+    return;
+  }
+  std::printf("no overlap: %zu of %zu lines agree, support %u, second %u\n",
+              matching->matches.size(), source.lines.size(), matching->support,
+              matching->second_support);
+  ASSERT_FALSE(matching->warnings.empty());
+  bool said = false;
+  for (const std::string& w : matching->warnings)
+    said |= w.find("overlap") != std::string::npos;
+  EXPECT_TRUE(said) << matching->warnings.front();
+}
+
 TEST(LineMatching, RefusesACorridorWhoseLinesAreAllParallel) {
   const LineScene source = testing::Corridor();
   const LineScene target = testing::Transformed(source, Pose({0, 0, 1}, 10, {1, 0, 0}));
@@ -109,12 +128,14 @@ TEST(LineMatching, SaysWhenItsCapStoppedIt) {
   LineMatchingOptions options;
   options.max_hypotheses = 50;
   const auto matching = MatchLines(source.lines, target.lines, {}, {}, options);
+  // Whether 50 hypotheses found the pose or not, the cap is said.
   if (matching.ok()) {
     ASSERT_FALSE(matching->warnings.empty());
     EXPECT_NE(matching->warnings.front().find("cap"), std::string::npos);
     EXPECT_LE(matching->hypotheses, 50u);
   } else {
     EXPECT_EQ(matching.status().code(), StatusCode::kNotFound);
+    EXPECT_NE(matching.status().message().find("cap"), std::string::npos);
   }
 }
 
