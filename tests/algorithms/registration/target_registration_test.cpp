@@ -168,12 +168,6 @@ std::vector<SphereTarget> FitSpheres(const sim::Scene& scene, const StationScan&
   for (const auto& [object, points] : by_object) {
     if (points.size() < 12) continue;  // too few to fit a centre to a millimetre
     const auto fit = FitPrimitive(PrimitiveType::kSphere, points, {});
-    if (std::getenv("ASBUILT_DEBUG_SPHERES"))
-      std::printf("object %d (%s): %zu points, fit %s r=%.4f c=(%.3f %.3f %.3f) rms %.4f\n", object,
-                  scene.objects[object].name.c_str(), points.size(), fit.ok() ? "ok" : "failed",
-                  fit.ok() ? fit->primitive.radius : 0.0, fit.ok() ? fit->primitive.center[0] : 0.0,
-                  fit.ok() ? fit->primitive.center[1] : 0.0,
-                  fit.ok() ? fit->primitive.center[2] : 0.0, fit.ok() ? fit->rms : 0.0);
     if (fit.ok() && fit->converged) out.push_back({fit->primitive.center, fit->primitive.radius});
   }
   return out;
@@ -279,13 +273,6 @@ TEST(TargetRegistration, RegistersTheSpheresDetectFindsInTwoSimulatedStations) {
     options.seed_stride = 2;
     auto detected = DetectPrimitives(*store, scans[k], options, {}, 2);
     ASSERT_TRUE(detected.ok()) << detected.status().ToString();
-    for (const DetectedPrimitive& p : detected->primitives)
-      if (std::getenv("ASBUILT_DEBUG_SPHERES"))
-        std::printf("station %d: %.*s r=%.4f c=(%.2f %.2f %.2f) points %llu\n", k,
-                    int(PrimitiveTypeName(p.fit.primitive.type).size()),
-                    PrimitiveTypeName(p.fit.primitive.type).data(), p.fit.primitive.radius,
-                    p.fit.primitive.center[0], p.fit.primitive.center[1], p.fit.primitive.center[2],
-                    static_cast<unsigned long long>(p.points));
     for (const DetectedPrimitive& p : detected->primitives)
       if (p.fit.primitive.type == PrimitiveType::kSphere && p.fit.primitive.radius > 0.05 &&
           p.fit.primitive.radius < 0.15)
