@@ -330,6 +330,15 @@ Result<LineMatching> MatchLines(std::span<const PlaneLine> source,
   const Verifier verifier{std::cos(o.angle_tolerance_degrees * kDegree), o.distance_tolerance};
   Search search = Hypothesise(src, tgt, sp_large, tp_large, o, verifier);
   LineMatching out;
+  for (const auto side : {source, target}) {
+    const auto bad = std::count_if(side.begin(), side.end(), [](const PlaneLine& l) {
+      return !(E(l.direction).norm() > 1e-9) || !E(l.direction).allFinite();
+    });
+    if (bad > 0)
+      out.warnings.push_back(std::to_string(bad) + " " +
+                             (side.data() == source.data() ? "source" : "target") +
+                             " lines with a zero or non-finite direction left out");
+  }
   out.hypotheses = search.hypotheses;
   out.verified = search.candidates.size();
   if (search.capped)

@@ -114,6 +114,21 @@ TEST(LineMatching, FlagsScansThatDoNotOverlap) {
   EXPECT_TRUE(said) << matching->warnings.front();
 }
 
+TEST(LineMatching, SaysHowManyLinesWithoutADirectionItLeftOut) {
+  const LineScene source = testing::Room();
+  LineScene target = testing::Transformed(source, Pose({0, 0, 1}, 60, {1, 1, 0}));
+  PlaneLine bad;
+  bad.direction = {0, 0, 0};
+  target.lines.push_back(bad);
+  const auto matching = MatchLines(source.lines, target.lines, {}, {});
+  ASSERT_TRUE(matching.ok()) << matching.status().ToString();
+  ASSERT_FALSE(matching->warnings.empty());
+  EXPECT_EQ(matching->warnings.front(),
+            "1 target lines with a zero or non-finite direction left out");
+  EXPECT_LT(RotationErrorDegrees(matching->target_from_source, Pose({0, 0, 1}, 60, {1, 1, 0})),
+            1e-6);
+}
+
 TEST(LineMatching, RefusesACorridorWhoseLinesAreAllParallel) {
   const LineScene source = testing::Corridor();
   const LineScene target = testing::Transformed(source, Pose({0, 0, 1}, 10, {1, 0, 0}));
