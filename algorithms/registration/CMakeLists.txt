@@ -1,4 +1,12 @@
 # asbuilt_registration: where scans stand (seed 001 §4.3, §5.1; algorithms/registration/README.md).
-# Header-only until its first algorithm lands; each stage adds its sources here.
-add_library(asbuilt_registration INTERFACE)
-target_link_libraries(asbuilt_registration INTERFACE asbuilt_algorithms)
+# The solids target links OpenCASCADE privately; its headers here are OCCT-free.
+add_library(asbuilt_registration STATIC
+  plane_accumulator.cpp
+  gauss_map_planes.cpp
+  model_planes.cpp
+  plane_lines.cpp
+  registration_json.cpp
+)
+target_link_libraries(asbuilt_registration PUBLIC asbuilt_algorithms asbuilt_model_solids
+                      nlohmann_json::nlohmann_json
+                      PRIVATE Eigen3::Eigen asbuilt_warnings)

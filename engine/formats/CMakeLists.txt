@@ -8,5 +8,6 @@ add_library(asbuilt_formats STATIC
   las_file_writer.cpp
   e57_page_writer.cpp
   e57_file_writer.cpp
-  mesh_file_writer.cpp)
+  mesh_file_writer.cpp
+  mesh_file_reader.cpp)
 target_link_libraries(asbuilt_formats PUBLIC asbuilt_storage PRIVATE asbuilt_warnings)

@@ -8,6 +8,7 @@ add_library(asbuilt_model_solids STATIC
   solid_boolean.cpp
   model_step.cpp
   model_export.cpp
+  planar_faces.cpp
 )
 target_link_libraries(asbuilt_model_solids
   PUBLIC asbuilt_storage
