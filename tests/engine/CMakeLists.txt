@@ -11,6 +11,7 @@ asbuilt_test(asbuilt_engine_tests
     formats/output_file_test.cpp
     formats/point_file_writer_test.cpp
     formats/mesh_file_writer_test.cpp
+    formats/mesh_file_reader_test.cpp
     formats/las_file_writer_test.cpp
     formats/e57_file_writer_test.cpp
     ingest/ptx_format_test.cpp

@@ -32,6 +32,8 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddExportMeshCommand,
     asbuilt::cli::AddFitCommand,
     asbuilt::cli::AddDetectCommand,
+    asbuilt::cli::AddPlanesCommand,
+    asbuilt::cli::AddLinesCommand,
     asbuilt::cli::AddModelCommand,
     asbuilt::cli::AddExportModelCommand,
     asbuilt::cli::AddSimulateCommand,
