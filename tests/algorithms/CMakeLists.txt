@@ -12,3 +12,7 @@ asbuilt_test(asbuilt_model_tests
 asbuilt_test(asbuilt_model_solids_tests
   SOURCES model/solid_test.cpp model/model_export_test.cpp
   LIBS asbuilt_model_solids asbuilt_testkit)
+# Registration (algorithms/registration/): planes, lines and their JSON.
+asbuilt_test(asbuilt_registration_tests
+  SOURCES registration/plane_meshes.cpp registration/gauss_map_planes_test.cpp
+  LIBS asbuilt_registration asbuilt_testkit_scenes)
