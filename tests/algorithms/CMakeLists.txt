@@ -15,4 +15,5 @@ asbuilt_test(asbuilt_model_solids_tests
 # Registration (algorithms/registration/): planes, lines and their JSON.
 asbuilt_test(asbuilt_registration_tests
   SOURCES registration/plane_meshes.cpp registration/gauss_map_planes_test.cpp
+    registration/plane_lines_test.cpp registration/model_planes_test.cpp
   LIBS asbuilt_registration asbuilt_testkit_scenes)
