@@ -11,9 +11,10 @@ asbuilt_test(asbuilt_model_tests
 # link OCCT.
 asbuilt_test(asbuilt_model_solids_tests
   SOURCES model/solid_test.cpp model/model_export_test.cpp
-  LIBS asbuilt_model_solids asbuilt_testkit)
+  LIBS asbuilt_model_solids asbuilt_formats asbuilt_testkit)
 # Registration (algorithms/registration/): planes, lines and their JSON.
 asbuilt_test(asbuilt_registration_tests
   SOURCES registration/plane_meshes.cpp registration/gauss_map_planes_test.cpp
     registration/plane_lines_test.cpp registration/model_planes_test.cpp
+    registration/registration_json_test.cpp
   LIBS asbuilt_registration asbuilt_testkit_scenes)

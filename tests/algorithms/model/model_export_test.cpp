@@ -2,12 +2,11 @@
 
 #include <gtest/gtest.h>
 
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
-#include <sstream>
 
+#include "engine/formats/mesh_file_reader.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace asbuilt {
@@ -149,87 +148,14 @@ TEST(ModelExport, RepeatedNamesKeepTheirOwnAttributesAndQuotesSurvive) {
   }
 }
 
-// A mesh file read back (the test's own readers of the writers' layouts).
-TriangleMesh ReadMesh(const std::string& path, ModelFileFormat format) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string data = buffer.str();
+// A mesh file read back (engine/formats/mesh_file_reader.hpp), welded where STL repeats corners.
+TriangleMesh ReadMesh(const std::string& path) {
+  auto file = ReadMeshFile(path);
+  EXPECT_TRUE(file.ok()) << file.status().ToString();
   TriangleMesh mesh;
-  if (format == ModelFileFormat::kStl) {
-    std::uint32_t count = 0;
-    std::memcpy(&count, data.data() + 80, 4);
-    EXPECT_EQ(data.size(), 84 + 50 * std::size_t{count});
-    for (std::uint32_t t = 0; t < count; ++t) {
-      float record[12];
-      std::memcpy(record, data.data() + 84 + 50 * std::size_t{t}, 48);
-      const auto base = static_cast<std::uint32_t>(mesh.vertices.size());
-      for (int c = 0; c < 3; ++c)
-        mesh.vertices.push_back({record[3 + 3 * c], record[4 + 3 * c], record[5 + 3 * c]});
-      mesh.triangles.push_back({base, base + 1, base + 2});
-    }
-    return WeldIdentical(mesh);
-  }
-  if (format == ModelFileFormat::kPly) {
-    const std::size_t end = data.find("end_header\n") + 11;
-    std::istringstream head(data.substr(0, end));
-    std::string word;
-    std::uint64_t vertices = 0, faces = 0;
-    while (head >> word) {
-      if (word != "element") continue;
-      head >> word;
-      (word == "vertex" ? vertices : faces) = 0;
-      head >> (word == "vertex" ? vertices : faces);
-    }
-    const char* at = data.data() + end;
-    for (std::uint64_t v = 0; v < vertices; ++v, at += 28) {
-      Vec3 p;
-      std::memcpy(p.data(), at, 24);
-      mesh.vertices.push_back(p);
-    }
-    for (std::uint64_t f = 0; f < faces; ++f, at += 13) {
-      std::int32_t index[3];
-      std::memcpy(index, at + 1, 12);
-      mesh.triangles.push_back({static_cast<std::uint32_t>(index[0]),
-                                static_cast<std::uint32_t>(index[1]),
-                                static_cast<std::uint32_t>(index[2])});
-    }
-    return mesh;
-  }
-  std::istringstream text(data);
-  std::string line;
-  if (format == ModelFileFormat::kOff) {
-    std::getline(text, line);  // OFF
-    std::getline(text, line);  // # comment
-    std::uint64_t vertices = 0, faces = 0, edges = 0;
-    text >> vertices >> faces >> edges;
-    for (std::uint64_t v = 0; v < vertices; ++v) {
-      Vec3 p;
-      text >> p[0] >> p[1] >> p[2];
-      mesh.vertices.push_back(p);
-    }
-    for (std::uint64_t f = 0; f < faces; ++f) {
-      int three = 0;
-      std::array<std::uint32_t, 3> t;
-      text >> three >> t[0] >> t[1] >> t[2];
-      mesh.triangles.push_back(t);
-    }
-    return mesh;
-  }
-  while (std::getline(text, line)) {  // OBJ
-    std::istringstream fields(line);
-    std::string kind;
-    fields >> kind;
-    if (kind == "v") {
-      Vec3 p;
-      fields >> p[0] >> p[1] >> p[2];
-      mesh.vertices.push_back(p);
-    } else if (kind == "f") {
-      std::array<std::uint32_t, 3> t;
-      fields >> t[0] >> t[1] >> t[2];
-      mesh.triangles.push_back({t[0] - 1, t[1] - 1, t[2] - 1});
-    }
-  }
+  if (!file.ok()) return mesh;
+  mesh.vertices = file->vertices;
+  mesh.triangles = file->triangles;
   return mesh;
 }
 
@@ -252,7 +178,7 @@ TEST(ModelExport, MeshFilesAreClosedWithTheSolidsVolume) {
     ASSERT_TRUE(report.ok()) << report.status().ToString();
     EXPECT_EQ(report->exported, 6u);
     EXPECT_NEAR(report->volume, volume, 1e-12);
-    const TriangleMesh mesh = ReadMesh(path, *format);
+    const TriangleMesh mesh = ReadMesh(path);
     EXPECT_EQ(mesh.triangles.size(), report->triangles);
     EXPECT_EQ(CountUnpairedEdges(mesh), 0u);
     // Text formats round to micrometres and STL to float32: a little beyond the chordal error.
