@@ -48,12 +48,12 @@ Result<FoundPlanes> FindPlanesOf(const PlaneSourceOptions& o, const CommonOption
     return Status::InvalidArgument("name one source: ARCHIVE --scan ID, --mesh FILE or --model FILE");
   const auto start = std::chrono::steady_clock::now();
   FoundPlanes found;
+  found.options = OptionsOf(o, o.model.empty() ? GaussMapOptions{} : GaussMapOptions::ForModels());
+  ASBUILT_RETURN_IF_ERROR(CheckGaussMapOptions(found.options));  // before reading anything
   if (!o.model.empty()) {
-    found.options = OptionsOf(o, GaussMapOptions::ForModels());
     ASBUILT_ASSIGN_OR_RETURN(found.planes, FindStepPlanes(o.model, found.options));
     found.source = {{"model", o.model}, {"frame", "model"}};
   } else if (!o.mesh.empty()) {
-    found.options = OptionsOf(o, GaussMapOptions{});
     ASBUILT_ASSIGN_OR_RETURN(const MeshFileData mesh, ReadMeshFile(o.mesh));
     ASBUILT_ASSIGN_OR_RETURN(found.planes,
                              FindMeshPlanes(mesh.vertices, mesh.triangles, found.options));
@@ -64,7 +64,6 @@ Result<FoundPlanes> FindPlanesOf(const PlaneSourceOptions& o, const CommonOption
   } else {
     if (o.archive.empty() || o.scan.empty())
       return Status::InvalidArgument("a scan needs both ARCHIVE and --scan ID");
-    found.options = OptionsOf(o, GaussMapOptions{});
     StoreOptions store_options;
     store_options.read_only = true;
     ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(o.archive, store_options));
