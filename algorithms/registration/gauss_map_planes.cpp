@@ -83,7 +83,8 @@ class ClusterGrower {
       ++stats_.clusters;
       return std::optional<PlaneAccumulator>(std::move(cluster));
     }
-    for (const SurfacePoint m : members_) graph_.SetLabel(m, kDiscarded);
+    for (const SurfacePoint m : members_)
+      graph_.SetLabel(m, kDiscarded);
     ++stats_.discarded_clusters;
     stats_.discarded_points += cluster.size();
     return std::optional<PlaneAccumulator>();
@@ -179,7 +180,8 @@ Result<MeshGraph> BuildMeshGraph(std::span<const Vec3> vertices,
     const Vec3 cross{u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
                      u[0] * w[1] - u[1] * w[0]};
     for (int k = 0; k < 3; ++k) {
-      for (int c2 = 0; c2 < 3; ++c2) area[tri[k]][c2] += cross[c2];
+      for (int c2 = 0; c2 < 3; ++c2)
+        area[tri[k]][c2] += cross[c2];
       rings[tri[k]].push_back(tri[(k + 1) % 3]);
       rings[tri[k]].push_back(tri[(k + 2) % 3]);
     }
@@ -193,7 +195,8 @@ Result<MeshGraph> BuildMeshGraph(std::span<const Vec3> vertices,
     graph.offsets[v + 1] = graph.offsets[v] + static_cast<std::uint32_t>(r.size());
   }
   graph.adjacent.reserve(graph.offsets[n]);
-  for (const auto& r : rings) graph.adjacent.insert(graph.adjacent.end(), r.begin(), r.end());
+  for (const auto& r : rings)
+    graph.adjacent.insert(graph.adjacent.end(), r.begin(), r.end());
   graph.points.resize(n);
   graph.labels.assign(n, 0);
   graph.stamps.assign(n, 0);
@@ -201,7 +204,8 @@ Result<MeshGraph> BuildMeshGraph(std::span<const Vec3> vertices,
   std::vector<std::uint32_t> second;
   for (std::size_t v = 0; v < n; ++v) {
     window.assign(1, vertices[v]);
-    for (const std::uint32_t j : rings[v]) window.push_back(vertices[j]);
+    for (const std::uint32_t j : rings[v])
+      window.push_back(vertices[j]);
     if (window.size() < 9) {  // a coarse mesh: the two-ring
       second.clear();
       for (const std::uint32_t j : rings[v])
@@ -210,7 +214,8 @@ Result<MeshGraph> BuildMeshGraph(std::span<const Vec3> vertices,
             second.push_back(k);
       std::sort(second.begin(), second.end());
       second.erase(std::unique(second.begin(), second.end()), second.end());
-      for (const std::uint32_t k : second) window.push_back(vertices[k]);
+      for (const std::uint32_t k : second)
+        window.push_back(vertices[k]);
     }
     const Vec3& p = vertices[v];
     const NormalEstimate e =

@@ -41,10 +41,10 @@
 namespace asbuilt {
 
 struct GaussMapOptions {
-  double p_t_degrees = 8;   // p_T: the angle two normals of one plane may differ by
-  double o_t_degrees = 80;  // o_T: the angle p − q keeps at least from the normals
-  std::uint64_t n_r = 100;  // N_r: the smallest cluster kept
-  double k_t = 0.9;         // k_T: points of lower planarity confidence are left out
+  double p_t_degrees = 8;        // p_T: the angle two normals of one plane may differ by
+  double o_t_degrees = 80;       // o_T: the angle p − q keeps at least from the normals
+  std::uint64_t n_r = 100;       // N_r: the smallest cluster kept
+  double k_t = 0.9;              // k_T: points of lower planarity confidence are left out
   double merge_distance = 0.02;  // metres: how far clusters of one plane may be apart in offset
   double support_cell = 0.05;    // metres: the voxel side of each plane's support
   // Seed 001 §5.1's values for the mesh of a solid model.
@@ -67,8 +67,8 @@ struct GaussMapPlanes {
   std::uint64_t below_k_t = 0;         // of those, under k_T: left out
   std::uint64_t clusters = 0;          // grown to N_r or more, before merging
   std::uint64_t discarded_clusters = 0, discarded_points = 0;  // under N_r
-  std::uint64_t merged = 0;       // clusters merged into a larger one of the same plane
-  std::uint64_t tiles_read = 0;   // scans: tiles decoded (a tile read again after eviction counts)
+  std::uint64_t merged = 0;      // clusters merged into a larger one of the same plane
+  std::uint64_t tiles_read = 0;  // scans: tiles decoded (a tile read again after eviction counts)
 };
 
 // The planes of a scan (scanner frame), from its `normals` layer. kNotFound when the scan has no

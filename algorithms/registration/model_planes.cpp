@@ -41,8 +41,8 @@ Result<GaussMapPlanes> FindModelPlanes(std::span<const Solid> solids,
     for (const PlanarFace& face : faces) {
       PlaneAccumulator cluster(options.support_cell);
       for (const auto& t : face.mesh.triangles)
-        SampleTriangle(face.mesh.vertices[t[0]], face.mesh.vertices[t[1]],
-                       face.mesh.vertices[t[2]], options.support_cell / 2, face.normal, cluster);
+        SampleTriangle(face.mesh.vertices[t[0]], face.mesh.vertices[t[1]], face.mesh.vertices[t[2]],
+                       options.support_cell / 2, face.normal, cluster);
       if (cluster.size() == 0) continue;
       result.points += cluster.size();
       ++result.clusters;
@@ -62,7 +62,8 @@ Result<GaussMapPlanes> FindModelPlanes(std::span<const Solid> solids,
 Result<GaussMapPlanes> FindStepPlanes(const std::string& path, const GaussMapOptions& options) {
   ASBUILT_ASSIGN_OR_RETURN(const auto step, ReadStepSolids(path));
   std::vector<Solid> solids;
-  for (const StepSolid& s : step) solids.push_back(s.solid);
+  for (const StepSolid& s : step)
+    solids.push_back(s.solid);
   if (solids.empty()) return Status::BadInput("'" + path + "' holds no solid");
   return FindModelPlanes(solids, options);
 }

@@ -20,11 +20,11 @@
 namespace asbuilt {
 
 // The planes of `solids` (their frame, metres), outward normals.
-Result<GaussMapPlanes> FindModelPlanes(std::span<const Solid> solids,
-                                       const GaussMapOptions& options = GaussMapOptions::ForModels());
+Result<GaussMapPlanes> FindModelPlanes(
+    std::span<const Solid> solids, const GaussMapOptions& options = GaussMapOptions::ForModels());
 
 // The planes of a STEP file's solids (algorithms/model/solids/model_export.hpp ReadStepSolids).
-Result<GaussMapPlanes> FindStepPlanes(const std::string& path,
-                                      const GaussMapOptions& options = GaussMapOptions::ForModels());
+Result<GaussMapPlanes> FindStepPlanes(
+    const std::string& path, const GaussMapOptions& options = GaussMapOptions::ForModels());
 
 }  // namespace asbuilt

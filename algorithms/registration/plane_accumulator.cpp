@@ -134,8 +134,9 @@ PlaneSupport PlaneAccumulator::Support() const {
 std::uint64_t MergeCoplanar(std::vector<PlaneAccumulator>& clusters, double angle_degrees,
                             double distance) {
   const double cos_angle = std::cos(angle_degrees * M_PI / 180);
-  std::sort(clusters.begin(), clusters.end(),
-            [](const PlaneAccumulator& a, const PlaneAccumulator& b) { return a.size() > b.size(); });
+  std::sort(
+      clusters.begin(), clusters.end(),
+      [](const PlaneAccumulator& a, const PlaneAccumulator& b) { return a.size() > b.size(); });
   std::uint64_t merged = 0;
   for (bool again = true; again;) {  // a merge moves a plane: repeat until none fits another
     again = false;
@@ -163,8 +164,9 @@ std::uint64_t MergeCoplanar(std::vector<PlaneAccumulator>& clusters, double angl
     }
     clusters = std::move(kept);
   }
-  std::sort(clusters.begin(), clusters.end(),
-            [](const PlaneAccumulator& a, const PlaneAccumulator& b) { return a.size() > b.size(); });
+  std::sort(
+      clusters.begin(), clusters.end(),
+      [](const PlaneAccumulator& a, const PlaneAccumulator& b) { return a.size() > b.size(); });
   return merged;
 }
 

@@ -36,8 +36,7 @@ bool LineMeetsBox(const Vec3& x, const Vec3& d, const std::array<double, 6>& box
 // Per bin of the line parameter (bin side = the support's cell), the least and greatest parameter
 // of the support's voxels within `distance` of the line.
 std::map<std::int64_t, std::pair<double, double>> Bins(const PlaneSupport& support, const Vec3& x,
-                                                       const Vec3& d, double distance,
-                                                       double bin) {
+                                                       const Vec3& d, double distance, double bin) {
   std::map<std::int64_t, std::pair<double, double>> bins;
   for (const std::uint64_t key : support.voxels) {
     const Vec3 c = support.Centre(key);
@@ -69,8 +68,7 @@ std::optional<PlaneLine> IntersectPlanes(const SupportedPlane& a, const Supporte
     line.direction[c] = u[c] / std::sqrt(uu);
   }
   line.start = line.end = line.point;
-  line.angle_degrees =
-      std::acos(std::clamp(Dot(a.normal, b.normal), -1.0, 1.0)) * 180 / M_PI;
+  line.angle_degrees = std::acos(std::clamp(Dot(a.normal, b.normal), -1.0, 1.0)) * 180 / M_PI;
   return line;
 }
 

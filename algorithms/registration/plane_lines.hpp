@@ -24,15 +24,16 @@
 namespace asbuilt {
 
 struct PlaneLineOptions {
-  double min_angle_degrees = 20;  // between the normals: lines of nearly parallel planes are ill-posed
+  double min_angle_degrees =
+      20;  // between the normals: lines of nearly parallel planes are ill-posed
   double support_distance = 0.25;  // metres: how near the line a plane's support counts
   double min_length = 0;           // metres: shorter supported segments are dropped
 };
 
 struct PlaneLines {
-  std::vector<PlaneLine> lines;  // by plane_a, then plane_b
-  std::uint64_t pairs = 0;       // of planes at min_angle or more
-  std::uint64_t unsupported = 0;  // of those, with no common support near the line (dropped)
+  std::vector<PlaneLine> lines;     // by plane_a, then plane_b
+  std::uint64_t pairs = 0;          // of planes at min_angle or more
+  std::uint64_t unsupported = 0;    // of those, with no common support near the line (dropped)
   std::uint64_t short_dropped = 0;  // of those, shorter than min_length
 };
 

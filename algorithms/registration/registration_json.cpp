@@ -64,9 +64,14 @@ nlohmann::json LineJson(const PlaneLine& l, std::uint32_t index) {
   const double length = std::sqrt((l.end[0] - l.start[0]) * (l.end[0] - l.start[0]) +
                                   (l.end[1] - l.start[1]) * (l.end[1] - l.start[1]) +
                                   (l.end[2] - l.start[2]) * (l.end[2] - l.start[2]));
-  return {{"index", index},          {"plane_a", l.plane_a},   {"plane_b", l.plane_b},
-          {"point", Vec(l.point)},   {"direction", Vec(l.direction)},
-          {"start", Vec(l.start)},   {"end", Vec(l.end)},      {"length", length},
+  return {{"index", index},
+          {"plane_a", l.plane_a},
+          {"plane_b", l.plane_b},
+          {"point", Vec(l.point)},
+          {"direction", Vec(l.direction)},
+          {"start", Vec(l.start)},
+          {"end", Vec(l.end)},
+          {"length", length},
           {"angle_degrees", l.angle_degrees}};
 }
 

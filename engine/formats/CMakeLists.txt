@@ -1,6 +1,7 @@
 # asbuilt_formats: the one writer of each output format (points: PLY, PCD, XYZ, LAS 1.4, E57;
-# meshes: PLY, OBJ, OFF), the output file they write to, and the CRC-32C of E57 pages (which the
-# E57 reader in engine/ingest checks); shared by the exports and the query client.
+# meshes: PLY, OBJ, OFF, STL), the one mesh file reader, the output file they write to, and the
+# CRC-32C of E57 pages (which the E57 reader in engine/ingest checks); shared by the exports and
+# the query client.
 add_library(asbuilt_formats STATIC
   output_file.cpp
   crc32c.cpp

@@ -26,7 +26,8 @@ class Tokens {
   // The first token of the next line that has one (nullopt at the end of the text); the rest of
   // the current line is left behind.
   std::optional<std::string_view> NextLine() {
-    while (at_ < text_.size() && text_[at_] != '\n') ++at_;
+    while (at_ < text_.size() && text_[at_] != '\n')
+      ++at_;
     return Next();
   }
   // The next token on any line.
@@ -47,7 +48,8 @@ class Tokens {
     while (at_ < text_.size()) {
       const char c = text_[at_];
       if (comments_ && c == '#') {
-        while (at_ < text_.size() && text_[at_] != '\n') ++at_;
+        while (at_ < text_.size() && text_[at_] != '\n')
+          ++at_;
       } else if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') {
         ++at_;
       } else {
@@ -145,8 +147,8 @@ Status ParseObj(std::string_view data, const std::string& name, MeshFileData& me
         corners.push_back(static_cast<std::uint32_t>(i));
       }
       if (corners.size() < 3)
-        return TextError(name, line, "a face needs 3 vertices, this one has " +
-                                         std::to_string(corners.size()));
+        return TextError(name, line,
+                         "a face needs 3 vertices, this one has " + std::to_string(corners.size()));
       AddPolygon(corners, mesh);
     } else if (*word != "vn" && *word != "vt" && *word != "vp" && *word != "o" && *word != "g" &&
                *word != "s" && *word != "usemtl" && *word != "mtllib") {
@@ -202,13 +204,13 @@ Status ParseOff(std::string_view data, const std::string& name, MeshFileData& me
     for (std::int64_t k = 0; k < *n; ++k) {
       const auto token = tokens.OnLine();
       if (!token)
-        return TextError(name, tokens.line(), "the face has fewer than its " +
-                                                  std::to_string(*n) + " corners");
+        return TextError(name, tokens.line(),
+                         "the face has fewer than its " + std::to_string(*n) + " corners");
       const auto i = ToInteger(*token);
       if (!i || *i < 0 || *i >= counts[0])
-        return TextError(name, tokens.line(),
-                         Quoted(*token) + " is not a vertex index below " +
-                             std::to_string(counts[0]));
+        return TextError(
+            name, tokens.line(),
+            Quoted(*token) + " is not a vertex index below " + std::to_string(counts[0]));
       corners.push_back(static_cast<std::uint32_t>(*i));
     }
     AddPolygon(corners, mesh);  // a colour after the corners is left on the line
@@ -287,11 +289,13 @@ class PlyValues {
     at_ += size;
     const bool swap = (encoding_ == PlyEncoding::kBig) != (std::endian::native == std::endian::big);
     if (swap)
-      for (std::size_t i = 0; i < size / 2; ++i) std::swap(bytes[i], bytes[size - 1 - i]);
+      for (std::size_t i = 0; i < size / 2; ++i)
+        std::swap(bytes[i], bytes[size - 1 - i]);
     return Decode(type, bytes);
   }
   Status Error(const std::string& what) const {
-    if (encoding_ == PlyEncoding::kAscii) return TextError(name_, header_lines_ + tokens_.line(), what);
+    if (encoding_ == PlyEncoding::kAscii)
+      return TextError(name_, header_lines_ + tokens_.line(), what);
     return BinaryError(name_, base_ + at_, what);
   }
   void set_header_lines(std::uint64_t n) { header_lines_ = n; }
@@ -299,14 +303,40 @@ class PlyValues {
  private:
   static double Decode(PlyType type, const unsigned char* b) {
     switch (type) {
-      case PlyType::kI8: return static_cast<double>(static_cast<std::int8_t>(b[0]));
-      case PlyType::kU8: return b[0];
-      case PlyType::kI16: { std::int16_t v; std::memcpy(&v, b, 2); return v; }
-      case PlyType::kU16: { std::uint16_t v; std::memcpy(&v, b, 2); return v; }
-      case PlyType::kI32: { std::int32_t v; std::memcpy(&v, b, 4); return v; }
-      case PlyType::kU32: { std::uint32_t v; std::memcpy(&v, b, 4); return v; }
-      case PlyType::kF32: { float v; std::memcpy(&v, b, 4); return v; }
-      case PlyType::kF64: { double v; std::memcpy(&v, b, 8); return v; }
+      case PlyType::kI8:
+        return static_cast<double>(static_cast<std::int8_t>(b[0]));
+      case PlyType::kU8:
+        return b[0];
+      case PlyType::kI16: {
+        std::int16_t v;
+        std::memcpy(&v, b, 2);
+        return v;
+      }
+      case PlyType::kU16: {
+        std::uint16_t v;
+        std::memcpy(&v, b, 2);
+        return v;
+      }
+      case PlyType::kI32: {
+        std::int32_t v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case PlyType::kU32: {
+        std::uint32_t v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case PlyType::kF32: {
+        float v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case PlyType::kF64: {
+        double v;
+        std::memcpy(&v, b, 8);
+        return v;
+      }
     }
     return 0;
   }
@@ -353,10 +383,14 @@ Result<PlyHeader> ParsePlyHeader(std::string_view data, const std::string& name)
     if (word == "format") {
       std::string encoding;
       fields >> encoding;
-      if (encoding == "ascii") header.encoding = PlyEncoding::kAscii;
-      else if (encoding == "binary_little_endian") header.encoding = PlyEncoding::kLittle;
-      else if (encoding == "binary_big_endian") header.encoding = PlyEncoding::kBig;
-      else return TextError(name, line, "unknown format '" + encoding + "'");
+      if (encoding == "ascii")
+        header.encoding = PlyEncoding::kAscii;
+      else if (encoding == "binary_little_endian")
+        header.encoding = PlyEncoding::kLittle;
+      else if (encoding == "binary_big_endian")
+        header.encoding = PlyEncoding::kBig;
+      else
+        return TextError(name, line, "unknown format '" + encoding + "'");
       format_seen = true;
     } else if (word == "element") {
       PlyElement element;
@@ -368,8 +402,7 @@ Result<PlyHeader> ParsePlyHeader(std::string_view data, const std::string& name)
       element.count = static_cast<std::uint64_t>(*n);
       header.elements.push_back(std::move(element));
     } else if (word == "property") {
-      if (header.elements.empty())
-        return TextError(name, line, "a property before any element");
+      if (header.elements.empty()) return TextError(name, line, "a property before any element");
       PlyProperty property;
       std::string type;
       fields >> type;
@@ -482,8 +515,10 @@ class Welder {
                       std::bit_cast<std::uint64_t>(p[2])}};
     const auto [it, added] =
         index_.try_emplace(key, static_cast<std::uint32_t>(mesh_.vertices.size()));
-    if (added) mesh_.vertices.push_back(p);
-    else ++mesh_.duplicates_welded;
+    if (added)
+      mesh_.vertices.push_back(p);
+    else
+      ++mesh_.duplicates_welded;
     return it->second;
   }
 
@@ -544,8 +579,8 @@ Status ParseAsciiStl(std::string_view data, const std::string& name, MeshFileDat
     }
     ASBUILT_RETURN_IF_ERROR(expect(word, "endloop"));
     if (corners.size() < 3)
-      return TextError(name, tokens.line(), "a facet needs 3 vertices, this one has " +
-                                                std::to_string(corners.size()));
+      return TextError(name, tokens.line(),
+                       "a facet needs 3 vertices, this one has " + std::to_string(corners.size()));
     AddPolygon(corners, mesh);
     ASBUILT_RETURN_IF_ERROR(expect(tokens.Next(), "endfacet"));
   }

@@ -33,10 +33,10 @@ struct MeshFileData {
   std::vector<std::array<std::uint32_t, 3>> triangles;  // indices into vertices, file winding
   MeshFileFormat format = MeshFileFormat::kPly;
   bool binary = false;
-  std::uint64_t polygons_fanned = 0;       // faces of more than 3 corners, split into triangles
-  std::uint64_t degenerate_dropped = 0;    // triangles repeating a vertex index
-  std::uint64_t elements_skipped = 0;      // OBJ lines and points, PLY elements that are not faces
-  std::uint64_t duplicates_welded = 0;     // STL corners merged into an equal vertex
+  std::uint64_t polygons_fanned = 0;     // faces of more than 3 corners, split into triangles
+  std::uint64_t degenerate_dropped = 0;  // triangles repeating a vertex index
+  std::uint64_t elements_skipped = 0;    // OBJ lines and points, PLY elements that are not faces
+  std::uint64_t duplicates_welded = 0;   // STL corners merged into an equal vertex
 };
 
 // The mesh in `path`. kNotFound when it cannot be opened; kInvalidArgument for an extension that

@@ -25,8 +25,8 @@ class PlanesHall : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new testing::TempDir;
-    const auto made = testing::SimulateScan(
-        *dir_, {.scene = "hall", .grid = "720x360", .visitors = {"normals"}});
+    const auto made =
+        testing::SimulateScan(*dir_, {.scene = "hall", .grid = "720x360", .visitors = {"normals"}});
     ASSERT_EQ(made.exit_code, 0) << made.err;
     std::ifstream in(dir_->Sub("t.json"));
     truth_ = new nlohmann::json(nlohmann::json::parse(in));
@@ -44,10 +44,12 @@ class PlanesHall : public ::testing::Test {
     const auto r = station["rotation"]["matrix"].get<std::vector<std::vector<double>>>();
     std::vector<double> ns(3, 0.0);
     for (int i = 0; i < 3; ++i)
-      for (int k = 0; k < 3; ++k) ns[i] += r[k][i] * n[k];  // Rᵀ n
+      for (int k = 0; k < 3; ++k)
+        ns[i] += r[k][i] * n[k];  // Rᵀ n
     double ds = d + Dot(n, t);
     if (ds < 0) {
-      for (double& x : ns) x = -x;
+      for (double& x : ns)
+        x = -x;
       ds = -ds;
     }
     return {ns, ds};
@@ -75,9 +77,9 @@ TEST_F(PlanesHall, FindsTheWallsFloorAndCeilingOfTheTruth) {
     const char* name;
     std::vector<double> n;
     double d;
-  } faces[] = {{"floor", {0, 0, 1}, 0},       {"ceiling", {0, 0, 1}, -12},
-               {"south wall", {0, 1, 0}, 8},  {"north wall", {0, 1, 0}, -8},
-               {"west wall", {1, 0, 0}, 0},   {"east wall", {1, 0, 0}, -40}};
+  } faces[] = {{"floor", {0, 0, 1}, 0},      {"ceiling", {0, 0, 1}, -12},
+               {"south wall", {0, 1, 0}, 8}, {"north wall", {0, 1, 0}, -8},
+               {"west wall", {1, 0, 0}, 0},  {"east wall", {1, 0, 0}, -40}};
   for (const auto& face : faces) {
     SCOPED_TRACE(face.name);
     const auto [n, d] = InScanner(face.n, face.d);
@@ -137,11 +139,15 @@ TEST(PlanesCli, MeshFileAndStepModelSources) {
     std::ofstream obj(dir.Sub("l.obj"));
     const int n = 20;
     for (int j = 0; j <= n; ++j)
-      for (int i = 0; i <= n; ++i) obj << "v " << i / 20.0 << " " << j / 20.0 << " 0\n";
+      for (int i = 0; i <= n; ++i)
+        obj << "v " << i / 20.0 << " " << j / 20.0 << " 0\n";
     for (int j = 0; j <= n; ++j)
-      for (int i = 1; i <= n; ++i) obj << "v 0 " << j / 20.0 << " " << i / 20.0 << "\n";
+      for (int i = 1; i <= n; ++i)
+        obj << "v 0 " << j / 20.0 << " " << i / 20.0 << "\n";
     const auto a = [&](int i, int j) { return 1 + j * (n + 1) + i; };
-    const auto b = [&](int i, int j) { return i == 0 ? a(0, j) : 1 + (n + 1) * (n + 1) + j * n + i - 1; };
+    const auto b = [&](int i, int j) {
+      return i == 0 ? a(0, j) : 1 + (n + 1) * (n + 1) + j * n + i - 1;
+    };
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) {
         obj << "f " << a(i, j) << " " << a(i + 1, j) << " " << a(i + 1, j + 1) << " " << a(i, j + 1)
@@ -162,8 +168,8 @@ TEST(PlanesCli, MeshFileAndStepModelSources) {
   Feature box;
   box.id = 1;
   box.geometry = BoxFeature{{0, 0, 1}, {1, 0, 0}, {0, 1, 0}, {4, 3, 2}};
-  ASSERT_TRUE(ExportModel(std::vector<Feature>{box}, dir.Sub("box.step"), ModelFileFormat::kStep)
-                  .ok());
+  ASSERT_TRUE(
+      ExportModel(std::vector<Feature>{box}, dir.Sub("box.step"), ModelFileFormat::kStep).ok());
   const auto model = Cli({"lines", "--model", dir.Sub("box.step"), "-o", dir.Sub("l.json")});
   ASSERT_EQ(model.exit_code, 0) << model.err;
   EXPECT_NE(model.out.find("12 lines of 6 planes"), std::string::npos) << model.out;

@@ -29,19 +29,19 @@ double Length(const PlaneLine& l) {
 }
 
 void PrintLines(const FoundPlanes& found, const PlaneLines& lines) {
-  std::printf("%zu lines of %zu planes (%llu pairs at the angle, %llu without common support, "
-              "%llu too short)\n",
-              lines.lines.size(), found.planes.planes.size(),
-              static_cast<unsigned long long>(lines.pairs),
-              static_cast<unsigned long long>(lines.unsupported),
-              static_cast<unsigned long long>(lines.short_dropped));
-  std::printf("%5s %7s %7s %9s %8s %30s %30s\n", "index", "plane_a", "plane_b", "length m",
-              "angle", "start", "end");
+  std::printf(
+      "%zu lines of %zu planes (%llu pairs at the angle, %llu without common support, "
+      "%llu too short)\n",
+      lines.lines.size(), found.planes.planes.size(), static_cast<unsigned long long>(lines.pairs),
+      static_cast<unsigned long long>(lines.unsupported),
+      static_cast<unsigned long long>(lines.short_dropped));
+  std::printf("%5s %7s %7s %9s %8s %30s %30s\n", "index", "plane_a", "plane_b", "length m", "angle",
+              "start", "end");
   for (std::size_t i = 0; i < lines.lines.size(); ++i) {
     const PlaneLine& l = lines.lines[i];
     std::printf("%5zu %7u %7u %9.3f %8.2f %9.3f %9.3f %9.3f  %9.3f %9.3f %9.3f\n", i, l.plane_a,
-                l.plane_b, Length(l), l.angle_degrees, l.start[0], l.start[1], l.start[2],
-                l.end[0], l.end[1], l.end[2]);
+                l.plane_b, Length(l), l.angle_degrees, l.start[0], l.start[1], l.start[2], l.end[0],
+                l.end[1], l.end[2]);
   }
 }
 
@@ -51,9 +51,8 @@ Status RunLines(const LinesCliOptions& o, const CommonOptions& common) {
     ASBUILT_ASSIGN_OR_RETURN(out, OutputFile::Open(o.output));
   }
   ASBUILT_ASSIGN_OR_RETURN(const FoundPlanes found, FindPlanesOf(o.source, common));
-  ASBUILT_ASSIGN_OR_RETURN(
-      const PlaneLines lines,
-      FindPlaneLines(found.planes.planes, found.planes.supports, o.lines));
+  ASBUILT_ASSIGN_OR_RETURN(const PlaneLines lines,
+                           FindPlaneLines(found.planes.planes, found.planes.supports, o.lines));
   nlohmann::json document = PlanesDocument(found);
   document["line_parameters"] = {{"min_angle_degrees", o.lines.min_angle_degrees},
                                  {"support_distance", o.lines.support_distance},

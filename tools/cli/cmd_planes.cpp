@@ -19,14 +19,14 @@ struct PlanesCliOptions {
 
 void PrintPlanes(const FoundPlanes& found) {
   const GaussMapPlanes& p = found.planes;
-  std::printf("%zu planes from %llu points (%llu under k_T, %llu clusters, %llu merged, %llu "
-              "discarded under N_r with %llu points) in %.2f s\n",
-              p.planes.size(), static_cast<unsigned long long>(p.points),
-              static_cast<unsigned long long>(p.below_k_t),
-              static_cast<unsigned long long>(p.clusters),
-              static_cast<unsigned long long>(p.merged),
-              static_cast<unsigned long long>(p.discarded_clusters),
-              static_cast<unsigned long long>(p.discarded_points), found.seconds);
+  std::printf(
+      "%zu planes from %llu points (%llu under k_T, %llu clusters, %llu merged, %llu "
+      "discarded under N_r with %llu points) in %.2f s\n",
+      p.planes.size(), static_cast<unsigned long long>(p.points),
+      static_cast<unsigned long long>(p.below_k_t), static_cast<unsigned long long>(p.clusters),
+      static_cast<unsigned long long>(p.merged),
+      static_cast<unsigned long long>(p.discarded_clusters),
+      static_cast<unsigned long long>(p.discarded_points), found.seconds);
   std::printf("%5s %28s %10s %10s %9s %6s\n", "index", "normal", "offset", "points", "rms mm",
               "k_p");
   for (std::size_t i = 0; i < p.planes.size(); ++i) {

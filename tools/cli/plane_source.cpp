@@ -45,7 +45,8 @@ GaussMapOptions OptionsOf(const PlaneSourceOptions& o, GaussMapOptions options) 
 Result<FoundPlanes> FindPlanesOf(const PlaneSourceOptions& o, const CommonOptions& common) {
   const int sources = (!o.scan.empty() || !o.archive.empty()) + !o.mesh.empty() + !o.model.empty();
   if (sources != 1)
-    return Status::InvalidArgument("name one source: ARCHIVE --scan ID, --mesh FILE or --model FILE");
+    return Status::InvalidArgument(
+        "name one source: ARCHIVE --scan ID, --mesh FILE or --model FILE");
   const auto start = std::chrono::steady_clock::now();
   FoundPlanes found;
   found.options = OptionsOf(o, o.model.empty() ? GaussMapOptions{} : GaussMapOptions::ForModels());
@@ -71,17 +72,14 @@ Result<FoundPlanes> FindPlanesOf(const PlaneSourceOptions& o, const CommonOption
     ASBUILT_ASSIGN_OR_RETURN(ScanInfo scan, FindScan(scans, o.scan));
     ProgressReporter progress("planes", 0, "tiles", common.progress, stderr, "points");
     const InterruptFlag interrupt;
-    ASBUILT_ASSIGN_OR_RETURN(found.planes,
-                             FindScanPlanes(*store, scan, found.options, common.memory_bytes,
-                                            &progress, interrupt.flag()));
+    ASBUILT_ASSIGN_OR_RETURN(
+        found.planes, FindScanPlanes(*store, scan, found.options, common.memory_bytes, &progress,
+                                     interrupt.flag()));
     progress.Finish();
-    found.source = {{"archive", o.archive},
-                    {"scan", scan.name},
-                    {"scan_id", scan.id},
-                    {"frame", "scanner"}};
+    found.source = {
+        {"archive", o.archive}, {"scan", scan.name}, {"scan_id", scan.id}, {"frame", "scanner"}};
   }
-  found.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  found.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return found;
 }
 

@@ -43,8 +43,7 @@ Status FaceMesh(const TopoDS_Face& face, std::uint32_t number, TriangleMesh& mes
 }  // namespace
 
 Result<std::vector<PlanarFace>> PlanarFaces(const Solid& solid, double chordal_tolerance) {
-  if (!(chordal_tolerance > 0))
-    return Status::InvalidArgument("the chordal tolerance must be > 0");
+  if (!(chordal_tolerance > 0)) return Status::InvalidArgument("the chordal tolerance must be > 0");
   std::vector<PlanarFace> faces;
   try {
     const TopoDS_Shape copy =

@@ -21,7 +21,7 @@ struct PlanarFace {
   Vec3 normal{0, 0, 1};    // unit, out of the solid
   Vec3 point{};            // on the plane
   double area = 0;
-  TriangleMesh mesh;       // the face's triangles (its own vertices)
+  TriangleMesh mesh;  // the face's triangles (its own vertices)
 };
 
 // kInvalidArgument for a tolerance ≤ 0; kUnsupported when OCCT fails or a planar face does not

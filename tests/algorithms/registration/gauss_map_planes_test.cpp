@@ -42,7 +42,7 @@ TEST(GaussMapPlanes, FindsTheSixFacesOfAMeshedBoxFacingOut) {
   const struct {
     Vec3 normal;
     double offset;
-  } faces[] = {{{1, 0, 0}, -2.0}, {{-1, 0, 0}, 0}, {{0, 1, 0}, -1.5},
+  } faces[] = {{{1, 0, 0}, -2.0}, {{-1, 0, 0}, 0},   {{0, 1, 0}, -1.5},
                {{0, -1, 0}, 0},   {{0, 0, 1}, -1.0}, {{0, 0, -1}, 0}};
   for (const auto& f : faces) {
     const SupportedPlane* p = Find(found->planes, f.normal, f.offset);
@@ -82,7 +82,7 @@ TEST(GaussMapPlanes, PointsUnderKtAreLeftOut) {
   EXPECT_GT(strict->below_k_t, rough * 8 / 10);
   ASSERT_GE(strict->planes.size(), 1u);
   const SupportedPlane& flat = strict->planes[0];
-  EXPECT_LT(AngleDegrees(flat.normal, {0, 0, 1}), 0.01);  // a rough point joins here and there
+  EXPECT_LT(AngleDegrees(flat.normal, {0, 0, 1}), 0.01);      // a rough point joins here and there
   EXPECT_GE(flat.points, mesh.vertices.size() - rough - 41);  // the flat half, its border aside
   EXPECT_LE(flat.points, mesh.vertices.size() - rough + rough / 20);
   options.k_t = 0;  // every point may join: nothing is left out
@@ -93,8 +93,8 @@ TEST(GaussMapPlanes, PointsUnderKtAreLeftOut) {
 
 TEST(GaussMapPlanes, ClustersUnderNrAreDiscarded) {
   PlaneMesh mesh;
-  AddGrid(mesh, {0, 0, 0}, {1.5, 0, 0}, {0, 1.5, 0}, 30, 30);     // 961 vertices
-  AddGrid(mesh, {5, 0, 1}, {0.3, 0, 0.3}, {0, 0.3, 0}, 6, 6);     // 49, tilted 45°
+  AddGrid(mesh, {0, 0, 0}, {1.5, 0, 0}, {0, 1.5, 0}, 30, 30);  // 961 vertices
+  AddGrid(mesh, {5, 0, 1}, {0.3, 0, 0.3}, {0, 0.3, 0}, 6, 6);  // 49, tilted 45°
   GaussMapOptions options;
   const auto kept = FindMeshPlanes(mesh.vertices, mesh.triangles, options);
   ASSERT_TRUE(kept.ok());
@@ -113,9 +113,9 @@ TEST(GaussMapPlanes, ClustersUnderNrAreDiscarded) {
 
 TEST(GaussMapPlanes, OnePlaneSeenInTwoPiecesIsOnePlane) {
   PlaneMesh mesh;
-  AddGrid(mesh, {0, 0, 0}, {1, 0, 0}, {0, 1, 0}, 20, 20);      // z = 0
+  AddGrid(mesh, {0, 0, 0}, {1, 0, 0}, {0, 1, 0}, 20, 20);        // z = 0
   AddGrid(mesh, {1.5, 0, 0.004}, {1, 0, 0}, {0, 1, 0}, 20, 20);  // z = 4 mm: the same wall
-  AddGrid(mesh, {3, 0, 0.3}, {1, 0, 0}, {0, 1, 0}, 20, 20);    // a parallel plane 0.3 m up
+  AddGrid(mesh, {3, 0, 0.3}, {1, 0, 0}, {0, 1, 0}, 20, 20);      // a parallel plane 0.3 m up
   const auto found = FindMeshPlanes(mesh.vertices, mesh.triangles, GaussMapOptions{});
   ASSERT_TRUE(found.ok());
   ASSERT_EQ(found->planes.size(), 2u);
@@ -187,7 +187,8 @@ TEST_F(ScanPlanes, FindTheFloorFacingTheScannerInAnyMemoryBudget) {
   EXPECT_LT(AngleDegrees(floor.normal, {0, 0, 1}), 0.1);
   EXPECT_NEAR(floor.offset, 1.5, 0.002);
   EXPECT_LT(floor.rms, 0.002);
-  for (const SupportedPlane& p : large->planes) EXPECT_GT(p.offset, 0);  // facing the scanner
+  for (const SupportedPlane& p : large->planes)
+    EXPECT_GT(p.offset, 0);  // facing the scanner
   // Only the floor is a plane: the wall and the pipe are curved, their facets small or many.
   EXPECT_GT(floor.points, large->points / 4);
   // A budget of a few tiles: the label maps packed, tiles read again; the same planes.

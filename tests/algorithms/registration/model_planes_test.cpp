@@ -81,8 +81,8 @@ TEST(ModelPlanes, APipeHasOnlyItsFlatEndsAndBadFilesAreErrors) {
   geometry.outer_diameter = 0.2;
   geometry.wall_thickness = 0.01;
   pipe.geometry = geometry;
-  ASSERT_TRUE(ExportModel(std::vector<Feature>{pipe}, dir.Sub("p.step"), ModelFileFormat::kStep)
-                  .ok());
+  ASSERT_TRUE(
+      ExportModel(std::vector<Feature>{pipe}, dir.Sub("p.step"), ModelFileFormat::kStep).ok());
   const auto found = FindStepPlanes(dir.Sub("p.step"));
   ASSERT_TRUE(found.ok()) << found.status().ToString();
   ASSERT_EQ(found->planes.size(), 2u);  // the two annular ends

@@ -26,7 +26,8 @@ double Length(const PlaneLine& l) {
 PlaneAccumulator Rectangle(const Vec3& origin, const Vec3& u, const Vec3& v, const Vec3& normal) {
   PlaneAccumulator plane(0.05);
   const double lu = std::sqrt(Dot(u, u)), lv = std::sqrt(Dot(v, v));
-  const int nu = static_cast<int>(std::lround(lu / 0.02)), nv = static_cast<int>(std::lround(lv / 0.02));
+  const int nu = static_cast<int>(std::lround(lu / 0.02)),
+            nv = static_cast<int>(std::lround(lv / 0.02));
   for (int i = 0; i <= nu; ++i)
     for (int j = 0; j <= nv; ++j) {
       const double a = static_cast<double>(i) / nu, b = static_cast<double>(j) / nv;
@@ -61,10 +62,10 @@ TEST(PlaneLines, BoxCornerLinesAreClippedToTheCommonSupport) {
   Planes s;
   // A corner at the origin, its supports stopping 4 cm short of the edges (as clustering leaves
   // them: the windows there see two planes).
-  s.Add(Rectangle({0.04, 0.04, 0}, {2, 0, 0}, {0, 3, 0}, {0, 0, 1}));   // 0: floor to x 2.04, y 3.04
+  s.Add(Rectangle({0.04, 0.04, 0}, {2, 0, 0}, {0, 3, 0}, {0, 0, 1}));  // 0: floor to x 2.04, y 3.04
   s.Add(Rectangle({0, 0.04, 0.04}, {0, 1.5, 0}, {0, 0, 2}, {1, 0, 0}));  // 1: wall x = 0, y ≤ 1.54
   s.Add(Rectangle({0.04, 0, 0.04}, {1, 0, 0}, {0, 0, 2.5}, {0, 1, 0}));  // 2: wall y = 0, x ≤ 1.04
-  s.Add(Rectangle({10, 10, 0.04}, {0, 2, 0}, {0, 0, 1}, {-1, 0, 0}));   // 3: wall x = 10, far off
+  s.Add(Rectangle({10, 10, 0.04}, {0, 2, 0}, {0, 0, 1}, {-1, 0, 0}));    // 3: wall x = 10, far off
   s.Add(Rectangle({0.04, 0.04, 2.04}, {1, 0, 0}, {0, 1, 0}, {0, 0, -1}));  // 4: ceiling ∥ floor
   const auto found = FindPlaneLines(s.planes, s.supports);
   ASSERT_TRUE(found.ok()) << found.status().ToString();
@@ -107,8 +108,8 @@ TEST(PlaneLines, ShallowAnglesAndShortSegmentsGiveNoLine) {
   Planes s;
   s.Add(Rectangle({0, 0, 0}, {2, 0, 0}, {0, 2, 0}, {0, 0, 1}));
   const double t = std::tan(10 * M_PI / 180);  // a plane 10° off the first, meeting it at x = 2
-  s.Add(Rectangle({2, 0, 0}, {2, 0, 2 * t}, {0, 2, 0}, {-std::sin(10 * M_PI / 180), 0,
-                                                         std::cos(10 * M_PI / 180)}));
+  s.Add(Rectangle({2, 0, 0}, {2, 0, 2 * t}, {0, 2, 0},
+                  {-std::sin(10 * M_PI / 180), 0, std::cos(10 * M_PI / 180)}));
   auto found = FindPlaneLines(s.planes, s.supports);
   ASSERT_TRUE(found.ok());
   EXPECT_EQ(found->pairs, 0u);

@@ -22,7 +22,8 @@ void AddGrid(PlaneMesh& mesh, const Vec3& origin, const Vec3& u, const Vec3& v, 
 }
 
 PlaneMesh BoxMesh(double sx, double sy, double sz, double step) {
-  const int n[3] = {static_cast<int>(std::lround(sx / step)), static_cast<int>(std::lround(sy / step)),
+  const int n[3] = {static_cast<int>(std::lround(sx / step)),
+                    static_cast<int>(std::lround(sy / step)),
                     static_cast<int>(std::lround(sz / step))};
   PlaneMesh mesh;
   std::map<std::array<int, 3>, std::uint32_t> index;

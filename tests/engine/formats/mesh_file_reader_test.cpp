@@ -17,8 +17,7 @@ namespace asbuilt {
 namespace {
 
 // A unit tetrahedron.
-const std::vector<std::array<double, 3>> kVertices = {
-    {0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+const std::vector<std::array<double, 3>> kVertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
 const std::vector<std::array<std::uint32_t, 3>> kTriangles = {
     {0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
 
@@ -44,8 +43,10 @@ TEST(MeshFileReader, ReadsWhatTheWriterWritesInEveryFormat) {
       auto out = OutputFile::Open(path).value();
       MeshFileWriter writer(*out, format, "test", 6);
       ASSERT_TRUE(writer.Begin(kVertices.size(), kTriangles.size()).ok());
-      for (const auto& v : kVertices) ASSERT_TRUE(writer.Vertex(v, 0.5f).ok());
-      for (const auto& t : kTriangles) ASSERT_TRUE(writer.Face(t[0], t[1], t[2]).ok());
+      for (const auto& v : kVertices)
+        ASSERT_TRUE(writer.Vertex(v, 0.5f).ok());
+      for (const auto& t : kTriangles)
+        ASSERT_TRUE(writer.Face(t[0], t[1], t[2]).ok());
       ASSERT_TRUE(out->Commit().ok());
     }
     const auto mesh = ReadMeshFile(path);
