@@ -259,10 +259,11 @@ Result<GaussMapPlanes> FindScanPlanes(const TileStore& store, const ScanInfo& sc
                                       const GaussMapOptions& options, std::uint64_t memory_bytes,
                                       ProgressReporter* progress, const std::atomic<bool>* cancel) {
   ASBUILT_RETURN_IF_ERROR(CheckGaussMapOptions(options));
-  // The tile cache and the label maps share the budget; the rest is the clusters' voxels and the
-  // process's own.
-  ASBUILT_ASSIGN_OR_RETURN(auto tiles, SurfaceTiles::Open(store, scan, memory_bytes * 2 / 5));
-  PointMaps maps(tiles->grid().tile_count(), memory_bytes / 4);
+  // A quarter of the budget for the tile cache, an eighth for the label maps: the rest is the
+  // clusters' voxels, the decoding and the process's own (a 10 M-point scan at --memory 1G peaks
+  // at about 0.45 GB resident).
+  ASBUILT_ASSIGN_OR_RETURN(auto tiles, SurfaceTiles::Open(store, scan, memory_bytes / 4));
+  PointMaps maps(tiles->grid().tile_count(), memory_bytes / 8);
   LatticeGraph graph(*tiles, maps);
   GaussMapPlanes result;
   ClusterGrower grower(graph, options, result);
