@@ -48,7 +48,7 @@ Status RunPlanes(const PlanesCliOptions& o, const CommonOptions& common) {
     ASBUILT_RETURN_IF_ERROR(out->Write(document.dump(1) + "\n"));
     ASBUILT_RETURN_IF_ERROR(out->Commit());
   }
-  if (o.json) {
+  if (o.json && o.output != "-") {  // -o - already printed it
     std::printf("%s\n", document.dump(1).c_str());
   } else if (!common.quiet && o.output != "-") {
     PrintPlanes(found);
