@@ -79,6 +79,10 @@ Status TextError(const std::string& name, std::uint64_t line, const std::string&
   return Status::BadInput(name + ":" + std::to_string(line) + ": " + what);
 }
 
+Status HeaderError(const std::string& name, const std::string& what) {
+  return Status::BadInput(name + ": PLY header: " + what);
+}
+
 Status BinaryError(const std::string& name, std::uint64_t offset, const std::string& what) {
   return Status::BadInput(name + ": at byte " + std::to_string(offset) + ": " + what);
 }
@@ -423,7 +427,7 @@ Result<PlyHeader> ParsePlyHeader(std::string_view data, const std::string& name)
       return TextError(name, line, "unknown header line '" + std::string(text.substr(0, 40)) + "'");
     }
   }
-  if (!format_seen) return TextError(name, 2, "the header has no format line");
+  if (!format_seen) return HeaderError(name, "the header has no format line");
   return header;
 }
 
@@ -446,16 +450,16 @@ Status ParsePly(std::string_view data, const std::string& name, MeshFileData& me
     const int xyz[3] = {FindProperty(e, {"x"}), FindProperty(e, {"y"}), FindProperty(e, {"z"})};
     const int list = FindProperty(e, {"vertex_indices", "vertex_index"});
     if (is_vertex && (xyz[0] < 0 || xyz[1] < 0 || xyz[2] < 0))
-      return TextError(name, 2, "the vertex element lacks x, y or z");
+      return HeaderError(name, "the vertex element lacks x, y or z");
     if (is_face && (list < 0 || !e.properties[list].list))
-      return TextError(name, 2, "the face element lacks a list vertex_indices");
+      return HeaderError(name, "the face element lacks a list vertex_indices");
     if (is_vertex) {
       if (e.count > 0xffffffffull)
-        return TextError(name, 2, "more vertices than 32-bit indices hold");
+        return HeaderError(name, "more vertices than 32-bit indices hold");
       vertices_seen = true;
     }
     if (is_face && !vertices_seen)
-      return TextError(name, 2, "the face element comes before the vertices");
+      return HeaderError(name, "the face element comes before the vertices");
     if (!is_vertex && !is_face) mesh.elements_skipped += e.count;
     for (std::uint64_t r = 0; r < e.count; ++r) {
       std::array<double, 3> p{};
@@ -490,7 +494,7 @@ Status ParsePly(std::string_view data, const std::string& name, MeshFileData& me
       if (is_face) AddPolygon(corners, mesh);
     }
   }
-  if (!vertices_seen) return TextError(name, 2, "the file has no vertex element");
+  if (!vertices_seen) return HeaderError(name, "the file has no vertex element");
   return Status::Ok();
 }
 
@@ -554,12 +558,13 @@ Status ParseAsciiStl(std::string_view data, const std::string& name, MeshFileDat
   ASBUILT_RETURN_IF_ERROR(expect(word, "solid"));
   Welder welder(mesh);
   std::vector<std::uint32_t> corners;
-  for (word = tokens.NextLine(); word; word = tokens.Next()) {
+  word = tokens.NextLine();  // past the solid's name
+  while (word) {
     if (*word == "endsolid") {  // another solid may follow
       word = tokens.NextLine();
       if (!word) break;
       ASBUILT_RETURN_IF_ERROR(expect(word, "solid"));
-      tokens.NextLine();
+      word = tokens.NextLine();
       continue;
     }
     ASBUILT_RETURN_IF_ERROR(expect(word, "facet"));
@@ -583,6 +588,7 @@ Status ParseAsciiStl(std::string_view data, const std::string& name, MeshFileDat
                        "a facet needs 3 vertices, this one has " + std::to_string(corners.size()));
     AddPolygon(corners, mesh);
     ASBUILT_RETURN_IF_ERROR(expect(tokens.Next(), "endfacet"));
+    word = tokens.Next();
   }
   return Status::Ok();
 }

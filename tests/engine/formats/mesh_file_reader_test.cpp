@@ -102,15 +102,17 @@ TEST(MeshFileReader, ReadsAsciiAndBigEndianPlyAsciiStlAndObjPolygons) {
   EXPECT_EQ(be->vertices[2], (std::array<double, 3>{0, 3, 0}));
   EXPECT_EQ(be->triangles, (std::vector<std::array<std::uint32_t, 3>>{{0, 1, 2}}));
 
-  WriteText(dir.Sub("a.stl"),
-            "solid s\nfacet normal 0 0 1\n outer loop\n  vertex 0 0 0\n  vertex 1 0 0\n  vertex 0 "
-            "1 0\n endloop\nendfacet\nfacet normal 0 0 1\n outer loop\n  vertex 1 0 0\n  vertex 1 "
-            "1 0\n  vertex 0 1 0\n endloop\nendfacet\nendsolid s\n");
+  WriteText(
+      dir.Sub("a.stl"),
+      "solid s\nfacet normal 0 0 1\n outer loop\n  vertex 0 0 0\n  vertex 1 0 0\n  vertex 0 "
+      "1 0\n endloop\nendfacet\nfacet normal 0 0 1\n outer loop\n  vertex 1 0 0\n  vertex 1 "
+      "1 0\n  vertex 0 1 0\n endloop\nendfacet\nendsolid s\nsolid t\nfacet normal 0 0 1\nouter "
+      "loop\nvertex 5 0 0\nvertex 6 0 0\nvertex 5 1 0\nendloop\nendfacet\nendsolid t\n");
   auto stl = ReadMeshFile(dir.Sub("a.stl"));
   ASSERT_TRUE(stl.ok()) << stl.status().ToString();
   EXPECT_FALSE(stl->binary);
-  EXPECT_EQ(stl->vertices.size(), 4u);
-  EXPECT_EQ(stl->triangles.size(), 2u);
+  EXPECT_EQ(stl->vertices.size(), 7u);  // two solids
+  EXPECT_EQ(stl->triangles.size(), 3u);
 
   WriteText(dir.Sub("a.obj"),
             "# quad\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1 4//1\nf -4 -3 "
@@ -144,6 +146,10 @@ TEST(MeshFileReader, BadFilesNameTheFilePositionAndProblem) {
   EXPECT_NE(ply.find("ends before"), std::string::npos) << ply;
   WriteText(dir.Sub("x.ply"), "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n");
   EXPECT_NE(Message(dir.Sub("x.ply")).find("no end_header"), std::string::npos);
+  WriteText(dir.Sub("y.ply"),
+            "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n1\n");
+  EXPECT_NE(Message(dir.Sub("y.ply")).find("y.ply: PLY header: the vertex element lacks x, y or z"),
+            std::string::npos);
   WriteText(dir.Sub("s.stl"), std::string(84, '\0') + "x");  // count 0, one stray byte
   EXPECT_NE(Message(dir.Sub("s.stl")).find("needs 84 bytes, the file has 85"), std::string::npos)
       << Message(dir.Sub("s.stl"));
