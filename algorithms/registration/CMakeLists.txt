@@ -1,5 +1,6 @@
 # asbuilt_registration: where scans stand (seed 001 §4.3, §5.1; algorithms/registration/README.md).
-# The solids target links OpenCASCADE privately; its headers here are OCCT-free.
+# A model's faces come from the solids target (which links OpenCASCADE privately), linked
+# privately here: no header of this target includes the solids'.
 add_library(asbuilt_registration STATIC
   plane_accumulator.cpp
   gauss_map_planes.cpp
@@ -7,6 +8,5 @@ add_library(asbuilt_registration STATIC
   plane_lines.cpp
   registration_json.cpp
 )
-target_link_libraries(asbuilt_registration PUBLIC asbuilt_algorithms asbuilt_model_solids
-                      nlohmann_json::nlohmann_json
-                      PRIVATE Eigen3::Eigen asbuilt_warnings)
+target_link_libraries(asbuilt_registration PUBLIC asbuilt_algorithms nlohmann_json::nlohmann_json
+                      PRIVATE asbuilt_model_solids Eigen3::Eigen asbuilt_warnings)

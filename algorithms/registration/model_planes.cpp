@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 
 #include "algorithms/model/solids/model_export.hpp"
 #include "algorithms/model/solids/planar_faces.hpp"
@@ -29,8 +30,7 @@ void SampleTriangle(const Vec3& a, const Vec3& b, const Vec3& c, double step, co
     }
 }
 
-}  // namespace
-
+// The planes of `solids` (their frame), outward normals.
 Result<GaussMapPlanes> FindModelPlanes(std::span<const Solid> solids,
                                        const GaussMapOptions& options) {
   ASBUILT_RETURN_IF_ERROR(CheckGaussMapOptions(options));
@@ -58,6 +58,8 @@ Result<GaussMapPlanes> FindModelPlanes(std::span<const Solid> solids,
   }
   return result;
 }
+
+}  // namespace
 
 Result<GaussMapPlanes> FindStepPlanes(const std::string& path, const GaussMapOptions& options) {
   ASBUILT_ASSIGN_OR_RETURN(const auto step, ReadStepSolids(path));

@@ -11,19 +11,15 @@
 // Thread-safety: each call is independent.
 #pragma once
 
-#include <span>
 #include <string>
 
-#include "algorithms/model/solids/solid.hpp"
 #include "algorithms/registration/gauss_map_planes.hpp"
 
 namespace asbuilt {
 
-// The planes of `solids` (their frame, metres), outward normals.
-Result<GaussMapPlanes> FindModelPlanes(
-    std::span<const Solid> solids, const GaussMapOptions& options = GaussMapOptions::ForModels());
-
-// The planes of a STEP file's solids (algorithms/model/solids/model_export.hpp ReadStepSolids).
+// The planes of a STEP file's solids (algorithms/model/solids/model_export.hpp ReadStepSolids),
+// in the file's frame, metres, normals out of the solids. Errors of reading the file (kNotFound,
+// kBadInput naming it); kBadInput when it holds no solid.
 Result<GaussMapPlanes> FindStepPlanes(
     const std::string& path, const GaussMapOptions& options = GaussMapOptions::ForModels());
 

@@ -17,4 +17,4 @@ asbuilt_test(asbuilt_registration_tests
   SOURCES registration/plane_meshes.cpp registration/gauss_map_planes_test.cpp
     registration/plane_lines_test.cpp registration/model_planes_test.cpp
     registration/registration_json_test.cpp
-  LIBS asbuilt_registration asbuilt_testkit_scenes)
+  LIBS asbuilt_registration asbuilt_model_solids asbuilt_testkit_scenes)
