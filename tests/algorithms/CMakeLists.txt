@@ -11,9 +11,14 @@ asbuilt_test(asbuilt_model_tests
 # link OCCT.
 asbuilt_test(asbuilt_model_solids_tests
   SOURCES model/solid_test.cpp model/model_export_test.cpp
-  LIBS asbuilt_model_solids asbuilt_testkit)
-# Registration (algorithms/registration): lines, their matching, sphere targets.
+  LIBS asbuilt_model_solids asbuilt_formats asbuilt_testkit)
+# Registration (algorithms/registration/): planes, lines and their JSON, line registration and
+# matching, sphere targets.
 asbuilt_test(asbuilt_registration_tests
-  SOURCES registration/line_registration_test.cpp registration/line_matching_test.cpp
+  SOURCES registration/plane_meshes.cpp registration/gauss_map_planes_test.cpp
+    registration/plane_lines_test.cpp registration/model_planes_test.cpp
+    registration/registration_json_test.cpp
+    registration/line_registration_test.cpp registration/line_matching_test.cpp
     registration/target_registration_test.cpp registration/synthetic_lines.cpp
-  LIBS asbuilt_registration asbuilt_testkit asbuilt_simulator)
+  LIBS asbuilt_registration asbuilt_model_solids asbuilt_testkit_scenes asbuilt_testkit
+    asbuilt_simulator)
