@@ -105,11 +105,13 @@ class VertexNumbering {
  public:
   explicit VertexNumbering(const TileGrid& grid) : grid_(grid), tiles_(grid.tile_count()) {}
 
+  // A vertex id is its point's index in the tile: one per cell on a lattice, but a binned cloud
+  // keeps every point of a cell, so a tile can hold more vertices than cells and the bits grow.
   void Mark(const VertexHandle& v) {
     Use& use = tiles_[Index(v.tile)];
-    if (use.bits.empty())
-      use.bits.assign((std::size_t{grid_.TileWidth(v.tile)} * grid_.TileHeight(v.tile) + 63) / 64,
-                      0);
+    const std::size_t words = std::max<std::size_t>(
+        v.id / 64 + 1, (std::size_t{grid_.TileWidth(v.tile)} * grid_.TileHeight(v.tile) + 63) / 64);
+    if (use.bits.size() < words) use.bits.resize(words, 0);
     use.bits[v.id / 64] |= std::uint64_t{1} << (v.id % 64);
   }
   // After the last Mark(): assigns numbers in tile order; returns the number of vertices.

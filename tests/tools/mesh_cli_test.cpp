@@ -77,6 +77,35 @@ TEST(MeshCli, MeshThenExportWholeScanRegionAndBox) {
   EXPECT_NE(info.out.find("layer mesh"), std::string::npos) << info.out;
 }
 
+// A binned cloud keeps every point of a cell, so a tile can hold more points (mesh vertices)
+// than cells: export-mesh once wrote past its per-tile vertex bits there (room_scan1.pcd).
+TEST(MeshCli, ExportsABinnedCloudWithSeveralPointsPerCell) {
+  TempDir dir;
+  {
+    std::ofstream xyz(dir.Sub("wall.xyz"));
+    // A wall 5 m in front of the origin, 1 cm apart: ~40 points per 1° cell.
+    for (int i = 0; i <= 200; ++i)
+      for (int k = 0; k <= 100; ++k)
+        xyz << 5.0 << " " << -1.0 + 0.01 * i << " " << -0.5 + 0.01 * k << "\n";
+  }
+  ASSERT_EQ(Cli({"ingest", dir.Sub("a"), dir.Sub("wall.xyz"), "--origin", "0,0,0", "--resolution",
+                 "1", "--progress", "none"})
+                .exit_code,
+            0);
+  ASSERT_EQ(Cli({"mesh", dir.Sub("a"), "--progress", "none"}).exit_code, 0);
+  const auto exported = Cli({"export-mesh", dir.Sub("a"), "--scan", "0", "-o", dir.Sub("m.ply")});
+  ASSERT_EQ(exported.exit_code, 0) << exported.err;
+  unsigned long long vertices = 0, triangles = 0;
+  ASSERT_EQ(
+      std::sscanf(exported.out.c_str(), "%*s %llu vertices, %llu triangles", &vertices, &triangles),
+      2)
+      << exported.out;
+  EXPECT_GT(triangles, 0u);
+  EXPECT_LE(vertices, 201u * 101u);
+  EXPECT_NE(Header(dir.Sub("m.ply")).find("element vertex " + std::to_string(vertices) + "\n"),
+            std::string::npos);
+}
+
 TEST(MeshCli, BadOptionsAreUsageErrors) {
   TempDir dir;
   ASSERT_EQ(SimulateScan(dir, {.scene = "targets", .grid = "256x128"}).exit_code, 0);
