@@ -12,3 +12,7 @@ asbuilt_test(asbuilt_model_tests
 asbuilt_test(asbuilt_model_solids_tests
   SOURCES model/solid_test.cpp model/model_export_test.cpp
   LIBS asbuilt_model_solids asbuilt_testkit)
+# Registration (algorithms/registration/): ICP, global alignment, real-data pairs.
+asbuilt_test(asbuilt_registration_tests
+  SOURCES registration/icp_test.cpp
+  LIBS asbuilt_registration asbuilt_testkit_scenes)

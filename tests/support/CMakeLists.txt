@@ -20,6 +20,7 @@ add_library(asbuilt_testkit STATIC
 target_link_libraries(asbuilt_testkit PUBLIC asbuilt_engine PRIVATE pugixml::pugixml PNG::PNG asbuilt_warnings)
 
 # Scenes with exact truth for the algorithms (an analytic scan, the detection scorer).
-add_library(asbuilt_testkit_scenes STATIC analytic_scan.cpp detect_truth.cpp model_truth.cpp)
+add_library(asbuilt_testkit_scenes STATIC analytic_scan.cpp detect_truth.cpp model_truth.cpp
+            station_pair.cpp)
 target_link_libraries(asbuilt_testkit_scenes PUBLIC asbuilt_testkit asbuilt_algorithms
                                              asbuilt_simulator PRIVATE asbuilt_warnings)

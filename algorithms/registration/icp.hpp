@@ -1,0 +1,82 @@
+// Point-to-plane ICP: one scan's samples registered to another scan's surface (issue 21 stage 3;
+// seed 001 §5.1 refines its feature registration by ICP in Meshlab, this is that step).
+//
+// Owns: the iteration — correspondences from the target's k-d tree (point_kdtree.hpp) rejected by
+// distance (to the point and to its plane) and by the angle between normals; robust IRLS weights
+// (algorithms/robust_weights.hpp, Tukey by default, the scale from the residuals' MAD); the
+// linearised point-to-plane step of Chen & Medioni (1992) in the closed form of Low (2004, "Linear
+// least-squares optimization for point-to-plane ICP"), a 6 × 6 solve, truncated in the directions
+// the geometry does not constrain (Zhang, Kaess & Singh 2016, "On degeneracy of optimization-based
+// state estimation"); coarse to fine (the correspondence distance shrinks stage by stage);
+// convergence by the step size; and what the result is worth: RMS, overlap, the 6 × 6 information,
+// warnings. RegisterScansIcp samples both scans out of the archive (scan_cloud.hpp) in bounded
+// memory.
+//
+// The information matrix is over δ = (ω, t), the left perturbation target_from_source ←
+// Exp(ω, t) ∘ target_from_source in the target frame: Σ w JᵀJ / σ², J = [(x × m)ᵀ, mᵀ] for a
+// sample x (moved into the target frame) matched to a target point with normal m.
+// Thread-safety: pure functions; correspondences are searched on the caller's TBB arena.
+#pragma once
+
+#include <cstdint>
+
+#include "algorithms/registration/registration_types.hpp"
+#include "algorithms/registration/scan_cloud.hpp"
+#include "algorithms/robust_weights.hpp"
+#include "storage/archive_meta.hpp"
+#include "storage/status.hpp"
+#include "storage/tile_store.hpp"
+
+namespace asbuilt {
+
+struct IcpOptions {
+  // Correspondence distance of the first stage and of the last, metres; each stage's is the
+  // previous one's × stage_factor until max_distance_end (set the start to the initial pose's
+  // uncertainty: a 5° turn moves a point 10 m away by 0.9 m).
+  double max_distance_start = 1.0;
+  double max_distance_end = 0.05;
+  double stage_factor = 0.5;
+  // A sample corresponds to its nearest target point when that lies within the stage's distance
+  // plus this gap and the point-to-plane residual within the stage's distance: the gap is the
+  // target's point spacing where it is sparsest (a 0.25° grid spaces points 9 cm apart at 20 m).
+  double max_point_gap = 0.2;
+  int max_iterations = 40;  // per stage
+  double max_normal_angle_degrees = 45;
+  RobustEstimator estimator = RobustEstimator::kTukey;
+  double min_scale = 2e-4;  // floor of the robust residual scale, metres (noiseless data)
+  // A stage has converged when a step turns by less than this and moves by less than this.
+  double converged_rotation_degrees = 2e-4;
+  double converged_translation = 2e-5;
+  // Warnings: overlap below `low_overlap`; degenerate when the smallest eigenvalue of the 6 × 6
+  // (rotation scaled by the samples' spread, about their centroid) is below `degenerate_ratio`
+  // of the largest — such directions are also left out of each step.
+  double low_overlap = 0.2;
+  double degenerate_ratio = 2e-3;
+  std::uint64_t min_correspondences = 30;  // fewer: no registration, the initial pose returned
+};
+
+// Registers `source` to `target` from `initial` (target ← source). REQUIRES: both clouds carry a
+// normal per point. Never fails: a pair it cannot register comes back with converged = false and
+// its warnings.
+PairRegistration RegisterPointToPlane(const ScanCloud& source, const ScanCloud& target,
+                                      const RigidTransform& initial, const IcpOptions& options);
+
+struct ScanIcpOptions {
+  IcpOptions icp;
+  std::uint64_t memory_bytes = std::uint64_t{1} << 30;  // both samples, their maps and the tree
+  std::size_t source_samples = 100'000;                 // the source's voxel sample, at most
+  std::size_t target_points = 2'000'000;                // the target's, at most (and by memory)
+  double voxel = 0.01;  // first voxel edge of both samples (each coarsens to its bound)
+};
+
+// Samples `source` and `target` out of `store` (their `normals` layers where present) and
+// registers them. kInvalidArgument when the memory budget holds fewer than 10 000 target points;
+// the store's errors as ScanReader gives them.
+Result<PairRegistration> RegisterScansIcp(const TileStore& store, const ScanInfo& source,
+                                          const ScanInfo& target, const RigidTransform& initial,
+                                          const ScanIcpOptions& options);
+
+// The initial guess the archive's poses give: target ← world ← source.
+Result<RigidTransform> PoseInitialGuess(const ScanInfo& source, const ScanInfo& target);
+
+}  // namespace asbuilt

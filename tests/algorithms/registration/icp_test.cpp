@@ -1,0 +1,173 @@
+#include "algorithms/registration/icp.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "algorithms/registration/scan_cloud.hpp"
+#include "tests/support/station_pair.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace asbuilt {
+namespace {
+
+// Two hall stations (720 × 360), simulated once for the whole binary.
+const testing::StationPair& HallPair() {
+  static testing::TempDir* dir = new testing::TempDir();
+  static testing::StationPair* pair = [] {
+    auto made = testing::MakeStationPair(dir->path().string(), {});
+    EXPECT_TRUE(made.ok()) << made.status().ToString();
+    return new testing::StationPair(std::move(made).value());
+  }();
+  return *pair;
+}
+
+RigidTransform Perturbed(const RigidTransform& truth, double degrees, const Vec3& shift) {
+  const RigidTransform turn = FromAxisAngle({0.3, -0.5, 1.0}, degrees, shift).value();
+  return Compose(turn, truth);
+}
+
+bool HasWarning(const PairRegistration& r, const std::string& start) {
+  for (const std::string& w : r.warnings)
+    if (w.rfind(start, 0) == 0) return true;
+  return false;
+}
+
+std::string Warnings(const PairRegistration& r) {
+  std::string all;
+  for (const std::string& w : r.warnings)
+    all += w + "\n";
+  return all;
+}
+
+TEST(ScanCloud, VoxelSampleStaysWithinItsBound) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-5, 5);
+  std::vector<Vec3f> points(200'000);
+  for (Vec3f& p : points)
+    p = {u(rng), u(rng), 0.01f * u(rng)};
+  CloudSampling sampling;
+  sampling.voxel = 0.01;
+  sampling.max_points = 5'000;
+  const ScanCloud cloud = SamplePoints(points, {}, sampling);
+  EXPECT_LE(cloud.points.size(), 5'000u);
+  EXPECT_GT(cloud.points.size(), 5'000u / 8);
+  EXPECT_GT(cloud.voxel, 0.01);
+  ASSERT_EQ(cloud.normals.size(), cloud.points.size());
+  for (const Vec3f& n : cloud.normals)
+    EXPECT_GT(std::abs(n[2]), 0.95f);  // a slab in z: normals along z
+}
+
+TEST(Icp, RecoversAPerturbedHallStationPair) {
+  const testing::StationPair& pair = HallPair();
+  ScanIcpOptions options;
+  options.icp.max_distance_start = 2.0;
+  const RigidTransform initial = Perturbed(pair.truth, 5.0, {0.2, -0.2, 0.1});  // 0.3 m
+  auto result = RegisterScansIcp(*pair.store, pair.source, pair.target, initial, options);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_TRUE(result->converged) << Warnings(*result);
+  EXPECT_TRUE(result->warnings.empty()) << Warnings(*result);
+  EXPECT_EQ(result->method, "icp");
+  EXPECT_LT(RotationErrorDegrees(result->target_from_source, pair.truth), 0.02);
+  EXPECT_LT(TranslationError(result->target_from_source, pair.truth), 0.002);
+  EXPECT_GT(result->overlap, 0.3);
+  EXPECT_GT(result->correspondences, 1000u);
+  EXPECT_LT(result->residual_rms, 0.01);
+  EXPECT_GT(result->information[0], 0);
+  EXPECT_GT(result->information[35], 0);
+}
+
+// 1 % of each cloud's samples moved to random places with random normals.
+void AddOutliers(ScanCloud& cloud, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-1, 1);
+  std::uniform_int_distribution<std::size_t> pick(0, cloud.points.size() - 1);
+  for (std::size_t k = 0; k < cloud.points.size() / 100; ++k) {
+    const std::size_t i = pick(rng);
+    for (int d = 0; d < 3; ++d)
+      cloud.points[i][d] += 0.5f * u(rng);
+    Vec3f n{u(rng), u(rng), u(rng)};
+    const float length = std::hypot(n[0], n[1], n[2]);
+    cloud.normals[i] = {n[0] / length, n[1] / length, n[2] / length};
+  }
+}
+
+TEST(Icp, IgnoresOnePercentOutliers) {
+  const testing::StationPair& pair = HallPair();
+  CloudSampling sampling;
+  sampling.max_points = 100'000;
+  ScanCloud source = SampleScan(*pair.store, pair.source, sampling).value();
+  sampling.max_points = 1'000'000;
+  ScanCloud target = SampleScan(*pair.store, pair.target, sampling).value();
+  AddOutliers(source, 1);
+  AddOutliers(target, 2);
+  IcpOptions options;
+  options.max_distance_start = 2.0;
+  const PairRegistration result =
+      RegisterPointToPlane(source, target, Perturbed(pair.truth, 4.0, {-0.25, 0.1, -0.1}), options);
+  EXPECT_TRUE(result.converged) << Warnings(result);
+  EXPECT_LT(RotationErrorDegrees(result.target_from_source, pair.truth), 0.02);
+  EXPECT_LT(TranslationError(result.target_from_source, pair.truth), 0.002);
+}
+
+TEST(Icp, FlagsANonOverlappingPair) {
+  const testing::StationPair& pair = HallPair();
+  const RigidTransform far = Perturbed(pair.truth, 0, {200, 0, 0});
+  auto result = RegisterScansIcp(*pair.store, pair.source, pair.target, far, {});
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_FALSE(result->converged);
+  EXPECT_LT(result->overlap, 0.01);
+  EXPECT_TRUE(HasWarning(*result, "no overlap")) << Warnings(*result);
+  EXPECT_LT(TranslationError(result->target_from_source, far), 1e-12);  // left as it was
+}
+
+// Points on a corridor's floor, ceiling and side walls (along x, no end walls) within 12 m of a
+// scanner at (x0, 0, 1.5), in the scanner's frame, with 1 mm of noise.
+std::vector<Vec3f> Corridor(double x0, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> along(-12, 12), across(-1.5, 1.5), up(0, 3);
+  std::normal_distribution<double> noise(0, 0.001);
+  std::vector<Vec3f> points;
+  for (int k = 0; k < 120'000; ++k) {
+    double x = x0 + along(rng), y, z;
+    switch (k % 4) {
+      case 0:
+        y = across(rng), z = 0;
+        break;
+      case 1:
+        y = across(rng), z = 3;
+        break;
+      case 2:
+        y = -1.5, z = up(rng);
+        break;
+      default:
+        y = 1.5, z = up(rng);
+        break;
+    }
+    z += noise(rng), y += noise(rng);
+    points.push_back(
+        {static_cast<float>(x - x0), static_cast<float>(y), static_cast<float>(z - 1.5)});
+  }
+  return points;
+}
+
+TEST(Icp, FlagsACorridorAsDegenerate) {
+  CloudSampling sampling;
+  sampling.voxel = 0.05;
+  const ScanCloud target = SamplePoints(Corridor(0, 1), {}, sampling);
+  const ScanCloud source = SamplePoints(Corridor(3, 2), {}, sampling);
+  const RigidTransform truth = FromAxisAngle({0, 0, 1}, 0, {3, 0, 0}).value();
+  const PairRegistration result =
+      RegisterPointToPlane(source, target, Perturbed(truth, 2.0, {0.1, 0.1, 0.05}), {});
+  EXPECT_TRUE(HasWarning(result, "degenerate")) << Warnings(result);
+  EXPECT_NE(Warnings(result).find("a translation along (1.00, 0.00, 0.00)"), std::string::npos)
+      << Warnings(result);
+  // What the geometry does constrain is recovered: the turn, and y and z.
+  EXPECT_LT(RotationErrorDegrees(result.target_from_source, truth), 0.05);
+  EXPECT_LT(std::abs(result.target_from_source.translation[1]), 0.005);
+  EXPECT_LT(std::abs(result.target_from_source.translation[2]), 0.005);
+}
+
+}  // namespace
+}  // namespace asbuilt
