@@ -14,5 +14,5 @@ asbuilt_test(asbuilt_model_solids_tests
   LIBS asbuilt_model_solids asbuilt_testkit)
 # Registration (algorithms/registration/): ICP, global alignment, real-data pairs.
 asbuilt_test(asbuilt_registration_tests
-  SOURCES registration/icp_test.cpp
+  SOURCES registration/icp_test.cpp registration/real_pairs_test.cpp
   LIBS asbuilt_registration asbuilt_testkit_scenes)

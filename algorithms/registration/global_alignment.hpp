@@ -1,0 +1,73 @@
+// Global initial alignment of two scans that have no pose to start from and no planes to make
+// lines of (a statue, a bunny): FPFH features (Rusu, Blodow & Beetz 2009, "Fast Point Feature
+// Histograms for 3D registration") matched by PCL's SampleConsensusPrerejective (Buch, Kraft,
+// Kämäräinen, Petersen & Krüger 2013, "Pose estimation using local structure-specific shape and
+// appearance context"), then refined by point-to-plane ICP (icp.hpp). PCL is the well-kept
+// implementation of both; its headers stay inside global_alignment.cpp.
+//
+// Owns: the scale of the search (one voxel edge from the clouds' size sets the feature, normal
+// and inlier radii), running the prerejective RANSAC, and the pose-less path of
+// `register --method auto` (RegisterScansWithoutPose: sample, align globally, refine by ICP).
+// Thread-safety: pure functions, except that PCL's RANSAC draws from the C library's rand():
+// AlignGlobally seeds it (srand) with `seed`, so two calls on other threads at once interfere.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "algorithms/registration/icp.hpp"
+#include "algorithms/registration/registration_types.hpp"
+#include "algorithms/registration/scan_cloud.hpp"
+#include "storage/status.hpp"
+
+namespace asbuilt {
+
+struct GlobalAlignmentOptions {
+  // The features' voxel edge, metres; 0: the target's bounding-box diagonal / diagonal_divisions.
+  double voxel = 0;
+  double diagonal_divisions = 50;
+  double normal_radius = 2.5;     // × voxel
+  double feature_radius = 6;      // × voxel (FPFH)
+  double inlier_distance = 1.5;   // × voxel
+  double inlier_fraction = 0.25;  // of the source's feature points, to accept a pose
+  double similarity = 0.9;        // edge-length similarity of the polygonal prerejection
+  int correspondence_randomness = 5;
+  int max_iterations = 10'000;  // of one round of RANSAC
+  // RegisterScansWithoutPose: up to `rounds` rounds (seeds seed, seed + 1, ...), each refined by
+  // ICP; it stops at the first whose ICP converges with at least `accept_overlap`.
+  int rounds = 6;
+  double accept_overlap = 0.5;
+  std::size_t max_feature_points = 10'000;  // per cloud: the voxel grows to keep within it
+  unsigned seed = 1;
+};
+
+struct GlobalAlignment {
+  RigidTransform target_from_source;
+  bool found = false;                                  // a pose met the inlier fraction
+  double voxel = 0;                                    // the voxel edge used
+  double inlier_fraction = 0;                          // of the source's feature points
+  std::uint64_t source_points = 0, target_points = 0;  // feature points
+  double seconds = 0;
+};
+
+// Aligns `source` to `target` (both with normals) without an initial pose. kInvalidArgument for
+// a cloud of fewer than 10 points.
+Result<GlobalAlignment> AlignGlobally(const ScanCloud& source, const ScanCloud& target,
+                                      const GlobalAlignmentOptions& options);
+
+// The ICP of RegisterPointToPlane scaled to a global alignment's voxel: from 2 voxels down to
+// 1/8 of one, with a point gap of one voxel.
+IcpOptions IcpAfterGlobal(double voxel);
+
+// `register --method auto` for a pair without a pose: both scans sampled (scan_cloud.hpp, from a
+// 1 mm voxel up to `icp.source_samples` / `icp.target_points`), aligned globally and refined by
+// ICP, round after round until one reaches `global.accept_overlap` (the best kept). The result's
+// method is "fpfh+icp"; a global search that finds no pose is a warning and the result is not
+// converged.
+Result<PairRegistration> RegisterScansWithoutPose(const TileStore& store, const ScanInfo& source,
+                                                  const ScanInfo& target,
+                                                  const GlobalAlignmentOptions& global,
+                                                  const ScanIcpOptions& icp);
+
+}  // namespace asbuilt
