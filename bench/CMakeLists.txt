@@ -65,3 +65,13 @@ target_link_libraries(asbuilt_bench_model PRIVATE asbuilt_model_construct asbuil
 # The model's solids (issue 20): N features made, checked, exported as STEP, read back and compared.
 add_executable(asbuilt_bench_model_solids model_solids_bench.cpp)
 target_link_libraries(asbuilt_bench_model_solids PRIVATE asbuilt_model_solids asbuilt_warnings)
+# Point-to-plane ICP between two simulated stations (issue 21) against PCL's ICP and GICP on the
+# same samples in the same run.
+add_executable(asbuilt_bench_registration registration_bench.cpp)
+find_package(PCL 1.13 REQUIRED COMPONENTS common kdtree search registration)
+target_include_directories(asbuilt_bench_registration SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(asbuilt_bench_registration PRIVATE asbuilt_registration
+                      asbuilt_testkit_scenes nlohmann_json::nlohmann_json ${PCL_LIBRARIES}
+                      asbuilt_warnings)
+# GCC 12's false array-bounds report on Eigen inlined from PCL (algorithms/registration/).
+target_compile_options(asbuilt_bench_registration PRIVATE -Wno-array-bounds)

@@ -5,6 +5,7 @@
 #include <pcl/point_types.h>
 #include <pcl/registration/sample_consensus_prerejective.h>
 
+#include <Eigen/SVD>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -88,15 +89,16 @@ Result<GlobalAlignment> AlignGlobally(const ScanCloud& source, const ScanCloud& 
   out.found = align.hasConverged();
   out.inlier_fraction = static_cast<double>(align.getInliers().size()) /
                         static_cast<double>(std::max<std::size_t>(source_pcl->size(), 1));
-  const Eigen::Matrix4f m = align.getFinalTransformation();
+  // PCL's float matrix, made the nearest rotation again (it is orthonormal to ~1e-7 only).
+  const Eigen::Matrix4d m = align.getFinalTransformation().cast<double>();
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(m.topLeftCorner<3, 3>(),
+                                              Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::Matrix3d rotation = svd.matrixU() * svd.matrixV().transpose();
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c)
-      out.target_from_source.rotation[3 * r + c] = m(r, c);
+      out.target_from_source.rotation[3 * r + c] = rotation(r, c);
     out.target_from_source.translation[r] = m(r, 3);
   }
-  // float → double leaves the rotation a little off orthonormal: take the nearest rotation.
-  auto pose = FromPose(ToPose(out.target_from_source));
-  if (pose.ok()) out.target_from_source = *pose;
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }

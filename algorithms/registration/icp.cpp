@@ -270,9 +270,8 @@ Result<RigidTransform> PoseInitialGuess(const ScanInfo& source, const ScanInfo& 
   return Compose(Inverse(world_from_target), world_from_source);
 }
 
-Result<PairRegistration> RegisterScansIcp(const TileStore& store, const ScanInfo& source,
-                                          const ScanInfo& target, const RigidTransform& initial,
-                                          const ScanIcpOptions& options) {
+Result<IcpSamples> SampleScansForIcp(const TileStore& store, const ScanInfo& source,
+                                     const ScanInfo& target, const ScanIcpOptions& options) {
   // Per target point: its voxel entry while sampling, then 24 bytes of cloud and ~16 of tree.
   const std::uint64_t source_bytes =
       options.source_samples * (kVoxelEntryBytes + 24 + sizeof(Match) + 8);
@@ -290,10 +289,19 @@ Result<PairRegistration> RegisterScansIcp(const TileStore& store, const ScanInfo
   CloudSampling sampling;
   sampling.voxel = options.voxel;
   sampling.max_points = options.source_samples;
-  ASBUILT_ASSIGN_OR_RETURN(const ScanCloud source_cloud, SampleScan(store, source, sampling));
+  IcpSamples samples;
+  ASBUILT_ASSIGN_OR_RETURN(samples.source, SampleScan(store, source, sampling));
   sampling.max_points = target_points;
-  ASBUILT_ASSIGN_OR_RETURN(const ScanCloud target_cloud, SampleScan(store, target, sampling));
-  return RegisterPointToPlane(source_cloud, target_cloud, initial, options.icp);
+  ASBUILT_ASSIGN_OR_RETURN(samples.target, SampleScan(store, target, sampling));
+  return samples;
+}
+
+Result<PairRegistration> RegisterScansIcp(const TileStore& store, const ScanInfo& source,
+                                          const ScanInfo& target, const RigidTransform& initial,
+                                          const ScanIcpOptions& options) {
+  ASBUILT_ASSIGN_OR_RETURN(const IcpSamples samples,
+                           SampleScansForIcp(store, source, target, options));
+  return RegisterPointToPlane(samples.source, samples.target, initial, options.icp);
 }
 
 }  // namespace asbuilt

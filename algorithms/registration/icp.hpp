@@ -69,9 +69,17 @@ struct ScanIcpOptions {
   double voxel = 0.01;  // first voxel edge of both samples (each coarsens to its bound)
 };
 
-// Samples `source` and `target` out of `store` (their `normals` layers where present) and
-// registers them. kInvalidArgument when the memory budget holds fewer than 10 000 target points;
-// the store's errors as ScanReader gives them.
+// The voxel samples of both scans RegisterScansIcp registers (their `normals` layers where
+// present): the source's at most `source_samples`, the target's at most `target_points` and what
+// the memory budget leaves. kInvalidArgument when the budget holds fewer than 10 000 target
+// points; the store's errors as ScanReader gives them.
+struct IcpSamples {
+  ScanCloud source, target;
+};
+Result<IcpSamples> SampleScansForIcp(const TileStore& store, const ScanInfo& source,
+                                     const ScanInfo& target, const ScanIcpOptions& options);
+
+// SampleScansForIcp, then RegisterPointToPlane.
 Result<PairRegistration> RegisterScansIcp(const TileStore& store, const ScanInfo& source,
                                           const ScanInfo& target, const RigidTransform& initial,
                                           const ScanIcpOptions& options);
