@@ -352,6 +352,30 @@ def detect_tables(records):
     return tables
 
 
+def registration_tables(records):
+    pair = find(records, "registration", bench="pair")
+    ours = find(records, "registration", bench="asbuilt_icp")
+    if not ours:
+        return []
+    points = get(pair, "source_points")
+    t = Table(f"Scan-to-scan ICP (asbuilt_bench_registration, two {ours.get('scene')} stations of "
+              f"{ours.get('grid')}{f', {points} points each' if points else ''}, "
+              f"--memory {(ours.get('memory_bytes') or 0) >> 20} MiB)",
+              "asbuilt: point-to-plane ICP from the archive (sampling included); PCL: the same "
+              "samples from the same perturbed start (sampling not included). Errors against "
+              "the simulator's truth poses.")
+    for name, key in [("PCL ICP", "pcl_icp"), ("PCL GICP", "pcl_gicp")]:
+        r = find(records, "registration", bench=key)
+        t.add("wall time", "s", ours.get("seconds"), name, get(r, "align_seconds"))
+        t.add("CPU time", "s", ours.get("cpu_seconds"), name, get(r, "cpu_seconds"))
+        t.add("rotation error", "°", ours.get("rotation_error_deg"), name,
+              get(r, "rotation_error_deg"))
+        t.add("translation error", "m", ours.get("translation_error_m"), name,
+              get(r, "translation_error_m"))
+        t.add("peak RSS", "KiB", ours.get("peak_rss_kib"), name, get(r, "peak_rss_kib"))
+    return [t]
+
+
 def api_tables(records):
     r = find(records, "api")
     if r is None:
@@ -616,7 +640,7 @@ def cmd_report(args):
 
     tables = []
     for make in [io_tables, storage_tables, visitor_tables, smoothing_tables, image_tables,
-                 mesh_tables, detect_tables, api_tables,
+                 mesh_tables, detect_tables, registration_tables, api_tables,
                  formats_tables, points_tables, simulator_tables, robust_tables, ingest_tables]:
         tables += make(records)
     figures = plots(records, args.out)

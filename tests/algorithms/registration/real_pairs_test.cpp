@@ -1,6 +1,6 @@
 // The real-data pairs of issue 21 (../shared/data/real/README.md): the Stanford bunny range scans
 // bun000/bun045 against the published alignment in bun.conf, and PCL's room_scan1/room_scan2.
-// Each test skips when its files are absent.
+// Each test skips when its files are absent; the registrations take 5–20 s each (Slow suite).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -102,7 +102,7 @@ TEST(RealPairs, BunnyConfIsReadAsScanalyzeWritesIt) {
   EXPECT_GT(usual, 0.005);
 }
 
-TEST(RealPairs, BunnyRangeScansRegisterWithoutAPose) {
+TEST(SlowRealPairs, BunnyRangeScansRegisterWithoutAPose) {
   if (!BunnyPresent()) GTEST_SKIP() << kBunny << " (bun000.ply, bun045.ply, bun.conf) is absent";
   const std::string& dir = kBunny;
   auto pair = IngestPair({dir + "bun000.ply", dir + "bun045.ply"});
@@ -131,7 +131,7 @@ TEST(RealPairs, BunnyRangeScansRegisterWithoutAPose) {
   EXPECT_LT(result->residual_rms, 0.0005);
 }
 
-TEST(RealPairs, RoomScansRegisterWithoutAPose) {
+TEST(SlowRealPairs, RoomScansRegisterWithoutAPose) {
   const std::string dir = kReal + "pcd/";
   if (!std::filesystem::exists(dir + "room_scan1.pcd") ||
       !std::filesystem::exists(dir + "room_scan2.pcd"))
