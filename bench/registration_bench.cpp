@@ -66,6 +66,7 @@ std::uint64_t ParseBytes(const std::string& text) {
 
 Args Parse(int argc, char** argv) {
   Args a;
+  a.pair.columns = 1440, a.pair.rows = 720;
   for (int i = 1; i < argc; ++i) {
     const std::string flag = argv[i];
     const auto value = [&]() -> std::string {

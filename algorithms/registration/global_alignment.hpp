@@ -5,7 +5,7 @@
 // appearance context"), then refined by point-to-plane ICP (icp.hpp). PCL is the well-kept
 // implementation of both; its headers stay inside global_alignment.cpp.
 //
-// Owns: the scale of the search (one voxel edge from the clouds' size sets the feature, normal
+// Owns: the scale of the search (one voxel edge from the clouds' size sets the feature
 // and inlier radii), running the prerejective RANSAC, and the pose-less path of
 // `register --method auto` (RegisterScansWithoutPose: sample, align globally, refine by ICP).
 // Thread-safety: pure functions, except that PCL's RANSAC draws from the C library's rand():
@@ -27,7 +27,6 @@ struct GlobalAlignmentOptions {
   // The features' voxel edge, metres; 0: the target's bounding-box diagonal / diagonal_divisions.
   double voxel = 0;
   double diagonal_divisions = 50;
-  double normal_radius = 2.5;     // × voxel
   double feature_radius = 6;      // × voxel (FPFH)
   double inlier_distance = 1.5;   // × voxel
   double inlier_fraction = 0.25;  // of the source's feature points, to accept a pose

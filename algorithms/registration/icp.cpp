@@ -198,6 +198,40 @@ void Summarise(const NormalEquations& e, std::size_t matched, std::size_t sample
                            WeakDirection(e) + " is not determined");
 }
 
+// One stage at one correspondence distance: steps until one is below the convergence sizes, the
+// stage's iterations run out or the correspondences do (`starved`).
+struct Stage {
+  int iterations = 0;
+  bool converged = false, starved = false;
+  Vec6 last_step = Vec6::Zero();
+};
+
+Stage RunStage(const ScanCloud& source, const ScanCloud& target, const PointKdTree& tree,
+               double distance, double min_cos, const IcpOptions& options, RigidTransform& pose) {
+  Stage stage;
+  for (int k = 0; k < options.max_iterations; ++k) {
+    const std::vector<Match> matches =
+        FindMatches(source, target, tree, pose, distance, options.max_point_gap, min_cos);
+    if (matches.size() < options.min_correspondences) {
+      stage.starved = true;
+      break;
+    }
+    const NormalEquations e =
+        Accumulate(matches, options.estimator, RobustScale(matches, options.min_scale));
+    if (e.kept < options.min_correspondences) break;
+    stage.last_step = SolveStep(e, options.degenerate_ratio);
+    pose = ApplyStep(pose, stage.last_step);
+    ++stage.iterations;
+    if (stage.last_step.head<3>().norm() * 180 / std::numbers::pi <
+            options.converged_rotation_degrees &&
+        stage.last_step.tail<3>().norm() < options.converged_translation) {
+      stage.converged = true;
+      break;
+    }
+  }
+  return stage;
+}
+
 }  // namespace
 
 PairRegistration RegisterPointToPlane(const ScanCloud& source, const ScanCloud& target,
@@ -209,36 +243,22 @@ PairRegistration RegisterPointToPlane(const ScanCloud& source, const ScanCloud& 
   const double min_cos = std::cos(options.max_normal_angle_degrees * std::numbers::pi / 180);
   RigidTransform pose = initial;
   double distance = options.max_distance_start;
-  bool last_stage = false, stage_converged = false;
-  Vec6 last_step = Vec6::Zero();
-  std::vector<Match> matches;
-  while (true) {
+  Stage stage;
+  bool last_stage = false;
+  while (!last_stage) {
     if (distance <= options.max_distance_end * (1 + 1e-9)) {
       distance = options.max_distance_end;
       last_stage = true;
     }
-    stage_converged = false;
-    for (int k = 0; k < options.max_iterations; ++k) {
-      matches = FindMatches(source, target, tree, pose, distance, options.max_point_gap, min_cos);
-      if (matches.size() < options.min_correspondences) break;
-      const NormalEquations e =
-          Accumulate(matches, options.estimator, RobustScale(matches, options.min_scale));
-      if (e.kept < options.min_correspondences) break;
-      last_step = SolveStep(e, options.degenerate_ratio);
-      pose = ApplyStep(pose, last_step);
-      ++out.iterations;
-      if (last_step.head<3>().norm() * 180 / std::numbers::pi <
-              options.converged_rotation_degrees &&
-          last_step.tail<3>().norm() < options.converged_translation) {
-        stage_converged = true;
-        break;
-      }
-    }
-    if (matches.size() < options.min_correspondences) break;
-    if (last_stage) break;
-    distance *= options.stage_factor;
+    stage = RunStage(source, target, tree, distance, min_cos, options, pose);
+    out.iterations += stage.iterations;
+    if (stage.starved) break;
+    if (!last_stage) distance *= options.stage_factor;
   }
-  matches = FindMatches(source, target, tree, pose, distance, options.max_point_gap, min_cos);
+  const Vec6& last_step = stage.last_step;
+  const bool stage_converged = stage.converged;
+  const std::vector<Match> matches =
+      FindMatches(source, target, tree, pose, distance, options.max_point_gap, min_cos);
   const NormalEquations e =
       Accumulate(matches, options.estimator, RobustScale(matches, options.min_scale));
   if (e.kept < options.min_correspondences) {

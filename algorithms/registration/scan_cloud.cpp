@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <numbers>
 #include <unordered_map>
 
 #include "engine/tiles/scan_reader.hpp"
@@ -72,12 +73,13 @@ class VoxelGrid {
     }
     return true;
   }
-  // Doubles the voxel edge and merges the voxels into the coarser ones, until within the bound.
+  // Grows the voxel edge by √2 (a surface's voxels about halve) and merges each voxel into the
+  // coarser one holding its centroid, until within the bound.
   void Coarsen() {
     do {
-      voxel_ *= 2;
+      voxel_ *= std::numbers::sqrt2;
       std::unordered_map<std::uint64_t, VoxelSums> coarse;
-      coarse.reserve(voxels_.size() / 4 + 1);
+      coarse.reserve(voxels_.size() / 2 + 1);
       for (const auto& [old_key, s] : voxels_) {
         std::uint64_t key;
         const double n = s.count;

@@ -3,7 +3,7 @@
 //
 // Owns: voxel sampling (one point per occupied voxel: the centroid of the voxel's points, with the
 // mean of their normals), in bounded memory: when the voxels would exceed `max_points` the voxel
-// edge doubles and the kept voxels are merged, so a 10 M-point scan streams through a map of at
+// edge grows by √2 and the kept voxels are merged, so a 10 M-point scan streams through a map of at
 // most `max_points` entries; reading a scan's tiles one at a time through engine/tiles'
 // ScanReader (its `normals` layer when present); normals estimated by PCA over the k nearest
 // samples (oriented towards the scanner) for clouds without them.
@@ -34,14 +34,15 @@ struct ScanCloud {
 };
 
 struct CloudSampling {
-  double voxel = 0.01;                 // first voxel edge, metres; doubles while over max_points
+  double voxel = 0.01;  // first voxel edge, metres; grows by √2 while over max_points
   std::size_t max_points = 1'000'000;  // voxels kept at most (≥ 1)
   bool use_normals_layer = true;       // read the scan's `normals` layer where it has one
   std::size_t normal_neighbours = 12;  // k of the PCA normals estimated where there is no layer
 };
 
-// Bytes of voxel map per kept voxel while sampling (a budget divides by it).
-inline constexpr std::size_t kVoxelEntryBytes = 96;
+// Bytes of voxel map per kept voxel while sampling, at the peak of a coarsening (the old map and
+// the new one, ~72 bytes a node and bucket each): a budget divides by it.
+inline constexpr std::size_t kVoxelEntryBytes = 112;
 
 // The voxel sample of a scan, tile by tile. Memory: one decoded tile and its normals tile, plus
 // kVoxelEntryBytes × max_points, plus the cloud (24 bytes a point). kNotFound/kBadInput from the
