@@ -292,9 +292,8 @@ Result<RigidTransform> PoseInitialGuess(const ScanInfo& source, const ScanInfo& 
 
 Result<IcpSamples> SampleScansForIcp(const TileStore& store, const ScanInfo& source,
                                      const ScanInfo& target, const ScanIcpOptions& options) {
-  // Per target point: its voxel entry while sampling, then 24 bytes of cloud and ~16 of tree.
-  const std::uint64_t source_bytes =
-      options.source_samples * (kVoxelEntryBytes + 24 + sizeof(Match) + 8);
+  static_assert(sizeof(Match) + 32 <= kIcpSourceSampleBytes - kVoxelEntryBytes);
+  const std::uint64_t source_bytes = options.source_samples * kIcpSourceSampleBytes;
   if (options.memory_bytes <= source_bytes)
     return Status::InvalidArgument("--memory " + std::to_string(options.memory_bytes >> 20) +
                                    " MiB does not hold the source's " +

@@ -61,6 +61,11 @@ struct IcpOptions {
 PairRegistration RegisterPointToPlane(const ScanCloud& source, const ScanCloud& target,
                                       const RigidTransform& initial, const IcpOptions& options);
 
+// What the memory budget is divided by: a source sample (its voxel entry, 24 bytes of cloud, its
+// correspondence of 56 and 8 of bookkeeping) and a target point (voxel entry, cloud, ~16 of tree).
+inline constexpr std::size_t kIcpSourceSampleBytes = kVoxelEntryBytes + 88;
+inline constexpr std::size_t kIcpTargetPointBytes = kVoxelEntryBytes + 40;
+
 struct ScanIcpOptions {
   IcpOptions icp;
   std::uint64_t memory_bytes = std::uint64_t{1} << 30;  // both samples, their maps and the tree

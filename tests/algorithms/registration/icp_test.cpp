@@ -78,6 +78,28 @@ TEST(Icp, RecoversAPerturbedHallStationPair) {
   EXPECT_GT(result->information[35], 0);
 }
 
+TEST(Icp, SamplesWithinTheMemoryBudgetAndRefusesOneTooSmall) {
+  const testing::StationPair& pair = HallPair();
+  ScanIcpOptions options;
+  options.source_samples = 20'000;
+  options.memory_bytes = 20'000 * kIcpSourceSampleBytes + 40'000 * kIcpTargetPointBytes;
+  const auto samples = SampleScansForIcp(*pair.store, pair.source, pair.target, options);
+  ASSERT_TRUE(samples.ok()) << samples.status().ToString();
+  EXPECT_LE(samples->source.points.size(), 20'000u);
+  EXPECT_GT(samples->source.points.size(), 10'000u);
+  EXPECT_LE(samples->target.points.size(), 40'000u);
+  EXPECT_GT(samples->target.points.size(), 20'000u);
+  EXPECT_TRUE(samples->source.normals_from_layer);
+  EXPECT_EQ(samples->target.points_read, pair.target.stats.points -
+                                             samples->target.flagged_skipped -
+                                             samples->target.no_normal_skipped);
+  options.memory_bytes = 20'000 * kIcpSourceSampleBytes + 5'000 * kIcpTargetPointBytes;
+  const auto refused = SampleScansForIcp(*pair.store, pair.source, pair.target, options);
+  EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.status().message().find("target points"), std::string::npos)
+      << refused.status().ToString();
+}
+
 // 1 % of each cloud's samples moved to random places with random normals.
 void AddOutliers(ScanCloud& cloud, std::uint32_t seed) {
   std::mt19937 rng(seed);
