@@ -13,12 +13,13 @@ asbuilt_test(asbuilt_model_solids_tests
   SOURCES model/solid_test.cpp model/model_export_test.cpp
   LIBS asbuilt_model_solids asbuilt_formats asbuilt_testkit)
 # Registration (algorithms/registration/): planes, lines and their JSON, line registration and
-# matching, sphere targets.
+# matching, sphere targets, ICP, global alignment, real-data pairs.
 asbuilt_test(asbuilt_registration_tests
   SOURCES registration/plane_meshes.cpp registration/gauss_map_planes_test.cpp
     registration/plane_lines_test.cpp registration/model_planes_test.cpp
     registration/registration_json_test.cpp
     registration/line_registration_test.cpp registration/line_matching_test.cpp
     registration/target_registration_test.cpp registration/synthetic_lines.cpp
+    registration/icp_test.cpp registration/real_pairs_test.cpp
   LIBS asbuilt_registration asbuilt_model_solids asbuilt_testkit_scenes asbuilt_testkit
     asbuilt_simulator)
