@@ -744,7 +744,9 @@ Result<FitResult> FitPrimitive(PrimitiveType type, std::span<const Vec3> points,
                                    std::to_string(points.size()));
   const bool needs_normals = type == PrimitiveType::kCylinder || type == PrimitiveType::kCone ||
                              type == PrimitiveType::kTorus;
-  if (needs_normals && normals.size() != points.size())
+  // A start skips the initialisation, the one user of the normals.
+  const bool started = options.start && options.start->type == type;
+  if (needs_normals && !started && normals.size() != points.size())
     return Status::InvalidArgument("fitting a " + std::string(PrimitiveTypeName(type)) +
                                    " needs one normal per point");
   if (options.fixed_radius && type != PrimitiveType::kCylinder)
@@ -767,7 +769,7 @@ Result<FitResult> FitPrimitive(PrimitiveType type, std::span<const Vec3> points,
     return Status::InvalidArgument("the points are degenerate (all at one place or on a line)");
 
   std::unique_ptr<Model> model;
-  if (options.start && options.start->type == type) {
+  if (started) {
     model = ModelOf(*options.start, centroid, options);
   } else {
     ASBUILT_ASSIGN_OR_RETURN(model, Initial(type, q, n, -centroid, options));

@@ -58,7 +58,8 @@ struct FitResult {
 };
 
 // Fits `type` to `points`. `normals` (unit, one per point, any sign) are needed by cylinder, cone
-// and torus initialisation and may be empty for plane and sphere. kInvalidArgument for too few
+// and torus initialisation and may be empty for plane and sphere, and for any type with a
+// `start` of that type (which skips the initialisation). kInvalidArgument for too few
 // points (fewer than 3 for a plane, 4 sphere, 5 cylinder, 6 cone, 7 torus), missing normals, a
 // fixed radius on another type, or a degenerate set (all points on a line or at one place).
 Result<FitResult> FitPrimitive(PrimitiveType type, std::span<const Vec3> points,

@@ -1,5 +1,5 @@
 // asbuilt_bench_model --archive A --truth T.json --labels L.bin [--min-points N] [--threads N]
-//                     [--step OUT.step]
+//                     [--step OUT.step] [--primitives P.json] [--features F.jsonl]
 //
 // Automatic modelling (algorithms/model/construct/auto_model.hpp) of every scan of a simulated
 // archive against the detection that feeds it, in the same run: detection per scan (the store
@@ -7,11 +7,16 @@
 // of them, its STEP written and read back (the solids checked valid, the volumes compared), and the
 // model scored against the simulator's truth (tests/support/model_truth.hpp).
 // Prints one JSON object: seconds of detection and of modelling, the counts and the score.
+// With --primitives, the world primitives are read from P.json when it exists (no detection:
+// detect_seconds is 0) and written there after detection when it does not: the modelling is
+// re-measured in seconds on one detection (minutes on the four-station rack). With --features,
+// the model's features are written to F.jsonl (one feature's JSON a line) before the export.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -20,6 +25,7 @@
 #include "algorithms/model/construct/auto_model.hpp"
 #include "algorithms/model/construct/ports.hpp"
 #include "algorithms/model/construct/world_primitives.hpp"
+#include "algorithms/model/feature_json.hpp"
 #include "algorithms/model/solids/model_export.hpp"
 #include "storage/archive_meta.hpp"
 #include "tests/support/model_truth.hpp"
@@ -42,6 +48,65 @@ T Check(Result<T> result, const char* what) {
   return std::move(result).value();
 }
 
+nlohmann::json V3(const Vec3& v) {
+  return {v[0], v[1], v[2]};
+}
+Vec3 V3(const nlohmann::json& j) {
+  return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+}
+
+void WritePrimitives(const std::string& path, const std::vector<ModelInputPrimitive>& all) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const ModelInputPrimitive& p : all) {
+    const Primitive& s = p.surface;
+    j.push_back({{"scan", p.scan_id},
+                 {"label", p.label},
+                 {"axial", {p.axial_min, p.axial_max}},
+                 {"points", p.points},
+                 {"type", std::string(PrimitiveTypeName(s.type))},
+                 {"normal", V3(s.normal)},
+                 {"offset", s.offset},
+                 {"axis_point", V3(s.axis_point)},
+                 {"axis_dir", V3(s.axis_dir)},
+                 {"radius", s.radius},
+                 {"half_angle", s.half_angle},
+                 {"center", V3(s.center)},
+                 {"major_minor", {s.major_radius, s.minor_radius}}});
+  }
+  std::ofstream out(path);
+  out << j.dump();
+  if (!out) Fail(path + ": cannot write");
+}
+
+std::vector<ModelInputPrimitive> ReadPrimitives(std::ifstream& in, const std::string& path) {
+  std::vector<ModelInputPrimitive> all;
+  try {
+    for (const auto& j : nlohmann::json::parse(in)) {
+      ModelInputPrimitive p;
+      p.scan_id = j["scan"];
+      p.label = j["label"];
+      p.axial_min = j["axial"][0];
+      p.axial_max = j["axial"][1];
+      p.points = j["points"];
+      Primitive& s = p.surface;
+      s.type = Check(ParsePrimitiveType(j["type"].get<std::string>()), "primitive type");
+      s.normal = V3(j["normal"]);
+      s.offset = j["offset"];
+      s.axis_point = V3(j["axis_point"]);
+      s.axis_dir = V3(j["axis_dir"]);
+      s.radius = j["radius"];
+      s.half_angle = j["half_angle"];
+      s.center = V3(j["center"]);
+      s.major_radius = j["major_minor"][0];
+      s.minor_radius = j["major_minor"][1];
+      all.push_back(p);
+    }
+  } catch (const nlohmann::json::exception& e) {
+    Fail(path + ": " + e.what());
+  }
+  return all;
+}
+
 nlohmann::json ScoreJson(const testing::ModelScore& score) {
   nlohmann::json j = {
       {"features", score.features}, {"false", score.false_features}, {"falses", score.falses}};
@@ -52,12 +117,15 @@ nlohmann::json ScoreJson(const testing::ModelScore& score) {
                         {"max_centre_line_error_mm", 1000 * r.max_centre_line_error},
                         {"volume_within_1_percent", r.volume_within_1_percent},
                         {"max_volume_error", r.max_volume_error},
+                        {"fully_seen", r.fully_seen},
+                        {"volume_within_1_percent_of_seen", r.volume_within_1_percent_of_seen},
+                        {"max_volume_error_of_seen", r.max_volume_error_of_seen},
                         {"missed", r.missed}};
   return j;
 }
 
 int Run(int argc, char** argv) {
-  std::string archive, truth, labels, step;
+  std::string archive, truth, labels, step, primitives_file, features_file;
   std::uint64_t min_points = 1500;
   int threads = 2;
   for (int i = 1; i < argc; ++i) {
@@ -78,9 +146,14 @@ int Run(int argc, char** argv) {
       threads = std::stoi(value());
     else if (arg == "--step")
       step = value();
+    else if (arg == "--primitives")
+      primitives_file = value();
+    else if (arg == "--features")
+      features_file = value();
     else
       Fail("unknown argument " + arg +
-           " (--archive A --truth T --labels L [--min-points N] [--threads N] [--step OUT])");
+           " (--archive A --truth T --labels L [--min-points N] [--threads N] [--step OUT]"
+           " [--primitives P] [--features F])");
   }
   if (archive.empty() || truth.empty() || labels.empty())
     Fail("--archive, --truth and --labels are required");
@@ -91,14 +164,21 @@ int Run(int argc, char** argv) {
   std::vector<ModelInputPrimitive> primitives;
   const auto detect_start = std::chrono::steady_clock::now();
   std::uint64_t points = 0;
+  std::ifstream cached;
+  if (!primitives_file.empty()) cached.open(primitives_file);
   for (const ScanInfo& scan : scans) {
+    points += scan.stats.points;
+    if (cached.is_open()) continue;
     const DetectResult result = Check(
         DetectPrimitives(*store, scan, DetectOptions{}, {512ull << 20, 256ull << 20}, threads),
         "detection");
     const auto world = WorldPrimitives(result, scan.id, scan.pose);
     primitives.insert(primitives.end(), world.begin(), world.end());
-    points += scan.stats.points;
   }
+  if (cached.is_open())
+    primitives = ReadPrimitives(cached, primitives_file);
+  else if (!primitives_file.empty())
+    WritePrimitives(primitives_file, primitives);
   const double detect_seconds = Seconds(detect_start);
   const auto& catalogue = *Check(Standards(), "standards");
   const auto model_start = std::chrono::steady_clock::now();
@@ -113,6 +193,11 @@ int Run(int argc, char** argv) {
   // The model's STEP: written, then read back and checked, as `export-model --check` does.
   const std::string step_path = step.empty() ? archive + "/../model_bench.step" : step;
   const auto export_start = std::chrono::steady_clock::now();
+  if (!features_file.empty()) {  // before the export, so that a solid OCCT refuses is seen
+    std::ofstream dump(features_file);
+    for (const Feature& f : model.features)
+      dump << FeatureJson(f).dump() << "\n";
+  }
   const ModelExportReport exported =
       Check(ExportModel(model.features, step_path, ModelFileFormat::kStep), "STEP export");
   const double export_seconds = Seconds(export_start);
@@ -144,6 +229,7 @@ int Run(int argc, char** argv) {
                           {"reducers", model.counts.reducers},
                           {"flanges", model.counts.flanges},
                           {"flanges_found_in_points", model.counts.rims_found},
+                          {"branches_found_in_points", model.counts.branches_found},
                           {"unexplained", model.counts.primitives_unexplained}}},
                         {"min_points", min_points},
                         {"score", ScoreJson(score)}};

@@ -71,6 +71,7 @@ nlohmann::json CountsJson(const AutoModelCounts& c) {
           {"reducers", c.reducers},
           {"flanges", c.flanges},
           {"flanges_found_in_points", c.rims_found},
+          {"branches_found_in_points", c.branches_found},
           {"primitives_used", c.primitives_used},
           {"primitives_unexplained", c.primitives_unexplained},
           {"primitives_other", c.primitives_other}};

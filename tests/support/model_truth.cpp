@@ -6,6 +6,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 
 #include "algorithms/model/construct/vec3_eigen.hpp"
 #include "tools/simulator/labels_file.hpp"
@@ -29,6 +30,63 @@ double LineDistance(const V& p, const V& a, const V& d) {
 bool IsPiping(const std::string& role) {
   return role == "pipe" || role == "elbow" || role == "tee" || role == "reducer" ||
          role == "flange";
+}
+
+// The axial position (from `start`, within [0, length]) where the beam o + t·u first meets the
+// uncapped cylinder's surface inside its extent, or nullopt.
+std::optional<double> BeamAxialHit(const V& o, const V& u, const V& start, const V& d,
+                                   double length, double radius) {
+  const V w = o - start;
+  const V up = u - d * d.dot(u), wp = w - d * d.dot(w);
+  const double a = up.squaredNorm(), b = 2 * wp.dot(up), c = wp.squaredNorm() - radius * radius;
+  if (a < 1e-18) return std::nullopt;
+  // The label is the beam centre's hit: a grazing beam's roots may be complex by rounding.
+  const double root = std::sqrt(std::max(0.0, b * b - 4 * a * c));
+  for (const double t : {(-b - root) / (2 * a), (-b + root) / (2 * a)}) {
+    if (t <= 0) continue;
+    const double h = d.dot(w + t * u);
+    if (h >= -1e-6 && h <= length + 1e-6) return std::clamp(h, 0.0, length);
+  }
+  return std::nullopt;
+}
+
+// Each station's clean cells on an uncapped truth cylinder widen its seen extent.
+void AddSeenExtents(const nlohmann::json& stations, const std::vector<sim::LabelsScan>& scans,
+                    std::vector<TruthPart>& parts, const std::map<int, std::size_t>& cylinders) {
+  std::vector<bool> seen(parts.size(), false);
+  for (std::size_t s = 0; s < scans.size() && s < stations.size(); ++s) {
+    const nlohmann::json& station = stations[s];
+    const V position = E(J3(station["position"]));
+    Eigen::Matrix3d rotation;
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 3; ++k)
+        rotation(i, k) = station["rotation"]["matrix"][i][k].get<double>();
+    const auto& scanner = station["scanner"];
+    const double az0 = scanner["azimuth_deg"][0].get<double>() * kPi / 180;
+    const double az1 = scanner["azimuth_deg"][1].get<double>() * kPi / 180;
+    const double ze0 = scanner["zenith_deg"][0].get<double>() * kPi / 180;
+    const double ze1 = scanner["zenith_deg"][1].get<double>() * kPi / 180;
+    const sim::LabelsScan& scan = scans[s];
+    for (std::uint32_t c = 0; c < scan.columns; ++c)
+      for (std::uint32_t r = 0; r < scan.rows; ++r) {
+        const std::int32_t label = scan.labels[std::size_t(c) * scan.rows + r];
+        if (label < 0 || (label & (3 << 29)) != 0) continue;
+        const auto it = cylinders.find(label);
+        if (it == cylinders.end()) continue;
+        TruthPart& t = parts[it->second];
+        const double theta = az0 + (c + 0.5) * (az1 - az0) / scan.columns;
+        const double phi = ze0 + (r + 0.5) * (ze1 - ze0) / scan.rows;
+        const V beam = rotation * V(std::cos(theta) * std::sin(phi),
+                                    std::sin(theta) * std::sin(phi), std::cos(phi));
+        const V start = E(t.start), axis = E(t.end) - start;
+        const auto h =
+            BeamAxialHit(position, beam, start, axis.normalized(), axis.norm(), t.radius);
+        if (!h) continue;
+        t.seen_from = seen[it->second] ? std::min(t.seen_from, *h) : *h;
+        t.seen_to = seen[it->second] ? std::max(t.seen_to, *h) : *h;
+        seen[it->second] = true;
+      }
+  }
 }
 
 }  // namespace
@@ -143,6 +201,19 @@ struct VolumeOf {
   }
 };
 
+// A pipe's volume against the truth between the pipe's ends, each clamped to lie between the
+// seen extent and the truth's end on its side (the rule in the header).
+double VolumeErrorOfSeen(const PipeFeature& p, const TruthPart& t) {
+  const V ts = E(t.start), d = (E(t.end) - ts).normalized();
+  const double length = (E(t.end) - ts).norm();
+  double f0 = (E(p.start) - ts).dot(d), f1 = (E(p.end) - ts).dot(d);
+  if (f0 > f1) std::swap(f0, f1);
+  const double r0 = std::clamp(f0, 0.0, std::max(0.0, t.seen_from));
+  const double r1 = std::clamp(f1, std::min(length, t.seen_to), length);
+  const double expected = kPi * t.radius * t.radius * (r1 - r0);
+  return expected > 0 ? std::abs(VolumeOf{}(p)-expected) / expected : 1;
+}
+
 }  // namespace
 
 double AnalyticVolume(const Feature& feature) {
@@ -160,6 +231,7 @@ Result<std::vector<TruthPart>> ReadTruthParts(const std::string& truth_json,
     for (std::int32_t label : scan.labels)
       if (label >= 0 && (label & (3 << 29)) == 0) ++points[label];
   std::vector<TruthPart> parts;
+  std::map<int, std::size_t> cylinders;  // uncapped truth cylinders by object id
   for (const auto& o : truth["scene"]["objects"]) {
     const std::string role = o.value("role", "");
     if (!IsPiping(role)) continue;
@@ -177,6 +249,7 @@ Result<std::vector<TruthPart>> ReadTruthParts(const std::string& truth_json,
       const double length = (E(t.end) - E(t.start)).norm();
       t.volume = kPi / 3 * length *
                  (t.radius * t.radius + t.radius * t.end_radius + t.end_radius * t.end_radius);
+      if (type == "cylinder" && !o.value("caps", false)) cylinders[t.object] = parts.size();
     } else if (type == "torus") {
       t.centre = J3(o["center"]);
       t.axis = J3(o["axis"]);
@@ -190,6 +263,7 @@ Result<std::vector<TruthPart>> ReadTruthParts(const std::string& truth_json,
     }
     parts.push_back(std::move(t));
   }
+  if (truth.contains("stations")) AddSeenExtents(truth["stations"], scans, parts, cylinders);
   return parts;
 }
 
@@ -229,6 +303,12 @@ ModelScore ScoreModel(const std::vector<Feature>& features, const std::vector<Tr
         expected > 0 ? std::abs(AnalyticVolume(f) - expected) / expected : 0;
     role.max_volume_error = std::max(role.max_volume_error, volume_error);
     if (volume_error <= 0.01) ++role.volume_within_1_percent;
+    if (t.role != "pipe") continue;
+    const double length = (E(t.end) - E(t.start)).norm();
+    if (t.seen_to - t.seen_from >= 0.99 * length) ++role.fully_seen;
+    const double seen_error = VolumeErrorOfSeen(std::get<PipeFeature>(f.geometry), t);
+    role.max_volume_error_of_seen = std::max(role.max_volume_error_of_seen, seen_error);
+    if (seen_error <= 0.01) ++role.volume_within_1_percent_of_seen;
   }
   score.features = static_cast<int>(features.size());
   for (std::size_t i = 0; i < features.size(); ++i)

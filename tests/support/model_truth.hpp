@@ -15,6 +15,11 @@
 // distance (pipes, flanges, reducers) or centre distance (elbows, tees). The volume is compared
 // with the truth part's analytic volume (a truth flange is a solid disc: a slip-on flange is
 // compared with that disc less its bore). A feature explaining no truth part of its type is false.
+// What the stations saw of a truth cylinder: each clean cell labelled with it is the station's
+// beam through that cell (the truth's scanner block and pose) meeting the cylinder, whose axial
+// position gives the seen extent. A pipe's volume is also scored against what was seen: an end
+// the model puts between the truth's end and the seen extent's is not held against it (no data
+// says where the pipe ends there), one beyond the truth's end or short of the seen extent is.
 // Thread-safety: value types and pure functions.
 #pragma once
 
@@ -36,6 +41,9 @@ struct TruthPart {
   Vec3 centre{}, axis{}, start_direction{};  // torus
   double major_radius = 0, sweep = 0;        // torus (sweep in radians)
   double volume = 0;
+  // Cylinders (pipes, tee branches, flanges): the axial extent, metres from `start`, of the
+  // clean cells that hit it; 0, 0 when none did.
+  double seen_from = 0, seen_to = 0;
 };
 
 // The parts of roles pipe, elbow, tee, reducer and flange.
@@ -46,6 +54,10 @@ struct RoleScore {
   int truth = 0, found = 0, size_right = 0;
   double max_centre_line_error = 0, max_volume_error = 0;  // metres; relative
   int volume_within_1_percent = 0;
+  // Pipes: of those found, the truth seen over ≥ 99 % of its length; the volume within 1 % when
+  // scored against what was seen (the rule above); the largest such error.
+  int fully_seen = 0, volume_within_1_percent_of_seen = 0;
+  double max_volume_error_of_seen = 0;
   std::vector<std::string> missed;
 };
 

@@ -3,11 +3,13 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <map>
 #include <numbers>
 #include <numeric>
 #include <optional>
 
+#include "algorithms/model/construct/branch_search.hpp"
 #include "algorithms/model/construct/flange_search.hpp"
 #include "algorithms/model/construct/ports.hpp"
 #include "algorithms/model/construct/vec3_eigen.hpp"
@@ -50,6 +52,12 @@ double LineDistance(const V& point, const V& line_point, const V& line_dir) {
 
 double Tolerance(const AutoModelOptions& options, double diameter) {
   return std::max(options.construct.axis_tolerance, 0.1 * diameter);
+}
+
+// Distance from x to the nearer end of s beyond which x lies (negative: x inside s).
+double Beyond(const Segment& s, const V& x) {
+  const double t = (x - s.a).dot(s.Dir());
+  return std::max(-t, t - s.Length());
 }
 
 Feature PipeFeatureOf(const Segment& s) {
@@ -264,6 +272,85 @@ void SearchRims(const std::vector<Segment>& segments, const StandardsCatalogue& 
   }
 }
 
+// The points of the box [lo, hi] not on the surface of a segment other than `run` (within 20 mm
+// of it, over its extent and 0.1 m on): a parallel pipe beside the run seeds no branch.
+std::vector<Vec3> OutsideOtherSegments(const std::vector<Segment>& segments, const Segment& run,
+                                       std::vector<Vec3> points, const V& lo, const V& hi) {
+  for (const Segment& o : segments) {
+    if (&o == &run) continue;
+    const double r = 0.5 * o.size.outer_diameter + 0.02;
+    const V olo = o.a.cwiseMin(o.b) - V::Constant(r + 0.1),
+            ohi = o.a.cwiseMax(o.b) + V::Constant(r + 0.1);
+    if ((olo.array() > hi.array()).any() || (ohi.array() < lo.array()).any()) continue;
+    const V d = o.Dir();
+    const double length = o.Length();
+    std::erase_if(points, [&](const Vec3& p) {
+      const V w = E(p) - o.a;
+      const double t = w.dot(d);
+      return t > -0.1 && t < length + 0.1 && (w - t * d).squaredNorm() < r * r;
+    });
+  }
+  return points;
+}
+
+// Step 2a': each run's tee branches looked for in the points around it (branch_search.hpp), where
+// detection found no pipe on the branch's axis. A branch found is a cylinder of the points (its
+// source the run's first), stored in `found` and classified as a pipe of its snapped size, so
+// that merging the runs again joins it to pieces of the branch detection did see farther out.
+bool SearchBranches(const std::vector<Segment>& segments, const StandardsCatalogue& catalogue,
+                    const AutoModelOptions& options, const PointsInBox& points,
+                    std::deque<ModelInputPrimitive>& found, Classified& classified,
+                    AutoModel& model) {
+  const std::size_t before = found.size();
+  for (const Segment& s : segments) {
+    if (s.sources.empty() || s.Length() < 0.3) continue;
+    const auto flange = FlangeFor(catalogue, s.size, options.construct.flange_rating);
+    const double run_radius = 0.5 * s.size.outer_diameter;
+    BranchSearch search;
+    const V d = s.Dir();
+    search.origin = A(s.a);
+    search.axis = A(d);
+    search.length = s.Length();
+    search.run_radius = run_radius;
+    // Outside the run's surface, its shoes (0.1 m deep) and its flanges' rims.
+    search.inner_radius =
+        std::max(run_radius + 0.12, flange ? 0.5 * flange->outer_diameter + 0.03 : 0.0);
+    search.axis_tolerance = Tolerance(options, s.size.outer_diameter);
+    const double margin = search.reach + 0.5;  // the branch's points on past the seeds' reach
+    const V lo = s.a.cwiseMin(s.b) - V::Constant(margin),
+            hi = s.a.cwiseMax(s.b) + V::Constant(margin);
+    const std::vector<Vec3> near = OutsideOtherSegments(segments, s, points(A(lo), A(hi)), lo, hi);
+    for (const Branch& branch : FindBranches(search, near)) {
+      const auto size =
+          SnapPipeDiameter(catalogue, branch.diameter, options.construct.snap_tolerance);
+      if (!size.ok() || size->dn > s.size.dn) continue;
+      const V foot = s.a + branch.at * d, dir = E(branch.direction);
+      const V mid = foot + 0.5 * (branch.from + branch.to) * dir;
+      // A pipe detection found on this axis already: the branch is known.
+      const bool known = std::any_of(segments.begin(), segments.end(), [&](const Segment& o) {
+        return std::abs(o.Dir().dot(dir)) > std::cos(2 * kDegree) &&
+               LineDistance(mid, o.a, o.Dir()) < Tolerance(options, o.size.outer_diameter) &&
+               Beyond(o, mid) < 0.5 * (branch.to - branch.from);
+      });
+      if (known) continue;
+      ModelInputPrimitive p;
+      p.scan_id = s.sources.front().scan_id;
+      p.label = s.sources.front().primitive_label;
+      p.surface.type = PrimitiveType::kCylinder;
+      p.surface.axis_point = A(foot);
+      p.surface.axis_dir = A(dir);
+      p.surface.radius = 0.5 * branch.diameter;
+      p.axial_min = branch.from;
+      p.axial_max = branch.to;
+      p.points = branch.points;
+      found.push_back(p);
+      classified.pipes.emplace_back(&found.back(), *size);
+      ++model.counts.branches_found;
+    }
+  }
+  return found.size() > before;
+}
+
 // Step 2b: each flange onto the segment it is coaxial with: a pair back to back inside a run
 // (cutting it), one flange at a run's end (blind: it closes the end).
 void PlaceFlanges(const Classified& classified, const StandardsCatalogue& catalogue,
@@ -335,12 +422,6 @@ struct Joint {
   std::size_t first, second;  // elbow: either; tee: run, branch; reducer: either
   double score;               // metres of missing data; smaller first
 };
-
-// Distance from x to the nearer end of s beyond which x lies (negative: x inside s).
-double Beyond(const Segment& s, const V& x) {
-  const double t = (x - s.a).dot(s.Dir());
-  return std::max(-t, t - s.Length());
-}
 
 std::vector<Joint> FindJoints(const std::vector<Segment>& segments,
                               const StandardsCatalogue& catalogue,
@@ -568,6 +649,9 @@ AutoModel ModelPipingAutomatically(std::span<const ModelInputPrimitive> primitiv
   Classified classified = Classify(primitives, catalogue, options, model);
   model.counts.primitives_used += classified.pipes.size();
   std::vector<Segment> segments = MergeRuns(classified, catalogue, options);
+  std::deque<ModelInputPrimitive> found;  // branches found in the points (stable addresses)
+  if (points && SearchBranches(segments, catalogue, options, points, found, classified, model))
+    segments = MergeRuns(classified, catalogue, options);
   if (points) SearchRims(segments, catalogue, options, points, classified, model);
   std::vector<Feature> fittings;
   PlaceFlanges(classified, catalogue, options, segments, fittings, model);

@@ -58,7 +58,8 @@ struct UnexplainedPrimitive {
 
 struct AutoModelCounts {
   std::uint64_t pipes = 0, elbows = 0, tees = 0, reducers = 0, flanges = 0;
-  std::uint64_t rims_found = 0;  // flanges found by the search of the points, not by detection
+  std::uint64_t rims_found = 0;      // flanges found by the search of the points, not by detection
+  std::uint64_t branches_found = 0;  // tee branches found so (branch_search.hpp)
   std::uint64_t primitives_used = 0, primitives_unexplained = 0, primitives_other = 0;
 };
 

@@ -223,7 +223,10 @@ Result<TeeJoin> TeeFromPipes(const Feature& run, const Feature& branch,
   if ((rb.far - foot).dot(rb.dir) < c + 0.001)
     return Status::InvalidArgument("the branch ends inside the tee's " + Mm(c) + " centre-to-end");
   TeeJoin join;
-  const V before = foot - c * lr.dir, after = foot + c * lr.dir, outlet = foot + c * rb.dir;
+  // The fitting's branch leaves at a right angle exactly (a B16.9 tee does; an equal tee's
+  // cylinders a fraction of a degree off meet near-tangentially, which no B-rep survives).
+  const V out = (rb.dir - lr.dir * lr.dir.dot(rb.dir)).normalized();
+  const V before = foot - c * lr.dir, after = foot + c * lr.dir, outlet = foot + c * out;
   join.tee.geometry =
       TeeFeature{A(before), A(after), A(foot), A(outlet), pr->outer_diameter, pb->outer_diameter};
   join.tee.standard = {"ASME B16.9", size.name,

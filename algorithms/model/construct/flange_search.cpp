@@ -13,8 +13,9 @@ namespace {
 using model_geometry::E;
 using model_geometry::V;
 
-// The angle about the axis the points cover: 2π less the largest gap between sorted angles.
-double Coverage(std::vector<double>& angles) {
+}  // namespace
+
+double AngularCoverage(std::vector<double>& angles) {
   if (angles.size() < 2) return 0;
   std::sort(angles.begin(), angles.end());
   double gap = angles.front() + 2 * std::numbers::pi - angles.back();
@@ -22,8 +23,6 @@ double Coverage(std::vector<double>& angles) {
     gap = std::max(gap, angles[i] - angles[i - 1]);
   return 2 * std::numbers::pi - gap;
 }
-
-}  // namespace
 
 std::vector<Rim> FindRims(const RimSearch& search, std::span<const Vec3> points) {
   const V o = E(search.origin), d = E(search.axis).normalized();
@@ -58,7 +57,7 @@ std::vector<Rim> FindRims(const RimSearch& search, std::span<const Vec3> points)
     }
     const double from = lo + b * bin, to = lo + e * bin;
     Rim rim{from, to, run.size(), 0};
-    rim.coverage = Coverage(run);
+    rim.coverage = AngularCoverage(run);
     if (to - from <= longest && rim.points >= search.min_points &&
         rim.coverage >= search.min_coverage)
       rims.push_back(rim);

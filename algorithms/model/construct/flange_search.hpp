@@ -36,6 +36,10 @@ struct Rim {
   double coverage = 0;  // radians about the axis
 };
 
+// The angle about an axis that points at `angles` (radians about it, any order; sorted here)
+// cover: 2π less the largest gap between neighbours. Also the branch search's test.
+double AngularCoverage(std::vector<double>& angles);
+
 // The rims along the pipe, by position.
 std::vector<Rim> FindRims(const RimSearch& search, std::span<const Vec3> points);
 

@@ -7,6 +7,7 @@
 #include <BRepBuilderAPI_MakeFace.hxx>
 #include <BRepBuilderAPI_MakePolygon.hxx>
 #include <BRepBuilderAPI_MakeWire.hxx>
+#include <BRepBuilderAPI_Transform.hxx>
 #include <BRepOffsetAPI_ThruSections.hxx>
 #include <BRepPrimAPI_MakeBox.hxx>
 #include <BRepPrimAPI_MakeCone.hxx>
@@ -17,9 +18,12 @@
 #include <Geom_Ellipse.hxx>
 #include <Geom_TrimmedCurve.hxx>
 #include <cmath>
+#include <gp.hxx>
 #include <gp_Ax2.hxx>
+#include <gp_Ax3.hxx>
 #include <gp_Circ.hxx>
 #include <gp_Elips.hxx>
+#include <gp_Trsf.hxx>
 #include <numbers>
 #include <optional>
 #include <vector>
@@ -194,19 +198,33 @@ Made Tee(const TeeFeature& f, Checks& checks) {
                      solid_vector::Text(along) + " m of the run's " +
                      solid_vector::Text(run_length) + " m)");
   if (!checks.ok()) return std::nullopt;
-  const TopoDS_Shape run_solid =
-      BRepPrimAPI_MakeCylinder(gp_Ax2(P(f.run_start), D(d)), f.run_diameter / 2, run_length)
-          .Shape();
+  // Made in the tee's own frame (the run along x from the origin, the branch in the x-y plane)
+  // and then placed: an equal tee's two cylinders meet where they are tangent, which the Boolean
+  // survives only with its axes exactly in one plane (world coordinates put them microradians
+  // apart), and a branch within a microradian of the run's normal is made at it exactly.
+  const Vec3 b = Unit(branch);
+  double b_along = Dot(b, d);
+  const Vec3 side = Sub(b, solid_vector::Scale(d, b_along));
+  double b_side = Norm(side);
+  checks.Require(b_side > 1e-9, "the branch must not be parallel to the run");
+  if (!checks.ok()) return std::nullopt;
+  const Vec3 y = solid_vector::Scale(side, 1 / b_side);
+  if (std::abs(b_along) < 1e-6) b_along = 0, b_side = 1;
+  const TopoDS_Shape run_solid = BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(1, 0, 0)),
+                                                          f.run_diameter / 2, run_length)
+                                     .Shape();
   const TopoDS_Shape branch_solid =
-      BRepPrimAPI_MakeCylinder(gp_Ax2(P(f.branch_origin), D(Unit(branch))), f.branch_diameter / 2,
-                               branch_length)
+      BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(along, 0, 0), gp_Dir(b_along, b_side, 0)),
+                               f.branch_diameter / 2, branch_length)
           .Shape();
   BRepAlgoAPI_Fuse fuse(run_solid, branch_solid);
   if (fuse.HasErrors()) {
     checks.OcctFailed("OCCT could not unite the run and the branch cylinders");
     return std::nullopt;
   }
-  return fuse.Shape();
+  gp_Trsf place;
+  place.SetDisplacement(gp_Ax3(gp::XOY()), gp_Ax3(P(f.run_start), D(Cross(d, y)), D(d)));
+  return BRepBuilderAPI_Transform(fuse.Shape(), place, true).Shape();
 }
 
 Made Reducer(const ReducerFeature& f, Checks& checks) {

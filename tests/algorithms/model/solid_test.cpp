@@ -70,6 +70,32 @@ TEST(ModelSolid, EqualTeeIsRunAndBranchLessTheirCommonPart) {
   ExpectBounds(tee, {0, -r, -r}, {length, branch, r});
 }
 
+// Automatic modelling places equal tees anywhere in the world frame, their axes computed (not
+// round numbers): each must be a valid solid of the Steinmetz volume.
+TEST(ModelSolid, EqualTeesAwayFromTheOriginAreValid) {
+  const double r = 0.0841375, c = 0.1427;
+  int placed = 0;
+  for (double x = 3.1; x < 40; x += 2.37)
+    for (double y : {-2.4001, -1.49997, 0.30003, 1.2}) {
+      const double z = 4.184064 + 1e-5 * y;
+      const Vec3 a{x - c, y, z}, b{x + c, y + 1e-7 * x, z}, o{x, y + 5e-8 * x, z};
+      const Vec3 out{x + 1e-9, y + 5e-8 * x, z + c};
+      const Solid tee = Build(TeeFeature{a, b, o, out, 2 * r, 2 * r});
+      ExpectVolume(tee, kPi * r * r * 2 * c + kPi * r * r * c - 8 * r * r * r / 3, 1e-5);
+      ++placed;
+    }
+  EXPECT_EQ(placed, 64);
+  // One the pipe rack's automatic model made (its branch 10 µrad off the run's normal plane).
+  const Solid rack = Build(TeeFeature{{14.856950829972744, -1.4999948740549098, 4.184127558099727},
+                                      {15.142350829968601, -1.4999933916959347, 4.184127147960703},
+                                      {14.999650829970673, -1.4999941328754223, 4.184127353030215},
+                                      {14.999651035033017, -1.49999275274526, 4.326827353023393},
+                                      0.168275,
+                                      0.168275});
+  const double rr = 0.168275 / 2;
+  ExpectVolume(rack, kPi * rr * rr * (0.2854 + 0.1427) - 8 * rr * rr * rr / 3, 1e-4);
+}
+
 TEST(ModelSolid, ReducersAreFrustums) {
   const double r1 = 0.15, r2 = 0.1, h = 0.3;
   const double frustum = kPi * h / 3 * (r1 * r1 + r1 * r2 + r2 * r2);
