@@ -3,11 +3,13 @@
 // two scans, flanges, an elbow, a tee and a reducer; what it cannot explain, with the reason.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 
 #include "algorithms/model/construct/auto_model.hpp"
+#include "algorithms/model/construct/branch_search.hpp"
 #include "algorithms/model/construct/flange_search.hpp"
 #include "algorithms/model/construct/ports.hpp"
 #include "algorithms/model/construct/world_primitives.hpp"
@@ -200,6 +202,95 @@ TEST(ModelAuto, TheFlangeSearchCutsARunAtARimDetectionMissed) {
   EXPECT_EQ(model.counts.pipes, 2u);
   for (const Feature* f : OfType<FlangeFeature>(model))
     EXPECT_NEAR(std::get<FlangeFeature>(f->geometry).face[0], 5.0, 0.01);
+}
+
+}  // namespace
+}  // namespace asbuilt
+
+namespace asbuilt {
+namespace {
+
+// Points on the side of a cylinder (axis a → b, radius r) facing `station`, every `step` metres
+// along and about it, with deterministic ±1 mm radial noise: a scan's view of a pipe.
+std::vector<Vec3> SeenCylinder(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r,
+                               const Eigen::Vector3d& station, double step) {
+  const Eigen::Vector3d d = (b - a).normalized(), u = d.unitOrthogonal(), w = d.cross(u);
+  const double length = (b - a).norm();
+  std::vector<Vec3> points;
+  int k = 0;
+  for (double t = 0; t <= length; t += step)
+    for (double angle = 0; angle < 2 * std::numbers::pi; angle += step / r) {
+      const Eigen::Vector3d normal = std::cos(angle) * u + std::sin(angle) * w;
+      const Eigen::Vector3d p = a + t * d + (r + 0.001 * std::sin(12.9898 * ++k)) * normal;
+      if (normal.dot(station - p) <= 0) continue;  // the far side
+      points.push_back({p.x(), p.y(), p.z()});
+    }
+  return points;
+}
+
+// A run along x at z = 4.2 with an NPS 6 branch up at x = 3, seen from a station below and
+// beside it; beside it a parallel pipe and under it a steel beam's flat face, which are not
+// branches.
+std::vector<Vec3> TeeScene(const Eigen::Vector3d& station) {
+  const double z = 4.2, r = kNps6 / 2;
+  auto points = SeenCylinder({0, 0, z}, {6, 0, z}, r, station, 0.01);
+  const auto branch = SeenCylinder({3, 0, z + r}, {3, 0, z + 1.2}, r, station, 0.01);
+  const auto beside = SeenCylinder({0, 0.6, z}, {6, 0.6, z}, kNps4 / 2, station, 0.01);
+  points.insert(points.end(), branch.begin(), branch.end());
+  points.insert(points.end(), beside.begin(), beside.end());
+  for (double y = -0.8; y <= 0.8; y += 0.01)  // the beam's underside across the run at x = 1
+    for (double x = 0.9; x <= 1.1; x += 0.01)
+      points.push_back({x, y, z - r - 0.2});
+  // The branch's inside end, where it meets the run, lies inside the run: drop those points.
+  std::erase_if(points,
+                [&](const Vec3& p) { return std::hypot(p[1], p[2] - z) < r - 0.002 && p[2] > z; });
+  return points;
+}
+
+TEST(BranchSearch, FindsABranchDetectionMissedAndNotAParallelPipeOrABeam) {
+  const Eigen::Vector3d station(2, -3, 1.6);
+  const auto points = TeeScene(station);
+  BranchSearch search;
+  search.origin = {0, 0, 4.2};
+  search.axis = {1, 0, 0};
+  search.length = 6;
+  search.run_radius = kNps6 / 2;
+  search.inner_radius = kNps6 / 2 + 0.12;
+  const auto branches = FindBranches(search, points);
+  ASSERT_EQ(branches.size(), 1u);
+  EXPECT_NEAR(branches[0].at, 3, 0.003);
+  EXPECT_NEAR(branches[0].direction[2], 1, 1e-4);
+  EXPECT_NEAR(branches[0].diameter, kNps6, 0.002);
+  EXPECT_GT(branches[0].coverage, 2.5);  // half the branch, seen from one side
+  EXPECT_NEAR(branches[0].to, 1.2, 0.02);
+}
+
+TEST(ModelAuto, ABranchFoundInThePointsMakesATeeWithTheRunCutAtIt) {
+  const double z = 4.2;
+  // Detection saw the run and the parallel pipe, not the branch.
+  std::vector<ModelInputPrimitive> in = {Cylinder(0, 1, {0, 0, z}, {6, 0, z}, kNps6),
+                                         Cylinder(0, 2, {0, 0.6, z}, {6, 0.6, z}, kNps4)};
+  const auto scene = TeeScene({2, -3, 1.6});
+  const PointsInBox points = [&](const Vec3& lo, const Vec3& hi) {
+    std::vector<Vec3> inside;
+    for (const Vec3& p : scene)
+      if (p[0] >= lo[0] && p[1] >= lo[1] && p[2] >= lo[2] && p[0] <= hi[0] && p[1] <= hi[1] &&
+          p[2] <= hi[2])
+        inside.push_back(p);
+    return inside;
+  };
+  const AutoModel model = ModelPipingAutomatically(in, Catalogue(), {}, points);
+  EXPECT_EQ(model.counts.branches_found, 1u);
+  ASSERT_EQ(model.counts.tees, 1u);
+  const auto& tee = std::get<TeeFeature>(OfType<TeeFeature>(model)[0]->geometry);
+  EXPECT_NEAR(tee.branch_origin[0], 3, 0.003);
+  EXPECT_NEAR(tee.branch_origin[2], z, 0.002);
+  EXPECT_NEAR(tee.branch_end[2] - tee.branch_origin[2], 0.143, 0.001);  // NPS 6 C, ASME B16.9
+  EXPECT_EQ(OfType<TeeFeature>(model)[0]->standard.size, "NPS 6");
+  // The run before and after the tee, the branch beyond it, the parallel pipe; all the tee's
+  // ports connected.
+  EXPECT_EQ(model.counts.pipes, 4u);
+  EXPECT_EQ(OfType<TeeFeature>(model)[0]->connections.size(), 3u);
 }
 
 }  // namespace
