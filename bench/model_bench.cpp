@@ -244,6 +244,27 @@ int Run(int argc, char** argv) {
     }
     out["features"].push_back(j);
   }
+  // Each counted truth pipe: its length, the extent the stations saw and the matching pipe's
+  // (metres along the truth's axis from its start), to tell partial views from misplaced ends.
+  for (const auto& t : parts) {
+    if (t.role != "pipe" || t.points < min_points) continue;
+    const Vec3& a = t.start;
+    const double length = std::hypot(t.end[0] - a[0], t.end[1] - a[1], t.end[2] - a[2]);
+    nlohmann::json j = {{"name", t.name}, {"length", length}, {"seen", {t.seen_from, t.seen_to}}};
+    for (const Feature& f : model.features) {
+      if (!std::holds_alternative<PipeFeature>(f.geometry) || testing::MatchError(f, t) < 0)
+        continue;
+      const auto& p = std::get<PipeFeature>(f.geometry);
+      auto along = [&](const Vec3& x) {
+        double s = 0;
+        for (int i = 0; i < 3; ++i)
+          s += (x[i] - a[i]) * (t.end[i] - a[i]) / length;
+        return s;
+      };
+      j["model"].push_back({along(p.start), along(p.end)});
+    }
+    out["truth_pipes"].push_back(j);
+  }
   for (const auto& u : model.unexplained)
     out["unexplained"].push_back(std::to_string(u.scan_id) + "/" + std::to_string(u.label) + " " +
                                  u.why);
