@@ -256,6 +256,10 @@ TEST(SlowModelPipeRack, FindsThePipesAndElbowsWithTheirSizesAndFewFalseParts) {
   // Flanges: their rims, too narrow to seed at range, are found in the points around each run.
   const testing::RoleScore& flanges = fittings.roles.at("flange");
   EXPECT_GE(flanges.found, 0.85 * flanges.truth) << flanges.found << " of " << flanges.truth;
+  // Tees: the branches detection misses are found in the points around each run.
+  const testing::RoleScore& tees = fittings.roles.at("tee");
+  EXPECT_GE(tees.truth, 2);
+  EXPECT_GE(tees.found, 0.85 * tees.truth) << tees.found << " of " << tees.truth;
   const auto step = Cli({"export-model", d.Sub("a"), "-o", d.Sub("rack.step"), "--check", "-q"});
   EXPECT_EQ(step.exit_code, 0) << step.err;
 }
