@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <optional>
 
 #include "algorithms/model/construct/flange_search.hpp"
 #include "algorithms/model/construct/vec3_eigen.hpp"
@@ -24,7 +25,6 @@ constexpr std::size_t kMaxFitPoints = 2000;
 
 // A point outside the run: its position along the run's axis and its offset across it.
 struct Outside {
-  V point;
   double t;
   V radial;
 };
@@ -79,6 +79,34 @@ std::optional<Branch> AsBranch(const BranchSearch& search, const V& o, const V& 
   return branch;
 }
 
+// The hypothesis "a branch leaves the run at `foot` along `u`": its points (out from the run, near
+// that line; into `candidates`) fitted from it, or nullopt when too few or the fit fails.
+std::optional<FitResult> FitHypothesis(const BranchSearch& search, std::span<const Vec3> points,
+                                       const V& foot, const V& u, std::vector<V>& candidates) {
+  for (const Vec3& p : points) {
+    const V r = E(p) - foot;
+    const double h = r.dot(u);
+    if (h < search.inner_radius || h > search.max_length) continue;
+    if ((r - h * u).norm() <= search.run_radius + 2 * search.tolerance) candidates.push_back(E(p));
+  }
+  if (candidates.size() < search.min_points) return std::nullopt;
+  // An even subsample is enough to place the axis (all the points are counted after).
+  std::vector<Vec3> fit_points;
+  const std::size_t stride = candidates.size() / kMaxFitPoints + 1;
+  for (std::size_t i = 0; i < candidates.size(); i += stride)
+    fit_points.push_back(A(candidates[i]));
+  FitOptions options;
+  Primitive start;
+  start.type = PrimitiveType::kCylinder;
+  start.axis_point = A(foot);
+  start.axis_dir = A(u);
+  start.radius = search.run_radius;
+  options.start = start;
+  auto fit = FitPrimitive(PrimitiveType::kCylinder, fit_points, {}, options);
+  if (!fit.ok()) return std::nullopt;
+  return *fit;
+}
+
 }  // namespace
 
 std::vector<Branch> FindBranches(const BranchSearch& search, std::span<const Vec3> points) {
@@ -97,7 +125,7 @@ std::vector<Branch> FindBranches(const BranchSearch& search, std::span<const Vec
     const int a =
         std::min(kAngleBins - 1, static_cast<int>(angle / (2 * std::numbers::pi) * kAngleBins));
     bins[{static_cast<int>(t / kAlongBin), a}].push_back(outside.size());
-    outside.push_back({E(p), t, radial});
+    outside.push_back({t, radial});
   }
   auto count_at = [&](int along, int angle) -> std::size_t {
     const auto it = bins.find({along, angle});
@@ -138,31 +166,10 @@ std::vector<Branch> FindBranches(const BranchSearch& search, std::span<const Vec
     if (seen) continue;
     tried.push_back({t0, u});
     ++hypotheses;
-    // The hypothesis's points: out from the run, near the line from the axis along u.
     const V foot = o + t0 * d;
     std::vector<V> candidates;
-    for (const Vec3& p : points) {
-      const V r = E(p) - foot;
-      const double h = r.dot(u);
-      if (h < search.inner_radius || h > search.max_length) continue;
-      if ((r - h * u).norm() <= search.run_radius + 2 * search.tolerance)
-        candidates.push_back(E(p));
-    }
-    if (candidates.size() < search.min_points) continue;
-    // An even subsample is enough to place the axis (all the points are counted after).
-    std::vector<Vec3> fit_points;
-    const std::size_t stride = candidates.size() / kMaxFitPoints + 1;
-    for (std::size_t i = 0; i < candidates.size(); i += stride)
-      fit_points.push_back(A(candidates[i]));
-    FitOptions options;
-    Primitive start;
-    start.type = PrimitiveType::kCylinder;
-    start.axis_point = A(foot);
-    start.axis_dir = A(u);
-    start.radius = search.run_radius;
-    options.start = start;
-    const auto fit = FitPrimitive(PrimitiveType::kCylinder, fit_points, {}, options);
-    if (!fit.ok()) continue;
+    const auto fit = FitHypothesis(search, points, foot, u, candidates);
+    if (!fit) continue;
     auto branch = AsBranch(search, o, d, *fit, candidates);
     if (!branch) continue;
     const V bd = E(branch->direction);
