@@ -119,6 +119,46 @@ TEST(ModelMakeCli, AutoModelsARunWithFlangesATeeAndAnElbowAndExportsAValidStep) 
   EXPECT_EQ(Json(history)["head"], 1);
 }
 
+// An NPS 8 run at z = 3 reducing to NPS 6 at x = 4 by a concentric ASME B16.9 reducer (152 mm
+// end to end), the scanner 2.4 m in front of it: detection fits the pipes either side (the cone
+// holds a few hundred points), and the modelling places the reducer between their facing ends.
+constexpr const char* kReducerScene = R"({
+  "name": "reducer", "stations": [{"position": [4, 0, 1.6]}],
+  "objects": [
+    {"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1], "role": "floor", "name": "floor"},
+    {"type": "cylinder", "start": [0, 2, 3], "end": [4, 2, 3], "radius": 0.10955, "role": "pipe", "name": "NPS 8"},
+    {"type": "cone", "start": [4, 2, 3], "end": [4.152, 2, 3], "start_radius": 0.10955, "end_radius": 0.0841375, "role": "reducer", "name": "reducer"},
+    {"type": "cylinder", "start": [4.152, 2, 3], "end": [8, 2, 3], "radius": 0.0841375, "role": "pipe", "name": "NPS 6"}
+  ]})";
+
+TEST(ModelMakeCli, AutoModelsASimulatedReducerBetweenCoaxialPipesOfTwoSizes) {
+  testing::TempDir d;
+  const std::string scene = WriteFile(d, "reducer.json", kReducerScene);
+  ASSERT_EQ(
+      SimulateScan(d, {.scene = scene, .grid = "2048x1024", .visitors = {"normals"}}).exit_code, 0);
+  const auto made = Cli({"model", d.Sub("a"), "auto", "--json", "-q"});
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  const nlohmann::json result = Json(made);
+  EXPECT_EQ(result["counts"]["reducers"], 1);
+  EXPECT_EQ(result["counts"]["pipes"], 2);
+  const auto features = Features(result["features"]);
+  const auto truth = testing::ReadTruthParts(d.Sub("t.json"), d.Sub("l.bin"));
+  ASSERT_TRUE(truth.ok()) << truth.status().ToString();
+  const testing::ModelScore score = testing::ScoreModel(features, *truth, 100);
+  const testing::RoleScore& reducers = score.roles.at("reducer");
+  ASSERT_EQ(reducers.truth, 1);
+  EXPECT_EQ(reducers.found, 1) << (reducers.missed.empty() ? "" : reducers.missed[0]);
+  EXPECT_LE(reducers.max_centre_line_error, 0.005);
+  EXPECT_LE(reducers.max_volume_error, 0.01);
+  EXPECT_EQ(score.false_features, 0);
+  for (const Feature& f : features)
+    if (const auto* r = std::get_if<ReducerFeature>(&f.geometry)) {
+      EXPECT_NEAR(std::abs(r->end[0] - r->start[0]), 0.152, 1e-6);  // ASME B16.9 H, NPS 8 × 6
+      EXPECT_NEAR(0.5 * (r->start[0] + r->end[0]), 4.076, 0.02);
+      EXPECT_EQ(f.connections.size(), 2u);
+    }
+}
+
 TEST(ModelMakeCli, ConnectJoinsPipesByAnElbowAndRefusesPipesThatDoNotMeet) {
   testing::TempDir d;
   ASSERT_EQ(SimulateScan(d, {.scene = "pipe-rack", .grid = "64x32"}).exit_code, 0);

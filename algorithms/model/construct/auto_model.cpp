@@ -351,6 +351,26 @@ bool SearchBranches(const std::vector<Segment>& segments, const StandardsCatalog
   return found.size() > before;
 }
 
+// Whether a segment coaxial with segments[host] (within 2°, its axis within the tolerance of
+// the host's or offset as an eccentric reducer's) starts past the host's end (b when at_b) within
+// max_joint_gap: the line goes on there in another size, or detection split it.
+bool CoaxialBeyond(const std::vector<Segment>& segments, std::size_t host, bool at_b,
+                   const AutoModelOptions& options) {
+  const Segment& s = segments[host];
+  const V d = s.Dir(), end = at_b ? s.b : s.a, out = at_b ? d : V(-d);
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    const Segment& o = segments[i];
+    if (i == host || o.Length() < 0.001 || std::abs(o.Dir().dot(d)) < std::cos(2 * kDegree))
+      continue;
+    const double offset = 0.6 * std::abs(o.size.outer_diameter - s.size.outer_diameter) +
+                          Tolerance(options, s.size.outer_diameter);
+    if (LineDistance(o.a, s.a, d) > offset) continue;
+    const double near = std::min((o.a - end).dot(out), (o.b - end).dot(out));
+    if (near > -0.01 && near <= options.max_joint_gap) return true;
+  }
+  return false;
+}
+
 // Step 2b: each flange onto the segment it is coaxial with: a pair back to back inside a run
 // (cutting it), one flange at a run's end (blind: it closes the end).
 void PlaceFlanges(const Classified& classified, const StandardsCatalogue& catalogue,
@@ -398,9 +418,21 @@ void PlaceFlanges(const Classified& classified, const StandardsCatalogue& catalo
       features.push_back(FlangeOf(candidate.flange, s.size, face, d, FlangeKind::kSlipOn, source));
       segments.push_back(std::move(after));
       model.counts.flanges += 2;
+    } else if (const bool at_b = host_t > 0.5 * s.Length();
+               CoaxialBeyond(segments, *host, at_b, options)) {
+      // A pair at the end of a run that goes on past it in another size (a reducer or a
+      // reducing flange follows): the faces meet at the candidate's centre, the run cut there.
+      const V out = at_b ? d : V(-d);
+      const V face = s.a + host_t * d;
+      (at_b ? s.b : s.a) = face - thickness * out;
+      (at_b ? s.b_joined : s.a_joined) = true;
+      features.push_back(
+          FlangeOf(candidate.flange, s.size, face, -out, FlangeKind::kSlipOn, source));
+      features.push_back(
+          FlangeOf(candidate.flange, s.size, face, out, FlangeKind::kSlipOn, source));
+      model.counts.flanges += 2;
     } else {
       // One flange closing the nearer end: its face outward, the pipe cut back to its back.
-      const bool at_b = host_t > 0.5 * s.Length();
       const V out = at_b ? d : V(-d);
       const V end = at_b ? s.b : s.a;
       const double reach =

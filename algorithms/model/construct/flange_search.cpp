@@ -42,7 +42,8 @@ std::vector<Rim> FindRims(const RimSearch& search, std::span<const Vec3> points)
   }
   // Runs of occupied bins; a rim is one no longer than a pair of flanges back to back.
   std::vector<Rim> rims;
-  const double longest = 2 * search.thickness + search.tolerance + 2 * bin;
+  const double longest =
+      2 * search.thickness + search.tolerance + 2 * bin + search.silhouette_spread;
   for (std::size_t b = 0; b < bins;) {
     if (angles[b].empty()) {
       ++b;

@@ -28,6 +28,9 @@ struct RimSearch {
   double tolerance = 0.005;      // radial, metres
   std::size_t min_points = 20;
   double min_coverage = 1.75;  // radians (100°)
+  // Mixed pixels at a rim's silhouette lie a cell or so along the axis off its faces: a pair of
+  // flanges seen at range spans this much more (the rack's measured 66–85 mm for 36–58 mm pairs).
+  double silhouette_spread = 0.03;
 };
 
 struct Rim {
