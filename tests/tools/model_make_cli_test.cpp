@@ -153,7 +153,7 @@ TEST(ModelMakeCli, AutoModelsASimulatedReducerBetweenCoaxialPipesOfTwoSizes) {
   EXPECT_EQ(score.false_features, 0);
   for (const Feature& f : features)
     if (const auto* r = std::get_if<ReducerFeature>(&f.geometry)) {
-      EXPECT_NEAR(std::abs(r->end[0] - r->start[0]), 0.152, 1e-6);  // ASME B16.9 H, NPS 8 × 6
+      EXPECT_NEAR(std::abs(r->end[0] - r->start[0]), 0.1524, 1e-6);  // ASME B16.9 H, NPS 8 × 6
       EXPECT_NEAR(0.5 * (r->start[0] + r->end[0]), 4.076, 0.02);
       EXPECT_EQ(f.connections.size(), 2u);
     }

@@ -9,6 +9,7 @@ add_library(asbuilt_model_construct STATIC
   outline.cpp
   flange_search.cpp
   branch_search.cpp
+  reducer_search.cpp
 )
 target_link_libraries(asbuilt_model_construct PUBLIC asbuilt_algorithms asbuilt_model
                       PRIVATE Eigen3::Eigen asbuilt_warnings)

@@ -12,6 +12,7 @@
 #include "algorithms/model/construct/branch_search.hpp"
 #include "algorithms/model/construct/flange_search.hpp"
 #include "algorithms/model/construct/ports.hpp"
+#include "algorithms/model/construct/reducer_search.hpp"
 #include "algorithms/model/construct/vec3_eigen.hpp"
 
 namespace asbuilt {
@@ -568,9 +569,37 @@ bool NearA(const Segment& s, const V& x) {
   return (s.a - x).norm() < (s.b - x).norm();
 }
 
+// The facing ends of a reducer's pipes (`large`'s a end when large_a, `small`'s likewise) moved
+// to where the standard fitting fits the points between them (reducer_search.hpp), so that the
+// reducer, centred on the gap, sits there; unchanged when the points do not place it.
+void PlaceReducer(Segment& large, bool large_a, Segment& small, bool small_a,
+                  const StandardsCatalogue& catalogue, const PointsInBox& points) {
+  const auto fitting = FittingFor(catalogue, large.size);
+  if (!fitting) return;
+  V& large_end = large_a ? large.a : large.b;
+  V& small_end = small_a ? small.a : small.b;
+  const V u = (small_end - large_end).normalized();
+  ReducerSearch search;
+  search.origin = A(large_end);
+  search.axis = A(u);
+  search.large_radius = 0.5 * large.size.outer_diameter;
+  search.small_radius = 0.5 * small.size.outer_diameter;
+  search.length = fitting->reducer_length;
+  const double gap_end = (small_end - large_end).dot(u) - search.length;
+  search.from = std::min(0.0, gap_end) - 0.05;
+  search.to = std::max(0.0, gap_end) + 0.05;
+  const V lo = large_end.cwiseMin(small_end) - V::Constant(search.large_radius + 0.2);
+  const V hi = large_end.cwiseMax(small_end) + V::Constant(search.large_radius + 0.2);
+  const auto start = FindReducerStart(search, points(A(lo), A(hi)));
+  if (!start) return;
+  const V origin = large_end;
+  large_end = origin + *start * u;
+  small_end = origin + (*start + search.length) * u;
+}
+
 void ApplyJoints(const std::vector<Joint>& joints, const StandardsCatalogue& catalogue,
-                 const AutoModelOptions& options, std::vector<Segment>& segments,
-                 std::vector<Feature>& features, AutoModel& model) {
+                 const AutoModelOptions& options, const PointsInBox& points,
+                 std::vector<Segment>& segments, std::vector<Feature>& features, AutoModel& model) {
   // parts[i]: the segments segment i has been cut into by tees (itself first).
   std::vector<std::vector<std::size_t>> parts(segments.size());
   for (std::size_t i = 0; i < segments.size(); ++i)
@@ -630,9 +659,12 @@ void ApplyJoints(const std::vector<Joint>& joints, const StandardsCatalogue& cat
       Store(sk, elbow->b);
       ++model.counts.elbows;
     } else {
-      auto reducer = ReducerFromPipes(Wrap(si), Wrap(sk), catalogue, options.construct);
-      if (!reducer.ok()) continue;
       const bool i_large = si.size.outer_diameter > sk.size.outer_diameter;
+      Segment large = i_large ? si : sk, small = i_large ? sk : si;
+      if (points)
+        PlaceReducer(large, i_large ? i_a : k_a, small, i_large ? k_a : i_a, catalogue, points);
+      auto reducer = ReducerFromPipes(Wrap(large), Wrap(small), catalogue, options.construct);
+      if (!reducer.ok()) continue;
       reducer->reducer.sources = si.sources;
       features.push_back(std::move(reducer->reducer));
       Store(i_large ? si : sk, reducer->large);
@@ -687,8 +719,8 @@ AutoModel ModelPipingAutomatically(std::span<const ModelInputPrimitive> primitiv
   if (points) SearchRims(segments, catalogue, options, points, classified, model);
   std::vector<Feature> fittings;
   PlaceFlanges(classified, catalogue, options, segments, fittings, model);
-  ApplyJoints(FindJoints(segments, catalogue, options), catalogue, options, segments, fittings,
-              model);
+  ApplyJoints(FindJoints(segments, catalogue, options), catalogue, options, points, segments,
+              fittings, model);
   for (const Segment& s : segments) {
     if (s.Length() < 0.001) continue;
     model.features.push_back(PipeFeatureOf(s));
