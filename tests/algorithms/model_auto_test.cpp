@@ -12,6 +12,7 @@
 #include "algorithms/model/construct/branch_search.hpp"
 #include "algorithms/model/construct/flange_search.hpp"
 #include "algorithms/model/construct/ports.hpp"
+#include "algorithms/model/construct/reducer_search.hpp"
 #include "algorithms/model/construct/world_primitives.hpp"
 
 namespace asbuilt {
@@ -291,6 +292,51 @@ TEST(ModelAuto, ABranchFoundInThePointsMakesATeeWithTheRunCutAtIt) {
   // ports connected.
   EXPECT_EQ(model.counts.pipes, 4u);
   EXPECT_EQ(OfType<TeeFeature>(model)[0]->connections.size(), 3u);
+}
+
+}  // namespace
+}  // namespace asbuilt
+
+namespace asbuilt {
+namespace {
+
+// Points seen on an NPS 8 × 6 concentric reducer (ASME B16.9 H = 152.4 mm) starting at x = 4 and
+// on both pipes either side, ±1 mm radial noise, over the half facing −y.
+TEST(ReducerSearch, SlidesTheStandardFittingToWhereItsProfileFitsThePoints) {
+  const double large = kNps8 / 2, small = kNps6 / 2, h = 0.1524;
+  std::vector<Vec3> points;
+  int k = 0;
+  for (double x = 3.5; x <= 4.7; x += 0.005)
+    for (double a = std::numbers::pi; a < 2 * std::numbers::pi; a += 0.05) {
+      const double r = x < 4 ? large : x > 4 + h ? small : large + (small - large) * (x - 4) / h;
+      const double rn = r + 0.001 * std::sin(78.233 * ++k);
+      points.push_back({x, rn * std::cos(a), rn * std::sin(a)});
+    }
+  ReducerSearch search;
+  search.origin = {3.8, 0, 0};  // detection's end of the large pipe, short of the fitting
+  search.large_radius = large;
+  search.small_radius = small;
+  search.length = h;
+  search.from = -0.05;
+  search.to = 0.35;
+  const auto start = FindReducerStart(search, points);
+  ASSERT_TRUE(start.has_value());
+  EXPECT_NEAR(*start, 0.2, 0.002);
+  // Too few points: no placement.
+  search.min_points = points.size() + 1;
+  EXPECT_FALSE(FindReducerStart(search, points).has_value());
+}
+
+// A flange pair's rim seen at range spreads along the axis by mixed pixels at its silhouettes:
+// a 90 mm band for a 57 mm pair is still a rim (a 0.5 m band is not: see above).
+TEST(FlangeSearch, APairsBandWidenedByMixedPixelsIsARim) {
+  RimSearch search;
+  search.length = 10;
+  search.rim_radius = 0.17145;
+  search.thickness = 0.0284;
+  const auto rims = FindRims(search, Ring(search.rim_radius, 4.955, 5.045, -1.5, 1.5, 40));
+  ASSERT_EQ(rims.size(), 1u);
+  EXPECT_NEAR(0.5 * (rims[0].from + rims[0].to), 5.0, 0.01);
 }
 
 }  // namespace
