@@ -10,12 +10,15 @@
 //      the tolerance), or unexplained (too large for a pipe: a vessel; no standard size).
 //   2. Pipes of one size on one axis line, from every scan, are one run when the gaps between
 //      their extents are under `max_run_gap` (occlusion by steel in front); with scan points
-//      given, each run is searched for the rims of its catalogue flange; a run is cut at each
-//      flange on it, a pair of flanges back to back where the flange's extent holds two.
+//      given, each run is searched for tee branches detection missed (branch_search.hpp; each
+//      found one a pipe, the runs merged again) and for the rims of its catalogue flange; a run
+//      is cut at each flange on it, a pair of flanges back to back inside it or where the line
+//      goes on coaxially past its end, else one blind flange closing the end.
 //   3. Pipe ends are joined, nearest first: an elbow where two axes meet beyond both ends (each
 //      end within the elbow's tangent plus `max_joint_gap` of the meeting point), a tee where a
 //      branch's axis meets a run inside it at a right angle, a reducer between coaxial pipes of
-//      two sizes facing each other within the reducer's length plus `max_joint_gap`. Each
+//      two sizes facing each other within the reducer's length plus `max_joint_gap` (with scan
+//      points, slid to where its profile fits them: reducer_search.hpp). Each
 //      construction is algorithms/model/construct/construct.hpp's, so joined parts share ports.
 //   4. Ports that meet are recorded as connections, both ways.
 // Complexity: O(c²) in the cylinders c (pairs of axes), O(p log p) in the ports.
@@ -74,8 +77,8 @@ struct AutoModel {
 using PointsInBox = std::function<std::vector<Vec3>(const Vec3& min, const Vec3& max)>;
 
 // Planes, spheres and tori are not modelled here (counted as primitives_other). With `points`,
-// each run is also searched for the rims of its size's catalogue flange that detection did not
-// find (a rim is a few cells wide at range).
+// each run is also searched for tee branches and for the rims of its size's catalogue flange that
+// detection did not find (a rim is a few cells wide at range), and reducers are placed by them.
 AutoModel ModelPipingAutomatically(std::span<const ModelInputPrimitive> primitives,
                                    const StandardsCatalogue& catalogue,
                                    const AutoModelOptions& options, const PointsInBox& points = {});
