@@ -231,6 +231,13 @@ TEST(FitPrimitive, WarmStartFromANearbySurfaceConvergesForCylindersConesAndPlane
   ASSERT_TRUE(cf.ok()) << cf.status().ToString();
   EXPECT_NEAR(cf->primitive.radius, 0.1683, 0.001);
   EXPECT_LT(AxisAngle(cf->primitive.axis_dir, {0, 0, 1}), 0.5 * kDegree);
+  // A start skips the initialisation, the one user of the normals: none are needed then (the
+  // branch search fits points without normals from its hypothesis); without one they are.
+  auto bare = FitPrimitive(PrimitiveType::kCylinder, cyl.points, {}, warm);
+  ASSERT_TRUE(bare.ok()) << bare.status().ToString();
+  EXPECT_NEAR(bare->primitive.radius, cf->primitive.radius, 1e-9);
+  EXPECT_EQ(FitPrimitive(PrimitiveType::kCylinder, cyl.points, {}).status().code(),
+            StatusCode::kInvalidArgument);
 
   const Sampled cone = Scan(Capital(), 3000, 0.0005, 0.01, {0, 0, 1.6}, 10);
   start = Primitive{};
