@@ -3,13 +3,16 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <map>
 #include <numbers>
 #include <numeric>
 #include <optional>
 
+#include "algorithms/model/construct/branch_search.hpp"
 #include "algorithms/model/construct/flange_search.hpp"
 #include "algorithms/model/construct/ports.hpp"
+#include "algorithms/model/construct/reducer_search.hpp"
 #include "algorithms/model/construct/vec3_eigen.hpp"
 
 namespace asbuilt {
@@ -50,6 +53,12 @@ double LineDistance(const V& point, const V& line_point, const V& line_dir) {
 
 double Tolerance(const AutoModelOptions& options, double diameter) {
   return std::max(options.construct.axis_tolerance, 0.1 * diameter);
+}
+
+// Distance from x to the nearer end of s beyond which x lies (negative: x inside s).
+double Beyond(const Segment& s, const V& x) {
+  const double t = (x - s.a).dot(s.Dir());
+  return std::max(-t, t - s.Length());
 }
 
 Feature PipeFeatureOf(const Segment& s) {
@@ -264,6 +273,105 @@ void SearchRims(const std::vector<Segment>& segments, const StandardsCatalogue& 
   }
 }
 
+// The points of the box [lo, hi] not on the surface of a segment other than `run` (within 20 mm
+// of it, over its extent and 0.1 m on): a parallel pipe beside the run seeds no branch.
+std::vector<Vec3> OutsideOtherSegments(const std::vector<Segment>& segments, const Segment& run,
+                                       std::vector<Vec3> points, const V& lo, const V& hi) {
+  for (const Segment& o : segments) {
+    if (&o == &run) continue;
+    const double r = 0.5 * o.size.outer_diameter + 0.02;
+    const V olo = o.a.cwiseMin(o.b) - V::Constant(r + 0.1),
+            ohi = o.a.cwiseMax(o.b) + V::Constant(r + 0.1);
+    if ((olo.array() > hi.array()).any() || (ohi.array() < lo.array()).any()) continue;
+    const V d = o.Dir();
+    const double length = o.Length();
+    std::erase_if(points, [&](const Vec3& p) {
+      const V w = E(p) - o.a;
+      const double t = w.dot(d);
+      return t > -0.1 && t < length + 0.1 && (w - t * d).squaredNorm() < r * r;
+    });
+  }
+  return points;
+}
+
+// Step 2a': each run's tee branches looked for in the points around it (branch_search.hpp), where
+// detection found no pipe on the branch's axis. A branch found is a cylinder of the points (its
+// source the run's first), stored in `found` and classified as a pipe of its snapped size, so
+// that merging the runs again joins it to pieces of the branch detection did see farther out.
+bool SearchBranches(const std::vector<Segment>& segments, const StandardsCatalogue& catalogue,
+                    const AutoModelOptions& options, const PointsInBox& points,
+                    std::deque<ModelInputPrimitive>& found, Classified& classified,
+                    AutoModel& model) {
+  const std::size_t before = found.size();
+  for (const Segment& s : segments) {
+    if (s.sources.empty() || s.Length() < 0.3) continue;
+    const auto flange = FlangeFor(catalogue, s.size, options.construct.flange_rating);
+    const double run_radius = 0.5 * s.size.outer_diameter;
+    BranchSearch search;
+    const V d = s.Dir();
+    search.origin = A(s.a);
+    search.axis = A(d);
+    search.length = s.Length();
+    search.run_radius = run_radius;
+    // Outside the run's surface, its shoes (0.1 m deep) and its flanges' rims.
+    search.inner_radius =
+        std::max(run_radius + 0.12, flange ? 0.5 * flange->outer_diameter + 0.03 : 0.0);
+    search.axis_tolerance = Tolerance(options, s.size.outer_diameter);
+    const double margin = search.reach + 0.5;  // the branch's points on past the seeds' reach
+    const V lo = s.a.cwiseMin(s.b) - V::Constant(margin),
+            hi = s.a.cwiseMax(s.b) + V::Constant(margin);
+    const std::vector<Vec3> near = OutsideOtherSegments(segments, s, points(A(lo), A(hi)), lo, hi);
+    for (const Branch& branch : FindBranches(search, near)) {
+      const auto size =
+          SnapPipeDiameter(catalogue, branch.diameter, options.construct.snap_tolerance);
+      if (!size.ok() || size->dn > s.size.dn) continue;
+      const V foot = s.a + branch.at * d, dir = E(branch.direction);
+      const V mid = foot + 0.5 * (branch.from + branch.to) * dir;
+      // A pipe detection found on this axis already: the branch is known.
+      const bool known = std::any_of(segments.begin(), segments.end(), [&](const Segment& o) {
+        return std::abs(o.Dir().dot(dir)) > std::cos(2 * kDegree) &&
+               LineDistance(mid, o.a, o.Dir()) < Tolerance(options, o.size.outer_diameter) &&
+               Beyond(o, mid) < 0.5 * (branch.to - branch.from);
+      });
+      if (known) continue;
+      ModelInputPrimitive p;
+      p.scan_id = s.sources.front().scan_id;
+      p.label = s.sources.front().primitive_label;
+      p.surface.type = PrimitiveType::kCylinder;
+      p.surface.axis_point = A(foot);
+      p.surface.axis_dir = A(dir);
+      p.surface.radius = 0.5 * branch.diameter;
+      p.axial_min = branch.from;
+      p.axial_max = branch.to;
+      p.points = branch.points;
+      found.push_back(p);
+      classified.pipes.emplace_back(&found.back(), *size);
+      ++model.counts.branches_found;
+    }
+  }
+  return found.size() > before;
+}
+
+// Whether a segment coaxial with segments[host] (within 2°, its axis within the tolerance of
+// the host's or offset as an eccentric reducer's) starts past the host's end (b when at_b) within
+// max_joint_gap: the line goes on there in another size, or detection split it.
+bool CoaxialBeyond(const std::vector<Segment>& segments, std::size_t host, bool at_b,
+                   const AutoModelOptions& options) {
+  const Segment& s = segments[host];
+  const V d = s.Dir(), end = at_b ? s.b : s.a, out = at_b ? d : V(-d);
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    const Segment& o = segments[i];
+    if (i == host || o.Length() < 0.001 || std::abs(o.Dir().dot(d)) < std::cos(2 * kDegree))
+      continue;
+    const double offset = 0.6 * std::abs(o.size.outer_diameter - s.size.outer_diameter) +
+                          Tolerance(options, s.size.outer_diameter);
+    if (LineDistance(o.a, s.a, d) > offset) continue;
+    const double near = std::min((o.a - end).dot(out), (o.b - end).dot(out));
+    if (near > -0.01 && near <= options.max_joint_gap) return true;
+  }
+  return false;
+}
+
 // Step 2b: each flange onto the segment it is coaxial with: a pair back to back inside a run
 // (cutting it), one flange at a run's end (blind: it closes the end).
 void PlaceFlanges(const Classified& classified, const StandardsCatalogue& catalogue,
@@ -311,9 +419,21 @@ void PlaceFlanges(const Classified& classified, const StandardsCatalogue& catalo
       features.push_back(FlangeOf(candidate.flange, s.size, face, d, FlangeKind::kSlipOn, source));
       segments.push_back(std::move(after));
       model.counts.flanges += 2;
+    } else if (const bool at_b = host_t > 0.5 * s.Length();
+               CoaxialBeyond(segments, *host, at_b, options)) {
+      // A pair at the end of a run that goes on past it in another size (a reducer or a
+      // reducing flange follows): the faces meet at the candidate's centre, the run cut there.
+      const V out = at_b ? d : V(-d);
+      const V face = s.a + host_t * d;
+      (at_b ? s.b : s.a) = face - thickness * out;
+      (at_b ? s.b_joined : s.a_joined) = true;
+      features.push_back(
+          FlangeOf(candidate.flange, s.size, face, -out, FlangeKind::kSlipOn, source));
+      features.push_back(
+          FlangeOf(candidate.flange, s.size, face, out, FlangeKind::kSlipOn, source));
+      model.counts.flanges += 2;
     } else {
       // One flange closing the nearer end: its face outward, the pipe cut back to its back.
-      const bool at_b = host_t > 0.5 * s.Length();
       const V out = at_b ? d : V(-d);
       const V end = at_b ? s.b : s.a;
       const double reach =
@@ -335,12 +455,6 @@ struct Joint {
   std::size_t first, second;  // elbow: either; tee: run, branch; reducer: either
   double score;               // metres of missing data; smaller first
 };
-
-// Distance from x to the nearer end of s beyond which x lies (negative: x inside s).
-double Beyond(const Segment& s, const V& x) {
-  const double t = (x - s.a).dot(s.Dir());
-  return std::max(-t, t - s.Length());
-}
 
 std::vector<Joint> FindJoints(const std::vector<Segment>& segments,
                               const StandardsCatalogue& catalogue,
@@ -455,9 +569,37 @@ bool NearA(const Segment& s, const V& x) {
   return (s.a - x).norm() < (s.b - x).norm();
 }
 
+// The facing ends of a reducer's pipes (`large`'s a end when large_a, `small`'s likewise) moved
+// to where the standard fitting fits the points between them (reducer_search.hpp), so that the
+// reducer, centred on the gap, sits there; unchanged when the points do not place it.
+void PlaceReducer(Segment& large, bool large_a, Segment& small, bool small_a,
+                  const StandardsCatalogue& catalogue, const PointsInBox& points) {
+  const auto fitting = FittingFor(catalogue, large.size);
+  if (!fitting) return;
+  V& large_end = large_a ? large.a : large.b;
+  V& small_end = small_a ? small.a : small.b;
+  const V u = (small_end - large_end).normalized();
+  ReducerSearch search;
+  search.origin = A(large_end);
+  search.axis = A(u);
+  search.large_radius = 0.5 * large.size.outer_diameter;
+  search.small_radius = 0.5 * small.size.outer_diameter;
+  search.length = fitting->reducer_length;
+  const double gap_end = (small_end - large_end).dot(u) - search.length;
+  search.from = std::min(0.0, gap_end) - 0.05;
+  search.to = std::max(0.0, gap_end) + 0.05;
+  const V lo = large_end.cwiseMin(small_end) - V::Constant(search.large_radius + 0.2);
+  const V hi = large_end.cwiseMax(small_end) + V::Constant(search.large_radius + 0.2);
+  const auto start = FindReducerStart(search, points(A(lo), A(hi)));
+  if (!start) return;
+  const V origin = large_end;
+  large_end = origin + *start * u;
+  small_end = origin + (*start + search.length) * u;
+}
+
 void ApplyJoints(const std::vector<Joint>& joints, const StandardsCatalogue& catalogue,
-                 const AutoModelOptions& options, std::vector<Segment>& segments,
-                 std::vector<Feature>& features, AutoModel& model) {
+                 const AutoModelOptions& options, const PointsInBox& points,
+                 std::vector<Segment>& segments, std::vector<Feature>& features, AutoModel& model) {
   // parts[i]: the segments segment i has been cut into by tees (itself first).
   std::vector<std::vector<std::size_t>> parts(segments.size());
   for (std::size_t i = 0; i < segments.size(); ++i)
@@ -517,9 +659,12 @@ void ApplyJoints(const std::vector<Joint>& joints, const StandardsCatalogue& cat
       Store(sk, elbow->b);
       ++model.counts.elbows;
     } else {
-      auto reducer = ReducerFromPipes(Wrap(si), Wrap(sk), catalogue, options.construct);
-      if (!reducer.ok()) continue;
       const bool i_large = si.size.outer_diameter > sk.size.outer_diameter;
+      Segment large = i_large ? si : sk, small = i_large ? sk : si;
+      if (points)
+        PlaceReducer(large, i_large ? i_a : k_a, small, i_large ? k_a : i_a, catalogue, points);
+      auto reducer = ReducerFromPipes(Wrap(large), Wrap(small), catalogue, options.construct);
+      if (!reducer.ok()) continue;
       reducer->reducer.sources = si.sources;
       features.push_back(std::move(reducer->reducer));
       Store(i_large ? si : sk, reducer->large);
@@ -568,11 +713,14 @@ AutoModel ModelPipingAutomatically(std::span<const ModelInputPrimitive> primitiv
   Classified classified = Classify(primitives, catalogue, options, model);
   model.counts.primitives_used += classified.pipes.size();
   std::vector<Segment> segments = MergeRuns(classified, catalogue, options);
+  std::deque<ModelInputPrimitive> found;  // branches found in the points (stable addresses)
+  if (points && SearchBranches(segments, catalogue, options, points, found, classified, model))
+    segments = MergeRuns(classified, catalogue, options);
   if (points) SearchRims(segments, catalogue, options, points, classified, model);
   std::vector<Feature> fittings;
   PlaceFlanges(classified, catalogue, options, segments, fittings, model);
-  ApplyJoints(FindJoints(segments, catalogue, options), catalogue, options, segments, fittings,
-              model);
+  ApplyJoints(FindJoints(segments, catalogue, options), catalogue, options, points, segments,
+              fittings, model);
   for (const Segment& s : segments) {
     if (s.Length() < 0.001) continue;
     model.features.push_back(PipeFeatureOf(s));

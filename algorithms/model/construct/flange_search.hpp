@@ -28,6 +28,9 @@ struct RimSearch {
   double tolerance = 0.005;      // radial, metres
   std::size_t min_points = 20;
   double min_coverage = 1.75;  // radians (100°)
+  // Mixed pixels at a rim's silhouette lie a cell or so along the axis off its faces: a pair of
+  // flanges seen at range spans this much more (the rack's measured 66–85 mm for 36–58 mm pairs).
+  double silhouette_spread = 0.03;
 };
 
 struct Rim {
@@ -35,6 +38,10 @@ struct Rim {
   std::size_t points = 0;
   double coverage = 0;  // radians about the axis
 };
+
+// The angle about an axis that points at `angles` (radians about it, any order; sorted here)
+// cover: 2π less the largest gap between neighbours. Also the branch search's test.
+double AngularCoverage(std::vector<double>& angles);
 
 // The rims along the pipe, by position.
 std::vector<Rim> FindRims(const RimSearch& search, std::span<const Vec3> points);
