@@ -3,7 +3,8 @@
 set(CAPNPC_SRC_PREFIX ${PROJECT_SOURCE_DIR})
 set(CAPNPC_OUTPUT_DIR ${PROJECT_BINARY_DIR}/generated)
 file(MAKE_DIRECTORY ${CAPNPC_OUTPUT_DIR})
-capnp_generate_cpp(ASBUILT_SCHEMA_SOURCES ASBUILT_SCHEMA_HEADERS schema/tiles.capnp schema/model.capnp)
+capnp_generate_cpp(ASBUILT_SCHEMA_SOURCES ASBUILT_SCHEMA_HEADERS schema/tiles.capnp schema/model.capnp
+  schema/poses.capnp)
 
 add_library(asbuilt_storage STATIC
   status.cpp
@@ -23,7 +24,9 @@ add_library(asbuilt_storage STATIC
   feature.cpp
   feature_codec.cpp
   model_validation.cpp
+  guarded_commit.cpp
   model_store.cpp
+  pose_history.cpp
   rigid_transform.cpp
   ${ASBUILT_SCHEMA_SOURCES}
 )

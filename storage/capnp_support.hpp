@@ -39,6 +39,21 @@ struct DecodedMessage {
 Status DecodeMessage(std::span<const std::uint8_t> blob, std::uint64_t max_raw_bytes,
                      DecodedMessage& out);
 
+// Decodes `blob` (at most `max_raw_bytes`) and calls `fill` with its root as `Reader`; capnp's
+// exceptions while reading become kCorruption naming `what`.
+template <typename Reader, typename Fn>
+Status ReadRoot(std::span<const std::uint8_t> blob, std::uint64_t max_raw_bytes,
+                const std::string& what, Fn&& fill) {
+  DecodedMessage message;
+  Status decoded = DecodeMessage(blob, max_raw_bytes, message);
+  if (!decoded.ok()) return decoded.WithContext(what);
+  try {
+    return fill(message.reader->template getRoot<Reader>());
+  } catch (const kj::Exception& e) {
+    return Status::Corruption(what + ": malformed: " + e.getDescription().cStr());
+  }
+}
+
 // The key and size every tile message carries (schema TileHeader).
 void SetTileHeader(schema::TileHeader::Builder out, const TileHeader& header);
 TileHeader GetTileHeader(schema::TileHeader::Reader in);

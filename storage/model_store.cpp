@@ -2,14 +2,14 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <map>
-#include <mutex>
 #include <set>
-#include <thread>
 
 #include "storage/archive_meta.hpp"
 #include "storage/capnp_support.hpp"
 #include "storage/feature_codec.hpp"
+#include "storage/guarded_commit.hpp"
 #include "storage/model_validation.hpp"
 #include "storage/schema/model.capnp.h"
 
@@ -21,22 +21,8 @@ constexpr std::string_view kVersionPrefix = "model/version/";
 constexpr std::string_view kFeaturePrefix = "model/feature/";
 constexpr int kModelZstdLevel = 3;
 constexpr std::uint64_t kMaxVersionBytes = 64ull << 20;
-// Edits that find the head moved by another writer are prepared again this many times.
-constexpr int kEditAttempts = 16;
 
 using Bytes = std::vector<std::uint8_t>;
-
-void AppendBigEndian(Bytes& key, std::uint64_t v) {
-  for (int i = 7; i >= 0; --i)
-    key.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
-}
-
-std::uint64_t ReadBigEndian(std::span<const std::uint8_t> bytes) {
-  std::uint64_t v = 0;
-  for (int i = 0; i < 8; ++i)
-    v = (v << 8) | bytes[i];
-  return v;
-}
 
 Bytes Key(std::string_view prefix) {
   return Bytes(prefix.begin(), prefix.end());
@@ -44,14 +30,14 @@ Bytes Key(std::string_view prefix) {
 
 Bytes VersionKey(std::uint64_t version) {
   Bytes key = Key(kVersionPrefix);
-  AppendBigEndian(key, version);
+  AppendBigEndian64(key, version);
   return key;
 }
 
 Bytes FeatureKey(std::uint64_t id, std::uint64_t version) {
   Bytes key = Key(kFeaturePrefix);
-  AppendBigEndian(key, id);
-  AppendBigEndian(key, version);
+  AppendBigEndian64(key, id);
+  AppendBigEndian64(key, version);
   return key;
 }
 
@@ -68,14 +54,7 @@ Status CheckSchema(std::uint16_t version, const std::string& what) {
 
 template <typename Reader, typename Fn>
 Status ReadMessage(std::span<const std::uint8_t> blob, const std::string& what, Fn&& fill) {
-  capnp_support::DecodedMessage message;
-  ASBUILT_RETURN_IF_ERROR(
-      capnp_support::DecodeMessage(blob, kMaxVersionBytes, message).WithContext(what));
-  try {
-    return fill(message.reader->template getRoot<Reader>());
-  } catch (const kj::Exception& e) {
-    return Status::Corruption(what + ": malformed: " + e.getDescription().cStr());
-  }
+  return capnp_support::ReadRoot<Reader>(blob, kMaxVersionBytes, what, std::forward<Fn>(fill));
 }
 
 Bytes EncodeHead(const ModelHead& head) {
@@ -179,14 +158,14 @@ Result<std::pair<std::uint64_t, std::uint64_t>> ParseFeatureKey(std::span<const 
     return Status::Corruption("model feature key of " + std::to_string(key.size()) +
                               " bytes, expected " + std::to_string(kFeaturePrefix.size() + 16));
   const auto rest = key.subspan(kFeaturePrefix.size());
-  return std::pair{ReadBigEndian(rest.first(8)), ReadBigEndian(rest.subspan(8))};
+  return std::pair{ReadBigEndian64(rest.first(8)), ReadBigEndian64(rest.subspan(8))};
 }
 
 Result<std::uint64_t> ParseVersionKey(std::span<const std::uint8_t> key) {
   if (key.size() != kVersionPrefix.size() + 8)
     return Status::Corruption("model version key of " + std::to_string(key.size()) +
                               " bytes, expected " + std::to_string(kVersionPrefix.size() + 8));
-  return ReadBigEndian(key.subspan(kVersionPrefix.size()));
+  return ReadBigEndian64(key.subspan(kVersionPrefix.size()));
 }
 
 // The features at `version`: each id's last record at or before it, decoded (only those).
@@ -234,28 +213,16 @@ struct PreparedWrite {
   ModelVersion result;
 };
 
-// Edits of this process take turns, so threads never race each other's heads; the guard is for
-// writers in other processes, which lose a race at most now and then (and back off).
-std::mutex g_edit_mutex;
-
 Result<ModelVersion> Commit(TileStore& store,
                             const std::function<Result<PreparedWrite>(const ReadSnapshot&)>& make) {
-  const std::lock_guard turn(g_edit_mutex);
-  for (int attempt = 0; attempt < kEditAttempts; ++attempt) {
-    if (attempt > 0)  // another process wrote in between: let it finish its run of edits
-      std::this_thread::sleep_for(std::chrono::milliseconds(1 << std::min(attempt, 6)));
-    PreparedWrite write;
-    {
-      ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, store.Snapshot());
-      ASBUILT_ASSIGN_OR_RETURN(write, make(snapshot));
-    }  // closed before writing: a map growth waits for this thread's snapshots
-    ASBUILT_ASSIGN_OR_RETURN(
-        const std::optional<std::uint64_t> committed,
-        store.ApplyIfUnchanged(write.batch, Db::kMeta, Span(kHeadKey), write.guard));
-    if (committed) return std::move(write.result);
-  }
-  return Status::IoError(store.directory() + ": the model kept changing under this edit (" +
-                         std::to_string(kEditAttempts) + " tries)");
+  ModelVersion result;
+  ASBUILT_RETURN_IF_ERROR(CommitGuarded(
+      store, kHeadKey, "the model", [&](const ReadSnapshot& snapshot) -> Result<GuardedWrite> {
+        ASBUILT_ASSIGN_OR_RETURN(PreparedWrite write, make(snapshot));
+        result = std::move(write.result);
+        return GuardedWrite{std::move(write.batch), std::move(write.guard)};
+      }));
+  return result;
 }
 
 Status CheckEditIds(const ModelEdit& edit, const ModelHead& head,
