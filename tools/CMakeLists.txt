@@ -31,6 +31,8 @@ add_executable(asbuilt
   cli/cmd_detect.cpp
   cli/cmd_model.cpp
   cli/cmd_model_make.cpp
+  cli/cmd_pose.cpp
+  cli/time_text.cpp
   cli/cmd_export_model.cpp
   cli/model_outlines.cpp
   cli/summary_print.cpp

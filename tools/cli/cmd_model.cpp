@@ -27,6 +27,7 @@
 #include "storage/model_validation.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/model_subcommands.hpp"
+#include "tools/cli/time_text.hpp"
 
 namespace asbuilt::cli {
 namespace {
@@ -120,15 +121,6 @@ std::string Standard(const StandardDesignation& s) {
   return text.empty() ? "-" : text;
 }
 
-std::string TimeText(std::int64_t unix_ms) {
-  const std::time_t seconds = static_cast<std::time_t>(unix_ms / 1000);
-  std::tm utc{};
-  gmtime_r(&seconds, &utc);
-  char buffer[32];
-  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &utc);
-  return buffer;
-}
-
 // ---- reading ------------------------------------------------------------------------------
 
 Action AddList(CLI::App& sub, const CliPtr& cli) {
@@ -213,7 +205,7 @@ Action AddHistory(CLI::App& sub, const CliPtr& cli) {
     std::printf("head: version %llu\n", static_cast<unsigned long long>(head.head));
     for (const ModelVersion& v : versions)
       std::printf("%c %4llu  %s  %s%s\n", v.id == head.head ? '*' : ' ',
-                  static_cast<unsigned long long>(v.id), TimeText(v.time_unix_ms).c_str(),
+                  static_cast<unsigned long long>(v.id), UtcTimeText(v.time_unix_ms).c_str(),
                   v.description.c_str(), v.id > head.head ? "  (undone; redo brings it back)" : "");
     return Status::Ok();
   };

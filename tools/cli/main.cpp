@@ -33,6 +33,7 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddFitCommand,
     asbuilt::cli::AddDetectCommand,
     asbuilt::cli::AddModelCommand,
+    asbuilt::cli::AddPoseCommand,
     asbuilt::cli::AddExportModelCommand,
     asbuilt::cli::AddSimulateCommand,
     asbuilt::cli::AddServeCommand,
