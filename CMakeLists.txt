@@ -44,6 +44,8 @@ find_package(PNG REQUIRED)
 find_package(pugixml REQUIRED CONFIG)
 find_package(CGAL REQUIRED CONFIG)  # header-only; kept inside algorithms/*.cpp
 find_package(Threads REQUIRED)
+# Ceres (the site's pose graph, algorithms/registration/pose_graph.cpp): its headers stay there.
+find_package(Ceres REQUIRED CONFIG)
 # OpenCASCADE 7.6 (B-rep solids, Booleans, STEP): its headers stay inside algorithms/model/*.cpp.
 find_package(OpenCASCADE REQUIRED CONFIG)  # its config accepts only exact versions
 if(OpenCASCADE_VERSION VERSION_LESS 7.6)

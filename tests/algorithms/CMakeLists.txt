@@ -12,3 +12,11 @@ asbuilt_test(asbuilt_model_tests
 asbuilt_test(asbuilt_model_solids_tests
   SOURCES model/solid_test.cpp model/model_export_test.cpp
   LIBS asbuilt_model_solids asbuilt_testkit)
+# Registration (algorithms/registration): the pose graph and the site pipeline; the site test
+# drives `asbuilt simulate` and `ingest` as child processes.
+asbuilt_test(asbuilt_registration_tests
+  SOURCES registration/ring_site.cpp registration/pose_graph_test.cpp
+    registration/site_registration_test.cpp
+  LIBS asbuilt_registration asbuilt_testkit)
+target_compile_definitions(asbuilt_registration_tests PRIVATE ASBUILT_CLI="$<TARGET_FILE:asbuilt>")
+add_dependencies(asbuilt_registration_tests asbuilt)

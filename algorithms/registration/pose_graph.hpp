@@ -1,0 +1,100 @@
+// PoseGraph: the global adjustment of a site's scan poses from its pairwise registrations (issue
+// 21 item 5) — nodes are scans with world poses, links PairRegistrations (target ← source with a
+// 6 × 6 information), solved as robust nonlinear least squares with Ceres (Agarwal, Mierle et
+// al., Ceres Solver; the pose-graph formulation of Grisetti, Kümmerle, Stachniss, Burgard, "A
+// tutorial on graph-based SLAM", IEEE ITS Magazine 2010, eq. 30: e_ij = log(Z_ij⁻¹ X_i⁻¹ X_j)).
+//
+// The steps: (1) each link is voted on by the triangles it closes (link_graph.hpp) and the poses
+// are chained along a spanning tree of the most consistent links from the fixed scans (unless
+// `start_from_given`); (2) Ceres minimises Σ ρ(‖L_ijᵀ e_ij‖²) over the free poses (unit
+// quaternion and translation each; ρ Cauchy or Huber), the fixed ones held; (3) the link with
+// the largest χ² = e_ijᵀ Ω_ij e_ij above `reject_chi2` is rejected and (2) repeated, until none is
+// — a link whose removal would cut the graph is never rejected, only flagged. So one bad link
+// cannot bend the site: it is down-weighted by ρ, then taken out and named.
+//
+// The residual e = (rotation vector, translation) of E = Z⁻¹ ∘ (X_target⁻¹ ∘ X_source), in the
+// target's frame — the order and frame of PairRegistration::information. A link with all-zero
+// information is weighted as identity-shaped: Ω = diag(1/σ_r² ×3, 1/σ_t² ×3).
+//
+// Reports: per link the discrepancy (degrees, millimetres) at the given and at the adjusted
+// poses, and its χ²; per independent cycle (one per link off the spanning tree) the closure error
+// of the pairwise transforms composed around it — what chaining the links leaves — and, after the
+// adjustment, the largest discrepancy of a link of the cycle (the share of the misclosure the
+// worst link still carries); scans not connected to a fixed scan, which keep their poses.
+// Thread-safety: pure function (Ceres runs single-threaded on the calling thread).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "algorithms/registration/registration_types.hpp"
+#include "storage/rigid_transform.hpp"
+#include "storage/status.hpp"
+
+namespace asbuilt {
+
+struct PoseGraphNode {
+  std::uint32_t scan = 0;
+  RigidTransform world_from_scan;
+  bool fixed = false;  // held at its pose; when no node is fixed, the first is
+};
+
+struct PoseGraphLink {
+  std::uint32_t target = 0, source = 0;  // scan ids of two nodes
+  PairRegistration registration;
+};
+
+enum class RobustLoss : std::uint8_t { kNone, kHuber, kCauchy };
+
+struct PoseGraphOptions {
+  RobustLoss loss = RobustLoss::kCauchy;
+  double loss_scale = 3;  // in whitened units (standard deviations)
+  // The identity-shaped information of links that give none: σ of rotation (radians) and
+  // translation (metres).
+  double unweighted_sigma_rad = 1e-3, unweighted_sigma_m = 1e-3;
+  double reject_chi2 = 22.46;     // χ²(6 dof) at 99.9 %
+  bool start_from_given = false;  // false: start from the poses chained along the spanning tree
+  // A triangle of links closes when its composed transform is within these of the identity.
+  double triangle_rotation_deg = 1, triangle_translation_m = 0.05;
+  int max_iterations = 200;
+};
+
+struct PoseGraphLinkReport {
+  std::uint32_t target = 0, source = 0;
+  double rotation_deg_before = 0, translation_mm_before = 0;  // at the given poses
+  double rotation_deg_after = 0, translation_mm_after = 0;    // at the adjusted poses
+  double chi2_after = 0;
+  int triangles_closed = 0, triangles_open = 0;
+  bool rejected = false;   // taken out of the adjustment
+  bool unchecked = false;  // a bridge: no cycle checks it (never rejected)
+  std::string note;        // why rejected, or what is doubtful
+};
+
+struct PoseGraphCycleReport {
+  std::vector<std::uint32_t> scans;  // around the cycle
+  std::vector<std::size_t> links;    // indices into the links, the closing link last
+  bool through_fixed = false;        // closes through two fixed scans
+  bool has_rejected_link = false;
+  double closure_rotation_deg = 0, closure_translation_mm = 0;  // pairwise, composed
+  double worst_rotation_deg_after = 0, worst_translation_mm_after = 0;
+};
+
+struct PoseGraphResult {
+  std::vector<PoseGraphNode> nodes;  // adjusted (disconnected ones as given)
+  std::vector<PoseGraphLinkReport> links;
+  std::vector<PoseGraphCycleReport> cycles;
+  std::vector<std::uint32_t> disconnected;  // scans no link path joins to a fixed scan
+  int solves = 0, iterations = 0;
+  double initial_cost = 0, final_cost = 0;
+  bool converged = false;
+  std::string solver_summary;  // Ceres' one-line report of the last solve
+};
+
+// kInvalidArgument for a link naming a scan that is no node, a link from a scan to itself, a
+// scan listed twice, or a non-finite pose or information.
+Result<PoseGraphResult> AdjustPoseGraph(const std::vector<PoseGraphNode>& nodes,
+                                        const std::vector<PoseGraphLink>& links,
+                                        const PoseGraphOptions& options = {});
+
+}  // namespace asbuilt

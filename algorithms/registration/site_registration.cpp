@@ -1,0 +1,130 @@
+#include "algorithms/registration/site_registration.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace asbuilt {
+
+std::vector<SiteScan> SiteScansOf(const std::vector<ScanInfo>& scans,
+                                  const std::vector<std::uint32_t>& fixed) {
+  std::vector<SiteScan> site;
+  for (const ScanInfo& s : scans) {
+    SiteScan scan;
+    scan.scan = s.id;
+    scan.name = s.name;
+    const auto pose = FromPose(s.pose);
+    scan.has_pose = pose.ok();
+    if (pose.ok()) scan.world_from_scan = *pose;
+    scan.has_box = s.stats.has_bbox;
+    scan.bbox_scanner = s.stats.bbox_scanner;
+    scan.fixed = std::find(fixed.begin(), fixed.end(), s.id) != fixed.end();
+    site.push_back(std::move(scan));
+  }
+  return site;
+}
+
+bool BoxesOverlap(const SiteScan& a, const SiteScan& b, double margin) {
+  if (!a.has_pose || !b.has_pose || !a.has_box || !b.has_box) return true;
+  const auto box_a = WorldBoxOf(a.bbox_scanner, ToPose(a.world_from_scan));
+  const auto box_b = WorldBoxOf(b.bbox_scanner, ToPose(b.world_from_scan));
+  for (int r = 0; r < 3; ++r)
+    if (box_a[3 + r] + margin < box_b[r] - margin || box_b[3 + r] + margin < box_a[r] - margin)
+      return false;
+  return true;
+}
+
+namespace {
+
+// Why a registration makes no link, or "" when it does.
+std::string Refusal(const PairRegistration& r, const SiteOptions& options) {
+  if (!r.converged) return "did not converge";
+  if (r.overlap < options.min_overlap) {
+    char text[96];
+    std::snprintf(text, sizeof text, "overlap %.3f below the minimum %.3f", r.overlap,
+                  options.min_overlap);
+    return text;
+  }
+  return "";
+}
+
+std::string Joined(const std::vector<std::string>& warnings) {
+  std::string text;
+  for (const std::string& w : warnings)
+    text += (text.empty() ? "" : "; ") + w;
+  return text;
+}
+
+std::string Description(const SiteResult& result, std::size_t scans) {
+  std::size_t rejected = 0;
+  for (const auto& l : result.graph.links)
+    rejected += l.rejected ? 1 : 0;
+  double worst_deg = 0, worst_mm = 0;
+  for (const auto& c : result.graph.cycles) {
+    worst_deg = std::max(worst_deg, c.worst_rotation_deg_after);
+    worst_mm = std::max(worst_mm, c.worst_translation_mm_after);
+  }
+  char text[256];
+  std::snprintf(text, sizeof text,
+                "register site: %zu scans, %zu links (%zu rejected), %zu cycles, worst link in a "
+                "cycle %.4f deg %.2f mm after the pose graph",
+                scans, result.graph.links.size(), rejected, result.graph.cycles.size(), worst_deg,
+                worst_mm);
+  return text;
+}
+
+}  // namespace
+
+Result<SiteResult> RegisterSite(const std::vector<SiteScan>& scans,
+                                const PairRegistrar& register_pair, const SiteOptions& options) {
+  if (scans.size() < 2)
+    return Status::InvalidArgument("a site registration needs two scans or more, got " +
+                                   std::to_string(scans.size()));
+  SiteResult result;
+  std::vector<PoseGraphLink> links;
+  for (std::size_t i = 0; i < scans.size(); ++i)
+    for (std::size_t j = i + 1; j < scans.size(); ++j) {
+      const SiteScan& target = scans[i];
+      const SiteScan& source = scans[j];
+      if (options.pairs == SitePairs::kOverlappingBoxes &&
+          !BoxesOverlap(target, source, options.box_margin_m))
+        continue;
+      SitePairReport pair{target.scan, source.scan, false, "", {}};
+      const RigidTransform initial =
+          target.has_pose && source.has_pose
+              ? Compose(Inverse(target.world_from_scan), source.world_from_scan)
+              : RigidTransform{};
+      auto registered = register_pair(target, source, initial);
+      if (!registered.ok()) {
+        pair.reason = registered.status().message();
+      } else {
+        pair.registration = std::move(registered).value();
+        pair.reason = Refusal(pair.registration, options);
+        pair.linked = pair.reason.empty();
+        if (pair.linked) {
+          pair.reason = Joined(pair.registration.warnings);
+          result.link_pairs.push_back(result.pairs.size());
+          links.push_back({target.scan, source.scan, pair.registration});
+        }
+      }
+      result.pairs.push_back(std::move(pair));
+    }
+  std::vector<PoseGraphNode> nodes;
+  for (const SiteScan& s : scans)
+    nodes.push_back({s.scan, s.world_from_scan, s.fixed});
+  ASBUILT_ASSIGN_OR_RETURN(result.graph, AdjustPoseGraph(nodes, links, options.graph));
+  std::vector<bool> held(nodes.size());
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const bool disconnected =
+        std::find(result.graph.disconnected.begin(), result.graph.disconnected.end(),
+                  nodes[i].scan) != result.graph.disconnected.end();
+    const bool fixed = result.graph.nodes[i].fixed ||
+                       (i == 0 && std::none_of(scans.begin(), scans.end(),
+                                               [](const SiteScan& s) { return s.fixed; }));
+    if (!disconnected && !fixed)
+      result.edit.poses.emplace_back(nodes[i].scan, ToPose(result.graph.nodes[i].world_from_scan));
+  }
+  result.edit.description = Description(result, scans.size());
+  return result;
+}
+
+}  // namespace asbuilt

@@ -1,0 +1,204 @@
+// The site pipeline: pairs chosen by overlapping world boxes, a pair function passed in (here
+// the truth plus noise, or one that fails), the pose graph, and the result as one pose version —
+// over synthetic stations, and end to end over a simulated 8-station hall in an archive whose
+// poses were perturbed through the pose history (restored to < 0.02°, < 2 mm; undo gives the
+// perturbed poses back exactly).
+#include "algorithms/registration/site_registration.hpp"
+
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include "storage/archive_meta.hpp"
+#include "storage/pose_history.hpp"
+#include "tests/algorithms/registration/ring_site.hpp"
+#include "tests/support/run_command.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace asbuilt {
+namespace {
+
+using testing::NoisyLink;
+using testing::Perturbed;
+using testing::RunCommand;
+using testing::TempDir;
+
+// Pairs registered from the truth: the link truth_t⁻¹ ∘ truth_s with noise of (σ°, σ m).
+PairRegistrar TruthRegistrar(const std::map<std::uint32_t, RigidTransform>& truth, double sigma_deg,
+                             double sigma_m, std::uint64_t seed) {
+  auto rng = std::make_shared<std::mt19937_64>(seed);
+  return [truth, sigma_deg, sigma_m, rng](const SiteScan& target, const SiteScan& source,
+                                          const RigidTransform&) -> Result<PairRegistration> {
+    return NoisyLink(truth.at(target.scan), truth.at(source.scan), sigma_deg, sigma_m, *rng);
+  };
+}
+
+std::vector<SiteScan> RingScans(const std::vector<RigidTransform>& truth, double half_size) {
+  std::mt19937_64 rng(5);
+  std::vector<SiteScan> scans;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    SiteScan s;
+    s.scan = static_cast<std::uint32_t>(10 + i);
+    s.world_from_scan = i == 0 ? truth[i] : Perturbed(truth[i], 3, 0.3, rng);
+    s.has_box = true;
+    s.bbox_scanner = {-half_size, -half_size, -2, half_size, half_size, 2};
+    scans.push_back(s);
+  }
+  scans[0].fixed = true;
+  return scans;
+}
+
+TEST(SiteRegistration, RegistersOverlappingPairsAndReportsTheOnesThatFail) {
+  const auto truth = testing::RingPoses(8, 10);
+  const auto scans = RingScans(truth, 7);
+  std::map<std::uint32_t, RigidTransform> by_id;
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    by_id[scans[i].scan] = truth[i];
+  const PairRegistrar good = TruthRegistrar(by_id, 0.005, 0.001, 3);
+  // 12 ← 13 fails outright, 14 ← 15 does not converge.
+  const PairRegistrar some_fail = [&](const SiteScan& t, const SiteScan& s,
+                                      const RigidTransform& initial) -> Result<PairRegistration> {
+    if (t.scan == 12 && s.scan == 13) return Status::InvalidArgument("too few planes");
+    auto r = good(t, s, initial);
+    if (r.ok() && t.scan == 14 && s.scan == 15) r->converged = false;
+    return r;
+  };
+  const auto result = RegisterSite(scans, some_fail);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  // Neighbours overlap, opposite stations (20 m apart) do not.
+  EXPECT_LT(result->pairs.size(), 28u);
+  bool opposite_tried = false;
+  for (const auto& p : result->pairs)
+    opposite_tried = opposite_tried || (p.target == 10 && p.source == 14);
+  EXPECT_FALSE(opposite_tried);
+  int failed = 0;
+  for (const auto& p : result->pairs) {
+    if (p.linked) continue;
+    ++failed;
+    EXPECT_EQ(p.reason, p.target == 12 ? "too few planes" : "did not converge");
+  }
+  EXPECT_EQ(failed, 2);
+  EXPECT_EQ(result->link_pairs.size(), result->pairs.size() - 2);
+  EXPECT_TRUE(result->graph.disconnected.empty());
+  // The edit moves every scan but the fixed one, onto the truth.
+  ASSERT_EQ(result->edit.poses.size(), 7u);
+  for (const auto& [scan, pose] : result->edit.poses) {
+    const auto rigid = FromPose(pose);
+    ASSERT_TRUE(rigid.ok());
+    EXPECT_LT(RotationErrorDegrees(*rigid, by_id.at(scan)), 0.02) << scan;
+    EXPECT_LT(TranslationError(*rigid, by_id.at(scan)), 0.002) << scan;
+  }
+  EXPECT_NE(result->edit.description.find("register site: 8 scans"), std::string::npos);
+}
+
+TEST(SiteRegistration, AScanNoPairReachesIsReportedAndKeepsItsPose) {
+  const auto truth = testing::RingPoses(6, 10);
+  auto scans = RingScans(truth, 7);
+  scans[3].world_from_scan.translation = {500, 0, 0};  // far from every other box
+  std::map<std::uint32_t, RigidTransform> by_id;
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    by_id[scans[i].scan] = truth[i];
+  const auto result = RegisterSite(scans, TruthRegistrar(by_id, 0.005, 0.001, 4));
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_EQ(result->graph.disconnected, std::vector<std::uint32_t>{13});
+  for (const auto& [scan, pose] : result->edit.poses)
+    EXPECT_NE(scan, 13u);
+  // With every pair tried, it is linked again.
+  SiteOptions all;
+  all.pairs = SitePairs::kAll;
+  const auto everything = RegisterSite(scans, TruthRegistrar(by_id, 0.005, 0.001, 4), all);
+  ASSERT_TRUE(everything.ok());
+  EXPECT_EQ(everything->pairs.size(), 15u);
+  EXPECT_TRUE(everything->graph.disconnected.empty());
+}
+
+TEST(SiteRegistration, RefusesASiteOfOneScan) {
+  const auto result = RegisterSite({SiteScan{}}, {});
+  ASSERT_FALSE(result.ok());
+  EXPECT_EQ(result.status().code(), StatusCode::kInvalidArgument);
+}
+
+std::vector<ScanInfo> Scans(const std::string& archive) {
+  auto store = OpenArchive(archive, {.read_only = true});
+  EXPECT_TRUE(store.ok()) << store.status().ToString();
+  if (!store.ok()) return {};
+  auto scans = ReadScans(**store);
+  EXPECT_TRUE(scans.ok());
+  return scans.ok() ? *scans : std::vector<ScanInfo>{};
+}
+
+TEST(SiteRegistration, RestoresAPerturbedSimulatedHallThroughThePoseHistory) {
+  TempDir dir;
+  const std::string cli = ASBUILT_CLI, archive = dir.Sub("a");
+  const auto simulated = RunCommand({cli, "simulate", "--scene", "hall", "--stations", "8",
+                                     "--grid", "360x180", "-o", dir.Sub("h.ptx"), "--quiet"});
+  ASSERT_EQ(simulated.exit_code, 0) << simulated.err;
+  const auto ingested = RunCommand({cli, "ingest", archive, dir.Sub("h.ptx"), "--quiet"});
+  ASSERT_EQ(ingested.exit_code, 0) << ingested.err;
+
+  // The poses ingest wrote are the simulator's truth (the PTX headers).
+  const std::vector<ScanInfo> ingested_scans = Scans(archive);
+  ASSERT_EQ(ingested_scans.size(), 8u);
+  std::map<std::uint32_t, RigidTransform> truth;
+  for (const ScanInfo& s : ingested_scans)
+    truth[s.id] = *FromPose(s.pose);
+
+  // Perturb scans 1..7 by up to 30° and 2 m, as one version of the pose history.
+  auto store = OpenArchive(archive, {});
+  ASSERT_TRUE(store.ok());
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> fraction(0.3, 1.0);
+  PoseEdit perturb{"perturb", {}};
+  for (const ScanInfo& s : ingested_scans)
+    if (s.id != ingested_scans[0].id)
+      perturb.poses.emplace_back(
+          s.id, ToPose(Perturbed(truth[s.id], 30 * fraction(rng), 2 * fraction(rng), rng)));
+  ASSERT_TRUE(ApplyPoseEdit(**store, perturb).ok());
+  const std::vector<ScanInfo> perturbed = Scans(archive);
+
+  // The site pipeline over the archive's scans, scan 0 held, links from the truth.
+  const auto site = SiteScansOf(perturbed, {ingested_scans[0].id});
+  SiteOptions options;
+  options.pairs = SitePairs::kOverlappingBoxes;
+  const auto result = RegisterSite(site, TruthRegistrar(truth, 0.002, 0.0003, 9), options);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_TRUE(result->graph.disconnected.empty());
+  EXPECT_FALSE(result->graph.cycles.empty());
+  for (const auto& l : result->graph.links)
+    EXPECT_FALSE(l.rejected) << l.target << " <- " << l.source << ": " << l.note;
+  auto version = ApplyPoseEdit(**store, result->edit);
+  ASSERT_TRUE(version.ok()) << version.status().ToString();
+  EXPECT_EQ(version->id, 2u);
+  EXPECT_EQ(version->changes.size(), 7u);
+
+  double worst_deg = 0, worst_mm = 0;
+  for (const ScanInfo& s : Scans(archive)) {
+    const auto pose = FromPose(s.pose);
+    ASSERT_TRUE(pose.ok());
+    worst_deg = std::max(worst_deg, RotationErrorDegrees(*pose, truth[s.id]));
+    worst_mm = std::max(worst_mm, 1e3 * TranslationError(*pose, truth[s.id]));
+    // The world box follows the pose: it holds the moved scanner box.
+    EXPECT_EQ(s.stats.bbox_world, WorldBoxOf(s.stats.bbox_scanner, s.pose));
+  }
+  std::printf("hall, 8 stations: %zu pairs, worst error after %.5f deg %.3f mm\n",
+              result->pairs.size(), worst_deg, worst_mm);
+  EXPECT_LT(worst_deg, 0.02);
+  EXPECT_LT(worst_mm, 2);
+
+  // Undo: the perturbed poses exactly; undo again: the poses ingest wrote, and its boxes.
+  ASSERT_TRUE(UndoPoseEdit(**store).ok());
+  const std::vector<ScanInfo> undone = Scans(archive);
+  for (std::size_t i = 0; i < undone.size(); ++i) {
+    EXPECT_EQ(undone[i].pose, perturbed[i].pose) << undone[i].id;
+    EXPECT_EQ(undone[i].stats.bbox_world, perturbed[i].stats.bbox_world);
+  }
+  ASSERT_TRUE(UndoPoseEdit(**store).ok());
+  const std::vector<ScanInfo> original = Scans(archive);
+  for (std::size_t i = 0; i < original.size(); ++i) {
+    EXPECT_EQ(original[i].pose, ingested_scans[i].pose);
+    EXPECT_EQ(original[i].stats.bbox_world, ingested_scans[i].stats.bbox_world);
+  }
+}
+
+}  // namespace
+}  // namespace asbuilt
