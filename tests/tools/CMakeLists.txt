@@ -19,3 +19,5 @@ add_dependencies(asbuilt_tools_tests asbuilt)
 target_sources(asbuilt_tools_tests PRIVATE bench_cli_test.cpp)
 # `asbuilt model`: the feature model's records and edits.
 target_sources(asbuilt_tools_tests PRIVATE model_cli_test.cpp)
+# `asbuilt pose`: the scans' poses and their history, and the readers of a pose.
+target_sources(asbuilt_tools_tests PRIVATE pose_cli_test.cpp)
