@@ -275,6 +275,27 @@ Result<std::vector<PoseVersion>> ReadPoseHistory(const ReadSnapshot& snapshot) {
   return versions;
 }
 
+Result<std::vector<std::string>> CheckPoseRecords(const ReadSnapshot& snapshot) {
+  std::vector<std::string> problems;
+  const auto head = ReadPoseHead(snapshot);
+  if (!head.ok()) problems.push_back(head.status().message());
+  bool head_stored = false;
+  ASBUILT_RETURN_IF_ERROR(
+      snapshot.ForEach(Db::kMeta, Span(kVersionPrefix), [&](auto key, auto value) -> Status {
+        const auto id = ParseVersionKey(key);
+        const auto v = id.ok() ? DecodeVersion(value, *id) : Result<PoseVersion>(id.status());
+        if (!v.ok())
+          problems.push_back(v.status().message());
+        else if (head.ok() && v->id == head->head)
+          head_stored = true;
+        return Status::Ok();
+      }));
+  if (head.ok() && head->head != 0 && !head_stored)
+    problems.push_back("pose head names version " + std::to_string(head->head) +
+                       ", which is not stored");
+  return problems;
+}
+
 Result<PoseVersion> ApplyPoseEdit(TileStore& store, const PoseEdit& edit) {
   PoseVersion version;
   ASBUILT_RETURN_IF_ERROR(CommitGuarded(store, kHeadKey, kWhat, [&](const ReadSnapshot& s) {

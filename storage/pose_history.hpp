@@ -83,6 +83,11 @@ Result<PoseHead> ReadPoseHead(const ReadSnapshot& snapshot);
 // Every stored version in id order: the head's ancestry, then the undone versions after it.
 Result<std::vector<PoseVersion>> ReadPoseHistory(const ReadSnapshot& snapshot);
 
+// Decodes every record of the history and checks that the head's version is stored and each
+// record is the one its key names: the problems found, one a record (`asbuilt verify` reports
+// them). Fails only when the snapshot cannot be read.
+Result<std::vector<std::string>> CheckPoseRecords(const ReadSnapshot& snapshot);
+
 // Validates and writes `edit` as a new version with the scans' new poses and world boxes; returns
 // the version. kInvalidArgument (nothing written) naming the scan when the edit is invalid.
 Result<PoseVersion> ApplyPoseEdit(TileStore& store, const PoseEdit& edit);

@@ -10,6 +10,7 @@
 #include "storage/mesh_tile.hpp"
 #include "storage/model_store.hpp"
 #include "storage/point_tile.hpp"
+#include "storage/pose_history.hpp"
 
 namespace asbuilt {
 namespace {
@@ -55,6 +56,11 @@ Result<VerifyReport> VerifyArchive(const TileStore& store, ProgressReporter* pro
                            CheckModelRecords(snapshot));
   report.meta_problems.insert(report.meta_problems.end(), model_problems.begin(),
                               model_problems.end());
+  // So are the scans' pose history's (storage/pose_history.hpp).
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<std::string> pose_problems,
+                           CheckPoseRecords(snapshot));
+  report.meta_problems.insert(report.meta_problems.end(), pose_problems.begin(),
+                              pose_problems.end());
 
   std::vector<std::uint8_t> scratch;
   ASBUILT_RETURN_IF_ERROR(snapshot.ForEach(Db::kTiles, {}, [&](auto key_bytes, auto value) {

@@ -4,7 +4,8 @@
 // layer exist; its row/column lie inside the scan's tile grid; its blob passes the checksum and
 // decodes as its layer's kind; the key, width and height inside the tile match where it is stored.
 // Each bad tile is reported by its key. The feature model's records (storage/model_store.hpp)
-// must decode and be what their keys name; their problems are meta problems. Thread-safety: reads
+// and the scans' pose history (storage/pose_history.hpp) must decode and be what their keys
+// name; their problems are meta problems. Thread-safety: reads
 // one snapshot; safe beside a writer.
 #pragma once
 

@@ -181,5 +181,30 @@ TEST(PoseHistory, WorldBoxOfHoldsEveryCornerOfTheScannerBox) {
   }
 }
 
+TEST(PoseHistory, CheckPoseRecordsNamesACorruptVersionAndAMissingHeadVersion) {
+  TempDir dir;
+  auto store = NewArchive(dir.Sub("a"), 1);
+  ASSERT_TRUE(ApplyPoseEdit(*store, {"one", {{0, Pose(10, {})}}}).ok());
+  const auto check = [&]() {
+    auto snapshot = store->Snapshot();
+    EXPECT_TRUE(snapshot.ok());
+    auto problems = CheckPoseRecords(*snapshot);
+    EXPECT_TRUE(problems.ok());
+    return problems.ok() ? *problems : std::vector<std::string>{"(failed)"};
+  };
+  EXPECT_TRUE(check().empty());
+  std::string key = "pose/version/";
+  key.append(7, '\0');
+  key.push_back('\1');
+  WriteBatch batch;
+  batch.Put(Db::kMeta, key, std::vector<std::uint8_t>{1, 2, 3});
+  ASSERT_TRUE(store->Apply(batch).ok());
+  const auto problems = check();
+  ASSERT_EQ(problems.size(), 2u);
+  EXPECT_NE(problems[0].find("pose version 1"), std::string::npos) << problems[0];
+  EXPECT_NE(problems[1].find("names version 1, which is not stored"), std::string::npos)
+      << problems[1];
+}
+
 }  // namespace
 }  // namespace asbuilt
