@@ -250,7 +250,9 @@ Result<PoseGraphResult> AdjustPoseGraph(const std::vector<PoseGraphNode>& nodes,
   std::vector<bool> active(graph.size(), true);
   result.links.resize(graph.size());
   std::vector<double> chi2(graph.size(), 0);
+  result.converged = graph.empty();  // nothing to adjust: the poses stand as given
   for (std::size_t round = 0; round <= graph.size(); ++round) {
+    if (std::none_of(active.begin(), active.end(), [](bool a) { return a; })) break;
     const auto summary = Solve(states, fixed, graph, costs, active, options);
     ++result.solves;
     result.iterations += static_cast<int>(summary.iterations.size());

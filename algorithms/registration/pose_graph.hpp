@@ -12,8 +12,9 @@
 // — a link whose removal would cut the graph is never rejected, only flagged. So one bad link
 // cannot bend the site: it is down-weighted by ρ, then taken out and named.
 //
-// The residual e = (rotation vector, translation) of E = Z⁻¹ ∘ (X_target⁻¹ ∘ X_source), in the
-// target's frame — the order and frame of PairRegistration::information. A link with all-zero
+// The residual e = (rotation vector, translation) of E = Z⁻¹ ∘ (X_target⁻¹ ∘ X_source): the
+// correction applied on the source side (X_target⁻¹ ∘ X_source = Z ∘ E, so in the source's frame),
+// in the order of PairRegistration::information, which must be of that perturbation. All-zero
 // information is weighted as identity-shaped: Ω = diag(1/σ_r² ×3, 1/σ_t² ×3).
 //
 // Reports: per link the discrepancy (degrees, millimetres) at the given and at the adjusted

@@ -33,6 +33,15 @@ bool BoxesOverlap(const SiteScan& a, const SiteScan& b, double margin) {
   return true;
 }
 
+PoseEdit PairPoseEdit(std::uint32_t target, const RigidTransform& world_from_target,
+                      std::uint32_t source, const PairRegistration& registration) {
+  char text[160];
+  std::snprintf(text, sizeof text, "register scan %u to scan %u (%s, rms %.1f mm)", source, target,
+                registration.method.empty() ? "unnamed method" : registration.method.c_str(),
+                1e3 * registration.residual_rms);
+  return {text, {{source, ToPose(Compose(world_from_target, registration.target_from_source))}}};
+}
+
 namespace {
 
 // Why a registration makes no link, or "" when it does.

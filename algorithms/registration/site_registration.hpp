@@ -66,6 +66,11 @@ std::vector<SiteScan> SiteScansOf(const std::vector<ScanInfo>& scans,
 // or no pose: nothing rules the pair out).
 bool BoxesOverlap(const SiteScan& a, const SiteScan& b, double margin);
 
+// One pair's registration as a pose edit: the source scan moved to world_from_target ∘
+// target_from_source, described "register scan 3 to scan 1 (icp, rms 1.2 mm)".
+PoseEdit PairPoseEdit(std::uint32_t target, const RigidTransform& world_from_target,
+                      std::uint32_t source, const PairRegistration& registration);
+
 // kInvalidArgument for fewer than two scans; the pose graph's errors otherwise.
 Result<SiteResult> RegisterSite(const std::vector<SiteScan>& scans,
                                 const PairRegistrar& register_pair,

@@ -112,6 +112,40 @@ TEST(SiteRegistration, AScanNoPairReachesIsReportedAndKeepsItsPose) {
   EXPECT_TRUE(everything->graph.disconnected.empty());
 }
 
+TEST(SiteRegistration, WhenEveryPairFailsEveryFreeScanIsDisconnectedAndNothingIsEdited) {
+  const auto scans = RingScans(testing::RingPoses(4, 10), 7);
+  const PairRegistrar failing = [](const SiteScan&, const SiteScan&,
+                                   const RigidTransform&) -> Result<PairRegistration> {
+    return Status::InvalidArgument("no overlap found");
+  };
+  const auto result = RegisterSite(scans, failing);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_FALSE(result->pairs.empty());
+  for (const auto& p : result->pairs) {
+    EXPECT_FALSE(p.linked);
+    EXPECT_EQ(p.reason, "no overlap found");
+  }
+  EXPECT_EQ(result->graph.disconnected, (std::vector<std::uint32_t>{11, 12, 13}));
+  EXPECT_EQ(result->graph.solves, 0);
+  EXPECT_TRUE(result->edit.poses.empty());
+}
+
+TEST(SiteRegistration, APairsRegistrationIsOnePoseEditOfTheSource) {
+  const auto truth = testing::RingPoses(2, 5);
+  std::mt19937_64 rng(1);
+  PairRegistration r = NoisyLink(truth[0], truth[1], 0, 0, rng, false);
+  r.method = "icp";
+  r.residual_rms = 0.0012;
+  const PoseEdit edit = PairPoseEdit(1, truth[0], 3, r);
+  EXPECT_EQ(edit.description, "register scan 3 to scan 1 (icp, rms 1.2 mm)");
+  ASSERT_EQ(edit.poses.size(), 1u);
+  EXPECT_EQ(edit.poses[0].first, 3u);
+  const auto pose = FromPose(edit.poses[0].second);
+  ASSERT_TRUE(pose.ok());
+  EXPECT_LT(TranslationError(*pose, truth[1]), 1e-9);
+  EXPECT_LT(RotationErrorDegrees(*pose, truth[1]), 1e-6);
+}
+
 TEST(SiteRegistration, RefusesASiteOfOneScan) {
   const auto result = RegisterSite({SiteScan{}}, {});
   ASSERT_FALSE(result.ok());
