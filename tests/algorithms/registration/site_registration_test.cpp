@@ -1,12 +1,13 @@
 // The site pipeline: pairs chosen by overlapping world boxes, a pair function passed in (here
 // the truth plus noise, or one that fails), the pose graph, and the result as one pose version —
-// over synthetic stations, and end to end over a simulated 8-station hall in an archive whose
-// poses were perturbed through the pose history (restored to < 0.02°, < 2 mm; undo gives the
-// perturbed poses back exactly).
+// over synthetic stations (with poses or none), and end to end over simulated 8-station halls,
+// pipe racks and monuments in an archive whose poses were perturbed through the pose history
+// (restored to < 0.02°, < 2 mm; undo gives the perturbed poses back exactly).
 #include "algorithms/registration/site_registration.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 
 #include "storage/archive_meta.hpp"
@@ -146,6 +147,29 @@ TEST(SiteRegistration, APairsRegistrationIsOnePoseEditOfTheSource) {
   EXPECT_LT(RotationErrorDegrees(*pose, truth[1]), 1e-6);
 }
 
+TEST(SiteRegistration, ScansWithNoPoseArePairedWithEveryScanAndPlacedByTheLinks) {
+  const auto truth = testing::RingPoses(6, 10);
+  auto scans = RingScans(truth, 7);
+  std::map<std::uint32_t, RigidTransform> by_id;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    by_id[scans[i].scan] = truth[i];
+    if (i > 0) {
+      scans[i].has_pose = false;
+      scans[i].world_from_scan = {};
+    }
+  }
+  const auto result = RegisterSite(scans, TruthRegistrar(by_id, 0.005, 0.001, 6));
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_EQ(result->pairs.size(), 15u);  // nothing rules a pair out without poses
+  ASSERT_EQ(result->edit.poses.size(), 5u);
+  for (const auto& [scan, pose] : result->edit.poses) {
+    const auto rigid = FromPose(pose);
+    ASSERT_TRUE(rigid.ok());
+    EXPECT_LT(RotationErrorDegrees(*rigid, by_id.at(scan)), 0.02) << scan;
+    EXPECT_LT(TranslationError(*rigid, by_id.at(scan)), 0.002) << scan;
+  }
+}
+
 TEST(SiteRegistration, RefusesASiteOfOneScan) {
   const auto result = RegisterSite({SiteScan{}}, {});
   ASSERT_FALSE(result.ok());
@@ -161,10 +185,12 @@ std::vector<ScanInfo> Scans(const std::string& archive) {
   return scans.ok() ? *scans : std::vector<ScanInfo>{};
 }
 
-TEST(SiteRegistration, RestoresAPerturbedSimulatedHallThroughThePoseHistory) {
+class SiteRegistrationScene : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SiteRegistrationScene, RestoresPerturbedPosesThroughThePoseHistory) {
   TempDir dir;
   const std::string cli = ASBUILT_CLI, archive = dir.Sub("a");
-  const auto simulated = RunCommand({cli, "simulate", "--scene", "hall", "--stations", "8",
+  const auto simulated = RunCommand({cli, "simulate", "--scene", GetParam(), "--stations", "8",
                                      "--grid", "360x180", "-o", dir.Sub("h.ptx"), "--quiet"});
   ASSERT_EQ(simulated.exit_code, 0) << simulated.err;
   const auto ingested = RunCommand({cli, "ingest", archive, dir.Sub("h.ptx"), "--quiet"});
@@ -214,7 +240,7 @@ TEST(SiteRegistration, RestoresAPerturbedSimulatedHallThroughThePoseHistory) {
     // The world box follows the pose: it holds the moved scanner box.
     EXPECT_EQ(s.stats.bbox_world, WorldBoxOf(s.stats.bbox_scanner, s.pose));
   }
-  std::printf("hall, 8 stations: %zu pairs, worst error after %.5f deg %.3f mm\n",
+  std::printf("%s, 8 stations: %zu pairs, worst error after %.5f deg %.3f mm\n", GetParam(),
               result->pairs.size(), worst_deg, worst_mm);
   EXPECT_LT(worst_deg, 0.02);
   EXPECT_LT(worst_mm, 2);
@@ -233,6 +259,14 @@ TEST(SiteRegistration, RestoresAPerturbedSimulatedHallThroughThePoseHistory) {
     EXPECT_EQ(original[i].stats.bbox_world, ingested_scans[i].stats.bbox_world);
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Scenes, SiteRegistrationScene,
+                         ::testing::Values("hall", "pipe-rack", "monument"),
+                         [](const auto& param_info) {
+                           std::string name = param_info.param;
+                           name.erase(std::remove(name.begin(), name.end(), '-'), name.end());
+                           return name;
+                         });
 
 }  // namespace
 }  // namespace asbuilt
