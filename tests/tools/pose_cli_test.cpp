@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "engine/run/archive_lock.hpp"
 #include "storage/rigid_transform.hpp"
 #include "tests/support/run_command.hpp"
 #include "tests/support/server_process.hpp"
@@ -108,7 +109,16 @@ TEST(PoseCli, SetHistoryUndoRedo) {
       Cli({"pose", a, "set", "--scan", "9", "--pose", "1,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1"}).exit_code,
       2);
   EXPECT_EQ(Cli({"pose", a, "set", "--scan", "0"}).exit_code, 1);
+  // A writer holding the archive (an ingest, a visitor job) keeps pose changes out.
+  {
+    auto lock = ArchiveLock::Acquire(a, "ingest");
+    ASSERT_TRUE(lock.ok()) << lock.status().ToString();
+    const auto locked = Cli({"pose", a, "undo"});
+    EXPECT_NE(locked.exit_code, 0);
+    EXPECT_NE(locked.err.find("ingest"), std::string::npos) << locked.err;
+  }
   EXPECT_EQ(Json(Cli({"pose", a, "history", "--json"}))["versions"].size(), 1u);
+  EXPECT_EQ(Json(Cli({"pose", a, "history", "--json"}))["head"], 1);
 }
 
 TEST(PoseCli, AMovedScansWorldExportAndBoxQueryMoveWithIt) {
