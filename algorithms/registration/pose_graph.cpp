@@ -10,6 +10,7 @@
 #include <memory>
 #include <numeric>
 #include <optional>
+#include <utility>
 
 #include "algorithms/registration/link_graph.hpp"
 
@@ -155,7 +156,7 @@ ceres::LossFunction* MakeLoss(const PoseGraphOptions& options) {
 ceres::Solver::Summary Solve(std::vector<NodeState>& states, const std::vector<bool>& fixed,
                              const std::vector<GraphLink>& links,
                              const std::vector<LinkCost>& costs, const std::vector<bool>& active,
-                             const PoseGraphOptions& options) {
+                             const PoseGraphOptions& options, bool robust) {
   ceres::Problem problem;
   std::vector<bool> added(states.size(), false);
   auto add = [&](std::size_t node) {
@@ -175,8 +176,8 @@ ceres::Solver::Summary Solve(std::vector<NodeState>& states, const std::vector<b
     add(b);
     problem.AddResidualBlock(
         new ceres::AutoDiffCostFunction<LinkCost, 6, 4, 3, 4, 3>(new LinkCost(costs[l])),
-        MakeLoss(options), states[a].q.data(), states[a].t.data(), states[b].q.data(),
-        states[b].t.data());
+        robust ? MakeLoss(options) : nullptr, states[a].q.data(), states[a].t.data(),
+        states[b].q.data(), states[b].t.data());
   }
   ceres::Solver::Options solver;
   solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
@@ -246,20 +247,25 @@ Result<PoseGraphResult> AdjustPoseGraph(const std::vector<PoseGraphNode>& nodes,
   for (std::size_t i = 0; i < n; ++i)
     states[i] = StateOf(options.start_from_given || !reached[i] ? given[i] : tree.chained[i]);
 
-  // (2), (3) Solve; reject the worst link above the χ² bound that is no bridge; solve again.
+  // (2) The robust solve, which a bad link cannot drag far; (3) plain least squares from there,
+  // the worst link above the χ² bound that is no bridge rejected and the rest solved again, until
+  // none is (the χ² test is of the maximum-likelihood fit, which the robust loss would bias by
+  // down-weighting good links with larger residuals).
   std::vector<bool> active(graph.size(), true);
   result.links.resize(graph.size());
   std::vector<double> chi2(graph.size(), 0);
   result.converged = graph.empty();  // nothing to adjust: the poses stand as given
-  for (std::size_t round = 0; round <= graph.size(); ++round) {
+  bool robust = options.loss != RobustLoss::kNone;
+  for (std::size_t round = 0; round <= graph.size() + 1; ++round) {
     if (std::none_of(active.begin(), active.end(), [](bool a) { return a; })) break;
-    const auto summary = Solve(states, fixed, graph, costs, active, options);
+    const auto summary = Solve(states, fixed, graph, costs, active, options, robust);
     ++result.solves;
     result.iterations += static_cast<int>(summary.iterations.size());
     if (round == 0) result.initial_cost = summary.initial_cost;
     result.final_cost = summary.final_cost;
     result.converged = summary.termination_type == ceres::CONVERGENCE;
     result.solver_summary = summary.BriefReport();
+    if (std::exchange(robust, false)) continue;
     std::optional<std::size_t> worst;
     for (std::size_t l = 0; l < graph.size(); ++l) {
       const auto& a = states[graph[l].target];
@@ -305,7 +311,7 @@ Result<PoseGraphResult> AdjustPoseGraph(const std::vector<PoseGraphNode>& nodes,
       r.note = "joins scans not connected to a fixed scan: not adjusted";
     } else if (r.rejected) {
       r.note = "rejected: chi2 " + std::to_string(chi2[l]) + " over " +
-               std::to_string(options.reject_chi2) + " after the robust adjustment (" +
+               std::to_string(options.reject_chi2) + " after the adjustment (" +
                std::to_string(votes[l].open) + " of " +
                std::to_string(votes[l].open + votes[l].closed) + " triangles open)";
     } else if (chi2[l] > options.reject_chi2) {

@@ -7,10 +7,12 @@
 // The steps: (1) each link is voted on by the triangles it closes (link_graph.hpp) and the poses
 // are chained along a spanning tree of the most consistent links from the fixed scans (unless
 // `start_from_given`); (2) Ceres minimises Σ ρ(‖L_ijᵀ e_ij‖²) over the free poses (unit
-// quaternion and translation each; ρ Cauchy or Huber), the fixed ones held; (3) the link with
-// the largest χ² = e_ijᵀ Ω_ij e_ij above `reject_chi2` is rejected and (2) repeated, until none is
-// — a link whose removal would cut the graph is never rejected, only flagged. So one bad link
-// cannot bend the site: it is down-weighted by ρ, then taken out and named.
+// quaternion and translation each; ρ Cauchy or Huber), the fixed ones held; (3) from there plain
+// least squares, and the link with the largest χ² = e_ijᵀ Ω_ij e_ij above `reject_chi2` is
+// rejected and (3) repeated, until none is (Baarda's data snooping, one link at a time) — a link
+// whose removal would cut the graph is never rejected, only flagged. So one bad link cannot bend
+// the site: ρ keeps it from dragging the start, the test takes it out and names it, and the
+// final poses are the least-squares fit of the links kept.
 //
 // The residual e = (rotation vector, translation) of E = Z⁻¹ ∘ (X_target⁻¹ ∘ X_source): the
 // correction applied on the source side (X_target⁻¹ ∘ X_source = Z ∘ E, so in the source's frame),

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <limits>
 
 #include "tests/algorithms/registration/ring_site.hpp"
@@ -175,6 +176,46 @@ TEST(PoseGraph, ABridgeIsFlaggedNotRejected) {
   EXPECT_NEAR(result->nodes[1].world_from_scan.translation[0], 5, 1e-6);
   EXPECT_GT(result->links[0].translation_mm_before, 4999);
   EXPECT_LT(result->links[0].translation_mm_after, 1e-3);
+}
+
+// A site of hundreds of scans: 200 stations on a ring of 100 m, links to the next three (600),
+// five of them wrong — exactly those five rejected, in well under a second. The error left is
+// the links' noise carried 300 m around the ring.
+TEST(PoseGraph, TwoHundredStationsWithFiveWrongLinks) {
+  constexpr int kMany = 200;
+  const auto truth = RingPoses(kMany, 100);
+  std::mt19937_64 rng(7);
+  std::vector<PoseGraphNode> nodes;
+  for (int i = 0; i < kMany; ++i)
+    nodes.push_back({static_cast<std::uint32_t>(i), truth[i], i == 0});
+  std::vector<PoseGraphLink> links;
+  for (int step = 1; step <= 3; ++step)
+    for (int i = 0; i < kMany; ++i) {
+      const int j = (i + step) % kMany;
+      links.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j),
+                       NoisyLink(truth[i], truth[j], kSigmaDeg, kSigmaM, rng)});
+    }
+  const std::vector<std::size_t> wrong{7, 250, 333, 480, 555};
+  for (const std::size_t l : wrong)
+    links[l].registration.target_from_source = Compose(links[l].registration.target_from_source,
+                                                       *FromAxisAngle({0, 0, 1}, 5, {0.4, 0, 0}));
+  const auto start = std::chrono::steady_clock::now();
+  const auto result = AdjustPoseGraph(nodes, links);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  for (std::size_t l = 0; l < links.size(); ++l)
+    EXPECT_EQ(result->links[l].rejected, std::find(wrong.begin(), wrong.end(), l) != wrong.end())
+        << l << ": " << result->links[l].note << " chi2 " << result->links[l].chi2_after;
+  const Errors adjusted = WorstError(truth, Poses(*result));
+  std::printf(
+      "200 scans, 600 links: %.2f s, %d solves, %d iterations; worst error %.4f deg "
+      "%.2f mm\n",
+      seconds, result->solves, result->iterations, adjusted.rotation_deg,
+      1e3 * adjusted.translation_m);
+  EXPECT_LT(adjusted.rotation_deg, 0.05);
+  EXPECT_LT(adjusted.translation_m, 0.05);
+  EXPECT_LT(seconds, 20);
 }
 
 TEST(PoseGraph, RefusesLinksToUnknownScansAndDuplicateScans) {
