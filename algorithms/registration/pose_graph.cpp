@@ -251,10 +251,14 @@ Result<PoseGraphResult> AdjustPoseGraph(const std::vector<PoseGraphNode>& nodes,
   // the worst link above the χ² bound that is no bridge rejected and the rest solved again, until
   // none is (the χ² test is of the maximum-likelihood fit, which the robust loss would bias by
   // down-weighting good links with larger residuals).
-  std::vector<bool> active(graph.size(), true);
+  // Links among scans no fixed scan reaches stay out: their poses would float free (no gauge).
+  std::vector<bool> active(graph.size());
+  for (std::size_t l = 0; l < graph.size(); ++l)
+    active[l] = reached[graph[l].target] && reached[graph[l].source];
   result.links.resize(graph.size());
   std::vector<double> chi2(graph.size(), 0);
-  result.converged = graph.empty();  // nothing to adjust: the poses stand as given
+  // Nothing to adjust: the poses stand as given.
+  result.converged = std::none_of(active.begin(), active.end(), [](bool a) { return a; });
   bool robust = options.loss != RobustLoss::kNone;
   for (std::size_t round = 0; round <= graph.size() + 1; ++round) {
     if (std::none_of(active.begin(), active.end(), [](bool a) { return a; })) break;

@@ -156,6 +156,8 @@ TEST(PoseGraph, ReportsDisconnectedScansAndLeavesThemAsGiven) {
   const auto result = AdjustPoseGraph(ring.nodes, ring.links);
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   EXPECT_EQ(result->disconnected, (std::vector<std::uint32_t>{77, 78}));
+  EXPECT_TRUE(result->converged) << result->solver_summary;
+  EXPECT_FALSE(result->links.back().rejected);
   EXPECT_EQ(result->nodes[kStations].world_from_scan.translation, ring.truth[4].translation);
   EXPECT_NE(result->links.back().note.find("not connected"), std::string::npos);
 }
