@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <map>
 
+#include "algorithms/registration/site_report.hpp"
 #include "storage/archive_meta.hpp"
 #include "storage/pose_history.hpp"
 #include "tests/algorithms/registration/ring_site.hpp"
@@ -90,6 +91,21 @@ TEST(SiteRegistration, RegistersOverlappingPairsAndReportsTheOnesThatFail) {
     EXPECT_LT(TranslationError(*rigid, by_id.at(scan)), 0.002) << scan;
   }
   EXPECT_NE(result->edit.description.find("register site: 8 scans"), std::string::npos);
+
+  // The JSON report says the same.
+  const nlohmann::json report = SiteReportJson(*result);
+  EXPECT_EQ(report["pairs"].size(), result->pairs.size());
+  EXPECT_EQ(report["links"].size(), result->link_pairs.size());
+  EXPECT_EQ(report["cycles"].size(), result->graph.cycles.size());
+  EXPECT_EQ(report["poses"].size(), 7u);
+  EXPECT_TRUE(report["solver"]["converged"].get<bool>());
+  int unlinked = 0;
+  for (const auto& p : report["pairs"])
+    unlinked += p["linked"].get<bool>() ? 0 : 1;
+  EXPECT_EQ(unlinked, 2);
+  for (const auto& l : report["links"])
+    EXPECT_LT(l["after"]["translation_mm"].get<double>(),
+              l["before"]["translation_mm"].get<double>() + 1e-9);
 }
 
 TEST(SiteRegistration, AScanNoPairReachesIsReportedAndKeepsItsPose) {
