@@ -16,9 +16,13 @@ add_library(asbuilt_registration STATIC
   scan_cloud.cpp
   icp.cpp
   global_alignment.cpp
+  link_graph.cpp
+  pose_graph.cpp
+  site_registration.cpp
+  site_report.cpp
 )
 target_link_libraries(asbuilt_registration PUBLIC asbuilt_algorithms nlohmann_json::nlohmann_json
-                      PRIVATE asbuilt_model_solids Eigen3::Eigen TBB::tbb asbuilt_warnings)
+                      PRIVATE asbuilt_model_solids Ceres::ceres Eigen3::Eigen TBB::tbb asbuilt_warnings)
 # PCL (FPFH features and SampleConsensusPrerejective) for the global alignment, in
 # global_alignment.cpp only.
 find_package(PCL 1.13 REQUIRED COMPONENTS common search kdtree features registration)
