@@ -1,6 +1,7 @@
 // `asbuilt simulate --scene NAME|scene.json --stations N|stations.json [--grid COLSxROWS]
-//  -o OUT.ptx|- [--truth TRUTH.json] [--labels FILE] [--seed S]`: synthetic terrestrial laser
-// scans of a scene as PTX, with the ground truth (objects, stations, per-cell labels).
+//  -o OUT.ptx|- [--truth TRUTH.json] [--labels FILE] [--seed S] [--model-out M.off]
+//  [--layers-out DIR]`: synthetic terrestrial laser scans of a scene as PTX, with the ground truth
+// (objects, damage regions, stations, per-cell labels) and the scene's undamaged solid model.
 #include <oneapi/tbb/task_arena.h>
 
 #include <CLI/CLI.hpp>
@@ -10,6 +11,8 @@
 #include <memory>
 #include <string>
 
+#include "engine/formats/mesh_file_writer.hpp"
+#include "engine/formats/output_file.hpp"
 #include "engine/run/progress.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/simulator/builtin_scenes.hpp"
@@ -27,6 +30,8 @@ struct SimulateOptions {
   std::string truth;
   std::string labels;
   std::uint64_t seed = 1;
+  std::string model_out;   // the undamaged solid as one closed mesh
+  std::string layers_out;  // a folder for its layers, layer-K.off
 };
 
 // A path to an existing file or anything ending in .json is a scene file; else a built-in name.
@@ -78,8 +83,49 @@ Result<std::vector<sim::Station>> LoadStations(const SimulateOptions& options,
   return stations;
 }
 
+Status WriteSlabMesh(const sim::SlabModel& model, std::size_t first, std::size_t end,
+                     const std::string& path) {
+  ASBUILT_ASSIGN_OR_RETURN(const MeshFileFormat format, ParseMeshFileFormat(path));
+  const sim::ClosedMesh mesh = sim::BuildSlabMesh(model, first, end);
+  ASBUILT_ASSIGN_OR_RETURN(const std::unique_ptr<OutputFile> out, OutputFile::Open(path));
+  // 6 decimals: micrometres, exact for the models' millimetre dimensions.
+  MeshFileWriter writer(*out, format, "undamaged solid written by asbuilt simulate", 6);
+  ASBUILT_RETURN_IF_ERROR(writer.Begin(mesh.vertices.size(), mesh.triangles.size()));
+  for (const sim::Vec3& v : mesh.vertices)
+    ASBUILT_RETURN_IF_ERROR(writer.Vertex({v.x(), v.y(), v.z()}, 0.0f));
+  for (const auto& t : mesh.triangles)
+    ASBUILT_RETURN_IF_ERROR(writer.Face(t[0], t[1], t[2]));
+  return out->Commit();
+}
+
+// --model-out and --layers-out: the scene's undamaged solid, whole and layer by layer.
+Status WriteModelFiles(const SimulateOptions& options, const sim::Scene& scene) {
+  if (options.model_out.empty() && options.layers_out.empty()) return Status::Ok();
+  if (!scene.model)
+    return Status::InvalidArgument("--model-out/--layers-out: scene '" + scene.name +
+                                   "' has no undamaged solid model (monument-damaged has one)");
+  const sim::SlabModel& model = *scene.model;
+  if (!options.model_out.empty())
+    ASBUILT_RETURN_IF_ERROR(WriteSlabMesh(model, 0, model.slabs.size(), options.model_out));
+  if (options.layers_out.empty()) return Status::Ok();
+  std::error_code error;
+  std::filesystem::create_directories(options.layers_out, error);
+  if (error)
+    return Status::IoError(options.layers_out + ": cannot create the folder: " + error.message());
+  std::size_t first = 0;
+  for (std::size_t k = 0; k < model.layer_ends.size(); ++k) {
+    const std::string path =
+        (std::filesystem::path(options.layers_out) / ("layer-" + std::to_string(k + 1) + ".off"))
+            .string();
+    ASBUILT_RETURN_IF_ERROR(WriteSlabMesh(model, first, model.layer_ends[k], path));
+    first = model.layer_ends[k];
+  }
+  return Status::Ok();
+}
+
 Status RunSimulate(const SimulateOptions& options, const CommonOptions& common) {
   ASBUILT_ASSIGN_OR_RETURN(sim::Scene scene, LoadScene(options.scene));
+  ASBUILT_RETURN_IF_ERROR(WriteModelFiles(options, scene));
   ASBUILT_ASSIGN_OR_RETURN(std::vector<sim::Station> stations, LoadStations(options, scene));
   std::uint64_t cells = 0;
   for (const sim::Station& station : stations)
@@ -160,6 +206,11 @@ void AddSimulateCommand(CLI::App& app, Invocation& invocation) {
                       "Write the true object id of every cell (binary, tools/README.md)");
   command->add_option("--seed", options->seed, "Random seed: the same seed gives the same bytes")
       ->capture_default_str();
+  command->add_option("--model-out", options->model_out,
+                      "Write the scene's undamaged solid as one closed mesh (PLY, OBJ, OFF, STL "
+                      "by extension; scenes with a model: monument-damaged)");
+  command->add_option("--layers-out", options->layers_out,
+                      "Write the undamaged solid's layers as closed meshes DIR/layer-K.off");
 }
 
 }  // namespace asbuilt::cli

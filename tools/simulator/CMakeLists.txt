@@ -13,6 +13,9 @@ add_library(asbuilt_simulator STATIC
   simulator.cpp
   scene_json.cpp
   builtin_scenes.cpp
+  prism.cpp
+  csg.cpp
+  slab_model.cpp
 )
 target_link_libraries(asbuilt_simulator
   PUBLIC asbuilt_storage Eigen3::Eigen TBB::tbb nlohmann_json::nlohmann_json

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "tools/simulator/csg.hpp"
+
 namespace asbuilt::sim {
 namespace {
 
@@ -110,6 +112,12 @@ class SceneBuilder {
       if (Status status = PrepareShape(scene_.objects[i].shape); !status.ok())
         return Status::Internal("built-in scene " + scene_.name + ": object " + std::to_string(i) +
                                 " (" + scene_.objects[i].name + "): " + status.message());
+    }
+    if (Status status = ValidateSubtractions(scene_.objects); !status.ok())
+      return Status::Internal("built-in scene " + scene_.name + ": " + status.message());
+    if (scene_.model) {
+      if (Status status = ValidateSlabModel(*scene_.model); !status.ok())
+        return Status::Internal("built-in scene " + scene_.name + ": " + status.message());
     }
     return std::move(scene_);
   }
@@ -458,6 +466,69 @@ Result<Scene> Monument() {
   return b.Finish();
 }
 
+// ---- monument-damaged ----------------------------------------------------------------------
+
+// The monument's four terraces with plane faces (the undamaged model M^S is then exact), and three
+// known damages with analytic volumes: a V-shaped breach cut through the front of the lowest
+// terrace, a hemispherical cavity in the same façade and a ramp of earth added in front of it.
+Result<Scene> MonumentDamaged() {
+  SceneBuilder b("monument-damaged");
+  PlaneShape ground;
+  b.Add(ground, "ground", "ground", 0.3);
+  SlabModel model;
+  for (int k = 0; k < 4; ++k) {
+    // Terrace k: a 30 − 6k m square, 2 m high, standing on the one below. The scene's box reaches
+    // down to the ground (no coincident faces between boxes); the model stacks slabs.
+    const double side = 30.0 - 6.0 * k, top = 2.0 * (k + 1);
+    b.Box({0, 0, 0.5 * top}, {side, side, top}, Mat3::Identity(),
+          "terrace " + std::to_string(k + 1), "terrace", 0.4);
+    model.slabs.push_back(Slab{Vec2::Zero(), Vec2(side, side), top - 2.0, top});
+  }
+  model.layer_ends = {1, 2, 4};  // three layers: terrace 1, terrace 2, terraces 3 and 4
+  b.scene().model = model;
+  const std::uint32_t terrace1 = 1;
+  const double front = -15.0;  // the façade plane y = −15 of terrace 1 (top at z = 2)
+  {
+    // Breach: a V notch, apex at z = 0.6, 3 m wide at the terrace top, 1.6 m deep into the façade.
+    // The cutter reaches 0.5 m beyond the façade and above the top so that no face of it is
+    // coplanar with the terrace's; removed: the triangle below z = 2 × the depth.
+    const double x = 6.0, apex = 0.6, width = 3.0, depth = 1.6, over = 0.5;
+    const double slope = 0.5 * width / (2.0 - apex);  // half-width per metre of height
+    const double half_top = slope * (2.0 + over - apex);
+    PrismShape s;
+    s.vertices = {Vec3(x, front - over, apex), Vec3(x + half_top, front - over, 2.0 + over),
+                  Vec3(x - half_top, front - over, 2.0 + over)};
+    s.extrude = Vec3(0, depth + over, 0);
+    SceneObject& breach = b.Add(s, "breach", "damage", 0.4);
+    breach.subtract_from = {terrace1};
+    breach.damage = DamageTruth{"removed", 0.5 * width * (2.0 - apex) * depth,
+                                Aabb{Vec3(x - 0.5 * width, front, apex),
+                                     Vec3(x + 0.5 * width, front + depth, 2.0)}};
+  }
+  {
+    // Cavity: a sphere centred on the façade; the hemisphere inside the terrace is removed.
+    const Vec3 c(-2.0, front, 1.0);
+    const double r = 0.6;
+    SceneObject& cavity = b.Add(SphereShape{c, r}, "cavity", "damage", 0.4);
+    cavity.subtract_from = {terrace1};
+    cavity.damage = DamageTruth{"removed", 2.0 / 3.0 * kPi * r * r * r,
+                                Aabb{Vec3(c.x() - r, front, c.z() - r),
+                                     Vec3(c.x() + r, front + r, c.z() + r)}};
+  }
+  {
+    // Ramp: a wedge of earth against the façade, 1.5 m high at the wall, 4 m long, 3 m wide.
+    const double x0 = -9.0, width = 3.0, height = 1.5, length = 4.0;
+    PrismShape s;
+    s.vertices = {Vec3(x0, front, 0), Vec3(x0, front, height), Vec3(x0, front - length, 0)};
+    s.extrude = Vec3(width, 0, 0);
+    SceneObject& ramp = b.Add(s, "ramp", "damage", 0.35);
+    ramp.damage = DamageTruth{"added", 0.5 * height * length * width,
+                              Aabb{Vec3(x0, front - length, 0), Vec3(x0 + width, front, height)}};
+  }
+  b.scene().station_area = StationArea{{-12, -25}, {12, -20}, 1.6};
+  return b.Finish();
+}
+
 // ---- targets --------------------------------------------------------------------------------
 
 Result<Scene> Targets() {
@@ -502,13 +573,14 @@ Result<Scene> Targets() {
 }  // namespace
 
 std::vector<std::string> BuiltinSceneNames() {
-  return {"pipe-rack", "hall", "monument", "targets"};
+  return {"pipe-rack", "hall", "monument", "monument-damaged", "targets"};
 }
 
 Result<Scene> BuiltinScene(std::string_view name) {
   if (name == "pipe-rack") return PipeRack();
   if (name == "hall") return Hall();
   if (name == "monument") return Monument();
+  if (name == "monument-damaged") return MonumentDamaged();
   if (name == "targets") return Targets();
   std::string known;
   for (const std::string& n : BuiltinSceneNames())

@@ -4,6 +4,8 @@
 #include <array>
 #include <numeric>
 
+#include "tools/simulator/csg.hpp"
+
 namespace asbuilt::sim {
 namespace {
 
@@ -130,9 +132,16 @@ void Bvh::BuildNode(const std::vector<Aabb>& boxes, const std::vector<Vec3>& cen
   BuildNode(boxes, centroids, left + 1, mid, end, level + 1);
 }
 
-RayCaster::RayCaster(const std::vector<SceneObject>& objects) : objects_(&objects) {
+RayCaster::RayCaster(const std::vector<SceneObject>& objects)
+    : objects_(&objects), cutters_of_(objects.size()) {
   std::vector<Aabb> boxes;
   for (std::size_t i = 0; i < objects.size(); ++i) {
+    if (!objects[i].subtract_from.empty()) {
+      for (std::uint32_t target : objects[i].subtract_from)
+        cutters_of_[target].push_back(static_cast<std::uint32_t>(i));
+      any_cutter_ = true;
+      continue;
+    }
     if (auto box = ShapeBounds(objects[i].shape)) {
       boxes.push_back(*box);
       bounded_.push_back(static_cast<std::uint32_t>(i));
@@ -144,6 +153,58 @@ RayCaster::RayCaster(const std::vector<SceneObject>& objects) : objects_(&object
 }
 
 bool RayCaster::Cast(const Ray& ray, double tmin, double tmax, CastResult& out) const {
+  if (!any_cutter_) return CastSurfaces(ray, tmin, tmax, out);
+  // Walk the surfaces in order. A hit on a solid inside one of its cutters is removed material:
+  // skip it, and the cutter's exit becomes a candidate surface if it lies inside the solid
+  // (csg.hpp). The first surface not removed, or an earlier candidate, is the answer.
+  CastResult cut;
+  cut.t = tmax;
+  double from = tmin;
+  CastResult hit;
+  while (CastSurfaces(ray, from, cut.t, hit)) {
+    bool removed = false;
+    for (std::uint32_t cutter : cutters_of_[static_cast<std::size_t>(hit.object)]) {
+      RayInterval span;
+      if (!CutterInterval((*objects_)[cutter].shape, ray, span)) continue;
+      if (!(span.t0 < hit.t && hit.t < span.t1)) continue;
+      removed = true;
+      if (span.t1 < cut.t && span.t1 > tmin &&
+          CutterExitVisible(cutter, ray.origin + span.t1 * ray.direction)) {
+        cut.t = span.t1;
+        cut.normal = span.normal1;
+        cut.object = static_cast<std::int32_t>(cutter);
+      }
+    }
+    if (!removed) {
+      out = hit;
+      return true;
+    }
+    // Past the removed surface; the relative step keeps it from being found again by rounding.
+    from = hit.t + 1e-12 * std::max(1.0, hit.t);
+  }
+  out = cut;
+  return out.object >= 0;
+}
+
+bool RayCaster::CutterExitVisible(std::uint32_t cutter, const Vec3& p) const {
+  const std::vector<SceneObject>& objects = *objects_;
+  for (std::uint32_t target : objects[cutter].subtract_from) {
+    if (!SolidContains(objects[target].shape, p)) continue;
+    bool inside_other = false;
+    for (std::uint32_t other : cutters_of_[target]) {
+      if (other == cutter) continue;
+      RayInterval span;
+      const Ray probe{p, Vec3::UnitZ()};
+      // p strictly inside the other convex cutter: the vertical line's interval holds it.
+      inside_other |= CutterInterval(objects[other].shape, probe, span) && span.t0 < 0 &&
+                      span.t1 > 0;
+    }
+    if (!inside_other) return true;
+  }
+  return false;
+}
+
+bool RayCaster::CastSurfaces(const Ray& ray, double tmin, double tmax, CastResult& out) const {
   const std::vector<SceneObject>& objects = *objects_;
   out.object = -1;
   out.t = tmax;

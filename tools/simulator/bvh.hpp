@@ -2,7 +2,7 @@
 //
 // Owns: Bvh (binned-SAH build over item boxes, nearest-first traversal) and RayCaster (the
 // nearest hit of a ray with the scene's objects: bounded shapes through the BVH, unbounded ones
-// — infinite planes — tested directly).
+// — infinite planes — tested directly; subtracting objects, csg.hpp, applied to their targets).
 // Thread-safety: both are immutable after construction; Traverse()/Cast() are const and may run
 // on any number of threads at once. The RayCaster keeps a reference to the objects it was built
 // on: they must outlive it and must not change.
@@ -56,14 +56,23 @@ class RayCaster {
   // `objects` must have been prepared (PrepareShape) and must outlive the caster.
   explicit RayCaster(const std::vector<SceneObject>& objects);
 
-  // Nearest hit in (tmin, tmax); false (out.object = -1) when none.
+  // Nearest hit in (tmin, tmax); false (out.object = -1) when none. A hit on the far side of a
+  // cutter (material removed from a solid) reports the cutter's object.
   bool Cast(const Ray& ray, double tmin, double tmax, CastResult& out) const;
 
   const Bvh& bvh() const { return bvh_; }
   const std::vector<SceneObject>& objects() const { return *objects_; }
 
  private:
+  // The nearest surface of any object but the cutters, ignoring subtraction.
+  bool CastSurfaces(const Ray& ray, double tmin, double tmax, CastResult& out) const;
+  // The cutter's exit at `p` is a visible surface: p lies in one of its targets and in no other
+  // cutter of that target.
+  bool CutterExitVisible(std::uint32_t cutter, const Vec3& p) const;
+
   const std::vector<SceneObject>* objects_;
+  std::vector<std::vector<std::uint32_t>> cutters_of_;  // per object, the cutters removing from it
+  bool any_cutter_ = false;
   Bvh bvh_;
   std::vector<std::uint32_t> bounded_;    // BVH item → object index
   std::vector<std::uint32_t> unbounded_;  // object indices tested on every ray

@@ -40,7 +40,8 @@ const char* ShapeTypeName(const Shape& shape) {
                  [](const BoxShape&) { return "box"; }, [](const SphereShape&) { return "sphere"; },
                  [](const CylinderShape&) { return "cylinder"; },
                  [](const ConeShape&) { return "cone"; }, [](const TorusShape&) { return "torus"; },
-                 [](const HeightFieldShape&) { return "heightfield"; }},
+                 [](const HeightFieldShape&) { return "heightfield"; },
+                 [](const PrismShape&) { return "prism"; }},
       shape);
 }
 

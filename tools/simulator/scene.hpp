@@ -16,12 +16,14 @@
 #include "storage/status.hpp"
 #include "tools/simulator/geometry.hpp"
 #include "tools/simulator/heightfield.hpp"
+#include "tools/simulator/prism.hpp"
+#include "tools/simulator/slab_model.hpp"
 #include "tools/simulator/torus.hpp"
 
 namespace asbuilt::sim {
 
 using Shape = std::variant<PlaneShape, RectangleShape, PolygonShape, BoxShape, SphereShape,
-                           CylinderShape, ConeShape, TorusShape, HeightFieldShape>;
+                           CylinderShape, ConeShape, TorusShape, HeightFieldShape, PrismShape>;
 
 // Validates the shape's parameters and computes its derived fields.
 Status PrepareShape(Shape& shape);
@@ -29,8 +31,17 @@ bool IntersectShape(const Shape& shape, const Ray& ray, double tmin, double tmax
 // nullopt for an unbounded shape (the infinite plane).
 std::optional<Aabb> ShapeBounds(const Shape& shape);
 // The scene-JSON "type" of the shape: "plane", "rectangle", "polygon", "box", "sphere",
-// "cylinder", "cone", "torus", "heightfield".
+// "cylinder", "cone", "torus", "heightfield", "prism".
 const char* ShapeTypeName(const Shape& shape);
+
+// The truth of one damage region of a scene: material removed (a subtracting object) or added
+// (a new solid), with its exact volume and the box that bounds the changed material, as the
+// scene's author computed them analytically (the simulator cannot for a general scene).
+struct DamageTruth {
+  std::string kind;  // "removed" | "added"
+  double volume_m3 = 0;
+  Aabb box;
+};
 
 struct SceneObject {
   std::string name;     // free text, e.g. "pipe NPS 8 run 2"
@@ -38,6 +49,10 @@ struct SceneObject {
   std::string group;    // objects that form one item share it (the three plates of an I-beam)
   double albedo = 0.5;  // diffuse reflectance at the scanner's wavelength, 0..1
   Shape shape;
+  // Non-empty: this object is a cutter (csg.hpp) removing its volume from these objects (by
+  // index); it is seen only where it lies inside one of them.
+  std::vector<std::uint32_t> subtract_from;
+  std::optional<DamageTruth> damage;  // set on the objects that are a scene's known damage
 };
 
 // Everything about how one scan is measured. Defaults model a phase-based scanner such as the
@@ -98,6 +113,9 @@ struct Scene {
   ScannerSettings scanner;  // defaults for its stations
   std::optional<StationArea> station_area;
   std::vector<Station> stations;  // stations the scene suggests (possibly none)
+  // The scene's undamaged solid as stacked slabs, where a built-in scene has one
+  // (monument-damaged): the model M^S a scan of the damage updates. Not carried by scene JSON.
+  std::optional<SlabModel> model;
 };
 
 // N stations for `scene`: the scene's own first N stations when it has that many (with the

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "tools/simulator/beam_model.hpp"
+#include "tools/simulator/csg.hpp"
 
 namespace asbuilt::sim {
 namespace {
@@ -275,6 +276,55 @@ Status ParseHeightField(const Reader& in, const json& j, const std::string& path
   return Status::Ok();
 }
 
+Status ParseVertices(const Reader& in, const json& j, const std::string& path,
+                     std::vector<Vec3>& out) {
+  const json* vertices = Reader::Find(j, "vertices");
+  const std::string where = Reader::Child(path, "vertices");
+  if (vertices == nullptr || !vertices->is_array())
+    return in.Error(where, "must be an array of [x, y, z] vertices");
+  for (std::size_t i = 0; i < vertices->size(); ++i) {
+    double v[3];
+    ASBUILT_RETURN_IF_ERROR(in.Numbers((*vertices)[i], Reader::Child(where, i), 3, v));
+    out.emplace_back(v[0], v[1], v[2]);
+  }
+  return Status::Ok();
+}
+
+// "subtract_from": [ids] and "damage": {"kind", "volume_m3", "bbox": {"min", "max"}}.
+Status ParseDamageKeys(const Reader& in, const json& j, const std::string& path,
+                       SceneObject& out) {
+  if (const json* targets = Reader::Find(j, "subtract_from")) {
+    const std::string where = Reader::Child(path, "subtract_from");
+    if (!targets->is_array() || targets->empty())
+      return in.Error(where, "must be a non-empty array of object ids");
+    for (std::size_t i = 0; i < targets->size(); ++i) {
+      std::uint64_t id = 0;
+      ASBUILT_RETURN_IF_ERROR(
+          in.Unsigned((*targets)[i], Reader::Child(where, i), kLabelObjectMask, id));
+      out.subtract_from.push_back(static_cast<std::uint32_t>(id));
+    }
+  }
+  const json* damage = Reader::Find(j, "damage");
+  if (damage == nullptr) return Status::Ok();
+  const std::string where = Reader::Child(path, "damage");
+  ASBUILT_RETURN_IF_ERROR(in.ExpectObject(*damage, where));
+  ASBUILT_RETURN_IF_ERROR(in.CheckKeys(*damage, where, {"kind", "volume_m3", "bbox"}));
+  DamageTruth truth;
+  ASBUILT_RETURN_IF_ERROR(in.String(*damage, "kind", where, truth.kind));
+  if (truth.kind != "removed" && truth.kind != "added")
+    return in.Error(Reader::Child(where, "kind"), "must be \"removed\" or \"added\"");
+  ASBUILT_RETURN_IF_ERROR(in.NonNegative(*damage, "volume_m3", where, true, truth.volume_m3));
+  const json* box = Reader::Find(*damage, "bbox");
+  const std::string box_path = Reader::Child(where, "bbox");
+  if (box == nullptr) return in.Error(box_path, "missing (the damage's bounding box)");
+  ASBUILT_RETURN_IF_ERROR(in.ExpectObject(*box, box_path));
+  ASBUILT_RETURN_IF_ERROR(in.CheckKeys(*box, box_path, {"min", "max"}));
+  ASBUILT_RETURN_IF_ERROR(in.Vector(*box, "min", box_path, true, truth.box.min));
+  ASBUILT_RETURN_IF_ERROR(in.Vector(*box, "max", box_path, true, truth.box.max));
+  out.damage = truth;
+  return Status::Ok();
+}
+
 Status ParseObject(const Reader& in, const json& j, const std::string& path, SceneObject& out) {
   ASBUILT_RETURN_IF_ERROR(in.ExpectObject(j, path));
   std::string type;
@@ -285,9 +335,11 @@ Status ParseObject(const Reader& in, const json& j, const std::string& path, Sce
   ASBUILT_RETURN_IF_ERROR(in.String(j, "group", path, out.group));
   ASBUILT_RETURN_IF_ERROR(in.NonNegative(j, "albedo", path, false, out.albedo));
   if (out.albedo > 1) return in.Error(Reader::Child(path, "albedo"), "must lie in [0, 1]");
+  ASBUILT_RETURN_IF_ERROR(ParseDamageKeys(in, j, path, out));
   // "id" is accepted (truth files carry it) but the id is always the position in "objects".
   auto keys = [&](std::initializer_list<std::string_view> own) {
-    std::vector<std::string_view> all = {"type", "name", "role", "group", "albedo", "id"};
+    std::vector<std::string_view> all = {"type",          "name",  "role",  "group", "albedo",
+                                         "subtract_from", "damage", "id"};
     all.insert(all.end(), own.begin(), own.end());
     for (auto it = j.begin(); it != j.end(); ++it) {
       bool known = false;
@@ -319,15 +371,7 @@ Status ParseObject(const Reader& in, const json& j, const std::string& path, Sce
   } else if (type == "polygon") {
     ASBUILT_RETURN_IF_ERROR(keys({"vertices"}));
     PolygonShape s;
-    const json* vertices = Reader::Find(j, "vertices");
-    const std::string where = Reader::Child(path, "vertices");
-    if (vertices == nullptr || !vertices->is_array())
-      return in.Error(where, "must be an array of [x, y, z] vertices");
-    for (std::size_t i = 0; i < vertices->size(); ++i) {
-      double v[3];
-      ASBUILT_RETURN_IF_ERROR(in.Numbers((*vertices)[i], Reader::Child(where, i), 3, v));
-      s.vertices.emplace_back(v[0], v[1], v[2]);
-    }
+    ASBUILT_RETURN_IF_ERROR(ParseVertices(in, j, path, s.vertices));
     out.shape = s;
   } else if (type == "box") {
     ASBUILT_RETURN_IF_ERROR(keys({"center", "size", "rotation"}));
@@ -374,6 +418,12 @@ Status ParseObject(const Reader& in, const json& j, const std::string& path, Sce
     ASBUILT_RETURN_IF_ERROR(in.Positive(j, "sweep_deg", path, false, sweep_deg));
     s.sweep = sweep_deg * kDegree;
     out.shape = s;
+  } else if (type == "prism") {
+    ASBUILT_RETURN_IF_ERROR(keys({"vertices", "extrude"}));
+    PrismShape s;
+    ASBUILT_RETURN_IF_ERROR(ParseVertices(in, j, path, s.vertices));
+    ASBUILT_RETURN_IF_ERROR(in.Vector(j, "extrude", path, true, s.extrude));
+    out.shape = s;
   } else if (type == "heightfield") {
     ASBUILT_RETURN_IF_ERROR(keys(
         {"origin", "rotation", "size", "cell", "base", "noise", "dents", "erosion", "heights"}));
@@ -384,7 +434,7 @@ Status ParseObject(const Reader& in, const json& j, const std::string& path, Sce
     return in.Error(Reader::Child(path, "type"),
                     "unknown type '" + type +
                         "' (known: plane, rectangle, polygon, box, sphere, cylinder, flange, cone, "
-                        "torus, heightfield)");
+                        "torus, heightfield, prism)");
   }
   if (Status status = PrepareShape(out.shape); !status.ok())
     return in.Error(path, status.message());
@@ -531,6 +581,8 @@ Result<Scene> ParseSceneText(std::string_view text, const std::string& source) {
     ASBUILT_RETURN_IF_ERROR(ParseObject(in, (*objects)[i], Reader::Child(objects_path, i), object));
     scene.objects.push_back(std::move(object));
   }
+  if (Status status = ValidateSubtractions(scene.objects); !status.ok())
+    return in.Error(objects_path, status.message());
   if (const json* stations = Reader::Find(j, "stations"))
     ASBUILT_RETURN_IF_ERROR(ParseStationList(in, *stations, Reader::Child(base, "stations"),
                                              scene.scanner, scene.name + "-", scene.stations));
@@ -596,11 +648,19 @@ json StationToJson(const Station& station) {
               {"scanner", ScannerToJson(station.scanner)}};
 }
 
+json DamageToJson(const DamageTruth& damage) {
+  return json{{"kind", damage.kind},
+              {"volume_m3", damage.volume_m3},
+              {"bbox", json{{"min", Array(damage.box.min)}, {"max", Array(damage.box.max)}}}};
+}
+
 json ObjectToJson(const SceneObject& object, std::size_t id) {
   json j{{"id", id}, {"type", ShapeTypeName(object.shape)}, {"albedo", object.albedo}};
   if (!object.name.empty()) j["name"] = object.name;
   if (!object.role.empty()) j["role"] = object.role;
   if (!object.group.empty()) j["group"] = object.group;
+  if (!object.subtract_from.empty()) j["subtract_from"] = object.subtract_from;
+  if (object.damage) j["damage"] = DamageToJson(*object.damage);
   struct Writer {
     json& j;
     void operator()(const PlaneShape& s) const {
@@ -647,6 +707,13 @@ json ObjectToJson(const SceneObject& object, std::size_t id) {
       j["major_radius"] = s.major_radius;
       j["minor_radius"] = s.minor_radius;
       j["sweep_deg"] = s.sweep / kDegree;
+    }
+    void operator()(const PrismShape& s) const {
+      json vertices = json::array();
+      for (const Vec3& v : s.vertices)
+        vertices.push_back(Array(v));
+      j["vertices"] = vertices;
+      j["extrude"] = Array(s.extrude);
     }
     void operator()(const HeightFieldShape& s) const {
       j["origin"] = Array(s.origin);
@@ -709,8 +776,23 @@ json TruthJson(const Scene& scene, const std::vector<Station>& stations,
     }
     station_list.push_back(std::move(s));
   }
+  // Per damage region: its truth and the cells of each station that see it (labelled with its id).
+  json damage = json::array();
+  for (std::size_t id = 0; id < scene.objects.size(); ++id) {
+    const SceneObject& object = scene.objects[id];
+    if (!object.damage) continue;
+    json cells = json::array();
+    for (const StationStats& st : stats)
+      cells.push_back(id < st.object_cells.size() ? st.object_cells[id] : 0);
+    json region = DamageToJson(*object.damage);
+    region["id"] = id;
+    region["name"] = object.name;
+    region["cells"] = cells;
+    damage.push_back(std::move(region));
+  }
   return json{{"format", kTruthFormat},
               {"version", kTruthVersion},
+              {"damage", damage},
               {"seed", info.seed},
               {"ptx", info.ptx_path},
               {"labels", info.labels_path.empty() ? json(nullptr) : json(info.labels_path)},

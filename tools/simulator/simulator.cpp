@@ -60,6 +60,7 @@ struct BlockWork {
   std::vector<std::int32_t> labels;
   std::vector<GeoSample> geo;  // (columns + 2 halo) × rows, column-major
   BeamCounters counters;
+  std::vector<std::uint64_t> object_cells;  // per object, this block's cells labelled with it
 };
 
 struct StationContext {
@@ -125,6 +126,11 @@ void RunBlock(const RayCaster& caster, const StationContext& context, std::uint6
       }
     }
     work.text.Commit(p);
+  }
+  work.object_cells.assign(caster.objects().size(), 0);
+  for (std::int32_t label : work.labels) {
+    if (label != kLabelNoReturn && (label & kLabelOutlierBit) == 0)
+      ++work.object_cells[static_cast<std::size_t>(label & kLabelObjectMask)];
   }
   work.label_bytes.clear();
   if (write_labels) {
@@ -270,6 +276,9 @@ Result<std::vector<StationStats>> Simulate(const Scene& scene, const std::vector
                               std::uint64_t{work->job.end_column - work->job.first_column} *
                               stations[work->job.station].scanner.rows;
                           station_stats.counters.Add(work->counters);
+                          station_stats.object_cells.resize(work->object_cells.size());
+                          for (std::size_t k = 0; k < work->object_cells.size(); ++k)
+                            station_stats.object_cells[k] += work->object_cells[k];
                           if (options.on_progress) options.on_progress(work->labels.size());
                         }
                         pool.Give(work);

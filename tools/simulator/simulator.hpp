@@ -64,6 +64,8 @@ struct SimulationOptions {
 struct StationStats {
   std::uint64_t cells = 0;
   BeamCounters counters;
+  // Per object (by id): the cells labelled with it, mixed pixels included, outliers not.
+  std::vector<std::uint64_t> object_cells;
 };
 
 // Simulates `stations` of `scene` (objects prepared) into `ptx` and, when not null, `labels`
