@@ -57,8 +57,9 @@ double CastT(const RayCaster& caster, const Vec3& origin, const Vec3& direction,
 // ∫∫ (depth with damage − depth without) over a grid of parallel rays: the volume between.
 double TracedVolume(const RayCaster& damaged, const RayCaster& intact, const Aabb& box,
                     const Vec3& direction, double step) {
-  const int axis = direction.cwiseAbs().maxCoeff() == std::abs(direction.y()) ? 1 : 2;
-  const int a = axis == 1 ? 0 : 0, b = axis == 1 ? 2 : 1;
+  // Rays along y (across x, z) or along z (across x, y).
+  const int axis = std::abs(direction.y()) > 0.5 ? 1 : 2;
+  const int a = 0, b = axis == 1 ? 2 : 1;
   double volume = 0;
   for (double p = box.min[a] + 0.5 * step; p < box.max[a]; p += step) {
     for (double q = box.min[b] + 0.5 * step; q < box.max[b]; q += step) {
@@ -78,14 +79,14 @@ TEST(SimulatorDamage, BreachRaysGoDeeperThanTheWallByTheBreachDepth) {
   const RayCaster damaged(scene.objects), intact(intact_objects);
   const std::int32_t breach = IdOf(scene, "breach");
   // Inside the V notch (apex z = 0.6, 3 m wide at z = 2, centred on x = 6): 1.6 m deeper.
-  for (const Vec3 origin : {Vec3(6, -20, 1.0), Vec3(6.8, -20, 1.8), Vec3(5.5, -20, 1.5)}) {
+  for (const Vec3& origin : {Vec3(6, -20, 1.0), Vec3(6.8, -20, 1.8), Vec3(5.5, -20, 1.5)}) {
     std::int32_t object = -1;
     const double t = CastT(damaged, origin, Vec3::UnitY(), &object);
     EXPECT_NEAR(t - CastT(intact, origin, Vec3::UnitY()), 1.6, 1e-9) << origin.transpose();
     EXPECT_EQ(object, breach);
   }
   // Below the apex and beside the notch the wall is intact.
-  for (const Vec3 origin : {Vec3(6, -20, 0.3), Vec3(8, -20, 1.0)}) {
+  for (const Vec3& origin : {Vec3(6, -20, 0.3), Vec3(8, -20, 1.0)}) {
     std::int32_t object = -1;
     EXPECT_NEAR(CastT(damaged, origin, Vec3::UnitY(), &object), 5.0, 1e-9);
     EXPECT_EQ(object, IdOf(scene, "terrace 1"));
@@ -115,8 +116,8 @@ TEST(SimulatorDamage, TracedVolumesEqualTheTruthsAnalyticOnes) {
   // The traced geometry holds those volumes (grid quadrature: ≤ 0.5 %).
   EXPECT_NEAR(TracedVolume(damaged, intact, breach->box, Vec3::UnitY(), 0.01), breach->volume_m3,
               0.005 * breach->volume_m3);
-  EXPECT_NEAR(TracedVolume(damaged, intact, cavity->box, Vec3::UnitY(), 0.005),
-              cavity->volume_m3, 0.005 * cavity->volume_m3);
+  EXPECT_NEAR(TracedVolume(damaged, intact, cavity->box, Vec3::UnitY(), 0.005), cavity->volume_m3,
+              0.005 * cavity->volume_m3);
   EXPECT_NEAR(TracedVolume(damaged, intact, ramp->box, -Vec3::UnitZ(), 0.01), ramp->volume_m3,
               0.005 * ramp->volume_m3);
 }
@@ -224,7 +225,9 @@ TEST(SimulatorDamage, UndamagedModelIsTheMonumentAsAClosedSolid) {
     CastResult hit;
     const bool cast = intact.Cast(ray, 0, 1e3, hit);
     ASSERT_EQ(cast, std::isfinite(best)) << k;
-    if (cast) EXPECT_NEAR(hit.t, best, 1e-9);
+    if (cast) {
+      EXPECT_NEAR(hit.t, best, 1e-9);
+    }
     hits += cast;
   }
   EXPECT_GT(hits, 1000);
@@ -272,7 +275,8 @@ TEST(SimulatorDamage, SceneJsonRoundTripsAndRejectsBadSubtractions) {
   EXPECT_EQ(reloaded->objects[IdOf(scene, "ramp")].damage->volume_m3, 9.0);
   EXPECT_TRUE(run(scene) == run(*reloaded));
   // A plane cannot be cut: the error names the file and the objects.
-  const std::string bad = R"({"objects": [{"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1]},
+  const std::string bad =
+      R"({"objects": [{"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1]},
     {"type": "sphere", "center": [0, 0, 0], "radius": 1, "subtract_from": [0]}]})";
   const auto error = ParseSceneText(bad, "bad.json");
   ASSERT_FALSE(error.ok());

@@ -501,9 +501,9 @@ Result<Scene> MonumentDamaged() {
     s.extrude = Vec3(0, depth + over, 0);
     SceneObject& breach = b.Add(s, "breach", "damage", 0.4);
     breach.subtract_from = {terrace1};
-    breach.damage = DamageTruth{"removed", 0.5 * width * (2.0 - apex) * depth,
-                                Aabb{Vec3(x - 0.5 * width, front, apex),
-                                     Vec3(x + 0.5 * width, front + depth, 2.0)}};
+    breach.damage = DamageTruth{
+        "removed", 0.5 * width * (2.0 - apex) * depth,
+        Aabb{Vec3(x - 0.5 * width, front, apex), Vec3(x + 0.5 * width, front + depth, 2.0)}};
   }
   {
     // Cavity: a sphere centred on the façade; the hemisphere inside the terrace is removed.
@@ -511,9 +511,9 @@ Result<Scene> MonumentDamaged() {
     const double r = 0.6;
     SceneObject& cavity = b.Add(SphereShape{c, r}, "cavity", "damage", 0.4);
     cavity.subtract_from = {terrace1};
-    cavity.damage = DamageTruth{"removed", 2.0 / 3.0 * kPi * r * r * r,
-                                Aabb{Vec3(c.x() - r, front, c.z() - r),
-                                     Vec3(c.x() + r, front + r, c.z() + r)}};
+    cavity.damage =
+        DamageTruth{"removed", 2.0 / 3.0 * kPi * r * r * r,
+                    Aabb{Vec3(c.x() - r, front, c.z() - r), Vec3(c.x() + r, front + r, c.z() + r)}};
   }
   {
     // Ramp: a wedge of earth against the façade, 1.5 m high at the wall, 4 m long, 3 m wide.

@@ -196,8 +196,8 @@ bool RayCaster::CutterExitVisible(std::uint32_t cutter, const Vec3& p) const {
       RayInterval span;
       const Ray probe{p, Vec3::UnitZ()};
       // p strictly inside the other convex cutter: the vertical line's interval holds it.
-      inside_other |= CutterInterval(objects[other].shape, probe, span) && span.t0 < 0 &&
-                      span.t1 > 0;
+      inside_other |=
+          CutterInterval(objects[other].shape, probe, span) && span.t0 < 0 && span.t1 > 0;
     }
     if (!inside_other) return true;
   }

@@ -291,8 +291,7 @@ Status ParseVertices(const Reader& in, const json& j, const std::string& path,
 }
 
 // "subtract_from": [ids] and "damage": {"kind", "volume_m3", "bbox": {"min", "max"}}.
-Status ParseDamageKeys(const Reader& in, const json& j, const std::string& path,
-                       SceneObject& out) {
+Status ParseDamageKeys(const Reader& in, const json& j, const std::string& path, SceneObject& out) {
   if (const json* targets = Reader::Find(j, "subtract_from")) {
     const std::string where = Reader::Child(path, "subtract_from");
     if (!targets->is_array() || targets->empty())
@@ -338,8 +337,8 @@ Status ParseObject(const Reader& in, const json& j, const std::string& path, Sce
   ASBUILT_RETURN_IF_ERROR(ParseDamageKeys(in, j, path, out));
   // "id" is accepted (truth files carry it) but the id is always the position in "objects".
   auto keys = [&](std::initializer_list<std::string_view> own) {
-    std::vector<std::string_view> all = {"type",          "name",  "role",  "group", "albedo",
-                                         "subtract_from", "damage", "id"};
+    std::vector<std::string_view> all = {"type",   "name",          "role",   "group",
+                                         "albedo", "subtract_from", "damage", "id"};
     all.insert(all.end(), own.begin(), own.end());
     for (auto it = j.begin(); it != j.end(); ++it) {
       bool known = false;

@@ -24,7 +24,8 @@ Status ValidateSlabModel(const SlabModel& model) {
       return Status::BadInput(who + ": needs positive extents");
     if (k == 0) continue;
     const Slab& below = model.slabs[k - 1];
-    if (s.z0 != below.z1) return Status::BadInput(who + ": does not start where the one below ends");
+    if (s.z0 != below.z1)
+      return Status::BadInput(who + ": does not start where the one below ends");
     const Vec2 lo = s.center - 0.5 * s.size, hi = s.center + 0.5 * s.size;
     const Vec2 blo = below.center - 0.5 * below.size, bhi = below.center + 0.5 * below.size;
     if (!((lo.array() > blo.array()).all() && (hi.array() < bhi.array()).all()))
