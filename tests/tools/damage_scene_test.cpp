@@ -99,6 +99,35 @@ TEST(SimulatorDamage, BreachRaysGoDeeperThanTheWallByTheBreachDepth) {
   EXPECT_EQ(object, breach);
 }
 
+TEST(SimulatorDamage, OverlappingCuttersMakeOneHollowAndATunnelSeesThrough) {
+  // A 2 m cube at the origin, a wall behind it at x = 3; cutters along the x axis.
+  auto scene_with = [](const std::string& cutters) {
+    const std::string text = R"({"objects": [
+      {"type": "box", "center": [0, 0, 0], "size": [2, 2, 2]},
+      {"type": "plane", "point": [3, 0, 0], "normal": [1, 0, 0]}, )" +
+                             cutters + "]}";
+    auto scene = ParseSceneText(text, "cutters.json");
+    EXPECT_TRUE(scene.ok()) << scene.status().ToString();
+    return std::move(scene).value();
+  };
+  const Scene overlapping = scene_with(
+      R"({"type": "box", "center": [-0.85, 0, 0], "size": [1.3, 0.4, 0.4], "subtract_from": [0]},
+         {"type": "box", "center": [-0.1, 0, 0], "size": [0.8, 0.4, 0.4], "subtract_from": [0]})");
+  const RayCaster caster(overlapping.objects);
+  std::int32_t object = -1;
+  // Cutter 2's exit at x = −0.2 lies inside cutter 3: the hollow ends at cutter 3's exit, 0.3.
+  EXPECT_NEAR(CastT(caster, Vec3(-5, 0, 0), Vec3::UnitX(), &object), 5.3, 1e-9);
+  EXPECT_EQ(object, 3);
+  EXPECT_NEAR(CastT(caster, Vec3(-5, 0.5, 0), Vec3::UnitX(), &object), 4.0, 1e-9);
+  EXPECT_EQ(object, 0);
+  const Scene tunnel = scene_with(
+      R"({"type": "sphere", "center": [5, 5, 5], "radius": 0.1, "subtract_from": [0]},
+         {"type": "box", "center": [0, 0, 0], "size": [2.5, 0.4, 0.4], "subtract_from": [0]})");
+  const RayCaster through(tunnel.objects);
+  EXPECT_NEAR(CastT(through, Vec3(-5, 0, 0), Vec3::UnitX(), &object), 8.0, 1e-9);
+  EXPECT_EQ(object, 1);  // the wall behind the cube
+}
+
 TEST(SimulatorDamage, TracedVolumesEqualTheTruthsAnalyticOnes) {
   const Scene scene = Damaged();
   const std::vector<SceneObject> intact_objects = Undamaged(scene);

@@ -155,53 +155,50 @@ RayCaster::RayCaster(const std::vector<SceneObject>& objects)
 bool RayCaster::Cast(const Ray& ray, double tmin, double tmax, CastResult& out) const {
   if (!any_cutter_) return CastSurfaces(ray, tmin, tmax, out);
   // Walk the surfaces in order. A hit on a solid inside one of its cutters is removed material:
-  // skip it, and the cutter's exit becomes a candidate surface if it lies inside the solid
+  // skip it. The hollow there runs on to where the ray leaves the union of the solid's cutters
+  // (overlapping cutters chain); that exit is a candidate surface if it lies inside the solid
   // (csg.hpp). The first surface not removed, or an earlier candidate, is the answer.
+  const std::vector<SceneObject>& objects = *objects_;
   CastResult cut;
   cut.t = tmax;
   double from = tmin;
   CastResult hit;
+  std::vector<RayInterval> spans;
   while (CastSurfaces(ray, from, cut.t, hit)) {
-    bool removed = false;
-    for (std::uint32_t cutter : cutters_of_[static_cast<std::size_t>(hit.object)]) {
-      RayInterval span;
-      if (!CutterInterval((*objects_)[cutter].shape, ray, span)) continue;
-      if (!(span.t0 < hit.t && hit.t < span.t1)) continue;
-      removed = true;
-      if (span.t1 < cut.t && span.t1 > tmin &&
-          CutterExitVisible(cutter, ray.origin + span.t1 * ray.direction)) {
-        cut.t = span.t1;
-        cut.normal = span.normal1;
-        cut.object = static_cast<std::int32_t>(cutter);
+    const std::vector<std::uint32_t>& cutters = cutters_of_[static_cast<std::size_t>(hit.object)];
+    spans.assign(cutters.size(), RayInterval{kInfinity, -kInfinity});
+    for (std::size_t k = 0; k < cutters.size(); ++k) {
+      if (!CutterInterval(objects[cutters[k]].shape, ray, spans[k]))
+        spans[k] = RayInterval{kInfinity, -kInfinity};
+    }
+    double end = hit.t;
+    std::int32_t by = -1;
+    Vec3 normal = Vec3::UnitZ();
+    for (bool grew = true; grew;) {
+      grew = false;
+      for (std::size_t k = 0; k < cutters.size(); ++k) {
+        if (!(spans[k].t0 < end && end < spans[k].t1)) continue;
+        end = spans[k].t1;
+        normal = spans[k].normal1;
+        by = static_cast<std::int32_t>(cutters[k]);
+        grew = true;
       }
     }
-    if (!removed) {
+    if (by < 0) {
       out = hit;
       return true;
+    }
+    if (end < cut.t && SolidContains(objects[static_cast<std::size_t>(hit.object)].shape,
+                                     ray.origin + end * ray.direction)) {
+      cut.t = end;
+      cut.normal = normal;
+      cut.object = by;
     }
     // Past the removed surface; the relative step keeps it from being found again by rounding.
     from = hit.t + 1e-12 * std::max(1.0, hit.t);
   }
   out = cut;
   return out.object >= 0;
-}
-
-bool RayCaster::CutterExitVisible(std::uint32_t cutter, const Vec3& p) const {
-  const std::vector<SceneObject>& objects = *objects_;
-  for (std::uint32_t target : objects[cutter].subtract_from) {
-    if (!SolidContains(objects[target].shape, p)) continue;
-    bool inside_other = false;
-    for (std::uint32_t other : cutters_of_[target]) {
-      if (other == cutter) continue;
-      RayInterval span;
-      const Ray probe{p, Vec3::UnitZ()};
-      // p strictly inside the other convex cutter: the vertical line's interval holds it.
-      inside_other |=
-          CutterInterval(objects[other].shape, probe, span) && span.t0 < 0 && span.t1 > 0;
-    }
-    if (!inside_other) return true;
-  }
-  return false;
 }
 
 bool RayCaster::CastSurfaces(const Ray& ray, double tmin, double tmax, CastResult& out) const {

@@ -66,9 +66,6 @@ class RayCaster {
  private:
   // The nearest surface of any object but the cutters, ignoring subtraction.
   bool CastSurfaces(const Ray& ray, double tmin, double tmax, CastResult& out) const;
-  // The cutter's exit at `p` is a visible surface: p lies in one of its targets and in no other
-  // cutter of that target.
-  bool CutterExitVisible(std::uint32_t cutter, const Vec3& p) const;
 
   const std::vector<SceneObject>* objects_;
   std::vector<std::vector<std::uint32_t>> cutters_of_;  // per object, the cutters removing from it

@@ -5,9 +5,10 @@
 //
 // Owns: the rules (which shapes may cut, which may be cut), the ray–cutter interval, the point
 // membership test of a closed solid, and the scene check ValidateSubtractions. RayCaster
-// (bvh.hpp) uses them: a hit on a target inside one of its cutters is skipped, and the cutter's
-// far side becomes the surface where that point lies inside the target (Roth 1982, "Ray casting
-// for modeling solids": the visible surface of A − B is A's entry outside B or B's exit inside A).
+// (bvh.hpp) uses them: a hit on a target inside one of its cutters is skipped, and where the ray
+// leaves the union of that target's cutters (overlapping cutters chain) is the surface if that
+// point lies inside the target (Roth 1982, "Ray casting for modeling solids": the visible
+// surface of A − ∪B is A's entry outside ∪B or ∪B's exit inside A).
 // Thread-safety: pure functions of immutable, prepared shapes.
 #pragma once
 
