@@ -126,6 +126,19 @@ TEST(SimulatorDamage, OverlappingCuttersMakeOneHollowAndATunnelSeesThrough) {
   const RayCaster through(tunnel.objects);
   EXPECT_NEAR(CastT(through, Vec3(-5, 0, 0), Vec3::UnitX(), &object), 8.0, 1e-9);
   EXPECT_EQ(object, 1);  // the wall behind the cube
+  // A height-field block cut by a sphere centred on its flat top: a hemispherical pit.
+  const auto pit = ParseSceneText(R"({"objects": [
+      {"type": "heightfield", "origin": [-2, -2, 0], "size": [4, 4], "base": 1,
+       "heights": [[0, 0], [0, 0]]},
+      {"type": "sphere", "center": [0, 0, 0], "radius": 0.5, "subtract_from": [0]}]})",
+                                  "pit.json");
+  ASSERT_TRUE(pit.ok()) << pit.status().ToString();
+  const RayCaster pit_caster(pit->objects);
+  EXPECT_NEAR(CastT(pit_caster, Vec3(0, 0, 3), -Vec3::UnitZ(), &object), 3.5, 1e-9);
+  EXPECT_EQ(object, 1);
+  EXPECT_NEAR(CastT(pit_caster, Vec3(0.3, 0, 3), -Vec3::UnitZ(), &object), 3.4, 1e-9);
+  EXPECT_NEAR(CastT(pit_caster, Vec3(1, 0, 3), -Vec3::UnitZ(), &object), 3.0, 1e-9);
+  EXPECT_EQ(object, 0);
 }
 
 TEST(SimulatorDamage, TracedVolumesEqualTheTruthsAnalyticOnes) {
