@@ -4,6 +4,8 @@
 #include <array>
 #include <numeric>
 
+#include "tools/simulator/csg.hpp"
+
 namespace asbuilt::sim {
 namespace {
 
@@ -130,9 +132,16 @@ void Bvh::BuildNode(const std::vector<Aabb>& boxes, const std::vector<Vec3>& cen
   BuildNode(boxes, centroids, left + 1, mid, end, level + 1);
 }
 
-RayCaster::RayCaster(const std::vector<SceneObject>& objects) : objects_(&objects) {
+RayCaster::RayCaster(const std::vector<SceneObject>& objects)
+    : objects_(&objects), cutters_of_(objects.size()) {
   std::vector<Aabb> boxes;
   for (std::size_t i = 0; i < objects.size(); ++i) {
+    if (!objects[i].subtract_from.empty()) {
+      for (std::uint32_t target : objects[i].subtract_from)
+        cutters_of_[target].push_back(static_cast<std::uint32_t>(i));
+      any_cutter_ = true;
+      continue;
+    }
     if (auto box = ShapeBounds(objects[i].shape)) {
       boxes.push_back(*box);
       bounded_.push_back(static_cast<std::uint32_t>(i));
@@ -144,6 +153,55 @@ RayCaster::RayCaster(const std::vector<SceneObject>& objects) : objects_(&object
 }
 
 bool RayCaster::Cast(const Ray& ray, double tmin, double tmax, CastResult& out) const {
+  if (!any_cutter_) return CastSurfaces(ray, tmin, tmax, out);
+  // Walk the surfaces in order. A hit on a solid inside one of its cutters is removed material:
+  // skip it. The hollow there runs on to where the ray leaves the union of the solid's cutters
+  // (overlapping cutters chain); that exit is a candidate surface if it lies inside the solid
+  // (csg.hpp). The first surface not removed, or an earlier candidate, is the answer.
+  const std::vector<SceneObject>& objects = *objects_;
+  CastResult cut;
+  cut.t = tmax;
+  double from = tmin;
+  CastResult hit;
+  std::vector<RayInterval> spans;
+  while (CastSurfaces(ray, from, cut.t, hit)) {
+    const std::vector<std::uint32_t>& cutters = cutters_of_[static_cast<std::size_t>(hit.object)];
+    spans.assign(cutters.size(), RayInterval{kInfinity, -kInfinity});
+    for (std::size_t k = 0; k < cutters.size(); ++k) {
+      if (!CutterInterval(objects[cutters[k]].shape, ray, spans[k]))
+        spans[k] = RayInterval{kInfinity, -kInfinity};
+    }
+    double end = hit.t;
+    std::int32_t by = -1;
+    Vec3 normal = Vec3::UnitZ();
+    for (bool grew = true; grew;) {
+      grew = false;
+      for (std::size_t k = 0; k < cutters.size(); ++k) {
+        if (!(spans[k].t0 < end && end < spans[k].t1)) continue;
+        end = spans[k].t1;
+        normal = spans[k].normal1;
+        by = static_cast<std::int32_t>(cutters[k]);
+        grew = true;
+      }
+    }
+    if (by < 0) {
+      out = hit;
+      return true;
+    }
+    if (end < cut.t && SolidContains(objects[static_cast<std::size_t>(hit.object)].shape,
+                                     ray.origin + end * ray.direction)) {
+      cut.t = end;
+      cut.normal = normal;
+      cut.object = by;
+    }
+    // Past the removed surface; the relative step keeps it from being found again by rounding.
+    from = hit.t + 1e-12 * std::max(1.0, hit.t);
+  }
+  out = cut;
+  return out.object >= 0;
+}
+
+bool RayCaster::CastSurfaces(const Ray& ray, double tmin, double tmax, CastResult& out) const {
   const std::vector<SceneObject>& objects = *objects_;
   out.object = -1;
   out.t = tmax;
