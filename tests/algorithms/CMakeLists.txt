@@ -23,3 +23,7 @@ asbuilt_test(asbuilt_registration_tests
     registration/icp_test.cpp registration/real_pairs_test.cpp
   LIBS asbuilt_registration asbuilt_model_solids asbuilt_testkit_scenes asbuilt_testkit
     asbuilt_simulator)
+# Updating solid models with local meshes (algorithms/update/): mesh validity, mesh to solid.
+asbuilt_test(asbuilt_update_tests
+  SOURCES update/mesh_validity_test.cpp update/mesh_solid_test.cpp
+  LIBS asbuilt_update asbuilt_model_solids)

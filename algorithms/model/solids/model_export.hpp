@@ -71,4 +71,9 @@ struct StepSolid {
 // cannot transfer it.
 Result<std::vector<StepSolid>> ReadStepSolids(const std::string& path);
 
+// One solid as a STEP file (AP214, metres) of one product named `name`, written beside `path` and
+// renamed (what `asbuilt mesh-to-solid` writes). kIoError when the file cannot be written,
+// kUnsupported when OCCT fails.
+Status WriteStepSolid(const Solid& solid, const std::string& name, const std::string& path);
+
 }  // namespace asbuilt

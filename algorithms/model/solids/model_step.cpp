@@ -244,6 +244,39 @@ Status WriteStepAssembly(const std::vector<const Feature*>& features,
   }
 }
 
+Status WriteStepSolid(const Solid& solid, const std::string& name, const std::string& path) {
+  std::lock_guard lock(StepMutex());
+  QuietOcct();
+  try {
+    Interface_Static::SetCVal("write.step.schema", "AP214IS");
+    Interface_Static::SetCVal("write.step.unit", "M");
+    Interface_Static::SetCVal("xstep.cascade.unit", "M");
+    Document doc;
+    const Handle(XCAFDoc_ShapeTool) shapes = doc.shapes();
+    shapes->SetAutoNaming(false);
+    const TDF_Label label = shapes->AddShape(solid.shape().shape, /*makeAssembly=*/false);
+    TDataStd_Name::Set(label, TCollection_ExtendedString(name.c_str(), /*isMultiByte=*/true));
+    STEPCAFControl_Writer writer;
+    writer.SetNameMode(true);
+    writer.SetColorMode(false);
+    writer.SetLayerMode(false);
+    if (!writer.Transfer(doc.get(), STEPControl_AsIs))
+      return Status::Unsupported(path + ": OCCT could not transfer the solid to STEP");
+    const std::string partial = path + ".partial";  // renamed when whole, as WriteStepAssembly
+    if (writer.Write(partial.c_str()) != IFSelect_RetDone) {
+      std::error_code ignored;
+      std::filesystem::remove(partial, ignored);
+      return Status::IoError(path + ": OCCT could not write the STEP file");
+    }
+    std::error_code error;
+    std::filesystem::rename(partial, path, error);
+    if (error) return Status::IoError(path + ": " + error.message());
+    return Status::Ok();
+  } catch (const Standard_Failure& failure) {
+    return Status::Unsupported(path + ": STEP export failed: " + OcctMessage(failure));
+  }
+}
+
 namespace {
 
 struct ProductInfo {

@@ -1,0 +1,24 @@
+#include "algorithms/update/mesh_solid.hpp"
+
+#include "algorithms/model/solids/model_export.hpp"
+#include "algorithms/model/solids/sewn_solid.hpp"
+
+namespace asbuilt {
+
+Result<MeshSolid> MeshToSolid(const TriangleMesh& mesh) {
+  ASBUILT_ASSIGN_OR_RETURN(MeshValidityReport report, CheckMeshValidity(mesh));
+  if (!report.Valid())
+    return Status::InvalidArgument("mesh is not in M1 (seed 001 3.2.2.2), no solid made: " +
+                                   report.Summary());
+  ASBUILT_ASSIGN_OR_RETURN(Solid solid, SewnSolid(mesh));
+  return MeshSolid{std::move(solid), std::move(report)};
+}
+
+Result<MeshSolid> MeshToStep(const TriangleMesh& mesh, const std::string& name,
+                             const std::string& step_path) {
+  ASBUILT_ASSIGN_OR_RETURN(MeshSolid made, MeshToSolid(mesh));
+  ASBUILT_RETURN_IF_ERROR(WriteStepSolid(made.solid, name, step_path));
+  return made;
+}
+
+}  // namespace asbuilt

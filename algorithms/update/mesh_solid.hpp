@@ -1,0 +1,33 @@
+// MeshToSolid: seed 001 §4.7's mesh-to-solid operator M→S, defined only on the regular mesh space
+// M¹ (§3.2.2.2): the mesh is checked first (mesh_validity.hpp) and refused, naming its
+// pathologies, unless valid; a valid one is sewn into an OCCT solid (model/solids/sewn_solid.hpp)
+// whose volume equals the mesh's signed volume, and may be written as STEP.
+//
+// Owns: the gate between the validity report and the sewing. Thread-safety: pure functions (STEP
+// writes are serialised inside asbuilt_model_solids).
+#pragma once
+
+#include <string>
+
+#include "algorithms/model/solids/solid.hpp"
+#include "algorithms/model/solids/triangle_mesh.hpp"
+#include "algorithms/update/mesh_validity.hpp"
+#include "storage/status.hpp"
+
+namespace asbuilt {
+
+struct MeshSolid {
+  Solid solid;
+  MeshValidityReport report;  // valid
+};
+
+// The solid of `mesh`. kInvalidArgument "mesh is not in M¹ (seed 001 §3.2.2.2): gaps: 3 border
+// edges in 1 loop; …" when it fails validity (or is not a mesh); kUnsupported when OCCT cannot
+// sew it or the solid fails its check or volume.
+Result<MeshSolid> MeshToSolid(const TriangleMesh& mesh);
+
+// MeshToSolid, then the solid written to `step_path` as one product named `name`.
+Result<MeshSolid> MeshToStep(const TriangleMesh& mesh, const std::string& name,
+                             const std::string& step_path);
+
+}  // namespace asbuilt
