@@ -8,8 +8,8 @@ namespace asbuilt {
 Result<MeshSolid> MeshToSolid(const TriangleMesh& mesh) {
   ASBUILT_ASSIGN_OR_RETURN(MeshValidityReport report, CheckMeshValidity(mesh));
   if (!report.Valid())
-    return Status::InvalidArgument("mesh is not in M1 (seed 001 3.2.2.2), no solid made: " +
-                                   report.Summary());
+    return Status::BadInput("mesh is not in M1 (seed 001 3.2.2.2), no solid made: " +
+                            report.Summary());
   ASBUILT_ASSIGN_OR_RETURN(Solid solid, SewnSolid(mesh));
   return MeshSolid{std::move(solid), std::move(report)};
 }

@@ -21,9 +21,9 @@ struct MeshSolid {
   MeshValidityReport report;  // valid
 };
 
-// The solid of `mesh`. kInvalidArgument "mesh is not in M¹ (seed 001 §3.2.2.2): gaps: 3 border
-// edges in 1 loop; …" when it fails validity (or is not a mesh); kUnsupported when OCCT cannot
-// sew it or the solid fails its check or volume.
+// The solid of `mesh`. kBadInput "mesh is not in M1 (seed 001 §3.2.2.2): gaps: 3 border
+// edges in 1 loop; …" when it fails validity (kInvalidArgument when it is not a mesh); kUnsupported
+// when OCCT cannot sew it or the solid fails its check or volume.
 Result<MeshSolid> MeshToSolid(const TriangleMesh& mesh);
 
 // MeshToSolid, then the solid written to `step_path` as one product named `name`.

@@ -20,3 +20,5 @@ add_dependencies(asbuilt_tools_tests asbuilt)
 target_sources(asbuilt_tools_tests PRIVATE bench_cli_test.cpp)
 # `asbuilt model`: the feature model's records and edits.
 target_sources(asbuilt_tools_tests PRIVATE model_cli_test.cpp)
+# `asbuilt check-solid` and `mesh-to-solid` (algorithms/update/).
+target_sources(asbuilt_tools_tests PRIVATE solid_cli_test.cpp)

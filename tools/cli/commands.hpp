@@ -26,6 +26,8 @@ void AddPlanesCommand(CLI::App& app, Invocation& invocation);
 void AddLinesCommand(CLI::App& app, Invocation& invocation);
 void AddModelCommand(CLI::App& app, Invocation& invocation);
 void AddExportModelCommand(CLI::App& app, Invocation& invocation);
+void AddCheckSolidCommand(CLI::App& app, Invocation& invocation);
+void AddMeshToSolidCommand(CLI::App& app, Invocation& invocation);
 void AddBenchCommand(CLI::App& app, Invocation& invocation);
 
 }  // namespace asbuilt::cli

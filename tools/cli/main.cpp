@@ -36,6 +36,8 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddLinesCommand,
     asbuilt::cli::AddModelCommand,
     asbuilt::cli::AddExportModelCommand,
+    asbuilt::cli::AddCheckSolidCommand,
+    asbuilt::cli::AddMeshToSolidCommand,
     asbuilt::cli::AddSimulateCommand,
     asbuilt::cli::AddServeCommand,
     asbuilt::cli::AddQueryCommand,

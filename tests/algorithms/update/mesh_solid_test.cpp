@@ -57,7 +57,7 @@ TEST(MeshSolid, InwardMeshIsRefusedNotFlipped) {
     std::swap(t[1], t[2]);
   Result<MeshSolid> made = MeshToSolid(m);
   ASSERT_FALSE(made.ok());
-  EXPECT_EQ(made.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(made.status().code(), StatusCode::kBadInput);
   EXPECT_NE(made.status().message().find("inward orientation: 1 shells"), std::string::npos)
       << made.status().message();
 }

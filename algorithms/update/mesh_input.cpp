@@ -1,0 +1,60 @@
+#include "algorithms/update/mesh_input.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+
+#include "algorithms/model/solids/model_export.hpp"
+#include "engine/formats/mesh_file_reader.hpp"
+
+namespace asbuilt {
+namespace {
+
+std::string LowerExtension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+  return ext;
+}
+
+Result<SolidMesh> ReadStep(const std::string& path, double chordal) {
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<StepSolid> solids, ReadStepSolids(path));
+  if (solids.empty()) return Status::BadInput(path + ": the STEP file holds no solid");
+  SolidMesh out;
+  out.format = "step";
+  for (const StepSolid& s : solids) {
+    Result<TriangleMesh> mesh = s.solid.Tessellate(chordal);
+    if (!mesh.ok())
+      return Status(mesh.status().code(),
+                    path + ": solid '" + s.name + "': " + mesh.status().message());
+    out.mesh.Append(mesh.value());
+    ++out.step_solids;
+  }
+  return out;
+}
+
+}  // namespace
+
+Result<SolidMesh> ReadSolidMesh(const std::string& path, double chordal) {
+  const std::string ext = LowerExtension(path);
+  if (ext == ".step" || ext == ".stp") return ReadStep(path, chordal);
+  ASBUILT_ASSIGN_OR_RETURN(MeshFileData data, ReadMeshFile(path));
+  SolidMesh out;
+  out.format = ext.substr(1);
+  out.mesh.vertices = std::move(data.vertices);
+  out.mesh.triangles = std::move(data.triangles);
+  out.degenerate_dropped = data.degenerate_dropped;
+  out.elements_skipped = data.elements_skipped;
+  return out;
+}
+
+Result<MeshValidityReport> CheckSolidMesh(const SolidMesh& input,
+                                          const MeshValidityOptions& options) {
+  ASBUILT_ASSIGN_OR_RETURN(MeshValidityReport report, CheckMeshValidity(input.mesh, options));
+  report.findings[static_cast<int>(MeshPathology::kDegenerateTriangles)].count +=
+      input.degenerate_dropped;
+  report.triangles += input.degenerate_dropped;
+  return report;
+}
+
+}  // namespace asbuilt
