@@ -25,5 +25,5 @@ asbuilt_test(asbuilt_registration_tests
     asbuilt_simulator)
 # Updating solid models with local meshes (algorithms/update/): mesh validity, mesh to solid.
 asbuilt_test(asbuilt_update_tests
-  SOURCES update/mesh_validity_test.cpp update/mesh_solid_test.cpp
+  SOURCES update/mesh_validity_test.cpp update/mesh_solid_test.cpp update/mesh_input_test.cpp
   LIBS asbuilt_update asbuilt_model_solids)

@@ -3,6 +3,7 @@
 #include "algorithms/update/mesh_solid.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
