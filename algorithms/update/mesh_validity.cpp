@@ -128,6 +128,40 @@ int CornerOf(const std::array<std::uint32_t, 3>& tri, std::uint32_t v) {
   return tri[0] == v ? 0 : tri[1] == v ? 1 : 2;
 }
 
+// Vertex fans: a vertex whose corners fall into several fans joins sections at a point (two
+// shells touching at a vertex, a cone of triangles); those on a non-manifold edge are counted
+// with that edge already.
+void FindNonManifoldVertices(Context& c, DisjointSets& corners,
+                             const std::vector<char>& on_non_manifold) {
+  const TriangleMesh& m = c.mesh;
+  std::vector<std::vector<std::size_t>> fans(m.vertices.size());
+  for (std::uint32_t t = 0; t < m.triangles.size(); ++t) {
+    if (c.degenerate[t]) continue;
+    for (int k = 0; k < 3; ++k)
+      fans[m.triangles[t][k]].push_back(corners.Find(t * 3 + k));
+  }
+  for (std::uint32_t v = 0; v < m.vertices.size(); ++v) {
+    std::vector<std::size_t>& roots = fans[v];
+    std::sort(roots.begin(), roots.end());
+    roots.erase(std::unique(roots.begin(), roots.end()), roots.end());
+    if (roots.size() > 1 && !on_non_manifold[v])
+      c.Add(MeshPathology::kDanglingSections, {{v}, {}, m.vertices[v]});
+  }
+}
+
+// Dangling edges: a degenerate triangle's edges are segments, not faces, unless a face has them.
+void FindDanglingEdges(Context& c,
+                       std::vector<std::pair<std::uint32_t, std::uint32_t>> real_edges) {
+  std::sort(real_edges.begin(), real_edges.end());
+  const std::vector<HalfEdge> segments = SortedHalfEdges(c, true);
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    const HalfEdge& e = segments[i];
+    if (i > 0 && segments[i - 1].lo == e.lo && segments[i - 1].hi == e.hi) continue;
+    if (std::binary_search(real_edges.begin(), real_edges.end(), std::pair{e.lo, e.hi})) continue;
+    c.Add(MeshPathology::kDanglingEdges, {{e.lo, e.hi}, {e.triangle}, c.Midpoint(e.lo, e.hi)});
+  }
+}
+
 // Border, non-manifold and same-direction edges; the fans at each vertex; the shells; dangling
 // edges (those of degenerate triangles that no real face has).
 void FindEdgeProblems(Context& c, DisjointSets& shells) {
@@ -171,31 +205,8 @@ void FindEdgeProblems(Context& c, DisjointSets& shells) {
   PathologyFinding& gaps = c.Of(MeshPathology::kGaps);
   for (std::uint32_t v = 0; v < m.vertices.size(); ++v)
     if (on_border[v] && border_graph.Find(v) == v) ++gaps.loops;
-  // Vertex fans: a vertex whose corners fall into several fans joins sections at a point (two
-  // shells touching at a vertex, a cone of triangles); those on a non-manifold edge are counted
-  // with that edge already.
-  std::vector<std::vector<std::size_t>> fans(m.vertices.size());
-  for (std::uint32_t t = 0; t < m.triangles.size(); ++t) {
-    if (c.degenerate[t]) continue;
-    for (int k = 0; k < 3; ++k)
-      fans[m.triangles[t][k]].push_back(corners.Find(t * 3 + k));
-  }
-  for (std::uint32_t v = 0; v < m.vertices.size(); ++v) {
-    std::vector<std::size_t>& roots = fans[v];
-    std::sort(roots.begin(), roots.end());
-    roots.erase(std::unique(roots.begin(), roots.end()), roots.end());
-    if (roots.size() > 1 && !on_non_manifold[v])
-      c.Add(MeshPathology::kDanglingSections, {{v}, {}, m.vertices[v]});
-  }
-  // Dangling edges: a degenerate triangle's edges are segments, not faces, unless a face has them.
-  std::sort(real_edges.begin(), real_edges.end());
-  const std::vector<HalfEdge> segments = SortedHalfEdges(c, true);
-  for (std::size_t i = 0; i < segments.size(); ++i) {
-    const HalfEdge& e = segments[i];
-    if (i > 0 && segments[i - 1].lo == e.lo && segments[i - 1].hi == e.hi) continue;
-    if (std::binary_search(real_edges.begin(), real_edges.end(), std::pair{e.lo, e.hi})) continue;
-    c.Add(MeshPathology::kDanglingEdges, {{e.lo, e.hi}, {e.triangle}, c.Midpoint(e.lo, e.hi)});
-  }
+  FindNonManifoldVertices(c, corners, on_non_manifold);
+  FindDanglingEdges(c, std::move(real_edges));
 }
 
 double TriangleVolume(const TriangleMesh& m, std::uint32_t t) {
