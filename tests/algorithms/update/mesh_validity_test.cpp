@@ -159,6 +159,17 @@ TEST(MeshValidity, FoldAndDuplicateFaceSelfIntersect) {
   EXPECT_GT(f.Of(MeshPathology::kSelfIntersections).count, 0u) << f.Summary();
 }
 
+TEST(MeshValidity, TrianglesFoldedOntoTheirSharedEdgeOverlap) {
+  // Bottom triangles 0 (0 2 1) and 1 (1 2 3) share the edge 1–2; vertex 3 moved into triangle 0's
+  // side of it, in the same plane, folds triangle 1 over triangle 0.
+  TriangleMesh m = CubeMesh();
+  m.vertices[3] = {0.25, 0.25, 0};
+  const MeshValidityReport r = Check(m);
+  const PathologyFinding& f = r.Of(MeshPathology::kSelfIntersections);
+  ASSERT_GT(f.count, 0u) << r.Summary();
+  EXPECT_EQ(f.examples[0].triangles, (std::vector<std::uint32_t>{0, 1}));
+}
+
 TEST(MeshValidity, DegenerateTriangleAndDanglingEdges) {
   // A zero-area triangle on the cube's edge 0–1 through a new midpoint: its edges 0–m and m–1
   // belong to no face (Fig 3.3 c).
