@@ -28,3 +28,7 @@ asbuilt_test(asbuilt_registration_tests
     asbuilt_simulator)
 target_compile_definitions(asbuilt_registration_tests PRIVATE ASBUILT_CLI="$<TARGET_FILE:asbuilt>")
 add_dependencies(asbuilt_registration_tests asbuilt)
+# Updating solid models with local meshes (algorithms/update/): mesh validity, mesh to solid.
+asbuilt_test(asbuilt_update_tests
+  SOURCES update/mesh_validity_test.cpp update/mesh_solid_test.cpp update/mesh_input_test.cpp
+  LIBS asbuilt_update asbuilt_model_solids)

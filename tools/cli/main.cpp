@@ -37,6 +37,8 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddModelCommand,
     asbuilt::cli::AddPoseCommand,
     asbuilt::cli::AddExportModelCommand,
+    asbuilt::cli::AddCheckSolidCommand,
+    asbuilt::cli::AddMeshToSolidCommand,
     asbuilt::cli::AddSimulateCommand,
     asbuilt::cli::AddServeCommand,
     asbuilt::cli::AddQueryCommand,
