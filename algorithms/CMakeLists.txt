@@ -61,3 +61,6 @@ add_subdirectory(model/solids)
 
 # Registration (algorithms/registration/README.md).
 add_subdirectory(registration)
+
+# The update of solid models by local meshes (algorithms/update/README.md).
+add_subdirectory(update)

@@ -23,3 +23,9 @@ asbuilt_test(asbuilt_registration_tests
     registration/icp_test.cpp registration/real_pairs_test.cpp
   LIBS asbuilt_registration asbuilt_model_solids asbuilt_testkit_scenes asbuilt_testkit
     asbuilt_simulator)
+# The update of solid models (algorithms/update/): closed meshes, the distance field K and its
+# layer.
+asbuilt_test(asbuilt_update_tests
+  SOURCES update/closed_mesh_test.cpp update/distance_field_test.cpp
+    update/distance_layer_test.cpp
+  LIBS asbuilt_update asbuilt_model_solids asbuilt_testkit)

@@ -119,4 +119,20 @@ Result<ModelExportReport> ExportModel(std::span<const Feature> model, const std:
   return report;
 }
 
+Result<TriangleMesh> ReadStepMesh(const std::string& path, double chordal_tolerance,
+                                  double angular_tolerance, std::size_t* solid_count) {
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<StepSolid> solids, ReadStepSolids(path));
+  if (solids.empty()) return Status::BadInput(path + ": the STEP file holds no solid");
+  if (solid_count != nullptr) *solid_count = solids.size();
+  TriangleMesh all;
+  for (std::size_t i = 0; i < solids.size(); ++i) {
+    auto mesh = solids[i].solid.Tessellate(chordal_tolerance, angular_tolerance);
+    if (!mesh.ok())
+      return mesh.status().WithContext(path + ": solid " + std::to_string(i) + " '" +
+                                       solids[i].name + "'");
+    all.Append(*mesh);
+  }
+  return all;
+}
+
 }  // namespace asbuilt

@@ -71,4 +71,12 @@ struct StepSolid {
 // cannot transfer it.
 Result<std::vector<StepSolid>> ReadStepSolids(const std::string& path);
 
+// One triangle mesh of every solid of a STEP file (ReadStepSolids, each solid tessellated at
+// `chordal_tolerance` metres and `angular_tolerance` radians, appended in file order): the model
+// M^S that a scan is compared to (seed 001 §4.4). The errors of ReadStepSolids and Tessellate,
+// naming the file and the solid; kBadInput when the file holds no solid. `solids`, when given, gets
+// how many solids were tessellated.
+Result<TriangleMesh> ReadStepMesh(const std::string& path, double chordal_tolerance,
+                                  double angular_tolerance = 0.5, std::size_t* solids = nullptr);
+
 }  // namespace asbuilt

@@ -1,0 +1,155 @@
+#include "algorithms/update/distance_layer.hpp"
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "engine/mesh/mesh_view.hpp"
+#include "engine/tiles/layer_writer.hpp"
+#include "engine/tiles/scan_reader.hpp"
+#include "index/tile_grid.hpp"
+#include "storage/layer_tile.hpp"
+
+namespace asbuilt {
+namespace {
+
+std::array<double, 3> ToWorld(const std::array<double, 16>& m, const std::array<double, 3>& p) {
+  return {m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3],
+          m[4] * p[0] + m[5] * p[1] + m[6] * p[2] + m[7],
+          m[8] * p[0] + m[9] * p[1] + m[10] * p[2] + m[11]};
+}
+
+// Which points of `tile` are corners of a mesh triangle: triangles owned by the tile or any of its
+// neighbours (MeshView's ownership rules put every triangle with a corner here among them).
+Result<std::vector<bool>> MeshVertices(MeshView& view, TileCoord tile, std::size_t points) {
+  std::vector<bool> used(points, false);
+  std::vector<TileCoord> owners{tile};
+  for (int code = 0; code < 8; ++code)
+    if (const auto n = view.grid().Neighbour(tile, code)) owners.push_back(*n);
+  std::vector<TriangleHandle> triangles;
+  for (const TileCoord owner : owners) {
+    triangles.clear();
+    ASBUILT_RETURN_IF_ERROR(view.OwnedTriangles(owner, triangles));
+    for (const TriangleHandle& t : triangles) {
+      ASBUILT_ASSIGN_OR_RETURN(const auto corners, view.Corners(t));
+      for (const VertexHandle& v : corners)
+        if (v.tile == tile && v.id < points) used[v.id] = true;
+    }
+  }
+  return used;
+}
+
+// The distances of one tile's points (NaN where no mesh vertex).
+Result<std::vector<float>> TileDistances(MeshView& view, const PointTile& points, TileCoord tile,
+                                         const ScanInfo& scan, const DistanceModel& model) {
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<bool> used, MeshVertices(view, tile, points.size()));
+  std::vector<std::array<double, 3>> world;
+  std::vector<std::uint32_t> index;
+  for (std::uint32_t i = 0; i < points.size(); ++i)
+    if (used[i]) {
+      world.push_back(ToWorld(scan.pose, points.Position(i)));
+      index.push_back(i);
+    }
+  std::vector<double> distance(world.size());
+  model.Distances(world, distance);
+  std::vector<float> values(points.size(), std::numeric_limits<float>::quiet_NaN());
+  for (std::size_t k = 0; k < index.size(); ++k)
+    values[index[k]] = static_cast<float>(distance[k]);
+  return values;
+}
+
+Result<std::vector<std::uint8_t>> EncodeDistances(const ScanInfo& scan, const TileGrid& grid,
+                                                  std::uint16_t layer, TileCoord coord,
+                                                  std::vector<float> values) {
+  LayerTile tile;
+  tile.header.key = {scan.id, layer, coord.row, coord.col};
+  tile.header.width = static_cast<std::uint16_t>(grid.TileWidth(coord));
+  tile.header.height = static_cast<std::uint16_t>(grid.TileHeight(coord));
+  tile.count = static_cast<std::uint32_t>(values.size());
+  tile.channels.push_back({std::string(kDistanceChannel), 1, std::move(values)});
+  return EncodeLayerTile(tile);
+}
+
+void AddFloats(DistanceAccumulator& accumulator, const std::vector<float>& values) {
+  for (const float v : values)
+    accumulator.Add(static_cast<double>(v));
+}
+
+}  // namespace
+
+Result<DistanceLayerReport> WriteDistanceLayer(TileStore& store, const ScanInfo& scan,
+                                               const DistanceModel& model,
+                                               const DistanceLayerOptions& options) {
+  ASBUILT_RETURN_IF_ERROR(DistanceAccumulator::Check(options.bins));
+  ASBUILT_ASSIGN_OR_RETURN(
+      const TileGrid grid,
+      TileGrid::Create(scan.columns, scan.rows, scan.tile_size, scan.azimuth_wraps));
+  {  // The mesh must exist before a layer record is written.
+    ASBUILT_ASSIGN_OR_RETURN(auto view, MeshView::Open(store, scan, "mesh", 1 << 20));
+  }
+  LayerWriterOptions writer_options;
+  writer_options.memory_bytes = options.memory_bytes;
+  ASBUILT_ASSIGN_OR_RETURN(
+      std::unique_ptr<LayerWriter> writer,
+      LayerWriter::Begin(store, scan,
+                         {{std::string(kDistanceLayer), LayerKind::kValues,
+                           std::string(kDistanceProducer), options.model_parameters}},
+                         writer_options));
+  const LayerInfo layer = writer->outputs()[0].layer;
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<bool> done, writer->DoneTiles());
+  DistanceLayerReport report;
+  report.started_over = writer->outputs()[0].started_over;
+  DistanceAccumulator accumulator(options.bins);
+
+  std::vector<bool> present;
+  {
+    ASBUILT_ASSIGN_OR_RETURN(auto reader, ScanReader::Open(store, scan, {}));
+    ASBUILT_ASSIGN_OR_RETURN(present, reader->PresentTiles(0));
+  }
+  for (const bool p : present)
+    report.tiles += p ? 1 : 0;
+  std::uint64_t finished = 0;
+  // One tile row per snapshot, so that the writer thread's commits are never held up for long.
+  for (std::uint16_t row = 0; row < grid.tile_rows(); ++row) {
+    ASBUILT_ASSIGN_OR_RETURN(auto reader, ScanReader::Open(store, scan, {}));
+    ASBUILT_ASSIGN_OR_RETURN(auto view, MeshView::Open(store, scan, "mesh", options.cache_bytes));
+    for (std::uint16_t col = 0; col < grid.tile_cols(); ++col) {
+      const TileCoord coord{row, col};
+      const std::size_t index = std::size_t{row} * grid.tile_cols() + col;
+      if (index >= present.size() || !present[index]) continue;
+      if (options.cancel != nullptr && options.cancel->load())
+        return writer->Flush().ok() ? Status::Cancelled("distance: interrupted")
+                                    : Status::Cancelled("distance: interrupted (flush failed)");
+      ASBUILT_ASSIGN_OR_RETURN(const std::optional<PointTile> points, reader->ReadPoints(coord));
+      if (!points) continue;
+      report.points += points->size();
+      if (index < done.size() && done[index]) {
+        ASBUILT_ASSIGN_OR_RETURN(
+            const LayerTile stored,
+            reader->ReadValues(layer, coord, static_cast<std::uint32_t>(points->size())));
+        const LayerChannel* channel = stored.Find(kDistanceChannel);
+        if (channel == nullptr || channel->type() != ChannelType::kFloat32)
+          return Status::Corruption("distance layer tile " + std::to_string(row) + "," +
+                                    std::to_string(col) + " has no float32 channel 'distance'");
+        AddFloats(accumulator, std::get<std::vector<float>>(channel->values));
+        ++report.tiles_resumed;
+      } else {
+        ASBUILT_ASSIGN_OR_RETURN(std::vector<float> values,
+                                 TileDistances(*view, *points, coord, scan, model));
+        AddFloats(accumulator, values);
+        ASBUILT_ASSIGN_OR_RETURN(auto blob,
+                                 EncodeDistances(scan, grid, layer.id, coord, std::move(values)));
+        std::vector<std::vector<std::uint8_t>> blobs;
+        blobs.push_back(std::move(blob));
+        ASBUILT_RETURN_IF_ERROR(writer->Put(coord, std::move(blobs), points->size()));
+      }
+      if (options.progress) options.progress(++finished, report.tiles);
+    }
+  }
+  ASBUILT_RETURN_IF_ERROR(writer->Finish());
+  report.stats = accumulator.Finish();
+  return report;
+}
+
+}  // namespace asbuilt
