@@ -32,6 +32,7 @@ add_executable(asbuilt
   cli/plane_source.cpp
   cli/cmd_planes.cpp
   cli/cmd_lines.cpp
+  cli/cmd_distance.cpp
   cli/cmd_model.cpp
   cli/cmd_model_make.cpp
   cli/cmd_export_model.cpp
@@ -46,6 +47,6 @@ add_executable(asbuilt
 )
 target_link_libraries(asbuilt PRIVATE asbuilt_server asbuilt_client asbuilt_io_bench)
 target_link_libraries(asbuilt PRIVATE asbuilt_cli_lib asbuilt_algorithms asbuilt_model
-                                      asbuilt_model_construct asbuilt_model_solids asbuilt_registration asbuilt_simulator CLI11::CLI11
+                                      asbuilt_model_construct asbuilt_model_solids asbuilt_registration asbuilt_update asbuilt_simulator CLI11::CLI11
                                       nlohmann_json::nlohmann_json asbuilt_warnings)
 target_compile_definitions(asbuilt PRIVATE ASBUILT_VERSION="${PROJECT_VERSION}")

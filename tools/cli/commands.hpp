@@ -24,6 +24,7 @@ void AddFitCommand(CLI::App& app, Invocation& invocation);
 void AddDetectCommand(CLI::App& app, Invocation& invocation);
 void AddPlanesCommand(CLI::App& app, Invocation& invocation);
 void AddLinesCommand(CLI::App& app, Invocation& invocation);
+void AddDistanceCommand(CLI::App& app, Invocation& invocation);
 void AddModelCommand(CLI::App& app, Invocation& invocation);
 void AddExportModelCommand(CLI::App& app, Invocation& invocation);
 void AddBenchCommand(CLI::App& app, Invocation& invocation);

@@ -34,6 +34,7 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddDetectCommand,
     asbuilt::cli::AddPlanesCommand,
     asbuilt::cli::AddLinesCommand,
+    asbuilt::cli::AddDistanceCommand,
     asbuilt::cli::AddModelCommand,
     asbuilt::cli::AddExportModelCommand,
     asbuilt::cli::AddSimulateCommand,
