@@ -75,3 +75,8 @@ target_link_libraries(asbuilt_bench_registration PRIVATE asbuilt_registration
                       asbuilt_warnings)
 # GCC 12's false array-bounds report on Eigen inlined from PCL (algorithms/registration/).
 target_compile_options(asbuilt_bench_registration PRIVATE -Wno-array-bounds)
+# The distance field K (issue 22) against CloudCompare's cloud-to-mesh distance, run as a
+# process when installed (apt-get install cloudcompare).
+add_executable(asbuilt_bench_distance distance_bench.cpp)
+target_link_libraries(asbuilt_bench_distance PRIVATE asbuilt_update asbuilt_model_solids TBB::tbb
+                      nlohmann_json::nlohmann_json asbuilt_warnings)
