@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <unordered_map>
 
 namespace asbuilt {
@@ -90,6 +91,7 @@ struct DistanceModel::Impl {
   std::vector<P> vertex_normal;
 
   void BuildNormals();
+  double SignedFromHit(const P& p, std::size_t t, bool is_signed) const;
 };
 
 void DistanceModel::Impl::BuildNormals() {
@@ -163,27 +165,46 @@ std::uint64_t DistanceModel::unpaired_edges() const {
   return impl_->unpaired;
 }
 
-double DistanceModel::Distance(const P& p) const {
-  const Impl& m = *impl_;
-  const auto hit = m.tree.closest_point_and_primitive(Kernel::Point_3(p[0], p[1], p[2]));
-  const std::size_t t = static_cast<std::size_t>(hit.second - m.cgal_triangles.cbegin());
+// The signed distance of `p` given its nearest triangle.
+double DistanceModel::Impl::SignedFromHit(const P& p, std::size_t t, bool is_signed) const {
+  const Impl& m = *this;
   const auto& tri = m.triangles[t];
   const Closest q =
       ClosestOnTriangle(p, m.vertices[tri[0]], m.vertices[tri[1]], m.vertices[tri[2]]);
   const P offset = Sub(p, q.point);
   const double distance = std::sqrt(Dot(offset, offset));
-  if (!is_signed() || distance == 0) return distance;
+  if (!is_signed || distance == 0) return distance;
   const P& normal = q.region == Region::kFace   ? m.face_normal[t]
                     : q.region == Region::kEdge ? m.edge_normal[t][q.index]
                                                 : m.vertex_normal[tri[q.index]];
   return Dot(offset, normal) < 0 ? -distance : distance;
 }
 
+double DistanceModel::Distance(const P& p) const {
+  const auto hit = impl_->tree.closest_point_and_primitive(Kernel::Point_3(p[0], p[1], p[2]));
+  return impl_->SignedFromHit(
+      p, static_cast<std::size_t>(hit.second - impl_->cgal_triangles.cbegin()), is_signed());
+}
+
 void DistanceModel::Distances(std::span<const P> points, std::span<double> out) const {
+  const Impl& m = *impl_;
+  const bool is_signed = this->is_signed();
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, points.size(), 512),
                     [&](const tbb::blocked_range<std::size_t>& range) {
-                      for (std::size_t i = range.begin(); i != range.end(); ++i)
-                        out[i] = Distance(points[i]);
+                      // Consecutive vertices of a mesh lie close together: the previous answer is a
+                      // hint that bounds the search from the start (an exact search still; only its
+                      // start changes), in place of the tree's kd-tree look-up of a first
+                      // candidate.
+                      std::optional<Tree::Point_and_primitive_id> hint;
+                      for (std::size_t i = range.begin(); i != range.end(); ++i) {
+                        const P& p = points[i];
+                        const Kernel::Point_3 query(p[0], p[1], p[2]);
+                        hint = hint ? m.tree.closest_point_and_primitive(query, *hint)
+                                    : m.tree.closest_point_and_primitive(query);
+                        out[i] = m.SignedFromHit(
+                            p, static_cast<std::size_t>(hint->second - m.cgal_triangles.cbegin()),
+                            is_signed);
+                      }
                     });
 }
 
