@@ -1,0 +1,99 @@
+// `asbuilt distance` as a user runs it: a simulated hall's mesh against a STEP box, the report
+// against the library's distances of the exported world-frame mesh, the histogram file, a rerun
+// that resumes, and the errors of a missing mesh or model.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "algorithms/model/solids/model_export.hpp"
+#include "algorithms/update/closed_mesh.hpp"
+#include "algorithms/update/distance_field.hpp"
+#include "tests/support/temp_dir.hpp"
+#include "tests/tools/cli_runner.hpp"
+
+namespace asbuilt {
+namespace {
+
+using testing::Cli;
+
+std::string WriteBoxModel(const testing::TempDir& dir) {
+  Feature box;
+  box.id = 1;
+  box.name = "block";
+  box.geometry = BoxFeature{{1, 2, -5}, {1, 0, 0}, {0, 1, 0}, {2, 3, 2}};
+  const std::string path = dir.Sub("box.step");
+  EXPECT_TRUE(ExportModel(std::vector<Feature>{box}, path, ModelFileFormat::kStep).ok());
+  return path;
+}
+
+TEST(DistanceCli, ReportsTheMeshVerticesDistancesAndResumes) {
+  const testing::TempDir dir;
+  const auto made =
+      testing::SimulateScan(dir, {.scene = "hall", .grid = "360x180", .visitors = {"mesh"}});
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  const std::string model = WriteBoxModel(dir);
+  const auto run = Cli({"distance", dir.Sub("a"), "--scan", "0", "--model", model, "--histogram",
+                        dir.Sub("h.json"), "--bins", "20", "--range", "0,40", "--json"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto report = nlohmann::json::parse(run.out);
+  EXPECT_TRUE(report["model"]["signed"].get<bool>());
+  EXPECT_NEAR(report["model"]["volume"].get<double>(), 12, 1e-9);
+
+  // The same distances from the library, over the mesh export-mesh writes in the world frame.
+  ASSERT_EQ(
+      Cli({"export-mesh", dir.Sub("a"), "--scan", "0", "--frame", "world", "-o", dir.Sub("m.ply")})
+          .exit_code,
+      0);
+  const auto sector = LoadClosedMesh(dir.Sub("m.ply")).value();
+  const auto box = LoadClosedMesh(model).value();
+  const auto tree = DistanceModel::Build(box.mesh).value();
+  const auto field = ComputeDistanceField(*tree, sector.mesh).value();
+  const auto& stats = report["statistics"];
+  EXPECT_EQ(stats["count"].get<std::uint64_t>(), sector.mesh.vertices.size());
+  // The layer holds float32, the exported mesh float coordinates: agreement to ~1e-5 m.
+  EXPECT_NEAR(stats["min"].get<double>(), field.stats.min, 1e-4);
+  EXPECT_NEAR(stats["max"].get<double>(), field.stats.max, 1e-4);
+  EXPECT_NEAR(stats["mean"].get<double>(), field.stats.mean, 1e-4);
+  // The block lies 4 m under the floor: every surface of the hall is outside it.
+  EXPECT_GT(stats["min"].get<double>(), 3.9);
+
+  std::ifstream in(dir.Sub("h.json"));
+  const auto histogram = nlohmann::json::parse(in);
+  std::uint64_t total =
+      histogram["below"].get<std::uint64_t>() + histogram["above"].get<std::uint64_t>();
+  for (const auto& c : histogram["counts"])
+    total += c.get<std::uint64_t>();
+  EXPECT_EQ(total, stats["count"].get<std::uint64_t>());
+  EXPECT_EQ(histogram["counts"].size(), 20u);
+
+  const auto again = Cli({"distance", dir.Sub("a"), "--scan", "0", "--model", model, "--json"});
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  const auto second = nlohmann::json::parse(again.out);
+  EXPECT_EQ(second["tiles_resumed"], second["tiles"]);
+  EXPECT_EQ(second["statistics"]["count"], stats["count"]);
+  EXPECT_EQ(second["statistics"]["mean"], stats["mean"]);
+
+  const auto table = Cli({"distance", dir.Sub("a"), "--scan", "0", "--model", model});
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  EXPECT_NE(table.out.find("signed distances"), std::string::npos) << table.out;
+}
+
+TEST(DistanceCli, MissingMeshOrModelIsBadInput) {
+  const testing::TempDir dir;
+  ASSERT_EQ(testing::SimulateScan(dir, {.scene = "hall", .grid = "180x90"}).exit_code, 0);
+  const std::string model = WriteBoxModel(dir);
+  const auto no_mesh = Cli({"distance", dir.Sub("a"), "--scan", "0", "--model", model});
+  EXPECT_EQ(no_mesh.exit_code, 2) << no_mesh.err;
+  EXPECT_NE(no_mesh.err.find("mesh"), std::string::npos) << no_mesh.err;
+  const auto no_model =
+      Cli({"distance", dir.Sub("a"), "--scan", "0", "--model", dir.Sub("none.off")});
+  EXPECT_EQ(no_model.exit_code, 2) << no_model.err;
+  EXPECT_NE(no_model.err.find("none.off"), std::string::npos) << no_model.err;
+  const auto bad_range =
+      Cli({"distance", dir.Sub("a"), "--scan", "0", "--model", model, "--range", "1,0"});
+  EXPECT_EQ(bad_range.exit_code, 1) << bad_range.err;
+}
+
+}  // namespace
+}  // namespace asbuilt
