@@ -418,6 +418,33 @@ def registration_tables(records):
     return [t]
 
 
+def distance_tables(records):
+    sizes = find(records, "distance", method=None)
+    ours = [r for r in by_source(records, "distance") if r.get("method") == "asbuilt"]
+    if not ours:
+        return []
+    one = next((r for r in ours if r.get("threads") == 1), ours[0])
+    best = max(ours, key=lambda r: r.get("threads") or 0)
+    cc = find(records, "distance", method="cloudcompare_c2m")
+    t = Table(f"Distance field K (asbuilt_bench_distance, {get(sizes, 'sector_triangles')} sector "
+              f"triangles against {get(sizes, 'model_triangles')} model triangles)",
+              "asbuilt: CGAL AABB tree, exact, pseudo-normal signs; CloudCompare 2.11 "
+              "-C2M_DIST on the same pair (its own distance time; the process includes load "
+              "and save).")
+    t.add("distances, 1 thread", "s", one.get("query_seconds"), "CloudCompare",
+          get(cc, "distance_seconds"))
+    t.add(f"distances, {best.get('threads')} threads", "s", best.get("query_seconds"),
+          "CloudCompare", get(cc, "distance_seconds"))
+    def scaled(value, factor):
+        return value * factor if isinstance(value, (int, float)) else None
+    t.add("max error against the known offsets", "mm",
+          scaled(one.get("max_error_vs_truth_m"), 1e3), "", None)
+    t.add("max difference from CloudCompare", "µm", scaled(get(cc, "max_abs_diff_m"), 1e6), "",
+          None)
+    t.add("signs equal", "share", get(cc, "same_sign_fraction"), "", None)
+    return [t]
+
+
 def api_tables(records):
     r = find(records, "api")
     if r is None:
@@ -682,7 +709,8 @@ def cmd_report(args):
 
     tables = []
     for make in [io_tables, storage_tables, visitor_tables, smoothing_tables, image_tables,
-                 mesh_tables, detect_tables, model_tables, registration_tables, api_tables,
+                 mesh_tables, detect_tables, model_tables, registration_tables, distance_tables,
+                 api_tables,
                  formats_tables, points_tables, simulator_tables, robust_tables, ingest_tables]:
         tables += make(records)
     figures = plots(records, args.out)

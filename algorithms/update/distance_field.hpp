@@ -10,7 +10,10 @@
 // edge, the angle-weighted vertex normal at a corner; which of the three q is on comes from the
 // region of the exact point–triangle solution (Ericson, Real-Time Collision Detection §5.1.5), not
 // from a tolerance, so points near edges and corners of a closed manifold are signed correctly.
-// An open model (UnpairedEdges > 0) gives unsigned distances (is_signed() false).
+// An open model (UnpairedEdges > 0) gives unsigned distances (is_signed() false). Distances()
+// starts each query from the previous point's nearest point and triangle (CGAL's hint: the search
+// stays exact, only its first bound changes): a mesh's consecutive vertices are neighbours, and
+// this is 4.6× faster than the tree's own kd-tree start on a scan-like sector.
 // Memory: the tree (about 150 bytes a model triangle) and its normals; the accumulator holds a
 // fixed 56 k-bin log histogram (0.1 % relative, 1 µm absolute resolution of the percentiles)
 // and the user's bins, whatever the number of values.
