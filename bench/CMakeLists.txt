@@ -78,5 +78,5 @@ target_compile_options(asbuilt_bench_registration PRIVATE -Wno-array-bounds)
 # The distance field K (issue 22) against CloudCompare's cloud-to-mesh distance, run as a
 # process when installed (apt-get install cloudcompare).
 add_executable(asbuilt_bench_distance distance_bench.cpp)
-target_link_libraries(asbuilt_bench_distance PRIVATE asbuilt_update asbuilt_model_solids TBB::tbb
+target_link_libraries(asbuilt_bench_distance PRIVATE asbuilt_update asbuilt_model_solids CGAL::CGAL TBB::tbb
                       nlohmann_json::nlohmann_json asbuilt_warnings)

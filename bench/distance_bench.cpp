@@ -16,8 +16,12 @@
 // CloudCompare (its whole process's wall seconds — load, octree, distances, save — and the
 // distance time it prints itself), with the agreement: max and RMS |ours − CloudCompare|, the
 // same of the unsigned distances, and the share of equal signs (CloudCompare signs by the
-// nearest face's normal, which can be wrong beyond a model's edges and corners). CloudCompare reads
+// nearest face's normal, which can be wrong beyond a model's edges and corners), where they
+// differ refereed by CGAL's ray casting (Side_of_triangle_mesh). CloudCompare reads
 // ASCII coordinates as float32: agreement is limited to about 1e-7 m at these coordinates.
+#include <CGAL/Side_of_triangle_mesh.h>
+#include <CGAL/Simple_cartesian.h>
+#include <CGAL/Surface_mesh.h>
 #include <oneapi/tbb/task_arena.h>
 
 #include <chrono>
@@ -131,7 +135,27 @@ nlohmann::json Ours(const ClosedMesh& model, const Sector& sector, int threads,
   return row;
 }
 
-nlohmann::json CloudCompare(const std::string& dir, const std::vector<double>& ours) {
+// Whether each point lies inside `model` by CGAL's ray casting (Side_of_triangle_mesh): the
+// referee where our sign and CloudCompare's differ.
+std::vector<bool> RayCastInside(const ClosedMesh& model,
+                                const std::vector<std::array<double, 3>>& points) {
+  using Kernel = CGAL::Simple_cartesian<double>;
+  using Mesh = CGAL::Surface_mesh<Kernel::Point_3>;
+  Mesh mesh;
+  std::vector<Mesh::Vertex_index> v;
+  for (const auto& p : model.vertices)
+    v.push_back(mesh.add_vertex({p[0], p[1], p[2]}));
+  for (const auto& t : model.triangles)
+    mesh.add_face(v[t[0]], v[t[1]], v[t[2]]);
+  const CGAL::Side_of_triangle_mesh<Mesh, Kernel> side(mesh);
+  std::vector<bool> inside;
+  for (const auto& p : points)
+    inside.push_back(side({p[0], p[1], p[2]}) == CGAL::ON_BOUNDED_SIDE);
+  return inside;
+}
+
+nlohmann::json CloudCompare(const std::string& dir, const ClosedMesh& model,
+                            const ClosedMesh& sector, const std::vector<double>& ours) {
   nlohmann::json row = {{"method", "cloudcompare_c2m"}};
   const std::string log = dir + "/cc.log";
   const std::string command =
@@ -157,6 +181,8 @@ nlohmann::json CloudCompare(const std::string& dir, const std::vector<double>& o
   }
   double x, y, z, d, max_diff = 0, sum = 0, max_unsigned = 0, sum_unsigned = 0;
   std::size_t i = 0, same_sign = 0, ours_outside = 0;
+  std::vector<std::array<double, 3>> differing;
+  std::vector<bool> ours_inside;
   while (in >> x >> y >> z >> d && i < ours.size()) {
     const double diff = std::abs(d - ours[i]);
     max_diff = std::max(max_diff, diff);
@@ -166,6 +192,10 @@ nlohmann::json CloudCompare(const std::string& dir, const std::vector<double>& o
     sum_unsigned += unsigned_diff * unsigned_diff;
     same_sign += (d < 0) == (ours[i] < 0);
     ours_outside += (d < 0) != (ours[i] < 0) && ours[i] > 0;
+    if ((d < 0) != (ours[i] < 0)) {
+      differing.push_back(sector.vertices[i]);
+      ours_inside.push_back(ours[i] < 0);
+    }
     ++i;
   }
   row["max_abs_diff_unsigned_m"] = max_unsigned;
@@ -176,6 +206,11 @@ nlohmann::json CloudCompare(const std::string& dir, const std::vector<double>& o
   row["same_sign_fraction"] = i ? static_cast<double>(same_sign) / i : 0;
   row["sign_differs_ours_outside"] = ours_outside;
   row["sign_differs_ours_inside"] = i - same_sign - ours_outside;
+  const std::vector<bool> referee = RayCastInside(model, differing);
+  std::size_t ours_right = 0;
+  for (std::size_t k = 0; k < referee.size(); ++k)
+    ours_right += referee[k] == ours_inside[k];
+  row["sign_differs_ray_casting_agrees_with_ours"] = ours_right;
   if (i != ours.size()) row["error"] = "CloudCompare wrote " + std::to_string(i) + " values";
   return row;
 }
@@ -254,7 +289,7 @@ int main(int argc, char** argv) {
     } else {
       WriteOff(model, dir + "/model.off");
       WriteXyz(sector.mesh, dir + "/sector.xyz");
-      std::printf("%s\n", CloudCompare(dir, values).dump().c_str());
+      std::printf("%s\n", CloudCompare(dir, model, sector.mesh, values).dump().c_str());
     }
   }
   if (!keep) std::filesystem::remove_all(dir);

@@ -27,5 +27,5 @@ asbuilt_test(asbuilt_registration_tests
 # layer.
 asbuilt_test(asbuilt_update_tests
   SOURCES update/closed_mesh_test.cpp update/distance_field_test.cpp
-    update/distance_layer_test.cpp
-  LIBS asbuilt_update asbuilt_model_solids asbuilt_testkit)
+    update/distance_layer_test.cpp update/distance_sign_test.cpp
+  LIBS asbuilt_update asbuilt_model_solids asbuilt_testkit CGAL::CGAL)
