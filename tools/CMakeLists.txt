@@ -32,6 +32,7 @@ add_executable(asbuilt
   cli/plane_source.cpp
   cli/cmd_planes.cpp
   cli/cmd_lines.cpp
+  cli/cmd_distance.cpp
   cli/cmd_model.cpp
   cli/cmd_model_make.cpp
   cli/cmd_pose.cpp

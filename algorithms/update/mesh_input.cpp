@@ -18,18 +18,11 @@ std::string LowerExtension(const std::string& path) {
 }
 
 Result<SolidMesh> ReadStep(const std::string& path, double chordal) {
-  ASBUILT_ASSIGN_OR_RETURN(const std::vector<StepSolid> solids, ReadStepSolids(path));
-  if (solids.empty()) return Status::BadInput(path + ": the STEP file holds no solid");
   SolidMesh out;
   out.format = "step";
-  for (const StepSolid& s : solids) {
-    Result<TriangleMesh> mesh = s.solid.Tessellate(chordal);
-    if (!mesh.ok())
-      return Status(mesh.status().code(),
-                    path + ": solid '" + s.name + "': " + mesh.status().message());
-    out.mesh.Append(mesh.value());
-    ++out.step_solids;
-  }
+  std::size_t solids = 0;
+  ASBUILT_ASSIGN_OR_RETURN(out.mesh, ReadStepMesh(path, chordal, 0.5, &solids));
+  out.step_solids = solids;
   return out;
 }
 

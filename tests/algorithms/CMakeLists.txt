@@ -28,7 +28,10 @@ asbuilt_test(asbuilt_registration_tests
     asbuilt_simulator)
 target_compile_definitions(asbuilt_registration_tests PRIVATE ASBUILT_CLI="$<TARGET_FILE:asbuilt>")
 add_dependencies(asbuilt_registration_tests asbuilt)
-# Updating solid models with local meshes (algorithms/update/): mesh validity, mesh to solid.
+# Updating solid models with local meshes (algorithms/update/): mesh validity, mesh to solid,
+# closed meshes, the distance field K and its layer.
 asbuilt_test(asbuilt_update_tests
   SOURCES update/mesh_validity_test.cpp update/mesh_solid_test.cpp update/mesh_input_test.cpp
-  LIBS asbuilt_update asbuilt_model_solids)
+    update/mesh_measures_test.cpp update/distance_field_test.cpp
+    update/distance_layer_test.cpp update/distance_sign_test.cpp
+  LIBS asbuilt_update asbuilt_model_solids asbuilt_testkit CGAL::CGAL)
