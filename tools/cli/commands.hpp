@@ -25,6 +25,7 @@ void AddDetectCommand(CLI::App& app, Invocation& invocation);
 void AddPlanesCommand(CLI::App& app, Invocation& invocation);
 void AddLinesCommand(CLI::App& app, Invocation& invocation);
 void AddModelCommand(CLI::App& app, Invocation& invocation);
+void AddPoseCommand(CLI::App& app, Invocation& invocation);
 void AddExportModelCommand(CLI::App& app, Invocation& invocation);
 void AddBenchCommand(CLI::App& app, Invocation& invocation);
 
