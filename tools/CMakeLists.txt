@@ -35,6 +35,7 @@ add_executable(asbuilt
   cli/cmd_model.cpp
   cli/cmd_model_make.cpp
   cli/cmd_pose.cpp
+  cli/cmd_register.cpp
   cli/time_text.cpp
   cli/cmd_export_model.cpp
   cli/model_outlines.cpp

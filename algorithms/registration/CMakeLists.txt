@@ -18,6 +18,8 @@ add_library(asbuilt_registration STATIC
   link_graph.cpp
   pose_graph.cpp
   site_registration.cpp
+  pair_register.cpp
+  site_register.cpp
 )
 target_link_libraries(asbuilt_registration PUBLIC asbuilt_algorithms asbuilt_model_solids
                       nlohmann_json::nlohmann_json

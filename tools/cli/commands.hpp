@@ -26,6 +26,7 @@ void AddPlanesCommand(CLI::App& app, Invocation& invocation);
 void AddLinesCommand(CLI::App& app, Invocation& invocation);
 void AddModelCommand(CLI::App& app, Invocation& invocation);
 void AddPoseCommand(CLI::App& app, Invocation& invocation);
+void AddRegisterCommand(CLI::App& app, Invocation& invocation);
 void AddExportModelCommand(CLI::App& app, Invocation& invocation);
 void AddBenchCommand(CLI::App& app, Invocation& invocation);
 

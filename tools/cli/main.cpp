@@ -36,6 +36,7 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddLinesCommand,
     asbuilt::cli::AddModelCommand,
     asbuilt::cli::AddPoseCommand,
+    asbuilt::cli::AddRegisterCommand,
     asbuilt::cli::AddExportModelCommand,
     asbuilt::cli::AddSimulateCommand,
     asbuilt::cli::AddServeCommand,

@@ -1,0 +1,413 @@
+#include "algorithms/registration/pair_register.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "algorithms/registration/line_registration.hpp"
+
+namespace asbuilt {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string Fixed(double v, int digits) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.*f", digits, v);
+  return text;
+}
+
+// The planes and lines of a scan, from the cache where it has them.
+Result<const SideLines*> ScanLines(const TileStore& store, const ScanInfo& scan,
+                                   const PairRegisterOptions& o, ScanFeatureCache& cache) {
+  if (const auto it = cache.find(scan.id); it != cache.end()) return &it->second;
+  SideLines side;
+  ProgressReporter progress("planes of scan " + std::to_string(scan.id), 0, "tiles", o.progress,
+                            stderr, "points");
+  ASBUILT_ASSIGN_OR_RETURN(side.planes, FindScanPlanes(store, scan, o.planes, o.memory_bytes,
+                                                       &progress, o.cancel));
+  progress.Finish();
+  ASBUILT_ASSIGN_OR_RETURN(side.lines,
+                           FindPlaneLines(side.planes.planes, side.planes.supports, o.lines));
+  return &cache.emplace(scan.id, std::move(side)).first->second;
+}
+
+// Line registration of two sides: the match file's matches, or found automatically.
+Result<PairRegistration> RegisterSides(const SideLines& source, const SideLines& target,
+                                       const PairRegisterOptions& o, PairOutcome& out) {
+  out.source_lines = source.lines.lines.size();
+  out.target_lines = target.lines.lines.size();
+  if (!o.matches_file.empty()) {
+    ASBUILT_ASSIGN_OR_RETURN(
+        out.matches, ReadLineMatchesFile(o.matches_file, out.source_lines, out.target_lines));
+    ASBUILT_ASSIGN_OR_RETURN(PairRegistration r,
+                             RegisterLines(source.lines.lines, target.lines.lines, out.matches,
+                                           o.matching.registration));
+    r.overlap = out.source_lines ? double(out.matches.size()) / double(out.source_lines) : 0;
+    out.stages.push_back("lines: " + std::to_string(out.matches.size()) + " matches read from " +
+                         o.matches_file);
+    return r;
+  }
+  ASBUILT_ASSIGN_OR_RETURN(const LineMatching matching,
+                           MatchLines(source.lines.lines, target.lines.lines, source.planes.planes,
+                                      target.planes.planes, o.matching));
+  out.matches = matching.matches;
+  LineRegistrationOptions refine = o.matching.registration;
+  refine.initial = matching.target_from_source;
+  ASBUILT_ASSIGN_OR_RETURN(
+      PairRegistration r, RegisterLines(source.lines.lines, target.lines.lines, out.matches, refine));
+  r.overlap = out.source_lines ? double(out.matches.size()) / double(out.source_lines) : 0;
+  r.warnings.insert(r.warnings.begin(), matching.warnings.begin(), matching.warnings.end());
+  out.stages.push_back("lines: " + std::to_string(out.source_lines) + " source and " +
+                       std::to_string(out.target_lines) + " target lines, " +
+                       std::to_string(out.matches.size()) + " matched (" +
+                       std::to_string(matching.hypotheses) + " hypotheses, support " +
+                       std::to_string(matching.support) + ", second " +
+                       std::to_string(matching.second_support) + ")");
+  return r;
+}
+
+// The ICP refinement of a pose found by lines or targets: the earlier stage's warnings kept
+// (an ambiguous match stays ambiguous however well ICP then fits it), its method appended.
+PairRegistration Refined(const PairRegistration& coarse, PairRegistration fine) {
+  fine.method = coarse.method + "+icp";
+  std::vector<std::string> warnings;
+  for (const std::string& w : coarse.warnings) warnings.push_back(coarse.method + ": " + w);
+  for (const std::string& w : fine.warnings) warnings.push_back("icp: " + w);
+  fine.warnings = std::move(warnings);
+  if (fine.residuals.empty()) fine.residuals = coarse.residuals;
+  return fine;
+}
+
+ScanIcpOptions RefineOptions(const PairRegisterOptions& o) {
+  ScanIcpOptions icp = o.icp;
+  icp.icp.max_distance_start = std::min(icp.icp.max_distance_start, o.refine_distance);
+  icp.memory_bytes = std::min(icp.memory_bytes, o.memory_bytes);
+  return icp;
+}
+
+Result<PairRegistration> RefineByIcp(const TileStore& store, const ScanInfo& source,
+                                     const ScanInfo& target, const PairRegistration& coarse,
+                                     const PairRegisterOptions& o, PairOutcome& out) {
+  if (!o.refine) return coarse;
+  ASBUILT_ASSIGN_OR_RETURN(PairRegistration fine,
+                           RegisterScansIcp(store, source, target, coarse.target_from_source,
+                                            RefineOptions(o)));
+  out.stages.push_back("icp refinement: " + std::to_string(fine.iterations) + " iterations, " +
+                       Fixed(1e3 * fine.residual_rms, 2) + " mm RMS, overlap " +
+                       Fixed(fine.overlap, 2));
+  return Refined(coarse, std::move(fine));
+}
+
+// The spheres detection finds in `scan` whose radius lies within the window.
+Result<std::vector<SphereTarget>> SpheresOf(const TileStore& store, const ScanInfo& scan,
+                                            const PairRegisterOptions& o) {
+  ProgressReporter progress("spheres of scan " + std::to_string(scan.id), 0, "strips",
+                            o.progress, stderr);
+  DetectMemory memory;
+  memory.maps_bytes = std::min<std::uint64_t>(memory.maps_bytes, o.memory_bytes / 2);
+  memory.cache_bytes = std::min<std::uint64_t>(memory.cache_bytes, o.memory_bytes / 2);
+  ASBUILT_ASSIGN_OR_RETURN(const DetectResult detected,
+                           DetectPrimitives(store, scan, o.detect, memory, 1, &progress, o.cancel));
+  progress.Finish();
+  std::vector<SphereTarget> spheres;
+  for (const DetectedPrimitive& p : detected.primitives)
+    if (p.fit.primitive.type == PrimitiveType::kSphere &&
+        p.fit.primitive.radius >= o.min_sphere_radius &&
+        p.fit.primitive.radius <= o.max_sphere_radius)
+      spheres.push_back({p.fit.primitive.center, p.fit.primitive.radius});
+  return spheres;
+}
+
+Result<PairRegistration> ByTargets(const TileStore& store, const ScanInfo& source,
+                                   const ScanInfo& target, const RigidTransform& initial,
+                                   const PairRegisterOptions& o, PairOutcome& out) {
+  ASBUILT_ASSIGN_OR_RETURN(const auto source_spheres, SpheresOf(store, source, o));
+  ASBUILT_ASSIGN_OR_RETURN(const auto target_spheres, SpheresOf(store, target, o));
+  out.source_spheres = source_spheres.size();
+  out.target_spheres = target_spheres.size();
+  TargetRegistrationOptions targets = o.targets;
+  if (!targets.prior) targets.prior = initial;
+  auto got = RegisterTargets(source_spheres, target_spheres, targets);
+  if (!got.ok())
+    return Status(got.status().code(),
+                  "targets: " + std::to_string(out.source_spheres) + " spheres in scan " +
+                      std::to_string(source.id) + ", " + std::to_string(out.target_spheres) +
+                      " in scan " + std::to_string(target.id) + ": " + got.status().message());
+  out.target_matches = got->matches;
+  out.stages.push_back("targets: " + std::to_string(out.source_spheres) + " and " +
+                       std::to_string(out.target_spheres) + " spheres, " +
+                       std::to_string(got->matches.size()) + " matched");
+  return RefineByIcp(store, source, target, got->pair, o, out);
+}
+
+// auto: lines where both sides have enough and the matching finds a pose, else global alignment.
+Result<PairRegistration> ByAuto(const TileStore& store, const ScanInfo& source,
+                                const ScanInfo& target, const PairRegisterOptions& o,
+                                ScanFeatureCache& cache, PairOutcome& out) {
+  ASBUILT_ASSIGN_OR_RETURN(const SideLines* s, ScanLines(store, source, o, cache));
+  ASBUILT_ASSIGN_OR_RETURN(const SideLines* t, ScanLines(store, target, o, cache));
+  out.source_lines = s->lines.lines.size();
+  out.target_lines = t->lines.lines.size();
+  std::string why;
+  if (!o.matches_file.empty()) {  // the user's matches: lines, whatever comes of them
+    ASBUILT_ASSIGN_OR_RETURN(const PairRegistration lines, RegisterSides(*s, *t, o, out));
+    return RefineByIcp(store, source, target, lines, o, out);
+  }
+  if (out.source_lines >= o.min_lines && out.target_lines >= o.min_lines) {
+    auto lines = RegisterSides(*s, *t, o, out);
+    if (lines.ok()) return RefineByIcp(store, source, target, *lines, o, out);
+    if (lines.status().code() != StatusCode::kNotFound &&
+        lines.status().code() != StatusCode::kInvalidArgument)
+      return lines.status();
+    why = lines.status().message();
+  } else {
+    why = std::to_string(out.source_lines) + " source and " + std::to_string(out.target_lines) +
+          " target lines (fewer than " + std::to_string(o.min_lines) + ")";
+  }
+  out.stages.push_back("lines not used: " + why + "; global alignment without pose");
+  ProgressReporter progress("global alignment", 0, "stages", o.progress, stderr);
+  ScanIcpOptions icp = o.icp;
+  icp.memory_bytes = std::min(icp.memory_bytes, o.memory_bytes);
+  auto global = RegisterScansWithoutPose(store, source, target, o.global, icp);
+  progress.Finish();
+  if (global.ok()) {
+    out.stages.push_back("global alignment: " + std::to_string(global->iterations) +
+                         " ICP iterations, overlap " + Fixed(global->overlap, 2));
+    global->warnings.insert(global->warnings.begin(), "lines not used: " + why);
+  }
+  return global;
+}
+
+
+// The triangles' total area, square metres.
+double Area(std::span<const Vec3> v, std::span<const std::array<std::uint32_t, 3>> triangles) {
+  double area = 0;
+  for (const auto& t : triangles) {
+    const Vec3 &a = v[t[0]], &b = v[t[1]], &c = v[t[2]];
+    const Vec3 u{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    area += 0.5 * std::hypot(u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
+                             u[0] * w[1] - u[1] * w[0]);
+  }
+  return area;
+}
+
+// ICP of the scan's sample against points sampled on the model's triangles, from `coarse`.
+Result<PairRegistration> RefineToModel(const TileStore& store, const ScanInfo& source,
+                                       const ModelTarget& model, const PairRegistration& coarse,
+                                       bool refine_distance, const PairRegisterOptions& o,
+                                       PairOutcome& out) {
+  if (model.triangles.empty()) {
+    out.stages.push_back("no ICP refinement: the model has no triangles");
+    return coarse;
+  }
+  CloudSampling sampling;
+  sampling.voxel = o.icp.voxel;
+  sampling.max_points = o.icp.source_samples;
+  ASBUILT_ASSIGN_OR_RETURN(const ScanCloud scan_cloud, SampleScan(store, source, sampling));
+  // The model's spacing: the scan's voxel, coarsened until the samples fit the target bound.
+  const double area = Area(model.vertices, model.triangles);
+  double spacing = std::max(o.icp.voxel, 1e-3);
+  while (area / (spacing * spacing) > double(o.icp.target_points)) spacing *= 2;
+  ScanCloud model_cloud =
+      SampleTriangles(model.vertices, model.triangles, spacing, o.icp.target_points);
+  // A scan's normals face its scanner, ICP compares them signed: the model's are turned to face
+  // the scanner where the coarse pose puts it.
+  const Vec3& eye = coarse.target_from_source.translation;
+  for (std::size_t k = 0; k < model_cloud.points.size(); ++k) {
+    const auto& p = model_cloud.points[k];
+    auto& n = model_cloud.normals[k];
+    if (n[0] * (eye[0] - p[0]) + n[1] * (eye[1] - p[1]) + n[2] * (eye[2] - p[2]) < 0)
+      n = {-n[0], -n[1], -n[2]};
+  }
+  IcpOptions icp = o.icp.icp;
+  if (refine_distance) icp.max_distance_start = std::min(icp.max_distance_start, o.refine_distance);
+  icp.max_point_gap = std::max(icp.max_point_gap, 2 * spacing);
+  PairRegistration fine =
+      RegisterPointToPlane(scan_cloud, model_cloud, coarse.target_from_source, icp);
+  out.stages.push_back("icp against " + std::to_string(model_cloud.points.size()) +
+                       " points on the model (" + Fixed(1e3 * spacing, 0) + " mm apart): " +
+                       std::to_string(fine.iterations) + " iterations, overlap " +
+                       Fixed(fine.overlap, 2));
+  if (!refine_distance) return fine;
+  return Refined(coarse, std::move(fine));
+}
+
+}  // namespace
+
+Result<PairMethod> ParsePairMethod(std::string_view name) {
+  for (const PairMethod m : {PairMethod::kLines, PairMethod::kIcp, PairMethod::kTargets,
+                             PairMethod::kAuto})
+    if (name == PairMethodName(m)) return m;
+  return Status::InvalidArgument("--method '" + std::string(name) +
+                                 "': expected lines, icp, targets or auto");
+}
+
+const char* PairMethodName(PairMethod method) {
+  switch (method) {
+    case PairMethod::kLines:
+      return "lines";
+    case PairMethod::kIcp:
+      return "icp";
+    case PairMethod::kTargets:
+      return "targets";
+    case PairMethod::kAuto:
+      return "auto";
+  }
+  return "?";
+}
+
+std::vector<std::string> FlagsOf(const PairRegistration& r) {
+  // The words the stages' doubtful warnings carry (icp.hpp, line_matching.hpp,
+  // line_registration.hpp, target_registration.hpp, global_alignment.hpp); a note such as "the
+  // matching stopped at its cap" is not a doubt about the pose.
+  static constexpr std::string_view kDoubts[] = {
+      "low overlap", "no overlap",     "degenerate",          "ambiguous",
+      "wrong match", "not determined", "do the scans overlap", "did not converge",
+      "not converged", "found no pose"};
+  std::vector<std::string> flags;
+  if (!r.converged) flags.push_back("not converged");
+  for (const std::string& w : r.warnings)
+    for (const std::string_view d : kDoubts)
+      if (w.find(d) != std::string::npos) {
+        flags.push_back(w);
+        break;
+      }
+  return flags;
+}
+
+Result<PairOutcome> RegisterScanPair(const TileStore& store, const ScanInfo& source,
+                                     const ScanInfo& target,
+                                     const std::optional<RigidTransform>& initial,
+                                     const PairRegisterOptions& options,
+                                     ScanFeatureCache* cache) {
+  const auto start = Clock::now();
+  if (source.id == target.id)
+    return Status::InvalidArgument("scan " + std::to_string(source.id) +
+                                   " cannot be registered to itself");
+  ScanFeatureCache local;
+  ScanFeatureCache& features = cache ? *cache : local;
+  PairOutcome out;
+  out.method = options.method;
+  RigidTransform guess;
+  if (initial) {
+    guess = *initial;
+  } else {
+    ASBUILT_ASSIGN_OR_RETURN(guess, PoseInitialGuess(source, target));
+  }
+  Result<PairRegistration> r = Status::Internal("no method ran");
+  switch (options.method) {
+    case PairMethod::kIcp: {
+      ScanIcpOptions icp = options.icp;
+      icp.memory_bytes = std::min(icp.memory_bytes, options.memory_bytes);
+      r = RegisterScansIcp(store, source, target, guess, icp);
+      if (r.ok())
+        out.stages.push_back("icp from the archive's poses: " + std::to_string(r->iterations) +
+                             " iterations, overlap " + Fixed(r->overlap, 2));
+      break;
+    }
+    case PairMethod::kLines: {
+      ASBUILT_ASSIGN_OR_RETURN(const SideLines* s, ScanLines(store, source, options, features));
+      ASBUILT_ASSIGN_OR_RETURN(const SideLines* t, ScanLines(store, target, options, features));
+      ASBUILT_ASSIGN_OR_RETURN(const PairRegistration lines, RegisterSides(*s, *t, options, out));
+      r = RefineByIcp(store, source, target, lines, options, out);
+      break;
+    }
+    case PairMethod::kTargets:
+      r = ByTargets(store, source, target, guess, options, out);
+      break;
+    case PairMethod::kAuto:
+      r = ByAuto(store, source, target, options, features, out);
+      break;
+  }
+  if (!r.ok()) return r.status();
+  out.registration = std::move(*r);
+  out.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return out;
+}
+
+Result<ModelTarget> ModelTargetOf(std::string name, GaussMapPlanes planes,
+                                  std::vector<Vec3> vertices,
+                                  std::vector<std::array<std::uint32_t, 3>> triangles,
+                                  const PlaneLineOptions& lines) {
+  for (std::size_t k = 0; k < triangles.size(); ++k)
+    for (const std::uint32_t i : triangles[k])
+      if (i >= vertices.size())
+        return Status::InvalidArgument(name + ": triangle " + std::to_string(k) + " names vertex " +
+                                       std::to_string(i) + " of " +
+                                       std::to_string(vertices.size()));
+  ModelTarget model;
+  model.name = std::move(name);
+  ASBUILT_ASSIGN_OR_RETURN(model.lines.lines,
+                           FindPlaneLines(planes.planes, planes.supports, lines));
+  model.lines.planes = std::move(planes);
+  model.vertices = std::move(vertices);
+  model.triangles = std::move(triangles);
+  return model;
+}
+
+Result<PairOutcome> RegisterScanToModel(const TileStore& store, const ScanInfo& source,
+                                        const ModelTarget& model,
+                                        const PairRegisterOptions& options) {
+  const auto start = Clock::now();
+  PairOutcome out;
+  out.method = options.method;
+  Result<PairRegistration> r = Status::Internal("no method ran");
+  if (options.method == PairMethod::kTargets) {
+    return Status::InvalidArgument("--method targets needs two scans (a model has no spheres "
+                                   "detected); use lines, icp or auto with --to-model");
+  } else if (options.method == PairMethod::kIcp) {
+    ASBUILT_ASSIGN_OR_RETURN(const RigidTransform pose, FromPose(source.pose));
+    PairRegistration from_pose;
+    from_pose.target_from_source = pose;
+    from_pose.method = "pose";
+    r = RefineToModel(store, source, model, from_pose, false, options, out);
+  } else {
+    ScanFeatureCache cache;
+    ASBUILT_ASSIGN_OR_RETURN(const SideLines* s, ScanLines(store, source, options, cache));
+    ASBUILT_ASSIGN_OR_RETURN(const PairRegistration lines,
+                             RegisterSides(*s, model.lines, options, out));
+    r = options.refine ? RefineToModel(store, source, model, lines, true, options, out)
+                       : Result<PairRegistration>(lines);
+  }
+  if (!r.ok()) return r.status();
+  out.registration = std::move(*r);
+  out.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return out;
+}
+
+ScanCloud SampleTriangles(std::span<const Vec3> vertices,
+                          std::span<const std::array<std::uint32_t, 3>> triangles, double spacing,
+                          std::size_t max_points) {
+  ScanCloud cloud;
+  cloud.voxel = spacing;
+  for (const auto& t : triangles) {
+    const Vec3 &a = vertices[t[0]], &b = vertices[t[1]], &c = vertices[t[2]];
+    const Vec3 u{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    Vec3 n{u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+    const double norm = std::hypot(n[0], n[1], n[2]);
+    if (!(norm > 1e-12)) {
+      ++cloud.no_normal_skipped;
+      continue;
+    }
+    for (double& x : n) x /= norm;
+    const double longest = std::max({std::hypot(u[0], u[1], u[2]), std::hypot(w[0], w[1], w[2]),
+                                     std::hypot(b[0] - c[0], b[1] - c[1], b[2] - c[2])});
+    // A barycentric lattice of n steps a side: points about `spacing` apart, inside the triangle.
+    const int steps = std::max(1, static_cast<int>(std::ceil(longest / spacing)));
+    for (int i = 0; i < steps; ++i)
+      for (int j = 0; i + j < steps; ++j) {
+        if (cloud.points.size() >= max_points) return cloud;
+        const double s = (i + 1.0 / 3) / steps, r = (j + 1.0 / 3) / steps;
+        cloud.points.push_back({static_cast<float>(a[0] + s * u[0] + r * w[0]),
+                                static_cast<float>(a[1] + s * u[1] + r * w[1]),
+                                static_cast<float>(a[2] + s * u[2] + r * w[2])});
+        cloud.normals.push_back({static_cast<float>(n[0]), static_cast<float>(n[1]),
+                                 static_cast<float>(n[2])});
+      }
+  }
+  return cloud;
+}
+
+}  // namespace asbuilt

@@ -1,0 +1,139 @@
+// PairRegister: one scan registered to another scan of the archive, or to a model, by the method
+// the user names — the orchestration behind `asbuilt register` (and, later, the query API), so
+// that the CLI only parses and prints.
+//
+// Owns: the chains of stages over the pieces of algorithms/registration/ and when a result is too
+// doubtful to write.
+//   lines    planes of both scans (gauss_map_planes.hpp) → the lines where they meet
+//            (plane_lines.hpp) → matches found automatically (line_matching.hpp) or read from a
+//            match file → Kamgar-Parsi line registration (line_registration.hpp, seed 001
+//            §4.3.2) → refined by point-to-plane ICP from that pose (icp.hpp; seed 001 §5.1 refines
+//            its feature registration by ICP).
+//   icp      point-to-plane ICP from the pose the archive's poses imply (or the caller's).
+//   targets  the spheres `DetectPrimitives` finds in each scan (radius within a window) matched
+//            and solved by Horn (target_registration.hpp); the archive's poses as the prior that
+//            tells a symmetric layout's poses apart.
+//   auto     lines when both sides have at least `min_lines` lines and the matching finds a pose;
+//            else (too few lines, a corridor, no agreeing hypothesis) the global alignment without
+//            pose (global_alignment.hpp: FPFH + RANSAC + ICP); then refined by ICP.
+// To a model (a mesh or STEP file, its frame the world's): the lines chain against the model's
+// planes, the ICP refinement against points sampled on its triangles.
+// Flagged: a result whose warnings say low or no overlap, a degenerate geometry, an ambiguous
+// match, a wrong match or no convergence (FlagsOf) is flagged; the CLI writes it only when told.
+// Thread-safety: functions are independent per call; a ScanFeatureCache is one caller's.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "algorithms/detect.hpp"
+#include "algorithms/registration/gauss_map_planes.hpp"
+#include "algorithms/registration/global_alignment.hpp"
+#include "algorithms/registration/icp.hpp"
+#include "algorithms/registration/line_matching.hpp"
+#include "algorithms/registration/plane_lines.hpp"
+#include "algorithms/registration/registration_types.hpp"
+#include "algorithms/registration/target_registration.hpp"
+#include "engine/run/progress.hpp"
+#include "storage/archive_meta.hpp"
+#include "storage/status.hpp"
+#include "storage/tile_store.hpp"
+
+namespace asbuilt {
+
+enum class PairMethod : std::uint8_t { kLines, kIcp, kTargets, kAuto };
+
+// "lines", "icp", "targets", "auto"; kInvalidArgument naming the others.
+Result<PairMethod> ParsePairMethod(std::string_view name);
+const char* PairMethodName(PairMethod method);
+
+struct PairRegisterOptions {
+  PairMethod method = PairMethod::kAuto;
+  std::string matches_file;  // lines: matches read from this file instead of found
+  GaussMapOptions planes;
+  PlaneLineOptions lines;
+  LineMatchingOptions matching;
+  std::size_t min_lines = 6;  // auto: lines need this many on each side
+  bool refine = true;         // lines, targets and auto: ICP from the pose found
+  // ICP from the archive's poses (method icp); the refinement after lines or targets starts at
+  // `refine_distance` instead of icp.icp.max_distance_start (those poses are good to centimetres).
+  ScanIcpOptions icp;
+  double refine_distance = 0.2;
+  GlobalAlignmentOptions global;
+  DetectOptions detect;                      // targets: sphere detection
+  double min_sphere_radius = 0.03, max_sphere_radius = 0.5;  // metres: spheres taken as targets
+  TargetRegistrationOptions targets;         // its prior is set from the initial pose
+  std::uint64_t memory_bytes = std::uint64_t{1} << 30;  // planes' and detection's maps, ICP
+  ProgressMode progress = ProgressMode::kNone;           // the long stages, on stderr
+  const std::atomic<bool>* cancel = nullptr;
+};
+
+// One side's planes and lines (a scan's, scanner frame; or a model's, its frame).
+struct SideLines {
+  GaussMapPlanes planes;
+  PlaneLines lines;
+};
+
+// Planes and lines by scan id, so that a site finds each scan's once.
+using ScanFeatureCache = std::map<std::uint32_t, SideLines>;
+
+struct PairOutcome {
+  PairRegistration registration;  // target ← source, its warnings those of every stage
+  PairMethod method = PairMethod::kAuto;  // the method asked for
+  std::vector<std::string> stages;        // what ran, in words, in order
+  std::size_t source_lines = 0, target_lines = 0;
+  std::vector<LineMatch> matches;  // the line matches used (lines)
+  std::size_t source_spheres = 0, target_spheres = 0;
+  std::vector<TargetMatch> target_matches;  // the spheres matched (targets)
+  double seconds = 0;
+};
+
+// The warnings that make `r` doubtful (and "not converged" when it did not): empty when it may be
+// written without --accept-flagged.
+std::vector<std::string> FlagsOf(const PairRegistration& r);
+
+// Registers `source` to `target` (target ← source) by options.method. `initial` is the start ICP
+// takes and the targets' prior; nullopt: the archive's poses (PoseInitialGuess). kNotFound for a
+// scan without a `normals` layer (planes and ICP need it); the stages' errors otherwise (a lines
+// method without enough lines, a corridor, a match file that does not fit, too few spheres).
+Result<PairOutcome> RegisterScanPair(const TileStore& store, const ScanInfo& source,
+                                     const ScanInfo& target,
+                                     const std::optional<RigidTransform>& initial,
+                                     const PairRegisterOptions& options,
+                                     ScanFeatureCache* cache = nullptr);
+
+// A model to register a scan to: its planes and lines, and the triangles the ICP refinement
+// samples (none: no refinement, said in the stages).
+struct ModelTarget {
+  SideLines lines;
+  std::vector<Vec3> vertices;
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+  std::string name;
+};
+
+// Lines of the model's planes; kInvalidArgument for a triangle naming a vertex it lacks.
+Result<ModelTarget> ModelTargetOf(std::string name, GaussMapPlanes planes,
+                                  std::vector<Vec3> vertices,
+                                  std::vector<std::array<std::uint32_t, 3>> triangles,
+                                  const PlaneLineOptions& lines);
+
+// Registers `source` to the model (model ← scan) by its lines (auto and lines; a match file
+// names model lines as targets), refined by ICP against the model's surface; icp: from the
+// scan's current pose (the model's frame taken as the world's). targets: kInvalidArgument.
+Result<PairOutcome> RegisterScanToModel(const TileStore& store, const ScanInfo& source,
+                                        const ModelTarget& model,
+                                        const PairRegisterOptions& options);
+
+// Points `spacing` apart on the triangles (at least one per triangle), each with its triangle's
+// unit normal; degenerate triangles are skipped and counted in `no_normal_skipped`.
+ScanCloud SampleTriangles(std::span<const Vec3> vertices,
+                          std::span<const std::array<std::uint32_t, 3>> triangles, double spacing,
+                          std::size_t max_points);
+
+}  // namespace asbuilt

@@ -1,0 +1,97 @@
+#include "algorithms/registration/site_register.hpp"
+
+#include <algorithm>
+#include <chrono>
+
+namespace asbuilt {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+Result<std::vector<ScanInfo>> SiteScansChosen(const std::vector<ScanInfo>& all,
+                                              const SiteRegisterOptions& o) {
+  auto named = [&all](std::uint32_t id) {
+    return std::any_of(all.begin(), all.end(), [id](const ScanInfo& s) { return s.id == id; });
+  };
+  for (const std::uint32_t id : o.scans)
+    if (!named(id)) return Status::InvalidArgument("--scans: no scan " + std::to_string(id));
+  for (const std::uint32_t id : o.fixed)
+    if (!named(id) || (!o.scans.empty() && std::find(o.scans.begin(), o.scans.end(), id) ==
+                                               o.scans.end()))
+      return Status::InvalidArgument("--fixed: scan " + std::to_string(id) +
+                                     " is not a scan of the site");
+  std::vector<ScanInfo> chosen;
+  for (const ScanInfo& s : all)
+    if (o.scans.empty() || std::find(o.scans.begin(), o.scans.end(), s.id) != o.scans.end())
+      chosen.push_back(s);
+  if (chosen.size() < 2)
+    return Status::InvalidArgument("a site needs two scans or more, got " +
+                                   std::to_string(chosen.size()));
+  return chosen;
+}
+
+void NoteLoops(SiteRegisterResult& r) {
+  for (const PoseGraphCycleReport& c : r.site.graph.cycles) {
+    if (c.has_rejected_link) continue;
+    r.worst_loop_deg_pairwise = std::max(r.worst_loop_deg_pairwise, c.closure_rotation_deg);
+    r.worst_loop_mm_pairwise = std::max(r.worst_loop_mm_pairwise, c.closure_translation_mm);
+    r.worst_loop_deg_adjusted = std::max(r.worst_loop_deg_adjusted, c.worst_rotation_deg_after);
+    r.worst_loop_mm_adjusted = std::max(r.worst_loop_mm_adjusted, c.worst_translation_mm_after);
+  }
+  for (const std::uint32_t scan : r.site.graph.disconnected)
+    r.flags.push_back("scan " + std::to_string(scan) +
+                      " is joined to no fixed scan by a link: its pose is not determined");
+  for (const PoseGraphLinkReport& l : r.site.graph.links)
+    if (l.rejected)
+      r.notes.push_back("link " + std::to_string(l.target) + " <- " + std::to_string(l.source) +
+                        " rejected by the pose graph: " + l.note);
+}
+
+}  // namespace
+
+Result<SiteRegisterResult> RegisterArchiveSite(const TileStore& store,
+                                               const std::vector<ScanInfo>& all,
+                                               const SiteRegisterOptions& options) {
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, SiteScansChosen(all, options));
+  std::map<std::uint32_t, const ScanInfo*> by_id;
+  for (const ScanInfo& s : scans) by_id[s.id] = &s;
+  SiteRegisterResult result;
+  ScanFeatureCache cache;
+  ProgressReporter progress("site pairs", scans.size() * (scans.size() - 1) / 2, "pairs",
+                            options.pair.progress, stderr);
+  PairRegisterOptions pair = options.pair;
+  pair.progress = ProgressMode::kNone;  // one bar for the site: its pairs
+  double graph_start = 0;
+  const auto start = Clock::now();
+  const PairRegistrar registrar = [&](const SiteScan& target, const SiteScan& source,
+                                      const RigidTransform& initial) -> Result<PairRegistration> {
+    auto outcome =
+        RegisterScanPair(store, *by_id.at(source.scan), *by_id.at(target.scan), initial, pair, &cache);
+    progress.Advance(1);
+    graph_start = Since(start);
+    if (!outcome.ok()) return outcome.status();
+    const std::vector<std::string> flags = FlagsOf(outcome->registration);
+    PairRegistration registration = outcome->registration;
+    result.outcomes.emplace(std::make_pair(target.scan, source.scan), std::move(*outcome));
+    if (!flags.empty() && !options.accept_flagged_pairs) {
+      std::string text = "flagged:";
+      for (const std::string& f : flags) text += " " + f + ";";
+      text.pop_back();
+      return Status::BadInput(text);
+    }
+    return registration;
+  };
+  ASBUILT_ASSIGN_OR_RETURN(result.site,
+                           RegisterSite(SiteScansOf(scans, options.fixed), registrar, options.site));
+  progress.Finish();
+  result.pair_seconds = graph_start;
+  result.graph_seconds = Since(start) - graph_start;
+  NoteLoops(result);
+  return result;
+}
+
+}  // namespace asbuilt

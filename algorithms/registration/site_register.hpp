@@ -1,0 +1,50 @@
+// SiteRegister: `asbuilt register --site` — an archive's scans registered pair by pair with the
+// method of pair_register.hpp, the pairs joined by the pose graph (site_registration.hpp), and
+// what the adjustment did to the loops.
+//
+// Owns: the pair function the site pipeline calls (each scan's planes and lines found once,
+// ScanFeatureCache), the rule that a flagged pair makes no link (its flags are its reason, unless
+// the caller accepts flagged pairs), and the site's own flag: scans left disconnected (links the pose
+// graph rejected are notes: it took them out).
+// Thread-safety: one call per store at a time on the calling thread.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "algorithms/registration/pair_register.hpp"
+#include "algorithms/registration/site_registration.hpp"
+
+namespace asbuilt {
+
+struct SiteRegisterOptions {
+  PairRegisterOptions pair;
+  SiteOptions site;
+  std::vector<std::uint32_t> scans;  // the scans of the site; empty: every scan of the archive
+  std::vector<std::uint32_t> fixed;  // held at their poses; empty: the first scan
+  bool accept_flagged_pairs = false;  // flagged pairs become links all the same
+};
+
+struct SiteRegisterResult {
+  SiteResult site;
+  // Per pair tried (target, source): what its registration did, where it ran.
+  std::map<std::pair<std::uint32_t, std::uint32_t>, PairOutcome> outcomes;
+  // Over the cycles without a rejected link: the worst closure error of the pairwise links
+  // composed around the cycle, and the worst link discrepancy after the adjustment.
+  double worst_loop_deg_pairwise = 0, worst_loop_mm_pairwise = 0;
+  double worst_loop_deg_adjusted = 0, worst_loop_mm_adjusted = 0;
+  std::vector<std::string> flags;  // scans the links leave disconnected: their poses unknown
+  std::vector<std::string> notes;  // links the pose graph rejected (taken out, not used)
+  double pair_seconds = 0, graph_seconds = 0;
+};
+
+// kInvalidArgument for a scan id or fixed id not in `scans`, or fewer than two scans; the site
+// pipeline's errors otherwise. Pairs that fail are reported in the result, not errors.
+Result<SiteRegisterResult> RegisterArchiveSite(const TileStore& store,
+                                               const std::vector<ScanInfo>& scans,
+                                               const SiteRegisterOptions& options);
+
+}  // namespace asbuilt
