@@ -241,6 +241,7 @@ Search Hypothesise(const std::vector<Line>& src, const std::vector<Line>& tgt,
   std::map<std::array<long, 6>, std::size_t> bins;
   Search search;
   search.capped = !Enumerate(src, tgt, o, search.hypotheses, [&](const RigidTransform& pose) {
+    if (o.prior && RotationErrorDegrees(pose, *o.prior) > o.prior_degrees) return;
     const auto key = PoseKey(pose, o.angle_tolerance_degrees * kDegree, 2 * o.distance_tolerance);
     auto [it, fresh] = bins.try_emplace(key, search.candidates.size());
     if (fresh)

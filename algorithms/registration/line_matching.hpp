@@ -22,6 +22,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -44,6 +45,11 @@ struct LineMatchingOptions {
   double ambiguity_ratio = 0.85;        // second best ≥ this × best support → warning
   double min_overlap = 0.25;  // agreeing lines under this fraction of the smaller side → warning
   LineRegistrationOptions registration;  // the refinement (its `initial` is set here)
+  // A rough pose known beforehand (the archive's poses): hypotheses whose rotation is more than
+  // `prior_degrees` from it are no match. A symmetric scene (a hall turned by a half turn maps
+  // onto itself) fits several poses; this tells them apart, as TargetRegistrationOptions' prior.
+  std::optional<RigidTransform> prior;
+  double prior_degrees = 90;
 };
 
 struct LineMatching {

@@ -18,6 +18,10 @@ std::string Fixed(double v, int digits) {
   return text;
 }
 
+bool IsIdentity(const std::array<double, 16>& pose) {
+  return pose == std::array<double, 16>{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+}
+
 // The planes and lines of a scan, from the cache where it has them.
 Result<const SideLines*> ScanLines(const TileStore& store, const ScanInfo& scan,
                                    const PairRegisterOptions& o, ScanFeatureCache& cache) {
@@ -25,8 +29,8 @@ Result<const SideLines*> ScanLines(const TileStore& store, const ScanInfo& scan,
   SideLines side;
   ProgressReporter progress("planes of scan " + std::to_string(scan.id), 0, "tiles", o.progress,
                             stderr, "points");
-  ASBUILT_ASSIGN_OR_RETURN(side.planes, FindScanPlanes(store, scan, o.planes, o.memory_bytes,
-                                                       &progress, o.cancel));
+  ASBUILT_ASSIGN_OR_RETURN(
+      side.planes, FindScanPlanes(store, scan, o.planes, o.memory_bytes, &progress, o.cancel));
   progress.Finish();
   ASBUILT_ASSIGN_OR_RETURN(side.lines,
                            FindPlaneLines(side.planes.planes, side.planes.supports, o.lines));
@@ -35,6 +39,7 @@ Result<const SideLines*> ScanLines(const TileStore& store, const ScanInfo& scan,
 
 // Line registration of two sides: the match file's matches, or found automatically.
 Result<PairRegistration> RegisterSides(const SideLines& source, const SideLines& target,
+                                       const std::optional<RigidTransform>& prior,
                                        const PairRegisterOptions& o, PairOutcome& out) {
   out.source_lines = source.lines.lines.size();
   out.target_lines = target.lines.lines.size();
@@ -49,22 +54,31 @@ Result<PairRegistration> RegisterSides(const SideLines& source, const SideLines&
                          o.matches_file);
     return r;
   }
-  ASBUILT_ASSIGN_OR_RETURN(const LineMatching matching,
-                           MatchLines(source.lines.lines, target.lines.lines, source.planes.planes,
-                                      target.planes.planes, o.matching));
+  LineMatchingOptions matching_options = o.matching;
+  if (prior && !matching_options.prior) matching_options.prior = prior;
+  auto found = MatchLines(source.lines.lines, target.lines.lines, source.planes.planes,
+                          target.planes.planes, matching_options);
+  // All lines parallel (a corridor) is the scans' geometry, not the caller's mistake: bad input.
+  if (!found.ok() && found.status().code() == StatusCode::kInvalidArgument)
+    return Status::BadInput(found.status().message());
+  if (!found.ok()) return found.status();
+  const LineMatching& matching = *found;
   out.matches = matching.matches;
   LineRegistrationOptions refine = o.matching.registration;
   refine.initial = matching.target_from_source;
-  ASBUILT_ASSIGN_OR_RETURN(
-      PairRegistration r, RegisterLines(source.lines.lines, target.lines.lines, out.matches, refine));
+  ASBUILT_ASSIGN_OR_RETURN(PairRegistration r, RegisterLines(source.lines.lines, target.lines.lines,
+                                                             out.matches, refine));
   r.overlap = out.source_lines ? double(out.matches.size()) / double(out.source_lines) : 0;
   r.warnings.insert(r.warnings.begin(), matching.warnings.begin(), matching.warnings.end());
-  out.stages.push_back("lines: " + std::to_string(out.source_lines) + " source and " +
-                       std::to_string(out.target_lines) + " target lines, " +
-                       std::to_string(out.matches.size()) + " matched (" +
-                       std::to_string(matching.hypotheses) + " hypotheses, support " +
-                       std::to_string(matching.support) + ", second " +
-                       std::to_string(matching.second_support) + ")");
+  out.stages.push_back(
+      "lines: " + std::to_string(out.source_lines) + " source and " +
+      std::to_string(out.target_lines) + " target lines, " + std::to_string(out.matches.size()) +
+      " matched (" + std::to_string(matching.hypotheses) + " hypotheses, support " +
+      std::to_string(matching.support) + ", second " + std::to_string(matching.second_support) +
+      (prior ? ", rotations within " + Fixed(matching_options.prior_degrees, 0) +
+                   "° of the current poses'"
+             : std::string(", no prior pose")) +
+      ")");
   return r;
 }
 
@@ -73,8 +87,10 @@ Result<PairRegistration> RegisterSides(const SideLines& source, const SideLines&
 PairRegistration Refined(const PairRegistration& coarse, PairRegistration fine) {
   fine.method = coarse.method + "+icp";
   std::vector<std::string> warnings;
-  for (const std::string& w : coarse.warnings) warnings.push_back(coarse.method + ": " + w);
-  for (const std::string& w : fine.warnings) warnings.push_back("icp: " + w);
+  for (const std::string& w : coarse.warnings)
+    warnings.push_back(coarse.method + ": " + w);
+  for (const std::string& w : fine.warnings)
+    warnings.push_back("icp: " + w);
   fine.warnings = std::move(warnings);
   if (fine.residuals.empty()) fine.residuals = coarse.residuals;
   return fine;
@@ -91,9 +107,9 @@ Result<PairRegistration> RefineByIcp(const TileStore& store, const ScanInfo& sou
                                      const ScanInfo& target, const PairRegistration& coarse,
                                      const PairRegisterOptions& o, PairOutcome& out) {
   if (!o.refine) return coarse;
-  ASBUILT_ASSIGN_OR_RETURN(PairRegistration fine,
-                           RegisterScansIcp(store, source, target, coarse.target_from_source,
-                                            RefineOptions(o)));
+  ASBUILT_ASSIGN_OR_RETURN(
+      PairRegistration fine,
+      RegisterScansIcp(store, source, target, coarse.target_from_source, RefineOptions(o)));
   out.stages.push_back("icp refinement: " + std::to_string(fine.iterations) + " iterations, " +
                        Fixed(1e3 * fine.residual_rms, 2) + " mm RMS, overlap " +
                        Fixed(fine.overlap, 2));
@@ -103,8 +119,8 @@ Result<PairRegistration> RefineByIcp(const TileStore& store, const ScanInfo& sou
 // The spheres detection finds in `scan` whose radius lies within the window.
 Result<std::vector<SphereTarget>> SpheresOf(const TileStore& store, const ScanInfo& scan,
                                             const PairRegisterOptions& o) {
-  ProgressReporter progress("spheres of scan " + std::to_string(scan.id), 0, "strips",
-                            o.progress, stderr);
+  ProgressReporter progress("spheres of scan " + std::to_string(scan.id), 0, "strips", o.progress,
+                            stderr);
   DetectMemory memory;
   memory.maps_bytes = std::min<std::uint64_t>(memory.maps_bytes, o.memory_bytes / 2);
   memory.cache_bytes = std::min<std::uint64_t>(memory.cache_bytes, o.memory_bytes / 2);
@@ -144,22 +160,23 @@ Result<PairRegistration> ByTargets(const TileStore& store, const ScanInfo& sourc
 
 // auto: lines where both sides have enough and the matching finds a pose, else global alignment.
 Result<PairRegistration> ByAuto(const TileStore& store, const ScanInfo& source,
-                                const ScanInfo& target, const PairRegisterOptions& o,
-                                ScanFeatureCache& cache, PairOutcome& out) {
+                                const ScanInfo& target, const std::optional<RigidTransform>& prior,
+                                const PairRegisterOptions& o, ScanFeatureCache& cache,
+                                PairOutcome& out) {
   ASBUILT_ASSIGN_OR_RETURN(const SideLines* s, ScanLines(store, source, o, cache));
   ASBUILT_ASSIGN_OR_RETURN(const SideLines* t, ScanLines(store, target, o, cache));
   out.source_lines = s->lines.lines.size();
   out.target_lines = t->lines.lines.size();
   std::string why;
   if (!o.matches_file.empty()) {  // the user's matches: lines, whatever comes of them
-    ASBUILT_ASSIGN_OR_RETURN(const PairRegistration lines, RegisterSides(*s, *t, o, out));
+    ASBUILT_ASSIGN_OR_RETURN(const PairRegistration lines, RegisterSides(*s, *t, prior, o, out));
     return RefineByIcp(store, source, target, lines, o, out);
   }
   if (out.source_lines >= o.min_lines && out.target_lines >= o.min_lines) {
-    auto lines = RegisterSides(*s, *t, o, out);
+    auto lines = RegisterSides(*s, *t, prior, o, out);
     if (lines.ok()) return RefineByIcp(store, source, target, *lines, o, out);
     if (lines.status().code() != StatusCode::kNotFound &&
-        lines.status().code() != StatusCode::kInvalidArgument)
+        lines.status().code() != StatusCode::kBadInput)
       return lines.status();
     why = lines.status().message();
   } else {
@@ -179,7 +196,6 @@ Result<PairRegistration> ByAuto(const TileStore& store, const ScanInfo& source,
   }
   return global;
 }
-
 
 // The triangles' total area, square metres.
 double Area(std::span<const Vec3> v, std::span<const std::array<std::uint32_t, 3>> triangles) {
@@ -209,7 +225,8 @@ Result<PairRegistration> RefineToModel(const TileStore& store, const ScanInfo& s
   // The model's spacing: the scan's voxel, coarsened until the samples fit the target bound.
   const double area = Area(model.vertices, model.triangles);
   double spacing = std::max(o.icp.voxel, 1e-3);
-  while (area / (spacing * spacing) > double(o.icp.target_points)) spacing *= 2;
+  while (area / (spacing * spacing) > double(o.icp.target_points))
+    spacing *= 2;
   ScanCloud model_cloud =
       SampleTriangles(model.vertices, model.triangles, spacing, o.icp.target_points);
   // A scan's normals face its scanner, ICP compares them signed: the model's are turned to face
@@ -227,8 +244,8 @@ Result<PairRegistration> RefineToModel(const TileStore& store, const ScanInfo& s
   PairRegistration fine =
       RegisterPointToPlane(scan_cloud, model_cloud, coarse.target_from_source, icp);
   out.stages.push_back("icp against " + std::to_string(model_cloud.points.size()) +
-                       " points on the model (" + Fixed(1e3 * spacing, 0) + " mm apart): " +
-                       std::to_string(fine.iterations) + " iterations, overlap " +
+                       " points on the model (" + Fixed(1e3 * spacing, 0) +
+                       " mm apart): " + std::to_string(fine.iterations) + " iterations, overlap " +
                        Fixed(fine.overlap, 2));
   if (!refine_distance) return fine;
   return Refined(coarse, std::move(fine));
@@ -237,8 +254,8 @@ Result<PairRegistration> RefineToModel(const TileStore& store, const ScanInfo& s
 }  // namespace
 
 Result<PairMethod> ParsePairMethod(std::string_view name) {
-  for (const PairMethod m : {PairMethod::kLines, PairMethod::kIcp, PairMethod::kTargets,
-                             PairMethod::kAuto})
+  for (const PairMethod m :
+       {PairMethod::kLines, PairMethod::kIcp, PairMethod::kTargets, PairMethod::kAuto})
     if (name == PairMethodName(m)) return m;
   return Status::InvalidArgument("--method '" + std::string(name) +
                                  "': expected lines, icp, targets or auto");
@@ -263,8 +280,8 @@ std::vector<std::string> FlagsOf(const PairRegistration& r) {
   // line_registration.hpp, target_registration.hpp, global_alignment.hpp); a note such as "the
   // matching stopped at its cap" is not a doubt about the pose.
   static constexpr std::string_view kDoubts[] = {
-      "low overlap", "no overlap",     "degenerate",          "ambiguous",
-      "wrong match", "not determined", "do the scans overlap", "did not converge",
+      "low overlap",   "no overlap",     "degenerate",           "ambiguous",
+      "wrong match",   "not determined", "do the scans overlap", "did not converge",
       "not converged", "found no pose"};
   std::vector<std::string> flags;
   if (!r.converged) flags.push_back("not converged");
@@ -280,8 +297,7 @@ std::vector<std::string> FlagsOf(const PairRegistration& r) {
 Result<PairOutcome> RegisterScanPair(const TileStore& store, const ScanInfo& source,
                                      const ScanInfo& target,
                                      const std::optional<RigidTransform>& initial,
-                                     const PairRegisterOptions& options,
-                                     ScanFeatureCache* cache) {
+                                     const PairRegisterOptions& options, ScanFeatureCache* cache) {
   const auto start = Clock::now();
   if (source.id == target.id)
     return Status::InvalidArgument("scan " + std::to_string(source.id) +
@@ -296,6 +312,11 @@ Result<PairOutcome> RegisterScanPair(const TileStore& store, const ScanInfo& sou
   } else {
     ASBUILT_ASSIGN_OR_RETURN(guess, PoseInitialGuess(source, target));
   }
+  // The current poses as the prior that tells a symmetric scene's poses apart, unless both
+  // scans stand at the identity (ingest's pose of a file without one: no pose known).
+  const bool unposed = IsIdentity(source.pose) && IsIdentity(target.pose);
+  const std::optional<RigidTransform> prior =
+      options.use_prior && !unposed ? std::optional<RigidTransform>(guess) : std::nullopt;
   Result<PairRegistration> r = Status::Internal("no method ran");
   switch (options.method) {
     case PairMethod::kIcp: {
@@ -310,7 +331,8 @@ Result<PairOutcome> RegisterScanPair(const TileStore& store, const ScanInfo& sou
     case PairMethod::kLines: {
       ASBUILT_ASSIGN_OR_RETURN(const SideLines* s, ScanLines(store, source, options, features));
       ASBUILT_ASSIGN_OR_RETURN(const SideLines* t, ScanLines(store, target, options, features));
-      ASBUILT_ASSIGN_OR_RETURN(const PairRegistration lines, RegisterSides(*s, *t, options, out));
+      ASBUILT_ASSIGN_OR_RETURN(const PairRegistration lines,
+                               RegisterSides(*s, *t, prior, options, out));
       r = RefineByIcp(store, source, target, lines, options, out);
       break;
     }
@@ -318,7 +340,7 @@ Result<PairOutcome> RegisterScanPair(const TileStore& store, const ScanInfo& sou
       r = ByTargets(store, source, target, guess, options, out);
       break;
     case PairMethod::kAuto:
-      r = ByAuto(store, source, target, options, features, out);
+      r = ByAuto(store, source, target, prior, options, features, out);
       break;
   }
   if (!r.ok()) return r.status();
@@ -355,8 +377,9 @@ Result<PairOutcome> RegisterScanToModel(const TileStore& store, const ScanInfo& 
   out.method = options.method;
   Result<PairRegistration> r = Status::Internal("no method ran");
   if (options.method == PairMethod::kTargets) {
-    return Status::InvalidArgument("--method targets needs two scans (a model has no spheres "
-                                   "detected); use lines, icp or auto with --to-model");
+    return Status::InvalidArgument(
+        "--method targets needs two scans (a model has no spheres "
+        "detected); use lines, icp or auto with --to-model");
   } else if (options.method == PairMethod::kIcp) {
     ASBUILT_ASSIGN_OR_RETURN(const RigidTransform pose, FromPose(source.pose));
     PairRegistration from_pose;
@@ -366,8 +389,12 @@ Result<PairOutcome> RegisterScanToModel(const TileStore& store, const ScanInfo& 
   } else {
     ScanFeatureCache cache;
     ASBUILT_ASSIGN_OR_RETURN(const SideLines* s, ScanLines(store, source, options, cache));
+    const std::optional<RigidTransform> prior =
+        options.use_prior && !IsIdentity(source.pose)
+            ? std::optional<RigidTransform>(FromPose(source.pose).value())
+            : std::nullopt;
     ASBUILT_ASSIGN_OR_RETURN(const PairRegistration lines,
-                             RegisterSides(*s, model.lines, options, out));
+                             RegisterSides(*s, model.lines, prior, options, out));
     r = options.refine ? RefineToModel(store, source, model, lines, true, options, out)
                        : Result<PairRegistration>(lines);
   }
@@ -391,7 +418,8 @@ ScanCloud SampleTriangles(std::span<const Vec3> vertices,
       ++cloud.no_normal_skipped;
       continue;
     }
-    for (double& x : n) x /= norm;
+    for (double& x : n)
+      x /= norm;
     const double longest = std::max({std::hypot(u[0], u[1], u[2]), std::hypot(w[0], w[1], w[2]),
                                      std::hypot(b[0] - c[0], b[1] - c[1], b[2] - c[2])});
     // A barycentric lattice of n steps a side: points about `spacing` apart, inside the triangle.
@@ -403,8 +431,8 @@ ScanCloud SampleTriangles(std::span<const Vec3> vertices,
         cloud.points.push_back({static_cast<float>(a[0] + s * u[0] + r * w[0]),
                                 static_cast<float>(a[1] + s * u[1] + r * w[1]),
                                 static_cast<float>(a[2] + s * u[2] + r * w[2])});
-        cloud.normals.push_back({static_cast<float>(n[0]), static_cast<float>(n[1]),
-                                 static_cast<float>(n[2])});
+        cloud.normals.push_back(
+            {static_cast<float>(n[0]), static_cast<float>(n[1]), static_cast<float>(n[2])});
       }
   }
   return cloud;

@@ -60,17 +60,20 @@ struct PairRegisterOptions {
   PlaneLineOptions lines;
   LineMatchingOptions matching;
   std::size_t min_lines = 6;  // auto: lines need this many on each side
-  bool refine = true;         // lines, targets and auto: ICP from the pose found
+  // Lines: the current poses (the initial pose) as the matching's prior (its prior_degrees),
+  // unless both scans stand at the identity: a symmetric scene's half turn is then told apart.
+  bool use_prior = true;
+  bool refine = true;  // lines, targets and auto: ICP from the pose found
   // ICP from the archive's poses (method icp); the refinement after lines or targets starts at
   // `refine_distance` instead of icp.icp.max_distance_start (those poses are good to centimetres).
   ScanIcpOptions icp;
   double refine_distance = 0.2;
   GlobalAlignmentOptions global;
-  DetectOptions detect;                      // targets: sphere detection
+  DetectOptions detect;                                      // targets: sphere detection
   double min_sphere_radius = 0.03, max_sphere_radius = 0.5;  // metres: spheres taken as targets
-  TargetRegistrationOptions targets;         // its prior is set from the initial pose
+  TargetRegistrationOptions targets;                    // its prior is set from the initial pose
   std::uint64_t memory_bytes = std::uint64_t{1} << 30;  // planes' and detection's maps, ICP
-  ProgressMode progress = ProgressMode::kNone;           // the long stages, on stderr
+  ProgressMode progress = ProgressMode::kNone;          // the long stages, on stderr
   const std::atomic<bool>* cancel = nullptr;
 };
 
@@ -84,7 +87,7 @@ struct SideLines {
 using ScanFeatureCache = std::map<std::uint32_t, SideLines>;
 
 struct PairOutcome {
-  PairRegistration registration;  // target ← source, its warnings those of every stage
+  PairRegistration registration;          // target ← source, its warnings those of every stage
   PairMethod method = PairMethod::kAuto;  // the method asked for
   std::vector<std::string> stages;        // what ran, in words, in order
   std::size_t source_lines = 0, target_lines = 0;

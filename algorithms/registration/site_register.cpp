@@ -20,8 +20,8 @@ Result<std::vector<ScanInfo>> SiteScansChosen(const std::vector<ScanInfo>& all,
   for (const std::uint32_t id : o.scans)
     if (!named(id)) return Status::InvalidArgument("--scans: no scan " + std::to_string(id));
   for (const std::uint32_t id : o.fixed)
-    if (!named(id) || (!o.scans.empty() && std::find(o.scans.begin(), o.scans.end(), id) ==
-                                               o.scans.end()))
+    if (!named(id) ||
+        (!o.scans.empty() && std::find(o.scans.begin(), o.scans.end(), id) == o.scans.end()))
       return Status::InvalidArgument("--fixed: scan " + std::to_string(id) +
                                      " is not a scan of the site");
   std::vector<ScanInfo> chosen;
@@ -58,7 +58,8 @@ Result<SiteRegisterResult> RegisterArchiveSite(const TileStore& store,
                                                const SiteRegisterOptions& options) {
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, SiteScansChosen(all, options));
   std::map<std::uint32_t, const ScanInfo*> by_id;
-  for (const ScanInfo& s : scans) by_id[s.id] = &s;
+  for (const ScanInfo& s : scans)
+    by_id[s.id] = &s;
   SiteRegisterResult result;
   ScanFeatureCache cache;
   ProgressReporter progress("site pairs", scans.size() * (scans.size() - 1) / 2, "pairs",
@@ -69,24 +70,28 @@ Result<SiteRegisterResult> RegisterArchiveSite(const TileStore& store,
   const auto start = Clock::now();
   const PairRegistrar registrar = [&](const SiteScan& target, const SiteScan& source,
                                       const RigidTransform& initial) -> Result<PairRegistration> {
-    auto outcome =
-        RegisterScanPair(store, *by_id.at(source.scan), *by_id.at(target.scan), initial, pair, &cache);
+    auto outcome = RegisterScanPair(store, *by_id.at(source.scan), *by_id.at(target.scan), initial,
+                                    pair, &cache);
     progress.Advance(1);
     graph_start = Since(start);
     if (!outcome.ok()) return outcome.status();
+    // Every doubt refuses the link, an ambiguous match too: in a periodic scene (the simulated
+    // hall's bays) the ambiguous pairs agree with one another around a cycle on the same wrong
+    // shift, so the pose graph's cycles cannot catch them.
     const std::vector<std::string> flags = FlagsOf(outcome->registration);
     PairRegistration registration = outcome->registration;
     result.outcomes.emplace(std::make_pair(target.scan, source.scan), std::move(*outcome));
     if (!flags.empty() && !options.accept_flagged_pairs) {
       std::string text = "flagged:";
-      for (const std::string& f : flags) text += " " + f + ";";
+      for (const std::string& f : flags)
+        text += " " + f + ";";
       text.pop_back();
       return Status::BadInput(text);
     }
     return registration;
   };
-  ASBUILT_ASSIGN_OR_RETURN(result.site,
-                           RegisterSite(SiteScansOf(scans, options.fixed), registrar, options.site));
+  ASBUILT_ASSIGN_OR_RETURN(
+      result.site, RegisterSite(SiteScansOf(scans, options.fixed), registrar, options.site));
   progress.Finish();
   result.pair_seconds = graph_start;
   result.graph_seconds = Since(start) - graph_start;

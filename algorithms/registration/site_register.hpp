@@ -4,9 +4,9 @@
 //
 // Owns: the pair function the site pipeline calls (each scan's planes and lines found once,
 // ScanFeatureCache), the rule that a flagged pair makes no link (its flags are its reason, unless
-// the caller accepts flagged pairs), and the site's own flag: scans left disconnected (links the pose
-// graph rejected are notes: it took them out).
-// Thread-safety: one call per store at a time on the calling thread.
+// the caller accepts flagged pairs), and the site's own flag: scans left disconnected (links the
+// pose graph rejected are notes: it took them out). Thread-safety: one call per store at a time on
+// the calling thread.
 #pragma once
 
 #include <cstdint>
@@ -23,8 +23,8 @@ namespace asbuilt {
 struct SiteRegisterOptions {
   PairRegisterOptions pair;
   SiteOptions site;
-  std::vector<std::uint32_t> scans;  // the scans of the site; empty: every scan of the archive
-  std::vector<std::uint32_t> fixed;  // held at their poses; empty: the first scan
+  std::vector<std::uint32_t> scans;   // the scans of the site; empty: every scan of the archive
+  std::vector<std::uint32_t> fixed;   // held at their poses; empty: the first scan
   bool accept_flagged_pairs = false;  // flagged pairs become links all the same
 };
 

@@ -26,15 +26,14 @@ namespace {
 
 struct RegisterCliOptions {
   std::string archive, scan, to, to_model, method = "auto", matches, scans, fixed,
-      pairs = "overlapping";
-  bool site = false, dry_run = false, json = false, accept_flagged = false, no_refine = false;
+                                           pairs = "overlapping";
+  bool site = false, dry_run = false, json = false, accept_flagged = false, no_refine = false,
+       no_prior = false;
   std::size_t min_lines = 6;
 };
 
 nlohmann::json TransformJson(const RigidTransform& t) {
-  return {{"quaternion", ToQuaternion(t)},
-          {"translation", t.translation},
-          {"matrix", ToPose(t)}};
+  return {{"quaternion", ToQuaternion(t)}, {"translation", t.translation}, {"matrix", ToPose(t)}};
 }
 
 nlohmann::json RegistrationJson(const PairRegistration& r) {
@@ -51,7 +50,8 @@ nlohmann::json RegistrationJson(const PairRegistration& r) {
 
 nlohmann::json OutcomeJson(const PairOutcome& o) {
   nlohmann::json matches = nlohmann::json::array();
-  for (const LineMatch& m : o.matches) matches.push_back({{"source", m.source}, {"target", m.target}});
+  for (const LineMatch& m : o.matches)
+    matches.push_back({{"source", m.source}, {"target", m.target}});
   nlohmann::json j{{"method_asked", PairMethodName(o.method)},
                    {"registration", RegistrationJson(o.registration)},
                    {"stages", o.stages},
@@ -89,6 +89,7 @@ PairRegisterOptions PairOptionsOf(const RegisterCliOptions& o, PairMethod method
   p.matches_file = o.matches;
   p.min_lines = o.min_lines;
   p.refine = !o.no_refine;
+  p.use_prior = !o.no_prior;
   p.memory_bytes = common.memory_bytes;
   p.icp.memory_bytes = common.memory_bytes;
   p.progress = common.quiet ? ProgressMode::kNone : common.progress;
@@ -122,7 +123,8 @@ Status Finish(const RegisterCliOptions& o, const CommonOptions& common, nlohmann
   } else if (!common.quiet) {
     for (const std::string& s : document.value("stages", std::vector<std::string>{}))
       std::printf("  %s\n", s.c_str());
-    for (const std::string& f : flags) std::printf("  FLAGGED: %s\n", f.c_str());
+    for (const std::string& f : flags)
+      std::printf("  FLAGGED: %s\n", f.c_str());
     if (write)
       std::printf("pose version %llu: %s\n",
                   static_cast<unsigned long long>(document["pose_version"].get<std::uint64_t>()),
@@ -176,7 +178,8 @@ Status RunPair(const RegisterCliOptions& o, const CommonOptions& common, const T
 Result<ModelTarget> ReadModel(const std::string& path, const PlaneLineOptions& lines) {
   const auto dot = path.find_last_of('.');
   std::string ext = dot == std::string::npos ? "" : path.substr(dot + 1);
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (char& c : ext)
+    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (ext == "step" || ext == "stp") {
     ASBUILT_ASSIGN_OR_RETURN(GaussMapPlanes planes, FindStepPlanes(path));
     ASBUILT_ASSIGN_OR_RETURN(const std::vector<StepSolid> solids, ReadStepSolids(path));
@@ -191,8 +194,8 @@ Result<ModelTarget> ReadModel(const std::string& path, const PlaneLineOptions& l
   ASBUILT_ASSIGN_OR_RETURN(MeshFileData mesh, ReadMeshFile(path));
   ASBUILT_ASSIGN_OR_RETURN(GaussMapPlanes planes,
                            FindMeshPlanes(mesh.vertices, mesh.triangles, GaussMapOptions{}));
-  return ModelTargetOf(path, std::move(planes), std::move(mesh.vertices),
-                       std::move(mesh.triangles), lines);
+  return ModelTargetOf(path, std::move(planes), std::move(mesh.vertices), std::move(mesh.triangles),
+                       lines);
 }
 
 Status RunModel(const RegisterCliOptions& o, const CommonOptions& common, const TileStore& store,
@@ -224,55 +227,65 @@ Status RunModel(const RegisterCliOptions& o, const CommonOptions& common, const 
 nlohmann::json SiteJson(const SiteRegisterResult& r) {
   nlohmann::json pairs = nlohmann::json::array();
   for (const SitePairReport& p : r.site.pairs) {
-    nlohmann::json j{{"target", p.target}, {"source", p.source}, {"linked", p.linked},
-                     {"reason", p.reason}};
+    nlohmann::json j{
+        {"target", p.target}, {"source", p.source}, {"linked", p.linked}, {"reason", p.reason}};
     if (const auto it = r.outcomes.find({p.target, p.source}); it != r.outcomes.end())
       j["outcome"] = OutcomeJson(it->second);
     pairs.push_back(std::move(j));
   }
   nlohmann::json links = nlohmann::json::array();
   for (const PoseGraphLinkReport& l : r.site.graph.links)
-    links.push_back({{"target", l.target}, {"source", l.source},
+    links.push_back({{"target", l.target},
+                     {"source", l.source},
                      {"rotation_deg_before", l.rotation_deg_before},
                      {"translation_mm_before", l.translation_mm_before},
                      {"rotation_deg_after", l.rotation_deg_after},
                      {"translation_mm_after", l.translation_mm_after},
-                     {"rejected", l.rejected}, {"note", l.note}});
-  return {{"mode", "site"},
-          {"pairs", std::move(pairs)},
-          {"links", std::move(links)},
-          {"cycles", r.site.graph.cycles.size()},
-          {"disconnected", r.site.graph.disconnected},
-          {"worst_loop_pairwise", {{"rotation_deg", r.worst_loop_deg_pairwise},
-                                   {"translation_mm", r.worst_loop_mm_pairwise}}},
-          {"worst_loop_adjusted", {{"rotation_deg", r.worst_loop_deg_adjusted},
-                                   {"translation_mm", r.worst_loop_mm_adjusted}}},
-          {"notes", r.notes},
-          {"pair_seconds", r.pair_seconds},
-          {"graph_seconds", r.graph_seconds}};
+                     {"rejected", l.rejected},
+                     {"note", l.note}});
+  return {
+      {"mode", "site"},
+      {"pairs", std::move(pairs)},
+      {"links", std::move(links)},
+      {"cycles", r.site.graph.cycles.size()},
+      {"disconnected", r.site.graph.disconnected},
+      {"worst_loop_pairwise",
+       {{"rotation_deg", r.worst_loop_deg_pairwise}, {"translation_mm", r.worst_loop_mm_pairwise}}},
+      {"worst_loop_adjusted",
+       {{"rotation_deg", r.worst_loop_deg_adjusted}, {"translation_mm", r.worst_loop_mm_adjusted}}},
+      {"notes", r.notes},
+      {"pair_seconds", r.pair_seconds},
+      {"graph_seconds", r.graph_seconds}};
 }
 
 Status RunSite(const RegisterCliOptions& o, const CommonOptions& common, const TileStore& store,
                const std::vector<ScanInfo>& scans, const PairRegisterOptions& pair) {
   SiteRegisterOptions site;
   site.pair = pair;
-  if (o.pairs == "all") site.site.pairs = SitePairs::kAll;
+  if (o.pairs == "all")
+    site.site.pairs = SitePairs::kAll;
   else if (o.pairs != "overlapping")
     return Status::InvalidArgument("--pairs '" + o.pairs + "': expected overlapping or all");
-  if (!o.scans.empty()) ASBUILT_ASSIGN_OR_RETURN(site.scans, ParseIds(o.scans, "--scans", scans));
-  if (!o.fixed.empty()) ASBUILT_ASSIGN_OR_RETURN(site.fixed, ParseIds(o.fixed, "--fixed", scans));
+  if (!o.scans.empty()) {
+    ASBUILT_ASSIGN_OR_RETURN(site.scans, ParseIds(o.scans, "--scans", scans));
+  }
+  if (!o.fixed.empty()) {
+    ASBUILT_ASSIGN_OR_RETURN(site.fixed, ParseIds(o.fixed, "--fixed", scans));
+  }
   site.accept_flagged_pairs = o.accept_flagged;
   ASBUILT_ASSIGN_OR_RETURN(const SiteRegisterResult r, RegisterArchiveSite(store, scans, site));
   if (!o.json && !common.quiet) {
     for (const SitePairReport& p : r.site.pairs)
       std::printf("  %u <- %u: %s%s%s\n", p.target, p.source, p.linked ? "linked" : "no link",
                   p.reason.empty() ? "" : ": ", p.reason.c_str());
-    std::printf("%zu pairs, %zu links, %zu cycles; worst loop %.4f deg %.2f mm pairwise, "
-                "%.4f deg %.2f mm after the pose graph\n",
-                r.site.pairs.size(), r.site.graph.links.size(), r.site.graph.cycles.size(),
-                r.worst_loop_deg_pairwise, r.worst_loop_mm_pairwise, r.worst_loop_deg_adjusted,
-                r.worst_loop_mm_adjusted);
-    for (const std::string& n : r.notes) std::printf("  note: %s\n", n.c_str());
+    std::printf(
+        "%zu pairs, %zu links, %zu cycles; worst loop %.4f deg %.2f mm pairwise, "
+        "%.4f deg %.2f mm after the pose graph\n",
+        r.site.pairs.size(), r.site.graph.links.size(), r.site.graph.cycles.size(),
+        r.worst_loop_deg_pairwise, r.worst_loop_mm_pairwise, r.worst_loop_deg_adjusted,
+        r.worst_loop_mm_adjusted);
+    for (const std::string& n : r.notes)
+      std::printf("  note: %s\n", n.c_str());
   }
   return Finish(o, common, SiteJson(r), r.flags, r.site.edit);
 }
@@ -321,8 +334,9 @@ void AddRegisterCommand(CLI::App& app, Invocation& invocation) {
   command->add_flag("--site", o->site, "Register the scans of the site together (pose graph)");
   command->add_option("--scans", o->scans, "--site: the scans, ID,... (default all)");
   command->add_option("--fixed", o->fixed, "--site: the scans held, ID,... (default the first)");
-  command->add_option("--pairs", o->pairs,
-                      "--site: overlapping (world boxes at the current poses) or all (overlapping)");
+  command->add_option(
+      "--pairs", o->pairs,
+      "--site: overlapping (world boxes at the current poses) or all (overlapping)");
   command->add_option("--method", o->method,
                       "lines (planes, lines, matching), icp (from the current poses), targets "
                       "(detected spheres) or auto (lines, else global alignment; then ICP) (auto)");
@@ -331,6 +345,8 @@ void AddRegisterCommand(CLI::App& app, Invocation& invocation) {
                       "automatically (indices of `asbuilt lines`)");
   command->add_option("--min-lines", o->min_lines, "auto: lines a side needs for lines (6)");
   command->add_flag("--no-refine", o->no_refine, "No ICP refinement after lines or targets");
+  command->add_flag("--no-prior", o->no_prior,
+                    "Lines: match without the current poses as prior (they are wrong, not rough)");
   command->add_flag("--dry-run", o->dry_run, "Register and print; write nothing");
   command->add_flag("--accept-flagged", o->accept_flagged,
                     "Write a flagged result (low overlap, degenerate, ambiguous) all the same");
