@@ -1,6 +1,9 @@
-// `asbuilt register` as a user runs it, on stations of the simulated hall: --dry-run writes
-// nothing, and bad input (scans that do not overlap, wrong and malformed match files,
-// conflicting modes) ends in a clear error or a flagged result that is not written.
+// `asbuilt register` as a user runs it, on stations of the simulated hall whose true poses are the
+// PTX headers ingest wrote (read before perturbing through the pose history): a pair and a site
+// whose results are doubtful (the hall is periodic) flagged and not written, a flagged result
+// written on request as one pose version that undo takes back, --dry-run, and bad input (scans
+// that do not overlap, a corridor, wrong and malformed match files, conflicting modes) ending in
+// a clear error or a flagged result that is not written.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -25,9 +28,62 @@ nlohmann::json Parse(const CommandResult& r) {
   return nlohmann::json::parse(r.out, nullptr, false);
 }
 
-std::uint64_t PoseVersionOf(const std::string& archive) {
+std::map<std::uint32_t, RigidTransform> Poses(const std::string& archive) {
   const CommandResult r = Cli({"pose", archive, "list", "--json"});
-  return Parse(r).at("version").get<std::uint64_t>();
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  std::map<std::uint32_t, RigidTransform> poses;
+  const nlohmann::json doc = Parse(r);
+  const nlohmann::json& list = doc.at("scans");
+  for (const auto& s : list) {
+    const auto id = s.at("id").get<std::uint32_t>();
+    const auto m = s.at("pose").at("matrix").get<std::array<double, 16>>();
+    poses[id] = *FromPose(m);
+  }
+  return poses;
+}
+
+std::uint64_t PoseVersionOf(const std::string& archive) {
+  const CommandResult r = Cli({"pose", archive, "history", "--json"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = Parse(r);
+  if (!j.is_object() || !j.contains("head") || !j["head"].is_number_unsigned()) {
+    ADD_FAILURE() << "pose history --json: " << r.out;
+    return ~std::uint64_t{0};
+  }
+  return j["head"].get<std::uint64_t>();
+}
+
+std::string Numbers(const std::array<double, 16>& m) {
+  std::string text;
+  for (const double v : m) {
+    char part[40];
+    std::snprintf(part, sizeof part, "%s%.17g", text.empty() ? "" : ",", v);
+    text += part;
+  }
+  return text;
+}
+
+void SetPose(const std::string& archive, std::uint32_t scan, const RigidTransform& pose) {
+  const CommandResult r = Cli({"pose", archive, "set", "--scan", std::to_string(scan), "--pose",
+                               Numbers(ToPose(pose)), "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+}
+
+// `pose` turned by `degrees` about a random axis through the scanner and moved by `metres`.
+RigidTransform Perturbed(const RigidTransform& pose, double degrees, double metres,
+                         std::mt19937_64& rng) {
+  std::normal_distribution<double> normal;
+  const Vec3 axis{normal(rng), normal(rng), normal(rng)};
+  Vec3 shift{normal(rng), normal(rng), normal(rng)};
+  const double s = std::hypot(shift[0], shift[1], shift[2]);
+  for (double& x : shift)
+    x *= metres / s;
+  // Turned about the scanner's own position, then shifted.
+  const RigidTransform turn = *FromAxisAngle(axis, degrees, {0, 0, 0});
+  RigidTransform out = Compose(turn, RigidTransform{pose.rotation, {0, 0, 0}});
+  for (int k = 0; k < 3; ++k)
+    out.translation[k] = pose.translation[k] + shift[k];
+  return out;
 }
 
 // A hall archive of `stations` stations with normals, made once per grid and copied per test.
@@ -47,6 +103,42 @@ std::string HallArchive(const TempDir& dir, int stations, const std::string& gri
   return dir.Sub("a");
 }
 
+// The simulated hall is periodic (columns every 5 m) and symmetric under a half turn: the lines of
+// two stations agree nearly as well under a shift by bays as under the truth. The result must say
+// so and not be written; --accept-flagged writes it as one version that undo takes back.
+TEST(RegisterCli, AnAmbiguousHallPairIsFlaggedNotWrittenAndAcceptedOnRequest) {
+  TempDir dir;
+  const std::string a = HallArchive(dir, 3, "720x360");
+  const auto truth = Poses(a);
+  std::mt19937_64 rng(3);
+  SetPose(a, 1, Perturbed(truth.at(1), 30, 2, rng));
+  const auto perturbed = Poses(a);
+  CommandResult r = Cli({"register", a, "--scan", "1", "--to", "0", "--json", "-q"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("flagged"), std::string::npos) << r.err;
+  nlohmann::json j = Parse(r);
+  EXPECT_FALSE(j.at("written").get<bool>());
+  EXPECT_EQ(j.at("registration").at("method"), "lines+icp");
+  EXPECT_GE(j.at("matched_lines").size(), 6u);
+  ASSERT_FALSE(j.at("flags").empty());
+  EXPECT_NE(j.at("flags")[0].get<std::string>().find("ambiguous"), std::string::npos);
+  EXPECT_EQ(PoseVersionOf(a), 1u);  // the perturbation only
+  const RigidTransform pose = *FromPose(j.at("pose").at("matrix").get<std::array<double, 16>>());
+  std::printf("hall pair 1 -> 0 from 30 deg / 2 m (flagged): %.4f deg, %.3f m from the truth\n",
+              RotationErrorDegrees(pose, truth.at(1)), TranslationError(pose, truth.at(1)));
+
+  r = Cli({"register", a, "--scan", "1", "--to", "0", "--accept-flagged", "--json", "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = Parse(r);
+  EXPECT_TRUE(j.at("written").get<bool>());
+  EXPECT_EQ(j.at("pose_version").get<std::uint64_t>(), 2u);
+  const RigidTransform written = Poses(a).at(1);
+  EXPECT_LT(RotationErrorDegrees(written, pose), 1e-6);
+  EXPECT_LT(TranslationError(written, pose), 1e-6);
+  ASSERT_EQ(Cli({"pose", a, "undo", "-q"}).exit_code, 0);
+  EXPECT_EQ(ToPose(Poses(a).at(1)), ToPose(perturbed.at(1)));
+}
+
 TEST(RegisterCli, DryRunPrintsThePoseAndWritesNothing) {
   TempDir dir;
   const std::string a = HallArchive(dir, 3, "720x360");
@@ -59,6 +151,30 @@ TEST(RegisterCli, DryRunPrintsThePoseAndWritesNothing) {
   EXPECT_TRUE(j.at("pose").contains("quaternion"));
   EXPECT_GT(j.at("registration").at("iterations").get<int>(), 0);
   EXPECT_EQ(PoseVersionOf(a), 0u);
+}
+
+// A site whose pairs are all doubtful is not written: each pair says why it made no link, and the
+// scans left unjoined are the flags.
+TEST(RegisterCli, ASiteOfDoubtfulPairsIsFlaggedAndNotWritten) {
+  TempDir dir;
+  const std::string a = HallArchive(dir, 3, "720x360");
+  const auto truth = Poses(a);
+  std::mt19937_64 rng(5);
+  for (std::uint32_t s : {1u, 2u}) {
+    const RigidTransform p = Perturbed(truth.at(s), 30, 2, rng);
+    SetPose(a, s, p);
+  }
+  const CommandResult r = Cli({"register", a, "--site", "--json", "-q"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  const nlohmann::json j = Parse(r);
+  EXPECT_FALSE(j.at("written").get<bool>());
+  EXPECT_EQ(j.at("pairs").size(), 3u);
+  for (const auto& p : j.at("pairs")) {
+    EXPECT_FALSE(p.at("linked").get<bool>());
+    EXPECT_NE(p.at("reason").get<std::string>().find("flagged"), std::string::npos);
+  }
+  EXPECT_EQ(j.at("disconnected").size(), 2u);
+  EXPECT_EQ(PoseVersionOf(a), 2u);  // the two perturbations only
 }
 
 TEST(RegisterCli, AWrongMatchFileIsFlaggedAndAMalformedOneNamed) {
@@ -98,6 +214,33 @@ TEST(RegisterCli, ScansThatDoNotOverlapAreNotWritten) {
   EXPECT_EQ(r.exit_code, 2) << r.err << r.out;
   EXPECT_EQ(PoseVersionOf(a), 0u);
   std::printf("monument to hall: %s\n", r.err.c_str());
+}
+
+TEST(RegisterCli, ACorridorIsFlagged) {
+  TempDir dir;
+  // Floor, ceiling and two walls along x, nothing across: every line runs along x.
+  std::ofstream(dir.Sub("corridor.json")) << R"({
+    "scanner": {"grid": [720, 360], "max_range_m": 30},
+    "stations": [{"position": [0, 0, 1.6], "yaw_deg": 0}, {"position": [3, 0.2, 1.6], "yaw_deg": 10}],
+    "objects": [
+      {"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1]},
+      {"type": "plane", "point": [0, 0, 3], "normal": [0, 0, -1]},
+      {"type": "plane", "point": [0, 1.5, 0], "normal": [0, -1, 0]},
+      {"type": "plane", "point": [0, -1.5, 0], "normal": [0, 1, 0]}
+    ]})";
+  ASSERT_EQ(Cli({"simulate", "--scene", dir.Sub("corridor.json"), "--stations", "2", "-o",
+                 dir.Sub("c.ptx"), "-q"})
+                .exit_code,
+            0);
+  ASSERT_EQ(Cli({"ingest", dir.Sub("a"), dir.Sub("c.ptx"), "-q"}).exit_code, 0);
+  ASSERT_EQ(Cli({"normals", dir.Sub("a"), "-q"}).exit_code, 0);
+  CommandResult r = Cli({"register", dir.Sub("a"), "--scan", "1", "--to", "0", "--json", "-q"});
+  EXPECT_EQ(r.exit_code, 2) << r.err << r.out;
+  EXPECT_EQ(PoseVersionOf(dir.Sub("a")), 0u);
+  std::printf("corridor (auto): %s\n", r.err.c_str());
+  r = Cli({"register", dir.Sub("a"), "--scan", "1", "--to", "0", "--method", "lines", "-q"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("parallel"), std::string::npos) << r.err;
 }
 
 TEST(RegisterCli, RefusesConflictingModes) {
