@@ -3,7 +3,8 @@
 // whose results are doubtful (the hall is periodic) flagged and not written, a flagged result
 // written on request as one pose version that undo takes back, --dry-run, and bad input (scans
 // that do not overlap, a corridor, wrong and malformed match files, conflicting modes) ending in
-// a clear error or a flagged result that is not written.
+// a clear error or a flagged result that is not written. The monument and the corridor go
+// through the global alignment (40–110 s on the 2-core VM): the Slow suite.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -200,7 +201,7 @@ TEST(RegisterCli, AWrongMatchFileIsFlaggedAndAMalformedOneNamed) {
   EXPECT_EQ(PoseVersionOf(a), 0u);
 }
 
-TEST(RegisterCli, ScansThatDoNotOverlapAreNotWritten) {
+TEST(SlowRegisterCli, ScansThatDoNotOverlapAreNotWritten) {
   TempDir dir;
   const std::string a = HallArchive(dir, 3, "720x360");
   // A monument station in the hall's archive: nothing of one is in the other.
@@ -216,7 +217,7 @@ TEST(RegisterCli, ScansThatDoNotOverlapAreNotWritten) {
   std::printf("monument to hall: %s\n", r.err.c_str());
 }
 
-TEST(RegisterCli, ACorridorIsFlagged) {
+TEST(SlowRegisterCli, ACorridorIsFlagged) {
   TempDir dir;
   // Floor, ceiling and two walls along x, nothing across: every line runs along x.
   std::ofstream(dir.Sub("corridor.json")) << R"({
