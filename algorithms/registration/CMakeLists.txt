@@ -1,16 +1,17 @@
 # asbuilt_registration: where scans stand (seed 001 §4.3, §5.1; algorithms/registration/README.md).
-# The solids target links OpenCASCADE privately; its headers here are OCCT-free.
+# A model's faces come from the solids target (which links OpenCASCADE privately), linked
+# privately here: no header of this target includes the solids'.
 add_library(asbuilt_registration STATIC
-  absolute_orientation.cpp
-  registration_information.cpp
-  line_registration.cpp
-  line_matching.cpp
-  target_registration.cpp
   plane_accumulator.cpp
   gauss_map_planes.cpp
   model_planes.cpp
   plane_lines.cpp
   registration_json.cpp
+  absolute_orientation.cpp
+  registration_information.cpp
+  line_registration.cpp
+  line_matching.cpp
+  target_registration.cpp
   point_kdtree.cpp
   scan_cloud.cpp
   icp.cpp
@@ -18,12 +19,12 @@ add_library(asbuilt_registration STATIC
   link_graph.cpp
   pose_graph.cpp
   site_registration.cpp
+  site_report.cpp
   pair_register.cpp
   site_register.cpp
 )
-target_link_libraries(asbuilt_registration PUBLIC asbuilt_algorithms asbuilt_model_solids
-                      nlohmann_json::nlohmann_json
-                      PRIVATE Ceres::ceres Eigen3::Eigen TBB::tbb asbuilt_warnings)
+target_link_libraries(asbuilt_registration PUBLIC asbuilt_algorithms nlohmann_json::nlohmann_json
+                      PRIVATE asbuilt_model_solids Ceres::ceres Eigen3::Eigen TBB::tbb asbuilt_warnings)
 # PCL (FPFH features and SampleConsensusPrerejective) for the global alignment, in
 # global_alignment.cpp only.
 find_package(PCL 1.13 REQUIRED COMPONENTS common search kdtree features registration)

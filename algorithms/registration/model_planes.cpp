@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 
 #include "algorithms/model/solids/model_export.hpp"
 #include "algorithms/model/solids/planar_faces.hpp"
@@ -29,8 +30,7 @@ void SampleTriangle(const Vec3& a, const Vec3& b, const Vec3& c, double step, co
     }
 }
 
-}  // namespace
-
+// The planes of `solids` (their frame), outward normals.
 Result<GaussMapPlanes> FindModelPlanes(std::span<const Solid> solids,
                                        const GaussMapOptions& options) {
   ASBUILT_RETURN_IF_ERROR(CheckGaussMapOptions(options));
@@ -41,8 +41,8 @@ Result<GaussMapPlanes> FindModelPlanes(std::span<const Solid> solids,
     for (const PlanarFace& face : faces) {
       PlaneAccumulator cluster(options.support_cell);
       for (const auto& t : face.mesh.triangles)
-        SampleTriangle(face.mesh.vertices[t[0]], face.mesh.vertices[t[1]],
-                       face.mesh.vertices[t[2]], options.support_cell / 2, face.normal, cluster);
+        SampleTriangle(face.mesh.vertices[t[0]], face.mesh.vertices[t[1]], face.mesh.vertices[t[2]],
+                       options.support_cell / 2, face.normal, cluster);
       if (cluster.size() == 0) continue;
       result.points += cluster.size();
       ++result.clusters;
@@ -59,10 +59,13 @@ Result<GaussMapPlanes> FindModelPlanes(std::span<const Solid> solids,
   return result;
 }
 
+}  // namespace
+
 Result<GaussMapPlanes> FindStepPlanes(const std::string& path, const GaussMapOptions& options) {
   ASBUILT_ASSIGN_OR_RETURN(const auto step, ReadStepSolids(path));
   std::vector<Solid> solids;
-  for (const StepSolid& s : step) solids.push_back(s.solid);
+  for (const StepSolid& s : step)
+    solids.push_back(s.solid);
   if (solids.empty()) return Status::BadInput("'" + path + "' holds no solid");
   return FindModelPlanes(solids, options);
 }

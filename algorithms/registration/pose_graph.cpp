@@ -10,8 +10,10 @@
 #include <memory>
 #include <numeric>
 #include <optional>
+#include <utility>
 
 #include "algorithms/registration/link_graph.hpp"
+#include "algorithms/registration/registration_information.hpp"
 
 namespace asbuilt {
 namespace {
@@ -50,8 +52,10 @@ struct LinkCost {
 
 // Lᵀ with Lᵀᵀ Lᵀ = Ω (from Ω's eigen-decomposition, so a rank-deficient Ω — a link that fixes
 // only some directions — whitens only those); the identity-shaped Ω when it is all zero.
-Matrix6 Whitening(const std::array<double, 36>& information, const PoseGraphOptions& options) {
-  Matrix6 omega = Eigen::Map<const Matrix6>(information.data());
+Matrix6 Whitening(const std::array<double, 36>& information, const RigidTransform& z,
+                  const PoseGraphOptions& options) {
+  const auto source_side = SourceSideInformation(information, z);
+  Matrix6 omega = Eigen::Map<const Matrix6>(source_side.data());
   if (omega.isZero(0)) {
     Vector6 d;
     d << Eigen::Vector3d::Constant(1 / options.unweighted_sigma_rad),
@@ -155,7 +159,7 @@ ceres::LossFunction* MakeLoss(const PoseGraphOptions& options) {
 ceres::Solver::Summary Solve(std::vector<NodeState>& states, const std::vector<bool>& fixed,
                              const std::vector<GraphLink>& links,
                              const std::vector<LinkCost>& costs, const std::vector<bool>& active,
-                             const PoseGraphOptions& options) {
+                             const PoseGraphOptions& options, bool robust) {
   ceres::Problem problem;
   std::vector<bool> added(states.size(), false);
   auto add = [&](std::size_t node) {
@@ -175,8 +179,8 @@ ceres::Solver::Summary Solve(std::vector<NodeState>& states, const std::vector<b
     add(b);
     problem.AddResidualBlock(
         new ceres::AutoDiffCostFunction<LinkCost, 6, 4, 3, 4, 3>(new LinkCost(costs[l])),
-        MakeLoss(options), states[a].q.data(), states[a].t.data(), states[b].q.data(),
-        states[b].t.data());
+        robust ? MakeLoss(options) : nullptr, states[a].q.data(), states[a].t.data(),
+        states[b].q.data(), states[b].t.data());
   }
   ceres::Solver::Options solver;
   solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
@@ -221,7 +225,7 @@ Result<PoseGraphResult> AdjustPoseGraph(const std::vector<PoseGraphNode>& nodes,
     const auto q = ToQuaternion(l.registration.target_from_source);
     costs.push_back({{q[0], -q[1], -q[2], -q[3]},
                      l.registration.target_from_source.translation,
-                     Whitening(info, options)});
+                     Whitening(info, l.registration.target_from_source, options)});
   }
 
   // (1) Votes, the tree of the most consistent links, the chained poses, the cycles.
@@ -246,18 +250,29 @@ Result<PoseGraphResult> AdjustPoseGraph(const std::vector<PoseGraphNode>& nodes,
   for (std::size_t i = 0; i < n; ++i)
     states[i] = StateOf(options.start_from_given || !reached[i] ? given[i] : tree.chained[i]);
 
-  // (2), (3) Solve; reject the worst link above the χ² bound that is no bridge; solve again.
-  std::vector<bool> active(graph.size(), true);
+  // (2) The robust solve, which a bad link cannot drag far; (3) plain least squares from there,
+  // the worst link above the χ² bound that is no bridge rejected and the rest solved again, until
+  // none is (the χ² test is of the maximum-likelihood fit, which the robust loss would bias by
+  // down-weighting good links with larger residuals).
+  // Links among scans no fixed scan reaches stay out: their poses would float free (no gauge).
+  std::vector<bool> active(graph.size());
+  for (std::size_t l = 0; l < graph.size(); ++l)
+    active[l] = reached[graph[l].target] && reached[graph[l].source];
   result.links.resize(graph.size());
   std::vector<double> chi2(graph.size(), 0);
-  for (std::size_t round = 0; round <= graph.size(); ++round) {
-    const auto summary = Solve(states, fixed, graph, costs, active, options);
+  // Nothing to adjust: the poses stand as given.
+  result.converged = std::none_of(active.begin(), active.end(), [](bool a) { return a; });
+  bool robust = options.loss != RobustLoss::kNone;
+  for (std::size_t round = 0; round <= graph.size() + 1; ++round) {
+    if (std::none_of(active.begin(), active.end(), [](bool a) { return a; })) break;
+    const auto summary = Solve(states, fixed, graph, costs, active, options, robust);
     ++result.solves;
     result.iterations += static_cast<int>(summary.iterations.size());
     if (round == 0) result.initial_cost = summary.initial_cost;
     result.final_cost = summary.final_cost;
     result.converged = summary.termination_type == ceres::CONVERGENCE;
     result.solver_summary = summary.BriefReport();
+    if (std::exchange(robust, false)) continue;
     std::optional<std::size_t> worst;
     for (std::size_t l = 0; l < graph.size(); ++l) {
       const auto& a = states[graph[l].target];
@@ -303,7 +318,7 @@ Result<PoseGraphResult> AdjustPoseGraph(const std::vector<PoseGraphNode>& nodes,
       r.note = "joins scans not connected to a fixed scan: not adjusted";
     } else if (r.rejected) {
       r.note = "rejected: chi2 " + std::to_string(chi2[l]) + " over " +
-               std::to_string(options.reject_chi2) + " after the robust adjustment (" +
+               std::to_string(options.reject_chi2) + " after the adjustment (" +
                std::to_string(votes[l].open) + " of " +
                std::to_string(votes[l].open + votes[l].closed) + " triangles open)";
     } else if (chi2[l] > options.reject_chi2) {

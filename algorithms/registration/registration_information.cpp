@@ -1,6 +1,7 @@
 #include "algorithms/registration/registration_information.hpp"
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 
 #include "algorithms/model/construct/vec3_eigen.hpp"
 
@@ -66,6 +67,42 @@ std::array<double, 36> PointInformation(const RigidTransform& target_from_source
     info += j.transpose() * j;
   }
   return RowMajor(info / (sigma * sigma));
+}
+
+namespace {
+
+using RowMajor6 = Eigen::Matrix<double, 6, 6, Eigen::RowMajor>;
+
+// B of the header: δ_L = B δ_R at Z.
+M6 TargetFromSourceCorrection(const RigidTransform& z) {
+  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> r(z.rotation.data());
+  M3 t_cross;
+  t_cross << 0, -z.translation[2], z.translation[1], z.translation[2], 0, -z.translation[0],
+      -z.translation[1], z.translation[0], 0;
+  M6 b = M6::Zero();
+  b.topLeftCorner<3, 3>() = r;
+  b.bottomLeftCorner<3, 3>() = t_cross * r;
+  b.bottomRightCorner<3, 3>() = r;
+  return b;
+}
+
+std::array<double, 36> Congruent(const std::array<double, 36>& information, const M6& b) {
+  const RowMajor6 omega = Eigen::Map<const RowMajor6>(information.data());
+  std::array<double, 36> out;
+  Eigen::Map<RowMajor6>(out.data()) = b.transpose() * omega * b;
+  return out;
+}
+
+}  // namespace
+
+std::array<double, 36> SourceSideInformation(const std::array<double, 36>& target_side,
+                                             const RigidTransform& z) {
+  return Congruent(target_side, TargetFromSourceCorrection(z));
+}
+
+std::array<double, 36> TargetSideInformation(const std::array<double, 36>& source_side,
+                                             const RigidTransform& z) {
+  return Congruent(source_side, TargetFromSourceCorrection(z).inverse());
 }
 
 }  // namespace asbuilt

@@ -26,4 +26,12 @@ std::array<double, 36> LineInformation(const RigidTransform& target_from_source,
 std::array<double, 36> PointInformation(const RigidTransform& target_from_source,
                                         std::span<const Vec3> source, double sigma);
 
+// The same information over a correction on the source side, Z ← Z·Exp(δ_R) (the pose graph's
+// residual): to first order Exp(δ_L)·Z = Z·Exp(δ_R) when δ_L = B δ_R, B = [[R, 0], [[t]× R, R]]
+// for Z = (R, t), so Ω_R = Bᵀ Ω_L B. TargetSideInformation is its inverse.
+std::array<double, 36> SourceSideInformation(const std::array<double, 36>& target_side,
+                                             const RigidTransform& z);
+std::array<double, 36> TargetSideInformation(const std::array<double, 36>& source_side,
+                                             const RigidTransform& z);
+
 }  // namespace asbuilt

@@ -55,8 +55,10 @@ struct PairRegistration {
   // targets: the centre's distance); empty where the method keeps none by name (ICP).
   std::vector<double> residuals;
   double overlap = 0;  // fraction of the source's samples with a correspondence
-  // The link's information (inverse covariance) over (rotation vector, translation), row-major
-  // 6 × 6, for a pose graph; all zero where the method gives none.
+  // The link's information (inverse covariance) over δ = (rotation vector ω, translation τ) of a
+  // correction on the target side, target_from_source ← Exp(δ)·target_from_source (a source
+  // point q = T·p moves by ω × q + τ), row-major 6 × 6, for the pose graph; all zero where the
+  // method gives none.
   std::array<double, 36> information{};
   // What makes the result doubtful, said in words (a degenerate geometry, low overlap, ...);
   // empty when none. A flagged result is never silently taken as good.

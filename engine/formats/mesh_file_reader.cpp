@@ -26,7 +26,8 @@ class Tokens {
   // The first token of the next line that has one (nullopt at the end of the text); the rest of
   // the current line is left behind.
   std::optional<std::string_view> NextLine() {
-    while (at_ < text_.size() && text_[at_] != '\n') ++at_;
+    while (at_ < text_.size() && text_[at_] != '\n')
+      ++at_;
     return Next();
   }
   // The next token on any line.
@@ -47,7 +48,8 @@ class Tokens {
     while (at_ < text_.size()) {
       const char c = text_[at_];
       if (comments_ && c == '#') {
-        while (at_ < text_.size() && text_[at_] != '\n') ++at_;
+        while (at_ < text_.size() && text_[at_] != '\n')
+          ++at_;
       } else if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') {
         ++at_;
       } else {
@@ -75,6 +77,10 @@ class Tokens {
 
 Status TextError(const std::string& name, std::uint64_t line, const std::string& what) {
   return Status::BadInput(name + ":" + std::to_string(line) + ": " + what);
+}
+
+Status HeaderError(const std::string& name, const std::string& what) {
+  return Status::BadInput(name + ": PLY header: " + what);
 }
 
 Status BinaryError(const std::string& name, std::uint64_t offset, const std::string& what) {
@@ -145,8 +151,8 @@ Status ParseObj(std::string_view data, const std::string& name, MeshFileData& me
         corners.push_back(static_cast<std::uint32_t>(i));
       }
       if (corners.size() < 3)
-        return TextError(name, line, "a face needs 3 vertices, this one has " +
-                                         std::to_string(corners.size()));
+        return TextError(name, line,
+                         "a face needs 3 vertices, this one has " + std::to_string(corners.size()));
       AddPolygon(corners, mesh);
     } else if (*word != "vn" && *word != "vt" && *word != "vp" && *word != "o" && *word != "g" &&
                *word != "s" && *word != "usemtl" && *word != "mtllib") {
@@ -202,13 +208,13 @@ Status ParseOff(std::string_view data, const std::string& name, MeshFileData& me
     for (std::int64_t k = 0; k < *n; ++k) {
       const auto token = tokens.OnLine();
       if (!token)
-        return TextError(name, tokens.line(), "the face has fewer than its " +
-                                                  std::to_string(*n) + " corners");
+        return TextError(name, tokens.line(),
+                         "the face has fewer than its " + std::to_string(*n) + " corners");
       const auto i = ToInteger(*token);
       if (!i || *i < 0 || *i >= counts[0])
-        return TextError(name, tokens.line(),
-                         Quoted(*token) + " is not a vertex index below " +
-                             std::to_string(counts[0]));
+        return TextError(
+            name, tokens.line(),
+            Quoted(*token) + " is not a vertex index below " + std::to_string(counts[0]));
       corners.push_back(static_cast<std::uint32_t>(*i));
     }
     AddPolygon(corners, mesh);  // a colour after the corners is left on the line
@@ -287,11 +293,13 @@ class PlyValues {
     at_ += size;
     const bool swap = (encoding_ == PlyEncoding::kBig) != (std::endian::native == std::endian::big);
     if (swap)
-      for (std::size_t i = 0; i < size / 2; ++i) std::swap(bytes[i], bytes[size - 1 - i]);
+      for (std::size_t i = 0; i < size / 2; ++i)
+        std::swap(bytes[i], bytes[size - 1 - i]);
     return Decode(type, bytes);
   }
   Status Error(const std::string& what) const {
-    if (encoding_ == PlyEncoding::kAscii) return TextError(name_, header_lines_ + tokens_.line(), what);
+    if (encoding_ == PlyEncoding::kAscii)
+      return TextError(name_, header_lines_ + tokens_.line(), what);
     return BinaryError(name_, base_ + at_, what);
   }
   void set_header_lines(std::uint64_t n) { header_lines_ = n; }
@@ -299,14 +307,40 @@ class PlyValues {
  private:
   static double Decode(PlyType type, const unsigned char* b) {
     switch (type) {
-      case PlyType::kI8: return static_cast<double>(static_cast<std::int8_t>(b[0]));
-      case PlyType::kU8: return b[0];
-      case PlyType::kI16: { std::int16_t v; std::memcpy(&v, b, 2); return v; }
-      case PlyType::kU16: { std::uint16_t v; std::memcpy(&v, b, 2); return v; }
-      case PlyType::kI32: { std::int32_t v; std::memcpy(&v, b, 4); return v; }
-      case PlyType::kU32: { std::uint32_t v; std::memcpy(&v, b, 4); return v; }
-      case PlyType::kF32: { float v; std::memcpy(&v, b, 4); return v; }
-      case PlyType::kF64: { double v; std::memcpy(&v, b, 8); return v; }
+      case PlyType::kI8:
+        return static_cast<double>(static_cast<std::int8_t>(b[0]));
+      case PlyType::kU8:
+        return b[0];
+      case PlyType::kI16: {
+        std::int16_t v;
+        std::memcpy(&v, b, 2);
+        return v;
+      }
+      case PlyType::kU16: {
+        std::uint16_t v;
+        std::memcpy(&v, b, 2);
+        return v;
+      }
+      case PlyType::kI32: {
+        std::int32_t v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case PlyType::kU32: {
+        std::uint32_t v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case PlyType::kF32: {
+        float v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case PlyType::kF64: {
+        double v;
+        std::memcpy(&v, b, 8);
+        return v;
+      }
     }
     return 0;
   }
@@ -353,10 +387,14 @@ Result<PlyHeader> ParsePlyHeader(std::string_view data, const std::string& name)
     if (word == "format") {
       std::string encoding;
       fields >> encoding;
-      if (encoding == "ascii") header.encoding = PlyEncoding::kAscii;
-      else if (encoding == "binary_little_endian") header.encoding = PlyEncoding::kLittle;
-      else if (encoding == "binary_big_endian") header.encoding = PlyEncoding::kBig;
-      else return TextError(name, line, "unknown format '" + encoding + "'");
+      if (encoding == "ascii")
+        header.encoding = PlyEncoding::kAscii;
+      else if (encoding == "binary_little_endian")
+        header.encoding = PlyEncoding::kLittle;
+      else if (encoding == "binary_big_endian")
+        header.encoding = PlyEncoding::kBig;
+      else
+        return TextError(name, line, "unknown format '" + encoding + "'");
       format_seen = true;
     } else if (word == "element") {
       PlyElement element;
@@ -368,8 +406,7 @@ Result<PlyHeader> ParsePlyHeader(std::string_view data, const std::string& name)
       element.count = static_cast<std::uint64_t>(*n);
       header.elements.push_back(std::move(element));
     } else if (word == "property") {
-      if (header.elements.empty())
-        return TextError(name, line, "a property before any element");
+      if (header.elements.empty()) return TextError(name, line, "a property before any element");
       PlyProperty property;
       std::string type;
       fields >> type;
@@ -390,7 +427,7 @@ Result<PlyHeader> ParsePlyHeader(std::string_view data, const std::string& name)
       return TextError(name, line, "unknown header line '" + std::string(text.substr(0, 40)) + "'");
     }
   }
-  if (!format_seen) return TextError(name, 2, "the header has no format line");
+  if (!format_seen) return HeaderError(name, "the header has no format line");
   return header;
 }
 
@@ -413,16 +450,16 @@ Status ParsePly(std::string_view data, const std::string& name, MeshFileData& me
     const int xyz[3] = {FindProperty(e, {"x"}), FindProperty(e, {"y"}), FindProperty(e, {"z"})};
     const int list = FindProperty(e, {"vertex_indices", "vertex_index"});
     if (is_vertex && (xyz[0] < 0 || xyz[1] < 0 || xyz[2] < 0))
-      return TextError(name, 2, "the vertex element lacks x, y or z");
+      return HeaderError(name, "the vertex element lacks x, y or z");
     if (is_face && (list < 0 || !e.properties[list].list))
-      return TextError(name, 2, "the face element lacks a list vertex_indices");
+      return HeaderError(name, "the face element lacks a list vertex_indices");
     if (is_vertex) {
       if (e.count > 0xffffffffull)
-        return TextError(name, 2, "more vertices than 32-bit indices hold");
+        return HeaderError(name, "more vertices than 32-bit indices hold");
       vertices_seen = true;
     }
     if (is_face && !vertices_seen)
-      return TextError(name, 2, "the face element comes before the vertices");
+      return HeaderError(name, "the face element comes before the vertices");
     if (!is_vertex && !is_face) mesh.elements_skipped += e.count;
     for (std::uint64_t r = 0; r < e.count; ++r) {
       std::array<double, 3> p{};
@@ -457,7 +494,7 @@ Status ParsePly(std::string_view data, const std::string& name, MeshFileData& me
       if (is_face) AddPolygon(corners, mesh);
     }
   }
-  if (!vertices_seen) return TextError(name, 2, "the file has no vertex element");
+  if (!vertices_seen) return HeaderError(name, "the file has no vertex element");
   return Status::Ok();
 }
 
@@ -482,8 +519,10 @@ class Welder {
                       std::bit_cast<std::uint64_t>(p[2])}};
     const auto [it, added] =
         index_.try_emplace(key, static_cast<std::uint32_t>(mesh_.vertices.size()));
-    if (added) mesh_.vertices.push_back(p);
-    else ++mesh_.duplicates_welded;
+    if (added)
+      mesh_.vertices.push_back(p);
+    else
+      ++mesh_.duplicates_welded;
     return it->second;
   }
 
@@ -519,12 +558,13 @@ Status ParseAsciiStl(std::string_view data, const std::string& name, MeshFileDat
   ASBUILT_RETURN_IF_ERROR(expect(word, "solid"));
   Welder welder(mesh);
   std::vector<std::uint32_t> corners;
-  for (word = tokens.NextLine(); word; word = tokens.Next()) {
+  word = tokens.NextLine();  // past the solid's name
+  while (word) {
     if (*word == "endsolid") {  // another solid may follow
       word = tokens.NextLine();
       if (!word) break;
       ASBUILT_RETURN_IF_ERROR(expect(word, "solid"));
-      tokens.NextLine();
+      word = tokens.NextLine();
       continue;
     }
     ASBUILT_RETURN_IF_ERROR(expect(word, "facet"));
@@ -544,10 +584,11 @@ Status ParseAsciiStl(std::string_view data, const std::string& name, MeshFileDat
     }
     ASBUILT_RETURN_IF_ERROR(expect(word, "endloop"));
     if (corners.size() < 3)
-      return TextError(name, tokens.line(), "a facet needs 3 vertices, this one has " +
-                                                std::to_string(corners.size()));
+      return TextError(name, tokens.line(),
+                       "a facet needs 3 vertices, this one has " + std::to_string(corners.size()));
     AddPolygon(corners, mesh);
     ASBUILT_RETURN_IF_ERROR(expect(tokens.Next(), "endfacet"));
+    word = tokens.Next();
   }
   return Status::Ok();
 }

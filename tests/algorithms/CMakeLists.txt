@@ -6,24 +6,25 @@ asbuilt_test(asbuilt_algorithms_tests
   LIBS asbuilt_algorithms asbuilt_model asbuilt_testkit_scenes)
 asbuilt_test(asbuilt_model_tests
   SOURCES model_construct_test.cpp model_auto_test.cpp
-  LIBS asbuilt_model_construct)
+  LIBS asbuilt_model_construct Eigen3::Eigen)
 # The model's solids (OpenCASCADE) in their own binary, so that the other algorithm tests do not
 # link OCCT.
 asbuilt_test(asbuilt_model_solids_tests
   SOURCES model/solid_test.cpp model/model_export_test.cpp
   LIBS asbuilt_model_solids asbuilt_formats asbuilt_testkit)
-# Registration (algorithms/registration/): planes, lines, their JSON and matching, sphere targets,
-# ICP, global alignment, real-data pairs, the pose graph and the site pipeline; the site test
-# drives `asbuilt simulate` and `ingest` as child processes.
+# Registration (algorithms/registration/): planes, lines and their JSON, line registration and
+# matching, sphere targets, ICP, global alignment, real-data pairs, the pose graph and the site
+# pipeline (the site test drives `asbuilt simulate` and `ingest` as child processes).
 asbuilt_test(asbuilt_registration_tests
-  SOURCES registration/line_registration_test.cpp registration/line_matching_test.cpp
-    registration/target_registration_test.cpp registration/synthetic_lines.cpp
-    registration/plane_meshes.cpp registration/gauss_map_planes_test.cpp
+  SOURCES registration/plane_meshes.cpp registration/gauss_map_planes_test.cpp
     registration/plane_lines_test.cpp registration/model_planes_test.cpp
     registration/registration_json_test.cpp
+    registration/line_registration_test.cpp registration/line_matching_test.cpp
+    registration/target_registration_test.cpp registration/synthetic_lines.cpp
     registration/icp_test.cpp registration/real_pairs_test.cpp
     registration/ring_site.cpp registration/pose_graph_test.cpp
     registration/site_registration_test.cpp
-  LIBS asbuilt_registration asbuilt_testkit_scenes asbuilt_simulator)
+  LIBS asbuilt_registration asbuilt_model_solids asbuilt_testkit_scenes asbuilt_testkit
+    asbuilt_simulator)
 target_compile_definitions(asbuilt_registration_tests PRIVATE ASBUILT_CLI="$<TARGET_FILE:asbuilt>")
 add_dependencies(asbuilt_registration_tests asbuilt)

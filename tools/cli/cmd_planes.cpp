@@ -19,14 +19,14 @@ struct PlanesCliOptions {
 
 void PrintPlanes(const FoundPlanes& found) {
   const GaussMapPlanes& p = found.planes;
-  std::printf("%zu planes from %llu points (%llu under k_T, %llu clusters, %llu merged, %llu "
-              "discarded under N_r with %llu points) in %.2f s\n",
-              p.planes.size(), static_cast<unsigned long long>(p.points),
-              static_cast<unsigned long long>(p.below_k_t),
-              static_cast<unsigned long long>(p.clusters),
-              static_cast<unsigned long long>(p.merged),
-              static_cast<unsigned long long>(p.discarded_clusters),
-              static_cast<unsigned long long>(p.discarded_points), found.seconds);
+  std::printf(
+      "%zu planes from %llu points (%llu under k_T, %llu clusters, %llu merged, %llu "
+      "discarded under N_r with %llu points) in %.2f s\n",
+      p.planes.size(), static_cast<unsigned long long>(p.points),
+      static_cast<unsigned long long>(p.below_k_t), static_cast<unsigned long long>(p.clusters),
+      static_cast<unsigned long long>(p.merged),
+      static_cast<unsigned long long>(p.discarded_clusters),
+      static_cast<unsigned long long>(p.discarded_points), found.seconds);
   std::printf("%5s %28s %10s %10s %9s %6s\n", "index", "normal", "offset", "points", "rms mm",
               "k_p");
   for (std::size_t i = 0; i < p.planes.size(); ++i) {
@@ -48,7 +48,7 @@ Status RunPlanes(const PlanesCliOptions& o, const CommonOptions& common) {
     ASBUILT_RETURN_IF_ERROR(out->Write(document.dump(1) + "\n"));
     ASBUILT_RETURN_IF_ERROR(out->Commit());
   }
-  if (o.json) {
+  if (o.json && o.output != "-") {  // -o - already printed it
     std::printf("%s\n", document.dump(1).c_str());
   } else if (!common.quiet && o.output != "-") {
     PrintPlanes(found);

@@ -7,8 +7,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <limits>
+#include <numbers>
+#include <random>
 
+#include "algorithms/registration/registration_information.hpp"
 #include "tests/algorithms/registration/ring_site.hpp"
 
 namespace asbuilt {
@@ -155,6 +160,8 @@ TEST(PoseGraph, ReportsDisconnectedScansAndLeavesThemAsGiven) {
   const auto result = AdjustPoseGraph(ring.nodes, ring.links);
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   EXPECT_EQ(result->disconnected, (std::vector<std::uint32_t>{77, 78}));
+  EXPECT_TRUE(result->converged) << result->solver_summary;
+  EXPECT_FALSE(result->links.back().rejected);
   EXPECT_EQ(result->nodes[kStations].world_from_scan.translation, ring.truth[4].translation);
   EXPECT_NE(result->links.back().note.find("not connected"), std::string::npos);
 }
@@ -177,6 +184,46 @@ TEST(PoseGraph, ABridgeIsFlaggedNotRejected) {
   EXPECT_LT(result->links[0].translation_mm_after, 1e-3);
 }
 
+// A site of hundreds of scans: 200 stations on a ring of 100 m, links to the next three (600),
+// five of them wrong — exactly those five rejected, in well under a second. The error left is
+// the links' noise carried 300 m around the ring.
+TEST(PoseGraph, TwoHundredStationsWithFiveWrongLinks) {
+  constexpr int kMany = 200;
+  const auto truth = RingPoses(kMany, 100);
+  std::mt19937_64 rng(7);
+  std::vector<PoseGraphNode> nodes;
+  for (int i = 0; i < kMany; ++i)
+    nodes.push_back({static_cast<std::uint32_t>(i), truth[i], i == 0});
+  std::vector<PoseGraphLink> links;
+  for (int step = 1; step <= 3; ++step)
+    for (int i = 0; i < kMany; ++i) {
+      const int j = (i + step) % kMany;
+      links.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j),
+                       NoisyLink(truth[i], truth[j], kSigmaDeg, kSigmaM, rng)});
+    }
+  const std::vector<std::size_t> wrong{7, 250, 333, 480, 555};
+  for (const std::size_t l : wrong)
+    links[l].registration.target_from_source = Compose(links[l].registration.target_from_source,
+                                                       *FromAxisAngle({0, 0, 1}, 5, {0.4, 0, 0}));
+  const auto start = std::chrono::steady_clock::now();
+  const auto result = AdjustPoseGraph(nodes, links);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  for (std::size_t l = 0; l < links.size(); ++l)
+    EXPECT_EQ(result->links[l].rejected, std::find(wrong.begin(), wrong.end(), l) != wrong.end())
+        << l << ": " << result->links[l].note << " chi2 " << result->links[l].chi2_after;
+  const Errors adjusted = WorstError(truth, Poses(*result));
+  std::printf(
+      "200 scans, 600 links: %.2f s, %d solves, %d iterations; worst error %.4f deg "
+      "%.2f mm\n",
+      seconds, result->solves, result->iterations, adjusted.rotation_deg,
+      1e3 * adjusted.translation_m);
+  EXPECT_LT(adjusted.rotation_deg, 0.05);
+  EXPECT_LT(adjusted.translation_m, 0.05);
+  EXPECT_LT(seconds, 20);
+}
+
 TEST(PoseGraph, RefusesLinksToUnknownScansAndDuplicateScans) {
   std::vector<PoseGraphNode> nodes{{0, {}, true}, {1, {}, false}};
   PairRegistration link;
@@ -186,6 +233,51 @@ TEST(PoseGraph, RefusesLinksToUnknownScansAndDuplicateScans) {
   const auto twice = AdjustPoseGraph(nodes, {});
   ASSERT_FALSE(twice.ok());
   EXPECT_NE(twice.status().message().find("listed twice"), std::string::npos);
+}
+
+TEST(PoseGraph, InformationOnTheTargetSideIsCarriedOverToTheSourceSide) {
+  // Z and a small correction δ_L on the target side: Z' = Exp(δ_L)·Z; the source-side correction
+  // is δ_R = log(Z⁻¹·Z'). Both informations must give the same cost to first order.
+  const RigidTransform z = *FromAxisAngle({0.3, -1, 0.5}, 40, {4, -7, 2});
+  std::array<double, 36> target_side{};
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> normal(0, 1);
+  std::array<double, 36> m;
+  for (double& v : m)
+    v = normal(rng);
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) {
+      for (int k = 0; k < 6; ++k)
+        target_side[6 * i + j] += m[6 * k + i] * m[6 * k + j];
+    }
+  const auto source_side = SourceSideInformation(target_side, z);
+  const auto back = TargetSideInformation(source_side, z);
+  for (int i = 0; i < 36; ++i)
+    EXPECT_NEAR(back[i], target_side[i], 1e-9 * (1 + std::abs(target_side[i])));
+
+  const std::array<double, 6> delta_l{2e-6, -1e-6, 3e-6, 1e-6, 4e-6, -2e-6};
+  const double angle =
+      std::sqrt(delta_l[0] * delta_l[0] + delta_l[1] * delta_l[1] + delta_l[2] * delta_l[2]) * 180 /
+      std::numbers::pi;
+  const RigidTransform correction = *FromAxisAngle({delta_l[0], delta_l[1], delta_l[2]}, angle,
+                                                   {delta_l[3], delta_l[4], delta_l[5]});
+  const RigidTransform relative = Compose(Inverse(z), Compose(correction, z));
+  const auto q = ToQuaternion(relative);
+  std::array<double, 6> delta_r{2 * q[1],
+                                2 * q[2],
+                                2 * q[3],
+                                relative.translation[0],
+                                relative.translation[1],
+                                relative.translation[2]};
+  auto cost = [](const std::array<double, 36>& omega, const std::array<double, 6>& d) {
+    double sum = 0;
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j)
+        sum += d[i] * omega[6 * i + j] * d[j];
+    return sum;
+  };
+  const double expected = cost(target_side, delta_l);
+  EXPECT_NEAR(cost(source_side, delta_r), expected, 1e-4 * expected);
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "algorithms/registration/registration_information.hpp"
+
 namespace asbuilt::testing {
 namespace {
 
@@ -48,11 +50,14 @@ PairRegistration NoisyLink(const RigidTransform& truth_target, const RigidTransf
   link.correspondences = 1000;
   link.overlap = 0.5;
   if (with_information) {
+    // The noise is isotropic on the source side; PairRegistration carries the target side's.
     const double sr = sigma_deg * std::numbers::pi / 180;
+    std::array<double, 36> source_side{};
     for (int i = 0; i < 3; ++i) {
-      link.information[7 * i] = 1 / (sr * sr);
-      link.information[7 * (i + 3)] = 1 / (sigma_m * sigma_m);
+      source_side[7 * i] = 1 / (sr * sr);
+      source_side[7 * (i + 3)] = 1 / (sigma_m * sigma_m);
     }
+    link.information = TargetSideInformation(source_side, link.target_from_source);
   }
   return link;
 }

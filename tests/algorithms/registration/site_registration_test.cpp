@@ -1,14 +1,16 @@
 // The site pipeline: pairs chosen by overlapping world boxes, a pair function passed in (here
 // the truth plus noise, or one that fails), the pose graph, and the result as one pose version —
-// over synthetic stations, and end to end over a simulated 8-station hall in an archive whose
-// poses were perturbed through the pose history (restored to < 0.02°, < 2 mm; undo gives the
-// perturbed poses back exactly).
+// over synthetic stations (with poses or none), and end to end over simulated 8-station halls,
+// pipe racks and monuments in an archive whose poses were perturbed through the pose history
+// (restored to < 0.02°, < 2 mm; undo gives the perturbed poses back exactly).
 #include "algorithms/registration/site_registration.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 
+#include "algorithms/registration/site_report.hpp"
 #include "storage/archive_meta.hpp"
 #include "storage/pose_history.hpp"
 #include "tests/algorithms/registration/ring_site.hpp"
@@ -89,6 +91,21 @@ TEST(SiteRegistration, RegistersOverlappingPairsAndReportsTheOnesThatFail) {
     EXPECT_LT(TranslationError(*rigid, by_id.at(scan)), 0.002) << scan;
   }
   EXPECT_NE(result->edit.description.find("register site: 8 scans"), std::string::npos);
+
+  // The JSON report says the same.
+  const nlohmann::json report = SiteReportJson(*result);
+  EXPECT_EQ(report["pairs"].size(), result->pairs.size());
+  EXPECT_EQ(report["links"].size(), result->link_pairs.size());
+  EXPECT_EQ(report["cycles"].size(), result->graph.cycles.size());
+  EXPECT_EQ(report["poses"].size(), 7u);
+  EXPECT_TRUE(report["solver"]["converged"].get<bool>());
+  int unlinked = 0;
+  for (const auto& p : report["pairs"])
+    unlinked += p["linked"].get<bool>() ? 0 : 1;
+  EXPECT_EQ(unlinked, 2);
+  for (const auto& l : report["links"])
+    EXPECT_LT(l["after"]["translation_mm"].get<double>(),
+              l["before"]["translation_mm"].get<double>() + 1e-9);
 }
 
 TEST(SiteRegistration, AScanNoPairReachesIsReportedAndKeepsItsPose) {
@@ -112,6 +129,63 @@ TEST(SiteRegistration, AScanNoPairReachesIsReportedAndKeepsItsPose) {
   EXPECT_TRUE(everything->graph.disconnected.empty());
 }
 
+TEST(SiteRegistration, WhenEveryPairFailsEveryFreeScanIsDisconnectedAndNothingIsEdited) {
+  const auto scans = RingScans(testing::RingPoses(4, 10), 7);
+  const PairRegistrar failing = [](const SiteScan&, const SiteScan&,
+                                   const RigidTransform&) -> Result<PairRegistration> {
+    return Status::InvalidArgument("no overlap found");
+  };
+  const auto result = RegisterSite(scans, failing);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_FALSE(result->pairs.empty());
+  for (const auto& p : result->pairs) {
+    EXPECT_FALSE(p.linked);
+    EXPECT_EQ(p.reason, "no overlap found");
+  }
+  EXPECT_EQ(result->graph.disconnected, (std::vector<std::uint32_t>{11, 12, 13}));
+  EXPECT_EQ(result->graph.solves, 0);
+  EXPECT_TRUE(result->edit.poses.empty());
+}
+
+TEST(SiteRegistration, APairsRegistrationIsOnePoseEditOfTheSource) {
+  const auto truth = testing::RingPoses(2, 5);
+  std::mt19937_64 rng(1);
+  PairRegistration r = NoisyLink(truth[0], truth[1], 0, 0, rng, false);
+  r.method = "icp";
+  r.residual_rms = 0.0012;
+  const PoseEdit edit = PairPoseEdit(1, truth[0], 3, r);
+  EXPECT_EQ(edit.description, "register scan 3 to scan 1 (icp, rms 1.2 mm)");
+  ASSERT_EQ(edit.poses.size(), 1u);
+  EXPECT_EQ(edit.poses[0].first, 3u);
+  const auto pose = FromPose(edit.poses[0].second);
+  ASSERT_TRUE(pose.ok());
+  EXPECT_LT(TranslationError(*pose, truth[1]), 1e-9);
+  EXPECT_LT(RotationErrorDegrees(*pose, truth[1]), 1e-6);
+}
+
+TEST(SiteRegistration, ScansWithNoPoseArePairedWithEveryScanAndPlacedByTheLinks) {
+  const auto truth = testing::RingPoses(6, 10);
+  auto scans = RingScans(truth, 7);
+  std::map<std::uint32_t, RigidTransform> by_id;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    by_id[scans[i].scan] = truth[i];
+    if (i > 0) {
+      scans[i].has_pose = false;
+      scans[i].world_from_scan = {};
+    }
+  }
+  const auto result = RegisterSite(scans, TruthRegistrar(by_id, 0.005, 0.001, 6));
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_EQ(result->pairs.size(), 15u);  // nothing rules a pair out without poses
+  ASSERT_EQ(result->edit.poses.size(), 5u);
+  for (const auto& [scan, pose] : result->edit.poses) {
+    const auto rigid = FromPose(pose);
+    ASSERT_TRUE(rigid.ok());
+    EXPECT_LT(RotationErrorDegrees(*rigid, by_id.at(scan)), 0.02) << scan;
+    EXPECT_LT(TranslationError(*rigid, by_id.at(scan)), 0.002) << scan;
+  }
+}
+
 TEST(SiteRegistration, RefusesASiteOfOneScan) {
   const auto result = RegisterSite({SiteScan{}}, {});
   ASSERT_FALSE(result.ok());
@@ -127,10 +201,12 @@ std::vector<ScanInfo> Scans(const std::string& archive) {
   return scans.ok() ? *scans : std::vector<ScanInfo>{};
 }
 
-TEST(SiteRegistration, RestoresAPerturbedSimulatedHallThroughThePoseHistory) {
+class SiteRegistrationScene : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SiteRegistrationScene, RestoresPerturbedPosesThroughThePoseHistory) {
   TempDir dir;
   const std::string cli = ASBUILT_CLI, archive = dir.Sub("a");
-  const auto simulated = RunCommand({cli, "simulate", "--scene", "hall", "--stations", "8",
+  const auto simulated = RunCommand({cli, "simulate", "--scene", GetParam(), "--stations", "8",
                                      "--grid", "360x180", "-o", dir.Sub("h.ptx"), "--quiet"});
   ASSERT_EQ(simulated.exit_code, 0) << simulated.err;
   const auto ingested = RunCommand({cli, "ingest", archive, dir.Sub("h.ptx"), "--quiet"});
@@ -180,7 +256,7 @@ TEST(SiteRegistration, RestoresAPerturbedSimulatedHallThroughThePoseHistory) {
     // The world box follows the pose: it holds the moved scanner box.
     EXPECT_EQ(s.stats.bbox_world, WorldBoxOf(s.stats.bbox_scanner, s.pose));
   }
-  std::printf("hall, 8 stations: %zu pairs, worst error after %.5f deg %.3f mm\n",
+  std::printf("%s, 8 stations: %zu pairs, worst error after %.5f deg %.3f mm\n", GetParam(),
               result->pairs.size(), worst_deg, worst_mm);
   EXPECT_LT(worst_deg, 0.02);
   EXPECT_LT(worst_mm, 2);
@@ -199,6 +275,14 @@ TEST(SiteRegistration, RestoresAPerturbedSimulatedHallThroughThePoseHistory) {
     EXPECT_EQ(original[i].stats.bbox_world, ingested_scans[i].stats.bbox_world);
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Scenes, SiteRegistrationScene,
+                         ::testing::Values("hall", "pipe-rack", "monument"),
+                         [](const auto& param_info) {
+                           std::string name = param_info.param;
+                           name.erase(std::remove(name.begin(), name.end(), '-'), name.end());
+                           return name;
+                         });
 
 }  // namespace
 }  // namespace asbuilt
