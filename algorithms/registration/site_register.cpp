@@ -45,6 +45,14 @@ void NoteLoops(SiteRegisterResult& r) {
   for (const std::uint32_t scan : r.site.graph.disconnected)
     r.flags.push_back("scan " + std::to_string(scan) +
                       " is joined to no fixed scan by a link: its pose is not determined");
+  // Many links rejected: the pairs disagree among themselves (a symmetric or periodic scene
+  // whose pairs took different symmetric poses), so the links left may agree on a wrong pose.
+  const auto rejected = std::count_if(r.site.graph.links.begin(), r.site.graph.links.end(),
+                                      [](const PoseGraphLinkReport& l) { return l.rejected; });
+  if (rejected > 0 && 3 * rejected > static_cast<long>(r.site.graph.links.size()))
+    r.flags.push_back(std::to_string(rejected) + " of " +
+                      std::to_string(r.site.graph.links.size()) +
+                      " links rejected by the pose graph: the pairs disagree (a symmetric scene?)");
   for (const PoseGraphLinkReport& l : r.site.graph.links)
     if (l.rejected)
       r.notes.push_back("link " + std::to_string(l.target) + " <- " + std::to_string(l.source) +

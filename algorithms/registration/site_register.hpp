@@ -4,9 +4,9 @@
 //
 // Owns: the pair function the site pipeline calls (each scan's planes and lines found once,
 // ScanFeatureCache), the rule that a flagged pair makes no link (its flags are its reason, unless
-// the caller accepts flagged pairs), and the site's own flag: scans left disconnected (links the
-// pose graph rejected are notes: it took them out). Thread-safety: one call per store at a time on
-// the calling thread.
+// the caller accepts flagged pairs), and the site's own flags: scans left disconnected, and more
+// than a third of the links rejected by the pose graph (each rejected link is also a note).
+// Thread-safety: one call per store at a time on the calling thread.
 #pragma once
 
 #include <cstdint>
@@ -36,7 +36,9 @@ struct SiteRegisterResult {
   // composed around the cycle, and the worst link discrepancy after the adjustment.
   double worst_loop_deg_pairwise = 0, worst_loop_mm_pairwise = 0;
   double worst_loop_deg_adjusted = 0, worst_loop_mm_adjusted = 0;
-  std::vector<std::string> flags;  // scans the links leave disconnected: their poses unknown
+  // Scans the links leave disconnected (their poses unknown); more than a third of the links
+  // rejected by the pose graph (the pairs disagree).
+  std::vector<std::string> flags;
   std::vector<std::string> notes;  // links the pose graph rejected (taken out, not used)
   double pair_seconds = 0, graph_seconds = 0;
 };

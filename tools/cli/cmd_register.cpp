@@ -15,6 +15,7 @@
 #include "algorithms/model/solids/model_export.hpp"
 #include "algorithms/registration/model_planes.hpp"
 #include "algorithms/registration/site_register.hpp"
+#include "algorithms/registration/site_report.hpp"
 #include "engine/formats/mesh_file_reader.hpp"
 #include "engine/run/archive_lock.hpp"
 #include "storage/pose_history.hpp"
@@ -224,38 +225,24 @@ Status RunModel(const RegisterCliOptions& o, const CommonOptions& common, const 
   return Finish(o, common, std::move(document), FlagsOf(outcome.registration), edit);
 }
 
+// The site pipeline's report (site_report.hpp), each pair with what its registration did, and
+// the loops before and after the adjustment.
 nlohmann::json SiteJson(const SiteRegisterResult& r) {
-  nlohmann::json pairs = nlohmann::json::array();
-  for (const SitePairReport& p : r.site.pairs) {
-    nlohmann::json j{
-        {"target", p.target}, {"source", p.source}, {"linked", p.linked}, {"reason", p.reason}};
+  nlohmann::json j = SiteReportJson(r.site);
+  for (std::size_t k = 0; k < r.site.pairs.size(); ++k) {
+    const SitePairReport& p = r.site.pairs[k];
     if (const auto it = r.outcomes.find({p.target, p.source}); it != r.outcomes.end())
-      j["outcome"] = OutcomeJson(it->second);
-    pairs.push_back(std::move(j));
+      j["pairs"][k]["outcome"] = OutcomeJson(it->second);
   }
-  nlohmann::json links = nlohmann::json::array();
-  for (const PoseGraphLinkReport& l : r.site.graph.links)
-    links.push_back({{"target", l.target},
-                     {"source", l.source},
-                     {"rotation_deg_before", l.rotation_deg_before},
-                     {"translation_mm_before", l.translation_mm_before},
-                     {"rotation_deg_after", l.rotation_deg_after},
-                     {"translation_mm_after", l.translation_mm_after},
-                     {"rejected", l.rejected},
-                     {"note", l.note}});
-  return {
-      {"mode", "site"},
-      {"pairs", std::move(pairs)},
-      {"links", std::move(links)},
-      {"cycles", r.site.graph.cycles.size()},
-      {"disconnected", r.site.graph.disconnected},
-      {"worst_loop_pairwise",
-       {{"rotation_deg", r.worst_loop_deg_pairwise}, {"translation_mm", r.worst_loop_mm_pairwise}}},
-      {"worst_loop_adjusted",
-       {{"rotation_deg", r.worst_loop_deg_adjusted}, {"translation_mm", r.worst_loop_mm_adjusted}}},
-      {"notes", r.notes},
-      {"pair_seconds", r.pair_seconds},
-      {"graph_seconds", r.graph_seconds}};
+  j["mode"] = "site";
+  j["worst_loop_pairwise"] = {{"rotation_deg", r.worst_loop_deg_pairwise},
+                              {"translation_mm", r.worst_loop_mm_pairwise}};
+  j["worst_loop_adjusted"] = {{"rotation_deg", r.worst_loop_deg_adjusted},
+                              {"translation_mm", r.worst_loop_mm_adjusted}};
+  j["notes"] = r.notes;
+  j["pair_seconds"] = r.pair_seconds;
+  j["graph_seconds"] = r.graph_seconds;
+  return j;
 }
 
 Status RunSite(const RegisterCliOptions& o, const CommonOptions& common, const TileStore& store,
