@@ -20,6 +20,8 @@ add_library(asbuilt_registration STATIC
   pose_graph.cpp
   site_registration.cpp
   site_report.cpp
+  pair_register.cpp
+  site_register.cpp
 )
 target_link_libraries(asbuilt_registration PUBLIC asbuilt_algorithms nlohmann_json::nlohmann_json
                       PRIVATE asbuilt_model_solids Ceres::ceres Eigen3::Eigen TBB::tbb asbuilt_warnings)

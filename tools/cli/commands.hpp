@@ -27,6 +27,7 @@ void AddLinesCommand(CLI::App& app, Invocation& invocation);
 void AddDistanceCommand(CLI::App& app, Invocation& invocation);
 void AddModelCommand(CLI::App& app, Invocation& invocation);
 void AddPoseCommand(CLI::App& app, Invocation& invocation);
+void AddRegisterCommand(CLI::App& app, Invocation& invocation);
 void AddExportModelCommand(CLI::App& app, Invocation& invocation);
 void AddCheckSolidCommand(CLI::App& app, Invocation& invocation);
 void AddMeshToSolidCommand(CLI::App& app, Invocation& invocation);

@@ -37,6 +37,7 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddDistanceCommand,
     asbuilt::cli::AddModelCommand,
     asbuilt::cli::AddPoseCommand,
+    asbuilt::cli::AddRegisterCommand,
     asbuilt::cli::AddExportModelCommand,
     asbuilt::cli::AddCheckSolidCommand,
     asbuilt::cli::AddMeshToSolidCommand,
