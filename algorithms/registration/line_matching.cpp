@@ -10,7 +10,7 @@
 #include <numbers>
 #include <sstream>
 
-#include "algorithms/model/construct/vec3_eigen.hpp"
+#include "algorithms/vec3_eigen.hpp"
 #include "algorithms/registration/absolute_orientation.hpp"
 
 namespace asbuilt {

@@ -9,7 +9,7 @@
 #include <string>
 #include <tuple>
 
-#include "algorithms/model/construct/vec3_eigen.hpp"
+#include "algorithms/vec3_eigen.hpp"
 #include "algorithms/registration/absolute_orientation.hpp"
 #include "algorithms/registration/registration_information.hpp"
 

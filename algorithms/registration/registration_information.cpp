@@ -3,7 +3,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
-#include "algorithms/model/construct/vec3_eigen.hpp"
+#include "algorithms/vec3_eigen.hpp"
 
 namespace asbuilt {
 namespace {

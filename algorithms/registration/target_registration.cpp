@@ -8,7 +8,7 @@
 #include <numbers>
 #include <string>
 
-#include "algorithms/model/construct/vec3_eigen.hpp"
+#include "algorithms/vec3_eigen.hpp"
 #include "algorithms/registration/absolute_orientation.hpp"
 #include "algorithms/registration/registration_information.hpp"
 

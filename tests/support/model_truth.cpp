@@ -8,7 +8,7 @@
 #include <numbers>
 #include <optional>
 
-#include "algorithms/model/construct/vec3_eigen.hpp"
+#include "algorithms/vec3_eigen.hpp"
 #include "tools/simulator/labels_file.hpp"
 
 namespace asbuilt::testing {

@@ -8,7 +8,7 @@
 #include <optional>
 
 #include "algorithms/model/construct/flange_search.hpp"
-#include "algorithms/model/construct/vec3_eigen.hpp"
+#include "algorithms/vec3_eigen.hpp"
 #include "algorithms/primitive_fit.hpp"
 
 namespace asbuilt {

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <numbers>
 
-#include "algorithms/model/construct/vec3_eigen.hpp"
+#include "algorithms/vec3_eigen.hpp"
 
 namespace asbuilt {
 namespace {

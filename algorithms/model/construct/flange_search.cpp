@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "algorithms/model/construct/vec3_eigen.hpp"
+#include "algorithms/vec3_eigen.hpp"
 
 namespace asbuilt {
 namespace {

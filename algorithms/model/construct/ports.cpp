@@ -4,7 +4,7 @@
 #include <cmath>
 #include <type_traits>
 
-#include "algorithms/model/construct/vec3_eigen.hpp"
+#include "algorithms/vec3_eigen.hpp"
 
 namespace asbuilt {
 namespace {

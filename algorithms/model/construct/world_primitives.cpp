@@ -5,7 +5,7 @@
 #include <string>
 #include <utility>
 
-#include "algorithms/model/construct/vec3_eigen.hpp"
+#include "algorithms/vec3_eigen.hpp"
 #include "engine/points/point_query.hpp"
 
 namespace asbuilt {

@@ -1,6 +1,7 @@
-// Conversions between the feature model's plain Vec3 (storage/feature.hpp) and Eigen's vectors,
-// for the .cpp files that do the geometry of features (the construction, automatic modelling,
-// outlines, the tests' scorer). Eigen stays out of the public headers of the model.
+// Conversions between the plain Vec3 of the public headers (std::array<double, 3>) and Eigen's
+// vectors, for the .cpp files that do geometry with Eigen (the feature model's construction,
+// automatic modelling and outlines, registration, the tests' scorer). Eigen stays out of the
+// public headers.
 // Thread-safety: pure functions.
 #pragma once
 
