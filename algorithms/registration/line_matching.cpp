@@ -10,8 +10,8 @@
 #include <numbers>
 #include <sstream>
 
-#include "algorithms/vec3_eigen.hpp"
 #include "algorithms/registration/absolute_orientation.hpp"
+#include "algorithms/vec3_eigen.hpp"
 
 namespace asbuilt {
 namespace {

@@ -9,9 +9,9 @@
 #include <string>
 #include <tuple>
 
-#include "algorithms/vec3_eigen.hpp"
 #include "algorithms/registration/absolute_orientation.hpp"
 #include "algorithms/registration/registration_information.hpp"
+#include "algorithms/vec3_eigen.hpp"
 
 namespace asbuilt {
 namespace {

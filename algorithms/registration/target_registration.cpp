@@ -8,9 +8,9 @@
 #include <numbers>
 #include <string>
 
-#include "algorithms/vec3_eigen.hpp"
 #include "algorithms/registration/absolute_orientation.hpp"
 #include "algorithms/registration/registration_information.hpp"
+#include "algorithms/vec3_eigen.hpp"
 
 namespace asbuilt {
 namespace {

@@ -8,8 +8,8 @@
 #include <optional>
 
 #include "algorithms/model/construct/flange_search.hpp"
-#include "algorithms/vec3_eigen.hpp"
 #include "algorithms/primitive_fit.hpp"
+#include "algorithms/vec3_eigen.hpp"
 
 namespace asbuilt {
 namespace {
