@@ -193,6 +193,15 @@ Result<PairRegistration> ByAuto(const TileStore& store, const ScanInfo& source,
     out.stages.push_back("global alignment: " + std::to_string(global->iterations) +
                          " ICP iterations, overlap " + Fixed(global->overlap, 2));
     global->warnings.insert(global->warnings.begin(), "lines not used: " + why);
+    // The global alignment searches every rotation; a symmetric scene (a hall under a half turn)
+    // fits a wrong one as well as the truth. Far from the current poses, it is a doubt, not a pose.
+    if (prior) {
+      const double off = RotationErrorDegrees(global->target_from_source, *prior);
+      if (off > o.matching.prior_degrees)
+        global->warnings.push_back("ambiguous: the global alignment turns the scan " +
+                                   Fixed(off, 1) + " deg from its current pose (more than " +
+                                   Fixed(o.matching.prior_degrees, 0) + "): a symmetric scene?");
+    }
   }
   return global;
 }

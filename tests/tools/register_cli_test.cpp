@@ -140,6 +140,35 @@ TEST(RegisterCli, AnAmbiguousHallPairIsFlaggedNotWrittenAndAcceptedOnRequest) {
   EXPECT_EQ(ToPose(Poses(a).at(1)), ToPose(perturbed.at(1)));
 }
 
+// Without lines (forced here by --min-lines) the pair goes to the global alignment, which
+// searches every rotation: the hall under a half turn fits it as well as the truth. Whatever it
+// finds, a pose is written only if it is right; one far from the current pose is flagged.
+TEST(RegisterCli, AGlobalAlignmentFarFromTheCurrentPoseIsFlaggedNotWritten) {
+  TempDir dir;
+  const std::string a = HallArchive(dir, 3, "720x360");
+  const auto truth = Poses(a);
+  std::mt19937_64 rng(3);
+  SetPose(a, 1, Perturbed(truth.at(1), 30, 2, rng));
+  const CommandResult r =
+      Cli({"register", a, "--scan", "1", "--to", "0", "--min-lines", "100000", "--json", "-q"});
+  const nlohmann::json j = Parse(r);
+  EXPECT_EQ(j.at("registration").at("method"), "fpfh+icp");
+  const RigidTransform pose = *FromPose(j.at("pose").at("matrix").get<std::array<double, 16>>());
+  const double off = RotationErrorDegrees(pose, truth.at(1));
+  std::printf("hall pair by global alignment: %.4f deg from the truth, exit %d\n", off,
+              r.exit_code);
+  if (r.exit_code == 0) {
+    EXPECT_LT(off, 1.0) << "a wrong pose was written";
+  } else {
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_FALSE(j.at("written").get<bool>());
+    EXPECT_EQ(PoseVersionOf(a), 1u);
+    if (off > 90) {
+      EXPECT_NE(r.err.find("from its current pose"), std::string::npos) << r.err;
+    }
+  }
+}
+
 TEST(RegisterCli, DryRunPrintsThePoseAndWritesNothing) {
   TempDir dir;
   const std::string a = HallArchive(dir, 3, "720x360");
