@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 #include "algorithms/registration/plane_lines.hpp"
 #include "algorithms/registration/registration_json.hpp"
@@ -46,10 +47,7 @@ void PrintLines(const FoundPlanes& found, const PlaneLines& lines) {
 }
 
 Status RunLines(const LinesCliOptions& o, const CommonOptions& common) {
-  std::unique_ptr<OutputFile> out;
-  if (!o.output.empty()) {
-    ASBUILT_ASSIGN_OR_RETURN(out, OutputFile::Open(o.output));
-  }
+  ASBUILT_ASSIGN_OR_RETURN(std::unique_ptr<OutputFile> out, OpenDocumentOutput(o.output));
   ASBUILT_ASSIGN_OR_RETURN(const FoundPlanes found, FindPlanesOf(o.source, common));
   ASBUILT_ASSIGN_OR_RETURN(const PlaneLines lines,
                            FindPlaneLines(found.planes.planes, found.planes.supports, o.lines));
@@ -61,16 +59,8 @@ Status RunLines(const LinesCliOptions& o, const CommonOptions& common) {
   document["stats"]["line_pairs"] = lines.pairs;
   document["stats"]["lines_unsupported"] = lines.unsupported;
   document["stats"]["lines_short"] = lines.short_dropped;
-  if (out) {
-    ASBUILT_RETURN_IF_ERROR(out->Write(document.dump(1) + "\n"));
-    ASBUILT_RETURN_IF_ERROR(out->Commit());
-  }
-  if (o.json && o.output != "-") {  // -o - already printed it
-    std::printf("%s\n", document.dump(1).c_str());
-  } else if (!common.quiet && o.output != "-") {
-    PrintLines(found, lines);
-  }
-  return Status::Ok();
+  return EmitDocument(document, std::move(out), o.output, o.json, common,
+                      [&] { PrintLines(found, lines); });
 }
 
 }  // namespace

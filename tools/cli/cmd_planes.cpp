@@ -3,6 +3,7 @@
 // Chen & Chen; a model's planar faces), numbered as the lines and match files refer to them.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <utility>
 
 #include "engine/formats/output_file.hpp"
 #include "tools/cli/commands.hpp"
@@ -38,22 +39,11 @@ void PrintPlanes(const FoundPlanes& found) {
 }
 
 Status RunPlanes(const PlanesCliOptions& o, const CommonOptions& common) {
-  std::unique_ptr<OutputFile> out;
-  if (!o.output.empty()) {
-    ASBUILT_ASSIGN_OR_RETURN(out, OutputFile::Open(o.output));
-  }
+  ASBUILT_ASSIGN_OR_RETURN(std::unique_ptr<OutputFile> out, OpenDocumentOutput(o.output));
   ASBUILT_ASSIGN_OR_RETURN(const FoundPlanes found, FindPlanesOf(o.source, common));
   const nlohmann::json document = PlanesDocument(found);
-  if (out) {
-    ASBUILT_RETURN_IF_ERROR(out->Write(document.dump(1) + "\n"));
-    ASBUILT_RETURN_IF_ERROR(out->Commit());
-  }
-  if (o.json && o.output != "-") {  // -o - already printed it
-    std::printf("%s\n", document.dump(1).c_str());
-  } else if (!common.quiet && o.output != "-") {
-    PrintPlanes(found);
-  }
-  return Status::Ok();
+  return EmitDocument(document, std::move(out), o.output, o.json, common,
+                      [&] { PrintPlanes(found); });
 }
 
 }  // namespace

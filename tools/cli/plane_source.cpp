@@ -1,10 +1,12 @@
 #include "tools/cli/plane_source.hpp"
 
 #include <chrono>
+#include <cstdio>
 
 #include "algorithms/registration/model_planes.hpp"
 #include "algorithms/registration/registration_json.hpp"
 #include "engine/formats/mesh_file_reader.hpp"
+#include "engine/formats/output_file.hpp"
 #include "engine/run/progress.hpp"
 #include "storage/archive_meta.hpp"
 #include "tools/cli/interrupt.hpp"
@@ -104,6 +106,27 @@ nlohmann::json PlanesDocument(const FoundPlanes& found) {
             {"merged", p.merged},
             {"tiles_read", p.tiles_read},
             {"seconds", found.seconds}}}};
+}
+
+Result<std::unique_ptr<OutputFile>> OpenDocumentOutput(const std::string& output) {
+  if (output.empty()) return std::unique_ptr<OutputFile>();
+  return OutputFile::Open(output);
+}
+
+Status EmitDocument(const nlohmann::json& document, std::unique_ptr<OutputFile> out,
+                    const std::string& output, bool json, const CommonOptions& common,
+                    const std::function<void()>& summary) {
+  if (out) {
+    ASBUILT_RETURN_IF_ERROR(out->Write(document.dump(1) + "\n"));
+    ASBUILT_RETURN_IF_ERROR(out->Commit());
+  }
+  if (output == "-") return Status::Ok();  // already printed
+  if (json) {
+    std::printf("%s\n", document.dump(1).c_str());
+  } else if (!common.quiet) {
+    summary();
+  }
+  return Status::Ok();
 }
 
 }  // namespace asbuilt::cli

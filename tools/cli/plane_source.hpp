@@ -6,11 +6,14 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
 #include "algorithms/registration/gauss_map_planes.hpp"
+#include "engine/formats/output_file.hpp"
 #include "tools/cli/common_options.hpp"
 
 namespace asbuilt::cli {
@@ -37,5 +40,14 @@ Result<FoundPlanes> FindPlanesOf(const PlaneSourceOptions& o, const CommonOption
 
 // {"source", "parameters", "planes", "stats"} of `found`.
 nlohmann::json PlanesDocument(const FoundPlanes& found);
+
+// `output` opened before the work, so that a path that cannot be written fails first (none when
+// empty).
+Result<std::unique_ptr<OutputFile>> OpenDocumentOutput(const std::string& output);
+// Writes `document` to `out` (when open; `output` its name, "-" for stdout), then prints it with
+// `json` or, unless quiet, `summary` (neither when it already went to stdout).
+Status EmitDocument(const nlohmann::json& document, std::unique_ptr<OutputFile> out,
+                    const std::string& output, bool json, const CommonOptions& common,
+                    const std::function<void()>& summary);
 
 }  // namespace asbuilt::cli
