@@ -23,13 +23,15 @@
 #include <string_view>
 
 #include "algorithms/update/distance_field.hpp"
+#include "engine/tiles/well_known_layers.hpp"
 #include "storage/archive_meta.hpp"
 #include "storage/tile_store.hpp"
 
 namespace asbuilt {
 
-inline constexpr std::string_view kDistanceLayer = "distance";
-inline constexpr std::string_view kDistanceChannel = "distance";
+// The names readers share (images read the layer too): engine/tiles/well_known_layers.hpp.
+inline constexpr std::string_view kDistanceLayer = layers::kDistance;
+inline constexpr std::string_view kDistanceChannel = channels::kDistance;
 inline constexpr std::string_view kDistanceProducer = "distance";
 
 struct DistanceLayerOptions {

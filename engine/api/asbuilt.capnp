@@ -329,6 +329,7 @@ enum ImageKind {
   confidence @3;    # grey; needs the `normals` layer
   colour @4;        # RGB as stored; scans with colour only
   labels @5;        # RGB, one colour per primitive; needs the `labels` layer (detect)
+  distance @6;      # RGB, blue (inside) - white - red (outside) over +-K_s; needs the `distance` layer
 }
 
 enum Projection {

@@ -257,6 +257,8 @@ wire::ImageKind WireKind(ImageKind kind) {
       return wire::ImageKind::COLOUR;
     case ImageKind::kLabels:
       return wire::ImageKind::LABELS;
+    case ImageKind::kDistance:
+      return wire::ImageKind::DISTANCE;
   }
   return wire::ImageKind::REFLECTANCE;
 }

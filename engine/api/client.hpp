@@ -243,7 +243,7 @@ struct Mesh {
   std::vector<std::uint32_t> triangles;  // 3 indices per triangle
 };
 
-enum class ImageKind { kReflectance, kRange, kNormals, kConfidence, kColour, kLabels };
+enum class ImageKind { kReflectance, kRange, kNormals, kConfidence, kColour, kLabels, kDistance };
 enum class Projection { kEquirect, kMercator };
 enum class Sampling { kNearest, kBilinear };
 

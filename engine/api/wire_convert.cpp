@@ -70,6 +70,8 @@ Result<ImageKind> ReadKind(wire::ImageKind kind) {
       return ImageKind::kColour;
     case wire::ImageKind::LABELS:
       return ImageKind::kLabels;
+    case wire::ImageKind::DISTANCE:
+      return ImageKind::kDistance;
   }
   return Field("kind", "unknown image kind " + std::to_string(static_cast<int>(kind)));
 }

@@ -39,7 +39,38 @@ float LogIntensity(std::uint16_t q) {
   return table[q];
 }
 
+// A channel kept in a value layer: the layer, the layer's channel, its components and type, and
+// the command that writes it. whole_or_nothing: the producer writes the layer in one pass after a
+// global step (detect's labels), so a partial layer is not to be read; a resumable producer's
+// missing tiles are read as no value.
+struct LayerChannelSource {
+  CellChannel channel;
+  std::string_view layer, layer_channel;
+  int components;
+  bool uint32;
+  std::string_view command;
+  bool whole_or_nothing;
+};
+
+constexpr LayerChannelSource kLayerChannels[] = {
+    {CellChannel::kNormal, layers::kNormals, channels::kNormal, 3, false, "normals", false},
+    {CellChannel::kConfidence, layers::kNormals, channels::kConfidence, 1, false, "normals", false},
+    {CellChannel::kLabel, layers::kLabels, channels::kPrimitive, 1, true, "detect", true},
+    {CellChannel::kDistance, layers::kDistance, channels::kDistance, 1, false, "distance", false},
+};
+
+const LayerChannelSource* SourceOf(CellChannel channel) {
+  for (const LayerChannelSource& source : kLayerChannels)
+    if (source.channel == channel) return &source;
+  return nullptr;
+}
+
 }  // namespace
+
+struct CellWindow::OpenLayer {
+  const LayerChannelSource* source = nullptr;
+  LayerInfo info;
+};
 
 int ChannelComponents(CellChannel channel) {
   return channel == CellChannel::kNormal || channel == CellChannel::kPosition ||
@@ -69,33 +100,30 @@ Result<std::unique_ptr<CellWindow>> CellWindow::Open(const TileStore& store, con
     options.channels.push_back(CellChannel::kRange);
   ASBUILT_ASSIGN_OR_RETURN(std::unique_ptr<ScanReader> reader,
                            ScanReader::Open(store, scan, {.recent = 0}));
-  bool needs_normals = false;
-  for (CellChannel c : options.channels)
-    needs_normals |= c == CellChannel::kNormal || c == CellChannel::kConfidence;
-  LayerInfo normals;
-  if (needs_normals) {
-    ASBUILT_ASSIGN_OR_RETURN(normals, reader->RequireLayer(layers::kNormals, LayerKind::kValues,
-                                                           "run asbuilt normals first"));
-  }
-  const bool needs_labels = std::find(options.channels.begin(), options.channels.end(),
-                                      CellChannel::kLabel) != options.channels.end();
-  LayerInfo labels;
-  if (needs_labels) {
-    ASBUILT_ASSIGN_OR_RETURN(labels, reader->RequireLayer(layers::kLabels, LayerKind::kValues,
-                                                          "run asbuilt detect first"));
-    // detect writes the layer whole after its global pass; an incomplete one is not to be read.
-    ASBUILT_ASSIGN_OR_RETURN(const bool complete,
-                             LayerComplete(reader->snapshot(), scan, layers::kLabels, "detect"));
-    if (!complete)
-      return Status::BadInput("scan " + std::to_string(scan.id) +
-                                     ": layer 'labels' was not written to the end; rerun "
-                                     "asbuilt detect");
+  std::vector<OpenLayer> layers;
+  for (const CellChannel c : options.channels) {
+    const LayerChannelSource* source = SourceOf(c);
+    if (!source) continue;
+    const bool open = std::any_of(layers.begin(), layers.end(), [&](const OpenLayer& l) {
+      return l.source->layer == source->layer;
+    });
+    if (open) continue;
+    ASBUILT_ASSIGN_OR_RETURN(
+        const LayerInfo info,
+        reader->RequireLayer(source->layer, LayerKind::kValues,
+                             "run asbuilt " + std::string(source->command) + " first"));
+    if (source->whole_or_nothing) {
+      ASBUILT_ASSIGN_OR_RETURN(const bool complete, LayerComplete(reader->snapshot(), scan,
+                                                                  source->layer, source->command));
+      if (!complete)
+        return Status::BadInput(
+            "scan " + std::to_string(scan.id) + ": layer '" + std::string(source->layer) +
+            "' was not written to the end; rerun asbuilt " + std::string(source->command));
+    }
+    layers.push_back({source, info});
   }
   std::unique_ptr<CellWindow> window(new CellWindow(std::move(reader), std::move(options)));
-  window->needs_normals_ = needs_normals;
-  window->normals_layer_ = normals;
-  window->needs_labels_ = needs_labels;
-  window->labels_layer_ = labels;
+  window->layers_ = std::move(layers);
   const auto range = std::find(window->options_.channels.begin(), window->options_.channels.end(),
                                CellChannel::kRange);
   window->has_range_ = range != window->options_.channels.end();
@@ -167,25 +195,22 @@ Status CellWindow::Keep(std::span<const TileCoord> tiles) {
 
   // LMDB reads stay on this thread (a snapshot is used by one thread at a time); the spans stay
   // valid while the snapshot lives. Decoding and densifying run in parallel.
-  std::vector<std::optional<std::span<const std::uint8_t>>> blobs(missing.size()),
-      layer_blobs(missing.size()), label_blobs(missing.size());
+  std::vector<std::optional<std::span<const std::uint8_t>>> blobs(missing.size());
+  // layer_blobs[l][i]: layers_[l]'s tile missing[i].
+  std::vector<std::vector<std::optional<std::span<const std::uint8_t>>>> layer_blobs(
+      layers_.size(), std::vector<std::optional<std::span<const std::uint8_t>>>(missing.size()));
   for (std::size_t i = 0; i < missing.size(); ++i) {
     ASBUILT_ASSIGN_OR_RETURN(blobs[i], reader_->Blob(kPointsLayer, missing[i]));
-    if (needs_normals_ && blobs[i]) {
-      ASBUILT_ASSIGN_OR_RETURN(layer_blobs[i], reader_->Blob(normals_layer_.id, missing[i]));
-      if (!layer_blobs[i])
+    if (!blobs[i]) continue;
+    for (std::size_t l = 0; l < layers_.size(); ++l) {
+      const OpenLayer& layer = layers_[l];
+      ASBUILT_ASSIGN_OR_RETURN(layer_blobs[l][i], reader_->Blob(layer.info.id, missing[i]));
+      if (!layer_blobs[l][i])
         return Status::NotFound(
-            "layer 'normals' has no " +
-            DescribeTileKey({scan_.id, normals_layer_.id, missing[i].row, missing[i].col}) +
-            " (run asbuilt normals --scan " + std::to_string(scan_.id) + ")");
-    }
-    if (needs_labels_ && blobs[i]) {
-      ASBUILT_ASSIGN_OR_RETURN(label_blobs[i], reader_->Blob(labels_layer_.id, missing[i]));
-      if (!label_blobs[i])
-        return Status::NotFound(
-            "layer 'labels' has no " +
-            DescribeTileKey({scan_.id, labels_layer_.id, missing[i].row, missing[i].col}) +
-            " (rerun asbuilt detect --scan " + std::to_string(scan_.id) + ")");
+            "layer '" + std::string(layer.source->layer) + "' has no " +
+            DescribeTileKey({scan_.id, layer.info.id, missing[i].row, missing[i].col}) +
+            " (rerun asbuilt " + std::string(layer.source->command) + " --scan " +
+            std::to_string(scan_.id) + ")");
     }
   }
   std::vector<std::unique_ptr<Slot>> loaded(missing.size());
@@ -205,42 +230,41 @@ Status CellWindow::Keep(std::span<const TileCoord> tiles) {
         failures[i] = tile.status();
         return;
       }
-      const float* normal = nullptr;
-      const float* confidence = nullptr;
-      LayerTile layer;
-      if (needs_normals_) {
-        auto decoded = DecodeValuesAt(*layer_blobs[i], {scan_.id, normals_layer_.id, t.row, t.col},
-                                      grid_, static_cast<std::uint32_t>(tile->size()));
+      // The layers' tiles, decoded once each, and each layer channel's values.
+      std::vector<LayerTile> layer_tiles(layers_.size());
+      for (std::size_t l = 0; l < layers_.size(); ++l) {
+        auto decoded =
+            DecodeValuesAt(*layer_blobs[l][i], {scan_.id, layers_[l].info.id, t.row, t.col}, grid_,
+                           static_cast<std::uint32_t>(tile->size()));
         if (!decoded.ok()) {
           failures[i] = decoded.status();
           return;
         }
-        layer = std::move(decoded).value();
-        auto n = FloatChannel(layer, channels::kNormal, 3);
-        auto k = FloatChannel(layer, channels::kConfidence, 1);
-        if (!n.ok() || !k.ok()) {
-          failures[i] = n.ok() ? k.status() : n.status();
-          return;
-        }
-        normal = (*n)->data();
-        confidence = (*k)->data();
+        layer_tiles[l] = std::move(decoded).value();
       }
-      const std::uint32_t* label = nullptr;
-      LayerTile label_layer;
-      if (needs_labels_) {
-        auto decoded = DecodeValuesAt(*label_blobs[i], {scan_.id, labels_layer_.id, t.row, t.col},
-                                      grid_, static_cast<std::uint32_t>(tile->size()));
-        if (!decoded.ok()) {
-          failures[i] = decoded.status();
+      std::vector<const float*> layer_floats(options_.channels.size(), nullptr);
+      std::vector<const std::uint32_t*> layer_ids(options_.channels.size(), nullptr);
+      for (std::size_t ch = 0; ch < options_.channels.size(); ++ch) {
+        const LayerChannelSource* source = SourceOf(options_.channels[ch]);
+        if (!source) continue;
+        const auto l = static_cast<std::size_t>(
+            std::find_if(layers_.begin(), layers_.end(),
+                         [&](const OpenLayer& o) { return o.source->layer == source->layer; }) -
+            layers_.begin());
+        Status found;
+        if (source->uint32) {
+          auto values = Uint32Channel(layer_tiles[l], source->layer_channel, source->components);
+          if (values.ok()) layer_ids[ch] = (*values)->data();
+          found = values.status();
+        } else {
+          auto values = FloatChannel(layer_tiles[l], source->layer_channel, source->components);
+          if (values.ok()) layer_floats[ch] = (*values)->data();
+          found = values.status();
+        }
+        if (!found.ok()) {
+          failures[i] = found;
           return;
         }
-        label_layer = std::move(decoded).value();
-        auto l = Uint32Channel(label_layer, channels::kPrimitive, 1);
-        if (!l.ok()) {
-          failures[i] = l.status();
-          return;
-        }
-        label = (*l)->data();
       }
       // Channel by channel, so each loop is a plain scatter the compiler can keep tight; each
       // backwards, so that a cell ends up with its first (nearest) point, not one stacked behind.
@@ -263,14 +287,17 @@ Status CellWindow::Keep(std::span<const TileCoord> tiles) {
               out[at[p]] = static_cast<float>(std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]));
             }
             break;
-          case CellChannel::kNormal:
+          case CellChannel::kNormal: {
+            const float* normal = layer_floats[ch];
             for (std::size_t p = count; p-- > 0;)
               if (normal[3 * p] != 0 || normal[3 * p + 1] != 0 || normal[3 * p + 2] != 0)
                 std::copy(normal + 3 * p, normal + 3 * p + 3, out + 3 * std::size_t{at[p]});
             break;
+          }
           case CellChannel::kConfidence:
+          case CellChannel::kDistance:
             for (std::size_t p = count; p-- > 0;)
-              out[at[p]] = confidence[p];
+              out[at[p]] = layer_floats[ch][p];
             break;
           case CellChannel::kPosition:
             for (std::size_t p = count; p-- > 0;) {
@@ -281,7 +308,7 @@ Status CellWindow::Keep(std::span<const TileCoord> tiles) {
             break;
           case CellChannel::kLabel:
             for (std::size_t p = count; p-- > 0;)
-              out[at[p]] = static_cast<float>(label[p]);
+              out[at[p]] = static_cast<float>(layer_ids[ch][p]);
             break;
           case CellChannel::kColour:
             if (tile->rgb.empty()) break;

@@ -6,8 +6,11 @@
 // dropping every tile no longer asked for, so memory is the tiles in use and never the scan.
 // Channels: log intensity ln(max(q, 1)/65535) of the stored 16-bit intensity q (seed 000 §1),
 // range (stored, else |xyz|), the normal (3) and confidence of the `normals` layer, the
-// scanner-frame position (3), the stored colour (3) and the primitive id of `detect`'s `labels`
-// layer (as a float: exact to 2^24 ids; 0 = unlabelled). Nearest and bilinear sampling at a
+// scanner-frame position (3), the stored colour (3), the primitive id of `detect`'s `labels`
+// layer (as a float: exact to 2^24 ids; 0 = unlabelled) and the distance K of the `distance`
+// layer (metres; NaN where the point is no mesh vertex). The channels kept in value layers are
+// read through one table (LayerChannelSource in the .cpp): which layer, which of its channels,
+// what to run when it is missing. Nearest and bilinear sampling at a
 // continuous cell position. Thread-safety: Keep*/Load are for one thread; the const accessors and
 // Sample may then be called from any number of threads until the next Keep*.
 #pragma once
@@ -30,7 +33,7 @@
 namespace asbuilt {
 
 // kColour: the stored RGB as 0..255 floats (no value in a scan without colour). kLabel: the
-// `labels` layer's primitive id.
+// `labels` layer's primitive id. kDistance: the `distance` layer's K.
 enum class CellChannel : std::uint8_t {
   kLogIntensity,
   kRange,
@@ -38,7 +41,8 @@ enum class CellChannel : std::uint8_t {
   kConfidence,
   kPosition,
   kColour,
-  kLabel
+  kLabel,
+  kDistance
 };
 int ChannelComponents(CellChannel channel);
 
@@ -67,8 +71,8 @@ struct CellWindowOptions {
 
 class CellWindow {
  public:
-  // kNotFound naming the layer when a channel needs the `normals` or `labels` layer and the
-  // archive has none; kBadInput when `labels` was not written to the end.
+  // kNotFound naming the layer (and the command that writes it) when a channel needs a value
+  // layer the scan has not; kBadInput when `labels` was not written to the end.
   static Result<std::unique_ptr<CellWindow>> Open(const TileStore& store, const ScanInfo& scan,
                                                   CellWindowOptions options);
   ~CellWindow();
@@ -121,8 +125,8 @@ class CellWindow {
   TileGrid grid_;
   std::optional<ScanLattice> lattice_;
   std::unique_ptr<ScanReader> reader_;  // the window's snapshot
-  LayerInfo normals_layer_, labels_layer_;
-  bool needs_normals_ = false, needs_labels_ = false;
+  struct OpenLayer;
+  std::vector<OpenLayer> layers_;  // the value layers the channels read, each once
   std::size_t range_channel_ = 0;
   bool has_range_ = false;
   // Resident tiles: rows_[i] is tile row first_row_ + i, one entry per tile column.

@@ -23,8 +23,21 @@ std::uint8_t Stretch(double value, double lo, double hi) {
   return static_cast<std::uint8_t>(1 + static_cast<int>(254 * t + 0.5));
 }
 
-// Histogram bins of the percentile pass: intensity by its 16-bit step, range in 65536 bins.
+// Histogram bins of the percentile pass: intensity by its 16-bit step, range in 65536 bins, |K|
+// in 65536 logarithmic bins from kDistanceFloor to kDistanceCeiling (0.03 % each).
 constexpr std::size_t kBins = 65536;
+constexpr double kDistanceFloor = 1e-6, kDistanceCeiling = 1e3;
+
+std::uint16_t DistanceBin(double k) {
+  const double a = std::max(std::abs(k), kDistanceFloor);
+  const double t = std::log(a / kDistanceFloor) / std::log(kDistanceCeiling / kDistanceFloor);
+  return static_cast<std::uint16_t>(std::clamp<double>(std::floor(t * (kBins - 1)), 0, kBins - 1));
+}
+
+double DistanceOfBin(std::size_t bin) {
+  return kDistanceFloor * std::pow(kDistanceCeiling / kDistanceFloor,
+                                   static_cast<double>(bin) / static_cast<double>(kBins - 1));
+}
 
 double ParseNumber(std::string_view text, bool& ok) {
   double v = 0;
@@ -55,9 +68,10 @@ Result<ImageKind> ParseImageKind(std::string_view name) {
   if (name == "confidence") return ImageKind::kConfidence;
   if (name == "colour" || name == "color") return ImageKind::kColour;
   if (name == "labels") return ImageKind::kLabels;
+  if (name == "distance") return ImageKind::kDistance;
   return Status::InvalidArgument(
       "image kind '" + std::string(name) +
-      "' is not reflectance, range, normals, confidence, colour or labels");
+      "' is not reflectance, range, normals, confidence, colour, labels or distance");
 }
 
 std::string_view ImageKindName(ImageKind kind) {
@@ -74,6 +88,8 @@ std::string_view ImageKindName(ImageKind kind) {
       return "colour";
     case ImageKind::kLabels:
       return "labels";
+    case ImageKind::kDistance:
+      return "distance";
   }
   return "?";
 }
@@ -92,12 +108,15 @@ CellChannel ChannelOf(ImageKind kind) {
       return CellChannel::kColour;
     case ImageKind::kLabels:
       return CellChannel::kLabel;
+    case ImageKind::kDistance:
+      return CellChannel::kDistance;
   }
   return CellChannel::kLogIntensity;
 }
 
 int PixelBytes(ImageKind kind) {
-  return kind == ImageKind::kNormals || kind == ImageKind::kColour || kind == ImageKind::kLabels
+  return kind == ImageKind::kNormals || kind == ImageKind::kColour || kind == ImageKind::kLabels ||
+                 kind == ImageKind::kDistance
              ? 3
              : 1;
 }
@@ -141,6 +160,15 @@ void Shading::Shade(const float* values, std::uint8_t* out) const {
       }
       const auto rgb = LabelColour(id);
       std::copy(rgb.begin(), rgb.end(), out);
+      return;
+    }
+    case ImageKind::kDistance: {
+      // White at 0, blue (inside) or red (outside) at ±K_s; 1..255 as every returned pixel.
+      const double t = hi > 0 ? std::clamp(double{values[0]} / hi, -1.0, 1.0) : 0.0;
+      const auto fade = static_cast<std::uint8_t>(1 + std::lround(254 * (1 - std::abs(t))));
+      out[0] = t < 0 ? fade : 255;
+      out[1] = fade;
+      out[2] = t > 0 ? fade : 255;
       return;
     }
     case ImageKind::kColour:
@@ -195,6 +223,14 @@ Status TileBins(const ScanReader& reader, ImageKind kind, std::uint16_t layer, T
                 std::vector<std::uint16_t>& out) {
   const ScanInfo& scan = reader.scan();
   const TileKey key{scan.id, layer, coord.row, coord.col};
+  if (kind == ImageKind::kDistance) {
+    ASBUILT_ASSIGN_OR_RETURN(const LayerTile tile, DecodeValuesAt(blob, key, reader.grid()));
+    ASBUILT_ASSIGN_OR_RETURN(const std::vector<float>* distance,
+                             FloatChannel(tile, channels::kDistance, 1));
+    for (const float k : *distance)
+      if (std::isfinite(k)) out.push_back(DistanceBin(k));
+    return Status::Ok();
+  }
   if (kind == ImageKind::kConfidence) {
     ASBUILT_ASSIGN_OR_RETURN(const LayerTile tile, DecodeValuesAt(blob, key, reader.grid()));
     ASBUILT_ASSIGN_OR_RETURN(const std::vector<float>* confidence,
@@ -229,12 +265,14 @@ Result<std::uint64_t> Histogram(const TileStore& store, const ScanInfo& scan, Im
   ASBUILT_ASSIGN_OR_RETURN(const std::unique_ptr<ScanReader> reader,
                            ScanReader::Open(store, scan, {.recent = 0}));
   std::uint16_t layer = kPointsLayer;
-  if (kind == ImageKind::kConfidence) {
-    ASBUILT_ASSIGN_OR_RETURN(const auto normals, reader->FindLayer(layers::kNormals));
-    if (!normals)
-      return Status::NotFound("scan " + std::to_string(scan.id) +
-                              " has no normals layer; run 'asbuilt normals' first");
-    layer = normals->id;
+  if (kind == ImageKind::kConfidence || kind == ImageKind::kDistance) {
+    const bool confidence = kind == ImageKind::kConfidence;
+    const std::string_view name = confidence ? layers::kNormals : layers::kDistance;
+    ASBUILT_ASSIGN_OR_RETURN(const auto found, reader->FindLayer(name));
+    if (!found)
+      return Status::NotFound("scan " + std::to_string(scan.id) + " has no " + std::string(name) +
+                              " layer; run 'asbuilt " + std::string(name) + "' first");
+    layer = found->id;
   }
   const TileGrid& grid = reader->grid();
   histogram.assign(kBins, 0);
@@ -275,7 +313,7 @@ Result<Shading> ComputeShading(const TileStore& store, const ScanInfo& scan, Ima
   if (kind == ImageKind::kNormals || kind == ImageKind::kColour || kind == ImageKind::kLabels) {
     if (percentiles)
       return Status::InvalidArgument(
-          "--percentile applies to reflectance, range and confidence images only");
+          "--percentile applies to reflectance, range, confidence and distance images only");
     return shading;
   }
   const Percentiles stretch = percentiles.value_or(kDefaultStretch);
@@ -289,7 +327,10 @@ Result<Shading> ComputeShading(const TileStore& store, const ScanInfo& scan, Ima
   }
   const std::size_t lo = PercentileBin(histogram, total, stretch.lo);
   const std::size_t hi = PercentileBin(histogram, total, stretch.hi);
-  if (kind == ImageKind::kReflectance) {
+  if (kind == ImageKind::kDistance) {
+    shading.hi = DistanceOfBin(hi + 1);
+    shading.lo = -shading.hi;
+  } else if (kind == ImageKind::kReflectance) {
     shading.lo = std::log(static_cast<double>(lo) / 65535);
     shading.hi = std::log(static_cast<double>(hi) / 65535);
   } else if (kind == ImageKind::kConfidence) {

@@ -1,6 +1,7 @@
 // Image kinds of a scan and how a cell's values become pixel bytes.
 //
-// Owns: the kinds (reflectance, range, normals, confidence, colour), the channel each reads, the
+// Owns: the kinds (reflectance, range, normals, confidence, colour, labels, distance), the
+// channel each reads, the
 // tone mapping of each and the robust-percentile stretch (a pass over the scan's tiles,
 // histogram only, bounded memory), which is the default: min–max contrast is flat on real scans
 // (a few specular or far returns set the ends), the 1st–99th percentiles are not. Pixel values,
@@ -19,7 +20,12 @@
 // - labels (`detect`'s `labels` layer): one colour per primitive, LabelColour(id) — a stable
 //   function of the id alone, so a primitive keeps its colour from image to image and run to
 //   run — and kUnlabelledPixel grey for points no primitive took; nearest sampling only (a blend
-//   of two ids is no id).
+//   of two ids is no id);
+// - distance (the `distance` layer: K of seed 001 eq. 4.11 against a solid model, Fig 4.5a): a
+//   diverging ramp over ±K_s, K_s the HI-th percentile of |K| over the scan (lo = −K_s, hi = K_s;
+//   LO is not used): blue for K < 0 (inside the model: material lost), white at 0, red for K > 0
+//   (outside: material added), each channel at least 1; a point that is no mesh vertex has no K
+//   and shows as no return.
 // A cell without a return (or without a normal) is 0 — grey 0, or RGB 0 0 0 — which no returned
 // cell can be, so no-return cells stay recognisable in every image.
 // Thread-safety: Shading is immutable; ComputeShading reads one snapshot.
@@ -43,9 +49,11 @@ enum class ImageKind : std::uint8_t {
   kNormals,
   kConfidence,
   kColour,
-  kLabels
+  kLabels,
+  kDistance
 };
-// "reflectance" | "range" | "normals" | "confidence" | "colour" (or "color") | "labels";
+// "reflectance" | "range" | "normals" | "confidence" | "colour" (or "color") | "labels" |
+// "distance";
 // kInvalidArgument otherwise.
 Result<ImageKind> ParseImageKind(std::string_view name);
 std::string_view ImageKindName(ImageKind kind);
@@ -82,7 +90,8 @@ Result<Percentiles> ParsePercentiles(std::string_view text);
 
 // The shading of `kind` for `scan`: reflectance, range and confidence stretched between the
 // `percentiles` (kDefaultStretch when none) of a pass over the scan's tiles (its normals layer
-// for confidence: kNotFound without one); normals and colour have a fixed scale
+// for confidence, its distance layer for distance: kNotFound without one); normals, colour and
+// labels have a fixed scale
 // (kInvalidArgument with percentiles). `threads` decode in parallel (0 = all cores).
 Result<Shading> ComputeShading(const TileStore& store, const ScanInfo& scan, ImageKind kind,
                                std::optional<Percentiles> percentiles, unsigned threads);

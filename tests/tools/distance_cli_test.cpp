@@ -10,6 +10,7 @@
 #include "algorithms/update/distance_field.hpp"
 #include "algorithms/update/mesh_input.hpp"
 #include "algorithms/update/mesh_measures.hpp"
+#include "tests/support/png_file.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tests/tools/cli_runner.hpp"
 
@@ -78,6 +79,62 @@ TEST(DistanceCli, ReportsTheMeshVerticesDistancesAndResumes) {
   const auto table = Cli({"distance", dir.Sub("a"), "--scan", "0", "--model", model});
   ASSERT_EQ(table.exit_code, 0) << table.err;
   EXPECT_NE(table.out.find("signed distances"), std::string::npos) << table.out;
+}
+
+// The floor of the hall runs through a box around its middle: floor points inside the box have
+// K < 0 (blue), the rest K > 0 (red). The image shows every mesh vertex's sign, so the blue
+// pixels' share of the returned ones is the share of the vertices inside.
+TEST(DistanceCli, TheDistanceImageShowsInsideBlueAndOutsideRed) {
+  const testing::TempDir dir;
+  const auto made =
+      testing::SimulateScan(dir, {.scene = "hall", .grid = "360x180", .visitors = {"mesh"}});
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  const auto no_layer =
+      Cli({"image", dir.Sub("a"), "--scan", "0", "--kind", "distance", "-o", dir.Sub("none.png")});
+  EXPECT_NE(no_layer.exit_code, 0);
+  EXPECT_NE(no_layer.err.find("distance"), std::string::npos) << no_layer.err;
+
+  Feature box;
+  box.id = 1;
+  box.geometry = BoxFeature{{20, 0, 0}, {1, 0, 0}, {0, 1, 0}, {12, 12, 1}};
+  const std::string model = dir.Sub("slab.step");
+  ASSERT_TRUE(ExportModel(std::vector<Feature>{box}, model, ModelFileFormat::kStep).ok());
+  ASSERT_EQ(Cli({"distance", dir.Sub("a"), "--scan", "0", "--model", model}).exit_code, 0);
+  const auto run =
+      Cli({"image", dir.Sub("a"), "--scan", "0", "--kind", "distance", "-o", dir.Sub("k.png")});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  std::string error;
+  const testing::Png png = testing::ReadPng(dir.Sub("k.png"), &error);
+  ASSERT_EQ(png.width, 360u) << error;
+  ASSERT_EQ(png.channels, 3u);
+  std::size_t blue = 0, red = 0, none = 0;
+  for (std::uint32_t y = 0; y < png.height; ++y)
+    for (std::uint32_t x = 0; x < png.width; ++x) {
+      const int r = png.at(x, y, 0), g = png.at(x, y, 1), b = png.at(x, y, 2);
+      if (r == 0 && g == 0 && b == 0)
+        ++none;
+      else if (b == 255 && r < 255)
+        ++blue;
+      else if (r == 255 && b < 255)
+        ++red;
+    }
+  ASSERT_EQ(
+      Cli({"export-mesh", dir.Sub("a"), "--scan", "0", "--frame", "world", "-o", dir.Sub("m.ply")})
+          .exit_code,
+      0);
+  const auto sector = ReadSolidMesh(dir.Sub("m.ply")).value();
+  const auto tree = DistanceModel::Build(ReadSolidMesh(model).value().mesh).value();
+  std::size_t inside = 0;
+  for (const auto& v : sector.mesh.vertices)
+    inside += tree->Distance(v) < 0 ? 1 : 0;
+  ASSERT_GT(inside, 1000u);
+  EXPECT_GT(red, 1000u);
+  EXPECT_GT(none, 0u);  // no return above the open parts of the grid, or points off the mesh
+  // The image resamples the grid's rows to the angular aspect: compare shares, not counts.
+  const double returned = static_cast<double>(png.width) * png.height - static_cast<double>(none);
+  EXPECT_NEAR(static_cast<double>(blue) / returned,
+              static_cast<double>(inside) / static_cast<double>(sector.mesh.vertices.size()), 0.01)
+      << png.width << "x" << png.height << " red " << red << " none " << none;
 }
 
 TEST(DistanceCli, MissingMeshOrModelIsBadInput) {

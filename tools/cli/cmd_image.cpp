@@ -23,7 +23,7 @@ void AddImageCommand(CLI::App& app, Invocation& invocation) {
   auto options = std::make_shared<ImageCliOptions>();
   CLI::App* command = AddCommand(
       app, invocation, "image",
-      "Render a scan's reflectance, range, normals, confidence, colour or labels image "
+      "Render a scan's reflectance, range, normals, confidence, colour, labels or distance image "
       "(equirect or Mercator) as a PNG, streamed; as seen from the scanner (zenith up, azimuth "
       "increasing to "
       "the left)",
@@ -71,7 +71,9 @@ void AddImageCommand(CLI::App& app, Invocation& invocation) {
       ->add_option("--kind", options->kind,
                    "reflectance (log intensity), range, normals or confidence (layer 'normals'), "
                    "colour (scans with RGB), labels (layer 'labels' of detect: one colour per "
-                   "primitive, unlabelled points grey)")
+                   "primitive, unlabelled points grey), distance (layer 'distance': blue inside "
+                   "the model, white on it, red outside, over +-the 99th percentile of |K| or "
+                   "--percentile's HI)")
       ->capture_default_str();
   command->add_option("--projection", options->projection, "equirect or mercator")
       ->capture_default_str();

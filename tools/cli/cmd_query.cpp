@@ -124,8 +124,10 @@ Result<client::ImageKind> Kind(const std::string& name) {
   if (name == "confidence") return client::ImageKind::kConfidence;
   if (name == "colour" || name == "color") return client::ImageKind::kColour;
   if (name == "labels") return client::ImageKind::kLabels;
-  return Status::InvalidArgument(
-      "--kind '" + name + "' is not reflectance, range, normals, confidence, colour or labels");
+  if (name == "distance") return client::ImageKind::kDistance;
+  return Status::InvalidArgument("--kind '" + name +
+                                 "' is not reflectance, range, normals, confidence, colour, labels "
+                                 "or distance");
 }
 
 Result<client::Sampling> SamplingOf(const std::string& name) {

@@ -13,6 +13,7 @@
 #include <set>
 
 #include "engine/imaging/image_pyramid.hpp"
+#include "engine/imaging/image_shading.hpp"
 #include "engine/imaging/pick.hpp"
 #include "engine/imaging/view_render.hpp"
 #include "index/perspective.hpp"
@@ -576,6 +577,37 @@ TEST(ImageRender, PyramidPlanRefusesBandsBeyondTheMemoryAndNamesAZoomThatFits) {
   const auto fits = PlanImagePyramid(f.scan, options);
   ASSERT_TRUE(fits.ok()) << fits.status().ToString();
   EXPECT_EQ(fits->levels.back().columns, 1024u);
+}
+
+}  // namespace
+}  // namespace asbuilt
+
+namespace asbuilt {
+namespace {
+
+// Seed 001 Fig 4.5a's colour map: blue inside the model, white on it, red outside, saturating at
+// ±K_s; no value is the no-return black.
+TEST(ImageShading, DistanceIsADivergingRampOverPlusMinusTheScale) {
+  Shading shading;
+  shading.kind = ImageKind::kDistance;
+  shading.lo = -0.1;
+  shading.hi = 0.1;
+  ASSERT_EQ(PixelBytes(ImageKind::kDistance), 3);
+  const auto shade = [&](float k) {
+    std::array<std::uint8_t, 3> rgb{};
+    shading.Shade(&k, rgb.data());
+    return rgb;
+  };
+  EXPECT_EQ(shade(0), (std::array<std::uint8_t, 3>{255, 255, 255}));
+  EXPECT_EQ(shade(-0.1f), (std::array<std::uint8_t, 3>{1, 1, 255}));
+  EXPECT_EQ(shade(-5), (std::array<std::uint8_t, 3>{1, 1, 255}));
+  EXPECT_EQ(shade(0.1f), (std::array<std::uint8_t, 3>{255, 1, 1}));
+  EXPECT_EQ(shade(0.05f), (std::array<std::uint8_t, 3>{255, 128, 128}));
+  std::array<std::uint8_t, 3> none{9, 9, 9};
+  shading.Shade(nullptr, none.data());
+  EXPECT_EQ(none, (std::array<std::uint8_t, 3>{0, 0, 0}));
+  EXPECT_EQ(ParseImageKind("distance").value(), ImageKind::kDistance);
+  EXPECT_EQ(ChannelOf(ImageKind::kDistance), CellChannel::kDistance);
 }
 
 }  // namespace
