@@ -5,12 +5,14 @@
 
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "algorithms/model/solids/model_export.hpp"
 #include "algorithms/update/distance_field.hpp"
 #include "algorithms/update/mesh_input.hpp"
 #include "algorithms/update/mesh_measures.hpp"
 #include "tests/support/png_file.hpp"
+#include "tests/support/server_process.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tests/tools/cli_runner.hpp"
 
@@ -130,6 +132,21 @@ TEST(DistanceCli, TheDistanceImageShowsInsideBlueAndOutsideRed) {
   ASSERT_GT(inside, 1000u);
   EXPECT_GT(red, 1000u);
   EXPECT_GT(none, 0u);  // no return above the open parts of the grid, or points off the mesh
+  // The query API serves the same bytes.
+  {
+    testing::ServerProcess server({ASBUILT_CLI, "serve", dir.Sub("a"), "--listen", "127.0.0.1:0"},
+                                  dir.Sub("serve.err"));
+    const auto served = Cli({"query", server.address(), "image", "--scan", "0", "--kind",
+                             "distance", "-o", dir.Sub("q.png")});
+    ASSERT_EQ(served.exit_code, 0) << served.err;
+    const auto bytes = [](const std::string& path) {
+      std::ifstream in(path, std::ios::binary);
+      std::stringstream text;
+      text << in.rdbuf();
+      return text.str();
+    };
+    EXPECT_EQ(bytes(dir.Sub("q.png")), bytes(dir.Sub("k.png")));
+  }
   // The image resamples the grid's rows to the angular aspect: compare shares, not counts.
   const double returned = static_cast<double>(png.width) * png.height - static_cast<double>(none);
   EXPECT_NEAR(static_cast<double>(blue) / returned,
