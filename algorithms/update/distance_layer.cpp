@@ -1,6 +1,8 @@
 #include "algorithms/update/distance_layer.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -76,7 +78,30 @@ void AddFloats(DistanceAccumulator& accumulator, const std::vector<float>& value
     accumulator.Add(static_cast<double>(v));
 }
 
+// The layer's job parameters: the model's identity and the pose its distances were taken in.
+std::string ParametersWithPose(const DistanceLayerOptions& options, const ScanInfo& scan) {
+  std::string text = options.model_parameters + " pose=";
+  char number[32];
+  for (std::size_t i = 0; i < scan.pose.size(); ++i) {
+    std::snprintf(number, sizeof number, i ? ",%.17g" : "%.17g", scan.pose[i]);
+    text += number;
+  }
+  return text;
+}
+
 }  // namespace
+
+std::string DistanceModelIdentity(const std::string& path, const SolidMesh& model, double chordal) {
+  std::error_code error;
+  const auto bytes = std::filesystem::file_size(path, error);
+  char identity[320];
+  std::snprintf(identity, sizeof identity,
+                "model=%s bytes=%llu triangles=%zu volume=%.9g chordal=%g",
+                std::filesystem::path(path).filename().string().c_str(),
+                static_cast<unsigned long long>(error ? 0 : bytes), model.mesh.triangles.size(),
+                SignedVolume(model.mesh), model.format == "step" ? chordal : 0.0);
+  return identity;
+}
 
 Result<DistanceLayerReport> WriteDistanceLayer(TileStore& store, const ScanInfo& scan,
                                                const DistanceModel& model,
@@ -94,7 +119,7 @@ Result<DistanceLayerReport> WriteDistanceLayer(TileStore& store, const ScanInfo&
       std::unique_ptr<LayerWriter> writer,
       LayerWriter::Begin(store, scan,
                          {{std::string(kDistanceLayer), LayerKind::kValues,
-                           std::string(kDistanceProducer), options.model_parameters}},
+                           std::string(kDistanceProducer), ParametersWithPose(options, scan)}},
                          writer_options));
   const LayerInfo layer = writer->outputs()[0].layer;
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<bool> done, writer->DoneTiles());

@@ -23,6 +23,7 @@
 #include <string_view>
 
 #include "algorithms/update/distance_field.hpp"
+#include "algorithms/update/mesh_input.hpp"
 #include "engine/tiles/well_known_layers.hpp"
 #include "storage/archive_meta.hpp"
 #include "storage/tile_store.hpp"
@@ -35,7 +36,9 @@ inline constexpr std::string_view kDistanceChannel = channels::kDistance;
 inline constexpr std::string_view kDistanceProducer = "distance";
 
 struct DistanceLayerOptions {
-  // Canonical text naming the model (file, triangles, volume): equal text, equal distances.
+  // Canonical text naming the model (DistanceModelIdentity): equal text, equal distances. The
+  // layer's job parameters are this text and the scan's pose, so a scan moved since (asbuilt
+  // pose, register) starts its layer over rather than resuming distances of the old pose.
   std::string model_parameters;
   HistogramBins bins;
   std::uint64_t cache_bytes = 256ull << 20;
@@ -52,6 +55,10 @@ struct DistanceLayerReport {
   std::uint64_t points = 0;
   bool started_over = false;  // an earlier layer (another model) was deleted
 };
+
+// The canonical text naming a model read by ReadSolidMesh from `path`: file name, size, triangles,
+// volume, and the chordal tolerance of a STEP model's tessellation.
+std::string DistanceModelIdentity(const std::string& path, const SolidMesh& model, double chordal);
 
 // Writes `scan`'s distance layer to `model` (in the world frame). REQUIRES: `store` writable, no
 // snapshot of this thread open. kNotFound when the scan has no mesh layer (run asbuilt mesh);

@@ -154,6 +154,37 @@ TEST(DistanceCli, TheDistanceImageShowsInsideBlueAndOutsideRed) {
       << png.width << "x" << png.height << " red " << red << " none " << none;
 }
 
+// Distances are taken in the scan's pose: after the scan moves, a rerun starts the layer over
+// (the old tiles would be distances of the old pose) and the statistics follow the move.
+TEST(DistanceCli, AScanMovedSinceStartsItsLayerOver) {
+  const testing::TempDir dir;
+  const auto made =
+      testing::SimulateScan(dir, {.scene = "hall", .grid = "180x90", .visitors = {"mesh"}});
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  const std::string model = WriteBoxModel(dir);
+  const auto first = Cli({"distance", dir.Sub("a"), "--scan", "0", "--model", model, "--json"});
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  const auto before = nlohmann::json::parse(first.out);
+  const auto listed = Cli({"pose", dir.Sub("a"), "list", "--json"});
+  ASSERT_EQ(listed.exit_code, 0) << listed.err;
+  // One metre up: every vertex moves away from the block under the floor by up to a metre.
+  auto pose =
+      nlohmann::json::parse(listed.out)["scans"][0]["pose"]["matrix"].get<std::vector<double>>();
+  ASSERT_EQ(pose.size(), 16u);
+  pose[11] += 1;
+  std::string text;
+  for (std::size_t i = 0; i < pose.size(); ++i)
+    text += (i ? "," : "") + std::to_string(pose[i]);
+  ASSERT_EQ(Cli({"pose", dir.Sub("a"), "set", "--scan", "0", "--pose", text}).exit_code, 0);
+  const auto second = Cli({"distance", dir.Sub("a"), "--scan", "0", "--model", model, "--json"});
+  ASSERT_EQ(second.exit_code, 0) << second.err;
+  const auto after = nlohmann::json::parse(second.out);
+  EXPECT_EQ(after["tiles_resumed"].get<std::uint64_t>(), 0u);
+  EXPECT_TRUE(after["started_over"].get<bool>());
+  EXPECT_GT(after["statistics"]["min"].get<double>(),
+            before["statistics"]["min"].get<double>() + 0.9);
+}
+
 TEST(DistanceCli, MissingMeshOrModelIsBadInput) {
   const testing::TempDir dir;
   ASSERT_EQ(testing::SimulateScan(dir, {.scene = "hall", .grid = "180x90"}).exit_code, 0);

@@ -84,16 +84,8 @@ Status RunDistance(const DistanceCliOptions& o, const CommonOptions& common) {
   ASBUILT_ASSIGN_OR_RETURN(const auto scans, ReadScans(*store));
   ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, FindScan(scans, o.scan));
 
-  std::error_code error;
-  const auto bytes = std::filesystem::file_size(o.model, error);
-  char identity[256];
-  std::snprintf(
-      identity, sizeof identity, "model=%s bytes=%llu triangles=%zu volume=%.9g chordal=%g",
-      std::filesystem::path(o.model).filename().string().c_str(),
-      static_cast<unsigned long long>(error ? 0 : bytes), model_mesh.mesh.triangles.size(),
-      SignedVolume(model_mesh.mesh), model_mesh.format == "step" ? o.chordal : 0.0);
   DistanceLayerOptions options;
-  options.model_parameters = identity;
+  options.model_parameters = DistanceModelIdentity(o.model, model_mesh, o.chordal);
   options.bins = bins;
   options.memory_bytes = common.memory_bytes;
   options.cache_bytes = common.memory_bytes / 4;
@@ -126,6 +118,7 @@ Status RunDistance(const DistanceCliOptions& o, const CommonOptions& common) {
                                    {"layer", kDistanceLayer},
                                    {"tiles", report->tiles},
                                    {"tiles_resumed", report->tiles_resumed},
+                                   {"started_over", report->started_over},
                                    {"points", report->points},
                                    {"seconds", seconds},
                                    {"statistics", StatsJson(report->stats)},
@@ -137,9 +130,10 @@ Status RunDistance(const DistanceCliOptions& o, const CommonOptions& common) {
   if (o.json) {
     std::printf("%s\n", document.dump(1).c_str());
   } else if (!common.quiet) {
-    std::printf("scan %s: layer 'distance' over %llu tiles (%llu resumed) in %.2f s\n",
+    std::printf("scan %s: layer 'distance' over %llu tiles (%llu resumed) in %.2f s%s\n",
                 scan.name.c_str(), static_cast<unsigned long long>(report->tiles),
-                static_cast<unsigned long long>(report->tiles_resumed), seconds);
+                static_cast<unsigned long long>(report->tiles_resumed), seconds,
+                report->started_over ? " (started over: another model or pose than before)" : "");
     PrintStats(report->stats, model->is_signed());
   }
   return Status::Ok();
