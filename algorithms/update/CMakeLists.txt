@@ -9,7 +9,9 @@ add_library(asbuilt_update STATIC
   mesh_measures.cpp
   distance_field.cpp
   distance_layer.cpp
+  model_remesh.cpp
+  region_closing.cpp
 )
 target_link_libraries(asbuilt_update PUBLIC asbuilt_algorithms asbuilt_model_solids asbuilt_storage
                       nlohmann_json::nlohmann_json
-                      PRIVATE asbuilt_formats CGAL::CGAL TBB::tbb asbuilt_warnings)
+                      PRIVATE asbuilt_formats CGAL::CGAL Eigen3::Eigen TBB::tbb asbuilt_warnings)

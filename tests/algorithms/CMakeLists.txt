@@ -33,5 +33,6 @@ add_dependencies(asbuilt_registration_tests asbuilt)
 asbuilt_test(asbuilt_update_tests
   SOURCES update/mesh_validity_test.cpp update/mesh_solid_test.cpp update/mesh_input_test.cpp
     update/mesh_measures_test.cpp update/distance_field_test.cpp
-    update/distance_layer_test.cpp update/distance_sign_test.cpp
+    update/distance_layer_test.cpp update/distance_sign_test.cpp update/model_remesh_test.cpp
+    update/region_closing_test.cpp
   LIBS asbuilt_update asbuilt_model_solids asbuilt_testkit CGAL::CGAL)
