@@ -77,13 +77,18 @@ TEST(RegionClosing, WavyBorderTakesCriterionTwo) {
   EXPECT_EQ(closed->report.criterion, 2);
   EXPECT_GT(closed->report.plane_rms, 0.2);
   EXPECT_EQ(closed->report.boundary_vertices, 160u);
-  // The cover is the border's copy moved by d: its vertices 1.5 m above the border's.
+  // The cover is the border's copy moved by d along P's normal: each of its vertices, moved back,
+  // is a vertex of the patch's border (x or y at 0 or 4).
   const TriangleMesh& g = closed->mesh;
-  const std::size_t first_cover = g.vertices.size() - 160;
-  double lowest = 1e9;
-  for (std::size_t i = first_cover; i < g.vertices.size(); ++i)
-    lowest = std::min(lowest, g.vertices[i][2]);
-  EXPECT_NEAR(lowest, -0.6 + 1.5, 1e-9);
+  const Vec3& n = closed->report.plane_normal;
+  for (std::size_t i = g.vertices.size() - 160; i < g.vertices.size(); ++i) {
+    const Vec3 back = {g.vertices[i][0] - 1.5 * n[0], g.vertices[i][1] - 1.5 * n[1],
+                       g.vertices[i][2] - 1.5 * n[2]};
+    const bool on_border = std::min({std::abs(back[0]), std::abs(back[0] - 4),
+                                     std::abs(back[1]), std::abs(back[1] - 4)}) < 1e-9;
+    EXPECT_TRUE(on_border) << i;
+    EXPECT_NEAR(back[2], f(back[0], back[1]), 1e-9) << i;
+  }
   // Smaller than the box from the dent's bottom to the cover's top, larger than the slab.
   EXPECT_GT(closed->report.volume, 16 * 0.9 * 0.5);
   EXPECT_LT(closed->report.volume, 16 * (0.6 + 1.5 + 0.5));
