@@ -80,3 +80,7 @@ target_compile_options(asbuilt_bench_registration PRIVATE -Wno-array-bounds)
 add_executable(asbuilt_bench_distance distance_bench.cpp)
 target_link_libraries(asbuilt_bench_distance PRIVATE asbuilt_update asbuilt_model_solids CGAL::CGAL TBB::tbb
                       nlohmann_json::nlohmann_json asbuilt_warnings)
+# Closing a region into G* (seed 001 §4.6) and remeshing the model (§4.4), issue 22 stages 6, 2.
+add_executable(asbuilt_bench_closing closing_bench.cpp)
+target_link_libraries(asbuilt_bench_closing PRIVATE asbuilt_update nlohmann_json::nlohmann_json
+                                                    asbuilt_warnings)

@@ -11,6 +11,7 @@ add_library(asbuilt_update STATIC
   distance_layer.cpp
   model_remesh.cpp
   region_closing.cpp
+  mesh_output.cpp
 )
 target_link_libraries(asbuilt_update PUBLIC asbuilt_algorithms asbuilt_model_solids asbuilt_storage
                       nlohmann_json::nlohmann_json

@@ -2,6 +2,7 @@
 asbuilt_test(asbuilt_tools_tests
   SOURCES cli_runner.cpp cli_test.cpp ingest_cli_test.cpp ingest_ledger_cli_test.cpp
     simulate_ingest_test.cpp simulated_station_test.cpp simulator_test.cpp damage_scene_test.cpp
+    close_cli_test.cpp
     image_cli_test.cpp mesh_cli_test.cpp fit_cli_test.cpp pipe_fit_test.cpp fit_surface_test.cpp
     detect_test.cpp export_points_cli_test.cpp cli_messages_test.cpp read_only_cli_test.cpp
     ingest_counts_test.cpp export_layers_cli_test.cpp readers_cli_test.cpp

@@ -31,6 +31,8 @@ void AddRegisterCommand(CLI::App& app, Invocation& invocation);
 void AddExportModelCommand(CLI::App& app, Invocation& invocation);
 void AddCheckSolidCommand(CLI::App& app, Invocation& invocation);
 void AddMeshToSolidCommand(CLI::App& app, Invocation& invocation);
+void AddRemeshCommand(CLI::App& app, Invocation& invocation);
+void AddCloseCommand(CLI::App& app, Invocation& invocation);
 void AddBenchCommand(CLI::App& app, Invocation& invocation);
 
 }  // namespace asbuilt::cli

@@ -41,6 +41,8 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddExportModelCommand,
     asbuilt::cli::AddCheckSolidCommand,
     asbuilt::cli::AddMeshToSolidCommand,
+    asbuilt::cli::AddRemeshCommand,
+    asbuilt::cli::AddCloseCommand,
     asbuilt::cli::AddSimulateCommand,
     asbuilt::cli::AddServeCommand,
     asbuilt::cli::AddQueryCommand,
