@@ -88,6 +88,7 @@ int RemeshOne(const std::string& path, double edge, const std::string& box) {
       {"bench", "remesh_model"},    {"model", path},
       {"box", box},                 {"target_edge", edge},
       {"triangles_in", r.triangles_in}, {"triangles_selected", r.triangles_selected},
+      {"coarse_edge", r.coarse_edge},
       {"triangles_out", r.triangles_out}, {"mean_edge_out", r.mean_edge_out},
       {"remesh_seconds", r.seconds}, {"seconds_with_checks", total},
       {"volume_in", r.volume_in},   {"volume_relative_change", (r.volume_out - r.volume_in) / r.volume_in}};

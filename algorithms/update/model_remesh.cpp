@@ -101,6 +101,22 @@ bool BoxesMeet(const Mesh& mesh, FaceIndex f, const MeshBox& box) {
   return true;
 }
 
+std::vector<FaceIndex> Select(const Mesh& mesh, const std::optional<MeshBox>& box) {
+  std::vector<FaceIndex> selected;
+  for (FaceIndex f : mesh.faces())
+    if (!box || BoxesMeet(mesh, f, *box)) selected.push_back(f);
+  return selected;
+}
+
+double LongestEdge(const Mesh& mesh, const std::vector<FaceIndex>& faces) {
+  double longest = 0;
+  for (FaceIndex f : faces)
+    for (auto h : CGAL::halfedges_around_face(mesh.halfedge(f), mesh))
+      longest = std::max(longest, std::sqrt(CGAL::squared_distance(mesh.point(mesh.source(h)),
+                                                                   mesh.point(mesh.target(h)))));
+  return longest;
+}
+
 }  // namespace
 
 double MeanEdgeLength(const TriangleMesh& mesh) {
@@ -149,20 +165,34 @@ Result<RemeshResult> RemeshModel(const TriangleMesh& model, const RemeshParams& 
     report.feature_edges += feature[e] ? 1 : 0;
   report.fixed_corners = FixFeatureCorners(mesh, feature, fixed);
 
-  std::vector<FaceIndex> selected;
-  for (FaceIndex f : mesh.faces())
-    if (!params.box || BoxesMeet(mesh, f, *params.box)) selected.push_back(f);
+  std::vector<FaceIndex> selected = Select(mesh, params.box);
   if (selected.empty())
     return Status::InvalidArgument("remesh: the box meets none of the model's " +
                                    std::to_string(model.triangles.size()) + " triangles");
-  report.triangles_selected = selected.size();
-
+  const auto remesh = [&](const std::vector<FaceIndex>& faces, double edge) {
+    PMP::isotropic_remeshing(faces, edge, mesh,
+                             CGAL::parameters::number_of_iterations(params.iterations)
+                                 .edge_is_constrained_map(feature)
+                                 .vertex_is_constrained_map(fixed)
+                                 .protect_constraints(false));
+  };
   const auto start = std::chrono::steady_clock::now();
-  PMP::isotropic_remeshing(selected, params.target_edge, mesh,
-                           CGAL::parameters::number_of_iterations(params.iterations)
-                               .edge_is_constrained_map(feature)
-                               .vertex_is_constrained_map(fixed)
-                               .protect_constraints(false));
+  if (params.box) {
+    // A model's triangles may be far larger than the box (a monument's face is two triangles):
+    // those meeting it are first remeshed at a quarter of the box's smallest side, so that the
+    // fine pass takes about the box rather than whole faces of the model.
+    const MeshBox& box = *params.box;
+    const double side = std::min({box.max[0] - box.min[0], box.max[1] - box.min[1],
+                                  box.max[2] - box.min[2]});
+    const double coarse = std::max(params.target_edge, side / 4);
+    if (LongestEdge(mesh, selected) > 2 * coarse) {
+      remesh(selected, coarse);
+      report.coarse_edge = coarse;
+      selected = Select(mesh, params.box);
+    }
+  }
+  report.triangles_selected = selected.size();
+  remesh(selected, params.target_edge);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   result.mesh = FromSurfaceMesh(mesh);

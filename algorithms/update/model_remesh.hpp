@@ -26,13 +26,16 @@ struct RemeshParams {
   unsigned iterations = 3;        // CGAL's rounds of split / collapse / flip / relax / project
   double feature_angle_deg = 30;  // dihedral angle above which an edge is a sharp feature
   // Only the triangles whose box meets this box are remeshed (the patch's border kept in place,
-  // the triangles beyond kept as they are); none: the whole model.
+  // the triangles beyond kept as they are; triangles much larger than the box are first remeshed
+  // at a quarter of its smallest side, so that the fine pass covers about the box); none: all.
   std::optional<MeshBox> box;
 };
 
 struct RemeshReport {
   std::uint64_t triangles_in = 0, triangles_out = 0;
-  std::uint64_t triangles_selected = 0;  // of the input, those remeshed (all without a box)
+  std::uint64_t triangles_selected = 0;  // those the fine pass remeshed (all without a box)
+  double coarse_edge = 0;  // with a box: the first pass's edge over the triangles meeting it (0:
+                           // none, they were small enough already)
   std::uint64_t feature_edges = 0;       // sharp edges found in the input and constrained
   std::uint64_t fixed_corners = 0;       // vertices fixed: ends and bends of the feature lines
   double mean_edge_in = 0, mean_edge_out = 0;  // metres, over every edge of the mesh

@@ -90,7 +90,7 @@ TEST(CloseCli, SimulatedMonumentRemeshesWithItsVolume) {
                           "0,0,0,3,3,3", "--json"});
   ASSERT_EQ(local.exit_code, 0) << local.err;
   const nlohmann::json boxed = nlohmann::json::parse(local.out);
-  EXPECT_LT(boxed["triangles_selected"].get<double>(), report["triangles_in"].get<double>());
+  EXPECT_LT(boxed["triangles_out"].get<double>(), report["triangles_out"].get<double>());
   EXPECT_LT(std::abs(boxed["volume_relative_change"].get<double>()), 1e-9);
   const auto no_edge = Cli({"remesh", model, "-o", out});
   EXPECT_EQ(no_edge.exit_code, 1);

@@ -70,6 +70,7 @@ Status RunRemesh(RemeshCliOptions o, const CommonOptions& common) {
         {"iterations", o.params.iterations},
         {"feature_angle_deg", o.params.feature_angle_deg},
         {"triangles_in", r.triangles_in}, {"triangles_selected", r.triangles_selected},
+        {"coarse_edge", r.coarse_edge},
         {"triangles_out", r.triangles_out}, {"feature_edges", r.feature_edges},
         {"fixed_corners", r.fixed_corners}, {"mean_edge_in", r.mean_edge_in},
         {"mean_edge_out", r.mean_edge_out}, {"volume_in", r.volume_in},

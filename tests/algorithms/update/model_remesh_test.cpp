@@ -74,6 +74,23 @@ TEST(ModelRemesh, BoxOptionRemeshesOnlyNearIt) {
   EXPECT_GT(near_small, 500u);
 }
 
+// A box of 20 m whose faces are two triangles each, remeshed at 0.1 m near one corner only: the
+// triangles meeting the 2 m box are first cut to 0.5 m, so the fine pass stays near the corner.
+TEST(ModelRemesh, BoxMuchSmallerThanTheModelsTrianglesStaysLocal) {
+  RemeshParams params;
+  params.target_edge = 0.1;
+  params.box = MeshBox{{-0.1, -0.1, -0.1}, {2, 2, 2}};
+  const auto local = RemeshModel(testing::BoxMesh({0, 0, 0}, {20, 20, 10}), params);
+  ASSERT_TRUE(local.ok()) << local.status().ToString();
+  ExpectValid(local->mesh);
+  EXPECT_DOUBLE_EQ(local->report.coarse_edge, 0.525);
+  EXPECT_NEAR(local->report.volume_out, 4000, 4000e-12);
+  // The corner's three 2.1 m squares at 0.1 m are about 3 000 triangles (the whole surface at
+  // 0.1 m would be about 370 000), the 0.5 m ring around them a few hundred more.
+  EXPECT_LT(local->report.triangles_out, 20000u);
+  EXPECT_GT(local->report.triangles_out, 2000u);
+}
+
 TEST(ModelRemesh, SphereComesOutAtTheTargetEdge) {
   const TriangleMesh sphere = test::SphereMesh(1.0, 16, 32);
   RemeshParams params;
