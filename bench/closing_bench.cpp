@@ -85,13 +85,19 @@ int RemeshOne(const std::string& path, double edge, const std::string& box) {
   }
   const RemeshReport& r = remeshed->report;
   const nlohmann::json line = {
-      {"bench", "remesh_model"},    {"model", path},
-      {"box", box},                 {"target_edge", edge},
-      {"triangles_in", r.triangles_in}, {"triangles_selected", r.triangles_selected},
+      {"bench", "remesh_model"},
+      {"model", path},
+      {"box", box},
+      {"target_edge", edge},
+      {"triangles_in", r.triangles_in},
+      {"triangles_selected", r.triangles_selected},
       {"coarse_edge", r.coarse_edge},
-      {"triangles_out", r.triangles_out}, {"mean_edge_out", r.mean_edge_out},
-      {"remesh_seconds", r.seconds}, {"seconds_with_checks", total},
-      {"volume_in", r.volume_in},   {"volume_relative_change", (r.volume_out - r.volume_in) / r.volume_in}};
+      {"triangles_out", r.triangles_out},
+      {"mean_edge_out", r.mean_edge_out},
+      {"remesh_seconds", r.seconds},
+      {"seconds_with_checks", total},
+      {"volume_in", r.volume_in},
+      {"volume_relative_change", (r.volume_out - r.volume_in) / r.volume_in}};
   std::printf("%s\n", line.dump().c_str());
   return 0;
 }
@@ -103,10 +109,14 @@ int main(int argc, char** argv) {
   double edge = 0.05;
   int repeat = 3;
   for (int i = 1; i + 1 < argc; i += 2) {
-    if (std::strcmp(argv[i], "--model") == 0) model = argv[i + 1];
-    else if (std::strcmp(argv[i], "--edge") == 0) edge = std::stod(argv[i + 1]);
-    else if (std::strcmp(argv[i], "--box") == 0) box = argv[i + 1];
-    else if (std::strcmp(argv[i], "--repeat") == 0) repeat = std::stoi(argv[i + 1]);
+    if (std::strcmp(argv[i], "--model") == 0)
+      model = argv[i + 1];
+    else if (std::strcmp(argv[i], "--edge") == 0)
+      edge = std::stod(argv[i + 1]);
+    else if (std::strcmp(argv[i], "--box") == 0)
+      box = argv[i + 1];
+    else if (std::strcmp(argv[i], "--repeat") == 0)
+      repeat = std::stoi(argv[i + 1]);
     else {
       std::fprintf(stderr, "unknown option %s\n", argv[i]);
       return 2;

@@ -14,7 +14,7 @@ namespace asbuilt {
 // `mesh` to `path` (.off .obj .ply .stl by its extension), coordinates to `decimals`
 // decimals in the text formats (9: nanometres, so that a model's volume survives the round trip
 // to 1e-9 relative); the file is only left when complete. kInvalidArgument for another extension.
-Status WriteSolidMesh(const TriangleMesh& mesh, const std::string& path,
-                      const std::string& comment, int decimals = 9);
+Status WriteSolidMesh(const TriangleMesh& mesh, const std::string& path, const std::string& comment,
+                      int decimals = 9);
 
 }  // namespace asbuilt

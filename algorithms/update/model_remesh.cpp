@@ -182,8 +182,8 @@ Result<RemeshResult> RemeshModel(const TriangleMesh& model, const RemeshParams& 
     // those meeting it are first remeshed at a quarter of the box's smallest side, so that the
     // fine pass takes about the box rather than whole faces of the model.
     const MeshBox& box = *params.box;
-    const double side = std::min({box.max[0] - box.min[0], box.max[1] - box.min[1],
-                                  box.max[2] - box.min[2]});
+    const double side =
+        std::min({box.max[0] - box.min[0], box.max[1] - box.min[1], box.max[2] - box.min[2]});
     const double coarse = std::max(params.target_edge, side / 4);
     if (LongestEdge(mesh, selected) > 2 * coarse) {
       remesh(selected, coarse);

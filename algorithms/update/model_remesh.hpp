@@ -22,8 +22,8 @@
 namespace asbuilt {
 
 struct RemeshParams {
-  double target_edge = 0;         // metres, > 0 (the sector's MeanEdgeLength by the caller's choice)
-  unsigned iterations = 3;        // CGAL's rounds of split / collapse / flip / relax / project
+  double target_edge = 0;   // metres, > 0 (the sector's MeanEdgeLength by the caller's choice)
+  unsigned iterations = 3;  // CGAL's rounds of split / collapse / flip / relax / project
   double feature_angle_deg = 30;  // dihedral angle above which an edge is a sharp feature
   // Only the triangles whose box meets this box are remeshed (the patch's border kept in place,
   // the triangles beyond kept as they are; triangles much larger than the box are first remeshed
@@ -36,8 +36,8 @@ struct RemeshReport {
   std::uint64_t triangles_selected = 0;  // those the fine pass remeshed (all without a box)
   double coarse_edge = 0;  // with a box: the first pass's edge over the triangles meeting it (0:
                            // none, they were small enough already)
-  std::uint64_t feature_edges = 0;       // sharp edges found in the input and constrained
-  std::uint64_t fixed_corners = 0;       // vertices fixed: ends and bends of the feature lines
+  std::uint64_t feature_edges = 0;  // sharp edges found in the input and constrained
+  std::uint64_t fixed_corners = 0;  // vertices fixed: ends and bends of the feature lines
   double mean_edge_in = 0, mean_edge_out = 0;  // metres, over every edge of the mesh
   double volume_in = 0, volume_out = 0;        // signed volumes (triangle_mesh.hpp)
   double seconds = 0;                          // the remeshing alone

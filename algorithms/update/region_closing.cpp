@@ -8,9 +8,9 @@
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/border.h>
-#include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/Polygon_mesh_processing/repair.h>
 #include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
@@ -23,9 +23,9 @@
 #include <algorithm>
 #include <cmath>
 #include <list>
-#include <tuple>
 #include <numeric>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "algorithms/update/mesh_measures.hpp"
@@ -67,8 +67,7 @@ Status CleanSoup(const TriangleMesh& patch, std::vector<Point>& points,
     for (std::uint32_t k : tri)
       if (k >= patch.vertices.size())
         return Status::BadInput("close: patch triangle " + std::to_string(t) + " names vertex " +
-                                std::to_string(k) + " of " +
-                                std::to_string(patch.vertices.size()));
+                                std::to_string(k) + " of " + std::to_string(patch.vertices.size()));
     polygons.push_back({tri[0], tri[1], tri[2]});
   }
   const std::size_t points_in = points.size(), polygons_in = polygons.size();
@@ -248,7 +247,8 @@ Plane FitPlane(const TriangleMesh& patch, const std::vector<std::uint32_t>& bord
   if (plane.normal.dot(area) < 0) plane.normal = -plane.normal;
   plane.u = solver.eigenvectors().col(2).normalized();
   plane.v = plane.normal.cross(plane.u);
-  plane.rms = std::sqrt(std::max(0.0, solver.eigenvalues()(0)) / static_cast<double>(border.size()));
+  plane.rms =
+      std::sqrt(std::max(0.0, solver.eigenvalues()(0)) / static_cast<double>(border.size()));
   return plane;
 }
 
@@ -294,8 +294,8 @@ void MarkNesting(Cdt& cdt) {
   }
 }
 
-Result<std::vector<std::array<std::uint32_t, 3>>> CoverTriangles(
-    const std::vector<V>& border, const Plane& plane) {
+Result<std::vector<std::array<std::uint32_t, 3>>> CoverTriangles(const std::vector<V>& border,
+                                                                 const Plane& plane) {
   Cdt cdt;
   std::vector<Cdt::Vertex_handle> handles;
   double twice_area = 0;
@@ -329,9 +329,11 @@ Result<std::vector<std::array<std::uint32_t, 3>>> CoverTriangles(
     cover.push_back(twice_area > 0 ? std::array{j0, j2, j1} : std::array{j0, j1, j2});
   }
   if (cover.size() + 2 != border.size())
-    return Status::BadInput("close: the boundary's projection onto the fitted plane P touches "
-                            "itself (its cover has " + Count(cover.size(), "triangles") + " for " +
-                            Count(border.size(), "boundary vertices") + ", not n − 2)");
+    return Status::BadInput(
+        "close: the boundary's projection onto the fitted plane P touches "
+        "itself (its cover has " +
+        Count(cover.size(), "triangles") + " for " + Count(border.size(), "boundary vertices") +
+        ", not n − 2)");
   return cover;
 }
 
@@ -408,7 +410,8 @@ Status CheckSides(const PatchAndBorder& in, const Plane& plane, RegionSide side,
     return Status::BadInput(
         std::string("close: with side '") + RegionSideName(side) +
         "' the cover would lie on the patch's own side of its boundary plane (the patch's inside "
-        "lies " + std::to_string(mean) + " m towards it): the patch is wound towards the " +
+        "lies " +
+        std::to_string(mean) + " m towards it): the patch is wound towards the " +
         "material (it must face the air, as the sector's mesh does) or the side is the other one");
   return Status::Ok();
 }
@@ -417,8 +420,8 @@ Status CheckSides(const PatchAndBorder& in, const Plane& plane, RegionSide side,
 
 Result<ClosedRegion> CloseRegion(const TriangleMesh& patch, RegionSide side,
                                  const CloseParams& params) {
-  if (!(params.epsilon >= 0) || !std::isfinite(params.offset) ||
-      !(params.offset_fraction > 0) || !std::isfinite(params.offset_fraction))
+  if (!(params.epsilon >= 0) || !std::isfinite(params.offset) || !(params.offset_fraction > 0) ||
+      !std::isfinite(params.offset_fraction))
     return Status::InvalidArgument("close: epsilon must be ≥ 0 and the offset fraction > 0");
   ClosedRegion result;
   CloseReport& report = result.report;
@@ -478,9 +481,9 @@ Result<ClosedRegion> CloseRegion(const TriangleMesh& patch, RegionSide side,
   ASBUILT_ASSIGN_OR_RETURN(const MeshValidityReport validity, CheckMeshValidity(g));
   if (!validity.Valid())
     return Status::BadInput(std::string("close: G* (criterion ") +
-                            std::to_string(report.criterion) + ", d = " +
-                            std::to_string(report.offset) + " m) is not a valid closed mesh: " +
-                            validity.Summary());
+                            std::to_string(report.criterion) +
+                            ", d = " + std::to_string(report.offset) +
+                            " m) is not a valid closed mesh: " + validity.Summary());
   return result;
 }
 

@@ -60,15 +60,15 @@ struct PatchLoop {
 struct CloseReport {
   // The patch as given and what was repaired in it, each counted (nothing dropped silently).
   std::uint64_t patch_triangles = 0, patch_vertices = 0;
-  std::uint64_t degenerate_dropped = 0;   // triangles repeating a corner, collinear or duplicated
-  std::uint64_t vertices_merged = 0;      // vertices at the same position as another
-  std::uint64_t vertices_split = 0;       // copies made to undo non-manifold vertices and edges
-  std::uint64_t components_dropped = 0;   // pieces not joined to the largest one by an edge
-  std::uint64_t triangles_dropped = 0;    //   and their triangles
-  std::uint64_t gaps_filled = 0;          // loops besides the boundary, filled
-  std::uint64_t gap_triangles = 0;        //   with this many triangles
-  std::uint64_t gaps_not_faired = 0;      //   of them triangulated without fairing
-  std::vector<PatchLoop> loops;           // every opening before filling, longest first
+  std::uint64_t degenerate_dropped = 0;  // triangles repeating a corner, collinear or duplicated
+  std::uint64_t vertices_merged = 0;     // vertices at the same position as another
+  std::uint64_t vertices_split = 0;      // copies made to undo non-manifold vertices and edges
+  std::uint64_t components_dropped = 0;  // pieces not joined to the largest one by an edge
+  std::uint64_t triangles_dropped = 0;   //   and their triangles
+  std::uint64_t gaps_filled = 0;         // loops besides the boundary, filled
+  std::uint64_t gap_triangles = 0;       //   with this many triangles
+  std::uint64_t gaps_not_faired = 0;     //   of them triangulated without fairing
+  std::vector<PatchLoop> loops;          // every opening before filling, longest first
   // The boundary C_i and the covering surface.
   std::uint64_t boundary_vertices = 0;
   double perimeter = 0;       // metres
@@ -80,8 +80,8 @@ struct CloseReport {
   double cover_distance = 0;  // how far from P the cover lies (criterion 1: d beyond C_i)
   // G*.
   std::uint64_t triangles = 0, vertices = 0;
-  double volume = 0;        // signed volume of G*, positive
-  double patch_area = 0;    // square metres, after the repairs
+  double volume = 0;      // signed volume of G*, positive
+  double patch_area = 0;  // square metres, after the repairs
   double cover_area = 0;
 };
 

@@ -83,11 +83,10 @@ TEST(CloseCli, SimulatedMonumentRemeshesWithItsVolume) {
   EXPECT_GT(report["triangles_out"].get<double>(), 10 * report["triangles_in"].get<double>());
   const auto checked = Cli({"check-solid", out, "--json"});
   ASSERT_EQ(checked.exit_code, 0) << checked.err;
-  EXPECT_NEAR(nlohmann::json::parse(checked.out)["signed_volume"].get<double>(), 3888,
-              3888 * 1e-9);
+  EXPECT_NEAR(nlohmann::json::parse(checked.out)["signed_volume"].get<double>(), 3888, 3888 * 1e-9);
   // Only near a box: fewer triangles, the same volume.
-  const auto local = Cli({"remesh", model, "-o", out, "--edge", "0.25", "--box",
-                          "0,0,0,3,3,3", "--json"});
+  const auto local =
+      Cli({"remesh", model, "-o", out, "--edge", "0.25", "--box", "0,0,0,3,3,3", "--json"});
   ASSERT_EQ(local.exit_code, 0) << local.err;
   const nlohmann::json boxed = nlohmann::json::parse(local.out);
   EXPECT_LT(boxed["triangles_out"].get<double>(), report["triangles_out"].get<double>());

@@ -24,38 +24,44 @@ nlohmann::json ReportJson(const CloseCliOptions& o, const CloseReport& r) {
   nlohmann::json loops = nlohmann::json::array();
   for (const PatchLoop& loop : r.loops)
     loops.push_back({{"edges", loop.edges}, {"length", loop.length}, {"centroid", loop.centroid}});
-  return {{"input", o.input},
-          {"output", o.output},
-          {"side", o.side},
-          {"patch", {{"triangles", r.patch_triangles}, {"vertices", r.patch_vertices},
-                     {"area", r.patch_area}}},
-          {"repaired", {{"degenerate_triangles_dropped", r.degenerate_dropped},
-                        {"vertices_merged_or_unused", r.vertices_merged},
-                        {"vertices_split", r.vertices_split},
-                        {"components_dropped", r.components_dropped},
-                        {"triangles_dropped", r.triangles_dropped},
-                        {"gaps_filled", r.gaps_filled},
-                        {"gap_triangles", r.gap_triangles},
-                        {"gaps_not_faired", r.gaps_not_faired}}},
-          {"loops", loops},
-          {"boundary", {{"vertices", r.boundary_vertices}, {"perimeter", r.perimeter},
-                        {"plane_rms", r.plane_rms}, {"plane_point", r.plane_point},
-                        {"cover_normal", r.plane_normal}}},
-          {"criterion", r.criterion},
-          {"epsilon", o.params.epsilon},
-          {"offset", r.offset},
-          {"cover_distance", r.cover_distance},
-          {"cover_area", r.cover_area},
-          {"triangles", r.triangles},
-          {"vertices", r.vertices},
-          {"volume", r.volume}};
+  return {
+      {"input", o.input},
+      {"output", o.output},
+      {"side", o.side},
+      {"patch",
+       {{"triangles", r.patch_triangles}, {"vertices", r.patch_vertices}, {"area", r.patch_area}}},
+      {"repaired",
+       {{"degenerate_triangles_dropped", r.degenerate_dropped},
+        {"vertices_merged_or_unused", r.vertices_merged},
+        {"vertices_split", r.vertices_split},
+        {"components_dropped", r.components_dropped},
+        {"triangles_dropped", r.triangles_dropped},
+        {"gaps_filled", r.gaps_filled},
+        {"gap_triangles", r.gap_triangles},
+        {"gaps_not_faired", r.gaps_not_faired}}},
+      {"loops", loops},
+      {"boundary",
+       {{"vertices", r.boundary_vertices},
+        {"perimeter", r.perimeter},
+        {"plane_rms", r.plane_rms},
+        {"plane_point", r.plane_point},
+        {"cover_normal", r.plane_normal}}},
+      {"criterion", r.criterion},
+      {"epsilon", o.params.epsilon},
+      {"offset", r.offset},
+      {"cover_distance", r.cover_distance},
+      {"cover_area", r.cover_area},
+      {"triangles", r.triangles},
+      {"vertices", r.vertices},
+      {"volume", r.volume}};
 }
 
 Status RunClose(CloseCliOptions o, const CommonOptions& common) {
   ASBUILT_ASSIGN_OR_RETURN(const RegionSide side, ParseRegionSide(o.side));
   ASBUILT_ASSIGN_OR_RETURN(const SolidMesh input, ReadSolidMesh(o.input));
   Result<ClosedRegion> closed = CloseRegion(input.mesh, side, o.params);
-  if (!closed.ok()) return Status(closed.status().code(), o.input + ": " + closed.status().message());
+  if (!closed.ok())
+    return Status(closed.status().code(), o.input + ": " + closed.status().message());
   const CloseReport& r = closed->report;
   // Triangles the mesh reader dropped for repeating a vertex are degenerate ones, counted too.
   CloseReport counted = r;
@@ -66,22 +72,24 @@ Status RunClose(CloseCliOptions o, const CommonOptions& common) {
   if (o.json) {
     std::printf("%s\n", ReportJson(o, counted).dump(1).c_str());
   } else if (!common.quiet) {
-    std::printf("%s: %llu triangles, %zu loop(s); boundary %llu vertices, perimeter %.6g m, "
-                "%.3g m RMS from its plane -> criterion %d, d = %.6g m\n",
-                o.input.c_str(), static_cast<unsigned long long>(r.patch_triangles),
-                r.loops.size(), static_cast<unsigned long long>(r.boundary_vertices), r.perimeter,
-                r.plane_rms, r.criterion, r.offset);
-    std::printf("repaired: %llu degenerate triangles dropped, %llu vertices merged or unused, "
-                "%llu split, %llu pieces (%llu triangles) dropped, %llu gaps filled "
-                "(%llu triangles, %llu not faired)\n",
-                static_cast<unsigned long long>(counted.degenerate_dropped),
-                static_cast<unsigned long long>(r.vertices_merged),
-                static_cast<unsigned long long>(r.vertices_split),
-                static_cast<unsigned long long>(r.components_dropped),
-                static_cast<unsigned long long>(r.triangles_dropped),
-                static_cast<unsigned long long>(r.gaps_filled),
-                static_cast<unsigned long long>(r.gap_triangles),
-                static_cast<unsigned long long>(r.gaps_not_faired));
+    std::printf(
+        "%s: %llu triangles, %zu loop(s); boundary %llu vertices, perimeter %.6g m, "
+        "%.3g m RMS from its plane -> criterion %d, d = %.6g m\n",
+        o.input.c_str(), static_cast<unsigned long long>(r.patch_triangles), r.loops.size(),
+        static_cast<unsigned long long>(r.boundary_vertices), r.perimeter, r.plane_rms, r.criterion,
+        r.offset);
+    std::printf(
+        "repaired: %llu degenerate triangles dropped, %llu vertices merged or unused, "
+        "%llu split, %llu pieces (%llu triangles) dropped, %llu gaps filled "
+        "(%llu triangles, %llu not faired)\n",
+        static_cast<unsigned long long>(counted.degenerate_dropped),
+        static_cast<unsigned long long>(r.vertices_merged),
+        static_cast<unsigned long long>(r.vertices_split),
+        static_cast<unsigned long long>(r.components_dropped),
+        static_cast<unsigned long long>(r.triangles_dropped),
+        static_cast<unsigned long long>(r.gaps_filled),
+        static_cast<unsigned long long>(r.gap_triangles),
+        static_cast<unsigned long long>(r.gaps_not_faired));
     std::printf("G*: %llu triangles, closed and valid, volume %.9g m^3 -> %s\n",
                 static_cast<unsigned long long>(r.triangles), r.volume, o.output.c_str());
   }
@@ -97,12 +105,15 @@ void AddCloseCommand(CLI::App& app, Invocation& invocation) {
       "An open patch of removed or added material closed into a valid closed mesh G* (seed 001 "
       "4.6: border, covering surface by criterion 1 or 2, encapsulation)",
       [o, &invocation]() -> Status { return RunClose(*o, invocation.common); });
-  command->add_option("PATCH", o->input, ".off .obj .ply .stl: the region's open patch, wound "
-                                         "counter-clockwise seen from the air")
+  command
+      ->add_option("PATCH", o->input,
+                   ".off .obj .ply .stl: the region's open patch, wound "
+                   "counter-clockwise seen from the air")
       ->required();
-  command->add_option("--side", o->side,
-                      "removed (the patch inside the model; the cover outside it) or added "
-                      "(outside; the cover inside)")
+  command
+      ->add_option("--side", o->side,
+                   "removed (the patch inside the model; the cover outside it) or added "
+                   "(outside; the cover inside)")
       ->required();
   command->add_option("-o,--output", o->output, "G*.off .obj .ply .stl")->required();
   command->add_option("--epsilon", o->params.epsilon,

@@ -60,32 +60,38 @@ Status RunRemesh(RemeshCliOptions o, const CommonOptions& common) {
   if (!remeshed.ok())
     return Status(remeshed.status().code(), o.input + ": " + remeshed.status().message());
   const RemeshReport& r = remeshed->report;
-  ASBUILT_RETURN_IF_ERROR(WriteSolidMesh(remeshed->mesh, o.output,
-                                         "remeshed by asbuilt remesh from " + o.input));
+  ASBUILT_RETURN_IF_ERROR(
+      WriteSolidMesh(remeshed->mesh, o.output, "remeshed by asbuilt remesh from " + o.input));
   const double relative = (r.volume_out - r.volume_in) / r.volume_in;
   if (o.json) {
-    const nlohmann::json document = {
-        {"input", o.input},           {"output", o.output},
-        {"target_edge", o.params.target_edge},
-        {"iterations", o.params.iterations},
-        {"feature_angle_deg", o.params.feature_angle_deg},
-        {"triangles_in", r.triangles_in}, {"triangles_selected", r.triangles_selected},
-        {"coarse_edge", r.coarse_edge},
-        {"triangles_out", r.triangles_out}, {"feature_edges", r.feature_edges},
-        {"fixed_corners", r.fixed_corners}, {"mean_edge_in", r.mean_edge_in},
-        {"mean_edge_out", r.mean_edge_out}, {"volume_in", r.volume_in},
-        {"volume_out", r.volume_out},   {"volume_relative_change", relative},
-        {"remesh_seconds", r.seconds},  {"valid", true}};
+    const nlohmann::json document = {{"input", o.input},
+                                     {"output", o.output},
+                                     {"target_edge", o.params.target_edge},
+                                     {"iterations", o.params.iterations},
+                                     {"feature_angle_deg", o.params.feature_angle_deg},
+                                     {"triangles_in", r.triangles_in},
+                                     {"triangles_selected", r.triangles_selected},
+                                     {"coarse_edge", r.coarse_edge},
+                                     {"triangles_out", r.triangles_out},
+                                     {"feature_edges", r.feature_edges},
+                                     {"fixed_corners", r.fixed_corners},
+                                     {"mean_edge_in", r.mean_edge_in},
+                                     {"mean_edge_out", r.mean_edge_out},
+                                     {"volume_in", r.volume_in},
+                                     {"volume_out", r.volume_out},
+                                     {"volume_relative_change", relative},
+                                     {"remesh_seconds", r.seconds},
+                                     {"valid", true}};
     std::printf("%s\n", document.dump(1).c_str());
   } else if (!common.quiet) {
-    std::printf("%s: %llu triangles (%llu remeshed, %llu sharp edges kept) -> %llu at %.4g m "
-                "(mean edge %.4g m), volume %.12g -> %.12g (%.2g relative), valid, %.2f s -> %s\n",
-                o.input.c_str(), static_cast<unsigned long long>(r.triangles_in),
-                static_cast<unsigned long long>(r.triangles_selected),
-                static_cast<unsigned long long>(r.feature_edges),
-                static_cast<unsigned long long>(r.triangles_out), o.params.target_edge,
-                r.mean_edge_out, r.volume_in, r.volume_out, relative, r.seconds,
-                o.output.c_str());
+    std::printf(
+        "%s: %llu triangles (%llu remeshed, %llu sharp edges kept) -> %llu at %.4g m "
+        "(mean edge %.4g m), volume %.12g -> %.12g (%.2g relative), valid, %.2f s -> %s\n",
+        o.input.c_str(), static_cast<unsigned long long>(r.triangles_in),
+        static_cast<unsigned long long>(r.triangles_selected),
+        static_cast<unsigned long long>(r.feature_edges),
+        static_cast<unsigned long long>(r.triangles_out), o.params.target_edge, r.mean_edge_out,
+        r.volume_in, r.volume_out, relative, r.seconds, o.output.c_str());
   }
   return Status::Ok();
 }

@@ -84,8 +84,8 @@ TEST(RegionClosing, WavyBorderTakesCriterionTwo) {
   for (std::size_t i = g.vertices.size() - 160; i < g.vertices.size(); ++i) {
     const Vec3 back = {g.vertices[i][0] - 1.5 * n[0], g.vertices[i][1] - 1.5 * n[1],
                        g.vertices[i][2] - 1.5 * n[2]};
-    const bool on_border = std::min({std::abs(back[0]), std::abs(back[0] - 4),
-                                     std::abs(back[1]), std::abs(back[1] - 4)}) < 1e-9;
+    const bool on_border = std::min({std::abs(back[0]), std::abs(back[0] - 4), std::abs(back[1]),
+                                     std::abs(back[1] - 4)}) < 1e-9;
     EXPECT_TRUE(on_border) << i;
     EXPECT_NEAR(back[2], f(back[0], back[1]), 1e-9) << i;
   }
@@ -155,8 +155,7 @@ void ExpectRefused(const TriangleMesh& patch, RegionSide side, const std::string
   const auto closed = CloseRegion(patch, side);
   ASSERT_FALSE(closed.ok());
   EXPECT_EQ(closed.status().code(), StatusCode::kBadInput);
-  EXPECT_NE(closed.status().message().find(words), std::string::npos)
-      << closed.status().message();
+  EXPECT_NE(closed.status().message().find(words), std::string::npos) << closed.status().message();
 }
 
 TEST(RegionClosing, DegenerateClosedAndWronglySidedPatchesAreClearErrors) {
