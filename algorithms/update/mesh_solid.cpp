@@ -1,7 +1,7 @@
 #include "algorithms/update/mesh_solid.hpp"
 
+#include "algorithms/model/solids/mesh_brep.hpp"
 #include "algorithms/model/solids/model_export.hpp"
-#include "algorithms/model/solids/sewn_solid.hpp"
 
 namespace asbuilt {
 
@@ -10,8 +10,8 @@ Result<MeshSolid> MeshToSolid(const TriangleMesh& mesh) {
   if (!report.Valid())
     return Status::BadInput("mesh is not in M1 (seed 001 3.2.2.2), no solid made: " +
                             report.Summary());
-  ASBUILT_ASSIGN_OR_RETURN(Solid solid, SewnSolid(mesh));
-  return MeshSolid{std::move(solid), std::move(report)};
+  ASBUILT_ASSIGN_OR_RETURN(MeshBrepSolid made, MeshBrep(mesh));
+  return MeshSolid{std::move(made.solid), std::move(report), made.faces, made.merged_faces};
 }
 
 Result<MeshSolid> MeshToStep(const TriangleMesh& mesh, const std::string& name,

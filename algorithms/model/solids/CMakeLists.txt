@@ -2,7 +2,7 @@
 # its headers stay inside this folder's .cpp files) and their exports (STEP assembly, meshes).
 add_library(asbuilt_model_solids STATIC
   triangle_mesh.cpp
-  sewn_solid.cpp
+  mesh_brep.cpp
   solid_vector.cpp
   solid.cpp
   make_solid.cpp

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "algorithms/model/solids/mesh_brep.hpp"
 #include "algorithms/model/solids/model_export.hpp"
 #include "tests/algorithms/update/test_meshes.hpp"
 
@@ -83,6 +84,71 @@ TEST(MeshSolid, TwoDisjointShellsMakeTwoSolids) {
   ASSERT_TRUE(made.ok()) << made.status().ToString();
   EXPECT_EQ(made.value().solid.SolidCount(), 2);
   EXPECT_NEAR(made.value().solid.Volume(), SignedVolume(m), 1e-9 * SignedVolume(m));
+}
+
+TEST(MeshBrep, DentedBoxMergesCoplanarTrianglesIntoFacesWithAHole) {
+  const TriangleMesh m = test::DentedBoxMesh(12);
+  // The dent's triangles: those with a corner moved below the top (within side/4 of its centre).
+  std::uint64_t dent = 0;
+  for (const auto& t : m.triangles) {
+    bool moved = false;
+    for (std::uint32_t v : t) {
+      const Vec3& p = m.vertices[v];
+      moved =
+          moved || (std::hypot(p[0] - 0.5, p[1] - 0.5) < 0.25 && p[2] > 0.5 && p[2] < 1 - 1e-12);
+    }
+    dent += moved;
+  }
+  ASSERT_GT(dent, 20u);
+  Result<MeshBrepSolid> made = MeshBrep(m);
+  ASSERT_TRUE(made.ok()) << made.status().ToString();
+  // Five flat sides and the flat top around the dent (one face with a hole), each triangle of the
+  // curved dent a face of its own.
+  EXPECT_EQ(made.value().merged_faces, 6u);
+  EXPECT_EQ(made.value().faces, 6 + dent);
+  EXPECT_EQ(made.value().split_faces, 0u);
+  EXPECT_TRUE(made.value().solid.Check().ok());
+  EXPECT_NEAR(made.value().solid.Volume(), SignedVolume(m), 1e-9 * SignedVolume(m));
+  EXPECT_LT(SignedVolume(m), 1.0);
+}
+
+TEST(MeshBrep, ZeroToleranceGivesOneFacePerTriangle) {
+  const TriangleMesh m = test::DentedBoxMesh(4);
+  MeshBrepOptions options;
+  options.coplanar_tolerance = 0;
+  Result<MeshBrepSolid> made = MeshBrep(m, options);
+  ASSERT_TRUE(made.ok()) << made.status().ToString();
+  EXPECT_EQ(made.value().faces, m.triangles.size());
+  EXPECT_EQ(made.value().merged_faces, 0u);
+  EXPECT_EQ(made.value().edges, m.triangles.size() * 3 / 2);
+  EXPECT_NEAR(made.value().solid.Volume(), SignedVolume(m), 1e-9 * SignedVolume(m));
+}
+
+TEST(MeshBrep, PinchedFlatFaceIsLeftAsTriangles) {
+  // Two single vertices of the flat top raised, their rings touching at one vertex: the flat
+  // top's boundary passes that vertex twice, so it is kept as one face per triangle.
+  TriangleMesh m = test::DentedBoxMesh(6, 1, 0);
+  for (Vec3& v : m.vertices) {
+    const bool raised =
+        v[2] == 1 && ((std::abs(v[0] - 2.0 / 6) < 1e-12 && std::abs(v[1] - 2.0 / 6) < 1e-12) ||
+                      (std::abs(v[0] - 4.0 / 6) < 1e-12 && std::abs(v[1] - 4.0 / 6) < 1e-12));
+    if (raised) v[2] += 0.05;
+  }
+  Result<MeshBrepSolid> made = MeshBrep(m);
+  ASSERT_TRUE(made.ok()) << made.status().ToString();
+  EXPECT_EQ(made.value().split_faces, 1u);
+  EXPECT_EQ(made.value().merged_faces, 5u);
+  EXPECT_TRUE(made.value().solid.Check().ok());
+  EXPECT_NEAR(made.value().solid.Volume(), SignedVolume(m), 1e-9 * SignedVolume(m));
+}
+
+TEST(MeshBrep, OpenMeshIsRefused) {
+  TriangleMesh m = test::CubeMesh();
+  m.triangles.pop_back();
+  Result<MeshBrepSolid> made = MeshBrep(m);
+  ASSERT_FALSE(made.ok());
+  EXPECT_EQ(made.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(made.status().message().find("open"), std::string::npos) << made.status().message();
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <map>
 #include <numbers>
 
 #include "algorithms/model/solids/triangle_mesh.hpp"
@@ -67,6 +68,45 @@ inline TriangleMesh TorusMesh(double R, double r, int u, int v) {
     for (int j = 0; j < v; ++j) {
       m.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
       m.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+    }
+  return m;
+}
+
+// The box [0, side]³ with each face an n × n grid of quads split in two (12 n² triangles, vertices
+// shared across faces), the top face (z = side) dented by `depth` in a cosine bump of radius side/4
+// about its centre: five flat faces and a flat top around a curved patch, what a model with a
+// damaged patch looks like.
+inline TriangleMesh DentedBoxMesh(int n, double side = 1, double depth = 0.1) {
+  TriangleMesh m;
+  std::map<std::array<int, 3>, std::uint32_t> index;
+  const auto vertex = [&](std::array<int, 3> g) {
+    const auto [it, added] = index.emplace(g, static_cast<std::uint32_t>(m.vertices.size()));
+    if (added) {
+      Vec3 p{side * g[0] / n, side * g[1] / n, side * g[2] / n};
+      const double r = std::hypot(p[0] - side / 2, p[1] - side / 2);
+      if (g[2] == n && r < side / 4)
+        p[2] -= depth * 0.5 * (1 + std::cos(std::numbers::pi * r / (side / 4)));
+      m.vertices.push_back(p);
+    }
+    return it->second;
+  };
+  // Face axis a at level 0 or n; (u, v) the other two axes, ordered so u × v points out.
+  for (int a = 0; a < 3; ++a)
+    for (int level : {0, n}) {
+      int u = (a + 1) % 3, v = (a + 2) % 3;
+      if (level == 0) std::swap(u, v);
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          const auto at = [&](int di, int dj) {
+            std::array<int, 3> g{};
+            g[a] = level;
+            g[u] = i + di;
+            g[v] = j + dj;
+            return vertex(g);
+          };
+          m.triangles.push_back({at(0, 0), at(1, 0), at(1, 1)});
+          m.triangles.push_back({at(0, 0), at(1, 1), at(0, 1)});
+        }
     }
   return m;
 }
