@@ -80,3 +80,7 @@ target_compile_options(asbuilt_bench_registration PRIVATE -Wno-array-bounds)
 add_executable(asbuilt_bench_distance distance_bench.cpp)
 target_link_libraries(asbuilt_bench_distance PRIVATE asbuilt_update asbuilt_model_solids CGAL::CGAL TBB::tbb
                       nlohmann_json::nlohmann_json asbuilt_warnings)
+# Seed 001 stages 7 and 8 (issue 22): mesh → solid, H = S − G* by CGAL corefinement, STEP writing.
+add_executable(asbuilt_bench_solid_update solid_update_bench.cpp)
+target_link_libraries(asbuilt_bench_solid_update PRIVATE asbuilt_update asbuilt_model_solids CGAL::CGAL
+                      nlohmann_json::nlohmann_json asbuilt_warnings)

@@ -9,6 +9,8 @@ add_library(asbuilt_update STATIC
   mesh_measures.cpp
   distance_field.cpp
   distance_layer.cpp
+  solid_boolean.cpp
+  layered_update.cpp
 )
 target_link_libraries(asbuilt_update PUBLIC asbuilt_algorithms asbuilt_model_solids asbuilt_storage
                       nlohmann_json::nlohmann_json

@@ -34,4 +34,5 @@ asbuilt_test(asbuilt_update_tests
   SOURCES update/mesh_validity_test.cpp update/mesh_solid_test.cpp update/mesh_input_test.cpp
     update/mesh_measures_test.cpp update/distance_field_test.cpp
     update/distance_layer_test.cpp update/distance_sign_test.cpp
-  LIBS asbuilt_update asbuilt_model_solids asbuilt_testkit CGAL::CGAL)
+    update/solid_boolean_test.cpp update/layered_update_test.cpp
+  LIBS asbuilt_update asbuilt_model_solids asbuilt_testkit asbuilt_simulator CGAL::CGAL)

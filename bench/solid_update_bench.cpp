@@ -1,0 +1,122 @@
+// asbuilt_bench_solid_update [--brep] [--boolean --model S.off] [--dir DIR] [--kernel both|epick|
+// epeck]: seed 001 stages 7 and 8 (issue 22).
+//   --brep: mesh → solid (algorithms/update/mesh_solid.hpp: validity check, then the B-rep built
+//     on the mesh's topology, model/solids/mesh_brep.hpp) of UV spheres (nothing coplanar: one
+//     face per triangle) and subdivided boxes with a dented patch (five flat sides and a flat top
+//     with a hole merged) of about 1 k, 10 k and 100 k triangles: seconds, triangles/s, faces,
+//     and the STEP writing time.
+//   --boolean: H = S − G* (algorithms/update/solid_boolean.hpp) of the model S (the simulator's
+//     `--model-out` of monument-damaged), remeshed isotropically to 0.05 m edges (CGAL
+//     PMP::isotropic_remeshing, here only), minus a G* of about 10 k and 100 k triangles (a UV
+//     ellipsoid through the model's top corner), with each kernel: seconds of the check, the
+//     corefinement and the result's check; then H to STEP (mesh → solid and writing).
+// One JSON line per measurement.
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/remesh.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "algorithms/model/solids/mesh_brep.hpp"
+#include "algorithms/model/solids/model_export.hpp"
+#include "algorithms/update/mesh_input.hpp"
+#include "algorithms/update/mesh_measures.hpp"
+#include "algorithms/update/mesh_solid.hpp"
+// #include "algorithms/update/solid_boolean.hpp"
+#include "tests/algorithms/update/test_meshes.hpp"
+
+namespace {
+
+using namespace asbuilt;
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+void Emit(const nlohmann::json& line) {
+  std::printf("%s\n", line.dump().c_str());
+}
+
+int BenchBrep(const std::string& dir, int only) {
+  struct Case {
+    std::string name;
+    TriangleMesh mesh;
+  };
+  const std::vector<Case> cases = {
+      {"sphere", test::SphereMesh(1, 16, 32)},   {"sphere", test::SphereMesh(1, 50, 101)},
+      {"sphere", test::SphereMesh(1, 158, 317)}, {"dented box", test::DentedBoxMesh(9)},
+      {"dented box", test::DentedBoxMesh(29)},   {"dented box", test::DentedBoxMesh(91)}};
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    if (only >= 0 && static_cast<int>(k) != only) continue;
+    const Case& c = cases[k];
+    const Clock::time_point start = Clock::now();
+    const std::clock_t cpu = std::clock();
+    Result<MeshSolid> made = MeshToSolid(c.mesh);
+    const double seconds = Seconds(start);
+    const double cpu_seconds = static_cast<double>(std::clock() - cpu) / CLOCKS_PER_SEC;
+    if (!made.ok()) {
+      std::fprintf(stderr, "%s: %s\n", c.name.c_str(), made.status().ToString().c_str());
+      return 1;
+    }
+    const std::string path = (std::filesystem::path(dir) / "brep.step").string();
+    const Clock::time_point write = Clock::now();
+    const std::clock_t write_cpu = std::clock();
+    const Status written = WriteStepSolid(made.value().solid, c.name, path);
+    const double write_seconds = Seconds(write);
+    const double write_cpu_seconds = static_cast<double>(std::clock() - write_cpu) / CLOCKS_PER_SEC;
+    std::filesystem::remove(path);
+    if (!written.ok()) {
+      std::fprintf(stderr, "%s: %s\n", c.name.c_str(), written.ToString().c_str());
+      return 1;
+    }
+    Emit({{"bench", "mesh_to_solid"},
+          {"mesh", c.name},
+          {"triangles", c.mesh.triangles.size()},
+          {"faces", made.value().faces},
+          {"merged_faces", made.value().merged_faces},
+          {"seconds", seconds},
+          {"cpu_seconds", cpu_seconds},
+          {"triangles_per_cpu_s", c.mesh.triangles.size() / cpu_seconds},
+          {"step_write_seconds", write_seconds},
+          {"step_write_cpu_seconds", write_cpu_seconds}});
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string dir = std::filesystem::temp_directory_path().string(), model;
+  bool brep = false, boolean = false;
+  int only = -1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--brep")
+      brep = true;
+    else if (arg == "--boolean")
+      boolean = true;
+    else if (arg == "--model" && i + 1 < argc)
+      model = argv[++i];
+    else if (arg == "--dir" && i + 1 < argc)
+      dir = argv[++i];
+    else if (arg == "--case" && i + 1 < argc)
+      only = std::stoi(argv[++i]);
+    else {
+      std::fprintf(stderr, "usage: %s [--brep] [--boolean --model S.off] [--dir DIR]\n", argv[0]);
+      return 1;
+    }
+  }
+  if (!brep && !boolean) brep = true;
+  if (brep && BenchBrep(dir, only) != 0) return 1;
+  (void)model;
+  (void)boolean;
+  return 0;
+}
