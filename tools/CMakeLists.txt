@@ -41,6 +41,7 @@ add_executable(asbuilt
   cli/cmd_export_model.cpp
   cli/cmd_check_solid.cpp
   cli/cmd_mesh_to_solid.cpp
+  cli/cmd_boolean.cpp
   cli/model_outlines.cpp
   cli/summary_print.cpp
   cli/cmd_serve.cpp

@@ -23,6 +23,6 @@ target_sources(asbuilt_tools_tests PRIVATE model_cli_test.cpp)
 # `asbuilt pose`: the scans' poses and their history, and the readers of a pose.
 target_sources(asbuilt_tools_tests PRIVATE pose_cli_test.cpp)
 # `asbuilt check-solid` and `mesh-to-solid` (algorithms/update/).
-target_sources(asbuilt_tools_tests PRIVATE solid_cli_test.cpp)
+target_sources(asbuilt_tools_tests PRIVATE solid_cli_test.cpp boolean_cli_test.cpp)
 # `asbuilt register`: pairs, sites, a scan to a mesh, flagged and bad input.
 target_sources(asbuilt_tools_tests PRIVATE register_cli_test.cpp)

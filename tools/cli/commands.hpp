@@ -31,6 +31,7 @@ void AddRegisterCommand(CLI::App& app, Invocation& invocation);
 void AddExportModelCommand(CLI::App& app, Invocation& invocation);
 void AddCheckSolidCommand(CLI::App& app, Invocation& invocation);
 void AddMeshToSolidCommand(CLI::App& app, Invocation& invocation);
+void AddBooleanCommand(CLI::App& app, Invocation& invocation);
 void AddBenchCommand(CLI::App& app, Invocation& invocation);
 
 }  // namespace asbuilt::cli

@@ -41,6 +41,7 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddExportModelCommand,
     asbuilt::cli::AddCheckSolidCommand,
     asbuilt::cli::AddMeshToSolidCommand,
+    asbuilt::cli::AddBooleanCommand,
     asbuilt::cli::AddSimulateCommand,
     asbuilt::cli::AddServeCommand,
     asbuilt::cli::AddQueryCommand,

@@ -76,6 +76,11 @@ Result<std::vector<StepSolid>> ReadStepSolids(const std::string& path);
 // kUnsupported when OCCT fails.
 Status WriteStepSolid(const Solid& solid, const std::string& name, const std::string& path);
 
+// Several solids as one STEP file, one product each named as given, in order (a layered model's
+// layers). Errors as WriteStepSolid.
+Status WriteStepSolids(std::span<const std::pair<std::string, Solid>> solids,
+                       const std::string& path);
+
 // One triangle mesh of every solid of a STEP file (ReadStepSolids, each solid tessellated at
 // `chordal_tolerance` metres and `angular_tolerance` radians, appended in file order): the model
 // M^S that a scan is compared to (seed 001 §4.4). The errors of ReadStepSolids and Tessellate,

@@ -245,6 +245,12 @@ Status WriteStepAssembly(const std::vector<const Feature*>& features,
 }
 
 Status WriteStepSolid(const Solid& solid, const std::string& name, const std::string& path) {
+  const std::vector<std::pair<std::string, Solid>> one = {{name, solid}};
+  return WriteStepSolids(one, path);
+}
+
+Status WriteStepSolids(std::span<const std::pair<std::string, Solid>> solids,
+                       const std::string& path) {
   std::lock_guard lock(StepMutex());
   QuietOcct();
   try {
@@ -254,8 +260,10 @@ Status WriteStepSolid(const Solid& solid, const std::string& name, const std::st
     Document doc;
     const Handle(XCAFDoc_ShapeTool) shapes = doc.shapes();
     shapes->SetAutoNaming(false);
-    const TDF_Label label = shapes->AddShape(solid.shape().shape, /*makeAssembly=*/false);
-    TDataStd_Name::Set(label, TCollection_ExtendedString(name.c_str(), /*isMultiByte=*/true));
+    for (const auto& [name, solid] : solids) {
+      const TDF_Label label = shapes->AddShape(solid.shape().shape, /*makeAssembly=*/false);
+      TDataStd_Name::Set(label, TCollection_ExtendedString(name.c_str(), /*isMultiByte=*/true));
+    }
     STEPCAFControl_Writer writer;
     writer.SetNameMode(true);
     writer.SetColorMode(false);
