@@ -84,3 +84,7 @@ target_link_libraries(asbuilt_bench_distance PRIVATE asbuilt_update asbuilt_mode
 add_executable(asbuilt_bench_closing closing_bench.cpp)
 target_link_libraries(asbuilt_bench_closing PRIVATE asbuilt_update nlohmann_json::nlohmann_json
                                                     asbuilt_warnings)
+# Seed 001 stages 7 and 8 (issue 22): mesh → solid, H = S − G* by CGAL corefinement, STEP writing.
+add_executable(asbuilt_bench_solid_update solid_update_bench.cpp)
+target_link_libraries(asbuilt_bench_solid_update PRIVATE asbuilt_update asbuilt_model_solids CGAL::CGAL
+                      nlohmann_json::nlohmann_json asbuilt_warnings)

@@ -43,6 +43,7 @@ add_executable(asbuilt
   cli/cmd_mesh_to_solid.cpp
   cli/cmd_remesh.cpp
   cli/cmd_close.cpp
+  cli/cmd_boolean.cpp
   cli/model_outlines.cpp
   cli/summary_print.cpp
   cli/cmd_serve.cpp

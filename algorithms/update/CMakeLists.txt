@@ -12,6 +12,9 @@ add_library(asbuilt_update STATIC
   model_remesh.cpp
   region_closing.cpp
   mesh_output.cpp
+  solid_boolean.cpp
+  layered_update.cpp
+  region_side.cpp
 )
 target_link_libraries(asbuilt_update PUBLIC asbuilt_algorithms asbuilt_model_solids asbuilt_storage
                       nlohmann_json::nlohmann_json

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "algorithms/model/solids/triangle_mesh.hpp"
 #include "algorithms/update/mesh_validity.hpp"
@@ -25,6 +26,13 @@ struct SolidMesh {
                                          // elements
   std::uint64_t step_solids = 0;         // STEP: the solids tessellated
 };
+
+// Whether `path` names a STEP file (.step / .stp, any case).
+bool IsStepPath(const std::string& path);
+
+// A layered model's layer files (seed 001 §5.2): the files as given, or, for one folder, its
+// .off .obj .ply .stl .step .stp files in name order (kBadInput naming the folder when it has none).
+Result<std::vector<std::string>> LayerFiles(const std::vector<std::string>& given);
 
 // The mesh in `path` (.off .obj .ply .stl, or .step .stp tessellated at `chordal` metres).
 // kNotFound / kBadInput / kInvalidArgument as the readers say, naming the file.

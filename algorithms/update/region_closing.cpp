@@ -339,16 +339,6 @@ Result<std::vector<std::array<std::uint32_t, 3>>> CoverTriangles(const std::vect
 
 }  // namespace
 
-Result<RegionSide> ParseRegionSide(const std::string& text) {
-  if (text == "removed") return RegionSide::kRemoved;
-  if (text == "added") return RegionSide::kAdded;
-  return Status::InvalidArgument("side '" + text + "' is neither 'removed' nor 'added'");
-}
-
-const char* RegionSideName(RegionSide side) {
-  return side == RegionSide::kRemoved ? "removed" : "added";
-}
-
 namespace {
 
 // The patch cleaned, its gaps filled, its boundary found (§4.6.1).
@@ -408,7 +398,7 @@ Status CheckSides(const PatchAndBorder& in, const Plane& plane, RegionSide side,
   const double mean = sum / static_cast<double>(n);
   if (mean > 0.1 * offset && mean > plane.rms)
     return Status::BadInput(
-        std::string("close: with side '") + RegionSideName(side) +
+        "close: with side '" + std::string(RegionSideName(side)) +
         "' the cover would lie on the patch's own side of its boundary plane (the patch's inside "
         "lies " +
         std::to_string(mean) + " m towards it): the patch is wound towards the " +

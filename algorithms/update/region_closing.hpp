@@ -28,18 +28,12 @@
 #include <vector>
 
 #include "algorithms/model/solids/triangle_mesh.hpp"
+#include "algorithms/update/region_side.hpp"
 #include "storage/status.hpp"
 
 namespace asbuilt {
 
-enum class RegionSide {
-  kRemoved,  // material lost: the patch lies inside the model; the cover outside it
-  kAdded,    // material gained: the patch lies outside the model; the cover inside it
-};
-
-// "removed" | "added"; kInvalidArgument otherwise.
-Result<RegionSide> ParseRegionSide(const std::string& text);
-const char* RegionSideName(RegionSide side);
+// RegionSide (region_side.hpp): for kRemoved the cover goes outside the model, for kAdded inside.
 
 struct CloseParams {
   double epsilon = 0.2;           // metres: C_i's RMS distance to P below it takes criterion 1

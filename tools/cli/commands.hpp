@@ -33,6 +33,7 @@ void AddCheckSolidCommand(CLI::App& app, Invocation& invocation);
 void AddMeshToSolidCommand(CLI::App& app, Invocation& invocation);
 void AddRemeshCommand(CLI::App& app, Invocation& invocation);
 void AddCloseCommand(CLI::App& app, Invocation& invocation);
+void AddBooleanCommand(CLI::App& app, Invocation& invocation);
 void AddBenchCommand(CLI::App& app, Invocation& invocation);
 
 }  // namespace asbuilt::cli

@@ -43,6 +43,7 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddMeshToSolidCommand,
     asbuilt::cli::AddRemeshCommand,
     asbuilt::cli::AddCloseCommand,
+    asbuilt::cli::AddBooleanCommand,
     asbuilt::cli::AddSimulateCommand,
     asbuilt::cli::AddServeCommand,
     asbuilt::cli::AddQueryCommand,
