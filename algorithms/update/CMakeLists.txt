@@ -9,6 +9,10 @@ add_library(asbuilt_update STATIC
   mesh_measures.cpp
   distance_field.cpp
   distance_layer.cpp
+  sector_mesh.cpp
+  discrete_contour.cpp
+  region_mesh.cpp
+  region_layer.cpp
 )
 target_link_libraries(asbuilt_update PUBLIC asbuilt_algorithms asbuilt_model_solids asbuilt_storage
                       nlohmann_json::nlohmann_json

@@ -167,7 +167,7 @@ class MeshSink {
  public:
   virtual ~MeshSink() = default;
   virtual Status Begin(std::uint64_t vertices, std::uint64_t triangles) = 0;
-  virtual Status Vertex(const std::array<double, 3>& p, float intensity) = 0;
+  virtual Status Vertex(const VertexHandle& v, const std::array<double, 3>& p, float intensity) = 0;
   virtual Status Face(std::uint64_t a, std::uint64_t b, std::uint64_t c) = 0;
 };
 
@@ -177,12 +177,14 @@ class MemorySink final : public MeshSink {
   Status Begin(std::uint64_t vertices, std::uint64_t triangles) override {
     mesh_.vertices.reserve(vertices);
     mesh_.intensity.reserve(vertices);
+    mesh_.handles.reserve(vertices);
     mesh_.triangles.reserve(triangles);
     return Status::Ok();
   }
-  Status Vertex(const std::array<double, 3>& p, float intensity) override {
+  Status Vertex(const VertexHandle& v, const std::array<double, 3>& p, float intensity) override {
     mesh_.vertices.push_back(p);
     mesh_.intensity.push_back(intensity);
+    mesh_.handles.push_back(v);
     return Status::Ok();
   }
   Status Face(std::uint64_t a, std::uint64_t b, std::uint64_t c) override {
@@ -202,7 +204,7 @@ class FileSink final : public MeshSink {
   Status Begin(std::uint64_t vertices, std::uint64_t triangles) override {
     return writer_.Begin(vertices, triangles);
   }
-  Status Vertex(const std::array<double, 3>& p, float intensity) override {
+  Status Vertex(const VertexHandle&, const std::array<double, 3>& p, float intensity) override {
     return writer_.Vertex(p, intensity);
   }
   Status Face(std::uint64_t a, std::uint64_t b, std::uint64_t c) override {
@@ -236,7 +238,7 @@ Result<MeshExportReport> Export(MeshView& view, const MeshRegion& region, Coordi
   ASBUILT_RETURN_IF_ERROR(numbering.ForEachUsed([&](const VertexHandle& v) -> Status {
     ASBUILT_ASSIGN_OR_RETURN(const auto p, view.Position(v));
     ASBUILT_ASSIGN_OR_RETURN(const float intensity, view.Intensity(v));
-    return sink.Vertex(selection.ToFrame(p), intensity);
+    return sink.Vertex(v, selection.ToFrame(p), intensity);
   }));
   if (progress) progress->Advance(selection.owner_count(), 0);
   ASBUILT_RETURN_IF_ERROR(selection.ForEach(

@@ -35,6 +35,7 @@ struct MeshRegion {
 struct StitchedMesh {
   std::vector<std::array<double, 3>> vertices;  // output frame
   std::vector<float> intensity;                 // 0..1, per vertex
+  std::vector<VertexHandle> handles;            // per vertex, the (tile, point) it is
   std::vector<std::array<std::uint32_t, 3>> triangles;
 };
 

@@ -34,4 +34,8 @@ asbuilt_test(asbuilt_update_tests
   SOURCES update/mesh_validity_test.cpp update/mesh_solid_test.cpp update/mesh_input_test.cpp
     update/mesh_measures_test.cpp update/distance_field_test.cpp
     update/distance_layer_test.cpp update/distance_sign_test.cpp
-  LIBS asbuilt_update asbuilt_model_solids asbuilt_testkit CGAL::CGAL)
+    update/discrete_contour_test.cpp update/segment_monument_test.cpp
+  LIBS asbuilt_update asbuilt_model_solids asbuilt_testkit asbuilt_simulator CGAL::CGAL)
+# The segmentation test drives `asbuilt simulate`, `ingest`, `mesh` and `distance`.
+target_compile_definitions(asbuilt_update_tests PRIVATE ASBUILT_CLI="$<TARGET_FILE:asbuilt>")
+add_dependencies(asbuilt_update_tests asbuilt)
