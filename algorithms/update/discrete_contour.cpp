@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
-#include <cstdio>
-#include <cstdlib>
 #include <optional>
 #include <unordered_map>
 #include <unordered_set>
@@ -12,17 +10,29 @@
 namespace asbuilt {
 namespace {
 
-Vec3 Sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-Vec3 Add(const Vec3& a, const Vec3& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
-Vec3 Scale(const Vec3& a, double s) { return {a[0] * s, a[1] * s, a[2] * s}; }
-double Dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+Vec3 Sub(const Vec3& a, const Vec3& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+Vec3 Add(const Vec3& a, const Vec3& b) {
+  return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
+}
+Vec3 Scale(const Vec3& a, double s) {
+  return {a[0] * s, a[1] * s, a[2] * s};
+}
+double Dot(const Vec3& a, const Vec3& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
 Vec3 Cross(const Vec3& a, const Vec3& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
-double Norm(const Vec3& a) { return std::sqrt(Dot(a, a)); }
+double Norm(const Vec3& a) {
+  return std::sqrt(Dot(a, a));
+}
 // `d` projected into the plane of unit normal `n` (the seed's correction that turns the 2D
 // contour's vectors into vectors of the vertex's tangent plane, §4.5 and Fig 4.6b).
-Vec3 Tangent(const Vec3& d, const Vec3& n) { return Sub(d, Scale(n, Dot(d, n))); }
+Vec3 Tangent(const Vec3& d, const Vec3& n) {
+  return Sub(d, Scale(n, Dot(d, n)));
+}
 std::optional<Vec3> Unit(const Vec3& a) {
   const double length = Norm(a);
   if (!(length > 1e-12)) return std::nullopt;
@@ -91,15 +101,17 @@ std::optional<std::uint32_t> LeftTriangle(const TriangleMesh& mesh, const Adjace
 }
 
 // The shortest edge path a → b of at most `depth` edges, its inner vertices (empty when a and b
-// are adjacent); nullopt when there is none that short.
+// are adjacent), through the vertices `only` marks when given; nullopt when there is none.
 std::optional<std::vector<std::uint32_t>> ShortPath(const Adjacency& adj, std::uint32_t a,
-                                                    std::uint32_t b, int depth) {
+                                                    std::uint32_t b, int depth,
+                                                    const std::vector<char>* only) {
   std::unordered_map<std::uint32_t, std::uint32_t> parent{{a, a}};
   std::vector<std::uint32_t> frontier{a}, next;
   for (int d = 0; d < depth && !frontier.empty(); ++d) {
     next.clear();
     for (const std::uint32_t v : frontier)
       for (const std::uint32_t q : adj.Neighbours(v)) {
+        if (q != b && only != nullptr && !(*only)[q]) continue;
         if (!parent.emplace(q, v).second) continue;
         if (q == b) {
           std::vector<std::uint32_t> path;
@@ -121,16 +133,19 @@ std::optional<std::vector<std::uint32_t>> ShortPath(const Adjacency& adj, std::u
 // edge: a point equal to its successor is removed, and two that are no longer neighbours get the
 // vertices of the shortest edge path between them inserted, so the contour stays a closed edge
 // path of the mesh (what tells the enclosed vertices). A vertex met twice (a spike a b a, or two
-// fronts touching) cuts the shorter of the two loops it closes. False when it cannot be done
-// (a gap of more than 6 edges, or fewer than 3 points left).
-bool Resample(const Adjacency& adj, std::vector<std::uint32_t>& contour) {
+// fronts touching) cuts the shorter of the two loops it closes. Inserted points go through the
+// pass band where a path that short exists (the contour stays on the changed surface). False when
+// it cannot be done (a gap of more than 6 edges, or fewer than 3 points left).
+bool Resample(const Adjacency& adj, const std::vector<char>& pass,
+              std::vector<std::uint32_t>& contour) {
   std::vector<std::uint32_t> out;
   out.reserve(contour.size() * 2);
   for (std::size_t i = 0; i < contour.size(); ++i) {
     const std::uint32_t a = contour[i], b = contour[(i + 1) % contour.size()];
     out.push_back(a);
     if (a == b || adj.Adjacent(a, b)) continue;
-    const auto path = ShortPath(adj, a, b, 6);
+    auto path = ShortPath(adj, a, b, 6, &pass);
+    if (!path) path = ShortPath(adj, a, b, 6, nullptr);
     if (!path) return false;
     out.insert(out.end(), path->begin(), path->end());
   }
@@ -204,7 +219,7 @@ struct Evolution {
 
 // One step of every point (eqs 4.12–4.25); returns how many moved.
 std::uint32_t Step(const SectorMesh& s, const Adjacency& adj, const ContourParams& p, double unit,
-                   std::vector<std::uint32_t>& contour) {
+                   const std::vector<char>& pass, std::vector<std::uint32_t>& contour) {
   const std::size_t n = contour.size();
   const auto& x = s.mesh.vertices;
   std::vector<Vec3> r(n, Vec3{0, 0, 0});
@@ -249,20 +264,19 @@ std::uint32_t Step(const SectorMesh& s, const Adjacency& adj, const ContourParam
     double best = -1e300, best_length = 0;
     std::uint32_t target = at;
     for (const std::uint32_t q : adj.Neighbours(at)) {
+      // A step onto another point of the contour would fold it onto itself (a slide along
+      // it): those vertices are no move vectors. L&V remove points in the resampling only.
+      if (std::binary_search(on_contour.begin(), on_contour.end(), q)) continue;
       const Vec3 e = Tangent(Sub(x[q], x[at]), s.normal[at]);
+      // §4.5 wants the contour stopped where K ≈ 0; a pressure alone cannot hold a point there
+      // against the internal force, which steps concave points on out over K = 0 vertices (a
+      // fringe around the region), so a vertex outside the pass band is no outward move.
+      if (p.hold_outside_pass_band && !pass[q] && Dot(e, r[i]) < 0) continue;
       const double length = Norm(e);
       if (!(length > 1e-12)) continue;
       const double along = Dot(total, e) / length;
       if (along > best) best = along, best_length = length, target = q;
     }
-    // §4.5 wants the contour stopped where K ≈ 0; a pressure alone cannot hold a point there
-    // against the internal force, which steps concave points on out over K = 0 vertices (a
-    // fringe around the region), so no outward step is taken onto a vertex outside the pass band.
-    const bool outward = Dot(Sub(x[target], x[at]), r[i]) < 0;
-    if (p.hold_outside_pass_band && outward && ExternalForce(s.k[target], p) < 0.5) continue;
-    // A step onto another point of the contour would fold it onto itself (a slide along it);
-    // L&V remove points in the resampling only.
-    if (std::binary_search(on_contour.begin(), on_contour.end(), target)) continue;
     if (target != at && best > p.tau * best_length) {
       stepped[i] = target;
       ++moved;
@@ -273,21 +287,20 @@ std::uint32_t Step(const SectorMesh& s, const Adjacency& adj, const ContourParam
 }
 
 Evolution Evolve(const SectorMesh& s, const Adjacency& adj, const ContourParams& p, double unit,
-                 std::vector<std::uint32_t> contour) {
+                 const std::vector<char>& pass, std::vector<std::uint32_t> contour) {
   Evolution e;
   // The contours of the last few steps (as sorted vertex sets): points stepping out and back in
   // around where K falls off make a cycle, which stops the contour as "no point moved" would.
   std::deque<std::vector<std::uint32_t>> recent;
   for (; e.iterations < p.max_iterations; ++e.iterations) {
     std::vector<std::uint32_t> next = contour;
-    const std::uint32_t moved = Step(s, adj, p, unit, next);
+    const std::uint32_t moved = Step(s, adj, p, unit, pass, next);
     if (moved == 0) {
       e.converged = true;
       break;
     }
-    if (!Resample(adj, next)) break;  // the last good contour stays
+    if (!Resample(adj, pass, next)) break;  // the last good contour stays
     contour = std::move(next);
-    if (getenv("TRACE")) { fprintf(stderr, "it %u moved %u:", e.iterations, moved); for (auto v : contour) fprintf(stderr, " %u", v); fprintf(stderr, "\n"); }
     std::vector<std::uint32_t> now = contour;
     std::sort(now.begin(), now.end());
     if (std::find(recent.begin(), recent.end(), now) != recent.end()) {
@@ -422,8 +435,8 @@ Result<Segmentation> SegmentByThreshold(const SectorMesh& sector, double thresho
   auto components = ThresholdComponents(sector, threshold, min_vertices, &seg.dropped_components);
   if (components.empty())
     return Status::BadInput("no vertex set of at least " + std::to_string(min_vertices) +
-                            " connected vertices has |K| > " + std::to_string(threshold) +
-                            " m (" + std::to_string(seg.dropped_components) + " smaller ones)");
+                            " connected vertices has |K| > " + std::to_string(threshold) + " m (" +
+                            std::to_string(seg.dropped_components) + " smaller ones)");
   for (std::size_t i = 0; i < components.size(); ++i) {
     SegmentedRegion r;
     r.id = static_cast<std::uint32_t>(i + 1);
@@ -450,6 +463,9 @@ Result<Segmentation> SegmentByContour(const SectorMesh& sector,
   const ContourParams p = ResolveParams(sector.mesh, given);
   const double unit = -p.beta;  // the mesh's resolution: L&V's pixel
   const Adjacency adj = BuildAdjacency(sector.mesh);
+  std::vector<char> pass(sector.size());
+  for (std::size_t v = 0; v < sector.size(); ++v)
+    pass[v] = ExternalForce(sector.k[v], p) >= 0.5;
   Segmentation seg;
   for (std::size_t i = 0; i < seeds.size(); ++i) {
     const std::string name = "seed region " + std::to_string(i + 1);
@@ -460,9 +476,8 @@ Result<Segmentation> SegmentByContour(const SectorMesh& sector,
       max_abs = std::max(max_abs, std::abs(sector.k[v]));
     }
     if (ExternalForce(max_abs, p) < 0.5)
-      return Status::BadInput(name + " lies where K ≈ 0 (max |K| " +
-                              std::to_string(max_abs * 1e3) + " mm, f_ex " +
-                              std::to_string(ExternalForce(max_abs, p)) +
+      return Status::BadInput(name + " lies where K ≈ 0 (max |K| " + std::to_string(max_abs * 1e3) +
+                              " mm, f_ex " + std::to_string(ExternalForce(max_abs, p)) +
                               " < 0.5): no changed surface to segment there");
     std::vector<char> in(sector.size(), 0);
     std::vector<std::uint32_t> ring(seeds[i]);
@@ -477,7 +492,7 @@ Result<Segmentation> SegmentByContour(const SectorMesh& sector,
     }
     std::vector<std::uint32_t> contour = BorderLoop(sector.mesh, adj, in);
     if (contour.size() < 3) return Status::BadInput(name + " spans no mesh triangle");
-    Evolution e = Evolve(sector, adj, p, unit, std::move(contour));
+    Evolution e = Evolve(sector, adj, p, unit, pass, std::move(contour));
     SegmentedRegion r;
     r.id = static_cast<std::uint32_t>(i + 1);
     r.vertices = Enclosed(sector, adj, p, e.contour);

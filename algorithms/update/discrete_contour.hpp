@@ -32,11 +32,11 @@ struct ContourParams {
   // Fig 4.7a): k_scale = (0.86/0.14)^(1/α) / band. f_ex = 0.5 at |K| = 0.546·band.
   double k_scale = 0;
   double band = 0.1;  // m, the seed's; a scan's noise and registration error decide it
-  double beta = 0;  // eq 4.20; 0 takes the seed's −(mean edge length): the contour expands
-  double tau = 0.5;  // eq 4.25
-  double w_in = 1, w_ex = 1;                 // eq 4.21's weights (the seed's 1, 1)
+  double beta = 0;    // eq 4.20; 0 takes the seed's −(mean edge length): the contour expands
+  double tau = 0.5;   // eq 4.25
+  double w_in = 1, w_ex = 1;                   // eq 4.21's weights (the seed's 1, 1)
   std::array<double, 3> filter{-0.5, 1, 0.5};  // eq 4.15's h = {h₋₁, h₀, h₁}, as the seed prints
-  std::uint32_t max_iterations = 5000;
+  std::uint32_t max_iterations = 1000;
   // L&V's points lie a few pixels apart (their resampling keeps them between l_min and l_max);
   // ours are every vertex of an edge path (what tells the enclosed vertices), so eqs 4.12–4.15
   // take a point's neighbours `span` points away: the curvature of the contour, not of the
@@ -46,7 +46,7 @@ struct ContourParams {
   // initial contour: a contour of a few points has the curvature (≈ 2π/N per point) the internal
   // force turns against the expansion, so it must start a few edges wide.
   std::uint32_t seed_rings = 2;
-  // A point outside the pass band (f_ex < 0.5) takes no outward step (discrete_contour.cpp).
+  // No outward step onto a vertex outside the pass band (f_ex < 0.5): discrete_contour.cpp.
   bool hold_outside_pass_band = true;
 };
 
@@ -57,17 +57,17 @@ ContourParams ResolveParams(const TriangleMesh& mesh, ContourParams params);
 double MeanEdgeLength(const TriangleMesh& mesh);
 
 struct SegmentedRegion {
-  std::uint32_t id = 0;                  // 1, 2, ... (0 is "no region" in the per-vertex ids)
-  std::vector<std::uint32_t> vertices;   // sector vertex indices, sorted
-  std::uint32_t iterations = 0;          // contour steps taken (0 for the baseline)
-  bool converged = false;                // stopped because no point moved (or a 2-cycle)
-  std::uint32_t contour_points = 0;      // the final contour's points
+  std::uint32_t id = 0;                 // 1, 2, ... (0 is "no region" in the per-vertex ids)
+  std::vector<std::uint32_t> vertices;  // sector vertex indices, sorted
+  std::uint32_t iterations = 0;         // contour steps taken (0 for the baseline)
+  bool converged = false;               // stopped because no point moved (or a 2-cycle)
+  std::uint32_t contour_points = 0;     // the final contour's points
 };
 
 struct Segmentation {
   std::vector<std::uint32_t> region;  // per sector vertex: its region id, 0 for none
   std::vector<SegmentedRegion> regions;
-  std::uint64_t overlapping = 0;  // vertices two contours enclosed (given to the first)
+  std::uint64_t overlapping = 0;         // vertices two contours enclosed (given to the first)
   std::uint64_t dropped_components = 0;  // threshold components under min_vertices
 };
 

@@ -25,17 +25,15 @@ Result<RegionLayerReport> WriteRegionLayer(TileStore& store, const ScanInfo& sca
   for (std::size_t v = 0; v < sector.size(); ++v)
     if (sector.scan[v] == scan.id && region[v] != 0) {
       const VertexHandle& h = sector.handle[v];
-      by_tile[std::size_t{h.tile.row} * grid.tile_cols() + h.tile.col].push_back(
-          {h.id, region[v]});
+      by_tile[std::size_t{h.tile.row} * grid.tile_cols() + h.tile.col].push_back({h.id, region[v]});
     }
   LayerWriterOptions writer_options;
   writer_options.memory_bytes = options.memory_bytes;
-  ASBUILT_ASSIGN_OR_RETURN(
-      std::unique_ptr<LayerWriter> writer,
-      LayerWriter::Begin(store, scan,
-                         {{std::string(kRegionsLayer), LayerKind::kValues,
-                           std::string(kRegionsProducer), options.parameters}},
-                         writer_options));
+  ASBUILT_ASSIGN_OR_RETURN(std::unique_ptr<LayerWriter> writer,
+                           LayerWriter::Begin(store, scan,
+                                              {{std::string(kRegionsLayer), LayerKind::kValues,
+                                                std::string(kRegionsProducer), options.parameters}},
+                                              writer_options));
   const std::uint16_t layer = writer->outputs()[0].layer.id;
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<bool> done, writer->DoneTiles());
   RegionLayerReport report;

@@ -13,12 +13,18 @@
 namespace asbuilt {
 namespace {
 
-Vec3 Sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+Vec3 Sub(const Vec3& a, const Vec3& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
 Vec3 Cross(const Vec3& a, const Vec3& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
-double Dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-double Norm(const Vec3& a) { return std::sqrt(Dot(a, a)); }
+double Dot(const Vec3& a, const Vec3& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+double Norm(const Vec3& a) {
+  return std::sqrt(Dot(a, a));
+}
 
 // K of every vertex of one scan's part of the sector, read tile by tile.
 Status ReadK(const TileStore& store, const ScanInfo& scan, const std::vector<VertexHandle>& handles,
@@ -31,8 +37,9 @@ Status ReadK(const TileStore& store, const ScanInfo& scan, const std::vector<Ver
   ASBUILT_ASSIGN_OR_RETURN(const bool complete, LayerComplete(reader->snapshot(), scan,
                                                               kDistanceLayer, kDistanceProducer));
   if (!complete)
-    return Status::BadInput("scan " + scan.name +
-                            ": layer 'distance' was not written to the end; rerun asbuilt distance");
+    return Status::BadInput(
+        "scan " + scan.name +
+        ": layer 'distance' was not written to the end; rerun asbuilt distance");
   // Vertices by tile, so that each tile's values are decoded once.
   std::map<std::uint64_t, std::vector<std::size_t>> by_tile;
   for (std::size_t v = first; v < first + handles.size(); ++v) {
@@ -44,8 +51,10 @@ Status ReadK(const TileStore& store, const ScanInfo& scan, const std::vector<Ver
     const TileCoord coord{static_cast<std::uint16_t>(key >> 16),
                           static_cast<std::uint16_t>(key & 0xffff)};
     ASBUILT_ASSIGN_OR_RETURN(const std::optional<PointTile> points, reader->ReadPoints(coord));
-    if (!points) return Status::Corruption("scan " + scan.name + ": a mesh vertex in a tile "
-                                           "without points");
+    if (!points)
+      return Status::Corruption("scan " + scan.name +
+                                ": a mesh vertex in a tile "
+                                "without points");
     ASBUILT_ASSIGN_OR_RETURN(
         const LayerTile tile,
         reader->ReadValues(layer, coord, static_cast<std::uint32_t>(points->size()),
@@ -105,8 +114,7 @@ Result<SectorMesh> ReadSectorMesh(const TileStore& store, const std::vector<Scan
   for (const ScanInfo& scan : scans) {
     StitchedMesh part;
     {
-      ASBUILT_ASSIGN_OR_RETURN(auto view,
-                               MeshView::Open(store, scan, "mesh", options.cache_bytes));
+      ASBUILT_ASSIGN_OR_RETURN(auto view, MeshView::Open(store, scan, "mesh", options.cache_bytes));
       const std::uint64_t room = options.max_triangles - sector.mesh.triangles.size();
       auto collected = CollectMesh(*view, region, CoordinateFrame::kWorld, room);
       if (!collected.ok()) return collected.status().WithContext("scan " + scan.name);

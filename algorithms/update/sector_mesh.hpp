@@ -34,12 +34,12 @@ struct SectorMeshOptions {
 };
 
 struct SectorMesh {
-  TriangleMesh mesh;                   // world frame, metres
-  std::vector<std::uint32_t> scan;     // per vertex: the scan id it came from
-  std::vector<VertexHandle> handle;    // per vertex: its (tile, point) in that scan
-  std::vector<CellCoord> cell;         // per vertex: its grid cell in that scan
-  std::vector<Vec3> normal;            // per vertex: unit, on the side the winding says
-  std::vector<double> k;               // per vertex: K (seed 001 eq 4.11), metres
+  TriangleMesh mesh;                 // world frame, metres
+  std::vector<std::uint32_t> scan;   // per vertex: the scan id it came from
+  std::vector<VertexHandle> handle;  // per vertex: its (tile, point) in that scan
+  std::vector<CellCoord> cell;       // per vertex: its grid cell in that scan
+  std::vector<Vec3> normal;          // per vertex: unit, on the side the winding says
+  std::vector<double> k;             // per vertex: K (seed 001 eq 4.11), metres
   std::size_t size() const { return mesh.vertices.size(); }
 };
 

@@ -92,8 +92,8 @@ TEST(DiscreteContour, ExpandsFromOnePixelToTheDentItLiesIn) {
   EXPECT_TRUE(r.converged);
   EXPECT_GT(r.iterations, 3u);
   EXPECT_LT(r.iterations, 200u);
-  EXPECT_GE(IoU(r.vertices, Truth(s, dent)), 0.95) << r.vertices.size() << " vs "
-                                                     << Truth(s, dent).size();
+  EXPECT_GE(IoU(r.vertices, Truth(s, dent)), 0.95)
+      << r.vertices.size() << " vs " << Truth(s, dent).size();
   const auto patches = ExtractRegionMesh(s, seg->region);
   ASSERT_TRUE(patches.ok()) << patches.status().ToString();
   ASSERT_EQ(patches->size(), 1u);
@@ -126,27 +126,52 @@ TEST(DiscreteContour, SeveralRegionsAtOnceFromThresholdComponents) {
   EXPECT_DOUBLE_EQ(IoU(baseline->regions[0].vertices, Truth(s, added)), 1.0);
 }
 
-// Drop-outs inside the dent (K = 0 at scattered vertices, as a scan's noisy or mixed cells give)
-// and a thin line of high K leaving it: the threshold keeps the holes and the line, the contour
-// closes over the holes and does not follow the line (its curvature force holds it back).
+// Drop-outs inside the dent (K ≈ 0 at one vertex in 25, as a scan's noisy cells give) and a thin
+// line of high K leaving it: the threshold leaves a hole at every drop-out and keeps the line's
+// first cells with the dent; the contour closes over the drop-outs inside and does not follow the
+// line (its curvature force holds it back).
 TEST(DiscreteContour, ClosesOverDropOutsTheThresholdLeaves) {
   const Dent dent{1.5, 1.5, 0.6, -0.25};
   SectorMesh s = Plane(60, {dent});
   const auto truth = Truth(s, dent);
-  std::size_t count = 0;
+  std::vector<std::uint32_t> inner_dropouts;  // two cells or more inside the rim
   for (const std::uint32_t v : truth)
-    if (++count % 11 == 0) s.k[v] = 0.001;
-  for (int i = 0; i < 12; ++i)  // a one-vertex line 12 cells long out of the dent's right side
-    s.k[Nearest(s, 2.1 + (i + 1) * kStep, 1.5)] = -0.25;
+    if ((v * 2654435761u) % 25 == 0) {
+      s.k[v] = 0.001;
+      const auto& p = s.mesh.vertices[v];
+      if (std::hypot(p[0] - dent.cx, p[1] - dent.cy) < dent.radius - 2 * kStep)
+        inner_dropouts.push_back(v);
+    }
+  ASSERT_GT(inner_dropouts.size(), 10u);
+  std::vector<std::uint32_t> line;
+  for (int i = 0; i < 12; ++i) {  // a one-vertex line 12 cells long out of the dent's right side
+    line.push_back(Nearest(s, 2.1 + (i + 1) * kStep, 1.5));
+    s.k[line.back()] = -0.25;
+  }
   const auto contour = SegmentByContour(s, {{Nearest(s, 1.5, 1.5)}}, {});
   ASSERT_TRUE(contour.ok()) << contour.status().ToString();
   const auto baseline = SegmentByThreshold(s, 0.05, 10);
   ASSERT_TRUE(baseline.ok()) << baseline.status().ToString();
-  const double contour_iou = IoU(contour->regions[0].vertices, truth);
-  const double baseline_iou = IoU(baseline->regions[0].vertices, truth);
-  EXPECT_GE(contour_iou, 0.95);
-  EXPECT_LT(baseline_iou, 0.92);
-  EXPECT_GT(contour_iou, baseline_iou + 0.03);
+  const auto in = [](const SegmentedRegion& r, std::uint32_t v) {
+    return std::binary_search(r.vertices.begin(), r.vertices.end(), v);
+  };
+  std::size_t contour_holes = 0, baseline_holes = 0;
+  for (const std::uint32_t v : inner_dropouts) {
+    contour_holes += in(contour->regions[0], v) ? 0 : 1;
+    baseline_holes += in(baseline->regions[0], v) ? 0 : 1;
+  }
+  EXPECT_EQ(contour_holes, 0u);
+  EXPECT_EQ(baseline_holes, inner_dropouts.size());
+  std::size_t contour_line = 0, baseline_line = 0;
+  for (const std::uint32_t v : line) {
+    contour_line += in(contour->regions[0], v) ? 1 : 0;
+    baseline_line += in(baseline->regions[0], v) ? 1 : 0;
+  }
+  EXPECT_LE(contour_line, 2u);
+  EXPECT_EQ(baseline_line, line.size());
+  // Overall the two score alike (the contour, held at K ≈ 0, also stops at drop-outs on the
+  // rim): its gain is where the errors are, not the IoU.
+  EXPECT_GE(IoU(contour->regions[0].vertices, truth), 0.95);
 }
 
 TEST(DiscreteContour, SeedOnFlatGroundOrEmptyIsAClearError) {
@@ -171,33 +196,3 @@ TEST(DiscreteContour, SeedOnFlatGroundOrEmptyIsAClearError) {
 
 }  // namespace
 }  // namespace asbuilt
-namespace asbuilt {
-namespace {
-TEST(DiscreteContourDebug, Picture) {
-  const Dent dent = getenv("DROP") ? Dent{1.5, 1.5, 0.6, -0.25} : Dent{1.5, 1.4, 0.5, -0.2};
-  SectorMesh s = Plane(60, {dent});
-  if (getenv("DROP")) {
-    std::size_t count = 0;
-    for (const std::uint32_t v : Truth(s, dent))
-      if (++count % 11 == 0) s.k[v] = 0.001;
-    for (int i = 0; i < 12; ++i) s.k[Nearest(s, 2.1 + (i + 1) * kStep, 1.5)] = -0.25;
-  }
-  ContourParams p;
-  if (getenv("FILT")) p.filter = {-0.5, 1, -0.5};
-  if (getenv("NOHOLD")) p.hold_outside_pass_band = false;
-  if (getenv("SPAN")) p.span = atoi(getenv("SPAN"));
-  if (getenv("ITER")) p.max_iterations = atoi(getenv("ITER"));
-  const auto seg = SegmentByContour(s, {{Nearest(s, dent.cx, dent.cy)}}, p).value();
-  const auto truth = Truth(s, dent);
-  for (int j = 5; j < 55; ++j) {
-    for (int i = 10; i < 60; ++i) {
-      const std::uint32_t v = j * 60 + i;
-      const bool t = truth.count(v), r = seg.region[v] != 0;
-      std::printf("%c", t && r ? '#' : t ? 'o' : r ? '+' : '.');
-    }
-    std::printf("\n");
-  }
-  std::printf("iter %u conv %d pts %u\n", seg.regions[0].iterations, seg.regions[0].converged, seg.regions[0].contour_points);
-}
-}
-}

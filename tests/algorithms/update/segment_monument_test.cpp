@@ -6,7 +6,9 @@
 // labels file's cells of each damage object).
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -17,6 +19,7 @@
 #include "algorithms/update/region_layer.hpp"
 #include "algorithms/update/region_mesh.hpp"
 #include "algorithms/update/sector_mesh.hpp"
+#include "engine/tiles/scan_reader.hpp"
 #include "tests/support/run_command.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tools/simulator/labels_file.hpp"
@@ -49,7 +52,8 @@ void Run(const std::vector<std::string>& args, Monument& m, const std::string& s
   argv.insert(argv.end(), args.begin(), args.end());
   const auto start = std::chrono::steady_clock::now();
   const auto result = RunCommand(argv);
-  m.seconds[stage] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  m.seconds[stage] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ASSERT_EQ(result.exit_code, 0) << stage << ": " << result.err;
 }
 
@@ -57,10 +61,10 @@ void MakeMonument(Monument& m, const std::string& grid) {
   m.archive = m.dir.Sub("a");
   const std::string ptx = m.dir.Sub("m.ptx"), truth = m.dir.Sub("t.json"),
                     labels = m.dir.Sub("l.bin"), model = m.dir.Sub("s.off");
-  ASSERT_NO_FATAL_FAILURE(Run({"simulate", "--scene", "monument-damaged", "--stations", "1",
-                               "--grid", grid, "-o", ptx, "--truth", truth, "--labels", labels,
-                               "--model-out", model, "--quiet"},
-                              m, "simulate"));
+  ASSERT_NO_FATAL_FAILURE(
+      Run({"simulate", "--scene", "monument-damaged", "--stations", "1", "--grid", grid, "-o", ptx,
+           "--truth", truth, "--labels", labels, "--model-out", model, "--quiet"},
+          m, "simulate"));
   ASSERT_NO_FATAL_FAILURE(Run({"ingest", m.archive, ptx, "--quiet"}, m, "ingest"));
   ASSERT_NO_FATAL_FAILURE(Run({"mesh", m.archive, "--quiet"}, m, "mesh"));
   ASSERT_NO_FATAL_FAILURE(
@@ -118,66 +122,180 @@ std::map<std::string, double> Score(const Monument& m, const SectorMesh& s,
   return iou;
 }
 
-TEST(SegmentMonument, ContourAndThresholdFindTheBreachCavityAndRamp) {
-  Monument m;
-  ASSERT_NO_FATAL_FAILURE(MakeMonument(m, "720x360"));
+// The contour's parameters for the simulator: its range noise is 0.5 mm + 0.1 mm/m and the scan
+// is registered exactly, so the band of K that is error, not change, is 1 cm (the seed's 0.1 m
+// was its data's registration and modelling error, Fig 4.5b); the baseline cuts at the same
+// |K| where f_ex = 0.5.
+ContourParams Params() {
+  ContourParams p;
+  p.band = 0.01;
+  return p;
+}
+double Threshold() {
+  return 0.546 * Params().band;
+}
+
+class SegmentMonument : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    monument_ = new Monument;
+    MakeMonument(*monument_, "720x360");
+  }
+  static void TearDownTestSuite() {
+    delete monument_;
+    monument_ = nullptr;
+  }
+  void SetUp() override {
+    if (HasFatalFailure() || monument_->damage.size() != 3) GTEST_SKIP() << "no monument";
+  }
+  static Monument* monument_;
+};
+Monument* SegmentMonument::monument_ = nullptr;
+
+void ExpectBothScore(const Monument& m, const std::string& label) {
   double read_seconds = 0;
   const SectorMesh s = ReadSector(m, &read_seconds);
-  ContourParams params;
-  params.band = getenv("BAND") ? atof(getenv("BAND")) : 0.01;
-  const double threshold = 0.546 * params.band;
   auto start = std::chrono::steady_clock::now();
-  const auto baseline = SegmentByThreshold(s, threshold, 20);
+  const auto baseline = SegmentByThreshold(s, Threshold(), 20);
   const double baseline_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ASSERT_TRUE(baseline.ok()) << baseline.status().ToString();
   start = std::chrono::steady_clock::now();
-  const auto seeds = ThresholdComponents(s, threshold, 20, nullptr);
-  const auto contour = SegmentByContour(s, seeds, params);
+  const auto seeds = ThresholdComponents(s, Threshold(), 20, nullptr);
+  const auto contour = SegmentByContour(s, seeds, Params());
   const double contour_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ASSERT_TRUE(contour.ok()) << contour.status().ToString();
+  EXPECT_EQ(contour->regions.size(), 3u);
+  EXPECT_EQ(baseline->regions.size(), 3u);
   const auto iou_contour = Score(m, s, *contour), iou_baseline = Score(m, s, *baseline);
-  std::printf("sector: %zu vertices, %zu triangles, read in %.3f s; regions: contour %zu "
-              "(%.3f s), threshold %zu (%.3f s)\n",
-              s.size(), s.mesh.triangles.size(), read_seconds, contour->regions.size(),
-              contour_seconds, baseline->regions.size(), baseline_seconds);
-  for (const auto& r : contour->regions)
-    std::printf("  contour region %u: %zu vertices, %u iterations, converged %d\n", r.id,
-                r.vertices.size(), r.iterations, r.converged);
-  if (getenv("PICTURE")) {
-    std::map<std::uint64_t, std::pair<std::uint32_t,double>> found;
-    const auto& seg = getenv("BASE") ? *baseline : *contour;
-    for (std::uint32_t v = 0; v < s.size(); ++v)
-      found[std::uint64_t{s.cell[v].column} * m.rows + s.cell[v].row] = {seg.region[v], s.k[v]};
-    for (const Damage& d : m.damage) {
-      std::uint32_t c0 = 1u << 30, c1 = 0, r0 = 1u << 30, r1 = 0;
-      for (auto c : d.cells) { std::uint32_t col = c / m.rows, row = c % m.rows; c0 = std::min(c0, col); c1 = std::max(c1, col); r0 = std::min(r0, row); r1 = std::max(r1, row);} 
-      std::printf("%s\n", d.name.c_str());
-      for (std::uint32_t row = r0 - 2; row <= r1 + 2; ++row) {
-        for (std::uint32_t col = c0 - 2; col <= c1 + 2; ++col) {
-          const std::uint64_t c = std::uint64_t{col} * m.rows + row;
-          const bool t = d.cells.count(c); auto it = found.find(c);
-          const bool r = it != found.end() && it->second.first != 0;
-          char ch = t && r ? '#' : t ? 'o' : r ? '+' : it == found.end() ? ' ' : '.';
-          std::printf("%c", ch);
-        }
-        std::printf("   ");
-        for (std::uint32_t col = c0 - 2; col <= c1 + 2; ++col) {
-          auto it = found.find(std::uint64_t{col} * m.rows + row);
-          double k = it == found.end() ? 0 : std::abs(it->second.second);
-          std::printf("%c", it == found.end() ? ' ' : k < 0.01 ? '.' : k < 0.0546 ? ':' : k < 0.2 ? 'x' : 'X');
-        }
-        std::printf("\n");
-      }
-    }
+  std::printf(
+      "%s: simulate %.2f s, ingest %.2f s, mesh %.2f s, distance %.2f s; sector %zu "
+      "vertices, %zu triangles, read in %.3f s; contour %.3f s, threshold %.3f s\n",
+      label.c_str(), m.seconds.at("simulate"), m.seconds.at("ingest"), m.seconds.at("mesh"),
+      m.seconds.at("distance"), s.size(), s.mesh.triangles.size(), read_seconds, contour_seconds,
+      baseline_seconds);
+  for (const auto& r : contour->regions) {
+    std::printf("  contour region %u: %zu vertices, %u iterations, %s\n", r.id, r.vertices.size(),
+                r.iterations, r.converged ? "converged" : "stopped at max iterations");
+    EXPECT_TRUE(r.converged);
   }
   for (const Damage& d : m.damage) {
-    std::printf("  %-7s %4zu cells: IoU contour %.3f, threshold %.3f\n", d.name.c_str(),
+    std::printf("  %-7s %5zu cells: IoU contour %.3f, threshold %.3f\n", d.name.c_str(),
                 d.cells.size(), iou_contour.at(d.name), iou_baseline.at(d.name));
     EXPECT_GE(iou_contour.at(d.name), 0.9) << d.name;
+    // The baseline gains where K is clean: the simulator's damage has sharp rims and no
+    // drop-outs, so a cut at the contour's own stopping |K| is all but the truth; the contour
+    // must not lose more than a couple of rim cells to it.
     EXPECT_GE(iou_contour.at(d.name), iou_baseline.at(d.name) - 0.02) << d.name;
   }
+}
+
+TEST_F(SegmentMonument, ContourAndThresholdFindTheBreachCavityAndRamp) {
+  ExpectBothScore(*monument_, "720x360");
+}
+
+// One seed pixel per damage (the middle of its true cells, as a pick on the image gives).
+TEST_F(SegmentMonument, ContourFromOnePixelPerDamage) {
+  const Monument& m = *monument_;
+  double seconds = 0;
+  const SectorMesh s = ReadSector(m, &seconds);
+  std::vector<std::vector<std::uint32_t>> seeds;
+  for (const Damage& d : m.damage) {
+    double column = 0, row = 0;
+    for (const std::uint64_t c : d.cells) {
+      column += static_cast<double>(c / m.rows);
+      row += static_cast<double>(c % m.rows);
+    }
+    const auto n = static_cast<double>(d.cells.size());
+    const CellRect pixel{
+        static_cast<std::uint32_t>(column / n), static_cast<std::uint32_t>(row / n),
+        static_cast<std::uint32_t>(column / n) + 1, static_cast<std::uint32_t>(row / n) + 1};
+    seeds.push_back(VerticesInCells(s, 0, pixel));
+    ASSERT_EQ(seeds.back().size(), 1u) << d.name;
+  }
+  const auto contour = SegmentByContour(s, seeds, Params());
+  ASSERT_TRUE(contour.ok()) << contour.status().ToString();
+  const auto iou = Score(m, s, *contour);
+  for (const Damage& d : m.damage) {
+    std::printf("  %-7s from one pixel: IoU %.3f\n", d.name.c_str(), iou.at(d.name));
+    EXPECT_GE(iou.at(d.name), 0.9) << d.name;
+  }
+  const auto patches = ExtractRegionMesh(s, contour->region);
+  ASSERT_TRUE(patches.ok()) << patches.status().ToString();
+  ASSERT_EQ(patches->size(), 3u);
+  // Seeds in truth order: breach, cavity (removed), ramp (added).
+  EXPECT_EQ((*patches)[0].side, RegionSide::kRemoved);
+  EXPECT_EQ((*patches)[1].side, RegionSide::kRemoved);
+  EXPECT_EQ((*patches)[2].side, RegionSide::kAdded);
+  EXPECT_LT((*patches)[0].peak_k, -0.5);  // the notch is 1.6 m deep (the top of terrace 1 nearer)
+  EXPECT_NEAR((*patches)[1].peak_k, -0.6, 0.05);  // the hemisphere's radius
+  // The cavity's patch: the hemisphere's area seen, 2πr² at most.
+  EXPECT_GT((*patches)[1].area, 1.5);
+  EXPECT_LT((*patches)[1].area, 2 * M_PI * 0.36 * 1.05);
+  // A pixel on the intact façade next to the cavity: nothing to segment.
+  const CellRect facade{seeds[1].empty() ? 0 : s.cell[seeds[1][0]].column + 25,
+                        s.cell[seeds[1][0]].row, s.cell[seeds[1][0]].column + 26,
+                        s.cell[seeds[1][0]].row + 1};
+  const auto flat = SegmentByContour(s, {VerticesInCells(s, 0, facade)}, Params());
+  EXPECT_EQ(flat.status().code(), StatusCode::kBadInput) << flat.status().ToString();
+}
+
+// The regions layer: one id per point, the sector's regions; an interrupted write resumes.
+TEST_F(SegmentMonument, RegionLayerHoldsTheRegionsAndResumes) {
+  const Monument& m = *monument_;
+  double seconds = 0;
+  const SectorMesh s = ReadSector(m, &seconds);
+  const auto seg = SegmentByContour(s, ThresholdComponents(s, Threshold(), 20, nullptr), Params());
+  ASSERT_TRUE(seg.ok());
+  std::uint64_t labelled = 0;
+  for (const std::uint32_t r : seg->region)
+    labelled += r != 0 ? 1 : 0;
+  auto store = OpenArchive(m.archive, {}).value();
+  const ScanInfo scan = ReadScans(*store).value().at(0);
+  std::atomic<bool> cancel{false};
+  RegionLayerOptions options;
+  options.parameters = "test regions";
+  options.cancel = &cancel;
+  options.progress = [&](std::uint64_t done, std::uint64_t) {
+    if (done == 4) cancel = true;
+  };
+  EXPECT_EQ(WriteRegionLayer(*store, scan, s, seg->region, options).status().code(),
+            StatusCode::kCancelled);
+  cancel = false;
+  options.progress = nullptr;
+  const auto resumed = WriteRegionLayer(*store, scan, s, seg->region, options);
+  ASSERT_TRUE(resumed.ok()) << resumed.status().ToString();
+  EXPECT_GE(resumed->tiles_resumed, 1u);
+  EXPECT_LT(resumed->tiles_resumed, resumed->tiles);
+  // Read back: every point's id is its vertex's region.
+  auto reader = ScanReader::Open(*store, scan, {}).value();
+  const LayerInfo layer = reader->RequireLayer(kRegionsLayer, LayerKind::kValues).value();
+  std::map<std::uint64_t, std::uint32_t> stored;
+  std::uint64_t nonzero = 0;
+  for (std::uint16_t row = 0; row < reader->grid().tile_rows(); ++row)
+    for (std::uint16_t col = 0; col < reader->grid().tile_cols(); ++col) {
+      const auto points = reader->ReadPoints({row, col}).value();
+      if (!points) continue;
+      const auto tile =
+          reader->ReadValues(layer, {row, col}, static_cast<std::uint32_t>(points->size()));
+      ASSERT_TRUE(tile.ok()) << tile.status().ToString();
+      const auto& ids = std::get<std::vector<std::uint32_t>>(tile->Find(kRegionChannel)->values);
+      for (std::uint32_t i = 0; i < ids.size(); ++i) {
+        nonzero += ids[i] != 0 ? 1 : 0;
+        stored[VertexHandle{{row, col}, i}.Key()] = ids[i];
+      }
+    }
+  EXPECT_EQ(nonzero, labelled);
+  for (std::uint32_t v = 0; v < s.size(); ++v)
+    ASSERT_EQ(stored.at(s.handle[v].Key()), seg->region[v]) << v;
+}
+
+// The same at four times the cells (1440 × 720).
+TEST(SlowSegmentMonument, ContourAndThresholdAtALargerGrid) {
+  Monument m;
+  ASSERT_NO_FATAL_FAILURE(MakeMonument(m, "1440x720"));
+  ExpectBothScore(m, "1440x720");
 }
 
 }  // namespace
