@@ -33,6 +33,7 @@ add_executable(asbuilt
   cli/cmd_planes.cpp
   cli/cmd_lines.cpp
   cli/cmd_distance.cpp
+  cli/cmd_segment.cpp
   cli/cmd_model.cpp
   cli/cmd_model_make.cpp
   cli/cmd_pose.cpp

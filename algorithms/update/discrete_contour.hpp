@@ -10,6 +10,22 @@
 // (2) the seeds: a vertex set grown by rings, or every connected component of |K| > threshold
 // (one sign); (3) the baseline: those components themselves (|K| > threshold, connected over
 // mesh edges, at least `min_vertices`).
+// Where the seed leaves a choice, or does not work as printed (each said again at its place):
+//   - forces are in units of the mean edge length ℓ (L&V's pixel): F_in = ℓ f_in r̂, β = −ℓ, so
+//     eq 4.25 compares T's projection on e_μ with τ‖e_μ‖ as lengths, and μ is the move vector
+//     closest in direction to T (the seed's "argmin_j(p_i·e_ij)" can only mean that);
+//   - r̂ = n̂ × t̂ (eq 4.14 in the tangent plane): into the region for a contour running
+//     counter-clockwise about n̂, the orientation the seed's β < 0 needs to expand;
+//   - a pressure alone cannot stop a contour at K ≈ 0 (the seed's intent): the internal force
+//     steps concave points on out over K = 0 vertices, so no outward step is taken onto a vertex
+//     outside the pass band (f_ex < 0.5), and none onto another contour point (a fold);
+//   - the stop rule: no point moved, or the contour repeats one of its last 8 states (points
+//     stepping out and back), or max_iterations;
+//   - the enclosed vertices: the triangles left of the final contour flooded up to it, less the
+//     contour points outside the pass band (the ones it stopped on).
+// Measured on the damaged monument (tests/algorithms/update/segment_monument_test.cpp): with
+// these rules the seed's h and L&V's (−0.5, 1, −0.5) both reach IoU ≥ 0.95; without the hold
+// the contour leaks a fringe of K ≈ 0 cells and cycles without end.
 // Memory: the mesh's adjacency (about 40 bytes a vertex and 12 a triangle) and per region its
 // contour and enclosed set.
 // Thread-safety: pure functions of their inputs.
@@ -60,7 +76,7 @@ struct SegmentedRegion {
   std::uint32_t id = 0;                 // 1, 2, ... (0 is "no region" in the per-vertex ids)
   std::vector<std::uint32_t> vertices;  // sector vertex indices, sorted
   std::uint32_t iterations = 0;         // contour steps taken (0 for the baseline)
-  bool converged = false;               // stopped because no point moved (or a 2-cycle)
+  bool converged = false;               // no point moved, or it repeated a recent state
   std::uint32_t contour_points = 0;     // the final contour's points
 };
 

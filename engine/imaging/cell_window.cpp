@@ -81,15 +81,16 @@ Result<std::unique_ptr<CellWindow>> CellWindow::Open(const TileStore& store, con
                                       CellChannel::kLabel) != options.channels.end();
   LayerInfo labels;
   if (needs_labels) {
-    ASBUILT_ASSIGN_OR_RETURN(labels, reader->RequireLayer(layers::kLabels, LayerKind::kValues,
-                                                          "run asbuilt detect first"));
-    // detect writes the layer whole after its global pass; an incomplete one is not to be read.
+    const IdLayer& ids = options.ids;
+    ASBUILT_ASSIGN_OR_RETURN(labels, reader->RequireLayer(ids.layer, LayerKind::kValues, ids.hint));
+    // detect and segment write the layer whole after their global pass; an incomplete one is
+    // not to be read.
     ASBUILT_ASSIGN_OR_RETURN(const bool complete,
-                             LayerComplete(reader->snapshot(), scan, layers::kLabels, "detect"));
+                             LayerComplete(reader->snapshot(), scan, ids.layer, ids.producer));
     if (!complete)
-      return Status::BadInput("scan " + std::to_string(scan.id) +
-                                     ": layer 'labels' was not written to the end; rerun "
-                                     "asbuilt detect");
+      return Status::BadInput("scan " + std::to_string(scan.id) + ": layer '" +
+                              std::string(ids.layer) + "' was not written to the end; rerun " +
+                              "asbuilt " + std::string(ids.producer));
   }
   std::unique_ptr<CellWindow> window(new CellWindow(std::move(reader), std::move(options)));
   window->needs_normals_ = needs_normals;
@@ -183,9 +184,10 @@ Status CellWindow::Keep(std::span<const TileCoord> tiles) {
       ASBUILT_ASSIGN_OR_RETURN(label_blobs[i], reader_->Blob(labels_layer_.id, missing[i]));
       if (!label_blobs[i])
         return Status::NotFound(
-            "layer 'labels' has no " +
+            "layer '" + std::string(options_.ids.layer) + "' has no " +
             DescribeTileKey({scan_.id, labels_layer_.id, missing[i].row, missing[i].col}) +
-            " (rerun asbuilt detect --scan " + std::to_string(scan_.id) + ")");
+            " (rerun asbuilt " + std::string(options_.ids.producer) + " --scan " +
+            std::to_string(scan_.id) + ")");
     }
   }
   std::vector<std::unique_ptr<Slot>> loaded(missing.size());
@@ -235,7 +237,7 @@ Status CellWindow::Keep(std::span<const TileCoord> tiles) {
           return;
         }
         label_layer = std::move(decoded).value();
-        auto l = Uint32Channel(label_layer, channels::kPrimitive, 1);
+        auto l = Uint32Channel(label_layer, options_.ids.channel, 1);
         if (!l.ok()) {
           failures[i] = l.status();
           return;

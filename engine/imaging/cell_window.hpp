@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "engine/tiles/scan_reader.hpp"
+#include "engine/tiles/well_known_layers.hpp"
 #include "index/projection.hpp"
 #include "index/tile_grid.hpp"
 #include "storage/archive_meta.hpp"
@@ -55,7 +56,18 @@ struct CellPoint {
   std::uint8_t flags = 0;
 };
 
+// The per-point id layer kLabel reads: detect's `labels` (primitive ids) by default, or the
+// `regions` of `asbuilt segment`; ids are drawn alike. `producer` must have completed it.
+struct IdLayer {
+  std::string_view layer = layers::kLabels, channel = channels::kPrimitive, producer = "detect";
+  std::string_view hint = "run asbuilt detect first";
+  static IdLayer Regions() {
+    return {layers::kRegions, channels::kRegion, "segment", "run asbuilt segment first"};
+  }
+};
+
 struct CellWindowOptions {
+  IdLayer ids;                        // what kLabel reads
   std::vector<CellChannel> channels;  // dense channels to build
   // Bilinear sampling blends only cells on the nearest cell's surface; that needs kRange, which
   // is then added. Without it (nearest sampling needs none) bilinear blends every valid cell.

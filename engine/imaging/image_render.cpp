@@ -223,6 +223,7 @@ Result<ImageSummary> RenderImage(const TileStore& store, const ScanInfo& scan,
         "ids is no id (leave out --sampling bilinear)");
   CellWindowOptions window_options;
   window_options.channels = {ChannelOf(options.kind)};
+  window_options.ids = options.ids;
   window_options.budget_bytes = options.memory_bytes;
   window_options.threads = options.threads;
   window_options.surface_guard = options.sampling == Sampling::kBilinear;

@@ -56,6 +56,7 @@ Status RenderSeparable(CellWindow& window, std::size_t channel, const Shading& s
 
 struct ImageOptions {
   ImageKind kind = ImageKind::kReflectance;
+  IdLayer ids;  // the layer kLabels draws: detect's labels, or IdLayer::Regions()
   ImageProjection projection = ImageProjection::kEquirect;
   ImageSize size;  // 0 × 0: DefaultImageSize
   Sampling sampling = Sampling::kNearest;

@@ -4,7 +4,7 @@
 //
 // Owns: names only; what each channel means is documented by its producer
 // (algorithms/smoothing.hpp, algorithms/normals.hpp, algorithms/grid_mesh.hpp,
-// algorithms/labels_layer.hpp).
+// algorithms/labels_layer.hpp, algorithms/update/region_layer.hpp).
 // Thread-safety: constants.
 #pragma once
 
@@ -25,6 +25,8 @@ inline constexpr std::string_view kNormals = "normals";
 inline constexpr std::string_view kMesh = "mesh";
 // Automatic detection: channel kPrimitive (uint32, 0 = none).
 inline constexpr std::string_view kLabels = "labels";
+// Segmentation (algorithms/update/region_layer.hpp): channel kRegion (uint32, 0 = none).
+inline constexpr std::string_view kRegions = "regions";
 
 }  // namespace asbuilt::layers
 
@@ -35,5 +37,6 @@ inline constexpr std::string_view kFlags = "flags";
 inline constexpr std::string_view kNormal = "normal";
 inline constexpr std::string_view kConfidence = "confidence";
 inline constexpr std::string_view kPrimitive = "primitive";
+inline constexpr std::string_view kRegion = "region";
 
 }  // namespace asbuilt::channels

@@ -30,7 +30,10 @@ void AddImageCommand(CLI::App& app, Invocation& invocation) {
       [options, &invocation]() -> Status {
         ImageOptions image;
         ASBUILT_RETURN_IF_ERROR(CheckPngName(options->output));
-        ASBUILT_ASSIGN_OR_RETURN(image.kind, ParseImageKind(options->kind));
+        // `regions` (asbuilt segment's layer) is drawn as labels are, from its own layer.
+        const bool regions = options->kind == "regions";
+        ASBUILT_ASSIGN_OR_RETURN(image.kind, ParseImageKind(regions ? "labels" : options->kind));
+        if (regions) image.ids = IdLayer::Regions();
         ASBUILT_ASSIGN_OR_RETURN(image.projection, ParseImageProjection(options->projection));
         ASBUILT_ASSIGN_OR_RETURN(image.sampling, ParseSampling(options->sampling));
         if (!options->size.empty()) {
@@ -71,7 +74,8 @@ void AddImageCommand(CLI::App& app, Invocation& invocation) {
       ->add_option("--kind", options->kind,
                    "reflectance (log intensity), range, normals or confidence (layer 'normals'), "
                    "colour (scans with RGB), labels (layer 'labels' of detect: one colour per "
-                   "primitive, unlabelled points grey)")
+                   "primitive, unlabelled points grey), regions (layer 'regions' of segment, "
+                   "drawn as labels)")
       ->capture_default_str();
   command->add_option("--projection", options->projection, "equirect or mercator")
       ->capture_default_str();

@@ -25,6 +25,7 @@ void AddDetectCommand(CLI::App& app, Invocation& invocation);
 void AddPlanesCommand(CLI::App& app, Invocation& invocation);
 void AddLinesCommand(CLI::App& app, Invocation& invocation);
 void AddDistanceCommand(CLI::App& app, Invocation& invocation);
+void AddSegmentCommand(CLI::App& app, Invocation& invocation);
 void AddModelCommand(CLI::App& app, Invocation& invocation);
 void AddPoseCommand(CLI::App& app, Invocation& invocation);
 void AddRegisterCommand(CLI::App& app, Invocation& invocation);

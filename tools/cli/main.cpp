@@ -35,6 +35,7 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddPlanesCommand,
     asbuilt::cli::AddLinesCommand,
     asbuilt::cli::AddDistanceCommand,
+    asbuilt::cli::AddSegmentCommand,
     asbuilt::cli::AddModelCommand,
     asbuilt::cli::AddPoseCommand,
     asbuilt::cli::AddRegisterCommand,

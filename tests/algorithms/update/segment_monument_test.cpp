@@ -195,6 +195,24 @@ TEST_F(SegmentMonument, ContourAndThresholdFindTheBreachCavityAndRamp) {
   ExpectBothScore(*monument_, "720x360");
 }
 
+// Lobregt & Viergever's own filter h = (−0.5, 1, −0.5) (sum 0: a circle feels no internal force)
+// in place of the seed's printed (−0.5, 1, 0.5): the same regions.
+TEST_F(SegmentMonument, ContourWithLobregtViergeversFilter) {
+  const Monument& m = *monument_;
+  double seconds = 0;
+  const SectorMesh s = ReadSector(m, &seconds);
+  ContourParams params = Params();
+  params.filter = {-0.5, 1, -0.5};
+  const auto contour =
+      SegmentByContour(s, ThresholdComponents(s, Threshold(), 20, nullptr), params);
+  ASSERT_TRUE(contour.ok()) << contour.status().ToString();
+  const auto iou = Score(m, s, *contour);
+  for (const Damage& d : m.damage) {
+    std::printf("  %-7s L&V filter: IoU %.3f\n", d.name.c_str(), iou.at(d.name));
+    EXPECT_GE(iou.at(d.name), 0.9) << d.name;
+  }
+}
+
 // One seed pixel per damage (the middle of its true cells, as a pick on the image gives).
 TEST_F(SegmentMonument, ContourFromOnePixelPerDamage) {
   const Monument& m = *monument_;
