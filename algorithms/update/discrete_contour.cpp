@@ -210,6 +210,7 @@ std::vector<std::uint32_t> BorderLoop(const TriangleMesh& mesh, const Adjacency&
 }
 
 constexpr std::size_t kCycleMemory = 8;
+constexpr std::uint32_t kStallSteps = 20;
 
 struct Evolution {
   std::vector<std::uint32_t> contour;
@@ -289,9 +290,12 @@ std::uint32_t Step(const SectorMesh& s, const Adjacency& adj, const ContourParam
 Evolution Evolve(const SectorMesh& s, const Adjacency& adj, const ContourParams& p, double unit,
                  const std::vector<char>& pass, std::vector<std::uint32_t> contour) {
   Evolution e;
-  // The contours of the last few steps (as sorted vertex sets): points stepping out and back in
-  // around where K falls off make a cycle, which stops the contour as "no point moved" would.
+  // Points stepping out and back in where K falls off keep a contour moving in place: it stops
+  // as "no point moved" would when it repeats one of its last few states, or when it has reached
+  // no vertex it had not visited for kStallSteps steps.
   std::deque<std::vector<std::uint32_t>> recent;
+  std::unordered_set<std::uint32_t> visited(contour.begin(), contour.end());
+  std::uint32_t stalled = 0;
   for (; e.iterations < p.max_iterations; ++e.iterations) {
     std::vector<std::uint32_t> next = contour;
     const std::uint32_t moved = Step(s, adj, p, unit, pass, next);
@@ -301,9 +305,13 @@ Evolution Evolve(const SectorMesh& s, const Adjacency& adj, const ContourParams&
     }
     if (!Resample(adj, pass, next)) break;  // the last good contour stays
     contour = std::move(next);
+    bool reached = false;
+    for (const std::uint32_t v : contour)
+      reached |= visited.insert(v).second;
+    stalled = reached ? 0 : stalled + 1;
     std::vector<std::uint32_t> now = contour;
     std::sort(now.begin(), now.end());
-    if (std::find(recent.begin(), recent.end(), now) != recent.end()) {
+    if (stalled >= kStallSteps || std::find(recent.begin(), recent.end(), now) != recent.end()) {
       e.converged = true;
       ++e.iterations;
       break;

@@ -19,8 +19,9 @@
 //   - a pressure alone cannot stop a contour at K ≈ 0 (the seed's intent): the internal force
 //     steps concave points on out over K = 0 vertices, so no outward step is taken onto a vertex
 //     outside the pass band (f_ex < 0.5), and none onto another contour point (a fold);
-//   - the stop rule: no point moved, or the contour repeats one of its last 8 states (points
-//     stepping out and back), or max_iterations;
+//   - the stop rule: no point moved, or the contour repeats one of its last 8 states or has
+//     reached no new vertex for 20 steps (points stepping out and back in place), or
+//     max_iterations;
 //   - the enclosed vertices: the triangles left of the final contour flooded up to it, less the
 //     contour points outside the pass band (the ones it stopped on).
 // Measured on the damaged monument (tests/algorithms/update/segment_monument_test.cpp): with
@@ -76,7 +77,7 @@ struct SegmentedRegion {
   std::uint32_t id = 0;                 // 1, 2, ... (0 is "no region" in the per-vertex ids)
   std::vector<std::uint32_t> vertices;  // sector vertex indices, sorted
   std::uint32_t iterations = 0;         // contour steps taken (0 for the baseline)
-  bool converged = false;               // no point moved, or it repeated a recent state
+  bool converged = false;  // no point moved, or it only moved in place (discrete_contour.cpp)
   std::uint32_t contour_points = 0;     // the final contour's points
 };
 
