@@ -78,7 +78,7 @@ struct SegmentedRegion {
   std::vector<std::uint32_t> vertices;  // sector vertex indices, sorted
   std::uint32_t iterations = 0;         // contour steps taken (0 for the baseline)
   bool converged = false;  // no point moved, or it only moved in place (discrete_contour.cpp)
-  std::uint32_t contour_points = 0;     // the final contour's points
+  std::uint32_t contour_points = 0;  // the final contour's points
 };
 
 struct Segmentation {

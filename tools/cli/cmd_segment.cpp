@@ -8,9 +8,12 @@
 // as patches DIR/region-N.off with DIR/region-N-scan-S.asbreg for `export-mesh --region`.
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "algorithms/update/discrete_contour.hpp"
 #include "algorithms/update/region_layer.hpp"
