@@ -15,6 +15,11 @@ add_library(asbuilt_update STATIC
   solid_boolean.cpp
   layered_update.cpp
   region_side.cpp
+  sector_mesh.cpp
+  discrete_contour.cpp
+  region_mesh.cpp
+  region_layer.cpp
+  segment_request.cpp
 )
 target_link_libraries(asbuilt_update PUBLIC asbuilt_algorithms asbuilt_model_solids asbuilt_storage
                       nlohmann_json::nlohmann_json

@@ -119,29 +119,6 @@ double LongestEdge(const Mesh& mesh, const std::vector<FaceIndex>& faces) {
 
 }  // namespace
 
-double MeanEdgeLength(const TriangleMesh& mesh) {
-  // Each undirected edge once: the directed edges (a, b) with a < b, and (b, a) of border edges
-  // whose twin is missing, counted by sorting the keys.
-  std::vector<std::uint64_t> keys;
-  keys.reserve(mesh.triangles.size() * 3);
-  for (const auto& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint64_t a = t[k], b = t[(k + 1) % 3];
-      keys.push_back(std::min(a, b) << 32 | std::max(a, b));
-    }
-  std::sort(keys.begin(), keys.end());
-  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-  if (keys.empty()) return 0;
-  double sum = 0;
-  for (std::uint64_t key : keys) {
-    const Vec3& a = mesh.vertices[key >> 32];
-    const Vec3& b = mesh.vertices[key & 0xffffffffu];
-    sum += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                     (a[2] - b[2]) * (a[2] - b[2]));
-  }
-  return sum / static_cast<double>(keys.size());
-}
-
 Result<RemeshResult> RemeshModel(const TriangleMesh& model, const RemeshParams& params) {
   if (!(params.target_edge > 0) || !std::isfinite(params.target_edge))
     return Status::InvalidArgument("remesh: the target edge length must be positive, not " +

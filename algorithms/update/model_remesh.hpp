@@ -48,9 +48,6 @@ struct RemeshResult {
   RemeshReport report;
 };
 
-// The mean length of the mesh's edges (each undirected edge once), metres; 0 without triangles.
-double MeanEdgeLength(const TriangleMesh& mesh);
-
 // `model` remeshed. kBadInput when the model is not a valid closed mesh (CheckMeshValidity's
 // summary), kInvalidArgument for a target edge that is not positive and finite or a box that
 // meets no triangle, kInternal when the result is not valid (the pathology named).

@@ -330,6 +330,7 @@ enum ImageKind {
   colour @4;        # RGB as stored; scans with colour only
   labels @5;        # RGB, one colour per primitive; needs the `labels` layer (detect)
   distance @6;      # RGB, blue (inside) - white - red (outside) over +-K_s; needs the `distance` layer
+  regions @7;       # RGB, one colour per region id, as labels; needs the `regions` layer (segment)
 }
 
 enum Projection {

@@ -259,6 +259,8 @@ wire::ImageKind WireKind(ImageKind kind) {
       return wire::ImageKind::LABELS;
     case ImageKind::kDistance:
       return wire::ImageKind::DISTANCE;
+    case ImageKind::kRegions:
+      return wire::ImageKind::REGIONS;
   }
   return wire::ImageKind::REFLECTANCE;
 }

@@ -243,7 +243,16 @@ struct Mesh {
   std::vector<std::uint32_t> triangles;  // 3 indices per triangle
 };
 
-enum class ImageKind { kReflectance, kRange, kNormals, kConfidence, kColour, kLabels, kDistance };
+enum class ImageKind {
+  kReflectance,
+  kRange,
+  kNormals,
+  kConfidence,
+  kColour,
+  kLabels,
+  kDistance,
+  kRegions
+};
 enum class Projection { kEquirect, kMercator };
 enum class Sampling { kNearest, kBilinear };
 

@@ -72,6 +72,8 @@ Result<ImageKind> ReadKind(wire::ImageKind kind) {
       return ImageKind::kLabels;
     case wire::ImageKind::DISTANCE:
       return ImageKind::kDistance;
+    case wire::ImageKind::REGIONS:
+      return ImageKind::kRegions;
   }
   return Field("kind", "unknown image kind " + std::to_string(static_cast<int>(kind)));
 }

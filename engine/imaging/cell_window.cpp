@@ -57,6 +57,7 @@ constexpr LayerChannelSource kLayerChannels[] = {
     {CellChannel::kConfidence, layers::kNormals, channels::kConfidence, 1, false, "normals", false},
     {CellChannel::kLabel, layers::kLabels, channels::kPrimitive, 1, true, "detect", true},
     {CellChannel::kDistance, layers::kDistance, channels::kDistance, 1, false, "distance", false},
+    {CellChannel::kRegion, layers::kRegions, channels::kRegion, 1, true, "segment", true},
 };
 
 const LayerChannelSource* SourceOf(CellChannel channel) {
@@ -307,6 +308,7 @@ Status CellWindow::Keep(std::span<const TileCoord> tiles) {
             }
             break;
           case CellChannel::kLabel:
+          case CellChannel::kRegion:
             for (std::size_t p = count; p-- > 0;)
               out[at[p]] = static_cast<float>(layer_ids[ch][p]);
             break;

@@ -7,7 +7,8 @@
 // Channels: log intensity ln(max(q, 1)/65535) of the stored 16-bit intensity q (seed 000 §1),
 // range (stored, else |xyz|), the normal (3) and confidence of the `normals` layer, the
 // scanner-frame position (3), the stored colour (3), the primitive id of `detect`'s `labels`
-// layer (as a float: exact to 2^24 ids; 0 = unlabelled) and the distance K of the `distance`
+// layer (as a float: exact to 2^24 ids; 0 = unlabelled), the region id of `segment`'s `regions`
+// layer (the same) and the distance K of the `distance`
 // layer (metres; NaN where the point is no mesh vertex). The channels kept in value layers are
 // read through one table (LayerChannelSource in the .cpp): which layer, which of its channels,
 // what to run when it is missing. Nearest and bilinear sampling at a
@@ -33,7 +34,8 @@
 namespace asbuilt {
 
 // kColour: the stored RGB as 0..255 floats (no value in a scan without colour). kLabel: the
-// `labels` layer's primitive id. kDistance: the `distance` layer's K.
+// `labels` layer's primitive id. kDistance: the `distance` layer's K. kRegion: the region id of
+// `segment`'s `regions` layer (as kLabel, a float).
 enum class CellChannel : std::uint8_t {
   kLogIntensity,
   kRange,
@@ -42,7 +44,8 @@ enum class CellChannel : std::uint8_t {
   kPosition,
   kColour,
   kLabel,
-  kDistance
+  kDistance,
+  kRegion
 };
 int ChannelComponents(CellChannel channel);
 
@@ -72,7 +75,7 @@ struct CellWindowOptions {
 class CellWindow {
  public:
   // kNotFound naming the layer (and the command that writes it) when a channel needs a value
-  // layer the scan has not; kBadInput when `labels` was not written to the end.
+  // layer the scan has not; kBadInput when `labels` or `regions` was not written to the end.
   static Result<std::unique_ptr<CellWindow>> Open(const TileStore& store, const ScanInfo& scan,
                                                   CellWindowOptions options);
   ~CellWindow();

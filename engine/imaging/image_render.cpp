@@ -217,7 +217,8 @@ Result<ImageSummary> RenderImage(const TileStore& store, const ScanInfo& scan,
       rows[y] = projection.RowAt(static_cast<double>(y) + 0.5);
     pixel_at = [projection](Angles angles) { return projection.PixelAt(angles); };
   }
-  if (options.kind == ImageKind::kLabels && options.sampling == Sampling::kBilinear)
+  if ((options.kind == ImageKind::kLabels || options.kind == ImageKind::kRegions) &&
+      options.sampling == Sampling::kBilinear)
     return Status::InvalidArgument(
         "labels are primitive ids, sampled nearest: a blend of two "
         "ids is no id (leave out --sampling bilinear)");

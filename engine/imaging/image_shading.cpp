@@ -69,9 +69,10 @@ Result<ImageKind> ParseImageKind(std::string_view name) {
   if (name == "colour" || name == "color") return ImageKind::kColour;
   if (name == "labels") return ImageKind::kLabels;
   if (name == "distance") return ImageKind::kDistance;
+  if (name == "regions") return ImageKind::kRegions;
   return Status::InvalidArgument(
       "image kind '" + std::string(name) +
-      "' is not reflectance, range, normals, confidence, colour, labels or distance");
+      "' is not reflectance, range, normals, confidence, colour, labels, distance or regions");
 }
 
 std::string_view ImageKindName(ImageKind kind) {
@@ -90,6 +91,8 @@ std::string_view ImageKindName(ImageKind kind) {
       return "labels";
     case ImageKind::kDistance:
       return "distance";
+    case ImageKind::kRegions:
+      return "regions";
   }
   return "?";
 }
@@ -110,13 +113,15 @@ CellChannel ChannelOf(ImageKind kind) {
       return CellChannel::kLabel;
     case ImageKind::kDistance:
       return CellChannel::kDistance;
+    case ImageKind::kRegions:
+      return CellChannel::kRegion;
   }
   return CellChannel::kLogIntensity;
 }
 
 int PixelBytes(ImageKind kind) {
   return kind == ImageKind::kNormals || kind == ImageKind::kColour || kind == ImageKind::kLabels ||
-                 kind == ImageKind::kDistance
+                 kind == ImageKind::kDistance || kind == ImageKind::kRegions
              ? 3
              : 1;
 }
@@ -152,7 +157,8 @@ void Shading::Shade(const float* values, std::uint8_t* out) const {
     case ImageKind::kConfidence:
       out[0] = Stretch(values[0], lo, hi);
       return;
-    case ImageKind::kLabels: {
+    case ImageKind::kLabels:
+    case ImageKind::kRegions: {
       const auto id = static_cast<std::uint32_t>(values[0]);
       if (id == 0) {
         std::fill(out, out + 3, kUnlabelledPixel);
@@ -310,7 +316,8 @@ Result<Shading> ComputeShading(const TileStore& store, const ScanInfo& scan, Ima
                                std::optional<Percentiles> percentiles, unsigned threads) {
   Shading shading;
   shading.kind = kind;
-  if (kind == ImageKind::kNormals || kind == ImageKind::kColour || kind == ImageKind::kLabels) {
+  if (kind == ImageKind::kNormals || kind == ImageKind::kColour || kind == ImageKind::kLabels ||
+      kind == ImageKind::kRegions) {
     if (percentiles)
       return Status::InvalidArgument(
           "--percentile applies to reflectance, range, confidence and distance images only");

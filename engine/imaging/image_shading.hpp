@@ -25,7 +25,8 @@
 //   diverging ramp over ±K_s, K_s the HI-th percentile of |K| over the scan (lo = −K_s, hi = K_s;
 //   LO is not used): blue for K < 0 (inside the model: material lost), white at 0, red for K > 0
 //   (outside: material added), each channel at least 1; a point that is no mesh vertex has no K
-//   and shows as no return.
+//   and shows as no return;
+// - regions (`segment`'s `regions` layer, seed 001 §4.5): one colour per region id, as labels.
 // A cell without a return (or without a normal) is 0 — grey 0, or RGB 0 0 0 — which no returned
 // cell can be, so no-return cells stay recognisable in every image.
 // Thread-safety: Shading is immutable; ComputeShading reads one snapshot.
@@ -50,10 +51,11 @@ enum class ImageKind : std::uint8_t {
   kConfidence,
   kColour,
   kLabels,
-  kDistance
+  kDistance,
+  kRegions
 };
 // "reflectance" | "range" | "normals" | "confidence" | "colour" (or "color") | "labels" |
-// "distance";
+// "distance" | "regions";
 // kInvalidArgument otherwise.
 Result<ImageKind> ParseImageKind(std::string_view name);
 std::string_view ImageKindName(ImageKind kind);

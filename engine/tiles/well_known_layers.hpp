@@ -4,7 +4,8 @@
 //
 // Owns: names only; what each channel means is documented by its producer
 // (algorithms/smoothing.hpp, algorithms/normals.hpp, algorithms/grid_mesh.hpp,
-// algorithms/labels_layer.hpp, algorithms/update/distance_layer.hpp).
+// algorithms/labels_layer.hpp, algorithms/update/distance_layer.hpp,
+// algorithms/update/region_layer.hpp).
 // Thread-safety: constants.
 #pragma once
 
@@ -28,6 +29,8 @@ inline constexpr std::string_view kLabels = "labels";
 // The distance field K of a scan's mesh vertices to a solid model (seed 001 eq. 4.11,
 // algorithms/update/distance_layer.hpp): channel kDistance (float32 metres, NaN off the mesh).
 inline constexpr std::string_view kDistance = "distance";
+// Segmentation (algorithms/update/region_layer.hpp): channel kRegion (uint32, 0 = none).
+inline constexpr std::string_view kRegions = "regions";
 
 }  // namespace asbuilt::layers
 
@@ -39,5 +42,6 @@ inline constexpr std::string_view kNormal = "normal";
 inline constexpr std::string_view kConfidence = "confidence";
 inline constexpr std::string_view kPrimitive = "primitive";
 inline constexpr std::string_view kDistance = "distance";
+inline constexpr std::string_view kRegion = "region";
 
 }  // namespace asbuilt::channels

@@ -125,9 +125,11 @@ Result<client::ImageKind> Kind(const std::string& name) {
   if (name == "colour" || name == "color") return client::ImageKind::kColour;
   if (name == "labels") return client::ImageKind::kLabels;
   if (name == "distance") return client::ImageKind::kDistance;
-  return Status::InvalidArgument("--kind '" + name +
-                                 "' is not reflectance, range, normals, confidence, colour, labels "
-                                 "or distance");
+  if (name == "regions") return client::ImageKind::kRegions;
+  return Status::InvalidArgument(
+      "--kind '" + name +
+      "' is not reflectance, range, normals, confidence, colour, labels, "
+      "distance or regions");
 }
 
 Result<client::Sampling> SamplingOf(const std::string& name) {
