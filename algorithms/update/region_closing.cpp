@@ -23,6 +23,7 @@
 #include <algorithm>
 #include <cmath>
 #include <list>
+#include <map>
 #include <numeric>
 #include <string>
 #include <tuple>
@@ -99,6 +100,39 @@ V AreaVector(const TriangleMesh& mesh) {
   return sum;
 }
 
+// Copies of one vertex that the splitting of non-manifold vertices left at one position (shells
+// touching at a point, a border pinched at a vertex) would make the border touch itself: each is
+// moved by a thousandth of its mean edge towards the centroid of its own neighbours.
+std::uint64_t SeparatePinches(Mesh& mesh) {
+  std::map<std::array<double, 3>, std::vector<VertexIndex>> at;
+  for (VertexIndex v : mesh.vertices()) {
+    const Point& p = mesh.point(v);
+    at[{p.x(), p.y(), p.z()}].push_back(v);
+  }
+  std::uint64_t pinches = 0;
+  for (const auto& [position, copies] : at) {
+    if (copies.size() < 2) continue;
+    ++pinches;
+    for (VertexIndex v : copies) {
+      const V p = E(position);
+      V centroid = V::Zero();
+      double length = 0;
+      int n = 0;
+      for (VertexIndex w : CGAL::vertices_around_target(mesh.halfedge(v), mesh)) {
+        const Point& q = mesh.point(w);
+        centroid += V(q.x(), q.y(), q.z());
+        length += (V(q.x(), q.y(), q.z()) - p).norm();
+        ++n;
+      }
+      if (n == 0) continue;
+      const V towards = (centroid / n - p).normalized();
+      const V moved = p + 1e-3 * (length / n) * towards;
+      mesh.point(v) = Point(moved.x(), moved.y(), moved.z());
+    }
+  }
+  return pinches;
+}
+
 // The soup as a consistently oriented manifold surface mesh, its largest piece only, wound as the
 // input mostly was (orient_polygon_soup may reverse a piece to make it consistent).
 Result<Mesh> RegularSurface(std::vector<Point>& points, std::vector<Polygon>& polygons,
@@ -113,6 +147,7 @@ Result<Mesh> RegularSurface(std::vector<Point>& points, std::vector<Polygon>& po
   report.components_dropped = PMP::keep_largest_connected_components(mesh, 1);
   mesh.collect_garbage();
   report.triangles_dropped = faces_before - mesh.number_of_faces();
+  report.pinches_separated = SeparatePinches(mesh);
   V area = V::Zero();
   for (FaceIndex f : mesh.faces()) {
     const HalfedgeIndex h = mesh.halfedge(f);

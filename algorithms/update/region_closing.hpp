@@ -63,6 +63,7 @@ struct CloseReport {
   std::uint64_t degenerate_dropped = 0;  // triangles repeating a corner, collinear or duplicated
   std::uint64_t vertices_merged = 0;     // vertices at the same position as another
   std::uint64_t vertices_split = 0;      // copies made to undo non-manifold vertices and edges
+  std::uint64_t pinches_separated = 0;   // positions the split copies shared, moved apart
   std::uint64_t components_dropped = 0;  // pieces not joined to the largest one by an edge
   std::uint64_t triangles_dropped = 0;   //   and their triangles
   std::uint64_t gaps_filled = 0;         // loops besides the boundary, filled

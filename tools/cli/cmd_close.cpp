@@ -34,6 +34,7 @@ nlohmann::json ReportJson(const CloseCliOptions& o, const CloseReport& r) {
        {{"degenerate_triangles_dropped", r.degenerate_dropped},
         {"vertices_merged_or_unused", r.vertices_merged},
         {"vertices_split", r.vertices_split},
+        {"pinches_separated", r.pinches_separated},
         {"components_dropped", r.components_dropped},
         {"triangles_dropped", r.triangles_dropped},
         {"gaps_filled", r.gaps_filled},
@@ -80,11 +81,13 @@ Status RunClose(CloseCliOptions o, const CommonOptions& common) {
         r.offset);
     std::printf(
         "repaired: %llu degenerate triangles dropped, %llu vertices merged or unused, "
-        "%llu split, %llu pieces (%llu triangles) dropped, %llu gaps filled "
+        "%llu split (%llu pinches moved apart), %llu pieces (%llu triangles) dropped, %llu gaps "
+        "filled "
         "(%llu triangles, %llu not faired)\n",
         static_cast<unsigned long long>(counted.degenerate_dropped),
         static_cast<unsigned long long>(r.vertices_merged),
         static_cast<unsigned long long>(r.vertices_split),
+        static_cast<unsigned long long>(r.pinches_separated),
         static_cast<unsigned long long>(r.components_dropped),
         static_cast<unsigned long long>(r.triangles_dropped),
         static_cast<unsigned long long>(r.gaps_filled),

@@ -151,6 +151,25 @@ TEST(RegionClosing, DanglingFinIsCutOffAndCounted) {
   EXPECT_NEAR(closed->report.volume, intact->report.volume, 1e-9 * intact->report.volume);
 }
 
+// One triangle with a corner on the border taken out: its corner's fan splits in two, the
+// border passes that vertex twice (pinched, as scanned patches often are).
+TEST(RegionClosing, PinchedBorderIsSeparatedAndCounted) {
+  const auto f = [](double x, double y) {
+    const double rho2 = (x - 2) * (x - 2) + (y - 2) * (y - 2);
+    return rho2 < 2.25 ? -0.5 * std::pow(1 - rho2 / 2.25, 2) : 0.0;
+  };
+  TriangleMesh patch = testing::HeightFieldPatch(4, 16, f);
+  patch.triangles.erase(patch.triangles.begin() + 2 * (8 * 16 + 0));  // cell (0, 8), corner (0, 2)
+  const auto closed = CloseRegion(patch, RegionSide::kRemoved);
+  ASSERT_TRUE(closed.ok()) << closed.status().ToString();
+  ExpectValid(closed->mesh);
+  EXPECT_EQ(closed->report.pinches_separated, 1u);
+  EXPECT_EQ(closed->report.vertices_split, 1u);
+  EXPECT_EQ(closed->report.components_dropped, 0u);
+  ASSERT_EQ(closed->report.loops.size(), 1u);
+  EXPECT_EQ(closed->report.boundary_vertices, 64u + 3u);
+}
+
 void ExpectRefused(const TriangleMesh& patch, RegionSide side, const std::string& words) {
   const auto closed = CloseRegion(patch, side);
   ASSERT_FALSE(closed.ok());
