@@ -518,7 +518,13 @@ Result<ClosedRegion> CloseRegion(const TriangleMesh& patch, RegionSide side,
     return Status::BadInput(std::string("close: G* (criterion ") +
                             std::to_string(report.criterion) +
                             ", d = " + std::to_string(report.offset) +
-                            " m) is not a valid closed mesh: " + validity.Summary());
+                            " m) is not a valid closed mesh: " + validity.Summary() +
+                            (validity.Of(MeshPathology::kSelfIntersections).count > 0
+                                 ? " (the strip or cover meets the patch: the patch is no height "
+                                   "field over its boundary's plane P, as where the border runs "
+                                   "over two faces of the model at an edge; close the region in "
+                                   "parts split at that edge)"
+                                 : ""));
   return result;
 }
 
