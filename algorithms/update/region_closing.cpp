@@ -451,6 +451,25 @@ Status CheckSides(const PatchAndBorder& in, const Plane& plane, RegionSide side,
   return Status::Ok();
 }
 
+// §4.6.3: G* = the patch, the strip c_j c_{j+1} f_{j+1} f_j (two triangles a quad, traversing
+// c_{j+1} → c_j against the patch and f_j → f_{j+1} against the cover), and the cover.
+TriangleMesh Encapsulate(const PatchAndBorder& in, const std::vector<V>& f,
+                         const std::vector<std::array<std::uint32_t, 3>>& cover) {
+  TriangleMesh g = in.patch;
+  const auto base = static_cast<std::uint32_t>(g.vertices.size());
+  for (const V& p : f)
+    g.vertices.push_back(A(p));
+  const auto m = static_cast<std::uint32_t>(in.border.size());
+  for (std::uint32_t j = 0; j < m; ++j) {
+    const std::uint32_t next = (j + 1) % m;
+    g.triangles.push_back({in.border[next], in.border[j], base + j});
+    g.triangles.push_back({in.border[next], base + j, base + next});
+  }
+  for (const auto& t : cover)
+    g.triangles.push_back({base + t[0], base + t[1], base + t[2]});
+  return g;
+}
+
 }  // namespace
 
 Result<ClosedRegion> CloseRegion(const TriangleMesh& patch, RegionSide side,
@@ -488,20 +507,8 @@ Result<ClosedRegion> CloseRegion(const TriangleMesh& patch, RegionSide side,
       CoverBorder(c, plane, report.criterion, report.offset, report.cover_distance);
   ASBUILT_ASSIGN_OR_RETURN(const auto cover, CoverTriangles(f, plane));
 
-  // §4.6.3: G* = the patch, the strip c_j c_{j+1} f_{j+1} f_j, and the cover.
+  result.mesh = Encapsulate(in, f, cover);
   TriangleMesh& g = result.mesh;
-  g = in.patch;
-  const auto base = static_cast<std::uint32_t>(g.vertices.size());
-  for (const V& p : f)
-    g.vertices.push_back(A(p));
-  const auto m = static_cast<std::uint32_t>(c.size());
-  for (std::uint32_t j = 0; j < m; ++j) {
-    const std::uint32_t next = (j + 1) % m;
-    g.triangles.push_back({in.border[next], in.border[j], base + j});
-    g.triangles.push_back({in.border[next], base + j, base + next});
-  }
-  for (const auto& t : cover)
-    g.triangles.push_back({base + t[0], base + t[1], base + t[2]});
   if (SignedVolume(g) < 0)
     for (auto& t : g.triangles)
       std::swap(t[1], t[2]);
