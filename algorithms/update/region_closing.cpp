@@ -23,6 +23,7 @@
 #include <algorithm>
 #include <cmath>
 #include <list>
+#include <map>
 #include <numeric>
 #include <string>
 #include <tuple>
@@ -99,6 +100,39 @@ V AreaVector(const TriangleMesh& mesh) {
   return sum;
 }
 
+// Copies of one vertex that the splitting of non-manifold vertices left at one position (shells
+// touching at a point, a border pinched at a vertex) would make the border touch itself: each is
+// moved by a thousandth of its mean edge towards the centroid of its own neighbours.
+std::uint64_t SeparatePinches(Mesh& mesh) {
+  std::map<std::array<double, 3>, std::vector<VertexIndex>> at;
+  for (VertexIndex v : mesh.vertices()) {
+    const Point& p = mesh.point(v);
+    at[{p.x(), p.y(), p.z()}].push_back(v);
+  }
+  std::uint64_t pinches = 0;
+  for (const auto& [position, copies] : at) {
+    if (copies.size() < 2) continue;
+    ++pinches;
+    for (VertexIndex v : copies) {
+      const V p = E(position);
+      V centroid = V::Zero();
+      double length = 0;
+      int n = 0;
+      for (VertexIndex w : CGAL::vertices_around_target(mesh.halfedge(v), mesh)) {
+        const Point& q = mesh.point(w);
+        centroid += V(q.x(), q.y(), q.z());
+        length += (V(q.x(), q.y(), q.z()) - p).norm();
+        ++n;
+      }
+      if (n == 0) continue;
+      const V towards = (centroid / n - p).normalized();
+      const V moved = p + 1e-3 * (length / n) * towards;
+      mesh.point(v) = Point(moved.x(), moved.y(), moved.z());
+    }
+  }
+  return pinches;
+}
+
 // The soup as a consistently oriented manifold surface mesh, its largest piece only, wound as the
 // input mostly was (orient_polygon_soup may reverse a piece to make it consistent).
 Result<Mesh> RegularSurface(std::vector<Point>& points, std::vector<Polygon>& polygons,
@@ -113,6 +147,7 @@ Result<Mesh> RegularSurface(std::vector<Point>& points, std::vector<Polygon>& po
   report.components_dropped = PMP::keep_largest_connected_components(mesh, 1);
   mesh.collect_garbage();
   report.triangles_dropped = faces_before - mesh.number_of_faces();
+  report.pinches_separated = SeparatePinches(mesh);
   V area = V::Zero();
   for (FaceIndex f : mesh.faces()) {
     const HalfedgeIndex h = mesh.halfedge(f);
@@ -406,6 +441,25 @@ Status CheckSides(const PatchAndBorder& in, const Plane& plane, RegionSide side,
   return Status::Ok();
 }
 
+// §4.6.3: G* = the patch, the strip c_j c_{j+1} f_{j+1} f_j (two triangles a quad, traversing
+// c_{j+1} → c_j against the patch and f_j → f_{j+1} against the cover), and the cover.
+TriangleMesh Encapsulate(const PatchAndBorder& in, const std::vector<V>& f,
+                         const std::vector<std::array<std::uint32_t, 3>>& cover) {
+  TriangleMesh g = in.patch;
+  const auto base = static_cast<std::uint32_t>(g.vertices.size());
+  for (const V& p : f)
+    g.vertices.push_back(A(p));
+  const auto m = static_cast<std::uint32_t>(in.border.size());
+  for (std::uint32_t j = 0; j < m; ++j) {
+    const std::uint32_t next = (j + 1) % m;
+    g.triangles.push_back({in.border[next], in.border[j], base + j});
+    g.triangles.push_back({in.border[next], base + j, base + next});
+  }
+  for (const auto& t : cover)
+    g.triangles.push_back({base + t[0], base + t[1], base + t[2]});
+  return g;
+}
+
 }  // namespace
 
 Result<ClosedRegion> CloseRegion(const TriangleMesh& patch, RegionSide side,
@@ -443,20 +497,8 @@ Result<ClosedRegion> CloseRegion(const TriangleMesh& patch, RegionSide side,
       CoverBorder(c, plane, report.criterion, report.offset, report.cover_distance);
   ASBUILT_ASSIGN_OR_RETURN(const auto cover, CoverTriangles(f, plane));
 
-  // §4.6.3: G* = the patch, the strip c_j c_{j+1} f_{j+1} f_j, and the cover.
+  result.mesh = Encapsulate(in, f, cover);
   TriangleMesh& g = result.mesh;
-  g = in.patch;
-  const auto base = static_cast<std::uint32_t>(g.vertices.size());
-  for (const V& p : f)
-    g.vertices.push_back(A(p));
-  const auto m = static_cast<std::uint32_t>(c.size());
-  for (std::uint32_t j = 0; j < m; ++j) {
-    const std::uint32_t next = (j + 1) % m;
-    g.triangles.push_back({in.border[next], in.border[j], base + j});
-    g.triangles.push_back({in.border[next], base + j, base + next});
-  }
-  for (const auto& t : cover)
-    g.triangles.push_back({base + t[0], base + t[1], base + t[2]});
   if (SignedVolume(g) < 0)
     for (auto& t : g.triangles)
       std::swap(t[1], t[2]);
@@ -473,7 +515,13 @@ Result<ClosedRegion> CloseRegion(const TriangleMesh& patch, RegionSide side,
     return Status::BadInput(std::string("close: G* (criterion ") +
                             std::to_string(report.criterion) +
                             ", d = " + std::to_string(report.offset) +
-                            " m) is not a valid closed mesh: " + validity.Summary());
+                            " m) is not a valid closed mesh: " + validity.Summary() +
+                            (validity.Of(MeshPathology::kSelfIntersections).count > 0
+                                 ? " (the strip or cover meets the patch: the patch is no height "
+                                   "field over its boundary's plane P, as where the border runs "
+                                   "over two faces of the model at an edge; close the region in "
+                                   "parts split at that edge)"
+                                 : ""));
   return result;
 }
 
