@@ -218,8 +218,13 @@ int main(int argc, char** argv) {
       dir = argv[++i];
     else if (arg == "--case" && i + 1 < argc)
       only = std::stoi(argv[++i]);
+    else if (arg == "--edge" && i + 1 < argc)
+      edge = std::stod(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: %s [--brep] [--boolean --model S.off] [--dir DIR]\n", argv[0]);
+      std::fprintf(
+          stderr,
+          "usage: %s [--brep [--case K]] [--boolean --model S.off [--edge M]] [--dir DIR]\n",
+          argv[0]);
       return 1;
     }
   }
