@@ -1,6 +1,7 @@
 // `asbuilt mesh-to-solid IN.off|.obj|.ply|.stl -o OUT.step [--name NAME] [--json]`: seed 001
 // §4.7's mesh-to-solid operator — the mesh checked (check-solid's report; refused, exit 2, naming
-// the pathologies, unless valid), sewn into an OCCT solid of the mesh's volume, written as STEP.
+// the pathologies, unless valid), built into an OCCT solid of the mesh's volume on the mesh's own
+// topology (coplanar triangles merged into planar faces), written as STEP.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
@@ -33,6 +34,8 @@ Status RunMeshToSolid(const MeshToSolidOptions& o, const CommonOptions& common) 
                                    {"name", name},
                                    {"triangles", report.triangles},
                                    {"solids", solid.SolidCount()},
+                                   {"faces", made.value().faces},
+                                   {"merged_faces", made.value().merged_faces},
                                    {"mesh_signed_volume", report.signed_volume},
                                    {"solid_volume", solid.Volume()},
                                    {"surface_area", solid.SurfaceArea()}};
