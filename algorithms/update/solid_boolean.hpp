@@ -39,11 +39,13 @@ struct UpdateRegion {
 
 // The kernel of the corefinement. Both have exact predicates; kEpick rounds each intersection
 // point to doubles as it is made (CGAL's Exact_predicates_inexact_constructions_kernel), kEpeck
-// keeps exact (lazy) coordinates through every region and rounds H once at the end.
+// keeps exact (lazy) coordinates through every region and rounds H once at the end. kEpeck is the
+// default: measured within 5 % of kEpick's time (the monument at 0.2 m, 163 k triangles, minus a
+// G* of 10 k or 100 k triangles: the same volumes), and no region is cut from rounded points.
 enum class BooleanKernel { kEpick, kEpeck };
 
 struct SolidUpdateOptions {
-  BooleanKernel kernel = BooleanKernel::kEpick;
+  BooleanKernel kernel = BooleanKernel::kEpeck;
   // A region that does not touch the model, or changes no volume, is an error unless this is set
   // (a layered model: a region need not reach every layer); it is then left out and reported with
   // `touched` false.

@@ -28,7 +28,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct BooleanOptions {
-  std::string model, output, kernel = "epick";
+  std::string model, output, kernel = "epeck";
   std::vector<std::string> subtract, add, layers;
   double chordal = 1e-3;
   bool json = false;
@@ -207,7 +207,10 @@ void AddBooleanCommand(CLI::App& app, Invocation& invocation) {
   command->add_option("--layers", options->layers,
                       "The model's layers: files, or a folder of them (name order)");
   command->add_option("-o,--output", options->output, "H.step | .off .stl .obj .ply")->required();
-  command->add_option("--kernel", options->kernel, "Corefinement kernel")
+  command
+      ->add_option("--kernel", options->kernel,
+                   "Corefinement kernel: exact constructions (epeck, default) or points rounded "
+                   "as made (epick)")
       ->check(CLI::IsMember({"epick", "epeck"}));
   command->add_option("--chordal", options->chordal, "STEP tessellation tolerance, metres");
   command->add_flag("--json", options->json, "Print the result as JSON");
