@@ -2,6 +2,9 @@
 // is tried against each layer and joins the one it touches.
 #include "algorithms/update/layered_update.hpp"
 
+#include <cmath>
+#include <string>
+
 #include <string>
 
 namespace asbuilt {
@@ -101,6 +104,17 @@ Result<LayeredUpdate> UpdateLayers(std::span<const Layer> layers,
     if (!update.regions[i].touched)
       return Status::BadInput(RegionLabel(regions[i], i) + " does not touch the model");
   return update;
+}
+
+Status CheckLayersMakeUp(const LayeredUpdate& layers, double whole_volume_after,
+                         double relative) {
+  const double sum = layers.volume_after;
+  if (std::abs(sum - whole_volume_after) <= relative * std::abs(whole_volume_after))
+    return Status::Ok();
+  return Status::BadInput("the layers' updated volumes add up to " + std::to_string(sum) +
+                          " m3, the updated model has " + std::to_string(whole_volume_after) +
+                          " m3 (more than " + std::to_string(relative) +
+                          " relative apart): the layers do not make up the model");
 }
 
 }  // namespace asbuilt

@@ -36,6 +36,11 @@ struct LayeredUpdate {
 // ("region N does not touch the model"); an added region touching several layers is kUnsupported
 // (which layer takes the material is not decided here); the errors of UpdateSolid otherwise, naming
 // the layer.
+// §5.2's check that the updated layers still make up the updated model: Σ vol(H_k) equals vol(H)
+// of the whole model within `relative` (kBadInput saying both volumes otherwise).
+Status CheckLayersMakeUp(const LayeredUpdate& layers, double whole_volume_after,
+                         double relative = 1e-6);
+
 Result<LayeredUpdate> UpdateLayers(std::span<const Layer> layers,
                                    std::span<const UpdateRegion> regions,
                                    const SolidUpdateOptions& options = {});

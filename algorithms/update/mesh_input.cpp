@@ -26,11 +26,34 @@ Result<SolidMesh> ReadStep(const std::string& path, double chordal) {
   return out;
 }
 
+bool IsMeshOrStepExtension(const std::string& ext) {
+  return ext == ".off" || ext == ".obj" || ext == ".ply" || ext == ".stl" || ext == ".step" ||
+         ext == ".stp";
+}
+
 }  // namespace
 
-Result<SolidMesh> ReadSolidMesh(const std::string& path, double chordal) {
+bool IsStepPath(const std::string& path) {
   const std::string ext = LowerExtension(path);
-  if (ext == ".step" || ext == ".stp") return ReadStep(path, chordal);
+  return ext == ".step" || ext == ".stp";
+}
+
+Result<std::vector<std::string>> LayerFiles(const std::vector<std::string>& given) {
+  if (given.size() != 1 || !std::filesystem::is_directory(given[0])) return given;
+  std::vector<std::string> paths;
+  for (const auto& entry : std::filesystem::directory_iterator(given[0]))
+    if (IsMeshOrStepExtension(LowerExtension(entry.path().string())))
+      paths.push_back(entry.path().string());
+  std::sort(paths.begin(), paths.end());
+  if (paths.empty())
+    return Status::BadInput(given[0] +
+                            ": no layer files (.off .obj .ply .stl .step) in the folder");
+  return paths;
+}
+
+Result<SolidMesh> ReadSolidMesh(const std::string& path, double chordal) {
+  if (IsStepPath(path)) return ReadStep(path, chordal);
+  const std::string ext = LowerExtension(path);
   ASBUILT_ASSIGN_OR_RETURN(MeshFileData data, ReadMeshFile(path));
   SolidMesh out;
   out.format = ext.substr(1);

@@ -192,10 +192,6 @@ Result<SolidUpdate> Update(const TriangleMesh& model, std::span<const UpdateRegi
 
 }  // namespace
 
-std::string_view RegionSideName(RegionSide side) {
-  return side == RegionSide::kRemoved ? "removed" : "added";
-}
-
 Result<SolidUpdate> UpdateSolid(const TriangleMesh& model, std::span<const UpdateRegion> regions,
                                 const SolidUpdateOptions& options) {
   if (regions.empty()) return Status::InvalidArgument("solid update: no regions given");

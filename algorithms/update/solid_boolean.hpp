@@ -20,15 +20,10 @@
 
 #include "algorithms/model/solids/triangle_mesh.hpp"
 #include "algorithms/update/mesh_validity.hpp"
+#include "algorithms/update/region_side.hpp"
 #include "storage/status.hpp"
 
 namespace asbuilt {
-
-enum class RegionSide {
-  kRemoved,  // material lost: the region lies inside the model, H = S − G*
-  kAdded,    // material added: outside, H = S ∪ G*
-};
-std::string_view RegionSideName(RegionSide side);  // "removed" | "added"
 
 // G_i*: a closed region mesh (closing's CloseRegion) and which side it lies.
 struct UpdateRegion {

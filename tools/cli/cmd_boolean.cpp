@@ -13,13 +13,10 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
-#include "algorithms/model/solids/model_export.hpp"
 #include "algorithms/update/layered_update.hpp"
 #include "algorithms/update/mesh_input.hpp"
-#include "algorithms/update/mesh_solid.hpp"
+#include "algorithms/update/mesh_output.hpp"
 #include "algorithms/update/solid_boolean.hpp"
-#include "engine/formats/mesh_file_writer.hpp"
-#include "engine/formats/output_file.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace asbuilt::cli {
@@ -42,73 +39,6 @@ Result<TriangleMesh> ReadInput(const std::string& path, double chordal) {
     return Status::BadInput(path + ": " + std::to_string(input.degenerate_dropped) +
                             " triangles repeat a vertex (degenerate triangles)");
   return std::move(input.mesh);
-}
-
-bool IsStep(const std::string& path) {
-  std::string ext = fs::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
-  return ext == ".step" || ext == ".stp";
-}
-
-// --layers: files, or one folder whose mesh and STEP files are taken in name order.
-Result<std::vector<std::string>> LayerPaths(const std::vector<std::string>& given) {
-  if (given.size() != 1 || !fs::is_directory(given[0])) return given;
-  std::vector<std::string> paths;
-  for (const fs::directory_entry& entry : fs::directory_iterator(given[0])) {
-    std::string ext = entry.path().extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(),
-                   [](unsigned char c) { return std::tolower(c); });
-    if (ext == ".off" || ext == ".obj" || ext == ".ply" || ext == ".stl" || ext == ".step" ||
-        ext == ".stp")
-      paths.push_back(entry.path().string());
-  }
-  std::sort(paths.begin(), paths.end());
-  if (paths.empty())
-    return Status::BadInput(given[0] +
-                            ": no layer files (.off .obj .ply .stl .step) in the folder");
-  return paths;
-}
-
-Status WriteMesh(const TriangleMesh& mesh, const std::string& path) {
-  ASBUILT_ASSIGN_OR_RETURN(const MeshFileFormat format, ParseMeshFileFormat(path));
-  ASBUILT_ASSIGN_OR_RETURN(const std::unique_ptr<OutputFile> out, OutputFile::Open(path));
-  // 15 decimals: doubles of metre coordinates round-trip, so the corefinement's intersection
-  // points are not moved (6 decimals could make H self-intersect).
-  MeshFileWriter writer(*out, format, "updated solid written by asbuilt boolean", 15);
-  ASBUILT_RETURN_IF_ERROR(writer.Begin(mesh.vertices.size(), mesh.triangles.size()));
-  for (const Vec3& v : mesh.vertices)
-    ASBUILT_RETURN_IF_ERROR(writer.Vertex(v, 0.0f));
-  for (const auto& t : mesh.triangles)
-    ASBUILT_RETURN_IF_ERROR(writer.Face(t[0], t[1], t[2]));
-  return out->Commit();
-}
-
-// H (or each layer's H_k) to `output`: STEP, one named solid each; or mesh files, a layer's named
-// OUT-stem-<layer>.ext.
-Status WriteOutput(const std::vector<std::pair<std::string, const TriangleMesh*>>& parts,
-                   const std::string& output, bool layered, nlohmann::json& document) {
-  if (IsStep(output)) {
-    std::vector<std::pair<std::string, Solid>> solids;
-    for (const auto& [name, mesh] : parts) {
-      Result<MeshSolid> made = MeshToSolid(*mesh);
-      if (!made.ok()) return Status(made.status().code(), name + ": " + made.status().message());
-      document["step_faces"].push_back(made.value().faces);
-      solids.emplace_back(name, std::move(made).value().solid);
-    }
-    return WriteStepSolids(solids, output);
-  }
-  for (const auto& [name, mesh] : parts) {
-    const fs::path out(output);
-    const std::string path =
-        layered
-            ? (out.parent_path() / (out.stem().string() + "-" + name + out.extension().string()))
-                  .string()
-            : output;
-    ASBUILT_RETURN_IF_ERROR(WriteMesh(*mesh, path));
-    document["files"].push_back(path);
-  }
-  return Status::Ok();
 }
 
 nlohmann::json RegionsJson(const std::vector<RegionChange>& regions) {
@@ -149,7 +79,7 @@ Status RunBoolean(const BooleanOptions& o, const CommonOptions& common) {
   if (o.layers.empty()) {
     parts.emplace_back(fs::path(o.output).stem().string(), &h.value().mesh);
   } else {
-    ASBUILT_ASSIGN_OR_RETURN(const std::vector<std::string> paths, LayerPaths(o.layers));
+    ASBUILT_ASSIGN_OR_RETURN(const std::vector<std::string> paths, LayerFiles(o.layers));
     std::vector<Layer> layers;
     for (const std::string& path : paths) {
       ASBUILT_ASSIGN_OR_RETURN(TriangleMesh mesh, ReadInput(path, o.chordal));
@@ -166,12 +96,13 @@ Status RunBoolean(const BooleanOptions& o, const CommonOptions& common) {
       parts.emplace_back(layers[k].name, &layer.mesh);
     }
     document["layers_volume_after"] = sum;
-    if (!(std::abs(sum - whole) <= 1e-6 * std::abs(whole)))
-      return Status::BadInput("the layers' updated volumes add up to " + std::to_string(sum) +
-                              " m3, H of the model " + o.model + " has " + std::to_string(whole) +
-                              " (more than 1e-6 apart): the layers do not make up the model");
+    ASBUILT_RETURN_IF_ERROR(CheckLayersMakeUp(*layered, whole).WithContext(o.model));
   }
-  ASBUILT_RETURN_IF_ERROR(WriteOutput(parts, o.output, !o.layers.empty(), document));
+  ASBUILT_ASSIGN_OR_RETURN(
+      const SolidPartsWritten written,
+      WriteSolidParts(parts, o.output, !o.layers.empty(), "updated solid written by asbuilt boolean"));
+  document["files"] = written.files;
+  if (!written.step_faces.empty()) document["step_faces"] = written.step_faces;
   if (o.json) {
     std::printf("%s\n", document.dump(1).c_str());
     return Status::Ok();

@@ -41,6 +41,8 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddExportModelCommand,
     asbuilt::cli::AddCheckSolidCommand,
     asbuilt::cli::AddMeshToSolidCommand,
+    asbuilt::cli::AddRemeshCommand,
+    asbuilt::cli::AddCloseCommand,
     asbuilt::cli::AddBooleanCommand,
     asbuilt::cli::AddSimulateCommand,
     asbuilt::cli::AddServeCommand,
