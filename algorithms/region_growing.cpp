@@ -36,6 +36,7 @@ Result<SurfaceFit> GrowOverNeighbourhood(GrowthNeighbourhood& neighbourhood, Gro
   fit.refits = grown.refits;
   fit.drifted = grown.drifted;
   fit.distance_tolerance = grown.distance_tolerance;
+  fit.axial_extent = grown.axial_extent;
   const std::uint32_t cols = neighbourhood.grid().tile_cols();
   fit.vertices.reserve(grown.points.size());
   for (const SurfacePoint& p : grown.points)

@@ -23,6 +23,7 @@
 // GrowRegion: one call at a time per MeshView.
 #pragma once
 
+#include <array>
 #include <optional>
 #include <span>
 #include <string_view>
@@ -63,6 +64,9 @@ struct SurfaceFit {
   bool drifted = false;  // growth stopped where a refit's residual scale jumped
   double distance_tolerance = 0;
   std::vector<TileCoord> tiles;  // every tile decoded for the region
+  // Cylinders and cones: where the region's points end along the final surface's axis (from its
+  // axis_point along axis_dir, metres; seeded_growth.hpp), what `model from-fit` cuts a pipe at.
+  std::optional<std::array<double, 2>> axial_extent;
 };
 
 // The names the callers of the mesh growth know these by.

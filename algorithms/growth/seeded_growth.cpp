@@ -91,6 +91,24 @@ Result<Candidate> GrowAuto(SurfaceGrower& grower, const GrowthSeed& seed,
   return std::move(*best);
 }
 
+// Where the sampled points end along the axis of `surface` (cylinders and cones only). The sample
+// takes every stride-th member in growth order, so its ends lie within a stride of the region's.
+std::optional<std::array<double, 2>> AxialExtent(const Primitive& surface,
+                                                 const std::vector<Vec3>& points) {
+  if (surface.type != PrimitiveType::kCylinder && surface.type != PrimitiveType::kCone)
+    return std::nullopt;
+  if (points.empty()) return std::nullopt;
+  std::array<double, 2> extent{INFINITY, -INFINITY};
+  for (const Vec3& p : points) {
+    double h = 0;
+    for (int k = 0; k < 3; ++k)
+      h += (p[k] - surface.axis_point[k]) * surface.axis_dir[k];
+    extent[0] = std::min(extent[0], h);
+    extent[1] = std::max(extent[1], h);
+  }
+  return extent;
+}
+
 }  // namespace
 
 Result<SeededGrowth> GrowFromSeed(GrowthNeighbourhood& neighbourhood,
@@ -113,6 +131,9 @@ Result<SeededGrowth> GrowFromSeed(GrowthNeighbourhood& neighbourhood,
         grown.growth.snapped,
         FitSnappedCylinder(grown.sample.points, grown.sample.normals, *options.snap));
   }
+  const SeededGrowth& g = grown.growth;
+  const FitResult& final_fit = g.snapped && g.snapped->snapped ? *g.snapped->snapped : g.fit;
+  grown.growth.axial_extent = AxialExtent(final_fit.primitive, grown.sample.points);
   return std::move(grown.growth);
 }
 

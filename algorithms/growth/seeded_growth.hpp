@@ -24,6 +24,7 @@
 // Thread-safety: one thread per neighbourhood.
 #pragma once
 
+#include <array>
 #include <optional>
 #include <span>
 #include <vector>
@@ -50,6 +51,10 @@ struct SeededGrowth {
   int refits = 0;
   bool drifted = false;  // growth stopped where a refit's scale jumped (surface_grower.hpp)
   double distance_tolerance = 0;
+  // Cylinders and cones: the least and greatest axial coordinate (along the final surface's
+  // axis_dir from its axis_point) of the region's fit sample, i.e. where the points end along the
+  // axis, as detection reports a primitive's `axial_extent` (a pipe is cut there).
+  std::optional<std::array<double, 2>> axial_extent;
 };
 
 // Grows a base surface from the points of `seed` cells over `neighbourhood`. kInvalidArgument

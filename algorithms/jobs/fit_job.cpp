@@ -241,6 +241,9 @@ JobResult FitReport(const SeedFit& fit) {
   j["refits"] = grown.refits;
   j["distance_tolerance"] = grown.distance_tolerance;
   j["seed_fit"] = FitJson(grown.seed_fit);
+  // As detection's primitives carry it, so `model from-fit --as pipe` cuts the pipe there.
+  if (grown.axial_extent)
+    j["axial_extent"] = nlohmann::json::array({(*grown.axial_extent)[0], (*grown.axial_extent)[1]});
   if (grown.snapped) AddSnapJson(*grown.snapped, j);
   return {j.dump(), SummaryOf(fit)};
 }

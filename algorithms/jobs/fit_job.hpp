@@ -35,7 +35,8 @@ Result<SeedFit> FitSeed(const TileStore& store, const ScanInfo& scan, const Para
 
 // The job's result of `fit`: the JSON `asbuilt fit --json` prints (the final fit — snapped when
 // a standard size was taken — with scan, frame, seed_cells, vertices, tiles_loaded, refits,
-// distance_tolerance, seed_fit, and for a snap standard and free), and the lines `asbuilt fit`
+// distance_tolerance, seed_fit, axial_extent for cylinders and cones, and for a snap standard and
+// free), and the lines `asbuilt fit`
 // prints.
 JobResult FitReport(const SeedFit& fit);
 

@@ -21,6 +21,7 @@ target_link_libraries(asbuilt_client
 add_library(asbuilt_server STATIC
   worker_pool.cpp
   access.cpp
+  render_calls.cpp
   wire_convert.cpp
   tile_stream.cpp
   job_runner.cpp

@@ -9,15 +9,12 @@
 #include <capnp/message.h>
 #include <kj/async.h>
 #include <kj/debug.h>
-#include <sys/mman.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
-#include <numbers>
 #include <optional>
 
 #include "engine/api/access.hpp"
@@ -25,6 +22,7 @@
 #include "engine/api/call_support.hpp"
 #include "engine/api/job_runner.hpp"
 #include "engine/api/model_calls.hpp"
+#include "engine/api/render_calls.hpp"
 #include "engine/api/tile_stream.hpp"
 #include "engine/api/wire_convert.hpp"
 #include "index/tile_grid.hpp"
@@ -36,56 +34,9 @@ namespace {
 
 using kj::Exception;
 
-// ------------------------------------------------------------------ in-memory output files
-
-// An anonymous memory file the engine's renderers write their PNG into by path, so the server
-// answers with exactly the bytes `asbuilt image` writes.
-class MemoryFile {
- public:
-  static Result<MemoryFile> Create(const char* name) {
-    const int fd = ::memfd_create(name, MFD_CLOEXEC);
-    if (fd < 0) return Status::IoError(std::string("memfd_create: ") + std::strerror(errno));
-    return MemoryFile(fd);
-  }
-  MemoryFile(MemoryFile&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
-  ~MemoryFile() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  std::string path() const { return "/proc/self/fd/" + std::to_string(fd_); }
-
-  Result<std::vector<std::uint8_t>> Read(std::uint64_t max_bytes) const {
-    struct stat st {};
-    if (::fstat(fd_, &st) != 0)
-      return Status::IoError(std::string("fstat: ") + std::strerror(errno));
-    const auto size = static_cast<std::uint64_t>(st.st_size);
-    if (size > max_bytes)
-      return Status::InvalidArgument("the image is " + MiB(size) + ", over the limit");
-    std::vector<std::uint8_t> bytes(size);
-    std::uint64_t at = 0;
-    while (at < size) {
-      const ssize_t n = ::pread(fd_, bytes.data() + at, size - at, static_cast<off_t>(at));
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) return Status::IoError(std::string("read back: ") + std::strerror(errno));
-      at += static_cast<std::uint64_t>(n);
-    }
-    return bytes;
-  }
-
- private:
-  explicit MemoryFile(int fd) : fd_(fd) {}
-  int fd_ = -1;
-};
-
-// Bytes a PNG of width × height pixels of `channels` bytes can take at most (deflate's stored
-// blocks add 5 bytes per 16 KiB; the filter adds a byte a row; chunks add the rest).
-std::uint64_t PngBound(std::uint64_t width, std::uint64_t height, std::uint64_t channels) {
-  const std::uint64_t raw = height * (width * channels + 1);
-  return raw + raw / 3000 + 4096;
-}
-
-Result<ScanInfo> LookUpScan(const TileStore& store, const std::string& scan) {
-  ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, ReadScans(store));
-  return FindScan(scans, scan);
+// The budget of one call: the answer limit, a worker's memory, the server's threads.
+CallBudget Budget(const ServerCore& core) {
+  return {core.options.limits.max_result_bytes, core.call_memory, core.options.threads};
 }
 
 // ------------------------------------------------------------------ calls
@@ -465,39 +416,21 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
     auto guard = Begin(context.getParams());
     auto query = ReadImageRequest(context.getParams().getRequest());
     if (!query.ok()) FailStatus(query.status());
-    struct Image {
-      std::vector<std::uint8_t> png;
-      ImageSize size;
-    };
     const ServerCore& core = core_;
     return Track(
-        OnWorker<Image>(
-            core_,
-            [&core, query = std::move(query).value()](const std::atomic<bool>&) -> Answer<Image> {
-              ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, LookUpScan(core.store, query.scan));
-              ImageOptions options = query.options;
-              const ImageSize size = options.size.width ? options.size : DefaultImageSize(scan);
-              const std::uint64_t max_bytes = core.options.limits.max_result_bytes;
-              const std::uint64_t bound =
-                  PngBound(size.width, size.height, PixelBytes(options.kind));
-              if (bound > max_bytes)
-                return Answer<Image>::TooLarge(
-                    "a " + std::to_string(size.width) + " x " + std::to_string(size.height) +
-                    " image may take " + MiB(bound) + ", over the server's per-call limit of " +
-                    MiB(max_bytes) + "; ask for a smaller size");
-              ASBUILT_ASSIGN_OR_RETURN(MemoryFile file, MemoryFile::Create("asbuilt-image"));
-              options.output = file.path();
-              options.memory_bytes = core.call_memory;
-              options.threads = core.options.threads;
-              ASBUILT_ASSIGN_OR_RETURN(const ImageSummary summary,
-                                       RenderImage(core.store, scan, options, nullptr));
-              Image image;
-              image.size = summary.size;
-              ASBUILT_ASSIGN_OR_RETURN(image.png, file.Read(max_bytes));
-              return image;
-            })
-            .then([context](Answer<Image>&& answer) mutable {
-              const Image image = answer.Take();
+        OnWorker<RenderedImage>(core_,
+                                [&core, query = std::move(query).value()](
+                                    const std::atomic<bool>&) -> Answer<RenderedImage> {
+                                  bool too_large = false;
+                                  auto image = ImageCall(core.store, query, Budget(core),
+                                                         &too_large);
+                                  if (too_large)
+                                    return Answer<RenderedImage>::TooLarge(
+                                        image.status().message());
+                                  return Answer<RenderedImage>(std::move(image));
+                                })
+            .then([context](Answer<RenderedImage>&& answer) mutable {
+              const RenderedImage image = answer.Take();
               auto result =
                   context.getResults(capnp::MessageSize{image.png.size() / 8 + 64, 0}).initImage();
               result.setPng(capnp::Data::Reader(image.png.data(), image.png.size()));
@@ -511,62 +444,28 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
     auto guard = Begin(context.getParams());
     auto query = ReadViewRequest(context.getParams().getRequest());
     if (!query.ok()) FailStatus(query.status());
-    struct View {
-      std::vector<std::uint8_t> png, pick_map;
-      std::uint32_t width = 0, height = 0;
-      double yaw = 0, pitch = 0, fov = 0;
-      std::uint64_t pixels_with_point = 0;
-    };
     const ServerCore& core = core_;
     return Track(
-        OnWorker<View>(
-            core_,
-            [&core, query = std::move(query).value()](const std::atomic<bool>&) -> Answer<View> {
-              ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, LookUpScan(core.store, query.scan));
-              ASBUILT_ASSIGN_OR_RETURN(const PerspectiveCamera camera, ViewCamera(query, scan));
-              const std::uint64_t max_bytes = core.options.limits.max_result_bytes;
-              std::uint64_t bound =
-                  PngBound(camera.width(), camera.height(), PixelBytes(query.options.kind));
-              if (query.pick_map)
-                bound += kPickMapHeaderBytes + std::uint64_t{camera.width()} * camera.height() * 12;
-              if (bound > max_bytes)
-                return Answer<View>::TooLarge(
-                    "a " + std::to_string(camera.width()) + " x " +
-                    std::to_string(camera.height()) + " view may take " + MiB(bound) +
-                    ", over the server's per-call limit of " + MiB(max_bytes));
-              ASBUILT_ASSIGN_OR_RETURN(MemoryFile png, MemoryFile::Create("asbuilt-view"));
-              ASBUILT_ASSIGN_OR_RETURN(MemoryFile pick, MemoryFile::Create("asbuilt-pick"));
-              ViewOptions options = query.options;
-              options.output = png.path();
-              if (query.pick_map) options.pick_map = pick.path();
-              options.memory_bytes = core.call_memory;
-              options.threads = core.options.threads;
-              ASBUILT_ASSIGN_OR_RETURN(const ViewSummary summary,
-                                       RenderView(core.store, scan, camera, options, nullptr));
-              View view;
-              ASBUILT_ASSIGN_OR_RETURN(view.png, png.Read(max_bytes));
-              if (query.pick_map) {
-                ASBUILT_ASSIGN_OR_RETURN(view.pick_map, pick.Read(max_bytes));
-              }
-              view.width = camera.width();
-              view.height = camera.height();
-              view.yaw = camera.yaw() * 180 / std::numbers::pi;
-              view.pitch = camera.pitch() * 180 / std::numbers::pi;
-              view.fov = camera.horizontal_fov() * 180 / std::numbers::pi;
-              view.pixels_with_point = summary.pixels_with_point;
-              return view;
-            })
-            .then([context](Answer<View>&& answer) mutable {
-              const View view = answer.Take();
+        OnWorker<RenderedView>(core_,
+                               [&core, query = std::move(query).value()](
+                                   const std::atomic<bool>&) -> Answer<RenderedView> {
+                                 bool too_large = false;
+                                 auto view = ViewCall(core.store, query, Budget(core), &too_large);
+                                 if (too_large)
+                                   return Answer<RenderedView>::TooLarge(view.status().message());
+                                 return Answer<RenderedView>(std::move(view));
+                               })
+            .then([context](Answer<RenderedView>&& answer) mutable {
+              const RenderedView view = answer.Take();
               const std::uint64_t words = (view.png.size() + view.pick_map.size()) / 8 + 64;
               auto result = context.getResults(capnp::MessageSize{words, 0}).initView();
               result.setPng(capnp::Data::Reader(view.png.data(), view.png.size()));
               result.setPickMap(capnp::Data::Reader(view.pick_map.data(), view.pick_map.size()));
               result.setWidth(view.width);
               result.setHeight(view.height);
-              result.setYawDeg(view.yaw);
-              result.setPitchDeg(view.pitch);
-              result.setFovDeg(view.fov);
+              result.setYawDeg(view.yaw_deg);
+              result.setPitchDeg(view.pitch_deg);
+              result.setFovDeg(view.fov_deg);
               result.setPixelsWithPoint(view.pixels_with_point);
             }),
         kj::mv(guard));
@@ -582,9 +481,7 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
             core_,
             [&store,
              query = std::move(query).value()](const std::atomic<bool>&) -> Answer<PickResult> {
-              ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, LookUpScan(store, query.scan));
-              ASBUILT_ASSIGN_OR_RETURN(const Vec3 ray, PickRay(query, scan));
-              return Answer<PickResult>(Pick(store, scan, ray, query.window, query.surface));
+              return Answer<PickResult>(PickCall(store, query));
             })
             .then([context](Answer<PickResult>&& answer) mutable {
               FillPick(answer.Take(), context.getResults().initPick());

@@ -488,25 +488,6 @@ Result<ViewQuery> ReadViewRequest(wire::ViewRequest::Reader request) {
   return query;
 }
 
-Result<PerspectiveCamera> ViewCamera(const ViewQuery& query, const ScanInfo& scan) {
-  if (query.by_angles)
-    return PerspectiveCamera::Create(query.yaw_deg * kRadian, query.pitch_deg * kRadian,
-                                     query.fov_deg * kRadian, query.width, query.height);
-  const std::uint32_t image_width = query.image_width ? query.image_width : scan.columns;
-  const std::uint32_t image_height = query.image_height ? query.image_height : scan.rows;
-  ASBUILT_ASSIGN_OR_RETURN(const ScanLattice lattice, ScanLattice::FromScan(scan));
-  ASBUILT_ASSIGN_OR_RETURN(const EquirectProjection image,
-                           EquirectProjection::Create(lattice, image_width, image_height));
-  ASBUILT_ASSIGN_OR_RETURN(
-      PerspectiveCamera camera,
-      PerspectiveCamera::FitRegion(image, query.corner0, query.corner1, query.width, query.height));
-  if (camera.width() > 65536 || camera.height() > 65536)
-    return Status::InvalidArgument("the region gives a view of " + std::to_string(camera.width()) +
-                                   " x " + std::to_string(camera.height()) +
-                                   " pixels; at most 65536 on a side");
-  return camera;
-}
-
 Result<PickQuery> ReadPickRequest(wire::PickRequest::Reader request) {
   PickQuery query;
   ASBUILT_ASSIGN_OR_RETURN(query.scan, ReadText(request.getScan(), "scan", kMaxNameBytes));
@@ -572,11 +553,6 @@ Result<PickQuery> ReadPickRequest(wire::PickRequest::Reader request) {
     query.surface = s;
   }
   return query;
-}
-
-Result<Vec3> PickRay(const PickQuery& query, const ScanInfo& scan) {
-  if (!query.by_pixel) return UnitDirection(query.direction);
-  return PixelRay(scan, query.pixel);
 }
 
 Result<MeshQuery> ReadMeshRequest(wire::MeshRequest::Reader request) {

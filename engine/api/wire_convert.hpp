@@ -11,6 +11,7 @@
 #include <span>
 
 #include "engine/api/asbuilt.capnp.h"
+#include "engine/api/render_calls.hpp"
 #include "engine/archive/archive_summary.hpp"
 #include "engine/imaging/image_render.hpp"
 #include "engine/imaging/pick.hpp"
@@ -63,37 +64,11 @@ Result<TilesQuery> ReadTilesRequest(wire::TilesRequest::Reader request);
 
 Result<PointQuery> ReadPointsRequest(wire::PointsRequest::Reader request);
 
-struct ImageQuery {
-  std::string scan;
-  ImageOptions options;  // without output, memory and threads
-};
 Result<ImageQuery> ReadImageRequest(wire::ImageRequest::Reader request);
 
-struct ViewQuery {
-  std::string scan;
-  ViewOptions options;  // without outputs, memory and threads
-  bool by_angles = true;
-  double yaw_deg = 0, pitch_deg = 0, fov_deg = 0;
-  std::uint32_t width = 0, height = 0;
-  PixelPos corner0, corner1;  // rect
-  std::uint32_t image_width = 0, image_height = 0;
-  bool pick_map = false;
-};
 Result<ViewQuery> ReadViewRequest(wire::ViewRequest::Reader request);
-// The camera of a view query on `scan`.
-Result<PerspectiveCamera> ViewCamera(const ViewQuery& query, const ScanInfo& scan);
 
-struct PickQuery {
-  std::string scan;
-  bool by_pixel = false;
-  Angles direction;  // radians
-  PixelRaySpec pixel;
-  int window = 2;
-  std::optional<BaseSurface> surface;
-};
 Result<PickQuery> ReadPickRequest(wire::PickRequest::Reader request);
-// The ray of a pick query on `scan`.
-Result<Vec3> PickRay(const PickQuery& query, const ScanInfo& scan);
 
 struct MeshQuery {
   std::string scan, layer;

@@ -2,6 +2,7 @@
 // of a wall, split by a flange, seen from 4 m.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -77,6 +78,22 @@ TEST_F(FitCli, PipeFitSnapsToNps8AndGrowsUpToTheFlange) {
   EXPECT_NEAR(j["axis_point"][2].get<double>(), 0.0, 0.002);  // scanner frame: z up from 1.5 m
   EXPECT_GT(j["tiles_loaded"].get<int>(), 0);
   EXPECT_GT(j["vertices"].get<int>(), 2000);
+  // Where the points end along the axis: at the flange and far along the pipe, in x.
+  ASSERT_TRUE(j.contains("axial_extent"));
+  std::vector<double> ends;
+  for (const auto& h : j["axial_extent"])
+    ends.push_back(j["axis_point"][0].get<double>() + h.get<double>() * axis[0].get<double>());
+  std::sort(ends.begin(), ends.end());
+  EXPECT_NEAR(ends[1], -0.015, 0.03);
+  EXPECT_LT(ends[0], -3.0);
+  // A pipe made from the fit is cut there (model from-fit takes a fit's JSON as a detection's).
+  std::ofstream(dir.Sub("left.json")) << left.out;
+  const auto pipe = Cli({"model", dir.Sub("a"), "from-fit", "--surface", dir.Sub("left.json"),
+                         "--as", "pipe", "--json"});
+  ASSERT_EQ(pipe.exit_code, 0) << pipe.err;
+  const auto made = nlohmann::json::parse(pipe.out)["features"][0];
+  EXPECT_EQ(made["type"], "pipe");
+  EXPECT_EQ(made["standard"]["size"], "NPS 8");
 
   // The region's mesh: the pipe left of the flange only.
   ASSERT_EQ(Cli({"export-mesh", dir.Sub("a"), "--scan", "0", "--region", dir.Sub("left.bin"), "-o",
