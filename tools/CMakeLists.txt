@@ -12,6 +12,14 @@ add_library(asbuilt_cli_lib STATIC
 )
 target_link_libraries(asbuilt_cli_lib PUBLIC asbuilt_algorithms asbuilt_job_table CLI11::CLI11 PRIVATE asbuilt_warnings)
 
+# The model's edits made from data (from-fit, connect) and the model functions of the query
+# server, shared by the CLI and the browser studio (tools/studio/).
+add_library(asbuilt_model_commands STATIC cli/model_make.cpp cli/model_api.cpp)
+target_link_libraries(asbuilt_model_commands
+  PUBLIC asbuilt_algorithms asbuilt_model asbuilt_model_construct asbuilt_model_solids
+         asbuilt_server
+  PRIVATE asbuilt_job_table nlohmann_json::nlohmann_json asbuilt_warnings)
+
 add_executable(asbuilt
   cli/main.cpp
   cli/exit_codes.cpp
@@ -44,13 +52,12 @@ add_executable(asbuilt
   cli/model_outlines.cpp
   cli/summary_print.cpp
   cli/cmd_serve.cpp
-  cli/model_api.cpp
   cli/cmd_query.cpp
   cli/query_jobs.cpp
   cli/query_model.cpp
   cli/cmd_bench.cpp
 )
-target_link_libraries(asbuilt PRIVATE asbuilt_server asbuilt_client asbuilt_io_bench)
+target_link_libraries(asbuilt PRIVATE asbuilt_server asbuilt_client asbuilt_io_bench asbuilt_model_commands)
 target_link_libraries(asbuilt PRIVATE asbuilt_cli_lib asbuilt_algorithms asbuilt_model
                                       asbuilt_model_construct asbuilt_model_solids asbuilt_update asbuilt_registration asbuilt_simulator CLI11::CLI11
                                       nlohmann_json::nlohmann_json asbuilt_warnings)

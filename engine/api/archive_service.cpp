@@ -418,17 +418,15 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
     if (!query.ok()) FailStatus(query.status());
     const ServerCore& core = core_;
     return Track(
-        OnWorker<RenderedImage>(core_,
-                                [&core, query = std::move(query).value()](
-                                    const std::atomic<bool>&) -> Answer<RenderedImage> {
-                                  bool too_large = false;
-                                  auto image = ImageCall(core.store, query, Budget(core),
-                                                         &too_large);
-                                  if (too_large)
-                                    return Answer<RenderedImage>::TooLarge(
-                                        image.status().message());
-                                  return Answer<RenderedImage>(std::move(image));
-                                })
+        OnWorker<RenderedImage>(
+            core_,
+            [&core,
+             query = std::move(query).value()](const std::atomic<bool>&) -> Answer<RenderedImage> {
+              bool too_large = false;
+              auto image = ImageCall(core.store, query, Budget(core), &too_large);
+              if (too_large) return Answer<RenderedImage>::TooLarge(image.status().message());
+              return Answer<RenderedImage>(std::move(image));
+            })
             .then([context](Answer<RenderedImage>&& answer) mutable {
               const RenderedImage image = answer.Take();
               auto result =
@@ -476,17 +474,15 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
     auto query = ReadPickRequest(context.getParams().getRequest());
     if (!query.ok()) FailStatus(query.status());
     const TileStore& store = core_.store;
-    return Track(
-        OnWorker<PickResult>(
-            core_,
-            [&store,
-             query = std::move(query).value()](const std::atomic<bool>&) -> Answer<PickResult> {
-              return Answer<PickResult>(PickCall(store, query));
-            })
-            .then([context](Answer<PickResult>&& answer) mutable {
-              FillPick(answer.Take(), context.getResults().initPick());
-            }),
-        kj::mv(guard));
+    return Track(OnWorker<PickResult>(core_,
+                                      [&store, query = std::move(query).value()](
+                                          const std::atomic<bool>&) -> Answer<PickResult> {
+                                        return Answer<PickResult>(PickCall(store, query));
+                                      })
+                     .then([context](Answer<PickResult>&& answer) mutable {
+                       FillPick(answer.Take(), context.getResults().initPick());
+                     }),
+                 kj::mv(guard));
   }
 
   kj::Promise<void> visitors(VisitorsContext context) override {

@@ -202,9 +202,9 @@ TEST_F(FitCli, ASnapThatFindsNoSizeSaysTheNearestAndTheToleranceWidensIt) {
       Cli({"fit", dir.Sub("a"), "--scan", "0", "--seed-direction", "110.56,90", "--radius-deg", "1",
            "--type", "cylinder", "--standard", "jis", "--snap-tolerance", "0.0001"});
   EXPECT_NE(text.out.find("no size within"), std::string::npos) << text.out;
-  const auto wide = Cli({"fit", dir.Sub("a"), "--scan", "0", "--seed-direction", "110.56,90",
-                         "--radius-deg", "1", "--type", "cylinder", "--standard", "jis",
-                         "--snap-tolerance", "0.004", "--json"});
+  const auto wide =
+      Cli({"fit", dir.Sub("a"), "--scan", "0", "--seed-direction", "110.56,90", "--radius-deg", "1",
+           "--type", "cylinder", "--standard", "jis", "--snap-tolerance", "0.004", "--json"});
   ASSERT_EQ(wide.exit_code, 0) << wide.err;
   EXPECT_EQ(nlohmann::json::parse(wide.out)["standard"]["name"], "200A");
 }
