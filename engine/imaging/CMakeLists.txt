@@ -9,6 +9,7 @@ add_library(asbuilt_imaging STATIC
   pick.cpp
   pick_ray.cpp
   image_pyramid.cpp
+  pyramid_tile.cpp
 )
 target_link_libraries(asbuilt_imaging PUBLIC asbuilt_run asbuilt_tiles asbuilt_index
                                       PRIVATE TBB::tbb PNG::PNG asbuilt_warnings)

@@ -88,8 +88,8 @@ Result<std::unique_ptr<CellWindow>> CellWindow::Open(const TileStore& store, con
                              LayerComplete(reader->snapshot(), scan, layers::kLabels, "detect"));
     if (!complete)
       return Status::BadInput("scan " + std::to_string(scan.id) +
-                                     ": layer 'labels' was not written to the end; rerun "
-                                     "asbuilt detect");
+                              ": layer 'labels' was not written to the end; rerun "
+                              "asbuilt detect");
   }
   std::unique_ptr<CellWindow> window(new CellWindow(std::move(reader), std::move(options)));
   window->needs_normals_ = needs_normals;

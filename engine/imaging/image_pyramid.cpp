@@ -237,6 +237,22 @@ Result<PyramidPlan> PlanImagePyramid(const ScanInfo& scan, const PyramidOptions&
   return plan;
 }
 
+void PyramidCells(const ScanLattice& lattice, int zoom, std::uint64_t x0,
+                  std::vector<double>& columns, std::uint64_t y0, std::vector<double>& rows) {
+  const std::uint64_t n = web_map::LevelSize(zoom);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    const double x = static_cast<double>((x0 + i) % n) + 0.5;
+    const CellPos cell = lattice.CellAt(web_map::AnglesAt(zoom, {x, 0.5}));
+    columns[i] = lattice.Contains({cell.column, 0}) ? cell.column : nan;
+  }
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const double y = static_cast<double>(y0 + i) + 0.5;
+    const CellPos cell = lattice.CellAt(web_map::AnglesAt(zoom, {0.5, y}));
+    rows[i] = cell.row >= -0.5 && cell.row < lattice.rows() - 0.5 ? cell.row : nan;
+  }
+}
+
 Result<PyramidSummary> WriteImagePyramid(const TileStore& store, const ScanInfo& scan,
                                          const PyramidOptions& options, const PyramidPlan& plan,
                                          ProgressReporter* progress) {
@@ -246,20 +262,10 @@ Result<PyramidSummary> WriteImagePyramid(const TileStore& store, const ScanInfo&
   // The deepest zoom's pixels over its rectangle as grid columns and rows (separable: x ↔
   // azimuth, y ↔ zenith).
   const PyramidLevel& deepest = plan.levels.back();
-  const std::uint64_t n = web_map::LevelSize(plan.max_zoom);
   std::vector<double> columns(std::size_t{deepest.columns} * kTile),
       rows(std::size_t{deepest.rows} * kTile);
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (std::size_t i = 0; i < columns.size(); ++i) {
-    const double x = static_cast<double>((std::uint64_t{deepest.x0} * kTile + i) % n) + 0.5;
-    const CellPos cell = lattice.CellAt(web_map::AnglesAt(plan.max_zoom, {x, 0.5}));
-    columns[i] = lattice.Contains({cell.column, 0}) ? cell.column : nan;
-  }
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    const double y = static_cast<double>(std::uint64_t{deepest.y0} * kTile + i) + 0.5;
-    const CellPos cell = lattice.CellAt(web_map::AnglesAt(plan.max_zoom, {0.5, y}));
-    rows[i] = cell.row >= -0.5 && cell.row < lattice.rows() - 0.5 ? cell.row : nan;
-  }
+  PyramidCells(lattice, plan.max_zoom, std::uint64_t{deepest.x0} * kTile, columns,
+               std::uint64_t{deepest.y0} * kTile, rows);
   CellWindowOptions window_options;
   window_options.channels = {CellChannel::kLogIntensity};
   window_options.budget_bytes = options.memory_bytes - plan.band_bytes;

@@ -23,6 +23,7 @@
 #include "engine/imaging/cell_window.hpp"
 #include "engine/imaging/image_shading.hpp"
 #include "engine/run/progress.hpp"
+#include "index/projection.hpp"
 #include "storage/archive_meta.hpp"
 #include "storage/tile_store.hpp"
 
@@ -64,6 +65,13 @@ struct PyramidSummary {
   std::uint64_t peak_window_bytes = 0;
   Shading shading;
 };
+
+// The grid column and row (cell coordinates, NaN outside the scan's lattice) of the centre of each
+// pixel of zoom `zoom`: columns of pixels x0, x0 + 1, … (modulo the level's width, so a range may
+// cross the seam) and rows y0, y0 + 1, …; what the pyramid samples, and a tile served on demand
+// (pyramid_tile.hpp) with it.
+void PyramidCells(const ScanLattice& lattice, int zoom, std::uint64_t x0,
+                  std::vector<double>& columns, std::uint64_t y0, std::vector<double>& rows);
 
 // Writes the pyramid of `plan` (PlanImagePyramid of the same scan and options). kIoError when the
 // directory or a tile cannot be written; others as RenderImage.

@@ -97,6 +97,7 @@ Result<std::unique_ptr<PngWriter>> PngWriter::Create(const std::string& path, st
   if (!s.png || !s.info) return Status::Internal("libpng could not allocate its state");
   const int colour_type = colour == PngColour::kGrey        ? PNG_COLOR_TYPE_GRAY
                           : colour == PngColour::kGreyAlpha ? PNG_COLOR_TYPE_GRAY_ALPHA
+                          : colour == PngColour::kRgbAlpha  ? PNG_COLOR_TYPE_RGB_ALPHA
                                                             : PNG_COLOR_TYPE_RGB;
   if (!StartImage(s.png, s.info, s.file, width, height, colour_type, compression))
     return Status::IoError(path + ": " + s.message);

@@ -15,7 +15,7 @@
 
 namespace asbuilt {
 
-enum class PngColour : std::uint8_t { kGrey = 1, kGreyAlpha = 2, kRgb = 3 };
+enum class PngColour : std::uint8_t { kGrey = 1, kGreyAlpha = 2, kRgb = 3, kRgbAlpha = 4 };
 
 // Images are PNG: a name ending in another image extension (x.jpg) would promise bytes it does
 // not hold. kInvalidArgument for a name with an extension other than .png (any case); "-" and
