@@ -12,10 +12,12 @@ add_library(asbuilt_cli_lib STATIC
 )
 target_link_libraries(asbuilt_cli_lib PUBLIC asbuilt_algorithms asbuilt_job_table CLI11::CLI11 PRIVATE asbuilt_warnings)
 
-# The model's edits made from data (from-fit, connect) and the model functions of the query
-# server, shared by the CLI and the browser studio (tools/studio/).
-add_library(asbuilt_model_commands STATIC cli/model_make.cpp cli/model_api.cpp)
-target_link_libraries(asbuilt_model_commands
+# The plain functions behind CLI commands that the browser studio (tools/studio/) calls too: the
+# model's edits made from data (from-fit, connect), the model functions of the query server, the
+# pick document, the model's outlines.
+add_library(asbuilt_cli_calls STATIC cli/model_make.cpp cli/model_api.cpp cli/pick_json.cpp
+                                     cli/model_outlines.cpp)
+target_link_libraries(asbuilt_cli_calls
   PUBLIC asbuilt_algorithms asbuilt_model asbuilt_model_construct asbuilt_model_solids
          asbuilt_server
   PRIVATE asbuilt_job_table nlohmann_json::nlohmann_json asbuilt_warnings)
@@ -49,7 +51,6 @@ add_executable(asbuilt
   cli/cmd_export_model.cpp
   cli/cmd_check_solid.cpp
   cli/cmd_mesh_to_solid.cpp
-  cli/model_outlines.cpp
   cli/summary_print.cpp
   cli/cmd_serve.cpp
   cli/cmd_query.cpp
@@ -57,7 +58,7 @@ add_executable(asbuilt
   cli/query_model.cpp
   cli/cmd_bench.cpp
 )
-target_link_libraries(asbuilt PRIVATE asbuilt_server asbuilt_client asbuilt_io_bench asbuilt_model_commands)
+target_link_libraries(asbuilt PRIVATE asbuilt_server asbuilt_client asbuilt_io_bench asbuilt_cli_calls)
 target_link_libraries(asbuilt PRIVATE asbuilt_cli_lib asbuilt_algorithms asbuilt_model
                                       asbuilt_model_construct asbuilt_model_solids asbuilt_update asbuilt_registration asbuilt_simulator CLI11::CLI11
                                       nlohmann_json::nlohmann_json asbuilt_warnings)

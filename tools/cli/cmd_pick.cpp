@@ -3,13 +3,13 @@
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
-#include <nlohmann/json.hpp>
 #include <numbers>
 
 #include "engine/imaging/image_render.hpp"
 #include "engine/imaging/pick.hpp"
 #include "engine/imaging/pick_ray.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/pick_json.hpp"
 #include "tools/cli/surface_file.hpp"
 
 namespace asbuilt::cli {
@@ -45,10 +45,6 @@ Result<Vec3> PixelRayOf(const PickCliOptions& o, const ScanInfo& scan) {
     spec.fov_deg = *o.fov;
   }
   return PixelRay(scan, spec);
-}
-
-nlohmann::json Triple(const Vec3& v) {
-  return nlohmann::json::array({v[0], v[1], v[2]});
 }
 
 }  // namespace
@@ -97,31 +93,8 @@ void AddPickCommand(CLI::App& app, Invocation& invocation) {
                                   std::to_string(pick.angles.azimuth / kRadian) + "°, zenith " +
                                   std::to_string(pick.angles.zenith / kRadian) + "° in scan " +
                                   std::to_string(scan.id));
-        nlohmann::json out;
-        if (pick.point) {
-          out["scanner"] = Triple(pick.point->position);
-          out["world"] = Triple(pick.world);
-          out["range"] = pick.point->range;
-          out["intensity"] = pick.point->intensity;
-          out["cell"] = {pick.point->cell.column, pick.point->cell.row};
-        } else {
-          out["scanner"] = out["world"] = out["range"] = out["intensity"] = out["cell"] = nullptr;
-        }
-        out["ray"] = Triple(pick.ray);
-        out["azimuth"] = pick.angles.azimuth / kRadian;
-        out["zenith"] = pick.angles.zenith / kRadian;
-        if (surface) {
-          if (pick.surface_distance)
-            out["surface"] = {
-                {"type", surface->type == BaseSurface::Type::kPlane ? "plane" : "cylinder"},
-                {"scanner", Triple(pick.surface_scanner)},
-                {"world", Triple(pick.surface_world)},
-                {"distance", *pick.surface_distance}};
-          else
-            out["surface"] = nullptr;  // the ray misses the surface
-        }
         if (o.json) {
-          std::printf("%s\n", out.dump().c_str());
+          std::printf("%s\n", PickJson(pick, surface).c_str());
           return Status::Ok();
         }
         if (pick.point) {

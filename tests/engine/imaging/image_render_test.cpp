@@ -9,11 +9,13 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <numbers>
 #include <set>
 
 #include "engine/imaging/image_pyramid.hpp"
 #include "engine/imaging/pick.hpp"
+#include "engine/imaging/pyramid_tile.hpp"
 #include "engine/imaging/view_render.hpp"
 #include "index/perspective.hpp"
 #include "index/tile_grid.hpp"
@@ -561,6 +563,60 @@ TEST(ImageRender, PyramidCoversTheScansExtentAcrossTheAzimuthSeam) {
     EXPECT_EQ(TilesOn(options.directory, zoom), parents) << "zoom " << zoom;
   }
   EXPECT_LE(summary->tiles_written, plan->tiles());
+}
+
+TEST(ImageRender, APyramidTileOnDemandIsTheTileThePyramidWritesAtItsDeepestZoom) {
+  // The seam scan above: zoom 5's tiles on both sides of x = 0, each asked for on its own.
+  Fixture f;
+  f.scan.columns = 40;
+  f.scan.rows = 30;
+  f.scan.azimuth_wraps = false;
+  f.scan.azimuth_start = 170.25 * kDeg;
+  f.scan.azimuth_step = 0.5 * kDeg;
+  f.scan.zenith_start = 60.5 * kDeg;
+  f.scan.zenith_step = 1 * kDeg;
+  f.Build();
+  auto store = f.Open();
+  PyramidOptions options;
+  options.directory = f.dir.Sub("pyramid");
+  options.max_zoom = 5;
+  const auto plan = PlanImagePyramid(f.scan, options);
+  ASSERT_TRUE(plan.ok()) << plan.status().ToString();
+  const auto summary = WriteImagePyramid(*store, f.scan, options, *plan, nullptr);
+  ASSERT_TRUE(summary.ok()) << summary.status().ToString();
+  const auto written = TilesOn(options.directory, 5);
+  ASSERT_GE(written.size(), 2u);
+  const PyramidLevel& deepest = plan->levels.back();
+  std::size_t compared = 0;
+  for (std::uint32_t ty = deepest.y0; ty < deepest.y0 + deepest.rows; ++ty)
+    for (std::uint32_t t = 0; t < deepest.columns; ++t) {
+      const std::uint32_t tx = (deepest.x0 + t) % 32;
+      const auto tile = RenderPyramidTile(*store, f.scan, summary->shading, {5, tx, ty});
+      ASSERT_TRUE(tile.ok()) << tile.status().ToString();
+      ASSERT_EQ(tile->has_value(), written.count({tx, ty}) > 0) << tx << "/" << ty;
+      if (!tile->has_value()) continue;
+      std::ifstream in(
+          options.directory + "/5/" + std::to_string(tx) + "/" + std::to_string(ty) + ".png",
+          std::ios::binary);
+      const std::vector<std::uint8_t> file((std::istreambuf_iterator<char>(in)),
+                                           std::istreambuf_iterator<char>());
+      EXPECT_EQ(**tile, file) << tx << "/" << ty;
+      ++compared;
+    }
+  EXPECT_EQ(compared, written.size());
+  // Far from the scan: no tile, and nothing read; outside the level: an error naming it.
+  const auto empty = RenderPyramidTile(*store, f.scan, summary->shading, {5, 16, 16});
+  ASSERT_TRUE(empty.ok());
+  EXPECT_FALSE(empty->has_value());
+  const auto outside = RenderPyramidTile(*store, f.scan, summary->shading, {2, 4, 0});
+  ASSERT_FALSE(outside.ok());
+  EXPECT_NE(outside.status().message().find("outside zoom 2"), std::string::npos);
+  // Range, as grey + alpha, has returns where the reflectance has.
+  const auto range_shading = ComputeShading(*store, f.scan, ImageKind::kRange, std::nullopt, 0);
+  ASSERT_TRUE(range_shading.ok());
+  const auto [rx, ry] = *written.begin();
+  const auto range = RenderPyramidTile(*store, f.scan, *range_shading, {5, rx, ry});
+  ASSERT_TRUE(range.ok() && range->has_value());
 }
 
 TEST(ImageRender, PyramidPlanRefusesBandsBeyondTheMemoryAndNamesAZoomThatFits) {
