@@ -42,18 +42,31 @@ Result<std::string> HistoryDocument(const TileStore& store, const ModelFunctions
   return functions.history_json(head, versions);
 }
 
-Result<std::string> EditModel(TileStore& store, const std::string& archive,
-                              const ModelFunctions& functions, std::string_view json) {
-  if (!functions.edit_from_json || !functions.version_json) return Missing("editModel");
+Result<AppliedEdit> ApplyEdit(TileStore& store, const std::string& archive, const EditMaker& make) {
   ASBUILT_ASSIGN_OR_RETURN(const ArchiveLock lock, ArchiveLock::Acquire(archive, "model"));
   ModelHead head;
+  FeatureModel model;
   {
     ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, store.Snapshot());
     ASBUILT_ASSIGN_OR_RETURN(head, ReadModelHead(snapshot));
+    ASBUILT_ASSIGN_OR_RETURN(model, ReadModel(snapshot, std::nullopt));
   }  // closed: the edit may grow the map
-  ASBUILT_ASSIGN_OR_RETURN(const ModelEdit edit, functions.edit_from_json(json, head));
-  ASBUILT_ASSIGN_OR_RETURN(const ModelVersion version, ApplyModelEdit(store, edit));
-  return VersionAnswer(functions, "version", version, version.id);
+  AppliedEdit applied;
+  ASBUILT_ASSIGN_OR_RETURN(applied.edit, make(model, head));
+  ASBUILT_ASSIGN_OR_RETURN(applied.version, ApplyModelEdit(store, applied.edit));
+  return applied;
+}
+
+Result<std::string> EditModel(TileStore& store, const std::string& archive,
+                              const ModelFunctions& functions, std::string_view json) {
+  if (!functions.edit_from_json || !functions.version_json) return Missing("editModel");
+  ASBUILT_ASSIGN_OR_RETURN(
+      const AppliedEdit applied,
+      ApplyEdit(store, archive,
+                [&](const FeatureModel&, const ModelHead& head) -> Result<ModelEdit> {
+                  return functions.edit_from_json(json, head);
+                }));
+  return VersionAnswer(functions, "version", applied.version, applied.version.id);
 }
 
 Result<std::string> UndoRedoModel(TileStore& store, const std::string& archive,

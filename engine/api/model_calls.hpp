@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,6 +25,20 @@ namespace asbuilt::api {
 Result<std::string> ModelDocument(const TileStore& store, const ModelFunctions& functions,
                                   std::optional<std::uint64_t> version);
 Result<std::string> HistoryDocument(const TileStore& store, const ModelFunctions& functions);
+
+// Builds an edit from the model at the head and its head record (for new ids).
+using EditMaker =
+    std::function<Result<ModelEdit>(const FeatureModel& model, const ModelHead& head)>;
+
+struct AppliedEdit {
+  ModelEdit edit;
+  ModelVersion version;
+};
+
+// Takes the archive lock as `asbuilt model` does, reads the head model, builds the edit with
+// `make` and writes it as one version (the store validates it whole first). Every edit of the
+// query server and of the studio goes through here.
+Result<AppliedEdit> ApplyEdit(TileStore& store, const std::string& archive, const EditMaker& make);
 
 // {"version": {the version written}, "head": id}.
 Result<std::string> EditModel(TileStore& store, const std::string& archive,
