@@ -22,6 +22,9 @@ target_link_libraries(asbuilt_cli_calls
          asbuilt_server
   PRIVATE asbuilt_job_table nlohmann_json::nlohmann_json asbuilt_warnings)
 
+# The browser modeller (tools/studio/README.md).
+add_subdirectory(studio)
+
 add_executable(asbuilt
   cli/main.cpp
   cli/exit_codes.cpp
@@ -53,13 +56,15 @@ add_executable(asbuilt
   cli/cmd_mesh_to_solid.cpp
   cli/summary_print.cpp
   cli/cmd_serve.cpp
+  cli/cmd_studio.cpp
   cli/cmd_query.cpp
   cli/query_jobs.cpp
   cli/query_model.cpp
   cli/cmd_bench.cpp
 )
-target_link_libraries(asbuilt PRIVATE asbuilt_server asbuilt_client asbuilt_io_bench asbuilt_cli_calls)
+target_link_libraries(asbuilt PRIVATE asbuilt_server asbuilt_client asbuilt_io_bench asbuilt_cli_calls asbuilt_studio)
 target_link_libraries(asbuilt PRIVATE asbuilt_cli_lib asbuilt_algorithms asbuilt_model
                                       asbuilt_model_construct asbuilt_model_solids asbuilt_update asbuilt_registration asbuilt_simulator CLI11::CLI11
                                       nlohmann_json::nlohmann_json asbuilt_warnings)
-target_compile_definitions(asbuilt PRIVATE ASBUILT_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(asbuilt PRIVATE ASBUILT_VERSION="${PROJECT_VERSION}"
+                                          ASBUILT_STUDIO_WEB_DIR="${ASBUILT_STUDIO_WEB_DIR}")

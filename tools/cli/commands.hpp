@@ -18,6 +18,7 @@ void AddViewCommand(CLI::App& app, Invocation& invocation);
 void AddPickCommand(CLI::App& app, Invocation& invocation);
 void AddTilesCommand(CLI::App& app, Invocation& invocation);
 void AddServeCommand(CLI::App& app, Invocation& invocation);
+void AddStudioCommand(CLI::App& app, Invocation& invocation);
 void AddQueryCommand(CLI::App& app, Invocation& invocation);
 void AddExportMeshCommand(CLI::App& app, Invocation& invocation);
 void AddFitCommand(CLI::App& app, Invocation& invocation);

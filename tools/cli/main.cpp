@@ -43,6 +43,7 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddMeshToSolidCommand,
     asbuilt::cli::AddSimulateCommand,
     asbuilt::cli::AddServeCommand,
+    asbuilt::cli::AddStudioCommand,
     asbuilt::cli::AddQueryCommand,
     asbuilt::cli::AddBenchCommand,
 };

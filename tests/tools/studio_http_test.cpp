@@ -1,0 +1,318 @@
+// `asbuilt studio` over HTTP as the page calls it (cpp-httplib's client, no curl), on a simulated
+// pipe rack (tools/studio/web/test/pipe_rack.json: two NPS 8 lines and an elbow, a riser): writes
+// need the token (401 without, 403 wrong or read-only), oversized and malformed bodies are refused
+// with a message, a flood is cut by the call limit, and every answer equals what the CLI writes
+// or prints — the image's and a tile's bytes, a pick, a fit, the features from-fit, connect and
+// copy make, undo, and the STEP export.
+#include <gtest/gtest.h>
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wold-style-cast"
+#pragma GCC diagnostic ignored "-Wshadow"
+#pragma GCC diagnostic ignored "-Wpedantic"
+#include <httplib.h>
+#pragma GCC diagnostic pop
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <regex>
+#include <thread>
+
+#include "index/projection.hpp"
+#include "tests/support/server_process.hpp"
+#include "tests/support/temp_dir.hpp"
+#include "tests/tools/cli_runner.hpp"
+
+namespace asbuilt {
+namespace {
+
+using nlohmann::json;
+using testing::Cli;
+using testing::ServerProcess;
+using testing::TempDir;
+
+constexpr const char* kToken = "studio-token-of-sixteen-bytes";
+constexpr double kDegree = std::numbers::pi / 180;
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// The STEP header's time stamp is the one thing two exports of one model differ by.
+std::string WithoutTimeStamp(std::string step) {
+  return std::regex_replace(step, std::regex(R"(FILE_NAME\('([^']*)','[^']*')"),
+                            "FILE_NAME('$1','')");
+}
+
+// The web-map pixel of zoom 3 (the 1440-column scan's pyramid zoom) seen towards a direction.
+PixelPos WebPixel(double azimuth_deg, double zenith_deg) {
+  return web_map::PixelAt(3, {azimuth_deg * kDegree, zenith_deg * kDegree});
+}
+
+// The seed rectangle of a fit between two directions, as the page sends it.
+std::string SeedQuery(double az0, double zen0, double az1, double zen1) {
+  const PixelPos a = WebPixel(az0, zen0), b = WebPixel(az1, zen1);
+  return "/api/fit?scan=0&zoom=3&x0=" + std::to_string(a.x) + "&y0=" + std::to_string(a.y) +
+         "&x1=" + std::to_string(b.x) + "&y1=" + std::to_string(b.y);
+}
+
+class StudioHttp : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    const auto made =
+        testing::SimulateScan(*dir_, {.scene = ASBUILT_STUDIO_SCENE, .visitors = {"normals"}});
+    ASSERT_EQ(made.exit_code, 0) << made.err;
+    std::ofstream(dir_->Sub("token")) << kToken << "\n";
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+
+  std::unique_ptr<ServerProcess> Studio(const std::string& archive, bool writable,
+                                        std::vector<std::string> more = {}) {
+    std::vector<std::string> argv{ASBUILT_CLI, "studio", archive, "--listen", "127.0.0.1:0"};
+    if (writable) argv.insert(argv.end(), {"--writable", "--token-file", dir_->Sub("token")});
+    argv.insert(argv.end(), more.begin(), more.end());
+    return std::make_unique<ServerProcess>(argv, dir_->Sub("studio.err"));
+  }
+  static std::unique_ptr<httplib::Client> Client(const ServerProcess& server) {
+    const std::string& address = server.address();
+    const auto colon = address.rfind(':');
+    auto client = std::make_unique<httplib::Client>(address.substr(0, colon),
+                                                    std::stoi(address.substr(colon + 1)));
+    client->set_read_timeout(120, 0);
+    return client;
+  }
+  static httplib::Headers Bearer(const std::string& token) {
+    return {{"Authorization", "Bearer " + token}};
+  }
+  // A copy of the simulated archive, for a test that writes.
+  std::string CopyArchive(const std::string& name) {
+    std::filesystem::copy(dir_->Sub("a"), dir_->Sub(name),
+                          std::filesystem::copy_options::recursive);
+    return dir_->Sub(name);
+  }
+
+  static TempDir* dir_;
+};
+
+TempDir* StudioHttp::dir_ = nullptr;
+
+TEST_F(StudioHttp, WritesNeedTheTokenAndAReadOnlyStudioRefusesThemAll) {
+  auto writable = Studio(CopyArchive("tokens"), true);
+  auto client = Client(*writable);
+  for (const std::string path : {"/api/model/undo", "/api/model/copy", "/api/no-such-call"}) {
+    for (const std::string method : {"POST", "PUT", "PATCH", "DELETE"}) {
+      const auto send = [&](const httplib::Headers& headers) {
+        if (method == "POST") return client->Post(path.c_str(), headers, "{}", "application/json");
+        if (method == "PUT") return client->Put(path.c_str(), headers, "{}", "application/json");
+        if (method == "PATCH")
+          return client->Patch(path.c_str(), headers, "{}", "application/json");
+        return client->Delete(path.c_str(), headers, "{}", "application/json");
+      };
+      const auto none = send({});
+      ASSERT_TRUE(none) << method << " " << path;
+      EXPECT_EQ(none->status, 401) << method << " " << path;
+      EXPECT_EQ(none->get_header_value("WWW-Authenticate"), "Bearer");
+      EXPECT_NE(none->body.find("Authorization: Bearer"), std::string::npos) << none->body;
+      const auto wrong = send(Bearer("not-the-token-of-this-studio"));
+      EXPECT_EQ(wrong->status, 403) << method << " " << path;
+      EXPECT_NE(wrong->body.find("wrong token"), std::string::npos) << wrong->body;
+    }
+  }
+  // With the token: the API answers (nothing to undo yet is its own refusal, not an auth one).
+  const auto undo = client->Post("/api/model/undo", Bearer(kToken), "{}", "application/json");
+  EXPECT_NE(undo->status, 401);
+  EXPECT_NE(undo->status, 403);
+  const auto scans = client->Get("/api/scans");
+  ASSERT_EQ(scans->status, 200);
+  EXPECT_EQ(json::parse(scans->body)["scans"][0]["pyramid"]["max_zoom"], 3);
+
+  auto read_only = Studio(dir_->Sub("a"), false);
+  auto reader = Client(*read_only);
+  EXPECT_EQ(reader->Post("/api/model/undo", "{}", "application/json")->status, 401);
+  const auto refused = reader->Post("/api/model/undo", Bearer(kToken), "{}", "application/json");
+  EXPECT_EQ(refused->status, 403);
+  EXPECT_NE(refused->body.find("read-only"), std::string::npos) << refused->body;
+  EXPECT_EQ(reader->Get("/api/server")->status, 200);
+  // A page of another site reaching the loopback port by DNS rebinding names another host.
+  const auto rebound = reader->Get("/api/scans", {{"Host", "attacker.example"}});
+  EXPECT_EQ(rebound->status, 403);
+  // Writable without a token is refused at the start.
+  const auto no_token = Cli({"studio", dir_->Sub("a"), "--listen", "127.0.0.1:0", "--writable"});
+  EXPECT_EQ(no_token.exit_code, 1);
+  EXPECT_NE(no_token.err.find("--token-file"), std::string::npos) << no_token.err;
+}
+
+TEST_F(StudioHttp, OversizedAndMalformedBodiesAreRefusedWithAMessage) {
+  auto studio = Studio(CopyArchive("bodies"), true, {"--max-body", "4K"});
+  auto client = Client(*studio);
+  const auto big =
+      client->Post("/api/model/copy", Bearer(kToken), std::string(8192, ' '), "application/json");
+  ASSERT_TRUE(big);
+  EXPECT_EQ(big->status, 413);
+  EXPECT_NE(big->body.find("over the studio's limit of 4096 bytes"), std::string::npos)
+      << big->body;
+  const auto garbage =
+      client->Post("/api/model/copy", Bearer(kToken), "{\"ids\": [1", "application/json");
+  EXPECT_EQ(garbage->status, 400);
+  EXPECT_NE(garbage->body.find("not valid JSON"), std::string::npos) << garbage->body;
+  const auto wrong_type =
+      client->Post("/api/model/connect", Bearer(kToken), R"({"ids": "1,2"})", "application/json");
+  EXPECT_EQ(wrong_type->status, 400);
+  EXPECT_NE(wrong_type->body.find("ids: not an array"), std::string::npos) << wrong_type->body;
+  const auto bad_number = client->Get("/api/pick?scan=0&azimuth=east&zenith=90");
+  EXPECT_EQ(bad_number->status, 400);
+  EXPECT_NE(bad_number->body.find("azimuth"), std::string::npos) << bad_number->body;
+  EXPECT_EQ(client->Get("/api/no-such-call")->status, 404);
+  // The studio lives on.
+  EXPECT_EQ(client->Get("/api/server")->status, 200);
+}
+
+TEST_F(StudioHttp, AFloodIsCutByTheCallLimit) {
+  auto studio = Studio(dir_->Sub("a"), false, {"--max-calls", "2"});
+  std::atomic<int> served{0}, refused{0}, other{0};
+  std::vector<std::thread> flood;
+  for (int i = 0; i < 24; ++i)
+    flood.emplace_back([&] {
+      auto client = Client(*studio);
+      const auto r = client->Get("/api/image?scan=0&size=2880x1200&kind=range");
+      if (r && r->status == 200)
+        ++served;
+      else if (r && r->status == 503 && r->body.find("--max-calls") != std::string::npos)
+        ++refused;
+      else
+        ++other;
+    });
+  for (std::thread& t : flood)
+    t.join();
+  EXPECT_GT(served.load(), 0);
+  EXPECT_GT(refused.load(), 0);
+  EXPECT_EQ(other.load(), 0);
+  EXPECT_EQ(Client(*studio)->Get("/api/scans")->status, 200);  // served again once it passed
+}
+
+TEST_F(StudioHttp, ImagesTilesAndPicksAreWhatTheCliWritesAndPrints) {
+  auto studio = Studio(dir_->Sub("a"), false);
+  auto client = Client(*studio);
+  for (const std::string kind : {"reflectance", "range", "normals"}) {
+    const std::string png = dir_->Sub(kind + ".png");
+    ASSERT_EQ(Cli({"image", dir_->Sub("a"), "--scan", "0", "--kind", kind, "-o", png}).exit_code,
+              0);
+    const auto image = client->Get(("/api/image?scan=0&kind=" + kind).c_str());
+    ASSERT_EQ(image->status, 200) << image->body;
+    EXPECT_EQ(image->get_header_value("Content-Type"), "image/png");
+    EXPECT_EQ(image->body, ReadFile(png)) << kind;
+  }
+  // A tile of the deepest zoom is the one `asbuilt tiles` writes.
+  ASSERT_EQ(Cli({"tiles", dir_->Sub("a"), "--scan", "0", "-o", dir_->Sub("tiles"), "-q"}).exit_code,
+            0);
+  int tiles = 0;
+  for (const auto& column : std::filesystem::directory_iterator(dir_->Sub("tiles/3")))
+    for (const auto& file : std::filesystem::directory_iterator(column.path())) {
+      const std::string path = "/api/tiles/0/reflectance/3/" + column.path().filename().string() +
+                               "/" + file.path().filename().string();
+      const auto tile = client->Get(path.c_str());
+      ASSERT_EQ(tile->status, 200) << path;
+      EXPECT_EQ(tile->body, ReadFile(file.path().string())) << path;
+      ++tiles;
+    }
+  EXPECT_GT(tiles, 4);
+  EXPECT_EQ(client->Get("/api/tiles/0/labels/3/0/0.png")->status, 404);  // no labels layer
+  // A pick at a web-map pixel on the pipe, and `asbuilt pick` in the direction it answers.
+  const PixelPos on_pipe = WebPixel(110.0, 90.5);
+  const auto pick = client->Get(
+      ("/api/pick?scan=0&zoom=3&x=" + std::to_string(on_pipe.x) + "&y=" + std::to_string(on_pipe.y))
+          .c_str());
+  ASSERT_EQ(pick->status, 200) << pick->body;
+  const json answer = json::parse(pick->body);
+  ASSERT_FALSE(answer["range"].is_null());
+  EXPECT_NEAR(answer["range"].get<double>(), 3.9 / std::sin(110 * kDegree), 0.1);
+  const auto cli = Cli({"pick", dir_->Sub("a"), "--scan", "0", "--azimuth",
+                        answer["azimuth"].dump(), "--zenith", answer["zenith"].dump(), "--json"});
+  ASSERT_EQ(cli.exit_code, 0) << cli.err;
+  EXPECT_EQ(answer, json::parse(cli.out));
+}
+
+TEST_F(StudioHttp, FitPipeElbowCopyUndoAndExportAreWhatTheCliMakes) {
+  const std::string studio_archive = CopyArchive("studio"), cli_archive = CopyArchive("cli");
+  auto studio = Studio(studio_archive, true);
+  auto client = Client(*studio);
+  // The horizontal line left of the support, and the riser above the elbow.
+  const std::string seeds[] = {SeedQuery(118, 89.3, 112, 90.7), SeedQuery(72.4, 72, 71.6, 78)};
+  std::vector<std::uint64_t> pipes;
+  for (int i = 0; i < 2; ++i) {
+    const auto fit = client->Get(seeds[i].c_str());
+    ASSERT_EQ(fit->status, 200) << fit->body;
+    const json answer = json::parse(fit->body);
+    EXPECT_EQ(answer["fit"]["type"], "cylinder");
+    const auto& r = answer["seed_rect"];
+    const std::string rect =
+        r[0].dump() + "," + r[1].dump() + "," + r[2].dump() + "," + r[3].dump();
+    const auto cli_fit = Cli({"fit", cli_archive, "--scan", "0", "--seed-rect", rect, "--json"});
+    ASSERT_EQ(cli_fit.exit_code, 0) << cli_fit.err;
+    EXPECT_EQ(answer["fit"], json::parse(cli_fit.out)) << "seed " << rect;
+    const std::string surface = dir_->Sub("fit" + std::to_string(i) + ".json");
+    std::ofstream(surface) << cli_fit.out;
+    const auto made =
+        client->Post("/api/model/from-fit", Bearer(kToken),
+                     json{{"surface", answer["fit"]}, {"as", "pipe"}}.dump(), "application/json");
+    ASSERT_EQ(made->status, 200) << made->body;
+    const auto cli_made =
+        Cli({"model", cli_archive, "from-fit", "--surface", surface, "--as", "pipe", "--json"});
+    ASSERT_EQ(cli_made.exit_code, 0) << cli_made.err;
+    const json features = json::parse(made->body)["features"];
+    EXPECT_EQ(features, json::parse(cli_made.out)["features"]);
+    ASSERT_EQ(features.size(), 1u);
+    EXPECT_EQ(features[0]["type"], "pipe");
+    pipes.push_back(features[0]["id"].get<std::uint64_t>());
+  }
+  // The elbow where the two axes meet, then a copy of it a metre up, then undo the copy.
+  const auto elbow = client->Post("/api/model/connect", Bearer(kToken), json{{"ids", pipes}}.dump(),
+                                  "application/json");
+  ASSERT_EQ(elbow->status, 200) << elbow->body;
+  const auto cli_elbow = Cli({"model", cli_archive, "connect", std::to_string(pipes[0]),
+                              std::to_string(pipes[1]), "--json"});
+  ASSERT_EQ(cli_elbow.exit_code, 0) << cli_elbow.err;
+  EXPECT_EQ(json::parse(elbow->body)["features"], json::parse(cli_elbow.out)["features"]);
+  std::uint64_t elbow_id = 0;
+  for (const json& f : json::parse(elbow->body)["features"])
+    if (f["type"] == "elbow") elbow_id = f["id"].get<std::uint64_t>();
+  ASSERT_NE(elbow_id, 0u);
+  const auto copy =
+      client->Post("/api/model/copy", Bearer(kToken),
+                   json{{"ids", {elbow_id}}, {"step", {0, 0, 1}}}.dump(), "application/json");
+  ASSERT_EQ(copy->status, 200) << copy->body;
+  const auto cli_copy =
+      Cli({"model", cli_archive, "copy", std::to_string(elbow_id), "--step", "0,0,1", "--json"});
+  ASSERT_EQ(cli_copy.exit_code, 0) << cli_copy.err;
+  EXPECT_EQ(json::parse(copy->body)["features"], json::parse(cli_copy.out)["features"]);
+  const auto undo = client->Post("/api/model/undo", Bearer(kToken), "{}", "application/json");
+  ASSERT_EQ(undo->status, 200) << undo->body;
+  ASSERT_EQ(Cli({"model", cli_archive, "undo", "-q"}).exit_code, 0);
+  // The model and its STEP export: the CLI's, to the time stamp.
+  const json model = json::parse(client->Get("/api/model")->body);
+  const auto cli_model = Cli({"model", cli_archive, "list", "--json"});
+  EXPECT_EQ(model["features"], json::parse(cli_model.out)["features"]);
+  EXPECT_EQ(model["features"].size(), 3u);  // two pipes and the elbow; the copy undone
+  const auto step = client->Get("/api/model/export.step");
+  ASSERT_EQ(step->status, 200) << step->body;
+  ASSERT_EQ(Cli({"export-model", studio_archive, "-o", dir_->Sub("cli.step"), "-q"}).exit_code, 0);
+  EXPECT_EQ(WithoutTimeStamp(step->body), WithoutTimeStamp(ReadFile(dir_->Sub("cli.step"))));
+  EXPECT_NE(step->body.find("elbow"), std::string::npos);
+  // The outlines drawn over the image: some polylines at the pyramid's zoom.
+  const json outlines = json::parse(client->Get("/api/model/outlines?scan=0")->body);
+  EXPECT_EQ(outlines["zoom"], 3);
+  EXPECT_GT(outlines["polylines"].size(), 3u);
+}
+
+}  // namespace
+}  // namespace asbuilt
