@@ -31,3 +31,17 @@ target_sources(asbuilt_tools_tests PRIVATE studio_http_test.cpp)
 target_link_libraries(asbuilt_tools_tests PRIVATE PkgConfig::HTTPLIB)
 target_compile_definitions(asbuilt_tools_tests PRIVATE
   ASBUILT_STUDIO_SCENE="${PROJECT_SOURCE_DIR}/tools/studio/web/test/pipe_rack.json")
+# The studio in headless Chromium (tools/studio/web/test/browser_test.mjs, playwright-core from
+# `npm ci` driving Debian's chromium): label `browser`, in the default run (about 30 s).
+find_program(STUDIO_NODE node)
+find_program(STUDIO_CHROMIUM chromium)
+if(ASBUILT_STUDIO_WEB_BUILT AND STUDIO_NODE AND STUDIO_CHROMIUM)
+  add_test(NAME StudioBrowser.ModelsThePipeRackAsTheCliDoes
+           COMMAND ${STUDIO_NODE} ${PROJECT_SOURCE_DIR}/tools/studio/web/test/browser_test.mjs
+                   --asbuilt $<TARGET_FILE:asbuilt> --out ${CMAKE_BINARY_DIR}/studio-browser)
+  set_tests_properties(StudioBrowser.ModelsThePipeRackAsTheCliDoes PROPERTIES
+                       LABELS browser TIMEOUT 300)
+else()
+  message(STATUS "studio: the browser test needs node, chromium and the bundled page "
+                 "(tools/setup); not registered")
+endif()

@@ -13,6 +13,7 @@ import Feature from 'ol/Feature.js';
 import LineString from 'ol/geom/LineString.js';
 import Point from 'ol/geom/Point.js';
 import DragBox from 'ol/interaction/DragBox.js';
+import DragPan from 'ol/interaction/DragPan.js';
 import {Style, Stroke, Circle, Fill} from 'ol/style.js';
 import {always} from 'ol/events/condition.js';
 import {api, setToken, hasToken} from './api.js';
@@ -83,6 +84,12 @@ function buildMap(scan) {
   const box = new DragBox({condition: always});
   box.on('boxend', () => { if (mode() === 'seed') fitBox(box.getGeometry().getExtent()); });
   map.addInteraction(box);
+  // A drag draws the seed rectangle in seed mode and pans otherwise.
+  const pan = map.getInteractions().getArray().find((i) => i instanceof DragPan);
+  const applyMode = () => { box.setActive(mode() === 'seed'); pan?.setActive(mode() !== 'seed'); };
+  for (const radio of document.querySelectorAll('input[name=mode]'))
+    radio.addEventListener('change', applyMode);
+  applyMode();
   state.map = map;
   state.source = source;
   state.overlay = overlay;
@@ -155,7 +162,7 @@ async function refreshModel() {
       if (box.checked) state.selected.add(f.id); else state.selected.delete(f.id);
       updateButtons();
     });
-    item.append(box, ` #${f.id} ${f.type} ${f.standard?.size || ''} ${f.name || ''}`);
+    item.append(box, ` #${f.id} ${f.name || f.type}`);
     list.append(item);
   }
   list.dataset.version = model.version;

@@ -1,0 +1,220 @@
+// The studio in headless Chromium (Debian's /usr/bin/chromium driven by playwright-core; nothing
+// is downloaded), as a person uses it, on a simulated pipe rack (pipe_rack.json): open the page,
+// check the image against `asbuilt image`, click a pixel and get `asbuilt pick`'s point, drag a
+// seed rectangle on each pipe and get `asbuilt fit`'s surface and `model from-fit`'s pipe, make
+// the elbow of the two (`model connect`), copy it (`model copy`), undo, and export the STEP
+// `asbuilt export-model` writes. Every step is checked against the CLI run on a copy of the
+// archive, and leaves a screenshot in OUT.
+//   node browser_test.mjs --asbuilt build/release/bin/asbuilt --out DIR [--chromium PATH]
+import {execFileSync, spawn} from 'node:child_process';
+import {createHash} from 'node:crypto';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import {fileURLToPath} from 'node:url';
+import {chromium} from 'playwright-core';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const args = Object.fromEntries(process.argv.slice(2).reduce((pairs, arg, i, all) => {
+  if (arg.startsWith('--')) pairs.push([arg.slice(2), all[i + 1]]);
+  return pairs;
+}, []));
+const asbuilt = path.resolve(args.asbuilt);
+const out = path.resolve(args.out || 'studio-browser');
+const browserPath = args.chromium ||
+  ['/usr/lib/chromium/chromium', '/usr/bin/chromium'].find((p) => fs.existsSync(p));
+const token = 'browser-test-token-sixteen';
+
+fs.rmSync(out, {recursive: true, force: true});
+fs.mkdirSync(out, {recursive: true});
+const work = fs.mkdtempSync(path.join(os.tmpdir(), 'asbuilt-studio-browser-'));
+let failures = 0;
+
+function check(ok, what, detail = '') {
+  console.log(`${ok ? 'ok  ' : 'FAIL'} ${what}${ok ? '' : ': ' + detail}`);
+  if (!ok) failures++;
+}
+function cli(...argv) {
+  return execFileSync(asbuilt, argv, {encoding: 'utf8', maxBuffer: 1 << 28});
+}
+const sha = (bytes) => createHash('sha256').update(bytes).digest('hex');
+const same = (a, b) => JSON.stringify(a) === JSON.stringify(b);
+// The STEP header's time stamp is the one thing two exports of one model differ by.
+const withoutStamp = (text) => text.replace(/FILE_NAME\('([^']*)','[^']*'/, "FILE_NAME('$1',''");
+
+// The web-map pixel of zoom `zoom` towards a direction (index/projection.cpp web_map::PixelAt).
+function webPixel(azimuthDeg, zenithDeg, zoom) {
+  const n = 256 * 2 ** zoom;
+  let a = azimuthDeg * Math.PI / 180;
+  a = Math.atan2(Math.sin(a), Math.cos(a));
+  let x = (Math.PI - a) / (2 * Math.PI) * n;
+  if (x >= n) x -= n;
+  const latitude = Math.PI / 2 - zenithDeg * Math.PI / 180;
+  const m = Math.log(Math.tan(Math.PI / 4 + latitude / 2));
+  return [x, (1 - m / Math.PI) / 2 * n];
+}
+
+// ---- the archive, and a copy for the CLI ----
+const archive = path.join(work, 'rack');
+const cliArchive = path.join(work, 'rack-cli');
+cli('simulate', '--scene', path.join(here, 'pipe_rack.json'), '--stations', '1', '-o',
+    path.join(work, 's.ptx'), '-q');
+cli('ingest', archive, path.join(work, 's.ptx'), '-q');
+cli('normals', archive, '-q');
+fs.cpSync(archive, cliArchive, {recursive: true});
+fs.writeFileSync(path.join(work, 'token'), token + '\n');
+
+// ---- the studio ----
+const studio = spawn(asbuilt, ['studio', archive, '--listen', '127.0.0.1:0', '--writable',
+                               '--token-file', path.join(work, 'token')],
+                     {stdio: ['ignore', 'pipe', 'inherit']});
+const address = await new Promise((resolve, reject) => {
+  let text = '';
+  studio.stdout.on('data', (chunk) => {
+    text += chunk;
+    const m = text.match(/listening on (\S+)/);
+    if (m) resolve(m[1]);
+  });
+  studio.on('exit', (code) => reject(new Error(`studio exited ${code}`)));
+  setTimeout(() => reject(new Error('studio said nothing in 30 s')), 30000);
+});
+
+const browser = await chromium.launch({executablePath: browserPath, headless: true,
+                                       args: ['--no-sandbox', '--disable-gpu']});
+const started = Date.now();
+try {
+  const context = await browser.newContext({viewport: {width: 1400, height: 800},
+                                            acceptDownloads: true});
+  const page = await context.newPage();
+  page.on('pageerror', (e) => check(false, 'no error on the page', e.message));
+  const idle = () => page.waitForFunction(() => document.body.dataset.busy === '0');
+  const shot = (name) => page.screenshot({path: path.join(out, name)});
+  // Waits for the element's answer to change from `before`, and the page to settle.
+  const answerOf = async (id, before) => {
+    await page.waitForFunction(([id, before]) => {
+      const json = document.getElementById(id).dataset.json;
+      return json && json !== before && document.body.dataset.busy === '0';
+    }, [id, before], {timeout: 120000});
+    return JSON.parse(await page.$eval('#' + id, (e) => e.dataset.json));
+  };
+  const datasetOf = (id) => page.$eval('#' + id, (e) => e.dataset.json || '');
+
+  await page.goto(`http://${address}/#token=${token}`);
+  await page.waitForFunction(() => document.body.dataset.ready === 'true' &&
+                                   Number(document.body.dataset.tilesLoaded || 0) > 0);
+  await idle();
+  await page.waitForTimeout(300);  // let the tiles paint
+  await shot('01-image.png');
+  const zoom = await page.evaluate(() => window.studio.maxZoom);
+  check(zoom === 3, 'the pyramid of 1440 columns is zoom 3', String(zoom));
+  const firstImageMs = Date.now() - started;
+  // The image the page shows is served from the same renderer `asbuilt image` runs.
+  const png = path.join(work, 'reflectance.png');
+  cli('image', archive, '--scan', '0', '-o', png);
+  const served = await page.evaluate(async () =>
+    Array.from(new Uint8Array(await (await fetch('/api/image?scan=0')).arrayBuffer())));
+  check(sha(Buffer.from(served)) === sha(fs.readFileSync(png)), 'the image is asbuilt image\'s');
+
+  // ---- pick: click a pixel on the horizontal pipe ----
+  const [sx, sy] = await page.evaluate(([x, y]) => window.studio.screenOf(x, y),
+                                       webPixel(110, 90.3, zoom));
+  await page.mouse.click(sx, sy);
+  const pick = await answerOf('pick', '');
+  await shot('02-pick.png');
+  const cliPick = JSON.parse(cli('pick', archive, '--scan', '0', '--azimuth',
+                                 String(pick.azimuth), '--zenith', String(pick.zenith), '--json'));
+  check(pick.range !== null && same(pick, cliPick), 'the clicked point is asbuilt pick\'s',
+        JSON.stringify([pick, cliPick]));
+
+  // ---- fit a seed rectangle on each pipe, make a pipe of each ----
+  await page.check('input[name=mode][value=seed]');
+  const seeds = [[118, 89.3, 112, 90.7], [72.4, 72, 71.6, 78]];
+  const pipes = [];
+  for (const [i, [az0, zen0, az1, zen1]] of seeds.entries()) {
+    const [ax, ay] = await page.evaluate(([x, y]) => window.studio.screenOf(x, y),
+                                         webPixel(az0, zen0, zoom));
+    const [bx, by] = await page.evaluate(([x, y]) => window.studio.screenOf(x, y),
+                                         webPixel(az1, zen1, zoom));
+    const before = await datasetOf('fit');
+    await page.mouse.move(ax, ay);
+    await page.mouse.down();
+    await page.mouse.move((ax + bx) / 2, (ay + by) / 2, {steps: 4});
+    await page.mouse.move(bx, by, {steps: 4});
+    await page.mouse.up();
+    const fit = await answerOf('fit', before);
+    await shot(`0${3 + 2 * i}-fit-${i + 1}.png`);
+    const cliFit = JSON.parse(cli('fit', cliArchive, '--scan', '0', '--seed-rect',
+                                  fit.seed_rect.join(','), '--json'));
+    check(fit.fit.type === 'cylinder' && same(fit.fit, cliFit),
+          `fit ${i + 1} on its seed rectangle is asbuilt fit's`, JSON.stringify([fit, cliFit]));
+    const surface = path.join(work, `fit${i}.json`);
+    fs.writeFileSync(surface, JSON.stringify(cliFit));
+    const editBefore = await datasetOf('edit');
+    await page.click('#make-pipe');
+    const made = await answerOf('edit', editBefore);
+    await shot(`0${4 + 2 * i}-pipe-${i + 1}.png`);
+    const cliMade = JSON.parse(cli('model', cliArchive, 'from-fit', '--surface', surface, '--as',
+                                   'pipe', '--json'));
+    check(same(made.features, cliMade.features), `pipe ${i + 1} is model from-fit's`,
+          JSON.stringify([made.features, cliMade.features]));
+    pipes.push(made.features[0].id);
+  }
+
+  // ---- select the two pipes: the elbow; then copy it, and undo the copy ----
+  for (const id of pipes) await page.check(`#features input[data-id="${id}"]`);
+  let before = await datasetOf('edit');
+  await page.click('#connect');
+  const elbow = await answerOf('edit', before);
+  await shot('07-elbow.png');
+  const cliElbow = JSON.parse(cli('model', cliArchive, 'connect', String(pipes[0]),
+                                  String(pipes[1]), '--json'));
+  check(same(elbow.features, cliElbow.features) &&
+        elbow.features.some((f) => f.type === 'elbow'), 'the elbow is model connect\'s',
+        JSON.stringify([elbow.features, cliElbow.features]));
+  const elbowId = elbow.features.find((f) => f.type === 'elbow').id;
+  for (const id of pipes) await page.uncheck(`#features input[data-id="${id}"]`);
+  await page.check(`#features input[data-id="${elbowId}"]`);
+  await page.fill('#copy-step', '0,0,1');
+  before = await datasetOf('edit');
+  await page.click('#copy');
+  const copy = await answerOf('edit', before);
+  await shot('08-copy.png');
+  const cliCopy = JSON.parse(cli('model', cliArchive, 'copy', String(elbowId), '--step', '0,0,1',
+                                 '--json'));
+  check(same(copy.features, cliCopy.features), 'the copy is model copy\'s',
+        JSON.stringify([copy.features, cliCopy.features]));
+  before = await datasetOf('edit');
+  await page.click('#undo');
+  const undone = await answerOf('edit', before);
+  await shot('09-undo.png');
+  cli('model', cliArchive, 'undo', '-q');
+  const model = JSON.parse(cli('model', archive, 'list', '--json'));
+  const cliModel = JSON.parse(cli('model', cliArchive, 'list', '--json'));
+  check(undone.undone !== undefined && same(model.features, cliModel.features) &&
+        model.features.length === 3, 'after undo the model is the CLI\'s: two pipes, an elbow',
+        JSON.stringify([model.features.length, cliModel.features.length]));
+  const listed = await page.$$eval('#features li', (items) => items.length);
+  check(listed === 3, 'the page lists the three features', String(listed));
+  const outlines = await page.$eval('#features', (e) => Number(e.dataset.outlines));
+  check(outlines > 3, 'the features are drawn over the image', String(outlines));
+
+  // ---- export STEP ----
+  const download = page.waitForEvent('download');
+  await page.click('#export');
+  const step = path.join(out, 'model.step');
+  await (await download).saveAs(step);
+  await shot('10-export.png');
+  const cliStep = path.join(work, 'cli.step');
+  cli('export-model', archive, '-o', cliStep, '-q');
+  check(withoutStamp(fs.readFileSync(step, 'utf8')) === withoutStamp(fs.readFileSync(cliStep, 'utf8')),
+        'the STEP export is asbuilt export-model\'s (to its time stamp)');
+  console.log(`first image ${firstImageMs} ms after the browser started; session ${Date.now() - started} ms`);
+} catch (e) {
+  check(false, 'the session ran to its end', e.stack || String(e));
+} finally {
+  await browser.close();
+  studio.kill('SIGTERM');
+  fs.rmSync(work, {recursive: true, force: true});
+}
+console.log(failures ? `${failures} check(s) failed; screenshots in ${out}` : `all checks passed; screenshots in ${out}`);
+process.exit(failures ? 1 : 0);
