@@ -200,7 +200,7 @@ TEST_F(StudioHttp, AFloodIsCutByTheCallLimit) {
   EXPECT_EQ(Client(*studio)->Get("/api/scans")->status, 200);  // served again once it passed
 }
 
-TEST_F(StudioHttp, ImagesTilesAndPicksAreWhatTheCliWritesAndPrints) {
+TEST_F(StudioHttp, ImagesViewsTilesAndPicksAreWhatTheCliWritesAndPrints) {
   auto studio = Studio(dir_->Sub("a"), false);
   auto client = Client(*studio);
   for (const std::string kind : {"reflectance", "range", "normals"}) {
@@ -212,6 +212,14 @@ TEST_F(StudioHttp, ImagesTilesAndPicksAreWhatTheCliWritesAndPrints) {
     EXPECT_EQ(image->get_header_value("Content-Type"), "image/png");
     EXPECT_EQ(image->body, ReadFile(png)) << kind;
   }
+  // The perspective view towards the elbow.
+  ASSERT_EQ(Cli({"view", dir_->Sub("a"), "--scan", "0", "--yaw", "80", "--pitch", "5", "--fov",
+                 "60", "--size", "400x300", "-o", dir_->Sub("view.png")})
+                .exit_code,
+            0);
+  const auto view = client->Get("/api/view?scan=0&yaw=80&pitch=5&fov=60&size=400x300");
+  ASSERT_EQ(view->status, 200) << view->body;
+  EXPECT_EQ(view->body, ReadFile(dir_->Sub("view.png")));
   // A tile of the deepest zoom is the one `asbuilt tiles` writes.
   ASSERT_EQ(Cli({"tiles", dir_->Sub("a"), "--scan", "0", "-o", dir_->Sub("tiles"), "-q"}).exit_code,
             0);

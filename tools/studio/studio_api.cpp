@@ -10,6 +10,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 
 #include "algorithms/jobs/fit_job.hpp"
 #include "algorithms/model/feature_edit.hpp"
@@ -115,21 +116,31 @@ struct StudioApi::State {
   TileStore& store;
   StudioApiOptions options;
   api::ModelFunctions model;
+  // One shading per scan and kind, computed once: the first request computes it while the
+  // others for the same key wait (a page asks for a dozen tiles at once).
+  struct ShadingEntry {
+    std::mutex mutex;
+    std::optional<Shading> shading;
+  };
   std::mutex shading_mutex;
-  std::map<std::pair<std::uint32_t, ImageKind>, Shading> shadings;
+  std::map<std::pair<std::uint32_t, ImageKind>, std::shared_ptr<ShadingEntry>> shadings;
 
   using Route = std::function<ApiAnswer(State&, const ApiRequest&)>;
 
   Result<Shading> ShadingOf(const ScanInfo& scan, ImageKind kind) {
+    std::shared_ptr<ShadingEntry> entry;
     {
       std::lock_guard lock(shading_mutex);
-      if (auto it = shadings.find({scan.id, kind}); it != shadings.end()) return it->second;
+      auto& slot = shadings[{scan.id, kind}];
+      if (!slot) slot = std::make_shared<ShadingEntry>();
+      entry = slot;
     }
-    ASBUILT_ASSIGN_OR_RETURN(const Shading shading, ComputeShading(store, scan, kind, std::nullopt,
-                                                                   options.budget.threads));
-    std::lock_guard lock(shading_mutex);
-    shadings[{scan.id, kind}] = shading;
-    return shading;
+    std::lock_guard lock(entry->mutex);
+    if (!entry->shading) {
+      ASBUILT_ASSIGN_OR_RETURN(
+          entry->shading, ComputeShading(store, scan, kind, std::nullopt, options.budget.threads));
+    }
+    return *entry->shading;
   }
 
   // An edit through ApplyEdit, answered as `asbuilt model ... --json` prints it, and the head.
@@ -273,6 +284,38 @@ ApiAnswer Image(State& s, const ApiRequest& r) {
   auto image = api::ImageCall(s.store, query, s.options.budget, &too_large);
   if (!image.ok()) return Error(image.status(), too_large);
   return {200, "image/png", std::string(image->png.begin(), image->png.end())};
+}
+
+// /api/view?scan&yaw&pitch&fov&size=WxH[&kind]: the perspective view from the scanner (seed 000
+// §3.2) that `asbuilt view --yaw --pitch --fov --size` writes.
+ApiAnswer View(State& s, const ApiRequest& r) {
+  api::ViewQuery query;
+  auto scan = Param(r, "scan");
+  if (!scan.ok()) return Error(scan.status());
+  query.scan = *scan;
+  auto yaw = Number(r, "yaw");
+  auto pitch = Number(r, "pitch");
+  auto fov = Number(r, "fov");
+  auto size = Param(r, "size");
+  for (const Status& st : {yaw.status(), pitch.status(), fov.status(), size.status()})
+    if (!st.ok()) return Error(st);
+  auto parsed = ParseImageSize(*size);
+  if (!parsed.ok()) return Error(parsed.status().WithContext("parameter size"));
+  if (auto kind = r.query.find("kind"); kind != r.query.end()) {
+    auto k = ParseImageKind(kind->second);
+    if (!k.ok()) return Error(k.status().WithContext("parameter kind"));
+    query.options.kind = *k;
+  }
+  query.by_angles = true;
+  query.yaw_deg = *yaw;
+  query.pitch_deg = *pitch;
+  query.fov_deg = *fov;
+  query.width = parsed->width;
+  query.height = parsed->height;
+  bool too_large = false;
+  auto view = api::ViewCall(s.store, query, s.options.budget, &too_large);
+  if (!view.ok()) return Error(view.status(), too_large);
+  return {200, "image/png", std::string(view->png.begin(), view->png.end())};
 }
 
 // /api/pick: the point `asbuilt pick --json` finds, by a web-map pixel (zoom, x, y) or by
@@ -529,6 +572,7 @@ const std::vector<RouteEntry>& Routes() {
       {"GET", "/api/scans", Scans},
       {"GET", "/api/tiles/", Tile},
       {"GET", "/api/image", Image},
+      {"GET", "/api/view", View},
       {"GET", "/api/pick", PickPoint},
       {"GET", "/api/fit", Fit},
       {"GET", "/api/model", Model},

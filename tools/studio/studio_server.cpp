@@ -11,7 +11,9 @@
 #include <signal.h>
 
 #include <atomic>
+#include <condition_variable>
 #include <filesystem>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -97,6 +99,39 @@ class StopOnSignal {
   std::thread waiter_;
 };
 
+// At most `max` calls in progress; as many more wait for a slot (a page asks for a dozen tiles at
+// once: they queue), and past those a call is refused at once (a flood is cut).
+class CallSlots {
+ public:
+  explicit CallSlots(std::uint32_t max) : max_(max) {}
+  bool Acquire() {
+    std::unique_lock lock(mutex_);
+    if (running_ < max_) {
+      ++running_;
+      return true;
+    }
+    if (waiting_ >= max_) return false;
+    ++waiting_;
+    freed_.wait(lock, [this] { return running_ < max_; });
+    --waiting_;
+    ++running_;
+    return true;
+  }
+  void Release() {
+    {
+      std::lock_guard lock(mutex_);
+      --running_;
+    }
+    freed_.notify_one();
+  }
+
+ private:
+  const std::uint32_t max_;
+  std::mutex mutex_;
+  std::condition_variable freed_;
+  std::uint32_t running_ = 0, waiting_ = 0;
+};
+
 void AddSecurityHeaders(httplib::Response& res) {
   res.set_header("X-Content-Type-Options", "nosniff");
   res.set_header(
@@ -129,7 +164,8 @@ Status RunStudio(const StudioOptions& options,
   StudioApi api(*store, api_options, cli::AlgorithmModelFunctions());
 
   httplib::Server server;
-  const std::uint32_t threads = options.max_calls + 4;  // refusals and the page's files too
+  // Calls in progress, calls waiting for a slot, and threads for refusals and the page's files.
+  const std::uint32_t threads = 2 * options.max_calls + 4;
   server.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
   server.set_payload_max_length(options.max_body_bytes);
   server.set_read_timeout(options.stall_seconds, 0);
@@ -137,7 +173,6 @@ Status RunStudio(const StudioOptions& options,
   server.set_keep_alive_timeout(5);
   server.set_keep_alive_max_count(1000);
 
-  std::atomic<std::uint32_t> in_flight{0};
   std::vector<std::string> hosts;
   server.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
     AddSecurityHeaders(res);
@@ -148,9 +183,9 @@ Status RunStudio(const StudioOptions& options,
     res.set_content(refusal.body, "application/json");
     return httplib::Server::HandlerResponse::Handled;
   });
+  CallSlots slots(options.max_calls);
   const auto serve_api = [&](const httplib::Request& req, httplib::Response& res) {
-    if (in_flight.fetch_add(1) >= options.max_calls) {
-      in_flight.fetch_sub(1);
+    if (!slots.Acquire()) {
       res.status = 503;
       res.set_header("Retry-After", "1");
       res.set_content(ErrorBody("overloaded", std::to_string(options.max_calls) +
@@ -163,7 +198,7 @@ Status RunStudio(const StudioOptions& options,
     for (const auto& [key, value] : req.params)
       request.query[key] = value;
     const ApiAnswer answer = api.Handle(request);
-    in_flight.fetch_sub(1);
+    slots.Release();
     res.status = answer.status;
     res.set_content(answer.body, answer.content_type.c_str());
   };

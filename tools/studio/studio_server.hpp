@@ -11,8 +11,9 @@
 //     read-only studio) 403, compared in constant time;
 //   - a request body over max_body_bytes is refused (413) before it is read; malformed JSON is
 //     the API's 400;
-//   - at most max_calls API calls in progress at once: more are refused 503 at once (a flood is
-//     cut, not queued);
+//   - at most max_calls API calls in progress at once, as many more waiting for a slot (the dozen
+//     tiles a page asks for at once queue); past those a call is refused 503 at once (a flood
+//     is cut, not queued);
 //   - a client that sends or takes nothing for stall_seconds is dropped (read/write timeouts);
 //   - one answer at most budget.max_result_bytes (the API refuses larger, 413).
 // Thread-safety: RunStudio blocks its caller; requests run on the server's own threads.
