@@ -292,9 +292,10 @@ TEST_F(StudioHttp, FitPipeElbowCopyUndoAndExportAreWhatTheCliMakes) {
   ASSERT_EQ(cli_elbow.exit_code, 0) << cli_elbow.err;
   EXPECT_EQ(json::parse(elbow->body)["features"], json::parse(cli_elbow.out)["features"]);
   std::uint64_t elbow_id = 0;
-  for (const json& f : json::parse(elbow->body)["features"])
+  const json made = json::parse(elbow->body);
+  for (const json& f : made["features"])
     if (f["type"] == "elbow") elbow_id = f["id"].get<std::uint64_t>();
-  ASSERT_NE(elbow_id, 0u);
+  ASSERT_NE(elbow_id, 0u) << elbow->body;
   const auto copy =
       client->Post("/api/model/copy", Bearer(kToken),
                    json{{"ids", {elbow_id}}, {"step", {0, 0, 1}}}.dump(), "application/json");
