@@ -175,6 +175,10 @@ Status RunStudio(const StudioOptions& options,
 
   std::vector<std::string> hosts;
   server.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
+    // No compressed answers: Debian's cpp-httplib compresses text and JSON with Brotli at its
+    // highest quality, which took 4.6 s for the page's 326 KB bundle (the PNGs are deflated
+    // already). The request is the server's own, not a const object: dropping the header is safe.
+    const_cast<httplib::Request&>(req).headers.erase("Accept-Encoding");
     AddSecurityHeaders(res);
     const Refusal refusal = Admit(req, options, address.local, hosts);
     if (refusal.status == 0) return httplib::Server::HandlerResponse::Unhandled;
