@@ -12,6 +12,19 @@ add_library(asbuilt_cli_lib STATIC
 )
 target_link_libraries(asbuilt_cli_lib PUBLIC asbuilt_algorithms asbuilt_job_table CLI11::CLI11 PRIVATE asbuilt_warnings)
 
+# The plain functions behind CLI commands that the browser studio (tools/studio/) calls too: the
+# model's edits made from data (from-fit, connect), the model functions of the query server, the
+# pick document, the model's outlines.
+add_library(asbuilt_cli_calls STATIC cli/model_make.cpp cli/model_api.cpp cli/pick_json.cpp
+                                     cli/model_outlines.cpp)
+target_link_libraries(asbuilt_cli_calls
+  PUBLIC asbuilt_algorithms asbuilt_model asbuilt_model_construct asbuilt_model_solids
+         asbuilt_server
+  PRIVATE asbuilt_job_table nlohmann_json::nlohmann_json asbuilt_warnings)
+
+# The browser modeller (tools/studio/README.md).
+add_subdirectory(studio)
+
 add_executable(asbuilt
   cli/main.cpp
   cli/exit_codes.cpp
@@ -46,17 +59,17 @@ add_executable(asbuilt
   cli/cmd_remesh.cpp
   cli/cmd_close.cpp
   cli/cmd_boolean.cpp
-  cli/model_outlines.cpp
   cli/summary_print.cpp
   cli/cmd_serve.cpp
-  cli/model_api.cpp
+  cli/cmd_studio.cpp
   cli/cmd_query.cpp
   cli/query_jobs.cpp
   cli/query_model.cpp
   cli/cmd_bench.cpp
 )
-target_link_libraries(asbuilt PRIVATE asbuilt_server asbuilt_client asbuilt_io_bench)
+target_link_libraries(asbuilt PRIVATE asbuilt_server asbuilt_client asbuilt_io_bench asbuilt_cli_calls asbuilt_studio)
 target_link_libraries(asbuilt PRIVATE asbuilt_cli_lib asbuilt_algorithms asbuilt_model
                                       asbuilt_model_construct asbuilt_model_solids asbuilt_update asbuilt_registration asbuilt_simulator CLI11::CLI11
                                       nlohmann_json::nlohmann_json asbuilt_warnings)
-target_compile_definitions(asbuilt PRIVATE ASBUILT_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(asbuilt PRIVATE ASBUILT_VERSION="${PROJECT_VERSION}"
+                                          ASBUILT_STUDIO_WEB_DIR="${ASBUILT_STUDIO_WEB_DIR}")

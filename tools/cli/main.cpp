@@ -47,6 +47,7 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddBooleanCommand,
     asbuilt::cli::AddSimulateCommand,
     asbuilt::cli::AddServeCommand,
+    asbuilt::cli::AddStudioCommand,
     asbuilt::cli::AddQueryCommand,
     asbuilt::cli::AddBenchCommand,
 };
