@@ -72,6 +72,8 @@ void WritePrimitives(const std::string& path, const std::vector<ModelInputPrimit
                  {"half_angle", s.half_angle},
                  {"center", V3(s.center)},
                  {"major_minor", {s.major_radius, s.minor_radius}}});
+    for (const ModelInputPiece& piece : p.pieces)
+      j.back()["pieces"].push_back({V3(piece.box_min), V3(piece.box_max), piece.points});
   }
   std::ofstream out(path);
   out << j.dump();
@@ -99,6 +101,8 @@ std::vector<ModelInputPrimitive> ReadPrimitives(std::ifstream& in, const std::st
       s.center = V3(j["center"]);
       s.major_radius = j["major_minor"][0];
       s.minor_radius = j["major_minor"][1];
+      for (const auto& piece : j.value("pieces", nlohmann::json::array()))
+        p.pieces.push_back({V3(piece[0]), V3(piece[1]), piece[2].get<std::uint64_t>()});
       all.push_back(p);
     }
   } catch (const nlohmann::json::exception& e) {
@@ -120,6 +124,8 @@ nlohmann::json ScoreJson(const testing::ModelScore& score) {
                         {"fully_seen", r.fully_seen},
                         {"volume_within_1_percent_of_seen", r.volume_within_1_percent_of_seen},
                         {"max_volume_error_of_seen", r.max_volume_error_of_seen},
+                        {"length_within_2_percent", r.length_within_2_percent},
+                        {"max_axis_angle_deg", r.max_axis_angle * 180 / 3.141592653589793},
                         {"missed", r.missed}};
   return j;
 }
@@ -228,6 +234,7 @@ int Run(int argc, char** argv) {
                           {"tees", model.counts.tees},
                           {"reducers", model.counts.reducers},
                           {"flanges", model.counts.flanges},
+                          {"steel", model.counts.steel},
                           {"flanges_found_in_points", model.counts.rims_found},
                           {"branches_found_in_points", model.counts.branches_found},
                           {"unexplained", model.counts.primitives_unexplained}}},

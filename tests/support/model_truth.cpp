@@ -14,6 +14,7 @@
 namespace asbuilt::testing {
 namespace {
 
+using model_geometry::A;
 using model_geometry::E;
 using model_geometry::V;
 
@@ -89,6 +90,53 @@ void AddSeenExtents(const nlohmann::json& stations, const std::vector<sim::Label
   }
 }
 
+// Column k of a truth box's rotation (rows as written).
+V Column(const nlohmann::json& box, int k) {
+  const auto& m = box["rotation"]["matrix"];
+  return V(m[0][k].get<double>(), m[1][k].get<double>(), m[2][k].get<double>());
+}
+
+// The H-beams of the scene: the boxes of role beam of one group, two flanges and a web (the
+// simulator's IBeam: size = length, width across, thickness along the section's up).
+Status AddSteelMembers(const nlohmann::json& objects, std::map<int, std::uint64_t>& points,
+                       std::vector<TruthPart>& parts) {
+  std::map<std::string, std::vector<const nlohmann::json*>> groups;
+  for (const auto& o : objects)
+    if (o.value("role", "") == "beam" && o.value("type", "") == "box")
+      groups[o.value("group", o["name"].get<std::string>())].push_back(&o);
+  for (const auto& [group, boxes] : groups) {
+    const nlohmann::json* web = nullptr;
+    const nlohmann::json* flange = nullptr;
+    for (const nlohmann::json* b : boxes)
+      (b->at("name").get<std::string>().ends_with(" web") ? web : flange) = b;
+    if (boxes.size() != 3 || web == nullptr || flange == nullptr)
+      return Status::InvalidArgument("truth: beam group \"" + group +
+                                     "\" is not two flanges and a web (" +
+                                     std::to_string(boxes.size()) + " boxes)");
+    TruthPart t;
+    t.object = web->at("id").get<int>();
+    t.role = "steel";
+    t.name = group;
+    for (const nlohmann::json* b : boxes) {
+      const int id = b->at("id").get<int>();
+      t.points += points.count(id) ? points[id] : 0;
+    }
+    const V centre = E(J3((*web)["center"])), axis = Column(*web, 0);
+    const double length = (*web)["size"][0].get<double>();
+    t.start = A(V(centre - 0.5 * length * axis));
+    t.end = A(V(centre + 0.5 * length * axis));
+    t.axis = A(Column(*web, 2));
+    t.web_thickness = (*web)["size"][1].get<double>();
+    t.flange_thickness = (*flange)["size"][2].get<double>();
+    t.width = (*flange)["size"][1].get<double>();
+    t.depth = (*web)["size"][2].get<double>() + 2 * t.flange_thickness;
+    t.volume = length * (2 * t.width * t.flange_thickness +
+                         (t.depth - 2 * t.flange_thickness) * t.web_thickness);
+    parts.push_back(std::move(t));
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 double MatchError(const Feature& f, const TruthPart& t) {
@@ -136,6 +184,18 @@ double MatchError(const Feature& f, const TruthPart& t) {
     if (error > 0.005 || (0.5 * (E(r->start) + E(r->end)) - 0.5 * (ts + te)).norm() > length)
       return -1;
     return error;
+  }
+  if (t.role == "steel") {
+    const auto* st = std::get_if<SteelFeature>(&f.geometry);
+    if (!st) return -1;
+    const V d = (te - ts).normalized(), fs = E(st->start), fe = E(st->end);
+    if (std::abs((fe - fs).normalized().dot(d)) < std::cos(kPi / 180)) return -1;
+    const double length = (te - ts).norm();
+    double f0 = (fs - ts).dot(d), f1 = (fe - ts).dot(d);
+    if (f0 > f1) std::swap(f0, f1);
+    if (std::min(length, f1) - std::max(0.0, f0) < 0.5 * length) return -1;
+    const double error = std::max(LineDistance(fs, ts, d), LineDistance(fe, ts, d));
+    return error <= 0.01 ? error : -1;
   }
   if (t.role == "flange") {
     const auto* fl = std::get_if<FlangeFeature>(&f.geometry);
@@ -195,6 +255,21 @@ struct VolumeOf {
     const double branch = (E(t.branch_end) - E(t.branch_origin)).norm();
     return kPi * rr * rr * (E(t.run_end) - E(t.run_start)).norm() + kPi * rb * rb * branch - inside;
   }
+  double operator()(const SteelFeature& s) const {
+    const double length = (E(s.end) - E(s.start)).norm();
+    const double d = s.depth, w = s.width, tw = s.web_thickness, tf = s.flange_thickness;
+    switch (s.kind) {
+      case SectionKind::kH:
+        return length * (2 * w * tf + (d - 2 * tf) * tw);
+      case SectionKind::kChannel:
+        return length * (2 * w * tf + (d - 2 * tf) * tw);
+      case SectionKind::kAngle:
+        return length * (d * tw + (w - tw) * tf);
+      case SectionKind::kBar:
+        return length * d * w;
+    }
+    return 0;
+  }
   template <typename T>
   double operator()(const T&) const {
     return 0;
@@ -212,6 +287,23 @@ double VolumeErrorOfSeen(const PipeFeature& p, const TruthPart& t) {
   const double r1 = std::clamp(f1, std::min(length, t.seen_to), length);
   const double expected = kPi * t.radius * t.radius * (r1 - r0);
   return expected > 0 ? std::abs(VolumeOf{}(p)-expected) / expected : 1;
+}
+
+// A found steel member's size (the truth's dimensions within 0.5 mm), length (within 2 %),
+// axis angle and volume.
+void ScoreSteel(const SteelFeature& s, const TruthPart& t, RoleScore& role) {
+  const bool size = s.kind == SectionKind::kH && std::abs(s.depth - t.depth) < 5e-4 &&
+                    std::abs(s.width - t.width) < 5e-4 &&
+                    std::abs(s.web_thickness - t.web_thickness) < 5e-4 &&
+                    std::abs(s.flange_thickness - t.flange_thickness) < 5e-4;
+  if (size) ++role.size_right;
+  const V d = E(t.end) - E(t.start), fd = E(s.end) - E(s.start);
+  if (std::abs(fd.norm() - d.norm()) <= 0.02 * d.norm()) ++role.length_within_2_percent;
+  const double angle = std::acos(std::clamp(std::abs(fd.normalized().dot(d.normalized())), 0.0, 1.0));
+  role.max_axis_angle = std::max(role.max_axis_angle, angle);
+  const double volume_error = std::abs(VolumeOf{}(s) - t.volume) / t.volume;
+  role.max_volume_error = std::max(role.max_volume_error, volume_error);
+  if (volume_error <= 0.01) ++role.volume_within_1_percent;
 }
 
 }  // namespace
@@ -263,6 +355,7 @@ Result<std::vector<TruthPart>> ReadTruthParts(const std::string& truth_json,
     }
     parts.push_back(std::move(t));
   }
+  ASBUILT_RETURN_IF_ERROR(AddSteelMembers(truth["scene"]["objects"], points, parts));
   if (truth.contains("stations")) AddSeenExtents(truth["stations"], scans, parts, cylinders);
   return parts;
 }
@@ -292,6 +385,11 @@ ModelScore ScoreModel(const std::vector<Feature>& features, const std::vector<Tr
     ++role.found;
     const Feature& f = features[*best];
     const double od = 2 * t.radius;
+    if (t.role == "steel") {
+      ScoreSteel(std::get<SteelFeature>(f.geometry), t, role);
+      role.max_centre_line_error = std::max(role.max_centre_line_error, best_error);
+      continue;
+    }
     if (!f.standard.size.empty() &&
         (t.role != "pipe" ||
          std::abs(std::get<PipeFeature>(f.geometry).outer_diameter - od) < 1e-4))

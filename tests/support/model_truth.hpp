@@ -1,6 +1,7 @@
 // Scoring an automatic model (algorithms/model/construct/auto_model.hpp) against the simulator's
-// truth: the piping parts of a scene (roles pipe, elbow, tee, reducer, flange) with their visible
-// clean points over all stations, and which modelled feature explains each.
+// truth: the piping parts of a scene (roles pipe, elbow, tee, reducer, flange) and its steel
+// members (role "steel": the boxes of role beam sharing a `group`, an H-beam's flanges and web)
+// with their visible clean points over all stations, and which modelled feature explains each.
 //
 // Owns: reading the truth parts (truth JSON + labels file), the matching rules and the score.
 // Matching, world frame: a truth pipe (cylinder) is found by a pipe feature of its diameter
@@ -14,7 +15,11 @@
 // axis (5 mm) whose disc overlaps half of the truth disc. The centre-line error is the axis
 // distance (pipes, flanges, reducers) or centre distance (elbows, tees). The volume is compared
 // with the truth part's analytic volume (a truth flange is a solid disc: a slip-on flange is
-// compared with that disc less its bore). A feature explaining no truth part of its type is false.
+// compared with that disc less its bore); a steel member (H) by a steel feature parallel within
+// 1° whose axis passes within 10 mm of the truth's over their overlap, which covers half the
+// truth's length; its size is right when depth, width and both thicknesses are the truth's
+// (0.5 mm), and its length is scored against the truth's (within 2 %). A feature explaining no
+// truth part of its type is false.
 // What the stations saw of a truth cylinder: each clean cell labelled with it is the station's
 // beam through that cell (the truth's scanner block and pose) meeting the cylinder, whose axial
 // position gives the seen extent. A pipe's volume is also scored against what was seen: an end
@@ -44,9 +49,12 @@ struct TruthPart {
   // Cylinders (pipes, tee branches, flanges): the axial extent, metres from `start`, of the
   // clean cells that hit it; 0, 0 when none did.
   double seen_from = 0, seen_to = 0;
+  // Steel (start, end: the section's centre line): `axis` the section's up (the web's
+  // direction), the H section's dimensions.
+  double depth = 0, width = 0, web_thickness = 0, flange_thickness = 0;
 };
 
-// The parts of roles pipe, elbow, tee, reducer and flange.
+// The parts of roles pipe, elbow, tee, reducer and flange, and the steel members.
 Result<std::vector<TruthPart>> ReadTruthParts(const std::string& truth_json,
                                               const std::string& labels_file);
 
@@ -58,6 +66,9 @@ struct RoleScore {
   // scored against what was seen (the rule above); the largest such error.
   int fully_seen = 0, volume_within_1_percent_of_seen = 0;
   double max_volume_error_of_seen = 0;
+  // Steel: of those found, the length within 2 % of the truth's; the largest axis angle (rad).
+  int length_within_2_percent = 0;
+  double max_axis_angle = 0;
   std::vector<std::string> missed;
 };
 
@@ -75,8 +86,8 @@ ModelScore ScoreModel(const std::vector<Feature>& features, const std::vector<Tr
 // The centre-line error of `feature` as a match of `truth` (the rules above), or −1.
 double MatchError(const Feature& feature, const TruthPart& truth);
 
-// The analytic volume of a feature's solid: pipe, elbow, reducer, flange, and a tee as its run
-// and the branch outside the run.
+// The analytic volume of a feature's solid: pipe, elbow, reducer, flange, steel, and a tee as its
+// run and the branch outside the run.
 double AnalyticVolume(const Feature& feature);
 
 }  // namespace asbuilt::testing

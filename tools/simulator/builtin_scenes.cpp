@@ -241,7 +241,9 @@ Result<Scene> PipeRack() {
     for (double y : {-3.0, 3.0})
       for (double level : levels)
         b.IBeam({x0, y, level - 0.1}, {x1, y, level - 0.1}, Vec3::UnitZ(), 0.2, 0.2, 0.008, 0.012,
-                "bay " + std::to_string(k) + " beam", steel);
+                "bay " + std::to_string(k) + " beam y" + (y < 0 ? "-" : "+") + " z" +
+                    std::to_string(static_cast<int>(level)),
+                steel);
   }
   for (int bay : {0, 4, 7}) {
     const double x0 = 6.0 * bay + 0.2, x1 = 6.0 * (bay + 1) - 0.2;

@@ -10,6 +10,8 @@ add_library(asbuilt_model_construct STATIC
   flange_search.cpp
   branch_search.cpp
   reducer_search.cpp
+  section_fit.cpp
+  steel_search.cpp
 )
 target_link_libraries(asbuilt_model_construct PUBLIC asbuilt_algorithms asbuilt_model
                       PRIVATE Eigen3::Eigen asbuilt_warnings)

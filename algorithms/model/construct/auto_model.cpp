@@ -728,6 +728,12 @@ AutoModel ModelPipingAutomatically(std::span<const ModelInputPrimitive> primitiv
   }
   for (Feature& f : fittings)
     model.features.push_back(std::move(f));
+  if (points && options.steel) {
+    SteelSearchResult steel = FindSteelMembers(primitives, catalogue, options.steel_search, points);
+    model.counts.steel = steel.members.size();
+    for (Feature& f : steel.members)
+      model.features.push_back(std::move(f));
+  }
   for (std::size_t i = 0; i < model.features.size(); ++i) {
     Feature& f = model.features[i];
     f.id = i + 1;

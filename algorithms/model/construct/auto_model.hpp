@@ -21,6 +21,8 @@
 //      points, slid to where its profile fits them: reducer_search.hpp). Each
 //      construction is algorithms/model/construct/construct.hpp's, so joined parts share ports.
 //   4. Ports that meet are recorded as connections, both ways.
+//   5. With scan points, steel members (H, channel, angle) from the detected planes and the points
+//      around them (steel_search.hpp), after the piping.
 // Complexity: O(c²) in the cylinders c (pairs of axes), O(p log p) in the ports.
 // Thread-safety: pure function.
 #pragma once
@@ -32,18 +34,11 @@
 #include <vector>
 
 #include "algorithms/model/construct/construct.hpp"
-#include "algorithms/primitive.hpp"
+#include "algorithms/model/construct/model_input.hpp"
+#include "algorithms/model/construct/steel_search.hpp"
 #include "storage/feature.hpp"
 
 namespace asbuilt {
-
-// A detected primitive in the world frame.
-struct ModelInputPrimitive {
-  std::uint32_t scan_id = 0, label = 0;  // the scan and the primitive's id in its labels layer
-  Primitive surface;
-  double axial_min = 0, axial_max = 0;  // cylinders and cones: extent of the points on the axis
-  std::uint64_t points = 0;
-};
 
 struct AutoModelOptions {
   ConstructOptions construct;
@@ -52,6 +47,8 @@ struct AutoModelOptions {
   double max_run_gap = 2.0;         // metres between extents of one run
   double max_joint_gap = 1.0;       // metres of missing data at an elbow, tee or reducer
   std::uint64_t min_points = 0;     // primitives with fewer points are left out (and counted)
+  bool steel = true;                // with points: steel members from the planes
+  SteelSearchOptions steel_search;
 };
 
 struct UnexplainedPrimitive {
@@ -60,7 +57,7 @@ struct UnexplainedPrimitive {
 };
 
 struct AutoModelCounts {
-  std::uint64_t pipes = 0, elbows = 0, tees = 0, reducers = 0, flanges = 0;
+  std::uint64_t pipes = 0, elbows = 0, tees = 0, reducers = 0, flanges = 0, steel = 0;
   std::uint64_t rims_found = 0;      // flanges found by the search of the points, not by detection
   std::uint64_t branches_found = 0;  // tee branches found so (branch_search.hpp)
   std::uint64_t primitives_used = 0, primitives_unexplained = 0, primitives_other = 0;
@@ -72,13 +69,10 @@ struct AutoModel {
   AutoModelCounts counts;
 };
 
-// The scan points (world frame, every scan's) inside a world-frame box: what the flange search
-// (flange_search.hpp) tests each run's catalogue flange against. Empty: no search.
-using PointsInBox = std::function<std::vector<Vec3>(const Vec3& min, const Vec3& max)>;
-
-// Planes, spheres and tori are not modelled here (counted as primitives_other). With `points`,
-// each run is also searched for tee branches and for the rims of its size's catalogue flange that
-// detection did not find (a rim is a few cells wide at range), and reducers are placed by them.
+// Spheres and tori are not modelled here (counted as primitives_other, as the planes are). With
+// `points`, each run is also searched for tee branches and for the rims of its size's catalogue
+// flange that detection did not find (a rim is a few cells wide at range), reducers are placed
+// by them, and (options.steel) steel members are found from the planes (steel_search.hpp).
 AutoModel ModelPipingAutomatically(std::span<const ModelInputPrimitive> primitives,
                                    const StandardsCatalogue& catalogue,
                                    const AutoModelOptions& options, const PointsInBox& points = {});

@@ -36,6 +36,23 @@ std::pair<double, double> ExtentWithinPieces(const DetectedPrimitive& p) {
   return {std::max(p.axial_min, lo), std::min(p.axial_max, hi)};
 }
 
+// The world box bounding a piece's scanner-frame box moved by the pose.
+ModelInputPiece PieceInWorld(const DetectedPiece& piece, const std::array<double, 16>& pose) {
+  V lo = V::Constant(1e300), hi = V::Constant(-1e300);
+  for (int corner = 0; corner < 8; ++corner) {
+    const V c(corner & 1 ? piece.box_max[0] : piece.box_min[0],
+              corner & 2 ? piece.box_max[1] : piece.box_min[1],
+              corner & 4 ? piece.box_max[2] : piece.box_min[2]);
+    V w;
+    for (int r = 0; r < 3; ++r)
+      w[r] = pose[4 * r] * c.x() + pose[4 * r + 1] * c.y() + pose[4 * r + 2] * c.z() +
+             pose[4 * r + 3];
+    lo = lo.cwiseMin(w);
+    hi = hi.cwiseMax(w);
+  }
+  return {A(lo), A(hi), piece.points};
+}
+
 }  // namespace
 
 Primitive TransformPrimitive(const Primitive& surface, const std::array<double, 16>& pose) {
@@ -62,7 +79,15 @@ std::vector<ModelInputPrimitive> WorldPrimitives(const DetectResult& detection,
   std::vector<ModelInputPrimitive> out;
   for (const DetectedPrimitive& p : detection.primitives) {
     const auto [lo, hi] = ExtentWithinPieces(p);
-    out.push_back({scan_id, p.id, TransformPrimitive(p.fit.primitive, pose), lo, hi, p.points});
+    ModelInputPrimitive& world = out.emplace_back();
+    world.scan_id = scan_id;
+    world.label = p.id;
+    world.surface = TransformPrimitive(p.fit.primitive, pose);
+    world.axial_min = lo;
+    world.axial_max = hi;
+    world.points = p.points;
+    for (const DetectedPiece& piece : p.pieces)
+      world.pieces.push_back(PieceInWorld(piece, pose));
   }
   return out;
 }

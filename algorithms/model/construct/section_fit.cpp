@@ -1,0 +1,177 @@
+#include "algorithms/model/construct/section_fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace asbuilt {
+namespace {
+
+// The q-quantile of v (reordered).
+double Quantile(std::vector<double>& v, double q) {
+  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * double(v.size())));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+struct Placement {
+  std::size_t section;
+  Point2 up, centre;
+  double score = 0, explained = 0, inside = 0;
+};
+
+// Scores a placement on the profile (the header's rule).
+void Score(const SteelSection& section, const SectionFitOptions& options,
+           std::span<const Point2> profile, Placement& p) {
+  SectionFit fit{section, p.up, p.centre};
+  const std::vector<Point2> outline = PlacedOutline(fit);
+  const double tau = options.tolerance;
+  double sum = 0;
+  std::size_t explained = 0, inside = 0;
+  for (const Point2& q : profile) {
+    const double d = SignedOutlineDistance(outline, q);
+    if (std::abs(d) <= tau) {
+      ++explained;
+      sum += 1 - (d / tau) * (d / tau);
+    } else if (d < 0) {
+      ++inside;
+      sum -= options.inside_penalty;
+    }
+  }
+  const double n = double(profile.size());
+  p.score = sum / n;
+  p.explained = double(explained) / n;
+  p.inside = double(inside) / n;
+}
+
+}  // namespace
+
+SectionKind KindOf(SectionShape shape) {
+  switch (shape) {
+    case SectionShape::kH:
+      return SectionKind::kH;
+    case SectionShape::kChannel:
+      return SectionKind::kChannel;
+    case SectionShape::kAngle:
+      return SectionKind::kAngle;
+  }
+  return SectionKind::kBar;
+}
+
+std::vector<Point2> SteelSectionOutline(SectionKind kind, double depth, double width, double tw,
+                                        double tf) {
+  const double b = width / 2, d = depth / 2;
+  switch (kind) {
+    case SectionKind::kH:
+      return {{-b, -d},           {b, -d},      {b, -d + tf}, {tw / 2, -d + tf}, {tw / 2, d - tf},
+              {b, d - tf},        {b, d},       {-b, d},      {-b, d - tf},      {-tw / 2, d - tf},
+              {-tw / 2, -d + tf}, {-b, -d + tf}};
+    case SectionKind::kChannel:  // web along +side, flanges reaching to −side
+      return {{-b, -d},         {b, -d},           {b, d},       {-b, d}, {-b, d - tf},
+              {b - tw, d - tf}, {b - tw, -d + tf}, {-b, -d + tf}};
+    case SectionKind::kAngle:  // leg along up at +side, leg along side at −up
+      return {{-b, -d}, {b, -d}, {b, d}, {b - tw, d}, {b - tw, -d + tf}, {-b, -d + tf}};
+    case SectionKind::kBar:
+      return {{-b, -d}, {b, -d}, {b, d}, {-b, d}};
+  }
+  return {};
+}
+
+OutlineDistance NearestOutlineEdge(std::span<const Point2> outline, const Point2& p) {
+  double best = 1e300;
+  std::size_t edge = 0;
+  bool inside = false;
+  for (std::size_t i = 0, j = outline.size() - 1; i < outline.size(); j = i++) {
+    const Point2& a = outline[j];
+    const Point2& b = outline[i];
+    const double ex = b[0] - a[0], ey = b[1] - a[1];
+    const double wx = p[0] - a[0], wy = p[1] - a[1];
+    const double t = std::clamp((wx * ex + wy * ey) / (ex * ex + ey * ey), 0.0, 1.0);
+    const double dx = wx - t * ex, dy = wy - t * ey;
+    if (dx * dx + dy * dy < best) {
+      best = dx * dx + dy * dy;
+      edge = j;
+    }
+    if ((a[1] > p[1]) != (b[1] > p[1]) && p[0] < a[0] + (p[1] - a[1]) * ex / ey) inside = !inside;
+  }
+  return {inside ? -std::sqrt(best) : std::sqrt(best), edge};
+}
+
+double SignedOutlineDistance(std::span<const Point2> outline, const Point2& p) {
+  return NearestOutlineEdge(outline, p).distance;
+}
+
+std::vector<Point2> PlacedOutline(const SectionFit& fit) {
+  const SteelSection& s = fit.section;
+  std::vector<Point2> outline =
+      SteelSectionOutline(KindOf(s.shape), s.depth, s.width, s.web_thickness, s.flange_thickness);
+  const Point2 up = fit.up, side = {-up[1], up[0]};
+  for (Point2& p : outline)
+    p = {fit.centre[0] + p[0] * side[0] + p[1] * up[0],
+         fit.centre[1] + p[0] * side[1] + p[1] * up[1]};
+  return outline;
+}
+
+std::optional<SectionFit> FitSection(std::span<const Point2> profile,
+                                     const StandardsCatalogue& catalogue,
+                                     const SectionFitOptions& options) {
+  if (profile.size() < 10) return std::nullopt;
+  std::vector<double> s, r;
+  for (const Point2& p : profile) {
+    s.push_back(p[0]);
+    r.push_back(p[1]);
+  }
+  const double s_lo = Quantile(s, 0.01), s_hi = Quantile(s, 0.99);
+  const double r_lo = Quantile(r, 0.01), r_hi = Quantile(r, 0.99);
+  const double s_min = *std::min_element(s.begin(), s.end());
+  const double s_max = *std::max_element(s.begin(), s.end());
+  const double r_min = *std::min_element(r.begin(), r.end());
+  const double r_max = *std::max_element(r.begin(), r.end());
+  const double tau = options.tolerance;
+  std::vector<Placement> placements;
+  const Point2 ups[4] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
+  for (std::size_t k = 0; k < catalogue.sections.size(); ++k) {
+    const SteelSection& section = catalogue.sections[k];
+    const int orientations = section.shape == SectionShape::kH ? 2 : 4;
+    for (int o = 0; o < orientations; ++o) {
+      const Point2 up = ups[o];
+      // The bounding rectangle's extent along s and r.
+      const double ext_s = up[0] != 0 ? section.depth : section.width;
+      const double ext_r = up[0] != 0 ? section.width : section.depth;
+      if (s_hi - s_lo > ext_s + 2 * tau || r_hi - r_lo > ext_r + 2 * tau) continue;
+      if (s_hi - s_lo < options.min_extent_fraction * ext_s ||
+          r_hi - r_lo < options.min_extent_fraction * ext_r)
+        continue;
+      // On a corner of the quantiles' rectangle or of the extremes' (the outermost points may
+      // be an edge's few, or a stray's).
+      for (const double s0 : {s_lo, s_min, s_hi - ext_s, s_max - ext_s})
+        for (const double r0 : {r_lo, r_min, r_hi - ext_r, r_max - ext_r}) {
+          Placement p{k, up, {s0 + 0.5 * ext_s, r0 + 0.5 * ext_r}};
+          Score(section, options, profile, p);
+          placements.push_back(p);
+        }
+    }
+  }
+  if (placements.empty()) return std::nullopt;
+  std::sort(placements.begin(), placements.end(),
+            [](const Placement& a, const Placement& b) { return a.score > b.score; });
+  placements.resize(std::min<std::size_t>(placements.size(), options.refined));
+  for (Placement& p : placements) {
+    const Point2 start = p.centre;
+    Placement best = p;
+    for (int i = -options.refine_steps; i <= options.refine_steps; ++i)
+      for (int k = -options.refine_steps; k <= options.refine_steps; ++k) {
+        Placement q = p;
+        q.centre = {start[0] + 0.001 * i, start[1] + 0.001 * k};
+        Score(catalogue.sections[p.section], options, profile, q);
+        if (q.score > best.score) best = q;
+      }
+    p = best;
+  }
+  const auto best = std::max_element(
+      placements.begin(), placements.end(),
+      [](const Placement& a, const Placement& b) { return a.score < b.score; });
+  return SectionFit{catalogue.sections[best->section], best->up, best->centre,
+                    best->score,                       best->explained, best->inside};
+}
+
+}  // namespace asbuilt

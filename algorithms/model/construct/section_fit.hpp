@@ -1,0 +1,77 @@
+// The standard steel section that explains a member's cross-section profile: the points seen on
+// the member projected onto the plane across its axis, fitted by the catalogue's outlines (JIS G
+// 3192 and ASTM A6 H-sections, channels, equal angles; algorithms/standards.hpp).
+//
+// Owns: the section outlines in feature.hpp's convention (about the bounding rectangle's centre,
+// in (side, up)), and the template fit. Each catalogue section in each orientation (up along ±s
+// or ±r; an H's two are its four) is placed with its bounding rectangle on a corner of the
+// profile's (its 1–99 % quantiles): a station sees a member from one side, so the far corner is
+// where its data stops, not where the steel does. A placement is scored by a truncated quadratic
+// on each point's distance to the outline (1 − (d/τ)² within τ, 0 beyond) less a penalty for
+// points inside the steel deeper than τ (no beam passes through steel); the best few are refined
+// in 1 mm steps. Why a template rather than measured H × B: from one side the far flange or the
+// far edge is not seen, and sizes of the two standards differ by 3–7 mm (H 300×300 against
+// W12x65), which the outline tells apart where a bounding box alone does not.
+// A section is only tried when the profile spans `min_extent_fraction` of it both ways (the
+// depth of a beam seen only on its underside is unknown: no size is claimed).
+// Complexity: O(sections × placements × points × outline edges).
+// Thread-safety: pure functions.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "algorithms/standards.hpp"
+#include "storage/feature.hpp"
+
+namespace asbuilt {
+
+using Point2 = std::array<double, 2>;
+
+// The closed outline of a section of `kind` in (side, up) about its bounding rectangle's centre,
+// counter-clockwise (make_solid sweeps the same outline; feature.hpp: a channel and an angle open
+// towards −side).
+std::vector<Point2> SteelSectionOutline(SectionKind kind, double depth, double width,
+                                        double web_thickness, double flange_thickness);
+
+SectionKind KindOf(SectionShape shape);
+
+struct SectionFitOptions {
+  double tolerance = 0.003;  // τ, metres
+  double min_extent_fraction = 0.6;
+  double inside_penalty = 2;  // a point inside the steel costs this many explained ones
+  int refined = 10;           // placements refined in 1 mm steps
+  int refine_steps = 6;       // ± this many millimetres each way
+};
+
+struct SectionFit {
+  SteelSection section;
+  Point2 up{1, 0};      // the section's up in (s, r), unit
+  Point2 centre{0, 0};  // its bounding rectangle's centre in (s, r)
+  double score = 0;     // per point: the quadratic's mean less the penalty
+  double explained = 0;  // fraction of the points within τ of the outline
+  double inside = 0;     // fraction inside the steel deeper than τ
+};
+
+// The best-scoring section for the profile (points (s, r) in metres, s and r a right-handed
+// frame across the member's axis: the section's side is up turned +90°, (−up_r, up_s)), or
+// nullopt when no section spans it (too large, or too little of any seen).
+std::optional<SectionFit> FitSection(std::span<const Point2> profile,
+                                     const StandardsCatalogue& catalogue,
+                                     const SectionFitOptions& options);
+
+// The distance from p to the closed outline's boundary, negative inside it, and the edge nearest
+// p (edge i runs from vertex i to vertex i + 1).
+struct OutlineDistance {
+  double distance = 0;
+  std::size_t edge = 0;
+};
+OutlineDistance NearestOutlineEdge(std::span<const Point2> outline, const Point2& p);
+double SignedOutlineDistance(std::span<const Point2> outline, const Point2& p);
+
+// The fitted section's outline placed in (s, r).
+std::vector<Point2> PlacedOutline(const SectionFit& fit);
+
+}  // namespace asbuilt

@@ -1,0 +1,72 @@
+// Steel members (H-sections, channels, angles) found from detected planes and the scan points
+// around them: the automatic modelling's steel (seed 000 §5.3.1's steel sections, snapped to JIS
+// G 3192 / ASTM A6 by section_fit.hpp).
+//
+// Owns: the member hypotheses and their extents. The steps:
+//   1. Member directions: a member's faces meet at right angles (a flange's face and the web's,
+//      an angle's two legs), so its axis is the cross product of two perpendicular planes'
+//      normals. Every pair of detected planes perpendicular within 2° gives one; they are
+//      clustered within 1° (weighted by the pair's points).
+//   2. Strips: each plane piece's points (within `plane_tolerance` of its plane, in its box) are
+//      binned across each member direction lying in the plane; a run of bins no wider than the
+//      largest section, whose points reach `min_length` and three times its width along the
+//      direction, is a face of a member.
+//   3. The section: the points around a strip (the largest section's extent about it, over the
+//      strip's length) are projected across the axis; cells of that plane holding points in
+//      `persistence` of the strip's axial bins are the member's own profile (a pipe crossing it,
+//      a column it meets, show over a short length only), and the cells connected to the strip's
+//      across gaps up to `bridge` (from below, a beam's web hides behind its bottom flange) make
+//      the profile section_fit.hpp fits.
+//   4. The extent: along the axis, from the strip on, bins whose points lie on the fitted outline
+//      (more of them than off it, within the bounding rectangle) continue the member across gaps
+//      up to `max_gap`; it is cut at the last point on the outline.
+//   5. Strips of one member (several faces, several scans) give one member: a hypothesis whose
+//      axis runs within half its section of a member with more points on its outline is that
+//      member (its extent widens it when the section is the same), else dropped.
+// Pieces whose box spans more than `max_piece_span` two ways (a floor, a wall, a diagonal face)
+// are not searched (their points are not fetched).
+// Complexity: O(planes²) for the directions; per strip, one point query and O(points).
+// Thread-safety: pure function (the point query's own).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "algorithms/model/construct/model_input.hpp"
+#include "algorithms/model/construct/section_fit.hpp"
+
+namespace asbuilt {
+
+struct SteelSearchOptions {
+  SectionFitOptions fit;
+  double plane_tolerance = 0.006;  // a piece's points: this near its plane
+  double min_length = 1.0;         // metres of a face along the member
+  double max_section = 0.65;       // the largest section's extent (W14x90: 0.37 m), with margin
+  double max_piece_span = 1.5;     // metres: the second largest extent of a piece's box
+  double cell = 0.01;              // profile cells across the axis
+  double axial_bin = 0.1;          // persistence bins along it
+  double persistence = 0.3;        // fraction of the strip's bins a profile cell holds points in
+  double bridge = 0.3;             // metres between parts of one profile (a hidden web)
+  double extent_bin = 0.05;        // the finest bins of the extent along the axis
+  double extent_points = 6;        // a bin holds this many of the strip's face points, or is wider
+  double max_gap = 0.6;            // metres of occlusion the extent crosses
+  double min_explained = 0.7;      // of the profile's points within τ of the fitted outline
+  double max_inside = 0.1;         // inside the steel (mixed pixels behind its edges)
+  std::uint64_t min_points = 300;  // a strip's points
+  std::uint8_t points_per_cell = 4;  // of the profile: dense faces do not outweigh sparse ones
+  std::size_t max_profile_points = 3000;
+};
+
+struct SteelSearchResult {
+  std::vector<Feature> members;  // steel features with their sources; ids unset
+  std::uint64_t directions = 0, strips = 0, fitted = 0;
+};
+
+// `primitives`: every scan's (only planes are used, with their piece boxes).
+SteelSearchResult FindSteelMembers(std::span<const ModelInputPrimitive> primitives,
+                                   const StandardsCatalogue& catalogue,
+                                   const SteelSearchOptions& options, const PointsInBox& points);
+
+}  // namespace asbuilt
