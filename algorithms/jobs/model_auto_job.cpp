@@ -70,6 +70,7 @@ nlohmann::json CountsJson(const AutoModelCounts& c) {
           {"tees", c.tees},
           {"reducers", c.reducers},
           {"flanges", c.flanges},
+          {"steel", c.steel},
           {"flanges_found_in_points", c.rims_found},
           {"branches_found_in_points", c.branches_found},
           {"primitives_used", c.primitives_used},

@@ -299,9 +299,10 @@ void ScoreSteel(const SteelFeature& s, const TruthPart& t, RoleScore& role) {
   if (size) ++role.size_right;
   const V d = E(t.end) - E(t.start), fd = E(s.end) - E(s.start);
   if (std::abs(fd.norm() - d.norm()) <= 0.02 * d.norm()) ++role.length_within_2_percent;
-  const double angle = std::acos(std::clamp(std::abs(fd.normalized().dot(d.normalized())), 0.0, 1.0));
+  const double angle =
+      std::acos(std::clamp(std::abs(fd.normalized().dot(d.normalized())), 0.0, 1.0));
   role.max_axis_angle = std::max(role.max_axis_angle, angle);
-  const double volume_error = std::abs(VolumeOf{}(s) - t.volume) / t.volume;
+  const double volume_error = std::abs(VolumeOf{}(s)-t.volume) / t.volume;
   role.max_volume_error = std::max(role.max_volume_error, volume_error);
   if (volume_error <= 0.01) ++role.volume_within_1_percent;
 }

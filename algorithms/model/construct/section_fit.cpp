@@ -76,9 +76,8 @@ std::vector<Point2> SteelSectionOutline(SectionKind kind, double depth, double w
   return {};
 }
 
-OutlineDistance NearestOutlineEdge(std::span<const Point2> outline, const Point2& p) {
+double SignedOutlineDistance(std::span<const Point2> outline, const Point2& p) {
   double best = 1e300;
-  std::size_t edge = 0;
   bool inside = false;
   for (std::size_t i = 0, j = outline.size() - 1; i < outline.size(); j = i++) {
     const Point2& a = outline[j];
@@ -87,17 +86,10 @@ OutlineDistance NearestOutlineEdge(std::span<const Point2> outline, const Point2
     const double wx = p[0] - a[0], wy = p[1] - a[1];
     const double t = std::clamp((wx * ex + wy * ey) / (ex * ex + ey * ey), 0.0, 1.0);
     const double dx = wx - t * ex, dy = wy - t * ey;
-    if (dx * dx + dy * dy < best) {
-      best = dx * dx + dy * dy;
-      edge = j;
-    }
+    best = std::min(best, dx * dx + dy * dy);
     if ((a[1] > p[1]) != (b[1] > p[1]) && p[0] < a[0] + (p[1] - a[1]) * ex / ey) inside = !inside;
   }
-  return {inside ? -std::sqrt(best) : std::sqrt(best), edge};
-}
-
-double SignedOutlineDistance(std::span<const Point2> outline, const Point2& p) {
-  return NearestOutlineEdge(outline, p).distance;
+  return inside ? -std::sqrt(best) : std::sqrt(best);
 }
 
 std::vector<Point2> PlacedOutline(const SectionFit& fit) {
@@ -167,11 +159,15 @@ std::optional<SectionFit> FitSection(std::span<const Point2> profile,
       }
     p = best;
   }
-  const auto best = std::max_element(
-      placements.begin(), placements.end(),
-      [](const Placement& a, const Placement& b) { return a.score < b.score; });
-  return SectionFit{catalogue.sections[best->section], best->up, best->centre,
-                    best->score,                       best->explained, best->inside};
+  const auto best =
+      std::max_element(placements.begin(), placements.end(),
+                       [](const Placement& a, const Placement& b) { return a.score < b.score; });
+  return SectionFit{catalogue.sections[best->section],
+                    best->up,
+                    best->centre,
+                    best->score,
+                    best->explained,
+                    best->inside};
 }
 
 }  // namespace asbuilt

@@ -48,9 +48,9 @@ struct SectionFitOptions {
 
 struct SectionFit {
   SteelSection section;
-  Point2 up{1, 0};      // the section's up in (s, r), unit
-  Point2 centre{0, 0};  // its bounding rectangle's centre in (s, r)
-  double score = 0;     // per point: the quadratic's mean less the penalty
+  Point2 up{1, 0};       // the section's up in (s, r), unit
+  Point2 centre{0, 0};   // its bounding rectangle's centre in (s, r)
+  double score = 0;      // per point: the quadratic's mean less the penalty
   double explained = 0;  // fraction of the points within τ of the outline
   double inside = 0;     // fraction inside the steel deeper than τ
 };
@@ -62,13 +62,7 @@ std::optional<SectionFit> FitSection(std::span<const Point2> profile,
                                      const StandardsCatalogue& catalogue,
                                      const SectionFitOptions& options);
 
-// The distance from p to the closed outline's boundary, negative inside it, and the edge nearest
-// p (edge i runs from vertex i to vertex i + 1).
-struct OutlineDistance {
-  double distance = 0;
-  std::size_t edge = 0;
-};
-OutlineDistance NearestOutlineEdge(std::span<const Point2> outline, const Point2& p);
+// The distance from p to the closed outline's boundary, negative inside it.
 double SignedOutlineDistance(std::span<const Point2> outline, const Point2& p);
 
 // The fitted section's outline placed in (s, r).

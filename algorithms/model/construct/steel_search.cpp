@@ -2,10 +2,8 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <cmath>
 #include <bit>
-#include <cstdio>
-#include <cstdlib>
+#include <cmath>
 #include <deque>
 #include <numbers>
 
@@ -95,8 +93,7 @@ void StripsAlong(const std::vector<V>& on_plane, const V& n, double offset, cons
       continue;
     }
     std::size_t e = b;  // runs of occupied bins, one empty bin bridged
-    while (e + 1 < bins &&
-           (along[e + 1].size() >= 2 || (e + 2 < bins && along[e + 2].size() >= 2)))
+    while (e + 1 < bins && (along[e + 1].size() >= 2 || (e + 2 < bins && along[e + 2].size() >= 2)))
       e += along[e + 1].size() >= 2 ? 1 : 2;
     const double r0 = lo + double(b) * bin, r1 = lo + double(e + 1) * bin;
     std::vector<double> t;
@@ -117,12 +114,10 @@ struct Member {
   SectionFit fit;
   double weight = 0;
   // Its frame: the strip's (n, m across the axis), the section's centre line through `centre`,
-  // its extent [from, to] along the axis; the outline placed in (s, r) and the points on each
-  // of its edges per metre of the extent (what CutAtMembers compares a crossing with).
+  // its extent [from, to] along the axis; the outline placed in (s, r).
   V n, m, axis, centre;
   double offset = 0, from = 0, to = 0;
   std::vector<Point2> outline;
-  std::vector<double> density;
 };
 
 // A point around a strip in the strip's frame: s off its plane (along n), r across (along m),
@@ -241,20 +236,6 @@ struct Extent {
   std::uint64_t on = 0;  // points on the outline within it
 };
 
-// The points on each edge of `outline` (within `band`) per metre of [from, to].
-std::vector<double> EdgeDensity(std::span<const Point2> outline, const std::vector<Local>& points,
-                                double from, double to, double band) {
-  std::vector<double> density(outline.size(), 0);
-  for (const Local& l : points) {
-    if (l.t < from || l.t > to) continue;
-    const OutlineDistance d = NearestOutlineEdge(outline, {l.s, l.r});
-    if (std::abs(d.distance) <= band) density[d.edge] += 1;
-  }
-  for (double& x : density)
-    x /= std::max(to - from, 1e-3);
-  return density;
-}
-
 // The median of the last few member bins' counts (points thin out with range).
 double RecentMedian(const std::deque<double>& recent) {
   std::vector<double> v(recent.begin(), recent.end());
@@ -305,8 +286,8 @@ Extent MemberExtent(const Strip& strip, const std::vector<Local>& around, const 
       if (b < b0 || b > b1) break;
       recent.push_back(on[b]);
     }
-    for (int b = end + direction; b >= 0 && b < bins && double(std::abs(b - end)) * step <=
-                                                            options.max_gap + step;
+    for (int b = end + direction;
+         b >= 0 && b < bins && double(std::abs(b - end)) * step <= options.max_gap + step;
          b += direction) {
       const double reference = RecentMedian(recent);
       if (off[b] > on[b] && off[b] >= std::max(3.0, 0.5 * reference)) break;
@@ -336,19 +317,6 @@ std::optional<Member> MemberOfStrip(const Strip& strip, const ModelInputPrimitiv
   const std::vector<Local> around = PointsAround(strip, reach, options, points);
   const std::vector<Point2> profile = Profile(strip, around, options);
   const auto fit = FitSection(profile, catalogue, options.fit);
-  if (std::getenv("STEEL_PROFILE") && std::abs(strip.r0 - std::atof(std::getenv("STEEL_PROFILE"))) < 0.005) {
-    FILE* f = std::fopen("/tmp/steel/prof.txt", "a");
-    std::fprintf(f, "# strip off=%.3f\n", strip.offset);
-    for (auto& q : profile) std::fprintf(f, "%.5f %.5f\n", q[0], q[1]);
-    std::fclose(f);
-  }
-  if (std::getenv("STEEL_DEBUG")) {
-    std::fprintf(stderr, "strip n=(%.3f %.3f %.3f) a=(%.3f %.3f %.3f) off=%.3f r=[%.3f %.3f] t=[%.3f %.3f] pts=%llu around=%zu profile=%zu",
-                 strip.n.x(), strip.n.y(), strip.n.z(), strip.axis.x(), strip.axis.y(), strip.axis.z(), strip.offset, strip.r0, strip.r1, strip.t0, strip.t1, static_cast<unsigned long long>(strip.points), around.size(), profile.size());
-    if (fit) std::fprintf(stderr, " fit %s up=(%.0f %.0f) c=(%.4f %.4f) score=%.3f expl=%.3f in=%.3f", fit->section.designation.c_str(), fit->up[0], fit->up[1], fit->centre[0], fit->centre[1], fit->score, fit->explained, fit->inside);
-    if (std::getenv("STEEL_DEBUG")[0] == '2') { std::vector<double> ss, rr; for (auto& q : profile) { ss.push_back(q[0]); rr.push_back(q[1]);} if (!ss.empty()) std::fprintf(stderr, " bbox s[%.4f %.4f] r[%.4f %.4f]", Quantile(ss,0.01), Quantile(ss,0.99), Quantile(rr,0.01), Quantile(rr,0.99)); }
-    std::fprintf(stderr, "\n");
-  }
   if (!fit || fit->explained < options.min_explained || fit->inside > options.max_inside)
     return std::nullopt;
   const Extent extent = MemberExtent(strip, around, *fit, reach, options);
@@ -378,8 +346,7 @@ std::optional<Member> MemberOfStrip(const Strip& strip, const ModelInputPrimitiv
   member.from = extent.from;
   member.to = extent.to;
   member.outline = PlacedOutline(*fit);
-  member.density =
-      EdgeDensity(member.outline, around, extent.from, extent.to, 2 * options.fit.tolerance);
+
   return member;
 }
 
@@ -427,9 +394,8 @@ std::pair<double, double> InsideBox(const Member& a, const Member& b, double ins
   const V b0 = E(sb.start), db = (E(sb.end) - b0).normalized(), up = E(sb.up);
   const V side = db.cross(up);
   double lo = a.from, hi = a.to;
-  const std::pair<V, double> slabs[3] = {{db, 0.5 * (E(sb.end) - b0).norm()},
-                                         {up, 0.5 * sb.depth},
-                                         {side, 0.5 * sb.width}};
+  const std::pair<V, double> slabs[3] = {
+      {db, 0.5 * (E(sb.end) - b0).norm()}, {up, 0.5 * sb.depth}, {side, 0.5 * sb.width}};
   const V mid = 0.5 * (b0 + E(sb.end));
   for (const auto& [dir, half] : slabs) {
     const double p = (a.centre - mid).dot(dir), q = a.axis.dot(dir), h = half - inset;
@@ -446,23 +412,27 @@ std::pair<double, double> InsideBox(const Member& a, const Member& b, double ins
 }
 
 // Members do not pass through one another: where a member's centre line runs inside another's
-// box and its own outline is not seen there as it is along the rest of it (a beam's extent
-// carried across the column it frames into by the column's coplanar web), it is cut there. The
-// similarity is the share of the member's points per metre on each edge of its outline that the
-// crossing holds (a column where a beam frames into it keeps its flanges: it goes on).
+// box, the points in the space both claim are given to the outline each lies nearer; the member
+// that explains fewer of them is cut there (a beam's extent carried across the column it frames
+// into by the column's coplanar web: the column's flanges claim the rest). A member's end inside
+// another's box is trimmed to it.
 std::vector<Member> CutAtMembers(std::vector<Member> members, const SteelSearchOptions& options,
                                  const PointsInBox& points) {
   const double band = 2 * options.fit.tolerance;
   struct Crossing {
     std::size_t member, other;
-    double lo, hi, other_at, similarity;
+    double lo, hi, other_at, margin;
+  };
+  auto local = [](const Member& m, const V& p) {
+    return Local{m.n.dot(p) + m.offset, m.m.dot(p), m.axis.dot(p)};
   };
   std::vector<Crossing> crossings;
   for (std::size_t i = 0; i < members.size(); ++i)
     for (std::size_t k = 0; k < members.size(); ++k) {
       const Member& a = members[i];
-      if (i == k || std::abs(a.axis.dot(members[k].axis)) > std::cos(10 * kDegree)) continue;
-      const auto [lo, hi] = InsideBox(a, members[k], 0.002);
+      const Member& b = members[k];
+      if (i == k || std::abs(a.axis.dot(b.axis)) > std::cos(10 * kDegree)) continue;
+      const auto [lo, hi] = InsideBox(a, b, 0.002);
       if (hi - lo < 0.01) continue;
       V box_lo = V::Constant(1e300), box_hi = V::Constant(-1e300);
       for (const Point2& p : a.outline)
@@ -471,29 +441,32 @@ std::vector<Member> CutAtMembers(std::vector<Member> members, const SteelSearchO
           box_lo = box_lo.cwiseMin(c - V::Constant(band));
           box_hi = box_hi.cwiseMax(c + V::Constant(band));
         }
-      std::vector<Local> near;
-      for (const Vec3& q : points(A(box_lo), A(box_hi)))
-        near.push_back({a.n.dot(E(q)) + a.offset, a.m.dot(E(q)), a.axis.dot(E(q))});
-      const std::vector<double> crossing = EdgeDensity(a.outline, near, lo, hi, band);
-      double shared = 0, total = 0;
-      for (std::size_t e = 0; e < crossing.size(); ++e) {
-        shared += std::min(crossing[e], a.density[e]);
-        total += a.density[e];
+      double on_a = 0, on_b = 0;
+      for (const Vec3& q : points(A(box_lo), A(box_hi))) {
+        const Local la = local(a, E(q)), lb = local(b, E(q));
+        if (la.t < lo || la.t > hi || lb.t < b.from || lb.t > b.to) continue;
+        const double da = std::abs(SignedOutlineDistance(a.outline, {la.s, la.r}));
+        const double db = std::abs(SignedOutlineDistance(b.outline, {lb.s, lb.r}));
+        // Far from both, or as near either (a column's web coplanar with a beam's): no say.
+        if (std::min(da, db) > band || std::abs(da - db) < options.fit.tolerance) continue;
+        (da < db ? on_a : on_b) += 1;
       }
-      if (total <= 0 || shared >= 0.5 * total) continue;
-      // Where along the other member the crossing lies (its own axis nearest a's).
-      const Member& b = members[k];
+      // An end inside the other's box is carried past where the member ends (into the column it
+      // frames into): trimmed at the box's face whatever the points say.
+      const bool end_inside = lo <= a.from + 1e-9 || hi >= a.to - 1e-9;
+      if (on_b <= on_a && !end_inside) continue;
       const V w = a.centre + 0.5 * (lo + hi) * a.axis - b.centre;
-      crossings.push_back({i, k, lo, hi, w.dot(b.axis), shared / total});
+      // By the points first; ends the points leave undecided after them.
+      const double margin = on_b > on_a ? (on_b - on_a) / (on_a + on_b) : 0;
+      crossings.push_back({i, k, lo, hi, w.dot(b.axis), margin});
     }
-  // The least seen first: once a beam is cut at a column, the column is no longer crossed there.
+  // The clearest first: once a beam is cut at a column, the column is no longer crossed there.
   std::sort(crossings.begin(), crossings.end(),
-            [](const Crossing& x, const Crossing& y) { return x.similarity < y.similarity; });
+            [](const Crossing& x, const Crossing& y) { return x.margin > y.margin; });
   std::vector<std::vector<std::pair<double, double>>> cuts(members.size());
   for (const Crossing& c : crossings) {
     const bool other_cut = std::any_of(
-        cuts[c.other].begin(), cuts[c.other].end(),
-        [&](const std::pair<double, double>& cut) {
+        cuts[c.other].begin(), cuts[c.other].end(), [&](const std::pair<double, double>& cut) {
           return c.other_at >= cut.first - 0.01 && c.other_at <= cut.second + 0.01;
         });
     if (!other_cut) cuts[c.member].emplace_back(c.lo, c.hi);
@@ -548,8 +521,7 @@ SteelSearchResult FindSteelMembers(std::span<const ModelInputPrimitive> primitiv
       std::vector<Strip> strips;
       for (const Direction& d : directions)
         if (std::abs(d.d.dot(n)) < std::sin(2 * kDegree))
-          StripsAlong(on_plane, n, offset, (d.d - d.d.dot(n) * n).normalized(), i, options,
-                      strips);
+          StripsAlong(on_plane, n, offset, (d.d - d.d.dot(n) * n).normalized(), i, options, strips);
       result.strips += strips.size();
       for (const Strip& strip : strips)
         if (auto member = MemberOfStrip(strip, planes[i], catalogue, options, points)) {

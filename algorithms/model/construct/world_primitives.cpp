@@ -45,8 +45,8 @@ ModelInputPiece PieceInWorld(const DetectedPiece& piece, const std::array<double
               corner & 4 ? piece.box_max[2] : piece.box_min[2]);
     V w;
     for (int r = 0; r < 3; ++r)
-      w[r] = pose[4 * r] * c.x() + pose[4 * r + 1] * c.y() + pose[4 * r + 2] * c.z() +
-             pose[4 * r + 3];
+      w[r] =
+          pose[4 * r] * c.x() + pose[4 * r + 1] * c.y() + pose[4 * r + 2] * c.z() + pose[4 * r + 3];
     lo = lo.cwiseMin(w);
     hi = hi.cwiseMax(w);
   }

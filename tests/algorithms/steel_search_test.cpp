@@ -1,0 +1,197 @@
+// Steel sections from points: the template fit of a cross-section profile to the catalogue
+// (section_fit.hpp) and the members found from planes and the points around them
+// (steel_search.hpp), on synthetic members seen from one side.
+#include "algorithms/model/construct/steel_search.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <random>
+
+#include "algorithms/model/construct/auto_model.hpp"
+#include "algorithms/model/construct/section_fit.hpp"
+#include "algorithms/vec3_eigen.hpp"
+
+namespace asbuilt {
+namespace {
+
+using model_geometry::A;
+using model_geometry::E;
+using model_geometry::V;
+
+const StandardsCatalogue& Catalogue() {
+  return *Standards().value();
+}
+
+const SteelSection& Section(const std::string& designation) {
+  static std::vector<SteelSection> kept;
+  kept.push_back(*FindSection(Catalogue(), designation));
+  return kept.back();
+}
+
+// Points every `step` along the edges of a section's outline (in (side, up) about its centre)
+// whose outward normals face `towards` (a direction in (side, up)): what a station on that side
+// sees of it. `noise` metres across each edge.
+std::vector<Point2> VisibleOutline(const SteelSection& s, const Point2& towards, double step,
+                                   double noise, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> gauss(0, noise);
+  const auto outline =
+      SteelSectionOutline(KindOf(s.shape), s.depth, s.width, s.web_thickness, s.flange_thickness);
+  std::vector<Point2> out;
+  for (std::size_t i = 0; i < outline.size(); ++i) {
+    const Point2 a = outline[i], b = outline[(i + 1) % outline.size()];
+    const double dx = b[0] - a[0], dy = b[1] - a[1], length = std::hypot(dx, dy);
+    const Point2 normal = {dy / length, -dx / length};  // outward: the outline is counter-clockwise
+    if (normal[0] * towards[0] + normal[1] * towards[1] <= 0.05) continue;
+    for (double u = 0.5 * step; u < length; u += step) {
+      const double e = gauss(rng);
+      out.push_back(
+          {a[0] + dx * u / length + e * normal[0], a[1] + dy * u / length + e * normal[1]});
+    }
+  }
+  return out;
+}
+
+// The profile in the fit's (s, r) frame of a section whose up is +r and side is −s (up turned
+// +90° in (s, r) is (−1, 0)), centred at `centre`.
+std::vector<Point2> InFrame(const std::vector<Point2>& local, const Point2& centre) {
+  std::vector<Point2> out;
+  for (const Point2& p : local)
+    out.push_back({centre[0] - p[0], centre[1] + p[1]});
+  return out;
+}
+
+TEST(SectionFit, SnapsAOneSidedHProfileToItsStandardSectionUpAndPlace) {
+  // H 300×300 and ASTM W12x65 (307 × 305) differ by 7 and 5 mm: the outline tells them apart.
+  for (const char* name : {"H 300x300x10x15", "W12x65", "H 250x125x6x9", "H 200x200x8x12"}) {
+    const SteelSection& section = Section(name);
+    const auto profile =
+        InFrame(VisibleOutline(section, {-0.6, -0.8}, 0.004, 0.0008, 7), {0.02, -0.03});
+    const auto fit = FitSection(profile, Catalogue(), {});
+    ASSERT_TRUE(fit.has_value()) << name;
+    EXPECT_EQ(fit->section.designation, name);
+    EXPECT_NEAR(std::abs(fit->up[1]), 1, 1e-12) << name;  // up along r
+    EXPECT_NEAR(fit->centre[0], 0.02, 0.0015) << name;
+    EXPECT_NEAR(fit->centre[1], -0.03, 0.0015) << name;
+    EXPECT_GT(fit->explained, 0.95) << name;
+  }
+}
+
+TEST(SectionFit, TellsChannelsAndAnglesAndRefusesWhatNoSectionSpans) {
+  for (const char* name : {"[ 150x75x6.5x10", "L 75x75x9", "L 100x100x10"}) {
+    const SteelSection& section = Section(name);
+    // Seen from the open side and across: the inner faces and the leg tips.
+    const auto profile =
+        InFrame(VisibleOutline(section, {-0.7, 0.7}, 0.003, 0.0008, 3), {0.1, 0.2});
+    const auto fit = FitSection(profile, Catalogue(), {});
+    ASSERT_TRUE(fit.has_value()) << name;
+    EXPECT_EQ(fit->section.designation, name);
+    EXPECT_GT(fit->explained, 0.95) << name;
+  }
+  // A flat plate 12 mm thick (no section is so shallow) and a 0.8 m box (none is so large).
+  std::vector<Point2> plate, box;
+  for (double u = -0.1; u <= 0.1; u += 0.003) {
+    plate.push_back({0, u});
+    plate.push_back({-0.012, u});
+  }
+  for (double u = -0.4; u <= 0.4; u += 0.003) {
+    box.push_back({0, u});
+    box.push_back({u, -0.4});
+  }
+  EXPECT_FALSE(FitSection(plate, Catalogue(), {}).has_value());
+  EXPECT_FALSE(FitSection(box, Catalogue(), {}).has_value());
+}
+
+// World points of an H 200×200 beam along x from 0 to 4 at y = 0, z = 3 (up z) as a station at
+// (2, −3, 1) sees it, a pipe beside it (NPS 8 at y = 0.62) and a floor; with the planes detection
+// finds on the beam (its bottom face and its web's side) and the floor.
+struct BeamScene {
+  std::vector<Vec3> points;
+  std::vector<ModelInputPrimitive> planes;
+};
+
+BeamScene MakeBeamScene() {
+  BeamScene scene;
+  const SteelSection& section = Section("H 200x200x8x12");
+  // (side, up) = (−y, z); the station is towards −y and −z: (side, up) direction (0.8, −0.6).
+  const auto profile = VisibleOutline(section, {0.8, -0.6}, 0.005, 0.0008, 11);
+  for (double x = 0; x <= 4; x += 0.01)
+    for (const Point2& p : profile)
+      scene.points.push_back({x, -p[0], 3 + p[1]});
+  for (double x = -1; x <= 5; x += 0.01)
+    for (double a = 0; a < 2 * std::acos(-1.0); a += 0.05)
+      scene.points.push_back({x, 0.62 + 0.1095 * std::cos(a), 3 + 0.1095 * std::sin(a)});
+  for (double x = -2; x <= 6; x += 0.05)
+    for (double y = -3; y <= 3; y += 0.05)
+      scene.points.push_back({x, y, 0});
+  auto plane = [&](Vec3 normal, double offset, Vec3 lo, Vec3 hi, std::uint32_t label) {
+    ModelInputPrimitive p;
+    p.scan_id = 0;
+    p.label = label;
+    p.surface.type = PrimitiveType::kPlane;
+    p.surface.normal = normal;
+    p.surface.offset = offset;
+    p.points = 20000;
+    p.pieces.push_back({lo, hi, 20000});
+    scene.planes.push_back(p);
+  };
+  plane({0, 0, -1}, 2.9, {0, -0.1, 2.9}, {4, 0.1, 2.9}, 1);            // bottom face, z = 2.9
+  plane({0, -1, 0}, -0.004, {0, -0.004, 2.91}, {4, -0.004, 3.09}, 2);  // web side, y = −0.004
+  plane({0, 0, 1}, 0, {-2, -3, 0}, {6, 3, 0}, 3);                      // the floor
+  return scene;
+}
+
+PointsInBox Query(const std::vector<Vec3>& points) {
+  return [&points](const Vec3& lo, const Vec3& hi) {
+    std::vector<Vec3> out;
+    for (const Vec3& p : points)
+      if (p[0] >= lo[0] && p[0] <= hi[0] && p[1] >= lo[1] && p[1] <= hi[1] && p[2] >= lo[2] &&
+          p[2] <= hi[2])
+        out.push_back(p);
+    return out;
+  };
+}
+
+TEST(SteelSearch, FindsAnHBeamFromItsPlanesSizedAndCutAtItsSeenExtentAndNothingOnThePipe) {
+  const BeamScene scene = MakeBeamScene();
+  const SteelSearchResult found =
+      FindSteelMembers(scene.planes, Catalogue(), {}, Query(scene.points));
+  ASSERT_EQ(found.members.size(), 1u);
+  const Feature& f = found.members[0];
+  EXPECT_EQ(f.standard.standard, "JIS G 3192");
+  EXPECT_EQ(f.standard.size, "H 200x200x8x12");
+  const auto& steel = std::get<SteelFeature>(f.geometry);
+  EXPECT_EQ(steel.kind, SectionKind::kH);
+  EXPECT_DOUBLE_EQ(steel.depth, 0.2);
+  EXPECT_DOUBLE_EQ(steel.flange_thickness, 0.012);
+  const V a = E(steel.start), b = E(steel.end);
+  EXPECT_NEAR(std::min(a.x(), b.x()), 0, 0.02);
+  EXPECT_NEAR(std::max(a.x(), b.x()), 4, 0.02);
+  for (const V& p : {a, b}) {
+    EXPECT_NEAR(p.y(), 0, 0.002);
+    EXPECT_NEAR(p.z(), 3, 0.002);
+  }
+  EXPECT_NEAR(std::abs(E(steel.up).z()), 1, 1e-6);
+  ASSERT_FALSE(f.sources.empty());
+  EXPECT_TRUE(f.sources[0].primitive_label == 1 || f.sources[0].primitive_label == 2);
+  // Without points there is no search.
+  EXPECT_TRUE(FindSteelMembers(scene.planes, Catalogue(), {}, {}).members.empty());
+}
+
+TEST(ModelAuto, MakesSteelMembersFromPlanesWhenGivenPoints) {
+  const BeamScene scene = MakeBeamScene();
+  const AutoModel model =
+      ModelPipingAutomatically(scene.planes, Catalogue(), {}, Query(scene.points));
+  EXPECT_EQ(model.counts.steel, 1u);
+  ASSERT_EQ(model.features.size(), 1u);
+  EXPECT_EQ(model.features[0].name, "steel H 200x200x8x12 #1");
+  AutoModelOptions no_steel;
+  no_steel.steel = false;
+  EXPECT_TRUE(ModelPipingAutomatically(scene.planes, Catalogue(), no_steel, Query(scene.points))
+                  .features.empty());
+}
+
+}  // namespace
+}  // namespace asbuilt
