@@ -264,7 +264,7 @@ TEST(ModelMakeCli, FromFitMakesAPipeAFlangeAndAPrismFromADetectionsSurfaces) {
 }
 
 // The simulated pipe rack from four stations along it (2048 × 1024 each, 8.4 M points): about
-// two minutes from simulation to score, hence the `slow` label. Truth parts with 1 500 visible
+// three minutes from simulation to score, hence the `slow` label. Truth parts with 1 500 visible
 // points for the recall (elbows at range hold fewer: they are scored from 300).
 TEST(SlowModelPipeRack, FindsThePipesAndElbowsWithTheirSizesAndFewFalseParts) {
   testing::TempDir d;
@@ -289,6 +289,16 @@ TEST(SlowModelPipeRack, FindsThePipesAndElbowsWithTheirSizesAndFewFalseParts) {
   EXPECT_GE(pipes.size_right, 0.95 * pipes.found);
   EXPECT_LE(pipes.max_centre_line_error, 0.005);
   EXPECT_LE(score.false_features, 0.05 * score.features);
+  // Steel: the bents' and bays' H-beams (JIS G 3192), found from their planes and the points
+  // around them; a column beside a station, seen edge on, is not always sized (W12x65 for H
+  // 300x300), and a beam's length is its seen extent.
+  const testing::RoleScore& steel = score.roles.at("steel");
+  EXPECT_GE(steel.truth, 50);
+  EXPECT_GE(steel.found, 0.85 * steel.truth) << steel.found << " of " << steel.truth;
+  EXPECT_EQ(steel.size_right, steel.found);
+  EXPECT_LE(steel.max_axis_angle, std::acos(-1.0) / 180);
+  EXPECT_LE(steel.max_centre_line_error, 0.005);
+  EXPECT_GE(steel.length_within_2_percent, 0.7 * steel.truth);
   const testing::ModelScore fittings = testing::ScoreModel(features, *truth, 300);
   const testing::RoleScore& elbows = fittings.roles.at("elbow");
   EXPECT_GE(elbows.found, 0.8 * elbows.truth) << elbows.found << " of " << elbows.truth;
