@@ -48,6 +48,7 @@ add_executable(asbuilt
   cli/cmd_distance.cpp
   cli/cmd_segment.cpp
   cli/segment_options.cpp
+  cli/cmd_update_solid.cpp
   cli/cmd_model.cpp
   cli/cmd_model_make.cpp
   cli/cmd_pose.cpp

@@ -20,6 +20,7 @@ add_library(asbuilt_update STATIC
   region_mesh.cpp
   region_layer.cpp
   segment_request.cpp
+  solid_update_run.cpp
 )
 target_link_libraries(asbuilt_update PUBLIC asbuilt_algorithms asbuilt_model_solids asbuilt_storage
                       nlohmann_json::nlohmann_json

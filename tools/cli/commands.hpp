@@ -36,6 +36,7 @@ void AddMeshToSolidCommand(CLI::App& app, Invocation& invocation);
 void AddRemeshCommand(CLI::App& app, Invocation& invocation);
 void AddCloseCommand(CLI::App& app, Invocation& invocation);
 void AddBooleanCommand(CLI::App& app, Invocation& invocation);
+void AddUpdateSolidCommand(CLI::App& app, Invocation& invocation);
 void AddBenchCommand(CLI::App& app, Invocation& invocation);
 
 }  // namespace asbuilt::cli

@@ -45,6 +45,7 @@ constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddRemeshCommand,
     asbuilt::cli::AddCloseCommand,
     asbuilt::cli::AddBooleanCommand,
+    asbuilt::cli::AddUpdateSolidCommand,
     asbuilt::cli::AddSimulateCommand,
     asbuilt::cli::AddServeCommand,
     asbuilt::cli::AddStudioCommand,

@@ -1,0 +1,230 @@
+#include "algorithms/update/solid_update_run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+
+#include "algorithms/update/distance_field.hpp"
+#include "algorithms/update/distance_layer.hpp"
+#include "algorithms/update/mesh_input.hpp"
+#include "algorithms/update/mesh_measures.hpp"
+#include "algorithms/update/mesh_solid.hpp"
+#include "algorithms/update/model_remesh.hpp"
+#include "algorithms/update/region_layer.hpp"
+
+namespace asbuilt {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The seconds of each stage, and the caller told as each starts.
+class StageClock {
+ public:
+  StageClock(const SolidUpdateRun& run, std::vector<StageTime>& times) : run_(run), times_(times) {}
+  void Start(std::string stage) {
+    Stop();
+    if (run_.on_stage) run_.on_stage(stage);
+    times_.push_back({std::move(stage), 0});
+    start_ = Clock::now();
+    running_ = true;
+  }
+  void Stop() {
+    if (!running_) return;
+    times_.back().seconds = std::chrono::duration<double>(Clock::now() - start_).count();
+    running_ = false;
+  }
+
+ private:
+  const SolidUpdateRun& run_;
+  std::vector<StageTime>& times_;
+  Clock::time_point start_;
+  bool running_ = false;
+};
+
+// Stage 1: a model (or layer) read and checked against §3.2.2.2, its pathologies named.
+Result<SolidMesh> ReadValidSolid(const std::string& path, double chordal, const char* what) {
+  ASBUILT_ASSIGN_OR_RETURN(SolidMesh input, ReadSolidMesh(path, chordal));
+  ASBUILT_ASSIGN_OR_RETURN(const MeshValidityReport report, CheckSolidMesh(input, {}));
+  if (!report.Valid())
+    return Status::BadInput(std::string(what) + " " + path +
+                            " is not a valid solid mesh: " + report.Summary());
+  return input;
+}
+
+std::string ScanList(const std::vector<ScanInfo>& scans) {
+  std::string text;
+  for (const ScanInfo& scan : scans)
+    text += (text.empty() ? "" : ", ") + scan.name;
+  return text;
+}
+
+// The sector must meet the model somewhere: K of a sector that does not overlap it is all
+// distance, and every vertex would be "changed".
+Status CheckOverlap(const SectorMesh& sector, const SolidUpdateRun& run) {
+  double nearest = std::numeric_limits<double>::infinity();
+  std::uint64_t near = 0;
+  for (const double k : sector.k) {
+    if (!std::isfinite(k)) continue;
+    nearest = std::min(nearest, std::abs(k));
+    near += std::abs(k) <= run.overlap_distance ? 1 : 0;
+  }
+  if (near > 0) return Status::Ok();
+  char text[160];
+  std::snprintf(text, sizeof text,
+                "its nearest mesh vertex lies %.3f m from the model (more than %.3f m)", nearest,
+                run.overlap_distance);
+  return Status::BadInput("the sector of scan(s) " + ScanList(run.scans) +
+                          " does not overlap the model " + run.model_path + ": " + text +
+                          " — register it to the model first (asbuilt register --to-model)");
+}
+
+// The regions layer's parameters: equal text, equal regions.
+std::string SegmentParameters(const SolidUpdateRun& run, const std::string& model_identity) {
+  const SegmentRequest& r = run.segment;
+  std::string text =
+      "update-solid " + model_identity +
+      (r.method == SegmentMethod::kThreshold ? " method=threshold" : " method=contour") +
+      " band=" + std::to_string(r.contour.band) + " threshold=" + std::to_string(r.threshold) +
+      " min_vertices=" + std::to_string(r.min_vertices);
+  if (r.seed_threshold) text += " seed_threshold=" + std::to_string(*r.seed_threshold);
+  for (const CellRect& c : r.seed_cells)
+    text += " seed=" + std::to_string(c.column0) + "," + std::to_string(c.row0) + "," +
+            std::to_string(c.column1) + "," + std::to_string(c.row1);
+  if (run.sector.box)
+    for (const double v : *run.sector.box)
+      text += " box=" + std::to_string(v);
+  return text;
+}
+
+Status WithStage(const Status& status, const std::string& stage) {
+  return Status(status.code(), stage + ": " + status.message());
+}
+
+}  // namespace
+
+Result<SolidUpdateOutcome> RunSolidUpdate(TileStore& store, const SolidUpdateRun& run) {
+  if (run.scans.empty()) return Status::InvalidArgument("update-solid: no scans given");
+  SolidUpdateOutcome out;
+  StageClock clock(run, out.stages);
+
+  clock.Start("1 model");
+  ASBUILT_ASSIGN_OR_RETURN(SolidMesh model, ReadValidSolid(run.model_path, run.chordal, "model"));
+  std::vector<Layer> layers;
+  if (!run.layer_paths.empty()) {
+    ASBUILT_ASSIGN_OR_RETURN(const std::vector<std::string> paths, LayerFiles(run.layer_paths));
+    for (const std::string& path : paths) {
+      ASBUILT_ASSIGN_OR_RETURN(SolidMesh layer, ReadValidSolid(path, run.chordal, "layer"));
+      layers.push_back({std::move(layer.mesh), std::filesystem::path(path).stem().string()});
+      out.layer_names.push_back(layers.back().name);
+    }
+  }
+  out.model_triangles = model.mesh.triangles.size();
+  const std::string identity = DistanceModelIdentity(run.model_path, model, run.chordal);
+
+  // Stage 4 first for the mesh the distances are taken to: the model, or (stage 2) the model
+  // re-meshed to `remesh_edge` — exact point-to-triangle distances need no re-meshing (§4.4
+  // re-meshes for its k-d tree of vertices); it is offered for finer Boolean updates.
+  TriangleMesh distance_mesh = model.mesh;
+  if (run.remesh_edge) {
+    clock.Start("2 remesh");
+    RemeshParams params;
+    params.target_edge = *run.remesh_edge;
+    if (!(params.target_edge > 0))
+      return Status::InvalidArgument("update-solid: the remesh edge must be > 0 metres");
+    Result<RemeshResult> remeshed = RemeshModel(model.mesh, params);
+    if (!remeshed.ok()) return WithStage(remeshed.status(), "remesh");
+    distance_mesh = std::move(remeshed).value().mesh;
+  }
+  ASBUILT_ASSIGN_OR_RETURN(const std::unique_ptr<DistanceModel> tree,
+                           DistanceModel::Build(distance_mesh));
+  for (const ScanInfo& scan : run.scans) {
+    clock.Start("4 distance " + scan.name);
+    DistanceLayerOptions options;
+    options.model_parameters = identity;
+    options.memory_bytes = run.memory_bytes;
+    options.cache_bytes = run.memory_bytes / 4;
+    options.cancel = run.cancel;
+    options.progress = run.on_tiles;
+    Result<DistanceLayerReport> written = WriteDistanceLayer(store, scan, *tree, options);
+    if (!written.ok()) return WithStage(written.status(), "distance (scan " + scan.name + ")");
+  }
+
+  clock.Start("5 segment");
+  SectorMeshOptions sector_options = run.sector;
+  sector_options.cache_bytes = run.memory_bytes / 4;
+  ASBUILT_ASSIGN_OR_RETURN(const SectorMesh sector,
+                           ReadSectorMesh(store, run.scans, sector_options));
+  out.sector_vertices = sector.size();
+  out.sector_triangles = sector.mesh.triangles.size();
+  ASBUILT_RETURN_IF_ERROR(CheckOverlap(sector, run));
+  Result<Segmentation> segmented = SegmentSector(sector, run.segment);
+  if (!segmented.ok()) return WithStage(segmented.status(), "segment");
+  ASBUILT_ASSIGN_OR_RETURN(std::vector<RegionPatch> patches,
+                           ExtractRegionMesh(sector, segmented->region));
+  RegionLayerOptions layer_options;
+  layer_options.parameters = SegmentParameters(run, identity);
+  layer_options.memory_bytes = run.memory_bytes;
+  layer_options.cancel = run.cancel;
+  layer_options.progress = run.on_tiles;
+  for (const ScanInfo& scan : run.scans) {
+    Result<RegionLayerReport> written =
+        WriteRegionLayer(store, scan, sector, segmented->region, layer_options);
+    if (!written.ok()) return WithStage(written.status(), "regions layer (scan " + scan.name + ")");
+  }
+
+  clock.Start("6 close");
+  std::vector<UpdateRegion> regions;
+  std::vector<std::size_t> applied;  // out.regions index of each of `regions`
+  for (RegionPatch& patch : patches) {
+    const std::string name =
+        "region " + std::to_string(patch.id) + " (" + std::string(RegionSideName(patch.side)) + ")";
+    RegionOutcome outcome;
+    Result<ClosedRegion> closed = CloseRegion(patch.mesh, patch.side, run.close);
+    patch.mesh = {};  // the patch's counts stay
+    outcome.patch = std::move(patch);
+    if (!closed.ok()) {
+      if (!run.skip_failed_regions) return WithStage(closed.status(), "close " + name);
+      outcome.error = "close: " + closed.status().message();
+      out.regions.push_back(std::move(outcome));
+      continue;
+    }
+    outcome.closing = closed->report;
+    regions.push_back({std::move(closed).value().mesh, outcome.patch.side, name});
+    applied.push_back(out.regions.size());
+    out.regions.push_back(std::move(outcome));
+  }
+
+  clock.Start("7 mesh to solid");
+  for (std::size_t i = 0; i < regions.size(); ++i) {
+    Result<MeshSolid> solid = MeshToSolid(regions[i].mesh);
+    if (!solid.ok()) return WithStage(solid.status(), "mesh to solid, " + regions[i].name);
+    out.regions[applied[i]].solid_faces = solid->faces;
+  }
+  if (regions.empty())
+    return Status::BadInput("no region could be closed: " + (out.regions.empty()
+                                                                 ? std::string("none was segmented")
+                                                                 : out.regions.front().error));
+
+  clock.Start("8 boolean");
+  Result<SolidUpdate> h = UpdateSolid(model.mesh, regions, run.boolean);
+  if (!h.ok()) return WithStage(h.status(), "boolean");
+  out.h = std::move(h).value();
+  for (std::size_t i = 0; i < regions.size() && i < out.h.regions.size(); ++i)
+    out.regions[applied[i]].change = out.h.regions[i];
+  if (!layers.empty()) {
+    clock.Start("8 layers");
+    Result<LayeredUpdate> layered = UpdateLayers(layers, regions, run.boolean);
+    if (!layered.ok()) return WithStage(layered.status(), "layers");
+    ASBUILT_RETURN_IF_ERROR(CheckLayersMakeUp(*layered, out.h.volume_after));
+    out.layered = std::move(layered).value();
+  }
+  for (UpdateRegion& region : regions)
+    out.closed.push_back(std::move(region.mesh));
+  clock.Stop();
+  return out;
+}
+
+}  // namespace asbuilt
