@@ -20,6 +20,7 @@ add_library(asbuilt_registration STATIC
   pose_graph.cpp
   site_registration.cpp
   site_report.cpp
+  candidate_check.cpp
   pair_register.cpp
   site_register.cpp
 )

@@ -191,6 +191,12 @@ std::array<long, 6> PoseKey(const RigidTransform& t, double angle_bin, double di
   return key;
 }
 
+// Whether `pose` lies within the prior's rotation and translation bounds (true without a prior).
+bool WithinPrior(const RigidTransform& pose, const LineMatchingOptions& o) {
+  return !o.prior || (RotationErrorDegrees(pose, *o.prior) <= o.prior_degrees &&
+                      TranslationError(pose, *o.prior) <= o.prior_translation);
+}
+
 struct Search {
   std::vector<Candidate> candidates;  // one per pose bin, most votes first
   std::uint64_t hypotheses = 0;
@@ -241,6 +247,7 @@ Search Hypothesise(const std::vector<Line>& src, const std::vector<Line>& tgt,
   std::map<std::array<long, 6>, std::size_t> bins;
   Search search;
   search.capped = !Enumerate(src, tgt, o, search.hypotheses, [&](const RigidTransform& pose) {
+    // The translation bound comes after the slides (a pose a bay off slides onto the truth).
     if (o.prior && RotationErrorDegrees(pose, *o.prior) > o.prior_degrees) return;
     const auto key = PoseKey(pose, o.angle_tolerance_degrees * kDegree, 2 * o.distance_tolerance);
     auto [it, fresh] = bins.try_emplace(key, search.candidates.size());
@@ -255,6 +262,90 @@ Search Hypothesise(const std::vector<Line>& src, const std::vector<Line>& tgt,
   for (Candidate& c : search.candidates)
     c.support = verifier.Count(c.pose, src, tgt, sp, tp, nullptr);
   return search;
+}
+
+// The distinct directions (within the angle tolerance) of the source lines agreeing under `t`,
+// in the target frame.
+std::vector<V> AgreeingDirections(const RigidTransform& t, std::span<const PlaneLine> source,
+                                  const std::vector<Line>& src, const std::vector<Line>& tgt,
+                                  const Verifier& verifier) {
+  std::vector<LineMatch> matches;
+  verifier.Count(t, src, tgt, {}, {}, &matches);
+  std::vector<V> directions;
+  for (const LineMatch& m : matches) {
+    const V d = E(Rotate(t, source[m.source].direction)).normalized();
+    const bool known = std::any_of(directions.begin(), directions.end(), [&](const V& e) {
+      return std::abs(e.dot(d)) >= verifier.cos_tol;
+    });
+    if (!known) directions.push_back(d);
+  }
+  return directions;
+}
+
+// The slides of the strongest candidates (most support first): each moved along a direction of
+// its agreeing lines by as much as brings a source plane onto a target plane whose normal agrees
+// (|n · d| ≥ min_slide_cos, else the slide is ill-posed), binned with the candidates' pose bins
+// so that no pose is verified twice, and verified on the long lines and large planes.
+std::uint64_t AddSlides(std::span<const PlaneLine> source, const std::vector<Line>& src,
+                        const std::vector<Line>& tgt, const std::vector<Plane>& sp,
+                        const std::vector<Plane>& tp, const LineMatchingOptions& o,
+                        const Verifier& verifier, std::vector<Candidate>& candidates) {
+  const double angle_bin = o.angle_tolerance_degrees * kDegree;
+  const double distance_bin = 2 * o.distance_tolerance;
+  std::map<std::array<long, 6>, bool> seen;
+  for (const Candidate& c : candidates)
+    seen[PoseKey(c.pose, angle_bin, distance_bin)] = true;
+  std::vector<Candidate> bases = candidates;
+  const std::size_t base_count = std::min<std::size_t>(bases.size(), 24);
+  std::partial_sort(
+      bases.begin(), bases.begin() + base_count, bases.end(),
+      [](const Candidate& a, const Candidate& b) { return Better(a.support, b.support); });
+  std::uint64_t slides = 0;
+  for (std::size_t b = 0; b < base_count; ++b) {
+    const RigidTransform& base = bases[b].pose;
+    for (const V& d : AgreeingDirections(base, source, src, tgt, verifier))
+      for (const Plane& p : sp) {
+        const V n = E(Rotate(base, A(p.n)));
+        const double along = n.dot(d);
+        if (std::abs(along) < o.min_slide_cos) continue;
+        const double offset = p.offset - n.dot(E(base.translation));
+        for (const Plane& g : tp) {
+          const double c = n.dot(g.n);
+          if (std::abs(c) < verifier.cos_tol) continue;
+          const double lambda = (offset - (c > 0 ? g.offset : -g.offset)) / along;
+          if (std::abs(lambda) <= o.distance_tolerance) continue;  // the base itself
+          RigidTransform slid = base;
+          slid.translation = A(E(base.translation) + lambda * d);
+          if (!WithinPrior(slid, o)) continue;
+          if (!seen.try_emplace(PoseKey(slid, angle_bin, distance_bin), true).second) continue;
+          Candidate candidate{slid, verifier.Count(slid, src, tgt, sp, tp, nullptr), 0};
+          candidates.push_back(candidate);
+          ++slides;
+        }
+      }
+  }
+  return slides;
+}
+
+// Whether two poses are one (within 3 tolerances), as NoteAmbiguity tells them apart.
+bool Near(const RigidTransform& a, const RigidTransform& b, const LineMatchingOptions& o) {
+  return RotationErrorDegrees(a, b) <= 3 * o.angle_tolerance_degrees &&
+         TranslationError(a, b) <= 3 * o.distance_tolerance;
+}
+
+// The best candidates of distinct poses (beyond 3 tolerances from every better one), at most
+// `max_candidates`, from `ranked` (best first).
+std::vector<LineCandidate> Distinct(const std::vector<Candidate>& ranked,
+                                    const LineMatchingOptions& o) {
+  std::vector<LineCandidate> out;
+  for (const Candidate& c : ranked) {
+    if (out.size() >= o.max_candidates) break;
+    const bool near = std::any_of(out.begin(), out.end(), [&](const LineCandidate& k) {
+      return Near(k.target_from_source, c.pose, o);
+    });
+    if (!near) out.push_back({c.pose, c.support.total(), c.votes, {}});
+  }
+  return out;
 }
 
 std::string Fixed(double v, int decimals) {
@@ -345,13 +436,30 @@ Result<LineMatching> MatchLines(std::span<const PlaneLine> source,
   if (search.capped)
     out.warnings.push_back("line matching stopped at its cap of " +
                            std::to_string(search.hypotheses) + " hypotheses");
-  // The strongest on the long lines, verified again on all lines and planes.
   std::vector<Candidate>& all = search.candidates;
-  const std::size_t top = std::min<std::size_t>(all.size(), 24);
-  std::partial_sort(
-      all.begin(), all.begin() + top, all.end(),
-      [](const Candidate& a, const Candidate& b) { return Better(a.support, b.support); });
-  all.resize(top);
+  out.slides = AddSlides(source, src, tgt, sp_large, tp_large, o, verifier, all);
+  std::erase_if(all, [&](const Candidate& c) { return !WithinPrior(c.pose, o); });
+  // The strongest on the long lines, verified again on all lines and planes: the best 24, and
+  // beyond them the best of other poses (near-duplicates of a strong pose fill the top 24 in a
+  // periodic scene), so that `max_candidates` distinct poses reach the check beyond lines.
+  std::stable_sort(all.begin(), all.end(), [](const Candidate& a, const Candidate& b) {
+    return Better(a.support, b.support);
+  });
+  std::vector<Candidate> strongest;
+  std::size_t others = 0;
+  for (const Candidate& c : all) {
+    if (strongest.size() < 24) {
+      strongest.push_back(c);
+      continue;
+    }
+    if (others >= 2 * o.max_candidates) break;
+    const bool near = std::any_of(strongest.begin(), strongest.end(),
+                                  [&](const Candidate& k) { return Near(k.pose, c.pose, o); });
+    if (near) continue;
+    strongest.push_back(c);
+    ++others;
+  }
+  all = std::move(strongest);
   for (Candidate& c : all)
     c.support = verifier.Count(c.pose, src_all, tgt_all, sp, tp, nullptr);
   std::sort(all.begin(), all.end(),
@@ -368,7 +476,11 @@ Result<LineMatching> MatchLines(std::span<const PlaneLine> source,
   NoteAmbiguity(all, o, out);
   // Refine with every agreeing line, then gather them again under the refined pose.
   out.target_from_source = best.pose;
+  out.candidates = Distinct(all, o);
   ASBUILT_RETURN_IF_ERROR(Refine(source, target, src_all, tgt_all, sp, tp, verifier, o, out));
+  out.candidates[0].target_from_source = out.target_from_source;
+  for (LineCandidate& c : out.candidates)
+    verifier.Count(c.target_from_source, src_all, tgt_all, sp, tp, &c.matches);
   out.agreeing_planes =
       verifier.Count(out.target_from_source, src_all, tgt_all, sp, tp, nullptr).planes;
   const std::size_t smaller = std::min(src_all.size(), tgt_all.size());

@@ -12,6 +12,14 @@
 //     the motion. The best is refined by line registration with all agreeing lines, and agreeing
 //     lines gathered again with the refined pose. A second-best hypothesis of a different pose
 //     with nearly the best support (a symmetric scene) is reported as a warning.
+//     Slides: where the lines both scans share are all parallel (a hall's long wall edges, when
+//     its far end walls are sampled too sparsely to give lines), no pair of them fixes the
+//     translation along them, and the hypotheses that agree on them come from other lines (a
+//     periodic scene's columns a bay off). Each strong hypothesis is therefore also slid along
+//     the directions of its agreeing lines, by as much as brings a plane pair (normals within 60°
+//     of that direction) into agreement, and the slid poses are verified like the others.
+//     The best `max_candidates` distinct poses are returned, for a check beyond lines and planes
+//     (ICP overlap, pair_register.hpp) where the support cannot tell a periodic scene's bays apart.
 //   - ParseLineMatches / ReadLineMatchesFile: the JSON `[{"source": i, "target": j}, ...]` that
 //     `asbuilt lines -o` writes, its indices checked.
 // Bounded work: hypotheses come from the `max_lines` longest lines of each side; at most
@@ -22,6 +30,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <span>
 #include <string>
@@ -50,6 +59,20 @@ struct LineMatchingOptions {
   // onto itself) fits several poses; this tells them apart, as TargetRegistrationOptions' prior.
   std::optional<RigidTransform> prior;
   double prior_degrees = 90;
+  // With a prior, hypotheses whose translation is farther than this from the prior's are no
+  // match either (metres; infinity: any). A periodic scene (columns every bay) fits shifts by
+  // whole bays; scans whose poses are known to metres tell them apart.
+  double prior_translation = std::numeric_limits<double>::infinity();
+  std::size_t max_candidates = 6;  // distinct poses returned (`candidates`), best first
+  double min_slide_cos = 0.5;      // a plane fixes a slide when |n · direction| is at least this
+};
+
+// One distinct pose the matching found (before refinement, except the first).
+struct LineCandidate {
+  RigidTransform target_from_source;
+  std::uint32_t support = 0;       // agreeing lines + planes, on all lines and planes
+  std::uint32_t votes = 0;         // hypotheses in its bin (0: a slide)
+  std::vector<LineMatch> matches;  // its agreeing lines
 };
 
 struct LineMatching {
@@ -61,6 +84,10 @@ struct LineMatching {
   std::uint32_t second_support = 0;   // of the best hypothesis of another pose
   std::uint32_t votes = 0;            // hypotheses in the best pose's bin
   std::uint32_t agreeing_planes = 0;  // under the refined pose
+  std::uint64_t slides = 0;           // slid poses verified
+  // The best distinct poses (beyond 3 tolerances apart), best first; the first is the refined
+  // `target_from_source`. At most `max_candidates`.
+  std::vector<LineCandidate> candidates;
   std::vector<std::string> warnings;
 };
 

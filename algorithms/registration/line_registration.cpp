@@ -265,6 +265,13 @@ Result<PairRegistration> RegisterLines(std::span<const PlaneLine> source,
   PairRegistration out = Report(best, source, target, matches, options);
   if (parallel) {
     const V d = RotationOf(best.transform) * lines[0].y;
+    // The lines leave the slide along them free: where the caller gave a start, the pose keeps
+    // the start's translation along them (wherever the virtual segments drifted), so that a
+    // slide fixed by other means (a plane, line_matching.hpp) is not undone here.
+    if (options.initial) {
+      const V t = E(out.target_from_source.translation);
+      out.target_from_source.translation = A(t + (E(options.initial->translation) - t).dot(d) * d);
+    }
     out.warnings.push_back(
         "all " + std::to_string(matches.size()) + " matched lines are parallel (within " +
         Fixed(options.parallel_degrees, 1) + "°, a corridor): the translation along (" +

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
+#include <limits>
 
 #include "algorithms/registration/line_registration.hpp"
 
@@ -37,6 +39,25 @@ Result<const SideLines*> ScanLines(const TileStore& store, const ScanInfo& scan,
   return &cache.emplace(scan.id, std::move(side)).first->second;
 }
 
+// The translation bound of the line matching's prior: the option, else a tenth of the larger
+// side's extent — the diagonal of its planes' boxes, which outliers far out do not stretch as
+// they stretch a scan's box — at least 1 m.
+double PriorTranslation(const SideLines& a, const SideLines& b, const PairRegisterOptions& o) {
+  if (o.prior_translation > 0) return o.prior_translation;
+  double diagonal = 0;
+  for (const SideLines* side : {&a, &b}) {
+    std::array<double, 6> box{1e300, 1e300, 1e300, -1e300, -1e300, -1e300};
+    for (const SupportedPlane& p : side->planes.planes)
+      for (int c = 0; c < 3; ++c) {
+        box[c] = std::min(box[c], p.bbox[c]);
+        box[c + 3] = std::max(box[c + 3], p.bbox[c + 3]);
+      }
+    if (box[0] <= box[3])
+      diagonal = std::max(diagonal, std::hypot(box[3] - box[0], box[4] - box[1], box[5] - box[2]));
+  }
+  return std::max(1.0, 0.1 * diagonal);
+}
+
 // Line registration of two sides: the match file's matches, or found automatically.
 Result<PairRegistration> RegisterSides(const SideLines& source, const SideLines& target,
                                        const std::optional<RigidTransform>& prior,
@@ -55,7 +76,10 @@ Result<PairRegistration> RegisterSides(const SideLines& source, const SideLines&
     return r;
   }
   LineMatchingOptions matching_options = o.matching;
-  if (prior && !matching_options.prior) matching_options.prior = prior;
+  if (prior && !matching_options.prior) {
+    matching_options.prior = prior;
+    matching_options.prior_translation = PriorTranslation(source, target, o);
+  }
   auto found = MatchLines(source.lines.lines, target.lines.lines, source.planes.planes,
                           target.planes.planes, matching_options);
   // All lines parallel (a corridor) is the scans' geometry, not the caller's mistake: bad input.
@@ -64,6 +88,7 @@ Result<PairRegistration> RegisterSides(const SideLines& source, const SideLines&
   if (!found.ok()) return found.status();
   const LineMatching& matching = *found;
   out.matches = matching.matches;
+  out.line_candidates = matching.candidates;
   LineRegistrationOptions refine = o.matching.registration;
   refine.initial = matching.target_from_source;
   ASBUILT_ASSIGN_OR_RETURN(PairRegistration r, RegisterLines(source.lines.lines, target.lines.lines,
@@ -75,8 +100,10 @@ Result<PairRegistration> RegisterSides(const SideLines& source, const SideLines&
       std::to_string(out.target_lines) + " target lines, " + std::to_string(out.matches.size()) +
       " matched (" + std::to_string(matching.hypotheses) + " hypotheses, support " +
       std::to_string(matching.support) + ", second " + std::to_string(matching.second_support) +
+      ", " + std::to_string(matching.candidates.size()) + " distinct poses" +
       (prior ? ", rotations within " + Fixed(matching_options.prior_degrees, 0) +
-                   "° of the current poses'"
+                   "° and translations within " + Fixed(matching_options.prior_translation, 1) +
+                   " m of the current poses'"
              : std::string(", no prior pose")) +
       ")");
   return r;
@@ -103,10 +130,84 @@ ScanIcpOptions RefineOptions(const PairRegisterOptions& o) {
   return icp;
 }
 
+bool Mentions(const std::string& warning, std::initializer_list<std::string_view> words) {
+  return std::any_of(words.begin(), words.end(),
+                     [&](std::string_view w) { return warning.find(w) != std::string::npos; });
+}
+
+// The ICP refinement from each of the line matching's distinct poses, the points choosing
+// (candidate_check.hpp). The matching's doubt whether another pose fits as well is answered by
+// the points now: its "ambiguous line matches" goes, and a rival as good after ICP makes the
+// result ambiguous. Where another candidate than the lines' best wins, the best's line fit (its
+// matches, residuals and their warnings) is not this pose's: the winner's agreeing lines replace
+// them.
+Result<PairRegistration> RefineCandidates(const TileStore& store, const ScanInfo& source,
+                                          const ScanInfo& target, const PairRegistration& coarse,
+                                          const PairRegisterOptions& o, PairOutcome& out) {
+  const ScanIcpOptions icp = RefineOptions(o);
+  ASBUILT_ASSIGN_OR_RETURN(const IcpSamples samples, SampleScansForIcp(store, source, target, icp));
+  std::vector<RigidTransform> starts{coarse.target_from_source};
+  for (std::size_t k = 1; k < out.line_candidates.size(); ++k)
+    starts.push_back(out.line_candidates[k].target_from_source);
+  CandidateCheckOptions options = o.check;
+  options.icp = icp.icp;
+  const CandidateCheck check = CheckCandidates(samples.source, samples.target, starts, options);
+  out.stages.push_back("candidates: " + check.summary);
+  PairRegistration lines = coarse;
+  std::erase_if(lines.warnings,
+                [](const std::string& w) { return Mentions(w, {"ambiguous line matches"}); });
+  if (check.chosen != 0) {
+    const LineCandidate& won = out.line_candidates[check.chosen];
+    out.stages.push_back("the points chose candidate " + std::to_string(check.chosen) +
+                         " (support " + std::to_string(won.support) + ") over the lines' best (" +
+                         std::to_string(out.line_candidates[0].support) + ")");
+    out.matches = won.matches;
+    lines.target_from_source = won.target_from_source;
+    lines.residuals.clear();
+    std::erase_if(lines.warnings, [](const std::string& w) {
+      return Mentions(w, {"wrong match", "not determined"});
+    });
+  }
+  const PairRegistration& fine = check.results[check.chosen];
+  const double conflicts = check.visibility[check.chosen].ConflictShare();
+  if (conflicts > o.check.max_conflicts)
+    lines.warnings.push_back("conflicts: under the best pose " + Fixed(100 * conflicts, 1) +
+                             "% of the tested samples lie in front of what the other scanner "
+                             "saw (more than " +
+                             Fixed(100 * o.check.max_conflicts, 1) +
+                             "%): a wrong pose? ambiguous (is the prior too wide?)");
+  // The lines' doubts about what lines cannot see — a slide along parallel lines, few lines in
+  // common — are answered where the points fix the pose: ICP without doubts of its own, and
+  // few conflicts.
+  if (FlagsOf(fine).empty() && conflicts <= o.check.max_conflicts) {
+    const auto before = lines.warnings.size();
+    std::erase_if(lines.warnings, [](const std::string& w) {
+      return Mentions(w, {"not determined", "do the scans overlap"});
+    });
+    if (lines.warnings.size() < before)
+      out.stages.push_back("the lines' doubts (parallel lines, few in common) answered by ICP");
+  }
+  if (check.rival) {
+    const PairRegistration& rival = check.results[*check.rival];
+    lines.warnings.push_back(
+        "ambiguous: ICP from another candidate pose reaches overlap " + Fixed(rival.overlap, 3) +
+        " against the chosen one's " + Fixed(fine.overlap, 3) + ", " +
+        Fixed(RotationErrorDegrees(rival.target_from_source, fine.target_from_source), 1) +
+        "° and " + Fixed(TranslationError(rival.target_from_source, fine.target_from_source), 2) +
+        " m from it (a periodic scene?)");
+  }
+  out.stages.push_back("icp refinement: " + std::to_string(fine.iterations) + " iterations, " +
+                       Fixed(1e3 * fine.residual_rms, 2) + " mm RMS, overlap " +
+                       Fixed(fine.overlap, 2));
+  return Refined(lines, fine);
+}
+
 Result<PairRegistration> RefineByIcp(const TileStore& store, const ScanInfo& source,
                                      const ScanInfo& target, const PairRegistration& coarse,
                                      const PairRegisterOptions& o, PairOutcome& out) {
   if (!o.refine) return coarse;
+  if (out.line_candidates.size() > 1)
+    return RefineCandidates(store, source, target, coarse, o, out);
   ASBUILT_ASSIGN_OR_RETURN(
       PairRegistration fine,
       RegisterScansIcp(store, source, target, coarse.target_from_source, RefineOptions(o)));

@@ -8,7 +8,10 @@
 //            (plane_lines.hpp) → matches found automatically (line_matching.hpp) or read from a
 //            match file → Kamgar-Parsi line registration (line_registration.hpp, seed 001
 //            §4.3.2) → refined by point-to-plane ICP from that pose (icp.hpp; seed 001 §5.1 refines
-//            its feature registration by ICP).
+//            its feature registration by ICP). Where the matching offers several distinct poses
+//            (a periodic scene), ICP runs from each and the points choose (candidate_check.hpp);
+//            two as good leave the result ambiguous. The current poses bound the matching's
+//            rotation and translation (a prior), unless both scans stand at the identity.
 //   icp      point-to-plane ICP from the pose the archive's poses imply (or the caller's).
 //   targets  the spheres `DetectPrimitives` finds in each scan (radius within a window) matched
 //            and solved by Horn (target_registration.hpp); the archive's poses as the prior that
@@ -33,6 +36,7 @@
 #include <vector>
 
 #include "algorithms/detect.hpp"
+#include "algorithms/registration/candidate_check.hpp"
 #include "algorithms/registration/gauss_map_planes.hpp"
 #include "algorithms/registration/global_alignment.hpp"
 #include "algorithms/registration/icp.hpp"
@@ -63,6 +67,13 @@ struct PairRegisterOptions {
   // Lines: the current poses (the initial pose) as the matching's prior (its prior_degrees),
   // unless both scans stand at the identity: a symmetric scene's half turn is then told apart.
   bool use_prior = true;
+  // Lines: metres the matching's translation may lie from the current poses' (with the prior);
+  // 0: a tenth of the larger scan's extent (its scanner-frame box diagonal), at least 1 m — the
+  // scale of a site whose poses are known to metres; infinity: no bound.
+  double prior_translation = 0;
+  // Lines with ICP refinement: the check of the matching's candidate poses (its `icp` is the
+  // refinement's, set here).
+  CandidateCheckOptions check;
   bool refine = true;  // lines, targets and auto: ICP from the pose found
   // ICP from the archive's poses (method icp); the refinement after lines or targets starts at
   // `refine_distance` instead of icp.icp.max_distance_start (those poses are good to centimetres).
@@ -91,7 +102,8 @@ struct PairOutcome {
   PairMethod method = PairMethod::kAuto;  // the method asked for
   std::vector<std::string> stages;        // what ran, in words, in order
   std::size_t source_lines = 0, target_lines = 0;
-  std::vector<LineMatch> matches;  // the line matches used (lines)
+  std::vector<LineMatch> matches;              // the line matches used (lines)
+  std::vector<LineCandidate> line_candidates;  // the matching's distinct poses (lines)
   std::size_t source_spheres = 0, target_spheres = 0;
   std::vector<TargetMatch> target_matches;  // the spheres matched (targets)
   double seconds = 0;

@@ -32,6 +32,7 @@ struct RegisterCliOptions {
   bool site = false, dry_run = false, json = false, accept_flagged = false, no_refine = false,
        no_prior = false;
   std::size_t min_lines = 6;
+  double prior_translation = 0;
 };
 
 nlohmann::json TransformJson(const RigidTransform& t) {
@@ -92,6 +93,7 @@ PairRegisterOptions PairOptionsOf(const RegisterCliOptions& o, PairMethod method
   p.min_lines = o.min_lines;
   p.refine = !o.no_refine;
   p.use_prior = !o.no_prior;
+  p.prior_translation = o.prior_translation;
   p.memory_bytes = common.memory_bytes;
   p.icp.memory_bytes = common.memory_bytes;
   p.progress = common.quiet ? ProgressMode::kNone : common.progress;
@@ -331,6 +333,11 @@ void AddRegisterCommand(CLI::App& app, Invocation& invocation) {
   command->add_flag("--no-refine", o->no_refine, "No ICP refinement after lines or targets");
   command->add_flag("--no-prior", o->no_prior,
                     "Lines: match without the current poses as prior (they are wrong, not rough)");
+  command
+      ->add_option("--prior-translation", o->prior_translation,
+                   "Lines: metres the pose found may lie from the current poses' (default a "
+                   "tenth of the larger scan's extent, at least 1)")
+      ->check(CLI::NonNegativeNumber);
   command->add_flag("--dry-run", o->dry_run, "Register and print; write nothing");
   command->add_flag("--accept-flagged", o->accept_flagged,
                     "Write a flagged result (low overlap, degenerate, ambiguous) all the same");

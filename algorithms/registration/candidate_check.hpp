@@ -1,0 +1,76 @@
+// CheckCandidates: which of several poses the points agree with — the check beyond lines and
+// planes that a periodic scene needs (a hall with a column every bay: the lines of two stations
+// agree as well, or better, under a shift by bays as under the truth, since each scan has lines
+// only on the columns near it).
+//
+// Owns: point-to-plane ICP (icp.hpp) from each candidate pose over one pair of samples, and the
+// judgement of what ICP reaches by visibility, not by overlap. Overlap (the share of samples with
+// a near neighbour) favours the wrong pose in a periodic hall: shifted by bays, each scan's dense
+// near field lands on the other's dense near field, while under the truth it lands on the other's
+// sparse far field, where the nearest neighbour is farther than any gate. Visibility does not
+// care about density: a scanner sees along its rays to the first surface, so a sample of one scan
+// that, moved by the pose, lies in front of everything the other scanner saw in that direction
+// (by more than `conflict_distance`, or `conflict_fraction` of the range) is a conflict — the
+// other scanner saw through it. Each scan's samples are binned by direction in its own frame
+// (`bin_degrees`, the nearest range per bin), and both scans are tested against the other's bins
+// (samples behind the nearest range, or in bins the other never saw, tell nothing). The chosen
+// pose has the smallest share of conflicts among the tested samples; shares within
+// `tie_conflicts` rank by overlap. Ambiguous: a pose distinct from the chosen one (after ICP,
+// farther than `distinct_degrees` or `distinct_metres`) whose conflicts are within
+// `tie_conflicts` of the chosen one's and whose overlap reaches `ambiguity_ratio` of its.
+// Thread-safety: a pure function; ICP searches on the caller's TBB arena.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "algorithms/registration/icp.hpp"
+#include "algorithms/registration/registration_types.hpp"
+#include "algorithms/registration/scan_cloud.hpp"
+
+namespace asbuilt {
+
+struct CandidateCheckOptions {
+  IcpOptions icp;                   // from each candidate (start it at the candidates' accuracy)
+  double bin_degrees = 0.5;         // direction bins of each scanner's nearest range
+  double conflict_distance = 0.1;   // metres in front of the nearest range: a conflict
+  double conflict_fraction = 0.02;  // ... or this share of the range, whichever is larger
+  double tie_conflicts = 0.01;      // conflict shares this close are equally good
+  // The chosen pose with more conflicts than this is doubtful (pair_register flags it): the true
+  // pose of the simulated hall has 1.7 %, its bay-shifted ones 10–27 %.
+  double max_conflicts = 0.05;
+  double ambiguity_ratio = 0.9;  // a distinct, equally good pose with this share of the overlap
+  double distinct_degrees = 1, distinct_metres = 0.1;  // closer poses after ICP are one
+};
+
+// How well a pose agrees with what both scanners saw.
+struct Visibility {
+  std::uint64_t agree = 0;      // samples within the tolerance of the other's nearest range
+  std::uint64_t conflicts = 0;  // samples in front of it: the other scanner saw through them
+  double ConflictShare() const {
+    return agree + conflicts ? double(conflicts) / double(agree + conflicts) : 1.0;
+  }
+};
+
+// Both scans' samples tested against the other's direction bins under target ← source `pose`.
+// The scanners stand at the origins of their clouds' frames.
+Visibility CheckVisibility(const ScanCloud& source, const ScanCloud& target,
+                           const RigidTransform& pose, const CandidateCheckOptions& options);
+
+struct CandidateCheck {
+  std::vector<PairRegistration> results;  // ICP from each candidate, in the candidates' order
+  std::vector<Visibility> visibility;     // of each result
+  std::size_t chosen = 0;                 // index of the best
+  std::optional<std::size_t> rival;       // a distinct pose as good: ambiguous
+  std::string summary;                    // the conflicts and overlaps in words, for the stages
+};
+
+// REQUIRES: `starts` is not empty; both clouds carry normals.
+CandidateCheck CheckCandidates(const ScanCloud& source, const ScanCloud& target,
+                               std::span<const RigidTransform> starts,
+                               const CandidateCheckOptions& options);
+
+}  // namespace asbuilt
