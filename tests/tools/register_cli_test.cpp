@@ -1,6 +1,7 @@
 // `asbuilt register` as a user runs it, on stations of the simulated hall whose true poses are the
 // PTX headers ingest wrote (read before perturbing through the pose history): a pair and a site
-// whose results are doubtful (the hall is periodic) flagged and not written, a flagged result
+// registered within the target from 30° / 2 m; without the translation prior (the hall
+// is periodic) their doubtful results flagged and not written, a flagged result
 // written on request as one pose version that undo takes back, --dry-run, and bad input (scans
 // that do not overlap, a corridor, wrong and malformed match files, conflicting modes) ending in
 // a clear error or a flagged result that is not written. The monument and the corridor go
@@ -104,31 +105,60 @@ std::string HallArchive(const TempDir& dir, int stations, const std::string& gri
   return dir.Sub("a");
 }
 
-// The simulated hall is periodic (columns every 5 m) and symmetric under a half turn: the lines of
-// two stations agree nearly as well under a shift by bays as under the truth. The result must say
-// so and not be written; --accept-flagged writes it as one version that undo takes back.
-TEST(RegisterCli, AnAmbiguousHallPairIsFlaggedNotWrittenAndAcceptedOnRequest) {
+// The simulated hall is periodic (columns every 5 m) and symmetric under a half turn; two of its
+// stations share only the long wall edges (parallel lines) and the end walls (planes), while each
+// has lines on the columns near it. The line matching slides its poses along the shared lines onto
+// plane pairs, the current poses bound it to metres, and ICP from each distinct candidate is
+// judged by visibility: the pair comes back within the target, unflagged, and is written.
+TEST(RegisterCli, AHallPairFrom30Degrees2MetresRegistersWithinTheTarget) {
+  TempDir dir;
+  const std::string a = HallArchive(dir, 3, "720x360");
+  const auto truth = Poses(a);
+  std::mt19937_64 rng(3);
+  SetPose(a, 1, Perturbed(truth.at(1), 30, 2, rng));
+  const CommandResult r = Cli({"register", a, "--scan", "1", "--to", "0", "--json", "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = Parse(r);
+  EXPECT_TRUE(j.at("written").get<bool>());
+  EXPECT_TRUE(j.at("flags").empty()) << j.at("flags").dump();
+  EXPECT_EQ(j.at("registration").at("method"), "lines+icp");
+  const RigidTransform pose = Poses(a).at(1);
+  const double degrees = RotationErrorDegrees(pose, truth.at(1));
+  const double metres = TranslationError(pose, truth.at(1));
+  std::printf("hall pair 1 -> 0 from 30 deg / 2 m: %.5f deg, %.3f mm from the truth\n", degrees,
+              1e3 * metres);
+  EXPECT_LT(degrees, 0.02);
+  EXPECT_LT(metres, 0.002);
+}
+
+// Without the translation prior the matching's candidates are its best-supported poses, a bay or
+// two off (the true one supports fewer lines): ICP fits them, but under each the other scanner saw
+// through a tenth of the samples. The result must say so and not be written; --accept-flagged
+// writes it as one version that undo takes back.
+TEST(RegisterCli, AHallPairWithoutTheTranslationPriorIsFlaggedNotWrittenAndAcceptedOnRequest) {
   TempDir dir;
   const std::string a = HallArchive(dir, 3, "720x360");
   const auto truth = Poses(a);
   std::mt19937_64 rng(3);
   SetPose(a, 1, Perturbed(truth.at(1), 30, 2, rng));
   const auto perturbed = Poses(a);
-  CommandResult r = Cli({"register", a, "--scan", "1", "--to", "0", "--json", "-q"});
+  CommandResult r = Cli(
+      {"register", a, "--scan", "1", "--to", "0", "--prior-translation", "1000", "--json", "-q"});
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("flagged"), std::string::npos) << r.err;
   nlohmann::json j = Parse(r);
   EXPECT_FALSE(j.at("written").get<bool>());
   EXPECT_EQ(j.at("registration").at("method"), "lines+icp");
-  EXPECT_GE(j.at("matched_lines").size(), 6u);
   ASSERT_FALSE(j.at("flags").empty());
-  EXPECT_NE(j.at("flags")[0].get<std::string>().find("ambiguous"), std::string::npos);
+  EXPECT_NE(j.at("flags")[0].get<std::string>().find("conflicts"), std::string::npos)
+      << j.at("flags").dump();
   EXPECT_EQ(PoseVersionOf(a), 1u);  // the perturbation only
   const RigidTransform pose = *FromPose(j.at("pose").at("matrix").get<std::array<double, 16>>());
-  std::printf("hall pair 1 -> 0 from 30 deg / 2 m (flagged): %.4f deg, %.3f m from the truth\n",
+  std::printf("hall pair 1 -> 0 without the prior (flagged): %.4f deg, %.3f m from the truth\n",
               RotationErrorDegrees(pose, truth.at(1)), TranslationError(pose, truth.at(1)));
 
-  r = Cli({"register", a, "--scan", "1", "--to", "0", "--accept-flagged", "--json", "-q"});
+  r = Cli({"register", a, "--scan", "1", "--to", "0", "--prior-translation", "1000",
+           "--accept-flagged", "--json", "-q"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   j = Parse(r);
   EXPECT_TRUE(j.at("written").get<bool>());
@@ -183,9 +213,37 @@ TEST(RegisterCli, DryRunPrintsThePoseAndWritesNothing) {
   EXPECT_EQ(PoseVersionOf(a), 0u);
 }
 
-// A site whose pairs are all doubtful is not written: each pair says why it made no link, and the
-// scans left unjoined are the flags.
-TEST(RegisterCli, ASiteOfDoubtfulPairsIsFlaggedAndNotWritten) {
+// The three stations of the hall, two perturbed by 30° / 2 m: every pair links, and the site is
+// written within the target.
+TEST(SlowRegisterCli, AThreeStationHallSiteRegistersWithinTheTarget) {
+  TempDir dir;
+  const std::string a = HallArchive(dir, 3, "720x360");
+  const auto truth = Poses(a);
+  std::mt19937_64 rng(5);
+  for (std::uint32_t s : {1u, 2u})
+    SetPose(a, s, Perturbed(truth.at(s), 30, 2, rng));
+  const CommandResult r = Cli({"register", a, "--site", "--json", "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const nlohmann::json j = Parse(r);
+  EXPECT_TRUE(j.at("written").get<bool>());
+  EXPECT_TRUE(j.at("flags").empty()) << j.at("flags").dump();
+  for (const auto& p : j.at("pairs"))
+    EXPECT_TRUE(p.at("linked").get<bool>()) << p.dump();
+  const auto after = Poses(a);
+  double degrees = 0, metres = 0;
+  for (std::uint32_t s : {1u, 2u}) {
+    degrees = std::max(degrees, RotationErrorDegrees(after.at(s), truth.at(s)));
+    metres = std::max(metres, TranslationError(after.at(s), truth.at(s)));
+  }
+  std::printf("hall site of 3 from 30 deg / 2 m: worst %.5f deg, %.3f mm\n", degrees, 1e3 * metres);
+  EXPECT_LT(degrees, 0.02);
+  EXPECT_LT(metres, 0.002);
+}
+
+// A site whose pairs are all doubtful (without the translation prior, each pair's best pose is a
+// bay off) is not written: each pair says why it made no link, and the scans left unjoined are
+// the flags.
+TEST(SlowRegisterCli, ASiteOfDoubtfulPairsIsFlaggedAndNotWritten) {
   TempDir dir;
   const std::string a = HallArchive(dir, 3, "720x360");
   const auto truth = Poses(a);
@@ -194,7 +252,8 @@ TEST(RegisterCli, ASiteOfDoubtfulPairsIsFlaggedAndNotWritten) {
     const RigidTransform p = Perturbed(truth.at(s), 30, 2, rng);
     SetPose(a, s, p);
   }
-  const CommandResult r = Cli({"register", a, "--site", "--json", "-q"});
+  const CommandResult r =
+      Cli({"register", a, "--site", "--prior-translation", "1000", "--json", "-q"});
   EXPECT_EQ(r.exit_code, 2) << r.err;
   const nlohmann::json j = Parse(r);
   EXPECT_FALSE(j.at("written").get<bool>());
