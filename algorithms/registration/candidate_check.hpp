@@ -42,7 +42,10 @@ struct CandidateCheckOptions {
   // The chosen pose with more conflicts than this is doubtful (pair_register flags it): the true
   // pose of the simulated hall has 1.7 %, its bay-shifted ones 10–27 %.
   double max_conflicts = 0.05;
-  double ambiguity_ratio = 0.9;  // a distinct, equally good pose with this share of the overlap
+  // A distinct pose as free of conflicts whose overlap reaches this share of the chosen one's is
+  // its rival. Not near 1: a shift by a bay moves the common part of two range-limited views, so
+  // the overlap of equally consistent poses differs (0.74 against 0.86 in the test's endless hall).
+  double ambiguity_ratio = 0.5;
   double distinct_degrees = 1, distinct_metres = 0.1;  // closer poses after ICP are one
 };
 

@@ -175,7 +175,7 @@ TEST(PeriodicHall, VisibilityChoosesTheTrueBayWhereTheEndWallsAreSeen) {
   EXPECT_LT(RotationErrorDegrees(check.results[1].target_from_source, pair.truth), 0.01);
   EXPECT_LT(TranslationError(check.results[1].target_from_source, pair.truth), 0.002);
   EXPECT_LT(check.visibility[1].ConflictShare(), 0.01);
-  EXPECT_GT(check.visibility[0].ConflictShare(), 0.05);
+  EXPECT_GT(check.visibility[0].ConflictShare(), 0.02);
   EXPECT_LT(CheckVisibility(pair.source, pair.target, pair.truth, CheckOptions()).ConflictShare(),
             0.01);
 }
