@@ -1,0 +1,190 @@
+// asbuilt_bench_site_registration [--scene hall|pipe-rack|monument] [--stations N]
+// [--grid COLSxROWS] [--dir DIR] [--perturb-deg D] [--perturb-m M] [--seed S] [--memory BYTES]:
+// a simulated site registered end to end (issue 21, `asbuilt register --site`): N stations
+// simulated, ingested and given normals (tests/support/station_pair.hpp; default the hall, 8
+// stations of 720 × 360), every scan but the first moved by D degrees (default 30) about a random
+// axis through its scanner and M metres (default 2) in a random direction as one pose version,
+// then RegisterArchiveSite (site_register.hpp: overlapping pairs by the method auto, the pose
+// graph) and its pose edit applied. One JSON line: wall seconds of the pairs and of the graph
+// solve, seconds per pair, pairs linked and not (with their reasons), links rejected, the site's
+// flags, the worst loop error pairwise and adjusted, and the worst rotation (degrees) and
+// translation (metres) error of a scan against the simulator's truth, with each scan's.
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+
+#include "algorithms/registration/site_register.hpp"
+#include "storage/pose_history.hpp"
+#include "tests/support/station_pair.hpp"
+
+namespace {
+
+using namespace asbuilt;
+using nlohmann::json;
+
+struct Args {
+  testing::StationPairSpec spec;
+  std::string dir;
+  double degrees = 30, metres = 2;
+  std::uint64_t seed = 1;
+  std::uint64_t memory = std::uint64_t{1} << 30;
+};
+
+[[noreturn]] void Fail(const std::string& what) {
+  std::fprintf(stderr, "asbuilt_bench_site_registration: %s\n", what.c_str());
+  std::exit(1);
+}
+
+Args Parse(int argc, char** argv) {
+  Args a;
+  a.spec.stations = 8;
+  for (int i = 1; i < argc; ++i) {
+    const std::string flag = argv[i];
+    const auto value = [&]() -> std::string {
+      if (i + 1 >= argc) Fail(flag + " needs a value");
+      return argv[++i];
+    };
+    if (flag == "--scene") {
+      a.spec.scene = value();
+    } else if (flag == "--stations") {
+      a.spec.stations = std::stoi(value());
+    } else if (flag == "--grid") {
+      const std::string g = value();
+      if (std::sscanf(g.c_str(), "%ux%u", &a.spec.columns, &a.spec.rows) != 2)
+        Fail("--grid: '" + g + "' is not COLSxROWS");
+    } else if (flag == "--dir") {
+      a.dir = value();
+    } else if (flag == "--perturb-deg") {
+      a.degrees = std::stod(value());
+    } else if (flag == "--perturb-m") {
+      a.metres = std::stod(value());
+    } else if (flag == "--seed") {
+      a.seed = std::stoull(value());
+    } else if (flag == "--memory") {
+      a.memory = std::stoull(value()) << 20;  // MiB
+    } else {
+      Fail("unknown option " + flag +
+           " (--scene, --stations, --grid, --dir, --perturb-deg, --perturb-m, --seed, --memory "
+           "MiB)");
+    }
+  }
+  if (a.spec.stations < 2) Fail("--stations: at least 2");
+  return a;
+}
+
+// `pose` turned by `degrees` about a random axis through its scanner, moved `metres` at random.
+RigidTransform Perturbed(const RigidTransform& pose, double degrees, double metres,
+                         std::mt19937_64& rng) {
+  std::normal_distribution<double> normal;
+  const Vec3 axis{normal(rng), normal(rng), normal(rng)};
+  Vec3 shift{normal(rng), normal(rng), normal(rng)};
+  const double norm = std::hypot(shift[0], shift[1], shift[2]);
+  RigidTransform out = Compose(FromAxisAngle(axis, degrees, {0, 0, 0}).value(),
+                               RigidTransform{pose.rotation, {0, 0, 0}});
+  for (int k = 0; k < 3; ++k)
+    out.translation[k] = pose.translation[k] + shift[k] * metres / norm;
+  return out;
+}
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+std::vector<ScanInfo> Scans(const TileStore& store) {
+  auto scans = ReadScans(store);
+  if (!scans.ok()) Fail(scans.status().ToString());
+  return *scans;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Args a = Parse(argc, argv);
+  const std::string dir = a.dir.empty() ? (std::filesystem::temp_directory_path() /
+                                           ("asbuilt_bench_site_" + std::to_string(getpid())))
+                                              .string()
+                                        : a.dir;
+  std::filesystem::create_directories(dir);
+  auto made = testing::MakeStationPair(dir, a.spec);
+  if (!made.ok()) Fail(made.status().ToString());
+  const std::string archive = made->archive;
+  made->store.reset();
+  auto store = OpenArchive(archive, {});
+  if (!store.ok()) Fail(store.status().ToString());
+  std::map<std::uint32_t, RigidTransform> truth;
+  const std::vector<ScanInfo> ingested = Scans(**store);
+  for (const ScanInfo& s : ingested)
+    truth[s.id] = FromPose(s.pose).value();
+  std::mt19937_64 rng(a.seed);
+  PoseEdit perturb{"perturb", {}};
+  for (const ScanInfo& s : ingested)
+    if (s.id != ingested[0].id)
+      perturb.poses.emplace_back(s.id, ToPose(Perturbed(truth[s.id], a.degrees, a.metres, rng)));
+  if (auto v = ApplyPoseEdit(**store, perturb); !v.ok()) Fail(v.status().ToString());
+
+  SiteRegisterOptions options;
+  options.pair.memory_bytes = a.memory;
+  options.pair.icp.memory_bytes = a.memory;
+  const auto start = std::chrono::steady_clock::now();
+  const auto result = RegisterArchiveSite(**store, Scans(**store), options);
+  const double wall = Seconds(start);
+  if (!result.ok()) Fail(result.status().ToString());
+  if (auto v = ApplyPoseEdit(**store, result->site.edit); !v.ok()) Fail(v.status().ToString());
+
+  json scans = json::array(), pairs = json::array();
+  double worst_deg = 0, worst_m = 0;
+  for (const ScanInfo& s : Scans(**store)) {
+    const RigidTransform pose = FromPose(s.pose).value();
+    const double deg = RotationErrorDegrees(pose, truth[s.id]);
+    const double m = TranslationError(pose, truth[s.id]);
+    worst_deg = std::max(worst_deg, deg);
+    worst_m = std::max(worst_m, m);
+    scans.push_back({{"scan", s.id}, {"rotation_error_deg", deg}, {"translation_error_m", m}});
+  }
+  std::size_t linked = 0;
+  for (const auto& [key, outcome] : result->outcomes) {
+    const auto flags = FlagsOf(outcome.registration);
+    linked += flags.empty();
+    pairs.push_back({{"target", key.first},
+                     {"source", key.second},
+                     {"seconds", outcome.seconds},
+                     {"method", outcome.registration.method},
+                     {"flags", flags}});
+  }
+  std::size_t rejected = 0;
+  for (const auto& l : result->site.graph.links)
+    rejected += l.rejected;
+  const json record{
+      {"bench", "site_registration"},
+      {"scene", a.spec.scene},
+      {"stations", a.spec.stations},
+      {"grid", std::to_string(a.spec.columns) + "x" + std::to_string(a.spec.rows)},
+      {"perturb_deg", a.degrees},
+      {"perturb_m", a.metres},
+      {"wall_seconds", wall},
+      {"pair_seconds", result->pair_seconds},
+      {"graph_seconds", result->graph_seconds},
+      {"pairs", result->outcomes.size()},
+      {"seconds_per_pair",
+       result->outcomes.empty() ? 0.0 : result->pair_seconds / double(result->outcomes.size())},
+      {"pairs_unflagged", linked},
+      {"links_rejected", rejected},
+      {"site_flags", result->flags},
+      {"worst_loop_deg_pairwise", result->worst_loop_deg_pairwise},
+      {"worst_loop_mm_pairwise", result->worst_loop_mm_pairwise},
+      {"worst_loop_deg_adjusted", result->worst_loop_deg_adjusted},
+      {"worst_loop_mm_adjusted", result->worst_loop_mm_adjusted},
+      {"worst_rotation_error_deg", worst_deg},
+      {"worst_translation_error_m", worst_m},
+      {"meets_target", worst_deg < 0.02 && worst_m < 0.002},
+      {"scans", scans},
+      {"pair_results", pairs}};
+  std::printf("%s\n", record.dump().c_str());
+  if (a.dir.empty()) std::filesystem::remove_all(dir);
+  return 0;
+}
