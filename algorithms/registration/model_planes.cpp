@@ -30,6 +30,9 @@ void SampleTriangle(const Vec3& a, const Vec3& b, const Vec3& c, double step, co
     }
 }
 
+GaussMapPlanes PlanesOf(std::vector<PlaneAccumulator>& clusters, const GaussMapOptions& options,
+                        GaussMapPlanes result);
+
 // The planes of `solids` (their frame), outward normals.
 Result<GaussMapPlanes> FindModelPlanes(std::span<const Solid> solids,
                                        const GaussMapOptions& options) {
@@ -59,7 +62,53 @@ Result<GaussMapPlanes> FindModelPlanes(std::span<const Solid> solids,
   return result;
 }
 
+// The clusters as planes, coplanar ones merged first.
+GaussMapPlanes PlanesOf(std::vector<PlaneAccumulator>& clusters, const GaussMapOptions& options,
+                        GaussMapPlanes result) {
+  result.merged = MergeCoplanar(clusters, options.p_t_degrees, options.merge_distance);
+  for (const PlaneAccumulator& c : clusters) {
+    SupportedPlane plane = c.Plane();
+    plane.mean_confidence = 1;
+    result.planes.push_back(plane);
+    result.supports.push_back(c.Support());
+  }
+  return result;
+}
+
 }  // namespace
+
+Result<GaussMapPlanes> FindMeshFacePlanes(std::span<const Vec3> vertices,
+                                          std::span<const std::array<std::uint32_t, 3>> triangles,
+                                          const GaussMapOptions& options,
+                                          std::size_t max_triangles) {
+  ASBUILT_RETURN_IF_ERROR(CheckGaussMapOptions(options));
+  if (triangles.size() > max_triangles)
+    return Status::InvalidArgument("face planes: " + std::to_string(triangles.size()) +
+                                   " triangles, more than " + std::to_string(max_triangles));
+  GaussMapPlanes result;
+  std::vector<PlaneAccumulator> clusters;
+  for (std::size_t k = 0; k < triangles.size(); ++k) {
+    for (const std::uint32_t i : triangles[k])
+      if (i >= vertices.size())
+        return Status::InvalidArgument("face planes: triangle " + std::to_string(k) +
+                                       " names vertex " + std::to_string(i) + " of " +
+                                       std::to_string(vertices.size()));
+    const Vec3 &a = vertices[triangles[k][0]], &b = vertices[triangles[k][1]],
+               &c = vertices[triangles[k][2]];
+    const Vec3 u{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    Vec3 n{u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+    const double norm = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(norm > 1e-12)) continue;  // degenerate: no plane
+    for (double& x : n)
+      x /= norm;
+    PlaneAccumulator cluster(options.support_cell);
+    SampleTriangle(a, b, c, options.support_cell / 2, n, cluster);
+    result.points += cluster.size();
+    ++result.clusters;
+    clusters.push_back(std::move(cluster));
+  }
+  return PlanesOf(clusters, options, std::move(result));
+}
 
 Result<GaussMapPlanes> FindStepPlanes(const std::string& path, const GaussMapOptions& options) {
   ASBUILT_ASSIGN_OR_RETURN(const auto step, ReadStepSolids(path));

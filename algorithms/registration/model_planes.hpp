@@ -11,6 +11,9 @@
 // Thread-safety: each call is independent.
 #pragma once
 
+#include <array>
+#include <cstdint>
+#include <span>
 #include <string>
 
 #include "algorithms/registration/gauss_map_planes.hpp"
@@ -22,5 +25,15 @@ namespace asbuilt {
 // kBadInput naming it); kBadInput when it holds no solid.
 Result<GaussMapPlanes> FindStepPlanes(
     const std::string& path, const GaussMapOptions& options = GaussMapOptions::ForModels());
+
+// The planes of a mesh model's faces, as a STEP model's: each triangle a face (its normal from its
+// winding), coplanar triangles merged. For CAD-like meshes of few large triangles (the simulator's
+// `--model-out`: 60 triangles for the monument), where the Gauss-map clustering over vertices
+// (FindMeshPlanes) finds no plane of N_r vertices. kInvalidArgument for a triangle naming a vertex
+// the mesh lacks, or more than `max_triangles` (the merge is quadratic in the faces).
+Result<GaussMapPlanes> FindMeshFacePlanes(
+    std::span<const Vec3> vertices, std::span<const std::array<std::uint32_t, 3>> triangles,
+    const GaussMapOptions& options = GaussMapOptions::ForModels(),
+    std::size_t max_triangles = 20000);
 
 }  // namespace asbuilt

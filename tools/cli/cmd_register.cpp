@@ -193,6 +193,12 @@ Result<ModelTarget> ReadModel(const std::string& path, const PlaneLineOptions& l
   } else {
     ASBUILT_ASSIGN_OR_RETURN(
         planes, FindMeshPlanes(model.mesh.vertices, model.mesh.triangles, GaussMapOptions{}));
+    // A CAD-like mesh of few large triangles has too few vertices a plane for the clustering:
+    // its planes come from its faces, as a STEP model's.
+    if (planes.planes.size() < 4 && model.mesh.triangles.size() <= 20000) {
+      ASBUILT_ASSIGN_OR_RETURN(planes,
+                               FindMeshFacePlanes(model.mesh.vertices, model.mesh.triangles));
+    }
   }
   return ModelTargetOf(path, std::move(planes), std::move(model.mesh.vertices),
                        std::move(model.mesh.triangles), lines);

@@ -97,3 +97,34 @@ TEST(ModelPlanes, APipeHasOnlyItsFlatEndsAndBadFilesAreErrors) {
 
 }  // namespace
 }  // namespace asbuilt
+
+namespace asbuilt {
+namespace {
+
+// A box mesh of 12 triangles (two per face, 8 vertices): far too few vertices for the Gauss-map
+// clustering, its faces give the 6 planes and the lines give the 12 edges.
+TEST(ModelPlanes, AMeshOfFewLargeTrianglesHasThePlanesOfItsFaces) {
+  const std::vector<Vec3> v = {{0, 0, 0}, {4, 0, 0}, {4, 3, 0}, {0, 3, 0},
+                               {0, 0, 2}, {4, 0, 2}, {4, 3, 2}, {0, 3, 2}};
+  const std::vector<std::array<std::uint32_t, 3>> t = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7},
+                                                       {0, 1, 5}, {0, 5, 4}, {1, 2, 6}, {1, 6, 5},
+                                                       {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
+  const auto found = FindMeshFacePlanes(v, t);
+  ASSERT_TRUE(found.ok()) << found.status().ToString();
+  ASSERT_EQ(found->planes.size(), 6u);
+  EXPECT_EQ(found->merged, 6u);
+  for (const SupportedPlane& p : found->planes) {
+    const double d = std::abs(p.offset);
+    EXPECT_TRUE(std::abs(d) < 1e-9 || std::abs(d - 2) < 1e-9 || std::abs(d - 3) < 1e-9 ||
+                std::abs(d - 4) < 1e-9)
+        << p.offset;
+  }
+  const auto lines = FindPlaneLines(found->planes, found->supports);
+  ASSERT_TRUE(lines.ok());
+  EXPECT_EQ(lines->lines.size(), 12u);
+  const std::vector<std::array<std::uint32_t, 3>> bad = {{0, 1, 8}};
+  EXPECT_EQ(FindMeshFacePlanes(v, bad).status().code(), StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace asbuilt
