@@ -176,16 +176,17 @@ Result<PairRegistration> RefineCandidates(const TileStore& store, const ScanInfo
                              "saw (more than " +
                              Fixed(100 * o.check.max_conflicts, 1) +
                              "%): a wrong pose? ambiguous (is the prior too wide?)");
-  // The lines' doubts about what lines cannot see — a slide along parallel lines, few lines in
-  // common — are answered where the points fix the pose: ICP without doubts of its own, and
-  // few conflicts.
+  // The lines' doubts about what lines cannot see — a slide along parallel lines (whose virtual
+  // segments then slide without converging), few lines in common — are answered where the points
+  // fix the pose: ICP without doubts of its own, and few conflicts.
   if (FlagsOf(fine).empty() && conflicts <= o.check.max_conflicts) {
     const auto before = lines.warnings.size();
     std::erase_if(lines.warnings, [](const std::string& w) {
-      return Mentions(w, {"not determined", "do the scans overlap"});
+      return Mentions(w, {"not determined", "do the scans overlap", "did not converge in"});
     });
     if (lines.warnings.size() < before)
-      out.stages.push_back("the lines' doubts (parallel lines, few in common) answered by ICP");
+      out.stages.push_back(
+          "the lines' doubts (parallel lines, few in common, not converged) answered by ICP");
   }
   if (check.rival) {
     const PairRegistration& rival = check.results[*check.rival];
@@ -206,7 +207,7 @@ Result<PairRegistration> RefineByIcp(const TileStore& store, const ScanInfo& sou
                                      const ScanInfo& target, const PairRegistration& coarse,
                                      const PairRegisterOptions& o, PairOutcome& out) {
   if (!o.refine) return coarse;
-  if (out.line_candidates.size() > 1)
+  if (!out.line_candidates.empty())  // the matching's poses (one or more): visibility checks them
     return RefineCandidates(store, source, target, coarse, o, out);
   ASBUILT_ASSIGN_OR_RETURN(
       PairRegistration fine,
