@@ -240,6 +240,32 @@ TEST(SlowRegisterCli, AThreeStationHallSiteRegistersWithinTheTarget) {
   EXPECT_LT(metres, 0.002);
 }
 
+// The acceptance on the hall: 8 stations (720 × 360, the smallest grid tried where each
+// scan has lines), every scan but the first turned 30° and moved 2 m. The site is written, not
+// flagged, every scan within 0.02° / 2 mm (28 min on the 2-core VM under load).
+TEST(SlowRegisterCli, AnEightStationHallSiteRegistersWithinTheTarget) {
+  TempDir dir;
+  const std::string a = HallArchive(dir, 8, "720x360");
+  const auto truth = Poses(a);
+  std::mt19937_64 rng(1);
+  for (std::uint32_t s = 1; s < 8; ++s)
+    SetPose(a, s, Perturbed(truth.at(s), 30, 2, rng));
+  const CommandResult r = Cli({"register", a, "--site", "--json", "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = Parse(r);
+  EXPECT_TRUE(j.at("written").get<bool>());
+  EXPECT_TRUE(j.at("flags").empty()) << j.at("flags").dump();
+  const auto after = Poses(a);
+  double degrees = 0, metres = 0;
+  for (std::uint32_t s = 1; s < 8; ++s) {
+    degrees = std::max(degrees, RotationErrorDegrees(after.at(s), truth.at(s)));
+    metres = std::max(metres, TranslationError(after.at(s), truth.at(s)));
+  }
+  std::printf("hall site of 8 from 30 deg / 2 m: worst %.5f deg, %.3f mm\n", degrees, 1e3 * metres);
+  EXPECT_LT(degrees, 0.02);
+  EXPECT_LT(metres, 0.002);
+}
+
 // A site whose pairs are all doubtful (without the translation prior, each pair's best pose is a
 // bay off) is not written: each pair says why it made no link, and the scans left unjoined are
 // the flags.
