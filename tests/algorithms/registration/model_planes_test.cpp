@@ -1,5 +1,6 @@
 // The planes of a solid model (its planar faces, read from a STEP file) and the lines where they
-// meet: a rotated box's 6 planes and 12 edges, a pipe's flat ends only, and bad files.
+// meet: a rotated box's 6 planes and 12 edges, a pipe's flat ends only, and bad files; a mesh of
+// few large triangles by its faces.
 #include "algorithms/registration/model_planes.hpp"
 
 #include <gtest/gtest.h>
