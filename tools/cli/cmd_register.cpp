@@ -32,6 +32,7 @@ struct RegisterCliOptions {
   bool site = false, dry_run = false, json = false, accept_flagged = false, no_refine = false,
        no_prior = false;
   std::size_t min_lines = 6;
+  double prior_translation = 0;
 };
 
 nlohmann::json TransformJson(const RigidTransform& t) {
@@ -92,6 +93,7 @@ PairRegisterOptions PairOptionsOf(const RegisterCliOptions& o, PairMethod method
   p.min_lines = o.min_lines;
   p.refine = !o.no_refine;
   p.use_prior = !o.no_prior;
+  p.prior_translation = o.prior_translation;
   p.memory_bytes = common.memory_bytes;
   p.icp.memory_bytes = common.memory_bytes;
   p.progress = common.quiet ? ProgressMode::kNone : common.progress;
@@ -191,6 +193,12 @@ Result<ModelTarget> ReadModel(const std::string& path, const PlaneLineOptions& l
   } else {
     ASBUILT_ASSIGN_OR_RETURN(
         planes, FindMeshPlanes(model.mesh.vertices, model.mesh.triangles, GaussMapOptions{}));
+    // A CAD-like mesh of few large triangles has too few vertices a plane for the clustering:
+    // its planes come from its faces, as a STEP model's.
+    if (planes.planes.size() < 4 && model.mesh.triangles.size() <= 20000) {
+      ASBUILT_ASSIGN_OR_RETURN(planes,
+                               FindMeshFacePlanes(model.mesh.vertices, model.mesh.triangles));
+    }
   }
   return ModelTargetOf(path, std::move(planes), std::move(model.mesh.vertices),
                        std::move(model.mesh.triangles), lines);
@@ -331,6 +339,11 @@ void AddRegisterCommand(CLI::App& app, Invocation& invocation) {
   command->add_flag("--no-refine", o->no_refine, "No ICP refinement after lines or targets");
   command->add_flag("--no-prior", o->no_prior,
                     "Lines: match without the current poses as prior (they are wrong, not rough)");
+  command
+      ->add_option("--prior-translation", o->prior_translation,
+                   "Lines: metres the pose found may lie from the current poses' (default a "
+                   "tenth of the larger scan's extent, at least 1)")
+      ->check(CLI::NonNegativeNumber);
   command->add_flag("--dry-run", o->dry_run, "Register and print; write nothing");
   command->add_flag("--accept-flagged", o->accept_flagged,
                     "Write a flagged result (low overlap, degenerate, ambiguous) all the same");
