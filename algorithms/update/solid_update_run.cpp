@@ -187,7 +187,7 @@ Result<SolidUpdateOutcome> RunSolidUpdate(TileStore& store, const SolidUpdateRun
     outcome.patch = std::move(patch);
     if (!closed.ok()) {
       if (!run.skip_failed_regions) return WithStage(closed.status(), "close " + name);
-      outcome.error = "close: " + closed.status().message();
+      outcome.error = closed.status().message();
       out.regions.push_back(std::move(outcome));
       continue;
     }

@@ -3,6 +3,7 @@
 // valid solid, the layered model, and the refusal of a sector that does not overlap the model.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -24,8 +25,7 @@ class UpdateSolidCli : public ::testing::Test {
     const auto made = testing::SimulateScan(
         dir_, {.scene = "monument-damaged",
                .grid = "720x360",
-               .simulate = {"--model-out", dir_.Sub("s.off"), "--truth", dir_.Sub("t.json"),
-                            "--layers-out", dir_.Sub("layers")},
+               .simulate = {"--model-out", dir_.Sub("s.off"), "--layers-out", dir_.Sub("layers")},
                .visitors = {"mesh"}});
     ASSERT_EQ(made.exit_code, 0) << made.err;
   }
@@ -49,14 +49,44 @@ TEST_F(UpdateSolidCli, UpdatesTheMonumentByItsDamageAndReportsEachRegion) {
   EXPECT_NEAR(report["volume_before"].get<double>(), 3888, 1e-6);
   std::ifstream in(dir_.Sub("t.json"));
   const auto truth = nlohmann::json::parse(in);
+  // Each region applied changed the volume of the true damage of its side nearest to it; one
+  // that could not be closed says why (the breach: its border runs over two faces).
   std::size_t applied = 0;
   for (const auto& r : report["regions"]) {
-    if (r.contains("error")) continue;  // reported, not applied
+    if (r.contains("error")) {
+      EXPECT_FALSE(r["error"].get<std::string>().empty());
+      continue;
+    }
     ++applied;
-    EXPECT_GT(r["volume_changed_m3"].get<double>(), 0) << r.dump();
+    const double changed = r["volume_changed_m3"].get<double>();
+    double nearest = 1e9;
+    for (const auto& d : truth["damage"])
+      if (d["kind"] == r["side"] &&
+          std::abs(d["volume_m3"].get<double>() - changed) < std::abs(nearest - changed))
+        nearest = d["volume_m3"].get<double>();
+    // One station at 720 × 360 sees each damage from afar: within 8 % here.
+    EXPECT_NEAR(changed, nearest, 0.08 * nearest) << r.dump();
   }
-  EXPECT_GE(applied, 1u) << run.out;
-  (void)truth;
+  EXPECT_GE(applied, 2u) << run.out;
+}
+
+TEST_F(UpdateSolidCli, ALayeredModelGivesClosedLayersThatAddUpToH) {
+  const auto whole = Cli(Args(dir_.Sub("s.off"), dir_.Sub("h.off")));
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  auto args = Args(dir_.Sub("s.off"), dir_.Sub("hl.off"));
+  args.push_back("--layers");
+  args.push_back(dir_.Sub("layers"));
+  const auto run = Cli(args);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto report = nlohmann::json::parse(run.out);
+  ASSERT_EQ(report["layers"].size(), 3u) << run.out;
+  double sum = 0;
+  for (const auto& layer : report["layers"])
+    sum += layer["volume_after"].get<double>();
+  const double h = nlohmann::json::parse(whole.out)["volume_after"].get<double>();
+  EXPECT_NEAR(sum, h, 1e-6 * h);
+  for (const auto& file : report["files"])
+    EXPECT_EQ(Cli({"check-solid", file.get<std::string>()}).exit_code, 0) << file;
 }
 
 TEST_F(UpdateSolidCli, ASectorThatDoesNotOverlapTheModelIsRefused) {
