@@ -387,10 +387,21 @@ double ExternalForce(double k, const ContourParams& params) {
   return 1 - 1 / (1 + std::pow(ks, params.alpha));  // eq 4.19
 }
 
+double ContourResolution(const TriangleMesh& mesh) {
+  double sum = 0;
+  std::uint64_t count = 0;
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) {
+      sum += Norm(Sub(mesh.vertices[t[k]], mesh.vertices[t[(k + 1) % 3]]));
+      ++count;
+    }
+  return count == 0 ? 0 : sum / static_cast<double>(count);
+}
+
 ContourParams ResolveParams(const TriangleMesh& mesh, ContourParams params) {
   // §4.5: K scaled so that 0..band maps onto 0..0.86 of eq 4.19 (the pass band of Fig 4.7a).
   if (params.k_scale == 0) params.k_scale = std::pow(0.86 / 0.14, 1 / params.alpha) / params.band;
-  if (params.beta == 0) params.beta = -MeanEdgeLength(mesh);  // §4.5: β = −resolution
+  if (params.beta == 0) params.beta = -ContourResolution(mesh);  // §4.5: β = −resolution
   return params;
 }
 

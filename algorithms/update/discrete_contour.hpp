@@ -70,7 +70,12 @@ struct ContourParams {
 
 // The external force's scalar f_ex (eq 4.19) of a distance K under `params` (k_scale resolved).
 double ExternalForce(double k, const ContourParams& params);
-// params with k_scale and beta resolved (beta from the mesh's mean edge length).
+// The mesh's resolution the contour measures its forces in (§4.5's β = −resolution): the mean of
+// the triangles' edges, an interior edge once for each of its two triangles. Not MeanEdgeLength
+// (each edge once): the contour was calibrated on this one, and the ~1 % between them changes
+// which drop-outs it closes over (DiscreteContour.ClosesOverDropOutsTheThresholdLeaves).
+double ContourResolution(const TriangleMesh& mesh);
+// params with k_scale and beta resolved (beta from ContourResolution).
 ContourParams ResolveParams(const TriangleMesh& mesh, ContourParams params);
 
 struct SegmentedRegion {

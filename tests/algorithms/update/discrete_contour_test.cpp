@@ -78,7 +78,7 @@ TEST(DiscreteContour, ExternalForceHasTheSeedsPassBand) {
   EXPECT_NEAR(ExternalForce(-0.1, p), 0.86, 1e-9);
   EXPECT_EQ(ExternalForce(0, p), 0);
   EXPECT_LT(ExternalForce(0.02, p), 0.05);
-  EXPECT_NEAR(p.beta, -MeanEdgeLength(Plane(3, {}).mesh), 1e-12);
+  EXPECT_NEAR(p.beta, -ContourResolution(Plane(3, {}).mesh), 1e-12);
   EXPECT_LT(p.beta, 0);  // expanding
 }
 
