@@ -94,6 +94,10 @@ TEST_F(FitCli, PipeFitSnapsToNps8AndGrowsUpToTheFlange) {
   const auto made = nlohmann::json::parse(pipe.out)["features"][0];
   EXPECT_EQ(made["type"], "pipe");
   EXPECT_EQ(made["standard"]["size"], "NPS 8");
+  // Its source counts the fit's inliers (the points it was made from).
+  ASSERT_EQ(made["sources"].size(), 1u);
+  EXPECT_EQ(made["sources"][0]["points"].get<std::uint64_t>(),
+            nlohmann::json::parse(left.out)["inliers"].get<std::uint64_t>());
 
   // The region's mesh: the pipe left of the flange only.
   ASSERT_EQ(Cli({"export-mesh", dir.Sub("a"), "--scan", "0", "--region", dir.Sub("left.bin"), "-o",

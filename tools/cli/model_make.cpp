@@ -242,7 +242,8 @@ Result<FitSurface> ReadFitSurface(std::string_view json, const std::string& sour
   if (p->contains("axial_extent"))
     out.extent =
         std::pair{(*p)["axial_extent"][0].get<double>(), (*p)["axial_extent"][1].get<double>()};
-  out.points = p->value("points", std::uint64_t{0});
+  // A detection's primitive counts its `points`; a fit's JSON (asbuilt fit) its `inliers`.
+  out.points = p->value("points", p->value("inliers", std::uint64_t{0}));
   return out;
 }
 
