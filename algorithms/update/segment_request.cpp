@@ -12,6 +12,7 @@ Result<Segmentation> SegmentSector(const SectorMesh& sector, const SegmentReques
   if (request.method == SegmentMethod::kThreshold)
     return SegmentByThreshold(sector, request.threshold, request.min_vertices);
   std::vector<std::vector<std::uint32_t>> seeds;
+  std::uint64_t dropped = 0;  // threshold components under min_vertices: counted, not seeded
   for (std::size_t i = 0; i < request.seed_cells.size(); ++i) {
     seeds.push_back(VerticesInCells(sector, request.seed_scan, request.seed_cells[i]));
     if (seeds.back().empty()) {
@@ -23,7 +24,6 @@ Result<Segmentation> SegmentSector(const SectorMesh& sector, const SegmentReques
     }
   }
   if (request.seed_threshold) {
-    std::uint64_t dropped = 0;
     auto components =
         ThresholdComponents(sector, *request.seed_threshold, request.min_vertices, &dropped);
     if (components.empty())
@@ -37,7 +37,11 @@ Result<Segmentation> SegmentSector(const SectorMesh& sector, const SegmentReques
   if (seeds.empty())
     return Status::InvalidArgument(
         "give a seed: a pixel, a box of cells or a threshold (or the threshold method)");
-  return SegmentByContour(sector, seeds, ResolveParams(sector.mesh, request.contour));
+  ASBUILT_ASSIGN_OR_RETURN(
+      Segmentation segmentation,
+      SegmentByContour(sector, seeds, ResolveParams(sector.mesh, request.contour)));
+  segmentation.dropped_components = dropped;
+  return segmentation;
 }
 
 }  // namespace asbuilt

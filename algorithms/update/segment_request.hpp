@@ -35,9 +35,10 @@ struct SegmentRequest {
 // f_ex = 0.5, i.e. |K| = (0.14/0.86)^(1/α) · band (0.546 band at the seed's α = 3).
 double DefaultThreshold(const ContourParams& params);
 
-// The segmentation of `sector` as `request` asks. kBadInput naming the seed whose cells hold no
-// mesh vertex of the sector, or the threshold no component of `min_vertices` reaches;
-// kInvalidArgument when the contour is asked for with no seed.
+// The segmentation of `sector` as `request` asks; threshold components under `min_vertices` are
+// counted in Segmentation::dropped_components (seeds or baseline regions alike). kBadInput naming
+// the seed whose cells hold no mesh vertex of the sector, or the threshold no component of
+// `min_vertices` reaches; kInvalidArgument when the contour is asked for with no seed.
 Result<Segmentation> SegmentSector(const SectorMesh& sector, const SegmentRequest& request);
 
 }  // namespace asbuilt

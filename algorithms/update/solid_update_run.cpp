@@ -162,6 +162,8 @@ Result<SolidUpdateOutcome> RunSolidUpdate(TileStore& store, const SolidUpdateRun
   ASBUILT_RETURN_IF_ERROR(CheckOverlap(sector, run));
   Result<Segmentation> segmented = SegmentSector(sector, run.segment);
   if (!segmented.ok()) return WithStage(segmented.status(), "segment");
+  out.dropped_components = segmented->dropped_components;
+  out.overlapping_vertices = segmented->overlapping;
   ASBUILT_ASSIGN_OR_RETURN(std::vector<RegionPatch> patches,
                            ExtractRegionMesh(sector, segmented->region));
   RegionLayerOptions layer_options;
@@ -209,14 +211,21 @@ Result<SolidUpdateOutcome> RunSolidUpdate(TileStore& store, const SolidUpdateRun
                                                                  : out.regions.front().error));
 
   clock.Start("8 boolean");
-  Result<SolidUpdate> h = UpdateSolid(model.mesh, regions, run.boolean);
+  // Regions left out when asked to are those the Boolean's own check finds untouched.
+  SolidUpdateOptions boolean = run.boolean;
+  boolean.skip_untouched = boolean.skip_untouched || run.skip_failed_regions;
+  Result<SolidUpdate> h = UpdateSolid(model.mesh, regions, boolean);
   if (!h.ok()) return WithStage(h.status(), "boolean");
   out.h = std::move(h).value();
-  for (std::size_t i = 0; i < regions.size() && i < out.h.regions.size(); ++i)
-    out.regions[applied[i]].change = out.h.regions[i];
+  for (std::size_t i = 0; i < regions.size() && i < out.h.regions.size(); ++i) {
+    RegionOutcome& outcome = out.regions[applied[i]];
+    outcome.change = out.h.regions[i];
+    if (!outcome.change.touched)
+      outcome.error = "boolean: it does not touch the model (or changes no volume): left out";
+  }
   if (!layers.empty()) {
     clock.Start("8 layers");
-    Result<LayeredUpdate> layered = UpdateLayers(layers, regions, run.boolean);
+    Result<LayeredUpdate> layered = UpdateLayers(layers, regions, boolean);
     if (!layered.ok()) return WithStage(layered.status(), "layers");
     ASBUILT_RETURN_IF_ERROR(CheckLayersMakeUp(*layered, out.h.volume_after));
     out.layered = std::move(layered).value();

@@ -43,8 +43,8 @@ struct SolidUpdateRun {
   SegmentRequest segment;
   CloseParams close;
   SolidUpdateOptions boolean;
-  // A region that cannot be closed (or made a solid) is an error unless this is set; it is then
-  // left out of the Boolean and reported with its reason (RegionOutcome::error).
+  // A region that cannot be closed, or that does not touch the model, is an error unless this is
+  // set; it is then left out and reported with its reason (RegionOutcome::error).
   bool skip_failed_regions = false;
   // A sector none of whose vertices lies within this of the model does not overlap it.
   double overlap_distance = 0.5;
@@ -72,6 +72,9 @@ struct SolidUpdateOutcome {
   std::vector<StageTime> stages;
   std::uint64_t sector_vertices = 0, sector_triangles = 0;
   std::uint64_t model_triangles = 0;
+  // Segmentation: components under min_vertices left out, vertices two contours enclosed (given
+  // to the first).
+  std::uint64_t dropped_components = 0, overlapping_vertices = 0;
   std::vector<RegionOutcome> regions;
   std::vector<TriangleMesh> closed;  // G_i* of the regions applied, in region order
   SolidUpdate h;

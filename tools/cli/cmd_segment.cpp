@@ -155,6 +155,7 @@ Status RunSegment(const SegmentCliOptions& o, const CommonOptions& common) {
         {"threshold", threshold}}},
       {"regions", regions},
       {"overlapping_vertices", seg.overlapping},
+      {"dropped_components", seg.dropped_components},
       {"seconds",
        {{"read", seconds(start, read)},
         {"segment", seconds(read, segmented)},
@@ -165,6 +166,12 @@ Status RunSegment(const SegmentCliOptions& o, const CommonOptions& common) {
     std::printf("sector: %zu vertices, %zu triangles (read in %.2f s); %s: %zu regions in %.2f s\n",
                 sector.size(), sector.mesh.triangles.size(), seconds(start, read),
                 o.segment.method.c_str(), patches.size(), seconds(read, segmented));
+    if (seg.dropped_components > 0 || seg.overlapping > 0)
+      std::printf(
+          "  %llu components under --min-vertices left out, %llu vertices in two regions "
+          "given to the first\n",
+          static_cast<unsigned long long>(seg.dropped_components),
+          static_cast<unsigned long long>(seg.overlapping));
     for (const auto& r : regions)
       std::printf("  region %u: %llu vertices, %.4f m², mean K %.1f mm, peak K %.1f mm, %s%s\n",
                   r["id"].get<std::uint32_t>(),

@@ -72,6 +72,8 @@ nlohmann::json Report(const UpdateSolidCliOptions& o, const SolidUpdateOutcome& 
       {"model", o.model},
       {"scans", o.scans},
       {"sector", {{"vertices", out.sector_vertices}, {"triangles", out.sector_triangles}}},
+      {"dropped_components", out.dropped_components},
+      {"overlapping_vertices", out.overlapping_vertices},
       {"stages", stages},
       {"seconds", total},
       {"regions", regions},
@@ -93,6 +95,12 @@ void PrintReport(const SolidUpdateOutcome& out, const std::string& output) {
   std::printf("sector: %llu vertices, %llu triangles\n",
               static_cast<unsigned long long>(out.sector_vertices),
               static_cast<unsigned long long>(out.sector_triangles));
+  if (out.dropped_components > 0 || out.overlapping_vertices > 0)
+    std::printf(
+        "segmentation: %llu components under --min-vertices left out, %llu vertices in "
+        "two regions given to the first\n",
+        static_cast<unsigned long long>(out.dropped_components),
+        static_cast<unsigned long long>(out.overlapping_vertices));
   for (const StageTime& s : out.stages)
     std::printf("  %-28s %8.2f s\n", s.stage.c_str(), s.seconds);
   for (const RegionOutcome& r : out.regions) {
