@@ -106,7 +106,9 @@ Resolution ChooseResolution(const std::vector<std::uint32_t>& counts, std::uint6
   Resolution out;
   out.azimuth = out.zenith = step;
   if (step > 0) return out;
-  const double density = DensityStep(counts, static_cast<double>(points));
+  // Points written twice are one sample of the surface: the density counts them once.
+  const double distinct = static_cast<double>(points) * (1.0 - sample.RepeatedShare());
+  const double density = DensityStep(counts, std::max(1.0, distinct));
   out.azimuth = out.zenith = density;
   if (auto m = MeasureSpacing(sample, density)) {
     out.lattice = std::move(*m);

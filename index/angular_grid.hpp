@@ -108,7 +108,8 @@ class AngularExtent {
 // incoherent phase, R < 0.5, puts the first samples half a step inside instead). Where there is
 // no lattice, or it would make more than 4 cells per point of the density δ below, square cells
 // of side
-//   δ = sqrt(A / N),  A = occupied angular area, N = number of points,
+//   δ = sqrt(A / N),  A = occupied angular area, N = number of distinct points (the points less
+//   the share the spacing sample sees repeated exactly: SpacingSample::RepeatedShare),
 // so the occupied part of the grid holds about one cell per point. A is the area of the occupied
 // bins at the finest bin size (0.2°·2^k, k ≤ 6) where the points average at least 4 per occupied
 // bin — finer bins would measure the sampling rather than the surface — raised where needed so

@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <numbers>
+#include <tuple>
 
 namespace asbuilt {
 namespace {
@@ -128,6 +129,32 @@ void SpacingSample::Strips::Merge(const Strips& other) {
 void SpacingSample::Merge(const SpacingSample& other) {
   rows_.Merge(other.rows_);
   columns_.Merge(other.columns_);
+}
+
+namespace {
+
+double RepeatedShareOf(std::vector<SpacingSample::Entry> entries) {
+  using Entry = SpacingSample::Entry;
+  const auto key = [](const Entry& e) { return std::tie(e.strip, e.angle, e.jitter); };
+  std::sort(entries.begin(), entries.end(),
+            [&](const Entry& a, const Entry& b) { return key(a) < key(b); });
+  std::size_t repeats = 0;
+  for (std::size_t i = 1; i < entries.size(); ++i)
+    repeats += key(entries[i]) == key(entries[i - 1]);
+  return entries.empty() ? 0.0 : static_cast<double>(repeats) / static_cast<double>(entries.size());
+}
+
+}  // namespace
+
+double SpacingSample::RepeatedShare() const {
+  constexpr std::size_t kFewest = 256;
+  if (rows_.entries.size() < kFewest || columns_.entries.size() < kFewest) return 0;
+  // An exporter that repeats points repeats many (every point, or whole frames); a few exact
+  // coincidences are chance, and counting them would make the grid depend on how the angles'
+  // jitter was computed.
+  constexpr double kSmallestRepeatedShare = 0.05;
+  const double share = std::min(RepeatedShareOf(rows_.entries), RepeatedShareOf(columns_.entries));
+  return share < kSmallestRepeatedShare ? 0.0 : share;
 }
 
 AxisSpacing PhaseAt(const std::vector<double>& angles, double step) {

@@ -54,6 +54,11 @@ class SpacingSample {
     columns_.Add({zenith, static_cast<float>(jitter), ColumnStrip(bin)});
   }
   void Merge(const SpacingSample& other);
+  // The share of the sampled points that repeat another sampled point exactly (same strip, angle
+  // and jitter — the jitter follows from the range, so a repeat is the same point written twice,
+  // as some exporters do): the smaller of the two axes' shares; 0 below 5 % (chance
+  // coincidences) or with under 256 entries on either. Order-independent like the sample itself.
+  double RepeatedShare() const;
 
   struct Entry {
     double angle = 0;

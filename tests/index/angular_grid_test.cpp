@@ -126,6 +126,58 @@ TEST(FitAngularGrid, ArcAcrossTheSeamStartsAfterTheLargestGap) {
   EXPECT_FALSE(grid->CellOf(0.0, 1.1).has_value());
 }
 
+// A cloud with no lattice (uniform random directions over a patch), each direction `copies` times.
+AngularExtent RandomPatch(int points, int copies, bool shared_azimuths) {
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> azimuth(-1.0, 1.0), zenith(1.0, 2.0);
+  AngularExtent extent;
+  double last_azimuth = 0;
+  for (int i = 0; i < points; ++i) {
+    // shared_azimuths: pairs of distinct points on one vertical line (same azimuth, other zenith).
+    const double a = shared_azimuths && i % 2 == 1 ? last_azimuth : azimuth(random);
+    const double z = zenith(random);
+    last_azimuth = a;
+    for (int c = 0; c < copies; ++c)
+      extent.Add(AngularExtent::BinOf(a, z), a, z);
+  }
+  return extent;
+}
+
+TEST(FitAngularGrid, PointsWrittenTwiceGetTheGridOfTheDistinctPoints) {
+  const auto once = FitAngularGrid(RandomPatch(40000, 1, false), 0, 64);
+  const auto twice = FitAngularGrid(RandomPatch(40000, 2, false), 0, 64);
+  ASSERT_TRUE(once.ok() && twice.ok());
+  EXPECT_GT(RandomPatch(40000, 2, false).spacing().RepeatedShare(), 0.45);
+  const double cells_once = static_cast<double>(once->columns()) * once->rows();
+  const double cells_twice = static_cast<double>(twice->columns()) * twice->rows();
+  EXPECT_NEAR(cells_twice / cells_once, 1.0, 0.05);
+  // Distinct points that share an azimuth are not repeats: the zenith sample tells them apart.
+  AngularExtent shared = RandomPatch(40000, 1, true);
+  EXPECT_LT(shared.spacing().RepeatedShare(), 0.01);
+}
+
+TEST(SpacingSample, RepeatedShareDoesNotDependOnHowTheCloudWasSplit) {
+  std::mt19937 random(3);
+  std::uniform_real_distribution<double> azimuth(-1.0, 1.0), zenith(1.0, 2.0);
+  AngularExtent whole, parts[3];
+  for (int i = 0; i < 30000; ++i) {
+    const double a = azimuth(random), z = zenith(random);
+    for (int c = 0; c < 2; ++c) {  // the two copies of a point land in different parts
+      whole.Add(AngularExtent::BinOf(a, z), a, z);
+      parts[(i + c) % 3].Add(AngularExtent::BinOf(a, z), a, z);
+    }
+  }
+  AngularExtent forward, backward;
+  for (int k = 0; k < 3; ++k) {
+    forward.Merge(parts[k]);
+    backward.Merge(parts[2 - k]);
+  }
+  const double share = whole.spacing().RepeatedShare();
+  EXPECT_GT(share, 0.45);
+  EXPECT_EQ(forward.spacing().RepeatedShare(), share);
+  EXPECT_EQ(backward.spacing().RepeatedShare(), share);
+}
+
 TEST(FitAngularGrid, SparsePointsGetCoarseCellsAndHugeGridsAreCoarsened) {
   AngularExtent sparse;
   for (int i = 0; i < 10; ++i) {

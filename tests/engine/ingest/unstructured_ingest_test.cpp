@@ -590,6 +590,12 @@ TEST(UnstructuredIngest, RealPcdAndPlyRangeScansIngestWithTheirDeclaredCounts) {
   EXPECT_EQ(scans[0].name, "room_scan1-0");
   EXPECT_EQ(scans[0].stats.points, 112586u);
   EXPECT_FALSE(scans[0].structured);
+  // room_scan1.pcd stores each of its 56 k points twice: the grid has about one cell per distinct
+  // point (a grid fitted to the written count was twice as fine, half its cells holes).
+  const double cells = static_cast<double>(scans[0].columns) * scans[0].rows;
+  EXPECT_LT(cells, 0.6 * 112586);
+  EXPECT_GT(cells, 0.4 * 112586);
+  EXPECT_LT(static_cast<double>(scans[0].stats.no_return), 0.2 * cells);
   EXPECT_EQ(scans[1].columns, 640u);
   EXPECT_EQ(scans[1].rows, 480u);
   EXPECT_TRUE(scans[1].structured);
