@@ -8,9 +8,7 @@
 #include <vector>
 
 #include "engine/mesh/mesh_view.hpp"
-#include "engine/tiles/layer_writer.hpp"
-#include "engine/tiles/scan_reader.hpp"
-#include "index/tile_grid.hpp"
+#include "engine/tiles/value_layer_pass.hpp"
 #include "storage/layer_tile.hpp"
 
 namespace asbuilt {
@@ -61,18 +59,6 @@ Result<std::vector<float>> TileDistances(MeshView& view, const PointTile& points
   return values;
 }
 
-Result<std::vector<std::uint8_t>> EncodeDistances(const ScanInfo& scan, const TileGrid& grid,
-                                                  std::uint16_t layer, TileCoord coord,
-                                                  std::vector<float> values) {
-  LayerTile tile;
-  tile.header.key = {scan.id, layer, coord.row, coord.col};
-  tile.header.width = static_cast<std::uint16_t>(grid.TileWidth(coord));
-  tile.header.height = static_cast<std::uint16_t>(grid.TileHeight(coord));
-  tile.count = static_cast<std::uint32_t>(values.size());
-  tile.channels.push_back({std::string(kDistanceChannel), 1, std::move(values)});
-  return EncodeLayerTile(tile);
-}
-
 void AddFloats(DistanceAccumulator& accumulator, const std::vector<float>& values) {
   for (const float v : values)
     accumulator.Add(static_cast<double>(v));
@@ -107,72 +93,51 @@ Result<DistanceLayerReport> WriteDistanceLayer(TileStore& store, const ScanInfo&
                                                const DistanceModel& model,
                                                const DistanceLayerOptions& options) {
   ASBUILT_RETURN_IF_ERROR(DistanceAccumulator::Check(options.bins));
-  ASBUILT_ASSIGN_OR_RETURN(
-      const TileGrid grid,
-      TileGrid::Create(scan.columns, scan.rows, scan.tile_size, scan.azimuth_wraps));
   {  // The mesh must exist before a layer record is written.
     ASBUILT_ASSIGN_OR_RETURN(auto view, MeshView::Open(store, scan, "mesh", 1 << 20));
   }
-  LayerWriterOptions writer_options;
-  writer_options.memory_bytes = options.memory_bytes;
-  ASBUILT_ASSIGN_OR_RETURN(
-      std::unique_ptr<LayerWriter> writer,
-      LayerWriter::Begin(store, scan,
-                         {{std::string(kDistanceLayer), LayerKind::kValues,
-                           std::string(kDistanceProducer), ParametersWithPose(options, scan)}},
-                         writer_options));
-  const LayerInfo layer = writer->outputs()[0].layer;
-  ASBUILT_ASSIGN_OR_RETURN(const std::vector<bool> done, writer->DoneTiles());
-  DistanceLayerReport report;
-  report.started_over = writer->outputs()[0].started_over;
   DistanceAccumulator accumulator(options.bins);
-
-  std::vector<bool> present;
-  {
-    ASBUILT_ASSIGN_OR_RETURN(auto reader, ScanReader::Open(store, scan, {}));
-    ASBUILT_ASSIGN_OR_RETURN(present, reader->PresentTiles(0));
-  }
-  for (const bool p : present)
-    report.tiles += p ? 1 : 0;
-  std::uint64_t finished = 0;
-  // One tile row per snapshot, so that the writer thread's commits are never held up for long.
-  for (std::uint16_t row = 0; row < grid.tile_rows(); ++row) {
-    ASBUILT_ASSIGN_OR_RETURN(auto reader, ScanReader::Open(store, scan, {}));
-    ASBUILT_ASSIGN_OR_RETURN(auto view, MeshView::Open(store, scan, "mesh", options.cache_bytes));
-    for (std::uint16_t col = 0; col < grid.tile_cols(); ++col) {
-      const TileCoord coord{row, col};
-      const std::size_t index = std::size_t{row} * grid.tile_cols() + col;
-      if (index >= present.size() || !present[index]) continue;
-      if (options.cancel != nullptr && options.cancel->load())
-        return writer->Flush().ok() ? Status::Cancelled("distance: interrupted")
-                                    : Status::Cancelled("distance: interrupted (flush failed)");
-      ASBUILT_ASSIGN_OR_RETURN(const std::optional<PointTile> points, reader->ReadPoints(coord));
-      if (!points) continue;
-      report.points += points->size();
-      if (index < done.size() && done[index]) {
-        ASBUILT_ASSIGN_OR_RETURN(
-            const LayerTile stored,
-            reader->ReadValues(layer, coord, static_cast<std::uint32_t>(points->size())));
-        const LayerChannel* channel = stored.Find(kDistanceChannel);
-        if (channel == nullptr || channel->type() != ChannelType::kFloat32)
-          return Status::Corruption("distance layer tile " + std::to_string(row) + "," +
-                                    std::to_string(col) + " has no float32 channel 'distance'");
-        AddFloats(accumulator, std::get<std::vector<float>>(channel->values));
-        ++report.tiles_resumed;
-      } else {
-        ASBUILT_ASSIGN_OR_RETURN(std::vector<float> values,
-                                 TileDistances(*view, *points, coord, scan, model));
-        AddFloats(accumulator, values);
-        ASBUILT_ASSIGN_OR_RETURN(auto blob,
-                                 EncodeDistances(scan, grid, layer.id, coord, std::move(values)));
-        std::vector<std::vector<std::uint8_t>> blobs;
-        blobs.push_back(std::move(blob));
-        ASBUILT_RETURN_IF_ERROR(writer->Put(coord, std::move(blobs), points->size()));
-      }
-      if (options.progress) options.progress(++finished, report.tiles);
-    }
-  }
-  ASBUILT_RETURN_IF_ERROR(writer->Finish());
+  std::unique_ptr<MeshView> view;  // one per tile row, beside the pass's snapshot of the row
+  ValueLayerTiles tiles;
+  tiles.begin_row = [&](std::uint16_t) -> Status {
+    view.reset();
+    ASBUILT_ASSIGN_OR_RETURN(view, MeshView::Open(store, scan, "mesh", options.cache_bytes));
+    return Status::Ok();
+  };
+  tiles.end_row = [&] { view.reset(); };
+  tiles.compute = [&](TileCoord coord,
+                      const PointTile& points) -> Result<std::vector<LayerChannel>> {
+    ASBUILT_ASSIGN_OR_RETURN(std::vector<float> values,
+                             TileDistances(*view, points, coord, scan, model));
+    AddFloats(accumulator, values);
+    std::vector<LayerChannel> channels;
+    channels.push_back({std::string(kDistanceChannel), 1, std::move(values)});
+    return channels;
+  };
+  tiles.resumed = [&](TileCoord coord, const LayerTile& stored) -> Status {
+    const LayerChannel* channel = stored.Find(kDistanceChannel);
+    if (channel == nullptr || channel->type() != ChannelType::kFloat32)
+      return Status::Corruption("distance layer tile " + std::to_string(coord.row) + "," +
+                                std::to_string(coord.col) + " has no float32 channel 'distance'");
+    AddFloats(accumulator, std::get<std::vector<float>>(channel->values));
+    return Status::Ok();
+  };
+  ValueLayerPassOptions pass;
+  pass.task = "distance";
+  pass.memory_bytes = options.memory_bytes;
+  pass.cancel = options.cancel;
+  pass.progress = options.progress;
+  Result<ValueLayerPassReport> written =
+      WriteValueLayer(store, scan,
+                      {std::string(kDistanceLayer), LayerKind::kValues,
+                       std::string(kDistanceProducer), ParametersWithPose(options, scan)},
+                      tiles, pass);
+  if (!written.ok()) return written.status();
+  DistanceLayerReport report;
+  report.tiles = written->tiles;
+  report.tiles_resumed = written->tiles_resumed;
+  report.points = written->points;
+  report.started_over = written->started_over;
   report.stats = accumulator.Finish();
   return report;
 }

@@ -3,8 +3,7 @@
 #include <map>
 #include <memory>
 
-#include "engine/tiles/layer_writer.hpp"
-#include "engine/tiles/scan_reader.hpp"
+#include "engine/tiles/value_layer_pass.hpp"
 #include "index/tile_grid.hpp"
 #include "storage/layer_tile.hpp"
 
@@ -27,59 +26,34 @@ Result<RegionLayerReport> WriteRegionLayer(TileStore& store, const ScanInfo& sca
       const VertexHandle& h = sector.handle[v];
       by_tile[std::size_t{h.tile.row} * grid.tile_cols() + h.tile.col].push_back({h.id, region[v]});
     }
-  LayerWriterOptions writer_options;
-  writer_options.memory_bytes = options.memory_bytes;
-  ASBUILT_ASSIGN_OR_RETURN(std::unique_ptr<LayerWriter> writer,
-                           LayerWriter::Begin(store, scan,
-                                              {{std::string(kRegionsLayer), LayerKind::kValues,
-                                                std::string(kRegionsProducer), options.parameters}},
-                                              writer_options));
-  const std::uint16_t layer = writer->outputs()[0].layer.id;
-  ASBUILT_ASSIGN_OR_RETURN(const std::vector<bool> done, writer->DoneTiles());
+  ValueLayerTiles tiles;
+  std::uint64_t labelled = 0;
+  tiles.compute = [&](TileCoord coord,
+                      const PointTile& points) -> Result<std::vector<LayerChannel>> {
+    std::vector<std::uint32_t> values(points.size(), 0);
+    const std::size_t index = std::size_t{coord.row} * grid.tile_cols() + coord.col;
+    if (const auto it = by_tile.find(index); it != by_tile.end())
+      for (const auto& [id, r] : it->second)
+        if (id < values.size()) values[id] = r, ++labelled;
+    std::vector<LayerChannel> channels;
+    channels.push_back({std::string(kRegionChannel), 1, std::move(values)});
+    return channels;
+  };
+  ValueLayerPassOptions pass;
+  pass.task = "segment";
+  pass.memory_bytes = options.memory_bytes;
+  pass.cancel = options.cancel;
+  pass.progress = options.progress;
+  ASBUILT_ASSIGN_OR_RETURN(const ValueLayerPassReport written,
+                           WriteValueLayer(store, scan,
+                                           {std::string(kRegionsLayer), LayerKind::kValues,
+                                            std::string(kRegionsProducer), options.parameters},
+                                           tiles, pass));
   RegionLayerReport report;
-  std::vector<bool> present;
-  {
-    ASBUILT_ASSIGN_OR_RETURN(auto reader, ScanReader::Open(store, scan, {}));
-    ASBUILT_ASSIGN_OR_RETURN(present, reader->PresentTiles(0));
-  }
-  for (const bool p : present)
-    report.tiles += p ? 1 : 0;
-  std::uint64_t finished = 0;
-  for (std::uint16_t row = 0; row < grid.tile_rows(); ++row) {
-    // One tile row per snapshot, so that the writer thread's commits are not held up.
-    ASBUILT_ASSIGN_OR_RETURN(auto reader, ScanReader::Open(store, scan, {}));
-    for (std::uint16_t col = 0; col < grid.tile_cols(); ++col) {
-      const TileCoord coord{row, col};
-      const std::size_t index = std::size_t{row} * grid.tile_cols() + col;
-      if (index >= present.size() || !present[index]) continue;
-      if (options.cancel != nullptr && options.cancel->load())
-        return writer->Flush().ok() ? Status::Cancelled("segment: interrupted")
-                                    : Status::Cancelled("segment: interrupted (flush failed)");
-      ASBUILT_ASSIGN_OR_RETURN(const std::optional<PointTile> points, reader->ReadPoints(coord));
-      if (!points) continue;
-      report.points += points->size();
-      if (index < done.size() && done[index]) {
-        ++report.tiles_resumed;
-      } else {
-        std::vector<std::uint32_t> values(points->size(), 0);
-        if (const auto it = by_tile.find(index); it != by_tile.end())
-          for (const auto& [id, r] : it->second)
-            if (id < values.size()) values[id] = r, ++report.labelled;
-        LayerTile tile;
-        tile.header.key = {scan.id, layer, coord.row, coord.col};
-        tile.header.width = static_cast<std::uint16_t>(grid.TileWidth(coord));
-        tile.header.height = static_cast<std::uint16_t>(grid.TileHeight(coord));
-        tile.count = static_cast<std::uint32_t>(values.size());
-        tile.channels.push_back({std::string(kRegionChannel), 1, std::move(values)});
-        ASBUILT_ASSIGN_OR_RETURN(auto blob, EncodeLayerTile(tile));
-        std::vector<std::vector<std::uint8_t>> blobs;
-        blobs.push_back(std::move(blob));
-        ASBUILT_RETURN_IF_ERROR(writer->Put(coord, std::move(blobs), points->size()));
-      }
-      if (options.progress) options.progress(++finished, report.tiles);
-    }
-  }
-  ASBUILT_RETURN_IF_ERROR(writer->Finish());
+  report.tiles = written.tiles;
+  report.tiles_resumed = written.tiles_resumed;
+  report.points = written.points;
+  report.labelled = labelled;
   return report;
 }
 

@@ -6,6 +6,7 @@ add_library(asbuilt_tiles STATIC
   scan_reader.cpp
   layer_job_record.cpp
   layer_writer.cpp
+  value_layer_pass.cpp
 )
 target_link_libraries(asbuilt_tiles PUBLIC asbuilt_index asbuilt_storage
                                     PRIVATE nlohmann_json::nlohmann_json asbuilt_warnings)

@@ -8,6 +8,7 @@ asbuilt_test(asbuilt_engine_tests
     tiles/decoded_points_test.cpp
     tiles/scan_reader_test.cpp
     tiles/layer_writer_test.cpp
+    tiles/value_layer_pass_test.cpp
     formats/output_file_test.cpp
     formats/point_file_writer_test.cpp
     formats/mesh_file_writer_test.cpp
