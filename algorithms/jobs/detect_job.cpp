@@ -9,6 +9,8 @@
 #include "algorithms/jobs/snap_report.hpp"
 #include "algorithms/labels_layer.hpp"
 #include "engine/run/first_error.hpp"
+#include "engine/tiles/layer_writer.hpp"
+#include "engine/tiles/well_known_layers.hpp"
 #include "index/tile_grid.hpp"
 
 namespace asbuilt {
@@ -164,6 +166,11 @@ Result<DetectResult> DetectAndLabelScan(const JobContext& context, const DetectO
   return result;
 }
 
+Status RequireNormals(const JobContext& context, const std::vector<ScanInfo>& scans) {
+  ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, context.store.Snapshot());
+  return RequireCompleteLayer(snapshot, scans, layers::kNormals, "normals", "normals");
+}
+
 std::string DetectParametersText(const DetectOptions& detect) {
   return ParametersText(detect);
 }
@@ -174,6 +181,7 @@ Result<JobResult> RunDetectJob(const JobContext& context) {
   ASBUILT_ASSIGN_OR_RETURN(const DetectOptions detect, DetectOptionsOf(context.parameters));
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans,
                            SelectScans(context.store, context.options.scan));
+  ASBUILT_RETURN_IF_ERROR(RequireNormals(context, scans));
   nlohmann::json out{{"format", "asbuilt-primitives"},
                      {"version", 1},
                      {"frame", "scanner"},

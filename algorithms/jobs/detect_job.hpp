@@ -17,6 +17,7 @@
 
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "algorithms/detect.hpp"
 #include "engine/jobs/job.hpp"
@@ -32,6 +33,9 @@ const JobEntry& DetectJobEntry();
 // REQUIRES: context.store is writable and the caller holds the archive lock (RunJob's).
 Result<DetectResult> DetectAndLabelScan(const JobContext& context, const DetectOptions& detect,
                                         const ScanInfo& scan, std::size_t index, std::size_t scans);
+// Ok when every scan of `scans` has a complete `normals` layer (detection reads it); else
+// kNotFound naming the scans without, so a job over several scans refuses before detecting any.
+Status RequireNormals(const JobContext& context, const std::vector<ScanInfo>& scans);
 // The canonical text of detection parameters, as the labels layer's job record holds it.
 std::string DetectParametersText(const DetectOptions& detect);
 

@@ -90,6 +90,7 @@ Result<JobResult> RunModelAutoJob(const JobContext& context) {
   std::set<std::uint32_t> scan_ids;
   for (const ScanInfo& scan : scans)
     scan_ids.insert(scan.id);
+  ASBUILT_RETURN_IF_ERROR(RequireNormals(context, scans));
   {  // Refuse before detecting, not after: a run that cannot be written is not started.
     ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, context.store.Snapshot());
     ASBUILT_ASSIGN_OR_RETURN(const FeatureModel model, ReadModel(snapshot));

@@ -58,7 +58,7 @@ Result<std::unique_ptr<LayerWriter>> LayerWriter::Begin(TileStore& store, const 
 
 // Step 1 of the protocol (see the header).
 Status LayerWriter::Prepare() {
-  WriteBatch head;  // new catalogue entries and the deletion of records that start over
+  WriteBatch head;              // new catalogue entries and the deletion of records that start over
   std::vector<bool> to_delete;  // per output: tiles of an earlier job to delete
   {
     ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store_.Snapshot());
@@ -103,12 +103,12 @@ Status LayerWriter::Prepare() {
       // leave no record over another job's tiles.
       if (output.started_over) {
         bool any = false;
-        ASBUILT_RETURN_IF_ERROR(snapshot.ForEachUntil(
-            Db::kTiles, LayerKeyPrefix(scan_.id, output.layer.id), {},
-            [&](auto, auto) -> Result<ReadSnapshot::Walk> {
-              any = true;
-              return ReadSnapshot::Walk::kStop;
-            }));
+        ASBUILT_RETURN_IF_ERROR(
+            snapshot.ForEachUntil(Db::kTiles, LayerKeyPrefix(scan_.id, output.layer.id), {},
+                                  [&](auto, auto) -> Result<ReadSnapshot::Walk> {
+                                    any = true;
+                                    return ReadSnapshot::Walk::kStop;
+                                  }));
         to_delete.push_back(any);
       } else {
         to_delete.push_back(false);
@@ -215,6 +215,25 @@ Result<bool> LayerComplete(const ReadSnapshot& snapshot, const ScanInfo& scan,
   if (!stored) return false;
   ASBUILT_ASSIGN_OR_RETURN(const LayerJobRecord record, DecodeLayerJobRecord(*stored));
   return record.visitor == producer && record.complete && record.points == scan.stats.points;
+}
+
+Status RequireCompleteLayer(const ReadSnapshot& snapshot, const std::vector<ScanInfo>& scans,
+                            std::string_view layer, std::string_view producer,
+                            std::string_view command) {
+  std::string missing;
+  std::size_t count = 0;
+  for (const ScanInfo& scan : scans) {
+    ASBUILT_ASSIGN_OR_RETURN(const bool complete, LayerComplete(snapshot, scan, layer, producer));
+    if (complete) continue;
+    if (++count <= 8)
+      missing += (missing.empty() ? "" : ", ") + std::to_string(scan.id) + " (" + scan.name + ")";
+  }
+  if (count == 0) return Status::Ok();
+  if (count > 8) missing += " and " + std::to_string(count - 8) + " more";
+  return Status::NotFound(std::string(count == 1 ? "scan " : "scans ") + missing +
+                          (count == 1 ? " has" : " have") + " no complete '" + std::string(layer) +
+                          "' layer: run 'asbuilt " + std::string(command) + "' on " +
+                          (count == 1 ? "it" : "them") + " first");
 }
 
 }  // namespace asbuilt

@@ -111,5 +111,11 @@ class LayerWriter {
 // (its record is complete and counts the scan's points).
 Result<bool> LayerComplete(const ReadSnapshot& snapshot, const ScanInfo& scan,
                            std::string_view layer, std::string_view producer);
+// Ok when every scan of `scans` has `layer` complete (LayerComplete); else kNotFound naming the
+// scans that have not, and the command that writes it (`command`, e.g. "normals"), so that a job
+// over several scans refuses before it starts rather than failing at the first scan without it.
+Status RequireCompleteLayer(const ReadSnapshot& snapshot, const std::vector<ScanInfo>& scans,
+                            std::string_view layer, std::string_view producer,
+                            std::string_view command);
 
 }  // namespace asbuilt

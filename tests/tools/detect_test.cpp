@@ -392,6 +392,25 @@ TEST(Detect, WritesACompleteLabelsLayerAndRefusesAScanWithoutNormals) {
   EXPECT_EQ(Cli({"verify", d.Sub("a")}).exit_code, 0);
 }
 
+TEST(Detect, ScansWithoutNormalsAreNamedBeforeAnyScanIsDetected) {
+  // Two stations, normals on the first only: detect and model auto over both refuse at once,
+  // naming the second, rather than detecting the first and failing on the second.
+  testing::TempDir d;
+  ASSERT_EQ(SimulateScan(d, {.scene = "hall", .grid = "360x180", .simulate = {"--stations", "2"}})
+                .exit_code,
+            0);
+  ASSERT_EQ(Cli({"normals", d.Sub("a"), "--scan", "0", "-q"}).exit_code, 0);
+  const auto detect = Cli({"detect", d.Sub("a"), "-o", d.Sub("p.json")});
+  EXPECT_EQ(detect.exit_code, 2);
+  EXPECT_NE(detect.err.find("-1) has no complete 'normals' layer"), std::string::npos)
+      << detect.err;
+  const auto model = Cli({"model", d.Sub("a"), "auto"});
+  EXPECT_EQ(model.exit_code, 2);
+  EXPECT_NE(model.err.find("scan 1 ("), std::string::npos) << model.err;
+  EXPECT_EQ(Cli({"info", d.Sub("a"), "--json"}).out.find("\"labels\""), std::string::npos);
+  EXPECT_EQ(Cli({"detect", d.Sub("a"), "--scan", "0", "-o", d.Sub("p.json"), "-q"}).exit_code, 0);
+}
+
 TEST(Detect, PipeRackPipeSeedsStopAtFlangesAndShoesAndLoadTheirTilesPlusOneRing) {
   testing::TempDir d;
   ASSERT_EQ(SimulateScan(d, {.scene = "pipe-rack", .grid = "1448x724", .visitors = {"normals"}})
