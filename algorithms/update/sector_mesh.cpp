@@ -124,6 +124,7 @@ Result<SectorMesh> ReadSectorMesh(const TileStore& store, const std::vector<Scan
       for (std::size_t v = 0; v < part.handles.size(); ++v) {
         ASBUILT_ASSIGN_OR_RETURN(sector.cell[first + v], view->CellOf(part.handles[v]));
       }
+      sector.mesh_tiles_read += view->counters().mesh_tiles_loaded;
     }
     const std::size_t first = sector.size();
     sector.k.resize(first + part.vertices.size());

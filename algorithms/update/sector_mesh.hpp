@@ -4,8 +4,9 @@
 // layer (algorithms/update/distance_layer.hpp) — the four-level mesh the discrete contour runs on.
 //
 // Owns: assembling the sector. The mesh layer is read through MeshView and CollectMesh
-// (engine/mesh/mesh_export.hpp: exactly shared vertices, the same selection as `export-mesh`),
-// K through the ScanReader, one point tile at a time. Scans are not stitched to each other: each
+// (engine/mesh/mesh_export.hpp: exactly shared vertices, the same selection as `export-mesh`;
+// a box visits only the tiles that can hold a point inside it), K through the ScanReader, one
+// point tile at a time. Scans are not stitched to each other: each
 // scan's mesh is its own component(s). Normals are the mesh's own (angle-weighted face normals,
 // consistent with the triangles' winding, which the contour's local frame needs), not the
 // `normals` layer's (oriented to the scanner, not to the winding).
@@ -34,12 +35,13 @@ struct SectorMeshOptions {
 };
 
 struct SectorMesh {
-  TriangleMesh mesh;                 // world frame, metres
-  std::vector<std::uint32_t> scan;   // per vertex: the scan id it came from
-  std::vector<VertexHandle> handle;  // per vertex: its (tile, point) in that scan
-  std::vector<CellCoord> cell;       // per vertex: its grid cell in that scan
-  std::vector<Vec3> normal;          // per vertex: unit, on the side the winding says
-  std::vector<double> k;             // per vertex: K (seed 001 eq 4.11), metres
+  TriangleMesh mesh;                  // world frame, metres
+  std::vector<std::uint32_t> scan;    // per vertex: the scan id it came from
+  std::vector<VertexHandle> handle;   // per vertex: its (tile, point) in that scan
+  std::vector<CellCoord> cell;        // per vertex: its grid cell in that scan
+  std::vector<Vec3> normal;           // per vertex: unit, on the side the winding says
+  std::vector<double> k;              // per vertex: K (seed 001 eq 4.11), metres
+  std::uint64_t mesh_tiles_read = 0;  // mesh tiles decoded (a box reads only the tiles near it)
   std::size_t size() const { return mesh.vertices.size(); }
 };
 

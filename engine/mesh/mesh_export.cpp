@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 
+#include "engine/points/point_query.hpp"
 #include "storage/archive_meta.hpp"
 
 namespace asbuilt {
@@ -44,6 +45,7 @@ class Selection {
           "the rectangle " + std::to_string(rect.column0) + "," + std::to_string(rect.row0) + "," +
           std::to_string(rect.column1) + "," + std::to_string(rect.row1) + " holds no cells");
     ASBUILT_ASSIGN_OR_RETURN(owners_, view_.OwnerTiles(rect));
+    if (region_.box) PruneToBox();
     return Status::Ok();
   }
   std::size_t owner_count() const { return owners_.size(); }
@@ -89,6 +91,19 @@ class Selection {
   }
 
  private:
+  // A triangle is owned by a tile holding one of its corners (storage/mesh_tile.hpp), and a
+  // corner inside the box lies in a tile near it (TilesNearBox): only those tiles can own a
+  // triangle with all three corners inside, so the others are never decoded.
+  void PruneToBox() {
+    ScanInfo scan = view_.scan();
+    if (frame_ == CoordinateFrame::kScanner)
+      scan.pose = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    const auto& b = *region_.box;
+    const BoxTiles near =
+        TilesNearBox(scan, view_.grid(), {{b[0], b[1], b[2]}, {b[3], b[4], b[5]}});
+    std::erase_if(owners_, [&](const TileCoord tile) { return !near.Contains(tile); });
+  }
+
   MeshView& view_;
   const MeshRegion& region_;
   CoordinateFrame frame_;

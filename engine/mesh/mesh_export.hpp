@@ -7,7 +7,9 @@
 // binary PLY, Wavefront OBJ or OFF text), or collecting them in memory.
 // Streaming, in three passes over the owner tiles through a MeshView (mark the vertices used and
 // count, write the vertices tile by tile, write the faces), so memory is the view's cache plus one
-// bit per cell of the tiles touched (a rank table makes vertex numbers without a map). Vertices
+// bit per cell of the tiles touched (a rank table makes vertex numbers without a map). A box
+// visits only the tiles that can hold a point inside it (engine/points/point_query.hpp's
+// TilesNearBox), so a small box of a large scan decodes a few tiles, not the scan. Vertices
 // come in tile order (row-major tiles, point order inside a tile), faces in owner-tile order.
 // Thread-safety: one call at a time per MeshView.
 #pragma once

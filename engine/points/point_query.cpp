@@ -38,17 +38,13 @@ std::optional<InversePose> Invert(const std::array<double, 16>& pose) {
   return inverse;
 }
 
-// Which tile rows and columns of a scan the box can touch (all, when nothing can be pruned).
-struct TileSelection {
-  std::vector<bool> rows, cols;
-  bool none = false;
-};
-
-TileSelection AllTiles(const TileGrid& grid) {
+BoxTiles AllTiles(const TileGrid& grid) {
   return {std::vector<bool>(grid.tile_rows(), true), std::vector<bool>(grid.tile_cols(), true)};
 }
 
-TileSelection SelectTiles(const ScanInfo& scan, const TileGrid& grid, const WorldBox& box) {
+}  // namespace
+
+BoxTiles TilesNearBox(const ScanInfo& scan, const TileGrid& grid, const WorldBox& box) {
   const auto inverse = Invert(scan.pose);
   const auto lattice = ScanLattice::FromScan(scan);
   // A camera's rows and columns are not of one zenith and azimuth: nothing is pruned.
@@ -66,8 +62,8 @@ TileSelection SelectTiles(const ScanInfo& scan, const TileGrid& grid, const Worl
       hi[r] = std::max(hi[r], v);
     }
   }
-  TileSelection selection{std::vector<bool>(grid.tile_rows(), false),
-                          std::vector<bool>(grid.tile_cols(), false)};
+  BoxTiles selection{std::vector<bool>(grid.tile_rows(), false),
+                     std::vector<bool>(grid.tile_cols(), false)};
   if (scan.stats.has_bbox) {
     const auto& b = scan.stats.bbox_scanner;
     for (int r = 0; r < 3; ++r)
@@ -123,6 +119,8 @@ TileSelection SelectTiles(const ScanInfo& scan, const TileGrid& grid, const Worl
   return selection;
 }
 
+namespace {
+
 Status CheckQuery(const PointQuery& query) {
   for (int r = 0; r < 3; ++r)
     if (!std::isfinite(query.box.min[r]) || !std::isfinite(query.box.max[r]) ||
@@ -169,7 +167,7 @@ Result<PointQueryResult> QueryPointsInBox(const TileStore& store, const PointQue
         const TileGrid grid,
         TileGrid::Create(scan.columns, scan.rows, scan.tile_size, scan.azimuth_wraps));
     const ScanReader reader(snapshot, scan, grid, {.recent = 0});
-    const TileSelection selection = SelectTiles(scan, grid, query.box);
+    const BoxTiles selection = TilesNearBox(scan, grid, query.box);
     if (selection.none) continue;
     ScanPointSet set;
     set.scan = scan.id;

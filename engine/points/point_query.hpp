@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "index/projection.hpp"
+#include "index/tile_grid.hpp"
 #include "storage/archive_meta.hpp"
 #include "storage/tile_store.hpp"
 
@@ -35,6 +36,18 @@ struct WorldBox {
            p[2] <= max[2];
   }
 };
+
+// The tiles of a scan a world box can touch, as tile rows × tile columns: those whose cells'
+// nominal directions come within kPruneMarginCells of the directions the box spans from the
+// scanner (every tile when nothing can be pruned: no angular lattice, a camera, the scanner inside
+// the box); `none` when the box misses the scan's bounding box. A point inside the box lies in a
+// selected tile. What QueryPointsInBox reads, and what a mesh export of a box visits.
+struct BoxTiles {
+  std::vector<bool> rows, cols;
+  bool none = false;
+  bool Contains(TileCoord tile) const { return !none && rows[tile.row] && cols[tile.col]; }
+};
+BoxTiles TilesNearBox(const ScanInfo& scan, const TileGrid& grid, const WorldBox& box);
 
 struct PointQuery {
   WorldBox box;
