@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numeric>
 
 namespace asbuilt {
@@ -282,17 +283,51 @@ bool Intersect(const TriangleMesh& m, std::uint32_t s, std::uint32_t t) {
   return CGAL::do_intersect(ea, tb) || CGAL::do_intersect(eb, ta);
 }
 
+// A fixed rotation about a generic axis (0.48, 0.6, 0.64) by 0.7 rad (Rodrigues): no plane a
+// model is made of (axis-aligned, at 45°, ...) stays normal to a coordinate axis under it.
+constexpr double kAxis[3] = {0.48, 0.6, 0.64};
+std::array<double, 9> GenericRotation() {
+  const double c = std::cos(0.7), s = std::sin(0.7), t = 1 - c;
+  const double x = kAxis[0], y = kAxis[1], z = kAxis[2];
+  return {t * x * x + c,     t * x * y - s * z, t * x * z + s * y, t * x * y + s * z, t * y * y + c,
+          t * y * z - s * x, t * x * z - s * y, t * y * z + s * x, t * z * z + c};
+}
+
 void FindSelfIntersections(Context& c) {
   using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::uint32_t,
                                                         CGAL::Box_intersection_d::ID_EXPLICIT>;
   const TriangleMesh& m = c.mesh;
+  // The candidate pairs come from boxes of the triangles turned by a generic rotation, not of the
+  // triangles as they are. The triangles of an axis-aligned face (a box-like model re-meshed,
+  // §4.4) all share one coordinate, and CGAL's segment tree cannot split points of equal
+  // coordinate: it falls back to a two-way scan of the whole face ("unable to split points",
+  // Box_intersection_d/segment_tree.h), ~n^1.5 along a face of n triangles. Turned, no face is
+  // axis-aligned. Two triangles that meet meet when turned, so their turned boxes overlap; each
+  // box is widened by the rotation's rounding (a few units in the last place of the largest
+  // coordinate) so that none is lost to it. The exact tests below run on the coordinates as they
+  // are, so the pairs found are the same.
+  const std::array<double, 9> r = GenericRotation();
+  std::vector<std::array<double, 3>> turned(m.vertices.size());
+  double largest = 0;
+  for (std::size_t v = 0; v < m.vertices.size(); ++v) {
+    const auto& p = m.vertices[v];
+    for (int a = 0; a < 3; ++a) {
+      turned[v][a] = r[3 * a] * p[0] + r[3 * a + 1] * p[1] + r[3 * a + 2] * p[2];
+      largest = std::max({largest, std::abs(p[a]), std::abs(turned[v][a])});
+    }
+  }
+  const double slack = 16 * std::numeric_limits<double>::epsilon() * largest;
   std::vector<Box> boxes;
+  boxes.reserve(m.triangles.size());
   for (std::uint32_t t = 0; t < m.triangles.size(); ++t) {
     if (c.degenerate[t]) continue;
     const auto& tri = m.triangles[t];
-    CGAL::Bbox_3 box = ToPoint(m.vertices[tri[0]]).bbox() + ToPoint(m.vertices[tri[1]]).bbox() +
-                       ToPoint(m.vertices[tri[2]]).bbox();
-    boxes.emplace_back(box, t);
+    double lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min({turned[tri[0]][a], turned[tri[1]][a], turned[tri[2]][a]}) - slack;
+      hi[a] = std::max({turned[tri[0]][a], turned[tri[1]][a], turned[tri[2]][a]}) + slack;
+    }
+    boxes.emplace_back(CGAL::Bbox_3(lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]), t);
   }
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
   CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), [&](const Box& x, const Box& y) {

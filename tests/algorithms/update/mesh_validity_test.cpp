@@ -170,6 +170,31 @@ TEST(MeshValidity, TrianglesFoldedOntoTheirSharedEdgeOverlap) {
   EXPECT_EQ(f.examples[0].triangles, (std::vector<std::uint32_t>{0, 1}));
 }
 
+// Axis-aligned faces finely gridded (the case whose boxes share a coordinate, checked on turned
+// boxes): a valid box stays valid; two boxes touching along a face overlap there (each coplanar
+// pair of the shared face is found), and 1e-9 apart they are valid again; a dent pushed through
+// the bottom crosses it.
+TEST(MeshValidity, GriddedAxisAlignedFacesFoundExactly) {
+  using test::DentedBoxMesh;
+  const TriangleMesh box = DentedBoxMesh(40, 1, 0);
+  EXPECT_TRUE(Check(box).Valid()) << Check(box).Summary();
+  auto shifted = [&](double dx) {
+    TriangleMesh m = box;
+    TriangleMesh other = DentedBoxMesh(40, 1, 0);
+    for (auto& v : other.vertices)
+      v[0] += dx;
+    m.Append(other);
+    return m;
+  };
+  const MeshValidityReport touching = Check(shifted(1));
+  ExpectOnly(touching, {MeshPathology::kSelfIntersections});
+  // Each of the face's 3200 triangles overlaps its mirror image at least.
+  EXPECT_GE(touching.Of(MeshPathology::kSelfIntersections).count, 3200u);
+  EXPECT_TRUE(Check(shifted(1 + 1e-9)).Valid());
+  const TriangleMesh through = DentedBoxMesh(40, 1, 1.2);
+  EXPECT_GT(Check(through).Of(MeshPathology::kSelfIntersections).count, 0u);
+}
+
 TEST(MeshValidity, DegenerateTriangleAndDanglingEdges) {
   // A zero-area triangle on the cube's edge 0–1 through a new midpoint: its edges 0–m and m–1
   // belong to no face (Fig 3.3 c).

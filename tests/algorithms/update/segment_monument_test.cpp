@@ -195,6 +195,66 @@ TEST_F(SegmentMonument, ContourAndThresholdFindTheBreachCavityAndRamp) {
   ExpectBothScore(*monument_, "720x360");
 }
 
+// A box's sector is the whole scan's sector cropped to the triangles with three corners in the
+// box — the same vertices in the same order, the same triangles, handles, cells, K and normals —
+// read from fewer mesh tiles (only those near the box, not the scan's).
+TEST_F(SegmentMonument, SectorOfABoxIsTheWholeSectorCroppedFromItsTilesOnly) {
+  auto store = OpenArchive(monument_->archive, {.read_only = true}).value();
+  const auto scans = ReadScans(*store).value();
+  auto whole = ReadSectorMesh(*store, {scans.at(0)}, {});
+  ASSERT_TRUE(whole.ok()) << whole.status().ToString();
+  SectorMeshOptions options;
+  options.box = kFacadeBox;
+  auto boxed = ReadSectorMesh(*store, {scans.at(0)}, options);
+  ASSERT_TRUE(boxed.ok()) << boxed.status().ToString();
+  const auto& b = kFacadeBox;
+  auto inside = [&](const std::array<double, 3>& p) {
+    return p[0] >= b[0] && p[1] >= b[1] && p[2] >= b[2] && p[0] <= b[3] && p[1] <= b[4] &&
+           p[2] <= b[5];
+  };
+  std::vector<std::array<std::uint32_t, 3>> kept;
+  std::vector<char> used(whole->size(), 0);
+  for (const auto& t : whole->mesh.triangles)
+    if (inside(whole->mesh.vertices[t[0]]) && inside(whole->mesh.vertices[t[1]]) &&
+        inside(whole->mesh.vertices[t[2]])) {
+      kept.push_back(t);
+      used[t[0]] = used[t[1]] = used[t[2]] = 1;
+    }
+  std::vector<std::uint32_t> number(whole->size(), UINT32_MAX);
+  std::vector<std::uint32_t> order;
+  for (std::uint32_t v = 0; v < whole->size(); ++v)
+    if (used[v]) {
+      number[v] = static_cast<std::uint32_t>(order.size());
+      order.push_back(v);
+    }
+  for (auto& t : kept)
+    for (auto& v : t)
+      v = number[v];
+  ASSERT_EQ(boxed->size(), order.size());
+  EXPECT_EQ(boxed->mesh.triangles, kept);
+  std::size_t differ = 0;
+  for (std::uint32_t i = 0; i < order.size(); ++i) {
+    const std::uint32_t v = order[i];
+    differ += boxed->mesh.vertices[i] != whole->mesh.vertices[v] ||
+              !(boxed->handle[i] == whole->handle[v]) || boxed->cell[i] != whole->cell[v] ||
+              boxed->k[i] != whole->k[v] || boxed->scan[i] != whole->scan[v];
+  }
+  EXPECT_EQ(differ, 0u);
+  TriangleMesh cropped;
+  cropped.triangles = kept;
+  for (const std::uint32_t v : order)
+    cropped.vertices.push_back(whole->mesh.vertices[v]);
+  EXPECT_EQ(boxed->normal, VertexNormals(cropped));
+  EXPECT_GT(boxed->mesh.triangles.size(), 1000u);
+  EXPECT_LT(boxed->mesh_tiles_read, whole->mesh_tiles_read / 2)
+      << "the box read " << boxed->mesh_tiles_read << " of " << whole->mesh_tiles_read
+      << " mesh tiles";
+  std::printf("sector: whole %zu triangles from %llu mesh tiles, box %zu from %llu\n",
+              whole->mesh.triangles.size(), static_cast<unsigned long long>(whole->mesh_tiles_read),
+              boxed->mesh.triangles.size(),
+              static_cast<unsigned long long>(boxed->mesh_tiles_read));
+}
+
 // Lobregt & Viergever's own filter h = (−0.5, 1, −0.5) (sum 0: a circle feels no internal force)
 // in place of the seed's printed (−0.5, 1, 0.5): the same regions.
 TEST_F(SegmentMonument, ContourWithLobregtViergeversFilter) {
