@@ -92,3 +92,10 @@ target_link_libraries(asbuilt_bench_closing PRIVATE asbuilt_update nlohmann_json
 add_executable(asbuilt_bench_solid_update solid_update_bench.cpp)
 target_link_libraries(asbuilt_bench_solid_update PRIVATE asbuilt_update asbuilt_model_solids CGAL::CGAL
                       nlohmann_json::nlohmann_json asbuilt_warnings)
+# Seed 001 Table 5.1 (issue 22): stages 1–7 and 8 of the update on a simulated 215 k-triangle
+# sector, each in a fresh child process (per-stage seconds, peak RSS), the CLI making the data.
+add_executable(asbuilt_bench_table51 table51_bench.cpp)
+target_link_libraries(asbuilt_bench_table51 PRIVATE asbuilt_update asbuilt_testkit TBB::tbb
+                      nlohmann_json::nlohmann_json asbuilt_warnings)
+target_compile_definitions(asbuilt_bench_table51 PRIVATE ASBUILT_CLI="$<TARGET_FILE:asbuilt>")
+add_dependencies(asbuilt_bench_table51 asbuilt)

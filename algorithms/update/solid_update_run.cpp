@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <limits>
 
@@ -27,13 +28,15 @@ class StageClock {
   void Start(std::string stage) {
     Stop();
     if (run_.on_stage) run_.on_stage(stage);
-    times_.push_back({std::move(stage), 0});
+    times_.push_back({std::move(stage), 0, 0});
     start_ = Clock::now();
+    cpu_start_ = std::clock();
     running_ = true;
   }
   void Stop() {
     if (!running_) return;
     times_.back().seconds = std::chrono::duration<double>(Clock::now() - start_).count();
+    times_.back().cpu_seconds = static_cast<double>(std::clock() - cpu_start_) / CLOCKS_PER_SEC;
     running_ = false;
   }
 
@@ -41,6 +44,7 @@ class StageClock {
   const SolidUpdateRun& run_;
   std::vector<StageTime>& times_;
   Clock::time_point start_;
+  std::clock_t cpu_start_ = 0;
   bool running_ = false;
 };
 

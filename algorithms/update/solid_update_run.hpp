@@ -57,7 +57,8 @@ struct SolidUpdateRun {
 
 struct StageTime {
   std::string stage;
-  double seconds = 0;
+  double seconds = 0;      // wall
+  double cpu_seconds = 0;  // the process's CPU time (all threads) over the stage
 };
 
 struct RegionOutcome {

@@ -62,7 +62,7 @@ nlohmann::json Report(const UpdateSolidCliOptions& o, const SolidUpdateOutcome& 
   nlohmann::json stages = nlohmann::json::array(), regions = nlohmann::json::array();
   double total = 0;
   for (const StageTime& s : out.stages) {
-    stages.push_back({{"stage", s.stage}, {"seconds", s.seconds}});
+    stages.push_back({{"stage", s.stage}, {"seconds", s.seconds}, {"cpu_seconds", s.cpu_seconds}});
     total += s.seconds;
   }
   for (const RegionOutcome& r : out.regions)
@@ -102,7 +102,7 @@ void PrintReport(const SolidUpdateOutcome& out, const std::string& output) {
         static_cast<unsigned long long>(out.dropped_components),
         static_cast<unsigned long long>(out.overlapping_vertices));
   for (const StageTime& s : out.stages)
-    std::printf("  %-28s %8.2f s\n", s.stage.c_str(), s.seconds);
+    std::printf("  %-28s %8.2f s (CPU %.2f s)\n", s.stage.c_str(), s.seconds, s.cpu_seconds);
   for (const RegionOutcome& r : out.regions) {
     std::printf("region %u (%s): %llu vertices, %.4f m², mean K %.1f mm, peak K %.1f mm",
                 r.patch.id, std::string(RegionSideName(r.patch.side)).c_str(),
