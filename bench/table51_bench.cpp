@@ -210,6 +210,9 @@ json ReadJson(const fs::path& path) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Line-buffered, so that no line is pending when a phase forks (a child flushing the copy
+  // would print it twice).
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
   Options o;
   o.dir = (fs::temp_directory_path() / "asbuilt-table51").string();
   for (int i = 1; i + 1 < argc; i += 2) {

@@ -222,6 +222,9 @@ Status WriteStepAssembly(const std::vector<const Feature*>& features,
     }
     shapes->UpdateAssemblies();
     STEPCAFControl_Writer writer;
+    // Pcurves written (the default; WriteStepSolids turns them off for its planar solids, and
+    // the setting is the process's): features have curved faces.
+    Interface_Static::SetIVal("write.surfacecurve.mode", 1);
     writer.SetNameMode(true);
     writer.SetColorMode(false);
     writer.SetLayerMode(false);
@@ -265,6 +268,11 @@ Status WriteStepSolids(std::span<const std::pair<std::string, Solid>> solids,
       TDataStd_Name::Set(label, TCollection_ExtendedString(name.c_str(), /*isMultiByte=*/true));
     }
     STEPCAFControl_Writer writer;
+    // No pcurves: these solids are the update's mesh solids (§4.7), all planar faces bounded by
+    // lines, whose 2D curves any reader recomputes exactly; they were half the file's entities
+    // (a 22 k-face H: 54 → 23.5 MB, 10.5 → 7.6 s CPU, 617 → 436 MB peak). Set once the writer
+    // exists: its statics are created with their defaults on the first STEP use of a process.
+    Interface_Static::SetIVal("write.surfacecurve.mode", 0);
     writer.SetNameMode(true);
     writer.SetColorMode(false);
     writer.SetLayerMode(false);
