@@ -34,6 +34,7 @@ struct PyramidOptions {
   int max_zoom = -1;  // −1: the native zoom (pixels no wider than the grid's columns)
   Sampling sampling = Sampling::kNearest;
   std::optional<Percentiles> percentiles;
+  std::uint32_t stretch_tiles = 0;  // as ImageOptions
   std::uint64_t memory_bytes = 1ull << 30;
   unsigned threads = 0;
 };

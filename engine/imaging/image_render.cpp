@@ -228,8 +228,13 @@ Result<ImageSummary> RenderImage(const TileStore& store, const ScanInfo& scan,
   window_options.threads = options.threads;
   window_options.surface_guard = options.sampling == Sampling::kBilinear;
   ASBUILT_ASSIGN_OR_RETURN(auto window, CellWindow::Open(store, scan, window_options));
-  ASBUILT_ASSIGN_OR_RETURN(summary.shading, ComputeShading(store, scan, options.kind,
-                                                           options.percentiles, options.threads));
+  if (options.shading) {
+    summary.shading = *options.shading;
+  } else {
+    ASBUILT_ASSIGN_OR_RETURN(summary.shading,
+                             ComputeShading(store, scan, options.kind, options.percentiles,
+                                            options.threads, options.stretch_tiles));
+  }
   const ImageOverlay overlay(scan, summary.size.width, summary.size.height, pixel_at,
                              options.overlay);
   summary.overlay_pixels = overlay.pixels();

@@ -60,6 +60,11 @@ struct ImageOptions {
   ImageSize size;  // 0 × 0: DefaultImageSize
   Sampling sampling = Sampling::kNearest;
   std::optional<Percentiles> percentiles;
+  // The percentiles from at most this many tiles (ComputeShading's sample_tiles; 0: every tile).
+  std::uint32_t stretch_tiles = 0;
+  // A shading computed before for this scan, kind, percentiles and stretch_tiles: the image uses
+  // it instead of a pass of its own (a server that renders many images of one scan).
+  std::optional<Shading> shading;
   double max_latitude_deg = 85;  // Mercator clamp
   std::string output;
   std::uint64_t memory_bytes = 1ull << 30;

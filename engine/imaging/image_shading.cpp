@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <span>
 #include <vector>
 
 #include "engine/tiles/scan_reader.hpp"
@@ -263,10 +264,43 @@ Status TileBins(const ScanReader& reader, ImageKind kind, std::uint16_t layer, T
   return Status::Ok();
 }
 
-// The histogram of the kind's values over the scan, one tile row at a time (its blobs read here,
-// decoded in parallel into per-tile bins). Returns the values counted.
+// The tiles the percentile pass reads, row-major: every tile of the grid, or, with `sample` > 0
+// and fewer than the grid's, `sample` tiles of a Fibonacci lattice over it (tile row (k + ½)/N of
+// the rows, column frac(k·φ) of the columns: spread evenly in both directions, with no stride to
+// alias against the grid's columns). Deterministic: the same grid gives the same tiles.
+std::vector<TileCoord> PassTiles(const TileGrid& grid, std::uint32_t sample) {
+  std::vector<TileCoord> tiles;
+  const std::uint32_t rows = grid.tile_rows(), cols = grid.tile_cols();
+  if (sample == 0 || sample >= grid.tile_count()) {
+    tiles.reserve(grid.tile_count());
+    for (std::uint32_t r = 0; r < rows; ++r)
+      for (std::uint32_t c = 0; c < cols; ++c)
+        tiles.push_back({static_cast<std::uint16_t>(r), static_cast<std::uint16_t>(c)});
+    return tiles;
+  }
+  const double phi = (std::sqrt(5.0) - 1) / 2;
+  for (std::uint32_t k = 0; k < sample; ++k) {
+    const double fraction = static_cast<double>(k) * phi - std::floor(static_cast<double>(k) * phi);
+    const auto r = static_cast<std::uint32_t>((k + 0.5) / sample * rows);
+    const auto c = static_cast<std::uint32_t>(fraction * cols);
+    tiles.push_back({static_cast<std::uint16_t>(std::min(r, rows - 1)),
+                     static_cast<std::uint16_t>(std::min(c, cols - 1))});
+  }
+  std::sort(tiles.begin(), tiles.end(), [](TileCoord a, TileCoord b) {
+    return a.row != b.row ? a.row < b.row : a.col < b.col;
+  });
+  tiles.erase(
+      std::unique(tiles.begin(), tiles.end(),
+                  [](TileCoord a, TileCoord b) { return a.row == b.row && a.col == b.col; }),
+      tiles.end());
+  return tiles;
+}
+
+// The histogram of the kind's values over the pass's tiles (PassTiles), a tile row's worth at a
+// time (their blobs read here, decoded in parallel into per-tile bins). Returns the values
+// counted.
 Result<std::uint64_t> Histogram(const TileStore& store, const ScanInfo& scan, ImageKind kind,
-                                double range_bin, unsigned threads,
+                                double range_bin, unsigned threads, std::uint32_t sample,
                                 std::vector<std::uint64_t>& histogram) {
   ASBUILT_ASSIGN_OR_RETURN(const std::unique_ptr<ScanReader> reader,
                            ScanReader::Open(store, scan, {.recent = 0}));
@@ -281,30 +315,32 @@ Result<std::uint64_t> Histogram(const TileStore& store, const ScanInfo& scan, Im
     layer = found->id;
   }
   const TileGrid& grid = reader->grid();
+  const std::vector<TileCoord> tiles = PassTiles(grid, sample);
   histogram.assign(kBins, 0);
   std::uint64_t total = 0;
   const int arena_threads =
       threads ? static_cast<int>(threads) : oneapi::tbb::task_arena::automatic;
   oneapi::tbb::task_arena arena(arena_threads);
-  for (std::uint16_t tile_row = 0; tile_row < grid.tile_rows(); ++tile_row) {
-    std::vector<std::optional<std::span<const std::uint8_t>>> blobs(grid.tile_cols());
-    for (std::uint16_t c = 0; c < grid.tile_cols(); ++c) {
-      ASBUILT_ASSIGN_OR_RETURN(blobs[c], reader->Blob(layer, {tile_row, c}));
+  const std::size_t batch = std::max<std::size_t>(grid.tile_cols(), 1);
+  for (std::size_t at = 0; at < tiles.size(); at += batch) {
+    const std::span<const TileCoord> coords(tiles.data() + at, std::min(batch, tiles.size() - at));
+    std::vector<std::optional<std::span<const std::uint8_t>>> blobs(coords.size());
+    for (std::size_t i = 0; i < coords.size(); ++i) {
+      ASBUILT_ASSIGN_OR_RETURN(blobs[i], reader->Blob(layer, coords[i]));
     }
-    std::vector<std::vector<std::uint16_t>> bins(grid.tile_cols());
-    std::vector<Status> failures(grid.tile_cols());
+    std::vector<std::vector<std::uint16_t>> bins(coords.size());
+    std::vector<Status> failures(coords.size());
     arena.execute([&] {
-      oneapi::tbb::parallel_for(std::size_t{0}, blobs.size(), [&](std::size_t c) {
-        if (blobs[c])
-          failures[c] = TileBins(*reader, kind, layer, {tile_row, static_cast<std::uint16_t>(c)},
-                                 *blobs[c], range_bin, bins[c]);
+      oneapi::tbb::parallel_for(std::size_t{0}, blobs.size(), [&](std::size_t i) {
+        if (blobs[i])
+          failures[i] = TileBins(*reader, kind, layer, coords[i], *blobs[i], range_bin, bins[i]);
       });
     });
-    for (std::size_t c = 0; c < blobs.size(); ++c) {
-      ASBUILT_RETURN_IF_ERROR(failures[c]);
-      for (std::uint16_t b : bins[c])
+    for (std::size_t i = 0; i < blobs.size(); ++i) {
+      ASBUILT_RETURN_IF_ERROR(failures[i]);
+      for (std::uint16_t b : bins[i])
         ++histogram[b];
-      total += bins[c].size();
+      total += bins[i].size();
     }
   }
   return total;
@@ -313,7 +349,8 @@ Result<std::uint64_t> Histogram(const TileStore& store, const ScanInfo& scan, Im
 }  // namespace
 
 Result<Shading> ComputeShading(const TileStore& store, const ScanInfo& scan, ImageKind kind,
-                               std::optional<Percentiles> percentiles, unsigned threads) {
+                               std::optional<Percentiles> percentiles, unsigned threads,
+                               std::uint32_t sample_tiles) {
   Shading shading;
   shading.kind = kind;
   if (kind == ImageKind::kNormals || kind == ImageKind::kColour || kind == ImageKind::kLabels ||
@@ -326,8 +363,11 @@ Result<Shading> ComputeShading(const TileStore& store, const ScanInfo& scan, Ima
   const Percentiles stretch = percentiles.value_or(kDefaultStretch);
   const double range_bin = MaxRange(scan) / kBins;
   std::vector<std::uint64_t> histogram;
-  ASBUILT_ASSIGN_OR_RETURN(const std::uint64_t total,
-                           Histogram(store, scan, kind, range_bin, threads, histogram));
+  ASBUILT_ASSIGN_OR_RETURN(std::uint64_t total, Histogram(store, scan, kind, range_bin, threads,
+                                                          sample_tiles, histogram));
+  if (total == 0 && sample_tiles != 0) {  // the sample met no value: count every tile
+    ASBUILT_ASSIGN_OR_RETURN(total, Histogram(store, scan, kind, range_bin, threads, 0, histogram));
+  }
   if (total == 0) {  // no values: every pixel is the no-value one anyway
     if (kind == ImageKind::kConfidence) shading.hi = 1;
     return shading;

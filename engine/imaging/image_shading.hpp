@@ -95,7 +95,13 @@ Result<Percentiles> ParsePercentiles(std::string_view text);
 // for confidence, its distance layer for distance: kNotFound without one); normals, colour and
 // labels have a fixed scale
 // (kInvalidArgument with percentiles). `threads` decode in parallel (0 = all cores).
+// `sample_tiles` > 0 estimates the percentiles from at most that many tiles spread over the grid
+// (a Fibonacci lattice, deterministic; every tile when the grid has no more): the pass then costs
+// those tiles, not the scan — the browser studio's first image — and the percentiles are those
+// of a sample (a few hundred tiles hold a million points or so: the 1st and 99th percentiles
+// move by a bin or two). A sample without a value falls back to every tile.
 Result<Shading> ComputeShading(const TileStore& store, const ScanInfo& scan, ImageKind kind,
-                               std::optional<Percentiles> percentiles, unsigned threads);
+                               std::optional<Percentiles> percentiles, unsigned threads,
+                               std::uint32_t sample_tiles = 0);
 
 }  // namespace asbuilt

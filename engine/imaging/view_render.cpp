@@ -92,8 +92,13 @@ Result<ViewSummary> RenderView(const TileStore& store, const ScanInfo& scan,
   const std::size_t display = window->channel_index(ChannelOf(options.kind));
   const std::size_t range = window->channel_index(CellChannel::kRange);
   const std::size_t position = pick ? window->channel_index(CellChannel::kPosition) : 0;
-  ASBUILT_ASSIGN_OR_RETURN(summary.shading, ComputeShading(store, scan, options.kind,
-                                                           options.percentiles, options.threads));
+  if (options.shading) {
+    summary.shading = *options.shading;
+  } else {
+    ASBUILT_ASSIGN_OR_RETURN(summary.shading,
+                             ComputeShading(store, scan, options.kind, options.percentiles,
+                                            options.threads, options.stretch_tiles));
+  }
   const std::uint32_t width = camera.width(), height = camera.height();
   PickMapFile pick_file;
   if (pick) ASBUILT_RETURN_IF_ERROR(pick_file.Open(options.pick_map, camera, scan.id));
@@ -119,28 +124,45 @@ Result<ViewSummary> RenderView(const TileStore& store, const ScanInfo& scan,
   std::vector<std::uint8_t> image(cells.size() * pixel_bytes);
   std::vector<float> points(pick ? 3 * cells.size() : 0);
   std::vector<std::uint64_t> hits(kBandRows);
-  std::vector<TileCoord> tiles;
+  std::vector<TileCoord> tiles, pixel_tiles;
+  const std::size_t grid_cols = window->grid().tile_cols();
+  std::vector<std::uint32_t> seen(window->grid().tile_count(), 0);  // the band that listed a tile
+  std::uint32_t band = 1;
   oneapi::tbb::task_arena arena(options.threads ? static_cast<int>(options.threads)
                                                 : oneapi::tbb::task_arena::automatic);
   for (std::uint32_t y0 = 0; y0 < height; y0 += kBandRows) {
     const std::uint32_t y1 = std::min(height, y0 + kBandRows);
-    // The rays of the band (seed 000 Fig. 7: pixel (i, j) ↔ direction (θ, φ) ↔ cell).
-    for (std::uint32_t y = y0; y < y1; ++y) {
-      for (std::uint32_t x = 0; x < width; ++x) {
-        const std::size_t i = std::size_t{y - y0} * width + x;
-        const Vec3 ray = camera.RayAt({x + 0.5, y + 0.5});
-        cells[i] = lattice.CellAt(AnglesOf(ray));
-        if (pick) rays[i] = ray;
-      }
-    }
+    // The rays of the band (seed 000 Fig. 7: pixel (i, j) ↔ direction (θ, φ) ↔ cell), the rows
+    // in parallel (the atan2s of a megapixel view are a good part of its time).
+    arena.execute([&] {
+      oneapi::tbb::parallel_for(y0, y1, [&](std::uint32_t y) {
+        for (std::uint32_t x = 0; x < width; ++x) {
+          const std::size_t i = std::size_t{y - y0} * width + x;
+          const Vec3 ray = camera.RayAt({x + 0.5, y + 0.5});
+          cells[i] = lattice.CellAt(AnglesOf(ray));
+          if (pick) rays[i] = ray;
+        }
+      });
+    });
+    // The band's tiles, each once (neighbouring pixels share their tiles: a list of every
+    // pixel's, sorted, cost as much as the rays).
     tiles.clear();
     const std::size_t n = std::size_t{y1 - y0} * width;
-    for (std::size_t i = 0; i < n; ++i)
-      if (lattice.Contains(cells[i])) window->TilesFor(cells[i], options.sampling, tiles);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!lattice.Contains(cells[i])) continue;
+      pixel_tiles.clear();
+      window->TilesFor(cells[i], options.sampling, pixel_tiles);
+      for (const TileCoord& t : pixel_tiles) {
+        const std::size_t index = std::size_t{t.row} * grid_cols + t.col;
+        if (seen[index] == band) continue;
+        seen[index] = band;
+        tiles.push_back(t);
+      }
+    }
+    ++band;
     std::sort(tiles.begin(), tiles.end(), [](const TileCoord& a, const TileCoord& b) {
       return a.row != b.row ? a.row < b.row : a.col < b.col;
     });
-    tiles.erase(std::unique(tiles.begin(), tiles.end()), tiles.end());
     ASBUILT_RETURN_IF_ERROR(window->Keep(tiles));
     arena.execute([&] {
       oneapi::tbb::parallel_for(y0, y1, [&](std::uint32_t y) {

@@ -44,8 +44,10 @@ struct ViewOptions {
   ImageKind kind = ImageKind::kReflectance;
   Sampling sampling = Sampling::kNearest;
   std::optional<Percentiles> percentiles;
-  std::string output;    // PNG
-  std::string pick_map;  // empty: none
+  std::uint32_t stretch_tiles = 0;  // as ImageOptions
+  std::optional<Shading> shading;   // as ImageOptions
+  std::string output;               // PNG
+  std::string pick_map;             // empty: none
   std::uint64_t memory_bytes = 1ull << 30;
   unsigned threads = 0;
   // World polylines drawn over the view (the image is then RGB), as ImageOptions::overlay.

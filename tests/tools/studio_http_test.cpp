@@ -15,6 +15,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -212,16 +213,24 @@ TEST_F(StudioHttp, ImagesViewsTilesAndPicksAreWhatTheCliWritesAndPrints) {
     EXPECT_EQ(image->get_header_value("Content-Type"), "image/png");
     EXPECT_EQ(image->body, ReadFile(png)) << kind;
   }
-  // The perspective view towards the elbow.
+  // The perspective view towards the elbow, with the studio's stretch (percentiles from 256 tiles
+  // spread over the scan: this scan has fewer, so it is the whole pass's too).
   ASSERT_EQ(Cli({"view", dir_->Sub("a"), "--scan", "0", "--yaw", "80", "--pitch", "5", "--fov",
-                 "60", "--size", "400x300", "-o", dir_->Sub("view.png")})
+                 "60", "--size", "400x300", "--stretch-tiles", "256", "-o", dir_->Sub("view.png")})
                 .exit_code,
             0);
   const auto view = client->Get("/api/view?scan=0&yaw=80&pitch=5&fov=60&size=400x300");
   ASSERT_EQ(view->status, 200) << view->body;
   EXPECT_EQ(view->body, ReadFile(dir_->Sub("view.png")));
-  // A tile of the deepest zoom is the one `asbuilt tiles` writes.
-  ASSERT_EQ(Cli({"tiles", dir_->Sub("a"), "--scan", "0", "-o", dir_->Sub("tiles"), "-q"}).exit_code,
+  ASSERT_EQ(Cli({"view", dir_->Sub("a"), "--scan", "0", "--yaw", "80", "--pitch", "5", "--fov",
+                 "60", "--size", "400x300", "-o", dir_->Sub("exact.png")})
+                .exit_code,
+            0);
+  EXPECT_EQ(view->body, ReadFile(dir_->Sub("exact.png")));
+  // A tile of the deepest zoom is the one `asbuilt tiles --stretch-tiles 256` writes.
+  ASSERT_EQ(Cli({"tiles", dir_->Sub("a"), "--scan", "0", "--stretch-tiles", "256", "-o",
+                 dir_->Sub("tiles"), "-q"})
+                .exit_code,
             0);
   int tiles = 0;
   for (const auto& column : std::filesystem::directory_iterator(dir_->Sub("tiles/3")))
@@ -248,6 +257,76 @@ TEST_F(StudioHttp, ImagesViewsTilesAndPicksAreWhatTheCliWritesAndPrints) {
                         answer["azimuth"].dump(), "--zenith", answer["zenith"].dump(), "--json"});
   ASSERT_EQ(cli.exit_code, 0) << cli.err;
   EXPECT_EQ(answer, json::parse(cli.out));
+}
+
+// The 3D view's points: QueryPointsInBox's, every step-th, inside the box asked for, relative
+// to its centre; bad boxes and steps are refused naming the parameter.
+TEST_F(StudioHttp, PointsAreTheBoxsEveryStepthPointRelativeToItsCentre) {
+  auto studio = Studio(dir_->Sub("a"), false);
+  auto client = Client(*studio);
+  const json scans = json::parse(client->Get("/api/scans")->body);
+  const json& scan = scans["scans"][0];
+  const std::uint64_t total = scan["points"].get<std::uint64_t>();
+  ASSERT_GT(total, 1000u);
+  std::vector<double> b = scan["bbox_world"].get<std::vector<double>>();
+  const auto box = [](const std::vector<double>& v) {
+    std::string text;
+    for (const double x : v)
+      text += (text.empty() ? "" : ",") + std::to_string(x);
+    return text;
+  };
+  // A box a little larger than the scan's holds all its points; step 10 keeps a tenth.
+  std::vector<double> all = b;
+  for (int a = 0; a < 3; ++a)
+    all[a] -= 0.01, all[a + 3] += 0.01;
+  struct Answer {
+    std::uint32_t count = 0, truncated = 0;
+    double origin[3] = {};
+    std::vector<float> xyz;
+  };
+  const auto get = [&](const std::string& query) {
+    const auto r = client->Get(("/api/points?scan=0&" + query).c_str());
+    Answer a;
+    EXPECT_EQ(r->status, 200) << r->body;
+    if (r->status != 200 || r->body.size() < 40) return a;
+    std::uint32_t head[4];
+    std::memcpy(head, r->body.data(), 16);
+    EXPECT_EQ(head[0], 0x54505341u);
+    a.count = head[1];
+    a.truncated = head[2];
+    std::memcpy(a.origin, r->body.data() + 16, 24);
+    EXPECT_EQ(r->body.size(), 40u + 13u * a.count);
+    a.xyz.resize(3 * std::size_t{a.count});
+    std::memcpy(a.xyz.data(), r->body.data() + 40, 12 * std::size_t{a.count});
+    return a;
+  };
+  EXPECT_EQ(get("box=" + box(all) + "&limit=10000000").count, total);
+  EXPECT_EQ(get("box=" + box(all) + "&step=10&limit=10000000").count, (total + 9) / 10);
+  const Answer limited = get("box=" + box(all) + "&limit=100");
+  EXPECT_EQ(limited.count, 100u);
+  EXPECT_EQ(limited.truncated, 1u);
+  // The lower half in x: each point inside it, coordinates relative to its centre.
+  std::vector<double> half = all;
+  half[3] = (all[0] + all[3]) / 2;
+  const Answer lower = get("box=" + box(half));
+  EXPECT_GT(lower.count, 0u);
+  EXPECT_LT(lower.count, total);
+  EXPECT_NEAR(lower.origin[0], (half[0] + half[3]) / 2, 1e-9);
+  for (std::uint32_t i = 0; i < lower.count; ++i)
+    for (int a = 0; a < 3; ++a) {
+      const double w = lower.origin[a] + lower.xyz[3 * i + static_cast<std::uint32_t>(a)];
+      ASSERT_GE(w, half[static_cast<std::size_t>(a)] - 1e-4);
+      ASSERT_LE(w, half[static_cast<std::size_t>(a) + 3] + 1e-4);
+    }
+  for (const std::string bad : {"box=1,2,3", "box=" + box(all) + "&step=0", "box=a,b,c,d,e,f"}) {
+    const auto r = client->Get(("/api/points?scan=0&" + bad).c_str());
+    EXPECT_EQ(r->status, 400) << bad;
+    EXPECT_NE(r->body.find("parameter"), std::string::npos) << r->body;
+  }
+  // The model's world outlines: none on this archive, as `image --model` draws none.
+  const json lines = json::parse(client->Get("/api/model/lines")->body);
+  EXPECT_EQ(lines["features"], 0);
+  EXPECT_TRUE(lines["polylines"].empty());
 }
 
 TEST_F(StudioHttp, FitPipeElbowCopyUndoAndExportAreWhatTheCliMakes) {

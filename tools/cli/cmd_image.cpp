@@ -14,6 +14,7 @@ struct ImageCliOptions {
   std::string archive, scan, kind = "reflectance", projection = "equirect", size, output;
   std::string percentile, sampling = "nearest";
   double max_latitude = 85;
+  std::uint32_t stretch_tiles = 0;
   bool model = false;
 };
 
@@ -41,6 +42,7 @@ void AddImageCommand(CLI::App& app, Invocation& invocation) {
         if (!options->percentile.empty()) {
           ASBUILT_ASSIGN_OR_RETURN(image.percentiles, ParsePercentiles(options->percentile));
         }
+        image.stretch_tiles = options->stretch_tiles;
         image.max_latitude_deg = options->max_latitude;
         image.output = options->output;
         image.memory_bytes = invocation.common.memory_bytes;
@@ -84,6 +86,10 @@ void AddImageCommand(CLI::App& app, Invocation& invocation) {
                       "aspect)");
   command->add_option("--percentile", options->percentile,
                       "LO,HI: stretch between these percentiles (default 1,99; 0,100 is min..max)");
+  command->add_option(
+      "--stretch-tiles", options->stretch_tiles,
+      "Estimate the percentiles from at most N tiles spread over the scan instead of every tile "
+      "(0: every tile; the browser studio's tiles and views use 256)");
   command->add_option("--sampling", options->sampling, "nearest or bilinear")
       ->capture_default_str();
   command->add_option("--max-latitude", options->max_latitude, "Mercator latitude clamp in degrees")

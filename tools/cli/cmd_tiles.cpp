@@ -11,6 +11,7 @@ namespace {
 struct TilesCliOptions {
   std::string archive, scan, output, percentile, sampling = "nearest";
   int max_zoom = -1;
+  std::uint32_t stretch_tiles = 0;
 };
 
 }  // namespace
@@ -28,6 +29,7 @@ void AddTilesCommand(CLI::App& app, Invocation& invocation) {
         if (!options->percentile.empty()) {
           ASBUILT_ASSIGN_OR_RETURN(pyramid.percentiles, ParsePercentiles(options->percentile));
         }
+        pyramid.stretch_tiles = options->stretch_tiles;
         pyramid.memory_bytes = invocation.common.memory_bytes;
         pyramid.threads = invocation.common.EffectiveThreads();
         StoreOptions store_options;
@@ -64,6 +66,10 @@ void AddTilesCommand(CLI::App& app, Invocation& invocation) {
       ->check(CLI::Range(-1, 16));
   command->add_option("--percentile", options->percentile,
                       "LO,HI: stretch between these percentiles instead of min..max");
+  command->add_option(
+      "--stretch-tiles", options->stretch_tiles,
+      "Estimate the percentiles from at most N tiles spread over the scan instead of every tile "
+      "(0: every tile; the browser studio's tiles and views use 256)");
   command->add_option("--sampling", options->sampling, "nearest or bilinear")
       ->capture_default_str();
   command->add_option("-o,--output", options->output, "Output directory")->required();

@@ -20,6 +20,7 @@ struct ViewCliOptions {
   std::string archive, scan, kind = "reflectance", size, rect, rect_size, output, pick_map;
   std::string percentile, sampling = "nearest";
   std::optional<double> yaw, pitch, fov;
+  std::uint32_t stretch_tiles = 0;
   bool model = false;
 };
 
@@ -48,6 +49,7 @@ void AddViewCommand(CLI::App& app, Invocation& invocation) {
         if (!options->percentile.empty()) {
           ASBUILT_ASSIGN_OR_RETURN(view.percentiles, ParsePercentiles(options->percentile));
         }
+        view.stretch_tiles = options->stretch_tiles;
         ImageSize size;
         if (!options->size.empty()) {
           ASBUILT_ASSIGN_OR_RETURN(size, ParseImageSize(options->size));
@@ -126,6 +128,10 @@ void AddViewCommand(CLI::App& app, Invocation& invocation) {
       ->capture_default_str();
   command->add_option("--percentile", options->percentile,
                       "LO,HI: stretch between these percentiles instead of min..max");
+  command->add_option(
+      "--stretch-tiles", options->stretch_tiles,
+      "Estimate the percentiles from at most N tiles spread over the scan instead of every tile "
+      "(0: every tile; the browser studio's tiles and views use 256)");
   command->add_option("--pick-map", options->pick_map,
                       "Also write each pixel's scanner-frame point (float32 xyz, NaN where "
                       "none; header in engine/imaging/view_render.hpp)");

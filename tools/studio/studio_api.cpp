@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -20,6 +21,7 @@
 #include "engine/imaging/image_pyramid.hpp"
 #include "engine/imaging/pyramid_tile.hpp"
 #include "engine/jobs/job.hpp"
+#include "engine/points/point_query.hpp"
 #include "engine/tiles/scan_reader.hpp"
 #include "index/projection.hpp"
 #include "tools/cli/model_make.hpp"
@@ -31,6 +33,10 @@ namespace {
 
 using nlohmann::json;
 constexpr double kRadian = std::numbers::pi / 180;
+// The studio's stretch: percentiles from this many tiles spread over the scan (ComputeShading's
+// sample_tiles), so the first image costs those tiles rather than a pass over the whole scan.
+// Its tiles and views are `asbuilt tiles|view --stretch-tiles 256`'s.
+constexpr std::uint32_t kStretchTiles = 256;
 
 ApiAnswer Json(const json& j, int status = 200) {
   return {status, "application/json", j.dump()};
@@ -116,8 +122,8 @@ struct StudioApi::State {
   TileStore& store;
   StudioApiOptions options;
   api::ModelFunctions model;
-  // One shading per scan and kind, computed once: the first request computes it while the
-  // others for the same key wait (a page asks for a dozen tiles at once).
+  // One shading per scan and kind (kStretchTiles), computed once: the first request computes it
+  // while the others for the same key wait (a page asks for a dozen tiles at once).
   struct ShadingEntry {
     std::mutex mutex;
     std::optional<Shading> shading;
@@ -138,7 +144,8 @@ struct StudioApi::State {
     std::lock_guard lock(entry->mutex);
     if (!entry->shading) {
       ASBUILT_ASSIGN_OR_RETURN(
-          entry->shading, ComputeShading(store, scan, kind, std::nullopt, options.budget.threads));
+          entry->shading,
+          ComputeShading(store, scan, kind, std::nullopt, options.budget.threads, kStretchTiles));
     }
     return *entry->shading;
   }
@@ -174,7 +181,10 @@ Result<json> ScanJson(State& s, const ScanInfo& scan) {
          {"name", scan.name},
          {"columns", scan.columns},
          {"rows", scan.rows},
-         {"structured", scan.structured}};
+         {"structured", scan.structured},
+         {"points", scan.stats.points},
+         {"origin_world", {scan.pose[3], scan.pose[7], scan.pose[11]}}};
+  if (scan.stats.has_bbox) j["bbox_world"] = scan.stats.bbox_world;
   json kinds = json::array({"reflectance", "range"});
   if (scan.has_colour) kinds.push_back("colour");
   ASBUILT_ASSIGN_OR_RETURN(const auto reader, ScanReader::Open(s.store, scan, {}));
@@ -286,8 +296,9 @@ ApiAnswer Image(State& s, const ApiRequest& r) {
   return {200, "image/png", std::string(image->png.begin(), image->png.end())};
 }
 
-// /api/view?scan&yaw&pitch&fov&size=WxH[&kind]: the perspective view from the scanner (seed 000
-// §3.2) that `asbuilt view --yaw --pitch --fov --size` writes.
+// /api/view?scan&yaw&pitch&fov&size=WxH[&kind][&model=1]: the perspective view from the scanner
+// (seed 000 §3.2, Fig 6) that `asbuilt view --yaw --pitch --fov --size --stretch-tiles 256
+// [--model]` writes.
 ApiAnswer View(State& s, const ApiRequest& r) {
   api::ViewQuery query;
   auto scan = Param(r, "scan");
@@ -305,6 +316,19 @@ ApiAnswer View(State& s, const ApiRequest& r) {
     auto k = ParseImageKind(kind->second);
     if (!k.ok()) return Error(k.status().WithContext("parameter kind"));
     query.options.kind = *k;
+  }
+  // The studio's stretch, from its cache (the pass is then not repeated per view).
+  auto info = api::LookUpScan(s.store, *scan);
+  if (!info.ok()) return Error(info.status());
+  auto shading = s.ShadingOf(*info, query.options.kind);
+  if (!shading.ok()) return Error(shading.status());
+  query.options.stretch_tiles = kStretchTiles;
+  query.options.shading = *shading;
+  if (auto model = r.query.find("model"); model != r.query.end() && model->second == "1") {
+    std::size_t features = 0;  // `view --model`: the model's outlines drawn over the view
+    auto outlines = cli::ModelOutlines(s.store, features);
+    if (!outlines.ok()) return Error(outlines.status());
+    query.options.overlay = std::move(outlines).value();
   }
   query.by_angles = true;
   query.yaw_deg = *yaw;
@@ -409,6 +433,82 @@ ApiAnswer Fit(State& s, const ApiRequest& r) {
                {"summary", result->summary}});
 }
 
+// "a,b,c,..." → exactly `n` finite numbers; kInvalidArgument naming the parameter otherwise.
+Result<std::vector<double>> NumberList(const ApiRequest& r, const std::string& key, std::size_t n) {
+  ASBUILT_ASSIGN_OR_RETURN(const std::string text, Param(r, key));
+  std::vector<double> values;
+  for (std::size_t at = 0; at <= text.size();) {
+    const std::size_t comma = std::min(text.find(',', at), text.size());
+    const std::string part = text.substr(at, comma - at);
+    char* end = nullptr;
+    const double v = std::strtod(part.c_str(), &end);
+    if (part.empty() || *end != '\0' || !std::isfinite(v))
+      return Status::InvalidArgument("parameter " + key + ": '" + part + "' is not a number");
+    values.push_back(v);
+    at = comma + 1;
+  }
+  if (values.size() != n)
+    return Status::InvalidArgument("parameter " + key + ": " + std::to_string(values.size()) +
+                                   " numbers, not " + std::to_string(n));
+  return values;
+}
+
+// /api/points?scan&box=xmin,ymin,zmin,xmax,ymax,zmax[&step&limit]: the points QueryPointsInBox
+// finds (what the query API's `points` call and `asbuilt query ADDRESS points` answer) for the 3D
+// view, which asks for blocks of the scan with a step by their distance (level of detail).
+// Binary, little-endian: "ASPT", uint32 count, uint32 truncated (0/1), uint32 0, float64 origin
+// x y z (the box's centre), then count × float32 x y z relative to the origin (world frame: a
+// float32 of a site's coordinates would lose millimetres), then count × uint8 intensity 0..255.
+ApiAnswer Points(State& s, const ApiRequest& r) {
+  PointQuery query;
+  auto scan = Param(r, "scan");
+  if (!scan.ok()) return Error(scan.status());
+  query.scans = {*scan};
+  auto box = NumberList(r, "box", 6);
+  if (!box.ok()) return Error(box.status());
+  query.box.min = {(*box)[0], (*box)[1], (*box)[2]};
+  query.box.max = {(*box)[3], (*box)[4], (*box)[5]};
+  for (const char* key : {"step", "limit"}) {
+    if (!r.query.count(key)) continue;
+    auto v = Number(r, key);
+    const double most = key == std::string("step") ? 4e9 : 1e12;
+    if (!v.ok() || *v < 1 || *v != std::floor(*v) || *v > most)
+      return Error(Status::InvalidArgument(std::string("parameter ") + key +
+                                           ": a whole number of at least 1"));
+    if (key == std::string("step"))
+      query.step = static_cast<std::uint32_t>(*v);
+    else
+      query.limit = static_cast<std::uint64_t>(*v);
+  }
+  constexpr std::uint64_t kHeader = 40, kPoint = 13;
+  if (kHeader + query.limit * kPoint > s.options.budget.max_result_bytes)
+    return Error(Status::InvalidArgument(std::to_string(query.limit) +
+                                         " points may be over the per-call limit; ask for fewer"),
+                 true);
+  auto found = QueryPointsInBox(s.store, query);
+  if (!found.ok()) return Error(found.status());
+  const std::uint64_t n = found->points();
+  std::string bytes(kHeader + n * kPoint, '\0');
+  const Vec3 origin{(query.box.min[0] + query.box.max[0]) / 2,
+                    (query.box.min[1] + query.box.max[1]) / 2,
+                    (query.box.min[2] + query.box.max[2]) / 2};
+  const std::uint32_t head[4] = {0x54505341u /* "ASPT" */, static_cast<std::uint32_t>(n),
+                                 found->truncated ? 1u : 0u, 0u};
+  std::memcpy(bytes.data(), head, sizeof head);
+  std::memcpy(bytes.data() + 16, origin.data(), 24);
+  std::size_t at = 0;
+  for (const ScanPointSet& set : found->scans)
+    for (std::size_t i = 0; i < set.size(); ++i, ++at) {
+      const float xyz[3] = {static_cast<float>(set.x[i] - origin[0]),
+                            static_cast<float>(set.y[i] - origin[1]),
+                            static_cast<float>(set.z[i] - origin[2])};
+      std::memcpy(bytes.data() + kHeader + at * 12, xyz, 12);
+      bytes[kHeader + n * 12 + at] = static_cast<char>(
+          static_cast<std::uint8_t>(std::lround(255 * std::clamp(set.intensity[i], 0.0f, 1.0f))));
+    }
+  return {200, "application/octet-stream", std::move(bytes)};
+}
+
 ApiAnswer Model(State& s, const ApiRequest&) {
   auto document = api::ModelDocument(s.store, s.model, std::nullopt);
   if (!document.ok()) return Error(document.status());
@@ -455,6 +555,22 @@ ApiAnswer Outlines(State& s, const ApiRequest& r) {
     if (line.size() > 1) lines.push_back(std::move(line));
   }
   return Json({{"zoom", zoom}, {"features", features}, {"polylines", std::move(lines)}});
+}
+
+// /api/model/lines: the model's outlines as world polylines (what `image --model` and
+// `view --model` project), for the 3D view.
+ApiAnswer Lines(State& s, const ApiRequest&) {
+  std::size_t features = 0;
+  auto outlines = cli::ModelOutlines(s.store, features);
+  if (!outlines.ok()) return Error(outlines.status());
+  json lines = json::array();
+  for (const std::vector<Vec3>& polyline : *outlines) {
+    json line = json::array();
+    for (const Vec3& w : polyline)
+      line.push_back({w[0], w[1], w[2]});
+    lines.push_back(std::move(line));
+  }
+  return Json({{"features", features}, {"polylines", std::move(lines)}});
 }
 
 // /api/model/export.step: the bytes `asbuilt export-model ARCHIVE -o F.step` writes.
@@ -574,10 +690,12 @@ const std::vector<RouteEntry>& Routes() {
       {"GET", "/api/image", Image},
       {"GET", "/api/view", View},
       {"GET", "/api/pick", PickPoint},
+      {"GET", "/api/points", Points},
       {"GET", "/api/fit", Fit},
       {"GET", "/api/model", Model},
       {"GET", "/api/model/history", History},
       {"GET", "/api/model/outlines", Outlines},
+      {"GET", "/api/model/lines", Lines},
       {"GET", "/api/model/export.step", ExportStep},
       {"POST", "/api/model/from-fit", FromFit},
       {"POST", "/api/model/connect", Connect},

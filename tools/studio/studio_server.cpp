@@ -172,6 +172,9 @@ Status RunStudio(const StudioOptions& options,
   server.set_write_timeout(options.stall_seconds, 0);
   server.set_keep_alive_timeout(5);
   server.set_keep_alive_max_count(1000);
+  // Small answers (a pick's JSON) go out at once: with Nagle's algorithm on a kept-alive
+  // connection the body waited for the ACK of the headers, which the browser delays (40 ms).
+  server.set_tcp_nodelay(true);
 
   std::vector<std::string> hosts;
   server.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {

@@ -235,6 +235,54 @@ TEST(ImageRender, PercentilesStretchBetweenThemAndClipOutside) {
   EXPECT_FALSE(ComputeShading(*store, f.scan, ImageKind::kNormals, Percentiles{1, 99}, 1).ok());
 }
 
+TEST(ImageRender, SampledStretchComesFromAFewTilesAndAGivenShadingSkipsThePass) {
+  Fixture f;
+  f.Build();
+  auto store = f.Open();
+  // 7 x 4 tiles of 32: a sample of the grid's size or more is the whole pass.
+  const auto exact = ComputeShading(*store, f.scan, ImageKind::kReflectance, std::nullopt, 1);
+  ASSERT_TRUE(exact.ok());
+  for (const std::uint32_t sample : {28u, 1000u}) {
+    const auto all =
+        ComputeShading(*store, f.scan, ImageKind::kReflectance, std::nullopt, 1, sample);
+    ASSERT_TRUE(all.ok());
+    EXPECT_DOUBLE_EQ(all->lo, exact->lo) << sample;
+    EXPECT_DOUBLE_EQ(all->hi, exact->hi) << sample;
+  }
+  // Half the tiles: the same answer each time, its percentiles within a tile's columns of the
+  // whole pass's (intensity grows with the column).
+  const auto half = ComputeShading(*store, f.scan, ImageKind::kReflectance, std::nullopt, 1, 14);
+  const auto again = ComputeShading(*store, f.scan, ImageKind::kReflectance, std::nullopt, 1, 14);
+  ASSERT_TRUE(half.ok());
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(half->lo, again->lo);
+  EXPECT_EQ(half->hi, again->hi);
+  const auto column = [](double l) { return (std::exp(l) * 65535 - 200) / 300; };
+  EXPECT_NEAR(column(half->lo), column(exact->lo), kTile / 2.0);
+  EXPECT_NEAR(column(half->hi), column(exact->hi), kTile / 2.0);
+  EXPECT_NE(half->hi - half->lo, exact->hi - exact->lo);  // a sample, not the pass
+  // The image's stretch_tiles is that sample; a shading given to it is used as it is.
+  ImageOptions options;
+  options.size = {kColumns, kRows};
+  options.stretch_tiles = 14;
+  options.output = f.dir.Sub("s.png");
+  const auto sampled = RenderImage(*store, f.scan, options, nullptr);
+  ASSERT_TRUE(sampled.ok()) << sampled.status().ToString();
+  EXPECT_EQ(sampled->shading.lo, half->lo);
+  EXPECT_EQ(sampled->shading.hi, half->hi);
+  Shading given;
+  given.lo = std::log(10000 / 65535.0);
+  given.hi = std::log(40000 / 65535.0);
+  options.shading = given;
+  options.output = f.dir.Sub("g.png");
+  const auto shaded = RenderImage(*store, f.scan, options, nullptr);
+  ASSERT_TRUE(shaded.ok());
+  EXPECT_EQ(shaded->shading.lo, given.lo);
+  const Png png = ReadPng(options.output);
+  for (const std::uint32_t c : {10u, 60u, 100u, 190u})
+    EXPECT_EQ(png.at(ColumnAtX(c), 1), ExpectedReflectance(c, given)) << c;
+}
+
 TEST(ImageRender, MercatorAndScaledImagesSampleTheCellUnderEachPixel) {
   Fixture f;
   f.Build();

@@ -1,4 +1,5 @@
-// The studio page: a scan's image pyramid (OpenLayers), picking, seeded fits and the feature
+// The studio page: a scan's image pyramid (OpenLayers), the perspective view of a region
+// (perspective.js), the 3D view of the points (cloud3d.js), picking, seeded fits and the feature
 // model's edits. Every action is one call of the studio's HTTP API (tools/studio/README.md); the
 // page holds no modelling logic: it turns clicks into web-map pixels and shows the answers.
 import Map from 'ol/Map.js';
@@ -17,6 +18,8 @@ import DragPan from 'ol/interaction/DragPan.js';
 import {Style, Stroke, Circle, Fill} from 'ol/style.js';
 import {always} from 'ol/events/condition.js';
 import {api, setToken, hasToken} from './api.js';
+import {PerspectiveView, cameraOfRegion} from './perspective.js';
+import {CloudView} from './cloud3d.js';
 
 const $ = (id) => document.getElementById(id);
 const state = {scans: [], scan: null, kind: 'reflectance', fit: null, selected: new Set(),
@@ -82,11 +85,15 @@ function buildMap(scan) {
   view.fit([x0, -y1, x1, -y0]);
   map.on('singleclick', (e) => { if (mode() === 'pick') pickAt(e.coordinate); });
   const box = new DragBox({condition: always});
-  box.on('boxend', () => { if (mode() === 'seed') fitBox(box.getGeometry().getExtent()); });
+  box.on('boxend', () => {
+    if (mode() === 'seed') fitBox(box.getGeometry().getExtent());
+    if (mode() === 'region') openRegion(box.getGeometry().getExtent());
+  });
   map.addInteraction(box);
   // A drag draws the seed rectangle in seed mode and pans otherwise.
   const pan = map.getInteractions().getArray().find((i) => i instanceof DragPan);
-  const applyMode = () => { box.setActive(mode() === 'seed'); pan?.setActive(mode() !== 'seed'); };
+  const dragging = () => mode() === 'seed' || mode() === 'region';
+  const applyMode = () => { box.setActive(dragging()); pan?.setActive(!dragging()); };
   for (const radio of document.querySelectorAll('input[name=mode]'))
     radio.addEventListener('change', applyMode);
   applyMode();
@@ -142,6 +149,30 @@ async function fitBox(extent) {
   $('fit').dataset.json = JSON.stringify(answer);
 }
 
+// ---- the views ----
+
+const context = {scan: () => state.scan, kind: () => state.kind, run};
+let perspective = null, cloud = null;
+
+function showPanel(name) {
+  for (const panel of ['map', 'perspective', 'cloud']) $(panel).hidden = panel !== name;
+  for (const tab of document.querySelectorAll('#tabs button'))
+    tab.classList.toggle('on', tab.dataset.panel === name);
+  document.body.dataset.panel = name;
+  if (name === 'map') state.map?.updateSize();
+  if (name === 'cloud') return cloud.open();
+  if (name === 'perspective' && !$('view-img').dataset.loaded) return perspective.render();
+  return null;
+}
+
+// A region dragged on the image: its perspective view (seed 000 §3.2).
+async function openRegion(extent) {
+  const [x0, y0, x1, y1] = [extent[0], -extent[3], extent[2], -extent[1]];
+  showPanel('perspective');
+  const [w, h] = perspective.size();
+  await perspective.open(cameraOfRegion(x0, y0, x1, y1, state.maxZoom, w, h));
+}
+
 // ---- the model ----
 
 async function refreshModel() {
@@ -175,6 +206,8 @@ async function refreshModel() {
     state.overlay.addFeature(new Feature({geometry: new LineString(
       line.map(([x, y]) => [x * scale, -y * scale]))}));
   list.dataset.outlines = outlines.polylines.length;
+  await cloud?.refreshModel();
+  if (!$('perspective').hidden) await perspective.render();
 }
 
 function updateButtons() {
@@ -215,6 +248,7 @@ async function chooseScan(id) {
   if (!state.scan.pyramid) { status(`scan ${state.scan.name} has no web map`, true); return; }
   buildMap(state.scan);
   await refreshModel();
+  if (!$('cloud').hidden) await cloud.open();
 }
 
 async function start() {
@@ -233,6 +267,7 @@ async function start() {
   $('kind').addEventListener('change', (e) => {
     state.kind = e.target.value;
     state.source.refresh();
+    if (!$('perspective').hidden) perspective.render();
   });
   $('make-pipe').addEventListener('click', () =>
     edit('make pipe', '/api/model/from-fit', {surface: state.fit.fit, as: 'pipe'}));
@@ -244,6 +279,10 @@ async function start() {
   $('undo').addEventListener('click', () => edit('undo', '/api/model/undo', {}));
   $('redo').addEventListener('click', () => edit('redo', '/api/model/redo', {}));
   $('export').addEventListener('click', exportStep);
+  perspective = new PerspectiveView(context);
+  cloud = new CloudView(context);
+  for (const tab of document.querySelectorAll('#tabs button'))
+    tab.addEventListener('click', () => showPanel(tab.dataset.panel));
   if (state.scans.length) await chooseScan(state.scans[0].id);
   document.body.dataset.ready = 'true';
 }

@@ -80,7 +80,10 @@ const address = await new Promise((resolve, reject) => {
 });
 
 const browser = await chromium.launch({executablePath: browserPath, headless: true,
-                                       args: ['--no-sandbox', '--disable-gpu']});
+                                       args: ['--no-sandbox', '--disable-gpu',
+                                              // WebGL of the 3D view on the CPU (SwiftShader)
+                                              '--use-angle=swiftshader',
+                                              '--enable-unsafe-swiftshader']});
 const started = Date.now();
 try {
   const context = await browser.newContext({viewport: {width: 1400, height: 800},
@@ -123,7 +126,11 @@ try {
   await shot('02-pick.png');
   const cliPick = JSON.parse(cli('pick', archive, '--scan', '0', '--azimuth',
                                  String(pick.azimuth), '--zenith', String(pick.zenith), '--json'));
-  check(pick.range !== null && same(pick, cliPick), 'the clicked point is asbuilt pick\'s',
+  // The CLI is given the direction as printed (17 digits), so its ray may differ in the last bit.
+  const nearly = (a, b) => same(a, b) || (Array.isArray(a) && Array.isArray(b) &&
+    a.length === b.length && a.every((v, i) => Math.abs(v - b[i]) < 1e-12));
+  check(pick.range !== null && nearly(pick.ray, cliPick.ray) &&
+        same({...pick, ray: 0}, {...cliPick, ray: 0}), 'the clicked point is asbuilt pick\'s',
         JSON.stringify([pick, cliPick]));
 
   // ---- fit a seed rectangle on each pipe, make a pipe of each ----
@@ -198,12 +205,61 @@ try {
   const outlines = await page.$eval('#features', (e) => Number(e.dataset.outlines));
   check(outlines > 3, 'the features are drawn over the image', String(outlines));
 
+  // ---- the perspective view of a region round the elbow: `asbuilt view`'s bytes ----
+  await page.check('input[name=mode][value=region]');
+  const corners = [];
+  for (const [az, zen] of [[122, 66], [64, 96]])
+    corners.push(await page.evaluate(([x, y]) => window.studio.screenOf(x, y),
+                                     webPixel(az, zen, zoom)));
+  await page.mouse.move(...corners[0]);
+  await page.mouse.down();
+  await page.mouse.move((corners[0][0] + corners[1][0]) / 2, (corners[0][1] + corners[1][1]) / 2,
+                        {steps: 4});
+  await page.mouse.move(...corners[1], {steps: 4});
+  await page.mouse.up();
+  await page.waitForFunction(() => Number(document.getElementById('view-img').dataset.loaded) > 0 &&
+                                   document.body.dataset.busy === '0');
+  await shot('10-perspective.png');
+  const viewUrl = await page.$eval('#view-img', (e) => e.dataset.url);
+  const q = new URL(viewUrl, 'http://x').searchParams;
+  const servedView = await page.evaluate(async (url) =>
+    Array.from(new Uint8Array(await (await fetch(url)).arrayBuffer())), viewUrl);
+  const viewPng = path.join(work, 'view.png');
+  cli('view', archive, '--scan', '0', '--yaw', q.get('yaw'), '--pitch', q.get('pitch'), '--fov',
+      q.get('fov'), '--size', q.get('size'), '--stretch-tiles', '256', '--model', '-o', viewPng,
+      '-q');
+  check(q.get('model') === '1' && sha(Buffer.from(servedView)) === sha(fs.readFileSync(viewPng)),
+        'the perspective view of the region is asbuilt view --model\'s', viewUrl);
+
+  // ---- the 3D view: the points streamed by level of detail, the model's outlines among them ----
+  await page.click('#tabs button[data-panel=cloud]');
+  await page.waitForFunction(() => {
+    const c = document.getElementById('cloud-canvas');
+    return Number(c.dataset.settled) > 0 && document.body.dataset.busy === '0';
+  }, null, {timeout: 60000});
+  const cloud = await page.$eval('#cloud-canvas', (c) => ({...c.dataset}));
+  await shot('11-cloud.png');
+  const scanPoints = await page.evaluate(async () =>
+    (await (await fetch('/api/scans')).json()).scans[0].points);
+  check(Number(cloud.points) > 0 && Number(cloud.points) <= scanPoints &&
+        /[12]/.test(cloud.levels) && Number(cloud.lines) > 3,
+        'the 3D view streamed points, finer near the camera, and drew the model',
+        JSON.stringify(cloud));
+  await page.click('#tabs button[data-panel=map]');
+
+  // ---- the README's picture: the pipe rack being modelled ----
+  await page.setViewportSize({width: 1100, height: 600});
+  await page.waitForTimeout(300);
+  await idle();
+  await shot('studio.png');
+  await page.setViewportSize({width: 1400, height: 800});
+
   // ---- export STEP ----
   const download = page.waitForEvent('download');
   await page.click('#export');
   const step = path.join(out, 'model.step');
   await (await download).saveAs(step);
-  await shot('10-export.png');
+  await shot('12-export.png');
   const cliStep = path.join(work, 'cli.step');
   cli('export-model', archive, '-o', cliStep, '-q');
   check(withoutStamp(fs.readFileSync(step, 'utf8')) === withoutStamp(fs.readFileSync(cliStep, 'utf8')),

@@ -1,0 +1,198 @@
+// The 3D view of a scan's points (three.js), streamed from the archive by level of detail as a
+// point-cloud viewer does: the scan's world box is cut into blocks, each fetched from
+// `GET /api/points` (QueryPointsInBox, the query API's `points` call) with a decimation step
+// chosen by the block's distance from the camera — coarse everywhere first, finer for the blocks
+// near the camera whenever it stops — and the model's outlines (`GET /api/model/lines`, the world
+// polylines `image --model` projects) drawn among them.
+import * as THREE from 'three';
+import {OrbitControls} from 'three/examples/jsm/controls/OrbitControls.js';
+import {api} from './api.js';
+
+const $ = (id) => document.getElementById(id);
+const BLOCKS = [4, 4, 1];         // blocks along x, y, z of the scan's world box
+const COARSE_POINTS = 150000;     // the whole scan's points at level 0
+const LEVELS = 3;                 // level L keeps every (step0 / 4^L)-th point
+const BLOCK_LIMIT = 400000;       // points of one answer at most
+
+// One answer of /api/points (tools/studio/README.md): "ASPT", count, truncated, 0, the origin as
+// three float64, count × float32 xyz relative to it, count × uint8 intensity.
+function decodePoints(bytes) {
+  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+  if (view.getUint32(0, true) !== 0x54505341) throw new Error('not an /api/points answer');
+  const count = view.getUint32(4, true);
+  const origin = [view.getFloat64(16, true), view.getFloat64(24, true), view.getFloat64(32, true)];
+  const xyz = new Float32Array(bytes.buffer.slice(bytes.byteOffset + 40,
+                                                  bytes.byteOffset + 40 + count * 12));
+  const intensity = bytes.subarray(40 + count * 12, 40 + count * 13);
+  return {count, origin, xyz, intensity};
+}
+
+export class CloudView {
+  constructor(context) {
+    this.context = context;  // {scan(), run(label, work)}
+    this.canvas = $('cloud-canvas');
+    this.started = false;
+    this.generation = 0;
+  }
+
+  // Builds the scene for the chosen scan on first open (and when the scan changes).
+  async open() {
+    const scan = this.context.scan();
+    if (!scan || !scan.bbox_world) return;
+    if (!this.started) this.start();
+    this.resize();
+    if (this.scanId !== scan.id) await this.load(scan);
+    this.draw();
+  }
+
+  start() {
+    this.started = true;
+    this.renderer = new THREE.WebGLRenderer({canvas: this.canvas, antialias: false,
+                                             preserveDrawingBuffer: true});
+    this.renderer.setClearColor(0x111118);
+    this.scene = new THREE.Scene();
+    this.camera = new THREE.PerspectiveCamera(50, 1, 0.05, 5000);
+    this.camera.up.set(0, 0, 1);
+    this.controls = new OrbitControls(this.camera, this.canvas);
+    this.controls.addEventListener('change', () => this.draw());
+    this.controls.addEventListener('end', () => this.refine());
+    window.addEventListener('resize', () => { this.resize(); this.draw(); });
+  }
+
+  resize() {
+    const w = this.canvas.clientWidth || 800, h = this.canvas.clientHeight || 600;
+    this.renderer.setSize(w, h, false);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+  }
+
+  draw() { if (this.started) this.renderer.render(this.scene, this.camera); }
+
+  async load(scan) {
+    this.scanId = scan.id;
+    this.scene.clear();
+    const [x0, y0, z0, x1, y1, z1] = scan.bbox_world;
+    // Coordinates relative to the box's centre: float32 keeps millimetres near it.
+    this.origin = [(x0 + x1) / 2, (y0 + y1) / 2, (z0 + z1) / 2];
+    this.diagonal = Math.hypot(x1 - x0, y1 - y0, z1 - z0);
+    this.step0 = Math.max(1, Math.ceil(scan.points / COARSE_POINTS));
+    this.blocks = [];
+    const size = [(x1 - x0) / BLOCKS[0], (y1 - y0) / BLOCKS[1], (z1 - z0) / BLOCKS[2]];
+    for (let i = 0; i < BLOCKS[0]; ++i)
+      for (let j = 0; j < BLOCKS[1]; ++j)
+        for (let k = 0; k < BLOCKS[2]; ++k) {
+          const min = [x0 + i * size[0], y0 + j * size[1], z0 + k * size[2]];
+          const max = [min[0] + size[0], min[1] + size[1], min[2] + size[2]];
+          this.blocks.push({min, max, level: -1, points: null, count: 0});
+        }
+    this.lines = new THREE.Group();
+    this.scene.add(this.lines);
+    const target = new THREE.Vector3(0, 0, 0);
+    this.controls.target.copy(target);
+    // The scanner's position in the world frame, seen from above and behind it.
+    const s = scan.origin_world || this.origin;
+    const o = this.local(s);
+    this.camera.position.set(o[0] + 0.35 * this.diagonal, o[1] - 0.35 * this.diagonal,
+                             o[2] + 0.3 * this.diagonal);
+    this.camera.far = this.diagonal * 4;
+    this.camera.updateProjectionMatrix();
+    this.controls.update();
+    await this.refreshModel();
+    await this.refine();
+  }
+
+  local(p) { return [p[0] - this.origin[0], p[1] - this.origin[1], p[2] - this.origin[2]]; }
+
+  // The level a block wants: finer the nearer the camera is to its box.
+  wanted(block) {
+    const c = this.camera.position;  // in the scene's frame: the box's centre at 0
+    const camera = [c.x, c.y, c.z];
+    let d2 = 0;
+    for (let a = 0; a < 3; ++a) {
+      const lo = block.min[a] - this.origin[a], hi = block.max[a] - this.origin[a];
+      const v = camera[a] < lo ? lo - camera[a] : camera[a] > hi ? camera[a] - hi : 0;
+      d2 += v * v;
+    }
+    const d = Math.sqrt(d2) / this.diagonal;
+    return d < 0.15 ? 2 : d < 0.45 ? 1 : 0;
+  }
+
+  // Fetches, nearest first, the blocks whose level is below the one they want; a newer refine
+  // (the camera moved again) stops an older one between blocks.
+  async refine() {
+    const generation = ++this.generation;
+    const distance = (b) => {
+      const c = this.camera.position;
+      const m = this.local([(b.min[0] + b.max[0]) / 2, (b.min[1] + b.max[1]) / 2,
+                            (b.min[2] + b.max[2]) / 2]);
+      return Math.hypot(c.x - m[0], c.y - m[1], c.z - m[2]);
+    };
+    // Every block at level 0 first, then the finer ones by distance.
+    for (let level = 0; level < LEVELS; ++level) {
+      const todo = this.blocks.filter((b) => b.level < level && this.wanted(b) >= level)
+        .sort((a, b) => distance(a) - distance(b));
+      for (const block of todo) {
+        if (generation !== this.generation) return;
+        await this.fetchBlock(block, level);
+      }
+    }
+    if (generation === this.generation) this.canvas.dataset.settled = String(generation);
+  }
+
+  async fetchBlock(block, level) {
+    const step = Math.max(1, Math.ceil(this.step0 / 4 ** level));
+    const box = [...block.min, ...block.max].map((v) => v.toFixed(4)).join(',');
+    const url = `/api/points?scan=${this.scanId}&box=${box}&step=${step}&limit=${BLOCK_LIMIT}`;
+    const bytes = await this.context.run('points', () => api.bytes(url));
+    if (!bytes) return;
+    const answer = decodePoints(bytes);
+    const shift = this.local(answer.origin);
+    const positions = answer.xyz;
+    const colours = new Float32Array(answer.count * 3);
+    for (let i = 0; i < answer.count; ++i) {
+      positions[3 * i] += shift[0];
+      positions[3 * i + 1] += shift[1];
+      positions[3 * i + 2] += shift[2];
+      const g = Math.sqrt(answer.intensity[i] / 255);  // the dark returns of far surfaces lift
+      colours[3 * i] = colours[3 * i + 1] = colours[3 * i + 2] = 0.15 + 0.85 * g;
+    }
+    const geometry = new THREE.BufferGeometry();
+    geometry.setAttribute('position', new THREE.BufferAttribute(positions, 3));
+    geometry.setAttribute('color', new THREE.BufferAttribute(colours, 3));
+    const points = new THREE.Points(geometry, new THREE.PointsMaterial(
+      {size: 2, sizeAttenuation: false, vertexColors: true}));
+    if (block.points) {
+      this.scene.remove(block.points);
+      block.points.geometry.dispose();
+      block.points.material.dispose();
+    }
+    block.points = points;
+    block.level = level;
+    block.count = answer.count;
+    this.scene.add(points);
+    this.draw();
+    const total = this.blocks.reduce((n, b) => n + b.count, 0);
+    const levels = this.blocks.map((b) => b.level);
+    $('cloud-info').textContent = `points: ${total.toLocaleString('en')} in ` +
+      `${this.blocks.length} blocks (levels ${levels.join('')}; step ${this.step0} at level 0)`;
+    this.canvas.dataset.points = total;
+    this.canvas.dataset.levels = levels.join('');
+  }
+
+  // The model's outlines in the world frame, redrawn after each edit.
+  async refreshModel() {
+    if (!this.started || this.scanId === undefined) return;
+    const answer = await this.context.run('model lines', () => api.get('/api/model/lines'));
+    if (!answer) return;
+    this.lines.clear();
+    const material = new THREE.LineBasicMaterial({color: 0xff2828});
+    for (const line of answer.polylines) {
+      const positions = new Float32Array(line.flatMap((p) => this.local(p)));
+      const geometry = new THREE.BufferGeometry();
+      geometry.setAttribute('position', new THREE.BufferAttribute(positions, 3));
+      this.lines.add(new THREE.Line(geometry, material));
+    }
+    this.canvas.dataset.lines = answer.polylines.length;
+    this.draw();
+  }
+}
