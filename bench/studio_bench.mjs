@@ -3,7 +3,7 @@
 // by the page (fetch in headless Chromium, p50/p95), against the baseline of the same call made by
 // the CLI (one `asbuilt pick|view|fit` process each: what a page without the studio would wait).
 //   node bench/studio_bench.mjs --asbuilt build/release/bin/asbuilt --archive A [--scan 0]
-//        [--rounds 50] [--fit az0,zen0,az1,zen1] [--json OUT]
+//        [--rounds 50] [--cli-rounds 10] [--fit az0,zen0,az1,zen1] [--json OUT]
 import {execFileSync, spawn} from 'node:child_process';
 import fs from 'node:fs';
 import {createRequire} from 'node:module';
@@ -21,6 +21,7 @@ const asbuilt = path.resolve(args.asbuilt);
 const archive = path.resolve(args.archive);
 const scan = args.scan || '0';
 const rounds = Number(args.rounds || 50);
+const cliRounds = Number(args['cli-rounds'] || Math.min(rounds, 10));
 const browserPath = ['/usr/lib/chromium/chromium', '/usr/bin/chromium'].find((p) => fs.existsSync(p));
 
 const quantile = (values, q) => {
@@ -63,7 +64,7 @@ try {
                              null, {timeout: 600000});
   const first = await page.evaluate(() => performance.now());
   await page.waitForFunction(() => document.body.dataset.busy === '0', null, {timeout: 600000});
-  await page.waitForLoadState('networkidle');
+  await page.waitForLoadState('networkidle', {timeout: 600000});
   const tiles = await page.evaluate(() => performance.getEntriesByType('resource')
     .filter((e) => e.name.includes('/api/tiles/')).map((e) => e.responseEnd));
   report.first_image = {first_tile_ms: +first.toFixed(1),
@@ -94,7 +95,7 @@ try {
   report.pick = summary(await timed(picks));
   report.view = summary(await timed(views));
   const cliPick = [], cliView = [];
-  for (let i = 0; i < Math.min(rounds, 10); ++i) {
+  for (let i = 0; i < cliRounds; ++i) {
     cliPick.push(cliMs(['pick', archive, '--scan', scan, '--azimuth', String(random() * 360),
                         '--zenith', '110', '--json']));
     cliView.push(cliMs(['view', archive, '--scan', scan, '--yaw', String(random() * 360),

@@ -318,7 +318,8 @@ TEST_F(StudioHttp, PointsAreTheBoxsEveryStepthPointRelativeToItsCentre) {
       ASSERT_GE(w, half[static_cast<std::size_t>(a)] - 1e-4);
       ASSERT_LE(w, half[static_cast<std::size_t>(a) + 3] + 1e-4);
     }
-  for (const std::string bad : {"box=1,2,3", "box=" + box(all) + "&step=0", "box=a,b,c,d,e,f"}) {
+  for (const std::string& bad :
+       std::vector<std::string>{"box=1,2,3", "box=" + box(all) + "&step=0", "box=a,b,c,d,e,f"}) {
     const auto r = client->Get(("/api/points?scan=0&" + bad).c_str());
     EXPECT_EQ(r->status, 400) << bad;
     EXPECT_NE(r->body.find("parameter"), std::string::npos) << r->body;

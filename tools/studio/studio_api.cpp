@@ -8,10 +8,12 @@
 #include <fstream>
 #include <functional>
 #include <iterator>
+#include <list>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <optional>
+#include <tuple>
 
 #include "algorithms/jobs/fit_job.hpp"
 #include "algorithms/model/feature_edit.hpp"
@@ -131,6 +133,37 @@ struct StudioApi::State {
   std::mutex shading_mutex;
   std::map<std::pair<std::uint32_t, ImageKind>, std::shared_ptr<ShadingEntry>> shadings;
 
+  // The tiles answered, least recently used first out past kTileCacheBytes: a coarse tile reads
+  // every tile row of the scan its pixels cross (a zoom-2 tile a twelfth of the scan), so panning
+  // back or switching kinds back answers from here. Kept as long as the shading is (the studio's
+  // own edits write no points); an empty entry is a tile with no return (404).
+  static constexpr std::size_t kTileCacheBytes = 64u << 20;
+  using TileKey = std::tuple<std::uint32_t, ImageKind, int, std::uint32_t, std::uint32_t>;
+  std::mutex tile_mutex;
+  std::list<std::pair<TileKey, std::shared_ptr<const std::string>>> tile_lru;  // newest first
+  std::map<TileKey, decltype(tile_lru)::iterator> tile_index;
+  std::size_t tile_bytes = 0;
+
+  std::shared_ptr<const std::string> CachedTile(const TileKey& key) {
+    std::lock_guard lock(tile_mutex);
+    const auto it = tile_index.find(key);
+    if (it == tile_index.end()) return nullptr;
+    tile_lru.splice(tile_lru.begin(), tile_lru, it->second);
+    return it->second->second;
+  }
+  void CacheTile(const TileKey& key, std::shared_ptr<const std::string> png) {
+    std::lock_guard lock(tile_mutex);
+    if (tile_index.count(key)) return;
+    tile_bytes += png->size();
+    tile_lru.emplace_front(key, std::move(png));
+    tile_index[key] = tile_lru.begin();
+    while (tile_bytes > kTileCacheBytes && tile_lru.size() > 1) {
+      tile_bytes -= tile_lru.back().second->size();
+      tile_index.erase(tile_lru.back().first);
+      tile_lru.pop_back();
+    }
+  }
+
   using Route = std::function<ApiAnswer(State&, const ApiRequest&)>;
 
   Result<Shading> ShadingOf(const ScanInfo& scan, ImageKind kind) {
@@ -247,6 +280,13 @@ ApiAnswer Tile(State& s, const ApiRequest& r) {
   if (!kind.ok()) return Error(kind.status());
   auto scan = api::LookUpScan(s.store, parts[0]);
   if (!scan.ok()) return Error(scan.status());
+  const State::TileKey key{scan->id, *kind, static_cast<int>(zxy[0]), zxy[1], zxy[2]};
+  const auto answer = [](const std::string& png) {
+    if (png.empty())
+      return ApiAnswer{404, "application/json", R"({"error": "no return in this tile"})"};
+    return ApiAnswer{200, "image/png", png};
+  };
+  if (auto cached = s.CachedTile(key)) return answer(*cached);
   auto shading = s.ShadingOf(*scan, *kind);
   if (!shading.ok()) return Error(shading.status());
   PyramidTileRequest request;
@@ -257,9 +297,10 @@ ApiAnswer Tile(State& s, const ApiRequest& r) {
   request.threads = s.options.budget.threads;
   auto tile = RenderPyramidTile(s.store, *scan, *shading, request);
   if (!tile.ok()) return Error(tile.status());
-  if (!tile->has_value())
-    return {404, "application/json", R"({"error": "no return in this tile"})"};
-  return {200, "image/png", std::string((*tile)->begin(), (*tile)->end())};
+  auto png = std::make_shared<const std::string>(
+      tile->has_value() ? std::string((*tile)->begin(), (*tile)->end()) : std::string());
+  s.CacheTile(key, png);
+  return answer(*png);
 }
 
 // /api/image: what `asbuilt image` writes, with its options as parameters.

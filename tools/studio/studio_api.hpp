@@ -8,7 +8,8 @@
 //
 // Owns: the routes and their parameters, the status of each error (400 bad input, 404 not found,
 // 409 the archive is locked, 413 too large, 422 unsupported, 500 others) with a message, the
-// shading cache of the tile pyramid (one pass over a scan per kind, not per tile).
+// shading of the tile pyramid and the views (one sampled pass over a scan per kind, not per tile
+// or view), the tiles answered (a bounded cache, least recently used out).
 // Not owned: HTTP, limits, tokens (studio_server.hpp): Handle trusts that a write was allowed.
 // Thread-safety: Handle may be called from many threads at once.
 #pragma once

@@ -7,6 +7,7 @@
 #pragma GCC diagnostic ignored "-Wpedantic"
 #include <httplib.h>
 #pragma GCC diagnostic pop
+#include <malloc.h>
 #include <pthread.h>
 #include <signal.h>
 
@@ -153,6 +154,12 @@ Status RunStudio(const StudioOptions& options,
     return Status::InvalidArgument(
         "a writable studio needs --token-file: any page a browser on this machine opens may "
         "post to localhost");
+  // Every tile and view decodes hundreds of tiles on the call's threads, whose glibc arenas gave
+  // their memory back after each (heap trimming, madvise) and faulted it in again for the next:
+  // a third of a coarse tile's time on a 100 M-point scan. The server keeps what it freed.
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_TOP_PAD, 64 << 20);
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
   StoreOptions store_options;
   store_options.read_only = !options.writable;
   ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(options.archive, store_options));

@@ -154,21 +154,21 @@ async function fitBox(extent) {
 const context = {scan: () => state.scan, kind: () => state.kind, run};
 let perspective = null, cloud = null;
 
-function showPanel(name) {
+function showPanel(name, render = true) {
   for (const panel of ['map', 'perspective', 'cloud']) $(panel).hidden = panel !== name;
   for (const tab of document.querySelectorAll('#tabs button'))
     tab.classList.toggle('on', tab.dataset.panel === name);
   document.body.dataset.panel = name;
   if (name === 'map') state.map?.updateSize();
   if (name === 'cloud') return cloud.open();
-  if (name === 'perspective' && !$('view-img').dataset.loaded) return perspective.render();
+  if (name === 'perspective' && render && !$('view-img').dataset.loaded) return perspective.render();
   return null;
 }
 
 // A region dragged on the image: its perspective view (seed 000 §3.2).
 async function openRegion(extent) {
   const [x0, y0, x1, y1] = [extent[0], -extent[3], extent[2], -extent[1]];
-  showPanel('perspective');
+  showPanel('perspective', false);
   const [w, h] = perspective.size();
   await perspective.open(cameraOfRegion(x0, y0, x1, y1, state.maxZoom, w, h));
 }
@@ -296,6 +296,8 @@ window.studio = {
     return [r.left + px, r.top + py];
   },
   get maxZoom() { return state.maxZoom; },
+  // Shows the web-map rectangle x0, y0, x1, y1 of the deepest zoom.
+  fit([x0, y0, x1, y1]) { state.map.updateSize(); state.map.getView().fit([x0, -y1, x1, -y0]); },
 };
 
 start();

@@ -39,6 +39,7 @@ export class PerspectiveView {
     this.context = context;  // {scan(), kind(), run(label, work)}
     this.image = $('view-img');
     this.url = null;
+    this.asked = 0;
     $('view-render').addEventListener('click', () => this.render());
     $('view-model').addEventListener('change', () => this.render());
     // A drag turns the camera: the content follows the pointer.
@@ -81,8 +82,9 @@ export class PerspectiveView {
     const url = `/api/view?scan=${scan.id}&yaw=${$('view-yaw').value}` +
       `&pitch=${$('view-pitch').value}&fov=${$('view-fov').value}&size=${w}x${h}` +
       `&kind=${this.context.kind()}${model}`;
+    const asked = ++this.asked;
     const bytes = await this.context.run('view', () => api.bytes(url));
-    if (!bytes) return;
+    if (!bytes || asked !== this.asked) return;  // a newer view was asked for meanwhile
     if (this.url) URL.revokeObjectURL(this.url);
     this.url = URL.createObjectURL(new Blob([bytes], {type: 'image/png'}));
     await new Promise((resolve) => { this.image.onload = resolve; this.image.src = this.url; });

@@ -228,6 +228,9 @@ try {
   cli('view', archive, '--scan', '0', '--yaw', q.get('yaw'), '--pitch', q.get('pitch'), '--fov',
       q.get('fov'), '--size', q.get('size'), '--stretch-tiles', '256', '--model', '-o', viewPng,
       '-q');
+  // The camera looks at the region's middle (azimuth 93°, latitude 9°).
+  check(Math.abs(Number(q.get('yaw')) - 93) < 1 && Math.abs(Number(q.get('pitch')) - 9) < 1,
+        'the perspective view looks at the region dragged', viewUrl);
   check(q.get('model') === '1' && sha(Buffer.from(servedView)) === sha(fs.readFileSync(viewPng)),
         'the perspective view of the region is asbuilt view --model\'s', viewUrl);
 
@@ -249,6 +252,8 @@ try {
 
   // ---- the README's picture: the pipe rack being modelled ----
   await page.setViewportSize({width: 1100, height: 600});
+  await page.evaluate(([a, b]) => window.studio.fit([...a, ...b]),
+                      [webPixel(135, 70, zoom), webPixel(50, 100, zoom)]);
   await page.waitForTimeout(300);
   await idle();
   await shot('studio.png');
