@@ -300,8 +300,11 @@ TEST_F(StudioHttp, PointsAreTheBoxsEveryStepthPointRelativeToItsCentre) {
     std::memcpy(a.xyz.data(), r->body.data() + 40, 12 * std::size_t{a.count});
     return a;
   };
-  EXPECT_EQ(get("box=" + box(all) + "&limit=10000000").count, total);
-  EXPECT_EQ(get("box=" + box(all) + "&step=10&limit=10000000").count, (total + 9) / 10);
+  EXPECT_EQ(get("box=" + box(all) + "&limit=1000000").count, total);
+  EXPECT_EQ(get("box=" + box(all) + "&step=10&limit=1000000").count, (total + 9) / 10);
+  // A limit whose answer may pass --max-result (64 MiB at 13 bytes a point) is refused first.
+  EXPECT_EQ(client->Get(("/api/points?scan=0&box=" + box(all) + "&limit=10000000").c_str())->status,
+            413);
   const Answer limited = get("box=" + box(all) + "&limit=100");
   EXPECT_EQ(limited.count, 100u);
   EXPECT_EQ(limited.truncated, 1u);

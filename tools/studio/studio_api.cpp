@@ -750,7 +750,7 @@ const std::vector<RouteEntry>& Routes() {
 }  // namespace
 
 StudioApi::StudioApi(TileStore& store, StudioApiOptions options, api::ModelFunctions model)
-    : state_(new State{store, std::move(options), std::move(model), {}, {}}) {}
+    : state_(new State{store, std::move(options), std::move(model), {}, {}, {}, {}, {}, 0}) {}
 
 StudioApi::~StudioApi() = default;
 
