@@ -65,10 +65,17 @@ try {
   const first = await page.evaluate(() => performance.now());
   await page.waitForFunction(() => document.body.dataset.busy === '0', null, {timeout: 600000});
   await page.waitForLoadState('networkidle', {timeout: 600000});
-  const tiles = await page.evaluate(() => performance.getEntriesByType('resource')
-    .filter((e) => e.name.includes('/api/tiles/')).map((e) => e.responseEnd));
+  const entries = await page.evaluate(() => performance.getEntriesByType('resource')
+    .filter((e) => e.name.includes('/api/tiles/'))
+    .map((e) => ({start: e.startTime, end: e.responseEnd})));
+  const tiles = entries.map((e) => e.end);
+  // When the page first asked for a tile: what comes before is the page itself (its bundle
+  // fetched and run, the scan list), after it the studio's tiles.
+  const asked = Math.min(...entries.map((e) => e.start));
   report.first_image = {first_tile_ms: +first.toFixed(1),
-                        all_tiles_ms: +Math.max(...tiles).toFixed(1), tiles: tiles.length};
+                        all_tiles_ms: +Math.max(...tiles).toFixed(1), tiles: tiles.length,
+                        first_tile_asked_ms: +asked.toFixed(1),
+                        tile_ms: summary(entries.map((e) => e.end - e.start))};
   const info = await page.evaluate(() => fetch('/api/scans').then((r) => r.json()));
   const s = info.scans.find((x) => String(x.id) === scan);
   const [x0, y0, x1, y1] = s.pyramid.extent;

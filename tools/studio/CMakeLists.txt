@@ -19,9 +19,13 @@ if(EXISTS ${STUDIO_ESBUILD})
     OUTPUT ${ASBUILT_STUDIO_WEB_DIR}/studio.js ${ASBUILT_STUDIO_WEB_DIR}/index.html
            ${ASBUILT_STUDIO_WEB_DIR}/studio.css
     COMMAND ${CMAKE_COMMAND} -E make_directory ${ASBUILT_STUDIO_WEB_DIR}
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${ASBUILT_STUDIO_WEB_DIR}/chunks
+    # Split: the 3D view (three.js, most of the bundle) is a chunk the page loads when the view
+    # is first opened, so the first image waits for the map's code only.
     COMMAND ${STUDIO_ESBUILD} ${STUDIO_WEB_SOURCE}/src/main.js --bundle --minify --sourcemap
-            --format=esm --target=es2020 --log-level=warning
-            --outfile=${ASBUILT_STUDIO_WEB_DIR}/studio.js
+            --format=esm --target=es2020 --log-level=warning --splitting
+            --outdir=${ASBUILT_STUDIO_WEB_DIR} --entry-names=studio
+            --chunk-names=chunks/[name]-[hash]
     COMMAND ${CMAKE_COMMAND} -E copy ${STUDIO_WEB_SOURCE}/index.html
             ${STUDIO_WEB_SOURCE}/studio.css
             ${STUDIO_WEB_SOURCE}/node_modules/ol/ol.css ${ASBUILT_STUDIO_WEB_DIR}/

@@ -19,7 +19,6 @@ import {Style, Stroke, Circle, Fill} from 'ol/style.js';
 import {always} from 'ol/events/condition.js';
 import {api, setToken, hasToken} from './api.js';
 import {PerspectiveView, cameraOfRegion} from './perspective.js';
-import {CloudView} from './cloud3d.js';
 
 const $ = (id) => document.getElementById(id);
 const state = {scans: [], scan: null, kind: 'reflectance', fit: null, selected: new Set(),
@@ -160,9 +159,18 @@ function showPanel(name, render = true) {
     tab.classList.toggle('on', tab.dataset.panel === name);
   document.body.dataset.panel = name;
   if (name === 'map') state.map?.updateSize();
-  if (name === 'cloud') return cloud.open();
+  if (name === 'cloud') return openCloud();
   if (name === 'perspective' && render && !$('view-img').dataset.loaded) return perspective.render();
   return null;
+}
+
+// The 3D view's code (three.js) is loaded when it is first opened.
+async function openCloud() {
+  if (!cloud) {
+    const {CloudView} = await import('./cloud3d.js');
+    cloud ??= new CloudView(context);
+  }
+  return cloud.open();
 }
 
 // A region dragged on the image: its perspective view (seed 000 §3.2).
@@ -248,7 +256,7 @@ async function chooseScan(id) {
   if (!state.scan.pyramid) { status(`scan ${state.scan.name} has no web map`, true); return; }
   buildMap(state.scan);
   await refreshModel();
-  if (!$('cloud').hidden) await cloud.open();
+  if (!$('cloud').hidden) await openCloud();
 }
 
 async function start() {
@@ -280,7 +288,6 @@ async function start() {
   $('redo').addEventListener('click', () => edit('redo', '/api/model/redo', {}));
   $('export').addEventListener('click', exportStep);
   perspective = new PerspectiveView(context);
-  cloud = new CloudView(context);
   for (const tab of document.querySelectorAll('#tabs button'))
     tab.addEventListener('click', () => showPanel(tab.dataset.panel));
   if (state.scans.length) await chooseScan(state.scans[0].id);
