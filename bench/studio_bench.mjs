@@ -3,7 +3,7 @@
 // by the page (fetch in headless Chromium, p50/p95), against the baseline of the same call made by
 // the CLI (one `asbuilt pick|view|fit` process each: what a page without the studio would wait).
 //   node bench/studio_bench.mjs --asbuilt build/release/bin/asbuilt --archive A [--scan 0]
-//        [--rounds 50] [--fit az0,zen0,az1,zen1] [--json OUT]
+//        [--rounds 50] [--cli-rounds 10] [--fit az0,zen0,az1,zen1] [--json OUT]
 import {execFileSync, spawn} from 'node:child_process';
 import fs from 'node:fs';
 import {createRequire} from 'node:module';
@@ -21,6 +21,7 @@ const asbuilt = path.resolve(args.asbuilt);
 const archive = path.resolve(args.archive);
 const scan = args.scan || '0';
 const rounds = Number(args.rounds || 50);
+const cliRounds = Number(args['cli-rounds'] || Math.min(rounds, 10));
 const browserPath = ['/usr/lib/chromium/chromium', '/usr/bin/chromium'].find((p) => fs.existsSync(p));
 
 const quantile = (values, q) => {
@@ -63,11 +64,18 @@ try {
                              null, {timeout: 600000});
   const first = await page.evaluate(() => performance.now());
   await page.waitForFunction(() => document.body.dataset.busy === '0', null, {timeout: 600000});
-  await page.waitForLoadState('networkidle');
-  const tiles = await page.evaluate(() => performance.getEntriesByType('resource')
-    .filter((e) => e.name.includes('/api/tiles/')).map((e) => e.responseEnd));
+  await page.waitForLoadState('networkidle', {timeout: 600000});
+  const entries = await page.evaluate(() => performance.getEntriesByType('resource')
+    .filter((e) => e.name.includes('/api/tiles/'))
+    .map((e) => ({start: e.startTime, end: e.responseEnd})));
+  const tiles = entries.map((e) => e.end);
+  // When the page first asked for a tile: what comes before is the page itself (its bundle
+  // fetched and run, the scan list), after it the studio's tiles.
+  const asked = Math.min(...entries.map((e) => e.start));
   report.first_image = {first_tile_ms: +first.toFixed(1),
-                        all_tiles_ms: +Math.max(...tiles).toFixed(1), tiles: tiles.length};
+                        all_tiles_ms: +Math.max(...tiles).toFixed(1), tiles: tiles.length,
+                        first_tile_asked_ms: +asked.toFixed(1),
+                        tile_ms: summary(entries.map((e) => e.end - e.start))};
   const info = await page.evaluate(() => fetch('/api/scans').then((r) => r.json()));
   const s = info.scans.find((x) => String(x.id) === scan);
   const [x0, y0, x1, y1] = s.pyramid.extent;
@@ -94,7 +102,7 @@ try {
   report.pick = summary(await timed(picks));
   report.view = summary(await timed(views));
   const cliPick = [], cliView = [];
-  for (let i = 0; i < Math.min(rounds, 10); ++i) {
+  for (let i = 0; i < cliRounds; ++i) {
     cliPick.push(cliMs(['pick', archive, '--scan', scan, '--azimuth', String(random() * 360),
                         '--zenith', '110', '--json']));
     cliView.push(cliMs(['view', archive, '--scan', scan, '--yaw', String(random() * 360),

@@ -7,6 +7,7 @@
 #pragma GCC diagnostic ignored "-Wpedantic"
 #include <httplib.h>
 #pragma GCC diagnostic pop
+#include <malloc.h>
 #include <pthread.h>
 #include <signal.h>
 
@@ -153,6 +154,12 @@ Status RunStudio(const StudioOptions& options,
     return Status::InvalidArgument(
         "a writable studio needs --token-file: any page a browser on this machine opens may "
         "post to localhost");
+  // Every tile and view decodes hundreds of tiles on the call's threads, whose glibc arenas gave
+  // their memory back after each (heap trimming, madvise) and faulted it in again for the next:
+  // a third of a coarse tile's time on a 100 M-point scan. The server keeps what it freed.
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_TOP_PAD, 64 << 20);
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
   StoreOptions store_options;
   store_options.read_only = !options.writable;
   ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(options.archive, store_options));
@@ -172,6 +179,9 @@ Status RunStudio(const StudioOptions& options,
   server.set_write_timeout(options.stall_seconds, 0);
   server.set_keep_alive_timeout(5);
   server.set_keep_alive_max_count(1000);
+  // Small answers (a pick's JSON) go out at once: with Nagle's algorithm on a kept-alive
+  // connection the body waited for the ACK of the headers, which the browser delays (40 ms).
+  server.set_tcp_nodelay(true);
 
   std::vector<std::string> hosts;
   server.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
