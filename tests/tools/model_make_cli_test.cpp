@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "algorithms/model/feature_json.hpp"
@@ -91,6 +92,12 @@ TEST(ModelMakeCli, AutoModelsARunWithFlangesATeeAndAnElbowAndExportsAValidStep) 
   for (const Feature& f : features)
     volume += testing::AnalyticVolume(f);
   EXPECT_NEAR(written["volume_m3"].get<double>(), volume, 1e-6 * volume);
+  {  // In metres, as documented, from the first STEP write of a process (it once came out in mm).
+    std::ifstream in(d.Sub("m.step"));
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("SI_UNIT($,.METRE.)"), std::string::npos);
+    EXPECT_EQ(text.find("SI_UNIT(.MILLI.,.METRE.)"), std::string::npos);
+  }
   ASSERT_EQ(Cli({"export-model", d.Sub("a"), "-o", d.Sub("m.stl"), "-q"}).exit_code, 0);
   EXPECT_GT(std::ifstream(d.Sub("m.stl"), std::ios::ate).tellg(), 1000);
   // The outlines over the scan's image.

@@ -20,6 +20,7 @@
 #include <Message_PrinterOStream.hxx>
 #include <STEPCAFControl_Reader.hxx>
 #include <STEPCAFControl_Writer.hxx>
+#include <STEPControl_Controller.hxx>
 #include <STEPControl_Reader.hxx>
 #include <STEPControl_Writer.hxx>
 #include <StepBasic_Product.hxx>
@@ -191,6 +192,17 @@ Status DecorateProducts(const Handle(Interface_InterfaceModel) & model,
   return Status::Ok();
 }
 
+// The writer's statics in metres. They exist only once STEP's controller has been initialised:
+// set before that (the first STEP write of a process) they were silently ignored, and the file
+// came out in millimetres — in metres from the second write on, so a long-running server wrote
+// other bytes than the CLI.
+void SetStepStatics() {
+  STEPControl_Controller::Init();
+  Interface_Static::SetCVal("write.step.schema", "AP214IS");
+  Interface_Static::SetCVal("write.step.unit", "M");
+  Interface_Static::SetCVal("xstep.cascade.unit", "M");
+}
+
 }  // namespace
 
 std::string ComponentName(const Feature& feature) {
@@ -204,9 +216,7 @@ Status WriteStepAssembly(const std::vector<const Feature*>& features,
   std::lock_guard lock(StepMutex());
   QuietOcct();
   try {
-    Interface_Static::SetCVal("write.step.schema", "AP214IS");
-    Interface_Static::SetCVal("write.step.unit", "M");
-    Interface_Static::SetCVal("xstep.cascade.unit", "M");
+    SetStepStatics();
     Document doc;
     const Handle(XCAFDoc_ShapeTool) shapes = doc.shapes();
     shapes->SetAutoNaming(false);
@@ -257,9 +267,7 @@ Status WriteStepSolids(std::span<const std::pair<std::string, Solid>> solids,
   std::lock_guard lock(StepMutex());
   QuietOcct();
   try {
-    Interface_Static::SetCVal("write.step.schema", "AP214IS");
-    Interface_Static::SetCVal("write.step.unit", "M");
-    Interface_Static::SetCVal("xstep.cascade.unit", "M");
+    SetStepStatics();
     Document doc;
     const Handle(XCAFDoc_ShapeTool) shapes = doc.shapes();
     shapes->SetAutoNaming(false);
