@@ -134,7 +134,10 @@ int main(int argc, char** argv) {
   const auto result = RegisterArchiveSite(**store, Scans(**store), options);
   const double wall = Seconds(start);
   if (!result.ok()) Fail(result.status().ToString());
-  if (auto v = ApplyPoseEdit(**store, result->site.edit); !v.ok()) Fail(v.status().ToString());
+  // A site whose every pair is flagged moves no scan: its edit is empty, and the errors are the
+  // perturbed poses'.
+  if (!result->site.edit.poses.empty())
+    if (auto v = ApplyPoseEdit(**store, result->site.edit); !v.ok()) Fail(v.status().ToString());
 
   json scans = json::array(), pairs = json::array();
   double worst_deg = 0, worst_m = 0;

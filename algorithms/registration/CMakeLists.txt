@@ -21,6 +21,8 @@ add_library(asbuilt_registration STATIC
   site_registration.cpp
   site_report.cpp
   candidate_check.cpp
+  model_sampling.cpp
+  model_view.cpp
   pair_register.cpp
   site_register.cpp
 )

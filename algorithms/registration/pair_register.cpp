@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "algorithms/registration/line_registration.hpp"
+#include "algorithms/registration/model_sampling.hpp"
 
 namespace asbuilt {
 namespace {
@@ -320,6 +321,31 @@ double Area(std::span<const Vec3> v, std::span<const std::array<std::uint32_t, 3
   return area;
 }
 
+// ICP's overlap (the share of the scan's samples with a correspondence) says how much of the scan
+// is model — a monument station is mostly ground — not how well the model is fitted: its low
+// overlap is replaced by the share of the samples where the model lies that lie on it, and the
+// samples behind the model (the scanner saw through it) are conflicts (model_view.hpp).
+void JudgeAgainstModel(const ScanCloud& model, const ScanCloud& scan, const PairRegisterOptions& o,
+                       PairRegistration& fine) {
+  const ModelAgreement seen = AgreementOf(model, scan, fine.target_from_source, o.model_view);
+  std::erase_if(fine.warnings, [](const std::string& w) { return Mentions(w, {"low overlap"}); });
+  fine.overlap = seen.AgreeShare();
+  if (seen.in_view < o.icp.icp.min_correspondences)
+    fine.warnings.push_back("no overlap: " + std::to_string(seen.in_view) +
+                            " of the scan's samples lie where the model is seen from the pose");
+  else if (fine.overlap < o.model_low_overlap)
+    fine.warnings.push_back("low overlap: " + Fixed(100 * fine.overlap, 1) + "% of the " +
+                            std::to_string(seen.in_view) +
+                            " scan samples where the model lies are on it (below " +
+                            Fixed(100 * o.model_low_overlap, 0) + "%)");
+  if (seen.in_view >= o.icp.icp.min_correspondences && seen.BehindShare() > o.check.max_conflicts)
+    fine.warnings.push_back(
+        "conflicts: " + Fixed(100 * seen.BehindShare(), 1) + "% of the scan samples where the " +
+        "model lies are behind it (the scanner saw through the model; more than " +
+        Fixed(100 * o.check.max_conflicts, 1) +
+        "%): a wrong pose, or parts of the model not built?");
+}
+
 // ICP of the scan's sample against points sampled on the model's triangles, from `coarse`.
 Result<PairRegistration> RefineToModel(const TileStore& store, const ScanInfo& source,
                                        const ModelTarget& model, const PairRegistration& coarse,
@@ -340,6 +366,7 @@ Result<PairRegistration> RefineToModel(const TileStore& store, const ScanInfo& s
     spacing *= 2;
   ScanCloud model_cloud =
       SampleTriangles(model.vertices, model.triangles, spacing, o.icp.target_points);
+  spacing = model_cloud.voxel;
   // A scan's normals face its scanner, ICP compares them signed: the model's are turned to face
   // the scanner where the coarse pose puts it.
   const Vec3& eye = coarse.target_from_source.translation;
@@ -354,10 +381,11 @@ Result<PairRegistration> RefineToModel(const TileStore& store, const ScanInfo& s
   icp.max_point_gap = std::max(icp.max_point_gap, 2 * spacing);
   PairRegistration fine =
       RegisterPointToPlane(scan_cloud, model_cloud, coarse.target_from_source, icp);
-  out.stages.push_back("icp against " + std::to_string(model_cloud.points.size()) +
-                       " points on the model (" + Fixed(1e3 * spacing, 0) +
-                       " mm apart): " + std::to_string(fine.iterations) + " iterations, overlap " +
-                       Fixed(fine.overlap, 2));
+  JudgeAgainstModel(model_cloud, scan_cloud, o, fine);
+  out.stages.push_back(
+      "icp against " + std::to_string(model_cloud.points.size()) + " points on the model (" +
+      Fixed(1e3 * spacing, 0) + " mm apart): " + std::to_string(fine.iterations) + " iterations, " +
+      Fixed(100 * fine.overlap, 1) + "% of the scan's samples where the model lies on it");
   if (!refine_distance) return fine;
   return Refined(coarse, std::move(fine));
 }
@@ -390,10 +418,17 @@ std::vector<std::string> FlagsOf(const PairRegistration& r) {
   // The words the stages' doubtful warnings carry (icp.hpp, line_matching.hpp,
   // line_registration.hpp, target_registration.hpp, global_alignment.hpp); a note such as "the
   // matching stopped at its cap" is not a doubt about the pose.
-  static constexpr std::string_view kDoubts[] = {
-      "low overlap",   "no overlap",     "degenerate",           "ambiguous",
-      "wrong match",   "not determined", "do the scans overlap", "did not converge",
-      "not converged", "found no pose"};
+  static constexpr std::string_view kDoubts[] = {"low overlap",
+                                                 "no overlap",
+                                                 "degenerate",
+                                                 "ambiguous",
+                                                 "wrong match",
+                                                 "not determined",
+                                                 "do the scans overlap",
+                                                 "did not converge",
+                                                 "not converged",
+                                                 "found no pose",
+                                                 "conflicts:"};
   std::vector<std::string> flags;
   if (!r.converged) flags.push_back("not converged");
   for (const std::string& w : r.warnings)
@@ -513,40 +548,6 @@ Result<PairOutcome> RegisterScanToModel(const TileStore& store, const ScanInfo& 
   out.registration = std::move(*r);
   out.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return out;
-}
-
-ScanCloud SampleTriangles(std::span<const Vec3> vertices,
-                          std::span<const std::array<std::uint32_t, 3>> triangles, double spacing,
-                          std::size_t max_points) {
-  ScanCloud cloud;
-  cloud.voxel = spacing;
-  for (const auto& t : triangles) {
-    const Vec3 &a = vertices[t[0]], &b = vertices[t[1]], &c = vertices[t[2]];
-    const Vec3 u{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    Vec3 n{u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
-    const double norm = std::hypot(n[0], n[1], n[2]);
-    if (!(norm > 1e-12)) {
-      ++cloud.no_normal_skipped;
-      continue;
-    }
-    for (double& x : n)
-      x /= norm;
-    const double longest = std::max({std::hypot(u[0], u[1], u[2]), std::hypot(w[0], w[1], w[2]),
-                                     std::hypot(b[0] - c[0], b[1] - c[1], b[2] - c[2])});
-    // A barycentric lattice of n steps a side: points about `spacing` apart, inside the triangle.
-    const int steps = std::max(1, static_cast<int>(std::ceil(longest / spacing)));
-    for (int i = 0; i < steps; ++i)
-      for (int j = 0; i + j < steps; ++j) {
-        if (cloud.points.size() >= max_points) return cloud;
-        const double s = (i + 1.0 / 3) / steps, r = (j + 1.0 / 3) / steps;
-        cloud.points.push_back({static_cast<float>(a[0] + s * u[0] + r * w[0]),
-                                static_cast<float>(a[1] + s * u[1] + r * w[1]),
-                                static_cast<float>(a[2] + s * u[2] + r * w[2])});
-        cloud.normals.push_back(
-            {static_cast<float>(n[0]), static_cast<float>(n[1]), static_cast<float>(n[2])});
-      }
-  }
-  return cloud;
 }
 
 }  // namespace asbuilt

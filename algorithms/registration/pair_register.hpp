@@ -41,6 +41,7 @@
 #include "algorithms/registration/global_alignment.hpp"
 #include "algorithms/registration/icp.hpp"
 #include "algorithms/registration/line_matching.hpp"
+#include "algorithms/registration/model_view.hpp"
 #include "algorithms/registration/plane_lines.hpp"
 #include "algorithms/registration/registration_types.hpp"
 #include "algorithms/registration/target_registration.hpp"
@@ -79,6 +80,11 @@ struct PairRegisterOptions {
   // `refine_distance` instead of icp.icp.max_distance_start (those poses are good to centimetres).
   ScanIcpOptions icp;
   double refine_distance = 0.2;
+  // --to-model: what the scan saw where the model lies under the pose found (model_view.hpp):
+  // low overlap under `model_low_overlap` of those samples on the model's surface, conflicts over
+  // check.max_conflicts of them behind it.
+  ModelViewOptions model_view;
+  double model_low_overlap = 0.5;
   GlobalAlignmentOptions global;
   DetectOptions detect;                                      // targets: sphere detection
   double min_sphere_radius = 0.03, max_sphere_radius = 0.5;  // metres: spheres taken as targets
@@ -144,11 +150,5 @@ Result<ModelTarget> ModelTargetOf(std::string name, GaussMapPlanes planes,
 Result<PairOutcome> RegisterScanToModel(const TileStore& store, const ScanInfo& source,
                                         const ModelTarget& model,
                                         const PairRegisterOptions& options);
-
-// Points `spacing` apart on the triangles (at least one per triangle), each with its triangle's
-// unit normal; degenerate triangles are skipped and counted in `no_normal_skipped`.
-ScanCloud SampleTriangles(std::span<const Vec3> vertices,
-                          std::span<const std::array<std::uint32_t, 3>> triangles, double spacing,
-                          std::size_t max_points);
 
 }  // namespace asbuilt
