@@ -23,6 +23,7 @@
 #include "engine/api/job_runner.hpp"
 #include "engine/api/model_calls.hpp"
 #include "engine/api/render_calls.hpp"
+#include "engine/archive/pose_history_json.hpp"
 #include "engine/api/tile_stream.hpp"
 #include "engine/api/wire_convert.hpp"
 #include "index/tile_grid.hpp"
@@ -527,6 +528,26 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
                               [&core](const std::atomic<bool>&) -> Answer<std::string> {
                                 return HistoryDocument(core.store, core.model);
                               })
+            .then([context](Answer<std::string>&& answer) mutable {
+              const std::string json = answer.Take();
+              context.getResults(capnp::MessageSize{json.size() / 8 + 16, 0}).setJson(json);
+            }),
+        kj::mv(guard));
+  }
+
+  kj::Promise<void> poseHistory(PoseHistoryContext context) override {
+    auto guard = Begin(context.getParams());
+    const auto params = context.getParams();
+    const std::optional<std::uint32_t> scan =
+        params.getOneScan() ? std::optional<std::uint32_t>(params.getScan()) : std::nullopt;
+    const ServerCore& core = core_;
+    return Track(
+        OnWorker<std::string>(
+            core_,
+            [&core, scan](const std::atomic<bool>&) -> Answer<std::string> {
+              ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, core.store.Snapshot());
+              return PoseHistoryJson(snapshot, scan);  // what `pose history --json` prints
+            })
             .then([context](Answer<std::string>&& answer) mutable {
               const std::string json = answer.Take();
               context.getResults(capnp::MessageSize{json.size() / 8 + 16, 0}).setJson(json);

@@ -644,4 +644,10 @@ interface Archive {
   # Features' solids as triangle meshes (a feature whose solid cannot be made fails the call
   # naming it; `tooLarge` past the answer limit).
   modelMesh @16 (request :ModelMeshRequest) -> (version :UInt64, meshes :List(FeatureMesh));
+  # The scans' pose versions (storage/pose_history.hpp), as `asbuilt pose A history --json [--scan
+  # ID]` prints them (engine/archive/pose_history_json.hpp): {"head", "scan"?, "versions": [{"id",
+  # "parent", "description", "time", "time_unix_ms", "undone", "changes": [{"scan", "before",
+  # "after", "rotation_deg", "translation_m"}]}]}. With `oneScan`, only the versions that moved
+  # `scan`, each with that scan's change (`notFound` for a scan the archive lacks).
+  poseHistory @17 (scan :UInt32, oneScan :Bool) -> (json :Text);
 }

@@ -452,6 +452,9 @@ class Client {
   // prints, and its versions as `model A history --json` prints them.
   std::string Model(std::optional<std::uint64_t> version = std::nullopt);
   std::string ModelHistory();
+  // The pose versions as `asbuilt pose A history --json [--scan ID]` prints them: every one, or
+  // (with `scan`) those that moved that scan.
+  std::string PoseHistory(std::optional<std::uint32_t> scan = std::nullopt);
   // Edits through a writer (`token` as for RunVisitor): `json` as Writer.editModel documents it;
   // the answers are JSON (the version written, undone or redone, and the head).
   std::string EditModel(const std::string& json, const std::string& token);

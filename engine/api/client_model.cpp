@@ -30,6 +30,15 @@ std::string Client::ModelHistory() {
   });
 }
 
+std::string Client::PoseHistory(std::optional<std::uint32_t> scan) {
+  return impl_->Call([&] {
+    auto request = impl_->archive.poseHistoryRequest();
+    request.setScan(scan.value_or(0));
+    request.setOneScan(scan.has_value());
+    return ToString(request.send().wait(impl_->rpc.getWaitScope()).getJson());
+  });
+}
+
 std::string Client::EditModel(const std::string& json, const std::string& token) {
   return impl_->Call([&] {
     auto open = impl_->archive.openWriterRequest();

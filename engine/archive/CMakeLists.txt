@@ -1,3 +1,3 @@
-# asbuilt_archive: what `info` reports and what `verify` checks.
-add_library(asbuilt_archive STATIC archive_summary.cpp archive_verify.cpp)
-target_link_libraries(asbuilt_archive PUBLIC asbuilt_run asbuilt_tiles asbuilt_index PRIVATE asbuilt_warnings)
+# asbuilt_archive: what `info` reports, what `verify` checks, the pose history as JSON.
+add_library(asbuilt_archive STATIC archive_summary.cpp archive_verify.cpp pose_history_json.cpp)
+target_link_libraries(asbuilt_archive PUBLIC asbuilt_run asbuilt_tiles asbuilt_index PRIVATE nlohmann_json::nlohmann_json asbuilt_warnings)

@@ -88,6 +88,13 @@ TEST(PoseCli, SetHistoryUndoRedo) {
   const auto text = Cli({"pose", a, "history"});
   EXPECT_NE(text.out.find("* "), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("set scan 1"), std::string::npos);
+  // One scan's versions (--scan, as the query API's poseHistory): scan 0 was never moved.
+  EXPECT_EQ(Json(Cli({"pose", a, "history", "--json", "--scan", "1"}))["versions"].size(), 1u);
+  const auto unmoved = Json(Cli({"pose", a, "history", "--json", "--scan", "0"}));
+  EXPECT_EQ(unmoved["scan"], 0);
+  EXPECT_TRUE(unmoved["versions"].empty());
+  EXPECT_EQ(Cli({"pose", a, "history", "--scan", "0"}).out.find("set scan 1"), std::string::npos);
+  EXPECT_EQ(Cli({"pose", a, "history", "--scan", "7"}).exit_code, 2);
 
   const auto undone = Json(Cli({"pose", a, "undo", "--json"}));
   EXPECT_EQ(undone["head"], 0);

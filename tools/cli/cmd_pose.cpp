@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "engine/archive/pose_history_json.hpp"
 #include "engine/run/archive_lock.hpp"
 #include "storage/archive_meta.hpp"
 #include "storage/pose_history.hpp"
@@ -82,25 +83,6 @@ std::pair<double, double> ChangeSize(const PoseChange& c) {
   return {RotationErrorDegrees(*before, *after), TranslationError(*before, *after)};
 }
 
-nlohmann::json VersionJson(const PoseVersion& v, std::uint64_t head) {
-  nlohmann::json changes = nlohmann::json::array();
-  for (const PoseChange& c : v.changes) {
-    const auto [degrees, metres] = ChangeSize(c);
-    changes.push_back({{"scan", c.scan},
-                       {"before", PoseJson(c.before)},
-                       {"after", PoseJson(c.after)},
-                       {"rotation_deg", degrees},
-                       {"translation_m", metres}});
-  }
-  return {{"id", v.id},
-          {"parent", v.parent},
-          {"description", v.description},
-          {"time", UtcTimeText(v.time_unix_ms)},
-          {"time_unix_ms", v.time_unix_ms},
-          {"undone", v.id > head},
-          {"changes", std::move(changes)}};
-}
-
 Result<std::unique_ptr<TileStore>> OpenReading(const PoseCli& cli) {
   StoreOptions options;
   options.read_only = true;
@@ -138,7 +120,7 @@ Status WriteEdit(const PoseCli& cli, bool json, const PoseEdit& edit) {
   ASBUILT_ASSIGN_OR_RETURN(const ArchiveLock lock, ArchiveLock::Acquire(cli.archive, "pose"));
   ASBUILT_ASSIGN_OR_RETURN(const PoseVersion v, ApplyPoseEdit(*store, edit));
   if (json) {
-    PrintJson(VersionJson(v, v.id));
+    std::printf("%s\n", PoseVersionJson(v, v.id, 2).c_str());
   } else if (!cli.common->quiet) {
     std::printf("pose version %llu: %s\n", static_cast<unsigned long long>(v.id),
                 v.description.c_str());
@@ -195,19 +177,30 @@ Action AddSet(CLI::App& sub, const CliPtr& cli) {
 
 Action AddHistory(CLI::App& sub, const CliPtr& cli) {
   auto json = std::make_shared<bool>(false);
+  auto scan = std::make_shared<std::string>();
   sub.add_flag("--json", *json, "Print the versions as JSON");
-  return [cli, json]() -> Status {
+  sub.add_option("--scan", *scan, "Only the versions that moved this scan (id or name)");
+  return [cli, json, scan]() -> Status {
     ASBUILT_ASSIGN_OR_RETURN(auto store, OpenReading(*cli));
     ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, store->Snapshot());
-    ASBUILT_ASSIGN_OR_RETURN(const PoseHead head, ReadPoseHead(snapshot));
-    ASBUILT_ASSIGN_OR_RETURN(const std::vector<PoseVersion> versions, ReadPoseHistory(snapshot));
-    if (*json) {
-      nlohmann::json list = nlohmann::json::array();
-      for (const PoseVersion& v : versions)
-        list.push_back(VersionJson(v, head.head));
-      PrintJson({{"head", head.head}, {"versions", std::move(list)}});
+    std::optional<std::uint32_t> only;
+    if (!scan->empty()) {
+      ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, ReadScans(snapshot));
+      ASBUILT_ASSIGN_OR_RETURN(const ScanInfo found, FindScan(scans, *scan));
+      only = found.id;
+    }
+    if (*json) {  // the document the query API's poseHistory answers (pose_history_json.hpp)
+      ASBUILT_ASSIGN_OR_RETURN(const std::string text, PoseHistoryJson(snapshot, only, 2));
+      std::printf("%s\n", text.c_str());
       return Status::Ok();
     }
+    ASBUILT_ASSIGN_OR_RETURN(const PoseHead head, ReadPoseHead(snapshot));
+    ASBUILT_ASSIGN_OR_RETURN(std::vector<PoseVersion> versions, ReadPoseHistory(snapshot));
+    if (only)
+      std::erase_if(versions, [&](PoseVersion& v) {
+        std::erase_if(v.changes, [&](const PoseChange& c) { return c.scan != *only; });
+        return v.changes.empty();
+      });
     std::printf("head: pose version %llu\n", static_cast<unsigned long long>(head.head));
     for (const PoseVersion& v : versions) {
       double worst_deg = 0, worst_m = 0;
@@ -240,7 +233,7 @@ Action AddHeadMove(CLI::App& sub, const CliPtr& cli, bool undo) {
                    cli->archive.c_str(), step.skipped.size(),
                    static_cast<unsigned long long>(v.id));
     if (*json) {
-      PrintJson({{undo ? "undone" : "redone", VersionJson(v, head)},
+      PrintJson({{undo ? "undone" : "redone", nlohmann::json::parse(PoseVersionJson(v, head))},
                  {"head", head},
                  {"skipped", step.skipped}});
     } else if (!cli->common->quiet) {

@@ -1,16 +1,10 @@
 #include "tools/cli/time_text.hpp"
 
-#include <ctime>
+#include "engine/archive/pose_history_json.hpp"
 
 namespace asbuilt::cli {
 
-std::string UtcTimeText(std::int64_t unix_ms) {
-  const std::time_t seconds = static_cast<std::time_t>(unix_ms / 1000);
-  std::tm utc{};
-  gmtime_r(&seconds, &utc);
-  char buffer[32];
-  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &utc);
-  return buffer;
-}
+// One formatter for the CLI, the pose history's JSON and the query API.
+std::string UtcTimeText(std::int64_t unix_ms) { return asbuilt::UtcTimeText(unix_ms); }
 
 }  // namespace asbuilt::cli
