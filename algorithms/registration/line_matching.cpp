@@ -393,6 +393,10 @@ Status Refine(std::span<const PlaneLine> source, std::span<const PlaneLine> targ
     refine.initial = out.target_from_source;
     ASBUILT_ASSIGN_OR_RETURN(const PairRegistration fit,
                              RegisterLines(source, target, out.matches, refine));
+    // Lines gathered under a pose may include wrong ones (a damaged corner that lines up with a
+    // model's edge) whose fit leaves the prior: the monument's best, 0.01° from the current
+    // pose, came back a half turn off. Such a refinement is no refinement of this candidate.
+    if (!WithinPrior(fit.target_from_source, o)) break;
     out.target_from_source = fit.target_from_source;
   }
   return Status::Ok();

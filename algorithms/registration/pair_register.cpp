@@ -94,6 +94,15 @@ Result<PairRegistration> RegisterSides(const SideLines& source, const SideLines&
   refine.initial = matching.target_from_source;
   ASBUILT_ASSIGN_OR_RETURN(PairRegistration r, RegisterLines(source.lines.lines, target.lines.lines,
                                                              out.matches, refine));
+  // A fit of the matched lines that turns beyond the prior is no refinement of the matching's
+  // pose (a wrong match among three perpendicular lines flips the monument's by a half turn).
+  if (prior &&
+      RotationErrorDegrees(r.target_from_source, *prior) > matching_options.prior_degrees) {
+    r.target_from_source = matching.target_from_source;
+    r.warnings.push_back(
+        "the line fit of the matches turns beyond the prior: the matching's pose "
+        "kept (a wrong match?)");
+  }
   r.overlap = out.source_lines ? double(out.matches.size()) / double(out.source_lines) : 0;
   r.warnings.insert(r.warnings.begin(), matching.warnings.begin(), matching.warnings.end());
   out.stages.push_back(
@@ -136,6 +145,36 @@ bool Mentions(const std::string& warning, std::initializer_list<std::string_view
                      [&](std::string_view w) { return warning.find(w) != std::string::npos; });
 }
 
+// The candidate check's doubt of a pose: more of the samples than check.max_conflicts lie in
+// front of what the other scanner saw.
+std::string ConflictWarning(double share, const PairRegisterOptions& o) {
+  return "conflicts: under the pose " + Fixed(100 * share, 1) +
+         "% of the tested samples lie in front of what the other scanner saw (more than " +
+         Fixed(100 * o.check.max_conflicts, 1) + "%): a wrong pose?";
+}
+
+// ICP from the archive's poses (method icp), then the visibility test of the candidate check on
+// its result: ICP alone cannot see a local minimum that fits as tightly as the truth (two hall
+// stations started 0.3 m apart along the hall converge 0.34 m off at overlap 0.45: the floor,
+// walls and ceiling fit, the columns do not correspond), but the samples of one scan then lie in
+// front of what the other saw through the gaps between the columns.
+Result<PairRegistration> ByIcp(const TileStore& store, const ScanInfo& source,
+                               const ScanInfo& target, const RigidTransform& initial,
+                               const PairRegisterOptions& o, PairOutcome& out) {
+  ScanIcpOptions icp = o.icp;
+  icp.memory_bytes = std::min(icp.memory_bytes, o.memory_bytes);
+  ASBUILT_ASSIGN_OR_RETURN(const IcpSamples samples, SampleScansForIcp(store, source, target, icp));
+  PairRegistration r = RegisterPointToPlane(samples.source, samples.target, initial, icp.icp);
+  const Visibility seen =
+      CheckVisibility(samples.source, samples.target, r.target_from_source, o.check);
+  out.stages.push_back("icp from the archive's poses: " + std::to_string(r.iterations) +
+                       " iterations, overlap " + Fixed(r.overlap, 2) + ", conflicts " +
+                       Fixed(100 * seen.ConflictShare(), 1) + "%");
+  if (seen.ConflictShare() > o.check.max_conflicts)
+    r.warnings.push_back(ConflictWarning(seen.ConflictShare(), o));
+  return r;
+}
+
 // The ICP refinement from each of the line matching's distinct poses, the points choosing
 // (candidate_check.hpp). The matching's doubt whether another pose fits as well is answered by
 // the points now: its "ambiguous line matches" goes, and a rival as good after ICP makes the
@@ -172,11 +211,7 @@ Result<PairRegistration> RefineCandidates(const TileStore& store, const ScanInfo
   const PairRegistration& fine = check.results[check.chosen];
   const double conflicts = check.visibility[check.chosen].ConflictShare();
   if (conflicts > o.check.max_conflicts)
-    lines.warnings.push_back("conflicts: under the best pose " + Fixed(100 * conflicts, 1) +
-                             "% of the tested samples lie in front of what the other scanner "
-                             "saw (more than " +
-                             Fixed(100 * o.check.max_conflicts, 1) +
-                             "%): a wrong pose? ambiguous (is the prior too wide?)");
+    lines.warnings.push_back(ConflictWarning(conflicts, o) + " ambiguous (is the prior too wide?)");
   // The lines' doubts about what lines cannot see — a slide along parallel lines (whose virtual
   // segments then slide without converging), few lines in common — are answered where the points
   // fix the pose: ICP without doubts of its own, and few conflicts.
@@ -346,10 +381,62 @@ void JudgeAgainstModel(const ScanCloud& model, const ScanCloud& scan, const Pair
         "%): a wrong pose, or parts of the model not built?");
 }
 
-// ICP of the scan's sample against points sampled on the model's triangles, from `coarse`.
+// The model's normals (their windings') turned to face a scanner at `eye`: a scan's normals face
+// its scanner, and ICP compares them signed.
+void TurnTo(const std::vector<Vec3f>& normals, const Vec3& eye, ScanCloud& model) {
+  for (std::size_t k = 0; k < model.points.size(); ++k) {
+    const auto& p = model.points[k];
+    const auto& n = normals[k];
+    const bool away = n[0] * (eye[0] - p[0]) + n[1] * (eye[1] - p[1]) + n[2] * (eye[2] - p[2]) < 0;
+    model.normals[k] = away ? Vec3f{-n[0], -n[1], -n[2]} : n;
+  }
+}
+
+// Which ICP result against the model to keep: the fewest scan samples behind the model (the
+// scanner saw through it), within check.tie_conflicts the most on it; a distinct pose as free of
+// conflicts with `ambiguity_ratio` of the agreement is a rival (a symmetric model: the
+// monument's four sides fit a quarter turn as well).
+std::pair<std::size_t, std::optional<std::size_t>> ChooseModelFit(
+    const std::vector<PairRegistration>& fits, const std::vector<ModelAgreement>& seen,
+    const CandidateCheckOptions& c, double low_overlap, double ambiguity_ratio) {
+  // A fit with little of the scan on the model has few conflicts for want of samples: fits with
+  // `low_overlap` of their samples on the model go first.
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < fits.size(); ++k) {
+    const bool full = seen[k].AgreeShare() >= low_overlap;
+    if (full != (seen[best].AgreeShare() >= low_overlap)) {
+      if (full) best = k;
+      continue;
+    }
+    const double d = seen[k].BehindShare() - seen[best].BehindShare();
+    if (d < -c.tie_conflicts ||
+        (std::abs(d) <= c.tie_conflicts && seen[k].AgreeShare() > seen[best].AgreeShare()))
+      best = k;
+  }
+  std::optional<std::size_t> rival;
+  for (std::size_t k = 0; k < fits.size(); ++k) {
+    if (k == best) continue;
+    const bool distinct =
+        RotationErrorDegrees(fits[k].target_from_source, fits[best].target_from_source) >
+            c.distinct_degrees ||
+        TranslationError(fits[k].target_from_source, fits[best].target_from_source) >
+            c.distinct_metres;
+    if (distinct && seen[k].BehindShare() <= seen[best].BehindShare() + c.tie_conflicts &&
+        seen[k].AgreeShare() >= ambiguity_ratio * seen[best].AgreeShare() &&
+        (!rival || seen[k].AgreeShare() > seen[*rival].AgreeShare()))
+      rival = k;
+  }
+  return {best, rival};
+}
+
+// ICP of the scan's sample against points sampled on the model's triangles, from `coarse` and,
+// after lines, from each of the line matching's other distinct poses, the rays choosing (as
+// RefineCandidates does for two scans): the lines' "ambiguous line matches" is answered by the
+// points, and where ICP fixes the pose without doubts, so are their "not determined" and "did not
+// converge".
 Result<PairRegistration> RefineToModel(const TileStore& store, const ScanInfo& source,
                                        const ModelTarget& model, const PairRegistration& coarse,
-                                       bool refine_distance, const PairRegisterOptions& o,
+                                       bool after_lines, const PairRegisterOptions& o,
                                        PairOutcome& out) {
   if (model.triangles.empty()) {
     out.stages.push_back("no ICP refinement: the model has no triangles");
@@ -367,27 +454,64 @@ Result<PairRegistration> RefineToModel(const TileStore& store, const ScanInfo& s
   ScanCloud model_cloud =
       SampleTriangles(model.vertices, model.triangles, spacing, o.icp.target_points);
   spacing = model_cloud.voxel;
-  // A scan's normals face its scanner, ICP compares them signed: the model's are turned to face
-  // the scanner where the coarse pose puts it.
-  const Vec3& eye = coarse.target_from_source.translation;
-  for (std::size_t k = 0; k < model_cloud.points.size(); ++k) {
-    const auto& p = model_cloud.points[k];
-    auto& n = model_cloud.normals[k];
-    if (n[0] * (eye[0] - p[0]) + n[1] * (eye[1] - p[1]) + n[2] * (eye[2] - p[2]) < 0)
-      n = {-n[0], -n[1], -n[2]};
-  }
+  const std::vector<Vec3f> normals = model_cloud.normals;
   IcpOptions icp = o.icp.icp;
-  if (refine_distance) icp.max_distance_start = std::min(icp.max_distance_start, o.refine_distance);
+  if (after_lines) icp.max_distance_start = std::min(icp.max_distance_start, o.refine_distance);
   icp.max_point_gap = std::max(icp.max_point_gap, 2 * spacing);
-  PairRegistration fine =
-      RegisterPointToPlane(scan_cloud, model_cloud, coarse.target_from_source, icp);
+  std::vector<RigidTransform> starts{coarse.target_from_source};
+  if (after_lines)
+    for (std::size_t k = 0; k < out.line_candidates.size(); ++k)
+      starts.push_back(out.line_candidates[k].target_from_source);
+  std::vector<PairRegistration> fits;
+  std::vector<ModelAgreement> seen;
+  std::string summary;
+  for (const RigidTransform& start : starts) {
+    TurnTo(normals, start.translation, model_cloud);
+    fits.push_back(RegisterPointToPlane(scan_cloud, model_cloud, start, icp));
+    seen.push_back(
+        AgreementOf(model_cloud, scan_cloud, fits.back().target_from_source, o.model_view));
+    summary += (summary.empty() ? "" : ", ") + Fixed(100 * seen.back().AgreeShare(), 1) +
+               "% on / " + Fixed(100 * seen.back().BehindShare(), 1) + "% behind";
+  }
+  const auto [chosen, rival] =
+      ChooseModelFit(fits, seen, o.check, o.model_low_overlap, o.model_ambiguity_ratio);
+  PairRegistration fine = fits[chosen];
   JudgeAgainstModel(model_cloud, scan_cloud, o, fine);
   out.stages.push_back(
       "icp against " + std::to_string(model_cloud.points.size()) + " points on the model (" +
-      Fixed(1e3 * spacing, 0) + " mm apart): " + std::to_string(fine.iterations) + " iterations, " +
+      Fixed(1e3 * spacing, 0) + " mm apart) from " + std::to_string(starts.size()) + " start(s) (" +
+      summary + "), the best: " + std::to_string(fine.iterations) + " iterations, " +
       Fixed(100 * fine.overlap, 1) + "% of the scan's samples where the model lies on it");
-  if (!refine_distance) return fine;
-  return Refined(coarse, std::move(fine));
+  if (!after_lines) return fine;
+  PairRegistration lines = coarse;
+  std::erase_if(lines.warnings,
+                [](const std::string& w) { return Mentions(w, {"ambiguous line matches"}); });
+  if (chosen > 1) {  // starts: the lines' fit, then the matching's candidates, its best first
+    const LineCandidate& won = out.line_candidates[chosen - 1];
+    out.stages.push_back("the rays chose candidate " + std::to_string(chosen - 1) +
+                         " over the lines' best");
+    out.matches = won.matches;
+    lines.target_from_source = won.target_from_source;
+    lines.residuals.clear();
+    std::erase_if(lines.warnings, [](const std::string& w) {
+      return Mentions(w, {"wrong match", "not determined"});
+    });
+  }
+  if (FlagsOf(fine).empty()) {
+    std::erase_if(lines.warnings, [](const std::string& w) {
+      return Mentions(w, {"not determined", "do the scans overlap", "did not converge in"});
+    });
+  }
+  if (rival)
+    lines.warnings.push_back(
+        "ambiguous: ICP from another candidate pose fits the model as well (" +
+        Fixed(100 * seen[*rival].AgreeShare(), 1) + "% on it against " +
+        Fixed(100 * seen[chosen].AgreeShare(), 1) + "%), " +
+        Fixed(RotationErrorDegrees(fits[*rival].target_from_source, fine.target_from_source), 1) +
+        "° and " +
+        Fixed(TranslationError(fits[*rival].target_from_source, fine.target_from_source), 2) +
+        " m from it (a symmetric model?)");
+  return Refined(lines, std::move(fine));
 }
 
 }  // namespace
@@ -465,15 +589,9 @@ Result<PairOutcome> RegisterScanPair(const TileStore& store, const ScanInfo& sou
       options.use_prior && !unposed ? std::optional<RigidTransform>(guess) : std::nullopt;
   Result<PairRegistration> r = Status::Internal("no method ran");
   switch (options.method) {
-    case PairMethod::kIcp: {
-      ScanIcpOptions icp = options.icp;
-      icp.memory_bytes = std::min(icp.memory_bytes, options.memory_bytes);
-      r = RegisterScansIcp(store, source, target, guess, icp);
-      if (r.ok())
-        out.stages.push_back("icp from the archive's poses: " + std::to_string(r->iterations) +
-                             " iterations, overlap " + Fixed(r->overlap, 2));
+    case PairMethod::kIcp:
+      r = ByIcp(store, source, target, guess, options, out);
       break;
-    }
     case PairMethod::kLines: {
       ASBUILT_ASSIGN_OR_RETURN(const SideLines* s, ScanLines(store, source, options, features));
       ASBUILT_ASSIGN_OR_RETURN(const SideLines* t, ScanLines(store, target, options, features));

@@ -82,9 +82,12 @@ struct PairRegisterOptions {
   double refine_distance = 0.2;
   // --to-model: what the scan saw where the model lies under the pose found (model_view.hpp):
   // low overlap under `model_low_overlap` of those samples on the model's surface, conflicts over
-  // check.max_conflicts of them behind it.
+  // check.max_conflicts of them behind it; ICP from another candidate pose as free of conflicts
+  // with `model_ambiguity_ratio` of the chosen one's share on the model is a rival (ambiguous).
+  // Not check.ambiguity_ratio: against a model the share is the fit's, not the scans' densities'.
   ModelViewOptions model_view;
   double model_low_overlap = 0.5;
+  double model_ambiguity_ratio = 0.9;
   GlobalAlignmentOptions global;
   DetectOptions detect;                                      // targets: sphere detection
   double min_sphere_radius = 0.03, max_sphere_radius = 0.5;  // metres: spheres taken as targets

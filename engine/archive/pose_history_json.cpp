@@ -54,8 +54,8 @@ std::string PoseVersionJson(const PoseVersion& version, std::uint64_t head, int 
   return VersionJson(version, head).dump(indent);
 }
 
-Result<std::string> PoseHistoryJson(const ReadSnapshot& snapshot,
-                                    std::optional<std::uint32_t> scan, int indent) {
+Result<std::string> PoseHistoryJson(const ReadSnapshot& snapshot, std::optional<std::uint32_t> scan,
+                                    int indent) {
   ASBUILT_ASSIGN_OR_RETURN(const PoseHead head, ReadPoseHead(snapshot));
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<PoseVersion> versions, ReadPoseHistory(snapshot));
   nlohmann::json document{{"head", head.head}};

@@ -131,6 +131,39 @@ TEST(RegisterCli, AHallPairFrom30Degrees2MetresRegistersWithinTheTarget) {
   EXPECT_LT(metres, 0.002);
 }
 
+// ICP alone from 0.3 m along the hall falls into a local minimum 0.34 m off: floor, walls and
+// ceiling fit as tightly as under the truth, the columns do not correspond (overlap 0.45 against
+// 0.62). The visibility test after ICP sees it (the other scanner saw through 11.6 % of the
+// samples, 1.7 % under the truth): flagged, not written; from 5 cm the same pair is written.
+TEST(RegisterCli, AnIcpLocalMinimumAlongTheHallIsFlaggedByVisibility) {
+  TempDir dir;
+  const std::string a = HallArchive(dir, 3, "720x360");
+  const auto truth = Poses(a);
+  RigidTransform along = truth.at(1);
+  along.translation[0] += 0.3;  // the hall runs along x
+  SetPose(a, 1, along);
+  const CommandResult r =
+      Cli({"register", a, "--scan", "1", "--to", "0", "--method", "icp", "--json", "-q"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  const nlohmann::json j = Parse(r);
+  ASSERT_TRUE(j.is_object()) << r.out;
+  EXPECT_FALSE(j.at("written").get<bool>());
+  ASSERT_FALSE(j.at("flags").empty());
+  EXPECT_NE(j.at("flags").dump().find("conflicts"), std::string::npos) << j.at("flags").dump();
+  std::printf("hall pair 1 -> 0 by ICP from 0.3 m along the hall: %s\n",
+              j.at("flags")[0].get<std::string>().c_str());
+
+  RigidTransform near = truth.at(1);
+  near.translation[0] += 0.05;
+  near.translation[1] += 0.03;
+  SetPose(a, 1, near);
+  const CommandResult good =
+      Cli({"register", a, "--scan", "1", "--to", "0", "--method", "icp", "--json", "-q"});
+  ASSERT_EQ(good.exit_code, 0) << good.err;
+  EXPECT_TRUE(Parse(good).at("flags").empty()) << Parse(good).at("flags").dump();
+  EXPECT_LT(TranslationError(Poses(a).at(1), truth.at(1)), 0.002);
+}
+
 // Without the translation prior the matching's candidates are its best-supported poses, a bay or
 // two off (the true one supports fewer lines): ICP fits them, but under each the other scanner saw
 // through a tenth of the samples. The result must say so and not be written; --accept-flagged

@@ -33,8 +33,8 @@ TEST(ApiPoseCalls, PoseHistoryAnswersWhatTheCliPrints) {
     ASSERT_GE(scans->size(), 2u);
     for (const ScanInfo& s : *scans)
       ids.push_back(s.id);
-    ASSERT_TRUE(ApplyPoseEdit(**store, {"move both", {{ids[0], Shifted(1)}, {ids[1], Shifted(2)}}})
-                    .ok());
+    ASSERT_TRUE(
+        ApplyPoseEdit(**store, {"move both", {{ids[0], Shifted(1)}, {ids[1], Shifted(2)}}}).ok());
     ASSERT_TRUE(ApplyPoseEdit(**store, {"move the second", {{ids[1], Shifted(3)}}}).ok());
     ASSERT_TRUE(UndoPoseEdit(**store).ok());  // the second version undone, still listed
     const auto snapshot = (*store)->Snapshot();
