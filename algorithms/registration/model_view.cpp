@@ -50,30 +50,6 @@ Vec3 Offset(const Vec3f& p, const Vec3& eye) {
 
 }  // namespace
 
-std::vector<std::uint8_t> VisibleFrom(const ScanCloud& model, const Vec3& eye,
-                                      const ModelViewOptions& o) {
-  Bins bins(o.bin_degrees);
-  std::vector<float> range(model.points.size());
-  std::vector<std::pair<int, int>> cell(model.points.size());
-  for (std::size_t k = 0; k < model.points.size(); ++k) {
-    const Vec3 d = Offset(model.points[k], eye);
-    range[k] = static_cast<float>(std::hypot(d[0], d[1], d[2]));
-    if (!(range[k] > 0)) continue;
-    cell[k] = bins.Cell(d);
-    float& nearest = bins.At(cell[k].first, cell[k].second);
-    nearest = std::min(nearest, range[k]);
-  }
-  std::vector<std::uint8_t> visible(model.points.size(), 0);
-  for (std::size_t k = 0; k < model.points.size(); ++k) {
-    if (!(range[k] > 0) || (o.max_range > 0 && range[k] > o.max_range)) continue;
-    // A ray grazing a face meets it over several bins: the tolerance grows with what one bin
-    // spans at the range, besides the absolute and relative ones.
-    const double tolerance = std::max(o.depth_tolerance, o.depth_fraction * range[k]);
-    visible[k] = range[k] <= bins.Span(cell[k].first, cell[k].second).first + tolerance;
-  }
-  return visible;
-}
-
 ModelAgreement AgreementOf(const ScanCloud& model, const ScanCloud& scan,
                            const RigidTransform& pose, const ModelViewOptions& o) {
   Bins bins(o.bin_degrees);

@@ -6,16 +6,15 @@
 // is 95 % ground. The rays say that: of the scan's samples in the directions where the station
 // sees the model, the share that lie on the model's first surface.
 //
-// Owns: visibility of model samples from a station (direction bins about the eye, the nearest
-// range of each bin and its 3 × 3 neighbourhood, as candidate_check.hpp bins a scan; orientation
-// free, so it holds for meshes of any winding: the first surface along a ray hides the solid's
-// far side) and the agreement of a scan with the visible model along the scanner's rays (density
-// free: a sparse far field counts as a dense near one).
+// Owns: the agreement of a scan with the model along the scanner's rays — the model's samples
+// binned by direction about the scanner (the nearest range of each bin, its 3 × 3 neighbourhood,
+// as candidate_check.hpp bins a scan; orientation free, so it holds for meshes of any winding:
+// the first surface along a ray hides the solid's far side), the scan's samples tested against
+// them (density free: a sparse far field counts as a dense near one).
 // Thread-safety: pure functions.
 #pragma once
 
-#include <cstdint>
-#include <vector>
+#include <cstddef>
 
 #include "algorithms/registration/scan_cloud.hpp"
 #include "storage/rigid_transform.hpp"
@@ -28,11 +27,6 @@ struct ModelViewOptions {
   double depth_fraction = 0.005;  // ... or this share of the range, whichever is larger
   double max_range = 0;           // beyond it nothing is seen (0: no limit)
 };
-
-// One flag per model sample: seen from `eye` (model frame), i.e. no sample of the model lies in
-// front of it along its ray by more than the tolerance (one bin about it).
-std::vector<std::uint8_t> VisibleFrom(const ScanCloud& model, const Vec3& eye,
-                                      const ModelViewOptions& options = {});
 
 // What a scan saw where the model lies, under model ← scan `pose` (the scanner at its
 // translation): the scan's samples in direction bins the model's samples occupy, split by their

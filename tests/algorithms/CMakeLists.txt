@@ -18,7 +18,7 @@ asbuilt_test(asbuilt_model_solids_tests
 asbuilt_test(asbuilt_registration_tests
   SOURCES registration/plane_meshes.cpp registration/gauss_map_planes_test.cpp
     registration/plane_lines_test.cpp registration/model_planes_test.cpp
-    registration/registration_json_test.cpp
+    registration/registration_json_test.cpp registration/model_view_test.cpp
     registration/line_registration_test.cpp registration/line_matching_test.cpp
     registration/target_registration_test.cpp registration/synthetic_lines.cpp
     registration/icp_test.cpp registration/real_pairs_test.cpp

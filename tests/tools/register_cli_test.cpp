@@ -164,6 +164,50 @@ TEST(RegisterCli, AnIcpLocalMinimumAlongTheHallIsFlaggedByVisibility) {
   EXPECT_LT(TranslationError(Poses(a).at(1), truth.at(1)), 0.002);
 }
 
+// A scan to a model (--to-model): the damaged monument's stations against its undamaged solid
+// (`simulate --model-out`, a stepped pyramid of 60 triangles). From a corner at 3.5 m the station
+// sees two sides of every step and the first tread: from 30° / 2 m within the target, unflagged.
+// Head-on from the ground, only the four risers facing it (their sides face away, the treads lie
+// above the eye) and the ground, which the model lacks: the slide along the risers is free, and
+// the result is flagged, not written — never a pose silently wrong along it.
+TEST(RegisterCli, AMonumentStationToItsModelIsWithinTheTargetOrFlagged) {
+  TempDir dir;
+  std::ofstream(dir.Sub("stations.json"))
+      << R"([{"name": "corner", "position": [-21, -24, 3.5], "yaw_deg": 40},
+             {"name": "head-on", "position": [0, -22.5, 1.6]}])";
+  ASSERT_EQ(
+      Cli({"simulate", "--scene", "monument-damaged", "--stations", dir.Sub("stations.json"),
+           "--grid", "720x360", "-o", dir.Sub("m.ptx"), "--model-out", dir.Sub("m.off"), "-q"})
+          .exit_code,
+      0);
+  const std::string a = dir.Sub("a");
+  ASSERT_EQ(Cli({"ingest", a, dir.Sub("m.ptx"), "-q"}).exit_code, 0);
+  ASSERT_EQ(Cli({"normals", a, "-q"}).exit_code, 0);
+  const auto truth = Poses(a);
+  std::mt19937_64 rng(5);
+  SetPose(a, 0, Perturbed(truth.at(0), 30, 2, rng));
+  const CommandResult r =
+      Cli({"register", a, "--scan", "0", "--to-model", dir.Sub("m.off"), "--json", "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const nlohmann::json j = Parse(r);
+  EXPECT_TRUE(j.at("flags").empty()) << j.at("flags").dump();
+  const RigidTransform pose = Poses(a).at(0);
+  std::printf("monument corner station to its model from 30 deg / 2 m: %.5f deg, %.3f mm\n",
+              RotationErrorDegrees(pose, truth.at(0)), 1e3 * TranslationError(pose, truth.at(0)));
+  EXPECT_LT(RotationErrorDegrees(pose, truth.at(0)), 0.02);
+  EXPECT_LT(TranslationError(pose, truth.at(0)), 0.002);
+
+  SetPose(a, 1, Perturbed(truth.at(1), 30, 2, rng));
+  const CommandResult head_on =
+      Cli({"register", a, "--scan", "1", "--to-model", dir.Sub("m.off"), "--json", "-q"});
+  EXPECT_EQ(head_on.exit_code, 2) << head_on.err;
+  const nlohmann::json h = Parse(head_on);
+  ASSERT_TRUE(h.is_object()) << head_on.out;
+  EXPECT_FALSE(h.at("written").get<bool>());
+  EXPECT_FALSE(h.at("flags").empty());
+  std::printf("monument head-on station to its model: flagged %s\n", h.at("flags").dump().c_str());
+}
+
 // Without the translation prior the matching's candidates are its best-supported poses, a bay or
 // two off (the true one supports fewer lines): ICP fits them, but under each the other scanner saw
 // through a tenth of the samples. The result must say so and not be written; --accept-flagged
