@@ -429,8 +429,55 @@ std::pair<std::size_t, std::optional<std::size_t>> ChooseModelFit(
   return {best, rival};
 }
 
+// Points on the model's triangles at the scan's voxel, coarsened until they fit the target bound.
+ScanCloud ModelCloud(const ModelTarget& model, const PairRegisterOptions& o) {
+  const double area = Area(model.vertices, model.triangles);
+  double spacing = std::max(o.icp.voxel, 1e-3);
+  while (area / (spacing * spacing) > double(o.icp.target_points))
+    spacing *= 2;
+  return SampleTriangles(model.vertices, model.triangles, spacing, o.icp.target_points);
+}
+
+// The lines' warnings once the rays have chosen among ICP's fits from their candidates (starts:
+// the lines' fit, then the matching's candidates, its best first), as RefineCandidates treats
+// them for two scans.
+PairRegistration AnswerLineDoubts(const PairRegistration& coarse, std::size_t chosen,
+                                  std::optional<std::size_t> rival,
+                                  const std::vector<PairRegistration>& fits,
+                                  const std::vector<ModelAgreement>& seen,
+                                  const PairRegistration& fine, PairOutcome& out) {
+  PairRegistration lines = coarse;
+  std::erase_if(lines.warnings,
+                [](const std::string& w) { return Mentions(w, {"ambiguous line matches"}); });
+  if (chosen > 1) {
+    const LineCandidate& won = out.line_candidates[chosen - 1];
+    out.stages.push_back("the rays chose candidate " + std::to_string(chosen - 1) +
+                         " over the lines' best");
+    out.matches = won.matches;
+    lines.target_from_source = won.target_from_source;
+    lines.residuals.clear();
+    std::erase_if(lines.warnings, [](const std::string& w) {
+      return Mentions(w, {"wrong match", "not determined"});
+    });
+  }
+  if (FlagsOf(fine).empty())
+    std::erase_if(lines.warnings, [](const std::string& w) {
+      return Mentions(w, {"not determined", "do the scans overlap", "did not converge in"});
+    });
+  if (rival)
+    lines.warnings.push_back(
+        "ambiguous: ICP from another candidate pose fits the model as well (" +
+        Fixed(100 * seen[*rival].AgreeShare(), 1) + "% on it against " +
+        Fixed(100 * seen[chosen].AgreeShare(), 1) + "%), " +
+        Fixed(RotationErrorDegrees(fits[*rival].target_from_source, fine.target_from_source), 1) +
+        "° and " +
+        Fixed(TranslationError(fits[*rival].target_from_source, fine.target_from_source), 2) +
+        " m from it (a symmetric model?)");
+  return lines;
+}
+
 // ICP of the scan's sample against points sampled on the model's triangles, from `coarse` and,
-// after lines, from each of the line matching's other distinct poses, the rays choosing (as
+// after lines, from each of the line matching's distinct poses, the rays choosing (as
 // RefineCandidates does for two scans): the lines' "ambiguous line matches" is answered by the
 // points, and where ICP fixes the pose without doubts, so are their "not determined" and "did not
 // converge".
@@ -446,22 +493,15 @@ Result<PairRegistration> RefineToModel(const TileStore& store, const ScanInfo& s
   sampling.voxel = o.icp.voxel;
   sampling.max_points = o.icp.source_samples;
   ASBUILT_ASSIGN_OR_RETURN(const ScanCloud scan_cloud, SampleScan(store, source, sampling));
-  // The model's spacing: the scan's voxel, coarsened until the samples fit the target bound.
-  const double area = Area(model.vertices, model.triangles);
-  double spacing = std::max(o.icp.voxel, 1e-3);
-  while (area / (spacing * spacing) > double(o.icp.target_points))
-    spacing *= 2;
-  ScanCloud model_cloud =
-      SampleTriangles(model.vertices, model.triangles, spacing, o.icp.target_points);
-  spacing = model_cloud.voxel;
+  ScanCloud model_cloud = ModelCloud(model, o);
   const std::vector<Vec3f> normals = model_cloud.normals;
   IcpOptions icp = o.icp.icp;
   if (after_lines) icp.max_distance_start = std::min(icp.max_distance_start, o.refine_distance);
-  icp.max_point_gap = std::max(icp.max_point_gap, 2 * spacing);
+  icp.max_point_gap = std::max(icp.max_point_gap, 2 * model_cloud.voxel);
   std::vector<RigidTransform> starts{coarse.target_from_source};
   if (after_lines)
-    for (std::size_t k = 0; k < out.line_candidates.size(); ++k)
-      starts.push_back(out.line_candidates[k].target_from_source);
+    for (const LineCandidate& c : out.line_candidates)
+      starts.push_back(c.target_from_source);
   std::vector<PairRegistration> fits;
   std::vector<ModelAgreement> seen;
   std::string summary;
@@ -477,40 +517,14 @@ Result<PairRegistration> RefineToModel(const TileStore& store, const ScanInfo& s
       ChooseModelFit(fits, seen, o.check, o.model_low_overlap, o.model_ambiguity_ratio);
   PairRegistration fine = fits[chosen];
   JudgeAgainstModel(model_cloud, scan_cloud, o, fine);
-  out.stages.push_back(
-      "icp against " + std::to_string(model_cloud.points.size()) + " points on the model (" +
-      Fixed(1e3 * spacing, 0) + " mm apart) from " + std::to_string(starts.size()) + " start(s) (" +
-      summary + "), the best: " + std::to_string(fine.iterations) + " iterations, " +
-      Fixed(100 * fine.overlap, 1) + "% of the scan's samples where the model lies on it");
+  out.stages.push_back("icp against " + std::to_string(model_cloud.points.size()) +
+                       " points on the model (" + Fixed(1e3 * model_cloud.voxel, 0) +
+                       " mm apart) from " + std::to_string(starts.size()) + " start(s) (" +
+                       summary + "), the best: " + std::to_string(fine.iterations) +
+                       " iterations, " + Fixed(100 * fine.overlap, 1) +
+                       "% of the scan's samples where the model lies on it");
   if (!after_lines) return fine;
-  PairRegistration lines = coarse;
-  std::erase_if(lines.warnings,
-                [](const std::string& w) { return Mentions(w, {"ambiguous line matches"}); });
-  if (chosen > 1) {  // starts: the lines' fit, then the matching's candidates, its best first
-    const LineCandidate& won = out.line_candidates[chosen - 1];
-    out.stages.push_back("the rays chose candidate " + std::to_string(chosen - 1) +
-                         " over the lines' best");
-    out.matches = won.matches;
-    lines.target_from_source = won.target_from_source;
-    lines.residuals.clear();
-    std::erase_if(lines.warnings, [](const std::string& w) {
-      return Mentions(w, {"wrong match", "not determined"});
-    });
-  }
-  if (FlagsOf(fine).empty()) {
-    std::erase_if(lines.warnings, [](const std::string& w) {
-      return Mentions(w, {"not determined", "do the scans overlap", "did not converge in"});
-    });
-  }
-  if (rival)
-    lines.warnings.push_back(
-        "ambiguous: ICP from another candidate pose fits the model as well (" +
-        Fixed(100 * seen[*rival].AgreeShare(), 1) + "% on it against " +
-        Fixed(100 * seen[chosen].AgreeShare(), 1) + "%), " +
-        Fixed(RotationErrorDegrees(fits[*rival].target_from_source, fine.target_from_source), 1) +
-        "° and " +
-        Fixed(TranslationError(fits[*rival].target_from_source, fine.target_from_source), 2) +
-        " m from it (a symmetric model?)");
+  const PairRegistration lines = AnswerLineDoubts(coarse, chosen, rival, fits, seen, fine, out);
   return Refined(lines, std::move(fine));
 }
 
