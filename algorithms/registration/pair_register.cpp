@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "algorithms/registration/line_registration.hpp"
+#include "algorithms/registration/model_sampling.hpp"
 
 namespace asbuilt {
 namespace {
@@ -93,6 +94,15 @@ Result<PairRegistration> RegisterSides(const SideLines& source, const SideLines&
   refine.initial = matching.target_from_source;
   ASBUILT_ASSIGN_OR_RETURN(PairRegistration r, RegisterLines(source.lines.lines, target.lines.lines,
                                                              out.matches, refine));
+  // A fit of the matched lines that turns beyond the prior is no refinement of the matching's
+  // pose (a wrong match among three perpendicular lines flips the monument's by a half turn).
+  if (prior &&
+      RotationErrorDegrees(r.target_from_source, *prior) > matching_options.prior_degrees) {
+    r.target_from_source = matching.target_from_source;
+    r.warnings.push_back(
+        "the line fit of the matches turns beyond the prior: the matching's pose "
+        "kept (a wrong match?)");
+  }
   r.overlap = out.source_lines ? double(out.matches.size()) / double(out.source_lines) : 0;
   r.warnings.insert(r.warnings.begin(), matching.warnings.begin(), matching.warnings.end());
   out.stages.push_back(
@@ -135,6 +145,36 @@ bool Mentions(const std::string& warning, std::initializer_list<std::string_view
                      [&](std::string_view w) { return warning.find(w) != std::string::npos; });
 }
 
+// The candidate check's doubt of a pose: more of the samples than check.max_conflicts lie in
+// front of what the other scanner saw.
+std::string ConflictWarning(double share, const PairRegisterOptions& o) {
+  return "conflicts: under the pose " + Fixed(100 * share, 1) +
+         "% of the tested samples lie in front of what the other scanner saw (more than " +
+         Fixed(100 * o.check.max_conflicts, 1) + "%): a wrong pose?";
+}
+
+// ICP from the archive's poses (method icp), then the visibility test of the candidate check on
+// its result: ICP alone cannot see a local minimum that fits as tightly as the truth (two hall
+// stations started 0.3 m apart along the hall converge 0.34 m off at overlap 0.45: the floor,
+// walls and ceiling fit, the columns do not correspond), but the samples of one scan then lie in
+// front of what the other saw through the gaps between the columns.
+Result<PairRegistration> ByIcp(const TileStore& store, const ScanInfo& source,
+                               const ScanInfo& target, const RigidTransform& initial,
+                               const PairRegisterOptions& o, PairOutcome& out) {
+  ScanIcpOptions icp = o.icp;
+  icp.memory_bytes = std::min(icp.memory_bytes, o.memory_bytes);
+  ASBUILT_ASSIGN_OR_RETURN(const IcpSamples samples, SampleScansForIcp(store, source, target, icp));
+  PairRegistration r = RegisterPointToPlane(samples.source, samples.target, initial, icp.icp);
+  const Visibility seen =
+      CheckVisibility(samples.source, samples.target, r.target_from_source, o.check);
+  out.stages.push_back("icp from the archive's poses: " + std::to_string(r.iterations) +
+                       " iterations, overlap " + Fixed(r.overlap, 2) + ", conflicts " +
+                       Fixed(100 * seen.ConflictShare(), 1) + "%");
+  if (seen.ConflictShare() > o.check.max_conflicts)
+    r.warnings.push_back(ConflictWarning(seen.ConflictShare(), o));
+  return r;
+}
+
 // The ICP refinement from each of the line matching's distinct poses, the points choosing
 // (candidate_check.hpp). The matching's doubt whether another pose fits as well is answered by
 // the points now: its "ambiguous line matches" goes, and a rival as good after ICP makes the
@@ -171,11 +211,7 @@ Result<PairRegistration> RefineCandidates(const TileStore& store, const ScanInfo
   const PairRegistration& fine = check.results[check.chosen];
   const double conflicts = check.visibility[check.chosen].ConflictShare();
   if (conflicts > o.check.max_conflicts)
-    lines.warnings.push_back("conflicts: under the best pose " + Fixed(100 * conflicts, 1) +
-                             "% of the tested samples lie in front of what the other scanner "
-                             "saw (more than " +
-                             Fixed(100 * o.check.max_conflicts, 1) +
-                             "%): a wrong pose? ambiguous (is the prior too wide?)");
+    lines.warnings.push_back(ConflictWarning(conflicts, o) + " ambiguous (is the prior too wide?)");
   // The lines' doubts about what lines cannot see — a slide along parallel lines (whose virtual
   // segments then slide without converging), few lines in common — are answered where the points
   // fix the pose: ICP without doubts of its own, and few conflicts.
@@ -320,10 +356,134 @@ double Area(std::span<const Vec3> v, std::span<const std::array<std::uint32_t, 3
   return area;
 }
 
-// ICP of the scan's sample against points sampled on the model's triangles, from `coarse`.
+// ICP's overlap (the share of the scan's samples with a correspondence) says how much of the scan
+// is model — a monument station is mostly ground — not how well the model is fitted: its low
+// overlap is replaced by the share of the samples where the model lies that lie on it, and the
+// samples behind the model (the scanner saw through it) are conflicts (model_view.hpp).
+void JudgeAgainstModel(const ScanCloud& model, const ScanCloud& scan, const PairRegisterOptions& o,
+                       PairRegistration& fine) {
+  const ModelAgreement seen = AgreementOf(model, scan, fine.target_from_source, o.model_view);
+  std::erase_if(fine.warnings, [](const std::string& w) { return Mentions(w, {"low overlap"}); });
+  fine.overlap = seen.AgreeShare();
+  if (seen.in_view < o.icp.icp.min_correspondences)
+    fine.warnings.push_back("no overlap: " + std::to_string(seen.in_view) +
+                            " of the scan's samples lie where the model is seen from the pose");
+  else if (fine.overlap < o.model_low_overlap)
+    fine.warnings.push_back("low overlap: " + Fixed(100 * fine.overlap, 1) + "% of the " +
+                            std::to_string(seen.in_view) +
+                            " scan samples where the model lies are on it (below " +
+                            Fixed(100 * o.model_low_overlap, 0) + "%)");
+  if (seen.in_view >= o.icp.icp.min_correspondences && seen.BehindShare() > o.check.max_conflicts)
+    fine.warnings.push_back(
+        "conflicts: " + Fixed(100 * seen.BehindShare(), 1) + "% of the scan samples where the " +
+        "model lies are behind it (the scanner saw through the model; more than " +
+        Fixed(100 * o.check.max_conflicts, 1) +
+        "%): a wrong pose, or parts of the model not built?");
+}
+
+// The model's normals (their windings') turned to face a scanner at `eye`: a scan's normals face
+// its scanner, and ICP compares them signed.
+void TurnTo(const std::vector<Vec3f>& normals, const Vec3& eye, ScanCloud& model) {
+  for (std::size_t k = 0; k < model.points.size(); ++k) {
+    const auto& p = model.points[k];
+    const auto& n = normals[k];
+    const bool away = n[0] * (eye[0] - p[0]) + n[1] * (eye[1] - p[1]) + n[2] * (eye[2] - p[2]) < 0;
+    model.normals[k] = away ? Vec3f{-n[0], -n[1], -n[2]} : n;
+  }
+}
+
+// Which ICP result against the model to keep: the fewest scan samples behind the model (the
+// scanner saw through it), within check.tie_conflicts the most on it; a distinct pose as free of
+// conflicts with `ambiguity_ratio` of the agreement is a rival (a symmetric model: the
+// monument's four sides fit a quarter turn as well).
+std::pair<std::size_t, std::optional<std::size_t>> ChooseModelFit(
+    const std::vector<PairRegistration>& fits, const std::vector<ModelAgreement>& seen,
+    const CandidateCheckOptions& c, double low_overlap, double ambiguity_ratio) {
+  // A fit with little of the scan on the model has few conflicts for want of samples: fits with
+  // `low_overlap` of their samples on the model go first.
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < fits.size(); ++k) {
+    const bool full = seen[k].AgreeShare() >= low_overlap;
+    if (full != (seen[best].AgreeShare() >= low_overlap)) {
+      if (full) best = k;
+      continue;
+    }
+    const double d = seen[k].BehindShare() - seen[best].BehindShare();
+    if (d < -c.tie_conflicts ||
+        (std::abs(d) <= c.tie_conflicts && seen[k].AgreeShare() > seen[best].AgreeShare()))
+      best = k;
+  }
+  std::optional<std::size_t> rival;
+  for (std::size_t k = 0; k < fits.size(); ++k) {
+    if (k == best) continue;
+    const bool distinct =
+        RotationErrorDegrees(fits[k].target_from_source, fits[best].target_from_source) >
+            c.distinct_degrees ||
+        TranslationError(fits[k].target_from_source, fits[best].target_from_source) >
+            c.distinct_metres;
+    if (distinct && seen[k].BehindShare() <= seen[best].BehindShare() + c.tie_conflicts &&
+        seen[k].AgreeShare() >= ambiguity_ratio * seen[best].AgreeShare() &&
+        (!rival || seen[k].AgreeShare() > seen[*rival].AgreeShare()))
+      rival = k;
+  }
+  return {best, rival};
+}
+
+// Points on the model's triangles at the scan's voxel, coarsened until they fit the target bound.
+ScanCloud ModelCloud(const ModelTarget& model, const PairRegisterOptions& o) {
+  const double area = Area(model.vertices, model.triangles);
+  double spacing = std::max(o.icp.voxel, 1e-3);
+  while (area / (spacing * spacing) > double(o.icp.target_points))
+    spacing *= 2;
+  return SampleTriangles(model.vertices, model.triangles, spacing, o.icp.target_points);
+}
+
+// The lines' warnings once the rays have chosen among ICP's fits from their candidates (starts:
+// the lines' fit, then the matching's candidates, its best first), as RefineCandidates treats
+// them for two scans.
+PairRegistration AnswerLineDoubts(const PairRegistration& coarse, std::size_t chosen,
+                                  std::optional<std::size_t> rival,
+                                  const std::vector<PairRegistration>& fits,
+                                  const std::vector<ModelAgreement>& seen,
+                                  const PairRegistration& fine, PairOutcome& out) {
+  PairRegistration lines = coarse;
+  std::erase_if(lines.warnings,
+                [](const std::string& w) { return Mentions(w, {"ambiguous line matches"}); });
+  if (chosen > 1) {
+    const LineCandidate& won = out.line_candidates[chosen - 1];
+    out.stages.push_back("the rays chose candidate " + std::to_string(chosen - 1) +
+                         " over the lines' best");
+    out.matches = won.matches;
+    lines.target_from_source = won.target_from_source;
+    lines.residuals.clear();
+    std::erase_if(lines.warnings, [](const std::string& w) {
+      return Mentions(w, {"wrong match", "not determined"});
+    });
+  }
+  if (FlagsOf(fine).empty())
+    std::erase_if(lines.warnings, [](const std::string& w) {
+      return Mentions(w, {"not determined", "do the scans overlap", "did not converge in"});
+    });
+  if (rival)
+    lines.warnings.push_back(
+        "ambiguous: ICP from another candidate pose fits the model as well (" +
+        Fixed(100 * seen[*rival].AgreeShare(), 1) + "% on it against " +
+        Fixed(100 * seen[chosen].AgreeShare(), 1) + "%), " +
+        Fixed(RotationErrorDegrees(fits[*rival].target_from_source, fine.target_from_source), 1) +
+        "° and " +
+        Fixed(TranslationError(fits[*rival].target_from_source, fine.target_from_source), 2) +
+        " m from it (a symmetric model?)");
+  return lines;
+}
+
+// ICP of the scan's sample against points sampled on the model's triangles, from `coarse` and,
+// after lines, from each of the line matching's distinct poses, the rays choosing (as
+// RefineCandidates does for two scans): the lines' "ambiguous line matches" is answered by the
+// points, and where ICP fixes the pose without doubts, so are their "not determined" and "did not
+// converge".
 Result<PairRegistration> RefineToModel(const TileStore& store, const ScanInfo& source,
                                        const ModelTarget& model, const PairRegistration& coarse,
-                                       bool refine_distance, const PairRegisterOptions& o,
+                                       bool after_lines, const PairRegisterOptions& o,
                                        PairOutcome& out) {
   if (model.triangles.empty()) {
     out.stages.push_back("no ICP refinement: the model has no triangles");
@@ -333,33 +493,39 @@ Result<PairRegistration> RefineToModel(const TileStore& store, const ScanInfo& s
   sampling.voxel = o.icp.voxel;
   sampling.max_points = o.icp.source_samples;
   ASBUILT_ASSIGN_OR_RETURN(const ScanCloud scan_cloud, SampleScan(store, source, sampling));
-  // The model's spacing: the scan's voxel, coarsened until the samples fit the target bound.
-  const double area = Area(model.vertices, model.triangles);
-  double spacing = std::max(o.icp.voxel, 1e-3);
-  while (area / (spacing * spacing) > double(o.icp.target_points))
-    spacing *= 2;
-  ScanCloud model_cloud =
-      SampleTriangles(model.vertices, model.triangles, spacing, o.icp.target_points);
-  // A scan's normals face its scanner, ICP compares them signed: the model's are turned to face
-  // the scanner where the coarse pose puts it.
-  const Vec3& eye = coarse.target_from_source.translation;
-  for (std::size_t k = 0; k < model_cloud.points.size(); ++k) {
-    const auto& p = model_cloud.points[k];
-    auto& n = model_cloud.normals[k];
-    if (n[0] * (eye[0] - p[0]) + n[1] * (eye[1] - p[1]) + n[2] * (eye[2] - p[2]) < 0)
-      n = {-n[0], -n[1], -n[2]};
-  }
+  ScanCloud model_cloud = ModelCloud(model, o);
+  const std::vector<Vec3f> normals = model_cloud.normals;
   IcpOptions icp = o.icp.icp;
-  if (refine_distance) icp.max_distance_start = std::min(icp.max_distance_start, o.refine_distance);
-  icp.max_point_gap = std::max(icp.max_point_gap, 2 * spacing);
-  PairRegistration fine =
-      RegisterPointToPlane(scan_cloud, model_cloud, coarse.target_from_source, icp);
+  if (after_lines) icp.max_distance_start = std::min(icp.max_distance_start, o.refine_distance);
+  icp.max_point_gap = std::max(icp.max_point_gap, 2 * model_cloud.voxel);
+  std::vector<RigidTransform> starts{coarse.target_from_source};
+  if (after_lines)
+    for (const LineCandidate& c : out.line_candidates)
+      starts.push_back(c.target_from_source);
+  std::vector<PairRegistration> fits;
+  std::vector<ModelAgreement> seen;
+  std::string summary;
+  for (const RigidTransform& start : starts) {
+    TurnTo(normals, start.translation, model_cloud);
+    fits.push_back(RegisterPointToPlane(scan_cloud, model_cloud, start, icp));
+    seen.push_back(
+        AgreementOf(model_cloud, scan_cloud, fits.back().target_from_source, o.model_view));
+    summary += (summary.empty() ? "" : ", ") + Fixed(100 * seen.back().AgreeShare(), 1) +
+               "% on / " + Fixed(100 * seen.back().BehindShare(), 1) + "% behind";
+  }
+  const auto [chosen, rival] =
+      ChooseModelFit(fits, seen, o.check, o.model_low_overlap, o.model_ambiguity_ratio);
+  PairRegistration fine = fits[chosen];
+  JudgeAgainstModel(model_cloud, scan_cloud, o, fine);
   out.stages.push_back("icp against " + std::to_string(model_cloud.points.size()) +
-                       " points on the model (" + Fixed(1e3 * spacing, 0) +
-                       " mm apart): " + std::to_string(fine.iterations) + " iterations, overlap " +
-                       Fixed(fine.overlap, 2));
-  if (!refine_distance) return fine;
-  return Refined(coarse, std::move(fine));
+                       " points on the model (" + Fixed(1e3 * model_cloud.voxel, 0) +
+                       " mm apart) from " + std::to_string(starts.size()) + " start(s) (" +
+                       summary + "), the best: " + std::to_string(fine.iterations) +
+                       " iterations, " + Fixed(100 * fine.overlap, 1) +
+                       "% of the scan's samples where the model lies on it");
+  if (!after_lines) return fine;
+  const PairRegistration lines = AnswerLineDoubts(coarse, chosen, rival, fits, seen, fine, out);
+  return Refined(lines, std::move(fine));
 }
 
 }  // namespace
@@ -390,10 +556,17 @@ std::vector<std::string> FlagsOf(const PairRegistration& r) {
   // The words the stages' doubtful warnings carry (icp.hpp, line_matching.hpp,
   // line_registration.hpp, target_registration.hpp, global_alignment.hpp); a note such as "the
   // matching stopped at its cap" is not a doubt about the pose.
-  static constexpr std::string_view kDoubts[] = {
-      "low overlap",   "no overlap",     "degenerate",           "ambiguous",
-      "wrong match",   "not determined", "do the scans overlap", "did not converge",
-      "not converged", "found no pose"};
+  static constexpr std::string_view kDoubts[] = {"low overlap",
+                                                 "no overlap",
+                                                 "degenerate",
+                                                 "ambiguous",
+                                                 "wrong match",
+                                                 "not determined",
+                                                 "do the scans overlap",
+                                                 "did not converge",
+                                                 "not converged",
+                                                 "found no pose",
+                                                 "conflicts:"};
   std::vector<std::string> flags;
   if (!r.converged) flags.push_back("not converged");
   for (const std::string& w : r.warnings)
@@ -430,15 +603,9 @@ Result<PairOutcome> RegisterScanPair(const TileStore& store, const ScanInfo& sou
       options.use_prior && !unposed ? std::optional<RigidTransform>(guess) : std::nullopt;
   Result<PairRegistration> r = Status::Internal("no method ran");
   switch (options.method) {
-    case PairMethod::kIcp: {
-      ScanIcpOptions icp = options.icp;
-      icp.memory_bytes = std::min(icp.memory_bytes, options.memory_bytes);
-      r = RegisterScansIcp(store, source, target, guess, icp);
-      if (r.ok())
-        out.stages.push_back("icp from the archive's poses: " + std::to_string(r->iterations) +
-                             " iterations, overlap " + Fixed(r->overlap, 2));
+    case PairMethod::kIcp:
+      r = ByIcp(store, source, target, guess, options, out);
       break;
-    }
     case PairMethod::kLines: {
       ASBUILT_ASSIGN_OR_RETURN(const SideLines* s, ScanLines(store, source, options, features));
       ASBUILT_ASSIGN_OR_RETURN(const SideLines* t, ScanLines(store, target, options, features));
@@ -513,40 +680,6 @@ Result<PairOutcome> RegisterScanToModel(const TileStore& store, const ScanInfo& 
   out.registration = std::move(*r);
   out.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return out;
-}
-
-ScanCloud SampleTriangles(std::span<const Vec3> vertices,
-                          std::span<const std::array<std::uint32_t, 3>> triangles, double spacing,
-                          std::size_t max_points) {
-  ScanCloud cloud;
-  cloud.voxel = spacing;
-  for (const auto& t : triangles) {
-    const Vec3 &a = vertices[t[0]], &b = vertices[t[1]], &c = vertices[t[2]];
-    const Vec3 u{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    Vec3 n{u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
-    const double norm = std::hypot(n[0], n[1], n[2]);
-    if (!(norm > 1e-12)) {
-      ++cloud.no_normal_skipped;
-      continue;
-    }
-    for (double& x : n)
-      x /= norm;
-    const double longest = std::max({std::hypot(u[0], u[1], u[2]), std::hypot(w[0], w[1], w[2]),
-                                     std::hypot(b[0] - c[0], b[1] - c[1], b[2] - c[2])});
-    // A barycentric lattice of n steps a side: points about `spacing` apart, inside the triangle.
-    const int steps = std::max(1, static_cast<int>(std::ceil(longest / spacing)));
-    for (int i = 0; i < steps; ++i)
-      for (int j = 0; i + j < steps; ++j) {
-        if (cloud.points.size() >= max_points) return cloud;
-        const double s = (i + 1.0 / 3) / steps, r = (j + 1.0 / 3) / steps;
-        cloud.points.push_back({static_cast<float>(a[0] + s * u[0] + r * w[0]),
-                                static_cast<float>(a[1] + s * u[1] + r * w[1]),
-                                static_cast<float>(a[2] + s * u[2] + r * w[2])});
-        cloud.normals.push_back(
-            {static_cast<float>(n[0]), static_cast<float>(n[1]), static_cast<float>(n[2])});
-      }
-  }
-  return cloud;
 }
 
 }  // namespace asbuilt
