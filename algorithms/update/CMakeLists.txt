@@ -11,6 +11,7 @@ add_library(asbuilt_update STATIC
   distance_layer.cpp
   model_remesh.cpp
   region_closing.cpp
+  region_extrusion.cpp
   mesh_output.cpp
   solid_boolean.cpp
   layered_update.cpp

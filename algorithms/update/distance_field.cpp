@@ -92,6 +92,7 @@ struct DistanceModel::Impl {
 
   void BuildNormals();
   double SignedFromHit(const P& p, std::size_t t, bool is_signed) const;
+  DistanceModel::Nearest NearestFromHit(const P& p, std::size_t t, bool is_signed) const;
 };
 
 void DistanceModel::Impl::BuildNormals() {
@@ -178,6 +179,35 @@ double DistanceModel::Impl::SignedFromHit(const P& p, std::size_t t, bool is_sig
                     : q.region == Region::kEdge ? m.edge_normal[t][q.index]
                                                 : m.vertex_normal[tri[q.index]];
   return Dot(offset, normal) < 0 ? -distance : distance;
+}
+
+DistanceModel::Nearest DistanceModel::Impl::NearestFromHit(const P& p, std::size_t t,
+                                                           bool is_signed) const {
+  const auto& tri = triangles[t];
+  const Closest q = ClosestOnTriangle(p, vertices[tri[0]], vertices[tri[1]], vertices[tri[2]]);
+  DistanceModel::Nearest out;
+  out.point = q.point;
+  const P offset = Sub(p, q.point);
+  out.distance = std::sqrt(Dot(offset, offset));
+  if (!is_signed) return out;
+  out.normal = Unit(q.region == Region::kFace   ? face_normal[t]
+                    : q.region == Region::kEdge ? edge_normal[t][q.index]
+                                                : vertex_normal[tri[q.index]]);
+  if (Dot(offset, out.normal) < 0) out.distance = -out.distance;
+  return out;
+}
+
+DistanceModel::Nearest DistanceModel::NearestPoint(const P& p) const {
+  const auto hit = impl_->tree.closest_point_and_primitive(Kernel::Point_3(p[0], p[1], p[2]));
+  return impl_->NearestFromHit(
+      p, static_cast<std::size_t>(hit.second - impl_->cgal_triangles.cbegin()), is_signed());
+}
+
+bool DistanceModel::Intersects(const P& a, const P& b, const P& c) const {
+  const Triangle t(Kernel::Point_3(a[0], a[1], a[2]), Kernel::Point_3(b[0], b[1], b[2]),
+                   Kernel::Point_3(c[0], c[1], c[2]));
+  if (t.is_degenerate()) return false;
+  return impl_->tree.do_intersect(t);
 }
 
 double DistanceModel::Distance(const P& p) const {

@@ -51,6 +51,19 @@ class DistanceModel {
   // Distance() of every point, in parallel on the calling TBB arena. REQUIRES: equal sizes.
   void Distances(std::span<const std::array<double, 3>> points, std::span<double> out) const;
 
+  // The nearest point q of the model to `point`, the (signed) distance and the unit
+  // angle-weighted pseudo-normal at q (face, edge or corner; zero for an unsigned model): the
+  // outward direction of the model where a point meets it (closing's extruded cover).
+  struct Nearest {
+    double distance = 0;
+    std::array<double, 3> point{}, normal{};
+  };
+  Nearest NearestPoint(const std::array<double, 3>& point) const;
+  // Whether the triangle (a, b, c) meets any of the model's triangles (CGAL's AABB do_intersect,
+  // floating-point: a check, not an exact predicate).
+  bool Intersects(const std::array<double, 3>& a, const std::array<double, 3>& b,
+                  const std::array<double, 3>& c) const;
+
  private:
   struct Impl;
   explicit DistanceModel(std::unique_ptr<Impl> impl);

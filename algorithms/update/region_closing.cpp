@@ -20,6 +20,7 @@
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <list>
@@ -31,6 +32,7 @@
 
 #include "algorithms/update/mesh_measures.hpp"
 #include "algorithms/update/mesh_validity.hpp"
+#include "algorithms/update/region_extrusion.hpp"
 #include "algorithms/vec3_eigen.hpp"
 
 namespace asbuilt {
@@ -462,8 +464,95 @@ TriangleMesh Encapsulate(const PatchAndBorder& in, const std::vector<V>& f,
 
 }  // namespace
 
+namespace {
+
+// G* wound outward, its counts and cover area (the last `cover` triangles), checked valid.
+Status Finish(TriangleMesh& g, std::size_t cover, CloseReport& report) {
+  if (SignedVolume(g) < 0)
+    for (auto& t : g.triangles)
+      std::swap(t[1], t[2]);
+  report.triangles = g.triangles.size();
+  report.vertices = g.vertices.size();
+  report.volume = SignedVolume(g);
+  report.cover_area = 0;
+  for (std::size_t t = g.triangles.size() - cover; t < g.triangles.size(); ++t) {
+    const auto& tri = g.triangles[t];
+    const V a = E(g.vertices[tri[0]]), b = E(g.vertices[tri[1]]), d = E(g.vertices[tri[2]]);
+    report.cover_area += (b - a).cross(d - a).norm() / 2;
+  }
+  ASBUILT_ASSIGN_OR_RETURN(const MeshValidityReport validity, CheckMeshValidity(g));
+  if (!validity.Valid())
+    return Status::BadInput(std::string("close: G* (criterion ") +
+                            std::to_string(report.criterion) +
+                            ", d = " + std::to_string(report.offset) +
+                            " m) is not a valid closed mesh: " + validity.Summary() +
+                            (validity.Of(MeshPathology::kSelfIntersections).count > 0
+                                 ? " (the strip or cover meets the patch: the patch is no height "
+                                   "field over its boundary's plane P, as where the border runs "
+                                   "over two faces of the model at an edge; give the model so "
+                                   "that the cover is extruded, or close the region in parts)"
+                                 : ""));
+  return Status::Ok();
+}
+
+// The seed's cover (§4.6.2, criterion 1 or 2) and strip (§4.6.3).
+Result<TriangleMesh> PlaneCover(const PatchAndBorder& in, const std::vector<V>& c,
+                                const Plane& plane, RegionSide side, CloseReport& report) {
+  ASBUILT_RETURN_IF_ERROR(CheckSides(in, plane, side, report.offset));
+  const std::vector<V> f =
+      CoverBorder(c, plane, report.criterion, report.offset, report.cover_distance);
+  ASBUILT_ASSIGN_OR_RETURN(const auto cover, CoverTriangles(f, plane));
+  TriangleMesh g = Encapsulate(in, f, cover);
+  ASBUILT_RETURN_IF_ERROR(Finish(g, cover.size(), report));
+  return g;
+}
+
+// The extruded cover (region_extrusion.hpp; departs from §4.6.2 where P folds): the candidate
+// directions in order, the first whose G* is valid and clear of the model.
+Result<TriangleMesh> ExtrudedCover(const PatchAndBorder& in, const Plane& plane, RegionSide side,
+                                   const DistanceModel& model, CloseReport& report) {
+  const ExtrusionInput input{in.patch, in.border, side, model, report.offset};
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<ExtrusionDirection> directions,
+                           ExtrusionDirections(input, A(plane.normal)));
+  report.criterion = 3;
+  std::string first_error;
+  for (const ExtrusionDirection& candidate : directions) {
+    ++report.extrusion_tries;
+    Result<TriangleMesh> g = [&]() -> Result<TriangleMesh> {
+      ASBUILT_ASSIGN_OR_RETURN(const Extrusion extrusion,
+                               ExtrudeBorder(input, candidate.direction));
+      Plane cap;
+      cap.normal = E(candidate.direction);
+      cap.point = E(extrusion.f.front());
+      cap.u = cap.normal.unitOrthogonal();
+      cap.v = cap.normal.cross(cap.u);
+      std::vector<V> f;
+      for (const Vec3& p : extrusion.f)
+        f.push_back(E(p));
+      ASBUILT_ASSIGN_OR_RETURN(const auto cover, CoverTriangles(f, cap));
+      ASBUILT_RETURN_IF_ERROR(CheckCapClear(model, extrusion.f, cover));
+      TriangleMesh mesh = Encapsulate(in, f, cover);
+      report.cover_distance = extrusion.max_length;
+      report.extrusion_min_length = extrusion.min_length;
+      ASBUILT_RETURN_IF_ERROR(Finish(mesh, cover.size(), report));
+      return mesh;
+    }();
+    if (g.ok()) {
+      report.extrusion_direction = candidate.direction;
+      report.extrusion_tilt_deg = candidate.tilt_deg;
+      return g;
+    }
+    if (first_error.empty()) first_error = g.status().message();
+  }
+  return Status::BadInput(
+      "close: no extrusion direction closes the region (" + std::to_string(report.extrusion_tries) +
+      " tried; along the mean model normal at the border: " + first_error + ")");
+}
+
+}  // namespace
+
 Result<ClosedRegion> CloseRegion(const TriangleMesh& patch, RegionSide side,
-                                 const CloseParams& params) {
+                                 const CloseParams& params, const DistanceModel* model) {
   if (!(params.epsilon >= 0) || !std::isfinite(params.offset) || !(params.offset_fraction > 0) ||
       !std::isfinite(params.offset_fraction))
     return Status::InvalidArgument("close: epsilon must be ≥ 0 and the offset fraction > 0");
@@ -492,37 +581,35 @@ Result<ClosedRegion> CloseRegion(const TriangleMesh& patch, RegionSide side,
   report.plane_point = A(plane.point);
   report.criterion = plane.rms < params.epsilon ? 1 : 2;
   report.offset = params.offset > 0 ? params.offset : params.offset_fraction * report.perimeter;
-  ASBUILT_RETURN_IF_ERROR(CheckSides(in, plane, side, report.offset));
-  const std::vector<V> f =
-      CoverBorder(c, plane, report.criterion, report.offset, report.cover_distance);
-  ASBUILT_ASSIGN_OR_RETURN(const auto cover, CoverTriangles(f, plane));
-
-  result.mesh = Encapsulate(in, f, cover);
-  TriangleMesh& g = result.mesh;
-  if (SignedVolume(g) < 0)
-    for (auto& t : g.triangles)
-      std::swap(t[1], t[2]);
-  report.triangles = g.triangles.size();
-  report.vertices = g.vertices.size();
-  report.volume = SignedVolume(g);
-  for (std::size_t t = g.triangles.size() - cover.size(); t < g.triangles.size(); ++t) {
-    const auto& tri = g.triangles[t];
-    const V a = E(g.vertices[tri[0]]), b = E(g.vertices[tri[1]]), d = E(g.vertices[tri[2]]);
-    report.cover_area += (b - a).cross(d - a).norm() / 2;
+  // A planar border keeps the seed's criterion 1; a border off its plane, or one whose plane
+  // cover fails, is extruded when the model is given (criterion 2 without it).
+  if (model == nullptr || report.criterion == 1) {
+    Result<TriangleMesh> g = PlaneCover(in, c, plane, side, report);
+    if (g.ok() || model == nullptr) {
+      if (!g.ok()) return g.status();
+      result.mesh = std::move(g).value();
+      return result;
+    }
+    report.plane_error = g.status().message();
   }
-  ASBUILT_ASSIGN_OR_RETURN(const MeshValidityReport validity, CheckMeshValidity(g));
-  if (!validity.Valid())
-    return Status::BadInput(std::string("close: G* (criterion ") +
-                            std::to_string(report.criterion) +
-                            ", d = " + std::to_string(report.offset) +
-                            " m) is not a valid closed mesh: " + validity.Summary() +
-                            (validity.Of(MeshPathology::kSelfIntersections).count > 0
-                                 ? " (the strip or cover meets the patch: the patch is no height "
-                                   "field over its boundary's plane P, as where the border runs "
-                                   "over two faces of the model at an edge; close the region in "
-                                   "parts split at that edge)"
-                                 : ""));
-  return result;
+  Result<TriangleMesh> extruded = ExtrudedCover(in, plane, side, *model, report);
+  if (extruded.ok()) {
+    result.mesh = std::move(extruded).value();
+    return result;
+  }
+  if (report.plane_error.empty()) {
+    // Criterion 2 where no extrusion closes the region (a scanned border whose projection folds
+    // along every direction tried): the seed's cover, if it closes.
+    report.criterion = 2;
+    Result<TriangleMesh> g = PlaneCover(in, c, plane, side, report);
+    if (g.ok()) {
+      report.plane_error = extruded.status().message();
+      result.mesh = std::move(g).value();
+      return result;
+    }
+    return Status::BadInput(extruded.status().message() + "; criterion 2: " + g.status().message());
+  }
+  return Status::BadInput(extruded.status().message() + "; criterion 1: " + report.plane_error);
 }
 
 }  // namespace asbuilt

@@ -33,6 +33,8 @@
 
 namespace asbuilt {
 
+class DistanceModel;  // distance_field.hpp
+
 // RegionSide (region_side.hpp): for kRemoved the cover goes outside the model, for kAdded inside.
 
 struct CloseParams {
@@ -66,13 +68,20 @@ struct CloseReport {
   std::vector<PatchLoop> loops;          // every opening before filling, longest first
   // The boundary C_i and the covering surface.
   std::uint64_t boundary_vertices = 0;
-  double perimeter = 0;       // metres
-  double plane_rms = 0;       // C_i's RMS distance to P, metres (compared with ε)
-  Vec3 plane_normal{};        // P's unit normal, pointing to the cover's side
-  Vec3 plane_point{};         // a point of P: C_i's centroid
-  int criterion = 0;          // 1 or 2 (§4.6.2)
-  double offset = 0;          // d, metres
-  double cover_distance = 0;  // how far from P the cover lies (criterion 1: d beyond C_i)
+  double perimeter = 0;  // metres
+  double plane_rms = 0;  // C_i's RMS distance to P, metres (compared with ε)
+  Vec3 plane_normal{};   // P's unit normal, pointing to the cover's side
+  Vec3 plane_point{};    // a point of P: C_i's centroid
+  int criterion = 0;     // 1 or 2 (§4.6.2), 3: extruded (region_extrusion.hpp, not the seed's)
+  double offset = 0;     // d, metres
+  double cover_distance = 0;  // how far from P the cover lies (criterion 1: d beyond C_i; 3: the
+                              // longest extrusion)
+  // Criterion 3: the direction taken (unit), its tilt from the mean model normal at the border,
+  // the directions tried, the shortest extrusion, and why the plane cover failed (if tried).
+  Vec3 extrusion_direction{};
+  double extrusion_tilt_deg = 0, extrusion_min_length = 0;
+  std::uint64_t extrusion_tries = 0;
+  std::string plane_error;
   // G*.
   std::uint64_t triangles = 0, vertices = 0;
   double volume = 0;      // signed volume of G*, positive
@@ -85,11 +94,15 @@ struct ClosedRegion {
   CloseReport report;
 };
 
-// G* of `patch`. kBadInput, naming what is wrong: an empty or degenerate patch (no triangle with
-// area, no interior vertex), a closed patch (no border), a boundary loop rank past the loops, a
-// boundary whose projection onto P crosses itself, a patch lying on the cover's own side (wound
-// toward the material or given the wrong side), a G* that is not valid (its pathologies named).
+// G* of `patch`. With `model` (M^S, closed), a border that is not planar (criterion 2) or whose
+// criterion 1 cover fails is closed by the extruded cover of region_extrusion.hpp instead
+// (criterion 3); without it, by the seed's criteria only. kBadInput, naming what is wrong: an empty
+// or degenerate patch (no triangle with area, no interior vertex), a closed patch (no border), a
+// boundary loop rank past the loops, a boundary whose projection onto P crosses itself, a patch
+// lying on the cover's own side (wound toward the material or given the wrong side), a G* that is
+// not valid (its pathologies named), no extrusion direction that closes it.
 Result<ClosedRegion> CloseRegion(const TriangleMesh& patch, RegionSide side,
-                                 const CloseParams& params = {});
+                                 const CloseParams& params = {},
+                                 const DistanceModel* model = nullptr);
 
 }  // namespace asbuilt

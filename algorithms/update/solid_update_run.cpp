@@ -184,7 +184,7 @@ Result<SolidUpdateOutcome> RunSolidUpdate(TileStore& store, const SolidUpdateRun
     const std::string name =
         "region " + std::to_string(patch.id) + " (" + std::string(RegionSideName(patch.side)) + ")";
     RegionOutcome outcome;
-    Result<ClosedRegion> closed = CloseRegion(patch.mesh, patch.side, run.close);
+    Result<ClosedRegion> closed = CloseRegion(patch.mesh, patch.side, run.close, tree.get());
     patch.mesh = {};  // the patch's counts stay
     outcome.patch = std::move(patch);
     if (!closed.ok()) {

@@ -52,6 +52,13 @@ nlohmann::json RegionJson(const RegionOutcome& r) {
                  {"triangles", r.closing.triangles},
                  {"volume_m3", r.closing.volume},
                  {"gaps_filled", r.closing.gaps_filled}};
+  if (r.closing.criterion == 3)
+    j["closed"]["extrusion"] = {{"direction", r.closing.extrusion_direction},
+                                {"tilt_deg", r.closing.extrusion_tilt_deg},
+                                {"tries", r.closing.extrusion_tries},
+                                {"longest_m", r.closing.cover_distance},
+                                {"shortest_m", r.closing.extrusion_min_length}};
+  if (!r.closing.plane_error.empty()) j["closed"]["plane_error"] = r.closing.plane_error;
   j["solid_faces"] = r.solid_faces;
   j["volume_changed_m3"] = r.change.volume;
   return j;
