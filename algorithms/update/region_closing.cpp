@@ -346,6 +346,15 @@ Result<std::vector<std::array<std::uint32_t, 3>>> CoverTriangles(const std::vect
     const auto& b = flat[(j + 1) % flat.size()];
     twice_area += a.x() * b.y() - b.x() * a.y();
   }
+  // Two border points projected onto one (a loop that wraps around the direction) would make a
+  // constraint from a vertex to itself, which CGAL does not survive.
+  if (cdt.number_of_vertices() != border.size())
+    return Status::BadInput(
+        "close: the boundary's projection onto the cover's plane touches "
+        "itself (" +
+        Count(border.size() - cdt.number_of_vertices(), "boundary vertices") +
+        " fall on others): the border folds over; name another boundary loop "
+        "or close a smaller region");
   for (std::size_t j = 0; j < handles.size(); ++j)
     cdt.insert_constraint(handles[j], handles[(j + 1) % handles.size()]);
   if (cdt.number_of_vertices() != border.size())

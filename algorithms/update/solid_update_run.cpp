@@ -103,6 +103,42 @@ Status WithStage(const Status& status, const std::string& stage) {
   return Status(status.code(), stage + ": " + status.message());
 }
 
+// No region changed the model (none segmented, none closed, none touching it): an error unless
+// `allow_empty` — a run that changes nothing is most often a wrong threshold, box or registration,
+// and a script must not take an unchanged H for an update; a repeated survey that finds no change
+// asks for it with allow_empty and gets H = S (and its layers as they are).
+Result<SolidUpdateOutcome> NothingApplied(const SolidUpdateRun& run, const TriangleMesh& model,
+                                          std::vector<Layer> layers, SolidUpdateOutcome& out) {
+  if (!run.allow_empty) {
+    std::string why = out.regions.empty() ? "no region was segmented (no |K| component over the "
+                                            "threshold, or none with enough vertices)"
+                                          : "";
+    for (const RegionOutcome& r : out.regions)
+      why += (why.empty() ? "" : "; ") + std::string("region ") + std::to_string(r.patch.id) +
+             ": " + (r.error.empty() ? "not applied" : r.error);
+    return Status::BadInput(
+        "update-solid: no region was applied, H would be the model unchanged (" + why +
+        ") — pass --allow-empty to write it anyway");
+  }
+  out.h.mesh = model;
+  out.h.volume_before = out.h.volume_after = SignedVolume(model);
+  ASBUILT_ASSIGN_OR_RETURN(out.h.report, CheckMeshValidity(model));
+  if (!layers.empty()) {
+    LayeredUpdate layered;
+    for (Layer& layer : layers) {
+      SolidUpdate same;
+      same.volume_before = same.volume_after = SignedVolume(layer.mesh);
+      ASBUILT_ASSIGN_OR_RETURN(same.report, CheckMeshValidity(layer.mesh));
+      same.mesh = std::move(layer.mesh);
+      layered.volume_before += same.volume_before;
+      layered.volume_after += same.volume_after;
+      layered.layers.push_back(std::move(same));
+    }
+    out.layered = std::move(layered);
+  }
+  return std::move(out);
+}
+
 }  // namespace
 
 Result<SolidUpdateOutcome> RunSolidUpdate(TileStore& store, const SolidUpdateRun& run) {
@@ -161,6 +197,10 @@ Result<SolidUpdateOutcome> RunSolidUpdate(TileStore& store, const SolidUpdateRun
   out.sector_triangles = sector.mesh.triangles.size();
   ASBUILT_RETURN_IF_ERROR(CheckOverlap(sector, run));
   Result<Segmentation> segmented = SegmentSector(sector, run.segment);
+  // A threshold that finds no component over it is "no change" when that is allowed.
+  if (!segmented.ok() && run.allow_empty && run.segment.seed_cells.empty() &&
+      segmented.status().code() == StatusCode::kBadInput)
+    return NothingApplied(run, model.mesh, std::move(layers), out);
   if (!segmented.ok()) return WithStage(segmented.status(), "segment");
   out.dropped_components = segmented->dropped_components;
   out.overlapping_vertices = segmented->overlapping;
@@ -205,10 +245,7 @@ Result<SolidUpdateOutcome> RunSolidUpdate(TileStore& store, const SolidUpdateRun
     if (!solid.ok()) return WithStage(solid.status(), "mesh to solid, " + regions[i].name);
     out.regions[applied[i]].solid_faces = solid->faces;
   }
-  if (regions.empty())
-    return Status::BadInput("no region could be closed: " + (out.regions.empty()
-                                                                 ? std::string("none was segmented")
-                                                                 : out.regions.front().error));
+  if (regions.empty()) return NothingApplied(run, model.mesh, std::move(layers), out);
 
   clock.Start("8 boolean");
   // Regions left out when asked to are those the Boolean's own check finds untouched.
@@ -217,12 +254,15 @@ Result<SolidUpdateOutcome> RunSolidUpdate(TileStore& store, const SolidUpdateRun
   Result<SolidUpdate> h = UpdateSolid(model.mesh, regions, boolean);
   if (!h.ok()) return WithStage(h.status(), "boolean");
   out.h = std::move(h).value();
+  bool any_touched = false;
   for (std::size_t i = 0; i < regions.size() && i < out.h.regions.size(); ++i) {
     RegionOutcome& outcome = out.regions[applied[i]];
     outcome.change = out.h.regions[i];
+    any_touched = any_touched || outcome.change.touched;
     if (!outcome.change.touched)
       outcome.error = "boolean: it does not touch the model (or changes no volume): left out";
   }
+  if (!any_touched) return NothingApplied(run, model.mesh, std::move(layers), out);
   if (!layers.empty()) {
     clock.Start("8 layers");
     Result<LayeredUpdate> layered = UpdateLayers(layers, regions, boolean);

@@ -46,6 +46,9 @@ struct SolidUpdateRun {
   // A region that cannot be closed, or that does not touch the model, is an error unless this is
   // set; it is then left out and reported with its reason (RegionOutcome::error).
   bool skip_failed_regions = false;
+  // A run that applies no region (none segmented, closed or touching the model) is an error
+  // unless this is set; then H is the model unchanged (a survey that finds no change).
+  bool allow_empty = false;
   // A sector none of whose vertices lies within this of the model does not overlap it.
   double overlap_distance = 0.5;
   std::uint64_t memory_bytes = 1ull << 30;
@@ -84,8 +87,9 @@ struct SolidUpdateOutcome {
 
 // The update. REQUIRES: `store` writable. kBadInput naming the model (or layer) when it is not a
 // valid solid, the scans when the sector does not overlap the model, the region that cannot be
-// closed or joined, and the stages' own errors (each naming its stage); kCancelled when cancelled
-// (the committed layer tiles stay: a rerun resumes them).
+// closed or joined, no region applied at all (unless allow_empty), and the stages' own errors (each
+// naming its stage); kCancelled when cancelled (the committed layer tiles stay: a rerun resumes
+// them).
 Result<SolidUpdateOutcome> RunSolidUpdate(TileStore& store, const SolidUpdateRun& run);
 
 }  // namespace asbuilt

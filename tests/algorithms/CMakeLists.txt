@@ -34,7 +34,7 @@ asbuilt_test(asbuilt_update_tests
   SOURCES update/mesh_validity_test.cpp update/mesh_solid_test.cpp update/mesh_input_test.cpp
     update/mesh_measures_test.cpp update/distance_field_test.cpp
     update/distance_layer_test.cpp update/distance_sign_test.cpp update/model_remesh_test.cpp
-    update/region_closing_test.cpp update/solid_boolean_test.cpp update/layered_update_test.cpp
+    update/region_closing_test.cpp update/region_extrusion_test.cpp update/solid_boolean_test.cpp update/layered_update_test.cpp
     update/discrete_contour_test.cpp update/segment_monument_test.cpp
   LIBS asbuilt_update asbuilt_model_solids asbuilt_testkit asbuilt_simulator CGAL::CGAL)
 # The segmentation test drives `asbuilt simulate`, `ingest`, `mesh` and `distance`.

@@ -1,4 +1,4 @@
-// `asbuilt close PATCH.off --side removed|added -o G.off [--epsilon M] [--offset M]
+// `asbuilt close PATCH.off --side removed|added -o G.off [--model S] [--epsilon M] [--offset M]
 // [--boundary K] [--json]`: seed 001 §4.6's feature formation — an open patch of the sector's
 // mesh (a region of material removed or added) closed into a valid closed mesh G*
 // (algorithms/update/region_closing.hpp), with what was repaired in the patch counted.
@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "algorithms/update/distance_field.hpp"
 #include "algorithms/update/mesh_input.hpp"
 #include "algorithms/update/mesh_output.hpp"
 #include "algorithms/update/region_closing.hpp"
@@ -15,7 +16,7 @@ namespace asbuilt::cli {
 namespace {
 
 struct CloseCliOptions {
-  std::string input, output, side;
+  std::string input, output, side, model;
   CloseParams params;
   bool json = false;
 };
@@ -54,13 +55,28 @@ nlohmann::json ReportJson(const CloseCliOptions& o, const CloseReport& r) {
       {"cover_area", r.cover_area},
       {"triangles", r.triangles},
       {"vertices", r.vertices},
-      {"volume", r.volume}};
+      {"volume", r.volume},
+      {"extrusion",
+       {{"direction", r.extrusion_direction},
+        {"tilt_deg", r.extrusion_tilt_deg},
+        {"tries", r.extrusion_tries},
+        {"shortest", r.extrusion_min_length}}},
+      {"plane_error", r.plane_error}};
 }
 
 Status RunClose(CloseCliOptions o, const CommonOptions& common) {
   ASBUILT_ASSIGN_OR_RETURN(const RegionSide side, ParseRegionSide(o.side));
   ASBUILT_ASSIGN_OR_RETURN(const SolidMesh input, ReadSolidMesh(o.input));
-  Result<ClosedRegion> closed = CloseRegion(input.mesh, side, o.params);
+  std::unique_ptr<DistanceModel> model;
+  if (!o.model.empty()) {
+    ASBUILT_ASSIGN_OR_RETURN(const SolidMesh s, ReadSolidMesh(o.model));
+    ASBUILT_ASSIGN_OR_RETURN(model, DistanceModel::Build(s.mesh));
+    if (!model->is_signed())
+      return Status::BadInput(o.model + ": the model is not closed (" +
+                              std::to_string(model->unpaired_edges()) +
+                              " unpaired edges): the extruded cover needs its inside");
+  }
+  Result<ClosedRegion> closed = CloseRegion(input.mesh, side, o.params, model.get());
   if (!closed.ok())
     return Status(closed.status().code(), o.input + ": " + closed.status().message());
   const CloseReport& r = closed->report;
@@ -106,7 +122,8 @@ void AddCloseCommand(CLI::App& app, Invocation& invocation) {
   CLI::App* command = AddCommand(
       app, invocation, "close",
       "An open patch of removed or added material closed into a valid closed mesh G* (seed 001 "
-      "4.6: border, covering surface by criterion 1 or 2, encapsulation)",
+      "4.6: border, covering surface by criterion 1 or 2, or extruded with --model; "
+      "encapsulation)",
       [o, &invocation]() -> Status { return RunClose(*o, invocation.common); });
   command
       ->add_option("PATCH", o->input,
@@ -119,6 +136,9 @@ void AddCloseCommand(CLI::App& app, Invocation& invocation) {
                    "(outside; the cover inside)")
       ->required();
   command->add_option("-o,--output", o->output, "G*.off .obj .ply .stl")->required();
+  command->add_option("--model", o->model,
+                      "The model S (closed mesh or STEP): a border off its plane is then closed "
+                      "by the extruded cover (criterion 3), pushed through S's surface");
   command->add_option("--epsilon", o->params.epsilon,
                       "Border RMS distance to its plane below which criterion 1 applies, metres "
                       "(default 0.2)");

@@ -33,7 +33,7 @@ struct UpdateSolidCliOptions {
   CloseParams close;
   std::optional<double> remesh;
   double chordal = 1e-3, overlap = 0.5;
-  bool skip_failed = false, json = false;
+  bool skip_failed = false, allow_empty = false, json = false;
 };
 
 nlohmann::json RegionJson(const RegionOutcome& r) {
@@ -157,6 +157,7 @@ Status RunUpdateSolid(const UpdateSolidCliOptions& o, const CommonOptions& commo
   run.close = o.close;
   run.boolean.kernel = o.kernel == "epeck" ? BooleanKernel::kEpeck : BooleanKernel::kEpick;
   run.skip_failed_regions = o.skip_failed;
+  run.allow_empty = o.allow_empty;
   run.overlap_distance = o.overlap;
   run.memory_bytes = common.memory_bytes;
   const InterruptFlag interrupt;
@@ -232,6 +233,8 @@ void AddUpdateSolidCommand(CLI::App& app, Invocation& invocation) {
                       "A sector with no vertex within this of the model does not overlap it");
   command->add_flag("--skip-failed-regions", o->skip_failed,
                     "Leave out (and report) regions that cannot be closed, instead of failing");
+  command->add_flag("--allow-empty", o->allow_empty,
+                    "Write H = S when no region is applied (otherwise that is an error)");
   command->add_option("--regions-out", o->regions_out,
                       "Write each region's G* as DIR/region-N.off");
   command->add_option("-o,--output", o->output, "H: .step .stp .off .obj .ply .stl")->required();
