@@ -7,7 +7,9 @@
 // criterion 2, a copy of C_i moved by d along P's normal; either triangulated by CGAL's 2D
 // constrained Delaunay in P's frame, non-convex, C_i's edges its constraints) and encapsulation
 // (§4.6.3: the strip between C_i and F_i's border, vertex to vertex), wound outward and checked by
-// CheckMeshValidity.
+// CheckMeshValidity. Given the model M^S, a border off its plane (or whose criterion 1 cover
+// fails) is closed by the extruded cover instead (criterion 3, region_extrusion.hpp: where and
+// why it departs from §4.6.2), criterion 2 its fallback.
 //
 // The cover lies on the side away from the material the patch faces: for material removed (the
 // patch inside the model, K < 0) outside the model, for material added (outside, K > 0) inside it,

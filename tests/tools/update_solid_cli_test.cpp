@@ -49,25 +49,59 @@ TEST_F(UpdateSolidCli, UpdatesTheMonumentByItsDamageAndReportsEachRegion) {
   EXPECT_NEAR(report["volume_before"].get<double>(), 3888, 1e-6);
   std::ifstream in(dir_.Sub("t.json"));
   const auto truth = nlohmann::json::parse(in);
-  // Each region applied changed the volume of the true damage of its side nearest to it; one
-  // that could not be closed says why (the breach: its border runs over two faces).
+  // Each region applied changed the volume of the true damage it lies in (by the truth's boxes).
+  // The cavity and the ramp within 8 %; the breach, whose border runs over the façade and the
+  // terrace's top, is closed by the extruded cover (criterion 3) and removes only what one
+  // station sees of it: its left wall faces away from the scanner, so the cover sweeps up from
+  // the back wall's seen edge — never more than the truth, a third of it here.
   std::size_t applied = 0;
+  bool breach = false;
   for (const auto& r : report["regions"]) {
-    if (r.contains("error")) {
-      EXPECT_FALSE(r["error"].get<std::string>().empty());
-      continue;
-    }
+    ASSERT_FALSE(r.contains("error")) << r.dump();
     ++applied;
     const double changed = r["volume_changed_m3"].get<double>();
-    double nearest = 1e9;
-    for (const auto& d : truth["damage"])
-      if (d["kind"] == r["side"] &&
-          std::abs(d["volume_m3"].get<double>() - changed) < std::abs(nearest - changed))
-        nearest = d["volume_m3"].get<double>();
+    const auto& c = r["closed"]["border_centroid"];
+    const nlohmann::json* damage = nullptr;
+    for (const auto& d : truth["damage"]) {
+      const auto& lo = d["bbox"]["min"];
+      const auto& hi = d["bbox"]["max"];
+      bool inside = d["kind"] == r["side"];
+      for (int k = 0; k < 3; ++k)
+        inside = inside && c[k].get<double>() > lo[k].get<double>() - 0.5 &&
+                 c[k].get<double>() < hi[k].get<double>() + 0.5;
+      if (inside) damage = &d;
+    }
+    ASSERT_NE(damage, nullptr) << r.dump();
+    const double truth_volume = (*damage)["volume_m3"].get<double>();
+    if ((*damage)["name"] == "breach") {
+      breach = true;
+      EXPECT_EQ(r["closed"]["criterion"], 3) << r.dump();
+      EXPECT_LT(changed, 1.02 * truth_volume) << r.dump();
+      EXPECT_GT(changed, 0.25 * truth_volume) << r.dump();
+      continue;
+    }
     // One station at 720 × 360 sees each damage from afar: within 8 % here.
-    EXPECT_NEAR(changed, nearest, 0.08 * nearest) << r.dump();
+    EXPECT_NEAR(changed, truth_volume, 0.08 * truth_volume) << r.dump();
   }
-  EXPECT_GE(applied, 2u) << run.out;
+  EXPECT_EQ(applied, 3u) << run.out;
+  EXPECT_TRUE(breach) << run.out;
+}
+
+TEST_F(UpdateSolidCli, AnUpdateThatAppliesNoRegionIsAnErrorUnlessAllowed) {
+  // A threshold no |K| reaches: nothing is segmented, H would be S.
+  auto args = Args(dir_.Sub("s.off"), dir_.Sub("h.off"));
+  for (std::size_t i = 0; i + 1 < args.size(); ++i)
+    if (args[i] == "--threshold") args[i + 1] = "50";
+  const auto refused = Cli(args);
+  EXPECT_EQ(refused.exit_code, 2) << refused.err;
+  EXPECT_NE(refused.err.find("threshold"), std::string::npos) << refused.err;
+  args.push_back("--allow-empty");
+  const auto allowed = Cli(args);
+  ASSERT_EQ(allowed.exit_code, 0) << allowed.err;
+  const auto report = nlohmann::json::parse(allowed.out);
+  EXPECT_EQ(report["regions"].size(), 0u);
+  EXPECT_NEAR(report["volume_after"].get<double>(), 3888, 1e-6);
+  EXPECT_EQ(Cli({"check-solid", dir_.Sub("h.off")}).exit_code, 0);
 }
 
 TEST_F(UpdateSolidCli, ALayeredModelGivesClosedLayersThatAddUpToH) {

@@ -47,11 +47,10 @@ nlohmann::json RegionJson(const RegionOutcome& r) {
     j["error"] = r.error;
     return j;
   }
-  j["closed"] = {{"criterion", r.closing.criterion},
-                 {"offset", r.closing.offset},
-                 {"triangles", r.closing.triangles},
-                 {"volume_m3", r.closing.volume},
-                 {"gaps_filled", r.closing.gaps_filled}};
+  j["closed"] = {
+      {"criterion", r.closing.criterion},     {"offset", r.closing.offset},
+      {"triangles", r.closing.triangles},     {"volume_m3", r.closing.volume},
+      {"gaps_filled", r.closing.gaps_filled}, {"border_centroid", r.closing.plane_point}};
   if (r.closing.criterion == 3)
     j["closed"]["extrusion"] = {{"direction", r.closing.extrusion_direction},
                                 {"tilt_deg", r.closing.extrusion_tilt_deg},
