@@ -25,7 +25,9 @@
 #include <cmath>
 #include <list>
 #include <map>
+#include <numbers>
 #include <numeric>
+#include <optional>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -518,44 +520,111 @@ Result<TriangleMesh> PlaneCover(const PatchAndBorder& in, const std::vector<V>& 
 
 // The extruded cover (region_extrusion.hpp; departs from §4.6.2 where P folds): the candidate
 // directions in order, the first whose G* is valid and clear of the model.
+// G* by the extruded cover along one direction: the border pushed (ExtrudeBorder), the cap
+// triangulated and kept off the model, the strip, checked valid.
+Result<TriangleMesh> ExtrudeAlong(const PatchAndBorder& in, const ExtrusionInput& input,
+                                  const Vec3& direction, CloseReport& report) {
+  ASBUILT_ASSIGN_OR_RETURN(const Extrusion extrusion, ExtrudeBorder(input, direction));
+  Plane cap;
+  cap.normal = E(direction);
+  cap.point = E(extrusion.f.front());
+  cap.u = cap.normal.unitOrthogonal();
+  cap.v = cap.normal.cross(cap.u);
+  std::vector<V> f;
+  for (const Vec3& p : extrusion.f)
+    f.push_back(E(p));
+  ASBUILT_ASSIGN_OR_RETURN(const auto cover, CoverTriangles(f, cap));
+  ASBUILT_RETURN_IF_ERROR(CheckCapClear(input.model, extrusion.f, cover));
+  TriangleMesh mesh = Encapsulate(in, f, cover);
+  report.cover_distance = extrusion.max_length;
+  report.extrusion_min_length = extrusion.min_length;
+  ASBUILT_RETURN_IF_ERROR(Finish(mesh, cover.size(), report));
+  return mesh;
+}
+
+// The patch less its triangles at the border (a corner on it or one edge from it) that face
+// against `d` by 2° — mixed pixels at the bottom of a V, a fin the strip would cut through —
+// or nothing when there are none.
+std::optional<TriangleMesh> PeelAgainst(const PatchAndBorder& in, const V& d, double sense,
+                                        std::uint64_t& peeled) {
+  std::vector<char> near(in.patch.vertices.size(), 0);
+  for (std::uint32_t b : in.border)
+    near[b] = 2;
+  for (const auto& t : in.patch.triangles)
+    if (near[t[0]] == 2 || near[t[1]] == 2 || near[t[2]] == 2)
+      for (std::uint32_t k : t)
+        near[k] = std::max<char>(near[k], 1);
+  TriangleMesh out;
+  out.vertices = in.patch.vertices;
+  peeled = 0;
+  const double margin = std::sin(2.0 * std::numbers::pi / 180);
+  for (const auto& t : in.patch.triangles) {
+    const V a = E(in.patch.vertices[t[0]]);
+    const V n = (E(in.patch.vertices[t[1]]) - a).cross(E(in.patch.vertices[t[2]]) - a);
+    const bool sliver = near[t[0]] == 2 && near[t[1]] == 2 && near[t[2]] == 2;
+    if (sliver ||
+        ((near[t[0]] || near[t[1]] || near[t[2]]) && sense * n.dot(d) < margin * n.norm())) {
+      ++peeled;
+      continue;
+    }
+    out.triangles.push_back(t);
+  }
+  if (peeled == 0 || out.triangles.empty()) return std::nullopt;
+  return out;
+}
+
+// The extruded cover (region_extrusion.hpp; departs from §4.6.2 where P folds): the candidate
+// directions in order, the first whose G* is valid and clear of the model — along each, the patch
+// as it is, then less its border triangles facing against the direction (counted).
 Result<TriangleMesh> ExtrudedCover(const PatchAndBorder& in, const Plane& plane, RegionSide side,
-                                   const DistanceModel& model, CloseReport& report) {
+                                   const DistanceModel& model, const CloseParams& params,
+                                   CloseReport& report) {
   const ExtrusionInput input{in.patch, in.border, side, model, report.offset};
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<ExtrusionDirection> directions,
                            ExtrusionDirections(input, A(plane.normal)));
   report.criterion = 3;
   std::string first_error;
+  const double sense = side == RegionSide::kRemoved ? 1 : -1;
   for (const ExtrusionDirection& candidate : directions) {
     ++report.extrusion_tries;
-    Result<TriangleMesh> g = [&]() -> Result<TriangleMesh> {
-      ASBUILT_ASSIGN_OR_RETURN(const Extrusion extrusion,
-                               ExtrudeBorder(input, candidate.direction));
-      Plane cap;
-      cap.normal = E(candidate.direction);
-      cap.point = E(extrusion.f.front());
-      cap.u = cap.normal.unitOrthogonal();
-      cap.v = cap.normal.cross(cap.u);
-      std::vector<V> f;
-      for (const Vec3& p : extrusion.f)
-        f.push_back(E(p));
-      ASBUILT_ASSIGN_OR_RETURN(const auto cover, CoverTriangles(f, cap));
-      ASBUILT_RETURN_IF_ERROR(CheckCapClear(model, extrusion.f, cover));
-      TriangleMesh mesh = Encapsulate(in, f, cover);
-      report.cover_distance = extrusion.max_length;
-      report.extrusion_min_length = extrusion.min_length;
-      ASBUILT_RETURN_IF_ERROR(Finish(mesh, cover.size(), report));
-      return mesh;
-    }();
+    Result<TriangleMesh> g = ExtrudeAlong(in, input, candidate.direction, report);
+    // Up to three rounds: each drops the border triangles facing against the direction.
+    std::uint64_t peeled = 0;
+    PatchAndBorder current = in;
+    for (int round = 0; round < 3 && !g.ok(); ++round) {
+      std::uint64_t dropped = 0;
+      const auto less = PeelAgainst(current, E(candidate.direction), sense, dropped);
+      if (!less) break;
+      CloseParams again = params;
+      again.boundary_loop = 0;
+      CloseReport scratch;
+      Result<PatchAndBorder> repatched = RegularPatch(*less, again, scratch);
+      if (!repatched.ok()) break;
+      current = std::move(repatched).value();
+      peeled += dropped + scratch.triangles_dropped + scratch.degenerate_dropped;
+      const ExtrusionInput peeled_input{current.patch, current.border, side, model, report.offset};
+      Result<TriangleMesh> retry = ExtrudeAlong(current, peeled_input, candidate.direction, report);
+      if (retry.ok()) {
+        g = std::move(retry);
+        report.triangles_peeled = peeled;
+        report.gaps_filled += scratch.gaps_filled;
+        report.gap_triangles += scratch.gap_triangles;
+      }
+    }
     if (g.ok()) {
       report.extrusion_direction = candidate.direction;
       report.extrusion_tilt_deg = candidate.tilt_deg;
       return g;
     }
-    if (first_error.empty()) first_error = g.status().message();
+    if (first_error.empty()) {
+      char text[96];
+      std::snprintf(text, sizeof text, "the first, (%.3f, %.3f, %.3f): ", candidate.direction[0],
+                    candidate.direction[1], candidate.direction[2]);
+      first_error = text + g.status().message();
+    }
   }
-  return Status::BadInput(
-      "close: no extrusion direction closes the region (" + std::to_string(report.extrusion_tries) +
-      " tried; along the mean model normal at the border: " + first_error + ")");
+  return Status::BadInput("close: no extrusion direction closes the region (" +
+                          std::to_string(report.extrusion_tries) + " tried; " + first_error + ")");
 }
 
 }  // namespace
@@ -601,7 +670,7 @@ Result<ClosedRegion> CloseRegion(const TriangleMesh& patch, RegionSide side,
     }
     report.plane_error = g.status().message();
   }
-  Result<TriangleMesh> extruded = ExtrudedCover(in, plane, side, *model, report);
+  Result<TriangleMesh> extruded = ExtrudedCover(in, plane, side, *model, params, report);
   if (extruded.ok()) {
     result.mesh = std::move(extruded).value();
     return result;

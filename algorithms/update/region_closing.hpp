@@ -83,6 +83,7 @@ struct CloseReport {
   Vec3 extrusion_direction{};
   double extrusion_tilt_deg = 0, extrusion_min_length = 0;
   std::uint64_t extrusion_tries = 0;
+  std::uint64_t triangles_peeled = 0;  // border triangles facing against it, dropped
   std::string plane_error;
   // G*.
   std::uint64_t triangles = 0, vertices = 0;

@@ -60,6 +60,7 @@ nlohmann::json ReportJson(const CloseCliOptions& o, const CloseReport& r) {
        {{"direction", r.extrusion_direction},
         {"tilt_deg", r.extrusion_tilt_deg},
         {"tries", r.extrusion_tries},
+        {"triangles_peeled", r.triangles_peeled},
         {"shortest", r.extrusion_min_length}}},
       {"plane_error", r.plane_error}};
 }

@@ -55,6 +55,7 @@ nlohmann::json RegionJson(const RegionOutcome& r) {
     j["closed"]["extrusion"] = {{"direction", r.closing.extrusion_direction},
                                 {"tilt_deg", r.closing.extrusion_tilt_deg},
                                 {"tries", r.closing.extrusion_tries},
+                                {"triangles_peeled", r.closing.triangles_peeled},
                                 {"longest_m", r.closing.cover_distance},
                                 {"shortest_m", r.closing.extrusion_min_length}};
   if (!r.closing.plane_error.empty()) j["closed"]["plane_error"] = r.closing.plane_error;
