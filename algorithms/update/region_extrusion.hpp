@@ -23,7 +23,9 @@
 // area vector. They are ranked by the patch area that does not face along d (a patch that is a
 // height field along d cannot meet its own strip) and by the border length whose model normal
 // does not (going along d there would go into the material), then by the tilt; closing tries them
-// in that order and takes the first whose G* is valid and clear of the model.
+// in that order and takes the first whose G* is valid and clear of the model — along each, the
+// patch as it is, then (up to three rounds) less its border triangles facing against d and its
+// border slivers (mixed pixels at a V's apex), counted.
 //
 // Bounded: no c_j is pushed farther than the patch's own size (the diagonal of its bounding box);
 // the strip beyond the pushed loop and the cap must not meet the model (DistanceModel::Intersects),
