@@ -20,17 +20,21 @@
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <list>
 #include <map>
+#include <numbers>
 #include <numeric>
+#include <optional>
 #include <string>
 #include <tuple>
 #include <vector>
 
 #include "algorithms/update/mesh_measures.hpp"
 #include "algorithms/update/mesh_validity.hpp"
+#include "algorithms/update/region_extrusion.hpp"
 #include "algorithms/vec3_eigen.hpp"
 
 namespace asbuilt {
@@ -344,6 +348,15 @@ Result<std::vector<std::array<std::uint32_t, 3>>> CoverTriangles(const std::vect
     const auto& b = flat[(j + 1) % flat.size()];
     twice_area += a.x() * b.y() - b.x() * a.y();
   }
+  // Two border points projected onto one (a loop that wraps around the direction) would make a
+  // constraint from a vertex to itself, which CGAL does not survive.
+  if (cdt.number_of_vertices() != border.size())
+    return Status::BadInput(
+        "close: the boundary's projection onto the cover's plane touches "
+        "itself (" +
+        Count(border.size() - cdt.number_of_vertices(), "boundary vertices") +
+        " fall on others): the border folds over; name another boundary loop "
+        "or close a smaller region");
   for (std::size_t j = 0; j < handles.size(); ++j)
     cdt.insert_constraint(handles[j], handles[(j + 1) % handles.size()]);
   if (cdt.number_of_vertices() != border.size())
@@ -462,8 +475,162 @@ TriangleMesh Encapsulate(const PatchAndBorder& in, const std::vector<V>& f,
 
 }  // namespace
 
+namespace {
+
+// G* wound outward, its counts and cover area (the last `cover` triangles), checked valid.
+Status Finish(TriangleMesh& g, std::size_t cover, CloseReport& report) {
+  if (SignedVolume(g) < 0)
+    for (auto& t : g.triangles)
+      std::swap(t[1], t[2]);
+  report.triangles = g.triangles.size();
+  report.vertices = g.vertices.size();
+  report.volume = SignedVolume(g);
+  report.cover_area = 0;
+  for (std::size_t t = g.triangles.size() - cover; t < g.triangles.size(); ++t) {
+    const auto& tri = g.triangles[t];
+    const V a = E(g.vertices[tri[0]]), b = E(g.vertices[tri[1]]), d = E(g.vertices[tri[2]]);
+    report.cover_area += (b - a).cross(d - a).norm() / 2;
+  }
+  ASBUILT_ASSIGN_OR_RETURN(const MeshValidityReport validity, CheckMeshValidity(g));
+  if (!validity.Valid())
+    return Status::BadInput(std::string("close: G* (criterion ") +
+                            std::to_string(report.criterion) +
+                            ", d = " + std::to_string(report.offset) +
+                            " m) is not a valid closed mesh: " + validity.Summary() +
+                            (validity.Of(MeshPathology::kSelfIntersections).count > 0
+                                 ? " (the strip or cover meets the patch: the patch is no height "
+                                   "field over its boundary's plane P, as where the border runs "
+                                   "over two faces of the model at an edge; give the model so "
+                                   "that the cover is extruded, or close the region in parts)"
+                                 : ""));
+  return Status::Ok();
+}
+
+// The seed's cover (§4.6.2, criterion 1 or 2) and strip (§4.6.3).
+Result<TriangleMesh> PlaneCover(const PatchAndBorder& in, const std::vector<V>& c,
+                                const Plane& plane, RegionSide side, CloseReport& report) {
+  ASBUILT_RETURN_IF_ERROR(CheckSides(in, plane, side, report.offset));
+  const std::vector<V> f =
+      CoverBorder(c, plane, report.criterion, report.offset, report.cover_distance);
+  ASBUILT_ASSIGN_OR_RETURN(const auto cover, CoverTriangles(f, plane));
+  TriangleMesh g = Encapsulate(in, f, cover);
+  ASBUILT_RETURN_IF_ERROR(Finish(g, cover.size(), report));
+  return g;
+}
+
+// The extruded cover (region_extrusion.hpp; departs from §4.6.2 where P folds): the candidate
+// directions in order, the first whose G* is valid and clear of the model.
+// G* by the extruded cover along one direction: the border pushed (ExtrudeBorder), the cap
+// triangulated and kept off the model, the strip, checked valid.
+Result<TriangleMesh> ExtrudeAlong(const PatchAndBorder& in, const ExtrusionInput& input,
+                                  const Vec3& direction, CloseReport& report) {
+  ASBUILT_ASSIGN_OR_RETURN(const Extrusion extrusion, ExtrudeBorder(input, direction));
+  Plane cap;
+  cap.normal = E(direction);
+  cap.point = E(extrusion.f.front());
+  cap.u = cap.normal.unitOrthogonal();
+  cap.v = cap.normal.cross(cap.u);
+  std::vector<V> f;
+  for (const Vec3& p : extrusion.f)
+    f.push_back(E(p));
+  ASBUILT_ASSIGN_OR_RETURN(const auto cover, CoverTriangles(f, cap));
+  ASBUILT_RETURN_IF_ERROR(CheckCapClear(input.model, extrusion.f, cover));
+  TriangleMesh mesh = Encapsulate(in, f, cover);
+  report.cover_distance = extrusion.max_length;
+  report.extrusion_min_length = extrusion.min_length;
+  ASBUILT_RETURN_IF_ERROR(Finish(mesh, cover.size(), report));
+  return mesh;
+}
+
+// The patch less its triangles at the border (a corner on it or one edge from it) that face
+// against `d` by 2° — mixed pixels at the bottom of a V, a fin the strip would cut through —
+// or nothing when there are none.
+std::optional<TriangleMesh> PeelAgainst(const PatchAndBorder& in, const V& d, double sense,
+                                        std::uint64_t& peeled) {
+  std::vector<char> near(in.patch.vertices.size(), 0);
+  for (std::uint32_t b : in.border)
+    near[b] = 2;
+  for (const auto& t : in.patch.triangles)
+    if (near[t[0]] == 2 || near[t[1]] == 2 || near[t[2]] == 2)
+      for (std::uint32_t k : t)
+        near[k] = std::max<char>(near[k], 1);
+  TriangleMesh out;
+  out.vertices = in.patch.vertices;
+  peeled = 0;
+  const double margin = std::sin(2.0 * std::numbers::pi / 180);
+  for (const auto& t : in.patch.triangles) {
+    const V a = E(in.patch.vertices[t[0]]);
+    const V n = (E(in.patch.vertices[t[1]]) - a).cross(E(in.patch.vertices[t[2]]) - a);
+    const bool sliver = near[t[0]] == 2 && near[t[1]] == 2 && near[t[2]] == 2;
+    if (sliver ||
+        ((near[t[0]] || near[t[1]] || near[t[2]]) && sense * n.dot(d) < margin * n.norm())) {
+      ++peeled;
+      continue;
+    }
+    out.triangles.push_back(t);
+  }
+  if (peeled == 0 || out.triangles.empty()) return std::nullopt;
+  return out;
+}
+
+// The extruded cover (region_extrusion.hpp; departs from §4.6.2 where P folds): the candidate
+// directions in order, the first whose G* is valid and clear of the model — along each, the patch
+// as it is, then less its border triangles facing against the direction (counted).
+Result<TriangleMesh> ExtrudedCover(const PatchAndBorder& in, const Plane& plane, RegionSide side,
+                                   const DistanceModel& model, const CloseParams& params,
+                                   CloseReport& report) {
+  const ExtrusionInput input{in.patch, in.border, side, model, report.offset};
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<ExtrusionDirection> directions,
+                           ExtrusionDirections(input, A(plane.normal)));
+  report.criterion = 3;
+  std::string first_error;
+  const double sense = side == RegionSide::kRemoved ? 1 : -1;
+  for (const ExtrusionDirection& candidate : directions) {
+    ++report.extrusion_tries;
+    Result<TriangleMesh> g = ExtrudeAlong(in, input, candidate.direction, report);
+    // Up to three rounds: each drops the border triangles facing against the direction.
+    std::uint64_t peeled = 0;
+    PatchAndBorder current = in;
+    for (int round = 0; round < 3 && !g.ok(); ++round) {
+      std::uint64_t dropped = 0;
+      const auto less = PeelAgainst(current, E(candidate.direction), sense, dropped);
+      if (!less) break;
+      CloseParams again = params;
+      again.boundary_loop = 0;
+      CloseReport scratch;
+      Result<PatchAndBorder> repatched = RegularPatch(*less, again, scratch);
+      if (!repatched.ok()) break;
+      current = std::move(repatched).value();
+      peeled += dropped + scratch.triangles_dropped + scratch.degenerate_dropped;
+      const ExtrusionInput peeled_input{current.patch, current.border, side, model, report.offset};
+      Result<TriangleMesh> retry = ExtrudeAlong(current, peeled_input, candidate.direction, report);
+      if (retry.ok()) {
+        g = std::move(retry);
+        report.triangles_peeled = peeled;
+        report.gaps_filled += scratch.gaps_filled;
+        report.gap_triangles += scratch.gap_triangles;
+      }
+    }
+    if (g.ok()) {
+      report.extrusion_direction = candidate.direction;
+      report.extrusion_tilt_deg = candidate.tilt_deg;
+      return g;
+    }
+    if (first_error.empty()) {
+      char text[96];
+      std::snprintf(text, sizeof text, "the first, (%.3f, %.3f, %.3f): ", candidate.direction[0],
+                    candidate.direction[1], candidate.direction[2]);
+      first_error = text + g.status().message();
+    }
+  }
+  return Status::BadInput("close: no extrusion direction closes the region (" +
+                          std::to_string(report.extrusion_tries) + " tried; " + first_error + ")");
+}
+
+}  // namespace
+
 Result<ClosedRegion> CloseRegion(const TriangleMesh& patch, RegionSide side,
-                                 const CloseParams& params) {
+                                 const CloseParams& params, const DistanceModel* model) {
   if (!(params.epsilon >= 0) || !std::isfinite(params.offset) || !(params.offset_fraction > 0) ||
       !std::isfinite(params.offset_fraction))
     return Status::InvalidArgument("close: epsilon must be ≥ 0 and the offset fraction > 0");
@@ -492,37 +659,35 @@ Result<ClosedRegion> CloseRegion(const TriangleMesh& patch, RegionSide side,
   report.plane_point = A(plane.point);
   report.criterion = plane.rms < params.epsilon ? 1 : 2;
   report.offset = params.offset > 0 ? params.offset : params.offset_fraction * report.perimeter;
-  ASBUILT_RETURN_IF_ERROR(CheckSides(in, plane, side, report.offset));
-  const std::vector<V> f =
-      CoverBorder(c, plane, report.criterion, report.offset, report.cover_distance);
-  ASBUILT_ASSIGN_OR_RETURN(const auto cover, CoverTriangles(f, plane));
-
-  result.mesh = Encapsulate(in, f, cover);
-  TriangleMesh& g = result.mesh;
-  if (SignedVolume(g) < 0)
-    for (auto& t : g.triangles)
-      std::swap(t[1], t[2]);
-  report.triangles = g.triangles.size();
-  report.vertices = g.vertices.size();
-  report.volume = SignedVolume(g);
-  for (std::size_t t = g.triangles.size() - cover.size(); t < g.triangles.size(); ++t) {
-    const auto& tri = g.triangles[t];
-    const V a = E(g.vertices[tri[0]]), b = E(g.vertices[tri[1]]), d = E(g.vertices[tri[2]]);
-    report.cover_area += (b - a).cross(d - a).norm() / 2;
+  // A planar border keeps the seed's criterion 1; a border off its plane, or one whose plane
+  // cover fails, is extruded when the model is given (criterion 2 without it).
+  if (model == nullptr || report.criterion == 1) {
+    Result<TriangleMesh> g = PlaneCover(in, c, plane, side, report);
+    if (g.ok() || model == nullptr) {
+      if (!g.ok()) return g.status();
+      result.mesh = std::move(g).value();
+      return result;
+    }
+    report.plane_error = g.status().message();
   }
-  ASBUILT_ASSIGN_OR_RETURN(const MeshValidityReport validity, CheckMeshValidity(g));
-  if (!validity.Valid())
-    return Status::BadInput(std::string("close: G* (criterion ") +
-                            std::to_string(report.criterion) +
-                            ", d = " + std::to_string(report.offset) +
-                            " m) is not a valid closed mesh: " + validity.Summary() +
-                            (validity.Of(MeshPathology::kSelfIntersections).count > 0
-                                 ? " (the strip or cover meets the patch: the patch is no height "
-                                   "field over its boundary's plane P, as where the border runs "
-                                   "over two faces of the model at an edge; close the region in "
-                                   "parts split at that edge)"
-                                 : ""));
-  return result;
+  Result<TriangleMesh> extruded = ExtrudedCover(in, plane, side, *model, params, report);
+  if (extruded.ok()) {
+    result.mesh = std::move(extruded).value();
+    return result;
+  }
+  if (report.plane_error.empty()) {
+    // Criterion 2 where no extrusion closes the region (a scanned border whose projection folds
+    // along every direction tried): the seed's cover, if it closes.
+    report.criterion = 2;
+    Result<TriangleMesh> g = PlaneCover(in, c, plane, side, report);
+    if (g.ok()) {
+      report.plane_error = extruded.status().message();
+      result.mesh = std::move(g).value();
+      return result;
+    }
+    return Status::BadInput(extruded.status().message() + "; criterion 2: " + g.status().message());
+  }
+  return Status::BadInput(extruded.status().message() + "; criterion 1: " + report.plane_error);
 }
 
 }  // namespace asbuilt

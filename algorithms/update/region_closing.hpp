@@ -7,7 +7,9 @@
 // criterion 2, a copy of C_i moved by d along P's normal; either triangulated by CGAL's 2D
 // constrained Delaunay in P's frame, non-convex, C_i's edges its constraints) and encapsulation
 // (§4.6.3: the strip between C_i and F_i's border, vertex to vertex), wound outward and checked by
-// CheckMeshValidity.
+// CheckMeshValidity. Given the model M^S, a border off its plane (or whose criterion 1 cover
+// fails) is closed by the extruded cover instead (criterion 3, region_extrusion.hpp: where and
+// why it departs from §4.6.2), criterion 2 its fallback.
 //
 // The cover lies on the side away from the material the patch faces: for material removed (the
 // patch inside the model, K < 0) outside the model, for material added (outside, K > 0) inside it,
@@ -32,6 +34,8 @@
 #include "storage/status.hpp"
 
 namespace asbuilt {
+
+class DistanceModel;  // distance_field.hpp
 
 // RegionSide (region_side.hpp): for kRemoved the cover goes outside the model, for kAdded inside.
 
@@ -66,13 +70,21 @@ struct CloseReport {
   std::vector<PatchLoop> loops;          // every opening before filling, longest first
   // The boundary C_i and the covering surface.
   std::uint64_t boundary_vertices = 0;
-  double perimeter = 0;       // metres
-  double plane_rms = 0;       // C_i's RMS distance to P, metres (compared with ε)
-  Vec3 plane_normal{};        // P's unit normal, pointing to the cover's side
-  Vec3 plane_point{};         // a point of P: C_i's centroid
-  int criterion = 0;          // 1 or 2 (§4.6.2)
-  double offset = 0;          // d, metres
-  double cover_distance = 0;  // how far from P the cover lies (criterion 1: d beyond C_i)
+  double perimeter = 0;  // metres
+  double plane_rms = 0;  // C_i's RMS distance to P, metres (compared with ε)
+  Vec3 plane_normal{};   // P's unit normal, pointing to the cover's side
+  Vec3 plane_point{};    // a point of P: C_i's centroid
+  int criterion = 0;     // 1 or 2 (§4.6.2), 3: extruded (region_extrusion.hpp, not the seed's)
+  double offset = 0;     // d, metres
+  double cover_distance = 0;  // how far from P the cover lies (criterion 1: d beyond C_i; 3: the
+                              // longest extrusion)
+  // Criterion 3: the direction taken (unit), its tilt from the mean model normal at the border,
+  // the directions tried, the shortest extrusion, and why the plane cover failed (if tried).
+  Vec3 extrusion_direction{};
+  double extrusion_tilt_deg = 0, extrusion_min_length = 0;
+  std::uint64_t extrusion_tries = 0;
+  std::uint64_t triangles_peeled = 0;  // border triangles facing against it, dropped
+  std::string plane_error;
   // G*.
   std::uint64_t triangles = 0, vertices = 0;
   double volume = 0;      // signed volume of G*, positive
@@ -85,11 +97,15 @@ struct ClosedRegion {
   CloseReport report;
 };
 
-// G* of `patch`. kBadInput, naming what is wrong: an empty or degenerate patch (no triangle with
-// area, no interior vertex), a closed patch (no border), a boundary loop rank past the loops, a
-// boundary whose projection onto P crosses itself, a patch lying on the cover's own side (wound
-// toward the material or given the wrong side), a G* that is not valid (its pathologies named).
+// G* of `patch`. With `model` (M^S, closed), a border that is not planar (criterion 2) or whose
+// criterion 1 cover fails is closed by the extruded cover of region_extrusion.hpp instead
+// (criterion 3); without it, by the seed's criteria only. kBadInput, naming what is wrong: an empty
+// or degenerate patch (no triangle with area, no interior vertex), a closed patch (no border), a
+// boundary loop rank past the loops, a boundary whose projection onto P crosses itself, a patch
+// lying on the cover's own side (wound toward the material or given the wrong side), a G* that is
+// not valid (its pathologies named), no extrusion direction that closes it.
 Result<ClosedRegion> CloseRegion(const TriangleMesh& patch, RegionSide side,
-                                 const CloseParams& params = {});
+                                 const CloseParams& params = {},
+                                 const DistanceModel* model = nullptr);
 
 }  // namespace asbuilt
