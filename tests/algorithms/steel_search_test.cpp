@@ -79,6 +79,22 @@ TEST(SectionFit, SnapsAOneSidedHProfileToItsStandardSectionUpAndPlace) {
   }
 }
 
+TEST(SectionFit, SizesAColumnSeenOnBothFlangesThroughTheirNoise) {
+  // A column between two stations: each sees one flange's outer face (the web hides behind the
+  // flanges), from 15 m (σ 2 mm): the faces' quantiles span 307 mm for 300 of steel, and
+  // H 300×300 must still be tried (a 2τ slack refused it for W12x65 or H 390×300).
+  const SteelSection& section = Section("H 300x300x10x15");
+  auto profile = VisibleOutline(section, {0, 1}, 0.003, 0.002, 5);
+  const auto far = VisibleOutline(section, {0, -1}, 0.003, 0.002, 6);
+  profile.insert(profile.end(), far.begin(), far.end());
+  const auto fit = FitSection(InFrame(profile, {0.15, 2.5}), Catalogue(), {});
+  ASSERT_TRUE(fit.has_value());
+  EXPECT_EQ(fit->section.designation, "H 300x300x10x15");
+  EXPECT_NEAR(std::abs(fit->up[1]), 1, 1e-12);
+  EXPECT_NEAR(fit->centre[0], 0.15, 0.003);  // along the faces: where their points end
+  EXPECT_NEAR(fit->centre[1], 2.5, 0.0015);
+}
+
 TEST(SectionFit, TellsChannelsAndAnglesAndRefusesWhatNoSectionSpans) {
   for (const char* name : {"[ 150x75x6.5x10", "L 75x75x9", "L 100x100x10"}) {
     const SteelSection& section = Section(name);

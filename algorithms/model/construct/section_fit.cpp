@@ -21,10 +21,9 @@ struct Placement {
 
 // Scores a placement on the profile (the header's rule).
 void Score(const SteelSection& section, const SectionFitOptions& options,
-           std::span<const Point2> profile, Placement& p) {
+           std::span<const Point2> profile, Placement& p, double tau) {
   SectionFit fit{section, p.up, p.centre};
   const std::vector<Point2> outline = PlacedOutline(fit);
-  const double tau = options.tolerance;
   double sum = 0;
   std::size_t explained = 0, inside = 0;
   for (const Point2& q : profile) {
@@ -118,7 +117,6 @@ std::optional<SectionFit> FitSection(std::span<const Point2> profile,
   const double s_max = *std::max_element(s.begin(), s.end());
   const double r_min = *std::min_element(r.begin(), r.end());
   const double r_max = *std::max_element(r.begin(), r.end());
-  const double tau = options.tolerance;
   std::vector<Placement> placements;
   const Point2 ups[4] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
   for (std::size_t k = 0; k < catalogue.sections.size(); ++k) {
@@ -129,36 +127,51 @@ std::optional<SectionFit> FitSection(std::span<const Point2> profile,
       // The bounding rectangle's extent along s and r.
       const double ext_s = up[0] != 0 ? section.depth : section.width;
       const double ext_r = up[0] != 0 ? section.width : section.depth;
-      if (s_hi - s_lo > ext_s + 2 * tau || r_hi - r_lo > ext_r + 2 * tau) continue;
+      if (s_hi - s_lo > ext_s + options.span_slack || r_hi - r_lo > ext_r + options.span_slack)
+        continue;
       if (s_hi - s_lo < options.min_extent_fraction * ext_s ||
           r_hi - r_lo < options.min_extent_fraction * ext_r)
         continue;
       // On a corner of the quantiles' rectangle or of the extremes' (the outermost points may
-      // be an edge's few, or a stray's).
+      // be an edge's few, or a stray's). Each section and orientation keeps its best corner and
+      // is refined: a corner is a few millimetres off where the faces are noisy, which at τ
+      // ranks the right section below wrong ones before refinement places it (and one
+      // section's corners would crowd out its neighbours').
+      Placement best{k, up, {0, 0}};
+      best.score = -1e300;
       for (const double s0 : {s_lo, s_min, s_hi - ext_s, s_max - ext_s})
         for (const double r0 : {r_lo, r_min, r_hi - ext_r, r_max - ext_r}) {
           Placement p{k, up, {s0 + 0.5 * ext_s, r0 + 0.5 * ext_r}};
-          Score(section, options, profile, p);
-          placements.push_back(p);
+          Score(section, options, profile, p, options.tolerance);
+          if (p.score > best.score) best = p;
         }
+      placements.push_back(best);
     }
   }
   if (placements.empty()) return std::nullopt;
-  std::sort(placements.begin(), placements.end(),
-            [](const Placement& a, const Placement& b) { return a.score > b.score; });
-  placements.resize(std::min<std::size_t>(placements.size(), options.refined));
-  for (Placement& p : placements) {
+  // Refined in two passes: every candidate over ±refine_steps mm in 2 mm steps, then the best
+  // `refined` in 1 mm steps about their best.
+  auto refine = [&](Placement& p, int reach, int step) {
     const Point2 start = p.centre;
     Placement best = p;
-    for (int i = -options.refine_steps; i <= options.refine_steps; ++i)
-      for (int k = -options.refine_steps; k <= options.refine_steps; ++k) {
+    for (int i = -reach; i <= reach; i += step)
+      for (int k = -reach; k <= reach; k += step) {
         Placement q = p;
         q.centre = {start[0] + 0.001 * i, start[1] + 0.001 * k};
-        Score(catalogue.sections[p.section], options, profile, q);
+        Score(catalogue.sections[p.section], options, profile, q, options.tolerance);
         if (q.score > best.score) best = q;
       }
     p = best;
+  };
+  for (Placement& p : placements) {
+    Score(catalogue.sections[p.section], options, profile, p, options.tolerance);
+    refine(p, options.refine_steps, 2);
   }
+  std::sort(placements.begin(), placements.end(),
+            [](const Placement& a, const Placement& b) { return a.score > b.score; });
+  placements.resize(std::min<std::size_t>(placements.size(), options.refined));
+  for (Placement& p : placements)
+    refine(p, 1, 1);
   const auto best =
       std::max_element(placements.begin(), placements.end(),
                        [](const Placement& a, const Placement& b) { return a.score < b.score; });

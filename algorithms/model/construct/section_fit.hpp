@@ -8,12 +8,15 @@
 // profile's (its 1–99 % quantiles): a station sees a member from one side, so the far corner is
 // where its data stops, not where the steel does. A placement is scored by a truncated quadratic
 // on each point's distance to the outline (1 − (d/τ)² within τ, 0 beyond) less a penalty for
-// points inside the steel deeper than τ (no beam passes through steel); the best few are refined
-// in 1 mm steps. Why a template rather than measured H × B: from one side the far flange or the
-// far edge is not seen, and sizes of the two standards differ by 3–7 mm (H 300×300 against
+// points inside the steel deeper than τ (no beam passes through steel); each section and
+// orientation keeps its best corner, all are refined in 2 mm steps and the best few in 1 mm
+// (a noisy face puts a corner a few mm off, which at τ would rank the right section below wrong
+// ones before refinement). Why a template rather than measured H × B: from one side the far flange
+// or the far edge is not seen, and sizes of the two standards differ by 3–7 mm (H 300×300 against
 // W12x65), which the outline tells apart where a bounding box alone does not.
 // A section is only tried when the profile spans `min_extent_fraction` of it both ways (the
-// depth of a beam seen only on its underside is unknown: no size is claimed).
+// depth of a beam seen only on its underside is unknown: no size is claimed) and exceeds it by
+// no more than `span_slack`.
 // Complexity: O(sections × placements × points × outline edges).
 // Thread-safety: pure functions.
 #pragma once
@@ -40,9 +43,14 @@ SectionKind KindOf(SectionShape shape);
 
 struct SectionFitOptions {
   double tolerance = 0.003;  // τ, metres
+  // A section is tried when the profile's 1–99 % quantile span exceeds it by no more than this:
+  // the quantiles of two opposite faces lie beyond the steel by their noise and the mixed pixels
+  // at their edges (σ = 1.3 mm at 8 m on the simulator's scanner; 2τ refused H 300×300 columns
+  // seen from both sides, 308 mm apart).
+  double span_slack = 0.012;
   double min_extent_fraction = 0.6;
   double inside_penalty = 2;  // a point inside the steel costs this many explained ones
-  int refined = 10;           // placements refined in 1 mm steps
+  int refined = 10;           // candidates refined in 1 mm steps after the 2 mm pass
   int refine_steps = 6;       // ± this many millimetres each way
 };
 
