@@ -196,6 +196,32 @@ TEST(SteelSearch, FindsAnHBeamFromItsPlanesSizedAndCutAtItsSeenExtentAndNothingO
   EXPECT_TRUE(FindSteelMembers(scene.planes, Catalogue(), {}, {}).members.empty());
 }
 
+TEST(SteelSearch, CarriesAMemberAlongAFarStationsSparseViewWhereTheNearOneIsHidden) {
+  // An H 200×200 along x from 0 to 6: the near station sees it (and detection its planes) up to
+  // x = 3 only, where a pipe in front hides it; a far station sees the same faces on to x = 6 at
+  // a twentieth of the density. The member is the whole 6 m, and ends there.
+  const SteelSection& section = Section("H 200x200x8x12");
+  const auto near = VisibleOutline(section, {0.8, -0.6}, 0.005, 0.0008, 11);
+  const auto far = VisibleOutline(section, {0.8, -0.6}, 0.02, 0.0008, 12);
+  BeamScene scene = MakeBeamScene();
+  scene.points.clear();
+  for (double x = 0; x <= 3; x += 0.01)
+    for (const Point2& p : near)
+      scene.points.push_back({x, -p[0], 3 + p[1]});
+  for (double x = 3.025; x <= 6; x += 0.05)
+    for (const Point2& p : far)
+      scene.points.push_back({x, -p[0], 3 + p[1]});
+  for (ModelInputPrimitive& plane : scene.planes)
+    if (plane.label != 3) plane.pieces[0].box_max[0] = 3;
+  const SteelSearchResult found =
+      FindSteelMembers(scene.planes, Catalogue(), {}, Query(scene.points));
+  ASSERT_EQ(found.members.size(), 1u);
+  EXPECT_EQ(found.members[0].standard.size, "H 200x200x8x12");
+  const auto& steel = std::get<SteelFeature>(found.members[0].geometry);
+  EXPECT_NEAR(std::min(steel.start[0], steel.end[0]), 0, 0.02);
+  EXPECT_NEAR(std::max(steel.start[0], steel.end[0]), 6, 0.05);
+}
+
 TEST(ModelAuto, MakesSteelMembersFromPlanesWhenGivenPoints) {
   const BeamScene scene = MakeBeamScene();
   const AutoModel model =

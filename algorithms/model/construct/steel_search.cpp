@@ -279,6 +279,11 @@ Extent MemberExtent(const Strip& strip, const std::vector<Local>& around, const 
   // (occlusion) unless a face across the member fills the bounding rectangle off the outline.
   // A column the member frames into may still be crossed (its web lies on a beam's outline):
   // CutAtMembers cuts it there.
+  // A run of `continuity` metres of bins each holding a few points on the outline and fewer off
+  // it continues the member too, however few beside the reference: where the station that saw
+  // the strip is hidden (a column's web behind the pipes on the beam in front of it), another
+  // still sees a face of it from afar, a tenth as dense.
+  const int run_bins = std::max(1, static_cast<int>(std::ceil(options.continuity / step)));
   auto walk = [&](int end, int direction) {
     std::deque<double> recent;
     for (int k = 0; k < 6; ++k) {
@@ -286,12 +291,15 @@ Extent MemberExtent(const Strip& strip, const std::vector<Local>& around, const 
       if (b < b0 || b > b1) break;
       recent.push_back(on[b]);
     }
+    int run = 0;  // consecutive sparse bins on the outline just passed
     for (int b = end + direction;
          b >= 0 && b < bins && double(std::abs(b - end)) * step <= options.max_gap + step;
          b += direction) {
       const double reference = RecentMedian(recent);
       if (off[b] > on[b] && off[b] >= std::max(3.0, 0.5 * reference)) break;
-      if (on[b] < std::max(3.0, 0.15 * reference) || on[b] < off[b]) continue;
+      const bool sparse = on[b] >= 3 && on[b] >= 2 * off[b];
+      run = sparse ? run + 1 : 0;
+      if ((on[b] < std::max(3.0, 0.15 * reference) || on[b] < off[b]) && run < run_bins) continue;
       end = b;
       recent.push_back(on[b]);
       if (recent.size() > 6) recent.pop_front();
@@ -313,7 +321,10 @@ Extent MemberExtent(const Strip& strip, const std::vector<Local>& around, const 
 std::optional<Member> MemberOfStrip(const Strip& strip, const ModelInputPrimitive& plane,
                                     const StandardsCatalogue& catalogue,
                                     const SteelSearchOptions& options, const PointsInBox& points) {
-  const double reach = 2.0;  // metres past the strip that other faces may carry the member
+  // Metres past the strip that other faces may carry the member: a column's web seen from a
+  // station beside it is hidden from the beam in front up past the pipes on it (3.8–5.4 m on the
+  // rack), and its plane piece ends there.
+  const double reach = 4.0;
   const std::vector<Local> around = PointsAround(strip, reach, options, points);
   const std::vector<Point2> profile = Profile(strip, around, options);
   const auto fit = FitSection(profile, catalogue, options.fit);

@@ -19,7 +19,8 @@
 //      the profile section_fit.hpp fits.
 //   4. The extent: along the axis, from the strip on, bins whose points lie on the fitted outline
 //      (more of them than off it, within the bounding rectangle) continue the member across gaps
-//      up to `max_gap`; it is cut at the last point on the outline.
+//      up to `max_gap`, as does a run of `continuity` of sparse bins on it (another station's
+//      far view where the strip's station is hidden); it is cut at the last point on the outline.
 //   5. Strips of one member (several faces, several scans) give one member: a hypothesis whose
 //      axis runs within half its section of a member with more points on its outline is that
 //      member (its extent widens it when the section is the same), else dropped.
@@ -52,6 +53,7 @@ struct SteelSearchOptions {
   double extent_bin = 0.05;        // the finest bins of the extent along the axis
   double extent_points = 6;        // a bin holds this many of the strip's face points, or is wider
   double max_gap = 0.6;            // metres of occlusion the extent crosses
+  double continuity = 0.3;         // metres of sparse bins on the outline that continue it
   double min_explained = 0.7;      // of the profile's points within τ of the fitted outline
   double max_inside = 0.1;         // inside the steel (mixed pixels behind its edges)
   std::uint64_t min_points = 300;  // a strip's points
