@@ -35,7 +35,8 @@ Vec3 ToVec(const std::array<float, 3>& n) {
 // curvature. The quadric's is infinite when it cannot be solved.
 struct CurvatureTest {
   double plane_rms = INFINITY, quadric_rms = INFINITY;
-  double width = 0;  // 4 σ of the points across their length (the middle PCA axis)
+  double width = 0;    // 4 σ of the points across their length (the middle PCA axis)
+  double sagitta = 0;  // the quadric's depth across `width` at its largest principal curvature
 };
 CurvatureTest TestCurvature(std::span<const Vec3> points) {
   CurvatureTest test;
@@ -77,6 +78,10 @@ CurvatureTest TestCurvature(std::span<const Vec3> points) {
     sum2 += e * e;
   }
   test.quadric_rms = std::sqrt(sum2 / static_cast<double>(n));
+  // The height field's Hessian [[2a, b], [b, 2c]]: its largest |eigenvalue| is the curvature.
+  const double a = coefficients[0], b = coefficients[1], cc = coefficients[2];
+  const double curvature = std::abs(a + cc) + std::sqrt((a - cc) * (a - cc) + b * b);
+  test.sagitta = curvature * test.width * test.width / 8;
   return test;
 }
 
@@ -322,7 +327,11 @@ class StripDetector {
   }
 
   // A plane region that a quadratic height field fits markedly better is curved: a strip of a
-  // large cylinder (a column), grown while its sagitta stayed inside the tolerance.
+  // large cylinder (a column), grown while its sagitta stayed inside the tolerance. Or one whose
+  // quadric fits somewhat better and bends across its width by several times the quadric's
+  // residual: a strip of a small pipe near the scanner, where range noise is as large as the
+  // curvature's share of the plane's residual (the pipe rack's NPS 6 riser at 3.3 m: planes
+  // of 6 mm sagitta at a ratio of 0.72, grown as two planes on its flanks and no cylinder).
   bool IsCurved(const Region& r) const {
     const std::size_t n = r.sample.points.size();
     const std::size_t step = std::max<std::size_t>(1, n / 2000);
@@ -330,7 +339,9 @@ class StripDetector {
     for (std::size_t i = 0; i < n; i += step)
       points.push_back(r.sample.points[i]);
     const CurvatureTest test = TestCurvature(points);
-    return test.quadric_rms < 0.7 * test.plane_rms;
+    return test.quadric_rms < 0.7 * test.plane_rms ||
+           (test.quadric_rms < 0.85 * test.plane_rms &&
+            test.sagitta > kBendingResiduals * test.quadric_rms);
   }
 
   // A plane that passes through the scanner's position is seen edge-on: every ray grazes it, so
@@ -626,6 +637,8 @@ class StripDetector {
   static constexpr double kEdgeOnFraction = 0.01;
   // AlongTheRays: depth in range above this many times the extent across the rays.
   static constexpr double kAlongRaysRatio = 10;
+  // IsCurved: a sagitta of this many quadric residuals is a bend, not noise.
+  static constexpr double kBendingResiduals = 4;
   std::uint32_t next_label_ = 1;
   std::vector<RegionPiece> pieces_;
   DetectStats stats_;

@@ -289,6 +289,11 @@ TEST(SlowModelPipeRack, FindsThePipesAndElbowsWithTheirSizesAndFewFalseParts) {
   EXPECT_GE(pipes.size_right, 0.95 * pipes.found);
   EXPECT_LE(pipes.max_centre_line_error, 0.005);
   EXPECT_LE(score.false_features, 0.05 * score.features);
+  // The NPS 6 riser at x = 50 (seen from the last station only, at 3.3 m) is detected as a
+  // cylinder, not as two planes on its flanks (range noise there is as large as a plane strip's
+  // sagitta; algorithms/detect_strip.cpp's IsCurved), so its pipe and elbow are made.
+  for (const std::string& missed : pipes.missed)
+    EXPECT_EQ(missed.find("line 1 NPS 6 riser"), std::string::npos) << missed;
   // Steel: the bents' and bays' H-beams (JIS G 3192), found from their planes and the points
   // around them; a column beside a station, seen edge on, is not always sized (W12x65 for H
   // 300x300), and a beam's length is its seen extent.
