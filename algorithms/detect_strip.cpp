@@ -85,6 +85,49 @@ CurvatureTest TestCurvature(std::span<const Vec3> points) {
   return test;
 }
 
+// How far the points' normals turn across a region (radians over its width, 4 σ of the middle
+// PCA axis): the slope of each normal's component along that axis against the point's position
+// on it, by least squares, times the width; and the share of the normals' spread it explains
+// (r²). A flat face's normals do not turn; a strip along a pipe's axis turns by its width over
+// the radius whatever the range noise, which the residuals of its points hide.
+struct NormalTurn {
+  double turn = 0, r2 = 0;
+};
+NormalTurn TurnAcross(std::span<const Vec3> points, std::span<const Vec3> normals) {
+  NormalTurn out;
+  const std::size_t n = std::min(points.size(), normals.size());
+  if (n < 10) return out;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < n; ++i)
+    mean += Eigen::Vector3d(points[i][0], points[i][1], points[i][2]);
+  mean /= static_cast<double>(n);
+  Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d d = Eigen::Vector3d(points[i][0], points[i][1], points[i][2]) - mean;
+    c.noalias() += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(c / static_cast<double>(n));
+  const Eigen::Vector3d across = solver.eigenvectors().col(1);
+  const double width = 4 * std::sqrt(std::max(0.0, solver.eigenvalues()[1]));
+  double sv = 0, st = 0, svv = 0, stt = 0, svt = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v = (Eigen::Vector3d(points[i][0], points[i][1], points[i][2]) - mean).dot(across);
+    const double t = Eigen::Vector3d(normals[i][0], normals[i][1], normals[i][2]).dot(across);
+    sv += v;
+    st += t;
+    svv += v * v;
+    stt += t * t;
+    svt += v * t;
+  }
+  const double m = static_cast<double>(n);
+  const double cvv = svv / m - (sv / m) * (sv / m), ctt = stt / m - (st / m) * (st / m),
+               cvt = svt / m - (sv / m) * (st / m);
+  if (!(cvv > 0) || !(ctt > 0)) return out;
+  out.turn = std::abs(cvt / cvv) * width;
+  out.r2 = cvt * cvt / (cvv * ctt);
+  return out;
+}
+
 constexpr std::uint32_t kPlaneTried = PointMaps::kFlagA;
 constexpr std::uint32_t kCurvedTried = PointMaps::kFlagB;
 
@@ -339,9 +382,15 @@ class StripDetector {
     for (std::size_t i = 0; i < n; i += step)
       points.push_back(r.sample.points[i]);
     const CurvatureTest test = TestCurvature(points);
-    return test.quadric_rms < 0.7 * test.plane_rms ||
-           (test.quadric_rms < 0.85 * test.plane_rms &&
-            test.sagitta > kBendingResiduals * test.quadric_rms);
+    if (test.quadric_rms < 0.7 * test.plane_rms ||
+        (test.quadric_rms < 0.85 * test.plane_rms &&
+         test.sagitta > kBendingResiduals * test.quadric_rms))
+      return true;
+    std::vector<Vec3> normals;
+    for (std::size_t i = 0; i < n && i < r.sample.normals.size(); i += step)
+      normals.push_back(r.sample.normals[i]);
+    const NormalTurn turn = TurnAcross(points, normals);
+    return turn.turn > kStripTurn && turn.r2 > 0.5;
   }
 
   // A plane that passes through the scanner's position is seen edge-on: every ray grazes it, so
@@ -637,8 +686,10 @@ class StripDetector {
   static constexpr double kEdgeOnFraction = 0.01;
   // AlongTheRays: depth in range above this many times the extent across the rays.
   static constexpr double kAlongRaysRatio = 10;
-  // IsCurved: a sagitta of this many quadric residuals is a bend, not noise.
+  // IsCurved: a sagitta of this many quadric residuals is a bend, not noise; normals turning by
+  // this much across a strip (radians, 11°; a 40 mm strip of an NPS 6 pipe turns 27°).
   static constexpr double kBendingResiduals = 4;
+  static constexpr double kStripTurn = 0.2;
   std::uint32_t next_label_ = 1;
   std::vector<RegionPiece> pieces_;
   DetectStats stats_;

@@ -144,6 +144,43 @@ TEST(Detect, ANoisyRoomGivesItsEightSurfacesAndNoPlaneThroughTheScanner) {
   EXPECT_GT(primitives["scans"][0]["stats"]["edge_on"].get<int>(), 0);
 }
 
+// A vertical NPS 6 pipe (r 84.15 mm) 3.3 m from the scanner, as the pipe rack's riser at x = 50
+// is from the last station, at 2048 columns' spacing (0.176°) and σ = 1.5 mm + 0.1 mm/m: the plane
+// pass grew strips on its flanks (each 4–5 cells wide, noise as large as their sagitta) as planes.
+constexpr const char* kRiser = R"({
+  "scanner": {"grid": [512, 1024], "azimuth_deg": [-90, 0], "zenith_deg": [0, 150],
+              "range_noise_a_m": 0.0015},
+  "stations": [{"position": [0, 0, 0]}],
+  "objects": [
+    {"type": "plane", "point": [0, 0, -1.6], "normal": [0, 0, 1], "albedo": 0.3},
+    {"type": "plane", "point": [0, -12, 0], "normal": [0, 1, 0], "albedo": 0.4},
+    {"type": "cylinder", "start": [2.2286, -2.4, -1], "end": [2.2286, -2.4, 2.38],
+     "radius": 0.08415}
+  ]
+})";
+
+TEST(Detect, ANarrowVerticalPipeNearTheScannerIsACylinderNotPlaneStrips) {
+  testing::TempDir d;
+  std::ofstream(d.Sub("riser.json")) << kRiser;
+  ASSERT_EQ(SimulateScan(d, {.scene = d.Sub("riser.json"), .visitors = {"normals"}}).exit_code, 0);
+  ASSERT_EQ(Cli({"detect", d.Sub("a"), "-o", d.Sub("p.json"), "-q"}).exit_code, 0);
+  std::ifstream in(d.Sub("p.json"));
+  const nlohmann::json primitives = nlohmann::json::parse(in);
+  int cylinders = 0, strips = 0;
+  for (const auto& p : primitives["scans"][0]["primitives"]) {
+    const auto& lo = p["bbox_min"];
+    const auto& hi = p["bbox_max"];
+    const bool on_pipe = lo[0].get<double>() > 2.1 && hi[0].get<double>() < 2.35 &&
+                         lo[1].get<double>() > -2.55 && hi[1].get<double>() < -2.25;
+    if (!on_pipe) continue;
+    if (p["type"] == "cylinder" && std::abs(p["radius"].get<double>() - 0.08415) < 0.001)
+      ++cylinders;
+    if (p["type"] == "plane") ++strips;
+  }
+  EXPECT_EQ(cylinders, 1);
+  EXPECT_EQ(strips, 0);
+}
+
 // (About 10 s, hence Slow.) Under `--memory 16M` (the least a command takes) the label maps get 4
 // MiB, less than the 8 bytes a point of the whole scan (8 MiB at 1440 × 720) that detection once
 // held and refused beyond: the tiles used least recently are packed, and the primitives come out
