@@ -79,6 +79,22 @@ TEST(SectionFit, SnapsAOneSidedHProfileToItsStandardSectionUpAndPlace) {
   }
 }
 
+TEST(SectionFit, SizesAColumnSeenOnBothFlangesThroughTheirNoise) {
+  // A column between two stations: each sees one flange's outer face (the web hides behind the
+  // flanges), from 15 m (σ 2 mm): the faces' quantiles span 307 mm for 300 of steel, and
+  // H 300×300 must still be tried (a 2τ slack refused it for W12x65 or H 390×300).
+  const SteelSection& section = Section("H 300x300x10x15");
+  auto profile = VisibleOutline(section, {0, 1}, 0.003, 0.002, 5);
+  const auto far = VisibleOutline(section, {0, -1}, 0.003, 0.002, 6);
+  profile.insert(profile.end(), far.begin(), far.end());
+  const auto fit = FitSection(InFrame(profile, {0.15, 2.5}), Catalogue(), {});
+  ASSERT_TRUE(fit.has_value());
+  EXPECT_EQ(fit->section.designation, "H 300x300x10x15");
+  EXPECT_NEAR(std::abs(fit->up[1]), 1, 1e-12);
+  EXPECT_NEAR(fit->centre[0], 0.15, 0.003);  // along the faces: where their points end
+  EXPECT_NEAR(fit->centre[1], 2.5, 0.0015);
+}
+
 TEST(SectionFit, TellsChannelsAndAnglesAndRefusesWhatNoSectionSpans) {
   for (const char* name : {"[ 150x75x6.5x10", "L 75x75x9", "L 100x100x10"}) {
     const SteelSection& section = Section(name);
@@ -178,6 +194,32 @@ TEST(SteelSearch, FindsAnHBeamFromItsPlanesSizedAndCutAtItsSeenExtentAndNothingO
   EXPECT_TRUE(f.sources[0].primitive_label == 1 || f.sources[0].primitive_label == 2);
   // Without points there is no search.
   EXPECT_TRUE(FindSteelMembers(scene.planes, Catalogue(), {}, {}).members.empty());
+}
+
+TEST(SteelSearch, CarriesAMemberAlongAFarStationsSparseViewWhereTheNearOneIsHidden) {
+  // An H 200×200 along x from 0 to 6: the near station sees it (and detection its planes) up to
+  // x = 3 only, where a pipe in front hides it; a far station sees the same faces on to x = 6 at
+  // a twentieth of the density. The member is the whole 6 m, and ends there.
+  const SteelSection& section = Section("H 200x200x8x12");
+  const auto near = VisibleOutline(section, {0.8, -0.6}, 0.005, 0.0008, 11);
+  const auto far = VisibleOutline(section, {0.8, -0.6}, 0.02, 0.0008, 12);
+  BeamScene scene = MakeBeamScene();
+  scene.points.clear();
+  for (double x = 0; x <= 3; x += 0.01)
+    for (const Point2& p : near)
+      scene.points.push_back({x, -p[0], 3 + p[1]});
+  for (double x = 3.025; x <= 6; x += 0.05)
+    for (const Point2& p : far)
+      scene.points.push_back({x, -p[0], 3 + p[1]});
+  for (ModelInputPrimitive& plane : scene.planes)
+    if (plane.label != 3) plane.pieces[0].box_max[0] = 3;
+  const SteelSearchResult found =
+      FindSteelMembers(scene.planes, Catalogue(), {}, Query(scene.points));
+  ASSERT_EQ(found.members.size(), 1u);
+  EXPECT_EQ(found.members[0].standard.size, "H 200x200x8x12");
+  const auto& steel = std::get<SteelFeature>(found.members[0].geometry);
+  EXPECT_NEAR(std::min(steel.start[0], steel.end[0]), 0, 0.02);
+  EXPECT_NEAR(std::max(steel.start[0], steel.end[0]), 6, 0.05);
 }
 
 TEST(ModelAuto, MakesSteelMembersFromPlanesWhenGivenPoints) {
