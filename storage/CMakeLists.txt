@@ -28,6 +28,7 @@ add_library(asbuilt_storage STATIC
   model_store.cpp
   pose_history.cpp
   rigid_transform.cpp
+  shard_catalogue.cpp
   ${ASBUILT_SCHEMA_SOURCES}
 )
 target_include_directories(asbuilt_storage PUBLIC ${PROJECT_SOURCE_DIR})

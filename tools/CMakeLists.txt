@@ -1,6 +1,7 @@
 # tools: the asbuilt CLI (build/<preset>/bin/asbuilt).
 add_subdirectory(simulator)
 add_subdirectory(io_bench)
+add_subdirectory(cluster)
 # The parts of the CLI that tests drive in-process too: commands and their common options,
 # options generated from declared parameters, the visitor commands, SIGINT as cancel.
 add_library(asbuilt_cli_lib STATIC
@@ -67,8 +68,9 @@ add_executable(asbuilt
   cli/query_jobs.cpp
   cli/query_model.cpp
   cli/cmd_bench.cpp
+  cli/cmd_merge.cpp
 )
-target_link_libraries(asbuilt PRIVATE asbuilt_server asbuilt_client asbuilt_io_bench asbuilt_cli_calls asbuilt_studio)
+target_link_libraries(asbuilt PRIVATE asbuilt_cluster asbuilt_server asbuilt_client asbuilt_io_bench asbuilt_cli_calls asbuilt_studio)
 target_link_libraries(asbuilt PRIVATE asbuilt_cli_lib asbuilt_algorithms asbuilt_model
                                       asbuilt_model_construct asbuilt_model_solids asbuilt_update asbuilt_registration asbuilt_simulator CLI11::CLI11
                                       nlohmann_json::nlohmann_json asbuilt_warnings)

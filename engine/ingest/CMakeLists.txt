@@ -44,6 +44,7 @@ add_library(asbuilt_ingest STATIC
   pipeline/source_replace.cpp
   pipeline/source_ingest.cpp
   ingest.cpp
+  sharded_ingest.cpp
 )
 target_link_libraries(asbuilt_ingest
   PUBLIC asbuilt_run asbuilt_index asbuilt_formats

@@ -277,7 +277,10 @@ Result<IngestReport> IngestInto(const IngestOptions& options, const std::atomic<
   // Commit at least every 100 ms: an interrupted ingest then loses at most that much work.
   writer_options.max_txn_delay = std::chrono::milliseconds(100);
   IngestReport report;
-  for (const std::string& file : options.files) {
+  for (std::size_t i = 0; i < options.files.size(); ++i) {
+    const std::string& file = options.files[i];
+    if (i < options.first_scan_ids.size())
+      next_scan_id = std::max(next_scan_id, options.first_scan_ids[i]);
     const auto started = std::chrono::steady_clock::now();
     IngestedFile ingested;
     ASBUILT_RETURN_IF_ERROR(IngestFile(*store, options, settings.quantum, writer_options, file,

@@ -45,6 +45,9 @@ struct IngestOptions {
   // the points, see engine/ingest/pipeline/binned_ingest.hpp).
   std::optional<std::array<double, 3>> origin;
   double resolution_degrees = 0;
+  // A shard of a distributed ingest (sharded_ingest.hpp): the first id each file's scans take,
+  // by position in `files` (empty: from the archive's next scan id, one file after another).
+  std::vector<std::uint32_t> first_scan_ids;
 };
 
 // A scan that `replace` replaced: the file's scan of the same rank kept its id and name, or, when

@@ -17,6 +17,7 @@ asbuilt_test(asbuilt_engine_tests
     ingest/ptx_format_test.cpp
     ingest/ingest_test.cpp
     ingest/source_replace_test.cpp
+    ingest/sharded_ingest_test.cpp
     visit/scheduler_test.cpp
     ingest/ply_format_test.cpp
     ingest/pcd_format_test.cpp

@@ -18,6 +18,7 @@ asbuilt_test(asbuilt_storage_tests
     feature_codec_test.cpp
     model_store_test.cpp
     rigid_transform_test.cpp
+    shard_catalogue_test.cpp
     pose_history_test.cpp
   LIBS asbuilt_storage asbuilt_engine asbuilt_testkit zstd::libzstd_shared
     PkgConfig::LMDB)

@@ -17,6 +17,9 @@ target_sources(asbuilt_tools_tests PRIVATE parameter_options_test.cpp)
 target_link_libraries(asbuilt_tools_tests PRIVATE asbuilt_cli_lib asbuilt_client)
 target_compile_definitions(asbuilt_tools_tests PRIVATE ASBUILT_CLI="$<TARGET_FILE:asbuilt>")
 add_dependencies(asbuilt_tools_tests asbuilt)
+# `asbuilt ingest --cluster` and `asbuilt merge` (MPI workers on this machine).
+target_sources(asbuilt_tools_tests PRIVATE cluster_cli_test.cpp)
+target_link_libraries(asbuilt_tools_tests PRIVATE asbuilt_cluster)
 # `asbuilt bench io` (a small run on a scratch directory).
 target_sources(asbuilt_tools_tests PRIVATE bench_cli_test.cpp)
 # `asbuilt model`: the feature model's records and edits.

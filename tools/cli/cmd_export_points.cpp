@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <string>
 
+#include "engine/archive/archive_federation.hpp"
 #include "engine/points/point_export.hpp"
 #include "tools/cli/commands.hpp"
 
@@ -64,9 +65,13 @@ void AddExportPointsCommand(CLI::App& app, Invocation& invocation) {
         ASBUILT_ASSIGN_OR_RETURN(exported.frame, ParseCoordinateFrame(options->frame));
         StoreOptions store_options;
         store_options.read_only = true;
-        ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(options->archive, store_options));
-        ASBUILT_ASSIGN_OR_RETURN(auto scans, ReadScans(*store));
-        ASBUILT_ASSIGN_OR_RETURN(ScanInfo scan, FindScan(scans, options->scan));
+        // The store holding the scan: the archive's, or a shard of an unmerged --cluster job.
+        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive archive,
+                                 FederatedArchive::Open(options->archive, store_options));
+        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located located,
+                                 archive.FindScan(options->scan));
+        const TileStore* store = located.store;
+        const ScanInfo& scan = located.scan;
         ProgressReporter progress("export", 0, "tiles", invocation.common.progress);
         PointExportReport report;
         ASBUILT_ASSIGN_OR_RETURN(std::uint64_t points,

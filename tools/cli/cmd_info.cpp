@@ -2,7 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
-#include "engine/archive/archive_summary.hpp"
+#include "engine/archive/archive_federation.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/summary_print.hpp"
 
@@ -23,8 +23,10 @@ void AddInfoCommand(CLI::App& app, Invocation& invocation) {
       [options]() -> Status {
         StoreOptions store_options;
         store_options.read_only = true;
-        ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(options->archive, store_options));
-        ASBUILT_ASSIGN_OR_RETURN(ArchiveSummary summary, SummarizeArchive(*store));
+        // A --cluster job's shards, not merged yet, are part of the archive.
+        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive archive,
+                                 FederatedArchive::Open(options->archive, store_options));
+        ASBUILT_ASSIGN_OR_RETURN(ArchiveSummary summary, SummarizeFederated(archive));
         if (options->json)
           std::printf("%s\n", SummaryJson(summary).dump(2).c_str());
         else

@@ -10,6 +10,9 @@
 #include "storage/blob_codec.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/summary_print.hpp"
+#include "tools/cluster/cluster_ingest.hpp"
+#include "tools/cluster/cluster_spec.hpp"
+#include "tools/cluster/local_launch.hpp"
 
 namespace asbuilt::cli {
 namespace {
@@ -29,6 +32,7 @@ struct IngestCliOptions {
   bool replace = false;
   std::string origin;     // "x,y,z" for unstructured formats
   double resolution = 0;  // degrees; 0 = fitted to the points
+  std::string cluster;    // --cluster SPEC (tools/cluster/cluster_spec.hpp); "" = this process
 };
 
 // "x,y,z" → three finite numbers.
@@ -51,7 +55,7 @@ Result<std::array<double, 3>> ParseOrigin(const std::string& text) {
 
 // What --replace did to each scan it replaced: kept its id and name, or deleted; and the
 // derived layers deleted with it.
-void PrintReplaced(const IngestedFile& file) {
+void PrintReplaced(const IngestedFile& file, std::FILE* out) {
   for (const ReplacedScanReport& scan : file.replaced) {
     std::string layers;
     for (const std::string& layer : scan.layers)
@@ -60,8 +64,76 @@ void PrintReplaced(const IngestedFile& file) {
                                        : "deleted (the file now holds fewer scans)";
     const std::string derived =
         layers.empty() ? "it had no derived layers" : "derived layers deleted: " + layers;
-    std::printf("scan %u %s: %s; %s\n", scan.id, scan.name.c_str(), what.c_str(), derived.c_str());
+    std::fprintf(out, "scan %u %s: %s; %s\n", scan.id, scan.name.c_str(), what.c_str(),
+                 derived.c_str());
   }
+}
+
+// What an ingest did, file by file, as the command prints it (also each cluster worker's part).
+void PrintReport(const IngestReport& report, std::FILE* out) {
+  for (const IngestedFile& file : report.files) {
+    if (file.skipped) {
+      std::fprintf(out, "%s: already ingested (use --replace to ingest it again)\n",
+                   file.path.c_str());
+      continue;
+    }
+    PrintReplaced(file, out);
+    for (const ScanInfo& scan : file.scans) {
+      std::fprintf(out, "scan %u %s: %u x %u cells, %llu points (%llu stacked), %llu no-return\n",
+                   scan.id, scan.name.c_str(), scan.columns, scan.rows,
+                   static_cast<unsigned long long>(scan.stats.points),
+                   static_cast<unsigned long long>(scan.stats.stacked),
+                   static_cast<unsigned long long>(scan.stats.no_return));
+      PrintRecords(scan.stats, out);
+      PrintAttributes(scan.attributes, out);
+    }
+    std::fprintf(out, "%s: %s%zu scan(s), %llu points in %.2f s (%.2f M points/s)\n",
+                 file.path.c_str(), file.resumed ? "resumed, " : "", file.scans.size(),
+                 static_cast<unsigned long long>(file.points), file.seconds,
+                 file.seconds > 0 ? static_cast<double>(file.points) / file.seconds / 1e6 : 0.0);
+    for (const std::string& note : file.notes)
+      std::fprintf(out, "%s: %s\n", file.path.c_str(), note.c_str());
+    if (file.clamped_intensity)
+      std::fprintf(out, "%s: %llu intensities outside 0..1 were clamped\n", file.path.c_str(),
+                   static_cast<unsigned long long>(file.clamped_intensity));
+  }
+}
+
+// `--cluster SPEC`: local:N starts the same command as N MPI ranks (each reporting for itself
+// through rank 0), mpi runs this process's share of a job mpirun started.
+Status RunCluster(const std::string& spec_text, IngestOptions ingest, Invocation& invocation) {
+  ASBUILT_ASSIGN_OR_RETURN(const cluster::ClusterSpec spec, cluster::ParseClusterSpec(spec_text));
+  if (ingest.replace)
+    return Status::InvalidArgument(
+        "--replace does not apply with --cluster: replace files with "
+        "a single-process ingest after `asbuilt merge`");
+  if (spec.kind == cluster::ClusterSpec::Kind::kLocal) {
+    ASBUILT_ASSIGN_OR_RETURN(const int code,
+                             cluster::RunLocalCluster(spec.workers, invocation.arguments));
+    if (code != 0)
+      std::fprintf(stderr,
+                   "asbuilt: the cluster job ended with exit code %d; what its workers "
+                   "committed stays, rerun the same command to resume\n",
+                   code);
+    invocation.exit_code = code;
+    return Status::Ok();
+  }
+  ingest.progress = ProgressMode::kNone;  // several ranks share one terminal
+  const cluster::MpiSession session;
+  const bool quiet = invocation.common.quiet;
+  return cluster::RunMpiIngest(session, ingest, &g_interrupted,
+                               [quiet](const IngestReport& report) -> std::string {
+                                 if (quiet) return {};
+                                 char* text = nullptr;
+                                 std::size_t size = 0;
+                                 std::FILE* out = open_memstream(&text, &size);
+                                 if (!out) return {};
+                                 PrintReport(report, out);
+                                 std::fclose(out);
+                                 std::string result(text, size);
+                                 std::free(text);
+                                 return result;
+                               });
 }
 
 }  // namespace
@@ -96,37 +168,15 @@ void AddIngestCommand(CLI::App& app, Invocation& invocation) {
         action.sa_handler = OnInterrupt;
         struct sigaction previous {};
         sigaction(SIGINT, &action, &previous);
+        if (!options->cluster.empty()) {
+          const Status status = RunCluster(options->cluster, ingest, invocation);
+          sigaction(SIGINT, &previous, nullptr);
+          return status;
+        }
         auto report = Ingest(ingest, &g_interrupted);
         sigaction(SIGINT, &previous, nullptr);
         if (!report.ok()) return report.status();
-        if (invocation.common.quiet) return Status::Ok();
-        for (const IngestedFile& file : report->files) {
-          if (file.skipped) {
-            std::printf("%s: already ingested (use --replace to ingest it again)\n",
-                        file.path.c_str());
-            continue;
-          }
-          PrintReplaced(file);
-          for (const ScanInfo& scan : file.scans) {
-            std::printf("scan %u %s: %u x %u cells, %llu points (%llu stacked), %llu no-return\n",
-                        scan.id, scan.name.c_str(), scan.columns, scan.rows,
-                        static_cast<unsigned long long>(scan.stats.points),
-                        static_cast<unsigned long long>(scan.stats.stacked),
-                        static_cast<unsigned long long>(scan.stats.no_return));
-            PrintRecords(scan.stats);
-            PrintAttributes(scan.attributes);
-          }
-          std::printf(
-              "%s: %s%zu scan(s), %llu points in %.2f s (%.2f M points/s)\n", file.path.c_str(),
-              file.resumed ? "resumed, " : "", file.scans.size(),
-              static_cast<unsigned long long>(file.points), file.seconds,
-              file.seconds > 0 ? static_cast<double>(file.points) / file.seconds / 1e6 : 0.0);
-          for (const std::string& note : file.notes)
-            std::printf("%s: %s\n", file.path.c_str(), note.c_str());
-          if (file.clamped_intensity)
-            std::printf("%s: %llu intensities outside 0..1 were clamped\n", file.path.c_str(),
-                        static_cast<unsigned long long>(file.clamped_intensity));
-        }
+        if (!invocation.common.quiet) PrintReport(*report, stdout);
         return Status::Ok();
       });
   command->add_option("archive", options->archive, "Archive directory (created when missing)")
@@ -156,6 +206,11 @@ void AddIngestCommand(CLI::App& app, Invocation& invocation) {
                       "Scanner origin x,y,z that unstructured points (PLY, PCD, XYZ, LAS, E57 "
                       "without rowIndex/columnIndex) are binned around (default: the file's "
                       "viewpoint or scan pose; LAS: its bounding-box centre; else 0,0,0)");
+  command->add_option("--cluster", options->cluster,
+                      "Ingest across workers (tools/cluster/README.md): local:N starts N MPI "
+                      "workers on this machine; mpi is one rank of a job started with mpirun "
+                      "(`mpirun -n N asbuilt ingest ... --cluster mpi`). Each worker writes a "
+                      "shard of the archive; `asbuilt merge` folds them into one store");
   command
       ->add_option("--resolution", options->resolution,
                    "Angular cell size in degrees for unstructured points (default: fitted so the "

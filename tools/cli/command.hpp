@@ -8,6 +8,9 @@
 #pragma once
 
 #include <functional>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "storage/status.hpp"
 #include "tools/cli/common_options.hpp"
@@ -20,7 +23,11 @@ namespace asbuilt::cli {
 
 struct Invocation {
   CommonOptions common;
-  std::function<Status()> run;  // set by the chosen command's parse callback
+  std::function<Status()> run;         // set by the chosen command's parse callback
+  std::vector<std::string> arguments;  // the command line after the program name
+  // Set by a command whose work ran in child processes that reported for themselves (a
+  // `--cluster local:N` job): the process exits with it.
+  std::optional<int> exit_code;
 };
 
 // Creates a subcommand `name` on `app`, with the common options attached, whose parse callback

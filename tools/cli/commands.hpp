@@ -10,6 +10,7 @@ namespace asbuilt::cli {
 void AddInfoCommand(CLI::App& app, Invocation& invocation);
 void AddVerifyCommand(CLI::App& app, Invocation& invocation);
 void AddIngestCommand(CLI::App& app, Invocation& invocation);
+void AddMergeCommand(CLI::App& app, Invocation& invocation);
 void AddExportPointsCommand(CLI::App& app, Invocation& invocation);
 void AddExportImageCommand(CLI::App& app, Invocation& invocation);
 void AddSimulateCommand(CLI::App& app, Invocation& invocation);

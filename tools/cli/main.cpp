@@ -20,6 +20,7 @@ using asbuilt::cli::Invocation;
 using AddFunction = void (*)(CLI::App&, Invocation&);
 constexpr AddFunction kCommands[] = {
     asbuilt::cli::AddIngestCommand,
+    asbuilt::cli::AddMergeCommand,
     asbuilt::cli::AddInfoCommand,
     asbuilt::cli::AddVerifyCommand,
     asbuilt::cli::AddExportPointsCommand,
@@ -75,6 +76,7 @@ int main(int argc, char** argv) {
   app.footer(kExitCodeHelp);
 
   Invocation invocation;
+  invocation.arguments.assign(argv + 1, argv + argc);
   for (AddFunction add : kCommands)
     add(app, invocation);
 
@@ -109,7 +111,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "asbuilt: %s\n", status.ToString().c_str());
       return ExitCodeFor(status);
     }
-    return kExitOk;
+    return invocation.exit_code.value_or(kExitOk);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "asbuilt: internal error: %s\n", e.what());
     return kExitInternal;

@@ -98,7 +98,7 @@ void PrintBox(const char* label, const std::array<double, 6>& box) {
 // "N records read, N stored, K invalid (reason)": the counts that reconcile. An archive written
 // before records were counted has none to show; one made by an ingest that dropped points says
 // how many.
-void PrintRecords(const ScanStats& stats) {
+void PrintRecords(const ScanStats& stats, std::FILE* out) {
   std::uint64_t invalid = 0;
   std::string reasons;
   for (const InvalidCount& i : stats.invalid) {
@@ -106,27 +106,28 @@ void PrintRecords(const ScanStats& stats) {
     reasons += (reasons.empty() ? "" : ", ") + std::to_string(i.count) + " " + i.reason;
   }
   if (stats.records)
-    std::printf("    %llu records read, %llu stored, %llu invalid%s\n",
-                static_cast<unsigned long long>(stats.records),
-                static_cast<unsigned long long>(stats.points),
-                static_cast<unsigned long long>(invalid),
-                reasons.empty() ? "" : (" (" + reasons + ")").c_str());
+    std::fprintf(out, "    %llu records read, %llu stored, %llu invalid%s\n",
+                 static_cast<unsigned long long>(stats.records),
+                 static_cast<unsigned long long>(stats.points),
+                 static_cast<unsigned long long>(invalid),
+                 reasons.empty() ? "" : (" (" + reasons + ")").c_str());
   if (stats.dropped_collisions)
-    std::printf(
+    std::fprintf(
+        out,
         "    %llu points were dropped by the ingest of an older asbuilt (format 1); ingest "
         "the source again with --replace to keep them\n",
         static_cast<unsigned long long>(stats.dropped_collisions));
 }
 
 // "attributes (layer `attributes`): classification uint8, wave_xyz float32 x3, ...".
-void PrintAttributes(const std::vector<ScanAttribute>& attributes) {
+void PrintAttributes(const std::vector<ScanAttribute>& attributes, std::FILE* out) {
   if (attributes.empty()) return;
   std::string line;
   for (const ScanAttribute& a : attributes) {
     line += (line.empty() ? "" : ", ") + a.name + " " + std::string(ChannelTypeName(a.type));
     if (a.components > 1) line += " x" + std::to_string(a.components);
   }
-  std::printf("    %zu attributes (layer attributes): %s\n", attributes.size(), line.c_str());
+  std::fprintf(out, "    %zu attributes (layer attributes): %s\n", attributes.size(), line.c_str());
 }
 
 void PrintSummary(const std::string& archive, const ArchiveSummary& summary) {

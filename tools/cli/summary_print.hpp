@@ -3,6 +3,7 @@
 // Thread-safety: pure functions (printing to standard output).
 #pragma once
 
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -15,8 +16,8 @@ nlohmann::json SummaryJson(const ArchiveSummary& summary);
 void PrintSummary(const std::string& archive, const ArchiveSummary& summary);
 // "    N records read, N stored, K invalid (reasons)" (and the points an older ingest dropped), as
 // `info` and `ingest` print it under a scan's line.
-void PrintRecords(const ScanStats& stats);
+void PrintRecords(const ScanStats& stats, std::FILE* out = stdout);
 // The scan's attributes with their types, one line (nothing when it has none).
-void PrintAttributes(const std::vector<ScanAttribute>& attributes);
+void PrintAttributes(const std::vector<ScanAttribute>& attributes, std::FILE* out = stdout);
 
 }  // namespace asbuilt::cli

@@ -1,0 +1,208 @@
+// `asbuilt ingest --cluster local:N` and `asbuilt merge` as a user runs them: 8 simulated scans by
+// 4 MPI workers on this machine (oversubscribed), against the single-process ingest of the same
+// files; a worker killed by SIGKILL mid-job; the federated archive before the merge.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <thread>
+
+#include "tests/support/archive_dump.hpp"
+#include "tests/support/temp_dir.hpp"
+#include "tests/tools/cli_runner.hpp"
+#include "tools/cluster/cluster_spec.hpp"
+#include "tools/cluster/local_launch.hpp"
+
+namespace asbuilt {
+namespace {
+
+using testing::Cli;
+using testing::TempDir;
+
+// `asbuilt simulate` of `stations` pipe-rack stations, split into one PTX file a station.
+std::vector<std::string> SimulatedScans(const TempDir& dir, int stations, const std::string& grid) {
+  const std::string all = dir.Sub("all.ptx");
+  const auto simulated = Cli({"simulate", "--scene", "pipe-rack", "--stations",
+                              std::to_string(stations), "--grid", grid, "-o", all, "-q"});
+  EXPECT_EQ(simulated.exit_code, 0) << simulated.err;
+  std::ifstream in(all);
+  std::vector<std::string> files;
+  std::string line;
+  while (std::getline(in, line)) {
+    files.push_back(dir.Sub("scan" + std::to_string(files.size()) + ".ptx"));
+    std::ofstream out(files.back());
+    std::string rows;
+    std::getline(in, rows);
+    out << line << "\n" << rows << "\n";
+    const std::uint64_t lines = 8 + std::stoull(line) * std::stoull(rows);
+    for (std::uint64_t n = 0; n < lines && std::getline(in, line); ++n)
+      out << line << "\n";
+  }
+  EXPECT_EQ(files.size(), static_cast<std::size_t>(stations));
+  return files;
+}
+
+std::vector<std::string> IngestArgs(const std::string& archive,
+                                    const std::vector<std::string>& files,
+                                    std::vector<std::string> more = {}) {
+  std::vector<std::string> args = {"ingest", archive};
+  args.insert(args.end(), files.begin(), files.end());
+  for (const char* option : {"--tile", "32", "--memory", "64M", "--progress", "none"})
+    args.push_back(option);
+  args.insert(args.end(), more.begin(), more.end());
+  return args;
+}
+
+// `info --json` without what depends on how the bytes lie on disk.
+nlohmann::json Info(const std::string& archive) {
+  const auto info = Cli({"info", archive, "--json"});
+  EXPECT_EQ(info.exit_code, 0) << info.err;
+  auto json = nlohmann::json::parse(info.out.empty() ? "{}" : info.out);
+  json.erase("bytes");
+  json.erase("bytes_per_point");
+  json.erase("snapshot");
+  return json;
+}
+
+std::string Exported(const std::string& archive, const std::string& scan, const TempDir& dir) {
+  const std::string out = dir.Sub("export-" + scan + ".ply");
+  const auto exported = Cli({"export-points", archive, "--scan", scan, "-o", out, "-q"});
+  EXPECT_EQ(exported.exit_code, 0) << exported.err;
+  std::ifstream in(out, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(ClusterCli, FourWorkersFederateAndMergeIntoTheSingleProcessArchive) {
+  TempDir dir;
+  const auto files = SimulatedScans(dir, 8, "180x90");
+  const auto single = Cli(IngestArgs(dir.Sub("single"), files));
+  ASSERT_EQ(single.exit_code, 0) << single.err;
+  const std::string archive = dir.Sub("cluster");
+  const auto job = Cli(IngestArgs(archive, files, {"--cluster", "local:4"}));
+  ASSERT_EQ(job.exit_code, 0) << job.out << job.err;
+  EXPECT_NE(job.out.find("4 worker(s) done"), std::string::npos) << job.out;
+  for (int k = 0; k < 4; ++k)
+    EXPECT_TRUE(std::filesystem::exists(archive + "/shards/" + std::to_string(k) + "/data.mdb"));
+  // Before the merge: one archive to info and export-points, across the shards.
+  const nlohmann::json federated = Info(archive);
+  ASSERT_EQ(federated["scans"].size(), 8u) << federated.dump();
+  EXPECT_EQ(Exported(archive, "scan5-0", dir), Exported(dir.Sub("single"), "scan5-0", dir));
+
+  const auto merged = Cli({"merge", archive});
+  ASSERT_EQ(merged.exit_code, 0) << merged.err;
+  EXPECT_NE(merged.out.find("merged 4 shard(s): 8 scan(s)"), std::string::npos) << merged.out;
+  EXPECT_FALSE(std::filesystem::exists(archive + "/shards"));
+  const std::string difference = testing::FirstDifference(
+      testing::DumpTilesAndMeta(archive), testing::DumpTilesAndMeta(dir.Sub("single")));
+  EXPECT_TRUE(difference.empty()) << difference;
+  EXPECT_EQ(Info(archive), federated);
+  EXPECT_EQ(Info(archive), Info(dir.Sub("single")));
+  EXPECT_EQ(Cli({"verify", archive}).exit_code, 0);
+  // Merged, there is nothing left to merge.
+  EXPECT_EQ(Cli({"merge", archive}).exit_code, 2);
+}
+
+// The asbuilt processes mpirun started under `pid` (its ranks).
+std::vector<pid_t> Ranks(pid_t pid) {
+  std::map<pid_t, pid_t> parent;
+  std::map<pid_t, std::string> name;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string id = entry.path().filename().string();
+    if (id.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream stat(entry.path() / "stat");
+    std::string text;
+    std::getline(stat, text);
+    const std::size_t close = text.rfind(')');
+    if (close == std::string::npos) continue;
+    char state = 0;
+    int ppid = 0;
+    std::istringstream rest(text.substr(close + 2));
+    rest >> state >> ppid;
+    const pid_t self = std::stoi(id);
+    parent[self] = ppid;
+    name[self] = text.substr(text.find('(') + 1, close - text.find('(') - 1);
+  }
+  std::vector<pid_t> ranks;
+  for (const auto& [process, up] : parent)
+    if (name[process] == "asbuilt" && name[up] == "mpirun" && parent[up] == pid)
+      ranks.push_back(process);
+  return ranks;
+}
+
+TEST(ClusterCli, AWorkerKilledMidJobLeavesTheUninterruptedResultAfterARerun) {
+  TempDir dir;
+  const auto files = SimulatedScans(dir, 8, "480x240");
+  ASSERT_EQ(Cli(IngestArgs(dir.Sub("single"), files)).exit_code, 0);
+  std::mt19937 rng(24);
+  int kills = 0;
+  for (int attempt = 0; attempt < 6 && kills == 0; ++attempt) {
+    const std::string archive = dir.Sub("cluster" + std::to_string(attempt));
+    auto child = testing::StartCli(IngestArgs(archive, files, {"--cluster", "local:4"}));
+    // Once a shard holds data, a rank is mid-ingest: kill one at a random moment after.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    bool killed = false;
+    while (!testing::HasExited(child->pid()) && std::chrono::steady_clock::now() < deadline) {
+      if (std::filesystem::exists(archive + "/shards/0/data.mdb")) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(rng() % 60));
+        const auto ranks = Ranks(child->pid());
+        if (!ranks.empty()) {
+          killed = ::kill(ranks[rng() % ranks.size()], SIGKILL) == 0;
+          break;
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    const int code = child->Wait();
+    if (!killed || code == 0) continue;  // the kill came too late: try again
+    ++kills;
+    const auto rerun = Cli(IngestArgs(archive, files, {"--cluster", "local:4"}));
+    ASSERT_EQ(rerun.exit_code, 0) << rerun.out << rerun.err;
+    const auto merged = Cli({"merge", archive});
+    ASSERT_EQ(merged.exit_code, 0) << merged.err;
+    const std::string difference = testing::FirstDifference(
+        testing::DumpTilesAndMeta(archive), testing::DumpTilesAndMeta(dir.Sub("single")));
+    EXPECT_TRUE(difference.empty()) << difference;
+    EXPECT_EQ(Cli({"verify", archive}).exit_code, 0);
+  }
+  EXPECT_EQ(kills, 1) << "no SIGKILL landed mid-job in 6 attempts";
+}
+
+TEST(ClusterCli, AnotherJobOnUnmergedShardsIsRefusedNamingMerge) {
+  TempDir dir;
+  const auto files = SimulatedScans(dir, 3, "90x45");
+  const std::string archive = dir.Sub("cluster");
+  ASSERT_EQ(Cli(IngestArgs(archive, files, {"--cluster", "local:2"})).exit_code, 0);
+  const auto other = Cli(IngestArgs(archive, files, {"--cluster", "local:3"}));
+  EXPECT_NE(other.exit_code, 0);
+  EXPECT_NE(other.err.find("asbuilt merge"), std::string::npos) << other.err;
+  // The same job again finds every file ingested.
+  const auto again = Cli(IngestArgs(archive, files, {"--cluster", "local:2"}));
+  EXPECT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_NE(again.out.find("already ingested"), std::string::npos) << again.out;
+  const auto usage = Cli(IngestArgs(archive, files, {"--cluster", "local:0"}));
+  EXPECT_EQ(usage.exit_code, 1);
+  EXPECT_NE(usage.err.find("local:N"), std::string::npos) << usage.err;
+}
+
+TEST(ClusterSpec, ParsesLocalAndMpiAndRefusesTheRest) {
+  EXPECT_EQ(cluster::ParseClusterSpec("local:4").value().workers, 4u);
+  EXPECT_EQ(cluster::ParseClusterSpec("mpi").value().kind, cluster::ClusterSpec::Kind::kMpi);
+  for (const char* bad : {"local:", "local:0", "local:x", "local:4x", "dask", ""})
+    EXPECT_EQ(cluster::ParseClusterSpec(bad).status().code(), StatusCode::kInvalidArgument) << bad;
+}
+
+TEST(ClusterSpec, EachRankRunsTheCommandAsMpiWithItsShareOfTheCores) {
+  EXPECT_EQ(cluster::RankArguments(4, {"ingest", "a", "f", "--cluster", "local:4"}, 2),
+            (std::vector<std::string>{"ingest", "a", "f", "--cluster", "mpi", "--threads", "1"}));
+  EXPECT_EQ(cluster::RankArguments(2, {"ingest", "a", "--cluster=local:2", "--threads", "3"}, 8),
+            (std::vector<std::string>{"ingest", "a", "--cluster=mpi", "--threads", "3"}));
+  EXPECT_EQ(cluster::RankArguments(2, {"ingest", "--cluster", "local:2"}, 8).back(), "4");
+}
+
+}  // namespace
+}  // namespace asbuilt

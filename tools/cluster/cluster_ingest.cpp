@@ -1,0 +1,145 @@
+#include "tools/cluster/cluster_ingest.hpp"
+
+#include <sys/stat.h>
+
+#include <charconv>
+#include <cstdio>
+#include <optional>
+
+#include "engine/ingest/sharded_ingest.hpp"
+
+namespace asbuilt::cluster {
+namespace {
+
+// One rank's outcome as text: its status code, its message on one line, then `rest`.
+std::string Outcome(const Status& status, const std::string& rest = {}) {
+  std::string message = status.message();
+  for (char& c : message)
+    if (c == '\n') c = ' ';
+  return std::to_string(static_cast<int>(status.code())) + "\n" + message + "\n" + rest;
+}
+
+struct Parsed {
+  Status status;
+  std::string rest;
+};
+Parsed ParseOutcome(const std::string& text) {
+  const std::size_t first = text.find('\n');
+  const std::size_t second = text.find('\n', first + 1);
+  int code = 0;
+  std::from_chars(text.data(), text.data() + first, code);
+  return {Status(static_cast<StatusCode>(code), text.substr(first + 1, second - first - 1)),
+          text.substr(second + 1)};
+}
+
+// Every rank's `local` status gathered on rank 0; whether every rank is to stop (any failed),
+// and on rank 0 the first failure, named by its worker.
+struct Agreement {
+  bool stop = false;
+  Status status;
+};
+Agreement Agree(const MpiSession& session, const Status& local) {
+  const std::vector<std::string> outcomes = session.Gather(Outcome(local));
+  Agreement agreement;
+  for (std::size_t rank = 0; rank < outcomes.size(); ++rank) {
+    const Parsed parsed = ParseOutcome(outcomes[rank]);
+    if (parsed.status.ok() || !agreement.status.ok()) continue;
+    agreement.status = Status(parsed.status.code(),
+                              "worker " + std::to_string(rank) + ": " + parsed.status.message());
+  }
+  agreement.stop = session.MaxAll(local.ok() ? 0 : 1) != 0;
+  return agreement;
+}
+
+std::uint64_t SizeOf(const std::string& file) {
+  struct stat st {};
+  return ::stat(file.c_str(), &st) == 0 ? static_cast<std::uint64_t>(st.st_size) : 0;
+}
+
+// The counts of this rank's files at their positions, zero elsewhere.
+Status CountMine(const IngestOptions& options, const std::vector<std::uint32_t>& shard_of,
+                 std::uint32_t rank, std::vector<std::uint64_t>& counts) {
+  counts.assign(options.files.size(), 0);
+  for (std::size_t i = 0; i < options.files.size(); ++i) {
+    if (shard_of[i] != rank) continue;
+    ASBUILT_ASSIGN_OR_RETURN(counts[i], CountSourceScans(options.files[i], options.memory_bytes));
+  }
+  return Status::Ok();
+}
+
+// Rank 0: the base archive and an earlier plan, shared with every rank as {first id, found}.
+Status PlanStep(const MpiSession& session, const IngestOptions& options, bool& stop) {
+  const auto shards = static_cast<std::uint32_t>(session.size());
+  std::vector<std::uint64_t> shared = {0, 0};
+  Status local;
+  if (session.rank() == 0) {
+    auto start = PrepareShardedIngest(options, shards);
+    local = start.status();
+    if (start.ok()) shared = {start->first_scan_id, start->plan ? 1u : 0u};
+  }
+  Agreement agreed = Agree(session, local);
+  if (agreed.stop) {
+    stop = true;
+    return agreed.status;
+  }
+  session.SumAll(shared);
+  if (shared[1] != 0) return Status::Ok();  // a rerun: the catalogue holds the plan
+  std::vector<std::uint64_t> sizes;
+  for (const std::string& file : options.files)
+    sizes.push_back(SizeOf(file));
+  const std::vector<std::uint32_t> shard_of = AssignShards(sizes, shards);
+  std::vector<std::uint64_t> counts;
+  agreed = Agree(session,
+                 CountMine(options, shard_of, static_cast<std::uint32_t>(session.rank()), counts));
+  if (agreed.stop) {
+    stop = true;
+    return agreed.status;
+  }
+  session.SumAll(counts);
+  if (session.rank() == 0)
+    local = WriteCatalogue(options.archive, PlanPartitions(options.files, shard_of, counts, shards,
+                                                           static_cast<std::uint32_t>(shared[0])));
+  agreed = Agree(session, local);
+  stop = agreed.stop;
+  return agreed.status;
+}
+
+}  // namespace
+
+Status RunMpiIngest(const MpiSession& session, const IngestOptions& options,
+                    const std::atomic<bool>* cancel,
+                    const std::function<std::string(const IngestReport&)>& describe) {
+  bool stop = false;
+  const Status planned = PlanStep(session, options, stop);
+  if (stop) return planned;
+  Status local;
+  std::string text;
+  {
+    auto plan = ReadCatalogue(options.archive);
+    if (!plan.ok() || !*plan) {
+      local = plan.ok() ? Status::Internal(options.archive + ": the catalogue vanished")
+                        : plan.status();
+    } else {
+      auto report =
+          IngestShard(options, **plan, static_cast<std::uint32_t>(session.rank()), cancel);
+      local = report.status();
+      if (report.ok()) text = describe(*report);
+    }
+  }
+  const std::vector<std::string> outcomes = session.Gather(Outcome(local, text));
+  Status job;
+  for (std::size_t rank = 0; rank < outcomes.size(); ++rank) {
+    const Parsed parsed = ParseOutcome(outcomes[rank]);
+    std::fputs(parsed.rest.c_str(), stdout);
+    if (!parsed.status.ok() && job.ok())
+      job = Status(parsed.status.code(),
+                   "worker " + std::to_string(rank) + ": " + parsed.status.message());
+  }
+  std::fflush(stdout);
+  if (session.rank() == 0 && job.ok())
+    std::printf("%s: %d worker(s) done; `asbuilt merge %s` folds their shards into one store\n",
+                options.archive.c_str(), session.size(), options.archive.c_str());
+  return job;
+}
+
+}  // namespace asbuilt::cluster

@@ -1,0 +1,38 @@
+// MpiSession: this process as one rank of an MPI job — the only file that includes mpi.h.
+//
+// Owns: MPI_Init / MPI_Finalize, the rank and size, and the few collectives a job needs to place
+// partitions and collect results: element-wise sums of counts, the largest exit code, and every
+// rank's text gathered on rank 0. A rank that dies (SIGKILL) ends the job: mpirun stops the
+// others and exits non-zero; what the ranks committed stays, and a rerun resumes.
+// Thread-safety: the calling thread only (MPI_THREAD_SINGLE); one session per process.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace asbuilt::cluster {
+
+class MpiSession {
+ public:
+  MpiSession();
+  ~MpiSession();
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+
+  // Every rank's `values` summed element-wise into every rank's (all the same length).
+  void SumAll(std::vector<std::uint64_t>& values) const;
+  // The largest of every rank's `value`, on every rank.
+  int MaxAll(int value) const;
+  // Rank 0 gets every rank's text in rank order; the others get an empty vector.
+  std::vector<std::string> Gather(const std::string& text) const;
+  void Barrier() const;
+
+ private:
+  int rank_ = 0, size_ = 1;
+};
+
+}  // namespace asbuilt::cluster
