@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string_view>
 
 #include "engine/archive/archive_verify.hpp"
@@ -35,9 +36,21 @@ std::string DescribeKey(Db db, std::span<const std::uint8_t> key) {
 struct ShardCopy {
   std::vector<WriteBatch> batches;
   std::uint64_t tiles = 0, meta = 0, ledger = 0;
-  std::uint32_t next_scan_id = 0;
+  std::optional<std::uint32_t> next_scan_id;  // the shard's record of it, if any
   std::vector<std::uint32_t> scans;
 };
+
+// The `next_scan_id` record itself (ReadNextScanId also counts the scans, so it cannot say
+// whether the record exists; the merged archive must hold it exactly when the single-process
+// archive would).
+Result<std::optional<std::uint32_t>> StoredNextScanId(const ReadSnapshot& snapshot) {
+  ASBUILT_ASSIGN_OR_RETURN(const auto stored, snapshot.Get(Db::kMeta, kNextScanIdKey));
+  if (!stored || stored->size() != 4) return std::optional<std::uint32_t>();
+  std::uint32_t next = 0;
+  for (const std::uint8_t byte : *stored)
+    next = (next << 8) | byte;
+  return std::optional<std::uint32_t>(next);
+}
 
 // The records of `shard` in `db` the base lacks, into `copy`; one the base holds with other
 // bytes is a conflict.
@@ -77,7 +90,7 @@ Result<ShardCopy> PrepareShard(const TileStore& shard, const TileStore& base,
   ASBUILT_RETURN_IF_ERROR(Collect(from, into, Db::kTiles, name, copy, copy.tiles));
   ASBUILT_RETURN_IF_ERROR(Collect(from, into, Db::kMeta, name, copy, copy.meta));
   ASBUILT_RETURN_IF_ERROR(Collect(from, into, Db::kLedger, name, copy, copy.ledger));
-  ASBUILT_ASSIGN_OR_RETURN(copy.next_scan_id, ReadNextScanId(from));
+  ASBUILT_ASSIGN_OR_RETURN(copy.next_scan_id, StoredNextScanId(from));
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, ReadScans(from));
   for (const ScanInfo& scan : scans)
     copy.scans.push_back(scan.id);
@@ -107,10 +120,10 @@ Result<MergeReport> MergeShards(const std::string& archive) {
       ASBUILT_RETURN_IF_ERROR(base->Apply(batch).status());
     {
       ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, base->Snapshot());
-      ASBUILT_ASSIGN_OR_RETURN(const std::uint32_t next, ReadNextScanId(snapshot));
-      if (copy.next_scan_id > next) {
+      ASBUILT_ASSIGN_OR_RETURN(const auto next, StoredNextScanId(snapshot));
+      if (copy.next_scan_id && (!next || *copy.next_scan_id > *next)) {
         WriteBatch batch;
-        PutNextScanId(batch, copy.next_scan_id);
+        PutNextScanId(batch, *copy.next_scan_id);
         ASBUILT_RETURN_IF_ERROR(base->Apply(batch).status());
       }
     }

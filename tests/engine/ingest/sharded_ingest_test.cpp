@@ -173,10 +173,14 @@ TEST(ShardedIngest, MergeRefusesAShardThatFailsVerifyAndCopiesNothingOfIt) {
   // Shard 0 went in before shard 1 was found bad; nothing of shard 1 did.
   const auto plan = ReadCatalogue(options.archive).value().value();
   const auto base = OpenArchive(options.archive, {.read_only = true}).value();
-  for (const ScanInfo& scan : ReadScans(*base).value())
-    for (const CataloguePartition& partition : plan.partitions)
-      if (scan.id >= partition.first_scan_id && scan.id < partition.first_scan_id + partition.scans)
+  for (const ScanInfo& scan : ReadScans(*base).value()) {
+    for (const CataloguePartition& partition : plan.partitions) {
+      if (scan.id >= partition.first_scan_id &&
+          scan.id < partition.first_scan_id + partition.scans) {
         EXPECT_EQ(partition.shard, 0u) << scan.name;
+      }
+    }
+  }
 }
 
 TEST(ShardedIngest, ARerunFollowsItsPlanAndAnotherJobIsRefused) {
