@@ -17,9 +17,6 @@ target_sources(asbuilt_tools_tests PRIVATE parameter_options_test.cpp)
 target_link_libraries(asbuilt_tools_tests PRIVATE asbuilt_cli_lib asbuilt_client)
 target_compile_definitions(asbuilt_tools_tests PRIVATE ASBUILT_CLI="$<TARGET_FILE:asbuilt>")
 add_dependencies(asbuilt_tools_tests asbuilt)
-# `asbuilt ingest --cluster` and `asbuilt merge` (MPI workers on this machine).
-target_sources(asbuilt_tools_tests PRIVATE cluster_cli_test.cpp)
-target_link_libraries(asbuilt_tools_tests PRIVATE asbuilt_cluster)
 # `asbuilt bench io` (a small run on a scratch directory).
 target_sources(asbuilt_tools_tests PRIVATE bench_cli_test.cpp)
 # `asbuilt model`: the feature model's records and edits.
@@ -49,3 +46,11 @@ else()
   message(STATUS "studio: the browser test needs node, chromium and the bundled page "
                  "(tools/setup); not registered")
 endif()
+
+# tools/cluster/ (asbuilt_cluster): `asbuilt ingest --cluster local:N` and `asbuilt merge` as a
+# user runs them, MPI workers on this machine; its own binary, as each library has one.
+asbuilt_test(asbuilt_cluster_tests
+  SOURCES cluster/cluster_cli_test.cpp cli_runner.cpp
+  LIBS asbuilt_cluster asbuilt_testkit nlohmann_json::nlohmann_json)
+target_compile_definitions(asbuilt_cluster_tests PRIVATE ASBUILT_CLI="$<TARGET_FILE:asbuilt>")
+add_dependencies(asbuilt_cluster_tests asbuilt)

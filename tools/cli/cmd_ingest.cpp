@@ -121,19 +121,21 @@ Status RunCluster(const std::string& spec_text, IngestOptions ingest, Invocation
   ingest.progress = ProgressMode::kNone;  // several ranks share one terminal
   const cluster::MpiSession session;
   const bool quiet = invocation.common.quiet;
-  return cluster::RunMpiIngest(session, ingest, &g_interrupted,
-                               [quiet](const IngestReport& report) -> std::string {
-                                 if (quiet) return {};
-                                 char* text = nullptr;
-                                 std::size_t size = 0;
-                                 std::FILE* out = open_memstream(&text, &size);
-                                 if (!out) return {};
-                                 PrintReport(report, out);
-                                 std::fclose(out);
-                                 std::string result(text, size);
-                                 std::free(text);
-                                 return result;
-                               });
+  return cluster::RunMpiIngest(
+      session, ingest, &g_interrupted,
+      [quiet](const IngestReport& report) -> std::string {
+        if (quiet) return {};
+        char* text = nullptr;
+        std::size_t size = 0;
+        std::FILE* out = open_memstream(&text, &size);
+        if (!out) return {};
+        PrintReport(report, out);
+        std::fclose(out);
+        std::string result(text, size);
+        std::free(text);
+        return result;
+      },
+      quiet);
 }
 
 }  // namespace

@@ -108,7 +108,7 @@ Status PlanStep(const MpiSession& session, const IngestOptions& options, bool& s
 
 Status RunMpiIngest(const MpiSession& session, const IngestOptions& options,
                     const std::atomic<bool>* cancel,
-                    const std::function<std::string(const IngestReport&)>& describe) {
+                    const std::function<std::string(const IngestReport&)>& describe, bool quiet) {
   bool stop = false;
   const Status planned = PlanStep(session, options, stop);
   if (stop) return planned;
@@ -126,6 +126,7 @@ Status RunMpiIngest(const MpiSession& session, const IngestOptions& options,
       if (report.ok()) text = describe(*report);
     }
   }
+  session.Barrier();  // the ranks done first sleep while the others ingest
   const std::vector<std::string> outcomes = session.Gather(Outcome(local, text));
   Status job;
   for (std::size_t rank = 0; rank < outcomes.size(); ++rank) {
@@ -136,7 +137,7 @@ Status RunMpiIngest(const MpiSession& session, const IngestOptions& options,
                    "worker " + std::to_string(rank) + ": " + parsed.status.message());
   }
   std::fflush(stdout);
-  if (session.rank() == 0 && job.ok())
+  if (session.rank() == 0 && job.ok() && !quiet)
     std::printf("%s: %d worker(s) done; `asbuilt merge %s` folds their shards into one store\n",
                 options.archive.c_str(), session.size(), options.archive.c_str());
   return job;

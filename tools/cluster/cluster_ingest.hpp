@@ -20,10 +20,10 @@
 
 namespace asbuilt::cluster {
 
-// `describe`: the text an ingest report prints as (the CLI's). Rank 0 returns the job's status,
-// the others kOk (their failures reach rank 0).
+// `describe`: the text an ingest report prints as (the CLI's); `quiet`: no closing line. Rank 0
+// returns the job's status, the others kOk (their failures reach rank 0).
 Status RunMpiIngest(const MpiSession& session, const IngestOptions& options,
                     const std::atomic<bool>* cancel,
-                    const std::function<std::string(const IngestReport&)>& describe);
+                    const std::function<std::string(const IngestReport&)>& describe, bool quiet);
 
 }  // namespace asbuilt::cluster

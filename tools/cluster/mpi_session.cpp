@@ -5,6 +5,9 @@
 #define MPICH_SKIP_MPICXX 1
 #include <mpi.h>
 
+#include <chrono>
+#include <thread>
+
 namespace asbuilt::cluster {
 
 MpiSession::MpiSession() {
@@ -49,7 +52,12 @@ std::vector<std::string> MpiSession::Gather(const std::string& text) const {
 }
 
 void MpiSession::Barrier() const {
-  MPI_Barrier(MPI_COMM_WORLD);
+  MPI_Request request = MPI_REQUEST_NULL;
+  MPI_Ibarrier(MPI_COMM_WORLD, &request);
+  int done = 0;
+  for (MPI_Test(&request, &done, MPI_STATUS_IGNORE); !done;
+       MPI_Test(&request, &done, MPI_STATUS_IGNORE))
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
 }
 
 }  // namespace asbuilt::cluster

@@ -3,7 +3,8 @@
 // Owns: MPI_Init / MPI_Finalize, the rank and size, and the few collectives a job needs to place
 // partitions and collect results: element-wise sums of counts, the largest exit code, and every
 // rank's text gathered on rank 0. A rank that dies (SIGKILL) ends the job: mpirun stops the
-// others and exits non-zero; what the ranks committed stays, and a rerun resumes.
+// others and exits non-zero; what the ranks committed stays, and a rerun resumes. Ranks wait for
+// each other in Barrier, asleep.
 // Thread-safety: the calling thread only (MPI_THREAD_SINGLE); one session per process.
 #pragma once
 
@@ -29,6 +30,9 @@ class MpiSession {
   int MaxAll(int value) const;
   // Rank 0 gets every rank's text in rank order; the others get an empty vector.
   std::vector<std::string> Gather(const std::string& text) const;
+  // Returns once every rank called it. A rank that arrives early sleeps in 1 ms steps rather than
+  // spinning in MPI's progress loop, so on an oversubscribed machine it leaves its core to the
+  // ranks still working (a blocking collective polls; measured, tools/cluster/README.md).
   void Barrier() const;
 
  private:
