@@ -81,8 +81,10 @@ Result<ShardCopy> PrepareShard(const TileStore& shard, const TileStore& base,
         !verified.meta_problems.empty()
             ? verified.meta_problems.front()
             : verified.tile_problems.front().where + ": " + verified.tile_problems.front().problem;
-    return Status::Corruption(name + " fails verify (" + first +
-                              "); nothing of it was merged: rerun the job to recompute it");
+    return Status::Corruption(
+        name + " fails verify (" + first +
+        "); nothing of it was merged: remove its directory and rerun the job to "
+        "ingest its partitions again");
   }
   ShardCopy copy;
   ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot from, shard.Snapshot());

@@ -1,10 +1,11 @@
 // `asbuilt verify ARCHIVE [--repair]`: decode every tile, check checksums and placement; exit 3 on
 // damage; --repair recomputes bad derived tiles (algorithms/jobs/tile_repair.hpp) and checks again.
+// An unmerged --cluster job's shards are verified too, their problems named by shard.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
 #include "algorithms/jobs/tile_repair.hpp"
-#include "engine/archive/archive_summary.hpp"
+#include "engine/archive/archive_federation.hpp"
 #include "engine/archive/archive_verify.hpp"
 #include "tools/cli/commands.hpp"
 
@@ -12,18 +13,41 @@ namespace asbuilt::cli {
 
 namespace {
 
-// Verifies the archive (its own read-only store, closed on return: a repair opens it to write).
-Result<VerifyReport> Verify(const std::string& archive, ProgressMode mode) {
-  StoreOptions store_options;
-  store_options.read_only = true;
-  ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(archive, store_options));
+// Verifies one store into `report`, its problems named with `where` ("" for the archive itself).
+Status VerifyStore(const TileStore& store, const std::string& where, ProgressMode mode,
+                   VerifyReport& report) {
   std::uint64_t tiles = 0;
-  if (auto summary = SummarizeArchive(*store); summary.ok())
+  if (auto summary = SummarizeArchive(store); summary.ok())
     for (const LayerUsage& usage : summary->usage)
       tiles += usage.tiles;
   ProgressReporter progress("verify", tiles, "tiles", mode);
-  auto report = VerifyArchive(*store, &progress);
+  ASBUILT_ASSIGN_OR_RETURN(VerifyReport one, VerifyArchive(store, &progress));
   progress.Finish();
+  report.tiles_checked += one.tiles_checked;
+  report.points_checked += one.points_checked;
+  for (std::string& problem : one.meta_problems)
+    report.meta_problems.push_back(where + std::move(problem));
+  for (TileProblem& problem : one.tile_problems) {
+    problem.where = where + problem.where;
+    report.tile_problems.push_back(std::move(problem));
+  }
+  return Status::Ok();
+}
+
+// Verifies the archive and the shards of an unmerged --cluster job (read-only stores, closed on
+// return: a repair opens the archive to write); `shards` says how many there were.
+Result<VerifyReport> Verify(const std::string& archive, ProgressMode mode, std::size_t& shards) {
+  StoreOptions store_options;
+  store_options.read_only = true;
+  ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive federated,
+                           FederatedArchive::Open(archive, store_options));
+  VerifyReport report;
+  shards = federated.shards();
+  for (std::size_t k = 0; k < federated.stores().size(); ++k) {
+    const TileStore& store = *federated.stores()[k];
+    ASBUILT_RETURN_IF_ERROR(
+        VerifyStore(store, k == 0 ? "" : "shard " + store.directory() + ": ", mode, report));
+  }
   return report;
 }
 
@@ -37,7 +61,14 @@ void AddVerifyCommand(CLI::App& app, Invocation& invocation) {
       "Decode every tile and check checksums and keys (exit 3 if damaged); --repair recomputes "
       "bad derived tiles",
       [archive, repair, &invocation]() -> Status {
-        ASBUILT_ASSIGN_OR_RETURN(VerifyReport report, Verify(*archive, invocation.common.progress));
+        std::size_t shards = 0;
+        ASBUILT_ASSIGN_OR_RETURN(VerifyReport report,
+                                 Verify(*archive, invocation.common.progress, shards));
+        if (*repair && shards > 0)
+          return Status::InvalidArgument(
+              *archive +
+              ": --repair works on a merged archive; a shard that fails verify is "
+              "recomputed by removing its directory and rerunning the --cluster job");
         if (*repair && !report.tile_problems.empty()) {
           for (const TileProblem& problem : report.tile_problems)
             std::fprintf(stderr, "%s: %s: %s\n", archive->c_str(), problem.where.c_str(),
@@ -53,7 +84,7 @@ void AddVerifyCommand(CLI::App& app, Invocation& invocation) {
           for (const std::string& line : repaired.advice)
             std::fprintf(stderr, "%s: not repaired: %s\n", archive->c_str(), line.c_str());
           // What is left is checked again, and is what the exit status says.
-          ASBUILT_ASSIGN_OR_RETURN(report, Verify(*archive, invocation.common.progress));
+          ASBUILT_ASSIGN_OR_RETURN(report, Verify(*archive, invocation.common.progress, shards));
         }
         for (const std::string& problem : report.meta_problems)
           std::fprintf(stderr, "%s: meta: %s\n", archive->c_str(), problem.c_str());

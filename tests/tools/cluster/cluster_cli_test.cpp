@@ -12,6 +12,8 @@
 #include <random>
 #include <thread>
 
+#include "storage/archive_meta.hpp"
+#include "storage/blob_codec.hpp"
 #include "tests/support/archive_dump.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tests/tools/cli_runner.hpp"
@@ -187,6 +189,47 @@ TEST(ClusterCli, AnotherJobOnUnmergedShardsIsRefusedNamingMerge) {
   const auto usage = Cli(IngestArgs(archive, files, {"--cluster", "local:0"}));
   EXPECT_EQ(usage.exit_code, 1);
   EXPECT_NE(usage.err.find("local:N"), std::string::npos) << usage.err;
+}
+
+TEST(ClusterCli, AShardThatFailsVerifyIsNamedAndRecomputedByRerunningWithoutIt) {
+  TempDir dir;
+  const auto files = SimulatedScans(dir, 4, "90x45");
+  ASSERT_EQ(Cli(IngestArgs(dir.Sub("single"), files)).exit_code, 0);
+  const std::string archive = dir.Sub("cluster");
+  ASSERT_EQ(Cli(IngestArgs(archive, files, {"--cluster", "local:2"})).exit_code, 0);
+  const std::string shard = archive + "/shards/1";
+  {  // one tile of shard 1 overwritten by a blob that is no tile
+    auto store = std::move(OpenArchive(shard, {}).value());
+    std::vector<std::uint8_t> key;
+    {
+      const auto snapshot = std::move(store->Snapshot().value());
+      ASSERT_TRUE(snapshot
+                      .ForEach(Db::kTiles, {},
+                               [&](auto k, auto) {
+                                 if (key.empty()) key.assign(k.begin(), k.end());
+                                 return Status::Ok();
+                               })
+                      .ok());
+    }
+    WriteBatch batch;
+    batch.Put(Db::kTiles, key, EncodeBlob(std::vector<std::uint8_t>(64, 7), 1));
+    ASSERT_TRUE(store->Apply(batch).ok());
+  }
+  const auto verified = Cli({"verify", archive});
+  EXPECT_EQ(verified.exit_code, 3);
+  EXPECT_NE(verified.err.find("shard " + shard), std::string::npos) << verified.err;
+  const auto merged = Cli({"merge", archive});
+  EXPECT_EQ(merged.exit_code, 3);
+  EXPECT_NE(merged.err.find("shard 1"), std::string::npos) << merged.err;
+  EXPECT_EQ(Cli({"verify", archive, "--repair"}).exit_code, 1);
+  // The shard's partitions are ingested again when the job reruns without it.
+  std::filesystem::remove_all(shard);
+  ASSERT_EQ(Cli(IngestArgs(archive, files, {"--cluster", "local:2"})).exit_code, 0);
+  EXPECT_EQ(Cli({"verify", archive}).exit_code, 0);
+  ASSERT_EQ(Cli({"merge", archive}).exit_code, 0);
+  const std::string difference = testing::FirstDifference(
+      testing::DumpTilesAndMeta(archive), testing::DumpTilesAndMeta(dir.Sub("single")));
+  EXPECT_TRUE(difference.empty()) << difference;
 }
 
 TEST(ClusterSpec, ParsesLocalAndMpiAndRefusesTheRest) {
