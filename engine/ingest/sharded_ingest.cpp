@@ -1,11 +1,7 @@
 #include "engine/ingest/sharded_ingest.hpp"
 
-#include <sys/stat.h>
-
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstring>
 #include <filesystem>
 #include <numeric>
 
