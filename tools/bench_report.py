@@ -445,6 +445,24 @@ def distance_tables(records):
     return [t]
 
 
+def table51_tables(records):
+    r = find(records, "table51", bench="table51")
+    if r is None:
+        return []
+    t = Table(f"Solid update, seed 001 Table 5.1 (asbuilt_bench_table51, a sector of "
+              f"{r.get('sector_triangles')} triangles; the seed's {r.get('seed_triangles'):.0f})",
+              "Seed: its prototype on an 8-core i7 (Table 5.1); asbuilt: best of the rounds, each "
+              "a fresh child process on a fresh archive copy. Targets: < 10 s each.")
+    t.add("stages 1-7", "s", r.get("stages_1_7_seconds"), "seed 001",
+          r.get("seed_stages_1_7_seconds"))
+    t.add("stage 8 (Boolean)", "s", r.get("stage_8_seconds"), "seed 001",
+          r.get("seed_stage_8_seconds"))
+    t.add("stage 8 with H written as STEP", "s", r.get("stage_8_with_step_seconds"), "", None)
+    t.add("peak RSS, stages 1-8", "MiB", r.get("peak_rss_mib_stages_1_8"), "--memory",
+          r.get("memory_mib"))
+    return [t]
+
+
 def api_tables(records):
     r = find(records, "api")
     if r is None:
@@ -709,7 +727,7 @@ def cmd_report(args):
 
     tables = []
     for make in [io_tables, storage_tables, visitor_tables, smoothing_tables, image_tables,
-                 mesh_tables, detect_tables, model_tables, registration_tables, distance_tables,
+                 mesh_tables, detect_tables, model_tables, registration_tables, distance_tables, table51_tables,
                  api_tables,
                  formats_tables, points_tables, simulator_tables, robust_tables, ingest_tables]:
         tables += make(records)
