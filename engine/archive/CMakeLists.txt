@@ -2,4 +2,4 @@
 # federation of shard archives and their merge.
 add_library(asbuilt_archive STATIC archive_summary.cpp archive_verify.cpp pose_history_json.cpp
   archive_federation.cpp archive_merge.cpp)
-target_link_libraries(asbuilt_archive PUBLIC asbuilt_run asbuilt_tiles asbuilt_index PRIVATE nlohmann_json::nlohmann_json asbuilt_warnings)
+target_link_libraries(asbuilt_archive PUBLIC asbuilt_run asbuilt_tiles asbuilt_index nlohmann_json::nlohmann_json PRIVATE asbuilt_warnings)

@@ -10,15 +10,6 @@
 namespace asbuilt {
 namespace {
 
-nlohmann::json PoseJson(const std::array<double, 16>& pose) {
-  nlohmann::json j{{"matrix", pose}};
-  if (const auto rigid = FromPose(pose); rigid.ok()) {
-    j["quaternion"] = ToQuaternion(*rigid);
-    j["translation"] = rigid->translation;
-  }
-  return j;
-}
-
 nlohmann::json VersionJson(const PoseVersion& v, std::uint64_t head) {
   nlohmann::json changes = nlohmann::json::array();
   for (const PoseChange& c : v.changes) {
@@ -40,6 +31,15 @@ nlohmann::json VersionJson(const PoseVersion& v, std::uint64_t head) {
 }
 
 }  // namespace
+
+nlohmann::json PoseJson(const std::array<double, 16>& pose) {
+  nlohmann::json j{{"matrix", pose}};
+  if (const auto rigid = FromPose(pose); rigid.ok()) {
+    j["quaternion"] = ToQuaternion(*rigid);
+    j["translation"] = rigid->translation;
+  }
+  return j;
+}
 
 std::string UtcTimeText(std::int64_t unix_ms) {
   const std::time_t seconds = static_cast<std::time_t>(unix_ms / 1000);

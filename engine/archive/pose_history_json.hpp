@@ -8,7 +8,9 @@
 // Thread-safety: pure functions over a snapshot.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
@@ -17,6 +19,10 @@
 #include "storage/tile_store.hpp"
 
 namespace asbuilt {
+
+// One pose as {"matrix", "quaternion", "translation"} (the last two only when it is rigid): the
+// form every pose takes in the CLI's and the API's JSON.
+nlohmann::json PoseJson(const std::array<double, 16>& pose);
 
 // "2026-12-24T17:42:20Z".
 std::string UtcTimeText(std::int64_t unix_ms);

@@ -55,15 +55,6 @@ Result<std::vector<double>> ParseNumbers(const std::string& text, std::size_t co
   return numbers;
 }
 
-nlohmann::json PoseJson(const std::array<double, 16>& pose) {
-  nlohmann::json j{{"matrix", pose}};
-  if (const auto rigid = FromPose(pose); rigid.ok()) {
-    j["quaternion"] = ToQuaternion(*rigid);
-    j["translation"] = rigid->translation;
-  }
-  return j;
-}
-
 // "q w,x,y,z t x,y,z" (or the matrix when it is not rigid).
 std::string PoseText(const std::array<double, 16>& pose) {
   char text[160];
