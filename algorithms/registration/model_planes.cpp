@@ -52,14 +52,7 @@ Result<GaussMapPlanes> FindModelPlanes(std::span<const Solid> solids,
       clusters.push_back(std::move(cluster));
     }
   }
-  result.merged = MergeCoplanar(clusters, options.p_t_degrees, options.merge_distance);
-  for (const PlaneAccumulator& c : clusters) {
-    SupportedPlane plane = c.Plane();
-    plane.mean_confidence = 1;
-    result.planes.push_back(plane);
-    result.supports.push_back(c.Support());
-  }
-  return result;
+  return PlanesOf(clusters, options, std::move(result));
 }
 
 // The clusters as planes, coplanar ones merged first.

@@ -28,21 +28,16 @@
 #include <vector>
 
 #include "algorithms/model/solids/solid_shape.hpp"
+#include "algorithms/model/solids/solid_vector.hpp"
 
 namespace asbuilt {
 namespace {
 
 constexpr std::uint32_t kNone = 0xffffffffu;
 
-Vec3 Sub(const Vec3& a, const Vec3& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-Vec3 Cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-double Dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
+using solid_vector::Cross;
+using solid_vector::Dot;
+using solid_vector::Sub;
 
 std::uint64_t Key(std::uint32_t a, std::uint32_t b) {
   return (std::uint64_t{a} << 32) | b;
