@@ -7,15 +7,15 @@
 #include <numeric>
 #include <utility>
 
+#include "storage/vec3.hpp"
+
 namespace asbuilt {
 namespace {
 
 constexpr double kDegree = std::numbers::pi / 180;
 constexpr std::size_t kNone = SIZE_MAX;
 
-double Dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
+using vec3::Dot;
 double Distance(const Vec3& a, const Vec3& b) {
   return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 }

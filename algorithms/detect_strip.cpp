@@ -11,20 +11,17 @@
 #include "engine/run/first_error.hpp"
 #include "storage/blob_codec.hpp"
 #include "storage/point_tile.hpp"
+#include "storage/vec3.hpp"
 
 namespace asbuilt {
 namespace {
 
 constexpr double kDegree = std::numbers::pi / 180;
 
-double Dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
+using vec3::Cross;
+using vec3::Dot;
 double Distance(const Vec3& a, const Vec3& b) {
   return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
-}
-Vec3 Cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
 Vec3 ToVec(const std::array<float, 3>& n) {
   return {n[0], n[1], n[2]};

@@ -3,21 +3,15 @@
 #include <cmath>
 #include <string>
 
+#include "storage/vec3.hpp"
+
 namespace asbuilt {
 namespace {
 
-double Dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-Vec3 Sub(const Vec3& a, const Vec3& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-Vec3 Scale(const Vec3& a, double s) {
-  return {a[0] * s, a[1] * s, a[2] * s};
-}
-double Norm(const Vec3& a) {
-  return std::sqrt(Dot(a, a));
-}
+using vec3::Dot;
+using vec3::Norm;
+using vec3::Scale;
+using vec3::Sub;
 Vec3 Unit(const Vec3& a) {
   const double n = Norm(a);
   return n > 0 ? Scale(a, 1 / n) : Vec3{0, 0, 0};

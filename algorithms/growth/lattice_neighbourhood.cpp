@@ -5,13 +5,12 @@
 #include <optional>
 
 #include "storage/point_tile.hpp"
+#include "storage/vec3.hpp"
 
 namespace asbuilt {
 namespace {
 
-double Dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
+using vec3::Dot;
 
 Vec3 ToVec(const std::array<float, 3>& n) {
   return {n[0], n[1], n[2]};

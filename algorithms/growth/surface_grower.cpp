@@ -4,12 +4,12 @@
 #include <cmath>
 #include <numbers>
 
+#include "storage/vec3.hpp"
+
 namespace asbuilt {
 namespace {
 
-double Dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
+using vec3::Dot;
 
 }  // namespace
 

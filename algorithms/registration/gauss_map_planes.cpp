@@ -10,6 +10,7 @@
 #include "algorithms/normals.hpp"
 #include "algorithms/surface_tiles.hpp"
 #include "storage/point_tile.hpp"
+#include "storage/vec3.hpp"
 
 namespace asbuilt {
 namespace {
@@ -17,9 +18,7 @@ namespace {
 constexpr double kDegrees = M_PI / 180;
 constexpr std::uint32_t kDiscarded = UINT32_MAX - 1;  // the label of a cluster under N_r
 
-double Dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
+using vec3::Dot;
 
 struct ClusterPoint {
   SurfacePoint id;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "storage/vec3.hpp"
+
 namespace asbuilt {
 namespace {
 
@@ -12,12 +14,8 @@ struct Frame {  // a triangle in the plane of its longest edge: p0 + x·e1 + y·
   bool valid = false;
 };
 
-double Dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-Vec3 Sub(const Vec3& a, const Vec3& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
+using vec3::Dot;
+using vec3::Sub;
 
 Frame FrameOf(const Vec3& a, const Vec3& b, const Vec3& c) {
   Frame f;

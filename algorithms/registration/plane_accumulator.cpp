@@ -5,15 +5,15 @@
 #include <cmath>
 #include <numeric>
 
+#include "storage/vec3.hpp"
+
 namespace asbuilt {
 namespace {
 
 constexpr std::int64_t kVoxelBias = 1 << 20;
 constexpr std::uint64_t kVoxelMask = (1u << 21) - 1;
 
-double Dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
+using vec3::Dot;
 
 }  // namespace
 

@@ -5,16 +5,13 @@
 #include <initializer_list>
 #include <map>
 
+#include "storage/vec3.hpp"
+
 namespace asbuilt {
 namespace {
 
-double Dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-Vec3 Cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
+using vec3::Cross;
+using vec3::Dot;
 
 // Whether the line x + s·d passes within `margin` of the box (slab test on the enlarged box).
 bool LineMeetsBox(const Vec3& x, const Vec3& d, const std::array<double, 6>& box, double margin) {

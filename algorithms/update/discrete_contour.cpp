@@ -8,27 +8,17 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "storage/vec3.hpp"
+
 namespace asbuilt {
 namespace {
 
-Vec3 Sub(const Vec3& a, const Vec3& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-Vec3 Add(const Vec3& a, const Vec3& b) {
-  return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
-}
-Vec3 Scale(const Vec3& a, double s) {
-  return {a[0] * s, a[1] * s, a[2] * s};
-}
-double Dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-Vec3 Cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-double Norm(const Vec3& a) {
-  return std::sqrt(Dot(a, a));
-}
+using vec3::Add;
+using vec3::Cross;
+using vec3::Dot;
+using vec3::Norm;
+using vec3::Scale;
+using vec3::Sub;
 // `d` projected into the plane of unit normal `n` (the seed's correction that turns the 2D
 // contour's vectors into vectors of the vertex's tangent plane, §4.5 and Fig 4.6b).
 Vec3 Tangent(const Vec3& d, const Vec3& n) {

@@ -9,22 +9,15 @@
 #include "engine/mesh/mesh_export.hpp"
 #include "engine/tiles/layer_writer.hpp"
 #include "engine/tiles/scan_reader.hpp"
+#include "storage/vec3.hpp"
 
 namespace asbuilt {
 namespace {
 
-Vec3 Sub(const Vec3& a, const Vec3& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-Vec3 Cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-double Dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-double Norm(const Vec3& a) {
-  return std::sqrt(Dot(a, a));
-}
+using vec3::Cross;
+using vec3::Dot;
+using vec3::Norm;
+using vec3::Sub;
 
 // K of every vertex of one scan's part of the sector, read tile by tile.
 Status ReadK(const TileStore& store, const ScanInfo& scan, const std::vector<VertexHandle>& handles,

@@ -6,12 +6,12 @@
 #include <string>
 #include <vector>
 
+#include "storage/vec3.hpp"
+
 namespace asbuilt {
 namespace {
 
-double Dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
+using vec3::Dot;
 
 // Comma-separated numbers, exactly `count` of them.
 Result<std::vector<double>> ParseNumbers(std::string_view text, std::size_t count,

@@ -9,27 +9,17 @@
 #include <vector>
 
 #include "storage/feature.hpp"
+#include "storage/vec3.hpp"
 
 namespace asbuilt::solid_vector {
 
-inline Vec3 Add(const Vec3& a, const Vec3& b) {
-  return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
-}
-inline Vec3 Sub(const Vec3& a, const Vec3& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-inline Vec3 Scale(const Vec3& a, double s) {
-  return {a[0] * s, a[1] * s, a[2] * s};
-}
-inline double Dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-inline Vec3 Cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-inline double Norm(const Vec3& a) {
-  return std::sqrt(Dot(a, a));
-}
+// The arithmetic is storage/vec3.hpp's; the builders call it by these names.
+using vec3::Add;
+using vec3::Cross;
+using vec3::Dot;
+using vec3::Norm;
+using vec3::Scale;
+using vec3::Sub;
 inline bool Finite(const Vec3& a) {
   return std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]);
 }
