@@ -8,6 +8,7 @@ add_library(asbuilt_algorithms STATIC
   binned_mesh.cpp
   primitive.cpp
   primitive_fit.cpp
+  primitive_models.cpp
   standards.cpp
   snap_fit.cpp
   growth/point_maps.cpp

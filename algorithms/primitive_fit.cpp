@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "algorithms/primitive_models.hpp"
 #include "algorithms/robust_weights.hpp"
 
 namespace asbuilt {
@@ -17,293 +18,16 @@ using Eigen::Matrix3d;
 using Eigen::MatrixXd;
 using Eigen::Vector3d;
 using Eigen::VectorXd;
-
-Vector3d E(const Vec3& v) {
-  return {v[0], v[1], v[2]};
-}
-Vec3 A(const Vector3d& v) {
-  return {v.x(), v.y(), v.z()};
-}
-
-// Two unit vectors completing `a` to an orthonormal basis.
-void Basis(const Vector3d& a, Vector3d& u, Vector3d& v) {
-  const Vector3d helper = std::abs(a.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
-  u = a.cross(helper).normalized();
-  v = a.cross(u);
-}
-
-// A surface in a minimal local parameterisation: residual (signed geometric distance) and its
-// gradient with respect to the parameters, and an update by a parameter step.
-class Model {
- public:
-  virtual ~Model() = default;
-  virtual int size() const = 0;
-  virtual double Residual(const Vector3d& q, double* gradient) const = 0;
-  virtual void Apply(const VectorXd& step) = 0;
-  virtual std::unique_ptr<Model> Clone() const = 0;
-  virtual Primitive Get() const = 0;
-  // Standard deviations from the parameter covariance.
-  virtual FitUncertainty Uncertainty(const MatrixXd& covariance) const = 0;
-};
-
-double Sd(const MatrixXd& c, int i) {
-  return std::sqrt(std::max(0.0, c(i, i)));
-}
-double DirectionSd(const MatrixXd& c, int i) {
-  return std::sqrt(std::max(0.0, std::max(c(i, i), c(i + 1, i + 1))));
-}
-
-class PlaneModel final : public Model {
- public:
-  PlaneModel(const Vector3d& n, double d) : n_(n.normalized()), d_(d) { Basis(n_, u_, v_); }
-  int size() const override { return 3; }
-  double Residual(const Vector3d& q, double* g) const override {
-    if (g) {
-      g[0] = q.dot(u_);
-      g[1] = q.dot(v_);
-      g[2] = 1;
-    }
-    return n_.dot(q) + d_;
-  }
-  void Apply(const VectorXd& s) override {
-    n_ = (n_ + s[0] * u_ + s[1] * v_).normalized();
-    d_ += s[2];
-    Basis(n_, u_, v_);
-  }
-  std::unique_ptr<Model> Clone() const override { return std::make_unique<PlaneModel>(*this); }
-  Primitive Get() const override {
-    Primitive p;
-    p.type = PrimitiveType::kPlane;
-    p.normal = A(n_);
-    p.offset = d_;
-    return p;
-  }
-  FitUncertainty Uncertainty(const MatrixXd& c) const override {
-    FitUncertainty u;
-    u.direction = DirectionSd(c, 0);
-    u.position = Sd(c, 2);
-    return u;
-  }
-
- private:
-  Vector3d n_, u_, v_;
-  double d_;
-};
-
-// Axis point p (kept at the foot of the origin, the points' centroid), unit direction a.
-class AxisModel : public Model {
- protected:
-  AxisModel(const Vector3d& p, const Vector3d& a) : p_(p), a_(a.normalized()) { Recentre(); }
-  void Turn(double alpha, double beta, double s, double t) {
-    p_ += s * u_ + t * v_;
-    a_ = (a_ + alpha * u_ + beta * v_).normalized();
-  }
-  // Slides the axis point to the foot of the origin; returns the distance slid along a.
-  double Recentre() {
-    const double h = -p_.dot(a_);
-    p_ += h * a_;
-    Basis(a_, u_, v_);
-    return h;
-  }
-  Vector3d p_, a_, u_, v_;
-};
-
-class CylinderModel final : public AxisModel {
- public:
-  CylinderModel(const Vector3d& p, const Vector3d& a, double r, bool fixed)
-      : AxisModel(p, a), r_(r), fixed_(fixed) {}
-  int size() const override { return fixed_ ? 4 : 5; }
-  double Residual(const Vector3d& q, double* g) const override {
-    const Vector3d w = q - p_;
-    const double h = w.dot(a_);
-    const Vector3d d = w - h * a_;
-    const double rho = std::max(d.norm(), 1e-12);
-    if (g) {
-      const double du = d.dot(u_) / rho, dv = d.dot(v_) / rho;
-      g[0] = -h * du;  // turn towards u
-      g[1] = -h * dv;
-      g[2] = -du;  // move across the axis
-      g[3] = -dv;
-      if (!fixed_) g[4] = -1;
-    }
-    return rho - r_;
-  }
-  void Apply(const VectorXd& s) override {
-    Turn(s[0], s[1], s[2], s[3]);
-    if (!fixed_) r_ += s[4];
-    Recentre();
-  }
-  std::unique_ptr<Model> Clone() const override { return std::make_unique<CylinderModel>(*this); }
-  Primitive Get() const override {
-    Primitive p;
-    p.type = PrimitiveType::kCylinder;
-    p.axis_point = A(p_);
-    p.axis_dir = A(a_);
-    p.radius = r_;
-    return p;
-  }
-  FitUncertainty Uncertainty(const MatrixXd& c) const override {
-    FitUncertainty u;
-    u.direction = DirectionSd(c, 0);
-    u.position = DirectionSd(c, 2);
-    if (!fixed_) u.radius = Sd(c, 4);
-    return u;
-  }
-
- private:
-  double r_;
-  bool fixed_;
-};
-
-// Radius r0 at the axis point, half-angle w; the distance is to the nearest generator line.
-class ConeModel final : public AxisModel {
- public:
-  // r0: the radius at p. AxisModel slides p to the foot of the origin on the axis first, so the
-  // radius is carried along that slide here.
-  ConeModel(const Vector3d& p, const Vector3d& a, double r0, double w)
-      : AxisModel(p, a), r0_(r0 - p.dot(a.normalized()) * std::tan(w)), w_(w) {}
-  int size() const override { return 6; }
-  double Residual(const Vector3d& q, double* g) const override {
-    const Vector3d w = q - p_;
-    const double h = w.dot(a_);
-    const Vector3d d = w - h * a_;
-    const double rho = std::max(d.norm(), 1e-12);
-    const double c = std::cos(w_), s = std::sin(w_);
-    if (g) {
-      const double du = d.dot(u_) / rho, dv = d.dot(v_) / rho;
-      g[0] = c * (-h * du) - s * w.dot(u_);
-      g[1] = c * (-h * dv) - s * w.dot(v_);
-      g[2] = -c * du;
-      g[3] = -c * dv;
-      g[4] = -c;
-      g[5] = -rho * s + r0_ * s - h * c;
-    }
-    return rho * c - r0_ * c - h * s;
-  }
-  void Apply(const VectorXd& s) override {
-    Turn(s[0], s[1], s[2], s[3]);
-    r0_ += s[4];
-    w_ += s[5];
-    r0_ += Recentre() * std::tan(w_);
-  }
-  std::unique_ptr<Model> Clone() const override { return std::make_unique<ConeModel>(*this); }
-  Primitive Get() const override {
-    Primitive p;
-    p.type = PrimitiveType::kCone;
-    p.axis_point = A(p_);
-    // The radius grows along axis_dir: a negative angle is the same cone seen from the other end.
-    p.axis_dir = A(w_ >= 0 ? a_ : Vector3d(-a_));
-    p.radius = r0_;
-    p.half_angle = std::abs(w_);
-    return p;
-  }
-  FitUncertainty Uncertainty(const MatrixXd& c) const override {
-    FitUncertainty u;
-    u.direction = DirectionSd(c, 0);
-    u.position = DirectionSd(c, 2);
-    u.radius = Sd(c, 4);
-    u.half_angle = Sd(c, 5);
-    return u;
-  }
-
- private:
-  double r0_, w_;
-};
-
-class SphereModel final : public Model {
- public:
-  SphereModel(const Vector3d& c, double r) : c_(c), r_(r) {}
-  int size() const override { return 4; }
-  double Residual(const Vector3d& q, double* g) const override {
-    const Vector3d w = q - c_;
-    const double n = std::max(w.norm(), 1e-12);
-    if (g) {
-      for (int k = 0; k < 3; ++k)
-        g[k] = -w[k] / n;
-      g[3] = -1;
-    }
-    return n - r_;
-  }
-  void Apply(const VectorXd& s) override {
-    c_ += s.head<3>();
-    r_ += s[3];
-  }
-  std::unique_ptr<Model> Clone() const override { return std::make_unique<SphereModel>(*this); }
-  Primitive Get() const override {
-    Primitive p;
-    p.type = PrimitiveType::kSphere;
-    p.center = A(c_);
-    p.radius = r_;
-    return p;
-  }
-  FitUncertainty Uncertainty(const MatrixXd& c) const override {
-    FitUncertainty u;
-    u.position = std::sqrt(std::max(0.0, c(0, 0) + c(1, 1) + c(2, 2)));
-    u.radius = Sd(c, 3);
-    return u;
-  }
-
- private:
-  Vector3d c_;
-  double r_;
-};
-
-class TorusModel final : public Model {
- public:
-  TorusModel(const Vector3d& c, const Vector3d& a, double major, double minor)
-      : c_(c), a_(a.normalized()), big_(major), small_(minor) {
-    Basis(a_, u_, v_);
-  }
-  int size() const override { return 7; }
-  double Residual(const Vector3d& q, double* g) const override {
-    const Vector3d w = q - c_;
-    const double h = w.dot(a_);
-    const Vector3d d = w - h * a_;
-    const double rho = std::max(d.norm(), 1e-12);
-    const double e = rho - big_;
-    const double D = std::max(std::hypot(e, h), 1e-12);
-    if (g) {
-      const Vector3d dc = -((e / rho) * d + h * a_) / D;
-      g[0] = dc.x();
-      g[1] = dc.y();
-      g[2] = dc.z();
-      g[3] = (-e * h * d.dot(u_) / rho + h * w.dot(u_)) / D;
-      g[4] = (-e * h * d.dot(v_) / rho + h * w.dot(v_)) / D;
-      g[5] = -e / D;
-      g[6] = -1;
-    }
-    return D - small_;
-  }
-  void Apply(const VectorXd& s) override {
-    c_ += s.head<3>();
-    a_ = (a_ + s[3] * u_ + s[4] * v_).normalized();
-    big_ += s[5];
-    small_ += s[6];
-    Basis(a_, u_, v_);
-  }
-  std::unique_ptr<Model> Clone() const override { return std::make_unique<TorusModel>(*this); }
-  Primitive Get() const override {
-    Primitive p;
-    p.type = PrimitiveType::kTorus;
-    p.center = A(c_);
-    p.axis_dir = A(a_);
-    p.major_radius = big_;
-    p.minor_radius = small_;
-    return p;
-  }
-  FitUncertainty Uncertainty(const MatrixXd& c) const override {
-    FitUncertainty u;
-    u.position = std::sqrt(std::max(0.0, c(0, 0) + c(1, 1) + c(2, 2)));
-    u.direction = DirectionSd(c, 3);
-    u.radius = Sd(c, 5);
-    u.minor_radius = Sd(c, 6);
-    return u;
-  }
-
- private:
-  Vector3d c_, a_, u_, v_;
-  double big_, small_;
-};
+// The surfaces LM refines.
+using primitive_models::A;
+using primitive_models::Basis;
+using primitive_models::E;
+using primitive_models::MakeConeModel;
+using primitive_models::MakeCylinderModel;
+using primitive_models::MakePlaneModel;
+using primitive_models::MakeSphereModel;
+using primitive_models::MakeTorusModel;
+using primitive_models::Model;
 
 using Points = std::vector<Vector3d>;
 
@@ -518,8 +242,8 @@ Result<std::unique_ptr<Model>> InitialCylinder(const Points& q, const Points& n,
       if (method == 0 ? !CircleFit(sample, u, v, centre, radius)
                       : !NormalCircle(q, n, u, v, centre, radius))
         continue;
-      std::unique_ptr<Model> model = std::make_unique<CylinderModel>(
-          centre, axis, fixed_radius.value_or(radius), fixed_radius.has_value());
+      std::unique_ptr<Model> model =
+          MakeCylinderModel(centre, axis, fixed_radius.value_or(radius), fixed_radius.has_value());
       // A few robust rounds, scored by the median absolute distance: a seed may hold outliers,
       // which an unweighted cost would let pick a wrong, flat hypothesis.
       std::vector<double> w(sample.size()), r(sample.size());
@@ -567,7 +291,7 @@ Result<std::unique_ptr<Model>> Initial(PrimitiveType type, const Points& q, cons
           towards += x;
       }
       if (normal.dot(towards) < 0) normal = -normal;
-      return std::unique_ptr<Model>(std::make_unique<PlaneModel>(normal, -normal.dot(pca.mean)));
+      return std::unique_ptr<Model>(MakePlaneModel(normal, -normal.dot(pca.mean)));
     }
     case PrimitiveType::kSphere: {
       Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
@@ -581,7 +305,7 @@ Result<std::unique_ptr<Model>> Initial(PrimitiveType type, const Points& q, cons
       const Vector3d centre = -s.head<3>() / 2;
       const double r2 = centre.squaredNorm() - s[3];
       if (!(r2 > 0)) return Status::InvalidArgument("the points do not lie on a sphere");
-      return std::unique_ptr<Model>(std::make_unique<SphereModel>(centre, std::sqrt(r2)));
+      return std::unique_ptr<Model>(MakeSphereModel(centre, std::sqrt(r2)));
     }
     case PrimitiveType::kCylinder:
       return InitialCylinder(q, n, options.fixed_radius);
@@ -603,7 +327,7 @@ Result<std::unique_ptr<Model>> Initial(PrimitiveType type, const Points& q, cons
           s[1] = -s[1];
         }
         const double angle = std::max(std::atan(s[1]), 1e-3);
-        return std::make_unique<ConeModel>(point, axis, s[0], angle);
+        return MakeConeModel(point, axis, s[0], angle);
       };
       auto cost_of = [&](const Model& model) {
         double cost = 0;
@@ -677,8 +401,7 @@ Result<std::unique_ptr<Model>> Initial(PrimitiveType type, const Points& q, cons
         return Status::InvalidArgument(
             "the points do not lie on a torus (the tube centres "
             "make no circle)");
-      return std::unique_ptr<Model>(
-          std::make_unique<TorusModel>(centre + pca.mean, axis, major, t.radius));
+      return std::unique_ptr<Model>(MakeTorusModel(centre + pca.mean, axis, major, t.radius));
     }
   }
   return Status::InvalidArgument("unknown surface type");
@@ -716,19 +439,17 @@ std::unique_ptr<Model> ModelOf(const Primitive& p, const Vector3d& centroid,
                                const FitOptions& options) {
   switch (p.type) {
     case PrimitiveType::kPlane:
-      return std::make_unique<PlaneModel>(E(p.normal), p.offset + E(p.normal).dot(centroid));
+      return MakePlaneModel(E(p.normal), p.offset + E(p.normal).dot(centroid));
     case PrimitiveType::kCylinder:
-      return std::make_unique<CylinderModel>(E(p.axis_point) - centroid, E(p.axis_dir),
-                                             options.fixed_radius.value_or(p.radius),
-                                             options.fixed_radius.has_value());
+      return MakeCylinderModel(E(p.axis_point) - centroid, E(p.axis_dir),
+                               options.fixed_radius.value_or(p.radius),
+                               options.fixed_radius.has_value());
     case PrimitiveType::kCone:
-      return std::make_unique<ConeModel>(E(p.axis_point) - centroid, E(p.axis_dir), p.radius,
-                                         p.half_angle);
+      return MakeConeModel(E(p.axis_point) - centroid, E(p.axis_dir), p.radius, p.half_angle);
     case PrimitiveType::kSphere:
-      return std::make_unique<SphereModel>(E(p.center) - centroid, p.radius);
+      return MakeSphereModel(E(p.center) - centroid, p.radius);
     case PrimitiveType::kTorus:
-      return std::make_unique<TorusModel>(E(p.center) - centroid, E(p.axis_dir), p.major_radius,
-                                          p.minor_radius);
+      return MakeTorusModel(E(p.center) - centroid, E(p.axis_dir), p.major_radius, p.minor_radius);
   }
   return nullptr;
 }
