@@ -12,6 +12,7 @@ add_library(asbuilt_simulator STATIC
   byte_sink.cpp
   simulator.cpp
   scene_json.cpp
+  scene_json_write.cpp
   builtin_scenes.cpp
   prism.cpp
   csg.cpp
