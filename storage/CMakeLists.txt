@@ -27,6 +27,7 @@ add_library(asbuilt_storage STATIC
   guarded_commit.cpp
   model_store.cpp
   pose_history.cpp
+  version_keys.cpp
   rigid_transform.cpp
   shard_catalogue.cpp
   ${ASBUILT_SCHEMA_SOURCES}

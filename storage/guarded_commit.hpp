@@ -5,7 +5,8 @@
 // finds the head moved backs off, prepares again from a fresh snapshot and retries.
 //
 // Owns: the retry loop (16 tries, then kIoError), the back-off, and the per-process turn taking
-// (writes of one process never race each other's heads); the big-endian u64 of version keys.
+// (writes of one process never race each other's heads); the big-endian u64 of version keys
+// (their range and walks: storage/version_keys.hpp).
 // Thread-safety: any thread. REQUIRES: no snapshot of the calling thread is open (the map may
 // need to grow).
 #pragma once

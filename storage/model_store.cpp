@@ -1,7 +1,6 @@
 #include "storage/model_store.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <functional>
 #include <map>
 #include <set>
@@ -12,12 +11,13 @@
 #include "storage/guarded_commit.hpp"
 #include "storage/model_validation.hpp"
 #include "storage/schema/model.capnp.h"
+#include "storage/version_keys.hpp"
 
 namespace asbuilt {
 namespace {
 
 constexpr std::string_view kHeadKey = "model/head";
-constexpr std::string_view kVersionPrefix = "model/version/";
+constexpr VersionKeys kVersions{"model/version/", "model"};
 constexpr std::string_view kFeaturePrefix = "model/feature/";
 constexpr int kModelZstdLevel = 3;
 constexpr std::uint64_t kMaxVersionBytes = 64ull << 20;
@@ -26,12 +26,6 @@ using Bytes = std::vector<std::uint8_t>;
 
 Bytes Key(std::string_view prefix) {
   return Bytes(prefix.begin(), prefix.end());
-}
-
-Bytes VersionKey(std::uint64_t version) {
-  Bytes key = Key(kVersionPrefix);
-  AppendBigEndian64(key, version);
-  return key;
 }
 
 Bytes FeatureKey(std::uint64_t id, std::uint64_t version) {
@@ -161,13 +155,6 @@ Result<std::pair<std::uint64_t, std::uint64_t>> ParseFeatureKey(std::span<const 
   return std::pair{ReadBigEndian64(rest.first(8)), ReadBigEndian64(rest.subspan(8))};
 }
 
-Result<std::uint64_t> ParseVersionKey(std::span<const std::uint8_t> key) {
-  if (key.size() != kVersionPrefix.size() + 8)
-    return Status::Corruption("model version key of " + std::to_string(key.size()) +
-                              " bytes, expected " + std::to_string(kVersionPrefix.size() + 8));
-  return ReadBigEndian64(key.subspan(kVersionPrefix.size()));
-}
-
 // The features at `version`: each id's last record at or before it, decoded (only those).
 Result<std::vector<Feature>> FeaturesAt(const ReadSnapshot& snapshot, std::uint64_t version) {
   std::vector<std::pair<std::uint64_t, std::span<const std::uint8_t>>> last;  // id, blob
@@ -198,12 +185,6 @@ Result<std::vector<Feature>> FeaturesAt(const ReadSnapshot& snapshot, std::uint6
     if (record.feature) features.push_back(std::move(*record.feature));
   }
   return features;
-}
-
-std::int64_t NowUnixMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
 }
 
 // A write prepared from one snapshot: applied only while the head record is still `guard`.
@@ -274,12 +255,7 @@ Status CheckNewSources(const Feature& f, const Feature* before,
 
 // Deletes the undone versions after the head and their feature records (redo ends here).
 Status DropUndone(const ReadSnapshot& snapshot, std::uint64_t head, WriteBatch& batch) {
-  ASBUILT_RETURN_IF_ERROR(
-      snapshot.ForEach(Db::kMeta, Span(kVersionPrefix), [&](auto key, auto) -> Status {
-        ASBUILT_ASSIGN_OR_RETURN(const std::uint64_t v, ParseVersionKey(key));
-        if (v > head) batch.Delete(Db::kMeta, key);
-        return Status::Ok();
-      }));
+  ASBUILT_RETURN_IF_ERROR(DeleteVersionsAfter(snapshot, kVersions, head, batch));
   return snapshot.ForEach(Db::kMeta, Span(kFeaturePrefix), [&](auto key, auto) -> Status {
     ASBUILT_ASSIGN_OR_RETURN(const auto id_version, ParseFeatureKey(key));
     if (id_version.second > head) batch.Delete(Db::kMeta, key);
@@ -348,7 +324,7 @@ Result<PreparedWrite> PrepareEdit(const ReadSnapshot& snapshot, const ModelEdit&
       write.batch.Put(Db::kMeta, FeatureKey(f.id, v.id), EncodeStoredFeature({f.id, v.id, f}));
   for (const std::uint64_t id : edit.removed)
     write.batch.Put(Db::kMeta, FeatureKey(id, v.id), EncodeStoredFeature({id, v.id, {}}));
-  write.batch.Put(Db::kMeta, VersionKey(v.id), EncodeVersion(v));
+  write.batch.Put(Db::kMeta, VersionKey(kVersions, v.id), EncodeVersion(v));
   write.batch.Put(Db::kMeta, kHeadKey, EncodeHead(after));
   return write;
 }
@@ -368,7 +344,8 @@ Result<ModelHead> ReadModelHead(const ReadSnapshot& snapshot) {
 
 Result<std::optional<ModelVersion>> ReadModelVersion(const ReadSnapshot& snapshot,
                                                      std::uint64_t version) {
-  ASBUILT_ASSIGN_OR_RETURN(const auto stored, snapshot.Get(Db::kMeta, VersionKey(version)));
+  ASBUILT_ASSIGN_OR_RETURN(const auto stored,
+                           snapshot.Get(Db::kMeta, VersionKey(kVersions, version)));
   if (!stored) return std::optional<ModelVersion>();
   ASBUILT_ASSIGN_OR_RETURN(ModelVersion v, DecodeVersion(*stored, version));
   return std::optional<ModelVersion>(std::move(v));
@@ -391,9 +368,9 @@ Result<FeatureModel> ReadModel(const ReadSnapshot& snapshot, std::optional<std::
 Result<std::vector<ModelVersion>> ReadModelHistory(const ReadSnapshot& snapshot) {
   std::vector<ModelVersion> versions;
   ASBUILT_RETURN_IF_ERROR(
-      snapshot.ForEach(Db::kMeta, Span(kVersionPrefix), [&](auto key, auto value) -> Status {
-        ASBUILT_ASSIGN_OR_RETURN(const std::uint64_t id, ParseVersionKey(key));
-        ASBUILT_ASSIGN_OR_RETURN(ModelVersion v, DecodeVersion(value, id));
+      ForEachVersion(snapshot, kVersions, [&](Result<std::uint64_t> id, auto value) -> Status {
+        ASBUILT_RETURN_IF_ERROR(id.status());
+        ASBUILT_ASSIGN_OR_RETURN(ModelVersion v, DecodeVersion(value, *id));
         versions.push_back(std::move(v));
         return Status::Ok();
       }));
@@ -406,8 +383,7 @@ Result<std::vector<std::string>> CheckModelRecords(const ReadSnapshot& snapshot)
   if (!head.ok()) problems.push_back(head.status().message());
   std::set<std::uint64_t> versions;
   ASBUILT_RETURN_IF_ERROR(
-      snapshot.ForEach(Db::kMeta, Span(kVersionPrefix), [&](auto key, auto value) -> Status {
-        const auto id = ParseVersionKey(key);
+      ForEachVersion(snapshot, kVersions, [&](Result<std::uint64_t> id, auto value) -> Status {
         const auto v = id.ok() ? DecodeVersion(value, *id) : Result<ModelVersion>(id.status());
         if (v.ok())
           versions.insert(v->id);
@@ -467,14 +443,12 @@ Result<ModelVersion> UndoModelEdit(TileStore& store) {
 Result<ModelVersion> RedoModelEdit(TileStore& store) {
   return Commit(store, [](const ReadSnapshot& snapshot) -> Result<PreparedWrite> {
     ASBUILT_ASSIGN_OR_RETURN(HeadRead read, ReadHeadRecord(snapshot));
+    ASBUILT_ASSIGN_OR_RETURN(const auto stored,
+                             FirstVersionAfter(snapshot, kVersions, read.head.head));
     std::optional<ModelVersion> next;
-    ASBUILT_RETURN_IF_ERROR(snapshot.ForEachUntil(
-        Db::kMeta, Span(kVersionPrefix), VersionKey(read.head.head + 1),
-        [&](auto key, auto value) -> Result<ReadSnapshot::Walk> {
-          ASBUILT_ASSIGN_OR_RETURN(const std::uint64_t id, ParseVersionKey(key));
-          ASBUILT_ASSIGN_OR_RETURN(next, DecodeVersion(value, id));
-          return ReadSnapshot::Walk::kStop;
-        }));
+    if (stored) {
+      ASBUILT_ASSIGN_OR_RETURN(next, DecodeVersion(stored->second, stored->first));
+    }
     if (!next) return Status::InvalidArgument("nothing to redo: no undone version after the head");
     if (next->parent != read.head.head)
       return Status::Corruption("model version " + std::to_string(next->id) + " has parent " +

@@ -1,7 +1,6 @@
 #include "storage/pose_history.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <map>
 #include <optional>
@@ -13,27 +12,18 @@
 #include "storage/guarded_commit.hpp"
 #include "storage/rigid_transform.hpp"
 #include "storage/schema/poses.capnp.h"
+#include "storage/version_keys.hpp"
 
 namespace asbuilt {
 namespace {
 
 constexpr std::string_view kHeadKey = "pose/head";
-constexpr std::string_view kVersionPrefix = "pose/version/";
+constexpr VersionKeys kVersions{"pose/version/", "pose"};
 constexpr int kPoseZstdLevel = 3;
 constexpr std::uint64_t kMaxVersionBytes = 64ull << 20;
 constexpr std::string_view kWhat = "the scan poses";
 
 using Bytes = std::vector<std::uint8_t>;
-
-Bytes VersionKey(std::uint64_t version) {
-  Bytes key(kVersionPrefix.begin(), kVersionPrefix.end());
-  AppendBigEndian64(key, version);
-  return key;
-}
-
-std::span<const std::uint8_t> Span(std::string_view text) {
-  return {reinterpret_cast<const std::uint8_t*>(text.data()), text.size()};
-}
 
 Status CheckSchema(std::uint16_t version, const std::string& what) {
   if (version <= kPoseSchemaVersion) return Status::Ok();
@@ -139,13 +129,6 @@ Result<PoseVersion> DecodeVersion(std::span<const std::uint8_t> blob, std::uint6
   return v;
 }
 
-Result<std::uint64_t> ParseVersionKey(std::span<const std::uint8_t> key) {
-  if (key.size() != kVersionPrefix.size() + 8)
-    return Status::Corruption("pose version key of " + std::to_string(key.size()) +
-                              " bytes, expected " + std::to_string(kVersionPrefix.size() + 8));
-  return ReadBigEndian64(key.subspan(kVersionPrefix.size()));
-}
-
 // The head and the bytes it was read from (nullopt: no head record yet), for the write's guard.
 struct HeadRead {
   PoseHead head;
@@ -162,16 +145,10 @@ Result<HeadRead> ReadHeadRecord(const ReadSnapshot& snapshot) {
 }
 
 Result<std::optional<PoseVersion>> ReadVersion(const ReadSnapshot& snapshot, std::uint64_t id) {
-  ASBUILT_ASSIGN_OR_RETURN(const auto stored, snapshot.Get(Db::kMeta, VersionKey(id)));
+  ASBUILT_ASSIGN_OR_RETURN(const auto stored, snapshot.Get(Db::kMeta, VersionKey(kVersions, id)));
   if (!stored) return std::optional<PoseVersion>();
   ASBUILT_ASSIGN_OR_RETURN(PoseVersion v, DecodeVersion(*stored, id));
   return std::optional<PoseVersion>(std::move(v));
-}
-
-std::int64_t NowUnixMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
 }
 
 Result<GuardedWrite> PrepareEdit(const ReadSnapshot& snapshot, const PoseEdit& edit,
@@ -205,13 +182,8 @@ Result<GuardedWrite> PrepareEdit(const ReadSnapshot& snapshot, const PoseEdit& e
     v.changes.push_back(change);
   }
   // The undone versions after the head are dropped: redo ends at an edit.
-  ASBUILT_RETURN_IF_ERROR(
-      snapshot.ForEach(Db::kMeta, Span(kVersionPrefix), [&](auto key, auto) -> Status {
-        ASBUILT_ASSIGN_OR_RETURN(const std::uint64_t id, ParseVersionKey(key));
-        if (id > read.head.head) write.batch.Delete(Db::kMeta, key);
-        return Status::Ok();
-      }));
-  write.batch.Put(Db::kMeta, VersionKey(v.id), EncodeVersion(v));
+  ASBUILT_RETURN_IF_ERROR(DeleteVersionsAfter(snapshot, kVersions, read.head.head, write.batch));
+  write.batch.Put(Db::kMeta, VersionKey(kVersions, v.id), EncodeVersion(v));
   write.batch.Put(Db::kMeta, kHeadKey, EncodeHead({v.id, v.id + 1}));
   write.guard = std::move(read.bytes);
   return write;
@@ -266,9 +238,9 @@ Result<PoseHead> ReadPoseHead(const ReadSnapshot& snapshot) {
 Result<std::vector<PoseVersion>> ReadPoseHistory(const ReadSnapshot& snapshot) {
   std::vector<PoseVersion> versions;
   ASBUILT_RETURN_IF_ERROR(
-      snapshot.ForEach(Db::kMeta, Span(kVersionPrefix), [&](auto key, auto value) -> Status {
-        ASBUILT_ASSIGN_OR_RETURN(const std::uint64_t id, ParseVersionKey(key));
-        ASBUILT_ASSIGN_OR_RETURN(PoseVersion v, DecodeVersion(value, id));
+      ForEachVersion(snapshot, kVersions, [&](Result<std::uint64_t> id, auto value) -> Status {
+        ASBUILT_RETURN_IF_ERROR(id.status());
+        ASBUILT_ASSIGN_OR_RETURN(PoseVersion v, DecodeVersion(value, *id));
         versions.push_back(std::move(v));
         return Status::Ok();
       }));
@@ -281,8 +253,7 @@ Result<std::vector<std::string>> CheckPoseRecords(const ReadSnapshot& snapshot) 
   if (!head.ok()) problems.push_back(head.status().message());
   bool head_stored = false;
   ASBUILT_RETURN_IF_ERROR(
-      snapshot.ForEach(Db::kMeta, Span(kVersionPrefix), [&](auto key, auto value) -> Status {
-        const auto id = ParseVersionKey(key);
+      ForEachVersion(snapshot, kVersions, [&](Result<std::uint64_t> id, auto value) -> Status {
         const auto v = id.ok() ? DecodeVersion(value, *id) : Result<PoseVersion>(id.status());
         if (!v.ok())
           problems.push_back(v.status().message());
@@ -330,14 +301,12 @@ Result<PoseStep> RedoPoseEdit(TileStore& store) {
   ASBUILT_RETURN_IF_ERROR(CommitGuarded(
       store, kHeadKey, kWhat, [&](const ReadSnapshot& snapshot) -> Result<GuardedWrite> {
         ASBUILT_ASSIGN_OR_RETURN(HeadRead read, ReadHeadRecord(snapshot));
+        ASBUILT_ASSIGN_OR_RETURN(const auto stored,
+                                 FirstVersionAfter(snapshot, kVersions, read.head.head));
         std::optional<PoseVersion> next;
-        ASBUILT_RETURN_IF_ERROR(snapshot.ForEachUntil(
-            Db::kMeta, Span(kVersionPrefix), VersionKey(read.head.head + 1),
-            [&](auto key, auto value) -> Result<ReadSnapshot::Walk> {
-              ASBUILT_ASSIGN_OR_RETURN(const std::uint64_t id, ParseVersionKey(key));
-              ASBUILT_ASSIGN_OR_RETURN(next, DecodeVersion(value, id));
-              return ReadSnapshot::Walk::kStop;
-            }));
+        if (stored) {
+          ASBUILT_ASSIGN_OR_RETURN(next, DecodeVersion(stored->second, stored->first));
+        }
         if (!next)
           return Status::InvalidArgument("nothing to redo: no undone pose version after the head");
         if (next->parent != read.head.head)

@@ -20,5 +20,6 @@ asbuilt_test(asbuilt_storage_tests
     rigid_transform_test.cpp
     shard_catalogue_test.cpp
     pose_history_test.cpp
+    version_keys_test.cpp
   LIBS asbuilt_storage asbuilt_engine asbuilt_testkit zstd::libzstd_shared
     PkgConfig::LMDB)
