@@ -203,6 +203,21 @@ void SetStepStatics() {
   Interface_Static::SetCVal("xstep.cascade.unit", "M");
 }
 
+// Writes the transferred document beside `path` and renames it there: an interrupted export
+// never looks finished.
+Status WriteWhole(STEPCAFControl_Writer& writer, const std::string& path) {
+  const std::string partial = path + ".partial";
+  if (writer.Write(partial.c_str()) != IFSelect_RetDone) {
+    std::error_code ignored;
+    std::filesystem::remove(partial, ignored);
+    return Status::IoError(path + ": OCCT could not write the STEP file");
+  }
+  std::error_code error;
+  std::filesystem::rename(partial, path, error);
+  if (error) return Status::IoError(path + ": " + error.message());
+  return Status::Ok();
+}
+
 }  // namespace
 
 std::string ComponentName(const Feature& feature) {
@@ -241,17 +256,7 @@ Status WriteStepAssembly(const std::vector<const Feature*>& features,
     if (!writer.Transfer(doc.get(), STEPControl_AsIs))
       return Status::Unsupported(path + ": OCCT could not transfer the model to STEP");
     ASBUILT_RETURN_IF_ERROR(DecorateProducts(writer.ChangeWriter().WS()->Model(), features, names));
-    // Written beside the target and renamed: an interrupted export never looks finished.
-    const std::string partial = path + ".partial";
-    if (writer.Write(partial.c_str()) != IFSelect_RetDone) {
-      std::error_code ignored;
-      std::filesystem::remove(partial, ignored);
-      return Status::IoError(path + ": OCCT could not write the STEP file");
-    }
-    std::error_code error;
-    std::filesystem::rename(partial, path, error);
-    if (error) return Status::IoError(path + ": " + error.message());
-    return Status::Ok();
+    return WriteWhole(writer, path);
   } catch (const Standard_Failure& failure) {
     return Status::Unsupported(path + ": STEP export failed: " + OcctMessage(failure));
   }
@@ -277,8 +282,8 @@ Status WriteStepSolids(std::span<const std::pair<std::string, Solid>> solids,
     }
     STEPCAFControl_Writer writer;
     // No pcurves: these solids are the update's mesh solids (§4.7), all planar faces bounded by
-    // lines, whose 2D curves any reader recomputes exactly; they were half the file's entities
-    // (a 22 k-face H: 54 → 23.5 MB, 10.5 → 7.6 s CPU, 617 → 436 MB peak). Set once the writer
+    // lines, whose 2D curves any reader recomputes exactly; they were half the file's entities,
+    // and of its writing time and memory. Set once the writer
     // exists: its statics are created with their defaults on the first STEP use of a process.
     Interface_Static::SetIVal("write.surfacecurve.mode", 0);
     writer.SetNameMode(true);
@@ -286,16 +291,7 @@ Status WriteStepSolids(std::span<const std::pair<std::string, Solid>> solids,
     writer.SetLayerMode(false);
     if (!writer.Transfer(doc.get(), STEPControl_AsIs))
       return Status::Unsupported(path + ": OCCT could not transfer the solid to STEP");
-    const std::string partial = path + ".partial";  // renamed when whole, as WriteStepAssembly
-    if (writer.Write(partial.c_str()) != IFSelect_RetDone) {
-      std::error_code ignored;
-      std::filesystem::remove(partial, ignored);
-      return Status::IoError(path + ": OCCT could not write the STEP file");
-    }
-    std::error_code error;
-    std::filesystem::rename(partial, path, error);
-    if (error) return Status::IoError(path + ": " + error.message());
-    return Status::Ok();
+    return WriteWhole(writer, path);
   } catch (const Standard_Failure& failure) {
     return Status::Unsupported(path + ": STEP export failed: " + OcctMessage(failure));
   }
