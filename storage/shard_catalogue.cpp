@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
@@ -10,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <numeric>
 #include <sstream>
 #include <string_view>
 
@@ -58,6 +60,22 @@ Status SyncPath(const std::string& path, int flags) {
 }
 
 }  // namespace
+
+std::vector<std::uint32_t> AssignShards(const std::vector<std::uint64_t>& sizes,
+                                        std::uint32_t shards) {
+  std::vector<std::size_t> order(sizes.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return sizes[a] > sizes[b]; });
+  std::vector<std::uint64_t> load(std::max<std::uint32_t>(shards, 1), 0);
+  std::vector<std::uint32_t> shard_of(sizes.size(), 0);
+  for (const std::size_t file : order) {
+    const auto least = std::min_element(load.begin(), load.end()) - load.begin();
+    shard_of[file] = static_cast<std::uint32_t>(least);
+    load[static_cast<std::size_t>(least)] += sizes[file];
+  }
+  return shard_of;
+}
 
 std::string CataloguePath(const std::string& archive) {
   return archive + "/catalogue";

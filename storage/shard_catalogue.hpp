@@ -1,7 +1,8 @@
 // ShardCatalogue: the small file `<archive>/catalogue` that federates shard archives into one
 // archive while a distributed job runs (issue 24).
 //
-// Owns: the catalogue's on-disk form and where shards live. A distributed job's workers each
+// Owns: the catalogue's on-disk form, where shards live and how partitions are placed on them
+// (AssignShards). A distributed job's workers each
 // write an archive of their own (LMDB has one writer), shard k in `<archive>/shards/<k>`; the
 // catalogue names how many there are and the job's partitions (a file, the shard ingesting it,
 // the first scan id its scans take and how many it holds), so a rerun of the same job finds
@@ -41,6 +42,12 @@ struct ShardCatalogue {
   std::vector<CataloguePartition> partitions;
   friend bool operator==(const ShardCatalogue&, const ShardCatalogue&) = default;
 };
+
+// The shard of each partition of `sizes` (bytes, points: any measure of work): largest first
+// onto the shard with the least so far (the lowest index on ties), a pure function of the sizes,
+// so every rank of a job computes the same placement.
+std::vector<std::uint32_t> AssignShards(const std::vector<std::uint64_t>& sizes,
+                                        std::uint32_t shards);
 
 std::string CataloguePath(const std::string& archive);
 std::string ShardDirectory(const std::string& archive, std::uint32_t shard);

@@ -3,15 +3,17 @@ add_subdirectory(simulator)
 add_subdirectory(io_bench)
 add_subdirectory(cluster)
 # The parts of the CLI that tests drive in-process too: commands and their common options,
-# options generated from declared parameters, the visitor commands, SIGINT as cancel.
+# options generated from declared parameters, the visitor commands, SIGINT as cancel, and
+# `--cluster` for the commands that run jobs over an archive's scans.
 add_library(asbuilt_cli_lib STATIC
   cli/command.cpp
   cli/common_options.cpp
   cli/parameter_options.cpp
   cli/interrupt.cpp
   cli/visitor_command.cpp
+  cli/cluster_command.cpp
 )
-target_link_libraries(asbuilt_cli_lib PUBLIC asbuilt_algorithms asbuilt_job_table CLI11::CLI11 PRIVATE asbuilt_warnings)
+target_link_libraries(asbuilt_cli_lib PUBLIC asbuilt_algorithms asbuilt_job_table asbuilt_cluster CLI11::CLI11 PRIVATE asbuilt_warnings)
 
 # The plain functions behind CLI commands that the browser studio (tools/studio/) calls too: the
 # model's edits made from data (from-fit, connect), the model functions of the query server, the

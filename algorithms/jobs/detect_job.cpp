@@ -1,5 +1,6 @@
 #include "algorithms/jobs/detect_job.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <map>
@@ -173,6 +174,32 @@ Status RequireNormals(const JobContext& context, const std::vector<ScanInfo>& sc
 
 std::string DetectParametersText(const DetectOptions& detect) {
   return ParametersText(detect);
+}
+
+Result<std::string> MergePrimitiveTables(const std::vector<std::string>& tables) {
+  nlohmann::json merged;
+  for (const std::string& text : tables) {
+    nlohmann::json table = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+    if (table.is_discarded() || !table.is_object() || !table.contains("scans") ||
+        !table["scans"].is_array())
+      return Status::BadInput("a primitives table to merge is not one: '" + text.substr(0, 80) +
+                              "'");
+    if (merged.is_null()) {
+      merged = std::move(table);
+      continue;
+    }
+    for (const char* key : {"format", "version", "frame", "parameters"})
+      if (table.value(key, nlohmann::json()) != merged.value(key, nlohmann::json()))
+        return Status::BadInput(std::string("primitives tables to merge differ in '") + key + "'");
+    for (nlohmann::json& scan : table["scans"])
+      merged["scans"].push_back(std::move(scan));
+  }
+  if (merged.is_null()) return Status::BadInput("no primitives table to merge");
+  std::stable_sort(merged["scans"].begin(), merged["scans"].end(),
+                   [](const nlohmann::json& a, const nlohmann::json& b) {
+                     return a.value("scan", 0u) < b.value("scan", 0u);
+                   });
+  return merged.dump();
 }
 
 namespace {

@@ -9,10 +9,11 @@
 // primitives table ("asbuilt-primitives" version 1: per scan its pose, statistics and
 // primitives with type, parameters in the scanner frame, RMS, points, boxes, axial extent and
 // pieces; with a standard, per cylinder the size taken and its deviation, or the nearest size
-// and how far it is) and one summary line per scan. The job writes: it runs under the archive lock.
-// A cancelled scan leaves its old labels layer untouched (cancel is checked until the layer is
-// written); scans finished before stay written. A rerun detects from scratch.
-// Thread-safety: the entry is immutable; a run is one call on one thread.
+// and how far it is) and one summary line per scan; and the one table of several stores' runs. The
+// job writes: it runs under the archive lock. A cancelled scan leaves its old labels layer
+// untouched (cancel is checked until the layer is written); scans finished before stay written. A
+// rerun detects from scratch. Thread-safety: the entry is immutable; a run is one call on one
+// thread.
 #pragma once
 
 #include <cstddef>
@@ -38,5 +39,11 @@ Result<DetectResult> DetectAndLabelScan(const JobContext& context, const DetectO
 Status RequireNormals(const JobContext& context, const std::vector<ScanInfo>& scans);
 // The canonical text of detection parameters, as the labels layer's job record holds it.
 std::string DetectParametersText(const DetectOptions& detect);
+
+// One primitives table of the detect job's results over several stores of an archive (its
+// shards, issue 24): the first table's header with every table's scans, by scan id — the table
+// one run over all the scans returns. kBadInput when a table does not parse or their headers
+// (format, version, parameters) differ.
+Result<std::string> MergePrimitiveTables(const std::vector<std::string>& tables);
 
 }  // namespace asbuilt

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <numeric>
 
 #include "engine/ingest/formats/e57_reader.hpp"
 #include "engine/ingest/formats/format_detect.hpp"
@@ -69,22 +68,6 @@ Result<std::uint32_t> CountSourceScans(const std::string& file, std::uint64_t me
   if (format == InputFormat::kPtx) return CountPtxScans(file);
   if (format == InputFormat::kE57) return CountE57Scans(file, memory_bytes);
   return 1u;
-}
-
-std::vector<std::uint32_t> AssignShards(const std::vector<std::uint64_t>& sizes,
-                                        std::uint32_t shards) {
-  std::vector<std::size_t> order(sizes.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return sizes[a] > sizes[b]; });
-  std::vector<std::uint64_t> load(std::max<std::uint32_t>(shards, 1), 0);
-  std::vector<std::uint32_t> shard_of(sizes.size(), 0);
-  for (const std::size_t file : order) {
-    const auto least = std::min_element(load.begin(), load.end()) - load.begin();
-    shard_of[file] = static_cast<std::uint32_t>(least);
-    load[static_cast<std::size_t>(least)] += sizes[file];
-  }
-  return shard_of;
 }
 
 Result<ShardedIngestStart> PrepareShardedIngest(const IngestOptions& options,

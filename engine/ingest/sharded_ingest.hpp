@@ -31,10 +31,7 @@ namespace asbuilt {
 // kBadInput naming the file and line for a malformed PTX header; standard input is refused.
 Result<std::uint32_t> CountSourceScans(const std::string& file, std::uint64_t memory_bytes);
 
-// Shard of each file: largest first onto the shard with the fewest bytes so far (the lowest
-// index on ties), a pure function of the sizes.
-std::vector<std::uint32_t> AssignShards(const std::vector<std::uint64_t>& sizes,
-                                        std::uint32_t shards);
+// The shard of each file: AssignShards (storage/shard_catalogue.hpp) of the files' sizes.
 
 // What the coordinator finds before a job: the base archive (created when missing, with the
 // options' quantum), its next scan id, and the plan of an earlier run of the same job (same

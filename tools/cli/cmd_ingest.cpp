@@ -8,11 +8,11 @@
 
 #include "engine/ingest/ingest.hpp"
 #include "storage/blob_codec.hpp"
+#include "tools/cli/cluster_command.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/summary_print.hpp"
 #include "tools/cluster/cluster_ingest.hpp"
 #include "tools/cluster/cluster_spec.hpp"
-#include "tools/cluster/local_launch.hpp"
 
 namespace asbuilt::cli {
 namespace {
@@ -107,17 +107,8 @@ Status RunCluster(const std::string& spec_text, IngestOptions ingest, Invocation
     return Status::InvalidArgument(
         "--replace does not apply with --cluster: replace files with "
         "a single-process ingest after `asbuilt merge`");
-  if (spec.kind == cluster::ClusterSpec::Kind::kLocal) {
-    ASBUILT_ASSIGN_OR_RETURN(const int code,
-                             cluster::RunLocalCluster(spec.workers, invocation.arguments));
-    if (code != 0)
-      std::fprintf(stderr,
-                   "asbuilt: the cluster job ended with exit code %d; what its workers "
-                   "committed stays, rerun the same command to resume\n",
-                   code);
-    invocation.exit_code = code;
-    return Status::Ok();
-  }
+  if (spec.kind == cluster::ClusterSpec::Kind::kLocal)
+    return LaunchLocalCluster(spec.workers, invocation);
   ingest.progress = ProgressMode::kNone;  // several ranks share one terminal
   const cluster::MpiSession session;
   const bool quiet = invocation.common.quiet;

@@ -12,15 +12,17 @@ extern "C" void OnJobInterrupt(int) {
 
 }  // namespace
 
-InterruptFlag::InterruptFlag() {
+InterruptFlag::InterruptFlag(bool also_terminate) : also_terminate_(also_terminate) {
   g_interrupted.store(false);
   struct sigaction action {};
   action.sa_handler = OnJobInterrupt;
   sigaction(SIGINT, &action, &previous_);
+  if (also_terminate_) sigaction(SIGTERM, &action, &previous_term_);
 }
 
 InterruptFlag::~InterruptFlag() {
   sigaction(SIGINT, &previous_, nullptr);
+  if (also_terminate_) sigaction(SIGTERM, &previous_term_, nullptr);
 }
 
 const std::atomic<bool>* InterruptFlag::flag() const {

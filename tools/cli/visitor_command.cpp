@@ -7,6 +7,7 @@
 
 #include "algorithms/visitor_table.hpp"
 #include "engine/visit/visitor_job.hpp"
+#include "tools/cli/cluster_command.hpp"
 #include "tools/cli/interrupt.hpp"
 #include "tools/cli/parameter_options.hpp"
 
@@ -14,9 +15,31 @@ namespace asbuilt::cli {
 namespace {
 
 struct VisitorCliOptions {
-  std::string archive, scan;
+  std::string archive, scan, cluster;
   std::shared_ptr<ParameterOptions> parameters;
 };
+
+// The report line of each scan a visitor job did.
+std::string ReportLines(const VisitorJobReport& report, const VisitorEntry& entry,
+                        const Visitor& visitor) {
+  std::string lines;
+  for (const VisitorJobScan& done : report.scans) {
+    const VisitorPassStats& stats = done.stats;
+    char line[512];
+    std::snprintf(
+        line, sizeof line,
+        "scan %u %s: %s -> layer %s: %llu tiles (%llu done before%s), %llu points in "
+        "%.2f s (%.2f M points/s)\n",
+        done.scan.id, done.scan.name.c_str(), std::string(entry.name).c_str(),
+        visitor.output().c_str(), static_cast<unsigned long long>(stats.tiles),
+        static_cast<unsigned long long>(stats.tiles_done_before),
+        stats.restarted ? ", started over" : "",
+        static_cast<unsigned long long>(stats.points_visited), done.seconds,
+        done.seconds > 0 ? static_cast<double>(stats.points_visited) / done.seconds / 1e6 : 0.0);
+    lines += line;
+  }
+  return lines;
+}
 
 // The command's summary: the entry's description as a sentence, and that it resumes.
 std::string Summary(const VisitorEntry& entry) {
@@ -31,14 +54,19 @@ void AddVisitorCommands(CLI::App& app, Invocation& invocation,
                         std::span<const VisitorEntry> table) {
   for (const VisitorEntry& entry : table) {
     auto options = std::make_shared<VisitorCliOptions>();
-    CLI::App* command =
-        AddCommand(app, invocation, std::string(entry.name).c_str(), Summary(entry).c_str(),
-                   [options, &invocation, &entry]() -> Status {
-                     return RunVisitorCommand(invocation.common, options->archive, options->scan,
-                                              entry, options->parameters->Texts());
-                   });
+    CLI::App* command = AddCommand(
+        app, invocation, std::string(entry.name).c_str(), Summary(entry).c_str(),
+        [options, &invocation, &entry]() -> Status {
+          return RunVisitorCommand(invocation, options->archive, options->scan, options->cluster,
+                                   entry, options->parameters->Texts());
+        });
     command->add_option("archive", options->archive, "Archive directory")->required();
     command->add_option("--scan", options->scan, "Scan id or name (default: every scan)");
+    command->add_option("--cluster", options->cluster,
+                        "Run across workers (tools/cluster/README.md): local:N starts N MPI "
+                        "workers on this machine; mpi is one rank of a job started with mpirun. "
+                        "Each scan is processed in the store (base or shard of a --cluster "
+                        "ingest) that holds it, each store by one worker");
     options->parameters = ParameterOptions::Add(*command, entry.parameters);
   }
 }
@@ -50,33 +78,52 @@ void AddAlgorithmVisitorCommands(CLI::App& app, Invocation& invocation) {
 Status RunVisitorCommand(const CommonOptions& common, const std::string& archive,
                          const std::string& scan, const VisitorEntry& entry,
                          const ParameterTexts& texts) {
-  ASBUILT_ASSIGN_OR_RETURN(auto visitor, MakeVisitor(entry, texts));
+  Invocation invocation;
+  invocation.common = common;
+  return RunVisitorCommand(invocation, archive, scan, "", entry, texts);
+}
+
+Status RunVisitorCommand(Invocation& invocation, const std::string& archive,
+                         const std::string& scan, const std::string& cluster_spec,
+                         const VisitorEntry& entry, const ParameterTexts& texts) {
+  const CommonOptions& common = invocation.common;
+  ASBUILT_ASSIGN_OR_RETURN(auto made, MakeVisitor(entry, texts));
+  const std::shared_ptr<const Visitor> visitor(std::move(made));
   VisitorJobOptions options;
   options.archive = archive;
   options.scan = scan;
   options.threads = common.EffectiveThreads();
   options.memory_bytes = common.memory_bytes;
   options.progress = common.progress;
+  cluster::ClusterJob job;
+  job.task = std::string(entry.name);
+  job.archive = archive;
+  job.scan = scan;
+  job.outputs = {{visitor->output(), visitor->output_kind()}};
+  job.progress = common.progress;
+  job.work = [options, visitor, &entry](TileStore& store, const JobStore&,
+                                        const JobObserver* observer,
+                                        const std::atomic<bool>* cancel) -> Result<std::string> {
+    ASBUILT_ASSIGN_OR_RETURN(const VisitorJobReport report,
+                             RunVisitorJob(store, options, {visitor.get()}, cancel, observer));
+    return ReportLines(report, entry, *visitor);
+  };
+  const ClusterFinish finish = [&common](const std::vector<std::string>& reports) {
+    if (!common.quiet)
+      for (const std::string& lines : reports)
+        std::fputs(lines.c_str(), stdout);
+    return Status::Ok();
+  };
+  if (!cluster_spec.empty()) return RunClusterCommand(cluster_spec, invocation, job, finish);
+  ASBUILT_ASSIGN_OR_RETURN(const bool sharded, HasShards(archive));
+  if (sharded) return RunOverShards(job, finish);
   Result<VisitorJobReport> report = Status::Internal("not run");
   {
     const InterruptFlag interrupt;
     report = RunVisitorJob(options, {visitor.get()}, interrupt.flag());
   }
   if (!report.ok()) return report.status();
-  if (common.quiet) return Status::Ok();
-  for (const VisitorJobScan& done : report->scans) {
-    const VisitorPassStats& stats = done.stats;
-    std::printf(
-        "scan %u %s: %s -> layer %s: %llu tiles (%llu done before%s), %llu points in "
-        "%.2f s (%.2f M points/s)\n",
-        done.scan.id, done.scan.name.c_str(), std::string(entry.name).c_str(),
-        visitor->output().c_str(), static_cast<unsigned long long>(stats.tiles),
-        static_cast<unsigned long long>(stats.tiles_done_before),
-        stats.restarted ? ", started over" : "",
-        static_cast<unsigned long long>(stats.points_visited), done.seconds,
-        done.seconds > 0 ? static_cast<double>(stats.points_visited) / done.seconds / 1e6 : 0.0);
-  }
-  return Status::Ok();
+  return finish({ReportLines(*report, entry, *visitor)});
 }
 
 }  // namespace asbuilt::cli

@@ -2,35 +2,14 @@
 
 #include <sys/stat.h>
 
-#include <charconv>
 #include <cstdio>
 #include <optional>
 
 #include "engine/ingest/sharded_ingest.hpp"
+#include "tools/cluster/rank_outcome.hpp"
 
 namespace asbuilt::cluster {
 namespace {
-
-// One rank's outcome as text: its status code, its message on one line, then `rest`.
-std::string Outcome(const Status& status, const std::string& rest = {}) {
-  std::string message = status.message();
-  for (char& c : message)
-    if (c == '\n') c = ' ';
-  return std::to_string(static_cast<int>(status.code())) + "\n" + message + "\n" + rest;
-}
-
-struct Parsed {
-  Status status;
-  std::string rest;
-};
-Parsed ParseOutcome(const std::string& text) {
-  const std::size_t first = text.find('\n');
-  const std::size_t second = text.find('\n', first + 1);
-  int code = 0;
-  std::from_chars(text.data(), text.data() + first, code);
-  return {Status(static_cast<StatusCode>(code), text.substr(first + 1, second - first - 1)),
-          text.substr(second + 1)};
-}
 
 // Every rank's `local` status gathered on rank 0; whether every rank is to stop (any failed),
 // and on rank 0 the first failure, named by its worker.
@@ -39,14 +18,11 @@ struct Agreement {
   Status status;
 };
 Agreement Agree(const MpiSession& session, const Status& local) {
-  const std::vector<std::string> outcomes = session.Gather(Outcome(local));
+  std::vector<RankOutcome> outcomes;
+  for (const std::string& text : session.Gather(EncodeOutcome(local)))
+    outcomes.push_back(DecodeOutcome(text));
   Agreement agreement;
-  for (std::size_t rank = 0; rank < outcomes.size(); ++rank) {
-    const Parsed parsed = ParseOutcome(outcomes[rank]);
-    if (parsed.status.ok() || !agreement.status.ok()) continue;
-    agreement.status = Status(parsed.status.code(),
-                              "worker " + std::to_string(rank) + ": " + parsed.status.message());
-  }
+  agreement.status = FirstFailure(outcomes);
   agreement.stop = session.MaxAll(local.ok() ? 0 : 1) != 0;
   return agreement;
 }
@@ -127,15 +103,12 @@ Status RunMpiIngest(const MpiSession& session, const IngestOptions& options,
     }
   }
   session.Barrier();  // the ranks done first sleep while the others ingest
-  const std::vector<std::string> outcomes = session.Gather(Outcome(local, text));
-  Status job;
-  for (std::size_t rank = 0; rank < outcomes.size(); ++rank) {
-    const Parsed parsed = ParseOutcome(outcomes[rank]);
-    std::fputs(parsed.rest.c_str(), stdout);
-    if (!parsed.status.ok() && job.ok())
-      job = Status(parsed.status.code(),
-                   "worker " + std::to_string(rank) + ": " + parsed.status.message());
+  std::vector<RankOutcome> outcomes;
+  for (const std::string& outcome : session.Gather(EncodeOutcome(local, text))) {
+    outcomes.push_back(DecodeOutcome(outcome));
+    std::fputs(outcomes.back().rest.c_str(), stdout);
   }
+  const Status job = FirstFailure(outcomes);
   std::fflush(stdout);
   if (session.rank() == 0 && job.ok() && !quiet)
     std::printf("%s: %d worker(s) done; `asbuilt merge %s` folds their shards into one store\n",

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <csignal>
 #include <cstring>
@@ -19,6 +20,12 @@ Result<std::string> SelfPath() {
   if (length <= 0) return Status::IoError(std::string("/proc/self/exe: ") + std::strerror(errno));
   path.resize(static_cast<std::size_t>(length));
   return path;
+}
+
+// SIGTERM to this process, to be forwarded to mpirun (which forwards it to every rank).
+std::atomic<int> g_forward{0};
+extern "C" void OnForwardedSignal(int signal) {
+  g_forward.store(signal);
 }
 
 }  // namespace
@@ -58,15 +65,20 @@ Result<int> RunLocalCluster(std::uint32_t workers, std::vector<std::string> argu
     ::execvp(argv[0], argv.data());
     _exit(127);
   }
-  // SIGINT reaches mpirun through the terminal's process group; this process waits for it.
+  // SIGINT reaches mpirun through the terminal's process group; this process waits for it. A
+  // SIGTERM sent to this process alone is handed on to mpirun.
   struct sigaction ignore {
-  }, previous{};
+  }, previous{}, forward{}, previous_term{};
   ignore.sa_handler = SIG_IGN;
   sigaction(SIGINT, &ignore, &previous);
+  g_forward.store(0);
+  forward.sa_handler = OnForwardedSignal;
+  sigaction(SIGTERM, &forward, &previous_term);
   int status = 0;
-  while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
-  }
+  while (::waitpid(child, &status, 0) < 0 && errno == EINTR)
+    if (const int signal = g_forward.exchange(0); signal != 0) ::kill(child, signal);
   sigaction(SIGINT, &previous, nullptr);
+  sigaction(SIGTERM, &previous_term, nullptr);
   if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
     return Status::NotFound("mpirun could not be started (Debian: apt-get install openmpi-bin)");
   if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);

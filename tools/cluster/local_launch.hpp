@@ -1,6 +1,8 @@
 // RunLocalCluster: `--cluster local:N` — the same command started as N ranks of an MPI job on
 // this machine by OpenMPI's own launcher (`mpirun --oversubscribe -n N asbuilt ... --cluster
 // mpi`), so trials and tests run exactly what a user's cluster runs.
+// SIGTERM to this process is forwarded to mpirun, SIGINT reaches it from the terminal: either
+// cancels every rank (tools/cluster/cluster_job.hpp).
 // Thread-safety: blocks the calling thread until the job ends.
 #pragma once
 

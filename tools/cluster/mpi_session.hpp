@@ -1,11 +1,13 @@
 // MpiSession: this process as one rank of an MPI job — the only file that includes mpi.h.
 //
 // Owns: MPI_Init / MPI_Finalize, the rank and size, and the few collectives a job needs to place
-// partitions and collect results: element-wise sums of counts, the largest exit code, and every
-// rank's text gathered on rank 0. A rank that dies (SIGKILL) ends the job: mpirun stops the
-// others and exits non-zero; what the ranks committed stays, and a rerun resumes. Ranks wait for
-// each other in Barrier, asleep.
-// Thread-safety: the calling thread only (MPI_THREAD_SINGLE); one session per process.
+// partitions and collect results: element-wise sums of counts, the largest exit code, rank 0's
+// text to every rank, and every rank's text gathered on rank 0; and the count of bytes this rank
+// handed MPI (what the job moved between workers, the bench's figure). A rank that dies
+// (SIGKILL) ends the job: mpirun stops the others and exits non-zero; what the ranks committed
+// stays, and a rerun resumes. Ranks wait for each other asleep (Barrier, SumAllAsleep).
+// Thread-safety: MPI_THREAD_FUNNELED: only the thread that made the session calls it (a job's
+// work may run on other threads meanwhile); one session per process.
 #pragma once
 
 #include <cstdint>
@@ -26,6 +28,11 @@ class MpiSession {
 
   // Every rank's `values` summed element-wise into every rank's (all the same length).
   void SumAll(std::vector<std::uint64_t>& values) const;
+  // The same, a rank that arrives early sleeping in 1 ms steps (as Barrier) — for the progress
+  // rounds, which every rank enters at its own moment.
+  void SumAllAsleep(std::vector<std::uint64_t>& values) const;
+  // Rank 0's `text` on every rank.
+  std::string Broadcast(const std::string& text) const;
   // The largest of every rank's `value`, on every rank.
   int MaxAll(int value) const;
   // Rank 0 gets every rank's text in rank order; the others get an empty vector.
@@ -35,8 +42,12 @@ class MpiSession {
   // ranks still working (a blocking collective polls; measured, tools/cluster/README.md).
   void Barrier() const;
 
+  // Payload bytes this rank has handed MPI so far (sent by collectives, its own share).
+  std::uint64_t bytes_sent() const { return bytes_sent_; }
+
  private:
   int rank_ = 0, size_ = 1;
+  mutable std::uint64_t bytes_sent_ = 0;
 };
 
 }  // namespace asbuilt::cluster
