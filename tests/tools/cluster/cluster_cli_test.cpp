@@ -17,6 +17,7 @@
 #include "tests/support/archive_dump.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tests/tools/cli_runner.hpp"
+#include "tests/tools/cluster/cluster_fixture.hpp"
 #include "tools/cluster/cluster_spec.hpp"
 #include "tools/cluster/local_launch.hpp"
 
@@ -24,41 +25,10 @@ namespace asbuilt {
 namespace {
 
 using testing::Cli;
+using testing::IngestArgs;
+using testing::Ranks;
+using testing::SimulatedScans;
 using testing::TempDir;
-
-// `asbuilt simulate` of `stations` pipe-rack stations, split into one PTX file a station.
-std::vector<std::string> SimulatedScans(const TempDir& dir, int stations, const std::string& grid) {
-  const std::string all = dir.Sub("all.ptx");
-  const auto simulated = Cli({"simulate", "--scene", "pipe-rack", "--stations",
-                              std::to_string(stations), "--grid", grid, "-o", all, "-q"});
-  EXPECT_EQ(simulated.exit_code, 0) << simulated.err;
-  std::ifstream in(all);
-  std::vector<std::string> files;
-  std::string line;
-  while (std::getline(in, line)) {
-    files.push_back(dir.Sub("scan" + std::to_string(files.size()) + ".ptx"));
-    std::ofstream out(files.back());
-    std::string rows;
-    std::getline(in, rows);
-    out << line << "\n" << rows << "\n";
-    const std::uint64_t lines = 8 + std::stoull(line) * std::stoull(rows);
-    for (std::uint64_t n = 0; n < lines && std::getline(in, line); ++n)
-      out << line << "\n";
-  }
-  EXPECT_EQ(files.size(), static_cast<std::size_t>(stations));
-  return files;
-}
-
-std::vector<std::string> IngestArgs(const std::string& archive,
-                                    const std::vector<std::string>& files,
-                                    std::vector<std::string> more = {}) {
-  std::vector<std::string> args = {"ingest", archive};
-  args.insert(args.end(), files.begin(), files.end());
-  for (const char* option : {"--tile", "32", "--memory", "64M", "--progress", "none"})
-    args.push_back(option);
-  args.insert(args.end(), more.begin(), more.end());
-  return args;
-}
 
 // `info --json` without what depends on how the bytes lie on disk.
 nlohmann::json Info(const std::string& archive) {
@@ -107,33 +77,6 @@ TEST(ClusterCli, FourWorkersFederateAndMergeIntoTheSingleProcessArchive) {
   EXPECT_EQ(Cli({"verify", archive}).exit_code, 0);
   // Merged, there is nothing left to merge.
   EXPECT_EQ(Cli({"merge", archive}).exit_code, 2);
-}
-
-// The asbuilt processes mpirun started under `pid` (its ranks).
-std::vector<pid_t> Ranks(pid_t pid) {
-  std::map<pid_t, pid_t> parent;
-  std::map<pid_t, std::string> name;
-  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
-    const std::string id = entry.path().filename().string();
-    if (id.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::ifstream stat(entry.path() / "stat");
-    std::string text;
-    std::getline(stat, text);
-    const std::size_t close = text.rfind(')');
-    if (close == std::string::npos) continue;
-    char state = 0;
-    int ppid = 0;
-    std::istringstream rest(text.substr(close + 2));
-    rest >> state >> ppid;
-    const pid_t self = std::stoi(id);
-    parent[self] = ppid;
-    name[self] = text.substr(text.find('(') + 1, close - text.find('(') - 1);
-  }
-  std::vector<pid_t> ranks;
-  for (const auto& [process, up] : parent)
-    if (name[process] == "asbuilt" && name[up] == "mpirun" && parent[up] == pid)
-      ranks.push_back(process);
-  return ranks;
 }
 
 TEST(ClusterCli, AWorkerKilledMidJobLeavesTheUninterruptedResultAfterARerun) {

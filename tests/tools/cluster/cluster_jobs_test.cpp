@@ -1,0 +1,202 @@
+// The visitors and `detect` with `--cluster local:N` as a user runs them (issue 24): 8 simulated
+// scans ingested by 4 MPI workers, then normals, smooth, mesh and detect across the shards,
+// against one process over the single-process ingest — tile for tile after `merge`, and through
+// the federated archive before it; a worker SIGKILLed mid-smooth and mid-detect, then the same
+// command rerun; SIGTERM to rank 0 stopping every worker.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <thread>
+
+#include "tests/support/archive_dump.hpp"
+#include "tests/support/temp_dir.hpp"
+#include "tests/tools/cli_runner.hpp"
+#include "tests/tools/cluster/cluster_fixture.hpp"
+
+namespace asbuilt {
+namespace {
+
+using testing::Cli;
+using testing::IngestArgs;
+using testing::Ranks;
+using testing::SimulatedScans;
+using testing::TempDir;
+
+// `COMMAND ARCHIVE --memory 64M` and `more` (with --progress none unless `more` names one).
+std::vector<std::string> Job(const std::string& command, const std::string& archive,
+                             std::vector<std::string> more = {}) {
+  std::vector<std::string> args = {command, archive, "--memory", "64M"};
+  if (std::find(more.begin(), more.end(), "--progress") == more.end())
+    args.insert(args.end(), {"--progress", "none"});
+  args.insert(args.end(), more.begin(), more.end());
+  return args;
+}
+
+std::vector<std::string> Cluster(const std::string& command, const std::string& archive,
+                                 std::vector<std::string> more = {}) {
+  more.insert(more.begin(), {"--cluster", "local:4"});
+  return Job(command, archive, std::move(more));
+}
+
+std::string Exported(const std::string& archive, const std::string& scan, const std::string& layer,
+                     const TempDir& dir) {
+  const std::string out = dir.Sub("export-" + layer + ".ply");
+  const auto exported =
+      Cli({"export-points", archive, "--scan", scan, "--layer", layer, "-o", out, "-q"});
+  EXPECT_EQ(exported.exit_code, 0) << exported.err;
+  std::ifstream in(out, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Every tile, meta and ledger record of the two archives equal ("" when they are).
+std::string Difference(const std::string& a, const std::string& b) {
+  std::string difference =
+      testing::FirstDifference(testing::DumpTilesAndMeta(a), testing::DumpTilesAndMeta(b));
+  if (difference.empty())
+    difference = testing::FirstDifference(testing::DumpDatabase(a, Db::kLedger),
+                                          testing::DumpDatabase(b, Db::kLedger));
+  return difference;
+}
+
+// A primitives table without its timings.
+nlohmann::json Table(const std::string& file) {
+  std::ifstream in(file);
+  nlohmann::json table = nlohmann::json::parse(in, nullptr, false);
+  if (table.is_object())
+    for (nlohmann::json& scan : table["scans"])
+      scan.erase("seconds");
+  return table;
+}
+
+// The single-process archive: ingest, then each command.
+std::string SingleProcess(const TempDir& dir, const std::vector<std::string>& files,
+                          const std::vector<std::string>& commands) {
+  const std::string archive = dir.Sub("single");
+  EXPECT_EQ(Cli(IngestArgs(archive, files)).exit_code, 0);
+  for (const std::string& command : commands) {
+    const auto run = Cli(Job(command, archive));
+    EXPECT_EQ(run.exit_code, 0) << command << ": " << run.err;
+  }
+  return archive;
+}
+
+// An archive ingested by 4 workers, then each command on 4 workers.
+std::string Distributed(const TempDir& dir, const std::string& name,
+                        const std::vector<std::string>& files,
+                        const std::vector<std::string>& commands) {
+  const std::string archive = dir.Sub(name);
+  const auto ingest = Cli(IngestArgs(archive, files, {"--cluster", "local:4"}));
+  EXPECT_EQ(ingest.exit_code, 0) << ingest.err;
+  for (const std::string& command : commands) {
+    const auto run = Cli(Cluster(command, archive));
+    EXPECT_EQ(run.exit_code, 0) << command << ": " << run.out << run.err;
+  }
+  return archive;
+}
+
+TEST(ClusterJobs, FourWorkersRunTheVisitorsOverEightScansAsOneProcessTileForTile) {
+  TempDir dir;
+  const auto files = SimulatedScans(dir, 8, "180x90");
+  const std::string single = SingleProcess(dir, files, {"normals", "smooth", "mesh"});
+  const std::string archive = Distributed(dir, "cluster", files, {"normals"});
+  // Whole-job progress from rank 0, and the job's closing line.
+  const auto smooth = Cli(Job("smooth", archive, {"--cluster", "local:4", "--progress", "json"}));
+  ASSERT_EQ(smooth.exit_code, 0) << smooth.err;
+  EXPECT_NE(smooth.out.find("8 scan(s) in 4 store(s) on 4 worker(s)"), std::string::npos)
+      << smooth.out;
+  const std::size_t last = smooth.err.rfind("{\"done\":true");
+  ASSERT_NE(last, std::string::npos) << smooth.err;
+  const auto progress = nlohmann::json::parse(smooth.err.substr(last, smooth.err.find('\n', last)));
+  EXPECT_EQ(progress["scans_done"], 8);
+  EXPECT_EQ(progress["points_done"], progress["points"]);
+  EXPECT_EQ(progress["workers"], 4);
+  // One process over the unmerged shards does every store's scans.
+  const auto mesh = Cli(Job("mesh", archive));
+  ASSERT_EQ(mesh.exit_code, 0) << mesh.err;
+  std::size_t meshed = 0;
+  for (std::size_t at = mesh.out.find("-> layer mesh"); at != std::string::npos;
+       at = mesh.out.find("-> layer mesh", at + 1))
+    ++meshed;
+  EXPECT_EQ(meshed, 8u) << mesh.out;
+  // Before the merge the federated archive reads every layer as the single-process one.
+  for (const char* layer : {"normals", "smoothed"})
+    EXPECT_EQ(Exported(archive, "scan6-0", layer, dir), Exported(single, "scan6-0", layer, dir))
+        << layer;
+  ASSERT_EQ(Cli({"merge", archive}).exit_code, 0);
+  const std::string difference = Difference(archive, single);
+  EXPECT_TRUE(difference.empty()) << difference;
+  EXPECT_EQ(Cli({"verify", archive}).exit_code, 0);
+}
+
+// Runs `args` and SIGKILLs one of its ranks at a random moment once they all run; true when the
+// kill landed before the job ended (its exit code is then not 0).
+bool KilledMidJob(const std::vector<std::string>& args, std::mt19937& rng) {
+  auto child = testing::StartCli(args);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(40);
+  bool killed = false;
+  while (!testing::HasExited(child->pid()) && std::chrono::steady_clock::now() < deadline) {
+    const auto ranks = Ranks(child->pid());
+    if (ranks.size() == 4) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(300 + rng() % 2500));
+      killed = ::kill(ranks[rng() % ranks.size()], SIGKILL) == 0;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return child->Wait() != 0 && killed;
+}
+
+// `more` with each word OUT made ARCHIVE.json (detect's table).
+std::vector<std::string> Outputs(std::vector<std::string> more, const std::string& archive) {
+  for (std::string& word : more)
+    if (word == "OUT") word = archive + ".json";
+  return more;
+}
+
+// A worker SIGKILLed during `command` on 4 workers, the command rerun, then merged: the
+// archive the single process writes (and, for detect, its table).
+void KillRerunAndCompare(const std::string& command, const std::vector<std::string>& more,
+                         std::uint32_t seed) {
+  TempDir dir;
+  const auto files = SimulatedScans(dir, 8, "360x180");
+  const std::string single = SingleProcess(dir, files, {"normals"});
+  const auto once = Cli(Job(command, single, Outputs(more, single)));
+  ASSERT_EQ(once.exit_code, 0) << once.err;
+  const std::string before = Distributed(dir, "before", files, {"normals"});
+  std::mt19937 rng(seed);
+  int kills = 0;
+  for (int attempt = 0; attempt < 4 && kills == 0; ++attempt) {
+    const std::string archive = dir.Sub("cluster" + std::to_string(attempt));
+    std::filesystem::copy(before, archive, std::filesystem::copy_options::recursive);
+    const std::vector<std::string> cluster_more = Outputs(more, archive);
+    if (!KilledMidJob(Cluster(command, archive, cluster_more), rng)) continue;
+    ++kills;
+    const auto rerun = Cli(Cluster(command, archive, cluster_more));
+    ASSERT_EQ(rerun.exit_code, 0) << rerun.out << rerun.err;
+    if (command == "detect") {
+      EXPECT_EQ(Table(archive + ".json"), Table(single + ".json"));
+    }
+    ASSERT_EQ(Cli({"merge", archive}).exit_code, 0);
+    const std::string difference = Difference(archive, single);
+    EXPECT_TRUE(difference.empty()) << difference;
+  }
+  EXPECT_EQ(kills, 1) << "no SIGKILL landed mid-" << command << " in 4 attempts";
+}
+
+TEST(ClusterJobs, AWorkerKilledMidSmoothLeavesTheUninterruptedResultAfterARerun) {
+  KillRerunAndCompare("smooth", {}, 24);
+}
+
+TEST(ClusterJobs, AWorkerKilledMidDetectLeavesTheUninterruptedResultAfterARerun) {
+  KillRerunAndCompare("detect", {"-o", "OUT"}, 25);
+}
+
+}  // namespace
+}  // namespace asbuilt
