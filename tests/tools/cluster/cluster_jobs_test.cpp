@@ -13,9 +13,11 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <sstream>
 #include <thread>
 
 #include "tests/support/archive_dump.hpp"
+#include "tests/support/child_process.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tests/tools/cli_runner.hpp"
 #include "tests/tools/cluster/cluster_fixture.hpp"
@@ -165,7 +167,7 @@ std::vector<std::string> Outputs(std::vector<std::string> more, const std::strin
 void KillRerunAndCompare(const std::string& command, const std::vector<std::string>& more,
                          std::uint32_t seed) {
   TempDir dir;
-  const auto files = SimulatedScans(dir, 8, "360x180");
+  const auto files = SimulatedScans(dir, 8, "300x150");
   const std::string single = SingleProcess(dir, files, {"normals"});
   const auto once = Cli(Job(command, single, Outputs(more, single)));
   ASSERT_EQ(once.exit_code, 0) << once.err;
@@ -196,6 +198,67 @@ TEST(ClusterJobs, AWorkerKilledMidSmoothLeavesTheUninterruptedResultAfterARerun)
 
 TEST(ClusterJobs, AWorkerKilledMidDetectLeavesTheUninterruptedResultAfterARerun) {
   KillRerunAndCompare("detect", {"-o", "OUT"}, 25);
+}
+
+// The tiles and the tiles done before of every "scan ...: N tiles (M done before" line.
+std::pair<std::uint64_t, std::uint64_t> TilesAndDoneBefore(const std::string& out) {
+  std::uint64_t tiles = 0, before = 0;
+  std::istringstream lines(out);
+  std::string line;
+  while (std::getline(lines, line)) {
+    unsigned long long n = 0, m = 0;
+    const std::size_t at = line.find(": ", line.find("-> layer"));
+    if (at != std::string::npos &&
+        std::sscanf(line.c_str() + at, ": %llu tiles (%llu done before", &n, &m) == 2) {
+      tiles += n;
+      before += m;
+    }
+  }
+  return {tiles, before};
+}
+
+TEST(ClusterJobs, SigtermToRankZeroStopsEveryWorkerAndTheRerunResumes) {
+  TempDir dir;
+  const auto files = SimulatedScans(dir, 8, "300x150");
+  const std::string single = SingleProcess(dir, files, {"normals", "smooth"});
+  const std::string archive = Distributed(dir, "cluster", files, {"normals"});
+  testing::Pipe errors;
+  auto child = testing::StartCli(
+      Job("smooth", archive, {"--cluster", "local:4", "--progress", "json"}), nullptr, &errors);
+  errors.CloseWrite();
+  // Once rank 0 reports points done, SIGTERM to rank 0 alone.
+  std::string seen;
+  bool signalled = false;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(40);
+  while (!signalled && std::chrono::steady_clock::now() < deadline) {
+    if (!errors.Readable(100)) continue;
+    char chunk[4096];
+    const ssize_t got = ::read(errors.read_fd(), chunk, sizeof chunk);
+    if (got <= 0) break;
+    seen.append(chunk, static_cast<std::size_t>(got));
+    for (std::size_t end = seen.find('\n'); end != std::string::npos && !signalled;
+         end = seen.find('\n')) {
+      const auto line = nlohmann::json::parse(seen.substr(0, end), nullptr, false);
+      seen.erase(0, end + 1);
+      if (!line.is_object() || line.value("points_done", 0) == 0 || line.value("done", true))
+        continue;
+      for (const pid_t rank : Ranks(child->pid()))
+        if (testing::MpiRank(rank) == 0) signalled = ::kill(rank, SIGTERM) == 0;
+    }
+  }
+  const std::string rest = errors.ReadAll();
+  const int code = child->Wait();
+  ASSERT_TRUE(signalled) << seen << rest;
+  EXPECT_NE(code, 0) << rest;
+  EXPECT_NE(rest.find("interrupted after"), std::string::npos) << rest;
+  const auto rerun = Cli(Cluster("smooth", archive));
+  ASSERT_EQ(rerun.exit_code, 0) << rerun.err;
+  const auto [tiles, before] = TilesAndDoneBefore(rerun.out);
+  EXPECT_GT(before, 0u) << rerun.out;     // the stopped job's tiles stayed
+  EXPECT_LT(before, tiles) << rerun.out;  // and it stopped before the end
+  ASSERT_EQ(Cli({"merge", archive}).exit_code, 0);
+  const std::string difference = Difference(archive, single);
+  EXPECT_TRUE(difference.empty()) << difference;
 }
 
 }  // namespace
