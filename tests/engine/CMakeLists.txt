@@ -19,6 +19,7 @@ asbuilt_test(asbuilt_engine_tests
     ingest/ingest_test.cpp
     ingest/source_replace_test.cpp
     ingest/sharded_ingest_test.cpp
+    archive/sharded_job_test.cpp
     visit/scheduler_test.cpp
     ingest/ply_format_test.cpp
     ingest/pcd_format_test.cpp

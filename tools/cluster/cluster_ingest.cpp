@@ -110,9 +110,14 @@ Status RunMpiIngest(const MpiSession& session, const IngestOptions& options,
   }
   const Status job = FirstFailure(outcomes);
   std::fflush(stdout);
+  std::vector<std::uint64_t> bytes = {session.bytes_sent()};
+  session.SumAll(bytes);
   if (session.rank() == 0 && job.ok() && !quiet)
-    std::printf("%s: %d worker(s) done; `asbuilt merge %s` folds their shards into one store\n",
-                options.archive.c_str(), session.size(), options.archive.c_str());
+    std::printf(
+        "%s: %d worker(s) done; MPI moved %llu bytes; `asbuilt merge %s` folds their shards "
+        "into one store\n",
+        options.archive.c_str(), session.size(), static_cast<unsigned long long>(bytes[0]),
+        options.archive.c_str());
   return job;
 }
 

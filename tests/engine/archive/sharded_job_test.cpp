@@ -1,0 +1,112 @@
+// The plan of a job over a federated archive's scans (engine/archive/sharded_job.hpp), without an
+// engine: shards made by the library half of a distributed ingest in this process.
+#include "engine/archive/sharded_job.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+
+#include "engine/ingest/sharded_ingest.hpp"
+#include "tests/support/ptx_fixture.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace asbuilt {
+namespace {
+
+using testing::TempDir;
+
+// Four one-scan files of different sizes ingested into `shards` shards of `archive`.
+void ShardedArchive(const TempDir& dir, const std::string& archive, std::uint32_t shards) {
+  IngestOptions options;
+  options.archive = archive;
+  options.tile_size = 16;
+  options.threads = 1;
+  options.progress = ProgressMode::kNone;
+  std::vector<std::uint64_t> sizes, counts;
+  for (std::uint32_t i = 0; i < 4; ++i) {
+    options.files.push_back(dir.Sub("f" + std::to_string(i) + ".ptx"));
+    testing::WritePtxFile(options.files.back(), {{.columns = 20 + 10 * i, .rows = 20, .seed = i}});
+    sizes.push_back(std::filesystem::file_size(options.files.back()));
+    counts.push_back(1);
+  }
+  const auto start = PrepareShardedIngest(options, shards);
+  ASSERT_TRUE(start.ok()) << start.status().ToString();
+  const ShardCatalogue plan = PlanPartitions(options.files, AssignShards(sizes, shards), counts,
+                                             shards, start->first_scan_id);
+  ASSERT_TRUE(WriteCatalogue(archive, plan).ok());
+  for (std::uint32_t k = 0; k < shards; ++k)
+    ASSERT_TRUE(IngestShard(options, plan, k, nullptr).ok());
+}
+
+void PutLayerInto(const std::string& store_dir, const LayerInfo& layer) {
+  auto store = std::move(OpenArchive(store_dir, {}).value());
+  WriteBatch batch;
+  PutLayer(batch, layer);
+  ASSERT_TRUE(store->Apply(batch).ok());
+}
+
+const std::vector<OutputLayer> kOutputs = {{"normals", LayerKind::kValues},
+                                           {"smoothed", LayerKind::kValues}};
+
+TEST(ShardedJob, GivesEachStoreToOneWorkerAndLayerIdsAsTheMergedArchiveWould) {
+  TempDir dir;
+  const std::string archive = dir.Sub("a");
+  ShardedArchive(dir, archive, 2);
+  // An earlier job wrote `normals` into shard 1 only, and a layer of id 20 into shard 0.
+  PutLayerInto(archive + "/shards/1", {16, "normals", LayerKind::kValues});
+  PutLayerInto(archive + "/shards/0", {20, "labels", LayerKind::kValues});
+  const auto plan = PlanShardedJob(archive, "", kOutputs, 2);
+  ASSERT_TRUE(plan.ok()) << plan.status().ToString();
+  ASSERT_EQ(plan->stores.size(), 2u);  // the base holds no scan
+  EXPECT_EQ(plan->stores[0].directory, archive + "/shards/0");
+  EXPECT_NE(plan->stores[0].worker, plan->stores[1].worker);
+  EXPECT_EQ(plan->scans(), 4u);
+  ASSERT_EQ(plan->layers.size(), 2u);
+  EXPECT_EQ(plan->layers[0].id, 16);  // kept where it exists
+  EXPECT_EQ(plan->layers[1].id, 21);  // after the largest id of any store
+  const auto decoded = DecodeJobPlan(EncodeJobPlan(*plan));
+  ASSERT_TRUE(decoded.ok()) << decoded.status().ToString();
+  EXPECT_EQ(EncodeJobPlan(*decoded), EncodeJobPlan(*plan));
+  EXPECT_EQ(decoded->stores, plan->stores);
+  EXPECT_EQ(DecodeJobPlan("store 0 5 2 7\n").status().code(), StatusCode::kCorruption);
+  // One worker takes every store; a chosen scan plans only its store.
+  EXPECT_EQ(PlanShardedJob(archive, "", kOutputs, 1)->stores[1].worker, 0u);
+  const auto one = PlanShardedJob(archive, "2", kOutputs, 4);
+  ASSERT_TRUE(one.ok());
+  ASSERT_EQ(one->stores.size(), 1u);
+  EXPECT_EQ(one->stores[0].scans, std::vector<std::uint32_t>{2});
+
+  // Each store gets the entries it lacks; one holding a name under another id is refused.
+  std::vector<std::string> ran;
+  ASSERT_TRUE(
+      RunWorkerStores(*plan, plan->stores[0].worker, [&](TileStore& store, const JobStore& which) {
+        ran.push_back(which.directory);
+        const auto layers = ReadLayers(store.Snapshot().value()).value();
+        EXPECT_EQ(std::count_if(layers.begin(), layers.end(),
+                                [](const LayerInfo& l) { return l.name == "smoothed"; }),
+                  1);
+        return Status::Ok();
+      }).ok());
+  EXPECT_EQ(ran, std::vector<std::string>{plan->stores[0].directory});
+  auto shard = std::move(OpenArchive(archive + "/shards/1", {}).value());
+  EXPECT_EQ(EnsureJobLayers(*shard, {{17, "normals", LayerKind::kValues}}).code(),
+            StatusCode::kBadInput);
+}
+
+TEST(ShardedJob, StoresThatDisagreeOnALayerIdAreRefused) {
+  TempDir dir;
+  const std::string archive = dir.Sub("a");
+  ShardedArchive(dir, archive, 2);
+  PutLayerInto(archive + "/shards/0", {16, "normals", LayerKind::kValues});
+  PutLayerInto(archive + "/shards/1", {17, "normals", LayerKind::kValues});
+  const auto plan = PlanShardedJob(archive, "", kOutputs, 2);
+  ASSERT_FALSE(plan.ok());
+  EXPECT_EQ(plan.status().code(), StatusCode::kBadInput);
+  EXPECT_NE(plan.status().message().find("not shards of one archive"), std::string::npos);
+  EXPECT_EQ(PlanShardedJob(dir.Sub("none"), "", kOutputs, 2).status().code(),
+            StatusCode::kNotFound);
+}
+
+}  // namespace
+}  // namespace asbuilt
