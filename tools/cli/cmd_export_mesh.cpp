@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
+#include "engine/archive/archive_federation.hpp"
 #include "engine/mesh/mesh_export.hpp"
 #include "engine/mesh/region_file.hpp"
 #include "tools/cli/commands.hpp"
@@ -65,9 +66,13 @@ void AddExportMeshCommand(CLI::App& app, Invocation& invocation) {
         ASBUILT_ASSIGN_OR_RETURN(const CoordinateFrame frame, ParseCoordinateFrame(options->frame));
         StoreOptions store_options;
         store_options.read_only = true;
-        ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(options->archive, store_options));
-        ASBUILT_ASSIGN_OR_RETURN(auto scans, ReadScans(*store));
-        ASBUILT_ASSIGN_OR_RETURN(ScanInfo scan, FindScan(scans, options->scan));
+        // The store holding the scan: the archive's, or a shard of an unmerged --cluster job.
+        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive archive,
+                                 FederatedArchive::Open(options->archive, store_options));
+        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located located,
+                                 archive.FindScan(options->scan));
+        const TileStore* store = located.store;
+        const ScanInfo& scan = located.scan;
         ASBUILT_ASSIGN_OR_RETURN(const MeshRegion region, ParseRegion(*options, scan));
         ASBUILT_ASSIGN_OR_RETURN(auto view, MeshView::Open(*store, scan, options->layer,
                                                            invocation.common.memory_bytes / 2));

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
+#include "engine/archive/archive_federation.hpp"
 #include "engine/imaging/image_render.hpp"
 #include "engine/imaging/png_writer.hpp"
 #include "tools/cli/commands.hpp"
@@ -49,12 +50,17 @@ void AddImageCommand(CLI::App& app, Invocation& invocation) {
         image.threads = invocation.common.EffectiveThreads();
         StoreOptions store_options;
         store_options.read_only = true;
-        ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(options->archive, store_options));
-        ASBUILT_ASSIGN_OR_RETURN(auto scans, ReadScans(*store));
-        ASBUILT_ASSIGN_OR_RETURN(ScanInfo scan, FindScan(scans, options->scan));
+        // The store holding the scan: the archive's, or a shard of an unmerged --cluster job;
+        // the model is the base's.
+        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive archive,
+                                 FederatedArchive::Open(options->archive, store_options));
+        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located located,
+                                 archive.FindScan(options->scan));
+        const TileStore* store = located.store;
+        const ScanInfo& scan = located.scan;
         std::size_t features = 0;
         if (options->model) {
-          ASBUILT_ASSIGN_OR_RETURN(image.overlay, ModelOutlines(*store, features));
+          ASBUILT_ASSIGN_OR_RETURN(image.overlay, ModelOutlines(archive.base(), features));
         }
         ProgressReporter progress("image", 0, "rows", invocation.common.progress, stderr, "pixels");
         ASBUILT_ASSIGN_OR_RETURN(const ImageSummary summary,

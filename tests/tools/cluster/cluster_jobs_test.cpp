@@ -1,8 +1,8 @@
 // The visitors and `detect` with `--cluster local:N` as a user runs them (issue 24): 8 simulated
 // scans ingested by 4 MPI workers, then normals, smooth, mesh and detect across the shards,
 // against one process over the single-process ingest — tile for tile after `merge`, and through
-// the federated archive before it; a worker SIGKILLed mid-smooth and mid-detect, then the same
-// command rerun; SIGTERM to rank 0 stopping every worker.
+// the federated archive before it (export-points, export-mesh, image); a worker SIGKILLed
+// mid-smooth and mid-detect, then the same command rerun; SIGTERM to rank 0 stopping every worker.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -53,6 +53,19 @@ std::string Exported(const std::string& archive, const std::string& scan, const 
   const auto exported =
       Cli({"export-points", archive, "--scan", scan, "--layer", layer, "-o", out, "-q"});
   EXPECT_EQ(exported.exit_code, 0) << exported.err;
+  std::ifstream in(out, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// The file `asbuilt COMMAND ARCHIVE ARGS... -o FILE` writes (command first in `command`).
+std::string Output(const std::string& archive, const std::vector<std::string>& command,
+                   const TempDir& dir) {
+  const std::string out = dir.Sub(command[0] + (command[0] == "image" ? ".png" : ".ply"));
+  std::vector<std::string> args = {command[0], archive};
+  args.insert(args.end(), command.begin() + 1, command.end());
+  args.insert(args.end(), {"-o", out, "-q"});
+  const auto run = Cli(args);
+  EXPECT_EQ(run.exit_code, 0) << run.err;
   std::ifstream in(out, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
@@ -131,6 +144,10 @@ TEST(ClusterJobs, FourWorkersRunTheVisitorsOverEightScansAsOneProcessTileForTile
   for (const char* layer : {"normals", "smoothed"})
     EXPECT_EQ(Exported(archive, "scan6-0", layer, dir), Exported(single, "scan6-0", layer, dir))
         << layer;
+  for (const std::vector<std::string>& read :
+       {std::vector<std::string>{"export-mesh", "--scan", "scan3-0"},
+        std::vector<std::string>{"image", "--scan", "scan3-0", "--kind", "normals"}})
+    EXPECT_EQ(Output(archive, read, dir), Output(single, read, dir)) << read[0];
   ASSERT_EQ(Cli({"merge", archive}).exit_code, 0);
   const std::string difference = Difference(archive, single);
   EXPECT_TRUE(difference.empty()) << difference;
