@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "engine/archive/archive_federation.hpp"
 #include "engine/imaging/image_render.hpp"
 #include "engine/imaging/pick.hpp"
 #include "engine/imaging/pick_ray.hpp"
@@ -74,9 +75,12 @@ void AddPickCommand(CLI::App& app, Invocation& invocation) {
         }
         StoreOptions store_options;
         store_options.read_only = true;
-        ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(o.archive, store_options));
-        ASBUILT_ASSIGN_OR_RETURN(auto scans, ReadScans(*store));
-        ASBUILT_ASSIGN_OR_RETURN(ScanInfo scan, FindScan(scans, o.scan));
+        // The store holding the scan: the archive's, or a shard of an unmerged --cluster job.
+        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive archive,
+                                 FederatedArchive::Open(o.archive, store_options));
+        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located located, archive.FindScan(o.scan));
+        const TileStore* store = located.store;
+        const ScanInfo& scan = located.scan;
         if (!o.surface_file.empty()) {
           ASBUILT_ASSIGN_OR_RETURN(surface, ReadSurfaceFile(o.surface_file, o.primitive, scan.id));
         }

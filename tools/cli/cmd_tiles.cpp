@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
+#include "engine/archive/archive_federation.hpp"
 #include "engine/imaging/image_pyramid.hpp"
 #include "tools/cli/commands.hpp"
 
@@ -34,9 +35,13 @@ void AddTilesCommand(CLI::App& app, Invocation& invocation) {
         pyramid.threads = invocation.common.EffectiveThreads();
         StoreOptions store_options;
         store_options.read_only = true;
-        ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(options->archive, store_options));
-        ASBUILT_ASSIGN_OR_RETURN(auto scans, ReadScans(*store));
-        ASBUILT_ASSIGN_OR_RETURN(ScanInfo scan, FindScan(scans, options->scan));
+        // The store holding the scan: the archive's, or a shard of an unmerged --cluster job.
+        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive archive,
+                                 FederatedArchive::Open(options->archive, store_options));
+        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located located,
+                                 archive.FindScan(options->scan));
+        const TileStore* store = located.store;
+        const ScanInfo& scan = located.scan;
         ASBUILT_ASSIGN_OR_RETURN(const PyramidPlan plan, PlanImagePyramid(scan, pyramid));
         if (!invocation.common.quiet) {
           // Said before the work: a deep zoom over a wide scan is millions of tiles.

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "engine/archive/archive_federation.hpp"
 #include "engine/imaging/image_render.hpp"
 #include "engine/imaging/png_writer.hpp"
 #include "engine/imaging/view_render.hpp"
@@ -66,9 +67,13 @@ void AddViewCommand(CLI::App& app, Invocation& invocation) {
         view.threads = invocation.common.EffectiveThreads();
         StoreOptions store_options;
         store_options.read_only = true;
-        ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(options->archive, store_options));
-        ASBUILT_ASSIGN_OR_RETURN(auto scans, ReadScans(*store));
-        ASBUILT_ASSIGN_OR_RETURN(ScanInfo scan, FindScan(scans, options->scan));
+        // The store holding the scan: the archive's, or a shard of an unmerged --cluster job.
+        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive archive,
+                                 FederatedArchive::Open(options->archive, store_options));
+        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located located,
+                                 archive.FindScan(options->scan));
+        const TileStore* store = located.store;
+        const ScanInfo& scan = located.scan;
         std::optional<PerspectiveCamera> camera;
         if (by_angles) {
           ASBUILT_ASSIGN_OR_RETURN(
@@ -90,7 +95,7 @@ void AddViewCommand(CLI::App& app, Invocation& invocation) {
         }
         std::size_t features = 0;
         if (options->model) {
-          ASBUILT_ASSIGN_OR_RETURN(view.overlay, ModelOutlines(*store, features));
+          ASBUILT_ASSIGN_OR_RETURN(view.overlay, ModelOutlines(archive.base(), features));
         }
         ProgressReporter progress("view", 0, "rows", invocation.common.progress, stderr, "pixels");
         ASBUILT_ASSIGN_OR_RETURN(const ViewSummary summary,
