@@ -463,6 +463,28 @@ def table51_tables(records):
     return [t]
 
 
+def cluster_tables(records):
+    rows = [r for r in by_source(records, "cluster") if r.get("bench") == "cluster_scaling"]
+    projection = find(records, "cluster", bench="cluster_projection")
+    if not rows:
+        return []
+    t = Table("Jobs across workers (bench/cluster_scaling.sh: ingest, normals, smooth of "
+              f"{rows[0].get('points')} points on OpenMPI workers of this machine)",
+              "Baseline: the same step in one process, same run. On 2 cores more workers cannot "
+              "beat one process; the ratio is the engine's cost (tools/cluster/README.md).")
+    single = {r["step"]: r for r in rows if r.get("workers") == "single"}
+    for r in rows:
+        if r.get("workers") == "single" or r["step"] not in single:
+            continue
+        t.add(f"{r['step']} on {r['workers']} worker(s) (MPI {r.get('mpi_bytes')} B)", "s",
+              r.get("seconds"), "one process", single[r["step"]].get("seconds"))
+    if projection:
+        t.add("projection: 10^10 points on 64 workers, unmerged", "h",
+              projection["total_without_merge_s"] / 3600, "", None)
+        t.add("projection: the same merged", "h", projection["total_s"] / 3600, "", None)
+    return [t]
+
+
 def api_tables(records):
     r = find(records, "api")
     if r is None:
@@ -728,7 +750,7 @@ def cmd_report(args):
     tables = []
     for make in [io_tables, storage_tables, visitor_tables, smoothing_tables, image_tables,
                  mesh_tables, detect_tables, model_tables, registration_tables, distance_tables, table51_tables,
-                 api_tables,
+                 cluster_tables, api_tables,
                  formats_tables, points_tables, simulator_tables, robust_tables, ingest_tables]:
         tables += make(records)
     figures = plots(records, args.out)
