@@ -236,7 +236,7 @@ std::pair<std::uint64_t, std::uint64_t> TilesAndDoneBefore(const std::string& ou
 
 TEST(ClusterJobs, SigtermToRankZeroStopsEveryWorkerAndTheRerunResumes) {
   TempDir dir;
-  const auto files = SimulatedScans(dir, 8, "300x150");
+  const auto files = SimulatedScans(dir, 8, "240x120");
   const std::string single = SingleProcess(dir, files, {"normals", "smooth"});
   const std::string archive = Distributed(dir, "cluster", files, {"normals"});
   testing::Pipe errors;
