@@ -1,0 +1,255 @@
+#include "tools/studio/studio_model_routes.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+
+#include "algorithms/jobs/fit_job.hpp"
+#include "algorithms/model/feature_edit.hpp"
+#include "algorithms/model/feature_json.hpp"
+#include "algorithms/model/solids/model_export.hpp"
+#include "engine/api/model_calls.hpp"
+#include "engine/api/render_calls.hpp"
+#include "engine/jobs/job.hpp"
+#include "index/projection.hpp"
+#include "tools/cli/model_make.hpp"
+#include "tools/cli/model_outlines.hpp"
+#include "tools/studio/studio_request.hpp"
+#include "tools/studio/studio_state.hpp"
+
+namespace asbuilt::studio {
+
+using nlohmann::json;
+
+// /api/fit: the fit job on a seed rectangle given as two web-map pixels of `zoom` (x0, y0, x1,
+// y1) or as cells (seed_rect); the job's other parameters pass through by name. Answers the cells
+// and the job's JSON, what `asbuilt fit --seed-rect ... --json` prints.
+ApiAnswer Fit(State& s, const ApiRequest& r) {
+  auto scan = Param(r, "scan");
+  if (!scan.ok()) return Error(scan.status());
+  auto info = api::LookUpScan(s.store, *scan);
+  if (!info.ok()) return Error(info.status());
+  ParameterTexts texts;
+  for (const auto& [key, value] : r.query)
+    if (key != "scan" && key != "zoom" && key != "x0" && key != "y0" && key != "x1" && key != "y1")
+      texts.Set(key, value);
+  if (r.query.count("zoom")) {
+    auto zoom = Zoom(r);
+    if (!zoom.ok()) return Error(zoom.status());
+    double corner[4];
+    const char* keys[] = {"x0", "y0", "x1", "y1"};
+    for (int i = 0; i < 4; ++i) {
+      auto v = Number(r, keys[i]);
+      if (!v.ok()) return Error(v.status());
+      corner[i] = *v;
+    }
+    auto a = CellOfPixel(*info, *zoom, {corner[0], corner[1]});
+    auto b = CellOfPixel(*info, *zoom, {corner[2], corner[3]});
+    if (!a.ok()) return Error(a.status());
+    if (!b.ok()) return Error(b.status());
+    // The cells whose centres lie inside the rectangle, clamped to the grid.
+    const auto lo = [](double v) { return std::max(0.0, std::ceil(v)); };
+    const auto hi = [](double v, std::uint32_t n) {
+      return std::min<double>(n, std::floor(v) + 1);
+    };
+    const long u0 = static_cast<long>(lo(std::min(a->column, b->column)));
+    const long u1 = static_cast<long>(hi(std::max(a->column, b->column), info->columns));
+    const long v0 = static_cast<long>(lo(std::min(a->row, b->row)));
+    const long v1 = static_cast<long>(hi(std::max(a->row, b->row), info->rows));
+    texts.Set("seed_rect", std::to_string(u0) + "," + std::to_string(v0) + "," +
+                               std::to_string(u1) + "," + std::to_string(v1));
+  }
+  JobOptions options;
+  options.scan = std::to_string(info->id);
+  options.threads = s.options.budget.threads;
+  options.memory_bytes = s.options.budget.memory_bytes;
+  options.progress = ProgressMode::kNone;
+  const JobObserver* no_observer = nullptr;
+  auto result = RunJob(s.store, FitJobEntry(), texts, options, nullptr, no_observer);
+  if (!result.ok()) return Error(result.status());
+  json seed = json::array();
+  if (auto it = texts.values().find("seed_rect"); it != texts.values().end()) {
+    for (std::size_t at = 0; at <= it->second.size();) {
+      const std::size_t comma = std::min(it->second.find(',', at), it->second.size());
+      seed.push_back(std::stol(it->second.substr(at, comma - at)));
+      at = comma + 1;
+    }
+  }
+  return Json({{"seed_rect", std::move(seed)},
+               {"fit", json::parse(result->json)},
+               {"summary", result->summary}});
+}
+
+ApiAnswer Model(State& s, const ApiRequest&) {
+  auto document = api::ModelDocument(s.store, s.model, std::nullopt);
+  if (!document.ok()) return Error(document.status());
+  return {200, "application/json", *document};
+}
+
+ApiAnswer History(State& s, const ApiRequest&) {
+  auto document = api::HistoryDocument(s.store, s.model);
+  if (!document.ok()) return Error(document.status());
+  return {200, "application/json", *document};
+}
+
+// /api/model/outlines?scan=S: the model's outlines (what `image --model` draws) as polylines of
+// web-map pixels at the scan's pyramid zoom, split where they cross the seam or pass behind.
+ApiAnswer Outlines(State& s, const ApiRequest& r) {
+  auto scan = Param(r, "scan");
+  if (!scan.ok()) return Error(scan.status());
+  auto info = api::LookUpScan(s.store, *scan);
+  if (!info.ok()) return Error(info.status());
+  auto lattice = ScanLattice::FromScan(*info);
+  if (!lattice.ok()) return Error(lattice.status());
+  const int zoom = web_map::NativeZoom(*lattice);
+  std::size_t features = 0;
+  auto outlines = cli::ModelOutlines(s.store, features);
+  if (!outlines.ok()) return Error(outlines.status());
+  const auto& m = info->pose;  // world ← scanner, row-major: scanner = Rᵀ (world − t)
+  const double half = static_cast<double>(web_map::LevelSize(zoom)) / 2;
+  json lines = json::array();
+  for (const std::vector<Vec3>& polyline : *outlines) {
+    json line = json::array();
+    double last_x = 0;
+    for (const Vec3& w : polyline) {
+      const Vec3 d{w[0] - m[3], w[1] - m[7], w[2] - m[11]};
+      const Vec3 p{m[0] * d[0] + m[4] * d[1] + m[8] * d[2], m[1] * d[0] + m[5] * d[1] + m[9] * d[2],
+                   m[2] * d[0] + m[6] * d[1] + m[10] * d[2]};
+      const PixelPos px = web_map::PixelAt(zoom, AnglesOf(p));
+      if (!line.empty() && std::abs(px.x - last_x) > half) {
+        if (line.size() > 1) lines.push_back(std::move(line));
+        line = json::array();
+      }
+      line.push_back({px.x, px.y});
+      last_x = px.x;
+    }
+    if (line.size() > 1) lines.push_back(std::move(line));
+  }
+  return Json({{"zoom", zoom}, {"features", features}, {"polylines", std::move(lines)}});
+}
+
+// /api/model/lines: the model's outlines as world polylines (what `image --model` and
+// `view --model` project), for the 3D view.
+ApiAnswer Lines(State& s, const ApiRequest&) {
+  std::size_t features = 0;
+  auto outlines = cli::ModelOutlines(s.store, features);
+  if (!outlines.ok()) return Error(outlines.status());
+  json lines = json::array();
+  for (const std::vector<Vec3>& polyline : *outlines) {
+    json line = json::array();
+    for (const Vec3& w : polyline)
+      line.push_back({w[0], w[1], w[2]});
+    lines.push_back(std::move(line));
+  }
+  return Json({{"features", features}, {"polylines", std::move(lines)}});
+}
+
+// /api/model/export.step: the bytes `asbuilt export-model ARCHIVE -o F.step` writes.
+ApiAnswer ExportStep(State& s, const ApiRequest&) {
+  FeatureModel model;
+  {
+    auto snapshot = s.store.Snapshot();
+    if (!snapshot.ok()) return Error(snapshot.status());
+    auto read = ReadModel(*snapshot, std::nullopt);
+    if (!read.ok()) return Error(read.status());
+    model = std::move(read).value();
+  }
+  std::string dir = (std::filesystem::temp_directory_path() / "asbuilt-studio-XXXXXX").string();
+  if (::mkdtemp(dir.data()) == nullptr)
+    return Error(Status::IoError("cannot create a directory for the STEP export"));
+  const std::string path = dir + "/model.step";
+  ModelExportOptions options;
+  options.model_name = s.options.archive;
+  auto report = ExportModel(model.features, path, ModelFileFormat::kStep, options);
+  std::string bytes;
+  if (report.ok()) {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  std::error_code ignored;
+  std::filesystem::remove_all(dir, ignored);
+  if (!report.ok()) return Error(report.status());
+  if (bytes.size() > s.options.budget.max_result_bytes)
+    return Error(Status::InvalidArgument("the STEP export is over the per-call limit"), true);
+  return {200, "application/step", std::move(bytes)};
+}
+
+// POST /api/model/from-fit {"surface": a fit's or detection's JSON, "as", "primitive", "scan",
+// "name", ...}: what `asbuilt model from-fit --surface FILE ... --json` makes.
+ApiAnswer FromFit(State& s, const ApiRequest& r) {
+  auto body = Body(r);
+  if (!body.ok()) return Error(body.status());
+  if (!body->contains("surface") || !(*body)["surface"].is_object())
+    return Error(Status::BadInput("surface: not a JSON object (a fit's or a detection's JSON)"));
+  cli::FromFitRequest request;
+  try {
+    request.as = body->value("as", std::string("pipe"));
+    request.name = body->value("name", std::string());
+    request.kind = body->value("kind", std::string("slip-on"));
+    if (body->contains("primitive")) request.primitive = (*body)["primitive"].get<std::uint32_t>();
+    if (body->contains("scan")) request.scan = (*body)["scan"].get<std::uint32_t>();
+    request.rim = body->value("rim", std::vector<std::string>());
+    request.trace = body->value("trace", std::vector<std::string>());
+    request.thickness = body->value("thickness", 0.0);
+    request.snap_degrees = body->value("snap_degrees", 5.0);
+    request.sweep_degrees = body->value("sweep_degrees", 180.0);
+    request.hub_diameter = body->value("hub_diameter", 0.0);
+    request.hub_length = body->value("hub_length", 0.0);
+  } catch (const json::exception& e) {
+    return Error(
+        Status::BadInput(std::string("a field of the request has the wrong type: ") + e.what()));
+  }
+  const std::string source = "the request's surface";
+  auto surface = cli::ReadFitSurface((*body)["surface"].dump(), source, request);
+  if (!surface.ok()) return Error(surface.status());
+  auto scans = ReadScans(s.store);
+  if (!scans.ok()) return Error(scans.status());
+  return s.Edit([&](const FeatureModel& model, const ModelHead& head) {
+    return cli::FromFitEdit(model, head, *scans, *surface, request, source);
+  });
+}
+
+ApiAnswer Connect(State& s, const ApiRequest& r) {
+  auto body = Body(r);
+  if (!body.ok()) return Error(body.status());
+  auto ids = Ids(*body, "ids");
+  if (!ids.ok()) return Error(ids.status());
+  if (ids->size() != 2) return Error(Status::BadInput("ids: connect joins two pipes"));
+  const bool short_radius = body->value("short_radius", false);
+  return s.Edit([&](const FeatureModel& model, const ModelHead& head) {
+    return cli::ConnectEdit(model, head, (*ids)[0], (*ids)[1], short_radius);
+  });
+}
+
+ApiAnswer Copy(State& s, const ApiRequest& r) {
+  auto body = Body(r);
+  if (!body.ok()) return Error(body.status());
+  auto ids = Ids(*body, "ids");
+  if (!ids.ok()) return Error(ids.status());
+  const int count = body->value("count", 1);
+  if (count < 1 || count > 100000) return Error(Status::BadInput("count: 1..100000"));
+  Vec3 step{0, 0, 0};
+  if (body->contains("step")) {
+    const json& v = (*body)["step"];
+    if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() ||
+        !v[2].is_number())
+      return Error(Status::BadInput("step: not [x, y, z]"));
+    step = {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
+  }
+  return s.Edit([&](const FeatureModel& model, const ModelHead& head) {
+    return CopyEdit(model, *ids, head.next_feature_id, count, step);
+  });
+}
+
+ApiAnswer UndoRedo(State& s, bool undo) {
+  auto answer = api::UndoRedoModel(s.store, s.options.archive, s.model, undo);
+  if (!answer.ok()) return Error(answer.status());
+  return {200, "application/json", *answer};
+}
+
+}  // namespace asbuilt::studio

@@ -1,0 +1,61 @@
+#include "tools/studio/studio_state.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include "algorithms/model/feature_json.hpp"
+#include "tools/studio/studio_request.hpp"
+
+namespace asbuilt::studio {
+
+using nlohmann::json;
+
+std::shared_ptr<const std::string> State::CachedTile(const TileKey& key) {
+  std::lock_guard lock(tile_mutex);
+  const auto it = tile_index.find(key);
+  if (it == tile_index.end()) return nullptr;
+  tile_lru.splice(tile_lru.begin(), tile_lru, it->second);
+  return it->second->second;
+}
+
+void State::CacheTile(const TileKey& key, std::shared_ptr<const std::string> png) {
+  std::lock_guard lock(tile_mutex);
+  if (tile_index.count(key)) return;
+  tile_bytes += png->size();
+  tile_lru.emplace_front(key, std::move(png));
+  tile_index[key] = tile_lru.begin();
+  while (tile_bytes > kTileCacheBytes && tile_lru.size() > 1) {
+    tile_bytes -= tile_lru.back().second->size();
+    tile_index.erase(tile_lru.back().first);
+    tile_lru.pop_back();
+  }
+}
+
+Result<Shading> State::ShadingOf(const ScanInfo& scan, ImageKind kind) {
+  std::shared_ptr<ShadingEntry> entry;
+  {
+    std::lock_guard lock(shading_mutex);
+    auto& slot = shadings[{scan.id, kind}];
+    if (!slot) slot = std::make_shared<ShadingEntry>();
+    entry = slot;
+  }
+  std::lock_guard lock(entry->mutex);
+  if (!entry->shading) {
+    ASBUILT_ASSIGN_OR_RETURN(entry->shading, ComputeShading(store, scan, kind, std::nullopt,
+                                                            options.budget.threads, kStretchTiles));
+  }
+  return *entry->shading;
+}
+
+ApiAnswer State::Edit(const api::EditMaker& make) {
+  auto applied = api::ApplyEdit(store, options.archive, make);
+  if (!applied.ok()) return Error(applied.status());
+  json features = json::array();
+  for (const auto* list : {&applied->edit.added, &applied->edit.replaced})
+    for (const Feature& f : *list)
+      features.push_back(FeatureJson(f));
+  return Json({{"version", VersionJson(applied->version)},
+               {"head", applied->version.id},
+               {"features", std::move(features)}});
+}
+
+}  // namespace asbuilt::studio

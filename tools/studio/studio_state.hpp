@@ -1,0 +1,65 @@
+// StudioApi::State: what the studio's routes share — the store, the options, the model
+// functions, the shading of each scan and kind (one sampled pass, not one per tile or view), the
+// tiles answered (a bounded cache, least recently used out) and the edit path (ApplyEdit answered
+// as `asbuilt model ... --json` prints it).
+// Thread-safety: every member function may be called from many threads at once; the caches lock.
+#pragma once
+
+#include <cstdint>
+#include <list>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <tuple>
+
+#include "engine/api/model_calls.hpp"
+#include "engine/imaging/image_shading.hpp"
+#include "tools/studio/studio_api.hpp"
+
+namespace asbuilt::studio {
+
+// The studio's stretch: percentiles from this many tiles spread over the scan (ComputeShading's
+// sample_tiles), so the first image costs those tiles rather than a pass over the whole scan.
+// Its tiles and views are `asbuilt tiles|view --stretch-tiles 256`'s.
+inline constexpr std::uint32_t kStretchTiles = 256;
+
+struct StudioApi::State {
+  TileStore& store;
+  StudioApiOptions options;
+  api::ModelFunctions model;
+  // One shading per scan and kind (kStretchTiles), computed once: the first request computes it
+  // while the others for the same key wait (a page asks for a dozen tiles at once).
+  struct ShadingEntry {
+    std::mutex mutex;
+    std::optional<Shading> shading;
+  };
+  std::mutex shading_mutex;
+  std::map<std::pair<std::uint32_t, ImageKind>, std::shared_ptr<ShadingEntry>> shadings;
+
+  // The tiles answered, least recently used first out past kTileCacheBytes: a coarse tile reads
+  // every tile row of the scan its pixels cross (a zoom-2 tile a twelfth of the scan), so panning
+  // back or switching kinds back answers from here. Kept as long as the shading is (the studio's
+  // own edits write no points); an empty entry is a tile with no return (404).
+  static constexpr std::size_t kTileCacheBytes = 64u << 20;
+  using TileKey = std::tuple<std::uint32_t, ImageKind, int, std::uint32_t, std::uint32_t>;
+  std::mutex tile_mutex;
+  std::list<std::pair<TileKey, std::shared_ptr<const std::string>>> tile_lru;  // newest first
+  std::map<TileKey, decltype(tile_lru)::iterator> tile_index;
+  std::size_t tile_bytes = 0;
+
+  // The cached tile of `key`, or null.
+  std::shared_ptr<const std::string> CachedTile(const TileKey& key);
+  void CacheTile(const TileKey& key, std::shared_ptr<const std::string> png);
+
+  // The shading of `scan` and `kind`, computed by the first caller.
+  Result<Shading> ShadingOf(const ScanInfo& scan, ImageKind kind);
+
+  // An edit through ApplyEdit, answered as `asbuilt model ... --json` prints it, and the head.
+  ApiAnswer Edit(const api::EditMaker& make);
+};
+
+using State = StudioApi::State;
+
+}  // namespace asbuilt::studio
