@@ -205,6 +205,59 @@ Result<Feature> FromFit(const FromFitRequest& o, const std::string& file, const 
   return Status::InvalidArgument("--as '" + o.as + "' (pipe, cylinder, arch, flange, prism)");
 }
 
+// The size of feature `f` (its recorded standard size, else the one its diameter snaps to).
+Result<PipeSize> SizeOfFeature(const StandardsCatalogue& catalogue, const Feature& f,
+                               double diameter) {
+  for (const auto& family : {catalogue.asme_pipes, catalogue.jis_pipes})
+    for (const PipeSize& size : family)
+      if (size.name == f.standard.size && size.standard == f.standard.standard) return size;
+  return SnapPipeDiameter(catalogue, diameter, 0.003);
+}
+
+Result<Feature> Resized(const StandardsCatalogue& catalogue, const Feature& f, int step) {
+  const auto next_of = [&](double diameter) -> Result<PipeSize> {
+    ASBUILT_ASSIGN_OR_RETURN(const PipeSize size, SizeOfFeature(catalogue, f, diameter));
+    const auto next = NextPipeSize(catalogue, size, step);
+    if (!next)
+      return Status::InvalidArgument(NameOfFeature(f) + ": " + size.name + " is the " +
+                                     (step > 0 ? "largest" : "smallest") + " size of " +
+                                     size.standard);
+    return *next;
+  };
+  Feature out = f;
+  if (const auto* pipe = std::get_if<PipeFeature>(&f.geometry)) {
+    ASBUILT_ASSIGN_OR_RETURN(const PipeSize next, next_of(pipe->outer_diameter));
+    PipeFeature resized = *pipe;
+    resized.outer_diameter = next.outer_diameter;
+    out.geometry = resized;
+    out.standard = {next.standard, next.name, f.standard.schedule};
+  } else if (const auto* elbow = std::get_if<ElbowFeature>(&f.geometry)) {
+    ASBUILT_ASSIGN_OR_RETURN(const PipeSize next, next_of(elbow->outer_diameter));
+    const auto fitting = FittingFor(catalogue, next);
+    if (!fitting) return Status::InvalidArgument("the fittings table has no " + next.name);
+    ElbowFeature resized = *elbow;
+    const bool short_radius = f.standard.schedule == "short radius";
+    resized.bend_radius = short_radius ? fitting->elbow_short_radius : fitting->elbow_long_radius;
+    resized.outer_diameter = next.outer_diameter;
+    out.geometry = resized;
+    out.standard = {"ASME B16.9", next.name, f.standard.schedule};
+  } else if (const auto* flange = std::get_if<FlangeFeature>(&f.geometry)) {
+    ASBUILT_ASSIGN_OR_RETURN(const PipeSize next, next_of(flange->bore_diameter));
+    const auto size = FlangeFor(catalogue, next, f.standard.schedule);
+    if (!size) return Status::InvalidArgument("the flange table has no " + next.name);
+    FlangeFeature resized = *flange;
+    resized.outer_diameter = size->outer_diameter;
+    resized.thickness = size->thickness;
+    resized.bore_diameter = next.outer_diameter;
+    out.geometry = resized;
+    out.standard = {size->standard, size->size, size->rating};
+  } else {
+    return Status::InvalidArgument("resize takes pipes, elbows and flanges; " + NameOfFeature(f) +
+                                   " is none (a tee or reducer: delete it and connect again)");
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string FeatureLabel(const Feature& f) {
@@ -308,6 +361,22 @@ Result<ModelEdit> FromFitEdit(const FeatureModel& model, const ModelHead& head,
   return EditTo(
       model, std::move(after), {f.id}, {},
       "from-fit " + std::string(FeatureTypeName(f.geometry)) + " " + std::to_string(f.id));
+}
+
+Result<ModelEdit> ResizeEdit(const FeatureModel& model, const std::vector<std::uint64_t>& ids,
+                             int step) {
+  if (step == 0) return Status::InvalidArgument("resize: a step of 0 changes nothing");
+  ASBUILT_ASSIGN_OR_RETURN(const StandardsCatalogue* catalogue, Catalogue());
+  ModelEdit edit;
+  edit.description =
+      "resize " + std::to_string(ids.size()) + " features by " + std::to_string(step) + " sizes";
+  for (std::uint64_t id : ids) {
+    const Feature* f = model.Find(id);
+    if (f == nullptr) return Status::InvalidArgument("resize: no feature " + std::to_string(id));
+    ASBUILT_ASSIGN_OR_RETURN(Feature resized, Resized(*catalogue, *f, step));
+    edit.replaced.push_back(std::move(resized));
+  }
+  return edit;
 }
 
 }  // namespace asbuilt::cli

@@ -1,12 +1,13 @@
 // The edits that make features from data (seed 000 §5.3.2) as plain functions over a model and
 // its head: a feature from a fitted or detected surface (`asbuilt model from-fit`) and the fitting
-// that joins two pipes (`model connect`). The CLI (cmd_model_make.cpp) and the browser studio
-// (tools/studio/) both build their edits here, so the page makes exactly the feature the command
-// makes; applying an edit (lock, one version) is the caller's.
+// that joins two pipes (`model connect`), and resizing (`model resize`). The CLI
+// (cmd_model_make.cpp) and the browser studio (tools/studio/) both build their edits here, so the
+// page makes exactly the feature the command makes; applying an edit (lock, one version) is the
+// caller's.
 //
 // Owns: reading a surface document (`detect -o`'s primitives table or `fit --json`'s surface),
-// the from-fit construction by `as` kind, choosing elbow/tee/reducer, and recomputing the
-// connections of the features an edit changes.
+// the from-fit construction by `as` kind, choosing elbow/tee/reducer, resizing to standard
+// sizes, and recomputing the connections of the features an edit changes.
 // Thread-safety: pure functions.
 #pragma once
 
@@ -58,6 +59,12 @@ Result<ModelEdit> FromFitEdit(const FeatureModel& model, const ModelHead& head,
 // reducer), trimming them to its ports. kInvalidArgument naming why each kind cannot be made.
 Result<ModelEdit> ConnectEdit(const FeatureModel& model, const ModelHead& head, std::uint64_t a,
                               std::uint64_t b, bool short_radius);
+
+// The edit that resizes pipes, elbows and flanges `ids` by `step` standard sizes (`model resize`:
+// +1 the next size up, -1 down; an elbow keeps its radius class, a flange its rating).
+// kInvalidArgument for step 0, an unknown id, a feature of another type, a size past the table.
+Result<ModelEdit> ResizeEdit(const FeatureModel& model, const std::vector<std::uint64_t>& ids,
+                             int step);
 
 // "pipe NPS 8 #3": a feature's type, size and id, the default name of a made feature.
 std::string FeatureLabel(const Feature& f);
