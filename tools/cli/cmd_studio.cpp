@@ -51,6 +51,9 @@ void AddStudioCommand(CLI::App& app, Invocation& invocation) {
         // Each call in progress renders within its share of the budget.
         studio.budget.memory_bytes =
             std::max<std::uint64_t>(invocation.common.memory_bytes / o.max_calls, 32ull << 20);
+        // A long job takes half of it, as `asbuilt serve`'s jobs that write do.
+        studio.job_memory_bytes =
+            std::max<std::uint64_t>(invocation.common.memory_bytes / 2, 64ull << 20);
         studio.version = ASBUILT_VERSION;
         return studio::RunStudio(studio, [&](const std::string& address) {
           // The first line on standard output names the address (scripts and tests read it).

@@ -1,7 +1,8 @@
 # asbuilt_studio: the browser modeller's HTTP server (README.md here). cpp-httplib (Debian
 # libcpp-httplib-dev, a library with its header) stays inside studio_server.cpp.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
-add_library(asbuilt_studio STATIC studio_api.cpp studio_image_routes.cpp studio_model_routes.cpp studio_request.cpp
+add_library(asbuilt_studio STATIC studio_api.cpp studio_edit_routes.cpp studio_image_routes.cpp studio_job_routes.cpp
+                               studio_jobs.cpp studio_model_routes.cpp studio_request.cpp
                                studio_state.cpp studio_server.cpp)
 target_link_libraries(asbuilt_studio
   PUBLIC asbuilt_server

@@ -5,7 +5,9 @@
 #include <string_view>
 #include <vector>
 
+#include "tools/studio/studio_edit_routes.hpp"
 #include "tools/studio/studio_image_routes.hpp"
+#include "tools/studio/studio_job_routes.hpp"
 #include "tools/studio/studio_model_routes.hpp"
 #include "tools/studio/studio_request.hpp"
 #include "tools/studio/studio_state.hpp"
@@ -39,8 +41,16 @@ const std::vector<RouteEntry>& Routes() {
       {"POST", "/api/model/from-fit", FromFit},
       {"POST", "/api/model/connect", Connect},
       {"POST", "/api/model/copy", Copy},
+      {"POST", "/api/model/move", Move},
+      {"POST", "/api/model/rotate", Rotate},
+      {"POST", "/api/model/resize", Resize},
+      {"POST", "/api/model/delete", Delete},
       {"POST", "/api/model/undo", [](State& s, const ApiRequest&) { return UndoRedo(s, true); }},
       {"POST", "/api/model/redo", [](State& s, const ApiRequest&) { return UndoRedo(s, false); }},
+      {"GET", "/api/jobs", ListJobs},
+      {"POST", "/api/jobs", StartJob},
+      {"GET", "/api/jobs/", GetJob},
+      {"POST", "/api/jobs/", JobAction},
   };
   return routes;
 }
@@ -48,7 +58,16 @@ const std::vector<RouteEntry>& Routes() {
 }  // namespace
 
 StudioApi::StudioApi(TileStore& store, StudioApiOptions options, api::ModelFunctions model)
-    : state_(new State{store, std::move(options), std::move(model), {}, {}, {}, {}, {}, 0}) {}
+    : state_(
+          new State{store, std::move(options), std::move(model), {}, {}, {}, {}, {}, 0, nullptr}) {
+  StudioJobOptions jobs;
+  jobs.jobs = state_->options.jobs;
+  jobs.visitors = state_->options.visitors;
+  jobs.threads = state_->options.budget.threads;
+  jobs.memory_bytes = state_->options.job_memory_bytes;
+  jobs.written = [state = state_.get()] { state->ForgetRendered(); };
+  state_->jobs = std::make_unique<StudioJobs>(store, std::move(jobs));
+}
 
 StudioApi::~StudioApi() = default;
 

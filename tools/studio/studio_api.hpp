@@ -3,8 +3,9 @@
 // pick) and model calls (the model, its history, ApplyEdit, undo/redo), the fit job of the job
 // table, the model edits of tools/cli/model_make.hpp (from-fit, connect) and CopyEdit, the STEP
 // export of algorithms/model/solids, and one pyramid tile on demand (engine/imaging/
-// pyramid_tile.hpp). No call is implemented twice: the studio only turns web-map pixels into the
-// directions and cells those functions take, and their results into JSON.
+// pyramid_tile.hpp), and long jobs (detect, model_auto, smooth, ...) of the job and visitor tables
+// with progress and cancel (studio_jobs.hpp). No call is implemented twice: the studio only turns
+// web-map pixels into the directions and cells those functions take, and their results into JSON.
 //
 // Owns: the routes and their parameters, the status of each error (400 bad input, 404 not found,
 // 409 the archive is locked, 413 too large, 422 unsupported, 500 others) with a message, the
@@ -17,10 +18,13 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <span>
 #include <string>
 
 #include "engine/api/model_functions.hpp"
 #include "engine/api/render_calls.hpp"
+#include "engine/jobs/job.hpp"
+#include "engine/visit/visitor_registry.hpp"
 #include "storage/tile_store.hpp"
 
 namespace asbuilt::studio {
@@ -41,8 +45,12 @@ struct ApiAnswer {
 struct StudioApiOptions {
   std::string archive;  // the path as given: STEP's model name, the archive lock
   bool writable = false;
-  api::CallBudget budget;
+  api::CallBudget budget;  // of one call
   std::string version;
+  // The long jobs (studio_jobs.hpp): the tables they are found in, the memory of one job.
+  std::span<const JobEntry> jobs;
+  std::span<const VisitorEntry> visitors;
+  std::uint64_t job_memory_bytes = 512ull << 20;
 };
 
 class StudioApi {

@@ -10,14 +10,12 @@
 #include <nlohmann/json.hpp>
 
 #include "algorithms/jobs/fit_job.hpp"
-#include "algorithms/model/feature_edit.hpp"
 #include "algorithms/model/feature_json.hpp"
 #include "algorithms/model/solids/model_export.hpp"
 #include "engine/api/model_calls.hpp"
 #include "engine/api/render_calls.hpp"
 #include "engine/jobs/job.hpp"
 #include "index/projection.hpp"
-#include "tools/cli/model_make.hpp"
 #include "tools/cli/model_outlines.hpp"
 #include "tools/studio/studio_request.hpp"
 #include "tools/studio/studio_state.hpp"
@@ -177,79 +175,6 @@ ApiAnswer ExportStep(State& s, const ApiRequest&) {
   if (bytes.size() > s.options.budget.max_result_bytes)
     return Error(Status::InvalidArgument("the STEP export is over the per-call limit"), true);
   return {200, "application/step", std::move(bytes)};
-}
-
-// POST /api/model/from-fit {"surface": a fit's or detection's JSON, "as", "primitive", "scan",
-// "name", ...}: what `asbuilt model from-fit --surface FILE ... --json` makes.
-ApiAnswer FromFit(State& s, const ApiRequest& r) {
-  auto body = Body(r);
-  if (!body.ok()) return Error(body.status());
-  if (!body->contains("surface") || !(*body)["surface"].is_object())
-    return Error(Status::BadInput("surface: not a JSON object (a fit's or a detection's JSON)"));
-  cli::FromFitRequest request;
-  try {
-    request.as = body->value("as", std::string("pipe"));
-    request.name = body->value("name", std::string());
-    request.kind = body->value("kind", std::string("slip-on"));
-    if (body->contains("primitive")) request.primitive = (*body)["primitive"].get<std::uint32_t>();
-    if (body->contains("scan")) request.scan = (*body)["scan"].get<std::uint32_t>();
-    request.rim = body->value("rim", std::vector<std::string>());
-    request.trace = body->value("trace", std::vector<std::string>());
-    request.thickness = body->value("thickness", 0.0);
-    request.snap_degrees = body->value("snap_degrees", 5.0);
-    request.sweep_degrees = body->value("sweep_degrees", 180.0);
-    request.hub_diameter = body->value("hub_diameter", 0.0);
-    request.hub_length = body->value("hub_length", 0.0);
-  } catch (const json::exception& e) {
-    return Error(
-        Status::BadInput(std::string("a field of the request has the wrong type: ") + e.what()));
-  }
-  const std::string source = "the request's surface";
-  auto surface = cli::ReadFitSurface((*body)["surface"].dump(), source, request);
-  if (!surface.ok()) return Error(surface.status());
-  auto scans = ReadScans(s.store);
-  if (!scans.ok()) return Error(scans.status());
-  return s.Edit([&](const FeatureModel& model, const ModelHead& head) {
-    return cli::FromFitEdit(model, head, *scans, *surface, request, source);
-  });
-}
-
-ApiAnswer Connect(State& s, const ApiRequest& r) {
-  auto body = Body(r);
-  if (!body.ok()) return Error(body.status());
-  auto ids = Ids(*body, "ids");
-  if (!ids.ok()) return Error(ids.status());
-  if (ids->size() != 2) return Error(Status::BadInput("ids: connect joins two pipes"));
-  const bool short_radius = body->value("short_radius", false);
-  return s.Edit([&](const FeatureModel& model, const ModelHead& head) {
-    return cli::ConnectEdit(model, head, (*ids)[0], (*ids)[1], short_radius);
-  });
-}
-
-ApiAnswer Copy(State& s, const ApiRequest& r) {
-  auto body = Body(r);
-  if (!body.ok()) return Error(body.status());
-  auto ids = Ids(*body, "ids");
-  if (!ids.ok()) return Error(ids.status());
-  const int count = body->value("count", 1);
-  if (count < 1 || count > 100000) return Error(Status::BadInput("count: 1..100000"));
-  Vec3 step{0, 0, 0};
-  if (body->contains("step")) {
-    const json& v = (*body)["step"];
-    if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() ||
-        !v[2].is_number())
-      return Error(Status::BadInput("step: not [x, y, z]"));
-    step = {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
-  }
-  return s.Edit([&](const FeatureModel& model, const ModelHead& head) {
-    return CopyEdit(model, *ids, head.next_feature_id, count, step);
-  });
-}
-
-ApiAnswer UndoRedo(State& s, bool undo) {
-  auto answer = api::UndoRedoModel(s.store, s.options.archive, s.model, undo);
-  if (!answer.ok()) return Error(answer.status());
-  return {200, "application/json", *answer};
 }
 
 }  // namespace asbuilt::studio

@@ -1,7 +1,7 @@
-// The studio's routes of the feature model: the seeded fit, the model and its history, its
-// outlines (over the image and in the world), the STEP export, the edits from-fit, connect and
-// copy, and undo/redo — each through the function the CLI's `fit` and `model` commands call.
-// Thread-safety: as StudioApi::Handle (edits serialise in ApplyEdit's archive lock).
+// The studio's routes that read the feature model: the seeded fit, the model and its history,
+// its outlines (over the image and in the world) and the STEP export — each through the function
+// the CLI's `fit`, `model list|history`, `image --model` and `export-model` call.
+// Thread-safety: as StudioApi::Handle.
 #pragma once
 
 #include "tools/studio/studio_state.hpp"
@@ -14,9 +14,5 @@ ApiAnswer History(State& s, const ApiRequest& r);     // GET /api/model/history
 ApiAnswer Outlines(State& s, const ApiRequest& r);    // GET /api/model/outlines
 ApiAnswer Lines(State& s, const ApiRequest& r);       // GET /api/model/lines
 ApiAnswer ExportStep(State& s, const ApiRequest& r);  // GET /api/model/export.step
-ApiAnswer FromFit(State& s, const ApiRequest& r);     // POST /api/model/from-fit
-ApiAnswer Connect(State& s, const ApiRequest& r);     // POST /api/model/connect
-ApiAnswer Copy(State& s, const ApiRequest& r);        // POST /api/model/copy
-ApiAnswer UndoRedo(State& s, bool undo);              // POST /api/model/undo, /redo
 
 }  // namespace asbuilt::studio

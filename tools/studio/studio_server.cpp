@@ -18,6 +18,8 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "algorithms/jobs/job_table.hpp"
+#include "algorithms/visitor_table.hpp"
 #include "engine/api/access.hpp"
 #include "storage/archive_meta.hpp"
 #include "tools/cli/model_api.hpp"
@@ -168,6 +170,9 @@ Status RunStudio(const StudioOptions& options,
   api_options.writable = options.writable;
   api_options.budget = options.budget;
   api_options.version = options.version;
+  api_options.jobs = AlgorithmJobs();
+  api_options.visitors = AlgorithmVisitors();
+  api_options.job_memory_bytes = options.job_memory_bytes;
   StudioApi api(*store, api_options, cli::AlgorithmModelFunctions());
 
   httplib::Server server;

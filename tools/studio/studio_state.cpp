@@ -46,6 +46,17 @@ Result<Shading> State::ShadingOf(const ScanInfo& scan, ImageKind kind) {
   return *entry->shading;
 }
 
+void State::ForgetRendered() {
+  {
+    std::lock_guard lock(shading_mutex);
+    shadings.clear();
+  }
+  std::lock_guard lock(tile_mutex);
+  tile_lru.clear();
+  tile_index.clear();
+  tile_bytes = 0;
+}
+
 ApiAnswer State::Edit(const api::EditMaker& make) {
   auto applied = api::ApplyEdit(store, options.archive, make);
   if (!applied.ok()) return Error(applied.status());

@@ -1,7 +1,7 @@
 // StudioApi::State: what the studio's routes share — the store, the options, the model
 // functions, the shading of each scan and kind (one sampled pass, not one per tile or view), the
-// tiles answered (a bounded cache, least recently used out) and the edit path (ApplyEdit answered
-// as `asbuilt model ... --json` prints it).
+// tiles answered (a bounded cache, least recently used out; both dropped when a job has written),
+// the edit path (ApplyEdit answered as `asbuilt model ... --json` prints it) and the long jobs.
 // Thread-safety: every member function may be called from many threads at once; the caches lock.
 #pragma once
 
@@ -17,6 +17,7 @@
 #include "engine/api/model_calls.hpp"
 #include "engine/imaging/image_shading.hpp"
 #include "tools/studio/studio_api.hpp"
+#include "tools/studio/studio_jobs.hpp"
 
 namespace asbuilt::studio {
 
@@ -56,8 +57,14 @@ struct StudioApi::State {
   // The shading of `scan` and `kind`, computed by the first caller.
   Result<Shading> ShadingOf(const ScanInfo& scan, ImageKind kind);
 
+  // Drops the shadings and tiles cached: a job wrote layers (labels, normals, ...) meanwhile.
+  void ForgetRendered();
+
   // An edit through ApplyEdit, answered as `asbuilt model ... --json` prints it, and the head.
   ApiAnswer Edit(const api::EditMaker& make);
+
+  // The long jobs; last, so it is destroyed (its jobs cancelled and joined) first.
+  std::unique_ptr<StudioJobs> jobs;
 };
 
 using State = StudioApi::State;
