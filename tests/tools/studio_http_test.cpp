@@ -18,10 +18,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <regex>
+#include <set>
 #include <thread>
 
 #include "index/projection.hpp"
@@ -404,6 +406,184 @@ TEST_F(StudioHttp, FitPipeElbowCopyUndoAndExportAreWhatTheCliMakes) {
   const json outlines = json::parse(client->Get("/api/model/outlines?scan=0")->body);
   EXPECT_EQ(outlines["zoom"], 3);
   EXPECT_GT(outlines["polylines"].size(), 3u);
+}
+
+// A flange from a fitted floor and three rim points, a prism traced on it (its near-right angles
+// snapped), then move, rotate, resize and delete, and undo: each answer's features are what the
+// same `asbuilt model` subcommand prints on a copy of the archive, and so is the model after.
+TEST_F(StudioHttp, FlangePrismMoveRotateResizeDeleteAreWhatTheCliMakes) {
+  const std::string studio_archive = CopyArchive("tools"), cli_archive = CopyArchive("tools-cli");
+  auto studio = Studio(studio_archive, true);
+  auto client = Client(*studio);
+  const auto fit = client->Get((SeedQuery(42, 126, 48, 130) + "&type=plane").c_str());
+  ASSERT_EQ(fit->status, 200) << fit->body;
+  const json answer = json::parse(fit->body);
+  ASSERT_EQ(answer["fit"]["type"], "plane");
+  const auto& r = answer["seed_rect"];
+  const std::string rect = r[0].dump() + "," + r[1].dump() + "," + r[2].dump() + "," + r[3].dump();
+  const auto cli_fit =
+      Cli({"fit", cli_archive, "--scan", "0", "--seed-rect", rect, "--type", "plane", "--json"});
+  ASSERT_EQ(cli_fit.exit_code, 0) << cli_fit.err;
+  EXPECT_EQ(answer["fit"], json::parse(cli_fit.out));
+  const std::string surface = dir_->Sub("floor.json");
+  std::ofstream(surface) << cli_fit.out;
+  // Each edit through the studio and through the CLI: the same features.
+  const auto both = [&](const std::string& route, const json& body,
+                        std::vector<std::string> cli) -> json {
+    const auto made = client->Post(route.c_str(), Bearer(kToken), body.dump(), "application/json");
+    EXPECT_EQ(made->status, 200) << route << ": " << made->body;
+    cli.insert(cli.begin(), {"model", cli_archive});
+    cli.push_back("--json");
+    const auto cli_made = Cli(cli);
+    EXPECT_EQ(cli_made.exit_code, 0) << cli_made.err;
+    if (made->status != 200 || cli_made.exit_code != 0) return json();
+    const json features = json::parse(made->body)["features"];
+    EXPECT_EQ(features, json::parse(cli_made.out)["features"]) << route;
+    return features;
+  };
+  const std::vector<std::string> rim{"1.17145,1,0", "1,1.17145,0", "0.82855,1,0"};
+  const json flange =
+      both("/api/model/from-fit", {{"surface", answer["fit"]}, {"as", "flange"}, {"rim", rim}},
+           {"from-fit", "--surface", surface, "--as", "flange", "--rim", rim[0], "--rim", rim[1],
+            "--rim", rim[2]});
+  ASSERT_EQ(flange.size(), 1u);
+  EXPECT_EQ(flange[0]["type"], "flange");
+  EXPECT_EQ(flange[0]["standard"]["size"], "NPS 8");
+  const std::vector<std::string> trace{"0,0,0", "2,0.02,0", "2.01,1,0", "0,1,0"};
+  const json prism =
+      both("/api/model/from-fit",
+           {{"surface", answer["fit"]}, {"as", "prism"}, {"trace", trace}, {"thickness", 0.2}},
+           {"from-fit", "--surface", surface, "--as", "prism", "--trace", trace[0], "--trace",
+            trace[1], "--trace", trace[2], "--trace", trace[3], "--thickness", "0.2"});
+  ASSERT_EQ(prism.size(), 1u);
+  EXPECT_EQ(prism[0]["polygon"].size(), 4u);
+  const std::uint64_t f = flange[0]["id"], p = prism[0]["id"];
+  const std::string fs = std::to_string(f), ps = std::to_string(p);
+  EXPECT_EQ(
+      both("/api/model/move", {{"ids", {p}}, {"by", {0.5, 0, 0}}}, {"move", ps, "--by", "0.5,0,0"})
+          .size(),
+      1u);
+  EXPECT_EQ(both("/api/model/rotate",
+                 {{"ids", {f}}, {"axis", {0, 0, 1}}, {"about", {1, 1, 0}}, {"deg", 30}},
+                 {"rotate", fs, "--axis", "0,0,1", "--about", "1,1,0", "--deg", "30"})
+                .size(),
+            1u);
+  const json resized =
+      both("/api/model/resize", {{"ids", {f}}, {"step", 1}}, {"resize", fs, "--step", "1"});
+  ASSERT_EQ(resized.size(), 1u);
+  EXPECT_EQ(resized[0]["standard"]["size"], "NPS 10");
+  both("/api/model/delete", {{"ids", {p}}}, {"delete", ps});
+  // Bad bodies are refused naming the field; an edit the function refuses changes nothing.
+  for (const json& bad : {json{{"ids", {p}}, {"by", {1, 2}}}, json{{"ids", json::array()}}})
+    EXPECT_EQ(
+        client->Post("/api/model/move", Bearer(kToken), bad.dump(), "application/json")->status,
+        400);
+  const auto no_feature = client->Post("/api/model/resize", Bearer(kToken),
+                                       json{{"ids", {999}}}.dump(), "application/json");
+  EXPECT_EQ(no_feature->status, 400);
+  EXPECT_NE(no_feature->body.find("no feature 999"), std::string::npos) << no_feature->body;
+  // Undo takes the delete back, in both.
+  ASSERT_EQ(client->Post("/api/model/undo", Bearer(kToken), "{}", "application/json")->status, 200);
+  ASSERT_EQ(Cli({"model", cli_archive, "undo", "-q"}).exit_code, 0);
+  const json model = json::parse(client->Get("/api/model")->body);
+  EXPECT_EQ(model["features"],
+            json::parse(Cli({"model", cli_archive, "list", "--json"}).out)["features"]);
+  EXPECT_EQ(model["features"].size(), 2u);
+  const json history = json::parse(client->Get("/api/model/history")->body);
+  EXPECT_EQ(history["versions"].size(), 6u) << history.dump();  // 6 edits, the last undone
+}
+
+// Polls GET /api/jobs/ID until the job has ended (or `until` holds of a running one).
+json WaitForJob(httplib::Client& client, std::uint64_t id,
+                const std::function<bool(const json&)>& until = nullptr) {
+  const auto path = "/api/jobs/" + std::to_string(id);
+  for (int i = 0; i < 6000; ++i) {
+    const auto got = client.Get(path.c_str());
+    if (!got || got->status != 200) return json{{"poll_failed", got ? got->body : "no answer"}};
+    json job = json::parse(got->body);
+    if (job["state"] != "running" || (until && until(job))) return job;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return json{{"poll_failed", "still running after 300 s"}};
+}
+
+// Long jobs started by a POST: detect's primitives and the labels it writes, model auto's
+// features and smoothing's layer are what `asbuilt detect|model auto|smooth` make on a copy of the
+// archive; a smoothing cancelled while it runs stops (what it committed kept) and resumes when
+// started again; bad names, bad parameters, a second writer and a read-only studio are refused.
+TEST_F(StudioHttp, LongJobsAreTheCliJobsWithProgressAndCancel) {
+  const std::string studio_archive = CopyArchive("jobs"), cli_archive = CopyArchive("jobs-cli");
+  auto studio = Studio(studio_archive, true);
+  auto client = Client(*studio);
+  const auto start = [&](const json& body) {
+    return client->Post("/api/jobs", Bearer(kToken), body.dump(), "application/json");
+  };
+  const json listed = json::parse(client->Get("/api/jobs")->body);
+  std::set<std::string> names;
+  for (const json& a : listed["available"])
+    names.insert(a["name"].get<std::string>());
+  for (const char* name : {"detect", "model_auto", "smooth"})
+    EXPECT_TRUE(names.count(name)) << name;
+  EXPECT_EQ(start({{"job", "no-such-job"}})->status, 404);
+  const auto bad = start({{"job", "detect"}, {"parameters", {{"angle", 0}}}});
+  EXPECT_EQ(bad->status, 400);
+  EXPECT_NE(bad->body.find("parameter angle"), std::string::npos) << bad->body;
+  // Smoothing: progress while it runs, then cancelled.
+  const json smooth{{"job", "smooth"}, {"parameters", {{"iterations", 3}}}};
+  const auto started = start(smooth);
+  ASSERT_EQ(started->status, 202) << started->body;
+  const std::uint64_t first = json::parse(started->body)["id"];
+  const auto second_writer = start({{"job", "detect"}});
+  EXPECT_EQ(second_writer->status, 409) << second_writer->body;
+  const json running = WaitForJob(*client, first, [](const json& j) {
+    return j["progress"].is_object() && j["progress"]["done"].get<std::uint64_t>() > 0;
+  });
+  ASSERT_EQ(running["state"], "running") << running.dump();
+  EXPECT_GT(running["progress"]["fraction"].get<double>(), 0.0);
+  EXPECT_LT(running["progress"]["fraction"].get<double>(), 1.0);
+  const auto cancel = client->Post(("/api/jobs/" + std::to_string(first) + "/cancel").c_str(),
+                                   Bearer(kToken), "{}", "application/json");
+  ASSERT_EQ(cancel->status, 200) << cancel->body;
+  const json cancelled = WaitForJob(*client, first);
+  EXPECT_EQ(cancelled["state"], "cancelled") << cancelled.dump();
+  // Started again, it resumes; its layer is the CLI's.
+  const auto again = start(smooth);
+  ASSERT_EQ(again->status, 202) << again->body;
+  const json resumed = WaitForJob(*client, json::parse(again->body)["id"]);
+  ASSERT_EQ(resumed["state"], "done") << resumed.dump();
+  EXPECT_GT(resumed["result"]["scans"][0]["tiles_done_before"].get<std::uint64_t>(), 0u);
+  ASSERT_EQ(Cli({"smooth", cli_archive, "--iterations", "3", "-q"}).exit_code, 0);
+  for (const std::string& archive : {studio_archive, cli_archive})
+    ASSERT_EQ(Cli({"export-points", archive, "--scan", "0", "--layer", "smoothed", "-o",
+                   archive + ".ply", "-q"})
+                  .exit_code,
+              0);
+  EXPECT_EQ(ReadFile(studio_archive + ".ply"), ReadFile(cli_archive + ".ply"));
+  // Detection, then automatic modelling.
+  const auto detect = start({{"job", "detect"}});
+  ASSERT_EQ(detect->status, 202) << detect->body;
+  json detected = WaitForJob(*client, json::parse(detect->body)["id"]);
+  ASSERT_EQ(detected["state"], "done") << detected.dump();
+  ASSERT_EQ(Cli({"detect", cli_archive, "-o", dir_->Sub("detect.json"), "-q"}).exit_code, 0);
+  json cli_detected = json::parse(ReadFile(dir_->Sub("detect.json")));
+  for (json* j : {&detected["result"], &cli_detected})
+    for (auto& scan : (*j)["scans"])
+      scan.erase("seconds");
+  EXPECT_EQ(detected["result"], cli_detected);
+  const auto modelled = start({{"job", "model_auto"}});
+  ASSERT_EQ(modelled->status, 202) << modelled->body;
+  const json made = WaitForJob(*client, json::parse(modelled->body)["id"]);
+  ASSERT_EQ(made["state"], "done") << made.dump();
+  ASSERT_EQ(Cli({"model", cli_archive, "auto", "-q"}).exit_code, 0);
+  EXPECT_EQ(json::parse(client->Get("/api/model")->body)["features"],
+            json::parse(Cli({"model", cli_archive, "list", "--json"}).out)["features"]);
+  EXPECT_GT(made["result"]["counts"]["pipes"].get<int>(), 0) << made.dump();
+  // A read-only studio starts none.
+  auto read_only = Studio(studio_archive, false);
+  EXPECT_EQ(Client(*read_only)
+                ->Post("/api/jobs", Bearer(kToken), smooth.dump(), "application/json")
+                ->status,
+            403);
 }
 
 }  // namespace
