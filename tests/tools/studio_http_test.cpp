@@ -427,6 +427,19 @@ TEST_F(StudioHttp, FlangePrismMoveRotateResizeDeleteAreWhatTheCliMakes) {
   EXPECT_EQ(answer["fit"], json::parse(cli_fit.out));
   const std::string surface = dir_->Sub("floor.json");
   std::ofstream(surface) << cli_fit.out;
+  // A pick's ray meets the fitted plane where `pick --plane` says (the page's points on a plane).
+  const json& n = answer["fit"]["normal"];
+  const std::string plane =
+      n[0].dump() + "," + n[1].dump() + "," + n[2].dump() + "," + answer["fit"]["offset"].dump();
+  const auto picked =
+      client->Get(("/api/pick?scan=0&azimuth=45&zenith=130&plane=" + plane).c_str());
+  ASSERT_EQ(picked->status, 200) << picked->body;
+  const auto cli_pick = Cli({"pick", cli_archive, "--scan", "0", "--azimuth", "45", "--zenith",
+                             "130", "--plane", plane, "--json"});
+  ASSERT_EQ(cli_pick.exit_code, 0) << cli_pick.err;
+  EXPECT_EQ(json::parse(picked->body), json::parse(cli_pick.out));
+  EXPECT_NEAR(json::parse(picked->body)["surface"]["world"][2].get<double>(), 0, 0.002);
+  EXPECT_EQ(client->Get("/api/pick?scan=0&azimuth=45&zenith=130&plane=1,2")->status, 400);
   // Each edit through the studio and through the CLI: the same features.
   const auto both = [&](const std::string& route, const json& body,
                         std::vector<std::string> cli) -> json {

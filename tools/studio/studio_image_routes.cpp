@@ -9,6 +9,7 @@
 
 #include "engine/api/render_calls.hpp"
 #include "engine/imaging/image_pyramid.hpp"
+#include "engine/imaging/pick.hpp"
 #include "engine/imaging/pyramid_tile.hpp"
 #include "engine/points/point_query.hpp"
 #include "engine/tiles/scan_reader.hpp"
@@ -209,7 +210,8 @@ ApiAnswer View(State& s, const ApiRequest& r) {
 }
 
 // /api/pick: the point `asbuilt pick --json` finds, by a web-map pixel (zoom, x, y) or by
-// azimuth and zenith in degrees.
+// azimuth and zenith in degrees, and with plane=nx,ny,nz,d or cylinder=px,py,pz,dx,dy,dz,r
+// (scanner frame) the ray's intersection with that surface (`pick --plane|--cylinder`).
 ApiAnswer PickPoint(State& s, const ApiRequest& r) {
   api::PickQuery query;
   auto scan = Param(r, "scan");
@@ -235,9 +237,22 @@ ApiAnswer PickPoint(State& s, const ApiRequest& r) {
       if (!st.ok()) return Error(st);
     query.direction = {*azimuth * kRadian, *zenith * kRadian};
   }
+  // The base surface the ray is intersected with, as `pick --plane|--cylinder` takes it.
+  using Parser = Result<BaseSurface> (*)(std::string_view);
+  const std::pair<const char*, Parser> surfaces[] = {{"plane", ParsePlane},
+                                                     {"cylinder", ParseCylinder}};
+  for (const auto& [key, parse] : surfaces) {
+    if (const auto it = r.query.find(key); it != r.query.end()) {
+      if (query.surface) return Error(Status::InvalidArgument("give plane or cylinder, not both"));
+      auto surface = parse(it->second);
+      if (!surface.ok())
+        return Error(surface.status().WithContext(std::string("parameter ") + key));
+      query.surface = *surface;
+    }
+  }
   auto pick = api::PickCall(s.store, query);
   if (!pick.ok()) return Error(pick.status());
-  return {200, "application/json", cli::PickJson(*pick, std::nullopt)};
+  return {200, "application/json", cli::PickJson(*pick, query.surface)};
 }
 
 // /api/points?scan&box=xmin,ymin,zmin,xmax,ymax,zmax[&step&limit]: the points QueryPointsInBox

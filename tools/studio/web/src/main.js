@@ -1,6 +1,7 @@
 // The studio page: a scan's image pyramid (OpenLayers), the perspective view of a region
-// (perspective.js), the 3D view of the points (cloud3d.js), picking, seeded fits and the feature
-// model's edits. Every action is one call of the studio's HTTP API (tools/studio/README.md); the
+// (perspective.js), the 3D view of the points (cloud3d.js), picking, seeded fits, the feature
+// model's edits (the plane's tools and move, rotate, resize, delete in tools.js) and long jobs
+// (jobs.js). Every action is one call of the studio's HTTP API (tools/studio/README.md); the
 // page holds no modelling logic: it turns clicks into web-map pixels and shows the answers.
 import Map from 'ol/Map.js';
 import View from 'ol/View.js';
@@ -19,10 +20,13 @@ import {Style, Stroke, Circle, Fill} from 'ol/style.js';
 import {always} from 'ol/events/condition.js';
 import {api, setToken, hasToken} from './api.js';
 import {PerspectiveView, cameraOfRegion} from './perspective.js';
+import {ModelTools} from './tools.js';
+import {Jobs} from './jobs.js';
 
 const $ = (id) => document.getElementById(id);
 const state = {scans: [], scan: null, kind: 'reflectance', fit: null, selected: new Set(),
                features: [], map: null, busy: 0};
+let tools = null, jobs = null;
 
 function status(text, error = false) {
   $('status').textContent = text;
@@ -78,11 +82,14 @@ function buildMap(scan) {
   const map = new Map({
     target: 'map',
     layers: [new TileLayer({source}), new VectorLayer({source: overlay, style: outlineStyle}),
-             new VectorLayer({source: marks})],
+             new VectorLayer({source: marks}), new VectorLayer({source: tools.source})],
     view,
   });
   view.fit([x0, -y1, x1, -y0]);
-  map.on('singleclick', (e) => { if (mode() === 'pick') pickAt(e.coordinate); });
+  map.on('singleclick', (e) => {
+    if (mode() === 'pick') pickAt(e.coordinate);
+    if (mode() === 'trace') tools.traceAt(e.coordinate);
+  });
   const box = new DragBox({condition: always});
   box.on('boxend', () => {
     if (mode() === 'seed') fitBox(box.getGeometry().getExtent());
@@ -125,6 +132,7 @@ async function pickAt(coordinate) {
       `cell ${p.cell.join(' ')}  azimuth ${p.azimuth.toFixed(4)}° zenith ${p.zenith.toFixed(4)}°`
     : `no return near azimuth ${p.azimuth.toFixed(4)}° zenith ${p.zenith.toFixed(4)}°`;
   $('pick').dataset.json = JSON.stringify(answer);
+  if (p.world) $('rotate-about').value = p.world.map((v) => v.toFixed(4)).join(',');
 }
 
 async function fitBox(extent) {
@@ -135,10 +143,13 @@ async function fitBox(extent) {
   const seed = new Feature({geometry: new LineString(ring)});
   seed.setStyle(seedStyle);
   state.marks.addFeature(seed);
+  const type = $('fit-type').value === 'auto' ? '' : `&type=${$('fit-type').value}`;
   const answer = await run('fit', () => api.get(
-    `/api/fit?scan=${state.scan.id}&zoom=${state.maxZoom}&x0=${x0}&y0=${y0}&x1=${x1}&y1=${y1}`));
+    `/api/fit?scan=${state.scan.id}&zoom=${state.maxZoom}&x0=${x0}&y0=${y0}&x1=${x1}&y1=${y1}` +
+    type));
   state.fit = answer;
   $('make-pipe').disabled = !answer || answer.fit.type !== 'cylinder' || !hasToken();
+  tools.update();
   if (!answer) { $('fit').textContent = $('status').textContent; return; }
   const f = answer.fit;
   const size = f.standard ? ` ${f.standard.name} (${f.standard.standard})` : '';
@@ -223,6 +234,7 @@ function updateButtons() {
   $('connect').disabled = !writable || state.selected.size !== 2;
   $('copy').disabled = !writable || state.selected.size === 0;
   for (const id of ['undo', 'redo']) $(id).disabled = !writable;
+  tools?.update();
 }
 
 async function edit(label, path, body) {
@@ -231,6 +243,22 @@ async function edit(label, path, body) {
   $('edit').textContent = `${label}: version ${answer.version?.id ?? answer.head}` +
     (answer.features ? `, features ${answer.features.map((f) => '#' + f.id).join(' ')}` : '');
   $('edit').dataset.json = JSON.stringify(answer);
+  await refreshModel();
+}
+
+// After a job that writes: the scans' kinds (detect adds labels), their tiles and the model.
+async function afterJob() {
+  const listing = await run('scans', () => api.get('/api/scans'));
+  if (listing) {
+    state.scans = listing.scans;
+    const scan = state.scans.find((s) => s.id === state.scan?.id);
+    if (scan) {
+      state.scan = scan;
+      $('kind').replaceChildren(...scan.kinds.map((k) => new Option(k, k)));
+      $('kind').value = state.kind;
+    }
+  }
+  state.source?.refresh();
   await refreshModel();
 }
 
@@ -288,6 +316,9 @@ async function start() {
   $('redo').addEventListener('click', () => edit('redo', '/api/model/redo', {}));
   $('export').addEventListener('click', exportStep);
   perspective = new PerspectiveView(context);
+  tools = new ModelTools({state, run, edit});
+  jobs = new Jobs({status, scans: () => state.scans, written: afterJob});
+  await run('jobs', () => jobs.load());
   for (const tab of document.querySelectorAll('#tabs button'))
     tab.addEventListener('click', () => showPanel(tab.dataset.panel));
   if (state.scans.length) await chooseScan(state.scans[0].id);

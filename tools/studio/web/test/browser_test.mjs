@@ -2,8 +2,9 @@
 // is downloaded), as a person uses it, on a simulated pipe rack (pipe_rack.json): open the page,
 // check the image against `asbuilt image`, click a pixel and get `asbuilt pick`'s point, drag a
 // seed rectangle on each pipe and get `asbuilt fit`'s surface and `model from-fit`'s pipe, make
-// the elbow of the two (`model connect`), copy it (`model copy`), undo, and export the STEP
-// `asbuilt export-model` writes. Every step is checked against the CLI run on a copy of the
+// the elbow of the two (`model connect`), copy it (`model copy`), undo, fit the floor as a plane
+// and click three rim points for a flange (`model from-fit --as flange`), start smoothing, see
+// its progress and cancel it, and export the STEP `asbuilt export-model` writes. Every step is checked against the CLI run on a copy of the
 // archive, and leaves a screenshot in OUT.
 //   node browser_test.mjs --asbuilt build/release/bin/asbuilt --out DIR [--chromium PATH]
 import {execFileSync, spawn} from 'node:child_process';
@@ -204,6 +205,82 @@ try {
   check(listed === 3, 'the page lists the three features', String(listed));
   const outlines = await page.$eval('#features', (e) => Number(e.dataset.outlines));
   check(outlines > 3, 'the features are drawn over the image', String(outlines));
+
+  // ---- a flange on the floor: a plane fitted on a seed rectangle, three rim points clicked ----
+  const drag = async (from, to) => {
+    await page.mouse.move(...from);
+    await page.mouse.down();
+    await page.mouse.move((from[0] + to[0]) / 2, (from[1] + to[1]) / 2, {steps: 4});
+    await page.mouse.move(...to, {steps: 4});
+    await page.mouse.up();
+  };
+  const screenOfDirection = (az, zen) =>
+    page.evaluate(([x, y]) => window.studio.screenOf(x, y), webPixel(az, zen, zoom));
+  await page.selectOption('#fit-type', 'plane');
+  await page.check('input[name=mode][value=seed]');
+  before = await datasetOf('fit');
+  await drag(await screenOfDirection(42, 126), await screenOfDirection(48, 130));
+  const floor = await answerOf('fit', before);
+  const cliFloor = JSON.parse(cli('fit', cliArchive, '--scan', '0', '--seed-rect',
+                                  floor.seed_rect.join(','), '--type', 'plane', '--json'));
+  check(floor.fit.type === 'plane' && same(floor.fit, cliFloor),
+        'the floor fitted as a plane is asbuilt fit --type plane\'s', JSON.stringify([floor, cliFloor]));
+  const floorFile = path.join(work, 'floor.json');
+  fs.writeFileSync(floorFile, JSON.stringify(cliFloor));
+  await page.selectOption('#fit-type', 'auto');
+  await page.check('input[name=mode][value=trace]');
+  const scan0 = await page.evaluate(async () => (await (await fetch('/api/scans')).json()).scans[0]);
+  const directionOf = (p) => {
+    const d = p.map((v, k) => v - scan0.origin_world[k]);
+    return [Math.atan2(d[1], d[0]) * 180 / Math.PI, Math.acos(d[2] / Math.hypot(...d)) * 180 / Math.PI];
+  };
+  // Zoomed in round the flange, as a person would to click its rim (a screen pixel of the whole
+  // scan is a third of a degree, a centimetre there).
+  await page.evaluate(([a, b]) => window.studio.fit([...a, ...b]),
+                      [webPixel(70, 128, zoom), webPixel(20, 146, zoom)]);
+  await page.waitForTimeout(300);
+  await idle();
+  // Three points of the rim of an NPS 8 class 150 flange (342.9 mm) lying on the floor at (1, 1).
+  for (const [i, p] of [[1.17145, 1, 0], [1, 1.17145, 0], [0.82855, 1, 0]].entries()) {
+    await page.mouse.click(...await screenOfDirection(...directionOf(p)));
+    await page.waitForFunction((n) =>
+      JSON.parse(document.getElementById('trace').dataset.json || '[]').length === n &&
+      document.body.dataset.busy === '0', i + 1);
+  }
+  const rim = JSON.parse(await page.$eval('#trace', (e) => e.dataset.json));
+  await shot('09a-flange-rim.png');
+  before = await datasetOf('edit');
+  await page.click('#make-flange');
+  const flange = await answerOf('edit', before);
+  await shot('09b-flange.png');
+  await page.evaluate((e) => window.studio.fit(e), scan0.pyramid.extent);  // the whole scan again
+  const cliFlange = JSON.parse(cli('model', cliArchive, 'from-fit', '--surface', floorFile, '--as',
+                                   'flange', ...rim.flatMap((p) => ['--rim', p.join(',')]),
+                                   '--json'));
+  check(same(flange.features, cliFlange.features) && flange.features[0]?.type === 'flange',
+        'the flange of the plane and three rim points is model from-fit --as flange\'s',
+        JSON.stringify([flange.features, cliFlange.features]));
+
+  // ---- a long job: smoothing started from the page, its progress shown, then cancelled ----
+  await page.selectOption('#job-name', 'smooth');
+  await page.fill('#job-params', 'iterations=3');
+  await page.click('#job-start');
+  await page.waitForFunction(() => {
+    const job = JSON.parse(document.getElementById('job').dataset.json || 'null');
+    return job?.state === 'running' && job.progress?.done > 0;
+  }, null, {timeout: 60000});
+  const progressShown = await page.$eval('#job-progress', (e) => e.value);
+  await shot('09c-job-progress.png');
+  await page.click('#job-cancel');
+  await page.waitForFunction(() => document.getElementById('job').dataset.state !== 'running',
+                             null, {timeout: 60000});
+  const job = JSON.parse(await page.$eval('#job', (e) => e.dataset.json));
+  await idle();
+  await shot('09d-job-cancelled.png');
+  check(progressShown > 0 && progressShown < 1 && job.state === 'cancelled' &&
+        job.progress.done < job.progress.total,
+        'smoothing started from the page showed its progress and stopped when cancelled',
+        JSON.stringify([progressShown, job]));
 
   // ---- the perspective view of a region round the elbow: `asbuilt view`'s bytes ----
   await page.check('input[name=mode][value=region]');
