@@ -207,6 +207,7 @@ try {
   check(outlines > 3, 'the features are drawn over the image', String(outlines));
 
   // ---- a flange on the floor: a plane fitted on a seed rectangle, three rim points clicked ----
+  const toolsStarted = Date.now();
   const drag = async (from, to) => {
     await page.mouse.move(...from);
     await page.mouse.down();
@@ -281,6 +282,7 @@ try {
         job.progress.done < job.progress.total,
         'smoothing started from the page showed its progress and stopped when cancelled',
         JSON.stringify([progressShown, job]));
+  const toolsMs = Date.now() - toolsStarted;
 
   // ---- the perspective view of a region round the elbow: `asbuilt view`'s bytes ----
   await page.check('input[name=mode][value=region]');
@@ -346,7 +348,8 @@ try {
   cli('export-model', archive, '-o', cliStep, '-q');
   check(withoutStamp(fs.readFileSync(step, 'utf8')) === withoutStamp(fs.readFileSync(cliStep, 'utf8')),
         'the STEP export is asbuilt export-model\'s (to its time stamp)');
-  console.log(`first image ${firstImageMs} ms after the browser started; session ${Date.now() - started} ms`);
+  console.log(`first image ${firstImageMs} ms after the browser started; session ${Date.now() - started} ms ` +
+              `(the flange and the cancelled job ${toolsMs} ms of it)`);
 } catch (e) {
   check(false, 'the session ran to its end', e.stack || String(e));
 } finally {
