@@ -591,12 +591,27 @@ TEST_F(StudioHttp, LongJobsAreTheCliJobsWithProgressAndCancel) {
   EXPECT_EQ(json::parse(client->Get("/api/model")->body)["features"],
             json::parse(Cli({"model", cli_archive, "list", "--json"}).out)["features"]);
   EXPECT_GT(made["result"]["counts"]["pipes"].get<int>(), 0) << made.dump();
-  // A read-only studio starts none.
+  // A job that writes drops the tiles cached: a normals tile after `normals` of another window
+  // is the new layer's (what a studio started afresh answers), not the one answered before.
+  const PixelPos on_pipe = WebPixel(110, 90.3);
+  const std::string tile = "/api/tiles/0/normals/3/" +
+                           std::to_string(static_cast<int>(on_pipe.x) / 256) + "/" +
+                           std::to_string(static_cast<int>(on_pipe.y) / 256) + ".png";
+  const auto tile_before = client->Get(tile.c_str());
+  ASSERT_EQ(tile_before->status, 200) << tile_before->body;
+  const auto normals = start({{"job", "normals"}, {"parameters", {{"window", 15}}}});
+  ASSERT_EQ(normals->status, 202) << normals->body;
+  ASSERT_EQ(WaitForJob(*client, json::parse(normals->body)["id"])["state"], "done");
+  const auto tile_after = client->Get(tile.c_str());
+  ASSERT_EQ(tile_after->status, 200);
+  EXPECT_TRUE(tile_after->body != tile_before->body) << "the tile cached before the job";
+  // A read-only studio starts no job; its tile is the writable one's after the job.
   auto read_only = Studio(studio_archive, false);
   EXPECT_EQ(Client(*read_only)
                 ->Post("/api/jobs", Bearer(kToken), smooth.dump(), "application/json")
                 ->status,
             403);
+  EXPECT_TRUE(Client(*read_only)->Get(tile.c_str())->body == tile_after->body);
 }
 
 }  // namespace
