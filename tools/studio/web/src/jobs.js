@@ -36,11 +36,12 @@ export class Jobs {
     const described = Object.fromEntries(listing.available.map((a) => [a.name, a]));
     $('job-name').replaceChildren(...names.map((n) => {
       const option = new Option(n, n);
-      option.title = `${described[n].description} (parameters: ${described[n].parameters.join(', ')})`;
+      const {description, parameters: names} = described[n];
+      option.title = `${description} (parameters: ${names.join(', ')})`;
       return option;
     }));
-    $('job-scan').replaceChildren(new Option('every scan', ''),
-                                  ...this.ctx.scans().map((s) => new Option(`${s.id} ${s.name}`, s.id)));
+    const scans = this.ctx.scans().map((s) => new Option(`${s.id} ${s.name}`, s.id));
+    $('job-scan').replaceChildren(new Option('every scan', ''), ...scans);
     $('job-start').disabled = !hasToken();
   }
 

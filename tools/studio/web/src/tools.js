@@ -28,13 +28,14 @@ export class ModelTools {
     this.marks = [];    // their map coordinates
     this.source = new VectorSource();  // the trace, drawn over the image
     const selected = () => [...ctx.state.selected].sort((a, b) => a - b);
-    $('make-flange').addEventListener('click', () => ctx.edit('make flange', '/api/model/from-fit', {
-      surface: ctx.state.fit.fit, as: 'flange', kind: $('flange-kind').value,
-      rim: this.points.map((p) => p.join(','))}).then(() => this.clear()));
-    $('make-prism').addEventListener('click', () => ctx.edit('make prism', '/api/model/from-fit', {
-      surface: ctx.state.fit.fit, as: 'prism', trace: this.points.map((p) => p.join(',')),
-      thickness: Number($('prism-thickness').value),
-      snap_degrees: Number($('prism-snap').value)}).then(() => this.clear()));
+    const fromFit = (label, body) => ctx.edit(label, '/api/model/from-fit',
+                                              {surface: ctx.state.fit.fit, ...body})
+      .then(() => this.clear());
+    $('make-flange').addEventListener('click', () => fromFit('make flange', {
+      as: 'flange', kind: $('flange-kind').value, rim: this.points.map((p) => p.join(','))}));
+    $('make-prism').addEventListener('click', () => fromFit('make prism', {
+      as: 'prism', trace: this.points.map((p) => p.join(',')),
+      thickness: Number($('prism-thickness').value), snap_degrees: Number($('prism-snap').value)}));
     $('clear-trace').addEventListener('click', () => this.clear());
     $('move').addEventListener('click', () =>
       ctx.edit('move', '/api/model/move', {ids: selected(), by: vector('move-by')}));

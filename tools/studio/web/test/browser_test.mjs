@@ -225,15 +225,18 @@ try {
   const cliFloor = JSON.parse(cli('fit', cliArchive, '--scan', '0', '--seed-rect',
                                   floor.seed_rect.join(','), '--type', 'plane', '--json'));
   check(floor.fit.type === 'plane' && same(floor.fit, cliFloor),
-        'the floor fitted as a plane is asbuilt fit --type plane\'s', JSON.stringify([floor, cliFloor]));
+        'the floor fitted as a plane is asbuilt fit --type plane\'s',
+        JSON.stringify([floor, cliFloor]));
   const floorFile = path.join(work, 'floor.json');
   fs.writeFileSync(floorFile, JSON.stringify(cliFloor));
   await page.selectOption('#fit-type', 'auto');
   await page.check('input[name=mode][value=trace]');
-  const scan0 = await page.evaluate(async () => (await (await fetch('/api/scans')).json()).scans[0]);
-  const directionOf = (p) => {
+  const scan0 = await page.evaluate(async () =>
+    (await (await fetch('/api/scans')).json()).scans[0]);
+  const directionOf = (p) => {  // azimuth and zenith, degrees, from the scanner
     const d = p.map((v, k) => v - scan0.origin_world[k]);
-    return [Math.atan2(d[1], d[0]) * 180 / Math.PI, Math.acos(d[2] / Math.hypot(...d)) * 180 / Math.PI];
+    const degrees = 180 / Math.PI;
+    return [Math.atan2(d[1], d[0]) * degrees, Math.acos(d[2] / Math.hypot(...d)) * degrees];
   };
   // Zoomed in round the flange, as a person would to click its rim (a screen pixel of the whole
   // scan is a third of a degree, a centimetre there).
@@ -348,8 +351,8 @@ try {
   cli('export-model', archive, '-o', cliStep, '-q');
   check(withoutStamp(fs.readFileSync(step, 'utf8')) === withoutStamp(fs.readFileSync(cliStep, 'utf8')),
         'the STEP export is asbuilt export-model\'s (to its time stamp)');
-  console.log(`first image ${firstImageMs} ms after the browser started; session ${Date.now() - started} ms ` +
-              `(the flange and the cancelled job ${toolsMs} ms of it)`);
+  console.log(`first image ${firstImageMs} ms after the browser started; ` +
+              `session ${Date.now() - started} ms (the flange and the cancelled job ${toolsMs} ms)`);
 } catch (e) {
   check(false, 'the session ran to its end', e.stack || String(e));
 } finally {
