@@ -506,12 +506,41 @@ Status Finish(TriangleMesh& g, std::size_t cover, CloseReport& report) {
   return Status::Ok();
 }
 
-// The seed's cover (§4.6.2, criterion 1 or 2) and strip (§4.6.3).
+// Given M^S, the seed's cover must lie where it takes effect: outside S for material removed,
+// inside for material added. A border that lies off S's surface (a real scan's patch that dips
+// inside the model and comes back short of its surface) gets a cover on the patch's side of S, so
+// G* would be a void inside S (removed) or wholly outside it (added): S − G* then has an enclosed,
+// inward-wound shell (the bunny against a box, issue 22) and S ∪ G* a separate one.
+Status CheckCoverSide(const std::vector<V>& f, RegionSide side, const DistanceModel* model) {
+  if (model == nullptr || !model->is_signed()) return Status::Ok();
+  const bool removed = side == RegionSide::kRemoved;
+  std::size_t wrong = 0;
+  double worst = 0;
+  for (const V& p : f) {
+    const double k = model->Distance(A(p));
+    const double beyond = removed ? -k : k;  // > 0: on the wrong side of S's surface
+    if (beyond >= 0) {
+      ++wrong;
+      worst = std::max(worst, beyond);
+    }
+  }
+  if (wrong == 0) return Status::Ok();
+  return Status::BadInput("close: " + Count(wrong, "of the cover's border vertices") + " of " +
+                          std::to_string(f.size()) + " lie " + (removed ? "inside" : "outside") +
+                          " the model (up to " + std::to_string(worst) +
+                          " m): the border does not run on the model's surface, so G* would " +
+                          (removed ? "be a void inside the model" : "lie apart from the model"));
+}
+
+// The seed's cover (§4.6.2, criterion 1 or 2) and strip (§4.6.3), on the side of M^S it must lie
+// when the model is given.
 Result<TriangleMesh> PlaneCover(const PatchAndBorder& in, const std::vector<V>& c,
-                                const Plane& plane, RegionSide side, CloseReport& report) {
+                                const Plane& plane, RegionSide side, const DistanceModel* model,
+                                CloseReport& report) {
   ASBUILT_RETURN_IF_ERROR(CheckSides(in, plane, side, report.offset));
   const std::vector<V> f =
       CoverBorder(c, plane, report.criterion, report.offset, report.cover_distance);
+  ASBUILT_RETURN_IF_ERROR(CheckCoverSide(f, side, model));
   ASBUILT_ASSIGN_OR_RETURN(const auto cover, CoverTriangles(f, plane));
   TriangleMesh g = Encapsulate(in, f, cover);
   ASBUILT_RETURN_IF_ERROR(Finish(g, cover.size(), report));
@@ -662,7 +691,7 @@ Result<ClosedRegion> CloseRegion(const TriangleMesh& patch, RegionSide side,
   // A planar border keeps the seed's criterion 1; a border off its plane, or one whose plane
   // cover fails, is extruded when the model is given (criterion 2 without it).
   if (model == nullptr || report.criterion == 1) {
-    Result<TriangleMesh> g = PlaneCover(in, c, plane, side, report);
+    Result<TriangleMesh> g = PlaneCover(in, c, plane, side, model, report);
     if (g.ok() || model == nullptr) {
       if (!g.ok()) return g.status();
       result.mesh = std::move(g).value();
@@ -679,7 +708,7 @@ Result<ClosedRegion> CloseRegion(const TriangleMesh& patch, RegionSide side,
     // Criterion 2 where no extrusion closes the region (a scanned border whose projection folds
     // along every direction tried): the seed's cover, if it closes.
     report.criterion = 2;
-    Result<TriangleMesh> g = PlaneCover(in, c, plane, side, report);
+    Result<TriangleMesh> g = PlaneCover(in, c, plane, side, model, report);
     if (g.ok()) {
       report.plane_error = extruded.status().message();
       result.mesh = std::move(g).value();

@@ -109,7 +109,8 @@ Status CheckInput(const TriangleMesh& mesh, const std::string& label) {
 }
 
 // One region applied to `h` in place. `change.touched` false when it does not reach the model or
-// changes no volume (an error unless options.skip_untouched; `h` then unchanged).
+// changes no volume (an error unless options.skip_untouched; the caller then restores `h`). An
+// error status when the Boolean fails on it (`h` then undefined: the caller restores it).
 template <class Kernel>
 Status ApplyRegion(SurfaceMesh<Kernel>& h, double& volume, const UpdateRegion& region,
                    const std::string& label, const SolidUpdateOptions& options,
@@ -121,12 +122,19 @@ Status ApplyRegion(SurfaceMesh<Kernel>& h, double& volume, const UpdateRegion& r
     if (options.skip_untouched) return Status::Ok();
     return Status::BadInput(label + " " + why);
   };
-  const bool reaches =
-      PMP::do_intersect(h, g, CGAL::parameters::do_overlap_test_of_bounded_sides(true),
-                        CGAL::parameters::do_overlap_test_of_bounded_sides(true));
-  if (!reaches) return untouched("does not touch the model");
-  SurfaceMesh<Kernel> before;
-  if (options.skip_untouched) before = h;
+  if (!PMP::do_intersect(h, g)) {
+    // The surfaces do not meet: apart, or one inside the other (CGAL's bounded-sides test).
+    const bool nested =
+        PMP::do_intersect(h, g, CGAL::parameters::do_overlap_test_of_bounded_sides(true),
+                          CGAL::parameters::do_overlap_test_of_bounded_sides(true));
+    if (!nested) return untouched("does not touch the model");
+    // A removed G* inside S would leave an enclosed void, wound inward in H: its cover never
+    // reached S's surface, and a scanner cannot have seen into a closed void.
+    if (removed && change.region_volume < std::abs(volume))
+      return Status::BadInput(label +
+                              " lies wholly inside the model: S - G* would be an enclosed void "
+                              "(the region's cover does not reach the model's surface)");
+  }
   const bool done = removed ? PMP::corefine_and_compute_difference(h, g, h)
                             : PMP::corefine_and_compute_union(h, g, h);
   if (!done)
@@ -139,27 +147,37 @@ Status ApplyRegion(SurfaceMesh<Kernel>& h, double& volume, const UpdateRegion& r
   const double after = Volume<Kernel>(h);
   change.volume = removed ? volume - after : after - volume;
   const double scale = std::max(std::abs(volume), change.region_volume);
-  if (!(change.volume > 1e-12 * scale)) {
-    if (options.skip_untouched) h = std::move(before);
+  if (!(change.volume > 1e-12 * scale))
     return untouched(removed ? "removes no material (it only touches the model's surface)"
                              : "adds no material (it lies inside the model)");
-  }
   volume = after;
   return Status::Ok();
 }
 
+// H as doubles and its validity report.
 template <class Kernel>
-Result<SolidUpdate> Update(const TriangleMesh& model, std::span<const UpdateRegion> regions,
-                           const SolidUpdateOptions& options) {
+Status Round(const SurfaceMesh<Kernel>& h, SolidUpdate& update) {
+  update.mesh = ToTriangleMesh<Kernel>(h);
+  update.volume_after = SignedVolume(update.mesh);
+  ASBUILT_ASSIGN_OR_RETURN(update.report, CheckMeshValidity(update.mesh));
+  return Status::Ok();
+}
+
+// Every region applied in order; H rounded and checked at the end (or, with `check_each`, after
+// each region, so that the region after which H is not valid is found and left out).
+template <class Kernel>
+Result<SolidUpdate> ApplyAll(const TriangleMesh& model, std::span<const UpdateRegion> regions,
+                             const SolidUpdateOptions& options, bool check_each) {
   SolidUpdate update;
   update.volume_before = SignedVolume(model);
   SurfaceMesh<Kernel> h = ToSurfaceMesh<Kernel>(model);
   const Box model_box = BoundsOf(model);
+  const bool keep = options.skip_untouched || options.skip_failed;
   double volume = update.volume_before;
   for (std::size_t i = 0; i < regions.size(); ++i) {
     const UpdateRegion& region = regions[i];
     const std::string label = RegionLabel(region, i);
-    RegionChange change;
+    RegionChange& change = update.regions.emplace_back();
     change.name = region.name.empty() ? "region " + std::to_string(i + 1) : region.name;
     change.side = region.side;
     change.triangles = region.mesh.triangles.size();
@@ -167,21 +185,48 @@ Result<SolidUpdate> Update(const TriangleMesh& model, std::span<const UpdateRegi
     if (!Overlap(model_box, BoundsOf(region.mesh))) {
       change.touched = false;
       if (!options.skip_untouched) return Status::BadInput(label + " does not touch the model");
-    } else {
-      try {
-        ASBUILT_RETURN_IF_ERROR(ApplyRegion<Kernel>(h, volume, region, label, options, change));
-      } catch (const std::exception& e) {
-        return Status::Unsupported(label +
-                                   ": CGAL's corefinement failed on near-degenerate "
-                                   "input: " +
-                                   std::string(e.what()));
-      }
+      continue;
     }
-    update.regions.push_back(std::move(change));
+    SurfaceMesh<Kernel> before;
+    if (keep) before = h;
+    const double volume_before = volume;
+    Status applied = [&]() -> Status {
+      try {
+        return ApplyRegion<Kernel>(h, volume, region, label, options, change);
+      } catch (const std::exception& e) {
+        return Status::Unsupported(label + ": CGAL's corefinement failed on near-degenerate " +
+                                   "input: " + std::string(e.what()));
+      }
+    }();
+    if (applied.ok() && change.touched && check_each) {
+      ASBUILT_RETURN_IF_ERROR(Round<Kernel>(h, update));
+      if (!update.report.Valid())
+        applied = Status::Unsupported(label + ": H after it is not valid (its intersection " +
+                                      "points rounded to doubles): " + update.report.Summary());
+    }
+    if (!applied.ok() && !options.skip_failed) return applied;
+    if (!applied.ok()) {
+      change.touched = false;
+      change.error = applied.message();
+    }
+    if (!change.touched && keep) {
+      h = std::move(before);
+      volume = volume_before;
+      change.volume = 0;
+    }
   }
-  update.mesh = ToTriangleMesh<Kernel>(h);
-  update.volume_after = SignedVolume(update.mesh);
-  ASBUILT_ASSIGN_OR_RETURN(update.report, CheckMeshValidity(update.mesh));
+  ASBUILT_RETURN_IF_ERROR(Round<Kernel>(h, update));
+  return update;
+}
+
+template <class Kernel>
+Result<SolidUpdate> Update(const TriangleMesh& model, std::span<const UpdateRegion> regions,
+                           const SolidUpdateOptions& options) {
+  ASBUILT_ASSIGN_OR_RETURN(SolidUpdate update, ApplyAll<Kernel>(model, regions, options, false));
+  // Only when H comes out invalid is each region's H checked (one check more per region).
+  if (!update.report.Valid() && options.skip_failed) {
+    ASBUILT_ASSIGN_OR_RETURN(update, ApplyAll<Kernel>(model, regions, options, true));
+  }
   if (!update.report.Valid())
     return Status::Unsupported(
         "the updated solid H is not valid after the Boolean (its "

@@ -6,8 +6,10 @@
 // Owns: the checks around the Boolean — both inputs in M¹ (CheckMeshValidity: closed, oriented,
 // no self-intersection; a failure names the pathology and which input), a region that does not
 // touch the model (CGAL do_intersect of the surfaces or the bounded sides) or changes no volume,
-// CGAL's failures on near-degenerate input (a non-manifold result, an exception) each a clear
-// error; H checked valid after — and the volume removed or added per region (vol before − vol
+// a removed region wholly inside the model (an enclosed void), CGAL's failures on near-degenerate
+// input (a non-manifold result, an exception) each a clear error, or that region left out with
+// its reason (skip_failed); H checked valid after (with skip_failed, the region after which it is
+// not valid found and left out) — and the volume removed or added per region (vol before − vol
 // after, in order, so overlapping regions count their common part once, for the first).
 // Thread-safety: pure function; meshes are values.
 #pragma once
@@ -45,6 +47,11 @@ struct SolidUpdateOptions {
   // (a layered model: a region need not reach every layer); it is then left out and reported with
   // `touched` false.
   bool skip_untouched = false;
+  // A region the Boolean fails on — CGAL's corefinement fails or throws, the region lies wholly
+  // inside the model (S − G* would be an enclosed void), or H after it is not valid — is an error
+  // unless this is set; it is then left out (H as before it), `touched` false and `error` its
+  // reason, and the regions after it are applied (`asbuilt update-solid --skip-failed-regions`).
+  bool skip_failed = false;
 };
 
 struct RegionChange {
@@ -54,6 +61,7 @@ struct RegionChange {
   double volume = 0;  // removed (vol before − vol after) or added (after − before), ≥ 0
   double region_volume = 0;  // of G* itself
   std::uint64_t triangles = 0;
+  std::string error;  // why it was left out (skip_failed), else empty
 };
 
 struct SolidUpdate {

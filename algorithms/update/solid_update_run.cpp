@@ -252,29 +252,36 @@ Result<SolidUpdateOutcome> RunSolidUpdate(TileStore& store, const SolidUpdateRun
   if (regions.empty()) return NothingApplied(run, model.mesh, std::move(layers), out);
 
   clock.Start("8 boolean");
-  // Regions left out when asked to are those the Boolean's own check finds untouched.
+  // Regions left out when asked to: those the Boolean finds untouched or fails on (its reason).
   SolidUpdateOptions boolean = run.boolean;
   boolean.skip_untouched = boolean.skip_untouched || run.skip_failed_regions;
+  boolean.skip_failed = boolean.skip_failed || run.skip_failed_regions;
   Result<SolidUpdate> h = UpdateSolid(model.mesh, regions, boolean);
   if (!h.ok()) return WithStage(h.status(), "boolean");
   out.h = std::move(h).value();
-  bool any_touched = false;
+  // The layers are cut by the regions H took, and only by them.
+  std::vector<UpdateRegion> taken;
   for (std::size_t i = 0; i < regions.size() && i < out.h.regions.size(); ++i) {
     RegionOutcome& outcome = out.regions[applied[i]];
     outcome.change = out.h.regions[i];
-    any_touched = any_touched || outcome.change.touched;
-    if (!outcome.change.touched)
-      outcome.error = "boolean: it does not touch the model (or changes no volume): left out";
+    if (outcome.change.touched) {
+      taken.push_back(regions[i]);
+      continue;
+    }
+    outcome.error = outcome.change.error.empty()
+                        ? "boolean: it does not touch the model (or changes no volume): left out"
+                        : "boolean: " + outcome.change.error + ": left out";
   }
-  if (!any_touched) return NothingApplied(run, model.mesh, std::move(layers), out);
+  if (taken.empty()) return NothingApplied(run, model.mesh, std::move(layers), out);
   if (!layers.empty()) {
     clock.Start("8 layers");
-    Result<LayeredUpdate> layered = UpdateLayers(layers, regions, boolean);
+    boolean.skip_failed = false;  // a layer the Boolean fails on fails the run: layers must add up
+    Result<LayeredUpdate> layered = UpdateLayers(layers, taken, boolean);
     if (!layered.ok()) return WithStage(layered.status(), "layers");
     ASBUILT_RETURN_IF_ERROR(CheckLayersMakeUp(*layered, out.h.volume_after));
     out.layered = std::move(layered).value();
   }
-  for (UpdateRegion& region : regions)
+  for (UpdateRegion& region : taken)
     out.closed.push_back(std::move(region.mesh));
   clock.Stop();
   return out;

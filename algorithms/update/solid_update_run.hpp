@@ -80,7 +80,7 @@ struct SolidUpdateOutcome {
   // to the first).
   std::uint64_t dropped_components = 0, overlapping_vertices = 0;
   std::vector<RegionOutcome> regions;
-  std::vector<TriangleMesh> closed;  // G_i* of the regions applied, in region order
+  std::vector<TriangleMesh> closed;  // G_i* of the regions applied (no error), in order
   SolidUpdate h;
   std::optional<LayeredUpdate> layered;
   std::vector<std::string> layer_names;

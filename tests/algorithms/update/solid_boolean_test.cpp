@@ -156,6 +156,34 @@ TEST(SolidBoolean, RegionOnlyTouchingOrInsideChangesNothingAndSaysSo) {
   EXPECT_NEAR(h.value().volume_after, 1, 1e-12);
 }
 
+// A removed G* wholly inside S would leave an enclosed void (an inward-wound shell in H, which
+// validity refuses): it is said as such, or with skip_failed left out with that reason while the
+// next region is applied.
+TEST(SolidBoolean, ARemovedRegionWhollyInsideTheModelIsAVoidAndIsRefused) {
+  const TriangleMesh s = BoxMesh({0, 0, 0}, {1, 1, 1});
+  const std::vector<UpdateRegion> g = {
+      Region(BoxMesh({0.2, 0.2, 0.2}, {0.4, 0.4, 0.4}), RegionSide::kRemoved, "void"),
+      Region(BoxMesh({0.5, 0.5, 0.5}, {2, 2, 2}), RegionSide::kRemoved, "corner")};
+  Result<SolidUpdate> h = UpdateSolid(s, g);
+  ASSERT_FALSE(h.ok());
+  EXPECT_EQ(h.status().code(), StatusCode::kBadInput);
+  EXPECT_NE(h.status().message().find("region 1 'void' lies wholly inside the model"),
+            std::string::npos)
+      << h.status().message();
+  SolidUpdateOptions skip;
+  skip.skip_failed = true;
+  h = UpdateSolid(s, g, skip);
+  ASSERT_TRUE(h.ok()) << h.status().ToString();
+  ExpectValid(h.value());
+  EXPECT_FALSE(h.value().regions[0].touched);
+  EXPECT_NE(h.value().regions[0].error.find("enclosed void"), std::string::npos);
+  EXPECT_EQ(h.value().regions[0].volume, 0);
+  EXPECT_TRUE(h.value().regions[1].touched);
+  EXPECT_TRUE(h.value().regions[1].error.empty());
+  EXPECT_NEAR(h.value().regions[1].volume, 0.125, 1e-12);
+  EXPECT_NEAR(h.value().volume_after, 0.875, 1e-12);
+}
+
 TEST(SolidBoolean, SelfIntersectingInputIsAnErrorNamingIt) {
   TriangleMesh crossed = BoxMesh({0.5, 0.5, 0.5}, {1.5, 1.5, 1.5});
   crossed.Append(BoxMesh({1, 1, 1}, {2, 2, 2}));  // two boxes through each other
