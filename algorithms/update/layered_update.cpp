@@ -5,8 +5,6 @@
 #include <cmath>
 #include <string>
 
-#include <string>
-
 namespace asbuilt {
 namespace {
 
@@ -106,8 +104,7 @@ Result<LayeredUpdate> UpdateLayers(std::span<const Layer> layers,
   return update;
 }
 
-Status CheckLayersMakeUp(const LayeredUpdate& layers, double whole_volume_after,
-                         double relative) {
+Status CheckLayersMakeUp(const LayeredUpdate& layers, double whole_volume_after, double relative) {
   const double sum = layers.volume_after;
   if (std::abs(sum - whole_volume_after) <= relative * std::abs(whole_volume_after))
     return Status::Ok();

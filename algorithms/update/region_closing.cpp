@@ -610,7 +610,7 @@ Result<TriangleMesh> ExtrudedCover(const PatchAndBorder& in, const Plane& plane,
                                    CloseReport& report) {
   const ExtrusionInput input{in.patch, in.border, side, model, report.offset};
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<ExtrusionDirection> directions,
-                           ExtrusionDirections(input, A(plane.normal)));
+                           ExtrusionDirections(input, A(plane.normal), 24, params.station));
   report.criterion = 3;
   std::string first_error;
   const double sense = side == RegionSide::kRemoved ? 1 : -1;

@@ -46,6 +46,10 @@ struct CloseParams {
   // The loop that is the regular edge boundary, by its rank in the loops sorted longest first
   // (0: the longest, the seed's "usually bigger than the gaps"); the seed lets the user choose.
   std::size_t boundary_loop = 0;
+  // Where the scanner that saw the patch stood (world), if known: a removed region's extruded
+  // cover is then pushed towards it first (region_extrusion.hpp: the union of several stations'
+  // regions is what they saw of the lost material).
+  std::optional<Vec3> station;
 };
 
 // One opening of the patch (§4.6: "a set of connected edges not shared by two faces").

@@ -77,7 +77,8 @@ struct Scorer {
 
 Result<std::vector<ExtrusionDirection>> ExtrusionDirections(const ExtrusionInput& in,
                                                             const Vec3& plane_normal,
-                                                            std::size_t count) {
+                                                            std::size_t count,
+                                                            const std::optional<Vec3>& station) {
   if (!in.model.is_signed())
     return Status::BadInput(
         "close: the extruded cover needs a closed model (its distances are "
@@ -85,11 +86,12 @@ Result<std::vector<ExtrusionDirection>> ExtrusionDirections(const ExtrusionInput
         std::to_string(in.model.unpaired_edges()) + " unpaired edges)");
   Scorer scorer;
   scorer.sense = Sense(in.side);
-  V area = V::Zero();
+  V area = V::Zero(), centroid = V::Zero();
   for (const auto& t : in.patch.triangles) {
     const V a = E(in.patch.vertices[t[0]]);
     const V n = (E(in.patch.vertices[t[1]]) - a).cross(E(in.patch.vertices[t[2]]) - a);
     area += n / 2;
+    centroid += n.norm() / 2 * (a + E(in.patch.vertices[t[1]]) + E(in.patch.vertices[t[2]])) / 3;
     scorer.face_areas.push_back(n.norm() / 2);
     scorer.face_normals.push_back(n.norm() > 0 ? V(n.normalized()) : V::Zero());
     scorer.total_area += n.norm() / 2;
@@ -141,6 +143,22 @@ Result<std::vector<ExtrusionDirection>> ExtrusionDirections(const ExtrusionInput
                      return faults(a) < faults(b);
                    });
   if (candidates.size() > count) candidates.resize(count);
+  // Removed and seen from a station: towards it first (the header's space carving), then tilted
+  // by 2.5° and 5° (the rays along a shadow line graze the edge that casts it).
+  const V view = station ? V(E(*station) - centroid / scorer.total_area) : V::Zero();
+  if (in.side == RegionSide::kRemoved && view.norm() > 0) {
+    std::vector<ExtrusionDirection> seen;
+    const V v = view.normalized(), f1 = AnyNormal(v), f2 = v.cross(f1);
+    const double tilt = std::acos(std::clamp(v.dot(base), -1.0, 1.0)) * 180 / kPi;
+    seen.push_back(scorer.Score(v, tilt));
+    for (const double off : {2.5, 5.0})
+      for (int k = 0; k < 8; ++k) {
+        const double phi = k * kPi / 4, a = off * kPi / 180;
+        const V d = std::cos(a) * v + std::sin(a) * (std::cos(phi) * f1 + std::sin(phi) * f2);
+        seen.push_back(scorer.Score(d.normalized(), tilt));
+      }
+    candidates.insert(candidates.begin(), seen.begin(), seen.end());
+  }
   return candidates;
 }
 

@@ -27,6 +27,15 @@
 // patch as it is, then (up to three rounds) less its border triangles facing against d and its
 // border slivers (mixed pixels at a V's apex), counted.
 //
+// Seen from a station (several stations' scans, each region from one of them): for material
+// removed, the air the scanner saw inside S lies between the patch and the scanner — every ray
+// to a patch point crossed it — so the border is first pushed towards the station (the rays,
+// nearly parallel over a region metres across at the station's range): G* ∩ S is then what that
+// station saw of the lost material, up to its shadow lines, and the regions of several stations,
+// applied in turn, remove the union of what each saw (a space carving). Along the model normal a
+// shadow line sweeps off what another station saw (the breach's unseen wall). Not for material
+// added: what lies behind an added surface is not seen from its station.
+//
 // Bounded: no c_j is pushed farther than the patch's own size (the diagonal of its bounding box);
 // the strip beyond the pushed loop and the cap must not meet the model (DistanceModel::Intersects),
 // so C reaches no other part of S. Either failure is an error naming the vertex or the place.
@@ -35,6 +44,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "algorithms/model/solids/triangle_mesh.hpp"
@@ -60,10 +70,12 @@ struct ExtrusionDirection {
 };
 
 // Candidate directions, best first (at most `count`). `plane_normal`: P's normal turned to the
-// cover's side. kBadInput when the model is not signed (open) or the border has no length.
-Result<std::vector<ExtrusionDirection>> ExtrusionDirections(const ExtrusionInput& in,
-                                                            const Vec3& plane_normal,
-                                                            std::size_t count = 24);
+// cover's side. `station`: where the scanner that saw the patch stood (world), if known; for
+// material removed the direction towards it comes first (see below). kBadInput when the model is
+// not signed (open) or the border has no length.
+Result<std::vector<ExtrusionDirection>> ExtrusionDirections(
+    const ExtrusionInput& in, const Vec3& plane_normal, std::size_t count = 24,
+    const std::optional<Vec3>& station = std::nullopt);
 
 struct Extrusion {
   std::vector<Vec3> f;                    // the cover's border, one per c_j

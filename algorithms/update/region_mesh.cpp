@@ -19,6 +19,7 @@ Result<std::vector<RegionPatch>> ExtractRegionMesh(const SectorMesh& sector,
     if (region[v] == 0) continue;
     RegionPatch& p = patches[region[v]];
     p.id = region[v];
+    p.scan = sector.scan[v];
     ++p.vertices;
     sum[region[v]] += sector.k[v];
     if (std::abs(sector.k[v]) > std::abs(p.peak_k)) p.peak_k = sector.k[v];

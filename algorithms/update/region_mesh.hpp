@@ -20,7 +20,8 @@ namespace asbuilt {
 
 struct RegionPatch {
   std::uint32_t id = 0;
-  TriangleMesh mesh;  // open patch G_i, world frame, the sector's winding
+  std::uint32_t scan = 0;  // the scan whose mesh it lies in (scans are not stitched: one each)
+  TriangleMesh mesh;       // open patch G_i, world frame, the sector's winding
   RegionSide side = RegionSide::kRemoved;
   std::uint64_t vertices = 0;  // the region's vertices (some may be in no triangle of it)
   double area = 0;             // m², the patch's triangles

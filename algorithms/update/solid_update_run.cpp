@@ -228,7 +228,10 @@ Result<SolidUpdateOutcome> RunSolidUpdate(TileStore& store, const SolidUpdateRun
     const std::string name =
         "region " + std::to_string(patch.id) + " (" + std::string(RegionSideName(patch.side)) + ")";
     RegionOutcome outcome;
-    Result<ClosedRegion> closed = CloseRegion(patch.mesh, patch.side, run.close, tree.get());
+    CloseParams close = run.close;
+    for (const ScanInfo& scan : run.scans)
+      if (scan.id == patch.scan) close.station = Vec3{scan.pose[3], scan.pose[7], scan.pose[11]};
+    Result<ClosedRegion> closed = CloseRegion(patch.mesh, patch.side, close, tree.get());
     patch.mesh = {};  // the patch's counts stay
     outcome.patch = std::move(patch);
     if (!closed.ok()) {

@@ -18,6 +18,7 @@ namespace {
 struct CloseCliOptions {
   std::string input, output, side, model;
   CloseParams params;
+  std::vector<double> station;
   bool json = false;
 };
 
@@ -77,6 +78,7 @@ Status RunClose(CloseCliOptions o, const CommonOptions& common) {
                               std::to_string(model->unpaired_edges()) +
                               " unpaired edges): the extruded cover needs its inside");
   }
+  if (!o.station.empty()) o.params.station = Vec3{o.station[0], o.station[1], o.station[2]};
   Result<ClosedRegion> closed = CloseRegion(input.mesh, side, o.params, model.get());
   if (!closed.ok())
     return Status(closed.status().code(), o.input + ": " + closed.status().message());
@@ -148,6 +150,13 @@ void AddCloseCommand(CLI::App& app, Invocation& invocation) {
   command->add_option("--boundary", o->params.boundary_loop,
                       "Which loop is the boundary, by rank longest first (default 0); the others "
                       "are gaps and are filled");
+  command
+      ->add_option("--station", o->station,
+                   "x,y,z: where the scanner that saw the patch stood (world); with --model a "
+                   "removed region is extruded towards it first (update-solid takes it from the "
+                   "scan's pose)")
+      ->expected(3)
+      ->delimiter(',');
   command->add_flag("--json", o->json, "Print the report as JSON");
 }
 
