@@ -5,6 +5,8 @@
 #include <cmath>
 #include <string>
 
+#include <string>
+
 namespace asbuilt {
 namespace {
 
@@ -104,7 +106,8 @@ Result<LayeredUpdate> UpdateLayers(std::span<const Layer> layers,
   return update;
 }
 
-Status CheckLayersMakeUp(const LayeredUpdate& layers, double whole_volume_after, double relative) {
+Status CheckLayersMakeUp(const LayeredUpdate& layers, double whole_volume_after,
+                         double relative) {
   const double sum = layers.volume_after;
   if (std::abs(sum - whole_volume_after) <= relative * std::abs(whole_volume_after))
     return Status::Ok();

@@ -31,8 +31,7 @@ struct SolidMesh {
 bool IsStepPath(const std::string& path);
 
 // A layered model's layer files (seed 001 §5.2): the files as given, or, for one folder, its
-// .off .obj .ply .stl .step .stp files in name order (kBadInput naming the folder when it has
-// none).
+// .off .obj .ply .stl .step .stp files in name order (kBadInput naming the folder when it has none).
 Result<std::vector<std::string>> LayerFiles(const std::vector<std::string>& given);
 
 // The mesh in `path` (.off .obj .ply .stl, or .step .stp tessellated at `chordal` metres).

@@ -43,11 +43,10 @@ Result<SolidPartsWritten> WriteSolidParts(
   }
   for (const auto& [name, mesh] : parts) {
     const std::filesystem::path out(output);
-    const std::string path =
-        layered
-            ? (out.parent_path() / (out.stem().string() + "-" + name + out.extension().string()))
-                  .string()
-            : output;
+    const std::string path = layered ? (out.parent_path() / (out.stem().string() + "-" + name +
+                                                             out.extension().string()))
+                                           .string()
+                                     : output;
     ASBUILT_RETURN_IF_ERROR(WriteSolidMesh(*mesh, path, comment, 15));
     written.files.push_back(path);
   }
