@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "algorithms/update/mesh_input.hpp"
@@ -131,6 +132,63 @@ TEST_F(UpdateSolidCli, ASectorThatDoesNotOverlapTheModelIsRefused) {
   const auto run = Cli(Args(dir_.Sub("far.off"), dir_.Sub("h.off")));
   EXPECT_EQ(run.exit_code, 2) << run.err;
   EXPECT_NE(run.err.find("does not overlap"), std::string::npos) << run.err;
+}
+
+// Three stations (x = −8, 0, 8 at y = −22.5), each seeing part of the breach's V: the station at
+// x = 0 misses its left wall, the one at x = 8 sees it. Each station's removed region is extruded
+// towards its scanner (the air it saw inside S), and applied in turn they remove the union: the
+// breach within 4 % of its truth (one station: a third of it; 720 × 360 measured −2.5 %), the
+// cavity within 2 %, H valid.
+TEST(SlowUpdateSolidStations, ThreeStationsRemoveTheBreachTheyEachSeePartOf) {
+  testing::TempDir dir;
+  const auto made =
+      testing::SimulateScan(dir, {.scene = "monument-damaged",
+                                  .grid = "720x360",
+                                  .simulate = {"--stations", "3", "--model-out", dir.Sub("s.off")},
+                                  .visitors = {"mesh"}});
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  const auto run = Cli({"update-solid",
+                        dir.Sub("a"),
+                        "--model",
+                        dir.Sub("s.off"),
+                        "--scan",
+                        "0",
+                        "--scan",
+                        "1",
+                        "--scan",
+                        "2",
+                        "--threshold",
+                        "0.0055",
+                        "--band",
+                        "0.01",
+                        "--bbox",
+                        kFacade,
+                        "--skip-failed-regions",
+                        "-o",
+                        dir.Sub("h.off"),
+                        "--json"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(Cli({"check-solid", dir.Sub("h.off")}).exit_code, 0);
+  const auto report = nlohmann::json::parse(run.out);
+  std::ifstream in(dir.Sub("t.json"));
+  const auto truth = nlohmann::json::parse(in);
+  std::map<std::string, double> removed;
+  for (const auto& r : report["regions"]) {
+    if (r.contains("error") || r["side"] != "removed") continue;
+    const auto& c = r["closed"]["border_centroid"];
+    for (const auto& d : truth["damage"]) {
+      bool inside = d["kind"] == "removed";
+      for (int k = 0; k < 3; ++k)
+        inside = inside && c[k].get<double>() > d["bbox"]["min"][k].get<double>() - 0.5 &&
+                 c[k].get<double>() < d["bbox"]["max"][k].get<double>() + 0.5;
+      if (inside) removed[d["name"]] += r["volume_changed_m3"].get<double>();
+    }
+  }
+  for (const auto& d : truth["damage"]) {
+    if (d["kind"] != "removed") continue;
+    const double t = d["volume_m3"].get<double>();
+    EXPECT_NEAR(removed[d["name"]], t, (d["name"] == "breach" ? 0.04 : 0.02) * t) << d["name"];
+  }
 }
 
 }  // namespace

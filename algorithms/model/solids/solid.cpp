@@ -94,7 +94,10 @@ Status Solid::Check() const {
   try {
     const TopoDS_Shape& shape = shape_->shape;
     if (shape.IsNull() || SolidCount() == 0) return Status::Unsupported("the shape has no solid");
-    BRepCheck_Analyzer analyzer(shape);
+    // Parallel (OCCT 7.6's BRepCheck_Analyzer runs its per-sub-shape checks on OSD_Parallel's
+    // threads): the check is most of a faceted B-rep's M→S (update-solid's stage 7), and the
+    // sub-shapes' checks are independent.
+    BRepCheck_Analyzer analyzer(shape, /*GeomControls=*/Standard_True, /*theIsParallel=*/true);
     if (!analyzer.IsValid())
       return Status::Unsupported("invalid B-rep: " + CheckFailures(analyzer, shape));
     if (!(Volume() > 0)) return Status::Unsupported("the solid encloses no volume");
