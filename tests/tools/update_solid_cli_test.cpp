@@ -53,8 +53,9 @@ TEST_F(UpdateSolidCli, UpdatesTheMonumentByItsDamageAndReportsEachRegion) {
   // Each region applied changed the volume of the true damage it lies in (by the truth's boxes).
   // The cavity and the ramp within 8 %; the breach, whose border runs over the façade and the
   // terrace's top, is closed by the extruded cover (criterion 3) and removes only what one
-  // station sees of it: its left wall faces away from the scanner, so the cover sweeps up from
-  // the back wall's seen edge — never more than the truth, a third of it here.
+  // station sees of it: its left wall faces away from the scanner, so the cover, pushed towards
+  // the station, stops at the shadow line the V's right edge casts — never more than the truth,
+  // about 60 % of it here (a third along the model normal, before).
   std::size_t applied = 0;
   bool breach = false;
   for (const auto& r : report["regions"]) {

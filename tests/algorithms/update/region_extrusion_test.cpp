@@ -108,6 +108,33 @@ TEST(RegionExtrusion, BreachOverFacadeAndTopIsClosedAndRemovesItsVolume) {
   EXPECT_NEAR(h->regions[0].volume, 3.36 + sink * (2.1 + 4.8), 1e-3);
 }
 
+// Seen from a station in front of it, the breach is extruded towards the scanner (the air the
+// scanner saw inside S), not along the model normal: the cover leaves the notch horizontally, so
+// the 5 mm of S over its opening in the top stays (the station cannot see it) and only the notch
+// and the façade's 5 mm over its opening are removed.
+TEST(RegionExtrusion, ARemovedPatchSeenFromAStationIsExtrudedTowardsIt) {
+  const double sink = 0.005;
+  const TriangleMesh s = BoxMesh({0, -15 - sink, 0}, {12, 15, 2 + sink});
+  const auto model = DistanceModel::Build(s);
+  ASSERT_TRUE(model.ok());
+  CloseParams params;
+  params.station = Vec3{6, -23, 1.3};
+  const auto closed = CloseRegion(NotchPatch(6, -15), RegionSide::kRemoved, params, model->get());
+  ASSERT_TRUE(closed.ok()) << closed.status().ToString();
+  EXPECT_EQ(closed->report.criterion, 3);
+  const Vec3& d = closed->report.extrusion_direction;
+  // Towards the station from the patch (within the 5° tilts tried about it).
+  const Vec3 view = {0, -23 + 14.2, 1.3 - 1.5};
+  const double norm = std::sqrt(view[0] * view[0] + view[1] * view[1] + view[2] * view[2]);
+  EXPECT_GT((d[0] * view[0] + d[1] * view[1] + d[2] * view[2]) / norm, std::cos(0.15));
+  ExpectValid(closed->mesh, "G*");
+  const UpdateRegion region{closed->mesh, RegionSide::kRemoved, "breach"};
+  const auto h = UpdateSolid(s, std::span(&region, 1));
+  ASSERT_TRUE(h.ok()) << h.status().ToString();
+  ExpectValid(h->mesh, "H");
+  EXPECT_NEAR(h->regions[0].volume, 3.36, 0.02 * 3.36);
+}
+
 // A cylinder of radius r about the z axis, z ∈ [0, height], `segments` facets, wound outward.
 TriangleMesh CylinderMesh(double r, double height, int segments) {
   TriangleMesh m;
