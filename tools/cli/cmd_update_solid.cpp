@@ -27,7 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct UpdateSolidCliOptions {
-  std::string archive, model, output, report, kernel = "epick", regions_out;
+  std::string archive, model, output, report, kernel = "epeck", regions_out;
   std::vector<std::string> scans, layers;
   SegmentOptions segment;
   CloseParams close;
@@ -226,7 +226,11 @@ void AddUpdateSolidCommand(CLI::App& app, Invocation& invocation) {
                       "Closing: the cover's distance d (metres; default 2 % of the perimeter)");
   command->add_option("--remesh", o->remesh,
                       "Re-mesh the model to this edge length before the distances (metres)");
-  command->add_option("--kernel", o->kernel, "Corefinement kernel: epick or epeck")
+  command
+      ->add_option("--kernel", o->kernel,
+                   "Corefinement kernel: epeck (default, as `boolean` and the library: exact "
+                   "through all regions) or epick (rounded per region; crashed inside CGAL on "
+                   "three stations' overlapping regions)")
       ->check(CLI::IsMember({"epick", "epeck"}));
   command->add_option("--chordal", o->chordal, "STEP tessellation tolerance, metres");
   command->add_option("--overlap", o->overlap,
