@@ -21,6 +21,7 @@ add_library(asbuilt_storage STATIC
   tile_writer.cpp
   archive_meta.cpp
   image_blob.cpp
+  overview_blob.cpp
   feature.cpp
   feature_codec.cpp
   model_validation.cpp

@@ -40,6 +40,7 @@ add_executable(asbuilt
   cli/cmd_pick.cpp
   cli/surface_file.cpp
   cli/cmd_tiles.cpp
+  cli/overview_write.cpp
   cli/cmd_export_mesh.cpp
   cli/cmd_fit.cpp
   cli/cmd_detect.cpp

@@ -8,6 +8,7 @@
 #include "engine/imaging/image_pyramid.hpp"
 #include "engine/imaging/image_render.hpp"
 #include "engine/imaging/png_writer.hpp"
+#include "engine/imaging/stored_overview.hpp"
 #include "index/projection.hpp"
 
 namespace asbuilt {
@@ -50,6 +51,12 @@ Result<std::optional<std::vector<std::uint8_t>>> RenderPyramidTile(
   if (shading.kind == ImageKind::kColour && !scan.has_colour)
     return Status::Unsupported("scan " + std::to_string(scan.id) + " " + scan.name +
                                " has no colour");
+  if (request.stored_overview && request.sampling == Sampling::kNearest) {
+    ASBUILT_ASSIGN_OR_RETURN(
+        auto stored, StoredOverviewTile(store, scan, shading, request.zoom, request.x, request.y));
+    if (stored && stored->empty()) return std::optional<std::vector<std::uint8_t>>();
+    if (stored) return std::optional<std::vector<std::uint8_t>>(std::move(*stored));
+  }
   std::vector<double> columns(kTile), rows(kTile);
   PyramidCells(lattice, request.zoom, std::uint64_t{request.x} * kTile, columns,
                std::uint64_t{request.y} * kTile, rows);

@@ -1,6 +1,7 @@
 // RenderPyramidTile: one z/x/y tile of a scan's web-map pyramid (image_pyramid.hpp), rendered on
 // demand from the grid for map viewers that ask for the tiles they show (the browser studio):
-// nothing is precomputed, a request costs the tile rows of the scan its 256 rows cross.
+// a request costs the tile rows of the scan its 256 rows cross, except at the coarse zooms a
+// stored overview holds (stored_overview.hpp: the same tiles, rendered once and kept).
 //
 // Owns: the on-demand tile. Its pixels sample the grid at their centres exactly as the pyramid's
 // deepest zoom does (PyramidCells, RenderSeparable, the same shading), so at the pyramid's deepest
@@ -27,6 +28,9 @@ struct PyramidTileRequest {
   Sampling sampling = Sampling::kNearest;
   std::uint64_t memory_bytes = 256ull << 20;
   unsigned threads = 0;
+  // Answer from the scan's stored overview (stored_overview.hpp) where it holds this zoom, kind
+  // and shading (nearest sampling): the same bytes, read instead of rendered.
+  bool stored_overview = true;
 };
 
 // The tile's PNG, or nullopt when no pixel of it holds a return (the pyramid writes no such

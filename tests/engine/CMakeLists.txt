@@ -41,6 +41,7 @@ asbuilt_test(asbuilt_engine_tests
     ingest/lattice_sink_test.cpp
     imaging/image_orientation_test.cpp
     imaging/image_render_test.cpp
+    imaging/stored_overview_test.cpp
     points/point_query_test.cpp
     points/point_export_test.cpp
   LIBS asbuilt_engine asbuilt_testkit asbuilt_testkit_scenes nlohmann_json::nlohmann_json PNG::PNG)

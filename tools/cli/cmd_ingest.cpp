@@ -9,6 +9,7 @@
 #include "engine/ingest/ingest.hpp"
 #include "storage/blob_codec.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/overview_write.hpp"
 #include "tools/cli/summary_print.hpp"
 #include "tools/cluster/cluster_ingest.hpp"
 #include "tools/cluster/cluster_spec.hpp"
@@ -33,6 +34,7 @@ struct IngestCliOptions {
   std::string origin;     // "x,y,z" for unstructured formats
   double resolution = 0;  // degrees; 0 = fitted to the points
   std::string cluster;    // --cluster SPEC (tools/cluster/cluster_spec.hpp); "" = this process
+  bool overview = true;   // store each scan's reflectance overview (--no-overview: not)
 };
 
 // "x,y,z" → three finite numbers.
@@ -179,7 +181,15 @@ void AddIngestCommand(CLI::App& app, Invocation& invocation) {
         sigaction(SIGINT, &previous, nullptr);
         if (!report.ok()) return report.status();
         if (!invocation.common.quiet) PrintReport(*report, stdout);
-        return Status::Ok();
+        if (!options->overview) return Status::Ok();
+        // The first screen of the studio from a few reads (stored_overview.hpp).
+        std::vector<std::uint32_t> written;
+        for (const IngestedFile& file : report->files)
+          if (!file.skipped)
+            for (const ScanInfo& scan : file.scans)
+              written.push_back(scan.id);
+        return WriteScanOverviews(options->archive, written, {ImageKind::kReflectance},
+                                  ingest.threads, ingest.memory_bytes, invocation.common.quiet);
       });
   command->add_option("archive", options->archive, "Archive directory (created when missing)")
       ->required();
@@ -208,6 +218,9 @@ void AddIngestCommand(CLI::App& app, Invocation& invocation) {
                       "Scanner origin x,y,z that unstructured points (PLY, PCD, XYZ, LAS, E57 "
                       "without rowIndex/columnIndex) are binned around (default: the file's "
                       "viewpoint or scan pose; LAS: its bounding-box centre; else 0,0,0)");
+  command->add_flag("!--no-overview", options->overview,
+                    "Do not store the scans' reflectance overview (the coarse zooms the browser "
+                    "studio shows first; `asbuilt tiles --overview` stores it later)");
   command->add_option("--cluster", options->cluster,
                       "Ingest across workers (tools/cluster/README.md): local:N starts N MPI "
                       "workers on this machine; mpi is one rank of a job started with mpirun "

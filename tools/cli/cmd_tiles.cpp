@@ -1,9 +1,13 @@
-// `asbuilt tiles ARCHIVE --scan ID -o DIR/`: the reflectance image as a z/x/y web-map pyramid.
+// `asbuilt tiles ARCHIVE --scan ID -o DIR/`: the reflectance image as a z/x/y web-map pyramid;
+// `--overview [--kinds K,...]`: its coarse zooms stored in the archive (stored_overview.hpp).
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <sstream>
 
 #include "engine/imaging/image_pyramid.hpp"
+#include "engine/imaging/stored_overview.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/overview_write.hpp"
 
 namespace asbuilt::cli {
 namespace {
@@ -12,7 +16,30 @@ struct TilesCliOptions {
   std::string archive, scan, output, percentile, sampling = "nearest";
   int max_zoom = -1;
   std::uint32_t stretch_tiles = 0;
+  bool overview = false;
+  std::string kinds = "reflectance";
 };
+
+// --overview: the overviews of the kinds asked, written into the archive.
+Status StoreOverviews(const TilesCliOptions& options, const Invocation& invocation) {
+  std::vector<ImageKind> kinds;
+  std::istringstream list(options.kinds);
+  for (std::string name; std::getline(list, name, ',');) {
+    ASBUILT_ASSIGN_OR_RETURN(const ImageKind kind, ParseImageKind(name));
+    kinds.push_back(kind);
+  }
+  std::uint32_t id = 0;
+  {
+    StoreOptions store_options;
+    store_options.read_only = true;
+    ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(options.archive, store_options));
+    ASBUILT_ASSIGN_OR_RETURN(auto scans, ReadScans(*store));
+    ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, FindScan(scans, options.scan));
+    id = scan.id;
+  }
+  return WriteScanOverviews(options.archive, {id}, kinds, invocation.common.EffectiveThreads(),
+                            invocation.common.memory_bytes, invocation.common.quiet);
+}
 
 }  // namespace
 
@@ -22,6 +49,10 @@ void AddTilesCommand(CLI::App& app, Invocation& invocation) {
       app, invocation, "tiles",
       "Write a scan's reflectance image as a z/x/y PNG tile pyramid (web-map convention, 256 px)",
       [options, &invocation]() -> Status {
+        if (options->output.empty() && !options->overview)
+          return Status::InvalidArgument("tiles: give -o DIR, --overview or both");
+        if (options->overview) ASBUILT_RETURN_IF_ERROR(StoreOverviews(*options, invocation));
+        if (options->output.empty()) return Status::Ok();
         PyramidOptions pyramid;
         pyramid.directory = options->output;
         pyramid.max_zoom = options->max_zoom;
@@ -72,7 +103,19 @@ void AddTilesCommand(CLI::App& app, Invocation& invocation) {
       "(0: every tile; the browser studio's tiles and views use 256)");
   command->add_option("--sampling", options->sampling, "nearest or bilinear")
       ->capture_default_str();
-  command->add_option("-o,--output", options->output, "Output directory")->required();
+  command->add_option("-o,--output", options->output, "Output directory");
+  command->add_flag("--overview", options->overview,
+                    "Store the scan's overview in the archive: zooms 0.." +
+                        std::to_string(kOverviewMaxZoom) +
+                        " of the pyramid as the browser studio serves them (its stretch of " +
+                        std::to_string(kOverviewStretchTiles) +
+                        " tiles), read instead of rendered while the layer shown is unchanged "
+                        "(ingest stores reflectance's)");
+  command
+      ->add_option("--kinds", options->kinds,
+                   "With --overview: the image kinds, comma separated (reflectance, range, "
+                   "colour, normals, confidence, labels, distance, regions)")
+      ->capture_default_str();
 }
 
 }  // namespace asbuilt::cli

@@ -1,10 +1,10 @@
 # asbuilt_studio: the browser modeller's HTTP server (README.md here). cpp-httplib (Debian
 # libcpp-httplib-dev, a library with its header) stays inside studio_server.cpp.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
-add_library(asbuilt_studio STATIC studio_api.cpp studio_server.cpp)
+add_library(asbuilt_studio STATIC studio_api.cpp studio_mesh.cpp studio_server.cpp)
 target_link_libraries(asbuilt_studio
   PUBLIC asbuilt_server
-  PRIVATE asbuilt_cli_calls asbuilt_job_table PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+  PRIVATE asbuilt_cli_calls asbuilt_job_table asbuilt_mesh PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
           Threads::Threads asbuilt_warnings)
 
 # The page: tools/studio/web's sources bundled by esbuild (from `npm ci` there, which tools/setup

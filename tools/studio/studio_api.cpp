@@ -29,6 +29,7 @@
 #include "tools/cli/model_make.hpp"
 #include "tools/cli/model_outlines.hpp"
 #include "tools/cli/pick_json.hpp"
+#include "tools/studio/studio_mesh.hpp"
 
 namespace asbuilt::studio {
 namespace {
@@ -216,6 +217,8 @@ Result<json> ScanJson(State& s, const ScanInfo& scan) {
          {"rows", scan.rows},
          {"structured", scan.structured},
          {"points", scan.stats.points},
+         {"tile_size", scan.tile_size},
+         {"pose", scan.pose},  // world ← scanner, row-major (the spherical view turns by it)
          {"origin_world", {scan.pose[3], scan.pose[7], scan.pose[11]}}};
   if (scan.stats.has_bbox) j["bbox_world"] = scan.stats.bbox_world;
   json kinds = json::array({"reflectance", "range"});
@@ -732,6 +735,12 @@ const std::vector<RouteEntry>& Routes() {
       {"GET", "/api/view", View},
       {"GET", "/api/pick", PickPoint},
       {"GET", "/api/points", Points},
+      {"GET", "/api/mesh",
+       [](State& s, const ApiRequest& r) {
+         bool too_large = false;
+         auto answer = MeshCall(s.store, s.options, r, too_large);
+         return answer.ok() ? *answer : Error(answer.status(), too_large);
+       }},
       {"GET", "/api/fit", Fit},
       {"GET", "/api/model", Model},
       {"GET", "/api/model/history", History},

@@ -4,6 +4,7 @@
 
 #include "storage/blob_codec.hpp"
 #include "storage/image_blob.hpp"
+#include "storage/overview_blob.hpp"
 #include "storage/tile_key.hpp"
 
 namespace asbuilt {
@@ -167,6 +168,7 @@ Status DeleteScanData(TileStore& store, std::uint32_t scan, bool record) {
     ASBUILT_RETURN_IF_ERROR(store.Apply(batch).status());
   }
   ASBUILT_RETURN_IF_ERROR(DeleteImageChunks(store, scan));
+  ASBUILT_RETURN_IF_ERROR(DeleteOverviews(store, scan));
   return store.DeletePrefix(Db::kTiles, ScanKeyPrefix(scan)).status();
 }
 

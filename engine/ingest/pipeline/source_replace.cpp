@@ -6,6 +6,7 @@
 #include "engine/tiles/layer_job_record.hpp"
 #include "storage/archive_meta.hpp"
 #include "storage/image_blob.hpp"
+#include "storage/overview_blob.hpp"
 #include "storage/tile_key.hpp"
 
 namespace asbuilt {
@@ -112,6 +113,7 @@ Result<SourceProgress> BeginReplace(TileStore& store, const SourceProgress& reco
 Status ClearReplaced(TileStore& store, SourceProgress& progress) {
   for (const ReplacedScan& scan : progress.replacing) {
     ASBUILT_RETURN_IF_ERROR(DeleteImageChunks(store, scan.id));
+    ASBUILT_RETURN_IF_ERROR(DeleteOverviews(store, scan.id));
     ASBUILT_RETURN_IF_ERROR(store.DeletePrefix(Db::kTiles, ScanKeyPrefix(scan.id)).status());
   }
   progress.replace_cleared = true;

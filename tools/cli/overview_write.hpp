@@ -1,0 +1,26 @@
+// WriteScanOverviews: the stored overviews (engine/imaging/stored_overview.hpp) of some scans and
+// kinds written into an archive — what `asbuilt ingest` does for each scan it wrote (reflectance)
+// and `asbuilt tiles --overview` for the kinds asked.
+//
+// Owns: opening the archive writable under its lock (engine/run/archive_lock.hpp, job
+// "overview"), one line on stderr per overview written unless quiet.
+// Thread-safety: one call at a time per archive (the lock refuses a second writer).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "engine/imaging/image_shading.hpp"
+#include "storage/status.hpp"
+
+namespace asbuilt::cli {
+
+// kInvalidArgument when another job holds the archive; errors of WriteStoredOverview naming the
+// scan and the kind. A scan without a web map (a camera's cloud: kUnsupported) is skipped
+// and said.
+Status WriteScanOverviews(const std::string& archive, const std::vector<std::uint32_t>& scans,
+                          const std::vector<ImageKind>& kinds, unsigned threads,
+                          std::uint64_t memory_bytes, bool quiet);
+
+}  // namespace asbuilt::cli
