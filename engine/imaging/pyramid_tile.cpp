@@ -72,16 +72,24 @@ Result<std::optional<std::vector<std::uint8_t>>> RenderPyramidTile(
   ASBUILT_ASSIGN_OR_RETURN(auto window, CellWindow::Open(store, scan, window_options));
   const std::size_t pixel = static_cast<std::size_t>(PixelBytes(shading.kind)) + 1;
   std::vector<std::uint8_t> pixels(std::size_t{kTile} * kTile * pixel);
-  bool any = false;
   ASBUILT_RETURN_IF_ERROR(RenderSeparable(
       *window, 0, shading, request.sampling, SeparableImage{columns, rows, true}, request.threads,
       [&](std::uint32_t y, std::span<const std::uint8_t> row) {
         std::copy(row.begin(), row.end(), pixels.begin() + std::size_t{y} * kTile * pixel);
-        for (std::size_t i = pixel - 1; i < row.size() && !any; i += pixel)
-          any = row[i] != 0;
         return Status::Ok();
       },
       nullptr));
+  return EncodePyramidTile(pixels, static_cast<int>(pixel));
+}
+
+Result<std::optional<std::vector<std::uint8_t>>> EncodePyramidTile(
+    std::span<const std::uint8_t> pixels, int pixel_bytes) {
+  const std::size_t pixel = static_cast<std::size_t>(pixel_bytes);
+  if (pixels.size() != std::size_t{kTile} * kTile * pixel)
+    return Status::InvalidArgument("a tile is 256 x 256 pixels");
+  bool any = false;
+  for (std::size_t i = pixel - 1; i < pixels.size() && !any; i += pixel)
+    any = pixels[i] != 0;
   if (!any) return std::optional<std::vector<std::uint8_t>>();
   // The pyramid's own writer and compression (image_pyramid.cpp), into an anonymous file.
   std::FILE* file = std::tmpfile();

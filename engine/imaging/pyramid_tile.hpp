@@ -14,6 +14,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "engine/imaging/image_shading.hpp"
@@ -40,5 +41,11 @@ struct PyramidTileRequest {
 Result<std::optional<std::vector<std::uint8_t>>> RenderPyramidTile(
     const TileStore& store, const ScanInfo& scan, const Shading& shading,
     const PyramidTileRequest& request);
+
+// The PNG of a rendered tile — kTileSize² pixels of `pixel_bytes` (grey or RGB, then alpha),
+// row-major — with the pyramid's writer and compression, or nullopt when no pixel's alpha is
+// set (no such tile is written). What RenderPyramidTile answers for those pixels.
+Result<std::optional<std::vector<std::uint8_t>>> EncodePyramidTile(
+    std::span<const std::uint8_t> pixels, int pixel_bytes);
 
 }  // namespace asbuilt

@@ -1,10 +1,12 @@
 #include "engine/imaging/stored_overview.hpp"
 
+#include <algorithm>
 #include <cinttypes>
 #include <cstdio>
 #include <sstream>
 
 #include "engine/imaging/image_pyramid.hpp"
+#include "engine/imaging/image_render.hpp"
 #include "engine/imaging/pyramid_tile.hpp"
 #include "engine/tiles/layer_job_record.hpp"
 #include "engine/tiles/well_known_layers.hpp"
@@ -122,6 +124,51 @@ std::uint8_t Code(ImageKind kind) {
   return static_cast<std::uint8_t>(kind);
 }
 
+// The tiles of one zoom into `batch`: the level's rectangle rendered as one separable image, so
+// the scan is decoded once per zoom (a tile at a time would decode each tile row of the scan once
+// per tile column), each band of 256 rows cut into its tiles as it completes. Every pixel samples
+// its cell as the tile rendered alone does (PyramidCells, RenderSeparable), so the tiles are
+// RenderPyramidTile's bytes (stored_overview_test checks it).
+Status RenderLevel(const TileStore& store, const ScanInfo& scan, const Shading& shading,
+                   const OverviewOptions& options, const PyramidLevel& level, WriteBatch& batch,
+                   OverviewSummary& summary) {
+  constexpr std::uint32_t kTile = web_map::kTileSize;
+  ASBUILT_ASSIGN_OR_RETURN(const ScanLattice lattice, ScanLattice::FromScan(scan));
+  const std::size_t width = std::size_t{level.columns} * kTile;
+  std::vector<double> columns(width), rows(std::size_t{level.rows} * kTile);
+  PyramidCells(lattice, level.zoom, std::uint64_t{level.x0} * kTile, columns,
+               std::uint64_t{level.y0} * kTile, rows);
+  CellWindowOptions window_options;
+  window_options.channels = {ChannelOf(shading.kind)};
+  window_options.budget_bytes = options.memory_bytes;
+  window_options.threads = options.threads;
+  ASBUILT_ASSIGN_OR_RETURN(auto window, CellWindow::Open(store, scan, window_options));
+  const std::size_t pixel = static_cast<std::size_t>(PixelBytes(shading.kind)) + 1;
+  const std::uint64_t sphere = web_map::LevelSize(level.zoom) / kTile;
+  std::vector<std::uint8_t> band(width * kTile * pixel), tile(std::size_t{kTile} * kTile * pixel);
+  return RenderSeparable(
+      *window, 0, shading, Sampling::kNearest, SeparableImage{columns, rows, true}, options.threads,
+      [&](std::uint32_t y, std::span<const std::uint8_t> row) -> Status {
+        std::copy(row.begin(), row.end(), band.begin() + std::size_t{y % kTile} * width * pixel);
+        if (y % kTile != kTile - 1) return Status::Ok();
+        for (std::uint32_t i = 0; i < level.columns; ++i) {
+          for (std::uint32_t r = 0; r < kTile; ++r)
+            std::copy_n(band.begin() + (std::size_t{r} * width + std::size_t{i} * kTile) * pixel,
+                        std::size_t{kTile} * pixel, tile.begin() + std::size_t{r} * kTile * pixel);
+          ASBUILT_ASSIGN_OR_RETURN(const auto png,
+                                   EncodePyramidTile(tile, static_cast<int>(pixel)));
+          if (!png) continue;
+          const auto x = static_cast<std::uint32_t>((std::uint64_t{level.x0} + i) % sphere);
+          PutOverviewTile(batch, scan.id, Code(shading.kind), static_cast<std::uint8_t>(level.zoom),
+                          x, level.y0 + y / kTile, *png);
+          ++summary.tiles;
+          summary.bytes += png->size();
+        }
+        return Status::Ok();
+      },
+      nullptr);
+}
+
 }  // namespace
 
 Result<OverviewSummary> WriteStoredOverview(TileStore& store, const ScanInfo& scan, ImageKind kind,
@@ -146,28 +193,10 @@ Result<OverviewSummary> WriteStoredOverview(TileStore& store, const ScanInfo& sc
   head.hi = summary.shading.hi;
   head.max_zoom = summary.max_zoom;
   WriteBatch batch;
-  for (int zoom = 0; zoom <= summary.max_zoom; ++zoom) {
-    const PyramidLevel& level = plan.levels[static_cast<std::size_t>(zoom)];
-    const std::uint64_t width = web_map::LevelSize(zoom) / web_map::kTileSize;
-    for (std::uint32_t i = 0; i < level.columns; ++i) {
-      for (std::uint32_t j = 0; j < level.rows; ++j) {
-        PyramidTileRequest request;
-        request.zoom = zoom;
-        request.x = static_cast<std::uint32_t>((std::uint64_t{level.x0} + i) % width);
-        request.y = level.y0 + j;
-        request.memory_bytes = options.memory_bytes;
-        request.threads = options.threads;
-        request.stored_overview = false;
-        ASBUILT_ASSIGN_OR_RETURN(const auto png,
-                                 RenderPyramidTile(store, scan, summary.shading, request));
-        if (!png) continue;
-        PutOverviewTile(batch, scan.id, Code(kind), static_cast<std::uint8_t>(zoom), request.x,
-                        request.y, *png);
-        ++summary.tiles;
-        summary.bytes += png->size();
-      }
-    }
-  }
+  for (int zoom = 0; zoom <= summary.max_zoom; ++zoom)
+    ASBUILT_RETURN_IF_ERROR(RenderLevel(store, scan, summary.shading, options,
+                                        plan.levels[static_cast<std::size_t>(zoom)], batch,
+                                        summary));
   PutOverviewHead(batch, scan.id, Code(kind), EncodeHead(head));
   // The old overview goes first (its head sorts first), so no reader pairs a new head with an
   // old tile; the new one goes in whole, head and tiles in one transaction.
@@ -175,6 +204,22 @@ Result<OverviewSummary> WriteStoredOverview(TileStore& store, const ScanInfo& sc
   ASBUILT_RETURN_IF_ERROR(store.Apply(batch).status());
   return summary;
 }
+
+namespace {
+
+// The head of the current overview of `kind`, or nullopt (none, another version, another stamp).
+Result<std::optional<Head>> CurrentHead(const ReadSnapshot& snapshot, const ScanInfo& scan,
+                                        ImageKind kind) {
+  ASBUILT_ASSIGN_OR_RETURN(const auto bytes, ReadOverviewHead(snapshot, scan.id, Code(kind)));
+  if (!bytes) return std::optional<Head>();
+  std::optional<Head> head = DecodeHead(*bytes);
+  if (!head || head->kind != ImageKindName(kind)) return std::optional<Head>();
+  auto stamp = CurrentStamp(snapshot, scan, kind);
+  if (!stamp.ok() || *stamp != head->stamp) return std::optional<Head>();
+  return head;
+}
+
+}  // namespace
 
 Result<std::optional<std::vector<std::uint8_t>>> StoredOverviewTile(const TileStore& store,
                                                                     const ScanInfo& scan,
@@ -184,18 +229,24 @@ Result<std::optional<std::vector<std::uint8_t>>> StoredOverviewTile(const TileSt
   using Answer = std::optional<std::vector<std::uint8_t>>;
   if (zoom < 0 || zoom > web_map::kMaxZoom) return Answer();
   ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store.Snapshot());
-  ASBUILT_ASSIGN_OR_RETURN(const auto head_bytes,
-                           ReadOverviewHead(snapshot, scan.id, Code(shading.kind)));
-  if (!head_bytes) return Answer();
-  const std::optional<Head> head = DecodeHead(*head_bytes);
-  if (!head || head->kind != ImageKindName(shading.kind) || zoom > head->max_zoom ||
-      head->lo != shading.lo || head->hi != shading.hi)
+  ASBUILT_ASSIGN_OR_RETURN(const auto head, CurrentHead(snapshot, scan, shading.kind));
+  if (!head || zoom > head->max_zoom || head->lo != shading.lo || head->hi != shading.hi)
     return Answer();
-  auto stamp = CurrentStamp(snapshot, scan, shading.kind);
-  if (!stamp.ok() || *stamp != head->stamp) return Answer();
   ASBUILT_ASSIGN_OR_RETURN(auto png, ReadOverviewTile(snapshot, scan.id, Code(shading.kind),
                                                       static_cast<std::uint8_t>(zoom), x, y));
   return Answer(png ? std::move(*png) : std::vector<std::uint8_t>());
+}
+
+Result<std::optional<Shading>> StoredOverviewShading(const TileStore& store, const ScanInfo& scan,
+                                                     ImageKind kind) {
+  ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store.Snapshot());
+  ASBUILT_ASSIGN_OR_RETURN(const auto head, CurrentHead(snapshot, scan, kind));
+  if (!head) return std::optional<Shading>();
+  Shading shading;
+  shading.kind = kind;
+  shading.lo = head->lo;
+  shading.hi = head->hi;
+  return std::optional<Shading>(shading);
 }
 
 }  // namespace asbuilt

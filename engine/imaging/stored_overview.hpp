@@ -61,4 +61,11 @@ Result<std::optional<std::vector<std::uint8_t>>> StoredOverviewTile(const TileSt
                                                                     int zoom, std::uint32_t x,
                                                                     std::uint32_t y);
 
+// The shading the overview of `kind` was rendered with — ComputeShading(kind, the default
+// stretch, kOverviewStretchTiles) of the scan as it is now — when the stored overview is current
+// (its version known, its stamp the current one); nullopt otherwise. A viewer that would compute
+// that shading for its first tile reads it here instead (a pass over 256 tiles saved).
+Result<std::optional<Shading>> StoredOverviewShading(const TileStore& store, const ScanInfo& scan,
+                                                     ImageKind kind);
+
 }  // namespace asbuilt

@@ -22,6 +22,7 @@
 #include "engine/api/model_calls.hpp"
 #include "engine/imaging/image_pyramid.hpp"
 #include "engine/imaging/pyramid_tile.hpp"
+#include "engine/imaging/stored_overview.hpp"
 #include "engine/jobs/job.hpp"
 #include "engine/points/point_query.hpp"
 #include "engine/tiles/scan_reader.hpp"
@@ -176,6 +177,10 @@ struct StudioApi::State {
       entry = slot;
     }
     std::lock_guard lock(entry->mutex);
+    if (!entry->shading && kStretchTiles == kOverviewStretchTiles) {
+      // The stored overview's (stored_overview.hpp): the same shading, read.
+      ASBUILT_ASSIGN_OR_RETURN(entry->shading, StoredOverviewShading(store, scan, kind));
+    }
     if (!entry->shading) {
       ASBUILT_ASSIGN_OR_RETURN(
           entry->shading,

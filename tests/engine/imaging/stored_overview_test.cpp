@@ -72,6 +72,12 @@ TEST(StoredOverview, TilesAreTheOnDemandTilesReadInsteadOfRenderedWhileTheScanIs
     ASSERT_TRUE(shading.ok());
     EXPECT_EQ(shading->lo, written->shading.lo);
     EXPECT_EQ(shading->hi, written->shading.hi);
+    // ... which the head keeps, so a viewer need not compute it.
+    const auto kept = StoredOverviewShading(store, a.scan, kind);
+    ASSERT_TRUE(kept.ok() && kept->has_value());
+    EXPECT_EQ((*kept)->kind, kind);
+    EXPECT_EQ((*kept)->lo, shading->lo);
+    EXPECT_EQ((*kept)->hi, shading->hi);
     std::uint64_t with_return = 0;
     for (const TileId t : TilesTo(2)) {
       const auto fresh = Rendered(store, a.scan, *shading, t, false);
@@ -117,6 +123,7 @@ TEST(StoredOverview, TilesAreTheOnDemandTilesReadInsteadOfRenderedWhileTheScanIs
   ScanInfo reingested = a.scan;
   reingested.stats.points -= 1;
   EXPECT_FALSE(StoredOverviewTile(store, reingested, *shading, 1, 0, 0)->has_value());
+  EXPECT_FALSE(StoredOverviewShading(store, reingested, ImageKind::kReflectance)->has_value());
   const auto again = Rendered(store, reingested, *shading, t, true);
   ASSERT_TRUE(again.ok() && again->has_value());
   EXPECT_EQ(**again, **fresh);
