@@ -223,6 +223,9 @@ Result<json> ScanJson(State& s, const ScanInfo& scan) {
          {"structured", scan.structured},
          {"points", scan.stats.points},
          {"tile_size", scan.tile_size},
+         {"azimuth_wraps", scan.azimuth_wraps},
+         // θ0, Δθ, φ0, Δφ (radians): the 3D view finds the cells it looks at (mesh3d.js)
+         {"lattice", {scan.azimuth_start, scan.azimuth_step, scan.zenith_start, scan.zenith_step}},
          {"pose", scan.pose},  // world ← scanner, row-major (the spherical view turns by it)
          {"origin_world", {scan.pose[3], scan.pose[7], scan.pose[11]}}};
   if (scan.stats.has_bbox) j["bbox_world"] = scan.stats.bbox_world;

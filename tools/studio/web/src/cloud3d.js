@@ -1,12 +1,20 @@
-// The 3D view of a scan's points (three.js), streamed from the archive by level of detail as a
-// point-cloud viewer does: the scan's world box is cut into blocks, each fetched from
-// `GET /api/points` (QueryPointsInBox, the query API's `points` call) with a decimation step
-// chosen by the block's distance from the camera — coarse everywhere first, finer for the blocks
-// near the camera whenever it stops — and the model's outlines (`GET /api/model/lines`, the world
-// polylines `image --model` projects) drawn among them.
+// The 3D views (three.js), switchable as seed 000's Fig 3 views are:
+// - scan: a scan's points streamed from the archive by level of detail as a point-cloud viewer
+//   does — the scan's world box is cut into blocks, each fetched from `GET /api/points`
+//   (QueryPointsInBox, the query API's `points` call) with a decimation step chosen by the
+//   block's distance from the camera, coarse everywhere first, finer for the blocks near the
+//   camera whenever it stops — or, with "mesh", its grid mesh streamed by blocks of tiles round
+//   where the camera looks (mesh3d.js);
+// - spherical (Fig 3c): the scan's image on a sphere round the scanner, seen from it
+//   (spherical.js);
+// - world (Fig 3d): every scan's points in the world frame, one tint per scan.
+// Each draws the model's outlines (`GET /api/model/lines`, the world polylines `image --model`
+// projects) among them.
 import * as THREE from 'three';
 import {OrbitControls} from 'three/examples/jsm/controls/OrbitControls.js';
 import {api} from './api.js';
+import {blocksAround, fetchMeshBlock} from './mesh3d.js';
+import {buildSphericalScene} from './spherical.js';
 
 const $ = (id) => document.getElementById(id);
 const BLOCKS = [4, 4, 1];         // blocks along x, y, z of the scan's world box
@@ -27,26 +35,60 @@ function decodePoints(bytes) {
   return {count, origin, xyz, intensity};
 }
 
+// A tint per scan of the world view: hues a golden angle apart, so neighbours differ.
+const tintOf = (i) => new THREE.Color().setHSL((0.13 + 0.618034 * i) % 1, 0.7, 0.6);
+
 export class CloudView {
   constructor(context) {
-    this.context = context;  // {scan(), run(label, work)}
+    this.context = context;  // {scan(), kind(), run(label, work)}
     this.canvas = $('cloud-canvas');
     this.started = false;
     this.generation = 0;
+    this.key = '';
   }
 
-  // Builds the scene for the chosen scan on first open (and when the scan changes).
+  mode() { return $('cloud-mode').value; }
+
+  // Builds the scene of the chosen view and scan on first open (and when either changes).
   async open() {
     const scan = this.context.scan();
     if (!scan || !scan.bbox_world) return;
     if (!this.started) this.start();
     this.resize();
-    if (this.scanId !== scan.id) await this.load(scan);
+    const mode = this.mode();
+    const key = mode === 'world' ? 'world'
+      : mode === 'scan' ? `scan ${scan.id}` : `spherical ${scan.id} ${this.context.kind()}`;
+    if (this.key !== key) {
+      this.key = key;
+      this.canvas.dataset.view = mode;
+      if (mode === 'scan') await this.load(scan);
+      else if (mode === 'spherical') await this.loadSpherical(scan);
+      else await this.loadWorld();
+    }
     this.draw();
+  }
+
+  // The view's controls, added to the panel's bar: the view, and the mesh of the scan view.
+  addControls() {
+    const bar = this.canvas.parentElement.querySelector('.bar');
+    const select = document.createElement('select');
+    select.id = 'cloud-mode';
+    for (const [value, label] of [['scan', 'scan (points)'], ['spherical', 'spherical'],
+                                  ['world', 'world (every scan)']])
+      select.append(new Option(label, value));
+    const label = document.createElement('label');
+    const mesh = document.createElement('input');
+    mesh.type = 'checkbox';
+    mesh.id = 'cloud-mesh';
+    label.append(mesh, ' mesh');
+    bar.prepend(select, label);
+    select.addEventListener('change', () => this.open());
+    mesh.addEventListener('change', () => this.showMesh());
   }
 
   start() {
     this.started = true;
+    this.addControls();
     this.renderer = new THREE.WebGLRenderer({canvas: this.canvas, antialias: false,
                                              preserveDrawingBuffer: true});
     this.renderer.setClearColor(0x111118);
@@ -68,9 +110,22 @@ export class CloudView {
 
   draw() { if (this.started) this.renderer.render(this.scene, this.camera); }
 
-  async load(scan) {
-    this.scanId = scan.id;
+  // Clears the scene and the state of the last view.
+  reset() {
+    ++this.generation;  // stops a refinement in progress
     this.scene.clear();
+    this.blocks = [];
+    this.meshBlocks = [];
+    this.controls.enableZoom = this.controls.enablePan = true;
+    for (const key of ['settled', 'points', 'levels', 'lines', 'meshTriangles', 'meshBlocks',
+                       'sphereTiles', 'worldScans'])
+      delete this.canvas.dataset[key];
+  }
+
+  async load(scan) {
+    this.reset();
+    this.scan = scan;
+    this.scanId = scan.id;
     const [x0, y0, z0, x1, y1, z1] = scan.bbox_world;
     // Coordinates relative to the box's centre: float32 keeps millimetres near it.
     this.origin = [(x0 + x1) / 2, (y0 + y1) / 2, (z0 + z1) / 2];
@@ -86,7 +141,13 @@ export class CloudView {
           this.blocks.push({min, max, level: -1, points: null, count: 0});
         }
     this.lines = new THREE.Group();
-    this.scene.add(this.lines);
+    this.cloud = new THREE.Group();
+    this.meshes = new THREE.Group();
+    this.scene.add(this.lines, this.cloud, this.meshes);
+    this.scene.add(new THREE.AmbientLight(0xffffff, 0.55));
+    const sun = new THREE.DirectionalLight(0xffffff, 0.9);
+    sun.position.set(0.4, -0.5, 1);
+    this.scene.add(sun);
     const target = new THREE.Vector3(0, 0, 0);
     this.controls.target.copy(target);
     // The scanner's position in the world frame, seen from above and behind it.
@@ -98,7 +159,107 @@ export class CloudView {
     this.camera.updateProjectionMatrix();
     this.controls.update();
     await this.refreshModel();
-    await this.refine();
+    if ($('cloud-mesh').checked) await this.showMesh();
+    else await this.refine();
+  }
+
+  // The spherical view of `scan` (spherical.js): the camera at the scanner, turning in place.
+  async loadSpherical(scan) {
+    this.reset();
+    this.scan = scan;
+    this.scanId = undefined;  // no points, no outlines of the scan view
+    const built = await buildSphericalScene(this.scene, scan, this.context.kind(),
+                                            this.context.run);
+    this.camera.position.set(0, 0, 0);
+    this.controls.target.set(0.01, 0, 0);  // looking along the scanner's x axis, level
+    this.controls.enableZoom = this.controls.enablePan = false;
+    this.camera.far = built.radius * 2;
+    this.camera.updateProjectionMatrix();
+    this.controls.update();
+    $('cloud-info').textContent = `spherical: scan ${scan.id} ${scan.name}, ` +
+      `${built.tiles} tiles of zoom ${built.zoom} on the sphere, ${built.lines} model lines`;
+    this.canvas.dataset.sphereTiles = built.tiles;
+    this.canvas.dataset.lines = built.lines;
+    this.canvas.dataset.settled = String(++this.generation);
+    this.draw();
+  }
+
+  // The world view: every scan's points in the world frame, coarse, one tint per scan.
+  async loadWorld() {
+    this.reset();
+    const listing = await this.context.run('scans', () => api.get('/api/scans'));
+    const scans = (listing?.scans || []).filter((s) => s.bbox_world && s.points > 0);
+    if (!scans.length) return;
+    const lo = [0, 1, 2].map((a) => Math.min(...scans.map((s) => s.bbox_world[a])));
+    const hi = [0, 1, 2].map((a) => Math.max(...scans.map((s) => s.bbox_world[a + 3])));
+    this.origin = lo.map((v, a) => (v + hi[a]) / 2);
+    this.diagonal = Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+    const total = scans.reduce((n, s) => n + s.points, 0);
+    this.scanId = scans[0].id;  // the model's outlines are the archive's, shown once
+    this.lines = new THREE.Group();
+    this.cloud = new THREE.Group();
+    this.scene.add(this.lines, this.cloud);
+    this.camera.position.set(0.45 * this.diagonal, -0.45 * this.diagonal, 0.4 * this.diagonal);
+    this.controls.target.set(0, 0, 0);
+    this.camera.far = this.diagonal * 4;
+    this.camera.updateProjectionMatrix();
+    this.controls.update();
+    await this.refreshModel();
+    const step = Math.max(1, Math.ceil(total / COARSE_POINTS));
+    const generation = this.generation;
+    for (const [i, s] of scans.entries()) {
+      if (generation !== this.generation) return;
+      const block = {min: s.bbox_world.slice(0, 3), max: s.bbox_world.slice(3), level: -1,
+                     points: null, count: 0, scan: s.id, tint: tintOf(i), step};
+      this.blocks.push(block);
+      await this.fetchBlock(block, 0);
+    }
+    $('cloud-info').textContent = `world: ${scans.length} scans, ` +
+      `${this.blocks.reduce((n, b) => n + b.count, 0).toLocaleString('en')} points (every ${step}th)`;
+    this.canvas.dataset.worldScans = scans.length;
+    this.canvas.dataset.settled = String(generation);
+  }
+
+  // The scan view's mesh on or off: its blocks round where the camera looks, the points hidden.
+  async showMesh() {
+    if (this.mode() !== 'scan' || !this.scan) return;
+    const on = $('cloud-mesh').checked;
+    this.cloud.visible = !on;
+    this.meshes.visible = on;
+    if (!on) { this.draw(); return this.refine(); }
+    const generation = ++this.generation;
+    const t = this.controls.target;
+    const target = [t.x + this.origin[0], t.y + this.origin[1], t.z + this.origin[2]];
+    const wanted = blocksAround(this.scan, target);
+    const have = new Map(this.meshBlocks.map((b) => [b.rect.join(','), b]));
+    const kept = [];
+    for (const rect of wanted) {
+      if (generation !== this.generation) return;
+      let block = have.get(rect.join(','));
+      if (!block) {
+        const fetched = await fetchMeshBlock(this.scan, rect, this.origin, this.context.run);
+        if (!fetched || generation !== this.generation) return;
+        block = {rect, ...fetched};
+        this.meshes.add(block.mesh);
+        this.meshBlocks.push(block);
+        this.draw();
+      }
+      kept.push(block);
+    }
+    for (const block of this.meshBlocks)
+      if (!kept.includes(block)) {  // out of reach of the camera now
+        this.meshes.remove(block.mesh);
+        block.mesh.geometry.dispose();
+        block.mesh.material.dispose();
+      }
+    this.meshBlocks = kept;
+    const triangles = kept.reduce((n, b) => n + b.triangles, 0);
+    $('cloud-info').textContent = `mesh: ${triangles.toLocaleString('en')} triangles in ` +
+      `${kept.length} blocks of ${2 * this.scan.tile_size}² cells round where the camera looks`;
+    this.canvas.dataset.meshTriangles = triangles;
+    this.canvas.dataset.meshBlocks = kept.length;
+    this.canvas.dataset.settled = String(generation);
+    this.draw();
   }
 
   local(p) { return [p[0] - this.origin[0], p[1] - this.origin[1], p[2] - this.origin[2]]; }
@@ -120,6 +281,8 @@ export class CloudView {
   // Fetches, nearest first, the blocks whose level is below the one they want; a newer refine
   // (the camera moved again) stops an older one between blocks.
   async refine() {
+    if (this.mode() !== 'scan' || !this.blocks.length) return;
+    if ($('cloud-mesh').checked) return this.showMesh();
     const generation = ++this.generation;
     const distance = (b) => {
       const c = this.camera.position;
@@ -140,9 +303,10 @@ export class CloudView {
   }
 
   async fetchBlock(block, level) {
-    const step = Math.max(1, Math.ceil(this.step0 / 4 ** level));
+    const step = block.step || Math.max(1, Math.ceil(this.step0 / 4 ** level));
     const box = [...block.min, ...block.max].map((v) => v.toFixed(4)).join(',');
-    const url = `/api/points?scan=${this.scanId}&box=${box}&step=${step}&limit=${BLOCK_LIMIT}`;
+    const url = `/api/points?scan=${block.scan ?? this.scanId}&box=${box}&step=${step}` +
+      `&limit=${BLOCK_LIMIT}`;
     const bytes = await this.context.run('points', () => api.bytes(url));
     if (!bytes) return;
     const answer = decodePoints(bytes);
@@ -153,8 +317,11 @@ export class CloudView {
       positions[3 * i] += shift[0];
       positions[3 * i + 1] += shift[1];
       positions[3 * i + 2] += shift[2];
-      const g = Math.sqrt(answer.intensity[i] / 255);  // the dark returns of far surfaces lift
-      colours[3 * i] = colours[3 * i + 1] = colours[3 * i + 2] = 0.15 + 0.85 * g;
+      const g = 0.15 + 0.85 * Math.sqrt(answer.intensity[i] / 255);  // far dark returns lift
+      const tint = block.tint || {r: 1, g: 1, b: 1};
+      colours[3 * i] = g * tint.r;
+      colours[3 * i + 1] = g * tint.g;
+      colours[3 * i + 2] = g * tint.b;
     }
     const geometry = new THREE.BufferGeometry();
     geometry.setAttribute('position', new THREE.BufferAttribute(positions, 3));
@@ -162,14 +329,14 @@ export class CloudView {
     const points = new THREE.Points(geometry, new THREE.PointsMaterial(
       {size: 2, sizeAttenuation: false, vertexColors: true}));
     if (block.points) {
-      this.scene.remove(block.points);
+      this.cloud.remove(block.points);
       block.points.geometry.dispose();
       block.points.material.dispose();
     }
     block.points = points;
     block.level = level;
     block.count = answer.count;
-    this.scene.add(points);
+    this.cloud.add(points);
     this.draw();
     const total = this.blocks.reduce((n, b) => n + b.count, 0);
     const levels = this.blocks.map((b) => b.level);

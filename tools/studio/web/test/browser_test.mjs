@@ -61,6 +61,7 @@ cli('simulate', '--scene', path.join(here, 'pipe_rack.json'), '--stations', '1',
     path.join(work, 's.ptx'), '-q');
 cli('ingest', archive, path.join(work, 's.ptx'), '-q');
 cli('normals', archive, '-q');
+cli('mesh', archive, '-q');
 fs.cpSync(archive, cliArchive, {recursive: true});
 fs.writeFileSync(path.join(work, 'token'), token + '\n');
 
@@ -248,6 +249,47 @@ try {
         /[12]/.test(cloud.levels) && Number(cloud.lines) > 3,
         'the 3D view streamed points, finer near the camera, and drew the model',
         JSON.stringify(cloud));
+
+  // ---- the mesh in the 3D view, and the spherical and world views (seed 000 Fig 3) ----
+  const viewsStarted = Date.now();
+  // The 3D view's dataset once view `view` has settled with a positive `count`.
+  const settledView = (view, count) => page.waitForFunction(([view, count]) => {
+    const d = document.getElementById('cloud-canvas').dataset;
+    return document.body.dataset.busy === '0' && Number(d.settled) > 0 && d.view === view &&
+           Number(d[count]) > 0;
+  }, [view, count], {timeout: 60000}).then(() => page.$eval('#cloud-canvas', (c) => ({...c.dataset})));
+  await page.check('#cloud-mesh');
+  const mesh = await settledView('scan', 'meshTriangles');
+  await shot('11b-mesh.png');
+  const blockAnswer = await page.evaluate(async () => {
+    const r = await fetch('/api/mesh?scan=0&rect=640,256,769,385');
+    const v = new DataView(await r.arrayBuffer());
+    return [v.getUint32(4, true), v.getUint32(8, true)];
+  });
+  const off = path.join(work, 'block.off');
+  cli('export-mesh', archive, '--scan', '0', '--rect', '640,256,769,385', '--frame', 'world', '-o',
+      off, '-q');
+  const [, offVertices, offFaces] = fs.readFileSync(off, 'utf8').match(/\n(\d+) (\d+) 0\n/);
+  check(Number(mesh.meshTriangles) > 1000 && Number(mesh.meshBlocks) >= 4 &&
+        same(blockAnswer, [Number(offVertices), Number(offFaces)]),
+        'the 3D view streamed the mesh by blocks, each asbuilt export-mesh --rect\'s',
+        JSON.stringify({mesh, blockAnswer, offVertices, offFaces}));
+  await page.uncheck('#cloud-mesh');
+  await page.selectOption('#cloud-mode', 'spherical');
+  const sphere = await settledView('spherical', 'sphereTiles');
+  await shot('11c-spherical.png');
+  check(Number(sphere.sphereTiles) > 0 && Number(sphere.lines) === Number(cloud.lines),
+        'the spherical view put the image on a sphere round the scanner, the model in it',
+        JSON.stringify(sphere));
+  await page.selectOption('#cloud-mode', 'world');
+  const world = await settledView('world', 'worldScans');
+  await shot('11d-world.png');
+  check(Number(world.worldScans) === 1 && Number(world.points) > 0 &&
+        Number(world.lines) === Number(cloud.lines),
+        'the world view drew every scan\'s points and the model in the world frame',
+        JSON.stringify(world));
+  await page.selectOption('#cloud-mode', 'scan');
+  console.log(`mesh, spherical and world views: ${Date.now() - viewsStarted} ms`);
   await page.click('#tabs button[data-panel=map]');
 
   // ---- the README's picture: the pipe rack being modelled ----
