@@ -4,7 +4,7 @@
 //   (QueryPointsInBox, the query API's `points` call) with a decimation step chosen by the
 //   block's distance from the camera, coarse everywhere first, finer for the blocks near the
 //   camera whenever it stops — or, with "mesh", its grid mesh streamed by blocks of tiles round
-//   where the camera looks (mesh3d.js);
+//   the cell the scanner sees in the direction the camera looks (mesh3d.js);
 // - spherical (Fig 3c): the scan's image on a sphere round the scanner, seen from it
 //   (spherical.js);
 // - world (Fig 3d): every scan's points in the world frame, one tint per scan.
@@ -108,7 +108,15 @@ export class CloudView {
     this.camera.updateProjectionMatrix();
   }
 
-  draw() { if (this.started) this.renderer.render(this.scene, this.camera); }
+  // Renders at the next frame, once however many changes asked for it (each block of a stream
+  // asks: rendering a few hundred thousand triangles on a CPU's WebGL is the slow part).
+  draw() {
+    if (!this.started || this.frame) return;
+    this.frame = requestAnimationFrame(() => {
+      this.frame = 0;
+      this.renderer.render(this.scene, this.camera);
+    });
+  }
 
   // Clears the scene and the state of the last view.
   reset() {
@@ -117,6 +125,8 @@ export class CloudView {
     this.blocks = [];
     this.meshBlocks = [];
     this.controls.enableZoom = this.controls.enablePan = true;
+    this.camera.fov = 50;
+    this.camera.updateProjectionMatrix();
     for (const key of ['settled', 'points', 'levels', 'lines', 'meshTriangles', 'meshBlocks',
                        'sphereTiles', 'worldScans'])
       delete this.canvas.dataset[key];
@@ -171,8 +181,9 @@ export class CloudView {
     const built = await buildSphericalScene(this.scene, scan, this.context.kind(),
                                             this.context.run);
     this.camera.position.set(0, 0, 0);
-    this.controls.target.set(0.01, 0, 0);  // looking along the scanner's x axis, level
+    this.controls.target.set(...built.look.map((v) => 0.01 * v));  // towards the model
     this.controls.enableZoom = this.controls.enablePan = false;
+    this.camera.fov = 75;
     this.camera.far = built.radius * 2;
     this.camera.updateProjectionMatrix();
     this.controls.update();
@@ -220,7 +231,8 @@ export class CloudView {
     this.canvas.dataset.settled = String(generation);
   }
 
-  // The scan view's mesh on or off: its blocks round where the camera looks, the points hidden.
+  // The scan view's mesh on or off: its blocks round the cell the scanner sees in the direction
+  // the camera looks, the points hidden.
   async showMesh() {
     if (this.mode() !== 'scan' || !this.scan) return;
     const on = $('cloud-mesh').checked;
@@ -228,34 +240,34 @@ export class CloudView {
     this.meshes.visible = on;
     if (!on) { this.draw(); return this.refine(); }
     const generation = ++this.generation;
-    const t = this.controls.target;
-    const target = [t.x + this.origin[0], t.y + this.origin[1], t.z + this.origin[2]];
-    const wanted = blocksAround(this.scan, target);
+    const t = this.controls.target, c = this.camera.position;
+    const wanted = blocksAround(this.scan, [t.x - c.x, t.y - c.y, t.z - c.z]);
     const have = new Map(this.meshBlocks.map((b) => [b.rect.join(','), b]));
-    const kept = [];
-    for (const rect of wanted) {
-      if (generation !== this.generation) return;
-      let block = have.get(rect.join(','));
-      if (!block) {
-        const fetched = await fetchMeshBlock(this.scan, rect, this.origin, this.context.run);
-        if (!fetched || generation !== this.generation) return;
-        block = {rect, ...fetched};
-        this.meshes.add(block.mesh);
-        this.meshBlocks.push(block);
-        this.draw();
-      }
-      kept.push(block);
+    // The missing blocks asked for at once (the studio answers a few calls in parallel), each
+    // added as it comes.
+    const kept = await Promise.all(wanted.map(async (rect) => {
+      const block = have.get(rect.join(','));
+      if (block) return block;
+      const fetched = await fetchMeshBlock(this.scan, rect, this.origin, this.context.run);
+      if (!fetched || generation !== this.generation) return null;
+      this.meshes.add(fetched.mesh);
+      this.draw();
+      return {rect, ...fetched};
+    }));
+    const drop = (block) => {
+      this.meshes.remove(block.mesh);
+      block.mesh.geometry.dispose();
+      block.mesh.material.dispose();
+    };
+    if (generation !== this.generation || kept.includes(null)) {  // a newer move took over
+      for (const block of kept) if (block && !this.meshBlocks.includes(block)) drop(block);
+      return;
     }
-    for (const block of this.meshBlocks)
-      if (!kept.includes(block)) {  // out of reach of the camera now
-        this.meshes.remove(block.mesh);
-        block.mesh.geometry.dispose();
-        block.mesh.material.dispose();
-      }
+    for (const block of this.meshBlocks) if (!kept.includes(block)) drop(block);  // out of reach
     this.meshBlocks = kept;
     const triangles = kept.reduce((n, b) => n + b.triangles, 0);
     $('cloud-info').textContent = `mesh: ${triangles.toLocaleString('en')} triangles in ` +
-      `${kept.length} blocks of ${2 * this.scan.tile_size}² cells round where the camera looks`;
+      `${kept.length} blocks of ${2 * this.scan.tile_size}² cells where the camera looks`;
     this.canvas.dataset.meshTriangles = triangles;
     this.canvas.dataset.meshBlocks = kept.length;
     this.canvas.dataset.settled = String(generation);

@@ -1,12 +1,11 @@
 // The scan's grid mesh (seed 000 §4.2) in the 3D view, streamed by blocks of the grid's tiles
 // from `GET /api/mesh` (engine/mesh's CollectMesh over a cell rectangle, the mesh `asbuilt
-// export-mesh --rect --frame world` writes): the blocks round the cell the camera looks at —
-// the direction from the scanner to the orbit's target — nearest first, so the mesh follows the
-// part of the scan being looked at rather than loading the whole scan (200 M triangles at 100 M
-// points). Blocks share their border cells, so no triangle is lost between two.
+// export-mesh --rect --frame world` writes): the blocks round the cell the scanner sees in the
+// direction the camera looks, nearest first, so the mesh follows the part of the scan being
+// looked at rather than loading the whole scan (200 M triangles at 100 M points). Blocks share
+// their border cells, so no triangle is lost between two.
 import * as THREE from 'three';
 import {api} from './api.js';
-import {toScanner} from './spherical.js';
 
 const BLOCK_TILES = 2;         // a block is BLOCK_TILES × BLOCK_TILES tiles of the grid
 const RADIUS = 1;              // blocks up to this many from the centre one: 3 × 3
@@ -39,11 +38,14 @@ function cellOf(scan, p) {
   return [column, (zenith - z0) / dz];
 }
 
-// The cell rectangles of the blocks round the world point `target`, nearest first; a wrapping
-// grid's blocks go round its seam.
-export function blocksAround(scan, target) {
+// The cell rectangles of the blocks round the cell in world direction `direction`, nearest first;
+// a wrapping grid's blocks go round its seam.
+export function blocksAround(scan, direction) {
   const size = BLOCK_TILES * scan.tile_size;
-  const [column, row] = cellOf(scan, toScanner(scan.pose, target));
+  const R = scan.pose;  // world ← scanner: the scanner's direction is Rᵀ d
+  const d = [0, 1, 2].map((j) => R[j] * direction[0] + R[4 + j] * direction[1] +
+                                 R[8 + j] * direction[2]);
+  const [column, row] = cellOf(scan, d);
   const across = Math.ceil(scan.columns / size), down = Math.ceil(scan.rows / size);
   const bc = Math.min(across - 1, Math.max(0, Math.floor(column / size)));
   const br = Math.min(down - 1, Math.max(0, Math.floor(row / size)));

@@ -73,7 +73,8 @@ async function tileCanvas(scan, kind, zoom, run) {
 }
 
 // Builds the view into `scene` (cleared before): the textured sphere and the model's lines in the
-// scanner frame. Returns what the caller's camera needs: the sphere's radius, the tiles drawn.
+// scanner frame. Returns what the caller's camera needs: the sphere's radius, the direction of the
+// model's middle (the scanner's x axis without a model), and the tiles and lines drawn.
 export async function buildSphericalScene(scene, scan, kind, run) {
   const zoom = Math.min(3, scan.pyramid.max_zoom);
   const {canvas, drawn} = await tileCanvas(scan, kind, zoom, run);
@@ -83,16 +84,21 @@ export async function buildSphericalScene(scene, scan, kind, run) {
   const [bx0, by0, bz0, bx1, by1, bz1] = scan.bbox_world || [-10, -10, -10, 10, 10, 10];
   const radius = 2 * Math.hypot(bx1 - bx0, by1 - by0, bz1 - bz0);
   scene.add(new THREE.Mesh(sphereGeometry(radius), new THREE.MeshBasicMaterial(
-    {map: texture, side: THREE.BackSide, transparent: true})));
+    {map: texture, side: THREE.DoubleSide, transparent: true})));
   const answer = await run('model lines', () => api.get('/api/model/lines'));
   const material = new THREE.LineBasicMaterial({color: 0xff2828});
   let lines = 0;
+  const look = [0, 0, 0];  // the model's middle, to look at first
   for (const line of answer?.polylines || []) {
-    const positions = new Float32Array(line.flatMap((p) => toScanner(scan.pose, p)));
+    const points = line.map((p) => toScanner(scan.pose, p));
+    for (const p of points) for (let a = 0; a < 3; ++a) look[a] += p[a] / points.length;
+    const positions = new Float32Array(points.flat());
     const geometry = new THREE.BufferGeometry();
     geometry.setAttribute('position', new THREE.BufferAttribute(positions, 3));
     scene.add(new THREE.Line(geometry, material));
     ++lines;
   }
-  return {radius, tiles: drawn, zoom, lines};
+  const length = Math.hypot(...look);
+  return {radius, tiles: drawn, zoom, lines,
+          look: length > 0 ? look.map((v) => v / length) : [1, 0, 0]};
 }

@@ -260,6 +260,7 @@ try {
   }, [view, count], {timeout: 60000}).then(() => page.$eval('#cloud-canvas', (c) => ({...c.dataset})));
   await page.check('#cloud-mesh');
   const mesh = await settledView('scan', 'meshTriangles');
+  const lap = [Date.now() - viewsStarted];
   await shot('11b-mesh.png');
   const blockAnswer = await page.evaluate(async () => {
     const r = await fetch('/api/mesh?scan=0&rect=640,256,769,385');
@@ -274,22 +275,23 @@ try {
         same(blockAnswer, [Number(offVertices), Number(offFaces)]),
         'the 3D view streamed the mesh by blocks, each asbuilt export-mesh --rect\'s',
         JSON.stringify({mesh, blockAnswer, offVertices, offFaces}));
-  await page.uncheck('#cloud-mesh');
   await page.selectOption('#cloud-mode', 'spherical');
   const sphere = await settledView('spherical', 'sphereTiles');
+  lap.push(Date.now() - viewsStarted);
   await shot('11c-spherical.png');
   check(Number(sphere.sphereTiles) > 0 && Number(sphere.lines) === Number(cloud.lines),
         'the spherical view put the image on a sphere round the scanner, the model in it',
         JSON.stringify(sphere));
   await page.selectOption('#cloud-mode', 'world');
   const world = await settledView('world', 'worldScans');
+  lap.push(Date.now() - viewsStarted);
   await shot('11d-world.png');
   check(Number(world.worldScans) === 1 && Number(world.points) > 0 &&
         Number(world.lines) === Number(cloud.lines),
         'the world view drew every scan\'s points and the model in the world frame',
         JSON.stringify(world));
-  await page.selectOption('#cloud-mode', 'scan');
-  console.log(`mesh, spherical and world views: ${Date.now() - viewsStarted} ms`);
+  console.log(`mesh, spherical and world views: ${Date.now() - viewsStarted} ms ` +
+              `(mesh shown, checked, spherical shown, world shown at ${lap.join(', ')} ms)`);
   await page.click('#tabs button[data-panel=map]');
 
   // ---- the README's picture: the pipe rack being modelled ----
