@@ -7,6 +7,7 @@
 #include <cstdlib>
 
 #include "engine/ingest/ingest.hpp"
+#include "storage/archive_meta.hpp"
 #include "storage/blob_codec.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/overview_write.hpp"
@@ -182,14 +183,18 @@ void AddIngestCommand(CLI::App& app, Invocation& invocation) {
         if (!report.ok()) return report.status();
         if (!invocation.common.quiet) PrintReport(*report, stdout);
         if (!options->overview) return Status::Ok();
-        // The first screen of the studio from a few reads (stored_overview.hpp).
-        std::vector<std::uint32_t> written;
-        for (const IngestedFile& file : report->files)
-          if (!file.skipped)
-            for (const ScanInfo& scan : file.scans)
-              written.push_back(scan.id);
-        return WriteScanOverviews(options->archive, written, {ImageKind::kReflectance},
-                                  ingest.threads, ingest.memory_bytes, invocation.common.quiet);
+        // The first screen of the studio from a few reads (stored_overview.hpp): every scan
+        // without a current one — those just written, and those of a run killed before this.
+        std::vector<std::uint32_t> scans;
+        {
+          ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(options->archive, {.read_only = true}));
+          ASBUILT_ASSIGN_OR_RETURN(const auto all, ReadScans(*store));
+          for (const ScanInfo& scan : all)
+            scans.push_back(scan.id);
+        }
+        return WriteScanOverviews(options->archive, scans, {ImageKind::kReflectance},
+                                  ingest.threads, ingest.memory_bytes, invocation.common.quiet,
+                                  /*missing_only=*/true);
       });
   command->add_option("archive", options->archive, "Archive directory (created when missing)")
       ->required();

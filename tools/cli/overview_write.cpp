@@ -10,11 +10,12 @@ namespace asbuilt::cli {
 
 Status WriteScanOverviews(const std::string& archive, const std::vector<std::uint32_t>& scans,
                           const std::vector<ImageKind>& kinds, unsigned threads,
-                          std::uint64_t memory_bytes, bool quiet) {
+                          std::uint64_t memory_bytes, bool quiet, bool missing_only) {
   if (scans.empty() || kinds.empty()) return Status::Ok();
   ASBUILT_ASSIGN_OR_RETURN(const ArchiveLock lock, ArchiveLock::Acquire(archive, "overview"));
   ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(archive, StoreOptions{}));
   ASBUILT_ASSIGN_OR_RETURN(const auto all, ReadScans(*store));
+  // (ReadScans(store) closes its snapshot: the writes below may grow the map.)
   OverviewOptions options;
   options.threads = threads;
   options.memory_bytes = memory_bytes;
@@ -24,6 +25,10 @@ Status WriteScanOverviews(const std::string& archive, const std::vector<std::uin
       if (s.id == id) scan = &s;
     if (scan == nullptr) return Status::NotFound("scan " + std::to_string(id) + " is gone");
     for (const ImageKind kind : kinds) {
+      if (missing_only) {
+        ASBUILT_ASSIGN_OR_RETURN(const auto current, StoredOverviewShading(*store, *scan, kind));
+        if (current) continue;
+      }
       auto written = WriteStoredOverview(*store, *scan, kind, options);
       if (!written.ok() && written.status().code() == StatusCode::kUnsupported) {
         // A camera's picture or a scan without angles: no web map, so no overview.
