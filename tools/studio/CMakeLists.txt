@@ -21,9 +21,10 @@ if(EXISTS ${STUDIO_ESBUILD})
     COMMAND ${CMAKE_COMMAND} -E make_directory ${ASBUILT_STUDIO_WEB_DIR}
     COMMAND ${CMAKE_COMMAND} -E rm -rf ${ASBUILT_STUDIO_WEB_DIR}/chunks
     # Split: the 3D view (three.js, most of the bundle) is a chunk the page loads when the view
-    # is first opened, so the first image waits for the map's code only.
+    # is first opened, so the first image waits for the map's code only; es2022 keeps class fields
+    # (no helper shared by both, which would be a chunk the page fetches before it starts).
     COMMAND ${STUDIO_ESBUILD} ${STUDIO_WEB_SOURCE}/src/main.js --bundle --minify --sourcemap
-            --format=esm --target=es2020 --log-level=warning --splitting
+            --format=esm --target=es2022 --log-level=warning --splitting
             --outdir=${ASBUILT_STUDIO_WEB_DIR} --entry-names=studio
             --chunk-names=chunks/[name]-[hash]
     COMMAND ${CMAKE_COMMAND} -E copy ${STUDIO_WEB_SOURCE}/index.html

@@ -12,7 +12,6 @@
 // projects) among them.
 import * as THREE from 'three';
 import {OrbitControls} from 'three/examples/jsm/controls/OrbitControls.js';
-import {api} from './api.js';
 import {blocksAround, fetchMeshBlock} from './mesh3d.js';
 import {buildSphericalScene} from './spherical.js';
 
@@ -40,7 +39,10 @@ const tintOf = (i) => new THREE.Color().setHSL((0.13 + 0.618034 * i) % 1, 0.7, 0
 
 export class CloudView {
   constructor(context) {
-    this.context = context;  // {scan(), kind(), run(label, work)}
+    // {scan(), kind(), run(label, work), api}: the page's api.js handed over rather than imported,
+    // so the page's bundle shares no chunk with this one (one request less before the first image).
+    this.context = context;
+    this.api = context.api;
     this.canvas = $('cloud-canvas');
     this.started = false;
     this.generation = 0;
@@ -179,7 +181,7 @@ export class CloudView {
     this.scan = scan;
     this.scanId = undefined;  // no points, no outlines of the scan view
     const built = await buildSphericalScene(this.scene, scan, this.context.kind(),
-                                            this.context.run);
+                                            this.context.run, this.api);
     this.camera.position.set(0, 0, 0);
     this.controls.target.set(...built.look.map((v) => 0.01 * v));  // towards the model
     this.controls.enableZoom = this.controls.enablePan = false;
@@ -198,7 +200,7 @@ export class CloudView {
   // The world view: every scan's points in the world frame, coarse, one tint per scan.
   async loadWorld() {
     this.reset();
-    const listing = await this.context.run('scans', () => api.get('/api/scans'));
+    const listing = await this.context.run('scans', () => this.api.get('/api/scans'));
     const scans = (listing?.scans || []).filter((s) => s.bbox_world && s.points > 0);
     if (!scans.length) return;
     const lo = [0, 1, 2].map((a) => Math.min(...scans.map((s) => s.bbox_world[a])));
@@ -248,7 +250,7 @@ export class CloudView {
     const kept = await Promise.all(wanted.map(async (rect) => {
       const block = have.get(rect.join(','));
       if (block) return block;
-      const fetched = await fetchMeshBlock(this.scan, rect, this.origin, this.context.run);
+      const fetched = await fetchMeshBlock(this.scan, rect, this.origin, this.context.run, this.api);
       if (!fetched || generation !== this.generation) return null;
       this.meshes.add(fetched.mesh);
       this.draw();
@@ -319,7 +321,7 @@ export class CloudView {
     const box = [...block.min, ...block.max].map((v) => v.toFixed(4)).join(',');
     const url = `/api/points?scan=${block.scan ?? this.scanId}&box=${box}&step=${step}` +
       `&limit=${BLOCK_LIMIT}`;
-    const bytes = await this.context.run('points', () => api.bytes(url));
+    const bytes = await this.context.run('points', () => this.api.bytes(url));
     if (!bytes) return;
     const answer = decodePoints(bytes);
     const shift = this.local(answer.origin);
@@ -361,7 +363,7 @@ export class CloudView {
   // The model's outlines in the world frame, redrawn after each edit.
   async refreshModel() {
     if (!this.started || this.scanId === undefined) return;
-    const answer = await this.context.run('model lines', () => api.get('/api/model/lines'));
+    const answer = await this.context.run('model lines', () => this.api.get('/api/model/lines'));
     if (!answer) return;
     this.lines.clear();
     const material = new THREE.LineBasicMaterial({color: 0xff2828});

@@ -150,7 +150,7 @@ async function fitBox(extent) {
 
 // ---- the views ----
 
-const context = {scan: () => state.scan, kind: () => state.kind, run};
+const context = {scan: () => state.scan, kind: () => state.kind, run, api};
 let perspective = null, cloud = null;
 
 function showPanel(name, render = true) {
@@ -262,12 +262,14 @@ async function chooseScan(id) {
 async function start() {
   const fragment = new URLSearchParams(location.hash.slice(1));
   if (fragment.get('token')) setToken(fragment.get('token'));
+  // Both asked at once: the first image waits for the scan list, not for two round trips.
+  const scansAsked = run('scans', () => api.get('/api/scans'));
   const server = await run('server', () => api.get('/api/server'));
   if (!server) return;
   $('archive').textContent = server.archive;
   $('access').textContent = server.writable ? (hasToken() ? 'writable' : 'writable (no token)')
                                             : 'read-only';
-  const listing = await run('scans', () => api.get('/api/scans'));
+  const listing = await scansAsked;
   if (!listing) return;
   state.scans = listing.scans;
   $('scan').replaceChildren(...state.scans.map((s) => new Option(`${s.id} ${s.name}`, s.id)));

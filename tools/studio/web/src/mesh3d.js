@@ -5,7 +5,6 @@
 // looked at rather than loading the whole scan (200 M triangles at 100 M points). Blocks share
 // their border cells, so no triangle is lost between two.
 import * as THREE from 'three';
-import {api} from './api.js';
 
 const BLOCK_TILES = 2;         // a block is BLOCK_TILES × BLOCK_TILES tiles of the grid
 const RADIUS = 1;              // blocks up to this many from the centre one: 3 × 3
@@ -67,8 +66,9 @@ export function blocksAround(scan, direction) {
 }
 
 // Fetches one block and returns it as a three.js mesh in the scene's frame (world − origin), shaded
-// by the light and coloured by the points' intensity, with its triangle count.
-export async function fetchMeshBlock(scan, rect, origin, run) {
+// by the light and coloured by the points' intensity, with its triangle count (`api`: the page's
+// api.js).
+export async function fetchMeshBlock(scan, rect, origin, run, api) {
   const url = `/api/mesh?scan=${scan.id}&rect=${rect.join(',')}&max_triangles=${BLOCK_TRIANGLES}`;
   const bytes = await run('mesh', () => api.bytes(url));
   if (!bytes) return null;

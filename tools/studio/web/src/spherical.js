@@ -6,7 +6,6 @@
 // Mercator of the latitude), so the tiles need no reprojection. Latitudes past the web map's
 // ±85.05° stay empty, as in the image.
 import * as THREE from 'three';
-import {api} from './api.js';
 
 const MAX_LATITUDE = Math.atan(Math.sinh(Math.PI));  // 85.0511°
 const SEGMENTS = [128, 64];                          // along azimuth and zenith
@@ -73,9 +72,9 @@ async function tileCanvas(scan, kind, zoom, run) {
 }
 
 // Builds the view into `scene` (cleared before): the textured sphere and the model's lines in the
-// scanner frame. Returns what the caller's camera needs: the sphere's radius, the direction of the
+// scanner frame (`api`: the page's api.js). Returns what the caller's camera needs: the sphere's radius, the direction of the
 // model's middle (the scanner's x axis without a model), and the tiles and lines drawn.
-export async function buildSphericalScene(scene, scan, kind, run) {
+export async function buildSphericalScene(scene, scan, kind, run, api) {
   const zoom = Math.min(3, scan.pyramid.max_zoom);
   const {canvas, drawn} = await tileCanvas(scan, kind, zoom, run);
   const texture = new THREE.CanvasTexture(canvas);
