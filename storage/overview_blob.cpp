@@ -76,6 +76,31 @@ Result<std::optional<std::vector<std::uint8_t>>> ReadOverviewTile(
                        std::to_string(zoom) + "/" + std::to_string(x) + "/" + std::to_string(y));
 }
 
+Result<std::vector<std::string>> CheckOverviewRecords(const ReadSnapshot& snapshot) {
+  std::vector<std::string> problems;
+  std::vector<std::uint8_t> raw;
+  const std::string prefix(kOverviewPrefix);
+  ASBUILT_RETURN_IF_ERROR(snapshot.ForEach(Db::kMeta, Bytes(prefix), [&](auto key, auto value) {
+    if (DecodeBlob(value, raw, kOverviewMaxRawBytes).ok()) return Status::Ok();
+    const auto be = [&](std::size_t at, int bytes) {
+      std::uint64_t v = 0;
+      for (int k = 0; k < bytes && at + k < key.size(); ++k)
+        v = v << 8 | key[at + k];
+      return v;
+    };
+    const std::size_t at = prefix.size();
+    std::string what =
+        "overview of scan " + std::to_string(be(at, 4)) + " kind " + std::to_string(be(at + 4, 1));
+    what += key.size() == at + 5
+                ? std::string("'s head")
+                : " tile " + std::to_string(be(at + 5, 1)) + "/" + std::to_string(be(at + 6, 4)) +
+                      "/" + std::to_string(be(at + 10, 4));
+    problems.push_back(what + " does not decode (rewrite it: asbuilt tiles --overview)");
+    return Status::Ok();
+  }));
+  return problems;
+}
+
 Status DeleteOverview(TileStore& store, std::uint32_t scan, std::uint8_t kind) {
   return store.DeletePrefix(Db::kMeta, Bytes(OverviewKindPrefix(scan, kind))).status();
 }

@@ -46,6 +46,10 @@ Result<std::optional<std::vector<std::uint8_t>>> ReadOverviewTile(const ReadSnap
                                                                   std::uint8_t zoom,
                                                                   std::uint32_t x, std::uint32_t y);
 
+// Every stored overview value decoded (magic, version, size, checksum): one line per value that
+// does not, naming the scan, the kind and the tile (what `verify` runs over them).
+Result<std::vector<std::string>> CheckOverviewRecords(const ReadSnapshot& snapshot);
+
 // Deletes the overview of one kind (head first: it sorts first), or every overview of `scan`.
 // REQUIRES: no snapshot of this thread is open.
 Status DeleteOverview(TileStore& store, std::uint32_t scan, std::uint8_t kind);

@@ -9,6 +9,7 @@
 #include "storage/layer_tile.hpp"
 #include "storage/mesh_tile.hpp"
 #include "storage/model_store.hpp"
+#include "storage/overview_blob.hpp"
 #include "storage/point_tile.hpp"
 #include "storage/pose_history.hpp"
 
@@ -61,6 +62,11 @@ Result<VerifyReport> VerifyArchive(const TileStore& store, ProgressReporter* pro
                            CheckPoseRecords(snapshot));
   report.meta_problems.insert(report.meta_problems.end(), pose_problems.begin(),
                               pose_problems.end());
+  // And the scans' stored overviews (storage/overview_blob.hpp).
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<std::string> overview_problems,
+                           CheckOverviewRecords(snapshot));
+  report.meta_problems.insert(report.meta_problems.end(), overview_problems.begin(),
+                              overview_problems.end());
 
   std::vector<std::uint8_t> scratch;
   ASBUILT_RETURN_IF_ERROR(snapshot.ForEach(Db::kTiles, {}, [&](auto key_bytes, auto value) {

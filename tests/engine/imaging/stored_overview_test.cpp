@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "engine/archive/archive_verify.hpp"
 #include "engine/imaging/image_pyramid.hpp"
 #include "engine/imaging/pyramid_tile.hpp"
 #include "engine/tiles/layer_writer.hpp"
@@ -108,6 +109,24 @@ TEST(StoredOverview, TilesAreTheOnDemandTilesReadInsteadOfRenderedWhileTheScanIs
   const auto read = Rendered(store, a.scan, *shading, t, true);
   ASSERT_TRUE(read.ok() && read->has_value());
   EXPECT_EQ(**read, marker);
+  // Checksummed as every stored value: verify names a value that does not decode.
+  {
+    const auto clean = VerifyArchive(store);
+    ASSERT_TRUE(clean.ok());
+    EXPECT_TRUE(clean->ok());
+    WriteBatch bad;
+    bad.Put(Db::kMeta, OverviewTileKey(a.scan.id, 0, 1, 1, 0), std::vector<std::uint8_t>(30, 7));
+    ASSERT_TRUE(store.Apply(bad).ok());
+    const auto damaged = VerifyArchive(store);
+    ASSERT_TRUE(damaged.ok());
+    ASSERT_EQ(damaged->meta_problems.size(), 1u);
+    EXPECT_NE(damaged->meta_problems[0].find("overview of scan " + std::to_string(a.scan.id) +
+                                             " kind 0 tile 1/1/0"),
+              std::string::npos)
+        << damaged->meta_problems[0];
+    EXPECT_EQ(StoredOverviewTile(store, a.scan, *shading, 1, 1, 0).status().code(),
+              StatusCode::kCorruption);
+  }
   // Rendered where the overview does not answer: another shading, bilinear sampling, a zoom it
   // does not hold, a scan whose points changed (a re-ingest changes its statistics).
   Shading other = *shading;
