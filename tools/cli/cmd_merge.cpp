@@ -3,7 +3,9 @@
 #include <cstdio>
 
 #include "engine/archive/archive_merge.hpp"
+#include "storage/archive_meta.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/overview_write.hpp"
 
 namespace asbuilt::cli {
 
@@ -12,7 +14,8 @@ void AddMergeCommand(CLI::App& app, Invocation& invocation) {
   CLI::App* command = AddCommand(
       app, invocation, "merge",
       "Fold the shards a --cluster job wrote into the archive's one store (each shard verified "
-      "first; the result is tile for tile the single-process run's), then remove them",
+      "first; the result is tile for tile the single-process run's, its scans' overviews "
+      "stored as ingest stores them), then remove them",
       [archive, &invocation]() -> Status {
         ASBUILT_ASSIGN_OR_RETURN(const MergeReport report, MergeShards(*archive));
         if (!invocation.common.quiet)
@@ -23,7 +26,19 @@ void AddMergeCommand(CLI::App& app, Invocation& invocation) {
               static_cast<unsigned long long>(report.tiles),
               static_cast<unsigned long long>(report.meta_records),
               static_cast<unsigned long long>(report.ledger_records));
-        return Status::Ok();
+        // The shards' workers store no overviews: the tiles are in one store now, so the scans'
+        // reflectance overviews go in as a single-process ingest would have put them.
+        std::vector<std::uint32_t> scans;
+        {
+          ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(*archive, {.read_only = true}));
+          ASBUILT_ASSIGN_OR_RETURN(const auto all, ReadScans(*store));
+          for (const ScanInfo& scan : all)
+            scans.push_back(scan.id);
+        }
+        return WriteScanOverviews(*archive, scans, {ImageKind::kReflectance},
+                                  invocation.common.EffectiveThreads(),
+                                  invocation.common.memory_bytes, invocation.common.quiet,
+                                  /*missing_only=*/true);
       });
   command->add_option("archive", *archive, "Archive directory")->required();
 }
