@@ -8,6 +8,7 @@
 #include "engine/imaging/image_pyramid.hpp"
 #include "engine/imaging/image_render.hpp"
 #include "engine/imaging/png_writer.hpp"
+#include "engine/imaging/stored_overview.hpp"
 #include "index/projection.hpp"
 
 namespace asbuilt {
@@ -50,6 +51,12 @@ Result<std::optional<std::vector<std::uint8_t>>> RenderPyramidTile(
   if (shading.kind == ImageKind::kColour && !scan.has_colour)
     return Status::Unsupported("scan " + std::to_string(scan.id) + " " + scan.name +
                                " has no colour");
+  if (request.stored_overview && request.sampling == Sampling::kNearest) {
+    ASBUILT_ASSIGN_OR_RETURN(
+        auto stored, StoredOverviewTile(store, scan, shading, request.zoom, request.x, request.y));
+    if (stored && stored->empty()) return std::optional<std::vector<std::uint8_t>>();
+    if (stored) return std::optional<std::vector<std::uint8_t>>(std::move(*stored));
+  }
   std::vector<double> columns(kTile), rows(kTile);
   PyramidCells(lattice, request.zoom, std::uint64_t{request.x} * kTile, columns,
                std::uint64_t{request.y} * kTile, rows);
@@ -65,16 +72,24 @@ Result<std::optional<std::vector<std::uint8_t>>> RenderPyramidTile(
   ASBUILT_ASSIGN_OR_RETURN(auto window, CellWindow::Open(store, scan, window_options));
   const std::size_t pixel = static_cast<std::size_t>(PixelBytes(shading.kind)) + 1;
   std::vector<std::uint8_t> pixels(std::size_t{kTile} * kTile * pixel);
-  bool any = false;
   ASBUILT_RETURN_IF_ERROR(RenderSeparable(
       *window, 0, shading, request.sampling, SeparableImage{columns, rows, true}, request.threads,
       [&](std::uint32_t y, std::span<const std::uint8_t> row) {
         std::copy(row.begin(), row.end(), pixels.begin() + std::size_t{y} * kTile * pixel);
-        for (std::size_t i = pixel - 1; i < row.size() && !any; i += pixel)
-          any = row[i] != 0;
         return Status::Ok();
       },
       nullptr));
+  return EncodePyramidTile(pixels, static_cast<int>(pixel));
+}
+
+Result<std::optional<std::vector<std::uint8_t>>> EncodePyramidTile(
+    std::span<const std::uint8_t> pixels, int pixel_bytes) {
+  const std::size_t pixel = static_cast<std::size_t>(pixel_bytes);
+  if (pixels.size() != std::size_t{kTile} * kTile * pixel)
+    return Status::InvalidArgument("a tile is 256 x 256 pixels");
+  bool any = false;
+  for (std::size_t i = pixel - 1; i < pixels.size() && !any; i += pixel)
+    any = pixels[i] != 0;
   if (!any) return std::optional<std::vector<std::uint8_t>>();
   // The pyramid's own writer and compression (image_pyramid.cpp), into an anonymous file.
   std::FILE* file = std::tmpfile();

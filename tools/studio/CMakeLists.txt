@@ -1,12 +1,13 @@
 # asbuilt_studio: the browser modeller's HTTP server (README.md here). cpp-httplib (Debian
 # libcpp-httplib-dev, a library with its header) stays inside studio_server.cpp.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
-add_library(asbuilt_studio STATIC studio_api.cpp studio_edit_routes.cpp studio_image_routes.cpp studio_job_routes.cpp
-                               studio_jobs.cpp studio_model_routes.cpp studio_request.cpp
-                               studio_state.cpp studio_server.cpp)
+add_library(asbuilt_studio STATIC studio_api.cpp studio_edit_routes.cpp studio_image_routes.cpp
+                               studio_job_routes.cpp studio_jobs.cpp studio_mesh.cpp
+                               studio_model_routes.cpp studio_request.cpp studio_state.cpp
+                               studio_server.cpp)
 target_link_libraries(asbuilt_studio
   PUBLIC asbuilt_server
-  PRIVATE asbuilt_cli_calls asbuilt_job_table PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+  PRIVATE asbuilt_cli_calls asbuilt_job_table asbuilt_mesh PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
           Threads::Threads asbuilt_warnings)
 
 # The page: tools/studio/web's sources bundled by esbuild (from `npm ci` there, which tools/setup
@@ -23,9 +24,10 @@ if(EXISTS ${STUDIO_ESBUILD})
     COMMAND ${CMAKE_COMMAND} -E make_directory ${ASBUILT_STUDIO_WEB_DIR}
     COMMAND ${CMAKE_COMMAND} -E rm -rf ${ASBUILT_STUDIO_WEB_DIR}/chunks
     # Split: the 3D view (three.js, most of the bundle) is a chunk the page loads when the view
-    # is first opened, so the first image waits for the map's code only.
+    # is first opened, so the first image waits for the map's code only; es2022 keeps class fields
+    # (no helper shared by both, which would be a chunk the page fetches before it starts).
     COMMAND ${STUDIO_ESBUILD} ${STUDIO_WEB_SOURCE}/src/main.js --bundle --minify --sourcemap
-            --format=esm --target=es2020 --log-level=warning --splitting
+            --format=esm --target=es2022 --log-level=warning --splitting
             --outdir=${ASBUILT_STUDIO_WEB_DIR} --entry-names=studio
             --chunk-names=chunks/[name]-[hash]
     COMMAND ${CMAKE_COMMAND} -E copy ${STUDIO_WEB_SOURCE}/index.html

@@ -8,6 +8,7 @@
 #include "tools/studio/studio_edit_routes.hpp"
 #include "tools/studio/studio_image_routes.hpp"
 #include "tools/studio/studio_job_routes.hpp"
+#include "tools/studio/studio_mesh.hpp"
 #include "tools/studio/studio_model_routes.hpp"
 #include "tools/studio/studio_request.hpp"
 #include "tools/studio/studio_state.hpp"
@@ -32,6 +33,12 @@ const std::vector<RouteEntry>& Routes() {
       {"GET", "/api/view", View},
       {"GET", "/api/pick", PickPoint},
       {"GET", "/api/points", Points},
+      {"GET", "/api/mesh",
+       [](State& s, const ApiRequest& r) {
+         bool too_large = false;
+         auto answer = MeshCall(s.store, s.options, r, too_large);
+         return answer.ok() ? *answer : Error(answer.status(), too_large);
+       }},
       {"GET", "/api/fit", Fit},
       {"GET", "/api/model", Model},
       {"GET", "/api/model/history", History},
