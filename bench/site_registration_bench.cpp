@@ -8,7 +8,9 @@
 // graph) and its pose edit applied. One JSON line: wall seconds of the pairs and of the graph
 // solve, seconds per pair, pairs linked and not (with their reasons), links rejected, the site's
 // flags, the worst loop error pairwise and adjusted, and the worst rotation (degrees) and
-// translation (metres) error of a scan against the simulator's truth, with each scan's.
+// translation (metres) error of a scan against the simulator's truth, with each scan's; each
+// pair's error against the truth, and how many unflagged pairs lie beyond the target (none may)
+// and flagged ones within it.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -149,14 +151,24 @@ int main(int argc, char** argv) {
     worst_m = std::max(worst_m, m);
     scans.push_back({{"scan", s.id}, {"rotation_error_deg", deg}, {"translation_error_m", m}});
   }
-  std::size_t linked = 0;
+  // Each pair against the truth: an unflagged pair beyond the target is a wrong result that
+  // passed (what must never happen), a flagged one within it a doubt that cost a link.
+  std::size_t linked = 0, unflagged_wrong = 0, flagged_right = 0;
   for (const auto& [key, outcome] : result->outcomes) {
     const auto flags = FlagsOf(outcome.registration);
     linked += flags.empty();
+    const RigidTransform pair_truth = Compose(Inverse(truth[key.first]), truth[key.second]);
+    const double deg = RotationErrorDegrees(outcome.registration.target_from_source, pair_truth);
+    const double m = TranslationError(outcome.registration.target_from_source, pair_truth);
+    const bool within = deg < 0.02 && m < 0.002;
+    unflagged_wrong += flags.empty() && !within;
+    flagged_right += !flags.empty() && within;
     pairs.push_back({{"target", key.first},
                      {"source", key.second},
                      {"seconds", outcome.seconds},
                      {"method", outcome.registration.method},
+                     {"rotation_error_deg", deg},
+                     {"translation_error_m", m},
                      {"flags", flags}});
   }
   std::size_t rejected = 0;
@@ -176,6 +188,8 @@ int main(int argc, char** argv) {
       {"seconds_per_pair",
        result->outcomes.empty() ? 0.0 : result->pair_seconds / double(result->outcomes.size())},
       {"pairs_unflagged", linked},
+      {"pairs_unflagged_beyond_target", unflagged_wrong},
+      {"pairs_flagged_within_target", flagged_right},
       {"links_rejected", rejected},
       {"site_flags", result->flags},
       {"worst_loop_deg_pairwise", result->worst_loop_deg_pairwise},

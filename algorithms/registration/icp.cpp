@@ -191,11 +191,17 @@ void Summarise(const NormalEquations& e, std::size_t matched, std::size_t sample
                100 * out.overlap, 100 * options.low_overlap));
   const Eigen::SelfAdjointEigenSolver<Mat6> solver(e.scaled);
   const double ratio = solver.eigenvalues()(0) / std::max(solver.eigenvalues()(5), 1e-300);
+  // The noise's share of the error along it, σ/√λ in the scaled (metre) parameters: said, not
+  // judged by (IcpOptions: the systematic pull of the other surfaces dominates).
+  const double noise_mm = 1e3 * sigma / std::sqrt(std::max(solver.eigenvalues()(0), 1e-300));
   if (ratio < options.degenerate_ratio)
     out.warnings.push_back(Format("degenerate: the geometry hardly constrains one direction (its "
                                   "eigenvalue is %.1e of the largest, below %.0e): ",
                                   ratio, options.degenerate_ratio) +
-                           WeakDirection(e) + " is not determined");
+                           WeakDirection(e) + " is not determined" +
+                           Format(" (noise alone: %.2g mm along it; the other surfaces' pull, up "
+                                  "to 4e-6 m over the ratio on the simulated monument: %.2g mm)",
+                                  noise_mm, 4e-3 / std::max(ratio, 1e-12)));
 }
 
 // One stage at one correspondence distance: steps until one is below the convergence sizes, the
@@ -207,8 +213,13 @@ struct Stage {
 };
 
 Stage RunStage(const ScanCloud& source, const ScanCloud& target, const PointKdTree& tree,
-               double distance, double min_cos, const IcpOptions& options, RigidTransform& pose) {
+               double distance, bool last_stage, double min_cos, const IcpOptions& options,
+               RigidTransform& pose) {
   Stage stage;
+  // Before the last stage, the scale reaches the stage's distance (IcpOptions).
+  const double scale_floor =
+      last_stage ? options.min_scale
+                 : std::max(options.min_scale, options.scale_floor_per_distance * distance);
   for (int k = 0; k < options.max_iterations; ++k) {
     const std::vector<Match> matches =
         FindMatches(source, target, tree, pose, distance, options.max_point_gap, min_cos);
@@ -217,7 +228,7 @@ Stage RunStage(const ScanCloud& source, const ScanCloud& target, const PointKdTr
       break;
     }
     const NormalEquations e =
-        Accumulate(matches, options.estimator, RobustScale(matches, options.min_scale));
+        Accumulate(matches, options.estimator, RobustScale(matches, scale_floor));
     if (e.kept < options.min_correspondences) break;
     stage.last_step = SolveStep(e, options.degenerate_ratio);
     pose = ApplyStep(pose, stage.last_step);
@@ -250,7 +261,7 @@ PairRegistration RegisterPointToPlane(const ScanCloud& source, const ScanCloud& 
       distance = options.max_distance_end;
       last_stage = true;
     }
-    stage = RunStage(source, target, tree, distance, min_cos, options, pose);
+    stage = RunStage(source, target, tree, distance, last_stage, min_cos, options, pose);
     out.iterations += stage.iterations;
     if (stage.starved) break;
     if (!last_stage) distance *= options.stage_factor;

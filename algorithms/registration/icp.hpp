@@ -44,12 +44,25 @@ struct IcpOptions {
   double max_normal_angle_degrees = 45;
   RobustEstimator estimator = RobustEstimator::kTukey;
   double min_scale = 2e-4;  // floor of the robust residual scale, metres (noiseless data)
+  // Each stage but the last floors the robust scale at this × its correspondence distance, so
+  // that Tukey's cut-off (4.685 scales) reaches the distance: where one surface already fits —
+  // the ground under a monument station, 90 % of the samples — the residuals' MAD is its noise
+  // (0.5 mm), every other surface is an outlier at the start and stays where the start put it
+  // (a riser 0.1 m off in y stayed 93 mm off, a turn of 2° stayed). The last stage takes the
+  // MAD scale alone, as before, from a pose those stages brought within millimetres.
+  double scale_floor_per_distance = 1 / kTukeyEfficiencyConstant;
   // A stage has converged when a step turns by less than this and moves by less than this.
   double converged_rotation_degrees = 2e-4;
   double converged_translation = 2e-5;
   // Warnings: overlap below `low_overlap`; degenerate when the smallest eigenvalue of the 6 × 6
   // (rotation scaled by the samples' spread, about their centroid) is below `degenerate_ratio`
-  // of the largest — such directions are also left out of each step.
+  // of the largest — such directions are also left out of each step. A ratio, not the noise's
+  // expected error σ/√λ: along a weak direction the error is the other surfaces' systematic
+  // pull over λ, not the noise's. Measured on monument pairs (stations in a row, x pinned by
+  // small faces only): x came out 0.2, 1.1, 3.4, 4.4, 5.1 and 10.5 mm off from any start while
+  // σ/√λ said 0.05–0.33 mm (4–70× less); error × ratio stayed under 4e-6 m, so the ratio 2e-3
+  // bounds that error near the 2 mm target, and σ/√λ bounds nothing (a corridor's normal noise
+  // alone gives σ/√λ = 0.3 mm along its free length). The warning says both.
   double low_overlap = 0.2;
   double degenerate_ratio = 2e-3;
   std::uint64_t min_correspondences = 30;  // fewer: no registration, the initial pose returned
