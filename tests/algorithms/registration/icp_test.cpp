@@ -191,5 +191,50 @@ TEST(Icp, FlagsACorridorAsDegenerate) {
   EXPECT_LT(std::abs(result.target_from_source.translation[2]), 0.005);
 }
 
+// Points of a yard seen from (0, 0, 1.5), in that frame, with 1 mm of noise: ground within 15 m
+// (90 % of the points), a wall across y = 5 and a short one across x = 8 (the monument's case:
+// one surface that fits from the start outnumbers the ones that fix the rest).
+std::vector<Vec3f> Yard(std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1), h(0, 3);
+  std::normal_distribution<double> noise(0, 0.001);
+  std::vector<Vec3f> points;
+  for (int k = 0; k < 100'000; ++k) {
+    double x, y, z;
+    if (k % 10 < 9) {
+      x = 15 * u(rng), y = 15 * u(rng), z = noise(rng);
+    } else if (k % 30 != 29) {
+      x = 10 * u(rng), y = 5 + noise(rng), z = h(rng);
+    } else {
+      x = 8 + noise(rng), y = 2.5 * u(rng), z = h(rng);
+    }
+    points.push_back({static_cast<float>(x), static_cast<float>(y), static_cast<float>(z - 1.5)});
+  }
+  return points;
+}
+
+// Under the residuals' MAD scale the ground's 1 mm noise would make both walls outliers (Tukey's
+// cut-off 5 mm) while they are 0.1 m off: only the ground would steer, and the turn about z and
+// the shifts in x and y would stay where the start put them. Each stage but the last floors the
+// scale at its correspondence distance, so the walls steer until they fit.
+TEST(Icp, AGroundThatFitsDoesNotHoldTheOtherSurfacesBack) {
+  CloudSampling sampling;
+  sampling.voxel = 0.05;
+  const ScanCloud target = SamplePoints(Yard(1), {}, sampling);
+  const ScanCloud source = SamplePoints(Yard(2), {}, sampling);
+  const RigidTransform truth = FromAxisAngle({0, 0, 1}, 0, {0, 0, 0}).value();
+  const RigidTransform start = FromAxisAngle({0, 0, 1}, 2.0, {0.05, 0.1, 0}).value();
+  const PairRegistration result = RegisterPointToPlane(source, target, start, {});
+  EXPECT_TRUE(result.converged) << Warnings(result);
+  EXPECT_TRUE(result.warnings.empty()) << Warnings(result);
+  EXPECT_LT(RotationErrorDegrees(result.target_from_source, truth), 0.02);
+  EXPECT_LT(TranslationError(result.target_from_source, truth), 0.002);
+
+  IcpOptions mad_only;
+  mad_only.scale_floor_per_distance = 0;
+  const PairRegistration held = RegisterPointToPlane(source, target, start, mad_only);
+  EXPECT_GT(TranslationError(held.target_from_source, truth), 0.02) << Warnings(held);
+}
+
 }  // namespace
 }  // namespace asbuilt
