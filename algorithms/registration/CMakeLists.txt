@@ -24,6 +24,8 @@ add_library(asbuilt_registration STATIC
   model_sampling.cpp
   model_view.cpp
   pair_register.cpp
+  pair_stages.cpp
+  model_register.cpp
   site_register.cpp
 )
 target_link_libraries(asbuilt_registration PUBLIC asbuilt_algorithms nlohmann_json::nlohmann_json

@@ -19,8 +19,7 @@
 //   auto     lines when both sides have at least `min_lines` lines and the matching finds a pose;
 //            else (too few lines, a corridor, no agreeing hypothesis) the global alignment without
 //            pose (global_alignment.hpp: FPFH + RANSAC + ICP); then refined by ICP.
-// To a model (a mesh or STEP file, its frame the world's): the lines chain against the model's
-// planes, the ICP refinement against points sampled on its triangles.
+// To a model (a mesh or STEP file, its frame the world's): model_register.hpp.
 // Flagged: a result whose warnings say low or no overlap, a degenerate geometry, an ambiguous
 // match, a wrong match or no convergence (FlagsOf) is flagged; the CLI writes it only when told.
 // Thread-safety: functions are independent per call; a ScanFeatureCache is one caller's.
@@ -131,27 +130,5 @@ Result<PairOutcome> RegisterScanPair(const TileStore& store, const ScanInfo& sou
                                      const std::optional<RigidTransform>& initial,
                                      const PairRegisterOptions& options,
                                      ScanFeatureCache* cache = nullptr);
-
-// A model to register a scan to: its planes and lines, and the triangles the ICP refinement
-// samples (none: no refinement, said in the stages).
-struct ModelTarget {
-  SideLines lines;
-  std::vector<Vec3> vertices;
-  std::vector<std::array<std::uint32_t, 3>> triangles;
-  std::string name;
-};
-
-// Lines of the model's planes; kInvalidArgument for a triangle naming a vertex it lacks.
-Result<ModelTarget> ModelTargetOf(std::string name, GaussMapPlanes planes,
-                                  std::vector<Vec3> vertices,
-                                  std::vector<std::array<std::uint32_t, 3>> triangles,
-                                  const PlaneLineOptions& lines);
-
-// Registers `source` to the model (model ← scan) by its lines (auto and lines; a match file
-// names model lines as targets), refined by ICP against the model's surface; icp: from the
-// scan's current pose (the model's frame taken as the world's). targets: kInvalidArgument.
-Result<PairOutcome> RegisterScanToModel(const TileStore& store, const ScanInfo& source,
-                                        const ModelTarget& model,
-                                        const PairRegisterOptions& options);
 
 }  // namespace asbuilt

@@ -14,6 +14,7 @@
 
 #include "algorithms/model/solids/model_export.hpp"
 #include "algorithms/registration/model_planes.hpp"
+#include "algorithms/registration/model_register.hpp"
 #include "algorithms/registration/site_register.hpp"
 #include "algorithms/registration/site_report.hpp"
 #include "algorithms/update/mesh_input.hpp"
