@@ -113,6 +113,10 @@ double RotationErrorDegrees(const RigidTransform& a, const RigidTransform& b) {
   return angle * 180.0 / M_PI;
 }
 
+double TiltDegrees(const RigidTransform& t) {
+  return std::acos(std::clamp(t.rotation[8], -1.0, 1.0)) * 180.0 / M_PI;
+}
+
 double TranslationError(const RigidTransform& a, const RigidTransform& b) {
   return (V(a.translation) - V(b.translation)).norm();
 }

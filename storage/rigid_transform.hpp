@@ -44,5 +44,8 @@ Result<RigidTransform> FromAxisAngle(const Vec3& axis, double degrees, const Vec
 // of one pose are apart.
 double RotationErrorDegrees(const RigidTransform& a, const RigidTransform& b);
 double TranslationError(const RigidTransform& a, const RigidTransform& b);
+// The angle, degrees, by which `t` tilts the z axis (the vertical of levelled scanners'
+// frames): acos of its rotation's zz entry.
+double TiltDegrees(const RigidTransform& t);
 
 }  // namespace asbuilt

@@ -191,8 +191,9 @@ std::array<long, 6> PoseKey(const RigidTransform& t, double angle_bin, double di
   return key;
 }
 
-// Whether `pose` lies within the prior's rotation and translation bounds (true without a prior).
+// Whether `pose` lies within the tilt limit and the prior's rotation and translation bounds.
 bool WithinPrior(const RigidTransform& pose, const LineMatchingOptions& o) {
+  if (TiltDegrees(pose) > o.max_tilt_degrees) return false;
   return !o.prior || (RotationErrorDegrees(pose, *o.prior) <= o.prior_degrees &&
                       TranslationError(pose, *o.prior) <= o.prior_translation);
 }
@@ -248,6 +249,7 @@ Search Hypothesise(const std::vector<Line>& src, const std::vector<Line>& tgt,
   Search search;
   search.capped = !Enumerate(src, tgt, o, search.hypotheses, [&](const RigidTransform& pose) {
     // The translation bound comes after the slides (a pose a bay off slides onto the truth).
+    if (TiltDegrees(pose) > o.max_tilt_degrees) return;
     if (o.prior && RotationErrorDegrees(pose, *o.prior) > o.prior_degrees) return;
     const auto key = PoseKey(pose, o.angle_tolerance_degrees * kDegree, 2 * o.distance_tolerance);
     auto [it, fresh] = bins.try_emplace(key, search.candidates.size());
@@ -473,7 +475,11 @@ Result<LineMatching> MatchLines(std::span<const PlaneLine> source,
         "line matching: no hypothesis out of " + std::to_string(search.hypotheses) + " brings " +
         std::to_string(o.min_support) +
         " lines into agreement (best: " + std::to_string(all.empty() ? 0 : all[0].support.lines) +
-        ")" + (search.capped ? "; it stopped at its cap of hypotheses" : ""));
+        ")" + (search.capped ? "; it stopped at its cap of hypotheses" : "") +
+        (o.max_tilt_degrees < 180
+             ? "; poses tilted beyond " + std::to_string(std::lround(o.max_tilt_degrees)) +
+                   " deg were ruled out"
+             : ""));
   const Candidate& best = all[0];
   out.support = best.support.total();
   out.votes = best.votes;

@@ -63,6 +63,11 @@ struct LineMatchingOptions {
   // match either (metres; infinity: any). A periodic scene (columns every bay) fits shifts by
   // whole bays; scans whose poses are known to metres tell them apart.
   double prior_translation = std::numeric_limits<double>::infinity();
+  // Levelled scanners (a terrestrial scanner's compensator keeps its z axis vertical): poses
+  // that tilt the source's z axis from the target's by more than this are no match, with or
+  // without a prior — without one, a scene's horizontal lines fit the scan upside down as well.
+  // 180: no limit (a handheld or tilted scanner).
+  double max_tilt_degrees = 180;
   std::size_t max_candidates = 6;  // distinct poses returned (`candidates`), best first
   double min_slide_cos = 0.5;      // a plane fixes a slide when |n · direction| is at least this
 };

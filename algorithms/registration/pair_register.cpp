@@ -149,6 +149,7 @@ Result<PairRegistration> ByTargets(const TileStore& store, const ScanInfo& sourc
   out.source_spheres = source_spheres.size();
   out.target_spheres = target_spheres.size();
   TargetRegistrationOptions targets = o.targets;
+  targets.max_tilt_degrees = std::min(targets.max_tilt_degrees, o.max_tilt_degrees);
   if (!targets.prior) targets.prior = initial;
   auto got = RegisterTargets(source_spheres, target_spheres, targets);
   if (!got.ok())
@@ -200,6 +201,12 @@ Result<PairRegistration> ByAuto(const TileStore& store, const ScanInfo& source,
     global->warnings.insert(global->warnings.begin(), "lines not used: " + why);
     // The global alignment searches every rotation; a symmetric scene (a hall under a half turn)
     // fits a wrong one as well as the truth. Far from the current poses, it is a doubt, not a pose.
+    // It searches every tilt too: a levelled scanner's scan turned over is no pose.
+    const double tilt = TiltDegrees(global->target_from_source);
+    if (tilt > o.max_tilt_degrees)
+      global->warnings.push_back("ambiguous: the global alignment tilts the scan " +
+                                 Fixed(tilt, 1) + " deg from the other's vertical (more than " +
+                                 Fixed(o.max_tilt_degrees, 0) + "): a levelled scanner's?");
     if (prior) {
       const double off = RotationErrorDegrees(global->target_from_source, *prior);
       if (off > o.matching.prior_degrees)

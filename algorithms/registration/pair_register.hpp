@@ -71,6 +71,11 @@ struct PairRegisterOptions {
   // 0: a tenth of the larger scan's extent (its scanner-frame box diagonal), at least 1 m — the
   // scale of a site whose poses are known to metres; infinity: no bound.
   double prior_translation = 0;
+  // Levelled scanners: poses that tilt the source scanner's z axis from the target's (or from
+  // the model's vertical) by more than this are no match — the line matching's and the targets'
+  // hypotheses, and the lines' fit (the matching's pose kept) — and a global alignment beyond
+  // it is flagged. 180: no limit (handheld scanners); `register --max-tilt`, 10° there.
+  double max_tilt_degrees = 180;
   // Lines with ICP refinement: the check of the matching's candidate poses (its `icp` is the
   // refinement's, set here).
   CandidateCheckOptions check;

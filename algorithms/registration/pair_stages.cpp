@@ -73,6 +73,8 @@ Result<PairRegistration> RegisterSides(const SideLines& source, const SideLines&
     return r;
   }
   LineMatchingOptions matching_options = o.matching;
+  matching_options.max_tilt_degrees =
+      std::min(matching_options.max_tilt_degrees, o.max_tilt_degrees);
   if (prior && !matching_options.prior) {
     matching_options.prior = prior;
     matching_options.prior_translation = PriorTranslation(source, target, o);
@@ -92,12 +94,14 @@ Result<PairRegistration> RegisterSides(const SideLines& source, const SideLines&
                                                              out.matches, refine));
   // A fit of the matched lines that turns beyond the prior is no refinement of the matching's
   // pose (a wrong match among three perpendicular lines flips the monument's by a half turn).
-  if (prior &&
-      RotationErrorDegrees(r.target_from_source, *prior) > matching_options.prior_degrees) {
+  // Nor is one that tilts beyond the limit of a levelled scanner.
+  if ((prior &&
+       RotationErrorDegrees(r.target_from_source, *prior) > matching_options.prior_degrees) ||
+      TiltDegrees(r.target_from_source) > matching_options.max_tilt_degrees) {
     r.target_from_source = matching.target_from_source;
     r.warnings.push_back(
-        "the line fit of the matches turns beyond the prior: the matching's pose "
-        "kept (a wrong match?)");
+        "the line fit of the matches turns beyond the prior or the tilt limit: the matching's "
+        "pose kept (a wrong match?)");
   }
   r.overlap = out.source_lines ? double(out.matches.size()) / double(out.source_lines) : 0;
   r.warnings.insert(r.warnings.begin(), matching.warnings.begin(), matching.warnings.end());
@@ -111,6 +115,9 @@ Result<PairRegistration> RegisterSides(const SideLines& source, const SideLines&
                    "° and translations within " + Fixed(matching_options.prior_translation, 1) +
                    " m of the current poses'"
              : std::string(", no prior pose")) +
+      (matching_options.max_tilt_degrees < 180
+           ? ", tilts within " + Fixed(matching_options.max_tilt_degrees, 0) + "°"
+           : std::string()) +
       ")");
   return r;
 }

@@ -142,9 +142,7 @@ Result<TargetRegistration> RegisterTargets(std::span<const SphereTarget> source,
   std::vector<MatchSet> sets = GrowSets(source, target, o);
   // Distances can agree where no rotation does (a mirror image): such sets are no match.
   std::erase_if(sets, [&o](const MatchSet& s) {
-    const double tilt =
-        std::acos(std::clamp(s.pose.rotation[8], -1.0, 1.0)) * 180 / std::numbers::pi;
-    return !(s.rms <= o.distance_tolerance) || tilt > o.max_tilt_degrees ||
+    return !(s.rms <= o.distance_tolerance) || TiltDegrees(s.pose) > o.max_tilt_degrees ||
            (o.prior && RotationErrorDegrees(s.pose, *o.prior) > o.prior_degrees);
   });
   if (sets.empty())

@@ -435,6 +435,21 @@ TEST(SlowRegisterCli, ACorridorIsFlagged) {
   EXPECT_NE(r.err.find("parallel"), std::string::npos) << r.err;
 }
 
+// --max-tilt takes degrees from 0 to 180 or "off"; anything else is refused before the archive
+// is opened, naming the value.
+TEST(RegisterCli, RefusesATiltLimitOutOfRange) {
+  TempDir dir;
+  for (const char* bad : {"200", "-1", "ten", ""}) {
+    const CommandResult r =
+        Cli({"register", dir.Sub("none"), "--scan", "0", "--to", "1", "--max-tilt", bad, "-q"});
+    EXPECT_EQ(r.exit_code, 1) << bad << ": " << r.err;
+    EXPECT_NE(r.err.find("--max-tilt '" + std::string(bad) + "'"), std::string::npos) << r.err;
+  }
+  const CommandResult off =
+      Cli({"register", dir.Sub("none"), "--scan", "0", "--to", "1", "--max-tilt", "off", "-q"});
+  EXPECT_EQ(off.err.find("--max-tilt"), std::string::npos) << off.err;  // on to the archive
+}
+
 TEST(RegisterCli, RefusesConflictingModes) {
   TempDir dir;
   const std::string a = HallArchive(dir, 3, "720x360");

@@ -34,7 +34,19 @@ struct RegisterCliOptions {
        no_prior = false;
   std::size_t min_lines = 6;
   double prior_translation = 0;
+  std::string max_tilt = "10";  // degrees, or "off"
 };
+
+// --max-tilt: degrees in [0, 180] or "off" (180: no limit).
+Result<double> ParseMaxTilt(const std::string& text) {
+  if (text == "off") return 180.0;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || !(v >= 0 && v <= 180))
+    return Status::InvalidArgument("--max-tilt '" + text +
+                                   "': expected degrees from 0 to 180, or off");
+  return v;
+}
 
 nlohmann::json TransformJson(const RigidTransform& t) {
   return {{"quaternion", ToQuaternion(t)}, {"translation", t.translation}, {"matrix", ToPose(t)}};
@@ -95,6 +107,8 @@ PairRegisterOptions PairOptionsOf(const RegisterCliOptions& o, PairMethod method
   p.refine = !o.no_refine;
   p.use_prior = !o.no_prior;
   p.prior_translation = o.prior_translation;
+  const Result<double> tilt = ParseMaxTilt(o.max_tilt);  // refused in RunRegister when bad
+  p.max_tilt_degrees = tilt.ok() ? *tilt : 180;
   p.memory_bytes = common.memory_bytes;
   p.icp.memory_bytes = common.memory_bytes;
   p.progress = common.quiet ? ProgressMode::kNone : common.progress;
@@ -295,6 +309,7 @@ Status RunRegister(const RegisterCliOptions& o, const CommonOptions& common) {
   if ((!o.scans.empty() || !o.fixed.empty()) && !o.site)
     return Status::InvalidArgument("--scans and --fixed go with --site");
   ASBUILT_ASSIGN_OR_RETURN(const PairMethod method, ParsePairMethod(o.method));
+  ASBUILT_RETURN_IF_ERROR(ParseMaxTilt(o.max_tilt).status());
   if (!o.matches.empty() && method != PairMethod::kLines && method != PairMethod::kAuto)
     return Status::InvalidArgument("--matches goes with --method lines or auto");
   if (!o.matches.empty() && o.site)
@@ -345,6 +360,9 @@ void AddRegisterCommand(CLI::App& app, Invocation& invocation) {
                    "Lines: metres the pose found may lie from the current poses' (default a "
                    "tenth of the larger scan's extent, at least 1)")
       ->check(CLI::NonNegativeNumber);
+  command->add_option("--max-tilt", o->max_tilt,
+                      "Degrees a pose may tilt one scanner's vertical from the other's (a "
+                      "levelled terrestrial scanner: 10); off for handheld or tilted scanners");
   command->add_flag("--dry-run", o->dry_run, "Register and print; write nothing");
   command->add_flag("--accept-flagged", o->accept_flagged,
                     "Write a flagged result (low overlap, degenerate, ambiguous) all the same");

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <random>
@@ -93,6 +94,36 @@ TEST(LineMatching, WarnsThatASymmetricBoxIsAmbiguous) {
   EXPECT_NE(matching->warnings.front().find("ambiguous"), std::string::npos)
       << matching->warnings.front();
   EXPECT_EQ(matching->second_support, matching->support);
+}
+
+// Without a pose the bare box also fits upside down (a half turn about a horizontal axis); a
+// levelled scanner's scans are never tilted so: the tilt limit leaves only upright poses, the
+// truth among them.
+TEST(LineMatching, ATiltLimitRulesOutUpsideDownPoses) {
+  const LineScene source = testing::SymmetricBox();
+  const RigidTransform truth = Pose({0, 0, 1}, 30, {1, 2, 0});
+  const LineScene target = testing::Transformed(source, truth);
+  const auto free = MatchLines(source.lines, target.lines, source.planes, target.planes);
+  ASSERT_TRUE(free.ok()) << free.status().ToString();
+  double worst = 0;
+  for (const LineCandidate& c : free->candidates)
+    worst = std::max(worst, TiltDegrees(c.target_from_source));
+  EXPECT_GT(worst, 90) << "the free matching offers no upside-down pose: nothing to rule out";
+
+  LineMatchingOptions levelled;
+  levelled.max_tilt_degrees = 10;
+  const auto upright =
+      MatchLines(source.lines, target.lines, source.planes, target.planes, levelled);
+  ASSERT_TRUE(upright.ok()) << upright.status().ToString();
+  ASSERT_FALSE(upright->candidates.empty());
+  bool truth_found = false;
+  for (const LineCandidate& c : upright->candidates) {
+    EXPECT_LE(TiltDegrees(c.target_from_source), 10);
+    truth_found |= RotationErrorDegrees(c.target_from_source, truth) < 0.1 &&
+                   TranslationError(c.target_from_source, truth) < 0.01;
+  }
+  EXPECT_TRUE(truth_found);
+  EXPECT_LE(TiltDegrees(upright->target_from_source), 10);
 }
 
 TEST(LineMatching, FlagsScansThatDoNotOverlap) {
