@@ -206,7 +206,9 @@ Result<PairRegistration> ByAuto(const TileStore& store, const ScanInfo& source,
     if (tilt > o.max_tilt_degrees)
       global->warnings.push_back("ambiguous: the global alignment tilts the scan " +
                                  Fixed(tilt, 1) + " deg from the other's vertical (more than " +
-                                 Fixed(o.max_tilt_degrees, 0) + "): a levelled scanner's?");
+                                 Fixed(o.max_tilt_degrees, 0) +
+                                 "): upside down? (--max-tilt off where the scanner is not "
+                                 "levelled)");
     if (prior) {
       const double off = RotationErrorDegrees(global->target_from_source, *prior);
       if (off > o.matching.prior_degrees)
