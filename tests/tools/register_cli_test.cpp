@@ -131,16 +131,18 @@ TEST(RegisterCli, AHallPairFrom30Degrees2MetresRegistersWithinTheTarget) {
   EXPECT_LT(metres, 0.002);
 }
 
-// ICP alone from 0.3 m along the hall falls into a local minimum 0.34 m off: floor, walls and
-// ceiling fit as tightly as under the truth, the columns do not correspond (overlap 0.45 against
-// 0.62). The visibility test after ICP sees it (the other scanner saw through 11.6 % of the
-// samples, 1.7 % under the truth): flagged, not written; from 5 cm the same pair is written.
+// ICP alone from 2 m along the hall falls into a local minimum: floor, walls and ceiling fit as
+// tightly as under the truth, the columns do not correspond. The visibility test after ICP sees it
+// (the other scanner saw through 26.5 % of the samples, 1.7 % under the truth): flagged, not
+// written; from 5 cm the same pair is written. (From 0.3 m it fell into one 0.34 m off, 11.6 %
+// conflicts, until ICP's scale floor let the columns steer: from 0.3, 0.5 and 1 m it now converges
+// to 0.07 mm.)
 TEST(RegisterCli, AnIcpLocalMinimumAlongTheHallIsFlaggedByVisibility) {
   TempDir dir;
   const std::string a = HallArchive(dir, 3, "720x360");
   const auto truth = Poses(a);
   RigidTransform along = truth.at(1);
-  along.translation[0] += 0.3;  // the hall runs along x
+  along.translation[0] += 2.0;  // the hall runs along x
   SetPose(a, 1, along);
   const CommandResult r =
       Cli({"register", a, "--scan", "1", "--to", "0", "--method", "icp", "--json", "-q"});
@@ -150,7 +152,7 @@ TEST(RegisterCli, AnIcpLocalMinimumAlongTheHallIsFlaggedByVisibility) {
   EXPECT_FALSE(j.at("written").get<bool>());
   ASSERT_FALSE(j.at("flags").empty());
   EXPECT_NE(j.at("flags").dump().find("conflicts"), std::string::npos) << j.at("flags").dump();
-  std::printf("hall pair 1 -> 0 by ICP from 0.3 m along the hall: %s\n",
+  std::printf("hall pair 1 -> 0 by ICP from 2 m along the hall: %s\n",
               j.at("flags")[0].get<std::string>().c_str());
 
   RigidTransform near = truth.at(1);
