@@ -237,6 +237,7 @@ int Run(int argc, char** argv) {
                           {"steel", model.counts.steel},
                           {"flanges_found_in_points", model.counts.rims_found},
                           {"branches_found_in_points", model.counts.branches_found},
+                          {"ends_extended_along_points", model.counts.ends_extended},
                           {"unexplained", model.counts.primitives_unexplained}}},
                         {"min_points", min_points},
                         {"score", ScoreJson(score)}};

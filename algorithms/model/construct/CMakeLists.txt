@@ -10,6 +10,7 @@ add_library(asbuilt_model_construct STATIC
   flange_search.cpp
   branch_search.cpp
   reducer_search.cpp
+  end_search.cpp
   section_fit.cpp
   steel_search.cpp
 )

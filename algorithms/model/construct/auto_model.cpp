@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "algorithms/model/construct/branch_search.hpp"
+#include "algorithms/model/construct/end_search.hpp"
 #include "algorithms/model/construct/flange_search.hpp"
 #include "algorithms/model/construct/ports.hpp"
 #include "algorithms/model/construct/reducer_search.hpp"
@@ -676,6 +677,41 @@ void ApplyJoints(const std::vector<Joint>& joints, const StandardsCatalogue& cat
   }
 }
 
+// Step 3a: each end no fitting joined moved on along the points past where detection stopped
+// (end_search.hpp), short of any coaxial segment beyond it.
+void ExtendOpenEnds(std::vector<Segment>& segments, const StandardsCatalogue& catalogue,
+                    const AutoModelOptions& options, const PointsInBox& points, AutoModel& model) {
+  for (std::size_t i = 0; i < segments.size(); ++i)
+    for (const bool at_b : {false, true}) {
+      Segment& s = segments[i];
+      if (s.Length() < 0.001 || (at_b ? s.b_joined : s.a_joined)) continue;
+      EndSearch search;
+      search.end = A(at_b ? s.b : s.a);
+      const V d = s.Dir(), out = at_b ? d : V(-d), end = E(search.end);
+      search.outward = A(out);
+      search.radius = 0.5 * s.size.outer_diameter;
+      if (const auto flange = FlangeFor(catalogue, s.size, options.construct.flange_rating))
+        search.collar_radius = 0.5 * flange->outer_diameter + search.tolerance;
+      for (std::size_t k = 0; k < segments.size(); ++k) {
+        const Segment& o = segments[k];
+        if (k == i || o.Length() < 0.001 || std::abs(o.Dir().dot(d)) < std::cos(2 * kDegree) ||
+            LineDistance(o.a, end, d) > 0.5 * (o.size.outer_diameter + s.size.outer_diameter))
+          continue;
+        const double near = std::min((o.a - end).dot(out), (o.b - end).dot(out));
+        if (near > -0.001) search.reach = std::min(search.reach, near - 0.01);
+      }
+      if (search.reach <= search.min_run) continue;
+      const double margin = std::max(search.radius + 0.05, search.collar_radius) + search.tolerance;
+      const V far = end + search.reach * out;
+      const V lo = end.cwiseMin(far) - V::Constant(margin),
+              hi = end.cwiseMax(far) + V::Constant(margin);
+      const double extension = FindEndExtension(search, points(A(lo), A(hi)));
+      if (extension <= 0) continue;
+      (at_b ? s.b : s.a) = end + extension * out;
+      ++model.counts.ends_extended;
+    }
+}
+
 }  // namespace
 
 void ConnectMeetingPorts(std::vector<Feature>& features, double distance) {
@@ -721,6 +757,7 @@ AutoModel ModelPipingAutomatically(std::span<const ModelInputPrimitive> primitiv
   PlaceFlanges(classified, catalogue, options, segments, fittings, model);
   ApplyJoints(FindJoints(segments, catalogue, options), catalogue, options, points, segments,
               fittings, model);
+  if (points) ExtendOpenEnds(segments, catalogue, options, points, model);
   for (const Segment& s : segments) {
     if (s.Length() < 0.001) continue;
     model.features.push_back(PipeFeatureOf(s));

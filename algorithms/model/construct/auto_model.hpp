@@ -20,6 +20,8 @@
 //      two sizes facing each other within the reducer's length plus `max_joint_gap` (with scan
 //      points, slid to where its profile fits them: reducer_search.hpp). Each
 //      construction is algorithms/model/construct/construct.hpp's, so joined parts share ports.
+//   3a. With scan points, each pipe end no fitting joined goes on along the points on its surface
+//      past where detection stopped, across hidden lengths up to 1.5 m (end_search.hpp).
 //   4. Ports that meet are recorded as connections, both ways.
 //   5. With scan points, steel members (H, channel, angle) from the detected planes and the points
 //      around them (steel_search.hpp), after the piping.
@@ -60,6 +62,7 @@ struct AutoModelCounts {
   std::uint64_t pipes = 0, elbows = 0, tees = 0, reducers = 0, flanges = 0, steel = 0;
   std::uint64_t rims_found = 0;      // flanges found by the search of the points, not by detection
   std::uint64_t branches_found = 0;  // tee branches found so (branch_search.hpp)
+  std::uint64_t ends_extended = 0;   // open pipe ends moved on along the points (end_search.hpp)
   std::uint64_t primitives_used = 0, primitives_unexplained = 0, primitives_other = 0;
 };
 
