@@ -484,16 +484,19 @@ class StripDetector {
       const SurfacePoint sp{t, i};
       if (maps_.Label(sp) != 0 || (maps_.Stamp(sp) & kCurvedTried)) continue;
       ASBUILT_RETURN_IF_ERROR(Window(*tile, i, 4, seed));
-      MarkTried(seed, kCurvedTried);
-      if (seed.members.size() < 50) continue;
       ++stats_.curved_seeds;
       // A smooth, curvature-consistent patch: a quadratic height field fits the window (edges,
       // corners and clutter do not). A small or distant object may curve too much for a
-      // quadric over 9 × 9 cells: then the 5 × 5 window is tried.
-      if (TestCurvature(seed.points).quadric_rms > o_.max_seed_scale) {
+      // quadric over 9 × 9 cells, or be narrower than the window: then the 5 × 5 window is
+      // tried, and only its cells are spent (the 9 × 9 window holds the next seeds along a
+      // narrow pipe, which may sit clear of its silhouettes where this one does not).
+      if (seed.members.size() < 50 || TestCurvature(seed.points).quadric_rms > o_.max_seed_scale) {
         ASBUILT_RETURN_IF_ERROR(Window(*tile, i, 2, seed));
+        MarkTried(seed, kCurvedTried);
         if (seed.members.size() < 20 || TestCurvature(seed.points).quadric_rms > o_.max_seed_scale)
           continue;
+      } else {
+        MarkTried(seed, kCurvedTried);
       }
       const PrimitiveType order[] = {PrimitiveType::kCylinder, PrimitiveType::kSphere,
                                      PrimitiveType::kCone, PrimitiveType::kTorus};

@@ -181,6 +181,43 @@ TEST(Detect, ANarrowVerticalPipeNearTheScannerIsACylinderNotPlaneStrips) {
   EXPECT_EQ(strips, 0);
 }
 
+// The pipe rack's NPS 3 and 80A risers as the x = 48 station sees them: 89 mm pipes 4.1–4.3 m
+// away, 7 cells wide at 0.176° steps, so no 9 × 9 seed window fits on either.
+constexpr const char* kThinRisers = R"({
+  "scanner": {"grid": [142, 456], "azimuth_deg": [-25, 0], "zenith_deg": [30, 110],
+              "range_noise_a_m": 0.0015},
+  "stations": [{"position": [0, 0, 0]}],
+  "objects": [
+    {"type": "plane", "point": [0, 0, -1.6], "normal": [0, 0, 1], "albedo": 0.3},
+    {"type": "plane", "point": [10, 0, 0], "normal": [-1, 0, 0], "albedo": 0.4},
+    {"type": "cylinder", "start": [4.114, -0.2, -1], "end": [4.114, -0.2, 5.4],
+     "radius": 0.04445},
+    {"type": "cylinder", "start": [4.114, -1.3, -1], "end": [4.114, -1.3, 5.4], "radius": 0.0445}
+  ]
+})";
+
+TEST(Detect, PipesNarrowerThanTheWideSeedWindowAreSeededByTheNarrowOne) {
+  testing::TempDir d;
+  std::ofstream(d.Sub("risers.json")) << kThinRisers;
+  ASSERT_EQ(SimulateScan(d, {.scene = d.Sub("risers.json"), .visitors = {"normals"}}).exit_code, 0);
+  ASSERT_EQ(Cli({"detect", d.Sub("a"), "-o", d.Sub("p.json"), "-q"}).exit_code, 0);
+  std::ifstream in(d.Sub("p.json"));
+  const nlohmann::json primitives = nlohmann::json::parse(in);
+  std::set<int> found;  // which riser (0: y = −0.2, 1: y = −1.3) a cylinder of its radius covers
+  for (const auto& p : primitives["scans"][0]["primitives"]) {
+    if (p["type"] != "cylinder" || std::abs(p["radius"].get<double>() - 0.0445) > 0.002) continue;
+    const auto& lo = p["bbox_min"];
+    const auto& hi = p["bbox_max"];
+    if (lo[0].get<double>() < 4.0 || hi[0].get<double>() > 4.2 ||
+        hi[2].get<double>() - lo[2].get<double>() < 3)
+      continue;
+    const double y = 0.5 * (lo[1].get<double>() + hi[1].get<double>());
+    found.insert(std::abs(y + 0.2) < 0.1 ? 0 : std::abs(y + 1.3) < 0.1 ? 1 : -1);
+  }
+  EXPECT_TRUE(found.count(0));
+  EXPECT_TRUE(found.count(1));
+}
+
 // (About 10 s, hence Slow.) Under `--memory 16M` (the least a command takes) the label maps get 4
 // MiB, less than the 8 bytes a point of the whole scan (8 MiB at 1440 × 720) that detection once
 // held and refused beyond: the tiles used least recently are packed, and the primitives come out

@@ -123,7 +123,9 @@ Classified Classify(std::span<const ModelInputPrimitive> primitives,
       unexplained(size.status().message());
       continue;
     }
-    if (length < std::max(diameter, 0.1)) {  // a stub of a cylinder: an edge, a bolt, a blip
+    // A stub of a cylinder: an edge, a bolt, a blip; a beam's underside straight over the
+    // scanner, where the lattice bends every surface (0.12 m "pipes" of 27 and 42 mm there).
+    if (length < std::max(diameter, 0.15)) {
       unexplained("only " + std::to_string(std::lround(1000 * length)) + " mm long for its " +
                   std::to_string(std::lround(1000 * diameter)) +
                   " mm diameter: too short for a pipe");
