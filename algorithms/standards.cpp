@@ -101,12 +101,19 @@ Status ParseStandardsTable(std::string_view name, std::string_view text,
         section.shape = SectionShape::kChannel;
       else if (f[1] == "angle")
         section.shape = SectionShape::kAngle;
+      else if (f[1] == "bar")
+        section.shape = SectionShape::kBar;
       else
         return Status::Corruption(where + ": unknown section kind '" + std::string(f[1]) + "'");
       ASBUILT_ASSIGN_OR_RETURN(section.depth, Millimetres(f[3], where));
       ASBUILT_ASSIGN_OR_RETURN(section.width, Millimetres(f[4], where));
-      ASBUILT_ASSIGN_OR_RETURN(section.web_thickness, Millimetres(f[5], where));
-      ASBUILT_ASSIGN_OR_RETURN(section.flange_thickness, Millimetres(f[6], where));
+      if (section.shape == SectionShape::kBar) {  // solid: no web or flange thickness
+        if (f[5] != "-" || f[6] != "-")
+          return Status::Corruption(where + ": a bar has no web or flange thickness (write '-')");
+      } else {
+        ASBUILT_ASSIGN_OR_RETURN(section.web_thickness, Millimetres(f[5], where));
+        ASBUILT_ASSIGN_OR_RETURN(section.flange_thickness, Millimetres(f[6], where));
+      }
       catalogue.sections.push_back(section);
     } else {
       FlangeSize flange{std::string(f[0]), std::string(f[1]),

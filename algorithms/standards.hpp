@@ -38,9 +38,10 @@ struct FlangeSize {
   double outer_diameter = 0, thickness = 0;  // metres
 };
 
-enum class SectionShape { kH, kChannel, kAngle };
+// kBar: a solid square bar (JIS G 3191), depth = width = its side, no web or flange thickness.
+enum class SectionShape { kH, kChannel, kAngle, kBar };
 
-struct SteelSection {                 // JIS G 3192, ASTM A6
+struct SteelSection {                 // JIS G 3192, ASTM A6, JIS G 3191 (bars)
   std::string standard, designation;  // "JIS G 3192", "H 300x300x10x15"
   SectionShape shape = SectionShape::kH;
   double depth = 0, width = 0, web_thickness = 0, flange_thickness = 0;  // metres

@@ -43,6 +43,27 @@ TEST(Standards, CatalogueHoldsTheTabulatedSizesInMetres) {
   EXPECT_GT(jis_flanges, 5u);
 }
 
+TEST(Standards, SquareBarsOfJisG3191AreSectionsWithoutWebOrFlange) {
+  const StandardsCatalogue& c = **Standards();
+  const auto bar = FindSection(c, "SQ 80");
+  ASSERT_TRUE(bar.has_value());
+  EXPECT_EQ(bar->standard, "JIS G 3191");
+  EXPECT_EQ(bar->shape, SectionShape::kBar);
+  EXPECT_DOUBLE_EQ(bar->depth, 0.08);
+  EXPECT_DOUBLE_EQ(bar->width, 0.08);
+  EXPECT_EQ(bar->web_thickness, 0);
+  StandardsCatalogue parsed;
+  EXPECT_TRUE(
+      ParseStandardsTable("steel_sections.csv", "JIS G 3191,bar,SQ 25,25,25,-,-\n", parsed).ok());
+  ASSERT_EQ(parsed.sections.size(), 1u);
+  EXPECT_DOUBLE_EQ(parsed.sections[0].depth, 0.025);
+  // A bar given a web thickness is a table mistake, named.
+  const Status status =
+      ParseStandardsTable("steel_sections.csv", "JIS G 3191,bar,SQ 25,25,25,3,-\n", parsed);
+  EXPECT_EQ(status.code(), StatusCode::kCorruption);
+  EXPECT_NE(status.message().find("steel_sections.csv:1"), std::string::npos) << status.message();
+}
+
 TEST(Standards, MalformedTableNamesFileAndLine) {
   StandardsCatalogue c;
   const Status status =

@@ -120,6 +120,23 @@ TEST(SectionFit, TellsChannelsAndAnglesAndRefusesWhatNoSectionSpans) {
   EXPECT_FALSE(FitSection(box, Catalogue(), {}).has_value());
 }
 
+TEST(SectionFit, SizesASquareBarSeenOnTwoFacesByItsSideNotALargerBarOrAnAngle) {
+  // The rack's 80 mm braces as a station sees them: two faces, an L of points with the mixed
+  // pixels at the far edges a few millimetres out, which a larger bar or an angle on the corner
+  // explains as well unless a face seen is a face seen whole.
+  std::vector<Point2> profile;
+  for (double u = 0; u <= 0.084; u += 0.003) {
+    const double e = 0.0008 * std::sin(977 * u);
+    profile.push_back({e, u});          // the broad face, its far edge 4 mm out
+    profile.push_back({-u * 0.95, e});  // the narrow face across it
+  }
+  const auto fit = FitSection(profile, Catalogue(), {});
+  ASSERT_TRUE(fit.has_value());
+  EXPECT_EQ(fit->section.designation, "SQ 80");
+  EXPECT_EQ(fit->section.standard, "JIS G 3191");
+  EXPECT_GT(fit->explained, 0.9);
+}
+
 // World points of an H 200×200 beam along x from 0 to 4 at y = 0, z = 3 (up z) as a station at
 // (2, −3, 1) sees it, a pipe beside it (NPS 8 at y = 0.62) and a floor; with the planes detection
 // finds on the beam (its bottom face and its web's side) and the floor.
@@ -236,4 +253,65 @@ TEST(ModelAuto, MakesSteelMembersFromPlanesWhenGivenPoints) {
 }
 
 }  // namespace
+// An X-brace of two 80 mm square bars on the diagonals of a 5.6 × 3.5 m bay at y = 3.3, seen from
+// a station at (6, 0, 1.6): their broad faces (y = 3.26) are one plane piece spanning both ways,
+// their narrow faces a few sparse points, no plane. The rising bar is found whole from that one
+// plane, sized, and not cut where the other crosses it.
+TEST(SteelSearch, FindsADiagonalBarOfAnXBraceFromItsOnePlaneWholeAcrossTheOther) {
+  std::vector<Vec3> points;
+  const V station(6, 0, 1.6);
+  struct Bar {
+    V a, b;
+  };
+  const Bar bars[2] = {{{0.2, 3.3, 0.2}, {5.8, 3.3, 3.7}}, {{0.2, 3.3, 3.7}, {5.8, 3.3, 0.2}}};
+  for (const Bar& bar : bars) {
+    const V d = (bar.b - bar.a).normalized(), across = d.cross(V::UnitY());  // in the x–z plane
+    const double length = (bar.b - bar.a).norm();
+    const V towards = across.dot(station - 0.5 * (bar.a + bar.b)) > 0 ? across : V(-across);
+    for (double t = 0; t <= length; t += 0.01) {
+      const V c = bar.a + t * d;
+      for (int k = 0; k <= 11; ++k)  // the broad face, towards the station
+        points.push_back(A(V(c - 0.04 * V::UnitY() + (0.08 * k / 11 - 0.04) * across)));
+      for (int k = 0; k <= 4; ++k)  // the narrow face the station sees, sparse
+        points.push_back(A(V(c + 0.04 * towards + (0.02 * k - 0.04) * V::UnitY())));
+    }
+  }
+  for (double x = -2; x <= 8; x += 0.05)  // the floor
+    for (double y = 0; y <= 5; y += 0.05)
+      points.push_back({x, y, 0});
+  ModelInputPrimitive face;
+  face.surface.type = PrimitiveType::kPlane;
+  face.surface.normal = {0, -1, 0};
+  face.surface.offset = 3.26;
+  face.label = 1;
+  face.points = 9000;
+  face.pieces.push_back({{0.16, 3.26, 0.16}, {5.84, 3.26, 3.74}, 9000});
+  ModelInputPrimitive floor;
+  floor.surface.type = PrimitiveType::kPlane;
+  floor.surface.normal = {0, 0, 1};
+  floor.label = 2;
+  floor.points = 20000;
+  floor.pieces.push_back({{-2, 0, 0}, {8, 5, 0}, 20000});
+  const std::vector<ModelInputPrimitive> planes = {face, floor};
+  const SteelSearchResult found = FindSteelMembers(planes, Catalogue(), {}, Query(points));
+  // The rising bar, whole and sized: the falling one crosses its face and is not a cut of it.
+  int whole = 0;
+  for (const Feature& f : found.members) {
+    const auto& steel = std::get<SteelFeature>(f.geometry);
+    const V a = E(steel.start), b = E(steel.end);
+    if (f.standard.size != "SQ 80" ||
+        std::abs((b - a).normalized().dot(V(5.6, 0, 3.5).normalized())) < 0.999)
+      continue;
+    ++whole;
+    EXPECT_EQ(steel.kind, SectionKind::kBar);
+    EXPECT_NEAR((b - a).norm(), std::hypot(5.6, 3.5), 0.05);
+    EXPECT_NEAR(a.y(), 3.3, 0.003);
+    EXPECT_NEAR(std::min(a.x(), b.x()), 0.2, 0.05);
+    EXPECT_NEAR(std::max(a.x(), b.x()), 5.8, 0.05);
+  }
+  EXPECT_EQ(whole, 1);
+  // Both diagonals are found (the falling one is sized L 90x90x10 here: left, see the README).
+  EXPECT_GE(found.members.size(), 2u);
+}
+
 }  // namespace asbuilt

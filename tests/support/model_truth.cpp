@@ -137,6 +137,28 @@ Status AddSteelMembers(const nlohmann::json& objects, std::map<int, std::uint64_
   return Status::Ok();
 }
 
+// The braces of the scene: each box of role brace a square bar (size = length, side, side).
+void AddBraces(const nlohmann::json& objects, std::map<int, std::uint64_t>& points,
+               std::vector<TruthPart>& parts) {
+  for (const auto& o : objects) {
+    if (o.value("role", "") != "brace" || o.value("type", "") != "box") continue;
+    TruthPart t;
+    t.object = o.at("id").get<int>();
+    t.role = "brace";
+    t.name = o.at("name").get<std::string>();
+    t.points = points.count(t.object) ? points[t.object] : 0;
+    const V centre = E(J3(o["center"])), axis = Column(o, 0);
+    const double length = o["size"][0].get<double>();
+    t.start = A(V(centre - 0.5 * length * axis));
+    t.end = A(V(centre + 0.5 * length * axis));
+    t.axis = A(Column(o, 2));
+    t.width = o["size"][1].get<double>();
+    t.depth = o["size"][2].get<double>();
+    t.volume = length * t.width * t.depth;
+    parts.push_back(std::move(t));
+  }
+}
+
 }  // namespace
 
 double MatchError(const Feature& f, const TruthPart& t) {
@@ -185,7 +207,7 @@ double MatchError(const Feature& f, const TruthPart& t) {
       return -1;
     return error;
   }
-  if (t.role == "steel") {
+  if (t.role == "steel" || t.role == "brace") {
     const auto* st = std::get_if<SteelFeature>(&f.geometry);
     if (!st) return -1;
     const V d = (te - ts).normalized(), fs = E(st->start), fe = E(st->end);
@@ -292,7 +314,8 @@ double VolumeErrorOfSeen(const PipeFeature& p, const TruthPart& t) {
 // A found steel member's size (the truth's dimensions within 0.5 mm), length (within 2 %),
 // axis angle and volume.
 void ScoreSteel(const SteelFeature& s, const TruthPart& t, RoleScore& role) {
-  const bool size = s.kind == SectionKind::kH && std::abs(s.depth - t.depth) < 5e-4 &&
+  const SectionKind kind = t.role == "brace" ? SectionKind::kBar : SectionKind::kH;
+  const bool size = s.kind == kind && std::abs(s.depth - t.depth) < 5e-4 &&
                     std::abs(s.width - t.width) < 5e-4 &&
                     std::abs(s.web_thickness - t.web_thickness) < 5e-4 &&
                     std::abs(s.flange_thickness - t.flange_thickness) < 5e-4;
@@ -357,6 +380,7 @@ Result<std::vector<TruthPart>> ReadTruthParts(const std::string& truth_json,
     parts.push_back(std::move(t));
   }
   ASBUILT_RETURN_IF_ERROR(AddSteelMembers(truth["scene"]["objects"], points, parts));
+  AddBraces(truth["scene"]["objects"], points, parts);
   if (truth.contains("stations")) AddSeenExtents(truth["stations"], scans, parts, cylinders);
   return parts;
 }
@@ -375,7 +399,8 @@ ModelScore ScoreModel(const std::vector<Feature>& features, const std::vector<Tr
       const double error = MatchError(features[i], t);
       if (error < 0) continue;
       explains[i] = true;
-      if (FeatureTypeName(features[i].geometry) != t.role) continue;  // recall by its own type
+      // Recall by its own type (a brace is a steel feature, a bar).
+      if (FeatureTypeName(features[i].geometry) != (t.role == "brace" ? "steel" : t.role)) continue;
       if (error < best_error) best_error = error, best = i;
     }
     if (!counted) continue;
@@ -386,7 +411,7 @@ ModelScore ScoreModel(const std::vector<Feature>& features, const std::vector<Tr
     ++role.found;
     const Feature& f = features[*best];
     const double od = 2 * t.radius;
-    if (t.role == "steel") {
+    if (t.role == "steel" || t.role == "brace") {
       ScoreSteel(std::get<SteelFeature>(f.geometry), t, role);
       role.max_centre_line_error = std::max(role.max_centre_line_error, best_error);
       continue;

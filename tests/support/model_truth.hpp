@@ -18,7 +18,9 @@
 // compared with that disc less its bore); a steel member (H) by a steel feature parallel within
 // 1° whose axis passes within 10 mm of the truth's over their overlap, which covers half the
 // truth's length; its size is right when depth, width and both thicknesses are the truth's
-// (0.5 mm), and its length is scored against the truth's (within 2 %). A feature explaining no
+// (0.5 mm), and its length is scored against the truth's (within 2 %); a brace (role "brace": a
+// box of role brace, a square bar) alike by a steel feature, its size right when it is a bar of
+// the truth's side. A feature explaining no
 // truth part of its type is false.
 // What the stations saw of a truth cylinder: each clean cell labelled with it is the station's
 // beam through that cell (the truth's scanner block and pose) meeting the cylinder, whose axial
@@ -54,7 +56,7 @@ struct TruthPart {
   double depth = 0, width = 0, web_thickness = 0, flange_thickness = 0;
 };
 
-// The parts of roles pipe, elbow, tee, reducer and flange, and the steel members.
+// The parts of roles pipe, elbow, tee, reducer and flange, the steel members and the braces.
 Result<std::vector<TruthPart>> ReadTruthParts(const std::string& truth_json,
                                               const std::string& labels_file);
 

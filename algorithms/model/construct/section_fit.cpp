@@ -52,6 +52,8 @@ SectionKind KindOf(SectionShape shape) {
       return SectionKind::kChannel;
     case SectionShape::kAngle:
       return SectionKind::kAngle;
+    case SectionShape::kBar:
+      return SectionKind::kBar;
   }
   return SectionKind::kBar;
 }
@@ -121,7 +123,10 @@ std::optional<SectionFit> FitSection(std::span<const Point2> profile,
   const Point2 ups[4] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
   for (std::size_t k = 0; k < catalogue.sections.size(); ++k) {
     const SteelSection& section = catalogue.sections[k];
-    const int orientations = section.shape == SectionShape::kH ? 2 : 4;
+    // A square bar is the same every way up; an H is the same turned over.
+    const int orientations = section.shape == SectionShape::kBar ? 1
+                             : section.shape == SectionShape::kH ? 2
+                                                                 : 4;
     for (int o = 0; o < orientations; ++o) {
       const Point2 up = ups[o];
       // The bounding rectangle's extent along s and r.
@@ -131,6 +136,14 @@ std::optional<SectionFit> FitSection(std::span<const Point2> profile,
         continue;
       if (s_hi - s_lo < options.min_extent_fraction * ext_s ||
           r_hi - r_lo < options.min_extent_fraction * ext_r)
+        continue;
+      // A bar's face or an angle's leg seen at all is seen across its whole side: a profile
+      // narrower than that (by more than the noise at its two edges) is a smaller section's,
+      // which a larger one placed on a corner would explain as well (a bar seen on two faces
+      // is an L of points, which any angle with longer legs fits).
+      if ((section.shape == SectionShape::kBar || section.shape == SectionShape::kAngle) &&
+          std::max(s_hi - s_lo, r_hi - r_lo) <
+              std::max(section.depth, section.width) - 2 * options.tolerance)
         continue;
       // On a corner of the quantiles' rectangle or of the extremes' (the outermost points may
       // be an edge's few, or a stray's). Each section and orientation keeps its best corner and

@@ -1,6 +1,7 @@
 // The standard steel section that explains a member's cross-section profile: the points seen on
 // the member projected onto the plane across its axis, fitted by the catalogue's outlines (JIS G
-// 3192 and ASTM A6 H-sections, channels, equal angles; algorithms/standards.hpp).
+// 3192 and ASTM A6 H-sections, channels, equal angles, JIS G 3191 square bars;
+// algorithms/standards.hpp).
 //
 // Owns: the section outlines in feature.hpp's convention (about the bounding rectangle's centre,
 // in (side, up)), and the template fit. Each catalogue section in each orientation (up along ±s
@@ -16,7 +17,9 @@
 // W12x65), which the outline tells apart where a bounding box alone does not.
 // A section is only tried when the profile spans `min_extent_fraction` of it both ways (the
 // depth of a beam seen only on its underside is unknown: no size is claimed) and exceeds it by
-// no more than `span_slack`.
+// no more than `span_slack`; a bar or an angle only when the profile spans its side (less 2τ)
+// one way (a face of either seen at all is seen whole: a bar seen on two faces is an L of
+// points, which an angle with longer legs or a larger bar on its corner fits as well).
 // Complexity: O(sections × placements × points × outline edges).
 // Thread-safety: pure functions.
 #pragma once

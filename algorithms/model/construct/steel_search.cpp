@@ -1,5 +1,6 @@
 #include "algorithms/model/construct/steel_search.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <bit>
@@ -104,6 +105,101 @@ void StripsAlong(const std::vector<V>& on_plane, const V& n, double offset, cons
     const double t0 = Quantile(t, 0.005), t1 = Quantile(t, 0.995);
     if (t1 - t0 < std::max(options.min_length, 3 * (r1 - r0))) continue;
     strips.push_back({n, axis, m, offset, r0, r1, t0, t1, primitive, t.size()});
+  }
+}
+
+// Step 2': the strips of a piece spanning two ways (an X of diagonal braces: detection finds their
+// broad faces as one plane, not the narrow ones across, so no pair of planes gives their
+// direction): the directions in the plane, in 1° steps then 0.1°, along which the points
+// projected across pile into the densest 0.1 m (the bars' width and a margin); a direction that
+// piles more than its neighbours is a bar's, whose strip is the bins about the peak holding a
+// quarter of the peak's count or more (the other diagonal crosses every bin thinly).
+void DiagonalStrips(const std::vector<V>& on_plane, const V& n, double offset,
+                    std::size_t primitive, const SteelSearchOptions& options,
+                    std::vector<Strip>& strips) {
+  const V u = n.unitOrthogonal(), w = n.cross(u);
+  const double bin = options.cell;
+  const int window = std::max(1, static_cast<int>(std::lround(0.1 / bin)));
+  // The densest window across direction θ: its count and the bins' histogram.
+  auto pile = [&](double theta, std::vector<int>* histogram, double* lo_out) {
+    const V axis = std::cos(theta) * u + std::sin(theta) * w, m = axis.cross(n);
+    double lo = 1e300, hi = -1e300;
+    for (const V& p : on_plane) {
+      lo = std::min(lo, p.dot(m));
+      hi = std::max(hi, p.dot(m));
+    }
+    std::vector<int> h(static_cast<std::size_t>((hi - lo) / bin) + 2, 0);
+    for (const V& p : on_plane)
+      ++h[static_cast<std::size_t>((p.dot(m) - lo) / bin)];
+    int best = 0, sum = 0;
+    for (std::size_t k = 0; k < h.size(); ++k) {
+      sum += h[k] - (k >= std::size_t(window) ? h[k - window] : 0);
+      best = std::max(best, sum);
+    }
+    if (histogram) *histogram = std::move(h);
+    if (lo_out) *lo_out = lo;
+    return best;
+  };
+  std::vector<int> score(180);
+  for (int k = 0; k < 180; ++k)
+    score[k] = pile(k * kDegree, nullptr, nullptr);
+  for (int k = 0; k < 180; ++k) {
+    const int before = score[(k + 179) % 180], after = score[(k + 1) % 180];
+    if (score[k] < int(options.min_points) || score[k] < before || score[k] <= after) continue;
+    double theta = k * kDegree;
+    int best = score[k];
+    for (int f = -10; f <= 10; ++f) {
+      const int sc = pile((k + 0.1 * f) * kDegree, nullptr, nullptr);
+      if (sc > best) {
+        best = sc;
+        theta = (k + 0.1 * f) * kDegree;
+      }
+    }
+    // The bins about the peak at θ; then θ from the principal direction of their points (the
+    // window is wider than a bar, so neighbouring tenths of a degree pile alike, and 0.1° over a
+    // 6.6 m brace spreads its face by 12 mm).
+    double lo = 0, r0 = 0, r1 = 0;
+    for (int pass = 0; pass < 2; ++pass) {
+      std::vector<int> h;
+      pile(theta, &h, &lo);
+      const std::size_t peak = std::max_element(h.begin(), h.end()) - h.begin();
+      const int floor = std::max(2, h[peak] / 4);
+      std::size_t b = peak, e = peak;
+      while (b > 0 && h[b - 1] >= floor)
+        --b;
+      while (e + 1 < h.size() && h[e + 1] >= floor)
+        ++e;
+      r0 = lo + double(b) * bin;
+      r1 = lo + double(e + 1) * bin;
+      if (pass == 1) break;
+      const V m = (std::cos(theta) * u + std::sin(theta) * w).cross(n);
+      Eigen::Matrix2d moments = Eigen::Matrix2d::Zero();
+      Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+      double count = 0;
+      for (const V& p : on_plane)
+        if (p.dot(m) >= r0 && p.dot(m) < r1) {
+          mean += Eigen::Vector2d(p.dot(u), p.dot(w));
+          ++count;
+        }
+      if (count < 3) break;
+      mean /= count;
+      for (const V& p : on_plane)
+        if (p.dot(m) >= r0 && p.dot(m) < r1) {
+          const Eigen::Vector2d q = Eigen::Vector2d(p.dot(u), p.dot(w)) - mean;
+          moments += q * q.transpose();
+        }
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> solver(moments);
+      const Eigen::Vector2d principal = solver.eigenvectors().col(1);
+      theta = std::atan2(principal.y(), principal.x());
+    }
+    const V axis = std::cos(theta) * u + std::sin(theta) * w, m = axis.cross(n);
+    std::vector<double> t;
+    for (const V& p : on_plane)
+      if (p.dot(m) >= r0 && p.dot(m) < r1) t.push_back(p.dot(axis));
+    if (r1 - r0 > options.max_section || t.size() < options.min_points) continue;
+    const double t0 = Quantile(t, 0.005), t1 = Quantile(t, 0.995);
+    if (t1 - t0 < std::max(options.min_length, 3 * (r1 - r0))) continue;
+    strips.push_back({n, axis, m.normalized(), offset, r0, r1, t0, t1, primitive, t.size()});
   }
 }
 
@@ -443,6 +539,10 @@ std::vector<Member> CutAtMembers(std::vector<Member> members, const SteelSearchO
       const Member& a = members[i];
       const Member& b = members[k];
       if (i == k || std::abs(a.axis.dot(b.axis)) > std::cos(10 * kDegree)) continue;
+      // Bars of an X-brace cross each other (bolted where they meet), framing into neither.
+      if (std::get<SteelFeature>(a.feature.geometry).kind == SectionKind::kBar &&
+          std::get<SteelFeature>(b.feature.geometry).kind == SectionKind::kBar)
+        continue;
       const auto [lo, hi] = InsideBox(a, b, 0.002);
       if (hi - lo < 0.01) continue;
       V box_lo = V::Constant(1e300), box_hi = V::Constant(-1e300);
@@ -523,15 +623,17 @@ SteelSearchResult FindSteelMembers(std::span<const ModelInputPrimitive> primitiv
       if (piece.points < options.min_points) continue;
       V span = E(piece.box_max) - E(piece.box_min);
       std::sort(span.data(), span.data() + 3);
-      if (span[1] > options.max_piece_span) continue;
+      const bool two_ways = span[1] > options.max_piece_span;
+      if (two_ways && piece.points > options.max_diagonal_piece_points) continue;
       const V margin = V::Constant(options.plane_tolerance + 0.01);
       std::vector<V> on_plane;
       for (const Vec3& q : points(A(E(piece.box_min) - margin), A(E(piece.box_max) + margin)))
         if (std::abs(n.dot(E(q)) + offset) <= options.plane_tolerance) on_plane.push_back(E(q));
       if (on_plane.size() < options.min_points) continue;
       std::vector<Strip> strips;
+      if (two_ways) DiagonalStrips(on_plane, n, offset, i, options, strips);
       for (const Direction& d : directions)
-        if (std::abs(d.d.dot(n)) < std::sin(2 * kDegree))
+        if (!two_ways && std::abs(d.d.dot(n)) < std::sin(2 * kDegree))
           StripsAlong(on_plane, n, offset, (d.d - d.d.dot(n) * n).normalized(), i, options, strips);
       result.strips += strips.size();
       for (const Strip& strip : strips)

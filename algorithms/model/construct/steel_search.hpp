@@ -1,6 +1,6 @@
-// Steel members (H-sections, channels, angles) found from detected planes and the scan points
-// around them: the automatic modelling's steel (seed 000 §5.3.1's steel sections, snapped to JIS
-// G 3192 / ASTM A6 by section_fit.hpp).
+// Steel members (H-sections, channels, angles, square bars) found from detected planes and the scan
+// points around them: the automatic modelling's steel (seed 000 §5.3.1's steel sections, snapped to
+// JIS G 3192 / ASTM A6 by section_fit.hpp).
 //
 // Owns: the member hypotheses and their extents. The steps:
 //   1. Member directions: a member's faces meet at right angles (a flange's face and the web's,
@@ -24,8 +24,11 @@
 //   5. Strips of one member (several faces, several scans) give one member: a hypothesis whose
 //      axis runs within half its section of a member with more points on its outline is that
 //      member (its extent widens it when the section is the same), else dropped.
-// Pieces whose box spans more than `max_piece_span` two ways (a floor, a wall, a diagonal face)
-// are not searched (their points are not fetched).
+// Pieces whose box spans more than `max_piece_span` two ways are searched only for diagonal bars
+// (step 2': an X-brace's faces are one plane piece; the directions in its plane along which its
+// points pile into a narrow strip), and only up to `max_diagonal_piece_points` (floors and walls
+// are not fetched). Two bars crossing are not cut at each other (an X-brace's bars are bolted
+// where they cross).
 // Complexity: O(planes²) for the directions; per strip, one point query and O(points).
 // Thread-safety: pure function (the point query's own).
 #pragma once
@@ -46,6 +49,9 @@ struct SteelSearchOptions {
   double min_length = 1.0;         // metres of a face along the member
   double max_section = 0.65;       // the largest section's extent (W14x90: 0.37 m), with margin
   double max_piece_span = 1.5;     // metres: the second largest extent of a piece's box
+  // A piece spanning two ways with at most this many points is searched for diagonal bars
+  // (an X-brace's face); larger ones (floors, walls) are not.
+  std::uint64_t max_diagonal_piece_points = 30000;
   double cell = 0.01;              // profile cells across the axis
   double axial_bin = 0.1;          // persistence bins along it
   double persistence = 0.3;        // fraction of the strip's bins a profile cell holds points in
