@@ -128,6 +128,20 @@ TEST(ModelAuto, RunsOfTwoAxesOrTwoSizesStayApartAndAFarGapIsNoElbow) {
     EXPECT_TRUE(f.connections.empty()) << f.name;
 }
 
+TEST(ModelAuto, ACylinderShorterThanItsDiameterOrAFewCentimetresIsNoPipe) {
+  // The rack's beam undersides straight over a station: 0.12 m "pipes" of 27 and 42 mm, where
+  // the lattice bends every surface; a 0.2 m piece of NPS 4 is a pipe.
+  const double z = 3.74;
+  std::vector<ModelInputPrimitive> in = {Cylinder(0, 1, {6, 0, z}, {6, 0.12, z}, 0.0267, 490),
+                                         Cylinder(0, 2, {48, 0, z}, {48, 0.12, z}, 0.0422, 408),
+                                         Cylinder(0, 3, {20, 0, z}, {20.2, 0, z}, kNps4, 900)};
+  const AutoModel model = ModelPipingAutomatically(in, Catalogue(), {});
+  EXPECT_EQ(model.counts.pipes, 1u);
+  ASSERT_EQ(model.unexplained.size(), 2u);
+  for (const auto& u : model.unexplained)
+    EXPECT_NE(u.why.find("too short for a pipe"), std::string::npos) << u.why;
+}
+
 TEST(ModelAuto, WorldPrimitivesFollowTheScanPose) {
   DetectResult detection;
   DetectedPrimitive p;
