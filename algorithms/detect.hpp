@@ -20,7 +20,8 @@
 //      is undone and its points are left to pass 2.
 //   2. Curved pass over what is left: seeds are free 9 × 9 (else 5 × 5) windows that a quadric
 //      fits within max_seed_scale (smooth, curvature-consistent patches; edges, corners and
-//      clutter fail). Cylinder, sphere, cone and torus are each grown to trial_points; the
+//      clutter fail); a seed falling back to 5 × 5 marks only those cells tried (a pipe 7 cells
+//      wide holds no 9 × 9 window, and the next seeds along it lie in this one's). Cylinder, sphere, cone and torus are each grown to trial_points; the
 //      largest wins (a more complex type by a tenth more points, or on as many at a residual
 //      scale under 0.8 ×) and is grown in full; then the more complex types are fitted to the
 //      grown region, where they are well conditioned, and one that fits markedly better and grows

@@ -292,9 +292,12 @@ TEST(SlowModelPipeRack, FindsThePipesAndElbowsWithTheirSizesAndFewFalseParts) {
   ASSERT_TRUE(truth.ok()) << truth.status().ToString();
   const testing::ModelScore score = testing::ScoreModel(features, *truth, 1500);
   const testing::RoleScore& pipes = score.roles.at("pipe");
-  EXPECT_GE(pipes.found, 0.9 * pipes.truth) << pipes.found << " of " << pipes.truth;
+  EXPECT_GE(pipes.found, 0.95 * pipes.truth) << pipes.found << " of " << pipes.truth;
   EXPECT_GE(pipes.size_right, 0.95 * pipes.found);
   EXPECT_LE(pipes.max_centre_line_error, 0.005);
+  // Open ends carried on along the points past where detection stopped (the first pipe of each
+  // line hidden behind bent 0's beam; end_search.hpp): 36 of 54 within 1 % (22 before).
+  EXPECT_GE(pipes.volume_within_1_percent, 0.6 * pipes.truth) << pipes.volume_within_1_percent;
   EXPECT_LE(score.false_features, 0.05 * score.features);
   // The NPS 6 riser at x = 50 (seen from the last station only, at 3.3 m) is detected as a
   // cylinder, not as two planes on its flanks (range noise there is as large as a plane strip's
@@ -315,6 +318,12 @@ TEST(SlowModelPipeRack, FindsThePipesAndElbowsWithTheirSizesAndFewFalseParts) {
   // silhouette points, or snapping columns to their column line, would take it back to 5.
   EXPECT_LE(steel.max_centre_line_error, 0.008);
   EXPECT_GE(steel.length_within_2_percent, 0.85 * steel.truth);
+  // Braces: the X-bracing's 80 mm square bars (JIS G 3191 SQ 80), found on the diagonals of their
+  // one plane piece (8 of 12; bay 4's four are missed) and sized.
+  const testing::RoleScore& braces = score.roles.at("brace");
+  EXPECT_EQ(braces.truth, 12);
+  EXPECT_GE(braces.found, 0.5 * braces.truth) << braces.found << " of " << braces.truth;
+  EXPECT_EQ(braces.size_right, braces.found);
   const testing::ModelScore fittings = testing::ScoreModel(features, *truth, 300);
   const testing::RoleScore& elbows = fittings.roles.at("elbow");
   EXPECT_GE(elbows.found, 0.8 * elbows.truth) << elbows.found << " of " << elbows.truth;
