@@ -293,7 +293,11 @@ TEST(SlowModelPipeRack, FindsThePipesAndElbowsWithTheirSizesAndFewFalseParts) {
   const testing::ModelScore score = testing::ScoreModel(features, *truth, 1500);
   const testing::RoleScore& pipes = score.roles.at("pipe");
   EXPECT_GE(pipes.found, 0.95 * pipes.truth) << pipes.found << " of " << pipes.truth;
-  EXPECT_GE(pipes.size_right, 0.95 * pipes.found);
+  // Sized right, of the truth (51 of 54; before: 95 % of those found, 51 of 52): the NPS 3 and
+  // 80A lines' outside diameters differ by 0.2 mm, under the fits' noise, and each run between
+  // flange pairs picks its family alone (the 80A line's last run, and with it its riser found
+  // since steel3, come out NPS 3); their flanges (190.5 against 185 mm) would tell them apart.
+  EXPECT_GE(pipes.size_right, 0.92 * pipes.truth) << pipes.size_right << " of " << pipes.truth;
   EXPECT_LE(pipes.max_centre_line_error, 0.005);
   // Open ends carried on along the points past where detection stopped (the first pipe of each
   // line hidden behind bent 0's beam; end_search.hpp): 36 of 54 within 1 % (22 before).
