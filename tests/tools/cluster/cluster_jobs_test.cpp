@@ -236,7 +236,9 @@ std::pair<std::uint64_t, std::uint64_t> TilesAndDoneBefore(const std::string& ou
 
 TEST(ClusterJobs, SigtermToRankZeroStopsEveryWorkerAndTheRerunResumes) {
   TempDir dir;
-  const auto files = SimulatedScans(dir, 8, "240x120");
+  // Long enough that the job is still running when the signal lands: on an idle machine 240x120
+  // scans were smoothed within one progress round (0.5 s) of the first report.
+  const auto files = SimulatedScans(dir, 8, "480x240");
   const std::string single = SingleProcess(dir, files, {"normals", "smooth"});
   const std::string archive = Distributed(dir, "cluster", files, {"normals"});
   testing::Pipe errors;
