@@ -510,7 +510,8 @@ Status Finish(TriangleMesh& g, std::size_t cover, CloseReport& report) {
 // inside for material added. A border that lies off S's surface (a real scan's patch that dips
 // inside the model and comes back short of its surface) gets a cover on the patch's side of S, so
 // G* would be a void inside S (removed) or wholly outside it (added): S − G* then has an enclosed,
-// inward-wound shell (the bunny against a box, issue 22) and S ∪ G* a separate one.
+// inward-wound shell (the bunny against a box, issue 22) and S ∪ G* a separate one. A removed
+// cover must lie wholly outside S; an added one needs only to meet S somewhere.
 Status CheckCoverSide(const std::vector<V>& f, RegionSide side, const DistanceModel* model) {
   if (model == nullptr || !model->is_signed()) return Status::Ok();
   const bool removed = side == RegionSide::kRemoved;
@@ -524,7 +525,10 @@ Status CheckCoverSide(const std::vector<V>& f, RegionSide side, const DistanceMo
       worst = std::max(worst, beyond);
     }
   }
-  if (wrong == 0) return Status::Ok();
+  // Material added may stand on what the model lacks (a ramp on the ground): its cover may lie
+  // outside S where the addition meets the ground, and S ∪ G* is one solid while any of the cover
+  // meets S. Only a cover wholly outside makes G* a separate shell.
+  if (wrong == 0 || (!removed && wrong < f.size())) return Status::Ok();
   return Status::BadInput("close: " + Count(wrong, "of the cover's border vertices") + " of " +
                           std::to_string(f.size()) + " lie " + (removed ? "inside" : "outside") +
                           " the model (up to " + std::to_string(worst) +

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "algorithms/update/distance_field.hpp"
 #include "algorithms/update/mesh_validity.hpp"
 #include "tests/algorithms/update/patch_meshes.hpp"
 #include "tests/algorithms/update/test_meshes.hpp"
@@ -59,6 +60,29 @@ TEST(RegionClosing, AddedBumpPutsTheCoverInsideTheModel) {
   EXPECT_DOUBLE_EQ(closed->report.offset, 0.25);
   const double expected = CapVolume(a, h) + std::numbers::pi * a * a * 0.25;
   EXPECT_NEAR(closed->report.volume, expected, 1e-3 * expected);
+}
+
+// Material added on what the model lacks (the monument's ramp on the ground): the model under
+// only half of the bump, so half of the cover lies outside it. S ∪ G* is one solid, so the seed's
+// cover stands; a model wholly apart from the cover would make G* a separate shell: refused.
+TEST(RegionClosing, AnAddedCoverMayLeaveTheModelWhereTheAdditionStandsOnWhatItLacks) {
+  const double a = 2.0, h = 0.5;
+  CloseParams params;
+  params.offset = 0.25;
+  const auto half = DistanceModel::Build(test::CubeMesh(10, {-10, -5, -10}));
+  ASSERT_TRUE(half.ok()) << half.status().ToString();
+  const auto closed =
+      CloseRegion(CapPatch(a, h, 48, 192, false), RegionSide::kAdded, params, half->get());
+  ASSERT_TRUE(closed.ok()) << closed.status().ToString();
+  ExpectValid(closed->mesh);
+  EXPECT_EQ(closed->report.criterion, 1);
+  const double expected = CapVolume(a, h) + std::numbers::pi * a * a * 0.25;
+  EXPECT_NEAR(closed->report.volume, expected, 1e-3 * expected);
+
+  const auto apart = DistanceModel::Build(test::CubeMesh(10, {5, -5, -10}));
+  ASSERT_TRUE(apart.ok()) << apart.status().ToString();
+  EXPECT_FALSE(
+      CloseRegion(CapPatch(a, h, 48, 192, false), RegionSide::kAdded, params, apart->get()).ok());
 }
 
 // A border that rises and falls 0.6 m along two sides: RMS about 0.3 m from its plane.
