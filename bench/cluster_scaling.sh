@@ -26,11 +26,7 @@ asbuilt=${ASBUILT:-$here/../build/release/bin/asbuilt}
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 root=(); [ "$(id -u)" = 0 ] && root=(--allow-run-as-root)
-"$asbuilt" simulate --scene pipe-rack --stations "$stations" --grid "$grid" -o "$dir/all.ptx" -q
-awk -v d="$dir" 'BEGIN{n=-1} { if (left==0) { n++; f=sprintf("%s/scan%d.ptx", d, n); c=$1;
-  getline r; print c > f; print r > f; left=8+c*r; next } print > f; left-- }' "$dir/all.ptx"
-rm "$dir/all.ptx"
-files=("$dir"/scan*.ptx)
+source "$here/cluster_stations.sh"  # the stations as PTX files: $files
 ptx_bytes=$(cat "${files[@]}" | wc -c)
 cores=$(nproc)
 : >"$dir/records.jsonl"
