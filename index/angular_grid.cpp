@@ -94,11 +94,12 @@ EmptyRun LargestEmptyRun(const std::vector<double>& azimuth_min,
   return best;
 }
 
-// The steps: given, the scanner's measured lattice, or the density rule.
+// The steps: given, the scanner's measured lattice (both axes or one), or the density rule.
 struct Resolution {
   double azimuth = 0, zenith = 0;
-  bool measured = false;
-  MeasuredSpacing lattice;
+  bool azimuth_measured = false, zenith_measured = false;
+  MeasuredSpacing lattice;  // the measured axes' steps and phases
+  bool measured() const { return azimuth_measured || zenith_measured; }
 };
 
 Resolution ChooseResolution(const std::vector<std::uint32_t>& counts, std::uint64_t points,
@@ -110,16 +111,34 @@ Resolution ChooseResolution(const std::vector<std::uint32_t>& counts, std::uint6
   const double distinct = static_cast<double>(points) * (1.0 - sample.RepeatedShare());
   const double density = DensityStep(counts, std::max(1.0, distinct));
   out.azimuth = out.zenith = density;
-  if (auto m = MeasureSpacing(sample, density)) {
-    out.lattice = std::move(*m);
+  AxisMeasurements axes = MeasureEachAxis(sample, density);
+  if (axes.azimuth && axes.zenith) {
     // Too fine for the points: not the lattice of this cloud.
-    out.measured = out.lattice.azimuth.step * out.lattice.zenith.step * kMaxCellsPerDensityCell >=
-                   density * density;
+    if (axes.azimuth->step * axes.zenith->step * kMaxCellsPerDensityCell >= density * density) {
+      out.azimuth = axes.azimuth->step;
+      out.zenith = axes.zenith->step;
+      out.azimuth_measured = out.zenith_measured = true;
+    }
+  } else if (axes.azimuth || axes.zenith) {
+    // One axis on the scanner's lattice, the other from the density: cells of the same area as
+    // the density rule's square ones, so the occupied part still holds about one point per cell
+    // while the measured axis keeps one row (or column) per scan line; square cells would leave
+    // whole columns empty wherever the sweeps stand farther apart than the density's side.
+    const double measured = axes.azimuth ? axes.azimuth->step : axes.zenith->step;
+    if (measured * kMaxCellsPerDensityCell >= density &&
+        measured <= kMaxCellsPerDensityCell * density) {
+      const double other = density * density / measured;
+      out.azimuth = axes.azimuth ? measured : other;
+      out.zenith = axes.zenith ? measured : other;
+      out.azimuth_measured = axes.azimuth.has_value();
+      out.zenith_measured = axes.zenith.has_value();
+    }
   }
-  if (out.measured) {
-    out.azimuth = out.lattice.azimuth.step;
-    out.zenith = out.lattice.zenith.step;
+  if (out.azimuth_measured) {
+    out.lattice.azimuth = *axes.azimuth;
+    out.lattice.azimuth_centres = std::move(axes.azimuth_centres);
   }
+  if (out.zenith_measured) out.lattice.zenith = *axes.zenith;
   return out;
 }
 
@@ -301,19 +320,27 @@ Result<AngularGrid> FitAngularGrid(const AngularExtent& extent, double step,
     if (last < first || (last == first && azimuth_span < 0)) azimuth_span += kTurn;
     azimuth_span = std::max(azimuth_span, 0.0);
   }
-  if (!(step > 0) && !delta.measured) {
+  if (!(step > 0) && !(delta.azimuth_measured && delta.zenith_measured)) {
     // Seen from a point that is no scanner, the points crowd into part of the grid's box: at
-    // most kMaxCellsPerPoint cells per point in the whole box bound its memory.
-    const double box = azimuth_span * std::max(zenith_span, delta.azimuth);
-    const double least = std::sqrt(box / (kMaxCellsPerPoint * static_cast<double>(extent.count_)));
-    delta.azimuth = delta.zenith = std::max(delta.azimuth, least);
+    // most kMaxCellsPerPoint cells per point in the whole box bound its memory (an axis on the
+    // lattice keeps its step; the other is raised).
+    const double box = azimuth_span * std::max(zenith_span, delta.zenith);
+    const double least_area = box / (kMaxCellsPerPoint * static_cast<double>(extent.count_));
+    if (delta.azimuth_measured)
+      delta.zenith = std::max(delta.zenith, least_area / delta.azimuth);
+    else if (delta.zenith_measured)
+      delta.azimuth = std::max(delta.azimuth, least_area / delta.zenith);
+    else
+      delta.azimuth = delta.zenith = std::max(delta.azimuth, std::sqrt(least_area));
   }
   // Dimensions, coarsened until the grid fits the tile key and the cell budget; the lattice's
   // phases hold at its own steps only.
   for (int attempt = 0; attempt < 200; ++attempt, delta.azimuth *= 1.1, delta.zenith *= 1.1) {
-    const MeasuredSpacing* lattice = delta.measured && attempt == 0 ? &delta.lattice : nullptr;
-    const Axis a = AzimuthAxis(full_turn, azimuth_low, azimuth_span, delta.azimuth, lattice);
-    const Axis z = ZenithAxis(zenith_low, zenith_span, delta.zenith, lattice);
+    const MeasuredSpacing* lattice = attempt == 0 ? &delta.lattice : nullptr;
+    const Axis a = AzimuthAxis(full_turn, azimuth_low, azimuth_span, delta.azimuth,
+                               delta.azimuth_measured ? lattice : nullptr);
+    const Axis z = ZenithAxis(zenith_low, zenith_span, delta.zenith,
+                              delta.zenith_measured ? lattice : nullptr);
     const double tile = tile_size;
     if (a.cells * z.cells > 2147483648.0 || std::ceil(a.cells / tile) > 65535 ||
         std::ceil(z.cells / tile) > 65535)

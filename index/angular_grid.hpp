@@ -105,7 +105,10 @@ class AngularExtent {
 // Δθ and Δφ measured apart, so a scanner of unequal steps keeps one point per cell), with the
 // grid's edges half a step off the lattice's phase so that the samples sit at the cells' centres
 // (a wrapping grid takes columns = round(2π/Δθ) and re-measures the phase at 2π/columns; an
-// incoherent phase, R < 0.5, puts the first samples half a step inside instead). Where there is
+// incoherent phase, R < 0.5, puts the first samples half a step inside instead). Where only one
+// axis shows a lattice (a profile scanner's rows at a fixed zenith step, its sweeps at uneven
+// azimuths) and that step is within a factor 4 of δ below, that axis keeps it (and its phase)
+// and the other takes δ² / step, so the cells keep the density rule's area. Where there is
 // no lattice, or it would make more than 4 cells per point of the density δ below, square cells
 // of side
 //   δ = sqrt(A / N),  A = occupied angular area, N = number of distinct points (the points less

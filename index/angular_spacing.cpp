@@ -174,16 +174,23 @@ AxisSpacing PhaseAt(const std::vector<double>& angles, double step) {
   return axis;
 }
 
-std::optional<MeasuredSpacing> MeasureSpacing(const SpacingSample& sample, double rough_step) {
-  if (!(rough_step > 0)) return std::nullopt;
-  MeasuredSpacing out;
+AxisMeasurements MeasureEachAxis(const SpacingSample& sample, double rough_step) {
+  AxisMeasurements out;
+  if (!(rough_step > 0)) return out;
   std::vector<double> zenith_centres;
-  const auto azimuth = MeasureAxis(sample.row_entries(), rough_step, out.azimuth_centres);
-  if (!azimuth) return std::nullopt;
-  const auto zenith = MeasureAxis(sample.column_entries(), rough_step, zenith_centres);
-  if (!zenith) return std::nullopt;
-  out.azimuth = *azimuth;
-  out.zenith = *zenith;
+  out.azimuth = MeasureAxis(sample.row_entries(), rough_step, out.azimuth_centres);
+  if (!out.azimuth) out.azimuth_centres.clear();
+  out.zenith = MeasureAxis(sample.column_entries(), rough_step, zenith_centres);
+  return out;
+}
+
+std::optional<MeasuredSpacing> MeasureSpacing(const SpacingSample& sample, double rough_step) {
+  AxisMeasurements axes = MeasureEachAxis(sample, rough_step);
+  if (!axes.azimuth || !axes.zenith) return std::nullopt;
+  MeasuredSpacing out;
+  out.azimuth = *axes.azimuth;
+  out.zenith = *axes.zenith;
+  out.azimuth_centres = std::move(axes.azimuth_centres);
   return out;
 }
 

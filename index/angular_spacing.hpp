@@ -107,8 +107,18 @@ struct MeasuredSpacing {
   std::vector<double> azimuth_centres;  // the azimuth clusters' centres, for PhaseAt
 };
 
-// Both steps, or none when either axis shows no lattice. `rough_step` (radians, > 0) is the
-// density's estimate (about one cell per point) that sets the cluster and jitter thresholds.
+// Each axis measured on its own: a scanner that sweeps a profile (a 2D line scanner turned about
+// its axis, as on mobile and indoor rigs) has rows at a fixed zenith step while its sweeps stand
+// at uneven azimuths, so one axis may show a lattice while the other does not.
+struct AxisMeasurements {
+  std::optional<AxisSpacing> azimuth, zenith;
+  std::vector<double> azimuth_centres;  // filled when the azimuth is measured
+};
+// `rough_step` (radians, > 0) is the density's estimate (about one cell per point) that sets
+// the cluster and jitter thresholds.
+AxisMeasurements MeasureEachAxis(const SpacingSample& sample, double rough_step);
+
+// Both steps, or none when either axis shows no lattice (MeasureEachAxis, both present).
 std::optional<MeasuredSpacing> MeasureSpacing(const SpacingSample& sample, double rough_step);
 
 // The circular mean phase of `angles` at `step` and its coherence; `gaps` left 0 (FitAngularGrid

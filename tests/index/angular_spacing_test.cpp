@@ -123,6 +123,42 @@ TEST(MeasureSpacing, RandomDirectionsHaveNoLatticeAndGetABoundedGrid) {
   EXPECT_GE(cells, 0.5 * static_cast<double>(directions.size()));
 }
 
+// A profile scanner turned about its axis (indoor and mobile rigs, as PCL's room_scan1): each
+// sweep samples the zenith at a fixed step, but the sweeps stand at uneven azimuths. Square cells
+// of the density's side, finer than the sweeps in azimuth and coarser than the rows in zenith,
+// left whole columns empty and stacked points in the others.
+TEST(MeasureSpacing, AProfileScannerKeepsItsZenithStepWhenTheAzimuthHasNoLattice) {
+  const double zenith_step = 0.972 * kDegree;
+  const double gaps[] = {0.78, 0.98, 1.19, 1.21, 1.22, 1.2, 1.23};  // degrees, as room_scan1's
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> pick(0, 6);
+  std::uniform_real_distribution<double> jitter(-0.01, 0.01);
+  std::vector<std::array<double, 2>> directions;
+  std::vector<double> sweeps;
+  for (double a = -kPi; a < kPi - 1.3 * kDegree; a += gaps[pick(rng)] * kDegree)
+    sweeps.push_back(a);
+  for (const double a : sweeps)
+    for (int r = 0; r < 120; ++r)
+      directions.push_back({a, 0.5 + (r + 0.3 + jitter(rng)) * zenith_step});
+  const AngularExtent extent = ExtentOf(directions);
+  const AxisMeasurements axes = MeasureEachAxis(extent.spacing(), 1.06 * kDegree);
+  EXPECT_FALSE(axes.azimuth.has_value());
+  ASSERT_TRUE(axes.zenith.has_value());
+  EXPECT_FALSE(MeasureSpacing(extent.spacing(), 1.06 * kDegree).has_value());
+
+  auto grid = FitAngularGrid(extent, 0, 64);
+  ASSERT_TRUE(grid.ok()) << grid.status().ToString();
+  EXPECT_NEAR(grid->zenith_step(), zenith_step, 1e-3 * zenith_step);
+  EXPECT_LE(grid->rows(), 121u);
+  // About one column per sweep, so few columns are empty (the uneven gaps leave some).
+  std::set<std::uint32_t> filled;
+  for (const auto& [a, z] : directions)
+    if (const auto cell = grid->CellOf(a, z)) filled.insert(cell->column);
+  const double empty = 1.0 - static_cast<double>(filled.size()) / grid->columns();
+  EXPECT_LT(empty, 0.08) << grid->columns() << " columns for " << sweeps.size() << " sweeps";
+  EXPECT_LT(Stacked(*grid, directions), directions.size() / 10);
+}
+
 TEST(MeasureSpacing, TheSampleIsTheSameInAnyOrderAndSplitAndStaysWithinItsCap) {
   Lattice l;
   l.columns = 2400;  // 960 000 cells, 768 000 samples: past the cap of each axis

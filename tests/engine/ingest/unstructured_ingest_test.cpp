@@ -595,7 +595,11 @@ TEST(UnstructuredIngest, RealPcdAndPlyRangeScansIngestWithTheirDeclaredCounts) {
   const double cells = static_cast<double>(scans[0].columns) * scans[0].rows;
   EXPECT_LT(cells, 0.6 * 112586);
   EXPECT_GT(cells, 0.4 * 112586);
-  EXPECT_LT(static_cast<double>(scans[0].stats.no_return), 0.2 * cells);
+  // Its profile scanner's rows stand at 0.972° of zenith (its sweeps at uneven azimuths): the
+  // grid keeps that step, so few cells are holes (square cells of the density's side left whole
+  // columns empty, 13 % of the cells).
+  EXPECT_NEAR(scans[0].zenith_step * 180 / std::numbers::pi, 0.972, 0.002);
+  EXPECT_LT(static_cast<double>(scans[0].stats.no_return), 0.08 * cells);
   EXPECT_EQ(scans[1].columns, 640u);
   EXPECT_EQ(scans[1].rows, 480u);
   EXPECT_TRUE(scans[1].structured);
