@@ -11,6 +11,8 @@ add_library(asbuilt_model_construct STATIC
   branch_search.cpp
   reducer_search.cpp
   end_search.cpp
+  pipe_family.cpp
+  run_flanges.cpp
   section_fit.cpp
   steel_search.cpp
 )

@@ -11,7 +11,7 @@
 
 #include "algorithms/model/construct/branch_search.hpp"
 #include "algorithms/model/construct/end_search.hpp"
-#include "algorithms/model/construct/flange_search.hpp"
+#include "algorithms/model/construct/pipe_runs.hpp"
 #include "algorithms/model/construct/ports.hpp"
 #include "algorithms/model/construct/reducer_search.hpp"
 #include "algorithms/vec3_eigen.hpp"
@@ -22,59 +22,7 @@ namespace {
 using model_geometry::A;
 using model_geometry::E;
 using model_geometry::V;
-
-constexpr double kDegree = std::numbers::pi / 180;
-
-// A straight piece of pipe while the model is made: its axis from a to b, its size and sources.
-struct Segment {
-  PipeSize size;
-  V a, b;
-  std::vector<FeatureSource> sources;
-  bool a_joined = false, b_joined = false;
-  double Length() const { return (b - a).norm(); }
-  V Dir() const { return (b - a).normalized(); }
-};
-
-struct FlangeCandidate {
-  FeatureSource source;  // the detected cylinder, or (found in the points) the run's first
-  bool detected = true;
-  FlangeSize flange;
-  V centre, dir;
-  double length;
-};
-
-FeatureSource SourceOf(const ModelInputPrimitive& p) {
-  return {p.scan_id, p.label, p.points};
-}
-
-double LineDistance(const V& point, const V& line_point, const V& line_dir) {
-  const V w = point - line_point;
-  return (w - line_dir * line_dir.dot(w)).norm();
-}
-
-double Tolerance(const AutoModelOptions& options, double diameter) {
-  return std::max(options.construct.axis_tolerance, 0.1 * diameter);
-}
-
-// Distance from x to the nearer end of s beyond which x lies (negative: x inside s).
-double Beyond(const Segment& s, const V& x) {
-  const double t = (x - s.a).dot(s.Dir());
-  return std::max(-t, t - s.Length());
-}
-
-Feature PipeFeatureOf(const Segment& s) {
-  Feature f;
-  f.geometry = PipeFeature{A(s.a), A(s.b), s.size.outer_diameter, 0};
-  f.standard = {s.size.standard, s.size.name, s.size.standard.starts_with("JIS") ? "SGP" : "STD"};
-  f.sources = s.sources;
-  return f;
-}
-
-// Step 1: what each cylinder is.
-struct Classified {
-  std::vector<std::pair<const ModelInputPrimitive*, PipeSize>> pipes;
-  std::vector<FlangeCandidate> flanges;
-};
+using namespace pipe_runs;  // the runs' data and flange steps (pipe_runs.hpp)
 
 std::optional<FlangeSize> NearestFlange(const StandardsCatalogue& catalogue, double diameter,
                                         double tolerance) {
@@ -218,64 +166,6 @@ std::vector<Segment> MergeRuns(const Classified& classified, const StandardsCata
   return segments;
 }
 
-const PipeSize* PipeOfFlange(const StandardsCatalogue& catalogue, const FlangeSize& flange) {
-  const bool jis = flange.standard.starts_with("JIS");
-  for (const PipeSize& size : jis ? catalogue.jis_pipes : catalogue.asme_pipes)
-    if (size.name == flange.size) return &size;
-  return nullptr;
-}
-
-Feature FlangeOf(const FlangeSize& size, const PipeSize& pipe, const V& face, const V& towards_pipe,
-                 FlangeKind kind, const FeatureSource& source) {
-  Feature f;
-  FlangeFeature flange;
-  flange.face = A(face);
-  flange.direction = A(towards_pipe);
-  flange.kind = kind;
-  flange.outer_diameter = size.outer_diameter;
-  flange.thickness = size.thickness;
-  flange.bore_diameter = pipe.outer_diameter;
-  f.geometry = flange;
-  f.standard = {size.standard, size.size, size.rating};
-  f.sources = {source};
-  return f;
-}
-
-// Step 2a: each run's catalogue flange looked for in the points around it (flange_search.hpp),
-// where detection found none within a flange's thickness.
-void SearchRims(const std::vector<Segment>& segments, const StandardsCatalogue& catalogue,
-                const AutoModelOptions& options, const PointsInBox& points, Classified& classified,
-                AutoModel& model) {
-  for (const Segment& s : segments) {
-    const auto flange = FlangeFor(catalogue, s.size, options.construct.flange_rating);
-    if (!flange || s.sources.empty()) continue;
-    RimSearch search;
-    const V d = s.Dir();
-    for (int i = 0; i < 3; ++i) {
-      search.origin[i] = s.a[i];
-      search.axis[i] = d[i];
-    }
-    search.length = s.Length();
-    search.rim_radius = 0.5 * flange->outer_diameter;
-    search.thickness = flange->thickness;
-    const double margin = search.rim_radius + search.reach + search.tolerance;
-    const V lo = s.a.cwiseMin(s.b) - V::Constant(margin),
-            hi = s.a.cwiseMax(s.b) + V::Constant(margin);
-    const std::vector<Vec3> near = points({lo.x(), lo.y(), lo.z()}, {hi.x(), hi.y(), hi.z()});
-    for (const Rim& rim : FindRims(search, near)) {
-      const V centre = s.a + 0.5 * (rim.from + rim.to) * d;
-      const bool known = std::any_of(
-          classified.flanges.begin(), classified.flanges.end(), [&](const FlangeCandidate& c) {
-            return (c.centre - centre).norm() < 2 * flange->thickness + 0.01;
-          });
-      if (known) continue;
-      classified.flanges.push_back(
-          {s.sources.front(), false, *flange, centre, d, rim.to - rim.from});
-      ++model.counts.rims_found;
-    }
-  }
-}
-
 // The points of the box [lo, hi] not on the surface of a segment other than `run` (within 20 mm
 // of it, over its extent and 0.1 m on): a parallel pipe beside the run seeds no branch.
 std::vector<Vec3> OutsideOtherSegments(const std::vector<Segment>& segments, const Segment& run,
@@ -353,102 +243,6 @@ bool SearchBranches(const std::vector<Segment>& segments, const StandardsCatalog
     }
   }
   return found.size() > before;
-}
-
-// Whether a segment coaxial with segments[host] (within 2°, its axis within the tolerance of
-// the host's or offset as an eccentric reducer's) starts past the host's end (b when at_b) within
-// max_joint_gap: the line goes on there in another size, or detection split it.
-bool CoaxialBeyond(const std::vector<Segment>& segments, std::size_t host, bool at_b,
-                   const AutoModelOptions& options) {
-  const Segment& s = segments[host];
-  const V d = s.Dir(), end = at_b ? s.b : s.a, out = at_b ? d : V(-d);
-  for (std::size_t i = 0; i < segments.size(); ++i) {
-    const Segment& o = segments[i];
-    if (i == host || o.Length() < 0.001 || std::abs(o.Dir().dot(d)) < std::cos(2 * kDegree))
-      continue;
-    const double offset = 0.6 * std::abs(o.size.outer_diameter - s.size.outer_diameter) +
-                          Tolerance(options, s.size.outer_diameter);
-    if (LineDistance(o.a, s.a, d) > offset) continue;
-    const double near = std::min((o.a - end).dot(out), (o.b - end).dot(out));
-    if (near > -0.01 && near <= options.max_joint_gap) return true;
-  }
-  return false;
-}
-
-// Step 2b: each flange onto the segment it is coaxial with: a pair back to back inside a run
-// (cutting it), one flange at a run's end (blind: it closes the end).
-void PlaceFlanges(const Classified& classified, const StandardsCatalogue& catalogue,
-                  const AutoModelOptions& options, std::vector<Segment>& segments,
-                  std::vector<Feature>& features, AutoModel& model) {
-  for (const FlangeCandidate& candidate : classified.flanges) {
-    const PipeSize* pipe = PipeOfFlange(catalogue, candidate.flange);
-    std::optional<std::size_t> host;
-    double host_t = 0;
-    for (std::size_t i = 0; pipe != nullptr && i < segments.size(); ++i) {
-      const Segment& s = segments[i];
-      if (s.size.dn != pipe->dn) continue;
-      if (std::abs(s.Dir().dot(candidate.dir)) < std::cos(2 * kDegree)) continue;
-      if (LineDistance(candidate.centre, s.a, s.Dir()) > Tolerance(options, pipe->outer_diameter))
-        continue;
-      const double t = (candidate.centre - s.a).dot(s.Dir());
-      if (t < -options.max_joint_gap || t > s.Length() + options.max_joint_gap) continue;
-      host = i;
-      host_t = t;
-      break;
-    }
-    if (!host) {
-      model.unexplained.push_back(
-          {candidate.source.scan_id, candidate.source.primitive_label, "cylinder",
-           "the diameter of a " + candidate.flange.standard + " " + candidate.flange.rating + " " +
-               candidate.flange.size + " flange, but on no pipe of that size"});
-      ++model.counts.primitives_unexplained;
-      continue;
-    }
-    if (candidate.detected) ++model.counts.primitives_used;
-    Segment& s = segments[*host];
-    const V d = s.Dir();
-    const double thickness = candidate.flange.thickness;
-    const FeatureSource source = candidate.source;
-    const double margin = std::max(0.1, 2 * thickness);
-    if (host_t > margin && host_t < s.Length() - margin) {
-      // A pair back to back, faces meeting at the candidate's centre: the run is cut there.
-      const V face = s.a + host_t * d;
-      Segment after = s;
-      after.a = face + thickness * d;
-      after.a_joined = true;
-      s.b = face - thickness * d;
-      s.b_joined = true;
-      features.push_back(FlangeOf(candidate.flange, s.size, face, -d, FlangeKind::kSlipOn, source));
-      features.push_back(FlangeOf(candidate.flange, s.size, face, d, FlangeKind::kSlipOn, source));
-      segments.push_back(std::move(after));
-      model.counts.flanges += 2;
-    } else if (const bool at_b = host_t > 0.5 * s.Length();
-               CoaxialBeyond(segments, *host, at_b, options)) {
-      // A pair at the end of a run that goes on past it in another size (a reducer or a
-      // reducing flange follows): the faces meet at the candidate's centre, the run cut there.
-      const V out = at_b ? d : V(-d);
-      const V face = s.a + host_t * d;
-      (at_b ? s.b : s.a) = face - thickness * out;
-      (at_b ? s.b_joined : s.a_joined) = true;
-      features.push_back(
-          FlangeOf(candidate.flange, s.size, face, -out, FlangeKind::kSlipOn, source));
-      features.push_back(
-          FlangeOf(candidate.flange, s.size, face, out, FlangeKind::kSlipOn, source));
-      model.counts.flanges += 2;
-    } else {
-      // One flange closing the nearer end: its face outward, the pipe cut back to its back.
-      const V out = at_b ? d : V(-d);
-      const V end = at_b ? s.b : s.a;
-      const double reach =
-          std::max(0.0, (candidate.centre - end).dot(out) + 0.5 * candidate.length);
-      const V face = end + reach * out;
-      (at_b ? s.b : s.a) = face - thickness * out;
-      (at_b ? s.b_joined : s.a_joined) = true;
-      features.push_back(
-          FlangeOf(candidate.flange, s.size, face, -out, FlangeKind::kBlind, source));
-      model.counts.flanges += 1;
-    }
-  }
 }
 
 // Step 3: a joint between two segment ends (or an end and a run's inside).
@@ -564,7 +358,14 @@ std::uint64_t Points(const Segment& s) {
 // seen with more points decides for both.
 void UnifyFamily(Segment& a, Segment& b) {
   if (a.size.name == b.size.name) return;
-  (Points(a) >= Points(b) ? b.size : a.size) = Points(a) >= Points(b) ? a.size : b.size;
+  // One whose flanges decided its family decides for both (pipe_family.hpp).
+  const bool a_decides =
+      a.family_decided != b.family_decided ? a.family_decided : Points(a) >= Points(b);
+  Segment& to = a_decides ? b : a;
+  const Segment& from = a_decides ? a : b;
+  to.size = from.size;
+  to.family_decided = from.family_decided;
+  to.ambiguous_with = from.ambiguous_with;
 }
 
 // Which end of s is nearer x: true for a.
@@ -679,10 +480,24 @@ void ApplyJoints(const std::vector<Joint>& joints, const StandardsCatalogue& cat
   }
 }
 
+// How far an open end goes on along the points (end_search.hpp), within search.reach.
+double ExtensionFrom(const EndSearch& search, const PointsInBox& points) {
+  if (search.reach <= search.min_run) return 0;
+  const V end = E(search.end), out = E(search.outward);
+  const double margin = std::max(search.radius + 0.05, search.collar_radius) + search.tolerance;
+  const V far = end + search.reach * out;
+  const V lo = end.cwiseMin(far) - V::Constant(margin),
+          hi = end.cwiseMax(far) + V::Constant(margin);
+  return FindEndExtension(search, points(A(lo), A(hi)));
+}
+
 // Step 3a: each end no fitting joined moved on along the points past where detection stopped
-// (end_search.hpp), short of any coaxial segment beyond it.
+// (end_search.hpp), short of any coaxial segment beyond it; one that comes to within the joint
+// gap of a flange pair's far face (`free_faces`: the pipe bolted to it, hidden near it behind
+// the flange or a shoe) goes on to that face.
 void ExtendOpenEnds(std::vector<Segment>& segments, const StandardsCatalogue& catalogue,
-                    const AutoModelOptions& options, const PointsInBox& points, AutoModel& model) {
+                    const AutoModelOptions& options, const PointsInBox& points,
+                    const std::vector<FreeFace>& free_faces, AutoModel& model) {
   for (std::size_t i = 0; i < segments.size(); ++i)
     for (const bool at_b : {false, true}) {
       Segment& s = segments[i];
@@ -702,14 +517,18 @@ void ExtendOpenEnds(std::vector<Segment>& segments, const StandardsCatalogue& ca
         const double near = std::min((o.a - end).dot(out), (o.b - end).dot(out));
         if (near > -0.001) search.reach = std::min(search.reach, near - 0.01);
       }
-      if (search.reach <= search.min_run) continue;
-      const double margin = std::max(search.radius + 0.05, search.collar_radius) + search.tolerance;
-      const V far = end + search.reach * out;
-      const V lo = end.cwiseMin(far) - V::Constant(margin),
-              hi = end.cwiseMax(far) + V::Constant(margin);
-      const double extension = FindEndExtension(search, points(A(lo), A(hi)));
-      if (extension <= 0) continue;
-      (at_b ? s.b : s.a) = end + extension * out;
+      const double tolerance = Tolerance(options, s.size.outer_diameter);
+      const double face = FreeFaceAhead(free_faces, end, out, s.size.dn, tolerance, search.reach);
+      if (face >= 0) search.reach = face;
+      const double extension = ExtensionFrom(search, points);
+      if (face >= 0 && face - extension <= options.max_joint_gap) {
+        (at_b ? s.b : s.a) = end + face * out;
+        (at_b ? s.b_joined : s.a_joined) = true;
+      } else if (extension > 0) {
+        (at_b ? s.b : s.a) = end + extension * out;
+      } else {
+        continue;
+      }
       ++model.counts.ends_extended;
     }
 }
@@ -755,13 +574,17 @@ AutoModel ModelPipingAutomatically(std::span<const ModelInputPrimitive> primitiv
   if (points && SearchBranches(segments, catalogue, options, points, found, classified, model))
     segments = MergeRuns(classified, catalogue, options);
   if (points) SearchRims(segments, catalogue, options, points, classified, model);
+  DecideFamilies(classified, catalogue, options, segments);
   std::vector<Feature> fittings;
-  PlaceFlanges(classified, catalogue, options, segments, fittings, model);
+  std::vector<FreeFace> free_faces;
+  PlaceFlanges(classified, catalogue, options, points, segments, fittings, free_faces, model);
   ApplyJoints(FindJoints(segments, catalogue, options), catalogue, options, points, segments,
               fittings, model);
-  if (points) ExtendOpenEnds(segments, catalogue, options, points, model);
+  if (points) ExtendOpenEnds(segments, catalogue, options, points, free_faces, model);
   for (const Segment& s : segments) {
     if (s.Length() < 0.001) continue;
+    if (!s.ambiguous_with.empty())  // its id, given below, is its index + 1
+      model.ambiguous.push_back({model.features.size() + 1, s.size.name, s.ambiguous_with});
     model.features.push_back(PipeFeatureOf(s));
     ++model.counts.pipes;
   }

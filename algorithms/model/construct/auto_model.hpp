@@ -37,6 +37,7 @@
 
 #include "algorithms/model/construct/construct.hpp"
 #include "algorithms/model/construct/model_input.hpp"
+#include "algorithms/model/construct/pipe_family.hpp"
 #include "algorithms/model/construct/steel_search.hpp"
 #include "storage/feature.hpp"
 
@@ -69,6 +70,9 @@ struct AutoModelCounts {
 struct AutoModel {
   std::vector<Feature> features;  // ids 1..n in order, connections filled
   std::vector<UnexplainedPrimitive> unexplained;
+  // Pipes whose diameter fits an ASME and a JIS size alike and whose run has no flange to tell
+  // them apart (pipe_family.hpp): the size given is a guess between the two.
+  std::vector<AmbiguousSize> ambiguous;
   AutoModelCounts counts;
 };
 

@@ -37,6 +37,7 @@ struct Rim {
   double from = 0, to = 0;  // along the axis from origin
   std::size_t points = 0;
   double coverage = 0;  // radians about the axis
+  double radius = 0;    // the median distance of its points from the axis (which catalogue rim)
 };
 
 // The angle about an axis that points at `angles` (radians about it, any order; sorted here)
@@ -45,5 +46,28 @@ double AngularCoverage(std::vector<double>& angles);
 
 // The rims along the pipe, by position.
 std::vector<Rim> FindRims(const RimSearch& search, std::span<const Vec3> points);
+
+// A flange pair's faces: the annulus between the pipe's surface and the rim, a plane across the
+// axis that a station along the line sees head on (a rim is seen edge on, a few points at range:
+// the rack's pairs over a shoe or 17 m off held 8–20 rim points but 26–90 on the nearer face).
+// Points between pipe_radius + tolerance and rim_radius + tolerance are binned along the axis; a
+// bin holding `min_points` covering `min_coverage` about the axis, with fewer points inside the
+// pipe's radius than on it (a wall or a floor across the axis fills the disc), is on a face; one
+// or two such bins in a row are a face (more: a cone, a reducer). Two faces a pair's width apart
+// are the pair; a face alone is one side of it, the pair lying on the side where the pipe's own
+// surface is hidden (the flanges cover it there for a pair's width).
+// Why 200°: a shoe's end face under the pipe covers about 50–100°, an elbow turning or a tee's
+// branch 100–130°, a flange's face seen from below 200–290° with its mixed pixels.
+struct FaceSearch {
+  Vec3 origin{}, axis{1, 0, 0};
+  double length = 0, reach = 0.3;
+  double pipe_radius = 0, rim_radius = 0, thickness = 0;
+  double tolerance = 0.006, bin = 0.01;
+  std::size_t min_points = 12;
+  double min_coverage = 3.5;  // radians (200°)
+};
+
+// The pairs found by their faces, as rims (from, to: the pair's extent along the axis).
+std::vector<Rim> FindFlangeFaces(const FaceSearch& search, std::span<const Vec3> points);
 
 }  // namespace asbuilt

@@ -1,0 +1,37 @@
+#include "algorithms/model/construct/pipe_family.hpp"
+
+#include <cmath>
+
+namespace asbuilt {
+
+bool IsJis(const PipeSize& size) {
+  return size.standard.starts_with("JIS");
+}
+
+bool IsJis(const FlangeSize& flange) {
+  return flange.standard.starts_with("JIS");
+}
+
+std::optional<PipeSize> AmbiguousTwin(const StandardsCatalogue& catalogue, const PipeSize& size,
+                                      double noise) {
+  for (const PipeSize& other : IsJis(size) ? catalogue.asme_pipes : catalogue.jis_pipes)
+    if (other.dn == size.dn && std::abs(other.outer_diameter - size.outer_diameter) <= noise)
+      return other;
+  return std::nullopt;
+}
+
+std::optional<PipeSize> SizeByFlanges(const StandardsCatalogue& catalogue, const PipeSize& size,
+                                      int jis, int asme) {
+  if (jis == asme) return std::nullopt;
+  if ((jis > asme) == IsJis(size)) return size;
+  return AmbiguousTwin(catalogue, size);
+}
+
+std::size_t NearestRimRadius(std::span<const double> catalogue_radii, double radius) {
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < catalogue_radii.size(); ++i)
+    if (std::abs(catalogue_radii[i] - radius) < std::abs(catalogue_radii[best] - radius)) best = i;
+  return best;
+}
+
+}  // namespace asbuilt

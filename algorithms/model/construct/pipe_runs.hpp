@@ -1,0 +1,115 @@
+// Internal to automatic modelling (auto_model.cpp, run_flanges.cpp): the straight pieces of pipe
+// while the model is made, the flange candidates on them, and the axis helpers both use. Not a
+// public header: Eigen types, and the steps' own data.
+// Thread-safety: value types and pure functions.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <numbers>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "algorithms/model/construct/auto_model.hpp"
+#include "algorithms/vec3_eigen.hpp"
+
+namespace asbuilt::pipe_runs {
+
+using model_geometry::A;
+using model_geometry::E;
+using model_geometry::V;
+
+constexpr double kDegree = std::numbers::pi / 180;
+
+// A straight piece of pipe while the model is made: its axis from a to b, its size and sources.
+struct Segment {
+  PipeSize size;
+  V a, b;
+  std::vector<FeatureSource> sources;
+  bool a_joined = false, b_joined = false;
+  // The family (ASME or JIS) was decided by flanges found on the run (pipe_family.hpp); else,
+  // where the diameter fits both, the other family's size name (reported as ambiguous).
+  bool family_decided = false;
+  std::string ambiguous_with;
+  double Length() const { return (b - a).norm(); }
+  V Dir() const { return (b - a).normalized(); }
+};
+
+struct FlangeCandidate {
+  FeatureSource source;  // the detected cylinder, or (found in the points) the run's first
+  bool detected = true;
+  FlangeSize flange;
+  V centre, dir;
+  double length;
+  // Whether its outside diameter was measured (a detected cylinder, a rim): found by its faces
+  // only, the flange is the run's family's and votes for none.
+  bool decides_family = true;
+};
+
+// The far face of a flange pair placed at a run's end where the line goes on past it: the pipe
+// beyond is bolted to it (an open end facing it within the joint gap is moved to it).
+struct FreeFace {
+  V point, out;  // the face's centre on the axis; the direction away from the pair
+  int dn = 0;
+};
+
+inline FeatureSource SourceOf(const ModelInputPrimitive& p) {
+  return {p.scan_id, p.label, p.points};
+}
+
+inline double LineDistance(const V& point, const V& line_point, const V& line_dir) {
+  const V w = point - line_point;
+  return (w - line_dir * line_dir.dot(w)).norm();
+}
+
+inline double Tolerance(const AutoModelOptions& options, double diameter) {
+  return std::max(options.construct.axis_tolerance, 0.1 * diameter);
+}
+
+// Distance from x to the nearer end of s beyond which x lies (negative: x inside s).
+inline double Beyond(const Segment& s, const V& x) {
+  const double t = (x - s.a).dot(s.Dir());
+  return std::max(-t, t - s.Length());
+}
+
+inline Feature PipeFeatureOf(const Segment& s) {
+  Feature f;
+  f.geometry = PipeFeature{A(s.a), A(s.b), s.size.outer_diameter, 0};
+  f.standard = {s.size.standard, s.size.name, s.size.standard.starts_with("JIS") ? "SGP" : "STD"};
+  f.sources = s.sources;
+  return f;
+}
+
+// Step 1: what each cylinder is.
+struct Classified {
+  std::vector<std::pair<const ModelInputPrimitive*, PipeSize>> pipes;
+  std::vector<FlangeCandidate> flanges;
+};
+
+// Step 2a: each run's catalogue flange looked for in the points around it (flange_search.hpp: its
+// rims and its faces), where detection found none; an ambiguous run's (pipe_family.hpp) for
+// both families' flanges, the rim's measured radius choosing.
+void SearchRims(const std::vector<Segment>& segments, const StandardsCatalogue& catalogue,
+                const AutoModelOptions& options, const PointsInBox& points, Classified& classified,
+                AutoModel& model);
+
+// Step 2a'': each run whose diameter fits both families takes the family its flanges vote for
+// (pipe_family.hpp); one with no flange to decide keeps its size and is marked ambiguous.
+void DecideFamilies(const Classified& classified, const StandardsCatalogue& catalogue,
+                    const AutoModelOptions& options, std::vector<Segment>& segments);
+
+// Step 2b: each flange onto the segment it is coaxial with: a pair back to back inside a run
+// (cutting it), a pair at a run's end where the line goes on past it (a coaxial segment, or with
+// points the pipe's surface beyond: its far face then in `free_faces`), else one blind flange.
+void PlaceFlanges(const Classified& classified, const StandardsCatalogue& catalogue,
+                  const AutoModelOptions& options, const PointsInBox& points,
+                  std::vector<Segment>& segments, std::vector<Feature>& features,
+                  std::vector<FreeFace>& free_faces, AutoModel& model);
+
+// The free face an open end (at `end`, the axis out of the pipe `out`, of DN `dn`) meets: on its
+// axis within `tolerance`, ahead of it by up to `gap`, facing it. Its distance ahead, or −1.
+double FreeFaceAhead(const std::vector<FreeFace>& free_faces, const V& end, const V& out, int dn,
+                     double tolerance, double gap);
+
+}  // namespace asbuilt::pipe_runs

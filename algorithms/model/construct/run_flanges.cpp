@@ -1,0 +1,277 @@
+// Automatic modelling's flange steps (pipe_runs.hpp): the flanges of each run found in the
+// points (rims and faces, flange_search.hpp), the family they decide (pipe_family.hpp), and
+// where they go on the runs (pairs cutting a run, pairs at an end the line goes on past, blind
+// flanges closing a line).
+// Thread-safety: pure functions.
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include "algorithms/model/construct/end_search.hpp"
+#include "algorithms/model/construct/flange_search.hpp"
+#include "algorithms/model/construct/pipe_family.hpp"
+#include "algorithms/model/construct/pipe_runs.hpp"
+
+namespace asbuilt::pipe_runs {
+namespace {
+
+const PipeSize* PipeOfFlange(const StandardsCatalogue& catalogue, const FlangeSize& flange) {
+  const bool jis = flange.standard.starts_with("JIS");
+  for (const PipeSize& size : jis ? catalogue.jis_pipes : catalogue.asme_pipes)
+    if (size.name == flange.size) return &size;
+  return nullptr;
+}
+
+Feature FlangeOf(const FlangeSize& size, const PipeSize& pipe, const V& face, const V& towards_pipe,
+                 FlangeKind kind, const FeatureSource& source) {
+  Feature f;
+  FlangeFeature flange;
+  flange.face = A(face);
+  flange.direction = A(towards_pipe);
+  flange.kind = kind;
+  flange.outer_diameter = size.outer_diameter;
+  flange.thickness = size.thickness;
+  flange.bore_diameter = pipe.outer_diameter;
+  f.geometry = flange;
+  f.standard = {size.standard, size.size, size.rating};
+  f.sources = {source};
+  return f;
+}
+
+// Whether a segment coaxial with segments[host] (within 2°, its axis within the tolerance of
+// the host's or offset as an eccentric reducer's) starts past the host's end (b when at_b) within
+// max_joint_gap: the line goes on there in another size, or detection split it.
+bool CoaxialBeyond(const std::vector<Segment>& segments, std::size_t host, bool at_b,
+                   const AutoModelOptions& options) {
+  const Segment& s = segments[host];
+  const V d = s.Dir(), end = at_b ? s.b : s.a, out = at_b ? d : V(-d);
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    const Segment& o = segments[i];
+    if (i == host || o.Length() < 0.001 || std::abs(o.Dir().dot(d)) < std::cos(2 * kDegree))
+      continue;
+    const double offset = 0.6 * std::abs(o.size.outer_diameter - s.size.outer_diameter) +
+                          Tolerance(options, s.size.outer_diameter);
+    if (LineDistance(o.a, s.a, d) > offset) continue;
+    const double near = std::min((o.a - end).dot(out), (o.b - end).dot(out));
+    if (near > -0.01 && near <= options.max_joint_gap) return true;
+  }
+  return false;
+}
+
+// Whether the pipe goes on in the points past a pair whose faces meet at `face` (at s's b end
+// when at_b): its surface beyond the far flange, as an open end's continues (end_search.hpp).
+bool PipeGoesOnPast(const Segment& s, bool at_b, const V& face, const FlangeSize& flange,
+                    const PointsInBox& points) {
+  if (!points) return false;
+  const V out = at_b ? s.Dir() : V(-s.Dir()), from = face + flange.thickness * out;
+  EndSearch search;
+  search.end = A(from);
+  search.outward = A(out);
+  search.radius = 0.5 * s.size.outer_diameter;
+  search.collar_radius = 0.5 * flange.outer_diameter + search.tolerance;
+  search.reach = search.max_gap + search.min_run + 0.1;
+  const double margin = search.collar_radius + search.tolerance;
+  const V far = from + search.reach * out;
+  const V lo = from.cwiseMin(far) - V::Constant(margin),
+          hi = from.cwiseMax(far) + V::Constant(margin);
+  return FindEndExtension(search, points(A(lo), A(hi))) > 0;
+}
+
+// The flange pairs on run s found in the points: its rims at the radius of each flange in
+// `flanges` (the run's family's, and an ambiguous run's twin's), one rim per place, the flange
+// whose radius is nearest the rim points' median; then its faces (the run's own flange).
+void CandidatesInPoints(const Segment& s, const std::vector<FlangeSize>& flanges,
+                        const std::vector<Vec3>& near, Classified& classified, AutoModel& model) {
+  const V d = s.Dir();
+  struct Found {
+    Rim rim;
+    std::size_t flange;
+  };
+  std::vector<Found> found;
+  for (std::size_t f = 0; f < flanges.size(); ++f) {
+    RimSearch search;
+    search.origin = A(s.a);
+    search.axis = A(d);
+    search.length = s.Length();
+    search.rim_radius = 0.5 * flanges[f].outer_diameter;
+    search.thickness = flanges[f].thickness;
+    for (const Rim& rim : FindRims(search, near)) {
+      auto same = std::find_if(found.begin(), found.end(), [&](const Found& o) {
+        return std::abs(o.rim.from + o.rim.to - rim.from - rim.to) < 2 * search.thickness;
+      });
+      if (same == found.end()) {
+        found.push_back({rim, f});
+      } else if (std::abs(rim.radius - search.rim_radius) <
+                 std::abs(same->rim.radius - 0.5 * flanges[same->flange].outer_diameter)) {
+        *same = {rim, f};
+      }
+    }
+  }
+  FaceSearch faces;
+  faces.origin = A(s.a);
+  faces.axis = A(d);
+  faces.length = s.Length();
+  faces.pipe_radius = 0.5 * s.size.outer_diameter;
+  faces.rim_radius = 0.5 * flanges[0].outer_diameter;
+  faces.thickness = flanges[0].thickness;
+  const std::size_t rims = found.size();
+  for (const Rim& pair : FindFlangeFaces(faces, near))
+    found.push_back({pair, 0});
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    const FlangeSize& flange = flanges[found[i].flange];
+    const V centre = s.a + 0.5 * (found[i].rim.from + found[i].rim.to) * d;
+    const bool known = std::any_of(
+        classified.flanges.begin(), classified.flanges.end(), [&](const FlangeCandidate& c) {
+          return (c.centre - centre).norm() < 2 * flange.thickness + 0.01;
+        });
+    if (known) continue;
+    classified.flanges.push_back({s.sources.front(), false, flange, centre, d,
+                                  found[i].rim.to - found[i].rim.from, i < rims});
+    ++model.counts.rims_found;
+  }
+}
+
+}  // namespace
+
+void SearchRims(const std::vector<Segment>& segments, const StandardsCatalogue& catalogue,
+                const AutoModelOptions& options, const PointsInBox& points, Classified& classified,
+                AutoModel& model) {
+  for (const Segment& s : segments) {
+    const auto flange = FlangeFor(catalogue, s.size, options.construct.flange_rating);
+    if (!flange || s.sources.empty()) continue;
+    std::vector<FlangeSize> flanges = {*flange};
+    if (const auto twin = AmbiguousTwin(catalogue, s.size))
+      if (auto other = FlangeFor(catalogue, *twin, options.construct.flange_rating))
+        flanges.push_back(*other);
+    double margin = 0;
+    for (const FlangeSize& f : flanges)
+      margin = std::max(margin, 0.5 * f.outer_diameter + RimSearch{}.reach + RimSearch{}.tolerance);
+    const V lo = s.a.cwiseMin(s.b) - V::Constant(margin),
+            hi = s.a.cwiseMax(s.b) + V::Constant(margin);
+    CandidatesInPoints(s, flanges, points(A(lo), A(hi)), classified, model);
+  }
+}
+
+void DecideFamilies(const Classified& classified, const StandardsCatalogue& catalogue,
+                    const AutoModelOptions& options, std::vector<Segment>& segments) {
+  for (Segment& s : segments) {
+    const auto twin = AmbiguousTwin(catalogue, s.size);
+    if (!twin) continue;
+    int jis = 0, asme = 0;
+    const V d = s.Dir();
+    for (const FlangeCandidate& c : classified.flanges) {
+      const PipeSize* pipe = PipeOfFlange(catalogue, c.flange);
+      if (!c.decides_family || pipe == nullptr || pipe->dn != s.size.dn ||
+          std::abs(d.dot(c.dir)) < std::cos(2 * kDegree) ||
+          LineDistance(c.centre, s.a, d) > Tolerance(options, s.size.outer_diameter))
+        continue;
+      const double t = (c.centre - s.a).dot(d);
+      if (t < -options.max_joint_gap || t > s.Length() + options.max_joint_gap) continue;
+      ++(IsJis(c.flange) ? jis : asme);
+    }
+    if (const auto decided = SizeByFlanges(catalogue, s.size, jis, asme)) {
+      s.size = *decided;
+      s.family_decided = true;
+    } else {
+      s.ambiguous_with = twin->name;
+    }
+  }
+}
+
+void PlaceFlanges(const Classified& classified, const StandardsCatalogue& catalogue,
+                  const AutoModelOptions& options, const PointsInBox& points,
+                  std::vector<Segment>& segments, std::vector<Feature>& features,
+                  std::vector<FreeFace>& free_faces, AutoModel& model) {
+  for (FlangeCandidate candidate : classified.flanges) {
+    const PipeSize* pipe = PipeOfFlange(catalogue, candidate.flange);
+    std::optional<std::size_t> host;
+    double host_t = 0;
+    for (std::size_t i = 0; pipe != nullptr && i < segments.size(); ++i) {
+      const Segment& s = segments[i];
+      if (s.size.dn != pipe->dn) continue;
+      if (std::abs(s.Dir().dot(candidate.dir)) < std::cos(2 * kDegree)) continue;
+      if (LineDistance(candidate.centre, s.a, s.Dir()) > Tolerance(options, pipe->outer_diameter))
+        continue;
+      const double t = (candidate.centre - s.a).dot(s.Dir());
+      if (t < -options.max_joint_gap || t > s.Length() + options.max_joint_gap) continue;
+      host = i;
+      host_t = t;
+      break;
+    }
+    if (!host) {
+      model.unexplained.push_back(
+          {candidate.source.scan_id, candidate.source.primitive_label, "cylinder",
+           "the diameter of a " + candidate.flange.standard + " " + candidate.flange.rating + " " +
+               candidate.flange.size + " flange, but on no pipe of that size"});
+      ++model.counts.primitives_unexplained;
+      continue;
+    }
+    if (candidate.detected) ++model.counts.primitives_used;
+    Segment& s = segments[*host];
+    // Found by its faces only: the flange of the run's family (decided since by its other flanges).
+    if (!candidate.decides_family)
+      if (auto own = FlangeFor(catalogue, s.size, options.construct.flange_rating))
+        candidate.flange = *own;
+    const V d = s.Dir();
+    const double thickness = candidate.flange.thickness;
+    const FeatureSource source = candidate.source;
+    const double margin = std::max(0.1, 2 * thickness);
+    if (host_t > margin && host_t < s.Length() - margin) {
+      // A pair back to back, faces meeting at the candidate's centre: the run is cut there.
+      const V face = s.a + host_t * d;
+      Segment after = s;
+      after.a = face + thickness * d;
+      after.a_joined = true;
+      s.b = face - thickness * d;
+      s.b_joined = true;
+      features.push_back(FlangeOf(candidate.flange, s.size, face, -d, FlangeKind::kSlipOn, source));
+      features.push_back(FlangeOf(candidate.flange, s.size, face, d, FlangeKind::kSlipOn, source));
+      segments.push_back(std::move(after));
+      model.counts.flanges += 2;
+    } else if (const bool at_b = host_t > 0.5 * s.Length();
+               CoaxialBeyond(segments, *host, at_b, options) ||
+               PipeGoesOnPast(s, at_b, s.a + host_t * d, candidate.flange, points)) {
+      // A pair at the end of a run that goes on past it (in another size: a reducer or a
+      // reducing flange follows; or the pipe's surface in the points, beyond where detection
+      // ended): the faces meet at the candidate's centre, the run cut there.
+      const V out = at_b ? d : V(-d);
+      free_faces.push_back({V(s.a + host_t * d + thickness * out), out, s.size.dn});
+      const V face = s.a + host_t * d;
+      (at_b ? s.b : s.a) = face - thickness * out;
+      (at_b ? s.b_joined : s.a_joined) = true;
+      features.push_back(
+          FlangeOf(candidate.flange, s.size, face, -out, FlangeKind::kSlipOn, source));
+      features.push_back(
+          FlangeOf(candidate.flange, s.size, face, out, FlangeKind::kSlipOn, source));
+      model.counts.flanges += 2;
+    } else {
+      // One flange closing the nearer end: its face outward, the pipe cut back to its back.
+      const V out = at_b ? d : V(-d);
+      const V end = at_b ? s.b : s.a;
+      const double reach =
+          std::max(0.0, (candidate.centre - end).dot(out) + 0.5 * candidate.length);
+      const V face = end + reach * out;
+      (at_b ? s.b : s.a) = face - thickness * out;
+      (at_b ? s.b_joined : s.a_joined) = true;
+      features.push_back(
+          FlangeOf(candidate.flange, s.size, face, -out, FlangeKind::kBlind, source));
+      model.counts.flanges += 1;
+    }
+  }
+}
+
+double FreeFaceAhead(const std::vector<FreeFace>& free_faces, const V& end, const V& out, int dn,
+                     double tolerance, double gap) {
+  double best = -1;
+  for (const FreeFace& f : free_faces) {
+    if (f.dn != dn || f.out.dot(out) > -std::cos(2 * kDegree) ||
+        LineDistance(f.point, end, out) > tolerance)
+      continue;
+    const double ahead = (f.point - end).dot(out);
+    if (ahead >= -0.05 && ahead <= gap && (best < 0 || ahead < best)) best = ahead;
+  }
+  return best;
+}
+
+}  // namespace asbuilt::pipe_runs
