@@ -273,6 +273,8 @@ int Run(int argc, char** argv) {
     }
     out["truth_pipes"].push_back(j);
   }
+  for (const AmbiguousSize& a : model.ambiguous)
+    out["ambiguous"].push_back(std::to_string(a.feature) + " " + a.size + " or " + a.other);
   for (const auto& u : model.unexplained)
     out["unexplained"].push_back(std::to_string(u.scan_id) + "/" + std::to_string(u.label) + " " +
                                  u.why);

@@ -139,10 +139,14 @@ Result<JobResult> RunModelAutoJob(const JobContext& context) {
                      {"removed", edit.removed.size()},
                      {"point_reads_failed", point_reads_failed},
                      {"unexplained", nlohmann::json::array()},
+                     {"ambiguous", nlohmann::json::array()},
                      {"features", nlohmann::json::array()}};
   for (const UnexplainedPrimitive& u : made.unexplained)
     out["unexplained"].push_back(
         {{"scan", u.scan_id}, {"primitive", u.label}, {"type", u.type}, {"why", u.why}});
+  // Pipes whose diameter fits an ASME and a JIS size and whose run had no flange to decide.
+  for (const AmbiguousSize& a : made.ambiguous)
+    out["ambiguous"].push_back({{"feature", a.feature}, {"size", a.size}, {"or", a.other}});
   for (const Feature& f : made.features)
     out["features"].push_back(FeatureJson(f));
   JobResult report;

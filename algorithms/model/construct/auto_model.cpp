@@ -166,27 +166,6 @@ std::vector<Segment> MergeRuns(const Classified& classified, const StandardsCata
   return segments;
 }
 
-// The points of the box [lo, hi] not on the surface of a segment other than `run` (within 20 mm
-// of it, over its extent and 0.1 m on): a parallel pipe beside the run seeds no branch.
-std::vector<Vec3> OutsideOtherSegments(const std::vector<Segment>& segments, const Segment& run,
-                                       std::vector<Vec3> points, const V& lo, const V& hi) {
-  for (const Segment& o : segments) {
-    if (&o == &run) continue;
-    const double r = 0.5 * o.size.outer_diameter + 0.02;
-    const V olo = o.a.cwiseMin(o.b) - V::Constant(r + 0.1),
-            ohi = o.a.cwiseMax(o.b) + V::Constant(r + 0.1);
-    if ((olo.array() > hi.array()).any() || (ohi.array() < lo.array()).any()) continue;
-    const V d = o.Dir();
-    const double length = o.Length();
-    std::erase_if(points, [&](const Vec3& p) {
-      const V w = E(p) - o.a;
-      const double t = w.dot(d);
-      return t > -0.1 && t < length + 0.1 && (w - t * d).squaredNorm() < r * r;
-    });
-  }
-  return points;
-}
-
 // Step 2a': each run's tee branches looked for in the points around it (branch_search.hpp), where
 // detection found no pipe on the branch's axis. A branch found is a cylinder of the points (its
 // source the run's first), stored in `found` and classified as a pipe of its snapped size, so

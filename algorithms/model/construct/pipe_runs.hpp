@@ -87,6 +87,12 @@ struct Classified {
   std::vector<FlangeCandidate> flanges;
 };
 
+// The points of the box [lo, hi] not on the surface of a segment other than `run` (within 20 mm
+// of it, over its extent and 0.1 m on): a parallel pipe beside the run seeds no branch, the run
+// under a branch's end is no flange face.
+std::vector<Vec3> OutsideOtherSegments(const std::vector<Segment>& segments, const Segment& run,
+                                       std::vector<Vec3> points, const V& lo, const V& hi);
+
 // Step 2a: each run's catalogue flange looked for in the points around it (flange_search.hpp: its
 // rims and its faces), where detection found none; an ambiguous run's (pipe_family.hpp) for
 // both families' flanges, the rim's measured radius choosing.

@@ -134,6 +134,25 @@ void CandidatesInPoints(const Segment& s, const std::vector<FlangeSize>& flanges
 
 }  // namespace
 
+std::vector<Vec3> OutsideOtherSegments(const std::vector<Segment>& segments, const Segment& run,
+                                       std::vector<Vec3> points, const V& lo, const V& hi) {
+  for (const Segment& o : segments) {
+    if (&o == &run) continue;
+    const double r = 0.5 * o.size.outer_diameter + 0.02;
+    const V olo = o.a.cwiseMin(o.b) - V::Constant(r + 0.1),
+            ohi = o.a.cwiseMax(o.b) + V::Constant(r + 0.1);
+    if ((olo.array() > hi.array()).any() || (ohi.array() < lo.array()).any()) continue;
+    const V d = o.Dir();
+    const double length = o.Length();
+    std::erase_if(points, [&](const Vec3& p) {
+      const V w = E(p) - o.a;
+      const double t = w.dot(d);
+      return t > -0.1 && t < length + 0.1 && (w - t * d).squaredNorm() < r * r;
+    });
+  }
+  return points;
+}
+
 void SearchRims(const std::vector<Segment>& segments, const StandardsCatalogue& catalogue,
                 const AutoModelOptions& options, const PointsInBox& points, Classified& classified,
                 AutoModel& model) {
@@ -149,7 +168,9 @@ void SearchRims(const std::vector<Segment>& segments, const StandardsCatalogue& 
       margin = std::max(margin, 0.5 * f.outer_diameter + RimSearch{}.reach + RimSearch{}.tolerance);
     const V lo = s.a.cwiseMin(s.b) - V::Constant(margin),
             hi = s.a.cwiseMax(s.b) + V::Constant(margin);
-    CandidatesInPoints(s, flanges, points(A(lo), A(hi)), classified, model);
+    // Not the points of other pipes: a branch's end on its run shows the run's surface across it.
+    CandidatesInPoints(s, flanges, OutsideOtherSegments(segments, s, points(A(lo), A(hi)), lo, hi),
+                       classified, model);
   }
 }
 

@@ -1,0 +1,210 @@
+// Flange pairs on a run that the rim test misses and what they decide: a pair found by its faces
+// (flange_search.hpp's FindFlangeFaces), the family of a run whose diameter fits ASME and JIS
+// alike decided by its flange's rim (pipe_family.hpp), and a pair at a run's end where the pipe
+// goes on in the points, the next pipe's open end brought to its far face (auto_model.hpp).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "algorithms/model/construct/auto_model.hpp"
+#include "algorithms/model/construct/flange_search.hpp"
+#include "algorithms/model/construct/pipe_family.hpp"
+
+namespace asbuilt {
+namespace {
+
+constexpr double kPi = 3.141592653589793;
+constexpr double kZ = 7.14;
+
+const StandardsCatalogue& Catalogue() {
+  return **Standards();
+}
+
+// Points about the line y = 0, z = kZ at `radius`, every `step` along x over [x0, x1] and every
+// `step` metres of arc over the angles [a0, a1], with a deterministic ±1 mm radial jitter.
+void AddBand(std::vector<Vec3>& points, double radius, double x0, double x1, double a0, double a1,
+             double step) {
+  int k = 0;
+  for (double x = x0; x <= x1; x += step)
+    for (double a = a0; a <= a1; a += step / radius) {
+      const double r = radius + 0.001 * std::sin(12.9898 * ++k);
+      points.push_back({x, r * std::cos(a), kZ + r * std::sin(a)});
+    }
+}
+
+// A flat face across the axis at x, the annulus [r0, r1] over the angles [a0, a1].
+void AddFace(std::vector<Vec3>& points, double x, double r0, double r1, double a0, double a1) {
+  for (double r = r0; r <= r1; r += 0.01)
+    AddBand(points, r, x, x, a0, a1, 0.015);
+}
+
+PointsInBox Query(const std::vector<Vec3>& seen) {
+  return [&seen](const Vec3& lo, const Vec3& hi) {
+    std::vector<Vec3> in;
+    for (const Vec3& q : seen)
+      if (q[0] >= lo[0] && q[0] <= hi[0] && q[1] >= lo[1] && q[1] <= hi[1] && q[2] >= lo[2] &&
+          q[2] <= hi[2])
+        in.push_back(q);
+    return in;
+  };
+}
+
+ModelInputPrimitive Cylinder(std::uint32_t label, double x0, double x1, double od) {
+  ModelInputPrimitive p;
+  p.label = label;
+  p.surface.type = PrimitiveType::kCylinder;
+  p.surface.axis_point = {x0, 0, kZ};
+  p.surface.axis_dir = {1, 0, 0};
+  p.surface.radius = 0.5 * od;
+  p.axial_max = x1 - x0;
+  p.points = 8000;
+  return p;
+}
+
+constexpr double kBelow0 = -2.6, kBelow1 = -0.6;  // the sector a station below sees, radians
+
+TEST(FlangeSearch, FindsAPairByItsNearFaceWhereItsRimHoldsFewPointsAndNotAShoesEndFace) {
+  // An NPS 10 pipe (273 mm; class 150 flange 406.4 mm, 30.2 mm thick) with a pair at x = 5 whose
+  // near face (x = 4.97) a station at x < 5 sees; the pipe's surface hidden past it behind the
+  // flanges. A shoe under the pipe at x = 2 shows its end face over 60° below the axis.
+  const double r = 0.1365, rim = 0.2032, th = 0.0302;
+  std::vector<Vec3> points;
+  AddBand(points, r, 0, 5 - th, kBelow0, kBelow1, 0.01);
+  AddBand(points, r, 5 + th + 0.4, 10, kBelow0, kBelow1, 0.01);
+  AddFace(points, 5 - th, r + 0.01, rim, -kPi, 0.6 * kPi);
+  AddFace(points, 2.0, r + 0.01, rim, -2.1, -1.05);
+  FaceSearch search;
+  search.origin = {0, 0, kZ};
+  search.length = 10;
+  search.pipe_radius = r;
+  search.rim_radius = rim;
+  search.thickness = th;
+  const auto pairs = FindFlangeFaces(search, points);
+  ASSERT_EQ(pairs.size(), 1u);
+  EXPECT_NEAR(pairs[0].from, 5 - th, 0.006);
+  EXPECT_NEAR(pairs[0].to, 5 + th, 0.006);
+  // The rim test finds nothing here: no points on the rim's radius.
+  RimSearch rims;
+  rims.origin = search.origin;
+  rims.length = 10;
+  rims.rim_radius = rim;
+  rims.thickness = th;
+  EXPECT_TRUE(FindRims(rims, points).empty());
+  // With the pipe seen past the face and hidden before it, the pair lies before the face.
+  std::vector<Vec3> mirrored;
+  for (const Vec3& p : points)
+    mirrored.push_back({10 - p[0], p[1], p[2]});
+  const auto back = FindFlangeFaces(search, mirrored);
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_NEAR(0.5 * (back[0].from + back[0].to), 5.0, 0.006);
+}
+
+TEST(ModelAuto, AFlangePairSeenOnlyByItsFaceCutsTheRun) {
+  const double r = 0.1365, th = 0.0302;
+  std::vector<Vec3> points;
+  AddBand(points, r, 0, 5 - th, kBelow0, kBelow1, 0.01);
+  AddBand(points, r, 5 + th + 0.4, 10, kBelow0, kBelow1, 0.01);
+  AddFace(points, 5 - th, r + 0.01, 0.2032, -kPi, 0.6 * kPi);
+  AutoModelOptions options;
+  options.steel = false;
+  const std::vector<ModelInputPrimitive> in = {Cylinder(1, 0, 10, 0.27305)};
+  const AutoModel model = ModelPipingAutomatically(in, Catalogue(), options, Query(points));
+  EXPECT_EQ(model.counts.flanges, 2u);
+  ASSERT_EQ(model.counts.pipes, 2u);
+  for (const Feature& f : model.features)
+    if (const auto* pipe = std::get_if<PipeFeature>(&f.geometry)) {
+      const double near =
+          std::abs(pipe->start[0] - 5) < std::abs(pipe->end[0] - 5) ? pipe->start[0] : pipe->end[0];
+      EXPECT_NEAR(std::abs(near - 5), th, 0.006);
+    }
+}
+
+// An 89.0 mm run (NPS 3 is 88.9, 80A 89.1) with a pair at x = 5 whose rims are seen all round.
+AutoModel AmbiguousRun(double rim_radius, double thickness) {
+  static std::vector<Vec3> points;
+  points.clear();
+  AddBand(points, 0.0445, 0, 10, kBelow0, kBelow1, 0.01);
+  if (rim_radius > 0) AddBand(points, rim_radius, 5 - thickness, 5 + thickness, -kPi, kPi, 0.005);
+  AutoModelOptions options;
+  options.steel = false;
+  const std::vector<ModelInputPrimitive> in = {Cylinder(1, 0, 10, 0.08895)};
+  return ModelPipingAutomatically(in, Catalogue(), options, Query(points));
+}
+
+TEST(ModelAuto, ARunWhoseDiameterFitsBothFamiliesTakesItsFlangesFamilyElseIsFlaggedAmbiguous) {
+  const PipeSize nps3 = *NearestPipe(Catalogue().asme_pipes, 0.0889, 1e-4);
+  const PipeSize a80 = *NearestPipe(Catalogue().jis_pipes, 0.0891, 1e-4);
+  ASSERT_TRUE(AmbiguousTwin(Catalogue(), nps3));
+  const FlangeSize jis = *FlangeFor(Catalogue(), a80), asme = *FlangeFor(Catalogue(), nps3);
+  ASSERT_LT(std::abs(jis.outer_diameter - asme.outer_diameter), 0.01);  // 2.75 mm apart radially
+  for (const FlangeSize& flange : {jis, asme}) {
+    const AutoModel model = AmbiguousRun(0.5 * flange.outer_diameter, flange.thickness);
+    ASSERT_EQ(model.counts.flanges, 2u) << flange.size;
+    for (const Feature& f : model.features) {
+      if (std::holds_alternative<PipeFeature>(f.geometry)) {
+        EXPECT_EQ(f.standard.size, IsJis(flange) ? a80.name : nps3.name);
+      }
+      if (std::holds_alternative<FlangeFeature>(f.geometry)) {
+        EXPECT_EQ(f.standard.standard, flange.standard);
+      }
+    }
+    EXPECT_TRUE(model.ambiguous.empty());
+  }
+  // No flange on the run: the size is the nearer diameter's, and said to be a guess.
+  const AutoModel alone = AmbiguousRun(0, 0);
+  ASSERT_EQ(alone.counts.pipes, 1u);
+  ASSERT_EQ(alone.ambiguous.size(), 1u);
+  EXPECT_EQ(alone.ambiguous[0].feature, alone.features[0].id);
+  EXPECT_EQ(alone.ambiguous[0].size, alone.features[0].standard.size);
+  EXPECT_EQ(alone.ambiguous[0].other,
+            alone.features[0].standard.size == nps3.name ? a80.name : nps3.name);
+}
+
+TEST(ModelAuto, APairAtARunsEndIsAPairWhereThePipeGoesOnAndTheNextPipeMeetsItsFarFace) {
+  // Detection: an NPS 3 pipe from 0.14 to 10.94 and the next from 15.7 to 24, too far apart to
+  // be one run; a pair at x = 11 (class 150, 23.9 mm each) whose rims are seen; the pipe past it
+  // seen in the points from 11.2 on (hidden behind the flange before), and hidden again past
+  // 11.8 for 0.9 m behind a beam.
+  const FlangeSize flange =
+      *FlangeFor(Catalogue(), *NearestPipe(Catalogue().asme_pipes, 0.0889, 1e-4));
+  const double th = flange.thickness, r = 0.04445;
+  std::vector<Vec3> points;
+  AddBand(points, r, 0.14, 11 - th, kBelow0, kBelow1, 0.01);
+  AddBand(points, 0.5 * flange.outer_diameter, 11 - th, 11 + th, -kPi, kPi, 0.005);
+  AddBand(points, r, 11.2, 11.8, kBelow0, kBelow1, 0.01);
+  AddBand(points, r, 12.7, 24, kBelow0, kBelow1, 0.01);
+  AutoModelOptions options;
+  options.steel = false;
+  const std::vector<ModelInputPrimitive> in = {Cylinder(1, 0.14, 10.94, 0.0889),
+                                               Cylinder(2, 15.7, 24, 0.0889)};
+  const AutoModel model = ModelPipingAutomatically(in, Catalogue(), options, Query(points));
+  int blind = 0, flanges = 0;
+  for (const Feature& f : model.features)
+    if (const auto* fl = std::get_if<FlangeFeature>(&f.geometry)) {
+      ++flanges;
+      blind += fl->kind == FlangeKind::kBlind;
+      EXPECT_NEAR(fl->face[0], 11.0, 0.005);
+    }
+  EXPECT_EQ(flanges, 2);
+  EXPECT_EQ(blind, 0);
+  ASSERT_EQ(model.counts.pipes, 2u);
+  std::vector<double> ends;
+  for (const Feature& f : model.features)
+    if (const auto* pipe = std::get_if<PipeFeature>(&f.geometry)) {
+      ends.push_back(std::min(pipe->start[0], pipe->end[0]));
+      ends.push_back(std::max(pipe->start[0], pipe->end[0]));
+    }
+  std::sort(ends.begin(), ends.end());
+  EXPECT_NEAR(ends[1], 11 - th, 0.004);
+  EXPECT_NEAR(ends[2], 11 + th, 0.004);  // the next pipe's end at the pair's far face
+  // Both flanges and both pipes are connected through their shared ports.
+  for (const Feature& f : model.features)
+    if (std::holds_alternative<FlangeFeature>(f.geometry)) {
+      EXPECT_FALSE(f.connections.empty());
+    }
+}
+
+}  // namespace
+}  // namespace asbuilt
