@@ -497,12 +497,20 @@ void ExtendOpenEnds(std::vector<Segment>& segments, const StandardsCatalogue& ca
         if (near > -0.001) search.reach = std::min(search.reach, near - 0.01);
       }
       const double tolerance = Tolerance(options, s.size.outer_diameter);
-      const double face = FreeFaceAhead(free_faces, end, out, s.size.dn, tolerance, search.reach);
+      std::size_t index = 0;
+      const double face =
+          FreeFaceAhead(free_faces, end, out, s.size.dn, tolerance, search.reach, &index);
       if (face >= 0) search.reach = face;
       const double extension = ExtensionFrom(search, points);
       if (face >= 0 && face - extension <= options.max_joint_gap) {
         (at_b ? s.b : s.a) = end + face * out;
         (at_b ? s.b_joined : s.a_joined) = true;
+        // Bolted to the pair, the pipe is of its run's family where its own flanges did not say.
+        if (!s.family_decided && free_faces[index].family_decided) {
+          s.size = free_faces[index].size;
+          s.family_decided = true;
+          s.ambiguous_with.clear();
+        }
       } else if (extension > 0) {
         (at_b ? s.b : s.a) = end + extension * out;
       } else {

@@ -50,8 +50,9 @@ struct FlangeCandidate {
 // The far face of a flange pair placed at a run's end where the line goes on past it: the pipe
 // beyond is bolted to it (an open end facing it within the joint gap is moved to it).
 struct FreeFace {
-  V point, out;  // the face's centre on the axis; the direction away from the pair
-  int dn = 0;
+  V point, out;   // the face's centre on the axis; the direction away from the pair
+  PipeSize size;  // of the run the pair is on (the pipe beyond takes its family when undecided)
+  bool family_decided = false;
 };
 
 inline FeatureSource SourceOf(const ModelInputPrimitive& p) {
@@ -114,8 +115,9 @@ void PlaceFlanges(const Classified& classified, const StandardsCatalogue& catalo
                   std::vector<FreeFace>& free_faces, AutoModel& model);
 
 // The free face an open end (at `end`, the axis out of the pipe `out`, of DN `dn`) meets: on its
-// axis within `tolerance`, ahead of it by up to `gap`, facing it. Its distance ahead, or −1.
+// axis within `tolerance`, ahead of it by up to `gap`, facing it. Its distance ahead, or −1;
+// `index` (when given) set to the face's.
 double FreeFaceAhead(const std::vector<FreeFace>& free_faces, const V& end, const V& out, int dn,
-                     double tolerance, double gap);
+                     double tolerance, double gap, std::size_t* index = nullptr);
 
 }  // namespace asbuilt::pipe_runs

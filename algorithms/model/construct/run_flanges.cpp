@@ -115,6 +115,9 @@ void CandidatesInPoints(const Segment& s, const std::vector<FlangeSize>& flanges
   faces.pipe_radius = 0.5 * s.size.outer_diameter;
   faces.rim_radius = 0.5 * flanges[0].outer_diameter;
   faces.thickness = flanges[0].thickness;
+  // Faces only near the run's extent: beyond it lie the faces of what the line goes on into (the
+  // larger size's flange past a reducer, 0.2 m off the smaller run's end).
+  faces.reach = 0.1;
   const std::size_t rims = found.size();
   for (const Rim& pair : FindFlangeFaces(faces, near))
     found.push_back({pair, 0});
@@ -257,7 +260,7 @@ void PlaceFlanges(const Classified& classified, const StandardsCatalogue& catalo
       // reducing flange follows; or the pipe's surface in the points, beyond where detection
       // ended): the faces meet at the candidate's centre, the run cut there.
       const V out = at_b ? d : V(-d);
-      free_faces.push_back({V(s.a + host_t * d + thickness * out), out, s.size.dn});
+      free_faces.push_back({V(s.a + host_t * d + thickness * out), out, s.size, s.family_decided});
       const V face = s.a + host_t * d;
       (at_b ? s.b : s.a) = face - thickness * out;
       (at_b ? s.b_joined : s.a_joined) = true;
@@ -283,14 +286,18 @@ void PlaceFlanges(const Classified& classified, const StandardsCatalogue& catalo
 }
 
 double FreeFaceAhead(const std::vector<FreeFace>& free_faces, const V& end, const V& out, int dn,
-                     double tolerance, double gap) {
+                     double tolerance, double gap, std::size_t* index) {
   double best = -1;
-  for (const FreeFace& f : free_faces) {
-    if (f.dn != dn || f.out.dot(out) > -std::cos(2 * kDegree) ||
+  for (std::size_t i = 0; i < free_faces.size(); ++i) {
+    const FreeFace& f = free_faces[i];
+    if (f.size.dn != dn || f.out.dot(out) > -std::cos(2 * kDegree) ||
         LineDistance(f.point, end, out) > tolerance)
       continue;
     const double ahead = (f.point - end).dot(out);
-    if (ahead >= -0.05 && ahead <= gap && (best < 0 || ahead < best)) best = ahead;
+    if (ahead >= -0.05 && ahead <= gap && (best < 0 || ahead < best)) {
+      best = ahead;
+      if (index) *index = i;
+    }
   }
   return best;
 }
