@@ -2,7 +2,7 @@ asbuilt_test(asbuilt_algorithms_tests
   SOURCES robust_weights_test.cpp smoothing_test.cpp normals_test.cpp
     grid_mesh_test.cpp primitive_fit_test.cpp
     standards_test.cpp region_growing_test.cpp detect_test.cpp
-    feature_edit_test.cpp feature_json_test.cpp
+    feature_edit_test.cpp feature_json_test.cpp model_truth_test.cpp
   LIBS asbuilt_algorithms asbuilt_model asbuilt_testkit_scenes)
 asbuilt_test(asbuilt_model_tests
   SOURCES model_construct_test.cpp model_auto_test.cpp steel_search_test.cpp

@@ -385,6 +385,35 @@ Result<std::vector<TruthPart>> ReadTruthParts(const std::string& truth_json,
   return parts;
 }
 
+// A truth pipe's modelled volume: its best match's, plus the other pipes matching it whose middle
+// lies within it and the run of each tee on its axis within it. Why: the simulator's pipe runs
+// whole through a tee (the truth's tee is the branch alone), where the model, as a plant is built,
+// cuts the pipe at a tee fitting: the pieces and the fitting's run are the truth pipe's volume.
+double ModelledPipeVolume(const std::vector<Feature>& features, const TruthPart& t,
+                          std::size_t best) {
+  const V a = E(t.start), d = (E(t.end) - a).normalized();
+  const double length = (E(t.end) - a).norm();
+  auto inside = [&](const Vec3& from, const Vec3& to) {
+    const V mid = 0.5 * (E(from) + E(to));
+    const double along = (mid - a).dot(d);
+    return along > 0 && along < length && ((mid - a) - along * d).norm() < 0.005 &&
+           std::abs((E(to) - E(from)).normalized().dot(d)) > std::cos(kPi / 180);
+  };
+  double volume = AnalyticVolume(features[best]);
+  for (std::size_t i = 0; i < features.size(); ++i) {
+    if (i == best) continue;
+    if (const auto* p = std::get_if<PipeFeature>(&features[i].geometry)) {
+      if (MatchError(features[i], t) >= 0 && inside(p->start, p->end))
+        volume += AnalyticVolume(features[i]);
+    } else if (const auto* tee = std::get_if<TeeFeature>(&features[i].geometry)) {
+      if (inside(tee->run_start, tee->run_end))
+        volume += kPi * 0.25 * tee->run_diameter * tee->run_diameter *
+                  (E(tee->run_end) - E(tee->run_start)).norm();
+    }
+  }
+  return volume;
+}
+
 ModelScore ScoreModel(const std::vector<Feature>& features, const std::vector<TruthPart>& truth,
                       std::uint64_t min_points) {
   ModelScore score;
@@ -423,8 +452,9 @@ ModelScore ScoreModel(const std::vector<Feature>& features, const std::vector<Tr
     role.max_centre_line_error = std::max(role.max_centre_line_error, best_error);
     if (t.role == "tee") continue;  // the truth's tee is its branch: no fitting's volume
     const double expected = TruthVolumeFor(f, t);
-    const double volume_error =
-        expected > 0 ? std::abs(AnalyticVolume(f) - expected) / expected : 0;
+    const double modelled =
+        t.role == "pipe" ? ModelledPipeVolume(features, t, *best) : AnalyticVolume(f);
+    const double volume_error = expected > 0 ? std::abs(modelled - expected) / expected : 0;
     role.max_volume_error = std::max(role.max_volume_error, volume_error);
     if (volume_error <= 0.01) ++role.volume_within_1_percent;
     if (t.role != "pipe") continue;

@@ -14,9 +14,11 @@
 // middle is within its length of the cone's; a flange (short capped cylinder) by a flange on its
 // axis (5 mm) whose disc overlaps half of the truth disc. The centre-line error is the axis
 // distance (pipes, flanges, reducers) or centre distance (elbows, tees). The volume is compared
-// with the truth part's analytic volume (a truth flange is a solid disc: a slip-on flange is
-// compared with that disc less its bore); a steel member (H) by a steel feature parallel within
-// 1° whose axis passes within 10 mm of the truth's over their overlap, which covers half the
+// with the truth part's analytic volume (a truth pipe's modelled volume is its match's, the other
+// pipes matching it with their middle inside it, and the runs of the tees on it: the simulator's
+// pipe runs whole through a tee the model cuts it at) (a truth flange is a solid disc: a slip-on
+// flange is compared with that disc less its bore); a steel member (H) by a steel feature parallel
+// within 1° whose axis passes within 10 mm of the truth's over their overlap, which covers half the
 // truth's length; its size is right when depth, width and both thicknesses are the truth's
 // (0.5 mm), and its length is scored against the truth's (within 2 %); a brace (role "brace": a
 // box of role brace, a square bar) alike by a steel feature, its size right when it is a bar of
