@@ -1,7 +1,8 @@
 // Flange pairs on a run that the rim test misses and what they decide: a pair found by its faces
 // (flange_search.hpp's FindFlangeFaces), the family of a run whose diameter fits ASME and JIS
 // alike decided by its flange's rim (pipe_family.hpp), and a pair at a run's end where the pipe
-// goes on in the points, the next pipe's open end brought to its far face (auto_model.hpp).
+// goes on in the points, the next pipe's open end brought to its far face, and a pair in the gap
+// between two ends of one line shown by a few points of its face (auto_model.hpp).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -204,6 +205,45 @@ TEST(ModelAuto, APairAtARunsEndIsAPairWhereThePipeGoesOnAndTheNextPipeMeetsItsFa
     if (std::holds_alternative<FlangeFeature>(f.geometry)) {
       EXPECT_FALSE(f.connections.empty());
     }
+}
+
+TEST(ModelAuto, AGapBetweenTwoEndsOfOneLineIsAPairWhereAFewPointsShowItsFace) {
+  // An NPS 3 line straight over a station: detection's pipes end at 21.5 and start at 26.6 (too
+  // far apart for one run), the points go on to 23.9 and from 24.41; the pair at x = 24 sits on
+  // a shoe (its end face at 23.9 below the pipe, 60°), and of the pair
+  // only the near face shows, in 6 points over 180°; the pipe's surface is hidden either side.
+  const FlangeSize flange =
+      *FlangeFor(Catalogue(), *NearestPipe(Catalogue().asme_pipes, 0.0889, 1e-4));
+  const double th = flange.thickness, r = 0.04445, rim = 0.5 * flange.outer_diameter;
+  std::vector<Vec3> points;
+  AddBand(points, r, 20, 23.9, kBelow0, kBelow1, 0.01);
+  AddBand(points, r, 24.41, 28, kBelow0, kBelow1, 0.01);
+  AddFace(points, 23.9, r + 0.01, rim, -2.1, -1.05);
+  for (int i = 0; i < 6; ++i) {
+    const double a = -kPi + kPi * i / 5, rho = r + 0.02 + 0.005 * i;
+    points.push_back({24 - th, rho * std::cos(a), kZ + rho * std::sin(a)});
+  }
+  AutoModelOptions options;
+  options.steel = false;
+  const std::vector<ModelInputPrimitive> in = {Cylinder(1, 20, 21.5, 0.0889),
+                                               Cylinder(2, 26.6, 28, 0.0889)};
+  const AutoModel model = ModelPipingAutomatically(in, Catalogue(), options, Query(points));
+  ASSERT_EQ(model.counts.flanges, 2u);
+  for (const Feature& f : model.features)
+    if (const auto* fl = std::get_if<FlangeFeature>(&f.geometry)) {
+      EXPECT_NEAR(fl->face[0], 24.0, 0.006);
+      EXPECT_EQ(fl->kind, FlangeKind::kSlipOn);
+    }
+  std::vector<double> ends;
+  for (const Feature& f : model.features)
+    if (const auto* pipe = std::get_if<PipeFeature>(&f.geometry)) {
+      ends.push_back(std::min(pipe->start[0], pipe->end[0]));
+      ends.push_back(std::max(pipe->start[0], pipe->end[0]));
+    }
+  ASSERT_EQ(ends.size(), 4u);
+  std::sort(ends.begin(), ends.end());
+  EXPECT_NEAR(ends[1], 24 - th, 0.006);
+  EXPECT_NEAR(ends[2], 24 + th, 0.006);
 }
 
 }  // namespace

@@ -293,16 +293,21 @@ TEST(SlowModelPipeRack, FindsThePipesAndElbowsWithTheirSizesAndFewFalseParts) {
   const testing::ModelScore score = testing::ScoreModel(features, *truth, 1500);
   const testing::RoleScore& pipes = score.roles.at("pipe");
   EXPECT_GE(pipes.found, 0.95 * pipes.truth) << pipes.found << " of " << pipes.truth;
-  // Sized right, of the truth (51 of 54; before: 95 % of those found, 51 of 52): the NPS 3 and
-  // 80A lines' outside diameters differ by 0.2 mm, under the fits' noise, and each run between
-  // flange pairs picks its family alone (the 80A line's last run, and with it its riser found
-  // since steel3, come out NPS 3); their flanges (190.5 against 185 mm) would tell them apart.
-  EXPECT_GE(pipes.size_right, 0.92 * pipes.truth) << pipes.size_right << " of " << pipes.truth;
+  // Sized right, of those found (54 of 54 since pipes4; 51 before): the NPS 3 and 80A lines'
+  // outside diameters differ by 0.2 mm, under the fits' noise; their flanges' rims (190.5 against
+  // 185 mm) decide each run's family, and a pipe bolted to a pair takes its run's
+  // (pipe_family.hpp). A run no flange decides is listed as ambiguous.
+  EXPECT_GE(pipes.size_right, 0.98 * pipes.found) << pipes.size_right << " of " << pipes.found;
+  EXPECT_FALSE(Json(made)["ambiguous"].is_null());
   EXPECT_LE(pipes.max_centre_line_error, 0.005);
   // Open ends carried on along the points past where detection stopped (the first pipe of each
-  // line hidden behind bent 0's beam; end_search.hpp): 36 of 54 within 1 % (22 before).
-  EXPECT_GE(pipes.volume_within_1_percent, 0.6 * pipes.truth) << pipes.volume_within_1_percent;
-  EXPECT_LE(score.false_features, 0.05 * score.features);
+  // line hidden behind bent 0's beam; end_search.hpp): 36 of 54 within 1 % (22 before); flange
+  // pairs found by their faces (over a shoe, at range), the JIS 100A line's rims looked for at
+  // both families' radii, pairs at a run's end where the pipe goes on, open ends brought to a
+  // pair's far face, and pipes cut at a tee scored with the tee's run (model_truth.hpp): 50.
+  EXPECT_GE(pipes.volume_within_1_percent, 0.85 * pipes.truth) << pipes.volume_within_1_percent;
+  // 1 of 205 since pipes4 (a blind flange where the NPS 3 line went on, gone); 2 of 184 before.
+  EXPECT_LE(score.false_features, 0.02 * score.features) << score.false_features;
   // The NPS 6 riser at x = 50 (seen from the last station only, at 3.3 m) is detected as a
   // cylinder, not as two planes on its flanks (range noise there is as large as a plane strip's
   // sagitta; algorithms/detect_strip.cpp's IsCurved), so its pipe and elbow are made.

@@ -567,7 +567,10 @@ AutoModel ModelPipingAutomatically(std::span<const ModelInputPrimitive> primitiv
   PlaceFlanges(classified, catalogue, options, points, segments, fittings, free_faces, model);
   ApplyJoints(FindJoints(segments, catalogue, options), catalogue, options, points, segments,
               fittings, model);
-  if (points) ExtendOpenEnds(segments, catalogue, options, points, free_faces, model);
+  if (points) {
+    ExtendOpenEnds(segments, catalogue, options, points, free_faces, model);
+    PairsInGaps(catalogue, options, points, segments, fittings, model);
+  }
   for (const Segment& s : segments) {
     if (s.Length() < 0.001) continue;
     if (!s.ambiguous_with.empty())  // its id, given below, is its index + 1

@@ -152,8 +152,9 @@ std::vector<Rim> FindFlangeFaces(const FaceSearch& search, std::span<const Vec3>
       continue;
     }
     const double margin = 0.5 * search.bin;
-    const bool after = SurfacePoints(surface, f.at + margin, f.at + width) <
-                       SurfacePoints(surface, f.at - width, f.at - margin);
+    const std::size_t past = SurfacePoints(surface, f.at + margin, f.at + width),
+                      before = SurfacePoints(surface, f.at - width, f.at - margin);
+    const bool after = past == before ? search.tie_after : past < before;
     pairs.push_back(
         {after ? f.at : f.at - width, after ? f.at + width : f.at, f.points, f.coverage, 0});
   }

@@ -65,6 +65,9 @@ struct FaceSearch {
   double tolerance = 0.006, bin = 0.01;
   std::size_t min_points = 12;
   double min_coverage = 3.5;  // radians (200°)
+  // A face alone with the pipe's surface seen (or hidden) alike on both sides: the pair lies
+  // after it (along the axis) when true.
+  bool tie_after = false;
 };
 
 // The pairs found by their faces, as rims (from, to: the pair's extent along the axis).

@@ -114,6 +114,14 @@ void PlaceFlanges(const Classified& classified, const StandardsCatalogue& catalo
                   std::vector<Segment>& segments, std::vector<Feature>& features,
                   std::vector<FreeFace>& free_faces, AutoModel& model);
 
+// Step 3b: between two open ends of one line that face each other across a gap of up to the
+// joint gap (the line goes on: something there hides the pipe), a flange pair where the points
+// show a face of one (FindFlangeFaces with 5 points over 150°: a flange straight over a station
+// or over a shoe shows its face in a few points, its rim in none); both ends moved to it.
+void PairsInGaps(const StandardsCatalogue& catalogue, const AutoModelOptions& options,
+                 const PointsInBox& points, std::vector<Segment>& segments,
+                 std::vector<Feature>& features, AutoModel& model);
+
 // The free face an open end (at `end`, the axis out of the pipe `out`, of DN `dn`) meets: on its
 // axis within `tolerance`, ahead of it by up to `gap`, facing it. Its distance ahead, or −1;
 // `index` (when given) set to the face's.

@@ -285,6 +285,64 @@ void PlaceFlanges(const Classified& classified, const StandardsCatalogue& catalo
   }
 }
 
+void PairsInGaps(const StandardsCatalogue& catalogue, const AutoModelOptions& options,
+                 const PointsInBox& points, std::vector<Segment>& segments,
+                 std::vector<Feature>& features, AutoModel& model) {
+  for (std::size_t i = 0; i < segments.size(); ++i)
+    for (std::size_t k = 0; k < segments.size(); ++k) {
+      Segment& s = segments[i];
+      Segment& o = segments[k];
+      if (i == k || s.b_joined || s.size.dn != o.size.dn || s.Length() < 0.001 ||
+          o.Length() < 0.001)
+        continue;
+      const V d = s.Dir();
+      // s's b end faces o's nearer end across the gap.
+      const bool o_a = (o.a - s.b).dot(d) < (o.b - s.b).dot(d);
+      const V& facing = o_a ? o.a : o.b;
+      const double gap = (facing - s.b).dot(d);
+      if ((o_a ? o.a_joined : o.b_joined) || std::abs(o.Dir().dot(d)) < std::cos(2 * kDegree) ||
+          gap <= 0 || gap > options.max_joint_gap ||
+          LineDistance(facing, s.a, d) > Tolerance(options, s.size.outer_diameter))
+        continue;
+      const auto flange = FlangeFor(catalogue, s.size, options.construct.flange_rating);
+      if (!flange) continue;
+      FaceSearch search;
+      search.origin = A(s.b);
+      search.axis = A(d);
+      search.length = gap;
+      search.reach = 0.05;
+      search.pipe_radius = 0.5 * s.size.outer_diameter;
+      search.rim_radius = 0.5 * flange->outer_diameter;
+      search.thickness = flange->thickness;
+      search.min_points = 5;
+      search.min_coverage = 2.6;
+      search.tie_after = true;
+      const V lo = s.b.cwiseMin(facing) - V::Constant(search.rim_radius + 0.06),
+              hi = s.b.cwiseMax(facing) + V::Constant(search.rim_radius + 0.06);
+      const auto pairs = FindFlangeFaces(search, points(A(lo), A(hi)));
+      // The face with most points; the pair inside the gap (its ends are where the pipe was
+      // seen): a face alone with the pipe hidden both sides has its pair on the gap's side.
+      const Rim* best = nullptr;
+      for (const Rim& pair : pairs)
+        if (!best || pair.points > best->points) best = &pair;
+      if (!best) continue;
+      const double th = flange->thickness;
+      double centre = 0.5 * (best->from + best->to);
+      if (best->to > gap + 0.01) centre -= 2 * th;
+      if (best->from < -0.01) centre += 2 * th;
+      const V face = s.b + centre * d;
+      s.b = face - th * d;
+      (o_a ? o.a : o.b) = face + th * d;
+      s.b_joined = true;
+      (o_a ? o.a_joined : o.b_joined) = true;
+      const FeatureSource source = s.sources.empty() ? FeatureSource{} : s.sources.front();
+      features.push_back(FlangeOf(*flange, s.size, face, -d, FlangeKind::kSlipOn, source));
+      features.push_back(FlangeOf(*flange, s.size, face, d, FlangeKind::kSlipOn, source));
+      model.counts.flanges += 2;
+      ++model.counts.rims_found;
+    }
+}
+
 double FreeFaceAhead(const std::vector<FreeFace>& free_faces, const V& end, const V& out, int dn,
                      double tolerance, double gap, std::size_t* index) {
   double best = -1;
