@@ -95,6 +95,7 @@ std::vector<Rim> FindFlangeFaces(const FaceSearch& search, std::span<const Vec3>
   const auto bins = static_cast<std::size_t>(std::ceil((hi - lo) / search.bin)) + 1;
   std::vector<FaceBin> bin(bins);
   std::vector<double> surface;  // along the axis, the points on the pipe's surface
+  std::vector<double> annulus;  // along the axis, the points between the pipe and the rim
   for (const Vec3& p : points) {
     const V r = E(p) - o;
     const double t = r.dot(d);
@@ -110,6 +111,7 @@ std::vector<Rim> FindFlangeFaces(const FaceSearch& search, std::span<const Vec3>
                rho <= search.rim_radius + search.tolerance) {
       b.angles.push_back(std::atan2(radial.dot(w), radial.dot(u)));
       b.along += t;
+      annulus.push_back(t);
     }
   }
   auto on_face = [&](FaceBin& b) {
@@ -152,9 +154,16 @@ std::vector<Rim> FindFlangeFaces(const FaceSearch& search, std::span<const Vec3>
       continue;
     }
     const double margin = 0.5 * search.bin;
-    const std::size_t past = SurfacePoints(surface, f.at + margin, f.at + width),
-                      before = SurfacePoints(surface, f.at - width, f.at - margin);
-    const bool after = past == before ? search.tie_after : past < before;
+    std::size_t past = SurfacePoints(surface, f.at + margin, f.at + width),
+                before = SurfacePoints(surface, f.at - width, f.at - margin);
+    bool after = past < before;
+    if (past == before) {
+      // The pipe hidden (or seen) alike both sides: the pair's other face, a few points from a
+      // station far along the line, tells; else the caller's side.
+      past = SurfacePoints(annulus, f.at + width - search.bin, f.at + width + search.bin);
+      before = SurfacePoints(annulus, f.at - width - search.bin, f.at - width + search.bin);
+      after = past == before ? search.tie_after : past > before;
+    }
     pairs.push_back(
         {after ? f.at : f.at - width, after ? f.at + width : f.at, f.points, f.coverage, 0});
   }

@@ -55,7 +55,8 @@ std::vector<Rim> FindRims(const RimSearch& search, std::span<const Vec3> points)
 // pipe's radius than on it (a wall or a floor across the axis fills the disc), is on a face; one
 // or two such bins in a row are a face (more: a cone, a reducer). Two faces a pair's width apart
 // are the pair; a face alone is one side of it, the pair lying on the side where the pipe's own
-// surface is hidden (the flanges cover it there for a pair's width).
+// surface is hidden (the flanges cover it there for a pair's width), or where hidden both sides
+// (a shoe under the pair) on the side where a few points show the other face a pair's width on.
 // Why 200°: a shoe's end face under the pipe covers about 50–100°, an elbow turning or a tee's
 // branch 100–130°, a flange's face seen from below 200–290° with its mixed pixels.
 struct FaceSearch {
@@ -65,8 +66,8 @@ struct FaceSearch {
   double tolerance = 0.006, bin = 0.01;
   std::size_t min_points = 12;
   double min_coverage = 3.5;  // radians (200°)
-  // A face alone with the pipe's surface seen (or hidden) alike on both sides: the pair lies
-  // after it (along the axis) when true.
+  // A face alone with nothing to tell its side (the pipe's surface and the other face seen alike
+  // on both sides): the pair lies after it (along the axis) when true.
   bool tie_after = false;
 };
 
