@@ -102,6 +102,27 @@ TEST(FlangeSearch, FindsAPairByItsNearFaceWhereItsRimHoldsFewPointsAndNotAShoesE
   EXPECT_NEAR(0.5 * (back[0].from + back[0].to), 5.0, 0.006);
 }
 
+TEST(FlangeSearch, AFaceAloneOverAShoeTakesItsSideFromAFewPointsOfThePairsOtherFace) {
+  // The pipe's surface hidden both sides of the pair at x = 5 (a shoe under it, the flanges);
+  // its near face (4.97) in 20 points, its far face (5.03) in 3 seen from a station far along.
+  const double r = 0.1365, rim = 0.2032, th = 0.0302;
+  std::vector<Vec3> points;
+  AddBand(points, r, 0, 4.8, kBelow0, kBelow1, 0.01);
+  AddBand(points, r, 5.3, 10, kBelow0, kBelow1, 0.01);
+  AddFace(points, 5 - th, r + 0.01, rim, -kPi, 0.6 * kPi);
+  for (int i = 0; i < 3; ++i)
+    points.push_back({5 + th, 0, kZ + r + 0.02 + 0.02 * i});
+  FaceSearch search;
+  search.origin = {0, 0, kZ};
+  search.length = 10;
+  search.pipe_radius = r;
+  search.rim_radius = rim;
+  search.thickness = th;
+  const auto pairs = FindFlangeFaces(search, points);
+  ASSERT_EQ(pairs.size(), 1u);
+  EXPECT_NEAR(0.5 * (pairs[0].from + pairs[0].to), 5.0, 0.006);
+}
+
 TEST(ModelAuto, AFlangePairSeenOnlyByItsFaceCutsTheRun) {
   const double r = 0.1365, th = 0.0302;
   std::vector<Vec3> points;
