@@ -27,11 +27,4 @@ std::optional<PipeSize> SizeByFlanges(const StandardsCatalogue& catalogue, const
   return AmbiguousTwin(catalogue, size);
 }
 
-std::size_t NearestRimRadius(std::span<const double> catalogue_radii, double radius) {
-  std::size_t best = 0;
-  for (std::size_t i = 1; i < catalogue_radii.size(); ++i)
-    if (std::abs(catalogue_radii[i] - radius) < std::abs(catalogue_radii[best] - radius)) best = i;
-  return best;
-}
-
 }  // namespace asbuilt

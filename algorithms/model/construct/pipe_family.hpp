@@ -9,8 +9,8 @@
 // Thread-safety: pure functions.
 #pragma once
 
+#include <cstdint>
 #include <optional>
-#include <span>
 #include <string>
 
 #include "algorithms/standards.hpp"
@@ -29,10 +29,6 @@ bool IsJis(const FlangeSize& flange);
 // `size` or its twin; nullopt on a tie (none found, or as many each way).
 std::optional<PipeSize> SizeByFlanges(const StandardsCatalogue& catalogue, const PipeSize& size,
                                       int jis, int asme);
-
-// Of rims found at one place with each family's flange radius, the index of the catalogue
-// radius nearest the points' median radius (`radius`).
-std::size_t NearestRimRadius(std::span<const double> catalogue_radii, double radius);
 
 // A pipe whose family no flange decided although its diameter fits both (`--json`:
 // "ambiguous").
