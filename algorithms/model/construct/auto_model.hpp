@@ -11,9 +11,11 @@
 //   2. Pipes of one size on one axis line, from every scan, are one run when the gaps between
 //      their extents are under `max_run_gap` (occlusion by steel in front); with scan points
 //      given, each run is searched for tee branches detection missed (branch_search.hpp; each
-//      found one a pipe, the runs merged again) and for the rims of its catalogue flange; a run
-//      is cut at each flange on it, a pair of flanges back to back inside it or where the line
-//      goes on coaxially past its end, else one blind flange closing the end.
+//      found one a pipe, the runs merged again) and for the rims and faces of its catalogue
+//      flange (both families' where its diameter fits both: the rims decide its family,
+//      pipe_family.hpp); a run is cut at each flange on it, a pair of flanges back to back
+//      inside it or where the line goes on past its end (a coaxial pipe, or the pipe's surface
+//      in the points), else one blind flange closing the end.
 //   3. Pipe ends are joined, nearest first: an elbow where two axes meet beyond both ends (each
 //      end within the elbow's tangent plus `max_joint_gap` of the meeting point), a tee where a
 //      branch's axis meets a run inside it at a right angle, a reducer between coaxial pipes of
@@ -21,7 +23,9 @@
 //      points, slid to where its profile fits them: reducer_search.hpp). Each
 //      construction is algorithms/model/construct/construct.hpp's, so joined parts share ports.
 //   3a. With scan points, each pipe end no fitting joined goes on along the points on its surface
-//      past where detection stopped, across hidden lengths up to 1.5 m (end_search.hpp).
+//      past where detection stopped, across hidden lengths up to 1.5 m (end_search.hpp), and on
+//      to a flange pair's far face within `max_joint_gap`; two open ends of one line facing
+//      each other within it meet at a pair where a few points show its face (run_flanges.cpp).
 //   4. Ports that meet are recorded as connections, both ways.
 //   5. With scan points, steel members (H, channel, angle) from the detected planes and the points
 //      around them (steel_search.hpp), after the piping.
