@@ -7,6 +7,7 @@
 
 #include "engine/archive/archive_federation.hpp"
 #include "engine/run/archive_lock.hpp"
+#include "index/tile_grid.hpp"
 #include "storage/shard_catalogue.hpp"
 
 namespace asbuilt {
@@ -52,12 +53,31 @@ bool ParseNumber(const std::string& word, std::uint64_t& value) {
   return !word.empty() && parsed.ec == std::errc() && parsed.ptr == last;
 }
 
+// The rest of a band line after its worker, points and scan: rows, the home's length, the home
+// and the band store's directory.
+bool DecodeBand(std::istringstream& words, std::uint32_t worker, std::uint64_t points,
+                std::uint32_t scan, std::vector<JobBand>& bands) {
+  std::string begin, end, length;
+  std::uint64_t row_begin = 0, row_end = 0, size = 0;
+  if (!(words >> begin >> end >> length) || !ParseNumber(begin, row_begin) ||
+      !ParseNumber(end, row_end) || !ParseNumber(length, size) || row_begin >= row_end)
+    return false;
+  std::string rest;
+  std::getline(words, rest);
+  if (rest.size() < size + 3 || rest[0] != ' ' || rest[size + 1] != ' ') return false;
+  bands.push_back({scan, static_cast<std::uint32_t>(row_begin), static_cast<std::uint32_t>(row_end),
+                   worker, points, rest.substr(1, size), rest.substr(size + 2)});
+  return true;
+}
+
 }  // namespace
 
 std::uint64_t ShardedJobPlan::points() const {
   std::uint64_t sum = 0;
   for (const JobStore& store : stores)
     sum += store.points;
+  for (const JobBand& band : bands)
+    sum += band.points;
   return sum;
 }
 
@@ -65,12 +85,53 @@ std::size_t ShardedJobPlan::scans() const {
   std::size_t sum = 0;
   for (const JobStore& store : stores)
     sum += store.scans.size();
+  for (std::size_t i = 0; i < bands.size(); ++i)
+    sum += i == 0 || bands[i].scan != bands[i - 1].scan;
   return sum;
 }
 
+std::string BandDirectory(const std::string& archive, std::uint32_t worker) {
+  return archive + "/bands/" + std::to_string(worker);
+}
+
+namespace {
+
+// A chosen scan and the store holding it.
+struct ChosenScan {
+  ScanInfo info;
+  std::size_t store = 0;
+};
+
+// The bands of `scan` when it holds more than `share` points: ceil(points / share) of equal tile
+// rows, at most one a tile row; none otherwise.
+Result<std::vector<JobBand>> BandsOf(const ScanInfo& scan, const std::string& home,
+                                     std::uint64_t share) {
+  if (share == 0 || scan.stats.points <= share) return std::vector<JobBand>{};
+  ASBUILT_ASSIGN_OR_RETURN(
+      const TileGrid grid,
+      TileGrid::Create(scan.columns, scan.rows, scan.tile_size, scan.azimuth_wraps));
+  const std::uint64_t rows = grid.tile_rows();
+  const std::uint64_t count =
+      std::min<std::uint64_t>(rows, (scan.stats.points + share - 1) / share);
+  std::vector<JobBand> bands;
+  if (count < 2) return bands;
+  for (std::uint64_t k = 0; k < count; ++k) {
+    JobBand band;
+    band.scan = scan.id;
+    band.row_begin = static_cast<std::uint32_t>(k * rows / count);
+    band.row_end = static_cast<std::uint32_t>((k + 1) * rows / count);
+    band.points = scan.stats.points * (band.row_end - band.row_begin) / rows;
+    band.home = home;
+    bands.push_back(std::move(band));
+  }
+  return bands;
+}
+
+}  // namespace
+
 Result<ShardedJobPlan> PlanShardedJob(const std::string& archive, const std::string& scan,
                                       const std::vector<OutputLayer>& outputs,
-                                      std::uint32_t workers) {
+                                      std::uint32_t workers, bool row_bands) {
   StoreOptions read;
   read.read_only = true;
   ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive federated, FederatedArchive::Open(archive, read));
@@ -81,29 +142,57 @@ Result<ShardedJobPlan> PlanShardedJob(const std::string& archive, const std::str
     ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located located, federated.FindScan(scan));
     chosen = located.scan.id;
   }
-  for (const auto& store : federated.stores()) {
-    ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, ReadScans(*store));
-    JobStore job{store->directory(), 0, {}, 0};
-    for (const ScanInfo& info : scans) {
+  std::vector<ChosenScan> scans;
+  std::uint64_t total = 0;
+  for (std::size_t s = 0; s < federated.stores().size(); ++s) {
+    ASBUILT_ASSIGN_OR_RETURN(std::vector<ScanInfo> held, ReadScans(*federated.stores()[s]));
+    std::sort(held.begin(), held.end(),
+              [](const ScanInfo& a, const ScanInfo& b) { return a.id < b.id; });
+    for (ScanInfo& info : held) {
       if (!scan.empty() && info.id != chosen) continue;
-      job.scans.push_back(info.id);
-      job.points += info.stats.points;
+      total += info.stats.points;
+      scans.push_back({std::move(info), s});
     }
-    std::sort(job.scans.begin(), job.scans.end());
-    if (!job.scans.empty()) plan.stores.push_back(std::move(job));
   }
-  if (plan.stores.empty()) return Status::NotFound(archive + ": holds no scan");
+  if (scans.empty()) return Status::NotFound(archive + ": holds no scan");
+  const std::uint64_t share =
+      row_bands && plan.workers > 1 ? (total + plan.workers - 1) / plan.workers : 0;
+  std::vector<JobStore> stores(federated.stores().size());
+  for (const ChosenScan& chosen_scan : scans) {
+    const std::string& home = federated.stores()[chosen_scan.store]->directory();
+    ASBUILT_ASSIGN_OR_RETURN(std::vector<JobBand> bands, BandsOf(chosen_scan.info, home, share));
+    if (!bands.empty()) {
+      for (JobBand& band : bands)
+        plan.bands.push_back(std::move(band));
+      continue;
+    }
+    JobStore& store = stores[chosen_scan.store];
+    store.directory = home;
+    store.scans.push_back(chosen_scan.info.id);
+    store.points += chosen_scan.info.stats.points;
+  }
   std::vector<std::uint64_t> points;
-  for (const JobStore& store : plan.stores)
-    points.push_back(store.points);
+  for (JobStore& store : stores)
+    if (!store.scans.empty()) {
+      points.push_back(store.points);
+      plan.stores.push_back(std::move(store));
+    }
+  for (const JobBand& band : plan.bands)
+    points.push_back(band.points);
   const std::vector<std::uint32_t> worker_of = AssignShards(points, plan.workers);
   for (std::size_t i = 0; i < plan.stores.size(); ++i)
     plan.stores[i].worker = worker_of[i];
+  for (std::size_t i = 0; i < plan.bands.size(); ++i) {
+    JobBand& band = plan.bands[i];
+    band.worker = worker_of[plan.stores.size() + i];
+    band.directory = BandDirectory(archive, band.worker);
+  }
   ASBUILT_ASSIGN_OR_RETURN(plan.layers, PlanLayers(federated, outputs));
   return plan;
 }
 
-// "workers N", then "layer ID KIND NAME" and "store WORKER POINTS SCANS ID... DIRECTORY" lines.
+// "workers N", then "layer ID KIND NAME", "store WORKER POINTS SCANS ID... DIRECTORY" and
+// "band WORKER POINTS SCAN ROW_BEGIN ROW_END HOME_LENGTH HOME DIRECTORY" lines.
 std::string EncodeJobPlan(const ShardedJobPlan& plan) {
   std::string text = "workers " + std::to_string(plan.workers) + "\n";
   for (const LayerInfo& layer : plan.layers)
@@ -116,6 +205,11 @@ std::string EncodeJobPlan(const ShardedJobPlan& plan) {
       text += " " + std::to_string(id);
     text += " " + store.directory + "\n";
   }
+  for (const JobBand& band : plan.bands)
+    text += "band " + std::to_string(band.worker) + " " + std::to_string(band.points) + " " +
+            std::to_string(band.scan) + " " + std::to_string(band.row_begin) + " " +
+            std::to_string(band.row_end) + " " + std::to_string(band.home.size()) + " " +
+            band.home + " " + band.directory + "\n";
   return text;
 }
 
@@ -148,6 +242,10 @@ Result<ShardedJobPlan> DecodeJobPlan(const std::string& text) {
       std::getline(words >> std::ws, store.directory);
       good = good && !store.directory.empty();
       plan.stores.push_back(std::move(store));
+    } else if (kind == "band" && good && (words >> b >> c) && ParseNumber(b, y) &&
+               ParseNumber(c, n)) {
+      good = DecodeBand(words, static_cast<std::uint32_t>(x), y, static_cast<std::uint32_t>(n),
+                        plan.bands);
     } else {
       good = false;
     }
@@ -182,7 +280,8 @@ Status EnsureJobLayers(TileStore& store, const std::vector<LayerInfo>& layers) {
   return Status::Ok();
 }
 
-Status RunWorkerStores(const ShardedJobPlan& plan, std::uint32_t worker, const StoreWork& work) {
+Status RunWorkerStores(const ShardedJobPlan& plan, std::uint32_t worker, const StoreWork& work,
+                       const BandWork& band) {
   for (const JobStore& which : plan.stores) {
     if (which.worker != worker) continue;
     ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(which.directory, StoreOptions{}));
@@ -192,6 +291,22 @@ Status RunWorkerStores(const ShardedJobPlan& plan, std::uint32_t worker, const S
       ASBUILT_RETURN_IF_ERROR(EnsureJobLayers(*store, plan.layers));
     }
     ASBUILT_RETURN_IF_ERROR(work(*store, which));
+  }
+  for (const JobBand& which : plan.bands) {
+    if (which.worker != worker) continue;
+    if (!band) return Status::Internal("this job has row bands and no band work");
+    StoreOptions make;
+    make.create = true;
+    ASBUILT_ASSIGN_OR_RETURN(auto band_store, OpenArchive(which.directory, make));
+    {
+      ASBUILT_ASSIGN_OR_RETURN(const ArchiveLock lock,
+                               ArchiveLock::Acquire(which.directory, "layer catalogue"));
+      ASBUILT_RETURN_IF_ERROR(EnsureJobLayers(*band_store, plan.layers));
+    }
+    StoreOptions read;
+    read.read_only = true;
+    ASBUILT_ASSIGN_OR_RETURN(const auto home, OpenArchive(which.home, read));
+    ASBUILT_RETURN_IF_ERROR(band(*home, *band_store, which));
   }
   return Status::Ok();
 }

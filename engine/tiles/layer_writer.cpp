@@ -217,6 +217,24 @@ Result<bool> LayerComplete(const ReadSnapshot& snapshot, const ScanInfo& scan,
   return record.visitor == producer && record.complete && record.points == scan.stats.points;
 }
 
+Result<bool> LayerJobsComplete(const ReadSnapshot& snapshot, const ScanInfo& scan,
+                               const std::vector<LayerJob>& jobs) {
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<LayerInfo> catalogue, ReadLayers(snapshot));
+  for (const LayerJob& job : jobs) {
+    const auto found = std::find_if(catalogue.begin(), catalogue.end(),
+                                    [&](const LayerInfo& info) { return info.name == job.layer; });
+    if (found == catalogue.end() || found->kind != job.kind) return false;
+    ASBUILT_ASSIGN_OR_RETURN(const auto stored,
+                             snapshot.Get(Db::kLedger, LayerJobKey(scan.id, found->id)));
+    if (!stored) return false;
+    const auto record = DecodeLayerJobRecord(*stored);
+    const LayerJobRecord wanted{job.producer,   job.parameters,    job.layer,
+                                scan.tile_size, scan.stats.points, true};
+    if (!record.ok() || !record->complete || !record->SameJob(wanted)) return false;
+  }
+  return true;
+}
+
 Status RequireCompleteLayer(const ReadSnapshot& snapshot, const std::vector<ScanInfo>& scans,
                             std::string_view layer, std::string_view producer,
                             std::string_view command) {

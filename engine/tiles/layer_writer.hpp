@@ -111,6 +111,10 @@ class LayerWriter {
 // (its record is complete and counts the scan's points).
 Result<bool> LayerComplete(const ReadSnapshot& snapshot, const ScanInfo& scan,
                            std::string_view layer, std::string_view producer);
+// Whether the snapshot's store holds, for `scan`, a complete job record of each of `jobs` (the
+// same producer, parameters, layer, tile size and points: what LayerWriter would resume as done).
+Result<bool> LayerJobsComplete(const ReadSnapshot& snapshot, const ScanInfo& scan,
+                               const std::vector<LayerJob>& jobs);
 // Ok when every scan of `scans` has `layer` complete (LayerComplete); else kNotFound naming the
 // scans that have not, and the command that writes it (`command`, e.g. "normals"), so that a job
 // over several scans refuses before it starts rather than failing at the first scan without it.

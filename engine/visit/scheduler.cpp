@@ -62,7 +62,12 @@ class VisitorPass {
  public:
   VisitorPass(TileStore& store, const ScanInfo& scan, const TileGrid& grid,
               const std::vector<const Visitor*>& visitors, const SchedulerOptions& options)
-      : store_(store), scan_(scan), grid_(grid), visitors_(visitors), options_(options) {}
+      : store_(store),
+        source_(options.source ? *options.source : store),
+        scan_(scan),
+        grid_(grid),
+        visitors_(visitors),
+        options_(options) {}
 
   Result<VisitorPassStats> Run();
 
@@ -75,7 +80,8 @@ class VisitorPass {
   void EncodeTile(Work& work);
   void WriteTile(WorkPtr work);
 
-  TileStore& store_;
+  TileStore& store_;         // written: the outputs and their job records
+  const TileStore& source_;  // read: the scan and the input layers
   const ScanInfo& scan_;
   const TileGrid& grid_;
   const std::vector<const Visitor*>& visitors_;
@@ -107,7 +113,7 @@ Status VisitorPass::Prepare() {
   }
   ASBUILT_RETURN_IF_ERROR(CheckLayers(visitors_, input_names));
   {
-    ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store_.Snapshot());
+    ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, source_.Snapshot());
     ScanReader reader(snapshot, scan_, grid_, {});
     for (const std::string& name : input_names) {
       ASBUILT_ASSIGN_OR_RETURN(const std::optional<LayerInfo> input, reader.FindLayer(name));
@@ -138,14 +144,16 @@ Status VisitorPass::Prepare() {
   return Status::Ok();
 }
 
-// The tiles with points whose outputs are not all written yet, in key order.
+// The tiles with points (of the band's rows) whose outputs are not all written yet, in key order.
 Status VisitorPass::PlanWork() {
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<bool> done, writer_->DoneTiles());
-  ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store_.Snapshot());
+  ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, source_.Snapshot());
   const ScanReader reader(snapshot, scan_, grid_, {});
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<bool> with_points, reader.PresentTiles(kPointsLayer));
+  const std::uint32_t row_end = options_.row_end == 0 ? grid_.tile_rows() : options_.row_end;
   for (std::uint32_t i = 0; i < grid_.tile_count(); ++i) {
-    if (!with_points[i]) continue;
+    const std::uint32_t row = i / grid_.tile_cols();
+    if (!with_points[i] || row < options_.row_begin || row >= row_end) continue;
     ++stats_.tiles;
     if (done[i]) {
       ++stats_.tiles_done_before;
@@ -175,7 +183,7 @@ WorkPtr VisitorPass::NextTile(tbb::flow_control& control) {
 // Reads and decodes the tile's halo (through the shared cache) and its input tiles, from a
 // snapshot of this stage's own, and builds the visitors' context.
 void VisitorPass::ReadTile(Work& work) {
-  auto snapshot = store_.Snapshot();
+  auto snapshot = source_.Snapshot();
   if (!snapshot.ok()) return error_.Set(snapshot.status());
   ScanReader reader(*snapshot, scan_, grid_, {.shared_cache = cache_.get(), .recent = 0});
   std::vector<TileCoord> coords;

@@ -11,6 +11,8 @@
 // pins its halo of decoded tiles); decoded tiles are shared through a TileCache of half the
 // budget, so neighbours are decoded about once per pass; the writer queue holds at most an eighth
 // of the budget. None of it grows with the archive.
+// A band (SchedulerOptions' rows and source) is the same pass over some tile rows, reading from
+// one store and writing into another: its tiles are the ones the whole pass writes for them.
 // Resume: a tile is done when its output tiles exist (each is committed whole). Before the pass,
 // each output's job record (engine/visitor_ledger.hpp) is compared with this run's: equal resumes
 // (done tiles are skipped), different or absent deletes the layer's tiles of the scan first.
@@ -41,6 +43,12 @@ struct SchedulerOptions {
   int zstd_level = kTileZstdLevel;
   ProgressReporter* progress = nullptr;  // advanced by tiles, with points as the rate
   const std::atomic<bool>* cancel = nullptr;
+  // A row band (engine/archive/sharded_job.hpp): only the tiles of tile rows [row_begin,
+  // row_end) are visited (row_end 0: every row), and with `source` the scan, its halo and the
+  // input layers are read from that store while the outputs and job records go to the store
+  // RunVisitors writes.
+  const TileStore* source = nullptr;
+  std::uint32_t row_begin = 0, row_end = 0;
 };
 
 struct VisitorPassStats {

@@ -17,7 +17,8 @@ namespace asbuilt {
 
 struct VisitorJobOptions {
   std::string archive;
-  std::string scan;  // id or name; empty = every scan
+  std::string scan;                     // id or name; empty = every scan
+  std::vector<std::uint32_t> scan_ids;  // when not empty: these scans alone (`scan` ignored)
   unsigned threads = 2;
   std::uint64_t memory_bytes = 1ull << 30;
   std::size_t max_tiles_in_flight = 0;
@@ -28,6 +29,7 @@ struct VisitorJobScan {
   ScanInfo scan;
   VisitorPassStats stats;
   double seconds = 0;
+  std::uint32_t row_begin = 0, row_end = 0;  // a row band's tile rows (row_end 0: the whole scan)
 };
 
 struct VisitorJobReport {
@@ -52,5 +54,18 @@ Result<VisitorJobReport> RunVisitorJob(TileStore& store, const VisitorJobOptions
                                        const std::vector<const Visitor*>& visitors,
                                        const std::atomic<bool>* cancel,
                                        const VisitorJobObserver* observer);
+
+// A row band of scan `scan_id` (engine/archive/sharded_job.hpp): tile rows [row_begin, row_end)
+// visited reading the scan, its halo and inputs from `home`, their outputs and job records
+// written into `band_store` under its archive lock; `band_points` is what progress counts the
+// band as. Nothing is visited when `home` already holds every output complete for this job
+// (a banded job run again after it ended): the report then counts the band's tiles as done.
+Result<VisitorJobScan> RunVisitorBand(const TileStore& home, TileStore& band_store,
+                                      std::uint32_t scan_id, std::uint32_t row_begin,
+                                      std::uint32_t row_end, std::uint64_t band_points,
+                                      const VisitorJobOptions& options,
+                                      const std::vector<const Visitor*>& visitors,
+                                      const std::atomic<bool>* cancel,
+                                      const VisitorJobObserver* observer);
 
 }  // namespace asbuilt

@@ -25,13 +25,16 @@ std::string ReportLines(const VisitorJobReport& report, const VisitorEntry& entr
   std::string lines;
   for (const VisitorJobScan& done : report.scans) {
     const VisitorPassStats& stats = done.stats;
-    char line[512];
+    char rows[64] = "";
+    if (done.row_end > 0)
+      std::snprintf(rows, sizeof rows, ", tile rows %u-%u", done.row_begin, done.row_end - 1);
+    char line[600];
     std::snprintf(
         line, sizeof line,
-        "scan %u %s: %s -> layer %s: %llu tiles (%llu done before%s), %llu points in "
+        "scan %u %s: %s -> layer %s%s: %llu tiles (%llu done before%s), %llu points in "
         "%.2f s (%.2f M points/s)\n",
         done.scan.id, done.scan.name.c_str(), std::string(entry.name).c_str(),
-        visitor.output().c_str(), static_cast<unsigned long long>(stats.tiles),
+        visitor.output().c_str(), rows, static_cast<unsigned long long>(stats.tiles),
         static_cast<unsigned long long>(stats.tiles_done_before),
         stats.restarted ? ", started over" : "",
         static_cast<unsigned long long>(stats.points_visited), done.seconds,
@@ -66,7 +69,8 @@ void AddVisitorCommands(CLI::App& app, Invocation& invocation,
                         "Run across workers (tools/cluster/README.md): local:N starts N MPI "
                         "workers on this machine; mpi is one rank of a job started with mpirun. "
                         "Each scan is processed in the store (base or shard of a --cluster "
-                        "ingest) that holds it, each store by one worker");
+                        "ingest) that holds it, each store by one worker; a scan larger than a "
+                        "worker's share of the points is split into bands of tile rows");
     options->parameters = ParameterOptions::Add(*command, entry.parameters);
   }
 }
@@ -101,12 +105,24 @@ Status RunVisitorCommand(Invocation& invocation, const std::string& archive,
   job.scan = scan;
   job.outputs = {{visitor->output(), visitor->output_kind()}};
   job.progress = common.progress;
-  job.work = [options, visitor, &entry](TileStore& store, const JobStore&,
+  job.memory_bytes = common.memory_bytes;
+  job.work = [options, visitor, &entry](TileStore& store, const JobStore& which,
                                         const JobObserver* observer,
                                         const std::atomic<bool>* cancel) -> Result<std::string> {
+    VisitorJobOptions mine = options;
+    mine.scan_ids = which.scans;  // a banded scan is its bands' work
     ASBUILT_ASSIGN_OR_RETURN(const VisitorJobReport report,
-                             RunVisitorJob(store, options, {visitor.get()}, cancel, observer));
+                             RunVisitorJob(store, mine, {visitor.get()}, cancel, observer));
     return ReportLines(report, entry, *visitor);
+  };
+  job.band = [options, visitor, &entry](const TileStore& home, TileStore& band_store,
+                                        const JobBand& which, const JobObserver* observer,
+                                        const std::atomic<bool>* cancel) -> Result<std::string> {
+    ASBUILT_ASSIGN_OR_RETURN(
+        VisitorJobScan band,
+        RunVisitorBand(home, band_store, which.scan, which.row_begin, which.row_end, which.points,
+                       options, {visitor.get()}, cancel, observer));
+    return ReportLines(VisitorJobReport{{std::move(band)}}, entry, *visitor);
   };
   const ClusterFinish finish = [&common](const std::vector<std::string>& reports) {
     if (!common.quiet)

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "engine/archive/band_fold.hpp"
 #include "tools/cluster/rank_outcome.hpp"
 
 namespace asbuilt::cluster {
@@ -20,7 +21,8 @@ constexpr auto kTextEvery = std::chrono::seconds(2);
 // finished scans, and of the scan under way its share of tiles done.
 class Tracker {
  public:
-  JobObserver Observer() {
+  // `weight`: the share of a scan one started-to-finished counts for (a band's 1 / bands).
+  JobObserver Observer(double weight = 1.0) {
     JobObserver observer;
     observer.started = [this](const ScanInfo& scan, std::size_t, std::size_t,
                               const ProgressReporter& reporter) {
@@ -28,10 +30,10 @@ class Tracker {
       current_ = &reporter;
       current_points_ = scan.stats.points;
     };
-    observer.finished = [this](const ScanInfo&) {
+    observer.finished = [this, weight](const ScanInfo&) {
       const std::lock_guard lock(mutex_);
       finished_ += ShareLocked();
-      ++scans_;
+      scans_ += weight;
       current_ = nullptr;
     };
     return observer;
@@ -42,7 +44,7 @@ class Tracker {
   }
   std::uint64_t scans() {
     const std::lock_guard lock(mutex_);
-    return scans_;
+    return static_cast<std::uint64_t>(scans_ + 1e-9);
   }
 
  private:
@@ -54,8 +56,8 @@ class Tracker {
   }
   std::mutex mutex_;
   const ProgressReporter* current_ = nullptr;
-  std::uint64_t current_points_ = 0, scans_ = 0;
-  double finished_ = 0;
+  std::uint64_t current_points_ = 0;
+  double finished_ = 0, scans_ = 0;
 };
 
 // The sums of one round: points done, ranks still running, ranks asking to stop, scans done.
@@ -102,7 +104,7 @@ Result<ShardedJobPlan> SharePlan(const MpiSession& session, const ClusterJob& jo
       if (Status prepared = job.prepare(); !prepared.ok())
         return DecodeOutcome(session.Broadcast(EncodeOutcome(prepared))).status;
     auto plan = PlanShardedJob(job.archive, job.scan, job.outputs,
-                               static_cast<std::uint32_t>(session.size()));
+                               static_cast<std::uint32_t>(session.size()), bool(job.band));
     text = plan.ok() ? EncodeOutcome(Status::Ok(), EncodeJobPlan(*plan))
                      : EncodeOutcome(plan.status());
   }
@@ -145,6 +147,11 @@ Result<ClusterJobReport> RunMpiJob(const MpiSession& session, const ClusterJob& 
 
   Tracker tracker;
   const JobObserver observer = tracker.Observer();
+  std::vector<JobObserver> band_observers;  // a band counts as its share of its scan
+  for (const JobBand& band : plan.bands)
+    band_observers.push_back(tracker.Observer(
+        1.0 / double(std::count_if(plan.bands.begin(), plan.bands.end(),
+                                   [&](const JobBand& b) { return b.scan == band.scan; }))));
   std::atomic<bool> cancel{false}, running{true};
   Status local;
   std::vector<std::pair<std::size_t, std::string>> reports;
@@ -155,6 +162,13 @@ Result<ClusterJobReport> RunMpiJob(const MpiSession& session, const ClusterJob& 
           ASBUILT_ASSIGN_OR_RETURN(std::string text, job.work(store, which, &observer, &cancel));
           reports.emplace_back(static_cast<std::size_t>(&which - plan.stores.data()),
                                std::move(text));
+          return Status::Ok();
+        },
+        [&](const TileStore& home, TileStore& band_store, const JobBand& which) -> Status {
+          const auto index = static_cast<std::size_t>(&which - plan.bands.data());
+          ASBUILT_ASSIGN_OR_RETURN(
+              std::string text, job.band(home, band_store, which, &band_observers[index], &cancel));
+          reports.emplace_back(plan.stores.size() + index, std::move(text));
           return Status::Ok();
         });
     running.store(false, std::memory_order_release);
@@ -195,10 +209,17 @@ Result<ClusterJobReport> RunMpiJob(const MpiSession& session, const ClusterJob& 
   report.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   if (session.rank() != 0) return ClusterJobReport{};
   report.mpi_bytes = bytes[0];
-  report.reports.assign(plan.stores.size(), {});
+  report.reports.assign(plan.stores.size() + plan.bands.size(), {});
   for (const RankOutcome& outcome : outcomes)
     DecodeReports(outcome.rest, report.reports);
   ASBUILT_RETURN_IF_ERROR(FirstFailure(outcomes, true));
+  if (!plan.bands.empty()) {
+    ASBUILT_ASSIGN_OR_RETURN(const BandFoldReport fold, FoldBands(plan, job.memory_bytes));
+    report.reports.push_back(
+        std::to_string(plan.bands.size()) + " row band(s) of " + std::to_string(fold.scans) +
+        " scan(s) folded into their stores: " + std::to_string(fold.tiles) + " tile(s) copied\n");
+    report.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  }
   return report;
 }
 

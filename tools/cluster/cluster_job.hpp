@@ -12,7 +12,7 @@
 // rank's cancel flag, so every worker stops taking tiles, commits those in flight and returns,
 // leaving only committed tiles for a rerun to resume. Then every rank's outcome and reports go to
 // rank 0; the job's status is the first real failure (named by its worker), else kCancelled when
-// it was stopped.
+// it was stopped. A job with row bands ends with rank 0's fold of them (its report last).
 // Thread-safety: the thread that made the session, once per process.
 #pragma once
 
@@ -35,12 +35,23 @@ using ClusterStoreWork = std::function<Result<std::string>(TileStore& store, con
                                                            const JobObserver* observer,
                                                            const std::atomic<bool>* cancel)>;
 
+// One row band's work (engine/archive/sharded_job.hpp): the scan read from `home`, the band's
+// tiles written into `band_store`; its report as ClusterStoreWork's.
+using ClusterBandWork = std::function<Result<std::string>(
+    const TileStore& home, TileStore& band_store, const JobBand& which, const JobObserver* observer,
+    const std::atomic<bool>* cancel)>;
+
 struct ClusterJob {
   std::string task;  // what progress calls it: "smooth", "detect"
   std::string archive, scan;
   std::vector<OutputLayer> outputs;
   ProgressMode progress = ProgressMode::kAuto;
   ClusterStoreWork work;
+  // Tile-local jobs (the visitors) give it: a scan holding more than a worker's share of the
+  // points is split into row bands, each run by this, and rank 0 folds the bands into their
+  // scans' stores (engine/archive/band_fold.hpp) once every worker is done. Empty: scans only.
+  ClusterBandWork band;
+  std::uint64_t memory_bytes = 1ull << 30;  // the fold's writer queue
   // Run by rank 0 alone before it plans (e.g. opening the output it will write); a failure ends
   // the job on every rank.
   std::function<Status()> prepare;
@@ -48,7 +59,7 @@ struct ClusterJob {
 
 struct ClusterJobReport {
   ShardedJobPlan plan;
-  std::vector<std::string> reports;  // rank 0: each store's report in plan order
+  std::vector<std::string> reports;  // rank 0: each store's, then each band's, in plan order
   std::uint64_t mpi_bytes = 0;       // rank 0: payload bytes every rank handed MPI
   std::uint64_t rounds = 0;          // progress rounds the ranks met in
   double seconds = 0;

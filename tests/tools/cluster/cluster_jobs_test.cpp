@@ -92,8 +92,9 @@ nlohmann::json Table(const std::string& file) {
 
 // The single-process archive: ingest, then each command.
 std::string SingleProcess(const TempDir& dir, const std::vector<std::string>& files,
-                          const std::vector<std::string>& commands) {
-  const std::string archive = dir.Sub("single");
+                          const std::vector<std::string>& commands,
+                          const std::string& name = "single") {
+  const std::string archive = dir.Sub(name);
   EXPECT_EQ(Cli(IngestArgs(archive, files)).exit_code, 0);
   for (const std::string& command : commands) {
     const auto run = Cli(Job(command, archive));
@@ -207,6 +208,38 @@ void KillRerunAndCompare(const std::string& command, const std::vector<std::stri
     EXPECT_TRUE(difference.empty()) << difference;
   }
   EXPECT_EQ(kills, 1) << "no SIGKILL landed mid-" << command << " in 4 attempts";
+}
+
+// One scan on 4 workers: each takes a band of its tile rows (the scan holds more than a worker's
+// share), reads the band and its halo from the base and writes into a band store of its own;
+// rank 0 folds the bands into the base. Normals, then smooth with a worker SIGKILLed mid-job and
+// rerun: the base is the single process's, tile for tile, ledger included.
+TEST(ClusterJobs, FourWorkersSplitOneScanIntoRowBandsAsOneProcessTileForTile) {
+  TempDir dir;
+  const auto files = SimulatedScans(dir, 1, "480x240");
+  const std::string single = SingleProcess(dir, files, {"normals", "smooth"});
+  const std::string before = SingleProcess(dir, files, {}, "before");
+  const auto normals = Cli(Cluster("normals", before));
+  ASSERT_EQ(normals.exit_code, 0) << normals.out << normals.err;
+  for (const char* rows : {"tile rows 0-1:", "tile rows 2-3:", "tile rows 4-5:", "tile rows 6-7:"})
+    EXPECT_NE(normals.out.find(rows), std::string::npos) << normals.out;
+  EXPECT_NE(normals.out.find("4 row band(s) of 1 scan(s) folded"), std::string::npos)
+      << normals.out;
+  EXPECT_FALSE(std::filesystem::exists(before + "/bands"));
+  std::mt19937 rng(26);
+  int kills = 0;
+  for (int attempt = 0; attempt < 4 && kills == 0; ++attempt) {
+    const std::string archive = dir.Sub("banded" + std::to_string(attempt));
+    std::filesystem::copy(before, archive, std::filesystem::copy_options::recursive);
+    if (!KilledMidJob(Cluster("smooth", archive), rng)) continue;
+    ++kills;
+    const auto rerun = Cli(Cluster("smooth", archive));
+    ASSERT_EQ(rerun.exit_code, 0) << rerun.out << rerun.err;
+    EXPECT_FALSE(std::filesystem::exists(archive + "/bands"));
+    const std::string difference = Difference(archive, single);
+    EXPECT_TRUE(difference.empty()) << difference;
+  }
+  EXPECT_EQ(kills, 1) << "no SIGKILL landed mid-smooth in 4 attempts";
 }
 
 TEST(ClusterJobs, AWorkerKilledMidSmoothLeavesTheUninterruptedResultAfterARerun) {
