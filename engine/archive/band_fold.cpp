@@ -29,7 +29,10 @@ Result<std::vector<LayerJob>> BandJobs(
   for (const LayerInfo& layer : layers) {
     std::optional<LayerJobRecord> agreed;
     for (const JobBand& band : bands) {
-      ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, stores.at(band.directory)->Snapshot());
+      const auto store = stores.find(band.directory);
+      if (store == stores.end())
+        return Status::NotFound(Describe(band) + " was never started: run the job again");
+      ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, store->second->Snapshot());
       ASBUILT_ASSIGN_OR_RETURN(const auto stored,
                                snapshot.Get(Db::kLedger, LayerJobKey(band.scan, layer.id)));
       std::optional<LayerJobRecord> record;
@@ -67,11 +70,14 @@ Status FoldScan(const std::vector<LayerInfo>& layers, std::span<const JobBand> b
     return Status::NotFound(home_directory + ": holds no scan " +
                             std::to_string(bands.front().scan));
   std::map<std::string, std::unique_ptr<TileStore>> stores;
-  for (const JobBand& band : bands)
-    if (!stores.count(band.directory)) {
-      ASBUILT_ASSIGN_OR_RETURN(stores[band.directory],
-                               OpenArchive(band.directory, {.read_only = true}));
-    }
+  for (const JobBand& band : bands) {
+    if (stores.count(band.directory)) continue;
+    auto store = OpenArchive(band.directory, {.read_only = true});
+    if (store.ok())
+      stores[band.directory] = std::move(store).value();
+    else if (store.status().code() != StatusCode::kNotFound)
+      return store.status();  // a band never started is named where its record is looked for
+  }
   ASBUILT_ASSIGN_OR_RETURN(std::vector<LayerJob> jobs, BandJobs(layers, bands, stores));
   LayerWriterOptions options;
   options.memory_bytes = memory_bytes;

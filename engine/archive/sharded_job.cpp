@@ -171,6 +171,9 @@ Result<ShardedJobPlan> PlanShardedJob(const std::string& archive, const std::str
     store.scans.push_back(chosen_scan.info.id);
     store.points += chosen_scan.info.stats.points;
   }
+  std::sort(plan.bands.begin(), plan.bands.end(), [](const JobBand& a, const JobBand& b) {
+    return std::pair(a.scan, a.row_begin) < std::pair(b.scan, b.row_begin);
+  });
   std::vector<std::uint64_t> points;
   for (JobStore& store : stores)
     if (!store.scans.empty()) {

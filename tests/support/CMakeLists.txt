@@ -16,6 +16,7 @@ add_library(asbuilt_testkit STATIC
   read_only_tree.cpp
   png_file.cpp
   feature_samples.cpp
+  sharded_archive.cpp
 )
 target_link_libraries(asbuilt_testkit PUBLIC asbuilt_engine PRIVATE pugixml::pugixml PNG::PNG asbuilt_warnings)
 

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <optional>
 
+#include "engine/archive/shard_check.hpp"
 #include "engine/ingest/sharded_ingest.hpp"
 #include "tools/cluster/rank_outcome.hpp"
 
@@ -96,10 +97,17 @@ Status RunMpiIngest(const MpiSession& session, const IngestOptions& options,
       local = plan.ok() ? Status::Internal(options.archive + ": the catalogue vanished")
                         : plan.status();
     } else {
-      auto report =
-          IngestShard(options, **plan, static_cast<std::uint32_t>(session.rank()), cancel);
-      local = report.status();
-      if (report.ok()) text = describe(*report);
+      // A shard an earlier run left damaged is dropped first: its partitions are redone.
+      auto dropped =
+          DropShardFailingVerify(options.archive, static_cast<std::uint32_t>(session.rank()));
+      local = dropped.status();
+      if (dropped.ok()) {
+        text = *dropped;
+        auto report =
+            IngestShard(options, **plan, static_cast<std::uint32_t>(session.rank()), cancel);
+        local = report.status();
+        if (report.ok()) text += describe(*report);
+      }
     }
   }
   session.Barrier();  // the ranks done first sleep while the others ingest

@@ -7,8 +7,9 @@
 #include <algorithm>
 #include <filesystem>
 
-#include "engine/ingest/sharded_ingest.hpp"
+#include "engine/archive/band_fold.hpp"
 #include "tests/support/ptx_fixture.hpp"
+#include "tests/support/sharded_archive.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace asbuilt {
@@ -23,20 +24,12 @@ void ShardedArchive(const TempDir& dir, const std::string& archive, std::uint32_
   options.tile_size = 16;
   options.threads = 1;
   options.progress = ProgressMode::kNone;
-  std::vector<std::uint64_t> sizes, counts;
   for (std::uint32_t i = 0; i < 4; ++i) {
     options.files.push_back(dir.Sub("f" + std::to_string(i) + ".ptx"));
     testing::WritePtxFile(options.files.back(), {{.columns = 20 + 10 * i, .rows = 20, .seed = i}});
-    sizes.push_back(std::filesystem::file_size(options.files.back()));
-    counts.push_back(1);
   }
-  const auto start = PrepareShardedIngest(options, shards);
-  ASSERT_TRUE(start.ok()) << start.status().ToString();
-  const ShardCatalogue plan = PlanPartitions(options.files, AssignShards(sizes, shards), counts,
-                                             shards, start->first_scan_id);
-  ASSERT_TRUE(WriteCatalogue(archive, plan).ok());
-  for (std::uint32_t k = 0; k < shards; ++k)
-    ASSERT_TRUE(IngestShard(options, plan, k, nullptr).ok());
+  const auto plan = testing::IngestShardsInTurn(options, shards);
+  ASSERT_TRUE(plan.ok()) << plan.status().ToString();
 }
 
 void PutLayerInto(const std::string& store_dir, const LayerInfo& layer) {
@@ -92,6 +85,56 @@ TEST(ShardedJob, GivesEachStoreToOneWorkerAndLayerIdsAsTheMergedArchiveWould) {
   auto shard = std::move(OpenArchive(archive + "/shards/1", {}).value());
   EXPECT_EQ(EnsureJobLayers(*shard, {{17, "normals", LayerKind::kValues}}).code(),
             StatusCode::kBadInput);
+}
+
+TEST(ShardedJob, AScanOverAWorkersShareOfThePointsIsSplitIntoBandsOfTileRows) {
+  TempDir dir;
+  const std::string archive = dir.Sub("a");
+  ShardedArchive(dir, archive, 2);
+  // 20 x 20 to 50 x 20 points in tiles of 16: two tile rows each. On 4 workers a share is a
+  // quarter of the points: the two largest scans exceed it and are split, one band a tile row.
+  EXPECT_TRUE(PlanShardedJob(archive, "", kOutputs, 2, true)->bands.empty());
+  EXPECT_TRUE(PlanShardedJob(archive, "", kOutputs, 4, false)->bands.empty());
+  const auto plan = PlanShardedJob(archive, "", kOutputs, 4, true);
+  ASSERT_TRUE(plan.ok()) << plan.status().ToString();
+  ASSERT_EQ(plan->bands.size(), 4u);
+  std::vector<std::uint32_t> whole;
+  for (const JobStore& store : plan->stores)
+    whole.insert(whole.end(), store.scans.begin(), store.scans.end());
+  std::sort(whole.begin(), whole.end());
+  EXPECT_EQ(whole, (std::vector<std::uint32_t>{0, 1}));
+  EXPECT_EQ(plan->scans(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    const JobBand& band = plan->bands[i];
+    EXPECT_EQ(band.scan, 2 + i / 2);
+    EXPECT_EQ(band.row_begin, i % 2);
+    EXPECT_EQ(band.row_end, i % 2 + 1);
+    EXPECT_EQ(band.directory, BandDirectory(archive, band.worker));
+    EXPECT_NE(band.home.find(archive + "/shards/"), std::string::npos) << band.home;
+  }
+  EXPECT_NE(plan->bands[0].worker, plan->bands[1].worker);
+  const auto decoded = DecodeJobPlan(EncodeJobPlan(*plan));
+  ASSERT_TRUE(decoded.ok()) << decoded.status().ToString();
+  EXPECT_EQ(decoded->bands, plan->bands);
+  EXPECT_EQ(DecodeJobPlan("band 0 5 2 3 1 4 /a /b\n").status().code(), StatusCode::kCorruption);
+
+  // A band whose work did not finish is named when its scan is folded, and nothing is removed.
+  const JobBand& first = plan->bands[0];
+  ASSERT_TRUE(RunWorkerStores(
+                  *plan, first.worker, [](TileStore&, const JobStore&) { return Status::Ok(); },
+                  [](const TileStore&, TileStore&, const JobBand&) { return Status::Ok(); })
+                  .ok());
+  EXPECT_TRUE(std::filesystem::exists(first.directory + "/data.mdb"));
+  const auto folded = FoldBands(*plan, 64u << 20);
+  ASSERT_FALSE(folded.ok());
+  EXPECT_EQ(folded.status().code(), StatusCode::kNotFound);
+  EXPECT_NE(folded.status().message().find("tile rows 0-0 of scan 2"), std::string::npos)
+      << folded.status().message();
+  EXPECT_TRUE(std::filesystem::exists(first.directory + "/data.mdb"));
+  EXPECT_EQ(
+      RunWorkerStores(*plan, first.worker, [](TileStore&, const JobStore&) { return Status::Ok(); })
+          .code(),
+      StatusCode::kInternal);
 }
 
 TEST(ShardedJob, StoresThatDisagreeOnALayerIdAreRefused) {

@@ -14,6 +14,7 @@
 #include "storage/tile_key.hpp"
 #include "tests/support/archive_dump.hpp"
 #include "tests/support/ptx_fixture.hpp"
+#include "tests/support/sharded_archive.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace asbuilt {
@@ -50,21 +51,9 @@ std::vector<std::string> WriteFiles(const TempDir& dir) {
 
 // The job as the ranks run it: plan from counts, then each shard.
 ShardCatalogue RunJob(const IngestOptions& options, std::uint32_t shards) {
-  auto start = PrepareShardedIngest(options, shards);
-  EXPECT_TRUE(start.ok()) << start.status().ToString();
-  std::vector<std::uint64_t> sizes, counts;
-  for (const std::string& file : options.files) {
-    sizes.push_back(std::filesystem::file_size(file));
-    counts.push_back(CountSourceScans(file, options.memory_bytes).value());
-  }
-  const ShardCatalogue plan = PlanPartitions(options.files, AssignShards(sizes, shards), counts,
-                                             shards, start->first_scan_id);
-  EXPECT_TRUE(WriteCatalogue(options.archive, plan).ok());
-  for (std::uint32_t k = 0; k < shards; ++k) {
-    auto report = IngestShard(options, plan, k, nullptr);
-    EXPECT_TRUE(report.ok()) << report.status().ToString();
-  }
-  return plan;
+  auto plan = testing::IngestShardsInTurn(options, shards);
+  EXPECT_TRUE(plan.ok()) << plan.status().ToString();
+  return plan.ok() ? *plan : ShardCatalogue{};
 }
 
 TEST(ShardedIngest, CountsScansAsIngestMakesThem) {
@@ -146,24 +135,7 @@ TEST(ShardedIngest, MergeRefusesAShardThatFailsVerifyAndCopiesNothingOfIt) {
   const auto files = WriteFiles(dir);
   const IngestOptions options = Options(dir.Sub("sharded"), files);
   RunJob(options, 2);
-  {  // one tile of shard 1 replaced by a blob that is no tile
-    const auto shard = OpenArchive(ShardDirectory(options.archive, 1), {}).value();
-    std::vector<std::uint8_t> key;
-    {
-      const auto snapshot = shard->Snapshot().value();
-      ASSERT_TRUE(snapshot
-                      .ForEach(Db::kTiles, {},
-                               [&](auto k, auto) {
-                                 if (key.empty()) key.assign(k.begin(), k.end());
-                                 return Status::Ok();
-                               })
-                      .ok());
-    }
-    const std::vector<std::uint8_t> garbage(64, 7);
-    WriteBatch batch;
-    batch.Put(Db::kTiles, key, EncodeBlob(garbage, 1));
-    ASSERT_TRUE(shard->Apply(batch).ok());
-  }
+  ASSERT_TRUE(testing::DamageFirstTile(ShardDirectory(options.archive, 1)).ok());
   const auto merged = MergeShards(options.archive);
   ASSERT_FALSE(merged.ok());
   EXPECT_EQ(merged.status().code(), StatusCode::kCorruption);

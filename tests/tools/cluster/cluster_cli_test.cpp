@@ -15,6 +15,7 @@
 #include "storage/archive_meta.hpp"
 #include "storage/blob_codec.hpp"
 #include "tests/support/archive_dump.hpp"
+#include "tests/support/sharded_archive.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tests/tools/cli_runner.hpp"
 #include "tests/tools/cluster/cluster_fixture.hpp"
@@ -52,8 +53,7 @@ std::string Exported(const std::string& archive, const std::string& scan, const 
 TEST(ClusterCli, FourWorkersFederateAndMergeIntoTheSingleProcessArchive) {
   TempDir dir;
   const auto files = SimulatedScans(dir, 8, "180x90");
-  const auto single = Cli(IngestArgs(dir.Sub("single"), files));
-  ASSERT_EQ(single.exit_code, 0) << single.err;
+  testing::SingleProcess(dir, files, {});
   const std::string archive = dir.Sub("cluster");
   const auto job = Cli(IngestArgs(archive, files, {"--cluster", "local:4"}));
   ASSERT_EQ(job.exit_code, 0) << job.out << job.err;
@@ -82,7 +82,7 @@ TEST(ClusterCli, FourWorkersFederateAndMergeIntoTheSingleProcessArchive) {
 TEST(ClusterCli, AWorkerKilledMidJobLeavesTheUninterruptedResultAfterARerun) {
   TempDir dir;
   const auto files = SimulatedScans(dir, 8, "480x240");
-  ASSERT_EQ(Cli(IngestArgs(dir.Sub("single"), files)).exit_code, 0);
+  testing::SingleProcess(dir, files, {});
   std::mt19937 rng(24);
   int kills = 0;
   for (int attempt = 0; attempt < 6 && kills == 0; ++attempt) {
@@ -134,30 +134,13 @@ TEST(ClusterCli, AnotherJobOnUnmergedShardsIsRefusedNamingMerge) {
   EXPECT_NE(usage.err.find("local:N"), std::string::npos) << usage.err;
 }
 
-TEST(ClusterCli, AShardThatFailsVerifyIsNamedAndRecomputedByRerunningWithoutIt) {
+TEST(ClusterCli, AShardThatFailsVerifyIsNamedAndRecomputedByTheJobRerun) {
   TempDir dir;
   const auto files = SimulatedScans(dir, 4, "90x45");
-  ASSERT_EQ(Cli(IngestArgs(dir.Sub("single"), files)).exit_code, 0);
-  const std::string archive = dir.Sub("cluster");
-  ASSERT_EQ(Cli(IngestArgs(archive, files, {"--cluster", "local:2"})).exit_code, 0);
+  const std::string single = testing::SingleProcess(dir, files, {});
+  const std::string archive = testing::Distributed(dir, "cluster", files, {}, 2);
   const std::string shard = archive + "/shards/1";
-  {  // one tile of shard 1 overwritten by a blob that is no tile
-    auto store = std::move(OpenArchive(shard, {}).value());
-    std::vector<std::uint8_t> key;
-    {
-      const auto snapshot = std::move(store->Snapshot().value());
-      ASSERT_TRUE(snapshot
-                      .ForEach(Db::kTiles, {},
-                               [&](auto k, auto) {
-                                 if (key.empty()) key.assign(k.begin(), k.end());
-                                 return Status::Ok();
-                               })
-                      .ok());
-    }
-    WriteBatch batch;
-    batch.Put(Db::kTiles, key, EncodeBlob(std::vector<std::uint8_t>(64, 7), 1));
-    ASSERT_TRUE(store->Apply(batch).ok());
-  }
+  ASSERT_TRUE(testing::DamageFirstTile(shard).ok());
   const auto verified = Cli({"verify", archive});
   EXPECT_EQ(verified.exit_code, 3);
   EXPECT_NE(verified.err.find("shard " + shard), std::string::npos) << verified.err;
@@ -165,13 +148,17 @@ TEST(ClusterCli, AShardThatFailsVerifyIsNamedAndRecomputedByRerunningWithoutIt) 
   EXPECT_EQ(merged.exit_code, 3);
   EXPECT_NE(merged.err.find("shard 1"), std::string::npos) << merged.err;
   EXPECT_EQ(Cli({"verify", archive, "--repair"}).exit_code, 1);
-  // The shard's partitions are ingested again when the job reruns without it.
-  std::filesystem::remove_all(shard);
-  ASSERT_EQ(Cli(IngestArgs(archive, files, {"--cluster", "local:2"})).exit_code, 0);
+  // The same job again names the damaged shard, drops it and ingests its partitions anew; the
+  // sound shard's files are skipped.
+  const auto rerun = Cli(IngestArgs(archive, files, {"--cluster", "local:2"}));
+  ASSERT_EQ(rerun.exit_code, 0) << rerun.out << rerun.err;
+  EXPECT_NE(rerun.out.find("shard 1 (" + shard + ") fails verify"), std::string::npos) << rerun.out;
+  EXPECT_EQ(rerun.out.find("shard 0 ("), std::string::npos) << rerun.out;
+  EXPECT_NE(rerun.out.find("already ingested"), std::string::npos) << rerun.out;
   EXPECT_EQ(Cli({"verify", archive}).exit_code, 0);
   ASSERT_EQ(Cli({"merge", archive}).exit_code, 0);
-  const std::string difference = testing::FirstDifference(
-      testing::DumpTilesAndMeta(archive), testing::DumpTilesAndMeta(dir.Sub("single")));
+  const std::string difference = testing::FirstDifference(testing::DumpTilesAndMeta(archive),
+                                                          testing::DumpTilesAndMeta(single));
   EXPECT_TRUE(difference.empty()) << difference;
 }
 

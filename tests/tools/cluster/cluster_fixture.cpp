@@ -2,11 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 
+#include "tests/support/archive_dump.hpp"
 #include "tests/tools/cli_runner.hpp"
 
 namespace asbuilt::testing {
@@ -43,6 +45,57 @@ std::vector<std::string> IngestArgs(const std::string& archive,
     args.push_back(option);
   args.insert(args.end(), more.begin(), more.end());
   return args;
+}
+
+// `COMMAND ARCHIVE --memory 64M` and `more` (with --progress none unless `more` names one).
+std::vector<std::string> Job(const std::string& command, const std::string& archive,
+                             std::vector<std::string> more) {
+  std::vector<std::string> args = {command, archive, "--memory", "64M"};
+  if (std::find(more.begin(), more.end(), "--progress") == more.end())
+    args.insert(args.end(), {"--progress", "none"});
+  args.insert(args.end(), more.begin(), more.end());
+  return args;
+}
+
+std::vector<std::string> Cluster(const std::string& command, const std::string& archive,
+                                 std::vector<std::string> more) {
+  more.insert(more.begin(), {"--cluster", "local:4"});
+  return Job(command, archive, std::move(more));
+}
+
+// Every tile, meta and ledger record of the two archives equal ("" when they are).
+std::string Difference(const std::string& a, const std::string& b) {
+  std::string difference = FirstDifference(DumpTilesAndMeta(a), DumpTilesAndMeta(b));
+  if (difference.empty())
+    difference = FirstDifference(DumpDatabase(a, Db::kLedger), DumpDatabase(b, Db::kLedger));
+  return difference;
+}
+
+// The single-process archive: ingest, then each command.
+std::string SingleProcess(const TempDir& dir, const std::vector<std::string>& files,
+                          const std::vector<std::string>& commands, const std::string& name) {
+  const std::string archive = dir.Sub(name);
+  EXPECT_EQ(Cli(IngestArgs(archive, files)).exit_code, 0);
+  for (const std::string& command : commands) {
+    const auto run = Cli(Job(command, archive));
+    EXPECT_EQ(run.exit_code, 0) << command << ": " << run.err;
+  }
+  return archive;
+}
+
+// An archive ingested by `workers` workers, then each command on 4 workers.
+std::string Distributed(const TempDir& dir, const std::string& name,
+                        const std::vector<std::string>& files,
+                        const std::vector<std::string>& commands, int workers) {
+  const std::string archive = dir.Sub(name);
+  const auto ingest =
+      Cli(IngestArgs(archive, files, {"--cluster", "local:" + std::to_string(workers)}));
+  EXPECT_EQ(ingest.exit_code, 0) << ingest.err;
+  for (const std::string& command : commands) {
+    const auto run = Cli(Cluster(command, archive));
+    EXPECT_EQ(run.exit_code, 0) << command << ": " << run.out << run.err;
+  }
+  return archive;
 }
 
 // The asbuilt processes mpirun started under `pid` (its ranks).

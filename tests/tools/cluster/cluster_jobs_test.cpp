@@ -26,26 +26,14 @@ namespace asbuilt {
 namespace {
 
 using testing::Cli;
-using testing::IngestArgs;
+using testing::Cluster;
+using testing::Difference;
+using testing::Distributed;
+using testing::Job;
 using testing::Ranks;
 using testing::SimulatedScans;
+using testing::SingleProcess;
 using testing::TempDir;
-
-// `COMMAND ARCHIVE --memory 64M` and `more` (with --progress none unless `more` names one).
-std::vector<std::string> Job(const std::string& command, const std::string& archive,
-                             std::vector<std::string> more = {}) {
-  std::vector<std::string> args = {command, archive, "--memory", "64M"};
-  if (std::find(more.begin(), more.end(), "--progress") == more.end())
-    args.insert(args.end(), {"--progress", "none"});
-  args.insert(args.end(), more.begin(), more.end());
-  return args;
-}
-
-std::vector<std::string> Cluster(const std::string& command, const std::string& archive,
-                                 std::vector<std::string> more = {}) {
-  more.insert(more.begin(), {"--cluster", "local:4"});
-  return Job(command, archive, std::move(more));
-}
 
 std::string Exported(const std::string& archive, const std::string& scan, const std::string& layer,
                      const TempDir& dir) {
@@ -70,16 +58,6 @@ std::string Output(const std::string& archive, const std::vector<std::string>& c
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-// Every tile, meta and ledger record of the two archives equal ("" when they are).
-std::string Difference(const std::string& a, const std::string& b) {
-  std::string difference =
-      testing::FirstDifference(testing::DumpTilesAndMeta(a), testing::DumpTilesAndMeta(b));
-  if (difference.empty())
-    difference = testing::FirstDifference(testing::DumpDatabase(a, Db::kLedger),
-                                          testing::DumpDatabase(b, Db::kLedger));
-  return difference;
-}
-
 // A primitives table without its timings.
 nlohmann::json Table(const std::string& file) {
   std::ifstream in(file);
@@ -88,33 +66,6 @@ nlohmann::json Table(const std::string& file) {
     for (nlohmann::json& scan : table["scans"])
       scan.erase("seconds");
   return table;
-}
-
-// The single-process archive: ingest, then each command.
-std::string SingleProcess(const TempDir& dir, const std::vector<std::string>& files,
-                          const std::vector<std::string>& commands,
-                          const std::string& name = "single") {
-  const std::string archive = dir.Sub(name);
-  EXPECT_EQ(Cli(IngestArgs(archive, files)).exit_code, 0);
-  for (const std::string& command : commands) {
-    const auto run = Cli(Job(command, archive));
-    EXPECT_EQ(run.exit_code, 0) << command << ": " << run.err;
-  }
-  return archive;
-}
-
-// An archive ingested by 4 workers, then each command on 4 workers.
-std::string Distributed(const TempDir& dir, const std::string& name,
-                        const std::vector<std::string>& files,
-                        const std::vector<std::string>& commands) {
-  const std::string archive = dir.Sub(name);
-  const auto ingest = Cli(IngestArgs(archive, files, {"--cluster", "local:4"}));
-  EXPECT_EQ(ingest.exit_code, 0) << ingest.err;
-  for (const std::string& command : commands) {
-    const auto run = Cli(Cluster(command, archive));
-    EXPECT_EQ(run.exit_code, 0) << command << ": " << run.out << run.err;
-  }
-  return archive;
 }
 
 TEST(ClusterJobs, FourWorkersRunTheVisitorsOverEightScansAsOneProcessTileForTile) {
