@@ -10,6 +10,7 @@
 #include "engine/run/archive_lock.hpp"
 #include "engine/tiles/layer_job_record.hpp"
 #include "engine/tiles/layer_writer.hpp"
+#include "engine/tiles/scan_reader.hpp"
 #include "index/tile_grid.hpp"
 #include "storage/tile_key.hpp"
 
@@ -92,11 +93,18 @@ Status FoldScan(const std::vector<LayerInfo>& layers, std::span<const JobBand> b
   ASBUILT_ASSIGN_OR_RETURN(
       const TileGrid grid,
       TileGrid::Create(scan->columns, scan->rows, scan->tile_size, scan->azimuth_wraps));
+  std::vector<bool> with_points;  // each band must hold every tile of its rows that has points
+  {
+    ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, home->Snapshot());
+    ASBUILT_ASSIGN_OR_RETURN(with_points,
+                             ScanReader(snapshot, *scan, grid, {}).PresentTiles(kPointsLayer));
+  }
   for (const JobBand& band : bands) {
     ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, stores.at(band.directory)->Snapshot());
     for (std::uint32_t row = band.row_begin; row < band.row_end && row < grid.tile_rows(); ++row)
       for (std::uint32_t col = 0; col < grid.tile_cols(); ++col) {
-        if (done[std::size_t{row} * grid.tile_cols() + col]) continue;
+        const std::size_t index = std::size_t{row} * grid.tile_cols() + col;
+        if (done[index]) continue;
         std::vector<std::vector<std::uint8_t>> blobs;
         for (const LayerWriter::Output& output : writer->outputs()) {
           const TileKey key{scan->id, output.layer.id, static_cast<std::uint16_t>(row),
@@ -104,10 +112,12 @@ Status FoldScan(const std::vector<LayerInfo>& layers, std::span<const JobBand> b
           ASBUILT_ASSIGN_OR_RETURN(const auto blob, snapshot.Get(Db::kTiles, EncodeTileKey(key)));
           if (blob) blobs.emplace_back(blob->begin(), blob->end());
         }
-        if (blobs.empty()) continue;  // a tile without points
+        if (blobs.empty() && !with_points[index]) continue;
+        const std::string tile = ": tile " + std::to_string(row) + "," + std::to_string(col);
+        if (blobs.empty())
+          return Status::NotFound(Describe(band) + tile + " is not written: run the job again");
         if (blobs.size() != writer->outputs().size())
-          return Status::Corruption(Describe(band) + ": tile " + std::to_string(row) + "," +
-                                    std::to_string(col) + " lacks one of the job's layers");
+          return Status::Corruption(Describe(band) + tile + " lacks one of the job's layers");
         ASBUILT_RETURN_IF_ERROR(
             writer->Put({static_cast<std::uint16_t>(row), static_cast<std::uint16_t>(col)},
                         std::move(blobs), 0));

@@ -24,9 +24,9 @@ struct BandFoldReport {
   std::uint64_t tiles = 0;  // tiles copied
 };
 
-// kNotFound naming the band when one has no complete record of a planned layer (its
-// work did not finish); kBadInput when bands of one scan recorded different jobs; kCorruption
-// when a band's tile lacks one of the outputs; errors of the stores.
+// kNotFound naming the band when one has no complete record of a planned layer or lacks a tile
+// with points of its rows (its work did not finish); kBadInput when bands of one scan recorded
+// different jobs; kCorruption when a band's tile lacks one of the outputs; errors of the stores.
 Result<BandFoldReport> FoldBands(const ShardedJobPlan& plan, std::uint64_t memory_bytes);
 
 }  // namespace asbuilt

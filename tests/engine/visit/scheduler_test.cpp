@@ -333,6 +333,33 @@ TEST(Scheduler, CancelCommitsFinishedTilesAndTheRerunResumesToTheSameLayer) {
   EXPECT_EQ(restarted->tiles_visited, restarted->tiles);
 }
 
+// A row band (a distributed job's partition): the tiles of its rows only, read with their halo
+// from another store and written into this one, byte for byte the whole pass's tiles there —
+// the probe's `found` reaches into the rows beyond the band.
+TEST(Scheduler, ARowBandReadFromAnotherStoreWritesTheWholePassesTilesOfItsRows) {
+  TempDir dir;
+  Archive a = MakeArchive(dir, 8);  // 23 rows: tile rows 0..2
+  auto band_store = std::move(OpenArchive(dir.Sub("band"), {.create = true}).value());
+  ProbeVisitor probe;
+  SchedulerOptions band = Quiet();
+  band.source = a.store.get();
+  band.row_begin = 1;
+  band.row_end = 2;
+  const auto banded = RunVisitors(*band_store, a.scan, {&probe}, band);
+  ASSERT_TRUE(banded.ok()) << banded.status().ToString();
+  EXPECT_EQ(banded->tiles, 7u);  // one tile row
+  const auto whole = RunVisitors(*a.store, a.scan, {&probe}, Quiet());
+  ASSERT_TRUE(whole.ok()) << whole.status().ToString();
+  ASSERT_EQ(banded->output_layers, whole->output_layers);
+  const auto got = LayerBlobs(*band_store, banded->output_layers[0]);
+  std::map<TileKey, std::vector<std::uint8_t>> want;
+  for (auto& [key, blob] : LayerBlobs(*a.store, whole->output_layers[0]))
+    if (key.tile_row == 1) want[key] = std::move(blob);
+  EXPECT_EQ(got.size(), 7u);
+  EXPECT_TRUE(got == want);
+  EXPECT_TRUE(ReadScans(*band_store).value().empty());  // the scan stays where it is
+}
+
 TEST(Scheduler, InputLayersAreDecodedAndMissingOnesAreNotFound) {
   TempDir dir;
   Archive a = MakeArchive(dir, 8);
