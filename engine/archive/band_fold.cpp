@@ -22,9 +22,23 @@ std::string Describe(const JobBand& band) {
          " of scan " + std::to_string(band.scan) + " in " + band.directory;
 }
 
-// The job each planned layer records, the same in every band (their records must be complete).
+// The complete job record of `layer` for `scan` in `store`, if it holds one.
+Result<std::optional<LayerJobRecord>> CompleteRecord(const TileStore& store, std::uint32_t scan,
+                                                     std::uint16_t layer) {
+  ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, store.Snapshot());
+  ASBUILT_ASSIGN_OR_RETURN(const auto stored, snapshot.Get(Db::kLedger, LayerJobKey(scan, layer)));
+  std::optional<LayerJobRecord> record;
+  if (stored)
+    if (auto decoded = DecodeLayerJobRecord(*stored); decoded.ok() && decoded->complete)
+      record = *decoded;
+  return record;
+}
+
+// The job each planned layer records, the same in every band. A band holding no record of it
+// skipped its rows because the scan's store held this job complete already (RunVisitorBand):
+// that store's record stands in for it, and its tiles are the store's own.
 Result<std::vector<LayerJob>> BandJobs(
-    const std::vector<LayerInfo>& layers, std::span<const JobBand> bands,
+    const std::vector<LayerInfo>& layers, std::span<const JobBand> bands, const TileStore& home,
     const std::map<std::string, std::unique_ptr<TileStore>>& stores) {
   std::vector<LayerJob> jobs;
   for (const LayerInfo& layer : layers) {
@@ -33,20 +47,16 @@ Result<std::vector<LayerJob>> BandJobs(
       const auto store = stores.find(band.directory);
       if (store == stores.end())
         return Status::NotFound(Describe(band) + " was never started: run the job again");
-      ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, store->second->Snapshot());
-      ASBUILT_ASSIGN_OR_RETURN(const auto stored,
-                               snapshot.Get(Db::kLedger, LayerJobKey(band.scan, layer.id)));
-      std::optional<LayerJobRecord> record;
-      if (stored)
-        if (auto decoded = DecodeLayerJobRecord(*stored); decoded.ok()) record = *decoded;
-      if (!record || !record->complete)
+      ASBUILT_ASSIGN_OR_RETURN(auto record, CompleteRecord(*store->second, band.scan, layer.id));
+      if (!record) {
+        ASBUILT_ASSIGN_OR_RETURN(record, CompleteRecord(home, band.scan, layer.id));
+      }
+      if (!record)
         return Status::NotFound(Describe(band) + " holds no complete '" + layer.name +
                                 "' layer: run the job again to finish it");
       if (agreed && !agreed->SameJob(*record))
-        return Status::BadInput(Describe(band) +
-                                " was written by another job than its scan's "
-                                "other bands ('" +
-                                record->visitor + "')");
+        return Status::BadInput(Describe(band) + " was written by another job than its scan's " +
+                                "other bands ('" + record->visitor + "')");
       agreed = record;
     }
     jobs.push_back({layer.name, layer.kind, agreed->visitor, agreed->parameters});
@@ -79,7 +89,7 @@ Status FoldScan(const std::vector<LayerInfo>& layers, std::span<const JobBand> b
     else if (store.status().code() != StatusCode::kNotFound)
       return store.status();  // a band never started is named where its record is looked for
   }
-  ASBUILT_ASSIGN_OR_RETURN(std::vector<LayerJob> jobs, BandJobs(layers, bands, stores));
+  ASBUILT_ASSIGN_OR_RETURN(std::vector<LayerJob> jobs, BandJobs(layers, bands, *home, stores));
   LayerWriterOptions options;
   options.memory_bytes = memory_bytes;
   ASBUILT_ASSIGN_OR_RETURN(const auto writer,

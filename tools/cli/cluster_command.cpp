@@ -33,12 +33,16 @@ Status RunClusterCommand(const std::string& spec_text, Invocation& invocation,
   if (!report.ok()) return report.status();
   if (session.rank() != 0) return Status::Ok();
   ASBUILT_RETURN_IF_ERROR(finish(report->reports));
+  const std::string bands =
+      report->plan.bands.empty()
+          ? ""
+          : " and " + std::to_string(report->plan.bands.size()) + " row band(s)";
   if (!invocation.common.quiet)
     std::printf(
-        "%s: %zu scan(s) in %zu store(s) on %d worker(s) in %.2f s; MPI moved %llu bytes in %llu "
-        "progress round(s)\n",
-        job.archive.c_str(), report->plan.scans(), report->plan.stores.size(), session.size(),
-        report->seconds, static_cast<unsigned long long>(report->mpi_bytes),
+        "%s: %zu scan(s) in %zu store(s)%s on %d worker(s) in %.2f s; MPI moved %llu bytes in "
+        "%llu progress round(s)\n",
+        job.archive.c_str(), report->plan.scans(), report->plan.stores.size(), bands.c_str(),
+        session.size(), report->seconds, static_cast<unsigned long long>(report->mpi_bytes),
         static_cast<unsigned long long>(report->rounds));
   return Status::Ok();
 }

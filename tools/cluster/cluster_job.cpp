@@ -214,10 +214,14 @@ Result<ClusterJobReport> RunMpiJob(const MpiSession& session, const ClusterJob& 
     DecodeReports(outcome.rest, report.reports);
   ASBUILT_RETURN_IF_ERROR(FirstFailure(outcomes, true));
   if (!plan.bands.empty()) {
+    const auto fold_start = Clock::now();
     ASBUILT_ASSIGN_OR_RETURN(const BandFoldReport fold, FoldBands(plan, job.memory_bytes));
-    report.reports.push_back(
-        std::to_string(plan.bands.size()) + " row band(s) of " + std::to_string(fold.scans) +
-        " scan(s) folded into their stores: " + std::to_string(fold.tiles) + " tile(s) copied\n");
+    char seconds[32];
+    std::snprintf(seconds, sizeof seconds, "%.2f",
+                  std::chrono::duration<double>(Clock::now() - fold_start).count());
+    report.reports.push_back(std::to_string(plan.bands.size()) + " row band(s) of " +
+                             std::to_string(fold.scans) + " scan(s) folded into their stores: " +
+                             std::to_string(fold.tiles) + " tile(s) copied in " + seconds + " s\n");
     report.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   }
   return report;

@@ -187,6 +187,12 @@ TEST(ClusterJobs, FourWorkersSplitOneScanIntoRowBandsAsOneProcessTileForTile) {
     const auto rerun = Cli(Cluster("smooth", archive));
     ASSERT_EQ(rerun.exit_code, 0) << rerun.out << rerun.err;
     EXPECT_FALSE(std::filesystem::exists(archive + "/bands"));
+    // Once more after the end: each band finds its scan's store complete; nothing is redone.
+    const auto again = Cli(Cluster("smooth", archive));
+    ASSERT_EQ(again.exit_code, 0) << again.out << again.err;
+    EXPECT_NE(again.out.find("folded into their stores: 0 tile(s) copied"), std::string::npos)
+        << again.out;
+    EXPECT_EQ(again.out.find("(0 done before"), std::string::npos) << again.out;
     const std::string difference = Difference(archive, single);
     EXPECT_TRUE(difference.empty()) << difference;
   }
