@@ -27,6 +27,7 @@ add_library(asbuilt_registration STATIC
   pair_stages.cpp
   model_register.cpp
   site_register.cpp
+  registered_pair_codec.cpp
 )
 target_link_libraries(asbuilt_registration PUBLIC asbuilt_algorithms nlohmann_json::nlohmann_json
                       PRIVATE asbuilt_model_solids Ceres::ceres Eigen3::Eigen TBB::tbb asbuilt_warnings)

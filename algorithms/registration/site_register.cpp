@@ -59,7 +59,33 @@ void NoteLoops(SiteRegisterResult& r) {
                         " rejected by the pose graph: " + l.note);
 }
 
+Result<PairOutcome> Registered(const RegisteredPairs& registered, std::uint32_t target,
+                               std::uint32_t source) {
+  const auto found = registered.find({target, source});
+  if (found == registered.end())
+    return Status::Internal("pair " + std::to_string(target) + " <- " + std::to_string(source) +
+                            " was registered by no worker");
+  if (!found->second.status.ok()) return found->second.status;
+  return found->second.outcome;
+}
+
 }  // namespace
+
+Result<std::vector<SitePairJob>> SitePairJobs(const std::vector<ScanInfo>& all,
+                                              const SiteRegisterOptions& options) {
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, SiteScansChosen(all, options));
+  std::vector<SitePairJob> jobs;
+  for (const SitePair& pair : SitePairsOf(SiteScansOf(scans, options.fixed), options.site))
+    jobs.push_back({scans[pair.target], scans[pair.source], pair.initial});
+  return jobs;
+}
+
+Result<PairOutcome> RegisterSitePair(const TileStore& store, const SitePairJob& job,
+                                     const SiteRegisterOptions& options, ScanFeatureCache* cache) {
+  PairRegisterOptions pair = options.pair;
+  pair.progress = ProgressMode::kNone;
+  return RegisterScanPair(store, job.source, job.target, job.initial, pair, cache);
+}
 
 Result<SiteRegisterResult> RegisterArchiveSite(const TileStore& store,
                                                const std::vector<ScanInfo>& all,
@@ -78,8 +104,10 @@ Result<SiteRegisterResult> RegisterArchiveSite(const TileStore& store,
   const auto start = Clock::now();
   const PairRegistrar registrar = [&](const SiteScan& target, const SiteScan& source,
                                       const RigidTransform& initial) -> Result<PairRegistration> {
-    auto outcome = RegisterScanPair(store, *by_id.at(source.scan), *by_id.at(target.scan), initial,
-                                    pair, &cache);
+    auto outcome = options.registered
+                       ? Registered(*options.registered, target.scan, source.scan)
+                       : RegisterScanPair(store, *by_id.at(source.scan), *by_id.at(target.scan),
+                                          initial, pair, &cache);
     progress.Advance(1);
     graph_start = Since(start);
     if (!outcome.ok()) return outcome.status();

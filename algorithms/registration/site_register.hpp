@@ -20,12 +20,28 @@
 
 namespace asbuilt {
 
+// A pair registered elsewhere (a worker of a distributed site): its outcome or its failure.
+struct RegisteredPair {
+  Status status;
+  PairOutcome outcome;
+};
+using RegisteredPairs = std::map<std::pair<std::uint32_t, std::uint32_t>, RegisteredPair>;
+
 struct SiteRegisterOptions {
   PairRegisterOptions pair;
   SiteOptions site;
   std::vector<std::uint32_t> scans;   // the scans of the site; empty: every scan of the archive
   std::vector<std::uint32_t> fixed;   // held at their poses; empty: the first scan
   bool accept_flagged_pairs = false;  // flagged pairs become links all the same
+  // The pairs already registered, by (target, source) id (tools/cluster/cluster_site.hpp): taken
+  // instead of registering them here; a pair the site tries that is missing is kInternal.
+  const RegisteredPairs* registered = nullptr;
+};
+
+// One pair a site registration registers: its scans and the initial target ← source.
+struct SitePairJob {
+  ScanInfo target, source;
+  RigidTransform initial;
 };
 
 struct SiteRegisterResult {
@@ -48,5 +64,12 @@ struct SiteRegisterResult {
 Result<SiteRegisterResult> RegisterArchiveSite(const TileStore& store,
                                                const std::vector<ScanInfo>& scans,
                                                const SiteRegisterOptions& options);
+
+// The pairs RegisterArchiveSite registers, in its order (its errors for a bad choice of scans).
+Result<std::vector<SitePairJob>> SitePairJobs(const std::vector<ScanInfo>& scans,
+                                              const SiteRegisterOptions& options);
+// One of them registered as RegisterArchiveSite registers it (its bar off).
+Result<PairOutcome> RegisterSitePair(const TileStore& store, const SitePairJob& job,
+                                     const SiteRegisterOptions& options, ScanFeatureCache* cache);
 
 }  // namespace asbuilt

@@ -83,13 +83,8 @@ std::string Description(const SiteResult& result, std::size_t scans) {
 
 }  // namespace
 
-Result<SiteResult> RegisterSite(const std::vector<SiteScan>& scans,
-                                const PairRegistrar& register_pair, const SiteOptions& options) {
-  if (scans.size() < 2)
-    return Status::InvalidArgument("a site registration needs two scans or more, got " +
-                                   std::to_string(scans.size()));
-  SiteResult result;
-  std::vector<PoseGraphLink> links;
+std::vector<SitePair> SitePairsOf(const std::vector<SiteScan>& scans, const SiteOptions& options) {
+  std::vector<SitePair> pairs;
   for (std::size_t i = 0; i < scans.size(); ++i)
     for (std::size_t j = i + 1; j < scans.size(); ++j) {
       const SiteScan& target = scans[i];
@@ -97,26 +92,40 @@ Result<SiteResult> RegisterSite(const std::vector<SiteScan>& scans,
       if (options.pairs == SitePairs::kOverlappingBoxes &&
           !BoxesOverlap(target, source, options.box_margin_m))
         continue;
-      SitePairReport pair{target.scan, source.scan, false, "", {}};
-      const RigidTransform initial =
-          target.has_pose && source.has_pose
-              ? Compose(Inverse(target.world_from_scan), source.world_from_scan)
-              : RigidTransform{};
-      auto registered = register_pair(target, source, initial);
-      if (!registered.ok()) {
-        pair.reason = registered.status().message();
-      } else {
-        pair.registration = std::move(registered).value();
-        pair.reason = Refusal(pair.registration, options);
-        pair.linked = pair.reason.empty();
-        if (pair.linked) {
-          pair.reason = Joined(pair.registration.warnings);
-          result.link_pairs.push_back(result.pairs.size());
-          links.push_back({target.scan, source.scan, pair.registration});
-        }
-      }
-      result.pairs.push_back(std::move(pair));
+      pairs.push_back({i, j,
+                       target.has_pose && source.has_pose
+                           ? Compose(Inverse(target.world_from_scan), source.world_from_scan)
+                           : RigidTransform{}});
     }
+  return pairs;
+}
+
+Result<SiteResult> RegisterSite(const std::vector<SiteScan>& scans,
+                                const PairRegistrar& register_pair, const SiteOptions& options) {
+  if (scans.size() < 2)
+    return Status::InvalidArgument("a site registration needs two scans or more, got " +
+                                   std::to_string(scans.size()));
+  SiteResult result;
+  std::vector<PoseGraphLink> links;
+  for (const SitePair& tried : SitePairsOf(scans, options)) {
+    const SiteScan& target = scans[tried.target];
+    const SiteScan& source = scans[tried.source];
+    SitePairReport pair{target.scan, source.scan, false, "", {}};
+    auto registered = register_pair(target, source, tried.initial);
+    if (!registered.ok()) {
+      pair.reason = registered.status().message();
+    } else {
+      pair.registration = std::move(registered).value();
+      pair.reason = Refusal(pair.registration, options);
+      pair.linked = pair.reason.empty();
+      if (pair.linked) {
+        pair.reason = Joined(pair.registration.warnings);
+        result.link_pairs.push_back(result.pairs.size());
+        links.push_back({target.scan, source.scan, pair.registration});
+      }
+    }
+    result.pairs.push_back(std::move(pair));
+  }
   std::vector<PoseGraphNode> nodes;
   for (const SiteScan& s : scans)
     nodes.push_back({s.scan, s.world_from_scan, s.fixed});

@@ -71,6 +71,15 @@ bool BoxesOverlap(const SiteScan& a, const SiteScan& b, double margin);
 PoseEdit PairPoseEdit(std::uint32_t target, const RigidTransform& world_from_target,
                       std::uint32_t source, const PairRegistration& registration);
 
+// A pair RegisterSite registers: indices into its scans, and the initial target ← source from
+// the current poses (identity where either has none).
+struct SitePair {
+  std::size_t target = 0, source = 0;
+  RigidTransform initial;
+};
+// The pairs RegisterSite tries, in its order: every pair (i < j) whose boxes overlap, or all.
+std::vector<SitePair> SitePairsOf(const std::vector<SiteScan>& scans, const SiteOptions& options);
+
 // kInvalidArgument for fewer than two scans; the pose graph's errors otherwise.
 Result<SiteResult> RegisterSite(const std::vector<SiteScan>& scans,
                                 const PairRegistrar& register_pair,

@@ -51,7 +51,8 @@ endif()
 # tools/cluster/ (asbuilt_cluster): `asbuilt ingest|normals|smooth|mesh|detect --cluster local:N`
 # and `asbuilt merge` as a user runs them, MPI workers on this machine; its own binary, as each library has one.
 asbuilt_test(asbuilt_cluster_tests
-  SOURCES cluster/cluster_cli_test.cpp cluster/cluster_jobs_test.cpp cluster/cluster_fixture.cpp
+  SOURCES cluster/cluster_cli_test.cpp cluster/cluster_jobs_test.cpp cluster/cluster_site_test.cpp
+          cluster/cluster_fixture.cpp
           cli_runner.cpp
   LIBS asbuilt_cluster asbuilt_testkit nlohmann_json::nlohmann_json)
 target_compile_definitions(asbuilt_cluster_tests PRIVATE ASBUILT_CLI="$<TARGET_FILE:asbuilt>")

@@ -1,7 +1,7 @@
 // `asbuilt register ARCHIVE --scan A --to B | --to-model FILE | --site [--scans ID,...]
 // [--fixed ID,...] [--method lines|icp|targets|auto] [--matches FILE] [--dry-run] [--json]
-// [--accept-flagged]`: where scans stand, written as one version of the pose history
-// (storage/pose_history.hpp; `asbuilt pose undo` takes it back). The stages are
+// [--accept-flagged] [--cluster local:N|mpi]`: where scans stand, written as one version of the
+// pose history (storage/pose_history.hpp; `asbuilt pose undo` takes it back). The stages are
 // algorithms/registration/pair_register.hpp's and site_register.hpp's; this file parses, reads
 // the model file, prints and writes. A flagged result (low overlap, degenerate, ambiguous, not
 // converged; a site scan left unjoined) is not written unless --accept-flagged: it is printed
@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "algorithms/model/solids/model_export.hpp"
@@ -21,15 +22,17 @@
 #include "engine/formats/mesh_file_reader.hpp"
 #include "engine/run/archive_lock.hpp"
 #include "storage/pose_history.hpp"
+#include "tools/cli/cluster_command.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/interrupt.hpp"
+#include "tools/cluster/cluster_site.hpp"
 
 namespace asbuilt::cli {
 namespace {
 
 struct RegisterCliOptions {
   std::string archive, scan, to, to_model, method = "auto", matches, scans, fixed,
-                                           pairs = "overlapping";
+                                           pairs = "overlapping", cluster;
   bool site = false, dry_run = false, json = false, accept_flagged = false, no_refine = false,
        no_prior = false;
   std::size_t min_lines = 6;
@@ -265,8 +268,9 @@ nlohmann::json SiteJson(const SiteRegisterResult& r) {
   return j;
 }
 
-Status RunSite(const RegisterCliOptions& o, const CommonOptions& common, const TileStore& store,
-               const std::vector<ScanInfo>& scans, const PairRegisterOptions& pair) {
+Result<SiteRegisterOptions> SiteOptionsOf(const RegisterCliOptions& o,
+                                          const std::vector<ScanInfo>& scans,
+                                          const PairRegisterOptions& pair) {
   SiteRegisterOptions site;
   site.pair = pair;
   if (o.pairs == "all")
@@ -280,7 +284,11 @@ Status RunSite(const RegisterCliOptions& o, const CommonOptions& common, const T
     ASBUILT_ASSIGN_OR_RETURN(site.fixed, ParseIds(o.fixed, "--fixed", scans));
   }
   site.accept_flagged_pairs = o.accept_flagged;
-  ASBUILT_ASSIGN_OR_RETURN(const SiteRegisterResult r, RegisterArchiveSite(store, scans, site));
+  return site;
+}
+
+Status ReportSite(const RegisterCliOptions& o, const CommonOptions& common,
+                  const SiteRegisterResult& r) {
   if (!o.json && !common.quiet) {
     for (const SitePairReport& p : r.site.pairs)
       std::printf("  %u <- %u: %s%s%s\n", p.target, p.source, p.linked ? "linked" : "no link",
@@ -297,7 +305,29 @@ Status RunSite(const RegisterCliOptions& o, const CommonOptions& common, const T
   return Finish(o, common, SiteJson(r), r.flags, r.site.edit);
 }
 
-Status RunRegister(const RegisterCliOptions& o, const CommonOptions& common) {
+Status RunSite(const RegisterCliOptions& o, const CommonOptions& common, const TileStore& store,
+               const std::vector<ScanInfo>& scans, const PairRegisterOptions& pair) {
+  ASBUILT_ASSIGN_OR_RETURN(const SiteRegisterOptions site, SiteOptionsOf(o, scans, pair));
+  ASBUILT_ASSIGN_OR_RETURN(const SiteRegisterResult r, RegisterArchiveSite(store, scans, site));
+  return ReportSite(o, common, r);
+}
+
+// --cluster mpi: this rank's pairs; rank 0 adjusts the site, prints and writes as RunSite.
+Status RunClusterSite(const RegisterCliOptions& o, const CommonOptions& common,
+                      const TileStore& store, const std::vector<ScanInfo>& scans,
+                      const PairRegisterOptions& pair) {
+  ASBUILT_ASSIGN_OR_RETURN(const SiteRegisterOptions site, SiteOptionsOf(o, scans, pair));
+  const cluster::MpiSession session;
+  ASBUILT_ASSIGN_OR_RETURN(const auto report, cluster::RunMpiSite(session, store, scans, site));
+  if (!report) return Status::Ok();
+  if (!o.json && !common.quiet)
+    std::printf("%zu pair(s) registered on %d worker(s); MPI moved %llu bytes\n", report->pairs,
+                session.size(), static_cast<unsigned long long>(report->mpi_bytes));
+  return ReportSite(o, common, report->result);
+}
+
+Status RunRegister(const RegisterCliOptions& o, Invocation& invocation) {
+  const CommonOptions& common = invocation.common;
   const int modes = !o.to.empty() + !o.to_model.empty() + o.site;
   if (modes != 1)
     return Status::InvalidArgument(
@@ -314,12 +344,20 @@ Status RunRegister(const RegisterCliOptions& o, const CommonOptions& common) {
     return Status::InvalidArgument("--matches goes with --method lines or auto");
   if (!o.matches.empty() && o.site)
     return Status::InvalidArgument("--matches names the lines of one pair, not of a site");
+  std::optional<cluster::ClusterSpec> spec;
+  if (!o.cluster.empty()) {
+    if (!o.site) return Status::InvalidArgument("--cluster goes with --site");
+    ASBUILT_ASSIGN_OR_RETURN(spec, cluster::ParseClusterSpec(o.cluster));
+    if (spec->kind == cluster::ClusterSpec::Kind::kLocal)
+      return LaunchLocalCluster(spec->workers, invocation);
+  }
   StoreOptions read;
   read.read_only = true;
   ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(o.archive, read));
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, ReadScans(*store));
-  const InterruptFlag interrupt;
+  const InterruptFlag interrupt(/*also_terminate=*/spec.has_value());
   const PairRegisterOptions pair = PairOptionsOf(o, method, common, interrupt);
+  if (spec) return RunClusterSite(o, common, *store, scans, pair);
   if (o.site) return RunSite(o, common, *store, scans, pair);
   if (!o.to_model.empty()) return RunModel(o, common, *store, scans, pair);
   return RunPair(o, common, *store, scans, pair);
@@ -333,7 +371,7 @@ void AddRegisterCommand(CLI::App& app, Invocation& invocation) {
       app, invocation, "register",
       "Register a scan to another (--scan A --to B), to a model (--to-model FILE) or a whole site "
       "(--site) by lines, ICP, sphere targets or auto; the poses written as one pose version",
-      [o, &invocation]() -> Status { return RunRegister(*o, invocation.common); });
+      [o, &invocation]() -> Status { return RunRegister(*o, invocation); });
   command->add_option("archive", o->archive, "Archive directory")->required();
   command->add_option("--scan", o->scan, "The scan that moves (id or name)");
   command->add_option("--to", o->to, "The scan it is registered to (it keeps its pose)");
@@ -363,6 +401,10 @@ void AddRegisterCommand(CLI::App& app, Invocation& invocation) {
   command->add_option("--max-tilt", o->max_tilt,
                       "Degrees a pose may tilt one scanner's vertical from the other's (a "
                       "levelled terrestrial scanner: 10); off for handheld or tilted scanners");
+  command->add_option("--cluster", o->cluster,
+                      "--site across workers (tools/cluster/README.md): local:N starts N MPI "
+                      "workers on this machine, mpi is one rank of a job mpirun started; the "
+                      "pairs are registered by the workers, the site adjusted once by rank 0");
   command->add_flag("--dry-run", o->dry_run, "Register and print; write nothing");
   command->add_flag("--accept-flagged", o->accept_flagged,
                     "Write a flagged result (low overlap, degenerate, ambiguous) all the same");
