@@ -141,7 +141,10 @@ Result<RegisteredPair> DecodeRegisteredPair(const std::string& text) {
     return Status::Corruption("a registered pair's text is no version 1 object");
   try {
     RegisteredPair pair;
-    const auto code = static_cast<StatusCode>(j.at("code").get<int>());
+    const int number = j.at("code").get<int>();
+    if (number < 0 || number > static_cast<int>(StatusCode::kInternal))
+      return Status::Corruption("a registered pair's status code " + std::to_string(number));
+    const auto code = static_cast<StatusCode>(number);
     pair.status = Status(code, j.at("message").get<std::string>());
     if (pair.status.ok()) pair.outcome = OutcomeOf(j.at("outcome"));
     return pair;
