@@ -26,26 +26,14 @@ namespace asbuilt {
 namespace {
 
 using testing::Cli;
-using testing::IngestArgs;
+using testing::Cluster;
+using testing::Difference;
+using testing::Distributed;
+using testing::Job;
 using testing::Ranks;
 using testing::SimulatedScans;
+using testing::SingleProcess;
 using testing::TempDir;
-
-// `COMMAND ARCHIVE --memory 64M` and `more` (with --progress none unless `more` names one).
-std::vector<std::string> Job(const std::string& command, const std::string& archive,
-                             std::vector<std::string> more = {}) {
-  std::vector<std::string> args = {command, archive, "--memory", "64M"};
-  if (std::find(more.begin(), more.end(), "--progress") == more.end())
-    args.insert(args.end(), {"--progress", "none"});
-  args.insert(args.end(), more.begin(), more.end());
-  return args;
-}
-
-std::vector<std::string> Cluster(const std::string& command, const std::string& archive,
-                                 std::vector<std::string> more = {}) {
-  more.insert(more.begin(), {"--cluster", "local:4"});
-  return Job(command, archive, std::move(more));
-}
 
 std::string Exported(const std::string& archive, const std::string& scan, const std::string& layer,
                      const TempDir& dir) {
@@ -70,16 +58,6 @@ std::string Output(const std::string& archive, const std::vector<std::string>& c
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-// Every tile, meta and ledger record of the two archives equal ("" when they are).
-std::string Difference(const std::string& a, const std::string& b) {
-  std::string difference =
-      testing::FirstDifference(testing::DumpTilesAndMeta(a), testing::DumpTilesAndMeta(b));
-  if (difference.empty())
-    difference = testing::FirstDifference(testing::DumpDatabase(a, Db::kLedger),
-                                          testing::DumpDatabase(b, Db::kLedger));
-  return difference;
-}
-
 // A primitives table without its timings.
 nlohmann::json Table(const std::string& file) {
   std::ifstream in(file);
@@ -88,32 +66,6 @@ nlohmann::json Table(const std::string& file) {
     for (nlohmann::json& scan : table["scans"])
       scan.erase("seconds");
   return table;
-}
-
-// The single-process archive: ingest, then each command.
-std::string SingleProcess(const TempDir& dir, const std::vector<std::string>& files,
-                          const std::vector<std::string>& commands) {
-  const std::string archive = dir.Sub("single");
-  EXPECT_EQ(Cli(IngestArgs(archive, files)).exit_code, 0);
-  for (const std::string& command : commands) {
-    const auto run = Cli(Job(command, archive));
-    EXPECT_EQ(run.exit_code, 0) << command << ": " << run.err;
-  }
-  return archive;
-}
-
-// An archive ingested by 4 workers, then each command on 4 workers.
-std::string Distributed(const TempDir& dir, const std::string& name,
-                        const std::vector<std::string>& files,
-                        const std::vector<std::string>& commands) {
-  const std::string archive = dir.Sub(name);
-  const auto ingest = Cli(IngestArgs(archive, files, {"--cluster", "local:4"}));
-  EXPECT_EQ(ingest.exit_code, 0) << ingest.err;
-  for (const std::string& command : commands) {
-    const auto run = Cli(Cluster(command, archive));
-    EXPECT_EQ(run.exit_code, 0) << command << ": " << run.out << run.err;
-  }
-  return archive;
 }
 
 TEST(ClusterJobs, FourWorkersRunTheVisitorsOverEightScansAsOneProcessTileForTile) {
@@ -207,6 +159,44 @@ void KillRerunAndCompare(const std::string& command, const std::vector<std::stri
     EXPECT_TRUE(difference.empty()) << difference;
   }
   EXPECT_EQ(kills, 1) << "no SIGKILL landed mid-" << command << " in 4 attempts";
+}
+
+// One scan on 4 workers: each takes a band of its tile rows (the scan holds more than a worker's
+// share), reads the band and its halo from the base and writes into a band store of its own;
+// rank 0 folds the bands into the base. Normals, then smooth with a worker SIGKILLed mid-job and
+// rerun: the base is the single process's, tile for tile, ledger included.
+TEST(ClusterJobs, FourWorkersSplitOneScanIntoRowBandsAsOneProcessTileForTile) {
+  TempDir dir;
+  const auto files = SimulatedScans(dir, 1, "480x240");
+  const std::string single = SingleProcess(dir, files, {"normals", "smooth"});
+  const std::string before = SingleProcess(dir, files, {}, "before");
+  const auto normals = Cli(Cluster("normals", before));
+  ASSERT_EQ(normals.exit_code, 0) << normals.out << normals.err;
+  for (const char* rows : {"tile rows 0-1:", "tile rows 2-3:", "tile rows 4-5:", "tile rows 6-7:"})
+    EXPECT_NE(normals.out.find(rows), std::string::npos) << normals.out;
+  EXPECT_NE(normals.out.find("4 row band(s) of 1 scan(s) folded"), std::string::npos)
+      << normals.out;
+  EXPECT_FALSE(std::filesystem::exists(before + "/bands"));
+  std::mt19937 rng(26);
+  int kills = 0;
+  for (int attempt = 0; attempt < 4 && kills == 0; ++attempt) {
+    const std::string archive = dir.Sub("banded" + std::to_string(attempt));
+    std::filesystem::copy(before, archive, std::filesystem::copy_options::recursive);
+    if (!KilledMidJob(Cluster("smooth", archive), rng)) continue;
+    ++kills;
+    const auto rerun = Cli(Cluster("smooth", archive));
+    ASSERT_EQ(rerun.exit_code, 0) << rerun.out << rerun.err;
+    EXPECT_FALSE(std::filesystem::exists(archive + "/bands"));
+    // Once more after the end: each band finds its scan's store complete; nothing is redone.
+    const auto again = Cli(Cluster("smooth", archive));
+    ASSERT_EQ(again.exit_code, 0) << again.out << again.err;
+    EXPECT_NE(again.out.find("folded into their stores: 0 tile(s) copied"), std::string::npos)
+        << again.out;
+    EXPECT_EQ(again.out.find("(0 done before"), std::string::npos) << again.out;
+    const std::string difference = Difference(archive, single);
+    EXPECT_TRUE(difference.empty()) << difference;
+  }
+  EXPECT_EQ(kills, 1) << "no SIGKILL landed mid-smooth in 4 attempts";
 }
 
 TEST(ClusterJobs, AWorkerKilledMidSmoothLeavesTheUninterruptedResultAfterARerun) {
