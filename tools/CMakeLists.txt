@@ -32,6 +32,7 @@ add_executable(asbuilt
   cli/main.cpp
   cli/exit_codes.cpp
   cli/cmd_info.cpp
+  cli/federated_scan.cpp
   cli/cmd_verify.cpp
   cli/cmd_ingest.cpp
   cli/cmd_export_points.cpp

@@ -2,10 +2,10 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
-#include "engine/archive/archive_federation.hpp"
 #include "engine/mesh/mesh_export.hpp"
 #include "engine/mesh/region_file.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/federated_scan.hpp"
 
 namespace asbuilt::cli {
 namespace {
@@ -64,15 +64,11 @@ void AddExportMeshCommand(CLI::App& app, Invocation& invocation) {
             const MeshFileFormat format,
             ParseMeshFileFormat(options->format.empty() ? options->output : options->format));
         ASBUILT_ASSIGN_OR_RETURN(const CoordinateFrame frame, ParseCoordinateFrame(options->frame));
-        StoreOptions store_options;
-        store_options.read_only = true;
         // The store holding the scan: the archive's, or a shard of an unmerged --cluster job.
-        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive archive,
-                                 FederatedArchive::Open(options->archive, store_options));
-        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located located,
-                                 archive.FindScan(options->scan));
-        const TileStore* store = located.store;
-        const ScanInfo& scan = located.scan;
+        ASBUILT_ASSIGN_OR_RETURN(const FederatedScan opened,
+                                 OpenFederatedScan(options->archive, options->scan));
+        const TileStore* store = &opened.store();
+        const ScanInfo& scan = opened.scan();
         ASBUILT_ASSIGN_OR_RETURN(const MeshRegion region, ParseRegion(*options, scan));
         ASBUILT_ASSIGN_OR_RETURN(auto view, MeshView::Open(*store, scan, options->layer,
                                                            invocation.common.memory_bytes / 2));

@@ -3,9 +3,9 @@
 #include <cstdio>
 #include <string>
 
-#include "engine/archive/archive_federation.hpp"
 #include "engine/points/point_export.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/federated_scan.hpp"
 
 namespace asbuilt::cli {
 namespace {
@@ -63,15 +63,11 @@ void AddExportPointsCommand(CLI::App& app, Invocation& invocation) {
         if (exported.pcd_double && exported.format != PointFileFormat::kPcd)
           return Status::InvalidArgument("--pcd-double applies to PCD output only");
         ASBUILT_ASSIGN_OR_RETURN(exported.frame, ParseCoordinateFrame(options->frame));
-        StoreOptions store_options;
-        store_options.read_only = true;
         // The store holding the scan: the archive's, or a shard of an unmerged --cluster job.
-        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive archive,
-                                 FederatedArchive::Open(options->archive, store_options));
-        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located located,
-                                 archive.FindScan(options->scan));
-        const TileStore* store = located.store;
-        const ScanInfo& scan = located.scan;
+        ASBUILT_ASSIGN_OR_RETURN(const FederatedScan opened,
+                                 OpenFederatedScan(options->archive, options->scan));
+        const TileStore* store = &opened.store();
+        const ScanInfo& scan = opened.scan();
         ProgressReporter progress("export", 0, "tiles", invocation.common.progress);
         PointExportReport report;
         ASBUILT_ASSIGN_OR_RETURN(std::uint64_t points,

@@ -2,10 +2,10 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
-#include "engine/archive/archive_federation.hpp"
 #include "engine/imaging/image_render.hpp"
 #include "engine/imaging/png_writer.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/federated_scan.hpp"
 #include "tools/cli/model_outlines.hpp"
 
 namespace asbuilt::cli {
@@ -48,19 +48,15 @@ void AddImageCommand(CLI::App& app, Invocation& invocation) {
         image.output = options->output;
         image.memory_bytes = invocation.common.memory_bytes;
         image.threads = invocation.common.EffectiveThreads();
-        StoreOptions store_options;
-        store_options.read_only = true;
         // The store holding the scan: the archive's, or a shard of an unmerged --cluster job;
         // the model is the base's.
-        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive archive,
-                                 FederatedArchive::Open(options->archive, store_options));
-        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located located,
-                                 archive.FindScan(options->scan));
-        const TileStore* store = located.store;
-        const ScanInfo& scan = located.scan;
+        ASBUILT_ASSIGN_OR_RETURN(const FederatedScan opened,
+                                 OpenFederatedScan(options->archive, options->scan));
+        const TileStore* store = &opened.store();
+        const ScanInfo& scan = opened.scan();
         std::size_t features = 0;
         if (options->model) {
-          ASBUILT_ASSIGN_OR_RETURN(image.overlay, ModelOutlines(archive.base(), features));
+          ASBUILT_ASSIGN_OR_RETURN(image.overlay, ModelOutlines(opened.archive.base(), features));
         }
         ProgressReporter progress("image", 0, "rows", invocation.common.progress, stderr, "pixels");
         ASBUILT_ASSIGN_OR_RETURN(const ImageSummary summary,

@@ -2,8 +2,8 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
-#include "engine/archive/archive_federation.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/federated_scan.hpp"
 #include "tools/cli/summary_print.hpp"
 
 namespace asbuilt::cli {
@@ -18,21 +18,19 @@ struct InfoOptions {
 
 void AddInfoCommand(CLI::App& app, Invocation& invocation) {
   auto options = std::make_shared<InfoOptions>();
-  CLI::App* command = AddCommand(
-      app, invocation, "info", "Print an archive's scans, layers and totals",
-      [options]() -> Status {
-        StoreOptions store_options;
-        store_options.read_only = true;
-        // A --cluster job's shards, not merged yet, are part of the archive.
-        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive archive,
-                                 FederatedArchive::Open(options->archive, store_options));
-        ASBUILT_ASSIGN_OR_RETURN(ArchiveSummary summary, SummarizeFederated(archive));
-        if (options->json)
-          std::printf("%s\n", SummaryJson(summary).dump(2).c_str());
-        else
-          PrintSummary(options->archive, summary);
-        return Status::Ok();
-      });
+  CLI::App* command =
+      AddCommand(app, invocation, "info", "Print an archive's scans, layers and totals",
+                 [options]() -> Status {
+                   // A --cluster job's shards, not merged yet, are part of the archive.
+                   ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive archive,
+                                            OpenFederatedReadOnly(options->archive));
+                   ASBUILT_ASSIGN_OR_RETURN(ArchiveSummary summary, SummarizeFederated(archive));
+                   if (options->json)
+                     std::printf("%s\n", SummaryJson(summary).dump(2).c_str());
+                   else
+                     PrintSummary(options->archive, summary);
+                   return Status::Ok();
+                 });
   command->add_option("archive", options->archive, "Archive directory")->required();
   command->add_flag("--json", options->json, "Print JSON instead of text");
 }

@@ -5,11 +5,11 @@
 #include <cstdio>
 #include <numbers>
 
-#include "engine/archive/archive_federation.hpp"
 #include "engine/imaging/image_render.hpp"
 #include "engine/imaging/pick.hpp"
 #include "engine/imaging/pick_ray.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/federated_scan.hpp"
 #include "tools/cli/pick_json.hpp"
 #include "tools/cli/surface_file.hpp"
 
@@ -73,14 +73,10 @@ void AddPickCommand(CLI::App& app, Invocation& invocation) {
         } else if (!o.cylinder.empty()) {
           ASBUILT_ASSIGN_OR_RETURN(surface, ParseCylinder(o.cylinder));
         }
-        StoreOptions store_options;
-        store_options.read_only = true;
         // The store holding the scan: the archive's, or a shard of an unmerged --cluster job.
-        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive archive,
-                                 FederatedArchive::Open(o.archive, store_options));
-        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located located, archive.FindScan(o.scan));
-        const TileStore* store = located.store;
-        const ScanInfo& scan = located.scan;
+        ASBUILT_ASSIGN_OR_RETURN(const FederatedScan opened, OpenFederatedScan(o.archive, o.scan));
+        const TileStore* store = &opened.store();
+        const ScanInfo& scan = opened.scan();
         if (!o.surface_file.empty()) {
           ASBUILT_ASSIGN_OR_RETURN(surface, ReadSurfaceFile(o.surface_file, o.primitive, scan.id));
         }

@@ -4,10 +4,10 @@
 #include <cstdio>
 #include <sstream>
 
-#include "engine/archive/archive_federation.hpp"
 #include "engine/imaging/image_pyramid.hpp"
 #include "engine/imaging/stored_overview.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/federated_scan.hpp"
 #include "tools/cli/overview_write.hpp"
 
 namespace asbuilt::cli {
@@ -64,15 +64,11 @@ void AddTilesCommand(CLI::App& app, Invocation& invocation) {
         pyramid.stretch_tiles = options->stretch_tiles;
         pyramid.memory_bytes = invocation.common.memory_bytes;
         pyramid.threads = invocation.common.EffectiveThreads();
-        StoreOptions store_options;
-        store_options.read_only = true;
         // The store holding the scan: the archive's, or a shard of an unmerged --cluster job.
-        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive archive,
-                                 FederatedArchive::Open(options->archive, store_options));
-        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located located,
-                                 archive.FindScan(options->scan));
-        const TileStore* store = located.store;
-        const ScanInfo& scan = located.scan;
+        ASBUILT_ASSIGN_OR_RETURN(const FederatedScan opened,
+                                 OpenFederatedScan(options->archive, options->scan));
+        const TileStore* store = &opened.store();
+        const ScanInfo& scan = opened.scan();
         ASBUILT_ASSIGN_OR_RETURN(const PyramidPlan plan, PlanImagePyramid(scan, pyramid));
         if (!invocation.common.quiet) {
           // Said before the work: a deep zoom over a wide scan is millions of tiles.

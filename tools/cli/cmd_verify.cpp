@@ -5,9 +5,9 @@
 #include <cstdio>
 
 #include "algorithms/jobs/tile_repair.hpp"
-#include "engine/archive/archive_federation.hpp"
 #include "engine/archive/archive_verify.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/federated_scan.hpp"
 
 namespace asbuilt::cli {
 
@@ -37,10 +37,7 @@ Status VerifyStore(const TileStore& store, const std::string& where, ProgressMod
 // Verifies the archive and the shards of an unmerged --cluster job (read-only stores, closed on
 // return: a repair opens the archive to write); `shards` says how many there were.
 Result<VerifyReport> Verify(const std::string& archive, ProgressMode mode, std::size_t& shards) {
-  StoreOptions store_options;
-  store_options.read_only = true;
-  ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive federated,
-                           FederatedArchive::Open(archive, store_options));
+  ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive federated, OpenFederatedReadOnly(archive));
   VerifyReport report;
   shards = federated.shards();
   for (std::size_t k = 0; k < federated.stores().size(); ++k) {

@@ -5,11 +5,11 @@
 #include <cstdio>
 #include <numbers>
 
-#include "engine/archive/archive_federation.hpp"
 #include "engine/imaging/image_render.hpp"
 #include "engine/imaging/png_writer.hpp"
 #include "engine/imaging/view_render.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/federated_scan.hpp"
 #include "tools/cli/model_outlines.hpp"
 
 namespace asbuilt::cli {
@@ -65,15 +65,11 @@ void AddViewCommand(CLI::App& app, Invocation& invocation) {
         view.pick_map = options->pick_map;
         view.memory_bytes = invocation.common.memory_bytes;
         view.threads = invocation.common.EffectiveThreads();
-        StoreOptions store_options;
-        store_options.read_only = true;
         // The store holding the scan: the archive's, or a shard of an unmerged --cluster job.
-        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive archive,
-                                 FederatedArchive::Open(options->archive, store_options));
-        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located located,
-                                 archive.FindScan(options->scan));
-        const TileStore* store = located.store;
-        const ScanInfo& scan = located.scan;
+        ASBUILT_ASSIGN_OR_RETURN(const FederatedScan opened,
+                                 OpenFederatedScan(options->archive, options->scan));
+        const TileStore* store = &opened.store();
+        const ScanInfo& scan = opened.scan();
         std::optional<PerspectiveCamera> camera;
         if (by_angles) {
           ASBUILT_ASSIGN_OR_RETURN(
@@ -95,7 +91,7 @@ void AddViewCommand(CLI::App& app, Invocation& invocation) {
         }
         std::size_t features = 0;
         if (options->model) {
-          ASBUILT_ASSIGN_OR_RETURN(view.overlay, ModelOutlines(archive.base(), features));
+          ASBUILT_ASSIGN_OR_RETURN(view.overlay, ModelOutlines(opened.archive.base(), features));
         }
         ProgressReporter progress("view", 0, "rows", invocation.common.progress, stderr, "pixels");
         ASBUILT_ASSIGN_OR_RETURN(const ViewSummary summary,
