@@ -119,7 +119,9 @@ class ServiceBase {
     options.memory_bytes = job.writes ? JobMemory() : core_.call_memory;
     options.progress = ProgressMode::kNone;
     auto result = std::make_shared<JobResult>();
-    TileStore& store = core_.store;
+    auto placed = JobStore(job, options.scan);
+    if (!placed.ok()) FailStatus(placed.status());
+    TileStore& store = **placed;
     auto run = RunAsJob(
         core_, timer_, context.getParams().getProgress(),
         [&job, &store, options, texts = std::move(query->parameters), result](
@@ -139,6 +141,24 @@ class ServiceBase {
       out.setSummary(result->summary);
     }),
                  kj::mv(guard));
+  }
+
+  // The store a job runs on: the base, or on an archive with unmerged shards the store holding
+  // the scan of a job that only reads; a job that writes is refused there (RefuseLayerWrites).
+  Result<TileStore*> JobStore(const JobEntry& job, const std::string& scan) const {
+    const FederatedArchive& archive = core_.archive;
+    if (archive.shards() == 0) return &core_.store;
+    if (job.writes) {
+      ASBUILT_RETURN_IF_ERROR(
+          archive.RefuseLayerWrites(core_.options.archive, "job " + std::string(job.name)));
+    }
+    if (scan.empty())
+      return Status::Unsupported("job " + std::string(job.name) + " over every scan of " +
+                                 core_.options.archive +
+                                 ", which holds unmerged shards: name a scan, or run `asbuilt "
+                                 "merge` first");
+    ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located found, archive.FindScan(scan));
+    return archive.stores()[found.index].get();
   }
 
   // The memory of a job that writes (a visitor job, detection): half the server's budget.
@@ -172,6 +192,10 @@ class WriterService final : public wire::Writer::Server, private ServiceBase {
     if (!query.ok()) FailStatus(query.status());
     auto made = MakeVisitor(core_.visitors, query->visitor, query->parameters);
     if (!made.ok()) FailStatus(made.status());
+    if (auto refused =
+            core_.archive.RefuseLayerWrites(core_.options.archive, "visitor " + query->visitor);
+        !refused.ok())
+      FailStatus(refused);
     std::shared_ptr<const Visitor> visitor(std::move(made).value());
     const std::string output = visitor->output();
     VisitorJobOptions options;
@@ -270,15 +294,17 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
 
   kj::Promise<void> info(InfoContext context) override {
     auto guard = Begin(context.getParams());
-    const TileStore& store = core_.store;
-    return Track(OnWorker<ArchiveSummary>(core_,
-                                          [&store](const std::atomic<bool>&) {
-                                            return Answer<ArchiveSummary>(SummarizeArchive(store));
-                                          })
-                     .then([context](Answer<ArchiveSummary>&& answer) mutable {
-                       FillSummary(answer.Take(), context.getResults().initSummary());
-                     }),
-                 kj::mv(guard));
+    const FederatedArchive& archive = core_.archive;
+    return Track(
+        OnWorker<ArchiveSummary>(core_,
+                                 [&archive](const std::atomic<bool>&) {
+                                   // `info` across the shards (SummarizeArchive alone).
+                                   return Answer<ArchiveSummary>(SummarizeFederated(archive));
+                                 })
+            .then([context](Answer<ArchiveSummary>&& answer) mutable {
+              FillSummary(answer.Take(), context.getResults().initSummary());
+            }),
+        kj::mv(guard));
   }
 
   kj::Promise<void> scans(ScansContext context) override {
@@ -288,29 +314,39 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
       std::vector<ScanInfo> scans;
       std::vector<LayerInfo> layers;
     };
-    const TileStore& store = core_.store;
-    return Track(
-        OnWorker<Listing>(core_,
-                          [&store](const std::atomic<bool>&) -> Answer<Listing> {
-                            Listing listing;
-                            ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store.Snapshot());
-                            listing.snapshot = snapshot.txn_id();
-                            ASBUILT_ASSIGN_OR_RETURN(listing.scans, ReadScans(snapshot));
-                            ASBUILT_ASSIGN_OR_RETURN(listing.layers, ReadLayers(snapshot));
-                            return listing;
-                          })
-            .then([context](Answer<Listing>&& answer) mutable {
-              const Listing listing = answer.Take();
-              auto results = context.getResults();
-              results.setSnapshot(listing.snapshot);
-              auto scans = results.initScans(static_cast<unsigned>(listing.scans.size()));
-              for (unsigned i = 0; i < listing.scans.size(); ++i)
-                FillScan(listing.scans[i], scans[i]);
-              auto layers = results.initLayers(static_cast<unsigned>(listing.layers.size()));
-              for (unsigned i = 0; i < listing.layers.size(); ++i)
-                FillLayer(listing.layers[i], layers[i]);
-            }),
-        kj::mv(guard));
+    const FederatedArchive& archive = core_.archive;
+    return Track(OnWorker<Listing>(
+                     core_,
+                     [&archive](const std::atomic<bool>&) -> Answer<Listing> {
+                       Listing listing;
+                       if (archive.shards() == 0) {  // one snapshot for all three
+                         ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, archive.base().Snapshot());
+                         listing.snapshot = snapshot.txn_id();
+                         ASBUILT_ASSIGN_OR_RETURN(listing.scans, ReadScans(snapshot));
+                         ASBUILT_ASSIGN_OR_RETURN(listing.layers, ReadLayers(snapshot));
+                         return listing;
+                       }
+                       {
+                         ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, archive.base().Snapshot());
+                         listing.snapshot = snapshot.txn_id();
+                       }
+                       ASBUILT_ASSIGN_OR_RETURN(listing.scans, archive.Scans());
+                       ASBUILT_ASSIGN_OR_RETURN(listing.layers, archive.Layers());
+                       return listing;
+                     })
+                     .then([context](Answer<Listing>&& answer) mutable {
+                       const Listing listing = answer.Take();
+                       auto results = context.getResults();
+                       results.setSnapshot(listing.snapshot);
+                       auto scans = results.initScans(static_cast<unsigned>(listing.scans.size()));
+                       for (unsigned i = 0; i < listing.scans.size(); ++i)
+                         FillScan(listing.scans[i], scans[i]);
+                       auto layers =
+                           results.initLayers(static_cast<unsigned>(listing.layers.size()));
+                       for (unsigned i = 0; i < listing.layers.size(); ++i)
+                         FillLayer(listing.layers[i], layers[i]);
+                     }),
+                 kj::mv(guard));
   }
 
   kj::Promise<void> tiles(TilesContext context) override {
@@ -344,12 +380,13 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
                "hold (" +
                std::to_string(max_bytes / per_point) + " points in " + MiB(max_bytes) +
                "); lower the limit, raise the step, or query smaller boxes");
-    const TileStore& store = core_.store;
+    const FederatedArchive& archive = core_.archive;
     return Track(
         OnWorker<PointQueryResult>(
             core_,
-            [&store, query = std::move(query).value()](const std::atomic<bool>& cancel) {
-              return Answer<PointQueryResult>(QueryPointsInBox(store, query, &cancel));
+            [&archive, query = std::move(query).value()](const std::atomic<bool>& cancel) {
+              return Answer<PointQueryResult>(
+                  QueryPointsInBox(archive.StorePointers(), query, &cancel));
             })
             .then([context](Answer<PointQueryResult>&& answer) mutable {
               const PointQueryResult result = answer.Take();
@@ -369,7 +406,9 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
             core_,
             [&core,
              query = std::move(query).value()](const std::atomic<bool>&) -> Answer<StitchedMesh> {
-              ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, LookUpScan(core.store, query.scan));
+              ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located found,
+                                       core.archive.FindScan(query.scan));
+              const ScanInfo& scan = found.scan;
               if (query.region.rect) {
                 const CellRect& r = *query.region.rect;
                 if (r.column0 >= r.column1 || r.row0 >= r.row1 || r.column1 > scan.columns ||
@@ -381,7 +420,7 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
                       " x " + std::to_string(scan.rows) + " grid");
               }
               ASBUILT_ASSIGN_OR_RETURN(
-                  auto view, MeshView::Open(core.store, scan, query.layer, core.call_memory / 2));
+                  auto view, MeshView::Open(*found.store, scan, query.layer, core.call_memory / 2));
               // 12 bytes of indices a triangle, and about half a vertex (28 bytes) with it.
               const std::uint64_t max_triangles = core.options.limits.max_result_bytes / 32;
               auto mesh = CollectMesh(*view, query.region, query.frame, max_triangles);
@@ -424,7 +463,7 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
             [&core,
              query = std::move(query).value()](const std::atomic<bool>&) -> Answer<RenderedImage> {
               bool too_large = false;
-              auto image = ImageCall(core.store, query, Budget(core), &too_large);
+              auto image = ImageCall(core.archive, query, Budget(core), &too_large);
               if (too_large) return Answer<RenderedImage>::TooLarge(image.status().message());
               return Answer<RenderedImage>(std::move(image));
             })
@@ -449,7 +488,8 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
                                [&core, query = std::move(query).value()](
                                    const std::atomic<bool>&) -> Answer<RenderedView> {
                                  bool too_large = false;
-                                 auto view = ViewCall(core.store, query, Budget(core), &too_large);
+                                 auto view =
+                                     ViewCall(core.archive, query, Budget(core), &too_large);
                                  if (too_large)
                                    return Answer<RenderedView>::TooLarge(view.status().message());
                                  return Answer<RenderedView>(std::move(view));
@@ -474,11 +514,11 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
     auto guard = Begin(context.getParams());
     auto query = ReadPickRequest(context.getParams().getRequest());
     if (!query.ok()) FailStatus(query.status());
-    const TileStore& store = core_.store;
+    const FederatedArchive& archive = core_.archive;
     return Track(OnWorker<PickResult>(core_,
-                                      [&store, query = std::move(query).value()](
+                                      [&archive, query = std::move(query).value()](
                                           const std::atomic<bool>&) -> Answer<PickResult> {
-                                        return Answer<PickResult>(PickCall(store, query));
+                                        return Answer<PickResult>(PickCall(archive, query));
                                       })
                      .then([context](Answer<PickResult>&& answer) mutable {
                        FillPick(answer.Take(), context.getResults().initPick());
@@ -614,7 +654,10 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
     stats.setConnections(c.connections.load());
     // This call itself is in flight; report the others.
     stats.setCallsInFlight(c.calls_in_flight.load() - 1);
-    stats.setReaders(static_cast<std::uint32_t>(core_.store.ActiveReaders(::getpid())));
+    std::size_t readers = 0;
+    for (const auto& store : core_.archive.stores())
+      readers += store->ActiveReaders(::getpid());
+    stats.setReaders(static_cast<std::uint32_t>(readers));
     stats.setBufferedBytes(c.buffered_bytes.load());
     stats.setCallsServed(c.calls_served.load());
     stats.setCallsFailed(c.calls_failed.load());

@@ -75,11 +75,6 @@ std::uint64_t PngBound(std::uint64_t width, std::uint64_t height, std::uint64_t 
   return raw + raw / 3000 + 4096;
 }
 
-Result<ScanInfo> LookUpScan(const TileStore& store, const std::string& scan) {
-  ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, ReadScans(store));
-  return FindScan(scans, scan);
-}
-
 Result<PerspectiveCamera> ViewCamera(const ViewQuery& query, const ScanInfo& scan) {
   if (query.by_angles)
     return PerspectiveCamera::Create(query.yaw_deg * kRadian, query.pitch_deg * kRadian,
@@ -104,9 +99,11 @@ Result<Vec3> PickRay(const PickQuery& query, const ScanInfo& scan) {
   return PixelRay(scan, query.pixel);
 }
 
-Result<RenderedImage> ImageCall(const TileStore& store, const ImageQuery& query,
+Result<RenderedImage> ImageCall(const FederatedArchive& archive, const ImageQuery& query,
                                 const CallBudget& budget, bool* too_large) {
-  ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, LookUpScan(store, query.scan));
+  ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located found, archive.FindScan(query.scan));
+  const TileStore& store = *found.store;
+  const ScanInfo& scan = found.scan;
   ImageOptions options = query.options;
   const ImageSize size = options.size.width ? options.size : DefaultImageSize(scan);
   const std::uint64_t bound = PngBound(size.width, size.height, PixelBytes(options.kind));
@@ -126,9 +123,11 @@ Result<RenderedImage> ImageCall(const TileStore& store, const ImageQuery& query,
   return image;
 }
 
-Result<RenderedView> ViewCall(const TileStore& store, const ViewQuery& query,
+Result<RenderedView> ViewCall(const FederatedArchive& archive, const ViewQuery& query,
                               const CallBudget& budget, bool* too_large) {
-  ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, LookUpScan(store, query.scan));
+  ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located found, archive.FindScan(query.scan));
+  const TileStore& store = *found.store;
+  const ScanInfo& scan = found.scan;
   ASBUILT_ASSIGN_OR_RETURN(const PerspectiveCamera camera, ViewCamera(query, scan));
   std::uint64_t bound = PngBound(camera.width(), camera.height(), PixelBytes(query.options.kind));
   if (query.pick_map)
@@ -161,10 +160,10 @@ Result<RenderedView> ViewCall(const TileStore& store, const ViewQuery& query,
   return view;
 }
 
-Result<PickResult> PickCall(const TileStore& store, const PickQuery& query) {
-  ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, LookUpScan(store, query.scan));
-  ASBUILT_ASSIGN_OR_RETURN(const Vec3 ray, PickRay(query, scan));
-  return Pick(store, scan, ray, query.window, query.surface);
+Result<PickResult> PickCall(const FederatedArchive& archive, const PickQuery& query) {
+  ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located found, archive.FindScan(query.scan));
+  ASBUILT_ASSIGN_OR_RETURN(const Vec3 ray, PickRay(query, found.scan));
+  return Pick(*found.store, found.scan, ray, query.window, query.surface);
 }
 
 }  // namespace asbuilt::api

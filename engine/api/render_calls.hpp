@@ -1,4 +1,5 @@
-// The query API's image, view and pick calls as plain functions over the store, for every front
+// The query API's image, view and pick calls as plain functions over the archive (its base and
+// an unmerged --cluster job's shards: each call reads the store holding its scan), for every front
 // of the archive service: the Cap'n Proto server (archive_service.cpp) and the browser studio
 // (tools/studio/) call these, so each answers with exactly the bytes `asbuilt image|view` write
 // and the point `asbuilt pick` prints.
@@ -14,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/archive/archive_federation.hpp"
 #include "engine/imaging/image_render.hpp"
 #include "engine/imaging/pick.hpp"
 #include "engine/imaging/pick_ray.hpp"
@@ -60,16 +62,13 @@ struct CallBudget {
   unsigned threads = 0;
 };
 
-// The scan named by id or name (FindScan over the archive's scans).
-Result<ScanInfo> LookUpScan(const TileStore& store, const std::string& scan);
-
 struct RenderedImage {
   std::vector<std::uint8_t> png;
   ImageSize size;
 };
 // The PNG RenderImage writes for `query`. An image whose PNG may exceed max_result_bytes is
 // refused before rendering: kInvalidArgument with `*too_large` set.
-Result<RenderedImage> ImageCall(const TileStore& store, const ImageQuery& query,
+Result<RenderedImage> ImageCall(const FederatedArchive& archive, const ImageQuery& query,
                                 const CallBudget& budget, bool* too_large);
 
 struct RenderedView {
@@ -79,11 +78,11 @@ struct RenderedView {
   std::uint64_t pixels_with_point = 0;
 };
 // The PNG (and pick map) RenderView writes for `query`; too large as ImageCall.
-Result<RenderedView> ViewCall(const TileStore& store, const ViewQuery& query,
+Result<RenderedView> ViewCall(const FederatedArchive& archive, const ViewQuery& query,
                               const CallBudget& budget, bool* too_large);
 
 // What `asbuilt pick` finds for `query`.
-Result<PickResult> PickCall(const TileStore& store, const PickQuery& query);
+Result<PickResult> PickCall(const FederatedArchive& archive, const PickQuery& query);
 
 // Bytes a PNG of width × height pixels of `channels` bytes can take at most.
 std::uint64_t PngBound(std::uint64_t width, std::uint64_t height, std::uint64_t channels);

@@ -298,8 +298,9 @@ Status RunServer(const ServerOptions& options, std::span<const VisitorEntry> vis
                                    ", which other machines can reach, needs --token-file");
   StoreOptions store_options;
   store_options.read_only = !options.writable;
-  ASBUILT_ASSIGN_OR_RETURN(std::unique_ptr<TileStore> store,
-                           OpenArchive(options.archive, store_options));
+  // The base (writable with --writable) and an unmerged --cluster job's shards (read-only).
+  ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive archive,
+                           FederatedArchive::Open(options.archive, store_options));
 
   // Before any thread starts: the signals are blocked in every thread the server creates and
   // delivered to the event loop.
@@ -313,7 +314,8 @@ Status RunServer(const ServerOptions& options, std::span<const VisitorEntry> vis
   {
     auto io = kj::setupAsyncIo();
     WorkerPool pool(workers);
-    ServerCore core{*store,
+    ServerCore core{archive,
+                    *archive.stores().front(),
                     options,
                     visitors,
                     jobs,

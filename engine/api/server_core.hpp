@@ -19,6 +19,7 @@
 
 #include "engine/api/server.hpp"
 #include "engine/api/worker_pool.hpp"
+#include "engine/archive/archive_federation.hpp"
 #include "storage/tile_store.hpp"
 
 namespace asbuilt::api {
@@ -55,7 +56,10 @@ class JobThreads {
 };
 
 struct ServerCore {
-  TileStore& store;
+  // The archive served: its base and the shards of an unmerged --cluster job (read-only); reads
+  // of a scan go to the store holding it.
+  const FederatedArchive& archive;
+  TileStore& store;  // the archive's base: the feature model, and every write
   const ServerOptions& options;
   std::span<const VisitorEntry> visitors;
   std::span<const JobEntry> job_table;

@@ -117,9 +117,13 @@ class TileChannel {
 // the whole stream is one consistent archive) and queues them in chunks.
 Answer<StreamOutcome> ProduceTiles(const ServerCore& core, const TilesQuery& query,
                                    TileChannel& channel) {
-  ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, core.store.Snapshot());
+  // The store holding the scan (the base, or a shard of an unmerged --cluster job); the stream
+  // is one snapshot of it.
+  ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located found,
+                           core.archive.FindScan(query.scan));
+  ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, found.store->Snapshot());
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, ReadScans(snapshot));
-  ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, FindScan(scans, query.scan));
+  ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, FindScan(scans, std::to_string(found.scan.id)));
   ASBUILT_ASSIGN_OR_RETURN(
       const TileGrid grid,
       TileGrid::Create(scan.columns, scan.rows, scan.tile_size, scan.azimuth_wraps));

@@ -29,6 +29,23 @@ Result<FederatedArchive> FederatedArchive::Open(const std::string& archive,
   return federated;
 }
 
+std::vector<const TileStore*> FederatedArchive::StorePointers() const {
+  std::vector<const TileStore*> stores;
+  for (const auto& store : stores_)
+    stores.push_back(store.get());
+  return stores;
+}
+
+Status FederatedArchive::RefuseLayerWrites(const std::string& archive,
+                                           const std::string& what) const {
+  if (shards() == 0) return Status::Ok();
+  return Status::Unsupported(
+      what + " writes layers beside scans, and " + archive + " holds " + std::to_string(shards()) +
+      " unmerged shard(s) of a --cluster job: run `asbuilt merge " + archive +
+      "` first, or the command itself (with or without --cluster), which writes every shard as "
+      "one job");
+}
+
 Result<std::vector<ScanInfo>> FederatedArchive::Scans() const {
   std::vector<ScanInfo> scans;
   for (const auto& store : stores_) {
@@ -41,13 +58,30 @@ Result<std::vector<ScanInfo>> FederatedArchive::Scans() const {
   return scans;
 }
 
+Result<std::vector<LayerInfo>> FederatedArchive::Layers() const {
+  std::vector<LayerInfo> layers;
+  for (const auto& store : stores_) {
+    ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, store->Snapshot());
+    ASBUILT_ASSIGN_OR_RETURN(std::vector<LayerInfo> some, ReadLayers(snapshot));
+    for (LayerInfo& layer : some)
+      if (std::none_of(layers.begin(), layers.end(),
+                       [&](const LayerInfo& l) { return l.id == layer.id; }))
+        layers.push_back(std::move(layer));
+  }
+  std::sort(layers.begin(), layers.end(),
+            [](const LayerInfo& a, const LayerInfo& b) { return a.id < b.id; });
+  return layers;
+}
+
 Result<FederatedArchive::Located> FederatedArchive::FindScan(const std::string& id_or_name) const {
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, Scans());
   ASBUILT_ASSIGN_OR_RETURN(ScanInfo scan, asbuilt::FindScan(scans, id_or_name));
-  for (const auto& store : stores_) {
-    ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, store->Snapshot());
+  // An archive of one store (the usual case, and every studio tile) needs no second look.
+  if (stores_.size() == 1) return Located{stores_.front().get(), std::move(scan), 0};
+  for (std::size_t k = 0; k < stores_.size(); ++k) {
+    ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, stores_[k]->Snapshot());
     ASBUILT_ASSIGN_OR_RETURN(const auto found, ReadScan(snapshot, scan.id));
-    if (found) return Located{store.get(), std::move(scan)};
+    if (found) return Located{stores_[k].get(), std::move(scan), k};
   }
   return Status::Internal("scan " + std::to_string(scan.id) + " vanished while it was looked up");
 }

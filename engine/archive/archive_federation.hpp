@@ -32,12 +32,25 @@ class FederatedArchive {
   struct Located {
     const TileStore* store = nullptr;
     ScanInfo scan;
+    std::size_t index = 0;  // of `store` in stores(): 0 the base
   };
   // The scan of that id or name and the store that holds it (as FindScan of archive_meta.hpp:
   // kNotFound listing the scans when none matches).
   Result<Located> FindScan(const std::string& id_or_name) const;
+  // The stores' pointers, base first, for readers across scans (QueryPointsInBox).
+  std::vector<const TileStore*> StorePointers() const;
+
+  // Ok on an archive without shards. Else kUnsupported naming `what`, the archive and its
+  // shards, and the way out: a scan's layers written into a shard must take the ids the whole
+  // job's plan allots over every store (sharded_job.hpp) — else `merge` meets two layers under
+  // one id — and a shard's writer is the job's worker, so a server does not write there.
+  Status RefuseLayerWrites(const std::string& archive, const std::string& what) const;
+
   // Every published scan of every store, by id.
   Result<std::vector<ScanInfo>> Scans() const;
+  // The layer catalogue of every store together, by id (a job over the shards puts the same
+  // entry into each store it writes: engine/archive/sharded_job.hpp).
+  Result<std::vector<LayerInfo>> Layers() const;
 
  private:
   std::vector<std::unique_ptr<TileStore>> stores_;

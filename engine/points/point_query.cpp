@@ -142,31 +142,67 @@ std::uint64_t PointQueryResult::points() const {
 
 Result<PointQueryResult> QueryPointsInBox(const TileStore& store, const PointQuery& query,
                                           const std::atomic<bool>* cancel) {
+  const TileStore* stores[] = {&store};
+  return QueryPointsInBox(stores, query, cancel);
+}
+
+Result<PointQueryResult> QueryPointsInBox(std::span<const TileStore* const> stores,
+                                          const PointQuery& query,
+                                          const std::atomic<bool>* cancel) {
   ASBUILT_RETURN_IF_ERROR(CheckQuery(query));
-  ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store.Snapshot());
-  ASBUILT_ASSIGN_OR_RETURN(std::vector<ScanInfo> all, ReadScans(snapshot));
-  std::vector<ScanInfo> scans;
+  // One snapshot per store, each scan with the store that holds it (ids are disjoint).
+  std::vector<ReadSnapshot> snapshots;
+  std::vector<ScanInfo> all;
+  std::vector<std::size_t> holder;  // of all[i], in snapshots
+  for (const TileStore* store : stores) {
+    ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, store->Snapshot());
+    ASBUILT_ASSIGN_OR_RETURN(std::vector<ScanInfo> some, ReadScans(snapshot));
+    for (ScanInfo& scan : some) {
+      all.push_back(std::move(scan));
+      holder.push_back(snapshots.size());
+    }
+    snapshots.push_back(std::move(snapshot));
+  }
+  {  // by id, as one store lists them (FindScan's error lists them in this order)
+    std::vector<std::size_t> order(all.size());
+    for (std::size_t i = 0; i < order.size(); ++i)
+      order[i] = i;
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return all[a].id < all[b].id; });
+    std::vector<ScanInfo> sorted;
+    std::vector<std::size_t> held;
+    for (const std::size_t i : order) {
+      sorted.push_back(std::move(all[i]));
+      held.push_back(holder[i]);
+    }
+    all = std::move(sorted);
+    holder = std::move(held);
+  }
+  std::vector<std::size_t> chosen;  // indices into all, by scan id
   if (query.scans.empty()) {
-    scans = all;
+    for (std::size_t i = 0; i < all.size(); ++i)
+      chosen.push_back(i);
   } else {
     for (const std::string& name : query.scans) {
-      ASBUILT_ASSIGN_OR_RETURN(ScanInfo scan, FindScan(all, name));
-      if (std::none_of(scans.begin(), scans.end(),
-                       [&](const ScanInfo& s) { return s.id == scan.id; }))
-        scans.push_back(scan);
+      ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, FindScan(all, name));
+      const auto i = static_cast<std::size_t>(
+          std::find_if(all.begin(), all.end(), [&](const ScanInfo& s) { return s.id == scan.id; }) -
+          all.begin());
+      if (std::find(chosen.begin(), chosen.end(), i) == chosen.end()) chosen.push_back(i);
     }
-    std::sort(scans.begin(), scans.end(),
-              [](const ScanInfo& a, const ScanInfo& b) { return a.id < b.id; });
   }
+  std::sort(chosen.begin(), chosen.end(),
+            [&](std::size_t a, std::size_t b) { return all[a].id < all[b].id; });
   PointQueryResult result;
-  result.snapshot = snapshot.txn_id();
+  result.snapshot = snapshots.front().txn_id();
   std::uint64_t inside = 0;  // points inside the box so far, for the step
   std::uint64_t kept = 0;
-  for (const ScanInfo& scan : scans) {
+  for (const std::size_t i : chosen) {
+    const ScanInfo& scan = all[i];
     ASBUILT_ASSIGN_OR_RETURN(
         const TileGrid grid,
         TileGrid::Create(scan.columns, scan.rows, scan.tile_size, scan.azimuth_wraps));
-    const ScanReader reader(snapshot, scan, grid, {.recent = 0});
+    const ScanReader reader(snapshots[holder[i]], scan, grid, {.recent = 0});
     const BoxTiles selection = TilesNearBox(scan, grid, query.box);
     if (selection.none) continue;
     ScanPointSet set;
@@ -181,8 +217,8 @@ Result<PointQueryResult> QueryPointsInBox(const TileStore& store, const PointQue
         if (!tile) continue;  // a tile without returns is not stored
         ++result.tiles_read;
         const bool colour = scan.has_colour && tile->rgb.size() == 3 * tile->size();
-        for (std::size_t i = 0; i < tile->size(); ++i) {
-          const Vec3 world = ToWorld(scan, tile->Position(i));
+        for (std::size_t p = 0; p < tile->size(); ++p) {
+          const Vec3 world = ToWorld(scan, tile->Position(p));
           if (!query.box.Contains(world)) continue;
           if (inside++ % query.step != 0) continue;
           if (kept == query.limit) {
@@ -193,8 +229,8 @@ Result<PointQueryResult> QueryPointsInBox(const TileStore& store, const PointQue
           set.x.push_back(world[0]);
           set.y.push_back(world[1]);
           set.z.push_back(world[2]);
-          set.intensity.push_back(static_cast<float>(tile->intensity[i]) / 65535.0f);
-          if (colour) set.rgb.insert(set.rgb.end(), &tile->rgb[3 * i], &tile->rgb[3 * i + 3]);
+          set.intensity.push_back(static_cast<float>(tile->intensity[p]) / 65535.0f);
+          if (colour) set.rgb.insert(set.rgb.end(), &tile->rgb[3 * p], &tile->rgb[3 * p + 3]);
         }
       }
     }

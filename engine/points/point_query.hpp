@@ -15,6 +15,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -79,6 +80,13 @@ inline constexpr std::uint64_t kQueryPointBytes = 3 * 8 + 4;
 // kNotFound for a scan that is not in the archive; kCorruption for a tile that does not decode;
 // kCancelled when `cancel` turns true (checked between tiles).
 Result<PointQueryResult> QueryPointsInBox(const TileStore& store, const PointQuery& query,
+                                          const std::atomic<bool>* cancel = nullptr);
+// The same query over several stores seen as one archive — a federated archive's base and
+// shards (engine/archive/archive_federation.hpp), which hold disjoint scans: scans of every
+// store in id order, the step and the limit counted across them, so the answer is the merged
+// archive's but for `snapshot` (the first store's). REQUIRES: at least one store.
+Result<PointQueryResult> QueryPointsInBox(std::span<const TileStore* const> stores,
+                                          const PointQuery& query,
                                           const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace asbuilt

@@ -52,7 +52,9 @@ endif()
 # and `asbuilt merge` as a user runs them, MPI workers on this machine; its own binary, as each library has one.
 asbuilt_test(asbuilt_cluster_tests
   SOURCES cluster/cluster_cli_test.cpp cluster/cluster_jobs_test.cpp cluster/cluster_fixture.cpp
-          cli_runner.cpp
+          cluster/cluster_studio_test.cpp cli_runner.cpp
   LIBS asbuilt_cluster asbuilt_testkit nlohmann_json::nlohmann_json)
+# The studio over an unmerged archive (cluster_studio_test.cpp) is asked with cpp-httplib.
+target_link_libraries(asbuilt_cluster_tests PRIVATE PkgConfig::HTTPLIB)
 target_compile_definitions(asbuilt_cluster_tests PRIVATE ASBUILT_CLI="$<TARGET_FILE:asbuilt>")
 add_dependencies(asbuilt_cluster_tests asbuilt)

@@ -104,7 +104,8 @@ void PrintReport(const IngestReport& report, std::FILE* out) {
 
 // `--cluster SPEC`: local:N starts the same command as N MPI ranks (each reporting for itself
 // through rank 0), mpi runs this process's share of a job mpirun started.
-Status RunCluster(const std::string& spec_text, IngestOptions ingest, Invocation& invocation) {
+Status RunCluster(const std::string& spec_text, IngestOptions ingest, bool overview,
+                  Invocation& invocation) {
   ASBUILT_ASSIGN_OR_RETURN(const cluster::ClusterSpec spec, cluster::ParseClusterSpec(spec_text));
   if (ingest.replace)
     return Status::InvalidArgument(
@@ -129,7 +130,21 @@ Status RunCluster(const std::string& spec_text, IngestOptions ingest, Invocation
         std::free(text);
         return result;
       },
-      quiet);
+      quiet,
+      // Each worker stores its scans' reflectance overviews in its shard (the studio's first
+      // screen of an unmerged archive; `merge` copies them), quietly: the ranks share stderr.
+      [overview, &ingest](const std::string& shard) -> Status {
+        if (!overview) return Status::Ok();
+        std::vector<std::uint32_t> scans;
+        {
+          ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(shard, {.read_only = true}));
+          ASBUILT_ASSIGN_OR_RETURN(const auto all, ReadScans(*store));
+          for (const ScanInfo& scan : all)
+            scans.push_back(scan.id);
+        }
+        return WriteScanOverviews(shard, scans, {ImageKind::kReflectance}, ingest.threads,
+                                  ingest.memory_bytes, /*quiet=*/true, /*missing_only=*/true);
+      });
 }
 
 }  // namespace
@@ -165,7 +180,7 @@ void AddIngestCommand(CLI::App& app, Invocation& invocation) {
         struct sigaction previous {};
         sigaction(SIGINT, &action, &previous);
         if (!options->cluster.empty()) {
-          const Status status = RunCluster(options->cluster, ingest, invocation);
+          const Status status = RunCluster(options->cluster, ingest, options->overview, invocation);
           sigaction(SIGINT, &previous, nullptr);
           return status;
         }

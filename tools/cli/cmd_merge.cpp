@@ -26,8 +26,9 @@ void AddMergeCommand(CLI::App& app, Invocation& invocation) {
               static_cast<unsigned long long>(report.tiles),
               static_cast<unsigned long long>(report.meta_records),
               static_cast<unsigned long long>(report.ledger_records));
-        // The shards' workers store no overviews: the tiles are in one store now, so the scans'
-        // reflectance overviews go in as a single-process ingest would have put them.
+        // The shards' workers store their scans' overviews and the merge copies them; those
+        // missing (a shard ingested with --no-overview, or by an older asbuilt) go in as a
+        // single-process ingest would have put them.
         std::vector<std::uint32_t> scans;
         {
           ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(*archive, {.read_only = true}));

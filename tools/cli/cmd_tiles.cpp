@@ -30,15 +30,14 @@ Status StoreOverviews(const TilesCliOptions& options, const Invocation& invocati
     kinds.push_back(kind);
   }
   std::uint32_t id = 0;
+  std::string store;  // the archive, or the shard of an unmerged --cluster job holding the scan
   {
-    StoreOptions store_options;
-    store_options.read_only = true;
-    ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(options.archive, store_options));
-    ASBUILT_ASSIGN_OR_RETURN(auto scans, ReadScans(*store));
-    ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, FindScan(scans, options.scan));
-    id = scan.id;
+    ASBUILT_ASSIGN_OR_RETURN(const FederatedScan opened,
+                             OpenFederatedScan(options.archive, options.scan));
+    id = opened.scan().id;
+    store = opened.located.index == 0 ? options.archive : opened.store().directory();
   }
-  return WriteScanOverviews(options.archive, {id}, kinds, invocation.common.EffectiveThreads(),
+  return WriteScanOverviews(store, {id}, kinds, invocation.common.EffectiveThreads(),
                             invocation.common.memory_bytes, invocation.common.quiet);
 }
 

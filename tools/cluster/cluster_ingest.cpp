@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "engine/ingest/sharded_ingest.hpp"
+#include "storage/shard_catalogue.hpp"
 #include "tools/cluster/rank_outcome.hpp"
 
 namespace asbuilt::cluster {
@@ -84,7 +85,8 @@ Status PlanStep(const MpiSession& session, const IngestOptions& options, bool& s
 
 Status RunMpiIngest(const MpiSession& session, const IngestOptions& options,
                     const std::atomic<bool>* cancel,
-                    const std::function<std::string(const IngestReport&)>& describe, bool quiet) {
+                    const std::function<std::string(const IngestReport&)>& describe, bool quiet,
+                    const std::function<Status(const std::string& shard)>& finish_shard) {
   bool stop = false;
   const Status planned = PlanStep(session, options, stop);
   if (stop) return planned;
@@ -96,9 +98,10 @@ Status RunMpiIngest(const MpiSession& session, const IngestOptions& options,
       local = plan.ok() ? Status::Internal(options.archive + ": the catalogue vanished")
                         : plan.status();
     } else {
-      auto report =
-          IngestShard(options, **plan, static_cast<std::uint32_t>(session.rank()), cancel);
+      const auto shard = static_cast<std::uint32_t>(session.rank());
+      auto report = IngestShard(options, **plan, shard, cancel);
       local = report.status();
+      if (report.ok() && finish_shard) local = finish_shard(ShardDirectory(options.archive, shard));
       if (report.ok()) text = describe(*report);
     }
   }

@@ -20,10 +20,14 @@
 
 namespace asbuilt::cluster {
 
-// `describe`: the text an ingest report prints as (the CLI's); `quiet`: no closing line. Rank 0
-// returns the job's status, the others kOk (their failures reach rank 0).
+// `describe`: the text an ingest report prints as (the CLI's); `quiet`: no closing line;
+// `finish_shard` (when given): run by each rank on its shard's directory once its ingest is
+// committed — the CLI stores the shard's scans' overviews there, so the studio answers an
+// unmerged archive's first screen as a merged one's (a failure is the rank's). Rank 0 returns
+// the job's status, the others kOk (their failures reach rank 0).
 Status RunMpiIngest(const MpiSession& session, const IngestOptions& options,
                     const std::atomic<bool>* cancel,
-                    const std::function<std::string(const IngestReport&)>& describe, bool quiet);
+                    const std::function<std::string(const IngestReport&)>& describe, bool quiet,
+                    const std::function<Status(const std::string& shard)>& finish_shard = {});
 
 }  // namespace asbuilt::cluster

@@ -36,7 +36,7 @@ const std::vector<RouteEntry>& Routes() {
       {"GET", "/api/mesh",
        [](State& s, const ApiRequest& r) {
          bool too_large = false;
-         auto answer = MeshCall(s.store, s.options, r, too_large);
+         auto answer = MeshCall(s.archive, s.options, r, too_large);
          return answer.ok() ? *answer : Error(answer.status(), too_large);
        }},
       {"GET", "/api/fit", Fit},
@@ -64,16 +64,27 @@ const std::vector<RouteEntry>& Routes() {
 
 }  // namespace
 
-StudioApi::StudioApi(TileStore& store, StudioApiOptions options, api::ModelFunctions model)
-    : state_(
-          new State{store, std::move(options), std::move(model), {}, {}, {}, {}, {}, 0, nullptr}) {
+StudioApi::StudioApi(const FederatedArchive& archive, StudioApiOptions options,
+                     api::ModelFunctions model)
+    : state_(new State{archive,
+                       *archive.stores().front(),
+                       std::move(options),
+                       std::move(model),
+                       {},
+                       {},
+                       {},
+                       {},
+                       {},
+                       0,
+                       nullptr}) {
   StudioJobOptions jobs;
+  jobs.archive = state_->options.archive;
   jobs.jobs = state_->options.jobs;
   jobs.visitors = state_->options.visitors;
   jobs.threads = state_->options.budget.threads;
   jobs.memory_bytes = state_->options.job_memory_bytes;
   jobs.written = [state = state_.get()] { state->ForgetRendered(); };
-  state_->jobs = std::make_unique<StudioJobs>(store, std::move(jobs));
+  state_->jobs = std::make_unique<StudioJobs>(archive, std::move(jobs));
 }
 
 StudioApi::~StudioApi() = default;

@@ -23,6 +23,7 @@
 
 #include "engine/api/model_functions.hpp"
 #include "engine/api/render_calls.hpp"
+#include "engine/archive/archive_federation.hpp"
 #include "engine/jobs/job.hpp"
 #include "engine/visit/visitor_registry.hpp"
 #include "storage/tile_store.hpp"
@@ -55,7 +56,9 @@ struct StudioApiOptions {
 
 class StudioApi {
  public:
-  StudioApi(TileStore& store, StudioApiOptions options, api::ModelFunctions model);
+  // `archive`: its base (writable or not) holds the model and takes every write; reads of a scan
+  // go to the store holding it (an unmerged --cluster job's shard, read-only).
+  StudioApi(const FederatedArchive& archive, StudioApiOptions options, api::ModelFunctions model);
   ~StudioApi();
   StudioApi(const StudioApi&) = delete;
   StudioApi& operator=(const StudioApi&) = delete;

@@ -66,7 +66,7 @@ ApiAnswer FromFit(State& s, const ApiRequest& r) {
   const std::string source = "the request's surface";
   auto surface = cli::ReadFitSurface((*body)["surface"].dump(), source, request);
   if (!surface.ok()) return Error(surface.status());
-  auto scans = ReadScans(s.store);
+  auto scans = s.archive.Scans();  // the surface's scan may lie in a shard
   if (!scans.ok()) return Error(scans.status());
   return s.Edit([&](const FeatureModel& model, const ModelHead& head) {
     return cli::FromFitEdit(model, head, *scans, *surface, request, source);

@@ -26,7 +26,7 @@ using nlohmann::json;
 constexpr double kRadian = std::numbers::pi / 180;
 
 // Each scan with what the page needs: its kinds and the pyramid's zoom and extent.
-Result<json> ScanJson(State& s, const ScanInfo& scan) {
+Result<json> ScanJson(const TileStore& store, const ScanInfo& scan) {
   json j{{"id", scan.id},
          {"name", scan.name},
          {"columns", scan.columns},
@@ -42,7 +42,7 @@ Result<json> ScanJson(State& s, const ScanInfo& scan) {
   if (scan.stats.has_bbox) j["bbox_world"] = scan.stats.bbox_world;
   json kinds = json::array({"reflectance", "range"});
   if (scan.has_colour) kinds.push_back("colour");
-  ASBUILT_ASSIGN_OR_RETURN(const auto reader, ScanReader::Open(s.store, scan, {}));
+  ASBUILT_ASSIGN_OR_RETURN(const auto reader, ScanReader::Open(store, scan, {}));
   for (const auto& [layer, kind] : {std::pair{"normals", "normals"}, {"labels", "labels"}}) {
     ASBUILT_ASSIGN_OR_RETURN(const auto found, reader->FindLayer(layer));
     if (found) kinds.push_back(kind);
@@ -76,14 +76,22 @@ ApiAnswer ServerInfo(State& s, const ApiRequest&) {
 }
 
 ApiAnswer Scans(State& s, const ApiRequest&) {
-  auto scans = ReadScans(s.store);
-  if (!scans.ok()) return Error(scans.status());
-  json list = json::array();
-  for (const ScanInfo& scan : *scans) {
-    auto j = ScanJson(s, scan);
-    if (!j.ok()) return Error(j.status());
-    list.push_back(std::move(j).value());
+  // Every store's scans (an unmerged --cluster job's shards too), by id.
+  std::vector<std::pair<std::uint32_t, json>> listed;
+  for (const auto& store : s.archive.stores()) {
+    auto scans = ReadScans(*store);
+    if (!scans.ok()) return Error(scans.status());
+    for (const ScanInfo& scan : *scans) {
+      auto j = ScanJson(*store, scan);
+      if (!j.ok()) return Error(j.status());
+      listed.emplace_back(scan.id, std::move(j).value());
+    }
   }
+  std::sort(listed.begin(), listed.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  json list = json::array();
+  for (auto& [id, j] : listed)
+    list.push_back(std::move(j));
   return Json({{"scans", std::move(list)}});
 }
 
@@ -109,8 +117,9 @@ ApiAnswer Tile(State& s, const ApiRequest& r) {
   }
   auto kind = ParseImageKind(parts[1]);
   if (!kind.ok()) return Error(kind.status());
-  auto scan = api::LookUpScan(s.store, parts[0]);
-  if (!scan.ok()) return Error(scan.status());
+  auto found = s.archive.FindScan(parts[0]);
+  if (!found.ok()) return Error(found.status());
+  const ScanInfo* scan = &found->scan;
   const State::TileKey key{scan->id, *kind, static_cast<int>(zxy[0]), zxy[1], zxy[2]};
   const auto answer = [](const std::string& png) {
     if (png.empty())
@@ -118,7 +127,7 @@ ApiAnswer Tile(State& s, const ApiRequest& r) {
     return ApiAnswer{200, "image/png", png};
   };
   if (auto cached = s.CachedTile(key)) return answer(*cached);
-  auto shading = s.ShadingOf(*scan, *kind);
+  auto shading = s.ShadingOf(*found, *kind);
   if (!shading.ok()) return Error(shading.status());
   PyramidTileRequest request;
   request.zoom = static_cast<int>(zxy[0]);
@@ -126,7 +135,7 @@ ApiAnswer Tile(State& s, const ApiRequest& r) {
   request.y = zxy[2];
   request.memory_bytes = s.options.budget.memory_bytes;
   request.threads = s.options.budget.threads;
-  auto tile = RenderPyramidTile(s.store, *scan, *shading, request);
+  auto tile = RenderPyramidTile(*found->store, *scan, *shading, request);
   if (!tile.ok()) return Error(tile.status());
   auto png = std::make_shared<const std::string>(
       tile->has_value() ? std::string((*tile)->begin(), (*tile)->end()) : std::string());
@@ -163,7 +172,7 @@ ApiAnswer Image(State& s, const ApiRequest& r) {
   if (!parsed.ok()) return Error(parsed);
   query.options.percentiles = percentiles;
   bool too_large = false;
-  auto image = api::ImageCall(s.store, query, s.options.budget, &too_large);
+  auto image = api::ImageCall(s.archive, query, s.options.budget, &too_large);
   if (!image.ok()) return Error(image.status(), too_large);
   return {200, "image/png", std::string(image->png.begin(), image->png.end())};
 }
@@ -190,7 +199,7 @@ ApiAnswer View(State& s, const ApiRequest& r) {
     query.options.kind = *k;
   }
   // The studio's stretch, from its cache (the pass is then not repeated per view).
-  auto info = api::LookUpScan(s.store, *scan);
+  auto info = s.archive.FindScan(*scan);
   if (!info.ok()) return Error(info.status());
   auto shading = s.ShadingOf(*info, query.options.kind);
   if (!shading.ok()) return Error(shading.status());
@@ -209,7 +218,7 @@ ApiAnswer View(State& s, const ApiRequest& r) {
   query.width = parsed->width;
   query.height = parsed->height;
   bool too_large = false;
-  auto view = api::ViewCall(s.store, query, s.options.budget, &too_large);
+  auto view = api::ViewCall(s.archive, query, s.options.budget, &too_large);
   if (!view.ok()) return Error(view.status(), too_large);
   return {200, "image/png", std::string(view->png.begin(), view->png.end())};
 }
@@ -255,7 +264,7 @@ ApiAnswer PickPoint(State& s, const ApiRequest& r) {
       query.surface = *surface;
     }
   }
-  auto pick = api::PickCall(s.store, query);
+  auto pick = api::PickCall(s.archive, query);
   if (!pick.ok()) return Error(pick.status());
   return {200, "application/json", cli::PickJson(*pick, query.surface)};
 }
@@ -292,7 +301,7 @@ ApiAnswer Points(State& s, const ApiRequest& r) {
     return Error(Status::InvalidArgument(std::to_string(query.limit) +
                                          " points may be over the per-call limit; ask for fewer"),
                  true);
-  auto found = QueryPointsInBox(s.store, query);
+  auto found = QueryPointsInBox(s.archive.StorePointers(), query);
   if (!found.ok()) return Error(found.status());
   const std::uint64_t n = found->points();
   std::string bytes(kHeader + n * kPoint, '\0');

@@ -18,6 +18,7 @@ struct StudioJobs::Job {
   std::uint64_t id = 0;
   std::string name, scan;
   bool writes = false;
+  TileStore* store = nullptr;  // the base, or the shard holding the scan of a job that reads
   std::atomic<bool> cancel{false};
   Clock::time_point started = Clock::now();
   std::thread thread;
@@ -108,8 +109,28 @@ json ParameterNames(std::span<const ParameterSpec> specs) {
 
 }  // namespace
 
-StudioJobs::StudioJobs(TileStore& store, StudioJobOptions options)
-    : store_(store), options_(std::move(options)) {}
+StudioJobs::StudioJobs(const FederatedArchive& archive, StudioJobOptions options)
+    : archive_(archive), options_(std::move(options)) {}
+
+namespace {
+
+// The store `name` runs on: the base of an archive without shards; with shards the store
+// holding `scan` for a job that only reads, and a refusal for one that writes.
+Result<TileStore*> JobStore(const FederatedArchive& archive, const std::string& archive_path,
+                            const std::string& name, const std::string& scan, bool writes) {
+  if (archive.shards() == 0) return archive.stores().front().get();
+  if (writes) {
+    ASBUILT_RETURN_IF_ERROR(archive.RefuseLayerWrites(archive_path, "job " + name));
+  }
+  if (scan.empty())
+    return Status::Unsupported("job " + name + " over every scan of " + archive_path +
+                               ", which holds unmerged shards: name a scan, or run `asbuilt "
+                               "merge` first");
+  ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located found, archive.FindScan(scan));
+  return archive.stores()[found.index].get();
+}
+
+}  // namespace
 
 StudioJobs::~StudioJobs() {
   std::vector<std::shared_ptr<Job>> jobs;
@@ -143,14 +164,17 @@ Result<std::uint64_t> StudioJobs::Start(const std::string& name, const std::stri
                             visiting.status().message() + ")");
   }
   const bool writes = visitor || entry->writes;
-  if (writes && store_.read_only())
+  if (writes && archive_.base().read_only())
     return Status::InvalidArgument("job " + name + " writes the archive: the studio is read-only");
-  ASBUILT_RETURN_IF_ERROR(SelectScans(store_, scan).status());
+  ASBUILT_ASSIGN_OR_RETURN(TileStore* const store,
+                           JobStore(archive_, options_.archive, name, scan, writes));
+  ASBUILT_RETURN_IF_ERROR(SelectScans(*store, scan).status());
 
   auto job = std::make_shared<Job>();
   job->name = name;
   job->scan = scan;
   job->writes = writes;
+  job->store = store;
   {
     std::lock_guard lock(mutex_);
     std::size_t running = 0;
@@ -191,7 +215,7 @@ void StudioJobs::Run(Job& job, const JobEntry* entry, const Visitor* visitor,
     options.threads = options_.threads;
     options.memory_bytes = options_.memory_bytes;
     options.progress = ProgressMode::kNone;
-    auto ran = RunJob(store_, *entry, parameters, options, &job.cancel, &observer);
+    auto ran = RunJob(*job.store, *entry, parameters, options, &job.cancel, &observer);
     if (ran.ok())
       result = std::move(ran->json), summary = std::move(ran->summary);
     else
@@ -202,7 +226,7 @@ void StudioJobs::Run(Job& job, const JobEntry* entry, const Visitor* visitor,
     options.threads = options_.threads;
     options.memory_bytes = options_.memory_bytes;
     options.progress = ProgressMode::kNone;
-    auto ran = RunVisitorJob(store_, options, {visitor}, &job.cancel, &observer);
+    auto ran = RunVisitorJob(*job.store, options, {visitor}, &job.cancel, &observer);
     if (ran.ok())
       std::tie(result, summary) = VisitorReport(*ran, job.name, visitor->output());
     else

@@ -8,11 +8,11 @@
 // which it polls: finished work stays committed, as after SIGINT), the result (the job's JSON and
 // summary, or a visitor job's per-scan report), and how many run at once. A job that writes
 // takes the archive lock as the CLI does, so a second one (or an edit) meanwhile is refused
-// naming the holder. `written` is called after a job that may have written ends, so the caller
-// drops what it cached of the archive's layers.
-// Not owned: who may start one (the server's token), the routes (studio_job_routes.hpp).
-// Thread-safety: every member function may be called from many threads at once; the destructor
-// cancels the jobs still running and waits for them.
+// naming the holder; on an archive with unmerged shards only jobs that read run. `written` is
+// called after a job that may have written ends, so the caller drops what it cached of the
+// archive's layers. Not owned: who may start one (the server's token), the routes
+// (studio_job_routes.hpp). Thread-safety: every member function may be called from many threads at
+// once; the destructor cancels the jobs still running and waits for them.
 #pragma once
 
 #include <atomic>
@@ -25,6 +25,7 @@
 #include <span>
 #include <string>
 
+#include "engine/archive/archive_federation.hpp"
 #include "engine/jobs/job.hpp"
 #include "engine/visit/visitor_registry.hpp"
 #include "storage/tile_store.hpp"
@@ -32,6 +33,7 @@
 namespace asbuilt::studio {
 
 struct StudioJobOptions {
+  std::string archive;                     // the path as given, for messages
   std::span<const JobEntry> jobs;          // AlgorithmJobs()
   std::span<const VisitorEntry> visitors;  // AlgorithmVisitors()
   unsigned threads = 2;
@@ -43,7 +45,10 @@ struct StudioJobOptions {
 
 class StudioJobs {
  public:
-  StudioJobs(TileStore& store, StudioJobOptions options);
+  // `archive`: the studio's (its base writable or not, an unmerged --cluster job's shards
+  // read-only). On an archive with shards a job that writes is refused (RefuseLayerWrites: run
+  // `merge`) and a job that only reads runs on the store holding its scan.
+  StudioJobs(const FederatedArchive& archive, StudioJobOptions options);
   ~StudioJobs();
   StudioJobs(const StudioJobs&) = delete;
   StudioJobs& operator=(const StudioJobs&) = delete;
@@ -76,7 +81,7 @@ class StudioJobs {
   // Forgets the oldest finished jobs past keep_finished. REQUIRES: mutex_ held.
   void Forget();
 
-  TileStore& store_;
+  const FederatedArchive& archive_;
   StudioJobOptions options_;
   mutable std::mutex mutex_;
   std::uint64_t next_id_ = 1;

@@ -50,11 +50,12 @@ Result<CellRect> Rect(const ApiRequest& r, const ScanInfo& scan) {
 
 }  // namespace
 
-Result<ApiAnswer> MeshCall(const TileStore& store, const StudioApiOptions& options,
+Result<ApiAnswer> MeshCall(const FederatedArchive& archive, const StudioApiOptions& options,
                            const ApiRequest& r, bool& too_large) {
   too_large = false;
   ASBUILT_ASSIGN_OR_RETURN(const std::string scan_name, Param(r, "scan"));
-  ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, api::LookUpScan(store, scan_name));
+  ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located found, archive.FindScan(scan_name));
+  const ScanInfo& scan = found.scan;
   MeshRegion region;
   ASBUILT_ASSIGN_OR_RETURN(region.rect, Rect(r, scan));
   std::uint64_t most = kDefaultTriangles;
@@ -72,8 +73,8 @@ Result<ApiAnswer> MeshCall(const TileStore& store, const StudioApiOptions& optio
                                    " triangles may be over the per-call limit; ask for fewer");
   }
   const auto layer = r.query.count("layer") ? r.query.at("layer") : std::string("mesh");
-  ASBUILT_ASSIGN_OR_RETURN(auto view,
-                           MeshView::Open(store, scan, layer, options.budget.memory_bytes / 2));
+  ASBUILT_ASSIGN_OR_RETURN(
+      auto view, MeshView::Open(*found.store, scan, layer, options.budget.memory_bytes / 2));
   auto mesh = CollectMesh(*view, region, CoordinateFrame::kWorld, most);
   if (!mesh.ok()) {
     too_large = mesh.status().code() == StatusCode::kInvalidArgument;

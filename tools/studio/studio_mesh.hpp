@@ -21,7 +21,7 @@ namespace asbuilt::studio {
 // kInvalidArgument for a bad parameter or a rectangle outside the grid; kNotFound without the
 // scan or its mesh layer; kInvalidArgument (answered 413 by the caller when `too_large`) when the
 // block holds more than max_triangles or its answer would pass the per-call limit.
-Result<ApiAnswer> MeshCall(const TileStore& store, const StudioApiOptions& options,
+Result<ApiAnswer> MeshCall(const FederatedArchive& archive, const StudioApiOptions& options,
                            const ApiRequest& request, bool& too_large);
 
 }  // namespace asbuilt::studio

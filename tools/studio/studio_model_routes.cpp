@@ -30,8 +30,9 @@ using nlohmann::json;
 ApiAnswer Fit(State& s, const ApiRequest& r) {
   auto scan = Param(r, "scan");
   if (!scan.ok()) return Error(scan.status());
-  auto info = api::LookUpScan(s.store, *scan);
-  if (!info.ok()) return Error(info.status());
+  auto found = s.archive.FindScan(*scan);
+  if (!found.ok()) return Error(found.status());
+  const ScanInfo* info = &found->scan;
   ParameterTexts texts;
   for (const auto& [key, value] : r.query)
     if (key != "scan" && key != "zoom" && key != "x0" && key != "y0" && key != "x1" && key != "y1")
@@ -68,7 +69,9 @@ ApiAnswer Fit(State& s, const ApiRequest& r) {
   options.memory_bytes = s.options.budget.memory_bytes;
   options.progress = ProgressMode::kNone;
   const JobObserver* no_observer = nullptr;
-  auto result = RunJob(s.store, FitJobEntry(), texts, options, nullptr, no_observer);
+  // Fit only reads: it runs on the store holding the scan (a shard of an unmerged job too).
+  auto result = RunJob(*s.archive.stores()[found->index], FitJobEntry(), texts, options, nullptr,
+                       no_observer);
   if (!result.ok()) return Error(result.status());
   json seed = json::array();
   if (auto it = texts.values().find("seed_rect"); it != texts.values().end()) {
@@ -100,8 +103,9 @@ ApiAnswer History(State& s, const ApiRequest&) {
 ApiAnswer Outlines(State& s, const ApiRequest& r) {
   auto scan = Param(r, "scan");
   if (!scan.ok()) return Error(scan.status());
-  auto info = api::LookUpScan(s.store, *scan);
-  if (!info.ok()) return Error(info.status());
+  auto found = s.archive.FindScan(*scan);
+  if (!found.ok()) return Error(found.status());
+  const ScanInfo* info = &found->scan;
   auto lattice = ScanLattice::FromScan(*info);
   if (!lattice.ok()) return Error(lattice.status());
   const int zoom = web_map::NativeZoom(*lattice);

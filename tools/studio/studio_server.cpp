@@ -164,7 +164,9 @@ Status RunStudio(const StudioOptions& options,
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   StoreOptions store_options;
   store_options.read_only = !options.writable;
-  ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(options.archive, store_options));
+  // The base (writable with --writable) and an unmerged --cluster job's shards (read-only).
+  ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive archive,
+                           FederatedArchive::Open(options.archive, store_options));
   StudioApiOptions api_options;
   api_options.archive = options.archive;
   api_options.writable = options.writable;
@@ -173,7 +175,7 @@ Status RunStudio(const StudioOptions& options,
   api_options.jobs = AlgorithmJobs();
   api_options.visitors = AlgorithmVisitors();
   api_options.job_memory_bytes = options.job_memory_bytes;
-  StudioApi api(*store, api_options, cli::AlgorithmModelFunctions());
+  StudioApi api(archive, api_options, cli::AlgorithmModelFunctions());
 
   httplib::Server server;
   // Calls in progress, calls waiting for a slot, and threads for refusals and the page's files.

@@ -31,7 +31,9 @@ void State::CacheTile(const TileKey& key, std::shared_ptr<const std::string> png
   }
 }
 
-Result<Shading> State::ShadingOf(const ScanInfo& scan, ImageKind kind) {
+Result<Shading> State::ShadingOf(const FederatedArchive::Located& found, ImageKind kind) {
+  const TileStore& store = *found.store;
+  const ScanInfo& scan = found.scan;
   std::shared_ptr<ShadingEntry> entry;
   {
     std::lock_guard lock(shading_mutex);

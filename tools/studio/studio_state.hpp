@@ -1,4 +1,4 @@
-// StudioApi::State: what the studio's routes share — the store, the options, the model
+// StudioApi::State: what the studio's routes share — the archive, the options, the model
 // functions, the shading of each scan and kind (one sampled pass, not one per tile or view), the
 // tiles answered (a bounded cache, least recently used out; both dropped when a job has written),
 // the edit path (ApplyEdit answered as `asbuilt model ... --json` prints it) and the long jobs.
@@ -27,7 +27,9 @@ namespace asbuilt::studio {
 inline constexpr std::uint32_t kStretchTiles = 256;
 
 struct StudioApi::State {
-  TileStore& store;
+  // The archive served; reads of a scan go to the store holding it (FindScan).
+  const FederatedArchive& archive;
+  TileStore& store;  // the archive's base: the feature model, edits and jobs that write
   StudioApiOptions options;
   api::ModelFunctions model;
   // One shading per scan and kind (kStretchTiles), computed once: the first request computes it
@@ -54,8 +56,8 @@ struct StudioApi::State {
   std::shared_ptr<const std::string> CachedTile(const TileKey& key);
   void CacheTile(const TileKey& key, std::shared_ptr<const std::string> png);
 
-  // The shading of `scan` and `kind`, computed by the first caller.
-  Result<Shading> ShadingOf(const ScanInfo& scan, ImageKind kind);
+  // The shading of the scan `found` and `kind`, computed by the first caller.
+  Result<Shading> ShadingOf(const FederatedArchive::Located& found, ImageKind kind);
 
   // Drops the shadings and tiles cached: a job wrote layers (labels, normals, ...) meanwhile.
   void ForgetRendered();

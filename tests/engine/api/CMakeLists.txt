@@ -21,6 +21,7 @@ asbuilt_test(asbuilt_api_tests
     job_call_test.cpp
     model_call_test.cpp
     pose_call_test.cpp
+    federated_api_test.cpp
   LIBS asbuilt_client asbuilt_server asbuilt_engine asbuilt_testkit asbuilt_api_schema
        CapnProto::capnp-rpc CapnProto::kj-async nlohmann_json::nlohmann_json)
 target_compile_definitions(asbuilt_api_tests PRIVATE
