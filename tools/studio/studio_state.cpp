@@ -32,7 +32,7 @@ void State::CacheTile(const TileKey& key, std::shared_ptr<const std::string> png
 }
 
 Result<Shading> State::ShadingOf(const FederatedArchive::Located& found, ImageKind kind) {
-  const TileStore& store = *found.store;
+  const TileStore& holder = *found.store;  // the base, or the shard holding the scan
   const ScanInfo& scan = found.scan;
   std::shared_ptr<ShadingEntry> entry;
   {
@@ -44,10 +44,10 @@ Result<Shading> State::ShadingOf(const FederatedArchive::Located& found, ImageKi
   std::lock_guard lock(entry->mutex);
   if (!entry->shading && kStretchTiles == kOverviewStretchTiles) {
     // The stored overview's (stored_overview.hpp): the same shading, read.
-    ASBUILT_ASSIGN_OR_RETURN(entry->shading, StoredOverviewShading(store, scan, kind));
+    ASBUILT_ASSIGN_OR_RETURN(entry->shading, StoredOverviewShading(holder, scan, kind));
   }
   if (!entry->shading) {
-    ASBUILT_ASSIGN_OR_RETURN(entry->shading, ComputeShading(store, scan, kind, std::nullopt,
+    ASBUILT_ASSIGN_OR_RETURN(entry->shading, ComputeShading(holder, scan, kind, std::nullopt,
                                                             options.budget.threads, kStretchTiles));
   }
   return *entry->shading;

@@ -63,7 +63,7 @@ void BuildShardedArchive(const TempDir& dir, const std::string& archive) {
   const Status ran = RunWorkerStores(*job, 0, [&](TileStore& store, const JobStore&) -> Status {
     VisitorJobOptions visit;
     visit.progress = ProgressMode::kNone;
-    return RunVisitorJob(store, visit, {copy->get(), mesh->get()}, nullptr).status();
+    return RunVisitorJob(store, visit, {copy->get(), mesh->get()}, nullptr, nullptr).status();
   });
   if (!ran.ok()) Die(ran.ToString());
 }
@@ -168,7 +168,7 @@ TEST_F(ApiFederated, ServesInfoBoxQueriesAndImagesAcrossShardsAsTheMergedArchive
   EXPECT_GT(cut.scans.size(), 1u);
   ExpectSamePoints(sharded.Points(box), cut);
   box.box = {{-2, -2, -1}, {2, 2, 1}};
-  box.scans = {"f3", "1", "f2"};
+  box.scans = {"f3-0", "1", "f2-0"};
   box.step = 3;
   box.limit = 1000000;
   ExpectSamePoints(sharded.Points(box), merged.Points(box));
