@@ -76,39 +76,46 @@ TEST(ClusterStudio, AnUnmergedArchiveIsServedFromTheShardsOverviewsAsTheMergedOn
   const auto sharded_studio = Studio(dir, archive, true);
   const auto merged_studio = Studio(dir, merged, false);
   auto a = Client(*sharded_studio), b = Client(*merged_studio);
-  const auto same = [&](const std::string& path) {
+  // The status both answered, after comparing them.
+  const auto same = [&](const std::string& path) -> int {
     const auto one = a->Get(path), other = b->Get(path);
-    ASSERT_TRUE(one && other) << path;
+    if (!one || !other) {
+      ADD_FAILURE() << path << ": no answer";
+      return 0;
+    }
     EXPECT_EQ(one->status, other->status) << path << ": " << one->body;
     EXPECT_EQ(one->body, other->body) << path;
+    return one->status;
   };
-  same("/api/scans");
+  EXPECT_EQ(same("/api/scans"), 200);
   int stored_tiles = 0;
   for (const auto& [shard, scan] : held) {
     const std::string id = std::to_string(scan.id);
-    // The overview's zoom 2 as stored in the shard is what the studio answers.
+    // The overview's tiles as stored in the shard are what the studio answers.
     auto store = std::move(OpenArchive(shard, {.read_only = true}).value());
     const auto shading = StoredOverviewShading(*store, scan, ImageKind::kReflectance).value();
     ASSERT_TRUE(shading.has_value());
-    for (std::uint32_t x = 0; x < 4; ++x)
-      for (std::uint32_t y = 0; y < 4; ++y) {
-        const std::string path = "/api/tiles/" + id + "/reflectance/2/" + std::to_string(x) + "/" +
-                                 std::to_string(y) + ".png";
-        same(path);
-        const auto stored = StoredOverviewTile(*store, scan, *shading, 2, x, y);
-        ASSERT_TRUE(stored.ok() && stored->has_value()) << path;
-        if ((*stored)->empty()) continue;
-        const auto got = a->Get(path);
-        ASSERT_TRUE(got);
-        EXPECT_EQ(got->body, std::string((*stored)->begin(), (*stored)->end())) << path;
-        ++stored_tiles;
-      }
+    for (int zoom = 0; zoom <= 3; ++zoom)
+      for (std::uint32_t x = 0; x < (1u << zoom); ++x)
+        for (std::uint32_t y = 0; y < (1u << zoom); ++y) {
+          const std::string path = "/api/tiles/" + id + "/reflectance/" + std::to_string(zoom) +
+                                   "/" + std::to_string(x) + "/" + std::to_string(y) + ".png";
+          const auto stored = StoredOverviewTile(*store, scan, *shading, zoom, x, y);
+          ASSERT_TRUE(stored.ok()) << stored.status().ToString();
+          if (!stored->has_value()) continue;  // a zoom or tile the overview does not hold
+          same(path);
+          if ((*stored)->empty()) continue;  // no return there
+          const auto got = a->Get(path);
+          ASSERT_TRUE(got);
+          EXPECT_EQ(got->body, std::string((*stored)->begin(), (*stored)->end())) << path;
+          ++stored_tiles;
+        }
     same("/api/tiles/" + id + "/range/1/0/0.png");
-    same("/api/image?scan=" + id + "&size=256x128");
-    same("/api/view?scan=" + id + "&yaw=20&pitch=0&fov=60&size=96x64");
-    same("/api/pick?scan=" + id + "&azimuth=15&zenith=95");
-    same("/api/points?scan=" + id + "&box=-50,-50,-5,50,50,10&step=5");
-    same("/api/mesh?scan=" + id + "&rect=20,20,60,50");
+    EXPECT_EQ(same("/api/image?scan=" + id + "&size=256x128"), 200);
+    EXPECT_EQ(same("/api/view?scan=" + id + "&yaw=20&pitch=0&fov=60&size=96x64"), 200);
+    EXPECT_EQ(same("/api/pick?scan=" + id + "&azimuth=15&zenith=95"), 200);
+    EXPECT_EQ(same("/api/points?scan=" + id + "&box=-50,-50,-5,50,50,10&step=5"), 200);
+    EXPECT_EQ(same("/api/mesh?scan=" + id + "&rect=20,20,60,50"), 200);
     same("/api/fit?scan=" + id + "&seed_rect=80,60,90,70&type=plane");
   }
   EXPECT_GT(stored_tiles, 0);
