@@ -128,6 +128,14 @@ TEST(ClusterStudio, AnUnmergedArchiveIsServedFromTheShardsOverviewsAsTheMergedOn
   ASSERT_TRUE(refused);
   EXPECT_EQ(refused->status, 422) << refused->body;
   EXPECT_NE(refused->body.find("asbuilt merge"), std::string::npos) << refused->body;
+
+  // `tiles --overview` stores a scan's overview in the store holding it, a shard here.
+  const auto& [shard, scan] = held.back();
+  const auto range = Cli({"tiles", archive, "--scan", std::to_string(scan.id), "--overview",
+                          "--kinds", "range", "-q"});
+  ASSERT_EQ(range.exit_code, 0) << range.err;
+  auto store = std::move(OpenArchive(shard, {.read_only = true}).value());
+  EXPECT_TRUE(StoredOverviewShading(*store, scan, ImageKind::kRange).value().has_value());
 }
 
 }  // namespace
