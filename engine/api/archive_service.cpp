@@ -298,7 +298,7 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
     return Track(
         OnWorker<ArchiveSummary>(core_,
                                  [&archive](const std::atomic<bool>&) {
-                                   // `info` across the shards (SummarizeArchive alone).
+                                   // The base's and every shard's (one store: SummarizeArchive's).
                                    return Answer<ArchiveSummary>(SummarizeFederated(archive));
                                  })
             .then([context](Answer<ArchiveSummary>&& answer) mutable {
@@ -315,38 +315,34 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
       std::vector<LayerInfo> layers;
     };
     const FederatedArchive& archive = core_.archive;
-    return Track(OnWorker<Listing>(
-                     core_,
-                     [&archive](const std::atomic<bool>&) -> Answer<Listing> {
-                       Listing listing;
-                       if (archive.shards() == 0) {  // one snapshot for all three
-                         ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, archive.base().Snapshot());
-                         listing.snapshot = snapshot.txn_id();
-                         ASBUILT_ASSIGN_OR_RETURN(listing.scans, ReadScans(snapshot));
-                         ASBUILT_ASSIGN_OR_RETURN(listing.layers, ReadLayers(snapshot));
-                         return listing;
-                       }
-                       {
-                         ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot, archive.base().Snapshot());
-                         listing.snapshot = snapshot.txn_id();
-                       }
-                       ASBUILT_ASSIGN_OR_RETURN(listing.scans, archive.Scans());
-                       ASBUILT_ASSIGN_OR_RETURN(listing.layers, archive.Layers());
-                       return listing;
-                     })
-                     .then([context](Answer<Listing>&& answer) mutable {
-                       const Listing listing = answer.Take();
-                       auto results = context.getResults();
-                       results.setSnapshot(listing.snapshot);
-                       auto scans = results.initScans(static_cast<unsigned>(listing.scans.size()));
-                       for (unsigned i = 0; i < listing.scans.size(); ++i)
-                         FillScan(listing.scans[i], scans[i]);
-                       auto layers =
-                           results.initLayers(static_cast<unsigned>(listing.layers.size()));
-                       for (unsigned i = 0; i < listing.layers.size(); ++i)
-                         FillLayer(listing.layers[i], layers[i]);
-                     }),
-                 kj::mv(guard));
+    return Track(
+        OnWorker<Listing>(core_,
+                          [&archive](const std::atomic<bool>&) -> Answer<Listing> {
+                            Listing listing;
+                            ASBUILT_ASSIGN_OR_RETURN(ReadSnapshot snapshot,
+                                                     archive.base().Snapshot());
+                            listing.snapshot = snapshot.txn_id();
+                            if (archive.shards() == 0) {  // all three from one snapshot
+                              ASBUILT_ASSIGN_OR_RETURN(listing.scans, ReadScans(snapshot));
+                              ASBUILT_ASSIGN_OR_RETURN(listing.layers, ReadLayers(snapshot));
+                            } else {  // every store's, by id
+                              ASBUILT_ASSIGN_OR_RETURN(listing.scans, archive.Scans());
+                              ASBUILT_ASSIGN_OR_RETURN(listing.layers, archive.Layers());
+                            }
+                            return listing;
+                          })
+            .then([context](Answer<Listing>&& answer) mutable {
+              const Listing listing = answer.Take();
+              auto results = context.getResults();
+              results.setSnapshot(listing.snapshot);
+              auto scans = results.initScans(static_cast<unsigned>(listing.scans.size()));
+              for (unsigned i = 0; i < listing.scans.size(); ++i)
+                FillScan(listing.scans[i], scans[i]);
+              auto layers = results.initLayers(static_cast<unsigned>(listing.layers.size()));
+              for (unsigned i = 0; i < listing.layers.size(); ++i)
+                FillLayer(listing.layers[i], layers[i]);
+            }),
+        kj::mv(guard));
   }
 
   kj::Promise<void> tiles(TilesContext context) override {
