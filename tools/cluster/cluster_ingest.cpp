@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <optional>
 
@@ -101,7 +102,11 @@ Status RunMpiIngest(const MpiSession& session, const IngestOptions& options,
       const auto shard = static_cast<std::uint32_t>(session.rank());
       auto report = IngestShard(options, **plan, shard, cancel);
       local = report.status();
-      if (report.ok() && finish_shard) local = finish_shard(ShardDirectory(options.archive, shard));
+      // A shard given no file has no archive to finish (more workers than files).
+      const bool holds = std::any_of((*plan)->partitions.begin(), (*plan)->partitions.end(),
+                                     [&](const CataloguePartition& p) { return p.shard == shard; });
+      if (report.ok() && finish_shard && holds)
+        local = finish_shard(ShardDirectory(options.archive, shard));
       if (report.ok()) text = describe(*report);
     }
   }

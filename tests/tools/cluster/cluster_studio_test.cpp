@@ -68,6 +68,10 @@ TEST(ClusterStudio, AnUnmergedArchiveIsServedFromTheShardsOverviewsAsTheMergedOn
     }
   }
   ASSERT_EQ(held.size(), 4u);
+  // More workers than files: a worker given none has no shard to store overviews in.
+  const auto lone = Cli(IngestArgs(dir.Sub("one"), {files[0]}, {"--cluster", "local:2"}));
+  EXPECT_EQ(lone.exit_code, 0) << lone.out << lone.err;
+  EXPECT_EQ(Cli({"verify", dir.Sub("one")}).exit_code, 0);
 
   std::filesystem::copy(archive, merged, std::filesystem::copy_options::recursive);
   const auto folded = Cli({"merge", merged, "-q"});
