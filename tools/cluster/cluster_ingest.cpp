@@ -2,11 +2,13 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <optional>
 
 #include "engine/archive/shard_check.hpp"
 #include "engine/ingest/sharded_ingest.hpp"
+#include "storage/shard_catalogue.hpp"
 #include "tools/cluster/rank_outcome.hpp"
 
 namespace asbuilt::cluster {
@@ -85,7 +87,8 @@ Status PlanStep(const MpiSession& session, const IngestOptions& options, bool& s
 
 Status RunMpiIngest(const MpiSession& session, const IngestOptions& options,
                     const std::atomic<bool>* cancel,
-                    const std::function<std::string(const IngestReport&)>& describe, bool quiet) {
+                    const std::function<std::string(const IngestReport&)>& describe, bool quiet,
+                    const std::function<Status(const std::string& shard)>& finish_shard) {
   bool stop = false;
   const Status planned = PlanStep(session, options, stop);
   if (stop) return planned;
@@ -97,15 +100,20 @@ Status RunMpiIngest(const MpiSession& session, const IngestOptions& options,
       local = plan.ok() ? Status::Internal(options.archive + ": the catalogue vanished")
                         : plan.status();
     } else {
+      const auto shard = static_cast<std::uint32_t>(session.rank());
       // A shard an earlier run left damaged is dropped first: its partitions are redone.
-      auto dropped =
-          DropShardFailingVerify(options.archive, static_cast<std::uint32_t>(session.rank()));
+      auto dropped = DropShardFailingVerify(options.archive, shard);
       local = dropped.status();
       if (dropped.ok()) {
         text = *dropped;
-        auto report =
-            IngestShard(options, **plan, static_cast<std::uint32_t>(session.rank()), cancel);
+        auto report = IngestShard(options, **plan, shard, cancel);
         local = report.status();
+        // A shard given no file has no archive to finish (more workers than files).
+        const bool holds =
+            std::any_of((*plan)->partitions.begin(), (*plan)->partitions.end(),
+                        [&](const CataloguePartition& p) { return p.shard == shard; });
+        if (report.ok() && finish_shard && holds)
+          local = finish_shard(ShardDirectory(options.archive, shard));
         if (report.ok()) text += describe(*report);
       }
     }
