@@ -103,13 +103,18 @@ Status ParseStandardsTable(std::string_view name, std::string_view text,
         section.shape = SectionShape::kAngle;
       else if (f[1] == "bar")
         section.shape = SectionShape::kBar;
+      else if (f[1] == "round")
+        section.shape = SectionShape::kRound;
       else
         return Status::Corruption(where + ": unknown section kind '" + std::string(f[1]) + "'");
       ASBUILT_ASSIGN_OR_RETURN(section.depth, Millimetres(f[3], where));
       ASBUILT_ASSIGN_OR_RETURN(section.width, Millimetres(f[4], where));
-      if (section.shape == SectionShape::kBar) {  // solid: no web or flange thickness
+      if (section.shape == SectionShape::kBar || section.shape == SectionShape::kRound) {
+        // Solid: no web or flange thickness; a round bar's one size is its diameter.
         if (f[5] != "-" || f[6] != "-")
           return Status::Corruption(where + ": a bar has no web or flange thickness (write '-')");
+        if (section.shape == SectionShape::kRound && f[3] != f[4])
+          return Status::Corruption(where + ": a round bar's depth and width are its diameter");
       } else {
         ASBUILT_ASSIGN_OR_RETURN(section.web_thickness, Millimetres(f[5], where));
         ASBUILT_ASSIGN_OR_RETURN(section.flange_thickness, Millimetres(f[6], where));

@@ -38,8 +38,9 @@ struct FlangeSize {
   double outer_diameter = 0, thickness = 0;  // metres
 };
 
-// kBar: a solid square bar (JIS G 3191), depth = width = its side, no web or flange thickness.
-enum class SectionShape { kH, kChannel, kAngle, kBar };
+// kBar: a solid square bar (JIS G 3191), depth = width = its side, no web or flange thickness;
+// kRound: a solid round bar (JIS G 3191), depth = width = its diameter.
+enum class SectionShape { kH, kChannel, kAngle, kBar, kRound };
 
 struct SteelSection {                 // JIS G 3192, ASTM A6, JIS G 3191 (bars)
   std::string standard, designation;  // "JIS G 3192", "H 300x300x10x15"

@@ -11,4 +11,10 @@ std::string_view FeatureTypeName(const FeatureGeometry& geometry) {
   return kNames[geometry.index()];
 }
 
+std::string_view SectionKindName(SectionKind kind) {
+  static constexpr std::array<std::string_view, 5> kNames = {"h", "channel", "angle", "bar",
+                                                             "round-bar"};
+  return kNames.at(static_cast<std::size_t>(kind));
+}
+
 }  // namespace asbuilt

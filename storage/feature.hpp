@@ -86,11 +86,12 @@ struct FlangeFeature {
   friend bool operator==(const FlangeFeature&, const FlangeFeature&) = default;
 };
 
-enum class SectionKind { kH = 0, kChannel = 1, kAngle = 2, kBar = 3 };
+enum class SectionKind { kH = 0, kChannel = 1, kAngle = 2, kBar = 3, kRoundBar = 4 };
 
-// Steel section (H/I, channel, angle) or rectangular bar swept from start to end; `up` (unit,
-// ⟂ the axis) is the web's direction (the section's depth). Channel and angle open towards −side
-// where side = axis × up. A bar uses depth × width only.
+// Steel section (H/I, channel, angle), rectangular bar or solid round bar swept from start to end;
+// `up` (unit, ⟂ the axis) is the web's direction (the section's depth). Channel and angle open
+// towards −side where side = axis × up. A bar uses depth × width only; a round bar is a solid
+// cylinder of diameter depth (= width; JIS G 3191 rounds), `up` only fixes its frame.
 struct SteelFeature {
   Vec3 start{}, end{}, up{0, 0, 1};
   SectionKind kind = SectionKind::kH;
@@ -138,6 +139,9 @@ using FeatureGeometry =
 // "pipe", "elbow", "tee", "reducer", "cap", "flange", "steel", "ball", "prism", "box", "boolean"
 // in the variant's order.
 std::string_view FeatureTypeName(const FeatureGeometry& geometry);
+// "h", "channel", "angle", "bar", "round-bar": a steel section's kind as the JSON and the STEP
+// attributes name it.
+std::string_view SectionKindName(SectionKind kind);
 
 // Where a feature came from: a scan and, when detected or fitted, the primitive (its label in the
 // scan's `labels` layer, 0 for a seeded fit) and the number of points it explained.

@@ -254,7 +254,7 @@ Status ReadGeometry(schema::Feature::Geometry::Reader in, FeatureGeometry& out) 
     }
     case G::STEEL: {
       const auto r = in.getSteel();
-      ASBUILT_RETURN_IF_ERROR(CheckEnum(r.getKind(), schema::SectionKind::BAR, "steel kind"));
+      ASBUILT_RETURN_IF_ERROR(CheckEnum(r.getKind(), schema::SectionKind::ROUND_BAR, "steel kind"));
       out = SteelFeature{GetPoint(r.getStart()), GetPoint(r.getEnd()),
                          GetPoint(r.getUp()),    static_cast<SectionKind>(r.getKind()),
                          r.getDepth(),           r.getWidth(),

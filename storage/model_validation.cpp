@@ -144,7 +144,9 @@ struct GeometryCheck {
     }
     c.Positive("depth", g.depth);
     c.Positive("width", g.width);
-    if (g.kind == SectionKind::kBar) {
+    if (g.kind == SectionKind::kRoundBar && g.depth != g.width)
+      c.Fail("a round bar's depth and width are its diameter: they must be equal");
+    if (g.kind == SectionKind::kBar || g.kind == SectionKind::kRoundBar) {
       c.NonNegative("web_thickness", g.web_thickness);
       c.NonNegative("flange_thickness", g.flange_thickness);
     } else {

@@ -14,7 +14,8 @@ using nlohmann::json;
 
 constexpr double kDegree = std::numbers::pi / 180;
 constexpr std::array<const char*, 3> kFlangeKinds = {"weld-neck", "slip-on", "blind"};
-constexpr std::array<const char*, 4> kSectionKinds = {"h", "channel", "angle", "bar"};
+constexpr std::array<const char*, 5> kSectionKinds = {"h", "channel", "angle", "bar",
+                                                      "round-bar"};
 constexpr std::array<const char*, 3> kBooleanOps = {"union", "difference", "intersection"};
 
 json Point(const Vec3& v) {
@@ -74,7 +75,7 @@ struct GeometryJson {
     j["start"] = Point(g.start);
     j["end"] = Point(g.end);
     j["up"] = Point(g.up);
-    j["kind"] = kSectionKinds.at(static_cast<std::size_t>(g.kind));
+    j["kind"] = std::string(SectionKindName(g.kind));
     j["depth"] = g.depth;
     j["width"] = g.width;
     j["web_thickness"] = g.web_thickness;

@@ -82,6 +82,7 @@ enum SectionKind {
   channel @1;
   angle @2;
   bar @3;
+  roundBar @4;
 }
 
 struct Steel {

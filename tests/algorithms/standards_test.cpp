@@ -64,6 +64,29 @@ TEST(Standards, SquareBarsOfJisG3191AreSectionsWithoutWebOrFlange) {
   EXPECT_NE(status.message().find("steel_sections.csv:1"), std::string::npos) << status.message();
 }
 
+TEST(Standards, RoundBarsOfJisG3191AreSolidSectionsOfTheirDiameter) {
+  const StandardsCatalogue& c = **Standards();
+  const auto bar = FindSection(c, "RB 36");
+  ASSERT_TRUE(bar.has_value());
+  EXPECT_EQ(bar->standard, "JIS G 3191");
+  EXPECT_EQ(bar->shape, SectionShape::kRound);
+  EXPECT_DOUBLE_EQ(bar->depth, 0.036);
+  EXPECT_DOUBLE_EQ(bar->width, 0.036);
+  EXPECT_EQ(bar->web_thickness, 0);
+  std::size_t rounds = 0;
+  for (const SteelSection& s : c.sections)
+    rounds += s.shape == SectionShape::kRound;
+  EXPECT_GT(rounds, 30u);
+  // A round bar whose two sizes differ is no round bar: a table mistake, named.
+  StandardsCatalogue parsed;
+  const Status status =
+      ParseStandardsTable("steel_sections.csv", "JIS G 3191,round,RB 25,25,24,-,-\n", parsed);
+  EXPECT_EQ(status.code(), StatusCode::kCorruption);
+  EXPECT_NE(status.message().find("steel_sections.csv:1: a round bar's depth and width"),
+            std::string::npos)
+      << status.message();
+}
+
 TEST(Standards, MalformedTableNamesFileAndLine) {
   StandardsCatalogue c;
   const Status status =

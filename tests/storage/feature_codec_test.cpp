@@ -109,6 +109,22 @@ TEST(FeatureCodec, RefusesUnknownEnumValues) {
       << decoded.status().message();
 }
 
+// The round bar (schema SectionKind roundBar @4) round-trips; a kind past it is refused.
+TEST(FeatureCodec, RoundTripsARoundBarAndRefusesASectionKindPastIt) {
+  Feature f = testing::SampleFeatures()[6];
+  auto& steel = std::get<SteelFeature>(f.geometry);
+  steel = SteelFeature{{0, 6, 0}, {0, 6, 3}, {1, 0, 0}, SectionKind::kRoundBar, 0.036, 0.036};
+  const auto decoded = DecodeFeature(EncodeFeature(f));
+  ASSERT_TRUE(decoded.ok()) << decoded.status().ToString();
+  EXPECT_EQ(*decoded, f);
+  steel.kind = static_cast<SectionKind>(5);
+  const auto refused = DecodeFeature(EncodeFeature(f));
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("steel kind has the unknown value 5"),
+            std::string::npos)
+      << refused.status().message();
+}
+
 TEST(FeatureCodec, RefusesANewerSchemaNamingBothVersions) {
   std::vector<std::uint8_t> raw;
   ASSERT_TRUE(DecodeBlob(EncodeFeature(testing::SampleFeatures()[0]), raw).ok());

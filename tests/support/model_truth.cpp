@@ -289,6 +289,8 @@ struct VolumeOf {
         return length * (d * tw + (w - tw) * tf);
       case SectionKind::kBar:
         return length * d * w;
+      case SectionKind::kRoundBar:
+        return length * kPi * d * d / 4;
     }
     return 0;
   }

@@ -14,6 +14,7 @@
 #include "algorithms/model/construct/flange_search.hpp"
 #include "algorithms/model/construct/ports.hpp"
 #include "algorithms/model/construct/reducer_search.hpp"
+#include "algorithms/model/construct/round_bar.hpp"
 #include "algorithms/vec3_eigen.hpp"
 
 namespace asbuilt {
@@ -74,6 +75,7 @@ Feature PipeFeatureOf(const Segment& s) {
 struct Classified {
   std::vector<std::pair<const ModelInputPrimitive*, PipeSize>> pipes;
   std::vector<FlangeCandidate> flanges;
+  std::vector<Feature> round_bars;  // thin cylinders that are solid steel (round_bar.hpp)
 };
 
 std::optional<FlangeSize> NearestFlange(const StandardsCatalogue& catalogue, double diameter,
@@ -88,7 +90,7 @@ std::optional<FlangeSize> NearestFlange(const StandardsCatalogue& catalogue, dou
 
 Classified Classify(std::span<const ModelInputPrimitive> primitives,
                     const StandardsCatalogue& catalogue, const AutoModelOptions& options,
-                    AutoModel& model) {
+                    const PointsInBox& points, AutoModel& model) {
   Classified out;
   for (const ModelInputPrimitive& p : primitives) {
     if (p.surface.type != PrimitiveType::kCylinder) {
@@ -118,6 +120,11 @@ Classified Classify(std::span<const ModelInputPrimitive> primitives,
         continue;
       }
     }
+    const bool long_enough = length >= std::max(diameter, 0.15);
+    if (auto bar = RoundBarOf(p, catalogue, options.round_bar, points); bar && long_enough) {
+      out.round_bars.push_back(RoundBarFeature(p, *bar));
+      continue;
+    }
     auto size = SnapPipeDiameter(catalogue, diameter, options.construct.snap_tolerance);
     if (!size.ok()) {
       unexplained(size.status().message());
@@ -125,7 +132,7 @@ Classified Classify(std::span<const ModelInputPrimitive> primitives,
     }
     // A stub of a cylinder: an edge, a bolt, a blip; a beam's underside straight over the
     // scanner, where the lattice bends every surface (0.12 m "pipes" of 27 and 42 mm there).
-    if (length < std::max(diameter, 0.15)) {
+    if (!long_enough) {
       unexplained("only " + std::to_string(std::lround(1000 * length)) + " mm long for its " +
                   std::to_string(std::lround(1000 * diameter)) +
                   " mm diameter: too short for a pipe");
@@ -748,7 +755,7 @@ AutoModel ModelPipingAutomatically(std::span<const ModelInputPrimitive> primitiv
                                    const StandardsCatalogue& catalogue,
                                    const AutoModelOptions& options, const PointsInBox& points) {
   AutoModel model;
-  Classified classified = Classify(primitives, catalogue, options, model);
+  Classified classified = Classify(primitives, catalogue, options, points, model);
   model.counts.primitives_used += classified.pipes.size();
   std::vector<Segment> segments = MergeRuns(classified, catalogue, options);
   std::deque<ModelInputPrimitive> found;  // branches found in the points (stable addresses)
@@ -766,6 +773,9 @@ AutoModel ModelPipingAutomatically(std::span<const ModelInputPrimitive> primitiv
     ++model.counts.pipes;
   }
   for (Feature& f : fittings)
+    model.features.push_back(std::move(f));
+  model.counts.round_bars = classified.round_bars.size();
+  for (Feature& f : classified.round_bars)
     model.features.push_back(std::move(f));
   if (points && options.steel) {
     SteelSearchResult steel = FindSteelMembers(primitives, catalogue, options.steel_search, points);

@@ -37,6 +37,7 @@
 
 #include "algorithms/model/construct/construct.hpp"
 #include "algorithms/model/construct/model_input.hpp"
+#include "algorithms/model/construct/round_bar.hpp"
 #include "algorithms/model/construct/steel_search.hpp"
 #include "storage/feature.hpp"
 
@@ -50,6 +51,7 @@ struct AutoModelOptions {
   double max_joint_gap = 1.0;       // metres of missing data at an elbow, tee or reducer
   std::uint64_t min_points = 0;     // primitives with fewer points are left out (and counted)
   bool steel = true;                // with points: steel members from the planes
+  RoundBarOptions round_bar;        // which thin cylinders are round bars, not pipes
   SteelSearchOptions steel_search;
 };
 
@@ -60,6 +62,7 @@ struct UnexplainedPrimitive {
 
 struct AutoModelCounts {
   std::uint64_t pipes = 0, elbows = 0, tees = 0, reducers = 0, flanges = 0, steel = 0;
+  std::uint64_t round_bars = 0;      // thin cylinders that are solid round bars (round_bar.hpp)
   std::uint64_t rims_found = 0;      // flanges found by the search of the points, not by detection
   std::uint64_t branches_found = 0;  // tee branches found so (branch_search.hpp)
   std::uint64_t ends_extended = 0;   // open pipe ends moved on along the points (end_search.hpp)

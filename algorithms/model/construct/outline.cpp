@@ -90,6 +90,11 @@ struct Outline {
     return lines;
   }
   Lines operator()(const SteelFeature& s) const {
+    if (s.kind == SectionKind::kRoundBar) {  // drawn as a pipe is
+      Lines lines;
+      Tube(lines, E(s.start), E(s.end), 0.5 * s.depth, 0.5 * s.depth, segments);
+      return lines;
+    }
     const V a = E(s.start), b = E(s.end), axis = (b - a).normalized();
     const V up = E(s.up).normalized(), side = axis.cross(up);
     const double h = 0.5 * s.depth, w = 0.5 * s.width;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace asbuilt {
 namespace {
@@ -54,6 +55,8 @@ SectionKind KindOf(SectionShape shape) {
       return SectionKind::kAngle;
     case SectionShape::kBar:
       return SectionKind::kBar;
+    case SectionShape::kRound:
+      return SectionKind::kRoundBar;
   }
   return SectionKind::kBar;
 }
@@ -73,6 +76,14 @@ std::vector<Point2> SteelSectionOutline(SectionKind kind, double depth, double w
       return {{-b, -d}, {b, -d}, {b, d}, {b - tw, d}, {b - tw, -d + tf}, {-b, -d + tf}};
     case SectionKind::kBar:
       return {{-b, -d}, {b, -d}, {b, d}, {-b, d}};
+    case SectionKind::kRoundBar: {  // a 48-gon through the circle (outlines drawn, distances)
+      std::vector<Point2> circle;
+      for (int k = 0; k < 48; ++k) {
+        const double a = 2 * std::numbers::pi * k / 48;
+        circle.push_back({d * std::cos(a), d * std::sin(a)});
+      }
+      return circle;
+    }
   }
   return {};
 }
@@ -123,6 +134,9 @@ std::optional<SectionFit> FitSection(std::span<const Point2> profile,
   const Point2 ups[4] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
   for (std::size_t k = 0; k < catalogue.sections.size(); ++k) {
     const SteelSection& section = catalogue.sections[k];
+    // A round bar has no flat face, so no plane strip leads here: it is a detected cylinder
+    // (round_bar.hpp).
+    if (section.shape == SectionShape::kRound) continue;
     // A square bar is the same every way up; an H is the same turned over.
     const int orientations = section.shape == SectionShape::kBar ? 1
                              : section.shape == SectionShape::kH ? 2

@@ -347,6 +347,7 @@ std::vector<std::array<double, 2>> SectionOutline(const SteelFeature& f) {
     case SectionKind::kAngle:  // leg along up at +side, leg along side at -up
       return {{-b, -d}, {b, -d}, {b, d}, {b - tw, d}, {b - tw, -d + tf}, {-b, -d + tf}};
     case SectionKind::kBar:
+    case SectionKind::kRoundBar:  // made as a cylinder (Steel); its bounding square here
       return {{-b, -d}, {b, -d}, {b, d}, {-b, d}};
   }
   return {};
@@ -362,6 +363,14 @@ Made Steel(const SteelFeature& f, Checks& checks) {
   checks.Unit(f.up, "up");
   if (!checks.ok()) return std::nullopt;
   checks.Perpendicular(f.up, Unit(axis), "up and the axis");
+  if (f.kind == SectionKind::kRoundBar) {  // a solid cylinder of diameter depth
+    checks.Require(f.depth == f.width,
+                   "a round bar's depth and width are its diameter (depth " +
+                       solid_vector::Text(f.depth) + ", width " + solid_vector::Text(f.width) + ")");
+    if (!checks.ok()) return std::nullopt;
+    const Vec3 d = Unit(axis);
+    return BRepPrimAPI_MakeCylinder(gp_Ax2(P(f.start), D(d)), f.depth / 2, Norm(axis)).Shape();
+  }
   if (f.kind != SectionKind::kBar) {
     checks.Positive(f.web_thickness, "web_thickness");
     checks.Positive(f.flange_thickness, "flange_thickness");

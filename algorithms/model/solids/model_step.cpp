@@ -129,6 +129,9 @@ std::vector<std::pair<std::string, std::string>> Attributes(const Feature& featu
   if (!feature.standard.size.empty()) attributes.emplace_back("size", feature.standard.size);
   if (!feature.standard.schedule.empty())
     attributes.emplace_back("schedule", feature.standard.schedule);
+  // A steel member's section kind: a round bar and a square bar of one size differ only here.
+  if (const auto* steel = std::get_if<SteelFeature>(&feature.geometry))
+    attributes.emplace_back("section", std::string(SectionKindName(steel->kind)));
   return attributes;
 }
 

@@ -126,6 +126,30 @@ TEST(ModelExport, StepRoundTripKeepsNamesAttributesAndVolumes) {
             std::string::npos);
 }
 
+// A round bar and a square bar of one size read back as solids of their own volumes, told apart
+// by the `section` attribute (their designations differ too: RB 36, SQ 36).
+TEST(ModelExport, RoundAndSquareBarsReadBackWithTheirSectionKind) {
+  testing::TempDir dir;
+  const std::string path = dir.Sub("bars.step");
+  const double d = 0.036;
+  const std::vector<Feature> model = {
+      Make(1, SteelFeature{{0, 0, 0}, {0, 0, 3}, {1, 0, 0}, SectionKind::kRoundBar, d, d},
+           "tie rod", {"JIS G 3191", "RB 36", ""}),
+      Make(2, SteelFeature{{1, 0, 0}, {1, 0, 3}, {1, 0, 0}, SectionKind::kBar, d, d}, "brace",
+           {"JIS G 3191", "SQ 36", ""})};
+  ASSERT_TRUE(ExportModel(model, path, ModelFileFormat::kStep).ok());
+  auto read = ReadStepSolids(path);
+  ASSERT_TRUE(read.ok()) << read.status().ToString();
+  ASSERT_EQ(read->size(), 2u);
+  EXPECT_TRUE((*read)[0].solid.Check().ok());
+  EXPECT_NEAR((*read)[0].solid.Volume(), kPi * d * d / 4 * 3, 1e-9);
+  EXPECT_NEAR((*read)[1].solid.Volume(), d * d * 3, 1e-9);
+  EXPECT_EQ(Attribute((*read)[0], "section"), "round-bar");
+  EXPECT_EQ(Attribute((*read)[0], "size"), "RB 36");
+  EXPECT_EQ(Attribute((*read)[1], "section"), "bar");
+  EXPECT_EQ((*read)[0].description, "steel; JIS G 3191; RB 36");
+}
+
 TEST(ModelExport, RepeatedNamesKeepTheirOwnAttributesAndQuotesSurvive) {
   testing::TempDir dir;
   const std::string path = dir.Sub("twins.stp");

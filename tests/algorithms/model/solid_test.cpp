@@ -149,6 +149,19 @@ TEST(ModelSolid, SteelSectionsAreAreaTimesLength) {
   ExpectVolume(Build(bar), d * b * length);
 }
 
+void ExpectError(FeatureGeometry geometry, StatusCode code, const std::string& what);
+
+// A JIS G 3191 round bar: a solid cylinder of its diameter (depth = width), not a hollow pipe.
+TEST(ModelSolid, ARoundBarIsASolidCylinderOfItsDiameter) {
+  const double d = 0.036, length = 4;
+  const SteelFeature bar{{1, 2, 3}, {1, 2, 3 + length}, {1, 0, 0}, SectionKind::kRoundBar, d, d};
+  const Solid solid = Build(bar);
+  ExpectVolume(solid, kPi * d * d / 4 * length);
+  ExpectBounds(solid, {1 - d / 2, 2 - d / 2, 3}, {1 + d / 2, 2 + d / 2, 3 + length});
+  ExpectError(SteelFeature{{0, 0, 0}, {1, 0, 0}, {0, 0, 1}, SectionKind::kRoundBar, 0.036, 0.04},
+              StatusCode::kInvalidArgument, "depth and width are its diameter");
+}
+
 TEST(ModelSolid, BallAndBox) {
   ExpectVolume(Build(BallFeature{{1, 1, 1}, 0.25}), 4.0 / 3 * kPi * 0.25 * 0.25 * 0.25);
   const double s = std::sqrt(0.5);
