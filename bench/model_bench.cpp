@@ -235,7 +235,7 @@ int Run(int argc, char** argv) {
                           {"reducers", model.counts.reducers},
                           {"flanges", model.counts.flanges},
                           {"steel", model.counts.steel},
-{"round_bars", model.counts.round_bars},
+                          {"round_bars", model.counts.round_bars},
                           {"flanges_found_in_points", model.counts.rims_found},
                           {"branches_found_in_points", model.counts.branches_found},
                           {"ends_extended_along_points", model.counts.ends_extended},

@@ -71,7 +71,7 @@ nlohmann::json CountsJson(const AutoModelCounts& c) {
           {"reducers", c.reducers},
           {"flanges", c.flanges},
           {"steel", c.steel},
-{"round_bars", c.round_bars},
+          {"round_bars", c.round_bars},
           {"flanges_found_in_points", c.rims_found},
           {"branches_found_in_points", c.branches_found},
           {"ends_extended_along_points", c.ends_extended},

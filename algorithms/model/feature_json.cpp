@@ -14,8 +14,7 @@ using nlohmann::json;
 
 constexpr double kDegree = std::numbers::pi / 180;
 constexpr std::array<const char*, 3> kFlangeKinds = {"weld-neck", "slip-on", "blind"};
-constexpr std::array<const char*, 5> kSectionKinds = {"h", "channel", "angle", "bar",
-                                                      "round-bar"};
+constexpr std::array<const char*, 5> kSectionKinds = {"h", "channel", "angle", "bar", "round-bar"};
 constexpr std::array<const char*, 3> kBooleanOps = {"union", "difference", "intersection"};
 
 json Point(const Vec3& v) {

@@ -1,6 +1,8 @@
 // Round bars among the detected cylinders (algorithms/model/construct/round_bar.hpp): a diameter
 // only a JIS G 3191 round bar has is a bar, one a pipe has as nearly stays a pipe unless an end
 // shows a solid face; and `model auto` makes such a cylinder a steel round bar, not a pipe.
+#include "algorithms/model/construct/round_bar.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -8,7 +10,6 @@
 #include <numbers>
 
 #include "algorithms/model/construct/auto_model.hpp"
-#include "algorithms/model/construct/round_bar.hpp"
 
 namespace asbuilt {
 namespace {
@@ -101,8 +102,8 @@ TEST(ModelAuto, AThinCylinderThatIsSolidSteelIsARoundBarNotAPipe) {
   // A 36 mm bar beside an NPS 4 pipe; a 60 mm cylinder with a solid end face; one with its bore.
   std::vector<Vec3> points = Side(0, 2, 0.0301);
   AddEnd(points, 0, 0.0301, 0);
-  std::vector<ModelInputPrimitive> in = {Along(0, 4, 1, 3, 0.0362, 1),
-                                         Along(0, 4, 2, 3, 0.1143, 2), Along(0, 2, 0, 0, 0.0602, 3),
+  std::vector<ModelInputPrimitive> in = {Along(0, 4, 1, 3, 0.0362, 1), Along(0, 4, 2, 3, 0.1143, 2),
+                                         Along(0, 2, 0, 0, 0.0602, 3),
                                          Along(0, 2, 5, 5, 0.0602, 4)};
   const AutoModel model = ModelPipingAutomatically(in, Catalogue(), {}, Query(points));
   EXPECT_EQ(model.counts.round_bars, 2u);

@@ -253,12 +253,9 @@ TEST(ModelAuto, MakesSteelMembersFromPlanesWhenGivenPoints) {
 }
 
 }  // namespace
-// An X-brace of two 80 mm square bars on the diagonals of a 5.6 × 3.5 m bay at y = 3.3, seen from
-// a station at (6, 0, 1.6): their broad faces (y = 3.26) are one plane piece spanning both ways,
-// their narrow faces a few sparse points, no plane. The rising bar is found whole from that one
-// plane, sized, and not cut where the other crosses it.
-TEST(SteelSearch, FindsADiagonalBarOfAnXBraceFromItsOnePlaneWholeAcrossTheOther) {
-  std::vector<Vec3> points;
+// The X-brace scene below: the points (two bars' seen faces, the floor every 5 cm, and finer, 5 mm,
+// along the bay's foot where a station 3.3 m away sees it) and the planes detection finds.
+static void XBraceScene(std::vector<Vec3>& points, std::vector<ModelInputPrimitive>& planes) {
   const V station(6, 0, 1.6);
   struct Bar {
     V a, b;
@@ -292,7 +289,21 @@ TEST(SteelSearch, FindsADiagonalBarOfAnXBraceFromItsOnePlaneWholeAcrossTheOther)
   floor.label = 2;
   floor.points = 20000;
   floor.pieces.push_back({{-2, 0, 0}, {8, 5, 0}, 20000});
-  const std::vector<ModelInputPrimitive> planes = {face, floor};
+  planes = {face, floor};
+  for (const double foot : {0.2, 5.8})  // the floor about the bars' feet, as a station near sees it
+    for (double x = foot - 1; x <= foot + 1; x += 0.005)
+      for (double y = 3.2; y <= 3.4; y += 0.005)
+        points.push_back({x, y, 0});
+}
+
+// An X-brace of two 80 mm square bars on the diagonals of a 5.6 × 3.5 m bay at y = 3.3, seen from
+// a station at (6, 0, 1.6): their broad faces (y = 3.26) are one plane piece spanning both ways,
+// their narrow faces a few sparse points, no plane. The rising bar is found whole from that one
+// plane, sized, and not cut where the other crosses it.
+TEST(SteelSearch, FindsADiagonalBarOfAnXBraceFromItsOnePlaneWholeAcrossTheOther) {
+  std::vector<Vec3> points;
+  std::vector<ModelInputPrimitive> planes;
+  XBraceScene(points, planes);
   const SteelSearchResult found = FindSteelMembers(planes, Catalogue(), {}, Query(points));
   // The rising bar, whole and sized: the falling one crosses its face and is not a cut of it.
   int whole = 0;
@@ -312,6 +323,30 @@ TEST(SteelSearch, FindsADiagonalBarOfAnXBraceFromItsOnePlaneWholeAcrossTheOther)
   EXPECT_EQ(whole, 1);
   // Both diagonals are found (the falling one is sized L 90x90x10 here: left, see the README).
   EXPECT_GE(found.members.size(), 2u);
+}
+// The falling bar's foot (x = 5.8, z = 0.2) stands 0.2 m over the floor: its axis meets the floor
+// 0.38 m on, where the floor's points cross the bar's outline over a few centimetres after a gap
+// with none. The bar ends at its foot, not on the floor (it ran 0.45 m past it on the rack).
+TEST(SteelSearch, ADiagonalEndsAtItsFootNotOnTheFloorPastIt) {
+  std::vector<Vec3> points;
+  std::vector<ModelInputPrimitive> planes;
+  XBraceScene(points, planes);
+  const SteelSearchResult found = FindSteelMembers(planes, Catalogue(), {}, Query(points));
+  // Each bar's piece down to its foot (x = 0.2 rising, 5.8 falling; the falling one is sized L 90
+  // here, so cut where the rising bar crosses it: the README's known case).
+  int feet = 0;
+  for (const Feature& f : found.members) {
+    const auto& steel = std::get<SteelFeature>(f.geometry);
+    const V a = E(steel.start), b = E(steel.end), low = a.z() < b.z() ? a : b;
+    const bool rising = (b - a).normalized().dot(V(5.6, 0, 3.5).normalized()) > 0.999;
+    const bool falling = (b - a).normalized().dot(V(5.6, 0, -3.5).normalized()) > 0.999;
+    if (!rising && !falling) continue;
+    if (low.z() > 1) continue;  // the falling bar's upper piece
+    ++feet;
+    EXPECT_NEAR(low.x(), rising ? 0.2 : 5.8, 0.03) << f.standard.size;
+    EXPECT_NEAR(low.z(), 0.2, 0.03) << f.standard.size;
+  }
+  EXPECT_EQ(feet, 2);
 }
 
 }  // namespace asbuilt

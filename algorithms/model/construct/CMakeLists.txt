@@ -14,6 +14,7 @@ add_library(asbuilt_model_construct STATIC
   section_fit.cpp
   steel_search.cpp
   round_bar.cpp
+  steel_repeat.cpp
 )
 target_link_libraries(asbuilt_model_construct PUBLIC asbuilt_algorithms asbuilt_model
                       PRIVATE Eigen3::Eigen asbuilt_warnings)

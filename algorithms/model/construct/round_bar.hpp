@@ -25,8 +25,8 @@
 namespace asbuilt {
 
 struct RoundBarOptions {
-  double tolerance = 0.003;  // metres between the fitted diameter and the bar's (as for pipes)
-  double margin = 0.001;     // metres a pipe's diameter must be farther than the bar's
+  double tolerance = 0.003;    // metres between the fitted diameter and the bar's (as for pipes)
+  double margin = 0.001;       // metres a pipe's diameter must be farther than the bar's
   double face_window = 0.006;  // metres either side of an end along the axis: its face
   double core_fraction = 0.6;  // of the radius: an end face's points this near the axis
   std::size_t min_core_points = 8;

@@ -387,7 +387,8 @@ Extent MemberExtent(const Strip& strip, const std::vector<Local>& around, const 
       if (b < b0 || b > b1) break;
       recent.push_back(on[b]);
     }
-    int run = 0;  // consecutive sparse bins on the outline just passed
+    int run = 0;     // consecutive sparse bins on the outline just passed
+    int streak = 0;  // consecutive bins that continue the member
     for (int b = end + direction;
          b >= 0 && b < bins && double(std::abs(b - end)) * step <= options.max_gap + step;
          b += direction) {
@@ -395,7 +396,16 @@ Extent MemberExtent(const Strip& strip, const std::vector<Local>& around, const 
       if (off[b] > on[b] && off[b] >= std::max(3.0, 0.5 * reference)) break;
       const bool sparse = on[b] >= 3 && on[b] >= 2 * off[b];
       run = sparse ? run + 1 : 0;
-      if ((on[b] < std::max(3.0, 0.15 * reference) || on[b] < off[b]) && run < run_bins) continue;
+      if ((on[b] < std::max(3.0, 0.15 * reference) || on[b] < off[b]) && run < run_bins) {
+        streak = 0;
+        continue;
+      }
+      ++streak;
+      // Past a gap the member resumes only over `resume` metres of bins: a surface crossing the
+      // member obliquely past its end (a brace's foot over the floor, 0.35 m on) lies on the
+      // outline over a few centimetres only.
+      if (std::abs(b - end) > streak && (streak < 2 || double(streak) * step < options.resume))
+        continue;
       end = b;
       recent.push_back(on[b]);
       if (recent.size() > 6) recent.pop_front();
@@ -657,6 +667,10 @@ SteelSearchResult FindSteelMembers(std::span<const ModelInputPrimitive> primitiv
   }
   for (Member& m : CutAtMembers(std::move(accepted), options, points))
     result.members.push_back(std::move(m.feature));
+  SteelRepeatResult copies = FindRepeatedBars(result.members, options.repeat, points);
+  result.repeated = copies.members.size();
+  for (Feature& f : copies.members)
+    result.members.push_back(std::move(f));
   return result;
 }
 

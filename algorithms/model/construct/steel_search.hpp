@@ -19,8 +19,10 @@
 //      the profile section_fit.hpp fits.
 //   4. The extent: along the axis, from the strip on, bins whose points lie on the fitted outline
 //      (more of them than off it, within the bounding rectangle) continue the member across gaps
-//      up to `max_gap`, as does a run of `continuity` of sparse bins on it (another station's
-//      far view where the strip's station is hidden); it is cut at the last point on the outline.
+//      up to `max_gap` where they resume over `resume` metres (a floor crossing past a brace's
+//      foot lies on its outline over a few centimetres), as does a run of `continuity` of sparse
+//      bins on it (another station's far view where the strip's station is hidden); it is cut at
+//      the last point on the outline.
 //   5. Strips of one member (several faces, several scans) give one member: a hypothesis whose
 //      axis runs within half its section of a member with more points on its outline is that
 //      member (its extent widens it when the section is the same), else dropped.
@@ -28,7 +30,8 @@
 // (step 2': an X-brace's faces are one plane piece; the directions in its plane along which its
 // points pile into a narrow strip), and only up to `max_diagonal_piece_points` (floors and walls
 // are not fetched). Two bars crossing are not cut at each other (an X-brace's bars are bolted
-// where they cross).
+// where they cross). Last, bars are copied by the shifts between the other members (the frame's
+// pitch) and kept where the points hold them (steel_repeat.hpp: braces with no detected plane).
 // Complexity: O(planes²) for the directions; per strip, one point query and O(points).
 // Thread-safety: pure function (the point query's own).
 #pragma once
@@ -40,6 +43,7 @@
 
 #include "algorithms/model/construct/model_input.hpp"
 #include "algorithms/model/construct/section_fit.hpp"
+#include "algorithms/model/construct/steel_repeat.hpp"
 
 namespace asbuilt {
 
@@ -59,17 +63,20 @@ struct SteelSearchOptions {
   double extent_bin = 0.05;        // the finest bins of the extent along the axis
   double extent_points = 6;        // a bin holds this many of the strip's face points, or is wider
   double max_gap = 0.6;            // metres of occlusion the extent crosses
+  double resume = 0.2;             // metres of bins on the outline past a gap that continue it
   double continuity = 0.3;         // metres of sparse bins on the outline that continue it
   double min_explained = 0.7;      // of the profile's points within τ of the fitted outline
   double max_inside = 0.1;         // inside the steel (mixed pixels behind its edges)
   std::uint64_t min_points = 300;  // a strip's points
   std::uint8_t points_per_cell = 4;  // of the profile: dense faces do not outweigh sparse ones
   std::size_t max_profile_points = 3000;
+  SteelRepeatOptions repeat;  // bars with no plane, copied by the frame's pitch (steel_repeat.hpp)
 };
 
 struct SteelSearchResult {
   std::vector<Feature> members;  // steel features with their sources; ids unset
   std::uint64_t directions = 0, strips = 0, fitted = 0;
+  std::uint64_t repeated = 0;  // bars found as copies of others where the points hold them
 };
 
 // `primitives`: every scan's (only planes are used, with their piece boxes).

@@ -364,9 +364,9 @@ Made Steel(const SteelFeature& f, Checks& checks) {
   if (!checks.ok()) return std::nullopt;
   checks.Perpendicular(f.up, Unit(axis), "up and the axis");
   if (f.kind == SectionKind::kRoundBar) {  // a solid cylinder of diameter depth
-    checks.Require(f.depth == f.width,
-                   "a round bar's depth and width are its diameter (depth " +
-                       solid_vector::Text(f.depth) + ", width " + solid_vector::Text(f.width) + ")");
+    checks.Require(f.depth == f.width, "a round bar's depth and width are its diameter (depth " +
+                                           solid_vector::Text(f.depth) + ", width " +
+                                           solid_vector::Text(f.width) + ")");
     if (!checks.ok()) return std::nullopt;
     const Vec3 d = Unit(axis);
     return BRepPrimAPI_MakeCylinder(gp_Ax2(P(f.start), D(d)), f.depth / 2, Norm(axis)).Shape();
