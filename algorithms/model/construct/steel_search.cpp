@@ -389,9 +389,9 @@ Extent MemberExtent(const Strip& strip, const std::vector<Local>& around, const 
     }
     int run = 0;     // consecutive sparse bins on the outline just passed
     int streak = 0;  // consecutive bins that continue the member
-    for (int b = end + direction;
-         b >= 0 && b < bins && double(std::abs(b - end)) * step <= options.max_gap + step;
-         b += direction) {
+    for (int b = end + direction; b >= 0 && b < bins; b += direction) {
+      // A gap up to max_gap; a streak begun within it goes on (it may yet resume the member).
+      if (streak == 0 && double(std::abs(b - end)) * step > options.max_gap + step) break;
       const double reference = RecentMedian(recent);
       if (off[b] > on[b] && off[b] >= std::max(3.0, 0.5 * reference)) break;
       const bool sparse = on[b] >= 3 && on[b] >= 2 * off[b];
@@ -400,11 +400,15 @@ Extent MemberExtent(const Strip& strip, const std::vector<Local>& around, const 
         streak = 0;
         continue;
       }
-      ++streak;
-      // Past a gap the member resumes only over `resume` metres of bins: a surface crossing the
-      // member obliquely past its end (a brace's foot over the floor, 0.35 m on) lies on the
-      // outline over a few centimetres only.
-      if (std::abs(b - end) > streak && (streak < 2 || double(streak) * step < options.resume))
+      // The sparse bins of a run are on the outline too: the run is all of the streak.
+      streak = std::max(streak + 1, run);
+      // Past a gap the member resumes with a bin half as full as those before it (a face seen again
+      // past what hid it) or over `resume` metres of bins: a surface crossing the member obliquely
+      // past its end (the floor 0.35 m past a brace's foot: 9 points in a bin against the bar's
+      // 55) lies on the outline over a few centimetres only.
+      const bool full = on[b] >= 0.5 * reference;
+      if (std::abs(b - end) > streak && !full &&
+          (streak < 2 || double(streak) * step < options.resume))
         continue;
       end = b;
       recent.push_back(on[b]);
