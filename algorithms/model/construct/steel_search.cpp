@@ -387,8 +387,10 @@ Extent MemberExtent(const Strip& strip, const std::vector<Local>& around, const 
       if (b < b0 || b > b1) break;
       recent.push_back(on[b]);
     }
-    int run = 0;     // consecutive sparse bins on the outline just passed
-    int streak = 0;  // consecutive bins that continue the member
+    int run = 0;  // consecutive sparse bins on the outline just passed
+    // Bins since the first of the latest bins that continue the member (0: none), one weak bin
+    // among them forgiven (a far station's few points a bin).
+    int streak = 0, misses = 0;
     for (int b = end + direction; b >= 0 && b < bins; b += direction) {
       // A gap up to max_gap; a streak begun within it goes on (it may yet resume the member).
       if (streak == 0 && double(std::abs(b - end)) * step > options.max_gap + step) break;
@@ -397,9 +399,13 @@ Extent MemberExtent(const Strip& strip, const std::vector<Local>& around, const 
       const bool sparse = on[b] >= 3 && on[b] >= 2 * off[b];
       run = sparse ? run + 1 : 0;
       if ((on[b] < std::max(3.0, 0.15 * reference) || on[b] < off[b]) && run < run_bins) {
-        streak = 0;
+        if (streak > 0 && ++misses < 2)
+          ++streak;
+        else
+          streak = misses = 0;
         continue;
       }
+      misses = 0;
       // The sparse bins of a run are on the outline too: the run is all of the streak.
       streak = std::max(streak + 1, run);
       // Past a gap the member resumes with a bin half as full as those before it (a face seen again
