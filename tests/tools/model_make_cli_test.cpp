@@ -323,11 +323,14 @@ TEST(SlowModelPipeRack, FindsThePipesAndElbowsWithTheirSizesAndFewFalseParts) {
   EXPECT_LE(steel.max_centre_line_error, 0.008);
   EXPECT_GE(steel.length_within_2_percent, 0.85 * steel.truth);
   // Braces: the X-bracing's 80 mm square bars (JIS G 3191 SQ 80), found on the diagonals of their
-  // one plane piece (8 of 12; bay 4's four are missed) and sized.
+  // one plane piece, and bay 4's four (no plane detected on them) as copies of those by the
+  // columns' pitch where the points hold them (steel_repeat.hpp): 12 of 12 since steel4 (8
+  // before), sized; ending at their feet, not on the floor past them: 12 within 2 % (3 before).
   const testing::RoleScore& braces = score.roles.at("brace");
   EXPECT_EQ(braces.truth, 12);
-  EXPECT_GE(braces.found, 0.5 * braces.truth) << braces.found << " of " << braces.truth;
+  EXPECT_GE(braces.found, braces.truth - 1) << braces.found << " of " << braces.truth;
   EXPECT_EQ(braces.size_right, braces.found);
+  EXPECT_GE(braces.length_within_2_percent, braces.truth - 2) << braces.length_within_2_percent;
   const testing::ModelScore fittings = testing::ScoreModel(features, *truth, 300);
   const testing::RoleScore& elbows = fittings.roles.at("elbow");
   EXPECT_GE(elbows.found, 0.8 * elbows.truth) << elbows.found << " of " << elbows.truth;
