@@ -253,7 +253,7 @@ TEST(ModelAuto, MakesSteelMembersFromPlanesWhenGivenPoints) {
 }
 
 }  // namespace
-// The X-brace scene below: the points (two bars' seen faces, the floor every 5 cm, and finer, 5 mm,
+// The X-brace scene below: the points (two bars' seen faces, the floor every 5 cm, and finer, 1 cm,
 // along the bay's foot where a station 3.3 m away sees it) and the planes detection finds.
 static void XBraceScene(std::vector<Vec3>& points, std::vector<ModelInputPrimitive>& planes) {
   const V station(6, 0, 1.6);
@@ -291,8 +291,8 @@ static void XBraceScene(std::vector<Vec3>& points, std::vector<ModelInputPrimiti
   floor.pieces.push_back({{-2, 0, 0}, {8, 5, 0}, 20000});
   planes = {face, floor};
   for (const double foot : {0.2, 5.8})  // the floor about the bars' feet, as a station near sees it
-    for (double x = foot - 1; x <= foot + 1; x += 0.005)
-      for (double y = 3.2; y <= 3.4; y += 0.005)
+    for (double x = foot - 1; x <= foot + 1; x += 0.01)
+      for (double y = 3.2; y <= 3.4; y += 0.01)
         points.push_back({x, y, 0});
 }
 
