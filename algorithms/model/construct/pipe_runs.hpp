@@ -86,6 +86,7 @@ inline Feature PipeFeatureOf(const Segment& s) {
 struct Classified {
   std::vector<std::pair<const ModelInputPrimitive*, PipeSize>> pipes;
   std::vector<FlangeCandidate> flanges;
+  std::vector<Feature> round_bars;  // thin cylinders that are solid steel (round_bar.hpp)
 };
 
 // The points of the box [lo, hi] not on the surface of a segment other than `run` (within 20 mm

@@ -388,14 +388,34 @@ Extent MemberExtent(const Strip& strip, const std::vector<Local>& around, const 
       recent.push_back(on[b]);
     }
     int run = 0;  // consecutive sparse bins on the outline just passed
-    for (int b = end + direction;
-         b >= 0 && b < bins && double(std::abs(b - end)) * step <= options.max_gap + step;
-         b += direction) {
+    // Bins since the first of the latest bins that continue the member (0: none), one weak bin
+    // among them forgiven (a far station's few points a bin).
+    int streak = 0, misses = 0;
+    for (int b = end + direction; b >= 0 && b < bins; b += direction) {
+      // A gap up to max_gap; a streak begun within it goes on (it may yet resume the member).
+      if (streak == 0 && double(std::abs(b - end)) * step > options.max_gap + step) break;
       const double reference = RecentMedian(recent);
       if (off[b] > on[b] && off[b] >= std::max(3.0, 0.5 * reference)) break;
       const bool sparse = on[b] >= 3 && on[b] >= 2 * off[b];
       run = sparse ? run + 1 : 0;
-      if ((on[b] < std::max(3.0, 0.15 * reference) || on[b] < off[b]) && run < run_bins) continue;
+      if ((on[b] < std::max(3.0, 0.15 * reference) || on[b] < off[b]) && run < run_bins) {
+        if (streak > 0 && ++misses < 2)
+          ++streak;
+        else
+          streak = misses = 0;
+        continue;
+      }
+      misses = 0;
+      // The sparse bins of a run are on the outline too: the run is all of the streak.
+      streak = std::max(streak + 1, run);
+      // Past a gap the member resumes with a bin half as full as those before it (a face seen again
+      // past what hid it) or over `resume` metres of bins: a surface crossing the member obliquely
+      // past its end (the floor 0.35 m past a brace's foot: 9 points in a bin against the bar's
+      // 55) lies on the outline over a few centimetres only.
+      const bool full = on[b] >= 0.5 * reference;
+      if (std::abs(b - end) > streak && !full &&
+          (streak < 2 || double(streak) * step < options.resume))
+        continue;
       end = b;
       recent.push_back(on[b]);
       if (recent.size() > 6) recent.pop_front();
@@ -657,6 +677,10 @@ SteelSearchResult FindSteelMembers(std::span<const ModelInputPrimitive> primitiv
   }
   for (Member& m : CutAtMembers(std::move(accepted), options, points))
     result.members.push_back(std::move(m.feature));
+  SteelRepeatResult copies = FindRepeatedBars(result.members, options.repeat, points);
+  result.repeated = copies.members.size();
+  for (Feature& f : copies.members)
+    result.members.push_back(std::move(f));
   return result;
 }
 
