@@ -17,6 +17,7 @@ add_library(asbuilt_algorithms STATIC
   growth/mesh_neighbourhood.cpp
   growth/surface_grower.cpp
   growth/seeded_growth.cpp
+  growth/region_trace.cpp
   region_growing.cpp
   surface_tiles.cpp
   lattice_growth.cpp

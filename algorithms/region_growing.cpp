@@ -19,6 +19,7 @@ SeededGrowthOptions SeededOptionsOf(const SurfaceFitOptions& o) {
   s.grow = o.grow;
   s.max_points = o.max_vertices;
   s.snap = o.snap;
+  s.observer = o.observer;
   return s;
 }
 

@@ -29,6 +29,7 @@
 #include <string_view>
 #include <vector>
 
+#include "algorithms/growth/growth_observer.hpp"
 #include "algorithms/primitive_fit.hpp"
 #include "algorithms/snap_fit.hpp"
 #include "engine/mesh/mesh_view.hpp"
@@ -52,6 +53,8 @@ struct SurfaceFitOptions {
   bool grow = true;                          // false: fit the seed only
   std::optional<SnapOptions> snap;           // cylinders: snap to a standard size
   std::uint64_t cache_bytes = 256ull << 20;  // decoded tiles (FitSurfaceFromSeed)
+  // Told as the region grows (algorithms/growth/growth_observer.hpp); may stop the fit.
+  const GrowthObserver* observer = nullptr;
 };
 
 struct SurfaceFit {

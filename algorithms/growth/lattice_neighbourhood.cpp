@@ -117,4 +117,12 @@ std::vector<TileCoord> LatticeNeighbourhood::TouchedTiles() const {
   return coords;
 }
 
+Result<CellCoord> LatticeNeighbourhood::CellOf(SurfacePoint p) {
+  ASBUILT_ASSIGN_OR_RETURN(const auto tile, Tile(p.tile));
+  if (!tile || p.point >= tile->size())
+    return Status::InvalidArgument("point " + std::to_string(p.point) + " of tile " +
+                                   std::to_string(p.tile) + " is not in the scan");
+  return tiles_.grid().CellAt(tile->coord, tile->cells[p.point]);
+}
+
 }  // namespace asbuilt

@@ -58,6 +58,7 @@ class LatticeNeighbourhood final : public GrowthNeighbourhood {
   std::uint32_t Label(SurfacePoint p) const override { return maps_.Label(p); }
   void SetLabel(SurfacePoint p, std::uint32_t label) override { maps_.Label(p) = label; }
   std::vector<TileCoord> TouchedTiles() const override;
+  Result<CellCoord> CellOf(SurfacePoint p) override;
 
  private:
   SurfaceTiles& tiles_;

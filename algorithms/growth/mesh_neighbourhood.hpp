@@ -37,6 +37,7 @@ class MeshNeighbourhood final : public GrowthNeighbourhood {
   std::uint32_t Label(SurfacePoint p) const override;
   void SetLabel(SurfacePoint p, std::uint32_t label) override;
   std::vector<TileCoord> TouchedTiles() const override { return view_.TouchedTiles(); }
+  Result<CellCoord> CellOf(SurfacePoint p) override { return view_.CellOf(VertexOf(p)); }
 
   VertexHandle VertexOf(SurfacePoint p) const;
   SurfacePoint PointOf(VertexHandle v) const;

@@ -62,6 +62,8 @@ class GrowthNeighbourhood {
   virtual void SetLabel(SurfacePoint p, std::uint32_t label) = 0;
   // Every tile decoded so far, sorted (row, column).
   virtual std::vector<TileCoord> TouchedTiles() const = 0;
+  // The grid cell of point `p` (for a GrowthObserver, growth_observer.hpp). Errors of the tiles.
+  virtual Result<CellCoord> CellOf(SurfacePoint p) = 0;
 };
 
 }  // namespace asbuilt

@@ -119,6 +119,7 @@ Result<SeededGrowth> GrowFromSeed(GrowthNeighbourhood& neighbourhood,
   if (seed.members.empty())
     return Status::InvalidArgument("the seed holds no usable point (no returns, or no normals)");
   SurfaceGrower grower(neighbourhood, options.rules);
+  grower.Observe(options.observer);
   Candidate grown;
   if (options.type) {
     ASBUILT_ASSIGN_OR_RETURN(grown, GrowTyped(grower, seed, *options.type,
@@ -134,6 +135,9 @@ Result<SeededGrowth> GrowFromSeed(GrowthNeighbourhood& neighbourhood,
   const SeededGrowth& g = grown.growth;
   const FitResult& final_fit = g.snapped && g.snapped->snapped ? *g.snapped->snapped : g.fit;
   grown.growth.axial_extent = AxialExtent(final_fit.primitive, grown.sample.points);
+  // `auto`'s winner may be a trial undone since: the region returned is told whole.
+  ASBUILT_RETURN_IF_ERROR(
+      grower.Tell(final_fit.primitive.type, grown.growth.points, 0, true, true));
   return std::move(grown.growth);
 }
 

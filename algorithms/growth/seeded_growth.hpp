@@ -20,6 +20,7 @@
 // Why trial growth decides and not the seed's residuals: on a small seed a cylinder of huge
 // radius fits a plane's noise as well as the plane does; the surface that keeps growing is the
 // one the points lie on.
+// Observed: with `observer`, every region as it grows and the one returned (a final step).
 // Memory: the grower's (one region and its sample at a time).
 // Thread-safety: one thread per neighbourhood.
 #pragma once
@@ -41,6 +42,9 @@ struct SeededGrowthOptions {
   bool grow = true;
   std::uint64_t max_points = 20'000'000;
   std::optional<SnapOptions> snap;  // cylinders: snap to a standard size
+  // Told as each region (every trial of `auto`'s) grows, then of the region returned, as a final
+  // step (growth_observer.hpp); nullptr: nobody. It may stop the fit (kCancelled).
+  const GrowthObserver* observer = nullptr;
 };
 
 struct SeededGrowth {

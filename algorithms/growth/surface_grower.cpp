@@ -78,10 +78,31 @@ void SurfaceGrower::RollBack(GrowingRegion& r, std::uint64_t size) {
   r.sample.Truncate(size);
 }
 
+Status SurfaceGrower::Tell(PrimitiveType type, std::span<const SurfacePoint> members,
+                           std::size_t from, bool restart, bool final) {
+  if (!observer_ || !observer_->grown) return Status::Ok();
+  told_.clear();
+  for (std::size_t i = restart ? 0 : from; observer_->cells && i < members.size(); ++i) {
+    ASBUILT_ASSIGN_OR_RETURN(const CellCoord cell, neighbourhood_.CellOf(members[i]));
+    told_.push_back(cell);
+  }
+  const GrowthStep step{type, told_, restart, final, members.size()};
+  if (!observer_->grown(step))
+    return Status::Cancelled("the fit was cancelled while its region grew");
+  return Status::Ok();
+}
+
 Status SurfaceGrower::Grow(GrowingRegion& r, std::uint64_t limit) {
   Primitive surface = r.fit.primitive;
   std::uint64_t last_fit = r.members.size();
   const double drift_scale = 1.5 * std::max(r.seed_scale, 0.0005);
+  const std::uint64_t every = observer_ ? std::max<std::uint64_t>(observer_->every, 1) : 0;
+  const auto tell = [&](bool restart) {
+    const std::uint64_t from = r.shown;
+    r.shown = r.members.size();
+    return Tell(r.type, r.members, from, restart, false);
+  };
+  if (observer_) ASBUILT_RETURN_IF_ERROR(tell(true));  // the seed's members
   neighbourhood_.BeginAttempt();
   for (std::size_t head = 0; head < r.members.size() && r.members.size() < limit; ++head) {
     candidates_.clear();
@@ -92,12 +113,14 @@ Status SurfaceGrower::Grow(GrowingRegion& r, std::uint64_t limit) {
       r.sample.Add(r.members.size(), q.position, q.normal);
       r.members.push_back(q.point);
     }
+    if (observer_ && r.members.size() >= r.shown + every) ASBUILT_RETURN_IF_ERROR(tell(false));
     if (r.members.size() < last_fit + last_fit / 2) continue;
     auto fit = Refit(r, false);
     if (fit.ok() && fit->scale > drift_scale && fit->scale > 1.5 * r.fit.scale) {
       // Outgrown (a tangent-continuous neighbour): back to the last good fit, and stop.
       RollBack(r, last_fit);
       r.drifted = true;
+      if (observer_) ASBUILT_RETURN_IF_ERROR(tell(true));
       break;
     }
     if (fit.ok()) {
@@ -112,6 +135,7 @@ Status SurfaceGrower::Grow(GrowingRegion& r, std::uint64_t limit) {
     auto fit = Refit(r, true);
     if (fit.ok()) r.fit = *fit;
   }
+  if (observer_ && r.members.size() > r.shown) ASBUILT_RETURN_IF_ERROR(tell(false));
   return Status::Ok();
 }
 

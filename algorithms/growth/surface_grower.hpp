@@ -26,6 +26,9 @@
 //     seed's scale, because range noise grows with range (σ = a + b·r) as a region reaches
 //     farther.
 //   - A final fit on the whole sample, warm-started from the last surface.
+//   - Observed (growth_observer.hpp) when an observer is set: the seed's region, every
+//     `every` members added, a roll-back, the region after its final fit; the observer may stop
+//     the growth (kCancelled). Nothing of the growth depends on it.
 //   - Type selection by trial growth (TrialBeats): where several surface types are grown from
 //     one seed to a trial size, a more complex type wins by a tenth more points, or, on as many
 //     points, by a clearly lower residual scale (under 0.8 ×): a small object grown whole by
@@ -40,6 +43,7 @@
 #include <vector>
 
 #include "algorithms/growth/fit_sample.hpp"
+#include "algorithms/growth/growth_observer.hpp"
 #include "algorithms/growth/neighbourhood.hpp"
 #include "algorithms/primitive_fit.hpp"
 
@@ -68,6 +72,7 @@ struct GrowingRegion {
   FitSample sample;
   int refits = 0;
   bool drifted = false;
+  std::uint64_t shown = 0;  // members told to the observer
 };
 
 class SurfaceGrower {
@@ -86,6 +91,12 @@ class SurfaceGrower {
   Status Grow(GrowingRegion& r, std::uint64_t limit);
   // Unlabels the region's points and empties it.
   void Undo(GrowingRegion& r);
+  // Tells `observer` (nullptr: nobody; outlives the grower) of the regions grown from here on.
+  void Observe(const GrowthObserver* observer) { observer_ = observer; }
+  // Tells the observer the cells of `members` from `from` (all with `restart`) as a step of a
+  // region of `type`. kCancelled when it says stop; errors of the neighbourhood.
+  Status Tell(PrimitiveType type, std::span<const SurfacePoint> members, std::size_t from,
+              bool restart, bool final);
 
  private:
   bool OnSurface(const Primitive& surface, double tolerance, const GrowthPoint& q) const;
@@ -100,6 +111,8 @@ class SurfaceGrower {
   GrowthRules rules_;
   double cos_angle_ = 1;
   std::vector<GrowthPoint> candidates_;
+  const GrowthObserver* observer_ = nullptr;
+  std::vector<CellCoord> told_;  // the cells of the last step
 };
 
 }  // namespace asbuilt

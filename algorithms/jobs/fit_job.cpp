@@ -1,12 +1,15 @@
 #include "algorithms/jobs/fit_job.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 
+#include "algorithms/growth/region_trace.hpp"
 #include "algorithms/jobs/primitive_json.hpp"
 #include "algorithms/jobs/snap_report.hpp"
 #include "algorithms/lattice_growth.hpp"
+#include "engine/run/first_error.hpp"
 #include "engine/tiles/well_known_layers.hpp"
 #include "index/projection.hpp"
 
@@ -174,13 +177,38 @@ std::string SummaryOf(const SeedFit& seed_fit) {
   return summary;
 }
 
+// Where somebody watches: the region as it grows, told at most this often (and at each restart
+// and at the end).
+constexpr auto kPartialEvery = std::chrono::milliseconds(50);
+
 Result<JobResult> RunFitJob(const JobContext& context) {
   if (context.options.scan.empty()) return Status::InvalidArgument("fit needs the scan to fit in");
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans,
                            SelectScans(context.store, context.options.scan));
-  ASBUILT_ASSIGN_OR_RETURN(
-      const SeedFit fit,
-      FitSeed(context.store, scans.front(), context.parameters, context.options.memory_bytes));
+  const ScanInfo& scan = scans.front();
+  const bool watched = context.observer && context.observer->partial;
+  std::optional<GrowthObserver> observer;
+  RegionTrace trace(scan.columns, scan.rows);
+  auto last = std::chrono::steady_clock::now() - kPartialEvery;
+  if (watched || context.cancel) {
+    observer.emplace();
+    observer->cells = watched;
+    observer->grown = [&](const GrowthStep& step) {
+      const auto now = std::chrono::steady_clock::now();
+      if (watched) {
+        trace.Apply(step);
+        if (step.restart || step.final || now - last >= kPartialEvery) {
+          nlohmann::json j{{"scan", scan.id}, {"region", trace.Json()}};
+          context.observer->partial(j.dump());
+          last = now;
+        }
+      }
+      return !CancelRequested(context.cancel);
+    };
+  }
+  ASBUILT_ASSIGN_OR_RETURN(const SeedFit fit,
+                           FitSeed(context.store, scan, context.parameters,
+                                   context.options.memory_bytes, observer ? &*observer : nullptr));
   return FitReport(fit);
 }
 
@@ -194,8 +222,9 @@ constexpr JobEntry kFitJob{
 }  // namespace
 
 Result<SeedFit> FitSeed(const TileStore& store, const ScanInfo& scan, const ParameterValues& values,
-                        std::uint64_t memory_bytes) {
+                        std::uint64_t memory_bytes, const GrowthObserver* observer) {
   ASBUILT_ASSIGN_OR_RETURN(GrowOptions grow, GrowOptionsOf(values));
+  grow.observer = observer;
   ASBUILT_ASSIGN_OR_RETURN(grow.over, ParseGrowOver(values.Choice("over")));
   grow.cache_bytes = memory_bytes / 2;
   SeedFit fit;

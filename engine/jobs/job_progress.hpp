@@ -2,11 +2,11 @@
 // query server, which forwards it to its client).
 //
 // Owns: JobObserver (told when a job starts and ends a scan, with the reporter its work
-// advances) and ScanProgress, the one way jobs and visitor jobs report a scan: a
-// ProgressReporter that draws on stderr when nobody observes, and is silent and announced to
-// the observer when somebody does.
-// Thread-safety: a ScanProgress belongs to the job's thread; its reporter may be advanced from
-// any thread and read by the observer from any thread until `finished` is called.
+// advances, and of what a job has so far where it tells that) and ScanProgress, the one way jobs
+// and visitor jobs report a scan: a ProgressReporter that draws on stderr when nobody observes, and
+// is silent and announced to the observer when somebody does. Thread-safety: a ScanProgress belongs
+// to the job's thread; its reporter may be advanced from any thread and read by the observer from
+// any thread until `finished` is called.
 #pragma once
 
 #include <cstdint>
@@ -23,6 +23,10 @@ struct JobObserver {
                      const ProgressReporter& progress)>
       started;
   std::function<void(const ScanInfo& scan)> finished;
+  // What a job has so far, as a JSON document of its own (the fit's region as it grows,
+  // algorithms/growth/region_trace.hpp), told now and then while it runs; the last one stands.
+  // Unset: the job need not make it.
+  std::function<void(std::string json)> partial;
 };
 
 class ScanProgress {

@@ -8,12 +8,15 @@
 
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <set>
 
 #include "algorithms/grid_mesh.hpp"
 #include "algorithms/growth/lattice_neighbourhood.hpp"
 #include "algorithms/growth/mesh_neighbourhood.hpp"
+#include "algorithms/growth/region_trace.hpp"
+#include "algorithms/jobs/fit_job.hpp"
 #include "algorithms/normals.hpp"
 #include "engine/ingest/ingest.hpp"
 #include "engine/visit/visitor_job.hpp"
@@ -299,6 +302,156 @@ TEST(GrowthNeighbourhood, LatticeAndMeshGiveEachFreeNeighbourOncePerAttempt) {
     EXPECT_EQ(n->SeedPoints(std::vector<CellCoord>{{720, 0}}, outside).code(),
               StatusCode::kInvalidArgument);
   }
+}
+
+// The scene with its normals (the fits grow over the lattice) and the mesh view (for cells),
+// made once for the tests that only read it.
+Scene* LatticeScene() {
+  static std::unique_ptr<Scene> scene = [] {
+    auto s = MakeScene(32);
+    s->view.reset();
+    s->store.reset();
+    NormalsVisitor normals(5);
+    RunVisitors(s->dir.Sub("a"), {&normals});
+    s->store = OpenRead(s->dir.Sub("a"));
+    const ScanInfo scan = ReadScans(*s->store).value().at(0);
+    s->view = MeshView::Open(*s->store, scan, "mesh", 16u << 20).value();
+    return s;
+  }();
+  return scene.get();
+}
+
+struct Told {
+  std::vector<GrowthStep> steps;                            // cells not kept
+  std::set<std::pair<std::uint32_t, std::uint32_t>> shown;  // the region as the steps draw it
+  std::set<std::pair<std::uint32_t, std::uint32_t>> final;  // the final step's cells
+};
+
+TEST(GrowthObserver, IsToldTheRegionAsItGrowsAndTheFinalRegionWithoutChangingTheFit) {
+  Scene* s = LatticeScene();
+  const ScanInfo scan = ReadScans(*s->store).value().at(0);
+  const auto seed = Seed(*s, testing::kFloor, 360, 200, 5);
+  SurfaceFitOptions options;  // auto: plane, cylinder, sphere and cone trials, then the plane
+  const auto plain = FitSurfaceFromSeed(*s->store, scan, seed, options);
+  ASSERT_TRUE(plain.ok()) << plain.status().ToString();
+  Told told;
+  GrowthObserver observer;
+  observer.every = 1000;
+  observer.grown = [&](const GrowthStep& step) {
+    if (step.restart) told.shown.clear();
+    for (const CellCoord& c : step.cells)
+      (step.final ? told.final : told.shown).insert({c.column, c.row});
+    GrowthStep kept = step;
+    kept.cells = {};
+    told.steps.push_back(kept);
+    return true;
+  };
+  options.observer = &observer;
+  const auto watched = FitSurfaceFromSeed(*s->store, scan, seed, options);
+  ASSERT_TRUE(watched.ok()) << watched.status().ToString();
+  // The same fit and region as nobody watching.
+  EXPECT_EQ(watched->fit.primitive.type, PrimitiveType::kPlane);
+  EXPECT_EQ(watched->fit.primitive.offset, plain->fit.primitive.offset);
+  EXPECT_EQ(watched->fit.primitive.normal, plain->fit.primitive.normal);
+  ASSERT_EQ(watched->vertices.size(), plain->vertices.size());
+  EXPECT_TRUE(watched->vertices == plain->vertices);
+  // Steps: a restart per trial type, growth in steps of about `every`, one final step last.
+  ASSERT_GT(told.steps.size(), 10u);
+  EXPECT_TRUE(told.steps.front().restart);
+  EXPECT_TRUE(told.steps.back().final);
+  std::size_t restarts = 0, growing = 0;
+  for (std::size_t i = 0; i + 1 < told.steps.size(); ++i) {
+    EXPECT_FALSE(told.steps[i].final);
+    restarts += told.steps[i].restart;
+    if (!told.steps[i].restart) {
+      ++growing;
+      EXPECT_GT(told.steps[i].members, told.steps[i - 1].members);
+    }
+  }
+  EXPECT_GE(restarts, 2u);  // the trials of `auto`
+  EXPECT_GT(growing, 10u);
+  // The final step is the region returned, cell for cell.
+  std::set<std::pair<std::uint32_t, std::uint32_t>> region;
+  for (const VertexHandle& v : watched->vertices) {
+    const CellCoord c = s->view->CellOf(v).value();
+    region.insert({c.column, c.row});
+  }
+  EXPECT_EQ(told.final, region);
+  // The plane reached the trial size and was grown again in full: the steps of that growth,
+  // added up, are the region too.
+  EXPECT_EQ(told.shown, region);
+  EXPECT_EQ(told.steps.back().members, watched->vertices.size());
+}
+
+TEST(GrowthObserver, StopsTheFitWhenItSaysSo) {
+  Scene* s = LatticeScene();
+  const ScanInfo scan = ReadScans(*s->store).value().at(0);
+  SurfaceFitOptions options;
+  options.type = PrimitiveType::kPlane;
+  int steps = 0;
+  GrowthObserver observer;
+  observer.every = 500;
+  observer.grown = [&](const GrowthStep&) { return ++steps < 3; };
+  options.observer = &observer;
+  const auto fit =
+      FitSurfaceFromSeed(*s->store, scan, Seed(*s, testing::kFloor, 360, 200, 5), options);
+  EXPECT_EQ(fit.status().code(), StatusCode::kCancelled) << fit.status().ToString();
+  EXPECT_EQ(steps, 3);
+}
+
+TEST(RegionTrace, KeepsBlocksOfTheCellsAsRunsAndClearsOnARestart) {
+  RegionTrace trace(5000, 100);  // 5 cells a block: 1000 blocks across
+  EXPECT_EQ(trace.block(), 5u);
+  const std::vector<CellCoord> first{{0, 0}, {4, 0}, {5, 1}, {20, 1}, {24, 3}, {5000, 0}};
+  trace.Apply({PrimitiveType::kCylinder, first, true, false, 5});
+  nlohmann::json j = trace.Json();
+  EXPECT_EQ(j["type"], "cylinder");
+  EXPECT_EQ(j["points"], 5);
+  EXPECT_EQ(j["block"], 5);
+  EXPECT_EQ(j["runs"], nlohmann::json::parse("[[0, 0, 2, 4, 5]]"));
+  EXPECT_EQ(trace.outside(), 1u);
+  const std::vector<CellCoord> more{{10, 7}, {14, 9}};
+  trace.Apply({PrimitiveType::kCylinder, more, false, false, 7});
+  EXPECT_EQ(trace.Json()["runs"], nlohmann::json::parse("[[0, 0, 2, 4, 5], [1, 2, 3]]"));
+  const std::vector<CellCoord> again{{99, 99}};
+  trace.Apply({PrimitiveType::kPlane, again, true, true, 1});
+  j = trace.Json();
+  EXPECT_EQ(j["runs"], nlohmann::json::parse("[[19, 19, 20]]"));
+  EXPECT_EQ(j["final"], true);
+  EXPECT_EQ(RegionTrace(1440, 600).block(), 2u);
+  EXPECT_EQ(RegionTrace(1024, 600).block(), 1u);
+}
+
+TEST(FitJob, TellsTheRegionAsItGrowsEndingWithTheFittedRegionAndStopsWhenCancelled) {
+  Scene* s = LatticeScene();
+  ParameterTexts texts;
+  texts.Set("seed_rect", "355,195,366,206");
+  texts.Set("type", "plane");
+  JobOptions options;
+  const ScanInfo scan = ReadScans(*s->store).value().at(0);
+  options.scan = std::to_string(scan.id);
+  options.progress = ProgressMode::kNone;
+  std::vector<nlohmann::json> partials;
+  JobObserver observer;
+  observer.partial = [&](std::string text) { partials.push_back(nlohmann::json::parse(text)); };
+  const auto plain = RunJob(*s->store, FitJobEntry(), texts, options, nullptr, nullptr);
+  ASSERT_TRUE(plain.ok()) << plain.status().ToString();
+  const auto watched = RunJob(*s->store, FitJobEntry(), texts, options, nullptr, &observer);
+  ASSERT_TRUE(watched.ok()) << watched.status().ToString();
+  EXPECT_EQ(watched->json, plain->json);  // what `asbuilt fit --json` prints, watched or not
+  ASSERT_GE(partials.size(), 2u);
+  const nlohmann::json result = nlohmann::json::parse(watched->json);
+  const nlohmann::json& last = partials.back();
+  EXPECT_EQ(last["scan"], scan.id);
+  EXPECT_EQ(last["region"]["final"], true);
+  EXPECT_EQ(last["region"]["points"], result["vertices"]);
+  EXPECT_EQ(last["region"]["type"], "plane");
+  EXPECT_FALSE(last["region"]["runs"].empty());
+  EXPECT_LT(partials.front()["region"]["points"].get<std::uint64_t>(),
+            last["region"]["points"].get<std::uint64_t>());
+  std::atomic<bool> cancel{true};
+  EXPECT_EQ(RunJob(*s->store, FitJobEntry(), texts, options, &cancel, &observer).status().code(),
+            StatusCode::kCancelled);
 }
 
 }  // namespace

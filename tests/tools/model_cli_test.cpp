@@ -89,6 +89,50 @@ TEST_F(ModelCli, AddsFromFlagsAndJsonAndListsAndShows) {
   EXPECT_EQ(Model({"show", "99"}).exit_code, 2);
 }
 
+// A steel member by hand: along its centre line (`add steel`), or on the plane of a face fitted
+// with its two ends (`from-fit --as steel`); a size the standard lacks names the nearest, and a
+// refused member leaves the model as it was.
+TEST_F(ModelCli, AddsASteelMemberOfACatalogueSectionAlongItsLineOrOnAFittedFace) {
+  const json beam = ModelJson({"add", "steel", "--section", "H 300x300x10x15", "--start", "0,0,3",
+                               "--end", "6,0,3", "--name", "beam A"});
+  ASSERT_EQ(beam["features"].size(), 1u);
+  const json& b = beam["features"][0];
+  EXPECT_EQ(b["type"], "steel");
+  EXPECT_EQ(b["name"], "beam A");
+  EXPECT_EQ(b["standard"]["standard"], "JIS G 3192");
+  EXPECT_EQ(b["standard"]["size"], "H 300x300x10x15");
+  EXPECT_EQ(b["up"], json::array({0.0, 0.0, 1.0}));
+  const auto unknown =
+      Model({"add", "steel", "--section", "H 300x300x12x15", "--start", "0,0,0", "--end", "1,0,0"});
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.err.find("nearest: 'H 300x300x10x15'"), std::string::npos) << unknown.err;
+  const auto column =
+      Model({"add", "steel", "--section", "W12x65", "--start", "0,0,0", "--end", "0,0,4"});
+  EXPECT_EQ(column.exit_code, 2);
+  EXPECT_NE(column.err.find("direction of its web"), std::string::npos) << column.err;
+  EXPECT_EQ(Model({"add", "steel", "--start", "0,0,0", "--end", "1,0,0"}).exit_code, 2);
+  // On a fitted plane: the column's web face x = 2 seen from +x, its foot and top clicked.
+  std::ofstream(dir.Sub("web.json"))
+      << R"({"type": "plane", "normal": [1, 0, 0], "offset": -2, "scan": 0, "frame": "scanner",
+             "rms": 0.001, "inliers": 5000})";
+  const json web =
+      ModelJson({"from-fit", "--surface", dir.Sub("web.json"), "--as", "steel", "--section",
+                 "W12x65", "--face", "web", "--trace", "2,1,0", "--trace", "2,1,4"});
+  ASSERT_EQ(web["features"].size(), 1u);
+  const json& w = web["features"][0];
+  EXPECT_EQ(w["standard"]["standard"], "ASTM A6");
+  EXPECT_NEAR(w["start"][0].get<double>(), 2 - w["web_thickness"].get<double>() / 2, 1e-9);
+  EXPECT_EQ(w["end"][2], 4.0);
+  const auto off = Model({"from-fit", "--surface", dir.Sub("web.json"), "--as", "steel",
+                          "--section", "W12x65", "--trace", "2,1,0", "--trace", "3,1,4"});
+  EXPECT_EQ(off.exit_code, 2);
+  EXPECT_NE(off.err.find("point 2 lies 1.000 m off the plane"), std::string::npos) << off.err;
+  EXPECT_EQ(ModelJson({"list"})["features"].size(), 2u);  // the refused ones made nothing
+  // Both are solids the STEP export takes.
+  const auto step = Cli({"export-model", archive, "-o", dir.Sub("steel.step"), "-q"});
+  EXPECT_EQ(step.exit_code, 0) << step.err;
+}
+
 TEST_F(ModelCli, MovesRotatesCopiesDeletesUndoesAndRedoes) {
   ASSERT_EQ(
       Model({"add", "pipe", "--start", "0,0,0", "--end", "1,0,0", "--diameter", "0.1"}).exit_code,

@@ -411,7 +411,7 @@ TEST_F(StudioHttp, FitPipeElbowCopyUndoAndExportAreWhatTheCliMakes) {
 // A flange from a fitted floor and three rim points, a prism traced on it (its near-right angles
 // snapped), then move, rotate, resize and delete, and undo: each answer's features are what the
 // same `asbuilt model` subcommand prints on a copy of the archive, and so is the model after.
-TEST_F(StudioHttp, FlangePrismMoveRotateResizeDeleteAreWhatTheCliMakes) {
+TEST_F(StudioHttp, FlangeSteelPrismMoveRotateResizeDeleteAreWhatTheCliMakes) {
   const std::string studio_archive = CopyArchive("tools"), cli_archive = CopyArchive("tools-cli");
   auto studio = Studio(studio_archive, true);
   auto client = Client(*studio);
@@ -462,6 +462,23 @@ TEST_F(StudioHttp, FlangePrismMoveRotateResizeDeleteAreWhatTheCliMakes) {
   ASSERT_EQ(flange.size(), 1u);
   EXPECT_EQ(flange[0]["type"], "flange");
   EXPECT_EQ(flange[0]["standard"]["size"], "NPS 8");
+  // A steel member on the floor's plane from its two ends (`from-fit --as steel`).
+  const std::vector<std::string> ends{"-1,2,0", "2,2.01,0"};
+  const json steel = both(
+      "/api/model/from-fit",
+      {{"surface", answer["fit"]}, {"as", "steel"}, {"trace", ends}, {"section", "H 200x200x8x12"}},
+      {"from-fit", "--surface", surface, "--as", "steel", "--trace", ends[0], "--trace", ends[1],
+       "--section", "H 200x200x8x12"});
+  ASSERT_EQ(steel.size(), 1u);
+  EXPECT_EQ(steel[0]["type"], "steel");
+  EXPECT_EQ(steel[0]["standard"]["size"], "H 200x200x8x12");
+  const auto unknown = client->Post(
+      "/api/model/from-fit", Bearer(kToken),
+      json{{"surface", answer["fit"]}, {"as", "steel"}, {"trace", ends}, {"section", "H 1x1"}}
+          .dump(),
+      "application/json");
+  EXPECT_EQ(unknown->status, 400);
+  EXPECT_NE(unknown->body.find("nearest"), std::string::npos) << unknown->body;
   const std::vector<std::string> trace{"0,0,0", "2,0.02,0", "2.01,1,0", "0,1,0"};
   const json prism =
       both("/api/model/from-fit",
@@ -501,9 +518,9 @@ TEST_F(StudioHttp, FlangePrismMoveRotateResizeDeleteAreWhatTheCliMakes) {
   const json model = json::parse(client->Get("/api/model")->body);
   EXPECT_EQ(model["features"],
             json::parse(Cli({"model", cli_archive, "list", "--json"}).out)["features"]);
-  EXPECT_EQ(model["features"].size(), 2u);
+  EXPECT_EQ(model["features"].size(), 3u);  // the flange, the steel member and the prism
   const json history = json::parse(client->Get("/api/model/history")->body);
-  EXPECT_EQ(history["versions"].size(), 6u) << history.dump();  // 6 edits, the last undone
+  EXPECT_EQ(history["versions"].size(), 7u) << history.dump();  // 7 edits, the last undone
 }
 
 // Polls GET /api/jobs/ID until the job has ended (or `until` holds of a running one).
@@ -518,6 +535,57 @@ json WaitForJob(httplib::Client& client, std::uint64_t id,
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   return json{{"poll_failed", "still running after 300 s"}};
+}
+
+// A live fit (POST /api/fit): the fit job on the seed rectangle, its region told as it grows
+// (cells in blocks, and as web-map rectangles covering the seed), its result what `asbuilt fit
+// --seed-rect --json` prints, and the pipe made of it the one `model from-fit` makes.
+TEST_F(StudioHttp, ALiveFitTellsItsRegionAndMakesTheFeatureTheCliMakes) {
+  const std::string studio_archive = CopyArchive("live"), cli_archive = CopyArchive("live-cli");
+  auto studio = Studio(studio_archive, true);
+  auto client = Client(*studio);
+  const std::string seed = SeedQuery(118, 89.3, 112, 90.7);
+  EXPECT_EQ(client->Post(seed.c_str(), "", "application/json")->status, 401);
+  const auto started = client->Post(seed.c_str(), Bearer(kToken), "", "application/json");
+  ASSERT_EQ(started->status, 202) << started->body;
+  const json job = json::parse(started->body);
+  EXPECT_EQ(job["job"], "fit");
+  const json ended = WaitForJob(*client, job["id"]);
+  ASSERT_EQ(ended["state"], "done") << ended.dump();
+  const auto& r = job["seed_rect"];
+  const std::string rect = r[0].dump() + "," + r[1].dump() + "," + r[2].dump() + "," + r[3].dump();
+  const auto cli_fit = Cli({"fit", cli_archive, "--scan", "0", "--seed-rect", rect, "--json"});
+  ASSERT_EQ(cli_fit.exit_code, 0) << cli_fit.err;
+  EXPECT_EQ(ended["result"], json::parse(cli_fit.out));
+  // The region told last is the fitted one; its rectangles cover the seed's middle.
+  const json& region = ended["partial"]["region"];
+  EXPECT_EQ(region["final"], true);
+  EXPECT_EQ(region["points"], ended["result"]["vertices"]);
+  EXPECT_EQ(region["type"], "cylinder");
+  ASSERT_EQ(ended["pixels"]["zoom"], 3);
+  const PixelPos middle = WebPixel(115, 90);
+  std::size_t covering = 0;
+  for (const json& q : ended["pixels"]["rects"]) {
+    EXPECT_LT(q[0].get<double>(), q[2].get<double>());
+    EXPECT_LE(q[1].get<double>(), q[3].get<double>());
+    covering += q[0] <= middle.x && middle.x <= q[2] && q[1] <= middle.y && middle.y <= q[3];
+  }
+  EXPECT_GE(covering, 1u) << ended["pixels"].dump();
+  // The pipe of the live fit is the CLI's.
+  const std::string surface = dir_->Sub("live-fit.json");
+  std::ofstream(surface) << cli_fit.out;
+  const auto made =
+      client->Post("/api/model/from-fit", Bearer(kToken),
+                   json{{"surface", ended["result"]}, {"as", "pipe"}}.dump(), "application/json");
+  ASSERT_EQ(made->status, 200) << made->body;
+  const auto cli_made =
+      Cli({"model", cli_archive, "from-fit", "--surface", surface, "--as", "pipe", "--json"});
+  ASSERT_EQ(cli_made.exit_code, 0) << cli_made.err;
+  EXPECT_EQ(json::parse(made->body)["features"], json::parse(cli_made.out)["features"]);
+  // Bad seeds are the GET's errors.
+  EXPECT_EQ(
+      client->Post("/api/fit?scan=0&zoom=3&x0=1", Bearer(kToken), "", "application/json")->status,
+      400);
 }
 
 // Long jobs started by a POST: detect's primitives and the labels it writes, model auto's

@@ -19,6 +19,7 @@
 #include <set>
 #include <sstream>
 
+#include "algorithms/model/construct/steel_member.hpp"
 #include "algorithms/model/feature_edit.hpp"
 #include "algorithms/model/feature_json.hpp"
 #include "engine/run/archive_lock.hpp"
@@ -239,13 +240,32 @@ Result<std::vector<Feature>> ReadJsonFeatures(const std::string& path) {
 
 struct AddOptions {
   std::string type, name, start, end, centre, size, x_axis, y_axis, standard, designation, schedule;
+  std::string section, up;
   double diameter = 0, wall = 0, radius = 0;
   std::string json_file;
   CLI::Option* json = nullptr;
 };
 
-// A pipe, ball or box from the typed flags.
+// A steel member of a catalogue section along its centre line (construct/steel_member.hpp).
+Result<Feature> TypedSteel(const AddOptions& o) {
+  if (o.section.empty())
+    return Status::InvalidArgument("add steel needs --section (e.g. 'H 300x300x10x15')");
+  ASBUILT_ASSIGN_OR_RETURN(const StandardsCatalogue* catalogue, Standards());
+  ASBUILT_ASSIGN_OR_RETURN(const SteelSection section, LookUpSection(*catalogue, o.section));
+  ASBUILT_ASSIGN_OR_RETURN(const Vec3 start, ParseVec3(o.start, "--start"));
+  ASBUILT_ASSIGN_OR_RETURN(const Vec3 end, ParseVec3(o.end, "--end"));
+  std::optional<Vec3> up;
+  if (!o.up.empty()) {
+    ASBUILT_ASSIGN_OR_RETURN(up, ParseVec3(o.up, "--up"));
+  }
+  ASBUILT_ASSIGN_OR_RETURN(Feature f, SteelFromCentreLine(section, start, end, up));
+  f.name = o.name;
+  return f;
+}
+
+// A pipe, ball, box or steel member from the typed flags.
 Result<Feature> TypedFeature(const AddOptions& o) {
+  if (o.type == "steel") return TypedSteel(o);
   Feature f;
   f.name = o.name;
   f.standard = {o.standard, o.designation, o.schedule};
@@ -274,22 +294,29 @@ Result<Feature> TypedFeature(const AddOptions& o) {
     f.geometry = box;
   } else {
     return Status::InvalidArgument("add: type '" + o.type +
-                                   "' has no flags (pipe, ball, box do); give any type as "
-                                   "--json FILE");
+                                   "' has no flags (pipe, ball, box, steel do); give any type "
+                                   "as --json FILE");
   }
   return f;
 }
 
 Action AddAdd(CLI::App& sub, const CliPtr& cli) {
   auto o = std::make_shared<AddOptions>();
-  sub.add_option("type", o->type, "pipe, ball or box (with their flags); omit with --json FILE");
+  sub.add_option("type", o->type,
+                 "pipe, ball, box or steel (with their flags); omit with --json FILE");
   o->json = sub.add_option("--json", o->json_file,
                            "Read the feature (or an array of features) from FILE or - (any "
                            "type); without a value: print what was made as JSON")
                 ->expected(0, 1);
   sub.add_option("--name", o->name, "The feature's name");
-  sub.add_option("--start", o->start, "pipe: axis start x,y,z (world, m)");
-  sub.add_option("--end", o->end, "pipe: axis end x,y,z");
+  sub.add_option("--start", o->start, "pipe, steel: axis start x,y,z (world, m)");
+  sub.add_option("--end", o->end, "pipe, steel: axis end x,y,z");
+  sub.add_option("--section", o->section,
+                 "steel: the catalogue section (\"H 300x300x10x15\", \"W12x65\", \"SQ 80\"), "
+                 "its standard and size recorded");
+  sub.add_option("--up", o->up,
+                 "steel: the web's direction x,y,z across the axis (default 0,0,1; a vertical "
+                 "member needs it)");
   sub.add_option("--diameter", o->diameter, "pipe: outer diameter (m)");
   sub.add_option("--wall", o->wall, "pipe: wall thickness (m; default 0, solid)");
   sub.add_option("--centre,--center", o->centre, "ball, box: centre x,y,z");
@@ -305,7 +332,7 @@ Action AddAdd(CLI::App& sub, const CliPtr& cli) {
     if (from_file && !o->type.empty())
       return Status::InvalidArgument("add: give a TYPE with flags or --json FILE, not both");
     if (!from_file && o->type.empty())
-      return Status::InvalidArgument("add needs a TYPE (pipe, ball, box) or --json FILE|-");
+      return Status::InvalidArgument("add needs a TYPE (pipe, ball, box, steel) or --json FILE|-");
     std::vector<Feature> features;
     if (from_file) {
       ASBUILT_ASSIGN_OR_RETURN(features, ReadJsonFeatures(o->json_file));
@@ -429,7 +456,9 @@ constexpr Subcommand kSubcommands[] = {
     {"list", "The features of the model (or of --version V); notes sources naming missing scans",
      AddList},
     {"show", "One feature as JSON", AddShow},
-    {"add", "Add a pipe, ball or box from flags, or any feature(s) from --json FILE|-", AddAdd},
+    {"add",
+     "Add a pipe, ball, box or steel member from flags, or any feature(s) from --json FILE|-",
+     AddAdd},
     {"delete", "Delete features (their partners drop the connections)", AddDelete},
     {"move", "Translate features --by x,y,z", AddMove},
     {"rotate", "Rotate features about --axis through --about by --deg", AddRotate},

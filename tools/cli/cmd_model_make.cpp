@@ -1,7 +1,8 @@
 // The subcommands of `asbuilt model` that make features from data (seed 000 §5.3.2):
 //   auto      the model_auto job (algorithms/jobs/model_auto_job.hpp): detect, model the piping
 //   from-fit  a pipe from a detected cylinder, a flange from a plane and 3 rim points, a prism
-//             from a plane and a traced polygon (algorithms/model/construct/construct.hpp)
+//             from a plane and a traced polygon (algorithms/model/construct/construct.hpp), a
+//             steel member from the plane of a face and its two ends (construct/steel_member.hpp)
 //   connect   an elbow, tee or reducer between two pipes, the pipes trimmed to its ports
 //   resize    pipes, elbows and flanges to the next standard size up or down
 // Each edit is one model version (tools/cli/model_subcommands.hpp ApplyModelEditFromCli).
@@ -118,9 +119,15 @@ ModelAction AddFromFit(CLI::App& sub, const ModelCliPtr& cli) {
   sub.add_option("--primitive", o->request.primitive, "The primitive's id in a detection");
   sub.add_option("--scan", o->request.scan, "The scan it was fitted on (default: the file's)");
   sub.add_option("--as", o->request.as,
-                 "pipe (a cylinder), flange (a plane + 3 --rim), prism (a plane + --trace)");
+                 "pipe (a cylinder), flange (a plane + 3 --rim), prism (a plane + --trace), steel "
+                 "(a plane of a member's face + 2 --trace, its ends, + --section)");
   sub.add_option("--rim", o->request.rim, "x,y,z (world) on the flange's rim; three of them");
-  sub.add_option("--trace", o->request.trace, "x,y,z (world): the prism's polygon, in order");
+  sub.add_option("--trace", o->request.trace,
+                 "x,y,z (world): the prism's polygon, in order; steel: its two ends on the face");
+  sub.add_option("--section", o->request.section,
+                 "Steel: the catalogue section (\"H 300x300x10x15\", \"W12x65\", \"SQ 80\")");
+  sub.add_option("--face", o->request.face,
+                 "Steel: the face fitted, flange (its outer face) or web (default flange)");
   sub.add_option("--thickness", o->request.thickness, "The prism's thickness, metres");
   sub.add_option("--snap-degrees", o->request.snap_degrees,
                  "Edges this near a right angle become one");
@@ -149,7 +156,8 @@ ModelAction AddFromFit(CLI::App& sub, const ModelCliPtr& cli) {
 constexpr ModelSubcommand kMakeSubcommands[] = {
     {"auto", "Detect primitives and model the piping: pipes, flanges, elbows, tees, reducers",
      AddAuto},
-    {"from-fit", "A pipe, flange or prism from a detected or fitted surface (--surface FILE)",
+    {"from-fit",
+     "A pipe, flange, prism or steel member from a detected or fitted surface (--surface FILE)",
      AddFromFit},
     {"connect", "Join two pipes by an elbow, tee or reducer, trimming them to its ports",
      AddConnect},

@@ -9,6 +9,7 @@
 #include "algorithms/jobs/primitive_json.hpp"
 #include "algorithms/model/construct/construct.hpp"
 #include "algorithms/model/construct/ports.hpp"
+#include "algorithms/model/construct/steel_member.hpp"
 #include "algorithms/model/construct/world_primitives.hpp"
 
 namespace asbuilt::cli {
@@ -202,7 +203,16 @@ Result<Feature> FromFit(const FromFitRequest& o, const std::string& file, const 
     ASBUILT_ASSIGN_OR_RETURN(const std::vector<Vec3> trace, ParsePoints(o.trace, "--trace"));
     return PrismFromTrace(world, trace, o.thickness, o.snap_degrees);
   }
-  return Status::InvalidArgument("--as '" + o.as + "' (pipe, cylinder, arch, flange, prism)");
+  if (o.as == "steel") {  // a member by hand: a plane of one of its faces, two points, a section
+    if (o.section.empty())
+      return Status::InvalidArgument("a steel member needs --section (e.g. 'H 300x300x10x15')");
+    ASBUILT_ASSIGN_OR_RETURN(const SteelSection section, LookUpSection(*catalogue, o.section));
+    ASBUILT_ASSIGN_OR_RETURN(const SteelFace face, ParseSteelFace(o.face));
+    ASBUILT_ASSIGN_OR_RETURN(const std::vector<Vec3> ends, ParsePoints(o.trace, "--trace"));
+    return SteelFromFace(world, ends, face, section);
+  }
+  return Status::InvalidArgument("--as '" + o.as +
+                                 "' (pipe, cylinder, arch, flange, prism, steel)");
 }
 
 // The size of feature `f` (its recorded standard size, else the one its diameter snaps to).

@@ -6,9 +6,9 @@
 // caller's.
 //
 // Owns: reading a surface document (`detect -o`'s primitives table or `fit --json`'s surface),
-// the from-fit construction by `as` kind, choosing elbow/tee/reducer, resizing to standard
-// sizes, and recomputing the connections of the features an edit changes.
-// Thread-safety: pure functions.
+// the from-fit construction by `as` kind (pipe, cylinder, arch, flange, prism, steel), choosing
+// elbow/tee/reducer, resizing to standard sizes, and recomputing the connections of the features an
+// edit changes. Thread-safety: pure functions.
 #pragma once
 
 #include <cstdint>
@@ -29,6 +29,7 @@ namespace asbuilt::cli {
 // takes text, so messages name the option).
 struct FromFitRequest {
   std::string as = "pipe", name, kind = "slip-on";
+  std::string section, face = "flange";  // steel: the catalogue section, the face fitted
   std::optional<std::uint32_t> primitive, scan;
   std::vector<std::string> rim, trace;  // "x,y,z" (world)
   double thickness = 0, hub_diameter = 0, hub_length = 0, snap_degrees = 5, sweep_degrees = 180;

@@ -3,7 +3,7 @@
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 add_library(asbuilt_studio STATIC studio_api.cpp studio_edit_routes.cpp studio_image_routes.cpp
                                studio_job_routes.cpp studio_jobs.cpp studio_mesh.cpp
-                               studio_model_routes.cpp studio_request.cpp studio_state.cpp
+                               studio_model_routes.cpp studio_fit_routes.cpp studio_request.cpp studio_state.cpp
                                studio_server.cpp)
 target_link_libraries(asbuilt_studio
   PUBLIC asbuilt_server

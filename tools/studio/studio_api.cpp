@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "tools/studio/studio_edit_routes.hpp"
+#include "tools/studio/studio_fit_routes.hpp"
 #include "tools/studio/studio_image_routes.hpp"
 #include "tools/studio/studio_job_routes.hpp"
 #include "tools/studio/studio_mesh.hpp"
@@ -40,6 +41,7 @@ const std::vector<RouteEntry>& Routes() {
          return answer.ok() ? *answer : Error(answer.status(), too_large);
        }},
       {"GET", "/api/fit", Fit},
+      {"POST", "/api/fit", StartFit},
       {"GET", "/api/model", Model},
       {"GET", "/api/model/history", History},
       {"GET", "/api/model/outlines", Outlines},

@@ -39,7 +39,8 @@ Result<std::pair<json, std::vector<std::uint64_t>>> BodyWithIds(const ApiRequest
 }  // namespace
 
 // POST /api/model/from-fit {"surface": a fit's or detection's JSON, "as", "primitive", "scan",
-// "name", ...}: what `asbuilt model from-fit --surface FILE ... --json` makes.
+// "name", "rim", "trace", "section", "face", ...}: what `asbuilt model from-fit --surface FILE ...
+// --json` makes (a steel member: "as": "steel", the face's plane, two "trace" points, "section").
 ApiAnswer FromFit(State& s, const ApiRequest& r) {
   auto body = Body(r);
   if (!body.ok()) return Error(body.status());
@@ -59,6 +60,8 @@ ApiAnswer FromFit(State& s, const ApiRequest& r) {
     request.sweep_degrees = body->value("sweep_degrees", 180.0);
     request.hub_diameter = body->value("hub_diameter", 0.0);
     request.hub_length = body->value("hub_length", 0.0);
+    request.section = body->value("section", std::string());
+    request.face = body->value("face", std::string("flange"));
   } catch (const json::exception& e) {
     return Error(
         Status::BadInput(std::string("a field of the request has the wrong type: ") + e.what()));

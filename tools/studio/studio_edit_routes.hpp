@@ -3,8 +3,8 @@
 // (tools/cli/model_make.hpp, algorithms/model/feature_edit.hpp) and applied through ApplyEdit
 // (one version each, the archive lock), so undo takes each back: from-fit (a pipe from a
 // cylinder, a flange from a plane and three rim points, a prism traced on a plane with
-// right-angle snapping), connect (elbow, tee or reducer), copy, move, rotate, resize, delete,
-// and undo/redo.
+// right-angle snapping, a steel member on the plane of a face), connect (elbow, tee or
+// reducer), copy, move, rotate, resize, delete, and undo/redo.
 // Thread-safety: as StudioApi::Handle (edits serialise in ApplyEdit's archive lock).
 #pragma once
 

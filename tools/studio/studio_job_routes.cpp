@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tools/studio/studio_fit_routes.hpp"
 #include "tools/studio/studio_jobs.hpp"
 #include "tools/studio/studio_request.hpp"
 
@@ -79,7 +80,8 @@ ApiAnswer ListJobs(State& s, const ApiRequest&) {
   return Json(s.jobs->List());
 }
 
-// GET /api/jobs/ID: the job's state, progress and, once ended, its result or error.
+// GET /api/jobs/ID: the job's state, progress and, once ended, its result or error; a fit's
+// region so far also in web-map pixels (studio_fit_routes.hpp).
 ApiAnswer GetJob(State& s, const ApiRequest& r) {
   auto path = JobPath(r.path);
   if (!path.ok()) return Error(path.status());
@@ -87,6 +89,7 @@ ApiAnswer GetJob(State& s, const ApiRequest& r) {
     return Error(Status::NotFound("no API call " + r.path + " (GET /api/jobs/ID)"));
   auto described = s.jobs->Describe(path->first);
   if (!described.ok()) return Error(described.status());
+  AddRegionPixels(s, *described);
   return Json(*described);
 }
 

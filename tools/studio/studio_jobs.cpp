@@ -31,6 +31,7 @@ struct StudioJobs::Job {
   std::uint64_t done = 0, total = 0;           // the reporter's last, kept after finished
   Clock::time_point ended;
   std::string result, summary, error;
+  std::string partial;  // the job's last partial document (a fit's region so far), or empty
 
   JobObserver Observer() {
     JobObserver observer;
@@ -47,6 +48,10 @@ struct StudioJobs::Job {
       std::lock_guard lock(mutex);
       if (reporter) done = reporter->done(), total = reporter->total();
       reporter = nullptr;
+    };
+    observer.partial = [this](std::string json_text) {
+      std::lock_guard lock(mutex);
+      partial = std::move(json_text);
     };
     return observer;
   }
@@ -262,6 +267,7 @@ Result<json> StudioJobs::Describe(std::uint64_t id) const {
   json j{{"id", job->id},       {"job", job->name},      {"scan", job->scan},
          {"state", job->state}, {"writes", job->writes}, {"seconds", seconds},
          {"progress", progress}};
+  if (!job->partial.empty()) j["partial"] = json::parse(job->partial, nullptr, false);
   if (job->state == "done") {
     j["result"] = json::parse(job->result, nullptr, false);
     j["summary"] = job->summary;

@@ -58,8 +58,9 @@ class StudioJobs {
                               const ParameterTexts& parameters, Refusal* refusal = nullptr);
 
   // One job as JSON: {"id", "job", "scan", "state": running|done|failed|cancelled, "seconds",
-  // "progress": {"scan", "index", "scans", "done", "total", "fraction"}, and when ended "result"
-  // (the job's JSON document), "summary" or "error"}. kNotFound for an unknown id.
+  // "progress": {"scan", "index", "scans", "done", "total", "fraction"}, "partial" (what the job
+  // told it has so far: the fit's {"scan", "region"} as it grows), and when ended "result" (the
+  // job's JSON document), "summary" or "error"}. kNotFound for an unknown id.
   Result<nlohmann::json> Describe(std::uint64_t id) const;
   // Every job known, oldest first, and the jobs that can be started (name, description, writes,
   // parameters' names).

@@ -9,7 +9,6 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 
-#include "algorithms/jobs/fit_job.hpp"
 #include "algorithms/model/feature_json.hpp"
 #include "algorithms/model/solids/model_export.hpp"
 #include "engine/api/model_calls.hpp"
@@ -23,65 +22,6 @@
 namespace asbuilt::studio {
 
 using nlohmann::json;
-
-// /api/fit: the fit job on a seed rectangle given as two web-map pixels of `zoom` (x0, y0, x1,
-// y1) or as cells (seed_rect); the job's other parameters pass through by name. Answers the cells
-// and the job's JSON, what `asbuilt fit --seed-rect ... --json` prints.
-ApiAnswer Fit(State& s, const ApiRequest& r) {
-  auto scan = Param(r, "scan");
-  if (!scan.ok()) return Error(scan.status());
-  auto info = api::LookUpScan(s.store, *scan);
-  if (!info.ok()) return Error(info.status());
-  ParameterTexts texts;
-  for (const auto& [key, value] : r.query)
-    if (key != "scan" && key != "zoom" && key != "x0" && key != "y0" && key != "x1" && key != "y1")
-      texts.Set(key, value);
-  if (r.query.count("zoom")) {
-    auto zoom = Zoom(r);
-    if (!zoom.ok()) return Error(zoom.status());
-    double corner[4];
-    const char* keys[] = {"x0", "y0", "x1", "y1"};
-    for (int i = 0; i < 4; ++i) {
-      auto v = Number(r, keys[i]);
-      if (!v.ok()) return Error(v.status());
-      corner[i] = *v;
-    }
-    auto a = CellOfPixel(*info, *zoom, {corner[0], corner[1]});
-    auto b = CellOfPixel(*info, *zoom, {corner[2], corner[3]});
-    if (!a.ok()) return Error(a.status());
-    if (!b.ok()) return Error(b.status());
-    // The cells whose centres lie inside the rectangle, clamped to the grid.
-    const auto lo = [](double v) { return std::max(0.0, std::ceil(v)); };
-    const auto hi = [](double v, std::uint32_t n) {
-      return std::min<double>(n, std::floor(v) + 1);
-    };
-    const long u0 = static_cast<long>(lo(std::min(a->column, b->column)));
-    const long u1 = static_cast<long>(hi(std::max(a->column, b->column), info->columns));
-    const long v0 = static_cast<long>(lo(std::min(a->row, b->row)));
-    const long v1 = static_cast<long>(hi(std::max(a->row, b->row), info->rows));
-    texts.Set("seed_rect", std::to_string(u0) + "," + std::to_string(v0) + "," +
-                               std::to_string(u1) + "," + std::to_string(v1));
-  }
-  JobOptions options;
-  options.scan = std::to_string(info->id);
-  options.threads = s.options.budget.threads;
-  options.memory_bytes = s.options.budget.memory_bytes;
-  options.progress = ProgressMode::kNone;
-  const JobObserver* no_observer = nullptr;
-  auto result = RunJob(s.store, FitJobEntry(), texts, options, nullptr, no_observer);
-  if (!result.ok()) return Error(result.status());
-  json seed = json::array();
-  if (auto it = texts.values().find("seed_rect"); it != texts.values().end()) {
-    for (std::size_t at = 0; at <= it->second.size();) {
-      const std::size_t comma = std::min(it->second.find(',', at), it->second.size());
-      seed.push_back(std::stol(it->second.substr(at, comma - at)));
-      at = comma + 1;
-    }
-  }
-  return Json({{"seed_rect", std::move(seed)},
-               {"fit", json::parse(result->json)},
-               {"summary", result->summary}});
-}
 
 ApiAnswer Model(State& s, const ApiRequest&) {
   auto document = api::ModelDocument(s.store, s.model, std::nullopt);

@@ -1,6 +1,6 @@
-// The studio's routes that read the feature model: the seeded fit, the model and its history,
+// The studio's routes that read the feature model: the model and its history,
 // its outlines (over the image and in the world) and the STEP export — each through the function
-// the CLI's `fit`, `model list|history`, `image --model` and `export-model` call.
+// the CLI's `model list|history`, `image --model` and `export-model` call.
 // Thread-safety: as StudioApi::Handle.
 #pragma once
 
@@ -8,7 +8,6 @@
 
 namespace asbuilt::studio {
 
-ApiAnswer Fit(State& s, const ApiRequest& r);         // GET /api/fit
 ApiAnswer Model(State& s, const ApiRequest& r);       // GET /api/model
 ApiAnswer History(State& s, const ApiRequest& r);     // GET /api/model/history
 ApiAnswer Outlines(State& s, const ApiRequest& r);    // GET /api/model/outlines

@@ -13,6 +13,7 @@ add_library(asbuilt_model_construct STATIC
   end_search.cpp
   section_fit.cpp
   steel_search.cpp
+  steel_member.cpp
 )
 target_link_libraries(asbuilt_model_construct PUBLIC asbuilt_algorithms asbuilt_model
                       PRIVATE Eigen3::Eigen asbuilt_warnings)

@@ -1,5 +1,6 @@
 // The studio page: a scan's image pyramid (OpenLayers), the perspective view of a region
-// (perspective.js), the 3D view of the points (cloud3d.js), picking, seeded fits, the feature
+// (perspective.js), the 3D view of the points (cloud3d.js), picking, seeded fits (their region
+// drawn as it grows: live_fit.js), the feature
 // model's edits (the plane's tools and move, rotate, resize, delete in tools.js) and long jobs
 // (jobs.js). Every action is one call of the studio's HTTP API (tools/studio/README.md); the
 // page holds no modelling logic: it turns clicks into web-map pixels and shows the answers.
@@ -22,11 +23,12 @@ import {api, setToken, hasToken} from './api.js';
 import {PerspectiveView, cameraOfRegion} from './perspective.js';
 import {ModelTools} from './tools.js';
 import {Jobs} from './jobs.js';
+import {LiveFit} from './live_fit.js';
 
 const $ = (id) => document.getElementById(id);
 const state = {scans: [], scan: null, kind: 'reflectance', fit: null, selected: new Set(),
                features: [], map: null, busy: 0};
-let tools = null, jobs = null;
+let tools = null, jobs = null, live = null;
 
 function status(text, error = false) {
   $('status').textContent = text;
@@ -81,7 +83,8 @@ function buildMap(scan) {
                          constrainOnlyCenter: true});
   const map = new Map({
     target: 'map',
-    layers: [new TileLayer({source}), new VectorLayer({source: overlay, style: outlineStyle}),
+    layers: [new TileLayer({source}), new VectorLayer({source: live.source}),
+             new VectorLayer({source: overlay, style: outlineStyle}),
              new VectorLayer({source: marks}), new VectorLayer({source: tools.source})],
     view,
   });
@@ -144,9 +147,12 @@ async function fitBox(extent) {
   seed.setStyle(seedStyle);
   state.marks.addFeature(seed);
   const type = $('fit-type').value === 'auto' ? '' : `&type=${$('fit-type').value}`;
-  const answer = await run('fit', () => api.get(
-    `/api/fit?scan=${state.scan.id}&zoom=${state.maxZoom}&x0=${x0}&y0=${y0}&x1=${x1}&y1=${y1}` +
-    type));
+  const query = `scan=${state.scan.id}&zoom=${state.maxZoom}&x0=${x0}&y0=${y0}&x1=${x1}&y1=${y1}` +
+    type;
+  // Where the page may start jobs the region is drawn as it grows (live_fit.js); else at once.
+  live.clear();
+  const answer = await run('fit', () => state.writable ? live.run(query, state.maxZoom)
+                                                       : api.get(`/api/fit?${query}`));
   state.fit = answer;
   $('make-pipe').disabled = !answer || answer.fit.type !== 'cylinder' || !hasToken();
   tools.update();
@@ -295,6 +301,7 @@ async function start() {
   const server = await run('server', () => api.get('/api/server'));
   if (!server) return;
   $('archive').textContent = server.archive;
+  state.writable = server.writable && hasToken();
   $('access').textContent = server.writable ? (hasToken() ? 'writable' : 'writable (no token)')
                                             : 'read-only';
   const listing = await scansAsked;
@@ -319,6 +326,7 @@ async function start() {
   $('export').addEventListener('click', exportStep);
   perspective = new PerspectiveView(context);
   tools = new ModelTools({state, run, edit});
+  live = new LiveFit();
   jobs = new Jobs({status, scans: () => state.scans, written: afterJob});
   await run('jobs', () => jobs.load());
   for (const tab of document.querySelectorAll('#tabs button'))

@@ -1,8 +1,9 @@
 // The feature tools of the page beyond pipe, elbow and copy: a flange from the fitted plane and
 // three rim points, a prism traced on the fitted plane (seed 000 Fig 10, right angles snapped by
-// the server within the snap angle), and move, rotate, resize and delete of the selected
-// features. Each is one POST of the studio's API (`model from-fit --as flange|prism`, `model
-// move|rotate|resize|delete`); the page only collects the points clicked (each where `/api/pick`
+// the server within the snap angle), a steel member of a catalogue section behind the fitted
+// face of a flange or web between two points clicked on it (its ends), and move, rotate, resize
+// and delete of the selected features. Each is one POST of the studio's API (`model from-fit
+// --as flange|prism|steel`, `model move|rotate|resize|delete`); the page only collects the points clicked (each where `/api/pick`
 // finds the ray meets the fitted plane, in the world frame) and the numbers typed.
 import Feature from 'ol/Feature.js';
 import LineString from 'ol/geom/LineString.js';
@@ -36,6 +37,9 @@ export class ModelTools {
     $('make-prism').addEventListener('click', () => fromFit('make prism', {
       as: 'prism', trace: this.points.map((p) => p.join(',')),
       thickness: Number($('prism-thickness').value), snap_degrees: Number($('prism-snap').value)}));
+    $('make-steel').addEventListener('click', () => fromFit('make steel', {
+      as: 'steel', trace: this.points.map((p) => p.join(',')),
+      section: $('steel-section').value, face: $('steel-face').value}));
     $('clear-trace').addEventListener('click', () => this.clear());
     $('move').addEventListener('click', () =>
       ctx.edit('move', '/api/model/move', {ids: selected(), by: vector('move-by')}));
@@ -96,6 +100,7 @@ export class ModelTools {
     const plane = this.ctx.state.fit?.fit?.type === 'plane';
     $('make-flange').disabled = !writable || !plane || this.points.length !== 3;
     $('make-prism').disabled = !writable || !plane || this.points.length < 3;
+    $('make-steel').disabled = !writable || !plane || this.points.length !== 2;
     const none = this.ctx.state.selected.size === 0;
     for (const id of ['move', 'rotate', 'resize-up', 'resize-down', 'delete'])
       $(id).disabled = !writable || none;

@@ -3,9 +3,11 @@
 // check the image against `asbuilt image`, click a pixel and get `asbuilt pick`'s point, drag a
 // seed rectangle on each pipe and get `asbuilt fit`'s surface and `model from-fit`'s pipe, make
 // the elbow of the two (`model connect`), copy it (`model copy`), undo, fit the floor as a plane
-// and click three rim points for a flange (`model from-fit --as flange`), start smoothing, see
-// its progress and cancel it, and export the STEP `asbuilt export-model` writes. Every step is checked against the CLI run on a copy of the
-// archive, and leaves a screenshot in OUT.
+// and click three rim points for a flange (`model from-fit --as flange`) and two ends for a steel
+// member (`--as steel`), start smoothing, see its progress and cancel it, and export the STEP
+// `asbuilt export-model` writes. Every step is checked against the CLI run on a copy of the
+// archive, and leaves a screenshot in OUT. The fits run as jobs whose region the page draws as
+// it grows.
 //   node browser_test.mjs --asbuilt build/release/bin/asbuilt --out DIR [--chromium PATH]
 import {execFileSync, spawn} from 'node:child_process';
 import {createHash} from 'node:crypto';
@@ -152,6 +154,11 @@ try {
     await page.mouse.up();
     const fit = await answerOf('fit', before);
     await shot(`0${3 + 2 * i}-fit-${i + 1}.png`);
+    // The fit ran as a job whose region the page drew as it grew, then the region fitted.
+    const drawn = await page.evaluate(() => [Number(document.body.dataset.fitSteps || 0),
+                                             Number(document.getElementById('map').dataset.regionRects || 0)]);
+    check(drawn[0] >= 1 && drawn[1] > 0, `fit ${i + 1}'s region is drawn as it grows`,
+          JSON.stringify(drawn));
     const cliFit = JSON.parse(cli('fit', cliArchive, '--scan', '0', '--seed-rect',
                                   fit.seed_rect.join(','), '--json'));
     check(fit.fit.type === 'cylinder' && same(fit.fit, cliFit),
@@ -258,7 +265,26 @@ try {
   await page.click('#make-flange');
   const flange = await answerOf('edit', before);
   await shot('09b-flange.png');
+  // A steel member on the floor by hand: its two ends clicked on the plane, a catalogue section.
+  for (const [i, p] of [[0.7, 1.5, 0], [1.5, 0.7, 0]].entries()) {
+    await page.mouse.click(...await screenOfDirection(...directionOf(p)));
+    await page.waitForFunction((n) =>
+      JSON.parse(document.getElementById('trace').dataset.json || '[]').length === n &&
+      document.body.dataset.busy === '0', i + 1);
+  }
+  const ends = JSON.parse(await page.$eval('#trace', (e) => e.dataset.json));
+  await page.fill('#steel-section', 'H 200x200x8x12');
+  before = await datasetOf('edit');
+  await page.click('#make-steel');
+  const steel = await answerOf('edit', before);
+  await shot('09c-steel.png');
   await page.evaluate((e) => window.studio.fit(e), scan0.pyramid.extent);  // the whole scan again
+  const cliSteel = JSON.parse(cli('model', cliArchive, 'from-fit', '--surface', floorFile, '--as',
+                                  'steel', ...ends.flatMap((p) => ['--trace', p.join(',')]),
+                                  '--section', 'H 200x200x8x12', '--json'));
+  check(same(steel.features, cliSteel.features) && steel.features[0]?.type === 'steel',
+        'the steel member of the plane and two ends is model from-fit --as steel\'s',
+        JSON.stringify([steel.features, cliSteel.features]));
   const cliFlange = JSON.parse(cli('model', cliArchive, 'from-fit', '--surface', floorFile, '--as',
                                    'flange', ...rim.flatMap((p) => ['--rim', p.join(',')]),
                                    '--json'));

@@ -1,0 +1,154 @@
+#include "algorithms/model/construct/steel_member.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "algorithms/model/construct/section_fit.hpp"
+#include "storage/vec3.hpp"
+
+namespace asbuilt {
+namespace {
+
+using vec3::Add;
+using vec3::Cross;
+using vec3::Dot;
+using vec3::Norm;
+using vec3::Scale;
+using vec3::Sub;
+
+// The kind of a designation: what precedes its first digit ("H", "[", "L", "W", "SQ").
+std::string KindText(std::string_view designation) {
+  const std::size_t digit = designation.find_first_of("0123456789");
+  std::string kind(designation.substr(0, digit));
+  while (!kind.empty() && kind.back() == ' ')
+    kind.pop_back();
+  return kind;
+}
+
+std::string Metres(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3f m", v);
+  return text;
+}
+
+Vec3 Unit(const Vec3& v) {
+  return Scale(v, 1 / Norm(v));
+}
+
+}  // namespace
+
+Result<SteelSection> LookUpSection(const StandardsCatalogue& catalogue,
+                                   std::string_view designation) {
+  if (auto found = FindSection(catalogue, designation)) return *found;
+  const std::string kind = KindText(designation);
+  // Its first number is the depth (or the leg, the side) in millimetres, or inches for W.
+  const std::size_t digit = designation.find_first_of("0123456789");
+  const double first = digit == std::string_view::npos
+                           ? 0
+                           : std::strtod(std::string(designation.substr(digit)).c_str(), nullptr);
+  std::vector<const SteelSection*> same;
+  std::set<std::string> kinds;
+  for (const SteelSection& s : catalogue.sections) {
+    kinds.insert(KindText(s.designation));
+    if (KindText(s.designation) == kind) same.push_back(&s);
+  }
+  std::string message = "no section '" + std::string(designation) +
+                        "' in the catalogue (JIS G 3192, ASTM A6, JIS G 3191)";
+  if (same.empty()) {
+    message += ": its kinds are";
+    for (const std::string& k : kinds)
+      message += " '" + k + "'";
+    message += " (e.g. 'H 300x300x10x15', 'W12x65', 'SQ 80')";
+    return Status::InvalidArgument(message);
+  }
+  const double scale = kind == "W" ? 0.0254 : 0.001;
+  std::sort(same.begin(), same.end(), [&](const SteelSection* a, const SteelSection* b) {
+    return std::abs(a->depth - first * scale) < std::abs(b->depth - first * scale);
+  });
+  message += "; nearest:";
+  for (std::size_t i = 0; i < std::min<std::size_t>(3, same.size()); ++i)
+    message += (i ? ", '" : " '") + same[i]->designation + "'";
+  return Status::InvalidArgument(message);
+}
+
+Result<Feature> SteelFromCentreLine(const SteelSection& section, const Vec3& start, const Vec3& end,
+                                    std::optional<Vec3> up) {
+  const Vec3 axis = Sub(end, start);
+  if (!(Norm(axis) >= 0.05))
+    return Status::InvalidArgument("a steel member needs its ends at least 5 cm apart, got " +
+                                   Metres(Norm(axis)));
+  const Vec3 a = Unit(axis);
+  if (!up && std::abs(a[2]) > 0.99)
+    return Status::InvalidArgument(
+        "a vertical member needs the direction of its web (up x,y,z across the axis)");
+  Vec3 u = up.value_or(Vec3{0, 0, 1});
+  u = Sub(u, Scale(a, Dot(u, a)));
+  if (!(Norm(u) > 1e-6 * std::max(1.0, Norm(up.value_or(Vec3{0, 0, 1})))))
+    return Status::InvalidArgument("the web's direction (up) lies along the member's axis");
+  SteelFeature steel;
+  steel.start = start;
+  steel.end = end;
+  steel.up = Unit(u);
+  steel.kind = KindOf(section.shape);
+  steel.depth = section.depth;
+  steel.width = section.width;
+  steel.web_thickness = section.web_thickness;
+  steel.flange_thickness = section.flange_thickness;
+  Feature f;
+  f.geometry = steel;
+  f.standard = {section.standard, section.designation, ""};
+  return f;
+}
+
+Result<SteelFace> ParseSteelFace(std::string_view name) {
+  if (name == "flange") return SteelFace::kFlange;
+  if (name == "web") return SteelFace::kWeb;
+  return Status::InvalidArgument("face '" + std::string(name) +
+                                 "' (flange: the outer face of a flange, web: of the web)");
+}
+
+Result<Feature> SteelFromFace(const Primitive& plane, std::span<const Vec3> ends, SteelFace face,
+                              const SteelSection& section) {
+  if (plane.type != PrimitiveType::kPlane)
+    return Status::InvalidArgument("a steel member on a face needs a plane, not a " +
+                                   std::string(PrimitiveTypeName(plane.type)));
+  if (ends.size() != 2)
+    return Status::InvalidArgument(
+        "a steel member on a face needs 2 points on it along the member (its ends), got " +
+        std::to_string(ends.size()));
+  const Vec3 n = Unit(plane.normal);  // out of the face, towards the scanner
+  Vec3 on[2];
+  for (int i = 0; i < 2; ++i) {
+    const double off = Dot(n, ends[i]) + plane.offset;
+    if (std::abs(off) > std::max(section.depth, 0.05))
+      return Status::InvalidArgument("point " + std::to_string(i + 1) + " lies " +
+                                     Metres(std::abs(off)) +
+                                     " off the plane: not on this face of the member");
+    on[i] = Sub(ends[i], Scale(n, off));
+  }
+  const Vec3 axis = Sub(on[1], on[0]);
+  if (!(Norm(axis) >= 0.05))
+    return Status::InvalidArgument("the 2 points lie " + Metres(Norm(axis)) +
+                                   " apart on the face: no axis (at least 5 cm)");
+  const Vec3 a = Unit(axis);
+  // Behind the face by the section's half extent across it, `up` as the header says.
+  double behind = 0;
+  Vec3 up{};
+  if (face == SteelFace::kFlange) {
+    behind = section.depth / 2;
+    up = section.shape == SectionShape::kAngle ? Scale(n, -1) : n;
+  } else {
+    behind = section.shape == SectionShape::kH ? section.web_thickness / 2 : section.width / 2;
+    up = Cross(n, a);  // side = axis × up = n: the web's outer face towards the viewer
+  }
+  const Vec3 shift = Scale(n, -behind);
+  return SteelFromCentreLine(section, Add(on[0], shift), Add(on[1], shift), up);
+}
+
+}  // namespace asbuilt
