@@ -265,6 +265,12 @@ try {
   await page.click('#make-flange');
   const flange = await answerOf('edit', before);
   await shot('09b-flange.png');
+  const cliFlange = JSON.parse(cli('model', cliArchive, 'from-fit', '--surface', floorFile, '--as',
+                                   'flange', ...rim.flatMap((p) => ['--rim', p.join(',')]),
+                                   '--json'));
+  check(same(flange.features, cliFlange.features) && flange.features[0]?.type === 'flange',
+        'the flange of the plane and three rim points is model from-fit --as flange\'s',
+        JSON.stringify([flange.features, cliFlange.features]));
   // A steel member on the floor by hand: its two ends clicked on the plane, a catalogue section.
   for (const [i, p] of [[0.7, 1.5, 0], [1.5, 0.7, 0]].entries()) {
     await page.mouse.click(...await screenOfDirection(...directionOf(p)));
@@ -277,7 +283,7 @@ try {
   before = await datasetOf('edit');
   await page.click('#make-steel');
   const steel = await answerOf('edit', before);
-  await shot('09c-steel.png');
+  await shot('09b2-steel.png');
   await page.evaluate((e) => window.studio.fit(e), scan0.pyramid.extent);  // the whole scan again
   const cliSteel = JSON.parse(cli('model', cliArchive, 'from-fit', '--surface', floorFile, '--as',
                                   'steel', ...ends.flatMap((p) => ['--trace', p.join(',')]),
@@ -285,12 +291,6 @@ try {
   check(same(steel.features, cliSteel.features) && steel.features[0]?.type === 'steel',
         'the steel member of the plane and two ends is model from-fit --as steel\'s',
         JSON.stringify([steel.features, cliSteel.features]));
-  const cliFlange = JSON.parse(cli('model', cliArchive, 'from-fit', '--surface', floorFile, '--as',
-                                   'flange', ...rim.flatMap((p) => ['--rim', p.join(',')]),
-                                   '--json'));
-  check(same(flange.features, cliFlange.features) && flange.features[0]?.type === 'flange',
-        'the flange of the plane and three rim points is model from-fit --as flange\'s',
-        JSON.stringify([flange.features, cliFlange.features]));
 
   // ---- a long job: smoothing started from the page, its progress shown, then cancelled ----
   await page.selectOption('#job-name', 'smooth');
