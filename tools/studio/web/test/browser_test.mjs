@@ -272,6 +272,7 @@ try {
         'the flange of the plane and three rim points is model from-fit --as flange\'s',
         JSON.stringify([flange.features, cliFlange.features]));
   // A steel member on the floor by hand: its two ends clicked on the plane, a catalogue section.
+  const steelStarted = Date.now();
   for (const [i, p] of [[0.7, 1.5, 0], [1.5, 0.7, 0]].entries()) {
     await page.mouse.click(...await screenOfDirection(...directionOf(p)));
     await page.waitForFunction((n) =>
@@ -291,6 +292,7 @@ try {
   check(same(steel.features, cliSteel.features) && steel.features[0]?.type === 'steel',
         'the steel member of the plane and two ends is model from-fit --as steel\'s',
         JSON.stringify([steel.features, cliSteel.features]));
+  const steelMs = Date.now() - steelStarted;
 
   // ---- a long job: smoothing started from the page, its progress shown, then cancelled ----
   await page.selectOption('#job-name', 'smooth');
@@ -422,7 +424,8 @@ try {
   check(withoutStamp(fs.readFileSync(step, 'utf8')) === withoutStamp(fs.readFileSync(cliStep, 'utf8')),
         'the STEP export is asbuilt export-model\'s (to its time stamp)');
   console.log(`first image ${firstImageMs} ms after the browser started; ` +
-              `session ${Date.now() - started} ms (the flange and the cancelled job ${toolsMs} ms)`);
+              `session ${Date.now() - started} ms (the flange, the steel member and the ` +
+              `cancelled job ${toolsMs} ms, of which the steel member ${steelMs} ms)`);
 } catch (e) {
   check(false, 'the session ran to its end', e.stack || String(e));
 } finally {
