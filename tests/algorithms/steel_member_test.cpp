@@ -35,7 +35,7 @@ TEST(SteelMember, LooksUpACatalogueSectionAndNamesTheNearestOfAnUnknownSize) {
   EXPECT_DOUBLE_EQ(h->depth, 0.3);
   const auto unknown = LookUpSection(Catalogue(), "H 300x300x12x15");
   ASSERT_EQ(unknown.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(unknown.status().message().find("'H 300x300x10x15'"), std::string::npos)
+  EXPECT_NE(unknown.status().message().find("nearest: 'H 300x300x10x15'"), std::string::npos)
       << unknown.status().message();
   const auto kind = LookUpSection(Catalogue(), "Z 100x50");
   ASSERT_EQ(kind.status().code(), StatusCode::kInvalidArgument);

@@ -104,13 +104,13 @@ TEST_F(ModelCli, AddsASteelMemberOfACatalogueSectionAlongItsLineOrOnAFittedFace)
   EXPECT_EQ(b["up"], json::array({0.0, 0.0, 1.0}));
   const auto unknown =
       Model({"add", "steel", "--section", "H 300x300x12x15", "--start", "0,0,0", "--end", "1,0,0"});
-  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_EQ(unknown.exit_code, 1);
   EXPECT_NE(unknown.err.find("nearest: 'H 300x300x10x15'"), std::string::npos) << unknown.err;
   const auto column =
       Model({"add", "steel", "--section", "W12x65", "--start", "0,0,0", "--end", "0,0,4"});
-  EXPECT_EQ(column.exit_code, 2);
+  EXPECT_EQ(column.exit_code, 1);
   EXPECT_NE(column.err.find("direction of its web"), std::string::npos) << column.err;
-  EXPECT_EQ(Model({"add", "steel", "--start", "0,0,0", "--end", "1,0,0"}).exit_code, 2);
+  EXPECT_EQ(Model({"add", "steel", "--start", "0,0,0", "--end", "1,0,0"}).exit_code, 1);
   // On a fitted plane: the column's web face x = 2 seen from +x, its foot and top clicked.
   std::ofstream(dir.Sub("web.json"))
       << R"({"type": "plane", "normal": [1, 0, 0], "offset": -2, "scan": 0, "frame": "scanner",
@@ -125,7 +125,7 @@ TEST_F(ModelCli, AddsASteelMemberOfACatalogueSectionAlongItsLineOrOnAFittedFace)
   EXPECT_EQ(w["end"][2], 4.0);
   const auto off = Model({"from-fit", "--surface", dir.Sub("web.json"), "--as", "steel",
                           "--section", "W12x65", "--trace", "2,1,0", "--trace", "3,1,4"});
-  EXPECT_EQ(off.exit_code, 2);
+  EXPECT_EQ(off.exit_code, 1);
   EXPECT_NE(off.err.find("point 2 lies 1.000 m off the plane"), std::string::npos) << off.err;
   EXPECT_EQ(ModelJson({"list"})["features"].size(), 2u);  // the refused ones made nothing
   // Both are solids the STEP export takes.

@@ -31,6 +31,19 @@ std::string KindText(std::string_view designation) {
   return kind;
 }
 
+// The numbers of a designation in their order ("H 300x150x6.5x9" → 300, 150, 6.5, 9).
+std::vector<double> Numbers(std::string_view designation) {
+  std::vector<double> numbers;
+  const std::string text(designation);
+  for (std::size_t at = text.find_first_of("0123456789"); at < text.size();
+       at = text.find_first_of("0123456789", at)) {
+    char* end = nullptr;
+    numbers.push_back(std::strtod(text.c_str() + at, &end));
+    at = static_cast<std::size_t>(end - text.c_str());
+  }
+  return numbers;
+}
+
 std::string Metres(double v) {
   char text[32];
   std::snprintf(text, sizeof text, "%.3f m", v);
@@ -47,11 +60,6 @@ Result<SteelSection> LookUpSection(const StandardsCatalogue& catalogue,
                                    std::string_view designation) {
   if (auto found = FindSection(catalogue, designation)) return *found;
   const std::string kind = KindText(designation);
-  // Its first number is the depth (or the leg, the side) in millimetres, or inches for W.
-  const std::size_t digit = designation.find_first_of("0123456789");
-  const double first = digit == std::string_view::npos
-                           ? 0
-                           : std::strtod(std::string(designation.substr(digit)).c_str(), nullptr);
   std::vector<const SteelSection*> same;
   std::set<std::string> kinds;
   for (const SteelSection& s : catalogue.sections) {
@@ -67,9 +75,18 @@ Result<SteelSection> LookUpSection(const StandardsCatalogue& catalogue,
     message += " (e.g. 'H 300x300x10x15', 'W12x65', 'SQ 80')";
     return Status::InvalidArgument(message);
   }
-  const double scale = kind == "W" ? 0.0254 : 0.001;
-  std::sort(same.begin(), same.end(), [&](const SteelSection* a, const SteelSection* b) {
-    return std::abs(a->depth - first * scale) < std::abs(b->depth - first * scale);
+  // Nearest by the numbers of the designation as written (depth, width, web, flange: "H 300x300x
+  // 12x15" is nearest "H 300x300x10x15"), those the two share.
+  const std::vector<double> wanted = Numbers(designation);
+  const auto distance = [&](const SteelSection* s) {
+    const std::vector<double> has = Numbers(s->designation);
+    double d = 0;
+    for (std::size_t i = 0; i < std::min(wanted.size(), has.size()); ++i)
+      d += std::abs(wanted[i] - has[i]);
+    return d;
+  };
+  std::stable_sort(same.begin(), same.end(), [&](const SteelSection* a, const SteelSection* b) {
+    return distance(a) < distance(b);
   });
   message += "; nearest:";
   for (std::size_t i = 0; i < std::min<std::size_t>(3, same.size()); ++i)
