@@ -338,7 +338,7 @@ TEST(GrowthObserver, IsToldTheRegionAsItGrowsAndTheFinalRegionWithoutChangingThe
   GrowthObserver observer;
   observer.every = 1000;
   observer.grown = [&](const GrowthStep& step) {
-    if (step.restart) told.shown.clear();
+    if (step.restart && !step.final) told.shown.clear();
     for (const CellCoord& c : step.cells)
       (step.final ? told.final : told.shown).insert({c.column, c.row});
     GrowthStep kept = step;
