@@ -27,7 +27,7 @@ Result<FitRequest> FitRequestOf(State& s, const ApiRequest& r) {
   ASBUILT_ASSIGN_OR_RETURN(const std::string scan, Param(r, "scan"));
   ASBUILT_ASSIGN_OR_RETURN(const ScanInfo found, api::LookUpScan(s.store, scan));
   FitRequest fit{found, {}};
-  const ScanInfo* info = &fit.scan;
+  const ScanInfo& info = fit.scan;
   ParameterTexts& texts = fit.texts;
   for (const auto& [key, value] : r.query)
     if (key != "scan" && key != "zoom" && key != "x0" && key != "y0" && key != "x1" && key != "y1")
@@ -39,19 +39,17 @@ Result<FitRequest> FitRequestOf(State& s, const ApiRequest& r) {
     for (int i = 0; i < 4; ++i) {
       ASBUILT_ASSIGN_OR_RETURN(corner[i], Number(r, keys[i]));
     }
-    ASBUILT_ASSIGN_OR_RETURN(const CellPos a0, CellOfPixel(*info, zoom, {corner[0], corner[1]}));
-    ASBUILT_ASSIGN_OR_RETURN(const CellPos b0, CellOfPixel(*info, zoom, {corner[2], corner[3]}));
-    const CellPos* a = &a0;
-    const CellPos* b = &b0;
+    ASBUILT_ASSIGN_OR_RETURN(const CellPos a, CellOfPixel(info, zoom, {corner[0], corner[1]}));
+    ASBUILT_ASSIGN_OR_RETURN(const CellPos b, CellOfPixel(info, zoom, {corner[2], corner[3]}));
     // The cells whose centres lie inside the rectangle, clamped to the grid.
     const auto lo = [](double v) { return std::max(0.0, std::ceil(v)); };
     const auto hi = [](double v, std::uint32_t n) {
       return std::min<double>(n, std::floor(v) + 1);
     };
-    const long u0 = static_cast<long>(lo(std::min(a->column, b->column)));
-    const long u1 = static_cast<long>(hi(std::max(a->column, b->column), info->columns));
-    const long v0 = static_cast<long>(lo(std::min(a->row, b->row)));
-    const long v1 = static_cast<long>(hi(std::max(a->row, b->row), info->rows));
+    const long u0 = static_cast<long>(lo(std::min(a.column, b.column)));
+    const long u1 = static_cast<long>(hi(std::max(a.column, b.column), info.columns));
+    const long v0 = static_cast<long>(lo(std::min(a.row, b.row)));
+    const long v1 = static_cast<long>(hi(std::max(a.row, b.row), info.rows));
     texts.Set("seed_rect", std::to_string(u0) + "," + std::to_string(v0) + "," +
                                std::to_string(u1) + "," + std::to_string(v1));
   }
