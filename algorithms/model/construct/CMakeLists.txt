@@ -17,6 +17,7 @@ add_library(asbuilt_model_construct STATIC
   steel_search.cpp
   round_bar.cpp
   steel_repeat.cpp
+  steel_member.cpp
 )
 target_link_libraries(asbuilt_model_construct PUBLIC asbuilt_algorithms asbuilt_model
                       PRIVATE Eigen3::Eigen asbuilt_warnings)
