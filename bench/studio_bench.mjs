@@ -3,7 +3,8 @@
 // by the page (fetch in headless Chromium, p50/p95), against the baseline of the same call made by
 // the CLI (one `asbuilt pick|view|fit` process each: what a page without the studio would wait).
 //   node bench/studio_bench.mjs --asbuilt build/release/bin/asbuilt --archive A [--scan 0]
-//        [--rounds 50] [--cli-rounds 10] [--fit az0,zen0,az1,zen1] [--json OUT]
+//        [--rounds 50] [--cli-rounds 10] [--fit az0,zen0,az1,zen1] [--web-dir D] [--json OUT]
+// (--web-dir: the bundled page to serve, e.g. another commit's, to compare the page's start.)
 import {execFileSync, spawn} from 'node:child_process';
 import fs from 'node:fs';
 import {createRequire} from 'node:module';
@@ -43,7 +44,8 @@ function cliMs(argv) {
 let seed = 12345;
 const random = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
 
-const studio = spawn(asbuilt, ['studio', archive, '--listen', '127.0.0.1:0'],
+const webDir = args['web-dir'] ? ['--web-dir', path.resolve(args['web-dir'])] : [];
+const studio = spawn(asbuilt, ['studio', archive, '--listen', '127.0.0.1:0', ...webDir],
                      {stdio: ['ignore', 'pipe', 'inherit']});
 const address = await new Promise((resolve, reject) => {
   let text = '';
@@ -101,6 +103,9 @@ try {
   }
   report.pick = summary(await timed(picks));
   report.view = summary(await timed(views));
+  // The same views again, as a person turning back to where they looked: what the studio kept
+  // of the first (its decoded cells) answers them.
+  report.view_again = summary(await timed(views));
   const cliPick = [], cliView = [];
   for (let i = 0; i < cliRounds; ++i) {
     cliPick.push(cliMs(['pick', archive, '--scan', scan, '--azimuth', String(random() * 360),

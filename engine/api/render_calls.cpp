@@ -164,7 +164,7 @@ Result<RenderedView> ViewCall(const TileStore& store, const ViewQuery& query,
 Result<PickResult> PickCall(const TileStore& store, const PickQuery& query) {
   ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, LookUpScan(store, query.scan));
   ASBUILT_ASSIGN_OR_RETURN(const Vec3 ray, PickRay(query, scan));
-  return Pick(store, scan, ray, query.window, query.surface);
+  return Pick(store, scan, ray, query.window, query.surface, query.cells_cache);
 }
 
 }  // namespace asbuilt::api

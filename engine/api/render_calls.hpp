@@ -49,6 +49,7 @@ struct PickQuery {
   PixelRaySpec pixel;
   int window = 2;
   std::optional<BaseSurface> surface;
+  TileCache* cells_cache = nullptr;  // Pick's: decoded tiles shared between calls, or null
 };
 // The ray of a pick query on `scan`.
 Result<Vec3> PickRay(const PickQuery& query, const ScanInfo& scan);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 
+#include "engine/tiles/decoded_points.hpp"
 #include "engine/tiles/layer_writer.hpp"
 #include "engine/tiles/tile_decode.hpp"
 #include "engine/tiles/well_known_layers.hpp"
@@ -15,11 +16,12 @@
 
 namespace asbuilt {
 
+// A resident tile: its dense channels (parallel to the window's channels; shared with the cache
+// when there is one) and its decoded points (keep_points; null for a tile without returns).
 struct CellWindow::Slot {
   std::uint32_t width = 0, height = 0;
-  std::vector<std::vector<float>> channels;  // per channel: cells × components
-  PointTile points;                          // when keep_points
-  std::vector<std::int32_t> index;           // cell → point, −1 without a return (keep_points)
+  std::vector<std::shared_ptr<const std::vector<float>>> channels;  // cells × components each
+  std::shared_ptr<const DecodedPoints> points;
   std::uint64_t bytes = 0;
 };
 
@@ -64,6 +66,26 @@ const LayerChannelSource* SourceOf(CellChannel channel) {
   for (const LayerChannelSource& source : kLayerChannels)
     if (source.channel == channel) return &source;
   return nullptr;
+}
+
+// A tile's decoded cells in the shared cache: each channel some window built (by CellChannel),
+// and the points once a window kept them. Immutable: a window that builds more channels of a
+// tile caches a new entry sharing the arrays of the old.
+class CellTileEntry final : public CachedTile {
+ public:
+  std::array<std::shared_ptr<const std::vector<float>>, kCellChannelCount> channels;
+  bool has_points = false;  // points built (null: the tile has no returns)
+  std::shared_ptr<const DecodedPoints> points;
+  std::size_t MemoryBytes() const override {
+    std::size_t bytes = sizeof(*this);
+    for (const auto& c : channels)
+      if (c) bytes += c->capacity() * sizeof(float);
+    return bytes + (points ? points->MemoryBytes() : 0);
+  }
+};
+
+std::size_t ChannelSlot(CellChannel channel) {
+  return static_cast<std::size_t>(channel);
 }
 
 }  // namespace
@@ -194,6 +216,59 @@ Status CellWindow::Keep(std::span<const TileCoord> tiles) {
                                std::to_string(options_.budget_bytes >> 20) +
                                " MiB (raise --memory or render a smaller view)");
 
+  // The shared cache's entries; a tile whose entry holds all this window builds is not decoded.
+  std::vector<TileHandle> entries(missing.size());
+  std::vector<TileCoord> decode;
+  std::vector<TileHandle> decode_entries;
+  for (std::size_t i = 0; i < missing.size(); ++i) {
+    const TileCoord t = missing[i];
+    std::unique_ptr<Slot> slot;
+    if (options_.shared_cache) {
+      entries[i] =
+          options_.shared_cache->Find({scan_.id, kPointsLayer, t.row, t.col}, kCellWindowForm);
+      slot = SlotFromEntry(t, entries[i].get(), per_cell);
+    }
+    if (slot) {
+      resident_bytes_ += slot->bytes;
+      rows_[t.row - first_row_][t.col] = std::move(slot);
+      ++tiles_from_cache_;
+    } else {
+      decode.push_back(t);
+      decode_entries.push_back(std::move(entries[i]));
+    }
+  }
+  std::vector<std::unique_ptr<Slot>> loaded;
+  ASBUILT_RETURN_IF_ERROR(Decode(decode, decode_entries, per_cell, loaded));
+  for (std::size_t i = 0; i < decode.size(); ++i) {
+    resident_bytes_ += loaded[i]->bytes;
+    rows_[decode[i].row - first_row_][decode[i].col] = std::move(loaded[i]);
+  }
+  tiles_read_ += missing.size();
+  peak_bytes_ = std::max(peak_bytes_, resident_bytes_);
+  return Status::Ok();
+}
+
+std::unique_ptr<CellWindow::Slot> CellWindow::SlotFromEntry(TileCoord t, const CachedTile* cached,
+                                                            std::size_t per_cell) const {
+  const auto* entry = static_cast<const CellTileEntry*>(cached);
+  if (!entry || (options_.keep_points && !entry->has_points)) return nullptr;
+  auto slot = std::make_unique<Slot>();
+  for (const CellChannel c : options_.channels) {
+    if (!entry->channels[ChannelSlot(c)]) return nullptr;
+    slot->channels.push_back(entry->channels[ChannelSlot(c)]);
+  }
+  slot->width = grid_.TileWidth(t);
+  slot->height = grid_.TileHeight(t);
+  if (options_.keep_points) slot->points = entry->points;
+  slot->bytes = std::size_t{slot->width} * slot->height * per_cell;
+  return slot;
+}
+
+Status CellWindow::Decode(std::span<const TileCoord> missing, std::span<const TileHandle> entries,
+                          std::size_t per_cell, std::vector<std::unique_ptr<Slot>>& loaded) {
+  loaded.clear();
+  loaded.resize(missing.size());
+  if (missing.empty()) return Status::Ok();
   // LMDB reads stay on this thread (a snapshot is used by one thread at a time); the spans stay
   // valid while the snapshot lives. Decoding and densifying run in parallel.
   std::vector<std::optional<std::span<const std::uint8_t>>> blobs(missing.size());
@@ -214,119 +289,17 @@ Status CellWindow::Keep(std::span<const TileCoord> tiles) {
             std::to_string(scan_.id) + ")");
     }
   }
-  std::vector<std::unique_ptr<Slot>> loaded(missing.size());
   std::vector<Status> failures(missing.size());
   const auto build = [&](std::size_t i) {
-    const TileCoord t = missing[i];
-    auto slot = std::make_unique<Slot>();
-    slot->width = grid_.TileWidth(t);
-    slot->height = grid_.TileHeight(t);
-    const std::size_t cells = std::size_t{slot->width} * slot->height;
-    for (CellChannel c : options_.channels)
-      slot->channels.emplace_back(cells * static_cast<std::size_t>(ChannelComponents(c)), kNaN);
-    if (options_.keep_points) slot->index.assign(cells, -1);
-    if (blobs[i]) {  // a tile with no returns at all is not stored
-      auto tile = DecodePointsAt(*blobs[i], {scan_.id, kPointsLayer, t.row, t.col}, grid_);
-      if (!tile.ok()) {
-        failures[i] = tile.status();
-        return;
-      }
-      // The layers' tiles, decoded once each, and each layer channel's values.
-      std::vector<LayerTile> layer_tiles(layers_.size());
-      for (std::size_t l = 0; l < layers_.size(); ++l) {
-        auto decoded =
-            DecodeValuesAt(*layer_blobs[l][i], {scan_.id, layers_[l].info.id, t.row, t.col}, grid_,
-                           static_cast<std::uint32_t>(tile->size()));
-        if (!decoded.ok()) {
-          failures[i] = decoded.status();
-          return;
-        }
-        layer_tiles[l] = std::move(decoded).value();
-      }
-      std::vector<const float*> layer_floats(options_.channels.size(), nullptr);
-      std::vector<const std::uint32_t*> layer_ids(options_.channels.size(), nullptr);
-      for (std::size_t ch = 0; ch < options_.channels.size(); ++ch) {
-        const LayerChannelSource* source = SourceOf(options_.channels[ch]);
-        if (!source) continue;
-        const auto l = static_cast<std::size_t>(
-            std::find_if(layers_.begin(), layers_.end(),
-                         [&](const OpenLayer& o) { return o.source->layer == source->layer; }) -
-            layers_.begin());
-        Status found;
-        if (source->uint32) {
-          auto values = Uint32Channel(layer_tiles[l], source->layer_channel, source->components);
-          if (values.ok()) layer_ids[ch] = (*values)->data();
-          found = values.status();
-        } else {
-          auto values = FloatChannel(layer_tiles[l], source->layer_channel, source->components);
-          if (values.ok()) layer_floats[ch] = (*values)->data();
-          found = values.status();
-        }
-        if (!found.ok()) {
-          failures[i] = found;
-          return;
-        }
-      }
-      // Channel by channel, so each loop is a plain scatter the compiler can keep tight; each
-      // backwards, so that a cell ends up with its first (nearest) point, not one stacked behind.
-      const std::size_t count = tile->size();
-      const std::uint32_t* at = tile->cells.data();
-      for (std::size_t ch = 0; ch < options_.channels.size(); ++ch) {
-        float* out = slot->channels[ch].data();
-        switch (options_.channels[ch]) {
-          case CellChannel::kLogIntensity:
-            for (std::size_t p = count; p-- > 0;)
-              out[at[p]] = LogIntensity(tile->intensity[p]);
-            break;
-          case CellChannel::kRange:
-            for (std::size_t p = count; p-- > 0;) {
-              if (!tile->range.empty()) {
-                out[at[p]] = tile->range[p];
-                continue;
-              }
-              const auto q = tile->Position(p);
-              out[at[p]] = static_cast<float>(std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]));
-            }
-            break;
-          case CellChannel::kNormal: {
-            const float* normal = layer_floats[ch];
-            for (std::size_t p = count; p-- > 0;)
-              if (normal[3 * p] != 0 || normal[3 * p + 1] != 0 || normal[3 * p + 2] != 0)
-                std::copy(normal + 3 * p, normal + 3 * p + 3, out + 3 * std::size_t{at[p]});
-            break;
-          }
-          case CellChannel::kConfidence:
-          case CellChannel::kDistance:
-            for (std::size_t p = count; p-- > 0;)
-              out[at[p]] = layer_floats[ch][p];
-            break;
-          case CellChannel::kPosition:
-            for (std::size_t p = count; p-- > 0;) {
-              const auto q = tile->Position(p);
-              for (std::size_t k = 0; k < 3; ++k)
-                out[3 * std::size_t{at[p]} + k] = static_cast<float>(q[k]);
-            }
-            break;
-          case CellChannel::kLabel:
-          case CellChannel::kRegion:
-            for (std::size_t p = count; p-- > 0;)
-              out[at[p]] = static_cast<float>(layer_ids[ch][p]);
-            break;
-          case CellChannel::kColour:
-            if (tile->rgb.empty()) break;
-            for (std::size_t p = count; p-- > 0;)
-              for (std::size_t k = 0; k < 3; ++k)
-                out[3 * std::size_t{at[p]} + k] = tile->rgb[3 * p + k];
-            break;
-        }
-      }
-      if (options_.keep_points)
-        for (std::size_t p = count; p-- > 0;)
-          slot->index[at[p]] = static_cast<std::int32_t>(p);
-      if (options_.keep_points) slot->points = std::move(tile).value();
-    }
-    slot->bytes = cells * per_cell;
-    loaded[i] = std::move(slot);
+    std::vector<std::optional<std::span<const std::uint8_t>>> layers(layers_.size());
+    for (std::size_t l = 0; l < layers_.size(); ++l)
+      layers[l] = layer_blobs[l][i];
+    auto slot = BuildSlot(missing[i], blobs[i], layers,
+                          static_cast<const CellTileEntry*>(entries[i].get()), per_cell);
+    if (slot.ok())
+      loaded[i] = std::move(slot).value();
+    else
+      failures[i] = slot.status();
   };
   const int threads =
       options_.threads ? static_cast<int>(options_.threads) : oneapi::tbb::task_arena::automatic;
@@ -336,12 +309,152 @@ Status CellWindow::Keep(std::span<const TileCoord> tiles) {
   });
   for (const Status& failure : failures)
     if (!failure.ok()) return failure;
-  for (std::size_t i = 0; i < missing.size(); ++i) {
-    resident_bytes_ += loaded[i]->bytes;
-    rows_[missing[i].row - first_row_][missing[i].col] = std::move(loaded[i]);
+  if (options_.shared_cache) {
+    const std::uint64_t txn = reader_->snapshot().txn_id();
+    for (std::size_t i = 0; i < missing.size(); ++i) {
+      // What the old entry held, and what this window built.
+      auto entry = std::make_shared<CellTileEntry>();
+      if (const auto* old = static_cast<const CellTileEntry*>(entries[i].get())) *entry = *old;
+      for (std::size_t ch = 0; ch < options_.channels.size(); ++ch)
+        entry->channels[ChannelSlot(options_.channels[ch])] = loaded[i]->channels[ch];
+      if (options_.keep_points) {
+        entry->has_points = true;
+        entry->points = loaded[i]->points;
+      }
+      const TileCoord t = missing[i];
+      options_.shared_cache->Insert({scan_.id, kPointsLayer, t.row, t.col}, std::move(entry), txn,
+                                    kCellWindowForm);
+    }
   }
-  tiles_read_ += missing.size();
-  peak_bytes_ = std::max(peak_bytes_, resident_bytes_);
+  return Status::Ok();
+}
+
+Result<std::unique_ptr<CellWindow::Slot>> CellWindow::BuildSlot(
+    TileCoord t, std::optional<std::span<const std::uint8_t>> blob,
+    std::span<const std::optional<std::span<const std::uint8_t>>> layer_blobs,
+    const CachedTile* cached, std::size_t per_cell) const {
+  const auto* have = static_cast<const CellTileEntry*>(cached);
+  auto slot = std::make_unique<Slot>();
+  slot->width = grid_.TileWidth(t);
+  slot->height = grid_.TileHeight(t);
+  slot->bytes = std::size_t{slot->width} * slot->height * per_cell;
+  const std::size_t cells = std::size_t{slot->width} * slot->height;
+  // The channels to build: those the cache's entry lacks.
+  const std::size_t n = options_.channels.size();
+  std::vector<std::vector<float>> built(n);
+  slot->channels.resize(n);
+  for (std::size_t ch = 0; ch < n; ++ch) {
+    const CellChannel c = options_.channels[ch];
+    if (have && have->channels[ChannelSlot(c)])
+      slot->channels[ch] = have->channels[ChannelSlot(c)];
+    else
+      built[ch].assign(cells * static_cast<std::size_t>(ChannelComponents(c)), kNaN);
+  }
+  const bool want_points = options_.keep_points && !(have && have->has_points);
+  if (options_.keep_points && !want_points) slot->points = have->points;
+  const bool any = want_points || std::any_of(built.begin(), built.end(),
+                                              [](const auto& b) { return !b.empty(); });
+  if (blob && any) {  // a tile with no returns at all is not stored
+    ASBUILT_ASSIGN_OR_RETURN(PointTile tile,
+                             DecodePointsAt(*blob, {scan_.id, kPointsLayer, t.row, t.col}, grid_));
+    ASBUILT_RETURN_IF_ERROR(FillChannels(t, tile, layer_blobs, built));
+    if (want_points) slot->points = std::make_shared<const DecodedPoints>(std::move(tile));
+  }
+  for (std::size_t ch = 0; ch < n; ++ch)
+    if (!slot->channels[ch])
+      slot->channels[ch] = std::make_shared<const std::vector<float>>(std::move(built[ch]));
+  return slot;
+}
+
+Status CellWindow::FillChannels(
+    TileCoord t, const PointTile& tile,
+    std::span<const std::optional<std::span<const std::uint8_t>>> layer_blobs,
+    std::vector<std::vector<float>>& built) const {
+  // The layers' tiles a channel to build reads, decoded once each, and each one's values.
+  std::vector<LayerTile> layer_tiles(layers_.size());
+  std::vector<const float*> layer_floats(options_.channels.size(), nullptr);
+  std::vector<const std::uint32_t*> layer_ids(options_.channels.size(), nullptr);
+  std::vector<bool> decoded(layers_.size(), false);
+  for (std::size_t ch = 0; ch < options_.channels.size(); ++ch) {
+    const LayerChannelSource* source = SourceOf(options_.channels[ch]);
+    if (!source || built[ch].empty()) continue;
+    const auto l = static_cast<std::size_t>(
+        std::find_if(layers_.begin(), layers_.end(),
+                     [&](const OpenLayer& o) { return o.source->layer == source->layer; }) -
+        layers_.begin());
+    if (!decoded[l]) {
+      ASBUILT_ASSIGN_OR_RETURN(
+          layer_tiles[l],
+          DecodeValuesAt(*layer_blobs[l], {scan_.id, layers_[l].info.id, t.row, t.col}, grid_,
+                         static_cast<std::uint32_t>(tile.size())));
+      decoded[l] = true;
+    }
+    if (source->uint32) {
+      ASBUILT_ASSIGN_OR_RETURN(
+          const auto* values,
+          Uint32Channel(layer_tiles[l], source->layer_channel, source->components));
+      layer_ids[ch] = values->data();
+    } else {
+      ASBUILT_ASSIGN_OR_RETURN(
+          const auto* values,
+          FloatChannel(layer_tiles[l], source->layer_channel, source->components));
+      layer_floats[ch] = values->data();
+    }
+  }
+  // Channel by channel, so each loop is a plain scatter the compiler can keep tight; each
+  // backwards, so that a cell ends up with its first (nearest) point, not one stacked behind.
+  const std::size_t count = tile.size();
+  const std::uint32_t* at = tile.cells.data();
+  for (std::size_t ch = 0; ch < options_.channels.size(); ++ch) {
+    if (built[ch].empty()) continue;
+    float* out = built[ch].data();
+    switch (options_.channels[ch]) {
+      case CellChannel::kLogIntensity:
+        for (std::size_t p = count; p-- > 0;)
+          out[at[p]] = LogIntensity(tile.intensity[p]);
+        break;
+      case CellChannel::kRange:
+        for (std::size_t p = count; p-- > 0;) {
+          if (!tile.range.empty()) {
+            out[at[p]] = tile.range[p];
+            continue;
+          }
+          const auto q = tile.Position(p);
+          out[at[p]] = static_cast<float>(std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]));
+        }
+        break;
+      case CellChannel::kNormal: {
+        const float* normal = layer_floats[ch];
+        for (std::size_t p = count; p-- > 0;)
+          if (normal[3 * p] != 0 || normal[3 * p + 1] != 0 || normal[3 * p + 2] != 0)
+            std::copy(normal + 3 * p, normal + 3 * p + 3, out + 3 * std::size_t{at[p]});
+        break;
+      }
+      case CellChannel::kConfidence:
+      case CellChannel::kDistance:
+        for (std::size_t p = count; p-- > 0;)
+          out[at[p]] = layer_floats[ch][p];
+        break;
+      case CellChannel::kPosition:
+        for (std::size_t p = count; p-- > 0;) {
+          const auto q = tile.Position(p);
+          for (std::size_t k = 0; k < 3; ++k)
+            out[3 * std::size_t{at[p]} + k] = static_cast<float>(q[k]);
+        }
+        break;
+      case CellChannel::kLabel:
+      case CellChannel::kRegion:
+        for (std::size_t p = count; p-- > 0;)
+          out[at[p]] = static_cast<float>(layer_ids[ch][p]);
+        break;
+      case CellChannel::kColour:
+        if (tile.rgb.empty()) break;
+        for (std::size_t p = count; p-- > 0;)
+          for (std::size_t k = 0; k < 3; ++k)
+            out[3 * std::size_t{at[p]} + k] = tile.rgb[3 * p + k];
+        break;
+    }
+  }
   return Status::Ok();
 }
 
@@ -355,7 +468,7 @@ const float* CellWindow::Values(CellCoord cell, std::size_t channel) const {
   const Slot* slot = SlotOf(cell.row / t, cell.column / t);
   assert(slot && "CellWindow::Values on a tile that is not resident");
   const std::size_t index = std::size_t{cell.row % t} * slot->width + cell.column % t;
-  const float* v = slot->channels[channel].data() +
+  const float* v = slot->channels[channel]->data() +
                    index * static_cast<std::size_t>(ChannelComponents(options_.channels[channel]));
   return std::isnan(v[0]) ? nullptr : v;
 }
@@ -365,7 +478,7 @@ const float* CellWindow::RowValues(std::uint32_t row, std::uint32_t tile_col,
   const std::uint32_t t = grid_.tile_size();
   const Slot* slot = SlotOf(row / t, tile_col);
   if (!slot) return nullptr;
-  return slot->channels[channel].data() +
+  return slot->channels[channel]->data() +
          std::size_t{row % t} * slot->width *
              static_cast<std::size_t>(ChannelComponents(options_.channels[channel]));
 }
@@ -375,19 +488,21 @@ std::optional<CellPoint> CellWindow::Point(CellCoord cell) const {
   const std::uint32_t t = grid_.tile_size();
   const Slot* slot = SlotOf(cell.row / t, cell.column / t);
   assert(slot && "CellWindow::Point on a tile that is not resident");
-  const std::int32_t i = slot->index[std::size_t{cell.row % t} * slot->width + cell.column % t];
+  if (!slot->points) return std::nullopt;  // a tile without returns
+  const std::int32_t i = slot->points->PointAt(cell.row % t * slot->width + cell.column % t);
   if (i < 0) return std::nullopt;
   const std::size_t p = static_cast<std::size_t>(i);
+  const PointTile& points = slot->points->tile();
   CellPoint point;
   point.cell = cell;
-  const auto position = slot->points.Position(p);
+  const auto position = points.Position(p);
   point.position = {position[0], position[1], position[2]};
-  point.range = slot->points.range.empty()
+  point.range = points.range.empty()
                     ? std::sqrt(position[0] * position[0] + position[1] * position[1] +
                                 position[2] * position[2])
-                    : double{slot->points.range[p]};
-  point.intensity = static_cast<float>(slot->points.intensity[p]) / 65535.0f;
-  point.flags = slot->points.flags[p];
+                    : double{points.range[p]};
+  point.intensity = static_cast<float>(points.intensity[p]) / 65535.0f;
+  point.flags = points.flags[p];
   return point;
 }
 

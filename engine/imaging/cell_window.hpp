@@ -3,7 +3,9 @@
 //
 // Owns: reading the tiles a caller asks for from one snapshot (decoding them in parallel), the
 // dense channels built from them — NaN in the first component where a cell has no return — and
-// dropping every tile no longer asked for, so memory is the tiles in use and never the scan.
+// dropping every tile no longer asked for, so memory is the tiles in use and never the scan;
+// with a shared cache (CellWindowOptions::shared_cache) the cells of each tile decoded, kept for
+// the next windows over the same tiles (the studio's views and picks: decoding was half a view).
 // Channels: log intensity ln(max(q, 1)/65535) of the stored 16-bit intensity q (seed 000 §1),
 // range (stored, else |xyz|), the normal (3) and confidence of the `normals` layer, the
 // scanner-frame position (3), the stored colour (3), the primitive id of `detect`'s `labels`
@@ -13,7 +15,8 @@
 // read through one table (LayerChannelSource in the .cpp): which layer, which of its channels,
 // what to run when it is missing. Nearest and bilinear sampling at a
 // continuous cell position. Thread-safety: Keep*/Load are for one thread; the const accessors and
-// Sample may then be called from any number of threads until the next Keep*.
+// Sample may then be called from any number of threads until the next Keep*. Windows on many
+// threads may share one cache (TileCache locks).
 #pragma once
 
 #include <array>
@@ -29,6 +32,7 @@
 #include "index/tile_grid.hpp"
 #include "storage/archive_meta.hpp"
 #include "storage/point_tile.hpp"
+#include "storage/tile_cache.hpp"
 #include "storage/tile_store.hpp"
 
 namespace asbuilt {
@@ -47,6 +51,7 @@ enum class CellChannel : std::uint8_t {
   kDistance,
   kRegion
 };
+inline constexpr std::size_t kCellChannelCount = 9;
 int ChannelComponents(CellChannel channel);
 
 enum class Sampling : std::uint8_t { kNearest, kBilinear };
@@ -70,7 +75,15 @@ struct CellWindowOptions {
   bool keep_points = false;  // keep the decoded PointTiles for Point()
   std::uint64_t budget_bytes = 1ull << 30;
   unsigned threads = 0;  // decoding threads; 0 = all cores
+  // Decoded cells shared with other windows over the same store (null: each window decodes its
+  // own): per tile, every channel (and the points) some window built, taken from here when
+  // present, decoded and added when not. The cache's owner drops it when the archive is written
+  // (TileCache::Invalidate with the commit's transaction id, then Clear: a window reading an
+  // older snapshot then adds nothing). Form kCellWindowForm of the cache's tiles.
+  TileCache* shared_cache = nullptr;
 };
+// The cache form of a CellWindow's decoded cells (ScanReader's derived forms are 1 and 2).
+inline constexpr TileForm kCellWindowForm = 3;
 
 class CellWindow {
  public:
@@ -117,11 +130,29 @@ class CellWindow {
   std::uint64_t resident_bytes() const { return resident_bytes_; }
   std::uint64_t peak_bytes() const { return peak_bytes_; }
   std::uint64_t tiles_read() const { return tiles_read_; }
+  // Tiles whose cells came from the shared cache rather than decoding (a part of tiles_read).
+  std::uint64_t tiles_from_cache() const { return tiles_from_cache_; }
 
  private:
   struct Slot;
   CellWindow(std::unique_ptr<ScanReader> reader, CellWindowOptions options);
   const Slot* SlotOf(std::uint32_t tile_row, std::uint32_t tile_col) const;
+  // The slot of tile t from the shared cache's entry, or null when the entry lacks a channel or
+  // the points this window needs.
+  std::unique_ptr<Slot> SlotFromEntry(TileCoord t, const CachedTile* entry,
+                                      std::size_t per_cell) const;
+  // Reads and decodes `missing` (entries: their cache entries or null), caching what it built.
+  Status Decode(std::span<const TileCoord> missing, std::span<const TileHandle> entries,
+                std::size_t per_cell, std::vector<std::unique_ptr<Slot>>& loaded);
+  // One tile's slot: the entry's channels where it has them, the rest decoded from the blobs.
+  Result<std::unique_ptr<Slot>> BuildSlot(
+      TileCoord t, std::optional<std::span<const std::uint8_t>> blob,
+      std::span<const std::optional<std::span<const std::uint8_t>>> layer_blobs,
+      const CachedTile* entry, std::size_t per_cell) const;
+  // Scatters the decoded tile's values into the channels to build (built[ch] non-empty).
+  Status FillChannels(TileCoord t, const PointTile& tile,
+                      std::span<const std::optional<std::span<const std::uint8_t>>> layer_blobs,
+                      std::vector<std::vector<float>>& built) const;
 
   ScanInfo scan_;
   CellWindowOptions options_;
@@ -135,7 +166,7 @@ class CellWindow {
   // Resident tiles: rows_[i] is tile row first_row_ + i, one entry per tile column.
   std::uint32_t first_row_ = 0;
   std::vector<std::vector<std::unique_ptr<Slot>>> rows_;
-  std::uint64_t resident_bytes_ = 0, peak_bytes_ = 0, tiles_read_ = 0;
+  std::uint64_t resident_bytes_ = 0, peak_bytes_ = 0, tiles_read_ = 0, tiles_from_cache_ = 0;
 };
 
 }  // namespace asbuilt

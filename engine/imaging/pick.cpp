@@ -102,7 +102,7 @@ Vec3 ToWorld(const ScanInfo& scan, const Vec3& p) {
 }
 
 Result<PickResult> Pick(const TileStore& store, const ScanInfo& scan, const Vec3& ray, int window,
-                        const std::optional<BaseSurface>& surface) {
+                        const std::optional<BaseSurface>& surface, TileCache* cells_cache) {
   const double norm = std::sqrt(Dot(ray, ray));
   if (!(norm > 0) || !std::isfinite(norm))
     return Status::InvalidArgument("a pick needs a non-zero direction");
@@ -115,8 +115,10 @@ Result<PickResult> Pick(const TileStore& store, const ScanInfo& scan, const Vec3
   result.ray_cell = lattice.CellAt(result.angles);
 
   CellWindowOptions options;
-  options.keep_points = true;
+  options.keep_points = true;  // the points alone: no dense channel
+  options.surface_guard = false;
   options.threads = 1;
+  options.shared_cache = cells_cache;
   ASBUILT_ASSIGN_OR_RETURN(auto cells, CellWindow::Open(store, scan, options));
   const auto c0 = static_cast<std::int64_t>(std::floor(result.ray_cell.column + 0.5));
   const auto r0 = static_cast<std::int64_t>(std::floor(result.ray_cell.row + 0.5));

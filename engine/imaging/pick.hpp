@@ -58,8 +58,10 @@ inline constexpr int kMaxPickWindow = 64;
 // The measured point nearest `ray` among the cells within `window` cells (Chebyshev, azimuth
 // wrap included) of the ray's cell; none when they have no return. With `surface`, also the ray's
 // intersection with it. kInvalidArgument for a zero ray or a window outside [0, 64]; kUnsupported
-// for a scan without an angular lattice.
+// for a scan without an angular lattice. `cells_cache`: decoded tiles shared with other calls
+// (CellWindowOptions::shared_cache), or null.
 Result<PickResult> Pick(const TileStore& store, const ScanInfo& scan, const Vec3& ray, int window,
-                        const std::optional<BaseSurface>& surface);
+                        const std::optional<BaseSurface>& surface,
+                        TileCache* cells_cache = nullptr);
 
 }  // namespace asbuilt

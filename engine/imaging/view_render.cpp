@@ -86,11 +86,17 @@ Result<ViewSummary> RenderView(const TileStore& store, const ScanInfo& scan,
   CellWindowOptions window_options;
   window_options.channels = {ChannelOf(options.kind)};
   if (pick) window_options.channels.push_back(CellChannel::kPosition);
+  // Ranges are read only by bilinear sampling (its surface test, and a bilinear pick's point):
+  // a nearest view neither decodes nor keeps them.
+  window_options.surface_guard = options.sampling == Sampling::kBilinear;
   window_options.budget_bytes = options.memory_bytes;
   window_options.threads = options.threads;
+  window_options.shared_cache = options.cells_cache;
   ASBUILT_ASSIGN_OR_RETURN(auto window, CellWindow::Open(store, scan, window_options));
   const std::size_t display = window->channel_index(ChannelOf(options.kind));
-  const std::size_t range = window->channel_index(CellChannel::kRange);
+  const std::size_t range = window_options.surface_guard
+                                ? window->channel_index(CellChannel::kRange)
+                                : std::size_t{0};  // unused: nearest
   const std::size_t position = pick ? window->channel_index(CellChannel::kPosition) : 0;
   if (options.shading) {
     summary.shading = *options.shading;
@@ -221,6 +227,7 @@ Result<ViewSummary> RenderView(const TileStore& store, const ScanInfo& scan,
     }
   }
   summary.tiles_read = window->tiles_read();
+  summary.tiles_from_cache = window->tiles_from_cache();
   summary.peak_window_bytes = window->peak_bytes();
   return summary;
 }

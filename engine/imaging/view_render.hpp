@@ -50,6 +50,8 @@ struct ViewOptions {
   std::string pick_map;             // empty: none
   std::uint64_t memory_bytes = 1ull << 30;
   unsigned threads = 0;
+  // Decoded cells shared with other renders (CellWindowOptions::shared_cache; the studio's).
+  TileCache* cells_cache = nullptr;
   // World polylines drawn over the view (the image is then RGB), as ImageOptions::overlay.
   std::vector<std::vector<Vec3>> overlay;
   std::array<std::uint8_t, 3> overlay_colour{255, 40, 40};
@@ -59,6 +61,7 @@ struct ViewSummary {
   std::uint64_t pixels_with_point = 0;  // pixels whose ray met a return (a pick-map point)
   std::uint64_t overlay_pixels = 0;     // pixels the overlay drew
   std::uint64_t tiles_read = 0;
+  std::uint64_t tiles_from_cache = 0;  // of tiles_read, those cells_cache held
   std::uint64_t peak_window_bytes = 0;
   Shading shading;
 };

@@ -41,6 +41,7 @@ asbuilt_test(asbuilt_engine_tests
     ingest/reader_pass_test.cpp
     ingest/lattice_sink_test.cpp
     imaging/image_orientation_test.cpp
+    imaging/cell_window_cache_test.cpp
     imaging/image_render_test.cpp
     imaging/stored_overview_test.cpp
     points/point_query_test.cpp

@@ -29,7 +29,8 @@ target_sources(asbuilt_tools_tests PRIVATE solid_cli_test.cpp boolean_cli_test.c
 # `asbuilt register`: pairs, sites, a scan to a mesh, flagged and bad input.
 target_sources(asbuilt_tools_tests PRIVATE register_cli_test.cpp)
 # `asbuilt studio`: its HTTP API against the CLI, with cpp-httplib's client (no curl).
-target_sources(asbuilt_tools_tests PRIVATE studio_http_test.cpp studio_mesh_test.cpp)
+target_sources(asbuilt_tools_tests PRIVATE studio_http_test.cpp studio_mesh_test.cpp
+                                          studio_fresh_test.cpp)
 target_link_libraries(asbuilt_tools_tests PRIVATE PkgConfig::HTTPLIB)
 target_compile_definitions(asbuilt_tools_tests PRIVATE
   ASBUILT_STUDIO_SCENE="${PROJECT_SOURCE_DIR}/tools/studio/web/test/pipe_rack.json")

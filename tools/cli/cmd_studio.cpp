@@ -54,6 +54,9 @@ void AddStudioCommand(CLI::App& app, Invocation& invocation) {
         // A long job takes half of it, as `asbuilt serve`'s jobs that write do.
         studio.job_memory_bytes =
             std::max<std::uint64_t>(invocation.common.memory_bytes / 2, 64ull << 20);
+        // The decoded tiles views and picks share: half of it too (a view of 800 x 600 at 60°
+        // on 100 M points reads ~45 MiB of cells; the reflectance of the whole scan is 400).
+        studio.cells_cache_bytes = invocation.common.memory_bytes / 2;
         studio.version = ASBUILT_VERSION;
         return studio::RunStudio(studio, [&](const std::string& address) {
           // The first line on standard output names the address (scripts and tests read it).

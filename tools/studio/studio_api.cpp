@@ -65,14 +65,28 @@ const std::vector<RouteEntry>& Routes() {
 }  // namespace
 
 StudioApi::StudioApi(TileStore& store, StudioApiOptions options, api::ModelFunctions model)
-    : state_(
-          new State{store, std::move(options), std::move(model), {}, {}, {}, {}, {}, 0, nullptr}) {
+    : state_(new State{store,
+                       std::move(options),
+                       std::move(model),
+                       {},
+                       {},
+                       {},
+                       {},
+                       {},
+                       0,
+                       nullptr,
+                       {},
+                       0,
+                       nullptr}) {
+  state_->cells = std::make_unique<TileCache>(state_->options.cells_cache_bytes);
   StudioJobOptions jobs;
   jobs.jobs = state_->options.jobs;
   jobs.visitors = state_->options.visitors;
   jobs.threads = state_->options.budget.threads;
   jobs.memory_bytes = state_->options.job_memory_bytes;
-  jobs.written = [state = state_.get()] { state->ForgetRendered(); };
+  // A job that wrote has committed: the next request's Refresh drops what it made stale; this
+  // one makes it so before the job is reported done.
+  jobs.written = [state = state_.get()] { (void)state->Refresh(); };
   state_->jobs = std::make_unique<StudioJobs>(store, std::move(jobs));
 }
 
@@ -87,6 +101,9 @@ ApiAnswer StudioApi::Handle(const ApiRequest& request) {
     path_known = true;
     if (request.method != route.method) continue;
     try {
+      // Another process (a CLI, a job of `serve`) may have written the archive since the last
+      // request: what the caches hold from before is dropped.
+      if (auto fresh = state_->Refresh(); !fresh.ok()) return Error(fresh.status());
       return route.run(*state_, request);
     } catch (const std::exception& e) {  // the API edge: a bug answers 500, the server lives on
       return Error(Status::Internal(e.what()));

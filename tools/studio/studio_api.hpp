@@ -51,6 +51,8 @@ struct StudioApiOptions {
   std::span<const JobEntry> jobs;
   std::span<const VisitorEntry> visitors;
   std::uint64_t job_memory_bytes = 512ull << 20;
+  // The decoded cells of tiles that views and picks share (state's TileCache).
+  std::uint64_t cells_cache_bytes = 256ull << 20;
 };
 
 class StudioApi {

@@ -112,6 +112,7 @@ ApiAnswer Tile(State& s, const ApiRequest& r) {
   auto scan = api::LookUpScan(s.store, parts[0]);
   if (!scan.ok()) return Error(scan.status());
   const State::TileKey key{scan->id, *kind, static_cast<int>(zxy[0]), zxy[1], zxy[2]};
+  const std::uint64_t seen = s.stamp.load();  // before the render's snapshot is taken
   const auto answer = [](const std::string& png) {
     if (png.empty())
       return ApiAnswer{404, "application/json", R"({"error": "no return in this tile"})"};
@@ -130,7 +131,7 @@ ApiAnswer Tile(State& s, const ApiRequest& r) {
   if (!tile.ok()) return Error(tile.status());
   auto png = std::make_shared<const std::string>(
       tile->has_value() ? std::string((*tile)->begin(), (*tile)->end()) : std::string());
-  s.CacheTile(key, png);
+  s.CacheTile(key, png, seen);
   return answer(*png);
 }
 
@@ -196,6 +197,7 @@ ApiAnswer View(State& s, const ApiRequest& r) {
   if (!shading.ok()) return Error(shading.status());
   query.options.stretch_tiles = kStretchTiles;
   query.options.shading = *shading;
+  query.options.cells_cache = s.cells.get();
   if (auto model = r.query.find("model"); model != r.query.end() && model->second == "1") {
     std::size_t features = 0;  // `view --model`: the model's outlines drawn over the view
     auto outlines = cli::ModelOutlines(s.store, features);
@@ -255,6 +257,7 @@ ApiAnswer PickPoint(State& s, const ApiRequest& r) {
       query.surface = *surface;
     }
   }
+  query.cells_cache = s.cells.get();
   auto pick = api::PickCall(s.store, query);
   if (!pick.ok()) return Error(pick.status());
   return {200, "application/json", cli::PickJson(*pick, query.surface)};

@@ -173,6 +173,7 @@ Status RunStudio(const StudioOptions& options,
   api_options.jobs = AlgorithmJobs();
   api_options.visitors = AlgorithmVisitors();
   api_options.job_memory_bytes = options.job_memory_bytes;
+  api_options.cells_cache_bytes = options.cells_cache_bytes;
   StudioApi api(*store, api_options, cli::AlgorithmModelFunctions());
 
   httplib::Server server;

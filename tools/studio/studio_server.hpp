@@ -37,8 +37,9 @@ struct StudioOptions {
   std::uint64_t max_body_bytes = 1ull << 20;
   std::uint32_t max_calls = 8;
   std::uint32_t stall_seconds = 15;
-  api::CallBudget budget;                         // of one call
-  std::uint64_t job_memory_bytes = 512ull << 20;  // of one long job (detect, smooth, ...)
+  api::CallBudget budget;                          // of one call
+  std::uint64_t job_memory_bytes = 512ull << 20;   // of one long job (detect, smooth, ...)
+  std::uint64_t cells_cache_bytes = 256ull << 20;  // decoded tiles views and picks share
   std::string version;
 };
 

@@ -18,9 +18,12 @@ std::shared_ptr<const std::string> State::CachedTile(const TileKey& key) {
   return it->second->second;
 }
 
-void State::CacheTile(const TileKey& key, std::shared_ptr<const std::string> png) {
+void State::CacheTile(const TileKey& key, std::shared_ptr<const std::string> png,
+                      std::uint64_t seen) {
   std::lock_guard lock(tile_mutex);
-  if (tile_index.count(key)) return;
+  // Refresh stores the stamp before it takes tile_mutex to drop: a tile from an older snapshot
+  // is refused here or dropped there.
+  if (seen < stamp.load() || tile_index.count(key)) return;
   tile_bytes += png->size();
   tile_lru.emplace_front(key, std::move(png));
   tile_index[key] = tile_lru.begin();
@@ -51,7 +54,19 @@ Result<Shading> State::ShadingOf(const ScanInfo& scan, ImageKind kind) {
   return *entry->shading;
 }
 
-void State::ForgetRendered() {
+Result<std::uint64_t> State::Refresh() {
+  std::uint64_t txn = 0;
+  {
+    ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, store.Snapshot());
+    txn = snapshot.txn_id();
+  }
+  std::lock_guard refreshing(stamp_mutex);
+  if (txn <= stamp.load()) return stamp.load();
+  stamp.store(txn);
+  // Invalidate (of any key) raises the cache's bar, so a window reading an older snapshot caches
+  // nothing from now on; Clear drops the rest.
+  cells->Invalidate(asbuilt::TileKey{}, txn);
+  cells->Clear();
   {
     std::lock_guard lock(shading_mutex);
     shadings.clear();
@@ -60,6 +75,7 @@ void State::ForgetRendered() {
   tile_lru.clear();
   tile_index.clear();
   tile_bytes = 0;
+  return txn;
 }
 
 ApiAnswer State::Edit(const api::EditMaker& make) {

@@ -1,10 +1,14 @@
 // StudioApi::State: what the studio's routes share — the store, the options, the model
 // functions, the shading of each scan and kind (one sampled pass, not one per tile or view), the
 // tiles answered (a bounded cache, least recently used out; both dropped when a job has written),
-// the edit path (ApplyEdit answered as `asbuilt model ... --json` prints it) and the long jobs.
+// the tiles' decoded cells shared by views and picks (a TileCache of the memory budget's share),
+// the archive's write stamp they were made at (LMDB's last transaction id: every request checks
+// it, and a newer one — a CLI or job writing beside the studio — drops all three), the edit path
+// (ApplyEdit answered as `asbuilt model ... --json` prints it) and the long jobs.
 // Thread-safety: every member function may be called from many threads at once; the caches lock.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <list>
 #include <map>
@@ -52,13 +56,23 @@ struct StudioApi::State {
 
   // The cached tile of `key`, or null.
   std::shared_ptr<const std::string> CachedTile(const TileKey& key);
-  void CacheTile(const TileKey& key, std::shared_ptr<const std::string> png);
+  // Caches a tile rendered after the stamp was `seen` (read before the render's snapshot); not
+  // when the archive has been written since (stamp newer), so no stale tile comes back.
+  void CacheTile(const TileKey& key, std::shared_ptr<const std::string> png, std::uint64_t seen);
+
+  // The decoded cells of the tiles views and picks read (CellWindowOptions::shared_cache), of
+  // StudioApiOptions::cells_cache_bytes.
+  std::unique_ptr<TileCache> cells;
+
+  // The archive's write stamp the caches hold (the last committed LMDB transaction seen).
+  std::mutex stamp_mutex;  // one refresh at a time
+  std::atomic<std::uint64_t> stamp{0};
+  // Reads the archive's stamp (a read snapshot's transaction id: microseconds) and, when it is
+  // newer than the caches', drops the shadings, the tiles and the cells. Every request calls it.
+  Result<std::uint64_t> Refresh();
 
   // The shading of `scan` and `kind`, computed by the first caller.
   Result<Shading> ShadingOf(const ScanInfo& scan, ImageKind kind);
-
-  // Drops the shadings and tiles cached: a job wrote layers (labels, normals, ...) meanwhile.
-  void ForgetRendered();
 
   // An edit through ApplyEdit, answered as `asbuilt model ... --json` prints it, and the head.
   ApiAnswer Edit(const api::EditMaker& make);
