@@ -290,17 +290,19 @@ async function chooseScan(id) {
 async function start() {
   const fragment = new URLSearchParams(location.hash.slice(1));
   if (fragment.get('token')) setToken(fragment.get('token'));
-  // Both asked at once: the first image waits for the scan list, not for two round trips.
+  // The scan list, the server's description and the jobs asked at once; the map (and its first
+  // tiles) waits for the scan list only, not for the other answers or a round trip after them.
   const scansAsked = run('scans', () => api.get('/api/scans'));
-  const server = await run('server', () => api.get('/api/server'));
-  if (!server) return;
-  $('archive').textContent = server.archive;
-  $('access').textContent = server.writable ? (hasToken() ? 'writable' : 'writable (no token)')
-                                            : 'read-only';
+  const serverAsked = run('server', () => api.get('/api/server'));
+  perspective = new PerspectiveView(context);
+  tools = new ModelTools({state, run, edit});
+  jobs = new Jobs({status, scans: () => state.scans, written: afterJob});
+  const jobsLoaded = run('jobs', () => jobs.load());
   const listing = await scansAsked;
   if (!listing) return;
   state.scans = listing.scans;
   $('scan').replaceChildren(...state.scans.map((s) => new Option(`${s.id} ${s.name}`, s.id)));
+  const shown = state.scans.length ? chooseScan(state.scans[0].id) : null;
   $('scan').addEventListener('change', (e) => chooseScan(e.target.value));
   $('kind').addEventListener('change', (e) => {
     state.kind = e.target.value;
@@ -317,13 +319,15 @@ async function start() {
   $('undo').addEventListener('click', () => edit('undo', '/api/model/undo', {}));
   $('redo').addEventListener('click', () => edit('redo', '/api/model/redo', {}));
   $('export').addEventListener('click', exportStep);
-  perspective = new PerspectiveView(context);
-  tools = new ModelTools({state, run, edit});
-  jobs = new Jobs({status, scans: () => state.scans, written: afterJob});
-  await run('jobs', () => jobs.load());
   for (const tab of document.querySelectorAll('#tabs button'))
     tab.addEventListener('click', () => showPanel(tab.dataset.panel));
-  if (state.scans.length) await chooseScan(state.scans[0].id);
+  const server = await serverAsked;
+  if (!server) return;
+  $('archive').textContent = server.archive;
+  $('access').textContent = server.writable ? (hasToken() ? 'writable' : 'writable (no token)')
+                                            : 'read-only';
+  await jobsLoaded;
+  await shown;
   document.body.dataset.ready = 'true';
 }
 
