@@ -10,6 +10,7 @@ add_library(asbuilt_imaging STATIC
   pick_ray.cpp
   image_pyramid.cpp
   pyramid_tile.cpp
+  shading_choice.cpp
   stored_overview.cpp
 )
 target_link_libraries(asbuilt_imaging PUBLIC asbuilt_run asbuilt_tiles asbuilt_index

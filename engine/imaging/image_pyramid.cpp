@@ -8,6 +8,7 @@
 
 #include "engine/imaging/image_render.hpp"
 #include "engine/imaging/png_writer.hpp"
+#include "engine/imaging/shading_choice.hpp"
 #include "index/projection.hpp"
 
 namespace asbuilt {
@@ -272,9 +273,9 @@ Result<PyramidSummary> WriteImagePyramid(const TileStore& store, const ScanInfo&
   window_options.threads = options.threads;
   window_options.surface_guard = options.sampling == Sampling::kBilinear;
   ASBUILT_ASSIGN_OR_RETURN(auto window, CellWindow::Open(store, scan, window_options));
-  ASBUILT_ASSIGN_OR_RETURN(summary.shading,
-                           ComputeShading(store, scan, ImageKind::kReflectance, options.percentiles,
-                                          options.threads, options.stretch_tiles));
+  ASBUILT_ASSIGN_OR_RETURN(
+      summary.shading, ChooseShading(store, scan, ImageKind::kReflectance, std::nullopt,
+                                     options.percentiles, options.threads, options.stretch_tiles));
   std::error_code error;
   std::filesystem::create_directories(options.directory, error);
   if (error) return Status::IoError(options.directory + ": cannot create: " + error.message());

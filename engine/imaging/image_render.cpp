@@ -13,6 +13,7 @@
 
 #include "engine/imaging/image_overlay.hpp"
 #include "engine/imaging/png_writer.hpp"
+#include "engine/imaging/shading_choice.hpp"
 #include "index/projection.hpp"
 
 namespace asbuilt {
@@ -228,13 +229,9 @@ Result<ImageSummary> RenderImage(const TileStore& store, const ScanInfo& scan,
   window_options.threads = options.threads;
   window_options.surface_guard = options.sampling == Sampling::kBilinear;
   ASBUILT_ASSIGN_OR_RETURN(auto window, CellWindow::Open(store, scan, window_options));
-  if (options.shading) {
-    summary.shading = *options.shading;
-  } else {
-    ASBUILT_ASSIGN_OR_RETURN(summary.shading,
-                             ComputeShading(store, scan, options.kind, options.percentiles,
-                                            options.threads, options.stretch_tiles));
-  }
+  ASBUILT_ASSIGN_OR_RETURN(
+      summary.shading, ChooseShading(store, scan, options.kind, options.shading,
+                                     options.percentiles, options.threads, options.stretch_tiles));
   const ImageOverlay overlay(scan, summary.size.width, summary.size.height, pixel_at,
                              options.overlay);
   summary.overlay_pixels = overlay.pixels();

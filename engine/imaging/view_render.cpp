@@ -16,6 +16,7 @@
 
 #include "engine/imaging/image_overlay.hpp"
 #include "engine/imaging/png_writer.hpp"
+#include "engine/imaging/shading_choice.hpp"
 
 namespace asbuilt {
 namespace {
@@ -98,13 +99,9 @@ Result<ViewSummary> RenderView(const TileStore& store, const ScanInfo& scan,
                                 ? window->channel_index(CellChannel::kRange)
                                 : std::size_t{0};  // unused: nearest
   const std::size_t position = pick ? window->channel_index(CellChannel::kPosition) : 0;
-  if (options.shading) {
-    summary.shading = *options.shading;
-  } else {
-    ASBUILT_ASSIGN_OR_RETURN(summary.shading,
-                             ComputeShading(store, scan, options.kind, options.percentiles,
-                                            options.threads, options.stretch_tiles));
-  }
+  ASBUILT_ASSIGN_OR_RETURN(
+      summary.shading, ChooseShading(store, scan, options.kind, options.shading,
+                                     options.percentiles, options.threads, options.stretch_tiles));
   const std::uint32_t width = camera.width(), height = camera.height();
   PickMapFile pick_file;
   if (pick) ASBUILT_RETURN_IF_ERROR(pick_file.Open(options.pick_map, camera, scan.id));

@@ -63,7 +63,7 @@ TEST(StudioFresh, ACliWriteBesideTheStudioChangesWhatItServes) {
   EXPECT_TRUE(client.Get(view.c_str())->body == view_before->body);
 
   // Another process rewrites the layer (another window) while the studio runs.
-  const auto normals = Cli({"normals", dir.Sub("a"), "--window", "15", "-q"});
+  const auto normals = Cli({"normals", dir.Sub("a"), "--window", "7", "-q"});
   ASSERT_EQ(normals.exit_code, 0) << normals.err;
   const auto tile_after = client.Get(tile.c_str());
   const auto view_after = client.Get(view.c_str());

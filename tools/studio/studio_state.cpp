@@ -3,7 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "algorithms/model/feature_json.hpp"
-#include "engine/imaging/stored_overview.hpp"
+#include "engine/imaging/shading_choice.hpp"
 #include "tools/studio/studio_request.hpp"
 
 namespace asbuilt::studio {
@@ -43,13 +43,10 @@ Result<Shading> State::ShadingOf(const ScanInfo& scan, ImageKind kind) {
     entry = slot;
   }
   std::lock_guard lock(entry->mutex);
-  if (!entry->shading && kStretchTiles == kOverviewStretchTiles) {
-    // The stored overview's (stored_overview.hpp): the same shading, read.
-    ASBUILT_ASSIGN_OR_RETURN(entry->shading, StoredOverviewShading(store, scan, kind));
-  }
-  if (!entry->shading) {
-    ASBUILT_ASSIGN_OR_RETURN(entry->shading, ComputeShading(store, scan, kind, std::nullopt,
-                                                            options.budget.threads, kStretchTiles));
+  if (!entry->shading) {  // the stored overview's where it is current, else the sampled pass
+    ASBUILT_ASSIGN_OR_RETURN(entry->shading,
+                             ChooseShading(store, scan, kind, std::nullopt, std::nullopt,
+                                           options.budget.threads, kStretchTiles));
   }
   return *entry->shading;
 }

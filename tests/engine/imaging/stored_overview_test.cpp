@@ -4,9 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <regex>
+
 #include "engine/archive/archive_verify.hpp"
 #include "engine/imaging/image_pyramid.hpp"
 #include "engine/imaging/pyramid_tile.hpp"
+#include "engine/imaging/shading_choice.hpp"
 #include "engine/tiles/layer_writer.hpp"
 #include "engine/tiles/scan_reader.hpp"
 #include "index/projection.hpp"
@@ -222,6 +226,47 @@ TEST(StoredOverview, ALayersOverviewHoldsWhileItsJobRecordIsTheOneItWasRenderedF
   ASSERT_TRUE(WriteStoredOverview(store, a.scan, ImageKind::kReflectance, {}).ok());
   EXPECT_TRUE(WriteStoredOverview(store, a.scan, ImageKind::kNormals, {}).ok());
   EXPECT_TRUE(StoredOverviewTile(store, a.scan, written->shading, 0, 0, 0)->has_value());
+}
+
+// Every render takes its shading from ChooseShading: the one given; else, for the overview's
+// stretch, the current overview's head — read: a head rewritten with another lo is what it
+// answers —; else the pass (other percentiles, every tile, no overview).
+TEST(StoredOverview, ARendersShadingIsTheGivenOneElseTheCurrentOverviewsElseThePass) {
+  const testing::TempDir dir;
+  testing::ScanArchive a = MakeArchive(dir);
+  TileStore& store = *a.store;
+  const auto choose = [&](std::optional<Shading> given, std::optional<Percentiles> p,
+                          std::uint32_t tiles) {
+    auto chosen = ChooseShading(store, a.scan, ImageKind::kReflectance, given, p, 0, tiles);
+    EXPECT_TRUE(chosen.ok()) << chosen.status().ToString();
+    return chosen.ok() ? *chosen : Shading{};
+  };
+  const auto pass = [&](std::optional<Percentiles> p, std::uint32_t tiles) {
+    return ComputeShading(store, a.scan, ImageKind::kReflectance, p, 0, tiles).value();
+  };
+  const Shading sampled = pass(std::nullopt, kOverviewStretchTiles);
+  EXPECT_EQ(choose(std::nullopt, std::nullopt, kOverviewStretchTiles).lo, sampled.lo);  // none
+  Shading given;
+  given.lo = -7;
+  given.hi = -0.5;
+  EXPECT_EQ(choose(given, std::nullopt, kOverviewStretchTiles).lo, -7);
+  ASSERT_TRUE(WriteStoredOverview(store, a.scan, ImageKind::kReflectance, {}).ok());
+  const auto code = static_cast<std::uint8_t>(ImageKind::kReflectance);  // its overview key
+  auto head = ReadOverviewHead(store.Snapshot().value(), a.scan.id, code).value();
+  ASSERT_TRUE(head.has_value());
+  char lo[64];
+  std::snprintf(lo, sizeof lo, "\nlo %a\n", sampled.lo - 0.5);
+  const std::string text =
+      std::regex_replace(std::string(head->begin(), head->end()), std::regex("\nlo [^\n]*\n"), lo);
+  ASSERT_NE(text, std::string(head->begin(), head->end()));
+  WriteBatch batch;
+  PutOverviewHead(batch, a.scan.id, code, std::vector<std::uint8_t>(text.begin(), text.end()));
+  ASSERT_TRUE(store.Apply(batch).ok());
+  EXPECT_EQ(choose(std::nullopt, std::nullopt, kOverviewStretchTiles).lo, sampled.lo - 0.5);
+  EXPECT_EQ(choose(given, std::nullopt, kOverviewStretchTiles).lo, -7);
+  EXPECT_EQ(choose(std::nullopt, Percentiles{2, 98}, kOverviewStretchTiles).lo,
+            pass(Percentiles{2, 98}, kOverviewStretchTiles).lo);
+  EXPECT_EQ(choose(std::nullopt, std::nullopt, 0).lo, pass(std::nullopt, 0).lo);
 }
 
 }  // namespace
