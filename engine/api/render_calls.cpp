@@ -163,7 +163,7 @@ Result<RenderedView> ViewCall(const FederatedArchive& archive, const ViewQuery& 
 Result<PickResult> PickCall(const FederatedArchive& archive, const PickQuery& query) {
   ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located found, archive.FindScan(query.scan));
   ASBUILT_ASSIGN_OR_RETURN(const Vec3 ray, PickRay(query, found.scan));
-  return Pick(*found.store, found.scan, ray, query.window, query.surface);
+  return Pick(*found.store, found.scan, ray, query.window, query.surface, query.cells_cache);
 }
 
 }  // namespace asbuilt::api

@@ -16,6 +16,7 @@
 
 #include "engine/imaging/image_overlay.hpp"
 #include "engine/imaging/png_writer.hpp"
+#include "engine/imaging/shading_choice.hpp"
 
 namespace asbuilt {
 namespace {
@@ -86,19 +87,21 @@ Result<ViewSummary> RenderView(const TileStore& store, const ScanInfo& scan,
   CellWindowOptions window_options;
   window_options.channels = {ChannelOf(options.kind)};
   if (pick) window_options.channels.push_back(CellChannel::kPosition);
+  // Ranges are read only by bilinear sampling (its surface test, and a bilinear pick's point):
+  // a nearest view neither decodes nor keeps them.
+  window_options.surface_guard = options.sampling == Sampling::kBilinear;
   window_options.budget_bytes = options.memory_bytes;
   window_options.threads = options.threads;
+  window_options.shared_cache = options.cells_cache;
   ASBUILT_ASSIGN_OR_RETURN(auto window, CellWindow::Open(store, scan, window_options));
   const std::size_t display = window->channel_index(ChannelOf(options.kind));
-  const std::size_t range = window->channel_index(CellChannel::kRange);
+  const std::size_t range = window_options.surface_guard
+                                ? window->channel_index(CellChannel::kRange)
+                                : std::size_t{0};  // unused: nearest
   const std::size_t position = pick ? window->channel_index(CellChannel::kPosition) : 0;
-  if (options.shading) {
-    summary.shading = *options.shading;
-  } else {
-    ASBUILT_ASSIGN_OR_RETURN(summary.shading,
-                             ComputeShading(store, scan, options.kind, options.percentiles,
-                                            options.threads, options.stretch_tiles));
-  }
+  ASBUILT_ASSIGN_OR_RETURN(
+      summary.shading, ChooseShading(store, scan, options.kind, options.shading,
+                                     options.percentiles, options.threads, options.stretch_tiles));
   const std::uint32_t width = camera.width(), height = camera.height();
   PickMapFile pick_file;
   if (pick) ASBUILT_RETURN_IF_ERROR(pick_file.Open(options.pick_map, camera, scan.id));
@@ -221,6 +224,7 @@ Result<ViewSummary> RenderView(const TileStore& store, const ScanInfo& scan,
     }
   }
   summary.tiles_read = window->tiles_read();
+  summary.tiles_from_cache = window->tiles_from_cache();
   summary.peak_window_bytes = window->peak_bytes();
   return summary;
 }

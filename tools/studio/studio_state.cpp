@@ -3,7 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "algorithms/model/feature_json.hpp"
-#include "engine/imaging/stored_overview.hpp"
+#include "engine/imaging/shading_choice.hpp"
 #include "tools/studio/studio_request.hpp"
 
 namespace asbuilt::studio {
@@ -18,9 +18,12 @@ std::shared_ptr<const std::string> State::CachedTile(const TileKey& key) {
   return it->second->second;
 }
 
-void State::CacheTile(const TileKey& key, std::shared_ptr<const std::string> png) {
+void State::CacheTile(const TileKey& key, std::shared_ptr<const std::string> png,
+                      std::uint64_t seen) {
   std::lock_guard lock(tile_mutex);
-  if (tile_index.count(key)) return;
+  // Refresh stores the stamp before it takes tile_mutex to drop: a tile from an older snapshot
+  // is refused here or dropped there.
+  if (seen < stamp.load() || tile_index.count(key)) return;
   tile_bytes += png->size();
   tile_lru.emplace_front(key, std::move(png));
   tile_index[key] = tile_lru.begin();
@@ -42,18 +45,29 @@ Result<Shading> State::ShadingOf(const FederatedArchive::Located& found, ImageKi
     entry = slot;
   }
   std::lock_guard lock(entry->mutex);
-  if (!entry->shading && kStretchTiles == kOverviewStretchTiles) {
-    // The stored overview's (stored_overview.hpp): the same shading, read.
-    ASBUILT_ASSIGN_OR_RETURN(entry->shading, StoredOverviewShading(holder, scan, kind));
-  }
-  if (!entry->shading) {
-    ASBUILT_ASSIGN_OR_RETURN(entry->shading, ComputeShading(holder, scan, kind, std::nullopt,
-                                                            options.budget.threads, kStretchTiles));
+  if (!entry->shading) {  // the stored overview's where it is current, else the sampled pass
+    ASBUILT_ASSIGN_OR_RETURN(entry->shading,
+                             ChooseShading(holder, scan, kind, std::nullopt, std::nullopt,
+                                           options.budget.threads, kStretchTiles));
   }
   return *entry->shading;
 }
 
-void State::ForgetRendered() {
+Result<std::uint64_t> State::Refresh() {
+  // The sum over the stores (base and shards) of their last transaction ids: it grows whenever
+  // any of them commits.
+  std::uint64_t txn = 0;
+  for (const TileStore* held : archive.stores()) {
+    ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, held->Snapshot());
+    txn += snapshot.txn_id();
+  }
+  std::lock_guard refreshing(stamp_mutex);
+  if (txn <= stamp.load()) return stamp.load();
+  stamp.store(txn);
+  // Invalidate (of any key) raises the cache's bar, so a window reading an older snapshot caches
+  // nothing from now on; Clear drops the rest.
+  cells->Invalidate(asbuilt::TileKey{}, txn);
+  cells->Clear();
   {
     std::lock_guard lock(shading_mutex);
     shadings.clear();
@@ -62,6 +76,7 @@ void State::ForgetRendered() {
   tile_lru.clear();
   tile_index.clear();
   tile_bytes = 0;
+  return txn;
 }
 
 ApiAnswer State::Edit(const api::EditMaker& make) {
