@@ -139,7 +139,7 @@ void AddRegionPixels(State& s, json& job) {
       // A run whose pixels span less than its columns do crosses the map's seam: split it there
       // (found block by block).
       const double per_column = static_cast<double>(web_map::LevelSize(zoom)) *
-                                std::abs(info->azimuth_step) / (2 * std::numbers::pi);
+                                std::abs(found->scan.azimuth_step) / (2 * std::numbers::pi);
       const bool whole =
           std::abs(std::abs(pixel(c1, r0).x - pixel(c0, r0).x) - (c1 - c0) * per_column) < 1;
       const auto add = [&](long from, long to) {

@@ -57,7 +57,7 @@ Result<std::uint64_t> State::Refresh() {
   // The sum over the stores (base and shards) of their last transaction ids: it grows whenever
   // any of them commits.
   std::uint64_t txn = 0;
-  for (const TileStore* held : archive.stores()) {
+  for (const auto& held : archive.stores()) {
     ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, held->Snapshot());
     txn += snapshot.txn_id();
   }
