@@ -20,6 +20,7 @@
 #include <random>
 #include <string>
 
+#include "algorithms/registration/link_graph.hpp"
 #include "algorithms/registration/site_register.hpp"
 #include "storage/pose_history.hpp"
 #include "tests/support/station_pair.hpp"
@@ -35,6 +36,7 @@ struct Args {
   double degrees = 30, metres = 2;
   std::uint64_t seed = 1;
   std::uint64_t memory = std::uint64_t{1} << 30;
+  bool no_pose = false;  // every scan but the first starts with no pose at all
 };
 
 [[noreturn]] void Fail(const std::string& what) {
@@ -67,12 +69,16 @@ Args Parse(int argc, char** argv) {
       a.metres = std::stod(value());
     } else if (flag == "--seed") {
       a.seed = std::stoull(value());
+    } else if (flag == "--no-pose") {
+      a.no_pose = true;
+    } else if (flag == "--layout") {
+      a.spec.layout = value();
     } else if (flag == "--memory") {
       a.memory = std::stoull(value()) << 20;  // MiB
     } else {
       Fail("unknown option " + flag +
-           " (--scene, --stations, --grid, --dir, --perturb-deg, --perturb-m, --seed, --memory "
-           "MiB)");
+           " (--scene, --stations, --layout area|around, --grid, --dir, --perturb-deg, "
+           "--perturb-m, --no-pose, --seed, --memory MiB)");
     }
   }
   if (a.spec.stations < 2) Fail("--stations: at least 2");
@@ -103,6 +109,12 @@ std::vector<ScanInfo> Scans(const TileStore& store) {
   return *scans;
 }
 
+// The pair's error against the truth along the directions it determines: the truth's
+// correction δ = log(truth ∘ Z⁻¹) without its parts along the registration's free directions.
+GraphLink AsLink(const PairRegistration& r) {
+  return {0, 1, r.target_from_source, 0, r.free_directions};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -124,8 +136,12 @@ int main(int argc, char** argv) {
     truth[s.id] = FromPose(s.pose).value();
   std::mt19937_64 rng(a.seed);
   PoseEdit perturb{"perturb", {}};
+  // No pose at all: every scan at the identity, ingest's pose of a file that carries none (the
+  // first too: the site is then solved in its frame, and compared in it).
   for (const ScanInfo& s : ingested)
-    if (s.id != ingested[0].id)
+    if (a.no_pose)
+      perturb.poses.emplace_back(s.id, ToPose(RigidTransform{}));
+    else if (s.id != ingested[0].id)
       perturb.poses.emplace_back(s.id, ToPose(Perturbed(truth[s.id], a.degrees, a.metres, rng)));
   if (auto v = ApplyPoseEdit(**store, perturb); !v.ok()) Fail(v.status().ToString());
 
@@ -143,8 +159,13 @@ int main(int argc, char** argv) {
 
   json scans = json::array(), pairs = json::array();
   double worst_deg = 0, worst_m = 0;
-  for (const ScanInfo& s : Scans(**store)) {
-    const RigidTransform pose = FromPose(s.pose).value();
+  const std::vector<ScanInfo> registered = Scans(**store);
+  // The first scan is held: poses are compared in its frame, world ← first (truth) ∘ first ←
+  // world (as registered), the identity unless it started without a pose.
+  const RigidTransform frame =
+      Compose(truth[registered[0].id], Inverse(FromPose(registered[0].pose).value()));
+  for (const ScanInfo& s : registered) {
+    const RigidTransform pose = Compose(frame, FromPose(s.pose).value());
     const double deg = RotationErrorDegrees(pose, truth[s.id]);
     const double m = TranslationError(pose, truth[s.id]);
     worst_deg = std::max(worst_deg, deg);
@@ -158,8 +179,9 @@ int main(int argc, char** argv) {
     const auto flags = FlagsOf(outcome.registration);
     linked += flags.empty();
     const RigidTransform pair_truth = Compose(Inverse(truth[key.first]), truth[key.second]);
-    const double deg = RotationErrorDegrees(outcome.registration.target_from_source, pair_truth);
-    const double m = TranslationError(outcome.registration.target_from_source, pair_truth);
+    const LinkDiscrepancy determined =
+        Discrepancy(AsLink(outcome.registration), RigidTransform{}, pair_truth);
+    const double deg = determined.rotation_deg, m = determined.translation_m;
     const bool within = deg < 0.02 && m < 0.002;
     unflagged_wrong += flags.empty() && !within;
     flagged_right += !flags.empty() && within;
@@ -169,6 +191,9 @@ int main(int argc, char** argv) {
                      {"method", outcome.registration.method},
                      {"rotation_error_deg", deg},
                      {"translation_error_m", m},
+                     {"full_translation_error_m",
+                      TranslationError(outcome.registration.target_from_source, pair_truth)},
+                     {"free_directions", outcome.registration.free_directions},
                      {"flags", flags}});
   }
   std::size_t rejected = 0;
@@ -191,7 +216,10 @@ int main(int argc, char** argv) {
       {"pairs_unflagged_beyond_target", unflagged_wrong},
       {"pairs_flagged_within_target", flagged_right},
       {"links_rejected", rejected},
+      {"no_pose", a.no_pose},
+      {"layout", a.spec.layout},
       {"site_flags", result->flags},
+      {"site_notes", result->notes},
       {"worst_loop_deg_pairwise", result->worst_loop_deg_pairwise},
       {"worst_loop_mm_pairwise", result->worst_loop_mm_pairwise},
       {"worst_loop_deg_adjusted", result->worst_loop_deg_adjusted},

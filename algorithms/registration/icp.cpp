@@ -174,6 +174,34 @@ std::string WeakDirection(const NormalEquations& e) {
   return text;
 }
 
+// The information Σ w JᵀJ / σ² over the plain (ω, t) without the directions SolveStep leaves
+// out (eigenvalue of the scaled system under `ratio` of the largest): along them the pose is the
+// start's, never measured, so the link must say nothing there. The scaled parameters are
+// u = A·δ (u_ω = L·ω, u_t = t + ω × c), plain = Aᵀ·scaled·A; a free direction v of the scaled
+// system is δ = A⁻¹·v, stored normalised.
+void DeterminedInformation(const NormalEquations& e, double ratio, double sigma,
+                           PairRegistration& out) {
+  const Eigen::SelfAdjointEigenSolver<Mat6> solver(e.scaled);
+  Mat6 a = Mat6::Zero();
+  a.topLeftCorner<3, 3>() = e.spread * Eigen::Matrix3d::Identity();
+  a.bottomRightCorner<3, 3>() = Eigen::Matrix3d::Identity();
+  // ω × c = −[c]ₓ ω.
+  a.bottomLeftCorner<3, 3>() << 0, e.centroid.z(), -e.centroid.y(), -e.centroid.z(), 0,
+      e.centroid.x(), e.centroid.y(), -e.centroid.x(), 0;
+  Mat6 kept = e.scaled;
+  const double cut = ratio * solver.eigenvalues()(5);
+  for (int k = 0; k < 6; ++k) {
+    if (solver.eigenvalues()(k) > cut && solver.eigenvalues()(k) > 0) continue;
+    const Vec6 v = solver.eigenvectors().col(k);
+    kept -= solver.eigenvalues()(k) * v * v.transpose();
+    const Vec6 d = a.fullPivLu().solve(v).normalized();
+    out.free_directions.push_back({d(0), d(1), d(2), d(3), d(4), d(5)});
+  }
+  const Mat6 plain = a.transpose() * kept * a / (sigma * sigma);
+  Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(out.information.data()) =
+      0.5 * (plain + plain.transpose());
+}
+
 // RMS, correspondences, overlap, information and warnings at the final pose.
 void Summarise(const NormalEquations& e, std::size_t matched, std::size_t samples,
                const IcpOptions& options, PairRegistration& out) {
@@ -182,8 +210,7 @@ void Summarise(const NormalEquations& e, std::size_t matched, std::size_t sample
   out.overlap = samples > 0 ? static_cast<double>(matched) / static_cast<double>(samples) : 0;
   const double sigma =
       std::max(std::sqrt(e.weighted_r2 / std::max(e.weight, 1e-300)), options.min_scale);
-  Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(out.information.data()) =
-      e.plain / (sigma * sigma);
+  DeterminedInformation(e, options.degenerate_ratio, sigma, out);
   if (out.overlap < options.low_overlap)
     out.warnings.push_back(
         Format("low overlap: %.1f %% of the source's samples have a "

@@ -1,5 +1,6 @@
 #include "algorithms/registration/link_graph.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <deque>
 #include <map>
@@ -35,11 +36,43 @@ std::size_t Other(const GraphLink& link, std::size_t node) {
   return link.target == node ? link.source : link.target;
 }
 
+// `relative` with the link's free directions taken out of δ = log(relative ∘ Z⁻¹), δ = (ω, τ)
+// with relative = Exp(δ) ∘ Z (a point q = Z·p moves by ω × q + τ): Exp(δ') ∘ Z, δ' the part of δ
+// orthogonal to the free directions (orthonormalised).
+RigidTransform WithoutFree(const GraphLink& link, const RigidTransform& relative) {
+  const Eigen::Matrix3d rz = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
+      link.target_from_source.rotation.data());
+  const Eigen::Matrix3d rr =
+      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(relative.rotation.data());
+  const Eigen::AngleAxisd turn(rr * rz.transpose());
+  const Eigen::Vector3d tz(link.target_from_source.translation.data());
+  Eigen::Matrix<double, 6, 1> d;
+  d << turn.angle() * turn.axis(), Eigen::Vector3d(relative.translation.data()) - turn * tz;
+  std::vector<Eigen::Matrix<double, 6, 1>> basis;
+  for (const auto& f : link.free) {
+    Eigen::Matrix<double, 6, 1> v = Eigen::Map<const Eigen::Matrix<double, 6, 1>>(f.data());
+    for (const auto& b : basis)
+      v -= v.dot(b) * b;
+    if (v.norm() < 1e-9) continue;
+    basis.push_back(v.normalized());
+    d -= d.dot(basis.back()) * basis.back();
+  }
+  const Eigen::Vector3d omega = d.head<3>();
+  const Eigen::Matrix3d r =
+      (omega.norm() > 0 ? Eigen::AngleAxisd(omega.norm(), omega.normalized()).toRotationMatrix()
+                        : Eigen::Matrix3d::Identity());
+  RigidTransform out;
+  Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(out.rotation.data()) = r * rz;
+  Eigen::Map<Eigen::Vector3d>(out.translation.data()) = r * tz + d.tail<3>();
+  return out;
+}
+
 }  // namespace
 
 LinkDiscrepancy Discrepancy(const GraphLink& link, const RigidTransform& world_from_target,
                             const RigidTransform& world_from_source) {
-  const RigidTransform relative = Compose(Inverse(world_from_target), world_from_source);
+  RigidTransform relative = Compose(Inverse(world_from_target), world_from_source);
+  if (!link.free.empty()) relative = WithoutFree(link, relative);
   return {RotationErrorDegrees(link.target_from_source, relative),
           TranslationError(link.target_from_source, relative)};
 }

@@ -12,6 +12,7 @@
 // Thread-safety: value types and pure functions.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -25,10 +26,14 @@ struct GraphLink {
   std::size_t target = 0, source = 0;
   RigidTransform target_from_source;
   double weight = 0;  // ties of consistency are broken by weight, larger first
+  // Directions the link does not determine (PairRegistration::free_directions, over the
+  // target-side correction δ = (ω, τ)): its transform along them is no measurement.
+  std::vector<std::array<double, 6>> free;
 };
 
 // A link's discrepancy with poses: the angle (degrees) and distance (metres) between the link's
-// transform and target⁻¹ ∘ source.
+// transform and target⁻¹ ∘ source — along the directions it determines: the correction
+// δ = log(relative ∘ Z⁻¹) with its components along `free` taken out (to first order).
 struct LinkDiscrepancy {
   double rotation_deg = 0, translation_m = 0;
 };

@@ -197,6 +197,105 @@ ceres::Solver::Summary Solve(std::vector<NodeState>& states, const std::vector<b
   return summary;
 }
 
+// The directions no active link determines, at the adjusted states: JᵀJ of the whitened
+// residuals over the reached nodes' tangents (rotation columns ÷ the scans' spread, so that a
+// turn compares with a translation), fixed nodes' columns left out, its eigenvectors under
+// `free_ratio` of the largest eigenvalue.
+std::vector<PoseGraphFreeMode> FreeModes(
+    std::vector<NodeState>& states, const std::vector<bool>& fixed,
+    const std::vector<bool>& reached, const std::vector<GraphLink>& links,
+    const std::vector<LinkCost>& costs, const std::vector<bool>& active,
+    const std::vector<PoseGraphNode>& nodes, const PoseGraphOptions& options) {
+  ceres::Problem problem;
+  std::vector<double*> blocks;
+  std::vector<int> column(states.size(), -1);  // first tangent column of a free node
+  int columns = 0;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  int count = 0;
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    if (!reached[i]) continue;
+    problem.AddParameterBlock(states[i].q.data(), 4, new ceres::QuaternionManifold);
+    problem.AddParameterBlock(states[i].t.data(), 3);
+    blocks.push_back(states[i].q.data());
+    blocks.push_back(states[i].t.data());
+    mean += Eigen::Vector3d(states[i].t.data());
+    ++count;
+  }
+  mean /= std::max(count, 1);
+  double spread2 = 0;
+  for (std::size_t i = 0; i < states.size(); ++i)
+    if (reached[i]) spread2 += (Eigen::Vector3d(states[i].t.data()) - mean).squaredNorm();
+  const double spread = std::max(1.0, std::sqrt(spread2 / std::max(count, 1)));
+  for (std::size_t l = 0; l < links.size(); ++l)
+    if (active[l])
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<LinkCost, 6, 4, 3, 4, 3>(new LinkCost(costs[l])), nullptr,
+          states[links[l].target].q.data(), states[links[l].target].t.data(),
+          states[links[l].source].q.data(), states[links[l].source].t.data());
+  ceres::Problem::EvaluateOptions evaluate;
+  evaluate.parameter_blocks = blocks;
+  ceres::CRSMatrix crs;
+  if (!problem.Evaluate(evaluate, nullptr, nullptr, nullptr, &crs)) return {};
+  // Ceres' columns: 6 per reached node in `blocks` order; ours: 6 per reached node not fixed.
+  std::vector<int> ours(crs.num_cols, -1);
+  int reached_k = 0;
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    if (!reached[i]) continue;
+    if (!fixed[i]) {
+      column[i] = columns;
+      for (int c = 0; c < 6; ++c)
+        ours[6 * reached_k + c] = columns + c;
+      columns += 6;
+    }
+    ++reached_k;
+  }
+  if (columns == 0) return {};
+  Eigen::MatrixXd j = Eigen::MatrixXd::Zero(crs.num_rows, columns);
+  for (int r = 0; r < crs.num_rows; ++r)
+    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k)
+      if (const int c = ours[crs.cols[k]]; c >= 0)
+        j(r, c) = crs.values[k] / (c % 6 < 3 ? spread : 1.0);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(j.transpose() * j);
+  const double cut = options.free_ratio * std::max(eigen.eigenvalues().maxCoeff(), 1e-300);
+  std::vector<PoseGraphFreeMode> modes;
+  for (int e = 0; e < columns; ++e) {
+    if (eigen.eigenvalues()(e) > cut) continue;
+    const Eigen::VectorXd v = eigen.eigenvectors().col(e);
+    PoseGraphFreeMode mode;
+    double most = 0;
+    for (std::size_t i = 0; i < states.size(); ++i) {
+      if (column[i] < 0) continue;
+      const Eigen::Matrix<double, 6, 1> part = v.segment<6>(column[i]);
+      if (part.norm() > options.free_share) mode.scans.push_back(nodes[i].scan);
+      if (part.norm() <= most) continue;
+      most = part.norm();
+      mode.turn = part.head<3>().norm() > part.tail<3>().norm();
+      Eigen::Vector3d d = (mode.turn ? part.head<3>() : part.tail<3>()).normalized();
+      Eigen::Index largest = 0;
+      d.cwiseAbs().maxCoeff(&largest);
+      if (d(largest) < 0) d = -d;  // an eigenvector's sign is arbitrary
+      mode.direction = {d.x(), d.y(), d.z()};
+    }
+    if (mode.scans.empty()) continue;
+    // A free space of several dimensions (each scan of a row free along it on its own) comes as
+    // any basis of it: the modes of one kind and direction are said once, their scans joined.
+    const auto same = std::find_if(modes.begin(), modes.end(), [&](const PoseGraphFreeMode& m) {
+      return m.turn == mode.turn &&
+             std::abs(m.direction[0] * mode.direction[0] + m.direction[1] * mode.direction[1] +
+                      m.direction[2] * mode.direction[2]) > 0.999;
+    });
+    if (same == modes.end()) {
+      modes.push_back(std::move(mode));
+      continue;
+    }
+    for (const std::uint32_t scan : mode.scans)
+      if (std::find(same->scans.begin(), same->scans.end(), scan) == same->scans.end())
+        same->scans.push_back(scan);
+    std::sort(same->scans.begin(), same->scans.end());
+  }
+  return modes;
+}
+
 }  // namespace
 
 Result<PoseGraphResult> AdjustPoseGraph(const std::vector<PoseGraphNode>& nodes,
@@ -220,8 +319,8 @@ Result<PoseGraphResult> AdjustPoseGraph(const std::vector<PoseGraphNode>& nodes,
     double weight = 0;
     for (int i = 0; i < 6; ++i)
       weight += info[7 * i];
-    graph.push_back(
-        {index.at(l.target), index.at(l.source), l.registration.target_from_source, weight});
+    graph.push_back({index.at(l.target), index.at(l.source), l.registration.target_from_source,
+                     weight, l.registration.free_directions});
     const auto q = ToQuaternion(l.registration.target_from_source);
     costs.push_back({{q[0], -q[1], -q[2], -q[3]},
                      l.registration.target_from_source.translation,
@@ -290,6 +389,9 @@ Result<PoseGraphResult> AdjustPoseGraph(const std::vector<PoseGraphNode>& nodes,
     result.links[*worst].rejected = true;
   }
 
+  if (std::any_of(graph.begin(), graph.end(), [](const GraphLink& g) { return !g.free.empty(); }))
+    result.undetermined = FreeModes(states, fixed, reached, graph, costs, active, nodes, options);
+
   // Reports.
   result.nodes = nodes;
   for (std::size_t i = 0; i < n; ++i)
@@ -342,6 +444,7 @@ Result<PoseGraphResult> AdjustPoseGraph(const std::vector<PoseGraphNode>& nodes,
     r.closure_translation_mm = 1e3 * closure.translation_m;
     for (const std::size_t l : c.links) {
       r.has_rejected_link = r.has_rejected_link || result.links[l].rejected;
+      r.has_free_link = r.has_free_link || !graph[l].free.empty();
       r.worst_rotation_deg_after = std::max(r.worst_rotation_deg_after, after[l].rotation_deg);
       r.worst_translation_mm_after =
           std::max(r.worst_translation_mm_after, 1e3 * after[l].translation_m);

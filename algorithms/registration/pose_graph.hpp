@@ -62,6 +62,11 @@ struct PoseGraphOptions {
   // A triangle of links closes when its composed transform is within these of the identity.
   double triangle_rotation_deg = 1, triangle_translation_m = 0.05;
   int max_iterations = 200;
+  // A direction of the adjusted graph (rotations scaled by the scans' spread) whose eigenvalue of
+  // JᵀJ is under this share of the largest is free; a scan moves along it when its part of the
+  // unit eigenvector is over `free_share`. Zeroed free directions give ~1e-16; the weakest
+  // direction ICP keeps is 2e-3 of its link's largest.
+  double free_ratio = 1e-9, free_share = 0.05;
 };
 
 struct PoseGraphLinkReport {
@@ -80,8 +85,18 @@ struct PoseGraphCycleReport {
   std::vector<std::size_t> links;    // indices into the links, the closing link last
   bool through_fixed = false;        // closes through two fixed scans
   bool has_rejected_link = false;
+  bool has_free_link = false;  // a link of it leaves a direction free: its closure is no check
   double closure_rotation_deg = 0, closure_translation_mm = 0;  // pairwise, composed
   double worst_rotation_deg_after = 0, worst_translation_mm_after = 0;
+};
+
+// A direction the links leave free: the scans that move along it (their share of the mode over
+// `share_floor`) and, for the one that moves most, whether it is a translation (world direction)
+// or a turn (world axis).
+struct PoseGraphFreeMode {
+  std::vector<std::uint32_t> scans;
+  bool turn = false;
+  Vec3 direction{0, 0, 0};
 };
 
 struct PoseGraphResult {
@@ -89,6 +104,11 @@ struct PoseGraphResult {
   std::vector<PoseGraphLinkReport> links;
   std::vector<PoseGraphCycleReport> cycles;
   std::vector<std::uint32_t> disconnected;  // scans no link path joins to a fixed scan
+  // Directions no link determines: the links' information (free directions left out) leaves the
+  // adjusted graph's normal equations singular along them — the scans of a row whose every link
+  // is degenerate along the row move together. Their poses are not determined (flagged, not
+  // written by the site).
+  std::vector<PoseGraphFreeMode> undetermined;
   int solves = 0, iterations = 0;
   double initial_cost = 0, final_cost = 0;
   bool converged = false;

@@ -60,6 +60,11 @@ struct PairRegistration {
   // point q = T·p moves by ω × q + τ), row-major 6 × 6, for the pose graph; all zero where the
   // method gives none.
   std::array<double, 36> information{};
+  // The directions the method left undetermined, unit vectors over the same δ = (ω, τ): ICP's
+  // degenerate directions, cut out of its steps, so the pose along them is the start's, not a
+  // measurement, and `information` holds nothing along them. The pose graph takes such a link
+  // for the directions it fixes; a scan that no link fixes along one is flagged (pose_graph.hpp).
+  std::vector<std::array<double, 6>> free_directions;
   // What makes the result doubtful, said in words (a degenerate geometry, low overlap, ...);
   // empty when none. A flagged result is never silently taken as good.
   std::vector<std::string> warnings;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 
 namespace asbuilt {
 namespace {
@@ -34,13 +35,34 @@ Result<std::vector<ScanInfo>> SiteScansChosen(const std::vector<ScanInfo>& all,
   return chosen;
 }
 
+// Every flag is ICP's degenerate warning, and ICP said which directions it left free.
+bool OnlyDegenerate(const std::vector<std::string>& flags, const PairRegistration& r) {
+  return !flags.empty() && !r.free_directions.empty() && r.converged &&
+         std::all_of(flags.begin(), flags.end(), [](const std::string& f) {
+           return f.starts_with("icp: degenerate") || f.starts_with("degenerate");
+         });
+}
+
 void NoteLoops(SiteRegisterResult& r) {
   for (const PoseGraphCycleReport& c : r.site.graph.cycles) {
-    if (c.has_rejected_link) continue;
+    // A link free along a direction carries an arbitrary offset along it around the cycle.
+    if (c.has_rejected_link || c.has_free_link) continue;
     r.worst_loop_deg_pairwise = std::max(r.worst_loop_deg_pairwise, c.closure_rotation_deg);
     r.worst_loop_mm_pairwise = std::max(r.worst_loop_mm_pairwise, c.closure_translation_mm);
     r.worst_loop_deg_adjusted = std::max(r.worst_loop_deg_adjusted, c.worst_rotation_deg_after);
     r.worst_loop_mm_adjusted = std::max(r.worst_loop_mm_adjusted, c.worst_translation_mm_after);
+  }
+  for (const PoseGraphFreeMode& m : r.site.graph.undetermined) {
+    std::string scans;
+    for (const std::uint32_t scan : m.scans)
+      scans += (scans.empty() ? "" : ", ") + std::to_string(scan);
+    char direction[96];
+    std::snprintf(direction, sizeof direction, "%s (%.2f, %.2f, %.2f)",
+                  m.turn ? "a turn about the axis" : "a translation along", m.direction[0],
+                  m.direction[1], m.direction[2]);
+    r.flags.push_back("scans " + scans + ": " + direction +
+                      " is determined by no link (each is degenerate along it): their poses are "
+                      "not written");
   }
   for (const std::uint32_t scan : r.site.graph.disconnected)
     r.flags.push_back("scan " + std::to_string(scan) +
@@ -86,8 +108,16 @@ Result<SiteRegisterResult> RegisterArchiveSite(const TileStore& store,
     // Every doubt refuses the link, an ambiguous match too: in a periodic scene (the simulated
     // hall's bays) the ambiguous pairs agree with one another around a cycle on the same wrong
     // shift, so the pose graph's cycles cannot catch them.
-    const std::vector<std::string> flags = FlagsOf(outcome->registration);
+    std::vector<std::string> flags = FlagsOf(outcome->registration);
     PairRegistration registration = outcome->registration;
+    // Degenerate alone: the link is taken for the directions it determines (its information
+    // holds nothing along the free ones); the pose graph says which scans stay free.
+    if (options.link_degenerate_pairs && OnlyDegenerate(flags, registration)) {
+      result.notes.push_back("link " + std::to_string(target.scan) + " <- " +
+                             std::to_string(source.scan) +
+                             " taken for the directions it fixes: " + flags.front());
+      flags.clear();
+    }
     result.outcomes.emplace(std::make_pair(target.scan, source.scan), std::move(*outcome));
     if (!flags.empty() && !options.accept_flagged_pairs) {
       std::string text = "flagged:";

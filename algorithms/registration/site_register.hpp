@@ -4,8 +4,10 @@
 //
 // Owns: the pair function the site pipeline calls (each scan's planes and lines found once,
 // ScanFeatureCache), the rule that a flagged pair makes no link (its flags are its reason, unless
-// the caller accepts flagged pairs), and the site's own flags: scans left disconnected, and more
-// than a third of the links rejected by the pose graph (each rejected link is also a note).
+// the caller accepts flagged pairs; one flagged only degenerate links along the directions it
+// fixes), and the site's own flags: scans left disconnected or free along a direction no link
+// fixes, and more than a third of the links rejected by the pose graph (each rejected link is
+// also a note).
 // Thread-safety: one call per store at a time on the calling thread.
 #pragma once
 
@@ -26,6 +28,9 @@ struct SiteRegisterOptions {
   std::vector<std::uint32_t> scans;   // the scans of the site; empty: every scan of the archive
   std::vector<std::uint32_t> fixed;   // held at their poses; empty: the first scan
   bool accept_flagged_pairs = false;  // flagged pairs become links all the same
+  // A pair flagged only as degenerate becomes a link for the directions it determines (ICP's
+  // information without the free ones); scans no link fixes along a direction are then flagged.
+  bool link_degenerate_pairs = true;
 };
 
 struct SiteRegisterResult {

@@ -123,7 +123,15 @@ Result<SiteResult> RegisterSite(const std::vector<SiteScan>& scans,
   ASBUILT_ASSIGN_OR_RETURN(result.graph, AdjustPoseGraph(nodes, links, options.graph));
   std::vector<bool> held(nodes.size());
   for (std::size_t i = 0; i < nodes.size(); ++i) {
+    // A scan the links leave free along a direction keeps its pose: the adjusted one is right
+    // in the other directions but arbitrary along that one (flagged by the caller).
+    const bool undetermined = std::any_of(
+        result.graph.undetermined.begin(), result.graph.undetermined.end(),
+        [&](const PoseGraphFreeMode& m) {
+          return std::find(m.scans.begin(), m.scans.end(), nodes[i].scan) != m.scans.end();
+        });
     const bool disconnected =
+        undetermined ||
         std::find(result.graph.disconnected.begin(), result.graph.disconnected.end(),
                   nodes[i].scan) != result.graph.disconnected.end();
     const bool fixed = result.graph.nodes[i].fixed ||

@@ -23,8 +23,12 @@ Status Simulate(const std::string& ptx, const StationPairSpec& spec) {
   settings.columns = spec.columns;
   settings.rows = spec.rows;
   ASBUILT_RETURN_IF_ERROR(settings.Validate());
+  if (spec.layout != "area" && spec.layout != "around")
+    return Status::InvalidArgument("layout '" + spec.layout + "': area or around");
   ASBUILT_ASSIGN_OR_RETURN(std::vector<sim::Station> stations,
-                           sim::PlaceStations(scene, spec.stations, settings));
+                           spec.layout == "around"
+                               ? sim::PlaceStationsAround(scene, spec.stations, settings)
+                               : sim::PlaceStations(scene, spec.stations, settings));
   for (sim::Station& station : stations) {
     station.scanner.columns = spec.columns;
     station.scanner.rows = spec.rows;

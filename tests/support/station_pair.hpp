@@ -18,6 +18,8 @@ struct StationPairSpec {
   std::string scene = "hall";  // a built-in scene: hall, pipe-rack, monument, targets
   std::uint32_t columns = 720, rows = 360;
   int stations = 2;  // placed by the simulator; the pair is the first two
+  // "area": PlaceStations (the scene's station area); "around": PlaceStationsAround.
+  std::string layout = "area";
   unsigned threads = 2;
   std::uint32_t tile_size = 64;
   std::uint64_t seed = 1;

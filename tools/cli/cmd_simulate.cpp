@@ -1,5 +1,6 @@
 // `asbuilt simulate --scene NAME|scene.json --stations N|stations.json [--grid COLSxROWS]
-//  -o OUT.ptx|- [--truth TRUTH.json] [--labels FILE] [--seed S] [--model-out M.off]
+//  [--layout area|around] -o OUT.ptx|- [--truth TRUTH.json] [--labels FILE] [--seed S]
+//  [--model-out M.off]
 //  [--layers-out DIR]`: synthetic terrestrial laser scans of a scene as PTX, with the ground truth
 // (objects, damage regions, stations, per-cell labels) and the scene's undamaged solid model.
 #include <oneapi/tbb/task_arena.h>
@@ -25,6 +26,7 @@ namespace {
 struct SimulateOptions {
   std::string scene;
   std::string stations = "1";
+  std::string layout = "area";  // a count's stations: in the station area, or around the objects
   std::string grid;
   std::string output;
   std::string truth;
@@ -72,8 +74,13 @@ Result<std::vector<sim::Station>> LoadStations(const SimulateOptions& options,
   std::vector<sim::Station> stations;
   if (!argument.empty() && argument.find_first_not_of("0123456789") == std::string::npos) {
     if (argument.size() > 6) return Status::InvalidArgument("--stations: too many stations");
-    ASBUILT_ASSIGN_OR_RETURN(stations,
-                             sim::PlaceStations(scene, std::stoi(argument), scene.scanner));
+    if (options.layout == "around") {
+      ASBUILT_ASSIGN_OR_RETURN(stations,
+                               sim::PlaceStationsAround(scene, std::stoi(argument), scene.scanner));
+    } else {
+      ASBUILT_ASSIGN_OR_RETURN(stations,
+                               sim::PlaceStations(scene, std::stoi(argument), scene.scanner));
+    }
   } else {
     ASBUILT_ASSIGN_OR_RETURN(stations, sim::LoadStationsFile(argument, scene.scanner));
   }
@@ -194,6 +201,12 @@ void AddSimulateCommand(CLI::App& app, Invocation& invocation) {
   command
       ->add_option("--stations", options->stations,
                    "Number of stations to place in the scene, or a stations JSON file")
+      ->capture_default_str();
+  command
+      ->add_option("--layout", options->layout,
+                   "Where a number of stations stand: area (the scene's station area, a lattice) "
+                   "or around (a circle around the scene's objects, 6 m out, the first on -y)")
+      ->check(CLI::IsMember({"area", "around"}))
       ->capture_default_str();
   command->add_option("--grid", options->grid,
                       "Angular grid COLSxROWS of every station (default: the scanner block's, "

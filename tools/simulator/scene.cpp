@@ -110,4 +110,33 @@ Result<std::vector<Station>> PlaceStations(const Scene& scene, int count,
   return stations;
 }
 
+Result<std::vector<Station>> PlaceStationsAround(const Scene& scene, int count,
+                                                 const ScannerSettings& settings, double margin_m) {
+  if (count < 1) return Status::InvalidArgument("the station count must be at least 1");
+  Aabb box;
+  for (const SceneObject& object : scene.objects)
+    if (const auto bounds = ShapeBounds(object.shape)) {
+      box.Extend(bounds->min);
+      box.Extend(bounds->max);
+    }
+  if (!(box.min.x() <= box.max.x()))
+    return Status::InvalidArgument("scene '" + scene.name +
+                                   "' has no bounded object to place stations around");
+  const Vec2 centre = 0.5 * (box.min + box.max).head<2>();
+  const double radius = 0.5 * (box.max - box.min).head<2>().norm() + margin_m;
+  const double height = scene.station_area ? scene.station_area->height : 1.6;
+  std::vector<Station> stations;
+  for (int k = 0; k < count; ++k) {
+    const double angle = -0.5 * kPi + 2 * kPi * k / count;  // from −y, anticlockwise
+    Station station;
+    station.name = scene.name + "-around-" + std::to_string(k);
+    station.position =
+        Vec3(centre.x() + radius * std::cos(angle), centre.y() + radius * std::sin(angle), height);
+    station.rotation = AxisAngleRotation(Vec3::UnitZ(), std::fmod(23.0 * k, 360.0) * kDegree);
+    station.scanner = settings;
+    stations.push_back(std::move(station));
+  }
+  return stations;
+}
+
 }  // namespace asbuilt::sim

@@ -125,4 +125,14 @@ struct Scene {
 Result<std::vector<Station>> PlaceStations(const Scene& scene, int count,
                                            const ScannerSettings& settings);
 
+// N stations on a circle around the scene's bounded objects (planes, which have no bounds, are
+// left out: the monument's ground), as surveyors place them around a free-standing structure
+// rather than in a row before one face: centred on the objects' horizontal box, of radius its
+// half diagonal + `margin_m`, the first on the −y side (the monument's front), spaced 360°/N,
+// at the station area's height (1.6 m without one), each turned like PlaceStations'. A scene
+// option (`simulate --layout around`); kInvalidArgument for N < 1 or no bounded object.
+Result<std::vector<Station>> PlaceStationsAround(const Scene& scene, int count,
+                                                 const ScannerSettings& settings,
+                                                 double margin_m = 6.0);
+
 }  // namespace asbuilt::sim

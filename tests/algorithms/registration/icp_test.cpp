@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <random>
 
@@ -237,4 +238,31 @@ TEST(Icp, AGroundThatFitsDoesNotHoldTheOtherSurfacesBack) {
 }
 
 }  // namespace
+// The link the pose graph gets from a corridor says nothing along it: ICP left x at the start,
+// so the information along the free direction it names is zero, and the rest is kept.
+TEST(Icp, ADegenerateDirectionIsNamedAndLeftOutOfTheInformation) {
+  CloudSampling sampling;
+  sampling.voxel = 0.05;
+  const ScanCloud target = SamplePoints(Corridor(0, 1), {}, sampling);
+  const ScanCloud source = SamplePoints(Corridor(3, 2), {}, sampling);
+  const RigidTransform truth = FromAxisAngle({0, 0, 1}, 0, {3, 0, 0}).value();
+  const PairRegistration result =
+      RegisterPointToPlane(source, target, Perturbed(truth, 2.0, {0.1, 0.1, 0.05}), {});
+  ASSERT_EQ(result.free_directions.size(), 1u) << Warnings(result);
+  const auto& d = result.free_directions[0];
+  EXPECT_GT(std::abs(d[3]), 0.99);  // a translation along x
+  const Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> info(
+      result.information.data());
+  const Eigen::Map<const Eigen::Matrix<double, 6, 1>> v(d.data());
+  EXPECT_LT(v.dot(info * v), 1e-9 * info.trace());
+  // y and z keep their information (the walls and the floor).
+  EXPECT_GT(info(4, 4), 1e-3 * info.trace());
+  EXPECT_GT(info(5, 5), 1e-3 * info.trace());
+  // A pair that constrains everything leaves nothing free.
+  const ScanCloud yard_target = SamplePoints(Yard(1), {}, sampling);
+  const ScanCloud yard_source = SamplePoints(Yard(2), {}, sampling);
+  EXPECT_TRUE(
+      RegisterPointToPlane(yard_source, yard_target, RigidTransform{}, {}).free_directions.empty());
+}
+
 }  // namespace asbuilt

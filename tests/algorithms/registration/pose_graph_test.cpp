@@ -280,5 +280,62 @@ TEST(PoseGraph, InformationOnTheTargetSideIsCarriedOverToTheSourceSide) {
   EXPECT_NEAR(cost(source_side, delta_r), expected, 1e-4 * expected);
 }
 
+// Stations in a row along x, level, links i ← i+1 and i ← i+2 as ICP gives them where only the
+// ground and faces across the row are shared: free along x (no information there, the link's x
+// arbitrary — a metre off), exact in the other five directions. `full` links fix x too.
+std::vector<PoseGraphLink> RowLinks(const std::vector<RigidTransform>& truth,
+                                    const std::vector<std::pair<int, int>>& full,
+                                    std::mt19937_64& rng) {
+  std::vector<PoseGraphLink> links;
+  std::uniform_real_distribution<double> metre(-1, 1);
+  for (int step = 1; step <= 2; ++step)
+    for (int i = 0; i + step < static_cast<int>(truth.size()); ++i) {
+      PairRegistration r = NoisyLink(truth[i], truth[i + step], 0.001, 0.0002, rng, true);
+      if (std::find(full.begin(), full.end(), std::make_pair(i, i + step)) == full.end()) {
+        r.target_from_source.translation[0] += metre(rng);
+        for (int k = 0; k < 6; ++k)
+          r.information[6 * 3 + k] = r.information[6 * k + 3] = 0;
+        r.free_directions = {{0, 0, 0, 1, 0, 0}};
+      }
+      links.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(i + step), r});
+    }
+  return links;
+}
+
+TEST(PoseGraph, ARowWhoseEveryLinkIsFreeAlongItLeavesTheRowUndetermined) {
+  std::vector<RigidTransform> truth;
+  for (int i = 0; i < 5; ++i)
+    truth.push_back(*FromAxisAngle({0, 0, 1}, 0, {3.5 * i, 0, 1.6}));
+  std::mt19937_64 rng(5);
+  std::vector<PoseGraphNode> nodes;
+  for (int i = 0; i < 5; ++i)
+    nodes.push_back({static_cast<std::uint32_t>(i),
+                     i == 0 ? truth[0] : Perturbed(truth[i], 5, 1, rng), i == 0});
+  const auto row = AdjustPoseGraph(nodes, RowLinks(truth, {}, rng));
+  ASSERT_TRUE(row.ok()) << row.status().ToString();
+  ASSERT_EQ(row->undetermined.size(), 1u);
+  const PoseGraphFreeMode& mode = row->undetermined[0];
+  EXPECT_EQ(mode.scans, (std::vector<std::uint32_t>{1, 2, 3, 4}));
+  EXPECT_FALSE(mode.turn);
+  EXPECT_GT(mode.direction[0], 0.99);
+  // The directions the links do fix are adjusted: rotation, y and z.
+  for (int i = 1; i < 5; ++i) {
+    const RigidTransform& pose = row->nodes[i].world_from_scan;
+    EXPECT_LT(RotationErrorDegrees(pose, truth[i]), 0.01) << i;
+    EXPECT_LT(std::abs(pose.translation[1] - truth[i].translation[1]), 0.002) << i;
+    EXPECT_LT(std::abs(pose.translation[2] - truth[i].translation[2]), 0.002) << i;
+  }
+  // Links that see what fixes x (0 ← 1 and every second neighbour) determine the row, and the
+  // free links still serve for the rest.
+  const auto fixed_row =
+      AdjustPoseGraph(nodes, RowLinks(truth, {{0, 1}, {0, 2}, {1, 3}, {2, 4}}, rng));
+  ASSERT_TRUE(fixed_row.ok()) << fixed_row.status().ToString();
+  EXPECT_TRUE(fixed_row->undetermined.empty());
+  for (int i = 1; i < 5; ++i)
+    EXPECT_LT(TranslationError(fixed_row->nodes[i].world_from_scan, truth[i]), 0.002) << i;
+  for (const PoseGraphLinkReport& l : fixed_row->links)
+    EXPECT_FALSE(l.rejected) << l.target << " <- " << l.source << ": " << l.note;
+}
+
 }  // namespace
 }  // namespace asbuilt
