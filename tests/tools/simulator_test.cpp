@@ -126,6 +126,38 @@ std::vector<Station> Stations(const Scene& scene, int n, std::uint32_t columns, 
   return std::move(stations).value();
 }
 
+// The monument's stations all round it: on one circle about its box's centre, outside the
+// box, the first on the −y side, 360°/N apart; a scene of planes alone has nothing to go round.
+TEST(SimulatorStations, AroundStandOnACircleOutsideTheObjectsFromTheFront) {
+  const Scene scene = Builtin("monument");
+  ScannerSettings settings;
+  auto stations = PlaceStationsAround(scene, 8, settings);
+  ASSERT_TRUE(stations.ok()) << stations.status().ToString();
+  ASSERT_EQ(stations->size(), 8u);
+  // The terraces span x, y in [−15, 15], the steps reach y = −18.2: centre near (0, −1.6).
+  Vec2 centre = Vec2::Zero();
+  for (const Station& s : *stations)
+    centre += s.position.head<2>() / 8.0;
+  EXPECT_NEAR(centre.x(), 0, 0.2);
+  EXPECT_NEAR(centre.y(), -1.6, 0.2);
+  const double radius = ((*stations)[0].position.head<2>() - centre).norm();
+  EXPECT_GT(radius, 0.5 * std::hypot(30.0, 33.2));
+  for (std::size_t k = 0; k < stations->size(); ++k) {
+    const Vec3& p = (*stations)[k].position;
+    EXPECT_NEAR((p.head<2>() - centre).norm(), radius, 1e-9) << k;
+    EXPECT_DOUBLE_EQ(p.z(), 1.6);
+    EXPECT_FALSE(std::abs(p.x()) < 15 && p.y() > -18.2 && p.y() < 15) << k;  // outside
+    const double angle = std::atan2(p.y() - centre.y(), p.x() - centre.x()) * 180 / kPi;
+    EXPECT_NEAR(std::remainder(angle - (-90.0 + 45.0 * k), 360.0), 0, 1e-9) << k;
+  }
+  Scene planes;
+  planes.name = "planes";
+  planes.objects.push_back({});
+  planes.objects.back().shape = PlaneShape{};
+  EXPECT_FALSE(PlaceStationsAround(planes, 4, settings).ok());
+  EXPECT_FALSE(PlaceStationsAround(scene, 0, settings).ok());
+}
+
 Ray MakeRay(const Vec3& origin, const Vec3& direction) {
   return {origin, direction.normalized()};
 }
