@@ -174,7 +174,10 @@ int main(int argc, char** argv) {
   }
   // Each pair against the truth: an unflagged pair beyond the target is a wrong result that
   // passed (what must never happen), a flagged one within it a doubt that cost a link.
-  std::size_t linked = 0, unflagged_wrong = 0, flagged_right = 0;
+  // Pairs flagged only degenerate link along the directions they fix (site_register.hpp): one
+  // beyond the target along those directions pulls the site where a cycle does not catch it.
+  std::size_t linked = 0, unflagged_wrong = 0, flagged_right = 0, degenerate = 0,
+              degenerate_wrong = 0;
   for (const auto& [key, outcome] : result->outcomes) {
     const auto flags = FlagsOf(outcome.registration);
     linked += flags.empty();
@@ -185,6 +188,9 @@ int main(int argc, char** argv) {
     const bool within = deg < 0.02 && m < 0.002;
     unflagged_wrong += flags.empty() && !within;
     flagged_right += !flags.empty() && within;
+    const bool only_degenerate = OnlyDegenerate(flags, outcome.registration);
+    degenerate += only_degenerate;
+    degenerate_wrong += only_degenerate && !within;
     pairs.push_back({{"target", key.first},
                      {"source", key.second},
                      {"seconds", outcome.seconds},
@@ -215,6 +221,8 @@ int main(int argc, char** argv) {
       {"pairs_unflagged", linked},
       {"pairs_unflagged_beyond_target", unflagged_wrong},
       {"pairs_flagged_within_target", flagged_right},
+      {"pairs_linked_degenerate", degenerate},
+      {"pairs_linked_degenerate_beyond_target", degenerate_wrong},
       {"links_rejected", rejected},
       {"no_pose", a.no_pose},
       {"layout", a.spec.layout},

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 
 namespace asbuilt {
@@ -35,14 +36,6 @@ Result<std::vector<ScanInfo>> SiteScansChosen(const std::vector<ScanInfo>& all,
   return chosen;
 }
 
-// Every flag is ICP's degenerate warning, and ICP said which directions it left free.
-bool OnlyDegenerate(const std::vector<std::string>& flags, const PairRegistration& r) {
-  return !flags.empty() && !r.free_directions.empty() && r.converged &&
-         std::all_of(flags.begin(), flags.end(), [](const std::string& f) {
-           return f.starts_with("icp: degenerate") || f.starts_with("degenerate");
-         });
-}
-
 void NoteLoops(SiteRegisterResult& r) {
   for (const PoseGraphCycleReport& c : r.site.graph.cycles) {
     // A link free along a direction carries an arbitrary offset along it around the cycle.
@@ -56,11 +49,13 @@ void NoteLoops(SiteRegisterResult& r) {
     std::string scans;
     for (const std::uint32_t scan : m.scans)
       scans += (scans.empty() ? "" : ", ") + std::to_string(scan);
+    Vec3 d = m.direction;
+    for (double& v : d)
+      if (std::abs(v) < 0.005) v = 0;  // no "-0.00"
     char direction[96];
     std::snprintf(direction, sizeof direction, "%s (%.2f, %.2f, %.2f)",
-                  m.turn ? "a turn about the axis" : "a translation along", m.direction[0],
-                  m.direction[1], m.direction[2]);
-    r.flags.push_back("scans " + scans + ": " + direction +
+                  m.turn ? "a turn about the axis" : "a translation along", d[0], d[1], d[2]);
+    r.flags.push_back((m.scans.size() == 1 ? "scan " : "scans ") + scans + ": " + direction +
                       " is determined by no link (each is degenerate along it): their poses are "
                       "not written");
   }
@@ -82,6 +77,13 @@ void NoteLoops(SiteRegisterResult& r) {
 }
 
 }  // namespace
+
+bool OnlyDegenerate(const std::vector<std::string>& flags, const PairRegistration& r) {
+  return !flags.empty() && !r.free_directions.empty() && r.converged &&
+         std::all_of(flags.begin(), flags.end(), [](const std::string& f) {
+           return f.starts_with("icp: degenerate") || f.starts_with("degenerate");
+         });
+}
 
 Result<SiteRegisterResult> RegisterArchiveSite(const TileStore& store,
                                                const std::vector<ScanInfo>& all,

@@ -48,6 +48,10 @@ struct SiteRegisterResult {
   double pair_seconds = 0, graph_seconds = 0;
 };
 
+// Whether a pair with these flags (FlagsOf) links along the directions it determines: every
+// flag is ICP's degenerate warning, ICP named the free directions, and it converged.
+bool OnlyDegenerate(const std::vector<std::string>& flags, const PairRegistration& r);
+
 // kInvalidArgument for a scan id or fixed id not in `scans`, or fewer than two scans; the site
 // pipeline's errors otherwise. Pairs that fail are reported in the result, not errors.
 Result<SiteRegisterResult> RegisterArchiveSite(const TileStore& store,
