@@ -277,17 +277,16 @@ std::vector<PoseGraphFreeMode> FreeModes(
       mode.direction = {d.x(), d.y(), d.z()};
     }
     if (mode.scans.empty()) continue;
-    // A free space of several dimensions (each scan of a row free along it on its own) comes as
-    // any basis of it: the modes of one kind and direction are said once, their scans joined.
-    const auto same = std::find_if(modes.begin(), modes.end(), [&](const PoseGraphFreeMode& m) {
-      return m.turn == mode.turn &&
-             std::abs(m.direction[0] * mode.direction[0] + m.direction[1] * mode.direction[1] +
-                      m.direction[2] * mode.direction[2]) > 0.999;
-    });
+    // A free space of several dimensions (each scan of a row free along it on its own, a pair
+    // that shares only the ground free in x, y and a yaw) comes as any basis of it: the modes of
+    // one kind (translations, turns) are said once, their scans joined, their count kept.
+    const auto same = std::find_if(modes.begin(), modes.end(),
+                                   [&](const PoseGraphFreeMode& m) { return m.turn == mode.turn; });
     if (same == modes.end()) {
       modes.push_back(std::move(mode));
       continue;
     }
+    ++same->dimensions;
     for (const std::uint32_t scan : mode.scans)
       if (std::find(same->scans.begin(), same->scans.end(), scan) == same->scans.end())
         same->scans.push_back(scan);

@@ -90,13 +90,14 @@ struct PoseGraphCycleReport {
   double worst_rotation_deg_after = 0, worst_translation_mm_after = 0;
 };
 
-// A direction the links leave free: the scans that move along it (their share of the mode over
-// `share_floor`) and, for the one that moves most, whether it is a translation (world direction)
-// or a turn (world axis).
+// Directions the links leave free, of one kind: the scans that move along them (their share of a
+// mode over `free_share`), whether they are translations (world direction) or turns (world
+// axis), one of them and how many.
 struct PoseGraphFreeMode {
   std::vector<std::uint32_t> scans;
   bool turn = false;
-  Vec3 direction{0, 0, 0};
+  Vec3 direction{0, 0, 0};  // of the first such mode
+  int dimensions = 1;       // free modes of this kind joined (any basis of the free space)
 };
 
 struct PoseGraphResult {

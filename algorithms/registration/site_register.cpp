@@ -55,9 +55,10 @@ void NoteLoops(SiteRegisterResult& r) {
     char direction[96];
     std::snprintf(direction, sizeof direction, "%s (%.2f, %.2f, %.2f)",
                   m.turn ? "a turn about the axis" : "a translation along", d[0], d[1], d[2]);
-    r.flags.push_back((m.scans.size() == 1 ? "scan " : "scans ") + scans + ": " + direction +
-                      " is determined by no link (each is degenerate along it): their poses are "
-                      "not written");
+    r.flags.push_back(
+        (m.scans.size() == 1 ? "scan " : "scans ") + scans + ": " +
+        (m.dimensions > 1 ? std::to_string(m.dimensions) + " directions, e.g. " : "") + direction +
+        ", determined by no link (each is degenerate along it): no pose written");
   }
   for (const std::uint32_t scan : r.site.graph.disconnected)
     r.flags.push_back("scan " + std::to_string(scan) +
@@ -79,6 +80,10 @@ void NoteLoops(SiteRegisterResult& r) {
 }  // namespace
 
 bool OnlyDegenerate(const std::vector<std::string>& flags, const PairRegistration& r) {
+  // Not after a global alignment: where ICP cannot pin its pose in one direction it may be wrong
+  // in the others too — around the monument 2 of 12 such pairs were 12.6° and 89.9° off along
+  // the directions they fix (the pyramid's quarter turns).
+  if (r.method.starts_with("fpfh")) return false;
   return !flags.empty() && !r.free_directions.empty() && r.converged &&
          std::all_of(flags.begin(), flags.end(), [](const std::string& f) {
            return f.starts_with("icp: degenerate") || f.starts_with("degenerate");

@@ -49,7 +49,9 @@ struct SiteRegisterResult {
 };
 
 // Whether a pair with these flags (FlagsOf) links along the directions it determines: every
-// flag is ICP's degenerate warning, ICP named the free directions, and it converged.
+// flag is ICP's degenerate warning, ICP named the free directions, it converged, and its start
+// was not a global alignment (method fpfh+icp: such a pose may be wrong in the fixed directions
+// too).
 bool OnlyDegenerate(const std::vector<std::string>& flags, const PairRegistration& r);
 
 // kInvalidArgument for a scan id or fixed id not in `scans`, or fewer than two scans; the site

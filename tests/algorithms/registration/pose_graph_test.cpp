@@ -318,6 +318,7 @@ TEST(PoseGraph, ARowWhoseEveryLinkIsFreeAlongItLeavesTheRowUndetermined) {
   EXPECT_EQ(mode.scans, (std::vector<std::uint32_t>{1, 2, 3, 4}));
   EXPECT_FALSE(mode.turn);
   EXPECT_GT(mode.direction[0], 0.99);
+  EXPECT_EQ(mode.dimensions, 4);  // each scan free along x on its own
   // The directions the links do fix are adjusted: rotation, y and z.
   for (int i = 1; i < 5; ++i) {
     const RigidTransform& pose = row->nodes[i].world_from_scan;
