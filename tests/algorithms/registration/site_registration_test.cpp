@@ -201,6 +201,44 @@ std::vector<ScanInfo> Scans(const std::string& archive) {
   return scans.ok() ? *scans : std::vector<ScanInfo>{};
 }
 
+// A scan whose every link leaves its x free (a row's degenerate pairs) is adjusted in the other
+// directions but gets no pose: the site's edit leaves it out, the graph names it. A scan with one
+// link that fixes x as well is written.
+TEST(SiteRegistration, AScanNoLinkFixesAlongADirectionGetsNoPose) {
+  std::vector<RigidTransform> truth;
+  for (int i = 0; i < 4; ++i)
+    truth.push_back(*FromAxisAngle({0, 0, 1}, 0, {3.5 * i, 0, 1.6}));
+  auto scans = RingScans(truth, 20);
+  std::map<std::uint32_t, RigidTransform> by_id;
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    by_id[scans[i].scan] = truth[i];
+  const PairRegistrar good = TruthRegistrar(by_id, 0.001, 0.0002, 9);
+  // Links to scan 13 are free along x, 0.7 m off along it; the others fix everything.
+  const PairRegistrar row = [&](const SiteScan& t, const SiteScan& s,
+                                const RigidTransform& initial) -> Result<PairRegistration> {
+    auto r = good(t, s, initial);
+    if (r.ok() && (t.scan == 13 || s.scan == 13)) {
+      r->target_from_source.translation[0] += 0.7;
+      for (int k = 0; k < 6; ++k)
+        r->information[6 * 3 + k] = r->information[6 * k + 3] = 0;
+      r->free_directions = {{0, 0, 0, 1, 0, 0}};
+    }
+    return r;
+  };
+  const auto result = RegisterSite(scans, row);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  ASSERT_EQ(result->graph.undetermined.size(), 1u);
+  EXPECT_EQ(result->graph.undetermined[0].scans, std::vector<std::uint32_t>{13});
+  std::vector<std::uint32_t> written;
+  for (const auto& [scan, pose] : result->edit.poses) {
+    written.push_back(scan);
+    const auto rigid = FromPose(pose);
+    ASSERT_TRUE(rigid.ok());
+    EXPECT_LT(TranslationError(*rigid, by_id.at(scan)), 0.002) << scan;
+  }
+  EXPECT_EQ(written, (std::vector<std::uint32_t>{11, 12}));
+}
+
 class SiteRegistrationScene : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(SiteRegistrationScene, RestoresPerturbedPosesThroughThePoseHistory) {
