@@ -58,6 +58,9 @@ json RegistrationJson(const PairRegistration& r) {
   json residuals = json::array();
   for (const double v : r.residuals)
     residuals.push_back(Bits(v));
+  json free = json::array();
+  for (const auto& direction : r.free_directions)
+    free.push_back(BitsOf(direction));
   return {{"transform", TransformJson(r.target_from_source)},
           {"method", r.method},
           {"iterations", r.iterations},
@@ -67,6 +70,7 @@ json RegistrationJson(const PairRegistration& r) {
           {"residuals", residuals},
           {"overlap", Bits(r.overlap)},
           {"information", BitsOf(r.information)},
+          {"free_directions", free},
           {"warnings", r.warnings}};
 }
 PairRegistration RegistrationOf(const json& j) {
@@ -81,6 +85,8 @@ PairRegistration RegistrationOf(const json& j) {
     r.residuals.push_back(Value(v));
   r.overlap = Value(j.at("overlap"));
   ValuesOf(j.at("information"), r.information);
+  for (const json& direction : j.at("free_directions"))
+    ValuesOf(direction, r.free_directions.emplace_back());
   r.warnings = j.at("warnings").get<std::vector<std::string>>();
   return r;
 }

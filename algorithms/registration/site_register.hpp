@@ -4,8 +4,10 @@
 //
 // Owns: the pair function the site pipeline calls (each scan's planes and lines found once,
 // ScanFeatureCache), the rule that a flagged pair makes no link (its flags are its reason, unless
-// the caller accepts flagged pairs), and the site's own flags: scans left disconnected, and more
-// than a third of the links rejected by the pose graph (each rejected link is also a note).
+// the caller accepts flagged pairs; one flagged only degenerate links along the directions it
+// fixes), and the site's own flags: scans left disconnected or free along a direction no link
+// fixes, and more than a third of the links rejected by the pose graph (each rejected link is
+// also a note).
 // Thread-safety: one call per store at a time on the calling thread.
 #pragma once
 
@@ -33,6 +35,9 @@ struct SiteRegisterOptions {
   std::vector<std::uint32_t> scans;   // the scans of the site; empty: every scan of the archive
   std::vector<std::uint32_t> fixed;   // held at their poses; empty: the first scan
   bool accept_flagged_pairs = false;  // flagged pairs become links all the same
+  // A pair flagged only as degenerate becomes a link for the directions it determines (ICP's
+  // information without the free ones); scans no link fixes along a direction are then flagged.
+  bool link_degenerate_pairs = true;
   // The pairs already registered, by (target, source) id (tools/cluster/cluster_site.hpp): taken
   // instead of registering them here; a pair the site tries that is missing is kInternal.
   const RegisteredPairs* registered = nullptr;
@@ -58,6 +63,12 @@ struct SiteRegisterResult {
   std::vector<std::string> notes;  // links the pose graph rejected (taken out, not used)
   double pair_seconds = 0, graph_seconds = 0;
 };
+
+// Whether a pair with these flags (FlagsOf) links along the directions it determines: every
+// flag is ICP's degenerate warning, ICP named the free directions, it converged, and its start
+// was not a global alignment (method fpfh+icp: such a pose may be wrong in the fixed directions
+// too).
+bool OnlyDegenerate(const std::vector<std::string>& flags, const PairRegistration& r);
 
 // kInvalidArgument for a scan id or fixed id not in `scans`, or fewer than two scans; the site
 // pipeline's errors otherwise. Pairs that fail are reported in the result, not errors.

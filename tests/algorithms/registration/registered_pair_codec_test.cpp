@@ -28,6 +28,7 @@ TEST(RegisteredPairCodec, AnOutcomeComesBackBitForBitAndAFailureWithItsCode) {
   o.registration.residuals = {0.001, std::numeric_limits<double>::infinity()};
   o.registration.overlap = 0.19;
   o.registration.information[35] = 7e12;
+  o.registration.free_directions = {{1, 0, 0, 0, 0, 0}, {0, 0, 0, 0.6, 0.8, 1.0 / 3.0}};
   o.registration.warnings = {"low overlap: 19.0 %"};
   o.method = PairMethod::kAuto;
   o.stages = {"lines: 12 matched", "icp"};
@@ -54,6 +55,12 @@ TEST(RegisteredPairCodec, AnOutcomeComesBackBitForBitAndAFailureWithItsCode) {
   EXPECT_EQ(b.registration.residuals.size(), 2u);
   EXPECT_TRUE(Same(b.registration.residuals[1], o.registration.residuals[1]));
   EXPECT_TRUE(Same(b.registration.information[35], 7e12));
+  // The directions ICP left free: the site's pose graph links the pair along the others only.
+  ASSERT_EQ(b.registration.free_directions.size(), 2u);
+  for (std::size_t d = 0; d < 2; ++d)
+    for (int i = 0; i < 6; ++i)
+      EXPECT_TRUE(Same(b.registration.free_directions[d][i],
+                       o.registration.free_directions[d][i]));
   EXPECT_EQ(b.registration.method, "icp");
   EXPECT_EQ(b.registration.iterations, 17);
   EXPECT_TRUE(b.registration.converged);
