@@ -42,10 +42,13 @@ class Tracker {
     const std::lock_guard lock(mutex_);
     return static_cast<std::uint64_t>(finished_ + (current_ ? ShareLocked() : 0.0));
   }
-  std::uint64_t scans() {
+  // Scans finished in kScanParts of a scan: a band's share stays a fraction until the ranks'
+  // sums add up (truncating per rank lost a scan split over ranks from the count).
+  std::uint64_t scan_parts() {
     const std::lock_guard lock(mutex_);
-    return static_cast<std::uint64_t>(scans_ + 1e-9);
+    return static_cast<std::uint64_t>(scans_ * double(kScanParts));
   }
+  static constexpr std::uint64_t kScanParts = 1'000'000'000;
 
  private:
   double ShareLocked() const {
@@ -63,15 +66,22 @@ class Tracker {
 // The sums of one round: points done, ranks still running, ranks asking to stop, scans done.
 enum Sum : std::size_t { kPoints, kRunning, kStop, kScans, kSums };
 
+// Whole scans in a sum of Tracker::scan_parts: each band's share is rounded down by under one
+// part, which the plan's band count makes good.
+std::uint64_t ScansDone(const ShardedJobPlan& plan, std::uint64_t parts) {
+  return (parts + plan.bands.size()) / Tracker::kScanParts;
+}
+
 void PrintProgress(const ClusterJob& job, const ShardedJobPlan& plan, int workers,
                    const std::vector<std::uint64_t>& sums, double seconds, bool last) {
+  const std::uint64_t scans_done = ScansDone(plan, sums[kScans]);
   const double done = double(sums[kPoints]), total = double(plan.points());
   const double rate = seconds > 0 ? done / seconds : 0;
   const double eta = rate > 0 ? std::max(0.0, total - done) / rate : -1;
   if (job.progress == ProgressMode::kJson) {
     const nlohmann::json line{{"task", job.task},
                               {"workers", workers},
-                              {"scans_done", sums[kScans]},
+                              {"scans_done", scans_done},
                               {"scans", plan.scans()},
                               {"points_done", sums[kPoints]},
                               {"points", plan.points()},
@@ -91,7 +101,7 @@ void PrintProgress(const ClusterJob& job, const ShardedJobPlan& plan, int worker
   std::fprintf(stderr,
                "%s: %llu of %zu scan(s), %.2f of %.2f M points (%.0f %%) on %d worker(s), "
                "%.2f M points/s, %s\n",
-               job.task.c_str(), static_cast<unsigned long long>(sums[kScans]), plan.scans(),
+               job.task.c_str(), static_cast<unsigned long long>(scans_done), plan.scans(),
                done / 1e6, total / 1e6, total > 0 ? 100 * done / total : 100.0, workers, rate / 1e6,
                tail);
 }
@@ -185,7 +195,7 @@ Result<ClusterJobReport> RunMpiJob(const MpiSession& session, const ClusterJob& 
     sums[kPoints] = tracker.points();
     sums[kRunning] = ended ? 0 : 1;
     sums[kStop] = stop ? 1 : 0;
-    sums[kScans] = tracker.scans();
+    sums[kScans] = tracker.scan_parts();
     session.SumAllAsleep(sums);
     ++report.rounds;
     if (sums[kStop] > 0) cancel.store(true);

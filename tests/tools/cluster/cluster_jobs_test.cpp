@@ -170,12 +170,20 @@ TEST(ClusterJobs, FourWorkersSplitOneScanIntoRowBandsAsOneProcessTileForTile) {
   const auto files = SimulatedScans(dir, 1, "480x240");
   const std::string single = SingleProcess(dir, files, {"normals", "smooth"});
   const std::string before = SingleProcess(dir, files, {}, "before");
-  const auto normals = Cli(Cluster("normals", before));
+  const auto normals = Cli(Cluster("normals", before, {"--progress", "json"}));
   ASSERT_EQ(normals.exit_code, 0) << normals.out << normals.err;
   for (const char* rows : {"tile rows 0-1:", "tile rows 2-3:", "tile rows 4-5:", "tile rows 6-7:"})
     EXPECT_NE(normals.out.find(rows), std::string::npos) << normals.out;
   EXPECT_NE(normals.out.find("4 row band(s) of 1 scan(s) folded"), std::string::npos)
       << normals.out;
+  // The whole-job progress counts the scan whose bands four ranks finished (each rank's quarter
+  // was once truncated to no scan).
+  const std::size_t last = normals.err.rfind("{\"done\":true");
+  ASSERT_NE(last, std::string::npos) << normals.err;
+  const auto progress =
+      nlohmann::json::parse(normals.err.substr(last, normals.err.find('\n', last) - last));
+  EXPECT_EQ(progress["scans_done"], 1);
+  EXPECT_EQ(progress["points_done"], progress["points"]);
   EXPECT_FALSE(std::filesystem::exists(before + "/bands"));
   std::mt19937 rng(26);
   int kills = 0;
