@@ -13,15 +13,16 @@
 namespace asbuilt {
 namespace {
 
-// Two hall stations (720 × 360), simulated once for the whole binary.
+// Two hall stations (720 × 360), simulated once for the whole binary. Static objects, not
+// leaked pointers: at exit the pair's store closes first, then its directory (26 MB) is removed.
 const testing::StationPair& HallPair() {
-  static testing::TempDir* dir = new testing::TempDir();
-  static testing::StationPair* pair = [] {
-    auto made = testing::MakeStationPair(dir->path().string(), {});
+  static const testing::TempDir dir;
+  static const testing::StationPair pair = [] {
+    auto made = testing::MakeStationPair(dir.path().string(), {});
     EXPECT_TRUE(made.ok()) << made.status().ToString();
-    return new testing::StationPair(std::move(made).value());
+    return made.ok() ? std::move(made).value() : testing::StationPair{};
   }();
-  return *pair;
+  return pair;
 }
 
 RigidTransform Perturbed(const RigidTransform& truth, double degrees, const Vec3& shift) {
