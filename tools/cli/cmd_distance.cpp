@@ -18,6 +18,7 @@
 #include "engine/run/archive_lock.hpp"
 #include "engine/run/progress.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/federated_scan.hpp"
 #include "tools/cli/interrupt.hpp"
 
 namespace asbuilt::cli {
@@ -80,6 +81,7 @@ Status RunDistance(const DistanceCliOptions& o, const CommonOptions& common) {
                  "%s: the model is not closed (%llu unpaired edges): distances are unsigned\n",
                  o.model.c_str(), static_cast<unsigned long long>(model->unpaired_edges()));
   ASBUILT_ASSIGN_OR_RETURN(ArchiveLock lock, ArchiveLock::Acquire(o.archive, "distance"));
+  ASBUILT_RETURN_IF_ERROR(RequireMergedArchive(o.archive, "distance"));
   ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(o.archive, {}));
   ASBUILT_ASSIGN_OR_RETURN(const auto scans, ReadScans(*store));
   ASBUILT_ASSIGN_OR_RETURN(const ScanInfo scan, FindScan(scans, o.scan));

@@ -11,6 +11,7 @@
 #include "storage/archive_meta.hpp"
 #include "storage/image_blob.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/federated_scan.hpp"
 
 namespace asbuilt::cli {
 namespace {
@@ -80,12 +81,14 @@ void AddExportImageCommand(CLI::App& app, Invocation& invocation) {
       app, invocation, "export-image",
       "Write an image a scan file carried (an E57 images2D photo) as the JPEG or PNG file it is",
       [options, &invocation]() -> Status {
-        StoreOptions store_options;
-        store_options.read_only = true;
-        ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(options->archive, store_options));
-        ASBUILT_ASSIGN_OR_RETURN(auto snapshot, store->Snapshot());
-        ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, ReadScans(snapshot));
+        // Through the federation: the scan may sit in a shard of a --cluster job.
+        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive archive,
+                                 OpenFederatedReadOnly(options->archive));
+        ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, archive.Scans());
         ASBUILT_ASSIGN_OR_RETURN(const Found found, FindImage(scans, options->name, options->scan));
+        ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive::Located holder,
+                                 archive.FindScan(std::to_string(found.scan.id)));
+        ASBUILT_ASSIGN_OR_RETURN(auto snapshot, holder.store->Snapshot());
         const SourceImage& image = found.scan.images[found.index];
         if (!image.stored)
           return Status::NotFound("image '" + image.name + "' of scan " +

@@ -9,6 +9,7 @@
 #include "algorithms/jobs/fit_job.hpp"
 #include "engine/mesh/region_file.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/federated_scan.hpp"
 #include "tools/cli/parameter_options.hpp"
 
 namespace asbuilt::cli {
@@ -24,13 +25,11 @@ Status RunFit(const FitCliOptions& o, const CommonOptions& common) {
   const JobEntry& job = FitJobEntry();
   auto values = ParseParameters(job.parameters, o.parameters->Texts());
   if (!values.ok()) return values.status();
-  StoreOptions store_options;
-  store_options.read_only = true;
-  ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(o.archive, store_options));
-  ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, SelectScans(*store, o.scan));
+  // Read-only, so through the federation: the scan may sit in a shard of a --cluster job.
+  ASBUILT_ASSIGN_OR_RETURN(const FederatedScan opened, OpenFederatedScan(o.archive, o.scan));
   // The job's own call, not RunJob: the region it grew is written here when asked.
   ASBUILT_ASSIGN_OR_RETURN(const SeedFit fit,
-                           FitSeed(*store, scans.front(), *values, common.memory_bytes));
+                           FitSeed(opened.store(), opened.scan(), *values, common.memory_bytes));
   if (!o.save_region.empty())
     ASBUILT_RETURN_IF_ERROR(WriteRegionFile(o.save_region, {fit.scan.id, fit.grown.vertices}));
   const JobResult report = FitReport(fit);

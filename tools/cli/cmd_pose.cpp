@@ -18,6 +18,7 @@
 #include "storage/pose_history.hpp"
 #include "storage/rigid_transform.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/federated_scan.hpp"
 #include "tools/cli/time_text.hpp"
 
 namespace asbuilt::cli {
@@ -77,6 +78,7 @@ std::pair<double, double> ChangeSize(const PoseChange& c) {
 Result<std::unique_ptr<TileStore>> OpenReading(const PoseCli& cli) {
   StoreOptions options;
   options.read_only = true;
+  ASBUILT_RETURN_IF_ERROR(RequireMergedArchive(cli.archive, "pose"));
   return OpenArchive(cli.archive, options);
 }
 
@@ -107,6 +109,7 @@ Action AddList(CLI::App& sub, const CliPtr& cli) {
 
 // Writes `make`'s edit under the archive lock; prints the version.
 Status WriteEdit(const PoseCli& cli, bool json, const PoseEdit& edit) {
+  ASBUILT_RETURN_IF_ERROR(RequireMergedArchive(cli.archive, "pose"));
   ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(cli.archive, {}));
   ASBUILT_ASSIGN_OR_RETURN(const ArchiveLock lock, ArchiveLock::Acquire(cli.archive, "pose"));
   ASBUILT_ASSIGN_OR_RETURN(const PoseVersion v, ApplyPoseEdit(*store, edit));
@@ -213,6 +216,7 @@ Action AddHeadMove(CLI::App& sub, const CliPtr& cli, bool undo) {
   auto json = std::make_shared<bool>(false);
   sub.add_flag("--json", *json, "Print the version undone or redone and the head as JSON");
   return [cli, json, undo]() -> Status {
+    ASBUILT_RETURN_IF_ERROR(RequireMergedArchive(cli->archive, "pose"));
     ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(cli->archive, {}));
     ASBUILT_ASSIGN_OR_RETURN(const ArchiveLock lock, ArchiveLock::Acquire(cli->archive, "pose"));
     ASBUILT_ASSIGN_OR_RETURN(const PoseStep step,

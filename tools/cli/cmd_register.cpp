@@ -24,6 +24,7 @@
 #include "storage/pose_history.hpp"
 #include "tools/cli/cluster_command.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/federated_scan.hpp"
 #include "tools/cli/interrupt.hpp"
 #include "tools/cluster/cluster_site.hpp"
 
@@ -344,6 +345,7 @@ Status RunRegister(const RegisterCliOptions& o, Invocation& invocation) {
     return Status::InvalidArgument("--matches goes with --method lines or auto");
   if (!o.matches.empty() && o.site)
     return Status::InvalidArgument("--matches names the lines of one pair, not of a site");
+  ASBUILT_RETURN_IF_ERROR(RequireMergedArchive(o.archive, "register"));
   std::optional<cluster::ClusterSpec> spec;
   if (!o.cluster.empty()) {
     if (!o.site) return Status::InvalidArgument("--cluster goes with --site");

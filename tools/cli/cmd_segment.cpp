@@ -25,6 +25,7 @@
 #include "engine/run/archive_lock.hpp"
 #include "engine/run/progress.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/federated_scan.hpp"
 #include "tools/cli/interrupt.hpp"
 #include "tools/cli/segment_options.hpp"
 
@@ -87,6 +88,7 @@ Status WriteRegionsOut(const std::string& dir, const SectorMesh& sector, const S
 Status RunSegment(const SegmentCliOptions& o, const CommonOptions& common) {
   const auto start = std::chrono::steady_clock::now();
   ASBUILT_ASSIGN_OR_RETURN(ArchiveLock lock, ArchiveLock::Acquire(o.archive, "segment"));
+  ASBUILT_RETURN_IF_ERROR(RequireMergedArchive(o.archive, "segment"));
   ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(o.archive, {}));
   ASBUILT_ASSIGN_OR_RETURN(const auto all, ReadScans(*store));
   std::vector<ScanInfo> scans;

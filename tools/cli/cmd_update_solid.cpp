@@ -18,6 +18,7 @@
 #include "engine/run/archive_lock.hpp"
 #include "engine/run/progress.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/federated_scan.hpp"
 #include "tools/cli/interrupt.hpp"
 #include "tools/cli/segment_options.hpp"
 
@@ -142,6 +143,7 @@ Status WriteClosedRegions(const std::string& dir, const SolidUpdateOutcome& out)
 
 Status RunUpdateSolid(const UpdateSolidCliOptions& o, const CommonOptions& common) {
   ASBUILT_ASSIGN_OR_RETURN(ArchiveLock lock, ArchiveLock::Acquire(o.archive, "update-solid"));
+  ASBUILT_RETURN_IF_ERROR(RequireMergedArchive(o.archive, "update-solid"));
   ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(o.archive, {}));
   ASBUILT_ASSIGN_OR_RETURN(const auto all, ReadScans(*store));
   SolidUpdateRun run;

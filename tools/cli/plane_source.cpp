@@ -9,6 +9,7 @@
 #include "engine/formats/output_file.hpp"
 #include "engine/run/progress.hpp"
 #include "storage/archive_meta.hpp"
+#include "tools/cli/federated_scan.hpp"
 #include "tools/cli/interrupt.hpp"
 
 namespace asbuilt::cli {
@@ -67,15 +68,13 @@ Result<FoundPlanes> FindPlanesOf(const PlaneSourceOptions& o, const CommonOption
   } else {
     if (o.archive.empty() || o.scan.empty())
       return Status::InvalidArgument("a scan needs both ARCHIVE and --scan ID");
-    StoreOptions store_options;
-    store_options.read_only = true;
-    ASBUILT_ASSIGN_OR_RETURN(auto store, OpenArchive(o.archive, store_options));
-    ASBUILT_ASSIGN_OR_RETURN(auto scans, ReadScans(*store));
-    ASBUILT_ASSIGN_OR_RETURN(ScanInfo scan, FindScan(scans, o.scan));
+    ASBUILT_ASSIGN_OR_RETURN(const FederatedScan opened, OpenFederatedScan(o.archive, o.scan));
+    const TileStore& store = opened.store();
+    const ScanInfo& scan = opened.scan();
     ProgressReporter progress("planes", 0, "tiles", common.progress, stderr, "points");
     const InterruptFlag interrupt;
     ASBUILT_ASSIGN_OR_RETURN(
-        found.planes, FindScanPlanes(*store, scan, found.options, common.memory_bytes, &progress,
+        found.planes, FindScanPlanes(store, scan, found.options, common.memory_bytes, &progress,
                                      interrupt.flag()));
     progress.Finish();
     found.source = {
