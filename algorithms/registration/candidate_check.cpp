@@ -117,6 +117,12 @@ Visibility CheckVisibility(const ScanCloud& source, const ScanCloud& target,
   return out;
 }
 
+std::string ConflictWarning(double share, const CandidateCheckOptions& o) {
+  return "conflicts: under the pose " + Fixed(100 * share, 1) +
+         "% of the tested samples lie in front of what the other scanner saw (more than " +
+         Fixed(100 * o.max_conflicts, 1) + "%): a wrong pose?";
+}
+
 CandidateCheck CheckCandidates(const ScanCloud& source, const ScanCloud& target,
                                std::span<const RigidTransform> starts,
                                const CandidateCheckOptions& o) {

@@ -63,6 +63,10 @@ struct Visibility {
 Visibility CheckVisibility(const ScanCloud& source, const ScanCloud& target,
                            const RigidTransform& pose, const CandidateCheckOptions& options);
 
+// The doubt a pose with `share` of conflicts (over options.max_conflicts) carries, in words; its
+// "conflicts:" is what FlagsOf (pair_register.hpp) flags.
+std::string ConflictWarning(double share, const CandidateCheckOptions& options);
+
 struct CandidateCheck {
   std::vector<PairRegistration> results;  // ICP from each candidate, in the candidates' order
   std::vector<Visibility> visibility;     // of each result

@@ -112,34 +112,42 @@ IcpOptions IcpAfterGlobal(double voxel) {
   return icp;
 }
 
-Result<PairRegistration> RegisterScansWithoutPose(const TileStore& store, const ScanInfo& source,
-                                                  const ScanInfo& target,
-                                                  const GlobalAlignmentOptions& global,
-                                                  const ScanIcpOptions& icp) {
-  CloudSampling sampling;
-  sampling.voxel = 0.001;
-  sampling.max_points = icp.source_samples;
-  ASBUILT_ASSIGN_OR_RETURN(const ScanCloud source_cloud, SampleScan(store, source, sampling));
-  sampling.max_points = icp.target_points;
-  ASBUILT_ASSIGN_OR_RETURN(const ScanCloud target_cloud, SampleScan(store, target, sampling));
-  // A symmetric scene (a rectangular room) offers wrong poses that pass the inlier fraction: each
-  // round's pose is refined by ICP and judged by the overlap it reaches; the best one is kept.
+Result<PairRegistration> AlignWithoutPose(const ScanCloud& source, const ScanCloud& target,
+                                          const GlobalAlignmentOptions& global,
+                                          const IcpOptions& icp,
+                                          const CandidateCheckOptions& check) {
+  // A symmetric scene (a rectangular room, a four-sided monument) offers wrong poses that pass
+  // the inlier fraction: each round's pose is refined by ICP and judged by what both scanners saw
+  // (a pose the other's free space contradicts loses), then by the overlap it reaches; a round
+  // that conflicts does not end the search.
   PairRegistration best;
   GlobalAlignment best_initial;
+  double best_conflicts = 1;
   GlobalAlignmentOptions round = global;
   for (int k = 0; k < std::max(global.rounds, 1); ++k) {
     round.seed = global.seed + static_cast<unsigned>(k);
-    ASBUILT_ASSIGN_OR_RETURN(const GlobalAlignment initial,
-                             AlignGlobally(source_cloud, target_cloud, round));
+    ASBUILT_ASSIGN_OR_RETURN(const GlobalAlignment initial, AlignGlobally(source, target, round));
     IcpOptions options = IcpAfterGlobal(initial.voxel);
-    options.degenerate_ratio = icp.icp.degenerate_ratio;
-    options.low_overlap = icp.icp.low_overlap;
+    options.degenerate_ratio = icp.degenerate_ratio;
+    options.low_overlap = icp.low_overlap;
     PairRegistration refined =
-        RegisterPointToPlane(source_cloud, target_cloud, initial.target_from_source, options);
+        RegisterPointToPlane(source, target, initial.target_from_source, options);
+    const double conflicts =
+        CheckVisibility(source, target, refined.target_from_source, check).ConflictShare();
+    // Ranked as CheckCandidates ranks: a pose ICP could register first (a pose turned upside
+    // down meets nothing and so contradicts nothing), then within the conflicts, then overlap.
+    const bool registered = refined.converged, best_registered = best.converged;
+    const bool clear = conflicts <= check.max_conflicts,
+               best_clear = best_conflicts <= check.max_conflicts;
     const bool better = k == 0 || (initial.found && !best_initial.found) ||
-                        (initial.found == best_initial.found && refined.overlap > best.overlap);
-    if (better) best = std::move(refined), best_initial = initial;
-    if (best_initial.found && best.converged && best.overlap >= global.accept_overlap) break;
+                        (initial.found == best_initial.found &&
+                         (registered != best_registered ? registered
+                          : clear != best_clear         ? clear
+                                                        : refined.overlap > best.overlap));
+    if (better) best = std::move(refined), best_initial = initial, best_conflicts = conflicts;
+    if (best_initial.found && best.converged && best.overlap >= global.accept_overlap &&
+        best_conflicts <= check.max_conflicts)
+      break;
   }
   best.method = "fpfh+icp";
   if (!best_initial.found) {
@@ -151,7 +159,23 @@ Result<PairRegistration> RegisterScansWithoutPose(const TileStore& store, const 
                              std::to_string(static_cast<int>(100 * best_initial.inlier_fraction)) +
                              " %)");
   }
+  if (best_conflicts > check.max_conflicts)
+    best.warnings.push_back(ConflictWarning(best_conflicts, check));
   return best;
+}
+
+Result<PairRegistration> RegisterScansWithoutPose(const TileStore& store, const ScanInfo& source,
+                                                  const ScanInfo& target,
+                                                  const GlobalAlignmentOptions& global,
+                                                  const ScanIcpOptions& icp,
+                                                  const CandidateCheckOptions& check) {
+  CloudSampling sampling;
+  sampling.voxel = 0.001;
+  sampling.max_points = icp.source_samples;
+  ASBUILT_ASSIGN_OR_RETURN(const ScanCloud source_cloud, SampleScan(store, source, sampling));
+  sampling.max_points = icp.target_points;
+  ASBUILT_ASSIGN_OR_RETURN(const ScanCloud target_cloud, SampleScan(store, target, sampling));
+  return AlignWithoutPose(source_cloud, target_cloud, global, icp.icp, check);
 }
 
 }  // namespace asbuilt

@@ -12,14 +12,6 @@ namespace {
 using namespace pair_stages;
 using Clock = std::chrono::steady_clock;
 
-// The candidate check's doubt of a pose: more of the samples than check.max_conflicts lie in
-// front of what the other scanner saw.
-std::string ConflictWarning(double share, const PairRegisterOptions& o) {
-  return "conflicts: under the pose " + Fixed(100 * share, 1) +
-         "% of the tested samples lie in front of what the other scanner saw (more than " +
-         Fixed(100 * o.check.max_conflicts, 1) + "%): a wrong pose?";
-}
-
 // ICP from the archive's poses (method icp), then the visibility test of the candidate check on
 // its result: ICP alone cannot see a local minimum that fits as tightly as the truth (two hall
 // stations started 0.3 m apart along the hall converge 0.34 m off at overlap 0.45: the floor,
@@ -38,7 +30,7 @@ Result<PairRegistration> ByIcp(const TileStore& store, const ScanInfo& source,
                        " iterations, overlap " + Fixed(r.overlap, 2) + ", conflicts " +
                        Fixed(100 * seen.ConflictShare(), 1) + "%");
   if (seen.ConflictShare() > o.check.max_conflicts)
-    r.warnings.push_back(ConflictWarning(seen.ConflictShare(), o));
+    r.warnings.push_back(ConflictWarning(seen.ConflictShare(), o.check));
   return r;
 }
 
@@ -78,7 +70,8 @@ Result<PairRegistration> RefineCandidates(const TileStore& store, const ScanInfo
   const PairRegistration& fine = check.results[check.chosen];
   const double conflicts = check.visibility[check.chosen].ConflictShare();
   if (conflicts > o.check.max_conflicts)
-    lines.warnings.push_back(ConflictWarning(conflicts, o) + " ambiguous (is the prior too wide?)");
+    lines.warnings.push_back(ConflictWarning(conflicts, o.check) +
+                             " ambiguous (is the prior too wide?)");
   // The lines' doubts about what lines cannot see — a slide along parallel lines (whose virtual
   // segments then slide without converging), few lines in common — are answered where the points
   // fix the pose: ICP without doubts of its own, and few conflicts.
@@ -193,7 +186,7 @@ Result<PairRegistration> ByAuto(const TileStore& store, const ScanInfo& source,
   ProgressReporter progress("global alignment", 0, "stages", o.progress, stderr);
   ScanIcpOptions icp = o.icp;
   icp.memory_bytes = std::min(icp.memory_bytes, o.memory_bytes);
-  auto global = RegisterScansWithoutPose(store, source, target, o.global, icp);
+  auto global = RegisterScansWithoutPose(store, source, target, o.global, icp, o.check);
   progress.Finish();
   if (global.ok()) {
     out.stages.push_back("global alignment: " + std::to_string(global->iterations) +
