@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <numbers>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 namespace asbuilt {
@@ -202,15 +203,40 @@ void DeterminedInformation(const NormalEquations& e, double ratio, double sigma,
       0.5 * (plain + plain.transpose());
 }
 
+// The correspondences that count as independent: the occupied cells of edge `cell` (target
+// frame) among the matches that kept a weight; all kept matches where `cell` is 0.
+std::uint64_t IndependentSamples(const std::vector<Match>& matches, RobustEstimator estimator,
+                                 double scale, double cell) {
+  std::unordered_set<std::uint64_t> cells;
+  std::uint64_t kept = 0;
+  for (const Match& k : matches) {
+    if (RobustWeight(estimator, k.r, scale) <= 0) continue;
+    ++kept;
+    if (cell <= 0) continue;
+    std::uint64_t key = 0;
+    for (int a = 0; a < 3; ++a)  // 21 bits an axis: ±1 M cells
+      key = (key << 21) | (static_cast<std::uint64_t>(
+                               static_cast<std::int64_t>(std::floor(k.x(a) / cell)) + (1 << 20)) &
+                           ((1u << 21) - 1));
+    cells.insert(key);
+  }
+  return cell > 0 ? cells.size() : kept;
+}
+
 // RMS, correspondences, overlap, information and warnings at the final pose.
-void Summarise(const NormalEquations& e, std::size_t matched, std::size_t samples,
-               const IcpOptions& options, PairRegistration& out) {
+void Summarise(const NormalEquations& e, std::uint64_t independent, std::size_t matched,
+               std::size_t samples, const IcpOptions& options, PairRegistration& out) {
   out.correspondences = e.kept;
   out.residual_rms = e.kept > 0 ? std::sqrt(e.kept_r2 / static_cast<double>(e.kept)) : 0;
   out.overlap = samples > 0 ? static_cast<double>(matched) / static_cast<double>(samples) : 0;
   const double sigma =
       std::max(std::sqrt(e.weighted_r2 / std::max(e.weight, 1e-300)), options.min_scale);
-  DeterminedInformation(e, options.degenerate_ratio, sigma, out);
+  // Σ w JᵀJ / σ² treats every correspondence as independent; their errors are not (IcpOptions::
+  // information_cell): the information of `independent` samples, as many as the cells they fill.
+  const double independent_share =
+      std::min(1.0, static_cast<double>(independent) /
+                        static_cast<double>(std::max<std::uint64_t>(e.kept, 1)));
+  DeterminedInformation(e, options.degenerate_ratio, sigma / std::sqrt(independent_share), out);
   if (out.overlap < options.low_overlap)
     out.warnings.push_back(
         Format("low overlap: %.1f %% of the source's samples have a "
@@ -297,8 +323,8 @@ PairRegistration RegisterPointToPlane(const ScanCloud& source, const ScanCloud& 
   const bool stage_converged = stage.converged;
   const std::vector<Match> matches =
       FindMatches(source, target, tree, pose, distance, options.max_point_gap, min_cos);
-  const NormalEquations e =
-      Accumulate(matches, options.estimator, RobustScale(matches, options.min_scale));
+  const double scale = RobustScale(matches, options.min_scale);
+  const NormalEquations e = Accumulate(matches, options.estimator, scale);
   if (e.kept < options.min_correspondences) {
     out.target_from_source = initial;
     out.overlap = source.points.empty() ? 0
@@ -312,7 +338,8 @@ PairRegistration RegisterPointToPlane(const ScanCloud& source, const ScanCloud& 
   }
   out.target_from_source = pose;
   out.converged = last_stage && stage_converged;
-  Summarise(e, matches.size(), source.points.size(), options, out);
+  Summarise(e, IndependentSamples(matches, options.estimator, scale, options.information_cell),
+            matches.size(), source.points.size(), options, out);
   if (!out.converged)
     out.warnings.push_back(Format("not converged: the last step turned by %.2e° and moved by "
                                   "%.2e m",

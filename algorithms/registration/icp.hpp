@@ -66,6 +66,16 @@ struct IcpOptions {
   double low_overlap = 0.2;
   double degenerate_ratio = 2e-3;
   std::uint64_t min_correspondences = 30;  // fewer: no registration, the initial pose returned
+  // The result's information counts the kept correspondences as as many independent samples
+  // as the cells of this edge (metres, target frame) they occupy: Σ w JᵀJ / σ² × cells / kept.
+  // Their errors are not independent: each target normal is the PCA of a 5 × 5 grid window (the
+  // `normals` layer), 0.44 m across at 10 m on a 0.5° grid, and a source sample is the centroid
+  // of a voxel of such points, so residuals within that footprint share their normal's and
+  // centroid's error. Measured (SlowIcpInformation, 4-station hall and pipe rack from 0.3° /
+  // 5 cm, errors against the simulator's truth): the hall's median eᵀIe 51 with every
+  // correspondence independent, 49 / 18.6 / 6.5 / 2.2 for cells of 0.1 / 0.25 / 0.5 / 1 m;
+  // χ²(6)'s median is 5.35. 0: each correspondence independent.
+  double information_cell = 0.5;
 };
 
 // Registers `source` to `target` from `initial` (target ← source). REQUIRES: both clouds carry a
