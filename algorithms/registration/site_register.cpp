@@ -87,6 +87,32 @@ Result<PairOutcome> Registered(const RegisteredPairs& registered, std::uint32_t 
   return found->second.outcome;
 }
 
+// A pair's outcome as a link: every doubt refuses it (BadInput naming the flags), an ambiguous
+// match too: in a periodic scene (the simulated hall's bays) the ambiguous pairs agree with one
+// another around a cycle on the same wrong shift, so the pose graph's cycles cannot catch them.
+// Degenerate alone: the link is taken for the directions it determines (its information holds
+// nothing along the free ones); the pose graph says which scans stay free. The outcome goes to
+// r.outcomes.
+Result<PairRegistration> AsLink(std::uint32_t target, std::uint32_t source, PairOutcome outcome,
+                                const SiteRegisterOptions& options, SiteRegisterResult& r) {
+  std::vector<std::string> flags = FlagsOf(outcome.registration);
+  PairRegistration registration = outcome.registration;
+  if (options.link_degenerate_pairs && OnlyDegenerate(flags, registration)) {
+    r.notes.push_back("link " + std::to_string(target) + " <- " + std::to_string(source) +
+                      " taken for the directions it fixes: " + flags.front());
+    flags.clear();
+  }
+  r.outcomes.emplace(std::make_pair(target, source), std::move(outcome));
+  if (!flags.empty() && !options.accept_flagged_pairs) {
+    std::string text = "flagged:";
+    for (const std::string& f : flags)
+      text += " " + f + ";";
+    text.pop_back();
+    return Status::BadInput(text);
+  }
+  return registration;
+}
+
 }  // namespace
 
 Result<std::vector<SitePairJob>> SitePairJobs(const std::vector<ScanInfo>& all,
@@ -140,31 +166,30 @@ Result<SiteRegisterResult> RegisterArchiveSite(const TileStore& store,
     progress.Advance(1);
     graph_start = Since(start);
     if (!outcome.ok()) return outcome.status();
-    // Every doubt refuses the link, an ambiguous match too: in a periodic scene (the simulated
-    // hall's bays) the ambiguous pairs agree with one another around a cycle on the same wrong
-    // shift, so the pose graph's cycles cannot catch them.
-    std::vector<std::string> flags = FlagsOf(outcome->registration);
-    PairRegistration registration = outcome->registration;
-    // Degenerate alone: the link is taken for the directions it determines (its information
-    // holds nothing along the free ones); the pose graph says which scans stay free.
-    if (options.link_degenerate_pairs && OnlyDegenerate(flags, registration)) {
-      result.notes.push_back("link " + std::to_string(target.scan) + " <- " +
-                             std::to_string(source.scan) +
-                             " taken for the directions it fixes: " + flags.front());
-      flags.clear();
-    }
-    result.outcomes.emplace(std::make_pair(target.scan, source.scan), std::move(*outcome));
-    if (!flags.empty() && !options.accept_flagged_pairs) {
-      std::string text = "flagged:";
-      for (const std::string& f : flags)
-        text += " " + f + ";";
-      text.pop_back();
-      return Status::BadInput(text);
-    }
-    return registration;
+    return AsLink(target.scan, source.scan, std::move(*outcome), options, result);
   };
-  ASBUILT_ASSIGN_OR_RETURN(
-      result.site, RegisterSite(SiteScansOf(scans, options.fixed), registrar, options.site));
+  // The second pass: ICP alone from the adjusted poses (good to millimetres).
+  PairRegisterOptions again = pair;
+  again.method = PairMethod::kIcp;
+  again.icp.icp.max_distance_start = pair.refine_distance;
+  const PairRegistrar reregistrar =
+      [&](const SiteScan& target, const SiteScan& source,
+          const RigidTransform& adjusted) -> Result<PairRegistration> {
+    auto outcome = RegisterScanPair(store, *by_id.at(source.scan), *by_id.at(target.scan), adjusted,
+                                    again, &cache);
+    if (!outcome.ok()) return outcome.status();
+    SiteRegisterResult scratch;  // the first registration's outcome stays the pair's
+    auto link = AsLink(target.scan, source.scan, std::move(*outcome), options, scratch);
+    result.notes.push_back("link " + std::to_string(target.scan) + " <- " +
+                           std::to_string(source.scan) +
+                           " registered again by ICP from the adjusted poses: " +
+                           (link.ok() ? "the link replaced, judged by the graph again"
+                                      : "kept as it was (" + link.status().message() + ")"));
+    return link;
+  };
+  ASBUILT_ASSIGN_OR_RETURN(result.site,
+                           RegisterSite(SiteScansOf(scans, options.fixed), registrar, options.site,
+                                        options.reregister_links ? reregistrar : PairRegistrar{}));
   progress.Finish();
   result.pair_seconds = graph_start;
   result.graph_seconds = Since(start) - graph_start;

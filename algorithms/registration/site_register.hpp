@@ -38,6 +38,10 @@ struct SiteRegisterOptions {
   // A pair flagged only as degenerate becomes a link for the directions it determines (ICP's
   // information without the free ones); scans no link fixes along a direction are then flagged.
   bool link_degenerate_pairs = true;
+  // After the first solve, a link the pose graph rejected or one free along a direction is
+  // registered again by ICP (from `pair.refine_distance`, the visibility check after it) started
+  // from the adjusted relative pose, and the graph solved again (RegisterSite's `reregister`).
+  bool reregister_links = true;
   // The pairs already registered, by (target, source) id (tools/cluster/cluster_site.hpp): taken
   // instead of registering them here; a pair the site tries that is missing is kInternal.
   const RegisteredPairs* registered = nullptr;

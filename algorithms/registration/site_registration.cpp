@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <map>
 
 namespace asbuilt {
 
@@ -100,8 +101,49 @@ std::vector<SitePair> SitePairsOf(const std::vector<SiteScan>& scans, const Site
   return pairs;
 }
 
+namespace {
+
+bool Undetermined(const PoseGraphResult& graph, std::uint32_t scan) {
+  const auto has = [scan](const std::vector<std::uint32_t>& v) {
+    return std::find(v.begin(), v.end(), scan) != v.end();
+  };
+  return has(graph.disconnected) ||
+         std::any_of(graph.undetermined.begin(), graph.undetermined.end(),
+                     [&](const PoseGraphFreeMode& m) { return has(m.scans); });
+}
+
+// RegisterSite's second pass: the rejected and the free links registered again from the
+// adjusted poses; whether any was replaced.
+bool Reregister(const std::vector<SiteScan>& scans, const PairRegistrar& reregister,
+                std::vector<PoseGraphLink>& links, SiteResult& result) {
+  std::map<std::uint32_t, std::size_t> node;
+  for (std::size_t i = 0; i < scans.size(); ++i)
+    node[scans[i].scan] = i;
+  bool replaced = false;
+  for (std::size_t k = 0; k < links.size(); ++k) {
+    const PoseGraphLinkReport& report = result.graph.links[k];
+    if (!report.rejected && links[k].registration.free_directions.empty()) continue;
+    if (Undetermined(result.graph, links[k].target) || Undetermined(result.graph, links[k].source))
+      continue;  // the adjusted relative pose is arbitrary along the free direction
+    const std::size_t t = node.at(links[k].target), s = node.at(links[k].source);
+    const RigidTransform adjusted = Compose(Inverse(result.graph.nodes[t].world_from_scan),
+                                            result.graph.nodes[s].world_from_scan);
+    auto again = reregister(scans[t], scans[s], adjusted);
+    if (!again.ok()) continue;
+    SitePairReport& pair = result.pairs[result.link_pairs[k]];
+    pair.registration = *again;
+    pair.reregistered = true;
+    links[k].registration = std::move(*again);
+    replaced = true;
+  }
+  return replaced;
+}
+
+}  // namespace
+
 Result<SiteResult> RegisterSite(const std::vector<SiteScan>& scans,
-                                const PairRegistrar& register_pair, const SiteOptions& options) {
+                                const PairRegistrar& register_pair, const SiteOptions& options,
+                                const PairRegistrar& reregister) {
   if (scans.size() < 2)
     return Status::InvalidArgument("a site registration needs two scans or more, got " +
                                    std::to_string(scans.size()));
@@ -130,6 +172,9 @@ Result<SiteResult> RegisterSite(const std::vector<SiteScan>& scans,
   for (const SiteScan& s : scans)
     nodes.push_back({s.scan, s.world_from_scan, s.fixed});
   ASBUILT_ASSIGN_OR_RETURN(result.graph, AdjustPoseGraph(nodes, links, options.graph));
+  if (reregister && Reregister(scans, reregister, links, result)) {
+    ASBUILT_ASSIGN_OR_RETURN(result.graph, AdjustPoseGraph(nodes, links, options.graph));
+  }
   std::vector<bool> held(nodes.size());
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     // A scan the links leave free along a direction keeps its pose: the adjusted one is right

@@ -49,6 +49,9 @@ struct SitePairReport {
   bool linked = false;  // its registration is a link of the graph
   std::string reason;   // why not, or the registration's warnings
   PairRegistration registration;
+  // Its link was registered again from the adjusted poses (RegisterSite's `reregister`), and
+  // `registration` is that one's.
+  bool reregistered = false;
 };
 
 struct SiteResult {
@@ -81,8 +84,15 @@ struct SitePair {
 std::vector<SitePair> SitePairsOf(const std::vector<SiteScan>& scans, const SiteOptions& options);
 
 // kInvalidArgument for fewer than two scans; the pose graph's errors otherwise.
+// `reregister` (seed 001's refinement after the coarse registration): after the first solve,
+// each link the graph rejected or that leaves directions free (a degenerate pair) between two
+// scans the graph determines is registered again, started from the adjusted relative pose; the
+// new registration replaces the link (a failure keeps the old one) and the graph is solved again,
+// whose χ² test judges it as any link. A link rejected because its pairwise start was off (an ICP
+// local minimum, a degenerate pair biased by a start metres off along its free direction)
+// then agrees; a wrong one is rejected again.
 Result<SiteResult> RegisterSite(const std::vector<SiteScan>& scans,
-                                const PairRegistrar& register_pair,
-                                const SiteOptions& options = {});
+                                const PairRegistrar& register_pair, const SiteOptions& options = {},
+                                const PairRegistrar& reregister = nullptr);
 
 }  // namespace asbuilt

@@ -108,6 +108,63 @@ TEST(SiteRegistration, RegistersOverlappingPairsAndReportsTheOnesThatFail) {
               l["before"]["translation_mm"].get<double>() + 1e-9);
 }
 
+// Seed 001's refinement after the coarse step: a link 5 cm and 0.3° off (an ICP local minimum
+// from its pairwise start) is rejected by the first solve; registered again from the adjusted
+// poses — here a registrar that, like ICP, reaches the truth only from within 5 mm of it — it
+// agrees and is linked; one that comes back as wrong is rejected again.
+TEST(SiteRegistration, ARejectedLinkRegisteredAgainFromTheAdjustedPosesIsRelinked) {
+  const auto truth = testing::RingPoses(8, 10);
+  const auto scans = RingScans(truth, 7);
+  std::map<std::uint32_t, RigidTransform> by_id;
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    by_id[scans[i].scan] = truth[i];
+  const PairRegistrar good = TruthRegistrar(by_id, 0.005, 0.001, 3);
+  const RigidTransform off = FromAxisAngle({0.2, 1, 0.3}, 0.3, {0.05, 0, 0}).value();
+  const PairRegistrar one_wrong = [&](const SiteScan& t, const SiteScan& s,
+                                      const RigidTransform& initial) -> Result<PairRegistration> {
+    auto r = good(t, s, initial);
+    if (r.ok() && t.scan == 11 && s.scan == 12)
+      r->target_from_source = Compose(off, r->target_from_source);
+    return r;
+  };
+  int asked = 0;
+  const PairRegistrar like_icp = [&](const SiteScan& t, const SiteScan& s,
+                                     const RigidTransform& adjusted) -> Result<PairRegistration> {
+    ++asked;
+    const RigidTransform relative = Compose(Inverse(by_id.at(t.scan)), by_id.at(s.scan));
+    auto r = good(t, s, adjusted);
+    if (TranslationError(adjusted, relative) > 0.005) r->target_from_source = adjusted;
+    return r;
+  };
+  const auto link_of = [](const SiteResult& r, std::uint32_t t, std::uint32_t s) {
+    for (const PoseGraphLinkReport& l : r.graph.links)
+      if (l.target == t && l.source == s) return l;
+    ADD_FAILURE() << "no link " << t << " <- " << s;
+    return PoseGraphLinkReport{};
+  };
+  const auto once = RegisterSite(scans, one_wrong);
+  ASSERT_TRUE(once.ok()) << once.status().ToString();
+  EXPECT_TRUE(link_of(*once, 11, 12).rejected);
+
+  const auto twice = RegisterSite(scans, one_wrong, {}, like_icp);
+  ASSERT_TRUE(twice.ok()) << twice.status().ToString();
+  EXPECT_EQ(asked, 1);  // the one rejected link; the others are neither rejected nor free
+  EXPECT_FALSE(link_of(*twice, 11, 12).rejected) << link_of(*twice, 11, 12).note;
+  const auto pair = std::find_if(twice->pairs.begin(), twice->pairs.end(),
+                                 [](const auto& p) { return p.target == 11 && p.source == 12; });
+  ASSERT_NE(pair, twice->pairs.end());
+  EXPECT_TRUE(pair->reregistered);
+  for (const auto& [scan, pose] : twice->edit.poses) {
+    EXPECT_LT(RotationErrorDegrees(FromPose(pose).value(), by_id.at(scan)), 0.02) << scan;
+    EXPECT_LT(TranslationError(FromPose(pose).value(), by_id.at(scan)), 0.002) << scan;
+  }
+
+  // Registered again as wrong as before: the graph rejects it again.
+  const auto still = RegisterSite(scans, one_wrong, {}, one_wrong);
+  ASSERT_TRUE(still.ok()) << still.status().ToString();
+  EXPECT_TRUE(link_of(*still, 11, 12).rejected);
+}
+
 TEST(SiteRegistration, AScanNoPairReachesIsReportedAndKeepsItsPose) {
   const auto truth = testing::RingPoses(6, 10);
   auto scans = RingScans(truth, 7);
