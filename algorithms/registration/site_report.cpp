@@ -10,7 +10,7 @@ nlohmann::json PairJson(const SitePairReport& p) {
           {"method", r.method},         {"converged", r.converged},
           {"iterations", r.iterations}, {"residual_rms_mm", 1e3 * r.residual_rms},
           {"overlap", r.overlap},       {"correspondences", r.correspondences},
-          {"warnings", r.warnings}};
+          {"warnings", r.warnings},     {"reregistered", p.reregistered}};
 }
 
 nlohmann::json LinkJson(const PoseGraphLinkReport& l) {
