@@ -15,10 +15,23 @@ std::string Fixed(double v, int digits) {
   return text;
 }
 
+// The near field of `cloud`'s scanner: options.near_field, but never over half the
+// cloud's median range (a scan of a small object — the Stanford bunny, 0.1–0.2 m from its
+// frame's origin — keeps its samples).
+double NearField(const ScanCloud& cloud, const CandidateCheckOptions& o) {
+  if (o.near_field <= 0 || cloud.points.empty()) return 0;
+  std::vector<float> ranges;
+  ranges.reserve(cloud.points.size());
+  for (const Vec3f& p : cloud.points)
+    ranges.push_back(std::hypot(p[0], p[1], p[2]));
+  std::nth_element(ranges.begin(), ranges.begin() + ranges.size() / 2, ranges.end());
+  return std::min(o.near_field, 0.5 * double(ranges[ranges.size() / 2]));
+}
+
 // The nearest range a scanner at the origin saw per direction bin (azimuth × elevation).
 class RangeBins {
  public:
-  RangeBins(const ScanCloud& cloud, double bin_degrees)
+  RangeBins(const ScanCloud& cloud, double bin_degrees, double near_field)
       : bin_(bin_degrees * std::numbers::pi / 180),
         columns_(static_cast<int>(std::ceil(2 * std::numbers::pi / bin_))),
         rows_(static_cast<int>(std::ceil(std::numbers::pi / bin_))),
@@ -26,7 +39,7 @@ class RangeBins {
                  std::numeric_limits<float>::infinity()) {
     for (const Vec3f& p : cloud.points) {
       const double range = std::hypot(double(p[0]), double(p[1]), double(p[2]));
-      if (range > 0) {
+      if (range >= near_field && range > 0) {
         float& r = nearest_[Bin(p[0], p[1], p[2])];
         r = std::min(r, static_cast<float>(range));
       }
@@ -75,8 +88,10 @@ class RangeBins {
 // The samples of `moving`, moved by `pose` into the frame of `bins`' scanner, against its bins.
 void Test(const ScanCloud& moving, const RangeBins& bins, const RigidTransform& pose,
           const CandidateCheckOptions& o, Visibility& out) {
+  const double near_field = NearField(moving, o);
   for (std::size_t k = 0; k < moving.points.size(); ++k) {
     const Vec3f& p = moving.points[k];
+    if (std::hypot(double(p[0]), double(p[1]), double(p[2])) < near_field) continue;
     const Vec3 q = Apply(pose, Vec3{p[0], p[1], p[2]});
     const double range = std::hypot(q[0], q[1], q[2]);
     if (!(range > 0)) continue;
@@ -112,8 +127,8 @@ bool Better(const PairRegistration& a, const Visibility& va, const PairRegistrat
 Visibility CheckVisibility(const ScanCloud& source, const ScanCloud& target,
                            const RigidTransform& pose, const CandidateCheckOptions& o) {
   Visibility out;
-  Test(source, RangeBins(target, o.bin_degrees), pose, o, out);
-  Test(target, RangeBins(source, o.bin_degrees), Inverse(pose), o, out);
+  Test(source, RangeBins(target, o.bin_degrees, NearField(target, o)), pose, o, out);
+  Test(target, RangeBins(source, o.bin_degrees, NearField(source, o)), Inverse(pose), o, out);
   return out;
 }
 
@@ -127,7 +142,8 @@ CandidateCheck CheckCandidates(const ScanCloud& source, const ScanCloud& target,
                                std::span<const RigidTransform> starts,
                                const CandidateCheckOptions& o) {
   CandidateCheck out;
-  const RangeBins source_bins(source, o.bin_degrees), target_bins(target, o.bin_degrees);
+  const RangeBins source_bins(source, o.bin_degrees, NearField(source, o)),
+      target_bins(target, o.bin_degrees, NearField(target, o));
   for (const RigidTransform& start : starts) {
     PairRegistration r = RegisterPointToPlane(source, target, start, o.icp);
     Visibility v;

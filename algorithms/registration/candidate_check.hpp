@@ -39,6 +39,13 @@ struct CandidateCheckOptions {
   double conflict_distance = 0.1;   // metres in front of the nearest range: a conflict
   double conflict_fraction = 0.02;  // ... or this share of the range, whichever is larger
   double tie_conflicts = 0.01;      // conflict shares this close are equally good
+  // Samples this near their own scanner are neither tested nor binned: what stands by a station
+  // (its tripod or platform, the operator, a real scanner's near-field returns) moves with it, so
+  // the other station cannot have seen it. room_scan2 of ../shared/data/real/pcd has 21 % of its
+  // points 0.11–0.14 m from its scanner; they made 9–24 % "conflicts" of a pose ICP reaches from
+  // PCL's tutorial start as from no pose. Never over half a cloud's median range (a scan
+  // of a small object keeps its samples).
+  double near_field = 1.0;
   // The chosen pose with more conflicts than this is doubtful (pair_register flags it): the true
   // pose of the simulated hall has 1.7 %, its bay-shifted ones 10–27 %.
   double max_conflicts = 0.05;

@@ -135,5 +135,29 @@ TEST(GlobalAlignment, AQuarterTurnOfAFourFoldSymmetricSceneIsFlaggedByVisibility
   }
 }
 
+// What stands by a station (its tripod, the operator, a real scanner's near-field returns: a
+// fifth of room_scan2's points lie 0.11–0.14 m from its scanner) moves with it: under the true
+// pose it lies in front of what the other station saw there (here the far wall). Such samples
+// are not tested.
+TEST(GlobalAlignment, WhatStandsBesideAScannerIsNoConflictOfTheTruePose) {
+  const std::vector<Box> scene{{{20, -20, 0}, {21, 20, 4}},  // the far wall
+                               {{12, -4, 0}, {13, -2, 3}}};  // a column
+  const Vec3 a{0, 0, 1.5}, b{8, 3, 1.5};
+  const ScanCloud target = ScanOf(a, 0, scene);
+  ScanCloud source = ScanOf(b, 20, scene);
+  const RigidTransform truth = Compose(Inverse(Pose({0, 0, 1}, 0, a)), Pose({0, 0, 1}, 20, b));
+  const std::size_t ring = source.points.size() / 4;
+  for (std::size_t k = 0; k < ring; ++k) {  // a ring 0.3 m round B's scanner, below it
+    const double azimuth = 2 * std::numbers::pi * double(k) / double(ring);
+    source.points.push_back(
+        {float(0.3 * std::cos(azimuth)), float(0.3 * std::sin(azimuth)), -0.4f});
+    source.normals.push_back({float(-std::cos(azimuth)), float(-std::sin(azimuth)), 0});
+  }
+  CandidateCheckOptions check;
+  EXPECT_LT(CheckVisibility(source, target, truth, check).ConflictShare(), check.max_conflicts);
+  check.near_field = 0;  // every sample tested: the ring lies before the wall A saw
+  EXPECT_GT(CheckVisibility(source, target, truth, check).ConflictShare(), check.max_conflicts);
+}
+
 }  // namespace
 }  // namespace asbuilt

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "algorithms/registration/global_alignment.hpp"
+#include "algorithms/registration/pair_register.hpp"
 #include "engine/ingest/ingest.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -151,6 +152,11 @@ TEST(SlowRealPairs, RoomScansRegisterWithoutAPose) {
   EXPECT_TRUE(result->converged);
   EXPECT_GT(result->overlap, 0.3);
   EXPECT_LT(result->residual_rms, 0.03);
+  // The pose ICP also reaches from PCL's tutorial start (39.7° about z, 1.79/0.72 m): not
+  // flagged, now that what stands by each scanner (21 % of room_scan2's points within 0.14 m of
+  // it) is not taken for something the other scanner saw through (23.8 % "conflicts" before).
+  EXPECT_TRUE(FlagsOf(*result).empty()) << FlagsOf(*result).front();
+  EXPECT_NEAR(RotationErrorDegrees(t, RigidTransform{}), 40.9, 0.5);
 }
 
 }  // namespace
