@@ -386,9 +386,56 @@ void PlaceReducer(Segment& large, bool large_a, Segment& small, bool small_a,
   small_end = origin + (*start + search.length) * u;
 }
 
+// The far face of a flange pair placed at s's end (a when at_a: PlaceFlanges), or null.
+const FreeFace* PairAtEnd(const std::vector<FreeFace>& free_faces, const Segment& s, bool at_a,
+                          const AutoModelOptions& options) {
+  const V end = at_a ? s.a : s.b, out = at_a ? V(-s.Dir()) : s.Dir();
+  for (const FreeFace& f : free_faces) {
+    const double ahead = (f.point - end).dot(out);
+    if (f.out.dot(out) > std::cos(2 * kDegree) && ahead > 0 && ahead < 0.15 &&
+        LineDistance(f.point, end, out) < Tolerance(options, s.size.outer_diameter))
+      return &f;
+  }
+  return nullptr;
+}
+
+// A reducer bolted to the far face of a flange pair at `flanged`'s end (its `flanged_a` end),
+// the other pipe's facing end moved to the reducer's far port: the cone is hidden (behind the
+// pair, from the stations along the line: the rack's NPS 12 × 10 left the NPS 10 pipe's points
+// starting 0.2 m past it). ReducerFromPipes makes it from a stand-in piece of `flanged`'s size
+// ending at the face (the gap between them then the standard's H), so that it is concentric or
+// eccentric by the axes as any reducer. False where the other pipe's points reach into the
+// reducer (more than 5 cm), or it ends more than the joint gap past it, or it cannot be made.
+bool ReducerAtPair(const FreeFace& face, Segment& flanged, Segment& other, bool other_a,
+                   const StandardsCatalogue& catalogue, const AutoModelOptions& options,
+                   std::vector<Feature>& features) {
+  const bool flanged_large = flanged.size.outer_diameter > other.size.outer_diameter;
+  const auto fitting = FittingFor(catalogue, flanged_large ? flanged.size : other.size);
+  if (!fitting) return false;
+  const V port = face.point + fitting->reducer_length * face.out;
+  V& other_end = other_a ? other.a : other.b;
+  const double past = (other_end - port).dot(face.out);
+  if (past < -0.05 || past > options.max_joint_gap) return false;
+  Segment stand_in = flanged, moved = other;
+  stand_in.a = face.point - 0.5 * face.out;
+  stand_in.b = face.point;
+  // The other pipe's end at the port, on its own axis (an eccentric reducer's offset kept).
+  (other_a ? moved.a : moved.b) = other_end - past * face.out;
+  const Feature large = PipeFeatureOf(flanged_large ? stand_in : moved);
+  const Feature small = PipeFeatureOf(flanged_large ? moved : stand_in);
+  auto reducer = ReducerFromPipes(large, small, catalogue, options.construct);
+  if (!reducer.ok()) return false;
+  reducer->reducer.sources = flanged.sources;
+  features.push_back(std::move(reducer->reducer));
+  Store(other, flanged_large ? reducer->small : reducer->large);
+  (other_a ? other.a_joined : other.b_joined) = true;
+  return true;
+}
+
 void ApplyJoints(const std::vector<Joint>& joints, const StandardsCatalogue& catalogue,
                  const AutoModelOptions& options, const PointsInBox& points,
-                 std::vector<Segment>& segments, std::vector<Feature>& features, AutoModel& model) {
+                 const std::vector<FreeFace>& free_faces, std::vector<Segment>& segments,
+                 std::vector<Feature>& features, AutoModel& model) {
   // parts[i]: the segments segment i has been cut into by tees (itself first).
   std::vector<std::vector<std::size_t>> parts(segments.size());
   for (std::size_t i = 0; i < segments.size(); ++i)
@@ -436,6 +483,17 @@ void ApplyJoints(const std::vector<Joint>& joints, const StandardsCatalogue& cat
     Segment& sk = segments[second];
     const V mid_k = 0.5 * (sk.a + sk.b), mid_i = 0.5 * (si.a + si.b);
     const bool i_a = NearA(si, mid_k), k_a = NearA(sk, mid_i);
+    if (joint.kind == JointKind::kReducer && joined(si, i_a) != joined(sk, k_a)) {
+      // One end ends at a flange pair (placed because the line goes on past it): the reducer
+      // is bolted to the pair's far face.
+      const bool i_flanged = joined(si, i_a);
+      const FreeFace* face =
+          PairAtEnd(free_faces, i_flanged ? si : sk, i_flanged ? i_a : k_a, options);
+      if (face && ReducerAtPair(*face, i_flanged ? si : sk, i_flanged ? sk : si,
+                                i_flanged ? k_a : i_a, catalogue, options, features))
+        ++model.counts.reducers;
+      continue;
+    }
     if (joined(si, i_a) || joined(sk, k_a)) continue;
     if (joint.kind == JointKind::kElbow) {
       UnifyFamily(si, sk);
@@ -571,10 +629,11 @@ AutoModel ModelPipingAutomatically(std::span<const ModelInputPrimitive> primitiv
   std::vector<Feature> fittings;
   std::vector<FreeFace> free_faces;
   PlaceFlanges(classified, catalogue, options, points, segments, fittings, free_faces, model);
-  ApplyJoints(FindJoints(segments, catalogue, options), catalogue, options, points, segments,
-              fittings, model);
+  ApplyJoints(FindJoints(segments, catalogue, options), catalogue, options, points, free_faces,
+              segments, fittings, model);
   if (points) {
     ExtendOpenEnds(segments, catalogue, options, points, free_faces, model);
+    PairsInHiddenStretches(catalogue, options, points, segments, fittings, model);
     PairsInGaps(catalogue, options, points, segments, fittings, model);
   }
   for (const Segment& s : segments) {

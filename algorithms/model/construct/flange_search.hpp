@@ -44,6 +44,9 @@ struct Rim {
 // cover: 2π less the largest gap between neighbours. Also the branch search's test.
 double AngularCoverage(std::vector<double>& angles);
 
+// The least coverage left when any one of `angles` is left out (0 for under three).
+double CoverageLeavingOneOut(std::vector<double>& angles);
+
 // The rims along the pipe, by position.
 std::vector<Rim> FindRims(const RimSearch& search, std::span<const Vec3> points);
 
@@ -69,9 +72,24 @@ struct FaceSearch {
   // A face alone with nothing to tell its side (the pipe's surface and the other face seen alike
   // on both sides): the pair lies after it (along the axis) when true.
   bool tie_after = false;
+  // Faces of a few points (min_points of 5 or so, where the line's surface is hidden: a pair in a
+  // gap, run_flanges.cpp): windows a pair's width and a bin long instead of bins, so that a face
+  // straddling two bins (the rack's NPS 3 pair at x = 24 showed 6 points, 1 and 5 to a bin) or
+  // shown with a point or two of its other face (the 80A pair beside it: 5 and 2) is one; and a
+  // window's coverage is the least left when any one of its points is left out, so that one point
+  // (a mixed pixel, an outlier) does not make a face (a shoe's end face over 67° and one stray
+  // point 170° round it made 187° on the rack's NPS 3 line at x = 42). Not for a run's search (12
+  // points over 200°): there two bins' points together took a patch of a reducer's cone.
+  bool few_points = false;
+  // A pair's outside radius is measured (Rim::radius) from this many points of its faces.
+  std::size_t min_radius_points = 10;
 };
 
-// The pairs found by their faces, as rims (from, to: the pair's extent along the axis).
+// The pairs found by their faces, as rims (from, to: the pair's extent along the axis). Each
+// pair's `radius` is
+// the mean of its faces' three points farthest from the axis (0 under min_radius_points): the
+// flange's outside radius as far as the faces show it, which tells NPS 4 (114.3 mm) from 100A
+// (105 mm) and NPS 3 (95.25) from 80A (92.5) where no rim was seen (pipe_family.hpp).
 std::vector<Rim> FindFlangeFaces(const FaceSearch& search, std::span<const Vec3> points);
 
 }  // namespace asbuilt

@@ -117,11 +117,20 @@ void PlaceFlanges(const Classified& classified, const StandardsCatalogue& catalo
 
 // Step 3b: between two open ends of one line that face each other across a gap of up to the
 // joint gap (the line goes on: something there hides the pipe), a flange pair where the points
-// show a face of one (FindFlangeFaces with 5 points over 150°: a flange straight over a station
+// show a face of one (FindFlangeFaces with 5 points over 143°: a flange straight over a station
 // or over a shoe shows its face in a few points, its rim in none); both ends moved to it.
 void PairsInGaps(const StandardsCatalogue& catalogue, const AutoModelOptions& options,
                  const PointsInBox& points, std::vector<Segment>& segments,
                  std::vector<Feature>& features, AutoModel& model);
+
+// Step 3c (before 3b): a pair inside a segment where the line's surface is hidden for 0.15 m up
+// to the joint gap and a few points show a face there (as between two ends, step 3b): detection
+// fitted one cylinder across the pair, or an end moved on along the points across it
+// (end_search.hpp), as the noisy rack's NPS 3 line at x = 24 (mixed pixels between the faces);
+// the segment cut there.
+void PairsInHiddenStretches(const StandardsCatalogue& catalogue, const AutoModelOptions& options,
+                            const PointsInBox& points, std::vector<Segment>& segments,
+                            std::vector<Feature>& features, AutoModel& model);
 
 // The free face an open end (at `end`, the axis out of the pipe `out`, of DN `dn`) meets: on its
 // axis within `tolerance`, ahead of it by up to `gap`, facing it. Its distance ahead, or −1;

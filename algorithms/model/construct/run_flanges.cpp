@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <span>
+#include <utility>
 
 #include "algorithms/model/construct/end_search.hpp"
 #include "algorithms/model/construct/flange_search.hpp"
@@ -78,9 +80,21 @@ bool PipeGoesOnPast(const Segment& s, bool at_b, const V& face, const FlangeSize
   return FindEndExtension(search, points(A(lo), A(hi))) > 0;
 }
 
+// Of `flanges`, the one whose outside radius is nearest `radius` (the first when 0: unmeasured).
+std::size_t NearestRadius(const std::vector<FlangeSize>& flanges, double radius) {
+  std::size_t best = 0;
+  for (std::size_t f = 1; radius > 0 && f < flanges.size(); ++f)
+    if (std::abs(0.5 * flanges[f].outer_diameter - radius) <
+        std::abs(0.5 * flanges[best].outer_diameter - radius))
+      best = f;
+  return best;
+}
+
 // The flange pairs on run s found in the points: its rims at the radius of each flange in
 // `flanges` (the run's family's, and an ambiguous run's twin's), one rim per place, the flange
-// whose radius is nearest the rim points' median; then its faces (the run's own flange).
+// whose radius is nearest the rim points' median; then its faces: of an ambiguous run, the flange
+// whose radius is nearest their outside radius where they show it (FindFlangeFaces), which then
+// votes its family as a rim does; else the run's own flange, voting for none.
 void CandidatesInPoints(const Segment& s, const std::vector<FlangeSize>& flanges,
                         const std::vector<Vec3>& near, Classified& classified, AutoModel& model) {
   const V d = s.Dir();
@@ -113,14 +127,19 @@ void CandidatesInPoints(const Segment& s, const std::vector<FlangeSize>& flanges
   faces.axis = A(d);
   faces.length = s.Length();
   faces.pipe_radius = 0.5 * s.size.outer_diameter;
-  faces.rim_radius = 0.5 * flanges[0].outer_diameter;
+  // The annulus out to the larger of an ambiguous run's two flanges, whose faces' outside
+  // radius then tells which it is.
+  for (const FlangeSize& f : flanges)
+    faces.rim_radius = std::max(faces.rim_radius, 0.5 * f.outer_diameter);
   faces.thickness = flanges[0].thickness;
   // Faces only near the run's extent: beyond it lie the faces of what the line goes on into (the
   // larger size's flange past a reducer, 0.2 m off the smaller run's end).
   faces.reach = 0.1;
-  const std::size_t rims = found.size();
-  for (const Rim& pair : FindFlangeFaces(faces, near))
-    found.push_back({pair, 0});
+  std::vector<bool> measured(found.size(), true);  // the outside diameter seen: votes the family
+  for (const Rim& pair : FindFlangeFaces(faces, near)) {
+    found.push_back({pair, NearestRadius(flanges, pair.radius)});
+    measured.push_back(flanges.size() > 1 && pair.radius > 0);
+  }
   for (std::size_t i = 0; i < found.size(); ++i) {
     const FlangeSize& flange = flanges[found[i].flange];
     const V centre = s.a + 0.5 * (found[i].rim.from + found[i].rim.to) * d;
@@ -130,7 +149,7 @@ void CandidatesInPoints(const Segment& s, const std::vector<FlangeSize>& flanges
         });
     if (known) continue;
     classified.flanges.push_back({s.sources.front(), false, flange, centre, d,
-                                  found[i].rim.to - found[i].rim.from, i < rims});
+                                  found[i].rim.to - found[i].rim.from, measured[i]});
     ++model.counts.rims_found;
   }
 }
@@ -285,6 +304,85 @@ void PlaceFlanges(const Classified& classified, const StandardsCatalogue& catalo
   }
 }
 
+namespace {
+
+// The centre of a flange pair (metres along `dir` from `from`) whose face a few points show in
+// the hidden stretch [from, from + gap] of a line (FindFlangeFaces with 5 points over 143°: a
+// flange straight over a station or over a shoe shows its face in a few points, its rim in none;
+// the rack's NPS 3 face at x = 24 showed 7 points over 185°, 5 over 148° with mixed pixels, where
+// a shoe's end face covers 50–110°); the face with most points, the pair inside the stretch (its
+// ends are where the pipe was seen), a face alone with the pipe hidden both sides on its side.
+std::optional<double> PairInStretch(const V& from, const V& dir, double gap, const PipeSize& size,
+                                    const FlangeSize& flange, const PointsInBox& points) {
+  FaceSearch search;
+  search.origin = A(from);
+  search.axis = A(dir);
+  search.length = gap;
+  search.reach = 0.05;
+  search.pipe_radius = 0.5 * size.outer_diameter;
+  search.rim_radius = 0.5 * flange.outer_diameter;
+  search.thickness = flange.thickness;
+  search.min_points = 5;
+  search.min_coverage = 2.4;
+  search.few_points = true;
+  search.tie_after = true;
+  const V to = from + gap * dir;
+  const V lo = from.cwiseMin(to) - V::Constant(search.rim_radius + 0.06),
+          hi = from.cwiseMax(to) + V::Constant(search.rim_radius + 0.06);
+  const Rim* best = nullptr;
+  const auto pairs = FindFlangeFaces(search, points(A(lo), A(hi)));
+  for (const Rim& pair : pairs)
+    if (!best || pair.points > best->points) best = &pair;
+  if (!best) return std::nullopt;
+  const double th = flange.thickness;
+  double centre = 0.5 * (best->from + best->to);
+  if (best->to > gap + 0.01) centre -= 2 * th;
+  if (best->from < -0.01) centre += 2 * th;
+  return centre;
+}
+
+// The pair's two slip-on flanges, faces meeting at `face`.
+void AddPair(const FlangeSize& flange, const Segment& s, const V& face, const V& d,
+             std::vector<Feature>& features, AutoModel& model) {
+  const FeatureSource source = s.sources.empty() ? FeatureSource{} : s.sources.front();
+  features.push_back(FlangeOf(flange, s.size, face, -d, FlangeKind::kSlipOn, source));
+  features.push_back(FlangeOf(flange, s.size, face, d, FlangeKind::kSlipOn, source));
+  model.counts.flanges += 2;
+  ++model.counts.rims_found;
+}
+
+// The stretches (from, to: metres along s from a) inside s where no point lies on its surface
+// for `min_length` or more, with its surface seen on both sides.
+std::vector<std::pair<double, double>> HiddenStretches(const Segment& s,
+                                                       std::span<const Vec3> points,
+                                                       double min_length) {
+  constexpr double kBin = 0.05, kTolerance = 0.006;
+  const double length = s.Length(), radius = 0.5 * s.size.outer_diameter;
+  const auto bins = static_cast<std::size_t>(std::ceil(length / kBin));
+  std::vector<char> seen(bins);
+  const V d = s.Dir();
+  for (const Vec3& p : points) {
+    const V w = E(p) - s.a;
+    const double t = w.dot(d);
+    if (t < 0 || t >= length || std::abs((w - t * d).norm() - radius) > kTolerance) continue;
+    seen[std::min(bins - 1, static_cast<std::size_t>(t / kBin))] = 1;
+  }
+  std::vector<std::pair<double, double>> stretches;
+  const auto first = std::find(seen.begin(), seen.end(), 1);
+  for (auto k = first; k != seen.end();) {
+    const auto hidden = std::find(k, seen.end(), 0);
+    const auto again = std::find(hidden, seen.end(), 1);
+    if (again == seen.end()) break;
+    const double from = kBin * double(hidden - seen.begin()),
+                 to = kBin * double(again - seen.begin());
+    if (to - from >= min_length) stretches.emplace_back(from, to);
+    k = again;
+  }
+  return stretches;
+}
+
+}  // namespace
+
 void PairsInGaps(const StandardsCatalogue& catalogue, const AutoModelOptions& options,
                  const PointsInBox& points, std::vector<Segment>& segments,
                  std::vector<Feature>& features, AutoModel& model) {
@@ -306,41 +404,46 @@ void PairsInGaps(const StandardsCatalogue& catalogue, const AutoModelOptions& op
         continue;
       const auto flange = FlangeFor(catalogue, s.size, options.construct.flange_rating);
       if (!flange) continue;
-      FaceSearch search;
-      search.origin = A(s.b);
-      search.axis = A(d);
-      search.length = gap;
-      search.reach = 0.05;
-      search.pipe_radius = 0.5 * s.size.outer_diameter;
-      search.rim_radius = 0.5 * flange->outer_diameter;
-      search.thickness = flange->thickness;
-      search.min_points = 5;
-      search.min_coverage = 2.6;
-      search.tie_after = true;
-      const V lo = s.b.cwiseMin(facing) - V::Constant(search.rim_radius + 0.06),
-              hi = s.b.cwiseMax(facing) + V::Constant(search.rim_radius + 0.06);
-      const auto pairs = FindFlangeFaces(search, points(A(lo), A(hi)));
-      // The face with most points; the pair inside the gap (its ends are where the pipe was
-      // seen): a face alone with the pipe hidden both sides has its pair on the gap's side.
-      const Rim* best = nullptr;
-      for (const Rim& pair : pairs)
-        if (!best || pair.points > best->points) best = &pair;
-      if (!best) continue;
-      const double th = flange->thickness;
-      double centre = 0.5 * (best->from + best->to);
-      if (best->to > gap + 0.01) centre -= 2 * th;
-      if (best->from < -0.01) centre += 2 * th;
-      const V face = s.b + centre * d;
-      s.b = face - th * d;
-      (o_a ? o.a : o.b) = face + th * d;
+      const auto centre = PairInStretch(s.b, d, gap, s.size, *flange, points);
+      if (!centre) continue;
+      const V face = s.b + *centre * d;
+      s.b = face - flange->thickness * d;
+      (o_a ? o.a : o.b) = face + flange->thickness * d;
       s.b_joined = true;
       (o_a ? o.a_joined : o.b_joined) = true;
-      const FeatureSource source = s.sources.empty() ? FeatureSource{} : s.sources.front();
-      features.push_back(FlangeOf(*flange, s.size, face, -d, FlangeKind::kSlipOn, source));
-      features.push_back(FlangeOf(*flange, s.size, face, d, FlangeKind::kSlipOn, source));
-      model.counts.flanges += 2;
-      ++model.counts.rims_found;
+      AddPair(*flange, s, face, d, features, model);
     }
+}
+
+void PairsInHiddenStretches(const StandardsCatalogue& catalogue, const AutoModelOptions& options,
+                            const PointsInBox& points, std::vector<Segment>& segments,
+                            std::vector<Feature>& features, AutoModel& model) {
+  const std::size_t count = segments.size();
+  for (std::size_t i = 0; i < count; ++i) {
+    const auto flange = FlangeFor(catalogue, segments[i].size, options.construct.flange_rating);
+    if (!flange || segments[i].Length() < 1) continue;
+    const double margin = 0.5 * segments[i].size.outer_diameter + 0.01;
+    const V lo = segments[i].a.cwiseMin(segments[i].b) - V::Constant(margin),
+            hi = segments[i].a.cwiseMax(segments[i].b) + V::Constant(margin);
+    // The stretches from the far end first: each cut leaves the nearer ones in segments[i].
+    auto stretches = HiddenStretches(segments[i], points(A(lo), A(hi)), 0.15);
+    std::reverse(stretches.begin(), stretches.end());
+    for (const auto& [from, to] : stretches) {
+      if (to - from > options.max_joint_gap) continue;
+      Segment& s = segments[i];
+      const V d = s.Dir();
+      const auto centre = PairInStretch(s.a + from * d, d, to - from, s.size, *flange, points);
+      if (!centre) continue;
+      const V face = s.a + (from + *centre) * d;
+      Segment after = s;
+      after.a = face + flange->thickness * d;
+      after.a_joined = true;
+      s.b = face - flange->thickness * d;
+      s.b_joined = true;
+      AddPair(*flange, s, face, d, features, model);
+      segments.push_back(std::move(after));
+    }
+  }
 }
 
 double FreeFaceAhead(const std::vector<FreeFace>& free_faces, const V& end, const V& out, int dn,
