@@ -11,6 +11,8 @@
 // detect_seconds is 0) and written there after detection when it does not: the modelling is
 // re-measured in seconds on one detection (minutes on the four-station rack). With --features,
 // the model's features are written to F.jsonl (one feature's JSON a line) before the export.
+// `fittings_by_min_points`: the elbows', tees', reducers' and flanges' score at --min-points and
+// at 1000, 500, 300 and 100 visible points (the rack's fittings all show fewer than 1,500).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -239,9 +241,28 @@ int Run(int argc, char** argv) {
                           {"flanges_found_in_points", model.counts.rims_found},
                           {"branches_found_in_points", model.counts.branches_found},
                           {"ends_extended_along_points", model.counts.ends_extended},
+                          {"hidden_gaps_closed", model.counts.gaps_closed},
                           {"unexplained", model.counts.primitives_unexplained}}},
                         {"min_points", min_points},
                         {"score", ScoreJson(score)}};
+  // The fittings' recall where the rack has some: none of its fittings shows 1,500 points (the
+  // acceptance's threshold), so that figure is empty; the same score at lower thresholds.
+  for (const std::uint64_t at : {min_points, std::uint64_t{1000}, std::uint64_t{500},
+                                 std::uint64_t{300}, std::uint64_t{100}}) {
+    const auto by = testing::ScoreModel(model.features, parts, at);
+    nlohmann::json row = {{"min_points", at}};
+    for (const char* role : {"elbow", "tee", "reducer", "flange"}) {
+      const auto it = by.roles.find(role);
+      if (it == by.roles.end()) continue;
+      const testing::RoleScore& r = it->second;
+      row[role] = {{"truth", r.truth},
+                   {"found", r.found},
+                   {"size_right", r.size_right},
+                   {"volume_within_1_percent", r.volume_within_1_percent},
+                   {"max_centre_line_error_mm", 1000 * r.max_centre_line_error}};
+    }
+    out["fittings_by_min_points"].push_back(row);
+  }
   for (const Feature& f : model.features) {
     nlohmann::json j = {{"name", f.name}, {"connections", f.connections.size()}};
     for (const Port& port : FeaturePorts(f))

@@ -56,7 +56,7 @@ double FindEndExtension(const EndSearch& search, std::span<const Vec3> points) {
     Bin& b = bin[k];
     if (b.inside > b.angles.size() && b.inside >= search.min_bin_points) break;
     if (b.collar.size() >= search.min_bin_points &&
-        AngularCoverage(b.collar) >= search.min_collar_coverage) {
+        CoverageLeavingOneOut(b.collar) >= search.min_collar_coverage) {
       // The pipe reaches the collar's face: the points of a run going on up to it.
       if (run_from >= 0 && off == 0)
         for (double t : b.along)

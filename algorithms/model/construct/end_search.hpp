@@ -14,7 +14,10 @@
 // (out to the size's flange) go round the axis over `min_collar_coverage` is a flange or a
 // fitting the rim search did not take (the faces of a pair back to back): the search stops there.
 // Why so wide: a shoe under the pipe shows its faces over about 100° below it, a flange all
-// round where it is seen.
+// round where it is seen. The collar's coverage is the least left when any one of its points is
+// left out (flange_search.hpp's CoverageLeavingOneOut): on the noisy rack (1 % outliers, mixed
+// pixels) four stray points about the 80A line at x = 19.9 covered 157°, 108° leaving one out,
+// and stopped its end 8.9 m short of the pair it runs to.
 // Complexity: O(points).
 // Thread-safety: pure function.
 #pragma once
@@ -39,7 +42,7 @@ struct EndSearch {
   std::size_t min_bin_points = 4;
   double min_bin_coverage = 0.5;     // radians (about 30°)
   double collar_radius = 0;          // the size's flange's outside radius (0: the radius + 50 mm)
-  double min_collar_coverage = 2.6;  // radians (about 150°)
+  double min_collar_coverage = 2.4;  // radians (about 137°), leaving one point out
 };
 
 // Metres the pipe goes on past the end (0: not at all), at most search.reach.

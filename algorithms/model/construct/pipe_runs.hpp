@@ -118,7 +118,9 @@ void PlaceFlanges(const Classified& classified, const StandardsCatalogue& catalo
 // Step 3b: between two open ends of one line that face each other across a gap of up to the
 // joint gap (the line goes on: something there hides the pipe), a flange pair where the points
 // show a face of one (FindFlangeFaces with 5 points over 143°: a flange straight over a station
-// or over a shoe shows its face in a few points, its rim in none); both ends moved to it.
+// or over a shoe shows its face in a few points, its rim in none); both ends moved to it. Where no
+// face shows and both are of one size, the pipe goes on hidden there (a shoe and its beam hide
+// 0.5 m of it from every station on the noisy rack's NPS 3 line at x = 30): one pipe.
 void PairsInGaps(const StandardsCatalogue& catalogue, const AutoModelOptions& options,
                  const PointsInBox& points, std::vector<Segment>& segments,
                  std::vector<Feature>& features, AutoModel& model);

@@ -405,7 +405,18 @@ void PairsInGaps(const StandardsCatalogue& catalogue, const AutoModelOptions& op
       const auto flange = FlangeFor(catalogue, s.size, options.construct.flange_rating);
       if (!flange) continue;
       const auto centre = PairInStretch(s.b, d, gap, s.size, *flange, points);
-      if (!centre) continue;
+      if (!centre) {
+        // No face: the pipe goes on hidden (behind a shoe and its beam, from every station);
+        // the two are one pipe, as pieces of one line are (MergeRuns).
+        if (o.size.name == s.size.name) {
+          s.b = o_a ? o.b : o.a;
+          s.b_joined = o_a ? o.b_joined : o.a_joined;
+          s.sources.insert(s.sources.end(), o.sources.begin(), o.sources.end());
+          o.b = o.a;  // no length: dropped when the features are made
+          ++model.counts.gaps_closed;
+        }
+        continue;
+      }
       const V face = s.b + *centre * d;
       s.b = face - flange->thickness * d;
       (o_a ? o.a : o.b) = face + flange->thickness * d;
