@@ -42,6 +42,22 @@ TEST(EndSearch, CarriesAnEndAcrossAHiddenLengthToTheFarStrip) {
   EXPECT_EQ(FindEndExtension(search, points), 0);
 }
 
+TEST(EndSearch, AFewStrayPointsRoundThePipeAreNoCollarWhereOneLeftOutLeavesThemNarrow) {
+  // The pipe seen on to x = 2; at 0.55 four points just outside its radius (mixed pixels, noise)
+  // at -5°, 44°, 123° and 152° round it: 157° together, 108° at most with one left out (the noisy
+  // rack's 80A line at x = 19.9, which stopped its end 8.9 m short of the pair it runs to).
+  std::vector<Vec3> points;
+  AddBand(points, kRadius, 0.05, 2.0, kBelow0, kBelow1, 0.01);
+  for (const double degrees : {-5.2, 44.0, 122.9, 151.9}) {
+    const double a = degrees * kPi / 180;
+    points.push_back({0.55, 0.1 * std::cos(a), 0.1 * std::sin(a)});
+  }
+  EndSearch search;
+  search.radius = kRadius;
+  search.collar_radius = 0.14;  // JIS 10K 150A
+  EXPECT_NEAR(FindEndExtension(search, points), 2.0, 0.02);
+}
+
 TEST(EndSearch, StopsAtAFlangePairAndAFloorAndTakesNoRingOrShoe) {
   EndSearch search;
   search.radius = kRadius;

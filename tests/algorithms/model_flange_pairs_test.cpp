@@ -12,59 +12,33 @@
 #include "algorithms/model/construct/auto_model.hpp"
 #include "algorithms/model/construct/flange_search.hpp"
 #include "algorithms/model/construct/pipe_family.hpp"
+#include "tests/algorithms/pipe_points.hpp"
 
 namespace asbuilt {
 namespace {
 
-constexpr double kPi = 3.141592653589793;
+using testing::kBelow0;
+using testing::kBelow1;
+using testing::kPi;
+using testing::PointsInBoxOf;
 constexpr double kZ = 7.14;
 
 const StandardsCatalogue& Catalogue() {
   return **Standards();
 }
 
-// Points about the line y = 0, z = kZ at `radius`, every `step` along x over [x0, x1] and every
-// `step` metres of arc over the angles [a0, a1], with a deterministic ±1 mm radial jitter.
 void AddBand(std::vector<Vec3>& points, double radius, double x0, double x1, double a0, double a1,
              double step) {
-  int k = 0;
-  for (double x = x0; x <= x1; x += step)
-    for (double a = a0; a <= a1; a += step / radius) {
-      const double r = radius + 0.001 * std::sin(12.9898 * ++k);
-      points.push_back({x, r * std::cos(a), kZ + r * std::sin(a)});
-    }
+  testing::AddBand(points, radius, x0, x1, a0, a1, step, kZ);
 }
 
-// A flat face across the axis at x, the annulus [r0, r1] over the angles [a0, a1].
 void AddFace(std::vector<Vec3>& points, double x, double r0, double r1, double a0, double a1) {
-  for (double r = r0; r <= r1; r += 0.01)
-    AddBand(points, r, x, x, a0, a1, 0.015);
-}
-
-PointsInBox Query(const std::vector<Vec3>& seen) {
-  return [&seen](const Vec3& lo, const Vec3& hi) {
-    std::vector<Vec3> in;
-    for (const Vec3& q : seen)
-      if (q[0] >= lo[0] && q[0] <= hi[0] && q[1] >= lo[1] && q[1] <= hi[1] && q[2] >= lo[2] &&
-          q[2] <= hi[2])
-        in.push_back(q);
-    return in;
-  };
+  testing::AddFace(points, x, r0, r1, a0, a1, kZ);
 }
 
 ModelInputPrimitive Cylinder(std::uint32_t label, double x0, double x1, double od) {
-  ModelInputPrimitive p;
-  p.label = label;
-  p.surface.type = PrimitiveType::kCylinder;
-  p.surface.axis_point = {x0, 0, kZ};
-  p.surface.axis_dir = {1, 0, 0};
-  p.surface.radius = 0.5 * od;
-  p.axial_max = x1 - x0;
-  p.points = 8000;
-  return p;
+  return testing::AlongX(label, x0, x1, od, kZ);
 }
-
-constexpr double kBelow0 = -2.6, kBelow1 = -0.6;  // the sector a station below sees, radians
 
 TEST(FlangeSearch, FindsAPairByItsNearFaceWhereItsRimHoldsFewPointsAndNotAShoesEndFace) {
   // An NPS 10 pipe (273 mm; class 150 flange 406.4 mm, 30.2 mm thick) with a pair at x = 5 whose
@@ -132,7 +106,7 @@ TEST(ModelAuto, AFlangePairSeenOnlyByItsFaceCutsTheRun) {
   AutoModelOptions options;
   options.steel = false;
   const std::vector<ModelInputPrimitive> in = {Cylinder(1, 0, 10, 0.27305)};
-  const AutoModel model = ModelPipingAutomatically(in, Catalogue(), options, Query(points));
+  const AutoModel model = ModelPipingAutomatically(in, Catalogue(), options, PointsInBoxOf(points));
   EXPECT_EQ(model.counts.flanges, 2u);
   ASSERT_EQ(model.counts.pipes, 2u);
   for (const Feature& f : model.features)
@@ -152,7 +126,7 @@ AutoModel AmbiguousRun(double rim_radius, double thickness) {
   AutoModelOptions options;
   options.steel = false;
   const std::vector<ModelInputPrimitive> in = {Cylinder(1, 0, 10, 0.08895)};
-  return ModelPipingAutomatically(in, Catalogue(), options, Query(points));
+  return ModelPipingAutomatically(in, Catalogue(), options, PointsInBoxOf(points));
 }
 
 TEST(ModelAuto, ARunWhoseDiameterFitsBothFamiliesTakesItsFlangesFamilyElseIsFlaggedAmbiguous) {
@@ -201,7 +175,7 @@ TEST(ModelAuto, APairAtARunsEndIsAPairWhereThePipeGoesOnAndTheNextPipeMeetsItsFa
   options.steel = false;
   const std::vector<ModelInputPrimitive> in = {Cylinder(1, 0.14, 10.94, 0.0889),
                                                Cylinder(2, 15.7, 24, 0.0889)};
-  const AutoModel model = ModelPipingAutomatically(in, Catalogue(), options, Query(points));
+  const AutoModel model = ModelPipingAutomatically(in, Catalogue(), options, PointsInBoxOf(points));
   int blind = 0, flanges = 0;
   for (const Feature& f : model.features)
     if (const auto* fl = std::get_if<FlangeFeature>(&f.geometry)) {
@@ -248,7 +222,7 @@ TEST(ModelAuto, AGapBetweenTwoEndsOfOneLineIsAPairWhereAFewPointsShowItsFace) {
   options.steel = false;
   const std::vector<ModelInputPrimitive> in = {Cylinder(1, 20, 21.5, 0.0889),
                                                Cylinder(2, 26.6, 28, 0.0889)};
-  const AutoModel model = ModelPipingAutomatically(in, Catalogue(), options, Query(points));
+  const AutoModel model = ModelPipingAutomatically(in, Catalogue(), options, PointsInBoxOf(points));
   ASSERT_EQ(model.counts.flanges, 2u);
   for (const Feature& f : model.features)
     if (const auto* fl = std::get_if<FlangeFeature>(&f.geometry)) {

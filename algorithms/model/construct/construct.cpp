@@ -267,8 +267,10 @@ Result<ReducerJoin> ReducerFromPipes(const Feature& a, const Feature& b,
   const double offset = offset_vector.norm(),
                tolerance = AxisTolerance(options, small.outer_diameter);
   const double eccentric = 0.5 * (large.outer_diameter - small.outer_diameter);
-  const bool concentric = offset <= tolerance;
-  if (!concentric && std::abs(offset - eccentric) > tolerance)
+  // The nearer of the two: the tolerance (a tenth of the diameter) may exceed the eccentric
+  // offset itself (NPS 12 × 10: 25.4 mm against 27.3 mm).
+  const bool concentric = offset <= std::abs(offset - eccentric);
+  if (std::min(offset, std::abs(offset - eccentric)) > tolerance)
     return Status::InvalidArgument("the axes are " + Mm(offset) +
                                    " apart: neither concentric (0) nor eccentric (" +
                                    Mm(eccentric) + ")");
