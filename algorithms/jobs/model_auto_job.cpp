@@ -75,6 +75,7 @@ nlohmann::json CountsJson(const AutoModelCounts& c) {
           {"flanges_found_in_points", c.rims_found},
           {"branches_found_in_points", c.branches_found},
           {"ends_extended_along_points", c.ends_extended},
+          {"hidden_gaps_closed", c.gaps_closed},
           {"primitives_used", c.primitives_used},
           {"primitives_unexplained", c.primitives_unexplained},
           {"primitives_other", c.primitives_other}};

@@ -305,7 +305,13 @@ TEST(SlowModelPipeRack, FindsThePipesAndElbowsWithTheirSizesAndFewFalseParts) {
   // pairs found by their faces (over a shoe, at range), the JIS 100A line's rims looked for at
   // both families' radii, pairs at a run's end where the pipe goes on, open ends brought to a
   // pair's far face, and pipes cut at a tee scored with the tee's run (model_truth.hpp): 50.
-  EXPECT_GE(pipes.volume_within_1_percent, 0.85 * pipes.truth) << pipes.volume_within_1_percent;
+  // 54 since pipes5: the NPS 3 line's pair at x = 24 shown by 6 face points over two bins, the
+  // 80A line's by 5 and 2 (few-point windows a pair wide), line 7's NPS 10 pipe meeting the
+  // reducer bolted to the pair before it (its cone hidden behind the pair).
+  EXPECT_GE(pipes.volume_within_1_percent, 0.95 * pipes.truth) << pipes.volume_within_1_percent;
+  // Both of the rack's reducers (NPS 12 × 10 on line 7, NPS 8 × 6 on line 1) are made, each
+  // bolted to its pair's far face; neither shows 100 points, so the scorer cannot count them.
+  EXPECT_EQ(Json(made)["counts"]["reducers"], 2) << Json(made)["counts"].dump();
   // 1 of 205 since pipes4 (a blind flange where the NPS 3 line went on, gone); 2 of 184 before.
   EXPECT_LE(score.false_features, 0.02 * score.features) << score.false_features;
   // The NPS 6 riser at x = 50 (seen from the last station only, at 3.3 m) is detected as a
