@@ -2,7 +2,8 @@
 // pair shown by a few points of its faces in a stretch where the line's surface is hidden (split
 // over two bins, or inside one detected cylinder), a shoe's face and one stray point that are no
 // pair, a reducer hidden behind the pair it is bolted to, a hidden gap with no face that is the
-// pipe going on, and the family an ambiguous run's pair tells by its faces' outside diameter.
+// pipe going on, the family an ambiguous run's pair tells by its faces' outside diameter, and a
+// pair whose rim and faces are seen placed by its faces.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -212,6 +213,34 @@ TEST(ModelAuto, AnAmbiguousRunsPairSeenByItsFacesTakesTheFamilyOfTheirOutsideDia
       }
     }
   }
+}
+
+TEST(ModelAuto, APairWhoseRimAndBothFacesAreSeenIsPlacedByItsFacesAndThePipeGoesOnPastIt) {
+  // An NPS 10 run detected to 23.99 (into the pair's near flange: mixed pixels); the pair at
+  // x = 24 (30.2 mm each) shows half its rims, a few points a cell behind the far rim (mixed
+  // pixels: the band 30 mm longer) and both faces, seen from a station along the line; past it
+  // the pipe's points from 24.3 on, detected no farther.
+  const PipeSize nps10 = Nps(0.2731);
+  const FlangeSize flange = *FlangeFor(Catalogue(), nps10);
+  const double th = flange.thickness, r = 0.5 * nps10.outer_diameter;
+  const double rim = 0.5 * flange.outer_diameter;
+  std::vector<Vec3> points;
+  AddBand(points, r, 18, 24 - th, kBelow0, kBelow1, 0.01, kZ);
+  AddBand(points, rim, 24 - th, 24 + th, -kPi, 0, 0.012, kZ);  // the half seen
+  for (int i = 0; i < 6; ++i)  // the mixed pixels: a few points a cell behind the far rim
+    points.push_back(PointAbout(24 + th + 0.005 + 0.005 * i, rim, -2.0 + 0.1 * i, kZ));
+  AddFace(points, 24 - th, r + 0.01, rim - 0.01, -kPi, 0.6 * kPi, kZ);
+  AddFace(points, 24 + th + 0.002, r + 0.01, rim - 0.01, -kPi, 0.6 * kPi, kZ);  // 2 mm of noise
+  AddBand(points, r, 24.3, 26, kBelow0, kBelow1, 0.01, kZ);
+  const std::vector<ModelInputPrimitive> in = {AlongX(1, 18, 23.99, nps10.outer_diameter, kZ)};
+  const AutoModel model =
+      ModelPipingAutomatically(in, Catalogue(), NoSteel(), PointsInBoxOf(points));
+  ASSERT_EQ(model.counts.flanges, 2u);
+  for (const Feature& f : model.features)
+    if (const auto* fl = std::get_if<FlangeFeature>(&f.geometry)) {
+      EXPECT_NEAR(fl->face[0], 24.0, 0.003);     // the band's middle: 24.015
+      EXPECT_EQ(fl->kind, FlangeKind::kSlipOn);  // not a blind flange: the pipe goes on
+    }
 }
 
 }  // namespace

@@ -135,8 +135,12 @@ Rim PairOfFace(const Face& f, const FaceSearch& search, const std::vector<double
     before = SurfacePoints(annulus, f.at - width - search.bin, f.at - width + search.bin);
     after = past == before ? search.tie_after : past > before;
   }
-  return {after ? f.at : f.at - width, after ? f.at + width : f.at, f.points, f.coverage,
-          OutsideRadius(f.radii, search.min_radius_points)};
+  return {after ? f.at : f.at - width,
+          after ? f.at + width : f.at,
+          f.points,
+          f.coverage,
+          OutsideRadius(f.radii, search.min_radius_points),
+          1};
 }
 
 struct AnnulusPoint {
@@ -269,7 +273,7 @@ std::vector<Rim> FindFlangeFaces(const FaceSearch& search, std::span<const Vec3>
       std::vector<double> radii = f.radii;
       radii.insert(radii.end(), g.radii.begin(), g.radii.end());
       pairs.push_back({f.at, g.at, f.points + g.points, std::max(f.coverage, g.coverage),
-                       OutsideRadius(std::move(radii), search.min_radius_points)});
+                       OutsideRadius(std::move(radii), search.min_radius_points), 2});
       ++i;
       continue;
     }

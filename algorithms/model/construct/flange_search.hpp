@@ -38,6 +38,7 @@ struct Rim {
   std::size_t points = 0;
   double coverage = 0;  // radians about the axis
   double radius = 0;    // the median distance of its points from the axis (which catalogue rim)
+  int faces = 0;        // FindFlangeFaces: the faces seen, 1 or 2 (from, to then at the faces)
 };
 
 // The angle about an axis that points at `angles` (radians about it, any order; sorted here)

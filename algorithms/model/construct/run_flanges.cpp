@@ -66,7 +66,9 @@ bool CoaxialBeyond(const std::vector<Segment>& segments, std::size_t host, bool 
 bool PipeGoesOnPast(const Segment& s, bool at_b, const V& face, const FlangeSize& flange,
                     const PointsInBox& points) {
   if (!points) return false;
-  const V out = at_b ? s.Dir() : V(-s.Dir()), from = face + flange.thickness * out;
+  // From a centimetre past the far face: its own points (a pair placed by its faces lies on
+  // them) are a collar there, which would stop the search at once.
+  const V out = at_b ? s.Dir() : V(-s.Dir()), from = face + (flange.thickness + 0.01) * out;
   EndSearch search;
   search.end = A(from);
   search.outward = A(out);
@@ -136,7 +138,20 @@ void CandidatesInPoints(const Segment& s, const std::vector<FlangeSize>& flanges
   // larger size's flange past a reducer, 0.2 m off the smaller run's end).
   faces.reach = 0.1;
   std::vector<bool> measured(found.size(), true);  // the outside diameter seen: votes the family
+  const std::size_t rims = found.size();
   for (const Rim& pair : FindFlangeFaces(faces, near)) {
+    // Both faces of a pair a rim found: the faces place it along the axis (planes across it;
+    // the rim's band is stretched by its silhouettes' mixed pixels, which put the noisy rack's
+    // NPS 10 pair at x = 24 20 mm off), the rim tells its flange.
+    const double middle = 0.5 * (pair.from + pair.to);
+    auto rim = std::find_if(found.begin(), found.begin() + rims, [&](const Found& o) {
+      return std::abs(0.5 * (o.rim.from + o.rim.to) - middle) < 2 * faces.thickness + 0.01;
+    });
+    if (pair.faces == 2 && rim != found.begin() + rims) {
+      rim->rim.from = pair.from;
+      rim->rim.to = pair.to;
+      continue;
+    }
     found.push_back({pair, NearestRadius(flanges, pair.radius)});
     measured.push_back(flanges.size() > 1 && pair.radius > 0);
   }
