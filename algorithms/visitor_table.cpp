@@ -1,6 +1,7 @@
 #include "algorithms/visitor_table.hpp"
 
 #include "algorithms/grid_mesh.hpp"
+#include "algorithms/mixed_pixels.hpp"
 #include "algorithms/normals.hpp"
 #include "algorithms/smoothing.hpp"
 
@@ -12,6 +13,7 @@ std::span<const VisitorEntry> AlgorithmVisitors() {
       SmoothVisitorEntry(),
       NormalsVisitorEntry(),
       GridMeshVisitorEntry(),
+      MixedPixelVisitorEntry(),
   };
   return kVisitors;
 }

@@ -192,9 +192,10 @@ int Run(int argc, char** argv) {
   for (const ScanInfo& scan : scans)
     scan_ids.push_back(scan.id);
   std::uint64_t point_reads_failed = 0;
-  const AutoModel model =
-      ModelPipingAutomatically(primitives, catalogue, AutoModelOptions{},
-                               ArchivePointsInBox(*store, scan_ids, nullptr, point_reads_failed));
+  const AutoModel model = ModelPipingAutomatically(
+      primitives, catalogue, AutoModelOptions{},
+      ArchivePointsInBox(*store, scan_ids, nullptr, point_reads_failed),
+      ArchiveFlaggedPointsInBox(*store, scan_ids, nullptr, point_reads_failed));
   const double model_seconds = Seconds(model_start);
   // The model's STEP: written, then read back and checked, as `export-model --check` does.
   const std::string step_path = step.empty() ? archive + "/../model_bench.step" : step;
@@ -235,6 +236,7 @@ int Run(int argc, char** argv) {
                           {"reducers", model.counts.reducers},
                           {"flanges", model.counts.flanges},
                           {"steel", model.counts.steel},
+                          {"steel_flagged_left_out", model.counts.steel_flagged},
                           {"round_bars", model.counts.round_bars},
                           {"flanges_found_in_points", model.counts.rims_found},
                           {"branches_found_in_points", model.counts.branches_found},

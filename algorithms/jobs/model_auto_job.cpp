@@ -71,6 +71,7 @@ nlohmann::json CountsJson(const AutoModelCounts& c) {
           {"reducers", c.reducers},
           {"flanges", c.flanges},
           {"steel", c.steel},
+          {"steel_flagged_left_out", c.steel_flagged},
           {"round_bars", c.round_bars},
           {"flanges_found_in_points", c.rims_found},
           {"branches_found_in_points", c.branches_found},
@@ -116,7 +117,10 @@ Result<JobResult> RunModelAutoJob(const JobContext& context) {
   const PointsInBox points = ArchivePointsInBox(
       context.store, std::vector<std::uint32_t>(scan_ids.begin(), scan_ids.end()), context.cancel,
       point_reads_failed);
-  AutoModel made = ModelPipingAutomatically(primitives, *catalogue, options, points);
+  const FlaggedPointsInBox steel_points = ArchiveFlaggedPointsInBox(
+      context.store, std::vector<std::uint32_t>(scan_ids.begin(), scan_ids.end()), context.cancel,
+      point_reads_failed);
+  AutoModel made = ModelPipingAutomatically(primitives, *catalogue, options, points, steel_points);
   ModelEdit edit;
   {
     ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, context.store.Snapshot());

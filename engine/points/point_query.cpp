@@ -8,6 +8,8 @@
 #include "engine/imaging/pick.hpp"
 #include "engine/run/first_error.hpp"
 #include "engine/tiles/scan_reader.hpp"
+#include "engine/tiles/tile_decode.hpp"
+#include "engine/tiles/well_known_layers.hpp"
 #include "index/tile_grid.hpp"
 #include "storage/point_tile.hpp"
 
@@ -207,6 +209,10 @@ Result<PointQueryResult> QueryPointsInBox(std::span<const TileStore* const> stor
     if (selection.none) continue;
     ScanPointSet set;
     set.scan = scan.id;
+    std::optional<LayerInfo> mixed;  // the scan's mixed-pixel flags, where stored
+    if (query.flags) {
+      ASBUILT_ASSIGN_OR_RETURN(mixed, reader.FindLayer(layers::kMixed));
+    }
     for (std::uint16_t row = 0; row < grid.tile_rows() && !result.truncated; ++row) {
       if (!selection.rows[row]) continue;
       for (std::uint16_t col = 0; col < grid.tile_cols() && !result.truncated; ++col) {
@@ -217,6 +223,18 @@ Result<PointQueryResult> QueryPointsInBox(std::span<const TileStore* const> stor
         if (!tile) continue;  // a tile without returns is not stored
         ++result.tiles_read;
         const bool colour = scan.has_colour && tile->rgb.size() == 3 * tile->size();
+        LayerTile mixed_tile;
+        const std::vector<std::uint8_t>* mixed_flags = nullptr;
+        std::optional<std::span<const std::uint8_t>> stored;
+        if (mixed) {
+          ASBUILT_ASSIGN_OR_RETURN(stored, reader.Blob(mixed->id, {row, col}));
+        }
+        if (stored) {
+          ASBUILT_ASSIGN_OR_RETURN(
+              mixed_tile,
+              reader.ReadValues(*mixed, {row, col}, static_cast<std::uint32_t>(tile->size())));
+          ASBUILT_ASSIGN_OR_RETURN(mixed_flags, Uint8Channel(mixed_tile, channels::kFlags, 1));
+        }
         for (std::size_t p = 0; p < tile->size(); ++p) {
           const Vec3 world = ToWorld(scan, tile->Position(p));
           if (!query.box.Contains(world)) continue;
@@ -231,6 +249,9 @@ Result<PointQueryResult> QueryPointsInBox(std::span<const TileStore* const> stor
           set.z.push_back(world[2]);
           set.intensity.push_back(static_cast<float>(tile->intensity[p]) / 65535.0f);
           if (colour) set.rgb.insert(set.rgb.end(), &tile->rgb[3 * p], &tile->rgb[3 * p + 3]);
+          if (query.flags)
+            set.flags.push_back(
+                static_cast<std::uint8_t>(tile->flags[p] | (mixed_flags ? (*mixed_flags)[p] : 0)));
         }
       }
     }

@@ -9,7 +9,10 @@
 // lattice (its angles could not be estimated) has every tile read.
 // Order: scans by id, their tiles in key order (row-major), points in tile order; the step
 // counts the points inside the box in that order across scans (the 1st, (1+step)th, ...).
-// Memory: the answer (29 bytes a point, 32 with colour) plus one decoded tile.
+// Flags (PointQuery::flags): the `mixed` layer's tile is read beside each points tile that has one
+// (a scan never flagged, or a tile the visitor has not reached, gives the points tile's flags).
+// Memory: the answer (29 bytes a point, 32 with colour, one more with flags) plus one decoded
+// tile.
 // Thread-safety: reads one snapshot; safe beside a writer.
 #pragma once
 
@@ -55,13 +58,17 @@ struct PointQuery {
   std::vector<std::string> scans;  // ids or names; empty: every scan
   std::uint64_t limit = 1000000;   // points returned at most
   std::uint32_t step = 1;          // keep every step-th point inside the box
+  // Each point's flags too (ScanPointSet::flags): its points tile's, with kFlagMixedPixel where
+  // the scan's `mixed` layer (`asbuilt mixed`, algorithms/mixed_pixels.hpp) flags it.
+  bool flags = false;
 };
 
 struct ScanPointSet {
   std::uint32_t scan = 0;
-  std::vector<double> x, y, z;    // world frame, metres
-  std::vector<float> intensity;   // 0..1
-  std::vector<std::uint8_t> rgb;  // 3 per point when the scan has colour, else empty
+  std::vector<double> x, y, z;      // world frame, metres
+  std::vector<float> intensity;     // 0..1
+  std::vector<std::uint8_t> rgb;    // 3 per point when the scan has colour, else empty
+  std::vector<std::uint8_t> flags;  // 1 per point when the query asked for flags, else empty
   std::size_t size() const { return x.size(); }
 };
 

@@ -3,8 +3,8 @@
 // so that a producer and its readers cannot drift apart.
 //
 // Owns: names only; what each channel means is documented by its producer
-// (algorithms/smoothing.hpp, algorithms/normals.hpp, algorithms/grid_mesh.hpp,
-// algorithms/labels_layer.hpp, algorithms/update/distance_layer.hpp,
+// (algorithms/smoothing.hpp, algorithms/normals.hpp, algorithms/mixed_pixels.hpp,
+// algorithms/grid_mesh.hpp, algorithms/labels_layer.hpp, algorithms/update/distance_layer.hpp,
 // algorithms/update/region_layer.hpp).
 // Thread-safety: constants.
 #pragma once
@@ -22,6 +22,8 @@ inline constexpr std::string_view kAttributes = "attributes";
 inline constexpr std::string_view kSmoothed = "smoothed";
 // PCA normals (seed 001 eq. 4.2): channels kNormal (float32 × 3), kConfidence (float32).
 inline constexpr std::string_view kNormals = "normals";
+// Mixed pixels (algorithms/mixed_pixels.hpp): channel kFlags (uint8, kFlagMixedPixel set).
+inline constexpr std::string_view kMixed = "mixed";
 // The grid mesh (seed 000 §4.2): a mesh layer.
 inline constexpr std::string_view kMesh = "mesh";
 // Automatic detection: channel kPrimitive (uint32, 0 = none).

@@ -24,11 +24,18 @@ namespace asbuilt {
 // a declaration cannot state (an even window) with kInvalidArgument naming the parameter.
 using VisitorFactory = Result<std::unique_ptr<Visitor>> (*)(const ParameterValues& values);
 
+class ScanReader;
+
+// A line about a scan's finished output layer, read from it, for the command's report ("1200
+// points flagged mixed (0.3 % of 400000)"); kCorruption etc. from the reads.
+using VisitorSummary = Result<std::string> (*)(ScanReader& reader, const LayerInfo& layer);
+
 struct VisitorEntry {
   std::string_view name;
   std::string_view description;  // one line; the CLI's command summary and the API's listing
   std::span<const ParameterSpec> parameters;
   VisitorFactory factory = nullptr;
+  VisitorSummary summary = nullptr;  // optional
 };
 
 // The entry called `name`; kNotFound lists the names of the table.

@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "algorithms/vec3_eigen.hpp"
+#include "storage/point_tile.hpp"
 
 namespace asbuilt {
 namespace {
@@ -78,7 +79,7 @@ TEST(SteelRepeat, FindsABraceInTheNextBayByTheColumnsPitchPlacedByItsPoints) {
   ASSERT_EQ(found.members.size(), 1u);
   const Feature& f = found.members[0];
   EXPECT_EQ(f.standard.size, "SQ 80");
-  EXPECT_TRUE(f.sources.empty());  // made from points, no primitive
+  EXPECT_TRUE(f.sources.empty());  // a query that knows no scans names none
   const auto& bar = std::get<SteelFeature>(f.geometry);
   EXPECT_EQ(bar.kind, SectionKind::kBar);
   EXPECT_NEAR(bar.start[0], 6.2, 0.02);
@@ -104,6 +105,50 @@ TEST(SteelRepeat, ACopyIntoAirOrOntoAWallOrWhereAMemberStandsIsNoMember) {
   EXPECT_TRUE(again.members.empty());
   // Each bar by each of six shifts, less the two copies onto the other bar.
   EXPECT_EQ(again.hypotheses, 10u);
+}
+
+TEST(SteelRepeat, ACopyNamesTheScansOfItsPointsAsItsSourcesAndLeavesFlaggedPointsOut) {
+  // The next bay's brace seen by scans 4 (the first half of its points) and 9 (the rest), and
+  // mixed pixels strung 2 cm off its broad face, flagged.
+  const std::vector<Vec3> seen = NextBay(0.005);
+  FlaggedPoints all;
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    all.points.push_back(seen[i]);
+    all.flags.push_back(0);
+    all.scans.push_back(i < seen.size() / 2 ? 4 : 9);
+  }
+  for (double x = 6.3; x <= 11.7; x += 0.01) {
+    all.points.push_back({x, 3.305 - 0.06, 0.2 + (x - 6.2) * 3.5 / 5.6});
+    all.flags.push_back(kFlagMixedPixel);
+    all.scans.push_back(4);
+  }
+  const FlaggedPointsInBox query = [&all](const Vec3& lo, const Vec3& hi) {
+    FlaggedPoints out;
+    for (std::size_t i = 0; i < all.points.size(); ++i) {
+      const Vec3& p = all.points[i];
+      if (p[0] < lo[0] || p[0] > hi[0] || p[1] < lo[1] || p[1] > hi[1] || p[2] < lo[2] ||
+          p[2] > hi[2])
+        continue;
+      out.points.push_back(p);
+      out.flags.push_back(all.flags[i]);
+      out.scans.push_back(all.scans[i]);
+    }
+    return out;
+  };
+  const SteelRepeatResult found = FindRepeatedBars(Frame(), {}, query);
+  ASSERT_EQ(found.members.size(), 1u);
+  EXPECT_GE(found.flagged_left_out, 500u);  // the ~540 veil points
+  const auto& sources = found.members[0].sources;
+  ASSERT_EQ(sources.size(), 2u);
+  EXPECT_EQ(sources[0].scan_id, 4u);
+  EXPECT_EQ(sources[1].scan_id, 9u);
+  for (const FeatureSource& s : sources) {
+    EXPECT_EQ(s.primitive_label, 0u);  // placed by points, no detected surface
+    EXPECT_GT(s.points, 1000u);
+  }
+  EXPECT_LE(sources[0].points + sources[1].points, seen.size());
+  const auto& bar = std::get<SteelFeature>(found.members[0].geometry);
+  EXPECT_NEAR(bar.start[1], 3.305, 0.002);
 }
 
 }  // namespace

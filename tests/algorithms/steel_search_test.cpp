@@ -12,6 +12,7 @@
 #include "algorithms/model/construct/auto_model.hpp"
 #include "algorithms/model/construct/section_fit.hpp"
 #include "algorithms/vec3_eigen.hpp"
+#include "storage/point_tile.hpp"
 
 namespace asbuilt {
 namespace {
@@ -210,7 +211,7 @@ TEST(SteelSearch, FindsAnHBeamFromItsPlanesSizedAndCutAtItsSeenExtentAndNothingO
   ASSERT_FALSE(f.sources.empty());
   EXPECT_TRUE(f.sources[0].primitive_label == 1 || f.sources[0].primitive_label == 2);
   // Without points there is no search.
-  EXPECT_TRUE(FindSteelMembers(scene.planes, Catalogue(), {}, {}).members.empty());
+  EXPECT_TRUE(FindSteelMembers(scene.planes, Catalogue(), {}, PointsInBox{}).members.empty());
 }
 
 TEST(SteelSearch, CarriesAMemberAlongAFarStationsSparseViewWhereTheNearOneIsHidden) {
@@ -250,6 +251,70 @@ TEST(ModelAuto, MakesSteelMembersFromPlanesWhenGivenPoints) {
   no_steel.steel = false;
   EXPECT_TRUE(ModelPipingAutomatically(scene.planes, Catalogue(), no_steel, Query(scene.points))
                   .features.empty());
+}
+
+// The beam scene's veils: at each silhouette edge of the beam as the station at (2, −3, 1) sees it
+// (the profile's points of least and most angle about the station), mixed pixels strung behind
+// the edge along the beam, 3 to 60 cm past it, every centimetre along the beam.
+std::vector<Vec3> Veils(const std::vector<Vec3>& beam) {
+  const V station(2, -3, 1);
+  auto angle = [&](const Vec3& p) { return std::atan2(p[2] - station.z(), p[1] - station.y()); };
+  std::vector<Vec3> veil;
+  for (int edge = 0; edge < 2; ++edge) {
+    Vec3 at = beam[0];
+    for (const Vec3& p : beam)
+      if (p[0] == beam[0][0] && (edge == 0 ? angle(p) < angle(at) : angle(p) > angle(at))) at = p;
+    const V e = E(at), d = (V(0, e.y(), e.z()) - V(0, station.y(), station.z())).normalized();
+    for (double x = 0; x <= 4; x += 0.01)
+      for (const double behind : {0.03, 0.08, 0.15, 0.3, 0.6})
+        veil.push_back(A(V(V(x, e.y(), e.z()) + behind * d)));
+  }
+  return veil;
+}
+
+TEST(SteelSearch, MixedPixelsFlaggedBehindABeamsEdgesAreLeftOutAndCounted) {
+  BeamScene scene = MakeBeamScene();
+  std::vector<Vec3> beam;
+  for (const Vec3& p : scene.points)
+    if (std::abs(p[1]) <= 0.1 && std::abs(p[2] - 3) <= 0.1) beam.push_back(p);
+  const std::vector<Vec3> veil = Veils(beam);
+  FlaggedPoints all{scene.points, std::vector<std::uint8_t>(scene.points.size(), 0), {}};
+  for (const Vec3& p : veil) {
+    all.points.push_back(p);
+    all.flags.push_back(kFlagMixedPixel);
+  }
+  const FlaggedPointsInBox flagged = [&all](const Vec3& lo, const Vec3& hi) {
+    FlaggedPoints out;
+    for (std::size_t i = 0; i < all.points.size(); ++i) {
+      const Vec3& p = all.points[i];
+      if (p[0] >= lo[0] && p[0] <= hi[0] && p[1] >= lo[1] && p[1] <= hi[1] && p[2] >= lo[2] &&
+          p[2] <= hi[2]) {
+        out.points.push_back(p);
+        out.flags.push_back(all.flags[i]);
+      }
+    }
+    return out;
+  };
+  const SteelSearchResult found = FindSteelMembers(scene.planes, Catalogue(), {}, flagged);
+  EXPECT_GT(found.flagged_left_out, veil.size());  // every veil point, in several queries
+  ASSERT_EQ(found.members.size(), 1u);
+  EXPECT_EQ(found.members[0].standard.size, "H 200x200x8x12");
+  const auto& steel = std::get<SteelFeature>(found.members[0].geometry);
+  for (const Vec3& p : {steel.start, steel.end}) {
+    EXPECT_NEAR(p[1], 0, 0.002);
+    EXPECT_NEAR(p[2], 3, 0.002);
+  }
+  // The same points unflagged: the veils inside the section and past its edges spoil the fit.
+  const SteelSearchResult unflagged =
+      FindSteelMembers(scene.planes, Catalogue(), {}, Query(all.points));
+  EXPECT_EQ(unflagged.flagged_left_out, 0u);
+  bool as_well = unflagged.members.size() == 1;
+  for (const Feature& f : unflagged.members) {
+    const auto& s = std::get<SteelFeature>(f.geometry);
+    as_well = as_well && f.standard.size == "H 200x200x8x12" && std::abs(s.start[1]) <= 0.002 &&
+              std::abs(s.start[2] - 3) <= 0.002;
+  }
+  EXPECT_FALSE(as_well) << unflagged.members.size() << " members";
 }
 
 }  // namespace

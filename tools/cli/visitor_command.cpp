@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "algorithms/visitor_table.hpp"
+#include "engine/tiles/scan_reader.hpp"
 #include "engine/visit/visitor_job.hpp"
 #include "tools/cli/cluster_command.hpp"
 #include "tools/cli/interrupt.hpp"
@@ -19,11 +20,28 @@ struct VisitorCliOptions {
   std::shared_ptr<ParameterOptions> parameters;
 };
 
-// The report line of each scan a visitor job did.
-std::string ReportLines(const VisitorJobReport& report, const VisitorEntry& entry,
-                        const Visitor& visitor) {
+// The entry's summary of a scan's finished output layer in `store` ("; 120 points flagged
+// mixed ..."), or "" when the entry has none.
+Result<std::string> Summary(const TileStore& store, const ScanInfo& scan, const VisitorEntry& entry,
+                            const Visitor& visitor) {
+  if (entry.summary == nullptr) return std::string();
+  ASBUILT_ASSIGN_OR_RETURN(const auto reader, ScanReader::Open(store, scan, {.recent = 0}));
+  ASBUILT_ASSIGN_OR_RETURN(const LayerInfo layer,
+                           reader->RequireLayer(visitor.output(), visitor.output_kind()));
+  ASBUILT_ASSIGN_OR_RETURN(std::string summary, entry.summary(*reader, layer));
+  return "; " + summary;
+}
+
+// The report line of each scan a visitor job did, with the entry's summary of its layer when
+// `store` is given (a row band's layer is only a part: no summary).
+Result<std::string> ReportLines(const VisitorJobReport& report, const VisitorEntry& entry,
+                                const Visitor& visitor, const TileStore* store) {
   std::string lines;
   for (const VisitorJobScan& done : report.scans) {
+    std::string summary;
+    if (store) {
+      ASBUILT_ASSIGN_OR_RETURN(summary, Summary(*store, done.scan, entry, visitor));
+    }
     const VisitorPassStats& stats = done.stats;
     char rows[64] = "";
     if (done.row_end > 0)
@@ -32,13 +50,14 @@ std::string ReportLines(const VisitorJobReport& report, const VisitorEntry& entr
     std::snprintf(
         line, sizeof line,
         "scan %u %s: %s -> layer %s%s: %llu tiles (%llu done before%s), %llu points in "
-        "%.2f s (%.2f M points/s)\n",
+        "%.2f s (%.2f M points/s)%s\n",
         done.scan.id, done.scan.name.c_str(), std::string(entry.name).c_str(),
         visitor.output().c_str(), rows, static_cast<unsigned long long>(stats.tiles),
         static_cast<unsigned long long>(stats.tiles_done_before),
         stats.restarted ? ", started over" : "",
         static_cast<unsigned long long>(stats.points_visited), done.seconds,
-        done.seconds > 0 ? static_cast<double>(stats.points_visited) / done.seconds / 1e6 : 0.0);
+        done.seconds > 0 ? static_cast<double>(stats.points_visited) / done.seconds / 1e6 : 0.0,
+        summary.c_str());
     lines += line;
   }
   return lines;
@@ -113,7 +132,7 @@ Status RunVisitorCommand(Invocation& invocation, const std::string& archive,
     mine.scan_ids = which.scans;  // a banded scan is its bands' work
     ASBUILT_ASSIGN_OR_RETURN(const VisitorJobReport report,
                              RunVisitorJob(store, mine, {visitor.get()}, cancel, observer));
-    return ReportLines(report, entry, *visitor);
+    return ReportLines(report, entry, *visitor, &store);
   };
   job.band = [options, visitor, &entry](const TileStore& home, TileStore& band_store,
                                         const JobBand& which, const JobObserver* observer,
@@ -122,7 +141,7 @@ Status RunVisitorCommand(Invocation& invocation, const std::string& archive,
         VisitorJobScan band,
         RunVisitorBand(home, band_store, which.scan, which.row_begin, which.row_end, which.points,
                        options, {visitor.get()}, cancel, observer));
-    return ReportLines(VisitorJobReport{{std::move(band)}}, entry, *visitor);
+    return ReportLines(VisitorJobReport{{std::move(band)}}, entry, *visitor, nullptr);
   };
   const ClusterFinish finish = [&common](const std::vector<std::string>& reports) {
     if (!common.quiet)
@@ -139,7 +158,13 @@ Status RunVisitorCommand(Invocation& invocation, const std::string& archive,
     report = RunVisitorJob(options, {visitor.get()}, interrupt.flag());
   }
   if (!report.ok()) return report.status();
-  return finish({ReportLines(*report, entry, *visitor)});
+  std::unique_ptr<TileStore> store;
+  if (entry.summary != nullptr) {
+    ASBUILT_ASSIGN_OR_RETURN(store, OpenArchive(archive, {.read_only = true}));
+  }
+  ASBUILT_ASSIGN_OR_RETURN(const std::string lines,
+                           ReportLines(*report, entry, *visitor, store.get()));
+  return finish({lines});
 }
 
 }  // namespace asbuilt::cli

@@ -558,7 +558,8 @@ void ConnectMeetingPorts(std::vector<Feature>& features, double distance) {
 
 AutoModel ModelPipingAutomatically(std::span<const ModelInputPrimitive> primitives,
                                    const StandardsCatalogue& catalogue,
-                                   const AutoModelOptions& options, const PointsInBox& points) {
+                                   const AutoModelOptions& options, const PointsInBox& points,
+                                   const FlaggedPointsInBox& steel_points) {
   AutoModel model;
   Classified classified = Classify(primitives, catalogue, options, points, model);
   model.counts.primitives_used += classified.pipes.size();
@@ -590,8 +591,11 @@ AutoModel ModelPipingAutomatically(std::span<const ModelInputPrimitive> primitiv
   for (Feature& f : classified.round_bars)
     model.features.push_back(std::move(f));
   if (points && options.steel) {
-    SteelSearchResult steel = FindSteelMembers(primitives, catalogue, options.steel_search, points);
+    SteelSearchResult steel =
+        steel_points ? FindSteelMembers(primitives, catalogue, options.steel_search, steel_points)
+                     : FindSteelMembers(primitives, catalogue, options.steel_search, points);
     model.counts.steel = steel.members.size();
+    model.counts.steel_flagged = steel.flagged_left_out;
     for (Feature& f : steel.members)
       model.features.push_back(std::move(f));
   }

@@ -71,6 +71,7 @@ struct AutoModelCounts {
   std::uint64_t rims_found = 0;      // flanges found by the search of the points, not by detection
   std::uint64_t branches_found = 0;  // tee branches found so (branch_search.hpp)
   std::uint64_t ends_extended = 0;   // open pipe ends moved on along the points (end_search.hpp)
+  std::uint64_t steel_flagged = 0;   // flagged points the steel search left out (steel_search.hpp)
   std::uint64_t primitives_used = 0, primitives_unexplained = 0, primitives_other = 0;
 };
 
@@ -86,10 +87,12 @@ struct AutoModel {
 // Spheres and tori are not modelled here (counted as primitives_other, as the planes are). With
 // `points`, each run is also searched for tee branches and for the rims of its size's catalogue
 // flange that detection did not find (a rim is a few cells wide at range), reducers are placed
-// by them, and (options.steel) steel members are found from the planes (steel_search.hpp).
+// by them, and (options.steel) steel members are found from the planes (steel_search.hpp), on
+// `steel_points` when given (the same points with their flags: mixed pixels left out).
 AutoModel ModelPipingAutomatically(std::span<const ModelInputPrimitive> primitives,
                                    const StandardsCatalogue& catalogue,
-                                   const AutoModelOptions& options, const PointsInBox& points = {});
+                                   const AutoModelOptions& options, const PointsInBox& points = {},
+                                   const FlaggedPointsInBox& steel_points = {});
 
 // Records in every feature the connections of its ports to the ports of others that meet within
 // `distance` (and face each other within 1°). Replaces existing connections.

@@ -31,4 +31,16 @@ struct ModelInputPrimitive {
 // (flange_search.hpp) tests each run's catalogue flange against. Empty: no search.
 using PointsInBox = std::function<std::vector<Vec3>(const Vec3& min, const Vec3& max)>;
 
+// The same points with their flags (storage/point_tile.hpp PointFlag: kFlagMixedPixel where
+// `asbuilt mixed` flagged a point) and scans, for the searches that leave flagged points out (the
+// steel search: a mixed pixel behind a member's edge lies inside its section) and name the scans
+// a feature was placed by (its sources). `flags` and `scans` are parallel to `points`, or empty:
+// none flagged, scans unknown.
+struct FlaggedPoints {
+  std::vector<Vec3> points;
+  std::vector<std::uint8_t> flags;
+  std::vector<std::uint32_t> scans;
+};
+using FlaggedPointsInBox = std::function<FlaggedPoints(const Vec3& min, const Vec3& max)>;
+
 }  // namespace asbuilt

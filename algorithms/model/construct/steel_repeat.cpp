@@ -66,9 +66,14 @@ bool Occupied(const SteelFeature& bar, std::span<const Feature> members) {
   return false;
 }
 
+struct Copy {
+  SteelFeature bar;
+  std::vector<FeatureSource> sources;  // the scans of the points on its outline
+};
+
 // The copy `bar` tested against the points (the header's rule): the member found, or nullopt.
-std::optional<SteelFeature> Test(const SteelFeature& bar, const SteelRepeatOptions& options,
-                                 const PointsInBox& points) {
+std::optional<Copy> Test(const SteelFeature& bar, const SteelRepeatOptions& options,
+                         const FlaggedPointsInBox& points, std::uint64_t& flagged) {
   const V a = E(bar.start), d = Axis(bar), up = E(bar.up).normalized(), side = d.cross(up);
   const double length = (E(bar.end) - a).norm(), reach = options.end_reach;
   const double half = 0.5 * std::max(bar.depth, bar.width) + options.refine + options.beside;
@@ -81,11 +86,17 @@ std::optional<SteelFeature> Test(const SteelFeature& bar, const SteelRepeatOptio
   }
   struct Local {
     double t, s, u;
+    std::uint32_t scan;
   };
   std::vector<Local> near;
-  for (const Vec3& q : points(A(lo), A(hi))) {
-    const V w = E(q) - a;
-    const Local l{w.dot(d), w.dot(side), w.dot(up)};
+  const FlaggedPoints found = points(A(lo), A(hi));
+  for (std::size_t i = 0; i < found.points.size(); ++i) {
+    if (!found.flags.empty() && found.flags[i] != 0) {  // mixed pixels: not the bar's
+      ++flagged;
+      continue;
+    }
+    const V w = E(found.points[i]) - a;
+    const Local l{w.dot(d), w.dot(side), w.dot(up), found.scans.empty() ? 0 : found.scans[i]};
     if (l.t >= -reach && l.t <= length + reach && std::abs(l.s) <= half && std::abs(l.u) <= half)
       near.push_back(l);
   }
@@ -134,10 +145,23 @@ std::optional<SteelFeature> Test(const SteelFeature& bar, const SteelRepeatOptio
     covered += std::max(0.0, std::min(b0 + options.bin, length) - std::max(b0, 0.0));
   }
   if (total < options.min_points || covered < options.min_cover * length) return std::nullopt;
-  SteelFeature out = bar;
+  Copy out{bar, {}};
   const V centre = a + best_s * side + best_u * up;
-  out.start = A(centre + from * d);
-  out.end = A(centre + to * d);
+  out.bar.start = A(centre + from * d);
+  out.bar.end = A(centre + to * d);
+  if (found.scans.empty()) return out;
+  // Its sources: each scan's points on the outline within the copy's extent (no primitive: the
+  // copy was placed by points, not by a detected surface).
+  for (const Local& l : near) {
+    if (l.t < from || l.t > to || std::abs(distance(l, best_s, best_u)) > options.tolerance)
+      continue;
+    auto it = std::find_if(out.sources.begin(), out.sources.end(),
+                           [&](const FeatureSource& s) { return s.scan_id == l.scan; });
+    if (it == out.sources.end()) it = out.sources.insert(out.sources.end(), {l.scan, 0, 0});
+    ++it->points;
+  }
+  std::sort(out.sources.begin(), out.sources.end(),
+            [](const FeatureSource& x, const FeatureSource& y) { return x.scan_id < y.scan_id; });
   return out;
 }
 
@@ -145,6 +169,15 @@ std::optional<SteelFeature> Test(const SteelFeature& bar, const SteelRepeatOptio
 
 SteelRepeatResult FindRepeatedBars(std::span<const Feature> members,
                                    const SteelRepeatOptions& options, const PointsInBox& points) {
+  if (!points) return {};
+  return FindRepeatedBars(members, options, [&points](const Vec3& min, const Vec3& max) {
+    return FlaggedPoints{points(min, max), {}, {}};
+  });
+}
+
+SteelRepeatResult FindRepeatedBars(std::span<const Feature> members,
+                                   const SteelRepeatOptions& options,
+                                   const FlaggedPointsInBox& points) {
   SteelRepeatResult result;
   if (!points) return result;
   const std::vector<V> shifts = Shifts(members, options);
@@ -158,11 +191,12 @@ SteelRepeatResult FindRepeatedBars(std::span<const Feature> members,
       copy.end = A(E(bar.end) + shift);
       if (Occupied(copy, known)) continue;
       ++result.hypotheses;
-      const auto found = Test(copy, options, points);
+      const auto found = Test(copy, options, points, result.flagged_left_out);
       if (!found) continue;
       Feature f;
-      f.geometry = *found;
+      f.geometry = found->bar;
       f.standard = source.standard;
+      f.sources = found->sources;
       known.push_back(f);
       result.members.push_back(std::move(f));
     }

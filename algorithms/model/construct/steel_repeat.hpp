@@ -12,12 +12,14 @@
 // `min_bin_points` on its outline (within `tolerance`; twice as many as lie off it, inside the
 // steel or up to `beside` past its edges — a wall there goes on past them) cover `min_cover` of its
 // length and hold `min_points` in all, cut at its outermost such points (within `end_reach` past
-// the source's length). Why: an X-brace 5–10 m from the two stations beside it, seen at 60–70° from
-// its broad face's normal, holds ~400 points a face a station, 2–3 cells across, on which
-// detection's seed windows fit no plane — and the steel search starts from planes — while the same
-// braces of the bays beside the stations are found whole. On the four-station rack: bay 4's four
-// braces. Complexity: O(bars × shifts) point queries of a bar's box; O(points × placements) each.
-// Thread-safety: pure function (the point query's own).
+// the source's length). Its sources are the scans of those points (primitive label 0: placed by
+// points, not by a detected surface), so that `model auto --replace` takes it back with the rest;
+// flagged points (mixed pixels) are left out. Why: an X-brace 5–10 m from the two stations beside
+// it, seen at 60–70° from its broad face's normal, holds ~400 points a face a station, 2–3 cells
+// across, on which detection's seed windows fit no plane — and the steel search starts from planes
+// — while the same braces of the bays beside the stations are found whole. On the four-station
+// rack: bay 4's four braces. Complexity: O(bars × shifts) point queries of a bar's box; O(points ×
+// placements) each. Thread-safety: pure function (the point query's own).
 #pragma once
 
 #include <cstdint>
@@ -46,13 +48,20 @@ struct SteelRepeatOptions {
 };
 
 struct SteelRepeatResult {
-  std::vector<Feature> members;  // the copies found, no sources (made from points), ids unset
-  std::uint64_t hypotheses = 0;  // copies tested against the points
+  // The copies found, ids unset; sources: the scans of the points on each one's outline (label 0),
+  // none where the query knows no scans.
+  std::vector<Feature> members;
+  std::uint64_t hypotheses = 0;        // copies tested against the points
+  std::uint64_t flagged_left_out = 0;  // flagged points left out of the tests' queries
 };
 
 // `members`: the steel search's (any kind); only square bars are copied, by the shifts between
 // its other members.
 SteelRepeatResult FindRepeatedBars(std::span<const Feature> members,
                                    const SteelRepeatOptions& options, const PointsInBox& points);
+// The same on points with their flags and scans: flagged ones left out, the copies' sources named.
+SteelRepeatResult FindRepeatedBars(std::span<const Feature> members,
+                                   const SteelRepeatOptions& options,
+                                   const FlaggedPointsInBox& points);
 
 }  // namespace asbuilt

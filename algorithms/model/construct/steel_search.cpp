@@ -623,13 +623,12 @@ std::vector<Member> CutAtMembers(std::vector<Member> members, const SteelSearchO
   return out;
 }
 
-}  // namespace
-
-SteelSearchResult FindSteelMembers(std::span<const ModelInputPrimitive> primitives,
-                                   const StandardsCatalogue& catalogue,
-                                   const SteelSearchOptions& options, const PointsInBox& points) {
+// The search on `points` (flagged ones left out by the caller); the copies' test on `flagged`
+// (the same points with their flags and scans: it names their sources).
+SteelSearchResult Search(std::span<const ModelInputPrimitive> primitives,
+                         const StandardsCatalogue& catalogue, const SteelSearchOptions& options,
+                         const PointsInBox& points, const FlaggedPointsInBox& flagged) {
   SteelSearchResult result;
-  if (!points) return result;
   std::vector<ModelInputPrimitive> planes;
   for (const ModelInputPrimitive& p : primitives)
     if (p.surface.type == PrimitiveType::kPlane) planes.push_back(p);
@@ -677,10 +676,48 @@ SteelSearchResult FindSteelMembers(std::span<const ModelInputPrimitive> primitiv
   }
   for (Member& m : CutAtMembers(std::move(accepted), options, points))
     result.members.push_back(std::move(m.feature));
-  SteelRepeatResult copies = FindRepeatedBars(result.members, options.repeat, points);
+  SteelRepeatResult copies = FindRepeatedBars(result.members, options.repeat, flagged);
   result.repeated = copies.members.size();
+  result.flagged_left_out += copies.flagged_left_out;
   for (Feature& f : copies.members)
     result.members.push_back(std::move(f));
+  return result;
+}
+
+}  // namespace
+
+SteelSearchResult FindSteelMembers(std::span<const ModelInputPrimitive> primitives,
+                                   const StandardsCatalogue& catalogue,
+                                   const SteelSearchOptions& options, const PointsInBox& points) {
+  if (!points) return {};
+  return Search(primitives, catalogue, options, points,
+                [&points](const Vec3& min, const Vec3& max) {
+                  return FlaggedPoints{points(min, max), {}, {}};
+                });
+}
+
+SteelSearchResult FindSteelMembers(std::span<const ModelInputPrimitive> primitives,
+                                   const StandardsCatalogue& catalogue,
+                                   const SteelSearchOptions& options,
+                                   const FlaggedPointsInBox& points) {
+  if (!points) return {};
+  std::uint64_t left_out = 0;
+  const PointsInBox kept = [&points, &left_out](const Vec3& min, const Vec3& max) {
+    FlaggedPoints found = points(min, max);
+    if (found.flags.empty()) return std::move(found.points);
+    std::vector<Vec3> out;
+    out.reserve(found.points.size());
+    for (std::size_t i = 0; i < found.points.size(); ++i) {
+      if (found.flags[i] != 0) {
+        ++left_out;
+        continue;
+      }
+      out.push_back(found.points[i]);
+    }
+    return out;
+  };
+  SteelSearchResult result = Search(primitives, catalogue, options, kept, points);
+  result.flagged_left_out += left_out;
   return result;
 }
 

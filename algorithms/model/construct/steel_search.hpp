@@ -77,11 +77,21 @@ struct SteelSearchResult {
   std::vector<Feature> members;  // steel features with their sources; ids unset
   std::uint64_t directions = 0, strips = 0, fitted = 0;
   std::uint64_t repeated = 0;  // bars found as copies of others where the points hold them
+  // Flagged points (mixed pixels) left out of the point queries, a point once per query reaching
+  // it: behind a member's edges they lie inside its section, where no beam passes through steel.
+  std::uint64_t flagged_left_out = 0;
 };
 
 // `primitives`: every scan's (only planes are used, with their piece boxes).
+// Every point of `points` is used.
 SteelSearchResult FindSteelMembers(std::span<const ModelInputPrimitive> primitives,
                                    const StandardsCatalogue& catalogue,
                                    const SteelSearchOptions& options, const PointsInBox& points);
+// The points with flags: the flagged ones are left out of every step (strips, profiles and the
+// section fit, extents, cuts, copies) and counted.
+SteelSearchResult FindSteelMembers(std::span<const ModelInputPrimitive> primitives,
+                                   const StandardsCatalogue& catalogue,
+                                   const SteelSearchOptions& options,
+                                   const FlaggedPointsInBox& points);
 
 }  // namespace asbuilt

@@ -113,4 +113,31 @@ PointsInBox ArchivePointsInBox(const TileStore& store, std::vector<std::uint32_t
   };
 }
 
+FlaggedPointsInBox ArchiveFlaggedPointsInBox(const TileStore& store,
+                                             std::vector<std::uint32_t> scans,
+                                             const std::atomic<bool>* cancel,
+                                             std::uint64_t& failures) {
+  return [&store, scans = std::move(scans), cancel, &failures](const Vec3& min, const Vec3& max) {
+    PointQuery query;
+    query.box = {min, max};
+    for (std::uint32_t id : scans)
+      query.scans.push_back(std::to_string(id));
+    query.limit = 4'000'000;
+    query.flags = true;
+    FlaggedPoints out;
+    auto result = QueryPointsInBox(store, query, cancel);
+    if (!result.ok()) {
+      ++failures;
+      return out;
+    }
+    for (const ScanPointSet& scan : result->scans)
+      for (std::size_t i = 0; i < scan.size(); ++i) {
+        out.points.push_back({scan.x[i], scan.y[i], scan.z[i]});
+        out.flags.push_back(scan.flags[i]);
+        out.scans.push_back(scan.scan);
+      }
+    return out;
+  };
+}
+
 }  // namespace asbuilt

@@ -30,5 +30,11 @@ std::vector<ModelInputPrimitive> WorldPrimitives(const DetectResult& detection,
 // REQUIRES: `store` and `failures` outlive the function.
 PointsInBox ArchivePointsInBox(const TileStore& store, std::vector<std::uint32_t> scans,
                                const std::atomic<bool>* cancel, std::uint64_t& failures);
+// The same points with their flags (PointQuery::flags: the `mixed` layer's where a scan has it),
+// for the steel search.
+FlaggedPointsInBox ArchiveFlaggedPointsInBox(const TileStore& store,
+                                             std::vector<std::uint32_t> scans,
+                                             const std::atomic<bool>* cancel,
+                                             std::uint64_t& failures);
 
 }  // namespace asbuilt

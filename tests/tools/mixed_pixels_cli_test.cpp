@@ -1,0 +1,155 @@
+// `asbuilt mixed` on simulated scans, scored against the simulator's truth of the cells it mixed
+// (labels bit 29, tools/simulator/beam_model.hpp): precision and recall of the flag, and a scene
+// whose silhouettes are clean steps gets no flag at its edges.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "engine/points/point_query.hpp"
+#include "engine/tiles/scan_reader.hpp"
+#include "engine/tiles/tile_decode.hpp"
+#include "engine/tiles/well_known_layers.hpp"
+#include "storage/archive_meta.hpp"
+#include "tests/support/temp_dir.hpp"
+#include "tests/tools/cli_runner.hpp"
+#include "tools/simulator/beam_model.hpp"
+#include "tools/simulator/labels_file.hpp"
+
+namespace asbuilt {
+namespace {
+
+// A room with what stands in front of its walls as a plant does: a pipe, a column, a panel and a
+// beam, seen from one station; `mixed` is the scanner's mixed_pixel_probability.
+std::string Scene(double mixed) {
+  return R"({
+  "scanner": {"grid": [900, 450], "max_range_m": 40, "range_noise_a_m": 0.001,
+              "range_noise_b": 0.0001, "outlier_probability": 0,
+              "mixed_pixel_probability": )" +
+         std::to_string(mixed) + R"(},
+  "stations": [{"position": [0.3, -0.2, 1.5]}],
+  "objects": [
+    {"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1], "albedo": 0.3},
+    {"type": "plane", "point": [0, 0, 4], "normal": [0, 0, -1], "albedo": 0.6},
+    {"type": "plane", "point": [-9, 0, 0], "normal": [1, 0, 0], "albedo": 0.5},
+    {"type": "plane", "point": [9, 0, 0], "normal": [-1, 0, 0], "albedo": 0.5},
+    {"type": "plane", "point": [0, -7, 0], "normal": [0, 1, 0], "albedo": 0.4},
+    {"type": "plane", "point": [0, 7, 0], "normal": [0, -1, 0], "albedo": 0.4},
+    {"type": "cylinder", "start": [-9, 3, 2.4], "end": [9, 3, 2.4], "radius": 0.1},
+    {"type": "box", "center": [4, -2, 2], "size": [0.3, 0.3, 4]},
+    {"type": "rectangle", "corner": [-3, -4, 0.5], "u": [2, 0, 0], "v": [0, 0, 2]},
+    {"type": "box", "center": [0, 0, 3.2], "size": [12, 0.2, 0.3]}
+  ]
+})";
+}
+
+struct FlagScore {
+  std::uint64_t returns = 0, mixed = 0, flagged = 0, flagged_mixed = 0;
+  std::uint64_t edge_cells = 0, flagged_edge_cells = 0;  // cells beside another object's
+};
+
+// Every lattice point's flag in the `mixed` layer against the labels of its cell.
+FlagScore Score(const std::string& archive, const sim::LabelsScan& truth) {
+  FlagScore score;
+  const auto store = OpenArchive(archive, {.read_only = true});
+  EXPECT_TRUE(store.ok());
+  const auto scans = ReadScans(**store).value();
+  const auto reader = ScanReader::Open(**store, scans.at(0), {.recent = 0}).value();
+  const LayerInfo layer = reader->RequireLayer(layers::kMixed, LayerKind::kValues).value();
+  const TileGrid& grid = reader->grid();
+  auto label = [&](std::int64_t c, std::int64_t r) {
+    if (c < 0 || r < 0 || c >= truth.columns || r >= truth.rows) return sim::kLabelNoReturn;
+    return truth.labels[std::size_t(c) * truth.rows + std::size_t(r)];
+  };
+  for (std::uint32_t t = 0; t < grid.tile_count(); ++t) {
+    const TileCoord coord{static_cast<std::uint16_t>(t / grid.tile_cols()),
+                          static_cast<std::uint16_t>(t % grid.tile_cols())};
+    const auto points = reader->ReadPoints(coord).value();
+    if (!points) continue;
+    const LayerTile tile =
+        reader->ReadValues(layer, coord, static_cast<std::uint32_t>(points->size())).value();
+    const auto& flags = *Uint8Channel(tile, channels::kFlags, 1).value();
+    for (std::size_t i = 0; i < points->size(); ++i) {
+      const CellCoord cell = grid.CellAt(coord, points->cells[i]);
+      const std::int32_t l = label(cell.column, cell.row);
+      if (l == sim::kLabelNoReturn) continue;
+      const bool mixed = (l & sim::kLabelMixedBit) != 0, flagged = (flags[i] & kFlagMixedPixel);
+      ++score.returns;
+      score.mixed += mixed;
+      score.flagged += flagged;
+      score.flagged_mixed += mixed && flagged;
+      bool edge = false;
+      for (const auto [dc, dr] : {std::pair{-1, 0}, {1, 0}, {0, -1}, {0, 1}}) {
+        const std::int32_t n = label(std::int64_t{cell.column} + dc, std::int64_t{cell.row} + dr);
+        edge |=
+            n != sim::kLabelNoReturn && (n & sim::kLabelObjectMask) != (l & sim::kLabelObjectMask);
+      }
+      score.edge_cells += edge;
+      score.flagged_edge_cells += edge && flagged;
+    }
+  }
+  return score;
+}
+
+FlagScore SimulateAndFlag(const testing::TempDir& d, double mixed, std::string* output) {
+  std::ofstream(d.Sub("scene.json")) << Scene(mixed);
+  const auto made = testing::SimulateScan(d, {.scene = d.Sub("scene.json")});
+  EXPECT_EQ(made.exit_code, 0) << made.err;
+  const auto run = testing::Cli({"mixed", d.Sub("a")});
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  *output = run.out;
+  const auto truth = sim::ReadLabelsFile(d.Sub("l.bin"));
+  EXPECT_TRUE(truth.ok());
+  return Score(d.Sub("a"), truth->at(0));
+}
+
+TEST(MixedPixelsCli, FlagsTheSimulatorsMixedPixelsWithHighPrecisionAndRecall) {
+  testing::TempDir d;
+  std::string output;
+  const FlagScore s = SimulateAndFlag(d, 0.5, &output);
+  const double precision = double(s.flagged_mixed) / double(std::max<std::uint64_t>(s.flagged, 1));
+  const double recall = double(s.flagged_mixed) / double(std::max<std::uint64_t>(s.mixed, 1));
+  std::printf(
+      "%llu returns, %llu mixed, %llu flagged, %llu of them mixed: precision %.3f, "
+      "recall %.3f\n",
+      (unsigned long long)s.returns, (unsigned long long)s.mixed, (unsigned long long)s.flagged,
+      (unsigned long long)s.flagged_mixed, precision, recall);
+  ASSERT_GT(s.mixed, 500u);
+  EXPECT_GE(precision, 0.95);
+  EXPECT_GE(recall, 0.8);
+  // The report line counts what the layer holds.
+  EXPECT_NE(output.find(std::to_string(s.flagged) + " points flagged mixed"), std::string::npos)
+      << output;
+  // The point query carries the flags: over the whole room, the layer's flagged points.
+  const auto store = OpenArchive(d.Sub("a"), {.read_only = true}).value();
+  PointQuery query;
+  query.box = {{-20, -20, -20}, {20, 20, 20}};
+  query.flags = true;
+  const PointQueryResult all = QueryPointsInBox(*store, query).value();
+  ASSERT_EQ(all.scans.size(), 1u);
+  std::uint64_t flagged = 0;
+  for (const std::uint8_t f : all.scans[0].flags)
+    flagged += (f & kFlagMixedPixel) != 0;
+  EXPECT_EQ(all.scans[0].flags.size(), all.scans[0].size());
+  EXPECT_EQ(flagged, s.flagged);
+  query.flags = false;
+  EXPECT_TRUE(QueryPointsInBox(*store, query).value().scans[0].flags.empty());
+}
+
+TEST(MixedPixelsCli, CleanStepsAtSilhouettesAreNotFlagged) {
+  testing::TempDir d;
+  std::string output;
+  const FlagScore s = SimulateAndFlag(d, 0.0, &output);
+  std::printf("%llu returns, %llu edge cells, %llu flagged (%llu at edges)\n",
+              (unsigned long long)s.returns, (unsigned long long)s.edge_cells,
+              (unsigned long long)s.flagged, (unsigned long long)s.flagged_edge_cells);
+  ASSERT_EQ(s.mixed, 0u);
+  ASSERT_GT(s.edge_cells, 2000u);
+  EXPECT_EQ(s.flagged_edge_cells, 0u);
+  EXPECT_LE(s.flagged * 10000, s.returns);  // the room's own corners and grazing floor: < 0.01 %
+}
+
+}  // namespace
+}  // namespace asbuilt
