@@ -1,5 +1,6 @@
 #include "algorithms/mixed_pixels.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -18,27 +19,47 @@ bool Between(double x, double a, double b, double gap) {
 }
 
 // The veil line[3] (with line[3 + other] when `other` is ±1, else alone) between the surfaces at
-// line[3 - side] and line[3 + reach] (reach = 1, or 2 with the other veil cell): both surfaces
-// present with the cell beyond each (their own step), the veil off both by the gap and by
-// `ratio` times the surface's step on its side.
-bool VeilBetween(const LatticeLine& line, int side_a, int side_b, int other,
-                 const MixedPixelOptions& options) {
+// line[3 + side_a] and line[3 + side_b]: both surfaces present with the cell beyond each (their own
+// step), the veil off both by the gap and by `ratio` times the surface's step on its side. The
+// smaller of its jumps to the two surfaces, or 0 when it is no veil.
+double VeilJump(const LatticeLine& line, int side_a, int side_b, int other,
+                const MixedPixelOptions& options) {
   const auto& a = line[3 + side_a];
   const auto& a2 = line[3 + side_a + (side_a < 0 ? -1 : 1)];
   const auto& b = line[3 + side_b];
   const auto& b2 = line[3 + side_b + (side_b < 0 ? -1 : 1)];
-  if (!a || !a2 || !b || !b2) return false;
+  if (!a || !a2 || !b || !b2) return 0;
   const double step_a = std::abs(*a - *a2), step_b = std::abs(*b - *b2);
   const double p = *line[3];
-  if (!Between(p, *a, *b, options.min_gap)) return false;
+  if (!Between(p, *a, *b, options.min_gap)) return 0;
   double near_a = std::abs(p - *a), near_b = std::abs(p - *b);
   if (other != 0) {
     const auto& m = line[3 + other];
-    if (!m || !Between(*m, *a, *b, options.min_gap)) return false;
+    if (!m || !Between(*m, *a, *b, options.min_gap)) return 0;
     near_a = std::min(near_a, std::abs(*m - *a));
     near_b = std::min(near_b, std::abs(*m - *b));
   }
-  return near_a > options.ratio * step_a && near_b > options.ratio * step_b;
+  if (near_a <= options.ratio * step_a || near_b <= options.ratio * step_b) return 0;
+  return std::min(near_a, near_b);
+}
+
+// The jump of line[3]'s veil along `line` (0: none), alone or two cells wide.
+double MixedJump(const LatticeLine& line, const MixedPixelOptions& options) {
+  if (!line[3]) return 0;
+  return std::max({VeilJump(line, -1, +1, 0, options),     // one cell wide
+                   VeilJump(line, -1, +2, +1, options),    // two: this one and the next
+                   VeilJump(line, -2, +1, -1, options)});  // two: the one before and this one
+}
+
+// Whether the point goes on as a surface across `line`'s direction: both neighbours along
+// `across` within a quarter of the veil's jump of its range. A face seen edge on (an H column's
+// flange from a station in its web's plane) lies along the beam a cell or two wide, as a veil
+// does, but runs on smoothly along the edge; a veil's ranges vary along the edge with the share
+// of the footprint each surface takes.
+bool GoesOnAcross(const LatticeLine& across, double jump) {
+  if (!across[2] || !across[4]) return false;
+  const double p = *across[3], limit = 0.25 * jump;
+  return std::abs(*across[2] - p) < limit && std::abs(*across[4] - p) < limit;
 }
 
 double RangeOf(const PointTile& tile, std::uint32_t i) {
@@ -50,10 +71,15 @@ double RangeOf(const PointTile& tile, std::uint32_t i) {
 }  // namespace
 
 bool IsMixedAlongLine(const LatticeLine& line, const MixedPixelOptions& options) {
-  if (!line[3]) return false;
-  return VeilBetween(line, -1, +1, 0, options) ||   // one cell wide
-         VeilBetween(line, -1, +2, +1, options) ||  // two: this one and the next
-         VeilBetween(line, -2, +1, -1, options);    // two: the one before and this one
+  return MixedJump(line, options) > 0;
+}
+
+bool IsMixedPixel(const LatticeLine& row, const LatticeLine& column,
+                  const MixedPixelOptions& options) {
+  const double along_row = MixedJump(row, options);
+  if (along_row > 0 && !GoesOnAcross(column, along_row)) return true;
+  const double along_column = MixedJump(column, options);
+  return along_column > 0 && !GoesOnAcross(row, along_column);
 }
 
 std::string MixedPixelVisitor::parameters() const {
@@ -83,8 +109,7 @@ Status MixedPixelVisitor::Visit(TileContext& context) const {
       along_row[3 + k] = k == 0 ? std::optional<double>(RangeOf(points, i)) : range_at(c + k, r);
       along_column[3 + k] = k == 0 ? along_row[3] : range_at(c, r + k);
     }
-    if (IsMixedAlongLine(along_row, options_) || IsMixedAlongLine(along_column, options_))
-      flags[i] = kFlagMixedPixel;
+    if (IsMixedPixel(along_row, along_column, options_)) flags[i] = kFlagMixedPixel;
   }
   context.output().channels.push_back({std::string(channels::kFlags), 1, std::move(flags)});
   return Status::Ok();

@@ -11,13 +11,17 @@
 // the simulator and real scanners make them) is tested with the two together. A real step seen
 // on both sides has no point between: its edge points lie on their surfaces (one step small) and
 // are not flagged. A grazing surface (a floor far away) steps alike from cell to cell and is not
-// flagged either. What cannot be told apart: a real surface one cell wide between the two (a
-// ledge seen edge on); a mixed pixel within `min_gap` of either surface (it lies on it, nearly).
-// Output layer `mixed`: channel "flags" (uint8, kFlagMixedPixel set on the flagged points, one
-// value per point as every layer; a cell's stacked points behind its lattice point are 0).
-// Nothing is deleted: readers that honour the flag (the point query with flags, the steel
-// search) leave flagged points out and count them.
-// Thread-safety: the visitor is immutable; IsMixedAlongLine is a pure function.
+// flagged either, nor a face seen edge on one or two cells wide (an H column's flange from a
+// station in the plane of its web, which sizes the section): it goes on smoothly along the edge,
+// both its neighbours across the line within a quarter of the jump, where a veil's ranges vary
+// with the share of the footprint each surface takes. What cannot be told apart: a real surface one
+// cell wide between the two (a ledge) that does not go on along the edge; a veil that does (a
+// straight edge along the lattice whose footprint shares stay alike: kept); a mixed pixel within
+// `min_gap` of either surface. Output layer `mixed`: channel "flags" (uint8, kFlagMixedPixel set on
+// the flagged points, one value per point as every layer; a cell's stacked points behind its
+// lattice point are 0). Nothing is deleted: readers that honour the flag (the point query with
+// flags, the steel search) leave flagged points out and count them. Thread-safety: the visitor is
+// immutable; IsMixedAlongLine is a pure function.
 #pragma once
 
 #include <array>
@@ -41,6 +45,11 @@ using LatticeLine = std::array<std::optional<double>, 7>;
 
 // Whether line[3] is a mixed pixel along this line (alone, or with one neighbour beside it).
 bool IsMixedAlongLine(const LatticeLine& line, const MixedPixelOptions& options);
+// Whether the point at the middle of its lattice row and column is a mixed pixel: along either,
+// unless it goes on as a surface along the other (both neighbours there within a quarter of the
+// veil's jump): a face seen edge on.
+bool IsMixedPixel(const LatticeLine& row, const LatticeLine& column,
+                  const MixedPixelOptions& options);
 
 class MixedPixelVisitor final : public Visitor {
  public:

@@ -62,6 +62,11 @@ add_executable(asbuilt_bench_model model_bench.cpp)
 target_link_libraries(asbuilt_bench_model PRIVATE asbuilt_model_construct asbuilt_model_solids
                                                   asbuilt_testkit_scenes
                                                   nlohmann_json::nlohmann_json asbuilt_warnings)
+# The mixed-pixel flag of a simulated archive against the simulator's truth (issue 20's real-data
+# line: mixed pixels at silhouettes).
+add_executable(asbuilt_bench_mixed mixed_pixels_bench.cpp)
+target_link_libraries(asbuilt_bench_mixed PRIVATE asbuilt_testkit_scenes nlohmann_json::nlohmann_json
+                                                  asbuilt_warnings)
 # The model's solids (issue 20): N features made, checked, exported as STEP, read back and compared.
 add_executable(asbuilt_bench_model_solids model_solids_bench.cpp)
 target_link_libraries(asbuilt_bench_model_solids PRIVATE asbuilt_model_solids asbuilt_warnings)

@@ -48,6 +48,20 @@ TEST(MixedPixels, AGrazingSurfaceAndAThinObjectAreNotMixed) {
   EXPECT_FALSE(IsMixedAlongLine(Line({5.0, 5.001, -1, 6.3, 8.0, 8.001, 8.002}), options));
 }
 
+TEST(MixedPixels, AFaceSeenEdgeOnGoesOnAlongTheEdgeAndIsNoVeil) {
+  const MixedPixelOptions options;
+  // Along the row: a wall at 8 m, then a column's flange seen edge on (3.0 m, one cell), the
+  // flange's tip at 2.85 m and the web behind it: the row alone reads a veil.
+  const LatticeLine row = Line({8.0, 8.001, 8.002, 3.0, 2.85, 2.851, 2.852});
+  ASSERT_TRUE(IsMixedAlongLine(row, options));
+  // Up the column the flange's face goes on: its cells above and below within a centimetre.
+  EXPECT_FALSE(IsMixedPixel(row, Line({2.97, 2.98, 2.99, 3.0, 3.01, 3.02, 3.03}), options));
+  // A veil's neighbours along the edge are mixed in other shares of the two surfaces.
+  EXPECT_TRUE(IsMixedPixel(row, Line({2.85, 6.1, 4.4, 3.0, 7.2, 2.85, 5.0}), options));
+  // One neighbour along the edge alike is not enough (a veil's share may repeat once).
+  EXPECT_TRUE(IsMixedPixel(row, Line({2.85, 6.1, 3.01, 3.0, 7.2, 2.85, 5.0}), options));
+}
+
 TEST(MixedPixels, NoiseAsLargeAsTheJumpIsNoVeil) {
   MixedPixelOptions options;
   options.min_gap = 0.005;

@@ -22,6 +22,7 @@ target_link_libraries(asbuilt_testkit PUBLIC asbuilt_engine PRIVATE pugixml::pug
 
 # Scenes with exact truth for the algorithms (an analytic scan, the detection scorer).
 add_library(asbuilt_testkit_scenes STATIC analytic_scan.cpp detect_truth.cpp model_truth.cpp
+            mixed_truth.cpp
             station_pair.cpp)
 target_link_libraries(asbuilt_testkit_scenes PUBLIC asbuilt_testkit asbuilt_algorithms
                                              asbuilt_simulator PRIVATE asbuilt_warnings)

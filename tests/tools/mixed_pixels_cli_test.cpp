@@ -1,6 +1,7 @@
 // `asbuilt mixed` on simulated scans, scored against the simulator's truth of the cells it mixed
-// (labels bit 29, tools/simulator/beam_model.hpp): precision and recall of the flag, and a scene
-// whose silhouettes are clean steps gets no flag at its edges.
+// (labels bit 29, tools/simulator/beam_model.hpp; scored by tests/support/mixed_truth.hpp):
+// precision and recall of the flag, and a scene whose silhouettes are clean steps gets no flag at
+// its edges.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -9,14 +10,10 @@
 #include <vector>
 
 #include "engine/points/point_query.hpp"
-#include "engine/tiles/scan_reader.hpp"
-#include "engine/tiles/tile_decode.hpp"
-#include "engine/tiles/well_known_layers.hpp"
 #include "storage/archive_meta.hpp"
+#include "tests/support/mixed_truth.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tests/tools/cli_runner.hpp"
-#include "tools/simulator/beam_model.hpp"
-#include "tools/simulator/labels_file.hpp"
 
 namespace asbuilt {
 namespace {
@@ -45,72 +42,24 @@ std::string Scene(double mixed) {
 })";
 }
 
-struct FlagScore {
-  std::uint64_t returns = 0, mixed = 0, flagged = 0, flagged_mixed = 0;
-  std::uint64_t edge_cells = 0, flagged_edge_cells = 0;  // cells beside another object's
-};
-
-// Every lattice point's flag in the `mixed` layer against the labels of its cell.
-FlagScore Score(const std::string& archive, const sim::LabelsScan& truth) {
-  FlagScore score;
-  const auto store = OpenArchive(archive, {.read_only = true});
-  EXPECT_TRUE(store.ok());
-  const auto scans = ReadScans(**store).value();
-  const auto reader = ScanReader::Open(**store, scans.at(0), {.recent = 0}).value();
-  const LayerInfo layer = reader->RequireLayer(layers::kMixed, LayerKind::kValues).value();
-  const TileGrid& grid = reader->grid();
-  auto label = [&](std::int64_t c, std::int64_t r) {
-    if (c < 0 || r < 0 || c >= truth.columns || r >= truth.rows) return sim::kLabelNoReturn;
-    return truth.labels[std::size_t(c) * truth.rows + std::size_t(r)];
-  };
-  for (std::uint32_t t = 0; t < grid.tile_count(); ++t) {
-    const TileCoord coord{static_cast<std::uint16_t>(t / grid.tile_cols()),
-                          static_cast<std::uint16_t>(t % grid.tile_cols())};
-    const auto points = reader->ReadPoints(coord).value();
-    if (!points) continue;
-    const LayerTile tile =
-        reader->ReadValues(layer, coord, static_cast<std::uint32_t>(points->size())).value();
-    const auto& flags = *Uint8Channel(tile, channels::kFlags, 1).value();
-    for (std::size_t i = 0; i < points->size(); ++i) {
-      const CellCoord cell = grid.CellAt(coord, points->cells[i]);
-      const std::int32_t l = label(cell.column, cell.row);
-      if (l == sim::kLabelNoReturn) continue;
-      const bool mixed = (l & sim::kLabelMixedBit) != 0, flagged = (flags[i] & kFlagMixedPixel);
-      ++score.returns;
-      score.mixed += mixed;
-      score.flagged += flagged;
-      score.flagged_mixed += mixed && flagged;
-      bool edge = false;
-      for (const auto [dc, dr] : {std::pair{-1, 0}, {1, 0}, {0, -1}, {0, 1}}) {
-        const std::int32_t n = label(std::int64_t{cell.column} + dc, std::int64_t{cell.row} + dr);
-        edge |=
-            n != sim::kLabelNoReturn && (n & sim::kLabelObjectMask) != (l & sim::kLabelObjectMask);
-      }
-      score.edge_cells += edge;
-      score.flagged_edge_cells += edge && flagged;
-    }
-  }
-  return score;
-}
-
-FlagScore SimulateAndFlag(const testing::TempDir& d, double mixed, std::string* output) {
+testing::MixedPixelScore SimulateAndFlag(const testing::TempDir& d, double mixed,
+                                         std::string* output) {
   std::ofstream(d.Sub("scene.json")) << Scene(mixed);
   const auto made = testing::SimulateScan(d, {.scene = d.Sub("scene.json")});
   EXPECT_EQ(made.exit_code, 0) << made.err;
   const auto run = testing::Cli({"mixed", d.Sub("a")});
   EXPECT_EQ(run.exit_code, 0) << run.err;
   *output = run.out;
-  const auto truth = sim::ReadLabelsFile(d.Sub("l.bin"));
-  EXPECT_TRUE(truth.ok());
-  return Score(d.Sub("a"), truth->at(0));
+  const auto score = testing::ScoreMixedPixels(d.Sub("a"), d.Sub("l.bin"));
+  EXPECT_TRUE(score.ok()) << score.status().ToString();
+  return score.ok() ? *score : testing::MixedPixelScore{};
 }
 
 TEST(MixedPixelsCli, FlagsTheSimulatorsMixedPixelsWithHighPrecisionAndRecall) {
   testing::TempDir d;
   std::string output;
-  const FlagScore s = SimulateAndFlag(d, 0.5, &output);
-  const double precision = double(s.flagged_mixed) / double(std::max<std::uint64_t>(s.flagged, 1));
-  const double recall = double(s.flagged_mixed) / double(std::max<std::uint64_t>(s.mixed, 1));
+  const testing::MixedPixelScore s = SimulateAndFlag(d, 0.5, &output);
+  const double precision = s.precision(), recall = s.recall();
   std::printf(
       "%llu returns, %llu mixed, %llu flagged, %llu of them mixed: precision %.3f, "
       "recall %.3f\n",
@@ -141,7 +90,7 @@ TEST(MixedPixelsCli, FlagsTheSimulatorsMixedPixelsWithHighPrecisionAndRecall) {
 TEST(MixedPixelsCli, CleanStepsAtSilhouettesAreNotFlagged) {
   testing::TempDir d;
   std::string output;
-  const FlagScore s = SimulateAndFlag(d, 0.0, &output);
+  const testing::MixedPixelScore s = SimulateAndFlag(d, 0.0, &output);
   std::printf("%llu returns, %llu edge cells, %llu flagged (%llu at edges)\n",
               (unsigned long long)s.returns, (unsigned long long)s.edge_cells,
               (unsigned long long)s.flagged, (unsigned long long)s.flagged_edge_cells);

@@ -22,8 +22,8 @@ struct VisitorCliOptions {
 
 // The entry's summary of a scan's finished output layer in `store` ("; 120 points flagged
 // mixed ..."), or "" when the entry has none.
-Result<std::string> Summary(const TileStore& store, const ScanInfo& scan, const VisitorEntry& entry,
-                            const Visitor& visitor) {
+Result<std::string> LayerSummary(const TileStore& store, const ScanInfo& scan,
+                                 const VisitorEntry& entry, const Visitor& visitor) {
   if (entry.summary == nullptr) return std::string();
   ASBUILT_ASSIGN_OR_RETURN(const auto reader, ScanReader::Open(store, scan, {.recent = 0}));
   ASBUILT_ASSIGN_OR_RETURN(const LayerInfo layer,
@@ -40,7 +40,7 @@ Result<std::string> ReportLines(const VisitorJobReport& report, const VisitorEnt
   for (const VisitorJobScan& done : report.scans) {
     std::string summary;
     if (store) {
-      ASBUILT_ASSIGN_OR_RETURN(summary, Summary(*store, done.scan, entry, visitor));
+      ASBUILT_ASSIGN_OR_RETURN(summary, LayerSummary(*store, done.scan, entry, visitor));
     }
     const VisitorPassStats& stats = done.stats;
     char rows[64] = "";
