@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <vector>
 
 #include "engine/tiles/scan_reader.hpp"
@@ -52,14 +53,24 @@ double MixedJump(const LatticeLine& line, const MixedPixelOptions& options) {
 }
 
 // Whether the point goes on as a surface across `line`'s direction: both neighbours along
-// `across` within a quarter of the veil's jump of its range. A face seen edge on (an H column's
-// flange from a station in its web's plane) lies along the beam a cell or two wide, as a veil
-// does, but runs on smoothly along the edge; a veil's ranges vary along the edge with the share
-// of the footprint each surface takes.
-bool GoesOnAcross(const LatticeLine& across, double jump) {
+// `across` within a quarter of the veil's jump of its range, or within `ratio` times the step the
+// nearer surface beside it takes along the edge (`surface_step`: as steep as it, at the same
+// range). A face seen edge on (an H column's flange from a station in its web's plane, a box's
+// side) lies along the beam a cell or two wide, as a veil does, but runs on smoothly along the
+// edge; a veil's ranges vary along the edge with the share of the footprint each surface takes.
+bool GoesOnAcross(const LatticeLine& across, double jump, double surface_step,
+                  const MixedPixelOptions& options) {
   if (!across[2] || !across[4]) return false;
-  const double p = *across[3], limit = 0.25 * jump;
+  const double p = *across[3], limit = std::max(0.25 * jump, options.ratio * surface_step);
   return std::abs(*across[2] - p) < limit && std::abs(*across[4] - p) < limit;
+}
+
+// The offset along `line` (±1, ±2) of its nearest range: the near surface beside a veil.
+int NearestOffset(const LatticeLine& line) {
+  int best = 0;
+  for (const int k : {-2, -1, 1, 2})
+    if (line[3 + k] && (best == 0 || *line[3 + k] < *line[3 + best])) best = k;
+  return best;
 }
 
 double RangeOf(const PointTile& tile, std::uint32_t i) {
@@ -75,11 +86,16 @@ bool IsMixedAlongLine(const LatticeLine& line, const MixedPixelOptions& options)
 }
 
 bool IsMixedPixel(const LatticeLine& row, const LatticeLine& column,
-                  const MixedPixelOptions& options) {
-  const double along_row = MixedJump(row, options);
-  if (along_row > 0 && !GoesOnAcross(column, along_row)) return true;
-  const double along_column = MixedJump(column, options);
-  return along_column > 0 && !GoesOnAcross(row, along_column);
+                  const MixedPixelOptions& options, const SurfaceStep& step) {
+  auto veil = [&](const LatticeLine& line, const LatticeLine& across, bool along_row) {
+    const double jump = MixedJump(line, options);
+    if (jump <= 0) return false;
+    const int near = NearestOffset(line);
+    const double surface_step =
+        step && near != 0 ? step(along_row ? near : 0, along_row ? 0 : near) : 0;
+    return !GoesOnAcross(across, jump, surface_step, options);
+  };
+  return veil(row, column, true) || veil(column, row, false);
 }
 
 std::string MixedPixelVisitor::parameters() const {
@@ -98,9 +114,22 @@ Status MixedPixelVisitor::Visit(TileContext& context) const {
     return RangeOf(*p->tile, p->index);
   };
   LatticeLine along_row, along_column;
+  std::int64_t c = 0, r = 0;
+  // The step of the surface at (c + dc, r + dr) to its neighbours across the veil's line.
+  const SurfaceStep step = [&](int dc, int dr) {
+    const auto at = range_at(c + dc, r + dr);
+    double largest = 0;
+    if (!at) return largest;
+    for (const int k : {-1, 1}) {
+      const auto beside = dr == 0 ? range_at(c + dc, r + k) : range_at(c + k, r + dr);
+      if (beside) largest = std::max(largest, std::abs(*beside - *at));
+    }
+    return largest;
+  };
   for (std::uint32_t i = 0; i < n; ++i) {
     const CellCoord cell = context.Cell(i);
-    const std::int64_t c = cell.column, r = cell.row;
+    c = cell.column;
+    r = cell.row;
     // The lattice point of its cell only: stacked points behind it are no lattice samples.
     const auto self = context.At(c, r);
     if (!self || self->tile != &points || self->index != i) continue;
@@ -109,7 +138,7 @@ Status MixedPixelVisitor::Visit(TileContext& context) const {
       along_row[3 + k] = k == 0 ? std::optional<double>(RangeOf(points, i)) : range_at(c + k, r);
       along_column[3 + k] = k == 0 ? along_row[3] : range_at(c, r + k);
     }
-    if (IsMixedPixel(along_row, along_column, options_)) flags[i] = kFlagMixedPixel;
+    if (IsMixedPixel(along_row, along_column, options_, step)) flags[i] = kFlagMixedPixel;
   }
   context.output().channels.push_back({std::string(channels::kFlags), 1, std::move(flags)});
   return Status::Ok();

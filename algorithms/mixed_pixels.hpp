@@ -25,6 +25,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -45,11 +46,17 @@ using LatticeLine = std::array<std::optional<double>, 7>;
 
 // Whether line[3] is a mixed pixel along this line (alone, or with one neighbour beside it).
 bool IsMixedAlongLine(const LatticeLine& line, const MixedPixelOptions& options);
+// The step from the point at (dc, dr) of the lattice (from the one tested) to its neighbours
+// across the veil's line (along the column when dr is 0, else along the row): the larger, 0 when
+// none.
+using SurfaceStep = std::function<double(int dc, int dr)>;
+
 // Whether the point at the middle of its lattice row and column is a mixed pixel: along either,
-// unless it goes on as a surface along the other (both neighbours there within a quarter of the
-// veil's jump): a face seen edge on.
+// unless it goes on as a surface along the other — both neighbours there within a quarter of the
+// veil's jump, or within `ratio` times the near surface's own step along the edge (`step`; none:
+// 0) — a face seen edge on.
 bool IsMixedPixel(const LatticeLine& row, const LatticeLine& column,
-                  const MixedPixelOptions& options);
+                  const MixedPixelOptions& options, const SurfaceStep& step = {});
 
 class MixedPixelVisitor final : public Visitor {
  public:

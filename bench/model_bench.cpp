@@ -1,5 +1,6 @@
 // asbuilt_bench_model --archive A --truth T.json --labels L.bin [--min-points N] [--threads N]
 //                     [--step OUT.step] [--primitives P.json] [--features F.jsonl]
+//                     [--steel-max-gap M]
 //
 // Automatic modelling (algorithms/model/construct/auto_model.hpp) of every scan of a simulated
 // archive against the detection that feeds it, in the same run: detection per scan (the store
@@ -11,6 +12,7 @@
 // detect_seconds is 0) and written there after detection when it does not: the modelling is
 // re-measured in seconds on one detection (minutes on the four-station rack). With --features,
 // the model's features are written to F.jsonl (one feature's JSON a line) before the export.
+// --steel-max-gap re-measures the steel search's occlusion gap (SteelSearchOptions::max_gap).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -134,6 +136,7 @@ int Run(int argc, char** argv) {
   std::string archive, truth, labels, step, primitives_file, features_file;
   std::uint64_t min_points = 1500;
   int threads = 2;
+  AutoModelOptions options;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     auto value = [&]() -> std::string {
@@ -156,10 +159,12 @@ int Run(int argc, char** argv) {
       primitives_file = value();
     else if (arg == "--features")
       features_file = value();
+    else if (arg == "--steel-max-gap")
+      options.steel_search.max_gap = std::stod(value());
     else
       Fail("unknown argument " + arg +
            " (--archive A --truth T --labels L [--min-points N] [--threads N] [--step OUT]"
-           " [--primitives P] [--features F])");
+           " [--primitives P] [--features F] [--steel-max-gap M])");
   }
   if (archive.empty() || truth.empty() || labels.empty())
     Fail("--archive, --truth and --labels are required");
@@ -193,7 +198,7 @@ int Run(int argc, char** argv) {
     scan_ids.push_back(scan.id);
   std::uint64_t point_reads_failed = 0;
   const AutoModel model = ModelPipingAutomatically(
-      primitives, catalogue, AutoModelOptions{},
+      primitives, catalogue, options,
       ArchivePointsInBox(*store, scan_ids, nullptr, point_reads_failed),
       ArchiveFlaggedPointsInBox(*store, scan_ids, nullptr, point_reads_failed));
   const double model_seconds = Seconds(model_start);

@@ -62,6 +62,22 @@ TEST(MixedPixels, AFaceSeenEdgeOnGoesOnAlongTheEdgeAndIsNoVeil) {
   EXPECT_TRUE(IsMixedPixel(row, Line({2.85, 6.1, 3.01, 3.0, 7.2, 2.85, 5.0}), options));
 }
 
+TEST(MixedPixels, ABoxsSideSeenEdgeOnStepsAlongTheEdgeAsItsFrontDoes) {
+  const MixedPixelOptions options;
+  // A box's front face at 4.005 m, its side seen edge on 2.5 cm behind the front's edge, the wall
+  // at 8 m; the scanner looks up at 30°: every surface there steps 1.3 cm from row to row.
+  const LatticeLine row = Line({8.0, 8.001, 8.002, 4.03, 4.005, 4.006, 4.007});
+  const LatticeLine up = Line({3.99, 4.003, 4.016, 4.03, 4.044, 4.058, 4.07});
+  ASSERT_TRUE(IsMixedAlongLine(row, options));
+  EXPECT_TRUE(IsMixedPixel(row, up, options));  // a quarter of the 2.5 cm jump alone: too tight
+  const SurfaceStep front = [](int dc, int dr) {
+    EXPECT_EQ(dc, 1);  // the near surface: the front face beside it
+    EXPECT_EQ(dr, 0);
+    return 0.013;
+  };
+  EXPECT_FALSE(IsMixedPixel(row, up, options, front));
+}
+
 TEST(MixedPixels, NoiseAsLargeAsTheJumpIsNoVeil) {
   MixedPixelOptions options;
   options.min_gap = 0.005;

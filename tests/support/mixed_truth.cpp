@@ -46,6 +46,7 @@ Status ScoreScan(const TileStore& store, const ScanInfo& scan, const sim::Labels
       score.mixed += mixed;
       score.flagged += flagged;
       score.flagged_mixed += mixed && flagged;
+      if (flagged && !mixed) ++score.false_by_object[l & sim::kLabelObjectMask];
       bool edge = false;
       for (const auto& [dc, dr] : {std::pair{-1, 0}, {1, 0}, {0, -1}, {0, 1}}) {
         const std::int32_t n = label(std::int64_t{cell.column} + dc, std::int64_t{cell.row} + dr);

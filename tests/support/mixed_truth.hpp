@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 
 #include "storage/status.hpp"
@@ -17,7 +18,8 @@ namespace asbuilt::testing {
 
 struct MixedPixelScore {
   std::uint64_t returns = 0, mixed = 0, flagged = 0, flagged_mixed = 0;
-  std::uint64_t edge_cells = 0, flagged_edge_cells = 0;  // beside another object's cell
+  std::uint64_t edge_cells = 0, flagged_edge_cells = 0;   // beside another object's cell
+  std::map<std::int32_t, std::uint64_t> false_by_object;  // flagged, not mixed: object → cells
   double precision() const { return flagged ? double(flagged_mixed) / double(flagged) : 0; }
   double recall() const { return mixed ? double(flagged_mixed) / double(mixed) : 0; }
 };

@@ -223,8 +223,8 @@ TEST(ParameterTables, EveryVisitorAndJobDeclarationIsWellFormed) {
     ExpectWellFormed(entry.name, entry.parameters);
     EXPECT_TRUE(commands.insert(entry.name).second);
   }
-  EXPECT_EQ(commands, (std::set<std::string_view>{"smooth", "normals", "mesh", "detect", "fit",
-                                                  "model_auto"}));
+  EXPECT_EQ(commands, (std::set<std::string_view>{"smooth", "normals", "mesh", "mixed", "detect",
+                                                  "fit", "model_auto"}));
 }
 
 TEST(ParameterTables, TheVisitorCommandsHaveEveryDeclaredParameterAsAnOption) {
@@ -240,7 +240,9 @@ TEST(ParameterTables, TheVisitorCommandsHaveEveryDeclaredParameterAsAnOption) {
                                                         {"normals", "--window"},
                                                         {"mesh", "--max-incidence"},
                                                         {"mesh", "--max-edge-factor"},
-                                                        {"mesh", "--keep-flagged"}})
+                                                        {"mesh", "--keep-flagged"},
+                                                        {"mixed", "--min-gap"},
+                                                        {"mixed", "--ratio"}})
     EXPECT_NE(app.get_subcommand(command)->get_option_no_throw(option), nullptr)
         << command << " " << option;
   EXPECT_EQ(app.get_subcommand("smooth")->get_option("--iterations")->get_default_str(), "12");
