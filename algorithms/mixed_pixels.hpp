@@ -2,11 +2,11 @@
 // silhouette, where the footprint straddles a near and a far surface and the range reported lies
 // between them (seed 000 §4.1: "a laser beam is reflected from multiple surfaces").
 //
-// Owns: the test on a lattice line (IsMixedAlongLine) and the `mixed` visitor. A cell's lattice
-// point is mixed when, along a row or a column of the scan lattice, its range lies between a
-// foreground and a background neighbour, off both by more than `min_gap` and by more than `ratio`
-// times the step each of those surfaces takes from one cell to the next beside it (their own
-// slope and noise): the line through the three points then runs almost along the beam, which no
+// Owns: the tests on lattice lines (IsMixedAlongLine, IsMixedPixel) and the `mixed` visitor. A
+// cell's lattice point is mixed when, along a row or a column of the scan lattice, its range lies
+// between a foreground and a background neighbour, off both by more than `min_gap` and by more than
+// `ratio` times the step each of those surfaces takes from one cell to the next beside it (their
+// own slope and noise): the line through the three points then runs almost along the beam, which no
 // surface the neighbours belong to does. A veil two cells wide (both cells at the edge mixed, as
 // the simulator and real scanners make them) is tested with the two together. A real step seen
 // on both sides has no point between: its edge points lie on their surfaces (one step small) and
