@@ -1,5 +1,6 @@
 // asbuilt_bench_model --archive A --truth T.json --labels L.bin [--min-points N] [--threads N]
 //                     [--step OUT.step] [--primitives P.json] [--features F.jsonl]
+//                     [--steel-max-gap M]
 //
 // Automatic modelling (algorithms/model/construct/auto_model.hpp) of every scan of a simulated
 // archive against the detection that feeds it, in the same run: detection per scan (the store
@@ -13,6 +14,7 @@
 // the model's features are written to F.jsonl (one feature's JSON a line) before the export.
 // `fittings_by_min_points`: the elbows', tees', reducers' and flanges' score at --min-points and
 // at 1000, 500, 300 and 100 visible points (the rack's fittings all show fewer than 1,500).
+// --steel-max-gap re-measures the steel search's occlusion gap (SteelSearchOptions::max_gap).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -136,6 +138,7 @@ int Run(int argc, char** argv) {
   std::string archive, truth, labels, step, primitives_file, features_file;
   std::uint64_t min_points = 1500;
   int threads = 2;
+  AutoModelOptions options;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     auto value = [&]() -> std::string {
@@ -158,10 +161,12 @@ int Run(int argc, char** argv) {
       primitives_file = value();
     else if (arg == "--features")
       features_file = value();
+    else if (arg == "--steel-max-gap")
+      options.steel_search.max_gap = std::stod(value());
     else
       Fail("unknown argument " + arg +
            " (--archive A --truth T --labels L [--min-points N] [--threads N] [--step OUT]"
-           " [--primitives P] [--features F])");
+           " [--primitives P] [--features F] [--steel-max-gap M])");
   }
   if (archive.empty() || truth.empty() || labels.empty())
     Fail("--archive, --truth and --labels are required");
@@ -194,9 +199,10 @@ int Run(int argc, char** argv) {
   for (const ScanInfo& scan : scans)
     scan_ids.push_back(scan.id);
   std::uint64_t point_reads_failed = 0;
-  const AutoModel model =
-      ModelPipingAutomatically(primitives, catalogue, AutoModelOptions{},
-                               ArchivePointsInBox(*store, scan_ids, nullptr, point_reads_failed));
+  const AutoModel model = ModelPipingAutomatically(
+      primitives, catalogue, options,
+      ArchivePointsInBox(*store, scan_ids, nullptr, point_reads_failed),
+      ArchiveFlaggedPointsInBox(*store, scan_ids, nullptr, point_reads_failed));
   const double model_seconds = Seconds(model_start);
   // The model's STEP: written, then read back and checked, as `export-model --check` does.
   const std::string step_path = step.empty() ? archive + "/../model_bench.step" : step;
@@ -237,6 +243,7 @@ int Run(int argc, char** argv) {
                           {"reducers", model.counts.reducers},
                           {"flanges", model.counts.flanges},
                           {"steel", model.counts.steel},
+                          {"steel_flagged_left_out", model.counts.steel_flagged},
                           {"round_bars", model.counts.round_bars},
                           {"flanges_found_in_points", model.counts.rims_found},
                           {"branches_found_in_points", model.counts.branches_found},
