@@ -56,7 +56,8 @@ add_subdirectory(model/construct)
 
 # The table of jobs (jobs/job_table.hpp) sits above every algorithm it lists: detection and fits
 # here, automatic modelling in model/construct.
-add_library(asbuilt_job_table STATIC jobs/job_table.cpp jobs/model_auto_job.cpp)
+add_library(asbuilt_job_table STATIC jobs/job_table.cpp jobs/model_auto_job.cpp
+                                     jobs/model_input_codec.cpp)
 target_link_libraries(asbuilt_job_table PUBLIC asbuilt_algorithms asbuilt_model_construct
                       asbuilt_model PRIVATE nlohmann_json::nlohmann_json asbuilt_warnings)
 add_subdirectory(model/solids)

@@ -56,6 +56,7 @@ add_executable(asbuilt
   cli/cmd_update_solid.cpp
   cli/cmd_model.cpp
   cli/cmd_model_make.cpp
+  cli/model_auto_cluster.cpp
   cli/cmd_pose.cpp
   cli/cmd_register.cpp
   cli/time_text.cpp

@@ -6,11 +6,15 @@
 #include <set>
 
 #include "algorithms/jobs/detect_job.hpp"
+#include "algorithms/jobs/model_input_codec.hpp"
 #include "algorithms/jobs/snap_report.hpp"
 #include "algorithms/model/construct/auto_model.hpp"
 #include "algorithms/model/construct/world_primitives.hpp"
 #include "algorithms/model/feature_json.hpp"
+#include "engine/run/archive_lock.hpp"
 #include "engine/run/first_error.hpp"
+#include "engine/tiles/layer_writer.hpp"
+#include "engine/tiles/well_known_layers.hpp"
 #include "storage/model_store.hpp"
 
 namespace asbuilt {
@@ -80,56 +84,62 @@ nlohmann::json CountsJson(const AutoModelCounts& c) {
           {"primitives_other", c.primitives_other}};
 }
 
-Result<JobResult> RunModelAutoJob(const JobContext& context) {
-  ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans,
-                           SelectScans(context.store, context.options.scan));
+// Refuses before detecting, not after: a run that cannot be written is not started.
+Status RefuseEarlierRun(const TileStore& base, const std::set<std::uint32_t>& scan_ids,
+                        const ParameterValues& parameters) {
+  ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, base.Snapshot());
+  ASBUILT_ASSIGN_OR_RETURN(const FeatureModel model, ReadModel(snapshot));
+  const auto earlier = MadeFrom(model, scan_ids);
+  if (!earlier.empty() && !parameters.Flag("replace"))
+    return Status::InvalidArgument(
+        "the model already has " + std::to_string(earlier.size()) +
+        " features made from these scans (an earlier run): --replace makes them again");
+  return Status::Ok();
+}
+
+// Detection of `scans` (one store's) and their primitives in the world frame.
+Result<ModelAutoInput> DetectInput(const JobContext& context, const std::vector<ScanInfo>& scans) {
   DetectOptions detect;
   detect.min_points = static_cast<std::uint64_t>(context.parameters.Integer("min_points"));
-  AutoModelOptions options;
-  options.construct.snap_tolerance = context.parameters.Number("snap_tolerance");
-  options.max_joint_gap = context.parameters.Number("max_joint_gap");
-  options.max_run_gap = context.parameters.Number("max_run_gap");
-  std::set<std::uint32_t> scan_ids;
-  for (const ScanInfo& scan : scans)
-    scan_ids.insert(scan.id);
-  ASBUILT_RETURN_IF_ERROR(RequireNormals(context, scans));
-  {  // Refuse before detecting, not after: a run that cannot be written is not started.
-    ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, context.store.Snapshot());
-    ASBUILT_ASSIGN_OR_RETURN(const FeatureModel model, ReadModel(snapshot));
-    const auto earlier = MadeFrom(model, scan_ids);
-    if (!earlier.empty() && !context.parameters.Flag("replace"))
-      return Status::InvalidArgument(
-          "the model already has " + std::to_string(earlier.size()) +
-          " features made from these scans (an earlier run): --replace makes them again");
-  }
-  std::vector<ModelInputPrimitive> primitives;
+  ModelAutoInput input;
   for (std::size_t index = 0; index < scans.size(); ++index) {
     ASBUILT_ASSIGN_OR_RETURN(
         const DetectResult detected,
         DetectAndLabelScan(context, detect, scans[index], index, scans.size()));
     const auto world = WorldPrimitives(detected, scans[index].id, scans[index].pose);
-    primitives.insert(primitives.end(), world.begin(), world.end());
+    input.primitives.insert(input.primitives.end(), world.begin(), world.end());
+    input.scans.push_back(scans[index].id);
   }
-  if (CancelRequested(context.cancel)) return Status::Cancelled("model auto cancelled");
+  return input;
+}
+
+// The joining: the model of every chosen scan's primitives written into `base` as one version,
+// and the job's result. REQUIRES: the caller holds base's archive lock.
+Result<JobResult> Join(TileStore& base, const ParameterValues& parameters,
+                       const ModelAutoInput& input, const PointsInBox& points,
+                       const std::uint64_t& point_reads_failed) {
+  AutoModelOptions options;
+  options.construct.snap_tolerance = parameters.Number("snap_tolerance");
+  options.max_joint_gap = parameters.Number("max_joint_gap");
+  options.max_run_gap = parameters.Number("max_run_gap");
+  const std::set<std::uint32_t> scan_ids(input.scans.begin(), input.scans.end());
+  ASBUILT_RETURN_IF_ERROR(RefuseEarlierRun(base, scan_ids, parameters));
+  const std::vector<ModelInputPrimitive>& primitives = input.primitives;
   ASBUILT_ASSIGN_OR_RETURN(const StandardsCatalogue* catalogue, Standards());
-  std::uint64_t point_reads_failed = 0;
-  const PointsInBox points = ArchivePointsInBox(
-      context.store, std::vector<std::uint32_t>(scan_ids.begin(), scan_ids.end()), context.cancel,
-      point_reads_failed);
   AutoModel made = ModelPipingAutomatically(primitives, *catalogue, options, points);
   ModelEdit edit;
   {
-    ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, context.store.Snapshot());
+    ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, base.Snapshot());
     ASBUILT_ASSIGN_OR_RETURN(const ModelHead head, ReadModelHead(snapshot));
     ASBUILT_ASSIGN_OR_RETURN(const FeatureModel model, ReadModel(snapshot));
     Renumber(made.features, head.next_feature_id);
-    if (context.parameters.Flag("replace")) edit.removed = MadeFrom(model, scan_ids);
+    if (parameters.Flag("replace")) edit.removed = MadeFrom(model, scan_ids);
   }
   const AutoModelCounts& c = made.counts;
   edit.description = "model auto: " + std::to_string(c.pipes) + " pipes, " +
                      std::to_string(c.elbows) + " elbows, " + std::to_string(c.tees) + " tees, " +
                      std::to_string(c.reducers) + " reducers, " + std::to_string(c.flanges) +
-                     " flanges from " + std::to_string(scans.size()) + " scans";
+                     " flanges from " + std::to_string(scan_ids.size()) + " scans";
   edit.added = made.features;
   nlohmann::json out{{"format", "asbuilt-model-auto"},
                      {"version", 1},
@@ -152,7 +162,7 @@ Result<JobResult> RunModelAutoJob(const JobContext& context) {
     out["features"].push_back(FeatureJson(f));
   JobResult report;
   if (!edit.added.empty() || !edit.removed.empty()) {
-    ASBUILT_ASSIGN_OR_RETURN(const ModelVersion version, ApplyModelEdit(context.store, edit));
+    ASBUILT_ASSIGN_OR_RETURN(const ModelVersion version, ApplyModelEdit(base, edit));
     out["model_version"] = version.id;
     report.summary = edit.description + ": version " + std::to_string(version.id) + "\n";
   } else {
@@ -167,16 +177,93 @@ Result<JobResult> RunModelAutoJob(const JobContext& context) {
   return report;
 }
 
+std::set<std::uint32_t> IdsOf(const std::vector<ScanInfo>& scans) {
+  std::set<std::uint32_t> ids;
+  for (const ScanInfo& scan : scans)
+    ids.insert(scan.id);
+  return ids;
+}
+
+Result<JobResult> RunModelAutoJob(const JobContext& context) {
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans,
+                           SelectScans(context.store, context.options.scan));
+  const std::set<std::uint32_t> scan_ids = IdsOf(scans);
+  ASBUILT_RETURN_IF_ERROR(RequireNormals(context, scans));
+  ASBUILT_RETURN_IF_ERROR(RefuseEarlierRun(context.store, scan_ids, context.parameters));
+  ASBUILT_ASSIGN_OR_RETURN(const ModelAutoInput input, DetectInput(context, scans));
+  if (CancelRequested(context.cancel)) return Status::Cancelled("model auto cancelled");
+  std::uint64_t point_reads_failed = 0;
+  const PointsInBox points = ArchivePointsInBox(
+      context.store, std::vector<std::uint32_t>(scan_ids.begin(), scan_ids.end()), context.cancel,
+      point_reads_failed);
+  return Join(context.store, context.parameters, input, points, point_reads_failed);
+}
+
+// The per-store half: detection of the store's chosen scans, the primitives as the codec's text.
+Result<JobResult> RunModelAutoDetectJob(const JobContext& context) {
+  ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans,
+                           SelectScans(context.store, context.options.scan));
+  ASBUILT_RETURN_IF_ERROR(RequireNormals(context, scans));
+  ASBUILT_ASSIGN_OR_RETURN(const ModelAutoInput input, DetectInput(context, scans));
+  if (CancelRequested(context.cancel)) return Status::Cancelled("model auto cancelled");
+  JobResult result;
+  result.json = EncodeModelInput(input);
+  return result;
+}
+
 constexpr JobEntry kModelAutoJob{
     "model_auto",
     "detect primitives over whole scans (needs the `normals` layer) and model their piping — "
     "standard pipes, flanges, elbows, tees, reducers, connected — as one new model version",
     true, kModelAutoParameters, RunModelAutoJob};
 
+constexpr JobEntry kModelAutoDetectJob{
+    "model_auto_detect",
+    "model auto's detection over one store's scans (needs the `normals` layer): writes layer "
+    "`labels` and returns the primitives in the world frame",
+    true, kModelAutoParameters, RunModelAutoDetectJob};
+
 }  // namespace
 
 const JobEntry& ModelAutoJobEntry() {
   return kModelAutoJob;
+}
+
+const JobEntry& ModelAutoDetectJobEntry() {
+  return kModelAutoDetectJob;
+}
+
+Status CheckModelAutoJob(std::span<const TileStore* const> stores, const std::string& scan,
+                         const ParameterTexts& texts) {
+  ASBUILT_ASSIGN_OR_RETURN(const ParameterValues parameters,
+                           ParseParameters(kModelAutoParameters, texts));
+  std::set<std::uint32_t> scan_ids;
+  for (const TileStore* store : stores) {
+    ASBUILT_ASSIGN_OR_RETURN(std::vector<ScanInfo> scans, ReadScans(*store));
+    if (!scan.empty()) {
+      const auto chosen = FindScan(scans, scan);
+      scans = chosen.ok() ? std::vector<ScanInfo>{*chosen} : std::vector<ScanInfo>{};
+    }
+    if (scans.empty()) continue;
+    ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, store->Snapshot());
+    ASBUILT_RETURN_IF_ERROR(
+        RequireCompleteLayer(snapshot, scans, layers::kNormals, "normals", "normals"));
+    scan_ids.merge(IdsOf(scans));
+  }
+  if (scan_ids.empty())
+    return Status::NotFound(stores.front()->directory() + ": holds no scan" +
+                            (scan.empty() ? "" : " '" + scan + "'"));
+  return RefuseEarlierRun(*stores.front(), scan_ids, parameters);
+}
+
+Result<JobResult> JoinModelAuto(TileStore& base, const ParameterTexts& texts,
+                                const ModelAutoInput& input, const PointsInBox& points,
+                                const std::uint64_t& point_reads_failed) {
+  ASBUILT_ASSIGN_OR_RETURN(const ParameterValues parameters,
+                           ParseParameters(kModelAutoParameters, texts));
+  ASBUILT_ASSIGN_OR_RETURN(const ArchiveLock lock,
+                           ArchiveLock::Acquire(base.directory(), "model_auto"));
+  return Join(base, parameters, input, points, point_reads_failed);
 }
 
 }  // namespace asbuilt

@@ -10,13 +10,42 @@
 // Replace rule: features whose sources all name scans of this run came from an earlier run on
 // them; a run refuses while they exist unless `replace` removes them in the same version.
 // Features without sources (made by hand) are never removed.
-// Thread-safety: the entry is immutable; a run is one call on one thread.
+// Over several stores — an unmerged archive's base and shards, in one process or with
+// `--cluster` (tools/cluster/cluster_model.hpp) — the job runs in two halves: each store's
+// detection ("model_auto_detect", by the store's one writer), whose primitives travel as text
+// (model_input_codec.hpp), then one joining of every scan's primitives, the points read across
+// the stores, written into the base. The joining is not split: every search of the points
+// starts from what the steps before it made (runs merged, branches found, flanges placed), so
+// its boxes are not known before it runs.
+// Thread-safety: the entries are immutable; a run is one call on one thread.
 #pragma once
 
+#include <span>
+#include <string>
+
+#include "algorithms/jobs/model_input_codec.hpp"
 #include "engine/jobs/job.hpp"
 
 namespace asbuilt {
 
 const JobEntry& ModelAutoJobEntry();
+
+// The per-store half (the job's parameters): the normals of the store's chosen scans required,
+// each detected and its labels layer written as the whole job writes it; the result's json is
+// the scans' ModelAutoInput (EncodeModelInput), its summary empty.
+const JobEntry& ModelAutoDetectJobEntry();
+
+// What the job checks before it detects, over every store (`stores`, the base first): the
+// parameters, the chosen scans (`scan`: id or name; empty: all) with complete normals, and an
+// earlier run's features from them refused unless `replace` (kInvalidArgument, kNotFound).
+Status CheckModelAutoJob(std::span<const TileStore* const> stores, const std::string& scan,
+                         const ParameterTexts& texts);
+
+// The joining half under `base`'s archive lock: the model of `input` (every chosen scan's,
+// JoinModelInputs), `points` read across the stores, written into `base` as one version; the
+// result one process returns. `point_reads_failed` is the count `points` keeps.
+Result<JobResult> JoinModelAuto(TileStore& base, const ParameterTexts& texts,
+                                const ModelAutoInput& input, const PointsInBox& points,
+                                const std::uint64_t& point_reads_failed);
 
 }  // namespace asbuilt

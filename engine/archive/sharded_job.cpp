@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "engine/archive/archive_federation.hpp"
@@ -127,6 +128,62 @@ Result<std::vector<JobBand>> BandsOf(const ScanInfo& scan, const std::string& ho
   return bands;
 }
 
+void SortBands(ShardedJobPlan& plan) {
+  std::sort(plan.bands.begin(), plan.bands.end(), [](const JobBand& a, const JobBand& b) {
+    return std::pair(a.scan, a.row_begin) < std::pair(b.scan, b.row_begin);
+  });
+}
+
+// Fewer stores than workers (an unsharded archive of many scans): the scans are the units, not
+// the stores. Every scan left whole and every band is placed by AssignShards of their points;
+// a store is written by the worker its first scan went to, and each of its scans placed on
+// another worker becomes a band of all its tile rows, written into that worker's band store
+// and folded into the scan's store at the end as any band is.
+Status SpreadScans(const std::string& archive, const std::vector<ChosenScan>& scans,
+                   std::vector<JobStore>& stores, ShardedJobPlan& plan) {
+  std::vector<const ChosenScan*> whole;  // the scans not split into bands, by store then id
+  std::vector<std::uint64_t> points;
+  for (const ChosenScan& chosen : scans) {
+    const std::vector<std::uint32_t>& held = stores[chosen.store].scans;
+    if (std::find(held.begin(), held.end(), chosen.info.id) == held.end()) continue;
+    whole.push_back(&chosen);
+    points.push_back(chosen.info.stats.points);
+  }
+  for (const JobBand& band : plan.bands)
+    points.push_back(band.points);
+  const std::vector<std::uint32_t> worker_of = AssignShards(points, plan.workers);
+  for (std::size_t i = 0; i < plan.bands.size(); ++i) {
+    plan.bands[i].worker = worker_of[whole.size() + i];
+    plan.bands[i].directory = BandDirectory(archive, plan.bands[i].worker);
+  }
+  std::vector<std::optional<std::uint32_t>> writer(stores.size());
+  for (JobStore& store : stores)
+    store = JobStore{store.directory, 0, {}, 0};
+  for (std::size_t i = 0; i < whole.size(); ++i) {
+    const ChosenScan& chosen = *whole[i];
+    JobStore& store = stores[chosen.store];
+    if (!writer[chosen.store]) writer[chosen.store] = worker_of[i];
+    if (worker_of[i] == *writer[chosen.store]) {
+      store.scans.push_back(chosen.info.id);
+      store.points += chosen.info.stats.points;
+      continue;
+    }
+    ASBUILT_ASSIGN_OR_RETURN(const TileGrid grid,
+                             TileGrid::Create(chosen.info.columns, chosen.info.rows,
+                                              chosen.info.tile_size, chosen.info.azimuth_wraps));
+    plan.bands.push_back({chosen.info.id, 0, static_cast<std::uint32_t>(grid.tile_rows()),
+                          worker_of[i], chosen.info.stats.points, store.directory,
+                          BandDirectory(archive, worker_of[i])});
+  }
+  SortBands(plan);
+  for (std::size_t k = 0; k < stores.size(); ++k)
+    if (!stores[k].scans.empty()) {
+      stores[k].worker = *writer[k];
+      plan.stores.push_back(std::move(stores[k]));
+    }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Result<ShardedJobPlan> PlanShardedJob(const std::string& archive, const std::string& scan,
@@ -171,24 +228,28 @@ Result<ShardedJobPlan> PlanShardedJob(const std::string& archive, const std::str
     store.scans.push_back(chosen_scan.info.id);
     store.points += chosen_scan.info.stats.points;
   }
-  std::sort(plan.bands.begin(), plan.bands.end(), [](const JobBand& a, const JobBand& b) {
-    return std::pair(a.scan, a.row_begin) < std::pair(b.scan, b.row_begin);
-  });
-  std::vector<std::uint64_t> points;
-  for (JobStore& store : stores)
-    if (!store.scans.empty()) {
-      points.push_back(store.points);
-      plan.stores.push_back(std::move(store));
+  const auto holding = static_cast<std::uint32_t>(std::count_if(
+      stores.begin(), stores.end(), [](const JobStore& s) { return !s.scans.empty(); }));
+  if (row_bands && plan.workers > 1 && holding < plan.workers) {
+    ASBUILT_RETURN_IF_ERROR(SpreadScans(archive, scans, stores, plan));
+  } else {
+    SortBands(plan);
+    std::vector<std::uint64_t> points;
+    for (JobStore& store : stores)
+      if (!store.scans.empty()) {
+        points.push_back(store.points);
+        plan.stores.push_back(std::move(store));
+      }
+    for (const JobBand& band : plan.bands)
+      points.push_back(band.points);
+    const std::vector<std::uint32_t> worker_of = AssignShards(points, plan.workers);
+    for (std::size_t i = 0; i < plan.stores.size(); ++i)
+      plan.stores[i].worker = worker_of[i];
+    for (std::size_t i = 0; i < plan.bands.size(); ++i) {
+      JobBand& band = plan.bands[i];
+      band.worker = worker_of[plan.stores.size() + i];
+      band.directory = BandDirectory(archive, band.worker);
     }
-  for (const JobBand& band : plan.bands)
-    points.push_back(band.points);
-  const std::vector<std::uint32_t> worker_of = AssignShards(points, plan.workers);
-  for (std::size_t i = 0; i < plan.stores.size(); ++i)
-    plan.stores[i].worker = worker_of[i];
-  for (std::size_t i = 0; i < plan.bands.size(); ++i) {
-    JobBand& band = plan.bands[i];
-    band.worker = worker_of[plan.stores.size() + i];
-    band.directory = BandDirectory(archive, band.worker);
   }
   ASBUILT_ASSIGN_OR_RETURN(plan.layers, PlanLayers(federated, outputs));
   return plan;

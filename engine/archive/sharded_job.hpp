@@ -74,9 +74,12 @@ std::string BandDirectory(const std::string& archive, std::uint32_t worker);
 // `row_bands` (tile-local jobs: the visitors), a scan holding more than a worker's share of the
 // job's points (the points over the workers, rounded up) is split into ceil(points / share)
 // bands of equal tile rows (at most one a tile row), and the stores' remaining scans and the
-// bands are placed together (AssignShards of their points). kNotFound for a missing archive,
-// an unknown scan or no scan at all; kBadInput when stores disagree on an output layer's id or
-// kind (shards of another archive).
+// bands are placed together (AssignShards of their points). With `row_bands` and fewer stores
+// than workers (an unsharded archive of many scans), the units placed are the scans and bands,
+// not the stores: a store is written by the worker its first scan went to, and each of its
+// scans placed on another worker is a band of all its tile rows (folded as any band is). kNotFound
+// for a missing archive, an unknown scan or no scan at all; kBadInput when stores disagree on an
+// output layer's id or kind (shards of another archive).
 Result<ShardedJobPlan> PlanShardedJob(const std::string& archive, const std::string& scan,
                                       const std::vector<OutputLayer>& outputs,
                                       std::uint32_t workers, bool row_bands = false);

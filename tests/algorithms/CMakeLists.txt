@@ -3,7 +3,8 @@ asbuilt_test(asbuilt_algorithms_tests
     grid_mesh_test.cpp primitive_fit_test.cpp
     standards_test.cpp region_growing_test.cpp detect_test.cpp
     feature_edit_test.cpp feature_json_test.cpp model_truth_test.cpp
-  LIBS asbuilt_algorithms asbuilt_model asbuilt_testkit_scenes)
+    model_input_codec_test.cpp
+  LIBS asbuilt_algorithms asbuilt_model asbuilt_testkit_scenes asbuilt_job_table)
 asbuilt_test(asbuilt_model_tests
   SOURCES model_construct_test.cpp model_auto_test.cpp steel_search_test.cpp
     model_end_search_test.cpp model_flange_pairs_test.cpp round_bar_test.cpp

@@ -53,7 +53,8 @@ endif()
 # and `asbuilt merge` as a user runs them, MPI workers on this machine; its own binary, as each library has one.
 asbuilt_test(asbuilt_cluster_tests
   SOURCES cluster/cluster_cli_test.cpp cluster/cluster_jobs_test.cpp cluster/cluster_site_test.cpp
-          cluster/cluster_studio_test.cpp cluster/cluster_fixture.cpp
+          cluster/cluster_studio_test.cpp cluster/cluster_model_test.cpp
+          cluster/cluster_fixture.cpp
           cli_runner.cpp
   LIBS asbuilt_cluster asbuilt_testkit nlohmann_json::nlohmann_json)
 # The studio over an unmerged archive (cluster_studio_test.cpp) is asked with cpp-httplib.

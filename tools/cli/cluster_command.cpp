@@ -20,7 +20,7 @@ Status LaunchLocalCluster(std::uint32_t workers, Invocation& invocation) {
 }
 
 Status RunClusterCommand(const std::string& spec_text, Invocation& invocation,
-                         cluster::ClusterJob job, const ClusterFinish& finish) {
+                         cluster::ClusterJob job, const ClusterFinish& finish, std::FILE* closing) {
   ASBUILT_ASSIGN_OR_RETURN(const cluster::ClusterSpec spec, cluster::ParseClusterSpec(spec_text));
   if (spec.kind == cluster::ClusterSpec::Kind::kLocal)
     return LaunchLocalCluster(spec.workers, invocation);
@@ -38,7 +38,8 @@ Status RunClusterCommand(const std::string& spec_text, Invocation& invocation,
           ? ""
           : " and " + std::to_string(report->plan.bands.size()) + " row band(s)";
   if (!invocation.common.quiet)
-    std::printf(
+    std::fprintf(
+        closing,
         "%s: %zu scan(s) in %zu store(s)%s on %d worker(s) in %.2f s; MPI moved %llu bytes in "
         "%llu progress round(s)\n",
         job.archive.c_str(), report->plan.scans(), report->plan.stores.size(), bands.c_str(),

@@ -8,6 +8,7 @@
 // Thread-safety: main thread only.
 #pragma once
 
+#include <cstdio>
 #include <functional>
 #include <optional>
 #include <string>
@@ -27,9 +28,10 @@ Status LaunchLocalCluster(std::uint32_t workers, Invocation& invocation);
 using ClusterFinish = std::function<Status(const std::vector<std::string>& reports)>;
 
 // `spec_text` as --cluster names it: the job across workers; rank 0 then calls `finish` and
-// prints the closing line (workers, seconds, bytes MPI moved), unless quiet.
+// prints the closing line (workers, seconds, bytes MPI moved) on `closing`, unless quiet.
 Status RunClusterCommand(const std::string& spec_text, Invocation& invocation,
-                         cluster::ClusterJob job, const ClusterFinish& finish);
+                         cluster::ClusterJob job, const ClusterFinish& finish,
+                         std::FILE* closing = stdout);
 
 // Whether `archive` has shards not merged yet (a catalogue); errors reading it are returned.
 Result<bool> HasShards(const std::string& archive);

@@ -473,6 +473,7 @@ constexpr Subcommand kSubcommands[] = {
 void AddModelCommand(CLI::App& app, Invocation& invocation) {
   auto cli = std::make_shared<ModelCli>();
   cli->common = &invocation.common;
+  cli->invocation = &invocation;
   auto chosen = std::make_shared<Action>();
   CLI::App* model = AddCommand(
       app, invocation, "model",

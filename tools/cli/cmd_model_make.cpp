@@ -1,5 +1,6 @@
 // The subcommands of `asbuilt model` that make features from data (seed 000 §5.3.2):
-//   auto      the model_auto job (algorithms/jobs/model_auto_job.hpp): detect, model the piping
+//   auto      the model_auto job (algorithms/jobs/model_auto_job.hpp): detect, model the piping;
+//             over shards or with --cluster, tools/cli/model_auto_cluster.hpp
 //   from-fit  a pipe from a detected cylinder, a flange from a plane and 3 rim points, a prism
 //             from a plane and a traced polygon (algorithms/model/construct/construct.hpp), a
 //             steel member from the plane of a face and its two ends (construct/steel_member.hpp)
@@ -22,7 +23,9 @@
 #include "algorithms/model/construct/ports.hpp"
 #include "algorithms/model/construct/world_primitives.hpp"
 #include "storage/archive_meta.hpp"
+#include "tools/cli/cluster_command.hpp"
 #include "tools/cli/interrupt.hpp"
+#include "tools/cli/model_auto_cluster.hpp"
 #include "tools/cli/model_make.hpp"
 #include "tools/cli/model_subcommands.hpp"
 #include "tools/cli/parameter_options.hpp"
@@ -33,7 +36,7 @@ namespace {
 // ---- auto -----------------------------------------------------------------------------------
 
 struct AutoOptions {
-  std::string scan;
+  std::string scan, cluster;
   bool json = false;
   std::shared_ptr<ParameterOptions> parameters;
 };
@@ -42,6 +45,10 @@ ModelAction AddAuto(CLI::App& sub, const ModelCliPtr& cli) {
   auto o = std::make_shared<AutoOptions>();
   sub.add_option("--scan", o->scan, "Scan id or name (default: every scan)");
   sub.add_flag("--json", o->json, "Print the result (counts, unexplained, features) as JSON");
+  sub.add_option("--cluster", o->cluster,
+                 "Detect across workers (tools/cluster/README.md): local:N starts N MPI workers "
+                 "on this machine; mpi is one rank of a job started with mpirun. Each scan is "
+                 "detected in the store that holds it; rank 0 joins the model and writes it");
   o->parameters = ParameterOptions::Add(sub, ModelAutoJobEntry().parameters);
   return [o, cli]() -> Status {
     JobOptions options;
@@ -49,6 +56,11 @@ ModelAction AddAuto(CLI::App& sub, const ModelCliPtr& cli) {
     options.threads = cli->common->EffectiveThreads();
     options.memory_bytes = cli->common->memory_bytes;
     options.progress = cli->common->progress;
+    ASBUILT_ASSIGN_OR_RETURN(const bool sharded, HasShards(cli->archive));
+    if (!o->cluster.empty() || sharded)
+      return RunModelAutoAcrossStores({cli->archive, o->scan, o->cluster, o->parameters->Texts(),
+                                       options, o->json, cli->common->quiet},
+                                      *cli->invocation);
     Result<JobResult> result = Status::Internal("not run");
     {
       const InterruptFlag interrupt;

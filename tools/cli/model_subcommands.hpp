@@ -15,9 +15,12 @@
 
 namespace asbuilt::cli {
 
+struct Invocation;
+
 struct ModelCli {
   std::string archive;
   const CommonOptions* common = nullptr;
+  Invocation* invocation = nullptr;  // the command line, for `model auto --cluster local:N`
 };
 using ModelCliPtr = std::shared_ptr<ModelCli>;
 using ModelAction = std::function<Status()>;

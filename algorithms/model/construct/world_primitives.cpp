@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <span>
 #include <string>
 #include <utility>
 
@@ -92,24 +93,47 @@ std::vector<ModelInputPrimitive> WorldPrimitives(const DetectResult& detection,
   return out;
 }
 
+namespace {
+
+// The query a box of the modelling makes.
+PointQuery BoxQuery(const std::vector<std::uint32_t>& scans, const Vec3& min, const Vec3& max) {
+  PointQuery query;
+  query.box = {min, max};
+  for (std::uint32_t id : scans)
+    query.scans.push_back(std::to_string(id));
+  query.limit = 4'000'000;
+  return query;
+}
+
+std::vector<Vec3> Points(const Result<PointQueryResult>& result, std::uint64_t& failures) {
+  std::vector<Vec3> out;
+  if (!result.ok()) {
+    ++failures;
+    return out;
+  }
+  for (const ScanPointSet& scan : result->scans)
+    for (std::size_t i = 0; i < scan.size(); ++i)
+      out.push_back({scan.x[i], scan.y[i], scan.z[i]});
+  return out;
+}
+
+}  // namespace
+
 PointsInBox ArchivePointsInBox(const TileStore& store, std::vector<std::uint32_t> scans,
                                const std::atomic<bool>* cancel, std::uint64_t& failures) {
   return [&store, scans = std::move(scans), cancel, &failures](const Vec3& min, const Vec3& max) {
-    PointQuery query;
-    query.box = {min, max};
-    for (std::uint32_t id : scans)
-      query.scans.push_back(std::to_string(id));
-    query.limit = 4'000'000;
-    std::vector<Vec3> out;
-    auto result = QueryPointsInBox(store, query, cancel);
-    if (!result.ok()) {
-      ++failures;
-      return out;
-    }
-    for (const ScanPointSet& scan : result->scans)
-      for (std::size_t i = 0; i < scan.size(); ++i)
-        out.push_back({scan.x[i], scan.y[i], scan.z[i]});
-    return out;
+    return Points(QueryPointsInBox(store, BoxQuery(scans, min, max), cancel), failures);
+  };
+}
+
+PointsInBox ArchivePointsInBox(std::vector<const TileStore*> stores,
+                               std::vector<std::uint32_t> scans, const std::atomic<bool>* cancel,
+                               std::uint64_t& failures) {
+  return [stores = std::move(stores), scans = std::move(scans), cancel, &failures](
+             const Vec3& min, const Vec3& max) {
+    return Points(QueryPointsInBox(std::span<const TileStore* const>(stores),
+                                   BoxQuery(scans, min, max), cancel),
+                  failures);
   };
 }
 

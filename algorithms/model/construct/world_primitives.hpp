@@ -8,6 +8,7 @@
 
 #include <array>
 #include <atomic>
+#include <cstdint>
 #include <vector>
 
 #include "algorithms/detect.hpp"
@@ -30,5 +31,11 @@ std::vector<ModelInputPrimitive> WorldPrimitives(const DetectResult& detection,
 // REQUIRES: `store` and `failures` outlive the function.
 PointsInBox ArchivePointsInBox(const TileStore& store, std::vector<std::uint32_t> scans,
                                const std::atomic<bool>* cancel, std::uint64_t& failures);
+// The same over several stores seen as one archive (an unmerged archive's base and shards,
+// engine/archive/archive_federation.hpp): the points the merged archive's store gives.
+// REQUIRES: the stores and `failures` outlive the function.
+PointsInBox ArchivePointsInBox(std::vector<const TileStore*> stores,
+                               std::vector<std::uint32_t> scans, const std::atomic<bool>* cancel,
+                               std::uint64_t& failures);
 
 }  // namespace asbuilt

@@ -137,6 +137,54 @@ TEST(ShardedJob, AScanOverAWorkersShareOfThePointsIsSplitIntoBandsOfTileRows) {
       StatusCode::kInternal);
 }
 
+// Eight scans of 20 x 20 points in one store (one shard: the archive as an unsharded ingest
+// leaves it, one store) on 4 workers: the scans are the units, two a worker; the store's writer
+// visits its own two, each other worker its two as bands of all their tile rows.
+TEST(ShardedJob, ManySmallScansOfOneStoreAreSpreadOverTheWorkers) {
+  TempDir dir;
+  IngestOptions options;
+  options.archive = dir.Sub("a");
+  options.tile_size = 16;
+  options.threads = 1;
+  options.progress = ProgressMode::kNone;
+  for (std::uint32_t i = 0; i < 8; ++i) {
+    options.files.push_back(dir.Sub("f" + std::to_string(i) + ".ptx"));
+    testing::WritePtxFile(options.files.back(), {{.columns = 20, .rows = 20, .seed = i}});
+  }
+  ASSERT_TRUE(testing::IngestShardsInTurn(options, 1).ok());
+  const auto plan = PlanShardedJob(options.archive, "", kOutputs, 4, true);
+  ASSERT_TRUE(plan.ok()) << plan.status().ToString();
+  std::vector<std::uint64_t> share(4, 0);  // scans a worker visits
+  std::vector<std::uint32_t> scans;
+  ASSERT_EQ(plan->stores.size(), 1u);
+  const JobStore& store = plan->stores[0];
+  share[store.worker] += store.scans.size();
+  scans = store.scans;
+  EXPECT_EQ(store.scans.size(), 2u);
+  for (const JobBand& band : plan->bands) {
+    ++share[band.worker];
+    scans.push_back(band.scan);
+    EXPECT_NE(band.worker, store.worker);
+    EXPECT_EQ(band.row_begin, 0u);
+    EXPECT_EQ(band.row_end, 2u);  // 20 rows in tiles of 16: the whole scan
+    EXPECT_EQ(band.home, store.directory);
+    EXPECT_EQ(band.directory, BandDirectory(options.archive, band.worker));
+  }
+  EXPECT_EQ(share, std::vector<std::uint64_t>(4, 2)) << "two scans a worker";
+  std::sort(scans.begin(), scans.end());
+  EXPECT_EQ(scans, (std::vector<std::uint32_t>{0, 1, 2, 3, 4, 5, 6, 7}));
+  EXPECT_EQ(plan->scans(), 8u);
+  const auto decoded = DecodeJobPlan(EncodeJobPlan(*plan));
+  ASSERT_TRUE(decoded.ok()) << decoded.status().ToString();
+  EXPECT_EQ(decoded->bands, plan->bands);
+  // Detection (no row bands: its regions span the scan) keeps the store as its unit.
+  const auto whole = PlanShardedJob(options.archive, "", kOutputs, 4, false);
+  ASSERT_TRUE(whole.ok());
+  EXPECT_TRUE(whole->bands.empty());
+  ASSERT_EQ(whole->stores.size(), 1u);
+  EXPECT_EQ(whole->stores[0].scans.size(), 8u);
+}
+
 TEST(ShardedJob, StoresThatDisagreeOnALayerIdAreRefused) {
   TempDir dir;
   const std::string archive = dir.Sub("a");

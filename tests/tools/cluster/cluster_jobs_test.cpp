@@ -207,6 +207,27 @@ TEST(ClusterJobs, FourWorkersSplitOneScanIntoRowBandsAsOneProcessTileForTile) {
   EXPECT_EQ(kills, 1) << "no SIGKILL landed mid-smooth in 4 attempts";
 }
 
+// Eight scans ingested by one process (one store) on 4 workers: the scans, not the store, are
+// the units — the base's writer visits two, each other worker two as bands of all their rows,
+// folded into the base — and the archive is the single process's, tile for tile.
+TEST(ClusterJobs, FourWorkersSpreadAnUnshardedArchivesScansAsOneProcessTileForTile) {
+  TempDir dir;
+  const auto files = SimulatedScans(dir, 8, "180x90");
+  const std::string single = SingleProcess(dir, files, {"normals", "smooth"});
+  const std::string archive = SingleProcess(dir, files, {}, "spread");
+  for (const char* command : {"normals", "smooth"}) {
+    const auto run = Cli(Cluster(command, archive));
+    ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+    EXPECT_NE(run.out.find("6 row band(s) of 6 scan(s) folded"), std::string::npos) << run.out;
+    EXPECT_NE(run.out.find("8 scan(s) in 1 store(s) and 6 row band(s) on 4 worker(s)"),
+              std::string::npos)
+        << run.out;
+  }
+  EXPECT_FALSE(std::filesystem::exists(archive + "/bands"));
+  const std::string difference = Difference(archive, single);
+  EXPECT_TRUE(difference.empty()) << difference;
+}
+
 TEST(ClusterJobs, AWorkerKilledMidSmoothLeavesTheUninterruptedResultAfterARerun) {
   KillRerunAndCompare("smooth", {}, 24);
 }
