@@ -268,7 +268,10 @@ std::vector<std::uint64_t> Sorted(std::vector<std::uint64_t> ids) {
   return ids;
 }
 
-Result<PreparedWrite> PrepareEdit(const ReadSnapshot& snapshot, const ModelEdit& edit) {
+// `archive_scans`: the ids of every store's scans where the store is an unmerged archive's base
+// (nullptr: the store's own).
+Result<PreparedWrite> PrepareEdit(const ReadSnapshot& snapshot, const ModelEdit& edit,
+                                  const std::vector<std::uint32_t>* archive_scans) {
   ASBUILT_ASSIGN_OR_RETURN(HeadRead read, ReadHeadRecord(snapshot));
   const ModelHead& head = read.head;
   ASBUILT_ASSIGN_OR_RETURN(std::vector<Feature> features, FeaturesAt(snapshot, head.head));
@@ -276,10 +279,14 @@ Result<PreparedWrite> PrepareEdit(const ReadSnapshot& snapshot, const ModelEdit&
   for (const Feature& f : features)
     current.emplace(f.id, &f);
   ASBUILT_RETURN_IF_ERROR(CheckEditIds(edit, head, current));
-  ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scan_infos, ReadScans(snapshot));
   std::set<std::uint32_t> scans;
-  for (const ScanInfo& scan : scan_infos)
-    scans.insert(scan.id);
+  if (archive_scans) {
+    scans.insert(archive_scans->begin(), archive_scans->end());
+  } else {
+    ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scan_infos, ReadScans(snapshot));
+    for (const ScanInfo& scan : scan_infos)
+      scans.insert(scan.id);
+  }
   for (const Feature& f : edit.added)
     ASBUILT_RETURN_IF_ERROR(CheckNewSources(f, nullptr, scans));
   for (const Feature& f : edit.replaced)
@@ -419,7 +426,15 @@ Result<std::vector<std::string>> CheckModelRecords(const ReadSnapshot& snapshot)
 }
 
 Result<ModelVersion> ApplyModelEdit(TileStore& store, const ModelEdit& edit) {
-  return Commit(store, [&](const ReadSnapshot& snapshot) { return PrepareEdit(snapshot, edit); });
+  return Commit(store,
+                [&](const ReadSnapshot& snapshot) { return PrepareEdit(snapshot, edit, nullptr); });
+}
+
+Result<ModelVersion> ApplyModelEdit(TileStore& store, const ModelEdit& edit,
+                                    const std::vector<std::uint32_t>& archive_scans) {
+  return Commit(store, [&](const ReadSnapshot& snapshot) {
+    return PrepareEdit(snapshot, edit, &archive_scans);
+  });
 }
 
 Result<ModelVersion> UndoModelEdit(TileStore& store) {

@@ -98,6 +98,11 @@ Result<std::vector<std::string>> CheckModelRecords(const ReadSnapshot& snapshot)
 // Validates and writes `edit` as a new version; returns it. kInvalidArgument (nothing written)
 // when the edit is invalid.
 Result<ModelVersion> ApplyModelEdit(TileStore& store, const ModelEdit& edit);
+// The same on the base of an archive whose scans lie in several stores (an unmerged archive's
+// base and shards, engine/archive/archive_federation.hpp, where the model lives in the base):
+// new sources are checked against `archive_scans`, the ids of every store's scans.
+Result<ModelVersion> ApplyModelEdit(TileStore& store, const ModelEdit& edit,
+                                    const std::vector<std::uint32_t>& archive_scans);
 // Moves the head to its parent; returns the version undone. kInvalidArgument when at version 0.
 Result<ModelVersion> UndoModelEdit(TileStore& store);
 // Moves the head to the version undone last; returns it. kInvalidArgument when there is none.

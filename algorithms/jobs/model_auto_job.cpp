@@ -117,7 +117,8 @@ Result<ModelAutoInput> DetectInput(const JobContext& context, const std::vector<
 // and the job's result. REQUIRES: the caller holds base's archive lock.
 Result<JobResult> Join(TileStore& base, const ParameterValues& parameters,
                        const ModelAutoInput& input, const PointsInBox& points,
-                       const std::uint64_t& point_reads_failed) {
+                       const std::uint64_t& point_reads_failed,
+                       const std::vector<std::uint32_t>* archive_scans) {
   AutoModelOptions options;
   options.construct.snap_tolerance = parameters.Number("snap_tolerance");
   options.max_joint_gap = parameters.Number("max_joint_gap");
@@ -162,7 +163,9 @@ Result<JobResult> Join(TileStore& base, const ParameterValues& parameters,
     out["features"].push_back(FeatureJson(f));
   JobResult report;
   if (!edit.added.empty() || !edit.removed.empty()) {
-    ASBUILT_ASSIGN_OR_RETURN(const ModelVersion version, ApplyModelEdit(base, edit));
+    ASBUILT_ASSIGN_OR_RETURN(
+        const ModelVersion version,
+        archive_scans ? ApplyModelEdit(base, edit, *archive_scans) : ApplyModelEdit(base, edit));
     out["model_version"] = version.id;
     report.summary = edit.description + ": version " + std::to_string(version.id) + "\n";
   } else {
@@ -196,7 +199,7 @@ Result<JobResult> RunModelAutoJob(const JobContext& context) {
   const PointsInBox points = ArchivePointsInBox(
       context.store, std::vector<std::uint32_t>(scan_ids.begin(), scan_ids.end()), context.cancel,
       point_reads_failed);
-  return Join(context.store, context.parameters, input, points, point_reads_failed);
+  return Join(context.store, context.parameters, input, points, point_reads_failed, nullptr);
 }
 
 // The per-store half: detection of the store's chosen scans, the primitives as the codec's text.
@@ -256,14 +259,15 @@ Status CheckModelAutoJob(std::span<const TileStore* const> stores, const std::st
   return RefuseEarlierRun(*stores.front(), scan_ids, parameters);
 }
 
-Result<JobResult> JoinModelAuto(TileStore& base, const ParameterTexts& texts,
-                                const ModelAutoInput& input, const PointsInBox& points,
+Result<JobResult> JoinModelAuto(TileStore& base, const std::vector<std::uint32_t>& archive_scans,
+                                const ParameterTexts& texts, const ModelAutoInput& input,
+                                const PointsInBox& points,
                                 const std::uint64_t& point_reads_failed) {
   ASBUILT_ASSIGN_OR_RETURN(const ParameterValues parameters,
                            ParseParameters(kModelAutoParameters, texts));
   ASBUILT_ASSIGN_OR_RETURN(const ArchiveLock lock,
                            ArchiveLock::Acquire(base.directory(), "model_auto"));
-  return Join(base, parameters, input, points, point_reads_failed);
+  return Join(base, parameters, input, points, point_reads_failed, &archive_scans);
 }
 
 }  // namespace asbuilt

@@ -22,6 +22,7 @@
 
 #include <span>
 #include <string>
+#include <vector>
 
 #include "algorithms/jobs/model_input_codec.hpp"
 #include "engine/jobs/job.hpp"
@@ -42,10 +43,11 @@ Status CheckModelAutoJob(std::span<const TileStore* const> stores, const std::st
                          const ParameterTexts& texts);
 
 // The joining half under `base`'s archive lock: the model of `input` (every chosen scan's,
-// JoinModelInputs), `points` read across the stores, written into `base` as one version; the
-// result one process returns. `point_reads_failed` is the count `points` keeps.
-Result<JobResult> JoinModelAuto(TileStore& base, const ParameterTexts& texts,
-                                const ModelAutoInput& input, const PointsInBox& points,
-                                const std::uint64_t& point_reads_failed);
+// JoinModelInputs), `points` read across the stores, written into `base` as one version, its
+// sources checked against `archive_scans` (every store's scan ids); the result one process
+// returns. `point_reads_failed` is the count `points` keeps.
+Result<JobResult> JoinModelAuto(TileStore& base, const std::vector<std::uint32_t>& archive_scans,
+                                const ParameterTexts& texts, const ModelAutoInput& input,
+                                const PointsInBox& points, const std::uint64_t& point_reads_failed);
 
 }  // namespace asbuilt

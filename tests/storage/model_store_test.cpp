@@ -230,6 +230,20 @@ TEST(ModelStore, RefusesInvalidEditsLeavingTheArchiveByteIdentical) {
   EXPECT_EQ(Read(*store).features, SampleFeatures());
 }
 
+// The base of an unmerged archive holds the model, its shards the scans: a source is checked
+// against the ids of every store's scans the caller gives.
+TEST(ModelStore, ChecksSourcesAgainstTheScansOfEveryStoreOfAnUnmergedArchive) {
+  TempDir dir;
+  auto store = NewArchive(dir.Sub("a"));  // scan 0 only
+  Feature in_shard = Pipe(1, 0);
+  in_shard.sources = {{4, 0, 10}};
+  const ModelEdit edit{"from a shard's scan", {in_shard}, {}, {}};
+  EXPECT_EQ(ApplyModelEdit(*store, edit, {0, 2, 3}).status().code(), StatusCode::kInvalidArgument);
+  const auto version = ApplyModelEdit(*store, edit, {0, 4});
+  ASSERT_TRUE(version.ok()) << version.status().ToString();
+  EXPECT_EQ(Read(*store).features, std::vector<Feature>{in_shard});
+}
+
 TEST(ModelStore, NamesACorruptRecord) {
   TempDir dir;
   auto store = NewArchive(dir.Sub("a"));

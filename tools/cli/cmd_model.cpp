@@ -22,6 +22,7 @@
 #include "algorithms/model/construct/steel_member.hpp"
 #include "algorithms/model/feature_edit.hpp"
 #include "algorithms/model/feature_json.hpp"
+#include "engine/archive/archive_federation.hpp"
 #include "engine/run/archive_lock.hpp"
 #include "storage/archive_meta.hpp"
 #include "storage/model_store.hpp"
@@ -130,10 +131,18 @@ Action AddList(CLI::App& sub, const CliPtr& cli) {
   auto at = sub.add_option("--version", *version, "A past version (default: the head)");
   sub.add_flag("--json", *json, "Print the model as JSON");
   return [cli, json, version, at]() -> Status {
-    ASBUILT_ASSIGN_OR_RETURN(auto store, OpenReading(*cli));
+    // The model is the base's; the scans its sources name may lie in unmerged shards.
+    StoreOptions read;
+    read.read_only = true;
+    ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive archive,
+                             FederatedArchive::Open(cli->archive, read));
     ASBUILT_ASSIGN_OR_RETURN(
-        const ReadModelState state,
-        ReadState(*store, at->count() ? std::optional(*version) : std::nullopt));
+        ReadModelState state,
+        ReadState(archive.base(), at->count() ? std::optional(*version) : std::nullopt));
+    ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, archive.Scans());
+    state.scans.clear();
+    for (const ScanInfo& scan : scans)
+      state.scans.push_back(scan.id);
     const auto missing = ScansMissingFrom(state.model.features, state.scans);
     if (*json) {
       nlohmann::json j = ModelJson(state.model);

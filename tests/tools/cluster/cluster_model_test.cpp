@@ -28,8 +28,9 @@ using testing::SingleProcess;
 using testing::TempDir;
 
 std::vector<std::string> Auto(const std::string& archive, std::vector<std::string> more = {}) {
-  std::vector<std::string> args = {"model",    archive, "auto",       "--json",
-                                   "--memory", "64M",   "--progress", "none"};
+  // Primitives of 60 points up: at 360 x 180 a station's pipes hold a few hundred points.
+  std::vector<std::string> args = {"model", archive,      "auto", "--json",       "--memory",
+                                   "64M",   "--progress", "none", "--min-points", "60"};
   args.insert(args.end(), more.begin(), more.end());
   return args;
 }
