@@ -98,9 +98,9 @@ Status RunBoolean(const BooleanOptions& o, const CommonOptions& common) {
     document["layers_volume_after"] = sum;
     ASBUILT_RETURN_IF_ERROR(CheckLayersMakeUp(*layered, whole).WithContext(o.model));
   }
-  ASBUILT_ASSIGN_OR_RETURN(const SolidPartsWritten written,
-                           WriteSolidParts(parts, o.output, !o.layers.empty(),
-                                           "updated solid written by asbuilt boolean"));
+  ASBUILT_ASSIGN_OR_RETURN(
+      const SolidPartsWritten written,
+      WriteSolidParts(parts, o.output, !o.layers.empty(), "updated solid written by asbuilt boolean"));
   document["files"] = written.files;
   if (!written.step_faces.empty()) document["step_faces"] = written.step_faces;
   if (o.json) {
