@@ -1,6 +1,8 @@
 #include "algorithms/jobs/model_auto_job.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -19,6 +21,12 @@
 
 namespace asbuilt {
 namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point since) {
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
 
 constexpr ParameterSpec kModelAutoParameters[] = {
     kSnapToleranceParameter,
@@ -127,7 +135,20 @@ Result<JobResult> Join(TileStore& base, const ParameterValues& parameters,
   ASBUILT_RETURN_IF_ERROR(RefuseEarlierRun(base, scan_ids, parameters));
   const std::vector<ModelInputPrimitive>& primitives = input.primitives;
   ASBUILT_ASSIGN_OR_RETURN(const StandardsCatalogue* catalogue, Standards());
-  AutoModel made = ModelPipingAutomatically(primitives, *catalogue, options, points);
+  // What the searches read, for the summary: where the joining's time goes.
+  std::uint64_t boxes = 0, points_read = 0;
+  double reading = 0;
+  const PointsInBox counted = !points ? PointsInBox{} : [&](const Vec3& min, const Vec3& max) {
+    const auto start = Clock::now();
+    std::vector<Vec3> found = points(min, max);
+    reading += Seconds(start);
+    ++boxes;
+    points_read += found.size();
+    return found;
+  };
+  const auto start = Clock::now();
+  AutoModel made = ModelPipingAutomatically(primitives, *catalogue, options, counted);
+  const double joining = Seconds(start);
   ModelEdit edit;
   {
     ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, base.Snapshot());
@@ -176,6 +197,14 @@ Result<JobResult> Join(TileStore& base, const ParameterValues& parameters,
   if (!made.unexplained.empty())
     report.summary += std::to_string(made.unexplained.size()) +
                       " cylinders not explained (\"unexplained\" in --json says why)\n";
+  char line[200];
+  std::snprintf(line, sizeof line,
+                "model auto: %zu primitive(s) of %zu scan(s) joined in %.2f s, %.2f s of it "
+                "reading %llu point(s) in %llu box(es)\n",
+                primitives.size(), scan_ids.size(), joining, reading,
+                static_cast<unsigned long long>(points_read),
+                static_cast<unsigned long long>(boxes));
+  report.summary += line;
   report.json = out.dump();
   return report;
 }

@@ -582,7 +582,9 @@ class ArchiveService final : public wire::Archive::Server, private ServiceBase {
             core_,
             [&core, scan](const std::atomic<bool>&) -> Answer<std::string> {
               ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, core.store.Snapshot());
-              return PoseHistoryJson(snapshot, scan);  // what `pose history --json` prints
+              // The scan may lie in an unmerged shard; its poses' history is the base's.
+              ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, core.archive.Scans());
+              return PoseHistoryJson(snapshot, scan, -1, &scans);  // as `pose history --json`
             })
             .then([context](Answer<std::string>&& answer) mutable {
               const std::string json = answer.Take();

@@ -55,12 +55,17 @@ std::string PoseVersionJson(const PoseVersion& version, std::uint64_t head, int 
 }
 
 Result<std::string> PoseHistoryJson(const ReadSnapshot& snapshot, std::optional<std::uint32_t> scan,
-                                    int indent) {
+                                    int indent, const std::vector<ScanInfo>* archive_scans) {
   ASBUILT_ASSIGN_OR_RETURN(const PoseHead head, ReadPoseHead(snapshot));
   ASBUILT_ASSIGN_OR_RETURN(const std::vector<PoseVersion> versions, ReadPoseHistory(snapshot));
   nlohmann::json document{{"head", head.head}};
   if (scan) {
-    ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, ReadScans(snapshot));
+    std::vector<ScanInfo> scans;
+    if (archive_scans) {
+      scans = *archive_scans;
+    } else {
+      ASBUILT_ASSIGN_OR_RETURN(scans, ReadScans(snapshot));
+    }
     const bool known =
         std::any_of(scans.begin(), scans.end(), [&](const ScanInfo& s) { return s.id == *scan; });
     if (!known) return Status::NotFound("no scan " + std::to_string(*scan) + " in the archive");

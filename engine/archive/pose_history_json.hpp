@@ -13,7 +13,9 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "storage/archive_meta.hpp"
 #include "storage/pose_history.hpp"
 #include "storage/status.hpp"
 #include "storage/tile_store.hpp"
@@ -32,9 +34,12 @@ std::string PoseVersionJson(const PoseVersion& version, std::uint64_t head, int 
 
 // Every stored version (storage/pose_history.hpp ReadPoseHistory order); with `scan`, only the
 // versions that changed that scan, each with that scan's change only ("scan" then names it).
-// kNotFound naming the scan when the snapshot has no such scan; the store's errors otherwise.
+// kNotFound naming the scan when the snapshot has no such scan — or, given `archive_scans` (an
+// unmerged archive's scans of every store: the poses live in the base, its scans in the shards),
+// when they have none; the store's errors otherwise.
 Result<std::string> PoseHistoryJson(const ReadSnapshot& snapshot,
                                     std::optional<std::uint32_t> scan = std::nullopt,
-                                    int indent = -1);
+                                    int indent = -1,
+                                    const std::vector<ScanInfo>* archive_scans = nullptr);
 
 }  // namespace asbuilt

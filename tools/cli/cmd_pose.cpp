@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "engine/archive/archive_federation.hpp"
 #include "engine/archive/pose_history_json.hpp"
 #include "engine/run/archive_lock.hpp"
 #include "storage/archive_meta.hpp"
@@ -172,16 +173,20 @@ Action AddHistory(CLI::App& sub, const CliPtr& cli) {
   sub.add_flag("--json", *json, "Print the versions as JSON");
   sub.add_option("--scan", *scan, "Only the versions that moved this scan (id or name)");
   return [cli, json, scan]() -> Status {
-    ASBUILT_ASSIGN_OR_RETURN(auto store, OpenReading(*cli));
-    ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, store->Snapshot());
+    // The poses' history is the base's; the scans may lie in unmerged shards.
+    StoreOptions read;
+    read.read_only = true;
+    ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive archive,
+                             FederatedArchive::Open(cli->archive, read));
+    ASBUILT_ASSIGN_OR_RETURN(const ReadSnapshot snapshot, archive.base().Snapshot());
+    ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, archive.Scans());
     std::optional<std::uint32_t> only;
     if (!scan->empty()) {
-      ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, ReadScans(snapshot));
       ASBUILT_ASSIGN_OR_RETURN(const ScanInfo found, FindScan(scans, *scan));
       only = found.id;
     }
     if (*json) {  // the document the query API's poseHistory answers (pose_history_json.hpp)
-      ASBUILT_ASSIGN_OR_RETURN(const std::string text, PoseHistoryJson(snapshot, only, 2));
+      ASBUILT_ASSIGN_OR_RETURN(const std::string text, PoseHistoryJson(snapshot, only, 2, &scans));
       std::printf("%s\n", text.c_str());
       return Status::Ok();
     }

@@ -1,6 +1,5 @@
 #include "tools/cli/model_auto_cluster.hpp"
 
-#include <chrono>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -12,12 +11,6 @@
 
 namespace asbuilt::cli {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double Seconds(Clock::time_point since) {
-  return std::chrono::duration<double>(Clock::now() - since).count();
-}
 
 // Rank 0's (or the one process's) joining of every store's primitives, written into the base.
 Status Join(const ModelAutoRun& run, const std::vector<std::string>& reports) {
@@ -32,39 +25,19 @@ Status Join(const ModelAutoRun& run, const std::vector<std::string>& reports) {
   ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive archive,
                            FederatedArchive::Open(run.archive, StoreOptions{}));
   std::uint64_t point_reads_failed = 0;
-  const PointsInBox read =
+  const PointsInBox points =
       ArchivePointsInBox(archive.StorePointers(), input.scans, nullptr, point_reads_failed);
-  // What the joining's searches read, for its closing line: where rank 0's time goes.
-  std::uint64_t boxes = 0, points_read = 0;
-  double reading = 0;
-  const PointsInBox points = [&](const Vec3& min, const Vec3& max) {
-    const auto start = Clock::now();
-    std::vector<Vec3> found = read(min, max);
-    reading += Seconds(start);
-    ++boxes;
-    points_read += found.size();
-    return found;
-  };
   std::vector<std::uint32_t> archive_scans;
   {
     ASBUILT_ASSIGN_OR_RETURN(const std::vector<ScanInfo> scans, archive.Scans());
     for (const ScanInfo& scan : scans)
       archive_scans.push_back(scan.id);
   }
-  const auto start = Clock::now();
   ASBUILT_ASSIGN_OR_RETURN(const JobResult result,
                            JoinModelAuto(*archive.stores().front(), archive_scans, run.texts, input,
                                          points, point_reads_failed));
-  const double joining = Seconds(start);
   if (run.json) std::printf("%s\n", nlohmann::json::parse(result.json).dump(2).c_str());
-  if (run.quiet) return Status::Ok();
-  std::fputs(result.summary.c_str(), stderr);
-  std::fprintf(stderr,
-               "model auto: %zu primitive(s) of %zu scan(s) joined in %.2f s, %.2f s of it "
-               "reading %llu point(s) in %llu box(es) across %zu store(s)\n",
-               input.primitives.size(), input.scans.size(), joining, reading,
-               static_cast<unsigned long long>(points_read), static_cast<unsigned long long>(boxes),
-               archive.stores().size());
+  if (!run.quiet) std::fputs(result.summary.c_str(), stderr);
   return Status::Ok();
 }
 

@@ -237,6 +237,20 @@ TEST_F(ApiFederated, TilesMeshesViewsPicksAndReadingJobsAreTheMergedArchives) {
   }
 }
 
+// The poses' history lives in the base, the scans in the shards: a scan's history is answered
+// as over the merged archive, and a scan no store holds is still not found.
+TEST_F(ApiFederated, PoseHistoryOfAScanInAShardIsTheMergedArchives) {
+  client::Client sharded(sharded_->address()), merged(merged_->address());
+  for (const client::ScanInfo& scan : merged.Scans().scans)
+    EXPECT_EQ(sharded.PoseHistory(scan.id), merged.PoseHistory(scan.id)) << "scan " << scan.id;
+  try {
+    sharded.PoseHistory(987654);
+    ADD_FAILURE() << "a scan the archive lacks was answered";
+  } catch (const client::Error& e) {
+    EXPECT_EQ(e.code(), client::ErrorCode::kNotFound) << e.what();
+  }
+}
+
 TEST_F(ApiFederated, WritingLayersIsRefusedNamingMerge) {
   client::Client sharded(sharded_->address());
   const auto expect_refused = [](const auto& call) {
