@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <lmdb.h>
 
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "storage/archive_meta.hpp"
@@ -97,6 +98,27 @@ TEST(Cli, MissingArchiveIsBadInput) {
   const auto result = Cli({"info", dir.Sub("nothing")});
   EXPECT_EQ(result.exit_code, 2);
   EXPECT_NE(result.err.find("nothing"), std::string::npos);
+}
+
+// A job over row bands killed before its fold leaves ARCHIVE/bands: `info` names it and what to
+// do (tools/cluster/README.md), in text and JSON; nothing is said without it.
+TEST(Cli, InfoNamesTheBandStoresAnInterruptedJobLeft) {
+  TempDir dir;
+  const std::string archive = dir.Sub("a");
+  WriteSampleArchive(archive);
+  const auto clean = Cli({"info", archive, "--json"});
+  ASSERT_EQ(clean.exit_code, 0) << clean.err;
+  EXPECT_FALSE(nlohmann::json::parse(clean.out).contains("pending_band_stores"));
+  std::filesystem::create_directories(archive + "/bands");
+  WriteSampleArchive(archive + "/bands/2");  // any store: a worker's band store
+  const auto text = Cli({"info", archive});
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("1 band store(s) of an interrupted job"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("run the same job again to its end"), std::string::npos) << text.out;
+  const auto json = Cli({"info", archive, "--json"});
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  EXPECT_EQ(nlohmann::json::parse(json.out)["pending_band_stores"],
+            nlohmann::json::array({archive + "/bands/2"}));
 }
 
 TEST(Cli, InfoJsonDescribesScansLayersAndTotals) {

@@ -1,6 +1,12 @@
-// `asbuilt info ARCHIVE [--json]`: scans, layers and totals of an archive.
+// `asbuilt info ARCHIVE [--json]`: scans, layers and totals of an archive, and the band stores
+// an interrupted job over row bands left (engine/archive/band_fold.hpp: their tiles are not in
+// the scans' stores until the same job runs to its end).
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
 
 #include "tools/cli/commands.hpp"
 #include "tools/cli/federated_scan.hpp"
@@ -14,6 +20,16 @@ struct InfoOptions {
   bool json = false;
 };
 
+// The band stores under ARCHIVE/bands, by path (none once a banded job has folded them).
+std::vector<std::string> PendingBandStores(const std::string& archive) {
+  std::vector<std::string> stores;
+  std::error_code error;
+  for (const auto& entry : std::filesystem::directory_iterator(archive + "/bands", error))
+    if (entry.is_directory(error)) stores.push_back(entry.path().string());
+  std::sort(stores.begin(), stores.end());
+  return stores;
+}
+
 }  // namespace
 
 void AddInfoCommand(CLI::App& app, Invocation& invocation) {
@@ -25,10 +41,20 @@ void AddInfoCommand(CLI::App& app, Invocation& invocation) {
                    ASBUILT_ASSIGN_OR_RETURN(const FederatedArchive archive,
                                             OpenFederatedReadOnly(options->archive));
                    ASBUILT_ASSIGN_OR_RETURN(ArchiveSummary summary, SummarizeFederated(archive));
-                   if (options->json)
-                     std::printf("%s\n", SummaryJson(summary).dump(2).c_str());
-                   else
-                     PrintSummary(options->archive, summary);
+                   const std::vector<std::string> bands = PendingBandStores(options->archive);
+                   if (options->json) {
+                     nlohmann::json j = SummaryJson(summary);
+                     if (!bands.empty()) j["pending_band_stores"] = bands;
+                     std::printf("%s\n", j.dump(2).c_str());
+                     return Status::Ok();
+                   }
+                   PrintSummary(options->archive, summary);
+                   if (!bands.empty())
+                     std::printf(
+                         "  %zu band store(s) of an interrupted job over row bands in "
+                         "%s/bands: their tiles are not in the scans' stores yet; run "
+                         "the same job again to its end to fold them\n",
+                         bands.size(), options->archive.c_str());
                    return Status::Ok();
                  });
   command->add_option("archive", options->archive, "Archive directory")->required();
