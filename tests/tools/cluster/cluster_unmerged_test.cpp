@@ -1,8 +1,8 @@
 // Commands on an unmerged archive (the shards of an `ingest --cluster` job before `merge`), as a
 // user runs them: the reading ones find a scan in its shard and answer as on the single-process
-// archive; the ones that work on the base store alone (poses, registration, layers of the update
-// pipeline) refuse, naming `asbuilt merge` — before, they answered "no scan '1' in the archive
-// (scans: none)" for scans that are there.
+// archive (`pose history` reads the base's history); the ones that work on the base store alone
+// (poses, registration, layers of the update pipeline) refuse, naming `asbuilt merge` — before,
+// they answered "no scan '1' in the archive (scans: none)" for scans that are there.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -54,12 +54,14 @@ TEST(ClusterUnmerged, ReadingCommandsFindAShardsScanAndBaseStoreCommandsNameMerg
   ASSERT_EQ(fitted.exit_code, 0) << fitted.err;
   EXPECT_EQ(fitted.out, Cli(fit_args(single)).out);
 
+  // The poses' history is the base's, and names a shard's scan (none moved yet).
+  const auto history = Cli({"pose", archive, "history", "--scan", "1", "--json"});
+  EXPECT_EQ(history.exit_code, 0) << history.err;
   // The base store alone: refused by name, nothing written.
   for (const std::vector<std::string>& args :
        std::vector<std::vector<std::string>>{{"register", archive, "--site"},
                                              {"register", archive, "--scan", "1", "--to", "0"},
                                              {"pose", archive, "list"},
-                                             {"pose", archive, "history", "--scan", "1"},
                                              {"segment", archive, "--scan", "1"}}) {
     const auto refused = Cli(args);
     EXPECT_NE(refused.exit_code, 0) << args[0] << " " << args[2];
