@@ -1,16 +1,18 @@
 // asbuilt_bench_site_registration [--scene hall|pipe-rack|monument] [--stations N]
-// [--grid COLSxROWS] [--dir DIR] [--perturb-deg D] [--perturb-m M] [--seed S] [--memory BYTES]:
+// [--layout area|around|survey] [--grid COLSxROWS] [--dir DIR] [--perturb-deg D] [--perturb-m M]
+// [--no-pose] [--seed S] [--memory MIB] [--method M] [--min-sphere-points N]:
 // a simulated site registered end to end (issue 21, `asbuilt register --site`): N stations
 // simulated, ingested and given normals (tests/support/station_pair.hpp; default the hall, 8
 // stations of 720 × 360), every scan but the first moved by D degrees (default 30) about a random
 // axis through its scanner and M metres (default 2) in a random direction as one pose version,
-// then RegisterArchiveSite (site_register.hpp: overlapping pairs by the method auto, the pose
+// then RegisterArchiveSite (site_register.hpp: overlapping pairs by the method (auto), the pose
 // graph) and its pose edit applied. One JSON line: wall seconds of the pairs and of the graph
 // solve, seconds per pair, pairs linked and not (with their reasons), links rejected, the site's
 // flags, the worst loop error pairwise and adjusted, and the worst rotation (degrees) and
 // translation (metres) error of a scan against the simulator's truth, with each scan's; each
 // pair's error against the truth, and how many unflagged pairs lie beyond the target (none may)
 // and flagged ones within it.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -37,6 +39,11 @@ struct Args {
   std::uint64_t seed = 1;
   std::uint64_t memory = std::uint64_t{1} << 30;
   bool no_pose = false;  // every scan but the first starts with no pose at all
+  std::string method = "auto";
+  // Targets: the smallest region detection keeps (DetectOptions::min_points, 400: a sphere of
+  // 400 points is a 145 mm target at 3 m on a real scanner's grid; the survey layout's 0.4 m
+  // spheres get 40–90 at 720 × 360 from the gap's middle).
+  std::uint64_t min_sphere_points = 30;
 };
 
 [[noreturn]] void Fail(const std::string& what) {
@@ -75,10 +82,15 @@ Args Parse(int argc, char** argv) {
       a.spec.layout = value();
     } else if (flag == "--memory") {
       a.memory = std::stoull(value()) << 20;  // MiB
+    } else if (flag == "--method") {
+      a.method = value();
+    } else if (flag == "--min-sphere-points") {
+      a.min_sphere_points = std::stoull(value());
     } else {
       Fail("unknown option " + flag +
-           " (--scene, --stations, --layout area|around, --grid, --dir, --perturb-deg, "
-           "--perturb-m, --no-pose, --seed, --memory MiB)");
+           " (--scene, --stations, --layout area|around|survey, --grid, --dir, --perturb-deg, "
+           "--perturb-m, --no-pose, --seed, --memory MiB, --method auto|lines|icp|targets, "
+           "--min-sphere-points N)");
     }
   }
   if (a.spec.stations < 2) Fail("--stations: at least 2");
@@ -148,6 +160,15 @@ int main(int argc, char** argv) {
   SiteRegisterOptions options;
   options.pair.memory_bytes = a.memory;
   options.pair.icp.memory_bytes = a.memory;
+  const auto method = ParsePairMethod(a.method);
+  if (!method.ok()) Fail("--method: " + method.status().ToString());
+  options.pair.method = *method;
+  if (*method == PairMethod::kTargets) {
+    options.pair.detect.min_points = a.min_sphere_points;
+    // Every scan starts D° off: a pair's start is up to 2D off the truth (the lines' 90° too).
+    options.pair.targets.prior_degrees =
+        std::max(options.pair.targets.prior_degrees, 2 * a.degrees);
+  }
   const auto start = std::chrono::steady_clock::now();
   const auto result = RegisterArchiveSite(**store, Scans(**store), options);
   const double wall = Seconds(start);
@@ -226,6 +247,7 @@ int main(int argc, char** argv) {
       {"links_rejected", rejected},
       {"no_pose", a.no_pose},
       {"layout", a.spec.layout},
+      {"method", a.method},
       {"site_flags", result->flags},
       {"site_notes", result->notes},
       {"worst_loop_deg_pairwise", result->worst_loop_deg_pairwise},

@@ -141,8 +141,37 @@ Result<std::vector<SphereTarget>> SpheresOf(const TileStore& store, const ScanIn
   return spheres;
 }
 
+// Targets, then ICP: where the scans' geometry leaves directions free (two stations sharing one
+// face of a convex monument and the ground: the slide along the face), ICP keeps its start along
+// them — the targets' pose — and its information lacks them; the matched centres fix them, so
+// their information is added (both over the same δ, target side) and the directions are no
+// longer free. Not when the targets leave one of them free too (collinear centres along it).
+void FreeDirectionsFromTargets(const PairRegistration& targets, std::size_t matched,
+                               PairRegistration& fine) {
+  if (fine.free_directions.empty()) return;
+  for (const auto& v : fine.free_directions) {
+    double along = 0, size = 0;
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j) {
+        along += v[i] * targets.information[6 * i + j] * v[j];
+        size = std::max(size, std::abs(targets.information[6 * i + j]));
+      }
+    if (!(along > 1e-9 * size)) return;
+  }
+  const std::size_t free = fine.free_directions.size();
+  for (int k = 0; k < 36; ++k)
+    fine.information[k] += targets.information[k];
+  fine.free_directions.clear();
+  for (std::string& w : fine.warnings)
+    if (w.starts_with("icp: degenerate"))
+      w = "icp: the scans' geometry leaves " + std::to_string(free) + " direction(s) to the " +
+          std::to_string(matched) + " matched targets, which fix them";
+}
+
+// `prior`: the current poses, unless both scans stand at the identity (no pose known).
 Result<PairRegistration> ByTargets(const TileStore& store, const ScanInfo& source,
-                                   const ScanInfo& target, const RigidTransform& initial,
+                                   const ScanInfo& target,
+                                   const std::optional<RigidTransform>& prior,
                                    const PairRegisterOptions& o, PairOutcome& out) {
   ASBUILT_ASSIGN_OR_RETURN(const auto source_spheres, SpheresOf(store, source, o));
   ASBUILT_ASSIGN_OR_RETURN(const auto target_spheres, SpheresOf(store, target, o));
@@ -150,7 +179,7 @@ Result<PairRegistration> ByTargets(const TileStore& store, const ScanInfo& sourc
   out.target_spheres = target_spheres.size();
   TargetRegistrationOptions targets = o.targets;
   targets.max_tilt_degrees = std::min(targets.max_tilt_degrees, o.max_tilt_degrees);
-  if (!targets.prior) targets.prior = initial;
+  if (!targets.prior) targets.prior = prior;
   auto got = RegisterTargets(source_spheres, target_spheres, targets);
   if (!got.ok())
     return Status(got.status().code(),
@@ -161,7 +190,10 @@ Result<PairRegistration> ByTargets(const TileStore& store, const ScanInfo& sourc
   out.stages.push_back("targets: " + std::to_string(out.source_spheres) + " and " +
                        std::to_string(out.target_spheres) + " spheres, " +
                        std::to_string(got->matches.size()) + " matched");
-  return RefineByIcp(store, source, target, got->pair, o, out);
+  ASBUILT_ASSIGN_OR_RETURN(PairRegistration fine,
+                           RefineByIcp(store, source, target, got->pair, o, out));
+  if (o.refine) FreeDirectionsFromTargets(got->pair, got->matches.size(), fine);
+  return fine;
 }
 
 // auto: lines where both sides have enough and the matching finds a pose, else global alignment.
@@ -307,7 +339,7 @@ Result<PairOutcome> RegisterScanPair(const TileStore& store, const ScanInfo& sou
       break;
     }
     case PairMethod::kTargets:
-      r = ByTargets(store, source, target, guess, options, out);
+      r = ByTargets(store, source, target, prior, options, out);
       break;
     case PairMethod::kAuto:
       r = ByAuto(store, source, target, prior, options, features, out);

@@ -9,6 +9,7 @@
 #include "engine/visit/visitor_job.hpp"
 #include "tools/simulator/builtin_scenes.hpp"
 #include "tools/simulator/simulator.hpp"
+#include "tools/simulator/survey_layout.hpp"
 
 namespace asbuilt::testing {
 namespace {
@@ -17,16 +18,18 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// spec.layout "survey": PlanSurvey (around, with sphere targets between neighbours).
 Status Simulate(const std::string& ptx, const StationPairSpec& spec) {
   ASBUILT_ASSIGN_OR_RETURN(sim::Scene scene, sim::BuiltinScene(spec.scene));
   sim::ScannerSettings settings = scene.scanner;
   settings.columns = spec.columns;
   settings.rows = spec.rows;
   ASBUILT_RETURN_IF_ERROR(settings.Validate());
-  if (spec.layout != "area" && spec.layout != "around")
-    return Status::InvalidArgument("layout '" + spec.layout + "': area or around");
+  if (spec.layout != "area" && spec.layout != "around" && spec.layout != "survey")
+    return Status::InvalidArgument("layout '" + spec.layout + "': area, around or survey");
   ASBUILT_ASSIGN_OR_RETURN(std::vector<sim::Station> stations,
-                           spec.layout == "around"
+                           spec.layout == "survey" ? sim::PlanSurvey(scene, spec.stations, settings)
+                           : spec.layout == "around"
                                ? sim::PlaceStationsAround(scene, spec.stations, settings)
                                : sim::PlaceStations(scene, spec.stations, settings));
   for (sim::Station& station : stations) {

@@ -2,6 +2,7 @@
 asbuilt_test(asbuilt_tools_tests
   SOURCES cli_runner.cpp cli_test.cpp ingest_cli_test.cpp ingest_ledger_cli_test.cpp
     simulate_ingest_test.cpp simulated_station_test.cpp simulator_test.cpp damage_scene_test.cpp
+    scene_mesh_test.cpp
     close_cli_test.cpp
     image_cli_test.cpp mesh_cli_test.cpp fit_cli_test.cpp pipe_fit_test.cpp fit_surface_test.cpp
     detect_test.cpp export_points_cli_test.cpp cli_messages_test.cpp read_only_cli_test.cpp
@@ -27,7 +28,7 @@ target_sources(asbuilt_tools_tests PRIVATE pose_cli_test.cpp)
 # `asbuilt check-solid` and `mesh-to-solid` (algorithms/update/).
 target_sources(asbuilt_tools_tests PRIVATE solid_cli_test.cpp boolean_cli_test.cpp)
 # `asbuilt register`: pairs, sites, a scan to a mesh, flagged and bad input.
-target_sources(asbuilt_tools_tests PRIVATE register_cli_test.cpp)
+target_sources(asbuilt_tools_tests PRIVATE register_cli_test.cpp register_model_cli_test.cpp)
 # `asbuilt studio`: its HTTP API against the CLI, with cpp-httplib's client (no curl).
 target_sources(asbuilt_tools_tests PRIVATE studio_http_test.cpp studio_mesh_test.cpp
                                           studio_fresh_test.cpp)

@@ -356,11 +356,16 @@ TEST(SimulatorDamage, CliWritesTheModelAndLayersAsClosedMeshFiles) {
     sum += v;
   }
   EXPECT_NEAR(sum, volume, 1e-9 * volume);
-  // A scene without a model says so.
+  // A scene without a solid or a bounded surface (the monument's ground plane, height fields)
+  // says so; one without layers too.
   const std::string no_model = std::string(ASBUILT_CLI) +
-                               " simulate --scene targets --grid 10x5 -o /dev/null --model-out " +
+                               " simulate --scene monument --grid 10x5 -o /dev/null --model-out " +
                                dir + "/t.off -q 2>/dev/null";
   EXPECT_NE(std::system(no_model.c_str()), 0);
+  const std::string no_layers = std::string(ASBUILT_CLI) +
+                                " simulate --scene hall --grid 10x5 -o /dev/null --layers-out " +
+                                dir + "/l -q 2>/dev/null";
+  EXPECT_NE(std::system(no_layers.c_str()), 0);
 }
 #endif
 

@@ -1,5 +1,5 @@
 // `asbuilt simulate --scene NAME|scene.json --stations N|stations.json [--grid COLSxROWS]
-//  [--layout area|around] -o OUT.ptx|- [--truth TRUTH.json] [--labels FILE] [--seed S]
+//  [--layout area|around|survey] -o OUT.ptx|- [--truth TRUTH.json] [--labels FILE] [--seed S]
 //  [--model-out M.off]
 //  [--layers-out DIR]`: synthetic terrestrial laser scans of a scene as PTX, with the ground truth
 // (objects, damage regions, stations, per-cell labels) and the scene's undamaged solid model.
@@ -18,7 +18,9 @@
 #include "tools/cli/commands.hpp"
 #include "tools/simulator/builtin_scenes.hpp"
 #include "tools/simulator/scene_json.hpp"
+#include "tools/simulator/scene_mesh.hpp"
 #include "tools/simulator/simulator.hpp"
+#include "tools/simulator/survey_layout.hpp"
 
 namespace asbuilt::cli {
 namespace {
@@ -32,7 +34,7 @@ struct SimulateOptions {
   std::string truth;
   std::string labels;
   std::uint64_t seed = 1;
-  std::string model_out;   // the undamaged solid as one closed mesh
+  std::string model_out;   // the undamaged solid as one closed mesh, or the objects' surfaces
   std::string layers_out;  // a folder for its layers, layer-K.off
 };
 
@@ -68,13 +70,16 @@ Status ParseGrid(const std::string& text, sim::ScannerSettings& settings) {
   return Status::Ok();
 }
 
-Result<std::vector<sim::Station>> LoadStations(const SimulateOptions& options,
-                                               const sim::Scene& scene) {
+// --layout survey adds its targets to `scene`.
+Result<std::vector<sim::Station>> LoadStations(const SimulateOptions& options, sim::Scene& scene) {
   const std::string& argument = options.stations;
   std::vector<sim::Station> stations;
   if (!argument.empty() && argument.find_first_not_of("0123456789") == std::string::npos) {
     if (argument.size() > 6) return Status::InvalidArgument("--stations: too many stations");
-    if (options.layout == "around") {
+    if (options.layout == "survey") {
+      ASBUILT_ASSIGN_OR_RETURN(stations,
+                               sim::PlanSurvey(scene, std::stoi(argument), scene.scanner));
+    } else if (options.layout == "around") {
       ASBUILT_ASSIGN_OR_RETURN(stations,
                                sim::PlaceStationsAround(scene, std::stoi(argument), scene.scanner));
     } else {
@@ -90,13 +95,11 @@ Result<std::vector<sim::Station>> LoadStations(const SimulateOptions& options,
   return stations;
 }
 
-Status WriteSlabMesh(const sim::SlabModel& model, std::size_t first, std::size_t end,
-                     const std::string& path) {
+Status WriteMesh(const sim::ClosedMesh& mesh, const std::string& path, const char* comment) {
   ASBUILT_ASSIGN_OR_RETURN(const MeshFileFormat format, ParseMeshFileFormat(path));
-  const sim::ClosedMesh mesh = sim::BuildSlabMesh(model, first, end);
   ASBUILT_ASSIGN_OR_RETURN(const std::unique_ptr<OutputFile> out, OutputFile::Open(path));
   // 6 decimals: micrometres, exact for the models' millimetre dimensions.
-  MeshFileWriter writer(*out, format, "undamaged solid written by asbuilt simulate", 6);
+  MeshFileWriter writer(*out, format, comment, 6);
   ASBUILT_RETURN_IF_ERROR(writer.Begin(mesh.vertices.size(), mesh.triangles.size()));
   for (const sim::Vec3& v : mesh.vertices)
     ASBUILT_RETURN_IF_ERROR(writer.Vertex({v.x(), v.y(), v.z()}, 0.0f));
@@ -105,12 +108,26 @@ Status WriteSlabMesh(const sim::SlabModel& model, std::size_t first, std::size_t
   return out->Commit();
 }
 
-// --model-out and --layers-out: the scene's undamaged solid, whole and layer by layer.
+Status WriteSlabMesh(const sim::SlabModel& model, std::size_t first, std::size_t end,
+                     const std::string& path) {
+  return WriteMesh(sim::BuildSlabMesh(model, first, end), path,
+                   "undamaged solid written by asbuilt simulate");
+}
+
+// --model-out and --layers-out: the scene's undamaged solid, whole and layer by layer; a scene
+// without one (the hall, the pipe rack): --model-out writes its objects' surfaces
+// (scene_mesh.hpp), its design model.
 Status WriteModelFiles(const SimulateOptions& options, const sim::Scene& scene) {
   if (options.model_out.empty() && options.layers_out.empty()) return Status::Ok();
-  if (!scene.model)
-    return Status::InvalidArgument("--model-out/--layers-out: scene '" + scene.name +
+  if (!scene.model && !options.layers_out.empty())
+    return Status::InvalidArgument("--layers-out: scene '" + scene.name +
                                    "' has no undamaged solid model (monument-damaged has one)");
+  if (!scene.model) {
+    auto mesh = sim::MeshSceneSurfaces(scene);
+    if (!mesh.ok()) return Status::InvalidArgument("--model-out: " + mesh.status().message());
+    return WriteMesh(*mesh, options.model_out,
+                     "scene surfaces (design model) written by asbuilt simulate");
+  }
   const sim::SlabModel& model = *scene.model;
   if (!options.model_out.empty())
     ASBUILT_RETURN_IF_ERROR(WriteSlabMesh(model, 0, model.slabs.size(), options.model_out));
@@ -205,8 +222,9 @@ void AddSimulateCommand(CLI::App& app, Invocation& invocation) {
   command
       ->add_option("--layout", options->layout,
                    "Where a number of stations stand: area (the scene's station area, a lattice) "
-                   "or around (a circle around the scene's objects, 6 m out, the first on -y)")
-      ->check(CLI::IsMember({"area", "around"}))
+                   "or around (a circle around the scene's objects, 6 m out, the first on -y) or "
+                   "survey (around, with three sphere targets between neighbouring stations)")
+      ->check(CLI::IsMember({"area", "around", "survey"}))
       ->capture_default_str();
   command->add_option("--grid", options->grid,
                       "Angular grid COLSxROWS of every station (default: the scanner block's, "
@@ -220,8 +238,9 @@ void AddSimulateCommand(CLI::App& app, Invocation& invocation) {
   command->add_option("--seed", options->seed, "Random seed: the same seed gives the same bytes")
       ->capture_default_str();
   command->add_option("--model-out", options->model_out,
-                      "Write the scene's undamaged solid as one closed mesh (PLY, OBJ, OFF, STL "
-                      "by extension; scenes with a model: monument-damaged)");
+                      "Write the scene's model (PLY, OBJ, OFF, STL by extension): its undamaged "
+                      "solid as one closed mesh (monument-damaged), else its objects' surfaces "
+                      "triangulated (hall, pipe-rack, targets; not height fields or planes)");
   command->add_option("--layers-out", options->layers_out,
                       "Write the undamaged solid's layers as closed meshes DIR/layer-K.off");
 }

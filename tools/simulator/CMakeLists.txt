@@ -17,6 +17,8 @@ add_library(asbuilt_simulator STATIC
   prism.cpp
   csg.cpp
   slab_model.cpp
+  scene_mesh.cpp
+  survey_layout.cpp
 )
 target_link_libraries(asbuilt_simulator
   PUBLIC asbuilt_storage Eigen3::Eigen TBB::tbb nlohmann_json::nlohmann_json
