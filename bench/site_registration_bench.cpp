@@ -1,7 +1,7 @@
 // asbuilt_bench_site_registration [--scene hall|pipe-rack|monument] [--stations N]
 // [--layout area|around|survey] [--grid COLSxROWS] [--dir DIR] [--perturb-deg D] [--perturb-m M]
-// [--no-pose] [--seed S] [--memory MIB] [--method M] [--min-sphere-points N]:
-// a simulated site registered end to end (issue 21, `asbuilt register --site`): N stations
+// [--no-pose] [--seed S] [--memory MIB] [--method M] [--min-sphere-points N] [--target-tolerance
+// M]: a simulated site registered end to end (issue 21, `asbuilt register --site`): N stations
 // simulated, ingested and given normals (tests/support/station_pair.hpp; default the hall, 8
 // stations of 720 × 360), every scan but the first moved by D degrees (default 30) about a random
 // axis through its scanner and M metres (default 2) in a random direction as one pose version,
@@ -44,6 +44,7 @@ struct Args {
   // 400 points is a 145 mm target at 3 m on a real scanner's grid; the survey layout's 0.4 m
   // spheres get 40–90 at 720 × 360 from the gap's middle).
   std::uint64_t min_sphere_points = 30;
+  double target_tolerance = 0.01;  // metres: TargetRegistrationOptions::distance_tolerance
 };
 
 [[noreturn]] void Fail(const std::string& what) {
@@ -86,11 +87,13 @@ Args Parse(int argc, char** argv) {
       a.method = value();
     } else if (flag == "--min-sphere-points") {
       a.min_sphere_points = std::stoull(value());
+    } else if (flag == "--target-tolerance") {
+      a.target_tolerance = std::stod(value());
     } else {
       Fail("unknown option " + flag +
            " (--scene, --stations, --layout area|around|survey, --grid, --dir, --perturb-deg, "
            "--perturb-m, --no-pose, --seed, --memory MiB, --method auto|lines|icp|targets, "
-           "--min-sphere-points N)");
+           "--min-sphere-points N, --target-tolerance M)");
     }
   }
   if (a.spec.stations < 2) Fail("--stations: at least 2");
@@ -165,6 +168,9 @@ int main(int argc, char** argv) {
   options.pair.method = *method;
   if (*method == PairMethod::kTargets) {
     options.pair.detect.min_points = a.min_sphere_points;
+    options.pair.targets.distance_tolerance = a.target_tolerance;
+    // Seeds on every cell: a sphere of 50 points spans 6–8 cells, which every 4th may miss.
+    options.pair.detect.seed_stride = 1;
     // Every scan starts D° off: a pair's start is up to 2D off the truth (the lines' 90° too).
     options.pair.targets.prior_degrees =
         std::max(options.pair.targets.prior_degrees, 2 * a.degrees);
@@ -223,6 +229,11 @@ int main(int argc, char** argv) {
                      {"free_directions", outcome.registration.free_directions},
                      {"flags", flags}});
   }
+  // Pairs tried that gave no registration at all (an error, not a flag): their reason.
+  json failed = json::array();
+  for (const SitePairReport& p : result->site.pairs)
+    if (!result->outcomes.contains({p.target, p.source}))
+      failed.push_back({{"target", p.target}, {"source", p.source}, {"reason", p.reason}});
   std::size_t rejected = 0;
   for (const auto& l : result->site.graph.links)
     rejected += l.rejected;
@@ -248,6 +259,8 @@ int main(int argc, char** argv) {
       {"no_pose", a.no_pose},
       {"layout", a.spec.layout},
       {"method", a.method},
+      {"min_sphere_points", a.min_sphere_points},
+      {"target_tolerance", a.target_tolerance},
       {"site_flags", result->flags},
       {"site_notes", result->notes},
       {"worst_loop_deg_pairwise", result->worst_loop_deg_pairwise},
@@ -258,7 +271,8 @@ int main(int argc, char** argv) {
       {"worst_translation_error_m", worst_m},
       {"meets_target", worst_deg < 0.02 && worst_m < 0.002},
       {"scans", scans},
-      {"pair_results", pairs}};
+      {"pair_results", pairs},
+      {"pairs_failed", failed}};
   std::printf("%s\n", record.dump().c_str());
   if (a.dir.empty()) std::filesystem::remove_all(dir);
   return 0;

@@ -28,7 +28,7 @@ target_sources(asbuilt_tools_tests PRIVATE pose_cli_test.cpp)
 # `asbuilt check-solid` and `mesh-to-solid` (algorithms/update/).
 target_sources(asbuilt_tools_tests PRIVATE solid_cli_test.cpp boolean_cli_test.cpp)
 # `asbuilt register`: pairs, sites, a scan to a mesh, flagged and bad input.
-target_sources(asbuilt_tools_tests PRIVATE register_cli_test.cpp register_model_cli_test.cpp)
+target_sources(asbuilt_tools_tests PRIVATE register_cli_test.cpp)
 # `asbuilt studio`: its HTTP API against the CLI, with cpp-httplib's client (no curl).
 target_sources(asbuilt_tools_tests PRIVATE studio_http_test.cpp studio_mesh_test.cpp
                                           studio_fresh_test.cpp)

@@ -21,11 +21,13 @@ Result<std::vector<Station>> PlanSurvey(Scene& scene, int count, const ScannerSe
     const Vec2 b = stations[(g + 1) % count].position.head<2>();
     const Vec2 mid = 0.5 * (a + b), along = (b - a).normalized();
     const Vec2 out = (mid - centre).normalized();
-    // Spacing and heights change with the gap: no two gaps' triangles are congruent (sides
-    // differ by ≥ 0.2 m, far beyond the matching's 1 cm), none is level.
-    const double spread = 1.4 + 0.2 * g;
-    const Vec2 plan[3] = {mid - spread * along + 0.6 * out, mid + 0.3 * along - 1.2 * out,
-                          mid + (spread + 0.3) * along + 0.9 * out};
+    // Across the line between the neighbours, which look along it: one outside, one inside, one
+    // near the line and shifted along it, so that none hides another from either station. The
+    // offsets and heights change with the gap: no two gaps' triangles are congruent (sides
+    // differ by ≥ 0.1 m, far beyond the matching's 1 cm), none is level.
+    const Vec2 plan[3] = {mid - 0.5 * along + (2.0 + 0.15 * g) * out,
+                          mid + 0.4 * along - (1.8 + 0.1 * g) * out,
+                          mid + (1.2 + 0.1 * g) * along + 0.2 * out};
     const double height[3] = {1.3 + 0.05 * g, 2.1, 1.6 - 0.05 * g};
     for (int k = 0; k < 3; ++k) {
       const std::string tag = std::to_string(3 * g + k + 1);

@@ -8,11 +8,11 @@
 //
 // Owns: the design. Stations: PlaceStationsAround's circle (N at 360°/N, ≤ 45° apart for N ≥ 8).
 // Targets: three spheres in each gap between neighbouring stations, about the chord's midpoint
-// (so within about half the station spacing of both), on thin poles, at heights and spacings that
-// differ from gap to gap — no two gaps' triangles alike (a station sees two gaps: a match of one
-// onto the other would otherwise fit as well) and no three targets level (a level triangle fits
-// its mirror image too). The spheres are `sphere target` objects, the poles `pole`.
-// Thread-safety: pure functions.
+// (so within about half the station spacing of both) and across the chord (none behind another
+// as the neighbours see them), on thin poles, at heights and offsets that differ from gap to gap —
+// no two gaps' triangles alike (a station sees two gaps: a match of one onto the other would
+// otherwise fit as well) and no three targets level (a level triangle fits its mirror image too).
+// The spheres are `sphere target` objects, the poles `pole`. Thread-safety: pure functions.
 #pragma once
 
 #include <vector>
