@@ -48,8 +48,9 @@ TEST(SceneMesh, ClosedShapesEncloseTheirVolumeFacingOutwards) {
   EXPECT_NEAR(SignedVolume(MeshOf(box)), 24.0, 1e-9);
   SphereShape sphere{Vec3(-1, 0, 2), 0.5};
   const double ball = 4.0 / 3.0 * kPi * 0.125;
-  // Facets within 0.5 mm inside a 0.5 m sphere: the volume within 3 × 0.1 %.
-  EXPECT_NEAR(SignedVolume(MeshOf(sphere)), ball, 3e-3 * ball);
+  // Facets at most 1 mm inside a 0.5 m sphere (0.5 mm along each of its curvatures): the
+  // volume within 3 × 0.2 %.
+  EXPECT_NEAR(SignedVolume(MeshOf(sphere)), ball, 6e-3 * ball);
   EXPECT_LT(SignedVolume(MeshOf(sphere)), ball);
   CylinderShape tank;
   tank.start = Vec3(0, 0, 0);
@@ -73,7 +74,7 @@ TEST(SceneMesh, ClosedShapesEncloseTheirVolumeFacingOutwards) {
   ring.minor_radius = 0.3;
   ring.sweep = 2 * kPi;
   const double donut = 2 * kPi * kPi * 2.0 * 0.09;
-  EXPECT_NEAR(SignedVolume(MeshOf(ring)), donut, 3e-3 * donut);
+  EXPECT_NEAR(SignedVolume(MeshOf(ring)), donut, 6e-3 * donut);
 }
 
 // Möller–Trumbore over every triangle: the nearest hit, or infinity.

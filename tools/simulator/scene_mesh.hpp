@@ -4,7 +4,8 @@
 //
 // Owns: the triangulation of every bounded shape the built-in scenes build from — rectangles and
 // boxes exactly, spheres, cylinders, cones and torus parts as facets within a chord error of the
-// true surface (vertices on it, facet midpoints at most `chord_error_m` inside). Facets wind
+// true surface (vertices on it; a chord at most `chord_error_m` inside along each curvature, so a
+// facet of a doubly curved sphere or torus up to twice that at its middle). Facets wind
 // counter-clockwise seen from outside (a rectangle: from the side u × v points to); open tubes
 // (a pipe, an elbow) are their outer wall only, caps where the shape has them. Not a solid: the
 // objects overlap and touch as in the scene (a column stands on its plinth), so the mesh is a
@@ -21,7 +22,7 @@
 namespace asbuilt::sim {
 
 struct SceneMeshOptions {
-  double chord_error_m = 0.0005;  // a facet's largest distance from the curved surface
+  double chord_error_m = 0.0005;  // a chord's largest distance from the curved surface
   std::uint32_t min_segments = 8, max_segments = 512;  // around a circle
 };
 
