@@ -26,7 +26,7 @@ asbuilt_test(asbuilt_registration_tests
     registration/icp_test.cpp registration/real_pairs_test.cpp
     registration/ring_site.cpp registration/pose_graph_test.cpp
     registration/site_registration_test.cpp registration/periodic_hall_test.cpp
-    registration/registered_pair_codec_test.cpp
+    registration/registered_pair_codec_test.cpp registration/target_free_directions_test.cpp
   LIBS asbuilt_registration asbuilt_model_solids asbuilt_testkit_scenes asbuilt_testkit
     asbuilt_simulator)
 target_compile_definitions(asbuilt_registration_tests PRIVATE ASBUILT_CLI="$<TARGET_FILE:asbuilt>")
