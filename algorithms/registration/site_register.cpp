@@ -60,6 +60,12 @@ void NoteLoops(SiteRegisterResult& r) {
         (m.dimensions > 1 ? std::to_string(m.dimensions) + " directions, e.g. " : "") + direction +
         ", determined by no link (each is degenerate along it): no pose written");
   }
+  for (const std::uint32_t scan : r.site.unconfirmed)
+    r.flags.push_back("scan " + std::to_string(scan) +
+                      ": its pose rests on one link, found by a search over all poses (lines or a "
+                      "global alignment), that no loop checks: a symmetric scene can make such a "
+                      "pose wrong; no pose written (register it to a third scan, or give it a "
+                      "rough pose)");
   for (const std::uint32_t scan : r.site.graph.disconnected)
     r.flags.push_back("scan " + std::to_string(scan) +
                       " is joined to no fixed scan by a link: its pose is not determined");

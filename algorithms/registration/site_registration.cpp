@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <map>
+#include <optional>
+#include <set>
 
 namespace asbuilt {
 
@@ -139,6 +141,50 @@ bool Reregister(const std::vector<SiteScan>& scans, const PairRegistrar& reregis
   return replaced;
 }
 
+// Whether a link's pose came from a search over all poses rather than from the given ones.
+bool FoundWithoutThePoses(const PairRegistration& r) {
+  return r.method.starts_with("lines") || r.method.starts_with("fpfh");
+}
+
+// The scans cut off from every fixed scan when one unchecked, pose-free link is taken out
+// (SiteResult::unconfirmed). A breadth-first walk over the kept links per such link: sites are
+// hundreds of scans at most.
+std::vector<std::uint32_t> Unconfirmed(const std::vector<PoseGraphNode>& nodes,
+                                       const std::vector<PoseGraphLink>& links,
+                                       const PoseGraphResult& graph) {
+  std::map<std::uint32_t, std::size_t> index;
+  for (std::size_t i = 0; i < nodes.size(); ++i)
+    index[nodes[i].scan] = i;
+  const auto reached = [&](std::optional<std::size_t> without) {
+    std::vector<bool> seen(nodes.size(), false);
+    std::vector<std::size_t> queue;
+    for (std::size_t i = 0; i < nodes.size(); ++i)
+      if (graph.nodes[i].fixed) seen[i] = true, queue.push_back(i);
+    if (queue.empty()) seen[0] = true, queue.push_back(0);  // the first scan holds the frame
+    while (!queue.empty()) {
+      const std::size_t at = queue.back();
+      queue.pop_back();
+      for (std::size_t k = 0; k < links.size(); ++k) {
+        if (k == without || graph.links[k].rejected) continue;
+        const std::size_t t = index.at(links[k].target), u = index.at(links[k].source);
+        const std::size_t other = t == at ? u : u == at ? t : nodes.size();
+        if (other < nodes.size() && !seen[other]) seen[other] = true, queue.push_back(other);
+      }
+    }
+    return seen;
+  };
+  const std::vector<bool> all = reached(std::nullopt);
+  std::set<std::uint32_t> cut;
+  for (std::size_t k = 0; k < links.size(); ++k) {
+    if (!graph.links[k].unchecked || graph.links[k].rejected) continue;
+    if (!FoundWithoutThePoses(links[k].registration)) continue;
+    const std::vector<bool> without = reached(k);
+    for (std::size_t i = 0; i < nodes.size(); ++i)
+      if (all[i] && !without[i]) cut.insert(nodes[i].scan);
+  }
+  return {cut.begin(), cut.end()};
+}
+
 }  // namespace
 
 Result<SiteResult> RegisterSite(const std::vector<SiteScan>& scans,
@@ -175,6 +221,7 @@ Result<SiteResult> RegisterSite(const std::vector<SiteScan>& scans,
   if (reregister && Reregister(scans, reregister, links, result)) {
     ASBUILT_ASSIGN_OR_RETURN(result.graph, AdjustPoseGraph(nodes, links, options.graph));
   }
+  result.unconfirmed = Unconfirmed(nodes, links, result.graph);
   std::vector<bool> held(nodes.size());
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     // A scan the links leave free along a direction keeps its pose: the adjusted one is right
@@ -184,8 +231,10 @@ Result<SiteResult> RegisterSite(const std::vector<SiteScan>& scans,
         [&](const PoseGraphFreeMode& m) {
           return std::find(m.scans.begin(), m.scans.end(), nodes[i].scan) != m.scans.end();
         });
+    const bool unconfirmed =
+        std::binary_search(result.unconfirmed.begin(), result.unconfirmed.end(), nodes[i].scan);
     const bool disconnected =
-        undetermined ||
+        undetermined || unconfirmed ||
         std::find(result.graph.disconnected.begin(), result.graph.disconnected.end(),
                   nodes[i].scan) != result.graph.disconnected.end();
     const bool fixed = result.graph.nodes[i].fixed ||

@@ -58,7 +58,13 @@ struct SiteResult {
   std::vector<SitePairReport> pairs;    // every pair tried, in order
   std::vector<std::size_t> link_pairs;  // for each graph link, its index in `pairs`
   PoseGraphResult graph;
-  PoseEdit edit;  // the adjusted poses of the connected, free scans, as one version
+  // Scans whose every path to a fixed scan crosses a link no cycle checks (a bridge) that was
+  // found by a search over all poses (lines, a global alignment), not refined from the given
+  // ones: in a symmetric scene such a link may be the symmetric pose, and nothing confirms it
+  // (the simulated hall's stations 0 and 7 without poses: a half turn, unflagged, that put
+  // scan 7 where scan 0 stands). They keep their poses; the caller flags them.
+  std::vector<std::uint32_t> unconfirmed;
+  PoseEdit edit;  // the adjusted poses of the connected, free, confirmed scans, as one version
 };
 
 // The scans of an archive as the site sees them; `fixed` lists the ids held (none: the first).

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <map>
+#include <set>
 
 #include "algorithms/registration/site_report.hpp"
 #include "storage/archive_meta.hpp"
@@ -241,6 +242,53 @@ TEST(SiteRegistration, ScansWithNoPoseArePairedWithEveryScanAndPlacedByTheLinks)
     EXPECT_LT(RotationErrorDegrees(*rigid, by_id.at(scan)), 0.02) << scan;
     EXPECT_LT(TranslationError(*rigid, by_id.at(scan)), 0.002) << scan;
   }
+}
+
+// A scan that hangs on one link found by a search over all poses (lines), which no loop checks,
+// keeps its pose: in a symmetric scene that link may be the symmetric pose (the hall's stations
+// 0 and 7 without poses came back a half turn apart, unflagged). A link ICP refined from the
+// given poses, or a loop through the scan, places it.
+TEST(SiteRegistration, AScanHangingOnAnUncheckedLinkFoundWithoutThePosesGetsNoPose) {
+  const auto truth = testing::RingPoses(4, 10);
+  auto scans = RingScans(truth, 7);
+  std::map<std::uint32_t, RigidTransform> by_id;
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    by_id[scans[i].scan] = truth[i];
+  const PairRegistrar good = TruthRegistrar(by_id, 0.005, 0.001, 7);
+  // A chain 10 - 11 - 12 and 10 - 13: 13 hangs on its one link.
+  const auto chain = [&](bool lines_to_13, bool loop_13) -> PairRegistrar {
+    return [=](const SiteScan& t, const SiteScan& s,
+               const RigidTransform& initial) -> Result<PairRegistration> {
+      const std::set<std::uint32_t> pair{t.scan, s.scan};
+      const bool kept = pair == std::set<std::uint32_t>{10, 11} ||
+                        pair == std::set<std::uint32_t>{11, 12} ||
+                        pair == std::set<std::uint32_t>{10, 13} ||
+                        (loop_13 && pair == std::set<std::uint32_t>{12, 13});
+      if (!kept) return Status::BadInput("no overlap");
+      auto r = good(t, s, initial);
+      if (r.ok()) r->method = pair.contains(13) && lines_to_13 ? "lines+icp" : "icp";
+      return r;
+    };
+  };
+  SiteOptions all;
+  all.pairs = SitePairs::kAll;
+  const auto hanging = RegisterSite(scans, chain(true, false), all);
+  ASSERT_TRUE(hanging.ok()) << hanging.status().ToString();
+  EXPECT_EQ(hanging->unconfirmed, std::vector<std::uint32_t>{13});
+  std::set<std::uint32_t> written;
+  for (const auto& [scan, pose] : hanging->edit.poses)
+    written.insert(scan);
+  EXPECT_EQ(written, (std::set<std::uint32_t>{11, 12}));
+  // Refined by ICP from the given poses: placed.
+  const auto refined = RegisterSite(scans, chain(false, false), all);
+  ASSERT_TRUE(refined.ok());
+  EXPECT_TRUE(refined->unconfirmed.empty());
+  EXPECT_EQ(refined->edit.poses.size(), 3u);
+  // Closed by a loop 10 - 11 - 12 - 13: placed.
+  const auto looped = RegisterSite(scans, chain(true, true), all);
+  ASSERT_TRUE(looped.ok());
+  EXPECT_TRUE(looped->unconfirmed.empty());
+  EXPECT_EQ(looped->edit.poses.size(), 3u);
 }
 
 TEST(SiteRegistration, RefusesASiteOfOneScan) {
