@@ -1,7 +1,8 @@
 # The CLI is tested as a user runs it: as a child process of the test.
 asbuilt_test(asbuilt_tools_tests
   SOURCES cli_runner.cpp cli_test.cpp ingest_cli_test.cpp ingest_ledger_cli_test.cpp
-    simulate_ingest_test.cpp simulated_station_test.cpp simulator_test.cpp damage_scene_test.cpp
+    simulate_ingest_test.cpp simulated_station_test.cpp simulator_test.cpp simulator_geometry_test.cpp
+    damage_scene_test.cpp
     scene_mesh_test.cpp
     close_cli_test.cpp
     image_cli_test.cpp mesh_cli_test.cpp fit_cli_test.cpp pipe_fit_test.cpp fit_surface_test.cpp
