@@ -147,14 +147,22 @@ bool FoundWithoutThePoses(const PairRegistration& r) {
 }
 
 // The scans cut off from every fixed scan when one unchecked, pose-free link is taken out
-// (SiteResult::unconfirmed). A breadth-first walk over the kept links per such link: sites are
-// hundreds of scans at most.
+// (SiteResult::unconfirmed). A walk over the kept links per such link, O(scans + links) each;
+// there are fewer such links than scans.
 std::vector<std::uint32_t> Unconfirmed(const std::vector<PoseGraphNode>& nodes,
                                        const std::vector<PoseGraphLink>& links,
                                        const PoseGraphResult& graph) {
   std::map<std::uint32_t, std::size_t> index;
   for (std::size_t i = 0; i < nodes.size(); ++i)
     index[nodes[i].scan] = i;
+  // Each node's kept links and the node at their other end, built once for every walk.
+  std::vector<std::vector<std::pair<std::size_t, std::size_t>>> adjacent(nodes.size());
+  for (std::size_t k = 0; k < links.size(); ++k) {
+    if (graph.links[k].rejected) continue;
+    const std::size_t t = index.at(links[k].target), u = index.at(links[k].source);
+    adjacent[t].emplace_back(k, u);
+    adjacent[u].emplace_back(k, t);
+  }
   const auto reached = [&](std::optional<std::size_t> without) {
     std::vector<bool> seen(nodes.size(), false);
     std::vector<std::size_t> queue;
@@ -164,12 +172,8 @@ std::vector<std::uint32_t> Unconfirmed(const std::vector<PoseGraphNode>& nodes,
     while (!queue.empty()) {
       const std::size_t at = queue.back();
       queue.pop_back();
-      for (std::size_t k = 0; k < links.size(); ++k) {
-        if (k == without || graph.links[k].rejected) continue;
-        const std::size_t t = index.at(links[k].target), u = index.at(links[k].source);
-        const std::size_t other = t == at ? u : u == at ? t : nodes.size();
-        if (other < nodes.size() && !seen[other]) seen[other] = true, queue.push_back(other);
-      }
+      for (const auto& [k, other] : adjacent[at])
+        if (k != without && !seen[other]) seen[other] = true, queue.push_back(other);
     }
     return seen;
   };
