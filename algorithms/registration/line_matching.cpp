@@ -69,29 +69,68 @@ std::size_t DirectionCount(const std::vector<Line>& lines, double min_angle, std
   return directions.size();
 }
 
-// The lines hypotheses come from: the `max_lines` longest, unless they run in fewer than
+// The lines hypotheses come from: the `cap` longest, unless they run in fewer than
 // `min_hypothesis_directions` directions — a side whose longest lines all run one way while
 // shorter ones cross them (a long hall's edges along it, its ends' across), where the longest
 // alone give no pair to hypothesise from. Then the longest line of each direction (greedy in
 // length order, directions `min_pair_angle_degrees` apart) comes first, up to half the cap, and
 // the longest of the rest fill it.
-std::vector<Line> HypothesisLines(std::span<const PlaneLine> lines, const LineMatchingOptions& o) {
+std::vector<Line> HypothesisLines(std::span<const PlaneLine> lines, const LineMatchingOptions& o,
+                                  std::size_t cap) {
   std::vector<Line> all = Longest(lines, lines.size());
-  std::vector<Line> longest(all.begin(), all.begin() + std::min(all.size(), o.max_lines));
+  std::vector<Line> longest(all.begin(), all.begin() + std::min(all.size(), cap));
   if (DirectionCount(longest, o.min_pair_angle_degrees, o.min_hypothesis_directions) >=
       o.min_hypothesis_directions)
     return longest;
   const double parallel = std::cos(o.min_pair_angle_degrees * kDegree);
   std::vector<Line> out;
   std::vector<bool> taken(all.size(), false);
-  for (std::size_t k = 0; k < all.size() && out.size() < o.max_lines / 2; ++k)
+  for (std::size_t k = 0; k < all.size() && out.size() < cap / 2; ++k)
     if (std::none_of(out.begin(), out.end(),
                      [&](const Line& l) { return std::abs(l.d.dot(all[k].d)) > parallel; })) {
       out.push_back(all[k]);
       taken[k] = true;
     }
-  for (std::size_t k = 0; k < all.size() && out.size() < o.max_lines; ++k)
+  for (std::size_t k = 0; k < all.size() && out.size() < cap; ++k)
     if (!taken[k]) out.push_back(all[k]);
+  std::stable_sort(out.begin(), out.end(),
+                   [](const Line& a, const Line& b) { return a.length > b.length; });
+  return out;
+}
+
+// `cap` of `lines` taken in turn from each direction (representatives `min_pair_angle_degrees`
+// apart, greedy from the longest; a line joins the representative it is most nearly parallel
+// to), the longest first within each, then sorted longest first.
+std::vector<Line> BalancedLines(std::span<const PlaneLine> lines, const LineMatchingOptions& o,
+                                std::size_t cap) {
+  const std::vector<Line> all = Longest(lines, lines.size());
+  const double parallel = std::cos(o.min_pair_angle_degrees * kDegree);
+  std::vector<V> directions;
+  std::vector<std::vector<const Line*>> by_direction;
+  for (const Line& l : all) {
+    std::size_t best = directions.size();
+    double best_cos = parallel;
+    for (std::size_t k = 0; k < directions.size(); ++k)
+      if (const double c = std::abs(directions[k].dot(l.d)); c > best_cos) {
+        best_cos = c;
+        best = k;
+      }
+    if (best == directions.size()) {
+      directions.push_back(l.d);
+      by_direction.emplace_back();
+    }
+    by_direction[best].push_back(&l);
+  }
+  // Lengths equal to the centimetre are ties, kept in the order given.
+  for (auto& group : by_direction)
+    std::stable_sort(group.begin(), group.end(), [](const Line* a, const Line* b) {
+      const long la = std::lround(100 * a->length), lb = std::lround(100 * b->length);
+      return la != lb ? la > lb : a->index < b->index;
+    });
+  std::vector<Line> out;
+  for (std::size_t rank = 0; out.size() < std::min(cap, all.size()); ++rank)
+    for (const auto& group : by_direction)
+      if (rank < group.size() && out.size() < cap) out.push_back(*group[rank]);
   std::stable_sort(out.begin(), out.end(),
                    [](const Line& a, const Line& b) { return a.length > b.length; });
   return out;
@@ -448,7 +487,11 @@ Result<LineMatching> MatchLines(std::span<const PlaneLine> source,
                                 std::span<const SupportedPlane> source_planes,
                                 std::span<const SupportedPlane> target_planes,
                                 const LineMatchingOptions& o) {
-  const std::vector<Line> src = HypothesisLines(source, o), tgt = HypothesisLines(target, o);
+  const std::vector<Line> src = HypothesisLines(source, o, o.max_lines);
+  const std::size_t target_cap = o.target_max_lines ? o.target_max_lines : o.max_lines;
+  const std::vector<Line> tgt = o.balance_target_directions
+                                    ? BalancedLines(target, o, target_cap)
+                                    : HypothesisLines(target, o, target_cap);
   const std::vector<Line> src_all = Longest(source, o.max_verify_lines);
   const std::vector<Line> tgt_all = Longest(target, o.max_verify_lines);
   const std::vector<Plane> sp = Planes(source_planes, o.max_verify_lines);

@@ -23,7 +23,8 @@
 //   - ParseLineMatches / ReadLineMatchesFile: the JSON `[{"source": i, "target": j}, ...]` that
 //     `asbuilt lines -o` writes, its indices checked.
 // Bounded work: hypotheses come from the `max_lines` longest lines of each side (the longest of
-// each direction first where those run in fewer than `min_hypothesis_directions`); at most
+// each direction first where those run in fewer than `min_hypothesis_directions`; a model's
+// `target_max_lines` in turn from each direction where asked); at most
 // `max_hypotheses` are solved, each binned by its pose (a vote); the `max_verified` bins with
 // the most votes are verified on those lines and the `max_lines` largest planes, O(max_lines²)
 // each, and the best 24 again on up to `max_verify_lines` lines and planes per side.
@@ -49,6 +50,12 @@ struct LineMatchingOptions {
   // then the longest line of each direction first. 2: only where the longest alone would give
   // no pair to hypothesise from (all parallel), so every pose found before is found the same.
   std::size_t min_hypothesis_directions = 2;
+  // The target's hypothesis lines, when it is a model of a whole site and the source one scan
+  // of it: 0 takes max_lines. Balanced: taken in turn from each of its directions (longest first
+  // in each, ties in the order given), so that a rack's hundreds of equal cross-beam lines and
+  // its longest runs along it both offer the lines a scan sees of them.
+  std::size_t target_max_lines = 0;
+  bool balance_target_directions = false;
   std::size_t max_verify_lines = 400;   // per side, longest first, for verification
   double angle_tolerance_degrees = 2;   // pair angles; lines and planes agreeing
   double distance_tolerance = 0.05;     // metres: pair distances; lines and planes agreeing

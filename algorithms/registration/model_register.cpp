@@ -3,15 +3,23 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
+#include <utility>
+#include <vector>
 
 #include "algorithms/registration/model_sampling.hpp"
 #include "algorithms/registration/pair_stages.hpp"
+#include "storage/vec3.hpp"
 
 namespace asbuilt {
 namespace {
 
 using namespace pair_stages;
 using Clock = std::chrono::steady_clock;
+
+// A model's hypothesis lines: a site's model holds hundreds of lines in each direction where a
+// scan holds tens.
+constexpr std::size_t kModelHypothesisLines = 120;
 
 // The triangles' total area, square metres.
 double Area(std::span<const Vec3> v, std::span<const std::array<std::uint32_t, 3>> triangles) {
@@ -162,6 +170,7 @@ Result<PairRegistration> RefineToModel(const TileStore& store, const ScanInfo& s
   sampling.voxel = o.icp.voxel;
   sampling.max_points = o.icp.source_samples;
   ASBUILT_ASSIGN_OR_RETURN(const ScanCloud scan_cloud, SampleScan(store, source, sampling));
+  out.source_mixed_left_out = scan_cloud.mixed_skipped;
   ScanCloud model_cloud = ModelCloud(model, o);
   const std::vector<Vec3f> normals = model_cloud.normals;
   IcpOptions icp = o.icp.icp;
@@ -197,6 +206,82 @@ Result<PairRegistration> RefineToModel(const TileStore& store, const ScanInfo& s
   return Refined(lines, std::move(fine));
 }
 
+// The model's lines a scan standing about `station` could see: each clipped to the sphere of
+// `reach` about it, so that a 68 m run along a rack weighs by its part in reach, not its whole
+// length; lines outside it left out; nearest first, the order the balanced choice keeps among
+// lines of equal length (the bays of a periodic model nearest the scan first). index[k] is the
+// model's index of the kth line.
+struct LinesInReach {
+  SideLines side;
+  std::vector<std::uint32_t> index;
+};
+
+LinesInReach ModelLinesInReach(const SideLines& model, const Vec3& station, double reach) {
+  std::vector<std::pair<double, std::uint32_t>> near;  // distance to the station, model index
+  std::vector<PlaneLine> clipped(model.lines.lines.size());
+  for (std::uint32_t k = 0; k < model.lines.lines.size(); ++k) {
+    PlaneLine line = model.lines.lines[k];
+    const Vec3 from = vec3::Sub(line.start, station);
+    const double length = vec3::Norm(vec3::Sub(line.end, line.start));
+    // |from + s d|² ≤ reach² for s in [0, length].
+    const double b = vec3::Dot(line.direction, from);
+    const double disc = b * b - (vec3::Dot(from, from) - reach * reach);
+    if (disc < 0) continue;
+    const double lo = std::max(0.0, -b - std::sqrt(disc));
+    const double hi = std::min(length, -b + std::sqrt(disc));
+    if (lo > hi) continue;
+    const Vec3 start = line.start;
+    line.start = vec3::Add(start, vec3::Scale(line.direction, lo));
+    line.end = vec3::Add(start, vec3::Scale(line.direction, hi));
+    const double nearest = std::clamp(-b, lo, hi);
+    near.push_back({vec3::Norm(vec3::Add(from, vec3::Scale(line.direction, nearest))), k});
+    clipped[k] = line;
+  }
+  std::stable_sort(near.begin(), near.end());
+  LinesInReach out;
+  out.side.planes = model.planes;
+  for (const auto& [distance, k] : near) {
+    out.side.lines.lines.push_back(clipped[k]);
+    out.index.push_back(k);
+  }
+  return out;
+}
+
+// How far from its scanner a scan's planes reach (their boxes' farthest corner), metres.
+double ScanReach(const SideLines& scan) {
+  double reach = 0;
+  for (const SupportedPlane& p : scan.planes.planes)
+    for (int corner = 0; corner < 8; ++corner)
+      reach = std::max(reach, std::hypot(p.bbox[corner & 1 ? 3 : 0], p.bbox[corner & 2 ? 4 : 1],
+                                         p.bbox[corner & 4 ? 5 : 2]));
+  return reach;
+}
+
+// Line registration of the scan to the model: with a prior, on the model's lines in reach of the
+// scan (its planes' reach plus the prior's translation bound about the prior's scanner position),
+// the target's hypothesis lines balanced over its directions; the matches given back in the
+// model's line indices.
+Result<PairRegistration> LinesToModel(const SideLines& scan, const ModelTarget& model,
+                                      const std::optional<RigidTransform>& prior,
+                                      const PairRegisterOptions& options, PairOutcome& out) {
+  PairRegisterOptions o = options;
+  o.matching.target_max_lines = kModelHypothesisLines;
+  o.matching.balance_target_directions = true;
+  if (!prior) return RegisterSides(scan, model.lines, prior, o, out);
+  const double reach = ScanReach(scan) + PriorTranslation(scan, model.lines, options);
+  const LinesInReach near = ModelLinesInReach(model.lines, prior->translation, reach);
+  out.stages.push_back("model lines within " + Fixed(reach, 1) +
+                       " m of the current pose: " + std::to_string(near.index.size()) + " of " +
+                       std::to_string(model.lines.lines.lines.size()));
+  ASBUILT_ASSIGN_OR_RETURN(PairRegistration r, RegisterSides(scan, near.side, prior, o, out));
+  out.target_lines = model.lines.lines.lines.size();
+  for (LineMatch& m : out.matches)
+    m.target = near.index[m.target];
+  for (LineCandidate& c : out.line_candidates)
+    for (LineMatch& m : c.matches)
+      m.target = near.index[m.target];
+  return r;
+}
 }  // namespace
 
 Result<ModelTarget> ModelTargetOf(std::string name, GaussMapPlanes planes,
@@ -244,7 +329,7 @@ Result<PairOutcome> RegisterScanToModel(const TileStore& store, const ScanInfo& 
             ? std::optional<RigidTransform>(FromPose(source.pose).value())
             : std::nullopt;
     ASBUILT_ASSIGN_OR_RETURN(const PairRegistration lines,
-                             RegisterSides(*s, model.lines, prior, options, out));
+                             LinesToModel(*s, model, prior, options, out));
     r = options.refine ? RefineToModel(store, source, model, lines, true, options, out)
                        : Result<PairRegistration>(lines);
   }

@@ -12,6 +12,12 @@ namespace {
 using namespace pair_stages;
 using Clock = std::chrono::steady_clock;
 
+// What ICP's samples left out of each scan for its `mixed` layer.
+void NoteMixedLeftOut(const IcpSamples& samples, PairOutcome& out) {
+  out.source_mixed_left_out = samples.source.mixed_skipped;
+  out.target_mixed_left_out = samples.target.mixed_skipped;
+}
+
 // ICP from the archive's poses (method icp), then the visibility test of the candidate check on
 // its result: ICP alone cannot see a local minimum that fits as tightly as the truth (two hall
 // stations started 0.3 m apart along the hall converge 0.34 m off at overlap 0.45: the floor,
@@ -23,6 +29,7 @@ Result<PairRegistration> ByIcp(const TileStore& store, const ScanInfo& source,
   ScanIcpOptions icp = o.icp;
   icp.memory_bytes = std::min(icp.memory_bytes, o.memory_bytes);
   ASBUILT_ASSIGN_OR_RETURN(const IcpSamples samples, SampleScansForIcp(store, source, target, icp));
+  NoteMixedLeftOut(samples, out);
   PairRegistration r = RegisterPointToPlane(samples.source, samples.target, initial, icp.icp);
   const Visibility seen =
       CheckVisibility(samples.source, samples.target, r.target_from_source, o.check);
@@ -79,6 +86,7 @@ Result<PairRegistration> RefineCandidates(const TileStore& store, const ScanInfo
                                           const PairRegisterOptions& o, PairOutcome& out) {
   const ScanIcpOptions icp = RefineOptions(o);
   ASBUILT_ASSIGN_OR_RETURN(const IcpSamples samples, SampleScansForIcp(store, source, target, icp));
+  NoteMixedLeftOut(samples, out);
   std::vector<RigidTransform> starts{coarse.target_from_source};
   for (std::size_t k = 1; k < out.line_candidates.size(); ++k)
     starts.push_back(out.line_candidates[k].target_from_source);

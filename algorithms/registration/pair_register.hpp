@@ -131,6 +131,8 @@ struct PairOutcome {
   std::vector<LineCandidate> line_candidates;  // the matching's distinct poses (lines)
   std::size_t source_spheres = 0, target_spheres = 0;
   std::vector<TargetMatch> target_matches;  // the spheres matched (targets)
+  // ICP's samples: points of each scan its `mixed` layer flags, left out (scan_cloud.hpp).
+  std::uint64_t source_mixed_left_out = 0, target_mixed_left_out = 0;
   double seconds = 0;
 };
 

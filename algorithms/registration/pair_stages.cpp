@@ -7,11 +7,9 @@
 #include "algorithms/registration/line_registration.hpp"
 
 namespace asbuilt::pair_stages {
-namespace {
 
-// The translation bound of the line matching's prior: the option, else a tenth of the larger
-// side's extent — the diagonal of its planes' boxes, which outliers far out do not stretch as
-// they stretch a scan's box — at least 1 m.
+// The extent is the diagonal of the planes' boxes, which outliers far out do not stretch as they
+// stretch a scan's box.
 double PriorTranslation(const SideLines& a, const SideLines& b, const PairRegisterOptions& o) {
   if (o.prior_translation > 0) return o.prior_translation;
   double diagonal = 0;
@@ -27,8 +25,6 @@ double PriorTranslation(const SideLines& a, const SideLines& b, const PairRegist
   }
   return std::max(1.0, 0.1 * diagonal);
 }
-
-}  // namespace
 
 bool IsIdentity(const std::array<double, 16>& pose) {
   return pose == std::array<double, 16>{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};

@@ -24,6 +24,10 @@ bool IsIdentity(const std::array<double, 16>& pose);
 Result<const SideLines*> ScanLines(const TileStore& store, const ScanInfo& scan,
                                    const PairRegisterOptions& o, ScanFeatureCache& cache);
 
+// How far the matching's translation may stray from the prior's: o.prior_translation, or a tenth
+// of the larger side's extent (its planes' box diagonal), 1 m at least.
+double PriorTranslation(const SideLines& a, const SideLines& b, const PairRegisterOptions& o);
+
 // Line registration of two sides: the match file's matches, or found automatically (with
 // `prior`, the matching's rotation, translation and tilt bounds about it); the matches, the
 // matching's candidates and a stage line go into `out`.

@@ -210,6 +210,64 @@ TEST(RegisterCli, AMonumentStationToItsModelIsWithinTheTargetOrFlagged) {
   std::printf("monument head-on station to its model: flagged %s\n", h.at("flags").dump().c_str());
 }
 
+// A station of a scene registered to the scene's design model (`simulate --model-out`: a surface
+// mesh whose walls, floor, ceiling and boxes are a few large triangles, its columns, pipes and
+// elbows hundreds of thousands of facets) from 30° / 2 m. Until the mesh's flat faces were joined
+// to the clustering of its vertices, the model's only planes were strips of its columns and every
+// line was vertical ("40 lines ... all parallel"). The rack's model holds 1134 lines, hundreds of
+// equal cross-beam edges and 68 m runs along it, where the scan holds 35: the model's lines are
+// cut to the scan's reach about its current pose, and its hypothesis lines taken in turn from each
+// direction, nearest first. Returns the JSON of `register --to-model`.
+nlohmann::json StationToModel(const std::string& scene, const std::string& stations,
+                              std::uint64_t seed, RigidTransform& truth, RigidTransform& pose) {
+  TempDir dir;
+  std::ofstream(dir.Sub("stations.json")) << stations;
+  const auto sim =
+      Cli({"simulate", "--scene", scene, "--stations", dir.Sub("stations.json"), "--grid",
+           "720x360", "-o", dir.Sub("s.ptx"), "--model-out", dir.Sub("model.off"), "-q"});
+  EXPECT_EQ(sim.exit_code, 0) << sim.err;
+  const std::string a = dir.Sub("a");
+  EXPECT_EQ(Cli({"ingest", a, dir.Sub("s.ptx"), "-q"}).exit_code, 0);
+  EXPECT_EQ(Cli({"normals", a, "-q"}).exit_code, 0);
+  truth = Poses(a).at(0);
+  std::mt19937_64 rng(seed);
+  SetPose(a, 0, Perturbed(truth, 30, 2, rng));
+  const CommandResult r =
+      Cli({"register", a, "--scan", "0", "--to-model", dir.Sub("model.off"), "--json", "-q"});
+  EXPECT_EQ(r.exit_code, 0) << r.err << r.out;
+  pose = Poses(a).at(0);
+  return Parse(r);
+}
+
+TEST(RegisterCli, AHallStationToTheHallsModelIsWithinTheTarget) {
+  RigidTransform truth, pose;
+  const nlohmann::json j = StationToModel(
+      "hall", R"([{"name": "nave", "position": [12, 1, 1.6], "yaw_deg": 20}])", 11, truth, pose);
+  ASSERT_TRUE(j.is_object());
+  EXPECT_TRUE(j.at("written").get<bool>());
+  EXPECT_TRUE(j.at("flags").empty()) << j.at("flags").dump();
+  EXPECT_GE(j.at("model").at("planes").get<int>(), 6);
+  std::printf("hall station to the hall's model from 30 deg / 2 m: %.5f deg, %.3f mm (%s)\n",
+              RotationErrorDegrees(pose, truth), 1e3 * TranslationError(pose, truth),
+              j.at("model").dump().c_str());
+  EXPECT_LT(RotationErrorDegrees(pose, truth), 0.02);
+  EXPECT_LT(TranslationError(pose, truth), 0.002);
+}
+
+TEST(RegisterCli, APipeRackStationToTheRacksModelIsWithinTheTarget) {
+  RigidTransform truth, pose;
+  const nlohmann::json j = StationToModel(
+      "pipe-rack", R"([{"name": "s1", "position": [20, 0, 1.6], "yaw_deg": 10}])", 12, truth, pose);
+  ASSERT_TRUE(j.is_object());
+  EXPECT_TRUE(j.at("written").get<bool>());
+  EXPECT_TRUE(j.at("flags").empty()) << j.at("flags").dump();
+  std::printf("rack station to the rack's model from 30 deg / 2 m: %.5f deg, %.3f mm (%s)\n",
+              RotationErrorDegrees(pose, truth), 1e3 * TranslationError(pose, truth),
+              j.at("model").dump().c_str());
+  EXPECT_LT(RotationErrorDegrees(pose, truth), 0.02);
+  EXPECT_LT(TranslationError(pose, truth), 0.002);
+}
+
 // Without the translation prior the matching's candidates are its best-supported poses, a bay or
 // two off (the true one supports fewer lines): ICP fits them, but under each the other scanner saw
 // through a tenth of the samples. The result must say so and not be written; --accept-flagged

@@ -80,6 +80,8 @@ nlohmann::json OutcomeJson(const PairOutcome& o) {
                    {"target_lines", o.target_lines},
                    {"matched_lines", std::move(matches)},
                    {"flags", FlagsOf(o.registration)},
+                   {"mixed_left_out",
+                    {{"source", o.source_mixed_left_out}, {"target", o.target_mixed_left_out}}},
                    {"seconds", o.seconds}};
   if (o.method == PairMethod::kTargets) {
     j["source_spheres"] = o.source_spheres;
@@ -199,7 +201,7 @@ Status RunPair(const RegisterCliOptions& o, const CommonOptions& common, const T
 }
 
 // The model file as planes, lines and triangles: a STEP model's planar faces and tessellation,
-// or a mesh file's planes (scan-like clustering, as `asbuilt planes --mesh`).
+// or a mesh file's planes (its faces' and the clustering's, as `asbuilt planes --mesh`).
 Result<ModelTarget> ReadModel(const std::string& path, const PlaneLineOptions& lines) {
   const auto dot = path.find_last_of('.');
   std::string ext = dot == std::string::npos ? "" : path.substr(dot + 1);
@@ -212,14 +214,10 @@ Result<ModelTarget> ReadModel(const std::string& path, const PlaneLineOptions& l
   if (ext == "step" || ext == "stp") {
     ASBUILT_ASSIGN_OR_RETURN(planes, FindStepPlanes(path));
   } else {
+    // Faces and clustering both: a CAD mesh draws its walls with a few large triangles, which
+    // the clustering over vertices cannot see, and its curved parts with many.
     ASBUILT_ASSIGN_OR_RETURN(
-        planes, FindMeshPlanes(model.mesh.vertices, model.mesh.triangles, GaussMapOptions{}));
-    // A CAD-like mesh of few large triangles has too few vertices a plane for the clustering:
-    // its planes come from its faces, as a STEP model's.
-    if (planes.planes.size() < 4 && model.mesh.triangles.size() <= 20000) {
-      ASBUILT_ASSIGN_OR_RETURN(planes,
-                               FindMeshFacePlanes(model.mesh.vertices, model.mesh.triangles));
-    }
+        planes, FindMeshModelPlanes(model.mesh.vertices, model.mesh.triangles, GaussMapOptions{}));
   }
   return ModelTargetOf(path, std::move(planes), std::move(model.mesh.vertices),
                        std::move(model.mesh.triangles), lines);

@@ -60,7 +60,7 @@ Result<FoundPlanes> FindPlanesOf(const PlaneSourceOptions& o, const CommonOption
   } else if (!o.mesh.empty()) {
     ASBUILT_ASSIGN_OR_RETURN(const MeshFileData mesh, ReadMeshFile(o.mesh));
     ASBUILT_ASSIGN_OR_RETURN(found.planes,
-                             FindMeshPlanes(mesh.vertices, mesh.triangles, found.options));
+                             FindMeshModelPlanes(mesh.vertices, mesh.triangles, found.options));
     found.source = {{"mesh", o.mesh},
                     {"frame", "mesh"},
                     {"vertices", mesh.vertices.size()},
