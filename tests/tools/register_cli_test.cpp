@@ -336,7 +336,7 @@ TEST(RegisterCli, AGlobalAlignmentFarFromTheCurrentPoseIsFlaggedNotWritten) {
   }
 }
 
-TEST(RegisterCli, DryRunPrintsThePoseAndWritesNothing) {
+TEST(RegisterCli, DryRunPrintsThePoseAndWritesNothingAndSaysWhatTheMixedLayerLeftOut) {
   TempDir dir;
   const std::string a = HallArchive(dir, 3, "720x360");
   const CommandResult r = Cli({"register", a, "--scan", "2", "--to", "1", "--method", "icp",
@@ -348,6 +348,15 @@ TEST(RegisterCli, DryRunPrintsThePoseAndWritesNothing) {
   EXPECT_TRUE(j.at("pose").contains("quaternion"));
   EXPECT_GT(j.at("registration").at("iterations").get<int>(), 0);
   EXPECT_EQ(PoseVersionOf(a), 0u);
+  // Without a `mixed` layer nothing is left out for it; with one, ICP's samples say how many.
+  EXPECT_EQ(j.at("mixed_left_out").at("source").get<std::uint64_t>(), 0u);
+  ASSERT_EQ(Cli({"mixed", a, "-q"}).exit_code, 0);
+  const CommandResult m = Cli({"register", a, "--scan", "2", "--to", "1", "--method", "icp",
+                               "--dry-run", "--accept-flagged", "--json", "-q"});
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  const nlohmann::json left_out = Parse(m).at("mixed_left_out");
+  EXPECT_GT(left_out.at("source").get<std::uint64_t>(), 0u) << left_out.dump();
+  EXPECT_GT(left_out.at("target").get<std::uint64_t>(), 0u) << left_out.dump();
 }
 
 // The three stations of the hall, two perturbed by 30° / 2 m: every pair links, and the site is
