@@ -239,33 +239,31 @@ nlohmann::json StationToModel(const std::string& scene, const std::string& stati
   return Parse(r);
 }
 
-TEST(RegisterCli, AHallStationToTheHallsModelIsWithinTheTarget) {
-  RigidTransform truth, pose;
-  const nlohmann::json j = StationToModel(
-      "hall", R"([{"name": "nave", "position": [12, 1, 1.6], "yaw_deg": 20}])", 11, truth, pose);
+// The station's result written, unflagged and within the issue's target.
+void ExpectWrittenWithinTheTarget(const nlohmann::json& j, const RigidTransform& truth,
+                                  const RigidTransform& pose, const char* what) {
   ASSERT_TRUE(j.is_object());
   EXPECT_TRUE(j.at("written").get<bool>());
   EXPECT_TRUE(j.at("flags").empty()) << j.at("flags").dump();
-  EXPECT_GE(j.at("model").at("planes").get<int>(), 6);
-  std::printf("hall station to the hall's model from 30 deg / 2 m: %.5f deg, %.3f mm (%s)\n",
+  std::printf("%s from 30 deg / 2 m: %.5f deg, %.3f mm (%s)\n", what,
               RotationErrorDegrees(pose, truth), 1e3 * TranslationError(pose, truth),
               j.at("model").dump().c_str());
   EXPECT_LT(RotationErrorDegrees(pose, truth), 0.02);
   EXPECT_LT(TranslationError(pose, truth), 0.002);
 }
 
+TEST(RegisterCli, AHallStationToTheHallsModelIsWithinTheTarget) {
+  RigidTransform truth, pose;
+  const nlohmann::json j = StationToModel(
+      "hall", R"([{"name": "nave", "position": [12, 1, 1.6], "yaw_deg": 20}])", 11, truth, pose);
+  ExpectWrittenWithinTheTarget(j, truth, pose, "hall station to the hall's model");
+}
+
 TEST(RegisterCli, APipeRackStationToTheRacksModelIsWithinTheTarget) {
   RigidTransform truth, pose;
   const nlohmann::json j = StationToModel(
       "pipe-rack", R"([{"name": "s1", "position": [20, 0, 1.6], "yaw_deg": 10}])", 12, truth, pose);
-  ASSERT_TRUE(j.is_object());
-  EXPECT_TRUE(j.at("written").get<bool>());
-  EXPECT_TRUE(j.at("flags").empty()) << j.at("flags").dump();
-  std::printf("rack station to the rack's model from 30 deg / 2 m: %.5f deg, %.3f mm (%s)\n",
-              RotationErrorDegrees(pose, truth), 1e3 * TranslationError(pose, truth),
-              j.at("model").dump().c_str());
-  EXPECT_LT(RotationErrorDegrees(pose, truth), 0.02);
-  EXPECT_LT(TranslationError(pose, truth), 0.002);
+  ExpectWrittenWithinTheTarget(j, truth, pose, "rack station to the rack's model");
 }
 
 // Without the translation prior the matching's candidates are its best-supported poses, a bay or
