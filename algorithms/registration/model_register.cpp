@@ -174,7 +174,10 @@ Result<PairRegistration> RefineToModel(const TileStore& store, const ScanInfo& s
   ScanCloud model_cloud = ModelCloud(model, o);
   const std::vector<Vec3f> normals = model_cloud.normals;
   IcpOptions icp = o.icp.icp;
-  if (after_lines) icp.max_distance_start = std::min(icp.max_distance_start, o.refine_distance);
+  // Not refine_distance after lines, as between scans: against a site's model the lines' poses
+  // are good to centimetres or off by one of its periods (the rack's x lines agree with the beam
+  // 0.3 m or 1.25 m over, and ICP from 0.2 m stays there: 61.5 % on the model, 20 % behind it,
+  // where from 1 m it comes to the truth, 92 % on, 0.9 % behind).
   icp.max_point_gap = std::max(icp.max_point_gap, 2 * model_cloud.voxel);
   std::vector<RigidTransform> starts{coarse.target_from_source};
   if (after_lines)

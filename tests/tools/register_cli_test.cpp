@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -219,7 +220,8 @@ TEST(RegisterCli, AMonumentStationToItsModelIsWithinTheTargetOrFlagged) {
 // cut to the scan's reach about its current pose, and its hypothesis lines taken in turn from each
 // direction, nearest first. Returns the JSON of `register --to-model`.
 nlohmann::json StationToModel(const std::string& scene, const std::string& stations,
-                              std::uint64_t seed, RigidTransform& truth, RigidTransform& pose) {
+                              const std::function<RigidTransform(const RigidTransform&)>& perturb,
+                              RigidTransform& truth, RigidTransform& pose) {
   TempDir dir;
   std::ofstream(dir.Sub("stations.json")) << stations;
   const auto sim =
@@ -230,13 +232,20 @@ nlohmann::json StationToModel(const std::string& scene, const std::string& stati
   EXPECT_EQ(Cli({"ingest", a, dir.Sub("s.ptx"), "-q"}).exit_code, 0);
   EXPECT_EQ(Cli({"normals", a, "-q"}).exit_code, 0);
   truth = Poses(a).at(0);
-  std::mt19937_64 rng(seed);
-  SetPose(a, 0, Perturbed(truth, 30, 2, rng));
+  SetPose(a, 0, perturb(truth));
   const CommandResult r =
       Cli({"register", a, "--scan", "0", "--to-model", dir.Sub("model.off"), "--json", "-q"});
   EXPECT_EQ(r.exit_code, 0) << r.err << r.out;
   pose = Poses(a).at(0);
   return Parse(r);
+}
+
+// 30° / 2 m by the seed's random axis and direction.
+std::function<RigidTransform(const RigidTransform&)> BySeed(std::uint64_t seed) {
+  return [seed](const RigidTransform& pose) {
+    std::mt19937_64 rng(seed);
+    return Perturbed(pose, 30, 2, rng);
+  };
 }
 
 // The station's result written, unflagged and within the issue's target.
@@ -254,16 +263,39 @@ void ExpectWrittenWithinTheTarget(const nlohmann::json& j, const RigidTransform&
 
 TEST(RegisterCli, AHallStationToTheHallsModelIsWithinTheTarget) {
   RigidTransform truth, pose;
-  const nlohmann::json j = StationToModel(
-      "hall", R"([{"name": "nave", "position": [12, 1, 1.6], "yaw_deg": 20}])", 11, truth, pose);
+  const nlohmann::json j =
+      StationToModel("hall", R"([{"name": "nave", "position": [12, 1, 1.6], "yaw_deg": 20}])",
+                     BySeed(11), truth, pose);
   ExpectWrittenWithinTheTarget(j, truth, pose, "hall station to the hall's model");
 }
 
 TEST(RegisterCli, APipeRackStationToTheRacksModelIsWithinTheTarget) {
   RigidTransform truth, pose;
-  const nlohmann::json j = StationToModel(
-      "pipe-rack", R"([{"name": "s1", "position": [20, 0, 1.6], "yaw_deg": 10}])", 12, truth, pose);
+  const nlohmann::json j =
+      StationToModel("pipe-rack", R"([{"name": "s1", "position": [20, 0, 1.6], "yaw_deg": 10}])",
+                     BySeed(12), truth, pose);
   ExpectWrittenWithinTheTarget(j, truth, pose, "rack station to the rack's model");
+}
+
+// Near the rack's end, turned 120°: the matching's best poses agree with the scan's lines along
+// the rack on beams 0.3 m and 1.25 m over or a bent 6 m on, none with the truth; ICP from them at
+// the refinement's 0.2 m stayed there, and the bent 6 m on (80.9 % of the samples on the model,
+// 3.8 % behind) was written unflagged. ICP from the line poses at its full start distance comes to
+// the truth (92 % on, 0.9 % behind).
+TEST(RegisterCli, ARackStationWhoseLinesAgreeWithTheNextBeamComesToTheTruth) {
+  RigidTransform truth, pose;
+  const auto perturb = [](const RigidTransform& p) {  // the case found, turned and moved so
+    const RigidTransform turn = *FromAxisAngle({0.511428, 0.844603, 0.158391}, 30, {0, 0, 0});
+    RigidTransform out = Compose(turn, RigidTransform{p.rotation, {0, 0, 0}});
+    const Vec3 shift{0.691345, 1.86802, 0.180392};
+    for (int k = 0; k < 3; ++k)
+      out.translation[k] = p.translation[k] + shift[k];
+    return out;
+  };
+  const nlohmann::json j =
+      StationToModel("pipe-rack", R"([{"name": "end", "position": [45, 1, 1.6], "yaw_deg": 120}])",
+                     perturb, truth, pose);
+  ExpectWrittenWithinTheTarget(j, truth, pose, "rack end station to the rack's model");
 }
 
 // Without the translation prior the matching's candidates are its best-supported poses, a bay or

@@ -83,6 +83,13 @@ nlohmann::json OutcomeJson(const PairOutcome& o) {
                    {"mixed_left_out",
                     {{"source", o.source_mixed_left_out}, {"target", o.target_mixed_left_out}}},
                    {"seconds", o.seconds}};
+  nlohmann::json candidates = nlohmann::json::array();
+  for (const LineCandidate& c : o.line_candidates)
+    candidates.push_back({{"support", c.support},
+                          {"votes", c.votes},
+                          {"matched_lines", c.matches.size()},
+                          {"target_from_source", TransformJson(c.target_from_source)}});
+  if (!candidates.empty()) j["line_candidates"] = std::move(candidates);
   if (o.method == PairMethod::kTargets) {
     j["source_spheres"] = o.source_spheres;
     j["target_spheres"] = o.target_spheres;
