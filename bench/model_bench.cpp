@@ -247,6 +247,7 @@ int Run(int argc, char** argv) {
                           {"round_bars", model.counts.round_bars},
                           {"flanges_found_in_points", model.counts.rims_found},
                           {"branches_found_in_points", model.counts.branches_found},
+                          {"elbow_legs_found_in_points", model.counts.elbow_legs_found},
                           {"ends_extended_along_points", model.counts.ends_extended},
                           {"hidden_gaps_closed", model.counts.gaps_closed},
                           {"unexplained", model.counts.primitives_unexplained}}},

@@ -87,6 +87,7 @@ nlohmann::json CountsJson(const AutoModelCounts& c) {
           {"round_bars", c.round_bars},
           {"flanges_found_in_points", c.rims_found},
           {"branches_found_in_points", c.branches_found},
+          {"elbow_legs_found_in_points", c.elbow_legs_found},
           {"ends_extended_along_points", c.ends_extended},
           {"hidden_gaps_closed", c.gaps_closed},
           {"primitives_used", c.primitives_used},

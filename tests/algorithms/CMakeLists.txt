@@ -9,7 +9,7 @@ asbuilt_test(asbuilt_model_tests
   SOURCES model_construct_test.cpp model_auto_test.cpp steel_search_test.cpp
     model_end_search_test.cpp model_flange_pairs_test.cpp model_hidden_joints_test.cpp
     pipe_points.cpp round_bar_test.cpp steel_repeat_test.cpp steel_member_test.cpp
-    model_ductile_test.cpp
+    model_ductile_test.cpp model_elbow_legs_test.cpp
   LIBS asbuilt_model_construct Eigen3::Eigen)
 # The model's solids (OpenCASCADE) in their own binary, so that the other algorithm tests do not
 # link OCCT.

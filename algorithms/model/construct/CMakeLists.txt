@@ -9,6 +9,7 @@ add_library(asbuilt_model_construct STATIC
   outline.cpp
   flange_search.cpp
   branch_search.cpp
+  elbow_search.cpp
   reducer_search.cpp
   end_search.cpp
   pipe_family.cpp

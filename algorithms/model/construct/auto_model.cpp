@@ -735,6 +735,8 @@ AutoModel ModelPipingAutomatically(std::span<const ModelInputPrimitive> primitiv
   std::deque<ModelInputPrimitive> found;  // branches found in the points (stable addresses)
   if (points && SearchBranches(segments, catalogue, options, points, found, classified, model))
     segments = MergeRuns(classified, catalogue, options);
+  if (points && SearchElbowLegs(segments, catalogue, options, points, found, classified, model))
+    segments = MergeRuns(classified, catalogue, options);
   if (points) SearchRims(segments, catalogue, options, points, classified, model);
   DecideFamilies(classified, catalogue, options, segments);
   std::vector<Feature> fittings;

@@ -70,9 +70,10 @@ struct AutoModelCounts {
   std::uint64_t round_bars = 0;      // thin cylinders that are solid round bars (round_bar.hpp)
   std::uint64_t rims_found = 0;      // flanges found by the search of the points, not by detection
   std::uint64_t branches_found = 0;  // tee branches found so (branch_search.hpp)
-  std::uint64_t ends_extended = 0;   // open pipe ends moved on along the points (end_search.hpp)
-  std::uint64_t gaps_closed = 0;     // two ends of one line facing across a hidden gap, one pipe
-  std::uint64_t steel_flagged = 0;   // flagged points the steel search left out (steel_search.hpp)
+  std::uint64_t elbow_legs_found = 0;  // pipes an end turns into at an elbow, found so
+  std::uint64_t ends_extended = 0;     // open pipe ends moved on along the points (end_search.hpp)
+  std::uint64_t gaps_closed = 0;       // two ends of one line facing across a hidden gap, one pipe
+  std::uint64_t steel_flagged = 0;  // flagged points the steel search left out (steel_search.hpp)
   std::uint64_t primitives_used = 0, primitives_unexplained = 0, primitives_other = 0;
 };
 

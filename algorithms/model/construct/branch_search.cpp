@@ -102,6 +102,7 @@ std::optional<FitResult> FitHypothesis(const BranchSearch& search, std::span<con
   start.axis_dir = A(u);
   start.radius = search.run_radius;
   options.start = start;
+  if (search.fixed_radius) options.fixed_radius = search.run_radius;
   auto fit = FitPrimitive(PrimitiveType::kCylinder, fit_points, {}, options);
   if (!fit.ok()) return std::nullopt;
   return *fit;

@@ -240,8 +240,18 @@ std::vector<Rim> FindFlangeFaces(const FaceSearch& search, std::span<const Vec3>
     }
   }
   if (search.few_points) return FewPointPairs(search, std::move(few), inside, surface);
+  // A face of a pair shows no disc inside the pipe's radius (the pipe in front hides it); one
+  // whose disc is as densely seen as half its annulus is a disc across the axis — a blind
+  // flange's outside face (seen head on, the rack's 150A stub at x = 28.75: 2.7 times as much
+  // annulus as disc, so its raw counts passed and the flange was put one thickness past it), a
+  // wall, a floor.
+  const double inner = std::max(0.0, search.pipe_radius - 2 * search.tolerance),
+               outer = search.rim_radius + search.tolerance,
+               ring = search.pipe_radius + search.tolerance;
+  const double area_ratio = (outer * outer - ring * ring) / std::max(inner * inner, 1e-12);
   auto on_face = [&](FaceBin& b) {
     return b.angles.size() >= search.min_points && b.inside < b.angles.size() &&
+           double(b.inside) * area_ratio < 0.5 * double(b.angles.size()) &&
            AngularCoverage(b.angles) >= search.min_coverage;
   };
   std::vector<Face> faces;

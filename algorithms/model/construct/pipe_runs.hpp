@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <deque>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -139,6 +140,18 @@ void PairsInGaps(const StandardsCatalogue& catalogue, const AutoModelOptions& op
 void PairsInHiddenStretches(const StandardsCatalogue& catalogue, const AutoModelOptions& options,
                             const PointsInBox& points, std::vector<Segment>& segments,
                             std::vector<Feature>& features, AutoModel& model);
+
+// Step 2a''': at each segment end, the pipe an elbow turns into, looked for in the points where
+// detection found none (elbow_search.cpp): the branch test (branch_search.hpp) on the line past
+// the end, out to the long-radius elbow's tangent and the joint gap, outside the elbow's bend
+// radius; a leg of the end's DN meeting the line at a right angle whose axis no segment holds is
+// a cylinder of the points (stored in `found`, its source the segment's first), classified as a
+// pipe, so that the joint search makes the elbow from the two pipes (construct.hpp, Fig 11a) and
+// trims or extends both to its ports. Whether any was found.
+bool SearchElbowLegs(const std::vector<Segment>& segments, const StandardsCatalogue& catalogue,
+                     const AutoModelOptions& options, const PointsInBox& points,
+                     std::deque<ModelInputPrimitive>& found, Classified& classified,
+                     AutoModel& model);
 
 // The free face an open end (at `end`, the axis out of the pipe `out`, of DN `dn`) meets: on its
 // axis within `tolerance`, ahead of it by up to `gap`, facing it. Its distance ahead, or −1;
