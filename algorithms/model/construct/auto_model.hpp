@@ -11,7 +11,8 @@
 //   2. Pipes of one size on one axis line, from every scan, are one run when the gaps between
 //      their extents are under `max_run_gap` (occlusion by steel in front); with scan points
 //      given, each run is searched for tee branches detection missed (branch_search.hpp; each
-//      found one a pipe, the runs merged again) and for the rims and faces of its catalogue
+//      found one a pipe, the runs merged again), each end for the pipe an elbow turns it into
+//      (elbow_search.cpp, likewise) and each run for the rims and faces of its catalogue
 //      flange (both families' where its diameter fits both: the rims decide its family,
 //      pipe_family.hpp); a run is cut at each flange on it, a pair of flanges back to back
 //      inside it or where the line goes on past its end (a coaxial pipe, or the pipe's surface
