@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "algorithms/model/construct/auto_model.hpp"
+#include "algorithms/model/construct/branch_search.hpp"
 #include "algorithms/model/construct/flange_search.hpp"
 #include "algorithms/model/construct/ports.hpp"
 
@@ -148,6 +149,27 @@ TEST(ModelAuto, ABranchWhoseTopAndElbowAreHiddenIsCarriedToTheElbowsPort) {
   const AutoModel model = ModelPipingAutomatically(in, **Standards(), options, InBox(scene));
   EXPECT_EQ(model.counts.branches_found, 1u);
   ExpectTheElbowAtTheTop(model);
+}
+
+// A branch whose points cover 70° about its axis (the clean rack's line 4 tee at x = 15, seen at a
+// slant past the run from the station at x = 20: 223 points over 69°) is a branch; under 80° was
+// refused before, and with it the elbow on top.
+TEST(BranchSearch, ABranchSeenOver70DegreesAtASlantIsFound) {
+  const double r = 0.0826;
+  std::vector<Vec3> points;
+  AddCylinder(points, {3, 0, kZ + 0.12}, {3, 0, kZ + 1.3}, r, {8, -1, kZ + 0.6}, 0.005);
+  std::erase_if(points, [&](const Vec3& p) {
+    return std::abs(std::atan2(p[1], p[0] - 3)) > 35 * std::numbers::pi / 180;
+  });
+  BranchSearch search;
+  search.origin = {0, 0, kZ};
+  search.length = 6;
+  search.run_radius = r;
+  search.inner_radius = r + 0.12;
+  const auto branches = FindBranches(search, points);
+  ASSERT_EQ(branches.size(), 1u);
+  EXPECT_NEAR(branches[0].at, 3, 0.003);
+  EXPECT_LT(branches[0].coverage, 80 * std::numbers::pi / 180);
 }
 
 // A face seen head on at x = 1.5 across a 150A line (pipe 82.6 mm, rim 140 mm, 22 mm thick), its

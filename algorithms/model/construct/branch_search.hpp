@@ -34,7 +34,7 @@ struct BranchSearch {
   double axis_tolerance = 0.01;
   double tolerance = 0.006;  // radial, metres
   std::size_t min_points = 60;
-  double min_coverage = 1.4;  // radians (80°): a station sees half a branch, less at a slant
+  double min_coverage = 1.15;  // radians (66°): a station sees half a branch, less at a slant
   double min_length = 0.1;    // metres along the branch
   double max_length = 1.5;    // its points are looked for this far from the run's axis
   double max_rms = 0.003;     // metres: the fit's residual over its inliers
