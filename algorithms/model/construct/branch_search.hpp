@@ -35,9 +35,9 @@ struct BranchSearch {
   double tolerance = 0.006;  // radial, metres
   std::size_t min_points = 60;
   double min_coverage = 1.15;  // radians (66°): a station sees half a branch, less at a slant
-  double min_length = 0.1;    // metres along the branch
-  double max_length = 1.5;    // its points are looked for this far from the run's axis
-  double max_rms = 0.003;     // metres: the fit's residual over its inliers
+  double min_length = 0.1;     // metres along the branch
+  double max_length = 1.5;     // its points are looked for this far from the run's axis
+  double max_rms = 0.003;      // metres: the fit's residual over its inliers
   // Fit at run_radius, not a free radius: a pipe an elbow turns into is of the end's size, and
   // seen from one side (the rack's 150A stub over 138°) a free fit came out 7 mm small.
   bool fixed_radius = false;
