@@ -11,7 +11,8 @@
 //   2. Pipes of one size on one axis line, from every scan, are one run when the gaps between
 //      their extents are under `max_run_gap` (occlusion by steel in front); with scan points
 //      given, each run is searched for tee branches detection missed (branch_search.hpp; each
-//      found one a pipe, the runs merged again) and for the rims and faces of its catalogue
+//      found one a pipe, the runs merged again), each end for the pipe an elbow turns it into
+//      (elbow_search.cpp, likewise) and each run for the rims and faces of its catalogue
 //      flange (both families' where its diameter fits both: the rims decide its family,
 //      pipe_family.hpp); a run is cut at each flange on it, a pair of flanges back to back
 //      inside it or where the line goes on past its end (a coaxial pipe, or the pipe's surface
@@ -70,9 +71,10 @@ struct AutoModelCounts {
   std::uint64_t round_bars = 0;      // thin cylinders that are solid round bars (round_bar.hpp)
   std::uint64_t rims_found = 0;      // flanges found by the search of the points, not by detection
   std::uint64_t branches_found = 0;  // tee branches found so (branch_search.hpp)
-  std::uint64_t ends_extended = 0;   // open pipe ends moved on along the points (end_search.hpp)
-  std::uint64_t gaps_closed = 0;     // two ends of one line facing across a hidden gap, one pipe
-  std::uint64_t steel_flagged = 0;   // flagged points the steel search left out (steel_search.hpp)
+  std::uint64_t elbow_legs_found = 0;  // pipes an end turns into at an elbow, found so
+  std::uint64_t ends_extended = 0;     // open pipe ends moved on along the points (end_search.hpp)
+  std::uint64_t gaps_closed = 0;       // two ends of one line facing across a hidden gap, one pipe
+  std::uint64_t steel_flagged = 0;  // flagged points the steel search left out (steel_search.hpp)
   std::uint64_t primitives_used = 0, primitives_unexplained = 0, primitives_other = 0;
 };
 
