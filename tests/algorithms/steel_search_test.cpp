@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -251,6 +252,47 @@ TEST(ModelAuto, MakesSteelMembersFromPlanesWhenGivenPoints) {
   no_steel.steel = false;
   EXPECT_TRUE(ModelPipingAutomatically(scene.planes, Catalogue(), no_steel, Query(scene.points))
                   .features.empty());
+}
+
+// A cylinder fitted to the beam's faces whose diameter snaps to a ductile-iron size (230 mm:
+// AWWA C151 8 in., where NPS 8 is 219 mm; the rack's H 300 column came out a 282 mm cylinder,
+// ductile 10 in.) lies inside the member found: it is no pipe, and is said; the same cylinder
+// clear of the beam stays a ductile-iron pipe.
+TEST(ModelAuto, ADuctileSizedCylinderInsideASteelMemberIsNoPipeAndIsSaid) {
+  BeamScene scene = MakeBeamScene();
+  ModelInputPrimitive cylinder;
+  cylinder.scan_id = 0;
+  cylinder.label = 9;
+  cylinder.surface.type = PrimitiveType::kCylinder;
+  cylinder.surface.axis_point = {0, 0, 3};
+  cylinder.surface.axis_dir = {1, 0, 0};
+  cylinder.surface.radius = 0.11494;
+  cylinder.axial_min = 0.2;
+  cylinder.axial_max = 3.8;
+  cylinder.points = 3000;
+  scene.planes.push_back(cylinder);
+  const AutoModel inside =
+      ModelPipingAutomatically(scene.planes, Catalogue(), {}, Query(scene.points));
+  EXPECT_EQ(inside.counts.steel, 1u);
+  EXPECT_EQ(inside.counts.pipes, 0u);
+  for (const Feature& f : inside.features)
+    EXPECT_FALSE(f.standard.standard.starts_with("AWWA")) << f.name;
+  const auto said = std::find_if(inside.unexplained.begin(), inside.unexplained.end(),
+                                 [](const UnexplainedPrimitive& u) { return u.label == 9; });
+  ASSERT_NE(said, inside.unexplained.end());
+  EXPECT_NE(said->why.find("inside steel member H 200x200x8x12"), std::string::npos) << said->why;
+
+  scene.planes.back().surface.axis_point = {0, 2, 1.5};  // clear of the beam, the pipe and floor
+  const AutoModel clear =
+      ModelPipingAutomatically(scene.planes, Catalogue(), {}, Query(scene.points));
+  EXPECT_EQ(clear.counts.steel, 1u);
+  ASSERT_EQ(clear.counts.pipes, 1u);
+  const auto pipe = std::find_if(
+      clear.features.begin(), clear.features.end(),
+      [](const Feature& f) { return std::holds_alternative<PipeFeature>(f.geometry); });
+  ASSERT_NE(pipe, clear.features.end());
+  EXPECT_EQ(pipe->standard.standard, "AWWA C151");
+  EXPECT_EQ(pipe->standard.size, "8 in");
 }
 
 // The beam scene's veils: at each silhouette edge of the beam as the station at (2, −3, 1) sees it
