@@ -207,22 +207,9 @@ bool SearchBranches(const std::vector<Segment>& segments, const StandardsCatalog
       const V foot = s.a + branch.at * d, dir = E(branch.direction);
       const V mid = foot + 0.5 * (branch.from + branch.to) * dir;
       // A pipe detection found on this axis already: the branch is known.
-      const bool known = std::any_of(segments.begin(), segments.end(), [&](const Segment& o) {
-        return std::abs(o.Dir().dot(dir)) > std::cos(2 * kDegree) &&
-               LineDistance(mid, o.a, o.Dir()) < Tolerance(options, o.size.outer_diameter) &&
-               Beyond(o, mid) < 0.5 * (branch.to - branch.from);
-      });
-      if (known) continue;
-      ModelInputPrimitive p;
-      p.scan_id = s.sources.front().scan_id;
-      p.label = s.sources.front().primitive_label;
-      p.surface.type = PrimitiveType::kCylinder;
-      p.surface.axis_point = A(foot);
-      p.surface.axis_dir = A(dir);
-      p.surface.radius = 0.5 * branch.diameter;
-      p.axial_min = branch.from;
-      p.axial_max = branch.to;
-      p.points = branch.points;
+      if (AxisHeld(segments, mid, dir, 0.5 * (branch.to - branch.from), options)) continue;
+      const ModelInputPrimitive p =
+          CylinderOfPoints(s, foot, dir, branch.diameter, branch.from, branch.to, branch.points);
       found.push_back(p);
       classified.pipes.emplace_back(&found.back(), *size);
       ++model.counts.branches_found;

@@ -96,22 +96,11 @@ bool SearchElbowLegs(const std::vector<Segment>& segments, const StandardsCatalo
         const V mid = meet + 0.5 * (leg.from + leg.to) * dir;
         // A pipe on this axis already (the line's own elbow with both pipes detected, a run
         // the end tees into): the joint is known.
-        const bool known = std::any_of(segments.begin(), segments.end(), [&](const Segment& o) {
-          return std::abs(o.Dir().dot(dir)) > std::cos(2 * kDegree) &&
-                 LineDistance(mid, o.a, o.Dir()) < Tolerance(options, o.size.outer_diameter) &&
-                 Beyond(o, mid) < 0.5 * (leg.to - leg.from) + options.max_run_gap;
-        });
-        if (known) continue;
-        ModelInputPrimitive p;
-        p.scan_id = s.sources.front().scan_id;
-        p.label = s.sources.front().primitive_label;
-        p.surface.type = PrimitiveType::kCylinder;
-        p.surface.axis_point = A(meet);
-        p.surface.axis_dir = A(dir);
-        p.surface.radius = 0.5 * leg.diameter;
-        p.axial_min = leg.from;
-        p.axial_max = FarEnd(meet, dir, 0.5 * leg.diameter, leg.from, leg.to, near);
-        p.points = leg.points;
+        if (AxisHeld(segments, mid, dir, 0.5 * (leg.to - leg.from) + options.max_run_gap, options))
+          continue;
+        const ModelInputPrimitive p = CylinderOfPoints(
+            s, meet, dir, leg.diameter, leg.from,
+            FarEnd(meet, dir, 0.5 * leg.diameter, leg.from, leg.to, near), leg.points);
         found.push_back(p);
         classified.pipes.emplace_back(&found.back(), *size);
         ++model.counts.elbow_legs_found;

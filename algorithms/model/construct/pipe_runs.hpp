@@ -6,6 +6,8 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <deque>
 #include <numbers>
 #include <optional>
@@ -79,6 +81,36 @@ inline double Tolerance(const AutoModelOptions& options, double diameter) {
 inline double Beyond(const Segment& s, const V& x) {
   const double t = (x - s.a).dot(s.Dir());
   return std::max(-t, t - s.Length());
+}
+
+// Whether a segment holds the axis through `mid` along `dir` already: parallel within 2°, on it
+// within its size's tolerance, `mid` within `reach` of its extent — a pipe detection found there,
+// so a branch or an elbow's leg the points show is known.
+inline bool AxisHeld(const std::vector<Segment>& segments, const V& mid, const V& dir, double reach,
+                     const AutoModelOptions& options) {
+  return std::any_of(segments.begin(), segments.end(), [&](const Segment& o) {
+    return std::abs(o.Dir().dot(dir)) > std::cos(2 * std::numbers::pi / 180) &&
+           LineDistance(mid, o.a, o.Dir()) < Tolerance(options, o.size.outer_diameter) &&
+           Beyond(o, mid) < reach;
+  });
+}
+
+// A cylinder the points show, as detection would give it: its axis from `foot` along `dir`, its
+// extent `from`–`to` along it, credited to `s`'s first source (the run it was looked for from).
+inline ModelInputPrimitive CylinderOfPoints(const Segment& s, const V& foot, const V& dir,
+                                            double diameter, double from, double to,
+                                            std::uint64_t points) {
+  ModelInputPrimitive p;
+  p.scan_id = s.sources.front().scan_id;
+  p.label = s.sources.front().primitive_label;
+  p.surface.type = PrimitiveType::kCylinder;
+  p.surface.axis_point = A(foot);
+  p.surface.axis_dir = A(dir);
+  p.surface.radius = 0.5 * diameter;
+  p.axial_min = from;
+  p.axial_max = to;
+  p.points = points;
+  return p;
 }
 
 inline Feature PipeFeatureOf(const Segment& s) {
