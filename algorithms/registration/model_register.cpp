@@ -285,6 +285,16 @@ Result<PairRegistration> LinesToModel(const SideLines& scan, const ModelTarget& 
       m.target = near.index[m.target];
   return r;
 }
+
+// Whether `auto` goes on by ICP from the current pose where the lines fix none: no hypothesis
+// agrees (kNotFound) or the scan's lines are all parallel (kBadInput) — a view whose every line
+// with a counterpart in the model runs one way (a rack station seeing the bents' feet, its lines
+// along the rack all on the top pipes' undersides) — with a pose to start from, no match file,
+// and refinement asked. The model check then judges ICP's result as any other.
+bool LinesFixNoPose(const Status& status, bool has_pose, const PairRegisterOptions& o) {
+  return o.method == PairMethod::kAuto && has_pose && o.refine && o.matches_file.empty() &&
+         (status.code() == StatusCode::kNotFound || status.code() == StatusCode::kBadInput);
+}
 }  // namespace
 
 Result<ModelTarget> ModelTargetOf(std::string name, GaussMapPlanes planes,
@@ -331,10 +341,19 @@ Result<PairOutcome> RegisterScanToModel(const TileStore& store, const ScanInfo& 
         options.use_prior && !IsIdentity(source.pose)
             ? std::optional<RigidTransform>(FromPose(source.pose).value())
             : std::nullopt;
-    ASBUILT_ASSIGN_OR_RETURN(const PairRegistration lines,
-                             LinesToModel(*s, model, prior, options, out));
-    r = options.refine ? RefineToModel(store, source, model, lines, true, options, out)
-                       : Result<PairRegistration>(lines);
+    Result<PairRegistration> lines = LinesToModel(*s, model, prior, options, out);
+    if (!lines.ok() && LinesFixNoPose(lines.status(), prior.has_value(), options)) {
+      out.stages.push_back("lines not used: " + lines.status().message() +
+                           "; icp from the current pose");
+      PairRegistration from_pose;
+      from_pose.target_from_source = *prior;
+      from_pose.method = "pose";
+      r = RefineToModel(store, source, model, from_pose, false, options, out);
+    } else if (!lines.ok()) {
+      return lines.status();
+    } else {
+      r = options.refine ? RefineToModel(store, source, model, *lines, true, options, out) : lines;
+    }
   }
   if (!r.ok()) return r.status();
   out.registration = std::move(*r);

@@ -248,6 +248,18 @@ std::function<RigidTransform(const RigidTransform&)> BySeed(std::uint64_t seed) 
   };
 }
 
+// 30° about `axis` and a shift by `shift` (cases found by random starts, kept as they were).
+std::function<RigidTransform(const RigidTransform&)> ByAxisAndShift(const Vec3& axis,
+                                                                    const Vec3& shift) {
+  return [axis, shift](const RigidTransform& pose) {
+    const RigidTransform turn = *FromAxisAngle(axis, 30, {0, 0, 0});
+    RigidTransform out = Compose(turn, RigidTransform{pose.rotation, {0, 0, 0}});
+    for (int k = 0; k < 3; ++k)
+      out.translation[k] = pose.translation[k] + shift[k];
+    return out;
+  };
+}
+
 // The station's result written, unflagged and within the issue's target.
 void ExpectWrittenWithinTheTarget(const nlohmann::json& j, const RigidTransform& truth,
                                   const RigidTransform& pose, const char* what) {
@@ -284,18 +296,28 @@ TEST(RegisterCli, APipeRackStationToTheRacksModelIsWithinTheTarget) {
 // the truth (92 % on, 0.9 % behind).
 TEST(RegisterCli, ARackStationWhoseLinesAgreeWithTheNextBeamComesToTheTruth) {
   RigidTransform truth, pose;
-  const auto perturb = [](const RigidTransform& p) {  // the case found, turned and moved so
-    const RigidTransform turn = *FromAxisAngle({0.511428, 0.844603, 0.158391}, 30, {0, 0, 0});
-    RigidTransform out = Compose(turn, RigidTransform{p.rotation, {0, 0, 0}});
-    const Vec3 shift{0.691345, 1.86802, 0.180392};
-    for (int k = 0; k < 3; ++k)
-      out.translation[k] = p.translation[k] + shift[k];
-    return out;
-  };
-  const nlohmann::json j =
-      StationToModel("pipe-rack", R"([{"name": "end", "position": [45, 1, 1.6], "yaw_deg": 120}])",
-                     perturb, truth, pose);
+  const nlohmann::json j = StationToModel(
+      "pipe-rack", R"([{"name": "end", "position": [45, 1, 1.6], "yaw_deg": 120}])",
+      ByAxisAndShift({0.511428, 0.844603, 0.158391}, {0.691345, 1.86802, 0.180392}), truth, pose);
   ExpectWrittenWithinTheTarget(j, truth, pose, "rack end station to the rack's model");
+}
+
+// Midway along the rack, turned −40°: every line of the scan with a counterpart in the model runs
+// across the rack (the floor at the bents' faces and the end wall), its lines along the rack lie
+// on the top pipes' undersides (planes of a pipe seen from below), so no hypothesis brings 3 lines
+// into agreement. `auto` goes on by ICP from the current pose, which the model check accepts
+// (92.6 % of the samples on the model, 0.8 % behind); before, the error ended it.
+TEST(RegisterCli, ARackStationWhoseLinesAllRunOneWayRegistersByIcpFromItsPose) {
+  RigidTransform truth, pose;
+  const nlohmann::json j = StationToModel(
+      "pipe-rack", R"([{"name": "mid", "position": [34, 0, 1.6], "yaw_deg": -40}])",
+      ByAxisAndShift({-0.363537, -0.864299, -0.347603}, {-1.581142, 1.098483, 0.541594}), truth,
+      pose);
+  ExpectWrittenWithinTheTarget(j, truth, pose, "rack station of parallel lines to the model");
+  bool said = false;
+  for (const auto& stage : j.at("stages"))
+    said = said || stage.get<std::string>().find("icp from the current pose") != std::string::npos;
+  EXPECT_TRUE(said) << j.at("stages").dump();
 }
 
 // Without the translation prior the matching's candidates are its best-supported poses, a bay or
