@@ -115,10 +115,10 @@ std::vector<Point2> PlacedOutline(const SectionFit& fit) {
   return outline;
 }
 
-std::optional<SectionFit> FitSection(std::span<const Point2> profile,
+std::vector<SectionFit> RankSections(std::span<const Point2> profile,
                                      const StandardsCatalogue& catalogue,
                                      const SectionFitOptions& options) {
-  if (profile.size() < 10) return std::nullopt;
+  if (profile.size() < 10) return {};
   std::vector<double> s, r;
   for (const Point2& p : profile) {
     s.push_back(p[0]);
@@ -175,7 +175,7 @@ std::optional<SectionFit> FitSection(std::span<const Point2> profile,
       placements.push_back(best);
     }
   }
-  if (placements.empty()) return std::nullopt;
+  if (placements.empty()) return {};
   // Refined in two passes: every candidate over ±refine_steps mm in 2 mm steps, then the best
   // `refined` in 1 mm steps about their best.
   auto refine = [&](Placement& p, int reach, int step) {
@@ -199,15 +199,40 @@ std::optional<SectionFit> FitSection(std::span<const Point2> profile,
   placements.resize(std::min<std::size_t>(placements.size(), options.refined));
   for (Placement& p : placements)
     refine(p, 1, 1);
-  const auto best =
-      std::max_element(placements.begin(), placements.end(),
-                       [](const Placement& a, const Placement& b) { return a.score < b.score; });
-  return SectionFit{catalogue.sections[best->section],
-                    best->up,
-                    best->centre,
-                    best->score,
-                    best->explained,
-                    best->inside};
+  // Best first; a section once, at its best orientation (the rest are re-ranked by the 2 mm pass
+  // only: below the refined ten, they are no near tie).
+  std::stable_sort(placements.begin(), placements.end(),
+                   [](const Placement& a, const Placement& b) { return a.score > b.score; });
+  std::vector<SectionFit> out;
+  std::vector<std::size_t> seen;
+  for (const Placement& p : placements) {
+    if (std::find(seen.begin(), seen.end(), p.section) != seen.end()) continue;
+    seen.push_back(p.section);
+    out.push_back({catalogue.sections[p.section], p.up, p.centre, p.score, p.explained, p.inside});
+  }
+  return out;
+}
+
+std::optional<SectionFit> FitSection(std::span<const Point2> profile,
+                                     const StandardsCatalogue& catalogue,
+                                     const SectionFitOptions& options) {
+  std::vector<SectionFit> ranked = RankSections(profile, catalogue, options);
+  if (ranked.empty()) return std::nullopt;
+  return ranked.front();
+}
+
+std::size_t BreakNearTie(std::span<const SectionFit> ranked, std::span<const SectionVote> mates,
+                         double margin) {
+  std::size_t chosen = 0;
+  double chosen_votes = 0;
+  for (std::size_t k = 0; k < ranked.size(); ++k) {
+    if (ranked.front().score - ranked[k].score > margin) continue;
+    double votes = 0;
+    for (const SectionVote& v : mates)
+      if (v.designation == ranked[k].section.designation) votes += v.weight;
+    if (k == 0 || votes > chosen_votes) chosen = k, chosen_votes = votes;
+  }
+  return chosen;
 }
 
 }  // namespace asbuilt

@@ -27,6 +27,7 @@
 #include <array>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "algorithms/standards.hpp"
@@ -55,6 +56,9 @@ struct SectionFitOptions {
   double inside_penalty = 2;  // a point inside the steel costs this many explained ones
   int refined = 10;           // candidates refined in 1 mm steps after the 2 mm pass
   int refine_steps = 6;       // ± this many millimetres each way
+  // Sections within this of the best score are a near tie the frame's other members break
+  // (BreakNearTie; steel_search.hpp).
+  double tie_margin = 0.02;
 };
 
 struct SectionFit {
@@ -72,6 +76,27 @@ struct SectionFit {
 std::optional<SectionFit> FitSection(std::span<const Point2> profile,
                                      const StandardsCatalogue& catalogue,
                                      const SectionFitOptions& options);
+
+// Every section tried, best first, each at its best orientation and placement (the candidates
+// refined in 1 mm steps first; one entry a section): what FitSection's front is, and the
+// runners-up a frame's other members may break a near tie with (steel_search.hpp). Empty when
+// no section spans the profile.
+std::vector<SectionFit> RankSections(std::span<const Point2> profile,
+                                     const StandardsCatalogue& catalogue,
+                                     const SectionFitOptions& options);
+
+// A frame's members are of few sections (a bent's columns, the beams along one line), and where
+// a profile leaves two within a few hundredths of a point's score apart (a beam seen from below
+// beside a station: H 250×250 against W10x49 by 0.0065 on the noisy rack), the member's frame-mates
+// know better: of the sections scoring within `margin` of the best, the one the mates' votes
+// (a section's designation and a weight each) favour most is taken, the best kept on a draw or
+// where no mate voted for another. Returns the index into `ranked` (0 when it is empty).
+struct SectionVote {
+  std::string designation;
+  double weight = 0;
+};
+std::size_t BreakNearTie(std::span<const SectionFit> ranked, std::span<const SectionVote> mates,
+                         double margin);
 
 // The distance from p to the closed outline's boundary, negative inside it.
 double SignedOutlineDistance(std::span<const Point2> outline, const Point2& p);

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <numbers>
 
@@ -208,12 +210,14 @@ void DiagonalStrips(const std::vector<V>& on_plane, const V& n, double offset,
 struct Member {
   Feature feature;
   SectionFit fit;
+  std::vector<SectionFit> ranked;  // every section tried, best first (fit is the front)
   double weight = 0;
   // Its frame: the strip's (n, m across the axis), the section's centre line through `centre`,
   // its extent [from, to] along the axis; the outline placed in (s, r).
   V n, m, axis, centre;
   double offset = 0, from = 0, to = 0;
   std::vector<Point2> outline;
+  Strip strip;  // what it was made from: remade with another section (BreakNearTie)
 };
 
 // A point around a strip in the strip's frame: s off its plane (along n), r across (along m),
@@ -434,16 +438,24 @@ Extent MemberExtent(const Strip& strip, const std::vector<Local>& around, const 
   return extent;
 }
 
+// `section`: the ranked section of this designation is taken rather than the best.
 std::optional<Member> MemberOfStrip(const Strip& strip, const ModelInputPrimitive& plane,
                                     const StandardsCatalogue& catalogue,
-                                    const SteelSearchOptions& options, const PointsInBox& points) {
+                                    const SteelSearchOptions& options, const PointsInBox& points,
+                                    const std::string* section = nullptr) {
   // Metres past the strip that other faces may carry the member: a column's web seen from a
   // station beside it is hidden from the beam in front up past the pipes on it (3.8–5.4 m on the
   // rack), and its plane piece ends there.
   const double reach = 4.0;
   const std::vector<Local> around = PointsAround(strip, reach, options, points);
   const std::vector<Point2> profile = Profile(strip, around, options);
-  const auto fit = FitSection(profile, catalogue, options.fit);
+  const std::vector<SectionFit> ranked = RankSections(profile, catalogue, options.fit);
+  std::optional<SectionFit> fit;
+  for (const SectionFit& f : ranked)
+    if (!section || f.section.designation == *section) {
+      fit = f;
+      break;
+    }
   if (!fit || fit->explained < options.min_explained || fit->inside > options.max_inside)
     return std::nullopt;
   const Extent extent = MemberExtent(strip, around, *fit, reach, options);
@@ -464,6 +476,7 @@ std::optional<Member> MemberOfStrip(const Strip& strip, const ModelInputPrimitiv
   member.feature.standard = {fit->section.standard, fit->section.designation, ""};
   member.feature.sources = {{plane.scan_id, plane.label, plane.points}};
   member.fit = *fit;
+  member.ranked = ranked;
   member.weight = double(extent.on) * fit->score;
   member.n = strip.n;
   member.m = strip.m;
@@ -473,6 +486,7 @@ std::optional<Member> MemberOfStrip(const Strip& strip, const ModelInputPrimitiv
   member.from = extent.from;
   member.to = extent.to;
   member.outline = PlacedOutline(*fit);
+  member.strip = strip;
 
   return member;
 }
@@ -623,6 +637,49 @@ std::vector<Member> CutAtMembers(std::vector<Member> members, const SteelSearchO
   return out;
 }
 
+// Near ties broken by the frame (section_fit.hpp's BreakNearTie): a member's mates are the other
+// members parallel to it within 1° that are not views of it (on its line within half its section
+// and overlapping it along it), each voting its best section with its weight; a member taking
+// another section is made again from its strip with it (its placement, its extent), kept as it
+// was where that one fails the fit's tests.
+void BreakNearTies(std::vector<Member>& members, std::span<const ModelInputPrimitive> planes,
+                   const StandardsCatalogue& catalogue, const SteelSearchOptions& options,
+                   const PointsInBox& points) {
+  std::vector<std::pair<std::size_t, std::string>> remade;
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    const Member& a = members[i];
+    if (a.ranked.size() < 2 || a.ranked[0].score - a.ranked[1].score > options.fit.tie_margin)
+      continue;
+    const auto& sa = std::get<SteelFeature>(a.feature.geometry);
+    const V a0 = E(sa.start), a1 = E(sa.end), d = (a1 - a0).normalized();
+    const double half = 0.5 * std::max(sa.depth, sa.width), length = (a1 - a0).norm();
+    std::vector<SectionVote> votes;
+    for (std::size_t k = 0; k < members.size(); ++k) {
+      if (k == i) continue;
+      const auto& sm = std::get<SteelFeature>(members[k].feature.geometry);
+      const V m0 = E(sm.start), m1 = E(sm.end);
+      if (std::abs(d.dot((m1 - m0).normalized())) < std::cos(kDegree)) continue;
+      double f0 = (m0 - a0).dot(d), f1 = (m1 - a0).dot(d);
+      if (f0 > f1) std::swap(f0, f1);
+      if (LineDistance(0.5 * (m0 + m1), a0, d) < half &&
+          std::min(f1, length) - std::max(f0, 0.0) >= 0)
+        continue;
+      votes.push_back({members[k].feature.standard.size, members[k].weight});
+    }
+    const std::size_t k = BreakNearTie(a.ranked, votes, options.fit.tie_margin);
+    if (k != 0) remade.emplace_back(i, a.ranked[k].section.designation);
+  }
+  for (const auto& [i, section] : remade) {
+    const Member& a = members[i];
+    auto member =
+        MemberOfStrip(a.strip, planes[a.strip.primitive], catalogue, options, points, &section);
+    if (std::getenv("ASBUILT_STEEL_DEBUG"))
+      std::fprintf(stderr, "TIE %s -> %s %s\n", a.feature.standard.size.c_str(), section.c_str(),
+                   member ? "remade" : "kept");
+    if (member) members[i] = std::move(*member);
+  }
+}
+
 // The search on `points` (flagged ones left out by the caller); the copies' test on `flagged`
 // (the same points with their flags and scans: it names their sources).
 SteelSearchResult Search(std::span<const ModelInputPrimitive> primitives,
@@ -662,6 +719,7 @@ SteelSearchResult Search(std::span<const ModelInputPrimitive> primitives,
         }
     }
   }
+  BreakNearTies(members, planes, catalogue, options, points);
   std::sort(members.begin(), members.end(),
             [](const Member& a, const Member& b) { return a.weight > b.weight; });
   std::vector<Member> accepted;
@@ -674,7 +732,20 @@ SteelSearchResult Search(std::span<const ModelInputPrimitive> primitives,
       }
     if (!known) accepted.push_back(m);
   }
-  for (Member& m : CutAtMembers(std::move(accepted), options, points))
+  std::vector<Member> cut = CutAtMembers(std::move(accepted), options, points);
+  if (std::getenv("ASBUILT_STEEL_DEBUG"))
+    for (const Member& m : cut) {
+      const auto& st = std::get<SteelFeature>(m.feature.geometry);
+      std::fprintf(stderr, "STEEL %.3f %.3f %.3f -> %.3f %.3f %.3f w=%.0f", st.start[0],
+                   st.start[1], st.start[2], st.end[0], st.end[1], st.end[2], m.weight);
+      for (std::size_t k = 0; k < std::min<std::size_t>(4, m.ranked.size()); ++k)
+        std::fprintf(stderr, " | %s %.4f e=%.2f i=%.2f c=(%.4f %.4f) up=(%.0f %.0f)",
+                     m.ranked[k].section.designation.c_str(), m.ranked[k].score,
+                     m.ranked[k].explained, m.ranked[k].inside, m.ranked[k].centre[0],
+                     m.ranked[k].centre[1], m.ranked[k].up[0], m.ranked[k].up[1]);
+      std::fprintf(stderr, "\n");
+    }
+  for (Member& m : cut)
     result.members.push_back(std::move(m.feature));
   SteelRepeatResult copies = FindRepeatedBars(result.members, options.repeat, flagged);
   result.repeated = copies.members.size();
