@@ -217,7 +217,8 @@ struct Member {
   V n, m, axis, centre;
   double offset = 0, from = 0, to = 0;
   std::vector<Point2> outline;
-  Strip strip;  // what it was made from: remade with another section (BreakNearTie)
+  Strip strip;        // what it was made from: remade with another section (BreakNearTie)
+  bool weak = false;  // explains under min_sized_explained: cuts others, is not modelled
 };
 
 // A point around a strip in the strip's frame: s off its plane (along n), r across (along m),
@@ -487,6 +488,7 @@ std::optional<Member> MemberOfStrip(const Strip& strip, const ModelInputPrimitiv
   member.to = extent.to;
   member.outline = PlacedOutline(*fit);
   member.strip = strip;
+  member.weak = fit->explained < options.min_sized_explained;
 
   return member;
 }
@@ -655,7 +657,7 @@ void BreakNearTies(std::vector<Member>& members, std::span<const ModelInputPrimi
     const double half = 0.5 * std::max(sa.depth, sa.width), length = (a1 - a0).norm();
     std::vector<SectionVote> votes;
     for (std::size_t k = 0; k < members.size(); ++k) {
-      if (k == i) continue;
+      if (k == i || members[k].weak) continue;
       const auto& sm = std::get<SteelFeature>(members[k].feature.geometry);
       const V m0 = E(sm.start), m1 = E(sm.end);
       if (std::abs(d.dot((m1 - m0).normalized())) < std::cos(kDegree)) continue;
@@ -720,8 +722,10 @@ SteelSearchResult Search(std::span<const ModelInputPrimitive> primitives,
     }
   }
   BreakNearTies(members, planes, catalogue, options, points);
-  std::sort(members.begin(), members.end(),
-            [](const Member& a, const Member& b) { return a.weight > b.weight; });
+  // Weak members last: a line's sized views are accepted before them.
+  std::sort(members.begin(), members.end(), [](const Member& a, const Member& b) {
+    return a.weak != b.weak ? b.weak : a.weight > b.weight;
+  });
   std::vector<Member> accepted;
   for (const Member& m : members) {
     bool known = false;
@@ -746,7 +750,7 @@ SteelSearchResult Search(std::span<const ModelInputPrimitive> primitives,
       std::fprintf(stderr, "\n");
     }
   for (Member& m : cut)
-    result.members.push_back(std::move(m.feature));
+    if (!m.weak) result.members.push_back(std::move(m.feature));
   SteelRepeatResult copies = FindRepeatedBars(result.members, options.repeat, flagged);
   result.repeated = copies.members.size();
   result.flagged_left_out += copies.flagged_left_out;

@@ -56,18 +56,23 @@ struct SteelSearchOptions {
   // A piece spanning two ways with at most this many points is searched for diagonal bars
   // (an X-brace's face); larger ones (floors, walls) are not.
   std::uint64_t max_diagonal_piece_points = 30000;
-  double cell = 0.01;              // profile cells across the axis
-  double axial_bin = 0.1;          // persistence bins along it
-  double persistence = 0.3;        // fraction of the strip's bins a profile cell holds points in
-  double bridge = 0.3;             // metres between parts of one profile (a hidden web)
-  double extent_bin = 0.05;        // the finest bins of the extent along the axis
-  double extent_points = 6;        // a bin holds this many of the strip's face points, or is wider
-  double max_gap = 0.6;            // metres of occlusion the extent crosses
-  double resume = 0.2;             // metres of bins on the outline past a gap that continue it
-  double continuity = 0.3;         // metres of sparse bins on the outline that continue it
-  double min_explained = 0.7;      // of the profile's points within τ of the fitted outline
-  double max_inside = 0.1;         // inside the steel (mixed pixels behind its edges)
-  std::uint64_t min_points = 300;  // a strip's points
+  double cell = 0.01;          // profile cells across the axis
+  double axial_bin = 0.1;      // persistence bins along it
+  double persistence = 0.3;    // fraction of the strip's bins a profile cell holds points in
+  double bridge = 0.3;         // metres between parts of one profile (a hidden web)
+  double extent_bin = 0.05;    // the finest bins of the extent along the axis
+  double extent_points = 6;    // a bin holds this many of the strip's face points, or is wider
+  double max_gap = 0.6;        // metres of occlusion the extent crosses
+  double resume = 0.2;         // metres of bins on the outline past a gap that continue it
+  double continuity = 0.3;     // metres of sparse bins on the outline that continue it
+  double min_explained = 0.7;  // of the profile's points within τ of the fitted outline
+  // A member explaining less is not sized (not modelled), but it is steel where it stands: the
+  // members framing into it are still cut at it. Every member sized right on the rack explains
+  // 0.85 or more, clean and noisy; the noisy rack's bent 8 columns, seen along their webs
+  // through mixed pixels, 0.70 and 0.71 (as H 440×300, placed 71 mm off, and W12x65).
+  double min_sized_explained = 0.8;
+  double max_inside = 0.1;           // inside the steel (mixed pixels behind its edges)
+  std::uint64_t min_points = 300;    // a strip's points
   std::uint8_t points_per_cell = 4;  // of the profile: dense faces do not outweigh sparse ones
   std::size_t max_profile_points = 3000;
   SteelRepeatOptions repeat;  // bars with no plane, copied by the frame's pitch (steel_repeat.hpp)
