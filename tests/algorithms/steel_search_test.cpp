@@ -403,6 +403,66 @@ static void XBraceScene(std::vector<Vec3>& points, std::vector<ModelInputPrimiti
         points.push_back({x, y, 0});
 }
 
+// Three parallel H-beams along x at z = 3 (y = 0, 1.5, 3) as a station beside and below sees
+// them, with the planes detection finds on each (its bottom face and its web's side); `sections`
+// gives each beam's outline (a section whose dimensions may lie between two standard ones).
+BeamScene MakeParallelBeams(const std::vector<SteelSection>& sections) {
+  BeamScene scene;
+  std::uint32_t label = 1;
+  for (std::size_t k = 0; k < sections.size(); ++k) {
+    const SteelSection& section = sections[k];
+    const double y0 = 1.5 * double(k);
+    const auto profile = VisibleOutline(section, {0.8, -0.6}, 0.005, 0.0008, 11 + k);
+    for (double x = 0; x <= 4; x += 0.01)
+      for (const Point2& p : profile)
+        scene.points.push_back({x, y0 - p[0], 3 + p[1]});
+    auto plane = [&](Vec3 normal, double offset, Vec3 lo, Vec3 hi) {
+      ModelInputPrimitive p;
+      p.scan_id = 0;
+      p.label = label++;
+      p.surface.type = PrimitiveType::kPlane;
+      p.surface.normal = normal;
+      p.surface.offset = offset;
+      p.points = 20000;
+      p.pieces.push_back({lo, hi, 20000});
+      scene.planes.push_back(p);
+    };
+    const double bottom = 3 - 0.5 * section.depth, web = y0 - 0.5 * section.web_thickness;
+    plane({0, 0, -1}, bottom, {0, y0 - 0.12, bottom}, {4, y0 + 0.12, bottom});
+    plane({0, -1, 0}, web, {0, web, bottom + 0.02}, {4, web, 3 + 0.5 * section.depth - 0.02});
+  }
+  return scene;
+}
+
+TEST(SteelSearch, ANearTieBetweenSectionsIsBrokenByTheFramesOtherMembers) {
+  // The noisy rack's bent 8 beam, seen from below beside a station, fitted W10x49 (253 × 254 mm)
+  // 0.0065 above H 250×250, the other bent beams' section: here a beam whose outline lies
+  // between the two, nearer W10x49, beside two plain H 250×250 beams along the same direction.
+  SteelSection between = Section("H 250x250x9x14");
+  between.depth = 0.25205;
+  between.width = 0.25205;
+  between.web_thickness = 0.0088;
+  between.flange_thickness = 0.01412;
+  const SteelSection& h250 = Section("H 250x250x9x14");
+  // Alone, the template fit ranks W10x49 first, H 250×250 within the tie margin.
+  const auto alone = MakeParallelBeams({between});
+  const SteelSearchResult single =
+      FindSteelMembers(alone.planes, Catalogue(), {}, Query(alone.points));
+  ASSERT_EQ(single.members.size(), 1u);
+  EXPECT_EQ(single.members[0].standard.size, "W10x49");
+  const auto scene = MakeParallelBeams({h250, h250, between});
+  const SteelSearchResult found =
+      FindSteelMembers(scene.planes, Catalogue(), {}, Query(scene.points));
+  ASSERT_EQ(found.members.size(), 3u);
+  for (const Feature& f : found.members) {
+    EXPECT_EQ(f.standard.size, "H 250x250x9x14");
+    const auto& steel = std::get<SteelFeature>(f.geometry);
+    const V a = E(steel.start), b = E(steel.end);
+    EXPECT_NEAR(a.z(), 3, 0.003);
+    EXPECT_NEAR(std::abs(a.x() - b.x()), 4, 0.03);
+  }
+}
+
 // An X-brace of two 80 mm square bars on the diagonals of a 5.6 × 3.5 m bay at y = 3.3, seen from
 // a station at (6, 0, 1.6): their broad faces (y = 3.26) are one plane piece spanning both ways,
 // their narrow faces a few sparse points, no plane. The rising bar is found whole from that one
