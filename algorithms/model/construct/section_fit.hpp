@@ -77,10 +77,10 @@ std::optional<SectionFit> FitSection(std::span<const Point2> profile,
                                      const StandardsCatalogue& catalogue,
                                      const SectionFitOptions& options);
 
-// Every section tried, best first, each at its best orientation and placement (the candidates
-// refined in 1 mm steps first; one entry a section): what FitSection's front is, and the
-// runners-up a frame's other members may break a near tie with (steel_search.hpp). Empty when
-// no section spans the profile.
+// The candidates refined in 1 mm steps (the best `refined` of every section and orientation
+// tried), best first, a section once at its best orientation and placement: FitSection is the
+// front, the runners-up are what a frame's other members may break a near tie with
+// (steel_search.hpp). Empty when no section spans the profile.
 std::vector<SectionFit> RankSections(std::span<const Point2> profile,
                                      const StandardsCatalogue& catalogue,
                                      const SectionFitOptions& options);

@@ -5,8 +5,6 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <deque>
 #include <numbers>
 
@@ -675,9 +673,6 @@ void BreakNearTies(std::vector<Member>& members, std::span<const ModelInputPrimi
     const Member& a = members[i];
     auto member =
         MemberOfStrip(a.strip, planes[a.strip.primitive], catalogue, options, points, &section);
-    if (std::getenv("ASBUILT_STEEL_DEBUG"))
-      std::fprintf(stderr, "TIE %s -> %s %s\n", a.feature.standard.size.c_str(), section.c_str(),
-                   member ? "remade" : "kept");
     if (member) members[i] = std::move(*member);
   }
 }
@@ -737,18 +732,6 @@ SteelSearchResult Search(std::span<const ModelInputPrimitive> primitives,
     if (!known) accepted.push_back(m);
   }
   std::vector<Member> cut = CutAtMembers(std::move(accepted), options, points);
-  if (std::getenv("ASBUILT_STEEL_DEBUG"))
-    for (const Member& m : cut) {
-      const auto& st = std::get<SteelFeature>(m.feature.geometry);
-      std::fprintf(stderr, "STEEL %.3f %.3f %.3f -> %.3f %.3f %.3f w=%.0f", st.start[0],
-                   st.start[1], st.start[2], st.end[0], st.end[1], st.end[2], m.weight);
-      for (std::size_t k = 0; k < std::min<std::size_t>(4, m.ranked.size()); ++k)
-        std::fprintf(stderr, " | %s %.4f e=%.2f i=%.2f c=(%.4f %.4f) up=(%.0f %.0f)",
-                     m.ranked[k].section.designation.c_str(), m.ranked[k].score,
-                     m.ranked[k].explained, m.ranked[k].inside, m.ranked[k].centre[0],
-                     m.ranked[k].centre[1], m.ranked[k].up[0], m.ranked[k].up[1]);
-      std::fprintf(stderr, "\n");
-    }
   for (Member& m : cut)
     if (!m.weak) result.members.push_back(std::move(m.feature));
   SteelRepeatResult copies = FindRepeatedBars(result.members, options.repeat, flagged);

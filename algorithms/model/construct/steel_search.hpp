@@ -23,6 +23,11 @@
 //      foot lies on its outline over a few centimetres), as does a run of `continuity` of sparse
 //      bins on it (another station's far view where the strip's station is hidden); it is cut at
 //      the last point on the outline.
+//   4'. Near ties: where the next section scores within `fit.tie_margin` of the best, the one
+//      the member's frame-mates (parallel members not on its line) were sized with is taken
+//      (section_fit.hpp's BreakNearTie), the member made again from its strip with it. A member
+//      explaining under `min_sized_explained` of its profile is not modelled, but is kept for
+//      the cuts (the members framing into it end at it).
 //   5. Strips of one member (several faces, several scans) give one member: a hypothesis whose
 //      axis runs within half its section of a member with more points on its outline is that
 //      member (its extent widens it when the section is the same), else dropped.
