@@ -668,7 +668,9 @@ void ConnectMeetingPorts(std::vector<Feature>& features, double distance) {
 }
 
 // Whether ductile-iron pipe `f` runs into steel member `m`: parallel (2°), its solid overlapping
-// the disc inscribed in the member's section (two solids cannot overlap: one is not there).
+// the member's section's bounding rectangle (two solids cannot overlap: one is not there; the
+// inscribed disc left the rack's bent 7 column's 282 mm cylinder out by 0.2 mm once the column
+// stood on its row, steel3).
 bool DuctileInsideSteel(const Feature& f, const Feature& m) {
   const auto* pipe = std::get_if<PipeFeature>(&f.geometry);
   const auto* steel = std::get_if<SteelFeature>(&m.geometry);
@@ -676,8 +678,10 @@ bool DuctileInsideSteel(const Feature& f, const Feature& m) {
   const V a = E(pipe->start), b = E(pipe->end), s = E(steel->start), e = E(steel->end);
   const V d = (e - s).normalized();
   if (std::abs((b - a).normalized().dot(d)) < std::cos(2 * kDegree)) return false;
-  const double inscribed = 0.5 * std::min(steel->depth, steel->width);
-  return LineDistance(0.5 * (a + b), s, d) < inscribed + 0.5 * pipe->outer_diameter;
+  const V up = E(steel->up).normalized(), side = d.cross(up), w = 0.5 * (a + b) - s;
+  const double du = std::max(0.0, std::abs(w.dot(up)) - 0.5 * steel->depth);
+  const double ds = std::max(0.0, std::abs(w.dot(side)) - 0.5 * steel->width);
+  return std::hypot(du, ds) < 0.5 * pipe->outer_diameter;
 }
 
 // A ductile-iron size snapped by a cylinder fitted to a steel member's faces (the rack's H 300

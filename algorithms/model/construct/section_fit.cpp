@@ -221,6 +221,17 @@ std::optional<SectionFit> FitSection(std::span<const Point2> profile,
   return ranked.front();
 }
 
+SectionFit ScorePlacement(std::span<const Point2> profile, SectionFit fit,
+                          const SectionFitOptions& options) {
+  if (profile.empty()) return fit;
+  Placement p{0, fit.up, fit.centre};
+  Score(fit.section, options, profile, p, options.tolerance);
+  fit.score = p.score;
+  fit.explained = p.explained;
+  fit.inside = p.inside;
+  return fit;
+}
+
 std::size_t BreakNearTie(std::span<const SectionFit> ranked, std::span<const SectionVote> mates,
                          double margin) {
   std::size_t chosen = 0;

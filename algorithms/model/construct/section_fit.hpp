@@ -98,6 +98,10 @@ struct SectionVote {
 std::size_t BreakNearTie(std::span<const SectionFit> ranked, std::span<const SectionVote> mates,
                          double margin);
 
+// `fit` as placed, scored on the profile by FitSection's rule (its score, explained and inside).
+SectionFit ScorePlacement(std::span<const Point2> profile, SectionFit fit,
+                          const SectionFitOptions& options);
+
 // The distance from p to the closed outline's boundary, negative inside it.
 double SignedOutlineDistance(std::span<const Point2> outline, const Point2& p);
 

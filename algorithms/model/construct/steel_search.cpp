@@ -215,8 +215,9 @@ struct Member {
   V n, m, axis, centre;
   double offset = 0, from = 0, to = 0;
   std::vector<Point2> outline;
-  Strip strip;        // what it was made from: remade with another section (BreakNearTie)
-  bool weak = false;  // explains under min_sized_explained: cuts others, is not modelled
+  Strip strip;                  // what it was made from: remade with another section (BreakNearTie)
+  std::vector<Point2> profile;  // the fit's (moved onto a row: SnapToRows)
+  bool weak = false;            // explains under min_sized_explained: cuts others, is not modelled
 };
 
 // A point around a strip in the strip's frame: s off its plane (along n), r across (along m),
@@ -486,6 +487,7 @@ std::optional<Member> MemberOfStrip(const Strip& strip, const ModelInputPrimitiv
   member.to = extent.to;
   member.outline = PlacedOutline(*fit);
   member.strip = strip;
+  member.profile = profile;
   member.weak = fit->explained < options.min_sized_explained;
 
   return member;
@@ -677,6 +679,67 @@ void BreakNearTies(std::vector<Member>& members, std::span<const ModelInputPrimi
   }
 }
 
+// Members of a frame stand in rows (a rack's columns on two lines, its beams on their levels):
+// where two or more parallel members of a member's section lie within 2 mm of the line fitted
+// through their centres (least squares across the axis, along the section's up or side), and
+// the member lies off it by 2 mm to `row_reach`, it is moved onto it if its fit there scores
+// within `fit.tie_margin` of where it was (the rack's bent 2 y− column, 11 mm off across where
+// its flange edges end short, scores higher on its row: 0.735 → 0.786 clean).
+void SnapToRows(std::vector<Member>& members, const SteelSearchOptions& options) {
+  std::vector<V> shifts(members.size(), V::Zero());
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    const Member& a = members[i];
+    if (a.weak) continue;
+    const auto& sa = std::get<SteelFeature>(a.feature.geometry);
+    const V up = E(sa.up).normalized(), side = a.axis.cross(up);
+    for (const V& e : {up, side}) {
+      // The mates' centres across the axis: u along e, v along the row (e's own rotation
+      // about the axis, a few hundredths of a degree, is 9 mm over the rack's 30 m).
+      const V f = a.axis.cross(e);
+      std::vector<std::pair<double, double>> row;  // (v, u) from a's centre
+      for (std::size_t k = 0; k < members.size(); ++k) {
+        const Member& b = members[k];
+        if (k == i || b.weak || b.feature.standard.size != a.feature.standard.size ||
+            std::abs(a.axis.dot(b.axis)) < std::cos(kDegree))
+          continue;
+        const V w = b.centre - a.centre;
+        if (std::abs(w.dot(e)) <= 2 * options.row_reach) row.emplace_back(w.dot(f), w.dot(e));
+      }
+      if (row.size() < 2) continue;
+      // The row's line u = α + β·v by least squares; its mates within 2 mm of it, two or more.
+      double sv = 0, su = 0, svv = 0, svu = 0;
+      for (const auto& [v, u] : row) {
+        sv += v;
+        su += u;
+        svv += v * v;
+        svu += v * u;
+      }
+      const double nr = double(row.size()), det = nr * svv - sv * sv;
+      if (std::abs(det) < 1e-9) continue;
+      const double beta = (nr * svu - sv * su) / det, alpha = (su - beta * sv) / nr;
+      const auto on = std::count_if(row.begin(), row.end(), [&](const auto& p) {
+        return std::abs(p.second - alpha - beta * p.first) <= 0.002;
+      });
+      if (on < 2 || std::abs(alpha) < 0.002 || std::abs(alpha) > options.row_reach) continue;
+      const V delta = alpha * e;  // a is at v = 0
+      SectionFit moved = a.fit;
+      moved.centre = {a.fit.centre[0] + delta.dot(a.n), a.fit.centre[1] + delta.dot(a.m)};
+      moved = ScorePlacement(a.profile, moved, options.fit);
+      if (moved.score >= a.fit.score - options.fit.tie_margin) shifts[i] += delta;
+    }
+  }
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    if (shifts[i].squaredNorm() == 0) continue;
+    Member& a = members[i];
+    auto& steel = std::get<SteelFeature>(a.feature.geometry);
+    a.centre += shifts[i];
+    a.fit.centre = {a.fit.centre[0] + shifts[i].dot(a.n), a.fit.centre[1] + shifts[i].dot(a.m)};
+    a.outline = PlacedOutline(a.fit);
+    steel.start = A(E(steel.start) + shifts[i]);
+    steel.end = A(E(steel.end) + shifts[i]);
+  }
+}
+
 // The search on `points` (flagged ones left out by the caller); the copies' test on `flagged`
 // (the same points with their flags and scans: it names their sources).
 SteelSearchResult Search(std::span<const ModelInputPrimitive> primitives,
@@ -732,6 +795,7 @@ SteelSearchResult Search(std::span<const ModelInputPrimitive> primitives,
     if (!known) accepted.push_back(m);
   }
   std::vector<Member> cut = CutAtMembers(std::move(accepted), options, points);
+  SnapToRows(cut, options);
   for (Member& m : cut)
     if (!m.weak) result.members.push_back(std::move(m.feature));
   SteelRepeatResult copies = FindRepeatedBars(result.members, options.repeat, flagged);

@@ -76,6 +76,9 @@ struct SteelSearchOptions {
   // 0.85 or more, clean and noisy; the noisy rack's bent 8 columns, seen along their webs
   // through mixed pixels, 0.70 and 0.71 (as H 440×300, placed 71 mm off, and W12x65).
   double min_sized_explained = 0.8;
+  // Across, a member this near the line two or more of its section share is on it, where its fit
+  // allows (SnapToRows in steel_search.cpp).
+  double row_reach = 0.02;
   double max_inside = 0.1;           // inside the steel (mixed pixels behind its edges)
   std::uint64_t min_points = 300;    // a strip's points
   std::uint8_t points_per_cell = 4;  // of the profile: dense faces do not outweigh sparse ones
