@@ -16,6 +16,7 @@ add_library(asbuilt_model_construct STATIC
   run_flanges.cpp
   section_fit.cpp
   steel_search.cpp
+  steel_frame.cpp
   round_bar.cpp
   steel_repeat.cpp
   steel_member.cpp

@@ -8,6 +8,7 @@
 #include <deque>
 #include <numbers>
 
+#include "algorithms/model/construct/steel_frame.hpp"
 #include "algorithms/vec3_eigen.hpp"
 
 namespace asbuilt {
@@ -639,35 +640,25 @@ std::vector<Member> CutAtMembers(std::vector<Member> members, const SteelSearchO
   return out;
 }
 
-// Near ties broken by the frame (section_fit.hpp's BreakNearTie): a member's mates are the other
-// members parallel to it within 1° that are not views of it (on its line within half its section
-// and overlapping it along it), each voting its best section with its weight; a member taking
-// another section is made again from its strip with it (its placement, its extent), kept as it
-// was where that one fails the fit's tests.
+std::vector<FrameMember> Frame(const std::vector<Member>& members) {
+  std::vector<FrameMember> frame;
+  for (const Member& m : members)
+    frame.push_back({&m.feature, m.weight, m.weak});
+  return frame;
+}
+
+// Near ties broken by the frame's mates (steel_frame.hpp, section_fit.hpp's BreakNearTie): a member
+// taking another section is made again from its strip with it, kept as it was where that fails.
 void BreakNearTies(std::vector<Member>& members, std::span<const ModelInputPrimitive> planes,
                    const StandardsCatalogue& catalogue, const SteelSearchOptions& options,
                    const PointsInBox& points) {
+  const std::vector<FrameMember> frame = Frame(members);
   std::vector<std::pair<std::size_t, std::string>> remade;
   for (std::size_t i = 0; i < members.size(); ++i) {
     const Member& a = members[i];
     if (a.ranked.size() < 2 || a.ranked[0].score - a.ranked[1].score > options.fit.tie_margin)
       continue;
-    const auto& sa = std::get<SteelFeature>(a.feature.geometry);
-    const V a0 = E(sa.start), a1 = E(sa.end), d = (a1 - a0).normalized();
-    const double half = 0.5 * std::max(sa.depth, sa.width), length = (a1 - a0).norm();
-    std::vector<SectionVote> votes;
-    for (std::size_t k = 0; k < members.size(); ++k) {
-      if (k == i || members[k].weak) continue;
-      const auto& sm = std::get<SteelFeature>(members[k].feature.geometry);
-      const V m0 = E(sm.start), m1 = E(sm.end);
-      if (std::abs(d.dot((m1 - m0).normalized())) < std::cos(kDegree)) continue;
-      double f0 = (m0 - a0).dot(d), f1 = (m1 - a0).dot(d);
-      if (f0 > f1) std::swap(f0, f1);
-      if (LineDistance(0.5 * (m0 + m1), a0, d) < half &&
-          std::min(f1, length) - std::max(f0, 0.0) >= 0)
-        continue;
-      votes.push_back({members[k].feature.standard.size, members[k].weight});
-    }
+    const std::vector<SectionVote> votes = FrameVotes(frame, i);
     const std::size_t k = BreakNearTie(a.ranked, votes, options.fit.tie_margin);
     if (k != 0) remade.emplace_back(i, a.ranked[k].section.designation);
   }
@@ -679,54 +670,20 @@ void BreakNearTies(std::vector<Member>& members, std::span<const ModelInputPrimi
   }
 }
 
-// Members of a frame stand in rows (a rack's columns on two lines, its beams on their levels):
-// where two or more parallel members of a member's section lie within 2 mm of the line fitted
-// through their centres (least squares across the axis, along the section's up or side), and
-// the member lies off it by 2 mm to `row_reach`, it is moved onto it if its fit there scores
-// within `fit.tie_margin` of where it was (the rack's bent 2 y− column, 11 mm off across where
-// its flange edges end short, scores higher on its row: 0.735 → 0.786 clean).
+// Members moved onto their row's line (steel_frame.hpp's RowShift) where their fit there scores
+// within `fit.tie_margin` of where they were (the rack's bent 2 y− column, 11 mm off: 0.735 →
+// 0.786).
 void SnapToRows(std::vector<Member>& members, const SteelSearchOptions& options) {
+  const std::vector<FrameMember> frame = Frame(members);
   std::vector<V> shifts(members.size(), V::Zero());
   for (std::size_t i = 0; i < members.size(); ++i) {
+    const V delta = E(RowShift(frame, i, options.row_reach));
+    if (delta.squaredNorm() == 0) continue;
     const Member& a = members[i];
-    if (a.weak) continue;
-    const auto& sa = std::get<SteelFeature>(a.feature.geometry);
-    const V up = E(sa.up).normalized(), side = a.axis.cross(up);
-    for (const V& e : {up, side}) {
-      // The mates' centres across the axis: u along e, v along the row (e's own rotation
-      // about the axis, a few hundredths of a degree, is 9 mm over the rack's 30 m).
-      const V f = a.axis.cross(e);
-      std::vector<std::pair<double, double>> row;  // (v, u) from a's centre
-      for (std::size_t k = 0; k < members.size(); ++k) {
-        const Member& b = members[k];
-        if (k == i || b.weak || b.feature.standard.size != a.feature.standard.size ||
-            std::abs(a.axis.dot(b.axis)) < std::cos(kDegree))
-          continue;
-        const V w = b.centre - a.centre;
-        if (std::abs(w.dot(e)) <= 2 * options.row_reach) row.emplace_back(w.dot(f), w.dot(e));
-      }
-      if (row.size() < 2) continue;
-      // The row's line u = α + β·v by least squares; its mates within 2 mm of it, two or more.
-      double sv = 0, su = 0, svv = 0, svu = 0;
-      for (const auto& [v, u] : row) {
-        sv += v;
-        su += u;
-        svv += v * v;
-        svu += v * u;
-      }
-      const double nr = double(row.size()), det = nr * svv - sv * sv;
-      if (std::abs(det) < 1e-9) continue;
-      const double beta = (nr * svu - sv * su) / det, alpha = (su - beta * sv) / nr;
-      const auto on = std::count_if(row.begin(), row.end(), [&](const auto& p) {
-        return std::abs(p.second - alpha - beta * p.first) <= 0.002;
-      });
-      if (on < 2 || std::abs(alpha) < 0.002 || std::abs(alpha) > options.row_reach) continue;
-      const V delta = alpha * e;  // a is at v = 0
-      SectionFit moved = a.fit;
-      moved.centre = {a.fit.centre[0] + delta.dot(a.n), a.fit.centre[1] + delta.dot(a.m)};
-      moved = ScorePlacement(a.profile, moved, options.fit);
-      if (moved.score >= a.fit.score - options.fit.tie_margin) shifts[i] += delta;
-    }
+    SectionFit moved = a.fit;
+    moved.centre = {a.fit.centre[0] + delta.dot(a.n), a.fit.centre[1] + delta.dot(a.m)};
+    moved = ScorePlacement(a.profile, moved, options.fit);
+    if (moved.score >= a.fit.score - options.fit.tie_margin) shifts[i] = delta;
   }
   for (std::size_t i = 0; i < members.size(); ++i) {
     if (shifts[i].squaredNorm() == 0) continue;
