@@ -12,6 +12,7 @@
 
 #include "algorithms/model/construct/auto_model.hpp"
 #include "algorithms/model/construct/section_fit.hpp"
+#include "algorithms/model/construct/steel_frame.hpp"
 #include "algorithms/vec3_eigen.hpp"
 #include "storage/point_tile.hpp"
 
@@ -461,6 +462,43 @@ TEST(SteelSearch, ANearTieBetweenSectionsIsBrokenByTheFramesOtherMembers) {
     EXPECT_NEAR(a.z(), 3, 0.003);
     EXPECT_NEAR(std::abs(a.x() - b.x()), 4, 0.03);
   }
+}
+
+TEST(SteelSearch, AColumnOffItsRowIsShiftedOntoTheLineItsMatesShare) {
+  // The rack's y− columns every 6 m, their section's up along x rotated 0.02° about the axis
+  // (the fit's frame: 9 mm over 30 m across the row), one 11 mm off the line (bent 2's, its
+  // flange edges cut short by the silhouettes), one 40 mm off (no row of its reach) and a beam.
+  std::vector<Feature> features;
+  auto column = [&](double x, double y, const char* size) {
+    SteelFeature s;
+    s.start = {x, y, 0};
+    s.end = {x, y, 8};
+    s.up = {std::cos(0.0003), std::sin(0.0003), 0};
+    Feature f;
+    f.geometry = s;
+    f.standard.size = size;
+    features.push_back(f);
+  };
+  for (int k = 0; k < 8; ++k)
+    column(6.0 * k, -3 + 0.0003 * 6.0 * k + (k == 2 ? 0.011 : 0) + (k == 5 ? 0.04 : 0),
+           k == 7 ? "H 200x200x8x12" : "H 300x300x10x15");
+  std::vector<FrameMember> frame;
+  for (const Feature& f : features)
+    frame.push_back({&f, 1, false});
+  const Vec3 shift = RowShift(frame, 2, 0.02);
+  EXPECT_NEAR(shift[1], -0.011 * std::cos(0.0003), 2e-4);
+  EXPECT_NEAR(shift[0], 0.011 * std::sin(0.0003), 2e-4);
+  EXPECT_NEAR(shift[2], 0, 1e-12);
+  for (const std::size_t k : {0u, 1u, 3u, 5u, 7u}) {
+    const Vec3 none = RowShift(frame, k, 0.02);
+    EXPECT_LT(std::hypot(none[0], none[1], none[2]), 1e-12) << k;
+  }
+  // A weak member has no row; and frame-mates vote, the member's own views not.
+  frame[2].weak = true;
+  const Vec3 weak = RowShift(frame, 2, 0.02);
+  EXPECT_EQ(std::hypot(weak[0], weak[1], weak[2]), 0);
+  const std::vector<SectionVote> votes = FrameVotes(frame, 0);
+  EXPECT_EQ(votes.size(), 6u);  // 1, 3–7 (2 is weak)
 }
 
 // An X-brace of two 80 mm square bars on the diagonals of a 5.6 × 3.5 m bay at y = 3.3, seen from

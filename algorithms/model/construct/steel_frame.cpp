@@ -64,16 +64,21 @@ Vec3 RowShift(std::span<const FrameMember> members, std::size_t i, double reach)
       if (std::abs(w.dot(e)) <= 2 * reach) row.emplace_back(w.dot(f), w.dot(e));
     }
     if (row.size() < 2) continue;
-    double sv = 0, su = 0, svv = 0, svu = 0;
-    for (const auto& [v, u] : row) {
-      sv += v;
-      su += u;
-      svv += v * v;
-      svu += v * u;
-    }
-    const double n = double(row.size()), det = n * svv - sv * sv;
-    if (std::abs(det) < 1e-9) continue;
-    const double beta = (n * svu - sv * su) / det, alpha = (su - beta * sv) / n;
+    // Theil–Sen: the median of the pairs' slopes, the median intercept (a member off its row
+    // within reach of it does not tilt the line).
+    std::vector<double> slopes, intercepts;
+    for (std::size_t p = 0; p < row.size(); ++p)
+      for (std::size_t q = p + 1; q < row.size(); ++q)
+        if (std::abs(row[q].first - row[p].first) > 1e-6)
+          slopes.push_back((row[q].second - row[p].second) / (row[q].first - row[p].first));
+    if (slopes.empty()) continue;
+    std::nth_element(slopes.begin(), slopes.begin() + slopes.size() / 2, slopes.end());
+    const double beta = slopes[slopes.size() / 2];
+    for (const auto& [v, u] : row)
+      intercepts.push_back(u - beta * v);
+    std::nth_element(intercepts.begin(), intercepts.begin() + intercepts.size() / 2,
+                     intercepts.end());
+    const double alpha = intercepts[intercepts.size() / 2];
     const auto on = std::count_if(row.begin(), row.end(), [&](const auto& p) {
       return std::abs(p.second - alpha - beta * p.first) <= 0.002;
     });

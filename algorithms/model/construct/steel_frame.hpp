@@ -5,7 +5,7 @@
 // Owns: who a member's mates are — the members parallel to it within 1° that are not views of
 // it (on its line within half its section and overlapping it along it), sized (not weak) — and
 // the row's line: the mates of its section whose centre lines lie within 2 × `reach` of its own
-// across, along its section's up or side; the line fitted through them by least squares (the
+// across, along its section's up or side; the line fitted through them robustly (Theil–Sen; the
 // section's up is rotated about the axis by a few hundredths of a degree, 9 mm over the rack's
 // 30 m); a row when two or more lie within 2 mm of it and the member from 2 mm to `reach` off.
 // Complexity: O(members) a member. Thread-safety: pure functions.
