@@ -327,11 +327,11 @@ TEST(SlowModelPipeRack, FindsThePipesAndElbowsWithTheirSizesAndFewFalseParts) {
   EXPECT_GE(steel.found, 0.95 * steel.truth) << steel.found << " of " << steel.truth;
   EXPECT_EQ(steel.size_right, steel.found);
   EXPECT_LE(steel.max_axis_angle, std::acos(-1.0) / 180);
-  // 8 mm, not 5: the column between the x = 34 and x = 48 stations, whose web neither sees, is
-  // placed across only by where its flange faces end, and the points at the flange tips pull it
-  // 7.3 mm (found since steel2; every other member is within 2.4 mm). A fit that discounts
-  // silhouette points, or snapping columns to their column line, would take it back to 5.
-  EXPECT_LE(steel.max_centre_line_error, 0.008);
+  // 5 mm since steel3 (8 before): the column between the x = 34 and x = 48 stations, whose web
+  // neither sees, placed across only by where its flange faces end (7.3 mm off), and bent 2's y−
+  // column, its flange edges cut short by the silhouettes (11 mm off, a false part and a miss),
+  // are moved onto their row's line (steel_frame.hpp): every member within 2.4 mm.
+  EXPECT_LE(steel.max_centre_line_error, 0.005);
   EXPECT_GE(steel.length_within_2_percent, 0.85 * steel.truth);
   // Braces: the X-bracing's 80 mm square bars (JIS G 3191 SQ 80), found on the diagonals of their
   // one plane piece, and bay 4's four (no plane detected on them) as copies of those by the
