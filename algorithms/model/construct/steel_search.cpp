@@ -8,6 +8,7 @@
 #include <deque>
 #include <numbers>
 
+#include "algorithms/model/construct/steel_frame.hpp"
 #include "algorithms/vec3_eigen.hpp"
 
 namespace asbuilt {
@@ -208,12 +209,16 @@ void DiagonalStrips(const std::vector<V>& on_plane, const V& n, double offset,
 struct Member {
   Feature feature;
   SectionFit fit;
+  std::vector<SectionFit> ranked;  // every section tried, best first (fit is the front)
   double weight = 0;
   // Its frame: the strip's (n, m across the axis), the section's centre line through `centre`,
   // its extent [from, to] along the axis; the outline placed in (s, r).
   V n, m, axis, centre;
   double offset = 0, from = 0, to = 0;
   std::vector<Point2> outline;
+  Strip strip;                  // what it was made from: remade with another section (BreakNearTie)
+  std::vector<Point2> profile;  // the fit's (moved onto a row: SnapToRows)
+  bool weak = false;            // explains under min_sized_explained: cuts others, is not modelled
 };
 
 // A point around a strip in the strip's frame: s off its plane (along n), r across (along m),
@@ -434,16 +439,24 @@ Extent MemberExtent(const Strip& strip, const std::vector<Local>& around, const 
   return extent;
 }
 
+// `section`: the ranked section of this designation is taken rather than the best.
 std::optional<Member> MemberOfStrip(const Strip& strip, const ModelInputPrimitive& plane,
                                     const StandardsCatalogue& catalogue,
-                                    const SteelSearchOptions& options, const PointsInBox& points) {
+                                    const SteelSearchOptions& options, const PointsInBox& points,
+                                    const std::string* section = nullptr) {
   // Metres past the strip that other faces may carry the member: a column's web seen from a
   // station beside it is hidden from the beam in front up past the pipes on it (3.8–5.4 m on the
   // rack), and its plane piece ends there.
   const double reach = 4.0;
   const std::vector<Local> around = PointsAround(strip, reach, options, points);
   const std::vector<Point2> profile = Profile(strip, around, options);
-  const auto fit = FitSection(profile, catalogue, options.fit);
+  const std::vector<SectionFit> ranked = RankSections(profile, catalogue, options.fit);
+  std::optional<SectionFit> fit;
+  for (const SectionFit& f : ranked)
+    if (!section || f.section.designation == *section) {
+      fit = f;
+      break;
+    }
   if (!fit || fit->explained < options.min_explained || fit->inside > options.max_inside)
     return std::nullopt;
   const Extent extent = MemberExtent(strip, around, *fit, reach, options);
@@ -464,6 +477,7 @@ std::optional<Member> MemberOfStrip(const Strip& strip, const ModelInputPrimitiv
   member.feature.standard = {fit->section.standard, fit->section.designation, ""};
   member.feature.sources = {{plane.scan_id, plane.label, plane.points}};
   member.fit = *fit;
+  member.ranked = ranked;
   member.weight = double(extent.on) * fit->score;
   member.n = strip.n;
   member.m = strip.m;
@@ -473,6 +487,9 @@ std::optional<Member> MemberOfStrip(const Strip& strip, const ModelInputPrimitiv
   member.from = extent.from;
   member.to = extent.to;
   member.outline = PlacedOutline(*fit);
+  member.strip = strip;
+  member.profile = profile;
+  member.weak = fit->explained < options.min_sized_explained;
 
   return member;
 }
@@ -623,6 +640,63 @@ std::vector<Member> CutAtMembers(std::vector<Member> members, const SteelSearchO
   return out;
 }
 
+std::vector<FrameMember> Frame(const std::vector<Member>& members) {
+  std::vector<FrameMember> frame;
+  for (const Member& m : members)
+    frame.push_back({&m.feature, m.weight, m.weak});
+  return frame;
+}
+
+// Near ties broken by the frame's mates (steel_frame.hpp, section_fit.hpp's BreakNearTie): a member
+// taking another section is made again from its strip with it, kept as it was where that fails.
+void BreakNearTies(std::vector<Member>& members, std::span<const ModelInputPrimitive> planes,
+                   const StandardsCatalogue& catalogue, const SteelSearchOptions& options,
+                   const PointsInBox& points) {
+  const std::vector<FrameMember> frame = Frame(members);
+  std::vector<std::pair<std::size_t, std::string>> remade;
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    const Member& a = members[i];
+    if (a.ranked.size() < 2 || a.ranked[0].score - a.ranked[1].score > options.fit.tie_margin)
+      continue;
+    const std::vector<SectionVote> votes = FrameVotes(frame, i);
+    const std::size_t k = BreakNearTie(a.ranked, votes, options.fit.tie_margin);
+    if (k != 0) remade.emplace_back(i, a.ranked[k].section.designation);
+  }
+  for (const auto& [i, section] : remade) {
+    const Member& a = members[i];
+    auto member =
+        MemberOfStrip(a.strip, planes[a.strip.primitive], catalogue, options, points, &section);
+    if (member) members[i] = std::move(*member);
+  }
+}
+
+// Members moved onto their row's line (steel_frame.hpp's RowShift) where their fit there scores
+// within `fit.tie_margin` of where they were (the rack's bent 2 y− column, 11 mm off: 0.735 →
+// 0.786).
+void SnapToRows(std::vector<Member>& members, const SteelSearchOptions& options) {
+  const std::vector<FrameMember> frame = Frame(members);
+  std::vector<V> shifts(members.size(), V::Zero());
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    const V delta = E(RowShift(frame, i, options.row_reach));
+    if (delta.squaredNorm() == 0) continue;
+    const Member& a = members[i];
+    SectionFit moved = a.fit;
+    moved.centre = {a.fit.centre[0] + delta.dot(a.n), a.fit.centre[1] + delta.dot(a.m)};
+    moved = ScorePlacement(a.profile, moved, options.fit);
+    if (moved.score >= a.fit.score - options.fit.tie_margin) shifts[i] = delta;
+  }
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    if (shifts[i].squaredNorm() == 0) continue;
+    Member& a = members[i];
+    auto& steel = std::get<SteelFeature>(a.feature.geometry);
+    a.centre += shifts[i];
+    a.fit.centre = {a.fit.centre[0] + shifts[i].dot(a.n), a.fit.centre[1] + shifts[i].dot(a.m)};
+    a.outline = PlacedOutline(a.fit);
+    steel.start = A(E(steel.start) + shifts[i]);
+    steel.end = A(E(steel.end) + shifts[i]);
+  }
+}
+
 // The search on `points` (flagged ones left out by the caller); the copies' test on `flagged`
 // (the same points with their flags and scans: it names their sources).
 SteelSearchResult Search(std::span<const ModelInputPrimitive> primitives,
@@ -662,8 +736,11 @@ SteelSearchResult Search(std::span<const ModelInputPrimitive> primitives,
         }
     }
   }
-  std::sort(members.begin(), members.end(),
-            [](const Member& a, const Member& b) { return a.weight > b.weight; });
+  BreakNearTies(members, planes, catalogue, options, points);
+  // Weak members last: a line's sized views are accepted before them.
+  std::sort(members.begin(), members.end(), [](const Member& a, const Member& b) {
+    return a.weak != b.weak ? b.weak : a.weight > b.weight;
+  });
   std::vector<Member> accepted;
   for (const Member& m : members) {
     bool known = false;
@@ -674,8 +751,10 @@ SteelSearchResult Search(std::span<const ModelInputPrimitive> primitives,
       }
     if (!known) accepted.push_back(m);
   }
-  for (Member& m : CutAtMembers(std::move(accepted), options, points))
-    result.members.push_back(std::move(m.feature));
+  std::vector<Member> cut = CutAtMembers(std::move(accepted), options, points);
+  SnapToRows(cut, options);
+  for (Member& m : cut)
+    if (!m.weak) result.members.push_back(std::move(m.feature));
   SteelRepeatResult copies = FindRepeatedBars(result.members, options.repeat, flagged);
   result.repeated = copies.members.size();
   result.flagged_left_out += copies.flagged_left_out;
