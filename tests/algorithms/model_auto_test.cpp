@@ -14,6 +14,7 @@
 #include "algorithms/model/construct/ports.hpp"
 #include "algorithms/model/construct/reducer_search.hpp"
 #include "algorithms/model/construct/world_primitives.hpp"
+#include "tests/algorithms/pipe_points.hpp"
 
 namespace asbuilt {
 namespace {
@@ -22,21 +23,10 @@ const StandardsCatalogue& Catalogue() {
   return **Standards();
 }
 
-// A detected cylinder from a to b (its axis_point at a, the extent 0..|b − a|), 1 mm axis noise.
+// A detected cylinder from a to b (its axis_point at a, the extent 0..|b − a|).
 ModelInputPrimitive Cylinder(std::uint32_t scan, std::uint32_t label, Vec3 a, Vec3 b, double od,
                              std::uint64_t points = 5000) {
-  ModelInputPrimitive p;
-  p.scan_id = scan;
-  p.label = label;
-  p.surface.type = PrimitiveType::kCylinder;
-  const double length = std::hypot(b[0] - a[0], b[1] - a[1], b[2] - a[2]);
-  p.surface.axis_point = a;
-  p.surface.axis_dir = {(b[0] - a[0]) / length, (b[1] - a[1]) / length, (b[2] - a[2]) / length};
-  p.surface.radius = 0.5 * od;
-  p.axial_min = 0;
-  p.axial_max = length;
-  p.points = points;
-  return p;
+  return testing::CylinderBetween(scan, label, a, b, od, points);
 }
 
 template <typename T>

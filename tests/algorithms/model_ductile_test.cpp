@@ -12,6 +12,7 @@
 #include "algorithms/model/construct/construct.hpp"
 #include "algorithms/snap_fit.hpp"
 #include "algorithms/standards.hpp"
+#include "tests/algorithms/pipe_points.hpp"
 
 namespace asbuilt {
 namespace {
@@ -134,16 +135,7 @@ TEST(DuctileIron, ACylinderOf175MillimetresSnapsToDuctileSixInchAndSteelNps6Stay
 // so none is made and the joint is said, naming the fittings it lacks.
 TEST(DuctileIron, AnElbowOfDuctileIronPipeIsSaidNotMadeWithSteelDimensions) {
   auto cylinder = [](std::uint32_t label, Vec3 a, Vec3 b, double od) {
-    ModelInputPrimitive p;
-    p.label = label;
-    p.surface.type = PrimitiveType::kCylinder;
-    const double length = std::hypot(b[0] - a[0], b[1] - a[1], b[2] - a[2]);
-    p.surface.axis_point = a;
-    p.surface.axis_dir = {(b[0] - a[0]) / length, (b[1] - a[1]) / length, (b[2] - a[2]) / length};
-    p.surface.radius = 0.5 * od;
-    p.axial_max = length;
-    p.points = 5000;
-    return p;
+    return testing::CylinderBetween(0, label, a, b, od, 5000);
   };
   for (const double od : {0.22987, 0.219075}) {  // ductile 8 in., steel NPS 8
     SCOPED_TRACE(od);

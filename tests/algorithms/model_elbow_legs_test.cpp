@@ -13,6 +13,7 @@
 #include "algorithms/model/construct/branch_search.hpp"
 #include "algorithms/model/construct/flange_search.hpp"
 #include "algorithms/model/construct/ports.hpp"
+#include "tests/algorithms/pipe_points.hpp"
 
 namespace asbuilt {
 namespace {
@@ -64,16 +65,7 @@ std::vector<Vec3> TurningBranch(const Eigen::Vector3d& station, bool elbow_seen)
 }
 
 ModelInputPrimitive Cylinder(std::uint32_t label, Vec3 a, Vec3 b, std::uint64_t points) {
-  ModelInputPrimitive p;
-  p.label = label;
-  p.surface.type = PrimitiveType::kCylinder;
-  const double length = std::hypot(b[0] - a[0], b[1] - a[1], b[2] - a[2]);
-  p.surface.axis_point = a;
-  p.surface.axis_dir = {(b[0] - a[0]) / length, (b[1] - a[1]) / length, (b[2] - a[2]) / length};
-  p.surface.radius = 0.5 * kNps6;
-  p.axial_max = length;
-  p.points = points;
-  return p;
+  return testing::CylinderBetween(0, label, a, b, kNps6, points);
 }
 
 template <typename T>

@@ -48,4 +48,20 @@ ModelInputPrimitive AlongX(std::uint32_t label, double x0, double x1, double od,
   return p;
 }
 
+ModelInputPrimitive CylinderBetween(std::uint32_t scan, std::uint32_t label, const Vec3& a,
+                                    const Vec3& b, double od, std::uint64_t points) {
+  ModelInputPrimitive p;
+  p.scan_id = scan;
+  p.label = label;
+  p.surface.type = PrimitiveType::kCylinder;
+  const double length = std::hypot(b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+  p.surface.axis_point = a;
+  p.surface.axis_dir = {(b[0] - a[0]) / length, (b[1] - a[1]) / length, (b[2] - a[2]) / length};
+  p.surface.radius = 0.5 * od;
+  p.axial_min = 0;
+  p.axial_max = length;
+  p.points = points;
+  return p;
+}
+
 }  // namespace asbuilt::testing

@@ -1,6 +1,7 @@
 // Synthetic scan points about a pipe line along x (y = 0, height z) for the automatic modelling's
 // tests: bands of a pipe's surface or a flange's rim as a station sees them, faces across the
-// axis, the point query the modelling asks, and a detected cylinder along the line.
+// axis, the point query the modelling asks, and detected cylinders along the line or between two
+// points.
 // Thread-safety: plain functions; PointsInBoxOf's query reads the vector it was given.
 #pragma once
 
@@ -34,5 +35,10 @@ PointsInBox PointsInBoxOf(const std::vector<Vec3>& points);
 // (x0, 0, z + z_offset) (an eccentric reducer's other pipe is offset).
 ModelInputPrimitive AlongX(std::uint32_t label, double x0, double x1, double od, double z,
                            double z_offset = 0);
+
+// A detected cylinder of outside diameter `od` from `a` to `b`: its axis through `a` towards `b`,
+// its extent 0 … |b − a| along it.
+ModelInputPrimitive CylinderBetween(std::uint32_t scan, std::uint32_t label, const Vec3& a,
+                                    const Vec3& b, double od, std::uint64_t points);
 
 }  // namespace asbuilt::testing
